@@ -1,0 +1,244 @@
+//! Closed forms of the vessel–valve system, Eqs 15–20.
+//!
+//! With the abbreviations `s = √y3*` and `b = β y1* / (2√y3*)` the Jacobian (Eq 17) has the
+//! characteristic polynomial (Eq 18)
+//! `P(λ) = λ³ + (2ζ + b) λ² + (2ζ b + 1) λ + (b + β s)`,
+//! whose second Hurwitz determinant is (Eq 19) `H₂ = 4ζ²b + 2ζ(1 + b²) − βs`. `H₂ = 0` is a
+//! quadratic in ζ with one positive root, ζ_min (Eq 20). On `H₂ = 0` the polynomial factors as
+//! `(λ² + ω²)(λ + a₂)` with `ω² = 2ζb + 1`: the critical frequency, and the third root `−a₂`.
+//! All four were re-derived and agree with the paper's printed forms; the code evaluates them in
+//! forms free of cancellation.
+
+use crate::error::{require_non_negative, require_positive, ModelError};
+use num_complex::Complex64;
+
+/// An equilibrium `(y1*, y2*, y3*)` of the vessel–valve system (Eq 15).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Equilibrium {
+    /// Valve lift y1*.
+    pub y1: f64,
+    /// Valve velocity y2* (always 0).
+    pub y2: f64,
+    /// Vessel pressure y3* = y1* + δ.
+    pub y3: f64,
+}
+
+/// The unique positive root y1* of `y1³ + δ y1² − q² = 0` (Eq 15), for q > 0 and δ > 0.
+///
+/// `g(y) = y²(y + δ) − q²` is increasing and convex on y > 0, so Newton's method started above the
+/// root converges monotonically. The start `min(q/√δ, q^{2/3})` is above the root (each term of
+/// `y²(y + δ)` alone reaches q² there) and within a factor of 1.4 of it, so a handful of steps
+/// reach machine precision for any q and δ; there is no subtraction of nearly equal terms.
+pub fn equilibrium_lift(q: f64, delta: f64) -> Result<f64, ModelError> {
+    require_positive("q", q)?;
+    require_positive("delta", delta)?;
+    let mut y = (q / delta.sqrt()).min(q.cbrt() * q.cbrt());
+    for _ in 0..100 {
+        // g(y)/g'(y) with g = y²(y + δ) − q², g' = y(3y + 2δ); written as a difference of
+        // y²(y+δ) and q² evaluated once, scaled by y.
+        let g = y * y * (y + delta) - q * q;
+        let dg = y * (3.0 * y + 2.0 * delta);
+        let step = g / dg;
+        let next = y - step;
+        if !(next > 0.0) || next >= y {
+            break;
+        }
+        y = next;
+        if step <= 2.0 * f64::EPSILON * y {
+            break;
+        }
+    }
+    Ok(y)
+}
+
+/// The equilibrium of Eq 15: `(y1*, 0, y1* + δ)`.
+pub fn equilibrium(q: f64, delta: f64) -> Result<Equilibrium, ModelError> {
+    let y1 = equilibrium_lift(q, delta)?;
+    Ok(Equilibrium {
+        y1,
+        y2: 0.0,
+        y3: y1 + delta,
+    })
+}
+
+/// The parameters of the linearised vessel–valve system, validated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linearisation {
+    /// The equilibrium.
+    pub equilibrium: Equilibrium,
+    /// System stiffness β.
+    pub beta: f64,
+    /// `b = β y1* / (2√y3*)`, the pressure–flow coupling of Eq 17.
+    pub b: f64,
+    /// `√y3*`.
+    pub s: f64,
+}
+
+impl Linearisation {
+    /// Linearises at the equilibrium for flow rate q, stiffness β and set pressure δ.
+    pub fn new(q: f64, beta: f64, delta: f64) -> Result<Self, ModelError> {
+        require_positive("beta", beta)?;
+        let equilibrium = equilibrium(q, delta)?;
+        let s = equilibrium.y3.sqrt();
+        Ok(Linearisation {
+            equilibrium,
+            beta,
+            b: beta * equilibrium.y1 / (2.0 * s),
+            s,
+        })
+    }
+
+    /// The Jacobian of Eq 17 at damping ratio ζ (row-major 3 × 3).
+    pub fn jacobian(&self, zeta: f64) -> [[f64; 3]; 3] {
+        [
+            [0.0, 1.0, 0.0],
+            [-1.0, -2.0 * zeta, 1.0],
+            [-self.beta * self.s, 0.0, -self.b],
+        ]
+    }
+
+    /// The coefficients `[a₂, a₁, a₀]` of the monic characteristic polynomial of Eq 18.
+    pub fn characteristic_polynomial(&self, zeta: f64) -> [f64; 3] {
+        [2.0 * zeta + self.b, 2.0 * zeta * self.b + 1.0, self.b + self.beta * self.s]
+    }
+
+    /// The second Hurwitz determinant `H₂ = a₂a₁ − a₀` of Eq 19.
+    pub fn hurwitz_h2(&self, zeta: f64) -> f64 {
+        4.0 * zeta * zeta * self.b + 2.0 * zeta * (1.0 + self.b * self.b) - self.beta * self.s
+    }
+
+    /// ζ_min, the positive root of `H₂(ζ) = 0` (Eq 20), in the rationalised form
+    /// `ζ_min = β√y3* / ((1 + b²) + √((1 + b²)² + 2β²y1*))`, equal to Eq 20 but without its
+    /// cancellation for small β.
+    pub fn zeta_min(&self) -> f64 {
+        let a = 1.0 + self.b * self.b;
+        let c = 2.0 * self.beta * self.beta * self.equilibrium.y1;
+        self.beta * self.s / (a + (a * a + c).sqrt())
+    }
+
+    /// The critical angular frequency ω (dimensionless) at ζ = ζ_min: `ω² = 2ζ_min b + 1`.
+    pub fn critical_frequency(&self) -> f64 {
+        (2.0 * self.zeta_min() * self.b + 1.0).sqrt()
+    }
+
+    /// The three eigenvalues of the Jacobian (roots of Eq 18): the real root first.
+    pub fn eigenvalues(&self, zeta: f64) -> [Complex64; 3] {
+        super::cubic::roots(self.characteristic_polynomial(zeta))
+    }
+}
+
+/// The result of a linear stability analysis of the open-valve equilibrium.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearStability {
+    /// The equilibrium analysed.
+    pub equilibrium: Equilibrium,
+    /// The eigenvalues of the Jacobian (Eq 17), real root first.
+    pub eigenvalues: [Complex64; 3],
+    /// The second Hurwitz determinant (Eq 19).
+    pub h2: f64,
+    /// The minimal damping ratio (Eq 20).
+    pub zeta_min: f64,
+    /// The critical frequency at ζ_min (dimensionless, multiply by ω_n for rad/s).
+    pub omega: f64,
+    /// Whether the equilibrium is asymptotically stable (H₂ > 0; all coefficients are positive).
+    pub stable: bool,
+}
+
+/// Linear stability of the vessel–valve equilibrium at (q, β, ζ, δ): Eqs 15–20.
+pub fn linear_stability(q: f64, beta: f64, zeta: f64, delta: f64) -> Result<LinearStability, ModelError> {
+    require_non_negative("zeta", zeta)?;
+    let lin = Linearisation::new(q, beta, delta)?;
+    let h2 = lin.hurwitz_h2(zeta);
+    Ok(LinearStability {
+        equilibrium: lin.equilibrium,
+        eigenvalues: lin.eigenvalues(zeta),
+        h2,
+        zeta_min: lin.zeta_min(),
+        omega: lin.critical_frequency(),
+        stable: h2 > 0.0,
+    })
+}
+
+/// ζ_min(q, β) of Eq 20 at set pressure δ.
+pub fn zeta_min(q: f64, beta: f64, delta: f64) -> Result<f64, ModelError> {
+    Ok(Linearisation::new(q, beta, delta)?.zeta_min())
+}
+
+/// The stability boundaries in β at fixed q and ζ: the roots of `H₂(β) = 0`.
+///
+/// With `c = y1*/(2√y3*)` and `s = √y3*`, b = βc and Eq 19 is the quadratic
+/// `2ζc² β² + (4ζ²c − s) β + 2ζ = 0`. When it has real positive roots `β₁ ≤ β₂`, the equilibrium
+/// is stable for `β < β₁` (the large-vessel domain S_V∞) and for `β > β₂` (the small-vessel domain
+/// S_V0) and unstable between; otherwise (ζ = 0, or past the turning point of the boundary) the
+/// result is `None` and the equilibrium is stable for all β when ζ > 0, unstable for all β when
+/// ζ = 0. The roots are computed without cancellation (`β₁β₂ = 1/c²`). These are the Hopf curves
+/// of the (q, β) plane, the contours ζ_min(q, β) = ζ of Fig 3.
+pub fn beta_boundaries(q: f64, zeta: f64, delta: f64) -> Result<Option<(f64, f64)>, ModelError> {
+    require_non_negative("zeta", zeta)?;
+    let e = equilibrium(q, delta)?;
+    if zeta == 0.0 {
+        return Ok(None);
+    }
+    let s = e.y3.sqrt();
+    let c = e.y1 / (2.0 * s);
+    let lin = s - 4.0 * zeta * zeta * c;
+    if lin <= 0.0 {
+        return Ok(None);
+    }
+    let disc = lin * lin - 16.0 * zeta * zeta * c * c;
+    if disc < 0.0 {
+        return Ok(None);
+    }
+    let upper = (lin + disc.sqrt()) / (4.0 * zeta * c * c);
+    let lower = 1.0 / (c * c * upper);
+    Ok(Some((lower, upper)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn equilibrium_is_accurate_at_extreme_flow_rates() {
+        for &q in &[1e-6, 1e-3, 1.0, 5.0, 1e3, 1e6] {
+            for &d in &[0.1, 3.0, 100.0] {
+                let y = equilibrium_lift(q, d).unwrap();
+                let r = (y * y * (y + d) - q * q) / (q * q);
+                assert!(r.abs() < 1e-14, "q={q} d={d} y={y} r={r}");
+            }
+        }
+    }
+
+    #[test]
+    fn eq20_printed_form_agrees_with_rationalised_form() {
+        for &(q, beta) in &[(5.0, 0.41), (1.0, 12.0), (20.0, 3.0)] {
+            let lin = Linearisation::new(q, beta, 3.0).unwrap();
+            let (y1, y3) = (lin.equilibrium.y1, lin.equilibrium.y3);
+            let t = 2.0 + beta * beta * y1 * y1 / (2.0 * y3);
+            let printed = y3.sqrt() / (4.0 * beta * y1) * (-t + (t * t + 8.0 * beta * beta * y1).sqrt());
+            assert!((printed - lin.zeta_min()).abs() < 1e-12 * printed);
+            assert!(lin.hurwitz_h2(lin.zeta_min()).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn beta_boundaries_lie_on_the_zeta_contour() {
+        for &(q, zeta) in &[(5.0, 0.39), (1.0, 0.2), (50.0, 0.6), (5.0, 0.05)] {
+            let (lo, hi) = beta_boundaries(q, zeta, 3.0).unwrap().unwrap();
+            assert!(lo < hi);
+            for beta in [lo, hi] {
+                let z = zeta_min(q, beta, 3.0).unwrap();
+                assert!((z - zeta).abs() < 1e-12, "q={q} beta={beta} z={z}");
+            }
+        }
+        assert_eq!(beta_boundaries(5.0, 0.0, 3.0).unwrap(), None);
+    }
+
+    #[test]
+    fn invalid_input_is_a_typed_error() {
+        assert!(matches!(equilibrium(-1.0, 3.0), Err(ModelError::InvalidParameter { ref name, .. }) if name == "q"));
+        assert!(equilibrium(f64::NAN, 3.0).is_err());
+        assert!(linear_stability(1.0, 1.0, -0.1, 3.0).is_err());
+        assert!(zeta_min(1.0, 0.0, 3.0).is_err());
+    }
+}

@@ -1,0 +1,391 @@
+//! The vessel–valve–pipe models: the DDAE of Eqs 34–37 and the artificial-stiffness DDE of
+//! Eqs 40–43.
+
+use super::flow::{pipe_valve_flow, signed_sqrt, signed_sqrt_d1};
+use super::seat::{SeatContact, FREE_EVENTS, SEATED_EVENTS};
+use super::{FREE, MODE_NAMES, SEATED};
+use crate::delay::{DelayAlgebraicSystem, DelayVectorField, Delays};
+use crate::error::{require_non_negative, require_positive, ModelError};
+use crate::hybrid::{EventSpec, Hybrid, HybridDelayAlgebraic, HybridDelayVectorField};
+use crate::system::Parameterised;
+
+const PIPE_NAMES: [&str; 6] = ["zeta", "delta", "beta", "q", "tau", "phi"];
+const STIFF_NAMES: [&str; 7] = ["zeta", "delta", "beta", "q", "tau", "phi", "stiffness"];
+
+/// Parameter indices shared by the pipe models.
+mod idx {
+    pub const ZETA: usize = 0;
+    pub const DELTA: usize = 1;
+    pub const BETA: usize = 2;
+    pub const Q: usize = 3;
+    pub const TAU: usize = 4;
+    pub const PHI: usize = 5;
+    pub const STIFFNESS: usize = 6;
+}
+
+/// Validates `[ζ, δ, β, q, τ, φ]`.
+fn validate_pipe(zeta: f64, delta: f64, beta: f64, q: f64, tau: f64, phi: f64) -> Result<(), ModelError> {
+    require_non_negative("zeta", zeta)?;
+    require_positive("delta", delta)?;
+    require_positive("beta", beta)?;
+    require_non_negative("q", q)?;
+    require_positive("tau", tau)?;
+    require_positive("phi", phi)?;
+    Ok(())
+}
+
+/// The ODE part shared by Eqs 34–36 and 40–42, with `fd = f(T − τ)`.
+#[inline]
+fn valve_part(y: &[f64], f: f64, fd: f64, p: &[f64], dx: &mut [f64]) {
+    dx[0] = y[1];
+    dx[1] = -2.0 * p[idx::ZETA] * y[1] - (y[0] + p[idx::DELTA]) + y[2] - f + fd;
+    dx[2] = p[idx::BETA] * (p[idx::Q] - (f + fd) / p[idx::PHI]);
+}
+
+/// The net opening force on the disc at the seat: `y3 − y4(0, T) − δ`, with the pipe-inlet
+/// pressure `y4(0, T) = f(T) − f(T − τ)` (Eq 32).
+#[inline]
+fn opening_force(y: &[f64], f: f64, fd: f64, p: &[f64]) -> f64 {
+    y[2] - f + fd - p[idx::DELTA]
+}
+
+/// The vessel–valve–pipe DDAE, Eqs 34–37, with differential states `(y1, y2, y3)`, the
+/// algebraic state f(T) (so `w = (y1, y2, y3, f)`), one delay τ, and parameters
+/// `p = [ζ, δ, β, q, τ, φ]`:
+///
+/// ```text
+/// y1' = y2                                                 (34)
+/// y2' = −2ζ y2 − (y1 + δ) + y3 − f(T) + f(T − τ)           (35)
+/// y3' = β (q − (f(T) + f(T − τ))/φ)                        (36)
+/// 0   = f(T) + f(T − τ) − φ y1 s(y3 − f(T) + f(T − τ))      (37)
+/// ```
+///
+/// `s` is the signed root ([`super::signed_sqrt`]); Eq 37 is solved in closed form by
+/// [`super::pipe_valve_flow`], so it has a real solution for every state. While the valve is
+/// seated there is no valve flow and Eq 37 gives `f(T) = −f(T − τ)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct VesselValvePipe {
+    /// The seat contact law.
+    pub seat: SeatContact,
+}
+
+impl VesselValvePipe {
+    /// A validated parameter vector `[ζ, δ, β, q, τ, φ]`.
+    pub fn parameters(zeta: f64, delta: f64, beta: f64, q: f64, tau: f64, phi: f64) -> Result<[f64; 6], ModelError> {
+        validate_pipe(zeta, delta, beta, q, tau, phi)?;
+        Ok([zeta, delta, beta, q, tau, phi])
+    }
+}
+
+impl Parameterised for VesselValvePipe {
+    fn parameter_names(&self) -> &[&'static str] {
+        &PIPE_NAMES
+    }
+}
+
+impl Delays for VesselValvePipe {
+    fn n_delays(&self) -> usize {
+        1
+    }
+    fn delays(&self, p: &[f64], out: &mut [f64]) {
+        out[0] = p[idx::TAU];
+    }
+}
+
+impl DelayAlgebraicSystem for VesselValvePipe {
+    fn dim_differential(&self) -> usize {
+        3
+    }
+    fn dim_algebraic(&self) -> usize {
+        1
+    }
+
+    fn differential(&self, w: &[f64], wd: &[f64], p: &[f64], dx: &mut [f64]) {
+        valve_part(w, w[3], wd[3], p, dx);
+    }
+
+    fn algebraic(&self, w: &[f64], wd: &[f64], p: &[f64], res: &mut [f64]) {
+        let (f, fd) = (w[3], wd[3]);
+        res[0] = f + fd - p[idx::PHI] * w[0] * signed_sqrt(w[2] - f + fd);
+    }
+
+    fn solve_algebraic(&self, w: &mut [f64], wd: &[f64], p: &[f64]) -> f64 {
+        let fd = wd[3];
+        let g = pipe_valve_flow(p[idx::PHI] * w[0], w[2] + 2.0 * fd);
+        w[3] = g - fd;
+        let mut r = [0.0];
+        self.algebraic(w, wd, p, &mut r);
+        r[0].abs()
+    }
+
+    fn delay_jacobians(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]) {
+        let (zeta, beta, phi) = (p[idx::ZETA], p[idx::BETA], p[idx::PHI]);
+        let u = w[2] - w[3] + wd[3];
+        let sq = signed_sqrt(u);
+        let ds = phi * w[0] * signed_sqrt_d1(u);
+        #[rustfmt::skip]
+        let blocks: [f64; 32] = [
+            // ∂F/∂w(T)
+            0.0, 1.0, 0.0, 0.0,
+            -1.0, -2.0 * zeta, 1.0, -1.0,
+            0.0, 0.0, 0.0, -beta / phi,
+            -phi * sq, 0.0, -ds, 1.0 + ds,
+            // ∂F/∂w(T − τ)
+            0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 1.0,
+            0.0, 0.0, 0.0, -beta / phi,
+            0.0, 0.0, 0.0, 1.0 - ds,
+        ];
+        out[..32].copy_from_slice(&blocks);
+    }
+}
+
+impl Hybrid for VesselValvePipe {
+    fn modes(&self) -> &[&'static str] {
+        &MODE_NAMES
+    }
+    fn initial_mode(&self, x: &[f64], xd: &[f64], p: &[f64]) -> usize {
+        SeatContact::mode_of(x, opening_force(x, x[3], xd[3], p), p[idx::BETA] * p[idx::Q])
+    }
+    fn events(&self, mode: usize) -> &[EventSpec] {
+        if mode == SEATED {
+            &SEATED_EVENTS
+        } else {
+            &FREE_EVENTS
+        }
+    }
+    fn event_value(&self, mode: usize, _event: usize, x: &[f64], xd: &[f64], p: &[f64]) -> f64 {
+        if mode == SEATED {
+            opening_force(x, x[3], xd[3], p)
+        } else {
+            x[0]
+        }
+    }
+    fn reset(&self, mode: usize, _event: usize, x: &mut [f64], xd: &[f64], p: &[f64]) -> usize {
+        if mode == SEATED {
+            FREE
+        } else {
+            let force = opening_force(x, x[3], xd[3], p);
+            self.seat.impact(x, force)
+        }
+    }
+    fn accumulation(&self, mode: usize, _event: usize, x: &mut [f64], xd: &[f64], p: &[f64]) -> Option<usize> {
+        (mode == FREE).then(|| {
+            let force = opening_force(x, x[3], xd[3], p);
+            SeatContact::accumulate(x, force)
+        })
+    }
+}
+
+impl HybridDelayAlgebraic for VesselValvePipe {
+    fn mode_differential(&self, mode: usize, w: &[f64], wd: &[f64], p: &[f64], dx: &mut [f64]) {
+        self.differential(w, wd, p, dx);
+        if mode == SEATED {
+            dx[0] = 0.0;
+            dx[1] = 0.0;
+        }
+    }
+    fn mode_solve_algebraic(&self, mode: usize, w: &mut [f64], wd: &[f64], p: &[f64]) -> f64 {
+        if mode == SEATED {
+            w[3] = -wd[3];
+            0.0
+        } else {
+            self.solve_algebraic(w, wd, p)
+        }
+    }
+}
+
+/// The artificial-stiffness DDE of Eqs 40–43: state `(y1, y2, y3, f)`, one delay τ, parameters
+/// `p = [ζ, δ, β, q, τ, φ, S]`; Eqs 40–42 are Eqs 34–36 and
+///
+/// ```text
+/// f' = S (φ y1 s(y3 − f + f(T − τ)) − f(T − τ) − f)         (43)
+/// ```
+///
+/// relaxes f towards the solution of Eq 37 at rate S. Its equilibrium is that of the DDAE.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct VesselValvePipeStiff {
+    /// The seat contact law.
+    pub seat: SeatContact,
+}
+
+impl VesselValvePipeStiff {
+    /// A validated parameter vector `[ζ, δ, β, q, τ, φ, S]`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn parameters(
+        zeta: f64,
+        delta: f64,
+        beta: f64,
+        q: f64,
+        tau: f64,
+        phi: f64,
+        stiffness: f64,
+    ) -> Result<[f64; 7], ModelError> {
+        validate_pipe(zeta, delta, beta, q, tau, phi)?;
+        require_positive("stiffness", stiffness)?;
+        Ok([zeta, delta, beta, q, tau, phi, stiffness])
+    }
+}
+
+impl Parameterised for VesselValvePipeStiff {
+    fn parameter_names(&self) -> &[&'static str] {
+        &STIFF_NAMES
+    }
+}
+
+impl Delays for VesselValvePipeStiff {
+    fn n_delays(&self) -> usize {
+        1
+    }
+    fn delays(&self, p: &[f64], out: &mut [f64]) {
+        out[0] = p[idx::TAU];
+    }
+}
+
+impl DelayVectorField for VesselValvePipeStiff {
+    fn dim(&self) -> usize {
+        4
+    }
+
+    #[inline]
+    fn rhs(&self, x: &[f64], xd: &[f64], p: &[f64], dx: &mut [f64]) {
+        let (f, fd) = (x[3], xd[3]);
+        valve_part(x, f, fd, p, dx);
+        dx[3] = p[idx::STIFFNESS] * (p[idx::PHI] * x[0] * signed_sqrt(x[2] - f + fd) - fd - f);
+    }
+
+    fn delay_jacobians(&self, x: &[f64], xd: &[f64], p: &[f64], out: &mut [f64]) {
+        let (zeta, beta, phi, st) = (p[idx::ZETA], p[idx::BETA], p[idx::PHI], p[idx::STIFFNESS]);
+        let u = x[2] - x[3] + xd[3];
+        let sq = signed_sqrt(u);
+        let ds = phi * x[0] * signed_sqrt_d1(u);
+        #[rustfmt::skip]
+        let blocks: [f64; 32] = [
+            0.0, 1.0, 0.0, 0.0,
+            -1.0, -2.0 * zeta, 1.0, -1.0,
+            0.0, 0.0, 0.0, -beta / phi,
+            st * phi * sq, 0.0, st * ds, -st * (ds + 1.0),
+            0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 1.0,
+            0.0, 0.0, 0.0, -beta / phi,
+            0.0, 0.0, 0.0, st * (ds - 1.0),
+        ];
+        out[..32].copy_from_slice(&blocks);
+    }
+}
+
+impl Hybrid for VesselValvePipeStiff {
+    fn modes(&self) -> &[&'static str] {
+        &MODE_NAMES
+    }
+    fn initial_mode(&self, x: &[f64], xd: &[f64], p: &[f64]) -> usize {
+        SeatContact::mode_of(x, opening_force(x, x[3], xd[3], p), p[idx::BETA] * p[idx::Q])
+    }
+    fn events(&self, mode: usize) -> &[EventSpec] {
+        if mode == SEATED {
+            &SEATED_EVENTS
+        } else {
+            &FREE_EVENTS
+        }
+    }
+    fn event_value(&self, mode: usize, _event: usize, x: &[f64], xd: &[f64], p: &[f64]) -> f64 {
+        if mode == SEATED {
+            opening_force(x, x[3], xd[3], p)
+        } else {
+            x[0]
+        }
+    }
+    fn reset(&self, mode: usize, _event: usize, x: &mut [f64], xd: &[f64], p: &[f64]) -> usize {
+        if mode == SEATED {
+            FREE
+        } else {
+            let force = opening_force(x, x[3], xd[3], p);
+            self.seat.impact(x, force)
+        }
+    }
+    fn accumulation(&self, mode: usize, _event: usize, x: &mut [f64], xd: &[f64], p: &[f64]) -> Option<usize> {
+        (mode == FREE).then(|| {
+            let force = opening_force(x, x[3], xd[3], p);
+            SeatContact::accumulate(x, force)
+        })
+    }
+}
+
+impl HybridDelayVectorField for VesselValvePipeStiff {
+    fn dim(&self) -> usize {
+        4
+    }
+    fn mode_rhs(&self, mode: usize, x: &[f64], xd: &[f64], p: &[f64], dx: &mut [f64]) {
+        self.rhs(x, xd, p, dx);
+        if mode == SEATED {
+            dx[0] = 0.0;
+            dx[1] = 0.0;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::closed_form::pipe::pipe_equilibrium;
+
+    const P: [f64; 6] = [0.39, 3.0, 7.0, 3.0, 0.25, 48.2];
+
+    #[test]
+    fn equilibrium_is_a_fixed_point_of_both_models() {
+        let e = pipe_equilibrium(P[3], P[1], P[5]).unwrap();
+        let w = [e.valve.y1, 0.0, e.valve.y3, e.f];
+        let (mut dx, mut r) = ([0.0; 3], [0.0]);
+        let m = VesselValvePipe::default();
+        m.differential(&w, &w, &P, &mut dx);
+        m.algebraic(&w, &w, &P, &mut r);
+        assert!(dx.iter().chain(&r).all(|v| v.abs() < 1e-12), "{dx:?} {r:?}");
+        let s = VesselValvePipeStiff::default();
+        let ps = [P[0], P[1], P[2], P[3], P[4], P[5], 1e3];
+        let mut dy = [0.0; 4];
+        s.rhs(&w, &w, &ps, &mut dy);
+        assert!(dy.iter().all(|v| v.abs() < 1e-9), "{dy:?}");
+    }
+
+    #[test]
+    fn analytic_jacobians_match_finite_differences() {
+        let w = [1.3, 0.2, 4.1, 60.0];
+        let wd = [1.0, -0.1, 4.0, 58.0];
+        let m = VesselValvePipe::default();
+        let mut a = [0.0; 32];
+        let mut b = [0.0; 32];
+        m.delay_jacobians(&w, &wd, &P, &mut a);
+        let joint: Vec<f64> = w.iter().chain(&wd).copied().collect();
+        let mut full = vec![0.0; 32];
+        crate::finite_difference::jacobian(|y, o| m.joint_residual(&y[..4], &y[4..], &P, o), &joint, &mut full);
+        crate::delay::split_blocks(&full, 4, 4, 2, &mut b);
+        for (x, y) in a.iter().zip(b) {
+            assert!((x - y).abs() < 1e-6 * x.abs().max(1.0), "{a:?}\n{b:?}");
+        }
+        let s = VesselValvePipeStiff::default();
+        let ps = [P[0], P[1], P[2], P[3], P[4], P[5], 100.0];
+        s.delay_jacobians(&w, &wd, &ps, &mut a);
+        crate::finite_difference::jacobian(|y, o| s.rhs(&y[..4], &y[4..], &ps, o), &joint, &mut full);
+        crate::delay::split_blocks(&full, 4, 4, 2, &mut b);
+        for (x, y) in a.iter().zip(b) {
+            assert!((x - y).abs() < 1e-6 * x.abs().max(1.0));
+        }
+    }
+
+    #[test]
+    fn renewal_equation_is_solved_for_any_history() {
+        let m = VesselValvePipe::default();
+        for fd in [-200.0, -3.0, 0.0, 10.0, 500.0] {
+            for y1 in [0.0, 0.5, 3.0] {
+                let mut w = [y1, 0.0, 4.0, 0.0];
+                let wd = [0.0, 0.0, 0.0, fd];
+                let r = m.solve_algebraic(&mut w, &wd, &P);
+                assert!(w[3].is_finite() && r <= 1e-12 * (1.0 + w[3].abs() + fd.abs()), "fd={fd} y1={y1} r={r}");
+            }
+        }
+        // seated: no valve flow, f(T) = −f(T − τ)
+        let mut w = [0.0, 0.0, 2.0, 5.0];
+        m.mode_solve_algebraic(SEATED, &mut w, &[0.0, 0.0, 0.0, 7.0], &P);
+        assert_eq!(w[3], -7.0);
+    }
+}
