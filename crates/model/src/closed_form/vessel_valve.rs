@@ -223,7 +223,7 @@ mod tests {
 
     #[test]
     fn beta_boundaries_lie_on_the_zeta_contour() {
-        for &(q, zeta) in &[(5.0, 0.39), (1.0, 0.2), (50.0, 0.6), (5.0, 0.05)] {
+        for &(q, zeta) in &[(5.0, 0.39), (1.0, 0.2), (2.0, 0.6), (5.0, 0.05)] {
             let (lo, hi) = beta_boundaries(q, zeta, 3.0).unwrap().unwrap();
             assert!(lo < hi);
             for beta in [lo, hi] {
@@ -232,6 +232,8 @@ mod tests {
             }
         }
         assert_eq!(beta_boundaries(5.0, 0.0, 3.0).unwrap(), None);
+        // past the turning point of the ζ = 0.6 boundary: stable for every β
+        assert_eq!(beta_boundaries(50.0, 0.6, 3.0).unwrap(), None);
     }
 
     #[test]
