@@ -1,1 +1,102 @@
-fn main() {}
+//! `prv`: pressure relief valve stability, charts and reports from the command line.
+//!
+//! Every subcommand prints a table (default), JSON or CSV (`--format`). Errors are one line on
+//! standard error and exit code 2.
+
+mod commands;
+mod error;
+mod output;
+mod plot;
+
+use clap::{Parser, Subcommand};
+use output::Format;
+use std::process::ExitCode;
+
+/// Nonlinear dynamics and safety of direct spring operated pressure relief valves.
+#[derive(Debug, Parser)]
+#[command(name = "prv", version, about, long_about = None)]
+struct Cli {
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table, global = true)]
+    format: Format,
+    /// Dimensionless set pressure δ = p_set / p0 [-] (default 3, or the valve file's value).
+    #[arg(long, global = true, allow_negative_numbers = true)]
+    delta: Option<f64>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// The open-valve equilibrium (Eq 15).
+    Equilibrium(commands::equilibrium::Args),
+    /// Linear stability of the equilibrium (Eqs 17–20).
+    Stability(commands::stability::Args),
+    /// Stability charts over (q, β): PNG, SVG and CSV files.
+    #[command(subcommand)]
+    Chart(commands::chart::Kind),
+    /// A physical valve (TOML) converted to dimensionless parameters and reference scales.
+    Convert(commands::convert::Args),
+}
+
+fn run(cli: Cli) -> Result<String, error::CliError> {
+    let ctx = commands::Context {
+        format: cli.format,
+        delta: cli.delta,
+    };
+    match cli.command {
+        Command::Equilibrium(a) => commands::equilibrium::run(&ctx, a),
+        Command::Stability(a) => commands::stability::run(&ctx, a),
+        Command::Chart(k) => commands::chart::run(&ctx, k),
+        Command::Convert(a) => commands::convert::run(&ctx, a),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                let _ = e.print();
+                return if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                    ExitCode::from(2)
+                } else {
+                    ExitCode::SUCCESS
+                };
+            }
+            // One line: the message up to the usage section, joined.
+            let text = e.to_string();
+            let message: Vec<&str> = text
+                .lines()
+                .take_while(|l| !l.starts_with("Usage:"))
+                .map(|l| l.trim())
+                .filter(|l| !l.is_empty() && !l.starts_with("tip:"))
+                .collect();
+            let message = message.join(" ");
+            eprintln!(
+                "error: {} (see `prv --help`)",
+                message.trim_start_matches("error: ")
+            );
+            return ExitCode::from(2);
+        }
+    };
+    match run(cli) {
+        Ok(text) => {
+            print!("{text}");
+            if !text.ends_with('\n') {
+                println!();
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {}", e.to_string().replace('\n', " "));
+            ExitCode::from(2)
+        }
+    }
+}

@@ -9,15 +9,18 @@
 //! Write `s = √y3*`, `c = y1*/(2√y3*)`, `E = e^{−λτ}`. Linearising Eqs 34–37 with
 //! `y = y* + η e^{λT}`, `f = f* + ψ e^{λT}`, Eq 37 gives `D ψ = φ(s η1 + c η3)` with
 //! `D = 1 + φc + (1 − φc)E`; eliminating ψ and η2 leaves a 2 × 2 system in (η1, η3) whose
-//! determinant is
+//! determinant, multiplied by D², is
 //!
 //! ```text
 //! Δ(λ) = [D(λ² + 2ζλ + 1) + φs(1 − E)]·[λD + βc(1 + E)] + βs(1 + E)·[D − φc(1 − E)].
 //! ```
 //!
-//! For the artificial-stiffness DDE, Eq 43 gives the same with `D` replaced by `D + λ/S`
-//! (so Δ_S → Δ as S → ∞). At τ = 0, `D = 2` and `Δ = 4P(λ)` with P of Eq 18: the pipe
-//! disappears, as it must. Δ is affine in β, `Δ = A(λ) + βB(λ)`, so on the imaginary axis
+//! The characteristic function is `χ(λ) = Δ(λ)/D(λ)`: it is proportional to the determinant of
+//! the characteristic matrix `λ·diag(1,1,1,0) − A₀ − A₁e^{−λτ}` (checked in the tests), whereas
+//! Δ alone would add the zeros of D, which are not roots. For the artificial-stiffness DDE,
+//! Eq 43 gives the same with `D` replaced by `D + λ/S` (so χ_S → χ as S → ∞). At τ = 0, `D = 2`
+//! and `χ = 2P(λ)` with P of Eq 18: the pipe disappears, as it must. Δ is affine in β,
+//! `Δ = A(λ) + βB(λ)`, so on the imaginary axis
 //! `β_cr = −A(iω)/B(iω)` wherever that quotient is real. This holds at the two delay-independent
 //! frequencies ω₁,₂ of Eq 39, and `−Re A(iω)/B(iω)` there equals the printed Eq 56; both facts
 //! are checked in the tests (to 1e-12 over τ ∈ [0, 2], q ∈ {3, 5, 10}), so Eqs 39 and 56 are
@@ -80,9 +83,14 @@ impl PipeLinearisation {
         })
     }
 
-    /// The two parts of `Δ(λ) = A(λ) + βB(λ)`; `stiffness = None` for the DDAE, `Some(S)` for
-    /// the artificial-stiffness DDE.
-    pub fn characteristic_parts(&self, lambda: Complex64, tau: f64, stiffness: Option<f64>) -> (Complex64, Complex64) {
+    /// The two parts of `Δ(λ) = A(λ) + βB(λ)` and the divisor D(λ) (see the module docs);
+    /// `stiffness = None` for the DDAE, `Some(S)` for the artificial-stiffness DDE.
+    pub fn characteristic_parts(
+        &self,
+        lambda: Complex64,
+        tau: f64,
+        stiffness: Option<f64>,
+    ) -> (Complex64, Complex64, Complex64) {
         let (phi, s, c, zeta) = (self.phi, self.s, self.c, self.zeta);
         let e = (-lambda * tau).exp();
         let mut d = (1.0 + phi * c) + (1.0 - phi * c) * e;
@@ -92,14 +100,20 @@ impl PipeLinearisation {
         let k = d * (lambda * lambda + 2.0 * zeta * lambda + 1.0) + phi * s * (1.0 - e);
         let a = k * lambda * d;
         let b = k * c * (1.0 + e) + s * (1.0 + e) * (d - phi * c * (1.0 - e));
-        (a, b)
+        (a, b, d)
     }
 
-    /// The characteristic function Δ(λ) of the linearised DDAE (Eqs 34–37), or of the
-    /// artificial-stiffness DDE (Eqs 40–43) when `stiffness` is given (see the module docs).
-    pub fn characteristic_function(&self, lambda: Complex64, beta: f64, tau: f64, stiffness: Option<f64>) -> Complex64 {
-        let (a, b) = self.characteristic_parts(lambda, tau, stiffness);
-        a + beta * b
+    /// The characteristic function χ(λ) = Δ(λ)/D(λ) of the linearised DDAE (Eqs 34–37), or of
+    /// the artificial-stiffness DDE (Eqs 40–43) when `stiffness` is given (see the module docs).
+    pub fn characteristic_function(
+        &self,
+        lambda: Complex64,
+        beta: f64,
+        tau: f64,
+        stiffness: Option<f64>,
+    ) -> Complex64 {
+        let (a, b, d) = self.characteristic_parts(lambda, tau, stiffness);
+        (a + beta * b) / d
     }
 
     /// The critical frequencies ω₁ < ω₂ of Eq 39 (delay independent).
@@ -131,7 +145,9 @@ impl PipeLinearisation {
         let (phi, s, c, zeta) = (self.phi, self.s, self.c, self.zeta);
         let (sn, cs) = (omega * tau).sin_cos();
         let w2m1 = omega * omega - 1.0;
-        let num = (1.0 - phi * c) * (w2m1 * sn + 2.0 * zeta * omega * (cs - 1.0)) + 4.0 * zeta * omega + phi * s * sn;
+        let num = (1.0 - phi * c) * (w2m1 * sn + 2.0 * zeta * omega * (cs - 1.0))
+            + 4.0 * zeta * omega
+            + phi * s * sn;
         let den = c * (-w2m1 * (cs + 1.0) + 2.0 * zeta * omega * sn) + s * (1.0 + cs);
         let beta = omega * num / den;
         if !beta.is_finite() || den.abs() <= 1e-300 {
@@ -156,7 +172,7 @@ mod tests {
         for lam in [Complex64::new(0.3, 1.1), Complex64::new(-2.0, 0.5)] {
             let p = ((lam + a2) * lam + a1) * lam + a0;
             let d = lin.characteristic_function(lam, 2.0, 0.0, None);
-            assert!((d - 4.0 * p).norm() < 1e-12 * p.norm());
+            assert!((d - 2.0 * p).norm() < 1e-12 * p.norm());
         }
     }
 
@@ -167,9 +183,12 @@ mod tests {
             for w in lin.critical_frequencies().unwrap() {
                 for k in 0..=40 {
                     let tau = 0.05 * k as f64;
-                    let (a, b) = lin.characteristic_parts(Complex64::new(0.0, w), tau, None);
+                    let (a, b, _) = lin.characteristic_parts(Complex64::new(0.0, w), tau, None);
                     let ratio = -a / b;
-                    assert!(ratio.im.abs() < 1e-10 * ratio.norm().max(1.0), "q={q} tau={tau} {ratio}");
+                    assert!(
+                        ratio.im.abs() < 1e-10 * ratio.norm().max(1.0),
+                        "q={q} tau={tau} {ratio}"
+                    );
                 }
             }
         }

@@ -1,0 +1,125 @@
+//! The linear stability charts of the vessel–valve system: the map of ζ_min(q, β) (Fig 3), the
+//! stability chart at fixed ζ (Fig 2b) and its boundary curves.
+
+use crate::axis::Axis;
+use crate::error::AnalysisError;
+use prv_model::closed_form::vessel_valve::{beta_boundaries, Linearisation};
+use prv_model::error::{require_non_negative, require_positive};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Values on a (q, β) grid: `values[j * q.len() + i]` belongs to `(q[i], beta[j])`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Map2D {
+    /// Flow-rate values q (x axis).
+    pub q: Vec<f64>,
+    /// Stiffness values β (y axis).
+    pub beta: Vec<f64>,
+    /// The mapped quantity, row by row in β.
+    pub values: Vec<f64>,
+}
+
+impl Map2D {
+    /// The value at `(q[i], beta[j])`.
+    pub fn at(&self, i: usize, j: usize) -> f64 {
+        self.values[j * self.q.len() + i]
+    }
+
+    fn compute<F>(q: &Axis, beta: &Axis, f: F) -> Result<Self, AnalysisError>
+    where
+        F: Fn(f64, f64) -> Result<f64, AnalysisError> + Sync,
+    {
+        let qs = q.values();
+        let bs = beta.values();
+        let rows: Result<Vec<Vec<f64>>, AnalysisError> = bs
+            .par_iter()
+            .map(|&b| qs.iter().map(|&qq| f(qq, b)).collect())
+            .collect();
+        Ok(Map2D {
+            values: rows?.concat(),
+            q: qs,
+            beta: bs,
+        })
+    }
+}
+
+/// ζ_min(q, β) (Eq 20) over the grid, at set pressure δ: the Fig 3 map.
+pub fn zeta_min_map(q: &Axis, beta: &Axis, delta: f64) -> Result<Map2D, AnalysisError> {
+    require_positive("q (lower bound)", q.min)?;
+    require_positive("beta (lower bound)", beta.min)?;
+    require_positive("delta", delta)?;
+    Map2D::compute(q, beta, |qq, b| {
+        Ok(Linearisation::new(qq, b, delta)?.zeta_min())
+    })
+}
+
+/// The stability margin `ζ − ζ_min(q, β)` over the grid: positive where the equilibrium is
+/// stable (H₂ > 0), negative where it is unstable (Fig 2b).
+pub fn stability_map(q: &Axis, beta: &Axis, zeta: f64, delta: f64) -> Result<Map2D, AnalysisError> {
+    require_non_negative("zeta", zeta)?;
+    let z = zeta_min_map(q, beta, delta)?;
+    Ok(Map2D {
+        values: z.values.iter().map(|zm| zeta - zm).collect(),
+        ..z
+    })
+}
+
+/// A point of the stability boundary at fixed ζ: the two critical stiffnesses at flow rate q
+/// (see [`beta_boundaries`]), absent past the turning point of the boundary.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BoundaryPoint {
+    /// Flow rate q.
+    pub q: f64,
+    /// Lower critical stiffness β₁ (upper edge of the large-vessel domain S_V∞).
+    pub beta_lower: Option<f64>,
+    /// Upper critical stiffness β₂ (lower edge of the small-vessel domain S_V0).
+    pub beta_upper: Option<f64>,
+}
+
+/// The stability boundary ζ_min(q, β) = ζ sampled at the q values of `q`.
+pub fn stability_boundary(
+    q: &Axis,
+    zeta: f64,
+    delta: f64,
+) -> Result<Vec<BoundaryPoint>, AnalysisError> {
+    require_positive("q (lower bound)", q.min)?;
+    q.values()
+        .into_iter()
+        .map(|qq| {
+            let b = beta_boundaries(qq, zeta, delta)?;
+            Ok(BoundaryPoint {
+                q: qq,
+                beta_lower: b.map(|x| x.0),
+                beta_upper: b.map(|x| x.1),
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use prv_model::closed_form::vessel_valve::zeta_min;
+
+    #[test]
+    fn maps_agree_with_pointwise_closed_forms() {
+        let q = Axis::new("q", 0.5, 20.0, 7, false).unwrap();
+        let b = Axis::new("beta", 0.01, 100.0, 5, true).unwrap();
+        let m = zeta_min_map(&q, &b, 3.0).unwrap();
+        let s = stability_map(&q, &b, 0.39, 3.0).unwrap();
+        for j in 0..5 {
+            for i in 0..7 {
+                let z = zeta_min(m.q[i], m.beta[j], 3.0).unwrap();
+                assert_eq!(m.at(i, j), z);
+                assert_eq!(s.at(i, j) > 0.0, z < 0.39);
+            }
+        }
+        let bd = stability_boundary(&q, 0.39, 3.0).unwrap();
+        for p in bd.iter() {
+            if let Some(lo) = p.beta_lower {
+                assert!((zeta_min(p.q, lo, 3.0).unwrap() - 0.39).abs() < 1e-12);
+            }
+        }
+        assert!(zeta_min_map(&Axis::new("q", -1.0, 1.0, 3, false).unwrap(), &b, 3.0).is_err());
+    }
+}

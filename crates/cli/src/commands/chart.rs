@@ -1,0 +1,348 @@
+//! `prv chart …`: the (q, β) charts of the paper's Figs 2b and 3, as CSV, PNG and SVG.
+
+use super::{ensure_dir, file, load_valve, Context};
+use crate::error::CliError;
+use crate::output::{object, render};
+use crate::plot::{CellColours, Curve, Heatmap};
+use plotters::style::RGBColor;
+use prv_analysis::{stability_boundary, stability_map, zeta_min_map, Axis, Map2D};
+use prv_model::PhysicalValve;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+/// The chart kinds.
+#[derive(Debug, clap::Subcommand)]
+pub enum Kind {
+    /// Minimal damping ratio ζ_min(q, β) (Eq 20; Fig 3), with ζ contours.
+    ZetaMin(ZetaMinArgs),
+    /// Stable and unstable domains at fixed ζ (Fig 2b), with the boundary ζ_min = ζ.
+    Stability(StabilityArgs),
+    /// The paper's charts for the built-in (or given) valve: Fig 2b at ζ = 0.6 and 0.2, Fig 3.
+    Paper(PaperArgs),
+}
+
+/// The grid options shared by the chart kinds.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Grid {
+    /// Flow-rate axis A:B:N (q from A to B in N points) [-].
+    #[arg(long = "q", default_value = "0.1:20:200")]
+    q: String,
+    /// Stiffness axis A:B:N [-].
+    #[arg(long = "beta", default_value = "0.1:15:150")]
+    beta: String,
+    /// Logarithmic β axis.
+    #[arg(long)]
+    log_beta: bool,
+    /// Output folder for the CSV, PNG and SVG files.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Valve description (TOML): its δ is used and its operating point (q, β) is marked.
+    #[arg(long)]
+    config: Option<PathBuf>,
+}
+
+/// Arguments of `prv chart zeta-min`.
+#[derive(Debug, clap::Args)]
+pub struct ZetaMinArgs {
+    #[command(flatten)]
+    grid: Grid,
+    /// Damping levels whose contours ζ_min = ζ are drawn (comma separated).
+    #[arg(
+        long,
+        default_value = "0.3,0.39",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
+    levels: Vec<f64>,
+}
+
+/// Arguments of `prv chart stability`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct StabilityArgs {
+    #[command(flatten)]
+    grid: Grid,
+    /// Damping ratio ζ [-].
+    #[arg(long)]
+    zeta: f64,
+}
+
+/// Arguments of `prv chart paper`.
+#[derive(Debug, clap::Args)]
+pub struct PaperArgs {
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Valve description (TOML). Default: the built-in valve.
+    #[arg(long)]
+    config: Option<PathBuf>,
+}
+
+const GREEN: RGBColor = RGBColor(140, 205, 140);
+const RED: RGBColor = RGBColor(235, 140, 130);
+const CURVE_COLOURS: [RGBColor; 4] = [
+    RGBColor(0, 0, 0),
+    RGBColor(200, 30, 30),
+    RGBColor(30, 30, 200),
+    RGBColor(230, 140, 0),
+];
+
+/// The valve's operating point, if a valve is given.
+fn marker(valve: Option<&PhysicalValve>) -> Result<Option<(f64, f64, String)>, CliError> {
+    Ok(match valve {
+        Some(v) => {
+            let d = v.dimensionless()?;
+            Some((
+                d.q,
+                d.beta,
+                format!("valve (q = {:.3}, β = {:.3})", d.q, d.beta),
+            ))
+        }
+        None => None,
+    })
+}
+
+/// The boundary ζ_min = ζ as curves (lower and upper branches, joined at the turning point).
+fn boundary_curves(
+    q: &Axis,
+    zeta: f64,
+    delta: f64,
+    color: RGBColor,
+    label: &str,
+) -> Result<Vec<Curve>, CliError> {
+    let fine = Axis::new("--q", q.min, q.max, (4 * q.n).max(400), false)?;
+    let pts = stability_boundary(&fine, zeta, delta)?;
+    let lower: Vec<(f64, f64)> = pts
+        .iter()
+        .filter_map(|p| p.beta_lower.map(|b| (p.q, b)))
+        .collect();
+    let upper: Vec<(f64, f64)> = pts
+        .iter()
+        .filter_map(|p| p.beta_upper.map(|b| (p.q, b)))
+        .collect();
+    // Where the branches meet at a turning point inside the window they form one curve (along
+    // the lower branch and back along the upper one); otherwise they are drawn apart.
+    let meets = lower.last().is_some_and(|l| l.0 < fine.max);
+    let mut curves = Vec::new();
+    if meets {
+        let mut line = lower;
+        line.extend(upper.into_iter().rev());
+        curves.push(line);
+    } else {
+        curves.extend([lower, upper].into_iter().filter(|c| !c.is_empty()));
+    }
+    Ok(curves
+        .into_iter()
+        .enumerate()
+        .map(|(k, points)| Curve {
+            label: if k == 0 {
+                label.to_string()
+            } else {
+                String::new()
+            },
+            points,
+            color,
+        })
+        .collect())
+}
+
+fn write_csv(
+    path: &Path,
+    map: &Map2D,
+    value_name: &str,
+    with_stable: bool,
+) -> Result<(), CliError> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| CliError::io(path, e))?;
+    let mut header = vec!["q", "beta", value_name];
+    if with_stable {
+        header.push("stable");
+    }
+    w.write_record(&header).map_err(|e| CliError::io(path, e))?;
+    for (j, b) in map.beta.iter().enumerate() {
+        for (i, q) in map.q.iter().enumerate() {
+            let v = map.at(i, j);
+            let mut rec = vec![
+                format!("{q:.12e}"),
+                format!("{b:.12e}"),
+                format!("{v:.12e}"),
+            ];
+            if with_stable {
+                rec.push((v > 0.0).to_string());
+            }
+            w.write_record(&rec).map_err(|e| CliError::io(path, e))?;
+        }
+    }
+    w.flush().map_err(|e| CliError::io(path, e))
+}
+
+fn files_json(dir: &Path, name: &str) -> Value {
+    json!(["csv", "png", "svg"]
+        .iter()
+        .map(|e| file(dir, name, e).display().to_string())
+        .collect::<Vec<_>>())
+}
+
+fn zeta_min_chart(
+    q: &Axis,
+    beta: &Axis,
+    delta: f64,
+    levels: &[f64],
+    dir: &Path,
+    valve: Option<&PhysicalValve>,
+) -> Result<Value, CliError> {
+    let map = zeta_min_map(q, beta, delta)?;
+    let name = "zeta_min";
+    ensure_dir(dir)?;
+    write_csv(&file(dir, name, "csv"), &map, "zeta_min", false)?;
+    let mut curves = Vec::new();
+    for (k, &z) in levels.iter().enumerate() {
+        curves.extend(boundary_curves(
+            q,
+            z,
+            delta,
+            CURVE_COLOURS[k % 4],
+            &format!("ζ_min = {z}"),
+        )?);
+    }
+    Heatmap {
+        title: format!("Minimal damping ratio ζ_min(q, β), δ = {delta} (saturated at 1)"),
+        map: &map,
+        log_beta: beta.log,
+        colours: CellColours::Continuous {
+            label: "ζ_min [-]".into(),
+            min: 0.0,
+            max: 1.0,
+        },
+        curves,
+        marker: marker(valve)?,
+    }
+    .save(&file(dir, name, "png"), &file(dir, name, "svg"))?;
+    let (lo, hi) = map
+        .values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    Ok(object([
+        ("chart", json!(name)),
+        ("delta", json!(delta)),
+        ("grid", json!({"q": q, "beta": beta})),
+        ("zeta_min_range", json!([lo, hi])),
+        ("files", files_json(dir, name)),
+    ]))
+}
+
+fn stability_chart(
+    q: &Axis,
+    beta: &Axis,
+    zeta: f64,
+    delta: f64,
+    dir: &Path,
+    valve: Option<&PhysicalValve>,
+) -> Result<Value, CliError> {
+    let map = stability_map(q, beta, zeta, delta)?;
+    let name = format!("stability_zeta_{zeta}");
+    ensure_dir(dir)?;
+    write_csv(
+        &file(dir, &name, "csv"),
+        &map,
+        "margin_zeta_minus_zeta_min",
+        true,
+    )?;
+    Heatmap {
+        title: format!("Linear stability at ζ = {zeta}, δ = {delta}"),
+        map: &map,
+        log_beta: beta.log,
+        colours: CellColours::Sign {
+            positive: ("stable".into(), GREEN),
+            negative: ("unstable".into(), RED),
+        },
+        curves: boundary_curves(
+            q,
+            zeta,
+            delta,
+            CURVE_COLOURS[0],
+            &format!("boundary ζ_min(q, β) = {zeta}"),
+        )?,
+        marker: marker(valve)?,
+    }
+    .save(&file(dir, &name, "png"), &file(dir, &name, "svg"))?;
+    let stable = map.values.iter().filter(|v| **v > 0.0).count();
+    Ok(object([
+        ("chart", json!(name)),
+        ("zeta", json!(zeta)),
+        ("delta", json!(delta)),
+        ("grid", json!({"q": q, "beta": beta})),
+        (
+            "stable_fraction",
+            json!(stable as f64 / map.values.len() as f64),
+        ),
+        ("files", files_json(dir, &name)),
+    ]))
+}
+
+fn axes(g: &Grid) -> Result<(Axis, Axis), CliError> {
+    Ok((
+        Axis::parse("--q", &g.q, false)?,
+        Axis::parse("--beta", &g.beta, g.log_beta)?,
+    ))
+}
+
+/// Runs `prv chart …`.
+pub fn run(ctx: &Context, kind: Kind) -> Result<String, CliError> {
+    match kind {
+        Kind::ZetaMin(a) => {
+            let valve = a
+                .grid
+                .config
+                .as_deref()
+                .map(|p| load_valve(Some(p)))
+                .transpose()?;
+            let delta = ctx.delta(valve.as_ref())?;
+            let (q, beta) = axes(&a.grid)?;
+            let v = zeta_min_chart(&q, &beta, delta, &a.levels, &a.grid.out, valve.as_ref())?;
+            Ok(render(&v, ctx.format, "Chart of ζ_min written"))
+        }
+        Kind::Stability(a) => {
+            let valve = a
+                .grid
+                .config
+                .as_deref()
+                .map(|p| load_valve(Some(p)))
+                .transpose()?;
+            let delta = ctx.delta(valve.as_ref())?;
+            let (q, beta) = axes(&a.grid)?;
+            let v = stability_chart(&q, &beta, a.zeta, delta, &a.grid.out, valve.as_ref())?;
+            Ok(render(&v, ctx.format, "Stability chart written"))
+        }
+        Kind::Paper(a) => {
+            let valve = load_valve(a.config.as_deref())?;
+            let delta = ctx.delta(Some(&valve))?;
+            let d = valve.dimensionless()?;
+            let q = Axis::new("--q", 0.1, 20.0, 200, false)?;
+            let lin_beta = Axis::new("--beta", 0.1, 15.0, 150, false)?;
+            let log_beta = Axis::new("--beta", 1e-3, 1e3, 150, true)?;
+            let charts = vec![
+                stability_chart(&q, &lin_beta, 0.6, delta, &a.out, Some(&valve))?,
+                stability_chart(&q, &log_beta, 0.2, delta, &a.out, Some(&valve))?,
+                zeta_min_chart(&q, &lin_beta, delta, &[0.3, 0.39], &a.out, Some(&valve))?,
+            ];
+            let s =
+                prv_model::closed_form::vessel_valve::linear_stability(d.q, d.beta, d.zeta, delta)?;
+            let v = object([
+                (
+                    "valve",
+                    json!({"zeta": d.zeta, "delta": delta, "beta": d.beta, "q": d.q,
+                           "zeta_min": s.zeta_min, "linearly_stable": s.stable}),
+                ),
+                ("charts", json!(charts)),
+            ]);
+            Ok(render(
+                &v,
+                ctx.format,
+                "The paper's stability charts (Figs 2b and 3) for the valve",
+            ))
+        }
+    }
+}

@@ -1,0 +1,31 @@
+//! `prv equilibrium --q Q`: the open-valve equilibrium of Eq 15.
+
+use super::Context;
+use crate::error::CliError;
+use crate::output::{object, render};
+use serde_json::json;
+
+/// Arguments of `prv equilibrium`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// Dimensionless inlet flow rate q = Q_in / Q_ref [-] (> 0).
+    #[arg(long)]
+    q: f64,
+}
+
+/// Runs the command.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    let e = prv_model::closed_form::vessel_valve::equilibrium(a.q, delta)?;
+    let v = object([
+        ("y1", json!(e.y1)),
+        ("y2", json!(e.y2)),
+        ("y3", json!(e.y3)),
+    ]);
+    Ok(render(
+        &v,
+        ctx.format,
+        &format!("Equilibrium at q = {}, δ = {delta} (y1 lift, y2 velocity, y3 vessel pressure; dimensionless)", a.q),
+    ))
+}

@@ -1,0 +1,47 @@
+//! `prv stability --q Q --beta B --zeta Z`: linear stability by Eqs 17–20.
+
+use super::Context;
+use crate::error::CliError;
+use crate::output::{object, render};
+use serde_json::json;
+
+/// Arguments of `prv stability`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// Dimensionless inlet flow rate q [-] (> 0).
+    #[arg(long)]
+    q: f64,
+    /// Dimensionless system stiffness β [-] (> 0).
+    #[arg(long)]
+    beta: f64,
+    /// Damping ratio ζ [-] (≥ 0).
+    #[arg(long)]
+    zeta: f64,
+}
+
+/// Runs the command.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    let s = prv_model::closed_form::vessel_valve::linear_stability(a.q, a.beta, a.zeta, delta)?;
+    let eig: Vec<_> = s
+        .eigenvalues
+        .iter()
+        .map(|l| json!({"re": l.re, "im": l.im}))
+        .collect();
+    let v = object([
+        ("eigenvalues", json!(eig)),
+        ("h2", json!(s.h2)),
+        ("zeta_min", json!(s.zeta_min)),
+        ("omega", json!(s.omega)),
+        ("stable", json!(s.stable)),
+    ]);
+    Ok(render(
+        &v,
+        ctx.format,
+        &format!(
+            "Linear stability at q = {}, β = {}, ζ = {}, δ = {delta} (eigenvalues and ω dimensionless: multiply by ω_n for rad/s)",
+            a.q, a.beta, a.zeta
+        ),
+    ))
+}

@@ -1,0 +1,286 @@
+//! Figures: (q, β) heat maps with boundary curves, as PNG and SVG (plotters).
+//!
+//! Text in PNG files is rendered with the bundled DejaVu Sans (no system fonts needed); SVG files
+//! carry text as text. A logarithmic β axis is drawn in log₁₀ coordinates with the labels shown
+//! as β values.
+
+use crate::error::CliError;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::{register_font, FontStyle};
+use prv_analysis::Map2D;
+use std::path::Path;
+use std::sync::Once;
+
+static FONT: Once = Once::new();
+
+fn ensure_font() {
+    FONT.call_once(|| {
+        // The bundled font is valid; a failure here would only leave PNG text unrendered.
+        let _ = register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            include_bytes!("../assets/DejaVuSans.ttf"),
+        );
+    });
+}
+
+/// A curve drawn over the map.
+pub struct Curve {
+    /// Legend label (empty: not in the legend).
+    pub label: String,
+    /// Points (q, β), in data coordinates; breaks where the curve does not exist are separate curves.
+    pub points: Vec<(f64, f64)>,
+    /// Line colour.
+    pub color: RGBColor,
+}
+
+/// How map values become cell colours.
+pub enum CellColours {
+    /// A continuous colour scale from `min` to `max`; values at or above `max` are white
+    /// (saturated, as the paper's Fig 3), with a colour bar labelled `label`.
+    Continuous {
+        /// Colour-bar label.
+        label: String,
+        /// Lower end of the scale.
+        min: f64,
+        /// Upper end (saturation).
+        max: f64,
+    },
+    /// Two classes by sign: positive and negative values.
+    Sign {
+        /// Legend label and colour of positive values.
+        positive: (String, RGBColor),
+        /// Legend label and colour of negative values.
+        negative: (String, RGBColor),
+    },
+}
+
+/// A heat map over (q, β) with curves and an optional marked point.
+pub struct Heatmap<'a> {
+    /// Caption.
+    pub title: String,
+    /// The data.
+    pub map: &'a Map2D,
+    /// Logarithmic β axis.
+    pub log_beta: bool,
+    /// Colouring.
+    pub colours: CellColours,
+    /// Curves over the map.
+    pub curves: Vec<Curve>,
+    /// A marked point (q, β, label), e.g. the valve's operating point.
+    pub marker: Option<(f64, f64, String)>,
+}
+
+/// Viridis colour map at t ∈ [0, 1] (piecewise linear through nine anchors).
+pub fn viridis(t: f64) -> RGBColor {
+    const A: [(u8, u8, u8); 9] = [
+        (68, 1, 84),
+        (71, 44, 122),
+        (59, 81, 139),
+        (44, 113, 142),
+        (33, 144, 141),
+        (39, 173, 129),
+        (92, 200, 99),
+        (170, 220, 50),
+        (253, 231, 37),
+    ];
+    let t = t.clamp(0.0, 1.0) * 8.0;
+    let i = (t.floor() as usize).min(7);
+    let f = t - i as f64;
+    let mix = |a: u8, b: u8| (a as f64 + f * (b as f64 - a as f64)).round() as u8;
+    RGBColor(
+        mix(A[i].0, A[i + 1].0),
+        mix(A[i].1, A[i + 1].1),
+        mix(A[i].2, A[i + 1].2),
+    )
+}
+
+impl Heatmap<'_> {
+    fn y(&self, beta: f64) -> f64 {
+        if self.log_beta {
+            beta.log10()
+        } else {
+            beta
+        }
+    }
+
+    fn colour(&self, v: f64) -> RGBColor {
+        match &self.colours {
+            CellColours::Continuous { min, max, .. } => {
+                if !v.is_finite() || v >= *max {
+                    WHITE
+                } else {
+                    viridis((v - min) / (max - min))
+                }
+            }
+            CellColours::Sign { positive, negative } => {
+                if v > 0.0 {
+                    positive.1
+                } else {
+                    negative.1
+                }
+            }
+        }
+    }
+
+    /// Cell edges: midpoints between grid values, extended by half a cell at the ends.
+    fn edges(values: &[f64]) -> Vec<f64> {
+        let n = values.len();
+        let mut e = Vec::with_capacity(n + 1);
+        e.push(values[0] - 0.5 * (values[1] - values[0]));
+        for w in values.windows(2) {
+            e.push(0.5 * (w[0] + w[1]));
+        }
+        e.push(values[n - 1] + 0.5 * (values[n - 1] - values[n - 2]));
+        e
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        root.fill(&WHITE).map_err(err)?;
+        let (w, _) = root.dim_in_pixel();
+        let (main, bar) = root.split_horizontally(w.saturating_sub(120));
+        let ys: Vec<f64> = self.map.beta.iter().map(|b| self.y(*b)).collect();
+        let xe = Self::edges(&self.map.q);
+        let ye = Self::edges(&ys);
+        let (x0, x1) = (self.map.q[0], *self.map.q.last().unwrap_or(&1.0));
+        let (y0, y1) = (ys[0], *ys.last().unwrap_or(&1.0));
+        let log = self.log_beta;
+        let mut chart = ChartBuilder::on(&main)
+            .caption(&self.title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(err)?;
+        let fmt_y = move |y: &f64| {
+            let v = if log { 10f64.powf(*y) } else { *y };
+            format!("{}", (v * 1e4).round() / 1e4)
+        };
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("dimensionless flow rate q [-]")
+            .y_desc(if log {
+                "dimensionless stiffness β [-] (log scale)"
+            } else {
+                "dimensionless stiffness β [-]"
+            })
+            .y_label_formatter(&fmt_y)
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .draw()
+            .map_err(err)?;
+        let nq = self.map.q.len();
+        let cells = (0..ys.len()).flat_map(|j| (0..nq).map(move |i| (i, j)));
+        chart
+            .draw_series(cells.map(|(i, j)| {
+                let c = self.colour(self.map.at(i, j));
+                Rectangle::new(
+                    [
+                        (xe[i].max(x0), ye[j].max(y0)),
+                        (xe[i + 1].min(x1), ye[j + 1].min(y1)),
+                    ],
+                    c.filled(),
+                )
+            }))
+            .map_err(err)?;
+        if let CellColours::Sign { positive, negative } = &self.colours {
+            for (label, colour) in [positive, negative] {
+                let c = *colour;
+                chart
+                    .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
+                    .map_err(err)?
+                    .label(label.as_str())
+                    .legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 6), (x + 16, y + 6)], c.filled())
+                    });
+            }
+        }
+        for curve in &self.curves {
+            let c = curve.color;
+            let pts: Vec<(f64, f64)> = curve
+                .points
+                .iter()
+                .map(|&(q, b)| (q, self.y(b)))
+                .filter(|p| p.1 >= y0 && p.1 <= y1)
+                .collect();
+            let series = chart
+                .draw_series(LineSeries::new(pts, c.stroke_width(3)))
+                .map_err(err)?;
+            if !curve.label.is_empty() {
+                series.label(curve.label.as_str()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(3))
+                });
+            }
+        }
+        if let Some((q, b, label)) = &self.marker {
+            let p = (*q, self.y(*b));
+            chart
+                .draw_series(std::iter::once(Circle::new(p, 7, BLACK.stroke_width(3))))
+                .map_err(err)?
+                .label(label.as_str())
+                .legend(|(x, y)| Circle::new((x + 8, y), 5, BLACK.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 15))
+            .position(SeriesLabelPosition::UpperLeft)
+            .draw()
+            .map_err(err)?;
+        if let CellColours::Continuous { label, min, max } = &self.colours {
+            let mut cb = ChartBuilder::on(&bar)
+                .margin_top(50)
+                .margin_bottom(60)
+                .margin_right(10)
+                .y_label_area_size(0)
+                .right_y_label_area_size(60)
+                .build_cartesian_2d(0.0..1.0, *min..*max)
+                .map_err(err)?;
+            cb.configure_mesh()
+                .disable_mesh()
+                .disable_x_axis()
+                .y_desc(label.as_str())
+                .label_style(("sans-serif", 14))
+                .axis_desc_style(("sans-serif", 15))
+                .draw()
+                .map_err(err)?;
+            let n = 200;
+            cb.draw_series((0..n).map(|k| {
+                let a = min + (max - min) * k as f64 / n as f64;
+                let b = min + (max - min) * (k + 1) as f64 / n as f64;
+                Rectangle::new(
+                    [(0.0, a), (1.0, b)],
+                    viridis((a - min) / (max - min)).filled(),
+                )
+            }))
+            .map_err(err)?;
+        }
+        root.present().map_err(err)?;
+        Ok(())
+    }
+
+    /// Writes the figure as PNG and SVG.
+    pub fn save(&self, png: &Path, svg: &Path) -> Result<(), CliError> {
+        ensure_font();
+        let size = (1000, 720);
+        {
+            let root = BitMapBackend::new(png, size).into_drawing_area();
+            self.draw(&root).map_err(|reason| CliError::Plot {
+                path: png.display().to_string(),
+                reason,
+            })?;
+        }
+        let root = SVGBackend::new(svg, size).into_drawing_area();
+        self.draw(&root).map_err(|reason| CliError::Plot {
+            path: svg.display().to_string(),
+            reason,
+        })
+    }
+}
