@@ -4,7 +4,7 @@
 use nalgebra::Matrix3;
 use proptest::prelude::*;
 use prv::model::closed_form::vessel_valve::{
-    beta_boundaries, equilibrium, linear_stability, zeta_min, Linearisation,
+    beta_boundaries, boundary_turning_point, equilibrium, linear_stability, zeta_min, Linearisation,
 };
 
 /// Eigenvalues of the Jacobian of Eq 17 by nalgebra's real Schur decomposition (independent of
@@ -102,6 +102,27 @@ fn low_damping_has_two_separate_stable_domains() {
     let hi_small_q = beta_boundaries(1.0, 0.2, 3.0).unwrap().unwrap().1;
     let hi_large_q = beta_boundaries(20.0, 0.2, 3.0).unwrap().unwrap().1;
     assert!(hi_small_q > 50.0 && hi_large_q < hi_small_q);
-    // the boundary turns back beyond the window: somewhere above q = 100 it no longer exists
-    assert!(beta_boundaries(1e5, 0.2, 3.0).unwrap().is_none());
+    // The paper puts the turning point beyond q = 100; in fact the ζ = 0.2 boundary never turns
+    // (that needs 2ζ(1 + ζ) > 1): the domains stay separate at any flow rate.
+    assert_eq!(boundary_turning_point(0.2, 3.0).unwrap(), None);
+    for q in [1e3, 1e5, 1e6] {
+        assert!(beta_boundaries(q, 0.2, 3.0).unwrap().is_some());
+    }
+}
+
+#[test]
+fn high_damping_boundary_turns_where_the_closed_form_says() {
+    // Fig 2b, ζ = 0.6: the boundary turns inside the window; above the turning point every β is stable.
+    let qt = boundary_turning_point(0.6, 3.0).unwrap().unwrap();
+    assert!(qt > 1.0 && qt < 20.0, "{qt}");
+    assert!(beta_boundaries(qt * (1.0 - 1e-6), 0.6, 3.0)
+        .unwrap()
+        .is_some());
+    assert!(beta_boundaries(qt * (1.0 + 1e-6), 0.6, 3.0)
+        .unwrap()
+        .is_none());
+    let (lo, hi) = beta_boundaries(qt * (1.0 - 1e-9), 0.6, 3.0)
+        .unwrap()
+        .unwrap();
+    assert!((hi - lo) / lo < 1e-3, "{lo} {hi}");
 }

@@ -203,6 +203,26 @@ pub fn beta_boundaries(q: f64, zeta: f64, delta: f64) -> Result<Option<(f64, f64
     Ok(Some((lower, upper)))
 }
 
+/// The flow rate at which the stability boundary ζ_min(q, β) = ζ turns back in the (q, β) plane
+/// (the two roots of [`beta_boundaries`] merge), or `None` when it never turns.
+///
+/// The roots merge where `s − 4ζ²c = 4ζc`, i.e. `y3* = 2ζ(1 + ζ) y1*`, so at
+/// `y1* = δ / (2ζ(1 + ζ) − 1)` and `q = y1*√(y1* + δ)`. This exists only for
+/// `2ζ(1 + ζ) > 1`, i.e. `ζ > (√3 − 1)/2 ≈ 0.366`: for less damping the stable domains S_V∞ and
+/// S_V0 are separated for every q (the paper places the turning point of the ζ = 0.2 boundary
+/// beyond q = 100; in fact there is none). Above it (q larger) the equilibrium is stable for
+/// every β.
+pub fn boundary_turning_point(zeta: f64, delta: f64) -> Result<Option<f64>, ModelError> {
+    require_non_negative("zeta", zeta)?;
+    require_positive("delta", delta)?;
+    let k = 2.0 * zeta * (1.0 + zeta) - 1.0;
+    if k <= 0.0 {
+        return Ok(None);
+    }
+    let y1 = delta / k;
+    Ok(Some(y1 * (y1 + delta).sqrt()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
