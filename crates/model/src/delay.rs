@@ -39,6 +39,12 @@ pub trait DelayVectorField: Delays {
         split_blocks(&full, n, n, big / n, out);
     }
 
+    /// Parameter Jacobian `∂f/∂p` (n × n_p, row-major) at `(x, xd)`. Default: central
+    /// differences.
+    fn param_jacobian(&self, x: &[f64], xd: &[f64], p: &[f64], jac: &mut [f64]) {
+        crate::finite_difference::jacobian(|q, o| self.rhs(x, xd, q, o), p, jac);
+    }
+
     /// Second directional derivative of `f` in the joint argument `X = (x, xd)`; `u` and `v` have
     /// length n(1 + m). Default: finite differences.
     fn second_derivative(
@@ -158,6 +164,11 @@ pub trait DelayAlgebraicSystem: Delays {
             &mut full,
         );
         split_blocks(&full, d, d, big / d, out);
+    }
+
+    /// Parameter Jacobian of `F = (f, g)`: (n+m) × n_p, row-major. Default: central differences.
+    fn param_jacobian(&self, w: &[f64], wd: &[f64], p: &[f64], jac: &mut [f64]) {
+        crate::finite_difference::jacobian(|q, o| self.joint_residual(w, wd, q, o), p, jac);
     }
 
     /// `F = (f, g)` stacked: the joint residual whose derivatives give the linearisation and the

@@ -417,6 +417,27 @@ mod tests {
     }
 
     #[test]
+    fn parameter_jacobians_match_the_equations() {
+        let w = [1.3, 0.2, 4.1, 60.0];
+        let wd = [1.0, -0.1, 4.0, 58.0];
+        let m = VesselValvePipe::default();
+        let mut j = [0.0; 24];
+        m.param_jacobian(&w, &wd, &P, &mut j);
+        // ∂/∂β of Eq 36 is q − (f + f_τ)/φ; ∂/∂q is β; ∂/∂δ of Eq 35 is −1
+        assert!((j[2 * 6 + 2] - (P[3] - (w[3] + wd[3]) / P[5])).abs() < 1e-8);
+        assert!((j[2 * 6 + 3] - P[2]).abs() < 1e-8);
+        assert!((j[6 + 1] + 1.0).abs() < 1e-8);
+        let s = VesselValvePipeStiff::default();
+        let ps = [P[0], P[1], P[2], P[3], P[4], P[5], 100.0];
+        let mut k = [0.0; 28];
+        s.param_jacobian(&w, &wd, &ps, &mut k);
+        // ∂f'/∂S = f'/S
+        let mut dx = [0.0; 4];
+        s.rhs(&w, &wd, &ps, &mut dx);
+        assert!((k[3 * 7 + 6] - dx[3] / 100.0).abs() < 1e-6 * dx[3].abs().max(1.0));
+    }
+
+    #[test]
     fn renewal_equation_is_solved_for_any_history() {
         let m = VesselValvePipe::default();
         for fd in [-200.0, -3.0, 0.0, 10.0, 500.0] {
