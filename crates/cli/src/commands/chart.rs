@@ -282,37 +282,32 @@ fn stability_chart(
     ]))
 }
 
-fn axes(g: &Grid) -> Result<(Axis, Axis), CliError> {
-    Ok((
-        Axis::parse("--q", &g.q, false)?,
-        Axis::parse("--beta", &g.beta, g.log_beta)?,
-    ))
+/// The valve (if `--config`), δ and the two axes of a grid command.
+fn grid_setup(
+    ctx: &Context,
+    g: &Grid,
+) -> Result<(Option<PhysicalValve>, f64, Axis, Axis), CliError> {
+    let valve = g
+        .config
+        .as_deref()
+        .map(|p| load_valve(Some(p)))
+        .transpose()?;
+    let delta = ctx.delta(valve.as_ref())?;
+    let q = Axis::parse("--q", &g.q, false)?;
+    let beta = Axis::parse("--beta", &g.beta, g.log_beta)?;
+    Ok((valve, delta, q, beta))
 }
 
 /// Runs `prv chart …`.
 pub fn run(ctx: &Context, kind: Kind) -> Result<String, CliError> {
     match kind {
         Kind::ZetaMin(a) => {
-            let valve = a
-                .grid
-                .config
-                .as_deref()
-                .map(|p| load_valve(Some(p)))
-                .transpose()?;
-            let delta = ctx.delta(valve.as_ref())?;
-            let (q, beta) = axes(&a.grid)?;
+            let (valve, delta, q, beta) = grid_setup(ctx, &a.grid)?;
             let v = zeta_min_chart(&q, &beta, delta, &a.levels, &a.grid.out, valve.as_ref())?;
             Ok(render(&v, ctx.format, "Chart of ζ_min written"))
         }
         Kind::Stability(a) => {
-            let valve = a
-                .grid
-                .config
-                .as_deref()
-                .map(|p| load_valve(Some(p)))
-                .transpose()?;
-            let delta = ctx.delta(valve.as_ref())?;
-            let (q, beta) = axes(&a.grid)?;
+            let (valve, delta, q, beta) = grid_setup(ctx, &a.grid)?;
             let v = stability_chart(&q, &beta, a.zeta, delta, &a.grid.out, valve.as_ref())?;
             Ok(render(&v, ctx.format, "Stability chart written"))
         }

@@ -97,15 +97,6 @@ impl Parameterised for VesselValvePipe {
     }
 }
 
-impl Delays for VesselValvePipe {
-    fn n_delays(&self) -> usize {
-        1
-    }
-    fn delays(&self, p: &[f64], out: &mut [f64]) {
-        out[0] = p[idx::TAU];
-    }
-}
-
 impl DelayAlgebraicSystem for VesselValvePipe {
     fn dim_differential(&self) -> usize {
         3
@@ -154,53 +145,86 @@ impl DelayAlgebraicSystem for VesselValvePipe {
     }
 }
 
-impl Hybrid for VesselValvePipe {
-    fn modes(&self) -> &[&'static str] {
-        &MODE_NAMES
-    }
-    fn initial_mode(&self, x: &[f64], xd: &[f64], p: &[f64]) -> usize {
-        SeatContact::mode_of(
-            x,
-            opening_force(x, x[3], xd[3], p),
-            p[idx::BETA] * p[idx::Q],
-        )
-    }
-    fn events(&self, mode: usize) -> &[EventSpec] {
-        if mode == SEATED {
-            &SEATED_EVENTS
-        } else {
-            &FREE_EVENTS
+/// The delay and the hybrid structure shared by the pipe models (state `(y1, y2, y3, f)`, history with
+/// `f(T − τ)` in slot 3): impacts and the seated mode with the pipe-inlet pressure in the
+/// opening force.
+macro_rules! impl_pipe_hybrid {
+    ($model:ty) => {
+        impl Delays for $model {
+            fn n_delays(&self) -> usize {
+                1
+            }
+            fn delays(&self, p: &[f64], out: &mut [f64]) {
+                out[0] = p[idx::TAU];
+            }
         }
-    }
-    fn event_value(&self, mode: usize, _event: usize, x: &[f64], xd: &[f64], p: &[f64]) -> f64 {
-        if mode == SEATED {
-            opening_force(x, x[3], xd[3], p)
-        } else {
-            x[0]
+
+        impl Hybrid for $model {
+            fn modes(&self) -> &[&'static str] {
+                &MODE_NAMES
+            }
+            fn initial_mode(&self, x: &[f64], xd: &[f64], p: &[f64]) -> usize {
+                SeatContact::mode_of(
+                    x,
+                    opening_force(x, x[3], xd[3], p),
+                    p[idx::BETA] * p[idx::Q],
+                )
+            }
+            fn events(&self, mode: usize) -> &[EventSpec] {
+                if mode == SEATED {
+                    &SEATED_EVENTS
+                } else {
+                    &FREE_EVENTS
+                }
+            }
+            fn event_value(
+                &self,
+                mode: usize,
+                _event: usize,
+                x: &[f64],
+                xd: &[f64],
+                p: &[f64],
+            ) -> f64 {
+                if mode == SEATED {
+                    opening_force(x, x[3], xd[3], p)
+                } else {
+                    x[0]
+                }
+            }
+            fn reset(
+                &self,
+                mode: usize,
+                _event: usize,
+                x: &mut [f64],
+                xd: &[f64],
+                p: &[f64],
+            ) -> usize {
+                if mode == SEATED {
+                    FREE
+                } else {
+                    let force = opening_force(x, x[3], xd[3], p);
+                    self.seat.impact(x, force)
+                }
+            }
+            fn accumulation(
+                &self,
+                mode: usize,
+                _event: usize,
+                x: &mut [f64],
+                xd: &[f64],
+                p: &[f64],
+            ) -> Option<usize> {
+                (mode == FREE).then(|| {
+                    let force = opening_force(x, x[3], xd[3], p);
+                    SeatContact::accumulate(x, force)
+                })
+            }
         }
-    }
-    fn reset(&self, mode: usize, _event: usize, x: &mut [f64], xd: &[f64], p: &[f64]) -> usize {
-        if mode == SEATED {
-            FREE
-        } else {
-            let force = opening_force(x, x[3], xd[3], p);
-            self.seat.impact(x, force)
-        }
-    }
-    fn accumulation(
-        &self,
-        mode: usize,
-        _event: usize,
-        x: &mut [f64],
-        xd: &[f64],
-        p: &[f64],
-    ) -> Option<usize> {
-        (mode == FREE).then(|| {
-            let force = opening_force(x, x[3], xd[3], p);
-            SeatContact::accumulate(x, force)
-        })
-    }
+    };
 }
+
+impl_pipe_hybrid!(VesselValvePipe);
+impl_pipe_hybrid!(VesselValvePipeStiff);
 
 impl HybridDelayAlgebraic for VesselValvePipe {
     fn mode_differential(&self, mode: usize, w: &[f64], wd: &[f64], p: &[f64], dx: &mut [f64]) {
@@ -258,15 +282,6 @@ impl Parameterised for VesselValvePipeStiff {
     }
 }
 
-impl Delays for VesselValvePipeStiff {
-    fn n_delays(&self) -> usize {
-        1
-    }
-    fn delays(&self, p: &[f64], out: &mut [f64]) {
-        out[0] = p[idx::TAU];
-    }
-}
-
 impl DelayVectorField for VesselValvePipeStiff {
     fn dim(&self) -> usize {
         4
@@ -296,54 +311,6 @@ impl DelayVectorField for VesselValvePipeStiff {
             0.0, 0.0, 0.0, st * (ds - 1.0),
         ];
         out[..32].copy_from_slice(&blocks);
-    }
-}
-
-impl Hybrid for VesselValvePipeStiff {
-    fn modes(&self) -> &[&'static str] {
-        &MODE_NAMES
-    }
-    fn initial_mode(&self, x: &[f64], xd: &[f64], p: &[f64]) -> usize {
-        SeatContact::mode_of(
-            x,
-            opening_force(x, x[3], xd[3], p),
-            p[idx::BETA] * p[idx::Q],
-        )
-    }
-    fn events(&self, mode: usize) -> &[EventSpec] {
-        if mode == SEATED {
-            &SEATED_EVENTS
-        } else {
-            &FREE_EVENTS
-        }
-    }
-    fn event_value(&self, mode: usize, _event: usize, x: &[f64], xd: &[f64], p: &[f64]) -> f64 {
-        if mode == SEATED {
-            opening_force(x, x[3], xd[3], p)
-        } else {
-            x[0]
-        }
-    }
-    fn reset(&self, mode: usize, _event: usize, x: &mut [f64], xd: &[f64], p: &[f64]) -> usize {
-        if mode == SEATED {
-            FREE
-        } else {
-            let force = opening_force(x, x[3], xd[3], p);
-            self.seat.impact(x, force)
-        }
-    }
-    fn accumulation(
-        &self,
-        mode: usize,
-        _event: usize,
-        x: &mut [f64],
-        xd: &[f64],
-        p: &[f64],
-    ) -> Option<usize> {
-        (mode == FREE).then(|| {
-            let force = opening_force(x, x[3], xd[3], p);
-            SeatContact::accumulate(x, force)
-        })
     }
 }
 
