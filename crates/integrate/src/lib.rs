@@ -2,6 +2,46 @@
 //!
 //! Time integration generic over the system traits of `prv-model`: explicit adaptive
 //! Runge–Kutta pairs with dense output, event location with reset maps (impacts, the seated
-//! mode), a stiff solver, and delay solvers for DDEs and DDAEs. It knows nothing about valves.
+//! mode) and an accumulation rule for Zeno sequences, and a delay solver for DDEs by the method
+//! of steps. It knows nothing about valves.
 //!
-//! This crate is filled by the integrators issue; it holds no solver yet.
+//! * Methods ([`Method`]): Dormand–Prince 5(4) with FSAL and dense output, and DOP853
+//!   (Hairer–Nørsett–Wanner I, Sec. II.4–II.6 and II.10), PI step-size control.
+//! * Solvers: [`solve_ode`], [`solve_ode_observed`], [`solve_ode_with_events`],
+//!   [`solve_hybrid`] (the paper's ode45-with-impacts simulations, Section 4.1, Eqs 11–13 and
+//!   22–24), [`solve_dde`] / [`solve_hybrid_dde`] (Eqs 40–43 with constant delays).
+//! * Results: [`Trajectory`] (dense evaluation, events, [`Stats`]); streaming through an
+//!   [`Observer`] with [`Storage::None`].
+//! * Events: [`events`] (dip test, Illinois location, [`ZenoRule`]).
+
+pub mod dde;
+pub mod dense;
+mod dop853_coeffs;
+pub mod driver;
+pub mod erk;
+pub mod error;
+pub mod events;
+pub mod ode;
+pub mod options;
+
+pub use dde::{solve_dde, solve_hybrid_dde};
+pub use dense::{DenseStore, Stats, Termination, Trajectory};
+pub use driver::{Control, NoObserver, Observer, StepView};
+pub use erk::Method;
+pub use error::IntegrateError;
+pub use events::{EventAction, EventKind, EventOptions, EventRecord, ZenoRule};
+pub use ode::{solve_hybrid, solve_ode, solve_ode_observed, solve_ode_with_events, UserEvent};
+pub use options::{SolverOptions, Storage};
+
+#[cfg(test)]
+mod send_sync {
+    fn assert_send_sync<T: Send + Sync>() {}
+    #[test]
+    fn public_types_are_send_and_sync() {
+        assert_send_sync::<super::Trajectory>();
+        assert_send_sync::<super::SolverOptions>();
+        assert_send_sync::<super::EventOptions>();
+        assert_send_sync::<super::IntegrateError>();
+        assert_send_sync::<super::DenseStore>();
+    }
+}

@@ -1,0 +1,276 @@
+//! Dense output: the continuous extensions of the accepted steps and the [`Trajectory`].
+//!
+//! A step from `t_0` of size `h` is stored as `y_0` and correction vectors `G_1 … G_m`, evaluated
+//! at `θ = (t − t_0)/h` by the nested form of Hairer's codes,
+//!
+//! ```text
+//! y(t_0 + θh) = y_0 + θ(G_1 + (1−θ)(G_2 + θ(G_3 + (1−θ)(G_4 + …))))
+//! ```
+//!
+//! (m = 4 for Dopri5, a 4th-order interpolant; m = 7 for DOP853, 7th order). A stored step may
+//! end before `t_0 + h` when an event truncated it. Auxiliary components (the algebraic states of
+//! a DDAE) are stored as their values at five equally spaced points of the step and evaluated by
+//! Lagrange interpolation (4th order).
+
+use crate::error::IntegrateError;
+use crate::erk::Method;
+use crate::events::EventRecord;
+
+/// Evaluates `y_0 + θ(G_1 + (1−θ)(G_2 + …))` for one step's data `[y_0, G_1, …, G_m]`.
+#[inline(always)]
+pub(crate) fn eval_terms(data: &[f64], n: usize, m: usize, theta: f64, out: &mut [f64]) {
+    let th1 = 1.0 - theta;
+    for i in 0..n {
+        let mut acc = data[m * n + i];
+        let mut j = m - 1;
+        while j >= 1 {
+            // bracket starting with G_{j+1} carries θ when j+1 is odd, 1−θ when even
+            let fac = if (j + 1) % 2 == 1 { theta } else { th1 };
+            acc = data[j * n + i] + fac * acc;
+            j -= 1;
+        }
+        out[i] = data[i] + theta * acc;
+    }
+}
+
+/// Number of auxiliary interpolation nodes per step.
+pub(crate) const AUX_NODES: usize = 5;
+
+#[inline(always)]
+pub(crate) fn lagrange5(v: &[f64], stride: usize, i: usize, theta: f64) -> f64 {
+    // nodes 0, 1/4, 1/2, 3/4, 1
+    let s = 4.0 * theta;
+    let l0 = (s - 1.0) * (s - 2.0) * (s - 3.0) * (s - 4.0) / 24.0;
+    let l1 = s * (s - 2.0) * (s - 3.0) * (s - 4.0) / -6.0;
+    let l2 = s * (s - 1.0) * (s - 3.0) * (s - 4.0) / 4.0;
+    let l3 = s * (s - 1.0) * (s - 2.0) * (s - 4.0) / -6.0;
+    let l4 = s * (s - 1.0) * (s - 2.0) * (s - 3.0) / 24.0;
+    l0 * v[i] + l1 * v[stride + i] + l2 * v[2 * stride + i] + l3 * v[3 * stride + i] + l4 * v[4 * stride + i]
+}
+
+/// The continuous extensions of a sequence of steps, kept in flat vectors.
+#[derive(Debug, Clone)]
+pub struct DenseStore {
+    n: usize,
+    m: usize,
+    aux: usize,
+    t0: Vec<f64>,
+    h: Vec<f64>,
+    t_end: Vec<f64>,
+    mode: Vec<usize>,
+    data: Vec<f64>,
+}
+
+impl DenseStore {
+    pub(crate) fn new(method: Method, n: usize, aux: usize) -> Self {
+        DenseStore {
+            n,
+            m: method.dense_terms(),
+            aux,
+            t0: Vec::new(),
+            h: Vec::new(),
+            t_end: Vec::new(),
+            mode: Vec::new(),
+            data: Vec::new(),
+        }
+    }
+
+    fn width(&self) -> usize {
+        (self.m + 1) * self.n + AUX_NODES * self.aux
+    }
+
+    /// Number of stored steps.
+    pub fn len(&self) -> usize {
+        self.t0.len()
+    }
+
+    /// Whether no step is stored.
+    pub fn is_empty(&self) -> bool {
+        self.t0.is_empty()
+    }
+
+    /// Dimension of an evaluated point (differential plus auxiliary components).
+    pub fn dim(&self) -> usize {
+        self.n + self.aux
+    }
+
+    /// First stored time.
+    pub fn t_first(&self) -> f64 {
+        self.t0.first().copied().unwrap_or(f64::NAN)
+    }
+
+    /// Last stored time.
+    pub fn t_last(&self) -> f64 {
+        self.t_end.last().copied().unwrap_or(f64::NAN)
+    }
+
+    /// Appends a step: `y0` (n), `terms` (m·n) and auxiliary node values (5·aux).
+    pub(crate) fn push(&mut self, t0: f64, h: f64, t_end: f64, mode: usize, y0: &[f64], terms: &[f64], aux: &[f64]) {
+        self.t0.push(t0);
+        self.h.push(h);
+        self.t_end.push(t_end);
+        self.mode.push(mode);
+        self.data.extend_from_slice(y0);
+        self.data.extend_from_slice(terms);
+        self.data.extend_from_slice(aux);
+    }
+
+    /// Drops steps that end before `t` (keeping the step containing `t`), in amortised chunks.
+    pub(crate) fn prune_before(&mut self, t: f64) {
+        let k = self.t_end.partition_point(|&te| te < t);
+        if k > 0 && k * 2 >= self.len() && k > 64 {
+            let w = self.width();
+            self.t0.drain(..k);
+            self.h.drain(..k);
+            self.t_end.drain(..k);
+            self.mode.drain(..k);
+            self.data.drain(..k * w);
+        }
+    }
+
+    /// Index of the step used at time `t`: with `right` the last step starting at or before
+    /// `t` (right limit at a jump), otherwise the last starting strictly before `t` (left limit).
+    #[inline]
+    fn index(&self, t: f64, right: bool) -> usize {
+        let k = if right {
+            self.t0.partition_point(|&s| s <= t)
+        } else {
+            self.t0.partition_point(|&s| s < t)
+        };
+        k.saturating_sub(1)
+    }
+
+    /// Evaluates the stored solution at `t` into `out` (length [`DenseStore::dim`]); `right`
+    /// chooses the right limit at a jump. Times slightly beyond the last step extrapolate it.
+    #[inline]
+    pub(crate) fn eval_side(&self, t: f64, right: bool, out: &mut [f64]) {
+        let k = self.index(t, right);
+        self.eval_in(k, t, out);
+    }
+
+    #[inline]
+    fn eval_in(&self, k: usize, t: f64, out: &mut [f64]) {
+        let w = self.width();
+        let d = &self.data[k * w..(k + 1) * w];
+        let theta = (t - self.t0[k]) / self.h[k];
+        let base = (self.m + 1) * self.n;
+        eval_terms(d, self.n, self.m, theta, &mut out[..self.n]);
+        for i in 0..self.aux {
+            out[self.n + i] = lagrange5(&d[base..], self.aux, i, theta);
+        }
+    }
+
+    /// Mode of the step used at `t` (right limit).
+    pub fn mode_at(&self, t: f64) -> usize {
+        self.mode.get(self.index(t, true)).copied().unwrap_or(0)
+    }
+
+    /// Evaluates at `t` (right limit at jumps); errors outside the stored interval.
+    pub fn eval(&self, t: f64, out: &mut [f64]) -> Result<(), IntegrateError> {
+        let (a, b) = (self.t_first(), self.t_last());
+        if self.is_empty() || !(t >= a && t <= b) {
+            return Err(IntegrateError::OutOfRange {
+                t,
+                t_start: a,
+                t_end: b,
+            });
+        }
+        self.eval_side(t, true, out);
+        Ok(())
+    }
+
+    /// The stored step boundaries `(t0, t_end, mode)`.
+    pub fn steps(&self) -> impl Iterator<Item = (f64, f64, usize)> + '_ {
+        (0..self.len()).map(|k| (self.t0[k], self.t_end[k], self.mode[k]))
+    }
+}
+
+/// Counts reported by every solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Stats {
+    /// Right-hand-side evaluations (every stage, including dense-output stages).
+    pub rhs_evals: u64,
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Rejected steps.
+    pub rejected: u64,
+    /// Events that fired (crossings located and acted on).
+    pub events: u64,
+    /// Accumulation (Zeno) points resolved.
+    pub accumulations: u64,
+    /// Shallow crossings found only by the dip test (both step ends on the same side).
+    pub dips_found: u64,
+    /// Algebraic solves (DDAE stages and interpolation nodes).
+    pub algebraic_solves: u64,
+}
+
+/// Why an integration ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Termination {
+    /// The end time was reached.
+    Completed,
+    /// An event with [`crate::EventAction::Stop`] fired.
+    EventStop,
+    /// The observer asked to stop.
+    ObserverStop,
+}
+
+/// The result of a solve: final state, events, statistics, and (if stored) the dense solution.
+#[derive(Debug, Clone)]
+pub struct Trajectory {
+    /// The method used.
+    pub method: Method,
+    /// Start time.
+    pub t_start: f64,
+    /// Final time reached.
+    pub t_final: f64,
+    /// Final state (differential components, then auxiliary ones for a DDAE).
+    pub x_final: Vec<f64>,
+    /// Final mode (0 for non-hybrid systems).
+    pub mode_final: usize,
+    /// Events in order of occurrence.
+    pub events: Vec<EventRecord>,
+    /// Solver statistics.
+    pub stats: Stats,
+    /// Why the solve ended.
+    pub termination: Termination,
+    /// Accepted step end times (including `t_start`), if [`crate::Storage::Steps`] or
+    /// [`crate::Storage::Dense`].
+    pub times: Vec<f64>,
+    /// States at [`Trajectory::times`], flattened, if stored.
+    pub states: Vec<f64>,
+    /// The continuous solution, if [`crate::Storage::Dense`].
+    pub dense: Option<DenseStore>,
+}
+
+impl Trajectory {
+    /// Dimension of a state.
+    pub fn dim(&self) -> usize {
+        self.x_final.len()
+    }
+
+    /// Dense evaluation at any time of the solve (right limit at a jump).
+    pub fn eval(&self, t: f64, out: &mut [f64]) -> Result<(), IntegrateError> {
+        match &self.dense {
+            Some(d) => d.eval(t, out),
+            None => Err(IntegrateError::OutOfRange {
+                t,
+                t_start: self.t_start,
+                t_end: self.t_start,
+            }),
+        }
+    }
+
+    /// Dense evaluation returning a new vector.
+    pub fn at(&self, t: f64) -> Result<Vec<f64>, IntegrateError> {
+        let mut v = vec![0.0; self.dim()];
+        self.eval(t, &mut v)?;
+        Ok(v)
+    }
+
+    /// The stored state at step `i`.
+    pub fn state(&self, i: usize) -> &[f64] {
+        let d = self.dim();
+        &self.states[i * d..(i + 1) * d]
+    }
+}
