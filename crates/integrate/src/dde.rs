@@ -29,7 +29,14 @@ impl<F: DelayVectorField + ?Sized> Problem for Dde<'_, F> {
         self.f.dim()
     }
     #[inline(always)]
-    fn rhs(&self, _mode: usize, _t: f64, x: &[f64], xd: &[f64], dx: &mut [f64]) -> Result<(), IntegrateError> {
+    fn rhs(
+        &self,
+        _mode: usize,
+        _t: f64,
+        x: &[f64],
+        xd: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), IntegrateError> {
         self.f.rhs(x, xd, self.p, dx);
         Ok(())
     }
@@ -88,7 +95,14 @@ impl<F: HybridDelayVectorField + ?Sized> Problem for HybridDde<'_, F> {
         HybridDelayVectorField::dim(self.f)
     }
     #[inline(always)]
-    fn rhs(&self, mode: usize, _t: f64, x: &[f64], xd: &[f64], dx: &mut [f64]) -> Result<(), IntegrateError> {
+    fn rhs(
+        &self,
+        mode: usize,
+        _t: f64,
+        x: &[f64],
+        xd: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), IntegrateError> {
         self.f.mode_rhs(mode, x, xd, self.p, dx);
         Ok(())
     }
@@ -104,7 +118,14 @@ impl<F: HybridDelayVectorField + ?Sized> Problem for HybridDde<'_, F> {
     fn reset(&self, mode: usize, k: usize, _t: f64, w: &mut [f64], xd: &[f64]) -> usize {
         self.f.reset(mode, k, w, xd, self.p)
     }
-    fn accumulation(&self, mode: usize, k: usize, _t: f64, w: &mut [f64], xd: &[f64]) -> Option<usize> {
+    fn accumulation(
+        &self,
+        mode: usize,
+        k: usize,
+        _t: f64,
+        w: &mut [f64],
+        xd: &[f64],
+    ) -> Option<usize> {
         self.f.accumulation(mode, k, w, xd, self.p)
     }
 }

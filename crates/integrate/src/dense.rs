@@ -12,8 +12,8 @@
 //! a DDAE) are stored as their values at five equally spaced points of the step and evaluated by
 //! Lagrange interpolation (4th order).
 
-use crate::error::IntegrateError;
 use crate::erk::Method;
+use crate::error::IntegrateError;
 use crate::events::EventRecord;
 
 /// Evaluates `y_0 + θ(G_1 + (1−θ)(G_2 + …))` for one step's data `[y_0, G_1, …, G_m]`.
@@ -45,7 +45,11 @@ pub(crate) fn lagrange5(v: &[f64], stride: usize, i: usize, theta: f64) -> f64 {
     let l2 = s * (s - 1.0) * (s - 3.0) * (s - 4.0) / 4.0;
     let l3 = s * (s - 1.0) * (s - 2.0) * (s - 4.0) / -6.0;
     let l4 = s * (s - 1.0) * (s - 2.0) * (s - 3.0) / 24.0;
-    l0 * v[i] + l1 * v[stride + i] + l2 * v[2 * stride + i] + l3 * v[3 * stride + i] + l4 * v[4 * stride + i]
+    l0 * v[i]
+        + l1 * v[stride + i]
+        + l2 * v[2 * stride + i]
+        + l3 * v[3 * stride + i]
+        + l4 * v[4 * stride + i]
 }
 
 /// The continuous extensions of a sequence of steps, kept in flat vectors.
@@ -105,7 +109,16 @@ impl DenseStore {
     }
 
     /// Appends a step: `y0` (n), `terms` (m·n) and auxiliary node values (5·aux).
-    pub(crate) fn push(&mut self, t0: f64, h: f64, t_end: f64, mode: usize, y0: &[f64], terms: &[f64], aux: &[f64]) {
+    pub(crate) fn push(
+        &mut self,
+        t0: f64,
+        h: f64,
+        t_end: f64,
+        mode: usize,
+        y0: &[f64],
+        terms: &[f64],
+        aux: &[f64],
+    ) {
         self.t0.push(t0);
         self.h.push(h);
         self.t_end.push(t_end);

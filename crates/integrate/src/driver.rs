@@ -42,7 +42,11 @@ impl StepView<'_> {
     pub fn eval(&self, t: f64, out: &mut [f64]) {
         if self.data.is_empty() {
             // no dense output computed: linear fallback between the ends
-            let th = if self.t1 > self.t0 { (t - self.t0) / (self.t1 - self.t0) } else { 0.0 };
+            let th = if self.t1 > self.t0 {
+                (t - self.t0) / (self.t1 - self.t0)
+            } else {
+                0.0
+            };
             for i in 0..self.n {
                 out[i] = self.x0[i] + th * (self.x1[i] - self.x0[i]);
             }
@@ -103,7 +107,14 @@ pub(crate) trait Problem {
         0
     }
     /// Right-hand side; `xd` holds the delayed full states (n + aux each).
-    fn rhs(&self, mode: usize, t: f64, x: &[f64], xd: &[f64], dx: &mut [f64]) -> Result<(), IntegrateError>;
+    fn rhs(
+        &self,
+        mode: usize,
+        t: f64,
+        x: &[f64],
+        xd: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), IntegrateError>;
     /// Auxiliary components at `(t, x)`: writes `w[n..]`, with `w[..n] = x` on entry.
     fn aux(&self, mode: usize, t: f64, w: &mut [f64], xd: &[f64]) -> Result<(), IntegrateError> {
         let _ = (mode, t, w, xd);
@@ -134,7 +145,14 @@ pub(crate) trait Problem {
         mode
     }
     /// Accumulation rule.
-    fn accumulation(&self, mode: usize, k: usize, t: f64, w: &mut [f64], xd: &[f64]) -> Option<usize> {
+    fn accumulation(
+        &self,
+        mode: usize,
+        k: usize,
+        t: f64,
+        w: &mut [f64],
+        xd: &[f64],
+    ) -> Option<usize> {
         let _ = (mode, k, t, w, xd);
         None
     }
@@ -145,7 +163,15 @@ pub(crate) type History<'a> = &'a dyn Fn(f64, &mut [f64]);
 
 /// Evaluates a step's continuous extension and auxiliary interpolant at `theta`.
 #[inline]
-fn eval_seg(seg: &[f64], aux_nodes: &[f64], n: usize, m: usize, na: usize, theta: f64, out: &mut [f64]) {
+fn eval_seg(
+    seg: &[f64],
+    aux_nodes: &[f64],
+    n: usize,
+    m: usize,
+    na: usize,
+    theta: f64,
+    out: &mut [f64],
+) {
     eval_terms(seg, n, m, theta, &mut out[..n]);
     for i in 0..na {
         out[n + i] = lagrange5(aux_nodes, na, i, theta);
@@ -185,7 +211,11 @@ fn breaking_points(t: f64, delays: &[f64], levels: usize, t_end: f64, out: &mut 
         for s in &frontier {
             for tau in delays {
                 let v = s + tau;
-                if v <= t_end && !next.iter().any(|w: &f64| (w - v).abs() <= 1e-13 * v.abs().max(1.0)) {
+                if v <= t_end
+                    && !next
+                        .iter()
+                        .any(|w: &f64| (w - v).abs() <= 1e-13 * v.abs().max(1.0))
+                {
                     next.push(v);
                 }
             }
@@ -210,7 +240,11 @@ pub(crate) struct RunSpec<'a> {
 }
 
 #[allow(clippy::too_many_lines)]
-pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &mut O) -> Result<Trajectory, IntegrateError> {
+pub(crate) fn drive<P: Problem, O: Observer>(
+    prob: &P,
+    spec: RunSpec<'_>,
+    obs: &mut O,
+) -> Result<Trajectory, IntegrateError> {
     let opts = spec.opts;
     let ev = spec.ev;
     opts.validate()?;
@@ -256,7 +290,11 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
     let alpha = method.alpha(beta);
     let h_max = opts.h_max.min(tau_min);
     let has_events = (0..prob.n_modes()).any(|md| !prob.events(md).is_empty());
-    let need_dense = has_events || !delays.is_empty() || na > 0 || opts.storage == Storage::Dense || obs.wants_dense();
+    let need_dense = has_events
+        || !delays.is_empty()
+        || na > 0
+        || opts.storage == Storage::Dense
+        || obs.wants_dense();
     let keep_store = opts.storage == Storage::Dense || !delays.is_empty();
     let keep_steps = opts.storage != Storage::None;
 
@@ -289,6 +327,7 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
     // Zeno bookkeeping: (mode, event) and recent firing times
     let mut zeno_key: Option<(usize, usize)> = None;
     let mut zeno_times: Vec<f64> = Vec::new();
+    let mut just_fired: Option<usize> = None;
 
     // full state at t0 (aux from the algebraic solve)
     macro_rules! lookup {
@@ -316,7 +355,14 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
         states.extend_from_slice(&w);
     }
 
-    let rhs_at = |store: &DenseStore, mode: usize, tn: f64, ts: f64, y: &[f64], dy: &mut [f64], xd: &mut [f64]| -> Result<(), IntegrateError> {
+    let rhs_at = |store: &DenseStore,
+                  mode: usize,
+                  tn: f64,
+                  ts: f64,
+                  y: &[f64],
+                  dy: &mut [f64],
+                  xd: &mut [f64]|
+     -> Result<(), IntegrateError> {
         if !delays.is_empty() {
             let lk = Lookup {
                 delays,
@@ -331,13 +377,15 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
     };
 
     {
-        let mut f = |ts: f64, y: &[f64], dy: &mut [f64]| rhs_at(&store, mode, t, ts, y, dy, &mut xd);
+        let mut f =
+            |ts: f64, y: &[f64], dy: &mut [f64]| rhs_at(&store, mode, t, ts, y, dy, &mut xd);
         erk.init(&mut f, t, &x)?;
     }
     let mut h = match opts.h0 {
         Some(h0) => h0.min(h_max),
         None => {
-            let mut f = |ts: f64, y: &[f64], dy: &mut [f64]| rhs_at(&store, mode, t, ts, y, dy, &mut xd);
+            let mut f =
+                |ts: f64, y: &[f64], dy: &mut [f64]| rhs_at(&store, mode, t, ts, y, dy, &mut xd);
             erk.initial_step(&mut f, t, &x, h_max.min(t1 - t0), opts.rtol, opts.atol)?
         }
     };
@@ -348,13 +396,22 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
 
     'outer: while t < t1 {
         if steps >= opts.max_steps {
-            return Err(IntegrateError::MaxStepsReached { t, max_steps: opts.max_steps });
+            return Err(IntegrateError::MaxStepsReached {
+                t,
+                max_steps: opts.max_steps,
+            });
         }
         steps += 1;
-        while bp_idx < bps.len() && bps[bp_idx] <= t * (1.0 + 4.0 * f64::EPSILON) + 4.0 * f64::EPSILON {
+        while bp_idx < bps.len()
+            && bps[bp_idx] <= t * (1.0 + 4.0 * f64::EPSILON) + 4.0 * f64::EPSILON
+        {
             bp_idx += 1;
         }
-        let target = if bp_idx < bps.len() { bps[bp_idx].min(t1) } else { t1 };
+        let target = if bp_idx < bps.len() {
+            bps[bp_idx].min(t1)
+        } else {
+            t1
+        };
         let mut hh = h.min(h_max);
         let mut lands = false;
         if t + 1.01 * hh >= target {
@@ -366,12 +423,14 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
             return Err(IntegrateError::StepSizeTooSmall { t, h: hh });
         }
         if fresh_needed {
-            let mut f = |ts: f64, y: &[f64], dy: &mut [f64]| rhs_at(&store, mode, t, ts, y, dy, &mut xd);
+            let mut f =
+                |ts: f64, y: &[f64], dy: &mut [f64]| rhs_at(&store, mode, t, ts, y, dy, &mut xd);
             erk.init(&mut f, t, &x)?;
             fresh_needed = false;
         }
         let err = {
-            let mut f = |ts: f64, y: &[f64], dy: &mut [f64]| rhs_at(&store, mode, t, ts, y, dy, &mut xd);
+            let mut f =
+                |ts: f64, y: &[f64], dy: &mut [f64]| rhs_at(&store, mode, t, ts, y, dy, &mut xd);
             erk.step(&mut f, t, &x, hh, opts.rtol, opts.atol)?
         };
         if opts.fixed_step && err.is_finite() {
@@ -387,7 +446,11 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
             if !(h > h_floor) {
                 if !err.is_finite() {
                     let component = erk.ynew.iter().position(|v| !v.is_finite()).unwrap_or(0);
-                    return Err(IntegrateError::NonFinite { t, h: hh, component });
+                    return Err(IntegrateError::NonFinite {
+                        t,
+                        h: hh,
+                        component,
+                    });
                 }
                 return Err(IntegrateError::StepSizeTooSmall { t, h });
             }
@@ -410,7 +473,8 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
 
         let t_next = if lands { target } else { t + hh };
         if need_dense {
-            let mut f = |ts: f64, y: &[f64], dy: &mut [f64]| rhs_at(&store, mode, t, ts, y, dy, &mut xd);
+            let mut f =
+                |ts: f64, y: &[f64], dy: &mut [f64]| rhs_at(&store, mode, t, ts, y, dy, &mut xd);
             erk.dense(&mut f, t, &x, hh, &mut terms)?;
         }
         // full state at the step end (aux by the algebraic solve) and aux nodes
@@ -440,7 +504,9 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
         if !specs.is_empty() {
             let mut best: Option<(usize, f64, bool)> = None;
             for (k, sp) in specs.iter().enumerate() {
-                let g0 = {
+                let g0 = if just_fired == Some(k) {
+                    0.0
+                } else {
                     let lk = lookup!();
                     lk.fill(t, t, &mut xd_e);
                     prob.event_value(mode, k, t, &w, &xd_e)
@@ -469,6 +535,7 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
             }
             fired = best;
         }
+        just_fired = None;
 
         let t_end_seg = fired.map(|f| f.1).unwrap_or(t_next);
         if let Some((_, te, _)) = fired {
@@ -531,7 +598,11 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
                     EventAction::Record | EventAction::Stop => {}
                 }
                 if let Some(i) = w_ev.iter().position(|v| !v.is_finite()) {
-                    return Err(IntegrateError::NonFinite { t: te, h: hh, component: i });
+                    return Err(IntegrateError::NonFinite {
+                        t: te,
+                        h: hh,
+                        component: i,
+                    });
                 }
                 t = te;
                 x.copy_from_slice(&w_ev[..n]);
@@ -554,9 +625,13 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
                 let c2 = obs.on_event(&rec);
                 events.push(rec);
                 if events.len() > ev.max_events {
-                    return Err(IntegrateError::TooManyEvents { t, max_events: ev.max_events });
+                    return Err(IntegrateError::TooManyEvents {
+                        t,
+                        max_events: ev.max_events,
+                    });
                 }
                 fresh_needed = true;
+                just_fired = Some(k);
                 if action == EventAction::Stop {
                     termination = Termination::EventStop;
                     break 'outer;
@@ -591,7 +666,9 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
                         // integrate across [te, t_inf] with events suspended, then project
                         let dt = t_inf - te;
                         if dt > 0.0 {
-                            let mut f = |ts: f64, y: &[f64], dy: &mut [f64]| rhs_at(&store, mode, t, ts, y, dy, &mut xd);
+                            let mut f = |ts: f64, y: &[f64], dy: &mut [f64]| {
+                                rhs_at(&store, mode, t, ts, y, dy, &mut xd)
+                            };
                             erk.init(&mut f, t, &x)?;
                             erk.step(&mut f, t, &x, dt, opts.rtol, opts.atol)?;
                             erk.dense(&mut f, t, &x, dt, &mut terms)?;
@@ -640,7 +717,9 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
                                     breaking_points(t, delays, levels, t1, &mut more);
                                     bps.extend(more);
                                     bps.sort_by(|a, b| a.total_cmp(b));
-                                    bps.dedup_by(|a, b| (*a - *b).abs() <= 1e-13 * a.abs().max(1.0));
+                                    bps.dedup_by(|a, b| {
+                                        (*a - *b).abs() <= 1e-13 * a.abs().max(1.0)
+                                    });
                                     bp_idx = bps.partition_point(|&b| b <= t);
                                 }
                                 if c3 == Control::Stop {
@@ -677,7 +756,11 @@ pub(crate) fn drive<P: Problem, O: Observer>(prob: &P, spec: RunSpec<'_>, obs: &
         termination,
         times,
         states,
-        dense: if opts.storage == Storage::Dense { Some(store) } else { None },
+        dense: if opts.storage == Storage::Dense {
+            Some(store)
+        } else {
+            None
+        },
     })
 }
 

@@ -160,7 +160,15 @@ impl Erk {
 
     /// Attempts a step of size `h` from `(t, y)`; leaves the candidate in `ynew` and returns the
     /// scaled error norm (≤ 1 means acceptable). Non-finite values give `f64::INFINITY`.
-    pub fn step<F, E>(&mut self, f: &mut F, t: f64, y: &[f64], h: f64, rtol: f64, atol: f64) -> Result<f64, E>
+    pub fn step<F, E>(
+        &mut self,
+        f: &mut F,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        rtol: f64,
+        atol: f64,
+    ) -> Result<f64, E>
     where
         F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>,
     {
@@ -168,11 +176,13 @@ impl Erk {
             Method::Dopri5 => self.step_dp5(f, t, y, h, rtol, atol)?,
             Method::Dop853 => self.step_dp8(f, t, y, h, rtol, atol)?,
         };
-        Ok(if err.is_finite() && self.ynew.iter().all(|v| v.is_finite()) {
-            err
-        } else {
-            f64::INFINITY
-        })
+        Ok(
+            if err.is_finite() && self.ynew.iter().all(|v| v.is_finite()) {
+                err
+            } else {
+                f64::INFINITY
+            },
+        )
     }
 
     #[inline(always)]
@@ -200,7 +210,15 @@ impl Erk {
         f(t, &self.ytmp, &mut self.k[s * n..(s + 1) * n])
     }
 
-    fn step_dp5<F, E>(&mut self, f: &mut F, t: f64, y: &[f64], h: f64, rtol: f64, atol: f64) -> Result<f64, E>
+    fn step_dp5<F, E>(
+        &mut self,
+        f: &mut F,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        rtol: f64,
+        atol: f64,
+    ) -> Result<f64, E>
     where
         F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>,
     {
@@ -234,7 +252,15 @@ impl Erk {
         Ok((sum / n as f64).sqrt())
     }
 
-    fn step_dp8<F, E>(&mut self, f: &mut F, t: f64, y: &[f64], h: f64, rtol: f64, atol: f64) -> Result<f64, E>
+    fn step_dp8<F, E>(
+        &mut self,
+        f: &mut F,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        rtol: f64,
+        atol: f64,
+    ) -> Result<f64, E>
     where
         F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>,
     {
@@ -268,7 +294,14 @@ impl Erk {
     /// Writes the continuous extension of the last (accepted) step from `(t, y)` with size `h`
     /// into `out = [G_1, …, G_m]` (each of length n); see [`crate::dense::eval_terms`]. DOP853
     /// needs three extra stages here.
-    pub fn dense<F, E>(&mut self, f: &mut F, t: f64, y: &[f64], h: f64, out: &mut [f64]) -> Result<(), E>
+    pub fn dense<F, E>(
+        &mut self,
+        f: &mut F,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        out: &mut [f64],
+    ) -> Result<(), E>
     where
         F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>,
     {
@@ -318,7 +351,15 @@ impl Erk {
 
     /// Initial step size of Hairer's codes (HNW I, Sec. II.4, "starting step size"). Uses one
     /// extra evaluation; requires `k[0..n] = f(t, y)`.
-    pub fn initial_step<F, E>(&mut self, f: &mut F, t: f64, y: &[f64], h_max: f64, rtol: f64, atol: f64) -> Result<f64, E>
+    pub fn initial_step<F, E>(
+        &mut self,
+        f: &mut F,
+        t: f64,
+        y: &[f64],
+        h_max: f64,
+        rtol: f64,
+        atol: f64,
+    ) -> Result<f64, E>
     where
         F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>,
     {
@@ -329,7 +370,11 @@ impl Erk {
             dnf += (self.k[i] / sk).powi(2);
             dny += (y[i] / sk).powi(2);
         }
-        let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
+        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+            1e-6
+        } else {
+            (dny / dnf).sqrt() * 0.01
+        };
         h = h.min(h_max);
         for i in 0..n {
             self.ytmp[i] = y[i] + h * self.k[i];
@@ -350,6 +395,10 @@ impl Erk {
             (0.01 / der12).powf(1.0 / self.method.order() as f64)
         };
         let h = (100.0 * h).min(h1).min(h_max);
-        Ok(if h.is_finite() && h > 0.0 { h } else { 1e-6_f64.min(h_max) })
+        Ok(if h.is_finite() && h > 0.0 {
+            h
+        } else {
+            1e-6_f64.min(h_max)
+        })
     }
 }

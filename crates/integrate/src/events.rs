@@ -14,9 +14,9 @@
 //!    function dips below zero and comes back within one step is therefore found although both
 //!    step ends have the same sign.
 //! 3. takes the first bracket `u(a) > 0 ≥ u(b)` and locates the root by the Illinois variant of
-//!    regula falsi (Dowell & Jarratt 1971) to [`EventOptions::time_tol`] in time; the event
-//!    time reported is the bracket end `b` on the far side, so the state passed to the reset map
-//!    has already crossed.
+//!    regula falsi (Dowell & Jarratt 1971) until the bracket is narrower than
+//!    [`EventOptions::time_tol`]; the event time is the secant root of the final bracket. The
+//!    event that fired counts as zero at the start of the next step, so it cannot fire twice.
 
 use crate::error::IntegrateError;
 use prv_model::Crossing;
@@ -199,7 +199,15 @@ fn golden<G: FnMut(f64) -> f64>(u: &mut G, mut a: f64, mut b: f64, s: f64) -> (f
 
 /// Finds the first bracket of a firing of the event with raw values `g(t)` on `[t0, t1]`.
 /// `g0 = g(t0)` and `g1 = g(t1)` are given; `m` is the number of sample intervals.
-pub(crate) fn detect<G: FnMut(f64) -> f64>(g: &mut G, dir: Crossing, t0: f64, t1: f64, g0: f64, g1: f64, m: usize) -> Option<Bracket> {
+pub(crate) fn detect<G: FnMut(f64) -> f64>(
+    g: &mut G,
+    dir: Crossing,
+    t0: f64,
+    t1: f64,
+    g0: f64,
+    g1: f64,
+    m: usize,
+) -> Option<Bracket> {
     let m = m.max(1);
     let h = t1 - t0;
     let mut ts = Vec::with_capacity(m + 1);
@@ -257,7 +265,11 @@ pub(crate) fn detect<G: FnMut(f64) -> f64>(g: &mut G, dir: Crossing, t0: f64, t1
         let (t, v) = golden(&mut u, ts[m - 1], t1, -1.0);
         extra.push((t, v, true));
     }
-    let mut pts: Vec<(f64, f64, bool)> = ts.iter().zip(us.iter_mut()).map(|(t, v)| (*t, *v, false)).collect();
+    let mut pts: Vec<(f64, f64, bool)> = ts
+        .iter()
+        .zip(us.iter_mut())
+        .map(|(t, v)| (*t, *v, false))
+        .collect();
     pts.extend(extra);
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
     for w in pts.windows(2) {
@@ -283,9 +295,14 @@ fn us_first_last_same(a: f64, b: f64) -> bool {
     (a > 0.0 && b > 0.0) || (a <= 0.0 && b <= 0.0)
 }
 
-/// Locates the crossing in a bracket by the Illinois method to `tol` in time; returns the right
-/// end (where `u ≤ 0`).
-pub(crate) fn locate<G: FnMut(f64) -> f64>(g: &mut G, br: Bracket, tol: f64, name: &'static str) -> Result<f64, IntegrateError> {
+/// Locates the crossing in a bracket by the Illinois method until the bracket is narrower than
+/// `tol`; returns the secant root of the final bracket.
+pub(crate) fn locate<G: FnMut(f64) -> f64>(
+    g: &mut G,
+    br: Bracket,
+    tol: f64,
+    name: &'static str,
+) -> Result<f64, IntegrateError> {
     let s = br.sign;
     let (mut a, mut fa) = (br.t_left, br.u_left);
     let (mut b, mut fb) = (br.t_right, br.u_right);
@@ -293,9 +310,19 @@ pub(crate) fn locate<G: FnMut(f64) -> f64>(g: &mut G, br: Bracket, tol: f64, nam
     for _ in 0..200 {
         let tol_here = tol.max(4.0 * f64::EPSILON * a.abs().max(b.abs()));
         if (b - a).abs() <= tol_here {
-            return Ok(b);
+            // final secant estimate inside the bracket (superlinear, so far below `tol`)
+            let c = if fa != fb {
+                a - fa * (b - a) / (fb - fa)
+            } else {
+                b
+            };
+            return Ok(if c >= a && c <= b { c } else { b });
         }
-        let mut c = if fa != fb { b - fb * (b - a) / (fb - fa) } else { 0.5 * (a + b) };
+        let mut c = if fa != fb {
+            b - fb * (b - a) / (fb - fa)
+        } else {
+            0.5 * (a + b)
+        };
         // keep c strictly inside, away from the ends by a fraction of the tolerance
         let lo = a + 0.5 * tol_here;
         let hi = b - 0.5 * tol_here;

@@ -17,7 +17,14 @@ impl<F: VectorField + ?Sized> Problem for Ode<'_, F> {
         self.f.dim()
     }
     #[inline(always)]
-    fn rhs(&self, _mode: usize, _t: f64, x: &[f64], _xd: &[f64], dx: &mut [f64]) -> Result<(), IntegrateError> {
+    fn rhs(
+        &self,
+        _mode: usize,
+        _t: f64,
+        x: &[f64],
+        _xd: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), IntegrateError> {
         self.f.rhs(x, self.p, dx);
         Ok(())
     }
@@ -36,7 +43,13 @@ fn check_params(names: usize, p: &[f64]) -> Result<(), IntegrateError> {
 
 /// Integrates the autonomous ODE `x' = f(x, p)` from `x0` over `span = (t0, t1)` with an
 /// explicit adaptive pair (see [`crate::Method`]).
-pub fn solve_ode<F: VectorField + ?Sized>(f: &F, p: &[f64], x0: &[f64], span: (f64, f64), opts: &SolverOptions) -> Result<Trajectory, IntegrateError> {
+pub fn solve_ode<F: VectorField + ?Sized>(
+    f: &F,
+    p: &[f64],
+    x0: &[f64],
+    span: (f64, f64),
+    opts: &SolverOptions,
+) -> Result<Trajectory, IntegrateError> {
     solve_ode_observed(f, p, x0, span, opts, &mut NoObserver)
 }
 
@@ -79,7 +92,10 @@ pub struct UserEvent<'a> {
 
 impl std::fmt::Debug for UserEvent<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("UserEvent").field("spec", &self.spec).field("action", &self.action).finish()
+        f.debug_struct("UserEvent")
+            .field("spec", &self.spec)
+            .field("action", &self.action)
+            .finish()
     }
 }
 
@@ -95,7 +111,14 @@ impl<F: VectorField + ?Sized> Problem for OdeEvents<'_, F> {
         self.f.dim()
     }
     #[inline(always)]
-    fn rhs(&self, _mode: usize, _t: f64, x: &[f64], _xd: &[f64], dx: &mut [f64]) -> Result<(), IntegrateError> {
+    fn rhs(
+        &self,
+        _mode: usize,
+        _t: f64,
+        x: &[f64],
+        _xd: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), IntegrateError> {
         self.f.rhs(x, self.p, dx);
         Ok(())
     }
@@ -158,7 +181,14 @@ impl<F: HybridVectorField + ?Sized> Problem for HybridOde<'_, F> {
         HybridVectorField::dim(self.f)
     }
     #[inline(always)]
-    fn rhs(&self, mode: usize, _t: f64, x: &[f64], _xd: &[f64], dx: &mut [f64]) -> Result<(), IntegrateError> {
+    fn rhs(
+        &self,
+        mode: usize,
+        _t: f64,
+        x: &[f64],
+        _xd: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), IntegrateError> {
         self.f.mode_rhs(mode, x, self.p, dx);
         Ok(())
     }
@@ -175,7 +205,14 @@ impl<F: HybridVectorField + ?Sized> Problem for HybridOde<'_, F> {
     fn reset(&self, mode: usize, k: usize, _t: f64, w: &mut [f64], xd: &[f64]) -> usize {
         self.f.reset(mode, k, w, xd, self.p)
     }
-    fn accumulation(&self, mode: usize, k: usize, _t: f64, w: &mut [f64], xd: &[f64]) -> Option<usize> {
+    fn accumulation(
+        &self,
+        mode: usize,
+        k: usize,
+        _t: f64,
+        w: &mut [f64],
+        xd: &[f64],
+    ) -> Option<usize> {
         self.f.accumulation(mode, k, w, xd, self.p)
     }
 }

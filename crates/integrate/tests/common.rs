@@ -39,7 +39,10 @@ impl VectorField for Linear {
 
 pub fn linear_exact(t: f64, x0: [f64; 2]) -> [f64; 2] {
     let c = x0[1] / 1.5;
-    [(x0[0] + c) * (-0.5 * t).exp() - c * (-2.0 * t).exp(), x0[1] * (-2.0 * t).exp()]
+    [
+        (x0[0] + c) * (-0.5 * t).exp() - c * (-2.0 * t).exp(),
+        x0[1] * (-2.0 * t).exp(),
+    ]
 }
 
 /// (s, y) with s' = 1, y' = 2(s − 1): y(t) = (t − 1)² + y(0) − 1 (a parabola with a shallow dip).
@@ -93,7 +96,14 @@ impl Hybrid for Ball {
         x[1] = -p[1] * x[1];
         0
     }
-    fn accumulation(&self, _mode: usize, _event: usize, x: &mut [f64], _xd: &[f64], _p: &[f64]) -> Option<usize> {
+    fn accumulation(
+        &self,
+        _mode: usize,
+        _event: usize,
+        x: &mut [f64],
+        _xd: &[f64],
+        _p: &[f64],
+    ) -> Option<usize> {
         x[0] = 0.0;
         x[1] = 0.0;
         Some(1)

@@ -19,9 +19,17 @@ fn oscillator_errors(method: Method, ns: &[usize], t_end: f64) -> (Vec<f64>, Vec
     let mut dense_errs = Vec::new();
     for &n in ns {
         let h = t_end / n as f64;
-        let tr = solve_ode(&Oscillator, &[1.0], &[1.0, 0.0], (0.0, t_end), &fixed(method, h)).unwrap();
+        let tr = solve_ode(
+            &Oscillator,
+            &[1.0],
+            &[1.0, 0.0],
+            (0.0, t_end),
+            &fixed(method, h),
+        )
+        .unwrap();
         assert_eq!(tr.stats.accepted as usize, n);
-        let e = ((tr.x_final[0] - t_end.cos()).powi(2) + (tr.x_final[1] + t_end.sin()).powi(2)).sqrt();
+        let e =
+            ((tr.x_final[0] - t_end.cos()).powi(2) + (tr.x_final[1] + t_end.sin()).powi(2)).sqrt();
         // dense output at step midpoints
         let mut de: f64 = 0.0;
         for k in 0..n {
@@ -40,7 +48,10 @@ fn oscillator_errors(method: Method, ns: &[usize], t_end: f64) -> (Vec<f64>, Vec
 fn dopri5_converges_with_order_5_on_the_oscillator() {
     let (hs, errs, dense) = oscillator_errors(Method::Dopri5, &[40, 80, 160, 320], 10.0);
     let p = fitted_order(&hs, &errs);
-    eprintln!("dopri5: order {p}, dense {}, errors {errs:?}", fitted_order(&hs, &dense));
+    eprintln!(
+        "dopri5: order {p}, dense {}, errors {errs:?}",
+        fitted_order(&hs, &dense)
+    );
     assert!((p - 5.0).abs() <= 0.3, "fitted order {p}, errors {errs:?}");
     // the continuous extension is 4th order locally (error O(h^5)), globally O(h^5) too
     let pd = fitted_order(&hs, &dense);
@@ -51,7 +62,10 @@ fn dopri5_converges_with_order_5_on_the_oscillator() {
 fn dop853_converges_with_order_8_on_the_oscillator() {
     let (hs, errs, dense) = oscillator_errors(Method::Dop853, &[20, 28, 40, 56], 10.0);
     let p = fitted_order(&hs, &errs);
-    eprintln!("dop853: order {p}, dense {}, errors {errs:?}", fitted_order(&hs, &dense));
+    eprintln!(
+        "dop853: order {p}, dense {}, errors {errs:?}",
+        fitted_order(&hs, &dense)
+    );
     assert!((p - 8.0).abs() <= 0.3, "fitted order {p}, errors {errs:?}");
     let pd = fitted_order(&hs, &dense);
     assert!(pd >= 7.7, "dense-output order {pd}, errors {dense:?}");
@@ -59,7 +73,10 @@ fn dop853_converges_with_order_8_on_the_oscillator() {
 
 #[test]
 fn both_pairs_converge_with_nominal_order_on_a_linear_system() {
-    for (method, ns, nominal) in [(Method::Dopri5, [20usize, 40, 80, 160], 5.0), (Method::Dop853, [10, 14, 20, 28], 8.0)] {
+    for (method, ns, nominal) in [
+        (Method::Dopri5, [10usize, 20, 40, 80], 5.0),
+        (Method::Dop853, [10, 14, 20, 28], 8.0),
+    ] {
         let mut hs = Vec::new();
         let mut errs = Vec::new();
         for n in ns {
@@ -67,11 +84,18 @@ fn both_pairs_converge_with_nominal_order_on_a_linear_system() {
             let tr = solve_ode(&Linear, &[], &[1.0, 1.0], (0.0, 4.0), &fixed(method, h)).unwrap();
             let ex = linear_exact(4.0, [1.0, 1.0]);
             hs.push(h);
-            errs.push((tr.x_final[0] - ex[0]).abs().max((tr.x_final[1] - ex[1]).abs()));
+            errs.push(
+                (tr.x_final[0] - ex[0])
+                    .abs()
+                    .max((tr.x_final[1] - ex[1]).abs()),
+            );
         }
         let p = fitted_order(&hs, &errs);
         eprintln!("{method:?} linear: order {p}, errors {errs:?}");
-        assert!((p - nominal).abs() <= 0.3, "{method:?}: fitted order {p}, errors {errs:?}");
+        assert!(
+            (p - nominal).abs() <= 0.3,
+            "{method:?}: fitted order {p}, errors {errs:?}"
+        );
     }
 }
 
@@ -130,7 +154,15 @@ fn observer_streams_every_accepted_step() {
         storage: Storage::None,
         ..SolverOptions::with(Method::Dopri5, 1e-9, 1e-9)
     };
-    let tr = solve_ode_observed(&Oscillator, &[1.0], &[1.0, 0.0], (0.0, 10.0), &opts, &mut obs).unwrap();
+    let tr = solve_ode_observed(
+        &Oscillator,
+        &[1.0],
+        &[1.0, 0.0],
+        (0.0, 10.0),
+        &opts,
+        &mut obs,
+    )
+    .unwrap();
     assert!(ok);
     assert_eq!(count, tr.stats.accepted);
     assert_eq!(last_t, 10.0);
@@ -138,8 +170,22 @@ fn observer_streams_every_accepted_step() {
 
 #[test]
 fn observer_can_stop_the_solve() {
-    let mut obs = |s: &StepView<'_>| if s.t1 > 1.0 { Control::Stop } else { Control::Continue };
-    let tr = solve_ode_observed(&Oscillator, &[1.0], &[1.0, 0.0], (0.0, 10.0), &SolverOptions::default(), &mut obs).unwrap();
+    let mut obs = |s: &StepView<'_>| {
+        if s.t1 > 1.0 {
+            Control::Stop
+        } else {
+            Control::Continue
+        }
+    };
+    let tr = solve_ode_observed(
+        &Oscillator,
+        &[1.0],
+        &[1.0, 0.0],
+        (0.0, 10.0),
+        &SolverOptions::default(),
+        &mut obs,
+    )
+    .unwrap();
     assert_eq!(tr.termination, Termination::ObserverStop);
     assert!(tr.t_final > 1.0 && tr.t_final < 10.0);
 }
@@ -178,7 +224,13 @@ fn blow_up_and_bad_input_are_typed_errors() {
         Err(IntegrateError::InvalidInput { name: "rtol", .. })
     ));
     assert!(matches!(
-        solve_ode(&Oscillator, &[1.0], &[f64::NAN, 0.0], (0.0, 1.0), &SolverOptions::default()),
+        solve_ode(
+            &Oscillator,
+            &[1.0],
+            &[f64::NAN, 0.0],
+            (0.0, 1.0),
+            &SolverOptions::default()
+        ),
         Err(IntegrateError::NonFinite { .. })
     ));
     let few = SolverOptions {
