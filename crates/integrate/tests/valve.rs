@@ -1,0 +1,169 @@
+//! The paper's valve (Section 4.1, Eqs 11–13 with the impact law 22–24): emergency opening
+//! y = (0, 0, δ) into a chatter orbit.
+
+use prv_integrate::*;
+use prv_model::VesselValve;
+
+fn run(
+    beta: f64,
+    rtol: f64,
+    atol: f64,
+    method: Method,
+    t_end: f64,
+    storage: Storage,
+) -> Trajectory {
+    let m = VesselValve::default();
+    let p = VesselValve::parameters(0.39, 3.0, beta, 5.0).unwrap();
+    let x0 = VesselValve::emergency_opening(3.0);
+    let opts = SolverOptions {
+        storage,
+        ..SolverOptions::with(method, rtol, atol)
+    };
+    solve_hybrid(
+        &m,
+        &p,
+        &x0,
+        None,
+        (0.0, t_end),
+        &opts,
+        &EventOptions::default(),
+        &mut NoObserver,
+    )
+    .unwrap()
+}
+
+/// Maximum of y1 on [a, b] from the dense output: a fine scan, then golden-section refinement.
+fn max_y1(tr: &Trajectory, a: f64, b: f64) -> f64 {
+    let n = 2000;
+    let mut best = (a, f64::NEG_INFINITY);
+    for k in 0..=n {
+        let t = a + (b - a) * k as f64 / n as f64;
+        let y = tr.at(t).unwrap()[0];
+        if y > best.1 {
+            best = (t, y);
+        }
+    }
+    let dt = (b - a) / n as f64;
+    let (mut lo, mut hi) = ((best.0 - dt).max(a), (best.0 + dt).min(b));
+    let f = |t: f64| tr.at(t).unwrap()[0];
+    for _ in 0..100 {
+        let c = hi - 0.618 * (hi - lo);
+        let d = lo + 0.618 * (hi - lo);
+        if f(c) > f(d) {
+            hi = d;
+        } else {
+            lo = c;
+        }
+    }
+    f(0.5 * (lo + hi))
+}
+
+struct Orbit {
+    period: f64,
+    impacts_per_period: f64,
+    y1_max: f64,
+    impact_velocity: f64,
+}
+
+fn chatter_orbit(rtol: f64, atol: f64, method: Method) -> Orbit {
+    let t_end = 400.0;
+    let tr = run(3.0, rtol, atol, method, t_end, Storage::Dense);
+    let imp: Vec<&EventRecord> = tr.events.iter().filter(|e| e.name == "impact").collect();
+    let k = imp.len();
+    let period = imp[k - 1].t - imp[k - 2].t;
+    // the orbit has converged: the last periods agree
+    let prev = imp[k - 2].t - imp[k - 3].t;
+    assert!(
+        (period - prev).abs() < 1e-8 * period,
+        "not yet periodic: {period} vs {prev}"
+    );
+    let window = 10.0 * period;
+    let in_window = imp
+        .iter()
+        .filter(|e| e.t > imp[k - 1].t - window + 0.5 * period)
+        .count();
+    Orbit {
+        period,
+        impacts_per_period: in_window as f64 / 10.0,
+        y1_max: max_y1(&tr, imp[k - 2].t, imp[k - 1].t),
+        impact_velocity: imp[k - 1].x_before[1],
+    }
+}
+
+#[test]
+fn emergency_opening_settles_on_a_periodic_chatter_orbit_independent_of_tolerance() {
+    for method in [Method::Dopri5, Method::Dop853] {
+        let a = chatter_orbit(1e-8, 1e-10, method);
+        let b = chatter_orbit(1e-11, 1e-13, method);
+        eprintln!(
+            "{method:?}: period {} {} y1max {} {} v {} {}",
+            a.period, b.period, a.y1_max, b.y1_max, a.impact_velocity, b.impact_velocity
+        );
+        assert_eq!(a.impacts_per_period, b.impacts_per_period, "{method:?}");
+        assert_eq!(a.impacts_per_period, 1.0);
+        assert!(
+            (a.period - b.period).abs() < 1e-7 * b.period,
+            "{method:?}: {} {}",
+            a.period,
+            b.period
+        );
+        assert!(
+            (a.y1_max - b.y1_max).abs() < 1e-7 * b.y1_max,
+            "{method:?}: {} {}",
+            a.y1_max,
+            b.y1_max
+        );
+        assert!(
+            (a.impact_velocity - b.impact_velocity).abs() < 1e-7,
+            "{method:?}"
+        );
+        assert!(
+            a.y1_max > 1.0 && a.impact_velocity < -1.0,
+            "a large-amplitude chatter, not a grazing orbit"
+        );
+    }
+    // the two methods agree with each other at the tight tolerance
+    let a = chatter_orbit(1e-11, 1e-13, Method::Dopri5);
+    let b = chatter_orbit(1e-11, 1e-13, Method::Dop853);
+    assert!((a.y1_max - b.y1_max).abs() < 1e-8 * b.y1_max);
+    assert!((a.period - b.period).abs() < 1e-8 * b.period);
+}
+
+#[test]
+fn chaotic_chatter_at_beta_12_agrees_only_in_statistics() {
+    // At β = 12 the chatter is chaotic: trajectories at two tolerances separate, so only
+    // statistics over a long window can be compared.
+    let t_end = 4000.0;
+    let a = run(12.0, 1e-8, 1e-10, Method::Dopri5, t_end, Storage::None);
+    let b = run(12.0, 1e-11, 1e-13, Method::Dopri5, t_end, Storage::None);
+    let stats = |tr: &Trajectory| {
+        let imp: Vec<&EventRecord> = tr
+            .events
+            .iter()
+            .filter(|e| e.name == "impact" && e.t > 200.0)
+            .collect();
+        let rate = imp.len() as f64 / (t_end - 200.0);
+        let v = imp.iter().map(|e| -e.x_before[1]).sum::<f64>() / imp.len() as f64;
+        (rate, v, imp.len())
+    };
+    let (ra, va, na) = stats(&a);
+    let (rb, vb, nb) = stats(&b);
+    eprintln!("beta 12: rates {ra} {rb}, speeds {va} {vb}, impacts {na} {nb}");
+    assert!(na > 300 && nb > 300);
+    // pointwise the runs disagree (chaos) …
+    let ta: Vec<f64> = a.events.iter().map(|e| e.t).collect();
+    let tb: Vec<f64> = b.events.iter().map(|e| e.t).collect();
+    let late_a = ta.iter().rev().take(5).copied().collect::<Vec<_>>();
+    let late_b = tb.iter().rev().take(5).copied().collect::<Vec<_>>();
+    assert!(
+        late_a
+            .iter()
+            .zip(&late_b)
+            .any(|(x, y)| (x - y).abs() > 1e-3),
+        "expected divergence"
+    );
+    // … but the impact rate and the mean impact speed agree statistically (about 3 standard
+    // errors of a mean over several hundred impacts)
+    assert!((ra - rb).abs() < 0.1 * rb, "rates {ra} {rb}");
+    assert!((va - vb).abs() < 0.1 * vb, "speeds {va} {vb}");
+}
