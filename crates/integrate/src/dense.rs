@@ -109,6 +109,7 @@ impl DenseStore {
     }
 
     /// Appends a step: `y0` (n), `terms` (m·n) and auxiliary node values (5·aux).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn push(
         &mut self,
         t0: f64,

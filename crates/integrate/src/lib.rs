@@ -14,6 +14,11 @@
 //!   [`Observer`] with [`Storage::None`].
 //! * Events: [`events`] (dip test, Illinois location, [`ZenoRule`]).
 
+// `!(a > b)` is deliberate throughout: it is true for NaN, which must be rejected.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Numerical kernels index several arrays with one loop variable.
+#![allow(clippy::needless_range_loop)]
+
 pub mod dde;
 pub mod dense;
 mod dop853_coeffs;

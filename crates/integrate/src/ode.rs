@@ -138,6 +138,7 @@ impl<F: VectorField + ?Sized> Problem for OdeEvents<'_, F> {
 
 /// [`solve_ode`] with user event functions located on the dense output (see
 /// [`crate::events`]) that stop the solve or are recorded.
+#[allow(clippy::too_many_arguments)]
 pub fn solve_ode_with_events<F: VectorField + ?Sized, O: Observer>(
     f: &F,
     p: &[f64],

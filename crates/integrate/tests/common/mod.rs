@@ -93,7 +93,7 @@ impl Hybrid for Ball {
     }
     fn reset(&self, _mode: usize, _event: usize, x: &mut [f64], _xd: &[f64], p: &[f64]) -> usize {
         x[0] = 0.0;
-        x[1] = -p[1] * x[1];
+        x[1] *= -p[1];
         0
     }
     fn accumulation(
