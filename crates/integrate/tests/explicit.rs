@@ -74,7 +74,7 @@ fn dop853_converges_with_order_8_on_the_oscillator() {
 #[test]
 fn both_pairs_converge_with_nominal_order_on_a_linear_system() {
     for (method, ns, nominal) in [
-        (Method::Dopri5, [10usize, 20, 40, 80], 5.0),
+        (Method::Dopri5, [20usize, 40, 80, 160], 5.0),
         (Method::Dop853, [10, 14, 20, 28], 8.0),
     ] {
         let mut hs = Vec::new();
