@@ -120,6 +120,11 @@ pub(crate) trait Problem {
         let _ = (mode, t, w, xd);
         Ok(())
     }
+    /// Whether jumps of the history recur at every multiple of the delays (neutral/renewal
+    /// equations), so breaking points from `t0` are propagated to the end time.
+    fn neutral(&self) -> bool {
+        false
+    }
     /// Number of modes (1 for a smooth system).
     fn n_modes(&self) -> usize {
         1
@@ -193,12 +198,13 @@ impl Lookup<'_> {
         for (j, tau) in self.delays.iter().enumerate() {
             let td = ts - tau;
             let out = &mut xd[j * self.d..(j + 1) * self.d];
-            if td < self.t_start || self.store.is_empty() {
+            let right = ts <= tn;
+            if td < self.t_start || (!right && td <= self.t_start) || self.store.is_empty() {
                 if let Some(hf) = self.history {
                     hf(td, out);
                 }
             } else {
-                self.store.eval_side(td, ts <= tn, out);
+                self.store.eval_side(td, right, out);
             }
         }
     }
@@ -320,7 +326,8 @@ pub(crate) fn drive<P: Problem, O: Observer>(
     let mut bps: Vec<f64> = Vec::new();
     let levels = method.order() + 1;
     if !delays.is_empty() {
-        breaking_points(t0, delays, levels, t1, &mut bps);
+        let lv = if prob.neutral() { ((t1 - t0) / tau_min).ceil() as usize + 1 } else { levels };
+        breaking_points(t0, delays, lv, t1, &mut bps);
     }
     let mut bp_idx = 0usize;
     let mut termination = Termination::Completed;
@@ -490,7 +497,7 @@ pub(crate) fn drive<P: Problem, O: Observer>(
                 eval_terms(&seg, n, m, (tj - t) / hh, &mut wj[..n]);
                 wj[n..].copy_from_slice(&w[n..]);
                 let lk = lookup!();
-                lk.fill(tj, tj, &mut xd);
+                lk.fill(tj, t, &mut xd);
                 prob.aux(mode, tj, &mut wj, &xd)?;
                 stats.algebraic_solves += 1;
                 aux_nodes[j * na..(j + 1) * na].copy_from_slice(&wj[n..]);
@@ -572,8 +579,14 @@ pub(crate) fn drive<P: Problem, O: Observer>(
                 x.copy_from_slice(&erk.ynew);
                 w.copy_from_slice(&w_new);
                 if lands && t < t1 {
-                    // a breaking point: derivatives jump, restart the stages
+                    // a breaking point: derivatives jump, restart the stages (and take the
+                    // right limit of the algebraic components)
                     fresh_needed = true;
+                    if na > 0 {
+                        let lk = lookup!();
+                        lk.fill(t, t, &mut xd);
+                        prob.aux(mode, t, &mut w, &xd)?;
+                    }
                 } else {
                     erk.accept_fsal();
                 }

@@ -9,7 +9,8 @@
 //!   (Hairer–Nørsett–Wanner I, Sec. II.4–II.6 and II.10), PI step-size control.
 //! * Solvers: [`solve_ode`], [`solve_ode_observed`], [`solve_ode_with_events`],
 //!   [`solve_hybrid`] (the paper's ode45-with-impacts simulations, Section 4.1, Eqs 11–13 and
-//!   22–24), [`solve_dde`] / [`solve_hybrid_dde`] (Eqs 40–43 with constant delays).
+//!   22–24), [`solve_dde`] / [`solve_hybrid_dde`] (Eqs 40–43 with constant delays),
+//!   [`solve_ddae`] / [`solve_hybrid_ddae`] (the renewal form, Eqs 34–37).
 //! * Results: [`Trajectory`] (dense evaluation, events, [`Stats`]); streaming through an
 //!   [`Observer`] with [`Storage::None`].
 //! * Events: [`events`] (dip test, Illinois location, [`ZenoRule`]).
@@ -20,6 +21,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod dde;
+pub mod ddae;
 pub mod dense;
 mod dop853_coeffs;
 pub mod driver;
@@ -29,6 +31,7 @@ pub mod events;
 pub mod ode;
 pub mod options;
 
+pub use ddae::{solve_ddae, solve_hybrid_ddae};
 pub use dde::{solve_dde, solve_hybrid_dde};
 pub use dense::{DenseStore, Stats, Termination, Trajectory};
 pub use driver::{Control, NoObserver, Observer, StepView};

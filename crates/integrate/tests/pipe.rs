@@ -1,0 +1,80 @@
+//! The pipe models: the exact DDAE (Eqs 34–37) against the artificial-stiffness DDE
+//! (Eqs 40–43), which must converge to it like 1/S.
+
+use prv_integrate::*;
+use prv_model::closed_form::pipe::pipe_equilibrium;
+use prv_model::{VesselValvePipe, VesselValvePipeStiff};
+
+const ZETA: f64 = 0.39;
+const DELTA: f64 = 3.0;
+const BETA: f64 = 7.0;
+const Q: f64 = 3.0;
+const TAU: f64 = 0.25;
+const PHI: f64 = 48.2;
+
+/// Equilibrium history for t < 0, the valve lift perturbed by 10 % at t = 0.
+fn history(t: f64, out: &mut [f64]) {
+    let e = pipe_equilibrium(Q, DELTA, PHI).unwrap();
+    let y1 = if t < 0.0 { e.valve.y1 } else { 1.1 * e.valve.y1 };
+    out.copy_from_slice(&[y1, 0.0, e.valve.y3, e.f]);
+}
+
+fn ddae(t_end: f64, rtol: f64) -> Trajectory {
+    let p = VesselValvePipe::parameters(ZETA, DELTA, BETA, Q, TAU, PHI).unwrap();
+    let opts = SolverOptions::with(Method::Dopri5, rtol, rtol * 1e-2);
+    solve_hybrid_ddae(&VesselValvePipe::default(), &p, 3, 1, &history, None, (0.0, t_end), &opts, &EventOptions::default(), &mut NoObserver).unwrap()
+}
+
+fn stiff(s: f64, t_end: f64, rtol: f64) -> Trajectory {
+    let p = VesselValvePipeStiff::parameters(ZETA, DELTA, BETA, Q, TAU, PHI, s).unwrap();
+    let opts = SolverOptions::with(Method::Dopri5, rtol, rtol * 1e-2);
+    solve_hybrid_dde(&VesselValvePipeStiff::default(), &p, &history, None, (0.0, t_end), &opts, &EventOptions::default(), &mut NoObserver).unwrap()
+}
+
+#[test]
+fn ddae_is_consistent_and_converges_in_the_tolerance() {
+    let a = ddae(5.0, 1e-7);
+    let b = ddae(5.0, 1e-10);
+    let p = VesselValvePipe::parameters(ZETA, DELTA, BETA, Q, TAU, PHI).unwrap();
+    let mut worst: f64 = 0.0;
+    // sample off the breaking points kτ, where z has (neutral) jumps
+    for k in 0..500 {
+        let t = k as f64 * 0.01 + 0.003;
+        let (wa, wb) = (a.at(t).unwrap(), b.at(t).unwrap());
+        worst = worst.max((wa[0] - wb[0]).abs());
+        // the renewal equation (37) holds along the dense solution, with f(T − τ) from the
+        // solution (or the history)
+        if t > TAU + 0.005 {
+            let wd = b.at(t - TAU).unwrap();
+            let mut r = [0.0];
+            prv_model::DelayAlgebraicSystem::algebraic(&VesselValvePipe::default(), &wb, &wd, &p, &mut r);
+            assert!(r[0].abs() < 1e-6 * (1.0 + wb[3].abs()), "t = {t}: residual {}", r[0]);
+        }
+    }
+    eprintln!("DDAE tolerance difference {worst:e}; stats {:?}", b.stats);
+    assert!(worst < 1e-6, "{worst}");
+    assert!(b.stats.algebraic_solves > 0);
+}
+
+#[test]
+fn stiff_dde_converges_to_the_ddae_like_one_over_s() {
+    let t_end = 5.0;
+    let exact = ddae(t_end, 1e-10);
+    let mut ss = Vec::new();
+    let mut diffs = Vec::new();
+    for s in [1e2, 1e3, 1e4] {
+        let tr = stiff(s, t_end, 1e-10);
+        let mut worst: f64 = 0.0;
+        for k in 0..=1000 {
+            let t = k as f64 * t_end / 1000.0;
+            let (a, b) = (tr.at(t).unwrap(), exact.at(t).unwrap());
+            worst = worst.max((a[0] - b[0]).abs());
+        }
+        eprintln!("S = {s:e}: max |y1_DDE − y1_DDAE| = {worst:e}, {:?}", tr.stats);
+        ss.push(s);
+        diffs.push(worst);
+    }
+    let slope1 = (diffs[1] / diffs[0]).log10();
+    let slope2 = (diffs[2] / diffs[1]).log10();
+    assert!((slope1 + 1.0).abs() < 0.3 && (slope2 + 1.0).abs() < 0.3, "slopes {slope1} {slope2}: {diffs:?}");
+}
