@@ -81,10 +81,20 @@ struct Ddae<'a, A, H: ?Sized> {
     scratch: RefCell<Vec<f64>>,
 }
 
-fn checked_solve<A: Algebraic>(alg: &A, mode: usize, t: f64, w: &mut [f64], wd: &[f64]) -> Result<(), IntegrateError> {
+fn checked_solve<A: Algebraic>(
+    alg: &A,
+    mode: usize,
+    t: f64,
+    w: &mut [f64],
+    wd: &[f64],
+) -> Result<(), IntegrateError> {
     let n = alg.n();
     let r = alg.solve(mode, w, wd);
-    let scale = 1.0 + w[n..].iter().chain(wd.iter()).fold(0.0_f64, |a, v| a.max(v.abs()));
+    let scale = 1.0
+        + w[n..]
+            .iter()
+            .chain(wd.iter())
+            .fold(0.0_f64, |a, v| a.max(v.abs()));
     if !(r <= ALG_TOL * scale) || w.iter().any(|v| !v.is_finite()) {
         return Err(IntegrateError::AlgebraicSolve {
             t,
@@ -102,7 +112,14 @@ impl<A: Algebraic, H: prv_model::Hybrid + ?Sized> Problem for Ddae<'_, A, H> {
     fn aux_dim(&self) -> usize {
         self.alg.m()
     }
-    fn rhs(&self, mode: usize, t: f64, x: &[f64], xd: &[f64], dx: &mut [f64]) -> Result<(), IntegrateError> {
+    fn rhs(
+        &self,
+        mode: usize,
+        t: f64,
+        x: &[f64],
+        xd: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), IntegrateError> {
         let n = self.alg.n();
         let mut w = self.scratch.borrow_mut();
         w[..n].copy_from_slice(x);
@@ -140,8 +157,16 @@ impl<A: Algebraic, H: prv_model::Hybrid + ?Sized> Problem for Ddae<'_, A, H> {
             None => mode,
         }
     }
-    fn accumulation(&self, mode: usize, k: usize, _t: f64, w: &mut [f64], xd: &[f64]) -> Option<usize> {
-        self.hybrid.and_then(|(h, p)| h.accumulation(mode, k, w, xd, p))
+    fn accumulation(
+        &self,
+        mode: usize,
+        k: usize,
+        _t: f64,
+        w: &mut [f64],
+        xd: &[f64],
+    ) -> Option<usize> {
+        self.hybrid
+            .and_then(|(h, p)| h.accumulation(mode, k, w, xd, p))
     }
 }
 

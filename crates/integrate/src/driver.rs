@@ -326,7 +326,11 @@ pub(crate) fn drive<P: Problem, O: Observer>(
     let mut bps: Vec<f64> = Vec::new();
     let levels = method.order() + 1;
     if !delays.is_empty() {
-        let lv = if prob.neutral() { ((t1 - t0) / tau_min).ceil() as usize + 1 } else { levels };
+        let lv = if prob.neutral() {
+            ((t1 - t0) / tau_min).ceil() as usize + 1
+        } else {
+            levels
+        };
         breaking_points(t0, delays, lv, t1, &mut bps);
     }
     let mut bp_idx = 0usize;

@@ -20,8 +20,8 @@
 // Numerical kernels index several arrays with one loop variable.
 #![allow(clippy::needless_range_loop)]
 
-pub mod dde;
 pub mod ddae;
+pub mod dde;
 pub mod dense;
 mod dop853_coeffs;
 pub mod driver;

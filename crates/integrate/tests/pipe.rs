@@ -15,20 +15,46 @@ const PHI: f64 = 48.2;
 /// Equilibrium history for t < 0, the valve lift perturbed by 10 % at t = 0.
 fn history(t: f64, out: &mut [f64]) {
     let e = pipe_equilibrium(Q, DELTA, PHI).unwrap();
-    let y1 = if t < 0.0 { e.valve.y1 } else { 1.1 * e.valve.y1 };
+    let y1 = if t < 0.0 {
+        e.valve.y1
+    } else {
+        1.1 * e.valve.y1
+    };
     out.copy_from_slice(&[y1, 0.0, e.valve.y3, e.f]);
 }
 
 fn ddae(t_end: f64, rtol: f64) -> Trajectory {
     let p = VesselValvePipe::parameters(ZETA, DELTA, BETA, Q, TAU, PHI).unwrap();
     let opts = SolverOptions::with(Method::Dopri5, rtol, rtol * 1e-2);
-    solve_hybrid_ddae(&VesselValvePipe::default(), &p, 3, 1, &history, None, (0.0, t_end), &opts, &EventOptions::default(), &mut NoObserver).unwrap()
+    solve_hybrid_ddae(
+        &VesselValvePipe::default(),
+        &p,
+        3,
+        1,
+        &history,
+        None,
+        (0.0, t_end),
+        &opts,
+        &EventOptions::default(),
+        &mut NoObserver,
+    )
+    .unwrap()
 }
 
 fn stiff(s: f64, t_end: f64, rtol: f64) -> Trajectory {
     let p = VesselValvePipeStiff::parameters(ZETA, DELTA, BETA, Q, TAU, PHI, s).unwrap();
     let opts = SolverOptions::with(Method::Dopri5, rtol, rtol * 1e-2);
-    solve_hybrid_dde(&VesselValvePipeStiff::default(), &p, &history, None, (0.0, t_end), &opts, &EventOptions::default(), &mut NoObserver).unwrap()
+    solve_hybrid_dde(
+        &VesselValvePipeStiff::default(),
+        &p,
+        &history,
+        None,
+        (0.0, t_end),
+        &opts,
+        &EventOptions::default(),
+        &mut NoObserver,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -47,8 +73,18 @@ fn ddae_is_consistent_and_converges_in_the_tolerance() {
         if t > TAU + 0.005 {
             let wd = b.at(t - TAU).unwrap();
             let mut r = [0.0];
-            prv_model::DelayAlgebraicSystem::algebraic(&VesselValvePipe::default(), &wb, &wd, &p, &mut r);
-            assert!(r[0].abs() < 1e-6 * (1.0 + wb[3].abs()), "t = {t}: residual {}", r[0]);
+            prv_model::DelayAlgebraicSystem::algebraic(
+                &VesselValvePipe::default(),
+                &wb,
+                &wd,
+                &p,
+                &mut r,
+            );
+            assert!(
+                r[0].abs() < 1e-6 * (1.0 + wb[3].abs()),
+                "t = {t}: residual {}",
+                r[0]
+            );
         }
     }
     eprintln!("DDAE tolerance difference {worst:e}; stats {:?}", b.stats);
@@ -70,11 +106,88 @@ fn stiff_dde_converges_to_the_ddae_like_one_over_s() {
             let (a, b) = (tr.at(t).unwrap(), exact.at(t).unwrap());
             worst = worst.max((a[0] - b[0]).abs());
         }
-        eprintln!("S = {s:e}: max |y1_DDE − y1_DDAE| = {worst:e}, {:?}", tr.stats);
+        eprintln!(
+            "S = {s:e}: max |y1_DDE − y1_DDAE| = {worst:e}, {:?}",
+            tr.stats
+        );
         ss.push(s);
         diffs.push(worst);
     }
     let slope1 = (diffs[1] / diffs[0]).log10();
     let slope2 = (diffs[2] / diffs[1]).log10();
-    assert!((slope1 + 1.0).abs() < 0.3 && (slope2 + 1.0).abs() < 0.3, "slopes {slope1} {slope2}: {diffs:?}");
+    assert!(
+        (slope1 + 1.0).abs() < 0.3 && (slope2 + 1.0).abs() < 0.3,
+        "slopes {slope1} {slope2}: {diffs:?}"
+    );
+}
+
+fn closed_history(t: f64, out: &mut [f64]) {
+    // the closed valve with the vessel at the set pressure, quiescent pipe
+    let _ = t;
+    out.copy_from_slice(&[0.0, 0.0, DELTA, 0.0]);
+}
+
+/// Emergency opening of the pipe valve at q = 1: the disc hits the seat repeatedly. Both models
+/// handle the impacts (and never produce NaN), and their impact times agree to O(1/S).
+#[test]
+fn pipe_models_with_impacts_agree_to_order_one_over_s() {
+    let q = 1.0;
+    let t_end = 40.0;
+    let p = VesselValvePipe::parameters(ZETA, DELTA, BETA, q, TAU, PHI).unwrap();
+    let opts = SolverOptions {
+        storage: Storage::Steps,
+        ..SolverOptions::with(Method::Dopri5, 1e-9, 1e-11)
+    };
+    let exact = solve_hybrid_ddae(
+        &VesselValvePipe::default(),
+        &p,
+        3,
+        1,
+        &closed_history,
+        None,
+        (0.0, t_end),
+        &opts,
+        &EventOptions::default(),
+        &mut NoObserver,
+    )
+    .unwrap();
+    let ti: Vec<f64> = exact
+        .events
+        .iter()
+        .filter(|e| e.name == "impact")
+        .map(|e| e.t)
+        .collect();
+    assert!(ti.len() >= 3, "{:?}", exact.events);
+    assert!(exact.states.iter().all(|v| v.is_finite()));
+    let mut prev = f64::INFINITY;
+    for s in [1e2, 1e3] {
+        let ps = VesselValvePipeStiff::parameters(ZETA, DELTA, BETA, q, TAU, PHI, s).unwrap();
+        let tr = solve_hybrid_dde(
+            &VesselValvePipeStiff::default(),
+            &ps,
+            &closed_history,
+            None,
+            (0.0, t_end),
+            &opts,
+            &EventOptions::default(),
+            &mut NoObserver,
+        )
+        .unwrap();
+        let ts: Vec<f64> = tr
+            .events
+            .iter()
+            .filter(|e| e.name == "impact")
+            .map(|e| e.t)
+            .collect();
+        assert_eq!(ts.len(), ti.len(), "S = {s}");
+        let d = ts
+            .iter()
+            .zip(&ti)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        eprintln!("S = {s:e}: impact times differ by {d:e}");
+        assert!(d < 50.0 / s, "S = {s}: {d}");
+        assert!(d < prev / 5.0);
+        prev = d;
+    }
 }
