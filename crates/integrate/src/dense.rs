@@ -216,6 +216,8 @@ pub struct Stats {
     pub dips_found: u64,
     /// Algebraic solves (DDAE stages and interpolation nodes).
     pub algebraic_solves: u64,
+    /// Jacobian evaluations, each followed by one LU factorisation (stiff method only).
+    pub jacobians: u64,
 }
 
 /// Why an integration ended.

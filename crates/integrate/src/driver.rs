@@ -762,6 +762,7 @@ pub(crate) fn drive<P: Problem, O: Observer>(
         }
     }
     stats.rhs_evals = erk.evals;
+    stats.jacobians = erk.jacobians;
     Ok(Trajectory {
         method,
         t_start: t0,
