@@ -400,7 +400,8 @@ pub(crate) fn drive<P: Problem, O: Observer>(
             erk.initial_step(&mut f, t, &x, h_max.min(t1 - t0), opts.rtol, opts.atol)?
         }
     };
-    let mut facold: f64 = 1e-4;
+    // ln of the previous accepted error (PI memory), err_old = max(err, 1e-4)
+    let mut ln_facold: f64 = 1e-4_f64.ln();
     let mut last_rejected = false;
     let mut steps = 0usize;
     let mut fresh_needed = false;
@@ -470,10 +471,12 @@ pub(crate) fn drive<P: Problem, O: Observer>(
         }
         // accepted: step-size proposal (PI controller)
         stats.accepted += 1;
-        let fac11 = err.max(1e-300).powf(alpha);
-        let fac = (fac11 / facold.powf(beta) / opts.safety).clamp(1.0 / fac_max, 1.0 / fac_min);
+        // fac = err^α / err_old^β / safety, with one ln and one exp
+        let ln_err = err.max(1e-300).ln();
+        let fac = ((alpha * ln_err - beta * ln_facold).exp() / opts.safety)
+            .clamp(1.0 / fac_max, 1.0 / fac_min);
         let mut h_new = hh / fac;
-        facold = err.max(1e-4);
+        ln_facold = ln_err.max(1e-4_f64.ln());
         if last_rejected {
             h_new = h_new.min(hh);
         }
