@@ -167,3 +167,33 @@ fn chaotic_chatter_at_beta_12_agrees_only_in_statistics() {
     assert!((ra - rb).abs() < 0.1 * rb, "rates {ra} {rb}");
     assert!((va - vb).abs() < 0.1 * vb, "speeds {va} {vb}");
 }
+
+/// A disc dropped onto its seat below the set pressure chatters with shrinking rebounds; the
+/// accumulation rule ends the Zeno sequence, the seated mode holds (y1 = y2 = 0, y3' = βq) and
+/// the disc re-opens exactly when y3 reaches δ: t_reopen = t_∞ + (δ − y3(t_∞))/(βq).
+#[test]
+fn chatter_accumulates_then_seated_then_reopens_on_time() {
+    let m = VesselValve::default();
+    // slow pressure rise (βq = 0.1): the net force at the seat stays negative during the chatter
+    let (beta, q, delta) = (1.0, 0.1, 3.0);
+    let p = VesselValve::parameters(0.39, delta, beta, q).unwrap();
+    let x0 = [0.5, 0.0, 2.0];
+    for method in [Method::Dopri5, Method::Dop853] {
+        let opts = SolverOptions::with(method, 1e-10, 1e-12);
+        let tr = solve_hybrid(&m, &p, &x0, None, (0.0, 30.0), &opts, &EventOptions::default(), &mut NoObserver).unwrap();
+        let acc: Vec<&EventRecord> = tr.events.iter().filter(|e| e.kind == EventKind::Accumulation).collect();
+        assert_eq!(acc.len(), 1, "{method:?}: {:?}", tr.stats);
+        let a = acc[0];
+        assert_eq!(a.mode_after, 1, "seated");
+        assert_eq!(&a.x_after[..2], &[0.0, 0.0]);
+        let impacts = tr.events.iter().filter(|e| e.name == "impact" && e.t < a.t).count();
+        assert!(impacts > 20, "a Zeno sequence: {impacts} impacts");
+        let reopen: Vec<&EventRecord> = tr.events.iter().filter(|e| e.name == "reopen").collect();
+        assert_eq!(reopen.len(), 1);
+        let expected = a.t + (delta - a.x_after[2]) / (beta * q);
+        assert!((reopen[0].t - expected).abs() < 1e-10, "{method:?}: reopen {} vs {expected}", reopen[0].t);
+        assert_eq!(reopen[0].mode_after, 0);
+        // after re-opening the disc lifts off: no immediate re-impact
+        assert!(tr.x_final[0] > 0.0, "{:?}", tr.x_final);
+    }
+}
