@@ -1,8 +1,50 @@
 //! # prv-continuation
 //!
-//! Numerical continuation generic over the system traits of `prv-model`: pseudo-arclength
-//! continuation of equilibria, detection and location of folds, Hopf and branch points, Hopf
-//! normal forms, codimension-two curves, periodic orbits by collocation with Floquet
-//! multipliers, delayed and hybrid orbits. It knows nothing about valves.
+//! Numerical continuation generic over the system traits of `prv-model`. It knows nothing about
+//! valves.
 //!
-//! This crate is filled by the continuation issues; it holds no algorithm yet.
+//! * [`palc`] — the pseudo-arclength driver for any curve `G(u) = 0`, `G: R^{m+1} → R^m`, with
+//!   adaptive steps, bounds, a step budget, and one detection-and-location engine for test
+//!   functions;
+//! * [`equilibrium`] — equilibria `F(x, α) = 0` in one named parameter, with folds (LP), Hopf
+//!   points (HB) and branch points (BP) located on the branch;
+//! * [`normal_form`] — the first and second Lyapunov coefficients by Kuznetsov's invariant
+//!   formulas, the eigenvalue derivative and the cycle amplitude near a Hopf point;
+//! * [`hopf_curve`] — two-parameter continuation of Hopf points with the standard extended
+//!   system, with Bautin (GH), Bogdanov–Takens and zero-Hopf test functions;
+//! * [`linalg`] — faer LU with a singularity check, eigenvalues, complex solves.
+//!
+//! ```
+//! use prv_continuation::{continue_equilibria, ContinuationSettings};
+//! use prv_model::{Parameterised, VectorField};
+//!
+//! /// x' = α − x², a fold at α = 0.
+//! struct Fold;
+//! impl Parameterised for Fold {
+//!     fn parameter_names(&self) -> &[&'static str] { &["alpha"] }
+//! }
+//! impl VectorField for Fold {
+//!     fn dim(&self) -> usize { 1 }
+//!     fn rhs(&self, x: &[f64], p: &[f64], dx: &mut [f64]) { dx[0] = p[0] - x[0] * x[0]; }
+//! }
+//!
+//! let settings = ContinuationSettings { ds: -0.05, max_steps: 60, ..Default::default() };
+//! let branch = continue_equilibria(&Fold, &[1.0], &[1.0], "alpha", &settings).unwrap();
+//! let fold = branch.folds().next().unwrap();
+//! assert!(fold.point.parameter.abs() < 1e-10);
+//! ```
+
+pub mod equilibrium;
+pub mod error;
+pub mod hopf_curve;
+pub mod linalg;
+pub mod normal_form;
+pub mod palc;
+
+pub use equilibrium::{continue_equilibria, Branch, EquilibriumPoint, EquilibriumProblem, FoldPoint, HopfPoint, SpecialPoint};
+pub use error::ContinuationError;
+pub use normal_form::{
+    first_lyapunov, hopf_analysis, second_lyapunov, FiniteDifferenceHigher, HigherDerivatives, HopfAnalysis, HopfKind,
+    HopfNormalForm, SecondLyapunov,
+};
+pub use palc::{ContinuationLog, ContinuationProblem, ContinuationSettings, Curve, CurvePoint, Termination};

@@ -1,0 +1,216 @@
+//! Dense linear algebra on top of faer: LU with a singularity check, eigenvalues and
+//! eigenvectors, complex solves.
+//!
+//! faer's LU does not report singularity; [`Lu::new`] inspects the pivots of U and refuses a
+//! factorisation whose smallest-to-largest pivot ratio is below [`PIVOT_RATIO_MIN`].
+
+use crate::error::ContinuationError;
+use faer::linalg::solvers::Solve;
+use faer::Mat;
+use num_complex::Complex64;
+
+/// Smallest admissible ratio min |u_ii| / max |u_ii| of a factorisation.
+pub const PIVOT_RATIO_MIN: f64 = 1e-14;
+
+/// A checked partial-pivoting LU factorisation of a real or complex square matrix.
+pub struct Lu<T: faer::traits::ComplexField> {
+    lu: faer::linalg::solvers::PartialPivLu<T>,
+    n: usize,
+}
+
+/// Builds an n × n faer matrix from a row-major slice.
+pub fn mat_from_row_major<T: faer::traits::ComplexField + Copy>(a: &[T], n: usize, m: usize) -> Mat<T> {
+    Mat::from_fn(n, m, |i, j| a[i * m + j])
+}
+
+/// Pivot ratio of a factor U.
+fn pivot_ratio<T: faer::traits::ComplexField + Copy>(u: faer::MatRef<'_, T>, abs: impl Fn(T) -> f64) -> f64 {
+    let n = u.nrows();
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+    for i in 0..n {
+        let v = abs(u[(i, i)]);
+        if !v.is_finite() {
+            return 0.0;
+        }
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if n == 0 {
+        1.0
+    } else if hi == 0.0 {
+        0.0
+    } else {
+        lo / hi
+    }
+}
+
+impl Lu<f64> {
+    /// Factorises the n × n row-major matrix `a`; `what` names it in errors.
+    pub fn new(a: &[f64], n: usize, what: &'static str) -> Result<Self, ContinuationError> {
+        let lu = mat_from_row_major(a, n, n).partial_piv_lu();
+        let r = pivot_ratio(lu.U(), f64::abs);
+        if !(r >= PIVOT_RATIO_MIN) {
+            return Err(ContinuationError::SingularMatrix { what, size: n, pivot_ratio: r });
+        }
+        Ok(Lu { lu, n })
+    }
+
+    /// Solves `A x = b`, returning x.
+    pub fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let rhs = Mat::from_fn(self.n, 1, |i, _| b[i]);
+        let x = self.lu.solve(&rhs);
+        (0..self.n).map(|i| x[(i, 0)]).collect()
+    }
+
+    /// The determinant, from the pivots and the permutation parity.
+    pub fn determinant(&self) -> f64 {
+        let u = self.lu.U();
+        let mut d: f64 = (0..self.n).map(|i| u[(i, i)]).product();
+        if permutation_is_odd(self.lu.P().arrays().0) {
+            d = -d;
+        }
+        d
+    }
+}
+
+impl Lu<Complex64> {
+    /// Factorises the complex n × n row-major matrix `a`.
+    pub fn new_complex(a: &[Complex64], n: usize, what: &'static str) -> Result<Self, ContinuationError> {
+        let lu = mat_from_row_major(a, n, n).partial_piv_lu();
+        let r = pivot_ratio(lu.U(), |z: Complex64| z.norm());
+        if !(r >= PIVOT_RATIO_MIN) {
+            return Err(ContinuationError::SingularMatrix { what, size: n, pivot_ratio: r });
+        }
+        Ok(Lu { lu, n })
+    }
+
+    /// Solves `A x = b` for complex b.
+    pub fn solve_complex(&self, b: &[Complex64]) -> Vec<Complex64> {
+        let rhs = Mat::from_fn(self.n, 1, |i, _| b[i]);
+        let x = self.lu.solve(&rhs);
+        (0..self.n).map(|i| x[(i, 0)]).collect()
+    }
+}
+
+fn permutation_is_odd(fwd: &[usize]) -> bool {
+    let mut seen = vec![false; fwd.len()];
+    let mut odd = false;
+    for start in 0..fwd.len() {
+        if seen[start] {
+            continue;
+        }
+        let mut len = 0;
+        let mut j = start;
+        while !seen[j] {
+            seen[j] = true;
+            j = fwd[j];
+            len += 1;
+        }
+        if len % 2 == 0 {
+            odd = !odd;
+        }
+    }
+    odd
+}
+
+/// Solves the real n × n system `A x = b` (row-major A) with a checked LU.
+pub fn solve(a: &[f64], b: &[f64], n: usize, what: &'static str) -> Result<Vec<f64>, ContinuationError> {
+    Ok(Lu::new(a, n, what)?.solve(b))
+}
+
+/// Solves the complex system `(A − σ I) x = b` for a real row-major A and a complex shift σ.
+pub fn solve_shifted(
+    a: &[f64],
+    n: usize,
+    sigma: Complex64,
+    b: &[Complex64],
+    what: &'static str,
+) -> Result<Vec<Complex64>, ContinuationError> {
+    let m: Vec<Complex64> = (0..n * n)
+        .map(|k| {
+            let v = Complex64::new(a[k], 0.0);
+            if k / n == k % n {
+                v - sigma
+            } else {
+                v
+            }
+        })
+        .collect();
+    Ok(Lu::new_complex(&m, n, what)?.solve_complex(b))
+}
+
+/// Eigenvalues of the real n × n row-major matrix `a`, sorted by decreasing real part (ties by
+/// decreasing imaginary part).
+pub fn eigenvalues(a: &[f64], n: usize) -> Result<Vec<Complex64>, ContinuationError> {
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(ContinuationError::NonFinite { quantity: "Jacobian", at: a.iter().take(8).copied().collect() });
+    }
+    let mut ev = mat_from_row_major(a, n, n)
+        .eigenvalues()
+        .map_err(|_| ContinuationError::EigenFailed { size: n })?;
+    ev.sort_by(|x, y| y.re.total_cmp(&x.re).then(y.im.total_cmp(&x.im)));
+    Ok(ev)
+}
+
+/// Eigenvalues and right eigenvectors (columns, unit 2-norm) of a real n × n row-major matrix.
+pub fn eigen(a: &[f64], n: usize) -> Result<(Vec<Complex64>, Vec<Vec<Complex64>>), ContinuationError> {
+    let e = mat_from_row_major(a, n, n).eigen().map_err(|_| ContinuationError::EigenFailed { size: n })?;
+    let s = e.S().column_vector();
+    let u = e.U();
+    let vals = (0..n).map(|i| s[i]).collect();
+    let vecs = (0..n).map(|j| (0..n).map(|i| u[(i, j)]).collect()).collect();
+    Ok((vals, vecs))
+}
+
+/// ∞-norm of a real vector.
+pub fn norm_inf(v: &[f64]) -> f64 {
+    v.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
+}
+
+/// Euclidean norm of a real vector.
+pub fn norm2(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// Real dot product.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The Hermitian inner product `⟨p, q⟩ = Σ conj(p_i) q_i` (Kuznetsov's convention).
+pub fn cdot(p: &[Complex64], q: &[Complex64]) -> Complex64 {
+    p.iter().zip(q).map(|(a, b)| a.conj() * b).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lu_solves_and_refuses_singular() {
+        let a = [2.0, 1.0, 1.0, 3.0];
+        let x = solve(&a, &[3.0, 5.0], 2, "test").unwrap();
+        assert!((x[0] - 0.8).abs() < 1e-15 && (x[1] - 1.4).abs() < 1e-15);
+        assert!((Lu::new(&a, 2, "t").unwrap().determinant() - 5.0).abs() < 1e-14);
+        let p = [0.0, 1.0, 1.0, 0.0];
+        assert!((Lu::new(&p, 2, "t").unwrap().determinant() + 1.0).abs() < 1e-15);
+        let s = [1.0, 2.0, 2.0, 4.0];
+        assert!(matches!(solve(&s, &[1.0, 1.0], 2, "s"), Err(ContinuationError::SingularMatrix { .. })));
+    }
+
+    #[test]
+    fn eigenvalues_of_a_rotation_and_shifted_solve() {
+        let a = [0.0, -2.0, 2.0, 0.0];
+        let ev = eigenvalues(&a, 2).unwrap();
+        assert!((ev[0] - Complex64::new(0.0, 2.0)).norm() < 1e-14);
+        let b = [Complex64::new(1.0, 0.0), Complex64::new(0.0, 1.0)];
+        let x = solve_shifted(&a, 2, Complex64::new(0.0, 1.0), &b, "t").unwrap();
+        // check (A − iI) x = b
+        let r0 = -Complex64::i() * x[0] - 2.0 * x[1] - b[0];
+        let r1 = 2.0 * x[0] - Complex64::i() * x[1] - b[1];
+        assert!(r0.norm() < 1e-14 && r1.norm() < 1e-14);
+    }
+}

@@ -1,0 +1,489 @@
+//! Pseudo-arclength continuation (PALC) of a curve `G(u) = 0`, `G: R^{m+1} → R^m`, with one
+//! detection-and-location engine for test functions and parameter bounds.
+//!
+//! One step from an accepted point `u₀` with unit tangent `t₀` and step `ds` (Keller 1977;
+//! Kuznetsov, *Elements of Applied Bifurcation Theory*, §10.2.1):
+//!
+//! * predictor `v⁰ = u₀ + ds · t₀`;
+//! * corrector: Newton on the bordered system
+//!   ```text
+//!   G(v) = 0,
+//!   t₀ · (v − u₀) − ds = 0,
+//!   ```
+//!   whose Jacobian `[G_u(v); t₀ᵀ]` is nonsingular at regular points *and at folds*;
+//! * the new tangent solves `[G_u(v); t₀ᵀ] t = (0, …, 0, 1)ᵀ`, normalised to ‖t‖₂ = 1 (its
+//!   orientation is thereby kept: t · t₀ > 0).
+//!
+//! Step control: after `≤ fast_iterations` Newton iterations the step grows by `grow`, up to
+//! `ds_max`; a failed corrector (or a turn of the tangent with `t · t₀ < min_tangent_cos`) halves
+//! the step and retries, down to `ds_min`, below which [`ContinuationError::StepSizeTooSmall`]
+//! ends the run (the branch computed so far is kept in the error-free part of the result: see
+//! [`Termination`]).
+//!
+//! Test functions ψ_k(u, t) are evaluated at every accepted point; when one changes sign over a
+//! step, its zero is located by the Illinois variant of regula falsi on the arclength
+//! `s ∈ (0, ds)` of that step, each trial point being corrected on the curve. The same engine
+//! lands the last point exactly on a parameter bound.
+
+use crate::error::ContinuationError;
+use crate::linalg::{dot, norm2, norm_inf, Lu};
+
+/// A curve `G(u) = 0` with `G: R^{m+1} → R^m` and its test functions.
+pub trait ContinuationProblem: Sync {
+    /// Number of equations m (the unknowns are m + 1).
+    fn equations(&self) -> usize;
+
+    /// Evaluates `G(u)` into `out` (length m).
+    fn residual(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError>;
+
+    /// The Jacobian `G_u(u)` (m × (m + 1), row-major).
+    fn jacobian(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError>;
+
+    /// Indices in `u` of the free parameters (the first is the one reported and bounded first).
+    fn parameter_components(&self) -> Vec<usize>;
+
+    /// Names of the test functions (may be empty).
+    fn test_names(&self) -> Vec<&'static str> {
+        Vec::new()
+    }
+
+    /// Evaluates the test functions at the point `u` with unit tangent `t`.
+    fn test_functions(&self, _u: &[f64], _t: &[f64], _out: &mut [f64]) -> Result<(), ContinuationError> {
+        Ok(())
+    }
+
+    /// Whether a located zero of test function `k` at `u` is a genuine special point (e.g. a Hopf
+    /// test function also vanishes at neutral saddles, which this rejects). Default: yes.
+    fn accept_zero(&self, _k: usize, _u: &[f64], _t: &[f64]) -> bool {
+        true
+    }
+}
+
+/// Settings of the PALC driver. Every default is documented on its field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContinuationSettings {
+    /// Initial step length (signed: the sign chooses the initial direction of the first free
+    /// parameter). Default 0.01.
+    pub ds: f64,
+    /// Minimum step length. Default 1e-8.
+    pub ds_min: f64,
+    /// Maximum step length. Default 0.1.
+    pub ds_max: f64,
+    /// Maximum number of accepted steps. Default 1000.
+    pub max_steps: usize,
+    /// Bounds `(min, max)` for the free parameters, in the order of
+    /// [`ContinuationProblem::parameter_components`]; missing entries are unbounded. The run stops
+    /// at the first bound reached, with the last point located on it.
+    pub bounds: Vec<(f64, f64)>,
+    /// Newton tolerance on ‖G‖∞ and on the last ‖Δu‖∞. Default 1e-11.
+    pub newton_tol: f64,
+    /// Maximum Newton iterations per corrector. Default 10.
+    pub max_newton: usize,
+    /// Step growth factor after a fast corrector. Default 1.5.
+    pub grow: f64,
+    /// A corrector needing at most this many iterations is "fast". Default 3.
+    pub fast_iterations: usize,
+    /// Reject a step whose tangent turns by more than `acos(min_tangent_cos)`. Default 0.9.
+    pub min_tangent_cos: f64,
+    /// Locate zeros of the test functions. Default true.
+    pub detect: bool,
+    /// Location tolerance on the arclength of the step. Default 1e-13.
+    pub location_tol: f64,
+}
+
+impl Default for ContinuationSettings {
+    fn default() -> Self {
+        ContinuationSettings {
+            ds: 0.01,
+            ds_min: 1e-8,
+            ds_max: 0.1,
+            max_steps: 1000,
+            bounds: Vec::new(),
+            newton_tol: 1e-11,
+            max_newton: 10,
+            grow: 1.5,
+            fast_iterations: 3,
+            min_tangent_cos: 0.9,
+            detect: true,
+            location_tol: 1e-13,
+        }
+    }
+}
+
+/// A point of a computed curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurvePoint {
+    /// The unknowns u (length m + 1).
+    pub u: Vec<f64>,
+    /// The unit tangent at u.
+    pub tangent: Vec<f64>,
+    /// ‖G(u)‖∞.
+    pub residual: f64,
+    /// Newton iterations the corrector took.
+    pub newton_iterations: usize,
+    /// The test functions at u.
+    pub tests: Vec<f64>,
+}
+
+/// A located zero of a test function.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LocatedZero {
+    /// Index of the test function.
+    pub test: usize,
+    /// Its name.
+    pub name: &'static str,
+    /// The located point, with its tangent and test values.
+    pub point: CurvePoint,
+    /// Index in [`Curve::points`] of the accepted point before the zero.
+    pub after: usize,
+    /// Illinois iterations used.
+    pub iterations: usize,
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Termination {
+    /// `max_steps` accepted steps were taken.
+    MaxSteps,
+    /// A parameter bound was reached (parameter index, bound value).
+    Bound {
+        /// Index into [`ContinuationProblem::parameter_components`].
+        parameter: usize,
+        /// The bound reached.
+        value: f64,
+    },
+    /// The step length fell below `ds_min`; the curve up to there is kept.
+    StepTooSmall(ContinuationError),
+}
+
+/// What happened during a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContinuationLog {
+    /// Rejected steps (failed correctors or tangent turns).
+    pub rejections: usize,
+    /// Smallest step length tried.
+    pub smallest_step: f64,
+    /// Largest step length accepted.
+    pub largest_step: f64,
+    /// ‖G‖∞ at the last point.
+    pub final_residual: f64,
+    /// Total Newton iterations (including those of location).
+    pub newton_iterations: usize,
+    /// Residual evaluations.
+    pub residual_evaluations: usize,
+    /// Why the run ended.
+    pub termination: Termination,
+    /// Zeros that changed sign but could not be located (the errors are kept here).
+    pub location_failures: Vec<ContinuationError>,
+}
+
+/// A computed curve: its points, the located zeros of the test functions, and the log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curve {
+    /// The accepted points, in order of arclength.
+    pub points: Vec<CurvePoint>,
+    /// The located special points, in order of arclength.
+    pub zeros: Vec<LocatedZero>,
+    /// What happened.
+    pub log: ContinuationLog,
+}
+
+struct Counters {
+    newton: usize,
+    residuals: usize,
+}
+
+/// Newton corrector for `G(v) = 0, t₀·(v − u₀) = s`, starting from `v`. Returns the iterations.
+fn correct<P: ContinuationProblem + ?Sized>(
+    problem: &P,
+    u0: &[f64],
+    t0: &[f64],
+    s: f64,
+    v: &mut [f64],
+    settings: &ContinuationSettings,
+    counters: &mut Counters,
+) -> Result<(usize, f64), ContinuationError> {
+    let m = problem.equations();
+    let n = m + 1;
+    let mut g = vec![0.0; m];
+    let mut jac = vec![0.0; m * n];
+    let mut a = vec![0.0; n * n];
+    let mut rhs = vec![0.0; n];
+    let mut last_step = f64::INFINITY;
+    for it in 1..=settings.max_newton {
+        problem.residual(v, &mut g)?;
+        counters.residuals += 1;
+        if g.iter().any(|x| !x.is_finite()) {
+            return Err(ContinuationError::NonFinite { quantity: "residual", at: v.to_vec() });
+        }
+        problem.jacobian(v, &mut jac)?;
+        a[..m * n].copy_from_slice(&jac);
+        a[m * n..].copy_from_slice(t0);
+        for i in 0..m {
+            rhs[i] = -g[i];
+        }
+        let arc: f64 = t0.iter().zip(v.iter().zip(u0)).map(|(t, (x, y))| t * (x - y)).sum();
+        rhs[m] = s - arc;
+        let lu = Lu::new(&a, n, "bordered Jacobian")?;
+        let du = lu.solve(&rhs);
+        for (x, d) in v.iter_mut().zip(&du) {
+            *x += d;
+        }
+        counters.newton += 1;
+        last_step = norm_inf(&du);
+        let scale = 1.0 + norm_inf(v);
+        if last_step <= settings.newton_tol * scale {
+            problem.residual(v, &mut g)?;
+            counters.residuals += 1;
+            let r = norm_inf(&g);
+            if r <= settings.newton_tol * 10.0 * (1.0 + norm_inf(v)) {
+                return Ok((it, r));
+            }
+        }
+    }
+    problem.residual(v, &mut g)?;
+    Err(ContinuationError::NewtonFailed { iterations: settings.max_newton, residual: norm_inf(&g), step: last_step })
+}
+
+/// The unit tangent at `u` oriented along `t_ref`: solves `[G_u; t_refᵀ] t = e_{m+1}`.
+pub fn tangent<P: ContinuationProblem + ?Sized>(
+    problem: &P,
+    u: &[f64],
+    t_ref: &[f64],
+) -> Result<Vec<f64>, ContinuationError> {
+    let m = problem.equations();
+    let n = m + 1;
+    let mut a = vec![0.0; n * n];
+    problem.jacobian(u, &mut a[..m * n])?;
+    a[m * n..].copy_from_slice(t_ref);
+    let mut e = vec![0.0; n];
+    e[m] = 1.0;
+    let mut t = Lu::new(&a, n, "tangent system")?.solve(&e);
+    let nt = norm2(&t);
+    t.iter_mut().for_each(|x| *x /= nt);
+    if dot(&t, t_ref) < 0.0 {
+        t.iter_mut().for_each(|x| *x = -*x);
+    }
+    Ok(t)
+}
+
+fn make_point<P: ContinuationProblem + ?Sized>(
+    problem: &P,
+    u: Vec<f64>,
+    t: Vec<f64>,
+    residual: f64,
+    its: usize,
+) -> Result<CurvePoint, ContinuationError> {
+    let mut tests = vec![0.0; problem.test_names().len()];
+    problem.test_functions(&u, &t, &mut tests)?;
+    Ok(CurvePoint { u, tangent: t, residual, newton_iterations: its, tests })
+}
+
+/// Locates the zero in s ∈ (0, s1) of `f(s)` = ψ at the point corrected at arclength s from `p0`,
+/// by the Illinois method. `f0`, `f1` are the values at 0 and s1 (of opposite sign).
+#[allow(clippy::too_many_arguments)]
+fn locate<P: ContinuationProblem + ?Sized, F>(
+    problem: &P,
+    p0: &CurvePoint,
+    s1: f64,
+    f0: f64,
+    f1: f64,
+    name: &'static str,
+    value: F,
+    settings: &ContinuationSettings,
+    counters: &mut Counters,
+) -> Result<(CurvePoint, usize), ContinuationError>
+where
+    F: Fn(&CurvePoint) -> f64,
+{
+    let (mut a, mut fa, mut b, mut fb) = (0.0, f0, s1, f1);
+    let mut side = 0i8;
+    let mut best: Option<(f64, CurvePoint)> = None;
+    for it in 1..=100 {
+        let s = (a * fb - b * fa) / (fb - fa);
+        let s = if s.is_finite() && s > a.min(b) && s < a.max(b) { s } else { 0.5 * (a + b) };
+        let mut v: Vec<f64> = p0.u.iter().zip(&p0.tangent).map(|(x, t)| x + s * t).collect();
+        let (its, r) = correct(problem, &p0.u, &p0.tangent, s, &mut v, settings, counters)?;
+        let t = tangent(problem, &v, &p0.tangent)?;
+        let pt = make_point(problem, v, t, r, its)?;
+        let fs = value(&pt);
+        if !fs.is_finite() {
+            return Err(ContinuationError::NonFinite { quantity: "test function", at: pt.u });
+        }
+        let done = fs == 0.0 || (b - a).abs() <= settings.location_tol * (1.0 + s1.abs());
+        if best.as_ref().is_none_or(|(f, _)| fs.abs() < *f) {
+            best = Some((fs.abs(), pt.clone()));
+        }
+        if done {
+            return Ok((pt, it));
+        }
+        if fs.signum() == fb.signum() {
+            b = s;
+            fb = fs;
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
+        } else {
+            a = s;
+            fa = fs;
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
+        }
+        if (b - a).abs() <= settings.location_tol * (1.0 + s1.abs()) {
+            let (_, p) = best.expect("at least one evaluation");
+            return Ok((p, it));
+        }
+    }
+    Err(ContinuationError::LocationFailed { kind: name, ds: s1, residual: best.map_or(f64::NAN, |b| b.0) })
+}
+
+/// Corrects an initial guess `u` onto the curve with the free parameter fixed (the bordering row
+/// is the unit vector of the first free parameter), then computes its tangent oriented so that the
+/// first free parameter moves in the direction of `sign(ds)`.
+pub fn initial_point<P: ContinuationProblem + ?Sized>(
+    problem: &P,
+    u: &[f64],
+    settings: &ContinuationSettings,
+) -> Result<CurvePoint, ContinuationError> {
+    let m = problem.equations();
+    let n = m + 1;
+    let k = *problem
+        .parameter_components()
+        .first()
+        .ok_or_else(|| ContinuationError::InvalidInput("problem has no free parameter".into()))?;
+    if u.len() != n {
+        return Err(ContinuationError::InvalidInput(format!("initial point has length {}, expected {n}", u.len())));
+    }
+    let mut e = vec![0.0; n];
+    e[k] = 1.0;
+    let mut v = u.to_vec();
+    let mut c = Counters { newton: 0, residuals: 0 };
+    let (its, r) = correct(problem, u, &e, 0.0, &mut v, settings, &mut c)?;
+    let mut t = tangent(problem, &v, &e)?;
+    if settings.ds < 0.0 {
+        t.iter_mut().for_each(|x| *x = -*x);
+    }
+    make_point(problem, v, t, r, its)
+}
+
+/// Runs PALC from the accepted point `start` (see [`initial_point`]) along its tangent.
+pub fn continue_curve<P: ContinuationProblem + ?Sized>(
+    problem: &P,
+    start: CurvePoint,
+    settings: &ContinuationSettings,
+) -> Result<Curve, ContinuationError> {
+    if !(settings.ds_min > 0.0 && settings.ds_min <= settings.ds_max && settings.ds.abs() >= settings.ds_min) {
+        return Err(ContinuationError::InvalidInput(format!(
+            "need 0 < ds_min ≤ |ds| ≤ ds_max (ds = {}, ds_min = {}, ds_max = {})",
+            settings.ds, settings.ds_min, settings.ds_max
+        )));
+    }
+    let names = problem.test_names();
+    let comps = problem.parameter_components();
+    let mut counters = Counters { newton: 0, residuals: 0 };
+    let mut ds = settings.ds.abs().min(settings.ds_max);
+    let mut log = ContinuationLog {
+        rejections: 0,
+        smallest_step: ds,
+        largest_step: 0.0,
+        final_residual: start.residual,
+        newton_iterations: 0,
+        residual_evaluations: 0,
+        termination: Termination::MaxSteps,
+        location_failures: Vec::new(),
+    };
+    let mut points = vec![start];
+    let mut zeros = Vec::new();
+    'steps: while points.len() <= settings.max_steps {
+        let prev = points.last().expect("non-empty").clone();
+        // one accepted step, with back-off
+        let (pt, used) = loop {
+            log.smallest_step = log.smallest_step.min(ds);
+            let mut v: Vec<f64> = prev.u.iter().zip(&prev.tangent).map(|(x, t)| x + ds * t).collect();
+            let attempt = correct(problem, &prev.u, &prev.tangent, ds, &mut v, settings, &mut counters)
+                .and_then(|(its, r)| Ok((its, r, tangent(problem, &v, &prev.tangent)?)));
+            match attempt {
+                Ok((its, r, t)) if dot(&t, &prev.tangent) >= settings.min_tangent_cos => {
+                    break (make_point(problem, v, t, r, its)?, ds);
+                }
+                Ok(_) | Err(ContinuationError::NewtonFailed { .. }) | Err(ContinuationError::SingularMatrix { .. }) => {
+                    log.rejections += 1;
+                    ds *= 0.5;
+                    if ds < settings.ds_min {
+                        let parameter = comps.first().map_or(f64::NAN, |&k| prev.u[k]);
+                        log.termination = Termination::StepTooSmall(ContinuationError::StepSizeTooSmall {
+                            ds,
+                            ds_min: settings.ds_min,
+                            parameter,
+                        });
+                        break 'steps;
+                    }
+                }
+                Err(e) => return Err(e),
+            }
+        };
+        log.largest_step = log.largest_step.max(used);
+        // bounds: land on the first bound crossed
+        let mut crossed: Option<(f64, usize, f64)> = None;
+        for (j, (&k, &(lo, hi))) in comps.iter().zip(&settings.bounds).enumerate() {
+            for bound in [lo, hi] {
+                let (f0, f1) = (prev.u[k] - bound, pt.u[k] - bound);
+                if f0 != 0.0 && f0.signum() != f1.signum() {
+                    let frac = f0 / (f0 - f1);
+                    if crossed.is_none_or(|c| frac < c.0) {
+                        crossed = Some((frac, j, bound));
+                    }
+                }
+            }
+        }
+        let mut end_point = pt;
+        if let Some((_, j, bound)) = crossed {
+            let k = comps[j];
+            let (f0, f1) = (prev.u[k] - bound, end_point.u[k] - bound);
+            let (p, _) = locate(problem, &prev, used, f0, f1, "bound", |c| c.u[k] - bound, settings, &mut counters)?;
+            end_point = p;
+            log.termination = Termination::Bound { parameter: j, value: bound };
+        }
+        // test functions over (prev, end_point]
+        if settings.detect {
+            let mut found: Vec<LocatedZero> = Vec::new();
+            for (i, name) in names.iter().enumerate() {
+                let (f0, f1) = (prev.tests[i], end_point.tests[i]);
+                if f0 == 0.0 || f0.signum() == f1.signum() || !f0.is_finite() || !f1.is_finite() {
+                    continue;
+                }
+                let s1 = dot(&prev.tangent, &end_point.u.iter().zip(&prev.u).map(|(a, b)| a - b).collect::<Vec<_>>());
+                match locate(problem, &prev, s1, f0, f1, name, |c| c.tests[i], settings, &mut counters) {
+                    Ok((p, iterations)) => {
+                        if problem.accept_zero(i, &p.u, &p.tangent) {
+                            found.push(LocatedZero { test: i, name, point: p, after: points.len() - 1, iterations });
+                        }
+                    }
+                    Err(e) => log.location_failures.push(e),
+                }
+            }
+            found.sort_by(|a, b| {
+                let sa = dot(&prev.tangent, &a.point.u);
+                let sb = dot(&prev.tangent, &b.point.u);
+                sa.total_cmp(&sb)
+            });
+            zeros.extend(found);
+        }
+        log.final_residual = end_point.residual;
+        let fast = end_point.newton_iterations <= settings.fast_iterations;
+        points.push(end_point);
+        if crossed.is_some() {
+            break;
+        }
+        if fast {
+            ds = (ds * settings.grow).min(settings.ds_max);
+        }
+    }
+    log.newton_iterations = counters.newton;
+    log.residual_evaluations = counters.residuals;
+    Ok(Curve { points, zeros, log })
+}
