@@ -20,7 +20,10 @@
 use crate::error::ContinuationError;
 use crate::linalg::{eigenvalues, Lu};
 use crate::normal_form::{hopf_analysis, HopfAnalysis, HopfKind};
-use crate::palc::{continue_curve, initial_point, ContinuationLog, ContinuationProblem, ContinuationSettings, CurvePoint};
+use crate::palc::{
+    continue_curve, initial_point, ContinuationLog, ContinuationProblem, ContinuationSettings,
+    CurvePoint,
+};
 use num_complex::Complex64;
 use prv_model::VectorField;
 
@@ -36,7 +39,11 @@ impl<'a, M: VectorField + ?Sized> EquilibriumProblem<'a, M> {
     pub fn new(model: &'a M, params: &[f64], name: &str) -> Result<Self, ContinuationError> {
         model.check_parameters(params)?;
         let index = model.parameter_index(name)?;
-        Ok(EquilibriumProblem { model, params: params.to_vec(), index })
+        Ok(EquilibriumProblem {
+            model,
+            params: params.to_vec(),
+            index,
+        })
     }
 
     /// The index of the free parameter.
@@ -94,7 +101,12 @@ impl<M: VectorField + ?Sized> ContinuationProblem for EquilibriumProblem<'_, M> 
         vec!["LP", "BP", "HB"]
     }
 
-    fn test_functions(&self, u: &[f64], t: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+    fn test_functions(
+        &self,
+        u: &[f64],
+        t: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ContinuationError> {
         let n = self.model.dim();
         out[0] = t[n];
         let mut bj = vec![0.0; (n + 1) * (n + 1)];
@@ -136,7 +148,8 @@ pub fn bialternate_test(ev: &[Complex64]) -> f64 {
 /// Whether a spectrum has a pair ±iω, ω > 0, on the imaginary axis to working precision.
 pub fn is_hopf_spectrum(ev: &[Complex64]) -> bool {
     let scale = ev.iter().fold(1.0_f64, |m, z| m.max(z.norm()));
-    ev.iter().any(|z| z.im > 1e-8 * scale && z.re.abs() <= 1e-7 * scale)
+    ev.iter()
+        .any(|z| z.im > 1e-8 * scale && z.re.abs() <= 1e-7 * scale)
 }
 
 /// A point of an equilibrium branch.
@@ -200,8 +213,8 @@ pub struct BranchPoint {
 pub enum SpecialPoint {
     /// Fold (LP).
     Fold(FoldPoint),
-    /// Hopf (HB).
-    Hopf(HopfPoint),
+    /// Hopf (HB), boxed: it carries its normal form.
+    Hopf(Box<HopfPoint>),
     /// Branch point (BP).
     BranchPoint(BranchPoint),
 }
@@ -245,7 +258,7 @@ impl Branch {
     /// The Hopf points of the branch.
     pub fn hopf_points(&self) -> impl Iterator<Item = &HopfPoint> {
         self.special.iter().filter_map(|(_, s)| match s {
-            SpecialPoint::Hopf(h) => Some(h),
+            SpecialPoint::Hopf(h) => Some(h.as_ref()),
             _ => None,
         })
     }
@@ -259,12 +272,22 @@ impl Branch {
     }
 }
 
-fn equilibrium_point<M: VectorField + ?Sized>(pr: &EquilibriumProblem<'_, M>, c: &CurvePoint) -> Result<EquilibriumPoint, ContinuationError> {
+fn equilibrium_point<M: VectorField + ?Sized>(
+    pr: &EquilibriumProblem<'_, M>,
+    c: &CurvePoint,
+) -> Result<EquilibriumPoint, ContinuationError> {
     let n = pr.model.dim();
     let ev = eigenvalues(&pr.state_jacobian(&c.u), n)?;
     let unstable = ev.iter().filter(|z| z.re > 0.0).count();
     let stable = ev.iter().all(|z| z.re < 0.0);
-    Ok(EquilibriumPoint { state: c.u[..n].to_vec(), parameter: c.u[n], eigenvalues: ev, unstable, stable, residual: c.residual })
+    Ok(EquilibriumPoint {
+        state: c.u[..n].to_vec(),
+        parameter: c.u[n],
+        eigenvalues: ev,
+        unstable,
+        stable,
+        residual: c.residual,
+    })
 }
 
 /// Continues the equilibria of `model` from the guess `x0` at parameters `params` in the parameter
@@ -282,13 +305,20 @@ pub fn continue_equilibria<M: VectorField + ?Sized>(
     let pr = EquilibriumProblem::new(model, params, parameter)?;
     let n = model.dim();
     if x0.len() != n {
-        return Err(ContinuationError::InvalidInput(format!("x0 has length {}, the model has dimension {n}", x0.len())));
+        return Err(ContinuationError::InvalidInput(format!(
+            "x0 has length {}, the model has dimension {n}",
+            x0.len()
+        )));
     }
     let mut u0 = x0.to_vec();
     u0.push(params[pr.index]);
     let start = initial_point(&pr, &u0, settings)?;
     let curve = continue_curve(&pr, start, settings)?;
-    let points = curve.points.iter().map(|c| equilibrium_point(&pr, c)).collect::<Result<Vec<_>, _>>()?;
+    let points = curve
+        .points
+        .iter()
+        .map(|c| equilibrium_point(&pr, c))
+        .collect::<Result<Vec<_>, _>>()?;
     let mut special = Vec::new();
     for z in &curve.zeros {
         let point = equilibrium_point(&pr, &z.point)?;
@@ -302,10 +332,20 @@ pub fn continue_equilibria<M: VectorField + ?Sized>(
                     Ok(a) => a.normal_form.eig.omega,
                     Err(_) => point.eigenvalues.iter().map(|z| z.im).fold(0.0, f64::max),
                 };
-                SpecialPoint::Hopf(HopfPoint { point, omega, analysis })
+                SpecialPoint::Hopf(HopfPoint {
+                    point,
+                    omega,
+                    analysis,
+                })
             }
         };
         special.push((z.after, sp));
     }
-    Ok(Branch { parameter: parameter.to_string(), params: params.to_vec(), points, special, log: curve.log })
+    Ok(Branch {
+        parameter: parameter.to_string(),
+        params: params.to_vec(),
+        points,
+        special,
+        log: curve.log,
+    })
 }

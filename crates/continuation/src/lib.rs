@@ -41,10 +41,15 @@ pub mod linalg;
 pub mod normal_form;
 pub mod palc;
 
-pub use equilibrium::{continue_equilibria, Branch, EquilibriumPoint, EquilibriumProblem, FoldPoint, HopfPoint, SpecialPoint};
+pub use equilibrium::{
+    continue_equilibria, Branch, EquilibriumPoint, EquilibriumProblem, FoldPoint, HopfPoint,
+    SpecialPoint,
+};
 pub use error::ContinuationError;
 pub use normal_form::{
-    first_lyapunov, hopf_analysis, second_lyapunov, FiniteDifferenceHigher, HigherDerivatives, HopfAnalysis, HopfKind,
-    HopfNormalForm, SecondLyapunov,
+    first_lyapunov, hopf_analysis, second_lyapunov, FiniteDifferenceHigher, HigherDerivatives,
+    HopfAnalysis, HopfKind, HopfNormalForm, SecondLyapunov,
 };
-pub use palc::{ContinuationLog, ContinuationProblem, ContinuationSettings, Curve, CurvePoint, Termination};
+pub use palc::{
+    ContinuationLog, ContinuationProblem, ContinuationSettings, Curve, CurvePoint, Termination,
+};

@@ -19,12 +19,19 @@ pub struct Lu<T: faer::traits::ComplexField> {
 }
 
 /// Builds an n × n faer matrix from a row-major slice.
-pub fn mat_from_row_major<T: faer::traits::ComplexField + Copy>(a: &[T], n: usize, m: usize) -> Mat<T> {
+pub fn mat_from_row_major<T: faer::traits::ComplexField + Copy>(
+    a: &[T],
+    n: usize,
+    m: usize,
+) -> Mat<T> {
     Mat::from_fn(n, m, |i, j| a[i * m + j])
 }
 
 /// Pivot ratio of a factor U.
-fn pivot_ratio<T: faer::traits::ComplexField + Copy>(u: faer::MatRef<'_, T>, abs: impl Fn(T) -> f64) -> f64 {
+fn pivot_ratio<T: faer::traits::ComplexField + Copy>(
+    u: faer::MatRef<'_, T>,
+    abs: impl Fn(T) -> f64,
+) -> f64 {
     let n = u.nrows();
     let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
     for i in 0..n {
@@ -49,8 +56,12 @@ impl Lu<f64> {
     pub fn new(a: &[f64], n: usize, what: &'static str) -> Result<Self, ContinuationError> {
         let lu = mat_from_row_major(a, n, n).partial_piv_lu();
         let r = pivot_ratio(lu.U(), f64::abs);
-        if !(r >= PIVOT_RATIO_MIN) {
-            return Err(ContinuationError::SingularMatrix { what, size: n, pivot_ratio: r });
+        if r.is_nan() || r < PIVOT_RATIO_MIN {
+            return Err(ContinuationError::SingularMatrix {
+                what,
+                size: n,
+                pivot_ratio: r,
+            });
         }
         Ok(Lu { lu, n })
     }
@@ -75,11 +86,19 @@ impl Lu<f64> {
 
 impl Lu<Complex64> {
     /// Factorises the complex n × n row-major matrix `a`.
-    pub fn new_complex(a: &[Complex64], n: usize, what: &'static str) -> Result<Self, ContinuationError> {
+    pub fn new_complex(
+        a: &[Complex64],
+        n: usize,
+        what: &'static str,
+    ) -> Result<Self, ContinuationError> {
         let lu = mat_from_row_major(a, n, n).partial_piv_lu();
         let r = pivot_ratio(lu.U(), |z: Complex64| z.norm());
-        if !(r >= PIVOT_RATIO_MIN) {
-            return Err(ContinuationError::SingularMatrix { what, size: n, pivot_ratio: r });
+        if r.is_nan() || r < PIVOT_RATIO_MIN {
+            return Err(ContinuationError::SingularMatrix {
+                what,
+                size: n,
+                pivot_ratio: r,
+            });
         }
         Ok(Lu { lu, n })
     }
@@ -114,7 +133,12 @@ fn permutation_is_odd(fwd: &[usize]) -> bool {
 }
 
 /// Solves the real n × n system `A x = b` (row-major A) with a checked LU.
-pub fn solve(a: &[f64], b: &[f64], n: usize, what: &'static str) -> Result<Vec<f64>, ContinuationError> {
+pub fn solve(
+    a: &[f64],
+    b: &[f64],
+    n: usize,
+    what: &'static str,
+) -> Result<Vec<f64>, ContinuationError> {
     Ok(Lu::new(a, n, what)?.solve(b))
 }
 
@@ -146,7 +170,10 @@ pub fn eigenvalues(a: &[f64], n: usize) -> Result<Vec<Complex64>, ContinuationEr
         return Ok(Vec::new());
     }
     if a.iter().any(|v| !v.is_finite()) {
-        return Err(ContinuationError::NonFinite { quantity: "Jacobian", at: a.iter().take(8).copied().collect() });
+        return Err(ContinuationError::NonFinite {
+            quantity: "Jacobian",
+            at: a.iter().take(8).copied().collect(),
+        });
     }
     let mut ev = mat_from_row_major(a, n, n)
         .eigenvalues()
@@ -156,12 +183,19 @@ pub fn eigenvalues(a: &[f64], n: usize) -> Result<Vec<Complex64>, ContinuationEr
 }
 
 /// Eigenvalues and right eigenvectors (columns, unit 2-norm) of a real n × n row-major matrix.
-pub fn eigen(a: &[f64], n: usize) -> Result<(Vec<Complex64>, Vec<Vec<Complex64>>), ContinuationError> {
-    let e = mat_from_row_major(a, n, n).eigen().map_err(|_| ContinuationError::EigenFailed { size: n })?;
+pub fn eigen(
+    a: &[f64],
+    n: usize,
+) -> Result<(Vec<Complex64>, Vec<Vec<Complex64>>), ContinuationError> {
+    let e = mat_from_row_major(a, n, n)
+        .eigen()
+        .map_err(|_| ContinuationError::EigenFailed { size: n })?;
     let s = e.S().column_vector();
     let u = e.U();
     let vals = (0..n).map(|i| s[i]).collect();
-    let vecs = (0..n).map(|j| (0..n).map(|i| u[(i, j)]).collect()).collect();
+    let vecs = (0..n)
+        .map(|j| (0..n).map(|i| u[(i, j)]).collect())
+        .collect();
     Ok((vals, vecs))
 }
 
@@ -198,7 +232,10 @@ mod tests {
         let p = [0.0, 1.0, 1.0, 0.0];
         assert!((Lu::new(&p, 2, "t").unwrap().determinant() + 1.0).abs() < 1e-15);
         let s = [1.0, 2.0, 2.0, 4.0];
-        assert!(matches!(solve(&s, &[1.0, 1.0], 2, "s"), Err(ContinuationError::SingularMatrix { .. })));
+        assert!(matches!(
+            solve(&s, &[1.0, 1.0], 2, "s"),
+            Err(ContinuationError::SingularMatrix { .. })
+        ));
     }
 
     #[test]

@@ -124,7 +124,12 @@ where
     let k = args.len();
     let parts: Vec<[Vec<f64>; 2]> = args
         .iter()
-        .map(|a| [a.iter().map(|z| z.re).collect(), a.iter().map(|z| z.im).collect()])
+        .map(|a| {
+            [
+                a.iter().map(|z| z.re).collect(),
+                a.iter().map(|z| z.im).collect(),
+            ]
+        })
         .collect();
     let mut out = vec![Complex64::new(0.0, 0.0); n];
     let mut buf = vec![0.0; n];
@@ -136,7 +141,9 @@ where
             2 => Complex64::new(-1.0, 0.0),
             _ => Complex64::new(0.0, -1.0),
         };
-        let sel: Vec<&[f64]> = (0..k).map(|j| parts[j][((mask >> j) & 1) as usize].as_slice()).collect();
+        let sel: Vec<&[f64]> = (0..k)
+            .map(|j| parts[j][((mask >> j) & 1) as usize].as_slice())
+            .collect();
         if sel.iter().all(|v| v.iter().all(|x| *x == 0.0)) {
             continue;
         }
@@ -149,8 +156,16 @@ where
 }
 
 /// `B(u, v)` for complex u, v.
-pub fn complex_b<M: VectorField + ?Sized>(m: &M, x: &[f64], p: &[f64], u: &[Complex64], v: &[Complex64]) -> Vec<Complex64> {
-    complex_form(m.dim(), &[u, v], |a, o| m.second_derivative(x, p, a[0], a[1], o))
+pub fn complex_b<M: VectorField + ?Sized>(
+    m: &M,
+    x: &[f64],
+    p: &[f64],
+    u: &[Complex64],
+    v: &[Complex64],
+) -> Vec<Complex64> {
+    complex_form(m.dim(), &[u, v], |a, o| {
+        m.second_derivative(x, p, a[0], a[1], o)
+    })
 }
 
 /// `C(u, v, w)` for complex u, v, w.
@@ -162,7 +177,9 @@ pub fn complex_c<M: VectorField + ?Sized>(
     v: &[Complex64],
     w: &[Complex64],
 ) -> Vec<Complex64> {
-    complex_form(m.dim(), &[u, v, w], |a, o| m.third_derivative(x, p, a[0], a[1], a[2], o))
+    complex_form(m.dim(), &[u, v, w], |a, o| {
+        m.third_derivative(x, p, a[0], a[1], a[2], o)
+    })
 }
 
 /// Fourth and fifth directional derivatives, needed by the second Lyapunov coefficient.
@@ -172,7 +189,16 @@ pub fn complex_c<M: VectorField + ?Sized>(
 pub trait HigherDerivatives {
     /// `D(u, v, w, z)_i = Σ ∂⁴f_i/∂x_j∂x_k∂x_l∂x_m u_j v_k w_l z_m`.
     #[allow(clippy::too_many_arguments)]
-    fn fourth_derivative(&self, x: &[f64], p: &[f64], u: &[f64], v: &[f64], w: &[f64], z: &[f64], out: &mut [f64]);
+    fn fourth_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+        z: &[f64],
+        out: &mut [f64],
+    );
     /// `E(u, v, w, y, z)`, the fifth directional derivative.
     #[allow(clippy::too_many_arguments)]
     fn fifth_derivative(
@@ -200,7 +226,16 @@ fn scale(v: &[f64]) -> f64 {
 }
 
 impl<M: VectorField + ?Sized> HigherDerivatives for FiniteDifferenceHigher<'_, M> {
-    fn fourth_derivative(&self, x: &[f64], p: &[f64], u: &[f64], v: &[f64], w: &[f64], z: &[f64], out: &mut [f64]) {
+    fn fourth_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+        z: &[f64],
+        out: &mut [f64],
+    ) {
         let n = out.len();
         let sz = scale(z);
         out.iter_mut().for_each(|o| *o = 0.0);
@@ -243,7 +278,12 @@ impl<M: VectorField + ?Sized> HigherDerivatives for FiniteDifferenceHigher<'_, M
         let h = f64::EPSILON.powf(0.25) * scale(x).max(1.0);
         let mut y = x.to_vec();
         let mut c = vec![0.0; n];
-        for (s1, s2, sign) in [(1.0, 1.0, 1.0), (1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, 1.0)] {
+        for (s1, s2, sign) in [
+            (1.0, 1.0, 1.0),
+            (1.0, -1.0, -1.0),
+            (-1.0, 1.0, -1.0),
+            (-1.0, -1.0, 1.0),
+        ] {
             for k in 0..x.len() {
                 y[k] = x[k] + h * (s1 * a[k] / sa + s2 * b[k] / sb);
             }
@@ -259,7 +299,11 @@ impl<M: VectorField + ?Sized> HigherDerivatives for FiniteDifferenceHigher<'_, M
 
 /// The critical eigenvectors at a (near-)Hopf equilibrium `x` of `model` at parameters `p`:
 /// the eigenvalue with positive imaginary part closest to the imaginary axis.
-pub fn hopf_eigenvectors<M: VectorField + ?Sized>(model: &M, x: &[f64], p: &[f64]) -> Result<HopfEigenvectors, ContinuationError> {
+pub fn hopf_eigenvectors<M: VectorField + ?Sized>(
+    model: &M,
+    x: &[f64],
+    p: &[f64],
+) -> Result<HopfEigenvectors, ContinuationError> {
     let n = model.dim();
     let mut a = vec![0.0; n * n];
     model.jacobian(x, p, &mut a);
@@ -273,7 +317,11 @@ pub fn hopf_eigenvectors<M: VectorField + ?Sized>(model: &M, x: &[f64], p: &[f64
     let (i, lam) = match pick {
         Some((i, z)) => (i, *z),
         None => {
-            let z = vals.iter().min_by(|x, y| x.re.abs().total_cmp(&y.re.abs())).copied().unwrap_or_default();
+            let z = vals
+                .iter()
+                .min_by(|x, y| x.re.abs().total_cmp(&y.re.abs()))
+                .copied()
+                .unwrap_or_default();
             return Err(ContinuationError::NotHopf { re: z.re, im: z.im });
         }
     };
@@ -282,25 +330,48 @@ pub fn hopf_eigenvectors<M: VectorField + ?Sized>(model: &M, x: &[f64], p: &[f64
     let at: Vec<f64> = (0..n * n).map(|k| a[(k % n) * n + k / n]).collect();
     let (tvals, tvecs) = eigen(&at, n)?;
     let j = (0..n)
-        .min_by(|&x, &y| (tvals[x] - lam.conj()).norm().total_cmp(&(tvals[y] - lam.conj()).norm()))
+        .min_by(|&x, &y| {
+            (tvals[x] - lam.conj())
+                .norm()
+                .total_cmp(&(tvals[y] - lam.conj()).norm())
+        })
         .ok_or(ContinuationError::EigenFailed { size: n })?;
     let mut pv = tvecs[j].clone();
     let nq = cdot(&q, &q).re.sqrt();
     q.iter_mut().for_each(|z| *z /= nq);
     let pq = cdot(&pv, &q);
     if pq.norm() < 1e-12 {
-        return Err(ContinuationError::SingularMatrix { what: "⟨p, q⟩ of the Hopf eigenvectors", size: n, pivot_ratio: pq.norm() });
+        return Err(ContinuationError::SingularMatrix {
+            what: "⟨p, q⟩ of the Hopf eigenvectors",
+            size: n,
+            pivot_ratio: pq.norm(),
+        });
     }
     let c = Complex64::new(1.0, 0.0) / pq.conj();
     pv.iter_mut().for_each(|z| *z *= c);
-    Ok(HopfEigenvectors { omega: lam.im, real_part: lam.re, q, p: pv, jacobian: a })
+    Ok(HopfEigenvectors {
+        omega: lam.im,
+        real_part: lam.re,
+        q,
+        p: pv,
+        jacobian: a,
+    })
 }
 
-fn real_solve(a: &[f64], n: usize, b: &[Complex64], what: &'static str) -> Result<Vec<Complex64>, ContinuationError> {
+fn real_solve(
+    a: &[f64],
+    n: usize,
+    b: &[Complex64],
+    what: &'static str,
+) -> Result<Vec<Complex64>, ContinuationError> {
     let lu = Lu::new(a, n, what)?;
     let re = lu.solve(&b.iter().map(|z| z.re).collect::<Vec<_>>());
     let im = lu.solve(&b.iter().map(|z| z.im).collect::<Vec<_>>());
-    Ok(re.into_iter().zip(im).map(|(r, i)| Complex64::new(r, i)).collect())
+    Ok(re
+        .into_iter()
+        .zip(im)
+        .map(|(r, i)| Complex64::new(r, i))
+        .collect())
 }
 
 fn conj(v: &[Complex64]) -> Vec<Complex64> {
@@ -309,18 +380,31 @@ fn conj(v: &[Complex64]) -> Vec<Complex64> {
 
 /// The first Lyapunov coefficient at the Hopf equilibrium `x` of `model` at parameters `p`,
 /// by Kuznetsov's invariant formula with the model's second and third derivatives.
-pub fn first_lyapunov<M: VectorField + ?Sized>(model: &M, x: &[f64], p: &[f64]) -> Result<HopfNormalForm, ContinuationError> {
+pub fn first_lyapunov<M: VectorField + ?Sized>(
+    model: &M,
+    x: &[f64],
+    p: &[f64],
+) -> Result<HopfNormalForm, ContinuationError> {
     let eig = hopf_eigenvectors(model, x, p)?;
     let n = model.dim();
     let (q, pv, w) = (&eig.q, &eig.p, eig.omega);
     let qb = conj(q);
     let bqq = complex_b(model, x, p, q, q);
     let bqqb = complex_b(model, x, p, q, &qb);
-    let h20 = solve_shifted(&eig.jacobian, n, Complex64::new(0.0, 2.0 * w), &bqq, "A − 2iωI")?
+    let h20 = solve_shifted(
+        &eig.jacobian,
+        n,
+        Complex64::new(0.0, 2.0 * w),
+        &bqq,
+        "A − 2iωI",
+    )?
+    .into_iter()
+    .map(|z| -z)
+    .collect::<Vec<_>>();
+    let h11: Vec<Complex64> = real_solve(&eig.jacobian, n, &bqqb, "Jacobian at the Hopf point")?
         .into_iter()
         .map(|z| -z)
-        .collect::<Vec<_>>();
-    let h11: Vec<Complex64> = real_solve(&eig.jacobian, n, &bqqb, "Jacobian at the Hopf point")?.into_iter().map(|z| -z).collect();
+        .collect();
     let cqqqb = complex_c(model, x, p, q, q, &qb);
     let b1 = complex_b(model, x, p, &qb, &h20);
     let b2 = complex_b(model, x, p, q, &h11);
@@ -328,10 +412,20 @@ pub fn first_lyapunov<M: VectorField + ?Sized>(model: &M, x: &[f64], p: &[f64]) 
     let g21 = cdot(pv, &rhs);
     let l1 = g21.re / (2.0 * w);
     if !l1.is_finite() {
-        return Err(ContinuationError::NonFinite { quantity: "first Lyapunov coefficient", at: x.to_vec() });
+        return Err(ContinuationError::NonFinite {
+            quantity: "first Lyapunov coefficient",
+            at: x.to_vec(),
+        });
     }
     let tol = 1e-14 * (1.0 + g21.norm() / w);
-    Ok(HopfNormalForm { eig, g21, l1, kind: HopfKind::from_l1(l1, tol), h20, h11 })
+    Ok(HopfNormalForm {
+        eig,
+        g21,
+        l1,
+        kind: HopfKind::from_l1(l1, tol),
+        h20,
+        h11,
+    })
 }
 
 /// The second Lyapunov coefficient and its diagnostics.
@@ -362,18 +456,27 @@ pub fn second_lyapunov<M: VectorField + ?Sized, H: HigherDerivatives + ?Sized>(
     let b = |u: &[Complex64], v: &[Complex64]| complex_b(model, x, p, u, v);
     let c = |u: &[Complex64], v: &[Complex64], z: &[Complex64]| complex_c(model, x, p, u, v, z);
     let d = |u: &[Complex64], v: &[Complex64], y: &[Complex64], z: &[Complex64]| {
-        complex_form(n, &[u, v, y, z], |r, o| higher.fourth_derivative(x, p, r[0], r[1], r[2], r[3], o))
+        complex_form(n, &[u, v, y, z], |r, o| {
+            higher.fourth_derivative(x, p, r[0], r[1], r[2], r[3], o)
+        })
     };
-    let e = |u: &[Complex64], v: &[Complex64], y: &[Complex64], z: &[Complex64], s: &[Complex64]| {
-        complex_form(n, &[u, v, y, z, s], |r, o| higher.fifth_derivative(x, p, r[0], r[1], r[2], r[3], r[4], o))
-    };
+    let e =
+        |u: &[Complex64], v: &[Complex64], y: &[Complex64], z: &[Complex64], s: &[Complex64]| {
+            complex_form(n, &[u, v, y, z, s], |r, o| {
+                higher.fifth_derivative(x, p, r[0], r[1], r[2], r[3], r[4], o)
+            })
+        };
     let comb = |terms: &[(f64, Vec<Complex64>)]| -> Vec<Complex64> {
-        (0..n).map(|i| terms.iter().map(|(k, v)| *k * v[i]).sum()).collect()
+        (0..n)
+            .map(|i| terms.iter().map(|(k, v)| *k * v[i]).sum())
+            .collect()
     };
     // h30 = (3iω − A)⁻¹ [C(q,q,q) + 3B(q,h20)]
     let r30 = comb(&[(1.0, c(q, q, q)), (3.0, b(q, h20))]);
-    let h30: Vec<Complex64> =
-        solve_shifted(a, n, Complex64::new(0.0, 3.0 * w), &r30, "A − 3iωI")?.into_iter().map(|z| -z).collect();
+    let h30: Vec<Complex64> = solve_shifted(a, n, Complex64::new(0.0, 3.0 * w), &r30, "A − 3iωI")?
+        .into_iter()
+        .map(|z| -z)
+        .collect();
     // h21: bordered solve of (iω − A) h = r − G21 q, ⟨p, h⟩ = 0
     let r21: Vec<Complex64> = {
         let base = comb(&[(1.0, c(q, q, &qb)), (1.0, b(&qb, h20)), (2.0, b(q, h11))]);
@@ -404,8 +507,10 @@ pub fn second_lyapunov<M: VectorField + ?Sized, H: HigherDerivatives + ?Sized>(
         (3.0, b(q, &h21)),
     ]);
     let r31: Vec<Complex64> = (0..n).map(|i| r31[i] - 3.0 * g21 * h20[i]).collect();
-    let h31: Vec<Complex64> =
-        solve_shifted(a, n, Complex64::new(0.0, 2.0 * w), &r31, "A − 2iωI")?.into_iter().map(|z| -z).collect();
+    let h31: Vec<Complex64> = solve_shifted(a, n, Complex64::new(0.0, 2.0 * w), &r31, "A − 2iωI")?
+        .into_iter()
+        .map(|z| -z)
+        .collect();
     // h22 = −A⁻¹ [...]
     let r22 = comb(&[
         (1.0, d(q, q, &qb, &qb)),
@@ -419,7 +524,10 @@ pub fn second_lyapunov<M: VectorField + ?Sized, H: HigherDerivatives + ?Sized>(
     ]);
     let corr = 2.0 * (g21 + g21.conj());
     let r22: Vec<Complex64> = (0..n).map(|i| r22[i] - corr * h11[i]).collect();
-    let h22: Vec<Complex64> = real_solve(a, n, &r22, "Jacobian at the Bautin point")?.into_iter().map(|z| -z).collect();
+    let h22: Vec<Complex64> = real_solve(a, n, &r22, "Jacobian at the Bautin point")?
+        .into_iter()
+        .map(|z| -z)
+        .collect();
     let r32 = comb(&[
         (1.0, e(q, q, q, &qb, &qb)),
         (1.0, d(q, q, q, &h02)),
@@ -440,7 +548,10 @@ pub fn second_lyapunov<M: VectorField + ?Sized, H: HigherDerivatives + ?Sized>(
     let g32 = cdot(pv, &r32);
     let l2 = g32.re / (12.0 * w);
     if !l2.is_finite() {
-        return Err(ContinuationError::NonFinite { quantity: "second Lyapunov coefficient", at: x.to_vec() });
+        return Err(ContinuationError::NonFinite {
+            quantity: "second Lyapunov coefficient",
+            at: x.to_vec(),
+        });
     }
     Ok(SecondLyapunov { first, g32, l2 })
 }
@@ -458,7 +569,9 @@ pub fn eigenvalue_derivative<M: VectorField + ?Sized>(
     let n = model.dim();
     let np = p.len();
     if index >= np {
-        return Err(ContinuationError::InvalidInput(format!("parameter index {index} ≥ {np}")));
+        return Err(ContinuationError::InvalidInput(format!(
+            "parameter index {index} ≥ {np}"
+        )));
     }
     let mut fp = vec![0.0; n * np];
     model.param_jacobian(x, p, &mut fp);
@@ -474,7 +587,11 @@ pub fn eigenvalue_derivative<M: VectorField + ?Sized>(
     pp[index] = p[index] - h;
     model.jacobian(x, &pp, &mut jm);
     let aq: Vec<Complex64> = (0..n)
-        .map(|i| (0..n).map(|j| eig.q[j] * ((jp[i * n + j] - jm[i * n + j]) / (2.0 * h))).sum())
+        .map(|i| {
+            (0..n)
+                .map(|j| eig.q[j] * ((jp[i * n + j] - jm[i * n + j]) / (2.0 * h)))
+                .sum()
+        })
         .collect();
     let v: Vec<Complex64> = (0..n).map(|i| bq[i] + aq[i]).collect();
     Ok(cdot(&eig.p, &v))
@@ -496,11 +613,21 @@ pub struct HopfAnalysis {
 
 /// l1, λ' and the amplitude coefficient of Eq 21 at a Hopf point of the family in parameter
 /// `index`.
-pub fn hopf_analysis<M: VectorField + ?Sized>(model: &M, x: &[f64], p: &[f64], index: usize) -> Result<HopfAnalysis, ContinuationError> {
+pub fn hopf_analysis<M: VectorField + ?Sized>(
+    model: &M,
+    x: &[f64],
+    p: &[f64],
+    index: usize,
+) -> Result<HopfAnalysis, ContinuationError> {
     let normal_form = first_lyapunov(model, x, p)?;
     let d = eigenvalue_derivative(model, x, p, index, &normal_form.eig)?;
     let rc1 = normal_form.eig.omega * normal_form.l1;
     let amplitude_coefficient = (d.re / rc1).abs().sqrt();
     let cycle_side = (-d.re / normal_form.l1).signum();
-    Ok(HopfAnalysis { normal_form, eigenvalue_derivative: d, amplitude_coefficient, cycle_side })
+    Ok(HopfAnalysis {
+        normal_form,
+        eigenvalue_derivative: d,
+        amplitude_coefficient,
+        cycle_side,
+    })
 }

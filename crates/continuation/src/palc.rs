@@ -48,7 +48,12 @@ pub trait ContinuationProblem: Sync {
     }
 
     /// Evaluates the test functions at the point `u` with unit tangent `t`.
-    fn test_functions(&self, _u: &[f64], _t: &[f64], _out: &mut [f64]) -> Result<(), ContinuationError> {
+    fn test_functions(
+        &self,
+        _u: &[f64],
+        _t: &[f64],
+        _out: &mut [f64],
+    ) -> Result<(), ContinuationError> {
         Ok(())
     }
 
@@ -215,7 +220,10 @@ fn correct<P: ContinuationProblem + ?Sized>(
         problem.residual(v, &mut g)?;
         counters.residuals += 1;
         if g.iter().any(|x| !x.is_finite()) {
-            return Err(ContinuationError::NonFinite { quantity: "residual", at: v.to_vec() });
+            return Err(ContinuationError::NonFinite {
+                quantity: "residual",
+                at: v.to_vec(),
+            });
         }
         problem.jacobian(v, &mut jac)?;
         a[..m * n].copy_from_slice(&jac);
@@ -223,8 +231,18 @@ fn correct<P: ContinuationProblem + ?Sized>(
         for i in 0..m {
             rhs[i] = -g[i];
         }
-        let arc: f64 = t0.iter().zip(v.iter().zip(u0)).map(|(t, (x, y))| t * (x - y)).sum();
+        let arc: f64 = t0
+            .iter()
+            .zip(v.iter().zip(u0))
+            .map(|(t, (x, y))| t * (x - y))
+            .sum();
         rhs[m] = s - arc;
+        // already on the curve (e.g. an exact predictor at a singular point): done
+        if norm_inf(&g) <= settings.newton_tol * (1.0 + norm_inf(v))
+            && rhs[m].abs() <= settings.newton_tol * (1.0 + s.abs())
+        {
+            return Ok((it - 1, norm_inf(&g)));
+        }
         let lu = Lu::new(&a, n, "bordered Jacobian")?;
         let du = lu.solve(&rhs);
         for (x, d) in v.iter_mut().zip(&du) {
@@ -243,7 +261,11 @@ fn correct<P: ContinuationProblem + ?Sized>(
         }
     }
     problem.residual(v, &mut g)?;
-    Err(ContinuationError::NewtonFailed { iterations: settings.max_newton, residual: norm_inf(&g), step: last_step })
+    Err(ContinuationError::NewtonFailed {
+        iterations: settings.max_newton,
+        residual: norm_inf(&g),
+        step: last_step,
+    })
 }
 
 /// The unit tangent at `u` oriented along `t_ref`: solves `[G_u; t_refᵀ] t = e_{m+1}`.
@@ -277,7 +299,13 @@ fn make_point<P: ContinuationProblem + ?Sized>(
 ) -> Result<CurvePoint, ContinuationError> {
     let mut tests = vec![0.0; problem.test_names().len()];
     problem.test_functions(&u, &t, &mut tests)?;
-    Ok(CurvePoint { u, tangent: t, residual, newton_iterations: its, tests })
+    Ok(CurvePoint {
+        u,
+        tangent: t,
+        residual,
+        newton_iterations: its,
+        tests,
+    })
 }
 
 /// Locates the zero in s ∈ (0, s1) of `f(s)` = ψ at the point corrected at arclength s from `p0`,
@@ -302,14 +330,29 @@ where
     let mut best: Option<(f64, CurvePoint)> = None;
     for it in 1..=100 {
         let s = (a * fb - b * fa) / (fb - fa);
-        let s = if s.is_finite() && s > a.min(b) && s < a.max(b) { s } else { 0.5 * (a + b) };
-        let mut v: Vec<f64> = p0.u.iter().zip(&p0.tangent).map(|(x, t)| x + s * t).collect();
+        let s = if s.is_finite() && s > a.min(b) && s < a.max(b) {
+            s
+        } else {
+            0.5 * (a + b)
+        };
+        let mut v: Vec<f64> =
+            p0.u.iter()
+                .zip(&p0.tangent)
+                .map(|(x, t)| x + s * t)
+                .collect();
         let (its, r) = correct(problem, &p0.u, &p0.tangent, s, &mut v, settings, counters)?;
-        let t = tangent(problem, &v, &p0.tangent)?;
+        // at a singular point (a branch point) the tangent is not defined: keep the old one
+        let t = match tangent(problem, &v, &p0.tangent) {
+            Err(ContinuationError::SingularMatrix { .. }) => p0.tangent.clone(),
+            other => other?,
+        };
         let pt = make_point(problem, v, t, r, its)?;
         let fs = value(&pt);
         if !fs.is_finite() {
-            return Err(ContinuationError::NonFinite { quantity: "test function", at: pt.u });
+            return Err(ContinuationError::NonFinite {
+                quantity: "test function",
+                at: pt.u,
+            });
         }
         let done = fs == 0.0 || (b - a).abs() <= settings.location_tol * (1.0 + s1.abs());
         if best.as_ref().is_none_or(|(f, _)| fs.abs() < *f) {
@@ -338,7 +381,11 @@ where
             return Ok((p, it));
         }
     }
-    Err(ContinuationError::LocationFailed { kind: name, ds: s1, residual: best.map_or(f64::NAN, |b| b.0) })
+    Err(ContinuationError::LocationFailed {
+        kind: name,
+        ds: s1,
+        residual: best.map_or(f64::NAN, |b| b.0),
+    })
 }
 
 /// Corrects an initial guess `u` onto the curve with the free parameter fixed (the bordering row
@@ -356,12 +403,18 @@ pub fn initial_point<P: ContinuationProblem + ?Sized>(
         .first()
         .ok_or_else(|| ContinuationError::InvalidInput("problem has no free parameter".into()))?;
     if u.len() != n {
-        return Err(ContinuationError::InvalidInput(format!("initial point has length {}, expected {n}", u.len())));
+        return Err(ContinuationError::InvalidInput(format!(
+            "initial point has length {}, expected {n}",
+            u.len()
+        )));
     }
     let mut e = vec![0.0; n];
     e[k] = 1.0;
     let mut v = u.to_vec();
-    let mut c = Counters { newton: 0, residuals: 0 };
+    let mut c = Counters {
+        newton: 0,
+        residuals: 0,
+    };
     let (its, r) = correct(problem, u, &e, 0.0, &mut v, settings, &mut c)?;
     let mut t = tangent(problem, &v, &e)?;
     if settings.ds < 0.0 {
@@ -376,7 +429,10 @@ pub fn continue_curve<P: ContinuationProblem + ?Sized>(
     start: CurvePoint,
     settings: &ContinuationSettings,
 ) -> Result<Curve, ContinuationError> {
-    if !(settings.ds_min > 0.0 && settings.ds_min <= settings.ds_max && settings.ds.abs() >= settings.ds_min) {
+    if !(settings.ds_min > 0.0
+        && settings.ds_min <= settings.ds_max
+        && settings.ds.abs() >= settings.ds_min)
+    {
         return Err(ContinuationError::InvalidInput(format!(
             "need 0 < ds_min ≤ |ds| ≤ ds_max (ds = {}, ds_min = {}, ds_max = {})",
             settings.ds, settings.ds_min, settings.ds_max
@@ -384,7 +440,10 @@ pub fn continue_curve<P: ContinuationProblem + ?Sized>(
     }
     let names = problem.test_names();
     let comps = problem.parameter_components();
-    let mut counters = Counters { newton: 0, residuals: 0 };
+    let mut counters = Counters {
+        newton: 0,
+        residuals: 0,
+    };
     let mut ds = settings.ds.abs().min(settings.ds_max);
     let mut log = ContinuationLog {
         rejections: 0,
@@ -403,23 +462,39 @@ pub fn continue_curve<P: ContinuationProblem + ?Sized>(
         // one accepted step, with back-off
         let (pt, used) = loop {
             log.smallest_step = log.smallest_step.min(ds);
-            let mut v: Vec<f64> = prev.u.iter().zip(&prev.tangent).map(|(x, t)| x + ds * t).collect();
-            let attempt = correct(problem, &prev.u, &prev.tangent, ds, &mut v, settings, &mut counters)
-                .and_then(|(its, r)| Ok((its, r, tangent(problem, &v, &prev.tangent)?)));
+            let mut v: Vec<f64> = prev
+                .u
+                .iter()
+                .zip(&prev.tangent)
+                .map(|(x, t)| x + ds * t)
+                .collect();
+            let attempt = correct(
+                problem,
+                &prev.u,
+                &prev.tangent,
+                ds,
+                &mut v,
+                settings,
+                &mut counters,
+            )
+            .and_then(|(its, r)| Ok((its, r, tangent(problem, &v, &prev.tangent)?)));
             match attempt {
                 Ok((its, r, t)) if dot(&t, &prev.tangent) >= settings.min_tangent_cos => {
                     break (make_point(problem, v, t, r, its)?, ds);
                 }
-                Ok(_) | Err(ContinuationError::NewtonFailed { .. }) | Err(ContinuationError::SingularMatrix { .. }) => {
+                Ok(_)
+                | Err(ContinuationError::NewtonFailed { .. })
+                | Err(ContinuationError::SingularMatrix { .. }) => {
                     log.rejections += 1;
                     ds *= 0.5;
                     if ds < settings.ds_min {
                         let parameter = comps.first().map_or(f64::NAN, |&k| prev.u[k]);
-                        log.termination = Termination::StepTooSmall(ContinuationError::StepSizeTooSmall {
-                            ds,
-                            ds_min: settings.ds_min,
-                            parameter,
-                        });
+                        log.termination =
+                            Termination::StepTooSmall(ContinuationError::StepSizeTooSmall {
+                                ds,
+                                ds_min: settings.ds_min,
+                                parameter,
+                            });
                         break 'steps;
                     }
                 }
@@ -444,9 +519,22 @@ pub fn continue_curve<P: ContinuationProblem + ?Sized>(
         if let Some((_, j, bound)) = crossed {
             let k = comps[j];
             let (f0, f1) = (prev.u[k] - bound, end_point.u[k] - bound);
-            let (p, _) = locate(problem, &prev, used, f0, f1, "bound", |c| c.u[k] - bound, settings, &mut counters)?;
+            let (p, _) = locate(
+                problem,
+                &prev,
+                used,
+                f0,
+                f1,
+                "bound",
+                |c| c.u[k] - bound,
+                settings,
+                &mut counters,
+            )?;
             end_point = p;
-            log.termination = Termination::Bound { parameter: j, value: bound };
+            log.termination = Termination::Bound {
+                parameter: j,
+                value: bound,
+            };
         }
         // test functions over (prev, end_point]
         if settings.detect {
@@ -456,11 +544,35 @@ pub fn continue_curve<P: ContinuationProblem + ?Sized>(
                 if f0 == 0.0 || f0.signum() == f1.signum() || !f0.is_finite() || !f1.is_finite() {
                     continue;
                 }
-                let s1 = dot(&prev.tangent, &end_point.u.iter().zip(&prev.u).map(|(a, b)| a - b).collect::<Vec<_>>());
-                match locate(problem, &prev, s1, f0, f1, name, |c| c.tests[i], settings, &mut counters) {
+                let s1 = dot(
+                    &prev.tangent,
+                    &end_point
+                        .u
+                        .iter()
+                        .zip(&prev.u)
+                        .map(|(a, b)| a - b)
+                        .collect::<Vec<_>>(),
+                );
+                match locate(
+                    problem,
+                    &prev,
+                    s1,
+                    f0,
+                    f1,
+                    name,
+                    |c| c.tests[i],
+                    settings,
+                    &mut counters,
+                ) {
                     Ok((p, iterations)) => {
                         if problem.accept_zero(i, &p.u, &p.tangent) {
-                            found.push(LocatedZero { test: i, name, point: p, after: points.len() - 1, iterations });
+                            found.push(LocatedZero {
+                                test: i,
+                                name,
+                                point: p,
+                                after: points.len() - 1,
+                                iterations,
+                            });
                         }
                     }
                     Err(e) => log.location_failures.push(e),

@@ -3,13 +3,21 @@
 mod zoo;
 
 use prv_continuation::normal_form::{first_lyapunov, second_lyapunov, FiniteDifferenceHigher};
-use prv_continuation::{continue_equilibria, ContinuationSettings, HopfKind, SpecialPoint, Termination};
+use prv_continuation::{
+    continue_equilibria, ContinuationSettings, HopfKind, SpecialPoint, Termination,
+};
 use zoo::{Bautin, FdOnly, FoldNormalForm, Quadratic, Transcritical};
 
 #[test]
 fn fold_of_x_dot_p_minus_x_squared_is_located_to_1e_10() {
     // start on the upper branch x = +1 at α = 1, go down in α through the fold at α = 0
-    let settings = ContinuationSettings { ds: -0.05, ds_max: 0.2, max_steps: 80, bounds: vec![(-1.0, 2.0)], ..Default::default() };
+    let settings = ContinuationSettings {
+        ds: -0.05,
+        ds_max: 0.2,
+        max_steps: 80,
+        bounds: vec![(-1.0, 2.0)],
+        ..Default::default()
+    };
     let branch = continue_equilibria(&FoldNormalForm, &[1.2], &[1.0], "alpha", &settings).unwrap();
     let folds: Vec<_> = branch.folds().collect();
     assert_eq!(folds.len(), 1, "{:?}", branch.special);
@@ -33,9 +41,20 @@ fn fold_of_x_dot_p_minus_x_squared_is_located_to_1e_10() {
 #[test]
 fn transcritical_branch_point_is_detected() {
     // the trivial branch x = 0 through α = 0
-    let settings = ContinuationSettings { ds: 0.03, ds_max: 0.1, max_steps: 100, bounds: vec![(-1.0, 1.0)], ..Default::default() };
-    let branch = continue_equilibria(&Transcritical, &[0.0, 0.0], &[-0.5], "alpha", &settings).unwrap();
-    let bps: Vec<_> = branch.special.iter().filter(|(_, s)| matches!(s, SpecialPoint::BranchPoint(_))).collect();
+    let settings = ContinuationSettings {
+        ds: 0.03,
+        ds_max: 0.1,
+        max_steps: 100,
+        bounds: vec![(-1.0, 1.0)],
+        ..Default::default()
+    };
+    let branch =
+        continue_equilibria(&Transcritical, &[0.0, 0.0], &[-0.5], "alpha", &settings).unwrap();
+    let bps: Vec<_> = branch
+        .special
+        .iter()
+        .filter(|(_, s)| matches!(s, SpecialPoint::BranchPoint(_)))
+        .collect();
     assert_eq!(bps.len(), 1, "{:?}", branch.special);
     assert!(bps[0].1.point().parameter.abs() < 1e-10);
     assert_eq!(branch.folds().count(), 0);
@@ -46,7 +65,12 @@ fn hopf_normal_form_l1_amplitude_and_location() {
     // ż = (α + iω) z + (a + ib) z|z|²: Hopf at α = 0 with l1 = 2a/ω, μ' = 1, r² = −α/(2a)
     for &(omega, a, b) in &[(1.3, -0.7, 0.4), (2.0, 0.25, -1.5)] {
         let p = [-0.4, omega, a, b, 0.0, 0.0];
-        let settings = ContinuationSettings { ds: 0.05, max_steps: 50, bounds: vec![(-1.0, 0.5)], ..Default::default() };
+        let settings = ContinuationSettings {
+            ds: 0.05,
+            max_steps: 50,
+            bounds: vec![(-1.0, 0.5)],
+            ..Default::default()
+        };
         let branch = continue_equilibria(&Bautin, &[0.01, -0.02], &p, "beta1", &settings).unwrap();
         let hopf: Vec<_> = branch.hopf_points().collect();
         assert_eq!(hopf.len(), 1);
@@ -55,9 +79,24 @@ fn hopf_normal_form_l1_amplitude_and_location() {
         assert!((h.omega - omega).abs() < 1e-12);
         let an = h.analysis.as_ref().unwrap();
         let l1 = 2.0 * a / omega;
-        assert!((an.normal_form.l1 - l1).abs() < 1e-8 * l1.abs(), "{} vs {l1}", an.normal_form.l1);
-        assert_eq!(h.kind(), Some(if a < 0.0 { HopfKind::Supercritical } else { HopfKind::Subcritical }));
-        assert!((an.eigenvalue_derivative.re - 1.0).abs() < 1e-8, "{}", an.eigenvalue_derivative);
+        assert!(
+            (an.normal_form.l1 - l1).abs() < 1e-8 * l1.abs(),
+            "{} vs {l1}",
+            an.normal_form.l1
+        );
+        assert_eq!(
+            h.kind(),
+            Some(if a < 0.0 {
+                HopfKind::Supercritical
+            } else {
+                HopfKind::Subcritical
+            })
+        );
+        assert!(
+            (an.eigenvalue_derivative.re - 1.0).abs() < 1e-8,
+            "{}",
+            an.eigenvalue_derivative
+        );
         assert!((an.amplitude_coefficient - (1.0 / (2.0 * a.abs())).sqrt()).abs() < 1e-8);
         assert_eq!(an.cycle_side, -a.signum());
     }
@@ -74,15 +113,27 @@ fn first_lyapunov_with_finite_differences_to_1e_5() {
 #[test]
 fn first_lyapunov_with_quadratic_terms_matches_guckenheimer_holmes() {
     let cases = [
-        [0.0, 1.0, 0.3, -0.5, 0.8, -0.4, 0.2, 0.6, 0.1, -0.7, 0.3, -0.2],
-        [0.0, 2.5, -1.0, 0.4, 0.2, 0.5, -0.3, 0.9, -0.8, 0.3, -0.6, 0.1],
+        [
+            0.0, 1.0, 0.3, -0.5, 0.8, -0.4, 0.2, 0.6, 0.1, -0.7, 0.3, -0.2,
+        ],
+        [
+            0.0, 2.5, -1.0, 0.4, 0.2, 0.5, -0.3, 0.9, -0.8, 0.3, -0.6, 0.1,
+        ],
     ];
     for p in cases {
         let expect = Quadratic::l1(&p);
         let nf = first_lyapunov(&Quadratic, &[0.0, 0.0], &p).unwrap();
-        assert!((nf.l1 - expect).abs() < 1e-8 * expect.abs().max(1e-3), "analytic: {} vs {expect}", nf.l1);
+        assert!(
+            (nf.l1 - expect).abs() < 1e-8 * expect.abs().max(1e-3),
+            "analytic: {} vs {expect}",
+            nf.l1
+        );
         let fd = first_lyapunov(&FdOnly(Quadratic), &[0.0, 0.0], &p).unwrap();
-        assert!((fd.l1 - expect).abs() < 1e-5 * expect.abs().max(1e-3), "fd: {} vs {expect}", fd.l1);
+        assert!(
+            (fd.l1 - expect).abs() < 1e-5 * expect.abs().max(1e-3),
+            "fd: {} vs {expect}",
+            fd.l1
+        );
     }
 }
 
@@ -95,9 +146,18 @@ fn second_lyapunov_on_the_bautin_normal_form() {
         let an = second_lyapunov(&Bautin, &Bautin, &[0.0, 0.0], &p).unwrap();
         assert!(an.first.l1.abs() < 1e-12);
         assert_eq!(an.first.kind, HopfKind::Degenerate);
-        assert!((an.l2 - l2).abs() < 1e-8 * l2.abs(), "analytic: {} vs {l2}", an.l2);
+        assert!(
+            (an.l2 - l2).abs() < 1e-8 * l2.abs(),
+            "analytic: {} vs {l2}",
+            an.l2
+        );
         // D and E by differences of the analytic third derivative
-        let fd = second_lyapunov(&Bautin, &FiniteDifferenceHigher(&Bautin), &[0.0, 0.0], &p).unwrap();
-        assert!((fd.l2 - l2).abs() < 1e-5 * l2.abs(), "fd: {} vs {l2}", fd.l2);
+        let fd =
+            second_lyapunov(&Bautin, &FiniteDifferenceHigher(&Bautin), &[0.0, 0.0], &p).unwrap();
+        assert!(
+            (fd.l2 - l2).abs() < 1e-5 * l2.abs(),
+            "fd: {} vs {l2}",
+            fd.l2
+        );
     }
 }

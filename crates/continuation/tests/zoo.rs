@@ -63,7 +63,8 @@ impl VectorField for Bautin {
             let m = rot(p[2], p[3], &e);
             let n = rot(p[4], p[5], &e);
             for i in 0..2 {
-                jac[i * 2 + j] = l[i] + 2.0 * x[j] * mx[i] + r2 * m[i] + d1phi(x, &e) * nx[i] + r2 * r2 * n[i];
+                jac[i * 2 + j] =
+                    l[i] + 2.0 * x[j] * mx[i] + r2 * m[i] + d1phi(x, &e) * nx[i] + r2 * r2 * n[i];
             }
         }
     }
@@ -72,16 +73,31 @@ impl VectorField for Bautin {
         let (mx, mu, mv) = (rot(m.0, m.1, x), rot(m.0, m.1, u), rot(m.0, m.1, v));
         let (nx, nu, nv) = (rot(n.0, n.1, x), rot(n.0, n.1, u), rot(n.0, n.1, v));
         for i in 0..2 {
-            out[i] = 2.0 * dot(u, v) * mx[i] + 2.0 * dot(x, u) * mv[i] + 2.0 * dot(x, v) * mu[i]
+            out[i] = 2.0 * dot(u, v) * mx[i]
+                + 2.0 * dot(x, u) * mv[i]
+                + 2.0 * dot(x, v) * mu[i]
                 + d2phi(x, u, v) * nx[i]
                 + d1phi(x, u) * nv[i]
                 + d1phi(x, v) * nu[i];
         }
     }
-    fn third_derivative(&self, x: &[f64], p: &[f64], u: &[f64], v: &[f64], w: &[f64], out: &mut [f64]) {
+    fn third_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+        out: &mut [f64],
+    ) {
         let (m, n) = ((p[2], p[3]), (p[4], p[5]));
         let (mu, mv, mw) = (rot(m.0, m.1, u), rot(m.0, m.1, v), rot(m.0, m.1, w));
-        let (nx, nu, nv, nw) = (rot(n.0, n.1, x), rot(n.0, n.1, u), rot(n.0, n.1, v), rot(n.0, n.1, w));
+        let (nx, nu, nv, nw) = (
+            rot(n.0, n.1, x),
+            rot(n.0, n.1, u),
+            rot(n.0, n.1, v),
+            rot(n.0, n.1, w),
+        );
         for i in 0..2 {
             out[i] = 2.0 * (dot(u, v) * mw[i] + dot(w, u) * mv[i] + dot(w, v) * mu[i])
                 + d3phi(x, u, v, w) * nx[i]
@@ -93,9 +109,24 @@ impl VectorField for Bautin {
 }
 
 impl HigherDerivatives for Bautin {
-    fn fourth_derivative(&self, x: &[f64], p: &[f64], u: &[f64], v: &[f64], w: &[f64], z: &[f64], out: &mut [f64]) {
+    fn fourth_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+        z: &[f64],
+        out: &mut [f64],
+    ) {
         let n = (p[4], p[5]);
-        let (nx, nu, nv, nw, nz) = (rot(n.0, n.1, x), rot(n.0, n.1, u), rot(n.0, n.1, v), rot(n.0, n.1, w), rot(n.0, n.1, z));
+        let (nx, nu, nv, nw, nz) = (
+            rot(n.0, n.1, x),
+            rot(n.0, n.1, u),
+            rot(n.0, n.1, v),
+            rot(n.0, n.1, w),
+            rot(n.0, n.1, z),
+        );
         for i in 0..2 {
             out[i] = d4phi(u, v, w, z) * nx[i]
                 + d3phi(x, v, w, z) * nu[i]
@@ -164,15 +195,22 @@ impl Quadratic {
         let a = &p[2..7];
         let b = &p[7..12];
         let (fxxx, fxyy, gxxy, gyyy) = (6.0 * a[3], 2.0 * a[4], 2.0 * b[3], 6.0 * b[4]);
-        let (fxy, fxx, fyy, gxy, gxx, gyy) = (a[1], 2.0 * a[0], 2.0 * a[2], b[1], 2.0 * b[0], 2.0 * b[2]);
-        let s = fxxx + fxyy + gxxy + gyyy + (fxy * (fxx + fyy) - gxy * (gxx + gyy) - fxx * gxx + fyy * gyy) / w;
+        let (fxy, fxx, fyy, gxy, gxx, gyy) =
+            (a[1], 2.0 * a[0], 2.0 * a[2], b[1], 2.0 * b[0], 2.0 * b[2]);
+        let s = fxxx
+            + fxyy
+            + gxxy
+            + gyyy
+            + (fxy * (fxx + fyy) - gxy * (gxx + gyy) - fxx * gxx + fyy * gyy) / w;
         2.0 * (s / 16.0) / w
     }
 }
 
 impl Parameterised for Quadratic {
     fn parameter_names(&self) -> &[&'static str] {
-        &["alpha", "omega", "a1", "a2", "a3", "a4", "a5", "b1", "b2", "b3", "b4", "b5"]
+        &[
+            "alpha", "omega", "a1", "a2", "a3", "a4", "a5", "b1", "b2", "b3", "b4", "b5",
+        ]
     }
 }
 
@@ -184,26 +222,51 @@ impl VectorField for Quadratic {
         let (x, y) = (v[0], v[1]);
         let a = &p[2..7];
         let b = &p[7..12];
-        dx[0] = p[0] * x - p[1] * y + a[0] * x * x + a[1] * x * y + a[2] * y * y + a[3] * x * x * x + a[4] * x * y * y;
-        dx[1] = p[1] * x + p[0] * y + b[0] * x * x + b[1] * x * y + b[2] * y * y + b[3] * x * x * y + b[4] * y * y * y;
+        dx[0] = p[0] * x - p[1] * y
+            + a[0] * x * x
+            + a[1] * x * y
+            + a[2] * y * y
+            + a[3] * x * x * x
+            + a[4] * x * y * y;
+        dx[1] = p[1] * x
+            + p[0] * y
+            + b[0] * x * x
+            + b[1] * x * y
+            + b[2] * y * y
+            + b[3] * x * x * y
+            + b[4] * y * y * y;
     }
     fn second_derivative(&self, v: &[f64], p: &[f64], u: &[f64], w: &[f64], out: &mut [f64]) {
         let (x, y) = (v[0], v[1]);
         let a = &p[2..7];
         let b = &p[7..12];
         let sym = u[0] * w[1] + u[1] * w[0];
-        out[0] = 2.0 * a[0] * u[0] * w[0] + a[1] * sym + 2.0 * a[2] * u[1] * w[1]
+        out[0] = 2.0 * a[0] * u[0] * w[0]
+            + a[1] * sym
+            + 2.0 * a[2] * u[1] * w[1]
             + 6.0 * a[3] * x * u[0] * w[0]
             + a[4] * (2.0 * y * sym + 2.0 * x * u[1] * w[1]);
-        out[1] = 2.0 * b[0] * u[0] * w[0] + b[1] * sym + 2.0 * b[2] * u[1] * w[1]
+        out[1] = 2.0 * b[0] * u[0] * w[0]
+            + b[1] * sym
+            + 2.0 * b[2] * u[1] * w[1]
             + b[3] * (2.0 * y * u[0] * w[0] + 2.0 * x * sym)
             + 6.0 * b[4] * y * u[1] * w[1];
     }
-    fn third_derivative(&self, _v: &[f64], p: &[f64], u: &[f64], v: &[f64], w: &[f64], out: &mut [f64]) {
+    fn third_derivative(
+        &self,
+        _v: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+        out: &mut [f64],
+    ) {
         let a = &p[2..7];
         let b = &p[7..12];
-        out[0] = 6.0 * a[3] * u[0] * v[0] * w[0] + 2.0 * a[4] * (u[0] * v[1] * w[1] + u[1] * v[0] * w[1] + u[1] * v[1] * w[0]);
-        out[1] = 2.0 * b[3] * (u[0] * v[0] * w[1] + u[0] * v[1] * w[0] + u[1] * v[0] * w[0]) + 6.0 * b[4] * u[1] * v[1] * w[1];
+        out[0] = 6.0 * a[3] * u[0] * v[0] * w[0]
+            + 2.0 * a[4] * (u[0] * v[1] * w[1] + u[1] * v[0] * w[1] + u[1] * v[1] * w[0]);
+        out[1] = 2.0 * b[3] * (u[0] * v[0] * w[1] + u[0] * v[1] * w[0] + u[1] * v[0] * w[0])
+            + 6.0 * b[4] * u[1] * v[1] * w[1];
     }
 }
 

@@ -31,16 +31,34 @@ pub trait DelayVectorField: Delays {
         let joint: Vec<f64> = x.iter().chain(xd).copied().collect();
         let big = joint.len();
         let mut full = vec![0.0; n * big];
-        crate::finite_difference::jacobian(|y, o| self.rhs(&y[..n], &y[n..], p, o), &joint, &mut full);
+        crate::finite_difference::jacobian(
+            |y, o| self.rhs(&y[..n], &y[n..], p, o),
+            &joint,
+            &mut full,
+        );
         split_blocks(&full, n, n, big / n, out);
     }
 
     /// Second directional derivative of `f` in the joint argument `X = (x, xd)`; `u` and `v` have
     /// length n(1 + m). Default: finite differences.
-    fn second_derivative(&self, x: &[f64], xd: &[f64], p: &[f64], u: &[f64], v: &[f64], out: &mut [f64]) {
+    fn second_derivative(
+        &self,
+        x: &[f64],
+        xd: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) {
         let n = self.dim();
         let joint: Vec<f64> = x.iter().chain(xd).copied().collect();
-        crate::finite_difference::second_derivative(|y, o| self.rhs(&y[..n], &y[n..], p, o), &joint, u, v, out);
+        crate::finite_difference::second_derivative(
+            |y, o| self.rhs(&y[..n], &y[n..], p, o),
+            &joint,
+            u,
+            v,
+            out,
+        );
     }
 
     /// Third directional derivative of `f` in the joint argument `X = (x, xd)`.
@@ -58,7 +76,14 @@ pub trait DelayVectorField: Delays {
     ) {
         let n = self.dim();
         let joint: Vec<f64> = x.iter().chain(xd).copied().collect();
-        crate::finite_difference::third_derivative(|y, o| self.rhs(&y[..n], &y[n..], p, o), &joint, u, v, w, out);
+        crate::finite_difference::third_derivative(
+            |y, o| self.rhs(&y[..n], &y[n..], p, o),
+            &joint,
+            u,
+            v,
+            w,
+            out,
+        );
     }
 }
 
@@ -127,7 +152,11 @@ pub trait DelayAlgebraicSystem: Delays {
         let joint: Vec<f64> = w.iter().chain(wd).copied().collect();
         let big = joint.len();
         let mut full = vec![0.0; d * big];
-        crate::finite_difference::jacobian(|y, o| self.joint_residual(&y[..d], &y[d..], p, o), &joint, &mut full);
+        crate::finite_difference::jacobian(
+            |y, o| self.joint_residual(&y[..d], &y[d..], p, o),
+            &joint,
+            &mut full,
+        );
         split_blocks(&full, d, d, big / d, out);
     }
 
@@ -142,10 +171,24 @@ pub trait DelayAlgebraicSystem: Delays {
 
     /// Second directional derivative of `F = (f, g)` in the joint argument `(w, wd)`.
     /// Default: finite differences.
-    fn second_derivative(&self, w: &[f64], wd: &[f64], p: &[f64], u: &[f64], v: &[f64], out: &mut [f64]) {
+    fn second_derivative(
+        &self,
+        w: &[f64],
+        wd: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) {
         let d = self.dim_differential() + self.dim_algebraic();
         let joint: Vec<f64> = w.iter().chain(wd).copied().collect();
-        crate::finite_difference::second_derivative(|y, o| self.joint_residual(&y[..d], &y[d..], p, o), &joint, u, v, out);
+        crate::finite_difference::second_derivative(
+            |y, o| self.joint_residual(&y[..d], &y[d..], p, o),
+            &joint,
+            u,
+            v,
+            out,
+        );
     }
 
     /// Third directional derivative of `F = (f, g)` in the joint argument `(w, wd)`.
@@ -163,7 +206,14 @@ pub trait DelayAlgebraicSystem: Delays {
     ) {
         let d = self.dim_differential() + self.dim_algebraic();
         let joint: Vec<f64> = w.iter().chain(wd).copied().collect();
-        crate::finite_difference::third_derivative(|y, o| self.joint_residual(&y[..d], &y[d..], p, o), &joint, u, v, s, out);
+        crate::finite_difference::third_derivative(
+            |y, o| self.joint_residual(&y[..d], &y[d..], p, o),
+            &joint,
+            u,
+            v,
+            s,
+            out,
+        );
     }
 }
 

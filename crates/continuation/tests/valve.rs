@@ -1,0 +1,185 @@
+//! The vessel–valve model (Eqs 11–13): Hopf points found by continuation against the closed forms
+//! of Eqs 15–20, and the paper's sub/supercritical cases at ζ = 0.39, δ = 3.
+
+use prv_continuation::{continue_equilibria, Branch, ContinuationSettings, HopfKind};
+use prv_model::closed_form::vessel_valve::{equilibrium, zeta_min, Linearisation};
+use prv_model::{Parameterised, VectorField, VesselValve};
+
+const VALVE: VesselValve = VesselValve {
+    seat: prv_model::SeatContact {
+        restitution: 0.9,
+        stick_velocity: 0.0,
+    },
+};
+
+const ZETA: f64 = 0.39;
+const DELTA: f64 = 3.0;
+
+/// The equilibria in q from q_lo to q_hi at fixed β.
+fn branch_in_q(beta: f64, q_lo: f64, q_hi: f64) -> Branch {
+    let e = equilibrium(q_lo, DELTA).unwrap();
+    let p = VesselValve::parameters(ZETA, DELTA, beta, q_lo).unwrap();
+    let settings = ContinuationSettings {
+        ds: 0.05,
+        ds_max: 0.5,
+        max_steps: 2000,
+        bounds: vec![(q_lo * 0.5, q_hi)],
+        ..Default::default()
+    };
+    // a perturbed guess: Newton corrects it
+    continue_equilibria(
+        &VesselValve::default(),
+        &[e.y1 * 1.01, 0.0, e.y3 * 0.99],
+        &p,
+        "q",
+        &settings,
+    )
+    .unwrap()
+}
+
+/// The closed-form Hopf points in q: roots of ζ_min(q, β) = ζ, bracketed on a fine grid and
+/// bisected to machine precision.
+fn closed_form_hopf_q(beta: f64, q_lo: f64, q_hi: f64) -> Vec<f64> {
+    let g = |q: f64| zeta_min(q, beta, DELTA).unwrap() - ZETA;
+    let n = 20000;
+    let mut roots = Vec::new();
+    for k in 0..n {
+        let (mut a, mut b) = (
+            q_lo + (q_hi - q_lo) * k as f64 / n as f64,
+            q_lo + (q_hi - q_lo) * (k + 1) as f64 / n as f64,
+        );
+        if g(a).signum() == g(b).signum() {
+            continue;
+        }
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            if m <= a || m >= b {
+                break;
+            }
+            if g(m).signum() == g(a).signum() {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        roots.push(0.5 * (a + b));
+    }
+    roots
+}
+
+#[test]
+fn every_hopf_point_in_q_agrees_with_the_closed_form() {
+    for &beta in &[0.40785, 3.0, 6.0, 9.7, 12.0, 20.0] {
+        let (q_lo, q_hi) = (0.2, 30.0);
+        let branch = branch_in_q(beta, q_lo, q_hi);
+        let found: Vec<_> = branch.hopf_points().collect();
+        let exact = closed_form_hopf_q(beta, q_lo, q_hi);
+        assert_eq!(
+            found.len(),
+            exact.len(),
+            "β = {beta}: found {:?}, exact {exact:?}",
+            found.iter().map(|h| h.point.parameter).collect::<Vec<_>>()
+        );
+        for (h, q) in found.iter().zip(&exact) {
+            let qf = h.point.parameter;
+            assert!(
+                (qf - q).abs() < 1e-9 * q.max(1.0),
+                "β = {beta}: q = {qf} vs {q}"
+            );
+            let lin = Linearisation::new(qf, beta, DELTA).unwrap();
+            assert!(
+                (lin.zeta_min() - ZETA).abs() < 1e-10,
+                "ζ_min = {}",
+                lin.zeta_min()
+            );
+            assert!(
+                (h.omega - lin.critical_frequency()).abs() < 1e-9,
+                "ω = {} vs {}",
+                h.omega,
+                lin.critical_frequency()
+            );
+            let e = equilibrium(qf, DELTA).unwrap();
+            assert!(
+                (h.point.state[0] - e.y1).abs() < 1e-10 && (h.point.state[2] - e.y3).abs() < 1e-10
+            );
+        }
+        // stability along the branch agrees with the sign of the closed-form H2
+        for p in branch.points.iter().filter(|p| p.parameter > 0.0) {
+            let h2 = Linearisation::new(p.parameter, beta, DELTA)
+                .unwrap()
+                .hurwitz_h2(ZETA);
+            if h2.abs() > 1e-6 {
+                assert_eq!(p.stable, h2 > 0.0, "β = {beta}, q = {}", p.parameter);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_papers_cases_at_zeta_0_39() {
+    // Fig 5: q = 5, β ≈ 0.41 supercritical; Fig 6: β = 12 subcritical, β = 6 supercritical
+    for &(beta, q_near, kind) in &[
+        (0.40785, 5.0, HopfKind::Supercritical),
+        (12.0, 4.52, HopfKind::Subcritical),
+        (6.0, 8.11, HopfKind::Supercritical),
+    ] {
+        let branch = branch_in_q(beta, 1.0, 20.0);
+        let h = branch
+            .hopf_points()
+            .min_by(|a, b| {
+                (a.point.parameter - q_near)
+                    .abs()
+                    .total_cmp(&(b.point.parameter - q_near).abs())
+            })
+            .unwrap();
+        assert!(
+            (h.point.parameter - q_near).abs() < 0.01,
+            "β = {beta}: q = {}",
+            h.point.parameter
+        );
+        assert_eq!(h.kind(), Some(kind), "β = {beta}: l1 = {:?}", h.l1());
+        // the finite-difference derivatives give the same l1: l1 is a small difference of
+        // O(1) terms here (cancellation), and the eight-point third difference of the square
+        // root carries an O(h²) error, so the agreement is ~3e-5 relative (measured), not 1e-8
+        let x = &h.point.state;
+        let p = VesselValve::parameters(ZETA, DELTA, beta, h.point.parameter).unwrap();
+        let fd = prv_continuation::first_lyapunov(&FdValve, x, &p).unwrap();
+        let l1 = h.l1().unwrap();
+        assert!(
+            (fd.l1 - l1).abs() < 1e-4 * l1.abs(),
+            "β = {beta}: {} vs {l1}",
+            fd.l1
+        );
+        // the branch changes stability at the Hopf point: stable below q_cr at β = 12 and 6
+        // (the S_V0 side), stable above it at β = 0.40785 (S_V∞)
+        let before = branch
+            .points
+            .iter()
+            .rev()
+            .find(|p| p.parameter < h.point.parameter - 0.05)
+            .unwrap();
+        let after = branch
+            .points
+            .iter()
+            .find(|p| p.parameter > h.point.parameter + 0.05)
+            .unwrap();
+        assert_ne!(before.stable, after.stable);
+        assert_eq!(after.unstable + before.unstable, 2);
+    }
+}
+
+/// The valve with every derivative by finite differences.
+struct FdValve;
+impl Parameterised for FdValve {
+    fn parameter_names(&self) -> &[&'static str] {
+        VALVE.parameter_names()
+    }
+}
+impl VectorField for FdValve {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn rhs(&self, x: &[f64], p: &[f64], dx: &mut [f64]) {
+        VALVE.rhs(x, p, dx)
+    }
+}
