@@ -332,11 +332,11 @@ pub fn continue_equilibria<M: VectorField + ?Sized>(
                     Ok(a) => a.normal_form.eig.omega,
                     Err(_) => point.eigenvalues.iter().map(|z| z.im).fold(0.0, f64::max),
                 };
-                SpecialPoint::Hopf(HopfPoint {
+                SpecialPoint::Hopf(Box::new(HopfPoint {
                     point,
                     omega,
                     analysis,
-                })
+                }))
             }
         };
         special.push((z.after, sp));
