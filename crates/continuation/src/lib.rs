@@ -46,6 +46,7 @@ pub use equilibrium::{
     SpecialPoint,
 };
 pub use error::ContinuationError;
+pub use hopf_curve::{continue_hopf_curve, BautinPoint, Codim2Point, HopfCurve, HopfCurvePoint};
 pub use normal_form::{
     first_lyapunov, hopf_analysis, second_lyapunov, FiniteDifferenceHigher, HigherDerivatives,
     HopfAnalysis, HopfKind, HopfNormalForm, SecondLyapunov,

@@ -183,3 +183,111 @@ impl VectorField for FdValve {
         VALVE.rhs(x, p, dx)
     }
 }
+
+/// The Hopf point at fixed β (from continuation in q) nearest to q_near.
+fn hopf_point_in_q(beta: f64, q_near: f64) -> (Vec<f64>, [f64; 4]) {
+    let branch = branch_in_q(beta, 1.0, 20.0);
+    let h = branch
+        .hopf_points()
+        .min_by(|a, b| {
+            (a.point.parameter - q_near)
+                .abs()
+                .total_cmp(&(b.point.parameter - q_near).abs())
+        })
+        .unwrap();
+    (
+        h.point.state.clone(),
+        VesselValve::parameters(ZETA, DELTA, beta, h.point.parameter).unwrap(),
+    )
+}
+
+#[test]
+fn hopf_curve_in_q_beta_follows_the_closed_form_through_its_fold_and_finds_the_bautin_point() {
+    let (x, p) = hopf_point_in_q(0.40785, 5.0);
+    let settings = ContinuationSettings {
+        ds: 0.05,
+        ds_max: 5.0,
+        max_steps: 3000,
+        bounds: vec![(0.5, 400.0), (0.05, 40.0)],
+        newton_tol: 1e-13,
+        ..Default::default()
+    };
+    let curve =
+        prv_continuation::continue_hopf_curve(&VALVE, &x, &p, ["q", "beta"], &settings).unwrap();
+    let mut q_max: f64 = 0.0;
+    let mut upper = 0;
+    for pt in &curve.points {
+        let [q, beta] = pt.params;
+        let (lo, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(q, ZETA, DELTA)
+            .unwrap()
+            .unwrap();
+        let err = (beta - lo).abs().min((beta - hi).abs()) / beta;
+        let zerr = (zeta_min(q, beta, DELTA).unwrap() - ZETA).abs();
+        // distance to the contour ζ_min(q, β) = ζ (Eq 20), well conditioned everywhere
+        assert!(zerr < 1e-10, "q = {q}, β = {beta}: ζ_min − ζ = {zerr:e}");
+        // β against the closed-form roots at this q: ill conditioned at the fold in q, where the
+        // two roots merge (δβ ~ sqrt(δq)); compared where they are 10% apart
+        if hi - lo > 0.1 * beta {
+            assert!(err < 1e-9, "q = {q}, β = {beta}: closed form {lo}, {hi}");
+        }
+        let lin = Linearisation::new(q, beta, DELTA).unwrap();
+        assert!((pt.omega - lin.critical_frequency()).abs() < 1e-9);
+        q_max = q_max.max(q);
+        if (beta - hi).abs() < (beta - lo).abs() && hi - lo > 1.0 {
+            upper += 1;
+        }
+    }
+    // it went round the fold in q and came back along the upper boundary
+    assert!(upper > 10, "only {upper} points on the upper boundary");
+    assert!(curve.points.last().unwrap().params[0] < q_max - 1.0);
+    assert!(curve.log.final_residual < 1e-10);
+    let gh: Vec<_> = curve.bautin_points().collect();
+    assert_eq!(
+        gh.len(),
+        1,
+        "{:?}",
+        curve
+            .special
+            .iter()
+            .map(|s| s.1.label())
+            .collect::<Vec<_>>()
+    );
+    let b = gh[0];
+    let [q_gh, beta_gh] = b.point.params;
+    eprintln!(
+        "Bautin point on ζ = 0.39: q = {q_gh:.10}, β = {beta_gh:.10}, ω = {:.10}, l2 = {:?}",
+        b.point.omega,
+        b.l2()
+    );
+    // the paper reads β ≈ 9.7, q ≈ 5.4 off Fig 4
+    assert!((q_gh - 5.4).abs() < 0.15 && (beta_gh - 9.7).abs() < 0.2);
+    assert!(b.point.l1.abs() < 1e-12);
+    // a second route: the Hopf points in q at fixed β just below and above β_GH, from the
+    // equilibrium branch, are super- and subcritical, and at β_GH itself l1 vanishes
+    let l1_at = |beta: f64| {
+        let branch = branch_in_q(beta, 1.0, 20.0);
+        let h = branch
+            .hopf_points()
+            .min_by(|a, b| {
+                (a.point.parameter - q_gh)
+                    .abs()
+                    .total_cmp(&(b.point.parameter - q_gh).abs())
+            })
+            .unwrap();
+        (h.point.parameter, h.l1().unwrap())
+    };
+    let (q0, l0) = l1_at(beta_gh);
+    assert!((q0 - q_gh).abs() < 1e-9, "{q0} vs {q_gh}");
+    let (_, lm) = l1_at(beta_gh - 0.01);
+    let (_, lp) = l1_at(beta_gh + 0.01);
+    assert!(lm < 0.0 && lp > 0.0);
+    // l1 is linear across the GH point: its zero is at β_GH to ~1e-8 relative
+    assert!(
+        l0.abs() < 1e-8 * (lp - lm).abs(),
+        "l1(β_GH) = {l0:e}, slope·0.02 = {:e}",
+        lp - lm
+    );
+    // the cycle branch at a Bautin point with l2 > 0 folds on the supercritical side
+    let l2 = b.l2().unwrap();
+    assert!(l2 > 0.0);
+}
