@@ -1,0 +1,186 @@
+//! Hopf answers for the vessel–valve system (Section 4 of the paper): the Hopf points along q at
+//! fixed (ζ, β) with their type and amplitude coefficient, the Bautin points on a ζ contour, and
+//! the Hopf-type map of Fig 4 (the sign of l1 over a (q, β) mesh at ζ = ζ_min(q, β)).
+//!
+//! Composition only: the numerics are `prv-continuation`'s (equilibrium continuation, Kuznetsov's
+//! l1/l2, Hopf-curve continuation); the closed forms of `prv-model` give the starting points.
+
+use prv_continuation::{
+    continue_equilibria, continue_hopf_curve, first_lyapunov, ContinuationError,
+    ContinuationSettings, HopfKind,
+};
+use prv_model::closed_form::vessel_valve::{beta_boundaries, equilibrium, zeta_min};
+use prv_model::VesselValve;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// One Hopf point of the valve along q (a record of `prv hopf`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HopfRecord {
+    /// Critical flow rate q_cr.
+    pub q: f64,
+    /// Critical frequency ω (dimensionless).
+    pub omega: f64,
+    /// First Lyapunov coefficient (Kuznetsov normalisation, ⟨q, q⟩ = 1).
+    pub l1: f64,
+    /// "subcritical" or "supercritical" (or "degenerate").
+    pub kind: String,
+    /// κ in r ≈ κ sqrt(|q − q_cr|) (Eq 21 with its square root).
+    pub amplitude_coefficient: f64,
+}
+
+/// One Bautin point of a ζ contour (a record of `prv bautin`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BautinRecord {
+    /// Flow rate q.
+    pub q: f64,
+    /// Stiffness β.
+    pub beta: f64,
+    /// Critical frequency ω.
+    pub omega: f64,
+    /// Second Lyapunov coefficient.
+    pub l2: f64,
+}
+
+/// The Hopf points of the valve at (ζ, δ, β) for q in [q_min, q_max], by continuation of the
+/// equilibria in q from q_min.
+pub fn hopf_points(
+    zeta: f64,
+    delta: f64,
+    beta: f64,
+    q_min: f64,
+    q_max: f64,
+) -> Result<Vec<HopfRecord>, ContinuationError> {
+    let valve = VesselValve::default();
+    let p = VesselValve::parameters(zeta, delta, beta, q_min)?;
+    let e = equilibrium(q_min, delta)?;
+    let settings = ContinuationSettings {
+        ds: 0.05,
+        ds_max: (q_max - q_min).abs().max(1e-3) / 50.0,
+        max_steps: 5000,
+        bounds: vec![(q_min, q_max)],
+        ..Default::default()
+    };
+    let branch = continue_equilibria(&valve, &[e.y1, e.y2, e.y3], &p, "q", &settings)?;
+    branch
+        .hopf_points()
+        .map(|h| {
+            let a = h.analysis.as_ref().map_err(Clone::clone)?;
+            Ok(HopfRecord {
+                q: h.point.parameter,
+                omega: h.omega,
+                l1: a.normal_form.l1,
+                kind: a.normal_form.kind.as_str().to_string(),
+                amplitude_coefficient: a.amplitude_coefficient,
+            })
+        })
+        .collect()
+}
+
+/// The Bautin points on the contour ζ_min(q, β) = ζ, by continuing the Hopf curve in (q, β) in both
+/// directions from its lower boundary at `q_start`, within q ∈ [q_min, q_max], β ∈ [β_min, β_max].
+pub fn bautin_points(
+    zeta: f64,
+    delta: f64,
+    q_start: f64,
+    q_range: (f64, f64),
+    beta_range: (f64, f64),
+) -> Result<Vec<BautinRecord>, ContinuationError> {
+    let valve = VesselValve::default();
+    let (lo, _) = beta_boundaries(q_start, zeta, delta)?.ok_or_else(|| {
+        ContinuationError::InvalidInput(format!(
+            "no Hopf point on the ζ = {zeta} contour at q = {q_start}"
+        ))
+    })?;
+    let e = equilibrium(q_start, delta)?;
+    let p = VesselValve::parameters(zeta, delta, lo, q_start)?;
+    let mut out = Vec::new();
+    for ds in [0.05, -0.05] {
+        let settings = ContinuationSettings {
+            ds,
+            ds_max: 5.0,
+            max_steps: 5000,
+            bounds: vec![q_range, beta_range],
+            ..Default::default()
+        };
+        let curve = continue_hopf_curve(&valve, &[e.y1, e.y2, e.y3], &p, ["q", "beta"], &settings)?;
+        for b in curve.bautin_points() {
+            let l2 = b.second.as_ref().map_err(Clone::clone)?.l2;
+            out.push(BautinRecord {
+                q: b.point.params[0],
+                beta: b.point.params[1],
+                omega: b.point.omega,
+                l2,
+            });
+        }
+    }
+    out.sort_by(|a, b| a.q.total_cmp(&b.q));
+    Ok(out)
+}
+
+/// The Hopf-type map of Fig 4 on a (q, β) mesh.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HopfTypeMap {
+    /// Mesh in q.
+    pub q: Vec<f64>,
+    /// Mesh in β.
+    pub beta: Vec<f64>,
+    /// ζ_min(q, β), row-major `[iβ * q.len() + iq]`.
+    pub zeta_min: Vec<f64>,
+    /// l1 at the Hopf point (q, β, ζ_min), same layout (NaN where it failed).
+    pub l1: Vec<f64>,
+    /// ω at the Hopf point, same layout.
+    pub omega: Vec<f64>,
+}
+
+impl HopfTypeMap {
+    /// The type at mesh point (iq, iβ).
+    pub fn kind(&self, iq: usize, ib: usize) -> Option<HopfKind> {
+        let l1 = self.l1[ib * self.q.len() + iq];
+        l1.is_finite().then(|| HopfKind::from_l1(l1, 0.0))
+    }
+}
+
+/// l1 at the Hopf point (q, β, ζ_min(q, β)) of the valve with set pressure δ.
+pub fn hopf_type_at(q: f64, beta: f64, delta: f64) -> Result<(f64, f64, f64), ContinuationError> {
+    let z = zeta_min(q, beta, delta)?;
+    let e = equilibrium(q, delta)?;
+    let p = VesselValve::parameters(z, delta, beta, q)?;
+    let nf = first_lyapunov(&VesselValve::default(), &[e.y1, e.y2, e.y3], &p)?;
+    Ok((z, nf.l1, nf.eig.omega))
+}
+
+/// The Hopf-type map over `nq × nβ` points of `[q₀, q₁] × [β₀, β₁]` (uniform), rows in parallel.
+pub fn hopf_type_map(
+    q_range: (f64, f64),
+    beta_range: (f64, f64),
+    nq: usize,
+    nb: usize,
+    delta: f64,
+) -> HopfTypeMap {
+    let lin = |(a, b): (f64, f64), n: usize, i: usize| {
+        if n <= 1 {
+            a
+        } else {
+            a + (b - a) * i as f64 / (n - 1) as f64
+        }
+    };
+    let q: Vec<f64> = (0..nq).map(|i| lin(q_range, nq, i)).collect();
+    let beta: Vec<f64> = (0..nb).map(|i| lin(beta_range, nb, i)).collect();
+    let rows: Vec<Vec<(f64, f64, f64)>> = beta
+        .par_iter()
+        .map(|&b| {
+            q.iter()
+                .map(|&qq| hopf_type_at(qq, b, delta).unwrap_or((f64::NAN, f64::NAN, f64::NAN)))
+                .collect()
+        })
+        .collect();
+    let flat: Vec<(f64, f64, f64)> = rows.into_iter().flatten().collect();
+    HopfTypeMap {
+        q,
+        beta,
+        zeta_min: flat.iter().map(|t| t.0).collect(),
+        l1: flat.iter().map(|t| t.1).collect(),
+        omega: flat.iter().map(|t| t.2).collect(),
+    }
+}

@@ -1,0 +1,63 @@
+//! The valve Hopf answers of `crates/analysis/src/hopf.rs` (compiled here directly until
+//! `prv-analysis` exports the module).
+
+#[path = "../crates/analysis/src/hopf.rs"]
+#[allow(dead_code)]
+mod hopf;
+
+use prv_continuation::HopfKind;
+
+#[test]
+fn hopf_records_at_zeta_0_39() {
+    let sub = hopf::hopf_points(0.39, 3.0, 12.0, 1.0, 20.0).unwrap();
+    assert_eq!(sub.len(), 1);
+    assert_eq!(sub[0].kind, "subcritical");
+    assert!((sub[0].q - 4.5244466294).abs() < 1e-8);
+    let sup = hopf::hopf_points(0.39, 3.0, 6.0, 1.0, 20.0).unwrap();
+    assert_eq!(sup[0].kind, "supercritical");
+    let json = serde_json::to_value(&sub).unwrap();
+    for key in ["q", "omega", "l1", "kind", "amplitude_coefficient"] {
+        assert!(json[0].get(key).is_some(), "{key} missing in {json}");
+    }
+}
+
+#[test]
+fn bautin_point_of_the_zeta_0_39_contour() {
+    let gh = hopf::bautin_points(0.39, 3.0, 5.0, (0.5, 400.0), (0.05, 40.0)).unwrap();
+    assert_eq!(gh.len(), 1, "{gh:?}");
+    assert!(
+        (gh[0].q - 5.3166942297).abs() < 1e-8 && (gh[0].beta - 9.8111705966).abs() < 1e-8,
+        "{gh:?}"
+    );
+    assert!(gh[0].l2 > 0.0);
+}
+
+#[test]
+fn hopf_type_map_agrees_with_equilibrium_continuation() {
+    let map = hopf::hopf_type_map((2.0, 12.0), (0.3, 15.0), 6, 5, 3.0);
+    // two independent routes to l1 at a mesh point: the map evaluates the normal form at the
+    // closed-form Hopf point; continuation in q at ζ = ζ_min(q, β) locates it numerically
+    for (ib, &beta) in map.beta.iter().enumerate().step_by(2) {
+        for (iq, &q) in map.q.iter().enumerate().step_by(2) {
+            let k = ib * map.q.len() + iq;
+            let z = map.zeta_min[k];
+            let recs = hopf::hopf_points(z, 3.0, beta, q * 0.7, q * 1.3).unwrap();
+            let r = recs
+                .iter()
+                .min_by(|a, b| (a.q - q).abs().total_cmp(&(b.q - q).abs()))
+                .unwrap();
+            assert!((r.q - q).abs() < 1e-9 * q, "({q}, {beta}): {}", r.q);
+            assert!(
+                (r.l1 - map.l1[k]).abs() < 1e-9 * map.l1[k].abs(),
+                "({q}, {beta}): {} vs {}",
+                r.l1,
+                map.l1[k]
+            );
+            assert!((r.omega - map.omega[k]).abs() < 1e-9);
+        }
+    }
+    // Fig 4: small β supercritical; at ζ = 0.39 the β = 12 point (q ≈ 4.52) subcritical
+    assert_eq!(map.kind(0, 0), Some(HopfKind::Supercritical));
+    let (_, l1, _) = hopf::hopf_type_at(4.5244466294, 12.0, 3.0).unwrap();
+    assert!(l1 > 0.0);
+}
