@@ -25,7 +25,6 @@
 //! * ZH: `ψ = det A` (= ω²·Π of the other eigenvalues: a real eigenvalue crosses 0).
 
 use crate::error::ContinuationError;
-use crate::linalg::eigenvalues;
 use crate::normal_form::{
     first_lyapunov, hopf_eigenvectors, second_lyapunov, FiniteDifferenceHigher, SecondLyapunov,
 };
@@ -39,8 +38,10 @@ use prv_model::VectorField;
 pub struct HopfCurveProblem<'a, M: ?Sized> {
     model: &'a M,
     params: Vec<f64>,
-    index: [usize; 2],
+    index: Vec<usize>,
     c: Vec<Complex64>,
+    /// Append the Bautin condition l1(x, α) = 0 (three free parameters).
+    bautin: bool,
 }
 
 impl<'a, M: VectorField + ?Sized> HopfCurveProblem<'a, M> {
@@ -52,14 +53,33 @@ impl<'a, M: VectorField + ?Sized> HopfCurveProblem<'a, M> {
         params: &[f64],
         names: [&str; 2],
     ) -> Result<(Self, Vec<f64>), ContinuationError> {
+        Self::with_parameters(model, x, params, &names, false)
+    }
+
+    /// The extended system with the free parameters `names` (two for a Hopf curve; three with
+    /// `bautin`, which appends the equation `l1(x, α) = 0` for a curve of Bautin points).
+    pub fn with_parameters(
+        model: &'a M,
+        x: &[f64],
+        params: &[f64],
+        names: &[&str],
+        bautin: bool,
+    ) -> Result<(Self, Vec<f64>), ContinuationError> {
         model.check_parameters(params)?;
-        let index = [
-            model.parameter_index(names[0])?,
-            model.parameter_index(names[1])?,
-        ];
-        if index[0] == index[1] {
+        let index = names
+            .iter()
+            .map(|nm| model.parameter_index(nm))
+            .collect::<Result<Vec<_>, _>>()?;
+        if index.len() != 2 + usize::from(bautin) {
+            return Err(ContinuationError::InvalidInput(format!(
+                "{} free parameters given, {} needed",
+                index.len(),
+                2 + usize::from(bautin)
+            )));
+        }
+        if (1..index.len()).any(|i| index[..i].contains(&index[i])) {
             return Err(ContinuationError::InvalidInput(
-                "the two free parameters must differ".into(),
+                "the free parameters must differ".into(),
             ));
         }
         let n = model.dim();
@@ -74,14 +94,14 @@ impl<'a, M: VectorField + ?Sized> HopfCurveProblem<'a, M> {
         u.extend(eig.q.iter().map(|z| z.re));
         u.extend(eig.q.iter().map(|z| z.im));
         u.push(eig.omega);
-        u.push(params[index[0]]);
-        u.push(params[index[1]]);
+        u.extend(index.iter().map(|&i| params[i]));
         Ok((
             HopfCurveProblem {
                 model,
                 params: params.to_vec(),
                 index,
                 c: eig.q,
+                bautin,
             },
             u,
         ))
@@ -91,15 +111,21 @@ impl<'a, M: VectorField + ?Sized> HopfCurveProblem<'a, M> {
     pub fn params_at(&self, u: &[f64]) -> Vec<f64> {
         let n = self.model.dim();
         let mut p = self.params.clone();
-        p[self.index[0]] = u[3 * n + 1];
-        p[self.index[1]] = u[3 * n + 2];
+        for (k, &i) in self.index.iter().enumerate() {
+            p[i] = u[3 * n + 1 + k];
+        }
         p
+    }
+
+    fn l1_at(&self, u: &[f64]) -> f64 {
+        let n = self.model.dim();
+        first_lyapunov(self.model, &u[..n], &self.params_at(u)).map_or(f64::NAN, |nf| nf.l1)
     }
 }
 
 impl<M: VectorField + ?Sized> ContinuationProblem for HopfCurveProblem<'_, M> {
     fn equations(&self) -> usize {
-        3 * self.model.dim() + 2
+        3 * self.model.dim() + 2 + usize::from(self.bautin)
     }
 
     fn residual(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
@@ -126,12 +152,16 @@ impl<M: VectorField + ?Sized> ContinuationProblem for HopfCurveProblem<'_, M> {
         }
         out[3 * n] = re - 1.0;
         out[3 * n + 1] = im;
+        if self.bautin {
+            out[3 * n + 2] = self.l1_at(u);
+        }
         Ok(())
     }
 
     fn jacobian(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
         let n = self.model.dim();
-        let nu = 3 * n + 3;
+        let nk = self.index.len();
+        let nu = 3 * n + 1 + nk;
         let (x, vr, vi, w) = (&u[..n], &u[n..2 * n], &u[2 * n..3 * n], u[3 * n]);
         let p = self.params_at(u);
         out.iter_mut().for_each(|v| *v = 0.0);
@@ -141,7 +171,7 @@ impl<M: VectorField + ?Sized> ContinuationProblem for HopfCurveProblem<'_, M> {
         let mut fp = vec![0.0; n * np];
         self.model.param_jacobian(x, &p, &mut fp);
         // ∂(A v)/∂α_k by central differences of the Jacobian
-        let mut dav = [[vec![0.0; n], vec![0.0; n]], [vec![0.0; n], vec![0.0; n]]];
+        let mut dav = vec![[vec![0.0; n], vec![0.0; n]]; nk];
         for (k, &ik) in self.index.iter().enumerate() {
             let h = f64::EPSILON.cbrt() * p[ik].abs().max(1.0);
             let (mut jp, mut jm) = (vec![0.0; n * n], vec![0.0; n * n]);
@@ -180,7 +210,7 @@ impl<M: VectorField + ?Sized> ContinuationProblem for HopfCurveProblem<'_, M> {
             out[(2 * n + i) * nu + n + i] = -w;
             out[(n + i) * nu + 3 * n] = vi[i];
             out[(2 * n + i) * nu + 3 * n] = -vr[i];
-            for k in 0..2 {
+            for k in 0..nk {
                 out[i * nu + 3 * n + 1 + k] = fp[i * np + self.index[k]];
                 out[(n + i) * nu + 3 * n + 1 + k] = dav[k][0][i];
                 out[(2 * n + i) * nu + 3 * n + 1 + k] = dav[k][1][i];
@@ -192,16 +222,35 @@ impl<M: VectorField + ?Sized> ContinuationProblem for HopfCurveProblem<'_, M> {
             out[(3 * n + 1) * nu + n + j] = -self.c[j].im;
             out[(3 * n + 1) * nu + 2 * n + j] = self.c[j].re;
         }
+        if self.bautin {
+            // ∂l1/∂x and ∂l1/∂α by central differences (l1 does not depend on v, ω)
+            let row = (3 * n + 2) * nu;
+            let mut v = u.to_vec();
+            let cols: Vec<usize> = (0..n).chain(3 * n + 1..3 * n + 1 + nk).collect();
+            for c in cols {
+                let h = f64::EPSILON.cbrt() * u[c].abs().max(1.0);
+                v[c] = u[c] + h;
+                let lp = self.l1_at(&v);
+                v[c] = u[c] - h;
+                let lm = self.l1_at(&v);
+                v[c] = u[c];
+                out[row + c] = (lp - lm) / (2.0 * h);
+            }
+        }
         Ok(())
     }
 
     fn parameter_components(&self) -> Vec<usize> {
         let n = self.model.dim();
-        vec![3 * n + 1, 3 * n + 2]
+        (0..self.index.len()).map(|k| 3 * n + 1 + k).collect()
     }
 
     fn test_names(&self) -> Vec<&'static str> {
-        vec!["GH", "BT", "ZH"]
+        if self.bautin {
+            vec!["BT", "ZH"]
+        } else {
+            vec!["GH", "BT", "ZH"]
+        }
     }
 
     fn test_functions(
@@ -212,11 +261,15 @@ impl<M: VectorField + ?Sized> ContinuationProblem for HopfCurveProblem<'_, M> {
     ) -> Result<(), ContinuationError> {
         let n = self.model.dim();
         let p = self.params_at(u);
-        out[0] = first_lyapunov(self.model, &u[..n], &p).map_or(f64::NAN, |nf| nf.l1);
-        out[1] = u[3 * n];
+        let mut k = 0;
+        if !self.bautin {
+            out[0] = first_lyapunov(self.model, &u[..n], &p).map_or(f64::NAN, |nf| nf.l1);
+            k = 1;
+        }
+        out[k] = u[3 * n];
         let mut a = vec![0.0; n * n];
         self.model.jacobian(&u[..n], &p, &mut a);
-        out[2] = crate::linalg::Lu::new(&a, n, "A").map_or(0.0, |lu| lu.determinant());
+        out[k + 1] = crate::linalg::Lu::new(&a, n, "A").map_or(0.0, |lu| lu.determinant());
         Ok(())
     }
 }
@@ -350,18 +403,76 @@ pub fn continue_hopf_curve<M: VectorField + ?Sized>(
     })
 }
 
-/// Whether the Jacobian at a Hopf-curve point still has the pair ±iω (a diagnostic).
-pub fn check_spectrum<M: VectorField + ?Sized>(
+/// A point of a curve of Bautin points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BautinCurvePoint {
+    /// The equilibrium x.
+    pub state: Vec<f64>,
+    /// The three free parameters.
+    pub params: [f64; 3],
+    /// The frequency ω.
+    pub omega: f64,
+    /// The second Lyapunov coefficient (NaN if it could not be computed).
+    pub l2: f64,
+    /// ‖G‖∞ of the extended system (Hopf system and l1 = 0).
+    pub residual: f64,
+}
+
+/// A computed curve of Bautin points in three parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BautinCurve {
+    /// The names of the three free parameters.
+    pub parameters: [String; 3],
+    /// The accepted points.
+    pub points: Vec<BautinCurvePoint>,
+    /// Located Bogdanov–Takens-like (ω → 0) and zero-Hopf points on the curve, by the index of the
+    /// point before them and the label "BT" or "ZH".
+    pub special: Vec<(usize, &'static str, BautinCurvePoint)>,
+    /// What happened.
+    pub log: ContinuationLog,
+}
+
+/// Continues a Bautin point (`x` at `params`, e.g. from [`continue_hopf_curve`]) in the three
+/// parameters `names`: the Hopf extended system with the equation `l1(x, α) = 0` appended
+/// (its row of the Jacobian by central differences). Every point carries l2 (D and E by differences
+/// of the model's third derivative). `settings.ds` sets the direction in the first parameter.
+pub fn continue_bautin_curve<M: VectorField + ?Sized>(
     model: &M,
-    point: &HopfCurvePoint,
+    x: &[f64],
     params: &[f64],
-) -> Result<f64, ContinuationError> {
+    names: [&str; 3],
+    settings: &ContinuationSettings,
+) -> Result<BautinCurve, ContinuationError> {
+    let (pr, u0) = HopfCurveProblem::with_parameters(model, x, params, &names, true)?;
+    let start = crate::palc::initial_point(&pr, &u0, settings)?;
+    let curve = continue_curve(&pr, start, settings)?;
     let n = model.dim();
-    let mut a = vec![0.0; n * n];
-    model.jacobian(&point.state, params, &mut a);
-    let ev = eigenvalues(&a, n)?;
-    Ok(ev
+    let point = |c: &CurvePoint| {
+        let p = pr.params_at(&c.u);
+        let l2 = second_lyapunov(model, &FiniteDifferenceHigher(model), &c.u[..n], &p)
+            .map_or(f64::NAN, |s| s.l2);
+        BautinCurvePoint {
+            state: c.u[..n].to_vec(),
+            params: [c.u[3 * n + 1], c.u[3 * n + 2], c.u[3 * n + 3]],
+            omega: c.u[3 * n],
+            l2,
+            residual: c.residual,
+        }
+    };
+    let points = curve.points.iter().map(point).collect();
+    let special = curve
+        .zeros
         .iter()
-        .map(|z| (z - Complex64::new(0.0, point.omega)).norm())
-        .fold(f64::INFINITY, f64::min))
+        .map(|z| (z.after, z.name, point(&z.point)))
+        .collect();
+    Ok(BautinCurve {
+        parameters: [
+            names[0].to_string(),
+            names[1].to_string(),
+            names[2].to_string(),
+        ],
+        points,
+        special,
+        log: curve.log,
+    })
 }

@@ -46,7 +46,10 @@ pub use equilibrium::{
     SpecialPoint,
 };
 pub use error::ContinuationError;
-pub use hopf_curve::{continue_hopf_curve, BautinPoint, Codim2Point, HopfCurve, HopfCurvePoint};
+pub use hopf_curve::{
+    continue_bautin_curve, continue_hopf_curve, BautinCurve, BautinCurvePoint, BautinPoint,
+    Codim2Point, HopfCurve, HopfCurvePoint,
+};
 pub use normal_form::{
     first_lyapunov, hopf_analysis, second_lyapunov, FiniteDifferenceHigher, HigherDerivatives,
     HopfAnalysis, HopfKind, HopfNormalForm, SecondLyapunov,

@@ -291,3 +291,91 @@ fn hopf_curve_in_q_beta_follows_the_closed_form_through_its_fold_and_finds_the_b
     let l2 = b.l2().unwrap();
     assert!(l2 > 0.0);
 }
+
+/// The Bautin points of the ζ contour by Hopf-curve continuation in (q, β), from both of its
+/// boundaries at q = 5 and in both directions (the contour need not be closed).
+fn bautin_on_contour(zeta: f64) -> Vec<prv_continuation::BautinPoint> {
+    let (lo, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(5.0, zeta, DELTA)
+        .unwrap()
+        .unwrap();
+    let e = equilibrium(5.0, DELTA).unwrap();
+    let mut out: Vec<prv_continuation::BautinPoint> = Vec::new();
+    for beta in [lo, hi] {
+        for ds in [0.05, -0.05] {
+            let p = VesselValve::parameters(zeta, DELTA, beta, 5.0).unwrap();
+            let settings = ContinuationSettings {
+                ds,
+                ds_max: 5.0,
+                max_steps: 3000,
+                bounds: vec![(0.5, 600.0), (0.05, 60.0)],
+                ..Default::default()
+            };
+            let curve = prv_continuation::continue_hopf_curve(
+                &VALVE,
+                &[e.y1, e.y2, e.y3],
+                &p,
+                ["q", "beta"],
+                &settings,
+            )
+            .unwrap();
+            for b in curve.bautin_points() {
+                if !out
+                    .iter()
+                    .any(|o| (o.point.params[0] - b.point.params[0]).abs() < 1e-6)
+                {
+                    out.push(b.clone());
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn bautin_line_in_q_beta_zeta() {
+    let gh = bautin_on_contour(ZETA);
+    let b = &gh[0];
+    let [q, beta] = b.point.params;
+    let p = VesselValve::parameters(ZETA, DELTA, beta, q).unwrap();
+    for (dir, end) in [(-1.0, 0.3), (1.0, 0.45)] {
+        let settings = ContinuationSettings {
+            ds: 0.01 * dir,
+            ds_max: 0.2,
+            max_steps: 400,
+            bounds: vec![(0.3, 0.45), (0.5, 600.0), (0.05, 60.0)],
+            ..Default::default()
+        };
+        let line = prv_continuation::continue_bautin_curve(
+            &VALVE,
+            &b.point.state,
+            &p,
+            ["zeta", "q", "beta"],
+            &settings,
+        )
+        .unwrap();
+        for pt in &line.points {
+            let [z, q, beta] = pt.params;
+            assert!((zeta_min(q, beta, DELTA).unwrap() - z).abs() < 1e-10);
+            let pp = VesselValve::parameters(z, DELTA, beta, q).unwrap();
+            let l1 = prv_continuation::first_lyapunov(&VALVE, &pt.state, &pp)
+                .unwrap()
+                .l1;
+            assert!(l1.abs() < 1e-12, "l1 = {l1:e} at {:?}", pt.params);
+        }
+        assert!(line.log.final_residual < 1e-9 && line.log.rejections == 0);
+        let last = line.points.last().unwrap();
+        assert!((last.params[0] - end).abs() < 1e-12, "{:?}", last.params);
+        // a second route: the Bautin point of the ζ = end contour by Hopf-curve continuation
+        let other = bautin_on_contour(end);
+        let o = other
+            .iter()
+            .min_by(|a, b| {
+                (a.point.params[0] - last.params[1])
+                    .abs()
+                    .total_cmp(&(b.point.params[0] - last.params[1]).abs())
+            })
+            .unwrap();
+        assert!((o.point.params[0] - last.params[1]).abs() < 1e-8 * last.params[1]);
+        assert!((o.point.params[1] - last.params[2]).abs() < 1e-8 * last.params[2]);
+    }
+}
