@@ -23,9 +23,6 @@ impl Hd {
         c[0] = v;
         Hd { c }
     }
-    fn k(&self) -> usize {
-        self.c.len().trailing_zeros() as usize
-    }
 }
 
 impl Add for Hd {
@@ -47,11 +44,11 @@ impl Mul for Hd {
     fn mul(self, o: Hd) -> Hd {
         let n = self.c.len();
         let mut c = vec![0.0; n];
-        for s in 0..n {
+        for (s, cs) in c.iter_mut().enumerate() {
             // sum over subsets t of s
             let mut t = s;
             loop {
-                c[s] += self.c[t] * o.c[s & !t];
+                *cs += self.c[t] * o.c[s & !t];
                 if t == 0 {
                     break;
                 }
@@ -76,8 +73,6 @@ struct Curvilinear;
 struct Curvilinear3;
 
 fn field(y: [Hd; 2], p: &[f64]) -> [Hd; 2] {
-    let k = y[0].k();
-    let one = |v: f64| Hd::constant(k, v);
     let (a, e, c) = (p[6], p[7], p[8]);
     let y1 = y[0].clone();
     let z2 = y[1].clone()
@@ -97,7 +92,6 @@ fn field(y: [Hd; 2], p: &[f64]) -> [Hd; 2] {
     let w2 = f2;
     let g = sc(2.0 * a, &y1) + sc(3.0 * e, &(y1.clone() * y1));
     let v2 = w2 - g * w1.clone();
-    let _ = one;
     [w1, v2]
 }
 
