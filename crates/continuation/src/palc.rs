@@ -484,7 +484,8 @@ pub fn continue_curve<P: ContinuationProblem + ?Sized>(
                 }
                 Ok(_)
                 | Err(ContinuationError::NewtonFailed { .. })
-                | Err(ContinuationError::SingularMatrix { .. }) => {
+                | Err(ContinuationError::SingularMatrix { .. })
+                | Err(ContinuationError::NonFinite { .. }) => {
                     log.rejections += 1;
                     ds *= 0.5;
                     if ds < settings.ds_min {
@@ -598,4 +599,161 @@ pub fn continue_curve<P: ContinuationProblem + ?Sized>(
     log.newton_iterations = counters.newton;
     log.residual_evaluations = counters.residuals;
     Ok(Curve { points, zeros, log })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The unit circle `x² + y² − 1 = 0`, parameter y; test function x (zero at the folds in y).
+    struct Circle {
+        nan_above: f64,
+    }
+
+    impl ContinuationProblem for Circle {
+        fn equations(&self) -> usize {
+            1
+        }
+        fn residual(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+            out[0] = if u[0] > self.nan_above {
+                f64::NAN
+            } else {
+                u[0] * u[0] + u[1] * u[1] - 1.0
+            };
+            Ok(())
+        }
+        fn jacobian(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+            out[0] = 2.0 * u[0];
+            out[1] = 2.0 * u[1];
+            Ok(())
+        }
+        fn parameter_components(&self) -> Vec<usize> {
+            vec![1]
+        }
+        fn test_names(&self) -> Vec<&'static str> {
+            vec!["x"]
+        }
+        fn test_functions(
+            &self,
+            u: &[f64],
+            _t: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), ContinuationError> {
+            out[0] = u[0];
+            Ok(())
+        }
+    }
+
+    fn run(settings: &ContinuationSettings, nan_above: f64) -> Curve {
+        let pr = Circle { nan_above };
+        let start = initial_point(&pr, &[0.99, 0.1], settings).unwrap();
+        continue_curve(&pr, start, settings).unwrap()
+    }
+
+    #[test]
+    fn goes_round_the_circle_through_both_folds_and_respects_the_budget() {
+        let settings = ContinuationSettings {
+            ds: 0.1,
+            ds_max: 0.2,
+            max_steps: 60,
+            ..Default::default()
+        };
+        let c = run(&settings, f64::INFINITY);
+        assert_eq!(c.points.len(), 61);
+        assert_eq!(c.log.termination, Termination::MaxSteps);
+        // the initial point was corrected at fixed y = 0.1
+        assert!(
+            (c.points[0].u[1] - 0.1).abs() < 1e-15
+                && (c.points[0].u[0] - 0.99f64.sqrt()).abs() < 1e-14
+        );
+        for p in &c.points {
+            assert!((p.u[0].hypot(p.u[1]) - 1.0).abs() < 1e-11);
+        }
+        // the zeros of x at y = ±1: the folds of the circle in y
+        assert!(c.zeros.len() >= 2);
+        for z in &c.zeros {
+            assert!(
+                z.point.u[0].abs() < 1e-12 && (z.point.u[1].abs() - 1.0).abs() < 1e-12,
+                "{:?}",
+                z.point.u
+            );
+        }
+        // identical reruns give identical curves
+        assert_eq!(c, run(&settings, f64::INFINITY));
+    }
+
+    #[test]
+    fn lands_on_a_bound() {
+        let settings = ContinuationSettings {
+            ds: 0.1,
+            bounds: vec![(-2.0, 0.6)],
+            ..Default::default()
+        };
+        let c = run(&settings, f64::INFINITY);
+        let last = c.points.last().unwrap();
+        assert_eq!(
+            c.log.termination,
+            Termination::Bound {
+                parameter: 0,
+                value: 0.6
+            }
+        );
+        assert!((last.u[1] - 0.6).abs() < 1e-13 && (last.u[0] - 0.8).abs() < 1e-12);
+    }
+
+    #[test]
+    fn backs_off_and_stops_where_the_residual_is_undefined() {
+        // going down from y = 0.1 on the right half: x grows to 1 at y = 0; NaN beyond x = 0.999
+        let settings = ContinuationSettings {
+            ds: -0.05,
+            ds_min: 1e-6,
+            ..Default::default()
+        };
+        let c = run(&settings, 0.999);
+        assert!(matches!(
+            c.log.termination,
+            Termination::StepTooSmall(ContinuationError::StepSizeTooSmall { .. })
+        ));
+        assert!(
+            c.log.rejections > 5 && c.log.smallest_step < 2e-6,
+            "{:?}",
+            c.log
+        );
+        assert!(c.points.last().unwrap().u[0] <= 0.999);
+    }
+
+    #[test]
+    fn invalid_settings_and_bad_starts_are_errors() {
+        let pr = Circle {
+            nan_above: f64::INFINITY,
+        };
+        let bad = ContinuationSettings {
+            ds_min: 1.0,
+            ds_max: 0.1,
+            ..Default::default()
+        };
+        let start = initial_point(&pr, &[0.9, 0.1], &ContinuationSettings::default()).unwrap();
+        assert!(matches!(
+            continue_curve(&pr, start, &bad),
+            Err(ContinuationError::InvalidInput(_))
+        ));
+        assert!(matches!(
+            initial_point(&pr, &[0.9], &bad),
+            Err(ContinuationError::InvalidInput(_))
+        ));
+        // at y = 2 the circle has no point: Newton at fixed y fails, as an error
+        assert!(initial_point(&pr, &[0.5, 2.0], &ContinuationSettings::default()).is_err());
+    }
+
+    #[test]
+    fn public_types_are_send_and_sync() {
+        fn check<T: Send + Sync>() {}
+        check::<Curve>();
+        check::<ContinuationSettings>();
+        check::<ContinuationError>();
+        check::<crate::Branch>();
+        check::<crate::HopfCurve>();
+        check::<crate::BautinCurve>();
+        check::<crate::HopfNormalForm>();
+    }
 }
