@@ -161,3 +161,99 @@ fn second_lyapunov_on_the_bautin_normal_form() {
         );
     }
 }
+
+#[test]
+fn bogdanov_takens_point_ends_the_hopf_curve() {
+    use prv_continuation::{continue_hopf_curve, Codim2Point};
+    let settings = ContinuationSettings {
+        ds: 0.05,
+        ds_max: 0.1,
+        max_steps: 60,
+        bounds: vec![(-1.0, 1.0), (-2.0, 1.0)],
+        ..Default::default()
+    };
+    // start at β₂ = −1 and move β₂ up: the first parameter is β₂ here
+    let curve = continue_hopf_curve(
+        &zoo::BogdanovTakens,
+        &[0.0, 0.0],
+        &[0.0, -1.0],
+        ["beta2", "beta1"],
+        &settings,
+    )
+    .unwrap();
+    for pt in curve.points.iter().filter(|p| p.omega > 0.0) {
+        assert!(
+            pt.params[1].abs() < 1e-12 && (pt.omega * pt.omega + pt.params[0]).abs() < 1e-10,
+            "{pt:?}"
+        );
+    }
+    let bt: Vec<_> = curve
+        .special
+        .iter()
+        .filter_map(|(_, s)| match s {
+            Codim2Point::BogdanovTakens(p) => Some(p),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        bt.len(),
+        1,
+        "{:?}",
+        curve
+            .special
+            .iter()
+            .map(|s| s.1.label())
+            .collect::<Vec<_>>()
+    );
+    assert!(
+        bt[0].params[0].abs() < 1e-10 && bt[0].params[1].abs() < 1e-10,
+        "{:?}",
+        bt[0].params
+    );
+}
+
+#[test]
+fn zero_hopf_point_on_the_hopf_parabola() {
+    use prv_continuation::{continue_hopf_curve, Codim2Point};
+    let settings = ContinuationSettings {
+        ds: -0.05,
+        ds_max: 0.1,
+        max_steps: 40,
+        bounds: vec![(-1.5, 1.5), (-3.0, 1.0)],
+        ..Default::default()
+    };
+    let curve = continue_hopf_curve(
+        &zoo::ZeroHopf,
+        &[0.0, 0.0, -1.0],
+        &[1.0, -1.0],
+        ["beta1", "beta2"],
+        &settings,
+    )
+    .unwrap();
+    for pt in &curve.points {
+        let [b1, b2] = pt.params;
+        assert!(
+            (b2 + b1 * b1).abs() < 1e-10
+                && (pt.state[2] + b1).abs() < 1e-10
+                && (pt.omega - 1.0).abs() < 1e-10
+        );
+    }
+    let zh: Vec<_> = curve
+        .special
+        .iter()
+        .filter_map(|(_, s)| match s {
+            Codim2Point::ZeroHopf(p) => Some(p),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(zh.len(), 1);
+    assert!(
+        zh[0].params[0].abs() < 1e-10
+            && zh[0].params[1].abs() < 1e-10
+            && zh[0].state[2].abs() < 1e-10
+    );
+    assert!(
+        curve.points.last().unwrap().params[0] < -1.0,
+        "the curve passes the ZH point"
+    );
+}
