@@ -61,3 +61,25 @@ fn hopf_type_map_agrees_with_equilibrium_continuation() {
     let (_, l1, _) = hopf::hopf_type_at(4.5244466294, 12.0, 3.0).unwrap();
     assert!(l1 > 0.0);
 }
+
+#[test]
+fn bautin_line_records() {
+    let line = hopf::bautin_line((0.32, 0.42), 0.39, 3.0, (0.5, 600.0), (0.05, 60.0)).unwrap();
+    assert!(line.len() > 10);
+    assert!(
+        (line[0].zeta - 0.32).abs() < 1e-12 && (line.last().unwrap().zeta - 0.42).abs() < 1e-12
+    );
+    for r in &line {
+        let z = prv_model::closed_form::vessel_valve::zeta_min(r.q, r.beta, 3.0).unwrap();
+        assert!((z - r.zeta).abs() < 1e-10);
+        assert!(r.l2 > 0.0);
+    }
+    // q decreases and β increases along the line as ζ grows (Fig 4)
+    assert!(line
+        .windows(2)
+        .all(|w| w[1].q < w[0].q && w[1].beta > w[0].beta));
+    let json = serde_json::to_value(&line[0]).unwrap();
+    for key in ["zeta", "q", "beta", "omega", "l2"] {
+        assert!(json.get(key).is_some());
+    }
+}

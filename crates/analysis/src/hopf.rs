@@ -184,3 +184,62 @@ pub fn hopf_type_map(
         omega: flat.iter().map(|t| t.2).collect(),
     }
 }
+
+/// One point of the Bautin line (a record of `prv bautin-line`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BautinLineRecord {
+    /// Damping ratio ζ (= ζ_min(q, β) on the line).
+    pub zeta: f64,
+    /// Flow rate q.
+    pub q: f64,
+    /// Stiffness β.
+    pub beta: f64,
+    /// Critical frequency ω.
+    pub omega: f64,
+    /// Second Lyapunov coefficient.
+    pub l2: f64,
+}
+
+/// The Bautin line in (q, β, ζ) for ζ in [ζ₀, ζ₁]: the GH point of the contour at `zeta_seed`
+/// (∈ [ζ₀, ζ₁], found by [`bautin_points`]) continued in three parameters both ways, sorted by ζ.
+pub fn bautin_line(
+    zeta_range: (f64, f64),
+    zeta_seed: f64,
+    delta: f64,
+    q_range: (f64, f64),
+    beta_range: (f64, f64),
+) -> Result<Vec<BautinLineRecord>, ContinuationError> {
+    let valve = VesselValve::default();
+    let seeds = bautin_points(zeta_seed, delta, 5.0, q_range, beta_range)?;
+    let mut out: Vec<BautinLineRecord> = Vec::new();
+    for s in seeds {
+        let e = equilibrium(s.q, delta)?;
+        let p = VesselValve::parameters(zeta_seed, delta, s.beta, s.q)?;
+        for ds in [0.01, -0.01] {
+            let settings = ContinuationSettings {
+                ds,
+                ds_max: 0.2,
+                max_steps: 2000,
+                bounds: vec![zeta_range, q_range, beta_range],
+                ..Default::default()
+            };
+            let line = prv_continuation::continue_bautin_curve(
+                &valve,
+                &[e.y1, e.y2, e.y3],
+                &p,
+                ["zeta", "q", "beta"],
+                &settings,
+            )?;
+            let skip = usize::from(ds < 0.0); // the seed appears in both directions
+            out.extend(line.points.iter().skip(skip).map(|pt| BautinLineRecord {
+                zeta: pt.params[0],
+                q: pt.params[1],
+                beta: pt.params[2],
+                omega: pt.omega,
+                l2: pt.l2,
+            }));
+        }
+    }
+    out.sort_by(|a, b| a.zeta.total_cmp(&b.zeta));
+    Ok(out)
+}
