@@ -257,3 +257,68 @@ fn zero_hopf_point_on_the_hopf_parabola() {
         "the curve passes the ZH point"
     );
 }
+
+#[test]
+fn a_neutral_saddle_is_not_a_hopf_point() {
+    let settings = ContinuationSettings {
+        ds: 0.05,
+        max_steps: 100,
+        bounds: vec![(-0.5, 0.5)],
+        ..Default::default()
+    };
+    let branch = continue_equilibria(
+        &zoo::NeutralSaddle,
+        &[0.0, 0.0],
+        &[-0.5],
+        "alpha",
+        &settings,
+    )
+    .unwrap();
+    assert!(
+        branch.special.is_empty(),
+        "{:?}",
+        branch
+            .special
+            .iter()
+            .map(|s| s.1.label())
+            .collect::<Vec<_>>()
+    );
+    assert!(branch.points.iter().all(|p| p.unstable == 1));
+    assert!(matches!(branch.log.termination, Termination::Bound { .. }));
+}
+
+#[test]
+fn unknown_parameter_and_bad_state_are_typed_errors() {
+    let s = ContinuationSettings::default();
+    let e = continue_equilibria(&FoldNormalForm, &[1.0], &[1.0], "beta", &s).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            prv_continuation::ContinuationError::Model(
+                prv_model::ModelError::UnknownParameter { .. }
+            )
+        ),
+        "{e}"
+    );
+    let e = continue_equilibria(&FoldNormalForm, &[1.0, 2.0], &[1.0], "alpha", &s).unwrap_err();
+    assert!(matches!(
+        e,
+        prv_continuation::ContinuationError::InvalidInput(_)
+    ));
+    // x' = α − x² has no equilibrium at α = −1: Newton fails, as an error
+    let e = continue_equilibria(&FoldNormalForm, &[0.5], &[-1.0], "alpha", &s).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            prv_continuation::ContinuationError::NewtonFailed { .. }
+                | prv_continuation::ContinuationError::SingularMatrix { .. }
+        ),
+        "{e}"
+    );
+    // l1 where there is no pair ±iω
+    let e = first_lyapunov(&FoldNormalForm, &[1.0], &[1.0]).unwrap_err();
+    assert!(
+        matches!(e, prv_continuation::ContinuationError::NotHopf { .. }),
+        "{e}"
+    );
+}

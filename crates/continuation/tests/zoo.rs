@@ -352,3 +352,23 @@ impl VectorField for ZeroHopf {
         dx[2] = p[1] + x[2] * x[2];
     }
 }
+
+/// `ẋ = (α + 1)x`, `ẏ = (α − 1)y`: a neutral saddle (λ₁ + λ₂ = 0 with real λ) at α = 0.
+#[derive(Debug, Clone, Copy)]
+pub struct NeutralSaddle;
+
+impl Parameterised for NeutralSaddle {
+    fn parameter_names(&self) -> &[&'static str] {
+        &["alpha"]
+    }
+}
+
+impl VectorField for NeutralSaddle {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, x: &[f64], p: &[f64], dx: &mut [f64]) {
+        dx[0] = (p[0] + 1.0) * x[0];
+        dx[1] = (p[0] - 1.0) * x[1];
+    }
+}
