@@ -55,5 +55,6 @@ pub use normal_form::{
     HopfAnalysis, HopfKind, HopfNormalForm, SecondLyapunov,
 };
 pub use palc::{
-    ContinuationLog, ContinuationProblem, ContinuationSettings, Curve, CurvePoint, Termination,
+    ContinuationLog, ContinuationProblem, ContinuationSettings, Curve, CurvePoint, Observer,
+    StepRecord, Termination,
 };

@@ -27,6 +27,7 @@
 
 use crate::error::ContinuationError;
 use crate::linalg::{dot, norm2, norm_inf, Lu};
+use std::ops::ControlFlow;
 
 /// A curve `G(u) = 0` with `G: R^{m+1} → R^m` and its test functions.
 pub trait ContinuationProblem: Sync {
@@ -160,6 +161,11 @@ pub enum Termination {
     },
     /// The step length fell below `ds_min`; the curve up to there is kept.
     StepTooSmall(ContinuationError),
+    /// The observer asked to stop after this many accepted steps.
+    Stopped {
+        /// Accepted steps when it stopped.
+        steps: usize,
+    },
 }
 
 /// What happened during a run.
@@ -429,6 +435,47 @@ pub fn continue_curve<P: ContinuationProblem + ?Sized>(
     start: CurvePoint,
     settings: &ContinuationSettings,
 ) -> Result<Curve, ContinuationError> {
+    continue_curve_observed(problem, start, settings, &mut |_: &StepRecord<'_>| {
+        ControlFlow::Continue(())
+    })
+}
+
+/// What an observer sees after every accepted step.
+#[derive(Debug, Clone, Copy)]
+pub struct StepRecord<'a> {
+    /// Index of the accepted point in [`Curve::points`].
+    pub index: usize,
+    /// The accepted point.
+    pub point: &'a CurvePoint,
+    /// The step length that produced it.
+    pub ds: f64,
+    /// Rejections so far.
+    pub rejections: usize,
+    /// Special points located so far.
+    pub zeros: usize,
+}
+
+/// Receives a [`StepRecord`] per accepted step (progress bars, CSV writers, user stop criteria);
+/// returning `ControlFlow::Break(())` ends the run with [`Termination::Stopped`]. Closures
+/// `FnMut(&StepRecord) -> ControlFlow<()>` are observers.
+pub trait Observer {
+    /// Called after every accepted step.
+    fn observe(&mut self, record: &StepRecord<'_>) -> ControlFlow<()>;
+}
+
+impl<F: FnMut(&StepRecord<'_>) -> ControlFlow<()>> Observer for F {
+    fn observe(&mut self, record: &StepRecord<'_>) -> ControlFlow<()> {
+        self(record)
+    }
+}
+
+/// [`continue_curve`] with an observer called after every accepted step.
+pub fn continue_curve_observed<P: ContinuationProblem + ?Sized>(
+    problem: &P,
+    start: CurvePoint,
+    settings: &ContinuationSettings,
+    observer: &mut dyn Observer,
+) -> Result<Curve, ContinuationError> {
     if !(settings.ds_min > 0.0
         && settings.ds_min <= settings.ds_max
         && settings.ds.abs() >= settings.ds_min)
@@ -592,6 +639,19 @@ pub fn continue_curve<P: ContinuationProblem + ?Sized>(
         if crossed.is_some() {
             break;
         }
+        let record = StepRecord {
+            index: points.len() - 1,
+            point: points.last().expect("non-empty"),
+            ds: used,
+            rejections: log.rejections,
+            zeros: zeros.len(),
+        };
+        if observer.observe(&record).is_break() {
+            log.termination = Termination::Stopped {
+                steps: points.len() - 1,
+            };
+            break;
+        }
         if fast {
             ds = (ds * settings.grow).min(settings.ds_max);
         }
@@ -680,6 +740,39 @@ mod tests {
         }
         // identical reruns give identical curves
         assert_eq!(c, run(&settings, f64::INFINITY));
+    }
+
+    #[test]
+    fn an_observer_sees_every_step_and_can_stop_the_run() {
+        let pr = Circle {
+            nan_above: f64::INFINITY,
+        };
+        let settings = ContinuationSettings {
+            ds: 0.1,
+            ..Default::default()
+        };
+        let start = initial_point(&pr, &[0.99, 0.1], &settings).unwrap();
+        let mut seen = Vec::new();
+        let mut obs = |r: &StepRecord<'_>| {
+            seen.push((r.index, r.point.u[1]));
+            if r.point.u[1] > 0.9 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        };
+        let c = continue_curve_observed(&pr, start, &settings, &mut obs).unwrap();
+        assert_eq!(
+            c.log.termination,
+            Termination::Stopped {
+                steps: c.points.len() - 1
+            }
+        );
+        assert_eq!(seen.len(), c.points.len() - 1);
+        assert!(seen
+            .iter()
+            .enumerate()
+            .all(|(i, s)| s.0 == i + 1 && s.1 == c.points[i + 1].u[1]));
     }
 
     #[test]
