@@ -3,16 +3,25 @@
 //! Numerical continuation generic over the system traits of `prv-model`. It knows nothing about
 //! valves.
 //!
-//! * [`palc`] — the pseudo-arclength driver for any curve `G(u) = 0`, `G: R^{m+1} → R^m`, with
-//!   adaptive steps, bounds, a step budget, and one detection-and-location engine for test
-//!   functions;
-//! * [`equilibrium`] — equilibria `F(x, α) = 0` in one named parameter, with folds (LP), Hopf
-//!   points (HB) and branch points (BP) located on the branch;
+//! * [`palc`] — the pseudo-arclength driver for any curve `G(u) = 0`, `G: R^{m+1} → R^m`: tangent
+//!   predictor, Newton on the bordered system (faer LU with a pivot check), adaptive steps with
+//!   back-off, bounds (the last point lands on the bound), a step budget, observers, and one
+//!   detection-and-location engine (Illinois on the arclength) for test functions;
+//! * [`equilibrium`] — equilibria `F(x, α) = 0` in one named parameter: [`Branch`] of points with
+//!   eigenvalues and stability, folds (LP), Hopf points (HB, with l1 and the amplitude
+//!   coefficient) and branch points (BP) located on the branch, and a log;
 //! * [`normal_form`] — the first and second Lyapunov coefficients by Kuznetsov's invariant
 //!   formulas, the eigenvalue derivative and the cycle amplitude near a Hopf point;
 //! * [`hopf_curve`] — two-parameter continuation of Hopf points with the standard extended
-//!   system, with Bautin (GH), Bogdanov–Takens and zero-Hopf test functions;
+//!   system, with Bautin (GH, l1 = 0), Bogdanov–Takens and zero-Hopf test functions, and the
+//!   continuation of Bautin points in three parameters;
 //! * [`linalg`] — faer LU with a singularity check, eigenvalues, complex solves.
+//!
+//! Verified (tests in `tests/`): the fold of `x' = α − x²` to 1e-10; l1 and l2 of the Hopf and
+//! Bautin normal forms to 1e-8 (analytic derivatives) and 1e-5 (finite differences), also after a
+//! nonlinear change of coordinates in 2D and 3D (exact derivatives by hyper-dual numbers); l1
+//! against the Guckenheimer–Holmes formula; the predicted cycle amplitude against simulation; on
+//! the valve, Hopf points and Hopf curves against the closed forms of Eqs 15–20 to 1e-9.
 //!
 //! ```
 //! use prv_continuation::{continue_equilibria, ContinuationSettings};
