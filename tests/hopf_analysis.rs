@@ -83,3 +83,21 @@ fn bautin_line_records() {
         assert!(json.get(key).is_some());
     }
 }
+
+#[test]
+fn bautin_points_of_an_open_contour_and_of_a_contour_away_from_the_start() {
+    // ζ = 0.3: the contour does not close; its GH point (q ≈ 46.6, β ≈ 2.10) is on the upper side
+    let gh = hopf::bautin_points(0.3, 3.0, 5.0, (0.5, 600.0), (0.05, 60.0)).unwrap();
+    assert_eq!(gh.len(), 1, "{gh:?}");
+    assert!(
+        (gh[0].q - 46.5776407839).abs() < 1e-6 && (gh[0].beta - 2.1013631268).abs() < 1e-8,
+        "{gh:?}"
+    );
+    // the same contour seeded from q = 0.001, outside the q range: the seed is searched
+    let again = hopf::bautin_points(0.3, 3.0, 1e-3, (0.5, 600.0), (0.05, 60.0)).unwrap();
+    assert_eq!(again.len(), 1, "{again:?}");
+    assert!(
+        (again[0].q - gh[0].q).abs() < 1e-8 * gh[0].q,
+        "{again:?} vs {gh:?}"
+    );
+}

@@ -78,7 +78,11 @@ pub fn hopf_points(
 }
 
 /// The Bautin points on the contour ζ_min(q, β) = ζ, by continuing the Hopf curve in (q, β) in both
-/// directions from its lower boundary at `q_start`, within q ∈ [q_min, q_max], β ∈ [β_min, β_max].
+/// directions from both of its boundaries (lower and upper β) at `q_start` — or, if they are not
+/// both in `beta_range` there, at the first of 200 log-spaced q in `q_range` where they are —
+/// within
+/// q ∈ q_range, β ∈ beta_range. The contour need not be closed, hence the four runs; points found
+/// twice are merged.
 pub fn bautin_points(
     zeta: f64,
     delta: f64,
@@ -87,31 +91,65 @@ pub fn bautin_points(
     beta_range: (f64, f64),
 ) -> Result<Vec<BautinRecord>, ContinuationError> {
     let valve = VesselValve::default();
-    let (lo, _) = beta_boundaries(q_start, zeta, delta)?.ok_or_else(|| {
+    // seed: q_start if the contour has both boundaries inside beta_range there, else the first of
+    // 200 log-spaced q in q_range where it does, else the first where it has one
+    let in_beta = |b: f64| (beta_range.0..=beta_range.1).contains(&b);
+    let (a, b) = (q_range.0.max(1e-6).ln(), q_range.1.ln());
+    let mut candidates = vec![q_start];
+    candidates.extend((0..200).map(|k| (a + (b - a) * k as f64 / 199.0).exp()));
+    let mut both = None;
+    let mut one = None;
+    for &q in candidates
+        .iter()
+        .filter(|q| (q_range.0..=q_range.1).contains(*q))
+    {
+        if let Some((lo, hi)) = beta_boundaries(q, zeta, delta)? {
+            if in_beta(lo) && in_beta(hi) {
+                both = Some((q, (lo, hi)));
+                break;
+            }
+            if one.is_none() && (in_beta(lo) || in_beta(hi)) {
+                one = Some((q, (lo, hi)));
+            }
+        }
+    }
+    let (q0, (lo, hi)) = both.or(one).ok_or_else(|| {
         ContinuationError::InvalidInput(format!(
-            "no Hopf point on the ζ = {zeta} contour at q = {q_start}"
+            "the ζ = {zeta} contour has no Hopf point in {q_range:?} × {beta_range:?}"
         ))
     })?;
-    let e = equilibrium(q_start, delta)?;
-    let p = VesselValve::parameters(zeta, delta, lo, q_start)?;
-    let mut out = Vec::new();
-    for ds in [0.05, -0.05] {
-        let settings = ContinuationSettings {
-            ds,
-            ds_max: 5.0,
-            max_steps: 5000,
-            bounds: vec![q_range, beta_range],
-            ..Default::default()
-        };
-        let curve = continue_hopf_curve(&valve, &[e.y1, e.y2, e.y3], &p, ["q", "beta"], &settings)?;
-        for b in curve.bautin_points() {
-            let l2 = b.second.as_ref().map_err(Clone::clone)?.l2;
-            out.push(BautinRecord {
-                q: b.point.params[0],
-                beta: b.point.params[1],
-                omega: b.point.omega,
-                l2,
-            });
+    let e = equilibrium(q0, delta)?;
+    let mut out: Vec<BautinRecord> = Vec::new();
+    for beta in [lo, hi] {
+        if !in_beta(beta) {
+            continue;
+        }
+        let p = VesselValve::parameters(zeta, delta, beta, q0)?;
+        for ds in [0.05, -0.05] {
+            let settings = ContinuationSettings {
+                ds,
+                ds_max: 5.0,
+                max_steps: 5000,
+                bounds: vec![q_range, beta_range],
+                ..Default::default()
+            };
+            let curve =
+                continue_hopf_curve(&valve, &[e.y1, e.y2, e.y3], &p, ["q", "beta"], &settings)?;
+            for b in curve.bautin_points() {
+                let l2 = b.second.as_ref().map_err(Clone::clone)?.l2;
+                let (q, beta) = (b.point.params[0], b.point.params[1]);
+                if !out
+                    .iter()
+                    .any(|o| (o.q - q).abs() <= 1e-7 * q && (o.beta - beta).abs() <= 1e-7 * beta)
+                {
+                    out.push(BautinRecord {
+                        q,
+                        beta,
+                        omega: b.point.omega,
+                        l2,
+                    });
+                }
+            }
         }
     }
     out.sort_by(|a, b| a.q.total_cmp(&b.q));

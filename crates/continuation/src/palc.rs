@@ -487,6 +487,14 @@ pub fn continue_curve_observed<P: ContinuationProblem + ?Sized>(
     }
     let names = problem.test_names();
     let comps = problem.parameter_components();
+    for (&k, &(lo, hi)) in comps.iter().zip(&settings.bounds) {
+        if !(lo..=hi).contains(&start.u[k]) {
+            return Err(ContinuationError::InvalidInput(format!(
+                "the start has u[{k}] = {} outside its bounds [{lo}, {hi}]",
+                start.u[k]
+            )));
+        }
+    }
     let mut counters = Counters {
         newton: 0,
         residuals: 0,
@@ -550,17 +558,27 @@ pub fn continue_curve_observed<P: ContinuationProblem + ?Sized>(
             }
         };
         log.largest_step = log.largest_step.max(used);
-        // bounds: land on the first bound crossed
+        // bounds: land on the first bound crossed (a start exactly on a bound, stepping out,
+        // ends the run there)
         let mut crossed: Option<(f64, usize, f64)> = None;
         for (j, (&k, &(lo, hi))) in comps.iter().zip(&settings.bounds).enumerate() {
-            for bound in [lo, hi] {
-                let (f0, f1) = (prev.u[k] - bound, pt.u[k] - bound);
-                if f0 != 0.0 && f0.signum() != f1.signum() {
-                    let frac = f0 / (f0 - f1);
+            for (bound, out) in [(lo, pt.u[k] < lo), (hi, pt.u[k] > hi)] {
+                if out {
+                    let (f0, f1) = (prev.u[k] - bound, pt.u[k] - bound);
+                    let frac = if f0 == 0.0 { 0.0 } else { f0 / (f0 - f1) };
                     if crossed.is_none_or(|c| frac < c.0) {
                         crossed = Some((frac, j, bound));
                     }
                 }
+            }
+        }
+        if let Some((frac, j, bound)) = crossed {
+            if frac == 0.0 {
+                log.termination = Termination::Bound {
+                    parameter: j,
+                    value: bound,
+                };
+                break;
             }
         }
         let mut end_point = pt;
@@ -773,6 +791,28 @@ mod tests {
             .iter()
             .enumerate()
             .all(|(i, s)| s.0 == i + 1 && s.1 == c.points[i + 1].u[1]));
+    }
+
+    #[test]
+    fn a_start_on_a_bound_stepping_out_stops_at_once() {
+        let pr = Circle {
+            nan_above: f64::INFINITY,
+        };
+        let settings = ContinuationSettings {
+            ds: -0.1,
+            bounds: vec![(0.1, 0.9)],
+            ..Default::default()
+        };
+        let start = initial_point(&pr, &[0.99, 0.1], &settings).unwrap();
+        let c = continue_curve(&pr, start, &settings).unwrap();
+        assert_eq!(c.points.len(), 1);
+        assert_eq!(
+            c.log.termination,
+            Termination::Bound {
+                parameter: 0,
+                value: 0.1
+            }
+        );
     }
 
     #[test]
