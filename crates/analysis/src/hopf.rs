@@ -1,0 +1,283 @@
+//! Hopf answers for the vessel–valve system (Section 4 of the paper): the Hopf points along q at
+//! fixed (ζ, β) with their type and amplitude coefficient, the Bautin points on a ζ contour, and
+//! the Hopf-type map of Fig 4 (the sign of l1 over a (q, β) mesh at ζ = ζ_min(q, β)).
+//!
+//! Composition only: the numerics are `prv-continuation`'s (equilibrium continuation, Kuznetsov's
+//! l1/l2, Hopf-curve continuation); the closed forms of `prv-model` give the starting points.
+
+use prv_continuation::{
+    continue_equilibria, continue_hopf_curve, first_lyapunov, ContinuationError,
+    ContinuationSettings, HopfKind,
+};
+use prv_model::closed_form::vessel_valve::{beta_boundaries, equilibrium, zeta_min};
+use prv_model::VesselValve;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// One Hopf point of the valve along q (a record of `prv hopf`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HopfRecord {
+    /// Critical flow rate q_cr.
+    pub q: f64,
+    /// Critical frequency ω (dimensionless).
+    pub omega: f64,
+    /// First Lyapunov coefficient (Kuznetsov normalisation, ⟨q, q⟩ = 1).
+    pub l1: f64,
+    /// "subcritical" or "supercritical" (or "degenerate").
+    pub kind: String,
+    /// κ in r ≈ κ sqrt(|q − q_cr|) (Eq 21 with its square root).
+    pub amplitude_coefficient: f64,
+}
+
+/// One Bautin point of a ζ contour (a record of `prv bautin`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BautinRecord {
+    /// Flow rate q.
+    pub q: f64,
+    /// Stiffness β.
+    pub beta: f64,
+    /// Critical frequency ω.
+    pub omega: f64,
+    /// Second Lyapunov coefficient.
+    pub l2: f64,
+}
+
+/// The Hopf points of the valve at (ζ, δ, β) for q in [q_min, q_max], by continuation of the
+/// equilibria in q from q_min.
+pub fn hopf_points(
+    zeta: f64,
+    delta: f64,
+    beta: f64,
+    q_min: f64,
+    q_max: f64,
+) -> Result<Vec<HopfRecord>, ContinuationError> {
+    let valve = VesselValve::default();
+    let p = VesselValve::parameters(zeta, delta, beta, q_min)?;
+    let e = equilibrium(q_min, delta)?;
+    let settings = ContinuationSettings {
+        ds: 0.05,
+        ds_max: (q_max - q_min).abs().max(1e-3) / 50.0,
+        max_steps: 5000,
+        bounds: vec![(q_min, q_max)],
+        ..Default::default()
+    };
+    let branch = continue_equilibria(&valve, &[e.y1, e.y2, e.y3], &p, "q", &settings)?;
+    branch
+        .hopf_points()
+        .map(|h| {
+            let a = h.analysis.as_ref().map_err(Clone::clone)?;
+            Ok(HopfRecord {
+                q: h.point.parameter,
+                omega: h.omega,
+                l1: a.normal_form.l1,
+                kind: a.normal_form.kind.as_str().to_string(),
+                amplitude_coefficient: a.amplitude_coefficient,
+            })
+        })
+        .collect()
+}
+
+/// The Bautin points on the contour ζ_min(q, β) = ζ, by continuing the Hopf curve in (q, β) in both
+/// directions from both of its boundaries (lower and upper β) at `q_start` — or, if they are not
+/// both in `beta_range` there, at the first of 200 log-spaced q in `q_range` where they are —
+/// within
+/// q ∈ q_range, β ∈ beta_range. The contour need not be closed, hence the four runs; points found
+/// twice are merged.
+pub fn bautin_points(
+    zeta: f64,
+    delta: f64,
+    q_start: f64,
+    q_range: (f64, f64),
+    beta_range: (f64, f64),
+) -> Result<Vec<BautinRecord>, ContinuationError> {
+    let valve = VesselValve::default();
+    // seed: q_start if the contour has both boundaries inside beta_range there, else the first of
+    // 200 log-spaced q in q_range where it does, else the first where it has one
+    let in_beta = |b: f64| (beta_range.0..=beta_range.1).contains(&b);
+    let (a, b) = (q_range.0.max(1e-6).ln(), q_range.1.ln());
+    let mut candidates = vec![q_start];
+    candidates.extend((0..200).map(|k| (a + (b - a) * k as f64 / 199.0).exp()));
+    let mut both = None;
+    let mut one = None;
+    for &q in candidates
+        .iter()
+        .filter(|q| (q_range.0..=q_range.1).contains(*q))
+    {
+        if let Some((lo, hi)) = beta_boundaries(q, zeta, delta)? {
+            if in_beta(lo) && in_beta(hi) {
+                both = Some((q, (lo, hi)));
+                break;
+            }
+            if one.is_none() && (in_beta(lo) || in_beta(hi)) {
+                one = Some((q, (lo, hi)));
+            }
+        }
+    }
+    let (q0, (lo, hi)) = both.or(one).ok_or_else(|| {
+        ContinuationError::InvalidInput(format!(
+            "the ζ = {zeta} contour has no Hopf point in {q_range:?} × {beta_range:?}"
+        ))
+    })?;
+    let e = equilibrium(q0, delta)?;
+    let mut out: Vec<BautinRecord> = Vec::new();
+    for beta in [lo, hi] {
+        if !in_beta(beta) {
+            continue;
+        }
+        let p = VesselValve::parameters(zeta, delta, beta, q0)?;
+        for ds in [0.05, -0.05] {
+            let settings = ContinuationSettings {
+                ds,
+                ds_max: 5.0,
+                max_steps: 5000,
+                bounds: vec![q_range, beta_range],
+                ..Default::default()
+            };
+            let curve =
+                continue_hopf_curve(&valve, &[e.y1, e.y2, e.y3], &p, ["q", "beta"], &settings)?;
+            for b in curve.bautin_points() {
+                let l2 = b.second.as_ref().map_err(Clone::clone)?.l2;
+                let (q, beta) = (b.point.params[0], b.point.params[1]);
+                if !out
+                    .iter()
+                    .any(|o| (o.q - q).abs() <= 1e-7 * q && (o.beta - beta).abs() <= 1e-7 * beta)
+                {
+                    out.push(BautinRecord {
+                        q,
+                        beta,
+                        omega: b.point.omega,
+                        l2,
+                    });
+                }
+            }
+        }
+    }
+    out.sort_by(|a, b| a.q.total_cmp(&b.q));
+    Ok(out)
+}
+
+/// The Hopf-type map of Fig 4 on a (q, β) mesh.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HopfTypeMap {
+    /// Mesh in q.
+    pub q: Vec<f64>,
+    /// Mesh in β.
+    pub beta: Vec<f64>,
+    /// ζ_min(q, β), row-major `[iβ * q.len() + iq]`.
+    pub zeta_min: Vec<f64>,
+    /// l1 at the Hopf point (q, β, ζ_min), same layout (NaN where it failed).
+    pub l1: Vec<f64>,
+    /// ω at the Hopf point, same layout.
+    pub omega: Vec<f64>,
+}
+
+impl HopfTypeMap {
+    /// The type at mesh point (iq, iβ).
+    pub fn kind(&self, iq: usize, ib: usize) -> Option<HopfKind> {
+        let l1 = self.l1[ib * self.q.len() + iq];
+        l1.is_finite().then(|| HopfKind::from_l1(l1, 0.0))
+    }
+}
+
+/// l1 at the Hopf point (q, β, ζ_min(q, β)) of the valve with set pressure δ.
+pub fn hopf_type_at(q: f64, beta: f64, delta: f64) -> Result<(f64, f64, f64), ContinuationError> {
+    let z = zeta_min(q, beta, delta)?;
+    let e = equilibrium(q, delta)?;
+    let p = VesselValve::parameters(z, delta, beta, q)?;
+    let nf = first_lyapunov(&VesselValve::default(), &[e.y1, e.y2, e.y3], &p)?;
+    Ok((z, nf.l1, nf.eig.omega))
+}
+
+/// The Hopf-type map over `nq × nβ` points of `[q₀, q₁] × [β₀, β₁]` (uniform), rows in parallel.
+pub fn hopf_type_map(
+    q_range: (f64, f64),
+    beta_range: (f64, f64),
+    nq: usize,
+    nb: usize,
+    delta: f64,
+) -> HopfTypeMap {
+    let lin = |(a, b): (f64, f64), n: usize, i: usize| {
+        if n <= 1 {
+            a
+        } else {
+            a + (b - a) * i as f64 / (n - 1) as f64
+        }
+    };
+    let q: Vec<f64> = (0..nq).map(|i| lin(q_range, nq, i)).collect();
+    let beta: Vec<f64> = (0..nb).map(|i| lin(beta_range, nb, i)).collect();
+    let rows: Vec<Vec<(f64, f64, f64)>> = beta
+        .par_iter()
+        .map(|&b| {
+            q.iter()
+                .map(|&qq| hopf_type_at(qq, b, delta).unwrap_or((f64::NAN, f64::NAN, f64::NAN)))
+                .collect()
+        })
+        .collect();
+    let flat: Vec<(f64, f64, f64)> = rows.into_iter().flatten().collect();
+    HopfTypeMap {
+        q,
+        beta,
+        zeta_min: flat.iter().map(|t| t.0).collect(),
+        l1: flat.iter().map(|t| t.1).collect(),
+        omega: flat.iter().map(|t| t.2).collect(),
+    }
+}
+
+/// One point of the Bautin line (a record of `prv bautin-line`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BautinLineRecord {
+    /// Damping ratio ζ (= ζ_min(q, β) on the line).
+    pub zeta: f64,
+    /// Flow rate q.
+    pub q: f64,
+    /// Stiffness β.
+    pub beta: f64,
+    /// Critical frequency ω.
+    pub omega: f64,
+    /// Second Lyapunov coefficient.
+    pub l2: f64,
+}
+
+/// The Bautin line in (q, β, ζ) for ζ in [ζ₀, ζ₁]: the GH point of the contour at `zeta_seed`
+/// (∈ [ζ₀, ζ₁], found by [`bautin_points`]) continued in three parameters both ways, sorted by ζ.
+pub fn bautin_line(
+    zeta_range: (f64, f64),
+    zeta_seed: f64,
+    delta: f64,
+    q_range: (f64, f64),
+    beta_range: (f64, f64),
+) -> Result<Vec<BautinLineRecord>, ContinuationError> {
+    let valve = VesselValve::default();
+    let seeds = bautin_points(zeta_seed, delta, 5.0, q_range, beta_range)?;
+    let mut out: Vec<BautinLineRecord> = Vec::new();
+    for s in seeds {
+        let e = equilibrium(s.q, delta)?;
+        let p = VesselValve::parameters(zeta_seed, delta, s.beta, s.q)?;
+        for ds in [0.01, -0.01] {
+            let settings = ContinuationSettings {
+                ds,
+                ds_max: 0.2,
+                max_steps: 2000,
+                bounds: vec![zeta_range, q_range, beta_range],
+                ..Default::default()
+            };
+            let line = prv_continuation::continue_bautin_curve(
+                &valve,
+                &[e.y1, e.y2, e.y3],
+                &p,
+                ["zeta", "q", "beta"],
+                &settings,
+            )?;
+            let skip = usize::from(ds < 0.0); // the seed appears in both directions
+            out.extend(line.points.iter().skip(skip).map(|pt| BautinLineRecord {
+                zeta: pt.params[0],
+                q: pt.params[1],
+                beta: pt.params[2],
+                omega: pt.omega,
+                l2: pt.l2,
+            }));
+        }
+    }
+    out.sort_by(|a, b| a.zeta.total_cmp(&b.zeta));
+    Ok(out)
+}
