@@ -11,6 +11,9 @@ pub enum CliError {
     /// An analysis error (names the range or parameter).
     #[error("{0}")]
     Analysis(#[from] prv_analysis::AnalysisError),
+    /// A continuation failed (Newton, step size, a singular system).
+    #[error("{0}")]
+    Continuation(#[from] prv_continuation::ContinuationError),
     /// A file could not be written.
     #[error("cannot write {path}: {reason}")]
     Io {

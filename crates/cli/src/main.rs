@@ -7,6 +7,7 @@ mod commands;
 mod error;
 mod output;
 mod plot;
+mod plot_xy;
 
 use clap::{Parser, Subcommand};
 use output::Format;
@@ -37,6 +38,12 @@ enum Command {
     Chart(commands::chart::Kind),
     /// A physical valve (TOML) converted to dimensionless parameters and reference scales.
     Convert(commands::convert::Args),
+    /// Hopf points along q with their type (first Lyapunov coefficient) and amplitude.
+    Hopf(commands::hopf::HopfArgs),
+    /// Bautin (generalised Hopf) points on a ζ contour.
+    Bautin(commands::hopf::BautinArgs),
+    /// The Bautin line in (q, β, ζ): CSV, JSON and a figure.
+    BautinLine(commands::hopf::BautinLineArgs),
 }
 
 fn run(cli: Cli) -> Result<String, error::CliError> {
@@ -49,6 +56,9 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::Stability(a) => commands::stability::run(&ctx, a),
         Command::Chart(k) => commands::chart::run(&ctx, k),
         Command::Convert(a) => commands::convert::run(&ctx, a),
+        Command::Hopf(a) => commands::hopf::run_hopf(&ctx, a),
+        Command::Bautin(a) => commands::hopf::run_bautin(&ctx, a),
+        Command::BautinLine(a) => commands::hopf::run_bautin_line(&ctx, a),
     }
 }
 

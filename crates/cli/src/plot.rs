@@ -14,7 +14,7 @@ use std::sync::Once;
 
 static FONT: Once = Once::new();
 
-fn ensure_font() {
+pub(crate) fn ensure_font() {
     FONT.call_once(|| {
         // The bundled font is valid; a failure here would only leave PNG text unrendered.
         let _ = register_font(
@@ -47,7 +47,7 @@ pub enum CellColours {
         /// Upper end (saturation).
         max: f64,
     },
-    /// Two classes by sign: positive and negative values.
+    /// Two classes by sign: positive and negative values (grey where a value is missing).
     Sign {
         /// Legend label and colour of positive values.
         positive: (String, RGBColor),
@@ -115,7 +115,9 @@ impl Heatmap<'_> {
                 }
             }
             CellColours::Sign { positive, negative } => {
-                if v > 0.0 {
+                if !v.is_finite() {
+                    RGBColor(200, 200, 200)
+                } else if v > 0.0 {
                     positive.1
                 } else {
                     negative.1

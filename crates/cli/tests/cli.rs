@@ -182,3 +182,66 @@ fn charts_write_csv_png_and_svg() {
     assert!(o.status.success());
     assert!(dir.join("zeta_min.svg").exists());
 }
+
+#[test]
+fn hopf_and_bautin_commands_agree_with_the_closed_forms() {
+    let o = prv(&["hopf", "--zeta", "0.39", "--beta", "6", "--format", "json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let h = &v.as_array().unwrap()[0];
+    // the Hopf point lies on the closed-form boundary β₂(q) = 6 of ζ = 0.39
+    let q = h["q"].as_f64().unwrap();
+    let (_, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(q, 0.39, 3.0)
+        .unwrap()
+        .unwrap();
+    assert!((hi - 6.0).abs() < 1e-8, "q = {q}, β₂ = {hi}");
+    assert_eq!(h["kind"], "supercritical");
+    let o = prv(&["bautin", "--zeta", "0.39", "--format", "json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let b = &v.as_array().unwrap()[0];
+    let (q, beta) = (b["q"].as_f64().unwrap(), b["beta"].as_f64().unwrap());
+    // the paper reads β ≈ 9.7, q ≈ 5.4 off its Fig 4; the point lies on the ζ = 0.39 contour
+    assert!(
+        (q - 5.4).abs() < 0.2 && (beta - 9.7).abs() < 0.2,
+        "{q} {beta}"
+    );
+    let z = prv_model::closed_form::vessel_valve::zeta_min(q, beta, 3.0).unwrap();
+    assert!((z - 0.39).abs() < 1e-8);
+    assert_one_line_error(
+        &prv(&["bautin", "--zeta", "0.39", "--q-window", "5:1"]),
+        "--q-window",
+    );
+    assert_one_line_error(&prv(&["hopf", "--zeta", "0.39", "--beta", "-2"]), "`beta`");
+}
+
+#[test]
+fn hopf_type_chart_marks_the_paper_cases() {
+    let dir = scratch("hopf-type");
+    let o = prv(&[
+        "chart",
+        "hopf-type",
+        "--q",
+        "4:9:11",
+        "--beta",
+        "5:13:9",
+        "--out",
+        dir.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.join("hopf_type.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 11 * 9);
+    // (q, β) = (4.5, 12) near the subcritical case of Fig 6a; (8, 6) near the supercritical one of Fig 6b
+    let kind_at = |q: f64, b: f64| {
+        csv.lines().skip(1).find_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let (qq, bb): (f64, f64) = (f[0].parse().unwrap(), f[1].parse().unwrap());
+            ((qq - q).abs() < 1e-9 && (bb - b).abs() < 1e-9).then(|| f[5].to_string())
+        })
+    };
+    assert_eq!(kind_at(4.5, 12.0).as_deref(), Some("subcritical"));
+    assert_eq!(kind_at(8.0, 6.0).as_deref(), Some("supercritical"));
+    assert!(dir.join("hopf_type.png").exists() && dir.join("hopf_type.svg").exists());
+}

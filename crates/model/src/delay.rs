@@ -114,7 +114,8 @@ pub trait DelayAlgebraicSystem: Delays {
 
     /// Solves `g(x, z, wd, p) = 0` for z given x and the history, starting from the z already in
     /// `w[n..]`, and writes it there. Default: Newton with the finite-difference `∂g/∂z`
-    /// (at most 50 iterations, relative tolerance 1e-14). Returns the final residual norm.
+    /// (at most 50 iterations, relative tolerance 1e-14). Returns the final residual norm; a model
+    /// may return a scaled residual (an estimate of the error in z) instead, and says so.
     fn solve_algebraic(&self, w: &mut [f64], wd: &[f64], p: &[f64]) -> f64 {
         let n = self.dim_differential();
         let m = self.dim_algebraic();

@@ -19,6 +19,32 @@ pub enum Kind {
     Stability(StabilityArgs),
     /// The paper's charts for the built-in (or given) valve: Fig 2b at ζ = 0.6 and 0.2, Fig 3.
     Paper(PaperArgs),
+    /// Sub- and supercritical Hopf points over (q, β) at ζ = ζ_min(q, β) (Fig 4), with ζ
+    /// contours and the Bautin line.
+    HopfType(HopfTypeArgs),
+}
+
+/// Arguments of `prv chart hopf-type`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct HopfTypeArgs {
+    /// Flow-rate axis A:B:N [-].
+    #[arg(long = "q", default_value = "0.5:20:120")]
+    q: String,
+    /// Stiffness axis A:B:N [-] (linear).
+    #[arg(long = "beta", default_value = "0.1:15:100")]
+    beta: String,
+    /// Damping levels whose contours ζ_min = ζ are drawn (comma separated).
+    #[arg(
+        long,
+        default_value = "0.39",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
+    levels: Vec<f64>,
+    /// Output folder for hopf_type.{csv,png,svg}.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
 }
 
 /// The grid options shared by the chart kinds.
@@ -298,6 +324,125 @@ fn grid_setup(
     Ok((valve, delta, q, beta))
 }
 
+const SUBCRITICAL: RGBColor = RGBColor(235, 120, 110);
+const SUPERCRITICAL: RGBColor = RGBColor(120, 150, 235);
+
+fn hopf_type_chart(ctx: &Context, a: &HopfTypeArgs) -> Result<Value, CliError> {
+    let delta = ctx.delta(None)?;
+    let q = Axis::parse("--q", &a.q, false)?;
+    let beta = Axis::parse("--beta", &a.beta, false)?;
+    prv_model::error::require_positive("q (lower bound)", q.min)?;
+    prv_model::error::require_positive("beta (lower bound)", beta.min)?;
+    let m =
+        prv_analysis::hopf::hopf_type_map((q.min, q.max), (beta.min, beta.max), q.n, beta.n, delta);
+    let failed = m.l1.iter().filter(|v| !v.is_finite()).count();
+    let map = Map2D {
+        q: m.q.clone(),
+        beta: m.beta.clone(),
+        values: m.l1.clone(),
+    };
+    let name = "hopf_type";
+    ensure_dir(&a.out)?;
+    let path = file(&a.out, name, "csv");
+    let mut w = csv::Writer::from_path(&path).map_err(|e| CliError::io(&path, e))?;
+    w.write_record(["q", "beta", "zeta_min", "omega", "l1", "kind"])
+        .map_err(|e| CliError::io(&path, e))?;
+    for (j, b) in m.beta.iter().enumerate() {
+        for (i, qq) in m.q.iter().enumerate() {
+            let k = j * m.q.len() + i;
+            let kind = m.kind(i, j).map_or("failed", |h| h.as_str());
+            let cell = |v: f64| {
+                if v.is_finite() {
+                    format!("{v:.12e}")
+                } else {
+                    String::new()
+                }
+            };
+            w.write_record([
+                cell(*qq),
+                cell(*b),
+                cell(m.zeta_min[k]),
+                cell(m.omega[k]),
+                cell(m.l1[k]),
+                kind.to_string(),
+            ])
+            .map_err(|e| CliError::io(&path, e))?;
+        }
+    }
+    w.flush().map_err(|e| CliError::io(&path, e))?;
+    let mut curves = Vec::new();
+    for (k, &z) in a.levels.iter().enumerate() {
+        curves.extend(boundary_curves(
+            &q,
+            z,
+            delta,
+            CURVE_COLOURS[k % 4],
+            &format!("ζ_min = {z}"),
+        )?);
+    }
+    // The Bautin line across the damping levels of the window, where it can be continued.
+    let zmin = m
+        .zeta_min
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(f64::INFINITY, f64::min);
+    let zmax = m
+        .zeta_min
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(f64::NEG_INFINITY, f64::max)
+        .min(1.0);
+    let line = if zmin < 0.39 && 0.39 < zmax {
+        prv_analysis::hopf::bautin_line(
+            (zmin, zmax),
+            0.39,
+            delta,
+            (q.min, q.max),
+            (beta.min, beta.max),
+        )
+        .ok()
+    } else {
+        None
+    };
+    if let Some(l) = &line {
+        curves.push(Curve {
+            label: "Bautin line (l1 = 0)".into(),
+            points: l.iter().map(|r| (r.q, r.beta)).collect(),
+            color: RGBColor(255, 255, 255),
+        });
+    }
+    Heatmap {
+        title: format!("Type of the Hopf bifurcation at ζ = ζ_min(q, β), δ = {delta}"),
+        map: &map,
+        log_beta: false,
+        colours: CellColours::Sign {
+            positive: ("subcritical (l1 > 0)".into(), SUBCRITICAL),
+            negative: ("supercritical (l1 < 0)".into(), SUPERCRITICAL),
+        },
+        curves,
+        marker: None,
+    }
+    .save(&file(&a.out, name, "png"), &file(&a.out, name, "svg"))?;
+    let sub = m.l1.iter().filter(|v| **v > 0.0).count();
+    Ok(object([
+        ("chart", json!(name)),
+        ("delta", json!(delta)),
+        ("grid", json!({"q": q, "beta": beta})),
+        (
+            "subcritical_fraction",
+            json!(sub as f64 / m.l1.len() as f64),
+        ),
+        ("failed_points", json!(failed)),
+        (
+            "bautin_line_points",
+            json!(line.as_ref().map_or(0, Vec::len)),
+        ),
+        ("files", files_json(&a.out, name)),
+    ]))
+}
+
 /// Runs `prv chart …`.
 pub fn run(ctx: &Context, kind: Kind) -> Result<String, CliError> {
     match kind {
@@ -310,6 +455,10 @@ pub fn run(ctx: &Context, kind: Kind) -> Result<String, CliError> {
             let (valve, delta, q, beta) = grid_setup(ctx, &a.grid)?;
             let v = stability_chart(&q, &beta, a.zeta, delta, &a.grid.out, valve.as_ref())?;
             Ok(render(&v, ctx.format, "Stability chart written"))
+        }
+        Kind::HopfType(a) => {
+            let v = hopf_type_chart(ctx, &a)?;
+            Ok(render(&v, ctx.format, "Hopf-type chart written"))
         }
         Kind::Paper(a) => {
             let valve = load_valve(a.config.as_deref())?;

@@ -3,6 +3,7 @@
 pub mod chart;
 pub mod convert;
 pub mod equilibrium;
+pub mod hopf;
 pub mod stability;
 
 use crate::error::CliError;

@@ -114,13 +114,23 @@ impl DelayAlgebraicSystem for VesselValvePipe {
         res[0] = f + fd - p[idx::PHI] * w[0] * signed_sqrt(w[2] - f + fd);
     }
 
+    /// Solves Eq 37 in closed form ([`pipe_valve_flow`]). Returns the residual divided by
+    /// `|∂g/∂f| = 1 + φ y1 s'(u)`: the size of the Newton correction, i.e. the error in f. The raw
+    /// residual would carry the rounding of `φ y1 s(u)` amplified by the infinite slope of the
+    /// root near `u = 0` and could flag an exact solution as failed.
     fn solve_algebraic(&self, w: &mut [f64], wd: &[f64], p: &[f64]) -> f64 {
         let fd = wd[3];
-        let g = pipe_valve_flow(p[idx::PHI] * w[0], w[2] + 2.0 * fd);
+        let a = p[idx::PHI] * w[0];
+        let g = pipe_valve_flow(a, w[2] + 2.0 * fd);
         w[3] = g - fd;
         let mut r = [0.0];
         self.algebraic(w, wd, p, &mut r);
-        r[0].abs()
+        let slope = 1.0 + (a * signed_sqrt_d1(w[2] - w[3] + fd)).abs();
+        if slope.is_finite() {
+            r[0].abs() / slope
+        } else {
+            0.0
+        }
     }
 
     fn delay_jacobians(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]) {

@@ -1,0 +1,213 @@
+//! `prv hopf`, `prv bautin`, `prv bautin-line`: Hopf points, their type and the Bautin points
+//! of the vessel–valve system (Section 4.2, Fig 4).
+
+use super::{ensure_dir, file, Context};
+use crate::error::CliError;
+use crate::output::render;
+use crate::plot_xy::{LineChart, Series};
+use plotters::style::RGBColor;
+use prv_analysis::hopf::{bautin_line, bautin_points, hopf_points};
+use prv_model::closed_form::vessel_valve::beta_boundaries;
+use prv_model::error::{require_non_negative, require_positive};
+use serde_json::json;
+use std::path::PathBuf;
+
+/// Arguments of `prv hopf`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct HopfArgs {
+    /// Damping ratio ζ [-].
+    #[arg(long)]
+    zeta: f64,
+    /// System stiffness β [-].
+    #[arg(long)]
+    beta: f64,
+    /// Lower end of the flow-rate range searched [-].
+    #[arg(long, default_value_t = 0.1)]
+    q_min: f64,
+    /// Upper end of the flow-rate range searched [-].
+    #[arg(long, default_value_t = 20.0)]
+    q_max: f64,
+}
+
+/// Arguments of `prv bautin`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct BautinArgs {
+    /// Damping ratio ζ of the contour ζ_min(q, β) = ζ [-].
+    #[arg(long)]
+    zeta: f64,
+    /// Flow-rate window [-], A:B.
+    #[arg(long, default_value = "0.1:300")]
+    q_window: String,
+    /// Stiffness window [-], A:B.
+    #[arg(long, default_value = "0.001:500")]
+    beta_window: String,
+}
+
+/// Arguments of `prv bautin-line`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct BautinLineArgs {
+    /// Lower end of the damping range [-].
+    #[arg(long)]
+    zeta_min: f64,
+    /// Upper end of the damping range [-].
+    #[arg(long)]
+    zeta_max: f64,
+    /// Flow-rate window [-], A:B.
+    #[arg(long, default_value = "0.1:300")]
+    q_window: String,
+    /// Stiffness window [-], A:B.
+    #[arg(long, default_value = "0.001:500")]
+    beta_window: String,
+    /// Output folder for bautin_line.{csv,png,svg}.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+/// Parses `A:B` with 0 < A < B.
+fn window(name: &str, text: &str) -> Result<(f64, f64), CliError> {
+    let bad = |reason: String| {
+        CliError::Analysis(prv_analysis::AnalysisError::InvalidRange {
+            name: name.to_string(),
+            reason,
+        })
+    };
+    let parts: Vec<&str> = text.split(':').collect();
+    if parts.len() != 2 {
+        return Err(bad(format!("expected A:B, got `{text}`")));
+    }
+    let num = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| bad(format!("`{s}` is not a number")))
+    };
+    let (a, b) = (num(parts[0])?, num(parts[1])?);
+    if !(a.is_finite() && b.is_finite() && 0.0 < a && a < b) {
+        return Err(bad(format!("needs 0 < A < B, got {a}:{b}")));
+    }
+    Ok((a, b))
+}
+
+/// A flow rate of the window where the ζ contour has its lower boundary (a start for the Hopf
+/// curve), scanning the window geometrically.
+fn contour_start(zeta: f64, delta: f64, q: (f64, f64)) -> Result<f64, CliError> {
+    let n = 200;
+    for k in 0..=n {
+        let qq = q.0 * (q.1 / q.0).powf(k as f64 / n as f64);
+        if beta_boundaries(qq, zeta, delta)?.is_some() {
+            return Ok(qq);
+        }
+    }
+    Err(CliError::Analysis(
+        prv_analysis::AnalysisError::InvalidRange {
+            name: "--q-window".into(),
+            reason: format!("the contour ζ_min(q, β) = {zeta} does not cross it"),
+        },
+    ))
+}
+
+/// Runs `prv hopf`.
+pub fn run_hopf(ctx: &Context, a: HopfArgs) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    require_non_negative("zeta", a.zeta)?;
+    require_positive("beta", a.beta)?;
+    require_positive("q-min", a.q_min)?;
+    if !(a.q_max > a.q_min) {
+        return Err(prv_model::ModelError::InvalidParameter {
+            name: "q-max".into(),
+            value: a.q_max,
+            requirement: format!("must exceed q-min = {}", a.q_min),
+        }
+        .into());
+    }
+    let points = hopf_points(a.zeta, delta, a.beta, a.q_min, a.q_max)?;
+    Ok(render(
+        &json!(points),
+        ctx.format,
+        &format!(
+            "Hopf points in q ∈ [{}, {}] at ζ = {}, β = {}, δ = {delta} (l1 > 0 subcritical; amplitude r ≈ coefficient·√|q − q_cr|)",
+            a.q_min, a.q_max, a.zeta, a.beta
+        ),
+    ))
+}
+
+/// Runs `prv bautin`.
+pub fn run_bautin(ctx: &Context, a: BautinArgs) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    require_positive("zeta", a.zeta)?;
+    let qw = window("--q-window", &a.q_window)?;
+    let bw = window("--beta-window", &a.beta_window)?;
+    let start = contour_start(a.zeta, delta, qw)?;
+    let points = bautin_points(a.zeta, delta, start, qw, bw)?;
+    Ok(render(
+        &json!(points),
+        ctx.format,
+        &format!(
+            "Bautin (GH) points on the contour ζ_min(q, β) = {}, δ = {delta}",
+            a.zeta
+        ),
+    ))
+}
+
+/// Runs `prv bautin-line`.
+pub fn run_bautin_line(ctx: &Context, a: BautinLineArgs) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    require_positive("zeta-min", a.zeta_min)?;
+    if !(a.zeta_max > a.zeta_min) {
+        return Err(prv_model::ModelError::InvalidParameter {
+            name: "zeta-max".into(),
+            value: a.zeta_max,
+            requirement: format!("must exceed zeta-min = {}", a.zeta_min),
+        }
+        .into());
+    }
+    let qw = window("--q-window", &a.q_window)?;
+    let bw = window("--beta-window", &a.beta_window)?;
+    // Seed on the paper's contour ζ = 0.39 when it is in range, else mid-range.
+    let seed = if (a.zeta_min..=a.zeta_max).contains(&0.39) {
+        0.39
+    } else {
+        0.5 * (a.zeta_min + a.zeta_max)
+    };
+    let line = bautin_line((a.zeta_min, a.zeta_max), seed, delta, qw, bw)?;
+    ensure_dir(&a.out)?;
+    let csv_path = file(&a.out, "bautin_line", "csv");
+    let mut w = csv::Writer::from_path(&csv_path).map_err(|e| CliError::io(&csv_path, e))?;
+    w.write_record(["zeta", "q", "beta", "omega", "l2"])
+        .map_err(|e| CliError::io(&csv_path, e))?;
+    for r in &line {
+        w.write_record([r.zeta, r.q, r.beta, r.omega, r.l2].map(|v| format!("{v:.12e}")))
+            .map_err(|e| CliError::io(&csv_path, e))?;
+    }
+    w.flush().map_err(|e| CliError::io(&csv_path, e))?;
+    LineChart {
+        title: format!(
+            "Bautin line (l1 = 0) for ζ ∈ [{}, {}], δ = {delta}",
+            a.zeta_min, a.zeta_max
+        ),
+        x_label: "dimensionless flow rate q [-]".into(),
+        y_label: "dimensionless stiffness β [-]".into(),
+        series: vec![Series {
+            label: "Bautin points (q, β); ζ = ζ_min(q, β) along the line".into(),
+            points: line.iter().map(|r| (r.q, r.beta)).collect(),
+            color: RGBColor(120, 0, 160),
+            markers: true,
+        }],
+    }
+    .save(
+        &file(&a.out, "bautin_line", "png"),
+        &file(&a.out, "bautin_line", "svg"),
+    )?;
+    Ok(render(
+        &json!(line),
+        ctx.format,
+        &format!(
+            "Bautin line for ζ ∈ [{}, {}], δ = {delta} (written to {})",
+            a.zeta_min,
+            a.zeta_max,
+            a.out.display()
+        ),
+    ))
+}
