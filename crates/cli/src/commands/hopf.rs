@@ -114,7 +114,7 @@ pub fn run_hopf(ctx: &Context, a: HopfArgs) -> Result<String, CliError> {
     require_non_negative("zeta", a.zeta)?;
     require_positive("beta", a.beta)?;
     require_positive("q-min", a.q_min)?;
-    if !(a.q_max > a.q_min) {
+    if a.q_max.is_nan() || a.q_max <= a.q_min {
         return Err(prv_model::ModelError::InvalidParameter {
             name: "q-max".into(),
             value: a.q_max,
@@ -155,7 +155,7 @@ pub fn run_bautin(ctx: &Context, a: BautinArgs) -> Result<String, CliError> {
 pub fn run_bautin_line(ctx: &Context, a: BautinLineArgs) -> Result<String, CliError> {
     let delta = ctx.delta(None)?;
     require_positive("zeta-min", a.zeta_min)?;
-    if !(a.zeta_max > a.zeta_min) {
+    if a.zeta_max.is_nan() || a.zeta_max <= a.zeta_min {
         return Err(prv_model::ModelError::InvalidParameter {
             name: "zeta-max".into(),
             value: a.zeta_max,
