@@ -267,38 +267,23 @@ fn bench_pipe(c: &mut Criterion) {
             .unwrap()
         })
     });
+    g.finish();
+    // The stiff DDE over T = 500 takes about a minute per solve with either method (see
+    // BENCHMARKS.md), far too long for criterion: the group below times T = 5.
+    let mut g = c.benchmark_group("pipe_stiff_dde_S1e4_T5");
+    g.sample_size(10);
     let ps = VesselValvePipeStiff::parameters(0.39, 3.0, 7.0, 3.0, 0.25, 48.2, 1e4).unwrap();
-    let tr = solve_hybrid_dde(
-        &VesselValvePipeStiff::default(),
-        &ps,
-        &pipe_history,
-        None,
-        (0.0, 500.0),
-        &opts,
-        &EventOptions::default(),
-        &mut NoObserver,
-    )
-    .unwrap();
-    eprintln!(
-        "[prv] stiff DDE S=1e4 T=500 (explicit Dopri5): {:?}, events {}",
-        tr.stats,
-        tr.events.len()
-    );
-    g.bench_function("stiff_dde_S1e4_explicit_dopri5", |b| {
-        b.iter(|| {
-            solve_hybrid_dde(
-                &VesselValvePipeStiff::default(),
-                black_box(&ps),
-                &pipe_history,
-                None,
-                (0.0, 500.0),
-                &opts,
-                &EventOptions::default(),
-                &mut NoObserver,
-            )
-            .unwrap()
-        })
-    });
+    for (method, rtol) in [(Method::Dopri5, RTOL), (Method::Rosenbrock23, 1e-6)] {
+        let o = SolverOptions {
+            storage: Storage::None,
+            ..SolverOptions::with(method, rtol, rtol * 1e-2)
+        };
+        let tr = solve_hybrid_dde(&VesselValvePipeStiff::default(), &ps, &pipe_history, None, (0.0, 5.0), &o, &EventOptions::default(), &mut NoObserver).unwrap();
+        eprintln!("[prv] stiff DDE S=1e4 T=5 {method:?} rtol {rtol:e}: {:?}", tr.stats);
+        g.bench_function(format!("{method:?}_rtol{rtol:e}"), |b| {
+            b.iter(|| solve_hybrid_dde(&VesselValvePipeStiff::default(), black_box(&ps), &pipe_history, None, (0.0, 5.0), &o, &EventOptions::default(), &mut NoObserver).unwrap())
+        });
+    }
     g.finish();
 }
 
