@@ -278,10 +278,35 @@ fn bench_pipe(c: &mut Criterion) {
             storage: Storage::None,
             ..SolverOptions::with(method, rtol, rtol * 1e-2)
         };
-        let tr = solve_hybrid_dde(&VesselValvePipeStiff::default(), &ps, &pipe_history, None, (0.0, 5.0), &o, &EventOptions::default(), &mut NoObserver).unwrap();
-        eprintln!("[prv] stiff DDE S=1e4 T=5 {method:?} rtol {rtol:e}: {:?}", tr.stats);
+        let tr = solve_hybrid_dde(
+            &VesselValvePipeStiff::default(),
+            &ps,
+            &pipe_history,
+            None,
+            (0.0, 5.0),
+            &o,
+            &EventOptions::default(),
+            &mut NoObserver,
+        )
+        .unwrap();
+        eprintln!(
+            "[prv] stiff DDE S=1e4 T=5 {method:?} rtol {rtol:e}: {:?}",
+            tr.stats
+        );
         g.bench_function(format!("{method:?}_rtol{rtol:e}"), |b| {
-            b.iter(|| solve_hybrid_dde(&VesselValvePipeStiff::default(), black_box(&ps), &pipe_history, None, (0.0, 5.0), &o, &EventOptions::default(), &mut NoObserver).unwrap())
+            b.iter(|| {
+                solve_hybrid_dde(
+                    &VesselValvePipeStiff::default(),
+                    black_box(&ps),
+                    &pipe_history,
+                    None,
+                    (0.0, 5.0),
+                    &o,
+                    &EventOptions::default(),
+                    &mut NoObserver,
+                )
+                .unwrap()
+            })
         });
     }
     g.finish();

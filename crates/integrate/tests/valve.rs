@@ -180,18 +180,42 @@ fn chatter_accumulates_then_seated_then_reopens_on_time() {
     let x0 = [0.5, 0.0, 2.0];
     for method in [Method::Dopri5, Method::Dop853] {
         let opts = SolverOptions::with(method, 1e-10, 1e-12);
-        let tr = solve_hybrid(&m, &p, &x0, None, (0.0, 30.0), &opts, &EventOptions::default(), &mut NoObserver).unwrap();
-        let acc: Vec<&EventRecord> = tr.events.iter().filter(|e| e.kind == EventKind::Accumulation).collect();
+        let tr = solve_hybrid(
+            &m,
+            &p,
+            &x0,
+            None,
+            (0.0, 30.0),
+            &opts,
+            &EventOptions::default(),
+            &mut NoObserver,
+        )
+        .unwrap();
+        let acc: Vec<&EventRecord> = tr
+            .events
+            .iter()
+            .filter(|e| e.kind == EventKind::Accumulation)
+            .collect();
         assert_eq!(acc.len(), 1, "{method:?}: {:?}", tr.stats);
         let a = acc[0];
         assert_eq!(a.mode_after, 1, "seated");
         assert_eq!(&a.x_after[..2], &[0.0, 0.0]);
-        let impacts = tr.events.iter().filter(|e| e.name == "impact" && e.t < a.t).count();
+        let impacts = tr
+            .events
+            .iter()
+            .filter(|e| e.name == "impact" && e.t < a.t)
+            .count();
         assert!(impacts > 20, "a Zeno sequence: {impacts} impacts");
+        // most of the late rebounds are shorter than a step: found by the dip test only
+        assert!(tr.stats.dips_found > impacts as u64 / 2, "{:?}", tr.stats);
         let reopen: Vec<&EventRecord> = tr.events.iter().filter(|e| e.name == "reopen").collect();
         assert_eq!(reopen.len(), 1);
         let expected = a.t + (delta - a.x_after[2]) / (beta * q);
-        assert!((reopen[0].t - expected).abs() < 1e-10, "{method:?}: reopen {} vs {expected}", reopen[0].t);
+        assert!(
+            (reopen[0].t - expected).abs() < 1e-10,
+            "{method:?}: reopen {} vs {expected}",
+            reopen[0].t
+        );
         assert_eq!(reopen[0].mode_after, 0);
         // after re-opening the disc lifts off: no immediate re-impact
         assert!(tr.x_final[0] > 0.0, "{:?}", tr.x_final);
