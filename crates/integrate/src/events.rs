@@ -106,7 +106,8 @@ impl Default for ZenoRule {
 pub struct EventOptions {
     /// Absolute tolerance of the located event time (the bracket width at termination).
     pub time_tol: f64,
-    /// Number M of sample intervals per step for the dip test (≥ 1; 4 by default).
+    /// Number M of sample intervals per step for the dip test (1 ≤ M ≤ [`MAX_SAMPLES`]; 4 by
+    /// default).
     pub samples: usize,
     /// Maximum number of events before [`IntegrateError::TooManyEvents`].
     pub max_events: usize,
@@ -138,6 +139,9 @@ impl EventOptions {
             .unwrap_or(default)
     }
 }
+
+/// Largest number of sample intervals per step ([`EventOptions::samples`] is capped here).
+pub const MAX_SAMPLES: usize = 32;
 
 /// A bracket `[t_left, t_right]` with `u(t_left) > 0 ≥ u(t_right)`.
 #[derive(Debug, Clone, Copy)]
@@ -208,84 +212,99 @@ pub(crate) fn detect<G: FnMut(f64) -> f64>(
     g1: f64,
     m: usize,
 ) -> Option<Bracket> {
-    let m = m.max(1);
+    // fixed-size buffers: no allocation per step
+    let m = m.clamp(1, MAX_SAMPLES);
     let h = t1 - t0;
-    let mut ts = Vec::with_capacity(m + 1);
-    let mut gs = Vec::with_capacity(m + 1);
-    ts.push(t0);
-    gs.push(g0);
+    let mut ts = [0.0; MAX_SAMPLES + 1];
+    let mut us = [0.0; MAX_SAMPLES + 1];
+    ts[0] = t0;
+    us[0] = g0;
     for j in 1..m {
         let t = t0 + h * (j as f64) / (m as f64);
-        ts.push(t);
-        gs.push(g(t));
+        ts[j] = t;
+        us[j] = g(t);
     }
-    ts.push(t1);
-    gs.push(g1);
+    ts[m] = t1;
+    us[m] = g1;
     let sign = match dir {
         Crossing::Falling => 1.0,
         Crossing::Rising => -1.0,
-        Crossing::Either => match gs.iter().find(|v| **v != 0.0) {
+        Crossing::Either => match us[..=m].iter().find(|v| **v != 0.0) {
             Some(v) if *v > 0.0 => 1.0,
             Some(_) => -1.0,
             None => return None,
         },
     };
-    let mut us: Vec<f64> = gs.iter().map(|v| sign * v).collect();
+    for v in us[..=m].iter_mut() {
+        *v *= sign;
+    }
     let mut u = |t: f64| sign * g(t);
-    let mut extra: Vec<(f64, f64, bool)> = Vec::new();
+    let mut extra = [(0.0, 0.0); MAX_SAMPLES + 2];
+    let mut ne = 0usize;
     let eps_t = h * 1e-7;
     // interior sampled extrema
     for j in 1..m {
         let (a, b, c) = (us[j - 1], us[j], us[j + 1]);
         if b > 0.0 && b <= a && b <= c {
-            let (t, v) = golden(&mut u, ts[j - 1], ts[j + 1], 1.0);
-            extra.push((t, v, true));
+            extra[ne] = golden(&mut u, ts[j - 1], ts[j + 1], 1.0);
+            ne += 1;
         } else if b <= 0.0 && b >= a && b >= c {
-            let (t, v) = golden(&mut u, ts[j - 1], ts[j + 1], -1.0);
-            extra.push((t, v, true));
+            extra[ne] = golden(&mut u, ts[j - 1], ts[j + 1], -1.0);
+            ne += 1;
         }
     }
     // start of the step
     if us[0] > 0.0 && us[1] > 0.0 && us[1] >= us[0] {
         if u(t0 + eps_t) < us[0] {
-            let (t, v) = golden(&mut u, t0, ts[1], 1.0);
-            extra.push((t, v, true));
+            extra[ne] = golden(&mut u, t0, ts[1], 1.0);
+            ne += 1;
         }
     } else if us[0] <= 0.0 && us[1] <= 0.0 && us[1] <= us[0] && u(t0 + eps_t) > us[0] {
-        let (t, v) = golden(&mut u, t0, ts[1], -1.0);
-        extra.push((t, v, true));
+        extra[ne] = golden(&mut u, t0, ts[1], -1.0);
+        ne += 1;
     }
     // end of the step
     if us[m] > 0.0 && us[m - 1] > 0.0 && us[m] <= us[m - 1] {
         if u(t1 - eps_t) < us[m] {
-            let (t, v) = golden(&mut u, ts[m - 1], t1, 1.0);
-            extra.push((t, v, true));
+            extra[ne] = golden(&mut u, ts[m - 1], t1, 1.0);
+            ne += 1;
         }
     } else if us[m] <= 0.0 && us[m - 1] <= 0.0 && us[m] >= us[m - 1] && u(t1 - eps_t) > us[m] {
-        let (t, v) = golden(&mut u, ts[m - 1], t1, -1.0);
-        extra.push((t, v, true));
+        extra[ne] = golden(&mut u, ts[m - 1], t1, -1.0);
+        ne += 1;
     }
-    let mut pts: Vec<(f64, f64, bool)> = ts
-        .iter()
-        .zip(us.iter_mut())
-        .map(|(t, v)| (*t, *v, false))
-        .collect();
-    pts.extend(extra);
-    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    for w in pts.windows(2) {
+    let same_ends = us_first_last_same(us[0], us[m]);
+    let bracket = |ta: f64, ua: f64, tb: f64, ub: f64, dip: bool| Bracket {
+        t_left: ta,
+        u_left: ua,
+        t_right: tb,
+        u_right: ub,
+        by_dip: dip && same_ends,
+        sign,
+    };
+    if ne == 0 {
+        // common case: only the samples
+        for j in 0..m {
+            if us[j] > 0.0 && us[j + 1] <= 0.0 {
+                return Some(bracket(ts[j], us[j], ts[j + 1], us[j + 1], false));
+            }
+        }
+        return None;
+    }
+    let mut pts = [(0.0, 0.0, false); 2 * MAX_SAMPLES + 3];
+    for j in 0..=m {
+        pts[j] = (ts[j], us[j], false);
+    }
+    for (k, (t, v)) in extra[..ne].iter().enumerate() {
+        pts[m + 1 + k] = (*t, *v, true);
+    }
+    let np = m + 1 + ne;
+    pts[..np].sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    for w in pts[..np].windows(2) {
         let (ta, ua, da) = w[0];
         let (tb, ub, db) = w[1];
         if ua > 0.0 && ub <= 0.0 {
-            // a dip: both step ends on the armed side
-            let by_dip = (da || db) && us_first_last_same(g0 * sign, g1 * sign);
-            return Some(Bracket {
-                t_left: ta,
-                u_left: ua,
-                t_right: tb,
-                u_right: ub,
-                by_dip,
-                sign,
-            });
+            return Some(bracket(ta, ua, tb, ub, da || db));
         }
     }
     None
