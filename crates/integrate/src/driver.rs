@@ -651,7 +651,8 @@ pub(crate) fn drive<P: Problem, O: Observer>(
                     });
                 }
                 fresh_needed = true;
-                just_fired = Some(k);
+                // the event that fired counts as zero at the next step start, unless the mode changed
+                just_fired = (mode == mode_before).then_some(k);
                 if action == EventAction::Stop {
                     termination = Termination::EventStop;
                     break 'outer;

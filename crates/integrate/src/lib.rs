@@ -14,6 +14,23 @@
 //! * Results: [`Trajectory`] (dense evaluation, events, [`Stats`]); streaming through an
 //!   [`Observer`] with [`Storage::None`].
 //! * Events: [`events`] (dip test, Illinois location, [`ZenoRule`]).
+//! * Stiff: [`Method::Rosenbrock23`] (linearly implicit, L-stable) for every solver above.
+//!
+//! ```
+//! use prv_integrate::{solve_hybrid, EventOptions, Method, NoObserver, SolverOptions};
+//! use prv_model::VesselValve;
+//!
+//! // the paper's emergency opening (Section 4.1): chatter with impacts (Eqs 22–24)
+//! let valve = VesselValve::default();
+//! let p = VesselValve::parameters(0.39, 3.0, 3.0, 5.0).unwrap();
+//! let opts = SolverOptions::with(Method::Dopri5, 1e-8, 1e-10);
+//! let tr = solve_hybrid(&valve, &p, &VesselValve::emergency_opening(3.0), None, (0.0, 20.0),
+//!                       &opts, &EventOptions::default(), &mut NoObserver).unwrap();
+//! assert!(tr.events.iter().any(|e| e.name == "impact"));
+//! let y = tr.at(10.0).unwrap(); // dense output at any time
+//! assert!(y[0] >= -1e-9);
+//! println!("{:?}", tr.stats);  // evaluations, accepted/rejected steps, events
+//! ```
 
 // `!(a > b)` is deliberate throughout: it is true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
