@@ -35,8 +35,8 @@ pub struct SolverOptions {
     pub max_steps: usize,
     /// Safety factor of the step-size controller (default 0.9).
     pub safety: f64,
-    /// PI exponent β of the controller; `None` takes Hairer's default (0.04 for Dopri5, 0 for
-    /// DOP853).
+    /// PI exponent β of the controller; `None` takes the method default (0.04 for Dopri5, 0 for
+    /// DOP853 and Rosenbrock23, as in Hairer's codes).
     pub pi_beta: Option<f64>,
     /// What to store (default [`Storage::Dense`]).
     pub storage: Storage,
