@@ -206,6 +206,8 @@ fn chatter_accumulates_then_seated_then_reopens_on_time() {
             .filter(|e| e.name == "impact" && e.t < a.t)
             .count();
         assert!(impacts > 20, "a Zeno sequence: {impacts} impacts");
+        // most of the late rebounds are shorter than a step: found by the dip test only
+        assert!(tr.stats.dips_found > impacts as u64 / 2, "{:?}", tr.stats);
         let reopen: Vec<&EventRecord> = tr.events.iter().filter(|e| e.name == "reopen").collect();
         assert_eq!(reopen.len(), 1);
         let expected = a.t + (delta - a.x_after[2]) / (beta * q);
