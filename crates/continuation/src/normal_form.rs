@@ -297,6 +297,81 @@ impl<M: VectorField + ?Sized> HigherDerivatives for FiniteDifferenceHigher<'_, M
     }
 }
 
+/// D and E of a [`VectorField`] directly from its right-hand side, by the 2^k-point mixed central
+/// difference `Σ_{s ∈ {±1}^k} s₁⋯s_k f(x + h Σ s_i û_i) / (2h)^k · Π‖u_i‖∞` with the step
+/// `h = ε^{1/(k+2)} · max(1, ‖x‖∞)` that balances its O(h²) truncation against rounding. Use it
+/// when the third derivative is itself a finite difference (differencing a difference loses too
+/// much); with an analytic C prefer [`FiniteDifferenceHigher`]. The large steps make it
+/// truncation-limited: measured l2 errors are 1e-9 relative on the Bautin normal form (a quintic,
+/// for which the stencils are exact) but 1.4e-3 at the valve's Bautin point (against exact
+/// derivatives), where differencing the analytic C gives 3e-7.
+#[derive(Debug, Clone, Copy)]
+pub struct RhsFiniteDifferenceHigher<'a, M: ?Sized>(pub &'a M);
+
+fn mixed_difference<M: VectorField + ?Sized>(
+    m: &M,
+    x: &[f64],
+    p: &[f64],
+    dirs: &[&[f64]],
+    out: &mut [f64],
+) {
+    let k = dirs.len();
+    let scales: Vec<f64> = dirs.iter().map(|d| scale(d)).collect();
+    out.iter_mut().for_each(|o| *o = 0.0);
+    if scales.contains(&0.0) {
+        return;
+    }
+    let h = f64::EPSILON.powf(1.0 / (k as f64 + 2.0)) * scale(x).max(1.0);
+    let mut y = vec![0.0; x.len()];
+    let mut f = vec![0.0; out.len()];
+    for mask in 0..(1u32 << k) {
+        let mut sign = 1.0;
+        y.copy_from_slice(x);
+        for (i, d) in dirs.iter().enumerate() {
+            let s = if (mask >> i) & 1 == 0 { 1.0 } else { -1.0 };
+            sign *= s;
+            for (yj, dj) in y.iter_mut().zip(d.iter()) {
+                *yj += s * h * dj / scales[i];
+            }
+        }
+        m.rhs(&y, p, &mut f);
+        for (o, fi) in out.iter_mut().zip(&f) {
+            *o += sign * fi;
+        }
+    }
+    let factor = scales.iter().product::<f64>() / (2.0 * h).powi(k as i32);
+    out.iter_mut().for_each(|o| *o *= factor);
+}
+
+impl<M: VectorField + ?Sized> HigherDerivatives for RhsFiniteDifferenceHigher<'_, M> {
+    fn fourth_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+        z: &[f64],
+        out: &mut [f64],
+    ) {
+        mixed_difference(self.0, x, p, &[u, v, w, z], out)
+    }
+
+    fn fifth_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+        a: &[f64],
+        b: &[f64],
+        out: &mut [f64],
+    ) {
+        mixed_difference(self.0, x, p, &[u, v, w, a, b], out)
+    }
+}
+
 /// The critical eigenvectors at a (near-)Hopf equilibrium `x` of `model` at parameters `p`:
 /// the eigenvalue with positive imaginary part closest to the imaginary axis.
 pub fn hopf_eigenvectors<M: VectorField + ?Sized>(

@@ -9,60 +9,8 @@
 use prv_continuation::normal_form::{first_lyapunov, second_lyapunov, FiniteDifferenceHigher};
 use prv_continuation::HigherDerivatives;
 use prv_model::{Parameterised, VectorField};
-use std::ops::{Add, Mul, Sub};
-
-/// A hyper-dual number with k infinitesimals: coefficients indexed by subsets (bit masks).
-#[derive(Clone, Debug)]
-struct Hd {
-    c: Vec<f64>,
-}
-
-impl Hd {
-    fn constant(k: usize, v: f64) -> Hd {
-        let mut c = vec![0.0; 1 << k];
-        c[0] = v;
-        Hd { c }
-    }
-}
-
-impl Add for Hd {
-    type Output = Hd;
-    fn add(mut self, o: Hd) -> Hd {
-        self.c.iter_mut().zip(&o.c).for_each(|(a, b)| *a += b);
-        self
-    }
-}
-impl Sub for Hd {
-    type Output = Hd;
-    fn sub(mut self, o: Hd) -> Hd {
-        self.c.iter_mut().zip(&o.c).for_each(|(a, b)| *a -= b);
-        self
-    }
-}
-impl Mul for Hd {
-    type Output = Hd;
-    fn mul(self, o: Hd) -> Hd {
-        let n = self.c.len();
-        let mut c = vec![0.0; n];
-        for (s, cs) in c.iter_mut().enumerate() {
-            // sum over subsets t of s
-            let mut t = s;
-            loop {
-                *cs += self.c[t] * o.c[s & !t];
-                if t == 0 {
-                    break;
-                }
-                t = (t - 1) & s;
-            }
-        }
-        Hd { c }
-    }
-}
-fn sc(v: f64, x: &Hd) -> Hd {
-    Hd {
-        c: x.c.iter().map(|a| a * v).collect(),
-    }
-}
+mod hyperdual;
+use hyperdual::{sc, Hd};
 
 /// The Bautin normal form `ż = (β₁ + iω)z + (β₂ + ib)z|z|² + (s + id)z|z|⁴` in the coordinates y
 /// with `x = φ₂(φ₁(y))`, `φ₁(y) = (y₁, y₂ + a y₁² + e y₁³)`, `φ₂(z) = (z₁ + c z₂², z₂)`:

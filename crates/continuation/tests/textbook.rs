@@ -2,7 +2,9 @@
 
 mod zoo;
 
-use prv_continuation::normal_form::{first_lyapunov, second_lyapunov, FiniteDifferenceHigher};
+use prv_continuation::normal_form::{
+    first_lyapunov, second_lyapunov, FiniteDifferenceHigher, RhsFiniteDifferenceHigher,
+};
 use prv_continuation::{
     continue_equilibria, ContinuationSettings, HopfKind, SpecialPoint, Termination,
 };

@@ -12,6 +12,8 @@ const VALVE: VesselValve = VesselValve {
     },
 };
 
+mod hyperdual;
+
 const ZETA: f64 = 0.39;
 const DELTA: f64 = 3.0;
 
@@ -378,4 +380,87 @@ fn bautin_line_in_q_beta_zeta() {
         assert!((o.point.params[0] - last.params[1]).abs() < 1e-8 * last.params[1]);
         assert!((o.point.params[1] - last.params[2]).abs() < 1e-8 * last.params[2]);
     }
+}
+
+/// The valve's D and E exactly (to rounding), by hyper-dual arithmetic on an independent
+/// transcription of Eqs 11–13 (y3 > 0 on the open-valve branch, so s(y3) = √y3).
+struct JetValve;
+
+fn jet_rhs(y: &[hyperdual::Hd], p: &[f64]) -> Vec<hyperdual::Hd> {
+    use hyperdual::{sc, Hd};
+    let k = y[0].c.len().trailing_zeros() as usize;
+    let (zeta, delta, beta, q) = (p[0], p[1], p[2], p[3]);
+    let f1 = y[1].clone();
+    let f2 = sc(-2.0 * zeta, &y[1]) - y[0].clone() - Hd::constant(k, delta) + y[2].clone();
+    let f3 = sc(beta, &(Hd::constant(k, q) - y[0].clone() * y[2].sqrt()));
+    vec![f1, f2, f3]
+}
+
+impl prv_continuation::HigherDerivatives for JetValve {
+    fn fourth_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+        z: &[f64],
+        out: &mut [f64],
+    ) {
+        hyperdual::derivative_of(|y| jet_rhs(y, p), x, &[u, v, w, z], out)
+    }
+    fn fifth_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+        a: &[f64],
+        b: &[f64],
+        out: &mut [f64],
+    ) {
+        hyperdual::derivative_of(|y| jet_rhs(y, p), x, &[u, v, w, a, b], out)
+    }
+}
+
+#[test]
+fn l2_at_the_bautin_point_against_exact_higher_derivatives() {
+    use prv_continuation::normal_form::{
+        second_lyapunov, FiniteDifferenceHigher, RhsFiniteDifferenceHigher,
+    };
+    let b = &bautin_on_contour(ZETA)[0];
+    let [q, beta] = b.point.params;
+    let p = VesselValve::parameters(ZETA, DELTA, beta, q).unwrap();
+    let x = &b.point.state;
+    // the jets reproduce the analytic third derivative
+    let (u, v, w) = ([0.3, -1.0, 0.8], [1.1, 0.2, -0.5], [-0.7, 0.4, 0.9]);
+    let (mut ca, mut cj) = ([0.0; 3], [0.0; 3]);
+    VALVE.third_derivative(x, &p, &u, &v, &w, &mut ca);
+    hyperdual::derivative_of(|y| jet_rhs(y, &p), x, &[&u, &v, &w], &mut cj);
+    assert!(
+        ca.iter()
+            .zip(&cj)
+            .all(|(a, b)| (a - b).abs() < 1e-13 * a.abs().max(1.0)),
+        "{ca:?} {cj:?}"
+    );
+    let exact = second_lyapunov(&VALVE, &JetValve, x, &p).unwrap().l2;
+    let via_c = second_lyapunov(&VALVE, &FiniteDifferenceHigher(&VALVE), x, &p)
+        .unwrap()
+        .l2;
+    let via_f = second_lyapunov(&VALVE, &RhsFiniteDifferenceHigher(&VALVE), x, &p)
+        .unwrap()
+        .l2;
+    eprintln!(
+        "VALVE l2 exact {exact:e}, via C {via_c:e} ({:e}), via rhs {via_f:e} ({:e})",
+        (via_c - exact) / exact,
+        (via_f - exact) / exact
+    );
+    assert!(
+        (via_c - exact).abs() < 1e-6 * exact.abs(),
+        "{via_c} vs {exact}"
+    );
+    // the Bautin point reported by the Hopf-curve continuation carries the same l2
+    assert!((b.l2().unwrap() - via_c).abs() < 1e-12 * via_c.abs());
+    assert!(exact > 0.0);
 }
