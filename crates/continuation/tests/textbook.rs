@@ -161,6 +161,15 @@ fn second_lyapunov_on_the_bautin_normal_form() {
             "fd: {} vs {l2}",
             fd.l2
         );
+        // every derivative by finite differences: B, C from the trait defaults, D and E from the
+        // right-hand side directly
+        let m = FdOnly(Bautin);
+        let all = second_lyapunov(&m, &RhsFiniteDifferenceHigher(&m), &[0.0, 0.0], &p).unwrap();
+        assert!(
+            (all.l2 - l2).abs() < 1e-5 * l2.abs(),
+            "all fd: {} vs {l2}",
+            all.l2
+        );
     }
 }
 
