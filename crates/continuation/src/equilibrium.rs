@@ -18,7 +18,7 @@
 //! ([`crate::normal_form::hopf_analysis`]).
 
 use crate::error::ContinuationError;
-use crate::linalg::{eigenvalues, Lu};
+use crate::linalg::eigenvalues;
 use crate::normal_form::{hopf_analysis, HopfAnalysis, HopfKind};
 use crate::palc::{
     continue_curve, initial_point, ContinuationLog, ContinuationProblem, ContinuationSettings,
@@ -112,10 +112,7 @@ impl<M: VectorField + ?Sized> ContinuationProblem for EquilibriumProblem<'_, M> 
         let mut bj = vec![0.0; (n + 1) * (n + 1)];
         self.jacobian(u, &mut bj[..n * (n + 1)])?;
         bj[n * (n + 1)..].copy_from_slice(t);
-        out[1] = match Lu::new(&bj, n + 1, "bordered Jacobian") {
-            Ok(lu) => lu.determinant(),
-            Err(_) => 0.0,
-        };
+        out[1] = crate::linalg::determinant(&bj, n + 1);
         let ev = eigenvalues(&self.state_jacobian(u), n)?;
         out[2] = bialternate_test(&ev);
         Ok(())

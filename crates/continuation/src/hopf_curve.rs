@@ -269,7 +269,7 @@ impl<M: VectorField + ?Sized> ContinuationProblem for HopfCurveProblem<'_, M> {
         out[k] = u[3 * n];
         let mut a = vec![0.0; n * n];
         self.model.jacobian(&u[..n], &p, &mut a);
-        out[k + 1] = crate::linalg::Lu::new(&a, n, "A").map_or(0.0, |lu| lu.determinant());
+        out[k + 1] = crate::linalg::determinant(&a, n);
         Ok(())
     }
 }

@@ -132,6 +132,28 @@ fn permutation_is_odd(fwd: &[usize]) -> bool {
     odd
 }
 
+/// The determinant of the real n × n row-major matrix `a` (no singularity check: a test function
+/// must pass through zero).
+pub fn determinant(a: &[f64], n: usize) -> f64 {
+    if n == 0 {
+        return 1.0;
+    }
+    // the product of the LU pivots with the permutation parity (faer's `determinant` returns
+    // NaN for an exactly singular matrix)
+    let lu = mat_from_row_major(a, n, n).partial_piv_lu();
+    let u = lu.U();
+    let d: f64 = (0..n).map(|i| u[(i, i)]).product();
+    // a zero pivot (an exactly singular matrix) poisons the elimination with 0/0
+    if d.is_nan() && a.iter().all(|v| v.is_finite()) {
+        return 0.0;
+    }
+    if permutation_is_odd(lu.P().arrays().0) {
+        -d
+    } else {
+        d
+    }
+}
+
 /// Solves the real n × n system `A x = b` (row-major A) with a checked LU.
 pub fn solve(
     a: &[f64],
@@ -229,6 +251,8 @@ mod tests {
         let x = solve(&a, &[3.0, 5.0], 2, "test").unwrap();
         assert!((x[0] - 0.8).abs() < 1e-15 && (x[1] - 1.4).abs() < 1e-15);
         assert!((Lu::new(&a, 2, "t").unwrap().determinant() - 5.0).abs() < 1e-14);
+        assert!((determinant(&a, 2) - 5.0).abs() < 1e-14);
+        assert_eq!(determinant(&[1.0, 2.0, 2.0, 4.0], 2), 0.0);
         let p = [0.0, 1.0, 1.0, 0.0];
         assert!((Lu::new(&p, 2, "t").unwrap().determinant() + 1.0).abs() < 1e-15);
         let s = [1.0, 2.0, 2.0, 4.0];
