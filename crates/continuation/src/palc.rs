@@ -582,21 +582,47 @@ pub fn continue_curve_observed<P: ContinuationProblem + ?Sized>(
             }
         }
         let mut end_point = pt;
-        if let Some((_, j, bound)) = crossed {
-            let k = comps[j];
-            let (f0, f1) = (prev.u[k] - bound, end_point.u[k] - bound);
-            let (p, _) = locate(
-                problem,
-                &prev,
-                used,
-                f0,
-                f1,
-                "bound",
-                |c| c.u[k] - bound,
-                settings,
-                &mut counters,
-            )?;
-            end_point = p;
+        if let Some((_, mut j, mut bound)) = crossed {
+            // the fractions were linear estimates: if the located point violates another bound,
+            // that one was crossed first along the curve — locate it instead
+            for _ in 0..=comps.len() {
+                let k = comps[j];
+                let f0 = prev.u[k] - bound;
+                let f1 = end_point.u[k] - bound;
+                let (p, _) = locate(
+                    problem,
+                    &prev,
+                    used,
+                    f0,
+                    f1,
+                    "bound",
+                    |c| c.u[k] - bound,
+                    settings,
+                    &mut counters,
+                )?;
+                let violated = comps.iter().zip(&settings.bounds).enumerate().find_map(
+                    |(jj, (&kk, &(lo, hi)))| {
+                        let tol = 1e-12 * (1.0 + p.u[kk].abs());
+                        if p.u[kk] < lo - tol {
+                            Some((jj, lo))
+                        } else if p.u[kk] > hi + tol {
+                            Some((jj, hi))
+                        } else {
+                            None
+                        }
+                    },
+                );
+                match violated {
+                    Some((jj, b)) if (jj, b) != (j, bound) => {
+                        j = jj;
+                        bound = b;
+                    }
+                    _ => {
+                        end_point = p;
+                        break;
+                    }
+                }
+            }
             log.termination = Termination::Bound {
                 parameter: j,
                 value: bound,

@@ -464,3 +464,69 @@ fn l2_at_the_bautin_point_against_exact_higher_derivatives() {
     assert!((b.l2().unwrap() - via_c).abs() < 1e-12 * via_c.abs());
     assert!(exact > 0.0);
 }
+
+#[test]
+fn hopf_curve_in_q_zeta_at_fixed_beta_is_the_zeta_min_graph() {
+    // at β = 12 the Hopf curve in (q, ζ) is ζ = ζ_min(q, 12) (Eq 20); GH where it meets the
+    // Bautin line
+    let (x, p) = hopf_point_in_q(12.0, 4.52);
+    let settings = ContinuationSettings {
+        ds: -0.05,
+        ds_max: 0.5,
+        max_steps: 2000,
+        bounds: vec![(0.5, 40.0), (0.01, 2.0)],
+        ..Default::default()
+    };
+    let curve =
+        prv_continuation::continue_hopf_curve(&VALVE, &x, &p, ["q", "zeta"], &settings).unwrap();
+    assert!(curve.points.len() > 10);
+    for pt in &curve.points {
+        let [q, zeta] = pt.params;
+        assert!(
+            (zeta_min(q, 12.0, DELTA).unwrap() - zeta).abs() < 1e-10,
+            "q = {q}"
+        );
+        assert!(
+            (pt.omega
+                - Linearisation::new(q, 12.0, DELTA)
+                    .unwrap()
+                    .critical_frequency())
+            .abs()
+                < 1e-9
+        );
+    }
+    // it ends on a bound, and inside all bounds
+    assert!(
+        matches!(
+            curve.log.termination,
+            prv_continuation::Termination::Bound { .. }
+        ),
+        "{:?}",
+        curve.log.termination
+    );
+    let [q_end, zeta_end] = curve.points.last().unwrap().params;
+    assert!(
+        q_end >= 0.5 - 1e-12 && zeta_end <= 2.0 + 1e-12,
+        "({q_end}, {zeta_end})"
+    );
+    // the GH point on this curve lies on the Bautin line: l1 = 0 there and it is a GH point of
+    // its own ζ contour in (q, β)
+    let gh: Vec<_> = curve.bautin_points().collect();
+    assert_eq!(gh.len(), 1);
+    let [q_gh, zeta_gh] = gh[0].point.params;
+    let other = bautin_on_contour(zeta_gh);
+    let o = other
+        .iter()
+        .min_by(|a, b| {
+            (a.point.params[0] - q_gh)
+                .abs()
+                .total_cmp(&(b.point.params[0] - q_gh).abs())
+        })
+        .unwrap();
+    assert!(
+        (o.point.params[0] - q_gh).abs() < 1e-7 * q_gh
+            && (o.point.params[1] - 12.0).abs() < 1e-7 * 12.0,
+        "{:?} vs ({q_gh}, 12)",
+        o.point.params
+    );
+}
