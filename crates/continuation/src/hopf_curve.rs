@@ -26,7 +26,8 @@
 
 use crate::error::ContinuationError;
 use crate::normal_form::{
-    first_lyapunov, hopf_eigenvectors, second_lyapunov, FiniteDifferenceHigher, SecondLyapunov,
+    first_lyapunov, hopf_eigenvectors, second_lyapunov, FiniteDifferenceHigher, HigherDerivatives,
+    SecondLyapunov,
 };
 use crate::palc::{
     continue_curve, ContinuationLog, ContinuationProblem, ContinuationSettings, CurvePoint,
@@ -368,8 +369,31 @@ fn curve_point<M: VectorField + ?Sized>(
 /// Continues the Hopf points of `model` in the two parameters `names` from the Hopf point `x` at
 /// `params` (e.g. one located by [`crate::continue_equilibria`]). The initial direction is that
 /// of `sign(settings.ds)` in the first parameter; `settings.bounds` bounds both parameters.
+///
+/// l2 at the Bautin points uses D and E by differences of the model's third derivative
+/// ([`FiniteDifferenceHigher`]); [`continue_hopf_curve_with`] takes them from elsewhere.
 pub fn continue_hopf_curve<M: VectorField + ?Sized>(
     model: &M,
+    x: &[f64],
+    params: &[f64],
+    names: [&str; 2],
+    settings: &ContinuationSettings,
+) -> Result<HopfCurve, ContinuationError> {
+    continue_hopf_curve_with(
+        model,
+        &FiniteDifferenceHigher(model),
+        x,
+        params,
+        names,
+        settings,
+    )
+}
+
+/// [`continue_hopf_curve`] with the fourth and fifth derivatives for l2 from `higher` (e.g. a
+/// model's analytic ones, or [`crate::normal_form::RhsFiniteDifferenceHigher`]).
+pub fn continue_hopf_curve_with<M: VectorField + ?Sized, H: HigherDerivatives + ?Sized>(
+    model: &M,
+    higher: &H,
     x: &[f64],
     params: &[f64],
     names: [&str; 2],
@@ -386,8 +410,7 @@ pub fn continue_hopf_curve<M: VectorField + ?Sized>(
         let sp = match z.test {
             0 => {
                 let p = pr.params_at(&z.point.u);
-                let second =
-                    second_lyapunov(model, &FiniteDifferenceHigher(model), &z.point.u[..n], &p);
+                let second = second_lyapunov(model, higher, &z.point.u[..n], &p);
                 Codim2Point::Bautin(Box::new(BautinPoint { point, second }))
             }
             1 => Codim2Point::BogdanovTakens(point),

@@ -56,8 +56,8 @@ pub use equilibrium::{
 };
 pub use error::ContinuationError;
 pub use hopf_curve::{
-    continue_bautin_curve, continue_hopf_curve, BautinCurve, BautinCurvePoint, BautinPoint,
-    Codim2Point, HopfCurve, HopfCurvePoint,
+    continue_bautin_curve, continue_hopf_curve, continue_hopf_curve_with, BautinCurve,
+    BautinCurvePoint, BautinPoint, Codim2Point, HopfCurve, HopfCurvePoint,
 };
 pub use normal_form::{
     first_lyapunov, hopf_analysis, second_lyapunov, FiniteDifferenceHigher, HigherDerivatives,

@@ -460,8 +460,33 @@ fn l2_at_the_bautin_point_against_exact_higher_derivatives() {
         (via_c - exact).abs() < 1e-6 * exact.abs(),
         "{via_c} vs {exact}"
     );
-    // the Bautin point reported by the Hopf-curve continuation carries the same l2
+    // the Bautin point reported by the Hopf-curve continuation carries the same l2, and with
+    // the exact D and E supplied, the exact one
     assert!((b.l2().unwrap() - via_c).abs() < 1e-12 * via_c.abs());
+    let (lo, _) = prv_model::closed_form::vessel_valve::beta_boundaries(5.0, ZETA, DELTA)
+        .unwrap()
+        .unwrap();
+    let e = equilibrium(5.0, DELTA).unwrap();
+    let p5 = VesselValve::parameters(ZETA, DELTA, lo, 5.0).unwrap();
+    let settings = ContinuationSettings {
+        ds: 0.05,
+        ds_max: 5.0,
+        max_steps: 3000,
+        bounds: vec![(0.5, 600.0), (0.05, 60.0)],
+        ..Default::default()
+    };
+    let curve = prv_continuation::continue_hopf_curve_with(
+        &VALVE,
+        &JetValve,
+        &[e.y1, e.y2, e.y3],
+        &p5,
+        ["q", "beta"],
+        &settings,
+    )
+    .unwrap();
+    let bj = curve.bautin_points().next().unwrap();
+    assert!((bj.point.params[0] - q).abs() < 1e-9 * q);
+    assert!((bj.l2().unwrap() - exact).abs() < 1e-10 * exact.abs());
     assert!(exact > 0.0);
 }
 
