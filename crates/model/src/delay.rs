@@ -31,34 +31,16 @@ pub trait DelayVectorField: Delays {
         let joint: Vec<f64> = x.iter().chain(xd).copied().collect();
         let big = joint.len();
         let mut full = vec![0.0; n * big];
-        crate::finite_difference::jacobian(
-            |y, o| self.rhs(&y[..n], &y[n..], p, o),
-            &joint,
-            &mut full,
-        );
+        crate::finite_difference::jacobian(|y, o| self.rhs(&y[..n], &y[n..], p, o), &joint, &mut full);
         split_blocks(&full, n, n, big / n, out);
     }
 
     /// Second directional derivative of `f` in the joint argument `X = (x, xd)`; `u` and `v` have
     /// length n(1 + m). Default: finite differences.
-    fn second_derivative(
-        &self,
-        x: &[f64],
-        xd: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        out: &mut [f64],
-    ) {
+    fn second_derivative(&self, x: &[f64], xd: &[f64], p: &[f64], u: &[f64], v: &[f64], out: &mut [f64]) {
         let n = self.dim();
         let joint: Vec<f64> = x.iter().chain(xd).copied().collect();
-        crate::finite_difference::second_derivative(
-            |y, o| self.rhs(&y[..n], &y[n..], p, o),
-            &joint,
-            u,
-            v,
-            out,
-        );
+        crate::finite_difference::second_derivative(|y, o| self.rhs(&y[..n], &y[n..], p, o), &joint, u, v, out);
     }
 
     /// Third directional derivative of `f` in the joint argument `X = (x, xd)`.
@@ -76,14 +58,7 @@ pub trait DelayVectorField: Delays {
     ) {
         let n = self.dim();
         let joint: Vec<f64> = x.iter().chain(xd).copied().collect();
-        crate::finite_difference::third_derivative(
-            |y, o| self.rhs(&y[..n], &y[n..], p, o),
-            &joint,
-            u,
-            v,
-            w,
-            out,
-        );
+        crate::finite_difference::third_derivative(|y, o| self.rhs(&y[..n], &y[n..], p, o), &joint, u, v, w, out);
     }
 }
 
@@ -152,11 +127,7 @@ pub trait DelayAlgebraicSystem: Delays {
         let joint: Vec<f64> = w.iter().chain(wd).copied().collect();
         let big = joint.len();
         let mut full = vec![0.0; d * big];
-        crate::finite_difference::jacobian(
-            |y, o| self.joint_residual(&y[..d], &y[d..], p, o),
-            &joint,
-            &mut full,
-        );
+        crate::finite_difference::jacobian(|y, o| self.joint_residual(&y[..d], &y[d..], p, o), &joint, &mut full);
         split_blocks(&full, d, d, big / d, out);
     }
 
@@ -171,24 +142,10 @@ pub trait DelayAlgebraicSystem: Delays {
 
     /// Second directional derivative of `F = (f, g)` in the joint argument `(w, wd)`.
     /// Default: finite differences.
-    fn second_derivative(
-        &self,
-        w: &[f64],
-        wd: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        out: &mut [f64],
-    ) {
+    fn second_derivative(&self, w: &[f64], wd: &[f64], p: &[f64], u: &[f64], v: &[f64], out: &mut [f64]) {
         let d = self.dim_differential() + self.dim_algebraic();
         let joint: Vec<f64> = w.iter().chain(wd).copied().collect();
-        crate::finite_difference::second_derivative(
-            |y, o| self.joint_residual(&y[..d], &y[d..], p, o),
-            &joint,
-            u,
-            v,
-            out,
-        );
+        crate::finite_difference::second_derivative(|y, o| self.joint_residual(&y[..d], &y[d..], p, o), &joint, u, v, out);
     }
 
     /// Third directional derivative of `F = (f, g)` in the joint argument `(w, wd)`.
@@ -206,14 +163,7 @@ pub trait DelayAlgebraicSystem: Delays {
     ) {
         let d = self.dim_differential() + self.dim_algebraic();
         let joint: Vec<f64> = w.iter().chain(wd).copied().collect();
-        crate::finite_difference::third_derivative(
-            |y, o| self.joint_residual(&y[..d], &y[d..], p, o),
-            &joint,
-            u,
-            v,
-            s,
-            out,
-        );
+        crate::finite_difference::third_derivative(|y, o| self.joint_residual(&y[..d], &y[d..], p, o), &joint, u, v, s, out);
     }
 }
 

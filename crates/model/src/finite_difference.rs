@@ -62,12 +62,7 @@ where
     let mut y = vec![0.0; x.len()];
     let mut fy = vec![0.0; m];
     out.iter_mut().for_each(|o| *o = 0.0);
-    for (a, b, sign) in [
-        (1.0, 1.0, 1.0),
-        (1.0, -1.0, -1.0),
-        (-1.0, 1.0, -1.0),
-        (-1.0, -1.0, 1.0),
-    ] {
+    for (a, b, sign) in [(1.0, 1.0, 1.0), (1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, 1.0)] {
         for k in 0..x.len() {
             y[k] = x[k] + h * (a * u[k] / su + b * v[k] / sv);
         }
@@ -81,8 +76,14 @@ where
 }
 
 /// Third directional derivative `C(u, v, w)` of `f` at `x` (eight-point mixed central difference).
-pub fn third_derivative<F>(mut f: F, x: &[f64], u: &[f64], v: &[f64], w: &[f64], out: &mut [f64])
-where
+pub fn third_derivative<F>(
+    mut f: F,
+    x: &[f64],
+    u: &[f64],
+    v: &[f64],
+    w: &[f64],
+    out: &mut [f64],
+) where
     F: FnMut(&[f64], &mut [f64]),
 {
     let m = out.len();
@@ -122,12 +123,7 @@ mod tests {
         let x = [0.7, -1.3];
         let mut j = [0.0; 4];
         jacobian(cubic, &x, &mut j);
-        let exact = [
-            2.0 * x[0] * x[1],
-            x[0] * x[0] + x[1].cos(),
-            3.0 * x[0] * x[0] - 2.0 * x[1],
-            -2.0 * x[0],
-        ];
+        let exact = [2.0 * x[0] * x[1], x[0] * x[0] + x[1].cos(), 3.0 * x[0] * x[0] - 2.0 * x[1], -2.0 * x[0]];
         for (a, b) in j.iter().zip(exact) {
             assert!((a - b).abs() < 1e-9, "{a} vs {b}");
         }
@@ -141,23 +137,15 @@ mod tests {
         let mut b = [0.0; 2];
         second_derivative(cubic, &x, &u, &v, &mut b);
         // f0: H = [[2 x1, 2 x0], [2 x0, -sin x1]]; f1: H = [[6 x0, -2], [-2, 0]]
-        let b0 = 2.0 * x[1] * u[0] * v[0] + 2.0 * x[0] * (u[0] * v[1] + u[1] * v[0])
-            - x[1].sin() * u[1] * v[1];
+        let b0 = 2.0 * x[1] * u[0] * v[0] + 2.0 * x[0] * (u[0] * v[1] + u[1] * v[0]) - x[1].sin() * u[1] * v[1];
         let b1 = 6.0 * x[0] * u[0] * v[0] - 2.0 * (u[0] * v[1] + u[1] * v[0]);
-        assert!(
-            (b[0] - b0).abs() < 1e-6 && (b[1] - b1).abs() < 1e-6,
-            "{b:?} vs {b0} {b1}"
-        );
+        assert!((b[0] - b0).abs() < 1e-6 && (b[1] - b1).abs() < 1e-6, "{b:?} vs {b0} {b1}");
         let w = [0.4, -0.9];
         let mut c = [0.0; 2];
         third_derivative(cubic, &x, &u, &v, &w, &mut c);
         // f0: d3 = 2 (u0 v0 w1 + u0 v1 w0 + u1 v0 w0) - cos x1 u1 v1 w1 ; f1: 6 u0 v0 w0
-        let c0 = 2.0 * (u[0] * v[0] * w[1] + u[0] * v[1] * w[0] + u[1] * v[0] * w[0])
-            - x[1].cos() * u[1] * v[1] * w[1];
+        let c0 = 2.0 * (u[0] * v[0] * w[1] + u[0] * v[1] * w[0] + u[1] * v[0] * w[0]) - x[1].cos() * u[1] * v[1] * w[1];
         let c1 = 6.0 * u[0] * v[0] * w[0];
-        assert!(
-            (c[0] - c0).abs() < 1e-5 && (c[1] - c1).abs() < 1e-5,
-            "{c:?} vs {c0} {c1}"
-        );
+        assert!((c[0] - c0).abs() < 1e-5 && (c[1] - c1).abs() < 1e-5, "{c:?} vs {c0} {c1}");
     }
 }

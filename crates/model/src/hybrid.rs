@@ -59,15 +59,7 @@ pub trait Hybrid: Parameterised + Send + Sync {
 
     /// Jacobian of the reset map (row-major, d × d) at the pre-event state, for saltation
     /// matrices. Default: central differences of [`Hybrid::reset`] (valid where the reset is smooth).
-    fn reset_jacobian(
-        &self,
-        mode: usize,
-        event: usize,
-        x: &[f64],
-        xd: &[f64],
-        p: &[f64],
-        jac: &mut [f64],
-    ) {
+    fn reset_jacobian(&self, mode: usize, event: usize, x: &[f64], xd: &[f64], p: &[f64], jac: &mut [f64]) {
         crate::finite_difference::jacobian(
             |y, o| {
                 o.copy_from_slice(y);
@@ -83,14 +75,7 @@ pub trait Hybrid: Parameterised + Send + Sync {
     /// The engine calls this at the accumulation point; the model projects `x` onto the state
     /// reached in the limit and returns the mode it enters, or `None` when the event cannot
     /// accumulate. Default: `None`.
-    fn accumulation(
-        &self,
-        mode: usize,
-        event: usize,
-        x: &mut [f64],
-        xd: &[f64],
-        p: &[f64],
-    ) -> Option<usize> {
+    fn accumulation(&self, mode: usize, event: usize, x: &mut [f64], xd: &[f64], p: &[f64]) -> Option<usize> {
         let _ = (mode, event, x, xd, p);
         None
     }

@@ -26,9 +26,7 @@ pub mod valve;
 
 pub use delay::{DelayAlgebraicSystem, DelayVectorField, Delays};
 pub use error::ModelError;
-pub use hybrid::{
-    Crossing, EventSpec, Hybrid, HybridDelayAlgebraic, HybridDelayVectorField, HybridVectorField,
-};
+pub use hybrid::{Crossing, EventSpec, Hybrid, HybridDelayAlgebraic, HybridDelayVectorField, HybridVectorField};
 pub use physical::{Dimensionless, PhysicalValve, PipeGeometry, ReferenceScales, SetPoint};
 pub use system::{Parameterised, VectorField};
 pub use valve::{SeatContact, VesselValve, VesselValvePipe, VesselValvePipeStiff};

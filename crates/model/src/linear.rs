@@ -6,11 +6,8 @@
 pub fn solve_dense(a: &mut [f64], b: &mut [f64], n: usize) -> Option<()> {
     let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     for col in 0..n {
-        let piv =
-            (col..n).max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs()))?;
-        if a[piv * n + col].abs() <= f64::EPSILON * scale * n as f64
-            || !a[piv * n + col].is_finite()
-        {
+        let piv = (col..n).max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs()))?;
+        if a[piv * n + col].abs() <= f64::EPSILON * scale * n as f64 || !a[piv * n + col].is_finite() {
             return None;
         }
         if piv != col {

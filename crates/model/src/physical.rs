@@ -167,8 +167,7 @@ impl ReferenceScales {
 impl PhysicalValve {
     /// Parses a valve from TOML text and validates it.
     pub fn from_toml_str(text: &str) -> Result<Self, ModelError> {
-        let file: ValveFile =
-            toml::from_str(text).map_err(|e| ModelError::Config(one_line_toml_error(text, &e)))?;
+        let file: ValveFile = toml::from_str(text).map_err(|e| ModelError::Config(one_line_toml_error(text, &e)))?;
         let set_point = match (file.set_pressure, file.precompression) {
             (Some(p), None) => SetPoint::SetPressure(p),
             (None, Some(z)) => SetPoint::Precompression(z),
@@ -179,8 +178,7 @@ impl PhysicalValve {
             }
             (None, None) => {
                 return Err(ModelError::Config(
-                    "missing the set point: give `set_pressure` [Pa] or `precompression` [m]"
-                        .into(),
+                    "missing the set point: give `set_pressure` [Pa] or `precompression` [m]".into(),
                 ))
             }
         };
@@ -324,15 +322,10 @@ impl PhysicalValve {
         Ok(Dimensionless {
             zeta: self.damping / (2.0 * self.mass * sc.omega_n),
             delta,
-            beta: self.bulk_modulus * sc.q_ref
-                / (self.vessel_volume * sc.omega_n * self.ambient_pressure),
+            beta: self.bulk_modulus * sc.q_ref / (self.vessel_volume * sc.omega_n * self.ambient_pressure),
             q: self.inlet_flow / sc.q_ref,
-            tau: self
-                .pipe
-                .map(|p| 2.0 * p.length * sc.omega_n / p.sound_speed),
-            phi: self.pipe.map(|p| {
-                self.density * p.sound_speed * sc.q_ref / (p.area * self.ambient_pressure)
-            }),
+            tau: self.pipe.map(|p| 2.0 * p.length * sc.omega_n / p.sound_speed),
+            phi: self.pipe.map(|p| self.density * p.sound_speed * sc.q_ref / (p.area * self.ambient_pressure)),
         })
     }
 
@@ -364,16 +357,14 @@ impl PhysicalValve {
             (None, None, None) => None,
             _ => {
                 return Err(ModelError::Config(
-                    "τ and φ need a valve with a pipe (its sound speed), and a pipe needs both"
-                        .into(),
+                    "τ and φ need a valve with a pipe (its sound speed), and a pipe needs both".into(),
                 ))
             }
         };
         let out = PhysicalValve {
             damping: 2.0 * self.mass * sc.omega_n * d.zeta,
             set_point,
-            vessel_volume: self.bulk_modulus * sc.q_ref
-                / (d.beta * sc.omega_n * self.ambient_pressure),
+            vessel_volume: self.bulk_modulus * sc.q_ref / (d.beta * sc.omega_n * self.ambient_pressure),
             inlet_flow: d.q * sc.q_ref,
             pipe,
             ..*self
@@ -415,10 +406,7 @@ fn one_line_toml_error(text: &str, e: &toml::de::Error) -> String {
         Some(span) => {
             let before = &text[..span.start.min(text.len())];
             let line = before.matches('\n').count() + 1;
-            let col = before
-                .rfind('\n')
-                .map_or(before.len(), |i| before.len() - i - 1)
-                + 1;
+            let col = before.rfind('\n').map_or(before.len(), |i| before.len() - i - 1) + 1;
             format!("line {line}, column {col}: {msg}")
         }
         None => msg,
@@ -444,18 +432,11 @@ mod tests {
     fn errors_name_the_field() {
         let mut v = PhysicalValve::example();
         v.mass = -1.0;
-        assert!(
-            matches!(v.validate(), Err(ModelError::InvalidParameter { ref name, .. }) if name == "mass")
-        );
-        let text = PhysicalValve::example()
-            .to_toml_string()
-            .replace("vessel_volume = 0.1", "vessel_volume = 0.0");
+        assert!(matches!(v.validate(), Err(ModelError::InvalidParameter { ref name, .. }) if name == "mass"));
+        let text = PhysicalValve::example().to_toml_string().replace("vessel_volume = 0.1", "vessel_volume = 0.0");
         let e = PhysicalValve::from_toml_str(&text).unwrap_err();
         assert!(e.to_string().contains("vessel_volume"), "{e}");
         let e = PhysicalValve::from_toml_str("mass = [").unwrap_err();
-        assert!(
-            !e.to_string().contains('\n') && e.to_string().contains("line 1"),
-            "{e}"
-        );
+        assert!(!e.to_string().contains('\n') && e.to_string().contains("line 1"), "{e}");
     }
 }

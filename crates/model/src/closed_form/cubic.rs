@@ -49,11 +49,7 @@ pub fn real_root(a: [f64; 3]) -> f64 {
             hi = x;
         }
         let newton = x - p / dp;
-        let next = if dp != 0.0 && newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
+        let next = if dp != 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
         if (next - x).abs() <= 2.0 * f64::EPSILON * next.abs().max(f64::MIN_POSITIVE) {
             return next;
         }
@@ -80,10 +76,7 @@ pub fn roots(a: [f64; 3]) -> [Complex64; 3] {
         (Complex64::new(u, 0.0), Complex64::new(v, 0.0))
     } else {
         let im = 0.5 * (-disc).sqrt();
-        (
-            Complex64::new(-0.5 * c1, im),
-            Complex64::new(-0.5 * c1, -im),
-        )
+        (Complex64::new(-0.5 * c1, im), Complex64::new(-0.5 * c1, -im))
     };
     let mut out = [Complex64::new(r, 0.0), polish(a, z1), polish(a, z2)];
     if disc < 0.0 {
@@ -102,10 +95,7 @@ mod tests {
         // (λ + 2)(λ² + 2λ + 5): roots −2, −1 ± 2i
         let r = roots([4.0, 9.0, 10.0]);
         assert!((r[0].re + 2.0).abs() < 1e-14);
-        assert!(
-            (r[1] - Complex64::new(-1.0, 2.0)).norm() < 1e-14
-                || (r[1] - Complex64::new(-1.0, -2.0)).norm() < 1e-14
-        );
+        assert!((r[1] - Complex64::new(-1.0, 2.0)).norm() < 1e-14 || (r[1] - Complex64::new(-1.0, -2.0)).norm() < 1e-14);
         // (λ − 1)(λ − 2)(λ − 3) = λ³ − 6λ² + 11λ − 6
         let mut r = roots([-6.0, 11.0, -6.0]).map(|z| z.re);
         r.sort_by(f64::total_cmp);

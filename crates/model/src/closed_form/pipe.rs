@@ -82,12 +82,7 @@ impl PipeLinearisation {
 
     /// The two parts of `Δ(λ) = A(λ) + βB(λ)`; `stiffness = None` for the DDAE, `Some(S)` for
     /// the artificial-stiffness DDE.
-    pub fn characteristic_parts(
-        &self,
-        lambda: Complex64,
-        tau: f64,
-        stiffness: Option<f64>,
-    ) -> (Complex64, Complex64) {
+    pub fn characteristic_parts(&self, lambda: Complex64, tau: f64, stiffness: Option<f64>) -> (Complex64, Complex64) {
         let (phi, s, c, zeta) = (self.phi, self.s, self.c, self.zeta);
         let e = (-lambda * tau).exp();
         let mut d = (1.0 + phi * c) + (1.0 - phi * c) * e;
@@ -102,13 +97,7 @@ impl PipeLinearisation {
 
     /// The characteristic function Δ(λ) of the linearised DDAE (Eqs 34–37), or of the
     /// artificial-stiffness DDE (Eqs 40–43) when `stiffness` is given (see the module docs).
-    pub fn characteristic_function(
-        &self,
-        lambda: Complex64,
-        beta: f64,
-        tau: f64,
-        stiffness: Option<f64>,
-    ) -> Complex64 {
+    pub fn characteristic_function(&self, lambda: Complex64, beta: f64, tau: f64, stiffness: Option<f64>) -> Complex64 {
         let (a, b) = self.characteristic_parts(lambda, tau, stiffness);
         a + beta * b
     }
@@ -142,9 +131,7 @@ impl PipeLinearisation {
         let (phi, s, c, zeta) = (self.phi, self.s, self.c, self.zeta);
         let (sn, cs) = (omega * tau).sin_cos();
         let w2m1 = omega * omega - 1.0;
-        let num = (1.0 - phi * c) * (w2m1 * sn + 2.0 * zeta * omega * (cs - 1.0))
-            + 4.0 * zeta * omega
-            + phi * s * sn;
+        let num = (1.0 - phi * c) * (w2m1 * sn + 2.0 * zeta * omega * (cs - 1.0)) + 4.0 * zeta * omega + phi * s * sn;
         let den = c * (-w2m1 * (cs + 1.0) + 2.0 * zeta * omega * sn) + s * (1.0 + cs);
         let beta = omega * num / den;
         if !beta.is_finite() || den.abs() <= 1e-300 {
@@ -182,10 +169,7 @@ mod tests {
                     let tau = 0.05 * k as f64;
                     let (a, b) = lin.characteristic_parts(Complex64::new(0.0, w), tau, None);
                     let ratio = -a / b;
-                    assert!(
-                        ratio.im.abs() < 1e-10 * ratio.norm().max(1.0),
-                        "q={q} tau={tau} {ratio}"
-                    );
+                    assert!(ratio.im.abs() < 1e-10 * ratio.norm().max(1.0), "q={q} tau={tau} {ratio}");
                 }
             }
         }

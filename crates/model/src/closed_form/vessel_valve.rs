@@ -99,11 +99,7 @@ impl Linearisation {
 
     /// The coefficients `[a₂, a₁, a₀]` of the monic characteristic polynomial of Eq 18.
     pub fn characteristic_polynomial(&self, zeta: f64) -> [f64; 3] {
-        [
-            2.0 * zeta + self.b,
-            2.0 * zeta * self.b + 1.0,
-            self.b + self.beta * self.s,
-        ]
+        [2.0 * zeta + self.b, 2.0 * zeta * self.b + 1.0, self.b + self.beta * self.s]
     }
 
     /// The second Hurwitz determinant `H₂ = a₂a₁ − a₀` of Eq 19.
@@ -149,12 +145,7 @@ pub struct LinearStability {
 }
 
 /// Linear stability of the vessel–valve equilibrium at (q, β, ζ, δ): Eqs 15–20.
-pub fn linear_stability(
-    q: f64,
-    beta: f64,
-    zeta: f64,
-    delta: f64,
-) -> Result<LinearStability, ModelError> {
+pub fn linear_stability(q: f64, beta: f64, zeta: f64, delta: f64) -> Result<LinearStability, ModelError> {
     require_non_negative("zeta", zeta)?;
     let lin = Linearisation::new(q, beta, delta)?;
     let h2 = lin.hurwitz_h2(zeta);
@@ -224,8 +215,7 @@ mod tests {
             let lin = Linearisation::new(q, beta, 3.0).unwrap();
             let (y1, y3) = (lin.equilibrium.y1, lin.equilibrium.y3);
             let t = 2.0 + beta * beta * y1 * y1 / (2.0 * y3);
-            let printed =
-                y3.sqrt() / (4.0 * beta * y1) * (-t + (t * t + 8.0 * beta * beta * y1).sqrt());
+            let printed = y3.sqrt() / (4.0 * beta * y1) * (-t + (t * t + 8.0 * beta * beta * y1).sqrt());
             assert!((printed - lin.zeta_min()).abs() < 1e-12 * printed);
             assert!(lin.hurwitz_h2(lin.zeta_min()).abs() < 1e-12);
         }
@@ -248,9 +238,7 @@ mod tests {
 
     #[test]
     fn invalid_input_is_a_typed_error() {
-        assert!(
-            matches!(equilibrium(-1.0, 3.0), Err(ModelError::InvalidParameter { ref name, .. }) if name == "q")
-        );
+        assert!(matches!(equilibrium(-1.0, 3.0), Err(ModelError::InvalidParameter { ref name, .. }) if name == "q"));
         assert!(equilibrium(f64::NAN, 3.0).is_err());
         assert!(linear_stability(1.0, 1.0, -0.1, 3.0).is_err());
         assert!(zeta_min(1.0, 0.0, 3.0).is_err());

@@ -63,11 +63,7 @@ pub fn pipe_valve_flow(a: f64, w: f64) -> f64 {
         a * r
     } else {
         let root = (a * a - 4.0 * w).sqrt();
-        let r = if a >= 0.0 {
-            -2.0 * w / (a + root)
-        } else {
-            0.5 * (root - a)
-        };
+        let r = if a >= 0.0 { -2.0 * w / (a + root) } else { 0.5 * (root - a) };
         -a * r
     }
 }
@@ -115,22 +111,12 @@ mod tests {
                 assert!(g.is_finite());
                 if a >= 0.0 {
                     let reference = bisect(a, w);
-                    assert!(
-                        (g - reference).abs() <= 1e-13 * (1.0 + reference.abs()),
-                        "a={a} w={w} g={g} ref={reference}"
-                    );
+                    assert!((g - reference).abs() <= 1e-13 * (1.0 + reference.abs()), "a={a} w={w} g={g} ref={reference}");
                 } else {
                     // the quadratic for r = √|w − g| holds (backward-stable check)
                     let r = (w - g).abs().sqrt();
-                    let quad = if w >= 0.0 {
-                        r * r + a * r - w
-                    } else {
-                        r * r + a * r + w
-                    };
-                    assert!(
-                        quad.abs() <= 1e-13 * (1.0 + w.abs() + (a * r).abs()),
-                        "a={a} w={w} g={g} q={quad}"
-                    );
+                    let quad = if w >= 0.0 { r * r + a * r - w } else { r * r + a * r + w };
+                    assert!(quad.abs() <= 1e-13 * (1.0 + w.abs() + (a * r).abs()), "a={a} w={w} g={g} q={quad}");
                 }
             }
         }

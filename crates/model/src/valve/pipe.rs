@@ -24,14 +24,7 @@ mod idx {
 }
 
 /// Validates `[ζ, δ, β, q, τ, φ]`.
-fn validate_pipe(
-    zeta: f64,
-    delta: f64,
-    beta: f64,
-    q: f64,
-    tau: f64,
-    phi: f64,
-) -> Result<(), ModelError> {
+fn validate_pipe(zeta: f64, delta: f64, beta: f64, q: f64, tau: f64, phi: f64) -> Result<(), ModelError> {
     require_non_negative("zeta", zeta)?;
     require_positive("delta", delta)?;
     require_positive("beta", beta)?;
@@ -78,14 +71,7 @@ pub struct VesselValvePipe {
 
 impl VesselValvePipe {
     /// A validated parameter vector `[ζ, δ, β, q, τ, φ]`.
-    pub fn parameters(
-        zeta: f64,
-        delta: f64,
-        beta: f64,
-        q: f64,
-        tau: f64,
-        phi: f64,
-    ) -> Result<[f64; 6], ModelError> {
+    pub fn parameters(zeta: f64, delta: f64, beta: f64, q: f64, tau: f64, phi: f64) -> Result<[f64; 6], ModelError> {
         validate_pipe(zeta, delta, beta, q, tau, phi)?;
         Ok([zeta, delta, beta, q, tau, phi])
     }
@@ -159,11 +145,7 @@ impl Hybrid for VesselValvePipe {
         &MODE_NAMES
     }
     fn initial_mode(&self, x: &[f64], xd: &[f64], p: &[f64]) -> usize {
-        SeatContact::mode_of(
-            x,
-            opening_force(x, x[3], xd[3], p),
-            p[idx::BETA] * p[idx::Q],
-        )
+        SeatContact::mode_of(x, opening_force(x, x[3], xd[3], p), p[idx::BETA] * p[idx::Q])
     }
     fn events(&self, mode: usize) -> &[EventSpec] {
         if mode == SEATED {
@@ -187,14 +169,7 @@ impl Hybrid for VesselValvePipe {
             self.seat.impact(x, force)
         }
     }
-    fn accumulation(
-        &self,
-        mode: usize,
-        _event: usize,
-        x: &mut [f64],
-        xd: &[f64],
-        p: &[f64],
-    ) -> Option<usize> {
+    fn accumulation(&self, mode: usize, _event: usize, x: &mut [f64], xd: &[f64], p: &[f64]) -> Option<usize> {
         (mode == FREE).then(|| {
             let force = opening_force(x, x[3], xd[3], p);
             SeatContact::accumulate(x, force)
@@ -304,11 +279,7 @@ impl Hybrid for VesselValvePipeStiff {
         &MODE_NAMES
     }
     fn initial_mode(&self, x: &[f64], xd: &[f64], p: &[f64]) -> usize {
-        SeatContact::mode_of(
-            x,
-            opening_force(x, x[3], xd[3], p),
-            p[idx::BETA] * p[idx::Q],
-        )
+        SeatContact::mode_of(x, opening_force(x, x[3], xd[3], p), p[idx::BETA] * p[idx::Q])
     }
     fn events(&self, mode: usize) -> &[EventSpec] {
         if mode == SEATED {
@@ -332,14 +303,7 @@ impl Hybrid for VesselValvePipeStiff {
             self.seat.impact(x, force)
         }
     }
-    fn accumulation(
-        &self,
-        mode: usize,
-        _event: usize,
-        x: &mut [f64],
-        xd: &[f64],
-        p: &[f64],
-    ) -> Option<usize> {
+    fn accumulation(&self, mode: usize, _event: usize, x: &mut [f64], xd: &[f64], p: &[f64]) -> Option<usize> {
         (mode == FREE).then(|| {
             let force = opening_force(x, x[3], xd[3], p);
             SeatContact::accumulate(x, force)
@@ -393,11 +357,7 @@ mod tests {
         m.delay_jacobians(&w, &wd, &P, &mut a);
         let joint: Vec<f64> = w.iter().chain(&wd).copied().collect();
         let mut full = vec![0.0; 32];
-        crate::finite_difference::jacobian(
-            |y, o| m.joint_residual(&y[..4], &y[4..], &P, o),
-            &joint,
-            &mut full,
-        );
+        crate::finite_difference::jacobian(|y, o| m.joint_residual(&y[..4], &y[4..], &P, o), &joint, &mut full);
         crate::delay::split_blocks(&full, 4, 4, 2, &mut b);
         for (x, y) in a.iter().zip(b) {
             assert!((x - y).abs() < 1e-6 * x.abs().max(1.0), "{a:?}\n{b:?}");
@@ -405,11 +365,7 @@ mod tests {
         let s = VesselValvePipeStiff::default();
         let ps = [P[0], P[1], P[2], P[3], P[4], P[5], 100.0];
         s.delay_jacobians(&w, &wd, &ps, &mut a);
-        crate::finite_difference::jacobian(
-            |y, o| s.rhs(&y[..4], &y[4..], &ps, o),
-            &joint,
-            &mut full,
-        );
+        crate::finite_difference::jacobian(|y, o| s.rhs(&y[..4], &y[4..], &ps, o), &joint, &mut full);
         crate::delay::split_blocks(&full, 4, 4, 2, &mut b);
         for (x, y) in a.iter().zip(b) {
             assert!((x - y).abs() < 1e-6 * x.abs().max(1.0));
@@ -424,10 +380,7 @@ mod tests {
                 let mut w = [y1, 0.0, 4.0, 0.0];
                 let wd = [0.0, 0.0, 0.0, fd];
                 let r = m.solve_algebraic(&mut w, &wd, &P);
-                assert!(
-                    w[3].is_finite() && r <= 1e-12 * (1.0 + w[3].abs() + fd.abs()),
-                    "fd={fd} y1={y1} r={r}"
-                );
+                assert!(w[3].is_finite() && r <= 1e-12 * (1.0 + w[3].abs() + fd.abs()), "fd={fd} y1={y1} r={r}");
             }
         }
         // seated: no valve flow, f(T) = −f(T − τ)

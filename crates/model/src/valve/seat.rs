@@ -93,10 +93,7 @@ impl SeatContact {
     /// The mode of a state: seated when the disc is on the seat, not moving away and not pushed
     /// open.
     pub(crate) fn mode_of(x: &[f64], opening_force: f64, force_rate: f64) -> usize {
-        if x[0] <= 0.0
-            && x[1] <= 0.0
-            && (opening_force < 0.0 || (opening_force == 0.0 && force_rate <= 0.0))
-        {
+        if x[0] <= 0.0 && x[1] <= 0.0 && (opening_force < 0.0 || (opening_force == 0.0 && force_rate <= 0.0)) {
             super::SEATED
         } else {
             super::FREE

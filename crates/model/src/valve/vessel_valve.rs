@@ -117,26 +117,15 @@ impl VectorField for VesselValve {
         let beta = p[2];
         out[0] = 0.0;
         out[1] = 0.0;
-        out[2] = -beta
-            * (signed_sqrt_d1(x[2]) * (u[0] * v[2] + u[2] * v[0])
-                + x[0] * signed_sqrt_d2(x[2]) * u[2] * v[2]);
+        out[2] = -beta * (signed_sqrt_d1(x[2]) * (u[0] * v[2] + u[2] * v[0]) + x[0] * signed_sqrt_d2(x[2]) * u[2] * v[2]);
     }
 
-    fn third_derivative(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        out: &mut [f64],
-    ) {
+    fn third_derivative(&self, x: &[f64], p: &[f64], u: &[f64], v: &[f64], w: &[f64], out: &mut [f64]) {
         let beta = p[2];
         out[0] = 0.0;
         out[1] = 0.0;
         out[2] = -beta
-            * (signed_sqrt_d2(x[2])
-                * (u[0] * v[2] * w[2] + u[2] * v[0] * w[2] + u[2] * v[2] * w[0])
+            * (signed_sqrt_d2(x[2]) * (u[0] * v[2] * w[2] + u[2] * v[0] * w[2] + u[2] * v[2] * w[0])
                 + x[0] * signed_sqrt_d3(x[2]) * u[2] * v[2] * w[2]);
     }
 }
@@ -174,15 +163,7 @@ impl Hybrid for VesselValve {
         }
     }
 
-    fn reset_jacobian(
-        &self,
-        mode: usize,
-        _event: usize,
-        _x: &[f64],
-        _xd: &[f64],
-        _p: &[f64],
-        jac: &mut [f64],
-    ) {
+    fn reset_jacobian(&self, mode: usize, _event: usize, _x: &[f64], _xd: &[f64], _p: &[f64], jac: &mut [f64]) {
         jac[..9].copy_from_slice(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
         if mode == FREE {
             jac[0] = 0.0;
@@ -190,14 +171,7 @@ impl Hybrid for VesselValve {
         }
     }
 
-    fn accumulation(
-        &self,
-        mode: usize,
-        _event: usize,
-        x: &mut [f64],
-        _xd: &[f64],
-        p: &[f64],
-    ) -> Option<usize> {
+    fn accumulation(&self, mode: usize, _event: usize, x: &mut [f64], _xd: &[f64], p: &[f64]) -> Option<usize> {
         (mode == FREE).then(|| SeatContact::accumulate(x, x[2] - p[1]))
     }
 }
@@ -274,10 +248,7 @@ mod tests {
         assert_eq!(m.event_value(SEATED, 0, &[0.0, 0.0, 3.0], &[], &p), 0.0);
         assert_eq!(m.reset(SEATED, 0, &mut y, &[], &p), FREE);
         // emergency opening starts in free flight (pressure at the set point and rising)
-        assert_eq!(
-            m.initial_mode(&VesselValve::emergency_opening(3.0), &[], &p),
-            FREE
-        );
+        assert_eq!(m.initial_mode(&VesselValve::emergency_opening(3.0), &[], &p), FREE);
         assert_eq!(m.initial_mode(&[0.0, 0.0, 1.0], &[], &p), SEATED);
     }
 
