@@ -1,5 +1,6 @@
 //! The typed errors of `prv-analysis`.
 
+use prv_integrate::IntegrateError;
 use prv_model::ModelError;
 use thiserror::Error;
 
@@ -16,6 +17,34 @@ pub enum AnalysisError {
         /// The option naming the range (e.g. `--q`).
         name: String,
         /// What is wrong.
+        reason: String,
+    },
+    /// An analysis option is out of its domain.
+    #[error("invalid option `{name}` = {value}: {requirement}")]
+    InvalidOption {
+        /// The option.
+        name: String,
+        /// Its value.
+        value: f64,
+        /// What it must satisfy.
+        requirement: String,
+    },
+    /// A simulation failed at a parameter point.
+    #[error("simulation at q = {q}, β = {beta} failed: {source}")]
+    Integrate {
+        /// Flow rate of the point.
+        q: f64,
+        /// Stiffness of the point.
+        beta: f64,
+        /// The integrator's error.
+        source: IntegrateError,
+    },
+    /// A root of a closed form could not be bracketed or located.
+    #[error("{what}: {reason}")]
+    NoRoot {
+        /// The quantity sought.
+        what: String,
+        /// Why it was not found.
         reason: String,
     },
 }

@@ -1,13 +1,33 @@
 //! # prv-analysis
 //!
-//! Valve answers composed from the model's closed forms and (as they land) the integrators and
-//! continuation engines: the stability charts and minimal-damping maps of the paper's Figs 2–3,
-//! and later the bifurcation diagrams, emergency-opening maps and safety verdicts.
+//! Valve answers composed from the model's closed forms, the integrators and (as they land) the
+//! continuation engines:
+//!
+//! * [`charts`] — the stability charts and minimal-damping maps of the paper's Figs 2–3;
+//! * [`steady`] — steady states by long simulation with impacts, and their classification;
+//! * [`sweep`] — brute-force bifurcation diagrams in q (Section 4.3, Figs 5–6);
+//! * [`hopf`] — closed-form Hopf points in q, and the input shapes for continuation results;
+//! * [`safety`] — emergency-opening maps over (q, β) (Section 4.3, last paragraphs);
+//! * [`verdict`] — the safe / unsafe verdict with SI margins.
+//!
+//! Long computations report to a [`Progress`]; nothing here prints.
 
 pub mod axis;
 pub mod charts;
 pub mod error;
+pub mod hopf;
+pub mod progress;
+pub mod safety;
+pub mod steady;
+pub mod sweep;
+pub mod verdict;
 
 pub use axis::Axis;
 pub use charts::{stability_boundary, stability_map, zeta_min_map, BoundaryPoint, Map2D};
 pub use error::AnalysisError;
+pub use hopf::{hopf_points_in_q, CycleBranch, CyclePoint, HopfPoint, HopfPrediction};
+pub use progress::{NoProgress, Progress};
+pub use safety::{emergency_map, EmergencyMap, MapOptions, MapPoint};
+pub use steady::{steady_state, RunStats, SteadyClass, SteadyOptions, SteadyState, Trend};
+pub use sweep::{sweep, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint};
+pub use verdict::{si_margins, verdict, Reason, SiMargins, Verdict, VerdictOptions};

@@ -1,0 +1,42 @@
+use prv_analysis::*;
+use std::time::Instant;
+fn main() {
+    let args: Vec<f64> = std::env::args()
+        .skip(1)
+        .map(|s| s.parse().unwrap())
+        .collect();
+    let (beta, qmin, qmax) = (args[0], args[1], args[2]);
+    let o = SweepOptions {
+        q_min: qmin,
+        q_max: qmax,
+        ..Default::default()
+    };
+    let t = Instant::now();
+    let s = sweep(0.39, beta, 3.0, &o, &NoProgress).unwrap();
+    eprintln!("time {:?}", t.elapsed());
+    println!("hopf {:?}", s.hopf);
+    for (u, d) in s.up.iter().zip(&s.down) {
+        let f = |p: &SweepPoint| match &p.steady {
+            Some(x) => format!(
+                "{:>11} {} {:.4} {:.4} imp{:>3} st{:>6} {:?}",
+                x.class.name(),
+                x.settled as u8,
+                x.y1_min,
+                x.y1_max,
+                x.impacts,
+                x.stats.steps,
+                x.trend
+            ),
+            None => format!("ERR {:?}", p.error),
+        };
+        println!("{:.2} | {} | {}", u.q, f(u), f(d));
+    }
+    println!(
+        "bistable {:?}",
+        s.bistable
+            .iter()
+            .map(|b| (b.q_min, b.q_max))
+            .collect::<Vec<_>>()
+    );
+    println!("grazing {:?} {:?}", s.grazing_up, s.grazing_down);
+}

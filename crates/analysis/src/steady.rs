@@ -1,0 +1,819 @@
+//! Steady states of the vessel–valve model with impacts (Eqs 11–13, 22–24) by long simulation,
+//! and their classification.
+//!
+//! # The transient rule
+//!
+//! A run of length [`SteadyOptions::t_run`] (the paper's ΔT = 1000) is split: the first
+//! [`SteadyOptions::discard_fraction`] (default one half) is the transient and is discarded; the
+//! rest is the *analysis window*. In the window the observer records, without storing the
+//! trajectory,
+//!
+//! * the **Poincaré returns**: the states at the local maxima of the lift in free flight (the
+//!   section `y2 = 0`, `y2` falling), located on the dense output to 1e-12 in time;
+//! * the local minima of the lift: free-flight minima (`y2 = 0`, rising) and every impact
+//!   (`y1 = 0`) or seating (accumulation point of an impact sequence);
+//! * the impacts (time and velocity) and the largest distance from the closed-form
+//!   equilibrium (Eq 15).
+//!
+//! # The classification rule
+//!
+//! Let `x*` be the equilibrium, `P_k` the returns in the window and
+//! `tol = period_atol + period_rtol · max_k |P_k − x*|`.
+//!
+//! 1. **At rest**: no impact and the state stays within [`SteadyOptions::rest_tol`] of `x*` in the
+//!    whole window → [`SteadyClass::Equilibrium`] (settled).
+//! 2. **Periodic**: the smallest `p ≤ max_period` with `|P_k − P_{k−p}| ≤ tol` for the last `2p`
+//!    returns *and* no drift over the window (the first return of the same phase in the window
+//!    also matches the last one within `tol`) → [`SteadyClass::Chatter`] when an impact (or a
+//!    seating) happens in the last period, else [`SteadyClass::Oscillation`]; `p` is the number
+//!    of returns per period.
+//! 3. **Decaying**: the distances `r_k = |P_k − x*|` are monotone, `ln r_k` is linear in time
+//!    (least-squares residual below [`SteadyOptions::trend_residual`]) with slope σ < 0, and the
+//!    increments `|r_{k+1} − r_k|` decay at the same rate (within 20 %), so `r_k → 0` and not to
+//!    the radius of a cycle; no impact in the window → a slowly decaying transient towards the
+//!    equilibrium: [`SteadyClass::Equilibrium`], not settled, with the decay rate σ (near a Hopf
+//!    point, the real part of the critical eigenvalues). Its lift is reported as `y1*`, the limit
+//!    of the decay.
+//! 4. **Drifting**: the same fit with σ > 0, or a periodic pattern that still drifts → the
+//!    transient is not over: the run is extended by `t_run` (the whole new run is the window) up
+//!    to [`SteadyOptions::max_extensions`] times; if it still drifts the result is classified by
+//!    the impacts (chatter / oscillation) and marked not settled.
+//! 5. Otherwise (no period of at most `max_period` returns) → [`SteadyClass::Irregular`].
+//!
+//! A slowly decaying transient (near a Hopf point the decay rate tends to zero) is therefore
+//! never mistaken for an attractor: its returns drift, and it is recognised by the geometric
+//! decay of rule 3 (tested against the closed-form eigenvalues).
+
+use crate::error::AnalysisError;
+use prv_integrate::{
+    solve_hybrid, Control, EventKind, EventOptions, EventRecord, Method, Observer, SolverOptions,
+    StepView, Storage,
+};
+use prv_model::closed_form::vessel_valve::equilibrium;
+use prv_model::{Hybrid, VesselValve};
+use serde::Serialize;
+
+/// The class of a steady state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
+#[serde(rename_all = "snake_case")]
+pub enum SteadyClass {
+    /// The open-valve equilibrium (reached, or approached by a decaying transient).
+    Equilibrium,
+    /// A periodic oscillation without impacts.
+    Oscillation,
+    /// A periodic motion with impacts on the seat (chatter).
+    Chatter,
+    /// No period found within the run (e.g. chaotic chatter after a period-doubling cascade).
+    Irregular,
+}
+
+impl SteadyClass {
+    /// The name used in JSON and CSV.
+    pub fn name(self) -> &'static str {
+        match self {
+            SteadyClass::Equilibrium => "equilibrium",
+            SteadyClass::Oscillation => "oscillation",
+            SteadyClass::Chatter => "chatter",
+            SteadyClass::Irregular => "irregular",
+        }
+    }
+}
+
+/// Options of a steady-state run. Defaults are the paper's Section 4.3 choices where it gives
+/// them (ΔT = 1000).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SteadyOptions {
+    /// Length of a run (default 1000, the paper's ΔT).
+    pub t_run: f64,
+    /// Fraction of the first run discarded as transient (default 0.5).
+    pub discard_fraction: f64,
+    /// Extensions by `t_run` while the returns still drift (default 3).
+    pub max_extensions: usize,
+    /// Integration method (default Dopri5, the ode45 pair).
+    pub method: Method,
+    /// Relative tolerance (default 1e-9).
+    pub rtol: f64,
+    /// Absolute tolerance (default 1e-11).
+    pub atol: f64,
+    /// Distance from the equilibrium below which the valve is at rest (default 1e-6).
+    pub rest_tol: f64,
+    /// Relative part of the return-matching tolerance (default 1e-5).
+    pub period_rtol: f64,
+    /// Absolute part of the return-matching tolerance (default 1e-7).
+    pub period_atol: f64,
+    /// Largest number of returns per period searched (default 32).
+    pub max_period: usize,
+    /// Largest RMS residual of the ln r_k fit for a geometric trend (default 0.05).
+    pub trend_residual: f64,
+    /// Extrema kept for an irregular motion (default 400 of each kind).
+    pub max_extrema: usize,
+}
+
+impl Default for SteadyOptions {
+    fn default() -> Self {
+        SteadyOptions {
+            t_run: 1000.0,
+            discard_fraction: 0.5,
+            max_extensions: 3,
+            method: Method::Dopri5,
+            rtol: 1e-9,
+            atol: 1e-11,
+            rest_tol: 1e-6,
+            period_rtol: 1e-5,
+            period_atol: 1e-7,
+            max_period: 32,
+            trend_residual: 0.05,
+            max_extrema: 400,
+        }
+    }
+}
+
+impl SteadyOptions {
+    fn validate(&self) -> Result<(), AnalysisError> {
+        let bad = |name: &str, value: f64, req: &str| {
+            Err(AnalysisError::InvalidOption {
+                name: name.to_string(),
+                value,
+                requirement: req.to_string(),
+            })
+        };
+        if !(self.t_run.is_finite() && self.t_run > 0.0) {
+            return bad("t_run", self.t_run, "must be finite and > 0");
+        }
+        if !(self.discard_fraction >= 0.0 && self.discard_fraction < 1.0) {
+            return bad(
+                "discard_fraction",
+                self.discard_fraction,
+                "must lie in [0, 1)",
+            );
+        }
+        if self.max_period == 0 {
+            return bad("max_period", 0.0, "must be >= 1");
+        }
+        for (n, v) in [
+            ("rest_tol", self.rest_tol),
+            ("period_rtol", self.period_rtol),
+            ("period_atol", self.period_atol),
+            ("trend_residual", self.trend_residual),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(n, v, "must be finite and > 0");
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Work done by the integrator for one steady state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct RunStats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps.
+    pub rejected: u64,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: u64,
+    /// Events (impacts, seatings, re-openings).
+    pub events: u64,
+    /// Runs (1 + extensions).
+    pub runs: u32,
+}
+
+/// The trend of the returns in the window.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Trend {
+    /// Returns repeat or the valve is at rest.
+    Steady,
+    /// Geometric decay towards the equilibrium with rate σ < 0 (per unit dimensionless time).
+    Decaying {
+        /// Fitted rate σ of `r_k ∝ exp(σ t_k)`.
+        rate: f64,
+    },
+    /// Still drifting after all extensions (σ of the fit when geometric, else NaN-free 0).
+    Drifting {
+        /// Fitted rate σ (0 when the drift is not geometric).
+        rate: f64,
+    },
+    /// No period and no trend.
+    None,
+}
+
+/// A steady state found by simulation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SteadyState {
+    /// Its class.
+    pub class: SteadyClass,
+    /// Whether the classification rule found a settled state (rules 1, 2) rather than a trend.
+    pub settled: bool,
+    /// The trend of the returns.
+    pub trend: Trend,
+    /// Smallest lift in the steady part (for an equilibrium: the final lift).
+    pub y1_min: f64,
+    /// Largest lift in the steady part.
+    pub y1_max: f64,
+    /// Local maxima of the lift over one period (all in the window, up to `max_extrema`, if
+    /// irregular; the final lift for an equilibrium).
+    pub maxima: Vec<f64>,
+    /// Local minima of the lift over one period (impacts count as minima 0).
+    pub minima: Vec<f64>,
+    /// Impacts per period (periodic) or in the analysis window (otherwise).
+    pub impacts: u64,
+    /// Impacts in the analysis window.
+    pub impacts_in_window: u64,
+    /// Seatings (accumulation points of impact sequences) in the analysis window.
+    pub seatings_in_window: u64,
+    /// Period in dimensionless time (periodic states).
+    pub period: Option<f64>,
+    /// Poincaré returns per period (periodic states).
+    pub returns_per_period: Option<usize>,
+    /// Poincaré returns in the analysis window.
+    pub returns_in_window: usize,
+    /// Length of the analysis window.
+    pub window: f64,
+    /// Final state (y1, y2, y3).
+    pub final_state: [f64; 3],
+    /// Distance of the final state from the closed-form equilibrium (Eq 15).
+    pub final_distance: f64,
+    /// Final mode (0 free, 1 seated).
+    pub final_mode: usize,
+    /// Integrator work.
+    pub stats: RunStats,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Ret {
+    t: f64,
+    x: [f64; 3],
+}
+
+/// The streaming observer of a run: returns, extrema, impacts in the window.
+struct WindowObserver {
+    t_window: f64,
+    x_eq: [f64; 3],
+    returns: Vec<Ret>,
+    minima: Vec<(f64, f64)>,
+    impacts: Vec<f64>,
+    seatings: Vec<f64>,
+    max_dist: f64,
+    first_dist: Option<(f64, f64)>,
+    last_dist: (f64, f64),
+    y1_lo: f64,
+    y1_hi: f64,
+    seen: bool,
+}
+
+impl WindowObserver {
+    fn new(t_window: f64, x_eq: [f64; 3]) -> Self {
+        WindowObserver {
+            t_window,
+            x_eq,
+            returns: Vec::new(),
+            minima: Vec::new(),
+            impacts: Vec::new(),
+            seatings: Vec::new(),
+            max_dist: 0.0,
+            first_dist: None,
+            last_dist: (0.0, 0.0),
+            y1_lo: f64::INFINITY,
+            y1_hi: f64::NEG_INFINITY,
+            seen: false,
+        }
+    }
+
+    fn dist(&self, x: &[f64]) -> f64 {
+        let d: f64 = (0..3).map(|i| (x[i] - self.x_eq[i]).powi(2)).sum();
+        d.sqrt()
+    }
+
+    fn note(&mut self, t: f64, x: &[f64]) {
+        self.seen = true;
+        let d = self.dist(x);
+        self.max_dist = self.max_dist.max(d);
+        if self.first_dist.is_none() {
+            self.first_dist = Some((t, d));
+        }
+        self.last_dist = (t, d);
+        self.y1_lo = self.y1_lo.min(x[0]);
+        self.y1_hi = self.y1_hi.max(x[0]);
+    }
+}
+
+/// Root of `y2` on `[a, b]` (sign change) on the step's continuous extension (Illinois).
+fn locate_y2(step: &StepView<'_>, mut a: f64, mut fa: f64, mut b: f64, mut fb: f64) -> f64 {
+    let mut buf = [0.0; 3];
+    let mut side = 0i32;
+    for _ in 0..100 {
+        if (b - a).abs() <= 1e-12 * (1.0 + a.abs()) {
+            break;
+        }
+        let c = if fa != fb {
+            (a * fb - b * fa) / (fb - fa)
+        } else {
+            0.5 * (a + b)
+        };
+        let c = if c > a && c < b { c } else { 0.5 * (a + b) };
+        step.eval(c, &mut buf);
+        let fc = buf[1];
+        if fc == 0.0 {
+            return c;
+        }
+        if (fc > 0.0) == (fa > 0.0) {
+            a = c;
+            fa = fc;
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
+        } else {
+            b = c;
+            fb = fc;
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    if fa != fb {
+        let c = (a * fb - b * fa) / (fb - fa);
+        if c >= a && c <= b {
+            return c;
+        }
+    }
+    0.5 * (a + b)
+}
+
+const SAMPLES: usize = 4;
+
+impl Observer for WindowObserver {
+    fn on_step(&mut self, step: &StepView<'_>) -> Control {
+        if step.t1 < self.t_window {
+            return Control::Continue;
+        }
+        if step.mode == prv_model::valve::SEATED {
+            self.note(step.t1, step.x1);
+            return Control::Continue;
+        }
+        let mut buf = [0.0; 3];
+        let (t0, t1) = (step.t0.max(self.t_window), step.t1);
+        if !(t1 > t0) {
+            self.note(step.t1, step.x1);
+            return Control::Continue;
+        }
+        step.eval(t0, &mut buf);
+        let mut prev_t = t0;
+        let mut prev_v = buf[1];
+        self.note(t0, &buf);
+        for k in 1..=SAMPLES {
+            let t = t0 + (t1 - t0) * k as f64 / SAMPLES as f64;
+            if k == SAMPLES {
+                buf.copy_from_slice(&step.x1[..3]);
+            } else {
+                step.eval(t, &mut buf);
+            }
+            let v = buf[1];
+            self.note(t, &buf);
+            if (prev_v > 0.0 && v <= 0.0) || (prev_v < 0.0 && v >= 0.0) {
+                let tr = locate_y2(step, prev_t, prev_v, t, v);
+                let mut xr = [0.0; 3];
+                step.eval(tr, &mut xr);
+                if prev_v > 0.0 {
+                    self.returns.push(Ret { t: tr, x: xr });
+                } else {
+                    self.minima.push((tr, xr[0]));
+                }
+                self.note(tr, &xr);
+            }
+            prev_t = t;
+            prev_v = v;
+        }
+        Control::Continue
+    }
+
+    fn on_event(&mut self, e: &EventRecord) -> Control {
+        if e.t < self.t_window {
+            return Control::Continue;
+        }
+        match e.kind {
+            EventKind::Crossing if e.name == "impact" => {
+                self.impacts.push(e.t);
+                self.minima.push((e.t, 0.0));
+                self.note(e.t, &e.x_after);
+            }
+            EventKind::Accumulation => {
+                self.seatings.push(e.t);
+                self.minima.push((e.t, 0.0));
+                self.note(e.t, &e.x_after);
+            }
+            _ => {}
+        }
+        Control::Continue
+    }
+}
+
+fn norm3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+fn slope(ts: &[f64], ys: &[f64]) -> Option<(f64, f64)> {
+    let n = ts.len();
+    if n < 3 {
+        return None;
+    }
+    let tm = ts.iter().sum::<f64>() / n as f64;
+    let ym = ys.iter().sum::<f64>() / n as f64;
+    let sxx: f64 = ts.iter().map(|t| (t - tm).powi(2)).sum();
+    if !(sxx > 0.0) {
+        return None;
+    }
+    let sxy: f64 = ts.iter().zip(ys).map(|(t, y)| (t - tm) * (y - ym)).sum();
+    let k = sxy / sxx;
+    let rms = (ts
+        .iter()
+        .zip(ys)
+        .map(|(t, y)| (y - ym - k * (t - tm)).powi(2))
+        .sum::<f64>()
+        / n as f64)
+        .sqrt();
+    Some((k, rms))
+}
+
+/// A geometric trend of the distances `r_k` from the equilibrium: `r_k ∝ exp(σ t_k)`.
+///
+/// Returns `(σ, towards_zero)` when `r_k` is monotone and `ln r_k` is linear in `t_k` (RMS
+/// residual ≤ `max_rms`). `towards_zero` holds when the increments `|r_{k+1} − r_k|` shrink at
+/// the same rate (slopes within 20 %), i.e. `r_k → 0` rather than to the radius of a cycle
+/// (which the increments approach much faster than the distances).
+fn geometric_trend(ts: &[f64], rs: &[f64], max_rms: f64) -> Option<(f64, bool)> {
+    if ts.len() < 5 || rs.iter().any(|r| !(*r > 0.0)) {
+        return None;
+    }
+    let dec = rs.windows(2).all(|w| w[1] < w[0]);
+    let inc = rs.windows(2).all(|w| w[1] > w[0]);
+    if !(dec || inc) {
+        return None;
+    }
+    let ls: Vec<f64> = rs.iter().map(|r| r.ln()).collect();
+    let (sr, rms) = slope(ts, &ls)?;
+    if rms > max_rms {
+        return None;
+    }
+    let dl: Vec<f64> = rs.windows(2).map(|w| (w[1] - w[0]).abs().ln()).collect();
+    let td: Vec<f64> = ts.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let towards_zero = match slope(&td, &dl) {
+        Some((sd, _)) => (sr - sd).abs() <= 0.2 * sd.abs() && sr < 0.0,
+        None => false,
+    };
+    Some((sr, towards_zero))
+}
+
+/// What the window shows.
+enum Verdict {
+    Rest,
+    Periodic { p: usize },
+    Decaying { rate: f64 },
+    Drifting { rate: f64 },
+    Irregular,
+}
+
+fn judge(obs: &WindowObserver, o: &SteadyOptions) -> Verdict {
+    let n = obs.returns.len();
+    if obs.impacts.is_empty() && obs.seatings.is_empty() && obs.max_dist <= o.rest_tol {
+        return Verdict::Rest;
+    }
+    let x_eq = obs.x_eq;
+    let size = obs
+        .returns
+        .iter()
+        .map(|r| norm3(&r.x, &x_eq))
+        .fold(0.0, f64::max);
+    let tol = o.period_atol + o.period_rtol * size;
+    let mut drifting_period = false;
+    for p in 1..=o.max_period {
+        if n < 3 * p {
+            break;
+        }
+        let ok = (n - 2 * p..n).all(|k| norm3(&obs.returns[k].x, &obs.returns[k - p].x) <= tol);
+        if ok {
+            let first = (n - 1) % p;
+            if norm3(&obs.returns[n - 1].x, &obs.returns[first].x) <= tol {
+                return Verdict::Periodic { p };
+            }
+            drifting_period = true;
+            break;
+        }
+    }
+    let ts: Vec<f64> = obs.returns.iter().map(|r| r.t).collect();
+    let rs: Vec<f64> = obs.returns.iter().map(|r| norm3(&r.x, &x_eq)).collect();
+    if let Some((rate, towards_zero)) = geometric_trend(&ts, &rs, o.trend_residual) {
+        if towards_zero && obs.impacts.is_empty() && obs.seatings.is_empty() {
+            return Verdict::Decaying { rate };
+        }
+        return Verdict::Drifting { rate };
+    }
+    if n < 3 && obs.impacts.is_empty() && obs.seatings.is_empty() {
+        // no oscillation: a monotone (overdamped) approach to the equilibrium, or a drift
+        if let Some((t0, d0)) = obs.first_dist {
+            let (t1, d1) = obs.last_dist;
+            if d1 < d0 && d1 > 0.0 && t1 > t0 {
+                return Verdict::Decaying {
+                    rate: (d1 / d0).ln() / (t1 - t0),
+                };
+            }
+        }
+        return Verdict::Drifting { rate: 0.0 };
+    }
+    if drifting_period {
+        return Verdict::Drifting { rate: 0.0 };
+    }
+    Verdict::Irregular
+}
+
+/// Simulates the vessel–valve model with impacts from `x0` at `p = [ζ, δ, β, q]` and classifies
+/// the steady state by the rule of the module documentation.
+pub fn steady_state(
+    model: &VesselValve,
+    p: &[f64; 4],
+    x0: [f64; 3],
+    opts: &SteadyOptions,
+) -> Result<SteadyState, AnalysisError> {
+    opts.validate()?;
+    let [zeta, delta, beta, q] = *p;
+    VesselValve::parameters(zeta, delta, beta, q)?;
+    if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
+        return Err(AnalysisError::InvalidOption {
+            name: format!("x0[{i}]"),
+            value: x0[i],
+            requirement: "initial state must be finite".into(),
+        });
+    }
+    let eq = equilibrium(q, delta)?;
+    let x_eq = [eq.y1, eq.y2, eq.y3];
+    let so = SolverOptions {
+        storage: Storage::None,
+        ..SolverOptions::with(opts.method, opts.rtol, opts.atol)
+    };
+    let ev = EventOptions::default();
+    let mut stats = RunStats::default();
+    let mut x = x0;
+    let mut mode = model.initial_mode(&x, &[], p);
+    let mut t_start = 0.0;
+    let mut t_window = opts.discard_fraction * opts.t_run;
+    let mut extensions = 0usize;
+    loop {
+        let mut obs = WindowObserver::new(t_window, x_eq);
+        let t_end = t_start + opts.t_run;
+        let tr = solve_hybrid(
+            model,
+            p,
+            &x,
+            Some(mode),
+            (t_start, t_end),
+            &so,
+            &ev,
+            &mut obs,
+        )
+        .map_err(|e| AnalysisError::Integrate { q, beta, source: e })?;
+        stats.steps += tr.stats.accepted;
+        stats.rejected += tr.stats.rejected;
+        stats.rhs_evals += tr.stats.rhs_evals;
+        stats.events += tr.stats.events;
+        stats.runs += 1;
+        x = [tr.x_final[0], tr.x_final[1], tr.x_final[2]];
+        mode = tr.mode_final;
+        let verdict = judge(&obs, opts);
+        let window = t_end - t_window;
+        let drifting = matches!(verdict, Verdict::Drifting { .. });
+        if drifting && extensions < opts.max_extensions {
+            extensions += 1;
+            t_start = t_end;
+            t_window = t_end;
+            continue;
+        }
+        return Ok(summarise(obs, verdict, window, x, mode, stats, opts));
+    }
+}
+
+fn summarise(
+    obs: WindowObserver,
+    verdict: Verdict,
+    window: f64,
+    x: [f64; 3],
+    mode: usize,
+    stats: RunStats,
+    opts: &SteadyOptions,
+) -> SteadyState {
+    let impacts_in_window = obs.impacts.len() as u64;
+    let seatings_in_window = obs.seatings.len() as u64;
+    let (lo, hi) = if obs.seen {
+        (obs.y1_lo, obs.y1_hi)
+    } else {
+        (x[0], x[0])
+    };
+    let all_max = |k: usize| -> Vec<f64> {
+        let n = obs.returns.len();
+        obs.returns[n.saturating_sub(k)..]
+            .iter()
+            .map(|r| r.x[0])
+            .collect()
+    };
+    let all_min = |k: usize| -> Vec<f64> {
+        let n = obs.minima.len();
+        obs.minima[n.saturating_sub(k)..]
+            .iter()
+            .map(|m| m.1)
+            .collect()
+    };
+    let base = SteadyState {
+        class: SteadyClass::Irregular,
+        settled: false,
+        trend: Trend::None,
+        y1_min: lo,
+        y1_max: hi,
+        maxima: Vec::new(),
+        minima: Vec::new(),
+        impacts: impacts_in_window,
+        impacts_in_window,
+        seatings_in_window,
+        period: None,
+        returns_per_period: None,
+        returns_in_window: obs.returns.len(),
+        window,
+        final_state: x,
+        final_distance: norm3(&x, &obs.x_eq),
+        final_mode: mode,
+        stats,
+    };
+    let impacting = impacts_in_window + seatings_in_window > 0;
+    match verdict {
+        Verdict::Rest => SteadyState {
+            class: SteadyClass::Equilibrium,
+            settled: true,
+            trend: Trend::Steady,
+            y1_min: x[0],
+            y1_max: x[0],
+            maxima: vec![x[0]],
+            minima: vec![x[0]],
+            impacts: 0,
+            ..base
+        },
+        Verdict::Decaying { rate } => SteadyState {
+            class: SteadyClass::Equilibrium,
+            settled: false,
+            trend: Trend::Decaying { rate },
+            y1_min: obs.x_eq[0],
+            y1_max: obs.x_eq[0],
+            maxima: vec![obs.x_eq[0]],
+            minima: vec![obs.x_eq[0]],
+            impacts: 0,
+            ..base
+        },
+        Verdict::Periodic { p } => {
+            let n = obs.returns.len();
+            let t_a = obs.returns[n - 1 - p].t;
+            let t_b = obs.returns[n - 1].t;
+            let in_period = |t: f64| t > t_a && t <= t_b;
+            let imp = obs.impacts.iter().filter(|t| in_period(**t)).count() as u64;
+            let seat = obs.seatings.iter().filter(|t| in_period(**t)).count() as u64;
+            let maxima: Vec<f64> = obs.returns[n - p..].iter().map(|r| r.x[0]).collect();
+            let minima: Vec<f64> = obs
+                .minima
+                .iter()
+                .filter(|m| in_period(m.0))
+                .map(|m| m.1)
+                .collect();
+            let y1_max = maxima.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let y1_min = minima.iter().copied().fold(f64::INFINITY, f64::min);
+            SteadyState {
+                class: if imp + seat > 0 {
+                    SteadyClass::Chatter
+                } else {
+                    SteadyClass::Oscillation
+                },
+                settled: true,
+                trend: Trend::Steady,
+                y1_min: if y1_min.is_finite() { y1_min } else { lo },
+                y1_max,
+                maxima,
+                minima,
+                impacts: imp,
+                period: Some(t_b - t_a),
+                returns_per_period: Some(p),
+                ..base
+            }
+        }
+        Verdict::Drifting { rate } => SteadyState {
+            class: if impacting {
+                SteadyClass::Chatter
+            } else {
+                SteadyClass::Oscillation
+            },
+            settled: false,
+            trend: Trend::Drifting { rate },
+            maxima: all_max(opts.max_extrema),
+            minima: all_min(opts.max_extrema),
+            ..base
+        },
+        Verdict::Irregular => SteadyState {
+            maxima: all_max(opts.max_extrema),
+            minima: all_min(opts.max_extrema),
+            ..base
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A window observer filled with constructed returns `(t_k, P_k)` and impacts.
+    fn constructed(returns: &[(f64, [f64; 3])], impacts: &[f64]) -> WindowObserver {
+        let mut o = WindowObserver::new(0.0, [0.0; 3]);
+        for &(t, x) in returns {
+            o.returns.push(Ret { t, x });
+            o.note(t, &x);
+        }
+        for &t in impacts {
+            o.impacts.push(t);
+            o.minima.push((t, 0.0));
+        }
+        o
+    }
+
+    #[test]
+    fn classifier_on_constructed_cases() {
+        let o = SteadyOptions::default();
+        // a damped oscillator: returns decay like exp(σ t) towards the equilibrium
+        let sigma = -2e-3;
+        let damped: Vec<_> = (0..80)
+            .map(|k| {
+                let t = 500.0 + 6.0 * k as f64;
+                (t, [0.3 * (sigma * t).exp(), 0.0, 0.0])
+            })
+            .collect();
+        match judge(&constructed(&damped, &[]), &o) {
+            Verdict::Decaying { rate } => assert!((rate - sigma).abs() < 1e-12 * sigma.abs()),
+            _ => panic!("damped oscillator not recognised"),
+        }
+        // a limit cycle: identical returns
+        let cycle: Vec<_> = (0..80)
+            .map(|k| (500.0 + 6.0 * k as f64, [1.2, 0.0, 3.5]))
+            .collect();
+        assert!(matches!(
+            judge(&constructed(&cycle, &[]), &o),
+            Verdict::Periodic { p: 1 }
+        ));
+        // a period-3 orbit with one impact per period: chatter with 3 returns per period
+        let p3: Vec<_> = (0..90)
+            .map(|k| {
+                (
+                    500.0 + 2.0 * k as f64,
+                    [[0.5, 0.0, 3.1], [0.8, 0.0, 3.2], [1.9, 0.0, 3.3]][k % 3],
+                )
+            })
+            .collect();
+        let imp: Vec<f64> = (0..30).map(|k| 501.0 + 6.0 * k as f64).collect();
+        let w = constructed(&p3, &imp);
+        assert!(matches!(judge(&w, &o), Verdict::Periodic { p: 3 }));
+        let s = summarise(
+            w,
+            Verdict::Periodic { p: 3 },
+            500.0,
+            [0.0; 3],
+            0,
+            RunStats::default(),
+            &o,
+        );
+        assert_eq!(s.class, SteadyClass::Chatter);
+        assert_eq!(s.impacts, 1);
+        assert_eq!(s.returns_per_period, Some(3));
+        assert!((s.period.unwrap() - 6.0).abs() < 1e-12);
+        assert_eq!(s.y1_max, 1.9);
+        // convergence onto a cycle of radius 1 (not onto the equilibrium): a drift, not a decay
+        let onto: Vec<_> = (0..80)
+            .map(|k| {
+                let t = 500.0 + 6.0 * k as f64;
+                (t, [1.0 + 0.01 * (-1e-3 * t).exp(), 0.0, 0.0])
+            })
+            .collect();
+        assert!(matches!(
+            judge(&constructed(&onto, &[]), &o),
+            Verdict::Drifting { .. }
+        ));
+        // no period: a deterministic scramble of the returns
+        let mut v = 0.37_f64;
+        let irregular: Vec<_> = (0..80)
+            .map(|k| {
+                v = 3.9 * v * (1.0 - v);
+                (500.0 + 6.0 * k as f64, [v, 0.0, 3.0])
+            })
+            .collect();
+        assert!(matches!(
+            judge(&constructed(&irregular, &imp), &o),
+            Verdict::Irregular
+        ));
+        // at rest
+        let rest = constructed(&[(600.0, [1e-9, 0.0, 0.0])], &[]);
+        assert!(matches!(judge(&rest, &o), Verdict::Rest));
+    }
+}

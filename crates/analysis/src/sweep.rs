@@ -1,0 +1,396 @@
+//! Brute-force bifurcation diagrams of the vessel–valve model with impacts (Section 4.3).
+//!
+//! The flow rate q is swept up from `q_min` and down from `q_max` in steps Δq (default 0.2).
+//! At each step the final state of the previous step, with its lift perturbed by 15 %
+//! (`y1 → 1.15 y1`), starts a run of ΔT = 1000 whose steady state is classified by
+//! [`crate::steady`] (the transient rule is documented there). The up sweep starts from the
+//! equilibrium at `q_min`, perturbed the same way. The down sweep starts either from the
+//! emergency opening `(0, 0, δ)` at `q_max` ([`DownStart::Emergency`], default: the large
+//! perturbation of Section 4.3's last paragraphs, so the down sweep follows the large-amplitude
+//! attractor if there is one; the two sweeps then run in parallel) or from the end of the up
+//! sweep ([`DownStart::UpSweepEnd`], the paper's literal order, sequential).
+//!
+//! Where the two sweeps disagree at the same q (different classes, or different largest lifts
+//! beyond [`SweepOptions::agree_rtol`]), two attractors coexist: the contiguous runs of such q
+//! are the bistable ranges (hysteresis), each end known to within one step Δq. Points whose
+//! transient still drifts after all extensions (see [`crate::steady`], rule 4) are reported but
+//! cannot establish a disagreement.
+
+use crate::error::AnalysisError;
+use crate::hopf::{hopf_points_in_q, HopfPoint};
+use crate::progress::Progress;
+use crate::steady::{steady_state, SteadyClass, SteadyOptions, SteadyState, Trend};
+use prv_model::closed_form::vessel_valve::{equilibrium, linear_stability};
+use prv_model::VesselValve;
+use serde::Serialize;
+
+/// Where the down sweep starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DownStart {
+    /// From the emergency opening `(0, 0, δ)` at `q_max`; up and down run in parallel.
+    #[default]
+    Emergency,
+    /// From the final state of the up sweep (perturbed), after it.
+    UpSweepEnd,
+}
+
+/// Options of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepOptions {
+    /// Lower end of the sweep (default 0.2).
+    pub q_min: f64,
+    /// Upper end (default 15).
+    pub q_max: f64,
+    /// Step Δq (default 0.2, the paper's).
+    pub dq: f64,
+    /// Relative perturbation of the lift at each step (default 0.15, the paper's 15 %).
+    pub perturbation: f64,
+    /// Where the down sweep starts.
+    pub down_start: DownStart,
+    /// Steady-state run and classification options (ΔT = 1000 by default).
+    pub steady: SteadyOptions,
+    /// Relative difference of the largest lifts above which up and down disagree (default 0.05
+    /// of the larger oscillation range).
+    pub agree_rtol: f64,
+    /// Absolute part of that threshold (default 1e-3).
+    pub agree_atol: f64,
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        SweepOptions {
+            q_min: 0.2,
+            q_max: 15.0,
+            dq: 0.2,
+            perturbation: 0.15,
+            down_start: DownStart::Emergency,
+            steady: SteadyOptions::default(),
+            agree_rtol: 0.05,
+            agree_atol: 1e-3,
+        }
+    }
+}
+
+/// One step of a sweep: its steady state, or the error that stopped the simulation there.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepPoint {
+    /// Flow rate.
+    pub q: f64,
+    /// The steady state (absent if the simulation failed).
+    pub steady: Option<SteadyState>,
+    /// The failure, if any (the next step then starts from the last good state).
+    pub error: Option<String>,
+}
+
+/// A q range where the sweeps disagree: two attractors coexist.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Bistable {
+    /// First disagreeing q.
+    pub q_min: f64,
+    /// Last disagreeing q.
+    pub q_max: f64,
+    /// Classes of the up sweep over the range.
+    pub up_classes: Vec<SteadyClass>,
+    /// Classes of the down sweep over the range.
+    pub down_classes: Vec<SteadyClass>,
+}
+
+/// The grazing estimate: where the smallest lift of the impact-free oscillation reaches zero.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Grazing {
+    /// Estimate by linear extrapolation of `y1_min(q)` of the last two impact-free points,
+    /// clamped into the bracket.
+    pub q: f64,
+    /// The last impact-free and the first impacting q.
+    pub bracket: (f64, f64),
+}
+
+/// A bifurcation diagram.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sweep {
+    /// Damping ratio.
+    pub zeta: f64,
+    /// Stiffness.
+    pub beta: f64,
+    /// Set pressure.
+    pub delta: f64,
+    /// The q values of both sweeps (increasing).
+    pub q: Vec<f64>,
+    /// The closed-form equilibrium lift y1*(q) (Eq 15) at each q.
+    pub equilibrium: Vec<f64>,
+    /// Linear stability of the equilibrium at each q (Eq 19).
+    pub stable: Vec<bool>,
+    /// Up sweep, in increasing q.
+    pub up: Vec<SweepPoint>,
+    /// Down sweep, in increasing q (computed from `q_max` down).
+    pub down: Vec<SweepPoint>,
+    /// The q ranges where the sweeps disagree.
+    pub bistable: Vec<Bistable>,
+    /// The Hopf points in the swept range (closed form).
+    pub hopf: Vec<HopfPoint>,
+    /// Grazing on the up sweep (onset of impacts after an impact-free oscillation).
+    pub grazing_up: Option<Grazing>,
+    /// Grazing on the down sweep (end of impacts towards lower q with an impact-free
+    /// oscillation next to it).
+    pub grazing_down: Option<Grazing>,
+    /// Failed points in both sweeps.
+    pub failures: usize,
+    /// Where the down sweep started.
+    pub down_start: DownStart,
+}
+
+fn grid(o: &SweepOptions) -> Result<Vec<f64>, AnalysisError> {
+    if !(o.q_min > 0.0 && o.q_max > o.q_min && o.q_max.is_finite()) {
+        return Err(AnalysisError::InvalidRange {
+            name: "--q-min/--q-max".into(),
+            reason: format!("need 0 < q_min < q_max, got {} and {}", o.q_min, o.q_max),
+        });
+    }
+    if !(o.dq > 0.0 && o.dq.is_finite()) {
+        return Err(AnalysisError::InvalidOption {
+            name: "dq".into(),
+            value: o.dq,
+            requirement: "must be finite and > 0".into(),
+        });
+    }
+    let n = ((o.q_max - o.q_min) / o.dq + 1e-9).floor() as usize + 1;
+    if n < 2 {
+        return Err(AnalysisError::InvalidRange {
+            name: "--dq".into(),
+            reason: format!("the step {} leaves fewer than 2 points in the range", o.dq),
+        });
+    }
+    if n > 100_000 {
+        return Err(AnalysisError::InvalidRange {
+            name: "--dq".into(),
+            reason: format!("{n} steps are too many (at most 100000)"),
+        });
+    }
+    Ok((0..n).map(|i| o.q_min + i as f64 * o.dq).collect())
+}
+
+fn perturbed(x: [f64; 3], pert: f64) -> [f64; 3] {
+    [x[0] * (1.0 + pert), x[1], x[2]]
+}
+
+fn run_branch(
+    model: &VesselValve,
+    zeta: f64,
+    delta: f64,
+    beta: f64,
+    qs: &[f64],
+    start: [f64; 3],
+    o: &SweepOptions,
+    progress: &dyn Progress,
+) -> Vec<SweepPoint> {
+    let mut x = start;
+    let mut out = Vec::with_capacity(qs.len());
+    for (k, &q) in qs.iter().enumerate() {
+        let x0 = if k == 0 {
+            x
+        } else {
+            perturbed(x, o.perturbation)
+        };
+        let p = [zeta, delta, beta, q];
+        match steady_state(model, &p, x0, &o.steady) {
+            Ok(s) => {
+                x = s.final_state;
+                out.push(SweepPoint {
+                    q,
+                    steady: Some(s),
+                    error: None,
+                });
+            }
+            Err(e) => out.push(SweepPoint {
+                q,
+                steady: None,
+                error: Some(e.to_string()),
+            }),
+        }
+        progress.advance(1);
+    }
+    out
+}
+
+/// Whether two steady states are the same attractor (see the module documentation).
+pub fn same_attractor(a: &SteadyState, b: &SteadyState, rtol: f64, atol: f64) -> bool {
+    use SteadyClass::*;
+    let family = |c: SteadyClass| match c {
+        Equilibrium => 0,
+        Oscillation => 1,
+        Chatter | Irregular => 2,
+    };
+    if family(a.class) != family(b.class) {
+        return false;
+    }
+    let range = (a.y1_max - a.y1_min).max(b.y1_max - b.y1_min);
+    (a.y1_max - b.y1_max).abs() <= atol + rtol * range
+        && (a.y1_min - b.y1_min).abs() <= atol + rtol * range
+}
+
+/// A classification that can establish bistability: settled, a decay to the equilibrium, or
+/// irregular; not a transient still drifting after all extensions.
+fn confirmed(s: &SteadyState) -> bool {
+    !matches!(s.trend, Trend::Drifting { .. })
+}
+
+fn has_impacts(s: &SteadyState) -> bool {
+    s.impacts_in_window + s.seatings_in_window > 0
+}
+
+/// Grazing along `pts` taken in the order given (`pts` in sweep order).
+fn grazing(pts: &[&SweepPoint]) -> Option<Grazing> {
+    for k in 1..pts.len() {
+        let (a, b) = (pts[k - 1].steady.as_ref()?, pts[k].steady.as_ref()?);
+        if a.class == SteadyClass::Oscillation && a.settled && has_impacts(b) {
+            let (qa, qb) = (pts[k - 1].q, pts[k].q);
+            let mut q = qb;
+            if k >= 2 {
+                if let Some(c) = pts[k - 2].steady.as_ref() {
+                    if c.class == SteadyClass::Oscillation {
+                        let qc = pts[k - 2].q;
+                        let slope = (a.y1_min - c.y1_min) / (qa - qc);
+                        if slope.is_finite() && slope != 0.0 {
+                            q = qa - a.y1_min / slope;
+                        }
+                    }
+                }
+            }
+            let (lo, hi) = (qa.min(qb), qa.max(qb));
+            return Some(Grazing {
+                q: q.clamp(lo, hi),
+                bracket: (qa, qb),
+            });
+        }
+    }
+    None
+}
+
+/// The bifurcation diagram at (ζ, β, δ): up and down sweeps, bistable ranges, Hopf points and
+/// grazing estimates. Each point reports its integrator work; a failed point is recorded with
+/// its error.
+pub fn sweep(
+    zeta: f64,
+    beta: f64,
+    delta: f64,
+    o: &SweepOptions,
+    progress: &dyn Progress,
+) -> Result<Sweep, AnalysisError> {
+    VesselValve::parameters(zeta, delta, beta, o.q_min)?;
+    if !(o.perturbation.is_finite() && o.perturbation > -1.0) {
+        return Err(AnalysisError::InvalidOption {
+            name: "perturbation".into(),
+            value: o.perturbation,
+            requirement: "must be finite and > -1".into(),
+        });
+    }
+    let qs = grid(o)?;
+    let model = VesselValve::default();
+    let mut equilibrium_lift = Vec::with_capacity(qs.len());
+    let mut stable = Vec::with_capacity(qs.len());
+    for &q in &qs {
+        equilibrium_lift.push(equilibrium(q, delta)?.y1);
+        stable.push(linear_stability(q, beta, zeta, delta)?.stable);
+    }
+    let q_last = *qs.last().unwrap_or(&o.q_max);
+    let e0 = equilibrium(qs[0], delta)?;
+    let up_start = perturbed([e0.y1, e0.y2, e0.y3], o.perturbation);
+    let rev: Vec<f64> = qs.iter().rev().copied().collect();
+    progress.add_total(2 * qs.len() as u64);
+    let (up, mut down) = match o.down_start {
+        DownStart::Emergency => rayon::join(
+            || run_branch(&model, zeta, delta, beta, &qs, up_start, o, progress),
+            || {
+                run_branch(
+                    &model,
+                    zeta,
+                    delta,
+                    beta,
+                    &rev,
+                    VesselValve::emergency_opening(delta),
+                    o,
+                    progress,
+                )
+            },
+        ),
+        DownStart::UpSweepEnd => {
+            let up = run_branch(&model, zeta, delta, beta, &qs, up_start, o, progress);
+            let end = up
+                .iter()
+                .rev()
+                .find_map(|p| p.steady.as_ref().map(|s| s.final_state))
+                .unwrap_or(up_start);
+            let down = run_branch(
+                &model,
+                zeta,
+                delta,
+                beta,
+                &rev,
+                perturbed(end, o.perturbation),
+                o,
+                progress,
+            );
+            (up, down)
+        }
+    };
+    let grazing_up = grazing(&up.iter().collect::<Vec<_>>());
+    let grazing_down = grazing(&down.iter().collect::<Vec<_>>());
+    down.reverse();
+    let mut bistable: Vec<Bistable> = Vec::new();
+    let mut open: Option<Bistable> = None;
+    for (u, d) in up.iter().zip(&down) {
+        let differ = match (&u.steady, &d.steady) {
+            (Some(a), Some(b)) if confirmed(a) && confirmed(b) => {
+                !same_attractor(a, b, o.agree_rtol, o.agree_atol)
+            }
+            _ => false,
+        };
+        if differ {
+            let (a, b) = (u.steady.as_ref(), d.steady.as_ref());
+            let (ca, cb) = (
+                a.map(|s| s.class).unwrap_or(SteadyClass::Irregular),
+                b.map(|s| s.class).unwrap_or(SteadyClass::Irregular),
+            );
+            match open.as_mut() {
+                Some(r) => {
+                    r.q_max = u.q;
+                    r.up_classes.push(ca);
+                    r.down_classes.push(cb);
+                }
+                None => {
+                    open = Some(Bistable {
+                        q_min: u.q,
+                        q_max: u.q,
+                        up_classes: vec![ca],
+                        down_classes: vec![cb],
+                    })
+                }
+            }
+        } else if let Some(r) = open.take() {
+            bistable.push(r);
+        }
+    }
+    bistable.extend(open);
+    let failures = up.iter().chain(&down).filter(|p| p.error.is_some()).count();
+    let hopf = hopf_points_in_q(beta, zeta, delta, qs[0].min(q_last * 0.5), q_last)?
+        .into_iter()
+        .filter(|h| h.q >= qs[0] && h.q <= q_last)
+        .collect();
+    Ok(Sweep {
+        zeta,
+        beta,
+        delta,
+        q: qs,
+        equilibrium: equilibrium_lift,
+        stable,
+        up,
+        down,
+        bistable,
+        hopf,
+        grazing_up,
+        grazing_down,
+        failures,
+        down_start: o.down_start,
+    })
+}

@@ -1,0 +1,210 @@
+//! The safety verdict of a parameter point (ζ, δ, β, q), and its margins in SI units for a
+//! physical valve.
+//!
+//! A point is **safe** when (1) the equilibrium is linearly stable (Eq 19), (2) the emergency
+//! opening `(0, 0, δ)` reaches it, and (3) no other attractor coexists with it in the sweep of
+//! Section 4.3 (the up and down sweeps agree at its q). Otherwise it is unsafe with every reason
+//! that applies.
+
+use crate::error::AnalysisError;
+use crate::progress::Progress;
+use crate::safety::{emergency_point, MapOptions};
+use crate::steady::{SteadyClass, SteadyState};
+use crate::sweep::{sweep, Sweep, SweepOptions};
+use prv_model::closed_form::vessel_valve::{beta_boundaries, linear_stability};
+use prv_model::{Dimensionless, PhysicalValve};
+use serde::Serialize;
+
+/// Why a point is unsafe.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reason {
+    /// The equilibrium is linearly unstable (ζ < ζ_min).
+    Unstable,
+    /// The emergency opening ends in chatter (periodic or irregular impacts).
+    Chatter,
+    /// The emergency opening ends in an impact-free oscillation.
+    Oscillation,
+    /// A second attractor coexists with the equilibrium (the sweeps disagree at q).
+    Bistable,
+    /// A simulation failed, so safety could not be shown.
+    SimulationFailed,
+}
+
+/// Options of the verdict.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VerdictOptions {
+    /// The sweep options; the grid is shifted so that it contains q exactly, and extends to at
+    /// least `max(q_max, 1.5 q)`.
+    pub sweep: SweepOptions,
+    /// The emergency-opening run.
+    pub map: MapOptions,
+}
+
+impl Default for VerdictOptions {
+    fn default() -> Self {
+        VerdictOptions {
+            sweep: SweepOptions {
+                q_max: 12.0,
+                ..SweepOptions::default()
+            },
+            map: MapOptions::default(),
+        }
+    }
+}
+
+/// The verdict of one parameter point.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Verdict {
+    /// ζ.
+    pub zeta: f64,
+    /// δ.
+    pub delta: f64,
+    /// β.
+    pub beta: f64,
+    /// q.
+    pub q: f64,
+    /// Safe or not.
+    pub safe: bool,
+    /// Every reason for an unsafe verdict.
+    pub reasons: Vec<Reason>,
+    /// Linear stability (Eq 19).
+    pub linearly_stable: bool,
+    /// ζ_min(q, β) (Eq 20).
+    pub zeta_min: f64,
+    /// The stability boundaries in β at this q and ζ: stable for β < β₁ or β > β₂.
+    pub beta_boundaries: Option<(f64, f64)>,
+    /// The steady state of the emergency opening.
+    pub emergency: Option<SteadyState>,
+    /// The bifurcation diagram used for the bistability test.
+    pub sweep: Sweep,
+    /// Whether q lies in a bistable range of the sweep.
+    pub bistable_at_q: bool,
+}
+
+/// The verdict at (ζ, δ, β, q).
+pub fn verdict(
+    zeta: f64,
+    delta: f64,
+    beta: f64,
+    q: f64,
+    opts: &VerdictOptions,
+    progress: &dyn Progress,
+) -> Result<Verdict, AnalysisError> {
+    let lin = linear_stability(q, beta, zeta, delta)?;
+    let dq = opts.sweep.dq;
+    if !(dq > 0.0 && dq.is_finite()) {
+        return Err(AnalysisError::InvalidOption {
+            name: "dq".into(),
+            value: dq,
+            requirement: "must be finite and > 0".into(),
+        });
+    }
+    // a grid through q: q_min in (0, dq] + k dq = q
+    let k_below = ((q - opts.sweep.q_min.max(1e-9)) / dq).floor().max(0.0);
+    let q_min = q - k_below * dq;
+    let q_min = if q_min > 0.0 { q_min } else { q };
+    let top = opts.sweep.q_max.max(1.5 * q);
+    let k_above = ((top - q) / dq).ceil().max(1.0);
+    let so = SweepOptions {
+        q_min,
+        q_max: q + k_above * dq,
+        ..opts.sweep.clone()
+    };
+    progress.add_total(1);
+    let emergency = emergency_point(zeta, delta, q, beta, &opts.map)?;
+    progress.advance(1);
+    let sw = sweep(zeta, beta, delta, &so, progress)?;
+    let i =
+        sw.q.iter()
+            .enumerate()
+            .min_by(|a, b| (a.1 - q).abs().total_cmp(&(b.1 - q).abs()))
+            .map(|(i, _)| i)
+            .unwrap_or(0);
+    let qi = sw.q[i];
+    let bistable_at_q = sw
+        .bistable
+        .iter()
+        .any(|r| qi >= r.q_min - 1e-9 && qi <= r.q_max + 1e-9);
+    let mut reasons = Vec::new();
+    if !lin.stable {
+        reasons.push(Reason::Unstable);
+    }
+    match emergency.class {
+        Some(SteadyClass::Equilibrium) => {}
+        Some(SteadyClass::Oscillation) => reasons.push(Reason::Oscillation),
+        Some(SteadyClass::Chatter) | Some(SteadyClass::Irregular) => reasons.push(Reason::Chatter),
+        None => reasons.push(Reason::SimulationFailed),
+    }
+    if bistable_at_q {
+        reasons.push(Reason::Bistable);
+    }
+    if sw.up[i].error.is_some() || sw.down[i].error.is_some() {
+        reasons.push(Reason::SimulationFailed);
+    }
+    Ok(Verdict {
+        zeta,
+        delta,
+        beta,
+        q,
+        safe: reasons.is_empty(),
+        reasons,
+        linearly_stable: lin.stable,
+        zeta_min: lin.zeta_min,
+        beta_boundaries: beta_boundaries(q, zeta, delta)?,
+        emergency: emergency.steady,
+        sweep: sw,
+        bistable_at_q,
+    })
+}
+
+/// The linear-stability margins of a physical valve in SI units (via
+/// [`PhysicalValve::with_dimensionless`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SiMargins {
+    /// The valve's damping ratio ζ.
+    pub zeta: f64,
+    /// The minimal damping ratio ζ_min(q, β) at its flow rate and vessel (Eq 20).
+    pub zeta_min: f64,
+    /// The valve's damping coefficient c [N·s/m].
+    pub damping: f64,
+    /// The damping coefficient that ζ_min means, `c_min = 2 m ω_n ζ_min` [N·s/m].
+    pub damping_min: f64,
+    /// The valve's vessel volume V [m³].
+    pub vessel_volume: f64,
+    /// Vessels at least this large are linearly stable at the valve's flow and damping (β < β₁,
+    /// the domain S_V∞) [m³]; `None` when no boundary exists at this q (stable for all V when
+    /// ζ > 0 past the turning point).
+    pub volume_stable_above: Option<f64>,
+    /// Vessels at most this large are linearly stable too (β > β₂, the domain S_V0, usually
+    /// bistable: check with the verdict) [m³].
+    pub volume_stable_below: Option<f64>,
+    /// The inlet flow Q_in [m³/s].
+    pub inlet_flow: f64,
+}
+
+/// The SI margins of a physical valve.
+pub fn si_margins(valve: &PhysicalValve) -> Result<SiMargins, AnalysisError> {
+    let d = valve.dimensionless()?;
+    let lin = linear_stability(d.q, d.beta, d.zeta, d.delta)?;
+    let at = |dd: Dimensionless| valve.with_dimensionless(&dd);
+    let damping_min = at(Dimensionless {
+        zeta: lin.zeta_min,
+        ..d
+    })?
+    .damping;
+    let b = beta_boundaries(d.q, d.zeta, d.delta)?;
+    let vol = |beta: f64| -> Result<f64, AnalysisError> {
+        Ok(at(Dimensionless { beta, ..d })?.vessel_volume)
+    };
+    Ok(SiMargins {
+        zeta: d.zeta,
+        zeta_min: lin.zeta_min,
+        damping: valve.damping,
+        damping_min,
+        vessel_volume: valve.vessel_volume,
+        volume_stable_above: b.map(|(lo, _)| vol(lo)).transpose()?,
+        volume_stable_below: b.map(|(_, hi)| vol(hi)).transpose()?,
+        inlet_flow: valve.inlet_flow,
+    })
+}
