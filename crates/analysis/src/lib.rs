@@ -12,6 +12,9 @@
 //!
 //! Long computations report to a [`Progress`]; nothing here prints.
 
+// `!(a > b)` is deliberate: it is true for NaN, which must be rejected.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod axis;
 pub mod charts;
 pub mod error;

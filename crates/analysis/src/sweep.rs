@@ -174,6 +174,7 @@ fn perturbed(x: [f64; 3], pert: f64) -> [f64; 3] {
     [x[0] * (1.0 + pert), x[1], x[2]]
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run_branch(
     model: &VesselValve,
     zeta: f64,

@@ -1,0 +1,233 @@
+//! Section 4.3's cases at ζ = 0.39, δ = 3, checked against independent facts: the closed-form
+//! equilibrium and eigenvalues (Eqs 15–18), the closed-form Hopf point (Eq 19), and rerunning
+//! at a tighter tolerance. Sweeps use short q windows around the features (the physics is local)
+//! and the paper's ΔT = 1000 per step.
+
+use prv_analysis::*;
+use prv_model::closed_form::vessel_valve::{beta_boundaries, equilibrium, linear_stability};
+use prv_model::VesselValve;
+
+const ZETA: f64 = 0.39;
+const DELTA: f64 = 3.0;
+
+fn fig5_beta() -> f64 {
+    beta_boundaries(5.0, ZETA, DELTA).unwrap().unwrap().0
+}
+
+fn opts(q_min: f64, q_max: f64) -> SweepOptions {
+    SweepOptions {
+        q_min,
+        q_max,
+        ..SweepOptions::default()
+    }
+}
+
+#[test]
+fn stable_equilibrium_is_reached_and_the_decay_rate_is_the_closed_form_eigenvalue() {
+    let beta = fig5_beta();
+    let m = VesselValve::default();
+    // a 1 % perturbation: the amplitude-dependent (cubic, Eq 21's Δ) part of the decay rate is
+    // then ~1e-4 of the linear rate, so the fit must give Re λ of the linearisation
+    for q in [1.0, 3.0, 4.8] {
+        let e = equilibrium(q, DELTA).unwrap();
+        let x0 = [1.01 * e.y1, 0.0, e.y3];
+        let s = steady_state(&m, &[ZETA, DELTA, beta, q], x0, &SteadyOptions::default()).unwrap();
+        assert_eq!(s.class, SteadyClass::Equilibrium, "q = {q}: {s:?}");
+        assert_eq!(s.impacts_in_window, 0);
+        // the slowest eigenvalue (closed form, Eq 18) sets the decay of the returns
+        let lin = linear_stability(q, beta, ZETA, DELTA).unwrap();
+        let slowest = lin
+            .eigenvalues
+            .iter()
+            .map(|l| l.re)
+            .fold(f64::NEG_INFINITY, f64::max);
+        match s.trend {
+            Trend::Decaying { rate } => {
+                assert!(
+                    (rate - slowest).abs() < 0.01 * slowest.abs(),
+                    "q = {q}: fitted {rate}, closed form {slowest}"
+                );
+                // the state is really on its way: far smaller than the 15 % start
+                assert!(s.final_distance < 0.01 * e.y1);
+            }
+            Trend::Steady => {
+                // at rest: the final state is the closed-form equilibrium
+                assert!((s.final_state[0] - e.y1).abs() < 1e-6, "{s:?}");
+                assert!((s.final_state[2] - e.y3).abs() < 1e-6, "{s:?}");
+            }
+            t => panic!("q = {q}: unexpected trend {t:?}"),
+        }
+    }
+    // fast decay far from the boundary: settled at rest on the closed-form equilibrium
+    let e = equilibrium(1.0, DELTA).unwrap();
+    let s = steady_state(
+        &m,
+        &[ZETA, DELTA, 0.05, 1.0],
+        [1.15 * e.y1, 0.0, e.y3],
+        &SteadyOptions::default(),
+    )
+    .unwrap();
+    assert!(s.settled && s.class == SteadyClass::Equilibrium, "{s:?}");
+    assert!((s.final_state[0] - e.y1).abs() < 1e-6);
+}
+
+#[test]
+fn fig5_supercritical_no_hysteresis_and_square_root_growth() {
+    let beta = fig5_beta();
+    assert!((beta - 0.40785).abs() < 1e-4);
+    let s = sweep(ZETA, beta, DELTA, &opts(4.0, 7.0), &NoProgress).unwrap();
+    assert_eq!(s.failures, 0);
+    assert!(s.bistable.is_empty(), "{:?}", s.bistable);
+    assert_eq!(s.hopf.len(), 1);
+    let q_cr = s.hopf[0].q;
+    assert!((q_cr - 5.0).abs() < 1e-3);
+    // below q_cr: the equilibrium; above: impact-free oscillations growing from q_cr
+    let mut amp2 = Vec::new();
+    for (i, p) in s.up.iter().enumerate() {
+        let st = p.steady.as_ref().unwrap();
+        if p.q < q_cr - 0.1 {
+            assert_eq!(st.class, SteadyClass::Equilibrium, "q = {}", p.q);
+        }
+        if p.q > q_cr + 0.5 && st.settled && st.impacts_in_window == 0 {
+            assert_eq!(st.class, SteadyClass::Oscillation, "q = {}", p.q);
+            assert!(st.y1_min > 0.0);
+            let a = 0.5 * (st.y1_max - st.y1_min);
+            amp2.push((p.q, a * a));
+            // the down sweep found the same orbit
+            let d = s.down[i].steady.as_ref().unwrap();
+            assert!((d.y1_max - st.y1_max).abs() < 1e-5);
+        }
+    }
+    assert!(amp2.len() >= 3, "{amp2:?}");
+    // A² linear in q: extrapolating the first settled amplitudes to zero gives q_cr within Δq/2
+    let (q1, a1) = amp2[0];
+    let (q2, a2) = amp2[1];
+    let q0 = q1 - a1 * (q2 - q1) / (a2 - a1);
+    eprintln!("A^2 extrapolates to {q0}, closed-form Hopf point {q_cr}; {amp2:?}");
+    assert!((q0 - q_cr).abs() < 0.1, "{q0} vs {q_cr}");
+    // growth continues to grazing (onset of impacts), found on the up sweep
+    let g = s.grazing_up.expect("grazing");
+    eprintln!("grazing estimate {g:?}");
+    assert!(g.q > 6.4 && g.q < 7.0);
+}
+
+#[test]
+fn fig5_slow_decay_near_the_hopf_point_is_not_taken_for_an_attractor() {
+    // At q = 4.9 the decay rate is ~2e-4: after ΔT = 1000 the 15 % perturbation has shrunk only
+    // to ~80 %, which a plain "last half of the run" rule would report as an oscillation.
+    let beta = fig5_beta();
+    let q = 4.9;
+    let e = equilibrium(q, DELTA).unwrap();
+    let s = steady_state(
+        &VesselValve::default(),
+        &[ZETA, DELTA, beta, q],
+        [1.15 * e.y1, 0.0, e.y3],
+        &SteadyOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(s.class, SteadyClass::Equilibrium, "{s:?}");
+    assert!(
+        s.final_distance > 0.05 * e.y1,
+        "the transient is still large"
+    );
+    let lin = linear_stability(q, beta, ZETA, DELTA).unwrap();
+    let slowest = lin
+        .eigenvalues
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    // at this amplitude the supercritical cubic term speeds the decay up (|rate| > |Re λ|);
+    // the linear rate is approached from above as the amplitude shrinks
+    match s.trend {
+        Trend::Decaying { rate } => {
+            eprintln!("q = 4.9: fitted {rate}, Re λ {slowest}");
+            assert!(
+                rate < slowest && rate > 1.5 * slowest,
+                "{rate} vs {slowest}"
+            );
+        }
+        t => panic!("{t:?}"),
+    }
+}
+
+#[test]
+fn fig6a_subcritical_beta_12_chatter_coexists_with_the_stable_equilibrium() {
+    let s = sweep(ZETA, 12.0, DELTA, &opts(4.0, 6.4), &NoProgress).unwrap();
+    assert_eq!(s.failures, 0);
+    assert_eq!(s.hopf.len(), 1);
+    let h = s.hopf[0];
+    assert!(!h.stable_below, "stable above the Hopf point (S_V0 domain)");
+    eprintln!("beta 12: Hopf {h:?}; bistable {:?}", s.bistable);
+    assert_eq!(s.bistable.len(), 1, "{:?}", s.bistable);
+    let b = &s.bistable[0];
+    // the lower end is the Hopf point, within the sweep step
+    assert!(
+        (b.q_min - h.q).abs() <= 0.2 + 1e-9,
+        "{} vs {}",
+        b.q_min,
+        h.q
+    );
+    assert!(b.q_max >= b.q_min + 0.6, "a wide bistable range: {b:?}");
+    // over it the up sweep keeps chattering while the other attractor is the equilibrium
+    for (cu, cd) in b.up_classes.iter().zip(&b.down_classes) {
+        assert!(matches!(cu, SteadyClass::Chatter | SteadyClass::Irregular));
+        assert_eq!(*cd, SteadyClass::Equilibrium);
+    }
+    for (i, &q) in s.q.iter().enumerate() {
+        if q >= b.q_min && q <= b.q_max {
+            assert!(s.stable[i], "the equilibrium is linearly stable at q = {q}");
+        }
+    }
+}
+
+#[test]
+fn fig6b_beta_6_hysteresis_around_the_hopf_point() {
+    let s = sweep(ZETA, 6.0, DELTA, &opts(7.4, 9.2), &NoProgress).unwrap();
+    assert_eq!(s.failures, 0);
+    let h = s.hopf[0];
+    eprintln!("beta 6: Hopf {h:?}; bistable {:?}", s.bistable);
+    let b = s
+        .bistable
+        .iter()
+        .find(|b| b.q_min <= h.q + 0.2 && b.q_max >= h.q - 0.2)
+        .expect("a bistable range at the Hopf point");
+    assert!(
+        b.q_max > h.q,
+        "chatter persists above the Hopf point: {b:?}"
+    );
+    assert!(b
+        .up_classes
+        .iter()
+        .all(|c| matches!(c, SteadyClass::Chatter | SteadyClass::Irregular)));
+}
+
+#[test]
+fn emergency_map_classes_agree_with_a_direct_simulation_at_rtol_1e_11() {
+    // a 3 × 3 grid across the three behaviours at ζ = 0.39 (β = 0.4: equilibrium below q = 5,
+    // oscillation above; β = 12: chatter below the Hopf point, equilibrium above 6)
+    let q = Axis::new("q", 2.0, 7.0, 3, false).unwrap();
+    let b = Axis::new("beta", 0.4, 12.0, 3, true).unwrap();
+    let map = emergency_map(ZETA, DELTA, &q, &b, &MapOptions::default(), &NoProgress).unwrap();
+    let tight = MapOptions {
+        steady: SteadyOptions {
+            rtol: 1e-11,
+            atol: 1e-13,
+            ..SteadyOptions::default()
+        },
+    };
+    let mut classes = std::collections::HashSet::new();
+    for p in &map.points {
+        let d = prv_analysis::safety::emergency_point(ZETA, DELTA, p.q, p.beta, &tight).unwrap();
+        eprintln!("q {} beta {}: {:?} / {:?}", p.q, p.beta, p.class, d.class);
+        assert_eq!(p.class, d.class, "q = {}, beta = {}", p.q, p.beta);
+        assert_eq!(p.safe, d.safe);
+        classes.insert(p.class.unwrap());
+    }
+    assert!(classes.len() >= 3, "{classes:?}");
+    let sm = map.summary();
+    assert_eq!(sm.failed, 0);
+    assert_eq!(
+        sm.equilibrium + sm.oscillation + sm.chatter + sm.irregular,
+        9
+    );
+}
