@@ -112,7 +112,7 @@ pub fn emergency_point(
 ) -> Result<MapPoint, AnalysisError> {
     let p = VesselValve::parameters(zeta, delta, beta, q)?;
     let lin = linear_stability(q, beta, zeta, delta)?;
-    let model = VesselValve::default();
+    let model = opts.steady.model()?;
     Ok(
         match steady_state(
             &model,

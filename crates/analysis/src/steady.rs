@@ -107,6 +107,9 @@ pub struct SteadyOptions {
     pub trend_residual: f64,
     /// Extrema kept for an irregular motion (default 400 of each kind).
     pub max_extrema: usize,
+    /// Coefficient of restitution e of the seat (Eq 23; default 0.9, the paper's) used by the
+    /// sweeps and maps that build the model.
+    pub restitution: f64,
 }
 
 impl Default for SteadyOptions {
@@ -124,11 +127,19 @@ impl Default for SteadyOptions {
             max_period: 32,
             trend_residual: 0.05,
             max_extrema: 400,
+            restitution: 0.9,
         }
     }
 }
 
 impl SteadyOptions {
+    /// The vessel–valve model with this seat.
+    pub fn model(&self) -> Result<VesselValve, AnalysisError> {
+        Ok(VesselValve::new(prv_model::SeatContact::new(
+            self.restitution,
+        )?)?)
+    }
+
     fn validate(&self) -> Result<(), AnalysisError> {
         let bad = |name: &str, value: f64, req: &str| {
             Err(AnalysisError::InvalidOption {

@@ -287,7 +287,7 @@ pub fn sweep(
         });
     }
     let qs = grid(o)?;
-    let model = VesselValve::default();
+    let model = o.steady.model()?;
     let mut equilibrium_lift = Vec::with_capacity(qs.len());
     let mut stable = Vec::with_capacity(qs.len());
     for &q in &qs {

@@ -37,6 +37,14 @@ enum Command {
     Chart(commands::chart::Kind),
     /// A physical valve (TOML) converted to dimensionless parameters and reference scales.
     Convert(commands::convert::Args),
+    /// Brute-force bifurcation diagram in q, swept up and down (Section 4.3, Figs 5–6).
+    Sweep(commands::sweep::Args),
+    /// Emergency-opening map over (q, β): equilibrium / oscillation / chatter / irregular.
+    SafetyMap(commands::safety_map::Args),
+    /// Safe or unsafe, with the reasons and the margins in SI units.
+    Verdict(commands::verdict::Args),
+    /// The main job: one self-contained HTML report with every chart, diagram and the verdict.
+    Report(commands::report::Args),
 }
 
 fn run(cli: Cli) -> Result<String, error::CliError> {
@@ -49,6 +57,10 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::Stability(a) => commands::stability::run(&ctx, a),
         Command::Chart(k) => commands::chart::run(&ctx, k),
         Command::Convert(a) => commands::convert::run(&ctx, a),
+        Command::Sweep(a) => commands::sweep::run(&ctx, a),
+        Command::SafetyMap(a) => commands::safety_map::run(&ctx, a),
+        Command::Verdict(a) => commands::verdict::run(&ctx, a),
+        Command::Report(a) => commands::report::run(&ctx, a),
     }
 }
 

@@ -47,6 +47,9 @@ pub enum CellColours {
         /// Upper end (saturation).
         max: f64,
     },
+    /// Discrete classes: the value is the class index into the list (negative or out of range:
+    /// grey, e.g. a failed point).
+    Classes(Vec<(String, RGBColor)>),
     /// Two classes by sign: positive and negative values.
     Sign {
         /// Legend label and colour of positive values.
@@ -112,6 +115,13 @@ impl Heatmap<'_> {
                     WHITE
                 } else {
                     viridis((v - min) / (max - min))
+                }
+            }
+            CellColours::Classes(list) => {
+                if v.is_finite() && v >= 0.0 && (v as usize) < list.len() {
+                    list[v as usize].1
+                } else {
+                    RGBColor(160, 160, 160)
                 }
             }
             CellColours::Sign { positive, negative } => {
@@ -189,8 +199,13 @@ impl Heatmap<'_> {
                 )
             }))
             .map_err(err)?;
-        if let CellColours::Sign { positive, negative } = &self.colours {
-            for (label, colour) in [positive, negative] {
+        let legend: Vec<(String, RGBColor)> = match &self.colours {
+            CellColours::Sign { positive, negative } => vec![positive.clone(), negative.clone()],
+            CellColours::Classes(list) => list.clone(),
+            CellColours::Continuous { .. } => Vec::new(),
+        };
+        {
+            for (label, colour) in &legend {
                 let c = *colour;
                 chart
                     .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
@@ -270,6 +285,186 @@ impl Heatmap<'_> {
     pub fn save(&self, png: &Path, svg: &Path) -> Result<(), CliError> {
         ensure_font();
         let size = (1000, 720);
+        {
+            let root = BitMapBackend::new(png, size).into_drawing_area();
+            self.draw(&root).map_err(|reason| CliError::Plot {
+                path: png.display().to_string(),
+                reason,
+            })?;
+        }
+        let root = SVGBackend::new(svg, size).into_drawing_area();
+        self.draw(&root).map_err(|reason| CliError::Plot {
+            path: svg.display().to_string(),
+            reason,
+        })
+    }
+}
+
+/// How a [`Series`] is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    /// A solid line.
+    Line,
+    /// A dashed line.
+    Dashed,
+    /// Filled dots (the paper's minima).
+    Dots,
+    /// Hollow circles (the paper's maxima).
+    Circles,
+    /// Large crosses (special points: Hopf, grazing).
+    Crosses,
+}
+
+/// A data series of a [`Diagram`].
+pub struct Series {
+    /// Legend label (empty: not in the legend).
+    pub label: String,
+    /// Points (x, y).
+    pub points: Vec<(f64, f64)>,
+    /// Colour.
+    pub color: RGBColor,
+    /// Style.
+    pub style: Style,
+}
+
+/// A line/scatter plot (bifurcation diagrams, time series) with shaded x bands.
+pub struct Diagram {
+    /// Caption.
+    pub title: String,
+    /// x axis label.
+    pub x_desc: String,
+    /// y axis label.
+    pub y_desc: String,
+    /// The series, drawn in order.
+    pub series: Vec<Series>,
+    /// Shaded x ranges `(x0, x1, colour, label)`.
+    pub bands: Vec<(f64, f64, RGBColor, String)>,
+}
+
+impl Diagram {
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let mut xr = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut yr = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in &self.series {
+            for &(x, y) in &s.points {
+                if x.is_finite() && y.is_finite() {
+                    xr = (xr.0.min(x), xr.1.max(x));
+                    yr = (yr.0.min(y), yr.1.max(y));
+                }
+            }
+        }
+        if xr.0.partial_cmp(&xr.1) != Some(std::cmp::Ordering::Less) {
+            xr = (xr.0.min(0.0), xr.0.max(0.0) + 1.0);
+        }
+        if yr.0.partial_cmp(&yr.1) != Some(std::cmp::Ordering::Less) {
+            yr = (yr.0.min(0.0) - 1.0, yr.1.max(0.0) + 1.0);
+        }
+        let pad = 0.04 * (yr.1 - yr.0);
+        ((xr.0, xr.1), (yr.0 - pad, yr.1 + pad))
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        root.fill(&WHITE).map_err(err)?;
+        let ((x0, x1), (y0, y1)) = self.ranges();
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .light_line_style(RGBColor(235, 235, 235))
+            .x_desc(self.x_desc.as_str())
+            .y_desc(self.y_desc.as_str())
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .draw()
+            .map_err(err)?;
+        for (a, b, c, label) in &self.bands {
+            let c = *c;
+            let s = chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(a.max(x0), y0), (b.min(x1), y1)],
+                    c.mix(0.35).filled(),
+                )))
+                .map_err(err)?;
+            if !label.is_empty() {
+                s.label(label.as_str()).legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 6), (x + 16, y + 6)], c.mix(0.35).filled())
+                });
+            }
+        }
+        for s in &self.series {
+            let c = s.color;
+            let pts: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .collect();
+            let anno = match s.style {
+                Style::Line => chart
+                    .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+                    .map_err(err)?,
+                Style::Dashed => chart
+                    .draw_series(DashedLineSeries::new(pts, 8, 6, c.stroke_width(2)))
+                    .map_err(err)?,
+                Style::Dots => chart
+                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, c.filled())))
+                    .map_err(err)?,
+                Style::Circles => chart
+                    .draw_series(
+                        pts.into_iter()
+                            .map(|p| Circle::new(p, 5, c.stroke_width(1))),
+                    )
+                    .map_err(err)?,
+                Style::Crosses => chart
+                    .draw_series(pts.into_iter().map(|p| Cross::new(p, 8, c.stroke_width(3))))
+                    .map_err(err)?,
+            };
+            if !s.label.is_empty() {
+                let style = s.style;
+                let a = anno.label(s.label.as_str());
+                match style {
+                    Style::Line | Style::Dashed => {
+                        a.legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
+                        });
+                    }
+                    Style::Dots => {
+                        a.legend(move |(x, y)| Circle::new((x + 8, y), 3, c.filled()));
+                    }
+                    Style::Circles => {
+                        a.legend(move |(x, y)| Circle::new((x + 8, y), 5, c.stroke_width(1)));
+                    }
+                    Style::Crosses => {
+                        a.legend(move |(x, y)| Cross::new((x + 8, y), 6, c.stroke_width(3)));
+                    }
+                }
+            }
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 15))
+            .position(SeriesLabelPosition::UpperLeft)
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)?;
+        Ok(())
+    }
+
+    /// Writes the figure as PNG and SVG.
+    pub fn save(&self, png: &Path, svg: &Path) -> Result<(), CliError> {
+        ensure_font();
+        let size = (1000, 680);
         {
             let root = BitMapBackend::new(png, size).into_drawing_area();
             self.draw(&root).map_err(|reason| CliError::Plot {

@@ -104,7 +104,7 @@ fn marker(valve: Option<&PhysicalValve>) -> Result<Option<(f64, f64, String)>, C
 }
 
 /// The boundary ζ_min = ζ as curves (lower and upper branches, joined at the turning point).
-fn boundary_curves(
+pub(crate) fn boundary_curves(
     q: &Axis,
     zeta: f64,
     delta: f64,
@@ -183,7 +183,7 @@ fn files_json(dir: &Path, name: &str) -> Value {
         .collect::<Vec<_>>())
 }
 
-fn zeta_min_chart(
+pub(crate) fn zeta_min_chart(
     q: &Axis,
     beta: &Axis,
     delta: f64,
@@ -233,7 +233,7 @@ fn zeta_min_chart(
     ]))
 }
 
-fn stability_chart(
+pub(crate) fn stability_chart(
     q: &Axis,
     beta: &Axis,
     zeta: f64,

@@ -3,7 +3,11 @@
 pub mod chart;
 pub mod convert;
 pub mod equilibrium;
+pub mod report;
+pub mod safety_map;
 pub mod stability;
+pub mod sweep;
+pub mod verdict;
 
 use crate::error::CliError;
 use crate::output::Format;
@@ -45,4 +49,46 @@ pub fn ensure_dir(dir: &Path) -> Result<(), CliError> {
 /// `dir/name.ext`.
 pub fn file(dir: &Path, name: &str, ext: &str) -> PathBuf {
     dir.join(format!("{name}.{ext}"))
+}
+
+/// A terminal progress bar driven by the analysis through [`prv_analysis::Progress`]; hidden
+/// when standard error is not a terminal, cleared when dropped.
+pub struct Bar(indicatif::ProgressBar);
+
+impl Bar {
+    /// A bar with a message and no work announced yet.
+    pub fn new(message: &str) -> Self {
+        let pb = indicatif::ProgressBar::with_draw_target(
+            Some(0),
+            indicatif::ProgressDrawTarget::stderr(),
+        );
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{msg:<28} [{bar:40}] {pos}/{len} [{elapsed_precise}, eta {eta}]",
+        ) {
+            pb.set_style(style.progress_chars("=> "));
+        }
+        pb.set_message(message.to_string());
+        Bar(pb)
+    }
+}
+
+impl prv_analysis::Progress for Bar {
+    fn add_total(&self, n: u64) {
+        self.0.inc_length(n);
+    }
+    fn advance(&self, n: u64) {
+        self.0.inc(n);
+    }
+}
+
+impl Drop for Bar {
+    fn drop(&mut self) {
+        self.0.finish_and_clear();
+    }
+}
+
+/// Writes `value` as pretty JSON to `path`.
+pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), CliError> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| CliError::io(path, e))?;
+    std::fs::write(path, text).map_err(|e| CliError::io(path, e))
 }

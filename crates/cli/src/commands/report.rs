@@ -1,0 +1,399 @@
+//! `prv report [--config valve.toml] [--out DIR]`: the main job. One self-contained HTML page
+//! (inline SVG, no network) with the stability charts (Figs 2b, 3), the bifurcation diagrams
+//! (Figs 5–6: the valve's own and the paper's three cases), the emergency-opening map and the
+//! verdict table; every figure also as PNG and SVG, the data as CSV and JSON.
+
+use super::chart::{stability_chart, zeta_min_chart};
+use super::safety_map::write_map;
+use super::sweep::{stem, write_sweep};
+use super::verdict::{compute, verdict_json};
+use super::{ensure_dir, file, load_valve, write_json, Bar, Context};
+use crate::error::CliError;
+use crate::output::{object, render};
+use prv_analysis::{emergency_map, sweep, Axis, MapOptions, SteadyOptions, Sweep, SweepOptions};
+use prv_model::closed_form::vessel_valve::beta_boundaries;
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `prv report`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Valve description (TOML, SI units). Default: the built-in valve (the paper's case).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Output folder of the page, figures and data.
+    #[arg(long, default_value = "report")]
+    out: PathBuf,
+    /// Simulation time per sweep step and map point (dimensionless; the paper's 1000).
+    #[arg(long, default_value_t = 1000.0)]
+    t_run: f64,
+    /// Points per axis of the emergency-opening map.
+    #[arg(long, default_value_t = 16)]
+    map_points: usize,
+    /// Leave out the paper's three reference sweeps (Figs 5, 6a, 6b at ζ = 0.39).
+    #[arg(long)]
+    no_paper_cases: bool,
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// The SVG file's markup without the XML declaration, for inlining.
+fn inline_svg(path: &Path) -> Result<String, CliError> {
+    let text = std::fs::read_to_string(path).map_err(|e| CliError::io(path, e))?;
+    let start = text.find("<svg").unwrap_or(0);
+    Ok(text[start..].to_string())
+}
+
+struct Figure {
+    id: String,
+    caption: String,
+    stem: String,
+    data: Vec<String>,
+}
+
+fn fmt_opt(v: Option<f64>, unit: &str) -> String {
+    v.map_or("—".to_string(), |x| format!("{x:.4e} {unit}"))
+}
+
+fn sweep_caption(s: &Sweep, what: &str) -> String {
+    let bi: Vec<String> = s
+        .bistable
+        .iter()
+        .map(|b| format!("[{:.2}, {:.2}]", b.q_min, b.q_max))
+        .collect();
+    let hopf: Vec<String> = s.hopf.iter().map(|h| format!("{:.4}", h.q)).collect();
+    format!(
+        "{what}: ζ = {}, β = {:.5}. Dots: minima, circles: maxima of the lift in the steady part \
+         (blue: sweep up, red: sweep down). Hopf points (closed form): {}. Bistable q ranges \
+         (sweeps disagree, ends ±Δq): {}. Grazing (up sweep): {}.",
+        s.zeta,
+        s.beta,
+        if hopf.is_empty() {
+            "none".into()
+        } else {
+            hopf.join(", ")
+        },
+        if bi.is_empty() {
+            "none".into()
+        } else {
+            bi.join(", ")
+        },
+        s.grazing_up
+            .map_or("none".to_string(), |g| format!("q ≈ {:.3}", g.q)),
+    )
+}
+
+/// Runs the command.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    let valve = load_valve(a.config.as_deref())?;
+    let delta = ctx.delta(Some(&valve))?;
+    let d = valve.dimensionless()?;
+    let dir = &a.out;
+    ensure_dir(dir)?;
+    let source = a
+        .config
+        .as_ref()
+        .map_or("the built-in default valve".to_string(), |p| {
+            p.display().to_string()
+        });
+    let mut figures: Vec<Figure> = Vec::new();
+    let steady = SteadyOptions {
+        t_run: a.t_run,
+        restitution: valve.restitution,
+        ..SteadyOptions::default()
+    };
+
+    // linear charts (closed forms)
+    let q_axis = Axis::new("--q", 0.1, 20.0, 200, false)?;
+    let b_axis = Axis::new("--beta", 0.1, 15.0, 150, false)?;
+    zeta_min_chart(
+        &q_axis,
+        &b_axis,
+        delta,
+        &[0.3, 0.39, d.zeta],
+        dir,
+        Some(&valve),
+    )?;
+    figures.push(Figure {
+        id: "zeta-min".into(),
+        caption: format!(
+            "Minimal damping ratio ζ_min(q, β) (Eq 20, Fig 3), δ = {delta}, with the contours \
+             ζ = 0.3, 0.39 and the valve's ζ = {:.4}; the valve's point is circled.",
+            d.zeta
+        ),
+        stem: "zeta_min".into(),
+        data: vec!["csv".into()],
+    });
+    let st = stability_chart(&q_axis, &b_axis, d.zeta, delta, dir, Some(&valve))?;
+    figures.push(Figure {
+        id: "stability".into(),
+        caption: format!(
+            "Linear stability at the valve's damping ζ = {:.4} (Fig 2b): green stable, red \
+             unstable.",
+            d.zeta
+        ),
+        stem: st["chart"].as_str().unwrap_or("stability").to_string(),
+        data: vec!["csv".into()],
+    });
+
+    // the verdict, with the sweep at the valve's β
+    let (v, margins) = compute(&valve, delta, a.t_run, 0.2)?;
+    write_sweep(dir, "sweep_valve", &v.sweep, &[])?;
+    figures.push(Figure {
+        id: "sweep-valve".into(),
+        caption: sweep_caption(&v.sweep, "Bifurcation diagram at the valve's parameters"),
+        stem: "sweep_valve".into(),
+        data: vec!["csv".into(), "json".into()],
+    });
+
+    // the paper's reference cases (Figs 5, 6a, 6b)
+    let mut paper = Vec::new();
+    if !a.no_paper_cases {
+        let fig5 = beta_boundaries(5.0, 0.39, delta)?
+            .map(|b| b.0)
+            .unwrap_or(0.40785);
+        for (label, beta, q_min, q_max) in [
+            ("Fig 5 (supercritical)", fig5, 3.0, 8.0),
+            ("Fig 6a (subcritical)", 12.0, 0.2, 12.0),
+            (
+                "Fig 6b (fold near a supercritical Hopf point)",
+                6.0,
+                0.2,
+                12.0,
+            ),
+        ] {
+            let o = SweepOptions {
+                q_min,
+                q_max,
+                steady: steady.clone(),
+                ..SweepOptions::default()
+            };
+            let s = {
+                let bar = Bar::new(&format!("sweep β = {:.3}", beta));
+                sweep(0.39, beta, delta, &o, &bar)?
+            };
+            let name = stem(0.39, beta);
+            write_sweep(dir, &name, &s, &[])?;
+            figures.push(Figure {
+                id: name.replace('.', "_"),
+                caption: sweep_caption(&s, &format!("The paper's {label}")),
+                stem: name.clone(),
+                data: vec!["csv".into(), "json".into()],
+            });
+            paper.push(json!({"case": label, "beta": beta,
+                "bistable": s.bistable.iter().map(|b| json!({"q_min": b.q_min, "q_max": b.q_max})).collect::<Vec<_>>(),
+                "hopf_q": s.hopf.iter().map(|h| h.q).collect::<Vec<_>>(),
+                "grazing_up": s.grazing_up.map(|g| g.q)}));
+        }
+    }
+
+    // the emergency-opening map at the valve's ζ
+    let n = a.map_points.max(2);
+    let mq = Axis::new("--q", 0.5, 12.0, n, false)?;
+    let mb = Axis::new("--beta", 0.1, 15.0, n, false)?;
+    let map = {
+        let bar = Bar::new("emergency-opening map");
+        emergency_map(
+            d.zeta,
+            delta,
+            &mq,
+            &mb,
+            &MapOptions {
+                steady: steady.clone(),
+            },
+            &bar,
+        )?
+    };
+    let map_v = write_map(
+        dir,
+        "safety_map",
+        &map,
+        false,
+        Some((
+            d.q,
+            d.beta,
+            format!("valve (q = {:.3}, β = {:.3})", d.q, d.beta),
+        )),
+    )?;
+    figures.push(Figure {
+        id: "safety-map".into(),
+        caption: format!(
+            "Steady state after the emergency opening y = (0, 0, δ) at ζ = {:.4} on a {n} × {n} \
+             grid, with the linear stability boundary. Safe on the map: a stable equilibrium \
+             that the opening reaches.",
+            d.zeta
+        ),
+        stem: "safety_map".into(),
+        data: vec!["csv".into(), "json".into()],
+    });
+
+    let vj = verdict_json(&v, &margins);
+    write_json(&file(dir, "verdict", "json"), &vj)?;
+
+    // the page
+    let mut h = String::new();
+    let _ = writeln!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\
+         <title>prv report: {}</title>\
+         <style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}}\
+         table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #bbb;padding:4px 10px;text-align:left}}\
+         figure{{margin:2em 0}}figure svg{{max-width:100%;height:auto;border:1px solid #ddd}}\
+         .safe{{color:#070;font-weight:bold}}.unsafe{{color:#b00;font-weight:bold}}</style></head><body>",
+        esc(&source)
+    );
+    let _ = writeln!(
+        h,
+        "<h1>Pressure relief valve report</h1><p>Valve: {}. Reference: Kadar &amp; Stepan, \
+         <i>Nonlinear dynamics and safety aspects of pressure relief valves</i>; equation and \
+         figure numbers are the paper's.</p>",
+        esc(&source)
+    );
+    let verdict_word = if v.safe { "SAFE" } else { "UNSAFE" };
+    let reasons = if v.reasons.is_empty() {
+        "stable equilibrium, reached by the emergency opening, no coexisting attractor".into()
+    } else {
+        v.reasons
+            .iter()
+            .map(|r| format!("{r:?}").to_lowercase())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let _ = writeln!(
+        h,
+        "<h2>Verdict</h2><p id=\"verdict\" class=\"{}\">{verdict_word}: {}</p>\n<table id=\"verdict-table\">",
+        if v.safe { "safe" } else { "unsafe" },
+        esc(&reasons)
+    );
+    let em = v.emergency.as_ref();
+    let rows: Vec<(String, String)> = vec![
+        ("damping ratio ζ".into(), format!("{:.4}", v.zeta)),
+        ("set pressure δ".into(), format!("{:.4}", v.delta)),
+        ("system stiffness β".into(), format!("{:.4}", v.beta)),
+        ("flow rate q".into(), format!("{:.4}", v.q)),
+        (
+            "minimal damping ratio ζ_min (Eq 20)".into(),
+            format!("{:.4}", v.zeta_min),
+        ),
+        (
+            "equilibrium linearly stable".into(),
+            v.linearly_stable.to_string(),
+        ),
+        (
+            "emergency opening ends in".into(),
+            em.map_or("simulation failed".into(), |s| {
+                format!(
+                    "{}{} (y1 from {:.4} to {:.4}, {} impacts per period/window)",
+                    s.class.name(),
+                    if s.settled { "" } else { " (by trend)" },
+                    s.y1_min,
+                    s.y1_max,
+                    s.impacts
+                )
+            }),
+        ),
+        (
+            "q in a bistable range of the sweep".into(),
+            v.bistable_at_q.to_string(),
+        ),
+        (
+            "bistable q ranges at the valve's β".into(),
+            if v.sweep.bistable.is_empty() {
+                "none".into()
+            } else {
+                v.sweep
+                    .bistable
+                    .iter()
+                    .map(|b| format!("[{:.2}, {:.2}]", b.q_min, b.q_max))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            },
+        ),
+        (
+            "damping coefficient c".into(),
+            format!("{:.4} N·s/m", margins.damping),
+        ),
+        (
+            "damping coefficient for ζ_min, c_min = 2 m ω_n ζ_min".into(),
+            format!("{:.4} N·s/m", margins.damping_min),
+        ),
+        (
+            "vessel volume V".into(),
+            format!("{:.4e} m³", margins.vessel_volume),
+        ),
+        (
+            "linearly stable for vessels V ≥ (large-vessel domain S_V∞)".into(),
+            fmt_opt(margins.volume_stable_above, "m³"),
+        ),
+        (
+            "linearly stable for vessels V ≤ (small-vessel domain S_V0; usually bistable)".into(),
+            fmt_opt(margins.volume_stable_below, "m³"),
+        ),
+        (
+            "inlet flow Q_in".into(),
+            format!("{:.4e} m³/s", margins.inlet_flow),
+        ),
+    ];
+    for (k, val) in rows {
+        let _ = writeln!(h, "<tr><th>{}</th><td>{}</td></tr>", esc(&k), esc(&val));
+    }
+    h.push_str("</table>\n");
+    h.push_str(
+        "<p>Safe means: the equilibrium is stable, the emergency opening (valve closed, vessel at \
+         the set pressure) reaches it, and the up and down sweeps of the flow rate agree at the \
+         valve's q (no coexisting attractor). Cycle branches from continuation and the Hopf \
+         prediction of Eq 21 are not drawn yet (the continuation engines are not merged).</p>\n",
+    );
+    let s = map_v["summary"].clone();
+    let _ = writeln!(
+        h,
+        "<p>Emergency-opening map: {} equilibrium, {} oscillation, {} chatter, {} irregular, \
+         {} failed, {} safe points.</p>",
+        s["equilibrium"], s["oscillation"], s["chatter"], s["irregular"], s["failed"], s["safe"]
+    );
+    h.push_str("<h2>Figures</h2>\n");
+    for f in &figures {
+        let svg = inline_svg(&file(dir, &f.stem, "svg"))?;
+        let mut links = vec![
+            format!("<a href=\"{0}.png\">PNG</a>", f.stem),
+            format!("<a href=\"{0}.svg\">SVG</a>", f.stem),
+        ];
+        for e in &f.data {
+            links.push(format!(
+                "<a href=\"{0}.{1}\">{2}</a>",
+                f.stem,
+                e,
+                e.to_uppercase()
+            ));
+        }
+        let _ = writeln!(
+            h,
+            "<figure id=\"{}\" class=\"figure\">{svg}<figcaption>{} ({})</figcaption></figure>",
+            f.id,
+            esc(&f.caption),
+            links.join(", ")
+        );
+    }
+    h.push_str("<p>Data: <a href=\"verdict.json\">verdict.json</a>.</p></body></html>\n");
+    let page = file(dir, "report", "html");
+    std::fs::write(&page, h).map_err(|e| CliError::io(&page, e))?;
+    let out = object([
+        ("report", json!(page.display().to_string())),
+        ("safe", json!(v.safe)),
+        ("reasons", json!(v.reasons)),
+        ("figures", json!(figures.len())),
+        ("paper_cases", json!(paper)),
+        ("verdict", vj),
+    ]);
+    Ok(render(
+        &out,
+        ctx.format,
+        &format!("Report written to {}", page.display()),
+    ))
+}

@@ -1,0 +1,393 @@
+//! `prv sweep --zeta Z --beta B [--q-min A --q-max B --dq D]`: the brute-force bifurcation
+//! diagram of Section 4.3 (Figs 5–6) as CSV, JSON, PNG and SVG.
+
+use super::{ensure_dir, file, write_json, Bar, Context};
+use crate::error::CliError;
+use crate::output::{object, render};
+use crate::plot::{Diagram, Series, Style};
+use plotters::style::RGBColor;
+use prv_analysis::{sweep, CycleBranch, DownStart, SteadyOptions, Sweep, SweepOptions, SweepPoint};
+use prv_model::closed_form::vessel_valve::equilibrium_lift;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+/// Arguments of `prv sweep`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// Damping ratio ζ [-].
+    #[arg(long)]
+    zeta: f64,
+    /// Dimensionless system stiffness β [-].
+    #[arg(long)]
+    beta: f64,
+    /// Lowest flow rate of the sweep [-].
+    #[arg(long, default_value_t = 0.2)]
+    q_min: f64,
+    /// Highest flow rate of the sweep [-].
+    #[arg(long, default_value_t = 12.0)]
+    q_max: f64,
+    /// Flow-rate step Δq [-] (the paper's 0.2).
+    #[arg(long, default_value_t = 0.2)]
+    dq: f64,
+    /// Simulation time per step ΔT (dimensionless; the paper's 1000). The first half is
+    /// discarded as transient.
+    #[arg(long, default_value_t = 1000.0)]
+    t_run: f64,
+    /// Start the down sweep from the end of the up sweep (the paper's order; sequential)
+    /// instead of from the emergency opening at q-max (parallel).
+    #[arg(long)]
+    down_from_up: bool,
+    /// Output folder for the files.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+const UP: RGBColor = RGBColor(30, 80, 200);
+const DOWN: RGBColor = RGBColor(210, 40, 40);
+const BAND: RGBColor = RGBColor(250, 210, 60);
+
+fn point_json(p: &SweepPoint) -> Value {
+    match &p.steady {
+        Some(s) => json!({
+            "q": p.q, "class": s.class.name(), "settled": s.settled,
+            "y1_min": s.y1_min, "y1_max": s.y1_max, "impacts": s.impacts,
+            "period": s.period, "steps": s.stats.steps, "rejected": s.stats.rejected,
+            "runs": s.stats.runs, "error": null,
+        }),
+        None => json!({
+            "q": p.q, "class": null, "settled": false, "y1_min": null, "y1_max": null,
+            "impacts": null, "period": null, "steps": null, "rejected": null, "runs": null,
+            "error": p.error,
+        }),
+    }
+}
+
+/// The sweep as the JSON of `prv sweep --format json`.
+pub fn sweep_json(s: &Sweep) -> Value {
+    object([
+        ("zeta", json!(s.zeta)),
+        ("beta", json!(s.beta)),
+        ("delta", json!(s.delta)),
+        ("up", json!(s.up.iter().map(point_json).collect::<Vec<_>>())),
+        (
+            "down",
+            json!(s.down.iter().map(point_json).collect::<Vec<_>>()),
+        ),
+        (
+            "bistable",
+            json!(s
+                .bistable
+                .iter()
+                .map(|b| json!({"q_min": b.q_min, "q_max": b.q_max}))
+                .collect::<Vec<_>>()),
+        ),
+        (
+            "hopf",
+            json!(s
+                .hopf
+                .iter()
+                .map(
+                    |h| json!({"q": h.q, "omega": h.omega, "stable_below": h.stable_below,
+                                 "re_lambda_prime": h.re_lambda_prime})
+                )
+                .collect::<Vec<_>>()),
+        ),
+        ("grazing_up", json!(s.grazing_up)),
+        ("grazing_down", json!(s.grazing_down)),
+        ("failures", json!(s.failures)),
+    ])
+}
+
+fn write_csv(path: &Path, s: &Sweep) -> Result<(), CliError> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| CliError::io(path, e))?;
+    w.write_record([
+        "sweep", "q", "class", "settled", "y1_min", "y1_max", "impacts", "period", "maxima",
+        "minima", "steps", "rejected", "error",
+    ])
+    .map_err(|e| CliError::io(path, e))?;
+    for (name, pts) in [("up", &s.up), ("down", &s.down)] {
+        for p in pts {
+            let rec: Vec<String> = match &p.steady {
+                Some(st) => {
+                    let join = |v: &[f64]| {
+                        v.iter()
+                            .map(|x| format!("{x:.9e}"))
+                            .collect::<Vec<_>>()
+                            .join(" ")
+                    };
+                    vec![
+                        name.into(),
+                        format!("{:.6}", p.q),
+                        st.class.name().into(),
+                        st.settled.to_string(),
+                        format!("{:.9e}", st.y1_min),
+                        format!("{:.9e}", st.y1_max),
+                        st.impacts.to_string(),
+                        st.period.map(|x| format!("{x:.9e}")).unwrap_or_default(),
+                        join(&st.maxima),
+                        join(&st.minima),
+                        st.stats.steps.to_string(),
+                        st.stats.rejected.to_string(),
+                        String::new(),
+                    ]
+                }
+                None => vec![
+                    name.into(),
+                    format!("{:.6}", p.q),
+                    String::new(),
+                    "false".into(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    p.error.clone().unwrap_or_default(),
+                ],
+            };
+            w.write_record(&rec).map_err(|e| CliError::io(path, e))?;
+        }
+    }
+    w.flush().map_err(|e| CliError::io(path, e))
+}
+
+/// The bifurcation diagram figure: the equilibrium (solid where stable, dashed where not), the
+/// minima (dots) and maxima (circles) of both sweeps, Hopf points, grazing, bistable bands and
+/// any continuation branches supplied.
+pub fn diagram(s: &Sweep, branches: &[CycleBranch]) -> Diagram {
+    let mut series = Vec::new();
+    // equilibrium by stability segments
+    let mut k = 0;
+    let mut first_stable = true;
+    let mut first_unstable = true;
+    while k < s.q.len() {
+        let st = s.stable[k];
+        let mut j = k;
+        while j + 1 < s.q.len() && s.stable[j + 1] == st {
+            j += 1;
+        }
+        let hi = (j + 1).min(s.q.len() - 1);
+        let points: Vec<(f64, f64)> = (k..=hi).map(|i| (s.q[i], s.equilibrium[i])).collect();
+        let label = match (st, first_stable, first_unstable) {
+            (true, true, _) => "equilibrium (Eq 15), stable",
+            (false, _, true) => "equilibrium, unstable",
+            _ => "",
+        };
+        if st {
+            first_stable = false;
+        } else {
+            first_unstable = false;
+        }
+        series.push(Series {
+            label: label.into(),
+            points,
+            color: RGBColor(0, 0, 0),
+            style: if st { Style::Line } else { Style::Dashed },
+        });
+        k = j + 1;
+    }
+    for (name, pts, c) in [("up", &s.up, UP), ("down", &s.down, DOWN)] {
+        let mut mins = Vec::new();
+        let mut maxs = Vec::new();
+        for p in pts.iter() {
+            if let Some(st) = &p.steady {
+                mins.extend(st.minima.iter().map(|v| (p.q, *v)));
+                maxs.extend(st.maxima.iter().map(|v| (p.q, *v)));
+            }
+        }
+        series.push(Series {
+            label: format!("y1 minima, sweep {name}"),
+            points: mins,
+            color: c,
+            style: Style::Dots,
+        });
+        series.push(Series {
+            label: format!("y1 maxima, sweep {name}"),
+            points: maxs,
+            color: c,
+            style: Style::Circles,
+        });
+    }
+    for b in branches {
+        for (stable, style) in [(true, Style::Line), (false, Style::Dashed)] {
+            for pick in [0, 1] {
+                let pts: Vec<(f64, f64)> = b
+                    .points
+                    .iter()
+                    .filter(|p| p.stable == stable)
+                    .map(|p| (p.q, if pick == 0 { p.y1_min } else { p.y1_max }))
+                    .collect();
+                if !pts.is_empty() {
+                    series.push(Series {
+                        label: if pick == 0 {
+                            format!(
+                                "{} ({})",
+                                b.label,
+                                if stable { "stable" } else { "unstable" }
+                            )
+                        } else {
+                            String::new()
+                        },
+                        points: pts,
+                        color: RGBColor(0, 170, 170),
+                        style,
+                    });
+                }
+            }
+        }
+    }
+    let hopf: Vec<(f64, f64)> = s
+        .hopf
+        .iter()
+        .filter_map(|h| equilibrium_lift(h.q, s.delta).ok().map(|y| (h.q, y)))
+        .collect();
+    if !hopf.is_empty() {
+        series.push(Series {
+            label: "Hopf point (closed form, Eq 19)".into(),
+            points: hopf,
+            color: RGBColor(0, 140, 0),
+            style: Style::Crosses,
+        });
+    }
+    let graz: Vec<(f64, f64)> = [s.grazing_up, s.grazing_down]
+        .iter()
+        .flatten()
+        .map(|g| (g.q, 0.0))
+        .collect();
+    if !graz.is_empty() {
+        series.push(Series {
+            label: "grazing (from the sweep)".into(),
+            points: graz,
+            color: RGBColor(230, 120, 0),
+            style: Style::Crosses,
+        });
+    }
+    let half = 0.5 * (s.q.get(1).copied().unwrap_or(0.2) - s.q[0]);
+    let bands = s
+        .bistable
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            (
+                b.q_min - half,
+                b.q_max + half,
+                BAND,
+                if i == 0 {
+                    "sweeps disagree (bistable)".to_string()
+                } else {
+                    String::new()
+                },
+            )
+        })
+        .collect();
+    Diagram {
+        title: format!(
+            "Bifurcation diagram, ζ = {}, β = {}, δ = {}",
+            (s.zeta * 1e4).round() / 1e4,
+            (s.beta * 1e5).round() / 1e5,
+            s.delta
+        ),
+        x_desc: "dimensionless flow rate q [-]".into(),
+        y_desc: "valve lift y1 [-]".into(),
+        series,
+        bands,
+    }
+}
+
+/// Writes the sweep's CSV, JSON, PNG and SVG under `dir` with the stem `name`; returns the file
+/// list.
+pub fn write_sweep(
+    dir: &Path,
+    name: &str,
+    s: &Sweep,
+    branches: &[CycleBranch],
+) -> Result<Vec<String>, CliError> {
+    ensure_dir(dir)?;
+    write_csv(&file(dir, name, "csv"), s)?;
+    write_json(&file(dir, name, "json"), &sweep_json(s))?;
+    diagram(s, branches).save(&file(dir, name, "png"), &file(dir, name, "svg"))?;
+    Ok(["csv", "json", "png", "svg"]
+        .iter()
+        .map(|e| file(dir, name, e).display().to_string())
+        .collect())
+}
+
+/// The file stem of a sweep.
+pub fn stem(zeta: f64, beta: f64) -> String {
+    format!("sweep_zeta_{zeta}_beta_{}", (beta * 1e5).round() / 1e5)
+}
+
+/// Runs the command.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    let o = SweepOptions {
+        q_min: a.q_min,
+        q_max: a.q_max,
+        dq: a.dq,
+        down_start: if a.down_from_up {
+            DownStart::UpSweepEnd
+        } else {
+            DownStart::Emergency
+        },
+        steady: SteadyOptions {
+            t_run: a.t_run,
+            ..SteadyOptions::default()
+        },
+        ..SweepOptions::default()
+    };
+    let s = {
+        let bar = Bar::new("sweep up and down");
+        sweep(a.zeta, a.beta, delta, &o, &bar)?
+    };
+    let files = write_sweep(&a.out, &stem(a.zeta, a.beta), &s, &[])?;
+    let mut v = sweep_json(&s);
+    if let Value::Object(m) = &mut v {
+        m.insert("files".into(), json!(files));
+    }
+    let title = format!(
+        "Sweep at ζ = {}, β = {}, δ = {delta}: bistable {:?}, Hopf {:?}; files {}",
+        a.zeta,
+        a.beta,
+        s.bistable
+            .iter()
+            .map(|b| (b.q_min, b.q_max))
+            .collect::<Vec<_>>(),
+        s.hopf.iter().map(|h| h.q).collect::<Vec<_>>(),
+        files.join(", ")
+    );
+    if ctx.format == crate::output::Format::Json {
+        return Ok(render(&v, ctx.format, &title));
+    }
+    // table / CSV: one row per q with both sweeps
+    let rows: Vec<Value> =
+        s.up.iter()
+            .zip(&s.down)
+            .map(|(u, d)| {
+                let f = |p: &SweepPoint| {
+                    p.steady.as_ref().map(|st| {
+                        (
+                            st.class.name(),
+                            st.y1_min,
+                            st.y1_max,
+                            st.impacts,
+                            st.settled,
+                        )
+                    })
+                };
+                let (uu, dd) = (f(u), f(d));
+                json!({
+                    "q": (u.q * 1e6).round() / 1e6,
+                    "up_class": uu.map(|x| x.0).unwrap_or("failed"),
+                    "up_y1_min": uu.map(|x| x.1), "up_y1_max": uu.map(|x| x.2),
+                    "up_impacts": uu.map(|x| x.3), "up_settled": uu.map(|x| x.4),
+                    "down_class": dd.map(|x| x.0).unwrap_or("failed"),
+                    "down_y1_min": dd.map(|x| x.1), "down_y1_max": dd.map(|x| x.2),
+                    "down_impacts": dd.map(|x| x.3), "down_settled": dd.map(|x| x.4),
+                })
+            })
+            .collect();
+    Ok(render(&json!(rows), ctx.format, &title))
+}

@@ -1,0 +1,132 @@
+//! `prv verdict [--config valve.toml]`: safe or unsafe (with the reasons), and the margins in
+//! SI units.
+
+use super::{load_valve, Bar, Context};
+use crate::error::CliError;
+use crate::output::{object, render};
+use prv_analysis::verdict::{si_margins, SiMargins};
+use prv_analysis::{verdict, MapOptions, SteadyOptions, SweepOptions, Verdict, VerdictOptions};
+use prv_model::PhysicalValve;
+use serde_json::{json, Value};
+use std::path::PathBuf;
+
+/// Arguments of `prv verdict`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// Valve description (TOML, SI units). Default: the built-in valve.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Simulation time per step and for the emergency opening (dimensionless) [-].
+    #[arg(long, default_value_t = 1000.0)]
+    t_run: f64,
+    /// Flow-rate step of the bistability sweep [-].
+    #[arg(long, default_value_t = 0.2)]
+    dq: f64,
+}
+
+/// The verdict options with a run length and a sweep step, for the valve's restitution.
+pub fn options(valve: &PhysicalValve, t_run: f64, dq: f64) -> VerdictOptions {
+    let steady = SteadyOptions {
+        t_run,
+        restitution: valve.restitution,
+        ..SteadyOptions::default()
+    };
+    VerdictOptions {
+        sweep: SweepOptions {
+            dq,
+            q_max: 12.0,
+            steady: steady.clone(),
+            ..SweepOptions::default()
+        },
+        map: MapOptions { steady },
+    }
+}
+
+/// The verdict and margins as JSON.
+pub fn verdict_json(v: &Verdict, m: &SiMargins) -> Value {
+    object([
+        ("safe", json!(v.safe)),
+        ("reasons", json!(v.reasons)),
+        (
+            "dimensionless",
+            json!({"zeta": v.zeta, "delta": v.delta, "beta": v.beta, "q": v.q}),
+        ),
+        ("linearly_stable", json!(v.linearly_stable)),
+        ("zeta_min", json!(v.zeta_min)),
+        (
+            "emergency_opening",
+            json!(v.emergency.as_ref().map(|s| json!({
+                "class": s.class.name(), "settled": s.settled,
+                "y1_min": s.y1_min, "y1_max": s.y1_max, "impacts": s.impacts,
+                "period": s.period}))),
+        ),
+        ("bistable_at_q", json!(v.bistable_at_q)),
+        (
+            "bistable_ranges",
+            json!(v
+                .sweep
+                .bistable
+                .iter()
+                .map(|b| json!({"q_min": b.q_min, "q_max": b.q_max}))
+                .collect::<Vec<_>>()),
+        ),
+        (
+            "hopf_q",
+            json!(v.sweep.hopf.iter().map(|h| h.q).collect::<Vec<_>>()),
+        ),
+        (
+            "beta_boundaries",
+            json!(v
+                .beta_boundaries
+                .map(|(a, b)| json!({"lower": a, "upper": b}))),
+        ),
+        (
+            "si",
+            json!({
+                "damping_ratio": m.zeta,
+                "minimal_damping_ratio": m.zeta_min,
+                "damping_n_s_per_m": m.damping,
+                "minimal_damping_n_s_per_m": m.damping_min,
+                "vessel_volume_m3": m.vessel_volume,
+                "stable_vessel_volume_at_least_m3": m.volume_stable_above,
+                "stable_vessel_volume_at_most_m3": m.volume_stable_below,
+                "inlet_flow_m3_per_s": m.inlet_flow,
+            }),
+        ),
+    ])
+}
+
+/// Computes the verdict of a valve with a progress bar.
+pub fn compute(
+    valve: &PhysicalValve,
+    delta: f64,
+    t_run: f64,
+    dq: f64,
+) -> Result<(Verdict, SiMargins), CliError> {
+    let d = valve.dimensionless()?;
+    let bar = Bar::new("verdict: sweep + opening");
+    let v = verdict(d.zeta, delta, d.beta, d.q, &options(valve, t_run, dq), &bar)?;
+    Ok((v, si_margins(valve)?))
+}
+
+/// Runs the command.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    let valve = load_valve(a.config.as_deref())?;
+    let delta = ctx.delta(Some(&valve))?;
+    let (v, m) = compute(&valve, delta, a.t_run, a.dq)?;
+    let title = format!(
+        "Verdict: {} ({}) at ζ = {:.4}, β = {:.4}, q = {:.4}, δ = {delta}",
+        if v.safe { "SAFE" } else { "UNSAFE" },
+        if v.reasons.is_empty() {
+            "stable equilibrium, reached by the emergency opening, no coexisting attractor"
+                .to_string()
+        } else {
+            format!("{:?}", v.reasons)
+        },
+        v.zeta,
+        v.beta,
+        v.q
+    );
+    Ok(render(&verdict_json(&v, &m), ctx.format, &title))
+}
