@@ -182,3 +182,191 @@ fn charts_write_csv_png_and_svg() {
     assert!(o.status.success());
     assert!(dir.join("zeta_min.svg").exists());
 }
+
+fn json_of(o: &Output) -> serde_json::Value {
+    assert!(
+        o.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).expect("valid JSON on stdout")
+}
+
+fn non_empty(path: &str) {
+    let len = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+    assert!(len > 200, "{path} is missing or empty ({len} bytes)");
+}
+
+#[test]
+fn sweep_json_has_the_documented_shape_and_finds_the_beta_12_bistability() {
+    // a short window around the Fig 6a bistable range (ΔT = 1000 per step)
+    let dir = scratch("sweep");
+    let o = prv(&[
+        "sweep",
+        "--zeta",
+        "0.39",
+        "--beta",
+        "12",
+        "--q-min",
+        "4.2",
+        "--q-max",
+        "6.2",
+        "--out",
+        dir.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let v = json_of(&o);
+    for side in ["up", "down"] {
+        let pts = v[side].as_array().unwrap();
+        assert_eq!(pts.len(), 11);
+        for p in pts {
+            for k in ["q", "y1_min", "y1_max", "impacts"] {
+                assert!(p[k].is_number(), "{side}: {k} in {p}");
+            }
+        }
+    }
+    let b = v["bistable"].as_array().unwrap();
+    assert_eq!(b.len(), 1, "{b:?}");
+    let (lo, hi) = (
+        b[0]["q_min"].as_f64().unwrap(),
+        b[0]["q_max"].as_f64().unwrap(),
+    );
+    let hopf = v["hopf"][0]["q"].as_f64().unwrap();
+    assert!(
+        (lo - hopf).abs() <= 0.2 + 1e-9 && hi > lo,
+        "{lo} {hi} {hopf}"
+    );
+    for f in v["files"].as_array().unwrap() {
+        non_empty(f.as_str().unwrap());
+    }
+}
+
+#[test]
+fn safety_map_writes_a_classified_grid() {
+    let dir = scratch("map");
+    let o = prv(&[
+        "safety-map",
+        "--zeta",
+        "0.39",
+        "--q",
+        "2:7:3",
+        "--beta",
+        "0.4:12:3",
+        "--log-beta",
+        "--out",
+        dir.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let v = json_of(&o);
+    let g = v["grid"].as_array().unwrap();
+    assert_eq!(g.len(), 9);
+    for p in g {
+        let c = p["class"].as_str().unwrap();
+        assert!(["equilibrium", "oscillation", "chatter", "irregular"].contains(&c));
+        // safe on the map means a linearly stable equilibrium that the opening reaches
+        assert_eq!(
+            p["safe"].as_bool().unwrap(),
+            c == "equilibrium" && p["linearly_stable"].as_bool().unwrap()
+        );
+    }
+    for f in v["files"].as_array().unwrap() {
+        non_empty(f.as_str().unwrap());
+    }
+}
+
+#[test]
+fn verdict_of_the_example_valve_in_si_units() {
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/valve.toml");
+    let o = prv(&[
+        "verdict", "--config", example, "--t-run", "400", "--format", "json",
+    ]);
+    let v = json_of(&o);
+    let si = &v["si"];
+    let (z, zm) = (
+        si["damping_ratio"].as_f64().unwrap(),
+        si["minimal_damping_ratio"].as_f64().unwrap(),
+    );
+    let (c, cm) = (
+        si["damping_n_s_per_m"].as_f64().unwrap(),
+        si["minimal_damping_n_s_per_m"].as_f64().unwrap(),
+    );
+    // c = 2 m ω_n ζ is linear in ζ
+    assert!((cm / c - zm / z).abs() < 1e-12, "{cm} {c} {zm} {z}");
+    assert_eq!(
+        v["safe"].as_bool(),
+        Some(v["reasons"].as_array().unwrap().is_empty())
+    );
+    if !v["linearly_stable"].as_bool().unwrap() {
+        assert!(v["reasons"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|r| r == "unstable"));
+        assert!(zm > z);
+    }
+    // the volumes that stabilise it bracket the unstable range of β
+    let big = si["stable_vessel_volume_at_least_m3"].as_f64().unwrap();
+    let small = si["stable_vessel_volume_at_most_m3"].as_f64().unwrap();
+    assert!(small < big);
+}
+
+#[test]
+fn report_is_one_self_contained_page_with_every_figure() {
+    let dir = scratch("report");
+    // short runs and a coarse map keep the test fast; the physics is the same code path
+    let o = prv(&[
+        "report",
+        "--out",
+        dir.to_str().unwrap(),
+        "--t-run",
+        "300",
+        "--map-points",
+        "4",
+        "--no-paper-cases",
+        "--format",
+        "json",
+    ]);
+    let v = json_of(&o);
+    let page = v["report"].as_str().unwrap();
+    let html = std::fs::read_to_string(page).unwrap();
+    let n = v["figures"].as_u64().unwrap() as usize;
+    assert!(n >= 4);
+    assert_eq!(html.matches("<figure").count(), n);
+    assert_eq!(
+        html.matches("<svg").count(),
+        n,
+        "every figure is inline SVG"
+    );
+    assert!(html.contains("id=\"verdict-table\""));
+    // no network: no scripts, no remote resources
+    assert!(
+        !html.contains("<script") && !html.contains("src=\"http") && !html.contains("href=\"http")
+    );
+    for stem in ["zeta_min", "sweep_valve", "safety_map"] {
+        for ext in ["png", "svg", "csv"] {
+            non_empty(dir.join(format!("{stem}.{ext}")).to_str().unwrap());
+        }
+    }
+    // a config with a missing field names it
+    let bad = dir.join("bad.toml");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/valve.toml"
+    ))
+    .unwrap()
+    .lines()
+    .filter(|l| !l.starts_with("bulk_modulus"))
+    .collect::<Vec<_>>()
+    .join("\n");
+    std::fs::write(&bad, text).unwrap();
+    let o = prv(&[
+        "report",
+        "--config",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&o, "bulk_modulus");
+}
