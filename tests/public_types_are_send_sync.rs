@@ -19,4 +19,9 @@ fn public_types_are_send_and_sync() {
     assert_send_sync::<Map2D>();
     assert_send_sync::<BoundaryPoint>();
     assert_send_sync::<AnalysisError>();
+    use prv::analysis::{EmergencyMap, SteadyState, Sweep, Verdict};
+    assert_send_sync::<SteadyState>();
+    assert_send_sync::<Sweep>();
+    assert_send_sync::<EmergencyMap>();
+    assert_send_sync::<Verdict>();
 }

@@ -31,6 +31,8 @@ pub use error::AnalysisError;
 pub use hopf::{hopf_points_in_q, CycleBranch, CyclePoint, HopfPoint, HopfPrediction};
 pub use progress::{NoProgress, Progress};
 pub use safety::{emergency_map, EmergencyMap, MapOptions, MapPoint};
-pub use steady::{steady_state, RunStats, SteadyClass, SteadyOptions, SteadyState, Trend};
+pub use steady::{
+    steady_state, time_series, RunStats, SteadyClass, SteadyOptions, SteadyState, Trend,
+};
 pub use sweep::{sweep, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint};
 pub use verdict::{si_margins, verdict, Reason, SiMargins, Verdict, VerdictOptions};

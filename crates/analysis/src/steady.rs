@@ -733,6 +733,66 @@ fn summarise(
     }
 }
 
+/// Samples a simulation of the vessel–valve model with impacts at `n` equally spaced times on
+/// `[0, t_end]`: rows `(t, y1, y2, y3, mode)` from the dense output, with the number of impacts.
+pub fn time_series(
+    model: &VesselValve,
+    p: &[f64; 4],
+    x0: [f64; 3],
+    t_end: f64,
+    n: usize,
+    opts: &SteadyOptions,
+) -> Result<(Vec<[f64; 5]>, usize), AnalysisError> {
+    opts.validate()?;
+    let [zeta, delta, beta, q] = *p;
+    VesselValve::parameters(zeta, delta, beta, q)?;
+    if !(t_end.is_finite() && t_end > 0.0) || n < 2 {
+        return Err(AnalysisError::InvalidOption {
+            name: "t_end".into(),
+            value: t_end,
+            requirement: "must be finite and > 0, with at least 2 samples".into(),
+        });
+    }
+    let so = SolverOptions {
+        storage: Storage::Dense,
+        ..SolverOptions::with(opts.method, opts.rtol, opts.atol)
+    };
+    let tr = solve_hybrid(
+        model,
+        p,
+        &x0,
+        None,
+        (0.0, t_end),
+        &so,
+        &EventOptions::default(),
+        &mut prv_integrate::NoObserver,
+    )
+    .map_err(|e| AnalysisError::Integrate { q, beta, source: e })?;
+    let dense = tr
+        .dense
+        .as_ref()
+        .ok_or_else(|| AnalysisError::InvalidOption {
+            name: "storage".into(),
+            value: 0.0,
+            requirement: "dense output was not kept".into(),
+        })?;
+    let mut rows = Vec::with_capacity(n);
+    let mut buf = [0.0; 3];
+    for k in 0..n {
+        let t = (t_end * k as f64 / (n - 1) as f64).clamp(dense.t_first(), dense.t_last());
+        dense
+            .eval(t, &mut buf)
+            .map_err(|e| AnalysisError::Integrate { q, beta, source: e })?;
+        rows.push([t, buf[0], buf[1], buf[2], dense.mode_at(t) as f64]);
+    }
+    let impacts = tr
+        .events
+        .iter()
+        .filter(|e| e.name == "impact" && e.kind == EventKind::Crossing)
+        .count();
+    Ok((rows, impacts))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

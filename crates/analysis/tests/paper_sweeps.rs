@@ -231,3 +231,45 @@ fn emergency_map_classes_agree_with_a_direct_simulation_at_rtol_1e_11() {
         9
     );
 }
+
+#[test]
+fn chatter_period_from_poincare_returns_equals_the_impact_interval_of_a_tight_run() {
+    // β = 3, q = 5: the emergency opening settles on a period-1 chatter orbit (one impact per
+    // period). The classifier's period (Poincaré returns at rtol 1e-9) is checked against the
+    // interval between the last impacts of an independent solve at rtol 1e-11.
+    use prv_integrate::{solve_hybrid, EventOptions, Method, NoObserver, SolverOptions, Storage};
+    let m = VesselValve::default();
+    let p = [ZETA, DELTA, 3.0, 5.0];
+    let x0 = VesselValve::emergency_opening(DELTA);
+    let s = steady_state(&m, &p, x0, &SteadyOptions::default()).unwrap();
+    assert_eq!(s.class, SteadyClass::Chatter);
+    assert!(s.settled);
+    assert_eq!(s.returns_per_period, Some(1));
+    assert_eq!(s.impacts, 1);
+    let opts = SolverOptions {
+        storage: Storage::None,
+        ..SolverOptions::with(Method::Dop853, 1e-11, 1e-13)
+    };
+    let tr = solve_hybrid(
+        &m,
+        &p,
+        &x0,
+        None,
+        (0.0, 1000.0),
+        &opts,
+        &EventOptions::default(),
+        &mut NoObserver,
+    )
+    .unwrap();
+    let imp: Vec<f64> = tr
+        .events
+        .iter()
+        .filter(|e| e.name == "impact")
+        .map(|e| e.t)
+        .collect();
+    let k = imp.len();
+    let t_imp = imp[k - 1] - imp[k - 2];
+    let period = s.period.unwrap();
+    eprintln!("period {period}, impact interval {t_imp}");
+    assert!((period - t_imp).abs() < 1e-6 * t_imp, "{period} vs {t_imp}");
+}

@@ -41,6 +41,8 @@ enum Command {
     Sweep(commands::sweep::Args),
     /// Emergency-opening map over (q, β): equilibrium / oscillation / chatter / irregular.
     SafetyMap(commands::safety_map::Args),
+    /// One simulation from the emergency opening or the equilibrium: time series and class.
+    Simulate(commands::simulate::Args),
     /// Safe or unsafe, with the reasons and the margins in SI units.
     Verdict(commands::verdict::Args),
     /// The main job: one self-contained HTML report with every chart, diagram and the verdict.
@@ -59,6 +61,7 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::Convert(a) => commands::convert::run(&ctx, a),
         Command::Sweep(a) => commands::sweep::run(&ctx, a),
         Command::SafetyMap(a) => commands::safety_map::run(&ctx, a),
+        Command::Simulate(a) => commands::simulate::run(&ctx, a),
         Command::Verdict(a) => commands::verdict::run(&ctx, a),
         Command::Report(a) => commands::report::run(&ctx, a),
     }

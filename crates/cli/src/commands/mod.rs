@@ -5,6 +5,7 @@ pub mod convert;
 pub mod equilibrium;
 pub mod report;
 pub mod safety_map;
+pub mod simulate;
 pub mod stability;
 pub mod sweep;
 pub mod verdict;

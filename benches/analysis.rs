@@ -1,0 +1,38 @@
+//! Analysis: a bifurcation sweep (Section 4.3) and an emergency-opening map (ΔT = 1000 each).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use prv::analysis::{emergency_map, sweep, Axis, MapOptions, NoProgress, SweepOptions};
+use std::hint::black_box;
+
+fn analysis(c: &mut Criterion) {
+    let mut g = c.benchmark_group("analysis");
+    g.sample_size(10);
+    // Fig 6a window: β = 12, q from 4.0 to 6.4 (13 steps up, 13 down, in parallel)
+    let o = SweepOptions {
+        q_min: 4.0,
+        q_max: 6.4,
+        ..SweepOptions::default()
+    };
+    g.bench_function("sweep_beta12_q4-6.4", |b| {
+        b.iter(|| sweep(0.39, black_box(12.0), 3.0, &o, &NoProgress).unwrap())
+    });
+    let q = Axis::new("q", 0.5, 12.0, 8, false).unwrap();
+    let beta = Axis::new("beta", 0.1, 15.0, 8, false).unwrap();
+    g.bench_function("emergency_map_8x8", |b| {
+        b.iter(|| {
+            emergency_map(
+                0.39,
+                3.0,
+                black_box(&q),
+                &beta,
+                &MapOptions::default(),
+                &NoProgress,
+            )
+            .unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, analysis);
+criterion_main!(benches);

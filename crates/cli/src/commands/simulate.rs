@@ -1,0 +1,132 @@
+//! `prv simulate --q Q --beta B --zeta Z [--from emergency|equilibrium] [--t-end T]`: one
+//! simulation of the vessel–valve model with impacts: the time series as CSV and a figure, and
+//! the classified steady state (last half of the run) as the summary.
+
+use super::{ensure_dir, file, Context};
+use crate::error::CliError;
+use crate::output::{object, render};
+use crate::plot::{Diagram, Series, Style};
+use plotters::style::RGBColor;
+use prv_analysis::{steady_state, time_series, SteadyOptions};
+use prv_model::closed_form::vessel_valve::equilibrium;
+use prv_model::VesselValve;
+use serde_json::json;
+use std::path::PathBuf;
+
+/// Initial state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum From {
+    /// The emergency opening y = (0, 0, δ).
+    Emergency,
+    /// The equilibrium with the lift raised by 15 %.
+    Equilibrium,
+}
+
+/// Arguments of `prv simulate`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// Flow rate q [-].
+    #[arg(long)]
+    q: f64,
+    /// Stiffness β [-].
+    #[arg(long)]
+    beta: f64,
+    /// Damping ratio ζ [-].
+    #[arg(long)]
+    zeta: f64,
+    /// Initial state.
+    #[arg(long, value_enum, default_value_t = From::Emergency)]
+    from: From,
+    /// End time (dimensionless) [-].
+    #[arg(long, default_value_t = 1000.0)]
+    t_end: f64,
+    /// Samples in the CSV.
+    #[arg(long, default_value_t = 20000)]
+    samples: usize,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+/// Runs the command.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    let p = VesselValve::parameters(a.zeta, delta, a.beta, a.q)?;
+    let x0 = match a.from {
+        From::Emergency => VesselValve::emergency_opening(delta),
+        From::Equilibrium => {
+            let e = equilibrium(a.q, delta)?;
+            [1.15 * e.y1, 0.0, e.y3]
+        }
+    };
+    let o = SteadyOptions {
+        t_run: a.t_end,
+        max_extensions: 0,
+        ..SteadyOptions::default()
+    };
+    let model = o.model()?;
+    let s = steady_state(&model, &p, x0, &o)?;
+    let (rows, impacts) = time_series(&model, &p, x0, a.t_end, a.samples.max(2), &o)?;
+    let dir = &a.out;
+    ensure_dir(dir)?;
+    let name = format!("simulate_q_{}_beta_{}_zeta_{}", a.q, a.beta, a.zeta);
+    let csv_path = file(dir, &name, "csv");
+    let mut w = csv::Writer::from_path(&csv_path).map_err(|e| CliError::io(&csv_path, e))?;
+    w.write_record(["t", "y1", "y2", "y3", "mode"])
+        .map_err(|e| CliError::io(&csv_path, e))?;
+    for r in &rows {
+        w.write_record([
+            format!("{:.9e}", r[0]),
+            format!("{:.12e}", r[1]),
+            format!("{:.12e}", r[2]),
+            format!("{:.12e}", r[3]),
+            format!("{}", r[4] as usize),
+        ])
+        .map_err(|e| CliError::io(&csv_path, e))?;
+    }
+    w.flush().map_err(|e| CliError::io(&csv_path, e))?;
+    let stride = (rows.len() / 5000).max(1);
+    Diagram {
+        title: format!(
+            "Valve lift, q = {}, β = {}, ζ = {}, δ = {delta}: {} ({} impacts)",
+            a.q,
+            a.beta,
+            a.zeta,
+            s.class.name(),
+            impacts
+        ),
+        x_desc: "dimensionless time T [-]".into(),
+        y_desc: "valve lift y1 [-]".into(),
+        series: vec![Series {
+            label: String::new(),
+            points: rows.iter().step_by(stride).map(|r| (r[0], r[1])).collect(),
+            color: RGBColor(30, 80, 200),
+            style: Style::Line,
+        }],
+        bands: Vec::new(),
+    }
+    .save(&file(dir, &name, "png"), &file(dir, &name, "svg"))?;
+    let v = object([
+        ("class", json!(s.class.name())),
+        ("settled", json!(s.settled)),
+        ("y1_min", json!(s.y1_min)),
+        ("y1_max", json!(s.y1_max)),
+        ("impacts", json!(s.impacts)),
+        ("period", json!(s.period)),
+        ("impacts_total", json!(impacts)),
+        ("steps", json!(s.stats.steps)),
+        (
+            "files",
+            json!(["csv", "png", "svg"]
+                .iter()
+                .map(|e| file(dir, &name, e).display().to_string())
+                .collect::<Vec<_>>()),
+        ),
+    ]);
+    Ok(render(
+        &v,
+        ctx.format,
+        "Simulation of the vessel–valve model with impacts (steady part: last half)",
+    ))
+}
