@@ -35,4 +35,7 @@ pub use steady::{
     steady_state, time_series, RunStats, SteadyClass, SteadyOptions, SteadyState, Trend,
 };
 pub use sweep::{sweep, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint};
-pub use verdict::{si_margins, verdict, Reason, SiMargins, Verdict, VerdictOptions};
+pub use verdict::{
+    large_vessel_check, si_margins, verdict, Reason, SiMargins, Verdict, VerdictOptions,
+    VolumeCheck,
+};

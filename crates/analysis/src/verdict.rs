@@ -208,3 +208,50 @@ pub fn si_margins(valve: &PhysicalValve) -> Result<SiMargins, AnalysisError> {
         inlet_flow: valve.inlet_flow,
     })
 }
+
+/// A simulated check of a larger vessel: the emergency opening at `β = factor · β₁` (inside the
+/// large-vessel stable domain S_V∞ for `factor < 1`), in SI units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VolumeCheck {
+    /// The stiffness checked.
+    pub beta: f64,
+    /// The vessel volume it means [m³].
+    pub vessel_volume: f64,
+    /// Linear stability there.
+    pub linearly_stable: bool,
+    /// The class reached by the emergency opening (absent if the simulation failed).
+    pub emergency: Option<SteadyClass>,
+    /// Stable and reached by the emergency opening (bistability is not swept here).
+    pub opening_reaches_equilibrium: bool,
+}
+
+/// The emergency opening of `valve` with its vessel replaced by the one of `β = factor · β₁`
+/// (`None` when the boundary β₁ does not exist at the valve's q and ζ).
+pub fn large_vessel_check(
+    valve: &PhysicalValve,
+    factor: f64,
+    opts: &MapOptions,
+) -> Result<Option<VolumeCheck>, AnalysisError> {
+    if !(factor > 0.0 && factor.is_finite()) {
+        return Err(AnalysisError::InvalidOption {
+            name: "factor".into(),
+            value: factor,
+            requirement: "must be finite and > 0".into(),
+        });
+    }
+    let d = valve.dimensionless()?;
+    let Some((b1, _)) = beta_boundaries(d.q, d.zeta, d.delta)? else {
+        return Ok(None);
+    };
+    let beta = factor * b1;
+    let p = emergency_point(d.zeta, d.delta, d.q, beta, opts)?;
+    Ok(Some(VolumeCheck {
+        beta,
+        vessel_volume: valve
+            .with_dimensionless(&Dimensionless { beta, ..d })?
+            .vessel_volume,
+        linearly_stable: p.linearly_stable,
+        emergency: p.class,
+        opening_reaches_equilibrium: p.safe,
+    }))
+}

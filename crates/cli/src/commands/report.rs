@@ -143,7 +143,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     });
 
     // the verdict, with the sweep at the valve's β
-    let (v, margins) = compute(&valve, delta, a.t_run, 0.2)?;
+    let (v, margins, check) = compute(&valve, delta, a.t_run, 0.2)?;
     write_sweep(dir, "sweep_valve", &v.sweep, &[])?;
     figures.push(Figure {
         id: "sweep-valve".into(),
@@ -233,7 +233,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         data: vec!["csv".into(), "json".into()],
     });
 
-    let vj = verdict_json(&v, &margins);
+    let vj = verdict_json(&v, &margins, check.as_ref());
     write_json(&file(dir, "verdict", "json"), &vj)?;
 
     // the page

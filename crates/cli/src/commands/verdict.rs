@@ -4,7 +4,7 @@
 use super::{load_valve, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
-use prv_analysis::verdict::{si_margins, SiMargins};
+use prv_analysis::verdict::{large_vessel_check, si_margins, SiMargins, VolumeCheck};
 use prv_analysis::{verdict, MapOptions, SteadyOptions, SweepOptions, Verdict, VerdictOptions};
 use prv_model::PhysicalValve;
 use serde_json::{json, Value};
@@ -44,8 +44,16 @@ pub fn options(valve: &PhysicalValve, t_run: f64, dq: f64) -> VerdictOptions {
 }
 
 /// The verdict and margins as JSON.
-pub fn verdict_json(v: &Verdict, m: &SiMargins) -> Value {
+pub fn verdict_json(v: &Verdict, m: &SiMargins, check: Option<&VolumeCheck>) -> Value {
     object([
+        (
+            "large_vessel_check",
+            json!(check.map(|c| json!({
+                "beta": c.beta, "vessel_volume_m3": c.vessel_volume,
+                "linearly_stable": c.linearly_stable,
+                "emergency_class": c.emergency.map(|k| k.name()),
+                "opening_reaches_equilibrium": c.opening_reaches_equilibrium}))),
+        ),
         ("safe", json!(v.safe)),
         ("reasons", json!(v.reasons)),
         (
@@ -103,18 +111,23 @@ pub fn compute(
     delta: f64,
     t_run: f64,
     dq: f64,
-) -> Result<(Verdict, SiMargins), CliError> {
+) -> Result<(Verdict, SiMargins, Option<VolumeCheck>), CliError> {
     let d = valve.dimensionless()?;
     let bar = Bar::new("verdict: sweep + opening");
-    let v = verdict(d.zeta, delta, d.beta, d.q, &options(valve, t_run, dq), &bar)?;
-    Ok((v, si_margins(valve)?))
+    let o = options(valve, t_run, dq);
+    let v = verdict(d.zeta, delta, d.beta, d.q, &o, &bar)?;
+    let check = large_vessel_check(valve, LARGE_VESSEL_FACTOR, &o.map)?;
+    Ok((v, si_margins(valve)?, check))
 }
+
+/// The large-vessel check is made at β = 0.8 β₁ (a vessel 25 % larger than the boundary's).
+pub const LARGE_VESSEL_FACTOR: f64 = 0.8;
 
 /// Runs the command.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let valve = load_valve(a.config.as_deref())?;
     let delta = ctx.delta(Some(&valve))?;
-    let (v, m) = compute(&valve, delta, a.t_run, a.dq)?;
+    let (v, m, check) = compute(&valve, delta, a.t_run, a.dq)?;
     let title = format!(
         "Verdict: {} ({}) at ζ = {:.4}, β = {:.4}, q = {:.4}, δ = {delta}",
         if v.safe { "SAFE" } else { "UNSAFE" },
@@ -128,5 +141,9 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         v.beta,
         v.q
     );
-    Ok(render(&verdict_json(&v, &m), ctx.format, &title))
+    Ok(render(
+        &verdict_json(&v, &m, check.as_ref()),
+        ctx.format,
+        &title,
+    ))
 }
