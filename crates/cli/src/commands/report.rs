@@ -10,7 +10,9 @@ use super::verdict::{compute, verdict_json};
 use super::{ensure_dir, file, load_valve, write_json, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
-use prv_analysis::{emergency_map, sweep, Axis, MapOptions, SteadyOptions, Sweep, SweepOptions};
+use prv_analysis::{
+    emergency_map, sweep, Axis, MapOptions, SteadyOptions, Sweep, SweepOptions, Trend,
+};
 use prv_model::closed_form::vessel_valve::beta_boundaries;
 use serde_json::json;
 use std::fmt::Write as _;
@@ -124,7 +126,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         id: "zeta-min".into(),
         caption: format!(
             "Minimal damping ratio ζ_min(q, β) (Eq 20, Fig 3), δ = {delta}, with the contours \
-             ζ = 0.3, 0.39 and the valve's ζ = {:.4}; the valve's point is circled.",
+             ζ = 0.3, 0.39 (and the valve's ζ = {:.4} if distinct); the valve's point is \
+             circled.",
             d.zeta
         ),
         stem: "zeta_min".into(),
@@ -291,7 +294,11 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                 format!(
                     "{}{} (y1 from {:.4} to {:.4}, {} impacts per period/window)",
                     s.class.name(),
-                    if s.settled { "" } else { " (by trend)" },
+                    match s.trend {
+                        Trend::Decaying { .. } => " (decaying transient)",
+                        Trend::Drifting { .. } => " (still drifting at the end of the run)",
+                        _ => "",
+                    },
                     s.y1_min,
                     s.y1_max,
                     s.impacts
