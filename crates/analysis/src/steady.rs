@@ -107,6 +107,9 @@ pub struct SteadyOptions {
     pub trend_residual: f64,
     /// Extrema kept for an irregular motion (default 400 of each kind).
     pub max_extrema: usize,
+    /// Largest number of integrator steps per run (default 10⁷); exceeding it is a recorded
+    /// failure of the point, not a panic.
+    pub max_steps: usize,
     /// Coefficient of restitution e of the seat (Eq 23; default 0.9, the paper's) used by the
     /// sweeps and maps that build the model.
     pub restitution: f64,
@@ -127,6 +130,7 @@ impl Default for SteadyOptions {
             max_period: 32,
             trend_residual: 0.05,
             max_extrema: 400,
+            max_steps: 10_000_000,
             restitution: 0.9,
         }
     }
@@ -562,6 +566,7 @@ pub fn steady_state(
     let x_eq = [eq.y1, eq.y2, eq.y3];
     let so = SolverOptions {
         storage: Storage::None,
+        max_steps: opts.max_steps,
         ..SolverOptions::with(opts.method, opts.rtol, opts.atol)
     };
     let ev = EventOptions::default();
@@ -755,6 +760,7 @@ pub fn time_series(
     }
     let so = SolverOptions {
         storage: Storage::Dense,
+        max_steps: opts.max_steps,
         ..SolverOptions::with(opts.method, opts.rtol, opts.atol)
     };
     let tr = solve_hybrid(

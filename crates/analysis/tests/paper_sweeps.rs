@@ -273,3 +273,76 @@ fn chatter_period_from_poincare_returns_equals_the_impact_interval_of_a_tight_ru
     eprintln!("period {period}, impact interval {t_imp}");
     assert!((period - t_imp).abs() < 1e-6 * t_imp, "{period} vs {t_imp}");
 }
+
+/// Counts the progress a sweep reports.
+#[derive(Default)]
+struct Count {
+    total: std::sync::atomic::AtomicU64,
+    done: std::sync::atomic::AtomicU64,
+}
+
+impl Progress for Count {
+    fn add_total(&self, n: u64) {
+        self.total
+            .fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+    }
+    fn advance(&self, n: u64) {
+        self.done.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+#[test]
+fn failed_points_are_recorded_with_their_error_and_progress_is_complete() {
+    // a step budget far too small for ΔT = 1000: every point fails, none is dropped
+    let o = SweepOptions {
+        q_min: 4.0,
+        q_max: 5.0,
+        steady: SteadyOptions {
+            max_steps: 50,
+            ..SteadyOptions::default()
+        },
+        ..SweepOptions::default()
+    };
+    let c = Count::default();
+    let s = sweep(ZETA, 12.0, DELTA, &o, &c).unwrap();
+    assert_eq!(s.up.len(), 6);
+    assert_eq!(s.failures, 12);
+    for p in s.up.iter().chain(&s.down) {
+        assert!(p.steady.is_none());
+        assert!(p
+            .error
+            .as_deref()
+            .unwrap()
+            .contains("maximum number of steps"));
+    }
+    assert!(s.bistable.is_empty(), "failures establish nothing");
+    let (t, d) = (
+        c.total.load(std::sync::atomic::Ordering::Relaxed),
+        c.done.load(std::sync::atomic::Ordering::Relaxed),
+    );
+    assert_eq!((t, d), (12, 12));
+    // invalid options are typed errors
+    let bad = SweepOptions {
+        dq: 0.0,
+        ..SweepOptions::default()
+    };
+    assert!(matches!(
+        sweep(ZETA, 12.0, DELTA, &bad, &NoProgress),
+        Err(AnalysisError::InvalidOption { .. })
+    ));
+    assert!(sweep(ZETA, -1.0, DELTA, &SweepOptions::default(), &NoProgress).is_err());
+}
+
+#[test]
+fn fig6a_in_the_papers_sequential_order_gives_the_same_bistable_range() {
+    let o = SweepOptions {
+        down_start: DownStart::UpSweepEnd,
+        ..opts(4.0, 6.4)
+    };
+    let s = sweep(ZETA, 12.0, DELTA, &o, &NoProgress).unwrap();
+    let p = sweep(ZETA, 12.0, DELTA, &opts(4.0, 6.4), &NoProgress).unwrap();
+    eprintln!("sequential {:?}", s.bistable);
+    assert_eq!(s.bistable.len(), 1);
+    assert!((s.bistable[0].q_min - p.bistable[0].q_min).abs() < 1e-9);
+    assert!((s.bistable[0].q_max - p.bistable[0].q_max).abs() < 1e-9);
+}
