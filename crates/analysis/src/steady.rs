@@ -46,11 +46,12 @@
 
 use crate::error::AnalysisError;
 use prv_integrate::{
-    solve_hybrid, Control, EventKind, EventOptions, EventRecord, Method, Observer, SolverOptions,
-    StepView, Storage,
+    solve_hybrid, solve_hybrid_ddae, Control, EventKind, EventOptions, EventRecord, Method,
+    Observer, SolverOptions, StepView, Storage,
 };
+use prv_model::closed_form::pipe::pipe_equilibrium;
 use prv_model::closed_form::vessel_valve::equilibrium;
-use prv_model::{Hybrid, VesselValve};
+use prv_model::{Hybrid, VesselValve, VesselValvePipe};
 use serde::Serialize;
 
 /// The class of a steady state.
@@ -736,6 +737,68 @@ fn summarise(
             ..base
         },
     }
+}
+
+/// The emergency opening of the vessel–valve–pipe system (Section 5): for T ≤ 0 the valve is
+/// closed at the set pressure with the pipe at rest, `(y1, y2, y3, f) = (0, 0, δ, 0)`.
+pub fn pipe_emergency_history(delta: f64) -> impl Fn(f64, &mut [f64]) + Sync {
+    move |_t, out: &mut [f64]| out[..4].copy_from_slice(&[0.0, 0.0, delta, 0.0])
+}
+
+/// [`steady_state`] for the vessel–valve–pipe DDAE (Eqs 34–37 with impacts) at
+/// `p = [ζ, δ, β, q, τ, φ]` from a history on T ≤ 0. The classification rule is the same, on
+/// the returns of `(y1, y2, y3)` about the pipe equilibrium (`y*` of Eq 15, `f* = φq/2`). A
+/// delayed run is not extended (its continuation would need the stored history): a transient
+/// still drifting at `t_run` is reported as not settled.
+pub fn steady_state_pipe(
+    model: &VesselValvePipe,
+    p: &[f64; 6],
+    history: &(dyn Fn(f64, &mut [f64]) + Sync),
+    opts: &SteadyOptions,
+) -> Result<SteadyState, AnalysisError> {
+    opts.validate()?;
+    let [zeta, delta, beta, q, tau, phi] = *p;
+    VesselValvePipe::parameters(zeta, delta, beta, q, tau, phi)?;
+    let eq = pipe_equilibrium(q, delta, phi)?;
+    let x_eq = [eq.valve.y1, eq.valve.y2, eq.valve.y3];
+    let so = SolverOptions {
+        storage: Storage::None,
+        max_steps: opts.max_steps,
+        ..SolverOptions::with(opts.method, opts.rtol, opts.atol)
+    };
+    let t_window = opts.discard_fraction * opts.t_run;
+    let mut obs = WindowObserver::new(t_window, x_eq);
+    let tr = solve_hybrid_ddae(
+        model,
+        p,
+        3,
+        1,
+        history,
+        None,
+        (0.0, opts.t_run),
+        &so,
+        &EventOptions::default(),
+        &mut obs,
+    )
+    .map_err(|e| AnalysisError::Integrate { q, beta, source: e })?;
+    let stats = RunStats {
+        steps: tr.stats.accepted,
+        rejected: tr.stats.rejected,
+        rhs_evals: tr.stats.rhs_evals,
+        events: tr.stats.events,
+        runs: 1,
+    };
+    let x = [tr.x_final[0], tr.x_final[1], tr.x_final[2]];
+    let verdict = judge(&obs, opts);
+    Ok(summarise(
+        obs,
+        verdict,
+        opts.t_run - t_window,
+        x,
+        tr.mode_final,
+        stats,
+        opts,
+    ))
 }
 
 /// Samples a simulation of the vessel–valve model with impacts at `n` equally spaced times on

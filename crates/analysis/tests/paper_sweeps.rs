@@ -346,3 +346,63 @@ fn fig6a_in_the_papers_sequential_order_gives_the_same_bistable_range() {
     assert!((s.bistable[0].q_min - p.bistable[0].q_min).abs() < 1e-9);
     assert!((s.bistable[0].q_max - p.bistable[0].q_max).abs() < 1e-9);
 }
+
+#[test]
+fn pipe_ddae_decay_rate_is_a_root_of_the_closed_form_characteristic_function() {
+    // The vessel–valve–pipe DDAE (Eqs 34–37) near its equilibrium, 1 % lift perturbation at
+    // T = 0: the decay rate fitted from the returns must be the real part of the rightmost root
+    // of the closed-form characteristic function χ(λ) of the linearised DDAE.
+    use num_complex::Complex64;
+    use prv_model::closed_form::pipe::{pipe_equilibrium, PipeLinearisation};
+    use prv_model::VesselValvePipe;
+    let (beta, q, tau, phi) = (7.0, 3.0, 0.25, 48.2);
+    let e = pipe_equilibrium(q, DELTA, phi).unwrap();
+    let hist = move |t: f64, out: &mut [f64]| {
+        let y1 = if t < 0.0 {
+            e.valve.y1
+        } else {
+            1.01 * e.valve.y1
+        };
+        out[..4].copy_from_slice(&[y1, 0.0, e.valve.y3, e.f]);
+    };
+    let p = VesselValvePipe::parameters(ZETA, DELTA, beta, q, tau, phi).unwrap();
+    let s = steady_state_pipe(
+        &VesselValvePipe::default(),
+        &p,
+        &hist,
+        &SteadyOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(s.class, SteadyClass::Equilibrium, "{s:?}");
+    let Trend::Decaying { rate } = s.trend else {
+        panic!("{:?}", s.trend)
+    };
+    let lin = PipeLinearisation::new(q, ZETA, DELTA, phi).unwrap();
+    let chi = |l: Complex64| lin.characteristic_function(l, beta, tau, None);
+    let mut roots: Vec<Complex64> = Vec::new();
+    for k in 0..24 {
+        let mut l = Complex64::new(-0.01, 0.25 + 0.125 * k as f64);
+        for _ in 0..60 {
+            let h = Complex64::new(1e-7, 0.0);
+            let d = (chi(l + h) - chi(l - h)) / (2.0 * h);
+            let step = chi(l) / d;
+            l -= step;
+            if step.norm() < 1e-13 {
+                break;
+            }
+        }
+        if chi(l).norm() < 1e-9 && l.im > 0.0 && l.re > -1.0 {
+            roots.push(l);
+        }
+    }
+    let right = roots
+        .iter()
+        .copied()
+        .max_by(|a, b| a.re.total_cmp(&b.re))
+        .expect("a root");
+    eprintln!("pipe: fitted {rate}, rightmost root {right}");
+    assert!(
+        (rate - right.re).abs() < 0.01 * right.re.abs(),
+        "{rate} vs {right}"
+    );
+}
