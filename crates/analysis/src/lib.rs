@@ -32,8 +32,8 @@ pub use hopf::{hopf_points_in_q, CycleBranch, CyclePoint, HopfPoint, HopfPredict
 pub use progress::{NoProgress, Progress};
 pub use safety::{emergency_map, EmergencyMap, MapOptions, MapPoint};
 pub use steady::{
-    pipe_emergency_history, steady_state, steady_state_pipe, time_series, RunStats, SteadyClass,
-    SteadyOptions, SteadyState, Trend,
+    pipe_emergency_history, steady_state, steady_state_pipe, time_series, time_series_pipe,
+    RunStats, SteadyClass, SteadyOptions, SteadyState, Trend,
 };
 pub use sweep::{sweep, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint};
 pub use verdict::{

@@ -8,17 +8,32 @@
 use crate::axis::Axis;
 use crate::error::AnalysisError;
 use crate::progress::Progress;
-use crate::steady::{steady_state, SteadyClass, SteadyOptions, SteadyState};
+use crate::steady::{
+    pipe_emergency_history, steady_state, steady_state_pipe, SteadyClass, SteadyOptions,
+    SteadyState,
+};
 use prv_model::closed_form::vessel_valve::linear_stability;
-use prv_model::VesselValve;
+use prv_model::{VesselValve, VesselValvePipe};
 use rayon::prelude::*;
 use serde::Serialize;
+
+/// The downstream pipe of Section 5: delay τ and pipe parameter φ (Eq 38).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PipeParameters {
+    /// Delay τ = 2 l ω_n / a.
+    pub tau: f64,
+    /// Pipe parameter φ.
+    pub phi: f64,
+}
 
 /// Options of an emergency-opening map.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct MapOptions {
     /// Run and classification options (ΔT = 1000, half discarded, by default).
     pub steady: SteadyOptions,
+    /// With a pipe: the DDAE (Eqs 34–37) from the valve closed at the set pressure with the pipe
+    /// at rest ([`crate::steady::pipe_emergency_history`]); without: the vessel–valve ODE.
+    pub pipe: Option<PipeParameters>,
 }
 
 /// One grid point of the map.
@@ -30,9 +45,11 @@ pub struct MapPoint {
     pub beta: f64,
     /// The class of the steady state (absent if the simulation failed).
     pub class: Option<SteadyClass>,
-    /// Linear stability of the equilibrium (Eq 19).
-    pub linearly_stable: bool,
-    /// Stable equilibrium reached from the emergency opening.
+    /// Linear stability of the equilibrium (Eq 19); `None` with a pipe (its closed-form
+    /// stability test is not part of this crate yet: the map then reports only what the
+    /// simulation shows).
+    pub linearly_stable: Option<bool>,
+    /// The emergency opening reaches the equilibrium, and it is linearly stable (where known).
     pub safe: bool,
     /// The steady state.
     pub steady: Option<SteadyState>,
@@ -53,6 +70,8 @@ pub struct EmergencyMap {
     pub beta: Vec<f64>,
     /// Points, row by row in β.
     pub points: Vec<MapPoint>,
+    /// The pipe, if the map is of the vessel–valve–pipe DDAE.
+    pub pipe: Option<PipeParameters>,
 }
 
 /// Counts per class.
@@ -111,35 +130,44 @@ pub fn emergency_point(
     opts: &MapOptions,
 ) -> Result<MapPoint, AnalysisError> {
     let p = VesselValve::parameters(zeta, delta, beta, q)?;
-    let lin = linear_stability(q, beta, zeta, delta)?;
     let model = opts.steady.model()?;
-    Ok(
-        match steady_state(
-            &model,
-            &p,
-            VesselValve::emergency_opening(delta),
-            &opts.steady,
-        ) {
-            Ok(s) => MapPoint {
-                q,
-                beta,
-                class: Some(s.class),
-                linearly_stable: lin.stable,
-                safe: lin.stable && s.class == SteadyClass::Equilibrium,
-                steady: Some(s),
-                error: None,
-            },
-            Err(e) => MapPoint {
-                q,
-                beta,
-                class: None,
-                linearly_stable: lin.stable,
-                safe: false,
-                steady: None,
-                error: Some(e.to_string()),
-            },
+    let (lin, run) = match opts.pipe {
+        None => (
+            Some(linear_stability(q, beta, zeta, delta)?.stable),
+            steady_state(
+                &model,
+                &p,
+                VesselValve::emergency_opening(delta),
+                &opts.steady,
+            ),
+        ),
+        Some(pp) => {
+            let pm = VesselValvePipe { seat: model.seat };
+            let pv = VesselValvePipe::parameters(zeta, delta, beta, q, pp.tau, pp.phi)?;
+            let h = pipe_emergency_history(delta);
+            (None, steady_state_pipe(&pm, &pv, &h, &opts.steady))
+        }
+    };
+    Ok(match run {
+        Ok(s) => MapPoint {
+            q,
+            beta,
+            class: Some(s.class),
+            linearly_stable: lin,
+            safe: lin != Some(false) && s.class == SteadyClass::Equilibrium,
+            steady: Some(s),
+            error: None,
         },
-    )
+        Err(e) => MapPoint {
+            q,
+            beta,
+            class: None,
+            linearly_stable: lin,
+            safe: false,
+            steady: None,
+            error: Some(e.to_string()),
+        },
+    })
 }
 
 /// The emergency-opening map over the grid, in parallel (rayon), one progress unit per point.
@@ -179,5 +207,6 @@ pub fn emergency_map(
         q: qs,
         beta: bs,
         points: points?,
+        pipe: opts.pipe,
     })
 }

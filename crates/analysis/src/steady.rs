@@ -814,6 +814,52 @@ pub fn time_series(
     opts.validate()?;
     let [zeta, delta, beta, q] = *p;
     VesselValve::parameters(zeta, delta, beta, q)?;
+    check_series(t_end, n)?;
+    let tr = solve_hybrid(
+        model,
+        p,
+        &x0,
+        None,
+        (0.0, t_end),
+        &dense_options(opts),
+        &EventOptions::default(),
+        &mut prv_integrate::NoObserver,
+    )
+    .map_err(|e| AnalysisError::Integrate { q, beta, source: e })?;
+    sample(&tr, t_end, n, q, beta)
+}
+
+/// [`time_series`] for the vessel–valve–pipe DDAE from a history (rows `(t, y1, y2, y3,
+/// mode)`).
+pub fn time_series_pipe(
+    model: &VesselValvePipe,
+    p: &[f64; 6],
+    history: &(dyn Fn(f64, &mut [f64]) + Sync),
+    t_end: f64,
+    n: usize,
+    opts: &SteadyOptions,
+) -> Result<(Vec<[f64; 5]>, usize), AnalysisError> {
+    opts.validate()?;
+    let [zeta, delta, beta, q, tau, phi] = *p;
+    VesselValvePipe::parameters(zeta, delta, beta, q, tau, phi)?;
+    check_series(t_end, n)?;
+    let tr = solve_hybrid_ddae(
+        model,
+        p,
+        3,
+        1,
+        history,
+        None,
+        (0.0, t_end),
+        &dense_options(opts),
+        &EventOptions::default(),
+        &mut prv_integrate::NoObserver,
+    )
+    .map_err(|e| AnalysisError::Integrate { q, beta, source: e })?;
+    sample(&tr, t_end, n, q, beta)
+}
+
+fn check_series(t_end: f64, n: usize) -> Result<(), AnalysisError> {
     if !(t_end.is_finite() && t_end > 0.0) || n < 2 {
         return Err(AnalysisError::InvalidOption {
             name: "t_end".into(),
@@ -821,22 +867,24 @@ pub fn time_series(
             requirement: "must be finite and > 0, with at least 2 samples".into(),
         });
     }
-    let so = SolverOptions {
+    Ok(())
+}
+
+fn dense_options(opts: &SteadyOptions) -> SolverOptions {
+    SolverOptions {
         storage: Storage::Dense,
         max_steps: opts.max_steps,
         ..SolverOptions::with(opts.method, opts.rtol, opts.atol)
-    };
-    let tr = solve_hybrid(
-        model,
-        p,
-        &x0,
-        None,
-        (0.0, t_end),
-        &so,
-        &EventOptions::default(),
-        &mut prv_integrate::NoObserver,
-    )
-    .map_err(|e| AnalysisError::Integrate { q, beta, source: e })?;
+    }
+}
+
+fn sample(
+    tr: &prv_integrate::Trajectory,
+    t_end: f64,
+    n: usize,
+    q: f64,
+    beta: f64,
+) -> Result<(Vec<[f64; 5]>, usize), AnalysisError> {
     let dense = tr
         .dense
         .as_ref()
@@ -846,7 +894,7 @@ pub fn time_series(
             requirement: "dense output was not kept".into(),
         })?;
     let mut rows = Vec::with_capacity(n);
-    let mut buf = [0.0; 3];
+    let mut buf = vec![0.0; dense.dim().max(3)];
     for k in 0..n {
         let t = (t_end * k as f64 / (n - 1) as f64).clamp(dense.t_first(), dense.t_last());
         dense

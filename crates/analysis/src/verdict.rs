@@ -250,7 +250,7 @@ pub fn large_vessel_check(
         vessel_volume: valve
             .with_dimensionless(&Dimensionless { beta, ..d })?
             .vessel_volume,
-        linearly_stable: p.linearly_stable,
+        linearly_stable: p.linearly_stable.unwrap_or(false),
         emergency: p.class,
         opening_reaches_equilibrium: p.safe,
     }))

@@ -214,6 +214,7 @@ fn emergency_map_classes_agree_with_a_direct_simulation_at_rtol_1e_11() {
             atol: 1e-13,
             ..SteadyOptions::default()
         },
+        pipe: None,
     };
     let mut classes = std::collections::HashSet::new();
     for p in &map.points {

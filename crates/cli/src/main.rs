@@ -103,9 +103,12 @@ fn main() -> ExitCode {
     };
     match run(cli) {
         Ok(text) => {
-            print!("{text}");
+            // a closed pipe (e.g. `| head`) is not an error of the command
+            use std::io::Write;
+            let mut out = std::io::stdout().lock();
+            let _ = out.write_all(text.as_bytes());
             if !text.ends_with('\n') {
-                println!();
+                let _ = out.write_all(b"\n");
             }
             ExitCode::SUCCESS
         }

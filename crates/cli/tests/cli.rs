@@ -370,3 +370,34 @@ fn report_is_one_self_contained_page_with_every_figure() {
     ]);
     assert_one_line_error(&o, "bulk_modulus");
 }
+
+#[test]
+fn simulate_summarises_the_ode_and_the_pipe_ddae() {
+    let dir = scratch("simulate");
+    let d = dir.to_str().unwrap();
+    // β = 3, q = 5: the emergency opening of the vessel–valve model ends in period-1 chatter
+    let v = json_of(&prv(&[
+        "simulate", "--q", "5", "--beta", "3", "--zeta", "0.39", "--t-end", "600", "--out", d,
+        "--format", "json",
+    ]));
+    assert_eq!(v["class"], "chatter");
+    assert_eq!(v["impacts"], 1);
+    assert!(v["period"].as_f64().unwrap() > 0.0);
+    for f in v["files"].as_array().unwrap() {
+        non_empty(f.as_str().unwrap());
+    }
+    let csv = std::fs::read_to_string(v["files"][0].as_str().unwrap()).unwrap();
+    assert_eq!(csv.lines().count(), 20001);
+    // the same valve with the downstream pipe of Section 5 (τ = 0.25, φ = 48.2) opens into the
+    // equilibrium: the pipe damps the valve
+    let v = json_of(&prv(&[
+        "simulate", "--q", "5", "--beta", "3", "--zeta", "0.39", "--tau", "0.25", "--phi", "48.2",
+        "--t-end", "600", "--out", d, "--format", "json",
+    ]));
+    assert_eq!(v["class"], "equilibrium");
+    assert_eq!(v["impacts"], 0);
+    let o = prv(&[
+        "simulate", "--q", "5", "--beta", "3", "--zeta", "0.39", "--tau", "0.25",
+    ]);
+    assert_one_line_error(&o, "--phi");
+}

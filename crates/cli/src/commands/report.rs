@@ -209,6 +209,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             &mb,
             &MapOptions {
                 steady: steady.clone(),
+                pipe: None,
             },
             &bar,
         )?
@@ -223,6 +224,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             d.beta,
             format!("valve (q = {:.3}, β = {:.3})", d.q, d.beta),
         )),
+        true,
     )?;
     figures.push(Figure {
         id: "safety-map".into(),

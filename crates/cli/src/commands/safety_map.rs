@@ -7,6 +7,7 @@ use crate::error::CliError;
 use crate::output::{object, render, Format};
 use crate::plot::{CellColours, Heatmap};
 use plotters::style::RGBColor;
+use prv_analysis::safety::PipeParameters;
 use prv_analysis::{
     emergency_map, Axis, EmergencyMap, Map2D, MapOptions, SteadyClass, SteadyOptions,
 };
@@ -32,6 +33,13 @@ pub struct Args {
     /// Simulation time per point (dimensionless; first half discarded) [-].
     #[arg(long, default_value_t = 1000.0)]
     t_run: f64,
+    /// With a downstream pipe: the delay τ [-] (needs --phi); the DDAE of Eqs 34–37 from the
+    /// valve closed at the set pressure with the pipe at rest.
+    #[arg(long, requires = "phi")]
+    tau: Option<f64>,
+    /// Pipe parameter φ [-] (Eq 38; needs --tau).
+    #[arg(long, requires = "tau")]
+    phi: Option<f64>,
     /// Output folder.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -84,7 +92,7 @@ fn write_csv(path: &Path, m: &EmergencyMap) -> Result<(), CliError> {
             format!("{:.9e}", p.beta),
             p.class.map(|c| c.name()).unwrap_or("failed").to_string(),
             p.safe.to_string(),
-            p.linearly_stable.to_string(),
+            p.linearly_stable.map(|b| b.to_string()).unwrap_or_default(),
             s.map(|s| s.settled.to_string()).unwrap_or_default(),
             s.map(|s| format!("{:.9e}", s.y1_min)).unwrap_or_default(),
             s.map(|s| format!("{:.9e}", s.y1_max)).unwrap_or_default(),
@@ -106,6 +114,7 @@ pub fn write_map(
     m: &EmergencyMap,
     log_beta: bool,
     marker: Option<(f64, f64, String)>,
+    boundary: bool,
 ) -> Result<Value, CliError> {
     ensure_dir(dir)?;
     write_csv(&file(dir, name, "csv"), m)?;
@@ -122,7 +131,7 @@ pub fn write_map(
         false,
     );
     let mut curves = Vec::new();
-    if let Ok(qa) = qa {
+    if let (Ok(qa), true) = (qa, boundary) {
         curves = boundary_curves(
             &qa,
             m.zeta,
@@ -132,11 +141,20 @@ pub fn write_map(
         )?;
     }
     Heatmap {
-        title: format!(
-            "Emergency opening y = (0, 0, δ): steady state, ζ = {}, δ = {}",
-            (m.zeta * 1e4).round() / 1e4,
-            m.delta
-        ),
+        title: match m.pipe {
+            None => format!(
+                "Emergency opening y = (0, 0, δ): steady state, ζ = {}, δ = {}",
+                (m.zeta * 1e4).round() / 1e4,
+                m.delta
+            ),
+            Some(pp) => format!(
+                "Emergency opening with pipe (τ = {}, φ = {}): ζ = {}, δ = {}",
+                pp.tau,
+                pp.phi,
+                (m.zeta * 1e4).round() / 1e4,
+                m.delta
+            ),
+        },
         map: &grid,
         log_beta,
         colours: CellColours::Classes(class_colours()),
@@ -181,18 +199,20 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             t_run: a.t_run,
             ..SteadyOptions::default()
         },
+        pipe: match (a.tau, a.phi) {
+            (Some(tau), Some(phi)) => Some(PipeParameters { tau, phi }),
+            _ => None,
+        },
     };
     let m = {
         let bar = Bar::new("emergency-opening map");
         emergency_map(a.zeta, delta, &q, &beta, &opts, &bar)?
     };
-    let v = write_map(
-        &a.out,
-        &format!("safety_map_zeta_{}", a.zeta),
-        &m,
-        a.log_beta,
-        None,
-    )?;
+    let name = match opts.pipe {
+        Some(pp) => format!("safety_map_zeta_{}_tau_{}_phi_{}", a.zeta, pp.tau, pp.phi),
+        None => format!("safety_map_zeta_{}", a.zeta),
+    };
+    let v = write_map(&a.out, &name, &m, a.log_beta, None, opts.pipe.is_none())?;
     let title = format!("Emergency-opening map at ζ = {}, δ = {delta}", a.zeta);
     if ctx.format == Format::Table {
         let short = object([

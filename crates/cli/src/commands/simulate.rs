@@ -7,9 +7,10 @@ use crate::error::CliError;
 use crate::output::{object, render};
 use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
-use prv_analysis::{steady_state, time_series, SteadyOptions};
+use prv_analysis::{steady_state, steady_state_pipe, time_series, time_series_pipe, SteadyOptions};
+use prv_model::closed_form::pipe::pipe_equilibrium;
 use prv_model::closed_form::vessel_valve::equilibrium;
-use prv_model::VesselValve;
+use prv_model::{VesselValve, VesselValvePipe};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -41,6 +42,13 @@ pub struct Args {
     /// End time (dimensionless) [-].
     #[arg(long, default_value_t = 1000.0)]
     t_end: f64,
+    /// With a downstream pipe: the delay τ [-] (needs --phi): the DDAE of Eqs 34–37; the
+    /// emergency opening then has the valve closed at the set pressure and the pipe at rest.
+    #[arg(long, requires = "phi")]
+    tau: Option<f64>,
+    /// Pipe parameter φ [-] (Eq 38; needs --tau).
+    #[arg(long, requires = "tau")]
+    phi: Option<f64>,
     /// Samples in the CSV.
     #[arg(long, default_value_t = 20000)]
     samples: usize,
@@ -66,11 +74,43 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ..SteadyOptions::default()
     };
     let model = o.model()?;
-    let s = steady_state(&model, &p, x0, &o)?;
-    let (rows, impacts) = time_series(&model, &p, x0, a.t_end, a.samples.max(2), &o)?;
+    let n = a.samples.max(2);
+    let (s, (rows, impacts)) = match (a.tau, a.phi) {
+        (Some(tau), Some(phi)) => {
+            let pm = VesselValvePipe { seat: model.seat };
+            let pp = VesselValvePipe::parameters(a.zeta, delta, a.beta, a.q, tau, phi)?;
+            let e = pipe_equilibrium(a.q, delta, phi)?;
+            let from = a.from;
+            let hist = move |t: f64, out: &mut [f64]| match from {
+                From::Emergency => out[..4].copy_from_slice(&[0.0, 0.0, delta, 0.0]),
+                From::Equilibrium => {
+                    let y1 = if t < 0.0 {
+                        e.valve.y1
+                    } else {
+                        1.15 * e.valve.y1
+                    };
+                    out[..4].copy_from_slice(&[y1, 0.0, e.valve.y3, e.f]);
+                }
+            };
+            (
+                steady_state_pipe(&pm, &pp, &hist, &o)?,
+                time_series_pipe(&pm, &pp, &hist, a.t_end, n, &o)?,
+            )
+        }
+        _ => (
+            steady_state(&model, &p, x0, &o)?,
+            time_series(&model, &p, x0, a.t_end, n, &o)?,
+        ),
+    };
     let dir = &a.out;
     ensure_dir(dir)?;
-    let name = format!("simulate_q_{}_beta_{}_zeta_{}", a.q, a.beta, a.zeta);
+    let name = match (a.tau, a.phi) {
+        (Some(t), Some(f)) => format!(
+            "simulate_q_{}_beta_{}_zeta_{}_tau_{t}_phi_{f}",
+            a.q, a.beta, a.zeta
+        ),
+        _ => format!("simulate_q_{}_beta_{}_zeta_{}", a.q, a.beta, a.zeta),
+    };
     let csv_path = file(dir, &name, "csv");
     let mut w = csv::Writer::from_path(&csv_path).map_err(|e| CliError::io(&csv_path, e))?;
     w.write_record(["t", "y1", "y2", "y3", "mode"])

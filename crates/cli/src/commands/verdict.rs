@@ -39,7 +39,7 @@ pub fn options(valve: &PhysicalValve, t_run: f64, dq: f64) -> VerdictOptions {
             steady: steady.clone(),
             ..SweepOptions::default()
         },
-        map: MapOptions { steady },
+        map: MapOptions { steady, pipe: None },
     }
 }
 
