@@ -3,6 +3,7 @@
 
 use crate::axis::Axis;
 use crate::error::AnalysisError;
+use prv_model::closed_form::pipe::PipeLinearisation;
 use prv_model::closed_form::vessel_valve::{beta_boundaries, Linearisation};
 use prv_model::error::{require_non_negative, require_positive};
 use rayon::prelude::*;
@@ -96,6 +97,42 @@ pub fn stability_boundary(
         .collect()
 }
 
+/// A point of the pipe system's stability boundaries (Eq 56, Figs 8–9): the critical
+/// stiffnesses `β_cr(τ; ω₁)` and `β_cr(τ; ω₂)` at the delay-independent frequencies of Eq 39
+/// (absent where Eq 56 has no finite positive value).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PipeBoundaryPoint {
+    /// Delay τ.
+    pub tau: f64,
+    /// β_cr at ω₁.
+    pub beta_omega1: Option<f64>,
+    /// β_cr at ω₂.
+    pub beta_omega2: Option<f64>,
+}
+
+/// The boundaries `β_cr(τ; ω₁,₂)` of Eq 56 over the τ values of `tau` at flow rate q, damping
+/// ζ, set pressure δ and pipe parameter φ.
+pub fn pipe_boundaries(
+    q: f64,
+    zeta: f64,
+    delta: f64,
+    phi: f64,
+    tau: &Axis,
+) -> Result<Vec<PipeBoundaryPoint>, AnalysisError> {
+    let lin = PipeLinearisation::new(q, zeta, delta, phi)?;
+    let [w1, w2] = lin.critical_frequencies()?;
+    let pos = |b: Result<f64, prv_model::ModelError>| b.ok().filter(|v| v.is_finite() && *v > 0.0);
+    Ok(tau
+        .values()
+        .into_iter()
+        .map(|t| PipeBoundaryPoint {
+            tau: t,
+            beta_omega1: pos(lin.beta_critical(t, w1)),
+            beta_omega2: pos(lin.beta_critical(t, w2)),
+        })
+        .collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -121,5 +158,32 @@ mod tests {
             }
         }
         assert!(zeta_min_map(&Axis::new("q", -1.0, 1.0, 3, false).unwrap(), &b, 3.0).is_err());
+    }
+
+    #[test]
+    fn pipe_boundaries_are_imaginary_axis_roots_and_start_at_the_ode_boundary() {
+        use num_complex::Complex64;
+        let tau = Axis::new("tau", 0.0, 1.0, 11, false).unwrap();
+        let lin = PipeLinearisation::new(5.0, 0.39, 3.0, 48.2).unwrap();
+        let w = lin.critical_frequencies().unwrap();
+        let pts = pipe_boundaries(5.0, 0.39, 3.0, 48.2, &tau).unwrap();
+        for p in &pts {
+            for (b, om) in [(p.beta_omega1, w[0]), (p.beta_omega2, w[1])] {
+                if let Some(b) = b {
+                    // χ(iω) = 0 on the boundary (Eq 56 is the root of the characteristic function)
+                    let (a, bb, _) = lin.characteristic_parts(Complex64::new(0.0, om), p.tau, None);
+                    let chi = a + b * bb;
+                    assert!(chi.norm() < 1e-9 * (a.norm() + b * bb.norm()), "{p:?}");
+                }
+            }
+        }
+        // τ → 0: the two boundaries are those of the vessel–valve system at ζ = 0.39 (Fig 4)
+        let (lo, hi) = beta_boundaries(5.0, 0.39, 3.0).unwrap().unwrap();
+        let b0 = [pts[0].beta_omega1.unwrap(), pts[0].beta_omega2.unwrap()];
+        let (mn, mx) = (b0[0].min(b0[1]), b0[0].max(b0[1]));
+        assert!(
+            (mn - lo).abs() < 1e-9 * lo && (mx - hi).abs() < 1e-9 * hi,
+            "{b0:?} {lo} {hi}"
+        );
     }
 }

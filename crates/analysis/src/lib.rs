@@ -26,7 +26,10 @@ pub mod sweep;
 pub mod verdict;
 
 pub use axis::Axis;
-pub use charts::{stability_boundary, stability_map, zeta_min_map, BoundaryPoint, Map2D};
+pub use charts::{
+    pipe_boundaries, stability_boundary, stability_map, zeta_min_map, BoundaryPoint, Map2D,
+    PipeBoundaryPoint,
+};
 pub use error::AnalysisError;
 pub use hopf::{hopf_points_in_q, CycleBranch, CyclePoint, HopfPoint, HopfPrediction};
 pub use progress::{NoProgress, Progress};

@@ -10,6 +10,7 @@ use super::verdict::{compute, verdict_json};
 use super::{ensure_dir, file, load_valve, write_json, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
+use crate::plot::{Diagram, Series, Style};
 use prv_analysis::{
     emergency_map, sweep, Axis, MapOptions, SteadyOptions, Sweep, SweepOptions, Trend,
 };
@@ -36,6 +37,9 @@ pub struct Args {
     /// Leave out the paper's three reference sweeps (Figs 5, 6a, 6b at ζ = 0.39).
     #[arg(long)]
     no_paper_cases: bool,
+    /// Leave out the downstream-pipe figures even if the valve has a pipe.
+    #[arg(long)]
+    no_pipe: bool,
 }
 
 fn esc(s: &str) -> String {
@@ -238,6 +242,147 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         data: vec!["csv".into(), "json".into()],
     });
 
+    // the downstream pipe (Section 5): the boundaries of Eq 56 (Figs 8–9) and the pipe's
+    // emergency-opening map, when the valve has a pipe
+    let mut pipe_summary = serde_json::Value::Null;
+    if let (Some(tau_v), Some(phi_v), false) = (d.tau, d.phi, a.no_pipe) {
+        let taus = Axis::new("--tau", 0.0, (2.0 * tau_v).max(1.0), 400, false)?;
+        let colours = [
+            plotters::style::RGBColor(30, 80, 200),
+            plotters::style::RGBColor(210, 40, 40),
+            plotters::style::RGBColor(0, 140, 0),
+            plotters::style::RGBColor(120, 60, 160),
+        ];
+        let mut series = Vec::new();
+        let mut qs = vec![3.0, 5.0, 10.0];
+        if qs.iter().all(|x| (x - d.q).abs() > 0.05 * x) {
+            qs.push(d.q);
+        }
+        for (k, qq) in qs.into_iter().enumerate() {
+            let pts = prv_analysis::pipe_boundaries(qq, d.zeta, delta, phi_v, &taus)?;
+            for (which, style) in [(0, Style::Line), (1, Style::Dashed)] {
+                let mut seg: Vec<(f64, f64)> = Vec::new();
+                let mut first = true;
+                let mut flush = |seg: &mut Vec<(f64, f64)>, series: &mut Vec<Series>| {
+                    if seg.len() > 1 {
+                        series.push(Series {
+                            label: if first {
+                                format!(
+                                    "q = {:.3}, β_cr(τ; ω{})",
+                                    qq,
+                                    if which == 0 { "₁" } else { "₂" }
+                                )
+                            } else {
+                                String::new()
+                            },
+                            points: std::mem::take(seg),
+                            color: colours[k],
+                            style,
+                        });
+                        first = false;
+                    }
+                    seg.clear();
+                };
+                for p in &pts {
+                    let b = if which == 0 {
+                        p.beta_omega1
+                    } else {
+                        p.beta_omega2
+                    };
+                    match b.filter(|b| *b <= 20.0) {
+                        Some(b) => {
+                            if seg
+                                .last()
+                                .is_some_and(|l: &(f64, f64)| (l.1 - b).abs() > 2.0)
+                            {
+                                flush(&mut seg, &mut series);
+                            }
+                            seg.push((p.tau, b));
+                        }
+                        None => flush(&mut seg, &mut series),
+                    }
+                }
+                flush(&mut seg, &mut series);
+            }
+        }
+        series.push(Series {
+            label: format!("valve (τ = {tau_v:.3}, β = {:.3})", d.beta),
+            points: vec![(tau_v, d.beta)],
+            color: plotters::style::RGBColor(0, 0, 0),
+            style: Style::Crosses,
+        });
+        Diagram {
+            title: format!(
+                "Stability boundaries with the downstream pipe (Eq 56), ζ = {:.4}, φ = {:.1}",
+                d.zeta, phi_v
+            ),
+            x_desc: "dimensionless delay τ = 2 l ω_n / a [-]".into(),
+            y_desc: "dimensionless stiffness β [-]".into(),
+            series,
+            bands: Vec::new(),
+        }
+        .save(
+            &file(dir, "pipe_boundaries", "png"),
+            &file(dir, "pipe_boundaries", "svg"),
+        )?;
+        figures.push(Figure {
+            id: "pipe-boundaries".into(),
+            caption: format!(
+                "Stability boundaries β_cr(τ; ω₁) (solid) and β_cr(τ; ω₂) (dashed) of the \
+                 vessel–valve–pipe system (Eq 56 at the frequencies of Eq 39; the boundary \
+                 curves of Figs 8–9), ζ = {:.4}, φ = {:.1}. Which side is stable needs the \
+                 root counts of the delay engine (not merged yet).",
+                d.zeta, phi_v
+            ),
+            stem: "pipe_boundaries".into(),
+            data: Vec::new(),
+        });
+        let np = (2 * n / 3).max(2);
+        let pq = Axis::new("--q", 0.5, 12.0, np, false)?;
+        let pb = Axis::new("--beta", 0.1, 15.0, np, false)?;
+        let pmap = {
+            let bar = Bar::new("pipe emergency map");
+            emergency_map(
+                d.zeta,
+                delta,
+                &pq,
+                &pb,
+                &MapOptions {
+                    steady: steady.clone(),
+                    pipe: Some(prv_analysis::safety::PipeParameters {
+                        tau: tau_v,
+                        phi: phi_v,
+                    }),
+                },
+                &bar,
+            )?
+        };
+        let pv = write_map(
+            dir,
+            "safety_map_pipe",
+            &pmap,
+            false,
+            Some((
+                d.q,
+                d.beta,
+                format!("valve (q = {:.3}, β = {:.3})", d.q, d.beta),
+            )),
+            false,
+        )?;
+        pipe_summary = pv["summary"].clone();
+        figures.push(Figure {
+            id: "safety-map-pipe".into(),
+            caption: format!(
+                "Emergency opening with the valve's downstream pipe (τ = {tau_v:.3}, φ = \
+                 {phi_v:.1}; valve closed at the set pressure, pipe at rest), {np} × {np} grid, \
+                 DDAE of Eqs 34–37 with impacts. Failed points (grey) are simulations the DDAE \
+                 solver could not complete; they are listed in the CSV with their error."
+            ),
+            stem: "safety_map_pipe".into(),
+            data: vec!["csv".into(), "json".into()],
+        });
+    }
+
     let vj = verdict_json(&v, &margins, check.as_ref());
     write_json(&file(dir, "verdict", "json"), &vj)?;
 
@@ -398,6 +543,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ("reasons", json!(v.reasons)),
         ("figures", json!(figures.len())),
         ("paper_cases", json!(paper)),
+        ("pipe_map_summary", pipe_summary),
         ("verdict", vj),
     ]);
     Ok(render(
