@@ -407,3 +407,53 @@ fn pipe_ddae_decay_rate_is_a_root_of_the_closed_form_characteristic_function() {
         "{rate} vs {right}"
     );
 }
+
+#[test]
+fn verdicts_of_a_large_vessel_and_of_the_beta_12_bistable_zone() {
+    // the sweep of the verdict is limited to q ≤ 7 here (the features lie below)
+    let o = VerdictOptions {
+        sweep: SweepOptions {
+            q_max: 7.0,
+            ..SweepOptions::default()
+        },
+        ..VerdictOptions::default()
+    };
+    // a large vessel (β = 0.2, the S_V∞ domain) at q = 3: stable, reached, no second attractor
+    let v = verdict(ZETA, DELTA, 0.2, 3.0, &o, &NoProgress).unwrap();
+    assert!(v.safe, "{:?}", v.reasons);
+    assert!(v.linearly_stable && !v.bistable_at_q);
+    // β = 12, q = 5: linearly stable (above the Hopf point 4.52) but the emergency opening ends
+    // in chatter and chatter coexists with the equilibrium in the sweep (Section 4.3)
+    let v = verdict(ZETA, DELTA, 12.0, 5.0, &o, &NoProgress).unwrap();
+    assert!(v.linearly_stable);
+    assert!(!v.safe);
+    assert!(v.reasons.contains(&Reason::Chatter), "{:?}", v.reasons);
+    assert!(v.reasons.contains(&Reason::Bistable), "{:?}", v.reasons);
+    assert!(!v.reasons.contains(&Reason::Unstable));
+    // an unstable point is unsafe for that reason first
+    let v = verdict(ZETA, DELTA, 2.0, 5.0, &o, &NoProgress).unwrap();
+    assert!(!v.linearly_stable && v.reasons[0] == Reason::Unstable);
+}
+
+#[test]
+fn si_margins_follow_the_reference_scales() {
+    // V = K Q_ref / (β ω_n p0) (Eq 14) and c = 2 m ω_n ζ (Eq 1), computed here from the scales
+    use prv_analysis::verdict::{large_vessel_check, si_margins};
+    use prv_model::PhysicalValve;
+    let valve = PhysicalValve::example();
+    let d = valve.dimensionless().unwrap();
+    let sc = valve.scales().unwrap();
+    let m = si_margins(&valve).unwrap();
+    let (b1, b2) = beta_boundaries(d.q, d.zeta, d.delta).unwrap().unwrap();
+    let vol = |beta: f64| valve.bulk_modulus * sc.q_ref / (beta * sc.omega_n * sc.p_ref);
+    assert!((m.volume_stable_above.unwrap() - vol(b1)).abs() < 1e-12 * vol(b1));
+    assert!((m.volume_stable_below.unwrap() - vol(b2)).abs() < 1e-12 * vol(b2));
+    let c_min = 2.0 * valve.mass * sc.omega_n * m.zeta_min;
+    assert!((m.damping_min - c_min).abs() < 1e-12 * c_min);
+    // the vessel 25 % larger than the boundary's: stable and reached by the emergency opening
+    let c = large_vessel_check(&valve, 0.8, &MapOptions::default())
+        .unwrap()
+        .unwrap();
+    assert!((c.vessel_volume - vol(0.8 * b1)).abs() < 1e-12 * c.vessel_volume);
+    assert!(c.linearly_stable && c.opening_reaches_equilibrium, "{c:?}");
+}
