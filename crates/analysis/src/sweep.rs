@@ -12,7 +12,10 @@
 //!
 //! Where the two sweeps disagree at the same q (different classes, or different largest lifts
 //! beyond [`SweepOptions::agree_rtol`]), two attractors coexist: the contiguous runs of such q
-//! are the bistable ranges (hysteresis), each end known to within one step Δq. Points whose
+//! are the bistable ranges (hysteresis), each end known to within one step Δq. A q where the
+//! equilibrium is linearly stable (Eq 19) but a sweep found another attractor belongs to a
+//! bistable range too (the stable equilibrium is an attractor of its own), so a range is not
+//! missed when both sweeps land on the same oscillation. Points whose
 //! transient still drifts after all extensions (see [`crate::steady`], rule 4) are reported but
 //! cannot establish a disagreement.
 
@@ -340,13 +343,22 @@ pub fn sweep(
     down.reverse();
     let mut bistable: Vec<Bistable> = Vec::new();
     let mut open: Option<Bistable> = None;
-    for (u, d) in up.iter().zip(&down) {
-        let differ = match (&u.steady, &d.steady) {
+    for (i, (u, d)) in up.iter().zip(&down).enumerate() {
+        let disagree = match (&u.steady, &d.steady) {
             (Some(a), Some(b)) if confirmed(a) && confirmed(b) => {
                 !same_attractor(a, b, o.agree_rtol, o.agree_atol)
             }
             _ => false,
         };
+        // a linearly stable equilibrium is an attractor: any other attractor found there
+        // coexists with it, even if both sweeps found the same one
+        let beside_stable = stable[i]
+            && [u, d].iter().any(|p| {
+                p.steady
+                    .as_ref()
+                    .is_some_and(|s| confirmed(s) && s.class != SteadyClass::Equilibrium)
+            });
+        let differ = disagree || beside_stable;
         if differ {
             let (a, b) = (u.steady.as_ref(), d.steady.as_ref());
             let (ca, cb) = (

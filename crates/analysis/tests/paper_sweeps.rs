@@ -457,3 +457,17 @@ fn si_margins_follow_the_reference_scales() {
     assert!((c.vessel_volume - vol(0.8 * b1)).abs() < 1e-12 * c.vessel_volume);
     assert!(c.linearly_stable && c.opening_reaches_equilibrium, "{c:?}");
 }
+
+#[test]
+fn bistability_is_found_when_both_sweeps_land_on_the_chatter() {
+    // With q_max = 5 inside the chatter range, the down sweep starts on the chatter too; the
+    // linearly stable equilibrium (closed form) is the second attractor, so [4.6, 5.0] is still
+    // reported.
+    let s = sweep(ZETA, 12.0, DELTA, &opts(4.2, 5.0), &NoProgress).unwrap();
+    assert!(s
+        .down
+        .iter()
+        .all(|p| p.steady.as_ref().unwrap().class != SteadyClass::Equilibrium));
+    assert_eq!(s.bistable.len(), 1, "{:?}", s.bistable);
+    assert!((s.bistable[0].q_min - 4.6).abs() < 1e-9 && (s.bistable[0].q_max - 5.0).abs() < 1e-9);
+}
