@@ -1,3 +1,7 @@
+//! Prints both sweeps of a bifurcation diagram at ζ = 0.39, δ = 3 as a table (the numbers quoted
+//! in the README and the commit messages):
+//! `cargo run --release -p prv-analysis --example sweep_table -- BETA Q_MIN Q_MAX`.
+
 use prv_analysis::*;
 use std::time::Instant;
 fn main() {
@@ -12,7 +16,13 @@ fn main() {
         ..Default::default()
     };
     let t = Instant::now();
-    let s = sweep(0.39, beta, 3.0, &o, &NoProgress).unwrap();
+    let s = match sweep(0.39, beta, 3.0, &o, &NoProgress) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(2);
+        }
+    };
     eprintln!("time {:?}", t.elapsed());
     println!("hopf {:?}", s.hopf);
     for (u, d) in s.up.iter().zip(&s.down) {
