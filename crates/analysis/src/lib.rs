@@ -1,14 +1,49 @@
 //! # prv-analysis
 //!
-//! Valve answers composed from the model's closed forms and (as they land) the integrators and
-//! continuation engines: the stability charts and minimal-damping maps of the paper's Figs 2–3,
-//! and later the bifurcation diagrams, emergency-opening maps and safety verdicts.
+//! Valve answers composed from the model's closed forms, the integrators and (as they land) the
+//! continuation engines:
+//!
+//! * [`charts`] — the stability charts and minimal-damping maps of the paper's Figs 2–3;
+//! * [`steady`] — steady states by long simulation with impacts, and their classification;
+//! * [`sweep`] — brute-force bifurcation diagrams in q (Section 4.3, Figs 5–6);
+//! * [`hopf`] — Hopf points with their normal forms, Bautin points and line, and the Hopf-type
+//!   map of Fig 4, by continuation;
+//! * [`hopf_prediction`] — closed-form Hopf points in q, and the input shapes for continuation
+//!   results (cycle branches, the Eq 21 prediction);
+//! * [`safety`] — emergency-opening maps over (q, β) (Section 4.3, last paragraphs);
+//! * [`verdict`] — the safe / unsafe verdict with SI margins.
+//!
+//! Long computations report to a [`Progress`]; nothing here prints.
+
+// `!(a > b)` is deliberate: it is true for NaN, which must be rejected.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod axis;
 pub mod charts;
 pub mod error;
 pub mod hopf;
+pub mod hopf_prediction;
+pub mod progress;
+pub mod safety;
+pub mod steady;
+pub mod sweep;
+pub mod verdict;
 
 pub use axis::Axis;
-pub use charts::{stability_boundary, stability_map, zeta_min_map, BoundaryPoint, Map2D};
+pub use charts::{
+    pipe_boundaries, stability_boundary, stability_map, zeta_min_map, BoundaryPoint, Map2D,
+    PipeBoundaryPoint,
+};
 pub use error::AnalysisError;
+pub use hopf_prediction::{hopf_points_in_q, CycleBranch, CyclePoint, HopfPoint, HopfPrediction};
+pub use progress::{NoProgress, Progress};
+pub use safety::{emergency_map, EmergencyMap, MapOptions, MapPoint};
+pub use steady::{
+    pipe_emergency_history, steady_state, steady_state_pipe, time_series, time_series_pipe,
+    RunStats, SteadyClass, SteadyOptions, SteadyState, Trend,
+};
+pub use sweep::{sweep, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint};
+pub use verdict::{
+    large_vessel_check, si_margins, verdict, Reason, SiMargins, Verdict, VerdictOptions,
+    VolumeCheck,
+};

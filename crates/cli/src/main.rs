@@ -44,6 +44,16 @@ enum Command {
     Bautin(commands::hopf::BautinArgs),
     /// The Bautin line in (q, β, ζ): CSV, JSON and a figure.
     BautinLine(commands::hopf::BautinLineArgs),
+    /// Brute-force bifurcation diagram in q, swept up and down (Section 4.3, Figs 5–6).
+    Sweep(commands::sweep::Args),
+    /// Emergency-opening map over (q, β): equilibrium / oscillation / chatter / irregular.
+    SafetyMap(commands::safety_map::Args),
+    /// One simulation from the emergency opening or the equilibrium: time series and class.
+    Simulate(commands::simulate::Args),
+    /// Safe or unsafe, with the reasons and the margins in SI units.
+    Verdict(commands::verdict::Args),
+    /// The main job: one self-contained HTML report with every chart, diagram and the verdict.
+    Report(commands::report::Args),
 }
 
 fn run(cli: Cli) -> Result<String, error::CliError> {
@@ -59,6 +69,11 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::Hopf(a) => commands::hopf::run_hopf(&ctx, a),
         Command::Bautin(a) => commands::hopf::run_bautin(&ctx, a),
         Command::BautinLine(a) => commands::hopf::run_bautin_line(&ctx, a),
+        Command::Sweep(a) => commands::sweep::run(&ctx, a),
+        Command::SafetyMap(a) => commands::safety_map::run(&ctx, a),
+        Command::Simulate(a) => commands::simulate::run(&ctx, a),
+        Command::Verdict(a) => commands::verdict::run(&ctx, a),
+        Command::Report(a) => commands::report::run(&ctx, a),
     }
 }
 
@@ -98,9 +113,12 @@ fn main() -> ExitCode {
     };
     match run(cli) {
         Ok(text) => {
-            print!("{text}");
+            // a closed pipe (e.g. `| head`) is not an error of the command
+            use std::io::Write;
+            let mut out = std::io::stdout().lock();
+            let _ = out.write_all(text.as_bytes());
             if !text.ends_with('\n') {
-                println!();
+                let _ = out.write_all(b"\n");
             }
             ExitCode::SUCCESS
         }
