@@ -434,9 +434,16 @@ impl Diagram {
                 let style = s.style;
                 let a = anno.label(s.label.as_str());
                 match style {
-                    Style::Line | Style::Dashed => {
+                    Style::Line => {
                         a.legend(move |(x, y)| {
                             PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
+                        });
+                    }
+                    Style::Dashed => {
+                        a.legend(move |(x, y)| {
+                            EmptyElement::at((x, y))
+                                + PathElement::new(vec![(0, 0), (5, 0)], c.stroke_width(2))
+                                + PathElement::new(vec![(10, 0), (16, 0)], c.stroke_width(2))
                         });
                     }
                     Style::Dots => {
