@@ -5,4 +5,10 @@
 //! normal forms, codimension-two curves, periodic orbits by collocation with Floquet
 //! multipliers, delayed and hybrid orbits. It knows nothing about valves.
 //!
-//! This crate is filled by the continuation issues; it holds no algorithm yet.
+//! Delay systems: [`delay_roots`] (characteristic roots of linearised DDEs and DDAEs).
+
+pub mod delay_roots;
+
+pub use delay_roots::{
+    characteristic_roots, DelayError, LinearDelaySystem, NeutralChain, Root, RootOptions, Spectrum,
+};
