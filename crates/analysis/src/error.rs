@@ -1,5 +1,6 @@
 //! The typed errors of `prv-analysis`.
 
+use prv_continuation::delay_roots::DelayError;
 use prv_model::ModelError;
 use thiserror::Error;
 
@@ -10,6 +11,9 @@ pub enum AnalysisError {
     /// A model parameter or closed form failed.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// A delay-root or delayed Hopf computation failed.
+    #[error(transparent)]
+    Delay(#[from] DelayError),
     /// A grid or range is malformed.
     #[error("invalid range `{name}`: {reason}")]
     InvalidRange {

@@ -7,6 +7,7 @@
 pub mod axis;
 pub mod charts;
 pub mod error;
+pub mod pipe;
 
 pub use axis::Axis;
 pub use charts::{stability_boundary, stability_map, zeta_min_map, BoundaryPoint, Map2D};

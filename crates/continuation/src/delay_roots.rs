@@ -500,8 +500,12 @@ pub struct Spectrum {
     pub discretisation_dim: usize,
     /// Trusted radius used.
     pub trust_radius: f64,
-    /// Candidates inside the trusted region whose Newton refinement failed.
+    /// Candidates inside the trusted region whose Newton refinement failed: spurious eigenvalues
+    /// of the discretisation, which lie far in the left half-plane (where `e^{−λτ}` is huge and
+    /// `det Δ` has no zero nearby). A failed candidate with `Re λ > −zero_tol` is an error.
     pub failed_refinements: usize,
+    /// The largest real part among the failed candidates.
+    pub failed_max_re: Option<f64>,
 }
 
 impl Spectrum {
@@ -721,6 +725,7 @@ pub fn characteristic_roots(
     };
     let mut roots: Vec<Root> = Vec::new();
     let mut failed = 0;
+    let mut failed_max_re: Option<f64> = None;
     for &c in &cand {
         if !(c.re.is_finite() && c.im.is_finite()) || c.norm() > radius || c.re < opts.min_real {
             continue;
@@ -747,7 +752,15 @@ pub fn characteristic_roots(
                     roots.push(r);
                 }
             }
-            Err(_) => failed += 1,
+            Err(e) => {
+                if c.re > -opts.zero_tol {
+                    // a candidate in the closed right half-plane that is not a root: the count
+                    // of unstable roots cannot be trusted
+                    return Err(e);
+                }
+                failed += 1;
+                failed_max_re = Some(failed_max_re.map_or(c.re, |m: f64| m.max(c.re)));
+            }
         }
     }
     // add conjugates
@@ -787,6 +800,7 @@ pub fn characteristic_roots(
         discretisation_dim: sys.dim * (opts.nodes + 1),
         trust_radius: radius,
         failed_refinements: failed,
+        failed_max_re,
     })
 }
 

@@ -1,7 +1,7 @@
 //! The vessel–valve–pipe models: the DDAE of Eqs 34–37 and the artificial-stiffness DDE of
 //! Eqs 40–43.
 
-use super::flow::{pipe_valve_flow, signed_sqrt, signed_sqrt_d1};
+use super::flow::{pipe_valve_flow, signed_sqrt, signed_sqrt_d1, signed_sqrt_d2, signed_sqrt_d3};
 use super::seat::{SeatContact, FREE_EVENTS, SEATED_EVENTS};
 use super::{FREE, MODE_NAMES, SEATED};
 use crate::delay::{DelayAlgebraicSystem, DelayVectorField, Delays};
@@ -54,6 +54,26 @@ fn valve_part(y: &[f64], f: f64, fd: f64, p: &[f64], dx: &mut [f64]) {
 #[inline]
 fn opening_force(y: &[f64], f: f64, fd: f64, p: &[f64]) -> f64 {
     y[2] - f + fd - p[idx::DELTA]
+}
+
+/// Second directional derivative of the valve-flow term `N = φ y1 s(u)`, `u = y3 − f + f(T − τ)`,
+/// in the joint argument `(w(T), w(T − τ))` (length 8):
+/// `D²N[a, b] = φ (s'(u)(a₁ du_b + b₁ du_a) + y1 s''(u) du_a du_b)`, `du_a = a₃ − a₄ + a₈`.
+#[inline]
+fn flow_second(w: &[f64], wd: &[f64], phi: f64, a: &[f64], b: &[f64]) -> f64 {
+    let u = w[2] - w[3] + wd[3];
+    let (da, db) = (a[2] - a[3] + a[7], b[2] - b[3] + b[7]);
+    phi * (signed_sqrt_d1(u) * (a[0] * db + b[0] * da) + w[0] * signed_sqrt_d2(u) * da * db)
+}
+
+/// Third directional derivative of `N = φ y1 s(u)` (see [`flow_second`]):
+/// `D³N[a, b, c] = φ (s''(u)(a₁ du_b du_c + b₁ du_a du_c + c₁ du_a du_b) + y1 s'''(u) du_a du_b du_c)`.
+#[inline]
+fn flow_third(w: &[f64], wd: &[f64], phi: f64, a: &[f64], b: &[f64], c: &[f64]) -> f64 {
+    let u = w[2] - w[3] + wd[3];
+    let (da, db, dc) = (a[2] - a[3] + a[7], b[2] - b[3] + b[7], c[2] - c[3] + c[7]);
+    phi * (signed_sqrt_d2(u) * (a[0] * db * dc + b[0] * da * dc + c[0] * da * db)
+        + w[0] * signed_sqrt_d3(u) * da * db * dc)
 }
 
 /// The vessel–valve–pipe DDAE, Eqs 34–37, with differential states `(y1, y2, y3)`, the
@@ -151,6 +171,35 @@ impl DelayAlgebraicSystem for VesselValvePipe {
             0.0, 0.0, 0.0, 1.0 - ds,
         ];
         out[..32].copy_from_slice(&blocks);
+    }
+
+    /// Analytic: only Eq 37 is nonlinear, `g = f + f(T − τ) − N`.
+    fn second_derivative(
+        &self,
+        w: &[f64],
+        wd: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) {
+        out[..3].iter_mut().for_each(|o| *o = 0.0);
+        out[3] = -flow_second(w, wd, p[idx::PHI], u, v);
+    }
+
+    /// Analytic (see `second_derivative`).
+    fn third_derivative(
+        &self,
+        w: &[f64],
+        wd: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        s: &[f64],
+        out: &mut [f64],
+    ) {
+        out[..3].iter_mut().for_each(|o| *o = 0.0);
+        out[3] = -flow_third(w, wd, p[idx::PHI], u, v, s);
     }
 }
 
@@ -297,6 +346,35 @@ impl DelayVectorField for VesselValvePipeStiff {
         ];
         out[..32].copy_from_slice(&blocks);
     }
+
+    /// Analytic: only Eq 43 is nonlinear, `f' = S (N − f(T − τ) − f)`.
+    fn second_derivative(
+        &self,
+        x: &[f64],
+        xd: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) {
+        out[..3].iter_mut().for_each(|o| *o = 0.0);
+        out[3] = p[idx::STIFFNESS] * flow_second(x, xd, p[idx::PHI], u, v);
+    }
+
+    /// Analytic (see `second_derivative`).
+    fn third_derivative(
+        &self,
+        x: &[f64],
+        xd: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+        out: &mut [f64],
+    ) {
+        out[..3].iter_mut().for_each(|o| *o = 0.0);
+        out[3] = p[idx::STIFFNESS] * flow_third(x, xd, p[idx::PHI], u, v, w);
+    }
 }
 
 impl Hybrid for VesselValvePipeStiff {
@@ -413,6 +491,61 @@ mod tests {
         crate::delay::split_blocks(&full, 4, 4, 2, &mut b);
         for (x, y) in a.iter().zip(b) {
             assert!((x - y).abs() < 1e-6 * x.abs().max(1.0));
+        }
+    }
+
+    #[test]
+    fn analytic_higher_derivatives_match_finite_differences() {
+        // a point of unit scale, where the finite-difference steps are small (h = ε^{1/4}, ε^{1/5})
+        let w = [1.3, 0.2, 0.9, 0.6];
+        let wd = [1.0, -0.1, 0.8, 0.5];
+        let u = [0.3, -0.2, 0.5, 0.7, 0.1, 0.0, -0.4, 0.9];
+        let v = [-0.6, 0.4, 0.2, -0.3, 0.2, 0.1, 0.3, 0.5];
+        let z = [0.2, 0.1, -0.7, 0.4, -0.3, 0.2, 0.1, -0.2];
+        let joint: Vec<f64> = w.iter().chain(&wd).copied().collect();
+        let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+        let m = VesselValvePipe::default();
+        let s = VesselValvePipeStiff::default();
+        let ps = [P[0], P[1], P[2], P[3], P[4], P[5], 100.0];
+        let fd = |y: &[f64], o: &mut [f64], stiff: bool| {
+            if stiff {
+                s.rhs(&y[..4], &y[4..], &ps, o)
+            } else {
+                m.joint_residual(&y[..4], &y[4..], &P, o)
+            }
+        };
+        for stiff in [false, true] {
+            if stiff {
+                s.second_derivative(&w, &wd, &ps, &u, &v, &mut a);
+            } else {
+                m.second_derivative(&w, &wd, &P, &u, &v, &mut a);
+            }
+            crate::finite_difference::second_derivative(
+                |y, o| fd(y, o, stiff),
+                &joint,
+                &u,
+                &v,
+                &mut b,
+            );
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() < 1e-6 * x.abs().max(1.0), "{a:?} {b:?}");
+            }
+            if stiff {
+                s.third_derivative(&w, &wd, &ps, &u, &v, &z, &mut a);
+            } else {
+                m.third_derivative(&w, &wd, &P, &u, &v, &z, &mut a);
+            }
+            crate::finite_difference::third_derivative(
+                |y, o| fd(y, o, stiff),
+                &joint,
+                &u,
+                &v,
+                &z,
+                &mut b,
+            );
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() < 1e-4 * x.abs().max(1.0), "{a:?} {b:?}");
+            }
         }
     }
 
