@@ -37,6 +37,10 @@ enum Command {
     Chart(commands::chart::Kind),
     /// A physical valve (TOML) converted to dimensionless parameters and reference scales.
     Convert(commands::convert::Args),
+    /// The (τ, β) stability chart of the pipe DDAE (Fig 8): unstable-root counts, PNG, SVG, CSV.
+    PipeChart(commands::pipe_chart::Args),
+    /// Hopf points in β of the pipe DDAE (or the S-model) with first Lyapunov coefficients.
+    PipeHopf(commands::pipe_hopf::Args),
 }
 
 fn run(cli: Cli) -> Result<String, error::CliError> {
@@ -49,6 +53,8 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::Stability(a) => commands::stability::run(&ctx, a),
         Command::Chart(k) => commands::chart::run(&ctx, k),
         Command::Convert(a) => commands::convert::run(&ctx, a),
+        Command::PipeChart(a) => commands::pipe_chart::run(&ctx, a),
+        Command::PipeHopf(a) => commands::pipe_hopf::run(&ctx, a),
     }
 }
 

@@ -70,6 +70,8 @@ pub struct Heatmap<'a> {
     pub curves: Vec<Curve>,
     /// A marked point (q, β, label), e.g. the valve's operating point.
     pub marker: Option<(f64, f64, String)>,
+    /// Label of the x axis (`None`: the flow rate q); the map's `q` field holds the x values.
+    pub x_label: Option<String>,
 }
 
 /// Viridis colour map at t ∈ [0, 1] (piecewise linear through nine anchors).
@@ -164,7 +166,11 @@ impl Heatmap<'_> {
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc("dimensionless flow rate q [-]")
+            .x_desc(
+                self.x_label
+                    .as_deref()
+                    .unwrap_or("dimensionless flow rate q [-]"),
+            )
             .y_desc(if log {
                 "dimensionless stiffness β [-] (log scale)"
             } else {

@@ -216,6 +216,7 @@ fn zeta_min_chart(
         },
         curves,
         marker: marker(valve)?,
+        x_label: None,
     }
     .save(&file(dir, name, "png"), &file(dir, name, "svg"))?;
     let (lo, hi) = map
@@ -266,6 +267,7 @@ fn stability_chart(
             &format!("boundary ζ_min(q, β) = {zeta}"),
         )?,
         marker: marker(valve)?,
+        x_label: None,
     }
     .save(&file(dir, &name, "png"), &file(dir, &name, "svg"))?;
     let stable = map.values.iter().filter(|v| **v > 0.0).count();

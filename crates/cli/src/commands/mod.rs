@@ -3,6 +3,8 @@
 pub mod chart;
 pub mod convert;
 pub mod equilibrium;
+pub mod pipe_chart;
+pub mod pipe_hopf;
 pub mod stability;
 
 use crate::error::CliError;

@@ -1,0 +1,85 @@
+//! `prv pipe-hopf --q Q --tau T --zeta Z --phi P [--stiffness S]`: the Hopf points in β of the
+//! vessel–valve–pipe DDAE (Eqs 34–37), or of the artificial-stiffness DDE (Eqs 40–43), with
+//! their first Lyapunov coefficients.
+
+use super::Context;
+use crate::error::CliError;
+use crate::output::render;
+use prv_analysis::pipe::{pipe_hopf_points, PipeCase};
+use prv_analysis::Axis;
+use prv_continuation::delay_hopf::HopfOptions;
+use prv_continuation::delay_roots::RootOptions;
+use serde_json::{json, Value};
+
+/// Arguments of `prv pipe-hopf`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// Dimensionless inlet flow rate q [-].
+    #[arg(long)]
+    q: f64,
+    /// Dimensionless delay τ (to-and-fro travel time of the pipe) [-].
+    #[arg(long)]
+    tau: f64,
+    /// Damping ratio ζ [-].
+    #[arg(long)]
+    zeta: f64,
+    /// Pipe parameter φ (Eq 38) [-].
+    #[arg(long)]
+    phi: f64,
+    /// Artificial stiffness S: use the DDE of Eqs 40–43 instead of the DDAE.
+    #[arg(long)]
+    stiffness: Option<f64>,
+    /// Scanned β range A:B:N (logarithmic spacing) [-].
+    #[arg(long, default_value = "0.2:300:60")]
+    beta: String,
+    /// Chebyshev intervals of the spectral discretisation.
+    #[arg(long, default_value_t = 24)]
+    nodes: usize,
+}
+
+/// Runs the command.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    let case = PipeCase {
+        q: a.q,
+        zeta: a.zeta,
+        phi: a.phi,
+        delta,
+    };
+    let grid = Axis::parse("--beta", &a.beta, true)?.values();
+    let opts = HopfOptions {
+        roots: RootOptions {
+            nodes: a.nodes,
+            ..RootOptions::default()
+        },
+        ..HopfOptions::default()
+    };
+    let points = pipe_hopf_points(&case, a.tau, a.stiffness, &grid, &opts)?;
+    let list: Vec<Value> = points
+        .iter()
+        .map(|h| {
+            json!({
+                "beta": h.beta,
+                "omega": h.omega,
+                "l1": h.l1,
+                "kind": h.kind,
+                "crossing_speed": h.crossing_speed,
+                "l1_unit_norm": h.l1_unit_norm,
+                "residual_re": h.residual_re,
+            })
+        })
+        .collect();
+    let model = match a.stiffness {
+        Some(s) => format!("artificial-stiffness DDE (Eqs 40–43), S = {s}"),
+        None => "DDAE (Eqs 34–37)".to_string(),
+    };
+    Ok(render(
+        &json!(list),
+        ctx.format,
+        &format!(
+            "Hopf points in β of the {model} at q = {}, τ = {}, ζ = {}, φ = {}, δ = {delta} (l1 for a unit lift component; < 0 supercritical)",
+            a.q, a.tau, a.zeta, a.phi
+        ),
+    ))
+}
