@@ -182,3 +182,81 @@ fn charts_write_csv_png_and_svg() {
     assert!(o.status.success());
     assert!(dir.join("zeta_min.svg").exists());
 }
+
+#[test]
+fn pipe_hopf_lists_the_fig10_hopf_point() {
+    let o = prv(&[
+        "pipe-hopf",
+        "--q",
+        "3",
+        "--tau",
+        "0.25",
+        "--zeta",
+        "0.39",
+        "--phi",
+        "48.2",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let list = v.as_array().unwrap();
+    let first = &list[0];
+    for k in ["beta", "omega", "l1"] {
+        assert!(first[k].as_f64().unwrap().is_finite(), "{k}");
+    }
+    // Eq 56 at ω₁ (checked against the closed form in tests/pipe_delay_stability.rs)
+    assert!((first["beta"].as_f64().unwrap() - 7.151_227_597_286).abs() < 1e-9);
+    assert_eq!(first["kind"], "supercritical");
+}
+
+#[test]
+fn pipe_chart_writes_its_files_and_counts() {
+    let dir = scratch("pipe-chart");
+    let o = prv(&[
+        "pipe-chart",
+        "--q",
+        "3",
+        "--zeta",
+        "0.39",
+        "--phi",
+        "48.2",
+        "--tau",
+        "0.1:1:6",
+        "--beta",
+        "1:40:6",
+        "--format",
+        "json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for f in v["files"].as_array().unwrap() {
+        assert!(std::path::Path::new(f.as_str().unwrap()).exists(), "{f}");
+    }
+    let counts = v["unstable_root_counts"].as_object().unwrap();
+    let total: u64 = counts.values().map(|c| c.as_u64().unwrap()).sum();
+    assert_eq!(total, 36);
+    assert!(
+        counts.contains_key("0") && counts.contains_key("2"),
+        "{counts:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn pipe_hopf_rejects_a_zero_delay_in_one_line() {
+    let o = prv(&[
+        "pipe-hopf",
+        "--q",
+        "3",
+        "--tau",
+        "0",
+        "--zeta",
+        "0.39",
+        "--phi",
+        "48.2",
+    ]);
+    assert_one_line_error(&o, "tau");
+}
