@@ -58,6 +58,17 @@ fn hopf(c: &mut Criterion) {
     g.bench_function("ddae_with_l1", |b| {
         b.iter(|| pipe_hopf_points(black_box(&pc), 0.25, None, &grid, &opts).unwrap())
     });
+    // spectra only at the two ends (with the count check), Newton tracking in between
+    let ends = HopfOptions {
+        spectrum_every: grid.len(),
+        ..opts.clone()
+    };
+    g.bench_function("stiff_S100_with_l1_spectra_at_ends", |b| {
+        b.iter(|| pipe_hopf_points(black_box(&pc), 0.25, Some(100.0), &grid, &ends).unwrap())
+    });
+    g.bench_function("ddae_with_l1_spectra_at_ends", |b| {
+        b.iter(|| pipe_hopf_points(black_box(&pc), 0.25, None, &grid, &ends).unwrap())
+    });
     g.finish();
 }
 

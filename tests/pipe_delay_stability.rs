@@ -4,7 +4,10 @@
 //! Fig 10 and the convergence of the artificial-stiffness model to the DDAE.
 
 use num_complex::Complex64;
-use prv::analysis::pipe::{closed_form_boundaries, pipe_hopf_points, pipe_spectrum, PipeCase};
+use prv::analysis::pipe::{
+    closed_form_boundaries, pipe_hopf_points, pipe_q_boundaries, pipe_spectrum, PipeCase,
+};
+use prv::analysis::Axis;
 use prv::continuation::delay_hopf::HopfOptions;
 use prv::continuation::delay_roots::RootOptions;
 use rayon::prelude::*;
@@ -184,6 +187,54 @@ fn fig10_hopf_points_and_the_convergence_of_the_stiff_model() {
                 }
             }
             err_prev = Some(err);
+        }
+    }
+}
+
+#[test]
+fn fig9_boundaries_in_q_beta_shift_up_with_the_delay() {
+    // the lower (ω₁) boundary of the S_V∞ domain at q = 2 … 10 for τ = 0.1, 0.5, 1
+    let q = Axis::new("q", 2.0, 10.0, 5, false).unwrap();
+    let grid = beta_grid();
+    let mut previous: Option<Vec<f64>> = None;
+    for tau in [0.1, 0.5, 1.0] {
+        let rows = pipe_q_boundaries(ZETA, PHI, DELTA, tau, &q, &grid, &opts()).unwrap();
+        let mut lower = Vec::new();
+        for r in &rows {
+            let b1 = r.closed_form[0].expect("an ω₁ boundary");
+            let found = r
+                .from_roots
+                .iter()
+                .find(|(b, _)| (b - b1).abs() < 1e-8 * b1)
+                .unwrap_or_else(|| panic!("q={} tau={tau}: {b1} not in {:?}", r.q, r.from_roots));
+            lower.push(found.0);
+        }
+        if let Some(p) = &previous {
+            assert!(
+                lower.iter().zip(p).all(|(a, b)| a > b),
+                "{lower:?} vs {p:?}"
+            );
+        }
+        previous = Some(lower);
+    }
+}
+
+#[test]
+fn tracking_between_sparse_spectra_finds_the_same_hopf_points() {
+    let grid = beta_grid();
+    for (q, tau) in [(3.0, 0.25), (10.0, 0.25), (5.0, 1.1)] {
+        let c = case(q);
+        let dense = pipe_hopf_points(&c, tau, None, &grid, &opts()).unwrap();
+        let sparse_opts = HopfOptions {
+            spectrum_every: grid.len(),
+            ..opts()
+        };
+        let sparse = pipe_hopf_points(&c, tau, None, &grid, &sparse_opts).unwrap();
+        assert_eq!(dense.len(), sparse.len(), "q={q} tau={tau}");
+        for (d, s) in dense.iter().zip(&sparse) {
+            assert!(
+                (d.beta - s.beta).abs() < 1e-10 * d.beta && (d.l1 - s.l1).abs() < 1e-8 * d.l1.abs()
+            );
         }
     }
 }

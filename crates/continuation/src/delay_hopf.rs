@@ -5,7 +5,8 @@
 //! The system is given as a family `β ↦ E w' = A_0(β) w + Σ A_k(β) w(t − τ_k)` (the
 //! linearisation at the equilibrium for parameter β, e.g. the pipe models in β, whose equilibrium
 //! does not depend on β). The spectrum is computed at the points of a grid
-//! ([`characteristic_roots`]); every root with `Im λ > 0` and `Re λ ≥ −track_depth` is tracked
+//! ([`characteristic_roots`]; every `spectrum_every` points, with a check of the unstable-root
+//! count); every root with `Im λ > 0` and `Re λ ≥ −track_depth` is tracked
 //! to the next grid point by Newton continuation with step control, and each sign change of
 //! `Re λ(β)` is located by the Illinois variant of regula falsi on `Re λ(β) = 0`, each evaluation
 //! a converged Newton solve for λ(β). The result carries ω = Im λ, the eigenvectors and the
@@ -33,6 +34,7 @@
 
 use crate::delay_roots::{
     characteristic_roots, refine_root, DelayError, LinearDelaySystem, RootOptions, SmallLu,
+    Spectrum,
 };
 use faer::c64;
 use prv_model::{DelayAlgebraicSystem, DelayVectorField};
@@ -378,6 +380,12 @@ pub struct HopfOptions {
     pub parameter_tol: f64,
     /// Relative step of the central difference of Δ in the parameter.
     pub fd_step: f64,
+    /// A full spectrum is computed every `spectrum_every` grid points (and at the last one);
+    /// in between, the tracked roots are carried on by Newton continuation. At each spectrum
+    /// the unstable-root count is checked against the located crossings (±2 each); on a
+    /// mismatch the segment is redone with a spectrum at every grid point. 1: a spectrum at
+    /// every grid point (the default, the most robust).
+    pub spectrum_every: usize,
 }
 
 impl Default for HopfOptions {
@@ -389,6 +397,7 @@ impl Default for HopfOptions {
             min_substep: 1e-6,
             parameter_tol: 1e-13,
             fd_step: 1e-6,
+            spectrum_every: 1,
         }
     }
 }
@@ -572,19 +581,60 @@ pub fn hopf_points(
             reason: "at least two strictly increasing values".into(),
         });
     }
+    if opts.spectrum_every == 0 {
+        return Err(DelayError::InvalidOption {
+            name: "spectrum_every",
+            reason: "must be at least 1".into(),
+        });
+    }
+    let tracked_set = |spec: &Spectrum| -> Vec<c64> {
+        spec.roots
+            .iter()
+            .map(|r| r.lambda)
+            .filter(|l| l.im > 0.0 && l.re >= -opts.track_depth)
+            .collect()
+    };
     let mut out: Vec<HopfPoint> = Vec::new();
-    for w in grid.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let spec = characteristic_roots(&family(a)?, &opts.roots)?;
-        for r in &spec.roots {
-            let l = r.lambda;
-            if l.im <= 0.0 || l.re < -opts.track_depth {
-                continue;
-            }
+    let mut spec = characteristic_roots(&family(grid[0])?, &opts.roots)?;
+    let mut tracked = tracked_set(&spec);
+    let mut count = spec.unstable_count;
+    let mut seg_start = 0;
+    let mut seg_points: Vec<HopfPoint> = Vec::new();
+    let mut net: i64 = 0;
+    let last = grid.len() - 1;
+    for i in 0..last {
+        let (a, b) = (grid[i], grid[i + 1]);
+        let mut next: Vec<c64> = Vec::with_capacity(tracked.len());
+        for &l in &tracked {
             let lb = track_root(family, l, a, b, opts)?;
             if l.re * lb.re < 0.0 || lb.re == 0.0 {
                 let (beta, lam, evals) = locate(family, (a, l), (b, lb), opts)?;
                 let hp = finish(family, beta, lam, evals, opts)?;
+                net += if hp.crossing_speed > 0.0 { 2 } else { -2 };
+                seg_points.push(hp);
+            }
+            let sc = lb.norm().max(1.0);
+            if lb.im > 0.0 && !next.iter().any(|x| (x - lb).norm() <= 1e-8 * sc) {
+                next.push(lb);
+            }
+        }
+        tracked = next;
+        if (i + 1 - seg_start) % opts.spectrum_every == 0 || i + 1 == last {
+            spec = characteristic_roots(&family(b)?, &opts.roots)?;
+            let consistent = match (count, spec.unstable_count) {
+                (Some(c0), Some(c1)) => c1 as i64 == c0 as i64 + net,
+                _ => true,
+            };
+            if !consistent && opts.spectrum_every > 1 {
+                // a root entered the tracked window unseen: redo the segment with a spectrum at
+                // every grid point
+                let fine = HopfOptions {
+                    spectrum_every: 1,
+                    ..opts.clone()
+                };
+                seg_points = hopf_points(family, &grid[seg_start..=i + 1], &fine)?;
+            }
+            for hp in seg_points.drain(..) {
                 let dup = out.iter().any(|o| {
                     (o.parameter - hp.parameter).abs() <= 1e-9 * hp.parameter.abs().max(1.0)
                         && (o.omega - hp.omega).abs() <= 1e-9 * hp.omega.abs().max(1.0)
@@ -593,6 +643,10 @@ pub fn hopf_points(
                     out.push(hp);
                 }
             }
+            tracked = tracked_set(&spec);
+            count = spec.unstable_count;
+            net = 0;
+            seg_start = i + 1;
         }
     }
     out.sort_by(|x, y| x.parameter.total_cmp(&y.parameter));
