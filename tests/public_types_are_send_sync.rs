@@ -19,4 +19,25 @@ fn public_types_are_send_and_sync() {
     assert_send_sync::<Map2D>();
     assert_send_sync::<BoundaryPoint>();
     assert_send_sync::<AnalysisError>();
+    use prv::analysis::pipe::{PipeCase, PipeChart, PipeHopf, QBoundary};
+    use prv::continuation::delay_hopf::{DdaeDerivatives, DdeDerivatives, LyapunovCoefficient};
+    use prv::continuation::delay_hopf::{HopfEigenvectors, HopfOptions, HopfPoint};
+    use prv::continuation::delay_roots::{DelayError, LinearDelaySystem, NeutralChain};
+    use prv::continuation::delay_roots::{Root, RootOptions, Spectrum};
+    assert_send_sync::<LinearDelaySystem>();
+    assert_send_sync::<Spectrum>();
+    assert_send_sync::<Root>();
+    assert_send_sync::<RootOptions>();
+    assert_send_sync::<NeutralChain>();
+    assert_send_sync::<DelayError>();
+    assert_send_sync::<HopfOptions>();
+    assert_send_sync::<HopfPoint>();
+    assert_send_sync::<HopfEigenvectors>();
+    assert_send_sync::<LyapunovCoefficient>();
+    assert_send_sync::<DdeDerivatives<'static, VesselValvePipeStiff>>();
+    assert_send_sync::<DdaeDerivatives<'static, VesselValvePipe>>();
+    assert_send_sync::<PipeCase>();
+    assert_send_sync::<PipeChart>();
+    assert_send_sync::<PipeHopf>();
+    assert_send_sync::<QBoundary>();
 }
