@@ -205,9 +205,27 @@ fn fig9_boundaries_in_q_beta_shift_up_with_the_delay() {
             let found = r
                 .from_roots
                 .iter()
-                .find(|(b, _)| (b - b1).abs() < 1e-8 * b1)
+                .find(|(b, _, _)| (b - b1).abs() < 1e-8 * b1)
                 .unwrap_or_else(|| panic!("q={} tau={tau}: {b1} not in {:?}", r.q, r.from_roots));
             lower.push(found.0);
+            // the circled numbers: stable below the lower boundary, and each crossing changes the
+            // count by 2 in the direction of its crossing speed
+            assert_eq!(r.region_counts[0].1, Some(0), "q={} tau={tau}", r.q);
+            assert_eq!(r.region_counts.len(), r.from_roots.len() + 1);
+            for (k, h) in r.from_roots.iter().enumerate() {
+                let (c0, c1) = (
+                    r.region_counts[k].1.unwrap(),
+                    r.region_counts[k + 1].1.unwrap(),
+                );
+                let step = if h.2 > 0.0 { 2 } else { -2 };
+                assert_eq!(
+                    c1 as i64 - c0 as i64,
+                    step,
+                    "q={} tau={tau}: {:?}",
+                    r.q,
+                    r.region_counts
+                );
+            }
         }
         if let Some(p) = &previous {
             assert!(

@@ -257,8 +257,12 @@ pub struct QBoundary {
     pub q: f64,
     /// `[β_cr(τ; ω₁), β_cr(τ; ω₂)]` of Eq 56.
     pub closed_form: [Option<f64>; 2],
-    /// The Hopf points (β, ω) located from the DDAE's roots on the β grid.
-    pub from_roots: Vec<(f64, f64)>,
+    /// The Hopf points (β, ω, Re dλ/dβ) located from the DDAE's roots on the β grid.
+    pub from_roots: Vec<(f64, f64, f64)>,
+    /// The unstable-root count in each β interval between consecutive Hopf points (the circled
+    /// numbers of Fig 9): `(β_probe, count)` at the geometric mid-point of each interval, from the
+    /// grid's start to its end.
+    pub region_counts: Vec<(f64, Option<usize>)>,
 }
 
 /// The Fig 9 boundaries in (q, β) at delay τ, from the closed form and from the roots.
@@ -285,10 +289,24 @@ pub fn pipe_q_boundaries(
                     .map_err(|e| family_error(b, e))
             };
             let pts = hopf_points(&family, beta_grid, opts)?;
+            let mut edges = vec![beta_grid[0]];
+            edges.extend(pts.iter().map(|h| h.parameter));
+            edges.push(beta_grid[beta_grid.len() - 1]);
+            let region_counts = edges
+                .windows(2)
+                .map(|e| {
+                    let b = (e[0] * e[1]).sqrt();
+                    Ok((b, pipe_spectrum(&case, b, tau, None, opts)?.unstable_count))
+                })
+                .collect::<Result<Vec<_>, AnalysisError>>()?;
             Ok(QBoundary {
                 q: qq,
                 closed_form: closed_form_boundaries(&case, tau)?,
-                from_roots: pts.iter().map(|h| (h.parameter, h.omega)).collect(),
+                from_roots: pts
+                    .iter()
+                    .map(|h| (h.parameter, h.omega, h.crossing_speed))
+                    .collect(),
+                region_counts,
             })
         })
         .collect()
