@@ -152,3 +152,111 @@ fn lyapunov_rejects_a_non_root() {
     assert!(matches!(r, Err(DelayError::InvalidOption { .. })));
     let _ = C::new(0.0, 0.0);
 }
+
+/// Wright's equation as a DDAE with a delayed algebraic state: `x' = −α z(t − 1)(1 + x)`,
+/// `0 = z − x` (so z ≡ x), and its relaxation `z' = S (x − z)`. The DDAE must reproduce the
+/// Kakutani–Markus amplitude, and the relaxed DDE's l1 must converge to it at first order in 1/S.
+struct WrightDdae;
+impl Parameterised for WrightDdae {
+    fn parameter_names(&self) -> &[&'static str] {
+        &["alpha"]
+    }
+}
+impl Delays for WrightDdae {
+    fn n_delays(&self) -> usize {
+        1
+    }
+    fn delays(&self, _p: &[f64], out: &mut [f64]) {
+        out[0] = 1.0;
+    }
+}
+impl prv_model::DelayAlgebraicSystem for WrightDdae {
+    fn dim_differential(&self) -> usize {
+        1
+    }
+    fn dim_algebraic(&self) -> usize {
+        1
+    }
+    fn differential(&self, w: &[f64], wd: &[f64], p: &[f64], dx: &mut [f64]) {
+        dx[0] = -p[0] * wd[1] * (1.0 + w[0]);
+    }
+    fn algebraic(&self, w: &[f64], _wd: &[f64], _p: &[f64], res: &mut [f64]) {
+        res[0] = w[1] - w[0];
+    }
+}
+struct WrightRelaxed {
+    s: f64,
+}
+impl Parameterised for WrightRelaxed {
+    fn parameter_names(&self) -> &[&'static str] {
+        &["alpha"]
+    }
+}
+impl Delays for WrightRelaxed {
+    fn n_delays(&self) -> usize {
+        1
+    }
+    fn delays(&self, _p: &[f64], out: &mut [f64]) {
+        out[0] = 1.0;
+    }
+}
+impl DelayVectorField for WrightRelaxed {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, x: &[f64], xd: &[f64], p: &[f64], dx: &mut [f64]) {
+        dx[0] = -p[0] * xd[1] * (1.0 + x[0]);
+        dx[1] = self.s * (x[0] - x[1]);
+    }
+}
+
+#[test]
+fn ddae_lyapunov_coefficient_and_its_relaxation_limit() {
+    use prv_continuation::delay_hopf::DdaeDerivatives;
+    let grid: Vec<f64> = (0..=10).map(|k| 1.0 + 0.1 * k as f64).collect();
+    let fam = |a: f64| LinearDelaySystem::from_ddae(&WrightDdae, &[0.0, 0.0], &[a]);
+    let h = hopf_points(&fam, &grid, &HopfOptions::default()).unwrap();
+    assert_eq!(h.len(), 1);
+    let (a0, w0) = (h[0].parameter, h[0].omega);
+    assert!((a0 - PI / 2.0).abs() < 1e-12 && (w0 - PI / 2.0).abs() < 1e-12);
+    let sys = fam(a0).unwrap();
+    let ly = first_lyapunov(
+        &sys,
+        w0,
+        &DdaeDerivatives::new(&WrightDdae, &[0.0, 0.0], &[a0]),
+    )
+    .unwrap();
+    let speed = (PI / 2.0) / (1.0 + PI * PI / 4.0);
+    assert!((h[0].crossing_speed - speed).abs() < 1e-8);
+    let qx = ly.vectors.q[0].norm();
+    let amp = 4.0 * qx * qx * speed / (-ly.c1.re);
+    assert!((amp - 40.0 / (3.0 * PI - 2.0)).abs() < 1e-9 * amp, "{amp}");
+    // the relaxed DDE (finite-difference derivatives, the trait defaults; exact here up to
+    // rounding since the stiff row is linear), in the asymptotic range S = 1e2 … 1e4
+    let invariant = |s: f64| {
+        let m = WrightRelaxed { s };
+        let fam = |a: f64| LinearDelaySystem::from_dde(&m, &[0.0, 0.0], &[a]);
+        let h = hopf_points(&fam, &grid, &HopfOptions::default()).unwrap();
+        let (a, w) = (h[0].parameter, h[0].omega);
+        let ly = first_lyapunov(
+            &fam(a).unwrap(),
+            w,
+            &DdeDerivatives::new(&m, &[0.0, 0.0], &[a]),
+        )
+        .unwrap();
+        let qx = ly.vectors.q[0].norm();
+        (a, 4.0 * qx * qx * h[0].crossing_speed / (-ly.c1.re))
+    };
+    let (e1, e2) = {
+        let (a1, i1) = invariant(100.0);
+        let (a2, i2) = invariant(1000.0);
+        let (a3, i3) = invariant(10000.0);
+        assert!(((a1 - a0) / (a2 - a0) - 10.0).abs() < 1.5, "{a1} {a2} {a0}");
+        assert!(((a2 - a0) / (a3 - a0) - 10.0).abs() < 1.5, "{a2} {a3} {a0}");
+        ((i1 - amp) / (i2 - amp), (i2 - amp) / (i3 - amp))
+    };
+    assert!(
+        (e1 - 10.0).abs() < 1.5 && (e2 - 10.0).abs() < 1.5,
+        "{e1} {e2}"
+    );
+}
