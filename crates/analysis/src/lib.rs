@@ -23,6 +23,7 @@ pub mod charts;
 pub mod error;
 pub mod hopf;
 pub mod hopf_prediction;
+pub mod pipe;
 pub mod progress;
 pub mod safety;
 pub mod steady;

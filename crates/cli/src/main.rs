@@ -54,6 +54,10 @@ enum Command {
     Verdict(commands::verdict::Args),
     /// The main job: one self-contained HTML report with every chart, diagram and the verdict.
     Report(commands::report::Args),
+    /// The (τ, β) stability chart of the pipe DDAE (Fig 8): unstable-root counts, PNG, SVG, CSV.
+    PipeChart(commands::pipe_chart::Args),
+    /// Hopf points in β of the pipe DDAE (or the S-model) with first Lyapunov coefficients.
+    PipeHopf(commands::pipe_hopf::Args),
 }
 
 fn run(cli: Cli) -> Result<String, error::CliError> {
@@ -74,6 +78,8 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::Simulate(a) => commands::simulate::run(&ctx, a),
         Command::Verdict(a) => commands::verdict::run(&ctx, a),
         Command::Report(a) => commands::report::run(&ctx, a),
+        Command::PipeChart(a) => commands::pipe_chart::run(&ctx, a),
+        Command::PipeHopf(a) => commands::pipe_hopf::run(&ctx, a),
     }
 }
 

@@ -15,7 +15,12 @@
 //! * [`hopf_curve`] — two-parameter continuation of Hopf points with the standard extended
 //!   system, with Bautin (GH, l1 = 0), Bogdanov–Takens and zero-Hopf test functions, and the
 //!   continuation of Bautin points in three parameters;
-//! * [`linalg`] — faer LU with a singularity check, eigenvalues, complex solves.
+//! * [`linalg`] — faer LU with a singularity check, eigenvalues, complex solves;
+//! * [`delay_roots`] — characteristic roots of linearised DDEs and DDAEs (pseudospectral
+//!   generator refined by Newton on det Δ, the neutral root chain, unstable-root counts);
+//! * [`delay_hopf`] — Hopf points of delayed systems in a parameter by root tracking, and their
+//!   first Lyapunov coefficients (characteristic-matrix formulation); its names are used through
+//!   the module (`delay_hopf::first_lyapunov`) as they mirror the ODE ones.
 //!
 //! Verified (tests in `tests/`): the fold of `x' = α − x²` to 1e-10; l1 and l2 of the Hopf and
 //! Bautin normal forms to 1e-8 (analytic derivatives) and 1e-5 (finite differences), also after a
@@ -50,6 +55,12 @@ pub mod linalg;
 pub mod normal_form;
 pub mod palc;
 
+pub mod delay_hopf;
+pub mod delay_roots;
+
+pub use delay_roots::{
+    characteristic_roots, DelayError, LinearDelaySystem, NeutralChain, Root, RootOptions, Spectrum,
+};
 pub use equilibrium::{
     continue_equilibria, Branch, EquilibriumPoint, EquilibriumProblem, FoldPoint, HopfPoint,
     SpecialPoint,

@@ -242,6 +242,7 @@ pub(crate) fn zeta_min_chart(
         },
         curves,
         marker: marker(valve)?,
+        x_label: None,
     }
     .save(&file(dir, name, "png"), &file(dir, name, "svg"))?;
     let (lo, hi) = map
@@ -292,6 +293,7 @@ pub(crate) fn stability_chart(
             &format!("boundary ζ_min(q, β) = {zeta}"),
         )?,
         marker: marker(valve)?,
+        x_label: None,
     }
     .save(&file(dir, &name, "png"), &file(dir, &name, "svg"))?;
     let stable = map.values.iter().filter(|v| **v > 0.0).count();
@@ -422,6 +424,7 @@ fn hopf_type_chart(ctx: &Context, a: &HopfTypeArgs) -> Result<Value, CliError> {
             negative: ("supercritical (l1 < 0)".into(), SUPERCRITICAL),
         },
         curves,
+        x_label: None,
         marker: None,
     }
     .save(&file(&a.out, name, "png"), &file(&a.out, name, "svg"))?;

@@ -4,6 +4,8 @@ pub mod chart;
 pub mod convert;
 pub mod equilibrium;
 pub mod hopf;
+pub mod pipe_chart;
+pub mod pipe_hopf;
 pub mod report;
 pub mod safety_map;
 pub mod simulate;

@@ -157,6 +157,7 @@ pub fn write_map(
         },
         map: &grid,
         log_beta,
+        x_label: None,
         colours: CellColours::Classes(class_colours()),
         curves,
         marker,
