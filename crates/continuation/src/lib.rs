@@ -12,6 +12,9 @@
 //!   formulas, the eigenvalue derivative and the cycle amplitude near a Hopf point;
 //! * [`hopf_curve`] — two-parameter continuation of Hopf points with the standard extended
 //!   system, with Bautin (GH), Bogdanov–Takens and zero-Hopf test functions;
+//! * [`collocation`] — periodic orbits by orthogonal collocation with condensation, Floquet
+//!   multipliers, mesh equidistribution;
+//! * [`periodic`] — cycle branches: LPC, PD, NS, grazing, start at a Hopf point;
 //! * [`linalg`] — faer LU with a singularity check, eigenvalues, complex solves.
 //!
 //! ```
@@ -34,13 +37,16 @@
 //! assert!(fold.point.parameter.abs() < 1e-10);
 //! ```
 
+pub mod collocation;
 pub mod equilibrium;
 pub mod error;
 pub mod hopf_curve;
 pub mod linalg;
 pub mod normal_form;
 pub mod palc;
+pub mod periodic;
 
+pub use collocation::{CycleProblem, GrazingFn, Mesh, PeriodicOrbit};
 pub use equilibrium::{
     continue_equilibria, Branch, EquilibriumPoint, EquilibriumProblem, FoldPoint, HopfPoint,
     SpecialPoint,
@@ -52,4 +58,8 @@ pub use normal_form::{
 };
 pub use palc::{
     ContinuationLog, ContinuationProblem, ContinuationSettings, Curve, CurvePoint, Termination,
+};
+pub use periodic::{
+    continue_cycles, cycles_from_hopf, CycleBranch, CyclePoint, CycleSettings, CycleSpecialKind,
+    CycleSpecialPoint,
 };

@@ -57,6 +57,18 @@ pub trait ContinuationProblem: Sync {
         Ok(())
     }
 
+    /// Solves the bordered system `[G_u(v); borderᵀ] x = rhs` with a method that exploits the
+    /// structure of `G_u` (e.g. condensation of collocation unknowns). `None` (the default) makes
+    /// the driver assemble `G_u` with [`ContinuationProblem::jacobian`] and use a dense LU.
+    fn solve_bordered(
+        &self,
+        _v: &[f64],
+        _border: &[f64],
+        _rhs: &[f64],
+    ) -> Option<Result<Vec<f64>, ContinuationError>> {
+        None
+    }
+
     /// Whether a located zero of test function `k` at `u` is a genuine special point (e.g. a Hopf
     /// test function also vanishes at neutral saddles, which this rejects). Default: yes.
     fn accept_zero(&self, _k: usize, _u: &[f64], _t: &[f64]) -> bool {
@@ -212,8 +224,8 @@ fn correct<P: ContinuationProblem + ?Sized>(
     let m = problem.equations();
     let n = m + 1;
     let mut g = vec![0.0; m];
-    let mut jac = vec![0.0; m * n];
-    let mut a = vec![0.0; n * n];
+    let mut jac = Vec::new();
+    let mut a = Vec::new();
     let mut rhs = vec![0.0; n];
     let mut last_step = f64::INFINITY;
     for it in 1..=settings.max_newton {
@@ -225,9 +237,6 @@ fn correct<P: ContinuationProblem + ?Sized>(
                 at: v.to_vec(),
             });
         }
-        problem.jacobian(v, &mut jac)?;
-        a[..m * n].copy_from_slice(&jac);
-        a[m * n..].copy_from_slice(t0);
         for i in 0..m {
             rhs[i] = -g[i];
         }
@@ -243,8 +252,17 @@ fn correct<P: ContinuationProblem + ?Sized>(
         {
             return Ok((it - 1, norm_inf(&g)));
         }
-        let lu = Lu::new(&a, n, "bordered Jacobian")?;
-        let du = lu.solve(&rhs);
+        let du = match problem.solve_bordered(v, t0, &rhs) {
+            Some(du) => du?,
+            None => {
+                jac.resize(m * n, 0.0);
+                a.resize(n * n, 0.0);
+                problem.jacobian(v, &mut jac)?;
+                a[..m * n].copy_from_slice(&jac);
+                a[m * n..].copy_from_slice(t0);
+                Lu::new(&a, n, "bordered Jacobian")?.solve(&rhs)
+            }
+        };
         for (x, d) in v.iter_mut().zip(&du) {
             *x += d;
         }
@@ -276,12 +294,17 @@ pub fn tangent<P: ContinuationProblem + ?Sized>(
 ) -> Result<Vec<f64>, ContinuationError> {
     let m = problem.equations();
     let n = m + 1;
-    let mut a = vec![0.0; n * n];
-    problem.jacobian(u, &mut a[..m * n])?;
-    a[m * n..].copy_from_slice(t_ref);
     let mut e = vec![0.0; n];
     e[m] = 1.0;
-    let mut t = Lu::new(&a, n, "tangent system")?.solve(&e);
+    let mut t = match problem.solve_bordered(u, t_ref, &e) {
+        Some(t) => t?,
+        None => {
+            let mut a = vec![0.0; n * n];
+            problem.jacobian(u, &mut a[..m * n])?;
+            a[m * n..].copy_from_slice(t_ref);
+            Lu::new(&a, n, "tangent system")?.solve(&e)
+        }
+    };
     let nt = norm2(&t);
     t.iter_mut().for_each(|x| *x /= nt);
     if dot(&t, t_ref) < 0.0 {

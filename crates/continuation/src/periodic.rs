@@ -1,0 +1,483 @@
+//! Continuation of periodic orbits: the branch driver (PALC in one parameter with the period free,
+//! by [`crate::palc`] on the [`CycleProblem`]), mesh adaptation, Floquet stability, folds of
+//! cycles (LPC), period doubling (PD), Neimark–Sacker (NS), grazing, and the start of a cycle
+//! branch at a Hopf point.
+//!
+//! The branch is computed in segments of [`CycleSettings::adapt_every`] steps (AUTO's IAD). After
+//! each segment the phase reference is moved to the last point and, if adaptation is on, the mesh
+//! is re-equidistributed ([`PeriodicOrbit::equidistributed_mesh`]); the last point is then
+//! re-corrected on the new mesh (Newton on the hyperplane orthogonal to its tangent) and the
+//! tangent recomputed. Every pair of consecutive points lies in one segment, so the test
+//! functions are compared on one discretisation.
+//!
+//! Start at a Hopf point (Kuznetsov, *Elements*, §3.5 and §10.3.3): with `A q = iωq`,
+//! ⟨q, q⟩ = 1, the critical eigenvalue `μ(α) + iω(α)` and l1, the cycle near `α₀` is
+//! `x(t) ≈ x₀(α) + 2 r Re(q e^{2πi t})` with `T ≈ 2π/ω` and `r² ≈ −μ'(α₀)(α − α₀)/(ω l1)`
+//! ([`crate::normal_form`]). The guess at amplitude r on the side where `r² > 0` is corrected by
+//! Newton's method at fixed α and continued away from the Hopf point.
+
+use crate::collocation::{nontrivial, CycleProblem, GrazingFn, Mesh, PeriodicOrbit};
+use crate::equilibrium::{Branch, HopfPoint};
+use crate::error::ContinuationError;
+use crate::linalg::{dot, norm2, norm_inf, Lu};
+use crate::palc::{
+    continue_curve, initial_point, tangent, ContinuationLog, ContinuationProblem,
+    ContinuationSettings, CurvePoint, Termination,
+};
+use num_complex::Complex64;
+use prv_model::VectorField;
+
+/// Settings of a cycle continuation. Every default is documented on its field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CycleSettings {
+    /// The PALC settings (step lengths are in the scaled norm
+    /// `(∫|Δx|² dt + ΔT² + Δα²)^{1/2}`). `bounds` applies to the free parameter.
+    /// Default: ds = 0.01, ds_max = 0.2, max_steps = 500, Newton tolerance 1e-10.
+    pub continuation: ContinuationSettings,
+    /// Steps between re-anchoring the phase condition and re-equidistributing the mesh (AUTO's
+    /// IAD). Default 3.
+    pub adapt_every: usize,
+    /// Re-equidistribute the mesh at each re-anchoring. Default true.
+    pub adapt_mesh: bool,
+    /// Stop when the period exceeds this (approach to a homoclinic orbit). Default ∞.
+    pub period_max: f64,
+    /// Amplitude r of the first cycle of a Hopf start (`x ≈ x₀ + 2r Re(q e^{2πit})`); the
+    /// parameter offset is then `r²/κ²`. Default: 1e-3 · max(1, ‖x₀‖∞).
+    pub hopf_amplitude: Option<f64>,
+    /// A multiplier counts as unstable if `|μ| > 1 + stability_tol`. Default 1e-6.
+    pub stability_tol: f64,
+}
+
+impl Default for CycleSettings {
+    fn default() -> Self {
+        CycleSettings {
+            continuation: ContinuationSettings {
+                ds: 0.01,
+                ds_max: 0.2,
+                ds_min: 1e-8,
+                max_steps: 500,
+                newton_tol: 1e-10,
+                ..Default::default()
+            },
+            adapt_every: 3,
+            adapt_mesh: true,
+            period_max: f64::INFINITY,
+            hopf_amplitude: None,
+            stability_tol: 1e-6,
+        }
+    }
+}
+
+/// A point of a cycle branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CyclePoint {
+    /// The free parameter α.
+    pub parameter: f64,
+    /// The period T.
+    pub period: f64,
+    /// The orbit (collocation representation on its mesh).
+    pub orbit: PeriodicOrbit,
+    /// Floquet multipliers by decreasing modulus (the trivial one included).
+    pub multipliers: Vec<Complex64>,
+    /// Index of the trivial multiplier in `multipliers`.
+    pub trivial: usize,
+    /// `|μ_trivial − 1|`: a diagnostic of the discretisation.
+    pub trivial_multiplier_error: f64,
+    /// Non-trivial multipliers outside the unit circle.
+    pub unstable: usize,
+    /// Orbitally asymptotically stable.
+    pub stable: bool,
+    /// ‖G‖∞ of the collocation system.
+    pub residual: f64,
+    /// Newton iterations of the corrector.
+    pub newton_iterations: usize,
+    /// The mesh error estimate [`PeriodicOrbit::mesh_error`].
+    pub mesh_error: f64,
+    /// `min_t g(x(t))` if a grazing function was given.
+    pub grazing_value: Option<f64>,
+}
+
+impl CyclePoint {
+    /// `(min, max)` over the orbit of component i.
+    pub fn component_range(&self, i: usize) -> (f64, f64) {
+        let lo = self.orbit.minimum(&|x: &[f64]| x[i]).0;
+        let hi = -self.orbit.minimum(&|x: &[f64]| -x[i]).0;
+        (lo, hi)
+    }
+}
+
+/// Kinds of special points on a cycle branch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum CycleSpecialKind {
+    /// Fold of cycles (LPC).
+    Fold,
+    /// Period doubling (PD), a multiplier −1.
+    PeriodDoubling,
+    /// Neimark–Sacker (NS), a complex pair on the unit circle.
+    NeimarkSacker,
+    /// `min_t g(x(t)) = 0`: the orbit grazes the surface g = 0.
+    Grazing,
+}
+
+impl CycleSpecialKind {
+    /// "LPC", "PD", "NS" or "GR".
+    pub fn label(&self) -> &'static str {
+        match self {
+            CycleSpecialKind::Fold => "LPC",
+            CycleSpecialKind::PeriodDoubling => "PD",
+            CycleSpecialKind::NeimarkSacker => "NS",
+            CycleSpecialKind::Grazing => "GR",
+        }
+    }
+}
+
+/// A located special point of a cycle branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CycleSpecialPoint {
+    /// What it is.
+    pub kind: CycleSpecialKind,
+    /// Index in [`CycleBranch::points`] of the point before it.
+    pub after: usize,
+    /// The cycle there.
+    pub point: CyclePoint,
+}
+
+/// A branch of periodic orbits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CycleBranch {
+    /// Name of the free parameter.
+    pub parameter: String,
+    /// The parameter vector (the free one at its initial value).
+    pub params: Vec<f64>,
+    /// The accepted points.
+    pub points: Vec<CyclePoint>,
+    /// Special points in order of arclength.
+    pub special: Vec<CycleSpecialPoint>,
+    /// The logs of the segments.
+    pub logs: Vec<ContinuationLog>,
+    /// Why the run ended (termination of the last segment).
+    pub termination: Termination,
+    /// Times the mesh was re-equidistributed.
+    pub mesh_adaptations: usize,
+}
+
+impl CycleBranch {
+    /// The special points of one kind.
+    pub fn of_kind(&self, kind: CycleSpecialKind) -> impl Iterator<Item = &CycleSpecialPoint> {
+        self.special.iter().filter(move |s| s.kind == kind)
+    }
+
+    /// Total Newton iterations over all segments.
+    pub fn newton_iterations(&self) -> usize {
+        self.logs.iter().map(|l| l.newton_iterations).sum()
+    }
+}
+
+fn cycle_point<M: VectorField + ?Sized>(
+    pr: &CycleProblem<'_, M>,
+    c: &CurvePoint,
+    grazing: Option<GrazingFn<'_>>,
+    stab_tol: f64,
+) -> Result<CyclePoint, ContinuationError> {
+    let nx = pr.period_component();
+    let orbit = pr.unpack(&c.u);
+    let (multipliers, trivial) = pr.multipliers(&c.u)?;
+    let nz = nontrivial(&multipliers, trivial);
+    let unstable = nz.iter().filter(|z| z.norm() > 1.0 + stab_tol).count();
+    let stable = nz.iter().all(|z| z.norm() < 1.0 - stab_tol);
+    let mesh_error = orbit.mesh_error();
+    let grazing_value = grazing.map(|g| orbit.minimum(g).0);
+    Ok(CyclePoint {
+        parameter: c.u[nx + 1],
+        period: c.u[nx],
+        trivial_multiplier_error: (multipliers[trivial] - 1.0).norm(),
+        orbit,
+        multipliers,
+        trivial,
+        unstable,
+        stable,
+        residual: c.residual,
+        newton_iterations: c.newton_iterations,
+        mesh_error,
+        grazing_value,
+    })
+}
+
+/// Newton on `G(v) = 0, t·(v − u₀) = 0` from `v = u₀` (re-correction after a change of mesh).
+fn correct_orthogonal<P: ContinuationProblem + ?Sized>(
+    pr: &P,
+    u0: &[f64],
+    t: &[f64],
+    settings: &ContinuationSettings,
+) -> Result<(Vec<f64>, usize, f64), ContinuationError> {
+    let m = pr.equations();
+    let mut v = u0.to_vec();
+    let mut g = vec![0.0; m];
+    let mut rhs = vec![0.0; m + 1];
+    let mut step = f64::INFINITY;
+    for it in 0..=settings.max_newton {
+        pr.residual(&v, &mut g)?;
+        let r = norm_inf(&g);
+        if !r.is_finite() {
+            return Err(ContinuationError::NonFinite {
+                quantity: "residual",
+                at: v.iter().take(8).copied().collect(),
+            });
+        }
+        if r <= settings.newton_tol * (1.0 + norm_inf(&v)) && step <= 1e3 * settings.newton_tol {
+            return Ok((v, it, r));
+        }
+        if it == settings.max_newton {
+            return Err(ContinuationError::NewtonFailed {
+                iterations: it,
+                residual: r,
+                step,
+            });
+        }
+        for i in 0..m {
+            rhs[i] = -g[i];
+        }
+        let arc: f64 = t
+            .iter()
+            .zip(v.iter().zip(u0))
+            .map(|(a, (x, y))| a * (x - y))
+            .sum();
+        rhs[m] = -arc;
+        let du = match pr.solve_bordered(&v, t, &rhs) {
+            Some(d) => d?,
+            None => {
+                return Err(ContinuationError::InvalidInput(
+                    "problem has no structured solve".into(),
+                ))
+            }
+        };
+        v.iter_mut().zip(&du).for_each(|(x, d)| *x += d);
+        step = norm_inf(&du);
+    }
+    unreachable!("the loop returns")
+}
+
+/// Continues the periodic orbits of `model` from the guess `guess` at parameters `params` (the
+/// free parameter `parameter` at its value in `params`), in the direction of
+/// `sign(settings.continuation.ds)` of the parameter. The guess is first corrected by Newton's
+/// method at fixed parameter (its phase is fixed by the integral condition against itself).
+pub fn continue_cycles<M: VectorField + ?Sized>(
+    model: &M,
+    guess: &PeriodicOrbit,
+    params: &[f64],
+    parameter: &str,
+    grazing: Option<GrazingFn<'_>>,
+    settings: &CycleSettings,
+) -> Result<CycleBranch, ContinuationError> {
+    let index = model.parameter_index(parameter)?;
+    model.check_parameters(params)?;
+    let pr = CycleProblem::new(model, params, index, guess, grazing)?;
+    let u0 = pr.pack(guess, params[index])?;
+    let start = initial_point(&pr, &u0, &settings.continuation)?;
+    run_segments(
+        model, params, parameter, index, pr, start, grazing, settings,
+    )
+}
+
+/// Continues from a point `start` already on the curve of `pr`.
+#[allow(clippy::too_many_arguments)]
+fn run_segments<'a, M: VectorField + ?Sized>(
+    model: &'a M,
+    params: &[f64],
+    parameter: &str,
+    index: usize,
+    mut pr: CycleProblem<'a, M>,
+    start: CurvePoint,
+    grazing: Option<GrazingFn<'a>>,
+    settings: &CycleSettings,
+) -> Result<CycleBranch, ContinuationError> {
+    let cs = &settings.continuation;
+    let tol = settings.stability_tol;
+    let mut points = vec![cycle_point(&pr, &start, grazing, tol)?];
+    let mut special = Vec::new();
+    let mut logs = Vec::new();
+    let mut termination = Termination::MaxSteps;
+    let mut cur = start;
+    let mut ds = cs.ds.abs();
+    let mut adaptations = 0;
+    let every = if settings.adapt_every == 0 {
+        usize::MAX
+    } else {
+        settings.adapt_every
+    };
+    let mut bounds = cs.bounds.clone();
+    bounds.truncate(1);
+    if settings.period_max.is_finite() {
+        if bounds.is_empty() {
+            bounds.push((f64::NEG_INFINITY, f64::INFINITY));
+        }
+        bounds.push((0.0, settings.period_max));
+    }
+    while points.len() <= cs.max_steps {
+        let seg = ContinuationSettings {
+            ds,
+            max_steps: every.min(cs.max_steps + 1 - points.len()),
+            bounds: bounds.clone(),
+            ..cs.clone()
+        };
+        let curve = continue_curve(&pr, cur.clone(), &seg)?;
+        let base = points.len() - 1;
+        for z in &curve.zeros {
+            let kind = match z.test {
+                0 => CycleSpecialKind::Fold,
+                1 => CycleSpecialKind::PeriodDoubling,
+                2 => CycleSpecialKind::NeimarkSacker,
+                _ => CycleSpecialKind::Grazing,
+            };
+            special.push(CycleSpecialPoint {
+                kind,
+                after: base + z.after,
+                point: cycle_point(&pr, &z.point, grazing, tol)?,
+            });
+        }
+        for c in &curve.points[1..] {
+            points.push(cycle_point(&pr, c, grazing, tol)?);
+        }
+        let done = !matches!(curve.log.termination, Termination::MaxSteps)
+            || curve.points.len() < 2
+            || points.len() > cs.max_steps;
+        termination = curve.log.termination.clone();
+        logs.push(curve.log);
+        if done {
+            break;
+        }
+        let k = curve.points.len();
+        let (prev, last) = (&curve.points[k - 2], &curve.points[k - 1]);
+        let diff: Vec<f64> = last.u.iter().zip(&prev.u).map(|(a, b)| a - b).collect();
+        let step = dot(&prev.tangent, &diff).abs();
+        ds = if last.newton_iterations <= cs.fast_iterations {
+            step * cs.grow
+        } else {
+            step
+        }
+        .clamp(cs.ds_min, cs.ds_max);
+        // re-anchor the phase condition (and re-mesh)
+        let orbit = pr.unpack(&last.u);
+        let nx = pr.period_component();
+        let mut torb = pr.unpack(&last.tangent);
+        torb.period = 0.0;
+        let new_mesh = if settings.adapt_mesh {
+            orbit.equidistributed_mesh(pr.mesh().ntst)?
+        } else {
+            pr.mesh().clone()
+        };
+        let remeshed = new_mesh != *pr.mesh();
+        let (orbit, torb) = if remeshed {
+            adaptations += 1;
+            (orbit.remesh(new_mesh.clone()), torb.remesh(new_mesh))
+        } else {
+            (orbit, torb)
+        };
+        let alpha = last.u[nx + 1];
+        pr = CycleProblem::new(model, params, index, &orbit, grazing)?;
+        let u = pr.pack(&orbit, alpha)?;
+        let mut t = pr.pack(&torb, last.tangent[nx + 1])?;
+        t[nx] = last.tangent[nx];
+        let nt = norm2(&t);
+        t.iter_mut().for_each(|x| *x /= nt);
+        let (u, its, r) = if remeshed {
+            correct_orthogonal(&pr, &u, &t, cs)?
+        } else {
+            let mut g = vec![0.0; pr.equations()];
+            pr.residual(&u, &mut g)?;
+            (u, 0, norm_inf(&g))
+        };
+        let t = tangent(&pr, &u, &t)?;
+        let mut tests = vec![0.0; pr.test_names().len()];
+        pr.test_functions(&u, &t, &mut tests)?;
+        cur = CurvePoint {
+            u,
+            tangent: t,
+            residual: r,
+            newton_iterations: its,
+            tests,
+        };
+        // replace the stored last point by its re-meshed version (same cycle)
+        let lp = cycle_point(&pr, &cur, grazing, tol)?;
+        if let Some(p) = points.last_mut() {
+            *p = lp;
+        }
+    }
+    Ok(CycleBranch {
+        parameter: parameter.to_string(),
+        params: params.to_vec(),
+        points,
+        special,
+        logs,
+        termination,
+        mesh_adaptations: adaptations,
+    })
+}
+
+/// The first cycle of a Hopf start: the guess from the normal form at amplitude `r`.
+///
+/// Returns the orbit guess on `mesh` and the parameter value `α₀ + side·r²/κ²`.
+pub fn hopf_cycle_guess<M: VectorField + ?Sized>(
+    model: &M,
+    hopf: &HopfPoint,
+    params: &[f64],
+    index: usize,
+    mesh: Mesh,
+    amplitude: f64,
+) -> Result<(PeriodicOrbit, f64), ContinuationError> {
+    let an = hopf.analysis.as_ref().map_err(|e| e.clone())?;
+    let nf = &an.normal_form;
+    let n = model.dim();
+    let kappa = an.amplitude_coefficient;
+    if !(kappa.is_finite() && kappa > 0.0 && nf.eig.omega > 0.0) {
+        return Err(ContinuationError::InvalidInput(format!(
+            "degenerate Hopf point: κ = {kappa}, ω = {}",
+            nf.eig.omega
+        )));
+    }
+    let dalpha = an.cycle_side * (amplitude / kappa).powi(2);
+    let alpha = hopf.point.parameter + dalpha;
+    // equilibrium drift ẋ = −F_x⁻¹ F_α
+    let x0 = &hopf.point.state;
+    let mut p = params.to_vec();
+    p[index] = hopf.point.parameter;
+    let np = p.len();
+    let mut fp = vec![0.0; n * np];
+    model.param_jacobian(x0, &p, &mut fp);
+    let fa: Vec<f64> = (0..n).map(|i| -fp[i * np + index]).collect();
+    let xdot = Lu::new(&nf.eig.jacobian, n, "Jacobian at the Hopf point")?.solve(&fa);
+    let q = &nf.eig.q;
+    let period = 2.0 * std::f64::consts::PI / nf.eig.omega;
+    let orbit = PeriodicOrbit::from_fn(mesh, n, period, |t, out| {
+        let e = Complex64::from_polar(1.0, 2.0 * std::f64::consts::PI * t);
+        for i in 0..n {
+            out[i] = x0[i] + xdot[i] * dalpha + 2.0 * amplitude * (q[i] * e).re;
+        }
+    });
+    Ok((orbit, alpha))
+}
+
+/// Starts the cycle branch at the Hopf point `hopf` of the equilibrium branch `branch` and
+/// continues it away from the Hopf point (on the side where the cycle exists, from the sign of
+/// `−μ'/l1`), on the discretisation `mesh`.
+pub fn cycles_from_hopf<M: VectorField + ?Sized>(
+    model: &M,
+    branch: &Branch,
+    hopf: &HopfPoint,
+    mesh: Mesh,
+    grazing: Option<GrazingFn<'_>>,
+    settings: &CycleSettings,
+) -> Result<CycleBranch, ContinuationError> {
+    let index = model.parameter_index(&branch.parameter)?;
+    let an = hopf.analysis.as_ref().map_err(|e| e.clone())?;
+    let amp = settings
+        .hopf_amplitude
+        .unwrap_or(1e-3 * norm_inf(&hopf.point.state).max(1.0));
+    let (guess, alpha) = hopf_cycle_guess(model, hopf, &branch.params, index, mesh, amp)?;
+    let mut params = branch.params.clone();
+    params[index] = alpha;
+    let mut s = settings.clone();
+    s.continuation.ds = settings.continuation.ds.abs() * an.cycle_side;
+    continue_cycles(model, &guess, &params, &branch.parameter, grazing, &s)
+}

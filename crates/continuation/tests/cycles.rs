@@ -1,0 +1,356 @@
+//! Periodic orbits by collocation against closed forms (Hopf normal form circles, Liouville's
+//! formula), a literature value (Van der Pol period) and an independent monodromy integration.
+
+use num_complex::Complex64;
+use prv_continuation::palc::ContinuationProblem;
+use prv_continuation::{
+    continue_cycles, continue_equilibria, cycles_from_hopf, ContinuationSettings, CycleProblem,
+    CycleSettings, CycleSpecialKind, Mesh, PeriodicOrbit,
+};
+use prv_model::{Parameterised, VectorField};
+use std::f64::consts::PI;
+
+/// Hopf normal form `ż = (α + iω) z + (σ + i b) z|z|²` in Euclidean coordinates,
+/// parameters `[alpha, omega, sigma, b]`. For σ = −1 the cycle is `|z|² = α`, period
+/// `2π/(ω + bα)`, non-trivial multiplier `exp(−2αT)`; for σ = +1, `|z|² = −α`, `exp(2|α|T)`.
+struct HopfNf;
+
+impl Parameterised for HopfNf {
+    fn parameter_names(&self) -> &[&'static str] {
+        &["alpha", "omega", "sigma", "b"]
+    }
+}
+
+impl VectorField for HopfNf {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, x: &[f64], p: &[f64], dx: &mut [f64]) {
+        let (a, w, s, b) = (p[0], p[1], p[2], p[3]);
+        let r2 = x[0] * x[0] + x[1] * x[1];
+        dx[0] = a * x[0] - w * x[1] + (s * x[0] - b * x[1]) * r2;
+        dx[1] = w * x[0] + a * x[1] + (b * x[0] + s * x[1]) * r2;
+    }
+    fn jacobian(&self, x: &[f64], p: &[f64], j: &mut [f64]) {
+        let (a, w, s, b) = (p[0], p[1], p[2], p[3]);
+        let r2 = x[0] * x[0] + x[1] * x[1];
+        let (u, v) = (s * x[0] - b * x[1], b * x[0] + s * x[1]);
+        j[0] = a + s * r2 + 2.0 * x[0] * u;
+        j[1] = -w - b * r2 + 2.0 * x[1] * u;
+        j[2] = w + b * r2 + 2.0 * x[0] * v;
+        j[3] = a + s * r2 + 2.0 * x[1] * v;
+    }
+}
+
+/// Van der Pol `x'' − μ(1 − x²)x' + x = 0`, parameter `[mu]`.
+struct VanDerPol;
+
+impl Parameterised for VanDerPol {
+    fn parameter_names(&self) -> &[&'static str] {
+        &["mu"]
+    }
+}
+
+impl VectorField for VanDerPol {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, x: &[f64], p: &[f64], dx: &mut [f64]) {
+        dx[0] = x[1];
+        dx[1] = p[0] * (1.0 - x[0] * x[0]) * x[1] - x[0];
+    }
+    fn jacobian(&self, x: &[f64], p: &[f64], j: &mut [f64]) {
+        j[0] = 0.0;
+        j[1] = 1.0;
+        j[2] = -2.0 * p[0] * x[0] * x[1] - 1.0;
+        j[3] = p[0] * (1.0 - x[0] * x[0]);
+    }
+}
+
+const OMEGA: f64 = 1.3;
+const B: f64 = 0.4;
+
+fn circle(mesh: Mesh, r: f64, period: f64) -> PeriodicOrbit {
+    PeriodicOrbit::from_fn(mesh, 2, period, |t, x| {
+        // a slightly wrong guess: radius and phase off
+        let th = 2.0 * PI * t + 0.3;
+        x[0] = 1.02 * r * th.cos();
+        x[1] = 1.02 * r * th.sin();
+    })
+}
+
+/// max over mesh points of | |x| − r |.
+fn mesh_radius_error(o: &PeriodicOrbit, r: f64) -> f64 {
+    let m = o.mesh.ncol;
+    (0..=o.mesh.ntst)
+        .map(|j| {
+            let x = o.point(j * m);
+            ((x[0] * x[0] + x[1] * x[1]).sqrt() - r).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn hopf_normal_form_circles_radius_period_and_multiplier() {
+    let mesh = Mesh::uniform(20, 4).unwrap();
+    let p = [0.5, OMEGA, -1.0, B];
+    let settings = CycleSettings {
+        continuation: ContinuationSettings {
+            ds: 0.05,
+            ds_max: 0.1,
+            max_steps: 100,
+            bounds: vec![(0.05, 1.5)],
+            newton_tol: 1e-12,
+            ..CycleSettings::default().continuation
+        },
+        ..Default::default()
+    };
+    let guess = circle(mesh, 0.5f64.sqrt(), 2.0 * PI / OMEGA);
+    let br = continue_cycles(&HopfNf, &guess, &p, "alpha", None, &settings).unwrap();
+    assert!(br.points.len() > 10);
+    assert!((br.points.last().unwrap().parameter - 1.5).abs() < 1e-12);
+    for pt in &br.points {
+        let a = pt.parameter;
+        let r = a.sqrt();
+        let t = 2.0 * PI / (OMEGA + B * a);
+        // the radius everywhere on the orbit (not only at mesh points)
+        let mut x = [0.0; 2];
+        let mut err = 0.0_f64;
+        for k in 0..400 {
+            pt.orbit.eval(k as f64 / 400.0, &mut x);
+            err = err.max(((x[0] * x[0] + x[1] * x[1]).sqrt() - r).abs());
+        }
+        // between mesh points the error is O(h^{m+1}), at mesh points O(h^{2m})
+        assert!(err < 2e-8, "α = {a}: radius error {err:e}");
+        let em = mesh_radius_error(&pt.orbit, r);
+        assert!(em < 1e-10, "α = {a}: radius error at mesh points {em:e}");
+        assert!(
+            (pt.period - t).abs() < 1e-10,
+            "α = {a}: period {} vs {t}",
+            pt.period
+        );
+        // non-trivial multiplier exp(−2αT)
+        let mu = pt.multipliers[1 - pt.trivial];
+        let exact = (-2.0 * a * t).exp();
+        assert!(
+            (mu - Complex64::new(exact, 0.0)).norm() < 1e-9 * exact.max(1e-3),
+            "α = {a}: μ = {mu} vs {exact}"
+        );
+        assert!(pt.trivial_multiplier_error < 1e-9);
+        assert!(pt.stable);
+    }
+    assert_eq!(br.of_kind(CycleSpecialKind::Fold).count(), 0);
+}
+
+/// The error at mesh points under refinement falls like h^{2m}.
+#[test]
+fn superconvergence_at_mesh_points() {
+    let p = [0.8, OMEGA, -1.0, B];
+    let r = 0.8f64.sqrt();
+    let t_exact = 2.0 * PI / (OMEGA + B * 0.8);
+    for m in [2usize, 3] {
+        let mut errs = Vec::new();
+        for ntst in [4usize, 8, 16] {
+            let mesh = Mesh::uniform(ntst, m).unwrap();
+            let s = CycleSettings {
+                continuation: ContinuationSettings {
+                    max_steps: 0,
+                    newton_tol: 1e-13,
+                    max_newton: 20,
+                    ..CycleSettings::default().continuation
+                },
+                ..Default::default()
+            };
+            let br = continue_cycles(
+                &HopfNf,
+                &circle(mesh, r, 2.0 * PI / OMEGA),
+                &p,
+                "alpha",
+                None,
+                &s,
+            )
+            .unwrap();
+            let o = &br.points[0].orbit;
+            errs.push(mesh_radius_error(o, r).max((o.period - t_exact).abs()));
+        }
+        for w in errs.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            assert!(
+                (order - 2.0 * m as f64).abs() < 0.6,
+                "NCOL = {m}: errors {errs:?}, order {order}"
+            );
+        }
+    }
+}
+
+#[test]
+fn branch_switching_at_hopf_points_of_both_kinds() {
+    for sigma in [-1.0, 1.0] {
+        // equilibria from α = −0.5 to 0.5 (x = 0), Hopf point at α = 0
+        let p = [-0.5 * sigma, OMEGA, sigma, B];
+        let eq = continue_equilibria(
+            &HopfNf,
+            &[0.0, 0.0],
+            &p,
+            "alpha",
+            &ContinuationSettings {
+                ds: 0.05 * sigma,
+                max_steps: 100,
+                bounds: vec![(-0.6, 0.6)],
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let h = eq.hopf_points().next().unwrap();
+        assert!(h.point.parameter.abs() < 1e-10);
+        let s = CycleSettings {
+            continuation: ContinuationSettings {
+                ds: 0.02,
+                ds_max: 0.05,
+                max_steps: 200,
+                bounds: vec![(-0.3, 0.3)],
+                newton_tol: 1e-12,
+                ..CycleSettings::default().continuation
+            },
+            hopf_amplitude: Some(0.05),
+            ..Default::default()
+        };
+        let br =
+            cycles_from_hopf(&HopfNf, &eq, h, Mesh::uniform(20, 4).unwrap(), None, &s).unwrap();
+        let last = br.points.last().unwrap();
+        // the cycle exists on the side −σ (α > 0 supercritical, α < 0 subcritical)
+        assert!(
+            (last.parameter + 0.3 * sigma).abs() < 1e-12,
+            "σ = {sigma}: ended at {}",
+            last.parameter
+        );
+        for pt in &br.points {
+            let r = (-pt.parameter * sigma).sqrt();
+            let e = mesh_radius_error(&pt.orbit, r);
+            assert!(e < 1e-10, "σ = {sigma}, α = {}: {e:e}", pt.parameter);
+            assert_eq!(pt.stable, sigma < 0.0);
+            assert_eq!(pt.unstable, usize::from(sigma > 0.0));
+        }
+    }
+}
+
+/// RK4 for the orbit and its variational equation over one period: the monodromy matrix.
+fn rk4_monodromy(x0: &[f64], mu: f64, period: f64, steps: usize) -> [f64; 4] {
+    let f = |s: &[f64; 6]| -> [f64; 6] {
+        let (x, y) = (s[0], s[1]);
+        let j = [0.0, 1.0, -2.0 * mu * x * y - 1.0, mu * (1.0 - x * x)];
+        // Φ' = J Φ, Φ = [[s2, s3], [s4, s5]]
+        [
+            y,
+            mu * (1.0 - x * x) * y - x,
+            j[0] * s[2] + j[1] * s[4],
+            j[0] * s[3] + j[1] * s[5],
+            j[2] * s[2] + j[3] * s[4],
+            j[2] * s[3] + j[3] * s[5],
+        ]
+    };
+    let mut s = [x0[0], x0[1], 1.0, 0.0, 0.0, 1.0];
+    let h = period / steps as f64;
+    let add = |a: &[f64; 6], b: &[f64; 6], c: f64| -> [f64; 6] {
+        let mut o = *a;
+        for i in 0..6 {
+            o[i] += c * b[i];
+        }
+        o
+    };
+    for _ in 0..steps {
+        let k1 = f(&s);
+        let k2 = f(&add(&s, &k1, h / 2.0));
+        let k3 = f(&add(&s, &k2, h / 2.0));
+        let k4 = f(&add(&s, &k3, h));
+        for i in 0..6 {
+            s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+    }
+    [s[2], s[3], s[4], s[5]]
+}
+
+#[test]
+fn van_der_pol_period_and_multiplier() {
+    // from the near-circle at μ = 0.1 to μ = 1, landing on the bound
+    let mesh = Mesh::uniform(40, 4).unwrap();
+    let guess = PeriodicOrbit::from_fn(mesh, 2, 2.0 * PI, |t, x| {
+        x[0] = 2.0 * (2.0 * PI * t).cos();
+        x[1] = -2.0 * (2.0 * PI * t).sin();
+    });
+    let s = CycleSettings {
+        continuation: ContinuationSettings {
+            ds: 0.05,
+            ds_max: 0.2,
+            max_steps: 200,
+            bounds: vec![(0.0, 1.0)],
+            newton_tol: 1e-12,
+            ..CycleSettings::default().continuation
+        },
+        ..Default::default()
+    };
+    let br = continue_cycles(&VanDerPol, &guess, &[0.1], "mu", None, &s).unwrap();
+    let last = br.points.last().unwrap();
+    assert!((last.parameter - 1.0).abs() < 1e-12);
+    assert!(
+        (last.period - 6.663_286_859_323_13).abs() < 1e-8,
+        "period {}",
+        last.period
+    );
+    assert!(br.mesh_adaptations > 0);
+    // non-trivial multiplier against an RK4 monodromy integration
+    let mono = rk4_monodromy(last.orbit.point(0), 1.0, last.period, 40000);
+    let tr = mono[0] + mono[3];
+    let det = mono[0] * mono[3] - mono[1] * mono[2];
+    let disc = (tr * tr / 4.0 - det).sqrt();
+    let (l1, l2) = (tr / 2.0 + disc, tr / 2.0 - disc);
+    assert!((l1 - 1.0).abs() < 1e-8, "RK4 trivial multiplier {l1}");
+    let mu = last.multipliers[1 - last.trivial];
+    assert!(mu.im == 0.0 && (mu.re - l2).abs() < 1e-6, "{mu} vs {l2}");
+    assert!(last.stable && last.trivial_multiplier_error < 1e-8);
+}
+
+/// The condensed bordered solve agrees with a dense LU of the assembled Jacobian, and the
+/// assembled Jacobian agrees with central differences of the residual.
+#[test]
+fn condensed_solve_matches_dense_solve() {
+    let mesh = Mesh::uniform(3, 3).unwrap();
+    let orbit = PeriodicOrbit::from_fn(mesh, 2, 6.0, |t, x| {
+        x[0] = 2.0 * (2.0 * PI * t).cos() + 0.1 * (4.0 * PI * t).sin();
+        x[1] = -1.8 * (2.0 * PI * t).sin();
+    });
+    let pr = CycleProblem::new(&VanDerPol, &[0.7], 0, &orbit, None).unwrap();
+    let u = pr.pack(&orbit, 0.7).unwrap();
+    let nu = u.len();
+    let m = nu - 1;
+    let mut jac = vec![0.0; m * nu];
+    pr.jacobian(&u, &mut jac).unwrap();
+    let mut gp = vec![0.0; m];
+    let mut gm = vec![0.0; m];
+    for c in 0..nu {
+        let h = 1e-6;
+        let mut v = u.clone();
+        v[c] += h;
+        pr.residual(&v, &mut gp).unwrap();
+        v[c] -= 2.0 * h;
+        pr.residual(&v, &mut gm).unwrap();
+        for r in 0..m {
+            let fd = (gp[r] - gm[r]) / (2.0 * h);
+            assert!(
+                (fd - jac[r * nu + c]).abs() < 1e-6 * (1.0 + fd.abs()),
+                "J[{r}][{c}] = {} vs {fd}",
+                jac[r * nu + c]
+            );
+        }
+    }
+    let border: Vec<f64> = (0..nu).map(|i| 0.1 + (i as f64 * 0.37).sin()).collect();
+    let rhs: Vec<f64> = (0..nu).map(|i| (i as f64 * 1.3).cos()).collect();
+    let mut a = jac.clone();
+    a.extend_from_slice(&border);
+    let dense = prv_continuation::linalg::solve(&a, &rhs, nu, "test").unwrap();
+    let cond = pr.solve_bordered(&u, &border, &rhs).unwrap().unwrap();
+    let scale = dense.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+    for (d, c) in dense.iter().zip(&cond) {
+        assert!((d - c).abs() < 1e-10 * scale, "{d} vs {c}");
+    }
+}
