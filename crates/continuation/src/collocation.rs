@@ -138,7 +138,11 @@ impl Mesh {
                 "collocation mesh needs NTST ≥ 1 and 2 ≤ NCOL ≤ 7 (got {ntst}, {ncol})"
             )));
         }
-        if t[0] != 0.0 || t[ntst] != 1.0 || t.windows(2).any(|w| !(w[1] > w[0])) {
+        if t[0] != 0.0
+            || t[ntst] != 1.0
+            || t.windows(2)
+                .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+        {
             return Err(ContinuationError::InvalidInput(
                 "mesh boundaries must increase strictly from 0 to 1".into(),
             ));
@@ -437,7 +441,7 @@ impl Block {
                     piv = r;
                 }
             }
-            if !(best > BLOCK_PIVOT_MIN * scale) {
+            if best.partial_cmp(&(BLOCK_PIVOT_MIN * scale)) != Some(std::cmp::Ordering::Greater) {
                 return Err(ContinuationError::SingularMatrix {
                     what,
                     size: self.rows,
@@ -526,7 +530,7 @@ pub struct CycleProblem<'a, M: ?Sized> {
     scale: f64,
     /// x̂'(z_{j,k}) of the reference orbit at `(j·m + k)·n + i`.
     phase_ref: Vec<f64>,
-    grazing: Option<&'a (dyn Fn(&[f64]) -> f64 + Sync)>,
+    grazing: Option<GrazingFn<'a>>,
 }
 
 /// A grazing function `g(x)`: the orbit grazes where `min_t g(x(t)) = 0`.
