@@ -354,3 +354,122 @@ fn condensed_solve_matches_dense_solve() {
         assert!((d - c).abs() < 1e-10 * scale, "{d} vs {c}");
     }
 }
+
+/// A stable circle `r = 1` (ω = 1, T = 2π) carrying a two-dimensional normal bundle `(u, v)`.
+/// With `twist = true` the bundle turns by half a revolution per period,
+/// `(u, v)' = [(a+b)/2 I + (a−b)/2 [[x, y], [y, −x]] + ½J](u, v)`, so in the frame rotating by θ/2
+/// it is `diag(a, b)` and the multipliers are `1, e^{−2T}, −e^{aT}, −e^{bT}`: a period doubling at
+/// a = 0. With `twist = false`, `(u, v)' = (a I + γ J)(u, v)`: multipliers `e^{(a ± iγ)T}`, a
+/// Neimark–Sacker point at a = 0. Parameters `[a, b, gamma]`.
+struct Bundle {
+    twist: bool,
+}
+
+impl Parameterised for Bundle {
+    fn parameter_names(&self) -> &[&'static str] {
+        &["a", "b", "gamma"]
+    }
+}
+
+impl VectorField for Bundle {
+    fn dim(&self) -> usize {
+        4
+    }
+    fn rhs(&self, z: &[f64], p: &[f64], dz: &mut [f64]) {
+        let (x, y, u, v) = (z[0], z[1], z[2], z[3]);
+        let r2 = x * x + y * y;
+        dz[0] = -y + x * (1.0 - r2);
+        dz[1] = x + y * (1.0 - r2);
+        if self.twist {
+            let (s, d) = ((p[0] + p[1]) / 2.0, (p[0] - p[1]) / 2.0);
+            dz[2] = s * u + d * (x * u + y * v) - 0.5 * v;
+            dz[3] = s * v + d * (y * u - x * v) + 0.5 * u;
+        } else {
+            dz[2] = p[0] * u - p[2] * v;
+            dz[3] = p[2] * u + p[0] * v;
+        }
+    }
+    fn jacobian(&self, z: &[f64], p: &[f64], j: &mut [f64]) {
+        let (x, y, u, v) = (z[0], z[1], z[2], z[3]);
+        let r2 = x * x + y * y;
+        j.iter_mut().for_each(|e| *e = 0.0);
+        j[0] = 1.0 - r2 - 2.0 * x * x;
+        j[1] = -1.0 - 2.0 * x * y;
+        j[4] = 1.0 - 2.0 * x * y;
+        j[5] = 1.0 - r2 - 2.0 * y * y;
+        if self.twist {
+            let (s, d) = ((p[0] + p[1]) / 2.0, (p[0] - p[1]) / 2.0);
+            j[8..12].copy_from_slice(&[d * u, d * v, s + d * x, d * y - 0.5]);
+            j[12..16].copy_from_slice(&[-d * v, d * u, d * y + 0.5, s - d * x]);
+        } else {
+            j[10] = p[0];
+            j[11] = -p[2];
+            j[14] = p[2];
+            j[15] = p[0];
+        }
+    }
+}
+
+fn bundle_branch(twist: bool) -> prv_continuation::CycleBranch {
+    let mesh = Mesh::uniform(30, 4).unwrap();
+    let guess = PeriodicOrbit::from_fn(mesh, 4, 2.0 * PI, |t, z| {
+        z[0] = (2.0 * PI * t).cos();
+        z[1] = (2.0 * PI * t).sin();
+        z[2] = 0.0;
+        z[3] = 0.0;
+    });
+    let s = CycleSettings {
+        continuation: ContinuationSettings {
+            ds: 0.05,
+            ds_max: 0.1,
+            max_steps: 50,
+            bounds: vec![(-0.3, 0.3)],
+            ..CycleSettings::default().continuation
+        },
+        ..Default::default()
+    };
+    continue_cycles(&Bundle { twist }, &guess, &[-0.3, -1.0, 0.37], "a", None, &s).unwrap()
+}
+
+#[test]
+fn period_doubling_located_with_closed_form_multipliers() {
+    let br = bundle_branch(true);
+    let t = 2.0 * PI;
+    for pt in &br.points {
+        let a = pt.parameter;
+        let exact = [1.0, (-2.0 * t).exp(), -(a * t).exp(), -(-t).exp()];
+        for e in exact {
+            let d = pt
+                .multipliers
+                .iter()
+                .map(|z| (z - e).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(d < 1e-9 * e.abs().max(1.0), "a = {a}: {e} not in {:?}", pt.multipliers);
+        }
+        assert_eq!(pt.stable, a < -1e-6, "a = {a}");
+    }
+    let pd: Vec<_> = br.of_kind(CycleSpecialKind::PeriodDoubling).collect();
+    assert_eq!(pd.len(), 1);
+    assert!(pd[0].point.parameter.abs() < 1e-9, "{}", pd[0].point.parameter);
+    assert_eq!(br.special.len(), 1, "only the PD point");
+}
+
+#[test]
+fn neimark_sacker_located_with_closed_form_multipliers() {
+    let br = bundle_branch(false);
+    let t = 2.0 * PI;
+    for pt in &br.points {
+        let a = pt.parameter;
+        let lam = (Complex64::new(a, 0.37) * t).exp();
+        let d = pt
+            .multipliers
+            .iter()
+            .map(|z| (z - lam).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(d < 1e-9 * lam.norm(), "a = {a}: {lam} not in {:?}", pt.multipliers);
+    }
+    let ns: Vec<_> = br.of_kind(CycleSpecialKind::NeimarkSacker).collect();
+    assert_eq!(ns.len(), 1);
+    assert!(ns[0].point.parameter.abs() < 1e-9, "{}", ns[0].point.parameter);
+    assert_eq!(br.special.len(), 1);
+}
