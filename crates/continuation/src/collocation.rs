@@ -52,6 +52,8 @@ use crate::linalg::{eigenvalues, Lu};
 use crate::palc::ContinuationProblem;
 use num_complex::Complex64;
 use prv_model::VectorField;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 /// Smallest admissible pivot (relative to the largest entry of its block) in the condensation.
 const BLOCK_PIVOT_MIN: f64 = 1e-14;
@@ -252,19 +254,36 @@ impl PeriodicOrbit {
     /// points per interval, then refined by golden-section search around the smallest sample.
     pub fn minimum<G: Fn(&[f64]) -> f64 + ?Sized>(&self, g: &G) -> (f64, f64) {
         let n = self.dim;
+        let m = self.mesh.ncol;
         let mut x = vec![0.0; n];
-        let per = 4 * self.mesh.ncol;
+        let per = 4 * m;
+        // the basis at the sample points, shared by all intervals
+        let mut basis = vec![0.0; per * (m + 1)];
+        let mut der = [0.0; 8];
+        for i in 0..per {
+            lagrange(
+                m,
+                i as f64 / per as f64,
+                &mut basis[i * (m + 1)..(i + 1) * (m + 1)],
+                &mut der,
+            );
+        }
         let (mut tb, mut gb) = (0.0, f64::INFINITY);
         let mut dtb = 0.0;
         for j in 0..self.mesh.ntst {
             let h = self.mesh.h(j);
+            let vals = &self.values[j * m * n..((j + 1) * m + 1) * n];
             for i in 0..per {
-                let t = self.mesh.t[j] + h * i as f64 / per as f64;
-                self.eval(t, &mut x);
+                x.iter_mut().for_each(|v| *v = 0.0);
+                for (l, b) in basis[i * (m + 1)..(i + 1) * (m + 1)].iter().enumerate() {
+                    for (xk, v) in x.iter_mut().zip(&vals[l * n..(l + 1) * n]) {
+                        *xk += b * v;
+                    }
+                }
                 let v = g(&x);
                 if v < gb {
                     gb = v;
-                    tb = t;
+                    tb = self.mesh.t[j] + h * i as f64 / per as f64;
                     dtb = h / per as f64;
                 }
             }
@@ -278,7 +297,7 @@ impl PeriodicOrbit {
         let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
         let (mut fc, mut fd) = (f(c), f(d));
         for _ in 0..80 {
-            if (b - a).abs() < 1e-14 {
+            if (b - a).abs() < 1e-10 {
                 break;
             }
             if fc < fd {
@@ -344,6 +363,22 @@ impl PeriodicOrbit {
             })
             .collect();
         (0..nt).map(|j| 0.5 * (w[j] + w[(j + 1) % nt])).collect()
+    }
+
+    /// How far the mesh is from equidistribution: `max_j (h_j φ_j) / mean_j (h_j φ_j) − 1`.
+    pub fn equidistribution_defect(&self) -> f64 {
+        let e: Vec<f64> = self
+            .error_density()
+            .iter()
+            .enumerate()
+            .map(|(j, p)| self.mesh.h(j) * p)
+            .collect();
+        let mean = e.iter().sum::<f64>() / e.len() as f64;
+        if mean > 0.0 {
+            e.iter().fold(0.0_f64, |a, b| a.max(*b)) / mean - 1.0
+        } else {
+            0.0
+        }
     }
 
     /// The mesh error estimate `max_j (h_j φ_j)^{m+1}` (see [`PeriodicOrbit::error_density`]).
@@ -453,22 +488,25 @@ impl Block {
                     self.a.swap(c * w + cc, piv * w + cc);
                 }
             }
-            let pc = self.a[c * w + c];
-            for r in c + 1..self.rows {
-                let f = self.a[r * w + c] / pc;
+            let (top, rest) = self.a.split_at_mut((c + 1) * w);
+            let prow = &top[c * w + c..(c + 1) * w];
+            let pc = prow[0];
+            for row in rest.chunks_exact_mut(w) {
+                let f = row[c] / pc;
                 if f != 0.0 {
-                    for cc in c..w {
-                        self.a[r * w + cc] -= f * self.a[c * w + cc];
+                    for (x, p) in row[c..].iter_mut().zip(prow) {
+                        *x -= f * p;
                     }
                 }
             }
+            let gl = &self.glob[c..];
             for (d, dr) in dense.iter_mut().zip(drhs.iter_mut()) {
-                let f = d[self.glob[c]] / pc;
+                let f = d[gl[0]] / pc;
                 if f != 0.0 {
-                    for cc in c..nc {
-                        d[self.glob[cc]] -= f * self.a[c * w + cc];
+                    for (&g, p) in gl.iter().zip(prow) {
+                        d[g] -= f * p;
                     }
-                    *dr -= f * self.a[c * w + nc];
+                    *dr -= f * prow[nc - c];
                 }
             }
         }
@@ -531,6 +569,18 @@ pub struct CycleProblem<'a, M: ?Sized> {
     /// x̂'(z_{j,k}) of the reference orbit at `(j·m + k)·n + i`.
     phase_ref: Vec<f64>,
     grazing: Option<GrazingFn<'a>>,
+    /// The last monodromy factors `[P | Q]` (n × 2n) and multipliers, keyed by the point u: the
+    /// tangent solve at an accepted point, its test functions and its report share one
+    /// condensation.
+    cache: Mutex<Option<MonodromyCache>>,
+    condensations: AtomicUsize,
+}
+
+#[derive(Debug, Clone)]
+struct MonodromyCache {
+    u: Vec<f64>,
+    pq: Vec<f64>,
+    multipliers: Option<(Vec<Complex64>, usize)>,
 }
 
 /// A grazing function `g(x)`: the orbit grazes where `min_t g(x(t)) = 0`.
@@ -581,6 +631,8 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             scale,
             phase_ref: Vec::new(),
             grazing,
+            cache: Mutex::new(None),
+            condensations: AtomicUsize::new(0),
         };
         pr.phase_ref = pr.derivative_at_gauss(&reference.values);
         Ok(pr)
@@ -589,6 +641,11 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
     /// The mesh.
     pub fn mesh(&self) -> &Mesh {
         &self.mesh
+    }
+
+    /// Number of condensations (Jacobian assemblies with block elimination) so far.
+    pub fn condensations(&self) -> usize {
+        self.condensations.load(Ordering::Relaxed)
     }
 
     /// The free parameter's index.
@@ -700,6 +757,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         dense: &mut [Vec<f64>],
         drhs: &mut [f64],
     ) -> Result<Condensed, ContinuationError> {
+        self.condensations.fetch_add(1, Ordering::Relaxed);
         let (nt, m, n) = (self.mesh.ntst, self.mesh.ncol, self.n);
         let nx = self.period_component();
         let (it, ip) = (nx, nx + 1);
@@ -829,6 +887,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         let mut dense = vec![self.phase_row(), border.to_vec()];
         let mut drhs = vec![rhs[nx], rhs[nx + 1]];
         let c = self.condense(u, rhs, &mut dense, &mut drhs)?;
+        self.store(u, &c);
         // final (2n + 2) system in [x_0, x_N, T, α]
         let nf = 2 * n + 2;
         let xn = nx - n;
@@ -871,19 +930,48 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         Ok(sol)
     }
 
+    fn store(&self, u: &[f64], c: &Condensed) {
+        let n = self.n;
+        let cw = 2 * n + 3;
+        let pq: Vec<f64> = (0..n)
+            .flat_map(|r| c.relation[r * cw..r * cw + 2 * n].iter().copied())
+            .collect();
+        if let Ok(mut g) = self.cache.lock() {
+            *g = Some(MonodromyCache {
+                u: u.to_vec(),
+                pq,
+                multipliers: None,
+            });
+        }
+    }
+
+    fn cached(&self, u: &[f64]) -> Option<MonodromyCache> {
+        let g = self.cache.lock().ok()?;
+        g.as_ref().filter(|c| c.u == u).cloned()
+    }
+
     /// The discrete monodromy matrix `M = −Q⁻¹P` (n × n, row-major) at u.
     pub fn monodromy(&self, u: &[f64]) -> Result<Vec<f64>, ContinuationError> {
         let n = self.n;
-        let rhs = vec![0.0; self.unknowns()];
-        let c = self.condense(u, &rhs, &mut [], &mut [])?;
-        let cw = 2 * n + 3;
+        let pq = match self.cached(u) {
+            Some(c) => c.pq,
+            None => {
+                let rhs = vec![0.0; self.unknowns()];
+                let c = self.condense(u, &rhs, &mut [], &mut [])?;
+                self.store(u, &c);
+                self.cached(u).map(|c| c.pq).unwrap_or_default()
+            }
+        };
+        if pq.len() != 2 * n * n {
+            return Err(ContinuationError::InvalidInput("monodromy cache".into()));
+        }
         let q: Vec<f64> = (0..n)
-            .flat_map(|r| c.relation[r * cw + n..r * cw + 2 * n].to_vec())
+            .flat_map(|r| pq[r * 2 * n + n..(r + 1) * 2 * n].iter().copied())
             .collect();
         let lu = Lu::new(&q, n, "monodromy factor Q")?;
         let mut m = vec![0.0; n * n];
         for col in 0..n {
-            let pc: Vec<f64> = (0..n).map(|r| -c.relation[r * cw + col]).collect();
+            let pc: Vec<f64> = (0..n).map(|r| -pq[r * 2 * n + col]).collect();
             let x = lu.solve(&pc);
             for r in 0..n {
                 m[r * n + col] = x[r];
@@ -895,6 +983,9 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
     /// The Floquet multipliers at u, sorted by decreasing modulus, with the index of the trivial
     /// one (the closest to 1).
     pub fn multipliers(&self, u: &[f64]) -> Result<(Vec<Complex64>, usize), ContinuationError> {
+        if let Some(mu) = self.cached(u).and_then(|c| c.multipliers) {
+            return Ok(mu);
+        }
         let m = self.monodromy(u)?;
         let mut ev = eigenvalues(&m, self.n)?;
         ev.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
@@ -903,6 +994,11 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             .enumerate()
             .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
             .map_or(0, |(i, _)| i);
+        if let Ok(mut g) = self.cache.lock() {
+            if let Some(c) = g.as_mut().filter(|c| c.u == u) {
+                c.multipliers = Some((ev.clone(), trivial));
+            }
+        }
         Ok((ev, trivial))
     }
 }

@@ -37,8 +37,12 @@ pub struct CycleSettings {
     /// Steps between re-anchoring the phase condition and re-equidistributing the mesh (AUTO's
     /// IAD). Default 3.
     pub adapt_every: usize,
-    /// Re-equidistribute the mesh at each re-anchoring. Default true.
+    /// Re-equidistribute the mesh at a re-anchoring. Default true.
     pub adapt_mesh: bool,
+    /// Re-mesh only when the current mesh is off equidistribution by more than this: when
+    /// `max_j (h_j φ_j) / mean_j (h_j φ_j) − 1` exceeds it ([`PeriodicOrbit::error_density`]).
+    /// 0 re-meshes at every re-anchoring, as AUTO does. Default 0.2.
+    pub adapt_tolerance: f64,
     /// Stop when the period exceeds this (approach to a homoclinic orbit). Default ∞.
     pub period_max: f64,
     /// Amplitude r of the first cycle of a Hopf start (`x ≈ x₀ + 2r Re(q e^{2πit})`); the
@@ -61,6 +65,7 @@ impl Default for CycleSettings {
             },
             adapt_every: 3,
             adapt_mesh: true,
+            adapt_tolerance: 0.2,
             period_max: f64::INFINITY,
             hopf_amplitude: None,
             stability_tol: 1e-6,
@@ -160,6 +165,8 @@ pub struct CycleBranch {
     pub termination: Termination,
     /// Times the mesh was re-equidistributed.
     pub mesh_adaptations: usize,
+    /// Condensations of the collocation Jacobian (the dominant cost), over all segments.
+    pub condensations: usize,
 }
 
 impl CycleBranch {
@@ -301,6 +308,7 @@ fn run_segments<'a, M: VectorField + ?Sized>(
     let mut cur = start;
     let mut ds = cs.ds.abs();
     let mut adaptations = 0;
+    let mut condensations = 0;
     let every = if settings.adapt_every == 0 {
         usize::MAX
     } else {
@@ -362,11 +370,12 @@ fn run_segments<'a, M: VectorField + ?Sized>(
         let nx = pr.period_component();
         let mut torb = pr.unpack(&last.tangent);
         torb.period = 0.0;
-        let new_mesh = if settings.adapt_mesh {
-            orbit.equidistributed_mesh(pr.mesh().ntst)?
-        } else {
-            pr.mesh().clone()
-        };
+        let new_mesh =
+            if settings.adapt_mesh && orbit.equidistribution_defect() > settings.adapt_tolerance {
+                orbit.equidistributed_mesh(pr.mesh().ntst)?
+            } else {
+                pr.mesh().clone()
+            };
         let remeshed = new_mesh != *pr.mesh();
         let (orbit, torb) = if remeshed {
             adaptations += 1;
@@ -375,6 +384,7 @@ fn run_segments<'a, M: VectorField + ?Sized>(
             (orbit, torb)
         };
         let alpha = last.u[nx + 1];
+        condensations += pr.condensations();
         pr = CycleProblem::new(model, params, index, &orbit, grazing)?;
         let u = pr.pack(&orbit, alpha)?;
         let mut t = pr.pack(&torb, last.tangent[nx + 1])?;
@@ -412,6 +422,7 @@ fn run_segments<'a, M: VectorField + ?Sized>(
         logs,
         termination,
         mesh_adaptations: adaptations,
+        condensations: condensations + pr.condensations(),
     })
 }
 

@@ -428,7 +428,15 @@ fn bundle_branch(twist: bool) -> prv_continuation::CycleBranch {
         },
         ..Default::default()
     };
-    continue_cycles(&Bundle { twist }, &guess, &[-0.3, -1.0, 0.37], "a", None, &s).unwrap()
+    continue_cycles(
+        &Bundle { twist },
+        &guess,
+        &[-0.3, -1.0, 0.37],
+        "a",
+        None,
+        &s,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -444,13 +452,21 @@ fn period_doubling_located_with_closed_form_multipliers() {
                 .iter()
                 .map(|z| (z - e).norm())
                 .fold(f64::INFINITY, f64::min);
-            assert!(d < 1e-9 * e.abs().max(1.0), "a = {a}: {e} not in {:?}", pt.multipliers);
+            assert!(
+                d < 1e-9 * e.abs().max(1.0),
+                "a = {a}: {e} not in {:?}",
+                pt.multipliers
+            );
         }
         assert_eq!(pt.stable, a < -1e-6, "a = {a}");
     }
     let pd: Vec<_> = br.of_kind(CycleSpecialKind::PeriodDoubling).collect();
     assert_eq!(pd.len(), 1);
-    assert!(pd[0].point.parameter.abs() < 1e-9, "{}", pd[0].point.parameter);
+    assert!(
+        pd[0].point.parameter.abs() < 1e-9,
+        "{}",
+        pd[0].point.parameter
+    );
     assert_eq!(br.special.len(), 1, "only the PD point");
 }
 
@@ -466,10 +482,18 @@ fn neimark_sacker_located_with_closed_form_multipliers() {
             .iter()
             .map(|z| (z - lam).norm())
             .fold(f64::INFINITY, f64::min);
-        assert!(d < 1e-9 * lam.norm(), "a = {a}: {lam} not in {:?}", pt.multipliers);
+        assert!(
+            d < 1e-9 * lam.norm(),
+            "a = {a}: {lam} not in {:?}",
+            pt.multipliers
+        );
     }
     let ns: Vec<_> = br.of_kind(CycleSpecialKind::NeimarkSacker).collect();
     assert_eq!(ns.len(), 1);
-    assert!(ns[0].point.parameter.abs() < 1e-9, "{}", ns[0].point.parameter);
+    assert!(
+        ns[0].point.parameter.abs() < 1e-9,
+        "{}",
+        ns[0].point.parameter
+    );
     assert_eq!(br.special.len(), 1);
 }

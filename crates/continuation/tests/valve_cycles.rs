@@ -234,3 +234,39 @@ fn beta_0_40785_stable_cycle_grazes_without_fold() {
     let g100 = located(&br100, CycleSpecialKind::Grazing)[0];
     assert!((gr[0] - g100).abs() < 1e-8, "{} vs {g100}", gr[0]);
 }
+
+/// The numbers of the report: `cargo test --release --test valve_cycles -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn report_ntst_convergence() {
+    for &(beta, qh) in &[(12.0, 4.52), (6.0, 8.11), (0.40785, 5.0)] {
+        for ntst in [50, 100, 200] {
+            let t0 = std::time::Instant::now();
+            let (h, br) = cycles(beta, qh, ntst, 12.0);
+            let dt = t0.elapsed();
+            let sp: Vec<String> = br
+                .special
+                .iter()
+                .map(|s| {
+                    format!(
+                        "{} q = {:.10} T = {:.8}",
+                        s.kind.label(),
+                        s.point.parameter,
+                        s.point.period
+                    )
+                })
+                .collect();
+            eprintln!(
+                "β = {beta}, NTST = {ntst}: Hopf q = {:.10}, l1 = {:.4e}; {} points, {} Newton, {} condensations, {} re-meshes, {:?}; {}",
+                h.point.parameter,
+                h.l1().unwrap(),
+                br.points.len(),
+                br.newton_iterations(),
+                br.condensations,
+                br.mesh_adaptations,
+                dt,
+                sp.join("; ")
+            );
+        }
+    }
+}
