@@ -1179,9 +1179,13 @@ mod tests {
             }
             let d = 2 * m;
             let q: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(d as i32)).sum();
+            // the Gauss error (m!)⁴/((2m+1)((2m)!)²) is 5.6e-9 at m = 7
+            let e = (1..=m).map(|k| k as f64).product::<f64>().powi(4)
+                / ((2 * m + 1) as f64 * (1..=2 * m).map(|k| k as f64).product::<f64>().powi(2));
             assert!(
-                (q - 1.0 / (d as f64 + 1.0)).abs() > 1e-8,
-                "not exact beyond 2m − 1"
+                ((1.0 / (d as f64 + 1.0) - q) / e - 1.0).abs() < 1e-4,
+                "m = {m}: error {} vs {e}",
+                1.0 / (d as f64 + 1.0) - q
             );
         }
     }
