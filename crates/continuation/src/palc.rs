@@ -27,6 +27,7 @@
 
 use crate::error::ContinuationError;
 use crate::linalg::{dot, norm2, norm_inf, Lu};
+use std::ops::ControlFlow;
 
 /// A curve `G(u) = 0` with `G: R^{m+1} → R^m` and its test functions.
 pub trait ContinuationProblem: Sync {
@@ -172,6 +173,11 @@ pub enum Termination {
     },
     /// The step length fell below `ds_min`; the curve up to there is kept.
     StepTooSmall(ContinuationError),
+    /// The observer asked to stop after this many accepted steps.
+    Stopped {
+        /// Accepted steps when it stopped.
+        steps: usize,
+    },
 }
 
 /// What happened during a run.
@@ -452,6 +458,47 @@ pub fn continue_curve<P: ContinuationProblem + ?Sized>(
     start: CurvePoint,
     settings: &ContinuationSettings,
 ) -> Result<Curve, ContinuationError> {
+    continue_curve_observed(problem, start, settings, &mut |_: &StepRecord<'_>| {
+        ControlFlow::Continue(())
+    })
+}
+
+/// What an observer sees after every accepted step.
+#[derive(Debug, Clone, Copy)]
+pub struct StepRecord<'a> {
+    /// Index of the accepted point in [`Curve::points`].
+    pub index: usize,
+    /// The accepted point.
+    pub point: &'a CurvePoint,
+    /// The step length that produced it.
+    pub ds: f64,
+    /// Rejections so far.
+    pub rejections: usize,
+    /// Special points located so far.
+    pub zeros: usize,
+}
+
+/// Receives a [`StepRecord`] per accepted step (progress bars, CSV writers, user stop criteria);
+/// returning `ControlFlow::Break(())` ends the run with [`Termination::Stopped`]. Closures
+/// `FnMut(&StepRecord) -> ControlFlow<()>` are observers.
+pub trait Observer {
+    /// Called after every accepted step.
+    fn observe(&mut self, record: &StepRecord<'_>) -> ControlFlow<()>;
+}
+
+impl<F: FnMut(&StepRecord<'_>) -> ControlFlow<()>> Observer for F {
+    fn observe(&mut self, record: &StepRecord<'_>) -> ControlFlow<()> {
+        self(record)
+    }
+}
+
+/// [`continue_curve`] with an observer called after every accepted step.
+pub fn continue_curve_observed<P: ContinuationProblem + ?Sized>(
+    problem: &P,
+    start: CurvePoint,
+    settings: &ContinuationSettings,
+    observer: &mut dyn Observer,
+) -> Result<Curve, ContinuationError> {
     if !(settings.ds_min > 0.0
         && settings.ds_min <= settings.ds_max
         && settings.ds.abs() >= settings.ds_min)
@@ -507,7 +554,8 @@ pub fn continue_curve<P: ContinuationProblem + ?Sized>(
                 }
                 Ok(_)
                 | Err(ContinuationError::NewtonFailed { .. })
-                | Err(ContinuationError::SingularMatrix { .. }) => {
+                | Err(ContinuationError::SingularMatrix { .. })
+                | Err(ContinuationError::NonFinite { .. }) => {
                     log.rejections += 1;
                     ds *= 0.5;
                     if ds < settings.ds_min {
@@ -614,6 +662,19 @@ pub fn continue_curve<P: ContinuationProblem + ?Sized>(
         if crossed.is_some() {
             break;
         }
+        let record = StepRecord {
+            index: points.len() - 1,
+            point: points.last().expect("non-empty"),
+            ds: used,
+            rejections: log.rejections,
+            zeros: zeros.len(),
+        };
+        if observer.observe(&record).is_break() {
+            log.termination = Termination::Stopped {
+                steps: points.len() - 1,
+            };
+            break;
+        }
         if fast {
             ds = (ds * settings.grow).min(settings.ds_max);
         }
@@ -621,4 +682,194 @@ pub fn continue_curve<P: ContinuationProblem + ?Sized>(
     log.newton_iterations = counters.newton;
     log.residual_evaluations = counters.residuals;
     Ok(Curve { points, zeros, log })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The unit circle `x² + y² − 1 = 0`, parameter y; test function x (zero at the folds in y).
+    struct Circle {
+        nan_above: f64,
+    }
+
+    impl ContinuationProblem for Circle {
+        fn equations(&self) -> usize {
+            1
+        }
+        fn residual(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+            out[0] = if u[0] > self.nan_above {
+                f64::NAN
+            } else {
+                u[0] * u[0] + u[1] * u[1] - 1.0
+            };
+            Ok(())
+        }
+        fn jacobian(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+            out[0] = 2.0 * u[0];
+            out[1] = 2.0 * u[1];
+            Ok(())
+        }
+        fn parameter_components(&self) -> Vec<usize> {
+            vec![1]
+        }
+        fn test_names(&self) -> Vec<&'static str> {
+            vec!["x"]
+        }
+        fn test_functions(
+            &self,
+            u: &[f64],
+            _t: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), ContinuationError> {
+            out[0] = u[0];
+            Ok(())
+        }
+    }
+
+    fn run(settings: &ContinuationSettings, nan_above: f64) -> Curve {
+        let pr = Circle { nan_above };
+        let start = initial_point(&pr, &[0.99, 0.1], settings).unwrap();
+        continue_curve(&pr, start, settings).unwrap()
+    }
+
+    #[test]
+    fn goes_round_the_circle_through_both_folds_and_respects_the_budget() {
+        let settings = ContinuationSettings {
+            ds: 0.1,
+            ds_max: 0.2,
+            max_steps: 60,
+            ..Default::default()
+        };
+        let c = run(&settings, f64::INFINITY);
+        assert_eq!(c.points.len(), 61);
+        assert_eq!(c.log.termination, Termination::MaxSteps);
+        // the initial point was corrected at fixed y = 0.1
+        assert!(
+            (c.points[0].u[1] - 0.1).abs() < 1e-15
+                && (c.points[0].u[0] - 0.99f64.sqrt()).abs() < 1e-14
+        );
+        for p in &c.points {
+            assert!((p.u[0].hypot(p.u[1]) - 1.0).abs() < 1e-11);
+        }
+        // the zeros of x at y = ±1: the folds of the circle in y
+        assert!(c.zeros.len() >= 2);
+        for z in &c.zeros {
+            assert!(
+                z.point.u[0].abs() < 1e-12 && (z.point.u[1].abs() - 1.0).abs() < 1e-12,
+                "{:?}",
+                z.point.u
+            );
+        }
+        // identical reruns give identical curves
+        assert_eq!(c, run(&settings, f64::INFINITY));
+    }
+
+    #[test]
+    fn an_observer_sees_every_step_and_can_stop_the_run() {
+        let pr = Circle {
+            nan_above: f64::INFINITY,
+        };
+        let settings = ContinuationSettings {
+            ds: 0.1,
+            ..Default::default()
+        };
+        let start = initial_point(&pr, &[0.99, 0.1], &settings).unwrap();
+        let mut seen = Vec::new();
+        let mut obs = |r: &StepRecord<'_>| {
+            seen.push((r.index, r.point.u[1]));
+            if r.point.u[1] > 0.9 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        };
+        let c = continue_curve_observed(&pr, start, &settings, &mut obs).unwrap();
+        assert_eq!(
+            c.log.termination,
+            Termination::Stopped {
+                steps: c.points.len() - 1
+            }
+        );
+        assert_eq!(seen.len(), c.points.len() - 1);
+        assert!(seen
+            .iter()
+            .enumerate()
+            .all(|(i, s)| s.0 == i + 1 && s.1 == c.points[i + 1].u[1]));
+    }
+
+    #[test]
+    fn lands_on_a_bound() {
+        let settings = ContinuationSettings {
+            ds: 0.1,
+            bounds: vec![(-2.0, 0.6)],
+            ..Default::default()
+        };
+        let c = run(&settings, f64::INFINITY);
+        let last = c.points.last().unwrap();
+        assert_eq!(
+            c.log.termination,
+            Termination::Bound {
+                parameter: 0,
+                value: 0.6
+            }
+        );
+        assert!((last.u[1] - 0.6).abs() < 1e-13 && (last.u[0] - 0.8).abs() < 1e-12);
+    }
+
+    #[test]
+    fn backs_off_and_stops_where_the_residual_is_undefined() {
+        // going down from y = 0.1 on the right half: x grows to 1 at y = 0; NaN beyond x = 0.999
+        let settings = ContinuationSettings {
+            ds: -0.05,
+            ds_min: 1e-6,
+            ..Default::default()
+        };
+        let c = run(&settings, 0.999);
+        assert!(matches!(
+            c.log.termination,
+            Termination::StepTooSmall(ContinuationError::StepSizeTooSmall { .. })
+        ));
+        assert!(
+            c.log.rejections > 5 && c.log.smallest_step < 2e-6,
+            "{:?}",
+            c.log
+        );
+        assert!(c.points.last().unwrap().u[0] <= 0.999);
+    }
+
+    #[test]
+    fn invalid_settings_and_bad_starts_are_errors() {
+        let pr = Circle {
+            nan_above: f64::INFINITY,
+        };
+        let bad = ContinuationSettings {
+            ds_min: 1.0,
+            ds_max: 0.1,
+            ..Default::default()
+        };
+        let start = initial_point(&pr, &[0.9, 0.1], &ContinuationSettings::default()).unwrap();
+        assert!(matches!(
+            continue_curve(&pr, start, &bad),
+            Err(ContinuationError::InvalidInput(_))
+        ));
+        assert!(matches!(
+            initial_point(&pr, &[0.9], &bad),
+            Err(ContinuationError::InvalidInput(_))
+        ));
+        // at y = 2 the circle has no point: Newton at fixed y fails, as an error
+        assert!(initial_point(&pr, &[0.5, 2.0], &ContinuationSettings::default()).is_err());
+    }
+
+    #[test]
+    fn public_types_are_send_and_sync() {
+        fn check<T: Send + Sync>() {}
+        check::<Curve>();
+        check::<ContinuationSettings>();
+        check::<ContinuationError>();
+        check::<crate::Branch>();
+        check::<crate::HopfCurve>();
+        check::<crate::BautinCurve>();
+        check::<crate::HopfNormalForm>();
+    }
 }
