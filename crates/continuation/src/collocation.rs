@@ -58,6 +58,9 @@ use std::sync::Mutex;
 /// Smallest admissible pivot (relative to the largest entry of its block) in the condensation.
 const BLOCK_PIVOT_MIN: f64 = 1e-14;
 
+/// Entries of the monodromy cache (a segment of steps plus location trials).
+const CACHE_SIZE: usize = 8;
+
 /// Gauss–Legendre nodes and weights on [0, 1] (weights summing to 1).
 ///
 /// Nodes by Newton's method on the Legendre polynomial `P_m` from Tricomi's initial guesses
@@ -569,10 +572,10 @@ pub struct CycleProblem<'a, M: ?Sized> {
     /// x̂'(z_{j,k}) of the reference orbit at `(j·m + k)·n + i`.
     phase_ref: Vec<f64>,
     grazing: Option<GrazingFn<'a>>,
-    /// The last monodromy factors `[P | Q]` (n × 2n) and multipliers, keyed by the point u: the
-    /// tangent solve at an accepted point, its test functions and its report share one
+    /// The last few monodromy factors `[P | Q]` (n × 2n) and multipliers, keyed by the point u:
+    /// the tangent solve at an accepted point, its test functions and its report share one
     /// condensation.
-    cache: Mutex<Option<MonodromyCache>>,
+    cache: Mutex<Vec<MonodromyCache>>,
     condensations: AtomicUsize,
 }
 
@@ -631,7 +634,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             scale,
             phase_ref: Vec::new(),
             grazing,
-            cache: Mutex::new(None),
+            cache: Mutex::new(Vec::new()),
             condensations: AtomicUsize::new(0),
         };
         pr.phase_ref = pr.derivative_at_gauss(&reference.values);
@@ -937,7 +940,10 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             .flat_map(|r| c.relation[r * cw..r * cw + 2 * n].iter().copied())
             .collect();
         if let Ok(mut g) = self.cache.lock() {
-            *g = Some(MonodromyCache {
+            if g.len() >= CACHE_SIZE {
+                g.remove(0);
+            }
+            g.push(MonodromyCache {
                 u: u.to_vec(),
                 pq,
                 multipliers: None,
@@ -947,7 +953,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
 
     fn cached(&self, u: &[f64]) -> Option<MonodromyCache> {
         let g = self.cache.lock().ok()?;
-        g.as_ref().filter(|c| c.u == u).cloned()
+        g.iter().rev().find(|c| c.u == u).cloned()
     }
 
     /// The discrete monodromy matrix `M = −Q⁻¹P` (n × n, row-major) at u.
@@ -995,7 +1001,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
             .map_or(0, |(i, _)| i);
         if let Ok(mut g) = self.cache.lock() {
-            if let Some(c) = g.as_mut().filter(|c| c.u == u) {
+            if let Some(c) = g.iter_mut().rev().find(|c| c.u == u) {
                 c.multipliers = Some((ev.clone(), trivial));
             }
         }

@@ -391,27 +391,29 @@ fn run_segments<'a, M: VectorField + ?Sized>(
         t[nx] = last.tangent[nx];
         let nt = norm2(&t);
         t.iter_mut().for_each(|x| *x /= nt);
-        let (u, its, r) = if remeshed {
-            correct_orthogonal(&pr, &u, &t, cs)?
+        if remeshed {
+            let (u, its, r) = correct_orthogonal(&pr, &u, &t, cs)?;
+            let t = tangent(&pr, &u, &t)?;
+            let mut tests = vec![0.0; pr.test_names().len()];
+            pr.test_functions(&u, &t, &mut tests)?;
+            cur = CurvePoint {
+                u,
+                tangent: t,
+                residual: r,
+                newton_iterations: its,
+                tests,
+            };
+            // replace the stored last point by its re-meshed version (same cycle)
+            let lp = cycle_point(&pr, &cur, grazing, tol)?;
+            if let Some(p) = points.last_mut() {
+                *p = lp;
+            }
         } else {
-            let mut g = vec![0.0; pr.equations()];
-            pr.residual(&u, &mut g)?;
-            (u, 0, norm_inf(&g))
-        };
-        let t = tangent(&pr, &u, &t)?;
-        let mut tests = vec![0.0; pr.test_names().len()];
-        pr.test_functions(&u, &t, &mut tests)?;
-        cur = CurvePoint {
-            u,
-            tangent: t,
-            residual: r,
-            newton_iterations: its,
-            tests,
-        };
-        // replace the stored last point by its re-meshed version (same cycle)
-        let lp = cycle_point(&pr, &cur, grazing, tol)?;
-        if let Some(p) = points.last_mut() {
-            *p = lp;
+            // same mesh: the point still solves the system (the phase integral of an orbit
+            // against itself vanishes exactly under the Gauss rule); its tangent and test values
+            // are kept (the multipliers do not depend on the phase reference, and the tangent is
+            // only a predictor direction and a transversal hyperplane for the next step)
+            cur = last.clone();
         }
     }
     Ok(CycleBranch {

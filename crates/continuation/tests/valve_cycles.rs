@@ -257,12 +257,13 @@ fn report_ntst_convergence() {
                 })
                 .collect();
             eprintln!(
-                "β = {beta}, NTST = {ntst}: Hopf q = {:.10}, l1 = {:.4e}; {} points, {} Newton, {} condensations, {} re-meshes, {:?}; {}",
+                "β = {beta}, NTST = {ntst}: Hopf q = {:.10}, l1 = {:.4e}; {} points, {} Newton, {} condensations, {} rejections, {} re-meshes, {:?}; {}",
                 h.point.parameter,
                 h.l1().unwrap(),
                 br.points.len(),
                 br.newton_iterations(),
                 br.condensations,
+                br.logs.iter().map(|l| l.rejections).sum::<usize>(),
                 br.mesh_adaptations,
                 dt,
                 sp.join("; ")
