@@ -72,6 +72,19 @@ pub enum ContinuationError {
         /// Imaginary part of the closest eigenvalue.
         im: f64,
     },
+    /// A special point that a computation starts from was not found on a branch (e.g. no Hopf
+    /// point between two parameter values).
+    #[error("no {kind} point on the branch for {parameter} in [{from}, {to}]")]
+    NoSpecialPoint {
+        /// What was looked for ("Hopf", "fold", …).
+        kind: &'static str,
+        /// The parameter name.
+        parameter: String,
+        /// Lower end of the range searched.
+        from: f64,
+        /// Upper end.
+        to: f64,
+    },
     /// Invalid input (dimensions, settings, parameter names).
     #[error("invalid input: {0}")]
     InvalidInput(String),
