@@ -8,8 +8,8 @@
 //! cycle branch from its collocation engine ([`prv_continuation::cycles_from_hopf`]).
 
 use prv_continuation::{
-    continue_equilibria, cycles_from_hopf, ContinuationError, ContinuationSettings,
-    CycleSettings, CycleSpecialKind, Mesh,
+    continue_equilibria, cycles_from_hopf, ContinuationError, ContinuationSettings, CycleSettings,
+    CycleSpecialKind, Mesh,
 };
 use prv_model::closed_form::vessel_valve::equilibrium;
 use prv_model::VesselValve;
@@ -195,12 +195,10 @@ pub fn valve_cycles(o: &CyclesOptions) -> Result<CyclesReport, ContinuationError
             .min_by(|a, b| a.point.parameter.total_cmp(&b.point.parameter)),
     }
     .ok_or_else(no_hopf)?;
-    let l1 = hopf
-        .l1()
-        .ok_or_else(|| match &hopf.analysis {
-            Err(e) => e.clone(),
-            Ok(_) => no_hopf(),
-        })?;
+    let l1 = hopf.l1().ok_or_else(|| match &hopf.analysis {
+        Err(e) => e.clone(),
+        Ok(_) => no_hopf(),
+    })?;
     let settings = CycleSettings {
         continuation: ContinuationSettings {
             ds: 0.01,
@@ -311,6 +309,9 @@ mod tests {
             q_max: 2.0,
             ..Default::default()
         });
-        assert!(matches!(e, Err(ContinuationError::NoSpecialPoint { .. })), "{e:?}");
+        assert!(
+            matches!(e, Err(ContinuationError::NoSpecialPoint { .. })),
+            "{e:?}"
+        );
     }
 }
