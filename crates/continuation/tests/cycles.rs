@@ -497,3 +497,51 @@ fn neimark_sacker_located_with_closed_form_multipliers() {
     );
     assert_eq!(br.special.len(), 1);
 }
+
+fn van_der_pol_at(mu: f64, ntst: usize, adapt: bool) -> prv_continuation::CyclePoint {
+    let mesh = Mesh::uniform(ntst, 4).unwrap();
+    let guess = PeriodicOrbit::from_fn(mesh, 2, 2.0 * PI, |t, x| {
+        x[0] = 2.0 * (2.0 * PI * t).cos();
+        x[1] = -2.0 * (2.0 * PI * t).sin();
+    });
+    let s = CycleSettings {
+        continuation: ContinuationSettings {
+            ds: 0.05,
+            ds_max: 0.3,
+            max_steps: 400,
+            bounds: vec![(0.0, mu)],
+            newton_tol: 1e-11,
+            ..CycleSettings::default().continuation
+        },
+        adapt_mesh: adapt,
+        ..Default::default()
+    };
+    let br = continue_cycles(&VanDerPol, &guess, &[0.1], "mu", None, &s).unwrap();
+    let last = br.points.last().unwrap().clone();
+    assert!((last.parameter - mu).abs() < 1e-12);
+    last
+}
+
+/// On the relaxation oscillation of Van der Pol at μ = 5 the equidistributed mesh is an order of
+/// magnitude more accurate than the uniform one with the same NTST, and the mesh error estimate
+/// says so.
+#[test]
+fn mesh_adaptation_on_a_relaxation_oscillation() {
+    let reference = van_der_pol_at(5.0, 160, true);
+    // literature: T(μ = 5) = 11.6123 (e.g. Grasman, *Asymptotic methods for relaxation
+    // oscillations*, table of Van der Pol periods)
+    assert!((reference.period - 11.6123).abs() < 2e-4, "{}", reference.period);
+    let adapted = van_der_pol_at(5.0, 25, true);
+    let uniform = van_der_pol_at(5.0, 25, false);
+    let ea = (adapted.period - reference.period).abs();
+    let eu = (uniform.period - reference.period).abs();
+    eprintln!(
+        "μ = 5, NTST = 25: period error adapted {ea:e}, uniform {eu:e}; mesh error {:e} vs {:e}",
+        adapted.mesh_error, uniform.mesh_error
+    );
+    assert!(ea < eu / 10.0, "adapted {ea:e}, uniform {eu:e}");
+    assert!(adapted.mesh_error < uniform.mesh_error / 10.0);
+    let h: Vec<f64> = adapted.orbit.mesh.t.windows(2).map(|w| w[1] - w[0]).collect();
+    let (hmin, hmax) = h.iter().fold((1.0_f64, 0.0_f64), |(a, b), x| (a.min(*x), b.max(*x)));
+    assert!(hmax / hmin > 3.0, "mesh not graded: {hmin} … {hmax}");
+}
