@@ -347,8 +347,9 @@ impl PeriodicOrbit {
     /// The equidistribution density of Russell–Christiansen (1978) as used by AUTO: with `D_j`
     /// the m-th derivative on interval j, `w_j = 2 (D_j − D_{j−1})/(h_{j−1} + h_j)` approximates
     /// `x^{(m+1)}` at mesh point j (periodically), and `φ_j = (|w_j|^{1/(m+1)} +
-    /// |w_{j+1}|^{1/(m+1)})/2` on interval j. The local error of the collocation solution is
-    /// `≈ (h_j φ_j)^{m+1}`.
+    /// |w_{j+1}|^{1/(m+1)})/2` on interval j. The local error of the collocation solution inside
+    /// interval j is proportional to `(h_j φ_j)^{m+1}` (the factor being the constant of the
+    /// collocation remainder, ≲ 1e-3 for m ≥ 3); at mesh points it is `O(h^{2m})`.
     pub fn error_density(&self) -> Vec<f64> {
         let (nt, m, n) = (self.mesh.ntst, self.mesh.ncol, self.dim);
         let mut d = vec![0.0; nt * n];
@@ -384,7 +385,9 @@ impl PeriodicOrbit {
         }
     }
 
-    /// The mesh error estimate `max_j (h_j φ_j)^{m+1}` (see [`PeriodicOrbit::error_density`]).
+    /// The mesh error indicator `max_j (h_j φ_j)^{m+1}` (see [`PeriodicOrbit::error_density`]):
+    /// proportional to the largest local error between mesh points, with t ∈ [0, 1] (so it
+    /// scales with T^{m+1} in physical time).
     pub fn mesh_error(&self) -> f64 {
         let m = self.mesh.ncol as i32;
         self.error_density()

@@ -25,6 +25,12 @@
 //! nonlinear change of coordinates in 2D and 3D (exact derivatives by hyper-dual numbers); l1
 //! against the Guckenheimer–Holmes formula; the predicted cycle amplitude against simulation; on
 //! the valve, Hopf points and Hopf curves against the closed forms of Eqs 15–20 to 1e-9.
+//! Cycles (`tests/cycles.rs`, `tests/valve_cycles.rs`): Hopf normal form circles (radius and period
+//! to 1e-10 at NCOL = 4, NTST = 20; multiplier exp(−2αT)), superconvergence h^{2m} at mesh points,
+//! branch switching at sub- and supercritical Hopf points, Van der Pol's period at μ = 1 to 1e-8 and
+//! its multiplier against an RK4 monodromy to 1e-6, PD and NS at closed-form locations, the mesh
+//! equidistribution at μ = 5, and the valve's cycle branches (fold, grazing, NTST convergence,
+//! RK4 simulation across the fold).
 //!
 //! ```
 //! use prv_continuation::{continue_equilibria, ContinuationSettings};

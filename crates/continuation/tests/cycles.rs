@@ -530,7 +530,11 @@ fn mesh_adaptation_on_a_relaxation_oscillation() {
     let reference = van_der_pol_at(5.0, 160, true);
     // literature: T(μ = 5) = 11.6123 (e.g. Grasman, *Asymptotic methods for relaxation
     // oscillations*, table of Van der Pol periods)
-    assert!((reference.period - 11.6123).abs() < 2e-4, "{}", reference.period);
+    assert!(
+        (reference.period - 11.6123).abs() < 2e-4,
+        "{}",
+        reference.period
+    );
     let adapted = van_der_pol_at(5.0, 25, true);
     let uniform = van_der_pol_at(5.0, 25, false);
     let ea = (adapted.period - reference.period).abs();
@@ -541,7 +545,15 @@ fn mesh_adaptation_on_a_relaxation_oscillation() {
     );
     assert!(ea < eu / 10.0, "adapted {ea:e}, uniform {eu:e}");
     assert!(adapted.mesh_error < uniform.mesh_error / 10.0);
-    let h: Vec<f64> = adapted.orbit.mesh.t.windows(2).map(|w| w[1] - w[0]).collect();
-    let (hmin, hmax) = h.iter().fold((1.0_f64, 0.0_f64), |(a, b), x| (a.min(*x), b.max(*x)));
+    let h: Vec<f64> = adapted
+        .orbit
+        .mesh
+        .t
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .collect();
+    let (hmin, hmax) = h
+        .iter()
+        .fold((1.0_f64, 0.0_f64), |(a, b), x| (a.min(*x), b.max(*x)));
     assert!(hmax / hmin > 3.0, "mesh not graded: {hmin} … {hmax}");
 }

@@ -271,3 +271,16 @@ fn report_ntst_convergence() {
         }
     }
 }
+
+#[test]
+fn reruns_are_identical_and_types_are_send_sync() {
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<CycleBranch>();
+    send_sync::<prv_continuation::CyclePoint>();
+    send_sync::<CycleSettings>();
+    send_sync::<prv_continuation::PeriodicOrbit>();
+    send_sync::<prv_continuation::CycleProblem<'static, VesselValve>>();
+    let (_, a) = cycles(0.40785, 5.0, 20, 7.0);
+    let (_, b) = cycles(0.40785, 5.0, 20, 7.0);
+    assert_eq!(a, b);
+}
