@@ -461,18 +461,9 @@ impl Block {
     ) -> Result<(), ContinuationError> {
         let w = self.width();
         let nc = self.glob.len();
+        // largest pivot so far: a pivot below BLOCK_PIVOT_MIN times it is singular (the pivot
+        // ratio test of `linalg::Lu`)
         let mut scale = 0.0_f64;
-        for r in 0..self.rows {
-            for c in 0..nc {
-                scale = scale.max(self.a[r * w + c].abs());
-            }
-        }
-        if !scale.is_finite() {
-            return Err(ContinuationError::NonFinite {
-                quantity: "collocation Jacobian",
-                at: Vec::new(),
-            });
-        }
         for c in 0..self.k {
             let (mut piv, mut best) = (c, 0.0);
             for r in c..self.rows {
@@ -482,6 +473,13 @@ impl Block {
                     piv = r;
                 }
             }
+            if !best.is_finite() {
+                return Err(ContinuationError::NonFinite {
+                    quantity: "collocation Jacobian",
+                    at: Vec::new(),
+                });
+            }
+            scale = scale.max(best);
             if best.partial_cmp(&(BLOCK_PIVOT_MIN * scale)) != Some(std::cmp::Ordering::Greater) {
                 return Err(ContinuationError::SingularMatrix {
                     what,

@@ -194,7 +194,12 @@ fn cycle_point<M: VectorField + ?Sized>(
     let unstable = nz.iter().filter(|z| z.norm() > 1.0 + stab_tol).count();
     let stable = nz.iter().all(|z| z.norm() < 1.0 - stab_tol);
     let mesh_error = orbit.mesh_error();
-    let grazing_value = grazing.map(|g| orbit.minimum(g).0);
+    // the GR test function is min_t g(x(t)) (already evaluated at the point)
+    let grazing_value = match (grazing, c.tests.get(3)) {
+        (Some(_), Some(v)) => Some(*v),
+        (Some(g), None) => Some(orbit.minimum(g).0),
+        (None, _) => None,
+    };
     Ok(CyclePoint {
         parameter: c.u[nx + 1],
         period: c.u[nx],
