@@ -186,6 +186,13 @@ fn beta_6_stable_cycle_folds_near_hopf_and_returns_unstable() {
 
 /// y1 half-amplitude over the last 20 time units of an RK4 run of 4000 time units.
 fn simulate_amplitude(x0: &[f64], beta: f64, q: f64) -> f64 {
+    let (lo, hi) = simulate_range(x0, beta, q);
+    (hi - lo) / 2.0
+}
+
+/// (min, max) of y1 over the last 20 time units of an RK4 run (h = 0.01) of 4000 time units of
+/// the smooth model (no impacts).
+fn simulate_range(x0: &[f64], beta: f64, q: f64) -> (f64, f64) {
     use prv_model::VectorField;
     let p = VesselValve::parameters(ZETA, DELTA, beta, q).unwrap();
     let v = VesselValve::default();
@@ -212,7 +219,7 @@ fn simulate_amplitude(x0: &[f64], beta: f64, q: f64) -> f64 {
             hi = hi.max(x[0]);
         }
     }
-    (hi - lo) / 2.0
+    (lo, hi)
 }
 
 #[test]
@@ -233,6 +240,13 @@ fn beta_0_40785_stable_cycle_grazes_without_fold() {
     let (_, br100) = cycles(0.40785, 5.0, 100, 9.0);
     let g100 = located(&br100, CycleSpecialKind::Grazing)[0];
     assert!((gr[0] - g100).abs() < 1e-8, "{} vs {g100}", gr[0]);
+    // brute force: the attracting cycle found by RK4 clears the seat 0.005 below q_GR and
+    // crosses it 0.005 above (the smooth model, impacts ignored)
+    let g = br.of_kind(CycleSpecialKind::Grazing).next().unwrap();
+    let x0 = g.point.orbit.point(0).to_vec();
+    let (lo_below, _) = simulate_range(&x0, 0.40785, gr[0] - 0.005);
+    let (lo_above, _) = simulate_range(&x0, 0.40785, gr[0] + 0.005);
+    assert!(lo_below > 0.0 && lo_above < 0.0, "{lo_below} {lo_above}");
 }
 
 /// The numbers of the report: `cargo test --release --test valve_cycles -- --ignored --nocapture`.
