@@ -228,9 +228,10 @@ fn correct_orthogonal<P: ContinuationProblem + ?Sized>(
     let mut g = vec![0.0; m];
     let mut rhs = vec![0.0; m + 1];
     let mut step = f64::INFINITY;
+    let mut r = f64::INFINITY;
     for it in 0..=settings.max_newton {
         pr.residual(&v, &mut g)?;
-        let r = norm_inf(&g);
+        r = norm_inf(&g);
         if !r.is_finite() {
             return Err(ContinuationError::NonFinite {
                 quantity: "residual",
@@ -267,7 +268,11 @@ fn correct_orthogonal<P: ContinuationProblem + ?Sized>(
         v.iter_mut().zip(&du).for_each(|(x, d)| *x += d);
         step = norm_inf(&du);
     }
-    unreachable!("the loop returns")
+    Err(ContinuationError::NewtonFailed {
+        iterations: settings.max_newton,
+        residual: r,
+        step,
+    })
 }
 
 /// Continues the periodic orbits of `model` from the guess `guess` at parameters `params` (the
