@@ -557,3 +557,99 @@ fn mesh_adaptation_on_a_relaxation_oscillation() {
         .fold((1.0_f64, 0.0_f64), |(a, b), x| (a.min(*x), b.max(*x)));
     assert!(hmax / hmin > 3.0, "mesh not graded: {hmin} … {hmax}");
 }
+
+/// The Bautin normal form `ż = (β₁ + iω) z + (β₂ + ib) z|z|² + (s + id) z|z|⁴` in Euclidean
+/// coordinates, parameters `[beta1, omega, beta2, b, s, d]`. With β₂ = 1, s = −1 its cycles are
+/// `β₁ + r² − r⁴ = 0`: a fold of cycles at β₁ = −1/4, r² = 1/2, the outer cycle stable (radial
+/// multiplier `exp(2r²(1 − 2r²)T)`), the inner one unstable; `T = 2π/(ω + b r² + d r⁴)`.
+struct BautinNf;
+
+impl Parameterised for BautinNf {
+    fn parameter_names(&self) -> &[&'static str] {
+        &["beta1", "omega", "beta2", "b", "s", "d"]
+    }
+}
+
+impl VectorField for BautinNf {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, x: &[f64], p: &[f64], dx: &mut [f64]) {
+        let r2 = x[0] * x[0] + x[1] * x[1];
+        let a = p[0] + p[2] * r2 + p[4] * r2 * r2;
+        let c = p[1] + p[3] * r2 + p[5] * r2 * r2;
+        dx[0] = a * x[0] - c * x[1];
+        dx[1] = c * x[0] + a * x[1];
+    }
+    fn jacobian(&self, x: &[f64], p: &[f64], j: &mut [f64]) {
+        let r2 = x[0] * x[0] + x[1] * x[1];
+        let a = p[0] + p[2] * r2 + p[4] * r2 * r2;
+        let c = p[1] + p[3] * r2 + p[5] * r2 * r2;
+        let (da, dc) = (p[2] + 2.0 * p[4] * r2, p[3] + 2.0 * p[5] * r2);
+        // J = A + 2 (A' x) xᵀ
+        let w = [da * x[0] - dc * x[1], dc * x[0] + da * x[1]];
+        j[0] = a + 2.0 * w[0] * x[0];
+        j[1] = -c + 2.0 * w[0] * x[1];
+        j[2] = c + 2.0 * w[1] * x[0];
+        j[3] = a + 2.0 * w[1] * x[1];
+    }
+}
+
+#[test]
+fn fold_of_cycles_of_the_bautin_normal_form() {
+    let (omega, b, d): (f64, f64, f64) = (1.0, 0.3, -0.2);
+    let beta1: f64 = -0.15;
+    let r_out = ((1.0 + (1.0 + 4.0 * beta1).sqrt()) / 2.0).sqrt();
+    let mesh = Mesh::uniform(20, 4).unwrap();
+    let s = CycleSettings {
+        continuation: ContinuationSettings {
+            ds: -0.02,
+            ds_max: 0.05,
+            max_steps: 300,
+            bounds: vec![(-0.3, beta1)],
+            newton_tol: 1e-12,
+            ..CycleSettings::default().continuation
+        },
+        ..Default::default()
+    };
+    let p = [beta1, omega, 1.0, b, -1.0, d];
+    let br = continue_cycles(
+        &BautinNf,
+        &circle(mesh, r_out, 2.0 * PI / omega),
+        &p,
+        "beta1",
+        None,
+        &s,
+    )
+    .unwrap();
+    let folds: Vec<_> = br.of_kind(CycleSpecialKind::Fold).collect();
+    assert_eq!(folds.len(), 1);
+    let f = &folds[0].point;
+    assert!(
+        (f.parameter + 0.25).abs() < 1e-9,
+        "LPC at β₁ = {}",
+        f.parameter
+    );
+    assert!(mesh_radius_error(&f.orbit, 0.5f64.sqrt()) < 1e-9);
+    let t_fold = 2.0 * PI / (omega + b * 0.5 + d * 0.25);
+    assert!((f.period - t_fold).abs() < 1e-9, "{} vs {t_fold}", f.period);
+    // the branch comes back on the inner cycle to the bound
+    let last = br.points.last().unwrap();
+    assert!((last.parameter - beta1).abs() < 1e-12);
+    let r_in = ((1.0 - (1.0 + 4.0 * beta1).sqrt()) / 2.0).sqrt();
+    assert!(mesh_radius_error(&last.orbit, r_in) < 1e-10);
+    for (i, pt) in br.points.iter().enumerate() {
+        let x = pt.orbit.point(0);
+        let r2 = x[0] * x[0] + x[1] * x[1];
+        let mu = (2.0 * r2 * (1.0 - 2.0 * r2) * pt.period).exp();
+        let got = pt.multipliers[1 - pt.trivial];
+        assert!(
+            (got.re - mu).abs() < 1e-8 * mu.max(1.0),
+            "β₁ = {}: {got} vs {mu}",
+            pt.parameter
+        );
+        if (r2 - 0.5).abs() > 1e-3 {
+            assert_eq!(pt.stable, i <= folds[0].after, "β₁ = {}", pt.parameter);
+        }
+    }
+}
