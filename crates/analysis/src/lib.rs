@@ -6,6 +6,7 @@
 //! * [`charts`] — the stability charts and minimal-damping maps of the paper's Figs 2–3;
 //! * [`steady`] — steady states by long simulation with impacts, and their classification;
 //! * [`sweep`] — brute-force bifurcation diagrams in q (Section 4.3, Figs 5–6);
+//! * [`cycles`] — limit-cycle branches from the Hopf points by collocation (`prv cycles`);
 //! * [`hopf`] — Hopf points with their normal forms, Bautin points and line, and the Hopf-type
 //!   map of Fig 4, by continuation;
 //! * [`hopf_prediction`] — closed-form Hopf points in q, and the input shapes for continuation
@@ -20,6 +21,7 @@
 
 pub mod axis;
 pub mod charts;
+pub mod cycles;
 pub mod error;
 pub mod hopf;
 pub mod hopf_prediction;

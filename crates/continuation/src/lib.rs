@@ -15,6 +15,9 @@
 //! * [`hopf_curve`] — two-parameter continuation of Hopf points with the standard extended
 //!   system, with Bautin (GH, l1 = 0), Bogdanov–Takens and zero-Hopf test functions, and the
 //!   continuation of Bautin points in three parameters;
+//! * [`collocation`] — periodic orbits by orthogonal collocation with condensation, Floquet
+//!   multipliers, mesh equidistribution;
+//! * [`periodic`] — cycle branches: LPC, PD, NS, grazing, start at a Hopf point;
 //! * [`linalg`] — faer LU with a singularity check, eigenvalues, complex solves;
 //! * [`delay_roots`] — characteristic roots of linearised DDEs and DDAEs (pseudospectral
 //!   generator refined by Newton on det Δ, the neutral root chain, unstable-root counts);
@@ -27,6 +30,12 @@
 //! nonlinear change of coordinates in 2D and 3D (exact derivatives by hyper-dual numbers); l1
 //! against the Guckenheimer–Holmes formula; the predicted cycle amplitude against simulation; on
 //! the valve, Hopf points and Hopf curves against the closed forms of Eqs 15–20 to 1e-9.
+//! Cycles (`tests/cycles.rs`, `tests/valve_cycles.rs`): Hopf normal form circles (radius and period
+//! to 1e-10 at NCOL = 4, NTST = 20; multiplier exp(−2αT)), superconvergence h^{2m} at mesh points,
+//! branch switching at sub- and supercritical Hopf points, Van der Pol's period at μ = 1 to 1e-8 and
+//! its multiplier against an RK4 monodromy to 1e-6, PD and NS at closed-form locations, the mesh
+//! equidistribution at μ = 5, and the valve's cycle branches (fold, grazing, NTST convergence,
+//! RK4 simulation across the fold).
 //!
 //! ```
 //! use prv_continuation::{continue_equilibria, ContinuationSettings};
@@ -48,16 +57,19 @@
 //! assert!(fold.point.parameter.abs() < 1e-10);
 //! ```
 
+pub mod collocation;
 pub mod equilibrium;
 pub mod error;
 pub mod hopf_curve;
 pub mod linalg;
 pub mod normal_form;
 pub mod palc;
+pub mod periodic;
 
 pub mod delay_hopf;
 pub mod delay_roots;
 
+pub use collocation::{CycleProblem, GrazingFn, Mesh, PeriodicOrbit};
 pub use delay_roots::{
     characteristic_roots, DelayError, LinearDelaySystem, NeutralChain, Root, RootOptions, Spectrum,
 };
@@ -77,4 +89,8 @@ pub use normal_form::{
 pub use palc::{
     ContinuationLog, ContinuationProblem, ContinuationSettings, Curve, CurvePoint, Observer,
     StepRecord, Termination,
+};
+pub use periodic::{
+    continue_cycles, cycles_from_hopf, CycleBranch, CyclePoint, CycleSettings, CycleSpecialKind,
+    CycleSpecialPoint,
 };
