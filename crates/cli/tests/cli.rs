@@ -542,3 +542,41 @@ fn pipe_hopf_rejects_a_zero_delay_in_one_line() {
     ]);
     assert_one_line_error(&o, "tau");
 }
+
+#[test]
+fn cycles_command_reports_the_fold_of_fig_6b() {
+    let dir = scratch("cycles");
+    let o = prv(&[
+        "cycles",
+        "--zeta",
+        "0.39",
+        "--beta",
+        "6",
+        "--out",
+        dir.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // the branch starts at the closed-form Hopf point: β₂(q_cr) = 6 on the ζ = 0.39 contour
+    let q_cr = v["hopf"]["q"].as_f64().unwrap();
+    let (_, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(q_cr, 0.39, 3.0)
+        .unwrap()
+        .unwrap();
+    assert!((hi - 6.0).abs() < 1e-8);
+    // one fold of cycles below the Hopf point (the bistable range of Fig 6b), then grazing
+    let folds = v["folds"].as_array().unwrap();
+    assert_eq!(folds.len(), 1);
+    let q_fold = folds[0]["q"].as_f64().unwrap();
+    assert!(q_fold < q_cr && q_cr - q_fold < 0.5, "{q_fold} {q_cr}");
+    assert!(!v["grazing"].as_array().unwrap().is_empty());
+    let p0 = &v["points"][0];
+    assert!(
+        p0["multipliers"].as_array().unwrap().len() == 3 && p0["period"].as_f64().unwrap() > 0.0
+    );
+    assert!(
+        dir.join("cycles_zeta_0.39_beta_6.png").exists()
+            && dir.join("cycles_zeta_0.39_beta_6.svg").exists()
+    );
+}

@@ -2,6 +2,7 @@
 
 pub mod chart;
 pub mod convert;
+pub mod cycles;
 pub mod equilibrium;
 pub mod hopf;
 pub mod pipe_chart;

@@ -186,7 +186,13 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                 sweep(0.39, beta, delta, &o, &bar)?
             };
             let name = stem(0.39, beta);
-            write_sweep(dir, &name, &s, &[])?;
+            // the smooth-cycle branch by collocation, as the paper overlays it (Figs 5–6)
+            let branches: Vec<_> =
+                super::cycles::default_branch(0.39, beta, delta, q_min.max(0.5), q_max)
+                    .ok()
+                    .into_iter()
+                    .collect();
+            write_sweep(dir, &name, &s, &branches)?;
             figures.push(Figure {
                 id: name.replace('.', "_"),
                 caption: sweep_caption(&s, &format!("The paper's {label}")),

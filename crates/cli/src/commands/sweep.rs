@@ -342,10 +342,20 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         let bar = Bar::new("sweep up and down");
         sweep(a.zeta, a.beta, delta, &o, &bar)?
     };
-    let files = write_sweep(&a.out, &stem(a.zeta, a.beta), &s, &[])?;
+    // The smooth-cycle branch from continuation, overlaid where it exists.
+    let branch = super::cycles::default_branch(a.zeta, a.beta, delta, a.q_min, a.q_max);
+    let branches: Vec<CycleBranch> = branch.as_ref().ok().cloned().into_iter().collect();
+    let files = write_sweep(&a.out, &stem(a.zeta, a.beta), &s, &branches)?;
     let mut v = sweep_json(&s);
     if let Value::Object(m) = &mut v {
         m.insert("files".into(), json!(files));
+        m.insert(
+            "cycle_branch".into(),
+            match &branch {
+                Ok(b) => json!({"points": b.points.len()}),
+                Err(e) => json!({"error": e.to_string()}),
+            },
+        );
     }
     let title = format!(
         "Sweep at ζ = {}, β = {}, δ = {delta}: bistable {:?}, Hopf {:?}; files {}",

@@ -1,0 +1,244 @@
+//! `prv cycles --zeta Z --beta B`: the limit-cycle branch born at the Hopf point, by collocation
+//! (smooth cycles, impacts ignored), with Floquet multipliers, folds and grazing (Figs 5–6).
+
+use super::{ensure_dir, file, Context};
+use crate::error::CliError;
+use crate::output::render;
+use crate::plot::{Diagram, Series, Style};
+use plotters::style::RGBColor;
+use prv_analysis::cycles::{valve_cycles, CyclesOptions, CyclesReport};
+use prv_analysis::{CycleBranch, CyclePoint};
+use prv_model::closed_form::vessel_valve::{equilibrium_lift, linear_stability};
+use serde_json::json;
+use std::path::PathBuf;
+
+/// Arguments of `prv cycles`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// Damping ratio ζ [-].
+    #[arg(long)]
+    zeta: f64,
+    /// System stiffness β [-].
+    #[arg(long)]
+    beta: f64,
+    /// Lower end of the flow-rate range (equilibria are continued from here) [-].
+    #[arg(long, default_value_t = 0.5)]
+    q_min: f64,
+    /// Upper end of the flow-rate range [-].
+    #[arg(long, default_value_t = 12.0)]
+    q_max: f64,
+    /// Collocation intervals NTST.
+    #[arg(long, default_value_t = 50)]
+    ntst: usize,
+    /// Collocation points per interval NCOL (2 to 7).
+    #[arg(long, default_value_t = 4)]
+    ncol: usize,
+    /// Output folder for cycles_zeta_Z_beta_B.{json,png,svg}.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+/// The smooth-cycle branch of a valve in the shape the bifurcation diagrams draw.
+pub fn cycle_branch(r: &CyclesReport) -> CycleBranch {
+    CycleBranch {
+        label: "cycles by collocation".into(),
+        points: r
+            .points
+            .iter()
+            .map(|p| CyclePoint {
+                q: p.q,
+                y1_min: p.y1_min,
+                y1_max: p.y1_max,
+                stable: p.stable,
+            })
+            .collect(),
+    }
+}
+
+/// The cycle branch of the valve at (ζ, β, δ) over [q_min, q_max] with the default
+/// discretisation, for overlays.
+pub fn default_branch(
+    zeta: f64,
+    beta: f64,
+    delta: f64,
+    q_min: f64,
+    q_max: f64,
+) -> Result<CycleBranch, CliError> {
+    let o = CyclesOptions {
+        zeta,
+        beta,
+        delta,
+        q_min,
+        q_max,
+        ..CyclesOptions::default()
+    };
+    Ok(cycle_branch(&valve_cycles(&o)?))
+}
+
+fn diagram(r: &CyclesReport, o: &CyclesOptions) -> Diagram {
+    let mut series = Vec::new();
+    // the equilibrium (Eq 15), solid where stable
+    let n = 200;
+    let eq: Vec<(f64, f64, bool)> = (0..=n)
+        .filter_map(|k| {
+            let q = o.q_min + (o.q_max - o.q_min) * k as f64 / n as f64;
+            let y = equilibrium_lift(q, o.delta).ok()?;
+            let st = linear_stability(q, o.beta, o.zeta, o.delta).ok()?.stable;
+            Some((q, y, st))
+        })
+        .collect();
+    for stable in [true, false] {
+        let mut first = true;
+        let mut run: Vec<(f64, f64)> = Vec::new();
+        let flush = |run: &mut Vec<(f64, f64)>, series: &mut Vec<Series>, first: &mut bool| {
+            if run.len() > 1 {
+                series.push(Series {
+                    label: if *first {
+                        format!(
+                            "equilibrium ({})",
+                            if stable { "stable" } else { "unstable" }
+                        )
+                    } else {
+                        String::new()
+                    },
+                    points: std::mem::take(run),
+                    color: RGBColor(0, 0, 0),
+                    style: if stable { Style::Line } else { Style::Dashed },
+                });
+                *first = false;
+            }
+            run.clear();
+        };
+        for &(q, y, st) in &eq {
+            if st == stable {
+                run.push((q, y));
+            } else {
+                flush(&mut run, &mut series, &mut first);
+            }
+        }
+        flush(&mut run, &mut series, &mut first);
+    }
+    // the cycle branch: y1 min and max, split into runs of equal stability
+    let mut labelled = [false, false];
+    let mut k = 0;
+    while k < r.points.len() {
+        let st = r.points[k].stable;
+        let mut j = k;
+        while j + 1 < r.points.len() && r.points[j + 1].stable == st {
+            j += 1;
+        }
+        let hi = (j + 1).min(r.points.len() - 1);
+        for pick in [0, 1] {
+            let pts: Vec<(f64, f64)> = r.points[k..=hi]
+                .iter()
+                .map(|p| (p.q, if pick == 0 { p.y1_min } else { p.y1_max }))
+                .collect();
+            let idx = usize::from(!st);
+            series.push(Series {
+                label: if pick == 0 && !labelled[idx] {
+                    labelled[idx] = true;
+                    format!(
+                        "cycle y1 min/max ({})",
+                        if st { "stable" } else { "unstable" }
+                    )
+                } else {
+                    String::new()
+                },
+                points: pts,
+                color: if st {
+                    RGBColor(0, 90, 200)
+                } else {
+                    RGBColor(200, 40, 40)
+                },
+                style: if st { Style::Line } else { Style::Dashed },
+            });
+        }
+        k = j + 1;
+    }
+    series.push(Series {
+        label: "Hopf point".into(),
+        points: vec![(
+            r.hopf.q,
+            equilibrium_lift(r.hopf.q, o.delta).unwrap_or(f64::NAN),
+        )],
+        color: RGBColor(0, 140, 0),
+        style: Style::Crosses,
+    });
+    if !r.folds.is_empty() {
+        series.push(Series {
+            label: "fold of cycles".into(),
+            points: r
+                .folds
+                .iter()
+                .flat_map(|f| [(f.q, f.y1_min), (f.q, f.y1_max)])
+                .collect(),
+            color: RGBColor(150, 0, 150),
+            style: Style::Crosses,
+        });
+    }
+    if !r.grazing.is_empty() {
+        series.push(Series {
+            label: "grazing (y1 min = 0)".into(),
+            points: r.grazing.iter().map(|g| (g.q, 0.0)).collect(),
+            color: RGBColor(230, 120, 0),
+            style: Style::Crosses,
+        });
+    }
+    Diagram {
+        title: format!(
+            "Limit cycles by collocation, ζ = {}, β = {}, δ = {}",
+            o.zeta, o.beta, o.delta
+        ),
+        x_desc: "dimensionless flow rate q [-]".into(),
+        y_desc: "valve lift y1 [-] (smooth cycles, seat ignored)".into(),
+        series,
+        bands: Vec::new(),
+    }
+}
+
+/// Runs the command.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    let o = CyclesOptions {
+        zeta: a.zeta,
+        delta,
+        beta: a.beta,
+        q_min: a.q_min,
+        q_max: a.q_max,
+        ntst: a.ntst,
+        ncol: a.ncol,
+        ..CyclesOptions::default()
+    };
+    let r = valve_cycles(&o)?;
+    ensure_dir(&a.out)?;
+    let name = format!("cycles_zeta_{}_beta_{}", a.zeta, a.beta);
+    let json_path = file(&a.out, &name, "json");
+    let value = json!(r);
+    std::fs::write(
+        &json_path,
+        serde_json::to_string_pretty(&value).unwrap_or_default(),
+    )
+    .map_err(|e| CliError::io(&json_path, e))?;
+    diagram(&r, &o).save(&file(&a.out, &name, "png"), &file(&a.out, &name, "svg"))?;
+    let title = format!(
+        "Cycle branch from the Hopf point q = {:.10} at ζ = {}, β = {}, δ = {delta}: {} points, {} folds, {} grazing (written to {})",
+        r.hopf.q,
+        a.zeta,
+        a.beta,
+        r.points.len(),
+        r.folds.len(),
+        r.grazing.len(),
+        a.out.display()
+    );
+    if ctx.format == crate::output::Format::Json {
+        return Ok(render(&value, ctx.format, &title));
+    }
+    // table / CSV: the branch points without the multiplier lists
+    let rows: Vec<_> = r
+        .points
+        .iter()
+        .map(|p| json!({"q": p.q, "period": p.period, "y1_min": p.y1_min, "y1_max": p.y1_max, "stable": p.stable}))
+        .collect();
+    Ok(render(&json!(rows), ctx.format, &title))
+}
