@@ -1,11 +1,11 @@
 //! Grid axes: `A:B:N` ranges, linear or logarithmic.
 
 use crate::error::AnalysisError;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::str::FromStr;
 
 /// N values from `min` to `max` inclusive, evenly spaced on a linear or logarithmic scale.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Axis {
     /// First value.
     pub min: f64,

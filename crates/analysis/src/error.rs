@@ -39,6 +39,9 @@ pub enum AnalysisError {
         /// The integrator's error.
         source: IntegrateError,
     },
+    /// A checkpoint file is unreadable, torn in the middle, or of another grid.
+    #[error(transparent)]
+    Checkpoint(#[from] crate::checkpoint::CheckpointError),
     /// A root of a closed form could not be bracketed or located.
     #[error("{what}: {reason}")]
     NoRoot {

@@ -11,7 +11,8 @@
 //! * [`hopf_prediction`] — closed-form Hopf points in q, and the input shapes for continuation
 //!   results (cycle branches, the Eq 21 prediction);
 //! * [`safety`] — emergency-opening maps over (q, β) (Section 4.3, last paragraphs);
-//! * [`verdict`] — the safe / unsafe verdict with SI margins.
+//! * [`verdict`] — the safe / unsafe verdict with SI margins;
+//! * [`checkpoint`] — append-only checkpoints of grid runs: resume, shards, merge.
 //!
 //! Long computations report to a [`Progress`]; nothing here prints.
 
@@ -20,6 +21,7 @@
 
 pub mod axis;
 pub mod charts;
+pub mod checkpoint;
 pub mod error;
 pub mod hopf;
 pub mod hopf_prediction;
@@ -37,7 +39,10 @@ pub use charts::{
 pub use error::AnalysisError;
 pub use hopf_prediction::{hopf_points_in_q, CycleBranch, CyclePoint, HopfPoint, HopfPrediction};
 pub use progress::{NoProgress, Progress};
-pub use safety::{emergency_map, EmergencyMap, MapOptions, MapPoint};
+pub use safety::{
+    emergency_map, emergency_map_checkpointed, map_from_records, EmergencyMap, MapGrid, MapOptions,
+    MapPoint, MapRun,
+};
 pub use steady::{
     pipe_emergency_history, steady_state, steady_state_pipe, time_series, time_series_pipe,
     RunStats, SteadyClass, SteadyOptions, SteadyState, Trend,

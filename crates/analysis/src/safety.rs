@@ -6,6 +6,7 @@
 //! emergency opening reaches it. (Bistability needs the sweep too: see [`crate::verdict`].)
 
 use crate::axis::Axis;
+use crate::checkpoint::{run_grid, GridPoint, Header, Outcome, RunControl, Shard};
 use crate::error::AnalysisError;
 use crate::progress::Progress;
 use crate::steady::{
@@ -15,10 +16,10 @@ use crate::steady::{
 use prv_model::closed_form::vessel_valve::linear_stability;
 use prv_model::{VesselValve, VesselValvePipe};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The downstream pipe of Section 5: delay τ and pipe parameter φ (Eq 38).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PipeParameters {
     /// Delay τ = 2 l ω_n / a.
     pub tau: f64,
@@ -37,7 +38,7 @@ pub struct MapOptions {
 }
 
 /// One grid point of the map.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MapPoint {
     /// Flow rate.
     pub q: f64,
@@ -170,6 +171,146 @@ pub fn emergency_point(
     })
 }
 
+fn validate_grid(zeta: f64, delta: f64, q: &Axis, beta: &Axis) -> Result<(), AnalysisError> {
+    VesselValve::parameters(zeta, delta, beta.min, q.min)?;
+    if !(q.min > 0.0) {
+        return Err(AnalysisError::InvalidRange {
+            name: "--q".into(),
+            reason: format!("flow rates must be > 0, got {}", q.min),
+        });
+    }
+    Ok(())
+}
+
+/// The grid of a map, as recorded in its checkpoint header.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MapGrid {
+    /// Damping ratio.
+    pub zeta: f64,
+    /// Set pressure.
+    pub delta: f64,
+    /// Flow-rate axis (index `i`).
+    pub q: Axis,
+    /// Stiffness axis (index `j`); point index `j * q.n + i`.
+    pub beta: Axis,
+    /// The pipe, if any.
+    pub pipe: Option<PipeParameters>,
+}
+
+/// The end of a checkpointed map run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MapRun {
+    /// The whole map, assembled from the checkpoint file.
+    Complete(EmergencyMap),
+    /// A shard `K/N` (N > 1) is complete in its checkpoint; `prv merge` assembles the map.
+    ShardDone {
+        /// Points of the shard.
+        points: usize,
+    },
+    /// The deadline stopped the run; the checkpoint is resumable.
+    Stopped {
+        /// Points of the shard in the checkpoint.
+        done: usize,
+        /// Points of the shard.
+        owned: usize,
+    },
+}
+
+fn steady_json(o: &SteadyOptions) -> serde_json::Value {
+    serde_json::json!({
+        "t_run": o.t_run,
+        "discard_fraction": o.discard_fraction,
+        "max_extensions": o.max_extensions,
+        "method": format!("{:?}", o.method),
+        "rtol": o.rtol,
+        "atol": o.atol,
+        "rest_tol": o.rest_tol,
+        "period_rtol": o.period_rtol,
+        "period_atol": o.period_atol,
+        "max_period": o.max_period,
+        "trend_residual": o.trend_residual,
+        "max_extrema": o.max_extrema,
+        "max_steps": o.max_steps,
+        "restitution": o.restitution,
+    })
+}
+
+/// The checkpoint header of a map: the grid and every option that changes a point.
+pub fn map_header(grid: &MapGrid, opts: &MapOptions, name: &str, shard: Shard) -> Header {
+    Header::new(
+        "safety-map",
+        name,
+        grid.q.n * grid.beta.n,
+        serde_json::to_value(grid).unwrap_or(serde_json::Value::Null),
+        serde_json::json!({
+            "steady": steady_json(&opts.steady),
+            "pipe": opts.pipe,
+        }),
+        shard,
+    )
+}
+
+/// The emergency-opening map as a checkpointed run: each point is appended to the checkpoint
+/// `ctl.path` as it is done (a failed point with its error), points already there are skipped
+/// when resuming, and the map is assembled from the file, so an interrupted-and-resumed run
+/// gives the same map as an uninterrupted one. Only the points of `shard` are computed.
+pub fn emergency_map_checkpointed(
+    grid: &MapGrid,
+    opts: &MapOptions,
+    name: &str,
+    shard: Shard,
+    ctl: &RunControl,
+    progress: &dyn Progress,
+) -> Result<MapRun, AnalysisError> {
+    validate_grid(grid.zeta, grid.delta, &grid.q, &grid.beta)?;
+    let header = map_header(grid, opts, name, shard);
+    let (qs, bs) = (grid.q.values(), grid.beta.values());
+    let points: Vec<GridPoint> = (0..bs.len())
+        .flat_map(|j| (0..qs.len()).map(move |i| (i, j)))
+        .map(|(i, j)| GridPoint {
+            index: j * qs.len() + i,
+            indices: vec![i, j],
+            params: serde_json::json!({"q": qs[i], "beta": bs[j]}),
+        })
+        .collect();
+    let failed = |p: &GridPoint, reason: String| MapPoint {
+        q: qs[p.indices[0]],
+        beta: bs[p.indices[1]],
+        class: None,
+        linearly_stable: None,
+        safe: false,
+        steady: None,
+        error: Some(reason),
+    };
+    let compute = |p: &GridPoint| {
+        let (q, beta) = (qs[p.indices[0]], bs[p.indices[1]]);
+        emergency_point(grid.zeta, grid.delta, q, beta, opts)
+            .unwrap_or_else(|e| failed(p, e.to_string()))
+    };
+    let unrepresentable =
+        |p: &GridPoint, reason: String| failed(p, format!("non-finite result: {reason}"));
+    match run_grid(&header, &points, ctl, compute, unrepresentable, progress)? {
+        Outcome::Stopped { done, owned } => Ok(MapRun::Stopped { done, owned }),
+        Outcome::Complete(recs) if shard.n == 1 => Ok(MapRun::Complete(map_from_records(
+            grid,
+            recs.into_iter().map(|r| r.result).collect(),
+        ))),
+        Outcome::Complete(recs) => Ok(MapRun::ShardDone { points: recs.len() }),
+    }
+}
+
+/// The map from its grid and its points by index (a checkpoint's or merged shards' records).
+pub fn map_from_records(grid: &MapGrid, points: Vec<MapPoint>) -> EmergencyMap {
+    EmergencyMap {
+        zeta: grid.zeta,
+        delta: grid.delta,
+        q: grid.q.values(),
+        beta: grid.beta.values(),
+        points,
+        pipe: grid.pipe,
+    }
+}
+
 /// The emergency-opening map over the grid, in parallel (rayon), one progress unit per point.
 pub fn emergency_map(
     zeta: f64,
@@ -179,13 +320,7 @@ pub fn emergency_map(
     opts: &MapOptions,
     progress: &dyn Progress,
 ) -> Result<EmergencyMap, AnalysisError> {
-    VesselValve::parameters(zeta, delta, beta.min, q.min)?;
-    if !(q.min > 0.0) {
-        return Err(AnalysisError::InvalidRange {
-            name: "--q".into(),
-            reason: format!("flow rates must be > 0, got {}", q.min),
-        });
-    }
+    validate_grid(zeta, delta, q, beta)?;
     let qs = q.values();
     let bs = beta.values();
     progress.add_total((qs.len() * bs.len()) as u64);

@@ -52,10 +52,10 @@ use prv_integrate::{
 use prv_model::closed_form::pipe::pipe_equilibrium;
 use prv_model::closed_form::vessel_valve::equilibrium;
 use prv_model::{Hybrid, VesselValve, VesselValvePipe};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The class of a steady state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Hash)]
 #[serde(rename_all = "snake_case")]
 pub enum SteadyClass {
     /// The open-valve equilibrium (reached, or approached by a decaying transient).
@@ -181,7 +181,7 @@ impl SteadyOptions {
 }
 
 /// Work done by the integrator for one steady state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct RunStats {
     /// Accepted steps.
     pub steps: u64,
@@ -196,7 +196,7 @@ pub struct RunStats {
 }
 
 /// The trend of the returns in the window.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Trend {
     /// Returns repeat or the valve is at rest.
@@ -216,7 +216,7 @@ pub enum Trend {
 }
 
 /// A steady state found by simulation.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SteadyState {
     /// Its class.
     pub class: SteadyClass,

@@ -54,6 +54,8 @@ enum Command {
     Verdict(commands::verdict::Args),
     /// The main job: one self-contained HTML report with every chart, diagram and the verdict.
     Report(commands::report::Args),
+    /// Combines the shard checkpoints of `safety-map --shard K/N` into the files of one run.
+    Merge(commands::merge::Args),
 }
 
 fn run(cli: Cli) -> Result<String, error::CliError> {
@@ -74,6 +76,7 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::Simulate(a) => commands::simulate::run(&ctx, a),
         Command::Verdict(a) => commands::verdict::run(&ctx, a),
         Command::Report(a) => commands::report::run(&ctx, a),
+        Command::Merge(a) => commands::merge::run(&ctx, a),
     }
 }
 

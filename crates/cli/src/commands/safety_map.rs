@@ -7,12 +7,15 @@ use crate::error::CliError;
 use crate::output::{object, render, Format};
 use crate::plot::{CellColours, Heatmap};
 use plotters::style::RGBColor;
+use prv_analysis::checkpoint::{RunControl, Shard};
 use prv_analysis::safety::PipeParameters;
 use prv_analysis::{
-    emergency_map, Axis, EmergencyMap, Map2D, MapOptions, SteadyClass, SteadyOptions,
+    emergency_map_checkpointed, Axis, EmergencyMap, Map2D, MapGrid, MapOptions, MapRun,
+    SteadyClass, SteadyOptions,
 };
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 /// Arguments of `prv safety-map`.
 #[derive(Debug, clap::Args)]
@@ -43,6 +46,44 @@ pub struct Args {
     /// Output folder.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Continue the checkpoint in the output folder (`NAME.checkpoint.jsonl`): points already
+    /// there are skipped; its grid and options must match. Without it a new checkpoint starts.
+    #[arg(long)]
+    resume: bool,
+    /// Compute only shard K of N (the points with index mod N = K−1) into
+    /// `NAME.shard-K-of-N.checkpoint.jsonl`; `prv merge` combines the shards.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Start no new point after this many seconds; the checkpoint stays resumable.
+    #[arg(long)]
+    max_seconds: Option<f64>,
+}
+
+/// The checkpoint file of a run (`NAME.checkpoint.jsonl`, or per shard).
+pub fn checkpoint_path(dir: &Path, name: &str, shard: Shard) -> PathBuf {
+    if shard.n == 1 {
+        dir.join(format!("{name}.checkpoint.jsonl"))
+    } else {
+        dir.join(format!(
+            "{name}.shard-{}-of-{}.checkpoint.jsonl",
+            shard.k, shard.n
+        ))
+    }
+}
+
+/// Renders the result of a map (or of merged shards) as `prv safety-map` prints it.
+pub fn render_map(v: &Value, format: Format, title: &str) -> String {
+    if format == Format::Table {
+        let short = object([
+            ("summary", v["summary"].clone()),
+            ("files", v["files"].clone()),
+        ]);
+        return render(&short, format, title);
+    }
+    if format == Format::Csv {
+        return render(&v["grid"], format, title);
+    }
+    render(v, format, title)
 }
 
 /// Class colours, indexed as [`class_index`].
@@ -163,7 +204,7 @@ pub fn write_map(
     }
     .save(&file(dir, name, "png"), &file(dir, name, "svg"))?;
     let summary = m.summary();
-    let v = object([
+    let mut v = object([
         ("zeta", json!(m.zeta)),
         ("delta", json!(m.delta)),
         ("summary", json!(summary)),
@@ -177,15 +218,21 @@ pub fn write_map(
                     "linearly_stable": p.linearly_stable, "error": p.error}))
                 .collect::<Vec<_>>()),
         ),
+        // in the file, names relative to its folder: a run, a resumed run and merged shards
+        // written to different folders give byte-identical files
         (
             "files",
             json!(["csv", "json", "png", "svg"]
                 .iter()
-                .map(|e| file(dir, name, e).display().to_string())
+                .map(|e| format!("{name}.{e}"))
                 .collect::<Vec<_>>()),
         ),
     ]);
     write_json(&file(dir, name, "json"), &v)?;
+    v["files"] = json!(["csv", "json", "png", "svg"]
+        .iter()
+        .map(|e| file(dir, name, e).display().to_string())
+        .collect::<Vec<_>>());
     Ok(v)
 }
 
@@ -204,25 +251,76 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             _ => None,
         },
     };
-    let m = {
-        let bar = Bar::new("emergency-opening map");
-        emergency_map(a.zeta, delta, &q, &beta, &opts, &bar)?
+    let shard = match &a.shard {
+        Some(s) => Shard::parse(s).map_err(prv_analysis::AnalysisError::from)?,
+        None => Shard::WHOLE,
+    };
+    let deadline = match a.max_seconds {
+        Some(s) if s.is_finite() && s >= 0.0 => {
+            Some(Instant::now() + Duration::from_secs_f64(s.min(1e9)))
+        }
+        Some(s) => {
+            return Err(prv_analysis::AnalysisError::InvalidOption {
+                name: "--max-seconds".into(),
+                value: s,
+                requirement: "must be finite and >= 0".into(),
+            }
+            .into())
+        }
+        None => None,
     };
     let name = match opts.pipe {
         Some(pp) => format!("safety_map_zeta_{}_tau_{}_phi_{}", a.zeta, pp.tau, pp.phi),
         None => format!("safety_map_zeta_{}", a.zeta),
     };
+    ensure_dir(&a.out)?;
+    let ckpt = checkpoint_path(&a.out, &name, shard);
+    let grid = MapGrid {
+        zeta: a.zeta,
+        delta,
+        q,
+        beta,
+        pipe: opts.pipe,
+    };
+    let ctl = RunControl {
+        path: ckpt.clone(),
+        resume: a.resume,
+        deadline,
+    };
+    let run = {
+        let bar = Bar::new("emergency-opening map");
+        emergency_map_checkpointed(&grid, &opts, &name, shard, &ctl, &bar)?
+    };
+    let m = match run {
+        MapRun::Complete(m) => m,
+        MapRun::ShardDone { points } => {
+            let v = object([
+                ("complete", json!(true)),
+                ("shard", json!(format!("{}/{}", shard.k, shard.n))),
+                ("points", json!(points)),
+                ("checkpoint", json!(ckpt.display().to_string())),
+            ]);
+            return Ok(render(
+                &v,
+                ctx.format,
+                "Shard done; combine the shards with `prv merge`",
+            ));
+        }
+        MapRun::Stopped { done, owned } => {
+            let v = object([
+                ("complete", json!(false)),
+                ("done", json!(done)),
+                ("points", json!(owned)),
+                ("checkpoint", json!(ckpt.display().to_string())),
+            ]);
+            return Ok(render(
+                &v,
+                ctx.format,
+                "Stopped by --max-seconds; rerun with --resume to continue",
+            ));
+        }
+    };
     let v = write_map(&a.out, &name, &m, a.log_beta, None, opts.pipe.is_none())?;
     let title = format!("Emergency-opening map at ζ = {}, δ = {delta}", a.zeta);
-    if ctx.format == Format::Table {
-        let short = object([
-            ("summary", v["summary"].clone()),
-            ("files", v["files"].clone()),
-        ]);
-        return Ok(render(&short, ctx.format, &title));
-    }
-    if ctx.format == Format::Csv {
-        return Ok(render(&v["grid"], ctx.format, &title));
-    }
-    Ok(render(&v, ctx.format, &title))
+    Ok(render_map(&v, ctx.format, &title))
 }

@@ -1,0 +1,198 @@
+//! Checkpointed `prv safety-map` runs: killed with SIGKILL and resumed, sharded and merged,
+//! stopped by `--max-seconds` — the final files are byte for byte those of one uninterrupted run.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
+
+const PRV: &str = env!("CARGO_BIN_EXE_prv");
+const STEM: &str = "safety_map_zeta_0.3";
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("prv-ckpt-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn map_args(grid: (&str, &str, &str), out: &Path) -> Vec<String> {
+    let (q, beta, t) = grid;
+    [
+        "safety-map",
+        "--zeta",
+        "0.3",
+        "--q",
+        q,
+        "--beta",
+        beta,
+        "--t-run",
+        t,
+        "--format",
+        "json",
+        "--out",
+        out.to_str().unwrap(),
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+fn prv(args: &[String]) -> Output {
+    Command::new(PRV).args(args).output().unwrap()
+}
+
+fn ok(o: &Output) -> serde_json::Value {
+    assert!(
+        o.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+fn assert_same_files(a: &Path, b: &Path) {
+    for ext in ["csv", "json", "png", "svg"] {
+        let fa = std::fs::read(a.join(format!("{STEM}.{ext}"))).unwrap();
+        let fb = std::fs::read(b.join(format!("{STEM}.{ext}"))).unwrap();
+        assert!(!fa.is_empty());
+        assert!(fa == fb, "{ext} differs between {a:?} and {b:?}");
+    }
+}
+
+fn records(dir: &Path, file: &str) -> usize {
+    std::fs::read_to_string(dir.join(file))
+        .map(|s| s.matches("\"record\":\"point\"").count())
+        .unwrap_or(0)
+}
+
+#[test]
+fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
+    // 48 points, about 2 s of work on two cores
+    let grid = ("1:8:8", "1:12:6", "1000");
+    let total = 48;
+    let reference = scratch("kill-ref");
+    let v = ok(&prv(&map_args(grid, &reference)));
+    assert_eq!(v["grid"].as_array().unwrap().len(), total);
+
+    let dir = scratch("kill");
+    let ckpt = format!("{STEM}.checkpoint.jsonl");
+    let mut args = map_args(grid, &dir);
+    args.push("--resume".into());
+    let seed = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .unwrap()
+        .subsec_nanos() as u64;
+    let mut state = seed | 1;
+    let mut rand = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let mut interrupted = 0;
+    for round in 0..6 {
+        let before = records(&dir, &ckpt);
+        let mut child = Command::new(PRV)
+            .args(&args)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(30 + rand() % 500));
+        child.kill().unwrap(); // SIGKILL
+        let status = child.wait().unwrap();
+        let after = records(&dir, &ckpt);
+        assert!(
+            after >= before,
+            "seed {seed}: resumed runs never lose points"
+        );
+        if !status.success() && after < total {
+            interrupted += 1;
+        }
+        if round == 1 {
+            // a record torn mid-write, as a kill at the wrong instant leaves it
+            use std::io::Write;
+            let mut f = std::fs::OpenOptions::new()
+                .append(true)
+                .open(dir.join(&ckpt))
+                .unwrap();
+            f.write_all(b"{\"record\":\"point\",\"version\":1,\"index\":4")
+                .unwrap();
+        }
+    }
+    assert!(
+        interrupted >= 2,
+        "seed {seed}: only {interrupted} kills landed mid-run: the test proves nothing"
+    );
+    let v = ok(&prv(&args));
+    assert_eq!(v["grid"].as_array().unwrap().len(), total);
+    assert_eq!(records(&dir, &ckpt), total, "seed {seed}: no point twice");
+    assert_same_files(&reference, &dir);
+}
+
+#[test]
+fn shards_merged_and_max_seconds_resumed_equal_the_single_run() {
+    let grid = ("1:8:5", "1:12:3", "200");
+    let reference = scratch("shard-ref");
+    ok(&prv(&map_args(grid, &reference)));
+    for n in [1usize, 3, 7] {
+        let dirs: Vec<PathBuf> = (1..=n)
+            .map(|k| scratch(&format!("shard-{n}-{k}")))
+            .collect();
+        for (k, d) in dirs.iter().enumerate() {
+            let mut a = map_args(grid, d);
+            a.extend(["--shard".into(), format!("{}/{n}", k + 1)]);
+            let v = ok(&prv(&a));
+            if n > 1 {
+                assert_eq!(v["complete"], true);
+                assert_eq!(v["points"], (k..15).step_by(n).count());
+            }
+        }
+        let out = scratch(&format!("merged-{n}"));
+        let mut m = vec!["merge".to_string(), "--format".into(), "json".into()];
+        m.extend(dirs.iter().map(|d| d.display().to_string()));
+        m.extend(["--out".into(), out.display().to_string()]);
+        ok(&prv(&m));
+        assert_same_files(&reference, &out);
+        if n == 3 {
+            // a missing shard and a shard of another grid are refused in one line, exit 2
+            let o = prv(&m[..m.len() - 3]
+                .iter()
+                .cloned()
+                .chain(["--out".into(), out.display().to_string()])
+                .collect::<Vec<_>>());
+            assert_eq!(o.status.code(), Some(2));
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(err.contains("shard 3/3 is missing"), "{err}");
+            assert_eq!(err.trim_end().lines().count(), 1);
+            let odd = scratch("shard-odd");
+            let mut a = map_args(("1:8:5", "1:12:3", "150"), &odd);
+            a.extend(["--shard".into(), "3/3".into()]);
+            ok(&prv(&a));
+            let mut m2 = m[..m.len() - 3].to_vec();
+            m2.extend([odd.display().to_string(), "--out".into(), "x".into()]);
+            let o = prv(&m2);
+            assert_eq!(o.status.code(), Some(2));
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(err.contains("options.steady.t_run"), "{err}");
+        }
+    }
+    // --max-seconds 0: nothing computed, a resumable checkpoint and a message saying so
+    let dir = scratch("deadline");
+    let mut a = map_args(grid, &dir);
+    a.extend(["--max-seconds".into(), "0".into()]);
+    let v = ok(&prv(&a));
+    assert_eq!(v["complete"], false);
+    assert_eq!(v["done"], 0);
+    assert!(!dir.join(format!("{STEM}.csv")).exists());
+    let mut a = map_args(grid, &dir);
+    a.push("--resume".into());
+    ok(&prv(&a));
+    assert_same_files(&reference, &dir);
+    // resuming with another grid is a one-line error naming the field
+    let mut a = map_args(("1:8:6", "1:12:3", "200"), &dir);
+    a.push("--resume".into());
+    let o = prv(&a);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("`grid.q.n` is 5 in the file but 6"));
+}
