@@ -27,6 +27,9 @@ impl Axis {
         if !(min.is_finite() && max.is_finite()) {
             return Err(err(format!("bounds must be finite, got {min}:{max}")));
         }
+        if !(max - min).is_finite() {
+            return Err(err(format!("the span {min}:{max} overflows")));
+        }
         if min >= max {
             return Err(err(format!(
                 "the lower bound {min} must be below the upper bound {max}"

@@ -4,7 +4,7 @@
 use crate::axis::Axis;
 use crate::error::AnalysisError;
 use prv_model::closed_form::pipe::PipeLinearisation;
-use prv_model::closed_form::vessel_valve::{beta_boundaries, Linearisation};
+use prv_model::closed_form::vessel_valve::{beta_boundaries, zeta_min};
 use prv_model::error::{require_non_negative, require_positive};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -49,9 +49,8 @@ pub fn zeta_min_map(q: &Axis, beta: &Axis, delta: f64) -> Result<Map2D, Analysis
     require_positive("q (lower bound)", q.min)?;
     require_positive("beta (lower bound)", beta.min)?;
     require_positive("delta", delta)?;
-    Map2D::compute(q, beta, |qq, b| {
-        Ok(Linearisation::new(qq, b, delta)?.zeta_min())
-    })
+    // the model's `zeta_min` is an error where Eq 20 leaves the floating-point range
+    Map2D::compute(q, beta, |qq, b| Ok(zeta_min(qq, b, delta)?))
 }
 
 /// The stability margin `ζ − ζ_min(q, β)` over the grid: positive where the equilibrium is
@@ -59,10 +58,15 @@ pub fn zeta_min_map(q: &Axis, beta: &Axis, delta: f64) -> Result<Map2D, Analysis
 pub fn stability_map(q: &Axis, beta: &Axis, zeta: f64, delta: f64) -> Result<Map2D, AnalysisError> {
     require_non_negative("zeta", zeta)?;
     let z = zeta_min_map(q, beta, delta)?;
-    Ok(Map2D {
-        values: z.values.iter().map(|zm| zeta - zm).collect(),
-        ..z
-    })
+    let values: Vec<f64> = z.values.iter().map(|zm| zeta - zm).collect();
+    if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+        return Err(AnalysisError::InvalidOption {
+            name: "zeta".into(),
+            value: zeta,
+            requirement: format!("zeta - zeta_min = {v} must be finite"),
+        });
+    }
+    Ok(Map2D { values, ..z })
 }
 
 /// A point of the stability boundary at fixed ζ: the two critical stiffnesses at flow rate q

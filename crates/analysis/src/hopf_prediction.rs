@@ -81,9 +81,19 @@ pub fn hopf_points_in_q(
             let dre = (critical_re(q + h, beta, zeta, delta)?
                 - critical_re(q - h, beta, zeta, delta)?)
                 / (2.0 * h);
+            let omega = Linearisation::new(q, beta, delta)?.critical_frequency();
+            if !(q.is_finite() && omega.is_finite() && dre.is_finite()) {
+                return Err(AnalysisError::NoRoot {
+                    what: format!("the Hopf point near q = {q}"),
+                    reason: format!(
+                        "omega = {omega}, d Re lambda / dq = {dre} leave the floating-point \
+                         range at beta = {beta}, zeta = {zeta}, delta = {delta}"
+                    ),
+                });
+            }
             out.push(HopfPoint {
                 q,
-                omega: Linearisation::new(q, beta, delta)?.critical_frequency(),
+                omega,
                 re_lambda_prime: dre,
                 stable_below: ma > 0.0,
             });

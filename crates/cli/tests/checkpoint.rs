@@ -71,7 +71,10 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
     let grid = ("1:8:8", "1:12:6", "1000");
     let total = 48;
     let reference = scratch("kill-ref");
+    let started = std::time::Instant::now();
     let v = ok(&prv(&map_args(grid, &reference)));
+    // kill moments relative to the duration of a whole run, so they land mid-run on any machine
+    let whole = started.elapsed().as_millis().max(50) as u64;
     assert_eq!(v["grid"].as_array().unwrap().len(), total);
 
     let dir = scratch("kill");
@@ -98,7 +101,7 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
             .stderr(std::process::Stdio::null())
             .spawn()
             .unwrap();
-        std::thread::sleep(Duration::from_millis(30 + rand() % 500));
+        std::thread::sleep(Duration::from_millis(whole * (5 + rand() % 30) / 100));
         child.kill().unwrap(); // SIGKILL
         let status = child.wait().unwrap();
         let after = records(&dir, &ckpt);

@@ -289,13 +289,22 @@ impl PhysicalValve {
             * PI
             * z_ref
             * (2.0 * self.ambient_pressure / self.density).sqrt();
-        Ok(ReferenceScales {
+        let sc = ReferenceScales {
             omega_n,
             z_ref,
             v_ref: omega_n * z_ref,
             p_ref: self.ambient_pressure,
             q_ref,
-        })
+        };
+        for (name, v) in [
+            ("omega_n", sc.omega_n),
+            ("z_ref", sc.z_ref),
+            ("v_ref", sc.v_ref),
+            ("q_ref", sc.q_ref),
+        ] {
+            finite_derived("reference scales", name, v)?;
+        }
+        Ok(sc)
     }
 
     /// The precompression z0 [m] (from the set pressure by Eq 2 if that is what was given).
@@ -321,7 +330,7 @@ impl PhysicalValve {
             SetPoint::SetPressure(p) => p / self.ambient_pressure,
             SetPoint::Precompression(z) => z / sc.z_ref,
         };
-        Ok(Dimensionless {
+        let d = Dimensionless {
             zeta: self.damping / (2.0 * self.mass * sc.omega_n),
             delta,
             beta: self.bulk_modulus * sc.q_ref
@@ -333,7 +342,20 @@ impl PhysicalValve {
             phi: self.pipe.map(|p| {
                 self.density * p.sound_speed * sc.q_ref / (p.area * self.ambient_pressure)
             }),
-        })
+        };
+        for (name, v) in [
+            ("zeta", Some(d.zeta)),
+            ("delta", Some(d.delta)),
+            ("beta", Some(d.beta)),
+            ("q", Some(d.q)),
+            ("tau", d.tau),
+            ("phi", d.phi),
+        ] {
+            if let Some(v) = v {
+                finite_derived("dimensionless parameters", name, v)?;
+            }
+        }
+        Ok(d)
     }
 
     /// The valve that realises the dimensionless point `d` with this valve's hardware, fluid and
@@ -406,6 +428,19 @@ impl PhysicalValve {
             }),
         }
     }
+}
+
+/// A derived quantity that over- or underflowed (the inputs are valid but extreme).
+fn finite_derived(quantity: &'static str, name: &str, v: f64) -> Result<(), ModelError> {
+    if v.is_finite() && v != 0.0 || name == "q" && v == 0.0 || name == "zeta" && v == 0.0 {
+        return Ok(());
+    }
+    Err(ModelError::NoSolution {
+        quantity,
+        reason: format!(
+            "`{name}` = {v} is outside the floating-point range: the valve's values are too extreme"
+        ),
+    })
 }
 
 /// One line for a TOML error: the position and the message, without the source excerpt.

@@ -43,9 +43,16 @@ pub struct PipeEquilibrium {
 /// The equilibrium of Eqs 34–37 (and 40–43).
 pub fn pipe_equilibrium(q: f64, delta: f64, phi: f64) -> Result<PipeEquilibrium, ModelError> {
     require_positive("phi", phi)?;
+    let f = 0.5 * phi * q;
+    if !f.is_finite() {
+        return Err(ModelError::NoSolution {
+            quantity: "the pipe equilibrium",
+            reason: format!("f* = phi q / 2 overflows at phi = {phi}, q = {q}"),
+        });
+    }
     Ok(PipeEquilibrium {
         valve: equilibrium(q, delta)?,
-        f: 0.5 * phi * q,
+        f,
     })
 }
 

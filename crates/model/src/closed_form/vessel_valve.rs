@@ -54,6 +54,15 @@ pub fn equilibrium_lift(q: f64, delta: f64) -> Result<f64, ModelError> {
 /// The equilibrium of Eq 15: `(y1*, 0, y1* + δ)`.
 pub fn equilibrium(q: f64, delta: f64) -> Result<Equilibrium, ModelError> {
     let y1 = equilibrium_lift(q, delta)?;
+    if !((y1 + delta).is_finite() && y1 > 0.0) {
+        return Err(ModelError::NoSolution {
+            quantity: "the equilibrium",
+            reason: format!(
+                "y1* = {y1}, y3* = y1* + delta leave the floating-point range at q = {q}, \
+                 delta = {delta}"
+            ),
+        });
+    }
     Ok(Equilibrium {
         y1,
         y2: 0.0,
@@ -158,19 +167,40 @@ pub fn linear_stability(
     require_non_negative("zeta", zeta)?;
     let lin = Linearisation::new(q, beta, delta)?;
     let h2 = lin.hurwitz_h2(zeta);
-    Ok(LinearStability {
+    let s = LinearStability {
         equilibrium: lin.equilibrium,
         eigenvalues: lin.eigenvalues(zeta),
         h2,
         zeta_min: lin.zeta_min(),
         omega: lin.critical_frequency(),
         stable: h2 > 0.0,
-    })
+    };
+    let finite = [s.h2, s.zeta_min, s.omega]
+        .into_iter()
+        .chain(s.eigenvalues.iter().flat_map(|l| [l.re, l.im]))
+        .all(f64::is_finite);
+    if !finite {
+        return Err(out_of_range("the linear stability", q, beta, delta));
+    }
+    Ok(s)
+}
+
+fn out_of_range(quantity: &'static str, q: f64, beta: f64, delta: f64) -> ModelError {
+    ModelError::NoSolution {
+        quantity,
+        reason: format!(
+            "it leaves the floating-point range at q = {q}, beta = {beta}, delta = {delta}"
+        ),
+    }
 }
 
 /// ζ_min(q, β) of Eq 20 at set pressure δ.
 pub fn zeta_min(q: f64, beta: f64, delta: f64) -> Result<f64, ModelError> {
-    Ok(Linearisation::new(q, beta, delta)?.zeta_min())
+    let z = Linearisation::new(q, beta, delta)?.zeta_min();
+    if !z.is_finite() {
+        return Err(out_of_range("zeta_min", q, beta, delta));
+    }
+    Ok(z)
 }
 
 /// The stability boundaries in β at fixed q and ζ: the roots of `H₂(β) = 0`.
@@ -200,6 +230,15 @@ pub fn beta_boundaries(q: f64, zeta: f64, delta: f64) -> Result<Option<(f64, f64
     }
     let upper = (lin + disc.sqrt()) / (4.0 * zeta * c * c);
     let lower = 1.0 / (c * c * upper);
+    if !(upper.is_finite() && lower.is_finite() && lower > 0.0) {
+        return Err(ModelError::NoSolution {
+            quantity: "the stability boundaries in beta",
+            reason: format!(
+                "they lie outside the floating-point range at q = {q}, zeta = {zeta}, \
+                 delta = {delta} (got {lower}, {upper})"
+            ),
+        });
+    }
     Ok(Some((lower, upper)))
 }
 
@@ -220,7 +259,14 @@ pub fn boundary_turning_point(zeta: f64, delta: f64) -> Result<Option<f64>, Mode
         return Ok(None);
     }
     let y1 = delta / k;
-    Ok(Some(y1 * (y1 + delta).sqrt()))
+    let q = y1 * (y1 + delta).sqrt();
+    if !q.is_finite() {
+        return Err(ModelError::NoSolution {
+            quantity: "the turning point of the stability boundary",
+            reason: format!("q = {q} at zeta = {zeta}, delta = {delta}"),
+        });
+    }
+    Ok(Some(q))
 }
 
 #[cfg(test)]
