@@ -29,7 +29,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
-use std::io::Write;
+use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -279,27 +279,42 @@ pub struct Loaded<T> {
 
 /// Parses checkpoint bytes; `path` names the file in errors.
 pub fn parse<T: DeserializeOwned>(path: &str, bytes: &[u8]) -> Result<Loaded<T>, CheckpointError> {
+    parse_from(path, bytes)
+}
+
+/// Parses a checkpoint line by line from a reader (memory: the records, not the file).
+pub fn parse_from<T: DeserializeOwned, R: BufRead>(
+    path: &str,
+    mut reader: R,
+) -> Result<Loaded<T>, CheckpointError> {
     let mut out = Loaded {
         header: None,
         records: BTreeMap::new(),
         valid_len: 0,
         torn: false,
     };
-    let mut lines: Vec<(usize, &[u8], bool)> = Vec::new(); // (start, text, complete)
-    let mut start = 0;
-    for (i, &c) in bytes.iter().enumerate() {
-        if c == b'\n' {
-            lines.push((start, &bytes[start..i], true));
-            start = i + 1;
-        }
-    }
-    if start < bytes.len() {
-        lines.push((start, &bytes[start..], false));
-    }
-    let count = lines.len();
-    for (n, (begin, text, complete)) in lines.into_iter().enumerate() {
+    let read = |r: &mut R, buf: &mut Vec<u8>| -> Result<bool, CheckpointError> {
+        buf.clear();
+        r.read_until(b'\n', buf).map_err(|e| CheckpointError::Io {
+            path: path.to_string(),
+            reason: e.to_string(),
+        })?;
+        Ok(!buf.is_empty())
+    };
+    let (mut cur, mut next) = (Vec::new(), Vec::new());
+    let mut have = read(&mut reader, &mut cur)?;
+    let mut begin = 0usize;
+    let mut n = 0usize;
+    while have {
+        let more = read(&mut reader, &mut next)?;
         let line = n + 1;
-        let last = n + 1 == count;
+        let last = !more;
+        let complete = cur.last() == Some(&b'\n');
+        let text: &[u8] = if complete {
+            &cur[..cur.len() - 1]
+        } else {
+            &cur
+        };
         let parsed = if complete {
             parse_line::<T>(text)
         } else {
@@ -371,7 +386,11 @@ pub fn parse<T: DeserializeOwned>(path: &str, bytes: &[u8]) -> Result<Loaded<T>,
                 out.records.insert(p.index, p);
             }
         }
-        out.valid_len = (begin + text.len() + 1) as u64;
+        out.valid_len = (begin + cur.len()) as u64;
+        begin += cur.len();
+        n += 1;
+        std::mem::swap(&mut cur, &mut next);
+        have = more;
     }
     Ok(out)
 }
@@ -397,8 +416,8 @@ fn parse_line<T: DeserializeOwned>(text: &[u8]) -> Result<Line<T>, String> {
 
 /// Reads a checkpoint file.
 pub fn read<T: DeserializeOwned>(path: &Path) -> Result<Loaded<T>, CheckpointError> {
-    let bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
-    parse(&path.display().to_string(), &bytes)
+    let f = File::open(path).map_err(|e| io_err(path, e))?;
+    parse_from(&path.display().to_string(), std::io::BufReader::new(f))
 }
 
 fn tagged(kind: &str, v: Value) -> Value {
