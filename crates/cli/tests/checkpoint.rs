@@ -199,3 +199,35 @@ fn shards_merged_and_max_seconds_resumed_equal_the_single_run() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("`grid.q.n` is 5 in the file but 6"));
 }
+
+#[test]
+fn bad_shard_deadline_and_merge_arguments_are_one_line_errors() {
+    let dir = scratch("bad-args");
+    for (extra, needle) in [
+        (vec!["--shard", "4/3"], "--shard"),
+        (vec!["--shard", "x"], "--shard"),
+        (vec!["--max-seconds", "nan"], "--max-seconds"),
+        (vec!["--max-seconds", "-1"], "--max-seconds"),
+    ] {
+        let mut a = map_args(("1:8:5", "1:12:3", "200"), &dir);
+        a.extend(extra.iter().map(|s| s.to_string()));
+        let o = prv(&a);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(needle) && !err.contains("panicked"), "{err}");
+    }
+    // a folder without checkpoints, and a corrupt checkpoint
+    let o = prv(&["merge".into(), dir.display().to_string()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no *.checkpoint.jsonl"));
+    std::fs::write(
+        dir.join("x.checkpoint.jsonl"),
+        "{\"record\":\"point\"}\n{}\n",
+    )
+    .unwrap();
+    let o = prv(&["merge".into(), dir.display().to_string()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("line 1: corrupt record"), "{err}");
+}

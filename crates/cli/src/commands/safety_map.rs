@@ -198,7 +198,14 @@ pub fn write_map(
         },
         map: &grid,
         log_beta,
-        colours: CellColours::Classes(class_colours()),
+        colours: CellColours::Classes({
+            // failed points are drawn grey (the error is in the CSV and JSON); say so
+            let mut c = class_colours();
+            if m.points.iter().any(|p| p.class.is_none()) {
+                c.push(("failed (error in the CSV)".into(), RGBColor(160, 160, 160)));
+            }
+            c
+        }),
         curves,
         marker,
     }
