@@ -1,11 +1,11 @@
 //! Grid axes: `A:B:N` ranges, linear or logarithmic.
 
 use crate::error::AnalysisError;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::str::FromStr;
 
 /// N values from `min` to `max` inclusive, evenly spaced on a linear or logarithmic scale.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Axis {
     /// First value.
     pub min: f64,
@@ -26,6 +26,9 @@ impl Axis {
         };
         if !(min.is_finite() && max.is_finite()) {
             return Err(err(format!("bounds must be finite, got {min}:{max}")));
+        }
+        if !(max - min).is_finite() {
+            return Err(err(format!("the span {min}:{max} overflows")));
         }
         if min >= max {
             return Err(err(format!(
@@ -66,6 +69,10 @@ impl Axis {
     /// The i-th value.
     pub fn value(&self, i: usize) -> f64 {
         let t = i as f64 / (self.n - 1) as f64;
+        // the ends exactly, whatever the rounding of exp(ln(·)) on a logarithmic axis
+        if i == 0 {
+            return self.min;
+        }
         if i == self.n - 1 {
             return self.max;
         }

@@ -60,6 +60,8 @@ enum Command {
     PipeChart(commands::pipe_chart::Args),
     /// Hopf points in β of the pipe DDAE (or the S-model) with first Lyapunov coefficients.
     PipeHopf(commands::pipe_hopf::Args),
+    /// Combines the shard checkpoints of `safety-map --shard K/N` into the files of one run.
+    Merge(commands::merge::Args),
 }
 
 fn run(cli: Cli) -> Result<String, error::CliError> {
@@ -83,6 +85,7 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::Report(a) => commands::report::run(&ctx, a),
         Command::PipeChart(a) => commands::pipe_chart::run(&ctx, a),
         Command::PipeHopf(a) => commands::pipe_hopf::run(&ctx, a),
+        Command::Merge(a) => commands::merge::run(&ctx, a),
     }
 }
 
