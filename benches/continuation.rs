@@ -4,9 +4,7 @@
 //!
 //! `cargo bench --bench continuation -- --warm-up-time 1 --measurement-time 3`
 
-#[path = "../crates/analysis/src/hopf.rs"]
-#[allow(dead_code)]
-mod hopf;
+use prv::analysis::hopf;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use prv_continuation::{continue_equilibria, continue_hopf_curve, ContinuationSettings};

@@ -2,7 +2,9 @@
 
 mod zoo;
 
-use prv_continuation::normal_form::{first_lyapunov, second_lyapunov, FiniteDifferenceHigher};
+use prv_continuation::normal_form::{
+    first_lyapunov, second_lyapunov, FiniteDifferenceHigher, RhsFiniteDifferenceHigher,
+};
 use prv_continuation::{
     continue_equilibria, ContinuationSettings, HopfKind, SpecialPoint, Termination,
 };
@@ -158,6 +160,15 @@ fn second_lyapunov_on_the_bautin_normal_form() {
             (fd.l2 - l2).abs() < 1e-5 * l2.abs(),
             "fd: {} vs {l2}",
             fd.l2
+        );
+        // every derivative by finite differences: B, C from the trait defaults, D and E from the
+        // right-hand side directly
+        let m = FdOnly(Bautin);
+        let all = second_lyapunov(&m, &RhsFiniteDifferenceHigher(&m), &[0.0, 0.0], &p).unwrap();
+        assert!(
+            (all.l2 - l2).abs() < 1e-5 * l2.abs(),
+            "all fd: {} vs {l2}",
+            all.l2
         );
     }
 }

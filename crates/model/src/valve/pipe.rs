@@ -97,15 +97,6 @@ impl Parameterised for VesselValvePipe {
     }
 }
 
-impl Delays for VesselValvePipe {
-    fn n_delays(&self) -> usize {
-        1
-    }
-    fn delays(&self, p: &[f64], out: &mut [f64]) {
-        out[0] = p[idx::TAU];
-    }
-}
-
 impl DelayAlgebraicSystem for VesselValvePipe {
     fn dim_differential(&self) -> usize {
         3
@@ -123,13 +114,23 @@ impl DelayAlgebraicSystem for VesselValvePipe {
         res[0] = f + fd - p[idx::PHI] * w[0] * signed_sqrt(w[2] - f + fd);
     }
 
+    /// Solves Eq 37 in closed form ([`pipe_valve_flow`]). Returns the residual divided by
+    /// `|∂g/∂f| = 1 + φ y1 s'(u)`: the size of the Newton correction, i.e. the error in f. The raw
+    /// residual would carry the rounding of `φ y1 s(u)` amplified by the infinite slope of the
+    /// root near `u = 0` and could flag an exact solution as failed.
     fn solve_algebraic(&self, w: &mut [f64], wd: &[f64], p: &[f64]) -> f64 {
         let fd = wd[3];
-        let g = pipe_valve_flow(p[idx::PHI] * w[0], w[2] + 2.0 * fd);
+        let a = p[idx::PHI] * w[0];
+        let g = pipe_valve_flow(a, w[2] + 2.0 * fd);
         w[3] = g - fd;
         let mut r = [0.0];
         self.algebraic(w, wd, p, &mut r);
-        r[0].abs()
+        let slope = 1.0 + (a * signed_sqrt_d1(w[2] - w[3] + fd)).abs();
+        if slope.is_finite() {
+            r[0].abs() / slope
+        } else {
+            0.0
+        }
     }
 
     fn delay_jacobians(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]) {
@@ -154,53 +155,86 @@ impl DelayAlgebraicSystem for VesselValvePipe {
     }
 }
 
-impl Hybrid for VesselValvePipe {
-    fn modes(&self) -> &[&'static str] {
-        &MODE_NAMES
-    }
-    fn initial_mode(&self, x: &[f64], xd: &[f64], p: &[f64]) -> usize {
-        SeatContact::mode_of(
-            x,
-            opening_force(x, x[3], xd[3], p),
-            p[idx::BETA] * p[idx::Q],
-        )
-    }
-    fn events(&self, mode: usize) -> &[EventSpec] {
-        if mode == SEATED {
-            &SEATED_EVENTS
-        } else {
-            &FREE_EVENTS
+/// The delay and the hybrid structure shared by the pipe models (state `(y1, y2, y3, f)`, history with
+/// `f(T − τ)` in slot 3): impacts and the seated mode with the pipe-inlet pressure in the
+/// opening force.
+macro_rules! impl_pipe_hybrid {
+    ($model:ty) => {
+        impl Delays for $model {
+            fn n_delays(&self) -> usize {
+                1
+            }
+            fn delays(&self, p: &[f64], out: &mut [f64]) {
+                out[0] = p[idx::TAU];
+            }
         }
-    }
-    fn event_value(&self, mode: usize, _event: usize, x: &[f64], xd: &[f64], p: &[f64]) -> f64 {
-        if mode == SEATED {
-            opening_force(x, x[3], xd[3], p)
-        } else {
-            x[0]
+
+        impl Hybrid for $model {
+            fn modes(&self) -> &[&'static str] {
+                &MODE_NAMES
+            }
+            fn initial_mode(&self, x: &[f64], xd: &[f64], p: &[f64]) -> usize {
+                SeatContact::mode_of(
+                    x,
+                    opening_force(x, x[3], xd[3], p),
+                    p[idx::BETA] * p[idx::Q],
+                )
+            }
+            fn events(&self, mode: usize) -> &[EventSpec] {
+                if mode == SEATED {
+                    &SEATED_EVENTS
+                } else {
+                    &FREE_EVENTS
+                }
+            }
+            fn event_value(
+                &self,
+                mode: usize,
+                _event: usize,
+                x: &[f64],
+                xd: &[f64],
+                p: &[f64],
+            ) -> f64 {
+                if mode == SEATED {
+                    opening_force(x, x[3], xd[3], p)
+                } else {
+                    x[0]
+                }
+            }
+            fn reset(
+                &self,
+                mode: usize,
+                _event: usize,
+                x: &mut [f64],
+                xd: &[f64],
+                p: &[f64],
+            ) -> usize {
+                if mode == SEATED {
+                    FREE
+                } else {
+                    let force = opening_force(x, x[3], xd[3], p);
+                    self.seat.impact(x, force)
+                }
+            }
+            fn accumulation(
+                &self,
+                mode: usize,
+                _event: usize,
+                x: &mut [f64],
+                xd: &[f64],
+                p: &[f64],
+            ) -> Option<usize> {
+                (mode == FREE).then(|| {
+                    let force = opening_force(x, x[3], xd[3], p);
+                    SeatContact::accumulate(x, force)
+                })
+            }
         }
-    }
-    fn reset(&self, mode: usize, _event: usize, x: &mut [f64], xd: &[f64], p: &[f64]) -> usize {
-        if mode == SEATED {
-            FREE
-        } else {
-            let force = opening_force(x, x[3], xd[3], p);
-            self.seat.impact(x, force)
-        }
-    }
-    fn accumulation(
-        &self,
-        mode: usize,
-        _event: usize,
-        x: &mut [f64],
-        xd: &[f64],
-        p: &[f64],
-    ) -> Option<usize> {
-        (mode == FREE).then(|| {
-            let force = opening_force(x, x[3], xd[3], p);
-            SeatContact::accumulate(x, force)
-        })
-    }
+    };
 }
+
+impl_pipe_hybrid!(VesselValvePipe);
+impl_pipe_hybrid!(VesselValvePipeStiff);
 
 impl HybridDelayAlgebraic for VesselValvePipe {
     fn mode_differential(&self, mode: usize, w: &[f64], wd: &[f64], p: &[f64], dx: &mut [f64]) {
@@ -258,15 +292,6 @@ impl Parameterised for VesselValvePipeStiff {
     }
 }
 
-impl Delays for VesselValvePipeStiff {
-    fn n_delays(&self) -> usize {
-        1
-    }
-    fn delays(&self, p: &[f64], out: &mut [f64]) {
-        out[0] = p[idx::TAU];
-    }
-}
-
 impl DelayVectorField for VesselValvePipeStiff {
     fn dim(&self) -> usize {
         4
@@ -296,54 +321,6 @@ impl DelayVectorField for VesselValvePipeStiff {
             0.0, 0.0, 0.0, st * (ds - 1.0),
         ];
         out[..32].copy_from_slice(&blocks);
-    }
-}
-
-impl Hybrid for VesselValvePipeStiff {
-    fn modes(&self) -> &[&'static str] {
-        &MODE_NAMES
-    }
-    fn initial_mode(&self, x: &[f64], xd: &[f64], p: &[f64]) -> usize {
-        SeatContact::mode_of(
-            x,
-            opening_force(x, x[3], xd[3], p),
-            p[idx::BETA] * p[idx::Q],
-        )
-    }
-    fn events(&self, mode: usize) -> &[EventSpec] {
-        if mode == SEATED {
-            &SEATED_EVENTS
-        } else {
-            &FREE_EVENTS
-        }
-    }
-    fn event_value(&self, mode: usize, _event: usize, x: &[f64], xd: &[f64], p: &[f64]) -> f64 {
-        if mode == SEATED {
-            opening_force(x, x[3], xd[3], p)
-        } else {
-            x[0]
-        }
-    }
-    fn reset(&self, mode: usize, _event: usize, x: &mut [f64], xd: &[f64], p: &[f64]) -> usize {
-        if mode == SEATED {
-            FREE
-        } else {
-            let force = opening_force(x, x[3], xd[3], p);
-            self.seat.impact(x, force)
-        }
-    }
-    fn accumulation(
-        &self,
-        mode: usize,
-        _event: usize,
-        x: &mut [f64],
-        xd: &[f64],
-        p: &[f64],
-    ) -> Option<usize> {
-        (mode == FREE).then(|| {
-            let force = opening_force(x, x[3], xd[3], p);
-            SeatContact::accumulate(x, force)
-        })
     }
 }
 
@@ -414,6 +391,27 @@ mod tests {
         for (x, y) in a.iter().zip(b) {
             assert!((x - y).abs() < 1e-6 * x.abs().max(1.0));
         }
+    }
+
+    #[test]
+    fn parameter_jacobians_match_the_equations() {
+        let w = [1.3, 0.2, 4.1, 60.0];
+        let wd = [1.0, -0.1, 4.0, 58.0];
+        let m = VesselValvePipe::default();
+        let mut j = [0.0; 24];
+        m.param_jacobian(&w, &wd, &P, &mut j);
+        // ∂/∂β of Eq 36 is q − (f + f_τ)/φ; ∂/∂q is β; ∂/∂δ of Eq 35 is −1
+        assert!((j[2 * 6 + 2] - (P[3] - (w[3] + wd[3]) / P[5])).abs() < 1e-8);
+        assert!((j[2 * 6 + 3] - P[2]).abs() < 1e-8);
+        assert!((j[6 + 1] + 1.0).abs() < 1e-8);
+        let s = VesselValvePipeStiff::default();
+        let ps = [P[0], P[1], P[2], P[3], P[4], P[5], 100.0];
+        let mut k = [0.0; 28];
+        s.param_jacobian(&w, &wd, &ps, &mut k);
+        // ∂f'/∂S = f'/S
+        let mut dx = [0.0; 4];
+        s.rhs(&w, &wd, &ps, &mut dx);
+        assert!((k[3 * 7 + 6] - dx[3] / 100.0).abs() < 1e-6 * dx[3].abs().max(1.0));
     }
 
     #[test]

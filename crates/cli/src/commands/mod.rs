@@ -1,0 +1,96 @@
+//! The subcommands: each parses its arguments, calls the library and returns the rendered output.
+
+pub mod chart;
+pub mod convert;
+pub mod equilibrium;
+pub mod hopf;
+pub mod report;
+pub mod safety_map;
+pub mod simulate;
+pub mod stability;
+pub mod sweep;
+pub mod verdict;
+
+use crate::error::CliError;
+use crate::output::Format;
+use prv_model::PhysicalValve;
+use std::path::{Path, PathBuf};
+
+/// Options shared by all subcommands.
+pub struct Context {
+    /// Output format.
+    pub format: Format,
+    /// `--delta`, if given.
+    pub delta: Option<f64>,
+}
+
+impl Context {
+    /// δ: `--delta` if given, else the valve's, else 3 (the paper's case).
+    pub fn delta(&self, valve: Option<&PhysicalValve>) -> Result<f64, CliError> {
+        match (self.delta, valve) {
+            (Some(d), _) => Ok(prv_model::error::require_positive("delta", d)?),
+            (None, Some(v)) => Ok(v.dimensionless()?.delta),
+            (None, None) => Ok(3.0),
+        }
+    }
+}
+
+/// Loads `--config`, or the built-in default valve when absent.
+pub fn load_valve(config: Option<&Path>) -> Result<PhysicalValve, CliError> {
+    match config {
+        Some(p) => Ok(PhysicalValve::from_file(p)?),
+        None => Ok(PhysicalValve::example()),
+    }
+}
+
+/// Creates the output folder.
+pub fn ensure_dir(dir: &Path) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).map_err(|e| CliError::io(dir, e))
+}
+
+/// `dir/name.ext`.
+pub fn file(dir: &Path, name: &str, ext: &str) -> PathBuf {
+    dir.join(format!("{name}.{ext}"))
+}
+
+/// A terminal progress bar driven by the analysis through [`prv_analysis::Progress`]; hidden
+/// when standard error is not a terminal, cleared when dropped.
+pub struct Bar(indicatif::ProgressBar);
+
+impl Bar {
+    /// A bar with a message and no work announced yet.
+    pub fn new(message: &str) -> Self {
+        let pb = indicatif::ProgressBar::with_draw_target(
+            Some(0),
+            indicatif::ProgressDrawTarget::stderr(),
+        );
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{msg:<28} [{bar:40}] {pos}/{len} [{elapsed_precise}, eta {eta}]",
+        ) {
+            pb.set_style(style.progress_chars("=> "));
+        }
+        pb.set_message(message.to_string());
+        Bar(pb)
+    }
+}
+
+impl prv_analysis::Progress for Bar {
+    fn add_total(&self, n: u64) {
+        self.0.inc_length(n);
+    }
+    fn advance(&self, n: u64) {
+        self.0.inc(n);
+    }
+}
+
+impl Drop for Bar {
+    fn drop(&mut self) {
+        self.0.finish_and_clear();
+    }
+}
+
+/// Writes `value` as pretty JSON to `path`.
+pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), CliError> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| CliError::io(path, e))?;
+    std::fs::write(path, text).map_err(|e| CliError::io(path, e))
+}

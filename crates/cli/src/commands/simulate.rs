@@ -1,0 +1,172 @@
+//! `prv simulate --q Q --beta B --zeta Z [--from emergency|equilibrium] [--t-end T]`: one
+//! simulation of the vessel–valve model with impacts: the time series as CSV and a figure, and
+//! the classified steady state (last half of the run) as the summary.
+
+use super::{ensure_dir, file, Context};
+use crate::error::CliError;
+use crate::output::{object, render};
+use crate::plot::{Diagram, Series, Style};
+use plotters::style::RGBColor;
+use prv_analysis::{steady_state, steady_state_pipe, time_series, time_series_pipe, SteadyOptions};
+use prv_model::closed_form::pipe::pipe_equilibrium;
+use prv_model::closed_form::vessel_valve::equilibrium;
+use prv_model::{VesselValve, VesselValvePipe};
+use serde_json::json;
+use std::path::PathBuf;
+
+/// Initial state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum From {
+    /// The emergency opening y = (0, 0, δ).
+    Emergency,
+    /// The equilibrium with the lift raised by 15 %.
+    Equilibrium,
+}
+
+/// Arguments of `prv simulate`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// Flow rate q [-].
+    #[arg(long)]
+    q: f64,
+    /// Stiffness β [-].
+    #[arg(long)]
+    beta: f64,
+    /// Damping ratio ζ [-].
+    #[arg(long)]
+    zeta: f64,
+    /// Initial state.
+    #[arg(long, value_enum, default_value_t = From::Emergency)]
+    from: From,
+    /// End time (dimensionless) [-].
+    #[arg(long, default_value_t = 1000.0)]
+    t_end: f64,
+    /// With a downstream pipe: the delay τ [-] (needs --phi): the DDAE of Eqs 34–37; the
+    /// emergency opening then has the valve closed at the set pressure and the pipe at rest.
+    #[arg(long, requires = "phi")]
+    tau: Option<f64>,
+    /// Pipe parameter φ [-] (Eq 38; needs --tau).
+    #[arg(long, requires = "tau")]
+    phi: Option<f64>,
+    /// Samples in the CSV.
+    #[arg(long, default_value_t = 20000)]
+    samples: usize,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+/// Runs the command.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    let p = VesselValve::parameters(a.zeta, delta, a.beta, a.q)?;
+    let x0 = match a.from {
+        From::Emergency => VesselValve::emergency_opening(delta),
+        From::Equilibrium => {
+            let e = equilibrium(a.q, delta)?;
+            [1.15 * e.y1, 0.0, e.y3]
+        }
+    };
+    let o = SteadyOptions {
+        t_run: a.t_end,
+        max_extensions: 0,
+        ..SteadyOptions::default()
+    };
+    let model = o.model()?;
+    let n = a.samples.max(2);
+    let (s, (rows, impacts)) = match (a.tau, a.phi) {
+        (Some(tau), Some(phi)) => {
+            let pm = VesselValvePipe { seat: model.seat };
+            let pp = VesselValvePipe::parameters(a.zeta, delta, a.beta, a.q, tau, phi)?;
+            let e = pipe_equilibrium(a.q, delta, phi)?;
+            let from = a.from;
+            let hist = move |t: f64, out: &mut [f64]| match from {
+                From::Emergency => out[..4].copy_from_slice(&[0.0, 0.0, delta, 0.0]),
+                From::Equilibrium => {
+                    let y1 = if t < 0.0 {
+                        e.valve.y1
+                    } else {
+                        1.15 * e.valve.y1
+                    };
+                    out[..4].copy_from_slice(&[y1, 0.0, e.valve.y3, e.f]);
+                }
+            };
+            (
+                steady_state_pipe(&pm, &pp, &hist, &o)?,
+                time_series_pipe(&pm, &pp, &hist, a.t_end, n, &o)?,
+            )
+        }
+        _ => (
+            steady_state(&model, &p, x0, &o)?,
+            time_series(&model, &p, x0, a.t_end, n, &o)?,
+        ),
+    };
+    let dir = &a.out;
+    ensure_dir(dir)?;
+    let name = match (a.tau, a.phi) {
+        (Some(t), Some(f)) => format!(
+            "simulate_q_{}_beta_{}_zeta_{}_tau_{t}_phi_{f}",
+            a.q, a.beta, a.zeta
+        ),
+        _ => format!("simulate_q_{}_beta_{}_zeta_{}", a.q, a.beta, a.zeta),
+    };
+    let csv_path = file(dir, &name, "csv");
+    let mut w = csv::Writer::from_path(&csv_path).map_err(|e| CliError::io(&csv_path, e))?;
+    w.write_record(["t", "y1", "y2", "y3", "mode"])
+        .map_err(|e| CliError::io(&csv_path, e))?;
+    for r in &rows {
+        w.write_record([
+            format!("{:.9e}", r[0]),
+            format!("{:.12e}", r[1]),
+            format!("{:.12e}", r[2]),
+            format!("{:.12e}", r[3]),
+            format!("{}", r[4] as usize),
+        ])
+        .map_err(|e| CliError::io(&csv_path, e))?;
+    }
+    w.flush().map_err(|e| CliError::io(&csv_path, e))?;
+    let stride = (rows.len() / 5000).max(1);
+    Diagram {
+        title: format!(
+            "Valve lift, q = {}, β = {}, ζ = {}, δ = {delta}: {} ({} impacts)",
+            a.q,
+            a.beta,
+            a.zeta,
+            s.class.name(),
+            impacts
+        ),
+        x_desc: "dimensionless time T [-]".into(),
+        y_desc: "valve lift y1 [-]".into(),
+        series: vec![Series {
+            label: String::new(),
+            points: rows.iter().step_by(stride).map(|r| (r[0], r[1])).collect(),
+            color: RGBColor(30, 80, 200),
+            style: Style::Line,
+        }],
+        bands: Vec::new(),
+    }
+    .save(&file(dir, &name, "png"), &file(dir, &name, "svg"))?;
+    let v = object([
+        ("class", json!(s.class.name())),
+        ("settled", json!(s.settled)),
+        ("y1_min", json!(s.y1_min)),
+        ("y1_max", json!(s.y1_max)),
+        ("impacts", json!(s.impacts)),
+        ("period", json!(s.period)),
+        ("impacts_total", json!(impacts)),
+        ("steps", json!(s.stats.steps)),
+        (
+            "files",
+            json!(["csv", "png", "svg"]
+                .iter()
+                .map(|e| file(dir, &name, e).display().to_string())
+                .collect::<Vec<_>>()),
+        ),
+    ]);
+    Ok(render(
+        &v,
+        ctx.format,
+        "Simulation of the vessel–valve model with impacts (steady part: last half)",
+    ))
+}

@@ -1,0 +1,466 @@
+//! The `prv` command as a user runs it: outputs, files and one-line errors with exit code 2.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn prv(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_prv"))
+        .args(args)
+        .output()
+        .expect("the prv binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("prv-cli-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn assert_one_line_error(o: &Output, needle: &str) {
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "stdout: {}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "stderr: {err}");
+    assert!(err.contains(needle), "stderr: {err}");
+    assert!(!err.contains("panicked"), "stderr: {err}");
+}
+
+#[test]
+fn equilibrium_json_matches_eq15() {
+    let o = prv(&["equilibrium", "--q", "5", "--format", "json"]);
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (y1, y3) = (v["y1"].as_f64().unwrap(), v["y3"].as_f64().unwrap());
+    assert!((y1 * y1 * (y1 + 3.0) - 25.0).abs() < 1e-12 && (y3 - y1 - 3.0).abs() < 1e-15);
+    assert_eq!(v["y2"].as_f64(), Some(0.0));
+}
+
+#[test]
+fn stability_json_has_the_documented_fields() {
+    let o = prv(&[
+        "stability",
+        "--q",
+        "5",
+        "--beta",
+        "12",
+        "--zeta",
+        "0.39",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["eigenvalues"].as_array().unwrap().len(), 3);
+    for k in ["h2", "zeta_min", "omega"] {
+        assert!(v[k].as_f64().unwrap().is_finite(), "{k}");
+    }
+    // at β = 12, q = 5 the minimal damping is below 0.39: stable
+    assert_eq!(
+        v["stable"].as_bool(),
+        Some(v["zeta_min"].as_f64().unwrap() < 0.39)
+    );
+    let csv = prv(&[
+        "stability",
+        "--q",
+        "5",
+        "--beta",
+        "12",
+        "--zeta",
+        "0.39",
+        "--format",
+        "csv",
+    ]);
+    let text = String::from_utf8_lossy(&csv.stdout);
+    assert!(
+        text.lines().next().unwrap().contains("eigenvalues[0].re") && text.lines().count() == 2,
+        "{text}"
+    );
+}
+
+#[test]
+fn bad_input_is_one_line_and_exit_code_2() {
+    assert_one_line_error(
+        &prv(&["stability", "--q", "-1", "--beta", "1", "--zeta", "0.3"]),
+        "`q`",
+    );
+    assert_one_line_error(
+        &prv(&["stability", "--q", "1", "--beta", "nan", "--zeta", "0.3"]),
+        "`beta`",
+    );
+    assert_one_line_error(&prv(&["stability", "--q", "1", "--beta", "1"]), "--zeta");
+    assert_one_line_error(
+        &prv(&["equilibrium", "--q", "2", "--delta", "0"]),
+        "`delta`",
+    );
+    assert_one_line_error(
+        &prv(&["chart", "stability", "--zeta", "0.3", "--q", "5:1:10"]),
+        "--q",
+    );
+    let dir = scratch("toml");
+    std::fs::create_dir_all(&dir).unwrap();
+    let broken = dir.join("broken.toml");
+    std::fs::write(&broken, "mass = 0.1\nstiffness = [\n").unwrap();
+    assert_one_line_error(
+        &prv(&["convert", "--config", broken.to_str().unwrap()]),
+        "broken.toml",
+    );
+    let invalid = dir.join("invalid.toml");
+    let example = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/valve.toml"
+    ))
+    .unwrap();
+    std::fs::write(&invalid, example.replace("mass = 0.1 ", "mass = -0.1 ")).unwrap();
+    assert_one_line_error(
+        &prv(&["convert", "--config", invalid.to_str().unwrap()]),
+        "`mass`",
+    );
+    assert_one_line_error(
+        &prv(&[
+            "convert",
+            "--config",
+            dir.join("missing.toml").to_str().unwrap(),
+        ]),
+        "missing.toml",
+    );
+}
+
+#[test]
+fn convert_reads_the_example_file() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/valve.toml");
+    let o = prv(&["convert", "--config", path, "--format", "json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((v["dimensionless"]["delta"].as_f64().unwrap() - 3.0).abs() < 1e-12);
+    assert!(v["dimensionless"]["tau"].as_f64().unwrap() > 0.0);
+    assert!(v["scales"]["omega_n_rad_per_s"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn charts_write_csv_png_and_svg() {
+    let dir = scratch("charts");
+    let out = dir.to_str().unwrap();
+    let o = prv(&[
+        "chart",
+        "stability",
+        "--zeta",
+        "0.2",
+        "--q",
+        "0.5:20:30",
+        "--beta",
+        "0.001:1000:25",
+        "--log-beta",
+        "--out",
+        out,
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for f in v["files"].as_array().unwrap() {
+        let meta = std::fs::metadata(f.as_str().unwrap()).unwrap();
+        assert!(meta.len() > 1000, "{f}");
+    }
+    let csv = std::fs::read_to_string(dir.join("stability_zeta_0.2.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 30 * 25);
+    let png = std::fs::read(dir.join("stability_zeta_0.2.png")).unwrap();
+    assert_eq!(&png[..4], b"\x89PNG");
+    let o = prv(&[
+        "chart",
+        "zeta-min",
+        "--q",
+        "0.5:20:20",
+        "--beta",
+        "0.1:15:20",
+        "--out",
+        out,
+    ]);
+    assert!(o.status.success());
+    assert!(dir.join("zeta_min.svg").exists());
+}
+
+fn json_of(o: &Output) -> serde_json::Value {
+    assert!(
+        o.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).expect("valid JSON on stdout")
+}
+
+fn non_empty(path: &str) {
+    let len = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+    assert!(len > 200, "{path} is missing or empty ({len} bytes)");
+}
+
+#[test]
+fn sweep_json_has_the_documented_shape_and_finds_the_beta_12_bistability() {
+    // a short window around the Fig 6a bistable range (ΔT = 1000 per step)
+    let dir = scratch("sweep");
+    let o = prv(&[
+        "sweep",
+        "--zeta",
+        "0.39",
+        "--beta",
+        "12",
+        "--q-min",
+        "4.2",
+        "--q-max",
+        "6.2",
+        "--out",
+        dir.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let v = json_of(&o);
+    for side in ["up", "down"] {
+        let pts = v[side].as_array().unwrap();
+        assert_eq!(pts.len(), 11);
+        for p in pts {
+            for k in ["q", "y1_min", "y1_max", "impacts"] {
+                assert!(p[k].is_number(), "{side}: {k} in {p}");
+            }
+        }
+    }
+    let b = v["bistable"].as_array().unwrap();
+    assert_eq!(b.len(), 1, "{b:?}");
+    let (lo, hi) = (
+        b[0]["q_min"].as_f64().unwrap(),
+        b[0]["q_max"].as_f64().unwrap(),
+    );
+    let hopf = v["hopf"][0]["q"].as_f64().unwrap();
+    assert!(
+        (lo - hopf).abs() <= 0.2 + 1e-9 && hi > lo,
+        "{lo} {hi} {hopf}"
+    );
+    for f in v["files"].as_array().unwrap() {
+        non_empty(f.as_str().unwrap());
+    }
+}
+
+#[test]
+fn safety_map_writes_a_classified_grid() {
+    let dir = scratch("map");
+    let o = prv(&[
+        "safety-map",
+        "--zeta",
+        "0.39",
+        "--q",
+        "2:7:3",
+        "--beta",
+        "0.4:12:3",
+        "--log-beta",
+        "--out",
+        dir.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let v = json_of(&o);
+    let g = v["grid"].as_array().unwrap();
+    assert_eq!(g.len(), 9);
+    for p in g {
+        let c = p["class"].as_str().unwrap();
+        assert!(["equilibrium", "oscillation", "chatter", "irregular"].contains(&c));
+        // safe on the map means a linearly stable equilibrium that the opening reaches
+        assert_eq!(
+            p["safe"].as_bool().unwrap(),
+            c == "equilibrium" && p["linearly_stable"].as_bool().unwrap()
+        );
+    }
+    for f in v["files"].as_array().unwrap() {
+        non_empty(f.as_str().unwrap());
+    }
+}
+
+#[test]
+fn verdict_of_the_example_valve_in_si_units() {
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/valve.toml");
+    let o = prv(&[
+        "verdict", "--config", example, "--t-run", "400", "--format", "json",
+    ]);
+    let v = json_of(&o);
+    let si = &v["si"];
+    let (z, zm) = (
+        si["damping_ratio"].as_f64().unwrap(),
+        si["minimal_damping_ratio"].as_f64().unwrap(),
+    );
+    let (c, cm) = (
+        si["damping_n_s_per_m"].as_f64().unwrap(),
+        si["minimal_damping_n_s_per_m"].as_f64().unwrap(),
+    );
+    // c = 2 m ω_n ζ is linear in ζ
+    assert!((cm / c - zm / z).abs() < 1e-12, "{cm} {c} {zm} {z}");
+    assert_eq!(
+        v["safe"].as_bool(),
+        Some(v["reasons"].as_array().unwrap().is_empty())
+    );
+    if !v["linearly_stable"].as_bool().unwrap() {
+        assert!(v["reasons"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|r| r == "unstable"));
+        assert!(zm > z);
+    }
+    // the volumes that stabilise it bracket the unstable range of β
+    let big = si["stable_vessel_volume_at_least_m3"].as_f64().unwrap();
+    let small = si["stable_vessel_volume_at_most_m3"].as_f64().unwrap();
+    assert!(small < big);
+}
+
+#[test]
+fn report_is_one_self_contained_page_with_every_figure() {
+    let dir = scratch("report");
+    // short runs and a coarse map keep the test fast; the physics is the same code path
+    let o = prv(&[
+        "report",
+        "--out",
+        dir.to_str().unwrap(),
+        "--t-run",
+        "300",
+        "--map-points",
+        "4",
+        "--no-paper-cases",
+        "--format",
+        "json",
+    ]);
+    let v = json_of(&o);
+    let page = v["report"].as_str().unwrap();
+    let html = std::fs::read_to_string(page).unwrap();
+    let n = v["figures"].as_u64().unwrap() as usize;
+    assert!(n >= 4);
+    assert_eq!(html.matches("<figure").count(), n);
+    assert_eq!(
+        html.matches("<svg").count(),
+        n,
+        "every figure is inline SVG"
+    );
+    assert!(html.contains("id=\"verdict-table\""));
+    // no network: no scripts, no remote resources
+    assert!(
+        !html.contains("<script") && !html.contains("src=\"http") && !html.contains("href=\"http")
+    );
+    for stem in ["zeta_min", "sweep_valve", "safety_map"] {
+        for ext in ["png", "svg", "csv"] {
+            non_empty(dir.join(format!("{stem}.{ext}")).to_str().unwrap());
+        }
+    }
+    // a config with a missing field names it
+    let bad = dir.join("bad.toml");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/valve.toml"
+    ))
+    .unwrap()
+    .lines()
+    .filter(|l| !l.starts_with("bulk_modulus"))
+    .collect::<Vec<_>>()
+    .join("\n");
+    std::fs::write(&bad, text).unwrap();
+    let o = prv(&[
+        "report",
+        "--config",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&o, "bulk_modulus");
+}
+
+#[test]
+fn simulate_summarises_the_ode_and_the_pipe_ddae() {
+    let dir = scratch("simulate");
+    let d = dir.to_str().unwrap();
+    // β = 3, q = 5: the emergency opening of the vessel–valve model ends in period-1 chatter
+    let v = json_of(&prv(&[
+        "simulate", "--q", "5", "--beta", "3", "--zeta", "0.39", "--t-end", "600", "--out", d,
+        "--format", "json",
+    ]));
+    assert_eq!(v["class"], "chatter");
+    assert_eq!(v["impacts"], 1);
+    assert!(v["period"].as_f64().unwrap() > 0.0);
+    for f in v["files"].as_array().unwrap() {
+        non_empty(f.as_str().unwrap());
+    }
+    let csv = std::fs::read_to_string(v["files"][0].as_str().unwrap()).unwrap();
+    assert_eq!(csv.lines().count(), 20001);
+    // the same valve with the downstream pipe of Section 5 (τ = 0.25, φ = 48.2) opens into the
+    // equilibrium: the pipe damps the valve
+    let v = json_of(&prv(&[
+        "simulate", "--q", "5", "--beta", "3", "--zeta", "0.39", "--tau", "0.25", "--phi", "48.2",
+        "--t-end", "600", "--out", d, "--format", "json",
+    ]));
+    assert_eq!(v["class"], "equilibrium");
+    assert_eq!(v["impacts"], 0);
+    let o = prv(&[
+        "simulate", "--q", "5", "--beta", "3", "--zeta", "0.39", "--tau", "0.25",
+    ]);
+    assert_one_line_error(&o, "--phi");
+}
+
+#[test]
+fn hopf_and_bautin_commands_agree_with_the_closed_forms() {
+    let o = prv(&["hopf", "--zeta", "0.39", "--beta", "6", "--format", "json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let h = &v.as_array().unwrap()[0];
+    // the Hopf point lies on the closed-form boundary β₂(q) = 6 of ζ = 0.39
+    let q = h["q"].as_f64().unwrap();
+    let (_, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(q, 0.39, 3.0)
+        .unwrap()
+        .unwrap();
+    assert!((hi - 6.0).abs() < 1e-8, "q = {q}, β₂ = {hi}");
+    assert_eq!(h["kind"], "supercritical");
+    let o = prv(&["bautin", "--zeta", "0.39", "--format", "json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let b = &v.as_array().unwrap()[0];
+    let (q, beta) = (b["q"].as_f64().unwrap(), b["beta"].as_f64().unwrap());
+    // the paper reads β ≈ 9.7, q ≈ 5.4 off its Fig 4; the point lies on the ζ = 0.39 contour
+    assert!(
+        (q - 5.4).abs() < 0.2 && (beta - 9.7).abs() < 0.2,
+        "{q} {beta}"
+    );
+    let z = prv_model::closed_form::vessel_valve::zeta_min(q, beta, 3.0).unwrap();
+    assert!((z - 0.39).abs() < 1e-8);
+    assert_one_line_error(
+        &prv(&["bautin", "--zeta", "0.39", "--q-window", "5:1"]),
+        "--q-window",
+    );
+    assert_one_line_error(&prv(&["hopf", "--zeta", "0.39", "--beta", "-2"]), "`beta`");
+}
+
+#[test]
+fn hopf_type_chart_marks_the_paper_cases() {
+    let dir = scratch("hopf-type");
+    let o = prv(&[
+        "chart",
+        "hopf-type",
+        "--q",
+        "4:9:11",
+        "--beta",
+        "5:13:9",
+        "--out",
+        dir.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.join("hopf_type.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 11 * 9);
+    // (q, β) = (4.5, 12) near the subcritical case of Fig 6a; (8, 6) near the supercritical one of Fig 6b
+    let kind_at = |q: f64, b: f64| {
+        csv.lines().skip(1).find_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let (qq, bb): (f64, f64) = (f[0].parse().unwrap(), f[1].parse().unwrap());
+            ((qq - q).abs() < 1e-9 && (bb - b).abs() < 1e-9).then(|| f[5].to_string())
+        })
+    };
+    assert_eq!(kind_at(4.5, 12.0).as_deref(), Some("subcritical"));
+    assert_eq!(kind_at(8.0, 6.0).as_deref(), Some("supercritical"));
+    assert!(dir.join("hopf_type.png").exists() && dir.join("hopf_type.svg").exists());
+}
