@@ -18,6 +18,9 @@
 //! * [`collocation`] — periodic orbits by orthogonal collocation with condensation, Floquet
 //!   multipliers, mesh equidistribution;
 //! * [`periodic`] — cycle branches: LPC, PD, NS, grazing, start at a Hopf point;
+//! * [`hybrid_orbit`] — impacting (hybrid) periodic orbits as multi-segment BVPs (signature of
+//!   modes and events, resets, periodicity), their continuation, saltation-matrix monodromy,
+//!   folds, period doubling, grazing and zero impact velocity;
 //! * [`linalg`] — faer LU with a singularity check, eigenvalues, complex solves.
 //!
 //! Verified (tests in `tests/`): the fold of `x' = α − x²` to 1e-10; l1 and l2 of the Hopf and
@@ -56,6 +59,7 @@ pub mod collocation;
 pub mod equilibrium;
 pub mod error;
 pub mod hopf_curve;
+pub mod hybrid_orbit;
 pub mod linalg;
 pub mod normal_form;
 pub mod palc;
@@ -70,6 +74,10 @@ pub use error::ContinuationError;
 pub use hopf_curve::{
     continue_bautin_curve, continue_hopf_curve, continue_hopf_curve_with, BautinCurve,
     BautinCurvePoint, BautinPoint, Codim2Point, HopfCurve, HopfCurvePoint,
+};
+pub use hybrid_orbit::{
+    continue_hybrid_orbits, HybridBranch, HybridOrbit, HybridOrbitOptions, HybridOrbitPoint,
+    HybridOrbitProblem, HybridSpecialKind, HybridSpecialPoint, SegmentSpec,
 };
 pub use normal_form::{
     first_lyapunov, hopf_analysis, second_lyapunov, FiniteDifferenceHigher, HigherDerivatives,

@@ -1,0 +1,812 @@
+//! Periodic orbits of hybrid systems (impacting / chatter orbits) as multi-segment boundary-value
+//! problems, their continuation in one parameter, and their stability by saltation matrices.
+//!
+//! # Formulation (Dankowicz & Schilder, *Recipes for Continuation*, ch. 19 "hybrid toolbox")
+//!
+//! A family is fixed by its *signature*: a cyclic list of [`SegmentSpec`]s `(mode_i, event_i)`.
+//! Segment `i` starts at `x_i`, follows the vector field `f_{mode_i}` of
+//! [`HybridVectorField::mode_rhs`] for an unknown duration `T_i` and ends on the event surface
+//! `h_i = 0` of `event_i`; the reset `R_i` of that event maps its end point to the start of the
+//! next segment. The unknowns are `u = (x_0, T_0, …, x_{N−1}, T_{N−1}, α)` and the equations
+//!
+//! ```text
+//! R_i(φ_i(x_i, T_i)) − x_{i+1 mod N} = 0       (n per segment: reset and periodicity)
+//! h_i(φ_i(x_i, T_i))                 = 0       (1 per segment: event condition)
+//! ```
+//!
+//! `N(n + 1)` equations in `N(n + 1) + 1` unknowns: a curve for [`crate::palc`]. No phase
+//! condition is needed: the event conditions fix the phase. A seated (sliding-free, rest) phase is
+//! a segment in its own mode with its own vector field and its exit event (the valve: seated mode
+//! `y1' = y2' = 0`, `y3' = βq`, ending when `y3 = δ`).
+//!
+//! **Discretisation**: each segment is integrated by the classical fourth-order Runge–Kutta
+//! method with a fixed number of steps ([`HybridOrbitOptions::steps`]) together with its
+//! variational equation `Φ' = f_x Φ` (multiple shooting; the flow is smooth in `x_i`, `T_i` and α,
+//! so Newton converges quadratically). The truncation error is `O((T_i/steps)^4)`; it is the
+//! same discrete flow in the residual, the Jacobian and the monodromy.
+//!
+//! # Stability (di Bernardo, Budd, Champneys, Kowalczyk, *Piecewise-smooth Dynamical Systems*,
+//! §2.5 and §6.1)
+//!
+//! At a transversal event with pre-event state `y`, `f⁻ = f_{mode_i}(y)`, post-event state
+//! `R(y)`, `f⁺ = f_{mode_{i+1}}(R(y))`, the saltation matrix is
+//!
+//! ```text
+//! S = R_x + (f⁺ − R_x f⁻) h_x / (h_x f⁻)
+//! ```
+//!
+//! and the monodromy of the orbit at `x_0` is `M = S_{N−1} Φ_{N−1} ⋯ S_0 Φ_0`. `S f⁻ = f⁺`, so
+//! `f(x_0)` is an eigenvector with the trivial multiplier 1; its distance from 1 is reported as a
+//! check ([`HybridOrbitPoint::trivial_multiplier_error`]).
+//!
+//! # Test functions on a branch
+//!
+//! * fold: the parameter component of the unit tangent;
+//! * period doubling: `Π (1 + μ_k)` over the nontrivial multipliers (changes sign when a real
+//!   multiplier crosses −1; complex pairs contribute `|1 + μ|² > 0`);
+//! * grazing (a new impact is born): the smallest interior local minimum of the event function
+//!   `h_i` along each segment (refined by a parabola through three samples); it crosses zero
+//!   where the segment's interior touches the event surface;
+//! * zero impact velocity: `max_i (h_x f⁻)_i` (negative while every segment ends transversally).
+
+use crate::error::ContinuationError;
+use crate::linalg::{eigenvalues, norm_inf};
+use crate::palc::{
+    continue_curve, initial_point, ContinuationLog, ContinuationProblem, ContinuationSettings,
+    CurvePoint,
+};
+use num_complex::Complex64;
+use prv_integrate::EventRecord;
+use prv_model::HybridVectorField;
+
+/// One segment of a signature: flow in `mode` until `event` of that mode fires.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SegmentSpec {
+    /// The mode the segment flows in.
+    pub mode: usize,
+    /// The event (index into [`prv_model::Hybrid::events`] of `mode`) that ends the segment.
+    pub event: usize,
+}
+
+/// A hybrid periodic orbit: the signature, the segments' start states and durations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HybridOrbit {
+    /// The signature (cyclic).
+    pub segments: Vec<SegmentSpec>,
+    /// Start states `x_i` of the segments, flattened (N × n).
+    pub starts: Vec<f64>,
+    /// Durations `T_i`.
+    pub durations: Vec<f64>,
+}
+
+impl HybridOrbit {
+    /// The orbit between consecutive event records of a simulation (e.g. from
+    /// [`prv_integrate::solve_hybrid`]): `events[k..=k+N]` spans one period with N segments.
+    /// Segment `i` starts at `events[i].x_after` in `events[i].mode_after` and ends at
+    /// `events[i+1]` (which must fire in that mode).
+    pub fn from_events(events: &[EventRecord]) -> Result<Self, ContinuationError> {
+        if events.len() < 2 {
+            return Err(ContinuationError::InvalidInput(
+                "a hybrid orbit needs at least two consecutive events".into(),
+            ));
+        }
+        let mut segments = Vec::new();
+        let mut starts = Vec::new();
+        let mut durations = Vec::new();
+        for w in events.windows(2) {
+            if w[1].mode_before != w[0].mode_after {
+                return Err(ContinuationError::InvalidInput(format!(
+                    "event at t = {} fires in mode {} but the previous event left mode {}",
+                    w[1].t, w[1].mode_before, w[0].mode_after
+                )));
+            }
+            segments.push(SegmentSpec {
+                mode: w[0].mode_after,
+                event: w[1].event,
+            });
+            starts.extend_from_slice(&w[0].x_after);
+            durations.push(w[1].t - w[0].t);
+        }
+        Ok(HybridOrbit {
+            segments,
+            starts,
+            durations,
+        })
+    }
+
+    /// The period `Σ T_i`.
+    pub fn period(&self) -> f64 {
+        self.durations.iter().sum()
+    }
+}
+
+/// Options of the hybrid-orbit discretisation and analysis. Every default is on its field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HybridOrbitOptions {
+    /// RK4 steps per segment. Default 2000.
+    pub steps: usize,
+    /// A multiplier counts as unstable if `|μ| > 1 + stability_tol`. Default 1e-6.
+    pub stability_tol: f64,
+    /// Relative step of the central difference for the parameter column of the Jacobian and for
+    /// event gradients. Default 1e-6.
+    pub fd_step: f64,
+}
+
+impl Default for HybridOrbitOptions {
+    fn default() -> Self {
+        HybridOrbitOptions {
+            steps: 2000,
+            stability_tol: 1e-6,
+            fd_step: 1e-6,
+        }
+    }
+}
+
+/// The multi-segment BVP of a hybrid periodic orbit with one free parameter, as a
+/// [`ContinuationProblem`].
+pub struct HybridOrbitProblem<'a, M: ?Sized> {
+    model: &'a M,
+    params: Vec<f64>,
+    index: usize,
+    segments: Vec<SegmentSpec>,
+    opts: HybridOrbitOptions,
+}
+
+/// The end of one integrated segment.
+struct SegmentEnd {
+    /// End state φ_i(x_i, T_i).
+    y: Vec<f64>,
+    /// Φ_i (row-major n × n), if requested.
+    phi: Vec<f64>,
+}
+
+impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
+    /// The problem for the signature of `orbit` with the parameter `name` free (the other
+    /// parameters taken from `params`).
+    pub fn new(
+        model: &'a M,
+        params: &[f64],
+        name: &str,
+        segments: &[SegmentSpec],
+        opts: HybridOrbitOptions,
+    ) -> Result<Self, ContinuationError> {
+        let names = model.parameter_names();
+        if params.len() != names.len() {
+            return Err(ContinuationError::InvalidInput(format!(
+                "{} parameters given, the model has {}",
+                params.len(),
+                names.len()
+            )));
+        }
+        let index = names.iter().position(|n| *n == name).ok_or_else(|| {
+            ContinuationError::InvalidInput(format!("unknown parameter name {name:?}"))
+        })?;
+        if segments.is_empty() {
+            return Err(ContinuationError::InvalidInput("empty signature".into()));
+        }
+        for s in segments {
+            if s.mode >= model.modes().len() || s.event >= model.events(s.mode).len() {
+                return Err(ContinuationError::InvalidInput(format!(
+                    "segment {s:?} is not a (mode, event) of the model"
+                )));
+            }
+        }
+        if opts.steps == 0 || !(opts.fd_step > 0.0) {
+            return Err(ContinuationError::InvalidInput(
+                "steps must be positive and fd_step > 0".into(),
+            ));
+        }
+        Ok(HybridOrbitProblem {
+            model,
+            params: params.to_vec(),
+            index,
+            segments: segments.to_vec(),
+            opts,
+        })
+    }
+
+    fn n(&self) -> usize {
+        self.model.dim()
+    }
+
+    /// The unknowns of `orbit` at parameter value `alpha`.
+    pub fn pack(&self, orbit: &HybridOrbit, alpha: f64) -> Result<Vec<f64>, ContinuationError> {
+        let n = self.n();
+        let nseg = self.segments.len();
+        if orbit.segments != self.segments
+            || orbit.starts.len() != nseg * n
+            || orbit.durations.len() != nseg
+        {
+            return Err(ContinuationError::InvalidInput(
+                "orbit does not match the problem's signature or dimension".into(),
+            ));
+        }
+        let mut u = Vec::with_capacity(nseg * (n + 1) + 1);
+        for i in 0..nseg {
+            u.extend_from_slice(&orbit.starts[i * n..(i + 1) * n]);
+            u.push(orbit.durations[i]);
+        }
+        u.push(alpha);
+        Ok(u)
+    }
+
+    /// The orbit stored in `u`.
+    pub fn unpack(&self, u: &[f64]) -> HybridOrbit {
+        let n = self.n();
+        let nseg = self.segments.len();
+        let mut starts = Vec::with_capacity(nseg * n);
+        let mut durations = Vec::with_capacity(nseg);
+        for i in 0..nseg {
+            let b = i * (n + 1);
+            starts.extend_from_slice(&u[b..b + n]);
+            durations.push(u[b + n]);
+        }
+        HybridOrbit {
+            segments: self.segments.clone(),
+            starts,
+            durations,
+        }
+    }
+
+    /// The full parameter vector at `u`.
+    pub fn params_at(&self, u: &[f64]) -> Vec<f64> {
+        let mut p = self.params.clone();
+        p[self.index] = u[u.len() - 1];
+        p
+    }
+
+    /// Integrates segment `i` from `x` for time `t` (RK4, fixed steps), with the variational
+    /// equation if `variational`; `samples` receives the event function at every step.
+    fn integrate(
+        &self,
+        seg: SegmentSpec,
+        x: &[f64],
+        t: f64,
+        p: &[f64],
+        variational: bool,
+        mut samples: Option<&mut Vec<f64>>,
+    ) -> SegmentEnd {
+        let n = self.n();
+        let w = if variational { n + n * n } else { n };
+        let mut z = vec![0.0; w];
+        z[..n].copy_from_slice(x);
+        if variational {
+            for k in 0..n {
+                z[n + k * n + k] = 1.0;
+            }
+        }
+        let h = t / self.opts.steps as f64;
+        let mut jac = vec![0.0; n * n];
+        let rhs = |z: &[f64], dz: &mut [f64], jac: &mut [f64]| {
+            self.model.mode_rhs(seg.mode, &z[..n], p, &mut dz[..n]);
+            if variational {
+                self.model.mode_jacobian(seg.mode, &z[..n], p, jac);
+                for r in 0..n {
+                    for c in 0..n {
+                        let mut s = 0.0;
+                        for k in 0..n {
+                            s += jac[r * n + k] * z[n + k * n + c];
+                        }
+                        dz[n + r * n + c] = s;
+                    }
+                }
+            }
+        };
+        let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
+            vec![0.0; w],
+            vec![0.0; w],
+            vec![0.0; w],
+            vec![0.0; w],
+            vec![0.0; w],
+        );
+        if let Some(s) = samples.as_deref_mut() {
+            s.clear();
+            s.push(self.model.event_value(seg.mode, seg.event, &z[..n], &[], p));
+        }
+        for _ in 0..self.opts.steps {
+            rhs(&z, &mut k1, &mut jac);
+            for j in 0..w {
+                tmp[j] = z[j] + 0.5 * h * k1[j];
+            }
+            rhs(&tmp, &mut k2, &mut jac);
+            for j in 0..w {
+                tmp[j] = z[j] + 0.5 * h * k2[j];
+            }
+            rhs(&tmp, &mut k3, &mut jac);
+            for j in 0..w {
+                tmp[j] = z[j] + h * k3[j];
+            }
+            rhs(&tmp, &mut k4, &mut jac);
+            for j in 0..w {
+                z[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+            }
+            if let Some(s) = samples.as_deref_mut() {
+                s.push(self.model.event_value(seg.mode, seg.event, &z[..n], &[], p));
+            }
+        }
+        SegmentEnd {
+            y: z[..n].to_vec(),
+            phi: if variational { z[n..].to_vec() } else { Vec::new() },
+        }
+    }
+
+    /// The gradient `h_x` of the event function (central differences).
+    fn event_gradient(&self, seg: SegmentSpec, y: &[f64], p: &[f64]) -> Vec<f64> {
+        let n = self.n();
+        let mut g = vec![0.0; n];
+        let mut z = y.to_vec();
+        for k in 0..n {
+            let d = self.opts.fd_step * (1.0 + y[k].abs());
+            z[k] = y[k] + d;
+            let a = self.model.event_value(seg.mode, seg.event, &z, &[], p);
+            z[k] = y[k] - d;
+            let b = self.model.event_value(seg.mode, seg.event, &z, &[], p);
+            z[k] = y[k];
+            g[k] = (a - b) / (2.0 * d);
+        }
+        g
+    }
+
+    fn check(&self, u: &[f64]) -> Result<(), ContinuationError> {
+        if u.len() != self.equations() + 1 {
+            return Err(ContinuationError::InvalidInput(format!(
+                "unknowns have length {}, expected {}",
+                u.len(),
+                self.equations() + 1
+            )));
+        }
+        if u.iter().any(|v| !v.is_finite()) {
+            return Err(ContinuationError::NonFinite {
+                quantity: "hybrid orbit unknowns",
+                at: u.iter().take(8).copied().collect(),
+            });
+        }
+        Ok(())
+    }
+
+    fn residual_at(&self, u: &[f64], p: &[f64], out: &mut [f64]) {
+        let n = self.n();
+        let nseg = self.segments.len();
+        for (i, seg) in self.segments.iter().enumerate() {
+            let b = i * (n + 1);
+            let end = self.integrate(*seg, &u[b..b + n], u[b + n], p, false, None);
+            let mut r = end.y.clone();
+            self.model.reset(seg.mode, seg.event, &mut r, &[], p);
+            let nb = ((i + 1) % nseg) * (n + 1);
+            for k in 0..n {
+                out[b + k] = r[k] - u[nb + k];
+            }
+            out[b + n] = self
+                .model
+                .event_value(seg.mode, seg.event, &end.y, &[], p);
+        }
+    }
+
+    /// The monodromy matrix `M = S_{N−1}Φ_{N−1}⋯S_0Φ_0` at `x_0` (row-major n × n).
+    pub fn monodromy(&self, u: &[f64]) -> Result<Vec<f64>, ContinuationError> {
+        self.check(u)?;
+        let n = self.n();
+        let p = self.params_at(u);
+        let mut m = vec![0.0; n * n];
+        for k in 0..n {
+            m[k * n + k] = 1.0;
+        }
+        for (i, seg) in self.segments.iter().enumerate() {
+            let b = i * (n + 1);
+            let end = self.integrate(*seg, &u[b..b + n], u[b + n], &p, true, None);
+            let s = self.saltation(*seg, &end.y, &p)?;
+            let sp = matmul(&s, &end.phi, n);
+            m = matmul(&sp, &m, n);
+        }
+        if m.iter().any(|v| !v.is_finite()) {
+            return Err(ContinuationError::NonFinite {
+                quantity: "monodromy",
+                at: u.iter().take(8).copied().collect(),
+            });
+        }
+        Ok(m)
+    }
+
+    /// The saltation matrix `S = R_x + (f⁺ − R_x f⁻) h_x / (h_x f⁻)` at the pre-event state `y`.
+    pub fn saltation(
+        &self,
+        seg: SegmentSpec,
+        y: &[f64],
+        p: &[f64],
+    ) -> Result<Vec<f64>, ContinuationError> {
+        let n = self.n();
+        let mut rx = vec![0.0; n * n];
+        self.model
+            .reset_jacobian(seg.mode, seg.event, y, &[], p, &mut rx);
+        let mut fm = vec![0.0; n];
+        self.model.mode_rhs(seg.mode, y, p, &mut fm);
+        let mut yp = y.to_vec();
+        let next = self.model.reset(seg.mode, seg.event, &mut yp, &[], p);
+        let mut fp = vec![0.0; n];
+        self.model.mode_rhs(next, &yp, p, &mut fp);
+        let hx = self.event_gradient(seg, y, p);
+        let hf: f64 = hx.iter().zip(&fm).map(|(a, b)| a * b).sum();
+        let scale = norm_inf(&hx) * norm_inf(&fm);
+        if !(hf.abs() > 1e-12 * scale.max(1e-300)) {
+            return Err(ContinuationError::SingularMatrix {
+                what: "saltation (grazing event: h_x f⁻ = 0)",
+                size: n,
+                pivot_ratio: hf.abs() / scale.max(1e-300),
+            });
+        }
+        let mut s = rx.clone();
+        for r in 0..n {
+            let rf: f64 = (0..n).map(|k| rx[r * n + k] * fm[k]).sum();
+            let c = (fp[r] - rf) / hf;
+            for k in 0..n {
+                s[r * n + k] += c * hx[k];
+            }
+        }
+        Ok(s)
+    }
+
+    /// Floquet multipliers at `u`: all n eigenvalues of the monodromy (sorted by decreasing
+    /// modulus), the index of the trivial one (closest to 1) and its distance from 1.
+    pub fn multipliers(&self, u: &[f64]) -> Result<(Vec<Complex64>, usize, f64), ContinuationError> {
+        let n = self.n();
+        let m = self.monodromy(u)?;
+        let mut mu = eigenvalues(&m, n)?;
+        mu.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+        let (k, err) = mu
+            .iter()
+            .enumerate()
+            .map(|(k, z)| (k, (z - Complex64::new(1.0, 0.0)).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap_or((0, f64::INFINITY));
+        Ok((mu, k, err))
+    }
+
+    /// Per segment: the interior minimum of the event function (grazing test; `+∞` when the
+    /// event function has no interior local minimum) and the approach rate `h_x f⁻` at the end.
+    pub fn event_geometry(&self, u: &[f64]) -> Result<(Vec<f64>, Vec<f64>), ContinuationError> {
+        let (mins, rates, _) = self.event_extrema(u)?;
+        Ok((mins, rates))
+    }
+
+    /// Per segment: the interior minimum of the event function, the approach rate `h_x f⁻` at
+    /// the end, and the maximum of the event function (parabola-refined; for an impact on
+    /// `y1 = 0`, the largest lift of the segment).
+    #[allow(clippy::type_complexity)]
+    pub fn event_extrema(
+        &self,
+        u: &[f64],
+    ) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>), ContinuationError> {
+        self.check(u)?;
+        let n = self.n();
+        let p = self.params_at(u);
+        let mut mins = Vec::new();
+        let mut rates = Vec::new();
+        let mut maxs = Vec::new();
+        let mut s = Vec::new();
+        for (i, seg) in self.segments.iter().enumerate() {
+            let b = i * (n + 1);
+            let end = self.integrate(*seg, &u[b..b + n], u[b + n], &p, false, Some(&mut s));
+            mins.push(interior_minimum(&s));
+            let neg: Vec<f64> = s.iter().map(|v| -v).collect();
+            let smax = s.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            maxs.push((-interior_minimum(&neg)).max(smax));
+            let hx = self.event_gradient(*seg, &end.y, &p);
+            let mut fm = vec![0.0; n];
+            self.model.mode_rhs(seg.mode, &end.y, &p, &mut fm);
+            rates.push(hx.iter().zip(&fm).map(|(a, b)| a * b).sum());
+        }
+        Ok((mins, rates, maxs))
+    }
+
+    fn nontrivial(&self, u: &[f64]) -> Result<Vec<Complex64>, ContinuationError> {
+        let (mu, k, _) = self.multipliers(u)?;
+        Ok(mu
+            .into_iter()
+            .enumerate()
+            .filter(|(j, _)| *j != k)
+            .map(|(_, z)| z)
+            .collect())
+    }
+}
+
+/// The smallest interior local minimum of equally spaced samples, refined by a parabola.
+fn interior_minimum(s: &[f64]) -> f64 {
+    let mut best = f64::INFINITY;
+    for k in 1..s.len().saturating_sub(1) {
+        let (a, b, c) = (s[k - 1], s[k], s[k + 1]);
+        if b <= a && b < c {
+            let den = a - 2.0 * b + c;
+            let v = if den > 0.0 {
+                b - (a - c) * (a - c) / (8.0 * den)
+            } else {
+                b
+            };
+            best = best.min(v);
+        }
+    }
+    best
+}
+
+fn matmul(a: &[f64], b: &[f64], n: usize) -> Vec<f64> {
+    let mut c = vec![0.0; n * n];
+    for r in 0..n {
+        for k in 0..n {
+            let x = a[r * n + k];
+            for j in 0..n {
+                c[r * n + j] += x * b[k * n + j];
+            }
+        }
+    }
+    c
+}
+
+impl<M: HybridVectorField + ?Sized> ContinuationProblem for HybridOrbitProblem<'_, M> {
+    fn equations(&self) -> usize {
+        self.segments.len() * (self.n() + 1)
+    }
+
+    fn residual(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+        self.check(u)?;
+        let p = self.params_at(u);
+        self.residual_at(u, &p, out);
+        if out.iter().any(|v| !v.is_finite()) {
+            return Err(ContinuationError::NonFinite {
+                quantity: "hybrid orbit residual",
+                at: u.iter().take(8).copied().collect(),
+            });
+        }
+        Ok(())
+    }
+
+    fn jacobian(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+        self.check(u)?;
+        let n = self.n();
+        let nseg = self.segments.len();
+        let m = self.equations();
+        let w = m + 1;
+        let p = self.params_at(u);
+        out[..m * w].iter_mut().for_each(|v| *v = 0.0);
+        let mut rx = vec![0.0; n * n];
+        let mut f = vec![0.0; n];
+        for (i, seg) in self.segments.iter().enumerate() {
+            let b = i * (n + 1);
+            let end = self.integrate(*seg, &u[b..b + n], u[b + n], &p, true, None);
+            self.model
+                .reset_jacobian(seg.mode, seg.event, &end.y, &[], &p, &mut rx);
+            self.model.mode_rhs(seg.mode, &end.y, &p, &mut f);
+            let hx = self.event_gradient(*seg, &end.y, &p);
+            let rphi = matmul(&rx, &end.phi, n);
+            let nb = ((i + 1) % nseg) * (n + 1);
+            for r in 0..n {
+                let row = (b + r) * w;
+                for c in 0..n {
+                    out[row + b + c] = rphi[r * n + c];
+                }
+                out[row + b + n] = (0..n).map(|k| rx[r * n + k] * f[k]).sum();
+                out[row + nb + r] -= 1.0;
+            }
+            let row = (b + n) * w;
+            for c in 0..n {
+                out[row + b + c] = (0..n).map(|k| hx[k] * end.phi[k * n + c]).sum();
+            }
+            out[row + b + n] = hx.iter().zip(&f).map(|(a, b)| a * b).sum();
+        }
+        // parameter column by central differences of the residual
+        let a = u[m];
+        let d = self.opts.fd_step * (1.0 + a.abs());
+        let (mut gp, mut gm) = (vec![0.0; m], vec![0.0; m]);
+        let mut pp = p.clone();
+        pp[self.index] = a + d;
+        self.residual_at(u, &pp, &mut gp);
+        pp[self.index] = a - d;
+        self.residual_at(u, &pp, &mut gm);
+        for r in 0..m {
+            out[r * w + m] = (gp[r] - gm[r]) / (2.0 * d);
+        }
+        if out[..m * w].iter().any(|v| !v.is_finite()) {
+            return Err(ContinuationError::NonFinite {
+                quantity: "hybrid orbit Jacobian",
+                at: u.iter().take(8).copied().collect(),
+            });
+        }
+        Ok(())
+    }
+
+    fn parameter_components(&self) -> Vec<usize> {
+        vec![self.equations()]
+    }
+
+    fn test_names(&self) -> Vec<&'static str> {
+        vec!["fold", "period doubling", "grazing", "zero impact velocity"]
+    }
+
+    fn test_functions(
+        &self,
+        u: &[f64],
+        t: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ContinuationError> {
+        out[0] = t[self.equations()];
+        let mu = self.nontrivial(u)?;
+        let mut pd = Complex64::new(1.0, 0.0);
+        for z in &mu {
+            pd *= z + 1.0;
+        }
+        out[1] = pd.re;
+        let (mins, rates) = self.event_geometry(u)?;
+        let gmin = mins.iter().copied().fold(f64::INFINITY, f64::min);
+        // a finite stand-in where no segment has an interior minimum (no sign change possible)
+        out[2] = if gmin.is_finite() { gmin } else { 1.0 };
+        out[3] = rates.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Ok(())
+    }
+}
+
+/// A point of a hybrid-orbit branch with its diagnostics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HybridOrbitPoint {
+    /// The free parameter.
+    pub parameter: f64,
+    /// The orbit.
+    pub orbit: HybridOrbit,
+    /// The period `Σ T_i`.
+    pub period: f64,
+    /// Number of events (impacts) per period: the length of the signature.
+    pub events_per_period: usize,
+    /// Per segment, the approach rate `h_x f⁻` at its end event (for an impact on `y1 = 0`, the
+    /// impact velocity).
+    pub event_rates: Vec<f64>,
+    /// Per segment, the interior minimum of its event function (`+∞`: none).
+    pub interior_minima: Vec<f64>,
+    /// Per segment, the maximum of its event function along the segment.
+    pub event_maxima: Vec<f64>,
+    /// All Floquet multipliers, by decreasing modulus (including the trivial one).
+    pub multipliers: Vec<Complex64>,
+    /// |μ_trivial − 1|.
+    pub trivial_multiplier_error: f64,
+    /// Nontrivial multipliers outside the unit circle (by `stability_tol`).
+    pub unstable: usize,
+    /// ‖G‖∞ at the point (includes the event-condition residuals).
+    pub residual: f64,
+    /// max_i |h_i(φ_i)|: the event-condition residual.
+    pub event_residual: f64,
+    /// Newton iterations of the corrector.
+    pub newton_iterations: usize,
+}
+
+impl HybridOrbitPoint {
+    /// Whether the orbit is asymptotically stable.
+    pub fn stable(&self) -> bool {
+        self.unstable == 0
+    }
+}
+
+/// Kinds of special points on a hybrid-orbit branch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum HybridSpecialKind {
+    /// Fold (saddle-node) of impacting orbits.
+    Fold,
+    /// Period doubling (a multiplier through −1).
+    PeriodDoubling,
+    /// A segment's interior touches the event surface (a new impact is born).
+    Grazing,
+    /// An impact velocity goes to zero (an impact disappears / chatter accumulation begins).
+    ZeroImpactVelocity,
+}
+
+/// A located special point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HybridSpecialPoint {
+    /// What it is.
+    pub kind: HybridSpecialKind,
+    /// The point.
+    pub point: HybridOrbitPoint,
+    /// Index in [`HybridBranch::points`] of the point before it.
+    pub after: usize,
+}
+
+/// A branch of hybrid periodic orbits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HybridBranch {
+    /// The parameter name.
+    pub parameter: String,
+    /// The accepted points.
+    pub points: Vec<HybridOrbitPoint>,
+    /// Located special points, in order of arclength.
+    pub special: Vec<HybridSpecialPoint>,
+    /// The PALC log.
+    pub log: ContinuationLog,
+}
+
+impl<M: HybridVectorField + ?Sized> HybridOrbitProblem<'_, M> {
+    /// The diagnostics of a curve point.
+    pub fn point(&self, c: &CurvePoint) -> Result<HybridOrbitPoint, ContinuationError> {
+        let u = &c.u;
+        let orbit = self.unpack(u);
+        let (multipliers, k, trivial_multiplier_error) = self.multipliers(u)?;
+        let unstable = multipliers
+            .iter()
+            .enumerate()
+            .filter(|(j, z)| *j != k && z.norm() > 1.0 + self.opts.stability_tol)
+            .count();
+        let (interior_minima, event_rates, event_maxima) = self.event_extrema(u)?;
+        let mut g = vec![0.0; self.equations()];
+        self.residual(u, &mut g)?;
+        let n = self.n();
+        let event_residual = (0..self.segments.len())
+            .map(|i| g[i * (n + 1) + n].abs())
+            .fold(0.0, f64::max);
+        Ok(HybridOrbitPoint {
+            parameter: u[u.len() - 1],
+            period: orbit.period(),
+            events_per_period: orbit.segments.len(),
+            orbit,
+            event_rates,
+            interior_minima,
+            event_maxima,
+            multipliers,
+            trivial_multiplier_error,
+            unstable,
+            residual: norm_inf(&g),
+            event_residual,
+            newton_iterations: c.newton_iterations,
+        })
+    }
+
+    /// Corrects `orbit` at the fixed parameter value `alpha` (Newton on the BVP).
+    pub fn correct(
+        &self,
+        orbit: &HybridOrbit,
+        alpha: f64,
+        settings: &ContinuationSettings,
+    ) -> Result<(CurvePoint, HybridOrbitPoint), ContinuationError> {
+        let u = self.pack(orbit, alpha)?;
+        let c = initial_point(self, &u, settings)?;
+        let pt = self.point(&c)?;
+        Ok((c, pt))
+    }
+}
+
+/// Continues the hybrid periodic orbit `orbit` (of the model at `params`) in the parameter `name`:
+/// corrects it at `params[name]`, then runs PALC ([`continue_curve`]) with fold, period-doubling,
+/// grazing and zero-impact-velocity detection. The sign of `settings.ds` picks the direction.
+pub fn continue_hybrid_orbits<M: HybridVectorField + ?Sized>(
+    model: &M,
+    params: &[f64],
+    orbit: &HybridOrbit,
+    name: &str,
+    settings: &ContinuationSettings,
+    opts: &HybridOrbitOptions,
+) -> Result<HybridBranch, ContinuationError> {
+    let problem = HybridOrbitProblem::new(model, params, name, &orbit.segments, opts.clone())?;
+    let alpha = params[problem.index];
+    let u = problem.pack(orbit, alpha)?;
+    let start = initial_point(&problem, &u, settings)?;
+    let curve = continue_curve(&problem, start, settings)?;
+    let points = curve
+        .points
+        .iter()
+        .map(|c| problem.point(c))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut special = Vec::new();
+    for z in &curve.zeros {
+        let kind = match z.test {
+            0 => HybridSpecialKind::Fold,
+            1 => HybridSpecialKind::PeriodDoubling,
+            2 => HybridSpecialKind::Grazing,
+            _ => HybridSpecialKind::ZeroImpactVelocity,
+        };
+        special.push(HybridSpecialPoint {
+            kind,
+            point: problem.point(&z.point)?,
+            after: z.after,
+        });
+    }
+    Ok(HybridBranch {
+        parameter: name.to_string(),
+        points,
+        special,
+        log: curve.log,
+    })
+}

@@ -1,0 +1,295 @@
+//! Impacting periodic orbits: the multi-segment BVP, saltation monodromy and continuation,
+//! checked against closed forms (bouncing ball on a vibrating table) and against the event-aware
+//! integrator (`solve_hybrid`): long simulation and a finite-difference Poincaré map.
+
+use prv_continuation::{
+    continue_hybrid_orbits, ContinuationSettings, HybridOrbit, HybridOrbitOptions,
+    HybridOrbitProblem, HybridSpecialKind, SegmentSpec,
+};
+use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
+use prv_model::{Crossing, EventSpec, Hybrid, HybridVectorField, Parameterised, VesselValve};
+
+// ---------------------------------------------------------------------------------------------
+// Bouncing ball on a table s(t) = A sin θ, θ' = ω; state (x, v, θ); impact when x − A sin θ
+// falls through 0; v⁺ = (1 + e) A ω cos θ − e v⁻.
+
+struct Ball;
+const BALL_EVENTS: [EventSpec; 1] = [EventSpec {
+    name: "impact",
+    direction: Crossing::Falling,
+}];
+// p = [g, e, A, omega]
+impl Parameterised for Ball {
+    fn parameter_names(&self) -> &[&'static str] {
+        &["g", "e", "A", "omega"]
+    }
+}
+impl Hybrid for Ball {
+    fn modes(&self) -> &[&'static str] {
+        &["flight"]
+    }
+    fn initial_mode(&self, _: &[f64], _: &[f64], _: &[f64]) -> usize {
+        0
+    }
+    fn events(&self, _: usize) -> &[EventSpec] {
+        &BALL_EVENTS
+    }
+    fn event_value(&self, _: usize, _: usize, x: &[f64], _: &[f64], p: &[f64]) -> f64 {
+        x[0] - p[2] * x[2].sin()
+    }
+    fn reset(&self, _: usize, _: usize, x: &mut [f64], _: &[f64], p: &[f64]) -> usize {
+        x[1] = (1.0 + p[1]) * p[2] * p[3] * x[2].cos() - p[1] * x[1];
+        0
+    }
+}
+impl HybridVectorField for Ball {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn mode_rhs(&self, _: usize, x: &[f64], p: &[f64], dx: &mut [f64]) {
+        dx[0] = x[1];
+        dx[1] = -p[0];
+        dx[2] = p[3];
+    }
+}
+
+/// The exact next-impact map of the ball in (θ, v⁺) from (θ, v⁺): the flight is a parabola and
+/// the impact time solves A sin θ + v τ − g τ²/2 = A sin(θ + ωτ) (Newton from `tau0`).
+fn ball_map(p: &[f64], th: f64, v: f64, tau0: f64) -> (f64, f64) {
+    let (g, e, a, w) = (p[0], p[1], p[2], p[3]);
+    let mut tau = tau0;
+    for _ in 0..60 {
+        let f = a * th.sin() + v * tau - 0.5 * g * tau * tau - a * (th + w * tau).sin();
+        let df = v - g * tau - a * w * (th + w * tau).cos();
+        let d = f / df;
+        tau -= d;
+        if d.abs() < 1e-15 {
+            break;
+        }
+    }
+    let th1 = th + w * tau;
+    let vm = v - g * tau;
+    (th1, (1.0 + e) * a * w * th1.cos() - e * vm)
+}
+
+#[test]
+fn bouncing_ball_period_one_orbit_and_multipliers_match_the_closed_form() {
+    let p = [9.81, 0.5, 0.1, 2.0 * std::f64::consts::PI * 5.0];
+    let t = 2.0 * std::f64::consts::PI / p[3];
+    // closed form: v⁺ = gT/2, cos θ0 = gT(1 − e) / (2(1 + e) A ω); the orbit with sin θ0 < 0
+    // (the stable one for these values)
+    let c = p[0] * t * (1.0 - p[1]) / (2.0 * (1.0 + p[1]) * p[2] * p[3]);
+    let th0 = -c.acos();
+    let v0 = p[0] * t / 2.0;
+    let guess = HybridOrbit {
+        segments: vec![SegmentSpec { mode: 0, event: 0 }],
+        starts: vec![p[2] * th0.sin() + 1e-3, v0 * 1.01, th0 + 0.01],
+        durations: vec![t * 0.99],
+    };
+    let opts = HybridOrbitOptions {
+        steps: 200,
+        ..Default::default()
+    };
+    let problem = HybridOrbitProblem::new(
+        &Ball,
+        &p,
+        "A",
+        &[SegmentSpec { mode: 0, event: 0 }],
+        opts,
+    )
+    .unwrap();
+    let settings = ContinuationSettings::default();
+    let (_, pt) = problem.correct(&guess, p[2], &settings).unwrap();
+    let x0 = &pt.orbit.starts;
+    assert!((pt.period - t).abs() < 1e-12, "{}", pt.period);
+    assert!((x0[1] - v0).abs() < 1e-10, "{} {v0}", x0[1]);
+    assert!((x0[2] - th0).abs() < 1e-10, "{} {th0}", x0[2]);
+    assert!((x0[0] - p[2] * th0.sin()).abs() < 1e-12);
+    assert!(pt.residual < 1e-11 && pt.event_residual < 1e-11);
+    assert!(pt.trivial_multiplier_error < 1e-9, "{}", pt.trivial_multiplier_error);
+    // independent: Jacobian of the exact impact map by central differences
+    let d = 1e-6;
+    let mut jfd = [0.0; 4];
+    for k in 0..2 {
+        let (mut a, mut b) = ([th0, v0], [th0, v0]);
+        a[k] += d;
+        b[k] -= d;
+        let (pa, pb) = (ball_map(&p, a[0], a[1], t), ball_map(&p, b[0], b[1], t));
+        jfd[k] = (pa.0 - pb.0) / (2.0 * d);
+        jfd[2 + k] = (pa.1 - pb.1) / (2.0 * d);
+    }
+    let tr = jfd[0] + jfd[3];
+    let det = jfd[0] * jfd[3] - jfd[1] * jfd[2];
+    let (mu, k, _) = problem.multipliers(&problem.pack(&pt.orbit, p[2]).unwrap()).unwrap();
+    let nt: Vec<_> = mu.iter().enumerate().filter(|(j, _)| *j != k).map(|(_, z)| *z).collect();
+    let (s, pr) = (nt[0] + nt[1], nt[0] * nt[1]);
+    assert!((s.re - tr).abs() < 1e-7 && s.im.abs() < 1e-7, "{s} vs {tr}");
+    assert!((pr.re - det).abs() < 1e-7 && pr.im.abs() < 1e-7, "{pr} vs {det}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// The valve.
+
+fn tight() -> SolverOptions {
+    SolverOptions::with(Method::Dop853, 1e-12, 1e-13)
+}
+
+/// The settled emergency-opening chatter at (ζ, β, q) and its last two impacts.
+fn settled_orbit(p: &[f64; 4], t_end: f64) -> (HybridOrbit, prv_integrate::Trajectory) {
+    let v = VesselValve::default();
+    let tr = solve_hybrid(
+        &v,
+        p,
+        &VesselValve::emergency_opening(p[1]),
+        None,
+        (0.0, t_end),
+        &tight(),
+        &EventOptions::default(),
+        &mut NoObserver,
+    )
+    .unwrap();
+    let imp: Vec<_> = tr
+        .events
+        .iter()
+        .filter(|e| e.name == "impact" && e.kind == EventKind::Crossing)
+        .cloned()
+        .collect();
+    assert!(imp.len() > 3);
+    let orbit = HybridOrbit::from_events(&imp[imp.len() - 2..]).unwrap();
+    (orbit, tr)
+}
+
+/// The post-impact-to-post-impact map (y2⁺, y3) ↦ (y2⁺, y3) by `solve_hybrid`.
+fn poincare(p: &[f64; 4], y2: f64, y3: f64, t_max: f64) -> [f64; 2] {
+    let tr = solve_hybrid(
+        &VesselValve::default(),
+        p,
+        &[0.0, y2, y3],
+        Some(0),
+        (0.0, t_max),
+        &tight(),
+        &EventOptions::default(),
+        &mut NoObserver,
+    )
+    .unwrap();
+    let e = tr.events.iter().find(|e| e.name == "impact").unwrap();
+    [e.x_after[1], e.x_after[2]]
+}
+
+#[test]
+fn valve_period_one_chatter_matches_simulation_and_fd_poincare_multipliers() {
+    let p = VesselValve::parameters(0.39, 3.0, 3.0, 5.0).unwrap();
+    let (guess, tr) = settled_orbit(&p, 150.0);
+    let v = VesselValve::default();
+    let seg = guess.segments.clone();
+    let problem =
+        HybridOrbitProblem::new(&v, &p, "q", &seg, HybridOrbitOptions::default()).unwrap();
+    let (_, pt) = problem
+        .correct(&guess, 5.0, &ContinuationSettings::default())
+        .unwrap();
+    assert_eq!(pt.events_per_period, 1);
+    assert!(pt.residual < 1e-10 && pt.event_residual < 1e-10);
+    assert!(pt.trivial_multiplier_error < 1e-8, "{}", pt.trivial_multiplier_error);
+    // the simulated last period (settled: the simulation converged onto the stable orbit)
+    let imp: Vec<_> = tr.events.iter().filter(|e| e.name == "impact").collect();
+    let n = imp.len();
+    let t_sim = imp[n - 1].t - imp[n - 2].t;
+    assert!((pt.period - t_sim).abs() < 1e-6, "{} vs {t_sim}", pt.period);
+    assert!(
+        (pt.event_rates[0] - imp[n - 1].x_before[1]).abs() < 1e-6,
+        "impact velocity {} vs {}",
+        pt.event_rates[0],
+        imp[n - 1].x_before[1]
+    );
+    // y1max of the simulation by dense output, refined by golden section
+    let (mut a, mut b) = (imp[n - 2].t, imp[n - 1].t);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let y1 = |t: f64| tr.at(t).unwrap()[0];
+    for _ in 0..200 {
+        let (c, d) = (b - g * (b - a), a + g * (b - a));
+        if y1(c) > y1(d) {
+            b = d
+        } else {
+            a = c
+        }
+    }
+    let y1max_sim = y1(0.5 * (a + b));
+    assert!(
+        (pt.event_maxima[0] - y1max_sim).abs() < 1e-6,
+        "{} vs {y1max_sim}",
+        pt.event_maxima[0]
+    );
+    assert!((y1max_sim - 5.6576).abs() < 1e-4, "{y1max_sim}");
+    // stability against the FD Jacobian of the Poincaré map from solve_hybrid
+    let x0 = &pt.orbit.starts;
+    let d = 1e-5;
+    let mut j = [0.0; 4];
+    for k in 0..2 {
+        let (mut a, mut b) = ([x0[1], x0[2]], [x0[1], x0[2]]);
+        a[k] += d;
+        b[k] -= d;
+        let (pa, pb) = (
+            poincare(&p, a[0], a[1], 2.0 * pt.period),
+            poincare(&p, b[0], b[1], 2.0 * pt.period),
+        );
+        j[k] = (pa[0] - pb[0]) / (2.0 * d);
+        j[2 + k] = (pa[1] - pb[1]) / (2.0 * d);
+    }
+    let (tr2, det) = (j[0] + j[3], j[0] * j[3] - j[1] * j[2]);
+    let u = problem.pack(&pt.orbit, 5.0).unwrap();
+    let (mu, k, _) = problem.multipliers(&u).unwrap();
+    let nt: Vec<_> = mu.iter().enumerate().filter(|(i, _)| *i != k).map(|(_, z)| *z).collect();
+    let (s, pr) = (nt[0] + nt[1], nt[0] * nt[1]);
+    assert!((s.re - tr2).abs() < 1e-6 && s.im.abs() < 1e-6, "trace {s} vs {tr2}");
+    assert!((pr.re - det).abs() < 1e-6 && pr.im.abs() < 1e-6, "det {pr} vs {det}");
+    assert!(pt.stable());
+}
+
+#[test]
+fn valve_chatter_branch_in_q_keeps_one_impact_and_small_residuals() {
+    let p = VesselValve::parameters(0.39, 3.0, 3.0, 5.0).unwrap();
+    let (guess, _) = settled_orbit(&p, 150.0);
+    let settings = ContinuationSettings {
+        ds: 0.05,
+        ds_max: 0.2,
+        max_steps: 15,
+        newton_tol: 1e-10,
+        bounds: vec![(4.0, 6.0)],
+        ..Default::default()
+    };
+    let br = continue_hybrid_orbits(
+        &VesselValve::default(),
+        &p,
+        &guess,
+        "q",
+        &settings,
+        &HybridOrbitOptions::default(),
+    )
+    .unwrap();
+    assert!(br.points.len() > 3);
+    for pt in &br.points {
+        assert_eq!(pt.events_per_period, 1);
+        assert!(pt.residual < 1e-9 && pt.event_residual < 1e-9);
+        assert!(pt.trivial_multiplier_error < 1e-7);
+        assert!(pt.event_rates[0] < 0.0);
+    }
+    // independent check at the last point: simulate from its start and compare the period
+    let last = br.points.last().unwrap();
+    let mut pq = p;
+    pq[3] = last.parameter;
+    let x0 = &last.orbit.starts;
+    let tr = solve_hybrid(
+        &VesselValve::default(),
+        &pq,
+        x0,
+        Some(0),
+        (0.0, 1.5 * last.period),
+        &tight(),
+        &EventOptions::default(),
+        &mut NoObserver,
+    )
+    .unwrap();
+    let e = tr.events.iter().find(|e| e.name == "impact").unwrap();
+    assert!((e.t - last.period).abs() < 1e-6, "{} vs {}", e.t, last.period);
+    let _ = HybridSpecialKind::Fold;
+}
