@@ -326,7 +326,11 @@ impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
         }
         SegmentEnd {
             y: z[..n].to_vec(),
-            phi: if variational { z[n..].to_vec() } else { Vec::new() },
+            phi: if variational {
+                z[n..].to_vec()
+            } else {
+                Vec::new()
+            },
         }
     }
 
@@ -376,9 +380,7 @@ impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
             for k in 0..n {
                 out[b + k] = r[k] - u[nb + k];
             }
-            out[b + n] = self
-                .model
-                .event_value(seg.mode, seg.event, &end.y, &[], p);
+            out[b + n] = self.model.event_value(seg.mode, seg.event, &end.y, &[], p);
         }
     }
 
@@ -447,7 +449,10 @@ impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
 
     /// Floquet multipliers at `u`: all n eigenvalues of the monodromy (sorted by decreasing
     /// modulus), the index of the trivial one (closest to 1) and its distance from 1.
-    pub fn multipliers(&self, u: &[f64]) -> Result<(Vec<Complex64>, usize, f64), ContinuationError> {
+    pub fn multipliers(
+        &self,
+        u: &[f64],
+    ) -> Result<(Vec<Complex64>, usize, f64), ContinuationError> {
         let n = self.n();
         let m = self.monodromy(u)?;
         let mut mu = eigenvalues(&m, n)?;

@@ -11,7 +11,8 @@ use prv_model::{Crossing, EventSpec, Hybrid, HybridVectorField, Parameterised, V
 
 // ---------------------------------------------------------------------------------------------
 // Bouncing ball on a table s(t) = A sin θ, θ' = ω; state (x, v, θ); impact when x − A sin θ
-// falls through 0; v⁺ = (1 + e) A ω cos θ − e v⁻.
+// falls through 0; v⁺ = (1 + e) A ω cos θ − e v⁻, θ⁺ = θ − 2π (a period-1 orbit spans one
+// forcing period).
 
 struct Ball;
 const BALL_EVENTS: [EventSpec; 1] = [EventSpec {
@@ -39,6 +40,8 @@ impl Hybrid for Ball {
     }
     fn reset(&self, _: usize, _: usize, x: &mut [f64], _: &[f64], p: &[f64]) -> usize {
         x[1] = (1.0 + p[1]) * p[2] * p[3] * x[2].cos() - p[1] * x[1];
+        // the phase lives on a circle: one forcing period per impact is wrapped back
+        x[2] -= 2.0 * std::f64::consts::PI;
         0
     }
 }
@@ -90,14 +93,9 @@ fn bouncing_ball_period_one_orbit_and_multipliers_match_the_closed_form() {
         steps: 200,
         ..Default::default()
     };
-    let problem = HybridOrbitProblem::new(
-        &Ball,
-        &p,
-        "A",
-        &[SegmentSpec { mode: 0, event: 0 }],
-        opts,
-    )
-    .unwrap();
+    let problem =
+        HybridOrbitProblem::new(&Ball, &p, "A", &[SegmentSpec { mode: 0, event: 0 }], opts)
+            .unwrap();
     let settings = ContinuationSettings::default();
     let (_, pt) = problem.correct(&guess, p[2], &settings).unwrap();
     let x0 = &pt.orbit.starts;
@@ -106,7 +104,11 @@ fn bouncing_ball_period_one_orbit_and_multipliers_match_the_closed_form() {
     assert!((x0[2] - th0).abs() < 1e-10, "{} {th0}", x0[2]);
     assert!((x0[0] - p[2] * th0.sin()).abs() < 1e-12);
     assert!(pt.residual < 1e-11 && pt.event_residual < 1e-11);
-    assert!(pt.trivial_multiplier_error < 1e-9, "{}", pt.trivial_multiplier_error);
+    assert!(
+        pt.trivial_multiplier_error < 1e-9,
+        "{}",
+        pt.trivial_multiplier_error
+    );
     // independent: Jacobian of the exact impact map by central differences
     let d = 1e-6;
     let mut jfd = [0.0; 4];
@@ -120,11 +122,21 @@ fn bouncing_ball_period_one_orbit_and_multipliers_match_the_closed_form() {
     }
     let tr = jfd[0] + jfd[3];
     let det = jfd[0] * jfd[3] - jfd[1] * jfd[2];
-    let (mu, k, _) = problem.multipliers(&problem.pack(&pt.orbit, p[2]).unwrap()).unwrap();
-    let nt: Vec<_> = mu.iter().enumerate().filter(|(j, _)| *j != k).map(|(_, z)| *z).collect();
+    let (mu, k, _) = problem
+        .multipliers(&problem.pack(&pt.orbit, p[2]).unwrap())
+        .unwrap();
+    let nt: Vec<_> = mu
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| *j != k)
+        .map(|(_, z)| *z)
+        .collect();
     let (s, pr) = (nt[0] + nt[1], nt[0] * nt[1]);
     assert!((s.re - tr).abs() < 1e-7 && s.im.abs() < 1e-7, "{s} vs {tr}");
-    assert!((pr.re - det).abs() < 1e-7 && pr.im.abs() < 1e-7, "{pr} vs {det}");
+    assert!(
+        (pr.re - det).abs() < 1e-7 && pr.im.abs() < 1e-7,
+        "{pr} vs {det}"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -189,7 +201,11 @@ fn valve_period_one_chatter_matches_simulation_and_fd_poincare_multipliers() {
         .unwrap();
     assert_eq!(pt.events_per_period, 1);
     assert!(pt.residual < 1e-10 && pt.event_residual < 1e-10);
-    assert!(pt.trivial_multiplier_error < 1e-8, "{}", pt.trivial_multiplier_error);
+    assert!(
+        pt.trivial_multiplier_error < 1e-8,
+        "{}",
+        pt.trivial_multiplier_error
+    );
     // the simulated last period (settled: the simulation converged onto the stable orbit)
     let imp: Vec<_> = tr.events.iter().filter(|e| e.name == "impact").collect();
     let n = imp.len();
@@ -238,10 +254,21 @@ fn valve_period_one_chatter_matches_simulation_and_fd_poincare_multipliers() {
     let (tr2, det) = (j[0] + j[3], j[0] * j[3] - j[1] * j[2]);
     let u = problem.pack(&pt.orbit, 5.0).unwrap();
     let (mu, k, _) = problem.multipliers(&u).unwrap();
-    let nt: Vec<_> = mu.iter().enumerate().filter(|(i, _)| *i != k).map(|(_, z)| *z).collect();
+    let nt: Vec<_> = mu
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != k)
+        .map(|(_, z)| *z)
+        .collect();
     let (s, pr) = (nt[0] + nt[1], nt[0] * nt[1]);
-    assert!((s.re - tr2).abs() < 1e-6 && s.im.abs() < 1e-6, "trace {s} vs {tr2}");
-    assert!((pr.re - det).abs() < 1e-6 && pr.im.abs() < 1e-6, "det {pr} vs {det}");
+    assert!(
+        (s.re - tr2).abs() < 1e-6 && s.im.abs() < 1e-6,
+        "trace {s} vs {tr2}"
+    );
+    assert!(
+        (pr.re - det).abs() < 1e-6 && pr.im.abs() < 1e-6,
+        "det {pr} vs {det}"
+    );
     assert!(pt.stable());
 }
 
@@ -290,6 +317,11 @@ fn valve_chatter_branch_in_q_keeps_one_impact_and_small_residuals() {
     )
     .unwrap();
     let e = tr.events.iter().find(|e| e.name == "impact").unwrap();
-    assert!((e.t - last.period).abs() < 1e-6, "{} vs {}", e.t, last.period);
+    assert!(
+        (e.t - last.period).abs() < 1e-6,
+        "{} vs {}",
+        e.t,
+        last.period
+    );
     let _ = HybridSpecialKind::Fold;
 }
