@@ -49,6 +49,9 @@
 //!   where the segment's interior touches the event surface;
 //! * zero impact velocity: `max_i (h_x f⁻)_i` (negative while every segment ends transversally).
 
+// `!(a > b)` is deliberate: it is true for NaN, which must be rejected.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::error::ContinuationError;
 use crate::linalg::{eigenvalues, norm_inf};
 use crate::palc::{

@@ -325,3 +325,112 @@ fn valve_chatter_branch_in_q_keeps_one_impact_and_small_residuals() {
     );
     let _ = HybridSpecialKind::Fold;
 }
+
+/// Impacts (crossings) of a simulation from the start of a branch point, over `periods` periods.
+fn impacts_from(p: &[f64; 4], x0: &[f64], t_end: f64) -> Vec<prv_integrate::EventRecord> {
+    solve_hybrid(
+        &VesselValve::default(),
+        p,
+        x0,
+        Some(0),
+        (0.0, t_end),
+        &tight(),
+        &EventOptions::default(),
+        &mut NoObserver,
+    )
+    .unwrap()
+    .events
+    .into_iter()
+    .filter(|e| e.name == "impact")
+    .collect()
+}
+
+#[test]
+fn valve_beta6_branch_grazing_and_period_doubling_are_located_and_confirmed_by_simulation() {
+    let p = VesselValve::parameters(0.39, 3.0, 6.0, 5.0).unwrap();
+    let (guess, _) = settled_orbit(&p, 150.0);
+    let opts = HybridOrbitOptions {
+        steps: 1000,
+        ..Default::default()
+    };
+    let run = |ds: f64, bound: (f64, f64), steps: usize| {
+        let s = ContinuationSettings {
+            ds,
+            ds_max: 0.1,
+            max_steps: steps,
+            newton_tol: 1e-9,
+            bounds: vec![bound],
+            ..Default::default()
+        };
+        continue_hybrid_orbits(&VesselValve::default(), &p, &guess, "q", &s, &opts).unwrap()
+    };
+    // down: the interior minimum of y1 touches the seat (grazing)
+    let down = run(-0.05, (4.0, 6.0), 40);
+    let g = down
+        .special
+        .iter()
+        .find(|s| s.kind == HybridSpecialKind::Grazing)
+        .expect("grazing");
+    let qg = g.point.parameter;
+    assert!(g.point.interior_minima[0].abs() < 1e-6);
+    // simulation: above the grazing point the orbit has one impact per period, below it a new
+    // low-velocity impact appears near the interior minimum
+    for (dq, extra) in [(0.02, false), (-0.02, true)] {
+        let pt = down
+            .points
+            .iter()
+            .min_by(|a, b| {
+                (a.parameter - qg - dq)
+                    .abs()
+                    .total_cmp(&(b.parameter - qg - dq).abs())
+            })
+            .unwrap();
+        let mut pq = p;
+        pq[3] = pt.parameter;
+        let imp = impacts_from(&pq, &pt.orbit.starts, 0.999 * pt.period);
+        assert_eq!(!imp.is_empty(), extra, "q = {} dq = {dq}", pt.parameter);
+    }
+    // up: period doubling, a multiplier through −1
+    let up = run(0.05, (4.0, 6.5), 100);
+    let pd = up
+        .special
+        .iter()
+        .find(|s| s.kind == HybridSpecialKind::PeriodDoubling)
+        .expect("period doubling");
+    let m = pd
+        .point
+        .multipliers
+        .iter()
+        .map(|z| (z + 1.0).norm())
+        .fold(f64::INFINITY, f64::min);
+    assert!(m < 1e-6, "{m}");
+    assert!(up
+        .points
+        .iter()
+        .all(|pt| pt.stable() == (pt.parameter < pd.point.parameter)));
+    // simulation from the orbit: below the PD point perturbations decay, above they grow
+    for (dq, decays) in [(-0.1, true), (0.1, false)] {
+        let pt = up
+            .points
+            .iter()
+            .min_by(|a, b| {
+                (a.parameter - pd.point.parameter - dq)
+                    .abs()
+                    .total_cmp(&(b.parameter - pd.point.parameter - dq).abs())
+            })
+            .unwrap();
+        let mut pq = p;
+        pq[3] = pt.parameter;
+        let mut x0 = pt.orbit.starts.clone();
+        x0[1] += 1e-4;
+        let imp = impacts_from(&pq, &x0, 20.5 * pt.period);
+        let first = (imp[0].x_before[1] - pt.event_rates[0]).abs();
+        let last = (imp[imp.len() - 1].x_before[1] - pt.event_rates[0]).abs();
+        assert_eq!(
+            last < first,
+            decays,
+            "q = {}: {first} -> {last}",
+            pt.parameter
+        );
+    }
+}
