@@ -1,5 +1,6 @@
 //! The typed errors of `prv-analysis`.
 
+use prv_continuation::ContinuationError;
 use prv_integrate::IntegrateError;
 use prv_model::ModelError;
 use thiserror::Error;
@@ -47,4 +48,7 @@ pub enum AnalysisError {
         /// Why it was not found.
         reason: String,
     },
+    /// A continuation (e.g. of an impacting orbit) failed.
+    #[error(transparent)]
+    Continuation(#[from] ContinuationError),
 }

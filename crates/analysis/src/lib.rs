@@ -25,6 +25,7 @@ pub mod cycles;
 pub mod error;
 pub mod hopf;
 pub mod hopf_prediction;
+pub mod impacting;
 pub mod progress;
 pub mod safety;
 pub mod steady;
@@ -38,6 +39,10 @@ pub use charts::{
 };
 pub use error::AnalysisError;
 pub use hopf_prediction::{hopf_points_in_q, CycleBranch, CyclePoint, HopfPoint, HopfPrediction};
+pub use impacting::{
+    impacting_orbits, BistableRange, ImpactingFamily, ImpactingOptions, ImpactingPoint,
+    ImpactingReport, ImpactingSpecial,
+};
 pub use progress::{NoProgress, Progress};
 pub use safety::{emergency_map, EmergencyMap, MapOptions, MapPoint};
 pub use steady::{

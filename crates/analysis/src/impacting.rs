@@ -1,0 +1,505 @@
+//! Impacting (chatter) periodic orbits of the vessel–valve model and the bistable ranges they
+//! form with the stable equilibrium (Section 4.3, Fig 6).
+//!
+//! A period-1 impacting orbit (one impact per period, free flight between impacts) is found by
+//! simulating the emergency opening `(0, 0, δ)` at `q_start` with [`prv_integrate::solve_hybrid`]
+//! and taking the last two impacts as the start of the multi-segment BVP of
+//! [`prv_continuation::hybrid_orbit`]; it is then continued up and down in q. On the branch:
+//!
+//! * a point is *physical* when no free segment dips below the seat (the interior minimum of
+//!   `y1` is ≥ 0) and every impact is approaching (`y2⁻ < 0`); the grazing point (interior
+//!   minimum = 0) ends the physical one-impact family — beyond it a new impact is born;
+//! * a point is *stable* when its nontrivial Floquet multipliers (saltation monodromy) lie inside
+//!   the unit circle; period doubling and folds end stable ranges;
+//! * the equilibrium is stable where the Hurwitz determinant of Eq 19 is positive.
+//!
+//! A bistable range is a q interval where the equilibrium is stable and a physical, stable
+//! impacting orbit exists. Its ends are snapped to the located special points (grazing, PD, fold)
+//! or to the Hopf point of the equilibrium (closed form) that lie between the two branch points
+//! where the predicate changes; otherwise the midpoint is taken (then known to the step).
+
+use crate::error::AnalysisError;
+use crate::hopf_prediction::hopf_points_in_q;
+use prv_continuation::{
+    continue_hybrid_orbits, ContinuationSettings, HybridBranch, HybridOrbit, HybridOrbitOptions,
+    HybridSpecialKind,
+};
+use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
+use prv_model::closed_form::vessel_valve::linear_stability;
+use prv_model::VesselValve;
+use serde::Serialize;
+
+/// Options of [`impacting_orbits`]. Every default is on its field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImpactingOptions {
+    /// The q where the starting orbit is simulated (default 5, the paper's emergency case).
+    pub q_start: f64,
+    /// The β where the starting orbit is simulated, if not the target β (default `None`): the
+    /// settled period-1 orbit there is continued in β to the target first (for a target β where
+    /// the emergency opening does not settle on a period-1 orbit).
+    pub beta_start: Option<f64>,
+    /// The q range of the continuation (default 0.5 to 10).
+    pub q_range: (f64, f64),
+    /// Simulated time to settle the starting orbit (default 300).
+    pub settle_time: f64,
+    /// Relative agreement of the post-impact states one period apart required to accept a
+    /// simulated start (default 1e-4; the start is then corrected by Newton on the BVP).
+    pub period_rtol: f64,
+    /// Parameter offset beyond a period-doubling point where the doubled orbit is simulated
+    /// (default 0.05).
+    pub pd_offset: f64,
+    /// Simulated time to settle a period-doubled orbit (default 1500).
+    pub pd_settle_time: f64,
+    /// Maximum PALC steps in each direction (default 200).
+    pub max_steps: usize,
+    /// Maximum PALC step (default 0.1).
+    pub ds_max: f64,
+    /// Rounds of period-doubling branch switching (default 2: periods 2 and 4).
+    pub doublings: usize,
+    /// The BVP discretisation (RK4 steps per segment, default 1000).
+    pub orbit: HybridOrbitOptions,
+}
+
+impl Default for ImpactingOptions {
+    fn default() -> Self {
+        ImpactingOptions {
+            q_start: 5.0,
+            beta_start: None,
+            q_range: (0.5, 10.0),
+            settle_time: 300.0,
+            period_rtol: 1e-4,
+            pd_offset: 0.05,
+            pd_settle_time: 1500.0,
+            max_steps: 200,
+            ds_max: 0.1,
+            doublings: 2,
+            orbit: HybridOrbitOptions {
+                steps: 1000,
+                ..Default::default()
+            },
+        }
+    }
+}
+
+/// A point of the impacting branch, as reported.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ImpactingPoint {
+    /// Flow rate.
+    pub q: f64,
+    /// Period.
+    pub period: f64,
+    /// Impacts per period.
+    pub impacts: usize,
+    /// Impact velocities `y2⁻` (negative).
+    pub impact_velocities: Vec<f64>,
+    /// Largest lift.
+    pub y1_max: f64,
+    /// Smallest interior lift of the free segments (negative: not physical).
+    pub y1_interior_min: f64,
+    /// Moduli of the nontrivial multipliers, largest first.
+    pub multiplier_moduli: Vec<f64>,
+    /// Stable (nontrivial multipliers inside the unit circle).
+    pub stable: bool,
+    /// Physical (no free segment below the seat, approaching impacts).
+    pub physical: bool,
+    /// Whether the equilibrium is linearly stable at this q (Eq 19).
+    pub equilibrium_stable: bool,
+    /// BVP residual, and |μ_trivial − 1|.
+    pub residual: f64,
+    /// Distance of the trivial multiplier from 1.
+    pub trivial_multiplier_error: f64,
+}
+
+/// A located special point of the impacting branch.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ImpactingSpecial {
+    /// "fold", "period_doubling", "grazing" or "zero_impact_velocity".
+    pub kind: &'static str,
+    /// Flow rate.
+    pub q: f64,
+    /// Period there.
+    pub period: f64,
+}
+
+/// The q range of a bistability.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BistableRange {
+    /// Lower end.
+    pub q_min: f64,
+    /// Upper end.
+    pub q_max: f64,
+}
+
+/// The impacting branch at (ζ, β, δ) and the bistable ranges.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ImpactingReport {
+    /// Damping ratio.
+    pub zeta: f64,
+    /// Stiffness.
+    pub beta: f64,
+    /// Set pressure.
+    pub delta: f64,
+    /// Hopf points of the equilibrium in the q range (closed form).
+    pub hopf_q: Vec<f64>,
+    /// The families: period-1 first, then those born at period doublings.
+    pub families: Vec<ImpactingFamily>,
+    /// Ranges where the stable equilibrium coexists with a stable physical impacting orbit of
+    /// some family (union over the families).
+    pub bistable: Vec<BistableRange>,
+    /// Period-doubling branch switches that failed (the simulation settled elsewhere).
+    pub failures: Vec<String>,
+}
+
+fn kind_name(k: HybridSpecialKind) -> &'static str {
+    match k {
+        HybridSpecialKind::Fold => "fold",
+        HybridSpecialKind::PeriodDoubling => "period_doubling",
+        HybridSpecialKind::Grazing => "grazing",
+        _ => "zero_impact_velocity",
+    }
+}
+
+/// Simulates from `x0` for `o.settle_time` and returns the settled periodic impacting orbit
+/// with the smallest number k ≤ `k_max` of impacts per period (the post-impact states of the
+/// last impact and of the impact k earlier agree to `o.period_rtol`, relative).
+pub fn settle_periodic(
+    p: &[f64; 4],
+    x0: &[f64],
+    k_max: usize,
+    settle_time: f64,
+    o: &ImpactingOptions,
+) -> Result<HybridOrbit, AnalysisError> {
+    let (q, beta) = (p[3], p[2]);
+    let tr = solve_hybrid(
+        &VesselValve::default(),
+        p,
+        x0,
+        None,
+        (0.0, settle_time),
+        &SolverOptions::with(Method::Dop853, 1e-11, 1e-12),
+        &EventOptions::default(),
+        &mut NoObserver,
+    )
+    .map_err(|e| AnalysisError::Integrate { q, beta, source: e })?;
+    let imp: Vec<_> = tr
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::Crossing)
+        .cloned()
+        .collect();
+    let n = imp.len();
+    for k in 1..=k_max {
+        if n < 2 * k + 1 {
+            break;
+        }
+        let (a, b) = (&imp[n - 1].x_after, &imp[n - 1 - k].x_after);
+        let scale = a.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        let close = a
+            .iter()
+            .zip(b)
+            .all(|(u, v)| (u - v).abs() <= o.period_rtol * scale);
+        if close && !imp[n - 1 - k..].iter().any(|e| e.mode_after != 0) {
+            return Ok(HybridOrbit::from_events(&imp[n - 1 - k..])?);
+        }
+    }
+    Err(AnalysisError::NoRoot {
+        what: "periodic impacting orbit".into(),
+        reason: format!(
+            "the simulation at q = {q}, beta = {beta} ({n} impacts) did not settle on an orbit with at most {k_max} impacts per period"
+        ),
+    })
+}
+
+/// One family (fixed number of impacts per period) of the report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ImpactingFamily {
+    /// Impacts per period.
+    pub impacts: usize,
+    /// Branch points in increasing q.
+    pub points: Vec<ImpactingPoint>,
+    /// Located special points in increasing q.
+    pub special: Vec<ImpactingSpecial>,
+    /// Where the family's physical stable part coexists with the stable equilibrium.
+    pub bistable: Vec<BistableRange>,
+}
+
+fn family(
+    zeta: f64,
+    beta: f64,
+    delta: f64,
+    p: &[f64; 4],
+    orbit: &HybridOrbit,
+    hopf_q: &[f64],
+    o: &ImpactingOptions,
+) -> Result<(ImpactingFamily, Vec<HybridBranch>), AnalysisError> {
+    let model = VesselValve::default();
+    let (qlo, qhi) = o.q_range;
+    let mut branches: Vec<HybridBranch> = Vec::new();
+    for ds in [-0.02, 0.02] {
+        let s = ContinuationSettings {
+            ds,
+            ds_max: o.ds_max,
+            max_steps: o.max_steps,
+            newton_tol: 1e-9,
+            bounds: vec![(qlo, qhi)],
+            ..Default::default()
+        };
+        branches.push(continue_hybrid_orbits(&model, p, orbit, "q", &s, &o.orbit)?);
+    }
+    let mut points = Vec::new();
+    let mut special = Vec::new();
+    for (b, br) in branches.iter().enumerate() {
+        let pts: Vec<_> = if b == 0 {
+            br.points.iter().skip(1).rev().collect()
+        } else {
+            br.points.iter().collect()
+        };
+        for pt in pts {
+            let imin = pt
+                .interior_minima
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            let mut mods: Vec<f64> = pt.multipliers.iter().map(|z| z.norm()).collect();
+            // drop the trivial multiplier (closest to 1)
+            if let Some(k) = pt
+                .multipliers
+                .iter()
+                .enumerate()
+                .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
+                .map(|(k, _)| k)
+            {
+                mods.remove(k);
+            }
+            points.push(ImpactingPoint {
+                q: pt.parameter,
+                period: pt.period,
+                impacts: pt.events_per_period,
+                impact_velocities: pt.event_rates.clone(),
+                y1_max: pt
+                    .event_maxima
+                    .iter()
+                    .copied()
+                    .fold(f64::NEG_INFINITY, f64::max),
+                y1_interior_min: imin,
+                multiplier_moduli: mods,
+                stable: pt.stable(),
+                physical: imin >= 0.0 && pt.event_rates.iter().all(|r| *r < 0.0),
+                equilibrium_stable: linear_stability(pt.parameter, beta, zeta, delta)?.stable,
+                residual: pt.residual,
+                trivial_multiplier_error: pt.trivial_multiplier_error,
+            });
+        }
+        for s in &br.special {
+            special.push(ImpactingSpecial {
+                kind: kind_name(s.kind),
+                q: s.point.parameter,
+                period: s.point.period,
+            });
+        }
+    }
+    special.sort_by(|a, b| a.q.total_cmp(&b.q));
+    let bistable = bistable_ranges(&points, &special, hopf_q);
+    Ok((
+        ImpactingFamily {
+            impacts: orbit.segments.len(),
+            points,
+            special,
+            bistable,
+        },
+        branches,
+    ))
+}
+
+/// Continues the period-1 impacting orbit in q, then (up to `o.doublings` times) the families
+/// born at its period doublings (started from a simulation just past the PD point, from the
+/// parent orbit perturbed), and assembles the bistable ranges (the union over the families).
+pub fn impacting_orbits(
+    zeta: f64,
+    beta: f64,
+    delta: f64,
+    o: &ImpactingOptions,
+) -> Result<ImpactingReport, AnalysisError> {
+    let p = VesselValve::parameters(zeta, delta, beta, o.q_start)?;
+    let (qlo, qhi) = o.q_range;
+    if !(qlo > 0.0 && qhi > o.q_start && o.q_start > qlo) {
+        return Err(AnalysisError::InvalidRange {
+            name: "q_range".into(),
+            reason: format!(
+                "need 0 < q_min < q_start < q_max, got {qlo}, {}, {qhi}",
+                o.q_start
+            ),
+        });
+    }
+    let model = VesselValve::default();
+    let orbit = match o.beta_start {
+        None => settle_periodic(
+            &p,
+            &VesselValve::emergency_opening(delta),
+            1,
+            o.settle_time,
+            o,
+        )?,
+        Some(b0) => {
+            let p0 = VesselValve::parameters(zeta, delta, b0, o.q_start)?;
+            let start = settle_periodic(
+                &p0,
+                &VesselValve::emergency_opening(delta),
+                1,
+                o.settle_time,
+                o,
+            )?;
+            let s = ContinuationSettings {
+                ds: 0.02 * (beta - b0).signum(),
+                ds_max: o.ds_max,
+                max_steps: o.max_steps,
+                newton_tol: 1e-9,
+                bounds: vec![(b0.min(beta), b0.max(beta))],
+                detect: false,
+                ..Default::default()
+            };
+            let br = continue_hybrid_orbits(&model, &p0, &start, "beta", &s, &o.orbit)?;
+            match br.points.last() {
+                Some(pt) if (pt.parameter - beta).abs() <= 1e-9 * beta.abs().max(1.0) => {
+                    pt.orbit.clone()
+                }
+                _ => {
+                    return Err(AnalysisError::NoRoot {
+                        what: "period-1 impacting orbit".into(),
+                        reason: format!("the continuation in beta from {b0} did not reach {beta}"),
+                    })
+                }
+            }
+        }
+    };
+    let hopf_q: Vec<f64> = hopf_points_in_q(beta, zeta, delta, qlo, qhi)?
+        .iter()
+        .map(|h| h.q)
+        .collect();
+    let mut families = Vec::new();
+    let mut failures = Vec::new();
+    let (fam, branches) = family(zeta, beta, delta, &p, &orbit, &hopf_q, o)?;
+    families.push(fam);
+    let mut parents = vec![branches];
+    for _ in 0..o.doublings {
+        let mut next = Vec::new();
+        for branches in &parents {
+            for br in branches {
+                for sp in br
+                    .special
+                    .iter()
+                    .filter(|s| s.kind == HybridSpecialKind::PeriodDoubling)
+                {
+                    // the side of the PD point where the parent is unstable
+                    let unstable_up = br
+                        .points
+                        .iter()
+                        .filter(|pt| pt.parameter > sp.point.parameter)
+                        .min_by(|a, b| a.parameter.total_cmp(&b.parameter))
+                        .is_some_and(|pt| !pt.stable());
+                    let q = sp.point.parameter
+                        + if unstable_up {
+                            o.pd_offset
+                        } else {
+                            -o.pd_offset
+                        };
+                    let mut pq = p;
+                    pq[3] = q;
+                    let mut x0 = sp.point.orbit.starts[..3].to_vec();
+                    x0[1] *= 1.001;
+                    let k = 2 * sp.point.events_per_period;
+                    match settle_periodic(&pq, &x0, k, o.pd_settle_time, o).and_then(|orb| {
+                        if orb.segments.len() == k {
+                            family(zeta, beta, delta, &pq, &orb, &hopf_q, o)
+                        } else {
+                            Err(AnalysisError::NoRoot {
+                                what: "period-doubled orbit".into(),
+                                reason: format!(
+                                    "settled on {} impacts per period",
+                                    orb.segments.len()
+                                ),
+                            })
+                        }
+                    }) {
+                        Ok((f, b)) => {
+                            if !families
+                                .iter()
+                                .any(|g: &ImpactingFamily| g.impacts == f.impacts)
+                            {
+                                families.push(f);
+                                next.push(b);
+                            }
+                        }
+                        Err(e) => failures.push(format!("PD at q = {}: {e}", sp.point.parameter)),
+                    }
+                }
+            }
+        }
+        parents = next;
+    }
+    let mut bistable: Vec<BistableRange> =
+        families.iter().flat_map(|f| f.bistable.clone()).collect();
+    bistable.sort_by(|a, b| a.q_min.total_cmp(&b.q_min));
+    let mut merged: Vec<BistableRange> = Vec::new();
+    for r in bistable {
+        match merged.last_mut() {
+            Some(m) if r.q_min <= m.q_max => m.q_max = m.q_max.max(r.q_max),
+            _ => merged.push(r),
+        }
+    }
+    Ok(ImpactingReport {
+        zeta,
+        beta,
+        delta,
+        hopf_q,
+        families,
+        bistable: merged,
+        failures,
+    })
+}
+
+/// The ranges where `equilibrium_stable && physical && stable` holds along the points (in
+/// increasing q), each end snapped to a special point or Hopf point between the two points where
+/// the predicate changes (else their midpoint).
+fn bistable_ranges(
+    points: &[ImpactingPoint],
+    special: &[ImpactingSpecial],
+    hopf_q: &[f64],
+) -> Vec<BistableRange> {
+    let ok = |p: &ImpactingPoint| p.equilibrium_stable && p.physical && p.stable;
+    let snap = |a: f64, b: f64| -> f64 {
+        let (lo, hi) = (a.min(b), a.max(b));
+        special
+            .iter()
+            .map(|s| s.q)
+            .chain(hopf_q.iter().copied())
+            .find(|q| *q >= lo && *q <= hi)
+            .unwrap_or(0.5 * (a + b))
+    };
+    let mut out = Vec::new();
+    let mut start: Option<f64> = None;
+    for (i, p) in points.iter().enumerate() {
+        let prev = i.checked_sub(1).map(|j| &points[j]);
+        match (ok(p), start) {
+            (true, None) => {
+                start = Some(prev.map_or(p.q, |a| snap(a.q, p.q)));
+            }
+            (false, Some(s)) => {
+                let a = prev.map_or(p.q, |a| a.q);
+                out.push(BistableRange {
+                    q_min: s,
+                    q_max: snap(a, p.q),
+                });
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let (Some(s), Some(last)) = (start, points.last()) {
+        out.push(BistableRange {
+            q_min: s,
+            q_max: last.q,
+        });
+    }
+    out
+}
