@@ -21,8 +21,8 @@
 use crate::error::AnalysisError;
 use crate::hopf_prediction::hopf_points_in_q;
 use prv_continuation::{
-    continue_hybrid_orbits, ContinuationSettings, HybridBranch, HybridOrbit, HybridOrbitOptions,
-    HybridSpecialKind,
+    continue_from_period_doubling, continue_hybrid_orbits, ContinuationSettings, HybridBranch,
+    HybridOrbit, HybridOrbitOptions, HybridSpecialKind,
 };
 use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
 use prv_model::closed_form::vessel_valve::linear_stability;
@@ -45,11 +45,7 @@ pub struct ImpactingOptions {
     /// Relative agreement of the post-impact states one period apart required to accept a
     /// simulated start (default 1e-4; the start is then corrected by Newton on the BVP).
     pub period_rtol: f64,
-    /// Parameter offset beyond a period-doubling point where the doubled orbit is simulated
-    /// (default 0.05).
-    pub pd_offset: f64,
-    /// Simulated time to settle a period-doubled orbit (default 1500).
-    pub pd_settle_time: f64,
+
     /// Maximum PALC steps in each direction (default 200).
     pub max_steps: usize,
     /// Maximum PALC step (default 0.1).
@@ -68,8 +64,7 @@ impl Default for ImpactingOptions {
             q_range: (0.5, 10.0),
             settle_time: 300.0,
             period_rtol: 1e-4,
-            pd_offset: 0.05,
-            pd_settle_time: 1500.0,
+
             max_steps: 200,
             ds_max: 0.1,
             doublings: 2,
@@ -240,7 +235,7 @@ fn family(
             ds,
             ds_max: o.ds_max,
             max_steps: o.max_steps,
-            newton_tol: 1e-9,
+            newton_tol: 1e-11,
             bounds: vec![(qlo, qhi)],
             ..Default::default()
         };
@@ -312,8 +307,8 @@ fn family(
 }
 
 /// Continues the period-1 impacting orbit in q, then (up to `o.doublings` times) the families
-/// born at its period doublings (started from a simulation just past the PD point, from the
-/// parent orbit perturbed), and assembles the bistable ranges (the union over the families).
+/// born at its period doublings (branch switching by
+/// [`prv_continuation::hybrid_orbit::continue_from_period_doubling`]), and assembles the bistable ranges (the union over the families).
 pub fn impacting_orbits(
     zeta: f64,
     beta: f64,
@@ -353,7 +348,7 @@ pub fn impacting_orbits(
                 ds: 0.02 * (beta - b0).signum(),
                 ds_max: o.ds_max,
                 max_steps: o.max_steps,
-                newton_tol: 1e-9,
+                newton_tol: 1e-11,
                 bounds: vec![(b0.min(beta), b0.max(beta))],
                 detect: false,
                 ..Default::default()
@@ -390,34 +385,36 @@ pub fn impacting_orbits(
                     .iter()
                     .filter(|s| s.kind == HybridSpecialKind::PeriodDoubling)
                 {
-                    // the side of the PD point where the parent is unstable
-                    let unstable_up = br
-                        .points
-                        .iter()
-                        .filter(|pt| pt.parameter > sp.point.parameter)
-                        .min_by(|a, b| a.parameter.total_cmp(&b.parameter))
-                        .is_some_and(|pt| !pt.stable());
-                    let q = sp.point.parameter
-                        + if unstable_up {
-                            o.pd_offset
-                        } else {
-                            -o.pd_offset
-                        };
                     let mut pq = p;
-                    pq[3] = q;
-                    let mut x0 = sp.point.orbit.starts[..3].to_vec();
-                    x0[1] *= 1.001;
+                    pq[3] = sp.point.parameter;
                     let k = 2 * sp.point.events_per_period;
-                    match settle_periodic(&pq, &x0, k, o.pd_settle_time, o).and_then(|orb| {
-                        if orb.segments.len() == k {
-                            family(zeta, beta, delta, &pq, &orb, &hopf_q, o)
+                    let settings = ContinuationSettings {
+                        ds: 0.02,
+                        ds_max: o.ds_max,
+                        max_steps: o.max_steps,
+                        newton_tol: 1e-11,
+                        bounds: vec![(qlo, qhi)],
+                        ..Default::default()
+                    };
+                    match continue_from_period_doubling(
+                        &model, &pq, "q", &sp.point, &settings, &o.orbit,
+                    )
+                    .map_err(AnalysisError::from)
+                    .and_then(|db| {
+                        let pt = db.points.get(db.points.len() / 2).ok_or_else(|| {
+                            AnalysisError::NoRoot {
+                                what: "period-doubled orbit".into(),
+                                reason: "the doubled branch has no points".into(),
+                            }
+                        })?;
+                        let mut pm = p;
+                        pm[3] = pt.parameter;
+                        if pt.orbit.segments.len() == k {
+                            family(zeta, beta, delta, &pm, &pt.orbit, &hopf_q, o)
                         } else {
                             Err(AnalysisError::NoRoot {
                                 what: "period-doubled orbit".into(),
-                                reason: format!(
-                                    "settled on {} impacts per period",
-                                    orb.segments.len()
-                                ),
+                                reason: format!("{} impacts per period", pt.orbit.segments.len()),
                             })
                         }
                     }) {

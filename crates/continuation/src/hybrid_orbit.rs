@@ -818,3 +818,127 @@ pub fn continue_hybrid_orbits<M: HybridVectorField + ?Sized>(
         log: curve.log,
     })
 }
+
+/// Starts the branch of period-doubled orbits at a period-doubling point `pd` of a branch in the
+/// parameter `name` (Kuznetsov, *Elements*, §10.3.2, in the hybrid setting): the orbit is
+/// traversed twice (the signature repeated) and, with `v` the eigenvector of the monodromy for
+/// μ = −1 at `x_0`, propagated to the segment starts by `v_{i+1} = S_i Φ_i v_i` with the
+/// duration changes `δT_i = −h_x Φ_i v_i / (h_x f⁻)` that keep the event conditions, the
+/// direction `w = (v, δT; −v, −δT; 0)` is a null vector of the doubled BVP orthogonal to the
+/// doubled branch. PALC is started at the PD point along `w` (sign of `settings.ds`), which
+/// leaves it on the doubled branch.
+pub fn continue_from_period_doubling<M: HybridVectorField + ?Sized>(
+    model: &M,
+    params: &[f64],
+    name: &str,
+    pd: &HybridOrbitPoint,
+    settings: &ContinuationSettings,
+    opts: &HybridOrbitOptions,
+) -> Result<HybridBranch, ContinuationError> {
+    let single = HybridOrbitProblem::new(model, params, name, &pd.orbit.segments, opts.clone())?;
+    let n = single.n();
+    let u1 = single.pack(&pd.orbit, pd.parameter)?;
+    let p = single.params_at(&u1);
+    let m1 = single.monodromy(&u1)?;
+    let (vals, vecs) = crate::linalg::eigen(&m1, n)?;
+    let (k, _) = vals
+        .iter()
+        .enumerate()
+        .map(|(k, z)| (k, (z + 1.0).norm()))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .ok_or_else(|| ContinuationError::InvalidInput("empty monodromy".into()))?;
+    if (vals[k] + 1.0).norm() > 1e-4 {
+        return Err(ContinuationError::NoSpecialPoint {
+            kind: "period doubling (no multiplier near −1)",
+            parameter: name.to_string(),
+            from: pd.parameter,
+            to: pd.parameter,
+        });
+    }
+    // a real eigenvector (the eigenvalue is real); normalise by its largest component
+    let mut v: Vec<f64> = vecs[k].iter().map(|z| z.re).collect();
+    let scale = norm_inf(&v);
+    if !(scale > 0.0) {
+        return Err(ContinuationError::NonFinite {
+            quantity: "period-doubling eigenvector",
+            at: v,
+        });
+    }
+    v.iter_mut().for_each(|x| *x /= scale);
+    let nseg = pd.orbit.segments.len();
+    let mut w1 = Vec::with_capacity(nseg * (n + 1));
+    for (i, seg) in pd.orbit.segments.iter().enumerate() {
+        let b = i * (n + 1);
+        let end = single.integrate(*seg, &u1[b..b + n], u1[b + n], &p, true, None);
+        let hx = single.event_gradient(*seg, &end.y, &p);
+        let mut f = vec![0.0; n];
+        model.mode_rhs(seg.mode, &end.y, &p, &mut f);
+        let phiv: Vec<f64> = (0..n)
+            .map(|r| (0..n).map(|c| end.phi[r * n + c] * v[c]).sum())
+            .collect();
+        let hf: f64 = hx.iter().zip(&f).map(|(a, b)| a * b).sum();
+        let dt = -hx.iter().zip(&phiv).map(|(a, b)| a * b).sum::<f64>() / hf;
+        w1.extend_from_slice(&v);
+        w1.push(dt);
+        let s = single.saltation(*seg, &end.y, &p)?;
+        v = (0..n)
+            .map(|r| (0..n).map(|c| s[r * n + c] * phiv[c]).sum())
+            .collect();
+    }
+    let mut segments = pd.orbit.segments.clone();
+    segments.extend_from_slice(&pd.orbit.segments);
+    let doubled = HybridOrbit {
+        segments: segments.clone(),
+        starts: [pd.orbit.starts.clone(), pd.orbit.starts.clone()].concat(),
+        durations: [pd.orbit.durations.clone(), pd.orbit.durations.clone()].concat(),
+    };
+    let problem = HybridOrbitProblem::new(model, params, name, &segments, opts.clone())?;
+    let u = problem.pack(&doubled, pd.parameter)?;
+    let mut w: Vec<f64> = w1.iter().copied().chain(w1.iter().map(|x| -x)).collect();
+    w.push(0.0);
+    let norm = crate::linalg::norm2(&w);
+    let sign = if settings.ds < 0.0 { -1.0 } else { 1.0 };
+    w.iter_mut().for_each(|x| *x *= sign / norm);
+    let mut g = vec![0.0; problem.equations()];
+    problem.residual(&u, &mut g)?;
+    let mut tests = vec![0.0; problem.test_names().len()];
+    problem.test_functions(&u, &w, &mut tests)?;
+    let start = CurvePoint {
+        u,
+        tangent: w,
+        residual: norm_inf(&g),
+        newton_iterations: 0,
+        tests,
+    };
+    let s = ContinuationSettings {
+        ds: settings.ds.abs(),
+        ..settings.clone()
+    };
+    let curve = continue_curve(&problem, start, &s)?;
+    let points = curve
+        .points
+        .iter()
+        .skip(1)
+        .map(|c| problem.point(c))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut special = Vec::new();
+    for z in curve.zeros.iter().filter(|z| z.after > 0) {
+        let kind = match z.test {
+            0 => HybridSpecialKind::Fold,
+            1 => HybridSpecialKind::PeriodDoubling,
+            2 => HybridSpecialKind::Grazing,
+            _ => HybridSpecialKind::ZeroImpactVelocity,
+        };
+        special.push(HybridSpecialPoint {
+            kind,
+            point: problem.point(&z.point)?,
+            after: z.after - 1,
+        });
+    }
+    Ok(HybridBranch {
+        parameter: name.to_string(),
+        points,
+        special,
+        log: curve.log,
+    })
+}

@@ -76,8 +76,9 @@ pub use hopf_curve::{
     BautinCurvePoint, BautinPoint, Codim2Point, HopfCurve, HopfCurvePoint,
 };
 pub use hybrid_orbit::{
-    continue_hybrid_orbits, HybridBranch, HybridOrbit, HybridOrbitOptions, HybridOrbitPoint,
-    HybridOrbitProblem, HybridSpecialKind, HybridSpecialPoint, SegmentSpec,
+    continue_from_period_doubling, continue_hybrid_orbits, HybridBranch, HybridOrbit,
+    HybridOrbitOptions, HybridOrbitPoint, HybridOrbitProblem, HybridSpecialKind,
+    HybridSpecialPoint, SegmentSpec,
 };
 pub use normal_form::{
     first_lyapunov, hopf_analysis, second_lyapunov, FiniteDifferenceHigher, HigherDerivatives,

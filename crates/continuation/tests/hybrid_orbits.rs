@@ -434,3 +434,66 @@ fn valve_beta6_branch_grazing_and_period_doubling_are_located_and_confirmed_by_s
         );
     }
 }
+
+#[test]
+fn valve_beta6_period_doubling_branch_switch_gives_period_two_orbits_confirmed_by_simulation() {
+    let p = VesselValve::parameters(0.39, 3.0, 6.0, 5.0).unwrap();
+    let (guess, _) = settled_orbit(&p, 150.0);
+    let opts = HybridOrbitOptions {
+        steps: 1000,
+        ..Default::default()
+    };
+    let s = ContinuationSettings {
+        ds: 0.05,
+        ds_max: 0.1,
+        max_steps: 100,
+        newton_tol: 1e-9,
+        bounds: vec![(4.0, 6.5)],
+        ..Default::default()
+    };
+    let v = VesselValve::default();
+    let up = continue_hybrid_orbits(&v, &p, &guess, "q", &s, &opts).unwrap();
+    let pd = up
+        .special
+        .iter()
+        .find(|s| s.kind == HybridSpecialKind::PeriodDoubling)
+        .unwrap();
+    let s2 = ContinuationSettings {
+        ds: 0.02,
+        ds_max: 0.05,
+        max_steps: 30,
+        ..s.clone()
+    };
+    let db = prv_continuation::continue_from_period_doubling(&v, &p, "q", &pd.point, &s2, &opts)
+        .unwrap();
+    assert!(db.points.len() > 20);
+    let last = db.points.last().unwrap();
+    assert_eq!(last.events_per_period, 2);
+    // a genuine period-2 orbit: the two impacts differ, the period is near twice the PD period
+    assert!((last.event_rates[0] - last.event_rates[1]).abs() > 0.5);
+    assert!((last.period - 2.0 * pd.point.period).abs() < 0.05);
+    for pt in &db.points {
+        assert!(pt.residual < 1e-9 && pt.trivial_multiplier_error < 1e-7);
+    }
+    // subcritical: the period-2 orbits lie below the PD point and are unstable
+    assert!(db
+        .points
+        .iter()
+        .all(|pt| pt.parameter < pd.point.parameter + 1e-9));
+    assert!(!last.stable());
+    // the event-aware integrator from the orbit's start reproduces both impacts
+    let mut pq = p;
+    pq[3] = last.parameter;
+    let imp = impacts_from(&pq, &last.orbit.starts[..3], 1.01 * last.period);
+    assert!(imp.len() >= 2, "{} impacts", imp.len());
+    let t0 = last.orbit.durations[0];
+    assert!((imp[0].t - t0).abs() < 1e-6, "{} vs {t0}", imp[0].t);
+    assert!(
+        (imp[1].t - last.period).abs() < 1e-6,
+        "{} vs {}",
+        imp[1].t,
+        last.period
+    );
+    assert!((imp[0].x_before[1] - last.event_rates[0]).abs() < 1e-6);
+    assert!((imp[1].x_before[1] - last.event_rates[1]).abs() < 1e-6);
+}

@@ -1,0 +1,72 @@
+//! The valve's period-1 impacting family at ζ = 0.39, β = 12 (reached by continuation in β from
+//! β = 6, where the emergency opening settles on it) against direct simulation.
+
+use prv_analysis::impacting::{impacting_orbits, ImpactingOptions};
+use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
+use prv_model::VesselValve;
+
+#[test]
+fn beta12_period_one_family_stable_between_grazing_and_pd_matches_simulation() {
+    let o = ImpactingOptions {
+        beta_start: Some(6.0),
+        q_start: 5.0,
+        q_range: (2.5, 5.5),
+        doublings: 0,
+        ..Default::default()
+    };
+    let r = impacting_orbits(0.39, 12.0, 3.0, &o).unwrap();
+    assert!((r.hopf_q[0] - 4.5244).abs() < 1e-4, "{:?}", r.hopf_q);
+    let f = &r.families[0];
+    let graz = f.special.iter().find(|s| s.kind == "grazing").unwrap().q;
+    let pd = f
+        .special
+        .iter()
+        .find(|s| s.kind == "period_doubling")
+        .unwrap()
+        .q;
+    assert!(graz < pd && pd < r.hopf_q[0], "{graz} {pd}");
+    for pt in &f.points {
+        if pt.q > graz + 1e-3 && pt.q < pd - 1e-3 {
+            assert!(pt.stable && pt.physical, "q = {}", pt.q);
+        }
+        assert!(
+            pt.residual < 1e-8,
+            "residual {} at q = {}",
+            pt.residual,
+            pt.q
+        );
+    }
+    // no stable period-1 orbit coexists with the stable equilibrium
+    assert!(r.bistable.is_empty());
+    // the stable orbit at q = 4 is the attractor of the emergency opening at β = 12 itself
+    let pt = f
+        .points
+        .iter()
+        .min_by(|a, b| (a.q - 4.0).abs().total_cmp(&(b.q - 4.0).abs()))
+        .unwrap();
+    let p = VesselValve::parameters(0.39, 3.0, 12.0, pt.q).unwrap();
+    let tr = solve_hybrid(
+        &VesselValve::default(),
+        &p,
+        &VesselValve::emergency_opening(3.0),
+        None,
+        (0.0, 400.0),
+        &SolverOptions::with(Method::Dop853, 1e-12, 1e-13),
+        &EventOptions::default(),
+        &mut NoObserver,
+    )
+    .unwrap();
+    let imp: Vec<_> = tr
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::Crossing)
+        .collect();
+    let n = imp.len();
+    let period = imp[n - 1].t - imp[n - 2].t;
+    assert!(
+        (period - pt.period).abs() < 1e-6,
+        "{period} vs {}",
+        pt.period
+    );
+    assert!((imp[n - 1].x_before[1] - pt.impact_velocities[0]).abs() < 1e-6);
+}
