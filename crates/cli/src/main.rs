@@ -44,6 +44,9 @@ enum Command {
     Bautin(commands::hopf::BautinArgs),
     /// The Bautin line in (q, β, ζ): CSV, JSON and a figure.
     BautinLine(commands::hopf::BautinLineArgs),
+    /// Impacting (chatter) periodic orbits continued in q: folds, period doublings, grazing,
+    /// bistable ranges.
+    ImpactCycles(commands::impact_cycles::Args),
     /// Brute-force bifurcation diagram in q, swept up and down (Section 4.3, Figs 5–6).
     Sweep(commands::sweep::Args),
     /// Emergency-opening map over (q, β): equilibrium / oscillation / chatter / irregular.
@@ -69,6 +72,7 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::Hopf(a) => commands::hopf::run_hopf(&ctx, a),
         Command::Bautin(a) => commands::hopf::run_bautin(&ctx, a),
         Command::BautinLine(a) => commands::hopf::run_bautin_line(&ctx, a),
+        Command::ImpactCycles(a) => commands::impact_cycles::run(&ctx, a),
         Command::Sweep(a) => commands::sweep::run(&ctx, a),
         Command::SafetyMap(a) => commands::safety_map::run(&ctx, a),
         Command::Simulate(a) => commands::simulate::run(&ctx, a),

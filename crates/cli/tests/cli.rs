@@ -464,3 +464,39 @@ fn hopf_type_chart_marks_the_paper_cases() {
     assert_eq!(kind_at(8.0, 6.0).as_deref(), Some("supercritical"));
     assert!(dir.join("hopf_type.png").exists() && dir.join("hopf_type.svg").exists());
 }
+
+#[test]
+fn impact_cycles_json_reports_the_period_one_family_at_beta_12() {
+    let o = prv(&[
+        "impact-cycles",
+        "--zeta",
+        "0.39",
+        "--beta",
+        "12",
+        "--beta-start",
+        "6",
+        "--q-min",
+        "2.5",
+        "--q-max",
+        "5.5",
+        "--doublings",
+        "0",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let fam = &v["families"][0];
+    assert_eq!(fam["impacts"].as_u64(), Some(1));
+    let kinds: Vec<&str> = fam["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["kind"].as_str().unwrap())
+        .collect();
+    assert!(kinds.contains(&"grazing") && kinds.contains(&"period_doubling"));
+    assert!(fam["points"][0]["impact_velocities"][0].as_f64().unwrap() < 0.0);
+    assert!(v["bistable"].as_array().unwrap().is_empty());
+    let bad = prv(&["impact-cycles", "--zeta", "0.39", "--beta", "-1"]);
+    assert_one_line_error(&bad, "beta");
+}

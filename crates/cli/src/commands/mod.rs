@@ -4,6 +4,7 @@ pub mod chart;
 pub mod convert;
 pub mod equilibrium;
 pub mod hopf;
+pub mod impact_cycles;
 pub mod report;
 pub mod safety_map;
 pub mod simulate;

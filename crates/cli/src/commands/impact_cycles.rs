@@ -1,0 +1,64 @@
+//! `prv impact-cycles`: branches of impacting (chatter) periodic orbits of the vessel–valve
+//! model by continuation of the hybrid BVP, with folds, period doublings, grazing and the
+//! bistable ranges where they coexist with the stable equilibrium.
+
+use super::Context;
+use crate::error::CliError;
+use crate::output::render;
+use prv_analysis::impacting::{impacting_orbits, ImpactingOptions};
+use prv_model::error::{require_non_negative, require_positive};
+use serde_json::json;
+
+/// Arguments of `prv impact-cycles`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// Damping ratio ζ [-].
+    #[arg(long)]
+    zeta: f64,
+    /// System stiffness β [-].
+    #[arg(long)]
+    beta: f64,
+    /// Lower end of the flow-rate range [-].
+    #[arg(long, default_value_t = 0.5)]
+    q_min: f64,
+    /// Upper end of the flow-rate range [-].
+    #[arg(long, default_value_t = 10.0)]
+    q_max: f64,
+    /// Flow rate where the starting orbit is simulated from the emergency opening [-].
+    #[arg(long, default_value_t = 5.0)]
+    q_start: f64,
+    /// Stiffness where the starting orbit is simulated, if the emergency opening at --beta does
+    /// not settle on a period-1 orbit; the orbit is then continued in β to --beta [-].
+    #[arg(long)]
+    beta_start: Option<f64>,
+    /// Rounds of period-doubling branch switching.
+    #[arg(long, default_value_t = 1)]
+    doublings: usize,
+}
+
+/// Runs `prv impact-cycles`.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    require_non_negative("zeta", a.zeta)?;
+    require_positive("beta", a.beta)?;
+    if let Some(b) = a.beta_start {
+        require_positive("beta-start", b)?;
+    }
+    let o = ImpactingOptions {
+        q_start: a.q_start,
+        q_range: (a.q_min, a.q_max),
+        beta_start: a.beta_start,
+        doublings: a.doublings,
+        ..Default::default()
+    };
+    let r = impacting_orbits(a.zeta, a.beta, delta, &o)?;
+    Ok(render(
+        &json!(r),
+        ctx.format,
+        &format!(
+            "Impacting periodic orbits at ζ = {}, β = {}, δ = {delta}, q ∈ [{}, {}] (families by impacts per period; bistable = stable equilibrium and a stable physical impacting orbit)",
+            a.zeta, a.beta, a.q_min, a.q_max
+        ),
+    ))
+}
