@@ -942,3 +942,31 @@ pub fn continue_from_period_doubling<M: HybridVectorField + ?Sized>(
         log: curve.log,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interior_minimum_is_exact_for_a_parabola_and_ignores_monotone_ends() {
+        // samples of (t − 0.537)² + 0.25 at t = 0, 0.1, …, 1: the refined minimum is exact
+        let s: Vec<f64> = (0..=10)
+            .map(|k| (k as f64 * 0.1 - 0.537).powi(2) + 0.25)
+            .collect();
+        assert!((interior_minimum(&s) - 0.25).abs() < 1e-14);
+        // monotone samples have no interior minimum
+        let m: Vec<f64> = (0..10).map(|k| k as f64).collect();
+        assert_eq!(interior_minimum(&m), f64::INFINITY);
+    }
+
+    #[test]
+    fn public_types_are_send_and_sync() {
+        fn check<T: Send + Sync>() {}
+        check::<HybridOrbit>();
+        check::<HybridOrbitOptions>();
+        check::<HybridBranch>();
+        check::<HybridOrbitPoint>();
+        check::<HybridSpecialPoint>();
+        check::<HybridOrbitProblem<'_, prv_model::VesselValve>>();
+    }
+}

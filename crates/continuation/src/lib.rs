@@ -34,6 +34,13 @@
 //! its multiplier against an RK4 monodromy to 1e-6, PD and NS at closed-form locations, the mesh
 //! equidistribution at μ = 5, and the valve's cycle branches (fold, grazing, NTST convergence,
 //! RK4 simulation across the fold).
+//! Hybrid orbits (`tests/hybrid_orbits.rs`): the bouncing ball on a vibrating table against its
+//! closed-form period-1 orbit (1e-10) and the finite-difference Jacobian of its exact impact map
+//! (1e-7); the valve's one-impact chatter orbit at β = 3, q = 5 against a long `solve_hybrid`
+//! run (period, impact velocity and y1max to 1e-6) and its saltation multipliers against a
+//! finite-difference Poincaré map of `solve_hybrid` (1e-6); grazing and period doubling on the
+//! β = 6 branch confirmed by simulation on both sides; the period-2 branch from PD branch
+//! switching reproduced by simulation (impact times to 1e-6).
 //!
 //! ```
 //! use prv_continuation::{continue_equilibria, ContinuationSettings};
