@@ -70,3 +70,60 @@ fn beta12_period_one_family_stable_between_grazing_and_pd_matches_simulation() {
     );
     assert!((imp[n - 1].x_before[1] - pt.impact_velocities[0]).abs() < 1e-6);
 }
+
+/// β = 6: the period-1 family is stable from its grazing point to its period doubling; the
+/// brute-force up sweep (`prv_analysis::sweep`, Δq = 0.2) finds that one-impact chatter, with
+/// the same period and largest lift, exactly below the located PD point and irregular motion
+/// above it.
+#[test]
+fn beta6_period_one_stability_range_agrees_with_the_up_sweep_within_its_step() {
+    use prv_analysis::{sweep, NoProgress, SteadyClass, SweepOptions};
+    let r = impacting_orbits(
+        0.39,
+        6.0,
+        3.0,
+        &ImpactingOptions {
+            q_range: (3.5, 7.0),
+            doublings: 0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let f = &r.families[0];
+    let find = |k: &str| f.special.iter().find(|s| s.kind == k).unwrap().q;
+    let (graz, pd) = (find("grazing"), find("period_doubling"));
+    assert!(
+        (graz - 4.1904).abs() < 1e-3 && (pd - 6.1709).abs() < 1e-3,
+        "{graz} {pd}"
+    );
+    let o = SweepOptions {
+        q_min: 5.2,
+        q_max: 6.6,
+        ..Default::default()
+    };
+    let sw = sweep(0.39, 6.0, 3.0, &o, &NoProgress).unwrap();
+    for pt in &sw.up {
+        let st = pt.steady.as_ref().unwrap();
+        if pt.q < pd {
+            assert_eq!(st.class, SteadyClass::Chatter, "q = {}", pt.q);
+            let c = f
+                .points
+                .iter()
+                .min_by(|a, b| (a.q - pt.q).abs().total_cmp(&(b.q - pt.q).abs()))
+                .unwrap();
+            assert!(c.stable && c.physical);
+            // the branch point nearest to the sweep's q (steps ≤ 0.1 in the scaled norm)
+            let slope = 0.2; // dT/dq on this branch is about 0.19
+            assert!(
+                (st.period.unwrap() - c.period).abs() <= slope * (c.q - pt.q).abs() + 1e-3,
+                "q = {}: sweep T = {:?}, branch T = {} at q = {}",
+                pt.q,
+                st.period,
+                c.period,
+                c.q
+            );
+        } else {
+            assert_eq!(st.class, SteadyClass::Irregular, "q = {}", pt.q);
+        }
+    }
+}
