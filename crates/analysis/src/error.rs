@@ -1,6 +1,7 @@
 //! The typed errors of `prv-analysis`.
 
 use prv_continuation::delay_roots::DelayError;
+use prv_continuation::ContinuationError;
 use prv_integrate::IntegrateError;
 use prv_model::ModelError;
 use thiserror::Error;
@@ -54,4 +55,7 @@ pub enum AnalysisError {
         /// Why it was not found.
         reason: String,
     },
+    /// A continuation (e.g. of an impacting orbit) failed.
+    #[error(transparent)]
+    Continuation(#[from] ContinuationError),
 }

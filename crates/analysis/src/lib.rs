@@ -27,6 +27,7 @@ pub mod cycles;
 pub mod error;
 pub mod hopf;
 pub mod hopf_prediction;
+pub mod impacting;
 pub mod pipe;
 pub mod progress;
 pub mod safety;
@@ -41,6 +42,10 @@ pub use charts::{
 };
 pub use error::AnalysisError;
 pub use hopf_prediction::{hopf_points_in_q, CycleBranch, CyclePoint, HopfPoint, HopfPrediction};
+pub use impacting::{
+    impacting_orbits, BistableRange, ImpactingFamily, ImpactingOptions, ImpactingPoint,
+    ImpactingReport, ImpactingSpecial,
+};
 pub use progress::{NoProgress, Progress};
 pub use safety::{
     emergency_map, emergency_map_checkpointed, map_from_records, EmergencyMap, MapGrid, MapOptions,

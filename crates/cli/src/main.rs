@@ -46,6 +46,9 @@ enum Command {
     BautinLine(commands::hopf::BautinLineArgs),
     /// The limit-cycle branch from the Hopf point by collocation: multipliers, folds, grazing.
     Cycles(commands::cycles::Args),
+    /// Impacting (chatter) periodic orbits continued in q: folds, period doublings, grazing,
+    /// bistable ranges.
+    ImpactCycles(commands::impact_cycles::Args),
     /// Brute-force bifurcation diagram in q, swept up and down (Section 4.3, Figs 5–6).
     Sweep(commands::sweep::Args),
     /// Emergency-opening map over (q, β): equilibrium / oscillation / chatter / irregular.
@@ -78,6 +81,7 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::Bautin(a) => commands::hopf::run_bautin(&ctx, a),
         Command::BautinLine(a) => commands::hopf::run_bautin_line(&ctx, a),
         Command::Cycles(a) => commands::cycles::run(&ctx, a),
+        Command::ImpactCycles(a) => commands::impact_cycles::run(&ctx, a),
         Command::Sweep(a) => commands::sweep::run(&ctx, a),
         Command::SafetyMap(a) => commands::safety_map::run(&ctx, a),
         Command::Simulate(a) => commands::simulate::run(&ctx, a),

@@ -580,3 +580,39 @@ fn cycles_command_reports_the_fold_of_fig_6b() {
             && dir.join("cycles_zeta_0.39_beta_6.svg").exists()
     );
 }
+
+#[test]
+fn impact_cycles_json_reports_the_period_one_family_at_beta_12() {
+    let o = prv(&[
+        "impact-cycles",
+        "--zeta",
+        "0.39",
+        "--beta",
+        "12",
+        "--beta-start",
+        "6",
+        "--q-min",
+        "2.5",
+        "--q-max",
+        "5.5",
+        "--doublings",
+        "0",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let fam = &v["families"][0];
+    assert_eq!(fam["impacts"].as_u64(), Some(1));
+    let kinds: Vec<&str> = fam["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["kind"].as_str().unwrap())
+        .collect();
+    assert!(kinds.contains(&"grazing") && kinds.contains(&"period_doubling"));
+    assert!(fam["points"][0]["impact_velocities"][0].as_f64().unwrap() < 0.0);
+    assert!(v["bistable"].as_array().unwrap().is_empty());
+    let bad = prv(&["impact-cycles", "--zeta", "0.39", "--beta", "-1"]);
+    assert_one_line_error(&bad, "beta");
+}

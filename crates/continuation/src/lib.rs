@@ -18,6 +18,9 @@
 //! * [`collocation`] — periodic orbits by orthogonal collocation with condensation, Floquet
 //!   multipliers, mesh equidistribution;
 //! * [`periodic`] — cycle branches: LPC, PD, NS, grazing, start at a Hopf point;
+//! * [`hybrid_orbit`] — impacting (hybrid) periodic orbits as multi-segment BVPs (signature of
+//!   modes and events, resets, periodicity), their continuation, saltation-matrix monodromy,
+//!   folds, period doubling, grazing and zero impact velocity;
 //! * [`linalg`] — faer LU with a singularity check, eigenvalues, complex solves;
 //! * [`delay_roots`] — characteristic roots of linearised DDEs and DDAEs (pseudospectral
 //!   generator refined by Newton on det Δ, the neutral root chain, unstable-root counts);
@@ -36,6 +39,13 @@
 //! its multiplier against an RK4 monodromy to 1e-6, PD and NS at closed-form locations, the mesh
 //! equidistribution at μ = 5, and the valve's cycle branches (fold, grazing, NTST convergence,
 //! RK4 simulation across the fold).
+//! Hybrid orbits (`tests/hybrid_orbits.rs`): the bouncing ball on a vibrating table against its
+//! closed-form period-1 orbit (1e-10) and the finite-difference Jacobian of its exact impact map
+//! (1e-7); the valve's one-impact chatter orbit at β = 3, q = 5 against a long `solve_hybrid`
+//! run (period, impact velocity and y1max to 1e-6) and its saltation multipliers against a
+//! finite-difference Poincaré map of `solve_hybrid` (1e-6); grazing and period doubling on the
+//! β = 6 branch confirmed by simulation on both sides; the period-2 branch from PD branch
+//! switching reproduced by simulation (impact times to 1e-6).
 //!
 //! ```
 //! use prv_continuation::{continue_equilibria, ContinuationSettings};
@@ -61,6 +71,7 @@ pub mod collocation;
 pub mod equilibrium;
 pub mod error;
 pub mod hopf_curve;
+pub mod hybrid_orbit;
 pub mod linalg;
 pub mod normal_form;
 pub mod palc;
@@ -81,6 +92,11 @@ pub use error::ContinuationError;
 pub use hopf_curve::{
     continue_bautin_curve, continue_hopf_curve, continue_hopf_curve_with, BautinCurve,
     BautinCurvePoint, BautinPoint, Codim2Point, HopfCurve, HopfCurvePoint,
+};
+pub use hybrid_orbit::{
+    continue_from_period_doubling, continue_hybrid_orbits, HybridBranch, HybridOrbit,
+    HybridOrbitOptions, HybridOrbitPoint, HybridOrbitProblem, HybridSpecialKind,
+    HybridSpecialPoint, SegmentSpec,
 };
 pub use normal_form::{
     first_lyapunov, hopf_analysis, second_lyapunov, FiniteDifferenceHigher, HigherDerivatives,

@@ -5,6 +5,7 @@ pub mod convert;
 pub mod cycles;
 pub mod equilibrium;
 pub mod hopf;
+pub mod impact_cycles;
 pub mod merge;
 pub mod pipe_chart;
 pub mod pipe_hopf;
