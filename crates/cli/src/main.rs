@@ -7,7 +7,6 @@ mod commands;
 mod error;
 mod output;
 mod plot;
-mod plot_xy;
 
 use clap::{Parser, Subcommand};
 use output::Format;

@@ -14,7 +14,7 @@ use std::sync::Once;
 
 static FONT: Once = Once::new();
 
-pub(crate) fn ensure_font() {
+fn ensure_font() {
     FONT.call_once(|| {
         // The bundled font is valid; a failure here would only leave PNG text unrendered.
         let _ = register_font(

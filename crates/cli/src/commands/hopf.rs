@@ -4,7 +4,7 @@
 use super::{ensure_dir, file, Context};
 use crate::error::CliError;
 use crate::output::render;
-use crate::plot_xy::{LineChart, Series};
+use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::hopf::{bautin_line, bautin_points, hopf_points};
 use prv_model::closed_form::vessel_valve::beta_boundaries;
@@ -182,19 +182,30 @@ pub fn run_bautin_line(ctx: &Context, a: BautinLineArgs) -> Result<String, CliEr
             .map_err(|e| CliError::io(&csv_path, e))?;
     }
     w.flush().map_err(|e| CliError::io(&csv_path, e))?;
-    LineChart {
+    let points: Vec<(f64, f64)> = line.iter().map(|r| (r.q, r.beta)).collect();
+    let colour = RGBColor(120, 0, 160);
+    Diagram {
         title: format!(
             "Bautin line (l1 = 0) for ζ ∈ [{}, {}], δ = {delta}",
             a.zeta_min, a.zeta_max
         ),
-        x_label: "dimensionless flow rate q [-]".into(),
-        y_label: "dimensionless stiffness β [-]".into(),
-        series: vec![Series {
-            label: "Bautin points (q, β); ζ = ζ_min(q, β) along the line".into(),
-            points: line.iter().map(|r| (r.q, r.beta)).collect(),
-            color: RGBColor(120, 0, 160),
-            markers: true,
-        }],
+        x_desc: "dimensionless flow rate q [-]".into(),
+        y_desc: "dimensionless stiffness β [-]".into(),
+        series: vec![
+            Series {
+                label: "Bautin points (q, β); ζ = ζ_min(q, β) along the line".into(),
+                points: points.clone(),
+                color: colour,
+                style: Style::Line,
+            },
+            Series {
+                label: String::new(),
+                points,
+                color: colour,
+                style: Style::Dots,
+            },
+        ],
+        bands: Vec::new(),
     }
     .save(
         &file(&a.out, "bautin_line", "png"),
