@@ -49,6 +49,7 @@
 use crate::error::ContinuationError;
 use crate::linalg::{cdot, eigen, solve_shifted, Lu};
 use num_complex::Complex64;
+use prv_model::finite_difference::mixed_derivative;
 use prv_model::VectorField;
 
 /// Type of a Hopf bifurcation, from the sign of l1.
@@ -221,10 +222,6 @@ pub trait HigherDerivatives {
 #[derive(Debug, Clone, Copy)]
 pub struct FiniteDifferenceHigher<'a, M: ?Sized>(pub &'a M);
 
-fn scale(v: &[f64]) -> f64 {
-    v.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
-}
-
 impl<M: VectorField + ?Sized> HigherDerivatives for FiniteDifferenceHigher<'_, M> {
     fn fourth_derivative(
         &self,
@@ -236,26 +233,12 @@ impl<M: VectorField + ?Sized> HigherDerivatives for FiniteDifferenceHigher<'_, M
         z: &[f64],
         out: &mut [f64],
     ) {
-        let n = out.len();
-        let sz = scale(z);
-        out.iter_mut().for_each(|o| *o = 0.0);
-        if sz == 0.0 {
-            return;
-        }
-        let h = f64::EPSILON.cbrt() * scale(x).max(1.0);
-        let mut y = x.to_vec();
-        let mut c = vec![0.0; n];
-        for sign in [1.0, -1.0] {
-            for k in 0..x.len() {
-                y[k] = x[k] + sign * h * z[k] / sz;
-            }
-            self.0.third_derivative(&y, p, u, v, w, &mut c);
-            for (o, ci) in out.iter_mut().zip(&c) {
-                *o += sign * ci;
-            }
-        }
-        let f = sz / (2.0 * h);
-        out.iter_mut().for_each(|o| *o *= f);
+        mixed_derivative(
+            |y, o| self.0.third_derivative(y, p, u, v, w, o),
+            x,
+            &[z],
+            out,
+        );
     }
 
     fn fifth_derivative(
@@ -269,31 +252,12 @@ impl<M: VectorField + ?Sized> HigherDerivatives for FiniteDifferenceHigher<'_, M
         b: &[f64],
         out: &mut [f64],
     ) {
-        let n = out.len();
-        let (sa, sb) = (scale(a), scale(b));
-        out.iter_mut().for_each(|o| *o = 0.0);
-        if sa == 0.0 || sb == 0.0 {
-            return;
-        }
-        let h = f64::EPSILON.powf(0.25) * scale(x).max(1.0);
-        let mut y = x.to_vec();
-        let mut c = vec![0.0; n];
-        for (s1, s2, sign) in [
-            (1.0, 1.0, 1.0),
-            (1.0, -1.0, -1.0),
-            (-1.0, 1.0, -1.0),
-            (-1.0, -1.0, 1.0),
-        ] {
-            for k in 0..x.len() {
-                y[k] = x[k] + h * (s1 * a[k] / sa + s2 * b[k] / sb);
-            }
-            self.0.third_derivative(&y, p, u, v, w, &mut c);
-            for (o, ci) in out.iter_mut().zip(&c) {
-                *o += sign * ci;
-            }
-        }
-        let f = sa * sb / (4.0 * h * h);
-        out.iter_mut().for_each(|o| *o *= f);
+        mixed_derivative(
+            |y, o| self.0.third_derivative(y, p, u, v, w, o),
+            x,
+            &[a, b],
+            out,
+        );
     }
 }
 
@@ -308,41 +272,6 @@ impl<M: VectorField + ?Sized> HigherDerivatives for FiniteDifferenceHigher<'_, M
 #[derive(Debug, Clone, Copy)]
 pub struct RhsFiniteDifferenceHigher<'a, M: ?Sized>(pub &'a M);
 
-fn mixed_difference<M: VectorField + ?Sized>(
-    m: &M,
-    x: &[f64],
-    p: &[f64],
-    dirs: &[&[f64]],
-    out: &mut [f64],
-) {
-    let k = dirs.len();
-    let scales: Vec<f64> = dirs.iter().map(|d| scale(d)).collect();
-    out.iter_mut().for_each(|o| *o = 0.0);
-    if scales.contains(&0.0) {
-        return;
-    }
-    let h = f64::EPSILON.powf(1.0 / (k as f64 + 2.0)) * scale(x).max(1.0);
-    let mut y = vec![0.0; x.len()];
-    let mut f = vec![0.0; out.len()];
-    for mask in 0..(1u32 << k) {
-        let mut sign = 1.0;
-        y.copy_from_slice(x);
-        for (i, d) in dirs.iter().enumerate() {
-            let s = if (mask >> i) & 1 == 0 { 1.0 } else { -1.0 };
-            sign *= s;
-            for (yj, dj) in y.iter_mut().zip(d.iter()) {
-                *yj += s * h * dj / scales[i];
-            }
-        }
-        m.rhs(&y, p, &mut f);
-        for (o, fi) in out.iter_mut().zip(&f) {
-            *o += sign * fi;
-        }
-    }
-    let factor = scales.iter().product::<f64>() / (2.0 * h).powi(k as i32);
-    out.iter_mut().for_each(|o| *o *= factor);
-}
-
 impl<M: VectorField + ?Sized> HigherDerivatives for RhsFiniteDifferenceHigher<'_, M> {
     fn fourth_derivative(
         &self,
@@ -354,7 +283,7 @@ impl<M: VectorField + ?Sized> HigherDerivatives for RhsFiniteDifferenceHigher<'_
         z: &[f64],
         out: &mut [f64],
     ) {
-        mixed_difference(self.0, x, p, &[u, v, w, z], out)
+        mixed_derivative(|y, o| self.0.rhs(y, p, o), x, &[u, v, w, z], out)
     }
 
     fn fifth_derivative(
@@ -368,7 +297,7 @@ impl<M: VectorField + ?Sized> HigherDerivatives for RhsFiniteDifferenceHigher<'_
         b: &[f64],
         out: &mut [f64],
     ) {
-        mixed_difference(self.0, x, p, &[u, v, w, a, b], out)
+        mixed_derivative(|y, o| self.0.rhs(y, p, o), x, &[u, v, w, a, b], out)
     }
 }
 

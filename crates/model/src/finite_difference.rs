@@ -49,63 +49,61 @@ where
     }
 }
 
-/// Second directional derivative `B(u, v)` of `f` at `x` (four-point mixed central difference).
-pub fn second_derivative<F>(mut f: F, x: &[f64], u: &[f64], v: &[f64], out: &mut [f64])
+/// The k-th mixed directional derivative `D^k f(x)[d₁, …, d_k]` by the 2^k-point mixed central
+/// difference `Σ_{s ∈ {±1}^k} s₁⋯s_k f(x + h Σ s_i d̂_i) / (2h)^k · Π ‖d_i‖∞` (d̂_i = d_i/‖d_i‖∞),
+/// with `h = ε^{1/(k+2)} · max(1, ‖x‖∞)`, which balances the O(h²) truncation against rounding.
+/// k = 1 is the central directional difference, k = 2 and 3 the stencils of
+/// [`second_derivative`] and [`third_derivative`]; the continuation engine uses k = 4, 5 (and
+/// k = 1, 2 on a third derivative) for the second Lyapunov coefficient. A zero direction gives 0.
+pub fn mixed_derivative<F>(mut f: F, x: &[f64], dirs: &[&[f64]], out: &mut [f64])
 where
     F: FnMut(&[f64], &mut [f64]),
 {
-    let m = out.len();
-    let su = scale(u);
-    let sv = scale(v);
-    // Normalise the directions so that the step is meaningful whatever their size.
-    let h = f64::EPSILON.powf(0.25) * scale(x);
-    let mut y = vec![0.0; x.len()];
-    let mut fy = vec![0.0; m];
+    let k = dirs.len();
     out.iter_mut().for_each(|o| *o = 0.0);
-    for (a, b, sign) in [
-        (1.0, 1.0, 1.0),
-        (1.0, -1.0, -1.0),
-        (-1.0, 1.0, -1.0),
-        (-1.0, -1.0, 1.0),
-    ] {
-        for k in 0..x.len() {
-            y[k] = x[k] + h * (a * u[k] / su + b * v[k] / sv);
+    let norms: Vec<f64> = dirs
+        .iter()
+        .map(|d| d.iter().fold(0.0_f64, |m, v| m.max(v.abs())))
+        .collect();
+    if k == 0 || norms.contains(&0.0) {
+        return;
+    }
+    let h = f64::EPSILON.powf(1.0 / (k as f64 + 2.0)) * scale(x);
+    let mut y = vec![0.0; x.len()];
+    let mut fy = vec![0.0; out.len()];
+    for mask in 0..(1u32 << k) {
+        let mut sign = 1.0;
+        y.copy_from_slice(x);
+        for (i, d) in dirs.iter().enumerate() {
+            let s = if (mask >> i) & 1 == 0 { 1.0 } else { -1.0 };
+            sign *= s;
+            for (yj, dj) in y.iter_mut().zip(d.iter()) {
+                *yj += s * h * dj / norms[i];
+            }
         }
         f(&y, &mut fy);
-        for i in 0..m {
-            out[i] += sign * fy[i];
+        for (o, v) in out.iter_mut().zip(&fy) {
+            *o += sign * v;
         }
     }
-    let factor = su * sv / (4.0 * h * h);
+    let factor = norms.iter().product::<f64>() / (2.0 * h).powi(k as i32);
     out.iter_mut().for_each(|o| *o *= factor);
 }
 
-/// Third directional derivative `C(u, v, w)` of `f` at `x` (eight-point mixed central difference).
-pub fn third_derivative<F>(mut f: F, x: &[f64], u: &[f64], v: &[f64], w: &[f64], out: &mut [f64])
+/// Second directional derivative `B(u, v)` of `f` at `x` (four-point mixed central difference).
+pub fn second_derivative<F>(f: F, x: &[f64], u: &[f64], v: &[f64], out: &mut [f64])
 where
     F: FnMut(&[f64], &mut [f64]),
 {
-    let m = out.len();
-    let (su, sv, sw) = (scale(u), scale(v), scale(w));
-    let h = f64::EPSILON.powf(0.2) * scale(x);
-    let mut y = vec![0.0; x.len()];
-    let mut fy = vec![0.0; m];
-    out.iter_mut().for_each(|o| *o = 0.0);
-    for bits in 0..8u32 {
-        let a = if bits & 1 == 0 { 1.0 } else { -1.0 };
-        let b = if bits & 2 == 0 { 1.0 } else { -1.0 };
-        let c = if bits & 4 == 0 { 1.0 } else { -1.0 };
-        for k in 0..x.len() {
-            y[k] = x[k] + h * (a * u[k] / su + b * v[k] / sv + c * w[k] / sw);
-        }
-        f(&y, &mut fy);
-        let sign = a * b * c;
-        for i in 0..m {
-            out[i] += sign * fy[i];
-        }
-    }
-    let factor = su * sv * sw / (8.0 * h * h * h);
-    out.iter_mut().for_each(|o| *o *= factor);
+    mixed_derivative(f, x, &[u, v], out);
+}
+
+/// Third directional derivative `C(u, v, w)` of `f` at `x` (eight-point mixed central difference).
+pub fn third_derivative<F>(f: F, x: &[f64], u: &[f64], v: &[f64], w: &[f64], out: &mut [f64])
+where
+    F: FnMut(&[f64], &mut [f64]),
+{
+    mixed_derivative(f, x, &[u, v, w], out);
 }
 
 #[cfg(test)]
@@ -159,5 +157,22 @@ mod tests {
             (c[0] - c0).abs() < 1e-5 && (c[1] - c1).abs() < 1e-5,
             "{c:?} vs {c0} {c1}"
         );
+    }
+
+    #[test]
+    fn mixed_derivative_of_orders_one_and_four_match_analytic() {
+        // f(x) = x0⁴ x1 + exp(x1): ∂f/∂z = 4x0³x1 z0 + (x0⁴ + e^{x1}) z1; ∂⁴f/∂x0⁴ = 24 x1
+        let f = |x: &[f64], o: &mut [f64]| o[0] = x[0].powi(4) * x[1] + x[1].exp();
+        let x = [0.6, -0.4];
+        let z = [0.7, 1.3];
+        let mut d = [0.0];
+        mixed_derivative(f, &x, &[&z], &mut d);
+        let exact = 4.0 * x[0].powi(3) * x[1] * z[0] + (x[0].powi(4) + x[1].exp()) * z[1];
+        assert!((d[0] - exact).abs() < 1e-9, "{} vs {exact}", d[0]);
+        let e = [1.0, 0.0];
+        mixed_derivative(f, &x, &[&e, &e, &e, &e], &mut d);
+        assert!((d[0] - 24.0 * x[1]).abs() < 1e-3, "{}", d[0]);
+        mixed_derivative(f, &x, &[&e, &[0.0, 0.0]], &mut d);
+        assert_eq!(d[0], 0.0);
     }
 }
