@@ -27,6 +27,7 @@ pub mod cycles;
 pub mod error;
 pub mod hopf;
 pub mod hopf_prediction;
+pub mod bistability;
 pub mod impacting;
 pub mod pipe;
 pub mod progress;

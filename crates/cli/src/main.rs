@@ -48,6 +48,9 @@ enum Command {
     /// Impacting (chatter) periodic orbits continued in q: folds, period doublings, grazing,
     /// bistable ranges.
     ImpactCycles(commands::impact_cycles::Args),
+    /// Bistable ranges from continuation: their ends (Hopf, fold of cycles, boundary crisis, …)
+    /// and the attractors involved.
+    Bistability(commands::bistability::Args),
     /// Brute-force bifurcation diagram in q, swept up and down (Section 4.3, Figs 5–6).
     Sweep(commands::sweep::Args),
     /// Emergency-opening map over (q, β): equilibrium / oscillation / chatter / irregular.
@@ -81,6 +84,7 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::BautinLine(a) => commands::hopf::run_bautin_line(&ctx, a),
         Command::Cycles(a) => commands::cycles::run(&ctx, a),
         Command::ImpactCycles(a) => commands::impact_cycles::run(&ctx, a),
+        Command::Bistability(a) => commands::bistability::run(&ctx, a),
         Command::Sweep(a) => commands::sweep::run(&ctx, a),
         Command::SafetyMap(a) => commands::safety_map::run(&ctx, a),
         Command::Simulate(a) => commands::simulate::run(&ctx, a),

@@ -1,5 +1,6 @@
 //! The subcommands: each parses its arguments, calls the library and returns the rendered output.
 
+pub mod bistability;
 pub mod chart;
 pub mod convert;
 pub mod cycles;

@@ -1,0 +1,85 @@
+//! `prv bistability`: the q ranges where two attractors coexist, assembled from continuation
+//! (Hopf points, smooth-cycle collocation branches, the boundary crisis of the impacting
+//! attractor located on the one-dimensional return map), with the mechanism of each end.
+
+use super::Context;
+use crate::error::CliError;
+use crate::output::{render, Format};
+use prv_analysis::bistability::{bistability, BistabilityOptions};
+use prv_model::error::{require_non_negative, require_positive};
+use serde_json::{json, Value};
+
+/// Arguments of `prv bistability`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// Damping ratio ζ [-].
+    #[arg(long)]
+    zeta: f64,
+    /// System stiffness β [-].
+    #[arg(long)]
+    beta: f64,
+    /// Lower end of the flow-rate range [-].
+    #[arg(long, default_value_t = 0.5)]
+    q_min: f64,
+    /// Upper end of the flow-rate range [-].
+    #[arg(long, default_value_t = 10.0)]
+    q_max: f64,
+    /// Also continue the impacting periodic families from an emergency-opening run at this q
+    /// (as `prv impact-cycles --q-start`) and include their stable physical parts [-].
+    #[arg(long)]
+    impact_q_start: Option<f64>,
+}
+
+/// Runs `prv bistability`: JSON is the whole report; table and CSV list the ranges.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    require_non_negative("zeta", a.zeta)?;
+    require_positive("beta", a.beta)?;
+    let o = BistabilityOptions {
+        q_min: a.q_min,
+        q_max: a.q_max,
+        impacting_q_start: a.impact_q_start,
+        ..Default::default()
+    };
+    let r = bistability(a.zeta, a.beta, delta, &o)?;
+    let value = if ctx.format == Format::Json {
+        json!(r)
+    } else {
+        Value::Array(
+            r.ranges
+                .iter()
+                .map(|g| {
+                    let who: Vec<String> = g
+                        .attractors
+                        .iter()
+                        .map(|x| {
+                            let k = serde_json::to_value(x.kind).unwrap_or_default();
+                            let name = k.as_str().unwrap_or("?").to_string();
+                            let name = match x.impacts {
+                                Some(n) => format!("{name}({n} impacts)"),
+                                None => name,
+                            };
+                            format!("{name} [{:.4}, {:.4}]", x.q_min, x.q_max)
+                        })
+                        .collect();
+                    json!({
+                        "q_min": g.q_min,
+                        "q_max": g.q_max,
+                        "lower": g.lower,
+                        "upper": g.upper,
+                        "attractors": who.join("; "),
+                    })
+                })
+                .collect(),
+        )
+    };
+    Ok(render(
+        &value,
+        ctx.format,
+        &format!(
+            "Bistable ranges at ζ = {}, β = {}, δ = {delta}, q ∈ [{}, {}] (from continuation: Hopf points, cycle folds, boundary crisis of the impacting attractor)",
+            a.zeta, a.beta, a.q_min, a.q_max
+        ),
+    ))
+}
