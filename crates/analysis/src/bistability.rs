@@ -273,7 +273,8 @@ pub struct CrisisProbe {
     pub q: f64,
     /// `a*`: the largest lift of the unstable smooth cycle, the map's fixed point.
     pub a_star: f64,
-    /// `F'(a*)`, the cycle's nontrivial multiplier along the slow curve (secant estimate).
+    /// `F'(a*)`: the cycle's nontrivial Floquet multiplier along the slow curve (central
+    /// difference on the map's graph).
     pub slope_at_fixed_point: f64,
     /// `c`: where F is largest beyond `a*` (the next oscillation grazes the seat).
     pub critical: f64,
@@ -341,7 +342,8 @@ fn no_shape(q: f64, reason: String) -> AnalysisError {
 }
 
 /// The seed `s` whose first return is the fixed point `a*` near `a_guess`, by the secant method
-/// on `r2(s) − r1(s)` (`F(a) − a` at `a = r1(s)`); returns `(s, a*, F'(a*))`.
+/// on `r2(s) − r1(s)` (`F(a) − a` at `a = r1(s)`); returns `(s, a*, F'(a*))`, the slope by a
+/// central difference of the graph points of the seeds `s (1 ± 1e-4)`.
 fn fixed_point(map: &ReturnMap, a_guess: f64) -> Result<(f64, f64, f64), AnalysisError> {
     let q = map.params()[VesselValve::Q];
     let g = |s: f64| -> Result<(f64, f64, f64), AnalysisError> {
@@ -368,8 +370,9 @@ fn fixed_point(map: &ReturnMap, a_guess: f64) -> Result<(f64, f64, f64), Analysi
             format!("no fixed point near a = {a_guess} (F(a) − a = {})", g1.0),
         ));
     }
-    // slope of F from the two last secant points: (F(a1) − F(a0)) / (a1 − a0)
-    let slope = (g1.2 - g0.2) / (g1.1 - g0.1);
+    // F'(a*) by a central difference of the graph points of the seeds s* (1 ± 1e-4)
+    let (m, p) = (g(s1 * (1.0 - 1e-4))?, g(s1 * (1.0 + 1e-4))?);
+    let slope = (p.2 - m.2) / (p.1 - m.1);
     Ok((s1, g1.1, slope))
 }
 
