@@ -47,10 +47,24 @@
 //! end is the nearest located special point: a Hopf point, a fold of smooth cycles, a period
 //! doubling / fold / grazing of an impacting family, or the boundary crisis.
 //!
-//! The ranges agree with the brute-force up/down sweeps of [`crate::sweep`] within their step
-//! Δq = 0.2 at ζ = 0.39, β = 12 (Hopf 4.5244 to the crisis) and β = 6 (fold of cycles 7.9465 to
-//! the crisis); `crates/analysis/tests/bistability.rs` checks both and confirms each crisis by
-//! direct simulation on either side.
+//! # Agreement with the sweeps (ζ = 0.39, δ = 3; `crates/analysis/tests/bistability.rs`)
+//!
+//! * β = 12: [4.5244 (subcritical Hopf), 5.9702 (boundary crisis)]; the up/down sweeps of
+//!   [`crate::sweep`] (Δq = 0.2, the paper's 15 % kicks) give [4.6, 5.8]: both ends within one
+//!   step. The unstable smooth cycle grazes only at 6.2011: the crisis comes first.
+//! * β = 6: [7.9465 (fold of smooth cycles), 8.6899 (boundary crisis)], the partner attractor
+//!   being the small stable cycle up to the supercritical Hopf point 8.1140 and the equilibrium
+//!   above it. The 15 % sweep gives [8.0, 8.4]: the lower end agrees within the step, the upper
+//!   does not (8.69 − 8.4 > 0.2): near the crisis the attractor lies within Φ ≈ 0.27 (q = 8.6) of
+//!   the unstable cycle and the 15 % kick of the lift throws the up sweep's state into the
+//!   equilibrium's basin (checked directly). A sweep with 1 % kicks keeps the attractor to 8.6:
+//!   the crisis is within one step of its upper end.
+//!
+//! Each crisis is confirmed by direct simulation (tighter tolerance) from the critical orbit's
+//! peak: 0.02 below it the orbit stays beyond `a*` for 1000 returns, 0.02 above it falls inside
+//! at once and decays to the equilibrium. The map's fixed point and slope agree with the
+//! collocation cycle's largest lift and nontrivial multiplier to 1e-8 and 1e-9, and the sweep's
+//! chatter fills `[m, M]`.
 
 use crate::cycles::{valve_cycles, CycleRecord, CyclesOptions, CyclesReport};
 use crate::error::AnalysisError;

@@ -6,6 +6,8 @@
 //! * [`charts`] — the stability charts and minimal-damping maps of the paper's Figs 2–3;
 //! * [`steady`] — steady states by long simulation with impacts, and their classification;
 //! * [`sweep`] — brute-force bifurcation diagrams in q (Section 4.3, Figs 5–6);
+//! * [`bistability`] — bistable ranges from continuation: Hopf points, folds of cycles and the
+//!   boundary crisis of the impacting attractor on the one-dimensional return map (`prv bistability`);
 //! * [`cycles`] — limit-cycle branches from the Hopf points by collocation (`prv cycles`);
 //! * [`hopf`] — Hopf points with their normal forms, Bautin points and line, and the Hopf-type
 //!   map of Fig 4, by continuation;

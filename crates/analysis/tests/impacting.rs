@@ -127,3 +127,28 @@ fn beta6_period_one_stability_range_agrees_with_the_up_sweep_within_its_step() {
         }
     }
 }
+
+/// β = 12 from the period-1 orbit of the emergency opening at q = 4 down to q = 0.5: the
+/// orbit's vessel pressure gets small and `∂y3'/∂y3 = −βy1/(2√y3)` stiff; with the step count
+/// doubled until `h‖f_x‖∞ ≤ 1` the trivial multiplier stays at 1 to 1e-8 (it was ~1e-4 at
+/// q ≈ 0.5–0.7 with a fixed 1000 steps, RK4 near its stability limit).
+#[test]
+fn beta12_trivial_multiplier_is_one_to_1e_8_down_to_q_one_half() {
+    let o = ImpactingOptions {
+        q_start: 4.0,
+        q_range: (0.5, 4.2),
+        doublings: 0,
+        ..Default::default()
+    };
+    let r = impacting_orbits(0.39, 12.0, 3.0, &o).unwrap();
+    let f = &r.families[0];
+    assert!(f.points.first().unwrap().q < 0.5 + 1e-9);
+    for pt in &f.points {
+        assert!(
+            pt.trivial_multiplier_error < 1e-8,
+            "{} at q = {}",
+            pt.trivial_multiplier_error,
+            pt.q
+        );
+    }
+}

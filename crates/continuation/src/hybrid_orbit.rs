@@ -23,7 +23,9 @@
 //! method with a fixed number of steps ([`HybridOrbitOptions::steps`]) together with its
 //! variational equation `Φ' = f_x Φ` (multiple shooting; the flow is smooth in `x_i`, `T_i` and α,
 //! so Newton converges quadratically). The truncation error is `O((T_i/steps)^4)`; it is the
-//! same discrete flow in the residual, the Jacobian and the monodromy.
+//! same discrete flow in the residual, the Jacobian and the monodromy. A stiff segment gets
+//! `steps · 2^k` steps, the least k ≤ 6 with `h·max‖f_x‖∞ ≤` [`HybridOrbitOptions::stiffness_bound`]
+//! (RK4's real stability interval ends at `h|λ| = 2.785`).
 //!
 //! # Stability (di Bernardo, Budd, Champneys, Kowalczyk, *Piecewise-smooth Dynamical Systems*,
 //! §2.5 and §6.1)
@@ -126,8 +128,13 @@ impl HybridOrbit {
 /// Options of the hybrid-orbit discretisation and analysis. Every default is on its field.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HybridOrbitOptions {
-    /// RK4 steps per segment. Default 2000.
+    /// RK4 steps per segment (at least; see `stiffness_bound`). Default 2000.
     pub steps: usize,
+    /// Largest `h·‖f_x‖∞` allowed along a segment: the step count is doubled (up to 64 ×
+    /// `steps`) until it holds, since near RK4's real stability limit (`h|λ| = 2.785`) a stiff
+    /// direction (the valve's `∂y3'/∂y3 = −βy1/(2√y3)` as `y3 → 0`) spoils the flow and its
+    /// variational equation. Default 1.
+    pub stiffness_bound: f64,
     /// A multiplier counts as unstable if `|μ| > 1 + stability_tol`. Default 1e-6.
     pub stability_tol: f64,
     /// Relative step of the central difference for the parameter column of the Jacobian and for
@@ -139,6 +146,7 @@ impl Default for HybridOrbitOptions {
     fn default() -> Self {
         HybridOrbitOptions {
             steps: 2000,
+            stiffness_bound: 1.0,
             stability_tol: 1e-6,
             fd_step: 1e-6,
         }
@@ -194,9 +202,9 @@ impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
                 )));
             }
         }
-        if opts.steps == 0 || !(opts.fd_step > 0.0) {
+        if opts.steps == 0 || !(opts.fd_step > 0.0) || !(opts.stiffness_bound > 0.0) {
             return Err(ContinuationError::InvalidInput(
-                "steps must be positive and fd_step > 0".into(),
+                "steps must be positive, fd_step > 0 and stiffness_bound > 0".into(),
             ));
         }
         Ok(HybridOrbitProblem {
@@ -258,6 +266,56 @@ impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
         p
     }
 
+    /// The RK4 step count of a segment: `opts.steps`, doubled (at most six times) until
+    /// `h·max_k ‖f_x(z_k)‖∞ ≤ opts.stiffness_bound` on a pass without the variational equation.
+    /// Powers of two keep the count constant over Newton iterations unless the bound is crossed.
+    fn steps_for(&self, seg: SegmentSpec, x: &[f64], t: f64, p: &[f64]) -> usize {
+        let n = self.n();
+        let mut steps = self.opts.steps;
+        let (mut z, mut k1, mut k2, mut k3, mut k4, mut tmp) = (
+            vec![0.0; n],
+            vec![0.0; n],
+            vec![0.0; n],
+            vec![0.0; n],
+            vec![0.0; n],
+            vec![0.0; n],
+        );
+        let mut jac = vec![0.0; n * n];
+        for _ in 0..6 {
+            let h = t / steps as f64;
+            z.copy_from_slice(x);
+            let mut stiff = 0.0f64;
+            for _ in 0..steps {
+                self.model.mode_jacobian(seg.mode, &z, p, &mut jac);
+                let norm = (0..n)
+                    .map(|r| jac[r * n..(r + 1) * n].iter().map(|v| v.abs()).sum::<f64>())
+                    .fold(0.0, f64::max);
+                stiff = stiff.max(h.abs() * norm);
+                self.model.mode_rhs(seg.mode, &z, p, &mut k1);
+                for j in 0..n {
+                    tmp[j] = z[j] + 0.5 * h * k1[j];
+                }
+                self.model.mode_rhs(seg.mode, &tmp, p, &mut k2);
+                for j in 0..n {
+                    tmp[j] = z[j] + 0.5 * h * k2[j];
+                }
+                self.model.mode_rhs(seg.mode, &tmp, p, &mut k3);
+                for j in 0..n {
+                    tmp[j] = z[j] + h * k3[j];
+                }
+                self.model.mode_rhs(seg.mode, &tmp, p, &mut k4);
+                for j in 0..n {
+                    z[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+                }
+            }
+            if !(stiff > self.opts.stiffness_bound) {
+                break;
+            }
+            steps *= 2;
+        }
+        steps
+    }
+
     /// Integrates segment `i` from `x` for time `t` (RK4, fixed steps), with the variational
     /// equation if `variational`; `samples` receives the event function at every step.
     fn integrate(
@@ -278,7 +336,8 @@ impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
                 z[n + k * n + k] = 1.0;
             }
         }
-        let h = t / self.opts.steps as f64;
+        let steps = self.steps_for(seg, x, t, p);
+        let h = t / steps as f64;
         let mut jac = vec![0.0; n * n];
         let rhs = |z: &[f64], dz: &mut [f64], jac: &mut [f64]| {
             self.model.mode_rhs(seg.mode, &z[..n], p, &mut dz[..n]);
@@ -306,7 +365,7 @@ impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
             s.clear();
             s.push(self.model.event_value(seg.mode, seg.event, &z[..n], &[], p));
         }
-        for _ in 0..self.opts.steps {
+        for _ in 0..steps {
             rhs(&z, &mut k1, &mut jac);
             for j in 0..w {
                 tmp[j] = z[j] + 0.5 * h * k1[j];
