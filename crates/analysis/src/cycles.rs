@@ -156,6 +156,15 @@ fn y1(x: &[f64]) -> f64 {
 
 /// The cycle branch of the valve from its Hopf point in q (see [`CyclesOptions`]).
 pub fn valve_cycles(o: &CyclesOptions) -> Result<CyclesReport, ContinuationError> {
+    let (br, hopf) = valve_cycle_branch(o)?;
+    Ok(report(&br, hopf, o))
+}
+
+/// The collocation branch itself (its grazing point starts the one-impact family, see
+/// [`crate::impacting::one_impact_family_from_grazing`]) and its Hopf point of origin.
+pub fn valve_cycle_branch(
+    o: &CyclesOptions,
+) -> Result<(prv_continuation::CycleBranch, HopfOrigin), ContinuationError> {
     if !(o.q_min > 0.0 && o.q_max > o.q_min) {
         return Err(ContinuationError::InvalidInput(format!(
             "need 0 < q_min < q_max (got {}, {})",
@@ -217,6 +226,15 @@ pub fn valve_cycles(o: &CyclesOptions) -> Result<CyclesReport, ContinuationError
         Some(&y1),
         &settings,
     )?;
+    let origin = HopfOrigin {
+        q: hopf.point.parameter,
+        omega: hopf.omega,
+        l1,
+    };
+    Ok((br, origin))
+}
+
+fn report(br: &prv_continuation::CycleBranch, hopf: HopfOrigin, o: &CyclesOptions) -> CyclesReport {
     let points = br
         .points
         .iter()
@@ -267,17 +285,13 @@ pub fn valve_cycles(o: &CyclesOptions) -> Result<CyclesReport, ContinuationError
         max_mesh_error: fold_max(|c| c.mesh_error),
         termination: format!("{:?}", br.termination),
     };
-    Ok(CyclesReport {
-        hopf: HopfOrigin {
-            q: hopf.point.parameter,
-            omega: hopf.omega,
-            l1,
-        },
+    CyclesReport {
+        hopf,
         points,
         folds,
         grazing,
         diagnostics,
-    })
+    }
 }
 
 #[cfg(test)]

@@ -18,11 +18,12 @@
 //! or to the Hopf point of the equilibrium (closed form) that lie between the two branch points
 //! where the predicate changes; otherwise the midpoint is taken (then known to the step).
 
+use crate::cycles::{valve_cycle_branch, CyclesOptions};
 use crate::error::AnalysisError;
 use crate::hopf_prediction::hopf_points_in_q;
 use prv_continuation::{
-    continue_from_period_doubling, continue_hybrid_orbits, ContinuationSettings, HybridBranch,
-    HybridOrbit, HybridOrbitOptions, HybridSpecialKind,
+    continue_from_period_doubling, continue_hybrid_orbits, ContinuationSettings, CycleSpecialKind,
+    HybridBranch, HybridOrbit, HybridOrbitOptions, HybridSpecialKind, SegmentSpec,
 };
 use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
 use prv_model::closed_form::vessel_valve::linear_stability;
@@ -103,6 +104,10 @@ pub struct ImpactingPoint {
     pub residual: f64,
     /// Distance of the trivial multiplier from 1.
     pub trivial_multiplier_error: f64,
+    /// The orbit (segment starts and durations), to restart a continuation from this point;
+    /// not serialised.
+    #[serde(skip)]
+    pub orbit: HybridOrbit,
 }
 
 /// A located special point of the impacting branch.
@@ -283,6 +288,7 @@ fn family(
                 equilibrium_stable: linear_stability(pt.parameter, beta, zeta, delta)?.stable,
                 residual: pt.residual,
                 trivial_multiplier_error: pt.trivial_multiplier_error,
+                orbit: pt.orbit.clone(),
             });
         }
         for s in &br.special {
@@ -499,4 +505,52 @@ fn bistable_ranges(
         });
     }
     out
+}
+
+/// The one-impact family started at the grazing point of the smooth cycle branch (collocation,
+/// [`crate::cycles::valve_cycle_branch`] from the Hopf point nearest `hopf_near`): there the
+/// smooth orbit touches the seat (`min y1 = 0`) with zero velocity, a one-impact orbit with zero
+/// impact velocity ([`HybridOrbit::from_grazing`]); it is corrected at the grazing q and continued
+/// both ways in q as in [`impacting_orbits`]. Returns the smooth branch's grazing q and the
+/// family (its zero-impact-velocity point is the grazing point again).
+pub fn one_impact_family_from_grazing(
+    zeta: f64,
+    beta: f64,
+    delta: f64,
+    hopf_near: Option<f64>,
+    o: &ImpactingOptions,
+) -> Result<(f64, ImpactingFamily), AnalysisError> {
+    let (qlo, qhi) = o.q_range;
+    let (br, _) = valve_cycle_branch(&CyclesOptions {
+        zeta,
+        delta,
+        beta,
+        q_min: qlo,
+        q_max: qhi,
+        hopf_near,
+        ..Default::default()
+    })?;
+    let g = br
+        .of_kind(CycleSpecialKind::Grazing)
+        .next()
+        .ok_or_else(|| AnalysisError::NoRoot {
+            what: "grazing point of the smooth cycle branch".into(),
+            reason: format!("none for q in [{qlo}, {qhi}]"),
+        })?;
+    let orbit = HybridOrbit::from_grazing(
+        &g.point,
+        &|x: &[f64]| x[0],
+        SegmentSpec {
+            mode: prv_model::valve::FREE,
+            event: 0,
+        },
+    );
+    let q_g = g.point.parameter;
+    let p = VesselValve::parameters(zeta, delta, beta, q_g)?;
+    let hopf_q: Vec<f64> = hopf_points_in_q(beta, zeta, delta, qlo, qhi)?
+        .iter()
+        .map(|h| h.q)
+        .collect();
+    let (fam, _) = family(zeta, beta, delta, &p, &orbit, &hopf_q, o)?;
+    Ok((q_g, fam))
 }

@@ -152,3 +152,66 @@ fn beta12_trivial_multiplier_is_one_to_1e_8_down_to_q_one_half() {
         );
     }
 }
+
+/// The one-impact family started at the smooth branch's grazing point (collocation) and, as an
+/// independent check, a point of that family 0.3 below grazing continued back up with the
+/// zero-impact-velocity test function: the located point is the collocation grazing q to 1e-6.
+#[test]
+fn one_impact_family_starts_at_the_smooth_branchs_grazing_point() {
+    use prv_analysis::impacting::one_impact_family_from_grazing;
+    use prv_continuation::{continue_hybrid_orbits, ContinuationSettings, HybridSpecialKind};
+    for (beta, near) in [(12.0, None), (6.0, Some(8.11))] {
+        let o = ImpactingOptions {
+            q_range: (0.5, 10.0),
+            max_steps: 40,
+            ..Default::default()
+        };
+        let (q_g, f) = one_impact_family_from_grazing(0.39, beta, 3.0, near, &o).unwrap();
+        let start = f
+            .points
+            .iter()
+            .min_by(|a, b| (a.q - q_g).abs().total_cmp(&(b.q - q_g).abs()))
+            .unwrap();
+        assert!((start.q - q_g).abs() < 1e-12);
+        assert!(start.impact_velocities[0].abs() < 1e-6, "{start:?}");
+        // the physical side (approaching impacts) lies below grazing for both β
+        let below = f
+            .points
+            .iter()
+            .min_by(|a, b| {
+                (a.q - (q_g - 0.3))
+                    .abs()
+                    .total_cmp(&(b.q - (q_g - 0.3)).abs())
+            })
+            .unwrap();
+        assert!(below.physical && below.impact_velocities[0] < -0.1);
+        let p = VesselValve::parameters(0.39, 3.0, beta, below.q).unwrap();
+        let (q_b, orbit) = (below.q, below.orbit.clone());
+        let br = continue_hybrid_orbits(
+            &VesselValve::default(),
+            &p,
+            &orbit,
+            "q",
+            &ContinuationSettings {
+                ds: 0.02,
+                ds_max: 0.05,
+                max_steps: 100,
+                newton_tol: 1e-11,
+                bounds: vec![(q_b - 0.1, q_g + 0.1)],
+                ..Default::default()
+            },
+            &o.orbit,
+        )
+        .unwrap();
+        let z = br
+            .special
+            .iter()
+            .find(|s| s.kind == HybridSpecialKind::ZeroImpactVelocity)
+            .expect("zero impact velocity located");
+        eprintln!(
+            "beta {beta}: collocation grazing {q_g}, hybrid zero impact velocity {}",
+            z.point.parameter
+        );
+        assert!((z.point.parameter - q_g).abs() < 1e-6);
+    }
+}

@@ -123,6 +123,27 @@ impl HybridOrbit {
     pub fn period(&self) -> f64 {
         self.durations.iter().sum()
     }
+
+    /// The one-event orbit at a grazing point of a smooth cycle branch (engine II): the smooth
+    /// orbit `point` touches the event surface of `segment` where the grazing function `g`
+    /// (the event function of that segment) is smallest, with zero approach rate, so it is a
+    /// one-event orbit of signature `[segment]` with zero event velocity: it starts at the
+    /// touching state `x(t_min)` (a fixed point of the reset there, to the approach rate) and
+    /// lasts one period. It starts the one-impact family ([`continue_hybrid_orbits`]).
+    pub fn from_grazing(
+        point: &crate::periodic::CyclePoint,
+        g: &dyn Fn(&[f64]) -> f64,
+        segment: SegmentSpec,
+    ) -> Self {
+        let (_, t_min) = point.orbit.minimum(g);
+        let mut x = vec![0.0; point.orbit.dim];
+        point.orbit.eval(t_min, &mut x);
+        HybridOrbit {
+            segments: vec![segment],
+            starts: x,
+            durations: vec![point.period],
+        }
+    }
 }
 
 /// Options of the hybrid-orbit discretisation and analysis. Every default is on its field.
@@ -694,12 +715,16 @@ impl<M: HybridVectorField + ?Sized> ContinuationProblem for HybridOrbitProblem<'
         out: &mut [f64],
     ) -> Result<(), ContinuationError> {
         out[0] = t[self.equations()];
-        let mu = self.nontrivial(u)?;
-        let mut pd = Complex64::new(1.0, 0.0);
-        for z in &mu {
-            pd *= z + 1.0;
-        }
-        out[1] = pd.re;
+        // at a zero impact velocity the saltation matrix does not exist: the period-doubling
+        // test is then undefined (NaN, skipped by the detector) while the others locate it
+        out[1] = match self.nontrivial(u) {
+            Ok(mu) => mu
+                .iter()
+                .fold(Complex64::new(1.0, 0.0), |pd, z| pd * (z + 1.0))
+                .re,
+            Err(ContinuationError::SingularMatrix { .. }) => f64::NAN,
+            Err(e) => return Err(e),
+        };
         let (mins, rates) = self.event_geometry(u)?;
         let gmin = mins.iter().copied().fold(f64::INFINITY, f64::min);
         // a finite stand-in where no segment has an interior minimum (no sign change possible)
@@ -727,9 +752,10 @@ pub struct HybridOrbitPoint {
     pub interior_minima: Vec<f64>,
     /// Per segment, the maximum of its event function along the segment.
     pub event_maxima: Vec<f64>,
-    /// All Floquet multipliers, by decreasing modulus (including the trivial one).
+    /// All Floquet multipliers, by decreasing modulus (including the trivial one); empty at a
+    /// zero impact velocity (grazing), where the saltation matrix does not exist.
     pub multipliers: Vec<Complex64>,
-    /// |μ_trivial − 1|.
+    /// |μ_trivial − 1| (NaN without multipliers).
     pub trivial_multiplier_error: f64,
     /// Nontrivial multipliers outside the unit circle (by `stability_tol`).
     pub unstable: usize,
@@ -742,9 +768,9 @@ pub struct HybridOrbitPoint {
 }
 
 impl HybridOrbitPoint {
-    /// Whether the orbit is asymptotically stable.
+    /// Whether the orbit is asymptotically stable (false without multipliers).
     pub fn stable(&self) -> bool {
-        self.unstable == 0
+        self.unstable == 0 && !self.multipliers.is_empty()
     }
 }
 
@@ -791,7 +817,12 @@ impl<M: HybridVectorField + ?Sized> HybridOrbitProblem<'_, M> {
     pub fn point(&self, c: &CurvePoint) -> Result<HybridOrbitPoint, ContinuationError> {
         let u = &c.u;
         let orbit = self.unpack(u);
-        let (multipliers, k, trivial_multiplier_error) = self.multipliers(u)?;
+        // none at a zero impact velocity, where the saltation matrix does not exist
+        let (multipliers, k, trivial_multiplier_error) = match self.multipliers(u) {
+            Ok(m) => m,
+            Err(ContinuationError::SingularMatrix { .. }) => (Vec::new(), 0, f64::NAN),
+            Err(e) => return Err(e),
+        };
         let unstable = multipliers
             .iter()
             .enumerate()
