@@ -181,13 +181,7 @@ pub struct ReturnMap {
 
 impl ReturnMap {
     /// The map at `(ζ, δ, β, q)` with DOP853 at rtol = `rtol`, atol = rtol / 10.
-    pub fn new(
-        zeta: f64,
-        delta: f64,
-        beta: f64,
-        q: f64,
-        rtol: f64,
-    ) -> Result<Self, AnalysisError> {
+    pub fn new(zeta: f64, delta: f64, beta: f64, q: f64, rtol: f64) -> Result<Self, AnalysisError> {
         let p = VesselValve::parameters(zeta, delta, beta, q)?;
         if !(rtol > 0.0 && rtol < 1e-3) {
             return Err(AnalysisError::InvalidOption {

@@ -23,13 +23,13 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod axis;
+pub mod bistability;
 pub mod charts;
 pub mod checkpoint;
 pub mod cycles;
 pub mod error;
 pub mod hopf;
 pub mod hopf_prediction;
-pub mod bistability;
 pub mod impacting;
 pub mod pipe;
 pub mod progress;

@@ -316,7 +316,13 @@ impl WindowObserver {
 }
 
 /// Root of `y2` on `[a, b]` (sign change) on the step's continuous extension (Illinois).
-pub(crate) fn locate_y2(step: &StepView<'_>, mut a: f64, mut fa: f64, mut b: f64, mut fb: f64) -> f64 {
+pub(crate) fn locate_y2(
+    step: &StepView<'_>,
+    mut a: f64,
+    mut fa: f64,
+    mut b: f64,
+    mut fb: f64,
+) -> f64 {
     let mut buf = [0.0; 3];
     let mut side = 0i32;
     for _ in 0..100 {

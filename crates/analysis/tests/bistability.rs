@@ -235,7 +235,10 @@ fn the_map_is_one_dimensional_and_its_fixed_point_is_the_collocation_cycle() {
     );
     assert!((b[0].x[0] - target).abs() < 1e-11);
     assert!((b[1].x[0] - fa).abs() < 1e-8);
-    assert!((b[0].x[2] - a[0].x[2]).abs() < 1e-8, "the same point of the slow curve");
+    assert!(
+        (b[0].x[2] - a[0].x[2]).abs() < 1e-8,
+        "the same point of the slow curve"
+    );
 }
 
 #[test]
@@ -262,7 +265,10 @@ fn the_sweeps_chatter_lies_in_the_maps_invariant_interval() {
     .unwrap();
     for pt in s.up.iter().filter(|p| p.q > 4.6 - EPS) {
         let st = pt.steady.as_ref().unwrap();
-        assert!(matches!(st.class, SteadyClass::Irregular | SteadyClass::Chatter));
+        assert!(matches!(
+            st.class,
+            SteadyClass::Irregular | SteadyClass::Chatter
+        ));
         let c = cyc
             .points
             .iter()

@@ -616,3 +616,50 @@ fn impact_cycles_json_reports_the_period_one_family_at_beta_12() {
     let bad = prv(&["impact-cycles", "--zeta", "0.39", "--beta", "-1"]);
     assert_one_line_error(&bad, "beta");
 }
+
+#[test]
+fn bistability_json_and_csv_report_the_beta_12_range_from_hopf_to_crisis() {
+    let o = prv(&[
+        "bistability",
+        "--zeta",
+        "0.39",
+        "--beta",
+        "12",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let r = &v["ranges"][0];
+    assert_eq!(r["lower"].as_str(), Some("hopf"));
+    assert_eq!(r["upper"].as_str(), Some("boundary_crisis"));
+    let (lo, hi) = (r["q_min"].as_f64().unwrap(), r["q_max"].as_f64().unwrap());
+    assert!(
+        (lo - 4.5244).abs() < 1e-4 && hi > 5.8 && hi < 6.0,
+        "{lo} {hi}"
+    );
+    let kinds: Vec<&str> = r["attractors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["kind"].as_str().unwrap())
+        .collect();
+    assert_eq!(kinds, ["stable_equilibrium", "impacting_attractor"]);
+    let c = prv(&[
+        "bistability",
+        "--zeta",
+        "0.39",
+        "--beta",
+        "12",
+        "--format",
+        "csv",
+    ]);
+    assert!(c.status.success());
+    let text = String::from_utf8(c.stdout).unwrap();
+    assert!(
+        text.lines().count() == 2 && text.contains("boundary_crisis"),
+        "{text}"
+    );
+    let bad = prv(&["bistability", "--zeta", "0.39", "--beta", "0"]);
+    assert_one_line_error(&bad, "beta");
+}

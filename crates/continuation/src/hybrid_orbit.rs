@@ -718,10 +718,11 @@ impl<M: HybridVectorField + ?Sized> ContinuationProblem for HybridOrbitProblem<'
         // at a zero impact velocity the saltation matrix does not exist: the period-doubling
         // test is then undefined (NaN, skipped by the detector) while the others locate it
         out[1] = match self.nontrivial(u) {
-            Ok(mu) => mu
-                .iter()
-                .fold(Complex64::new(1.0, 0.0), |pd, z| pd * (z + 1.0))
-                .re,
+            Ok(mu) => {
+                mu.iter()
+                    .fold(Complex64::new(1.0, 0.0), |pd, z| pd * (z + 1.0))
+                    .re
+            }
             Err(ContinuationError::SingularMatrix { .. }) => f64::NAN,
             Err(e) => return Err(e),
         };

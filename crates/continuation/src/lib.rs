@@ -41,7 +41,9 @@
 //! RK4 simulation across the fold).
 //! Hybrid orbits (`tests/hybrid_orbits.rs`): the bouncing ball on a vibrating table against its
 //! closed-form period-1 orbit (1e-10) and the finite-difference Jacobian of its exact impact map
-//! (1e-7); the valve's one-impact chatter orbit at β = 3, q = 5 against a long `solve_hybrid`
+//! (1e-7); a harmonically forced linear oscillator against a rigid stop against its closed-form
+//! one-impact orbit and closed-form Floquet multipliers (1e-11 and 4e-12, RK4 fourth order
+//! checked); the valve's one-impact chatter orbit at β = 3, q = 5 against a long `solve_hybrid`
 //! run (period, impact velocity and y1max to 1e-6) and its saltation multipliers against a
 //! finite-difference Poincaré map of `solve_hybrid` (1e-6); grazing and period doubling on the
 //! β = 6 branch confirmed by simulation on both sides; the period-2 branch from PD branch

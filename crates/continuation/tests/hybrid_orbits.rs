@@ -534,15 +534,7 @@ impl Hybrid for StopOscillator {
         x[1] *= -p[3];
         0
     }
-    fn reset_jacobian(
-        &self,
-        _: usize,
-        _: usize,
-        _: &[f64],
-        _: &[f64],
-        p: &[f64],
-        jac: &mut [f64],
-    ) {
+    fn reset_jacobian(&self, _: usize, _: usize, _: &[f64], _: &[f64], p: &[f64], jac: &mut [f64]) {
         jac[..16].iter_mut().for_each(|v| *v = 0.0);
         jac[5] = -p[3];
         jac[10] = 1.0;
@@ -633,7 +625,10 @@ fn stop_lift(p: &[f64], phi: f64, v: f64, t: f64) -> f64 {
     let d = (1.0 - w * w).powi(2) + (2.0 * xi * w).powi(2);
     let (a_, b_) = ((1.0 - w * w) / d, 2.0 * xi * w / d);
     let xp = |t: f64| a_ * (w * t + phi).cos() + b_ * (w * t + phi).sin();
-    let (u0, w0) = (sigma - xp(0.0), -e * v - w * (b_ * phi.cos() - a_ * phi.sin()));
+    let (u0, w0) = (
+        sigma - xp(0.0),
+        -e * v - w * (b_ * phi.cos() - a_ * phi.sin()),
+    );
     let ph = free_fundamental(xi, t);
     xp(t) + ph[0] * u0 + ph[1] * w0
 }
@@ -646,7 +641,8 @@ fn impact_oscillator_one_impact_orbit_and_multipliers_match_the_closed_form_to_1
     let mut checked = 0;
     for (phi, v) in stop_orbits(&p) {
         // physical: approaching impact, free flight below the stop
-        let physical = v > 0.0 && (1..1000).all(|k| stop_lift(&p, phi, v, t * k as f64 / 1000.0) < p[2]);
+        let physical =
+            v > 0.0 && (1..1000).all(|k| stop_lift(&p, phi, v, t * k as f64 / 1000.0) < p[2]);
         if !physical {
             continue;
         }
@@ -655,10 +651,7 @@ fn impact_oscillator_one_impact_orbit_and_multipliers_match_the_closed_form_to_1
         // S = [[−e, 0], [(a⁺ + e a⁻)/V, −e]] on (x, v), identity on (c, s)):
         // eig(S Φ_h(T)) ∪ {1, e^{−2T}}
         let c = phi.cos();
-        let (am, ap) = (
-            -2.0 * p[0] * v - p[2] + c,
-            2.0 * p[0] * p[3] * v - p[2] + c,
-        );
+        let (am, ap) = (-2.0 * p[0] * v - p[2] + c, 2.0 * p[0] * p[3] * v - p[2] + c);
         let s = [-p[3], 0.0, (ap + p[3] * am) / v, -p[3]];
         let ph = free_fundamental(p[0], t);
         let m = [
@@ -682,10 +675,16 @@ fn impact_oscillator_one_impact_orbit_and_multipliers_match_the_closed_form_to_1
                 steps,
                 ..Default::default()
             };
-            let problem = HybridOrbitProblem::new(&StopOscillator, &p, "sigma", &seg, opts).unwrap();
+            let problem =
+                HybridOrbitProblem::new(&StopOscillator, &p, "sigma", &seg, opts).unwrap();
             let guess = HybridOrbit {
                 segments: seg.to_vec(),
-                starts: vec![exact[0] + 1e-3, exact[1] * 1.01, (phi + 0.01).cos(), (phi + 0.01).sin()],
+                starts: vec![
+                    exact[0] + 1e-3,
+                    exact[1] * 1.01,
+                    (phi + 0.01).cos(),
+                    (phi + 0.01).sin(),
+                ],
                 durations: vec![t * 0.999],
             };
             let (_, pt) = problem
