@@ -299,3 +299,33 @@ fn the_sweeps_chatter_lies_in_the_maps_invariant_interval() {
         assert!(lo <= p.minimum + 0.01 * w && hi >= p.peak - 0.01 * w);
     }
 }
+
+#[test]
+fn beta_12_period_one_impacting_family_enters_as_an_attractor_without_a_new_range() {
+    // the stable physical period-1 family lies between its grazing (3.096) and its period
+    // doubling (4.302), below the Hopf point: it coexists with no other attractor found here
+    let r = bistability(
+        ZETA,
+        12.0,
+        DELTA,
+        &BistabilityOptions {
+            impacting_q_start: Some(4.0),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(r.failures.is_empty(), "{:?}", r.failures);
+    let p1: Vec<_> = r
+        .attractors
+        .iter()
+        .filter(|a| a.kind == AttractorKind::StableImpactingOrbit)
+        .collect();
+    eprintln!("{p1:?}");
+    assert_eq!(p1.len(), 1);
+    assert_eq!(p1[0].impacts, Some(1));
+    assert_eq!(p1[0].lower, Mechanism::ImpactGrazing);
+    assert_eq!(p1[0].upper, Mechanism::PeriodDoubling);
+    assert!((p1[0].q_min - 3.0963).abs() < 1e-3 && (p1[0].q_max - 4.3022).abs() < 1e-3);
+    assert_eq!(r.ranges.len(), 1);
+    assert_eq!(r.ranges[0].lower, Mechanism::Hopf);
+}
