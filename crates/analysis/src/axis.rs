@@ -89,6 +89,44 @@ impl Axis {
     }
 }
 
+/// Parses a window `A:B` with `0 < A < B`, both finite (the CLI's `--q-window` syntax); `name`
+/// is used in errors.
+pub fn parse_window(name: &str, text: &str) -> Result<(f64, f64), AnalysisError> {
+    let err = |reason: String| AnalysisError::InvalidRange {
+        name: name.to_string(),
+        reason,
+    };
+    let parts: Vec<&str> = text.split(':').collect();
+    if parts.len() != 2 {
+        return Err(err(format!("expected A:B, got `{text}`")));
+    }
+    let num = |s: &str| f64::from_str(s.trim()).map_err(|_| err(format!("`{s}` is not a number")));
+    let (a, b) = (num(parts[0])?, num(parts[1])?);
+    if !(a.is_finite() && b.is_finite() && 0.0 < a && a < b) {
+        return Err(err(format!("needs 0 < A < B, got {a}:{b}")));
+    }
+    Ok((a, b))
+}
+
+/// Parses a comma-separated list of finite numbers (`0.3,0.39`), at least one; `name` is used in
+/// errors.
+pub fn parse_list(name: &str, text: &str) -> Result<Vec<f64>, AnalysisError> {
+    let err = |reason: String| AnalysisError::InvalidRange {
+        name: name.to_string(),
+        reason,
+    };
+    text.split(',')
+        .map(|s| {
+            let v = f64::from_str(s.trim()).map_err(|_| err(format!("`{s}` is not a number")))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(err(format!("`{s}` is not finite")))
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -105,5 +143,21 @@ mod tests {
             assert!(Axis::parse("--q", bad, false).is_err(), "{bad}");
         }
         assert!(Axis::parse("--beta", "0:1:4", true).is_err());
+    }
+
+    #[test]
+    fn windows_and_lists() {
+        assert_eq!(parse_window("--w", " 0.5: 2").unwrap(), (0.5, 2.0));
+        for bad in ["1", "2:1", "0:1", "1:inf", "1:2:3", "a:2", "-1:2", "1:NaN"] {
+            assert!(parse_window("--w", bad).is_err(), "{bad}");
+        }
+        assert_eq!(
+            parse_list("--levels", "0.3, 0.39").unwrap(),
+            vec![0.3, 0.39]
+        );
+        assert_eq!(parse_list("--levels", "-1").unwrap(), vec![-1.0]);
+        for bad in ["", "0.3,", "x", "nan", "0.1,inf"] {
+            assert!(parse_list("--levels", bad).is_err(), "{bad}");
+        }
     }
 }

@@ -264,32 +264,40 @@ pub struct PointRecord<T> {
     pub result: T,
 }
 
-/// A checkpoint as read.
+/// The most points a checkpoint header may declare: the [`Index`] of a grid takes 8 bytes a
+/// point (512 MiB at this bound), so a larger (or garbled) count is refused before allocating.
+pub const MAX_POINTS: usize = 1 << 26;
+
+/// What one pass over a checkpoint reports besides the records.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Loaded<T> {
-    /// The header (absent in an empty file or one whose header was torn).
-    pub header: Option<Header>,
-    /// The points, by index.
-    pub records: BTreeMap<usize, PointRecord<T>>,
-    /// Byte length of the valid prefix (everything but a torn last line).
-    pub valid_len: u64,
-    /// Whether a torn last line was discarded.
-    pub torn: bool,
+struct Scanned {
+    header: Option<Header>,
+    valid_len: u64,
+    torn: bool,
 }
 
-/// Parses checkpoint bytes; `path` names the file in errors.
-pub fn parse<T: DeserializeOwned>(path: &str, bytes: &[u8]) -> Result<Loaded<T>, CheckpointError> {
-    parse_from(path, bytes)
+/// Receives the lines of a checkpoint as [`scan`] validates them.
+trait Visitor<T> {
+    /// The header (line 1).
+    fn header(&mut self, header: &Header) -> Result<(), CheckpointError>;
+    /// A point record starting at byte `offset` on line `line`, already checked against the
+    /// header's version, grid size and shard (duplicates are the visitor's to find).
+    fn point(
+        &mut self,
+        line: usize,
+        offset: u64,
+        rec: PointRecord<T>,
+    ) -> Result<(), CheckpointError>;
 }
 
-/// Parses a checkpoint line by line from a reader (memory: the records, not the file).
-pub fn parse_from<T: DeserializeOwned, R: BufRead>(
+/// One pass over a checkpoint, line by line (memory: one line, plus what the visitor keeps).
+fn scan<T: DeserializeOwned, R: BufRead, V: Visitor<T>>(
     path: &str,
     mut reader: R,
-) -> Result<Loaded<T>, CheckpointError> {
-    let mut out = Loaded {
+    visitor: &mut V,
+) -> Result<Scanned, CheckpointError> {
+    let mut out = Scanned {
         header: None,
-        records: BTreeMap::new(),
         valid_len: 0,
         torn: false,
     };
@@ -336,7 +344,20 @@ pub fn parse_from<T: DeserializeOwned, R: BufRead>(
             }
         };
         match parsed {
-            Line::Header(h) if n == 0 => out.header = Some(h),
+            Line::Header(h) if n == 0 => {
+                if h.points > MAX_POINTS {
+                    return Err(CheckpointError::Corrupt {
+                        path: path.to_string(),
+                        line,
+                        reason: format!(
+                            "a grid of {} points is more than the {MAX_POINTS} a checkpoint holds",
+                            h.points
+                        ),
+                    });
+                }
+                visitor.header(&h)?;
+                out.header = Some(h);
+            }
             Line::Header(_) => {
                 return Err(CheckpointError::Corrupt {
                     path: path.to_string(),
@@ -376,14 +397,7 @@ pub fn parse_from<T: DeserializeOwned, R: BufRead>(
                         h.shard.k, h.shard.n
                     )));
                 }
-                if out.records.contains_key(&p.index) {
-                    return Err(CheckpointError::Duplicate {
-                        path: path.to_string(),
-                        line,
-                        index: p.index,
-                    });
-                }
-                out.records.insert(p.index, p);
+                visitor.point(line, begin as u64, p)?;
             }
         }
         out.valid_len = (begin + cur.len()) as u64;
@@ -393,6 +407,64 @@ pub fn parse_from<T: DeserializeOwned, R: BufRead>(
         have = more;
     }
     Ok(out)
+}
+
+/// A checkpoint as read into memory (small files, tests; the commands use an [`Index`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Loaded<T> {
+    /// The header (absent in an empty file or one whose header was torn).
+    pub header: Option<Header>,
+    /// The points, by index.
+    pub records: BTreeMap<usize, PointRecord<T>>,
+    /// Byte length of the valid prefix (everything but a torn last line).
+    pub valid_len: u64,
+    /// Whether a torn last line was discarded.
+    pub torn: bool,
+}
+
+struct Collect<'a, T> {
+    path: &'a str,
+    records: BTreeMap<usize, PointRecord<T>>,
+}
+
+impl<T> Visitor<T> for Collect<'_, T> {
+    fn header(&mut self, _: &Header) -> Result<(), CheckpointError> {
+        Ok(())
+    }
+    fn point(&mut self, line: usize, _: u64, rec: PointRecord<T>) -> Result<(), CheckpointError> {
+        if self.records.contains_key(&rec.index) {
+            return Err(CheckpointError::Duplicate {
+                path: self.path.to_string(),
+                line,
+                index: rec.index,
+            });
+        }
+        self.records.insert(rec.index, rec);
+        Ok(())
+    }
+}
+
+/// Parses checkpoint bytes; `path` names the file in errors.
+pub fn parse<T: DeserializeOwned>(path: &str, bytes: &[u8]) -> Result<Loaded<T>, CheckpointError> {
+    parse_from(path, bytes)
+}
+
+/// Parses a checkpoint line by line from a reader, keeping every record.
+pub fn parse_from<T: DeserializeOwned, R: BufRead>(
+    path: &str,
+    reader: R,
+) -> Result<Loaded<T>, CheckpointError> {
+    let mut c = Collect {
+        path,
+        records: BTreeMap::new(),
+    };
+    let s = scan(path, reader, &mut c)?;
+    Ok(Loaded {
+        header: s.header,
+        records: c.records,
+        valid_len: s.valid_len,
+        torn: s.torn,
+    })
 }
 
 enum Line<T> {
@@ -414,10 +486,227 @@ fn parse_line<T: DeserializeOwned>(text: &[u8]) -> Result<Line<T>, String> {
     }
 }
 
-/// Reads a checkpoint file.
+/// Reads a checkpoint file into memory.
 pub fn read<T: DeserializeOwned>(path: &Path) -> Result<Loaded<T>, CheckpointError> {
     let f = File::open(path).map_err(|e| io_err(path, e))?;
     parse_from(&path.display().to_string(), std::io::BufReader::new(f))
+}
+
+/// Where each point's record lies in one or more checkpoint files: 8 bytes a grid point, so the
+/// records of a whole grid are read back one at a time in index order ([`Index::records`])
+/// without holding them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Index {
+    /// The header (of the first file; for merged shards with shard 1/1).
+    pub header: Header,
+    files: Vec<PathBuf>,
+    /// Per point: 0 when absent, else `(file << 48) | (offset + 1)`.
+    table: Vec<u64>,
+    count: usize,
+}
+
+const OFFSET_BITS: u32 = 48;
+
+impl Index {
+    /// An index of no records.
+    fn empty(header: &Header) -> Index {
+        Index {
+            header: header.clone(),
+            files: Vec::new(),
+            table: Vec::new(),
+            count: 0,
+        }
+    }
+
+    /// Number of points with a record.
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    /// Whether no point has a record.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// Whether point `index` has a record.
+    pub fn contains(&self, index: usize) -> bool {
+        self.table.get(index).is_some_and(|&e| e != 0)
+    }
+
+    /// The first point of the grid without a record.
+    pub fn first_missing(&self) -> Option<usize> {
+        (0..self.header.points).find(|&i| !self.contains(i))
+    }
+
+    /// The records in index order, each read from its file when the iterator reaches it.
+    pub fn records<T: DeserializeOwned>(&self) -> Records<'_, T> {
+        Records {
+            index: self,
+            next: 0,
+            readers: Vec::new(),
+            buf: Vec::new(),
+            _t: std::marker::PhantomData,
+        }
+    }
+}
+
+/// Indexes the points of one file into `table` (allocated at the grid's size on first use).
+struct Indexer<'a> {
+    path: &'a str,
+    file: u64,
+    table: &'a mut Vec<u64>,
+    count: &'a mut usize,
+    expect: Option<&'a Header>,
+    /// Merging: the shards seen so far (a repeated one is refused before its points).
+    shards: Option<&'a mut BTreeMap<usize, String>>,
+}
+
+impl<T> Visitor<T> for Indexer<'_> {
+    fn header(&mut self, h: &Header) -> Result<(), CheckpointError> {
+        if let Some(c) = self.expect {
+            let whole = Header {
+                shard: Shard { k: 1, n: h.shard.n },
+                ..h.clone()
+            };
+            if let Some((field, checkpoint, requested)) = whole.difference(c) {
+                return Err(CheckpointError::Mismatch {
+                    path: self.path.to_string(),
+                    field,
+                    checkpoint,
+                    requested,
+                });
+            }
+        }
+        if let Some(seen) = self.shards.as_mut() {
+            if let Some(other) = seen.insert(h.shard.k, self.path.to_string()) {
+                return Err(CheckpointError::Incomplete {
+                    reason: format!(
+                        "shard {}/{} appears twice ({other} and {})",
+                        h.shard.k, h.shard.n, self.path
+                    ),
+                });
+            }
+        }
+        if self.table.len() != h.points {
+            *self.table = vec![0; h.points];
+        }
+        Ok(())
+    }
+    fn point(
+        &mut self,
+        line: usize,
+        offset: u64,
+        rec: PointRecord<T>,
+    ) -> Result<(), CheckpointError> {
+        if offset >= (1 << OFFSET_BITS) - 1 {
+            return Err(io_err(Path::new(self.path), "larger than 256 TiB"));
+        }
+        let e = &mut self.table[rec.index];
+        if *e != 0 {
+            return Err(CheckpointError::Duplicate {
+                path: self.path.to_string(),
+                line,
+                index: rec.index,
+            });
+        }
+        *e = (self.file << OFFSET_BITS) | (offset + 1);
+        *self.count += 1;
+        Ok(())
+    }
+}
+
+/// Indexes one checkpoint file: its header, valid length and the index of its records (each
+/// record parsed as `T` on the way, so a record that does not read is an error here).
+fn index_file<T: DeserializeOwned>(
+    path: &Path,
+) -> Result<(Scanned, Vec<u64>, usize), CheckpointError> {
+    let f = File::open(path).map_err(|e| io_err(path, e))?;
+    let name = path.display().to_string();
+    let (mut table, mut count) = (Vec::new(), 0);
+    let mut ix = Indexer {
+        path: &name,
+        file: 0,
+        table: &mut table,
+        count: &mut count,
+        expect: None,
+        shards: None,
+    };
+    let s = scan::<T, _, _>(&name, std::io::BufReader::new(f), &mut ix)?;
+    Ok((s, table, count))
+}
+
+/// Reads an indexed checkpoint's records in index order ([`Index::records`]).
+pub struct Records<'a, T> {
+    index: &'a Index,
+    next: usize,
+    readers: Vec<Option<std::io::BufReader<File>>>,
+    buf: Vec<u8>,
+    _t: std::marker::PhantomData<T>,
+}
+
+impl<T: DeserializeOwned> Records<'_, T> {
+    /// The record of point `i` (an error if it has none).
+    pub fn get(&mut self, i: usize) -> Result<PointRecord<T>, CheckpointError> {
+        match self.index.table.get(i) {
+            Some(&entry) if entry != 0 => self.read_at(i, entry),
+            _ => Err(CheckpointError::Incomplete {
+                reason: format!("point {i} has no record"),
+            }),
+        }
+    }
+
+    fn read_at(&mut self, i: usize, entry: u64) -> Result<PointRecord<T>, CheckpointError> {
+        use std::io::{Seek, SeekFrom};
+        let file = (entry >> OFFSET_BITS) as usize;
+        let offset = (entry & ((1 << OFFSET_BITS) - 1)) - 1;
+        let path = &self.index.files[file];
+        if self.readers.len() <= file {
+            self.readers.resize_with(file + 1, || None);
+        }
+        if self.readers[file].is_none() {
+            let f = File::open(path).map_err(|e| io_err(path, e))?;
+            self.readers[file] = Some(std::io::BufReader::new(f));
+        }
+        let Some(r) = self.readers[file].as_mut() else {
+            return Err(io_err(path, "reader not open"));
+        };
+        r.seek(SeekFrom::Start(offset))
+            .map_err(|e| io_err(path, e))?;
+        self.buf.clear();
+        r.read_until(b'\n', &mut self.buf)
+            .map_err(|e| io_err(path, e))?;
+        let corrupt = |reason: String| CheckpointError::Corrupt {
+            path: path.display().to_string(),
+            line: 0,
+            reason: format!(
+                "record of point {i} at byte {offset} changed since indexing: {reason}"
+            ),
+        };
+        let text = self
+            .buf
+            .strip_suffix(b"\n")
+            .ok_or_else(|| corrupt("torn".into()))?;
+        match parse_line::<T>(text).map_err(corrupt)? {
+            Line::Point(p) if p.index == i => Ok(p),
+            _ => Err(corrupt("another record".into())),
+        }
+    }
+}
+
+impl<T: DeserializeOwned> Iterator for Records<'_, T> {
+    type Item = Result<PointRecord<T>, CheckpointError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        while self.next < self.index.table.len() {
+            let i = self.next;
+            self.next += 1;
+            let entry = self.index.table[i];
+            if entry != 0 {
+                return Some(self.read_at(i, entry));
+            }
+        }
+        None
+    }
 }
 
 fn tagged(kind: &str, v: Value) -> Value {
@@ -452,17 +741,18 @@ impl Writer {
     }
 
     /// Continues the checkpoint at `path` (or starts it if absent or empty): checks the header
-    /// against `header`, cuts off a torn last line and returns the points already done.
+    /// against `header`, cuts off a torn last line and returns the index of the points already
+    /// done.
     pub fn resume<T: DeserializeOwned>(
         path: &Path,
         header: &Header,
-    ) -> Result<(Writer, BTreeMap<usize, PointRecord<T>>), CheckpointError> {
+    ) -> Result<(Writer, Index), CheckpointError> {
         if !path.exists() {
-            return Ok((Writer::create(path, header)?, BTreeMap::new()));
+            return Ok((Writer::create(path, header)?, Index::empty(header)));
         }
-        let loaded: Loaded<T> = read(path)?;
-        let Some(found) = &loaded.header else {
-            return Ok((Writer::create(path, header)?, BTreeMap::new()));
+        let (scanned, table, count) = index_file::<T>(path)?;
+        let Some(found) = &scanned.header else {
+            return Ok((Writer::create(path, header)?, Index::empty(header)));
         };
         if let Some((field, checkpoint, requested)) = found.difference(header) {
             return Err(CheckpointError::Mismatch {
@@ -476,7 +766,7 @@ impl Writer {
             .write(true)
             .open(path)
             .map_err(|e| io_err(path, e))?;
-        f.set_len(loaded.valid_len).map_err(|e| io_err(path, e))?;
+        f.set_len(scanned.valid_len).map_err(|e| io_err(path, e))?;
         drop(f);
         let f = OpenOptions::new()
             .append(true)
@@ -487,7 +777,12 @@ impl Writer {
                 path: path.to_path_buf(),
                 file: Mutex::new(f),
             },
-            loaded.records,
+            Index {
+                header: header.clone(),
+                files: vec![path.to_path_buf()],
+                table,
+                count,
+            },
         ))
     }
 
@@ -520,9 +815,10 @@ pub struct RunControl {
 
 /// The end of a checkpointed run.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Outcome<T> {
-    /// Every point of the shard is in the checkpoint; the records as read back from it, by index.
-    Complete(Vec<PointRecord<T>>),
+pub enum Outcome {
+    /// Every point of the shard is in the checkpoint: its index, to read the records back in
+    /// index order.
+    Complete(Index),
     /// The deadline stopped the run.
     Stopped {
         /// Points of the shard in the checkpoint.
@@ -543,94 +839,225 @@ pub struct GridPoint {
     pub params: Value,
 }
 
-/// Runs `compute` over the points of `header.shard` not yet in the checkpoint, in parallel,
-/// appending each result as it is done; then reads the checkpoint back. A result that would not
-/// survive the round trip through JSON (a non-finite number) is replaced by
-/// `unrepresentable(point, reason)`, so every written record reads back.
-pub fn run_grid<T, F, U>(
+/// Runs `compute` over the points `0..header.points` of `header.shard` not yet in the
+/// checkpoint, in parallel, appending each result as it is done (`point(index)` makes a point
+/// when it is started, so nothing per point is held but the 8-byte index of the points already
+/// done); then indexes the checkpoint. A result that would not survive the round trip through
+/// JSON (a non-finite number) is replaced by `unrepresentable(point, reason)`, so every written
+/// record reads back.
+pub fn run_grid<T, P, F, U>(
     header: &Header,
-    points: &[GridPoint],
     ctl: &RunControl,
+    point: P,
     compute: F,
     unrepresentable: U,
     progress: &dyn Progress,
-) -> Result<Outcome<T>, CheckpointError>
+) -> Result<Outcome, CheckpointError>
 where
     T: Serialize + DeserializeOwned + Send,
+    P: Fn(usize) -> GridPoint + Sync,
     F: Fn(&GridPoint) -> T + Sync,
     U: Fn(&GridPoint, String) -> T + Sync,
 {
     let (writer, done) = if ctl.resume {
         Writer::resume::<T>(&ctl.path, header)?
     } else {
-        (Writer::create(&ctl.path, header)?, BTreeMap::new())
+        (Writer::create(&ctl.path, header)?, Index::empty(header))
     };
-    let todo: Vec<&GridPoint> = points
-        .iter()
-        .filter(|p| header.shard.owns(p.index) && !done.contains_key(&p.index))
-        .collect();
-    let owned = points.iter().filter(|p| header.shard.owns(p.index)).count();
-    drop(done);
-    progress.add_total(todo.len() as u64);
+    let shard = header.shard;
+    let owned = (0..header.points).filter(|&i| shard.owns(i)).count();
+    progress.add_total((owned - done.len()) as u64);
     let failure: Mutex<Option<CheckpointError>> = Mutex::new(None);
     let failed = || failure.lock().map(|f| f.is_some()).unwrap_or(true);
-    let stopped = std::sync::atomic::AtomicBool::new(false);
-    todo.par_iter().for_each(|p| {
-        if failed() {
-            return;
-        }
-        if ctl.deadline.is_some_and(|d| Instant::now() >= d) {
-            stopped.store(true, std::sync::atomic::Ordering::Relaxed);
-            return;
-        }
-        let mut result = compute(p);
-        let check = serde_json::to_string(&result)
-            .map_err(|e| e.to_string())
-            .and_then(|s| serde_json::from_str::<T>(&s).map_err(|e| e.to_string()));
-        if let Err(reason) = check {
-            result = unrepresentable(p, reason);
-        }
-        let rec = PointRecord {
-            version: VERSION,
-            index: p.index,
-            indices: p.indices.clone(),
-            params: p.params.clone(),
-            result,
-        };
-        if let Err(e) = writer.append(&rec) {
-            if let Ok(mut f) = failure.lock() {
-                f.get_or_insert(e);
+    (0..header.points)
+        .into_par_iter()
+        .filter(|&i| shard.owns(i) && !done.contains(i))
+        .for_each(|i| {
+            if failed() || ctl.deadline.is_some_and(|d| Instant::now() >= d) {
+                return;
             }
+            let p = point(i);
+            let mut result = compute(&p);
+            let check = serde_json::to_string(&result)
+                .map_err(|e| e.to_string())
+                .and_then(|s| serde_json::from_str::<T>(&s).map_err(|e| e.to_string()));
+            if let Err(reason) = check {
+                result = unrepresentable(&p, reason);
+            }
+            let rec = PointRecord {
+                version: VERSION,
+                index: p.index,
+                indices: p.indices,
+                params: p.params,
+                result,
+            };
+            if let Err(e) = writer.append(&rec) {
+                if let Ok(mut f) = failure.lock() {
+                    f.get_or_insert(e);
+                }
+            }
+            progress.advance(1);
+        });
+    if let Some(e) = failure.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    drop(done);
+    drop(writer);
+    finish::<T>(header, &ctl.path, owned)
+}
+
+/// Indexes the checkpoint of a run that owns `owned` points: complete, or stopped short.
+fn finish<T: DeserializeOwned>(
+    header: &Header,
+    path: &Path,
+    owned: usize,
+) -> Result<Outcome, CheckpointError> {
+    let (_, table, count) = index_file::<T>(path)?;
+    if count < owned {
+        return Ok(Outcome::Stopped { done: count, owned });
+    }
+    Ok(Outcome::Complete(Index {
+        header: header.clone(),
+        files: vec![path.to_path_buf()],
+        table,
+        count,
+    }))
+}
+
+/// Runs sequential chains of grid points, each point started from a state carried along its
+/// chain (a sweep's branches: each step starts from the end of the previous one), appending
+/// each result to the checkpoint as it is done; the chains run in parallel. `chains` lists the
+/// point indices of each chain in order (together: the points `0..header.points`, each once);
+/// a chain starts from `start(chain)`, point `pos` of it is computed as
+/// `compute(point, pos, &state)`, and `carry(state, &result)` is the state after it.
+///
+/// Resuming reads each chain's prefix already in the checkpoint and folds `carry` over it, so
+/// the carried state is the one an uninterrupted run had (results round-trip through JSON
+/// exactly) and the resumed points are the same. A result that would not survive the round
+/// trip is replaced by `unrepresentable(point, reason)`. The header's shard must be 1/1 (a
+/// chain is sequential).
+#[allow(clippy::too_many_arguments)]
+pub fn run_chains<T, S, P, I, F, C, U>(
+    header: &Header,
+    ctl: &RunControl,
+    chains: &[Vec<usize>],
+    point: P,
+    start: I,
+    compute: F,
+    carry: C,
+    unrepresentable: U,
+    progress: &dyn Progress,
+) -> Result<Outcome, CheckpointError>
+where
+    T: Serialize + DeserializeOwned + Send,
+    S: Send,
+    P: Fn(usize) -> GridPoint + Sync,
+    I: Fn(usize) -> S + Sync,
+    F: Fn(&GridPoint, usize, &S) -> T + Sync,
+    C: Fn(S, &T) -> S + Sync,
+    U: Fn(&GridPoint, String) -> T + Sync,
+{
+    let incomplete = |reason: String| CheckpointError::Incomplete { reason };
+    if header.shard != Shard::WHOLE {
+        return Err(CheckpointError::InvalidShard {
+            text: format!("{}/{}", header.shard.k, header.shard.n),
+            reason: "chains of points are sequential and not sharded".into(),
+        });
+    }
+    let mut seen = vec![false; header.points];
+    for &i in chains.iter().flatten() {
+        if i >= header.points || std::mem::replace(&mut seen[i], true) {
+            return Err(incomplete(format!(
+                "point {i} is outside the grid or in two chains"
+            )));
         }
-        progress.advance(1);
+    }
+    if seen.iter().any(|s| !s) {
+        return Err(incomplete("the chains do not cover the grid".into()));
+    }
+    drop(seen);
+    let (writer, done) = if ctl.resume {
+        Writer::resume::<T>(&ctl.path, header)?
+    } else {
+        (Writer::create(&ctl.path, header)?, Index::empty(header))
+    };
+    progress.add_total((header.points - done.len()) as u64);
+    let failure: Mutex<Option<CheckpointError>> = Mutex::new(None);
+    let fail = |e: CheckpointError| {
+        if let Ok(mut f) = failure.lock() {
+            f.get_or_insert(e);
+        }
+    };
+    chains.par_iter().enumerate().for_each(|(c, chain)| {
+        let mut state = start(c);
+        let mut reader = done.records::<T>();
+        for (pos, &i) in chain.iter().enumerate() {
+            if done.contains(i) {
+                match reader.get(i) {
+                    Ok(rec) => state = carry(state, &rec.result),
+                    Err(e) => return fail(e),
+                }
+                continue;
+            }
+            let stop = failure.lock().map(|f| f.is_some()).unwrap_or(true)
+                || ctl.deadline.is_some_and(|d| Instant::now() >= d);
+            if stop {
+                return;
+            }
+            let p = point(i);
+            let mut result = compute(&p, pos, &state);
+            let check = serde_json::to_string(&result)
+                .map_err(|e| e.to_string())
+                .and_then(|s| serde_json::from_str::<T>(&s).map_err(|e| e.to_string()));
+            if let Err(reason) = check {
+                result = unrepresentable(&p, reason);
+            }
+            state = carry(state, &result);
+            let rec = PointRecord {
+                version: VERSION,
+                index: p.index,
+                indices: p.indices,
+                params: p.params,
+                result,
+            };
+            if let Err(e) = writer.append(&rec) {
+                return fail(e);
+            }
+            progress.advance(1);
+        }
     });
     if let Some(e) = failure.into_inner().ok().flatten() {
         return Err(e);
     }
+    drop(done);
     drop(writer);
-    let loaded: Loaded<T> = read(&ctl.path)?;
-    if loaded.records.len() < owned {
-        return Ok(Outcome::Stopped {
-            done: loaded.records.len(),
-            owned,
-        });
-    }
-    Ok(Outcome::Complete(loaded.records.into_values().collect()))
+    finish::<T>(header, &ctl.path, header.points)
 }
 
-/// Merges the checkpoints of the `N` shards of one grid (or one whole-grid checkpoint): the
-/// common header (with shard 1/1) and every point's record, by index.
-pub fn merge<T: DeserializeOwned>(
-    paths: &[PathBuf],
-) -> Result<(Header, Vec<PointRecord<T>>), CheckpointError> {
+/// Merges the checkpoints of the `N` shards of one grid (or one whole-grid checkpoint) into one
+/// index: the common header (with shard 1/1) and where every point's record is, each record
+/// parsed as `T` on the way. Refuses mismatched headers and versions, duplicates and holes.
+pub fn merge<T: DeserializeOwned>(paths: &[PathBuf]) -> Result<Index, CheckpointError> {
     let incomplete = |reason: String| CheckpointError::Incomplete { reason };
-    let mut common: Option<(Header, String)> = None;
+    if paths.len() >= 1 << (64 - OFFSET_BITS) {
+        return Err(incomplete(format!("{} files are too many", paths.len())));
+    }
+    let mut common: Option<Header> = None;
     let mut seen_shards: BTreeMap<usize, String> = BTreeMap::new();
-    let mut all: BTreeMap<usize, PointRecord<T>> = BTreeMap::new();
-    for path in paths {
+    let (mut table, mut count) = (Vec::new(), 0usize);
+    for (file, path) in paths.iter().enumerate() {
         let name = path.display().to_string();
-        let loaded: Loaded<T> = read(path)?;
-        let h = loaded
+        let f = File::open(path).map_err(|e| io_err(path, e))?;
+        let mut ix = Indexer {
+            path: &name,
+            file: file as u64,
+            table: &mut table,
+            count: &mut count,
+            expect: common.as_ref(),
+            shards: Some(&mut seen_shards),
+        };
+        let s = scan::<T, _, _>(&name, std::io::BufReader::new(f), &mut ix)?;
+        let h = s
             .header
             .ok_or_else(|| CheckpointError::MissingHeader { path: name.clone() })?;
         if h.format != FORMAT || h.version != VERSION {
@@ -641,56 +1068,36 @@ pub fn merge<T: DeserializeOwned>(
                 requested: format!("{FORMAT} {VERSION}"),
             });
         }
-        let whole = Header {
-            shard: Shard { k: 1, n: h.shard.n },
-            ..h.clone()
-        };
-        match &common {
-            None => common = Some((whole, name.clone())),
-            Some((c, _)) => {
-                if let Some((field, checkpoint, requested)) = whole.difference(c) {
-                    return Err(CheckpointError::Mismatch {
-                        path: name,
-                        field,
-                        checkpoint,
-                        requested,
-                    });
-                }
-            }
-        }
-        if let Some(other) = seen_shards.insert(h.shard.k, name.clone()) {
-            return Err(incomplete(format!(
-                "shard {}/{} appears twice ({other} and {name})",
-                h.shard.k, h.shard.n
-            )));
-        }
-        for (index, rec) in loaded.records {
-            if all.insert(index, rec).is_some() {
-                return Err(CheckpointError::Duplicate {
-                    path: name,
-                    line: 0,
-                    index,
-                });
-            }
+        if common.is_none() {
+            common = Some(Header {
+                shard: Shard { k: 1, n: h.shard.n },
+                ..h
+            });
         }
     }
-    let Some((mut header, _)) = common else {
+    let Some(mut header) = common else {
         return Err(incomplete("no checkpoint files given".into()));
     };
     let n = header.shard.n;
     if let Some(k) = (1..=n).find(|k| !seen_shards.contains_key(k)) {
         return Err(incomplete(format!("shard {k}/{n} is missing")));
     }
-    if let Some(i) = (0..header.points).find(|i| !all.contains_key(i)) {
+    header.shard = Shard::WHOLE;
+    let index = Index {
+        header,
+        files: paths.to_vec(),
+        table,
+        count,
+    };
+    if let Some(i) = index.first_missing() {
         return Err(incomplete(format!(
             "{} of {} points are missing (first: point {i}); resume the shard {}/{n}",
-            header.points - all.len(),
-            header.points,
+            index.header.points - count,
+            index.header.points,
             i % n + 1
         )));
     }
-    header.shard = Shard::WHOLE;
-    Ok((header, all.into_values().collect()))
+    Ok(index)
 }
 
 #[cfg(test)]
@@ -834,15 +1241,17 @@ mod tests {
         assert_eq!(l.records.keys().copied().collect::<Vec<_>>(), vec![0, 1, 3]);
     }
 
+    fn all<T: DeserializeOwned>(ix: &Index) -> Vec<PointRecord<T>> {
+        ix.records::<T>().collect::<Result<_, _>>().unwrap()
+    }
+
     #[test]
     fn run_grid_is_resumable_and_merges_shards() {
-        let points: Vec<GridPoint> = (0..10)
-            .map(|i| GridPoint {
-                index: i,
-                indices: vec![i],
-                params: json!({"x": i}),
-            })
-            .collect();
+        let point = |i: usize| GridPoint {
+            index: i,
+            indices: vec![i],
+            params: json!({"x": i}),
+        };
         let f = |p: &GridPoint| {
             if p.index == 4 {
                 f64::NAN
@@ -860,16 +1269,24 @@ mod tests {
                 resume: false,
                 deadline: None,
             };
-            let out = run_grid(&h, &points, &ctl, f, un, &crate::NoProgress).unwrap();
-            let Outcome::Complete(recs) = out else {
-                panic!()
-            };
+            let out = run_grid(&h, &ctl, point, f, un, &crate::NoProgress).unwrap();
+            let Outcome::Complete(ix) = out else { panic!() };
+            let recs = all::<f64>(&ix);
+            assert_eq!(recs.len(), (k - 1..10).step_by(3).count());
             assert!(recs.iter().all(|r| r.index % 3 == k - 1));
+            assert!(
+                recs.windows(2).all(|w| w[0].index < w[1].index),
+                "index order"
+            );
             paths.push(p);
         }
-        let (h, recs) = merge::<f64>(&paths).unwrap();
-        assert_eq!(h.shard, Shard::WHOLE);
-        assert_eq!(recs.len(), 10);
+        let ix = merge::<f64>(&paths).unwrap();
+        assert_eq!(ix.header.shard, Shard::WHOLE);
+        let recs = all::<f64>(&ix);
+        assert_eq!(
+            recs.iter().map(|r| r.index).collect::<Vec<_>>(),
+            (0..10).collect::<Vec<_>>()
+        );
         assert_eq!(recs[4].result, -1.0, "NaN is replaced, not written");
         assert_eq!(recs[7].result, 7.0 * 0.1);
         // a missing shard, a repeated shard, a mismatched grid
@@ -890,6 +1307,14 @@ mod tests {
             Err(CheckpointError::Mismatch { field, .. }) => assert_eq!(field, "options.t_run"),
             e => panic!("{e:?}"),
         }
+        // a record changed after indexing is an error when read, not a wrong record
+        let ix = merge::<f64>(&paths).unwrap();
+        let text = std::fs::read_to_string(&paths[0]).unwrap();
+        std::fs::write(&paths[0], text.replacen("\"index\":0", "\"index\":9", 1)).unwrap();
+        assert!(matches!(
+            ix.records::<f64>().next(),
+            Some(Err(CheckpointError::Corrupt { .. }))
+        ));
         // a deadline in the past stops before any point; resuming completes
         let p = tmp("deadline");
         let h = header(10, Shard::WHOLE);
@@ -898,11 +1323,23 @@ mod tests {
             resume: true,
             deadline: Some(Instant::now()),
         };
-        let out = run_grid(&h, &points, &ctl, f, un, &crate::NoProgress).unwrap();
+        let out = run_grid(&h, &ctl, point, f, un, &crate::NoProgress).unwrap();
         assert_eq!(out, Outcome::Stopped { done: 0, owned: 10 });
         ctl.deadline = None;
-        let out = run_grid(&h, &points, &ctl, f, un, &crate::NoProgress).unwrap();
-        assert!(matches!(out, Outcome::Complete(r) if r.len() == 10));
+        let out = run_grid(&h, &ctl, point, f, un, &crate::NoProgress).unwrap();
+        assert!(
+            matches!(out, Outcome::Complete(ix) if ix.len() == 10 && all::<f64>(&ix).len() == 10)
+        );
+    }
+
+    #[test]
+    fn a_garbled_grid_size_is_refused_before_allocating() {
+        let h = header(MAX_POINTS + 1, Shard::WHOLE);
+        let text = file_with(&h, &[(0, 1.0)]);
+        assert!(matches!(
+            parse::<f64>("f", text.as_bytes()),
+            Err(CheckpointError::Corrupt { line: 1, .. })
+        ));
     }
 
     #[test]

@@ -48,8 +48,7 @@ pub use impacting::{
 };
 pub use progress::{NoProgress, Progress};
 pub use safety::{
-    emergency_map, emergency_map_checkpointed, map_from_records, EmergencyMap, MapGrid, MapOptions,
-    MapPoint, MapRun,
+    emergency_map, emergency_map_checkpointed, EmergencyMap, MapGrid, MapOptions, MapPoint, MapRun,
 };
 pub use steady::{
     pipe_emergency_history, steady_state, steady_state_pipe, time_series, time_series_pipe,

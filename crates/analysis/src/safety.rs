@@ -6,7 +6,7 @@
 //! emergency opening reaches it. (Bistability needs the sweep too: see [`crate::verdict`].)
 
 use crate::axis::Axis;
-use crate::checkpoint::{run_grid, GridPoint, Header, Outcome, RunControl, Shard};
+use crate::checkpoint::{run_grid, GridPoint, Header, Index, Outcome, RunControl, Shard};
 use crate::error::AnalysisError;
 use crate::progress::Progress;
 use crate::steady::{
@@ -104,21 +104,28 @@ impl EmergencyMap {
     pub fn summary(&self) -> MapSummary {
         let mut s = MapSummary::default();
         for p in &self.points {
-            match p.class {
-                Some(SteadyClass::Equilibrium) => s.equilibrium += 1,
-                Some(SteadyClass::Oscillation) => s.oscillation += 1,
-                Some(SteadyClass::Chatter) => s.chatter += 1,
-                Some(SteadyClass::Irregular) => s.irregular += 1,
-                None => s.failed += 1,
-            }
-            if p.safe {
-                s.safe += 1;
-            }
-            if p.steady.as_ref().is_some_and(|st| !st.settled) {
-                s.unsettled += 1;
-            }
+            s.add(p);
         }
         s
+    }
+}
+
+impl MapSummary {
+    /// Counts one more point (maps read back point by point are counted this way).
+    pub fn add(&mut self, p: &MapPoint) {
+        match p.class {
+            Some(SteadyClass::Equilibrium) => self.equilibrium += 1,
+            Some(SteadyClass::Oscillation) => self.oscillation += 1,
+            Some(SteadyClass::Chatter) => self.chatter += 1,
+            Some(SteadyClass::Irregular) => self.irregular += 1,
+            None => self.failed += 1,
+        }
+        if p.safe {
+            self.safe += 1;
+        }
+        if p.steady.as_ref().is_some_and(|st| !st.settled) {
+            self.unsettled += 1;
+        }
     }
 }
 
@@ -200,8 +207,9 @@ pub struct MapGrid {
 /// The end of a checkpointed map run.
 #[derive(Debug, Clone, PartialEq)]
 pub enum MapRun {
-    /// The whole map, assembled from the checkpoint file.
-    Complete(EmergencyMap),
+    /// The whole map is in the checkpoint: its index, to read the points back in grid order
+    /// (records of [`MapPoint`]).
+    Complete(Index),
     /// A shard `K/N` (N > 1) is complete in its checkpoint; `prv merge` assembles the map.
     ShardDone {
         /// Points of the shard.
@@ -252,7 +260,7 @@ pub fn map_header(grid: &MapGrid, opts: &MapOptions, name: &str, shard: Shard) -
 
 /// The emergency-opening map as a checkpointed run: each point is appended to the checkpoint
 /// `ctl.path` as it is done (a failed point with its error), points already there are skipped
-/// when resuming, and the map is assembled from the file, so an interrupted-and-resumed run
+/// when resuming, and the map is read back from the file, so an interrupted-and-resumed run
 /// gives the same map as an uninterrupted one. Only the points of `shard` are computed.
 pub fn emergency_map_checkpointed(
     grid: &MapGrid,
@@ -265,14 +273,14 @@ pub fn emergency_map_checkpointed(
     validate_grid(grid.zeta, grid.delta, &grid.q, &grid.beta)?;
     let header = map_header(grid, opts, name, shard);
     let (qs, bs) = (grid.q.values(), grid.beta.values());
-    let points: Vec<GridPoint> = (0..bs.len())
-        .flat_map(|j| (0..qs.len()).map(move |i| (i, j)))
-        .map(|(i, j)| GridPoint {
-            index: j * qs.len() + i,
+    let point = |index: usize| {
+        let (i, j) = (index % qs.len(), index / qs.len());
+        GridPoint {
+            index,
             indices: vec![i, j],
             params: serde_json::json!({"q": qs[i], "beta": bs[j]}),
-        })
-        .collect();
+        }
+    };
     let failed = |p: &GridPoint, reason: String| MapPoint {
         q: qs[p.indices[0]],
         beta: bs[p.indices[1]],
@@ -289,25 +297,12 @@ pub fn emergency_map_checkpointed(
     };
     let unrepresentable =
         |p: &GridPoint, reason: String| failed(p, format!("non-finite result: {reason}"));
-    match run_grid(&header, &points, ctl, compute, unrepresentable, progress)? {
+    match run_grid(&header, ctl, point, compute, unrepresentable, progress)? {
         Outcome::Stopped { done, owned } => Ok(MapRun::Stopped { done, owned }),
-        Outcome::Complete(recs) if shard.n == 1 => Ok(MapRun::Complete(map_from_records(
-            grid,
-            recs.into_iter().map(|r| r.result).collect(),
-        ))),
-        Outcome::Complete(recs) => Ok(MapRun::ShardDone { points: recs.len() }),
-    }
-}
-
-/// The map from its grid and its points by index (a checkpoint's or merged shards' records).
-pub fn map_from_records(grid: &MapGrid, points: Vec<MapPoint>) -> EmergencyMap {
-    EmergencyMap {
-        zeta: grid.zeta,
-        delta: grid.delta,
-        q: grid.q.values(),
-        beta: grid.beta.values(),
-        points,
-        pipe: grid.pipe,
+        Outcome::Complete(index) if shard.n == 1 => Ok(MapRun::Complete(index)),
+        Outcome::Complete(index) => Ok(MapRun::ShardDone {
+            points: index.len(),
+        }),
     }
 }
 

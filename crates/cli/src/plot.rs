@@ -59,12 +59,34 @@ pub enum CellColours {
     },
 }
 
+/// The cells of a heat map: the axes and a value per cell.
+pub trait Cells {
+    /// x values (q), index `i`.
+    fn q(&self) -> &[f64];
+    /// β values, index `j`.
+    fn beta(&self) -> &[f64];
+    /// The value of cell `(i, j)`.
+    fn at(&self, i: usize, j: usize) -> f64;
+}
+
+impl Cells for Map2D {
+    fn q(&self) -> &[f64] {
+        &self.q
+    }
+    fn beta(&self) -> &[f64] {
+        &self.beta
+    }
+    fn at(&self, i: usize, j: usize) -> f64 {
+        Map2D::at(self, i, j)
+    }
+}
+
 /// A heat map over (q, β) with curves and an optional marked point.
 pub struct Heatmap<'a> {
     /// Caption.
     pub title: String,
     /// The data.
-    pub map: &'a Map2D,
+    pub map: &'a dyn Cells,
     /// Logarithmic β axis.
     pub log_beta: bool,
     /// Colouring.
@@ -158,10 +180,11 @@ impl Heatmap<'_> {
         root.fill(&WHITE).map_err(err)?;
         let (w, _) = root.dim_in_pixel();
         let (main, bar) = root.split_horizontally(w.saturating_sub(120));
-        let ys: Vec<f64> = self.map.beta.iter().map(|b| self.y(*b)).collect();
-        let xe = Self::edges(&self.map.q);
+        let qs = self.map.q();
+        let ys: Vec<f64> = self.map.beta().iter().map(|b| self.y(*b)).collect();
+        let xe = Self::edges(qs);
         let ye = Self::edges(&ys);
-        let (x0, x1) = (self.map.q[0], *self.map.q.last().unwrap_or(&1.0));
+        let (x0, x1) = (qs[0], *qs.last().unwrap_or(&1.0));
         let (y0, y1) = (ys[0], *ys.last().unwrap_or(&1.0));
         let log = self.log_beta;
         let mut chart = ChartBuilder::on(&main)
@@ -193,20 +216,30 @@ impl Heatmap<'_> {
             .axis_desc_style(("sans-serif", 17))
             .draw()
             .map_err(err)?;
-        let nq = self.map.q.len();
-        let cells = (0..ys.len()).flat_map(|j| (0..nq).map(move |i| (i, j)));
-        chart
-            .draw_series(cells.map(|(i, j)| {
-                let c = self.colour(self.map.at(i, j));
-                Rectangle::new(
-                    [
-                        (xe[i].max(x0), ye[j].max(y0)),
-                        (xe[i + 1].min(x1), ye[j + 1].min(y1)),
-                    ],
-                    c.filled(),
-                )
-            }))
-            .map_err(err)?;
+        // row by row, each run of equal colours as one rectangle (the same picture, and an SVG
+        // of as many rectangles as runs, not cells)
+        let nq = qs.len();
+        for j in 0..ys.len() {
+            let mut runs = Vec::new();
+            let mut start = 0;
+            let mut c = self.colour(self.map.at(0, j));
+            for i in 1..=nq {
+                let next = (i < nq).then(|| self.colour(self.map.at(i, j)));
+                if next != Some(c) {
+                    runs.push(Rectangle::new(
+                        [
+                            (xe[start].max(x0), ye[j].max(y0)),
+                            (xe[i].min(x1), ye[j + 1].min(y1)),
+                        ],
+                        c.filled(),
+                    ));
+                    if let Some(n) = next {
+                        (start, c) = (i, n);
+                    }
+                }
+            }
+            chart.draw_series(runs).map_err(err)?;
+        }
         let legend: Vec<(String, RGBColor)> = match &self.colours {
             CellColours::Sign { positive, negative } => vec![positive.clone(), negative.clone()],
             CellColours::Classes(list) => list.clone(),

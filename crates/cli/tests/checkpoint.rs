@@ -59,6 +59,13 @@ fn assert_same_files(a: &Path, b: &Path) {
     }
 }
 
+/// The points of the map's JSON file (stdout has the summary and the file names only).
+fn grid_of(dir: &Path) -> Vec<serde_json::Value> {
+    let text = std::fs::read_to_string(dir.join(format!("{STEM}.json"))).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["grid"].as_array().unwrap().clone()
+}
+
 fn records(dir: &Path, file: &str) -> usize {
     std::fs::read_to_string(dir.join(file))
         .map(|s| s.matches("\"record\":\"point\"").count())
@@ -75,7 +82,9 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
     let v = ok(&prv(&map_args(grid, &reference)));
     // kill moments relative to the duration of a whole run, so they land mid-run on any machine
     let whole = started.elapsed().as_millis().max(50) as u64;
-    assert_eq!(v["grid"].as_array().unwrap().len(), total);
+    assert_eq!(v["points"], total);
+    assert!(v.get("grid").is_none(), "stdout does not hold the points");
+    assert_eq!(grid_of(&reference).len(), total);
 
     let dir = scratch("kill");
     let ckpt = format!("{STEM}.checkpoint.jsonl");
@@ -128,7 +137,8 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
         "seed {seed}: only {interrupted} kills landed mid-run: the test proves nothing"
     );
     let v = ok(&prv(&args));
-    assert_eq!(v["grid"].as_array().unwrap().len(), total);
+    assert_eq!(v["points"], total);
+    assert_eq!(grid_of(&dir).len(), total);
     assert_eq!(records(&dir, &ckpt), total, "seed {seed}: no point twice");
     assert_same_files(&reference, &dir);
 }

@@ -260,8 +260,13 @@ fn safety_map_writes_a_classified_grid() {
         "json",
     ]);
     let v = json_of(&o);
-    let g = v["grid"].as_array().unwrap();
+    assert_eq!(v["points"], 9);
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(v["files"][1].as_str().unwrap()).unwrap())
+            .unwrap();
+    let g = file["grid"].as_array().unwrap();
     assert_eq!(g.len(), 9);
+    assert_eq!(file["summary"], v["summary"]);
     for p in g {
         let c = p["class"].as_str().unwrap();
         assert!(["equilibrium", "oscillation", "chatter", "irregular"].contains(&c));

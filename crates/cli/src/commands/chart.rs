@@ -5,6 +5,7 @@ use crate::error::CliError;
 use crate::output::{object, render};
 use crate::plot::{CellColours, Curve, Heatmap};
 use plotters::style::RGBColor;
+use prv_analysis::axis::parse_list;
 use prv_analysis::{stability_boundary, stability_map, zeta_min_map, Axis, Map2D};
 use prv_model::PhysicalValve;
 use serde_json::{json, Value};
@@ -35,13 +36,8 @@ pub struct HopfTypeArgs {
     #[arg(long = "beta", default_value = "0.1:15:100")]
     beta: String,
     /// Damping levels whose contours ζ_min = ζ are drawn (comma separated).
-    #[arg(
-        long,
-        default_value = "0.39",
-        value_delimiter = ',',
-        allow_negative_numbers = true
-    )]
-    levels: Vec<f64>,
+    #[arg(long, default_value = "0.39", allow_negative_numbers = true)]
+    levels: String,
     /// Output folder for hopf_type.{csv,png,svg}.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -74,13 +70,8 @@ pub struct ZetaMinArgs {
     #[command(flatten)]
     grid: Grid,
     /// Damping levels whose contours ζ_min = ζ are drawn (comma separated).
-    #[arg(
-        long,
-        default_value = "0.3,0.39",
-        value_delimiter = ',',
-        allow_negative_numbers = true
-    )]
-    levels: Vec<f64>,
+    #[arg(long, default_value = "0.3,0.39", allow_negative_numbers = true)]
+    levels: String,
 }
 
 /// Arguments of `prv chart stability`.
@@ -333,6 +324,7 @@ fn hopf_type_chart(ctx: &Context, a: &HopfTypeArgs) -> Result<Value, CliError> {
     let delta = ctx.delta(None)?;
     let q = Axis::parse("--q", &a.q, false)?;
     let beta = Axis::parse("--beta", &a.beta, false)?;
+    let levels = parse_list("--levels", &a.levels)?;
     prv_model::error::require_positive("q (lower bound)", q.min)?;
     prv_model::error::require_positive("beta (lower bound)", beta.min)?;
     let m =
@@ -373,7 +365,7 @@ fn hopf_type_chart(ctx: &Context, a: &HopfTypeArgs) -> Result<Value, CliError> {
     }
     w.flush().map_err(|e| CliError::io(&path, e))?;
     let mut curves = Vec::new();
-    for (k, &z) in a.levels.iter().enumerate() {
+    for (k, &z) in levels.iter().enumerate() {
         curves.extend(boundary_curves(
             &q,
             z,
@@ -451,7 +443,8 @@ pub fn run(ctx: &Context, kind: Kind) -> Result<String, CliError> {
     match kind {
         Kind::ZetaMin(a) => {
             let (valve, delta, q, beta) = grid_setup(ctx, &a.grid)?;
-            let v = zeta_min_chart(&q, &beta, delta, &a.levels, &a.grid.out, valve.as_ref())?;
+            let levels = parse_list("--levels", &a.levels)?;
+            let v = zeta_min_chart(&q, &beta, delta, &levels, &a.grid.out, valve.as_ref())?;
             Ok(render(&v, ctx.format, "Chart of ζ_min written"))
         }
         Kind::Stability(a) => {

@@ -6,6 +6,7 @@ use crate::error::CliError;
 use crate::output::render;
 use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
+use prv_analysis::axis::parse_window;
 use prv_analysis::hopf::{bautin_line, bautin_points, hopf_points};
 use prv_model::closed_form::vessel_valve::beta_boundaries;
 use prv_model::error::{require_non_negative, require_positive};
@@ -66,30 +67,6 @@ pub struct BautinLineArgs {
     out: PathBuf,
 }
 
-/// Parses `A:B` with 0 < A < B.
-fn window(name: &str, text: &str) -> Result<(f64, f64), CliError> {
-    let bad = |reason: String| {
-        CliError::Analysis(prv_analysis::AnalysisError::InvalidRange {
-            name: name.to_string(),
-            reason,
-        })
-    };
-    let parts: Vec<&str> = text.split(':').collect();
-    if parts.len() != 2 {
-        return Err(bad(format!("expected A:B, got `{text}`")));
-    }
-    let num = |s: &str| {
-        s.trim()
-            .parse::<f64>()
-            .map_err(|_| bad(format!("`{s}` is not a number")))
-    };
-    let (a, b) = (num(parts[0])?, num(parts[1])?);
-    if !(a.is_finite() && b.is_finite() && 0.0 < a && a < b) {
-        return Err(bad(format!("needs 0 < A < B, got {a}:{b}")));
-    }
-    Ok((a, b))
-}
-
 /// A flow rate of the window where the ζ contour has its lower boundary (a start for the Hopf
 /// curve), scanning the window geometrically.
 fn contour_start(zeta: f64, delta: f64, q: (f64, f64)) -> Result<f64, CliError> {
@@ -137,8 +114,8 @@ pub fn run_hopf(ctx: &Context, a: HopfArgs) -> Result<String, CliError> {
 pub fn run_bautin(ctx: &Context, a: BautinArgs) -> Result<String, CliError> {
     let delta = ctx.delta(None)?;
     require_positive("zeta", a.zeta)?;
-    let qw = window("--q-window", &a.q_window)?;
-    let bw = window("--beta-window", &a.beta_window)?;
+    let qw = parse_window("--q-window", &a.q_window)?;
+    let bw = parse_window("--beta-window", &a.beta_window)?;
     let start = contour_start(a.zeta, delta, qw)?;
     let points = bautin_points(a.zeta, delta, start, qw, bw)?;
     Ok(render(
@@ -163,8 +140,8 @@ pub fn run_bautin_line(ctx: &Context, a: BautinLineArgs) -> Result<String, CliEr
         }
         .into());
     }
-    let qw = window("--q-window", &a.q_window)?;
-    let bw = window("--beta-window", &a.beta_window)?;
+    let qw = parse_window("--q-window", &a.q_window)?;
+    let bw = parse_window("--beta-window", &a.beta_window)?;
     // Seed on the paper's contour ζ = 0.39 when it is in range, else mid-range.
     let seed = if (a.zeta_min..=a.zeta_max).contains(&0.39) {
         0.39

@@ -1,11 +1,12 @@
 //! `prv merge DIR… [--out DIR]`: combines the shard checkpoints of one grid (written by
 //! `prv safety-map --shard K/N`) into the files a single run writes.
 
-use super::safety_map::{render_map, write_map};
+use super::safety_map::write_map_indexed;
 use super::Context;
 use crate::error::CliError;
+use crate::output::render;
 use prv_analysis::checkpoint::{merge, CheckpointError};
-use prv_analysis::{map_from_records, AnalysisError, MapGrid, MapPoint};
+use prv_analysis::{AnalysisError, MapGrid, MapPoint};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `prv merge`.
@@ -51,7 +52,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             "no *.checkpoint.jsonl files in the folders given".into()
         ));
     }
-    let (header, records) = merge::<MapPoint>(&files).map_err(AnalysisError::from)?;
+    let index = merge::<MapPoint>(&files).map_err(AnalysisError::from)?;
+    let header = &index.header;
     if header.command != "safety-map" {
         return Err(bad(format!(
             "checkpoints of `{}` cannot be merged yet",
@@ -60,20 +62,12 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     }
     let grid: MapGrid = serde_json::from_value(header.grid.clone())
         .map_err(|e| bad(format!("the header's grid is unreadable: {e}")))?;
-    let m = map_from_records(&grid, records.into_iter().map(|r| r.result).collect());
-    let v = write_map(
-        &a.out,
-        &header.name,
-        &m,
-        grid.beta.log,
-        None,
-        grid.pipe.is_none(),
-    )?;
+    let v = write_map_indexed(&a.out, &grid, &index)?;
     let title = format!(
         "Emergency-opening map at ζ = {}, δ = {} (merged from {} files)",
         grid.zeta,
         grid.delta,
         files.len()
     );
-    Ok(render_map(&v, ctx.format, &title))
+    Ok(render(&v, ctx.format, &title))
 }

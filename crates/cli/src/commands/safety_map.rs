@@ -2,18 +2,19 @@
 //! (q, β): CSV, PNG, SVG and a JSON summary.
 
 use super::chart::boundary_curves;
-use super::{ensure_dir, file, write_json, Bar, Context};
+use super::{ensure_dir, file, Bar, Context};
 use crate::error::CliError;
-use crate::output::{object, render, Format};
-use crate::plot::{CellColours, Heatmap};
+use crate::output::{object, render};
+use crate::plot::{CellColours, Cells, Heatmap};
 use plotters::style::RGBColor;
-use prv_analysis::checkpoint::{RunControl, Shard};
-use prv_analysis::safety::PipeParameters;
+use prv_analysis::checkpoint::{CheckpointError, Index, RunControl, Shard};
+use prv_analysis::safety::{MapSummary, PipeParameters};
 use prv_analysis::{
-    emergency_map_checkpointed, Axis, EmergencyMap, Map2D, MapGrid, MapOptions, MapRun,
-    SteadyClass, SteadyOptions,
+    emergency_map_checkpointed, AnalysisError, Axis, EmergencyMap, MapGrid, MapOptions, MapPoint,
+    MapRun, SteadyClass, SteadyOptions,
 };
 use serde_json::{json, Value};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -71,21 +72,6 @@ pub fn checkpoint_path(dir: &Path, name: &str, shard: Shard) -> PathBuf {
     }
 }
 
-/// Renders the result of a map (or of merged shards) as `prv safety-map` prints it.
-pub fn render_map(v: &Value, format: Format, title: &str) -> String {
-    if format == Format::Table {
-        let short = object([
-            ("summary", v["summary"].clone()),
-            ("files", v["files"].clone()),
-        ]);
-        return render(&short, format, title);
-    }
-    if format == Format::Csv {
-        return render(&v["grid"], format, title);
-    }
-    render(v, format, title)
-}
-
 /// Class colours, indexed as [`class_index`].
 pub fn class_colours() -> Vec<(String, RGBColor)> {
     vec![
@@ -99,56 +85,219 @@ pub fn class_colours() -> Vec<(String, RGBColor)> {
     ]
 }
 
-fn class_index(c: Option<SteadyClass>) -> f64 {
+/// Legend entry of failed points.
+pub const FAILED_LABEL: &str = "failed (error in the CSV)";
+/// Colour of failed points.
+pub const FAILED_COLOUR: RGBColor = RGBColor(160, 160, 160);
+
+fn class_index(c: Option<SteadyClass>) -> i8 {
     match c {
-        Some(SteadyClass::Equilibrium) => 0.0,
-        Some(SteadyClass::Oscillation) => 1.0,
-        Some(SteadyClass::Chatter) => 2.0,
-        Some(SteadyClass::Irregular) => 3.0,
-        None => -1.0,
+        Some(SteadyClass::Equilibrium) => 0,
+        Some(SteadyClass::Oscillation) => 1,
+        Some(SteadyClass::Chatter) => 2,
+        Some(SteadyClass::Irregular) => 3,
+        None => -1,
     }
 }
 
-fn write_csv(path: &Path, m: &EmergencyMap) -> Result<(), CliError> {
-    let mut w = csv::Writer::from_path(path).map_err(|e| CliError::io(path, e))?;
-    w.write_record([
-        "q",
-        "beta",
-        "class",
-        "safe",
-        "linearly_stable",
-        "settled",
-        "y1_min",
-        "y1_max",
-        "impacts",
-        "period",
-        "steps",
-        "error",
-    ])
-    .map_err(|e| CliError::io(path, e))?;
-    for p in &m.points {
-        let s = p.steady.as_ref();
-        w.write_record([
-            format!("{:.9e}", p.q),
-            format!("{:.9e}", p.beta),
-            p.class.map(|c| c.name()).unwrap_or("failed").to_string(),
-            p.safe.to_string(),
-            p.linearly_stable.map(|b| b.to_string()).unwrap_or_default(),
-            s.map(|s| s.settled.to_string()).unwrap_or_default(),
-            s.map(|s| format!("{:.9e}", s.y1_min)).unwrap_or_default(),
-            s.map(|s| format!("{:.9e}", s.y1_max)).unwrap_or_default(),
-            s.map(|s| s.impacts.to_string()).unwrap_or_default(),
-            s.and_then(|s| s.period.map(|x| format!("{x:.9e}")))
-                .unwrap_or_default(),
-            s.map(|s| s.stats.steps.to_string()).unwrap_or_default(),
-            p.error.clone().unwrap_or_default(),
-        ])
-        .map_err(|e| CliError::io(path, e))?;
-    }
-    w.flush().map_err(|e| CliError::io(path, e))
+const CSV_HEADER: [&str; 12] = [
+    "q",
+    "beta",
+    "class",
+    "safe",
+    "linearly_stable",
+    "settled",
+    "y1_min",
+    "y1_max",
+    "impacts",
+    "period",
+    "steps",
+    "error",
+];
+
+fn csv_row(p: &MapPoint) -> [String; 12] {
+    let s = p.steady.as_ref();
+    [
+        format!("{:.9e}", p.q),
+        format!("{:.9e}", p.beta),
+        p.class.map(|c| c.name()).unwrap_or("failed").to_string(),
+        p.safe.to_string(),
+        p.linearly_stable.map(|b| b.to_string()).unwrap_or_default(),
+        s.map(|s| s.settled.to_string()).unwrap_or_default(),
+        s.map(|s| format!("{:.9e}", s.y1_min)).unwrap_or_default(),
+        s.map(|s| format!("{:.9e}", s.y1_max)).unwrap_or_default(),
+        s.map(|s| s.impacts.to_string()).unwrap_or_default(),
+        s.and_then(|s| s.period.map(|x| format!("{x:.9e}")))
+            .unwrap_or_default(),
+        s.map(|s| s.stats.steps.to_string()).unwrap_or_default(),
+        p.error.clone().unwrap_or_default(),
+    ]
 }
 
-/// Writes the map's CSV, JSON, PNG and SVG; returns the summary JSON with the file list.
+/// What the files of a map say besides its points.
+pub struct MapFrame<'a> {
+    /// Damping ratio.
+    pub zeta: f64,
+    /// Set pressure.
+    pub delta: f64,
+    /// q values (index `i`).
+    pub q: &'a [f64],
+    /// β values (index `j`); point `j * q.len() + i`.
+    pub beta: &'a [f64],
+    /// The pipe, if any.
+    pub pipe: Option<PipeParameters>,
+}
+
+/// The map's class per cell, one byte each (what the heat map draws).
+struct ClassCells<'a> {
+    q: &'a [f64],
+    beta: &'a [f64],
+    class: Vec<i8>,
+}
+
+impl Cells for ClassCells<'_> {
+    fn q(&self) -> &[f64] {
+        self.q
+    }
+    fn beta(&self) -> &[f64] {
+        self.beta
+    }
+    fn at(&self, i: usize, j: usize) -> f64 {
+        f64::from(self.class[j * self.q.len() + i])
+    }
+}
+
+/// Writes the map's CSV, JSON, PNG and SVG from its points in grid order, one point at a time
+/// (held: one class byte per cell for the figures and the counts); returns the summary JSON
+/// with the file list (not the points: they are in the files).
+pub fn write_map_points<I>(
+    dir: &Path,
+    name: &str,
+    frame: &MapFrame<'_>,
+    points: I,
+    log_beta: bool,
+    marker: Option<(f64, f64, String)>,
+    boundary: bool,
+) -> Result<Value, CliError>
+where
+    I: Iterator<Item = Result<MapPoint, CliError>>,
+{
+    ensure_dir(dir)?;
+    let (csv_path, json_path) = (file(dir, name, "csv"), file(dir, name, "json"));
+    let mut csv = csv::Writer::from_path(&csv_path).map_err(|e| CliError::io(&csv_path, e))?;
+    csv.write_record(CSV_HEADER)
+        .map_err(|e| CliError::io(&csv_path, e))?;
+    let jf = std::fs::File::create(&json_path).map_err(|e| CliError::io(&json_path, e))?;
+    let mut json = std::io::BufWriter::new(jf);
+    let jerr = |e: std::io::Error| CliError::io(&json_path, e);
+    write!(
+        json,
+        "{{\n  \"zeta\": {},\n  \"delta\": {},\n  \"grid\": [",
+        json!(frame.zeta),
+        json!(frame.delta)
+    )
+    .map_err(jerr)?;
+    let total = frame.q.len() * frame.beta.len();
+    let mut cells = ClassCells {
+        q: frame.q,
+        beta: frame.beta,
+        class: Vec::with_capacity(total),
+    };
+    let mut summary = MapSummary::default();
+    for p in points {
+        let p = p?;
+        csv.write_record(csv_row(&p))
+            .map_err(|e| CliError::io(&csv_path, e))?;
+        let row = json!({"q": p.q, "beta": p.beta,
+            "class": p.class.map(|c| c.name()), "safe": p.safe,
+            "linearly_stable": p.linearly_stable, "error": p.error});
+        let sep = if cells.class.is_empty() { "" } else { "," };
+        write!(json, "{sep}\n    {row}").map_err(jerr)?;
+        cells.class.push(class_index(p.class));
+        summary.add(&p);
+    }
+    if cells.class.len() != total {
+        return Err(CliError::Analysis(AnalysisError::from(
+            CheckpointError::Incomplete {
+                reason: format!("{} of {total} points of the map", cells.class.len()),
+            },
+        )));
+    }
+    csv.flush().map_err(|e| CliError::io(&csv_path, e))?;
+    let files = |f: &dyn Fn(&str) -> String| {
+        json!(["csv", "json", "png", "svg"]
+            .iter()
+            .map(|e| f(e))
+            .collect::<Vec<_>>())
+    };
+    // in the file, names relative to its folder: a run, a resumed run and merged shards
+    // written to different folders give byte-identical files
+    write!(
+        json,
+        "\n  ],\n  \"summary\": {},\n  \"files\": {}\n}}",
+        json!(summary),
+        files(&|e| format!("{name}.{e}"))
+    )
+    .map_err(jerr)?;
+    json.flush().map_err(jerr)?;
+    drop(json);
+    let qa = Axis::new(
+        "--q",
+        frame.q[0],
+        *frame.q.last().unwrap_or(&frame.q[0]),
+        frame.q.len().max(2),
+        false,
+    );
+    let mut curves = Vec::new();
+    if let (Ok(qa), true) = (qa, boundary) {
+        curves = boundary_curves(
+            &qa,
+            frame.zeta,
+            frame.delta,
+            RGBColor(0, 0, 0),
+            &format!("stability boundary ζ_min = {:.4}", frame.zeta),
+        )?;
+    }
+    let zeta = (frame.zeta * 1e4).round() / 1e4;
+    Heatmap {
+        title: match frame.pipe {
+            None => format!(
+                "Emergency opening y = (0, 0, δ): steady state, ζ = {zeta}, δ = {}",
+                frame.delta
+            ),
+            Some(pp) => format!(
+                "Emergency opening with pipe (τ = {}, φ = {}): ζ = {zeta}, δ = {}",
+                pp.tau, pp.phi, frame.delta
+            ),
+        },
+        map: &cells,
+        log_beta,
+        x_label: None,
+        colours: CellColours::Classes({
+            // failed points are drawn grey (the error is in the CSV and JSON); say so
+            let mut c = class_colours();
+            if summary.failed > 0 {
+                c.push((FAILED_LABEL.into(), FAILED_COLOUR));
+            }
+            c
+        }),
+        curves,
+        marker,
+    }
+    .save(&file(dir, name, "png"), &file(dir, name, "svg"))?;
+    Ok(object([
+        ("zeta", json!(frame.zeta)),
+        ("delta", json!(frame.delta)),
+        ("points", json!(total)),
+        ("summary", json!(summary)),
+        (
+            "files",
+            files(&|e| file(dir, name, e).display().to_string()),
+        ),
+    ]))
+}
+
+/// Writes the files of an in-memory map (the report's small maps) as [`write_map_points`].
 pub fn write_map(
     dir: &Path,
     name: &str,
@@ -157,91 +306,42 @@ pub fn write_map(
     marker: Option<(f64, f64, String)>,
     boundary: bool,
 ) -> Result<Value, CliError> {
-    ensure_dir(dir)?;
-    write_csv(&file(dir, name, "csv"), m)?;
-    let grid = Map2D {
-        q: m.q.clone(),
-        beta: m.beta.clone(),
-        values: m.points.iter().map(|p| class_index(p.class)).collect(),
+    let frame = MapFrame {
+        zeta: m.zeta,
+        delta: m.delta,
+        q: &m.q,
+        beta: &m.beta,
+        pipe: m.pipe,
     };
-    let qa = Axis::new(
-        "--q",
-        m.q[0],
-        *m.q.last().unwrap_or(&m.q[0]),
-        m.q.len().max(2),
-        false,
-    );
-    let mut curves = Vec::new();
-    if let (Ok(qa), true) = (qa, boundary) {
-        curves = boundary_curves(
-            &qa,
-            m.zeta,
-            m.delta,
-            RGBColor(0, 0, 0),
-            &format!("stability boundary ζ_min = {:.4}", m.zeta),
-        )?;
-    }
-    Heatmap {
-        title: match m.pipe {
-            None => format!(
-                "Emergency opening y = (0, 0, δ): steady state, ζ = {}, δ = {}",
-                (m.zeta * 1e4).round() / 1e4,
-                m.delta
-            ),
-            Some(pp) => format!(
-                "Emergency opening with pipe (τ = {}, φ = {}): ζ = {}, δ = {}",
-                pp.tau,
-                pp.phi,
-                (m.zeta * 1e4).round() / 1e4,
-                m.delta
-            ),
-        },
-        map: &grid,
-        log_beta,
-        x_label: None,
-        colours: CellColours::Classes({
-            // failed points are drawn grey (the error is in the CSV and JSON); say so
-            let mut c = class_colours();
-            if m.points.iter().any(|p| p.class.is_none()) {
-                c.push(("failed (error in the CSV)".into(), RGBColor(160, 160, 160)));
-            }
-            c
-        }),
-        curves,
-        marker,
-    }
-    .save(&file(dir, name, "png"), &file(dir, name, "svg"))?;
-    let summary = m.summary();
-    let mut v = object([
-        ("zeta", json!(m.zeta)),
-        ("delta", json!(m.delta)),
-        ("summary", json!(summary)),
-        (
-            "grid",
-            json!(m
-                .points
-                .iter()
-                .map(|p| json!({"q": p.q, "beta": p.beta,
-                    "class": p.class.map(|c| c.name()), "safe": p.safe,
-                    "linearly_stable": p.linearly_stable, "error": p.error}))
-                .collect::<Vec<_>>()),
-        ),
-        // in the file, names relative to its folder: a run, a resumed run and merged shards
-        // written to different folders give byte-identical files
-        (
-            "files",
-            json!(["csv", "json", "png", "svg"]
-                .iter()
-                .map(|e| format!("{name}.{e}"))
-                .collect::<Vec<_>>()),
-        ),
-    ]);
-    write_json(&file(dir, name, "json"), &v)?;
-    v["files"] = json!(["csv", "json", "png", "svg"]
-        .iter()
-        .map(|e| file(dir, name, e).display().to_string())
-        .collect::<Vec<_>>());
-    Ok(v)
+    let points = m.points.iter().cloned().map(Ok);
+    write_map_points(dir, name, &frame, points, log_beta, marker, boundary)
+}
+
+/// Writes the files of a map whose points are in checkpoints (a run or merged shards), reading
+/// the records one at a time in grid order.
+pub fn write_map_indexed(dir: &Path, grid: &MapGrid, index: &Index) -> Result<Value, CliError> {
+    let (q, beta) = (grid.q.values(), grid.beta.values());
+    let frame = MapFrame {
+        zeta: grid.zeta,
+        delta: grid.delta,
+        q: &q,
+        beta: &beta,
+        pipe: grid.pipe,
+    };
+    let points = index.records::<MapPoint>().map(|r| {
+        r.map(|r| r.result)
+            .map_err(|e| CliError::Analysis(AnalysisError::from(e)))
+    });
+    let name = &index.header.name;
+    write_map_points(
+        dir,
+        name,
+        &frame,
+        points,
+        grid.beta.log,
+        None,
+        grid.pipe.is_none(),
+    )
 }
 
 /// Runs the command.
@@ -299,8 +399,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         let bar = Bar::new("emergency-opening map");
         emergency_map_checkpointed(&grid, &opts, &name, shard, &ctl, &bar)?
     };
-    let m = match run {
-        MapRun::Complete(m) => m,
+    let index = match run {
+        MapRun::Complete(index) => index,
         MapRun::ShardDone { points } => {
             let v = object([
                 ("complete", json!(true)),
@@ -328,7 +428,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             ));
         }
     };
-    let v = write_map(&a.out, &name, &m, a.log_beta, None, opts.pipe.is_none())?;
+    let v = write_map_indexed(&a.out, &grid, &index)?;
     let title = format!("Emergency-opening map at ζ = {}, δ = {delta}", a.zeta);
-    Ok(render_map(&v, ctx.format, &title))
+    Ok(render(&v, ctx.format, &title))
 }
