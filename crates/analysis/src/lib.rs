@@ -54,7 +54,10 @@ pub use steady::{
     pipe_emergency_history, steady_state, steady_state_pipe, time_series, time_series_pipe,
     RunStats, SteadyClass, SteadyOptions, SteadyState, Trend,
 };
-pub use sweep::{sweep, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint};
+pub use sweep::{
+    sweep, sweep_checkpointed, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint,
+    SweepRun,
+};
 pub use verdict::{
     large_vessel_check, si_margins, verdict, Reason, SiMargins, Verdict, VerdictOptions,
     VolumeCheck,

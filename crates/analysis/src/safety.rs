@@ -224,7 +224,8 @@ pub enum MapRun {
     },
 }
 
-fn steady_json(o: &SteadyOptions) -> serde_json::Value {
+/// Every steady-state option, as recorded in checkpoint headers.
+pub(crate) fn steady_json(o: &SteadyOptions) -> serde_json::Value {
     serde_json::json!({
         "t_run": o.t_run,
         "discard_fraction": o.discard_fraction,

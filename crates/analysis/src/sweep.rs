@@ -19,13 +19,15 @@
 //! transient still drifts after all extensions (see [`crate::steady`], rule 4) are reported but
 //! cannot establish a disagreement.
 
+use crate::checkpoint::{run_chains, GridPoint, Header, Outcome, RunControl, Shard};
 use crate::error::AnalysisError;
 use crate::hopf_prediction::{hopf_points_in_q, HopfPoint};
 use crate::progress::Progress;
+use crate::safety::steady_json;
 use crate::steady::{steady_state, SteadyClass, SteadyOptions, SteadyState, Trend};
 use prv_model::closed_form::vessel_valve::{equilibrium, linear_stability};
 use prv_model::VesselValve;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Where the down sweep starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -76,7 +78,7 @@ impl Default for SweepOptions {
 }
 
 /// One step of a sweep: its steady state, or the error that stopped the simulation there.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepPoint {
     /// Flow rate.
     pub q: f64,
@@ -177,6 +179,36 @@ fn perturbed(x: [f64; 3], pert: f64) -> [f64; 3] {
     [x[0] * (1.0 + pert), x[1], x[2]]
 }
 
+/// One step of a branch at `q` from `x0`.
+fn step(
+    model: &VesselValve,
+    zeta: f64,
+    delta: f64,
+    beta: f64,
+    q: f64,
+    x0: [f64; 3],
+    o: &SweepOptions,
+) -> SweepPoint {
+    match steady_state(model, &[zeta, delta, beta, q], x0, &o.steady) {
+        Ok(s) => SweepPoint {
+            q,
+            steady: Some(s),
+            error: None,
+        },
+        Err(e) => SweepPoint {
+            q,
+            steady: None,
+            error: Some(e.to_string()),
+        },
+    }
+}
+
+/// The state a branch carries past a point: its final state, or (after a failure) the state
+/// before it.
+fn carry(x: [f64; 3], p: &SweepPoint) -> [f64; 3] {
+    p.steady.as_ref().map_or(x, |s| s.final_state)
+}
+
 #[allow(clippy::too_many_arguments)]
 fn run_branch(
     model: &VesselValve,
@@ -196,22 +228,9 @@ fn run_branch(
         } else {
             perturbed(x, o.perturbation)
         };
-        let p = [zeta, delta, beta, q];
-        match steady_state(model, &p, x0, &o.steady) {
-            Ok(s) => {
-                x = s.final_state;
-                out.push(SweepPoint {
-                    q,
-                    steady: Some(s),
-                    error: None,
-                });
-            }
-            Err(e) => out.push(SweepPoint {
-                q,
-                steady: None,
-                error: Some(e.to_string()),
-            }),
-        }
+        let p = step(model, zeta, delta, beta, q, x0, o);
+        x = carry(x, &p);
+        out.push(p);
         progress.advance(1);
     }
     out
@@ -271,16 +290,7 @@ fn grazing(pts: &[&SweepPoint]) -> Option<Grazing> {
     None
 }
 
-/// The bifurcation diagram at (ζ, β, δ): up and down sweeps, bistable ranges, Hopf points and
-/// grazing estimates. Each point reports its integrator work; a failed point is recorded with
-/// its error.
-pub fn sweep(
-    zeta: f64,
-    beta: f64,
-    delta: f64,
-    o: &SweepOptions,
-    progress: &dyn Progress,
-) -> Result<Sweep, AnalysisError> {
+fn plan(zeta: f64, beta: f64, delta: f64, o: &SweepOptions) -> Result<Plan, AnalysisError> {
     VesselValve::parameters(zeta, delta, beta, o.q_min)?;
     if !(o.perturbation.is_finite() && o.perturbation > -1.0) {
         return Err(AnalysisError::InvalidOption {
@@ -297,47 +307,51 @@ pub fn sweep(
         equilibrium_lift.push(equilibrium(q, delta)?.y1);
         stable.push(linear_stability(q, beta, zeta, delta)?.stable);
     }
-    let q_last = *qs.last().unwrap_or(&o.q_max);
     let e0 = equilibrium(qs[0], delta)?;
     let up_start = perturbed([e0.y1, e0.y2, e0.y3], o.perturbation);
-    let rev: Vec<f64> = qs.iter().rev().copied().collect();
-    progress.add_total(2 * qs.len() as u64);
-    let (up, mut down) = match o.down_start {
-        DownStart::Emergency => rayon::join(
-            || run_branch(&model, zeta, delta, beta, &qs, up_start, o, progress),
-            || {
-                run_branch(
-                    &model,
-                    zeta,
-                    delta,
-                    beta,
-                    &rev,
-                    VesselValve::emergency_opening(delta),
-                    o,
-                    progress,
-                )
-            },
-        ),
-        DownStart::UpSweepEnd => {
-            let up = run_branch(&model, zeta, delta, beta, &qs, up_start, o, progress);
-            let end = up
-                .iter()
-                .rev()
-                .find_map(|p| p.steady.as_ref().map(|s| s.final_state))
-                .unwrap_or(up_start);
-            let down = run_branch(
-                &model,
-                zeta,
-                delta,
-                beta,
-                &rev,
-                perturbed(end, o.perturbation),
-                o,
-                progress,
-            );
-            (up, down)
-        }
-    };
+    Ok(Plan {
+        zeta,
+        beta,
+        delta,
+        qs,
+        equilibrium_lift,
+        stable,
+        up_start,
+        model,
+    })
+}
+
+/// What a sweep computes before its branches: the q grid, the equilibrium and its stability
+/// along it, the start of the up sweep and the model.
+struct Plan {
+    zeta: f64,
+    beta: f64,
+    delta: f64,
+    qs: Vec<f64>,
+    equilibrium_lift: Vec<f64>,
+    stable: Vec<bool>,
+    up_start: [f64; 3],
+    model: VesselValve,
+}
+
+/// The sweep from its branches (`down` in run order, from q_max down): grazing, bistable
+/// ranges, Hopf points.
+fn assemble(
+    p: Plan,
+    o: &SweepOptions,
+    up: Vec<SweepPoint>,
+    mut down: Vec<SweepPoint>,
+) -> Result<Sweep, AnalysisError> {
+    let Plan {
+        zeta,
+        beta,
+        delta,
+        qs,
+        equilibrium_lift,
+        stable,
+        ..
+    } = p;
+    let q_last = *qs.last().unwrap_or(&o.q_max);
     let grazing_up = grazing(&up.iter().collect::<Vec<_>>());
     let grazing_down = grazing(&down.iter().collect::<Vec<_>>());
     down.reverse();
@@ -406,4 +420,158 @@ pub fn sweep(
         failures,
         down_start: o.down_start,
     })
+}
+/// The bifurcation diagram at (ζ, β, δ): up and down sweeps, bistable ranges, Hopf points and
+/// grazing estimates. Each point reports its integrator work; a failed point is recorded with
+/// its error.
+pub fn sweep(
+    zeta: f64,
+    beta: f64,
+    delta: f64,
+    o: &SweepOptions,
+    progress: &dyn Progress,
+) -> Result<Sweep, AnalysisError> {
+    let p = plan(zeta, beta, delta, o)?;
+    let (model, qs, up_start) = (&p.model, &p.qs, p.up_start);
+    let rev: Vec<f64> = qs.iter().rev().copied().collect();
+    progress.add_total(2 * qs.len() as u64);
+    let (up, down) = match o.down_start {
+        DownStart::Emergency => rayon::join(
+            || run_branch(model, zeta, delta, beta, qs, up_start, o, progress),
+            || {
+                run_branch(
+                    model,
+                    zeta,
+                    delta,
+                    beta,
+                    &rev,
+                    VesselValve::emergency_opening(delta),
+                    o,
+                    progress,
+                )
+            },
+        ),
+        DownStart::UpSweepEnd => {
+            let up = run_branch(model, zeta, delta, beta, qs, up_start, o, progress);
+            let end = up
+                .iter()
+                .rev()
+                .find_map(|p| p.steady.as_ref().map(|s| s.final_state))
+                .unwrap_or(up_start);
+            let down = run_branch(
+                model,
+                zeta,
+                delta,
+                beta,
+                &rev,
+                perturbed(end, o.perturbation),
+                o,
+                progress,
+            );
+            (up, down)
+        }
+    };
+    assemble(p, o, up, down)
+}
+
+/// The end of a checkpointed sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SweepRun {
+    /// The whole sweep, assembled from the checkpoint.
+    Complete(Sweep),
+    /// The deadline stopped the run; the checkpoint is resumable.
+    Stopped {
+        /// Points (both branches) in the checkpoint.
+        done: usize,
+        /// Points of the sweep.
+        owned: usize,
+    },
+}
+
+/// The checkpoint header of a sweep: the q grid and every option that changes a point.
+pub fn sweep_header(zeta: f64, beta: f64, delta: f64, o: &SweepOptions, name: &str) -> Header {
+    let n = grid(o).map_or(0, |q| q.len());
+    Header::new(
+        "sweep",
+        name,
+        2 * n,
+        serde_json::json!({"zeta": zeta, "beta": beta, "delta": delta,
+            "q_min": o.q_min, "q_max": o.q_max, "dq": o.dq, "n": n}),
+        serde_json::json!({
+            "steady": steady_json(&o.steady),
+            "perturbation": o.perturbation,
+            "down_start": o.down_start,
+        }),
+        Shard::WHOLE,
+    )
+}
+
+/// [`sweep`] as a checkpointed run: each step is appended to the checkpoint `ctl.path` as it is
+/// done (point `k` of the up branch is index `k`, point `k` of the down branch in its run
+/// order, from q_max down, is index `n + k`). Resuming continues each branch from the state
+/// its recorded prefix ends in, so a killed-and-resumed sweep gives the same points as an
+/// uninterrupted one; the sweep is then assembled from the file.
+pub fn sweep_checkpointed(
+    zeta: f64,
+    beta: f64,
+    delta: f64,
+    o: &SweepOptions,
+    name: &str,
+    ctl: &RunControl,
+    progress: &dyn Progress,
+) -> Result<SweepRun, AnalysisError> {
+    let p = plan(zeta, beta, delta, o)?;
+    let header = sweep_header(zeta, beta, delta, o, name);
+    let n = p.qs.len();
+    let (up, down): (Vec<usize>, Vec<usize>) = ((0..n).collect(), (n..2 * n).collect());
+    let chains = match o.down_start {
+        DownStart::Emergency => vec![up, down],
+        DownStart::UpSweepEnd => vec![[up, down].concat()],
+    };
+    let q_of = |i: usize| if i < n { p.qs[i] } else { p.qs[2 * n - 1 - i] };
+    let point = |i: usize| GridPoint {
+        index: i,
+        indices: vec![i / n, i % n],
+        params: serde_json::json!({"q": q_of(i), "branch": if i < n { "up" } else { "down" }}),
+    };
+    let start = |c: usize| {
+        if c == 0 {
+            p.up_start
+        } else {
+            VesselValve::emergency_opening(delta)
+        }
+    };
+    let compute = |g: &GridPoint, pos: usize, x: &[f64; 3]| {
+        let x0 = if pos == 0 {
+            *x
+        } else {
+            perturbed(*x, o.perturbation)
+        };
+        step(&p.model, zeta, delta, beta, q_of(g.index), x0, o)
+    };
+    let unrepresentable = |g: &GridPoint, reason: String| SweepPoint {
+        q: q_of(g.index),
+        steady: None,
+        error: Some(format!("non-finite result: {reason}")),
+    };
+    let index = match run_chains(
+        &header,
+        ctl,
+        &chains,
+        point,
+        start,
+        compute,
+        carry,
+        unrepresentable,
+        progress,
+    )? {
+        Outcome::Stopped { done, owned } => return Ok(SweepRun::Stopped { done, owned }),
+        Outcome::Complete(index) => index,
+    };
+    let mut points = index
+        .records::<SweepPoint>()
+        .map(|r| r.map(|r| r.result))
+        .collect::<Result<Vec<_>, _>>()?;
+    let down = points.split_off(n);
+    Ok(SweepRun::Complete(assemble(p, o, points, down)?))
 }

@@ -90,6 +90,24 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
     let ckpt = format!("{STEM}.checkpoint.jsonl");
     let mut args = map_args(grid, &dir);
     args.push("--resume".into());
+    let seed = kill_and_resume(&args, &dir.join(&ckpt), total, whole);
+    let v = ok(&prv(&args));
+    assert_eq!(v["points"], total);
+    assert_eq!(grid_of(&dir).len(), total);
+    assert_eq!(records(&dir, &ckpt), total, "seed {seed}: no point twice");
+    assert_same_files(&reference, &dir);
+}
+
+/// Runs `args` (with `--resume`) six times, each killed with SIGKILL at a random moment within
+/// the duration `whole` (ms) of an uninterrupted run, and tears the checkpoint's last record once
+/// as a kill mid-write would; checks that no round loses points and that at least two kills
+/// landed mid-run. Returns the random seed (for messages).
+fn kill_and_resume(args: &[String], ckpt: &Path, total: usize, whole: u64) -> u64 {
+    let count = || {
+        std::fs::read_to_string(ckpt)
+            .map(|s| s.matches("\"record\":\"point\"").count())
+            .unwrap_or(0)
+    };
     let seed = SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .unwrap()
@@ -103,9 +121,9 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
     };
     let mut interrupted = 0;
     for round in 0..6 {
-        let before = records(&dir, &ckpt);
+        let before = count();
         let mut child = Command::new(PRV)
-            .args(&args)
+            .args(args)
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::null())
             .spawn()
@@ -113,7 +131,7 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
         std::thread::sleep(Duration::from_millis(whole * (5 + rand() % 30) / 100));
         child.kill().unwrap(); // SIGKILL
         let status = child.wait().unwrap();
-        let after = records(&dir, &ckpt);
+        let after = count();
         assert!(
             after >= before,
             "seed {seed}: resumed runs never lose points"
@@ -124,10 +142,7 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
         if round == 1 {
             // a record torn mid-write, as a kill at the wrong instant leaves it
             use std::io::Write;
-            let mut f = std::fs::OpenOptions::new()
-                .append(true)
-                .open(dir.join(&ckpt))
-                .unwrap();
+            let mut f = std::fs::OpenOptions::new().append(true).open(ckpt).unwrap();
             f.write_all(b"{\"record\":\"point\",\"version\":1,\"index\":4")
                 .unwrap();
         }
@@ -136,11 +151,54 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
         interrupted >= 2,
         "seed {seed}: only {interrupted} kills landed mid-run: the test proves nothing"
     );
-    let v = ok(&prv(&args));
-    assert_eq!(v["points"], total);
-    assert_eq!(grid_of(&dir).len(), total);
-    assert_eq!(records(&dir, &ckpt), total, "seed {seed}: no point twice");
-    assert_same_files(&reference, &dir);
+    seed
+}
+
+#[test]
+fn a_sigkilled_and_resumed_sweep_gives_the_files_of_an_uninterrupted_run() {
+    // 2 x 16 steps, about 1.5 s of work; both branches are chains (each step starts from the
+    // end of the previous one), so a resumed branch must continue from the recorded state
+    let sweep_args = |out: &Path| -> Vec<String> {
+        [
+            "sweep", "--zeta", "0.39", "--beta", "6", "--q-min", "6", "--q-max", "9", "--dq",
+            "0.2", "--t-run", "400", "--format", "json", "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.display().to_string()])
+        .collect()
+    };
+    let stem = "sweep_zeta_0.39_beta_6";
+    let reference = scratch("sweep-ref");
+    let started = std::time::Instant::now();
+    let v = ok(&prv(&sweep_args(&reference)));
+    let whole = started.elapsed().as_millis().max(50) as u64;
+    assert_eq!(v["up"].as_array().unwrap().len(), 16);
+    let dir = scratch("sweep-kill");
+    let mut args = sweep_args(&dir);
+    args.push("--resume".into());
+    let ckpt = dir.join(format!("{stem}.checkpoint.jsonl"));
+    let seed = kill_and_resume(&args, &ckpt, 32, whole);
+    let v2 = ok(&prv(&args));
+    assert_eq!(
+        records(&dir, &format!("{stem}.checkpoint.jsonl")),
+        32,
+        "seed {seed}"
+    );
+    for ext in ["csv", "json", "png", "svg"] {
+        let fa = std::fs::read(reference.join(format!("{stem}.{ext}"))).unwrap();
+        let fb = std::fs::read(dir.join(format!("{stem}.{ext}"))).unwrap();
+        assert!(!fa.is_empty());
+        assert!(fa == fb, "seed {seed}: {ext} differs");
+    }
+    assert_eq!(v["bistable"], v2["bistable"]);
+    // resuming with another option is a one-line error naming it
+    let mut other = args.clone();
+    other.extend(["--down-from-up".to_string()]);
+    let o = prv(&other);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("options.down_start"), "{err}");
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! (q, β): CSV, PNG, SVG and a JSON summary.
 
 use super::chart::boundary_curves;
-use super::{ensure_dir, file, Bar, Context};
+use super::{deadline, ensure_dir, file, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
 use crate::plot::{CellColours, Cells, Heatmap};
@@ -16,7 +16,6 @@ use prv_analysis::{
 use serde_json::{json, Value};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
 
 /// Arguments of `prv safety-map`.
 #[derive(Debug, clap::Args)]
@@ -363,20 +362,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         Some(s) => Shard::parse(s).map_err(prv_analysis::AnalysisError::from)?,
         None => Shard::WHOLE,
     };
-    let deadline = match a.max_seconds {
-        Some(s) if s.is_finite() && s >= 0.0 => {
-            Some(Instant::now() + Duration::from_secs_f64(s.min(1e9)))
-        }
-        Some(s) => {
-            return Err(prv_analysis::AnalysisError::InvalidOption {
-                name: "--max-seconds".into(),
-                value: s,
-                requirement: "must be finite and >= 0".into(),
-            }
-            .into())
-        }
-        None => None,
-    };
+    let deadline = deadline(a.max_seconds)?;
     let name = match opts.pipe {
         Some(pp) => format!("safety_map_zeta_{}_tau_{}_phi_{}", a.zeta, pp.tau, pp.phi),
         None => format!("safety_map_zeta_{}", a.zeta),

@@ -1,12 +1,16 @@
 //! `prv sweep --zeta Z --beta B [--q-min A --q-max B --dq D]`: the brute-force bifurcation
 //! diagram of Section 4.3 (Figs 5–6) as CSV, JSON, PNG and SVG.
 
-use super::{ensure_dir, file, write_json, Bar, Context};
+use super::{deadline, ensure_dir, file, write_json, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
 use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
-use prv_analysis::{sweep, CycleBranch, DownStart, SteadyOptions, Sweep, SweepOptions, SweepPoint};
+use prv_analysis::checkpoint::RunControl;
+use prv_analysis::{
+    sweep_checkpointed, CycleBranch, DownStart, SteadyOptions, Sweep, SweepOptions, SweepPoint,
+    SweepRun,
+};
 use prv_model::closed_form::vessel_valve::equilibrium_lift;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -41,6 +45,14 @@ pub struct Args {
     /// Output folder for the files.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Continue the checkpoint in the output folder (`NAME.checkpoint.jsonl`): steps already
+    /// there are skipped and each branch continues from where it stopped; the grid and options
+    /// must match. Without it a new checkpoint starts.
+    #[arg(long)]
+    resume: bool,
+    /// Start no new step after this many seconds; the checkpoint stays resumable.
+    #[arg(long)]
+    max_seconds: Option<f64>,
 }
 
 const UP: RGBColor = RGBColor(30, 80, 200);
@@ -338,14 +350,38 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         },
         ..SweepOptions::default()
     };
-    let s = {
+    let name = stem(a.zeta, a.beta);
+    ensure_dir(&a.out)?;
+    let ckpt = a.out.join(format!("{name}.checkpoint.jsonl"));
+    let ctl = RunControl {
+        path: ckpt.clone(),
+        resume: a.resume,
+        deadline: deadline(a.max_seconds)?,
+    };
+    let run = {
         let bar = Bar::new("sweep up and down");
-        sweep(a.zeta, a.beta, delta, &o, &bar)?
+        sweep_checkpointed(a.zeta, a.beta, delta, &o, &name, &ctl, &bar)?
+    };
+    let s = match run {
+        SweepRun::Complete(s) => s,
+        SweepRun::Stopped { done, owned } => {
+            let v = object([
+                ("complete", json!(false)),
+                ("done", json!(done)),
+                ("points", json!(owned)),
+                ("checkpoint", json!(ckpt.display().to_string())),
+            ]);
+            return Ok(render(
+                &v,
+                ctx.format,
+                "Stopped by --max-seconds; rerun with --resume to continue",
+            ));
+        }
     };
     // The smooth-cycle branch from continuation, overlaid where it exists.
     let branch = super::cycles::default_branch(a.zeta, a.beta, delta, a.q_min, a.q_max);
     let branches: Vec<CycleBranch> = branch.as_ref().ok().cloned().into_iter().collect();
-    let files = write_sweep(&a.out, &stem(a.zeta, a.beta), &s, &branches)?;
+    let files = write_sweep(&a.out, &name, &s, &branches)?;
     let mut v = sweep_json(&s);
     if let Value::Object(m) = &mut v {
         m.insert("files".into(), json!(files));
