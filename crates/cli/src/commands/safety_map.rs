@@ -418,3 +418,49 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let title = format!("Emergency-opening map at ζ = {}, δ = {delta}", a.zeta);
     Ok(render(&v, ctx.format, &title))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failed_points_are_grey_cells_with_a_legend_entry() {
+        let point = |q: f64, beta: f64, class: Option<SteadyClass>| MapPoint {
+            q,
+            beta,
+            class,
+            linearly_stable: Some(true),
+            safe: class == Some(SteadyClass::Equilibrium),
+            steady: None,
+            error: class.is_none().then(|| "simulation failed".to_string()),
+        };
+        let eq = Some(SteadyClass::Equilibrium);
+        let mut m = EmergencyMap {
+            zeta: 0.39,
+            delta: 3.0,
+            q: vec![1.0, 2.0],
+            beta: vec![1.0, 2.0],
+            points: vec![
+                point(1.0, 1.0, eq),
+                point(2.0, 1.0, None),
+                point(1.0, 2.0, eq),
+                point(2.0, 2.0, eq),
+            ],
+            pipe: None,
+        };
+        let dir = std::env::temp_dir().join(format!("prv-map-failed-{}", std::process::id()));
+        let grey = "#A0A0A0";
+        let v = write_map(&dir, "m", &m, false, None, false).unwrap();
+        assert_eq!(v["summary"]["failed"], 1);
+        let svg = std::fs::read_to_string(dir.join("m.svg")).unwrap();
+        assert!(svg.contains(FAILED_LABEL), "legend entry");
+        assert!(svg.contains(grey), "a grey cell");
+        let csv = std::fs::read_to_string(dir.join("m.csv")).unwrap();
+        assert!(csv.contains("failed") && csv.contains("simulation failed"));
+        // without failed points: neither
+        m.points[1] = point(2.0, 1.0, eq);
+        write_map(&dir, "m", &m, false, None, false).unwrap();
+        let svg = std::fs::read_to_string(dir.join("m.svg")).unwrap();
+        assert!(!svg.contains(FAILED_LABEL) && !svg.contains(grey));
+    }
+}

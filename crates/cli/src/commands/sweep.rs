@@ -58,6 +58,9 @@ pub struct Args {
 const UP: RGBColor = RGBColor(30, 80, 200);
 const DOWN: RGBColor = RGBColor(210, 40, 40);
 const BAND: RGBColor = RGBColor(250, 210, 60);
+/// Legend entry of the steps whose simulation failed.
+const FAILED_LABEL: &str = "failed step (error in the CSV)";
+const FAILED_COLOUR: RGBColor = RGBColor(120, 120, 120);
 
 fn point_json(p: &SweepPoint) -> Value {
     match &p.steady {
@@ -264,6 +267,22 @@ pub fn diagram(s: &Sweep, branches: &[CycleBranch]) -> Diagram {
             style: Style::Crosses,
         });
     }
+    // failed steps are data: marked at the equilibrium lift of their q
+    let failed: Vec<(f64, f64)> =
+        s.up.iter()
+            .zip(&s.equilibrium)
+            .chain(s.down.iter().zip(&s.equilibrium))
+            .filter(|(p, _)| p.steady.is_none())
+            .map(|(p, y)| (p.q, *y))
+            .collect();
+    if !failed.is_empty() {
+        series.push(Series {
+            label: FAILED_LABEL.into(),
+            points: failed,
+            color: FAILED_COLOUR,
+            style: Style::Crosses,
+        });
+    }
     let graz: Vec<(f64, f64)> = [s.grazing_up, s.grazing_down]
         .iter()
         .flatten()
@@ -436,4 +455,84 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             })
             .collect();
     Ok(render(&json!(rows), ctx.format, &title))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use prv_analysis::steady_state;
+    use prv_model::VesselValve;
+
+    #[test]
+    fn failed_steps_are_marked_with_a_legend_entry() {
+        let (zeta, delta, beta) = (0.39, 3.0, 6.0);
+        let o = SteadyOptions {
+            t_run: 50.0,
+            ..SteadyOptions::default()
+        };
+        let model = o.model().unwrap();
+        let q = vec![5.0, 5.2, 5.4];
+        let ok = |q: f64| SweepPoint {
+            q,
+            steady: Some(
+                steady_state(
+                    &model,
+                    &[zeta, delta, beta, q],
+                    VesselValve::emergency_opening(delta),
+                    &o,
+                )
+                .unwrap(),
+            ),
+            error: None,
+        };
+        let fail = |q: f64| SweepPoint {
+            q,
+            steady: None,
+            error: Some("step budget exhausted".into()),
+        };
+        let mut s = Sweep {
+            zeta,
+            beta,
+            delta,
+            equilibrium: q
+                .iter()
+                .map(|&x| equilibrium_lift(x, delta).unwrap())
+                .collect(),
+            stable: vec![false; 3],
+            up: vec![ok(5.0), fail(5.2), ok(5.4)],
+            down: vec![ok(5.0), ok(5.2), fail(5.4)],
+            q,
+            bistable: Vec::new(),
+            hopf: Vec::new(),
+            grazing_up: None,
+            grazing_down: None,
+            failures: 2,
+            down_start: DownStart::Emergency,
+        };
+        let d = diagram(&s, &[]);
+        let marked: Vec<&Series> = d
+            .series
+            .iter()
+            .filter(|x| x.label == FAILED_LABEL)
+            .collect();
+        assert_eq!(marked.len(), 1);
+        assert_eq!(
+            marked[0].points,
+            vec![(5.2, s.equilibrium[1]), (5.4, s.equilibrium[2])]
+        );
+        let dir = std::env::temp_dir().join(format!("prv-sweep-failed-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (png, svg) = (dir.join("s.png"), dir.join("s.svg"));
+        d.save(&png, &svg).unwrap();
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(text.contains(FAILED_LABEL), "legend entry in the SVG");
+        assert!(text.contains("#787878"), "the failed colour is drawn");
+        // without failures: no entry
+        s.up[1] = ok(5.2);
+        s.down[2] = ok(5.4);
+        assert!(diagram(&s, &[])
+            .series
+            .iter()
+            .all(|x| x.label != FAILED_LABEL));
+    }
 }
