@@ -16,7 +16,9 @@ BIN="target/$(rustc -vV | sed -n 's/^host: //p')/release"
 for t in "${TARGETS[@]}"; do
     work="target/corpus-work/$t"
     mkdir -p "$work" "corpus/$t" "artifacts/$t"
+    dict=()
+    if [[ -f "dicts/$t.dict" ]]; then dict=(-dict="dicts/$t.dict"); fi
     echo "== $t: ${SECONDS_PER_TARGET}s"
     "$BIN/$t" -artifact_prefix="artifacts/$t/" -max_total_time="$SECONDS_PER_TARGET" \
-        -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "$work" "corpus/$t"
+        -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "${dict[@]}" "$work" "corpus/$t"
 done

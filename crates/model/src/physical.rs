@@ -250,6 +250,26 @@ impl PhysicalValve {
             SetPoint::Precompression(z) => require_positive("precompression", z)?,
         };
         require_positive("disc_area", self.disc_area)?;
+        // the other form of the set point (Eq 2) must exist too
+        let (name, value, other) = match self.set_point {
+            SetPoint::SetPressure(p) => ("set_pressure", p, self.precompression()),
+            SetPoint::Precompression(z) => ("precompression", z, self.set_pressure()),
+        };
+        if !(other.is_finite() && other > 0.0) {
+            return Err(ModelError::InvalidParameter {
+                name: name.into(),
+                value,
+                requirement: format!(
+                    "with this stiffness and disc area it gives {} = {other}, outside the \
+                     floating-point range",
+                    if name == "set_pressure" {
+                        "a precompression"
+                    } else {
+                        "a set pressure"
+                    }
+                ),
+            });
+        }
         require_positive("seat_diameter", self.seat_diameter)?;
         require_positive("discharge_coefficient", self.discharge_coefficient)?;
         if self.discharge_coefficient > 1.0 {

@@ -96,6 +96,9 @@ fn any_number() -> impl Strategy<Value = f64> {
 
 fn check_ok_valve(v: &PhysicalValve) -> Result<(), TestCaseError> {
     prop_assert!(v.validate().is_ok());
+    for x in [v.set_pressure(), v.precompression()] {
+        prop_assert!(x.is_finite() && x > 0.0, "set point {x} of {v:?}");
+    }
     // derived quantities: finite, or an error — never a silent NaN
     if let Ok(d) = v.dimensionless() {
         for x in [d.zeta, d.delta, d.beta, d.q]
@@ -112,6 +115,41 @@ fn check_ok_valve(v: &PhysicalValve) -> Result<(), TestCaseError> {
         }
     }
     Ok(())
+}
+
+/// Found by the `config_toml` fuzz target (fuzz/corpus/config_toml/precompression_overflow.toml):
+/// a valid precompression whose set pressure k z0 / A overflows was accepted, and
+/// `set_pressure()` returned infinity without an error.
+#[test]
+fn a_set_point_whose_other_form_overflows_is_refused_by_name() {
+    let base = |set_point: &str, stiffness: &str, area: &str| {
+        format!(
+            "mass = 1\nstiffness = {stiffness}\ndamping = 0\n{set_point}\ndisc_area = {area}\n\
+             seat_diameter = 1\ndischarge_coefficient = 1\ndensity = 1\nbulk_modulus = 1\n\
+             vessel_volume = 1\ninlet_flow = 1\n"
+        )
+    };
+    for (text, field) in [
+        (
+            base("precompression = 1e300", "1e300", "1e-300"),
+            "precompression",
+        ),
+        (
+            base("set_pressure = 1e300", "1e-300", "1e300"),
+            "set_pressure",
+        ),
+        (
+            base("set_pressure = 1e-300", "1e300", "1e-300"),
+            "set_pressure",
+        ),
+    ] {
+        match PhysicalValve::from_toml_str(&text) {
+            Err(ModelError::InvalidParameter { name, .. }) => assert_eq!(name, field, "{text}"),
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+    let fine = PhysicalValve::from_toml_str(&base("precompression = 1e-2", "1e4", "3e-4")).unwrap();
+    assert!(fine.set_pressure().is_finite() && fine.precompression().is_finite());
 }
 
 #[test]
@@ -135,10 +173,14 @@ proptest! {
                 prop_assert!(domain.admits(x), "{name} = {x} was accepted");
                 check_ok_valve(&v)?;
             }
-            Err(ModelError::InvalidParameter { name: got, .. }) => {
-                prop_assert!(!domain.admits(x), "{name} = {x} was refused");
-                prop_assert_eq!(got, name);
+            Err(ModelError::InvalidParameter { name: got, .. }) if domain.admits(x) => {
+                // a valid value may still make the precompression z0 = p_set A / k (Eq 2)
+                // leave the floating-point range: then the set point is named
+                let z0 = values[3] * values[4] / values[1];
+                prop_assert!(!(z0.is_finite() && z0 > 0.0), "{name} = {x} was refused");
+                prop_assert_eq!(got, "set_pressure");
             }
+            Err(ModelError::InvalidParameter { name: got, .. }) => prop_assert_eq!(got, name),
             Err(e) => prop_assert!(false, "{name} = {x}: unexpected {e}"),
         }
     }
