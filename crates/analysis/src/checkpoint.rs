@@ -818,7 +818,7 @@ pub struct RunControl {
 pub enum Outcome {
     /// Every point of the shard is in the checkpoint: its index, to read the records back in
     /// index order.
-    Complete(Index),
+    Complete(Box<Index>),
     /// The deadline stopped the run.
     Stopped {
         /// Points of the shard in the checkpoint.
@@ -916,12 +916,12 @@ fn finish<T: DeserializeOwned>(
     if count < owned {
         return Ok(Outcome::Stopped { done: count, owned });
     }
-    Ok(Outcome::Complete(Index {
+    Ok(Outcome::Complete(Box::new(Index {
         header: header.clone(),
         files: vec![path.to_path_buf()],
         table,
         count,
-    }))
+    })))
 }
 
 /// Runs sequential chains of grid points, each point started from a state carried along its

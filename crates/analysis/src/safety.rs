@@ -209,7 +209,7 @@ pub struct MapGrid {
 pub enum MapRun {
     /// The whole map is in the checkpoint: its index, to read the points back in grid order
     /// (records of [`MapPoint`]).
-    Complete(Index),
+    Complete(Box<Index>),
     /// A shard `K/N` (N > 1) is complete in its checkpoint; `prv merge` assembles the map.
     ShardDone {
         /// Points of the shard.

@@ -478,7 +478,7 @@ pub fn sweep(
 #[derive(Debug, Clone, PartialEq)]
 pub enum SweepRun {
     /// The whole sweep, assembled from the checkpoint.
-    Complete(Sweep),
+    Complete(Box<Sweep>),
     /// The deadline stopped the run; the checkpoint is resumable.
     Stopped {
         /// Points (both branches) in the checkpoint.
@@ -573,5 +573,5 @@ pub fn sweep_checkpointed(
         .map(|r| r.map(|r| r.result))
         .collect::<Result<Vec<_>, _>>()?;
     let down = points.split_off(n);
-    Ok(SweepRun::Complete(assemble(p, o, points, down)?))
+    Ok(SweepRun::Complete(Box::new(assemble(p, o, points, down)?)))
 }

@@ -14,6 +14,8 @@ fn peak_kib(n: usize) -> i64 {
     let out: PathBuf =
         std::env::temp_dir().join(format!("prv-memory-test-{}-{n}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
+    // reaped by wait4 below (for its rusage), not by `Child::wait`
+    #[allow(clippy::zombie_processes)]
     let child = Command::new(PRV)
         .args([
             "safety-map",

@@ -382,7 +382,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         sweep_checkpointed(a.zeta, a.beta, delta, &o, &name, &ctl, &bar)?
     };
     let s = match run {
-        SweepRun::Complete(s) => s,
+        SweepRun::Complete(s) => *s,
         SweepRun::Stopped { done, owned } => {
             let v = object([
                 ("complete", json!(false)),
