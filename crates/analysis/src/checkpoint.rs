@@ -161,9 +161,15 @@ impl Shard {
         Ok(Shard { k, n })
     }
 
-    /// Whether this shard owns the point `index`.
+    /// Whether this shard owns the point `index` (never, for an invalid shard: `k` or `n` zero,
+    /// or `k > n`).
     pub fn owns(&self, index: usize) -> bool {
-        index % self.n == self.k - 1
+        self.valid() && index % self.n == self.k - 1
+    }
+
+    /// Whether `1 <= k <= n`.
+    pub fn valid(&self) -> bool {
+        1 <= self.k && self.k <= self.n
     }
 }
 
@@ -345,6 +351,13 @@ fn scan<T: DeserializeOwned, R: BufRead, V: Visitor<T>>(
         };
         match parsed {
             Line::Header(h) if n == 0 => {
+                if !h.shard.valid() {
+                    return Err(CheckpointError::Corrupt {
+                        path: path.to_string(),
+                        line,
+                        reason: format!("shard {}/{} is not 1 <= K <= N", h.shard.k, h.shard.n),
+                    });
+                }
                 if h.points > MAX_POINTS {
                     return Err(CheckpointError::Corrupt {
                         path: path.to_string(),
@@ -535,7 +548,11 @@ impl Index {
 
     /// The first point of the grid without a record.
     pub fn first_missing(&self) -> Option<usize> {
-        (0..self.header.points).find(|&i| !self.contains(i))
+        if self.count == self.header.points {
+            return None;
+        }
+        let found = self.table.iter().position(|&e| e == 0);
+        found.or((self.table.len() < self.header.points).then_some(self.table.len()))
     }
 
     /// The records in index order, each read from its file when the iterator reaches it.
@@ -1330,6 +1347,32 @@ mod tests {
         assert!(
             matches!(out, Outcome::Complete(ix) if ix.len() == 10 && all::<f64>(&ix).len() == 10)
         );
+    }
+
+    /// Found by the `checkpoint_reader` fuzz target
+    /// (fuzz/corpus/checkpoint_reader/shard_of_zero.jsonl): a header with shard `1/0` made the
+    /// reader and `merge` divide by zero.
+    #[test]
+    fn a_header_with_an_invalid_shard_is_corrupt_not_a_panic() {
+        for (k, n) in [(1, 0), (0, 0), (0, 3), (4, 3)] {
+            let h = header(4, Shard { k, n });
+            for text in [file_with(&h, &[]), file_with(&h, &[(0, 1.0)])] {
+                assert!(
+                    matches!(
+                        parse::<f64>("f", text.as_bytes()),
+                        Err(CheckpointError::Corrupt { line: 1, .. })
+                    ),
+                    "{k}/{n}"
+                );
+                let p = tmp(&format!("shard-{k}-{n}"));
+                std::fs::write(&p, &text).unwrap();
+                assert!(matches!(
+                    merge::<f64>(std::slice::from_ref(&p)),
+                    Err(CheckpointError::Corrupt { line: 1, .. })
+                ));
+            }
+            assert!(!Shard { k, n }.owns(0));
+        }
     }
 
     #[test]
