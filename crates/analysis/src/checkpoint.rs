@@ -17,10 +17,21 @@
 //! line, a duplicate index, an index outside the grid or the shard, or a header that differs from
 //! the requested run is a typed [`CheckpointError`] naming what is wrong.
 //!
+//! Runs and merges do not hold the records: one pass builds an [`Index`] of byte offsets (8 bytes
+//! a grid point) and [`Index::records`] reads the records back one at a time in index order, so
+//! the final files of any grid are written in flat memory. [`parse`] and [`read`] load a whole
+//! (small) checkpoint into memory.
+//!
+//! # Runs
+//!
+//! [`run_grid`] computes independent points in parallel; [`run_chains`] computes sequential
+//! chains of points, each started from a state carried along its chain (a sweep's branches),
+//! and on resume rebuilds that state from the chain's recorded prefix.
+//!
 //! # Sharding
 //!
-//! Shard `K/N` owns the points with `index % N == K − 1`; [`merge`] combines the `N` shard files
-//! of one grid into the full set of records, refusing mismatched headers, duplicates and holes.
+//! Shard `K/N` owns the points with `index % N == K − 1`; [`merge`] indexes the `N` shard files
+//! of one grid as one whole grid, refusing mismatched headers, duplicates and holes.
 
 use crate::progress::Progress;
 use rayon::prelude::*;
