@@ -516,6 +516,31 @@ pub fn read<T: DeserializeOwned>(path: &Path) -> Result<Loaded<T>, CheckpointErr
     parse_from(&path.display().to_string(), std::io::BufReader::new(f))
 }
 
+/// The header of a checkpoint file, from its first line alone (`None` if the file is empty or
+/// its header torn).
+pub fn read_header(path: &Path) -> Result<Option<Header>, CheckpointError> {
+    let f = File::open(path).map_err(|e| io_err(path, e))?;
+    let mut line = Vec::new();
+    std::io::BufReader::new(f)
+        .read_until(b'\n', &mut line)
+        .map_err(|e| io_err(path, e))?;
+    match line
+        .strip_suffix(b"\n")
+        .map(parse_line::<serde::de::IgnoredAny>)
+    {
+        Some(Ok(Line::Header(h))) => Ok(Some(h)),
+        Some(Ok(Line::Point(_))) => Err(CheckpointError::MissingHeader {
+            path: path.display().to_string(),
+        }),
+        Some(Err(reason)) => Err(CheckpointError::Corrupt {
+            path: path.display().to_string(),
+            line: 1,
+            reason,
+        }),
+        None => Ok(None),
+    }
+}
+
 /// Where each point's record lies in one or more checkpoint files: 8 bytes a grid point, so the
 /// records of a whole grid are read back one at a time in index order ([`Index::records`])
 /// without holding them.

@@ -66,9 +66,18 @@ fn grid_of(dir: &Path) -> Vec<serde_json::Value> {
     v["grid"].as_array().unwrap().clone()
 }
 
+/// Complete point records (whole lines) in a checkpoint file: a torn last line does not count.
 fn records(dir: &Path, file: &str) -> usize {
-    std::fs::read_to_string(dir.join(file))
-        .map(|s| s.matches("\"record\":\"point\"").count())
+    complete_points(&dir.join(file))
+}
+
+fn complete_points(path: &Path) -> usize {
+    std::fs::read_to_string(path)
+        .map(|s| {
+            s.split_inclusive('\n')
+                .filter(|l| l.ends_with('\n') && l.contains("\"record\":\"point\""))
+                .count()
+        })
         .unwrap_or(0)
 }
 
@@ -103,11 +112,7 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
 /// as a kill mid-write would; checks that no round loses points and that at least two kills
 /// landed mid-run. Returns the random seed (for messages).
 fn kill_and_resume(args: &[String], ckpt: &Path, total: usize, whole: u64) -> u64 {
-    let count = || {
-        std::fs::read_to_string(ckpt)
-            .map(|s| s.matches("\"record\":\"point\"").count())
-            .unwrap_or(0)
-    };
+    let count = || complete_points(ckpt);
     let seed = SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .unwrap()
@@ -218,6 +223,19 @@ fn shards_merged_and_max_seconds_resumed_equal_the_single_run() {
                 assert_eq!(v["complete"], true);
                 assert_eq!(v["points"], (k..15).step_by(n).count());
             }
+        }
+        if n == 3 {
+            // a sweep's checkpoint in a shard's folder is not one of the map's shards
+            let mut s = vec!["sweep".to_string()];
+            s.extend(
+                [
+                    "--zeta", "0.3", "--beta", "6", "--q-min", "6", "--q-max", "6.4", "--t-run",
+                    "20",
+                ]
+                .map(String::from),
+            );
+            s.extend(["--out".into(), dirs[0].display().to_string()]);
+            ok(&prv(&[s, vec!["--format".into(), "json".into()]].concat()));
         }
         let out = scratch(&format!("merged-{n}"));
         let mut m = vec!["merge".to_string(), "--format".into(), "json".into()];

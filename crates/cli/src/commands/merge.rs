@@ -5,14 +5,15 @@ use super::safety_map::write_map_indexed;
 use super::Context;
 use crate::error::CliError;
 use crate::output::render;
-use prv_analysis::checkpoint::{merge, CheckpointError};
+use prv_analysis::checkpoint::{merge, read_header, CheckpointError};
 use prv_analysis::{AnalysisError, MapGrid, MapPoint};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `prv merge`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Folders (or files) holding the `*.checkpoint.jsonl` files of the shards.
+    /// Folders (or files) holding the `*.checkpoint.jsonl` files of the shards (in a folder, the
+    /// checkpoints of other commands are skipped).
     #[arg(required = true)]
     dirs: Vec<PathBuf>,
     /// Output folder of the merged files.
@@ -32,6 +33,9 @@ fn checkpoints(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
                 .and_then(|n| n.to_str())
                 .is_some_and(|n| n.ends_with(".checkpoint.jsonl"))
         })
+        // other commands' checkpoints (a sweep's) may share the folder; an unreadable one is
+        // kept so that its error is reported
+        .filter(|p| !matches!(read_header(p), Ok(Some(h)) if h.command != "safety-map"))
         .collect();
     found.sort();
     Ok(found)
