@@ -51,14 +51,16 @@ pub use impacting::{
 };
 pub use progress::{NoProgress, Progress};
 pub use safety::{
-    emergency_map, emergency_map_checkpointed, map_from_records, EmergencyMap, MapGrid, MapOptions,
-    MapPoint, MapRun,
+    emergency_map, emergency_map_checkpointed, EmergencyMap, MapGrid, MapOptions, MapPoint, MapRun,
 };
 pub use steady::{
     pipe_emergency_history, steady_state, steady_state_pipe, time_series, time_series_pipe,
     RunStats, SteadyClass, SteadyOptions, SteadyState, Trend,
 };
-pub use sweep::{sweep, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint};
+pub use sweep::{
+    sweep, sweep_checkpointed, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint,
+    SweepRun,
+};
 pub use verdict::{
     large_vessel_check, si_margins, verdict, Reason, SiMargins, Verdict, VerdictOptions,
     VolumeCheck,

@@ -59,9 +59,25 @@ fn assert_same_files(a: &Path, b: &Path) {
     }
 }
 
+/// The points of the map's JSON file (stdout has the summary and the file names only).
+fn grid_of(dir: &Path) -> Vec<serde_json::Value> {
+    let text = std::fs::read_to_string(dir.join(format!("{STEM}.json"))).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["grid"].as_array().unwrap().clone()
+}
+
+/// Complete point records (whole lines) in a checkpoint file: a torn last line does not count.
 fn records(dir: &Path, file: &str) -> usize {
-    std::fs::read_to_string(dir.join(file))
-        .map(|s| s.matches("\"record\":\"point\"").count())
+    complete_points(&dir.join(file))
+}
+
+fn complete_points(path: &Path) -> usize {
+    std::fs::read_to_string(path)
+        .map(|s| {
+            s.split_inclusive('\n')
+                .filter(|l| l.ends_with('\n') && l.contains("\"record\":\"point\""))
+                .count()
+        })
         .unwrap_or(0)
 }
 
@@ -75,12 +91,28 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
     let v = ok(&prv(&map_args(grid, &reference)));
     // kill moments relative to the duration of a whole run, so they land mid-run on any machine
     let whole = started.elapsed().as_millis().max(50) as u64;
-    assert_eq!(v["grid"].as_array().unwrap().len(), total);
+    assert_eq!(v["points"], total);
+    assert!(v.get("grid").is_none(), "stdout does not hold the points");
+    assert_eq!(grid_of(&reference).len(), total);
 
     let dir = scratch("kill");
     let ckpt = format!("{STEM}.checkpoint.jsonl");
     let mut args = map_args(grid, &dir);
     args.push("--resume".into());
+    let seed = kill_and_resume(&args, &dir.join(&ckpt), total, whole);
+    let v = ok(&prv(&args));
+    assert_eq!(v["points"], total);
+    assert_eq!(grid_of(&dir).len(), total);
+    assert_eq!(records(&dir, &ckpt), total, "seed {seed}: no point twice");
+    assert_same_files(&reference, &dir);
+}
+
+/// Runs `args` (with `--resume`) six times, each killed with SIGKILL at a random moment within
+/// the duration `whole` (ms) of an uninterrupted run, and tears the checkpoint's last record once
+/// as a kill mid-write would; checks that no round loses points and that at least two kills
+/// landed mid-run. Returns the random seed (for messages).
+fn kill_and_resume(args: &[String], ckpt: &Path, total: usize, whole: u64) -> u64 {
+    let count = || complete_points(ckpt);
     let seed = SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .unwrap()
@@ -94,9 +126,9 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
     };
     let mut interrupted = 0;
     for round in 0..6 {
-        let before = records(&dir, &ckpt);
+        let before = count();
         let mut child = Command::new(PRV)
-            .args(&args)
+            .args(args)
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::null())
             .spawn()
@@ -104,7 +136,7 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
         std::thread::sleep(Duration::from_millis(whole * (5 + rand() % 30) / 100));
         child.kill().unwrap(); // SIGKILL
         let status = child.wait().unwrap();
-        let after = records(&dir, &ckpt);
+        let after = count();
         assert!(
             after >= before,
             "seed {seed}: resumed runs never lose points"
@@ -115,10 +147,7 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
         if round == 1 {
             // a record torn mid-write, as a kill at the wrong instant leaves it
             use std::io::Write;
-            let mut f = std::fs::OpenOptions::new()
-                .append(true)
-                .open(dir.join(&ckpt))
-                .unwrap();
+            let mut f = std::fs::OpenOptions::new().append(true).open(ckpt).unwrap();
             f.write_all(b"{\"record\":\"point\",\"version\":1,\"index\":4")
                 .unwrap();
         }
@@ -127,10 +156,54 @@ fn sigkilled_and_resumed_runs_give_the_files_of_an_uninterrupted_run() {
         interrupted >= 2,
         "seed {seed}: only {interrupted} kills landed mid-run: the test proves nothing"
     );
-    let v = ok(&prv(&args));
-    assert_eq!(v["grid"].as_array().unwrap().len(), total);
-    assert_eq!(records(&dir, &ckpt), total, "seed {seed}: no point twice");
-    assert_same_files(&reference, &dir);
+    seed
+}
+
+#[test]
+fn a_sigkilled_and_resumed_sweep_gives_the_files_of_an_uninterrupted_run() {
+    // 2 x 16 steps, about 1.5 s of work; both branches are chains (each step starts from the
+    // end of the previous one), so a resumed branch must continue from the recorded state
+    let sweep_args = |out: &Path| -> Vec<String> {
+        [
+            "sweep", "--zeta", "0.39", "--beta", "6", "--q-min", "6", "--q-max", "9", "--dq",
+            "0.2", "--t-run", "400", "--format", "json", "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.display().to_string()])
+        .collect()
+    };
+    let stem = "sweep_zeta_0.39_beta_6";
+    let reference = scratch("sweep-ref");
+    let started = std::time::Instant::now();
+    let v = ok(&prv(&sweep_args(&reference)));
+    let whole = started.elapsed().as_millis().max(50) as u64;
+    assert_eq!(v["up"].as_array().unwrap().len(), 16);
+    let dir = scratch("sweep-kill");
+    let mut args = sweep_args(&dir);
+    args.push("--resume".into());
+    let ckpt = dir.join(format!("{stem}.checkpoint.jsonl"));
+    let seed = kill_and_resume(&args, &ckpt, 32, whole);
+    let v2 = ok(&prv(&args));
+    assert_eq!(
+        records(&dir, &format!("{stem}.checkpoint.jsonl")),
+        32,
+        "seed {seed}"
+    );
+    for ext in ["csv", "json", "png", "svg"] {
+        let fa = std::fs::read(reference.join(format!("{stem}.{ext}"))).unwrap();
+        let fb = std::fs::read(dir.join(format!("{stem}.{ext}"))).unwrap();
+        assert!(!fa.is_empty());
+        assert!(fa == fb, "seed {seed}: {ext} differs");
+    }
+    assert_eq!(v["bistable"], v2["bistable"]);
+    // resuming with another option is a one-line error naming it
+    let mut other = args.clone();
+    other.extend(["--down-from-up".to_string()]);
+    let o = prv(&other);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("options.down_start"), "{err}");
 }
 
 #[test]
@@ -150,6 +223,19 @@ fn shards_merged_and_max_seconds_resumed_equal_the_single_run() {
                 assert_eq!(v["complete"], true);
                 assert_eq!(v["points"], (k..15).step_by(n).count());
             }
+        }
+        if n == 3 {
+            // a sweep's checkpoint in a shard's folder is not one of the map's shards
+            let mut s = vec!["sweep".to_string()];
+            s.extend(
+                [
+                    "--zeta", "0.3", "--beta", "6", "--q-min", "6", "--q-max", "6.4", "--t-run",
+                    "20",
+                ]
+                .map(String::from),
+            );
+            s.extend(["--out".into(), dirs[0].display().to_string()]);
+            ok(&prv(&[s, vec!["--format".into(), "json".into()]].concat()));
         }
         let out = scratch(&format!("merged-{n}"));
         let mut m = vec!["merge".to_string(), "--format".into(), "json".into()];

@@ -1,17 +1,19 @@
 //! `prv merge DIR… [--out DIR]`: combines the shard checkpoints of one grid (written by
 //! `prv safety-map --shard K/N`) into the files a single run writes.
 
-use super::safety_map::{render_map, write_map};
+use super::safety_map::write_map_indexed;
 use super::Context;
 use crate::error::CliError;
-use prv_analysis::checkpoint::{merge, CheckpointError};
-use prv_analysis::{map_from_records, AnalysisError, MapGrid, MapPoint};
+use crate::output::render;
+use prv_analysis::checkpoint::{merge, read_header, CheckpointError};
+use prv_analysis::{AnalysisError, MapGrid, MapPoint};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `prv merge`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Folders (or files) holding the `*.checkpoint.jsonl` files of the shards.
+    /// Folders (or files) holding the `*.checkpoint.jsonl` files of the shards (in a folder, the
+    /// checkpoints of other commands are skipped).
     #[arg(required = true)]
     dirs: Vec<PathBuf>,
     /// Output folder of the merged files.
@@ -31,6 +33,9 @@ fn checkpoints(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
                 .and_then(|n| n.to_str())
                 .is_some_and(|n| n.ends_with(".checkpoint.jsonl"))
         })
+        // other commands' checkpoints (a sweep's) may share the folder; an unreadable one is
+        // kept so that its error is reported
+        .filter(|p| !matches!(read_header(p), Ok(Some(h)) if h.command != "safety-map"))
         .collect();
     found.sort();
     Ok(found)
@@ -51,7 +56,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             "no *.checkpoint.jsonl files in the folders given".into()
         ));
     }
-    let (header, records) = merge::<MapPoint>(&files).map_err(AnalysisError::from)?;
+    let index = merge::<MapPoint>(&files).map_err(AnalysisError::from)?;
+    let header = &index.header;
     if header.command != "safety-map" {
         return Err(bad(format!(
             "checkpoints of `{}` cannot be merged yet",
@@ -60,20 +66,12 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     }
     let grid: MapGrid = serde_json::from_value(header.grid.clone())
         .map_err(|e| bad(format!("the header's grid is unreadable: {e}")))?;
-    let m = map_from_records(&grid, records.into_iter().map(|r| r.result).collect());
-    let v = write_map(
-        &a.out,
-        &header.name,
-        &m,
-        grid.beta.log,
-        None,
-        grid.pipe.is_none(),
-    )?;
+    let v = write_map_indexed(&a.out, &grid, &index)?;
     let title = format!(
         "Emergency-opening map at ζ = {}, δ = {} (merged from {} files)",
         grid.zeta,
         grid.delta,
         files.len()
     );
-    Ok(render_map(&v, ctx.format, &title))
+    Ok(render(&v, ctx.format, &title))
 }
