@@ -1,4 +1,4 @@
-//! Analysis: a bifurcation sweep (Section 4.3) and an emergency-opening map (ΔT = 1000 each).
+//! Analysis: a bifurcation sweep (Section 4.3) and emergency-opening maps (ΔT = 1000 each).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use prv::analysis::{emergency_map, sweep, Axis, MapOptions, NoProgress, SweepOptions};
@@ -34,5 +34,28 @@ fn analysis(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, analysis);
+/// The 50 × 50 emergency-opening map of `prv safety-map --q 0.5:12:50 --beta 0.1:15:50` at
+/// ζ = 0.39 with the map's options (DOP853 at rtol 1e-8, early end once a period is confirmed).
+fn emergency_map_50x50(c: &mut Criterion) {
+    let mut g = c.benchmark_group("analysis");
+    g.sample_size(10);
+    let q = Axis::new("q", 0.5, 12.0, 50, false).unwrap();
+    let beta = Axis::new("beta", 0.1, 15.0, 50, false).unwrap();
+    g.bench_function("emergency_map_50x50", |b| {
+        b.iter(|| {
+            emergency_map(
+                0.39,
+                3.0,
+                black_box(&q),
+                &beta,
+                &MapOptions::default(),
+                &NoProgress,
+            )
+            .unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, analysis, emergency_map_50x50);
 criterion_main!(benches);

@@ -28,13 +28,24 @@ pub struct PipeParameters {
 }
 
 /// Options of an emergency-opening map.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct MapOptions {
-    /// Run and classification options (ΔT = 1000, half discarded, by default).
+    /// Run and classification options (ΔT = 1000, half discarded; by default
+    /// [`SteadyOptions::emergency_map`]: DOP853 at rtol 1e-8 with the early end of a run once a
+    /// period is confirmed).
     pub steady: SteadyOptions,
     /// With a pipe: the DDAE (Eqs 34–37) from the valve closed at the set pressure with the pipe
     /// at rest ([`crate::steady::pipe_emergency_history`]); without: the vessel–valve ODE.
     pub pipe: Option<PipeParameters>,
+}
+
+impl Default for MapOptions {
+    fn default() -> Self {
+        MapOptions {
+            steady: SteadyOptions::emergency_map(),
+            pipe: None,
+        }
+    }
 }
 
 /// One grid point of the map.
@@ -232,6 +243,7 @@ fn steady_json(o: &SteadyOptions) -> serde_json::Value {
         "max_extrema": o.max_extrema,
         "max_steps": o.max_steps,
         "restitution": o.restitution,
+        "confirm_window": o.confirm_window,
     })
 }
 

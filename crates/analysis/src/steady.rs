@@ -40,6 +40,29 @@
 //!    the impacts (chatter / oscillation) and marked not settled.
 //! 5. Otherwise (no period of at most `max_period` returns) → [`SteadyClass::Irregular`].
 //!
+//! # Early end of a run (maps)
+//!
+//! With [`SteadyOptions::confirm_window`] = `Some(w)` (the emergency-opening maps,
+//! [`SteadyOptions::emergency_map`]) the run stops as soon as rule 2 holds on the analysis window
+//! *so far* and that window is at least `w` long: the period is then confirmed over at least `w`
+//! time units of returns (`|P_k − P_{k−p}| ≤ tol` on the last `2p` returns and no drift between
+//! the window's first and last return of the same phase). The class is the one rule 2 gives on the
+//! whole window unless a drift slow enough to pass the test over `w` (less than `tol` per `w`)
+//! would fail it over the whole window; such a drift changes the class only if rule 3 then finds
+//! an impact-free oscillation decaying onto the equilibrium. Hence:
+//!
+//! * a motion with impacts (chatter) ends the run as soon as its period is confirmed;
+//! * an impact-free oscillation ends it only when the equilibrium is linearly unstable (Eq 19:
+//!   the motion cannot be a slow decay onto it); at a stable equilibrium it runs to the end;
+//! * returns that repeat because the valve is at rest (rule 1 so far) end it only at a linearly
+//!   stable equilibrium with the state within `rest_tol / 100` of it, so that a transient growth
+//!   of the linear flow by up to 100 stays within `rest_tol` (rule 1 on the whole window).
+//!
+//! Rules 3–5 are unchanged (a run that never confirms a period runs to its end). Where the
+//! equilibrium's stability is not known in closed form (the pipe DDAE) only chatter ends a run
+//! early. The agreement of the early
+//! classes with full runs at rtol 1e-11 is tested on a grid across all classes.
+//!
 //! A slowly decaying transient (near a Hopf point the decay rate tends to zero) is therefore
 //! never mistaken for an attractor: its returns drift, and it is recognised by the geometric
 //! decay of rule 3 (tested against the closed-form eigenvalues).
@@ -50,7 +73,7 @@ use prv_integrate::{
     Observer, SolverOptions, StepView, Storage,
 };
 use prv_model::closed_form::pipe::pipe_equilibrium;
-use prv_model::closed_form::vessel_valve::equilibrium;
+use prv_model::closed_form::vessel_valve::{equilibrium, linear_stability};
 use prv_model::{Hybrid, VesselValve, VesselValvePipe};
 use serde::{Deserialize, Serialize};
 
@@ -114,6 +137,9 @@ pub struct SteadyOptions {
     /// Coefficient of restitution e of the seat (Eq 23; default 0.9, the paper's) used by the
     /// sweeps and maps that build the model.
     pub restitution: f64,
+    /// Early end of a run: stop once rule 2 (periodic) holds on an analysis window at least this
+    /// long (see the module documentation). Default `None`: every run covers its whole window.
+    pub confirm_window: Option<f64>,
 }
 
 impl Default for SteadyOptions {
@@ -133,11 +159,28 @@ impl Default for SteadyOptions {
             max_extrema: 400,
             max_steps: 10_000_000,
             restitution: 0.9,
+            confirm_window: None,
         }
     }
 }
 
 impl SteadyOptions {
+    /// The options of the emergency-opening maps: the classification rule of the defaults, with
+    /// DOP853 at rtol 1e-8, atol 1e-11 (the returns are matched to `period_rtol` = 1e-5, three
+    /// orders above the local error; the atol keeps the integration noise of a valve at rest far
+    /// below `rest_tol`) and the early end of a run once a period is confirmed over 100 time units
+    /// of returns (a fifth of the window). The classes agree with full Dopri5 runs at rtol 1e-11
+    /// on a test grid across all classes; a point costs about a fifth of the defaults'.
+    pub fn emergency_map() -> Self {
+        SteadyOptions {
+            method: Method::Dop853,
+            rtol: 1e-8,
+            atol: 1e-11,
+            confirm_window: Some(100.0),
+            ..SteadyOptions::default()
+        }
+    }
+
     /// The vessel–valve model with this seat.
     pub fn model(&self) -> Result<VesselValve, AnalysisError> {
         Ok(VesselValve::new(prv_model::SeatContact::new(
@@ -165,6 +208,11 @@ impl SteadyOptions {
         }
         if self.max_period == 0 {
             return bad("max_period", 0.0, "must be >= 1");
+        }
+        if let Some(w) = self.confirm_window {
+            if !(w.is_finite() && w > 0.0) {
+                return bad("confirm_window", w, "must be finite and > 0");
+            }
         }
         for (n, v) in [
             ("rest_tol", self.rest_tol),
@@ -264,10 +312,15 @@ struct Ret {
 }
 
 /// The streaming observer of a run: returns, extrema, impacts in the window.
-struct WindowObserver {
+struct WindowObserver<'a> {
     t_window: f64,
     x_eq: [f64; 3],
+    opts: &'a SteadyOptions,
+    /// Linear stability of the equilibrium (closed form, Eq 19; `None` when unknown).
+    stable_equilibrium: Option<bool>,
     returns: Vec<Ret>,
+    /// Largest distance of a return from the equilibrium.
+    return_size: f64,
     minima: Vec<(f64, f64)>,
     impacts: Vec<f64>,
     seatings: Vec<f64>,
@@ -279,12 +332,20 @@ struct WindowObserver {
     seen: bool,
 }
 
-impl WindowObserver {
-    fn new(t_window: f64, x_eq: [f64; 3]) -> Self {
+impl<'a> WindowObserver<'a> {
+    fn new(
+        t_window: f64,
+        x_eq: [f64; 3],
+        stable_equilibrium: Option<bool>,
+        opts: &'a SteadyOptions,
+    ) -> Self {
         WindowObserver {
             t_window,
             x_eq,
+            opts,
+            stable_equilibrium,
             returns: Vec::new(),
+            return_size: 0.0,
             minima: Vec::new(),
             impacts: Vec::new(),
             seatings: Vec::new(),
@@ -312,6 +373,33 @@ impl WindowObserver {
         self.last_dist = (t, d);
         self.y1_lo = self.y1_lo.min(x[0]);
         self.y1_hi = self.y1_hi.max(x[0]);
+    }
+
+    fn push_return(&mut self, r: Ret) {
+        self.return_size = self.return_size.max(norm3(&r.x, &self.x_eq));
+        self.returns.push(r);
+    }
+
+    /// The early end of the module documentation: rule 2 holds on a window at least
+    /// `confirm_window` long, and the motion impacts; or it is impact-free and the equilibrium
+    /// linearly unstable; or it is at rest (rule 1 so far) at a linearly stable equilibrium with
+    /// the state within `rest_tol / 100` of it.
+    fn confirmed(&self, t: f64) -> bool {
+        let long_enough = self
+            .opts
+            .confirm_window
+            .is_some_and(|w| t - self.t_window >= w);
+        if !(long_enough && matches!(period_test(self), PeriodTest::Periodic(_))) {
+            return false;
+        }
+        if !(self.impacts.is_empty() && self.seatings.is_empty()) {
+            return true;
+        }
+        if self.max_dist <= self.opts.rest_tol {
+            self.stable_equilibrium == Some(true) && self.last_dist.1 <= 0.01 * self.opts.rest_tol
+        } else {
+            self.stable_equilibrium == Some(false)
+        }
     }
 }
 
@@ -361,7 +449,7 @@ fn locate_y2(step: &StepView<'_>, mut a: f64, mut fa: f64, mut b: f64, mut fb: f
 
 const SAMPLES: usize = 4;
 
-impl Observer for WindowObserver {
+impl Observer for WindowObserver<'_> {
     fn on_step(&mut self, step: &StepView<'_>) -> Control {
         if step.t1 < self.t_window {
             return Control::Continue;
@@ -393,12 +481,15 @@ impl Observer for WindowObserver {
                 let tr = locate_y2(step, prev_t, prev_v, t, v);
                 let mut xr = [0.0; 3];
                 step.eval(tr, &mut xr);
+                self.note(tr, &xr);
                 if prev_v > 0.0 {
-                    self.returns.push(Ret { t: tr, x: xr });
+                    self.push_return(Ret { t: tr, x: xr });
+                    if self.confirmed(tr) {
+                        return Control::Stop;
+                    }
                 } else {
                     self.minima.push((tr, xr[0]));
                 }
-                self.note(tr, &xr);
             }
             prev_t = t;
             prev_v = v;
@@ -492,19 +583,21 @@ enum Verdict {
     Irregular,
 }
 
-fn judge(obs: &WindowObserver, o: &SteadyOptions) -> Verdict {
+/// Rule 2 on the returns of the window.
+enum PeriodTest {
+    /// Periodic with `p` returns per period, no drift over the window.
+    Periodic(usize),
+    /// The last `2p` returns repeat with lag `p`, but the window's first return of the same phase
+    /// does not match: still drifting.
+    Drifting,
+    /// No period of at most `max_period` returns.
+    None,
+}
+
+fn period_test(obs: &WindowObserver) -> PeriodTest {
+    let o = obs.opts;
     let n = obs.returns.len();
-    if obs.impacts.is_empty() && obs.seatings.is_empty() && obs.max_dist <= o.rest_tol {
-        return Verdict::Rest;
-    }
-    let x_eq = obs.x_eq;
-    let size = obs
-        .returns
-        .iter()
-        .map(|r| norm3(&r.x, &x_eq))
-        .fold(0.0, f64::max);
-    let tol = o.period_atol + o.period_rtol * size;
-    let mut drifting_period = false;
+    let tol = o.period_atol + o.period_rtol * obs.return_size;
     for p in 1..=o.max_period {
         if n < 3 * p {
             break;
@@ -513,12 +606,26 @@ fn judge(obs: &WindowObserver, o: &SteadyOptions) -> Verdict {
         if ok {
             let first = (n - 1) % p;
             if norm3(&obs.returns[n - 1].x, &obs.returns[first].x) <= tol {
-                return Verdict::Periodic { p };
+                return PeriodTest::Periodic(p);
             }
-            drifting_period = true;
-            break;
+            return PeriodTest::Drifting;
         }
     }
+    PeriodTest::None
+}
+
+fn judge(obs: &WindowObserver) -> Verdict {
+    let o = obs.opts;
+    if obs.impacts.is_empty() && obs.seatings.is_empty() && obs.max_dist <= o.rest_tol {
+        return Verdict::Rest;
+    }
+    let n = obs.returns.len();
+    let x_eq = obs.x_eq;
+    let drifting_period = match period_test(obs) {
+        PeriodTest::Periodic(p) => return Verdict::Periodic { p },
+        PeriodTest::Drifting => true,
+        PeriodTest::None => false,
+    };
     let ts: Vec<f64> = obs.returns.iter().map(|r| r.t).collect();
     let rs: Vec<f64> = obs.returns.iter().map(|r| norm3(&r.x, &x_eq)).collect();
     if let Some((rate, towards_zero)) = geometric_trend(&ts, &rs, o.trend_residual) {
@@ -565,6 +672,7 @@ pub fn steady_state(
     }
     let eq = equilibrium(q, delta)?;
     let x_eq = [eq.y1, eq.y2, eq.y3];
+    let stable = Some(linear_stability(q, beta, zeta, delta)?.stable);
     let so = SolverOptions {
         storage: Storage::None,
         max_steps: opts.max_steps,
@@ -578,7 +686,7 @@ pub fn steady_state(
     let mut t_window = opts.discard_fraction * opts.t_run;
     let mut extensions = 0usize;
     loop {
-        let mut obs = WindowObserver::new(t_window, x_eq);
+        let mut obs = WindowObserver::new(t_window, x_eq, stable, opts);
         let t_end = t_start + opts.t_run;
         let tr = solve_hybrid(
             model,
@@ -598,8 +706,9 @@ pub fn steady_state(
         stats.runs += 1;
         x = [tr.x_final[0], tr.x_final[1], tr.x_final[2]];
         mode = tr.mode_final;
-        let verdict = judge(&obs, opts);
-        let window = t_end - t_window;
+        let verdict = judge(&obs);
+        // an early end (rule 2 confirmed) shortens the window
+        let window = (tr.t_final - t_window).max(0.0);
         let drifting = matches!(verdict, Verdict::Drifting { .. });
         if drifting && extensions < opts.max_extensions {
             extensions += 1;
@@ -767,7 +876,8 @@ pub fn steady_state_pipe(
         ..SolverOptions::with(opts.method, opts.rtol, opts.atol)
     };
     let t_window = opts.discard_fraction * opts.t_run;
-    let mut obs = WindowObserver::new(t_window, x_eq);
+    // the pipe's closed-form stability is not used here: only chatter ends a run early
+    let mut obs = WindowObserver::new(t_window, x_eq, None, opts);
     let tr = solve_hybrid_ddae(
         model,
         p,
@@ -789,11 +899,11 @@ pub fn steady_state_pipe(
         runs: 1,
     };
     let x = [tr.x_final[0], tr.x_final[1], tr.x_final[2]];
-    let verdict = judge(&obs, opts);
+    let verdict = judge(&obs);
     Ok(summarise(
         obs,
         verdict,
-        opts.t_run - t_window,
+        (tr.t_final - t_window).max(0.0),
         x,
         tr.mode_final,
         stats,
@@ -915,10 +1025,14 @@ mod tests {
     use super::*;
 
     /// A window observer filled with constructed returns `(t_k, P_k)` and impacts.
-    fn constructed(returns: &[(f64, [f64; 3])], impacts: &[f64]) -> WindowObserver {
-        let mut o = WindowObserver::new(0.0, [0.0; 3]);
+    fn constructed<'a>(
+        returns: &[(f64, [f64; 3])],
+        impacts: &[f64],
+        opts: &'a SteadyOptions,
+    ) -> WindowObserver<'a> {
+        let mut o = WindowObserver::new(0.0, [0.0; 3], Some(true), opts);
         for &(t, x) in returns {
-            o.returns.push(Ret { t, x });
+            o.push_return(Ret { t, x });
             o.note(t, &x);
         }
         for &t in impacts {
@@ -939,7 +1053,7 @@ mod tests {
                 (t, [0.3 * (sigma * t).exp(), 0.0, 0.0])
             })
             .collect();
-        match judge(&constructed(&damped, &[]), &o) {
+        match judge(&constructed(&damped, &[], &o)) {
             Verdict::Decaying { rate } => assert!((rate - sigma).abs() < 1e-12 * sigma.abs()),
             _ => panic!("damped oscillator not recognised"),
         }
@@ -948,7 +1062,7 @@ mod tests {
             .map(|k| (500.0 + 6.0 * k as f64, [1.2, 0.0, 3.5]))
             .collect();
         assert!(matches!(
-            judge(&constructed(&cycle, &[]), &o),
+            judge(&constructed(&cycle, &[], &o)),
             Verdict::Periodic { p: 1 }
         ));
         // a period-3 orbit with one impact per period: chatter with 3 returns per period
@@ -961,8 +1075,8 @@ mod tests {
             })
             .collect();
         let imp: Vec<f64> = (0..30).map(|k| 501.0 + 6.0 * k as f64).collect();
-        let w = constructed(&p3, &imp);
-        assert!(matches!(judge(&w, &o), Verdict::Periodic { p: 3 }));
+        let w = constructed(&p3, &imp, &o);
+        assert!(matches!(judge(&w), Verdict::Periodic { p: 3 }));
         let s = summarise(
             w,
             Verdict::Periodic { p: 3 },
@@ -985,7 +1099,7 @@ mod tests {
             })
             .collect();
         assert!(matches!(
-            judge(&constructed(&onto, &[]), &o),
+            judge(&constructed(&onto, &[], &o)),
             Verdict::Drifting { .. }
         ));
         // no period: a deterministic scramble of the returns
@@ -997,11 +1111,35 @@ mod tests {
             })
             .collect();
         assert!(matches!(
-            judge(&constructed(&irregular, &imp), &o),
+            judge(&constructed(&irregular, &imp, &o)),
             Verdict::Irregular
         ));
+        // the early end of a map run: only on a confirmed period over a long enough window
+        let m = SteadyOptions::emergency_map();
+        let chatter = constructed(&p3, &imp, &m);
+        assert!(!constructed(&p3, &imp, &o).confirmed(1000.0));
+        assert!(!chatter.confirmed(99.0));
+        assert!(chatter.confirmed(100.0));
+        // an impact-free cycle: only if it cannot be a slow decay onto a stable equilibrium
+        let mut smooth = constructed(&cycle, &[], &m);
+        assert!(!smooth.confirmed(1000.0));
+        smooth.stable_equilibrium = Some(false);
+        assert!(smooth.confirmed(1000.0));
+        smooth.stable_equilibrium = None;
+        assert!(!smooth.confirmed(1000.0));
+        assert!(!constructed(&onto, &[], &m).confirmed(1000.0));
+        assert!(!constructed(&damped, &[], &m).confirmed(1000.0));
+        assert!(!constructed(&irregular, &imp, &m).confirmed(1000.0));
+        // at rest: an early end only close enough to a stable equilibrium
+        let still: Vec<_> = (0..40)
+            .map(|k| (6.0 * k as f64, [2e-9, 0.0, 0.0]))
+            .collect();
+        let mut w = constructed(&still, &[], &m);
+        assert!(w.confirmed(200.0));
+        w.stable_equilibrium = None;
+        assert!(!w.confirmed(200.0));
         // at rest
-        let rest = constructed(&[(600.0, [1e-9, 0.0, 0.0])], &[]);
-        assert!(matches!(judge(&rest, &o), Verdict::Rest));
+        let rest = constructed(&[(600.0, [1e-9, 0.0, 0.0])], &[], &o);
+        assert!(matches!(judge(&rest), Verdict::Rest));
     }
 }

@@ -203,11 +203,15 @@ fn fig6b_beta_6_hysteresis_around_the_hopf_point() {
 
 #[test]
 fn emergency_map_classes_agree_with_a_direct_simulation_at_rtol_1e_11() {
-    // a 3 × 3 grid across the three behaviours at ζ = 0.39 (β = 0.4: equilibrium below q = 5,
-    // oscillation above; β = 12: chatter below the Hopf point, equilibrium above 6)
-    let q = Axis::new("q", 2.0, 7.0, 3, false).unwrap();
-    let b = Axis::new("beta", 0.4, 12.0, 3, true).unwrap();
+    // a 5 × 5 grid across the behaviours at ζ = 0.39 (β = 0.4: equilibrium below q = 5,
+    // oscillation above; β = 12: chatter below the Hopf point, equilibrium above 6; period-2
+    // chatter and irregular motion in between). The map runs with its own options (DOP853 at
+    // rtol 1e-8, early end once a period is confirmed); the direct simulation with the full
+    // rule (Dopri5 at rtol 1e-11, whole window)
+    let q = Axis::new("q", 2.0, 8.0, 5, false).unwrap();
+    let b = Axis::new("beta", 0.4, 12.0, 5, true).unwrap();
     let map = emergency_map(ZETA, DELTA, &q, &b, &MapOptions::default(), &NoProgress).unwrap();
+    assert_eq!(MapOptions::default().steady, SteadyOptions::emergency_map());
     let tight = MapOptions {
         steady: SteadyOptions {
             rtol: 1e-11,
@@ -216,20 +220,34 @@ fn emergency_map_classes_agree_with_a_direct_simulation_at_rtol_1e_11() {
         },
         pipe: None,
     };
+    assert_eq!(tight.steady.confirm_window, None);
     let mut classes = std::collections::HashSet::new();
+    let mut early = 0;
     for p in &map.points {
         let d = prv_analysis::safety::emergency_point(ZETA, DELTA, p.q, p.beta, &tight).unwrap();
-        eprintln!("q {} beta {}: {:?} / {:?}", p.q, p.beta, p.class, d.class);
+        let s = p.steady.as_ref().unwrap();
+        eprintln!(
+            "q {} beta {}: {:?} (window {}) / {:?}",
+            p.q, p.beta, p.class, s.window, d.class
+        );
         assert_eq!(p.class, d.class, "q = {}, beta = {}", p.q, p.beta);
         assert_eq!(p.safe, d.safe);
+        if let (Some(a), Some(b)) = (s.period, d.steady.as_ref().unwrap().period) {
+            assert!((a - b).abs() < 1e-5 * b, "period {a} vs {b}");
+        }
         classes.insert(p.class.unwrap());
+        if s.window < 500.0 {
+            early += 1;
+        }
     }
-    assert!(classes.len() >= 3, "{classes:?}");
+    assert!(classes.len() >= 4, "{classes:?}");
+    // the early end is exercised
+    assert!(early >= 3, "{early} early ends");
     let sm = map.summary();
     assert_eq!(sm.failed, 0);
     assert_eq!(
         sm.equilibrium + sm.oscillation + sm.chatter + sm.irregular,
-        9
+        25
     );
 }
 

@@ -114,6 +114,11 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         restitution: valve.restitution,
         ..SteadyOptions::default()
     };
+    let map_steady = SteadyOptions {
+        t_run: a.t_run,
+        restitution: valve.restitution,
+        ..SteadyOptions::emergency_map()
+    };
 
     // linear charts (closed forms)
     let q_axis = Axis::new("--q", 0.1, 20.0, 200, false)?;
@@ -218,7 +223,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             &mq,
             &mb,
             &MapOptions {
-                steady: steady.clone(),
+                steady: map_steady.clone(),
                 pipe: None,
             },
             &bar,
@@ -354,7 +359,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                 &pq,
                 &pb,
                 &MapOptions {
-                    steady: steady.clone(),
+                    steady: map_steady.clone(),
                     pipe: Some(prv_analysis::safety::PipeParameters {
                         tau: tau_v,
                         phi: phi_v,

@@ -252,7 +252,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let opts = MapOptions {
         steady: SteadyOptions {
             t_run: a.t_run,
-            ..SteadyOptions::default()
+            ..SteadyOptions::emergency_map()
         },
         pipe: match (a.tau, a.phi) {
             (Some(tau), Some(phi)) => Some(PipeParameters { tau, phi }),

@@ -39,7 +39,14 @@ pub fn options(valve: &PhysicalValve, t_run: f64, dq: f64) -> VerdictOptions {
             steady: steady.clone(),
             ..SweepOptions::default()
         },
-        map: MapOptions { steady, pipe: None },
+        map: MapOptions {
+            steady: SteadyOptions {
+                t_run,
+                restitution: valve.restitution,
+                ..SteadyOptions::emergency_map()
+            },
+            pipe: None,
+        },
     }
 }
 
