@@ -12,7 +12,8 @@
 //! * [`hopf_prediction`] — closed-form Hopf points in q, and the input shapes for continuation
 //!   results (cycle branches, the Eq 21 prediction);
 //! * [`safety`] — emergency-opening maps over (q, β) (Section 4.3, last paragraphs);
-//! * [`verdict`] — the safe / unsafe verdict with SI margins;
+//! * [`verdict`] — the safe / unsafe verdict with SI margins (damping, vessel volumes, pipe
+//!   lengths);
 //! * [`checkpoint`] — append-only checkpoints of grid runs: resume, shards, merge.
 //!
 //! Long computations report to a [`Progress`]; nothing here prints.
@@ -57,6 +58,6 @@ pub use steady::{
 };
 pub use sweep::{sweep, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint};
 pub use verdict::{
-    large_vessel_check, si_margins, verdict, Reason, SiMargins, Verdict, VerdictOptions,
-    VolumeCheck,
+    large_vessel_check, pipe_length_margins, si_margins, verdict, PipeLengths, Reason, SiMargins,
+    Verdict, VerdictOptions, VolumeCheck,
 };

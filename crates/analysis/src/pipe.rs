@@ -311,3 +311,170 @@ pub fn pipe_q_boundaries(
         })
         .collect()
 }
+
+/// A delay at which a root pair of the linearised DDAE (Eqs 34–37) crosses the imaginary axis
+/// at fixed β: `β_cr(τ; ω_i) = β` (Eq 56) at a frequency ω_i of Eq 39.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CriticalDelay {
+    /// The delay τ.
+    pub tau: f64,
+    /// The crossing frequency ω_i (Eq 39).
+    pub omega: f64,
+    /// Which frequency: 1 for ω₁ (the smaller), 2 for ω₂.
+    pub branch: usize,
+}
+
+/// The delays τ ∈ (0, τ_max] at which the equilibrium of the DDAE changes stability at fixed β,
+/// in closed form. With `θ = ωτ`, `β·den(θ) − ω·num(θ) = 0` for the numerator and denominator
+/// of Eq 56 reads `a sin θ + b cos θ + k = 0` with
+///
+/// ```text
+/// a = 2ζωcβ − ω((1 − φc)(ω² − 1) + φs),
+/// b = β(s − c(ω² − 1)) − 2ζω²(1 − φc),
+/// k = β(s − c(ω² − 1)) − 2ζω²(1 + φc),
+/// ```
+///
+/// (`s = √y3*`, `c = y1*/(2√y3*)`), so `θ = α ± arccos(−k/R) + 2πn`, `R = √(a² + b²)`,
+/// `α = atan2(a, b)`, for ω = ω₁ and ω₂ of Eq 39 (the only crossing frequencies: they are
+/// delay-independent). At each ω one of the two families is a common zero of Eq 56's numerator
+/// and denominator, `den = 2ζωc sin θ + (s − c(ω² − 1))(1 + cos θ) = 0`, where the equation holds
+/// for every β: a removable point of β_cr, not a crossing (the root counts of the DDAE do not
+/// change there — tested); those θ are left out. Sorted by τ.
+pub fn critical_delays(
+    case: &PipeCase,
+    beta: f64,
+    tau_max: f64,
+) -> Result<Vec<CriticalDelay>, AnalysisError> {
+    if !(tau_max > 0.0 && tau_max.is_finite()) {
+        return Err(AnalysisError::InvalidOption {
+            name: "tau_max".into(),
+            value: tau_max,
+            requirement: "must be finite and > 0".into(),
+        });
+    }
+    let lin = case.linearisation()?;
+    let (phi, s, c, zeta) = (lin.phi, lin.s, lin.c, lin.zeta);
+    let mut out = Vec::new();
+    for (i, &om) in lin.critical_frequencies()?.iter().enumerate() {
+        let w2m1 = om * om - 1.0;
+        let a = 2.0 * zeta * om * c * beta - om * ((1.0 - phi * c) * w2m1 + phi * s);
+        let b = beta * (s - c * w2m1) - 2.0 * zeta * om * om * (1.0 - phi * c);
+        let k = beta * (s - c * w2m1) - 2.0 * zeta * om * om * (1.0 + phi * c);
+        let r = a.hypot(b);
+        if !(r > 0.0) || k.abs() > r {
+            continue;
+        }
+        let alpha = a.atan2(b);
+        let gamma = (-k / r).clamp(-1.0, 1.0).acos();
+        let den = |th: f64| 2.0 * zeta * om * c * th.sin() + (s - c * w2m1) * (1.0 + th.cos());
+        let den_scale = 2.0 * zeta * om * c.abs() + 2.0 * (s - c * w2m1).abs();
+        let theta_max = om * tau_max;
+        let two_pi = 2.0 * std::f64::consts::PI;
+        for base in [alpha - gamma, alpha + gamma] {
+            // the first branch value in θ > 0
+            let mut theta = base - two_pi * (base / two_pi).floor();
+            if theta == 0.0 {
+                theta = two_pi;
+            }
+            if den(theta).abs() <= 1e-8 * den_scale {
+                continue; // the removable point of β_cr
+            }
+            while theta <= theta_max {
+                out.push(CriticalDelay {
+                    tau: theta / om,
+                    omega: om,
+                    branch: i + 1,
+                });
+                theta += two_pi;
+            }
+            if gamma == 0.0 {
+                break; // a double root: count it once
+            }
+        }
+    }
+    out.sort_by(|x, y| x.tau.total_cmp(&y.tau));
+    Ok(out)
+}
+
+/// An interval of delays between consecutive critical delays, with its unstable-root count.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DelayInterval {
+    /// Lower end (0 or a critical delay).
+    pub tau_min: f64,
+    /// Upper end (a critical delay or the searched τ_max).
+    pub tau_max: f64,
+    /// The delay at which the roots were counted (the mid-point).
+    pub probe: f64,
+    /// Unstable roots of the DDAE there ([`pipe_spectrum`]; `None`: an unstable neutral chain).
+    pub unstable_count: Option<usize>,
+}
+
+impl DelayInterval {
+    /// No unstable root.
+    pub fn stable(&self) -> bool {
+        self.unstable_count == Some(0)
+    }
+}
+
+/// The linear stability of the DDAE's equilibrium over τ ∈ (0, τ_max] at fixed β.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DelayStability {
+    /// The case.
+    pub case: PipeCase,
+    /// Stiffness β.
+    pub beta: f64,
+    /// The end of the searched delays.
+    pub tau_max: f64,
+    /// The critical delays ([`critical_delays`]).
+    pub critical: Vec<CriticalDelay>,
+    /// The intervals between them, from τ = 0 to τ_max, each with its root count.
+    pub intervals: Vec<DelayInterval>,
+}
+
+impl DelayStability {
+    /// The stable delay ranges `(τ_a, τ_b)`: adjacent stable intervals merged.
+    pub fn stable_ranges(&self) -> Vec<(f64, f64)> {
+        let mut out: Vec<(f64, f64)> = Vec::new();
+        for iv in self.intervals.iter().filter(|iv| iv.stable()) {
+            match out.last_mut() {
+                Some(last) if last.1 == iv.tau_min => last.1 = iv.tau_max,
+                _ => out.push((iv.tau_min, iv.tau_max)),
+            }
+        }
+        out
+    }
+}
+
+/// The critical delays at β ([`critical_delays`], Eq 56 with Eq 39) and the unstable-root count
+/// of the DDAE's computed spectrum ([`pipe_spectrum`]) in each interval between them.
+pub fn delay_stability(
+    case: &PipeCase,
+    beta: f64,
+    tau_max: f64,
+    opts: &HopfOptions,
+) -> Result<DelayStability, AnalysisError> {
+    let critical = critical_delays(case, beta, tau_max)?;
+    let mut edges = vec![0.0];
+    edges.extend(critical.iter().map(|c| c.tau));
+    edges.push(tau_max);
+    edges.dedup_by(|x, y| (*x - *y).abs() <= 1e-12 * y.abs().max(1.0));
+    let intervals = edges
+        .par_windows(2)
+        .map(|e| {
+            let probe = 0.5 * (e[0] + e[1]);
+            Ok(DelayInterval {
+                tau_min: e[0],
+                tau_max: e[1],
+                probe,
+                unstable_count: pipe_spectrum(case, beta, probe, None, opts)?.unstable_count,
+            })
+        })
+        .collect::<Result<Vec<_>, AnalysisError>>()?;
+    Ok(DelayStability {
+        case: *case,
+        beta,
+        tau_max,
+        critical,
+        intervals,
+    })
+}

@@ -255,3 +255,71 @@ pub fn large_vessel_check(
         opening_reaches_equilibrium: p.safe,
     }))
 }
+
+/// The downstream-pipe lengths for which a physical valve is linearly stable at its flow rate
+/// (Section 5), in SI units. Only τ = 2 l ω_n / a depends on the length l; φ (Eq 38) depends on
+/// the pipe's area and sound speed, not on l.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PipeLengths {
+    /// The valve's pipe length l [m].
+    pub length: f64,
+    /// Its delay τ.
+    pub tau: f64,
+    /// The DDAE's equilibrium is linearly stable at the valve's own length (roots counted at τ).
+    pub stable_at_length: bool,
+    /// Unstable roots at the valve's own length (`None`: an unstable neutral chain).
+    pub unstable_count_at_length: Option<usize>,
+    /// The lengths at which a root pair crosses the imaginary axis [m], with the crossing
+    /// frequency ω (Eq 39) in Hz.
+    pub critical_lengths: Vec<(f64, f64)>,
+    /// The stable length ranges `(l_a, l_b)` [m] in the searched range; `l_b` equal to
+    /// `searched_to` means stable up to the end of the search.
+    pub stable_ranges: Vec<(f64, f64)>,
+    /// The end of the searched lengths [m].
+    pub searched_to: f64,
+    /// The dimensionless analysis (τ intervals and root counts).
+    pub delays: crate::pipe::DelayStability,
+}
+
+/// The pipe lengths `l ∈ (0, l(τ_max)]` for which `valve` (with a `[pipe]`) is linearly stable at
+/// its flow rate and vessel: the critical delays of Eq 56 at the valve's β
+/// ([`crate::pipe::delay_stability`]) with the root counts between them, converted by
+/// `l = τ a / (2 ω_n)`. `None` without a pipe.
+pub fn pipe_length_margins(
+    valve: &PhysicalValve,
+    tau_max: f64,
+    opts: &prv_continuation::delay_hopf::HopfOptions,
+) -> Result<Option<PipeLengths>, AnalysisError> {
+    let d = valve.dimensionless()?;
+    let (Some(pipe), Some(tau), Some(phi)) = (valve.pipe, d.tau, d.phi) else {
+        return Ok(None);
+    };
+    let sc = valve.scales()?;
+    let length = |t: f64| t * pipe.sound_speed / (2.0 * sc.omega_n);
+    let case = crate::pipe::PipeCase {
+        q: d.q,
+        zeta: d.zeta,
+        phi,
+        delta: d.delta,
+    };
+    let delays = crate::pipe::delay_stability(&case, d.beta, tau_max, opts)?;
+    let own = crate::pipe::pipe_spectrum(&case, d.beta, tau, None, opts)?.unstable_count;
+    Ok(Some(PipeLengths {
+        length: pipe.length,
+        tau,
+        stable_at_length: own == Some(0),
+        unstable_count_at_length: own,
+        critical_lengths: delays
+            .critical
+            .iter()
+            .map(|c| (length(c.tau), sc.frequency_hz(c.omega)))
+            .collect(),
+        stable_ranges: delays
+            .stable_ranges()
+            .into_iter()
+            .map(|(a, b)| (length(a), length(b)))
+            .collect(),
+        searched_to: length(tau_max),
+        delays,
+    }))
+}

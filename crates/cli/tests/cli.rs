@@ -310,6 +310,65 @@ fn verdict_of_the_example_valve_in_si_units() {
     let big = si["stable_vessel_volume_at_least_m3"].as_f64().unwrap();
     let small = si["stable_vessel_volume_at_most_m3"].as_f64().unwrap();
     assert!(small < big);
+    // the pipe lengths [m] that make it linearly stable at its flow rate: the valve's own 0.5 m
+    // pipe lies in a stable range exactly when its roots say it is stable
+    let p = &v["pipe_lengths"];
+    assert_eq!(p["length_m"].as_f64(), Some(0.5));
+    let ranges = p["stable_length_ranges_m"].as_array().unwrap();
+    assert!(!ranges.is_empty(), "{p}");
+    let inside = ranges
+        .iter()
+        .any(|r| r["from"].as_f64().unwrap() < 0.5 && r["to"].as_f64().unwrap() > 0.5);
+    assert_eq!(Some(inside), p["stable_at_length"].as_bool());
+    let critical = p["critical_lengths"].as_array().unwrap();
+    assert!(critical.iter().all(
+        |c| c["length_m"].as_f64().unwrap() > 0.0 && c["frequency_hz"].as_f64().unwrap() > 0.0
+    ));
+}
+
+#[test]
+fn report_of_the_example_config_is_in_si_units_and_a_missing_pipe_field_is_named() {
+    let dir = scratch("report-config");
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/valve.toml");
+    let o = prv(&[
+        "report",
+        "--config",
+        example,
+        "--out",
+        dir.to_str().unwrap(),
+        "--t-run",
+        "300",
+        "--map-points",
+        "4",
+        "--no-paper-cases",
+        "--no-pipe",
+        "--format",
+        "json",
+    ]);
+    let v = json_of(&o);
+    let html = std::fs::read_to_string(v["report"].as_str().unwrap()).unwrap();
+    assert!(html.contains("examples/valve.toml"));
+    for unit in ["N·s/m", "m³", "m³/s", " m &lt; l &lt; ", "Hz"] {
+        assert!(html.contains(unit), "the verdict table has no {unit}");
+    }
+    assert!(v["verdict"]["pipe_lengths"]["stable_length_ranges_m"].is_array());
+    // a missing field of the [pipe] table is named
+    let bad = dir.join("no_sound_speed.toml");
+    let text = std::fs::read_to_string(example)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("sound_speed"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(&bad, text).unwrap();
+    let o = prv(&[
+        "report",
+        "--config",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&o, "sound_speed");
 }
 
 #[test]

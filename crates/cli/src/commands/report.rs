@@ -6,7 +6,7 @@
 use super::chart::{stability_chart, zeta_min_chart};
 use super::safety_map::write_map;
 use super::sweep::{stem, write_sweep};
-use super::verdict::{compute, verdict_json};
+use super::verdict::{compute, pipe_rows, verdict_json};
 use super::{ensure_dir, file, load_valve, write_json, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
@@ -155,7 +155,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     });
 
     // the verdict, with the sweep at the valve's β
-    let (v, margins, check) = compute(&valve, delta, a.t_run, 0.2)?;
+    let (v, margins, check, pipe_lengths) = compute(&valve, delta, a.t_run, 0.2)?;
     write_sweep(dir, "sweep_valve", &v.sweep, &[])?;
     figures.push(Figure {
         id: "sweep-valve".into(),
@@ -394,7 +394,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         });
     }
 
-    let vj = verdict_json(&v, &margins, check.as_ref());
+    let vj = verdict_json(&v, &margins, check.as_ref(), pipe_lengths.as_ref());
     write_json(&file(dir, "verdict", "json"), &vj)?;
 
     // the page
@@ -433,7 +433,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         esc(&reasons)
     );
     let em = v.emergency.as_ref();
-    let rows: Vec<(String, String)> = vec![
+    let mut rows: Vec<(String, String)> = vec![
         ("damping ratio ζ".into(), format!("{:.4}", v.zeta)),
         ("set pressure δ".into(), format!("{:.4}", v.delta)),
         ("system stiffness β".into(), format!("{:.4}", v.beta)),
@@ -505,6 +505,9 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             format!("{:.4e} m³/s", margins.inlet_flow),
         ),
     ];
+    if let Some(p) = &pipe_lengths {
+        rows.extend(pipe_rows(p));
+    }
     for (k, val) in rows {
         let _ = writeln!(h, "<tr><th>{}</th><td>{}</td></tr>", esc(&k), esc(&val));
     }

@@ -4,8 +4,11 @@
 use super::{load_valve, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
-use prv_analysis::verdict::{large_vessel_check, si_margins, SiMargins, VolumeCheck};
+use prv_analysis::verdict::{
+    large_vessel_check, pipe_length_margins, si_margins, PipeLengths, SiMargins, VolumeCheck,
+};
 use prv_analysis::{verdict, MapOptions, SteadyOptions, SweepOptions, Verdict, VerdictOptions};
+use prv_continuation::delay_hopf::HopfOptions;
 use prv_model::PhysicalValve;
 use serde_json::{json, Value};
 use std::path::PathBuf;
@@ -50,9 +53,77 @@ pub fn options(valve: &PhysicalValve, t_run: f64, dq: f64) -> VerdictOptions {
     }
 }
 
+/// The pipe-length margins as JSON (lengths in m, frequencies in Hz).
+fn pipe_json(p: &PipeLengths) -> Value {
+    json!({
+        "length_m": p.length,
+        "tau": p.tau,
+        "stable_at_length": p.stable_at_length,
+        "unstable_roots_at_length": p.unstable_count_at_length,
+        "critical_lengths": p.critical_lengths.iter()
+            .map(|(l, f)| json!({"length_m": l, "frequency_hz": f}))
+            .collect::<Vec<_>>(),
+        "stable_length_ranges_m": p.stable_ranges.iter()
+            .map(|(a, b)| json!({"from": a, "to": b}))
+            .collect::<Vec<_>>(),
+        "searched_to_m": p.searched_to,
+    })
+}
+
+/// The pipe-length margins as table rows (label, value) for the report's verdict table.
+pub fn pipe_rows(p: &PipeLengths) -> Vec<(String, String)> {
+    let ranges: Vec<String> = p
+        .stable_ranges
+        .iter()
+        .map(|(a, b)| format!("{a:.4} m < l < {b:.4} m"))
+        .collect();
+    let critical: Vec<String> = p
+        .critical_lengths
+        .iter()
+        .map(|(l, f)| format!("{l:.4} m ({f:.1} Hz)"))
+        .collect();
+    let none = |v: Vec<String>| {
+        if v.is_empty() {
+            "none".to_string()
+        } else {
+            v.join(", ")
+        }
+    };
+    vec![
+        (
+            "downstream pipe length l".into(),
+            format!("{:.4} m (τ = {:.4})", p.length, p.tau),
+        ),
+        (
+            "with its pipe: equilibrium linearly stable (DDAE roots, Eqs 34–37)".into(),
+            match p.unstable_count_at_length {
+                Some(n) => format!("{} ({n} unstable roots)", p.stable_at_length),
+                None => "false (unstable neutral chain)".into(),
+            },
+        ),
+        (
+            format!(
+                "linearly stable pipe lengths at the valve's flow rate and vessel (searched up to {:.3} m)",
+                p.searched_to
+            ),
+            none(ranges),
+        ),
+        (
+            "critical pipe lengths (Eq 56 at the frequencies of Eq 39)".into(),
+            none(critical),
+        ),
+    ]
+}
+
 /// The verdict and margins as JSON.
-pub fn verdict_json(v: &Verdict, m: &SiMargins, check: Option<&VolumeCheck>) -> Value {
+pub fn verdict_json(
+    v: &Verdict,
+    m: &SiMargins,
+    check: Option<&VolumeCheck>,
+    pipe: Option<&PipeLengths>,
+) -> Value {
     object([
+        ("pipe_lengths", json!(pipe.map(pipe_json))),
         (
             "large_vessel_check",
             json!(check.map(|c| json!({
@@ -112,20 +183,29 @@ pub fn verdict_json(v: &Verdict, m: &SiMargins, check: Option<&VolumeCheck>) -> 
     ])
 }
 
+/// The verdict of a valve (with a progress bar), its SI margins, the large-vessel check and, with
+/// a pipe, the stable pipe lengths.
+pub type Computed = (Verdict, SiMargins, Option<VolumeCheck>, Option<PipeLengths>);
+
 /// Computes the verdict of a valve with a progress bar.
 pub fn compute(
     valve: &PhysicalValve,
     delta: f64,
     t_run: f64,
     dq: f64,
-) -> Result<(Verdict, SiMargins, Option<VolumeCheck>), CliError> {
+) -> Result<Computed, CliError> {
     let d = valve.dimensionless()?;
     let bar = Bar::new("verdict: sweep + opening");
     let o = options(valve, t_run, dq);
     let v = verdict(d.zeta, delta, d.beta, d.q, &o, &bar)?;
     let check = large_vessel_check(valve, LARGE_VESSEL_FACTOR, &o.map)?;
-    Ok((v, si_margins(valve)?, check))
+    let tau_max = PIPE_TAU_MAX.max(2.0 * d.tau.unwrap_or(0.0));
+    let pipe = pipe_length_margins(valve, tau_max, &HopfOptions::default())?;
+    Ok((v, si_margins(valve)?, check, pipe))
 }
+
+/// Pipe lengths are searched for delays τ up to this (or twice the valve's own τ if larger).
+pub const PIPE_TAU_MAX: f64 = 4.0;
 
 /// The large-vessel check is made at β = 0.8 β₁ (a vessel 25 % larger than the boundary's).
 pub const LARGE_VESSEL_FACTOR: f64 = 0.8;
@@ -134,7 +214,7 @@ pub const LARGE_VESSEL_FACTOR: f64 = 0.8;
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let valve = load_valve(a.config.as_deref())?;
     let delta = ctx.delta(Some(&valve))?;
-    let (v, m, check) = compute(&valve, delta, a.t_run, a.dq)?;
+    let (v, m, check, pipe) = compute(&valve, delta, a.t_run, a.dq)?;
     let title = format!(
         "Verdict: {} ({}) at ζ = {:.4}, β = {:.4}, q = {:.4}, δ = {delta}",
         if v.safe { "SAFE" } else { "UNSAFE" },
@@ -149,7 +229,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         v.q
     );
     Ok(render(
-        &verdict_json(&v, &m, check.as_ref()),
+        &verdict_json(&v, &m, check.as_ref(), pipe.as_ref()),
         ctx.format,
         &title,
     ))
