@@ -6,7 +6,7 @@
 use super::chart::{stability_chart, zeta_min_chart};
 use super::safety_map::write_map;
 use super::sweep::{stem, write_sweep};
-use super::verdict::{compute, pipe_rows, verdict_json};
+use super::verdict::{compute, pipe_rows, verdict_json, Computed};
 use super::{ensure_dir, file, load_valve, write_json, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
@@ -15,7 +15,8 @@ use prv_analysis::{
     emergency_map, sweep, Axis, MapOptions, SteadyOptions, Sweep, SweepOptions, Trend,
 };
 use prv_model::closed_form::vessel_valve::beta_boundaries;
-use serde_json::json;
+use prv_model::{Dimensionless, PhysicalValve};
+use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -95,32 +96,89 @@ fn sweep_caption(s: &Sweep, what: &str) -> String {
     )
 }
 
-/// Runs the command.
+/// What the sections need, and the figures they add to the page.
+struct Sections<'a> {
+    dir: &'a Path,
+    valve: &'a PhysicalValve,
+    d: Dimensionless,
+    delta: f64,
+    t_run: f64,
+    /// Steady-state options of the sweeps (the defaults, at the valve's restitution).
+    steady: SteadyOptions,
+    /// Steady-state options of the emergency-opening maps ([`SteadyOptions::emergency_map`]).
+    map_steady: SteadyOptions,
+    figures: Vec<Figure>,
+}
+
+/// The flow-rate step of the valve's own sweep [-].
+const SWEEP_DQ: f64 = 0.2;
+
+/// Runs the command: one function per section of the page, in the page's order.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let valve = load_valve(a.config.as_deref())?;
     let delta = ctx.delta(Some(&valve))?;
-    let d = valve.dimensionless()?;
-    let dir = &a.out;
-    ensure_dir(dir)?;
+    ensure_dir(&a.out)?;
     let source = a
         .config
         .as_ref()
         .map_or("the built-in default valve".to_string(), |p| {
             p.display().to_string()
         });
-    let mut figures: Vec<Figure> = Vec::new();
-    let steady = SteadyOptions {
+    let mut r = Sections {
+        dir: &a.out,
+        valve: &valve,
+        d: valve.dimensionless()?,
+        delta,
         t_run: a.t_run,
-        restitution: valve.restitution,
-        ..SteadyOptions::default()
+        steady: SteadyOptions {
+            t_run: a.t_run,
+            restitution: valve.restitution,
+            ..SteadyOptions::default()
+        },
+        map_steady: SteadyOptions {
+            t_run: a.t_run,
+            restitution: valve.restitution,
+            ..SteadyOptions::emergency_map()
+        },
+        figures: Vec::new(),
     };
-    let map_steady = SteadyOptions {
-        t_run: a.t_run,
-        restitution: valve.restitution,
-        ..SteadyOptions::emergency_map()
+    linear_charts(&mut r)?;
+    let computed = verdict_section(&mut r)?;
+    let paper = if a.no_paper_cases {
+        Vec::new()
+    } else {
+        paper_cases(&mut r)?
     };
+    let n = a.map_points.max(2);
+    let map_summary = emergency_map_section(&mut r, n)?;
+    let pipe_summary = if a.no_pipe {
+        Value::Null
+    } else {
+        pipe_sections(&mut r, n)?
+    };
+    let (page, vj) = write_page(&r, &source, &computed, map_summary)?;
+    let v = &computed.0;
+    let figures = &r.figures;
+    let out = object([
+        ("report", json!(page.display().to_string())),
+        ("safe", json!(v.safe)),
+        ("reasons", json!(v.reasons)),
+        ("figures", json!(figures.len())),
+        ("paper_cases", json!(paper)),
+        ("pipe_map_summary", pipe_summary),
+        ("verdict", vj),
+    ]);
+    Ok(render(
+        &out,
+        ctx.format,
+        &format!("Report written to {}", page.display()),
+    ))
+}
 
-    // linear charts (closed forms)
+/// The linear stability charts (closed forms): ζ_min (Eq 20, Fig 3) and the stability map at the
+/// valve's ζ (Fig 2b).
+fn linear_charts(r: &mut Sections) -> Result<(), CliError> {
+    let (dir, delta, d) = (r.dir, r.delta, r.d);
     let q_axis = Axis::new("--q", 0.1, 20.0, 200, false)?;
     let b_axis = Axis::new("--beta", 0.1, 15.0, 150, false)?;
     zeta_min_chart(
@@ -129,9 +187,9 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         delta,
         &[0.3, 0.39, d.zeta],
         dir,
-        Some(&valve),
+        Some(r.valve),
     )?;
-    figures.push(Figure {
+    r.figures.push(Figure {
         id: "zeta-min".into(),
         caption: format!(
             "Minimal damping ratio ζ_min(q, β) (Eq 20, Fig 3), δ = {delta}, with the contours \
@@ -142,8 +200,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         stem: "zeta_min".into(),
         data: vec!["csv".into()],
     });
-    let st = stability_chart(&q_axis, &b_axis, d.zeta, delta, dir, Some(&valve))?;
-    figures.push(Figure {
+    let st = stability_chart(&q_axis, &b_axis, d.zeta, delta, dir, Some(r.valve))?;
+    r.figures.push(Figure {
         id: "stability".into(),
         caption: format!(
             "Linear stability at the valve's damping ζ = {:.4} (Fig 2b): green stable, red \
@@ -153,66 +211,78 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         stem: st["chart"].as_str().unwrap_or("stability").to_string(),
         data: vec!["csv".into()],
     });
+    Ok(())
+}
 
-    // the verdict, with the sweep at the valve's β
-    let (v, margins, check, pipe_lengths) = compute(&valve, delta, a.t_run, 0.2)?;
-    write_sweep(dir, "sweep_valve", &v.sweep, &[])?;
-    figures.push(Figure {
+/// The verdict at the valve's parameters (with its sweep's bifurcation diagram).
+fn verdict_section(r: &mut Sections) -> Result<Computed, CliError> {
+    let (dir, delta) = (r.dir, r.delta);
+    let computed = compute(r.valve, delta, r.t_run, SWEEP_DQ)?;
+    write_sweep(dir, "sweep_valve", &computed.0.sweep, &[])?;
+    r.figures.push(Figure {
         id: "sweep-valve".into(),
-        caption: sweep_caption(&v.sweep, "Bifurcation diagram at the valve's parameters"),
+        caption: sweep_caption(
+            &computed.0.sweep,
+            "Bifurcation diagram at the valve's parameters",
+        ),
         stem: "sweep_valve".into(),
         data: vec!["csv".into(), "json".into()],
     });
+    Ok(computed)
+}
 
-    // the paper's reference cases (Figs 5, 6a, 6b)
+/// The paper's reference sweeps at ζ = 0.39 (Figs 5, 6a, 6b) with the collocation branches.
+fn paper_cases(r: &mut Sections) -> Result<Vec<Value>, CliError> {
+    let (dir, delta) = (r.dir, r.delta);
     let mut paper = Vec::new();
-    if !a.no_paper_cases {
-        let fig5 = beta_boundaries(5.0, 0.39, delta)?
-            .map(|b| b.0)
-            .unwrap_or(0.40785);
-        for (label, beta, q_min, q_max) in [
-            ("Fig 5 (supercritical)", fig5, 3.0, 8.0),
-            ("Fig 6a (subcritical)", 12.0, 0.2, 12.0),
-            (
-                "Fig 6b (fold near a supercritical Hopf point)",
-                6.0,
-                0.2,
-                12.0,
-            ),
-        ] {
-            let o = SweepOptions {
-                q_min,
-                q_max,
-                steady: steady.clone(),
-                ..SweepOptions::default()
-            };
-            let s = {
-                let bar = Bar::new(&format!("sweep β = {:.3}", beta));
-                sweep(0.39, beta, delta, &o, &bar)?
-            };
-            let name = stem(0.39, beta);
-            // the smooth-cycle branch by collocation, as the paper overlays it (Figs 5–6)
-            let branches: Vec<_> =
-                super::cycles::default_branch(0.39, beta, delta, q_min.max(0.5), q_max)
-                    .ok()
-                    .into_iter()
-                    .collect();
-            write_sweep(dir, &name, &s, &branches)?;
-            figures.push(Figure {
-                id: name.replace('.', "_"),
-                caption: sweep_caption(&s, &format!("The paper's {label}")),
-                stem: name.clone(),
-                data: vec!["csv".into(), "json".into()],
-            });
-            paper.push(json!({"case": label, "beta": beta,
-                "bistable": s.bistable.iter().map(|b| json!({"q_min": b.q_min, "q_max": b.q_max})).collect::<Vec<_>>(),
-                "hopf_q": s.hopf.iter().map(|h| h.q).collect::<Vec<_>>(),
-                "grazing_up": s.grazing_up.map(|g| g.q)}));
-        }
+    let fig5 = beta_boundaries(5.0, 0.39, delta)?
+        .map(|b| b.0)
+        .unwrap_or(0.40785);
+    for (label, beta, q_min, q_max) in [
+        ("Fig 5 (supercritical)", fig5, 3.0, 8.0),
+        ("Fig 6a (subcritical)", 12.0, 0.2, 12.0),
+        (
+            "Fig 6b (fold near a supercritical Hopf point)",
+            6.0,
+            0.2,
+            12.0,
+        ),
+    ] {
+        let o = SweepOptions {
+            q_min,
+            q_max,
+            steady: r.steady.clone(),
+            ..SweepOptions::default()
+        };
+        let s = {
+            let bar = Bar::new(&format!("sweep β = {:.3}", beta));
+            sweep(0.39, beta, delta, &o, &bar)?
+        };
+        let name = stem(0.39, beta);
+        // the smooth-cycle branch by collocation, as the paper overlays it (Figs 5–6)
+        let branches: Vec<_> =
+            super::cycles::default_branch(0.39, beta, delta, q_min.max(0.5), q_max)
+                .ok()
+                .into_iter()
+                .collect();
+        write_sweep(dir, &name, &s, &branches)?;
+        r.figures.push(Figure {
+            id: name.replace('.', "_"),
+            caption: sweep_caption(&s, &format!("The paper's {label}")),
+            stem: name.clone(),
+            data: vec!["csv".into(), "json".into()],
+        });
+        paper.push(json!({"case": label, "beta": beta,
+            "bistable": s.bistable.iter().map(|b| json!({"q_min": b.q_min, "q_max": b.q_max})).collect::<Vec<_>>(),
+            "hopf_q": s.hopf.iter().map(|h| h.q).collect::<Vec<_>>(),
+            "grazing_up": s.grazing_up.map(|g| g.q)}));
     }
+    Ok(paper)
+}
 
-    // the emergency-opening map at the valve's ζ
-    let n = a.map_points.max(2);
+/// The emergency-opening map at the valve's ζ on an `n × n` grid; returns its class counts.
+fn emergency_map_section(r: &mut Sections, n: usize) -> Result<Value, CliError> {
+    let (dir, delta, d) = (r.dir, r.delta, r.d);
     let mq = Axis::new("--q", 0.5, 12.0, n, false)?;
     let mb = Axis::new("--beta", 0.1, 15.0, n, false)?;
     let map = {
@@ -223,7 +293,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             &mq,
             &mb,
             &MapOptions {
-                steady: map_steady.clone(),
+                steady: r.map_steady.clone(),
                 pipe: None,
             },
             &bar,
@@ -241,7 +311,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         )),
         true,
     )?;
-    figures.push(Figure {
+    r.figures.push(Figure {
         id: "safety-map".into(),
         caption: format!(
             "Steady state after the emergency opening y = (0, 0, δ) at ζ = {:.4} on a {n} × {n} \
@@ -252,149 +322,164 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         stem: "safety_map".into(),
         data: vec!["csv".into(), "json".into()],
     });
+    Ok(map_v["summary"].clone())
+}
 
-    // the downstream pipe (Section 5): the boundaries of Eq 56 (Figs 8–9) and the pipe's
-    // emergency-opening map, when the valve has a pipe
-    let mut pipe_summary = serde_json::Value::Null;
-    if let (Some(tau_v), Some(phi_v), false) = (d.tau, d.phi, a.no_pipe) {
-        let taus = Axis::new("--tau", 0.0, (2.0 * tau_v).max(1.0), 400, false)?;
-        let colours = [
-            plotters::style::RGBColor(30, 80, 200),
-            plotters::style::RGBColor(210, 40, 40),
-            plotters::style::RGBColor(0, 140, 0),
-            plotters::style::RGBColor(120, 60, 160),
-        ];
-        let mut series = Vec::new();
-        let mut qs = vec![3.0, 5.0, 10.0];
-        if qs.iter().all(|x| (x - d.q).abs() > 0.05 * x) {
-            qs.push(d.q);
-        }
-        for (k, qq) in qs.into_iter().enumerate() {
-            let pts = prv_analysis::pipe_boundaries(qq, d.zeta, delta, phi_v, &taus)?;
-            for (which, style) in [(0, Style::Line), (1, Style::Dashed)] {
-                let mut seg: Vec<(f64, f64)> = Vec::new();
-                let mut first = true;
-                let mut flush = |seg: &mut Vec<(f64, f64)>, series: &mut Vec<Series>| {
-                    if seg.len() > 1 {
-                        series.push(Series {
-                            label: if first {
-                                format!(
-                                    "q = {:.3}, β_cr(τ; ω{})",
-                                    qq,
-                                    if which == 0 { "₁" } else { "₂" }
-                                )
-                            } else {
-                                String::new()
-                            },
-                            points: std::mem::take(seg),
-                            color: colours[k],
-                            style,
-                        });
-                        first = false;
-                    }
-                    seg.clear();
-                };
-                for p in &pts {
-                    let b = if which == 0 {
-                        p.beta_omega1
-                    } else {
-                        p.beta_omega2
-                    };
-                    match b.filter(|b| *b <= 20.0) {
-                        Some(b) => {
-                            if seg
-                                .last()
-                                .is_some_and(|l: &(f64, f64)| (l.1 - b).abs() > 2.0)
-                            {
-                                flush(&mut seg, &mut series);
-                            }
-                            seg.push((p.tau, b));
-                        }
-                        None => flush(&mut seg, &mut series),
-                    }
-                }
-                flush(&mut seg, &mut series);
-            }
-        }
-        series.push(Series {
-            label: format!("valve (τ = {tau_v:.3}, β = {:.3})", d.beta),
-            points: vec![(tau_v, d.beta)],
-            color: plotters::style::RGBColor(0, 0, 0),
-            style: Style::Crosses,
-        });
-        Diagram {
-            title: format!(
-                "Stability boundaries with the downstream pipe (Eq 56), ζ = {:.4}, φ = {:.1}",
-                d.zeta, phi_v
-            ),
-            x_desc: "dimensionless delay τ = 2 l ω_n / a [-]".into(),
-            y_desc: "dimensionless stiffness β [-]".into(),
-            series,
-            bands: Vec::new(),
-        }
-        .save(
-            &file(dir, "pipe_boundaries", "png"),
-            &file(dir, "pipe_boundaries", "svg"),
-        )?;
-        figures.push(Figure {
-            id: "pipe-boundaries".into(),
-            caption: format!(
-                "Stability boundaries β_cr(τ; ω₁) (solid) and β_cr(τ; ω₂) (dashed) of the \
-                 vessel–valve–pipe system (Eq 56 at the frequencies of Eq 39; the boundary \
-                 curves of Figs 8–9), ζ = {:.4}, φ = {:.1}. Which side is stable needs the \
-                 root counts of the delay engine (not merged yet).",
-                d.zeta, phi_v
-            ),
-            stem: "pipe_boundaries".into(),
-            data: Vec::new(),
-        });
-        let np = (2 * n / 3).max(2);
-        let pq = Axis::new("--q", 0.5, 12.0, np, false)?;
-        let pb = Axis::new("--beta", 0.1, 15.0, np, false)?;
-        let pmap = {
-            let bar = Bar::new("pipe emergency map");
-            emergency_map(
-                d.zeta,
-                delta,
-                &pq,
-                &pb,
-                &MapOptions {
-                    steady: map_steady.clone(),
-                    pipe: Some(prv_analysis::safety::PipeParameters {
-                        tau: tau_v,
-                        phi: phi_v,
-                    }),
-                },
-                &bar,
-            )?
-        };
-        let pv = write_map(
-            dir,
-            "safety_map_pipe",
-            &pmap,
-            false,
-            Some((
-                d.q,
-                d.beta,
-                format!("valve (q = {:.3}, β = {:.3})", d.q, d.beta),
-            )),
-            false,
-        )?;
-        pipe_summary = pv["summary"].clone();
-        figures.push(Figure {
-            id: "safety-map-pipe".into(),
-            caption: format!(
-                "Emergency opening with the valve's downstream pipe (τ = {tau_v:.3}, φ = \
-                 {phi_v:.1}; valve closed at the set pressure, pipe at rest), {np} × {np} grid, \
-                 DDAE of Eqs 34–37 with impacts. Failed points (grey) are simulations the DDAE \
-                 solver could not complete; they are listed in the CSV with their error."
-            ),
-            stem: "safety_map_pipe".into(),
-            data: vec!["csv".into(), "json".into()],
-        });
+/// The downstream pipe (Section 5): the boundaries of Eq 56 (Figs 8–9) and the pipe's
+/// emergency-opening map, when the valve has a pipe (its class counts; null without a pipe).
+fn pipe_sections(r: &mut Sections, n: usize) -> Result<Value, CliError> {
+    let (dir, delta, d) = (r.dir, r.delta, r.d);
+    let (Some(tau_v), Some(phi_v)) = (d.tau, d.phi) else {
+        return Ok(Value::Null);
+    };
+    let taus = Axis::new("--tau", 0.0, (2.0 * tau_v).max(1.0), 400, false)?;
+    let colours = [
+        plotters::style::RGBColor(30, 80, 200),
+        plotters::style::RGBColor(210, 40, 40),
+        plotters::style::RGBColor(0, 140, 0),
+        plotters::style::RGBColor(120, 60, 160),
+    ];
+    let mut series = Vec::new();
+    let mut qs = vec![3.0, 5.0, 10.0];
+    if qs.iter().all(|x| (x - d.q).abs() > 0.05 * x) {
+        qs.push(d.q);
     }
+    for (k, qq) in qs.into_iter().enumerate() {
+        let pts = prv_analysis::pipe_boundaries(qq, d.zeta, delta, phi_v, &taus)?;
+        for (which, style) in [(0, Style::Line), (1, Style::Dashed)] {
+            let mut seg: Vec<(f64, f64)> = Vec::new();
+            let mut first = true;
+            let mut flush = |seg: &mut Vec<(f64, f64)>, series: &mut Vec<Series>| {
+                if seg.len() > 1 {
+                    series.push(Series {
+                        label: if first {
+                            format!(
+                                "q = {:.3}, β_cr(τ; ω{})",
+                                qq,
+                                if which == 0 { "₁" } else { "₂" }
+                            )
+                        } else {
+                            String::new()
+                        },
+                        points: std::mem::take(seg),
+                        color: colours[k],
+                        style,
+                    });
+                    first = false;
+                }
+                seg.clear();
+            };
+            for p in &pts {
+                let b = if which == 0 {
+                    p.beta_omega1
+                } else {
+                    p.beta_omega2
+                };
+                match b.filter(|b| *b <= 20.0) {
+                    Some(b) => {
+                        if seg
+                            .last()
+                            .is_some_and(|l: &(f64, f64)| (l.1 - b).abs() > 2.0)
+                        {
+                            flush(&mut seg, &mut series);
+                        }
+                        seg.push((p.tau, b));
+                    }
+                    None => flush(&mut seg, &mut series),
+                }
+            }
+            flush(&mut seg, &mut series);
+        }
+    }
+    series.push(Series {
+        label: format!("valve (τ = {tau_v:.3}, β = {:.3})", d.beta),
+        points: vec![(tau_v, d.beta)],
+        color: plotters::style::RGBColor(0, 0, 0),
+        style: Style::Crosses,
+    });
+    Diagram {
+        title: format!(
+            "Stability boundaries with the downstream pipe (Eq 56), ζ = {:.4}, φ = {:.1}",
+            d.zeta, phi_v
+        ),
+        x_desc: "dimensionless delay τ = 2 l ω_n / a [-]".into(),
+        y_desc: "dimensionless stiffness β [-]".into(),
+        series,
+        bands: Vec::new(),
+    }
+    .save(
+        &file(dir, "pipe_boundaries", "png"),
+        &file(dir, "pipe_boundaries", "svg"),
+    )?;
+    r.figures.push(Figure {
+        id: "pipe-boundaries".into(),
+        caption: format!(
+            "Stability boundaries β_cr(τ; ω₁) (solid) and β_cr(τ; ω₂) (dashed) of the \
+             vessel–valve–pipe system (Eq 56 at the frequencies of Eq 39; the boundary \
+             curves of Figs 8–9), ζ = {:.4}, φ = {:.1}. The DDAE's root counts between the \
+             boundaries at the valve's β give the stable pipe lengths of the verdict table.",
+            d.zeta, phi_v
+        ),
+        stem: "pipe_boundaries".into(),
+        data: Vec::new(),
+    });
+    let np = (2 * n / 3).max(2);
+    let pq = Axis::new("--q", 0.5, 12.0, np, false)?;
+    let pb = Axis::new("--beta", 0.1, 15.0, np, false)?;
+    let pmap = {
+        let bar = Bar::new("pipe emergency map");
+        emergency_map(
+            d.zeta,
+            delta,
+            &pq,
+            &pb,
+            &MapOptions {
+                steady: r.map_steady.clone(),
+                pipe: Some(prv_analysis::safety::PipeParameters {
+                    tau: tau_v,
+                    phi: phi_v,
+                }),
+            },
+            &bar,
+        )?
+    };
+    let pv = write_map(
+        dir,
+        "safety_map_pipe",
+        &pmap,
+        false,
+        Some((
+            d.q,
+            d.beta,
+            format!("valve (q = {:.3}, β = {:.3})", d.q, d.beta),
+        )),
+        false,
+    )?;
+    let summary = pv["summary"].clone();
+    r.figures.push(Figure {
+        id: "safety-map-pipe".into(),
+        caption: format!(
+            "Emergency opening with the valve's downstream pipe (τ = {tau_v:.3}, φ = \
+             {phi_v:.1}; valve closed at the set pressure, pipe at rest), {np} × {np} grid, \
+             DDAE of Eqs 34–37 with impacts. Failed points (grey) are simulations the DDAE \
+             solver could not complete; they are listed in the CSV with their error."
+        ),
+        stem: "safety_map_pipe".into(),
+        data: vec!["csv".into(), "json".into()],
+    });
+    Ok(summary)
+}
 
-    let vj = verdict_json(&v, &margins, check.as_ref(), pipe_lengths.as_ref());
+/// The verdict JSON and the page: the verdict table, then every figure inline.
+fn write_page(
+    r: &Sections,
+    source: &str,
+    computed: &Computed,
+    map_summary: Value,
+) -> Result<(PathBuf, Value), CliError> {
+    let dir = r.dir;
+    let (v, margins, check, pipe_lengths) = computed;
+    let vj = verdict_json(v, margins, check.as_ref(), pipe_lengths.as_ref());
     write_json(&file(dir, "verdict", "json"), &vj)?;
 
     // the page
@@ -515,10 +600,10 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     h.push_str(
         "<p>Safe means: the equilibrium is stable, the emergency opening (valve closed, vessel at \
          the set pressure) reaches it, and the up and down sweeps of the flow rate agree at the \
-         valve's q (no coexisting attractor). Cycle branches from continuation and the Hopf \
-         prediction of Eq 21 are not drawn yet (the continuation engines are not merged).</p>\n",
+         valve's q (no coexisting attractor). The bifurcation diagrams overlay the \
+         smooth-cycle branch from collocation (solid stable, dashed unstable).</p>\n",
     );
-    let s = map_v["summary"].clone();
+    let s = map_summary;
     let _ = writeln!(
         h,
         "<p>Emergency-opening map: {} equilibrium, {} oscillation, {} chatter, {} irregular, \
@@ -526,7 +611,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         s["equilibrium"], s["oscillation"], s["chatter"], s["irregular"], s["failed"], s["safe"]
     );
     h.push_str("<h2>Figures</h2>\n");
-    for f in &figures {
+    for f in &r.figures {
         let svg = inline_svg(&file(dir, &f.stem, "svg"))?;
         let mut links = vec![
             format!("<a href=\"{0}.png\">PNG</a>", f.stem),
@@ -551,18 +636,5 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     h.push_str("<p>Data: <a href=\"verdict.json\">verdict.json</a>.</p></body></html>\n");
     let page = file(dir, "report", "html");
     std::fs::write(&page, h).map_err(|e| CliError::io(&page, e))?;
-    let out = object([
-        ("report", json!(page.display().to_string())),
-        ("safe", json!(v.safe)),
-        ("reasons", json!(v.reasons)),
-        ("figures", json!(figures.len())),
-        ("paper_cases", json!(paper)),
-        ("pipe_map_summary", pipe_summary),
-        ("verdict", vj),
-    ]);
-    Ok(render(
-        &out,
-        ctx.format,
-        &format!("Report written to {}", page.display()),
-    ))
+    Ok((page, vj))
 }
