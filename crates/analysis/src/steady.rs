@@ -170,7 +170,8 @@ impl SteadyOptions {
     /// orders above the local error; the atol keeps the integration noise of a valve at rest far
     /// below `rest_tol`) and the early end of a run once a period is confirmed over 100 time units
     /// of returns (a fifth of the window). The classes agree with full Dopri5 runs at rtol 1e-11
-    /// on a test grid across all classes; a point costs about a fifth of the defaults'.
+    /// on a test grid across all classes; a map point costs about a quarter of the defaults' CPU
+    /// (BENCHMARKS.md).
     pub fn emergency_map() -> Self {
         SteadyOptions {
             method: Method::Dop853,

@@ -492,14 +492,14 @@ fn write_page(
          table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #bbb;padding:4px 10px;text-align:left}}\
          figure{{margin:2em 0}}figure svg{{max-width:100%;height:auto;border:1px solid #ddd}}\
          .safe{{color:#070;font-weight:bold}}.unsafe{{color:#b00;font-weight:bold}}</style></head><body>",
-        esc(&source)
+        esc(source)
     );
     let _ = writeln!(
         h,
         "<h1>Pressure relief valve report</h1><p>Valve: {}. Reference: Kadar &amp; Stepan, \
          <i>Nonlinear dynamics and safety aspects of pressure relief valves</i>; equation and \
          figure numbers are the paper's.</p>",
-        esc(&source)
+        esc(source)
     );
     let verdict_word = if v.safe { "SAFE" } else { "UNSAFE" };
     let reasons = if v.reasons.is_empty() {
