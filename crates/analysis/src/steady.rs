@@ -48,8 +48,13 @@
 //! time units of returns (`|P_k − P_{k−p}| ≤ tol` on the last `2p` returns and no drift between
 //! the window's first and last return of the same phase). The class is the one rule 2 gives on the
 //! whole window unless a drift slow enough to pass the test over `w` (less than `tol` per `w`)
-//! would fail it over the whole window; such a drift changes the class only if rule 3 then finds
-//! an impact-free oscillation decaying onto the equilibrium. Hence:
+//! would fail it over the whole window. Such a drift changes the class if rule 3 then finds an
+//! impact-free oscillation decaying onto the equilibrium (excluded below), or if a motion with
+//! impacts leaves its periodic pattern after `w` (a long transient near an unstable orbit, which
+//! the whole window would call irregular or see settle elsewhere). The latter is the kind of
+//! point where the class also depends on the integration tolerance: on a 50 × 50 map the early
+//! end at rtol 1e-8 and full runs at rtol 1e-11 disagree on 2 of 2500 points, full runs at
+//! rtol 1e-9 and 1e-11 on 1 (all chatter ↔ irregular; BENCHMARKS.md). Hence:
 //!
 //! * a motion with impacts (chatter) ends the run as soon as its period is confirmed;
 //! * an impact-free oscillation ends it only when the equilibrium is linearly unstable (Eq 19:
