@@ -261,7 +261,7 @@ pub fn large_vessel_check(
 /// the pipe's area and sound speed, not on l.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PipeLengths {
-    /// The valve's pipe length l [m].
+    /// The valve's pipe length l (in m).
     pub length: f64,
     /// Its delay τ.
     pub tau: f64,
@@ -269,13 +269,13 @@ pub struct PipeLengths {
     pub stable_at_length: bool,
     /// Unstable roots at the valve's own length (`None`: an unstable neutral chain).
     pub unstable_count_at_length: Option<usize>,
-    /// The lengths at which a root pair crosses the imaginary axis [m], with the crossing
+    /// The lengths at which a root pair crosses the imaginary axis (in m), with the crossing
     /// frequency ω (Eq 39) in Hz.
     pub critical_lengths: Vec<(f64, f64)>,
-    /// The stable length ranges `(l_a, l_b)` [m] in the searched range; `l_b` equal to
+    /// The stable length ranges `(l_a, l_b)` (in m) in the searched range; `l_b` equal to
     /// `searched_to` means stable up to the end of the search.
     pub stable_ranges: Vec<(f64, f64)>,
-    /// The end of the searched lengths [m].
+    /// The end of the searched lengths (in m).
     pub searched_to: f64,
     /// The dimensionless analysis (τ intervals and root counts).
     pub delays: crate::pipe::DelayStability,
