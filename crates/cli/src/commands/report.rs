@@ -11,6 +11,7 @@ use super::{ensure_dir, file, load_valve, write_json, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
 use crate::plot::{Diagram, Series, Style};
+use prv_analysis::bistability::{bistability, BistabilityOptions, BistabilityReport};
 use prv_analysis::{
     emergency_map, sweep, Axis, MapOptions, SteadyOptions, Sweep, SweepOptions, Trend,
 };
@@ -94,6 +95,42 @@ fn sweep_caption(s: &Sweep, what: &str) -> String {
         s.grazing_up
             .map_or("none".to_string(), |g| format!("q ≈ {:.3}", g.q)),
     )
+}
+
+/// The bistable ranges assembled from continuation, for a caption: each range with the mechanism
+/// of its ends (Hopf point, fold of cycles, boundary crisis of the impacting attractor, …).
+fn continuation_ranges_caption(
+    r: &Result<BistabilityReport, prv_analysis::AnalysisError>,
+) -> String {
+    match r {
+        Ok(b) if b.ranges.is_empty() => "Bistable ranges from continuation: none.".into(),
+        Ok(b) => {
+            let mechanism = |m| {
+                serde_json::to_value(m)
+                    .ok()
+                    .and_then(|v| v.as_str().map(|s| s.replace('_', " ")))
+                    .unwrap_or_default()
+            };
+            let spans: Vec<String> = b
+                .ranges
+                .iter()
+                .map(|g| {
+                    format!(
+                        "[{:.4} ({}), {:.4} ({})]",
+                        g.q_min,
+                        mechanism(g.lower),
+                        g.q_max,
+                        mechanism(g.upper)
+                    )
+                })
+                .collect();
+            format!(
+                "Bistable ranges from continuation (prv bistability): {}.",
+                spans.join(", ")
+            )
+        }
+        Err(e) => format!("Bistable ranges from continuation: not computed ({e})."),
+    }
 }
 
 /// What the sections need, and the figures they add to the page.
@@ -266,16 +303,32 @@ fn paper_cases(r: &mut Sections) -> Result<Vec<Value>, CliError> {
                 .into_iter()
                 .collect();
         write_sweep(dir, &name, &s, &branches)?;
+        let ranges = bistability(
+            0.39,
+            beta,
+            delta,
+            &BistabilityOptions {
+                q_min: q_min.max(0.5),
+                q_max,
+                ..BistabilityOptions::default()
+            },
+        );
         r.figures.push(Figure {
             id: name.replace('.', "_"),
-            caption: sweep_caption(&s, &format!("The paper's {label}")),
+            caption: format!(
+                "{} {}",
+                sweep_caption(&s, &format!("The paper's {label}")),
+                continuation_ranges_caption(&ranges)
+            ),
             stem: name.clone(),
             data: vec!["csv".into(), "json".into()],
         });
         paper.push(json!({"case": label, "beta": beta,
             "bistable": s.bistable.iter().map(|b| json!({"q_min": b.q_min, "q_max": b.q_max})).collect::<Vec<_>>(),
             "hopf_q": s.hopf.iter().map(|h| h.q).collect::<Vec<_>>(),
-            "grazing_up": s.grazing_up.map(|g| g.q)}));
+            "grazing_up": s.grazing_up.map(|g| g.q),
+            "bistable_from_continuation": ranges.as_ref().ok().map(|b| json!(b.ranges)),
+            "bistability_error": ranges.as_ref().err().map(|e| e.to_string())}));
     }
     Ok(paper)
 }
