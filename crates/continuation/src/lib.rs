@@ -26,7 +26,13 @@
 //!   generator refined by Newton on det Δ, the neutral root chain, unstable-root counts);
 //! * [`delay_hopf`] — Hopf points of delayed systems in a parameter by root tracking, and their
 //!   first Lyapunov coefficients (characteristic-matrix formulation); its names are used through
-//!   the module (`delay_hopf::first_lyapunov`) as they mirror the ODE ones.
+//!   the module (`delay_hopf::first_lyapunov`) as they mirror the ODE ones;
+//! * [`delay_collocation`] — periodic orbits of constant-delay DDEs and DDAEs by collocation
+//!   (the delayed state read from the orbit's piecewise polynomial, the renewal equation imposed
+//!   at the nodes), sparse bordered solves, Floquet multipliers from the discretised monodromy
+//!   operator on the history segment;
+//! * [`delay_periodic`] — their branches: PALC, mesh adaptation, LPC/PD/NS/grazing, the start
+//!   at a delayed Hopf point with the amplitude from l1.
 //!
 //! Verified (tests in `tests/`): the fold of `x' = α − x²` to 1e-10; l1 and l2 of the Hopf and
 //! Bautin normal forms to 1e-8 (analytic derivatives) and 1e-5 (finite differences), also after a
@@ -77,10 +83,14 @@ pub mod normal_form;
 pub mod palc;
 pub mod periodic;
 
+pub mod delay_collocation;
 pub mod delay_hopf;
+pub mod delay_periodic;
 pub mod delay_roots;
 
 pub use collocation::{CycleProblem, GrazingFn, Mesh, PeriodicOrbit};
+pub use delay_collocation::{Ddae, Dde, DelayCycleProblem, DelayedSystem};
+pub use delay_periodic::{continue_delay_cycles, delay_cycles_from_hopf, DelayCycleBranch};
 pub use delay_roots::{
     characteristic_roots, DelayError, LinearDelaySystem, NeutralChain, Root, RootOptions, Spectrum,
 };

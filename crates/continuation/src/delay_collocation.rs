@@ -1,0 +1,887 @@
+//! Periodic orbits of constant-delay DDEs and DDAEs by orthogonal collocation, and their Floquet
+//! multipliers from a discretised monodromy operator.
+//!
+//! # The boundary-value problem (Engelborghs, Luzyanina, in 't Hout & Roose, *SIAM J. Sci.
+//! Comput.* 22 (2000) 1593; DDE-BIFTOOL's `psol`)
+//!
+//! A periodic orbit of `E w'(t) = F(w(t), w(t − τ_1), …, w(t − τ_m), α)`, `E = diag(I_n, 0)` (a
+//! DDE when there are no algebraic components, the semi-explicit DDAE `x' = f`, `0 = g` of
+//! [`prv_model::DelayAlgebraicSystem`] otherwise) is rescaled to `t ∈ [0, 1]`, period T, with
+//! `w(t − τ_k)` read from the orbit itself at `(t − τ_k/T) mod 1`. w is a continuous piecewise
+//! polynomial of degree m on the mesh `0 = t₀ < … < t_N = 1`, represented by its values at the
+//! equidistant nodes `t_j + (l/m) h_j` (as in [`crate::collocation`]); the delayed state is the
+//! same piecewise polynomial evaluated at the delayed time. The equations are
+//!
+//! ```text
+//! h_j⁻¹ Σ_l L_l'(ζ_k) x_{j,l} − T f(w(z_{jk}), w(z_{jk} − τ/T), α) = 0   (Gauss points z_{jk}, k = 1..m)
+//! g(w_{j,l}, w(t_{jl} − τ/T), α) = 0                                    (nodes l = 1..m)
+//! w_{N,0} − w_{0,0} = 0,        ∫₀¹ w(t) · ŵ'(t) dt = 0               (periodicity, phase)
+//! ```
+//!
+//! The differential components are collocated at the m Gauss–Legendre points of each interval;
+//! the algebraic (renewal) equations are imposed at the representation nodes themselves (l = 1..m;
+//! l = 0 is the previous interval's l = m), so that the algebraic components interpolate the
+//! exact solution of `g = 0` at the nodes. (Collocating g at the Gauss points with a continuous
+//! algebraic component would leave a mode propagating by the factor `P_m(−1)/P_m(1) = (−1)^m`
+//! per interval, which makes the periodic system singular when `mN` is even.)
+//!
+//! The Jacobian is sparse: each row couples the unknowns of its own interval and those of the
+//! intervals containing the delayed times, plus T and α. The bordered Newton systems of the
+//! continuation are solved by faer's sparse LU, with the relative residual of the solution
+//! checked.
+//!
+//! # Floquet multipliers (DDE-BIFTOOL's `mult_app`)
+//!
+//! With `θ = max_k τ_k/T`, the history segment `[−θ, 0]` is covered by the H intervals of the
+//! periodically extended mesh that intersect it (H > N when τ > T). The linearised collocation
+//! equations on `[0, 1]` map the values of a history on these intervals to the solution on
+//! `[0, 1]` (solved interval by interval: each delayed time lies before its collocation point,
+//! so the system is block lower triangular), and the values on the H intervals before `t = 1`
+//! form the new history (for τ > T partly a shift of the old one). This linear map is the
+//! discretised monodromy operator; its eigenvalues approximate the Floquet multipliers. One of
+//! them is 1 (the trivial multiplier); its computed distance from 1 is reported as the accuracy
+//! check.
+
+use crate::collocation::{gauss_legendre, lagrange, nontrivial, GrazingFn, Mesh, PeriodicOrbit};
+use crate::error::ContinuationError;
+use crate::linalg::{eigenvalues, Lu};
+use crate::palc::ContinuationProblem;
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMat, Triplet};
+use faer::Mat;
+use num_complex::Complex64;
+use prv_model::{DelayAlgebraicSystem, DelayVectorField, ModelError, Parameterised};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+/// Largest accepted relative residual `‖Ax − b‖∞ / (‖A‖∞ ‖x‖∞ + ‖b‖∞)` of a sparse solve.
+const SOLVE_RESIDUAL_MAX: f64 = 1e-9;
+
+/// Entries of the multiplier cache.
+const CACHE_SIZE: usize = 8;
+
+/// A constant-delay system `E w' = F(w, w(t − τ_1), …, α)` with `E = diag(I_n, 0_{d−n})`: the
+/// common view of a DDE ([`Dde`]) and a semi-explicit DDAE ([`Ddae`]) used by the collocation.
+pub trait DelayedSystem: Sync {
+    /// Total dimension d.
+    fn dim(&self) -> usize;
+    /// Number n of differential components (the first n).
+    fn differential_dim(&self) -> usize;
+    /// Number of delays.
+    fn n_delays(&self) -> usize;
+    /// The delays at parameters p.
+    fn delays(&self, p: &[f64], out: &mut [f64]);
+    /// Parameter names.
+    fn parameter_names(&self) -> &[&'static str];
+    /// `F = (f, g)` at `(w, wd)`.
+    fn eval(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]);
+    /// Stacked Jacobians `[∂F/∂w, ∂F/∂w(t − τ_1), …]`, row-major d × d blocks.
+    fn jacobians(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]);
+    /// `∂F/∂p` (d × n_p, row-major).
+    fn param_jacobian(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]);
+
+    /// Index of a named parameter.
+    fn parameter_index(&self, name: &str) -> Result<usize, ModelError> {
+        let names = self.parameter_names();
+        names
+            .iter()
+            .position(|n| *n == name)
+            .ok_or_else(|| ModelError::UnknownParameter {
+                name: name.to_string(),
+                known: names.join(", "),
+            })
+    }
+}
+
+/// A [`DelayVectorField`] seen as a [`DelayedSystem`] (no algebraic components).
+#[derive(Debug, Clone, Copy)]
+pub struct Dde<'a, S: ?Sized>(pub &'a S);
+
+/// A [`DelayAlgebraicSystem`] seen as a [`DelayedSystem`].
+#[derive(Debug, Clone, Copy)]
+pub struct Ddae<'a, S: ?Sized>(pub &'a S);
+
+impl<S: DelayVectorField + ?Sized> DelayedSystem for Dde<'_, S> {
+    fn dim(&self) -> usize {
+        DelayVectorField::dim(self.0)
+    }
+    fn differential_dim(&self) -> usize {
+        DelayVectorField::dim(self.0)
+    }
+    fn n_delays(&self) -> usize {
+        self.0.n_delays()
+    }
+    fn delays(&self, p: &[f64], out: &mut [f64]) {
+        self.0.delays(p, out)
+    }
+    fn parameter_names(&self) -> &[&'static str] {
+        Parameterised::parameter_names(self.0)
+    }
+    fn eval(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]) {
+        self.0.rhs(w, wd, p, out)
+    }
+    fn jacobians(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]) {
+        DelayVectorField::delay_jacobians(self.0, w, wd, p, out)
+    }
+    fn param_jacobian(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]) {
+        DelayVectorField::param_jacobian(self.0, w, wd, p, out)
+    }
+}
+
+impl<S: DelayAlgebraicSystem + ?Sized> DelayedSystem for Ddae<'_, S> {
+    fn dim(&self) -> usize {
+        self.0.dim_differential() + self.0.dim_algebraic()
+    }
+    fn differential_dim(&self) -> usize {
+        self.0.dim_differential()
+    }
+    fn n_delays(&self) -> usize {
+        self.0.n_delays()
+    }
+    fn delays(&self, p: &[f64], out: &mut [f64]) {
+        self.0.delays(p, out)
+    }
+    fn parameter_names(&self) -> &[&'static str] {
+        Parameterised::parameter_names(self.0)
+    }
+    fn eval(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]) {
+        self.0.joint_residual(w, wd, p, out)
+    }
+    fn jacobians(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]) {
+        DelayAlgebraicSystem::delay_jacobians(self.0, w, wd, p, out)
+    }
+    fn param_jacobian(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]) {
+        DelayAlgebraicSystem::param_jacobian(self.0, w, wd, p, out)
+    }
+}
+
+/// One coefficient of a linearised collocation row: the unknown at representation point `point`
+/// (component `comp`) of the period `shift` periods away (0: the orbit itself, −1: the period
+/// before, for the monodromy's history).
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    row: usize,
+    shift: i64,
+    point: usize,
+    comp: usize,
+    value: f64,
+}
+
+/// The residual of one row and its derivatives in T and α.
+#[derive(Debug, Clone, Copy, Default)]
+struct RowValue {
+    value: f64,
+    d_period: f64,
+    d_param: f64,
+}
+
+/// The periodic boundary-value problem of a [`DelayedSystem`] in one free parameter, as a
+/// [`ContinuationProblem`] with a sparse bordered solve.
+///
+/// Unknowns `u = (c·w_0, …, c·w_{Nm}, T, α)`, `c = 1/sqrt(Nm + 1)` (as [`crate::CycleProblem`]).
+/// Test functions: `LPC` (the α-component of the unit tangent), `PD`, `NS` (as in
+/// [`crate::CycleProblem`], on the non-trivial multipliers of the monodromy operator) and `GR`
+/// (`min_t g(w(t))`) if a grazing function is given.
+pub struct DelayCycleProblem<'a, S: ?Sized> {
+    sys: &'a S,
+    params: Vec<f64>,
+    index: usize,
+    d: usize,
+    n: usize,
+    mesh: Mesh,
+    lag: Vec<f64>,
+    dlag: Vec<f64>,
+    nodes: Vec<f64>,
+    weights: Vec<f64>,
+    scale: f64,
+    phase_ref: Vec<f64>,
+    grazing: Option<GrazingFn<'a>>,
+    cache: Mutex<Vec<(Vec<f64>, Vec<Complex64>, usize)>>,
+    factorisations: AtomicUsize,
+}
+
+impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
+    /// The problem on the mesh of `reference` (also the phase reference), parameters `params`,
+    /// free parameter `index`.
+    pub fn new(
+        sys: &'a S,
+        params: &[f64],
+        index: usize,
+        reference: &PeriodicOrbit,
+        grazing: Option<GrazingFn<'a>>,
+    ) -> Result<Self, ContinuationError> {
+        let np = sys.parameter_names().len();
+        if params.len() != np {
+            return Err(ModelError::ParameterLength {
+                expected: np,
+                got: params.len(),
+            }
+            .into());
+        }
+        let d = sys.dim();
+        let n = sys.differential_dim();
+        if index >= np || reference.dim != d || n > d || sys.n_delays() == 0 {
+            return Err(ContinuationError::InvalidInput(format!(
+                "parameter index {index} of {np}, orbit dimension {} (system {d}, {n} \
+                 differential), {} delays",
+                reference.dim,
+                sys.n_delays()
+            )));
+        }
+        let mesh = reference.mesh.clone();
+        let m = mesh.ncol;
+        let (nodes, weights) = gauss_legendre(m);
+        let mut lag = vec![0.0; m * (m + 1)];
+        let mut dlag = vec![0.0; m * (m + 1)];
+        for k in 0..m {
+            lagrange(
+                m,
+                nodes[k],
+                &mut lag[k * (m + 1)..(k + 1) * (m + 1)],
+                &mut dlag[k * (m + 1)..(k + 1) * (m + 1)],
+            );
+        }
+        let scale = 1.0 / (mesh.points() as f64).sqrt();
+        let mut pr = DelayCycleProblem {
+            sys,
+            params: params.to_vec(),
+            index,
+            d,
+            n,
+            mesh,
+            lag,
+            dlag,
+            nodes,
+            weights,
+            scale,
+            phase_ref: Vec::new(),
+            grazing,
+            cache: Mutex::new(Vec::new()),
+            factorisations: AtomicUsize::new(0),
+        };
+        let vals = &reference.values;
+        let (nt, mm) = (pr.mesh.ntst, pr.mesh.ncol);
+        let mut pref = vec![0.0; nt * mm * d];
+        for j in 0..nt {
+            let h = pr.mesh.h(j);
+            for k in 0..mm {
+                for l in 0..=mm {
+                    let c = pr.dlag[k * (mm + 1) + l] / h;
+                    for i in 0..d {
+                        pref[(j * mm + k) * d + i] += c * vals[(j * mm + l) * d + i];
+                    }
+                }
+            }
+        }
+        pr.phase_ref = pref;
+        Ok(pr)
+    }
+
+    /// The mesh.
+    pub fn mesh(&self) -> &Mesh {
+        &self.mesh
+    }
+
+    /// Sparse LU factorisations so far (the dominant cost).
+    pub fn factorisations(&self) -> usize {
+        self.factorisations.load(Ordering::Relaxed)
+    }
+
+    /// Index of T in u.
+    pub fn period_component(&self) -> usize {
+        self.mesh.points() * self.d
+    }
+
+    /// Number of unknowns.
+    pub fn unknowns(&self) -> usize {
+        self.period_component() + 2
+    }
+
+    /// The free parameter's index.
+    pub fn index(&self) -> usize {
+        self.index
+    }
+
+    /// The unknowns of an orbit on this problem's mesh at parameter α.
+    pub fn pack(&self, orbit: &PeriodicOrbit, alpha: f64) -> Result<Vec<f64>, ContinuationError> {
+        if orbit.mesh != self.mesh || orbit.dim != self.d {
+            return Err(ContinuationError::InvalidInput(
+                "orbit is not on the problem's mesh".into(),
+            ));
+        }
+        let mut u: Vec<f64> = orbit.values.iter().map(|v| v * self.scale).collect();
+        u.push(orbit.period);
+        u.push(alpha);
+        Ok(u)
+    }
+
+    /// The orbit of the unknowns u.
+    pub fn unpack(&self, u: &[f64]) -> PeriodicOrbit {
+        let nx = self.period_component();
+        PeriodicOrbit {
+            mesh: self.mesh.clone(),
+            dim: self.d,
+            values: u[..nx].iter().map(|v| v / self.scale).collect(),
+            period: u[nx],
+        }
+    }
+
+    /// The full parameter vector at u.
+    pub fn params_at(&self, u: &[f64]) -> Vec<f64> {
+        let mut p = self.params.clone();
+        p[self.index] = u[self.period_component() + 1];
+        p
+    }
+
+    /// The interval and local coordinate of `s ∈ [0, 1]`.
+    fn locate(&self, s: f64) -> (usize, f64) {
+        let t = &self.mesh.t;
+        let nt = self.mesh.ntst;
+        let j = match t.binary_search_by(|v| v.total_cmp(&s)) {
+            Ok(j) => j.min(nt - 1),
+            Err(j) => j.saturating_sub(1).min(nt - 1),
+        };
+        (j, (s - t[j]) / self.mesh.h(j))
+    }
+
+    /// Visits every collocation row at u: its value and T-, α-derivatives (`rows`), and, if
+    /// `entries` is given, the coefficients of its state unknowns (unscaled values). Delayed
+    /// times before 0 are reported with a negative `shift` when `periodic` is false (the
+    /// monodromy's history), and wrapped into [0, 1) otherwise.
+    fn visit(
+        &self,
+        u: &[f64],
+        periodic: bool,
+        rows: &mut [RowValue],
+        mut entries: Option<&mut Vec<Entry>>,
+    ) -> Result<(), ContinuationError> {
+        let (nt, m, d, n) = (self.mesh.ntst, self.mesh.ncol, self.d, self.n);
+        let nd = self.sys.n_delays();
+        let nx = self.period_component();
+        let period = u[nx];
+        if !(period.is_finite() && period > 0.0) {
+            return Err(ContinuationError::NonFinite {
+                quantity: "period",
+                at: vec![period],
+            });
+        }
+        let p = self.params_at(u);
+        let np = p.len();
+        let c = 1.0 / self.scale;
+        let mut tau = vec![0.0; nd];
+        self.sys.delays(&p, &mut tau);
+        // dτ_k/dα by a central difference of the delays (exact for delays linear in α)
+        let mut dtau = vec![0.0; nd];
+        {
+            let h = 1e-6 * p[self.index].abs().max(1.0);
+            let (mut pp, mut pm) = (p.clone(), p.clone());
+            pp[self.index] += h;
+            pm[self.index] -= h;
+            let (mut tp, mut tm) = (vec![0.0; nd], vec![0.0; nd]);
+            self.sys.delays(&pp, &mut tp);
+            self.sys.delays(&pm, &mut tm);
+            for k in 0..nd {
+                dtau[k] = (tp[k] - tm[k]) / (2.0 * h);
+            }
+        }
+        if tau.iter().any(|t| !(t.is_finite() && *t > 0.0)) {
+            return Err(ContinuationError::InvalidInput(format!(
+                "delays must be positive: {tau:?}"
+            )));
+        }
+        let mut w = vec![0.0; d];
+        let mut wd = vec![0.0; d * nd];
+        let mut dwd = vec![0.0; d * nd];
+        let mut f = vec![0.0; d];
+        let mut jac = vec![0.0; d * d * (1 + nd)];
+        let mut fp = vec![0.0; d * np];
+        let mut val = vec![0.0; m + 1];
+        let mut der = vec![0.0; m + 1];
+        // per delay: (shift, interval, basis values)
+        let mut dl: Vec<(i64, usize, Vec<f64>)> = vec![(0, 0, vec![0.0; m + 1]); nd];
+        for j in 0..nt {
+            let h = self.mesh.h(j);
+            for k in 0..m {
+                // the differential rows at the Gauss point z_{jk}, the algebraic ones at node k+1
+                let z = self.mesh.t[j] + h * self.nodes[k];
+                let own = &self.lag[k * (m + 1)..(k + 1) * (m + 1)];
+                let tn = self.mesh.t[j] + h * (k + 1) as f64 / m as f64;
+                for pass in 0..2 {
+                    // pass 0: differential rows (Gauss point); pass 1: algebraic rows (node)
+                    if (pass == 0 && n == 0) || (pass == 1 && n == d) {
+                        continue;
+                    }
+                    let t0 = if pass == 0 { z } else { tn };
+                    // own state
+                    if pass == 0 {
+                        w.iter_mut().for_each(|x| *x = 0.0);
+                        for (l, b) in own.iter().enumerate() {
+                            for i in 0..d {
+                                w[i] += b * c * u[(j * m + l) * d + i];
+                            }
+                        }
+                    } else {
+                        let pt = j * m + k + 1;
+                        for i in 0..d {
+                            w[i] = c * u[pt * d + i];
+                        }
+                    }
+                    // delayed states
+                    for q in 0..nd {
+                        let s = t0 - tau[q] / period;
+                        let shift = s.floor() as i64;
+                        let sm = s - shift as f64;
+                        let (jj, sig) = self.locate(sm.clamp(0.0, 1.0));
+                        lagrange(m, sig, &mut val, &mut der);
+                        let hj = self.mesh.h(jj);
+                        for i in 0..d {
+                            let (mut a, mut b) = (0.0, 0.0);
+                            for l in 0..=m {
+                                let x = c * u[(jj * m + l) * d + i];
+                                a += val[l] * x;
+                                b += der[l] * x / hj;
+                            }
+                            wd[q * d + i] = a;
+                            dwd[q * d + i] = b;
+                        }
+                        dl[q] = (if periodic { 0 } else { shift }, jj, val.clone());
+                    }
+                    self.sys.eval(&w, &wd, &p, &mut f);
+                    let want = entries.is_some();
+                    self.sys.jacobians(&w, &wd, &p, &mut jac);
+                    self.sys.param_jacobian(&w, &wd, &p, &mut fp);
+                    let (ilo, ihi) = if pass == 0 { (0, n) } else { (n, d) };
+                    for i in ilo..ihi {
+                        let row = (j * m + k) * d + i;
+                        // delayed-time derivative terms: ∂w(s_q)/∂T = w'(s_q) τ_q/T²,
+                        // ∂w(s_q)/∂α = −w'(s_q) τ_q'/T
+                        let (mut dt, mut da) = (0.0, 0.0);
+                        for q in 0..nd {
+                            let blk = &jac[(1 + q) * d * d + i * d..(1 + q) * d * d + (i + 1) * d];
+                            let s: f64 = (0..d).map(|i2| blk[i2] * dwd[q * d + i2]).sum();
+                            dt += s * tau[q] / (period * period);
+                            da -= s * dtau[q] / period;
+                        }
+                        let fpi = fp[i * np + self.index];
+                        rows[row] = if pass == 0 {
+                            let mut dx = 0.0;
+                            for l in 0..=m {
+                                dx += self.dlag[k * (m + 1) + l] * c * u[(j * m + l) * d + i];
+                            }
+                            RowValue {
+                                value: dx / h - period * f[i],
+                                d_period: -f[i] - period * dt,
+                                d_param: -period * (fpi + da),
+                            }
+                        } else {
+                            RowValue {
+                                value: f[i],
+                                d_period: dt,
+                                d_param: fpi + da,
+                            }
+                        };
+                        if !want {
+                            continue;
+                        }
+                        let ent = entries.as_deref_mut().expect("checked");
+                        let fac = if pass == 0 { -period } else { 1.0 };
+                        if pass == 0 {
+                            for l in 0..=m {
+                                ent.push(Entry {
+                                    row,
+                                    shift: 0,
+                                    point: j * m + l,
+                                    comp: i,
+                                    value: self.dlag[k * (m + 1) + l] / h,
+                                });
+                                for i2 in 0..d {
+                                    let a = jac[i * d + i2];
+                                    if a != 0.0 {
+                                        ent.push(Entry {
+                                            row,
+                                            shift: 0,
+                                            point: j * m + l,
+                                            comp: i2,
+                                            value: fac * own[l] * a,
+                                        });
+                                    }
+                                }
+                            }
+                        } else {
+                            for i2 in 0..d {
+                                let a = jac[i * d + i2];
+                                if a != 0.0 {
+                                    ent.push(Entry {
+                                        row,
+                                        shift: 0,
+                                        point: j * m + k + 1,
+                                        comp: i2,
+                                        value: a,
+                                    });
+                                }
+                            }
+                        }
+                        for (q, (shift, jj, bas)) in dl.iter().enumerate() {
+                            let blk = &jac[(1 + q) * d * d + i * d..(1 + q) * d * d + (i + 1) * d];
+                            for (i2, &a) in blk.iter().enumerate() {
+                                if a == 0.0 {
+                                    continue;
+                                }
+                                for (l, b) in bas.iter().enumerate() {
+                                    ent.push(Entry {
+                                        row,
+                                        shift: *shift,
+                                        point: jj * m + l,
+                                        comp: i2,
+                                        value: fac * b * a,
+                                    });
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        if rows.iter().any(|r| !r.value.is_finite()) {
+            return Err(ContinuationError::NonFinite {
+                quantity: "collocation residual",
+                at: u.iter().take(8).copied().collect(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Number of collocation rows `N m d`.
+    fn collocation_rows(&self) -> usize {
+        self.mesh.ntst * self.mesh.ncol * self.d
+    }
+
+    /// The phase row (derivative of the phase condition in u).
+    fn phase_row(&self) -> Vec<f64> {
+        let (nt, m, d) = (self.mesh.ntst, self.mesh.ncol, self.d);
+        let mut row = vec![0.0; self.unknowns()];
+        for j in 0..nt {
+            let h = self.mesh.h(j);
+            for k in 0..m {
+                let wk = h * self.weights[k];
+                for l in 0..=m {
+                    let cf = wk * self.lag[k * (m + 1) + l] / self.scale;
+                    for i in 0..d {
+                        row[(j * m + l) * d + i] += cf * self.phase_ref[(j * m + k) * d + i];
+                    }
+                }
+            }
+        }
+        row
+    }
+
+    /// The sparse Jacobian `G_u` (with the extra rows `extra`, each a dense row) as triplets.
+    fn triplets(
+        &self,
+        u: &[f64],
+        extra: &[&[f64]],
+    ) -> Result<Vec<Triplet<usize, usize, f64>>, ContinuationError> {
+        let nc = self.collocation_rows();
+        let mut rows = vec![RowValue::default(); nc];
+        let mut ent = Vec::with_capacity(nc * 12 * (self.mesh.ncol + 1));
+        self.visit(u, true, &mut rows, Some(&mut ent))?;
+        let nx = self.period_component();
+        let (d, c) = (self.d, 1.0 / self.scale);
+        let mut t: Vec<Triplet<usize, usize, f64>> = ent
+            .iter()
+            .map(|e| Triplet::new(e.row, e.point * d + e.comp, e.value * c))
+            .collect();
+        for (r, rv) in rows.iter().enumerate() {
+            t.push(Triplet::new(r, nx, rv.d_period));
+            t.push(Triplet::new(r, nx + 1, rv.d_param));
+        }
+        let xn = nx - d;
+        for i in 0..d {
+            t.push(Triplet::new(nc + i, xn + i, c));
+            t.push(Triplet::new(nc + i, i, -c));
+        }
+        let phase = self.phase_row();
+        let mut r = nc + d;
+        for row in std::iter::once(phase.as_slice()).chain(extra.iter().copied()) {
+            for (col, &v) in row.iter().enumerate() {
+                if v != 0.0 {
+                    t.push(Triplet::new(r, col, v));
+                }
+            }
+            r += 1;
+        }
+        Ok(t)
+    }
+
+    /// Solves `[G_u(u); borderᵀ] x = rhs` by sparse LU, checking the residual.
+    fn sparse_solve(
+        &self,
+        u: &[f64],
+        border: &[f64],
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, ContinuationError> {
+        let nu = self.unknowns();
+        if border.len() != nu || rhs.len() != nu {
+            return Err(ContinuationError::InvalidInput(format!(
+                "bordered system of size {nu}: border {}, rhs {}",
+                border.len(),
+                rhs.len()
+            )));
+        }
+        let trip = self.triplets(u, &[border])?;
+        if trip.iter().any(|t| !t.val.is_finite()) {
+            return Err(ContinuationError::NonFinite {
+                quantity: "collocation Jacobian",
+                at: u.iter().take(8).copied().collect(),
+            });
+        }
+        let a = SparseColMat::<usize, f64>::try_new_from_triplets(nu, nu, &trip)
+            .map_err(|e| ContinuationError::InvalidInput(format!("sparse Jacobian: {e:?}")))?;
+        self.factorisations.fetch_add(1, Ordering::Relaxed);
+        let singular = |r: f64| ContinuationError::SingularMatrix {
+            what: "sparse bordered collocation Jacobian",
+            size: nu,
+            pivot_ratio: r,
+        };
+        let lu = a.sp_lu().map_err(|_| singular(0.0))?;
+        let b = Mat::from_fn(nu, 1, |i, _| rhs[i]);
+        let x = lu.solve(&b);
+        let sol: Vec<f64> = (0..nu).map(|i| x[(i, 0)]).collect();
+        // residual check: r = A x − b
+        let mut res: Vec<f64> = rhs.iter().map(|v| -v).collect();
+        let mut rowsum = vec![0.0; nu];
+        for t in &trip {
+            res[t.row] += t.val * sol[t.col];
+            rowsum[t.row] += t.val.abs();
+        }
+        let an = rowsum.iter().fold(0.0_f64, |a, b| a.max(*b));
+        let xn = sol.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+        let bn = rhs.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+        let rn = res.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+        let rel = rn / (an * xn + bn).max(f64::MIN_POSITIVE);
+        if !rel.is_finite() || rel > SOLVE_RESIDUAL_MAX {
+            return Err(singular(rel));
+        }
+        Ok(sol)
+    }
+
+    /// The discretised monodromy operator at u (see the module docs): a square row-major matrix
+    /// acting on the history values, and its dimension.
+    pub fn monodromy(&self, u: &[f64]) -> Result<(Vec<f64>, usize), ContinuationError> {
+        let (nt, m, d) = (self.mesh.ntst, self.mesh.ncol, self.d);
+        let nx = self.period_component();
+        let period = u[nx];
+        let p = self.params_at(u);
+        let nd = self.sys.n_delays();
+        let mut tau = vec![0.0; nd];
+        self.sys.delays(&p, &mut tau);
+        let theta = tau.iter().fold(0.0_f64, |a, b| a.max(*b)) / period;
+        // history intervals: the extended intervals E − H, …, −1 covering [−θ, 0]
+        let mut hcount = 0usize;
+        loop {
+            let q = -(hcount as i64) - 1;
+            let j = q.rem_euclid(nt as i64) as usize;
+            let left = self.mesh.t[j] + q.div_euclid(nt as i64) as f64;
+            hcount += 1;
+            if left <= -theta + 1e-14 {
+                break;
+            }
+        }
+        let hp = hcount * m + 1; // history points
+        let cols = hp * d;
+        let total = (hcount + nt) * m + 1; // extended points
+        let ext = |shift: i64, point: usize| -> Option<usize> {
+            let e = (hcount * m) as i64 + shift * (nt * m) as i64 + point as i64;
+            usize::try_from(e).ok().filter(|&e| e < total)
+        };
+        let nc = self.collocation_rows();
+        let mut rows = vec![RowValue::default(); nc];
+        let mut ent = Vec::with_capacity(nc * 12 * (m + 1));
+        self.visit(u, false, &mut rows, Some(&mut ent))?;
+        // X: extended point values as combinations of the history values
+        let mut x = vec![0.0; total * d * cols];
+        for r in 0..cols {
+            x[r * cols + r] = 1.0;
+        }
+        let bs = m * d;
+        let mut ent_by_interval: Vec<Vec<Entry>> = vec![Vec::new(); nt];
+        for e in ent {
+            ent_by_interval[e.row / bs].push(e);
+        }
+        for (j, list) in ent_by_interval.iter().enumerate() {
+            let first = ext(0, j * m + 1).expect("own interval is in range");
+            let mut a = vec![0.0; bs * bs];
+            let mut rhs = vec![0.0; bs * cols];
+            for e in list {
+                let r = e.row - j * bs;
+                let pe = ext(e.shift, e.point).ok_or_else(|| {
+                    ContinuationError::InvalidInput("delayed time outside the history".into())
+                })?;
+                if pe >= first && pe < first + m {
+                    a[r * bs + (pe - first) * d + e.comp] += e.value;
+                } else if pe < first {
+                    let src = &x[(pe * d + e.comp) * cols..(pe * d + e.comp + 1) * cols];
+                    for (o, s) in rhs[r * cols..(r + 1) * cols].iter_mut().zip(src) {
+                        *o -= e.value * s;
+                    }
+                } else {
+                    return Err(ContinuationError::InvalidInput(
+                        "a delayed time lies after its collocation point".into(),
+                    ));
+                }
+            }
+            let lu = Lu::new(&a, bs, "monodromy collocation block")?;
+            let mut col = vec![0.0; bs];
+            for cc in 0..cols {
+                for r in 0..bs {
+                    col[r] = rhs[r * cols + cc];
+                }
+                let y = lu.solve(&col);
+                for r in 0..bs {
+                    x[(first * d + r) * cols + cc] = y[r];
+                }
+            }
+        }
+        // M: the values on the last H intervals (points Nm … (N+H)m of the extended mesh)
+        let mut mono = vec![0.0; cols * cols];
+        for r in 0..cols {
+            let src = nt * m * d + r;
+            mono[r * cols..(r + 1) * cols].copy_from_slice(&x[src * cols..(src + 1) * cols]);
+        }
+        if mono.iter().any(|v| !v.is_finite()) {
+            return Err(ContinuationError::NonFinite {
+                quantity: "monodromy operator",
+                at: u.iter().take(8).copied().collect(),
+            });
+        }
+        Ok((mono, cols))
+    }
+
+    /// The Floquet multipliers at u by decreasing modulus, with the index of the trivial one
+    /// (the closest to 1).
+    pub fn multipliers(&self, u: &[f64]) -> Result<(Vec<Complex64>, usize), ContinuationError> {
+        if let Ok(g) = self.cache.lock() {
+            if let Some((_, ev, tr)) = g.iter().rev().find(|c| c.0 == u) {
+                return Ok((ev.clone(), *tr));
+            }
+        }
+        let (mono, size) = self.monodromy(u)?;
+        let mut ev = eigenvalues(&mono, size)?;
+        ev.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+        let trivial = ev
+            .iter()
+            .enumerate()
+            .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
+            .map_or(0, |(i, _)| i);
+        if let Ok(mut g) = self.cache.lock() {
+            if g.len() >= CACHE_SIZE {
+                g.remove(0);
+            }
+            g.push((u.to_vec(), ev.clone(), trivial));
+        }
+        Ok((ev, trivial))
+    }
+}
+
+impl<S: DelayedSystem + ?Sized> ContinuationProblem for DelayCycleProblem<'_, S> {
+    fn equations(&self) -> usize {
+        self.period_component() + 1
+    }
+
+    fn residual(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+        let nc = self.collocation_rows();
+        let mut rows = vec![RowValue::default(); nc];
+        self.visit(u, true, &mut rows, None)?;
+        for (o, r) in out.iter_mut().zip(&rows) {
+            *o = r.value;
+        }
+        let (d, nx) = (self.d, self.period_component());
+        let xn = nx - d;
+        for i in 0..d {
+            out[nc + i] = (u[xn + i] - u[i]) / self.scale;
+        }
+        out[nc + d] = self
+            .phase_row()
+            .iter()
+            .zip(&u[..nx])
+            .map(|(a, b)| a * b)
+            .sum();
+        Ok(())
+    }
+
+    fn jacobian(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+        let nu = self.unknowns();
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for t in self.triplets(u, &[])? {
+            out[t.row * nu + t.col] += t.val;
+        }
+        Ok(())
+    }
+
+    fn parameter_components(&self) -> Vec<usize> {
+        let nx = self.period_component();
+        vec![nx + 1, nx]
+    }
+
+    fn test_names(&self) -> Vec<&'static str> {
+        let mut v = vec!["LPC", "PD", "NS"];
+        if self.grazing.is_some() {
+            v.push("GR");
+        }
+        v
+    }
+
+    fn test_functions(
+        &self,
+        u: &[f64],
+        t: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ContinuationError> {
+        let nx = self.period_component();
+        out[0] = t[nx + 1];
+        let (ev, tr) = self.multipliers(u)?;
+        let nz = nontrivial(&ev, tr);
+        let pd = nz
+            .iter()
+            .fold(Complex64::new(1.0, 0.0), |acc, z| acc * (z + 1.0));
+        let mut ns = Complex64::new(1.0, 0.0);
+        for i in 0..nz.len() {
+            for j in i + 1..nz.len() {
+                ns *= nz[i] * nz[j] - 1.0;
+            }
+        }
+        out[1] = pd.re;
+        out[2] = ns.re;
+        if let Some(g) = self.grazing {
+            out[3] = self.unpack(u).minimum(g).0;
+        }
+        if out.iter().any(|v| !v.is_finite()) {
+            return Err(ContinuationError::NonFinite {
+                quantity: "cycle test function",
+                at: out.to_vec(),
+            });
+        }
+        Ok(())
+    }
+
+    fn accept_zero(&self, k: usize, u: &[f64], _t: &[f64]) -> bool {
+        if k != 2 {
+            return true;
+        }
+        match self.multipliers(u) {
+            Ok((ev, tr)) => nontrivial(&ev, tr)
+                .iter()
+                .any(|z| z.im.abs() > 1e-8 && (z.norm() - 1.0).abs() < 1e-4),
+            Err(_) => false,
+        }
+    }
+
+    fn solve_bordered(
+        &self,
+        v: &[f64],
+        border: &[f64],
+        rhs: &[f64],
+    ) -> Option<Result<Vec<f64>, ContinuationError>> {
+        Some(self.sparse_solve(v, border, rhs))
+    }
+}

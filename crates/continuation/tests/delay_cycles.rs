@@ -1,0 +1,229 @@
+//! Periodic orbits of DDEs by collocation against an exact periodic orbit with known Floquet
+//! multipliers.
+//!
+//! `w' = i(w(t − τ) − w) + (ρ² − |w|²) w` has the equilibrium w = ρ; in `z = e^{it} w` it reads
+//! `z' = i e^{iτ} z(t − τ) + (ρ² − |z|²) z`, with the 2π-periodic orbit `z = ρ e^{it}`. Its
+//! monodromy is the time-2π map of the (autonomous) linearisation of the w-equation at w = ρ
+//! (the rotation `e^{it}` is the identity after one period), so its Floquet multipliers are
+//! `exp(2πλ)` over the characteristic roots λ of
+//! `a' = −2ρ² a + b − b(t − τ)`, `b' = a(t − τ) − a` (v = a + ib = w − ρ).
+
+use num_complex::Complex64 as C;
+use prv_continuation::collocation::{Mesh, PeriodicOrbit};
+use prv_continuation::delay_roots::{characteristic_roots, LinearDelaySystem, RootOptions};
+use prv_continuation::{
+    continue_delay_cycles, palc::initial_point, CycleSettings, Dde, DelayCycleProblem,
+};
+use prv_model::{DelayVectorField, Delays, Parameterised};
+use std::f64::consts::PI;
+
+/// The rotating-frame system, p = [ρ, τ].
+struct Rotating;
+impl Parameterised for Rotating {
+    fn parameter_names(&self) -> &[&'static str] {
+        &["rho", "tau"]
+    }
+}
+impl Delays for Rotating {
+    fn n_delays(&self) -> usize {
+        1
+    }
+    fn delays(&self, p: &[f64], out: &mut [f64]) {
+        out[0] = p[1];
+    }
+}
+impl DelayVectorField for Rotating {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, x: &[f64], xd: &[f64], p: &[f64], dx: &mut [f64]) {
+        let (s, c) = p[1].sin_cos();
+        let g = p[0] * p[0] - x[0] * x[0] - x[1] * x[1];
+        dx[0] = -s * xd[0] - c * xd[1] + g * x[0];
+        dx[1] = c * xd[0] - s * xd[1] + g * x[1];
+    }
+    fn delay_jacobians(&self, x: &[f64], _xd: &[f64], p: &[f64], out: &mut [f64]) {
+        let (s, c) = p[1].sin_cos();
+        let g = p[0] * p[0] - x[0] * x[0] - x[1] * x[1];
+        let j = [
+            g - 2.0 * x[0] * x[0],
+            -2.0 * x[0] * x[1],
+            -2.0 * x[0] * x[1],
+            g - 2.0 * x[1] * x[1],
+            -s,
+            -c,
+            c,
+            -s,
+        ];
+        out[..8].copy_from_slice(&j);
+    }
+}
+
+/// The characteristic roots of the w-linearisation at w = ρ.
+/// The multipliers `exp(2πλ)` of the roots with `|λ| ≤ lam_max` (inside the trusted region
+/// `|λ| ≤ 200/τ` of the root computation).
+fn exact_multipliers(rho: f64, tau: f64, lam_max: f64) -> Vec<C> {
+    let blocks = vec![-2.0 * rho * rho, 1.0, -1.0, 0.0, 0.0, -1.0, 1.0, 0.0];
+    let sys = LinearDelaySystem::new(2, vec![1.0, 1.0], vec![tau], blocks).unwrap();
+    let opts = RootOptions {
+        nodes: 200,
+        ..Default::default()
+    };
+    let spec = characteristic_roots(&sys, &opts).unwrap();
+    let mut out = Vec::new();
+    for r in &spec.roots {
+        for l in [r.lambda, r.lambda.conj()]
+            .into_iter()
+            .filter(|l| l.norm() <= lam_max)
+        {
+            let mu = (l * 2.0 * PI).exp();
+            if !out.iter().any(|m: &C| (m - mu).norm() < 1e-12) {
+                out.push(mu);
+            }
+        }
+    }
+    out
+}
+
+/// A perturbed guess: an ellipse of wrong size and period.
+fn guess(mesh: Mesh, rho: f64) -> PeriodicOrbit {
+    PeriodicOrbit::from_fn(mesh, 2, 6.0, |t, o| {
+        let a = 2.0 * PI * t;
+        o[0] = 1.05 * rho * a.cos();
+        o[1] = 0.97 * rho * a.sin() + 0.02;
+    })
+}
+
+/// Corrects the guess at fixed parameters; returns the problem's orbit and multipliers.
+fn solve(rho: f64, tau: f64, ntst: usize, ncol: usize) -> (PeriodicOrbit, Vec<C>, usize) {
+    let p = [rho, tau];
+    let g = guess(Mesh::uniform(ntst, ncol).unwrap(), rho);
+    let sys = Dde(&Rotating);
+    let pr = DelayCycleProblem::new(&sys, &p, 0, &g, None).unwrap();
+    let u0 = pr.pack(&g, rho).unwrap();
+    let s = CycleSettings::default();
+    let pt = initial_point(&pr, &u0, &s.continuation).unwrap();
+    let (mu, tr) = pr.multipliers(&pt.u).unwrap();
+    (pr.unpack(&pt.u), mu, tr)
+}
+
+fn radius_error(orbit: &PeriodicOrbit, rho: f64, samples: usize) -> f64 {
+    let mut x = [0.0; 2];
+    (0..samples)
+        .map(|k| {
+            orbit.eval(k as f64 / samples as f64, &mut x);
+            ((x[0] * x[0] + x[1] * x[1]).sqrt() - rho).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Every exact multiplier of modulus > 1e-3 (from |λ| ≤ lam_max) is matched by a computed one,
+/// and every computed multiplier of modulus > `spurious_above` by an exact one. (The roots have
+/// `Re λ ≈ −log|λ|/τ` for large |λ|, so multipliers of modulus ≈ |λ|^{−2π/τ}: below 4e-5 beyond
+/// |λ| = 5 for τ = 1, but 0.16 at |λ| = 12 for τ = 8.)
+fn check_multipliers(
+    mu: &[C],
+    tr: usize,
+    (rho, tau, lam_max): (f64, f64, f64),
+    tol: f64,
+    spurious_above: f64,
+) {
+    assert!((mu[tr] - 1.0).norm() < tol, "trivial multiplier {}", mu[tr]);
+    let exact = exact_multipliers(rho, tau, lam_max);
+    let mut compared = 0;
+    for e in exact.iter().filter(|e| e.norm() > 1e-3) {
+        let near = mu
+            .iter()
+            .map(|m| (m - e).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            near < tol,
+            "exact multiplier {e}: nearest computed at {near:e}"
+        );
+        compared += 1;
+    }
+    // and no spurious multiplier of significant size
+    for m in mu.iter().filter(|m| m.norm() > spurious_above) {
+        let near = exact
+            .iter()
+            .map(|e| (m - e).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            near < tol,
+            "computed multiplier {m} has no exact match ({near:e})"
+        );
+    }
+    assert!(compared >= 3, "only {compared} multipliers compared");
+}
+
+#[test]
+fn exact_orbit_and_multipliers_with_delay_shorter_than_the_period() {
+    let (orbit, mu, tr) = solve(1.0, 1.0, 40, 5);
+    assert!(
+        (orbit.period - 2.0 * PI).abs() < 1e-10,
+        "T = {}",
+        orbit.period
+    );
+    assert!(radius_error(&orbit, 1.0, 2000) < 1e-10);
+    check_multipliers(&mu, tr, (1.0, 1.0, 5.0), 1e-8, 1e-3);
+}
+
+#[test]
+fn exact_orbit_and_multipliers_with_delay_longer_than_the_period() {
+    // τ = 8 > T = 2π: the history segment spans more than one period
+    let (orbit, mu, tr) = solve(1.0, 8.0, 60, 6);
+    assert!(
+        (orbit.period - 2.0 * PI).abs() < 1e-10,
+        "T = {}",
+        orbit.period
+    );
+    assert!(radius_error(&orbit, 1.0, 2000) < 1e-10);
+    check_multipliers(&mu, tr, (1.0, 8.0, 12.0), 1e-8, 0.16);
+}
+
+#[test]
+fn collocation_error_decreases_at_order_m_plus_one() {
+    for ncol in [3, 4] {
+        let errs: Vec<f64> = [4, 8, 16]
+            .iter()
+            .map(|&nt| {
+                let (o, _, _) = solve(1.0, 1.0, nt, ncol);
+                radius_error(&o, 1.0, 4000).max((o.period - 2.0 * PI).abs())
+            })
+            .collect();
+        for w in errs.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            assert!(
+                order > ncol as f64 + 0.7,
+                "m = {ncol}: errors {errs:?}, observed order {order}"
+            );
+        }
+    }
+}
+
+#[test]
+fn branch_in_rho_stays_on_the_exact_family() {
+    let mesh = Mesh::uniform(30, 5).unwrap();
+    let g = guess(mesh, 1.0);
+    let mut s = CycleSettings::default();
+    s.continuation.ds = 0.02;
+    s.continuation.ds_max = 0.03;
+    s.continuation.max_steps = 40;
+    s.continuation.bounds = vec![(0.5, 1.2)];
+    let b = continue_delay_cycles(&Dde(&Rotating), &g, &[1.0, 1.0], "rho", None, &s).unwrap();
+    assert!(b.points.len() > 5);
+    let last = b.points.last().unwrap();
+    assert!(
+        (last.parameter - 1.2).abs() < 1e-9,
+        "ended at {}",
+        last.parameter
+    );
+    for p in &b.points {
+        assert!((p.period - 2.0 * PI).abs() < 1e-9, "T = {}", p.period);
+        assert!(radius_error(&p.orbit, p.parameter, 500) < 1e-9);
+        assert!(p.trivial_multiplier_error < 1e-8);
+        assert!(p.stable);
+    }
+    check_multipliers(&last.multipliers, last.trivial, (1.2, 1.0, 5.0), 1e-8, 1e-3);
+    assert!(b.special.is_empty(), "{:?}", b.special.len());
+}
