@@ -29,6 +29,7 @@ pub mod hopf;
 pub mod hopf_prediction;
 pub mod impacting;
 pub mod pipe;
+pub mod pipe_cycles;
 pub mod progress;
 pub mod safety;
 pub mod steady;

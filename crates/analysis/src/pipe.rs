@@ -10,7 +10,8 @@
 use crate::axis::Axis;
 use crate::error::AnalysisError;
 use prv_continuation::delay_hopf::{
-    first_lyapunov, hopf_points, DdaeDerivatives, DdeDerivatives, HopfOptions,
+    first_lyapunov, hopf_points, DdaeDerivatives, DdeDerivatives, HopfOptions, HopfPoint,
+    LyapunovCoefficient,
 };
 use prv_continuation::delay_roots::{
     characteristic_roots, DelayError, LinearDelaySystem, Spectrum,
@@ -139,6 +140,21 @@ pub fn pipe_hopf_points(
     beta_grid: &[f64],
     opts: &HopfOptions,
 ) -> Result<Vec<PipeHopf>, AnalysisError> {
+    Ok(hopf_points_with_lyapunov(case, tau, stiffness, beta_grid, opts)?
+        .into_iter()
+        .map(|(_, _, h)| h)
+        .collect())
+}
+
+/// [`pipe_hopf_points`] with the located Hopf points and their Lyapunov coefficients (for the
+/// unit-norm eigenvector), from which a cycle branch starts.
+pub(crate) fn hopf_points_with_lyapunov(
+    case: &PipeCase,
+    tau: f64,
+    stiffness: Option<f64>,
+    beta_grid: &[f64],
+    opts: &HopfOptions,
+) -> Result<Vec<(HopfPoint, LyapunovCoefficient, PipeHopf)>, AnalysisError> {
     let family = |b: f64| {
         case.linear_system(b, tau, stiffness)
             .map_err(|e| family_error(b, e))
@@ -174,7 +190,7 @@ pub fn pipe_hopf_points(
         } else {
             "subcritical"
         };
-        out.push(PipeHopf {
+        let ph = PipeHopf {
             beta: h.parameter,
             omega: h.omega,
             l1,
@@ -184,7 +200,8 @@ pub fn pipe_hopf_points(
             residual_re: h.residual_re,
             eigenvector_residual: ly.vectors.residual_q,
             nodes: opts.roots.nodes,
-        });
+        };
+        out.push((h, ly, ph));
     }
     Ok(out)
 }

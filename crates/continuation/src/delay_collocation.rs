@@ -155,6 +155,67 @@ impl<S: DelayAlgebraicSystem + ?Sized> DelayedSystem for Ddae<'_, S> {
     }
 }
 
+/// Where the differential equations are collocated in each interval.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CollocationNodes {
+    /// The m Gauss–Legendre points (order 2m at the mesh points; A-stable, `R(∞) = (−1)^m`).
+    #[default]
+    Gauss,
+    /// The m right Radau (Radau IIA) points, the last one at the interval's end (order 2m − 1;
+    /// L-stable, `R(∞) = 0`). For stiff components (the artificial-stiffness model at large S
+    /// with `S h T ≫ 1`): Gauss collocation propagates such a component to the interval's end by
+    /// extrapolating from the interior points, which the delayed coupling compounds into spurious
+    /// multipliers of enormous modulus; Radau collocation satisfies the equation at the end.
+    Radau,
+}
+
+/// The m right Radau points on [0, 1]: the zeros of `P_m(2x − 1) − P_{m−1}(2x − 1)` (Hairer &
+/// Wanner, *Solving ODEs II*, §IV.5), by a sign-change scan and bisection; the last is 1.
+pub fn radau_nodes(m: usize) -> Vec<f64> {
+    let f = |x: f64| {
+        let y = 2.0 * x - 1.0;
+        let (mut p0, mut p1) = (1.0, y);
+        if m == 1 {
+            return p1 - p0;
+        }
+        for j in 2..=m {
+            let p2 = ((2 * j - 1) as f64 * y * p1 - (j - 1) as f64 * p0) / j as f64;
+            p0 = p1;
+            p1 = p2;
+        }
+        p1 - p0
+    };
+    let mut out = Vec::with_capacity(m);
+    let grid = 4000 * m;
+    let mut a = 0.0;
+    let mut fa = f(a);
+    for i in 1..grid {
+        let b = i as f64 / grid as f64;
+        let fb = f(b);
+        if fa * fb < 0.0 {
+            let (mut lo, mut hi, mut flo) = (a, b, fa);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                let fm = f(mid);
+                if fm * flo <= 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                    flo = fm;
+                }
+            }
+            out.push(0.5 * (lo + hi));
+        }
+        a = b;
+        fa = fb;
+    }
+    out.push(1.0);
+    out
+}
+
 /// One coefficient of a linearised collocation row: the unknown at representation point `point`
 /// (component `comp`) of the period `shift` periods away (0: the orbit itself, −1: the period
 /// before, for the monodromy's history).
@@ -189,9 +250,12 @@ pub struct DelayCycleProblem<'a, S: ?Sized> {
     d: usize,
     n: usize,
     mesh: Mesh,
+    /// Gauss basis values L_l(ζ_k) (the phase integral).
     lag: Vec<f64>,
-    dlag: Vec<f64>,
-    nodes: Vec<f64>,
+    /// Collocation nodes c_k and the basis values and derivatives there.
+    cnodes: Vec<f64>,
+    clag: Vec<f64>,
+    cdlag: Vec<f64>,
     weights: Vec<f64>,
     scale: f64,
     phase_ref: Vec<f64>,
@@ -209,6 +273,7 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
         index: usize,
         reference: &PeriodicOrbit,
         grazing: Option<GrazingFn<'a>>,
+        nodes: CollocationNodes,
     ) -> Result<Self, ContinuationError> {
         let np = sys.parameter_names().len();
         if params.len() != np {
@@ -230,17 +295,26 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
         }
         let mesh = reference.mesh.clone();
         let m = mesh.ncol;
-        let (nodes, weights) = gauss_legendre(m);
-        let mut lag = vec![0.0; m * (m + 1)];
-        let mut dlag = vec![0.0; m * (m + 1)];
-        for k in 0..m {
-            lagrange(
-                m,
-                nodes[k],
-                &mut lag[k * (m + 1)..(k + 1) * (m + 1)],
-                &mut dlag[k * (m + 1)..(k + 1) * (m + 1)],
-            );
-        }
+        let (gauss, weights) = gauss_legendre(m);
+        let basis = |pts: &[f64]| {
+            let mut v = vec![0.0; m * (m + 1)];
+            let mut dv = vec![0.0; m * (m + 1)];
+            for (k, &x) in pts.iter().enumerate() {
+                lagrange(
+                    m,
+                    x,
+                    &mut v[k * (m + 1)..(k + 1) * (m + 1)],
+                    &mut dv[k * (m + 1)..(k + 1) * (m + 1)],
+                );
+            }
+            (v, dv)
+        };
+        let (lag, dlag) = basis(&gauss);
+        let cnodes = match nodes {
+            CollocationNodes::Gauss => gauss,
+            CollocationNodes::Radau => radau_nodes(m),
+        };
+        let (clag, cdlag) = basis(&cnodes);
         let scale = 1.0 / (mesh.points() as f64).sqrt();
         let mut pr = DelayCycleProblem {
             sys,
@@ -250,8 +324,9 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             n,
             mesh,
             lag,
-            dlag,
-            nodes,
+            cnodes,
+            clag,
+            cdlag,
             weights,
             scale,
             phase_ref: Vec::new(),
@@ -266,7 +341,7 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             let h = pr.mesh.h(j);
             for k in 0..mm {
                 for l in 0..=mm {
-                    let c = pr.dlag[k * (mm + 1) + l] / h;
+                    let c = dlag[k * (mm + 1) + l] / h;
                     for i in 0..d {
                         pref[(j * mm + k) * d + i] += c * vals[(j * mm + l) * d + i];
                     }
@@ -403,8 +478,8 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             let h = self.mesh.h(j);
             for k in 0..m {
                 // the differential rows at the Gauss point z_{jk}, the algebraic ones at node k+1
-                let z = self.mesh.t[j] + h * self.nodes[k];
-                let own = &self.lag[k * (m + 1)..(k + 1) * (m + 1)];
+                let z = self.mesh.t[j] + h * self.cnodes[k];
+                let own = &self.clag[k * (m + 1)..(k + 1) * (m + 1)];
                 let tn = self.mesh.t[j] + h * (k + 1) as f64 / m as f64;
                 for pass in 0..2 {
                     // pass 0: differential rows (Gauss point); pass 1: algebraic rows (node)
@@ -466,7 +541,7 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
                         rows[row] = if pass == 0 {
                             let mut dx = 0.0;
                             for l in 0..=m {
-                                dx += self.dlag[k * (m + 1) + l] * c * u[(j * m + l) * d + i];
+                                dx += self.cdlag[k * (m + 1) + l] * c * u[(j * m + l) * d + i];
                             }
                             RowValue {
                                 value: dx / h - period * f[i],
@@ -492,7 +567,7 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
                                     shift: 0,
                                     point: j * m + l,
                                     comp: i,
-                                    value: self.dlag[k * (m + 1) + l] / h,
+                                    value: self.cdlag[k * (m + 1) + l] / h,
                                 });
                                 for i2 in 0..d {
                                     let a = jac[i * d + i2];

@@ -15,7 +15,7 @@
 //! `r² = −μ'(α − α₀)/(ω l1)` (Kuznetsov, *Elements*, §3.5), i.e. `α = α₀ − ω l1 r²/μ'`.
 
 use crate::collocation::{nontrivial, GrazingFn, Mesh, PeriodicOrbit};
-use crate::delay_collocation::{DelayCycleProblem, DelayedSystem};
+use crate::delay_collocation::{CollocationNodes, DelayCycleProblem, DelayedSystem};
 use crate::delay_hopf::{HopfPoint, LyapunovCoefficient};
 use crate::error::ContinuationError;
 use crate::linalg::{dot, norm2, norm_inf, Lu};
@@ -25,6 +25,16 @@ use crate::palc::{
 };
 use crate::periodic::{CyclePoint, CycleSettings, CycleSpecialKind, CycleSpecialPoint};
 use num_complex::Complex64;
+
+/// Settings of a delayed cycle continuation.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct DelayCycleSettings {
+    /// The cycle-continuation settings (steps, bounds, mesh adaptation, Hopf amplitude,
+    /// stability tolerance), as for ODE cycles.
+    pub cycles: CycleSettings,
+    /// Where the differential equations are collocated. Default: Gauss points.
+    pub nodes: CollocationNodes,
+}
 
 /// A branch of periodic orbits of a delayed system, with the run's report.
 #[derive(Debug, Clone, PartialEq)]
@@ -172,10 +182,12 @@ pub fn continue_delay_cycles<S: DelayedSystem + ?Sized>(
     params: &[f64],
     parameter: &str,
     grazing: Option<GrazingFn<'_>>,
-    settings: &CycleSettings,
+    dsettings: &DelayCycleSettings,
 ) -> Result<DelayCycleBranch, ContinuationError> {
+    let settings = &dsettings.cycles;
+    let nodes = dsettings.nodes;
     let index = sys.parameter_index(parameter)?;
-    let pr = DelayCycleProblem::new(sys, params, index, guess, grazing)?;
+    let pr = DelayCycleProblem::new(sys, params, index, guess, grazing, nodes)?;
     let u0 = pr.pack(guess, params[index])?;
     let start = initial_point(&pr, &u0, &settings.continuation)?;
     let cs = &settings.continuation;
@@ -255,41 +267,54 @@ pub fn continue_delay_cycles<S: DelayedSystem + ?Sized>(
             } else {
                 pr.mesh().clone()
             };
-        let remeshed = new_mesh != *pr.mesh();
-        let (orbit, torb) = if remeshed {
-            adaptations += 1;
-            (orbit.remesh(new_mesh.clone()), torb.remesh(new_mesh))
-        } else {
-            (orbit, torb)
-        };
         let alpha = last.u[nx + 1];
         factorisations += pr.factorisations();
-        pr = DelayCycleProblem::new(sys, params, index, &orbit, grazing)?;
-        let u = pr.pack(&orbit, alpha)?;
-        let mut t = pr.pack(&torb, last.tangent[nx + 1])?;
-        t[nx] = last.tangent[nx];
-        let nt = norm2(&t);
-        t.iter_mut().for_each(|x| *x /= nt);
-        if remeshed {
-            let (u, its, r) = correct_orthogonal(&pr, &u, &t, cs)?;
-            let t = tangent(&pr, &u, &t)?;
-            let mut tests = vec![0.0; pr.test_names().len()];
-            pr.test_functions(&u, &t, &mut tests)?;
-            cur = CurvePoint {
-                u,
-                tangent: t,
-                residual: r,
-                newton_iterations: its,
-                tests,
-            };
-            let lp = cycle_point(&pr, &cur, grazing, tol)?;
-            if let Some(p) = points.last_mut() {
-                *p = lp;
+        let mut moved = None;
+        if new_mesh != *pr.mesh() {
+            // re-correct on the new mesh; if that fails, keep the old one
+            let o = orbit.remesh(new_mesh.clone());
+            let mut to = torb.remesh(new_mesh);
+            to.period = 0.0;
+            let npr = DelayCycleProblem::new(sys, params, index, &o, grazing, nodes)?;
+            let u = npr.pack(&o, alpha)?;
+            let mut t = npr.pack(&to, last.tangent[nx + 1])?;
+            t[nx] = last.tangent[nx];
+            let nt = norm2(&t);
+            t.iter_mut().for_each(|x| *x /= nt);
+            let attempt = correct_orthogonal(&npr, &u, &t, cs).and_then(|(u, its, r)| {
+                let t = tangent(&npr, &u, &t)?;
+                let mut tests = vec![0.0; npr.test_names().len()];
+                npr.test_functions(&u, &t, &mut tests)?;
+                Ok(CurvePoint {
+                    u,
+                    tangent: t,
+                    residual: r,
+                    newton_iterations: its,
+                    tests,
+                })
+            });
+            factorisations += npr.factorisations();
+            if let Ok(c) = attempt {
+                moved = Some((npr, c));
             }
-        } else {
-            // same mesh: the point still solves the system with itself as phase reference (the
-            // Gauss rule integrates w·w' of a polynomial exactly, and ∫ w·w' = 0 over a period)
-            cur = last.clone();
+        }
+        match moved {
+            Some((npr, c)) => {
+                adaptations += 1;
+                pr = npr;
+                let lp = cycle_point(&pr, &c, grazing, tol)?;
+                if let Some(p) = points.last_mut() {
+                    *p = lp;
+                }
+                cur = c;
+            }
+            None => {
+                // same mesh: the point still solves the system with itself as phase reference
+                // (the Gauss rule integrates w·w' of a polynomial exactly, and ∫ w·w' = 0 over a
+                // period); its tangent and test values are kept
+                pr = DelayCycleProblem::new(sys, params, index, &orbit, grazing, nodes)?;
+                cur = last.clone();
+            }
         }
     }
     Ok(DelayCycleBranch {
@@ -367,7 +392,7 @@ pub fn delay_hopf_cycle_guess<S: DelayedSystem + ?Sized>(
 
 /// Starts the cycle branch at a delayed Hopf point and continues it away from the Hopf point
 /// (on the side `sign(−l1/μ')` where the cycle exists), on `mesh`. The amplitude of the first
-/// cycle is [`CycleSettings::hopf_amplitude`] (default `1e-3 · max(1, ‖w₀‖∞)`).
+/// cycle is [`CycleSettings::hopf_amplitude`] of [`DelayCycleSettings::cycles`] (default `1e-3 · max(1, ‖w₀‖∞)`).
 #[allow(clippy::too_many_arguments)]
 pub fn delay_cycles_from_hopf<S: DelayedSystem + ?Sized>(
     sys: &S,
@@ -378,10 +403,11 @@ pub fn delay_cycles_from_hopf<S: DelayedSystem + ?Sized>(
     lyapunov: &LyapunovCoefficient,
     mesh: Mesh,
     grazing: Option<GrazingFn<'_>>,
-    settings: &CycleSettings,
+    settings: &DelayCycleSettings,
 ) -> Result<DelayCycleBranch, ContinuationError> {
     let index = sys.parameter_index(parameter)?;
     let amp = settings
+        .cycles
         .hopf_amplitude
         .unwrap_or(1e-3 * norm_inf(equilibrium).max(1.0));
     let (guess, alpha) =
@@ -389,6 +415,7 @@ pub fn delay_cycles_from_hopf<S: DelayedSystem + ?Sized>(
     let mut p = params.to_vec();
     p[index] = alpha;
     let mut s = settings.clone();
-    s.continuation.ds = settings.continuation.ds.abs() * (alpha - hopf.parameter).signum();
+    s.cycles.continuation.ds =
+        settings.cycles.continuation.ds.abs() * (alpha - hopf.parameter).signum();
     continue_delay_cycles(sys, &guess, &p, parameter, grazing, &s)
 }

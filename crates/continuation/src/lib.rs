@@ -89,8 +89,10 @@ pub mod delay_periodic;
 pub mod delay_roots;
 
 pub use collocation::{CycleProblem, GrazingFn, Mesh, PeriodicOrbit};
-pub use delay_collocation::{Ddae, Dde, DelayCycleProblem, DelayedSystem};
-pub use delay_periodic::{continue_delay_cycles, delay_cycles_from_hopf, DelayCycleBranch};
+pub use delay_collocation::{CollocationNodes, Ddae, Dde, DelayCycleProblem, DelayedSystem};
+pub use delay_periodic::{
+    continue_delay_cycles, delay_cycles_from_hopf, DelayCycleBranch, DelayCycleSettings,
+};
 pub use delay_roots::{
     characteristic_roots, DelayError, LinearDelaySystem, NeutralChain, Root, RootOptions, Spectrum,
 };

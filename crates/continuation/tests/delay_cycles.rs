@@ -12,7 +12,8 @@ use num_complex::Complex64 as C;
 use prv_continuation::collocation::{Mesh, PeriodicOrbit};
 use prv_continuation::delay_roots::{characteristic_roots, LinearDelaySystem, RootOptions};
 use prv_continuation::{
-    continue_delay_cycles, palc::initial_point, CycleSettings, Dde, DelayCycleProblem,
+    continue_delay_cycles, palc::initial_point, CollocationNodes, CycleSettings, Dde,
+    DelayCycleProblem, DelayCycleSettings,
 };
 use prv_model::{DelayVectorField, Delays, Parameterised};
 use std::f64::consts::PI;
@@ -99,7 +100,7 @@ fn solve(rho: f64, tau: f64, ntst: usize, ncol: usize) -> (PeriodicOrbit, Vec<C>
     let p = [rho, tau];
     let g = guess(Mesh::uniform(ntst, ncol).unwrap(), rho);
     let sys = Dde(&Rotating);
-    let pr = DelayCycleProblem::new(&sys, &p, 0, &g, None).unwrap();
+    let pr = DelayCycleProblem::new(&sys, &p, 0, &g, None, CollocationNodes::Gauss).unwrap();
     let u0 = pr.pack(&g, rho).unwrap();
     let s = CycleSettings::default();
     let pt = initial_point(&pr, &u0, &s.continuation).unwrap();
@@ -210,6 +211,10 @@ fn branch_in_rho_stays_on_the_exact_family() {
     s.continuation.ds_max = 0.03;
     s.continuation.max_steps = 40;
     s.continuation.bounds = vec![(0.5, 1.2)];
+    let s = DelayCycleSettings {
+        cycles: s,
+        ..Default::default()
+    };
     let b = continue_delay_cycles(&Dde(&Rotating), &g, &[1.0, 1.0], "rho", None, &s).unwrap();
     assert!(b.points.len() > 5);
     let last = b.points.last().unwrap();

@@ -1,0 +1,334 @@
+//! Limit cycles of the vessel–valve–pipe system (Section 5, Fig 10): the branch of periodic
+//! orbits in β born at the delayed Hopf point, at fixed q, τ, ζ, φ, for the DDAE (Eqs 34–37)
+//! directly or the artificial-stiffness DDE (Eqs 40–43), with Floquet stability, folds of cycles
+//! and the grazing point `min_t y1(t) = 0` where the valve starts to hit its seat.
+//!
+//! Composition only: the Hopf point and l1 from [`crate::pipe`], the cycle branch from
+//! [`prv_continuation::delay_periodic`].
+
+use crate::error::AnalysisError;
+use crate::pipe::{hopf_points_with_lyapunov, PipeCase, PipeHopf};
+use prv_continuation::delay_hopf::HopfOptions;
+use prv_continuation::delay_periodic::DelayCycleBranch;
+use prv_continuation::delay_roots::RootOptions;
+use prv_continuation::{
+    delay_cycles_from_hopf, CollocationNodes, ContinuationError, ContinuationSettings,
+    CycleSettings, CycleSpecialKind, Ddae, Dde, DelayCycleSettings, Mesh,
+};
+use prv_model::{VesselValvePipe, VesselValvePipeStiff};
+use serde::Serialize;
+
+/// What to compute. Every default is documented on its field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PipeCycleOptions {
+    /// Delay τ. Default 0.25.
+    pub tau: f64,
+    /// Artificial stiffness S (None: the DDAE itself). Default None.
+    pub stiffness: Option<f64>,
+    /// The β range `[beta_min, beta_max]` searched for the Hopf point (the first one, smallest β)
+    /// and bounding the branch. Default [0.5, 30].
+    pub beta_min: f64,
+    /// Upper end of the β range. Default 30.
+    pub beta_max: f64,
+    /// β grid points of the Hopf search (logarithmic). Default 40.
+    pub beta_points: usize,
+    /// Chebyshev intervals of the spectra of the Hopf search. Default 24.
+    pub nodes: usize,
+    /// Collocation intervals NTST. Default 50.
+    pub ntst: usize,
+    /// Collocation points per interval NCOL. Default 4.
+    pub ncol: usize,
+    /// Maximum number of branch steps. Default 200.
+    pub max_steps: usize,
+    /// Initial pseudo-arclength step. Default 0.01.
+    pub ds: f64,
+    /// Maximum pseudo-arclength step (in `(∫|Δw|²dt + ΔT² + Δβ²)^{1/2}`). Default 0.5.
+    pub ds_max: f64,
+    /// Amplitude r of the first cycle (`w ≈ w* + 2r Re(q e^{2πit})`, ‖q‖ = 1). Default 0.05.
+    pub hopf_amplitude: f64,
+    /// Stop at the grazing point (`min y1 = 0`): beyond it the smooth orbit penetrates the seat.
+    /// Default true.
+    pub stop_at_grazing: bool,
+}
+
+impl Default for PipeCycleOptions {
+    fn default() -> Self {
+        PipeCycleOptions {
+            tau: 0.25,
+            stiffness: None,
+            beta_min: 0.5,
+            beta_max: 30.0,
+            beta_points: 40,
+            nodes: 24,
+            ntst: 50,
+            ncol: 4,
+            max_steps: 200,
+            ds: 0.01,
+            ds_max: 0.5,
+            hopf_amplitude: 0.05,
+            stop_at_grazing: true,
+        }
+    }
+}
+
+/// A Floquet multiplier.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PipeMultiplier {
+    /// Real part.
+    pub re: f64,
+    /// Imaginary part.
+    pub im: f64,
+}
+
+/// One cycle of the branch.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PipeCycleRecord {
+    /// Stiffness ratio β.
+    pub beta: f64,
+    /// Period (dimensionless time).
+    pub period: f64,
+    /// min over the orbit of the lift y1.
+    pub y1_min: f64,
+    /// max over the orbit of y1.
+    pub y1_max: f64,
+    /// Orbitally stable.
+    pub stable: bool,
+    /// The largest multipliers by modulus (the trivial one included; at most 8).
+    pub multipliers: Vec<PipeMultiplier>,
+    /// `|μ_trivial − 1|`: the accuracy check of the multipliers.
+    pub trivial_multiplier_error: f64,
+}
+
+/// A special point of the branch (fold or grazing).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PipeSpecialRecord {
+    /// β there.
+    pub beta: f64,
+    /// Period.
+    pub period: f64,
+    /// min y1.
+    pub y1_min: f64,
+    /// max y1.
+    pub y1_max: f64,
+    /// `|μ_trivial − 1|` there.
+    pub trivial_multiplier_error: f64,
+}
+
+/// Diagnostics of the computation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PipeCycleDiagnostics {
+    /// NTST.
+    pub ntst: usize,
+    /// NCOL.
+    pub ncol: usize,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps.
+    pub rejections: usize,
+    /// Newton iterations.
+    pub newton_iterations: usize,
+    /// Sparse LU factorisations.
+    pub factorisations: usize,
+    /// Mesh re-equidistributions.
+    pub mesh_adaptations: usize,
+    /// Largest ‖G‖∞ over the branch.
+    pub max_residual: f64,
+    /// Largest |μ_trivial − 1| over the branch.
+    pub max_trivial_multiplier_error: f64,
+    /// Why the branch ended.
+    pub termination: String,
+}
+
+/// The answer of `prv pipe-cycles`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PipeCycleReport {
+    /// The case.
+    pub case: PipeCase,
+    /// Delay τ.
+    pub tau: f64,
+    /// Artificial stiffness (None: the DDAE).
+    pub stiffness: Option<f64>,
+    /// The Hopf point of origin.
+    pub hopf: PipeHopf,
+    /// The cycles from the Hopf point on.
+    pub points: Vec<PipeCycleRecord>,
+    /// Folds of cycles.
+    pub folds: Vec<PipeSpecialRecord>,
+    /// Grazing points.
+    pub grazing: Vec<PipeSpecialRecord>,
+    /// Diagnostics.
+    pub diagnostics: PipeCycleDiagnostics,
+}
+
+fn y1(w: &[f64]) -> f64 {
+    w[0]
+}
+
+/// The raw cycle branch and its Hopf point (see [`PipeCycleOptions`]).
+pub fn pipe_cycle_branch(
+    case: &PipeCase,
+    o: &PipeCycleOptions,
+) -> Result<(PipeHopf, DelayCycleBranch), AnalysisError> {
+    if !(o.beta_min > 0.0 && o.beta_max > o.beta_min && o.beta_points >= 2) {
+        return Err(ContinuationError::InvalidInput(format!(
+            "need 0 < beta_min < beta_max and at least 2 grid points (got {}, {}, {})",
+            o.beta_min, o.beta_max, o.beta_points
+        ))
+        .into());
+    }
+    let grid: Vec<f64> = (0..o.beta_points)
+        .map(|i| {
+            o.beta_min * (o.beta_max / o.beta_min).powf(i as f64 / (o.beta_points - 1) as f64)
+        })
+        .collect();
+    let hopt = HopfOptions {
+        roots: RootOptions {
+            nodes: o.nodes,
+            ..RootOptions::default()
+        },
+        ..HopfOptions::default()
+    };
+    let hopfs = hopf_points_with_lyapunov(case, o.tau, o.stiffness, &grid, &hopt)?;
+    let (hp, ly, ph) = hopfs
+        .into_iter()
+        .next()
+        .ok_or_else(|| ContinuationError::NoSpecialPoint {
+            kind: "Hopf",
+            parameter: "beta".into(),
+            from: o.beta_min,
+            to: o.beta_max,
+        })?;
+    let w = case.equilibrium()?;
+    let params = case.parameters(hp.parameter, o.tau, o.stiffness)?;
+    let settings = DelayCycleSettings {
+        cycles: CycleSettings {
+            continuation: ContinuationSettings {
+                ds: o.ds,
+                ds_max: o.ds_max,
+                max_steps: o.max_steps,
+                bounds: vec![(o.beta_min, o.beta_max)],
+                ..CycleSettings::default().continuation
+            },
+            hopf_amplitude: Some(o.hopf_amplitude),
+            ..Default::default()
+        },
+        // the S-model's pressure component is stiff (S h T ≫ 1): L-stable Radau collocation
+        nodes: match o.stiffness {
+            None => CollocationNodes::Gauss,
+            Some(_) => CollocationNodes::Radau,
+        },
+    };
+    let mesh = Mesh::uniform(o.ntst, o.ncol)?;
+    let grazing: Option<prv_continuation::GrazingFn<'_>> = Some(&y1);
+    let mut branch = match o.stiffness {
+        None => delay_cycles_from_hopf(
+            &Ddae(&VesselValvePipe::default()),
+            &w,
+            &params,
+            "beta",
+            &hp,
+            &ly,
+            mesh,
+            grazing,
+            &settings,
+        )?,
+        Some(_) => delay_cycles_from_hopf(
+            &Dde(&VesselValvePipeStiff::default()),
+            &w,
+            &params,
+            "beta",
+            &hp,
+            &ly,
+            mesh,
+            grazing,
+            &settings,
+        )?,
+    };
+    if o.stop_at_grazing {
+        truncate_at_grazing(&mut branch);
+    }
+    Ok((ph, branch))
+}
+
+/// Drops the points after the first grazing point (the smooth orbit then crosses the seat) and
+/// ends the branch with the grazing cycle.
+fn truncate_at_grazing(b: &mut DelayCycleBranch) {
+    let Some(pos) = b
+        .special
+        .iter()
+        .position(|s| s.kind == CycleSpecialKind::Grazing)
+    else {
+        return;
+    };
+    let gr = b.special[pos].clone();
+    b.special.truncate(pos + 1);
+    b.points.truncate(gr.after + 1);
+    b.points.push(gr.point);
+}
+
+fn special(p: &prv_continuation::CyclePoint) -> PipeSpecialRecord {
+    let (y1_min, y1_max) = p.component_range(0);
+    PipeSpecialRecord {
+        beta: p.parameter,
+        period: p.period,
+        y1_min,
+        y1_max,
+        trivial_multiplier_error: p.trivial_multiplier_error,
+    }
+}
+
+/// The cycle branch of the pipe model in β from its first Hopf point (see [`PipeCycleOptions`]).
+pub fn pipe_cycles(case: &PipeCase, o: &PipeCycleOptions) -> Result<PipeCycleReport, AnalysisError> {
+    let (hopf, br) = pipe_cycle_branch(case, o)?;
+    let points = br
+        .points
+        .iter()
+        .map(|c| {
+            let (y1_min, y1_max) = c.component_range(0);
+            PipeCycleRecord {
+                beta: c.parameter,
+                period: c.period,
+                y1_min,
+                y1_max,
+                stable: c.stable,
+                multipliers: c
+                    .multipliers
+                    .iter()
+                    .take(8)
+                    .map(|z| PipeMultiplier { re: z.re, im: z.im })
+                    .collect(),
+                trivial_multiplier_error: c.trivial_multiplier_error,
+            }
+        })
+        .collect();
+    let folds = br
+        .of_kind(CycleSpecialKind::Fold)
+        .map(|s| special(&s.point))
+        .collect();
+    let grazing = br
+        .of_kind(CycleSpecialKind::Grazing)
+        .map(|s| special(&s.point))
+        .collect();
+    let diagnostics = PipeCycleDiagnostics {
+        ntst: o.ntst,
+        ncol: o.ncol,
+        steps: br.steps(),
+        rejections: br.rejections(),
+        newton_iterations: br.newton_iterations(),
+        factorisations: br.factorisations,
+        mesh_adaptations: br.mesh_adaptations,
+        max_residual: br.max_residual(),
+        max_trivial_multiplier_error: br.max_trivial_multiplier_error(),
+        termination: format!("{:?}", br.termination),
+    };
+    Ok(PipeCycleReport {
+        case: *case,
+        tau: o.tau,
+        stiffness: o.stiffness,
+        hopf,
+        points,
+        folds,
+        grazing,
+        diagnostics,
+    })
+}
