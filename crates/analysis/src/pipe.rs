@@ -140,10 +140,12 @@ pub fn pipe_hopf_points(
     beta_grid: &[f64],
     opts: &HopfOptions,
 ) -> Result<Vec<PipeHopf>, AnalysisError> {
-    Ok(hopf_points_with_lyapunov(case, tau, stiffness, beta_grid, opts)?
-        .into_iter()
-        .map(|(_, _, h)| h)
-        .collect())
+    Ok(
+        hopf_points_with_lyapunov(case, tau, stiffness, beta_grid, opts)?
+            .into_iter()
+            .map(|(_, _, h)| h)
+            .collect(),
+    )
 }
 
 /// [`pipe_hopf_points`] with the located Hopf points and their Lyapunov coefficients (for the

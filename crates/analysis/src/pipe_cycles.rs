@@ -46,6 +46,9 @@ pub struct PipeCycleOptions {
     pub ds_max: f64,
     /// Amplitude r of the first cycle (`w ≈ w* + 2r Re(q e^{2πit})`, ‖q‖ = 1). Default 0.05.
     pub hopf_amplitude: f64,
+    /// Collocation points. Default Radau IIA (L-stable: the S-model's stiff pressure component
+    /// and the DDAE's renewal equation; see [`CollocationNodes`]).
+    pub nodes_kind: CollocationNodes,
     /// Stop at the grazing point (`min y1 = 0`): beyond it the smooth orbit penetrates the seat.
     /// Default true.
     pub stop_at_grazing: bool,
@@ -66,6 +69,7 @@ impl Default for PipeCycleOptions {
             ds: 0.01,
             ds_max: 0.5,
             hopf_amplitude: 0.05,
+            nodes_kind: CollocationNodes::Radau,
             stop_at_grazing: true,
         }
     }
@@ -177,9 +181,7 @@ pub fn pipe_cycle_branch(
         .into());
     }
     let grid: Vec<f64> = (0..o.beta_points)
-        .map(|i| {
-            o.beta_min * (o.beta_max / o.beta_min).powf(i as f64 / (o.beta_points - 1) as f64)
-        })
+        .map(|i| o.beta_min * (o.beta_max / o.beta_min).powf(i as f64 / (o.beta_points - 1) as f64))
         .collect();
     let hopt = HopfOptions {
         roots: RootOptions {
@@ -189,15 +191,16 @@ pub fn pipe_cycle_branch(
         ..HopfOptions::default()
     };
     let hopfs = hopf_points_with_lyapunov(case, o.tau, o.stiffness, &grid, &hopt)?;
-    let (hp, ly, ph) = hopfs
-        .into_iter()
-        .next()
-        .ok_or_else(|| ContinuationError::NoSpecialPoint {
-            kind: "Hopf",
-            parameter: "beta".into(),
-            from: o.beta_min,
-            to: o.beta_max,
-        })?;
+    let (hp, ly, ph) =
+        hopfs
+            .into_iter()
+            .next()
+            .ok_or_else(|| ContinuationError::NoSpecialPoint {
+                kind: "Hopf",
+                parameter: "beta".into(),
+                from: o.beta_min,
+                to: o.beta_max,
+            })?;
     let w = case.equilibrium()?;
     let params = case.parameters(hp.parameter, o.tau, o.stiffness)?;
     let settings = DelayCycleSettings {
@@ -213,10 +216,7 @@ pub fn pipe_cycle_branch(
             ..Default::default()
         },
         // the S-model's pressure component is stiff (S h T ≫ 1): L-stable Radau collocation
-        nodes: match o.stiffness {
-            None => CollocationNodes::Gauss,
-            Some(_) => CollocationNodes::Radau,
-        },
+        nodes: o.nodes_kind,
     };
     let mesh = Mesh::uniform(o.ntst, o.ncol)?;
     let grazing: Option<prv_continuation::GrazingFn<'_>> = Some(&y1);
@@ -278,7 +278,10 @@ fn special(p: &prv_continuation::CyclePoint) -> PipeSpecialRecord {
 }
 
 /// The cycle branch of the pipe model in β from its first Hopf point (see [`PipeCycleOptions`]).
-pub fn pipe_cycles(case: &PipeCase, o: &PipeCycleOptions) -> Result<PipeCycleReport, AnalysisError> {
+pub fn pipe_cycles(
+    case: &PipeCase,
+    o: &PipeCycleOptions,
+) -> Result<PipeCycleReport, AnalysisError> {
     let (hopf, br) = pipe_cycle_branch(case, o)?;
     let points = br
         .points

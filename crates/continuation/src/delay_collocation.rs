@@ -256,6 +256,8 @@ pub struct DelayCycleProblem<'a, S: ?Sized> {
     cnodes: Vec<f64>,
     clag: Vec<f64>,
     cdlag: Vec<f64>,
+    /// Algebraic equations at the collocation points (Radau) instead of the nodes (Gauss).
+    algebraic_at_points: bool,
     weights: Vec<f64>,
     scale: f64,
     phase_ref: Vec<f64>,
@@ -327,6 +329,7 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             cnodes,
             clag,
             cdlag,
+            algebraic_at_points: nodes == CollocationNodes::Radau,
             weights,
             scale,
             phase_ref: Vec::new(),
@@ -482,13 +485,15 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
                 let own = &self.clag[k * (m + 1)..(k + 1) * (m + 1)];
                 let tn = self.mesh.t[j] + h * (k + 1) as f64 / m as f64;
                 for pass in 0..2 {
-                    // pass 0: differential rows (Gauss point); pass 1: algebraic rows (node)
+                    // pass 0: differential rows (collocation point); pass 1: algebraic rows (node
+                    // k + 1, or the collocation point for Radau)
                     if (pass == 0 && n == 0) || (pass == 1 && n == d) {
                         continue;
                     }
-                    let t0 = if pass == 0 { z } else { tn };
+                    let interpolated = pass == 0 || self.algebraic_at_points;
+                    let t0 = if interpolated { z } else { tn };
                     // own state
-                    if pass == 0 {
+                    if interpolated {
                         w.iter_mut().for_each(|x| *x = 0.0);
                         for (l, b) in own.iter().enumerate() {
                             for i in 0..d {
@@ -578,6 +583,21 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
                                             point: j * m + l,
                                             comp: i2,
                                             value: fac * own[l] * a,
+                                        });
+                                    }
+                                }
+                            }
+                        } else if interpolated {
+                            for (l, b) in own.iter().enumerate() {
+                                for i2 in 0..d {
+                                    let a = jac[i * d + i2];
+                                    if a != 0.0 {
+                                        ent.push(Entry {
+                                            row,
+                                            shift: 0,
+                                            point: j * m + l,
+                                            comp: i2,
+                                            value: b * a,
                                         });
                                     }
                                 }
