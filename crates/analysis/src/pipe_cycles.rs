@@ -42,7 +42,8 @@ pub struct PipeCycleOptions {
     pub max_steps: usize,
     /// Initial pseudo-arclength step. Default 0.01.
     pub ds: f64,
-    /// Maximum pseudo-arclength step (in `(∫|Δw|²dt + ΔT² + Δβ²)^{1/2}`). Default 0.5.
+    /// Maximum pseudo-arclength step (in `(∫|Δw|²dt + ΔT² + Δβ²)^{1/2}`, dominated by the
+    /// pressure f whose oscillation is ~50 times the lift's). Default 3.
     pub ds_max: f64,
     /// Amplitude r of the first cycle (`w ≈ w* + 2r Re(q e^{2πit})`, ‖q‖ = 1). Default 0.05.
     pub hopf_amplitude: f64,
@@ -67,7 +68,7 @@ impl Default for PipeCycleOptions {
             ncol: 4,
             max_steps: 200,
             ds: 0.01,
-            ds_max: 0.5,
+            ds_max: 3.0,
             hopf_amplitude: 0.05,
             nodes_kind: CollocationNodes::Radau,
             stop_at_grazing: true,
@@ -180,6 +181,8 @@ pub fn pipe_cycle_branch(
         ))
         .into());
     }
+    // the parameters are validated before the search (a one-line model error)
+    case.parameters(o.beta_min, o.tau, o.stiffness)?;
     let grid: Vec<f64> = (0..o.beta_points)
         .map(|i| o.beta_min * (o.beta_max / o.beta_min).powf(i as f64 / (o.beta_points - 1) as f64))
         .collect();

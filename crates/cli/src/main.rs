@@ -62,6 +62,8 @@ enum Command {
     PipeChart(commands::pipe_chart::Args),
     /// Hopf points in β of the pipe DDAE (or the S-model) with first Lyapunov coefficients.
     PipeHopf(commands::pipe_hopf::Args),
+    /// The limit-cycle branch in β of the pipe DDAE (or the S-model): multipliers, folds, grazing.
+    PipeCycles(commands::pipe_cycles::Args),
     /// Combines the shard checkpoints of `safety-map --shard K/N` into the files of one run.
     Merge(commands::merge::Args),
 }
@@ -89,6 +91,7 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::PipeChart(a) => commands::pipe_chart::run(&ctx, a),
         Command::PipeHopf(a) => commands::pipe_hopf::run(&ctx, a),
         Command::Merge(a) => commands::merge::run(&ctx, a),
+        Command::PipeCycles(a) => commands::pipe_cycles::run(&ctx, a),
     }
 }
 

@@ -616,3 +616,58 @@ fn impact_cycles_json_reports_the_period_one_family_at_beta_12() {
     let bad = prv(&["impact-cycles", "--zeta", "0.39", "--beta", "-1"]);
     assert_one_line_error(&bad, "beta");
 }
+
+#[test]
+fn pipe_cycles_reports_the_fold_near_the_subcritical_hopf_point() {
+    let dir = scratch("pipe-cycles");
+    let o = prv(&[
+        "pipe-cycles",
+        "--q",
+        "10",
+        "--tau",
+        "0.25",
+        "--zeta",
+        "0.39",
+        "--phi",
+        "48.2",
+        "--max-steps",
+        "40",
+        "--format",
+        "json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((v["hopf"]["beta"].as_f64().unwrap() - 7.800_618_122_9).abs() < 1e-8);
+    assert_eq!(v["hopf"]["kind"], "subcritical");
+    let fold = v["folds"][0]["beta"].as_f64().unwrap();
+    assert!(fold < 7.8006 && fold > 7.79, "{fold}");
+    let p = &v["points"][3];
+    for k in ["beta", "period", "y1_min", "y1_max", "trivial_multiplier_error"] {
+        assert!(p[k].as_f64().unwrap().is_finite(), "{k}");
+    }
+    assert!(p["stable"].is_boolean() && p["multipliers"].is_array());
+    for ext in ["json", "png", "svg"] {
+        assert!(dir.join(format!("pipe_cycles_q_10_tau_0.25.{ext}")).exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn pipe_cycles_rejects_a_negative_stiffness_in_one_line() {
+    let o = prv(&[
+        "pipe-cycles",
+        "--q",
+        "3",
+        "--tau",
+        "0.25",
+        "--zeta",
+        "0.39",
+        "--phi",
+        "48.2",
+        "--stiffness",
+        "-5",
+    ]);
+    assert_one_line_error(&o, "stiffness");
+}

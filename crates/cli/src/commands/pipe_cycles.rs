@@ -1,0 +1,197 @@
+//! `prv pipe-cycles --q Q --tau T --zeta Z --phi P [--stiffness S]`: the limit-cycle branch in β
+//! of the vessel–valve–pipe system born at its first delayed Hopf point (Fig 10), by collocation
+//! of the DDAE (Eqs 34–37) or of the S-model (Eqs 40–43), with Floquet multipliers and their
+//! accuracy check, folds and the grazing point.
+
+use super::{ensure_dir, file, Context};
+use crate::error::CliError;
+use crate::output::render;
+use crate::plot::{Diagram, Series, Style};
+use plotters::style::RGBColor;
+use prv_analysis::pipe::PipeCase;
+use prv_analysis::pipe_cycles::{pipe_cycles, PipeCycleOptions, PipeCycleReport};
+use serde_json::json;
+use std::path::PathBuf;
+
+/// Arguments of `prv pipe-cycles`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// Dimensionless flow rate q [-].
+    #[arg(long)]
+    q: f64,
+    /// Dimensionless pipe delay τ [-].
+    #[arg(long)]
+    tau: f64,
+    /// Damping ratio ζ [-].
+    #[arg(long)]
+    zeta: f64,
+    /// Pipe parameter φ (Eq 38) [-].
+    #[arg(long)]
+    phi: f64,
+    /// Artificial stiffness S: continue the cycles of the DDE of Eqs 40–43 instead of the DDAE.
+    #[arg(long)]
+    stiffness: Option<f64>,
+    /// Lower end of the β range (Hopf search and branch bound) [-].
+    #[arg(long, default_value_t = 0.5)]
+    beta_min: f64,
+    /// Upper end of the β range [-].
+    #[arg(long, default_value_t = 30.0)]
+    beta_max: f64,
+    /// Collocation intervals NTST.
+    #[arg(long, default_value_t = 50)]
+    ntst: usize,
+    /// Collocation points per interval NCOL (2 to 7).
+    #[arg(long, default_value_t = 4)]
+    ncol: usize,
+    /// Maximum number of branch steps.
+    #[arg(long, default_value_t = 200)]
+    max_steps: usize,
+    /// Output folder for pipe_cycles_q_Q_tau_T[_S_S].{json,png,svg}.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+fn diagram(r: &PipeCycleReport) -> Diagram {
+    let mut series = Vec::new();
+    let y1_eq = r
+        .case
+        .equilibrium()
+        .map(|w| w[0])
+        .unwrap_or(f64::NAN);
+    let mut labelled = [false, false];
+    let mut k = 0;
+    while k < r.points.len() {
+        let st = r.points[k].stable;
+        let mut j = k;
+        while j + 1 < r.points.len() && r.points[j + 1].stable == st {
+            j += 1;
+        }
+        let hi = (j + 1).min(r.points.len() - 1);
+        for pick in [0, 1] {
+            let pts: Vec<(f64, f64)> = r.points[k..=hi]
+                .iter()
+                .map(|p| (p.beta, if pick == 0 { p.y1_min } else { p.y1_max }))
+                .collect();
+            let idx = usize::from(!st);
+            series.push(Series {
+                label: if pick == 0 && !labelled[idx] {
+                    labelled[idx] = true;
+                    format!(
+                        "cycle y1 min/max ({})",
+                        if st { "stable" } else { "unstable" }
+                    )
+                } else {
+                    String::new()
+                },
+                points: pts,
+                color: if st {
+                    RGBColor(0, 90, 200)
+                } else {
+                    RGBColor(200, 40, 40)
+                },
+                style: if st { Style::Line } else { Style::Dashed },
+            });
+        }
+        k = j + 1;
+    }
+    series.push(Series {
+        label: format!("Hopf point ({})", r.hopf.kind),
+        points: vec![(r.hopf.beta, y1_eq)],
+        color: RGBColor(0, 140, 0),
+        style: Style::Crosses,
+    });
+    if !r.folds.is_empty() {
+        series.push(Series {
+            label: "fold of cycles".into(),
+            points: r
+                .folds
+                .iter()
+                .flat_map(|f| [(f.beta, f.y1_min), (f.beta, f.y1_max)])
+                .collect(),
+            color: RGBColor(150, 0, 150),
+            style: Style::Crosses,
+        });
+    }
+    if !r.grazing.is_empty() {
+        series.push(Series {
+            label: "grazing (y1 min = 0)".into(),
+            points: r.grazing.iter().map(|g| (g.beta, 0.0)).collect(),
+            color: RGBColor(230, 120, 0),
+            style: Style::Crosses,
+        });
+    }
+    let model = match r.stiffness {
+        None => "DDAE".to_string(),
+        Some(s) => format!("S-model, S = {s}"),
+    };
+    Diagram {
+        title: format!(
+            "Pipe limit cycles ({model}), q = {}, τ = {}, ζ = {}, φ = {}",
+            r.case.q, r.tau, r.case.zeta, r.case.phi
+        ),
+        x_desc: "stiffness ratio β [-]".into(),
+        y_desc: "valve lift y1 [-]".into(),
+        series,
+        bands: Vec::new(),
+    }
+}
+
+/// Runs the command.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    let case = PipeCase {
+        q: a.q,
+        zeta: a.zeta,
+        phi: a.phi,
+        delta,
+    };
+    let o = PipeCycleOptions {
+        tau: a.tau,
+        stiffness: a.stiffness,
+        beta_min: a.beta_min,
+        beta_max: a.beta_max,
+        ntst: a.ntst,
+        ncol: a.ncol,
+        max_steps: a.max_steps,
+        ..PipeCycleOptions::default()
+    };
+    let r = pipe_cycles(&case, &o)?;
+    ensure_dir(&a.out)?;
+    let name = match a.stiffness {
+        None => format!("pipe_cycles_q_{}_tau_{}", a.q, a.tau),
+        Some(s) => format!("pipe_cycles_q_{}_tau_{}_S_{s}", a.q, a.tau),
+    };
+    let json_path = file(&a.out, &name, "json");
+    let value = json!(r);
+    std::fs::write(
+        &json_path,
+        serde_json::to_string_pretty(&value).unwrap_or_default(),
+    )
+    .map_err(|e| CliError::io(&json_path, e))?;
+    diagram(&r).save(&file(&a.out, &name, "png"), &file(&a.out, &name, "svg"))?;
+    let title = format!(
+        "Cycle branch from the {} Hopf point β = {:.10} at q = {}, τ = {}: {} points, {} folds, {} grazing, max |μ_trivial − 1| = {:.1e} (written to {})",
+        r.hopf.kind,
+        r.hopf.beta,
+        a.q,
+        a.tau,
+        r.points.len(),
+        r.folds.len(),
+        r.grazing.len(),
+        r.diagnostics.max_trivial_multiplier_error,
+        a.out.display()
+    );
+    if ctx.format == crate::output::Format::Json {
+        return Ok(render(&value, ctx.format, &title));
+    }
+    let rows: Vec<_> = r
+        .points
+        .iter()
+        .map(|p| {
+            json!({"beta": p.beta, "period": p.period, "y1_min": p.y1_min, "y1_max": p.y1_max,
+                   "stable": p.stable, "trivial_multiplier_error": p.trivial_multiplier_error})
+        })
+        .collect();
+    Ok(render(&json!(rows), ctx.format, &title))
+}
