@@ -8,7 +8,7 @@
 
 use crate::error::AnalysisError;
 use crate::pipe::{hopf_points_with_lyapunov, PipeCase, PipeHopf};
-use prv_continuation::delay_hopf::HopfOptions;
+use prv_continuation::delay_hopf::{HopfOptions, HopfPoint, LyapunovCoefficient};
 use prv_continuation::delay_periodic::DelayCycleBranch;
 use prv_continuation::delay_roots::RootOptions;
 use prv_continuation::{
@@ -169,11 +169,23 @@ fn y1(w: &[f64]) -> f64 {
     w[0]
 }
 
-/// The raw cycle branch and its Hopf point (see [`PipeCycleOptions`]).
-pub fn pipe_cycle_branch(
+/// The Hopf point a branch starts from: the located point, its Lyapunov coefficient (unit-norm
+/// eigenvector) and the summary with the lift-normalised l1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PipeHopfStart {
+    /// The located Hopf point.
+    pub hopf: HopfPoint,
+    /// Its first Lyapunov coefficient.
+    pub lyapunov: LyapunovCoefficient,
+    /// The summary.
+    pub summary: PipeHopf,
+}
+
+/// The first (smallest-β) Hopf point on the β range of `o`.
+pub fn pipe_hopf_start(
     case: &PipeCase,
     o: &PipeCycleOptions,
-) -> Result<(PipeHopf, DelayCycleBranch), AnalysisError> {
+) -> Result<PipeHopfStart, AnalysisError> {
     if !(o.beta_min > 0.0 && o.beta_max > o.beta_min && o.beta_points >= 2) {
         return Err(ContinuationError::InvalidInput(format!(
             "need 0 < beta_min < beta_max and at least 2 grid points (got {}, {}, {})",
@@ -193,9 +205,8 @@ pub fn pipe_cycle_branch(
         },
         ..HopfOptions::default()
     };
-    let hopfs = hopf_points_with_lyapunov(case, o.tau, o.stiffness, &grid, &hopt)?;
-    let (hp, ly, ph) =
-        hopfs
+    let (hopf, lyapunov, summary) =
+        hopf_points_with_lyapunov(case, o.tau, o.stiffness, &grid, &hopt)?
             .into_iter()
             .next()
             .ok_or_else(|| ContinuationError::NoSpecialPoint {
@@ -204,6 +215,31 @@ pub fn pipe_cycle_branch(
                 from: o.beta_min,
                 to: o.beta_max,
             })?;
+    Ok(PipeHopfStart {
+        hopf,
+        lyapunov,
+        summary,
+    })
+}
+
+/// The raw cycle branch and its Hopf point (see [`PipeCycleOptions`]).
+pub fn pipe_cycle_branch(
+    case: &PipeCase,
+    o: &PipeCycleOptions,
+) -> Result<(PipeHopf, DelayCycleBranch), AnalysisError> {
+    let start = pipe_hopf_start(case, o)?;
+    let branch = pipe_cycle_branch_from(case, o, &start)?;
+    Ok((start.summary, branch))
+}
+
+/// The cycle branch from a located Hopf point (see [`PipeCycleOptions`]; the β range bounds the
+/// branch).
+pub fn pipe_cycle_branch_from(
+    case: &PipeCase,
+    o: &PipeCycleOptions,
+    start: &PipeHopfStart,
+) -> Result<DelayCycleBranch, AnalysisError> {
+    let (hp, ly) = (&start.hopf, &start.lyapunov);
     let w = case.equilibrium()?;
     let params = case.parameters(hp.parameter, o.tau, o.stiffness)?;
     let settings = DelayCycleSettings {
@@ -229,8 +265,8 @@ pub fn pipe_cycle_branch(
             &w,
             &params,
             "beta",
-            &hp,
-            &ly,
+            hp,
+            ly,
             mesh,
             grazing,
             &settings,
@@ -240,8 +276,8 @@ pub fn pipe_cycle_branch(
             &w,
             &params,
             "beta",
-            &hp,
-            &ly,
+            hp,
+            ly,
             mesh,
             grazing,
             &settings,
@@ -250,7 +286,7 @@ pub fn pipe_cycle_branch(
     if o.stop_at_grazing {
         truncate_at_grazing(&mut branch);
     }
-    Ok((ph, branch))
+    Ok(branch)
 }
 
 /// Drops the points after the first grazing point (the smooth orbit then crosses the seat) and

@@ -253,3 +253,31 @@ fn fig10_cases_sub_and_supercritical_with_fold_near_the_hopf_point() {
     assert!(!before.is_empty() && before.iter().all(|p| !p.stable));
     assert!(!after.is_empty() && after.iter().all(|p| p.stable));
 }
+
+#[test]
+fn zz_profile() {
+    let o = PipeCycleOptions {
+        stiffness: Some(100.0),
+        max_steps: 59,
+        ds_max: 0.5,
+        ..Default::default()
+    };
+    let start = prv_analysis::pipe_cycles::pipe_hopf_start(&case(3.0), &o).unwrap();
+    let t = std::time::Instant::now();
+    let b = prv_analysis::pipe_cycles::pipe_cycle_branch_from(&case(3.0), &o, &start).unwrap();
+    println!(
+        "time {:?} points {} fact {} newton {} rej {} adapt {}",
+        t.elapsed(),
+        b.points.len(),
+        b.factorisations,
+        b.newton_iterations(),
+        b.rejections(),
+        b.mesh_adaptations
+    );
+    let last = b.points.last().unwrap();
+    println!(
+        "last beta {} y1 {:?}",
+        last.parameter,
+        last.component_range(0)
+    );
+}

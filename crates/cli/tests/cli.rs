@@ -644,12 +644,20 @@ fn pipe_cycles_reports_the_fold_near_the_subcritical_hopf_point() {
     let fold = v["folds"][0]["beta"].as_f64().unwrap();
     assert!(fold < 7.8006 && fold > 7.79, "{fold}");
     let p = &v["points"][3];
-    for k in ["beta", "period", "y1_min", "y1_max", "trivial_multiplier_error"] {
+    for k in [
+        "beta",
+        "period",
+        "y1_min",
+        "y1_max",
+        "trivial_multiplier_error",
+    ] {
         assert!(p[k].as_f64().unwrap().is_finite(), "{k}");
     }
     assert!(p["stable"].is_boolean() && p["multipliers"].is_array());
     for ext in ["json", "png", "svg"] {
-        assert!(dir.join(format!("pipe_cycles_q_10_tau_0.25.{ext}")).exists());
+        assert!(dir
+            .join(format!("pipe_cycles_q_10_tau_0.25.{ext}"))
+            .exists());
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

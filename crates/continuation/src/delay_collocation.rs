@@ -216,6 +216,118 @@ pub fn radau_nodes(m: usize) -> Vec<f64> {
     out
 }
 
+/// Dense LU with partial pivoting of a small row-major block, solving many right-hand sides in
+/// place (the interval blocks of the sweeps; no allocation per solve).
+struct BlockLu {
+    n: usize,
+    a: Vec<f64>,
+    piv: Vec<usize>,
+}
+
+impl BlockLu {
+    /// Factorises `a` (n × n); `None` if a pivot falls below 1e-14 of the largest.
+    fn new(mut a: Vec<f64>, n: usize) -> Option<Self> {
+        let mut piv = vec![0; n];
+        let mut scale = 0.0_f64;
+        for c in 0..n {
+            let (mut p, mut best) = (c, 0.0);
+            for r in c..n {
+                let v = a[r * n + c].abs();
+                if v > best {
+                    best = v;
+                    p = r;
+                }
+            }
+            scale = scale.max(best);
+            if !best.is_finite() || best <= 1e-14 * scale || best == 0.0 {
+                return None;
+            }
+            piv[c] = p;
+            if p != c {
+                for k in 0..n {
+                    a.swap(c * n + k, p * n + k);
+                }
+            }
+            let d = a[c * n + c];
+            for r in c + 1..n {
+                let f = a[r * n + c] / d;
+                if f != 0.0 {
+                    a[r * n + c] = f;
+                    for k in c + 1..n {
+                        a[r * n + k] -= f * a[c * n + k];
+                    }
+                } else {
+                    a[r * n + c] = 0.0;
+                }
+            }
+        }
+        Some(BlockLu { n, a, piv })
+    }
+
+    /// Solves in place for the `w` columns of the row-major `n × w` array `b`.
+    fn solve_many(&self, b: &mut [f64], w: usize) {
+        let n = self.n;
+        // the row interchanges in order (the stored multipliers are in the final row order)
+        for c in 0..n {
+            let p = self.piv[c];
+            if p != c {
+                for k in 0..w {
+                    b.swap(c * w + k, p * w + k);
+                }
+            }
+        }
+        for c in 0..n {
+            for r in c + 1..n {
+                let f = self.a[r * n + c];
+                if f != 0.0 {
+                    let (top, bot) = b.split_at_mut(r * w);
+                    let src = &top[c * w..(c + 1) * w];
+                    for (o, x) in bot[..w].iter_mut().zip(src) {
+                        *o -= f * x;
+                    }
+                }
+            }
+        }
+        for c in (0..n).rev() {
+            let d = self.a[c * n + c];
+            for k in 0..w {
+                b[c * w + k] /= d;
+            }
+            for r in 0..c {
+                let f = self.a[r * n + c];
+                if f != 0.0 {
+                    let (top, bot) = b.split_at_mut(c * w);
+                    let src = &bot[..w];
+                    for (o, x) in top[r * w..(r + 1) * w].iter_mut().zip(src) {
+                        *o -= f * x;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// `‖Ax − b‖∞ / (‖A‖∞ ‖x‖∞ + ‖b‖∞)` for A given by triplets.
+fn relative_residual(trip: &[Triplet<usize, usize, f64>], x: &[f64], b: &[f64]) -> f64 {
+    let n = b.len();
+    let mut res: Vec<f64> = b.iter().map(|v| -v).collect();
+    let mut rowsum = vec![0.0; n];
+    for t in trip {
+        res[t.row] += t.val * x[t.col];
+        rowsum[t.row] += t.val.abs();
+    }
+    let an = rowsum.iter().fold(0.0_f64, |a, v| a.max(*v));
+    let xn = x.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let bn = b.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let rn = res.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let rel = rn / (an * xn + bn).max(f64::MIN_POSITIVE);
+    if rel.is_finite() {
+        rel
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// One coefficient of a linearised collocation row: the unknown at representation point `point`
 /// (component `comp`) of the period `shift` periods away (0: the orbit itself, −1: the period
 /// before, for the monodromy's history).
@@ -730,9 +842,14 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
                 at: u.iter().take(8).copied().collect(),
             });
         }
+        self.factorisations.fetch_add(1, Ordering::Relaxed);
+        if let Some(sol) = self.sweep_solve(u, &trip, rhs)? {
+            if relative_residual(&trip, &sol, rhs) <= SOLVE_RESIDUAL_MAX {
+                return Ok(sol);
+            }
+        }
         let a = SparseColMat::<usize, f64>::try_new_from_triplets(nu, nu, &trip)
             .map_err(|e| ContinuationError::InvalidInput(format!("sparse Jacobian: {e:?}")))?;
-        self.factorisations.fetch_add(1, Ordering::Relaxed);
         let singular = |r: f64| ContinuationError::SingularMatrix {
             what: "sparse bordered collocation Jacobian",
             size: nu,
@@ -742,22 +859,129 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
         let b = Mat::from_fn(nu, 1, |i, _| rhs[i]);
         let x = lu.solve(&b);
         let sol: Vec<f64> = (0..nu).map(|i| x[(i, 0)]).collect();
-        // residual check: r = A x − b
-        let mut res: Vec<f64> = rhs.iter().map(|v| -v).collect();
-        let mut rowsum = vec![0.0; nu];
-        for t in &trip {
-            res[t.row] += t.val * sol[t.col];
-            rowsum[t.row] += t.val.abs();
-        }
-        let an = rowsum.iter().fold(0.0_f64, |a, b| a.max(*b));
-        let xn = sol.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
-        let bn = rhs.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
-        let rn = res.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
-        let rel = rn / (an * xn + bn).max(f64::MIN_POSITIVE);
+        let rel = relative_residual(&trip, &sol, rhs);
         if !rel.is_finite() || rel > SOLVE_RESIDUAL_MAX {
             return Err(singular(rel));
         }
         Ok(sol)
+    }
+
+    /// The bordered system by a forward sweep (block elimination): with `θ = max τ/T < 1`, the
+    /// unknowns at the points 1 … p_b − 1 before the first interval read by a wrapped delayed time
+    /// (`p_b = m j_b`, `t_{j_b} ≤ 1 + z_first − θ`) and their collocation rows form a block lower
+    /// triangular matrix K (each delayed time lies before its collocation point), solved interval
+    /// by interval as an initial-value problem; the remaining unknowns (point 0, the points from
+    /// p_b on, T, α) and rows (the late collocation rows, periodicity, phase, border) form a dense
+    /// Schur complement `D − C K⁻¹ B`. `None` when there is no such split (τ ≥ T/2).
+    fn sweep_solve(
+        &self,
+        u: &[f64],
+        trip: &[Triplet<usize, usize, f64>],
+        rhs: &[f64],
+    ) -> Result<Option<Vec<f64>>, ContinuationError> {
+        let (m, d) = (self.mesh.ncol, self.d);
+        let nx = self.period_component();
+        let nu = nx + 2;
+        let p = self.params_at(u);
+        let nd = self.sys.n_delays();
+        let mut tau = vec![0.0; nd];
+        self.sys.delays(&p, &mut tau);
+        let theta = tau.iter().fold(0.0_f64, |a, b| a.max(*b)) / u[nx];
+        let first = self.mesh.h(0) * self.cnodes[0].min(1.0 / m as f64);
+        let s = 1.0 + first - theta;
+        if !(s > 0.5) {
+            return Ok(None);
+        }
+        let jb = self.locate(s.min(1.0)).0;
+        if jb < 2 {
+            return Ok(None);
+        }
+        let pb = jb * m;
+        let nk = (pb - 1) * d;
+        let nb = nu - nk;
+        // border column position of an unknown index (point 0, then points ≥ p_b, T, α)
+        let bpos = |col: usize| -> Option<usize> {
+            if col < d {
+                Some(col)
+            } else if col >= pb * d {
+                Some(d + col - pb * d)
+            } else {
+                None
+            }
+        };
+        let bs = m * d;
+        let w = nb + 1;
+        let mut y = vec![0.0; nk * w];
+        for r in 0..nk {
+            y[r * w] = rhs[r];
+        }
+        let mut by_block: Vec<Vec<(usize, usize, f64)>> = vec![Vec::new(); nk.div_ceil(bs)];
+        let mut lower: Vec<(usize, usize, f64)> = Vec::new();
+        for t in trip {
+            if t.row < nk {
+                by_block[t.row / bs].push((t.row, t.col, t.val));
+            } else {
+                lower.push((t.row - nk, t.col, t.val));
+            }
+        }
+        for (b, list) in by_block.iter().enumerate() {
+            let lo = b * bs;
+            let size = bs.min(nk - lo);
+            let mut a = vec![0.0; size * size];
+            for &(r, col, v) in list {
+                match bpos(col) {
+                    Some(bp) => y[r * w + 1 + bp] += v,
+                    None => {
+                        let kc = col - d;
+                        if kc >= lo {
+                            if kc >= lo + size {
+                                return Ok(None);
+                            }
+                            a[(r - lo) * size + kc - lo] += v;
+                        } else {
+                            let (head, tail) = y.split_at_mut(r * w);
+                            let src = &head[kc * w..(kc + 1) * w];
+                            for (o, x) in tail[..w].iter_mut().zip(src) {
+                                *o -= v * x;
+                            }
+                        }
+                    }
+                }
+            }
+            match BlockLu::new(a, size) {
+                Some(lu) => lu.solve_many(&mut y[lo * w..(lo + size) * w], w),
+                None => return Ok(None),
+            }
+        }
+        // Schur complement S = D − C Y_B, s = r_b − C Y_r
+        let mut sm = vec![0.0; nb * nb];
+        let mut sv: Vec<f64> = rhs[nk..].to_vec();
+        for &(r, col, v) in &lower {
+            match bpos(col) {
+                Some(bp) => sm[r * nb + bp] += v,
+                None => {
+                    let kc = col - d;
+                    sv[r] -= v * y[kc * w];
+                    let yr = &y[kc * w + 1..(kc + 1) * w];
+                    for (o, x) in sm[r * nb..(r + 1) * nb].iter_mut().zip(yr) {
+                        *o -= v * x;
+                    }
+                }
+            }
+        }
+        let lu = match Lu::new(&sm, nb, "collocation sweep Schur complement") {
+            Ok(lu) => lu,
+            Err(_) => return Ok(None),
+        };
+        let xb = lu.solve(&sv);
+        let mut sol = vec![0.0; nu];
+        sol[..d].copy_from_slice(&xb[..d]);
+        sol[pb * d..].copy_from_slice(&xb[d..]);
+        for r in 0..nk {
+            let yr = &y[r * w..(r + 1) * w];
+            sol[d + r] = yr[0] - yr[1..].iter().zip(&xb).map(|(a, b)| a * b).sum::<f64>();
+        }
+        Ok(sol.iter().all(|v| v.is_finite()).then_some(sol))
     }
 
     /// The discretised monodromy operator at u (see the module docs): a square row-major matrix
@@ -825,17 +1049,13 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
                     ));
                 }
             }
-            let lu = Lu::new(&a, bs, "monodromy collocation block")?;
-            let mut col = vec![0.0; bs];
-            for cc in 0..cols {
-                for r in 0..bs {
-                    col[r] = rhs[r * cols + cc];
-                }
-                let y = lu.solve(&col);
-                for r in 0..bs {
-                    x[(first * d + r) * cols + cc] = y[r];
-                }
-            }
+            let lu = BlockLu::new(a, bs).ok_or(ContinuationError::SingularMatrix {
+                what: "monodromy collocation block",
+                size: bs,
+                pivot_ratio: 0.0,
+            })?;
+            lu.solve_many(&mut rhs, cols);
+            x[first * d * cols..(first * d + bs) * cols].copy_from_slice(&rhs);
         }
         // M: the values on the last H intervals (points Nm … (N+H)m of the extended mesh)
         let mut mono = vec![0.0; cols * cols];

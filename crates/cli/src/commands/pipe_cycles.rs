@@ -54,11 +54,7 @@ pub struct Args {
 
 fn diagram(r: &PipeCycleReport) -> Diagram {
     let mut series = Vec::new();
-    let y1_eq = r
-        .case
-        .equilibrium()
-        .map(|w| w[0])
-        .unwrap_or(f64::NAN);
+    let y1_eq = r.case.equilibrium().map(|w| w[0]).unwrap_or(f64::NAN);
     let mut labelled = [false, false];
     let mut k = 0;
     while k < r.points.len() {
