@@ -374,3 +374,54 @@ pub fn pipe_cycles(
         diagnostics,
     })
 }
+
+/// One model of the convergence study in S: the Hopf point, l1 and the first fold of cycles.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StiffnessRow {
+    /// S (None: the DDAE, the limit S → ∞).
+    pub stiffness: Option<f64>,
+    /// β_cr of the first Hopf point.
+    pub beta_cr: f64,
+    /// ω there.
+    pub omega: f64,
+    /// l1 (lift-normalised eigenvector).
+    pub l1: f64,
+    /// β of the first fold of cycles on the branch (None: none within the step budget).
+    pub fold_beta: Option<f64>,
+    /// `|μ_trivial − 1|` at the fold.
+    pub fold_trivial_multiplier_error: Option<f64>,
+}
+
+/// The S-models at `stiffnesses` and the DDAE (last row) with the options `o` (its `stiffness`
+/// is overridden), computed in parallel.
+pub fn convergence_in_stiffness(
+    case: &PipeCase,
+    o: &PipeCycleOptions,
+    stiffnesses: &[f64],
+) -> Result<Vec<StiffnessRow>, AnalysisError> {
+    use rayon::prelude::*;
+    let models: Vec<Option<f64>> = stiffnesses
+        .iter()
+        .map(|&s| Some(s))
+        .chain(std::iter::once(None))
+        .collect();
+    models
+        .par_iter()
+        .map(|&stiffness| {
+            let oo = PipeCycleOptions {
+                stiffness,
+                ..o.clone()
+            };
+            let (h, b) = pipe_cycle_branch(case, &oo)?;
+            let fold = b.of_kind(CycleSpecialKind::Fold).next();
+            Ok(StiffnessRow {
+                stiffness,
+                beta_cr: h.beta,
+                omega: h.omega,
+                l1: h.l1,
+                fold_beta: fold.map(|f| f.point.parameter),
+                fold_trivial_multiplier_error: fold.map(|f| f.point.trivial_multiplier_error),
+            })
+        })
+        .collect()
+}

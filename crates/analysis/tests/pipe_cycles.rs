@@ -255,29 +255,31 @@ fn fig10_cases_sub_and_supercritical_with_fold_near_the_hopf_point() {
 }
 
 #[test]
-fn zz_profile() {
+fn s_model_converges_to_the_ddae_at_first_order_in_one_over_s() {
+    // q = 10: β_cr, ω, l1 and the fold of cycles near the Hopf point; the error at S = 100 is ten
+    // times that at S = 1000 (first order in 1/S), to within 10 %
     let o = PipeCycleOptions {
-        stiffness: Some(100.0),
-        max_steps: 59,
-        ds_max: 0.5,
+        max_steps: 30,
         ..Default::default()
     };
-    let start = prv_analysis::pipe_cycles::pipe_hopf_start(&case(3.0), &o).unwrap();
-    let t = std::time::Instant::now();
-    let b = prv_analysis::pipe_cycles::pipe_cycle_branch_from(&case(3.0), &o, &start).unwrap();
-    println!(
-        "time {:?} points {} fact {} newton {} rej {} adapt {}",
-        t.elapsed(),
-        b.points.len(),
-        b.factorisations,
-        b.newton_iterations(),
-        b.rejections(),
-        b.mesh_adaptations
-    );
-    let last = b.points.last().unwrap();
-    println!(
-        "last beta {} y1 {:?}",
-        last.parameter,
-        last.component_range(0)
-    );
+    let rows =
+        prv_analysis::pipe_cycles::convergence_in_stiffness(&case(10.0), &o, &[100.0, 1000.0])
+            .unwrap();
+    let (a, b, lim) = (&rows[0], &rows[1], &rows[2]);
+    assert_eq!(lim.stiffness, None);
+    let fold = |r: &prv_analysis::pipe_cycles::StiffnessRow| r.fold_beta.unwrap();
+    for (name, x100, x1000, x) in [
+        ("beta_cr", a.beta_cr, b.beta_cr, lim.beta_cr),
+        ("omega", a.omega, b.omega, lim.omega),
+        ("l1", a.l1, b.l1, lim.l1),
+        ("fold", fold(a), fold(b), fold(lim)),
+    ] {
+        let ratio = (x100 - x) / (x1000 - x);
+        assert!(
+            (ratio - 10.0).abs() < 1.0,
+            "{name}: {x100} {x1000} → {x}, ratio {ratio}"
+        );
+    }
+    assert!(lim.fold_trivial_multiplier_error.unwrap() < 1e-8);
+    assert!(fold(lim) < lim.beta_cr && lim.beta_cr - fold(lim) < 1e-2);
 }

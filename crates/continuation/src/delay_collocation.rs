@@ -370,6 +370,9 @@ pub struct DelayCycleProblem<'a, S: ?Sized> {
     cdlag: Vec<f64>,
     /// Algebraic equations at the collocation points (Radau) instead of the nodes (Gauss).
     algebraic_at_points: bool,
+    /// Scale of the collocation rows of each component (fixed per problem): the S-model's
+    /// pressure rows carry a factor S that would otherwise dominate the Newton tolerance.
+    row_scale: Vec<f64>,
     weights: Vec<f64>,
     scale: f64,
     phase_ref: Vec<f64>,
@@ -442,6 +445,7 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             clag,
             cdlag,
             algebraic_at_points: nodes == CollocationNodes::Radau,
+            row_scale: vec![1.0; d],
             weights,
             scale,
             phase_ref: Vec::new(),
@@ -464,6 +468,36 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             }
         }
         pr.phase_ref = pref;
+        // row scales of the differential rows: σ_min/σ_i with σ_i = max(1, T Σ_j |∂f_i/∂(w, w_τ)_j|)
+        // at the reference's first point, so that a row with an outlying factor (the S-model's
+        // pressure row, ∝ S) is brought to the level of the others; algebraic rows keep scale 1
+        let nd = sys.n_delays();
+        let w0 = reference.point(0);
+        let wd0: Vec<f64> = (0..nd).flat_map(|_| w0.iter().copied()).collect();
+        let mut jac = vec![0.0; d * d * (1 + nd)];
+        sys.jacobians(w0, &wd0, params, &mut jac);
+        let sigma: Vec<f64> = (0..n)
+            .map(|i| {
+                let sum: f64 = (0..=nd)
+                    .map(|b| {
+                        jac[b * d * d + i * d..b * d * d + (i + 1) * d]
+                            .iter()
+                            .map(|v| v.abs())
+                            .sum::<f64>()
+                    })
+                    .sum();
+                let s = (reference.period * sum).max(1.0);
+                if s.is_finite() {
+                    s
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        let smin = sigma.iter().fold(f64::INFINITY, |a, b| a.min(*b));
+        pr.row_scale = (0..d)
+            .map(|i| if i < n { smin / sigma[i] } else { 1.0 })
+            .collect();
         Ok(pr)
     }
 
@@ -747,6 +781,17 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
                         }
                     }
                 }
+            }
+        }
+        for (r, rv) in rows.iter_mut().enumerate() {
+            let sc = self.row_scale[r % d];
+            rv.value *= sc;
+            rv.d_period *= sc;
+            rv.d_param *= sc;
+        }
+        if let Some(ent) = entries {
+            for e in ent.iter_mut() {
+                e.value *= self.row_scale[e.row % d];
             }
         }
         if rows.iter().any(|r| !r.value.is_finite()) {
