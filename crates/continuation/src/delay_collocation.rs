@@ -377,9 +377,12 @@ pub struct DelayCycleProblem<'a, S: ?Sized> {
     scale: f64,
     phase_ref: Vec<f64>,
     grazing: Option<GrazingFn<'a>>,
-    cache: Mutex<Vec<(Vec<f64>, Vec<Complex64>, usize)>>,
+    cache: Mutex<Vec<CachedMultipliers>>,
     factorisations: AtomicUsize,
 }
+
+/// A point u with its multipliers and the index of the trivial one.
+type CachedMultipliers = (Vec<f64>, Vec<Complex64>, usize);
 
 impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
     /// The problem on the mesh of `reference` (also the phase reference), parameters `params`,
@@ -712,7 +715,7 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
                         let ent = entries.as_deref_mut().expect("checked");
                         let fac = if pass == 0 { -period } else { 1.0 };
                         if pass == 0 {
-                            for l in 0..=m {
+                            for (l, ow) in own.iter().enumerate() {
                                 ent.push(Entry {
                                     row,
                                     shift: 0,
@@ -728,7 +731,7 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
                                             shift: 0,
                                             point: j * m + l,
                                             comp: i2,
-                                            value: fac * own[l] * a,
+                                            value: fac * ow * a,
                                         });
                                     }
                                 }
@@ -853,14 +856,13 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             t.push(Triplet::new(nc + i, i, -c));
         }
         let phase = self.phase_row();
-        let mut r = nc + d;
-        for row in std::iter::once(phase.as_slice()).chain(extra.iter().copied()) {
+        let dense = std::iter::once(phase.as_slice()).chain(extra.iter().copied());
+        for (r, row) in (nc + d..).zip(dense) {
             for (col, &v) in row.iter().enumerate() {
                 if v != 0.0 {
                     t.push(Triplet::new(r, col, v));
                 }
             }
-            r += 1;
         }
         Ok(t)
     }
@@ -934,7 +936,7 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
         let theta = tau.iter().fold(0.0_f64, |a, b| a.max(*b)) / u[nx];
         let first = self.mesh.h(0) * self.cnodes[0].min(1.0 / m as f64);
         let s = 1.0 + first - theta;
-        if !(s > 0.5) {
+        if s.is_nan() || s <= 0.5 {
             return Ok(None);
         }
         let jb = self.locate(s.min(1.0)).0;

@@ -333,6 +333,7 @@ pub fn continue_delay_cycles<S: DelayedSystem + ?Sized>(
 /// `mesh` and the parameter value `α₀ − ω l1 r²/μ'`.
 ///
 /// `equilibrium` is `w₀` at `α₀ = hopf.parameter`; `params` holds the other parameters.
+#[allow(clippy::too_many_arguments)]
 pub fn delay_hopf_cycle_guess<S: DelayedSystem + ?Sized>(
     sys: &S,
     equilibrium: &[f64],
