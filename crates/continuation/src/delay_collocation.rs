@@ -1247,3 +1247,44 @@ impl<S: DelayedSystem + ?Sized> ContinuationProblem for DelayCycleProblem<'_, S>
         Some(self.sparse_solve(v, border, rhs))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn radau_nodes_are_the_radau_iia_abscissae() {
+        // Hairer & Wanner II, Table IV.5.6 (m = 3) and the m = 2 scheme (1/3, 1)
+        let n2 = radau_nodes(2);
+        assert!((n2[0] - 1.0 / 3.0).abs() < 1e-14 && n2[1] == 1.0);
+        let n3 = radau_nodes(3);
+        let s6 = 6f64.sqrt();
+        for (a, b) in n3.iter().zip([(4.0 - s6) / 10.0, (4.0 + s6) / 10.0, 1.0]) {
+            assert!((a - b).abs() < 1e-14, "{n3:?}");
+        }
+        for m in 2..=7 {
+            assert_eq!(radau_nodes(m).len(), m);
+        }
+    }
+
+    #[test]
+    fn block_lu_solves_with_pivoting() {
+        let a = vec![0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0];
+        let lu = BlockLu::new(a.clone(), 3).unwrap();
+        // two right-hand sides: A x = b for x = (1, 2, 3) and (−1, 0, 4)
+        let xs = [[1.0, 2.0, 3.0], [-1.0, 0.0, 4.0]];
+        let mut b = vec![0.0; 6];
+        for r in 0..3 {
+            for (c, x) in xs.iter().enumerate() {
+                b[r * 2 + c] = (0..3).map(|k| a[r * 3 + k] * x[k]).sum();
+            }
+        }
+        lu.solve_many(&mut b, 2);
+        for r in 0..3 {
+            for (c, x) in xs.iter().enumerate() {
+                assert!((b[r * 2 + c] - x[r]).abs() < 1e-14);
+            }
+        }
+        assert!(BlockLu::new(vec![1.0, 2.0, 2.0, 4.0], 2).is_none());
+    }
+}
