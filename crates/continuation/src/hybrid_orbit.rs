@@ -49,7 +49,21 @@
 //! * grazing (a new impact is born): the smallest interior local minimum of the event function
 //!   `h_i` along each segment (refined by a parabola through three samples); it crosses zero
 //!   where the segment's interior touches the event surface;
-//! * zero impact velocity: `max_i (h_x f⁻)_i` (negative while every segment ends transversally).
+//! * zero impact velocity: `max_i σ_i (h_x f⁻)_i`, σ_i = +1 for a falling event and −1 for a
+//!   rising one (negative while every segment ends transversally);
+//! * zero duration: `min_i T_i` (a phase shrinks away: the valve's seated phase ends when the
+//!   impact happens at the re-opening pressure).
+//!
+//! # Rest phases and rank-deficient monodromies
+//!
+//! A signature may mix modes: a segment in a rest mode (the valve's seated mode, `f = (0, 0, βq)`)
+//! is entered by an event whose reset changes the mode (an impact that sticks) and left by its own
+//! exit event. The saltation formula covers both ends with `f⁻`, `f⁺` of the two modes. A reset
+//! that forgets state components (sticking: `R(y) = (0, 0, y3)`, `R_x = diag(0, 0, 1)`) makes S,
+//! hence M, rank-deficient; the structural rank deficiency d (the largest `n − rank S_i`) is
+//! reported and exactly d multipliers are 0 ([`HybridOrbitProblem::floquet`]); the trivial
+//! multiplier is sought among the others. Whether each reset's mode agrees with the signature
+//! (does the impact stick?) is checked per point ([`HybridOrbitPoint::signature_violation`]).
 
 // `!(a > b)` is deliberate: it is true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -62,7 +76,7 @@ use crate::palc::{
 };
 use num_complex::Complex64;
 use prv_integrate::EventRecord;
-use prv_model::HybridVectorField;
+use prv_model::{Crossing, HybridVectorField};
 
 /// One segment of a signature: flow in `mode` until `event` of that mode fires.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -469,6 +483,20 @@ impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
 
     /// The monodromy matrix `M = S_{N−1}Φ_{N−1}⋯S_0Φ_0` at `x_0` (row-major n × n).
     pub fn monodromy(&self, u: &[f64]) -> Result<Vec<f64>, ContinuationError> {
+        Ok(self.monodromy_with_deficiency(u)?.0)
+    }
+
+    /// The monodromy and its structural rank deficiency `d = n − min_i rank S_i` (the flows Φ_i
+    /// are invertible, so `rank M ≤ n − d` and M has at least d zero multipliers). A reset that
+    /// forgets part of the state — an impact that sticks into a rest mode, where the state on
+    /// entry is `(0, 0, y3)` and on exit always the same point — gives `d > 0` (the valve's
+    /// seated orbits: `d = n − 1`, the multipliers are the trivial 1 and zeros). Ranks are
+    /// counted by Gaussian elimination with full pivoting, a pivot counting when it exceeds
+    /// `1e-10 · max|S_ij|`.
+    pub fn monodromy_with_deficiency(
+        &self,
+        u: &[f64],
+    ) -> Result<(Vec<f64>, usize), ContinuationError> {
         self.check(u)?;
         let n = self.n();
         let p = self.params_at(u);
@@ -476,10 +504,12 @@ impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
         for k in 0..n {
             m[k * n + k] = 1.0;
         }
+        let mut deficiency = 0;
         for (i, seg) in self.segments.iter().enumerate() {
             let b = i * (n + 1);
             let end = self.integrate(*seg, &u[b..b + n], u[b + n], &p, true, None);
             let s = self.saltation(*seg, &end.y, &p)?;
+            deficiency = deficiency.max(n - rank(&s, n));
             let sp = matmul(&s, &end.phi, n);
             m = matmul(&sp, &m, n);
         }
@@ -489,7 +519,7 @@ impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
                 at: u.iter().take(8).copied().collect(),
             });
         }
-        Ok(m)
+        Ok((m, deficiency))
     }
 
     /// The saltation matrix `S = R_x + (f⁺ − R_x f⁻) h_x / (h_x f⁻)` at the pre-event state `y`.
@@ -536,17 +566,57 @@ impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
         &self,
         u: &[f64],
     ) -> Result<(Vec<Complex64>, usize, f64), ContinuationError> {
+        let f = self.floquet(u)?;
+        Ok((f.multipliers, f.trivial, f.trivial_error))
+    }
+
+    /// The Floquet multipliers with the structural zeros of a rank-deficient monodromy
+    /// ([`HybridOrbitProblem::monodromy_with_deficiency`]): the d eigenvalues of smallest
+    /// modulus are set to exactly 0 (their computed moduli, rounding noise, are returned as
+    /// `zero_error`), and the trivial multiplier is the one closest to 1 among the other n − d.
+    pub fn floquet(&self, u: &[f64]) -> Result<Floquet, ContinuationError> {
         let n = self.n();
-        let m = self.monodromy(u)?;
+        let (m, d) = self.monodromy_with_deficiency(u)?;
         let mut mu = eigenvalues(&m, n)?;
         mu.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
-        let (k, err) = mu
+        let zero_error = mu[n - d..].iter().map(|z| z.norm()).fold(0.0, f64::max);
+        mu[n - d..]
+            .iter_mut()
+            .for_each(|z| *z = Complex64::new(0.0, 0.0));
+        let (trivial, trivial_error) = mu[..n - d]
             .iter()
             .enumerate()
             .map(|(k, z)| (k, (z - Complex64::new(1.0, 0.0)).norm()))
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .unwrap_or((0, f64::INFINITY));
-        Ok((mu, k, err))
+        Ok(Floquet {
+            multipliers: mu,
+            trivial,
+            trivial_error,
+            structural_zeros: d,
+            zero_error,
+        })
+    }
+
+    /// Whether each event's reset leads into the mode of the next segment of the signature
+    /// (the model decides the mode at the end state, e.g. whether an impact sticks): the index
+    /// of the first segment whose reset leaves the signature, if any.
+    pub fn signature_violation(&self, u: &[f64]) -> Result<Option<usize>, ContinuationError> {
+        self.check(u)?;
+        let n = self.n();
+        let nseg = self.segments.len();
+        let p = self.params_at(u);
+        for (i, seg) in self.segments.iter().enumerate() {
+            let b = i * (n + 1);
+            let mut y = self
+                .integrate(*seg, &u[b..b + n], u[b + n], &p, false, None)
+                .y;
+            let next = self.model.reset(seg.mode, seg.event, &mut y, &[], &p);
+            if next != self.segments[(i + 1) % nseg].mode {
+                return Ok(Some(i));
+            }
+        }
+        Ok(None)
     }
 
     /// Per segment: the interior minimum of the event function (grazing test; `+∞` when the
@@ -594,6 +664,69 @@ impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
             .filter(|(j, _)| *j != k)
             .map(|(_, z)| z)
             .collect())
+    }
+}
+
+/// The Floquet multipliers of a hybrid orbit ([`HybridOrbitProblem::floquet`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Floquet {
+    /// All n multipliers by decreasing modulus; the last `structural_zeros` are exactly 0.
+    pub multipliers: Vec<Complex64>,
+    /// Index of the trivial multiplier.
+    pub trivial: usize,
+    /// Its distance from 1.
+    pub trivial_error: f64,
+    /// The structural rank deficiency d of the monodromy (zero multipliers).
+    pub structural_zeros: usize,
+    /// Largest computed modulus among the d multipliers set to 0 (rounding noise).
+    pub zero_error: f64,
+}
+
+/// The rank of the n × n matrix `a` by Gaussian elimination with full pivoting; a pivot counts
+/// when it exceeds `1e-10 · max|a_ij|`.
+fn rank(a: &[f64], n: usize) -> usize {
+    let mut m = a.to_vec();
+    let scale = m.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+    if !(scale > 0.0) {
+        return 0;
+    }
+    let mut r = 0;
+    let mut rows: Vec<usize> = (0..n).collect();
+    let mut cols: Vec<usize> = (0..n).collect();
+    while r < n {
+        let (mut pi, mut pj, mut best) = (r, r, 0.0);
+        for i in r..n {
+            for j in r..n {
+                let v = m[rows[i] * n + cols[j]].abs();
+                if v > best {
+                    (pi, pj, best) = (i, j, v);
+                }
+            }
+        }
+        if !(best > 1e-10 * scale) {
+            break;
+        }
+        rows.swap(r, pi);
+        cols.swap(r, pj);
+        let piv = m[rows[r] * n + cols[r]];
+        for i in r + 1..n {
+            let f = m[rows[i] * n + cols[r]] / piv;
+            for j in r..n {
+                m[rows[i] * n + cols[j]] -= f * m[rows[r] * n + cols[j]];
+            }
+        }
+        r += 1;
+    }
+    r
+}
+
+/// The sign σ that makes the approach rate `σ h_x f⁻` of a transversal event negative: +1 for
+/// a falling event, −1 for a rising one, and for either direction `−|h_x f⁻|` is used.
+fn transversality(direction: Crossing, rate: f64) -> f64 {
+    match direction {
+        Crossing::Falling => rate,
+        Crossing::Rising => -rate,
+        Crossing::Either => -rate.abs(),
     }
 }
 
@@ -705,7 +838,13 @@ impl<M: HybridVectorField + ?Sized> ContinuationProblem for HybridOrbitProblem<'
     }
 
     fn test_names(&self) -> Vec<&'static str> {
-        vec!["fold", "period doubling", "grazing", "zero impact velocity"]
+        vec![
+            "fold",
+            "period doubling",
+            "grazing",
+            "zero impact velocity",
+            "zero duration",
+        ]
     }
 
     fn test_functions(
@@ -730,7 +869,16 @@ impl<M: HybridVectorField + ?Sized> ContinuationProblem for HybridOrbitProblem<'
         let gmin = mins.iter().copied().fold(f64::INFINITY, f64::min);
         // a finite stand-in where no segment has an interior minimum (no sign change possible)
         out[2] = if gmin.is_finite() { gmin } else { 1.0 };
-        out[3] = rates.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        out[3] = self
+            .segments
+            .iter()
+            .zip(&rates)
+            .map(|(s, r)| transversality(self.model.events(s.mode)[s.event].direction, *r))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let n = self.n();
+        out[4] = (0..self.segments.len())
+            .map(|i| u[i * (n + 1) + n])
+            .fold(f64::INFINITY, f64::min);
         Ok(())
     }
 }
@@ -766,6 +914,14 @@ pub struct HybridOrbitPoint {
     pub event_residual: f64,
     /// Newton iterations of the corrector.
     pub newton_iterations: usize,
+    /// Structural zero multipliers (rank deficiency of the monodromy, e.g. a rest phase whose
+    /// exit state is fixed); 0 without multipliers.
+    pub structural_zeros: usize,
+    /// Largest computed modulus of the multipliers reported as structural zeros.
+    pub zero_multiplier_error: f64,
+    /// The first segment whose event's reset (as the model decides it at this point) leads
+    /// into a mode other than the next segment's: the orbit then leaves this signature.
+    pub signature_violation: Option<usize>,
 }
 
 impl HybridOrbitPoint {
@@ -787,6 +943,21 @@ pub enum HybridSpecialKind {
     Grazing,
     /// An impact velocity goes to zero (an impact disappears / chatter accumulation begins).
     ZeroImpactVelocity,
+    /// A segment's duration goes to zero (a rest phase disappears).
+    ZeroDuration,
+}
+
+impl HybridSpecialKind {
+    /// The kind of the test function with index `test` of [`HybridOrbitProblem`].
+    fn of_test(test: usize) -> Self {
+        match test {
+            0 => HybridSpecialKind::Fold,
+            1 => HybridSpecialKind::PeriodDoubling,
+            2 => HybridSpecialKind::Grazing,
+            3 => HybridSpecialKind::ZeroImpactVelocity,
+            _ => HybridSpecialKind::ZeroDuration,
+        }
+    }
 }
 
 /// A located special point.
@@ -819,11 +990,19 @@ impl<M: HybridVectorField + ?Sized> HybridOrbitProblem<'_, M> {
         let u = &c.u;
         let orbit = self.unpack(u);
         // none at a zero impact velocity, where the saltation matrix does not exist
-        let (multipliers, k, trivial_multiplier_error) = match self.multipliers(u) {
-            Ok(m) => m,
-            Err(ContinuationError::SingularMatrix { .. }) => (Vec::new(), 0, f64::NAN),
+        let fl = match self.floquet(u) {
+            Ok(f) => f,
+            Err(ContinuationError::SingularMatrix { .. }) => Floquet {
+                multipliers: Vec::new(),
+                trivial: 0,
+                trivial_error: f64::NAN,
+                structural_zeros: 0,
+                zero_error: 0.0,
+            },
             Err(e) => return Err(e),
         };
+        let (multipliers, k, trivial_multiplier_error) =
+            (fl.multipliers, fl.trivial, fl.trivial_error);
         let unstable = multipliers
             .iter()
             .enumerate()
@@ -850,6 +1029,9 @@ impl<M: HybridVectorField + ?Sized> HybridOrbitProblem<'_, M> {
             residual: norm_inf(&g),
             event_residual,
             newton_iterations: c.newton_iterations,
+            structural_zeros: fl.structural_zeros,
+            zero_multiplier_error: fl.zero_error,
+            signature_violation: self.signature_violation(u)?,
         })
     }
 
@@ -890,12 +1072,7 @@ pub fn continue_hybrid_orbits<M: HybridVectorField + ?Sized>(
         .collect::<Result<Vec<_>, _>>()?;
     let mut special = Vec::new();
     for z in &curve.zeros {
-        let kind = match z.test {
-            0 => HybridSpecialKind::Fold,
-            1 => HybridSpecialKind::PeriodDoubling,
-            2 => HybridSpecialKind::Grazing,
-            _ => HybridSpecialKind::ZeroImpactVelocity,
-        };
+        let kind = HybridSpecialKind::of_test(z.test);
         special.push(HybridSpecialPoint {
             kind,
             point: problem.point(&z.point)?,
@@ -1014,12 +1191,7 @@ pub fn continue_from_period_doubling<M: HybridVectorField + ?Sized>(
         .collect::<Result<Vec<_>, _>>()?;
     let mut special = Vec::new();
     for z in curve.zeros.iter().filter(|z| z.after > 0) {
-        let kind = match z.test {
-            0 => HybridSpecialKind::Fold,
-            1 => HybridSpecialKind::PeriodDoubling,
-            2 => HybridSpecialKind::Grazing,
-            _ => HybridSpecialKind::ZeroImpactVelocity,
-        };
+        let kind = HybridSpecialKind::of_test(z.test);
         special.push(HybridSpecialPoint {
             kind,
             point: problem.point(&z.point)?,

@@ -96,7 +96,7 @@ pub use hopf_curve::{
     BautinCurvePoint, BautinPoint, Codim2Point, HopfCurve, HopfCurvePoint,
 };
 pub use hybrid_orbit::{
-    continue_from_period_doubling, continue_hybrid_orbits, HybridBranch, HybridOrbit,
+    continue_from_period_doubling, continue_hybrid_orbits, Floquet, HybridBranch, HybridOrbit,
     HybridOrbitOptions, HybridOrbitPoint, HybridOrbitProblem, HybridSpecialKind,
     HybridSpecialPoint, SegmentSpec,
 };

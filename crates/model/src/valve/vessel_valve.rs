@@ -174,19 +174,23 @@ impl Hybrid for VesselValve {
         }
     }
 
+    /// The identity at re-opening; at an impact `diag(0, −e, 1)`, or `diag(0, 0, 1)` when the
+    /// impact sticks (`y2⁺ = 0` whatever `y2⁻`).
     fn reset_jacobian(
         &self,
         mode: usize,
         _event: usize,
-        _x: &[f64],
+        x: &[f64],
         _xd: &[f64],
-        _p: &[f64],
+        p: &[f64],
         jac: &mut [f64],
     ) {
         jac[..9].copy_from_slice(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
         if mode == FREE {
+            let mut y = [x[0], x[1], x[2]];
+            let sticks = self.seat.impact(&mut y, x[2] - p[1]) == SEATED;
             jac[0] = 0.0;
-            jac[4] = -self.seat.restitution;
+            jac[4] = if sticks { 0.0 } else { -self.seat.restitution };
         }
     }
 
