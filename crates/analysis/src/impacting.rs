@@ -13,6 +13,15 @@
 //!   the unit circle; period doubling and folds end stable ranges;
 //! * the equilibrium is stable where the Hurwitz determinant of Eq 19 is positive.
 //!
+//! With a seat law that lets the disc stick ([`ImpactingOptions::seat`]: a plastic seat e = 0, or
+//! a finite `stick_velocity`), a settled orbit may rest on the seat: an impact with rebound
+//! `e|y2⁻| ≤ stick_velocity` while `y3 < δ` enters the seated mode (`y1 = y2 = 0`, `y3' = βq`)
+//! until `y3 = δ`. Such an orbit is a signature with a seated segment (its family is marked
+//! `seated`, each point carries the seated duration `Σ T_seated`); its monodromy has rank 1 (the
+//! lift-off is always at `(0, 0, δ)`): the multipliers are the trivial 1 and two zeros, so it is
+//! stable. A point is physical only while every reset agrees with the signature (no sticking
+//! impact turns into a rebound or back) and no duration is negative.
+//!
 //! A bistable range is a q interval where the equilibrium is stable and a physical, stable
 //! impacting orbit exists. Its ends are snapped to the located special points (grazing, PD, fold)
 //! or to the Hopf point of the equilibrium (closed form) that lie between the two branch points
@@ -27,7 +36,8 @@ use prv_continuation::{
 };
 use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
 use prv_model::closed_form::vessel_valve::linear_stability;
-use prv_model::VesselValve;
+use prv_model::valve::{FREE, SEATED};
+use prv_model::{SeatContact, VesselValve};
 use serde::Serialize;
 
 /// Options of [`impacting_orbits`]. Every default is on its field.
@@ -55,6 +65,12 @@ pub struct ImpactingOptions {
     pub doublings: usize,
     /// The BVP discretisation (RK4 steps per segment, default 1000).
     pub orbit: HybridOrbitOptions,
+    /// The seat law of the model (default [`SeatContact::default`]: e = 0.9, no sticking
+    /// before accumulation).
+    pub seat: SeatContact,
+    /// The largest number of events (impacts and re-openings) per period accepted for the
+    /// settled starting orbit (default 1: a period-1 one-impact orbit).
+    pub max_events: usize,
 }
 
 impl Default for ImpactingOptions {
@@ -73,6 +89,8 @@ impl Default for ImpactingOptions {
                 steps: 1000,
                 ..Default::default()
             },
+            seat: SeatContact::default(),
+            max_events: 1,
         }
     }
 }
@@ -88,6 +106,10 @@ pub struct ImpactingPoint {
     pub impacts: usize,
     /// Impact velocities `y2⁻` (negative).
     pub impact_velocities: Vec<f64>,
+    /// Whether the orbit rests on the seat for part of its period.
+    pub seated: bool,
+    /// Time spent on the seat per period (`Σ T_i` over the seated segments; 0 without).
+    pub seated_duration: f64,
     /// Largest lift.
     pub y1_max: f64,
     /// Smallest interior lift of the free segments (negative: not physical).
@@ -113,7 +135,8 @@ pub struct ImpactingPoint {
 /// A located special point of the impacting branch.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ImpactingSpecial {
-    /// "fold", "period_doubling", "grazing" or "zero_impact_velocity".
+    /// "fold", "period_doubling", "grazing", "zero_impact_velocity" or "zero_duration" (a
+    /// seated phase shrinks away).
     pub kind: &'static str,
     /// Flow rate.
     pub q: f64,
@@ -139,6 +162,10 @@ pub struct ImpactingReport {
     pub beta: f64,
     /// Set pressure.
     pub delta: f64,
+    /// Coefficient of restitution of the seat.
+    pub restitution: f64,
+    /// Rebound velocity at or below which the disc sticks to the seat.
+    pub stick_velocity: f64,
     /// Hopf points of the equilibrium in the q range (closed form).
     pub hopf_q: Vec<f64>,
     /// The families: period-1 first, then those born at period doublings.
@@ -155,13 +182,16 @@ fn kind_name(k: HybridSpecialKind) -> &'static str {
         HybridSpecialKind::Fold => "fold",
         HybridSpecialKind::PeriodDoubling => "period_doubling",
         HybridSpecialKind::Grazing => "grazing",
+        HybridSpecialKind::ZeroDuration => "zero_duration",
         _ => "zero_impact_velocity",
     }
 }
 
-/// Simulates from `x0` for `o.settle_time` and returns the settled periodic impacting orbit
-/// with the smallest number k ≤ `k_max` of impacts per period (the post-impact states of the
-/// last impact and of the impact k earlier agree to `o.period_rtol`, relative).
+/// Simulates from `x0` for `o.settle_time` (seat law `o.seat`) and returns the settled periodic
+/// impacting orbit with the smallest number k ≤ `k_max` of events (impacts and re-openings)
+/// per period: the post-event states and modes of the last event and of the event k earlier
+/// agree (states to `o.period_rtol`, relative) and the events between leave and enter their
+/// modes consistently (no accumulation in between).
 pub fn settle_periodic(
     p: &[f64; 4],
     x0: &[f64],
@@ -171,7 +201,7 @@ pub fn settle_periodic(
 ) -> Result<HybridOrbit, AnalysisError> {
     let (q, beta) = (p[3], p[2]);
     let tr = solve_hybrid(
-        &VesselValve::default(),
+        &VesselValve::new(o.seat)?,
         p,
         x0,
         None,
@@ -198,8 +228,17 @@ pub fn settle_periodic(
             .iter()
             .zip(b)
             .all(|(u, v)| (u - v).abs() <= o.period_rtol * scale);
-        if close && !imp[n - 1 - k..].iter().any(|e| e.mode_after != 0) {
-            return Ok(HybridOrbit::from_events(&imp[n - 1 - k..])?);
+        let w = &imp[n - 1 - k..];
+        let chained = w.windows(2).all(|e| e[1].mode_before == e[0].mode_after);
+        if close && chained && w[0].mode_after == w[k].mode_after {
+            // an orbit with a seated phase starts at the lift-off (after the re-opening)
+            let orbit = HybridOrbit::from_events(w)?;
+            let lift_off = orbit
+                .segments
+                .iter()
+                .position(|s| s.mode == SEATED)
+                .map_or(0, |i| i + 1);
+            return Ok(orbit.rotated(lift_off));
         }
     }
     Err(AnalysisError::NoRoot {
@@ -215,6 +254,8 @@ pub fn settle_periodic(
 pub struct ImpactingFamily {
     /// Impacts per period.
     pub impacts: usize,
+    /// Whether the family's orbits rest on the seat for part of the period.
+    pub seated: bool,
     /// Branch points in increasing q.
     pub points: Vec<ImpactingPoint>,
     /// Located special points in increasing q.
@@ -232,7 +273,7 @@ fn family(
     hopf_q: &[f64],
     o: &ImpactingOptions,
 ) -> Result<(ImpactingFamily, Vec<HybridBranch>), AnalysisError> {
-    let model = VesselValve::default();
+    let model = VesselValve::new(o.seat)?;
     let (qlo, qhi) = o.q_range;
     let mut branches: Vec<HybridBranch> = Vec::new();
     for ds in [-0.02, 0.02] {
@@ -255,11 +296,17 @@ fn family(
             br.points.iter().collect()
         };
         for pt in pts {
-            let imin = pt
-                .interior_minima
-                .iter()
-                .copied()
+            let free = |i: &usize| pt.orbit.segments[*i].mode == FREE;
+            let nseg = pt.orbit.segments.len();
+            let imin = (0..nseg)
+                .filter(free)
+                .map(|i| pt.interior_minima[i])
                 .fold(f64::INFINITY, f64::min);
+            let velocities: Vec<f64> = (0..nseg).filter(free).map(|i| pt.event_rates[i]).collect();
+            let seated_duration: f64 = (0..nseg)
+                .filter(|i| pt.orbit.segments[*i].mode == SEATED)
+                .map(|i| pt.orbit.durations[i])
+                .sum();
             let mut mods: Vec<f64> = pt.multipliers.iter().map(|z| z.norm()).collect();
             // drop the trivial multiplier (closest to 1)
             if let Some(k) = pt
@@ -274,17 +321,21 @@ fn family(
             points.push(ImpactingPoint {
                 q: pt.parameter,
                 period: pt.period,
-                impacts: pt.events_per_period,
-                impact_velocities: pt.event_rates.clone(),
-                y1_max: pt
-                    .event_maxima
-                    .iter()
-                    .copied()
+                impacts: velocities.len(),
+                seated: pt.orbit.segments.iter().any(|s| s.mode == SEATED),
+                seated_duration,
+                y1_max: (0..nseg)
+                    .filter(free)
+                    .map(|i| pt.event_maxima[i])
                     .fold(f64::NEG_INFINITY, f64::max),
                 y1_interior_min: imin,
                 multiplier_moduli: mods,
                 stable: pt.stable(),
-                physical: imin >= 0.0 && pt.event_rates.iter().all(|r| *r < 0.0),
+                physical: imin >= 0.0
+                    && velocities.iter().all(|r| *r < 0.0)
+                    && pt.signature_violation.is_none()
+                    && pt.orbit.durations.iter().all(|t| *t > 0.0),
+                impact_velocities: velocities,
                 equilibrium_stable: linear_stability(pt.parameter, beta, zeta, delta)?.stable,
                 residual: pt.residual,
                 trivial_multiplier_error: pt.trivial_multiplier_error,
@@ -303,7 +354,8 @@ fn family(
     let bistable = bistable_ranges(&points, &special, hopf_q);
     Ok((
         ImpactingFamily {
-            impacts: orbit.segments.len(),
+            impacts: orbit.segments.iter().filter(|s| s.mode == FREE).count(),
+            seated: orbit.segments.iter().any(|s| s.mode == SEATED),
             points,
             special,
             bistable,
@@ -332,12 +384,12 @@ pub fn impacting_orbits(
             ),
         });
     }
-    let model = VesselValve::default();
+    let model = VesselValve::new(o.seat)?;
     let orbit = match o.beta_start {
         None => settle_periodic(
             &p,
             &VesselValve::emergency_opening(delta),
-            1,
+            o.max_events,
             o.settle_time,
             o,
         )?,
@@ -346,7 +398,7 @@ pub fn impacting_orbits(
             let start = settle_periodic(
                 &p0,
                 &VesselValve::emergency_opening(delta),
-                1,
+                o.max_events,
                 o.settle_time,
                 o,
             )?;
@@ -454,6 +506,8 @@ pub fn impacting_orbits(
         zeta,
         beta,
         delta,
+        restitution: o.seat.restitution,
+        stick_velocity: o.seat.stick_velocity,
         hopf_q,
         families,
         bistable: merged,

@@ -215,3 +215,95 @@ fn one_impact_family_starts_at_the_smooth_branchs_grazing_point() {
         assert!((z.point.parameter - q_g).abs() < 1e-6);
     }
 }
+
+/// One period simulated from the lift-off state (0, 0, δ) at q: the time of the first
+/// re-opening, the impact velocities before it and the time spent seated.
+fn lift_off_period(seat: prv_model::SeatContact, q: f64, t_end: f64) -> (f64, Vec<f64>, f64) {
+    let tr = solve_hybrid(
+        &VesselValve::new(seat).unwrap(),
+        &[0.39, 3.0, 12.0, q],
+        &VesselValve::emergency_opening(3.0),
+        None,
+        (0.0, t_end),
+        &SolverOptions::with(Method::Dop853, 1e-12, 1e-13),
+        &EventOptions::default(),
+        &mut NoObserver,
+    )
+    .unwrap();
+    let k = tr.events.iter().position(|e| e.name == "reopen").unwrap();
+    let ev = &tr.events[..=k];
+    let stick = ev.iter().position(|e| e.mode_after == 1).unwrap();
+    (
+        ev[k].t,
+        ev.iter()
+            .filter(|e| e.name == "impact")
+            .map(|e| e.x_before[1])
+            .collect(),
+        ev[k].t - ev[stick].t,
+    )
+}
+
+#[test]
+fn seated_families_plastic_seat_and_chatter_ending_on_the_seat() {
+    use prv_model::SeatContact;
+    let cases = [
+        (SeatContact::new(0.0).unwrap(), 0.5, (0.2, 1.2), 2, 1),
+        (
+            SeatContact {
+                restitution: 0.9,
+                stick_velocity: 0.3,
+            },
+            0.1,
+            (0.05, 0.15),
+            5,
+            4,
+        ),
+    ];
+    for (seat, q_start, q_range, max_events, impacts) in cases {
+        let o = ImpactingOptions {
+            seat,
+            q_start,
+            q_range,
+            max_events,
+            doublings: 0,
+            ..Default::default()
+        };
+        let r = impacting_orbits(0.39, 12.0, 3.0, &o).unwrap();
+        assert_eq!(r.restitution, seat.restitution);
+        let f = &r.families[0];
+        assert!(
+            f.seated && f.impacts == impacts,
+            "{} {}",
+            f.seated,
+            f.impacts
+        );
+        let physical: Vec<_> = f.points.iter().filter(|p| p.physical).collect();
+        assert!(physical.len() > 5);
+        // the event-aware flow is discontinuous where a rebound e|v| equals the stick velocity
+        // (the signature changes there): compare with a margin
+        let margin = |v: &[f64]| {
+            v.iter()
+                .map(|r| (seat.restitution * r.abs() - seat.stick_velocity).abs())
+                .fold(f64::INFINITY, f64::min)
+        };
+        for pt in physical
+            .iter()
+            .step_by(5)
+            .filter(|p| seat.restitution == 0.0 || margin(&p.impact_velocities) > 1e-3)
+        {
+            assert!(pt.seated && pt.seated_duration > 0.0 && pt.stable);
+            assert_eq!(pt.multiplier_moduli, vec![0.0, 0.0]);
+            assert!(pt.trivial_multiplier_error < 1e-8);
+            let (period, v, seated) = lift_off_period(seat, pt.q, 1.5 * pt.period);
+            assert!((period - pt.period).abs() < 1e-8, "q = {}", pt.q);
+            assert!((seated - pt.seated_duration).abs() < 1e-8, "q = {}", pt.q);
+            assert_eq!(v.len(), pt.impact_velocities.len());
+            for (a, b) in v.iter().zip(&pt.impact_velocities) {
+                assert!((a - b).abs() < 1e-6, "q = {}: {a} vs {b}", pt.q);
+            }
+        }
+        let json = serde_json::to_value(&r).unwrap();
+        assert_eq!(json["families"][0]["seated"], true);
+        assert!(json["families"][0]["points"][0]["seated_duration"].is_number());
+    }
+}

@@ -133,6 +133,28 @@ impl HybridOrbit {
         })
     }
 
+    /// The same orbit started at segment `k` (the signature, starts and durations rotated
+    /// cyclically so that segment `k` becomes segment 0).
+    pub fn rotated(&self, k: usize) -> Self {
+        let nseg = self.segments.len();
+        if nseg == 0 {
+            return self.clone();
+        }
+        let k = k % nseg;
+        let n = self.starts.len() / nseg;
+        let mut segments = self.segments.clone();
+        let mut durations = self.durations.clone();
+        let mut starts = self.starts.clone();
+        segments.rotate_left(k);
+        durations.rotate_left(k);
+        starts.rotate_left(k * n);
+        HybridOrbit {
+            segments,
+            starts,
+            durations,
+        }
+    }
+
     /// The period `Σ T_i`.
     pub fn period(&self) -> f64 {
         self.durations.iter().sum()
