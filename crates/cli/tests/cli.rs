@@ -612,9 +612,70 @@ fn impact_cycles_json_reports_the_period_one_family_at_beta_12() {
         .collect();
     assert!(kinds.contains(&"grazing") && kinds.contains(&"period_doubling"));
     assert!(fam["points"][0]["impact_velocities"][0].as_f64().unwrap() < 0.0);
+    assert_eq!(fam["seated"], false);
+    assert_eq!(fam["points"][0]["seated_duration"].as_f64(), Some(0.0));
     assert!(v["bistable"].as_array().unwrap().is_empty());
     let bad = prv(&["impact-cycles", "--zeta", "0.39", "--beta", "-1"]);
     assert_one_line_error(&bad, "beta");
+}
+
+#[test]
+fn impact_cycles_plastic_seat_reports_a_seated_family() {
+    let o = prv(&[
+        "impact-cycles",
+        "--zeta",
+        "0.39",
+        "--beta",
+        "12",
+        "--restitution",
+        "0",
+        "--max-events",
+        "2",
+        "--q-start",
+        "0.5",
+        "--q-min",
+        "0.3",
+        "--q-max",
+        "0.7",
+        "--doublings",
+        "0",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["restitution"].as_f64(), Some(0.0));
+    let fam = &v["families"][0];
+    assert_eq!(fam["seated"], true);
+    assert_eq!(fam["impacts"].as_u64(), Some(1));
+    let pts = fam["points"].as_array().unwrap();
+    assert!(pts.len() > 5);
+    for p in pts {
+        assert_eq!(p["seated"], true);
+        assert!(p["seated_duration"].as_f64().unwrap() > 0.0);
+        assert!(p["impact_velocities"][0].as_f64().unwrap() < 0.0);
+        assert_eq!(p["stable"], true);
+    }
+    let bad = prv(&[
+        "impact-cycles",
+        "--zeta",
+        "0.39",
+        "--beta",
+        "12",
+        "--restitution",
+        "1.5",
+    ]);
+    assert_one_line_error(&bad, "restitution");
+    let bad = prv(&[
+        "impact-cycles",
+        "--zeta",
+        "0.39",
+        "--beta",
+        "12",
+        "--stick-velocity",
+        "-1",
+    ]);
+    assert_one_line_error(&bad, "stick_velocity");
 }
 
 #[test]

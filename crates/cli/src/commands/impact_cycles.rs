@@ -7,6 +7,7 @@ use crate::error::CliError;
 use crate::output::render;
 use prv_analysis::impacting::{impacting_orbits, ImpactingOptions};
 use prv_model::error::{require_non_negative, require_positive};
+use prv_model::SeatContact;
 use serde_json::json;
 
 /// Arguments of `prv impact-cycles`.
@@ -35,6 +36,18 @@ pub struct Args {
     /// Rounds of period-doubling branch switching.
     #[arg(long, default_value_t = 1)]
     doublings: usize,
+    /// Coefficient of restitution e of the seat, in [0, 1] (0: a plastic seat, every impact
+    /// that the pressure pushes closed sticks).
+    #[arg(long, default_value_t = 0.9)]
+    restitution: f64,
+    /// Rebound velocity e·|y2⁻| at or below which the disc sticks to the seat (a chatter then
+    /// ends on the seat after finitely many impacts) [-].
+    #[arg(long, default_value_t = 0.0)]
+    stick_velocity: f64,
+    /// Largest number of events (impacts and re-openings) per period of the settled starting
+    /// orbit (an orbit with a seated phase has at least two).
+    #[arg(long, default_value_t = 1)]
+    max_events: usize,
 }
 
 /// Runs `prv impact-cycles`.
@@ -45,7 +58,15 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     if let Some(b) = a.beta_start {
         require_positive("beta-start", b)?;
     }
+    let seat = SeatContact {
+        restitution: a.restitution,
+        stick_velocity: a.stick_velocity,
+    };
+    seat.validate()?;
+    require_positive("max-events", a.max_events as f64)?;
     let o = ImpactingOptions {
+        seat,
+        max_events: a.max_events,
         q_start: a.q_start,
         q_range: (a.q_min, a.q_max),
         beta_start: a.beta_start,
@@ -57,8 +78,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         &json!(r),
         ctx.format,
         &format!(
-            "Impacting periodic orbits at ζ = {}, β = {}, δ = {delta}, q ∈ [{}, {}] (families by impacts per period; bistable = stable equilibrium and a stable physical impacting orbit)",
-            a.zeta, a.beta, a.q_min, a.q_max
+            "Impacting periodic orbits at ζ = {}, β = {}, δ = {delta}, e = {}, stick velocity {}, q ∈ [{}, {}] (families by impacts per period; bistable = stable equilibrium and a stable physical impacting orbit)",
+            a.zeta, a.beta, a.restitution, a.stick_velocity, a.q_min, a.q_max
         ),
     ))
 }
