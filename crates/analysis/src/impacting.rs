@@ -244,7 +244,7 @@ pub fn settle_periodic(
     Err(AnalysisError::NoRoot {
         what: "periodic impacting orbit".into(),
         reason: format!(
-            "the simulation at q = {q}, beta = {beta} ({n} impacts) did not settle on an orbit with at most {k_max} impacts per period"
+            "the simulation at q = {q}, beta = {beta} ({n} events) did not settle on an orbit with at most {k_max} events (impacts and re-openings) per period"
         ),
     })
 }
