@@ -52,7 +52,9 @@ pub struct Args {
     out: PathBuf,
 }
 
-fn diagram(r: &PipeCycleReport) -> Diagram {
+/// The branch diagram: lift min/max against β, stable solid, unstable dashed, with the Hopf point,
+/// the folds and the grazing point (also drawn by the report's Fig 10).
+pub(super) fn diagram(r: &PipeCycleReport) -> Diagram {
     let mut series = Vec::new();
     let y1_eq = r.case.equilibrium().map(|w| w[0]).unwrap_or(f64::NAN);
     let mut labelled = [false, false];

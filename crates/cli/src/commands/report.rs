@@ -1,6 +1,7 @@
 //! `prv report [--config valve.toml] [--out DIR]`: the main job. One self-contained HTML page
 //! (inline SVG, no network) with the stability charts (Figs 2b, 3), the bifurcation diagrams
-//! (Figs 5–6: the valve's own and the paper's three cases), the emergency-opening map and the
+//! (Figs 5–6: the valve's own and the paper's three cases, with the bistable ranges assembled
+//! from continuation), the pipe DDAE's cycle branches of Fig 10, the emergency-opening map and the
 //! verdict table; every figure also as PNG and SVG, the data as CSV and JSON.
 
 use super::chart::{stability_chart, zeta_min_chart};
@@ -12,6 +13,8 @@ use crate::error::CliError;
 use crate::output::{object, render};
 use crate::plot::{Diagram, Series, Style};
 use prv_analysis::bistability::{bistability, BistabilityOptions, BistabilityReport};
+use prv_analysis::pipe::PipeCase;
+use prv_analysis::pipe_cycles::{pipe_cycles, PipeCycleOptions};
 use prv_analysis::{
     emergency_map, sweep, Axis, MapOptions, SteadyOptions, Sweep, SweepOptions, Trend,
 };
@@ -186,6 +189,11 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     } else {
         paper_cases(&mut r)?
     };
+    let fig10 = if a.no_paper_cases {
+        Vec::new()
+    } else {
+        fig10_cycles(&mut r)?
+    };
     let n = a.map_points.max(2);
     let map_summary = emergency_map_section(&mut r, n)?;
     let pipe_summary = if a.no_pipe {
@@ -202,6 +210,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ("reasons", json!(v.reasons)),
         ("figures", json!(figures.len())),
         ("paper_cases", json!(paper)),
+        ("fig10_cases", json!(fig10)),
         ("pipe_map_summary", pipe_summary),
         ("verdict", vj),
     ]);
@@ -331,6 +340,87 @@ fn paper_cases(r: &mut Sections) -> Result<Vec<Value>, CliError> {
             "bistability_error": ranges.as_ref().err().map(|e| e.to_string())}));
     }
     Ok(paper)
+}
+
+/// Collocation intervals of the Fig 10 branches: the trivial-multiplier check near the seat
+/// needs a finer mesh than the command's default (|μ₁ − 1| ≈ 1e-2 at NTST 50, 1e-5 at 100, 1e-6 at
+/// 200 on the q = 3 branch's last points).
+const FIG10_NTST: usize = 100;
+
+/// The trivial-multiplier error above which a point's stability is flagged as unverified.
+const FIG10_CHECK: f64 = 1e-6;
+
+/// The paper's Fig 10: limit-cycle branches in β of the pipe DDAE (Eqs 34–37) at τ = 0.25,
+/// ζ = 0.39, φ = 48.2, from the supercritical Hopf point at q = 3 and the subcritical one at
+/// q = 10 (with its fold close to the Hopf point), by collocation of the DDAE itself.
+fn fig10_cycles(r: &mut Sections) -> Result<Vec<Value>, CliError> {
+    let (dir, delta) = (r.dir, r.delta);
+    let mut cases = Vec::new();
+    for q in [3.0, 10.0] {
+        let case = PipeCase {
+            q,
+            zeta: 0.39,
+            phi: 48.2,
+            delta,
+        };
+        let o = PipeCycleOptions {
+            tau: 0.25,
+            ntst: FIG10_NTST,
+            ..PipeCycleOptions::default()
+        };
+        let branch = {
+            let _bar = Bar::new(&format!("Fig 10 cycles q = {q}"));
+            pipe_cycles(&case, &o)?
+        };
+        let name = format!("fig10_pipe_cycles_q_{q}");
+        write_json(&file(dir, &name, "json"), &json!(branch))?;
+        super::pipe_cycles::diagram(&branch)
+            .save(&file(dir, &name, "png"), &file(dir, &name, "svg"))?;
+        let unverified = branch
+            .points
+            .iter()
+            .filter(|p| !(p.trivial_multiplier_error <= FIG10_CHECK))
+            .count();
+        let folds: Vec<String> = branch
+            .folds
+            .iter()
+            .map(|f| format!("{:.6}", f.beta))
+            .collect();
+        let grazing: Vec<String> = branch
+            .grazing
+            .iter()
+            .map(|g| format!("{:.6}", g.beta))
+            .collect();
+        r.figures.push(Figure {
+            id: format!("fig10-q-{q}"),
+            caption: format!(
+                "The paper's Fig 10 (q = {q}): limit cycles of the pipe DDAE in β at τ = 0.25, \
+                 ζ = 0.39, φ = 48.2 by collocation (NTST {FIG10_NTST}, degree {}), lift min/max \
+                 (solid stable, dashed unstable). {} Hopf point β = {:.8}, ω = {:.6}, l1 = {:.4e}; \
+                 folds of cycles at β = {}; grazing at β = {}. {} of {} points have a \
+                 trivial-multiplier error above {FIG10_CHECK:e} (largest {:.1e}): their stability is \
+                 not verified.",
+                o.ncol,
+                branch.hopf.kind,
+                branch.hopf.beta,
+                branch.hopf.omega,
+                branch.hopf.l1,
+                if folds.is_empty() { "none".into() } else { folds.join(", ") },
+                if grazing.is_empty() { "none".into() } else { grazing.join(", ") },
+                unverified,
+                branch.points.len(),
+                branch.diagnostics.max_trivial_multiplier_error,
+            ),
+            stem: name,
+            data: vec!["json".into()],
+        });
+        cases.push(json!({"q": q, "tau": 0.25, "hopf_beta": branch.hopf.beta,
+            "kind": branch.hopf.kind, "l1": branch.hopf.l1,
+            "folds": branch.folds.iter().map(|f| f.beta).collect::<Vec<_>>(),
+            "grazing": branch.grazing.iter().map(|g| g.beta).collect::<Vec<_>>(),
+            "unverified_points": unverified}));
+    }
+    Ok(cases)
 }
 
 /// The emergency-opening map at the valve's ζ on an `n × n` grid; returns its class counts.
