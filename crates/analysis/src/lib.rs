@@ -16,6 +16,8 @@
 //! * [`safety`] — emergency-opening maps over (q, β) (Section 4.3, last paragraphs);
 //! * [`verdict`] — the safe / unsafe verdict with SI margins (damping, vessel volumes, pipe
 //!   lengths);
+//! * [`pipe_boundaries`] — the pipe DDAE's stability boundaries in (q, β) for several delays
+//!   (Fig 9), from the closed form and from the computed roots, with the unstable-root counts;
 //! * [`checkpoint`] — append-only checkpoints of grid runs: resume, shards, merge.
 //!
 //! Long computations report to a [`Progress`]; nothing here prints.
@@ -33,6 +35,7 @@ pub mod hopf;
 pub mod hopf_prediction;
 pub mod impacting;
 pub mod pipe;
+pub mod pipe_boundaries;
 pub mod pipe_cycles;
 pub mod progress;
 pub mod safety;

@@ -84,7 +84,7 @@ impl PipeCase {
     }
 }
 
-fn family_error(beta: f64, e: AnalysisError) -> DelayError {
+pub(crate) fn family_error(beta: f64, e: AnalysisError) -> DelayError {
     match e {
         AnalysisError::Delay(d) => d,
         other => DelayError::Family {
