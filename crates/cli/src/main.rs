@@ -63,6 +63,9 @@ enum Command {
     Report(commands::report::Args),
     /// The (τ, β) stability chart of the pipe DDAE (Fig 8): unstable-root counts, PNG, SVG, CSV.
     PipeChart(commands::pipe_chart::Args),
+    /// The stability boundaries of the pipe DDAE in (q, β) for several delays (Fig 9): Eq 56
+    /// against the computed roots, with unstable-root counts; CSV, PNG, SVG.
+    PipeBoundaries(commands::pipe_boundaries::Args),
     /// Hopf points in β of the pipe DDAE (or the S-model) with first Lyapunov coefficients.
     PipeHopf(commands::pipe_hopf::Args),
     /// The limit-cycle branch in β of the pipe DDAE (or the S-model): multipliers, folds, grazing.
@@ -93,6 +96,7 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::Verdict(a) => commands::verdict::run(&ctx, a),
         Command::Report(a) => commands::report::run(&ctx, a),
         Command::PipeChart(a) => commands::pipe_chart::run(&ctx, a),
+        Command::PipeBoundaries(a) => commands::pipe_boundaries::run(&ctx, a),
         Command::PipeHopf(a) => commands::pipe_hopf::run(&ctx, a),
         Command::Merge(a) => commands::merge::run(&ctx, a),
         Command::PipeCycles(a) => commands::pipe_cycles::run(&ctx, a),

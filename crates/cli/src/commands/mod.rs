@@ -8,6 +8,7 @@ pub mod equilibrium;
 pub mod hopf;
 pub mod impact_cycles;
 pub mod merge;
+pub mod pipe_boundaries;
 pub mod pipe_chart;
 pub mod pipe_cycles;
 pub mod pipe_hopf;

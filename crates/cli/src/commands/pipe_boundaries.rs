@@ -1,0 +1,244 @@
+//! `prv pipe-boundaries --zeta Z --phi P [--tau 0,0.1,0.25,0.5] [--q A:B:N --beta A:B:N]`: the
+//! linear stability boundaries of the vessel–valve–pipe DDAE in the (q, β) plane for several
+//! delays τ (Fig 9): β_cr(τ; ω₁,₂) of Eq 56 at the frequencies of Eq 39, each point checked
+//! against the Hopf point located from the computed characteristic roots, with the unstable-root
+//! counts on either side; CSV, PNG and SVG.
+
+use super::{ensure_dir, file, Context};
+use crate::error::CliError;
+use crate::output::{object, render, Format};
+use crate::plot::{Diagram, Series, Style};
+use plotters::style::RGBColor;
+use prv_analysis::axis::parse_list;
+use prv_analysis::pipe_boundaries::pipe_boundaries_in_q;
+use prv_analysis::Axis;
+use prv_continuation::delay_hopf::HopfOptions;
+use prv_continuation::delay_roots::RootOptions;
+use serde_json::{json, Value};
+use std::path::Path;
+
+/// Arguments of `prv pipe-boundaries`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// Damping ratio ζ [-].
+    #[arg(long)]
+    zeta: f64,
+    /// Pipe parameter φ (Eq 38) [-].
+    #[arg(long)]
+    phi: f64,
+    /// Delays τ, comma-separated (τ = 0: the vessel–valve system) [-].
+    #[arg(long, default_value = "0,0.1,0.25,0.5")]
+    tau: String,
+    /// Flow-rate axis A:B:N [-].
+    #[arg(long, default_value = "1:10:19")]
+    q: String,
+    /// Stiffness window and root-tracking grid A:B:N (logarithmic spacing) [-].
+    #[arg(long, default_value = "0.2:100:60")]
+    beta: String,
+    /// Chebyshev intervals of the spectral discretisation.
+    #[arg(long, default_value_t = 24)]
+    nodes: usize,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    out: std::path::PathBuf,
+}
+
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(0, 0, 0),
+    RGBColor(30, 100, 200),
+    RGBColor(200, 60, 40),
+    RGBColor(40, 150, 70),
+    RGBColor(150, 40, 170),
+    RGBColor(230, 140, 0),
+];
+
+fn opt<T: ToString>(v: Option<T>) -> String {
+    v.map_or(String::new(), |x| x.to_string())
+}
+
+/// Runs the command.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    let taus = parse_list("--tau", &a.tau)?;
+    let q = Axis::parse("--q", &a.q, false)?;
+    let beta = Axis::parse("--beta", &a.beta, true)?;
+    let opts = HopfOptions {
+        roots: RootOptions {
+            nodes: a.nodes,
+            ..RootOptions::default()
+        },
+        ..HopfOptions::default()
+    };
+    let r = pipe_boundaries_in_q(a.zeta, a.phi, delta, &taus, &q, &beta, &opts)?;
+    let name = format!("pipe_boundaries_zeta_{}_phi_{}", a.zeta, a.phi);
+    ensure_dir(&a.out)?;
+    let csv_path = file(&a.out, &name, "csv");
+    write_points(&csv_path, &r)?;
+    let regions_path = file(&a.out, &format!("{name}_regions"), "csv");
+    write_regions(&regions_path, &r)?;
+    let mut series = Vec::new();
+    for (k, d) in r.delays.iter().enumerate() {
+        let colour = PALETTE[k % PALETTE.len()];
+        for (branch, style, om) in [(1, Style::Line, "ω₁"), (2, Style::Dashed, "ω₂")] {
+            for (j, piece) in d.curve(branch, &r.q).into_iter().enumerate() {
+                series.push(Series {
+                    label: if j == 0 {
+                        format!("τ = {}, β_cr(τ; {om})", d.tau)
+                    } else {
+                        String::new()
+                    },
+                    points: piece,
+                    color: colour,
+                    style,
+                });
+            }
+        }
+    }
+    series.push(Series {
+        label: "Hopf points from the roots".into(),
+        points: r
+            .delays
+            .iter()
+            .flat_map(|d| d.points.iter())
+            .filter_map(|p| p.beta_from_roots.map(|b| (p.q, b)))
+            .collect(),
+        color: RGBColor(90, 90, 90),
+        style: Style::Dots,
+    });
+    Diagram {
+        title: format!(
+            "Stability boundaries of the pipe DDAE (Eq 56), ζ = {}, φ = {}, δ = {delta}",
+            a.zeta, a.phi
+        ),
+        x_desc: "dimensionless flow rate q [-]".into(),
+        y_desc: "dimensionless stiffness β [-]".into(),
+        series,
+        bands: Vec::new(),
+    }
+    .save(&file(&a.out, &name, "png"), &file(&a.out, &name, "svg"))?;
+    let summary: Vec<Value> = r
+        .delays
+        .iter()
+        .map(|d| {
+            let max = d
+                .points
+                .iter()
+                .filter_map(|p| p.relative_difference)
+                .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
+            let count = |b: usize| d.points.iter().filter(|p| p.branch == b).count();
+            json!({
+                "tau": d.tau,
+                "points_omega1": count(1),
+                "points_omega2": count(2),
+                "located_from_roots": d.points.iter().filter(|p| p.beta_from_roots.is_some()).count(),
+                "max_relative_difference": max,
+                "max_unstable_roots": d.regions.iter().filter_map(|c| c.unstable_count).max(),
+            })
+        })
+        .collect();
+    let files: Vec<String> = [
+        csv_path.clone(),
+        regions_path.clone(),
+        file(&a.out, &name, "png"),
+        file(&a.out, &name, "svg"),
+    ]
+    .iter()
+    .map(|p| p.display().to_string())
+    .collect();
+    let title = format!(
+        "Pipe DDAE stability boundaries in (q, β) (Fig 9), ζ = {}, φ = {}, δ = {delta}; max |β_roots − β_Eq56|/β = {}; files: {}",
+        a.zeta,
+        a.phi,
+        opt(r.max_relative_difference.map(|v| format!("{v:.2e}"))),
+        files.join(", ")
+    );
+    let v = match ctx.format {
+        Format::Json => object([
+            ("chart", json!(name)),
+            (
+                "parameters",
+                json!({"zeta": a.zeta, "phi": a.phi, "delta": delta}),
+            ),
+            ("grid", json!({"q": q, "beta": beta, "nodes": a.nodes})),
+            ("delays", json!(summary)),
+            ("points", json!(r.delays.iter().flat_map(|d| d.points.iter()).collect::<Vec<_>>())),
+            ("max_relative_difference", json!(r.max_relative_difference)),
+            ("unmatched", json!(r.unmatched)),
+            ("files", json!(files)),
+        ]),
+        _ => json!(summary),
+    };
+    Ok(render(&v, ctx.format, &title))
+}
+
+/// An unstable-root count; `None` is an unstable neutral chain.
+fn count(c: Option<usize>) -> String {
+    c.map_or("infinite".to_string(), |n| n.to_string())
+}
+
+fn write_points(
+    path: &Path,
+    r: &prv_analysis::pipe_boundaries::QBetaBoundaries,
+) -> Result<(), CliError> {
+    let io = |e: csv::Error| CliError::io(path, e);
+    let mut w = csv::Writer::from_path(path).map_err(io)?;
+    w.write_record([
+        "tau",
+        "q",
+        "branch",
+        "omega",
+        "beta_eq56",
+        "beta_from_roots",
+        "relative_difference",
+        "crossing_speed",
+        "unstable_below",
+        "unstable_above",
+    ])
+    .map_err(io)?;
+    for p in r.delays.iter().flat_map(|d| d.points.iter()) {
+        w.write_record([
+            p.tau.to_string(),
+            format!("{:.12e}", p.q),
+            p.branch.to_string(),
+            format!("{:.12e}", p.omega),
+            format!("{:.12e}", p.beta),
+            opt(p.beta_from_roots.map(|b| format!("{b:.12e}"))),
+            opt(p.relative_difference.map(|b| format!("{b:.3e}"))),
+            opt(p.crossing_speed.map(|b| format!("{b:.6e}"))),
+            count(p.count_below),
+            count(p.count_above),
+        ])
+        .map_err(io)?;
+    }
+    w.flush().map_err(|e| CliError::io(path, e))
+}
+
+fn write_regions(
+    path: &Path,
+    r: &prv_analysis::pipe_boundaries::QBetaBoundaries,
+) -> Result<(), CliError> {
+    let io = |e: csv::Error| CliError::io(path, e);
+    let mut w = csv::Writer::from_path(path).map_err(io)?;
+    w.write_record([
+        "tau",
+        "q",
+        "beta_min",
+        "beta_max",
+        "probe",
+        "unstable_roots",
+    ])
+    .map_err(io)?;
+    for c in r.delays.iter().flat_map(|d| d.regions.iter()) {
+        w.write_record([
+            c.tau.to_string(),
+            format!("{:.12e}", c.q),
+            format!("{:.12e}", c.beta_min),
+            format!("{:.12e}", c.beta_max),
+            format!("{:.12e}", c.probe),
+            count(c.unstable_count),
+        ])
+        .map_err(io)?;
+    }
+    w.flush().map_err(|e| CliError::io(path, e))
+}
