@@ -851,3 +851,59 @@ fn pipe_cycles_rejects_a_negative_stiffness_in_one_line() {
     ]);
     assert_one_line_error(&o, "stiffness");
 }
+
+#[test]
+fn pipe_boundaries_writes_its_files_and_agrees_with_the_roots() {
+    let dir = scratch("pipe-boundaries");
+    let o = prv(&[
+        "pipe-boundaries",
+        "--zeta",
+        "0.39",
+        "--phi",
+        "48.2",
+        "--tau",
+        "0,0.25",
+        "--q",
+        "3:10:3",
+        "--beta",
+        "0.2:100:40",
+        "--format",
+        "json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let files = v["files"].as_array().unwrap();
+    assert_eq!(files.len(), 4);
+    for f in files {
+        assert!(std::path::Path::new(f.as_str().unwrap()).exists(), "{f}");
+    }
+    assert!(v["max_relative_difference"].as_f64().unwrap() < 1e-8);
+    assert_eq!(v["unmatched"].as_u64(), Some(0));
+    let delays = v["delays"].as_array().unwrap();
+    assert_eq!(delays.len(), 2);
+    for p in v["points"].as_array().unwrap() {
+        assert_ne!(p["count_below"], p["count_above"], "{p}");
+    }
+    let csv = std::fs::read_to_string(files[0].as_str().unwrap()).unwrap();
+    assert!(csv.starts_with("tau,q,branch,omega,beta_eq56,beta_from_roots"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn pipe_boundaries_rejects_bad_input_in_one_line() {
+    for (args, needle) in [
+        (vec!["--tau", "0.1,-1"], "tau"),
+        (vec!["--tau", "0.1,x"], "--tau"),
+        (vec!["--q", "0:10:5"], "q"),
+        (vec!["--beta", "5:1:10"], "--beta"),
+        (vec!["--nodes", "1"], "nodes"),
+    ] {
+        let mut all = vec!["pipe-boundaries", "--zeta", "0.39", "--phi", "48.2"];
+        all.extend(args);
+        assert_one_line_error(&prv(&all), needle);
+    }
+    let o = prv(&["pipe-boundaries", "--zeta", "0.39", "--phi", "-1"]);
+    assert_one_line_error(&o, "phi");
+}
