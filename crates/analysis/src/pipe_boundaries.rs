@@ -89,11 +89,7 @@ impl DelayBoundaries {
         let mut pieces: Vec<Vec<(f64, f64)>> = Vec::new();
         let mut cur: Vec<(f64, f64)> = Vec::new();
         for &qq in q {
-            match self
-                .points
-                .iter()
-                .find(|p| p.q == qq && p.branch == branch)
-            {
+            match self.points.iter().find(|p| p.q == qq && p.branch == branch) {
                 Some(p) => cur.push((p.q, p.beta)),
                 None if !cur.is_empty() => pieces.push(std::mem::take(&mut cur)),
                 None => {}

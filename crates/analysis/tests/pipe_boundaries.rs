@@ -46,7 +46,11 @@ fn closed_form_boundaries_agree_with_the_roots_and_the_counts_change_across_them
                 assert!((p.omega_from_roots.unwrap() - p.omega).abs() <= 1e-8 * p.omega);
                 let (lo, hi) = (p.count_below.unwrap(), p.count_above.unwrap());
                 // a root pair crosses in the direction of the crossing speed
-                let step = if p.crossing_speed.unwrap() > 0.0 { 2 } else { -2 };
+                let step = if p.crossing_speed.unwrap() > 0.0 {
+                    2
+                } else {
+                    -2
+                };
                 assert_eq!(hi as i64 - lo as i64, step, "tau={} q={qq}: {p:?}", d.tau);
                 checked += 1;
             }
@@ -92,7 +96,10 @@ fn bad_input_names_the_field() {
     let q = Axis::new("q", 3.0, 10.0, 3, false).unwrap();
     let beta = Axis::new("beta", 0.2, 50.0, 5, false).unwrap();
     let e = pipe_boundaries_in_q(ZETA, PHI, DELTA, &[-0.1], &q, &beta, &opts()).unwrap_err();
-    assert!(matches!(&e, AnalysisError::InvalidOption { name, .. } if name == "tau"), "{e}");
+    assert!(
+        matches!(&e, AnalysisError::InvalidOption { name, .. } if name == "tau"),
+        "{e}"
+    );
     let e = pipe_boundaries_in_q(ZETA, PHI, DELTA, &[], &q, &beta, &opts()).unwrap_err();
     assert!(e.to_string().contains("tau"), "{e}");
     let q0 = Axis::new("q", 0.0, 10.0, 3, false).unwrap();

@@ -162,7 +162,14 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             ),
             ("grid", json!({"q": q, "beta": beta, "nodes": a.nodes})),
             ("delays", json!(summary)),
-            ("points", json!(r.delays.iter().flat_map(|d| d.points.iter()).collect::<Vec<_>>())),
+            (
+                "points",
+                json!(r
+                    .delays
+                    .iter()
+                    .flat_map(|d| d.points.iter())
+                    .collect::<Vec<_>>()),
+            ),
             ("max_relative_difference", json!(r.max_relative_difference)),
             ("unmatched", json!(r.unmatched)),
             ("files", json!(files)),
