@@ -45,4 +45,10 @@ fn public_types_are_send_and_sync() {
     assert_send_sync::<PipeChart>();
     assert_send_sync::<PipeHopf>();
     assert_send_sync::<QBoundary>();
+    use prv::analysis::pipe_boundaries::QBetaBoundaryPoint;
+    use prv::analysis::pipe_boundaries::{CountRegion, DelayBoundaries, QBetaBoundaries};
+    assert_send_sync::<QBetaBoundaryPoint>();
+    assert_send_sync::<CountRegion>();
+    assert_send_sync::<DelayBoundaries>();
+    assert_send_sync::<QBetaBoundaries>();
 }
