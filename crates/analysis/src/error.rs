@@ -59,3 +59,31 @@ pub enum AnalysisError {
     #[error(transparent)]
     Continuation(#[from] ContinuationError),
 }
+
+impl AnalysisError {
+    /// A short, stable name of the error's kind (`model`, `invalid_range`, `delay.newton_failed`,
+    /// …), recorded with the message where failures are data (e.g. a grid point of a chart).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            AnalysisError::Model(_) => "model",
+            AnalysisError::Delay(d) => match d {
+                DelayError::Dimension { .. } => "delay.dimension",
+                DelayError::InvalidDelay { .. } => "delay.invalid_delay",
+                DelayError::NonFinite { .. } => "delay.non_finite",
+                DelayError::InvalidOption { .. } => "delay.invalid_option",
+                DelayError::Eigen { .. } => "delay.eigen",
+                DelayError::Singular { .. } => "delay.singular",
+                DelayError::NewtonFailed { .. } => "delay.newton_failed",
+                DelayError::NoCrossing { .. } => "delay.no_crossing",
+                DelayError::Family { .. } => "delay.family",
+                _ => "delay",
+            },
+            AnalysisError::InvalidRange { .. } => "invalid_range",
+            AnalysisError::InvalidOption { .. } => "invalid_option",
+            AnalysisError::Integrate { .. } => "integrate",
+            AnalysisError::Checkpoint(_) => "checkpoint",
+            AnalysisError::NoRoot { .. } => "no_root",
+            AnalysisError::Continuation(_) => "continuation",
+        }
+    }
+}

@@ -8,21 +8,23 @@
 //! and composes the answers.
 
 use crate::axis::Axis;
+use crate::checkpoint::{run_grid, GridPoint, Header, Outcome, RunControl, Shard};
 use crate::error::AnalysisError;
+use crate::progress::Progress;
 use prv_continuation::delay_hopf::{
     first_lyapunov, hopf_points, DdaeDerivatives, DdeDerivatives, HopfOptions, HopfPoint,
     LyapunovCoefficient,
 };
 use prv_continuation::delay_roots::{
-    characteristic_roots, DelayError, LinearDelaySystem, Spectrum,
+    characteristic_roots, DelayError, LinearDelaySystem, RootOptions, Spectrum,
 };
 use prv_model::closed_form::pipe::PipeLinearisation;
 use prv_model::{VesselValvePipe, VesselValvePipeStiff};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The fixed parameters of a pipe case: flow rate q, damping ζ, pipe parameter φ, set pressure δ.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PipeCase {
     /// Flow rate q.
     pub q: f64,
@@ -219,53 +221,153 @@ pub fn closed_form_boundaries(
     Ok([f(w[0]), f(w[1])])
 }
 
-/// A stability chart over (τ, β): `counts[j * tau.len() + i]` is the number of unstable roots at
-/// `(tau[i], beta[j])` (`None`: an unstable neutral chain).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PipeChart {
+/// The grid of a (τ, β) stability chart (Fig 8), as recorded in its checkpoint header: point
+/// `j * tau.n + i` is `(tau[i], beta[j])`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PipeChartGrid {
     /// The case.
     pub case: PipeCase,
-    /// τ values (x axis).
-    pub tau: Vec<f64>,
-    /// β values (y axis).
-    pub beta: Vec<f64>,
-    /// Unstable-root counts, row by row in β.
-    pub counts: Vec<Option<usize>>,
-    /// The closed-form boundaries at each τ: `[β_cr(τ; ω₁), β_cr(τ; ω₂)]`.
-    pub boundaries: Vec<[Option<f64>; 2]>,
-    /// The frequencies ω₁, ω₂ of Eq 39.
-    pub omegas: [f64; 2],
+    /// Delay axis (x, index `i`).
+    pub tau: Axis,
+    /// Stiffness axis (y, index `j`).
+    pub beta: Axis,
 }
 
-/// The Fig 8 chart: unstable-root counts of the DDAE on the grid and the closed-form boundaries.
-pub fn pipe_chart(
-    case: &PipeCase,
-    tau: &Axis,
-    beta: &Axis,
-    opts: &HopfOptions,
-) -> Result<PipeChart, AnalysisError> {
-    let taus = tau.values();
-    let betas = beta.values();
-    let rows: Result<Vec<Vec<Option<usize>>>, AnalysisError> = betas
-        .par_iter()
-        .map(|&b| {
-            taus.iter()
-                .map(|&t| Ok(pipe_spectrum(case, b, t, None, opts)?.unstable_count))
-                .collect()
-        })
-        .collect();
-    let boundaries = taus
-        .iter()
-        .map(|&t| closed_form_boundaries(case, t))
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok(PipeChart {
-        case: *case,
-        counts: rows?.concat(),
-        tau: taus,
-        beta: betas,
-        boundaries,
-        omegas: case.linearisation()?.critical_frequencies()?,
+/// A failed computation recorded as data: the error's kind ([`AnalysisError::kind`]) and
+/// message.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PointFailure {
+    /// The kind of error (e.g. `delay.newton_failed`).
+    pub kind: String,
+    /// The error's message.
+    pub message: String,
+}
+
+impl From<&AnalysisError> for PointFailure {
+    fn from(e: &AnalysisError) -> Self {
+        PointFailure {
+            kind: e.kind().to_string(),
+            message: e.to_string(),
+        }
+    }
+}
+
+/// What the characteristic roots say at one point of a chart.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum RootCount {
+    /// Finitely many unstable roots (0: stable).
+    Counted {
+        /// Roots in the open right half-plane.
+        unstable_roots: usize,
+    },
+    /// An unstable neutral chain: infinitely many unstable roots.
+    NeutralChain,
+    /// The root computation failed.
+    Failed(PointFailure),
+}
+
+/// One point of a (τ, β) chart.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PipeChartPoint {
+    /// Delay τ.
+    pub tau: f64,
+    /// Stiffness β.
+    pub beta: f64,
+    /// The unstable-root count, or the failure.
+    pub roots: RootCount,
+}
+
+impl PipeChartPoint {
+    /// The unstable-root count of the DDAE at (τ, β); a failed root computation is recorded
+    /// with its error, not returned.
+    pub fn compute(case: &PipeCase, tau: f64, beta: f64, opts: &HopfOptions) -> Self {
+        let roots = match pipe_spectrum(case, beta, tau, None, opts) {
+            Ok(s) => match s.unstable_count {
+                Some(n) => RootCount::Counted { unstable_roots: n },
+                None => RootCount::NeutralChain,
+            },
+            Err(e) => RootCount::Failed(PointFailure::from(&e)),
+        };
+        PipeChartPoint { tau, beta, roots }
+    }
+}
+
+/// Every root option that changes a count, as recorded in checkpoint headers.
+fn root_options_json(o: &RootOptions) -> serde_json::Value {
+    serde_json::json!({
+        "nodes": o.nodes,
+        "trust": o.trust,
+        // as text: the default −∞ has no JSON number
+        "min_real": o.min_real.to_string(),
+        "newton_tol": o.newton_tol,
+        "max_newton": o.max_newton,
+        "zero_tol": o.zero_tol,
     })
+}
+
+/// The checkpoint header of a (τ, β) chart (command `pipe-chart`): the grid and the root options.
+pub fn pipe_chart_header(grid: &PipeChartGrid, opts: &RootOptions, name: &str) -> Header {
+    Header::new(
+        "pipe-chart",
+        name,
+        grid.tau.n * grid.beta.n,
+        serde_json::to_value(grid).unwrap_or(serde_json::Value::Null),
+        serde_json::json!({ "roots": root_options_json(opts) }),
+        Shard::WHOLE,
+    )
+}
+
+/// The Fig 8 chart as a checkpointed run: the unstable-root count of the DDAE at each grid
+/// point is appended to the checkpoint `ctl.path` as it is done (a failed point with its error
+/// kind and message), points already there are skipped when resuming, and the complete chart is
+/// a [`crate::checkpoint::Index`] of records of [`PipeChartPoint`] to read back in grid order. Bad input (the
+/// case, an axis corner outside the model's domain) is an error before any point.
+pub fn pipe_chart_checkpointed(
+    grid: &PipeChartGrid,
+    opts: &RootOptions,
+    name: &str,
+    ctl: &RunControl,
+    progress: &dyn Progress,
+) -> Result<Outcome, AnalysisError> {
+    let case = &grid.case;
+    case.linearisation()?;
+    for (b, t) in [(grid.beta.min, grid.tau.min), (grid.beta.max, grid.tau.max)] {
+        case.parameters(b, t, None)?;
+    }
+    let header = pipe_chart_header(grid, opts, name);
+    let (taus, betas) = (grid.tau.values(), grid.beta.values());
+    let hopf = HopfOptions {
+        roots: opts.clone(),
+        ..HopfOptions::default()
+    };
+    let point = |index: usize| {
+        let (i, j) = (index % taus.len(), index / taus.len());
+        GridPoint {
+            index,
+            indices: vec![i, j],
+            params: serde_json::json!({"tau": taus[i], "beta": betas[j]}),
+        }
+    };
+    let compute = |p: &GridPoint| {
+        PipeChartPoint::compute(case, taus[p.indices[0]], betas[p.indices[1]], &hopf)
+    };
+    let unrepresentable = |p: &GridPoint, reason: String| PipeChartPoint {
+        tau: taus[p.indices[0]],
+        beta: betas[p.indices[1]],
+        roots: RootCount::Failed(PointFailure {
+            kind: "non_finite".into(),
+            message: format!("non-finite result: {reason}"),
+        }),
+    };
+    Ok(run_grid(
+        &header,
+        ctl,
+        point,
+        compute,
+        unrepresentable,
+        progress,
+    )?)
 }
 
 /// One boundary point in the (q, β) plane at fixed τ (Fig 9): the closed form and the Hopf points
@@ -496,4 +598,39 @@ pub fn delay_stability(
         critical,
         intervals,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_root_computation_is_a_point_with_its_error() {
+        let case = PipeCase {
+            q: 3.0,
+            zeta: 0.39,
+            phi: 48.2,
+            delta: 3.0,
+        };
+        let opts = HopfOptions {
+            roots: RootOptions {
+                nodes: 16,
+                ..RootOptions::default()
+            },
+            ..HopfOptions::default()
+        };
+        let p = PipeChartPoint::compute(&case, 0.5, 1.0, &opts);
+        assert_eq!(p.roots, RootCount::Counted { unstable_roots: 0 });
+        // a point outside the model's domain (τ not finite): recorded, not returned
+        let p = PipeChartPoint::compute(&case, f64::NAN, 1.0, &opts);
+        let RootCount::Failed(f) = &p.roots else {
+            panic!("{p:?}")
+        };
+        let expected = pipe_spectrum(&case, 1.0, f64::NAN, None, &opts).unwrap_err();
+        assert_eq!(f.kind, expected.kind());
+        assert_eq!(f.message, expected.to_string());
+        // a failed point survives the checkpoint's JSON round trip
+        let text = serde_json::to_string(&p.roots).unwrap();
+        assert_eq!(serde_json::from_str::<RootCount>(&text).unwrap(), p.roots);
+    }
 }

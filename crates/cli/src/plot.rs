@@ -46,6 +46,8 @@ pub enum CellColours {
         min: f64,
         /// Upper end (saturation).
         max: f64,
+        /// Legend label and colour of NaN cells (e.g. failed points); `None`: NaN is white.
+        missing: Option<(String, RGBColor)>,
     },
     /// Discrete classes: the value is the class index into the list (negative or out of range:
     /// grey, e.g. a failed point).
@@ -134,8 +136,12 @@ impl Heatmap<'_> {
 
     fn colour(&self, v: f64) -> RGBColor {
         match &self.colours {
-            CellColours::Continuous { min, max, .. } => {
-                if !v.is_finite() || v >= *max {
+            CellColours::Continuous {
+                min, max, missing, ..
+            } => {
+                if let (true, Some((_, c))) = (v.is_nan(), missing) {
+                    *c
+                } else if !v.is_finite() || v >= *max {
                     WHITE
                 } else {
                     viridis((v - min) / (max - min))
@@ -243,7 +249,7 @@ impl Heatmap<'_> {
         let legend: Vec<(String, RGBColor)> = match &self.colours {
             CellColours::Sign { positive, negative } => vec![positive.clone(), negative.clone()],
             CellColours::Classes(list) => list.clone(),
-            CellColours::Continuous { .. } => Vec::new(),
+            CellColours::Continuous { missing, .. } => missing.iter().cloned().collect(),
         };
         {
             for (label, colour) in &legend {
@@ -290,7 +296,10 @@ impl Heatmap<'_> {
             .position(SeriesLabelPosition::UpperLeft)
             .draw()
             .map_err(err)?;
-        if let CellColours::Continuous { label, min, max } = &self.colours {
+        if let CellColours::Continuous {
+            label, min, max, ..
+        } = &self.colours
+        {
             let mut cb = ChartBuilder::on(&bar)
                 .margin_top(50)
                 .margin_bottom(60)

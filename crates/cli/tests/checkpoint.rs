@@ -1,5 +1,6 @@
-//! Checkpointed `prv safety-map` runs: killed with SIGKILL and resumed, sharded and merged,
-//! stopped by `--max-seconds` — the final files are byte for byte those of one uninterrupted run.
+//! Checkpointed `prv safety-map`, `prv sweep` and `prv pipe-chart` runs: killed with SIGKILL and
+//! resumed, sharded and merged, stopped by `--max-seconds` — the final files are byte for byte
+//! those of one uninterrupted run.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -236,6 +237,17 @@ fn shards_merged_and_max_seconds_resumed_equal_the_single_run() {
             );
             s.extend(["--out".into(), dirs[0].display().to_string()]);
             ok(&prv(&[s, vec!["--format".into(), "json".into()]].concat()));
+            // nor is a pipe chart's
+            let mut c = vec!["pipe-chart".to_string()];
+            c.extend(
+                [
+                    "--q", "3", "--zeta", "0.39", "--phi", "48.2", "--tau", "0.1:1:3", "--beta",
+                    "1:40:3", "--nodes", "12", "--format", "json", "--out",
+                ]
+                .map(String::from),
+            );
+            c.push(dirs[1].display().to_string());
+            ok(&prv(&c));
         }
         let out = scratch(&format!("merged-{n}"));
         let mut m = vec!["merge".to_string(), "--format".into(), "json".into()];
@@ -316,4 +328,74 @@ fn bad_shard_deadline_and_merge_arguments_are_one_line_errors() {
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("line 1: corrupt record"), "{err}");
+}
+
+#[test]
+fn a_sigkilled_and_resumed_pipe_chart_gives_the_files_of_an_uninterrupted_run() {
+    // 36 x 36 points at 16 Chebyshev intervals, about 1 s of work on two cores
+    let chart_args = |out: &Path| -> Vec<String> {
+        [
+            "pipe-chart",
+            "--q",
+            "3",
+            "--zeta",
+            "0.39",
+            "--phi",
+            "48.2",
+            "--tau",
+            "0.1:1:36",
+            "--beta",
+            "1:40:36",
+            "--nodes",
+            "16",
+            "--format",
+            "json",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.display().to_string()])
+        .collect()
+    };
+    let stem = "pipe_chart_q_3_zeta_0.39_phi_48.2";
+    let total = 36 * 36;
+    let reference = scratch("pipe-chart-ref");
+    let started = std::time::Instant::now();
+    let v = ok(&prv(&chart_args(&reference)));
+    let whole = started.elapsed().as_millis().max(50) as u64;
+    let counts = v["unstable_root_counts"].as_object().unwrap();
+    let counted: u64 = counts.values().map(|c| c.as_u64().unwrap()).sum();
+    assert_eq!(counted, total as u64);
+    assert!(counts.len() >= 2, "stable and unstable cells: {counts:?}");
+    let dir = scratch("pipe-chart-kill");
+    let mut args = chart_args(&dir);
+    args.push("--resume".into());
+    let ckpt = dir.join(format!("{stem}.checkpoint.jsonl"));
+    let seed = kill_and_resume(&args, &ckpt, total, whole);
+    let v2 = ok(&prv(&args));
+    assert_eq!(complete_points(&ckpt), total, "seed {seed}: no point twice");
+    for ext in ["csv", "png", "svg"] {
+        let fa = std::fs::read(reference.join(format!("{stem}.{ext}"))).unwrap();
+        let fb = std::fs::read(dir.join(format!("{stem}.{ext}"))).unwrap();
+        assert!(!fa.is_empty());
+        assert!(fa == fb, "seed {seed}: {ext} differs");
+    }
+    assert_eq!(v["unstable_root_counts"], v2["unstable_root_counts"]);
+    // resuming with another option is a one-line error naming it
+    let mut other = args.clone();
+    other.extend(["--max-newton".to_string(), "20".to_string()]);
+    let o = prv(&other);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("options.roots.max_newton"), "{err}");
+    // --max-seconds 0: nothing computed, a resumable checkpoint, no final files yet
+    let stopped = scratch("pipe-chart-deadline");
+    let mut a = chart_args(&stopped);
+    a.extend(["--max-seconds".into(), "0".into()]);
+    let v = ok(&prv(&a));
+    assert_eq!(
+        (v["complete"].clone(), v["done"].clone()),
+        (false.into(), 0.into())
+    );
+    assert!(!stopped.join(format!("{stem}.csv")).exists());
 }

@@ -592,6 +592,70 @@ fn pipe_chart_writes_its_files_and_counts() {
 }
 
 #[test]
+fn pipe_chart_records_failed_points_and_draws_them_grey() {
+    // one Newton step per root: the roots of the unstable cells (and of some stable ones) do not
+    // converge, so those cells fail; a stable cell whose candidates all lie in the open left
+    // half-plane is still counted
+    let dir = scratch("pipe-chart-failed");
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "pipe-chart",
+            "--q",
+            "3",
+            "--zeta",
+            "0.39",
+            "--phi",
+            "48.2",
+            "--tau",
+            "0.1:1:6",
+            "--beta",
+            "1:40:6",
+            "--format",
+            "json",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        prv(&a)
+    };
+    let o = args(&["--max-newton", "1"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let counts = v["unstable_root_counts"].as_object().unwrap();
+    let failed = counts["failed"].as_u64().unwrap();
+    assert!(failed > 0 && counts.contains_key("0"), "{counts:?}");
+    let total: u64 = counts.values().map(|c| c.as_u64().unwrap()).sum();
+    assert_eq!(total, 36, "failed points are in the chart, not dropped");
+    let stem = dir
+        .join("pipe_chart_q_3_zeta_0.39_phi_48.2")
+        .display()
+        .to_string();
+    let csv = std::fs::read_to_string(format!("{stem}.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().filter(|l| l.contains(",failed,")).collect();
+    assert_eq!(rows.len() as u64, failed);
+    assert!(
+        rows.iter()
+            .all(|r| r.contains(",delay.newton_failed,Newton did not converge")),
+        "{rows:?}"
+    );
+    // the checkpoint has the kind and the message of each failure
+    let ckpt = std::fs::read_to_string(format!("{stem}.checkpoint.jsonl")).unwrap();
+    assert_eq!(
+        ckpt.matches("\"kind\":\"delay.newton_failed\"").count() as u64,
+        failed,
+        "{ckpt}"
+    );
+    let svg = std::fs::read_to_string(format!("{stem}.svg")).unwrap();
+    assert!(svg.contains("failed (error in the CSV)") && svg.contains("#A0A0A0"));
+    // the default: nothing fails, no grey cell, no legend entry
+    let o = args(&[]);
+    assert!(o.status.success());
+    let svg = std::fs::read_to_string(format!("{stem}.svg")).unwrap();
+    assert!(!svg.contains("failed (error") && !svg.contains("#A0A0A0"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn pipe_hopf_rejects_a_zero_delay_in_one_line() {
     let o = prv(&[
         "pipe-hopf",

@@ -230,6 +230,7 @@ pub(crate) fn zeta_min_chart(
             label: "ζ_min [-]".into(),
             min: 0.0,
             max: 1.0,
+            missing: None,
         },
         curves,
         marker: marker(valve)?,

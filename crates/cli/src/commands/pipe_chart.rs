@@ -1,19 +1,27 @@
 //! `prv pipe-chart --q Q --zeta Z --phi P`: the (τ, β) stability chart of the vessel–valve–pipe
 //! DDAE (Fig 8): the number of unstable characteristic roots on a grid, with the closed-form
 //! boundaries β_cr(τ; ω₁,₂) of Eq 56, as CSV, PNG and SVG.
+//!
+//! Each grid point goes to the checkpoint `OUT/NAME.checkpoint.jsonl` as it is done (a failed
+//! root computation with its error kind and message); `--resume` continues it, and the final
+//! files are written from the checkpoint in grid order.
 
-use super::{ensure_dir, file, Context};
+use super::safety_map::{checkpoint_path, FAILED_COLOUR, FAILED_LABEL};
+use super::{deadline, ensure_dir, file, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
 use crate::plot::{CellColours, Curve, Heatmap};
 use plotters::style::RGBColor;
-use prv_analysis::pipe::{closed_form_boundaries, pipe_chart, PipeCase};
-use prv_analysis::{Axis, Map2D};
-use prv_continuation::delay_hopf::HopfOptions;
+use prv_analysis::checkpoint::{CheckpointError, Outcome, RunControl, Shard};
+use prv_analysis::pipe::{
+    closed_form_boundaries, pipe_chart_checkpointed, PipeCase, PipeChartGrid, PipeChartPoint,
+    RootCount,
+};
+use prv_analysis::{AnalysisError, Axis, Map2D};
 use prv_continuation::delay_roots::RootOptions;
-use serde_json::json;
+use serde_json::{json, Value};
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `prv pipe-chart`.
 #[derive(Debug, clap::Args)]
@@ -37,65 +45,100 @@ pub struct Args {
     /// Chebyshev intervals of the spectral discretisation.
     #[arg(long, default_value_t = 24)]
     nodes: usize,
+    /// Newton iterations allowed per characteristic root; a candidate root in the closed right
+    /// half-plane that does not converge makes its grid point a failed one.
+    #[arg(long, default_value_t = RootOptions::default().max_newton)]
+    max_newton: usize,
     /// Output folder.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Continue the checkpoint in the output folder (`NAME.checkpoint.jsonl`): points already
+    /// there are skipped; its grid and options must match. Without it a new checkpoint starts.
+    #[arg(long)]
+    resume: bool,
+    /// Start no new point after this many seconds; the checkpoint stays resumable.
+    #[arg(long)]
+    max_seconds: Option<f64>,
 }
 
 const PURPLE: RGBColor = RGBColor(150, 40, 170);
 const YELLOW: RGBColor = RGBColor(230, 170, 0);
 
-/// Runs the command.
-pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
-    let delta = ctx.delta(None)?;
-    let case = PipeCase {
-        q: a.q,
-        zeta: a.zeta,
-        phi: a.phi,
-        delta,
-    };
-    let tau = Axis::parse("--tau", &a.tau, false)?;
-    let beta = Axis::parse("--beta", &a.beta, false)?;
-    let opts = HopfOptions {
-        roots: RootOptions {
-            nodes: a.nodes,
-            ..RootOptions::default()
-        },
-        ..HopfOptions::default()
-    };
-    let chart = pipe_chart(&case, &tau, &beta, &opts)?;
-    let name = format!("pipe_chart_q_{}_zeta_{}_phi_{}", a.q, a.zeta, a.phi);
-    ensure_dir(&a.out)?;
-    let csv_path = file(&a.out, &name, "csv");
+/// The CSV label of a point's count (`0`, `2`, …, `infinite`, `failed`).
+fn count_label(r: &RootCount) -> String {
+    match r {
+        RootCount::Counted { unstable_roots } => unstable_roots.to_string(),
+        RootCount::NeutralChain => "infinite".into(),
+        RootCount::Failed(_) => "failed".into(),
+    }
+}
+
+/// Writes the chart's CSV, PNG and SVG from its points in grid order (point `j * tau.n + i` at
+/// `(tau[i], beta[j])`), one point at a time; returns the counts per label and the file list.
+pub fn write_chart_points<I>(
+    dir: &Path,
+    name: &str,
+    grid: &PipeChartGrid,
+    points: I,
+) -> Result<Value, CliError>
+where
+    I: Iterator<Item = Result<PipeChartPoint, CliError>>,
+{
+    let (case, tau, beta) = (&grid.case, &grid.tau, &grid.beta);
+    ensure_dir(dir)?;
+    let csv_path = file(dir, name, "csv");
     let mut w = csv::Writer::from_path(&csv_path).map_err(|e| CliError::io(&csv_path, e))?;
-    w.write_record(["tau", "beta", "unstable_roots", "stable"])
-        .map_err(|e| CliError::io(&csv_path, e))?;
-    let nt = chart.tau.len();
+    w.write_record([
+        "tau",
+        "beta",
+        "unstable_roots",
+        "stable",
+        "error_kind",
+        "error",
+    ])
+    .map_err(|e| CliError::io(&csv_path, e))?;
+    let total = tau.n * beta.n;
     let mut histogram: BTreeMap<String, usize> = BTreeMap::new();
-    let mut values = Vec::with_capacity(chart.counts.len());
-    for (j, b) in chart.beta.iter().enumerate() {
-        for (i, t) in chart.tau.iter().enumerate() {
-            let c = chart.counts[j * nt + i];
-            let label = c.map_or("infinite".to_string(), |n| n.to_string());
-            *histogram.entry(label.clone()).or_default() += 1;
-            values.push(c.map_or(f64::INFINITY, |n| n as f64));
-            w.write_record([
-                format!("{t:.12e}"),
-                format!("{b:.12e}"),
-                label,
-                (c == Some(0)).to_string(),
-            ])
-            .map_err(|e| CliError::io(&csv_path, e))?;
-        }
+    let mut values = Vec::with_capacity(total);
+    for p in points {
+        let p = p?;
+        let label = count_label(&p.roots);
+        *histogram.entry(label.clone()).or_default() += 1;
+        let (kind, message) = match &p.roots {
+            RootCount::Failed(f) => (f.kind.clone(), f.message.clone()),
+            _ => (String::new(), String::new()),
+        };
+        values.push(match p.roots {
+            RootCount::Counted { unstable_roots } => unstable_roots as f64,
+            RootCount::NeutralChain => f64::INFINITY,
+            RootCount::Failed(_) => f64::NAN,
+        });
+        w.write_record([
+            format!("{:.12e}", p.tau),
+            format!("{:.12e}", p.beta),
+            label,
+            (p.roots == RootCount::Counted { unstable_roots: 0 }).to_string(),
+            kind,
+            message,
+        ])
+        .map_err(|e| CliError::io(&csv_path, e))?;
+    }
+    if values.len() != total {
+        return Err(CliError::Analysis(AnalysisError::from(
+            CheckpointError::Incomplete {
+                reason: format!("{} of {total} points of the chart", values.len()),
+            },
+        )));
     }
     w.flush().map_err(|e| CliError::io(&csv_path, e))?;
     let max_count = values
         .iter()
         .filter(|v| v.is_finite())
         .fold(0.0_f64, |m, v| m.max(*v));
+    let failed = histogram.contains_key("failed");
     let map = Map2D {
-        q: chart.tau.clone(),
-        beta: chart.beta.clone(),
+        q: tau.values(),
+        beta: beta.values(),
         values,
     };
     // closed-form boundaries on a fine τ grid, split where they leave the window or do not exist
@@ -112,7 +155,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         let mut first = true;
         for t in fine.values() {
             let b =
-                closed_form_boundaries(&case, t)?[k].filter(|b| *b >= beta.min && *b <= beta.max);
+                closed_form_boundaries(case, t)?[k].filter(|b| *b >= beta.min && *b <= beta.max);
             match b {
                 Some(b) => cur.push((t, b)),
                 None if !cur.is_empty() => {
@@ -144,8 +187,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     }
     Heatmap {
         title: format!(
-            "Unstable roots of the pipe DDAE, q = {}, ζ = {}, φ = {}, δ = {delta}",
-            a.q, a.zeta, a.phi
+            "Unstable roots of the pipe DDAE, q = {}, ζ = {}, φ = {}, δ = {}",
+            case.q, case.zeta, case.phi, case.delta
         ),
         map: &map,
         log_beta: false,
@@ -153,29 +196,152 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             label: "number of unstable roots".into(),
             min: 0.0,
             max: max_count + 1.0,
+            // failed points are drawn grey (the error is in the CSV); say so
+            missing: failed.then(|| (FAILED_LABEL.to_string(), FAILED_COLOUR)),
         },
         curves,
         marker: None,
         x_label: Some("dimensionless delay τ [-]".into()),
     }
-    .save(&file(&a.out, &name, "png"), &file(&a.out, &name, "svg"))?;
-    let v = object([
-        ("chart", json!(name)),
-        ("case", json!(case)),
-        ("omegas", json!(chart.omegas)),
-        ("grid", json!({"tau": tau, "beta": beta, "nodes": a.nodes})),
+    .save(&file(dir, name, "png"), &file(dir, name, "svg"))?;
+    Ok(object([
         ("unstable_root_counts", json!(histogram)),
         (
             "files",
             json!(["csv", "png", "svg"]
                 .iter()
-                .map(|e| file(&a.out, &name, e).display().to_string())
+                .map(|e| file(dir, name, e).display().to_string())
                 .collect::<Vec<_>>()),
         ),
+    ]))
+}
+
+/// Runs the command.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    let grid = PipeChartGrid {
+        case: PipeCase {
+            q: a.q,
+            zeta: a.zeta,
+            phi: a.phi,
+            delta,
+        },
+        tau: Axis::parse("--tau", &a.tau, false)?,
+        beta: Axis::parse("--beta", &a.beta, false)?,
+    };
+    let opts = RootOptions {
+        nodes: a.nodes,
+        max_newton: a.max_newton,
+        ..RootOptions::default()
+    };
+    let deadline = deadline(a.max_seconds)?;
+    let name = format!("pipe_chart_q_{}_zeta_{}_phi_{}", a.q, a.zeta, a.phi);
+    ensure_dir(&a.out)?;
+    let ckpt = checkpoint_path(&a.out, &name, Shard::WHOLE);
+    let ctl = RunControl {
+        path: ckpt.clone(),
+        resume: a.resume,
+        deadline,
+    };
+    let run = {
+        let bar = Bar::new("pipe stability chart");
+        pipe_chart_checkpointed(&grid, &opts, &name, &ctl, &bar)?
+    };
+    let index = match run {
+        Outcome::Complete(index) => index,
+        Outcome::Stopped { done, owned } => {
+            let v = object([
+                ("complete", json!(false)),
+                ("done", json!(done)),
+                ("points", json!(owned)),
+                ("checkpoint", json!(ckpt.display().to_string())),
+            ]);
+            return Ok(render(
+                &v,
+                ctx.format,
+                "Stopped by --max-seconds; rerun with --resume to continue",
+            ));
+        }
+    };
+    let points = index.records::<PipeChartPoint>().map(|r| {
+        r.map(|r| r.result)
+            .map_err(|e| CliError::Analysis(AnalysisError::from(e)))
+    });
+    let files = write_chart_points(&a.out, &name, &grid, points)?;
+    let case = grid.case;
+    let omegas = case.linearisation()?.critical_frequencies()?;
+    let v = object([
+        ("chart", json!(name)),
+        ("case", json!(case)),
+        ("omegas", json!(omegas)),
+        (
+            "grid",
+            json!({"tau": grid.tau, "beta": grid.beta, "nodes": a.nodes}),
+        ),
+        (
+            "unstable_root_counts",
+            files["unstable_root_counts"].clone(),
+        ),
+        ("files", files["files"].clone()),
+        ("checkpoint", json!(ckpt.display().to_string())),
     ]);
     Ok(render(
         &v,
         ctx.format,
         "Pipe stability chart (Fig 8) written",
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use prv_analysis::pipe::PointFailure;
+
+    #[test]
+    fn failed_points_are_grey_cells_with_a_legend_entry_and_csv_errors() {
+        let grid = PipeChartGrid {
+            case: PipeCase {
+                q: 3.0,
+                zeta: 0.39,
+                phi: 48.2,
+                delta: 3.0,
+            },
+            tau: Axis::new("--tau", 0.1, 1.0, 2, false).unwrap(),
+            beta: Axis::new("--beta", 1.0, 40.0, 2, false).unwrap(),
+        };
+        let cell = |tau: f64, beta: f64, roots: RootCount| PipeChartPoint { tau, beta, roots };
+        let failure = RootCount::Failed(PointFailure {
+            kind: "delay.eigen".into(),
+            message: "eigenvalue computation failed".into(),
+        });
+        let mut points = vec![
+            cell(0.1, 1.0, RootCount::Counted { unstable_roots: 0 }),
+            cell(1.0, 1.0, failure),
+            cell(0.1, 40.0, RootCount::Counted { unstable_roots: 2 }),
+            cell(1.0, 40.0, RootCount::NeutralChain),
+        ];
+        let dir =
+            std::env::temp_dir().join(format!("prv-pipe-chart-failed-{}", std::process::id()));
+        let grey = "#A0A0A0";
+        let write = |p: &[PipeChartPoint]| {
+            write_chart_points(&dir, "c", &grid, p.iter().cloned().map(Ok)).unwrap()
+        };
+        let v = write(&points);
+        assert_eq!(v["unstable_root_counts"]["failed"], 1);
+        assert_eq!(v["unstable_root_counts"]["infinite"], 1);
+        let svg = std::fs::read_to_string(dir.join("c.svg")).unwrap();
+        assert!(svg.contains(FAILED_LABEL), "legend entry");
+        assert!(svg.contains(grey), "a grey cell");
+        let csv = std::fs::read_to_string(dir.join("c.csv")).unwrap();
+        assert!(csv.contains(",failed,false,delay.eigen,eigenvalue computation failed"));
+        // without failed points: neither
+        points[1] = cell(1.0, 1.0, RootCount::Counted { unstable_roots: 0 });
+        write(&points);
+        let svg = std::fs::read_to_string(dir.join("c.svg")).unwrap();
+        assert!(!svg.contains(FAILED_LABEL) && !svg.contains(grey));
+        // a chart missing points is an error, not a figure with holes
+        let short = write_chart_points(&dir, "c", &grid, points[..3].iter().cloned().map(Ok));
+        assert!(short.is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
