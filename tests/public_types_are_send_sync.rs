@@ -24,7 +24,9 @@ fn public_types_are_send_and_sync() {
     assert_send_sync::<Sweep>();
     assert_send_sync::<EmergencyMap>();
     assert_send_sync::<Verdict>();
-    use prv::analysis::pipe::{PipeCase, PipeChart, PipeHopf, QBoundary};
+    use prv::analysis::pipe::{
+        PipeCase, PipeChartGrid, PipeChartPoint, PipeHopf, PointFailure, QBoundary, RootCount,
+    };
     use prv::continuation::delay_hopf::{DdaeDerivatives, DdeDerivatives, LyapunovCoefficient};
     use prv::continuation::delay_hopf::{HopfEigenvectors, HopfOptions, HopfPoint};
     use prv::continuation::delay_roots::{DelayError, LinearDelaySystem, NeutralChain};
@@ -42,7 +44,10 @@ fn public_types_are_send_and_sync() {
     assert_send_sync::<DdeDerivatives<'static, VesselValvePipeStiff>>();
     assert_send_sync::<DdaeDerivatives<'static, VesselValvePipe>>();
     assert_send_sync::<PipeCase>();
-    assert_send_sync::<PipeChart>();
+    assert_send_sync::<PipeChartGrid>();
+    assert_send_sync::<PipeChartPoint>();
+    assert_send_sync::<PointFailure>();
+    assert_send_sync::<RootCount>();
     assert_send_sync::<PipeHopf>();
     assert_send_sync::<QBoundary>();
 }
