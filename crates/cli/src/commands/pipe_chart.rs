@@ -117,7 +117,12 @@ where
             format!("{:.12e}", p.tau),
             format!("{:.12e}", p.beta),
             label,
-            (p.roots == RootCount::Counted { unstable_roots: 0 }).to_string(),
+            // unknown where the roots failed
+            match &p.roots {
+                RootCount::Counted { unstable_roots } => (*unstable_roots == 0).to_string(),
+                RootCount::NeutralChain => "false".into(),
+                RootCount::Failed(_) => String::new(),
+            },
             kind,
             message,
         ])
@@ -333,7 +338,7 @@ mod tests {
         assert!(svg.contains(FAILED_LABEL), "legend entry");
         assert!(svg.contains(grey), "a grey cell");
         let csv = std::fs::read_to_string(dir.join("c.csv")).unwrap();
-        assert!(csv.contains(",failed,false,delay.eigen,eigenvalue computation failed"));
+        assert!(csv.contains(",failed,,delay.eigen,eigenvalue computation failed"));
         // without failed points: neither
         points[1] = cell(1.0, 1.0, RootCount::Counted { unstable_roots: 0 });
         write(&points);
