@@ -379,7 +379,9 @@ fn fig10_cycles(r: &mut Sections) -> Result<Vec<Value>, CliError> {
         let unverified = branch
             .points
             .iter()
-            .filter(|p| !(p.trivial_multiplier_error <= FIG10_CHECK))
+            .filter(|p| {
+                p.trivial_multiplier_error.is_nan() || p.trivial_multiplier_error > FIG10_CHECK
+            })
             .count();
         let folds: Vec<String> = branch
             .folds
