@@ -377,6 +377,64 @@ pub struct Series {
     pub style: Style,
 }
 
+/// One point of a limit-cycle branch as drawn: parameter, lift minimum and maximum, stability.
+#[derive(Debug, Clone, Copy)]
+pub struct BranchPoint {
+    /// The continuation parameter (x axis).
+    pub x: f64,
+    /// Minimum of the lift over the cycle.
+    pub y1_min: f64,
+    /// Maximum of the lift over the cycle.
+    pub y1_max: f64,
+    /// Whether the cycle is stable.
+    pub stable: bool,
+}
+
+/// The series of a cycle branch: lift minimum and maximum, split into runs of equal stability
+/// (stable solid, unstable dashed, each run joined to the next one's first point so the curve
+/// has no gap and no jump across a gap), one legend entry `"{label} (stable|unstable)"` per
+/// stability; `colours` are (stable, unstable).
+pub fn branch_series(
+    points: &[BranchPoint],
+    label: &str,
+    colours: (RGBColor, RGBColor),
+) -> Vec<Series> {
+    let mut series = Vec::new();
+    let mut labelled = [false, false];
+    let mut k = 0;
+    while k < points.len() {
+        let st = points[k].stable;
+        let mut j = k;
+        while j + 1 < points.len() && points[j + 1].stable == st {
+            j += 1;
+        }
+        let hi = (j + 1).min(points.len() - 1);
+        for pick_max in [false, true] {
+            let idx = usize::from(!st);
+            let label = if !pick_max && !labelled[idx] {
+                labelled[idx] = true;
+                format!("{label} ({})", if st { "stable" } else { "unstable" })
+            } else {
+                String::new()
+            };
+            series.push(Series {
+                label,
+                points: points[k..=hi]
+                    .iter()
+                    .map(|p| (p.x, if pick_max { p.y1_max } else { p.y1_min }))
+                    .collect(),
+                color: if st { colours.0 } else { colours.1 },
+                style: if st { Style::Line } else { Style::Dashed },
+            });
+        }
+        k = j + 1;
+    }
+    series
+}
+
+/// The colours of a cycle branch drawn on its own: stable blue, unstable red.
+pub const BRANCH_COLOURS: (RGBColor, RGBColor) = (RGBColor(0, 90, 200), RGBColor(200, 40, 40));
+
 /// A line/scatter plot (bifurcation diagrams, time series) with shaded x bands.
 pub struct Diagram {
     /// Caption.
@@ -534,5 +592,41 @@ impl Diagram {
             path: svg.display().to_string(),
             reason,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_branch_splits_into_joined_runs_of_equal_stability_with_one_label_each() {
+        let st = [true, true, false, false, true];
+        let pts: Vec<BranchPoint> = st
+            .iter()
+            .enumerate()
+            .map(|(i, &stable)| BranchPoint {
+                x: i as f64,
+                y1_min: -(i as f64),
+                y1_max: i as f64,
+                stable,
+            })
+            .collect();
+        let s = branch_series(&pts, "c", BRANCH_COLOURS);
+        // three runs, min and max each
+        assert_eq!(s.len(), 6);
+        let xs: Vec<Vec<f64>> = s
+            .iter()
+            .map(|x| x.points.iter().map(|p| p.0).collect())
+            .collect();
+        // each run ends on the next run's first point; the last run stands alone
+        assert_eq!(xs[0], vec![0.0, 1.0, 2.0]);
+        assert_eq!(xs[2], vec![2.0, 3.0, 4.0]);
+        assert_eq!(xs[4], vec![4.0]);
+        assert_eq!(s[1].points[2], (2.0, 2.0));
+        let labels: Vec<&str> = s.iter().map(|x| x.label.as_str()).collect();
+        assert_eq!(labels, ["c (stable)", "", "c (unstable)", "", "", ""]);
+        assert_eq!(s[2].style, Style::Dashed);
+        assert_eq!(s[4].style, Style::Line);
     }
 }

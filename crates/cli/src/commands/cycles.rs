@@ -4,7 +4,7 @@
 use super::{ensure_dir, file, Context};
 use crate::error::CliError;
 use crate::output::render;
-use crate::plot::{Diagram, Series, Style};
+use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style, BRANCH_COLOURS};
 use plotters::style::RGBColor;
 use prv_analysis::cycles::{valve_cycles, CyclesOptions, CyclesReport};
 use prv_analysis::{CycleBranch, CyclePoint};
@@ -120,42 +120,19 @@ fn diagram(r: &CyclesReport, o: &CyclesOptions) -> Diagram {
         flush(&mut run, &mut series, &mut first);
     }
     // the cycle branch: y1 min and max, split into runs of equal stability
-    let mut labelled = [false, false];
-    let mut k = 0;
-    while k < r.points.len() {
-        let st = r.points[k].stable;
-        let mut j = k;
-        while j + 1 < r.points.len() && r.points[j + 1].stable == st {
-            j += 1;
-        }
-        let hi = (j + 1).min(r.points.len() - 1);
-        for pick in [0, 1] {
-            let pts: Vec<(f64, f64)> = r.points[k..=hi]
-                .iter()
-                .map(|p| (p.q, if pick == 0 { p.y1_min } else { p.y1_max }))
-                .collect();
-            let idx = usize::from(!st);
-            series.push(Series {
-                label: if pick == 0 && !labelled[idx] {
-                    labelled[idx] = true;
-                    format!(
-                        "cycle y1 min/max ({})",
-                        if st { "stable" } else { "unstable" }
-                    )
-                } else {
-                    String::new()
-                },
-                points: pts,
-                color: if st {
-                    RGBColor(0, 90, 200)
-                } else {
-                    RGBColor(200, 40, 40)
-                },
-                style: if st { Style::Line } else { Style::Dashed },
-            });
-        }
-        k = j + 1;
-    }
+    series.extend(branch_series(
+        &r.points
+            .iter()
+            .map(|p| BranchPoint {
+                x: p.q,
+                y1_min: p.y1_min,
+                y1_max: p.y1_max,
+                stable: p.stable,
+            })
+            .collect::<Vec<_>>(),
+        "cycle y1 min/max",
+        BRANCH_COLOURS,
+    ));
     series.push(Series {
         label: "Hopf point".into(),
         points: vec![(

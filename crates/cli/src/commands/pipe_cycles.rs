@@ -6,7 +6,7 @@
 use super::{ensure_dir, file, Context};
 use crate::error::CliError;
 use crate::output::render;
-use crate::plot::{Diagram, Series, Style};
+use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style, BRANCH_COLOURS};
 use plotters::style::RGBColor;
 use prv_analysis::pipe::PipeCase;
 use prv_analysis::pipe_cycles::{pipe_cycles, PipeCycleOptions, PipeCycleReport};
@@ -57,42 +57,19 @@ pub struct Args {
 pub(super) fn diagram(r: &PipeCycleReport) -> Diagram {
     let mut series = Vec::new();
     let y1_eq = r.case.equilibrium().map(|w| w[0]).unwrap_or(f64::NAN);
-    let mut labelled = [false, false];
-    let mut k = 0;
-    while k < r.points.len() {
-        let st = r.points[k].stable;
-        let mut j = k;
-        while j + 1 < r.points.len() && r.points[j + 1].stable == st {
-            j += 1;
-        }
-        let hi = (j + 1).min(r.points.len() - 1);
-        for pick in [0, 1] {
-            let pts: Vec<(f64, f64)> = r.points[k..=hi]
-                .iter()
-                .map(|p| (p.beta, if pick == 0 { p.y1_min } else { p.y1_max }))
-                .collect();
-            let idx = usize::from(!st);
-            series.push(Series {
-                label: if pick == 0 && !labelled[idx] {
-                    labelled[idx] = true;
-                    format!(
-                        "cycle y1 min/max ({})",
-                        if st { "stable" } else { "unstable" }
-                    )
-                } else {
-                    String::new()
-                },
-                points: pts,
-                color: if st {
-                    RGBColor(0, 90, 200)
-                } else {
-                    RGBColor(200, 40, 40)
-                },
-                style: if st { Style::Line } else { Style::Dashed },
-            });
-        }
-        k = j + 1;
-    }
+    series.extend(branch_series(
+        &r.points
+            .iter()
+            .map(|p| BranchPoint {
+                x: p.beta,
+                y1_min: p.y1_min,
+                y1_max: p.y1_max,
+                stable: p.stable,
+            })
+            .collect::<Vec<_>>(),
+        "cycle y1 min/max",
+        BRANCH_COLOURS,
+    ));
     series.push(Series {
         label: format!("Hopf point ({})", r.hopf.kind),
         points: vec![(r.hopf.beta, y1_eq)],

@@ -4,7 +4,7 @@
 use super::{deadline, ensure_dir, file, write_json, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
-use crate::plot::{Diagram, Series, Style};
+use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::checkpoint::RunControl;
 use prv_analysis::{
@@ -227,32 +227,20 @@ pub fn diagram(s: &Sweep, branches: &[CycleBranch]) -> Diagram {
         });
     }
     for b in branches {
-        for (stable, style) in [(true, Style::Line), (false, Style::Dashed)] {
-            for pick in [0, 1] {
-                let pts: Vec<(f64, f64)> = b
-                    .points
-                    .iter()
-                    .filter(|p| p.stable == stable)
-                    .map(|p| (p.q, if pick == 0 { p.y1_min } else { p.y1_max }))
-                    .collect();
-                if !pts.is_empty() {
-                    series.push(Series {
-                        label: if pick == 0 {
-                            format!(
-                                "{} ({})",
-                                b.label,
-                                if stable { "stable" } else { "unstable" }
-                            )
-                        } else {
-                            String::new()
-                        },
-                        points: pts,
-                        color: RGBColor(0, 170, 170),
-                        style,
-                    });
-                }
-            }
-        }
+        let cyan = RGBColor(0, 170, 170);
+        series.extend(branch_series(
+            &b.points
+                .iter()
+                .map(|p| BranchPoint {
+                    x: p.q,
+                    y1_min: p.y1_min,
+                    y1_max: p.y1_max,
+                    stable: p.stable,
+                })
+                .collect::<Vec<_>>(),
+            &b.label,
+            (cyan, cyan),
+        ));
     }
     let hopf: Vec<(f64, f64)> = s
         .hopf
