@@ -1019,6 +1019,34 @@ pub(crate) fn nontrivial(ev: &[Complex64], trivial: usize) -> Vec<Complex64> {
         .collect()
 }
 
+/// The period-doubling test function of the non-trivial multipliers, `Re ∏ (μᵢ + 1)` (zero
+/// where a multiplier passes through −1).
+pub(crate) fn period_doubling_test(nz: &[Complex64]) -> f64 {
+    nz.iter()
+        .fold(Complex64::new(1.0, 0.0), |acc, z| acc * (z + 1.0))
+        .re
+}
+
+/// The Neimark–Sacker test function, `Re ∏_{i<j} (μᵢ μⱼ − 1)` (zero where a pair's product
+/// is 1, i.e. a complex pair on the unit circle — or a neutral saddle, see
+/// [`has_unit_circle_pair`]).
+pub(crate) fn neimark_sacker_test(nz: &[Complex64]) -> f64 {
+    let mut ns = Complex64::new(1.0, 0.0);
+    for i in 0..nz.len() {
+        for j in i + 1..nz.len() {
+            ns *= nz[i] * nz[j] - 1.0;
+        }
+    }
+    ns.re
+}
+
+/// Whether a zero of [`neimark_sacker_test`] is a Neimark–Sacker point: a complex pair of
+/// non-trivial multipliers on the unit circle (not a real neutral saddle μ₁μ₂ = 1).
+pub(crate) fn has_unit_circle_pair(nz: &[Complex64]) -> bool {
+    nz.iter()
+        .any(|z| z.im.abs() > 1e-8 && (z.norm() - 1.0).abs() < 1e-4)
+}
+
 impl<M: VectorField + ?Sized> ContinuationProblem for CycleProblem<'_, M> {
     fn equations(&self) -> usize {
         self.period_component() + 1
@@ -1123,17 +1151,8 @@ impl<M: VectorField + ?Sized> ContinuationProblem for CycleProblem<'_, M> {
         out[0] = t[nx + 1];
         let (ev, tr) = self.multipliers(u)?;
         let nz = nontrivial(&ev, tr);
-        let pd = nz
-            .iter()
-            .fold(Complex64::new(1.0, 0.0), |acc, z| acc * (z + 1.0));
-        let mut ns = Complex64::new(1.0, 0.0);
-        for i in 0..nz.len() {
-            for j in i + 1..nz.len() {
-                ns *= nz[i] * nz[j] - 1.0;
-            }
-        }
-        out[1] = pd.re;
-        out[2] = ns.re;
+        out[1] = period_doubling_test(&nz);
+        out[2] = neimark_sacker_test(&nz);
         if let Some(g) = self.grazing {
             out[3] = self.unpack(u).minimum(g).0;
         }
@@ -1152,9 +1171,7 @@ impl<M: VectorField + ?Sized> ContinuationProblem for CycleProblem<'_, M> {
         }
         // a Neimark–Sacker point needs a complex pair on the unit circle
         match self.multipliers(u) {
-            Ok((ev, tr)) => nontrivial(&ev, tr)
-                .iter()
-                .any(|z| z.im.abs() > 1e-8 && (z.norm() - 1.0).abs() < 1e-4),
+            Ok((ev, tr)) => has_unit_circle_pair(&nontrivial(&ev, tr)),
             Err(_) => false,
         }
     }

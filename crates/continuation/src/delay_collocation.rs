@@ -42,7 +42,10 @@
 //! them is 1 (the trivial multiplier); its computed distance from 1 is reported as the accuracy
 //! check.
 
-use crate::collocation::{gauss_legendre, lagrange, nontrivial, GrazingFn, Mesh, PeriodicOrbit};
+use crate::collocation::{
+    gauss_legendre, has_unit_circle_pair, lagrange, neimark_sacker_test, nontrivial,
+    period_doubling_test, GrazingFn, Mesh, PeriodicOrbit,
+};
 use crate::error::ContinuationError;
 use crate::linalg::{eigenvalues, Lu};
 use crate::palc::ContinuationProblem;
@@ -1203,17 +1206,8 @@ impl<S: DelayedSystem + ?Sized> ContinuationProblem for DelayCycleProblem<'_, S>
         out[0] = t[nx + 1];
         let (ev, tr) = self.multipliers(u)?;
         let nz = nontrivial(&ev, tr);
-        let pd = nz
-            .iter()
-            .fold(Complex64::new(1.0, 0.0), |acc, z| acc * (z + 1.0));
-        let mut ns = Complex64::new(1.0, 0.0);
-        for i in 0..nz.len() {
-            for j in i + 1..nz.len() {
-                ns *= nz[i] * nz[j] - 1.0;
-            }
-        }
-        out[1] = pd.re;
-        out[2] = ns.re;
+        out[1] = period_doubling_test(&nz);
+        out[2] = neimark_sacker_test(&nz);
         if let Some(g) = self.grazing {
             out[3] = self.unpack(u).minimum(g).0;
         }
@@ -1231,9 +1225,7 @@ impl<S: DelayedSystem + ?Sized> ContinuationProblem for DelayCycleProblem<'_, S>
             return true;
         }
         match self.multipliers(u) {
-            Ok((ev, tr)) => nontrivial(&ev, tr)
-                .iter()
-                .any(|z| z.im.abs() > 1e-8 && (z.norm() - 1.0).abs() < 1e-4),
+            Ok((ev, tr)) => has_unit_circle_pair(&nontrivial(&ev, tr)),
             Err(_) => false,
         }
     }

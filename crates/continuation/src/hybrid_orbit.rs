@@ -68,6 +68,7 @@
 // `!(a > b)` is deliberate: it is true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use crate::collocation::period_doubling_test;
 use crate::error::ContinuationError;
 use crate::linalg::{eigenvalues, norm_inf};
 use crate::palc::{
@@ -879,11 +880,7 @@ impl<M: HybridVectorField + ?Sized> ContinuationProblem for HybridOrbitProblem<'
         // at a zero impact velocity the saltation matrix does not exist: the period-doubling
         // test is then undefined (NaN, skipped by the detector) while the others locate it
         out[1] = match self.nontrivial(u) {
-            Ok(mu) => {
-                mu.iter()
-                    .fold(Complex64::new(1.0, 0.0), |pd, z| pd * (z + 1.0))
-                    .re
-            }
+            Ok(mu) => period_doubling_test(&mu),
             Err(ContinuationError::SingularMatrix { .. }) => f64::NAN,
             Err(e) => return Err(e),
         };
