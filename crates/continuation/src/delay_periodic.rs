@@ -242,7 +242,14 @@ pub fn continue_delay_cycles<S: DelayedSystem + ?Sized>(
         let done = !matches!(curve.log.termination, Termination::MaxSteps)
             || curve.points.len() < 2
             || points.len() > cs.max_steps;
-        termination = curve.log.termination.clone();
+        // a stop at a special point counts the steps of the whole branch, not of the segment
+        termination = match curve.log.termination.clone() {
+            Termination::SpecialPoint { name, .. } => Termination::SpecialPoint {
+                name,
+                steps: points.len() - 1,
+            },
+            t => t,
+        };
         logs.push(curve.log);
         if done {
             break;

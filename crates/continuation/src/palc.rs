@@ -107,6 +107,10 @@ pub struct ContinuationSettings {
     pub detect: bool,
     /// Location tolerance on the arclength of the step. Default 1e-13.
     pub location_tol: f64,
+    /// End the run at the first located zero of a test function with one of these names
+    /// ([`ContinuationProblem::test_names`]): the step across it is the last one, the zero is in
+    /// [`Curve::zeros`] and the run ends with [`Termination::SpecialPoint`]. Default: none.
+    pub stop_at: Vec<&'static str>,
 }
 
 impl Default for ContinuationSettings {
@@ -124,6 +128,7 @@ impl Default for ContinuationSettings {
             min_tangent_cos: 0.9,
             detect: true,
             location_tol: 1e-13,
+            stop_at: Vec::new(),
         }
     }
 }
@@ -173,6 +178,13 @@ pub enum Termination {
     },
     /// The step length fell below `ds_min`; the curve up to there is kept.
     StepTooSmall(ContinuationError),
+    /// A zero of a test function named in [`ContinuationSettings::stop_at`] was located.
+    SpecialPoint {
+        /// The test function's name.
+        name: &'static str,
+        /// Accepted steps when it stopped.
+        steps: usize,
+    },
     /// The observer asked to stop after this many accepted steps.
     Stopped {
         /// Accepted steps when it stopped.
@@ -652,6 +664,7 @@ pub fn continue_curve_observed<P: ContinuationProblem + ?Sized>(
             };
         }
         // test functions over (prev, end_point]
+        let mut stop = None;
         if settings.detect {
             let mut found: Vec<LocatedZero> = Vec::new();
             for (i, name) in names.iter().enumerate() {
@@ -698,12 +711,23 @@ pub fn continue_curve_observed<P: ContinuationProblem + ?Sized>(
                 let sb = dot(&prev.tangent, &b.point.u);
                 sa.total_cmp(&sb)
             });
+            stop = found
+                .iter()
+                .map(|z| z.name)
+                .find(|n| settings.stop_at.contains(n));
             zeros.extend(found);
         }
         log.final_residual = end_point.residual;
         let fast = end_point.newton_iterations <= settings.fast_iterations;
         points.push(end_point);
         if crossed.is_some() {
+            break;
+        }
+        if let Some(name) = stop {
+            log.termination = Termination::SpecialPoint {
+                name,
+                steps: points.len() - 1,
+            };
             break;
         }
         let record = StepRecord {
@@ -807,6 +831,37 @@ mod tests {
         }
         // identical reruns give identical curves
         assert_eq!(c, run(&settings, f64::INFINITY));
+    }
+
+    #[test]
+    fn stop_at_ends_the_run_at_the_first_named_zero() {
+        let settings = ContinuationSettings {
+            ds: 0.1,
+            ds_max: 0.2,
+            max_steps: 60,
+            stop_at: vec!["x"],
+            ..Default::default()
+        };
+        let c = run(&settings, f64::INFINITY);
+        // the first fold of the circle (x = 0 at y = 1) ends the run; the step across it is kept
+        assert_eq!(c.zeros.len(), 1);
+        let z = &c.zeros[0];
+        assert!(z.point.u[0].abs() < 1e-12 && (z.point.u[1] - 1.0).abs() < 1e-12);
+        assert_eq!(z.after, c.points.len() - 2);
+        assert_eq!(
+            c.log.termination,
+            Termination::SpecialPoint {
+                name: "x",
+                steps: c.points.len() - 1
+            }
+        );
+        assert!(c.points.last().unwrap().u[0] < 0.0 && c.points[c.points.len() - 2].u[0] > 0.0);
+        // a name no test function has changes nothing
+        let other = ContinuationSettings {
+            stop_at: vec!["no such test"],
+            ..settings.clone()
+        };
+        assert_eq!(run(&other, f64::INFINITY).points.len(), 61);
     }
 
     #[test]

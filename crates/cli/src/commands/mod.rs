@@ -61,6 +61,13 @@ pub fn file(dir: &Path, name: &str, ext: &str) -> PathBuf {
     dir.join(format!("{name}.{ext}"))
 }
 
+/// The terminal's bars: one place to draw them, so bars of work running side by side (the
+/// report's sections) stack instead of overwriting each other.
+static BARS: std::sync::LazyLock<indicatif::MultiProgress> =
+    std::sync::LazyLock::new(|| indicatif::MultiProgress::with_draw_target(
+        indicatif::ProgressDrawTarget::stderr(),
+    ));
+
 /// A terminal progress bar driven by the analysis through [`prv_analysis::Progress`]; hidden
 /// when standard error is not a terminal, cleared when dropped.
 pub struct Bar(indicatif::ProgressBar);
@@ -68,10 +75,7 @@ pub struct Bar(indicatif::ProgressBar);
 impl Bar {
     /// A bar with a message and no work announced yet.
     pub fn new(message: &str) -> Self {
-        let pb = indicatif::ProgressBar::with_draw_target(
-            Some(0),
-            indicatif::ProgressDrawTarget::stderr(),
-        );
+        let pb = BARS.add(indicatif::ProgressBar::new(0));
         if let Ok(style) = indicatif::ProgressStyle::with_template(
             "{msg:<28} [{bar:40}] {pos}/{len} [{elapsed_precise}, eta {eta}]",
         ) {
@@ -94,6 +98,7 @@ impl prv_analysis::Progress for Bar {
 impl Drop for Bar {
     fn drop(&mut self) {
         self.0.finish_and_clear();
+        BARS.remove(&self.0);
     }
 }
 

@@ -136,7 +136,7 @@ fn continuation_ranges_caption(
     }
 }
 
-/// What the sections need, and the figures they add to the page.
+/// What the sections need (each section adds its figures to a list of its own).
 struct Sections<'a> {
     dir: &'a Path,
     valve: &'a PhysicalValve,
@@ -147,7 +147,6 @@ struct Sections<'a> {
     steady: SteadyOptions,
     /// Steady-state options of the emergency-opening maps ([`SteadyOptions::emergency_map`]).
     map_steady: SteadyOptions,
-    figures: Vec<Figure>,
 }
 
 /// The flow-rate step of the valve's own sweep [-].
@@ -164,7 +163,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         .map_or("the built-in default valve".to_string(), |p| {
             p.display().to_string()
         });
-    let mut r = Sections {
+    let r = Sections {
         dir: &a.out,
         valve: &valve,
         d: valve.dimensionless()?,
@@ -180,30 +179,46 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             restitution: valve.restitution,
             ..SteadyOptions::emergency_map()
         },
-        figures: Vec::new(),
     };
-    linear_charts(&mut r)?;
-    let computed = verdict_section(&mut r)?;
-    let paper = if a.no_paper_cases {
-        Vec::new()
-    } else {
-        paper_cases(&mut r)?
-    };
-    let fig10 = if a.no_paper_cases {
-        Vec::new()
-    } else {
-        fig10_cycles(&mut r)?
-    };
+    let mut figures = Vec::new();
+    linear_charts(&r, &mut figures)?;
+    let computed = verdict_section(&r, &mut figures)?;
+    // the three long parts run side by side (the sweeps and maps are parallel inside; the Fig 10
+    // continuation is serial); their figures keep the page's order
     let n = a.map_points.max(2);
-    let map_summary = emergency_map_section(&mut r, n)?;
-    let pipe_summary = if a.no_pipe {
-        Value::Null
-    } else {
-        pipe_sections(&mut r, n)?
-    };
-    let (page, vj) = write_page(&r, &source, &computed, map_summary)?;
+    let (mut f_paper, mut f_fig10, mut f_maps) = (Vec::new(), Vec::new(), Vec::new());
+    let (paper, fig10, maps) = std::thread::scope(|s| {
+        let paper = s.spawn(|| {
+            if a.no_paper_cases {
+                Ok(Vec::new())
+            } else {
+                paper_cases(&r, &mut f_paper)
+            }
+        });
+        let fig10 = s.spawn(|| {
+            if a.no_paper_cases {
+                Ok(Vec::new())
+            } else {
+                fig10_cycles(&r, &mut f_fig10)
+            }
+        });
+        let maps = emergency_map_section(&r, n, &mut f_maps).and_then(|m| {
+            let p = if a.no_pipe {
+                Value::Null
+            } else {
+                pipe_sections(&r, n, &mut f_maps)?
+            };
+            Ok((m, p))
+        });
+        let join = |h: std::thread::ScopedJoinHandle<'_, _>| {
+            h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
+        };
+        (join(paper), join(fig10), maps)
+    });
+    let (paper, fig10, (map_summary, pipe_summary)) = (paper?, fig10?, maps?);
+    figures.extend(f_paper.into_iter().chain(f_fig10).chain(f_maps));
+    let (page, vj) = write_page(&r, &figures, &source, &computed, map_summary)?;
     let v = &computed.0;
-    let figures = &r.figures;
     let out = object([
         ("report", json!(page.display().to_string())),
         ("safe", json!(v.safe)),
@@ -223,7 +238,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
 
 /// The linear stability charts (closed forms): ζ_min (Eq 20, Fig 3) and the stability map at the
 /// valve's ζ (Fig 2b).
-fn linear_charts(r: &mut Sections) -> Result<(), CliError> {
+fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError> {
     let (dir, delta, d) = (r.dir, r.delta, r.d);
     let q_axis = Axis::new("--q", 0.1, 20.0, 200, false)?;
     let b_axis = Axis::new("--beta", 0.1, 15.0, 150, false)?;
@@ -235,7 +250,7 @@ fn linear_charts(r: &mut Sections) -> Result<(), CliError> {
         dir,
         Some(r.valve),
     )?;
-    r.figures.push(Figure {
+    figures.push(Figure {
         id: "zeta-min".into(),
         caption: format!(
             "Minimal damping ratio ζ_min(q, β) (Eq 20, Fig 3), δ = {delta}, with the contours \
@@ -247,7 +262,7 @@ fn linear_charts(r: &mut Sections) -> Result<(), CliError> {
         data: vec!["csv".into()],
     });
     let st = stability_chart(&q_axis, &b_axis, d.zeta, delta, dir, Some(r.valve))?;
-    r.figures.push(Figure {
+    figures.push(Figure {
         id: "stability".into(),
         caption: format!(
             "Linear stability at the valve's damping ζ = {:.4} (Fig 2b): green stable, red \
@@ -261,11 +276,11 @@ fn linear_charts(r: &mut Sections) -> Result<(), CliError> {
 }
 
 /// The verdict at the valve's parameters (with its sweep's bifurcation diagram).
-fn verdict_section(r: &mut Sections) -> Result<Computed, CliError> {
+fn verdict_section(r: &Sections, figures: &mut Vec<Figure>) -> Result<Computed, CliError> {
     let (dir, delta) = (r.dir, r.delta);
     let computed = compute(r.valve, delta, r.t_run, SWEEP_DQ)?;
     write_sweep(dir, "sweep_valve", &computed.0.sweep, &[])?;
-    r.figures.push(Figure {
+    figures.push(Figure {
         id: "sweep-valve".into(),
         caption: sweep_caption(
             &computed.0.sweep,
@@ -278,7 +293,7 @@ fn verdict_section(r: &mut Sections) -> Result<Computed, CliError> {
 }
 
 /// The paper's reference sweeps at ζ = 0.39 (Figs 5, 6a, 6b) with the collocation branches.
-fn paper_cases(r: &mut Sections) -> Result<Vec<Value>, CliError> {
+fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, CliError> {
     let (dir, delta) = (r.dir, r.delta);
     let mut paper = Vec::new();
     let fig5 = beta_boundaries(5.0, 0.39, delta)?
@@ -322,7 +337,7 @@ fn paper_cases(r: &mut Sections) -> Result<Vec<Value>, CliError> {
                 ..BistabilityOptions::default()
             },
         );
-        r.figures.push(Figure {
+        figures.push(Figure {
             id: name.replace('.', "_"),
             caption: format!(
                 "{} {}",
@@ -353,7 +368,7 @@ const FIG10_CHECK: f64 = 1e-6;
 /// The paper's Fig 10: limit-cycle branches in β of the pipe DDAE (Eqs 34–37) at τ = 0.25,
 /// ζ = 0.39, φ = 48.2, from the supercritical Hopf point at q = 3 and the subcritical one at
 /// q = 10 (with its fold close to the Hopf point), by collocation of the DDAE itself.
-fn fig10_cycles(r: &mut Sections) -> Result<Vec<Value>, CliError> {
+fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, CliError> {
     let (dir, delta) = (r.dir, r.delta);
     let mut cases = Vec::new();
     for q in [3.0, 10.0] {
@@ -393,7 +408,7 @@ fn fig10_cycles(r: &mut Sections) -> Result<Vec<Value>, CliError> {
             .iter()
             .map(|g| format!("{:.6}", g.beta))
             .collect();
-        r.figures.push(Figure {
+        figures.push(Figure {
             id: format!("fig10-q-{q}"),
             caption: format!(
                 "The paper's Fig 10 (q = {q}): limit cycles of the pipe DDAE in β at τ = 0.25, \
@@ -426,7 +441,7 @@ fn fig10_cycles(r: &mut Sections) -> Result<Vec<Value>, CliError> {
 }
 
 /// The emergency-opening map at the valve's ζ on an `n × n` grid; returns its class counts.
-fn emergency_map_section(r: &mut Sections, n: usize) -> Result<Value, CliError> {
+fn emergency_map_section(r: &Sections, n: usize, figures: &mut Vec<Figure>) -> Result<Value, CliError> {
     let (dir, delta, d) = (r.dir, r.delta, r.d);
     let mq = Axis::new("--q", 0.5, 12.0, n, false)?;
     let mb = Axis::new("--beta", 0.1, 15.0, n, false)?;
@@ -456,7 +471,7 @@ fn emergency_map_section(r: &mut Sections, n: usize) -> Result<Value, CliError> 
         )),
         true,
     )?;
-    r.figures.push(Figure {
+    figures.push(Figure {
         id: "safety-map".into(),
         caption: format!(
             "Steady state after the emergency opening y = (0, 0, δ) at ζ = {:.4} on a {n} × {n} \
@@ -472,7 +487,7 @@ fn emergency_map_section(r: &mut Sections, n: usize) -> Result<Value, CliError> 
 
 /// The downstream pipe (Section 5): the boundaries of Eq 56 (Figs 8–9) and the pipe's
 /// emergency-opening map, when the valve has a pipe (its class counts; null without a pipe).
-fn pipe_sections(r: &mut Sections, n: usize) -> Result<Value, CliError> {
+fn pipe_sections(r: &Sections, n: usize, figures: &mut Vec<Figure>) -> Result<Value, CliError> {
     let (dir, delta, d) = (r.dir, r.delta, r.d);
     let (Some(tau_v), Some(phi_v)) = (d.tau, d.phi) else {
         return Ok(Value::Null);
@@ -556,7 +571,7 @@ fn pipe_sections(r: &mut Sections, n: usize) -> Result<Value, CliError> {
         &file(dir, "pipe_boundaries", "png"),
         &file(dir, "pipe_boundaries", "svg"),
     )?;
-    r.figures.push(Figure {
+    figures.push(Figure {
         id: "pipe-boundaries".into(),
         caption: format!(
             "Stability boundaries β_cr(τ; ω₁) (solid) and β_cr(τ; ω₂) (dashed) of the \
@@ -601,7 +616,7 @@ fn pipe_sections(r: &mut Sections, n: usize) -> Result<Value, CliError> {
         false,
     )?;
     let summary = pv["summary"].clone();
-    r.figures.push(Figure {
+    figures.push(Figure {
         id: "safety-map-pipe".into(),
         caption: format!(
             "Emergency opening with the valve's downstream pipe (τ = {tau_v:.3}, φ = \
@@ -618,6 +633,7 @@ fn pipe_sections(r: &mut Sections, n: usize) -> Result<Value, CliError> {
 /// The verdict JSON and the page: the verdict table, then every figure inline.
 fn write_page(
     r: &Sections,
+    figures: &[Figure],
     source: &str,
     computed: &Computed,
     map_summary: Value,
@@ -756,7 +772,7 @@ fn write_page(
         s["equilibrium"], s["oscillation"], s["chatter"], s["irregular"], s["failed"], s["safe"]
     );
     h.push_str("<h2>Figures</h2>\n");
-    for f in &r.figures {
+    for f in figures {
         let svg = inline_svg(&file(dir, &f.stem, "svg"))?;
         let mut links = vec![
             format!("<a href=\"{0}.png\">PNG</a>", f.stem),
