@@ -250,7 +250,11 @@ pub fn pipe_cycle_branch_from(
                 max_steps: o.max_steps,
                 bounds: vec![(o.beta_min, o.beta_max)],
                 // beyond grazing the smooth orbit penetrates the seat: do not compute it
-                stop_at: if o.stop_at_grazing { vec!["GR"] } else { Vec::new() },
+                stop_at: if o.stop_at_grazing {
+                    vec!["GR"]
+                } else {
+                    Vec::new()
+                },
                 ..CycleSettings::default().continuation
             },
             hopf_amplitude: Some(o.hopf_amplitude),

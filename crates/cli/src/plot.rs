@@ -333,20 +333,7 @@ impl Heatmap<'_> {
 
     /// Writes the figure as PNG and SVG.
     pub fn save(&self, png: &Path, svg: &Path) -> Result<(), CliError> {
-        ensure_font();
-        let size = (1000, 720);
-        {
-            let root = BitMapBackend::new(png, size).into_drawing_area();
-            self.draw(&root).map_err(|reason| CliError::Plot {
-                path: png.display().to_string(),
-                reason,
-            })?;
-        }
-        let root = SVGBackend::new(svg, size).into_drawing_area();
-        self.draw(&root).map_err(|reason| CliError::Plot {
-            path: svg.display().to_string(),
-            reason,
-        })
+        save_png_svg(self, (1000, 720), png, svg)
     }
 }
 
@@ -578,21 +565,67 @@ impl Diagram {
 
     /// Writes the figure as PNG and SVG.
     pub fn save(&self, png: &Path, svg: &Path) -> Result<(), CliError> {
-        ensure_font();
-        let size = (1000, 680);
-        {
-            let root = BitMapBackend::new(png, size).into_drawing_area();
-            self.draw(&root).map_err(|reason| CliError::Plot {
-                path: png.display().to_string(),
-                reason,
-            })?;
-        }
-        let root = SVGBackend::new(svg, size).into_drawing_area();
-        self.draw(&root).map_err(|reason| CliError::Plot {
-            path: svg.display().to_string(),
-            reason,
-        })
+        save_png_svg(self, (1000, 680), png, svg)
     }
+}
+
+/// A figure that draws itself on any plotters backend.
+trait Drawing {
+    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static;
+}
+
+impl Drawing for Heatmap<'_> {
+    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        self.draw(root)
+    }
+}
+
+impl Drawing for Diagram {
+    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        self.draw(root)
+    }
+}
+
+/// Draws `figure` at `size` pixels into an RGB buffer written as PNG (the `png` crate: a whole
+/// image library only to encode one format would double the build) and as SVG.
+fn save_png_svg<F: Drawing>(
+    figure: &F,
+    size: (u32, u32),
+    png: &Path,
+    svg: &Path,
+) -> Result<(), CliError> {
+    ensure_font();
+    let plot_error = |path: &Path, reason: String| CliError::Plot {
+        path: path.display().to_string(),
+        reason,
+    };
+    let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        figure.render(&root).map_err(|r| plot_error(png, r))?;
+    }
+    write_png(png, size, &rgb).map_err(|r| plot_error(png, r))?;
+    let root = SVGBackend::new(svg, size).into_drawing_area();
+    figure.render(&root).map_err(|r| plot_error(svg, r))
+}
+
+/// Encodes an 8-bit RGB buffer of `size` pixels as a PNG file.
+fn write_png(path: &Path, size: (u32, u32), rgb: &[u8]) -> Result<(), String> {
+    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), size.0, size.1);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+    writer.write_image_data(rgb).map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

@@ -63,10 +63,9 @@ pub fn file(dir: &Path, name: &str, ext: &str) -> PathBuf {
 
 /// The terminal's bars: one place to draw them, so bars of work running side by side (the
 /// report's sections) stack instead of overwriting each other.
-static BARS: std::sync::LazyLock<indicatif::MultiProgress> =
-    std::sync::LazyLock::new(|| indicatif::MultiProgress::with_draw_target(
-        indicatif::ProgressDrawTarget::stderr(),
-    ));
+static BARS: std::sync::LazyLock<indicatif::MultiProgress> = std::sync::LazyLock::new(|| {
+    indicatif::MultiProgress::with_draw_target(indicatif::ProgressDrawTarget::stderr())
+});
 
 /// A terminal progress bar driven by the analysis through [`prv_analysis::Progress`]; hidden
 /// when standard error is not a terminal, cleared when dropped.

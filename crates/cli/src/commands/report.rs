@@ -441,7 +441,11 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
 }
 
 /// The emergency-opening map at the valve's ζ on an `n × n` grid; returns its class counts.
-fn emergency_map_section(r: &Sections, n: usize, figures: &mut Vec<Figure>) -> Result<Value, CliError> {
+fn emergency_map_section(
+    r: &Sections,
+    n: usize,
+    figures: &mut Vec<Figure>,
+) -> Result<Value, CliError> {
     let (dir, delta, d) = (r.dir, r.delta, r.d);
     let mq = Axis::new("--q", 0.5, 12.0, n, false)?;
     let mb = Axis::new("--beta", 0.1, 15.0, n, false)?;
