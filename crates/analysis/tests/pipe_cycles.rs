@@ -234,6 +234,19 @@ fn fig10_cases_sub_and_supercritical_with_fold_near_the_hopf_point() {
         .collect();
     assert!(large.len() > 5 && large.iter().all(|p| p.stable));
     assert!(large.iter().all(|p| p.trivial_multiplier_error < 1e-6));
+    // the run stops at the grazing point (nothing is computed past it) and ends with it
+    assert!(
+        r.diagnostics
+            .termination
+            .starts_with("SpecialPoint { name: \"GR\""),
+        "{}",
+        r.diagnostics.termination
+    );
+    assert!(r.diagnostics.steps < o.max_steps);
+    assert_eq!(r.grazing.len(), 1);
+    let last = r.points.last().unwrap();
+    assert_eq!(last.beta, r.grazing[0].beta);
+    assert!(last.y1_min.abs() < 1e-9, "{}", last.y1_min);
     // q = 10: subcritical, the unstable branch folds back at a β within 1e-2 of β_cr
     let r = pipe_cycles(&case(10.0), &o).unwrap();
     assert!((r.hopf.beta - 7.8006181229).abs() < 1e-8, "{}", r.hopf.beta);
