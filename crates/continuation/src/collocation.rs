@@ -1047,10 +1047,174 @@ pub(crate) fn has_unit_circle_pair(nz: &[Complex64]) -> bool {
         .any(|z| z.im.abs() > 1e-8 && (z.norm() - 1.0).abs() < 1e-4)
 }
 
-impl<M: VectorField + ?Sized> ContinuationProblem for CycleProblem<'_, M> {
-    fn equations(&self) -> usize {
-        self.period_component() + 1
+/// A collocation discretisation of periodic orbits with the period and one parameter free
+/// ([`CycleProblem`], [`crate::DelayCycleProblem`]): what the shared cycle test functions and the
+/// segmented branch driver of [`crate::periodic`] need of it.
+pub(crate) trait CycleCollocation: ContinuationProblem + Sized {
+    /// The same problem (system, parameters, free parameter, grazing function, nodes) on the mesh
+    /// of `reference`, which becomes the phase reference.
+    fn with_reference(&self, reference: &PeriodicOrbit) -> Result<Self, ContinuationError>;
+
+    /// The unknowns of an orbit on this problem's mesh at parameter α.
+    fn pack_orbit(&self, orbit: &PeriodicOrbit, alpha: f64) -> Result<Vec<f64>, ContinuationError>;
+
+    /// The orbit of the unknowns u.
+    fn unpack_orbit(&self, u: &[f64]) -> PeriodicOrbit;
+
+    /// The mesh.
+    fn orbit_mesh(&self) -> &Mesh;
+
+    /// Index of T in u (α follows it).
+    fn period_index(&self) -> usize;
+
+    /// The Floquet multipliers at u by decreasing modulus and the index of the trivial one.
+    fn floquet(&self, u: &[f64]) -> Result<(Vec<Complex64>, usize), ContinuationError>;
+
+    /// The grazing function, if any.
+    fn grazing_fn(&self) -> Option<GrazingFn<'_>>;
+
+    /// The dominant linear-algebra work so far (condensations, sparse factorisations).
+    fn work(&self) -> usize;
+}
+
+/// The names of the cycle test functions: `LPC`, `PD`, `NS`, and `GR` with a grazing function.
+pub(crate) fn cycle_test_names<P: CycleCollocation>(pr: &P) -> Vec<&'static str> {
+    let mut v = vec!["LPC", "PD", "NS"];
+    if pr.grazing_fn().is_some() {
+        v.push("GR");
     }
+    v
+}
+
+/// The cycle test functions at u with unit tangent t (see [`CycleProblem`]): the α-component
+/// of t, [`period_doubling_test`] and [`neimark_sacker_test`] of the non-trivial multipliers and
+/// `min_t g(x(t))` with a grazing function g.
+pub(crate) fn cycle_test_functions<P: CycleCollocation>(
+    pr: &P,
+    u: &[f64],
+    t: &[f64],
+    out: &mut [f64],
+) -> Result<(), ContinuationError> {
+    out[0] = t[pr.period_index() + 1];
+    let (ev, tr) = pr.floquet(u)?;
+    let nz = nontrivial(&ev, tr);
+    out[1] = period_doubling_test(&nz);
+    out[2] = neimark_sacker_test(&nz);
+    if let Some(g) = pr.grazing_fn() {
+        out[3] = pr.unpack_orbit(u).minimum(g).0;
+    }
+    if out.iter().any(|v| !v.is_finite()) {
+        return Err(ContinuationError::NonFinite {
+            quantity: "cycle test function",
+            at: out.to_vec(),
+        });
+    }
+    Ok(())
+}
+
+/// Whether a located zero of cycle test function k at u is genuine: a zero of `NS` needs a
+/// complex pair of non-trivial multipliers on the unit circle ([`has_unit_circle_pair`]).
+pub(crate) fn cycle_accept_zero<P: CycleCollocation>(pr: &P, k: usize, u: &[f64]) -> bool {
+    if k != 2 {
+        return true;
+    }
+    match pr.floquet(u) {
+        Ok((ev, tr)) => has_unit_circle_pair(&nontrivial(&ev, tr)),
+        Err(_) => false,
+    }
+}
+
+/// The [`ContinuationProblem`] methods shared by the cycle problems ([`CycleProblem`],
+/// [`crate::DelayCycleProblem`]), for their `impl ContinuationProblem` blocks: `equations`
+/// (collocation, periodicity and phase rows), the free components `(α, T)`, the cycle test
+/// functions ([`cycle_test_names`], [`cycle_test_functions`], [`cycle_accept_zero`]) and the
+/// bordered solve by the problem's structured solver `$solve(v, border, rhs)`.
+macro_rules! cycle_problem_methods {
+    ($solve:ident) => {
+        fn equations(&self) -> usize {
+            self.period_component() + 1
+        }
+
+        fn parameter_components(&self) -> Vec<usize> {
+            let nx = self.period_component();
+            vec![nx + 1, nx]
+        }
+
+        fn test_names(&self) -> Vec<&'static str> {
+            $crate::collocation::cycle_test_names(self)
+        }
+
+        fn test_functions(
+            &self,
+            u: &[f64],
+            t: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), $crate::error::ContinuationError> {
+            $crate::collocation::cycle_test_functions(self, u, t, out)
+        }
+
+        fn accept_zero(&self, k: usize, u: &[f64], _t: &[f64]) -> bool {
+            $crate::collocation::cycle_accept_zero(self, k, u)
+        }
+
+        fn solve_bordered(
+            &self,
+            v: &[f64],
+            border: &[f64],
+            rhs: &[f64],
+        ) -> Option<Result<Vec<f64>, $crate::error::ContinuationError>> {
+            Some(self.$solve(v, border, rhs))
+        }
+    };
+}
+pub(crate) use cycle_problem_methods;
+
+/// The [`CycleCollocation`] methods that a cycle problem has as inherent methods (`pack`,
+/// `unpack`, `mesh`, `period_component`, `multipliers`) and a field (`grazing`), for its
+/// `impl CycleCollocation` block; `$work` names its work counter (`condensations`,
+/// `factorisations`).
+macro_rules! cycle_collocation_accessors {
+    ($work:ident) => {
+        fn pack_orbit(
+            &self,
+            orbit: &$crate::collocation::PeriodicOrbit,
+            alpha: f64,
+        ) -> Result<Vec<f64>, $crate::error::ContinuationError> {
+            self.pack(orbit, alpha)
+        }
+
+        fn unpack_orbit(&self, u: &[f64]) -> $crate::collocation::PeriodicOrbit {
+            self.unpack(u)
+        }
+
+        fn orbit_mesh(&self) -> &$crate::collocation::Mesh {
+            self.mesh()
+        }
+
+        fn period_index(&self) -> usize {
+            self.period_component()
+        }
+
+        fn floquet(
+            &self,
+            u: &[f64],
+        ) -> Result<(Vec<::num_complex::Complex64>, usize), $crate::error::ContinuationError> {
+            self.multipliers(u)
+        }
+
+        fn grazing_fn(&self) -> Option<$crate::collocation::GrazingFn<'_>> {
+            self.grazing
+        }
+
+        fn work(&self) -> usize {
+            self.$work()
+        }
+    };
+}
+pub(crate) use cycle_collocation_accessors;
+
+impl<M: VectorField + ?Sized> ContinuationProblem for CycleProblem<'_, M> {
+    cycle_problem_methods!(condensed_solve);
 
     fn residual(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
         let (nt, m, n) = (self.mesh.ntst, self.mesh.ncol, self.n);
@@ -1127,63 +1291,20 @@ impl<M: VectorField + ?Sized> ContinuationProblem for CycleProblem<'_, M> {
         out[nx * nu..(nx + 1) * nu].copy_from_slice(&self.phase_row());
         Ok(())
     }
+}
 
-    fn parameter_components(&self) -> Vec<usize> {
-        let nx = self.period_component();
-        vec![nx + 1, nx]
+impl<M: VectorField + ?Sized> CycleCollocation for CycleProblem<'_, M> {
+    fn with_reference(&self, reference: &PeriodicOrbit) -> Result<Self, ContinuationError> {
+        CycleProblem::new(
+            self.model,
+            &self.params,
+            self.index,
+            reference,
+            self.grazing,
+        )
     }
 
-    fn test_names(&self) -> Vec<&'static str> {
-        let mut v = vec!["LPC", "PD", "NS"];
-        if self.grazing.is_some() {
-            v.push("GR");
-        }
-        v
-    }
-
-    fn test_functions(
-        &self,
-        u: &[f64],
-        t: &[f64],
-        out: &mut [f64],
-    ) -> Result<(), ContinuationError> {
-        let nx = self.period_component();
-        out[0] = t[nx + 1];
-        let (ev, tr) = self.multipliers(u)?;
-        let nz = nontrivial(&ev, tr);
-        out[1] = period_doubling_test(&nz);
-        out[2] = neimark_sacker_test(&nz);
-        if let Some(g) = self.grazing {
-            out[3] = self.unpack(u).minimum(g).0;
-        }
-        if out.iter().any(|v| !v.is_finite()) {
-            return Err(ContinuationError::NonFinite {
-                quantity: "cycle test function",
-                at: out.to_vec(),
-            });
-        }
-        Ok(())
-    }
-
-    fn accept_zero(&self, k: usize, u: &[f64], _t: &[f64]) -> bool {
-        if k != 2 {
-            return true;
-        }
-        // a Neimark–Sacker point needs a complex pair on the unit circle
-        match self.multipliers(u) {
-            Ok((ev, tr)) => has_unit_circle_pair(&nontrivial(&ev, tr)),
-            Err(_) => false,
-        }
-    }
-
-    fn solve_bordered(
-        &self,
-        v: &[f64],
-        border: &[f64],
-        rhs: &[f64],
-    ) -> Option<Result<Vec<f64>, ContinuationError>> {
-        Some(self.condensed_solve(v, border, rhs))
-    }
+    cycle_collocation_accessors!(condensations);
 }
 
 #[cfg(test)]

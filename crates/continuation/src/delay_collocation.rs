@@ -43,8 +43,8 @@
 //! check.
 
 use crate::collocation::{
-    gauss_legendre, has_unit_circle_pair, lagrange, neimark_sacker_test, nontrivial,
-    period_doubling_test, GrazingFn, Mesh, PeriodicOrbit,
+    cycle_collocation_accessors, cycle_problem_methods, gauss_legendre, lagrange, CycleCollocation,
+    GrazingFn, Mesh, PeriodicOrbit,
 };
 use crate::error::ContinuationError;
 use crate::linalg::{eigenvalues, Lu};
@@ -371,8 +371,9 @@ pub struct DelayCycleProblem<'a, S: ?Sized> {
     cnodes: Vec<f64>,
     clag: Vec<f64>,
     cdlag: Vec<f64>,
-    /// Algebraic equations at the collocation points (Radau) instead of the nodes (Gauss).
-    algebraic_at_points: bool,
+    /// Where the differential equations are collocated; with Radau nodes the algebraic
+    /// equations are imposed at the collocation points instead of the Gauss nodes.
+    nodes: CollocationNodes,
     /// Scale of the collocation rows of each component (fixed per problem): the S-model's
     /// pressure rows carry a factor S that would otherwise dominate the Newton tolerance.
     row_scale: Vec<f64>,
@@ -450,7 +451,7 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             cnodes,
             clag,
             cdlag,
-            algebraic_at_points: nodes == CollocationNodes::Radau,
+            nodes,
             row_scale: vec![1.0; d],
             weights,
             scale,
@@ -642,7 +643,7 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
                     if (pass == 0 && n == 0) || (pass == 1 && n == d) {
                         continue;
                     }
-                    let interpolated = pass == 0 || self.algebraic_at_points;
+                    let interpolated = pass == 0 || self.nodes == CollocationNodes::Radau;
                     let t0 = if interpolated { z } else { tn };
                     // own state
                     if interpolated {
@@ -1149,9 +1150,7 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
 }
 
 impl<S: DelayedSystem + ?Sized> ContinuationProblem for DelayCycleProblem<'_, S> {
-    fn equations(&self) -> usize {
-        self.period_component() + 1
-    }
+    cycle_problem_methods!(sparse_solve);
 
     fn residual(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
         let nc = self.collocation_rows();
@@ -1182,62 +1181,21 @@ impl<S: DelayedSystem + ?Sized> ContinuationProblem for DelayCycleProblem<'_, S>
         }
         Ok(())
     }
+}
 
-    fn parameter_components(&self) -> Vec<usize> {
-        let nx = self.period_component();
-        vec![nx + 1, nx]
+impl<S: DelayedSystem + ?Sized> CycleCollocation for DelayCycleProblem<'_, S> {
+    fn with_reference(&self, reference: &PeriodicOrbit) -> Result<Self, ContinuationError> {
+        DelayCycleProblem::new(
+            self.sys,
+            &self.params,
+            self.index,
+            reference,
+            self.grazing,
+            self.nodes,
+        )
     }
 
-    fn test_names(&self) -> Vec<&'static str> {
-        let mut v = vec!["LPC", "PD", "NS"];
-        if self.grazing.is_some() {
-            v.push("GR");
-        }
-        v
-    }
-
-    fn test_functions(
-        &self,
-        u: &[f64],
-        t: &[f64],
-        out: &mut [f64],
-    ) -> Result<(), ContinuationError> {
-        let nx = self.period_component();
-        out[0] = t[nx + 1];
-        let (ev, tr) = self.multipliers(u)?;
-        let nz = nontrivial(&ev, tr);
-        out[1] = period_doubling_test(&nz);
-        out[2] = neimark_sacker_test(&nz);
-        if let Some(g) = self.grazing {
-            out[3] = self.unpack(u).minimum(g).0;
-        }
-        if out.iter().any(|v| !v.is_finite()) {
-            return Err(ContinuationError::NonFinite {
-                quantity: "cycle test function",
-                at: out.to_vec(),
-            });
-        }
-        Ok(())
-    }
-
-    fn accept_zero(&self, k: usize, u: &[f64], _t: &[f64]) -> bool {
-        if k != 2 {
-            return true;
-        }
-        match self.multipliers(u) {
-            Ok((ev, tr)) => has_unit_circle_pair(&nontrivial(&ev, tr)),
-            Err(_) => false,
-        }
-    }
-
-    fn solve_bordered(
-        &self,
-        v: &[f64],
-        border: &[f64],
-        rhs: &[f64],
-    ) -> Option<Result<Vec<f64>, ContinuationError>> {
-        Some(self.sparse_solve(v, border, rhs))
-    }
+    cycle_collocation_accessors!(factorisations);
 }
 
 #[cfg(test)]

@@ -3,10 +3,11 @@
 //! adaptation, Floquet multipliers with the trivial-multiplier check, folds (LPC), PD, NS and
 //! grazing, and the start at a delayed Hopf point.
 //!
-//! The branch is computed in segments of [`CycleSettings::adapt_every`] steps, as
+//! The branch is computed in segments of [`CycleSettings::adapt_every`] steps by the driver of
 //! [`crate::periodic`]: after each segment the phase reference is moved to the last point and the
 //! mesh re-equidistributed if it is off equidistribution by more than
-//! [`CycleSettings::adapt_tolerance`] (the last point is then re-corrected on the new mesh).
+//! [`CycleSettings::adapt_tolerance`] (the last point is then re-corrected on the new mesh; if
+//! that fails, the old mesh is kept).
 //!
 //! Start at a Hopf point `λ = iω` of the linearisation at the equilibrium `w₀` (from
 //! [`crate::delay_hopf`]): with `Δ(iω) q = 0`, `p Δ'(iω) q = 1`, crossing speed `μ' = Re dλ/dα`
@@ -14,16 +15,15 @@
 //! the cycle `w(t) ≈ w₀(α) + 2 r Re(q e^{2πi t})`, `T ≈ 2π/ω`, with
 //! `r² = −μ'(α − α₀)/(ω l1)` (Kuznetsov, *Elements*, §3.5), i.e. `α = α₀ − ω l1 r²/μ'`.
 
-use crate::collocation::{nontrivial, GrazingFn, Mesh, PeriodicOrbit};
+use crate::collocation::{GrazingFn, Mesh, PeriodicOrbit};
 use crate::delay_collocation::{CollocationNodes, DelayCycleProblem, DelayedSystem};
 use crate::delay_hopf::{HopfPoint, LyapunovCoefficient};
 use crate::error::ContinuationError;
-use crate::linalg::{dot, norm2, norm_inf, Lu};
-use crate::palc::{
-    continue_curve, initial_point, tangent, ContinuationLog, ContinuationProblem,
-    ContinuationSettings, CurvePoint, Termination,
+use crate::linalg::{norm_inf, Lu};
+use crate::palc::{ContinuationLog, Termination};
+use crate::periodic::{
+    continue_segments, CyclePoint, CycleSettings, CycleSpecialKind, CycleSpecialPoint,
 };
-use crate::periodic::{CyclePoint, CycleSettings, CycleSpecialKind, CycleSpecialPoint};
 use num_complex::Complex64;
 
 /// Settings of a delayed cycle continuation.
@@ -91,88 +91,6 @@ impl DelayCycleBranch {
     }
 }
 
-fn cycle_point<S: DelayedSystem + ?Sized>(
-    pr: &DelayCycleProblem<'_, S>,
-    c: &CurvePoint,
-    grazing: Option<GrazingFn<'_>>,
-    stab_tol: f64,
-) -> Result<CyclePoint, ContinuationError> {
-    let nx = pr.period_component();
-    let orbit = pr.unpack(&c.u);
-    let (multipliers, trivial) = pr.multipliers(&c.u)?;
-    let nz = nontrivial(&multipliers, trivial);
-    let unstable = nz.iter().filter(|z| z.norm() > 1.0 + stab_tol).count();
-    let stable = nz.iter().all(|z| z.norm() < 1.0 - stab_tol);
-    let mesh_error = orbit.mesh_error();
-    let grazing_value = match (grazing, c.tests.get(3)) {
-        (Some(_), Some(v)) => Some(*v),
-        (Some(g), None) => Some(orbit.minimum(g).0),
-        (None, _) => None,
-    };
-    Ok(CyclePoint {
-        parameter: c.u[nx + 1],
-        period: c.u[nx],
-        trivial_multiplier_error: (multipliers[trivial] - 1.0).norm(),
-        orbit,
-        multipliers,
-        trivial,
-        unstable,
-        stable,
-        residual: c.residual,
-        newton_iterations: c.newton_iterations,
-        mesh_error,
-        grazing_value,
-    })
-}
-
-/// Newton on `G(v) = 0, t·(v − u₀) = 0` from `v = u₀` (re-correction after a change of mesh).
-fn correct_orthogonal<P: ContinuationProblem + ?Sized>(
-    pr: &P,
-    u0: &[f64],
-    t: &[f64],
-    settings: &ContinuationSettings,
-) -> Result<(Vec<f64>, usize, f64), ContinuationError> {
-    let m = pr.equations();
-    let mut v = u0.to_vec();
-    let mut g = vec![0.0; m];
-    let mut rhs = vec![0.0; m + 1];
-    let mut step = f64::INFINITY;
-    let mut r = f64::INFINITY;
-    for it in 0..=settings.max_newton {
-        pr.residual(&v, &mut g)?;
-        r = norm_inf(&g);
-        if r <= settings.newton_tol * (1.0 + norm_inf(&v)) && step <= 1e3 * settings.newton_tol {
-            return Ok((v, it, r));
-        }
-        if it == settings.max_newton || !r.is_finite() {
-            break;
-        }
-        for i in 0..m {
-            rhs[i] = -g[i];
-        }
-        rhs[m] = -t
-            .iter()
-            .zip(v.iter().zip(u0))
-            .map(|(a, (x, y))| a * (x - y))
-            .sum::<f64>();
-        let du = match pr.solve_bordered(&v, t, &rhs) {
-            Some(d) => d?,
-            None => {
-                return Err(ContinuationError::InvalidInput(
-                    "problem has no structured solve".into(),
-                ))
-            }
-        };
-        v.iter_mut().zip(&du).for_each(|(x, d)| *x += d);
-        step = norm_inf(&du);
-    }
-    Err(ContinuationError::NewtonFailed {
-        iterations: settings.max_newton,
-        residual: r,
-        step,
-    })
-}
-
 /// Continues the periodic orbits of `sys` from the guess `guess` at parameters `params` (the
 /// free parameter `parameter` at its value in `params`) in the direction of
 /// `sign(settings.continuation.ds)`. The guess is first corrected at fixed parameter.
@@ -184,155 +102,26 @@ pub fn continue_delay_cycles<S: DelayedSystem + ?Sized>(
     grazing: Option<GrazingFn<'_>>,
     dsettings: &DelayCycleSettings,
 ) -> Result<DelayCycleBranch, ContinuationError> {
-    let settings = &dsettings.cycles;
-    let nodes = dsettings.nodes;
     let index = sys.parameter_index(parameter)?;
-    let pr = DelayCycleProblem::new(sys, params, index, guess, grazing, nodes)?;
-    let u0 = pr.pack(guess, params[index])?;
-    let start = initial_point(&pr, &u0, &settings.continuation)?;
-    let cs = &settings.continuation;
-    let tol = settings.stability_tol;
-    let mut pr = pr;
-    let mut points = vec![cycle_point(&pr, &start, grazing, tol)?];
-    let mut special = Vec::new();
-    let mut logs = Vec::new();
-    let mut termination = Termination::MaxSteps;
-    let mut cur = start;
-    let mut ds = cs.ds.abs();
-    let mut adaptations = 0;
-    let mut factorisations = 0;
-    let every = if settings.adapt_every == 0 {
-        usize::MAX
-    } else {
-        settings.adapt_every
-    };
-    let mut bounds = cs.bounds.clone();
-    bounds.truncate(1);
-    if settings.period_max.is_finite() {
-        if bounds.is_empty() {
-            bounds.push((f64::NEG_INFINITY, f64::INFINITY));
-        }
-        bounds.push((0.0, settings.period_max));
-    }
-    while points.len() <= cs.max_steps {
-        let seg = ContinuationSettings {
-            ds,
-            max_steps: every.min(cs.max_steps + 1 - points.len()),
-            bounds: bounds.clone(),
-            ..cs.clone()
-        };
-        let curve = continue_curve(&pr, cur.clone(), &seg)?;
-        let base = points.len() - 1;
-        for z in &curve.zeros {
-            let kind = match z.test {
-                0 => CycleSpecialKind::Fold,
-                1 => CycleSpecialKind::PeriodDoubling,
-                2 => CycleSpecialKind::NeimarkSacker,
-                _ => CycleSpecialKind::Grazing,
-            };
-            special.push(CycleSpecialPoint {
-                kind,
-                after: base + z.after,
-                point: cycle_point(&pr, &z.point, grazing, tol)?,
-            });
-        }
-        for c in &curve.points[1..] {
-            points.push(cycle_point(&pr, c, grazing, tol)?);
-        }
-        let done = !matches!(curve.log.termination, Termination::MaxSteps)
-            || curve.points.len() < 2
-            || points.len() > cs.max_steps;
-        // a stop at a special point counts the steps of the whole branch, not of the segment
-        termination = match curve.log.termination.clone() {
-            Termination::SpecialPoint { name, .. } => Termination::SpecialPoint {
-                name,
-                steps: points.len() - 1,
-            },
-            t => t,
-        };
-        logs.push(curve.log);
-        if done {
-            break;
-        }
-        let k = curve.points.len();
-        let (prev, last) = (&curve.points[k - 2], &curve.points[k - 1]);
-        let diff: Vec<f64> = last.u.iter().zip(&prev.u).map(|(a, b)| a - b).collect();
-        let step = dot(&prev.tangent, &diff).abs();
-        ds = if last.newton_iterations <= cs.fast_iterations {
-            step * cs.grow
-        } else {
-            step
-        }
-        .clamp(cs.ds_min, cs.ds_max);
-        let orbit = pr.unpack(&last.u);
-        let nx = pr.period_component();
-        let mut torb = pr.unpack(&last.tangent);
-        torb.period = 0.0;
-        let new_mesh =
-            if settings.adapt_mesh && orbit.equidistribution_defect() > settings.adapt_tolerance {
-                orbit.equidistributed_mesh(pr.mesh().ntst)?
-            } else {
-                pr.mesh().clone()
-            };
-        let alpha = last.u[nx + 1];
-        factorisations += pr.factorisations();
-        let mut moved = None;
-        if new_mesh != *pr.mesh() {
-            // re-correct on the new mesh; if that fails, keep the old one
-            let o = orbit.remesh(new_mesh.clone());
-            let mut to = torb.remesh(new_mesh);
-            to.period = 0.0;
-            let npr = DelayCycleProblem::new(sys, params, index, &o, grazing, nodes)?;
-            let u = npr.pack(&o, alpha)?;
-            let mut t = npr.pack(&to, last.tangent[nx + 1])?;
-            t[nx] = last.tangent[nx];
-            let nt = norm2(&t);
-            t.iter_mut().for_each(|x| *x /= nt);
-            let attempt = correct_orthogonal(&npr, &u, &t, cs).and_then(|(u, its, r)| {
-                let t = tangent(&npr, &u, &t)?;
-                let mut tests = vec![0.0; npr.test_names().len()];
-                npr.test_functions(&u, &t, &mut tests)?;
-                Ok(CurvePoint {
-                    u,
-                    tangent: t,
-                    residual: r,
-                    newton_iterations: its,
-                    tests,
-                })
-            });
-            factorisations += npr.factorisations();
-            if let Ok(c) = attempt {
-                moved = Some((npr, c));
-            }
-        }
-        match moved {
-            Some((npr, c)) => {
-                adaptations += 1;
-                pr = npr;
-                let lp = cycle_point(&pr, &c, grazing, tol)?;
-                if let Some(p) = points.last_mut() {
-                    *p = lp;
-                }
-                cur = c;
-            }
-            None => {
-                // same mesh: the point still solves the system with itself as phase reference
-                // (the Gauss rule integrates w·w' of a polynomial exactly, and ∫ w·w' = 0 over a
-                // period); its tangent and test values are kept
-                pr = DelayCycleProblem::new(sys, params, index, &orbit, grazing, nodes)?;
-                cur = last.clone();
-            }
-        }
-    }
+    let pr = DelayCycleProblem::new(sys, params, index, guess, grazing, dsettings.nodes)?;
+    let br = continue_segments(
+        pr,
+        guess,
+        parameter,
+        params,
+        params[index],
+        &dsettings.cycles,
+    )?;
     Ok(DelayCycleBranch {
-        parameter: parameter.to_string(),
-        params: params.to_vec(),
-        points,
-        special,
-        logs,
-        termination,
-        mesh_adaptations: adaptations,
-        factorisations: factorisations + pr.factorisations(),
+        parameter: br.parameter,
+        params: br.params,
+        points: br.points,
+        special: br.special,
+        logs: br.logs,
+        termination: br.termination,
+        mesh_adaptations: br.mesh_adaptations,
+        // the driver's work counter, for a delay problem its sparse factorisations
+        factorisations: br.condensations,
     })
 }
 

@@ -7,8 +7,9 @@
 //! each segment the phase reference is moved to the last point and, if adaptation is on, the mesh
 //! is re-equidistributed ([`PeriodicOrbit::equidistributed_mesh`]); the last point is then
 //! re-corrected on the new mesh (Newton on the hyperplane orthogonal to its tangent) and the
-//! tangent recomputed. Every pair of consecutive points lies in one segment, so the test
-//! functions are compared on one discretisation.
+//! tangent recomputed; if that re-correction fails, the branch goes on on the old mesh. Every
+//! pair of consecutive points lies in one segment, so the test functions are compared on one
+//! discretisation. The same driver serves the delayed cycles of [`crate::delay_periodic`].
 //!
 //! Start at a Hopf point (Kuznetsov, *Elements*, §3.5 and §10.3.3): with `A q = iωq`,
 //! ⟨q, q⟩ = 1, the critical eigenvalue `μ(α) + iω(α)` and l1, the cycle near `α₀` is
@@ -16,7 +17,9 @@
 //! ([`crate::normal_form`]). The guess at amplitude r on the side where `r² > 0` is corrected by
 //! Newton's method at fixed α and continued away from the Hopf point.
 
-use crate::collocation::{nontrivial, CycleProblem, GrazingFn, Mesh, PeriodicOrbit};
+use crate::collocation::{
+    nontrivial, CycleCollocation, CycleProblem, GrazingFn, Mesh, PeriodicOrbit,
+};
 use crate::equilibrium::{Branch, HopfPoint};
 use crate::error::ContinuationError;
 use crate::linalg::{dot, norm2, norm_inf, Lu};
@@ -181,21 +184,22 @@ impl CycleBranch {
     }
 }
 
-fn cycle_point<M: VectorField + ?Sized>(
-    pr: &CycleProblem<'_, M>,
+/// The branch point of the curve point `c` of `pr`: its orbit, Floquet multipliers and
+/// stability (by `stab_tol`), residual, mesh error and grazing value.
+fn cycle_point<P: CycleCollocation>(
+    pr: &P,
     c: &CurvePoint,
-    grazing: Option<GrazingFn<'_>>,
     stab_tol: f64,
 ) -> Result<CyclePoint, ContinuationError> {
-    let nx = pr.period_component();
-    let orbit = pr.unpack(&c.u);
-    let (multipliers, trivial) = pr.multipliers(&c.u)?;
+    let nx = pr.period_index();
+    let orbit = pr.unpack_orbit(&c.u);
+    let (multipliers, trivial) = pr.floquet(&c.u)?;
     let nz = nontrivial(&multipliers, trivial);
     let unstable = nz.iter().filter(|z| z.norm() > 1.0 + stab_tol).count();
     let stable = nz.iter().all(|z| z.norm() < 1.0 - stab_tol);
     let mesh_error = orbit.mesh_error();
     // the GR test function is min_t g(x(t)) (already evaluated at the point)
-    let grazing_value = match (grazing, c.tests.get(3)) {
+    let grazing_value = match (pr.grazing_fn(), c.tests.get(3)) {
         (Some(_), Some(v)) => Some(*v),
         (Some(g), None) => Some(orbit.minimum(g).0),
         (None, _) => None,
@@ -290,35 +294,73 @@ pub fn continue_cycles<M: VectorField + ?Sized>(
     let index = model.parameter_index(parameter)?;
     model.check_parameters(params)?;
     let pr = CycleProblem::new(model, params, index, guess, grazing)?;
-    let u0 = pr.pack(guess, params[index])?;
-    let start = initial_point(&pr, &u0, &settings.continuation)?;
-    run_segments(
-        model, params, parameter, index, pr, start, grazing, settings,
-    )
+    continue_segments(pr, guess, parameter, params, params[index], settings)
 }
 
-/// Continues from a point `start` already on the curve of `pr`.
-#[allow(clippy::too_many_arguments)]
-fn run_segments<'a, M: VectorField + ?Sized>(
-    model: &'a M,
-    params: &[f64],
+/// The last point `last` of a segment moved to the problem `npr` on a new mesh: `orbit` (the
+/// orbit of `last` on the new mesh) and `torb` (the state part of its tangent there, with the
+/// T- and α-components of `last.tangent`), re-corrected by Newton on the hyperplane orthogonal
+/// to the tangent, with its new tangent and test functions.
+fn recorrect<P: CycleCollocation>(
+    npr: &P,
+    orbit: &PeriodicOrbit,
+    torb: &PeriodicOrbit,
+    last: &CurvePoint,
+    cs: &ContinuationSettings,
+) -> Result<CurvePoint, ContinuationError> {
+    let nx = npr.period_index();
+    let u = npr.pack_orbit(orbit, last.u[nx + 1])?;
+    let mut t = npr.pack_orbit(torb, last.tangent[nx + 1])?;
+    t[nx] = last.tangent[nx];
+    let nt = norm2(&t);
+    t.iter_mut().for_each(|x| *x /= nt);
+    let (u, its, r) = correct_orthogonal(npr, &u, &t, cs)?;
+    let t = tangent(npr, &u, &t)?;
+    let mut tests = vec![0.0; npr.test_names().len()];
+    npr.test_functions(&u, &t, &mut tests)?;
+    Ok(CurvePoint {
+        u,
+        tangent: t,
+        residual: r,
+        newton_iterations: its,
+        tests,
+    })
+}
+
+/// The segmented branch driver of ODE and delayed cycles (see the module docs).
+///
+/// Corrects `guess` at parameter `alpha` on the curve of `pr` and continues it by PALC in
+/// segments of [`CycleSettings::adapt_every`] steps, up to
+/// `settings.continuation.max_steps` steps in all, within the bound of the free parameter and
+/// [`CycleSettings::period_max`]. The located zeros of the test functions (0 LPC, 1 PD, 2 NS,
+/// 3 GR) become special points. Between segments the step length is carried over (grown after a
+/// fast last step), the phase condition is re-anchored at the last point and, if the mesh is off
+/// equidistribution by more than [`CycleSettings::adapt_tolerance`], the last point is moved to
+/// the equidistributed mesh and re-corrected there; if that re-correction fails, the branch
+/// continues on the old mesh.
+///
+/// `parameter` and `params` (the free parameter at `alpha`) are reported with the branch, whose
+/// `condensations` are the summed [`CycleCollocation::work`] of all the problems of the run.
+pub(crate) fn continue_segments<P: CycleCollocation>(
+    mut pr: P,
+    guess: &PeriodicOrbit,
     parameter: &str,
-    index: usize,
-    mut pr: CycleProblem<'a, M>,
-    start: CurvePoint,
-    grazing: Option<GrazingFn<'a>>,
+    params: &[f64],
+    alpha: f64,
     settings: &CycleSettings,
 ) -> Result<CycleBranch, ContinuationError> {
     let cs = &settings.continuation;
     let tol = settings.stability_tol;
-    let mut points = vec![cycle_point(&pr, &start, grazing, tol)?];
+    let u0 = pr.pack_orbit(guess, alpha)?;
+    let start = initial_point(&pr, &u0, cs)?;
+    let mut points = vec![cycle_point(&pr, &start, tol)?];
     let mut special = Vec::new();
     let mut logs = Vec::new();
     let mut termination = Termination::MaxSteps;
     let mut cur = start;
     let mut ds = cs.ds.abs();
     let mut adaptations = 0;
-    let mut condensations = 0;
+    let mut work = 0;
     let every = if settings.adapt_every == 0 {
         usize::MAX
     } else {
@@ -351,11 +393,11 @@ fn run_segments<'a, M: VectorField + ?Sized>(
             special.push(CycleSpecialPoint {
                 kind,
                 after: base + z.after,
-                point: cycle_point(&pr, &z.point, grazing, tol)?,
+                point: cycle_point(&pr, &z.point, tol)?,
             });
         }
         for c in &curve.points[1..] {
-            points.push(cycle_point(&pr, c, grazing, tol)?);
+            points.push(cycle_point(&pr, c, tol)?);
         }
         let done = !matches!(curve.log.termination, Termination::MaxSteps)
             || curve.points.len() < 2
@@ -383,54 +425,42 @@ fn run_segments<'a, M: VectorField + ?Sized>(
         }
         .clamp(cs.ds_min, cs.ds_max);
         // re-anchor the phase condition (and re-mesh)
-        let orbit = pr.unpack(&last.u);
-        let nx = pr.period_component();
-        let mut torb = pr.unpack(&last.tangent);
+        let orbit = pr.unpack_orbit(&last.u);
+        let mut torb = pr.unpack_orbit(&last.tangent);
         torb.period = 0.0;
-        let new_mesh =
-            if settings.adapt_mesh && orbit.equidistribution_defect() > settings.adapt_tolerance {
-                orbit.equidistributed_mesh(pr.mesh().ntst)?
-            } else {
-                pr.mesh().clone()
-            };
-        let remeshed = new_mesh != *pr.mesh();
-        let (orbit, torb) = if remeshed {
-            adaptations += 1;
-            (orbit.remesh(new_mesh.clone()), torb.remesh(new_mesh))
-        } else {
-            (orbit, torb)
-        };
-        let alpha = last.u[nx + 1];
-        condensations += pr.condensations();
-        pr = CycleProblem::new(model, params, index, &orbit, grazing)?;
-        let u = pr.pack(&orbit, alpha)?;
-        let mut t = pr.pack(&torb, last.tangent[nx + 1])?;
-        t[nx] = last.tangent[nx];
-        let nt = norm2(&t);
-        t.iter_mut().for_each(|x| *x /= nt);
-        if remeshed {
-            let (u, its, r) = correct_orthogonal(&pr, &u, &t, cs)?;
-            let t = tangent(&pr, &u, &t)?;
-            let mut tests = vec![0.0; pr.test_names().len()];
-            pr.test_functions(&u, &t, &mut tests)?;
-            cur = CurvePoint {
-                u,
-                tangent: t,
-                residual: r,
-                newton_iterations: its,
-                tests,
-            };
-            // replace the stored last point by its re-meshed version (same cycle)
-            let lp = cycle_point(&pr, &cur, grazing, tol)?;
-            if let Some(p) = points.last_mut() {
-                *p = lp;
+        work += pr.work();
+        let mut moved = None;
+        if settings.adapt_mesh && orbit.equidistribution_defect() > settings.adapt_tolerance {
+            let mesh = orbit.equidistributed_mesh(pr.orbit_mesh().ntst)?;
+            if mesh != *pr.orbit_mesh() {
+                let (o, to) = (orbit.remesh(mesh.clone()), torb.remesh(mesh));
+                let npr = pr.with_reference(&o)?;
+                match recorrect(&npr, &o, &to, last, cs) {
+                    Ok(c) => moved = Some((npr, c)),
+                    Err(_) => work += npr.work(),
+                }
             }
-        } else {
-            // same mesh: the point still solves the system (the phase integral of an orbit
-            // against itself vanishes exactly under the Gauss rule); its tangent and test values
-            // are kept (the multipliers do not depend on the phase reference, and the tangent is
-            // only a predictor direction and a transversal hyperplane for the next step)
-            cur = last.clone();
+        }
+        match moved {
+            Some((npr, c)) => {
+                adaptations += 1;
+                pr = npr;
+                // replace the stored last point by its re-meshed version (same cycle)
+                let lp = cycle_point(&pr, &c, tol)?;
+                if let Some(p) = points.last_mut() {
+                    *p = lp;
+                }
+                cur = c;
+            }
+            None => {
+                // same mesh: the point still solves the system with itself as phase reference
+                // (the phase integral of an orbit against itself vanishes exactly under the
+                // Gauss rule); its tangent and test values are kept (the multipliers do not
+                // depend on the phase reference, and the tangent is only a predictor direction
+                // and a transversal hyperplane for the next step)
+                pr = pr.with_reference(&orbit)?;
+                cur = last.clone();
+            }
         }
     }
     Ok(CycleBranch {
@@ -441,7 +471,7 @@ fn run_segments<'a, M: VectorField + ?Sized>(
         logs,
         termination,
         mesh_adaptations: adaptations,
-        condensations: condensations + pr.condensations(),
+        condensations: work + pr.work(),
     })
 }
 
