@@ -52,11 +52,23 @@ fn hopf(c: &mut Criterion) {
     };
     let mut g = c.benchmark_group("pipe_hopf_38_point_branch");
     g.sample_size(10);
+    // the default: a spectrum every 8 points (count check), Newton tracking in between
     g.bench_function("stiff_S100_with_l1", |b| {
         b.iter(|| pipe_hopf_points(black_box(&pc), 0.25, Some(100.0), &grid, &opts).unwrap())
     });
     g.bench_function("ddae_with_l1", |b| {
         b.iter(|| pipe_hopf_points(black_box(&pc), 0.25, None, &grid, &opts).unwrap())
+    });
+    // a spectrum at every point
+    let dense = HopfOptions {
+        spectrum_every: 1,
+        ..opts.clone()
+    };
+    g.bench_function("stiff_S100_with_l1_spectrum_at_every_point", |b| {
+        b.iter(|| pipe_hopf_points(black_box(&pc), 0.25, Some(100.0), &grid, &dense).unwrap())
+    });
+    g.bench_function("ddae_with_l1_spectrum_at_every_point", |b| {
+        b.iter(|| pipe_hopf_points(black_box(&pc), 0.25, None, &grid, &dense).unwrap())
     });
     // spectra only at the two ends (with the count check), Newton tracking in between
     let ends = HopfOptions {

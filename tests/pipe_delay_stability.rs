@@ -242,17 +242,23 @@ fn tracking_between_sparse_spectra_finds_the_same_hopf_points() {
     let grid = beta_grid();
     for (q, tau) in [(3.0, 0.25), (10.0, 0.25), (5.0, 1.1)] {
         let c = case(q);
-        let dense = pipe_hopf_points(&c, tau, None, &grid, &opts()).unwrap();
-        let sparse_opts = HopfOptions {
-            spectrum_every: grid.len(),
+        let every = |k: usize| HopfOptions {
+            spectrum_every: k,
             ..opts()
         };
-        let sparse = pipe_hopf_points(&c, tau, None, &grid, &sparse_opts).unwrap();
-        assert_eq!(dense.len(), sparse.len(), "q={q} tau={tau}");
-        for (d, s) in dense.iter().zip(&sparse) {
-            assert!(
-                (d.beta - s.beta).abs() < 1e-10 * d.beta && (d.l1 - s.l1).abs() < 1e-8 * d.l1.abs()
-            );
+        let dense = pipe_hopf_points(&c, tau, None, &grid, &every(1)).unwrap();
+        assert!(!dense.is_empty(), "q={q} tau={tau}");
+        // the default (a spectrum every 8 points) and spectra only at the two ends
+        for k in [HopfOptions::default().spectrum_every, grid.len()] {
+            let sparse = pipe_hopf_points(&c, tau, None, &grid, &every(k)).unwrap();
+            assert_eq!(dense.len(), sparse.len(), "q={q} tau={tau} every {k}");
+            for (d, s) in dense.iter().zip(&sparse) {
+                assert!(
+                    (d.beta - s.beta).abs() < 1e-10 * d.beta
+                        && (d.l1 - s.l1).abs() < 1e-8 * d.l1.abs(),
+                    "q={q} tau={tau} every {k}: {d:?} vs {s:?}"
+                );
+            }
         }
     }
 }

@@ -384,7 +384,10 @@ pub struct HopfOptions {
     /// in between, the tracked roots are carried on by Newton continuation. At each spectrum
     /// the unstable-root count is checked against the located crossings (±2 each); on a
     /// mismatch the segment is redone with a spectrum at every grid point. 1: a spectrum at
-    /// every grid point (the default, the most robust).
+    /// every grid point (the most conservative: it also sees a root that enters the tracked
+    /// window and leaves the right half-plane again between two spectra, unseen by the count).
+    /// Default 8: the tracked roots' crossings are located at every grid point all the same, and a
+    /// spectrum costs ≈ 20× a tracking step (BENCHMARKS.md).
     pub spectrum_every: usize,
 }
 
@@ -397,7 +400,7 @@ impl Default for HopfOptions {
             min_substep: 1e-6,
             parameter_tol: 1e-13,
             fd_step: 1e-6,
-            spectrum_every: 1,
+            spectrum_every: 8,
         }
     }
 }
