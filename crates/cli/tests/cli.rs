@@ -554,6 +554,30 @@ fn pipe_hopf_lists_the_fig10_hopf_point() {
     // Eq 56 at ω₁ (checked against the closed form in tests/pipe_delay_stability.rs)
     assert!((first["beta"].as_f64().unwrap() - 7.151_227_597_286).abs() < 1e-9);
     assert_eq!(first["kind"], "supercritical");
+    // a spectrum at every grid point finds the same points
+    let dense = prv(&[
+        "pipe-hopf",
+        "--q",
+        "3",
+        "--tau",
+        "0.25",
+        "--zeta",
+        "0.39",
+        "--phi",
+        "48.2",
+        "--spectrum-every",
+        "1",
+        "--format",
+        "json",
+    ]);
+    assert!(dense.status.success());
+    let d: serde_json::Value = serde_json::from_slice(&dense.stdout).unwrap();
+    let d = d.as_array().unwrap();
+    assert_eq!(d.len(), list.len());
+    for (a, b) in d.iter().zip(list) {
+        let (x, y) = (a["beta"].as_f64().unwrap(), b["beta"].as_f64().unwrap());
+        assert!((x - y).abs() < 1e-10 * x, "{x} vs {y}");
+    }
 }
 
 #[test]
@@ -669,6 +693,20 @@ fn pipe_hopf_rejects_a_zero_delay_in_one_line() {
         "48.2",
     ]);
     assert_one_line_error(&o, "tau");
+    let o = prv(&[
+        "pipe-hopf",
+        "--q",
+        "3",
+        "--tau",
+        "0.25",
+        "--zeta",
+        "0.39",
+        "--phi",
+        "48.2",
+        "--spectrum-every",
+        "0",
+    ]);
+    assert_one_line_error(&o, "spectrum_every");
 }
 
 #[test]

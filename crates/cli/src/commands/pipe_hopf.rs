@@ -36,6 +36,11 @@ pub struct Args {
     /// Chebyshev intervals of the spectral discretisation.
     #[arg(long, default_value_t = 24)]
     nodes: usize,
+    /// A full spectrum every N grid points, the tracked roots carried by Newton in between (the
+    /// unstable-root count is checked at each spectrum and a mismatch redoes the stretch with a
+    /// spectrum at every point); 1: a spectrum at every grid point.
+    #[arg(long, default_value_t = HopfOptions::default().spectrum_every)]
+    spectrum_every: usize,
 }
 
 /// Runs the command.
@@ -53,6 +58,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             nodes: a.nodes,
             ..RootOptions::default()
         },
+        spectrum_every: a.spectrum_every,
         ..HopfOptions::default()
     };
     let points = pipe_hopf_points(&case, a.tau, a.stiffness, &grid, &opts)?;
