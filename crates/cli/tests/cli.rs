@@ -529,21 +529,14 @@ fn hopf_type_chart_marks_the_paper_cases() {
     assert!(dir.join("hopf_type.png").exists() && dir.join("hopf_type.svg").exists());
 }
 
+/// The pipe case of the paper's Fig 10 at q = 3.
+const FIG10_Q3: &[&str] = &[
+    "--q", "3", "--tau", "0.25", "--zeta", "0.39", "--phi", "48.2",
+];
+
 #[test]
 fn pipe_hopf_lists_the_fig10_hopf_point() {
-    let o = prv(&[
-        "pipe-hopf",
-        "--q",
-        "3",
-        "--tau",
-        "0.25",
-        "--zeta",
-        "0.39",
-        "--phi",
-        "48.2",
-        "--format",
-        "json",
-    ]);
+    let o = prv(&[&["pipe-hopf"], FIG10_Q3, &["--format", "json"]].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let list = v.as_array().unwrap();
@@ -556,20 +549,11 @@ fn pipe_hopf_lists_the_fig10_hopf_point() {
     assert_eq!(first["kind"], "supercritical");
     // a spectrum at every grid point finds the same points
     let dense = prv(&[
-        "pipe-hopf",
-        "--q",
-        "3",
-        "--tau",
-        "0.25",
-        "--zeta",
-        "0.39",
-        "--phi",
-        "48.2",
-        "--spectrum-every",
-        "1",
-        "--format",
-        "json",
-    ]);
+        &["pipe-hopf"],
+        FIG10_Q3,
+        &["--spectrum-every", "1", "--format", "json"],
+    ]
+    .concat());
     assert!(dense.status.success());
     let d: serde_json::Value = serde_json::from_slice(&dense.stdout).unwrap();
     let d = d.as_array().unwrap();
@@ -693,19 +677,7 @@ fn pipe_hopf_rejects_a_zero_delay_in_one_line() {
         "48.2",
     ]);
     assert_one_line_error(&o, "tau");
-    let o = prv(&[
-        "pipe-hopf",
-        "--q",
-        "3",
-        "--tau",
-        "0.25",
-        "--zeta",
-        "0.39",
-        "--phi",
-        "48.2",
-        "--spectrum-every",
-        "0",
-    ]);
+    let o = prv(&[&["pipe-hopf"], FIG10_Q3, &["--spectrum-every", "0"]].concat());
     assert_one_line_error(&o, "spectrum_every");
 }
 
@@ -938,19 +910,7 @@ fn pipe_cycles_reports_the_fold_near_the_subcritical_hopf_point() {
 
 #[test]
 fn pipe_cycles_rejects_a_negative_stiffness_in_one_line() {
-    let o = prv(&[
-        "pipe-cycles",
-        "--q",
-        "3",
-        "--tau",
-        "0.25",
-        "--zeta",
-        "0.39",
-        "--phi",
-        "48.2",
-        "--stiffness",
-        "-5",
-    ]);
+    let o = prv(&[&["pipe-cycles"], FIG10_Q3, &["--stiffness", "-5"]].concat());
     assert_one_line_error(&o, "stiffness");
 }
 
