@@ -13,7 +13,7 @@ use prv_continuation::delay_periodic::DelayCycleBranch;
 use prv_continuation::delay_roots::RootOptions;
 use prv_continuation::{
     delay_cycles_from_hopf, CollocationNodes, ContinuationError, ContinuationSettings,
-    CycleSettings, CycleSpecialKind, Ddae, Dde, DelayCycleSettings, Mesh,
+    CycleSettings, CycleSpecialKind, Ddae, Dde, DelayCycleSettings, DelayedSystem, Mesh,
 };
 use prv_model::{VesselValvePipe, VesselValvePipeStiff};
 use serde::Serialize;
@@ -265,30 +265,16 @@ pub fn pipe_cycle_branch_from(
     };
     let mesh = Mesh::uniform(o.ntst, o.ncol)?;
     let grazing: Option<prv_continuation::GrazingFn<'_>> = Some(&y1);
-    let mut branch = match o.stiffness {
-        None => delay_cycles_from_hopf(
-            &Ddae(&VesselValvePipe::default()),
-            &w,
-            &params,
-            "beta",
-            hp,
-            ly,
-            mesh,
-            grazing,
-            &settings,
-        )?,
-        Some(_) => delay_cycles_from_hopf(
-            &Dde(&VesselValvePipeStiff::default()),
-            &w,
-            &params,
-            "beta",
-            hp,
-            ly,
-            mesh,
-            grazing,
-            &settings,
-        )?,
+    let (ddae, dde) = (
+        Ddae(&VesselValvePipe::default()),
+        Dde(&VesselValvePipeStiff::default()),
+    );
+    let sys: &dyn DelayedSystem = match o.stiffness {
+        None => &ddae,
+        Some(_) => &dde,
     };
+    let mut branch =
+        delay_cycles_from_hopf(sys, &w, &params, "beta", hp, ly, mesh, grazing, &settings)?;
     if o.stop_at_grazing {
         truncate_at_grazing(&mut branch);
     }
@@ -363,7 +349,7 @@ pub fn pipe_cycles(
         steps: br.steps(),
         rejections: br.rejections(),
         newton_iterations: br.newton_iterations(),
-        factorisations: br.factorisations,
+        factorisations: br.condensations,
         mesh_adaptations: br.mesh_adaptations,
         max_residual: br.max_residual(),
         max_trivial_multiplier_error: br.max_trivial_multiplier_error(),

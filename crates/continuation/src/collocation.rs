@@ -191,6 +191,37 @@ pub struct PeriodicOrbit {
 }
 
 impl PeriodicOrbit {
+    /// The continuation unknowns `(c·x, T, α)` of the orbit, which must be on `mesh` with `dim`
+    /// components (the layout of the cycle problems: mesh values scaled by `c`, period, parameter).
+    pub(crate) fn to_unknowns(
+        &self,
+        mesh: &Mesh,
+        dim: usize,
+        c: f64,
+        alpha: f64,
+    ) -> Result<Vec<f64>, ContinuationError> {
+        if self.mesh != *mesh || self.dim != dim {
+            return Err(ContinuationError::InvalidInput(
+                "orbit is not on the problem's mesh".into(),
+            ));
+        }
+        let mut u: Vec<f64> = self.values.iter().map(|v| v * c).collect();
+        u.push(self.period);
+        u.push(alpha);
+        Ok(u)
+    }
+
+    /// The orbit of the unknowns `u = (c·x, T, α)` on `mesh` with `dim` components.
+    pub(crate) fn from_unknowns(mesh: &Mesh, dim: usize, c: f64, u: &[f64]) -> PeriodicOrbit {
+        let nx = mesh.points() * dim;
+        PeriodicOrbit {
+            mesh: mesh.clone(),
+            dim,
+            values: u[..nx].iter().map(|v| v / c).collect(),
+            period: u[nx],
+        }
+    }
+
     /// Samples `x(t)` (t ∈ [0, 1], one period) at the points of `mesh`.
     pub fn from_fn<F: FnMut(f64, &mut [f64])>(
         mesh: Mesh,
@@ -669,26 +700,12 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
 
     /// The unknown vector of an orbit (on this problem's mesh) at parameter α.
     pub fn pack(&self, orbit: &PeriodicOrbit, alpha: f64) -> Result<Vec<f64>, ContinuationError> {
-        if orbit.mesh != self.mesh || orbit.dim != self.n {
-            return Err(ContinuationError::InvalidInput(
-                "orbit is not on the problem's mesh".into(),
-            ));
-        }
-        let mut u: Vec<f64> = orbit.values.iter().map(|v| v * self.scale).collect();
-        u.push(orbit.period);
-        u.push(alpha);
-        Ok(u)
+        orbit.to_unknowns(&self.mesh, self.n, self.scale, alpha)
     }
 
     /// The orbit of the unknowns u.
     pub fn unpack(&self, u: &[f64]) -> PeriodicOrbit {
-        let nx = self.period_component();
-        PeriodicOrbit {
-            mesh: self.mesh.clone(),
-            dim: self.n,
-            values: u[..nx].iter().map(|v| v / self.scale).collect(),
-            period: u[nx],
-        }
+        PeriodicOrbit::from_unknowns(&self.mesh, self.n, self.scale, u)
     }
 
     /// The state scale c of the unknowns.

@@ -535,26 +535,12 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
 
     /// The unknowns of an orbit on this problem's mesh at parameter α.
     pub fn pack(&self, orbit: &PeriodicOrbit, alpha: f64) -> Result<Vec<f64>, ContinuationError> {
-        if orbit.mesh != self.mesh || orbit.dim != self.d {
-            return Err(ContinuationError::InvalidInput(
-                "orbit is not on the problem's mesh".into(),
-            ));
-        }
-        let mut u: Vec<f64> = orbit.values.iter().map(|v| v * self.scale).collect();
-        u.push(orbit.period);
-        u.push(alpha);
-        Ok(u)
+        orbit.to_unknowns(&self.mesh, self.d, self.scale, alpha)
     }
 
     /// The orbit of the unknowns u.
     pub fn unpack(&self, u: &[f64]) -> PeriodicOrbit {
-        let nx = self.period_component();
-        PeriodicOrbit {
-            mesh: self.mesh.clone(),
-            dim: self.d,
-            values: u[..nx].iter().map(|v| v / self.scale).collect(),
-            period: u[nx],
-        }
+        PeriodicOrbit::from_unknowns(&self.mesh, self.d, self.scale, u)
     }
 
     /// The full parameter vector at u.

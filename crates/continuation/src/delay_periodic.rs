@@ -20,10 +20,7 @@ use crate::delay_collocation::{CollocationNodes, DelayCycleProblem, DelayedSyste
 use crate::delay_hopf::{HopfPoint, LyapunovCoefficient};
 use crate::error::ContinuationError;
 use crate::linalg::{norm_inf, Lu};
-use crate::palc::{ContinuationLog, Termination};
-use crate::periodic::{
-    continue_segments, CyclePoint, CycleSettings, CycleSpecialKind, CycleSpecialPoint,
-};
+use crate::periodic::{continue_segments, CycleBranch, CycleSettings};
 use num_complex::Complex64;
 
 /// Settings of a delayed cycle continuation.
@@ -36,60 +33,10 @@ pub struct DelayCycleSettings {
     pub nodes: CollocationNodes,
 }
 
-/// A branch of periodic orbits of a delayed system, with the run's report.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DelayCycleBranch {
-    /// Name of the free parameter.
-    pub parameter: String,
-    /// The parameter vector (the free one at its initial value).
-    pub params: Vec<f64>,
-    /// The accepted points (multipliers from the discretised monodromy operator).
-    pub points: Vec<CyclePoint>,
-    /// Special points (LPC, PD, NS, GR) in order of arclength.
-    pub special: Vec<CycleSpecialPoint>,
-    /// The logs of the segments (rejections, Newton iterations, residuals).
-    pub logs: Vec<ContinuationLog>,
-    /// Why the run ended.
-    pub termination: Termination,
-    /// Times the mesh was re-equidistributed.
-    pub mesh_adaptations: usize,
-    /// Sparse LU factorisations of the bordered Jacobian.
-    pub factorisations: usize,
-}
-
-impl DelayCycleBranch {
-    /// The special points of one kind.
-    pub fn of_kind(&self, kind: CycleSpecialKind) -> impl Iterator<Item = &CycleSpecialPoint> {
-        self.special.iter().filter(move |s| s.kind == kind)
-    }
-
-    /// Accepted steps.
-    pub fn steps(&self) -> usize {
-        self.points.len().saturating_sub(1)
-    }
-
-    /// Rejected steps over all segments.
-    pub fn rejections(&self) -> usize {
-        self.logs.iter().map(|l| l.rejections).sum()
-    }
-
-    /// Total Newton iterations.
-    pub fn newton_iterations(&self) -> usize {
-        self.logs.iter().map(|l| l.newton_iterations).sum()
-    }
-
-    /// The largest ‖G‖∞ over the accepted points.
-    pub fn max_residual(&self) -> f64 {
-        self.points.iter().fold(0.0, |a, p| a.max(p.residual))
-    }
-
-    /// The largest `|μ_trivial − 1|` over the accepted points.
-    pub fn max_trivial_multiplier_error(&self) -> f64 {
-        self.points
-            .iter()
-            .fold(0.0, |a, p| a.max(p.trivial_multiplier_error))
-    }
-}
+/// A branch of periodic orbits of a delayed system: the ODE cycles' [`CycleBranch`] (its
+/// multipliers from the discretised monodromy operator, its `condensations` the forward-sweep
+/// factorisations).
+pub type DelayCycleBranch = CycleBranch;
 
 /// Continues the periodic orbits of `sys` from the guess `guess` at parameters `params` (the
 /// free parameter `parameter` at its value in `params`) in the direction of
@@ -104,25 +51,14 @@ pub fn continue_delay_cycles<S: DelayedSystem + ?Sized>(
 ) -> Result<DelayCycleBranch, ContinuationError> {
     let index = sys.parameter_index(parameter)?;
     let pr = DelayCycleProblem::new(sys, params, index, guess, grazing, dsettings.nodes)?;
-    let br = continue_segments(
+    continue_segments(
         pr,
         guess,
         parameter,
         params,
         params[index],
         &dsettings.cycles,
-    )?;
-    Ok(DelayCycleBranch {
-        parameter: br.parameter,
-        params: br.params,
-        points: br.points,
-        special: br.special,
-        logs: br.logs,
-        termination: br.termination,
-        mesh_adaptations: br.mesh_adaptations,
-        // the driver's work counter, for a delay problem its sparse factorisations
-        factorisations: br.condensations,
-    })
+    )
 }
 
 /// The first cycle of a Hopf start (see the module docs): the orbit guess at amplitude `r` on

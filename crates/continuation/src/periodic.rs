@@ -168,7 +168,8 @@ pub struct CycleBranch {
     pub termination: Termination,
     /// Times the mesh was re-equidistributed.
     pub mesh_adaptations: usize,
-    /// Condensations of the collocation Jacobian (the dominant cost), over all segments.
+    /// Factorisations of the structured collocation Jacobian (the dominant cost) over all
+    /// segments: condensations for ODE cycles, forward-sweep block LUs for delayed cycles.
     pub condensations: usize,
 }
 
@@ -181,6 +182,28 @@ impl CycleBranch {
     /// Total Newton iterations over all segments.
     pub fn newton_iterations(&self) -> usize {
         self.logs.iter().map(|l| l.newton_iterations).sum()
+    }
+
+    /// Accepted steps.
+    pub fn steps(&self) -> usize {
+        self.points.len().saturating_sub(1)
+    }
+
+    /// Rejected steps over all segments.
+    pub fn rejections(&self) -> usize {
+        self.logs.iter().map(|l| l.rejections).sum()
+    }
+
+    /// The largest ‖G‖∞ over the accepted points.
+    pub fn max_residual(&self) -> f64 {
+        self.points.iter().fold(0.0, |a, p| a.max(p.residual))
+    }
+
+    /// The largest `|μ_trivial − 1|` over the accepted points.
+    pub fn max_trivial_multiplier_error(&self) -> f64 {
+        self.points
+            .iter()
+            .fold(0.0, |a, p| a.max(p.trivial_multiplier_error))
     }
 }
 
