@@ -1,8 +1,8 @@
 //! Cycle branches of the vessel–valve–pipe system (Fig 10 case q = 3, τ = 0.25, ζ = 0.39,
 //! φ = 48.2, δ = 3) in β from the delayed Hopf point, NTST = 50, NCOL = 4: 60 points of the
-//! artificial-stiffness model at S = 100 (the DDE-BIFTOOL comparison of issue 8) and of the DDAE,
-//! each with Floquet multipliers from the monodromy operator at every point, LPC and grazing
-//! detection. The Hopf point is located once, outside the timing.
+//! artificial-stiffness model at S = 100 (the DDE-BIFTOOL comparison in BENCHMARKS.md) and of
+//! the DDAE, each with Floquet multipliers from the monodromy operator at every point, LPC and
+//! grazing detection. The Hopf point is located once, outside the timing.
 //!
 //! `cargo bench --bench pipe_cycles -- --warm-up-time 1 --measurement-time 3`
 

@@ -1,4 +1,4 @@
-//! Flat memory: a 200 × 200 `prv safety-map` peaks within 10 % of a 20 × 20 one (the issue's
+//! Flat memory: a 200 × 200 `prv safety-map` peaks within 10 % of a 20 × 20 one (the
 //! acceptance bound). Peak resident memory of each child run from `wait4`'s rusage; tiny
 //! simulation times keep the 40 000-point run to seconds (the points are computed, classified,
 //! checkpointed and written to the CSV, JSON, PNG and SVG files as in any run).
