@@ -6,8 +6,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use prv::analysis::pipe::{pipe_hopf_points, PipeCase};
-use prv::continuation::delay_hopf::HopfOptions;
-use prv::continuation::delay_roots::{characteristic_roots, RootOptions};
+use prv::continuation::delay::hopf::HopfOptions;
+use prv::continuation::delay::roots::{characteristic_roots, RootOptions};
 use std::hint::black_box;
 
 fn case() -> PipeCase {

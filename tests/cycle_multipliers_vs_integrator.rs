@@ -4,8 +4,8 @@
 
 use nalgebra::Matrix3;
 use num_complex::Complex64;
-use prv::continuation::collocation::Mesh;
-use prv::continuation::periodic::{cycles_from_hopf, CycleSettings};
+use prv::continuation::cycles::branch::{cycles_from_hopf, CycleSettings};
+use prv::continuation::Mesh;
 use prv::continuation::{continue_equilibria, ContinuationSettings};
 use prv::integrate::{solve_ode, Method, SolverOptions};
 use prv::model::closed_form::vessel_valve::equilibrium;

@@ -8,8 +8,8 @@ use prv::analysis::pipe::{
     closed_form_boundaries, pipe_hopf_points, pipe_q_boundaries, pipe_spectrum, PipeCase,
 };
 use prv::analysis::Axis;
-use prv::continuation::delay_hopf::HopfOptions;
-use prv::continuation::delay_roots::RootOptions;
+use prv::continuation::delay::hopf::HopfOptions;
+use prv::continuation::delay::roots::RootOptions;
 use rayon::prelude::*;
 
 const ZETA: f64 = 0.39;

@@ -27,10 +27,10 @@ fn public_types_are_send_and_sync() {
     use prv::analysis::pipe::{
         PipeCase, PipeChartGrid, PipeChartPoint, PipeHopf, PointFailure, QBoundary, RootCount,
     };
-    use prv::continuation::delay_hopf::{DdaeDerivatives, DdeDerivatives, LyapunovCoefficient};
-    use prv::continuation::delay_hopf::{HopfEigenvectors, HopfOptions, HopfPoint};
-    use prv::continuation::delay_roots::{DelayError, LinearDelaySystem, NeutralChain};
-    use prv::continuation::delay_roots::{Root, RootOptions, Spectrum};
+    use prv::continuation::delay::hopf::{DdaeDerivatives, DdeDerivatives, LyapunovCoefficient};
+    use prv::continuation::delay::hopf::{DelayHopfEigenvectors, DelayHopfPoint, HopfOptions};
+    use prv::continuation::delay::roots::{DelayError, LinearDelaySystem, NeutralChain};
+    use prv::continuation::delay::roots::{Root, RootOptions, Spectrum};
     assert_send_sync::<LinearDelaySystem>();
     assert_send_sync::<Spectrum>();
     assert_send_sync::<Root>();
@@ -38,8 +38,8 @@ fn public_types_are_send_and_sync() {
     assert_send_sync::<NeutralChain>();
     assert_send_sync::<DelayError>();
     assert_send_sync::<HopfOptions>();
-    assert_send_sync::<HopfPoint>();
-    assert_send_sync::<HopfEigenvectors>();
+    assert_send_sync::<DelayHopfPoint>();
+    assert_send_sync::<DelayHopfEigenvectors>();
     assert_send_sync::<LyapunovCoefficient>();
     assert_send_sync::<DdeDerivatives<'static, VesselValvePipeStiff>>();
     assert_send_sync::<DdaeDerivatives<'static, VesselValvePipe>>();

@@ -1,6 +1,6 @@
 //! The typed errors of `prv-analysis`.
 
-use prv_continuation::delay_roots::DelayError;
+use prv_continuation::delay::roots::DelayError;
 use prv_continuation::ContinuationError;
 use prv_integrate::IntegrateError;
 use prv_model::ModelError;

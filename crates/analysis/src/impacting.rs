@@ -4,7 +4,7 @@
 //! A period-1 impacting orbit (one impact per period, free flight between impacts) is found by
 //! simulating the emergency opening `(0, 0, δ)` at `q_start` with [`prv_integrate::solve_hybrid`]
 //! and taking the last two impacts as the start of the multi-segment BVP of
-//! [`prv_continuation::hybrid_orbit`]; it is then continued up and down in q. On the branch:
+//! [`prv_continuation::hybrid::orbit`]; it is then continued up and down in q. On the branch:
 //!
 //! * a point is *physical* when no free segment dips below the seat (the interior minimum of
 //!   `y1` is ≥ 0) and every impact is approaching (`y2⁻ < 0`); the grazing point (interior
@@ -366,7 +366,7 @@ fn family(
 
 /// Continues the period-1 impacting orbit in q, then (up to `o.doublings` times) the families
 /// born at its period doublings (branch switching by
-/// [`prv_continuation::hybrid_orbit::continue_from_period_doubling`]), and assembles the bistable ranges (the union over the families).
+/// [`prv_continuation::hybrid::orbit::continue_from_period_doubling`]), and assembles the bistable ranges (the union over the families).
 pub fn impacting_orbits(
     zeta: f64,
     beta: f64,

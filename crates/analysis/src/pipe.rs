@@ -3,19 +3,19 @@
 //! roots, and the Hopf points in β with their first Lyapunov coefficients, for the DDAE
 //! (Eqs 34–37) and the artificial-stiffness DDE (Eqs 40–43).
 //!
-//! The root computations are generic ([`prv_continuation::delay_roots`],
-//! [`prv_continuation::delay_hopf`]); this module only builds the valve's linearisation families
+//! The root computations are generic ([`prv_continuation::delay::roots`],
+//! [`prv_continuation::delay::hopf`]); this module only builds the valve's linearisation families
 //! and composes the answers.
 
 use crate::axis::Axis;
 use crate::checkpoint::{run_grid, GridPoint, Header, Outcome, RunControl, Shard};
 use crate::error::AnalysisError;
 use crate::progress::Progress;
-use prv_continuation::delay_hopf::{
-    first_lyapunov, hopf_points, DdaeDerivatives, DdeDerivatives, HopfOptions, HopfPoint,
+use prv_continuation::delay::hopf::{
+    first_lyapunov, hopf_points, DdaeDerivatives, DdeDerivatives, DelayHopfPoint, HopfOptions,
     LyapunovCoefficient,
 };
-use prv_continuation::delay_roots::{
+use prv_continuation::delay::roots::{
     characteristic_roots, DelayError, LinearDelaySystem, RootOptions, Spectrum,
 };
 use prv_model::closed_form::pipe::PipeLinearisation;
@@ -158,7 +158,7 @@ pub(crate) fn hopf_points_with_lyapunov(
     stiffness: Option<f64>,
     beta_grid: &[f64],
     opts: &HopfOptions,
-) -> Result<Vec<(HopfPoint, LyapunovCoefficient, PipeHopf)>, AnalysisError> {
+) -> Result<Vec<(DelayHopfPoint, LyapunovCoefficient, PipeHopf)>, AnalysisError> {
     let family = |b: f64| {
         case.linear_system(b, tau, stiffness)
             .map_err(|e| family_error(b, e))

@@ -6,7 +6,7 @@
 //!   delay-independent frequencies ω₁ < ω₂ of Eq 39, at `β = β_cr(τ; ω_i)` of Eq 56
 //!   ([`closed_form_boundaries`]). As τ grows the two curves `q ↦ β_cr(τ; ω_i)` shift.
 //! * **From the roots.** The Hopf points in β of the DDAE's computed spectrum
-//!   ([`prv_continuation::delay_hopf::hopf_points`]: roots tracked along the β grid, each sign
+//!   ([`prv_continuation::delay::hopf::hopf_points`]: roots tracked along the β grid, each sign
 //!   change of Re λ located by regula falsi on a Newton-converged root), matched to the closed-form
 //!   point of the same frequency.
 //! * **Unstable-root counts** (the circled numbers of Fig 9) from the computed spectrum
@@ -20,7 +20,7 @@
 use crate::axis::Axis;
 use crate::error::AnalysisError;
 use crate::pipe::{closed_form_boundaries, family_error, pipe_spectrum, PipeCase};
-use prv_continuation::delay_hopf::{hopf_points, HopfOptions};
+use prv_continuation::delay::hopf::{hopf_points, HopfOptions};
 use prv_model::closed_form::vessel_valve::Linearisation;
 use rayon::prelude::*;
 use serde::Serialize;

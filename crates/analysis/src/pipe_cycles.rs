@@ -4,16 +4,17 @@
 //! and the grazing point `min_t y1(t) = 0` where the valve starts to hit its seat.
 //!
 //! Composition only: the Hopf point and l1 from [`crate::pipe`], the cycle branch from
-//! [`prv_continuation::delay_periodic`].
+//! [`prv_continuation::delay::branch`].
 
 use crate::error::AnalysisError;
 use crate::pipe::{hopf_points_with_lyapunov, PipeCase, PipeHopf};
-use prv_continuation::delay_hopf::{HopfOptions, HopfPoint, LyapunovCoefficient};
-use prv_continuation::delay_periodic::DelayCycleBranch;
-use prv_continuation::delay_roots::RootOptions;
+use prv_continuation::delay::branch::DelayCycleBranch;
+use prv_continuation::delay::hopf::{DelayHopfPoint, HopfOptions, LyapunovCoefficient};
+use prv_continuation::delay::roots::RootOptions;
 use prv_continuation::{
     delay_cycles_from_hopf, CollocationNodes, ContinuationError, ContinuationSettings,
-    CycleSettings, CycleSpecialKind, Ddae, Dde, DelayCycleSettings, DelayedSystem, Mesh,
+    CycleSettings, CycleSpecialKind, Ddae, Dde, DelayCycleSettings, DelayHopfStart, DelayedSystem,
+    Mesh,
 };
 use prv_model::{VesselValvePipe, VesselValvePipeStiff};
 use serde::Serialize;
@@ -174,7 +175,7 @@ fn y1(w: &[f64]) -> f64 {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PipeHopfStart {
     /// The located Hopf point.
-    pub hopf: HopfPoint,
+    pub hopf: DelayHopfPoint,
     /// Its first Lyapunov coefficient.
     pub lyapunov: LyapunovCoefficient,
     /// The summary.
@@ -273,8 +274,14 @@ pub fn pipe_cycle_branch_from(
         None => &ddae,
         Some(_) => &dde,
     };
-    let mut branch =
-        delay_cycles_from_hopf(sys, &w, &params, "beta", hp, ly, mesh, grazing, &settings)?;
+    let start = DelayHopfStart {
+        equilibrium: &w,
+        params: &params,
+        parameter: "beta",
+        hopf: hp,
+        lyapunov: ly,
+    };
+    let mut branch = delay_cycles_from_hopf(sys, &start, mesh, grazing, &settings)?;
     if o.stop_at_grazing {
         truncate_at_grazing(&mut branch);
     }

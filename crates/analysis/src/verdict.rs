@@ -288,7 +288,7 @@ pub struct PipeLengths {
 pub fn pipe_length_margins(
     valve: &PhysicalValve,
     tau_max: f64,
-    opts: &prv_continuation::delay_hopf::HopfOptions,
+    opts: &prv_continuation::delay::hopf::HopfOptions,
 ) -> Result<Option<PipeLengths>, AnalysisError> {
     let d = valve.dimensionless()?;
     let (Some(pipe), Some(tau), Some(phi)) = (valve.pipe, d.tau, d.phi) else {

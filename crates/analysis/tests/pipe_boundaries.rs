@@ -4,8 +4,8 @@
 
 use prv_analysis::pipe_boundaries::pipe_boundaries_in_q;
 use prv_analysis::{AnalysisError, Axis};
-use prv_continuation::delay_hopf::HopfOptions;
-use prv_continuation::delay_roots::RootOptions;
+use prv_continuation::delay::hopf::HopfOptions;
+use prv_continuation::delay::roots::RootOptions;
 
 const ZETA: f64 = 0.39;
 const PHI: f64 = 48.2;

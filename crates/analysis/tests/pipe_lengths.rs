@@ -4,7 +4,7 @@
 
 use prv_analysis::pipe::{critical_delays, pipe_spectrum, PipeCase};
 use prv_analysis::{pipe_length_margins, PipeLengths};
-use prv_continuation::delay_hopf::HopfOptions;
+use prv_continuation::delay::hopf::HopfOptions;
 use prv_model::closed_form::pipe::PipeLinearisation;
 use prv_model::{Dimensionless, PhysicalValve};
 

@@ -3,36 +3,55 @@
 //! Numerical continuation generic over the system traits of `prv-model`. It knows nothing about
 //! valves.
 //!
-//! * [`palc`] — the pseudo-arclength driver for any curve `G(u) = 0`, `G: R^{m+1} → R^m`: tangent
-//!   predictor, Newton on the bordered system (faer LU with a pivot check), adaptive steps with
-//!   back-off, bounds (the last point lands on the bound), a step budget, observers, and one
-//!   detection-and-location engine (Illinois on the arclength) for test functions;
-//! * [`equilibrium`] — equilibria `F(x, α) = 0` in one named parameter: [`Branch`] of points with
-//!   eigenvalues and stability, folds (LP), Hopf points (HB, with l1 and the amplitude
-//!   coefficient) and branch points (BP) located on the branch, and a log;
-//! * [`normal_form`] — the first and second Lyapunov coefficients by Kuznetsov's invariant
-//!   formulas, the eigenvalue derivative and the cycle amplitude near a Hopf point;
-//! * [`hopf_curve`] — two-parameter continuation of Hopf points with the standard extended
-//!   system, with Bautin (GH, l1 = 0), Bogdanov–Takens and zero-Hopf test functions, and the
-//!   continuation of Bautin points in three parameters;
-//! * [`collocation`] — periodic orbits by orthogonal collocation with condensation, Floquet
-//!   multipliers, mesh equidistribution;
-//! * [`periodic`] — cycle branches: LPC, PD, NS, grazing, start at a Hopf point;
-//! * [`hybrid_orbit`] — impacting (hybrid) periodic orbits as multi-segment BVPs (signature of
-//!   modes and events, resets, periodicity), their continuation, saltation-matrix monodromy,
-//!   folds, period doubling, grazing and zero impact velocity;
-//! * [`linalg`] — faer LU with a singularity check, eigenvalues, complex solves;
-//! * [`delay_roots`] — characteristic roots of linearised DDEs and DDAEs (pseudospectral
-//!   generator refined by Newton on det Δ, the neutral root chain, unstable-root counts);
-//! * [`delay_hopf`] — Hopf points of delayed systems in a parameter by root tracking, and their
-//!   first Lyapunov coefficients (characteristic-matrix formulation); its names are used through
-//!   the module (`delay_hopf::first_lyapunov`) as they mirror the ODE ones;
-//! * [`delay_collocation`] — periodic orbits of constant-delay DDEs and DDAEs by collocation
-//!   (the delayed state read from the orbit's piecewise polynomial, the renewal equation imposed
-//!   at the nodes), sparse bordered solves, Floquet multipliers from the discretised monodromy
-//!   operator on the history segment;
-//! * [`delay_periodic`] — their branches: PALC, mesh adaptation, LPC/PD/NS/grazing, the start
-//!   at a delayed Hopf point with the amplitude from l1.
+//! One folder per family:
+//!
+//! * [`core`] — the family-independent core:
+//!   * [`core::palc`] — the pseudo-arclength driver for any curve `G(u) = 0`,
+//!     `G: R^{m+1} → R^m`: tangent predictor, Newton on the bordered system (faer LU with a pivot
+//!     check), adaptive steps with back-off, bounds (the last point lands on the bound), a step
+//!     budget, an [`Observer`] per accepted step that can stop the run
+//!     ([`Termination::Stopped`]), and one detection-and-location engine (Illinois on the
+//!     arclength) for test functions;
+//!   * [`core::linalg`] — the crate's one dense LU (faer, with a singularity check, real and
+//!     complex), eigenvalues, complex solves;
+//!   * [`core::error`] — [`ContinuationError`];
+//! * [`equilibria`] — equilibria and their bifurcations:
+//!   * [`equilibria::equilibrium`] — equilibria `F(x, α) = 0` in one named parameter: [`Branch`]
+//!     of points with eigenvalues and stability, folds (LP), Hopf points (HB, with l1 and the
+//!     amplitude coefficient) and branch points (BP) located on the branch, and a log;
+//!   * [`equilibria::normal_form`] — the first and second Lyapunov coefficients by Kuznetsov's
+//!     invariant formulas, the eigenvalue derivative and the cycle amplitude near a Hopf point;
+//!   * [`equilibria::hopf_curve`] — two-parameter continuation of Hopf points with the standard
+//!     extended system, with Bautin (GH, l1 = 0), Bogdanov–Takens and zero-Hopf test functions,
+//!     and the continuation of Bautin points in three parameters;
+//! * [`cycles`] — periodic orbits of ODEs by orthogonal collocation:
+//!   * [`cycles::tables`] — Gauss–Legendre nodes and weights, the Lagrange basis;
+//!   * [`cycles::orbit`] — the [`Mesh`] and the [`PeriodicOrbit`] on it, mesh equidistribution;
+//!   * `cycles::condensation` (crate-internal) — block condensation of the Newton matrix;
+//!   * [`cycles::problem`] — the [`CycleProblem`] and its Floquet multipliers;
+//!   * [`cycles::test_functions`] — LPC, PD, NS and grazing, and the shared cycle trait
+//!     [`CycleCollocation`] (ODE and delay cycles) whose default methods make a discretisation a
+//!     [`ContinuationProblem`];
+//!   * [`cycles::branch`] — cycle branches: the segmented driver with mesh adaptation, LPC, PD,
+//!     NS, grazing, the start at a Hopf point;
+//! * [`delay`] — constant-delay DDEs and DDAEs:
+//!   * [`delay::roots`] — characteristic roots of linearised DDEs and DDAEs (pseudospectral
+//!     generator refined by Newton on det Δ, the neutral root chain, unstable-root counts);
+//!   * [`delay::hopf`] — Hopf points of delayed systems in a parameter by root tracking, and their
+//!     first Lyapunov coefficients (characteristic-matrix formulation); its functions are used
+//!     through the module (`delay::hopf::first_lyapunov`) as they mirror the ODE ones;
+//!   * [`delay::collocation`] — periodic orbits of constant-delay DDEs and DDAEs by collocation
+//!     (the delayed state read from the orbit's piecewise polynomial, the renewal equation
+//!     imposed at the nodes), sparse bordered solves, Floquet multipliers from the discretised
+//!     monodromy operator on the history segment;
+//!   * [`delay::branch`] — their branches: PALC, mesh adaptation, LPC/PD/NS/grazing, the start
+//!     at a delayed Hopf point with the amplitude from l1;
+//! * [`hybrid`] — impacting (hybrid) periodic orbits as multi-segment BVPs (signature of modes
+//!   and events, resets, periodicity), their continuation, saltation-matrix monodromy, folds,
+//!   period doubling, grazing and zero impact velocity ([`hybrid::orbit`]).
+//!
+//! The main types and entry points are re-exported at the crate root. Every `continue_*` entry
+//! point has an observed variant taking an [`Observer`] (progress, cancellation).
 //!
 //! Verified (tests in `tests/`): the fold of `x' = α − x²` to 1e-10; l1 and l2 of the Hopf and
 //! Bautin normal forms to 1e-8 (analytic derivatives) and 1e-5 (finite differences), also after a
@@ -75,52 +94,45 @@
 //! assert!(fold.point.parameter.abs() < 1e-10);
 //! ```
 
-pub mod collocation;
-pub mod equilibrium;
-pub mod error;
-pub mod hopf_curve;
-pub mod hybrid_orbit;
-pub mod linalg;
-pub mod normal_form;
-pub mod palc;
-pub mod periodic;
+pub mod core;
+pub mod cycles;
+pub mod delay;
+pub mod equilibria;
+pub mod hybrid;
 
-pub mod delay_collocation;
-pub mod delay_hopf;
-pub mod delay_periodic;
-pub mod delay_roots;
-
-pub use collocation::{CycleProblem, GrazingFn, Mesh, PeriodicOrbit};
-pub use delay_collocation::{CollocationNodes, Ddae, Dde, DelayCycleProblem, DelayedSystem};
-pub use delay_periodic::{
-    continue_delay_cycles, delay_cycles_from_hopf, DelayCycleBranch, DelayCycleSettings,
-};
-pub use delay_roots::{
-    characteristic_roots, DelayError, LinearDelaySystem, NeutralChain, Root, RootOptions, Spectrum,
-};
-pub use equilibrium::{
-    continue_equilibria, Branch, EquilibriumPoint, EquilibriumProblem, FoldPoint, HopfPoint,
-    SpecialPoint,
-};
-pub use error::ContinuationError;
-pub use hopf_curve::{
-    continue_bautin_curve, continue_hopf_curve, continue_hopf_curve_with, BautinCurve,
-    BautinCurvePoint, BautinPoint, Codim2Point, HopfCurve, HopfCurvePoint,
-};
-pub use hybrid_orbit::{
-    continue_from_period_doubling, continue_hybrid_orbits, Floquet, HybridBranch, HybridOrbit,
-    HybridOrbitOptions, HybridOrbitPoint, HybridOrbitProblem, HybridSpecialKind,
-    HybridSpecialPoint, SegmentSpec,
-};
-pub use normal_form::{
-    first_lyapunov, hopf_analysis, second_lyapunov, FiniteDifferenceHigher, HigherDerivatives,
-    HopfAnalysis, HopfKind, HopfNormalForm, SecondLyapunov,
-};
-pub use palc::{
+pub use crate::core::error::ContinuationError;
+pub use crate::core::palc::{
     ContinuationLog, ContinuationProblem, ContinuationSettings, Curve, CurvePoint, Observer,
     StepRecord, Termination,
 };
-pub use periodic::{
-    continue_cycles, cycles_from_hopf, CycleBranch, CyclePoint, CycleSettings, CycleSpecialKind,
-    CycleSpecialPoint,
+pub use cycles::branch::{
+    continue_cycles, continue_cycles_observed, cycles_from_hopf, cycles_from_hopf_observed,
+    CycleBranch, CyclePoint, CycleSettings, CycleSpecialKind, CycleSpecialPoint,
+};
+pub use cycles::{CycleCollocation, CycleProblem, GrazingFn, Mesh, PeriodicOrbit};
+pub use delay::branch::{
+    continue_delay_cycles, continue_delay_cycles_observed, delay_cycles_from_hopf,
+    delay_cycles_from_hopf_observed, DelayCycleBranch, DelayCycleSettings, DelayHopfStart,
+};
+pub use delay::collocation::{CollocationNodes, Ddae, Dde, DelayCycleProblem, DelayedSystem};
+pub use delay::roots::{
+    characteristic_roots, DelayError, LinearDelaySystem, NeutralChain, Root, RootOptions, Spectrum,
+};
+pub use equilibria::equilibrium::{
+    continue_equilibria, continue_equilibria_observed, Branch, EquilibriumPoint,
+    EquilibriumProblem, FoldPoint, HopfPoint, SpecialPoint,
+};
+pub use equilibria::hopf_curve::{
+    continue_bautin_curve, continue_bautin_curve_observed, continue_hopf_curve,
+    continue_hopf_curve_observed, continue_hopf_curve_with, BautinCurve, BautinCurvePoint,
+    BautinPoint, Codim2Point, HopfCurve, HopfCurvePoint,
+};
+pub use equilibria::normal_form::{
+    first_lyapunov, hopf_analysis, second_lyapunov, FiniteDifferenceHigher, HigherDerivatives,
+    HopfAnalysis, HopfKind, HopfNormalForm, SecondLyapunov,
+};
+pub use hybrid::orbit::{
+    continue_from_period_doubling, continue_from_period_doubling_observed, continue_hybrid_orbits,
+    continue_hybrid_orbits_observed, Floquet, HybridBranch, HybridOrbit, HybridOrbitOptions,
+    HybridOrbitPoint, HybridOrbitProblem, HybridSpecialKind, HybridSpecialPoint, SegmentSpec,
 };

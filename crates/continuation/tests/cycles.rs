@@ -2,7 +2,7 @@
 //! formula), a literature value (Van der Pol period) and an independent monodromy integration.
 
 use num_complex::Complex64;
-use prv_continuation::palc::ContinuationProblem;
+use prv_continuation::core::palc::ContinuationProblem;
 use prv_continuation::{
     continue_cycles, continue_equilibria, cycles_from_hopf, ContinuationSettings, CycleProblem,
     CycleSettings, CycleSpecialKind, Mesh, PeriodicOrbit,
@@ -347,7 +347,7 @@ fn condensed_solve_matches_dense_solve() {
     let rhs: Vec<f64> = (0..nu).map(|i| (i as f64 * 1.3).cos()).collect();
     let mut a = jac.clone();
     a.extend_from_slice(&border);
-    let dense = prv_continuation::linalg::solve(&a, &rhs, nu, "test").unwrap();
+    let dense = prv_continuation::core::linalg::solve(&a, &rhs, nu, "test").unwrap();
     let cond = pr.solve_bordered(&u, &border, &rhs).unwrap().unwrap();
     let scale = dense.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
     for (d, c) in dense.iter().zip(&cond) {

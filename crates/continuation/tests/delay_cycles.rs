@@ -9,12 +9,12 @@
 //! `a' = −2ρ² a + b − b(t − τ)`, `b' = a(t − τ) − a` (v = a + ib = w − ρ).
 
 use num_complex::Complex64 as C;
-use prv_continuation::collocation::{Mesh, PeriodicOrbit};
-use prv_continuation::delay_roots::{characteristic_roots, LinearDelaySystem, RootOptions};
+use prv_continuation::delay::roots::{characteristic_roots, LinearDelaySystem, RootOptions};
 use prv_continuation::{
-    continue_delay_cycles, palc::initial_point, CollocationNodes, CycleSettings, Dde,
+    continue_delay_cycles, core::palc::initial_point, CollocationNodes, CycleSettings, Dde,
     DelayCycleProblem, DelayCycleSettings,
 };
+use prv_continuation::{Mesh, PeriodicOrbit};
 use prv_model::{DelayVectorField, Delays, Parameterised};
 use std::f64::consts::PI;
 

@@ -3,8 +3,8 @@
 //! delay system.
 
 use num_complex::Complex64 as C;
-use prv_continuation::delay_hopf::{first_lyapunov, hopf_points, DdeDerivatives, HopfOptions};
-use prv_continuation::delay_roots::{DelayError, LinearDelaySystem};
+use prv_continuation::delay::hopf::{first_lyapunov, hopf_points, DdeDerivatives, HopfOptions};
+use prv_continuation::delay::roots::{DelayError, LinearDelaySystem};
 use prv_model::{DelayVectorField, Delays, Parameterised};
 use std::f64::consts::PI;
 
@@ -212,7 +212,7 @@ impl DelayVectorField for WrightRelaxed {
 
 #[test]
 fn ddae_lyapunov_coefficient_and_its_relaxation_limit() {
-    use prv_continuation::delay_hopf::DdaeDerivatives;
+    use prv_continuation::delay::hopf::DdaeDerivatives;
     let grid: Vec<f64> = (0..=10).map(|k| 1.0 + 0.1 * k as f64).collect();
     let fam = |a: f64| LinearDelaySystem::from_ddae(&WrightDdae, &[0.0, 0.0], &[a]);
     let h = hopf_points(&fam, &grid, &HopfOptions::default()).unwrap();

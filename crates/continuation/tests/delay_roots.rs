@@ -2,7 +2,7 @@
 //! `x' = −a x(t − τ)` and the root chain of a renewal equation coupled to an ODE.
 
 use num_complex::Complex64 as C;
-use prv_continuation::delay_roots::{characteristic_roots, LinearDelaySystem, RootOptions};
+use prv_continuation::delay::roots::{characteristic_roots, LinearDelaySystem, RootOptions};
 use prv_model::{DelayAlgebraicSystem, DelayVectorField, Delays, Parameterised};
 use std::f64::consts::PI;
 

@@ -6,7 +6,9 @@
 //! The transformed field is evaluated with hyper-dual numbers (k infinitesimals ε_i with
 //! ε_i² = 0), so its directional derivatives of every order are exact to rounding.
 
-use prv_continuation::normal_form::{first_lyapunov, second_lyapunov, FiniteDifferenceHigher};
+use prv_continuation::equilibria::normal_form::{
+    first_lyapunov, second_lyapunov, FiniteDifferenceHigher,
+};
 use prv_continuation::HigherDerivatives;
 use prv_model::{Parameterised, VectorField};
 mod hyperdual;

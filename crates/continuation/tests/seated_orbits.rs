@@ -3,7 +3,7 @@
 //! (`solve_hybrid` from the lift-off state (0, 0, δ)) and a finite-difference monodromy of its
 //! flow, and on a non-valve system with a sticking phase whose orbit is known in closed form.
 
-use prv_continuation::linalg::eigenvalues;
+use prv_continuation::core::linalg::eigenvalues;
 use prv_continuation::{
     continue_hybrid_orbits, ContinuationSettings, HybridBranch, HybridOrbit, HybridOrbitOptions,
     HybridOrbitPoint, HybridOrbitProblem, HybridSpecialKind,

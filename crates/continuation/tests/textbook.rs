@@ -2,7 +2,7 @@
 
 mod zoo;
 
-use prv_continuation::normal_form::{
+use prv_continuation::equilibria::normal_form::{
     first_lyapunov, second_lyapunov, FiniteDifferenceHigher, RhsFiniteDifferenceHigher,
 };
 use prv_continuation::{

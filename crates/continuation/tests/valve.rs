@@ -426,7 +426,7 @@ impl prv_continuation::HigherDerivatives for JetValve {
 
 #[test]
 fn l2_at_the_bautin_point_against_exact_higher_derivatives() {
-    use prv_continuation::normal_form::{
+    use prv_continuation::equilibria::normal_form::{
         second_lyapunov, FiniteDifferenceHigher, RhsFiniteDifferenceHigher,
     };
     let b = &bautin_on_contour(ZETA)[0];

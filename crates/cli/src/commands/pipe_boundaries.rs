@@ -12,8 +12,8 @@ use plotters::style::RGBColor;
 use prv_analysis::axis::parse_list;
 use prv_analysis::pipe_boundaries::pipe_boundaries_in_q;
 use prv_analysis::Axis;
-use prv_continuation::delay_hopf::HopfOptions;
-use prv_continuation::delay_roots::RootOptions;
+use prv_continuation::delay::hopf::HopfOptions;
+use prv_continuation::delay::roots::RootOptions;
 use serde_json::{json, Value};
 use std::path::Path;
 

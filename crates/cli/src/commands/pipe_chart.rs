@@ -18,7 +18,7 @@ use prv_analysis::pipe::{
     RootCount,
 };
 use prv_analysis::{AnalysisError, Axis, Map2D};
-use prv_continuation::delay_roots::RootOptions;
+use prv_continuation::delay::roots::RootOptions;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -7,8 +7,8 @@ use crate::error::CliError;
 use crate::output::render;
 use prv_analysis::pipe::{pipe_hopf_points, PipeCase};
 use prv_analysis::Axis;
-use prv_continuation::delay_hopf::HopfOptions;
-use prv_continuation::delay_roots::RootOptions;
+use prv_continuation::delay::hopf::HopfOptions;
+use prv_continuation::delay::roots::RootOptions;
 use serde_json::{json, Value};
 
 /// Arguments of `prv pipe-hopf`.

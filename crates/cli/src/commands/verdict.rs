@@ -8,7 +8,7 @@ use prv_analysis::verdict::{
     large_vessel_check, pipe_length_margins, si_margins, PipeLengths, SiMargins, VolumeCheck,
 };
 use prv_analysis::{verdict, MapOptions, SteadyOptions, SweepOptions, Verdict, VerdictOptions};
-use prv_continuation::delay_hopf::HopfOptions;
+use prv_continuation::delay::hopf::HopfOptions;
 use prv_model::PhysicalValve;
 use serde_json::{json, Value};
 use std::path::PathBuf;

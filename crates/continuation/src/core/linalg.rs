@@ -4,7 +4,7 @@
 //! faer's LU does not report singularity; [`Lu::new`] inspects the pivots of U and refuses a
 //! factorisation whose smallest-to-largest pivot ratio is below [`PIVOT_RATIO_MIN`].
 
-use crate::error::ContinuationError;
+use crate::core::error::ContinuationError;
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 use num_complex::Complex64;

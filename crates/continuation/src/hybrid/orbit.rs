@@ -14,7 +14,7 @@
 //! h_i(φ_i(x_i, T_i))                 = 0       (1 per segment: event condition)
 //! ```
 //!
-//! `N(n + 1)` equations in `N(n + 1) + 1` unknowns: a curve for [`crate::palc`]. No phase
+//! `N(n + 1)` equations in `N(n + 1) + 1` unknowns: a curve for [`crate::core::palc`]. No phase
 //! condition is needed: the event conditions fix the phase. A seated (sliding-free, rest) phase is
 //! a segment in its own mode with its own vector field and its exit event (the valve: seated mode
 //! `y1' = y2' = 0`, `y3' = βq`, ending when `y3 = δ`).
@@ -68,13 +68,13 @@
 // `!(a > b)` is deliberate: it is true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::collocation::period_doubling_test;
-use crate::error::ContinuationError;
-use crate::linalg::{eigenvalues, norm_inf};
-use crate::palc::{
-    continue_curve, initial_point, ContinuationLog, ContinuationProblem, ContinuationSettings,
-    CurvePoint,
+use crate::core::error::ContinuationError;
+use crate::core::linalg::{eigenvalues, norm_inf};
+use crate::core::palc::{
+    continue_curve_observed, initial_point, keep_going, ContinuationLog, ContinuationProblem,
+    ContinuationSettings, CurvePoint, Observer,
 };
+use crate::cycles::test_functions::period_doubling_test;
 use num_complex::Complex64;
 use prv_integrate::EventRecord;
 use prv_model::{Crossing, HybridVectorField};
@@ -168,7 +168,7 @@ impl HybridOrbit {
     /// touching state `x(t_min)` (a fixed point of the reset there, to the approach rate) and
     /// lasts one period. It starts the one-impact family ([`continue_hybrid_orbits`]).
     pub fn from_grazing(
-        point: &crate::periodic::CyclePoint,
+        point: &crate::cycles::branch::CyclePoint,
         g: &dyn Fn(&[f64]) -> f64,
         segment: SegmentSpec,
     ) -> Self {
@@ -1069,7 +1069,7 @@ impl<M: HybridVectorField + ?Sized> HybridOrbitProblem<'_, M> {
 }
 
 /// Continues the hybrid periodic orbit `orbit` (of the model at `params`) in the parameter `name`:
-/// corrects it at `params[name]`, then runs PALC ([`continue_curve`]) with fold, period-doubling,
+/// corrects it at `params[name]`, then runs PALC ([`crate::core::palc::continue_curve`]) with fold, period-doubling,
 /// grazing and zero-impact-velocity detection. The sign of `settings.ds` picks the direction.
 pub fn continue_hybrid_orbits<M: HybridVectorField + ?Sized>(
     model: &M,
@@ -1079,11 +1079,25 @@ pub fn continue_hybrid_orbits<M: HybridVectorField + ?Sized>(
     settings: &ContinuationSettings,
     opts: &HybridOrbitOptions,
 ) -> Result<HybridBranch, ContinuationError> {
+    continue_hybrid_orbits_observed(model, params, orbit, name, settings, opts, &mut keep_going)
+}
+
+/// [`continue_hybrid_orbits`] with an observer called after every accepted step; `Break` ends
+/// the branch there (its log's termination is [`Termination::Stopped`](crate::Termination)).
+pub fn continue_hybrid_orbits_observed<M: HybridVectorField + ?Sized>(
+    model: &M,
+    params: &[f64],
+    orbit: &HybridOrbit,
+    name: &str,
+    settings: &ContinuationSettings,
+    opts: &HybridOrbitOptions,
+    observer: &mut dyn Observer,
+) -> Result<HybridBranch, ContinuationError> {
     let problem = HybridOrbitProblem::new(model, params, name, &orbit.segments, opts.clone())?;
     let alpha = params[problem.index];
     let u = problem.pack(orbit, alpha)?;
     let start = initial_point(&problem, &u, settings)?;
-    let curve = continue_curve(&problem, start, settings)?;
+    let curve = continue_curve_observed(&problem, start, settings, observer)?;
     let points = curve
         .points
         .iter()
@@ -1122,12 +1136,25 @@ pub fn continue_from_period_doubling<M: HybridVectorField + ?Sized>(
     settings: &ContinuationSettings,
     opts: &HybridOrbitOptions,
 ) -> Result<HybridBranch, ContinuationError> {
+    continue_from_period_doubling_observed(model, params, name, pd, settings, opts, &mut keep_going)
+}
+
+/// [`continue_from_period_doubling`] with an observer called after every accepted step.
+pub fn continue_from_period_doubling_observed<M: HybridVectorField + ?Sized>(
+    model: &M,
+    params: &[f64],
+    name: &str,
+    pd: &HybridOrbitPoint,
+    settings: &ContinuationSettings,
+    opts: &HybridOrbitOptions,
+    observer: &mut dyn Observer,
+) -> Result<HybridBranch, ContinuationError> {
     let single = HybridOrbitProblem::new(model, params, name, &pd.orbit.segments, opts.clone())?;
     let n = single.n();
     let u1 = single.pack(&pd.orbit, pd.parameter)?;
     let p = single.params_at(&u1);
     let m1 = single.monodromy(&u1)?;
-    let (vals, vecs) = crate::linalg::eigen(&m1, n)?;
+    let (vals, vecs) = crate::core::linalg::eigen(&m1, n)?;
     let (k, _) = vals
         .iter()
         .enumerate()
@@ -1183,7 +1210,7 @@ pub fn continue_from_period_doubling<M: HybridVectorField + ?Sized>(
     let u = problem.pack(&doubled, pd.parameter)?;
     let mut w: Vec<f64> = w1.iter().copied().chain(w1.iter().map(|x| -x)).collect();
     w.push(0.0);
-    let norm = crate::linalg::norm2(&w);
+    let norm = crate::core::linalg::norm2(&w);
     let sign = if settings.ds < 0.0 { -1.0 } else { 1.0 };
     w.iter_mut().for_each(|x| *x *= sign / norm);
     let mut g = vec![0.0; problem.equations()];
@@ -1201,7 +1228,7 @@ pub fn continue_from_period_doubling<M: HybridVectorField + ?Sized>(
         ds: settings.ds.abs(),
         ..settings.clone()
     };
-    let curve = continue_curve(&problem, start, &s)?;
+    let curve = continue_curve_observed(&problem, start, &s, observer)?;
     let points = curve
         .points
         .iter()

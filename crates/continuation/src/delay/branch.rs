@@ -1,26 +1,27 @@
 //! Branches of periodic orbits of constant-delay DDEs and DDAEs: pseudo-arclength continuation
-//! ([`crate::palc`]) of the [`DelayCycleProblem`] in one parameter with the period free, mesh
+//! ([`crate::core::palc`]) of the [`DelayCycleProblem`] in one parameter with the period free, mesh
 //! adaptation, Floquet multipliers with the trivial-multiplier check, folds (LPC), PD, NS and
 //! grazing, and the start at a delayed Hopf point.
 //!
 //! The branch is computed in segments of [`CycleSettings::adapt_every`] steps by the driver of
-//! [`crate::periodic`]: after each segment the phase reference is moved to the last point and the
+//! [`crate::cycles::branch`]: after each segment the phase reference is moved to the last point and the
 //! mesh re-equidistributed if it is off equidistribution by more than
 //! [`CycleSettings::adapt_tolerance`] (the last point is then re-corrected on the new mesh; if
 //! that fails, the old mesh is kept).
 //!
 //! Start at a Hopf point `λ = iω` of the linearisation at the equilibrium `w₀` (from
-//! [`crate::delay_hopf`]): with `Δ(iω) q = 0`, `p Δ'(iω) q = 1`, crossing speed `μ' = Re dλ/dα`
+//! [`crate::delay::hopf`]): with `Δ(iω) q = 0`, `p Δ'(iω) q = 1`, crossing speed `μ' = Re dλ/dα`
 //! and `l1 = Re c1/ω` for that q, the normal form `z' = (μ'(α − α₀) + iω) z + c1 z|z|²` gives
 //! the cycle `w(t) ≈ w₀(α) + 2 r Re(q e^{2πi t})`, `T ≈ 2π/ω`, with
 //! `r² = −μ'(α − α₀)/(ω l1)` (Kuznetsov, *Elements*, §3.5), i.e. `α = α₀ − ω l1 r²/μ'`.
 
-use crate::collocation::{GrazingFn, Mesh, PeriodicOrbit};
-use crate::delay_collocation::{CollocationNodes, DelayCycleProblem, DelayedSystem};
-use crate::delay_hopf::{HopfPoint, LyapunovCoefficient};
-use crate::error::ContinuationError;
-use crate::linalg::{norm_inf, Lu};
-use crate::periodic::{continue_segments, CycleBranch, CycleSettings};
+use crate::core::error::ContinuationError;
+use crate::core::linalg::{norm_inf, Lu};
+use crate::core::palc::{keep_going, Observer};
+use crate::cycles::branch::{continue_segments, BranchStart, CycleBranch, CycleSettings};
+use crate::cycles::{GrazingFn, Mesh, PeriodicOrbit};
+use crate::delay::collocation::{CollocationNodes, DelayCycleProblem, DelayedSystem};
+use crate::delay::hopf::{DelayHopfPoint, LyapunovCoefficient};
 use num_complex::Complex64;
 
 /// Settings of a delayed cycle continuation.
@@ -49,33 +50,74 @@ pub fn continue_delay_cycles<S: DelayedSystem + ?Sized>(
     grazing: Option<GrazingFn<'_>>,
     dsettings: &DelayCycleSettings,
 ) -> Result<DelayCycleBranch, ContinuationError> {
+    continue_delay_cycles_observed(
+        sys,
+        guess,
+        params,
+        parameter,
+        grazing,
+        dsettings,
+        &mut keep_going,
+    )
+}
+
+/// [`continue_delay_cycles`] with an observer called after every accepted step of the branch
+/// (as [`crate::cycles::branch::continue_cycles_observed`]).
+pub fn continue_delay_cycles_observed<S: DelayedSystem + ?Sized>(
+    sys: &S,
+    guess: &PeriodicOrbit,
+    params: &[f64],
+    parameter: &str,
+    grazing: Option<GrazingFn<'_>>,
+    dsettings: &DelayCycleSettings,
+    observer: &mut dyn Observer,
+) -> Result<DelayCycleBranch, ContinuationError> {
     let index = sys.parameter_index(parameter)?;
     let pr = DelayCycleProblem::new(sys, params, index, guess, grazing, dsettings.nodes)?;
-    continue_segments(
-        pr,
+    let start = BranchStart {
         guess,
         parameter,
         params,
-        params[index],
-        &dsettings.cycles,
-    )
+        alpha: params[index],
+    };
+    continue_segments(pr, start, &dsettings.cycles, observer)
+}
+
+/// A delayed Hopf point to start a cycle branch at: the equilibrium `w₀` at
+/// `α₀ = hopf.parameter`, all parameters, the free parameter's name, the Hopf point and its first
+/// Lyapunov coefficient (with the eigenvector q).
+#[derive(Debug, Clone, Copy)]
+pub struct DelayHopfStart<'a> {
+    /// The equilibrium `w₀` at the Hopf point.
+    pub equilibrium: &'a [f64],
+    /// All parameters (the free one is replaced by the Hopf point's value).
+    pub params: &'a [f64],
+    /// The free parameter's name.
+    pub parameter: &'a str,
+    /// The Hopf point.
+    pub hopf: &'a DelayHopfPoint,
+    /// Its first Lyapunov coefficient and eigenvectors.
+    pub lyapunov: &'a LyapunovCoefficient,
 }
 
 /// The first cycle of a Hopf start (see the module docs): the orbit guess at amplitude `r` on
 /// `mesh` and the parameter value `α₀ − ω l1 r²/μ'`.
 ///
 /// `equilibrium` is `w₀` at `α₀ = hopf.parameter`; `params` holds the other parameters.
-#[allow(clippy::too_many_arguments)]
 pub fn delay_hopf_cycle_guess<S: DelayedSystem + ?Sized>(
     sys: &S,
-    equilibrium: &[f64],
-    params: &[f64],
-    index: usize,
-    hopf: &HopfPoint,
-    lyapunov: &LyapunovCoefficient,
+    start: &DelayHopfStart<'_>,
     mesh: Mesh,
     amplitude: f64,
 ) -> Result<(PeriodicOrbit, f64), ContinuationError> {
+    let DelayHopfStart {
+        equilibrium,
+        params,
+        parameter,
+        hopf,
+        lyapunov,
+    } = *start;
+    let index = sys.parameter_index(parameter)?;
     let d = sys.dim();
     let (omega, mu, l1) = (hopf.omega, hopf.crossing_speed, lyapunov.l1);
     if equilibrium.len() != d || lyapunov.vectors.q.len() != d {
@@ -126,29 +168,35 @@ pub fn delay_hopf_cycle_guess<S: DelayedSystem + ?Sized>(
 /// Starts the cycle branch at a delayed Hopf point and continues it away from the Hopf point
 /// (on the side `sign(−l1/μ')` where the cycle exists), on `mesh`. The amplitude of the first
 /// cycle is [`CycleSettings::hopf_amplitude`] of [`DelayCycleSettings::cycles`] (default `1e-3 · max(1, ‖w₀‖∞)`).
-#[allow(clippy::too_many_arguments)]
 pub fn delay_cycles_from_hopf<S: DelayedSystem + ?Sized>(
     sys: &S,
-    equilibrium: &[f64],
-    params: &[f64],
-    parameter: &str,
-    hopf: &HopfPoint,
-    lyapunov: &LyapunovCoefficient,
+    start: &DelayHopfStart<'_>,
     mesh: Mesh,
     grazing: Option<GrazingFn<'_>>,
     settings: &DelayCycleSettings,
 ) -> Result<DelayCycleBranch, ContinuationError> {
-    let index = sys.parameter_index(parameter)?;
+    delay_cycles_from_hopf_observed(sys, start, mesh, grazing, settings, &mut keep_going)
+}
+
+/// [`delay_cycles_from_hopf`] with an observer (see [`continue_delay_cycles_observed`]).
+pub fn delay_cycles_from_hopf_observed<S: DelayedSystem + ?Sized>(
+    sys: &S,
+    start: &DelayHopfStart<'_>,
+    mesh: Mesh,
+    grazing: Option<GrazingFn<'_>>,
+    settings: &DelayCycleSettings,
+    observer: &mut dyn Observer,
+) -> Result<DelayCycleBranch, ContinuationError> {
+    let index = sys.parameter_index(start.parameter)?;
     let amp = settings
         .cycles
         .hopf_amplitude
-        .unwrap_or(1e-3 * norm_inf(equilibrium).max(1.0));
-    let (guess, alpha) =
-        delay_hopf_cycle_guess(sys, equilibrium, params, index, hopf, lyapunov, mesh, amp)?;
-    let mut p = params.to_vec();
+        .unwrap_or(1e-3 * norm_inf(start.equilibrium).max(1.0));
+    let (guess, alpha) = delay_hopf_cycle_guess(sys, start, mesh, amp)?;
+    let mut p = start.params.to_vec();
     p[index] = alpha;
     let mut s = settings.clone();
     s.cycles.continuation.ds =
-        settings.cycles.continuation.ds.abs() * (alpha - hopf.parameter).signum();
-    continue_delay_cycles(sys, &guess, &p, parameter, grazing, &s)
+        settings.cycles.continuation.ds.abs() * (alpha - start.hopf.parameter).signum();
+    continue_delay_cycles_observed(sys, &guess, &p, start.parameter, grazing, &s, observer)
 }

@@ -18,19 +18,20 @@
 //! either parameter (it is followed by PALC in the full space of unknowns).
 //!
 //! Test functions along the curve:
-//! * GH: `ψ = l1(x, α)`, the first Lyapunov coefficient ([`crate::normal_form`]); at the located
+//! * GH: `ψ = l1(x, α)`, the first Lyapunov coefficient ([`crate::equilibria::normal_form`]); at the located
 //!   zero the second coefficient l2 is computed (with D and E by differences of the model's
 //!   third derivative, [`FiniteDifferenceHigher`]);
 //! * BT: `ψ = ω` (the pair ±iω collides at 0);
 //! * ZH: `ψ = det A` (= ω²·Π of the other eigenvalues: a real eigenvalue crosses 0).
 
-use crate::error::ContinuationError;
-use crate::normal_form::{
+use crate::core::error::ContinuationError;
+use crate::core::palc::{
+    continue_curve_observed, keep_going, ContinuationLog, ContinuationProblem,
+    ContinuationSettings, CurvePoint, Observer,
+};
+use crate::equilibria::normal_form::{
     first_lyapunov, hopf_eigenvectors, second_lyapunov, FiniteDifferenceHigher, HigherDerivatives,
     SecondLyapunov,
-};
-use crate::palc::{
-    continue_curve, ContinuationLog, ContinuationProblem, ContinuationSettings, CurvePoint,
 };
 use num_complex::Complex64;
 use prv_model::VectorField;
@@ -270,7 +271,7 @@ impl<M: VectorField + ?Sized> ContinuationProblem for HopfCurveProblem<'_, M> {
         out[k] = u[3 * n];
         let mut a = vec![0.0; n * n];
         self.model.jacobian(&u[..n], &p, &mut a);
-        out[k + 1] = crate::linalg::determinant(&a, n);
+        out[k + 1] = crate::core::linalg::determinant(&a, n);
         Ok(())
     }
 }
@@ -390,7 +391,7 @@ pub fn continue_hopf_curve<M: VectorField + ?Sized>(
 }
 
 /// [`continue_hopf_curve`] with the fourth and fifth derivatives for l2 from `higher` (e.g. a
-/// model's analytic ones, or [`crate::normal_form::RhsFiniteDifferenceHigher`]).
+/// model's analytic ones, or [`crate::equilibria::normal_form::RhsFiniteDifferenceHigher`]).
 pub fn continue_hopf_curve_with<M: VectorField + ?Sized, H: HigherDerivatives + ?Sized>(
     model: &M,
     higher: &H,
@@ -399,9 +400,23 @@ pub fn continue_hopf_curve_with<M: VectorField + ?Sized, H: HigherDerivatives + 
     names: [&str; 2],
     settings: &ContinuationSettings,
 ) -> Result<HopfCurve, ContinuationError> {
+    continue_hopf_curve_observed(model, higher, x, params, names, settings, &mut keep_going)
+}
+
+/// [`continue_hopf_curve_with`] with an observer called after every accepted step; `Break` ends
+/// the curve there with [`Termination::Stopped`](crate::Termination::Stopped).
+pub fn continue_hopf_curve_observed<M: VectorField + ?Sized, H: HigherDerivatives + ?Sized>(
+    model: &M,
+    higher: &H,
+    x: &[f64],
+    params: &[f64],
+    names: [&str; 2],
+    settings: &ContinuationSettings,
+    observer: &mut dyn Observer,
+) -> Result<HopfCurve, ContinuationError> {
     let (pr, u0) = HopfCurveProblem::new(model, x, params, names)?;
-    let start = crate::palc::initial_point(&pr, &u0, settings)?;
-    let curve = continue_curve(&pr, start, settings)?;
+    let start = crate::core::palc::initial_point(&pr, &u0, settings)?;
+    let curve = continue_curve_observed(&pr, start, settings, observer)?;
     let points = curve.points.iter().map(|c| curve_point(&pr, c)).collect();
     let n = model.dim();
     let mut special = Vec::new();
@@ -466,9 +481,21 @@ pub fn continue_bautin_curve<M: VectorField + ?Sized>(
     names: [&str; 3],
     settings: &ContinuationSettings,
 ) -> Result<BautinCurve, ContinuationError> {
+    continue_bautin_curve_observed(model, x, params, names, settings, &mut keep_going)
+}
+
+/// [`continue_bautin_curve`] with an observer called after every accepted step.
+pub fn continue_bautin_curve_observed<M: VectorField + ?Sized>(
+    model: &M,
+    x: &[f64],
+    params: &[f64],
+    names: [&str; 3],
+    settings: &ContinuationSettings,
+    observer: &mut dyn Observer,
+) -> Result<BautinCurve, ContinuationError> {
     let (pr, u0) = HopfCurveProblem::with_parameters(model, x, params, &names, true)?;
-    let start = crate::palc::initial_point(&pr, &u0, settings)?;
-    let curve = continue_curve(&pr, start, settings)?;
+    let start = crate::core::palc::initial_point(&pr, &u0, settings)?;
+    let curve = continue_curve_observed(&pr, start, settings, observer)?;
     let n = model.dim();
     let point = |c: &CurvePoint| {
         let p = pr.params_at(&c.u);

@@ -1,5 +1,5 @@
 //! Continuation of periodic orbits: the branch driver (PALC in one parameter with the period free,
-//! by [`crate::palc`] on the [`CycleProblem`]), mesh adaptation, Floquet stability, folds of
+//! by [`crate::core::palc`] on the [`CycleProblem`]), mesh adaptation, Floquet stability, folds of
 //! cycles (LPC), period doubling (PD), Neimark–Sacker (NS), grazing, and the start of a cycle
 //! branch at a Hopf point.
 //!
@@ -9,24 +9,23 @@
 //! re-corrected on the new mesh (Newton on the hyperplane orthogonal to its tangent) and the
 //! tangent recomputed; if that re-correction fails, the branch goes on on the old mesh. Every
 //! pair of consecutive points lies in one segment, so the test functions are compared on one
-//! discretisation. The same driver serves the delayed cycles of [`crate::delay_periodic`].
+//! discretisation. The same driver serves the delayed cycles of [`crate::delay::branch`].
 //!
 //! Start at a Hopf point (Kuznetsov, *Elements*, §3.5 and §10.3.3): with `A q = iωq`,
 //! ⟨q, q⟩ = 1, the critical eigenvalue `μ(α) + iω(α)` and l1, the cycle near `α₀` is
 //! `x(t) ≈ x₀(α) + 2 r Re(q e^{2πi t})` with `T ≈ 2π/ω` and `r² ≈ −μ'(α₀)(α − α₀)/(ω l1)`
-//! ([`crate::normal_form`]). The guess at amplitude r on the side where `r² > 0` is corrected by
+//! ([`crate::equilibria::normal_form`]). The guess at amplitude r on the side where `r² > 0` is corrected by
 //! Newton's method at fixed α and continued away from the Hopf point.
 
-use crate::collocation::{
-    nontrivial, CycleCollocation, CycleProblem, GrazingFn, Mesh, PeriodicOrbit,
+use crate::core::error::ContinuationError;
+use crate::core::linalg::{dot, norm2, norm_inf, Lu};
+use crate::core::palc::{
+    continue_curve_observed, initial_point, keep_going, tangent, ContinuationLog,
+    ContinuationProblem, ContinuationSettings, CurvePoint, Observer, StepRecord, Termination,
 };
-use crate::equilibrium::{Branch, HopfPoint};
-use crate::error::ContinuationError;
-use crate::linalg::{dot, norm2, norm_inf, Lu};
-use crate::palc::{
-    continue_curve, initial_point, tangent, ContinuationLog, ContinuationProblem,
-    ContinuationSettings, CurvePoint, Termination,
-};
+use crate::cycles::test_functions::nontrivial;
+use crate::cycles::{CycleCollocation, CycleProblem, GrazingFn, Mesh, PeriodicOrbit};
+use crate::equilibria::equilibrium::{Branch, HopfPoint};
 use num_complex::Complex64;
 use prv_model::VectorField;
 
@@ -314,10 +313,53 @@ pub fn continue_cycles<M: VectorField + ?Sized>(
     grazing: Option<GrazingFn<'_>>,
     settings: &CycleSettings,
 ) -> Result<CycleBranch, ContinuationError> {
+    continue_cycles_observed(
+        model,
+        guess,
+        params,
+        parameter,
+        grazing,
+        settings,
+        &mut keep_going,
+    )
+}
+
+/// [`continue_cycles`] with an observer called after every accepted step of the branch (its
+/// [`StepRecord::index`] counts the points of the whole branch); `Break` ends the branch there
+/// with [`Termination::Stopped`].
+pub fn continue_cycles_observed<M: VectorField + ?Sized>(
+    model: &M,
+    guess: &PeriodicOrbit,
+    params: &[f64],
+    parameter: &str,
+    grazing: Option<GrazingFn<'_>>,
+    settings: &CycleSettings,
+    observer: &mut dyn Observer,
+) -> Result<CycleBranch, ContinuationError> {
     let index = model.parameter_index(parameter)?;
     model.check_parameters(params)?;
     let pr = CycleProblem::new(model, params, index, guess, grazing)?;
-    continue_segments(pr, guess, parameter, params, params[index], settings)
+    let start = BranchStart {
+        guess,
+        parameter,
+        params,
+        alpha: params[index],
+    };
+    continue_segments(pr, start, settings, observer)
+}
+
+/// Where a cycle branch starts: the guess, the free parameter's name and value α, and the other
+/// parameters.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct BranchStart<'a> {
+    /// The orbit guess (corrected at α first).
+    pub(crate) guess: &'a PeriodicOrbit,
+    /// The free parameter's name.
+    pub(crate) parameter: &'a str,
+    /// All parameters.
+    pub(crate) params: &'a [f64],
+    /// The free parameter's value at the guess.
+    pub(crate) alpha: f64,
 }
 
 /// The last point `last` of a segment moved to the problem `npr` on a new mesh: `orbit` (the
@@ -366,12 +408,16 @@ fn recorrect<P: CycleCollocation>(
 /// `condensations` are the summed [`CycleCollocation::work`] of all the problems of the run.
 pub(crate) fn continue_segments<P: CycleCollocation>(
     mut pr: P,
-    guess: &PeriodicOrbit,
-    parameter: &str,
-    params: &[f64],
-    alpha: f64,
+    branch_start: BranchStart<'_>,
     settings: &CycleSettings,
+    observer: &mut dyn Observer,
 ) -> Result<CycleBranch, ContinuationError> {
+    let BranchStart {
+        guess,
+        parameter,
+        params,
+        alpha,
+    } = branch_start;
     let cs = &settings.continuation;
     let tol = settings.stability_tol;
     let u0 = pr.pack_orbit(guess, alpha)?;
@@ -404,8 +450,14 @@ pub(crate) fn continue_segments<P: CycleCollocation>(
             bounds: bounds.clone(),
             ..cs.clone()
         };
-        let curve = continue_curve(&pr, cur.clone(), &seg)?;
         let base = points.len() - 1;
+        let mut on_branch = |r: &StepRecord<'_>| {
+            observer.observe(&StepRecord {
+                index: base + r.index,
+                ..*r
+            })
+        };
+        let curve = continue_curve_observed(&pr, cur.clone(), &seg, &mut on_branch)?;
         for z in &curve.zeros {
             let kind = match z.test {
                 0 => CycleSpecialKind::Fold,
@@ -425,10 +477,14 @@ pub(crate) fn continue_segments<P: CycleCollocation>(
         let done = !matches!(curve.log.termination, Termination::MaxSteps)
             || curve.points.len() < 2
             || points.len() > cs.max_steps;
-        // a stop at a special point counts the steps of the whole branch, not of the segment
+        // a stop at a special point or by the observer counts the steps of the whole branch,
+        // not of the segment
         termination = match curve.log.termination.clone() {
             Termination::SpecialPoint { name, .. } => Termination::SpecialPoint {
                 name,
+                steps: points.len() - 1,
+            },
+            Termination::Stopped { .. } => Termination::Stopped {
                 steps: points.len() - 1,
             },
             t => t,
@@ -552,6 +608,27 @@ pub fn cycles_from_hopf<M: VectorField + ?Sized>(
     grazing: Option<GrazingFn<'_>>,
     settings: &CycleSettings,
 ) -> Result<CycleBranch, ContinuationError> {
+    cycles_from_hopf_observed(
+        model,
+        branch,
+        hopf,
+        mesh,
+        grazing,
+        settings,
+        &mut keep_going,
+    )
+}
+
+/// [`cycles_from_hopf`] with an observer (see [`continue_cycles_observed`]).
+pub fn cycles_from_hopf_observed<M: VectorField + ?Sized>(
+    model: &M,
+    branch: &Branch,
+    hopf: &HopfPoint,
+    mesh: Mesh,
+    grazing: Option<GrazingFn<'_>>,
+    settings: &CycleSettings,
+    observer: &mut dyn Observer,
+) -> Result<CycleBranch, ContinuationError> {
     let index = model.parameter_index(&branch.parameter)?;
     let an = hopf.analysis.as_ref().map_err(|e| e.clone())?;
     let amp = settings
@@ -562,5 +639,13 @@ pub fn cycles_from_hopf<M: VectorField + ?Sized>(
     params[index] = alpha;
     let mut s = settings.clone();
     s.continuation.ds = settings.continuation.ds.abs() * an.cycle_side;
-    continue_cycles(model, &guess, &params, &branch.parameter, grazing, &s)
+    continue_cycles_observed(
+        model,
+        &guess,
+        &params,
+        &branch.parameter,
+        grazing,
+        &s,
+        observer,
+    )
 }

@@ -32,7 +32,7 @@
 //! the DDE `E_S w' = F(w_t)`, `E_S = diag(I, 1/S)` (the artificial-stiffness model), so the
 //! DDAE's l1 is the limit of the S-model's at rate O(1/S). `l1 < 0`: supercritical.
 
-use crate::delay_roots::{
+use crate::delay::roots::{
     characteristic_roots, refine_root, DelayError, LinearDelaySystem, RootOptions, SmallLu,
     Spectrum,
 };
@@ -208,7 +208,7 @@ fn norm(x: &[c64]) -> f64 {
 /// Right and left null vectors of `Δ(iω)` with `‖q‖ = 1` (largest component real positive) and
 /// `p Δ'(iω) q = 1`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct HopfEigenvectors {
+pub struct DelayHopfEigenvectors {
     /// Right null vector q.
     pub q: Vec<c64>,
     /// Left null vector p (a row vector, no conjugation).
@@ -220,7 +220,10 @@ pub struct HopfEigenvectors {
 }
 
 /// The eigenvectors at a root `λ` of the characteristic equation (by inverse iteration).
-pub fn eigenvectors(sys: &LinearDelaySystem, lambda: c64) -> Result<HopfEigenvectors, DelayError> {
+pub fn eigenvectors(
+    sys: &LinearDelaySystem,
+    lambda: c64,
+) -> Result<DelayHopfEigenvectors, DelayError> {
     let d = sys.dim();
     let delta = sys.characteristic_matrix(lambda);
     let scale = delta
@@ -269,7 +272,7 @@ pub fn eigenvectors(sys: &LinearDelaySystem, lambda: c64) -> Result<HopfEigenvec
         });
     }
     p.iter_mut().for_each(|v| *v /= s);
-    Ok(HopfEigenvectors {
+    Ok(DelayHopfEigenvectors {
         q,
         p,
         residual_q,
@@ -285,7 +288,7 @@ pub struct LyapunovCoefficient {
     /// `l1 = Re c1 / ω`.
     pub l1: f64,
     /// The eigenvectors used.
-    pub vectors: HopfEigenvectors,
+    pub vectors: DelayHopfEigenvectors,
     /// Pivot ratio of Δ(0) (small: close to a fold–Hopf point).
     pub pivot_ratio_0: f64,
     /// Pivot ratio of Δ(2iω) (small: close to a 1:2 resonance).
@@ -407,7 +410,7 @@ impl Default for HopfOptions {
 
 /// A located Hopf point.
 #[derive(Debug, Clone, PartialEq)]
-pub struct HopfPoint {
+pub struct DelayHopfPoint {
     /// The parameter value.
     pub parameter: f64,
     /// The frequency ω.
@@ -419,7 +422,7 @@ pub struct HopfPoint {
     /// Function evaluations (Newton solves) used by the location.
     pub evaluations: usize,
     /// The eigenvectors at the Hopf point.
-    pub vectors: HopfEigenvectors,
+    pub vectors: DelayHopfEigenvectors,
 }
 
 /// A family of linearisations in one parameter.
@@ -540,7 +543,7 @@ fn finish(
     lambda: c64,
     evaluations: usize,
     opts: &HopfOptions,
-) -> Result<HopfPoint, DelayError> {
+) -> Result<DelayHopfPoint, DelayError> {
     let sys = family(parameter)?;
     let iw = c64::new(0.0, lambda.im);
     let vectors = eigenvectors(&sys, iw)?;
@@ -558,7 +561,7 @@ fn finish(
         .zip(&vectors.q)
         .map(|(a, b)| a * b)
         .sum();
-    Ok(HopfPoint {
+    Ok(DelayHopfPoint {
         parameter,
         omega: lambda.im,
         residual_re: lambda.re.abs(),
@@ -573,7 +576,7 @@ pub fn hopf_points(
     family: &Family<'_>,
     grid: &[f64],
     opts: &HopfOptions,
-) -> Result<Vec<HopfPoint>, DelayError> {
+) -> Result<Vec<DelayHopfPoint>, DelayError> {
     if grid.len() < 2
         || grid
             .windows(2)
@@ -597,12 +600,12 @@ pub fn hopf_points(
             .filter(|l| l.im > 0.0 && l.re >= -opts.track_depth)
             .collect()
     };
-    let mut out: Vec<HopfPoint> = Vec::new();
+    let mut out: Vec<DelayHopfPoint> = Vec::new();
     let mut spec = characteristic_roots(&family(grid[0])?, &opts.roots)?;
     let mut tracked = tracked_set(&spec);
     let mut count = spec.unstable_count;
     let mut seg_start = 0;
-    let mut seg_points: Vec<HopfPoint> = Vec::new();
+    let mut seg_points: Vec<DelayHopfPoint> = Vec::new();
     let mut net: i64 = 0;
     let last = grid.len() - 1;
     for i in 0..last {

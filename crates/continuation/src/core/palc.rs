@@ -25,8 +25,8 @@
 //! `s ∈ (0, ds)` of that step, each trial point being corrected on the curve. The same engine
 //! lands the last point exactly on a parameter bound.
 
-use crate::error::ContinuationError;
-use crate::linalg::{dot, norm2, norm_inf, Lu};
+use crate::core::error::ContinuationError;
+use crate::core::linalg::{dot, norm2, norm_inf, Lu};
 use std::ops::ControlFlow;
 
 /// A curve `G(u) = 0` with `G: R^{m+1} → R^m` and its test functions.
@@ -229,79 +229,188 @@ struct Counters {
     residuals: usize,
 }
 
-/// Newton corrector for `G(v) = 0, t₀·(v − u₀) = s`, starting from `v`. Returns the iterations.
-fn correct<P: ContinuationProblem + ?Sized>(
-    problem: &P,
-    u0: &[f64],
-    t0: &[f64],
-    s: f64,
-    v: &mut [f64],
-    settings: &ContinuationSettings,
-    counters: &mut Counters,
-) -> Result<(usize, f64), ContinuationError> {
-    let m = problem.equations();
-    let n = m + 1;
-    let mut g = vec![0.0; m];
-    let mut jac = Vec::new();
-    let mut a = Vec::new();
-    let mut rhs = vec![0.0; n];
-    let mut last_step = f64::INFINITY;
-    for it in 1..=settings.max_newton {
-        problem.residual(v, &mut g)?;
-        counters.residuals += 1;
-        if g.iter().any(|x| !x.is_finite()) {
-            return Err(ContinuationError::NonFinite {
-                quantity: "residual",
-                at: v.to_vec(),
-            });
-        }
-        for i in 0..m {
-            rhs[i] = -g[i];
-        }
-        let arc: f64 = t0
-            .iter()
-            .zip(v.iter().zip(u0))
-            .map(|(t, (x, y))| t * (x - y))
-            .sum();
-        rhs[m] = s - arc;
-        // already on the curve (e.g. an exact predictor at a singular point): done
-        if norm_inf(&g) <= settings.newton_tol * (1.0 + norm_inf(v))
-            && rhs[m].abs() <= settings.newton_tol * (1.0 + s.abs())
-        {
-            return Ok((it - 1, norm_inf(&g)));
-        }
-        let du = match problem.solve_bordered(v, t0, &rhs) {
-            Some(du) => du?,
-            None => {
-                jac.resize(m * n, 0.0);
-                a.resize(n * n, 0.0);
-                problem.jacobian(v, &mut jac)?;
-                a[..m * n].copy_from_slice(&jac);
-                a[m * n..].copy_from_slice(t0);
-                Lu::new(&a, n, "bordered Jacobian")?.solve(&rhs)
-            }
-        };
-        for (x, d) in v.iter_mut().zip(&du) {
-            *x += d;
-        }
-        counters.newton += 1;
-        last_step = norm_inf(&du);
-        let scale = 1.0 + norm_inf(v);
-        if last_step <= settings.newton_tol * scale {
-            problem.residual(v, &mut g)?;
-            counters.residuals += 1;
-            let r = norm_inf(&g);
-            if r <= settings.newton_tol * 10.0 * (1.0 + norm_inf(v)) {
-                return Ok((it, r));
-            }
+/// The Newton corrector and the zero locator of one run: the problem, the settings and the work
+/// counters they share.
+struct Corrector<'a, P: ?Sized> {
+    problem: &'a P,
+    settings: &'a ContinuationSettings,
+    counters: Counters,
+}
+
+/// A sign change over one step from an accepted point: the value `f0` there and `f1` at
+/// arclength `s1` along its tangent (of a test function named `name`, or of the distance to a
+/// bound).
+#[derive(Debug, Clone, Copy)]
+struct Bracket {
+    s1: f64,
+    f0: f64,
+    f1: f64,
+    name: &'static str,
+}
+
+impl<'a, P: ContinuationProblem + ?Sized> Corrector<'a, P> {
+    fn new(problem: &'a P, settings: &'a ContinuationSettings) -> Self {
+        Corrector {
+            problem,
+            settings,
+            counters: Counters {
+                newton: 0,
+                residuals: 0,
+            },
         }
     }
-    problem.residual(v, &mut g)?;
-    Err(ContinuationError::NewtonFailed {
-        iterations: settings.max_newton,
-        residual: norm_inf(&g),
-        step: last_step,
-    })
+
+    /// Newton corrector for `G(v) = 0, t₀·(v − u₀) = s`, starting from `v`. Returns the
+    /// iterations and ‖G(v)‖∞.
+    fn correct(
+        &mut self,
+        u0: &[f64],
+        t0: &[f64],
+        s: f64,
+        v: &mut [f64],
+    ) -> Result<(usize, f64), ContinuationError> {
+        let (problem, settings) = (self.problem, self.settings);
+        let m = problem.equations();
+        let n = m + 1;
+        let mut g = vec![0.0; m];
+        let mut jac = Vec::new();
+        let mut a = Vec::new();
+        let mut rhs = vec![0.0; n];
+        let mut last_step = f64::INFINITY;
+        for it in 1..=settings.max_newton {
+            problem.residual(v, &mut g)?;
+            self.counters.residuals += 1;
+            if g.iter().any(|x| !x.is_finite()) {
+                return Err(ContinuationError::NonFinite {
+                    quantity: "residual",
+                    at: v.to_vec(),
+                });
+            }
+            for i in 0..m {
+                rhs[i] = -g[i];
+            }
+            let arc: f64 = t0
+                .iter()
+                .zip(v.iter().zip(u0))
+                .map(|(t, (x, y))| t * (x - y))
+                .sum();
+            rhs[m] = s - arc;
+            // already on the curve (e.g. an exact predictor at a singular point): done
+            if norm_inf(&g) <= settings.newton_tol * (1.0 + norm_inf(v))
+                && rhs[m].abs() <= settings.newton_tol * (1.0 + s.abs())
+            {
+                return Ok((it - 1, norm_inf(&g)));
+            }
+            let du = match problem.solve_bordered(v, t0, &rhs) {
+                Some(du) => du?,
+                None => {
+                    jac.resize(m * n, 0.0);
+                    a.resize(n * n, 0.0);
+                    problem.jacobian(v, &mut jac)?;
+                    a[..m * n].copy_from_slice(&jac);
+                    a[m * n..].copy_from_slice(t0);
+                    Lu::new(&a, n, "bordered Jacobian")?.solve(&rhs)
+                }
+            };
+            for (x, d) in v.iter_mut().zip(&du) {
+                *x += d;
+            }
+            self.counters.newton += 1;
+            last_step = norm_inf(&du);
+            let scale = 1.0 + norm_inf(v);
+            if last_step <= settings.newton_tol * scale {
+                problem.residual(v, &mut g)?;
+                self.counters.residuals += 1;
+                let r = norm_inf(&g);
+                if r <= settings.newton_tol * 10.0 * (1.0 + norm_inf(v)) {
+                    return Ok((it, r));
+                }
+            }
+        }
+        problem.residual(v, &mut g)?;
+        Err(ContinuationError::NewtonFailed {
+            iterations: settings.max_newton,
+            residual: norm_inf(&g),
+            step: last_step,
+        })
+    }
+
+    /// Locates the zero in s ∈ (0, s1) of `f(s) = value` at the point corrected at arclength s
+    /// from `p0`, by the Illinois method, from the bracket `f0`, `f1` (of opposite sign) at 0 and
+    /// s1. Returns the point and the iterations.
+    fn locate<F>(
+        &mut self,
+        p0: &CurvePoint,
+        bracket: Bracket,
+        value: F,
+    ) -> Result<(CurvePoint, usize), ContinuationError>
+    where
+        F: Fn(&CurvePoint) -> f64,
+    {
+        let (problem, settings) = (self.problem, self.settings);
+        let Bracket { s1, f0, f1, name } = bracket;
+        let (mut a, mut fa, mut b, mut fb) = (0.0, f0, s1, f1);
+        let mut side = 0i8;
+        let mut best: Option<(f64, CurvePoint)> = None;
+        for it in 1..=100 {
+            let s = (a * fb - b * fa) / (fb - fa);
+            let s = if s.is_finite() && s > a.min(b) && s < a.max(b) {
+                s
+            } else {
+                0.5 * (a + b)
+            };
+            let mut v: Vec<f64> =
+                p0.u.iter()
+                    .zip(&p0.tangent)
+                    .map(|(x, t)| x + s * t)
+                    .collect();
+            let (its, r) = self.correct(&p0.u, &p0.tangent, s, &mut v)?;
+            // at a singular point (a branch point) the tangent is not defined: keep the old one
+            let t = match tangent(problem, &v, &p0.tangent) {
+                Err(ContinuationError::SingularMatrix { .. }) => p0.tangent.clone(),
+                other => other?,
+            };
+            let pt = make_point(problem, v, t, r, its)?;
+            let fs = value(&pt);
+            if !fs.is_finite() {
+                return Err(ContinuationError::NonFinite {
+                    quantity: "test function",
+                    at: pt.u,
+                });
+            }
+            let done = fs == 0.0 || (b - a).abs() <= settings.location_tol * (1.0 + s1.abs());
+            if best.as_ref().is_none_or(|(f, _)| fs.abs() < *f) {
+                best = Some((fs.abs(), pt.clone()));
+            }
+            if done {
+                return Ok((pt, it));
+            }
+            if fs.signum() == fb.signum() {
+                b = s;
+                fb = fs;
+                if side == 1 {
+                    fa *= 0.5;
+                }
+                side = 1;
+            } else {
+                a = s;
+                fa = fs;
+                if side == -1 {
+                    fb *= 0.5;
+                }
+                side = -1;
+            }
+            if (b - a).abs() <= settings.location_tol * (1.0 + s1.abs()) {
+                let (_, p) = best.expect("at least one evaluation");
+                return Ok((p, it));
+            }
+        }
+        Err(ContinuationError::LocationFailed {
+            kind: name,
+            ds: s1,
+            residual: best.map_or(f64::NAN, |b| b.0),
+        })
+    }
 }
 
 /// The unit tangent at `u` oriented along `t_ref`: solves `[G_u; t_refᵀ] t = e_{m+1}`.
@@ -349,86 +458,6 @@ fn make_point<P: ContinuationProblem + ?Sized>(
     })
 }
 
-/// Locates the zero in s ∈ (0, s1) of `f(s)` = ψ at the point corrected at arclength s from `p0`,
-/// by the Illinois method. `f0`, `f1` are the values at 0 and s1 (of opposite sign).
-#[allow(clippy::too_many_arguments)]
-fn locate<P: ContinuationProblem + ?Sized, F>(
-    problem: &P,
-    p0: &CurvePoint,
-    s1: f64,
-    f0: f64,
-    f1: f64,
-    name: &'static str,
-    value: F,
-    settings: &ContinuationSettings,
-    counters: &mut Counters,
-) -> Result<(CurvePoint, usize), ContinuationError>
-where
-    F: Fn(&CurvePoint) -> f64,
-{
-    let (mut a, mut fa, mut b, mut fb) = (0.0, f0, s1, f1);
-    let mut side = 0i8;
-    let mut best: Option<(f64, CurvePoint)> = None;
-    for it in 1..=100 {
-        let s = (a * fb - b * fa) / (fb - fa);
-        let s = if s.is_finite() && s > a.min(b) && s < a.max(b) {
-            s
-        } else {
-            0.5 * (a + b)
-        };
-        let mut v: Vec<f64> =
-            p0.u.iter()
-                .zip(&p0.tangent)
-                .map(|(x, t)| x + s * t)
-                .collect();
-        let (its, r) = correct(problem, &p0.u, &p0.tangent, s, &mut v, settings, counters)?;
-        // at a singular point (a branch point) the tangent is not defined: keep the old one
-        let t = match tangent(problem, &v, &p0.tangent) {
-            Err(ContinuationError::SingularMatrix { .. }) => p0.tangent.clone(),
-            other => other?,
-        };
-        let pt = make_point(problem, v, t, r, its)?;
-        let fs = value(&pt);
-        if !fs.is_finite() {
-            return Err(ContinuationError::NonFinite {
-                quantity: "test function",
-                at: pt.u,
-            });
-        }
-        let done = fs == 0.0 || (b - a).abs() <= settings.location_tol * (1.0 + s1.abs());
-        if best.as_ref().is_none_or(|(f, _)| fs.abs() < *f) {
-            best = Some((fs.abs(), pt.clone()));
-        }
-        if done {
-            return Ok((pt, it));
-        }
-        if fs.signum() == fb.signum() {
-            b = s;
-            fb = fs;
-            if side == 1 {
-                fa *= 0.5;
-            }
-            side = 1;
-        } else {
-            a = s;
-            fa = fs;
-            if side == -1 {
-                fb *= 0.5;
-            }
-            side = -1;
-        }
-        if (b - a).abs() <= settings.location_tol * (1.0 + s1.abs()) {
-            let (_, p) = best.expect("at least one evaluation");
-            return Ok((p, it));
-        }
-    }
-    Err(ContinuationError::LocationFailed {
-        kind: name,
-        ds: s1,
-        residual: best.map_or(f64::NAN, |b| b.0),
-    })
-}
-
 /// Corrects an initial guess `u` onto the curve with the free parameter fixed (the bordering row
 /// is the unit vector of the first free parameter), then computes its tangent oriented so that the
 /// first free parameter moves in the direction of `sign(ds)`.
@@ -452,11 +481,7 @@ pub fn initial_point<P: ContinuationProblem + ?Sized>(
     let mut e = vec![0.0; n];
     e[k] = 1.0;
     let mut v = u.to_vec();
-    let mut c = Counters {
-        newton: 0,
-        residuals: 0,
-    };
-    let (its, r) = correct(problem, u, &e, 0.0, &mut v, settings, &mut c)?;
+    let (its, r) = Corrector::new(problem, settings).correct(u, &e, 0.0, &mut v)?;
     let mut t = tangent(problem, &v, &e)?;
     if settings.ds < 0.0 {
         t.iter_mut().for_each(|x| *x = -*x);
@@ -470,9 +495,12 @@ pub fn continue_curve<P: ContinuationProblem + ?Sized>(
     start: CurvePoint,
     settings: &ContinuationSettings,
 ) -> Result<Curve, ContinuationError> {
-    continue_curve_observed(problem, start, settings, &mut |_: &StepRecord<'_>| {
-        ControlFlow::Continue(())
-    })
+    continue_curve_observed(problem, start, settings, &mut keep_going)
+}
+
+/// The observer that never stops a run (for the unobserved entry points).
+pub(crate) fn keep_going(_: &StepRecord<'_>) -> ControlFlow<()> {
+    ControlFlow::Continue(())
 }
 
 /// What an observer sees after every accepted step.
@@ -511,92 +539,202 @@ pub fn continue_curve_observed<P: ContinuationProblem + ?Sized>(
     settings: &ContinuationSettings,
     observer: &mut dyn Observer,
 ) -> Result<Curve, ContinuationError> {
-    if !(settings.ds_min > 0.0
-        && settings.ds_min <= settings.ds_max
-        && settings.ds.abs() >= settings.ds_min)
-    {
-        return Err(ContinuationError::InvalidInput(format!(
-            "need 0 < ds_min ≤ |ds| ≤ ds_max (ds = {}, ds_min = {}, ds_max = {})",
-            settings.ds, settings.ds_min, settings.ds_max
-        )));
-    }
-    let names = problem.test_names();
-    let comps = problem.parameter_components();
-    for (&k, &(lo, hi)) in comps.iter().zip(&settings.bounds) {
-        if !(lo..=hi).contains(&start.u[k]) {
-            return Err(ContinuationError::InvalidInput(format!(
-                "the start has u[{k}] = {} outside its bounds [{lo}, {hi}]",
-                start.u[k]
-            )));
+    check_steps(settings)?;
+    let mut run = Run::new(problem, start, settings)?;
+    while run.points.len() <= settings.max_steps {
+        if run.step(observer)?.is_break() {
+            break;
         }
     }
-    let mut counters = Counters {
-        newton: 0,
-        residuals: 0,
-    };
-    let mut ds = settings.ds.abs().min(settings.ds_max);
-    let mut log = ContinuationLog {
-        rejections: 0,
-        smallest_step: ds,
-        largest_step: 0.0,
-        final_residual: start.residual,
-        newton_iterations: 0,
-        residual_evaluations: 0,
-        termination: Termination::MaxSteps,
-        location_failures: Vec::new(),
-    };
-    let mut points = vec![start];
-    let mut zeros = Vec::new();
-    'steps: while points.len() <= settings.max_steps {
-        let prev = points.last().expect("non-empty").clone();
-        // one accepted step, with back-off
-        let (pt, used) = loop {
-            log.smallest_step = log.smallest_step.min(ds);
+    Ok(run.finish())
+}
+
+/// `0 < ds_min ≤ |ds| ≤ ds_max`.
+fn check_steps(settings: &ContinuationSettings) -> Result<(), ContinuationError> {
+    if settings.ds_min > 0.0
+        && settings.ds_min <= settings.ds_max
+        && settings.ds.abs() >= settings.ds_min
+    {
+        return Ok(());
+    }
+    Err(ContinuationError::InvalidInput(format!(
+        "need 0 < ds_min ≤ |ds| ≤ ds_max (ds = {}, ds_min = {}, ds_max = {})",
+        settings.ds, settings.ds_min, settings.ds_max
+    )))
+}
+
+/// A run of the PALC driver in progress: the accepted points, the located zeros, the log, and
+/// the next step length.
+struct Run<'a, P: ?Sized> {
+    corrector: Corrector<'a, P>,
+    names: Vec<&'static str>,
+    comps: Vec<usize>,
+    ds: f64,
+    log: ContinuationLog,
+    points: Vec<CurvePoint>,
+    zeros: Vec<LocatedZero>,
+}
+
+/// The first bound crossed by a step: the linear estimate of the fraction of the step, the index
+/// of the parameter in [`ContinuationProblem::parameter_components`] and the bound.
+type Crossing = (f64, usize, f64);
+
+impl<'a, P: ContinuationProblem + ?Sized> Run<'a, P> {
+    /// A run from `start`, which must lie within the bounds.
+    fn new(
+        problem: &'a P,
+        start: CurvePoint,
+        settings: &'a ContinuationSettings,
+    ) -> Result<Self, ContinuationError> {
+        let names = problem.test_names();
+        let comps = problem.parameter_components();
+        for (&k, &(lo, hi)) in comps.iter().zip(&settings.bounds) {
+            if !(lo..=hi).contains(&start.u[k]) {
+                return Err(ContinuationError::InvalidInput(format!(
+                    "the start has u[{k}] = {} outside its bounds [{lo}, {hi}]",
+                    start.u[k]
+                )));
+            }
+        }
+        let ds = settings.ds.abs().min(settings.ds_max);
+        let log = ContinuationLog {
+            rejections: 0,
+            smallest_step: ds,
+            largest_step: 0.0,
+            final_residual: start.residual,
+            newton_iterations: 0,
+            residual_evaluations: 0,
+            termination: Termination::MaxSteps,
+            location_failures: Vec::new(),
+        };
+        Ok(Run {
+            corrector: Corrector::new(problem, settings),
+            names,
+            comps,
+            ds,
+            log,
+            points: vec![start],
+            zeros: Vec::new(),
+        })
+    }
+
+    /// One accepted step from the last point: predictor–corrector with back-off, the landing on a
+    /// crossed bound, the location of the zeros of the test functions over the step, and the
+    /// observer. `Break` ends the run (its termination is in the log).
+    fn step(&mut self, observer: &mut dyn Observer) -> Result<ControlFlow<()>, ContinuationError> {
+        let settings = self.corrector.settings;
+        let prev = self.points.last().expect("non-empty").clone();
+        let Some((pt, used)) = self.predict_and_correct(&prev)? else {
+            return Ok(ControlFlow::Break(()));
+        };
+        self.log.largest_step = self.log.largest_step.max(used);
+        // bounds: land on the first bound crossed (a start exactly on a bound, stepping out,
+        // ends the run there)
+        let crossed = self.first_bound_crossed(&prev, &pt);
+        if let Some((frac, j, bound)) = crossed {
+            if frac == 0.0 {
+                self.log.termination = Termination::Bound {
+                    parameter: j,
+                    value: bound,
+                };
+                return Ok(ControlFlow::Break(()));
+            }
+        }
+        let end_point = match crossed {
+            Some((_, j, bound)) => self.land_on_bound(&prev, pt, used, (j, bound))?,
+            None => pt,
+        };
+        let stop = if settings.detect {
+            self.locate_zeros(&prev, &end_point)
+        } else {
+            None
+        };
+        self.log.final_residual = end_point.residual;
+        let fast = end_point.newton_iterations <= settings.fast_iterations;
+        self.points.push(end_point);
+        if crossed.is_some() {
+            return Ok(ControlFlow::Break(()));
+        }
+        if let Some(name) = stop {
+            self.log.termination = Termination::SpecialPoint {
+                name,
+                steps: self.points.len() - 1,
+            };
+            return Ok(ControlFlow::Break(()));
+        }
+        let record = StepRecord {
+            index: self.points.len() - 1,
+            point: self.points.last().expect("non-empty"),
+            ds: used,
+            rejections: self.log.rejections,
+            zeros: self.zeros.len(),
+        };
+        if observer.observe(&record).is_break() {
+            self.log.termination = Termination::Stopped {
+                steps: self.points.len() - 1,
+            };
+            return Ok(ControlFlow::Break(()));
+        }
+        if fast {
+            self.ds = (self.ds * settings.grow).min(settings.ds_max);
+        }
+        Ok(ControlFlow::Continue(()))
+    }
+
+    /// The tangent predictor `v⁰ = u₀ + ds·t₀` and the Newton corrector, halving ds after a
+    /// failed corrector or a tangent turn of more than `acos(min_tangent_cos)`. Returns the
+    /// accepted point and the step length used, or `None` (termination
+    /// [`Termination::StepTooSmall`]) when ds falls below `ds_min`.
+    fn predict_and_correct(
+        &mut self,
+        prev: &CurvePoint,
+    ) -> Result<Option<(CurvePoint, f64)>, ContinuationError> {
+        let (problem, settings) = (self.corrector.problem, self.corrector.settings);
+        loop {
+            let ds = self.ds;
+            self.log.smallest_step = self.log.smallest_step.min(ds);
             let mut v: Vec<f64> = prev
                 .u
                 .iter()
                 .zip(&prev.tangent)
                 .map(|(x, t)| x + ds * t)
                 .collect();
-            let attempt = correct(
-                problem,
-                &prev.u,
-                &prev.tangent,
-                ds,
-                &mut v,
-                settings,
-                &mut counters,
-            )
-            .and_then(|(its, r)| Ok((its, r, tangent(problem, &v, &prev.tangent)?)));
+            let attempt = self
+                .corrector
+                .correct(&prev.u, &prev.tangent, ds, &mut v)
+                .and_then(|(its, r)| Ok((its, r, tangent(problem, &v, &prev.tangent)?)));
             match attempt {
                 Ok((its, r, t)) if dot(&t, &prev.tangent) >= settings.min_tangent_cos => {
-                    break (make_point(problem, v, t, r, its)?, ds);
+                    return Ok(Some((make_point(problem, v, t, r, its)?, ds)));
                 }
                 Ok(_)
                 | Err(ContinuationError::NewtonFailed { .. })
                 | Err(ContinuationError::SingularMatrix { .. })
                 | Err(ContinuationError::NonFinite { .. }) => {
-                    log.rejections += 1;
-                    ds *= 0.5;
-                    if ds < settings.ds_min {
-                        let parameter = comps.first().map_or(f64::NAN, |&k| prev.u[k]);
-                        log.termination =
+                    self.log.rejections += 1;
+                    self.ds *= 0.5;
+                    if self.ds < settings.ds_min {
+                        let parameter = self.comps.first().map_or(f64::NAN, |&k| prev.u[k]);
+                        self.log.termination =
                             Termination::StepTooSmall(ContinuationError::StepSizeTooSmall {
-                                ds,
+                                ds: self.ds,
                                 ds_min: settings.ds_min,
                                 parameter,
                             });
-                        break 'steps;
+                        return Ok(None);
                     }
                 }
                 Err(e) => return Err(e),
             }
-        };
-        log.largest_step = log.largest_step.max(used);
-        // bounds: land on the first bound crossed (a start exactly on a bound, stepping out,
-        // ends the run there)
-        let mut crossed: Option<(f64, usize, f64)> = None;
-        for (j, (&k, &(lo, hi))) in comps.iter().zip(&settings.bounds).enumerate() {
+        }
+    }
+
+    /// The bound crossed first along the step from `prev` to `pt` (by linear interpolation of
+    /// the parameter), if any.
+    fn first_bound_crossed(&self, prev: &CurvePoint, pt: &CurvePoint) -> Option<Crossing> {
+        let bounds = &self.corrector.settings.bounds;
+        let mut crossed: Option<Crossing> = None;
+        for (j, (&k, &(lo, hi))) in self.comps.iter().zip(bounds).enumerate() {
             for (bound, out) in [(lo, pt.u[k] < lo), (hi, pt.u[k] > hi)] {
                 if out {
                     let (f0, f1) = (prev.u[k] - bound, pt.u[k] - bound);
@@ -607,36 +745,38 @@ pub fn continue_curve_observed<P: ContinuationProblem + ?Sized>(
                 }
             }
         }
-        if let Some((frac, j, bound)) = crossed {
-            if frac == 0.0 {
-                log.termination = Termination::Bound {
-                    parameter: j,
-                    value: bound,
-                };
-                break;
-            }
-        }
-        let mut end_point = pt;
-        if let Some((_, mut j, mut bound)) = crossed {
-            // the fractions were linear estimates: if the located point violates another bound,
-            // that one was crossed first along the curve — locate it instead
-            for _ in 0..=comps.len() {
-                let k = comps[j];
-                let f0 = prev.u[k] - bound;
-                let f1 = end_point.u[k] - bound;
-                let (p, _) = locate(
-                    problem,
-                    &prev,
-                    used,
-                    f0,
-                    f1,
-                    "bound",
-                    |c| c.u[k] - bound,
-                    settings,
-                    &mut counters,
-                )?;
-                let violated = comps.iter().zip(&settings.bounds).enumerate().find_map(
-                    |(jj, (&kk, &(lo, hi)))| {
+        crossed
+    }
+
+    /// Locates the point of the step (from `prev`, length `used`, ending at `end_point`) on the
+    /// crossed bound `(j, bound)` and sets the termination. The crossing fractions were linear
+    /// estimates: if the located point violates another bound, that one was crossed first along
+    /// the curve — it is located instead.
+    fn land_on_bound(
+        &mut self,
+        prev: &CurvePoint,
+        mut end_point: CurvePoint,
+        used: f64,
+        (mut j, mut bound): (usize, f64),
+    ) -> Result<CurvePoint, ContinuationError> {
+        let bounds = &self.corrector.settings.bounds;
+        for _ in 0..=self.comps.len() {
+            let k = self.comps[j];
+            let f0 = prev.u[k] - bound;
+            let f1 = end_point.u[k] - bound;
+            let bracket = Bracket {
+                s1: used,
+                f0,
+                f1,
+                name: "bound",
+            };
+            let (p, _) = self.corrector.locate(prev, bracket, |c| c.u[k] - bound)?;
+            let violated =
+                self.comps
+                    .iter()
+                    .zip(bounds)
+                    .enumerate()
+                    .find_map(|(jj, (&kk, &(lo, hi)))| {
                         let tol = 1e-12 * (1.0 + p.u[kk].abs());
                         if p.u[kk] < lo - tol {
                             Some((jj, lo))
@@ -645,111 +785,84 @@ pub fn continue_curve_observed<P: ContinuationProblem + ?Sized>(
                         } else {
                             None
                         }
-                    },
-                );
-                match violated {
-                    Some((jj, b)) if (jj, b) != (j, bound) => {
-                        j = jj;
-                        bound = b;
-                    }
-                    _ => {
-                        end_point = p;
-                        break;
-                    }
+                    });
+            match violated {
+                Some((jj, b)) if (jj, b) != (j, bound) => {
+                    j = jj;
+                    bound = b;
+                }
+                _ => {
+                    end_point = p;
+                    break;
                 }
             }
-            log.termination = Termination::Bound {
-                parameter: j,
-                value: bound,
-            };
         }
-        // test functions over (prev, end_point]
-        let mut stop = None;
-        if settings.detect {
-            let mut found: Vec<LocatedZero> = Vec::new();
-            for (i, name) in names.iter().enumerate() {
-                let (f0, f1) = (prev.tests[i], end_point.tests[i]);
-                if f0 == 0.0 || f0.signum() == f1.signum() || !f0.is_finite() || !f1.is_finite() {
-                    continue;
-                }
-                let s1 = dot(
-                    &prev.tangent,
-                    &end_point
-                        .u
-                        .iter()
-                        .zip(&prev.u)
-                        .map(|(a, b)| a - b)
-                        .collect::<Vec<_>>(),
-                );
-                match locate(
-                    problem,
-                    &prev,
-                    s1,
-                    f0,
-                    f1,
-                    name,
-                    |c| c.tests[i],
-                    settings,
-                    &mut counters,
-                ) {
-                    Ok((p, iterations)) => {
-                        if problem.accept_zero(i, &p.u, &p.tangent) {
-                            found.push(LocatedZero {
-                                test: i,
-                                name,
-                                point: p,
-                                after: points.len() - 1,
-                                iterations,
-                            });
-                        }
-                    }
-                    Err(e) => log.location_failures.push(e),
-                }
-            }
-            found.sort_by(|a, b| {
-                let sa = dot(&prev.tangent, &a.point.u);
-                let sb = dot(&prev.tangent, &b.point.u);
-                sa.total_cmp(&sb)
-            });
-            stop = found
-                .iter()
-                .map(|z| z.name)
-                .find(|n| settings.stop_at.contains(n));
-            zeros.extend(found);
-        }
-        log.final_residual = end_point.residual;
-        let fast = end_point.newton_iterations <= settings.fast_iterations;
-        points.push(end_point);
-        if crossed.is_some() {
-            break;
-        }
-        if let Some(name) = stop {
-            log.termination = Termination::SpecialPoint {
-                name,
-                steps: points.len() - 1,
-            };
-            break;
-        }
-        let record = StepRecord {
-            index: points.len() - 1,
-            point: points.last().expect("non-empty"),
-            ds: used,
-            rejections: log.rejections,
-            zeros: zeros.len(),
+        self.log.termination = Termination::Bound {
+            parameter: j,
+            value: bound,
         };
-        if observer.observe(&record).is_break() {
-            log.termination = Termination::Stopped {
-                steps: points.len() - 1,
-            };
-            break;
+        Ok(end_point)
+    }
+
+    /// Locates the zeros of the test functions that change sign over `(prev, end_point]`, keeps
+    /// the genuine ones ([`ContinuationProblem::accept_zero`]) in order of arclength, and returns
+    /// the name of the first one listed in [`ContinuationSettings::stop_at`], if any.
+    fn locate_zeros(&mut self, prev: &CurvePoint, end_point: &CurvePoint) -> Option<&'static str> {
+        let (problem, settings) = (self.corrector.problem, self.corrector.settings);
+        let mut found: Vec<LocatedZero> = Vec::new();
+        for (i, &name) in self.names.iter().enumerate() {
+            let (f0, f1) = (prev.tests[i], end_point.tests[i]);
+            if f0 == 0.0 || f0.signum() == f1.signum() || !f0.is_finite() || !f1.is_finite() {
+                continue;
+            }
+            let s1 = dot(
+                &prev.tangent,
+                &end_point
+                    .u
+                    .iter()
+                    .zip(&prev.u)
+                    .map(|(a, b)| a - b)
+                    .collect::<Vec<_>>(),
+            );
+            let bracket = Bracket { s1, f0, f1, name };
+            match self.corrector.locate(prev, bracket, |c| c.tests[i]) {
+                Ok((p, iterations)) => {
+                    if problem.accept_zero(i, &p.u, &p.tangent) {
+                        found.push(LocatedZero {
+                            test: i,
+                            name,
+                            point: p,
+                            after: self.points.len() - 1,
+                            iterations,
+                        });
+                    }
+                }
+                Err(e) => self.log.location_failures.push(e),
+            }
         }
-        if fast {
-            ds = (ds * settings.grow).min(settings.ds_max);
+        found.sort_by(|a, b| {
+            let sa = dot(&prev.tangent, &a.point.u);
+            let sb = dot(&prev.tangent, &b.point.u);
+            sa.total_cmp(&sb)
+        });
+        let stop = found
+            .iter()
+            .map(|z| z.name)
+            .find(|n| settings.stop_at.contains(n));
+        self.zeros.extend(found);
+        stop
+    }
+
+    /// The curve, with the work counters in the log.
+    fn finish(mut self) -> Curve {
+        self.log.newton_iterations = self.corrector.counters.newton;
+        self.log.residual_evaluations = self.corrector.counters.residuals;
+        Curve {
+            points: self.points,
+            zeros: self.zeros,
+            log: self.log,
         }
     }
-    log.newton_iterations = counters.newton;
-    log.residual_evaluations = counters.residuals;
-    Ok(Curve { points, zeros, log })
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! Continuation of equilibria `F(x, α) = 0` of a [`VectorField`] in one named parameter α, with
 //! detection and location of folds (LP), Hopf points (HB) and branch points (BP).
 //!
-//! The unknowns are `u = (x, α)` ∈ R^{n+1}; the curve is followed by [`crate::palc`]. Test
+//! The unknowns are `u = (x, α)` ∈ R^{n+1}; the curve is followed by [`crate::core::palc`]. Test
 //! functions (Kuznetsov, *Elements*, §10.2.2; Govaerts 2000):
 //!
 //! * LP: `ψ_LP = t_α`, the α-component of the unit tangent (zero at a fold, where the branch
@@ -15,15 +15,15 @@
 //! Each zero is located to the tolerance of [`ContinuationSettings::location_tol`] on the
 //! arclength (in practice |Δα| ≲ 1e-12) and reported as a [`SpecialPoint`]; Hopf points come with
 //! their first Lyapunov coefficient, eigenvalue derivative and amplitude coefficient
-//! ([`crate::normal_form::hopf_analysis`]).
+//! ([`crate::equilibria::normal_form::hopf_analysis`]).
 
-use crate::error::ContinuationError;
-use crate::linalg::eigenvalues;
-use crate::normal_form::{hopf_analysis, HopfAnalysis, HopfKind};
-use crate::palc::{
-    continue_curve, initial_point, ContinuationLog, ContinuationProblem, ContinuationSettings,
-    CurvePoint,
+use crate::core::error::ContinuationError;
+use crate::core::linalg::eigenvalues;
+use crate::core::palc::{
+    continue_curve_observed, initial_point, keep_going, ContinuationLog, ContinuationProblem,
+    ContinuationSettings, CurvePoint, Observer,
 };
+use crate::equilibria::normal_form::{hopf_analysis, HopfAnalysis, HopfKind};
 use num_complex::Complex64;
 use prv_model::VectorField;
 
@@ -112,7 +112,7 @@ impl<M: VectorField + ?Sized> ContinuationProblem for EquilibriumProblem<'_, M> 
         let mut bj = vec![0.0; (n + 1) * (n + 1)];
         self.jacobian(u, &mut bj[..n * (n + 1)])?;
         bj[n * (n + 1)..].copy_from_slice(t);
-        out[1] = crate::linalg::determinant(&bj, n + 1);
+        out[1] = crate::core::linalg::determinant(&bj, n + 1);
         let ev = eigenvalues(&self.state_jacobian(u), n)?;
         out[2] = bialternate_test(&ev);
         Ok(())
@@ -299,6 +299,19 @@ pub fn continue_equilibria<M: VectorField + ?Sized>(
     parameter: &str,
     settings: &ContinuationSettings,
 ) -> Result<Branch, ContinuationError> {
+    continue_equilibria_observed(model, x0, params, parameter, settings, &mut keep_going)
+}
+
+/// [`continue_equilibria`] with an observer called after every accepted step; `Break` ends the
+/// branch there with [`Termination::Stopped`](crate::Termination::Stopped).
+pub fn continue_equilibria_observed<M: VectorField + ?Sized>(
+    model: &M,
+    x0: &[f64],
+    params: &[f64],
+    parameter: &str,
+    settings: &ContinuationSettings,
+    observer: &mut dyn Observer,
+) -> Result<Branch, ContinuationError> {
     let pr = EquilibriumProblem::new(model, params, parameter)?;
     let n = model.dim();
     if x0.len() != n {
@@ -310,7 +323,7 @@ pub fn continue_equilibria<M: VectorField + ?Sized>(
     let mut u0 = x0.to_vec();
     u0.push(params[pr.index]);
     let start = initial_point(&pr, &u0, settings)?;
-    let curve = continue_curve(&pr, start, settings)?;
+    let curve = continue_curve_observed(&pr, start, settings, observer)?;
     let points = curve
         .points
         .iter()

@@ -46,8 +46,8 @@
 //! `ω l1 = Re c₁` is the paper's Δ for this normalisation), and
 //! `x(t) ≈ x₀ + 2 r Re(q e^{iωt})`.
 
-use crate::error::ContinuationError;
-use crate::linalg::{cdot, eigen, solve_shifted, Lu};
+use crate::core::error::ContinuationError;
+use crate::core::linalg::{cdot, eigen, solve_shifted, Lu};
 use num_complex::Complex64;
 use prv_model::finite_difference::mixed_derivative;
 use prv_model::VectorField;

@@ -9,7 +9,7 @@
 //! [`prv_model::DelayAlgebraicSystem`] otherwise) is rescaled to `t ∈ [0, 1]`, period T, with
 //! `w(t − τ_k)` read from the orbit itself at `(t − τ_k/T) mod 1`. w is a continuous piecewise
 //! polynomial of degree m on the mesh `0 = t₀ < … < t_N = 1`, represented by its values at the
-//! equidistant nodes `t_j + (l/m) h_j` (as in [`crate::collocation`]); the delayed state is the
+//! equidistant nodes `t_j + (l/m) h_j` (as in [`crate::cycles::problem`]); the delayed state is the
 //! same piecewise polynomial evaluated at the delayed time. The equations are
 //!
 //! ```text
@@ -42,13 +42,10 @@
 //! them is 1 (the trivial multiplier); its computed distance from 1 is reported as the accuracy
 //! check.
 
-use crate::collocation::{
-    cycle_collocation_accessors, cycle_problem_methods, gauss_legendre, lagrange, CycleCollocation,
-    GrazingFn, Mesh, PeriodicOrbit,
-};
-use crate::error::ContinuationError;
-use crate::linalg::{eigenvalues, Lu};
-use crate::palc::ContinuationProblem;
+use crate::core::error::ContinuationError;
+use crate::core::linalg::{eigenvalues, Lu};
+use crate::cycles::tables::{gauss_legendre, lagrange};
+use crate::cycles::{CycleCollocation, GrazingFn, Mesh, PeriodicOrbit};
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
 use faer::Mat;
@@ -352,7 +349,7 @@ struct RowValue {
 }
 
 /// The periodic boundary-value problem of a [`DelayedSystem`] in one free parameter, as a
-/// [`ContinuationProblem`] with a sparse bordered solve.
+/// [`crate::ContinuationProblem`] with a sparse bordered solve.
 ///
 /// Unknowns `u = (c·w_0, …, c·w_{Nm}, T, α)`, `c = 1/sqrt(Nm + 1)` (as [`crate::CycleProblem`]).
 /// Test functions: `LPC` (the α-component of the unit tangent), `PD`, `NS` (as in
@@ -1135,10 +1132,47 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
     }
 }
 
-impl<S: DelayedSystem + ?Sized> ContinuationProblem for DelayCycleProblem<'_, S> {
-    cycle_problem_methods!(sparse_solve);
+impl<S: DelayedSystem + ?Sized> CycleCollocation for DelayCycleProblem<'_, S> {
+    fn with_reference(&self, reference: &PeriodicOrbit) -> Result<Self, ContinuationError> {
+        DelayCycleProblem::new(
+            self.sys,
+            &self.params,
+            self.index,
+            reference,
+            self.grazing,
+            self.nodes,
+        )
+    }
 
-    fn residual(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+    fn pack_orbit(&self, orbit: &PeriodicOrbit, alpha: f64) -> Result<Vec<f64>, ContinuationError> {
+        self.pack(orbit, alpha)
+    }
+
+    fn unpack_orbit(&self, u: &[f64]) -> PeriodicOrbit {
+        self.unpack(u)
+    }
+
+    fn orbit_mesh(&self) -> &Mesh {
+        self.mesh()
+    }
+
+    fn period_index(&self) -> usize {
+        self.period_component()
+    }
+
+    fn floquet(&self, u: &[f64]) -> Result<(Vec<Complex64>, usize), ContinuationError> {
+        self.multipliers(u)
+    }
+
+    fn grazing_fn(&self) -> Option<GrazingFn<'_>> {
+        self.grazing
+    }
+
+    fn work(&self) -> usize {
+        self.factorisations()
+    }
+
+    fn collocation_residual(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
         let nc = self.collocation_rows();
         let mut rows = vec![RowValue::default(); nc];
         self.visit(u, true, &mut rows, None)?;
@@ -1159,7 +1193,7 @@ impl<S: DelayedSystem + ?Sized> ContinuationProblem for DelayCycleProblem<'_, S>
         Ok(())
     }
 
-    fn jacobian(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+    fn collocation_jacobian(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
         let nu = self.unknowns();
         out.iter_mut().for_each(|o| *o = 0.0);
         for t in self.triplets(u, &[])? {
@@ -1167,21 +1201,15 @@ impl<S: DelayedSystem + ?Sized> ContinuationProblem for DelayCycleProblem<'_, S>
         }
         Ok(())
     }
-}
 
-impl<S: DelayedSystem + ?Sized> CycleCollocation for DelayCycleProblem<'_, S> {
-    fn with_reference(&self, reference: &PeriodicOrbit) -> Result<Self, ContinuationError> {
-        DelayCycleProblem::new(
-            self.sys,
-            &self.params,
-            self.index,
-            reference,
-            self.grazing,
-            self.nodes,
-        )
+    fn structured_solve(
+        &self,
+        v: &[f64],
+        border: &[f64],
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, ContinuationError> {
+        self.sparse_solve(v, border, rhs)
     }
-
-    cycle_collocation_accessors!(factorisations);
 }
 
 #[cfg(test)]

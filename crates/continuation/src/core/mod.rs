@@ -1,0 +1,7 @@
+//! The family-independent core: the pseudo-arclength driver ([`palc`]) with its settings,
+//! observers and detection-and-location engine, dense linear algebra ([`linalg`]) and the typed
+//! errors ([`error`]).
+
+pub mod error;
+pub mod linalg;
+pub mod palc;

@@ -1,0 +1,16 @@
+//! Periodic orbits of ODEs by orthogonal collocation and their branches: the Gauss/Lagrange
+//! [`tables`], the [`orbit`] on its mesh, block [`condensation`] of the Newton matrix, the
+//! [`problem`] with its Floquet multipliers, the shared cycle trait and [`test_functions`]
+//! (ODE and delay cycles), and the [`branch`] driver (mesh adaptation, LPC/PD/NS/grazing, the
+//! start at a Hopf point).
+
+pub mod branch;
+pub(crate) mod condensation;
+pub mod orbit;
+pub mod problem;
+pub mod tables;
+pub mod test_functions;
+
+pub use orbit::{Mesh, PeriodicOrbit};
+pub use problem::{CycleProblem, GrazingFn};
+pub use test_functions::CycleCollocation;

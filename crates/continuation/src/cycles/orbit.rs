@@ -1,0 +1,357 @@
+//! The collocation mesh and the periodic orbit it carries: piecewise polynomials of degree m on
+//! NTST intervals of [0, 1] (values at the equidistant nodes of each interval, Lagrange basis of
+//! [`crate::cycles::tables::lagrange`]), evaluation, minimum of a function along the orbit, and
+//! the equidistribution of the error density (de Boor's mesh selection, as AUTO's `ADAPT`).
+
+use super::tables::lagrange;
+use crate::core::error::ContinuationError;
+
+/// A collocation mesh: NTST intervals on [0, 1], NCOL Gauss points per interval.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mesh {
+    /// Number of intervals (NTST ≥ 1).
+    pub ntst: usize,
+    /// Collocation points per interval (NCOL, 2 ≤ NCOL ≤ 7).
+    pub ncol: usize,
+    /// The ntst + 1 interval boundaries, from 0 to 1.
+    pub t: Vec<f64>,
+}
+
+impl Mesh {
+    /// The uniform mesh.
+    pub fn uniform(ntst: usize, ncol: usize) -> Result<Self, ContinuationError> {
+        let t = (0..=ntst).map(|j| j as f64 / ntst.max(1) as f64).collect();
+        Mesh::new(t, ncol)
+    }
+
+    /// A mesh with the given boundaries (strictly increasing from 0 to 1).
+    pub fn new(t: Vec<f64>, ncol: usize) -> Result<Self, ContinuationError> {
+        let ntst = t.len().saturating_sub(1);
+        if ntst < 1 || !(2..=7).contains(&ncol) {
+            return Err(ContinuationError::InvalidInput(format!(
+                "collocation mesh needs NTST ≥ 1 and 2 ≤ NCOL ≤ 7 (got {ntst}, {ncol})"
+            )));
+        }
+        if t[0] != 0.0
+            || t[ntst] != 1.0
+            || t.windows(2)
+                .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+        {
+            return Err(ContinuationError::InvalidInput(
+                "mesh boundaries must increase strictly from 0 to 1".into(),
+            ));
+        }
+        Ok(Mesh { ntst, ncol, t })
+    }
+
+    /// Length of interval j.
+    pub fn h(&self, j: usize) -> f64 {
+        self.t[j + 1] - self.t[j]
+    }
+
+    /// Number of representation points `ntst·ncol + 1`.
+    pub fn points(&self) -> usize {
+        self.ntst * self.ncol + 1
+    }
+
+    /// The time of representation point `j·ncol + l`.
+    pub fn time(&self, point: usize) -> f64 {
+        let (j, l) = (point / self.ncol, point % self.ncol);
+        if j >= self.ntst {
+            1.0
+        } else {
+            self.t[j] + self.h(j) * l as f64 / self.ncol as f64
+        }
+    }
+}
+
+/// A periodic orbit in the collocation representation: values at the points `t_j + (l/m)h_j`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PeriodicOrbit {
+    /// The mesh.
+    pub mesh: Mesh,
+    /// State dimension n.
+    pub dim: usize,
+    /// Values, point-major: `values[(j·m + l)·n + i]`, `ntst·m + 1` points (the last equals the
+    /// first for a converged orbit).
+    pub values: Vec<f64>,
+    /// The period T.
+    pub period: f64,
+}
+
+impl PeriodicOrbit {
+    /// The continuation unknowns `(c·x, T, α)` of the orbit, which must be on `mesh` with `dim`
+    /// components (the layout of the cycle problems: mesh values scaled by `c`, period, parameter).
+    pub(crate) fn to_unknowns(
+        &self,
+        mesh: &Mesh,
+        dim: usize,
+        c: f64,
+        alpha: f64,
+    ) -> Result<Vec<f64>, ContinuationError> {
+        if self.mesh != *mesh || self.dim != dim {
+            return Err(ContinuationError::InvalidInput(
+                "orbit is not on the problem's mesh".into(),
+            ));
+        }
+        let mut u: Vec<f64> = self.values.iter().map(|v| v * c).collect();
+        u.push(self.period);
+        u.push(alpha);
+        Ok(u)
+    }
+
+    /// The orbit of the unknowns `u = (c·x, T, α)` on `mesh` with `dim` components.
+    pub(crate) fn from_unknowns(mesh: &Mesh, dim: usize, c: f64, u: &[f64]) -> PeriodicOrbit {
+        let nx = mesh.points() * dim;
+        PeriodicOrbit {
+            mesh: mesh.clone(),
+            dim,
+            values: u[..nx].iter().map(|v| v / c).collect(),
+            period: u[nx],
+        }
+    }
+
+    /// Samples `x(t)` (t ∈ [0, 1], one period) at the points of `mesh`.
+    pub fn from_fn<F: FnMut(f64, &mut [f64])>(
+        mesh: Mesh,
+        dim: usize,
+        period: f64,
+        mut x: F,
+    ) -> Self {
+        let np = mesh.points();
+        let mut values = vec![0.0; np * dim];
+        for k in 0..np {
+            x(mesh.time(k), &mut values[k * dim..(k + 1) * dim]);
+        }
+        PeriodicOrbit {
+            mesh,
+            dim,
+            values,
+            period,
+        }
+    }
+
+    /// The state at representation point k.
+    pub fn point(&self, k: usize) -> &[f64] {
+        &self.values[k * self.dim..(k + 1) * self.dim]
+    }
+
+    fn interval_of(&self, t: f64) -> usize {
+        let tt = &self.mesh.t;
+        match tt.binary_search_by(|v| v.total_cmp(&t)) {
+            Ok(j) => j.min(self.mesh.ntst - 1),
+            Err(j) => j.saturating_sub(1).min(self.mesh.ntst - 1),
+        }
+    }
+
+    /// Evaluates the collocation polynomial at `t` (taken modulo 1).
+    pub fn eval(&self, t: f64, out: &mut [f64]) {
+        let t = t.rem_euclid(1.0);
+        let m = self.mesh.ncol;
+        let j = self.interval_of(t);
+        let s = (t - self.mesh.t[j]) / self.mesh.h(j);
+        let mut val = [0.0; 8];
+        let mut der = [0.0; 8];
+        lagrange(m, s, &mut val, &mut der);
+        let n = self.dim;
+        out[..n].iter_mut().for_each(|o| *o = 0.0);
+        for (l, v) in val.iter().enumerate().take(m + 1) {
+            let x = self.point(j * m + l);
+            for i in 0..n {
+                out[i] += v * x[i];
+            }
+        }
+    }
+
+    /// The same orbit represented on another mesh (by evaluating the polynomials).
+    pub fn remesh(&self, mesh: Mesh) -> PeriodicOrbit {
+        let n = self.dim;
+        let mut buf = vec![0.0; n];
+        PeriodicOrbit::from_fn(mesh, n, self.period, |t, out| {
+            self.eval(t, &mut buf);
+            out.copy_from_slice(&buf);
+        })
+    }
+
+    /// The minimum over the orbit of `g(x(t))` and where it is attained: sampled at `4m + 1`
+    /// points per interval, then refined by golden-section search around the smallest sample.
+    pub fn minimum<G: Fn(&[f64]) -> f64 + ?Sized>(&self, g: &G) -> (f64, f64) {
+        let n = self.dim;
+        let m = self.mesh.ncol;
+        let mut x = vec![0.0; n];
+        let per = 4 * m;
+        // the basis at the sample points, shared by all intervals
+        let mut basis = vec![0.0; per * (m + 1)];
+        let mut der = [0.0; 8];
+        for i in 0..per {
+            lagrange(
+                m,
+                i as f64 / per as f64,
+                &mut basis[i * (m + 1)..(i + 1) * (m + 1)],
+                &mut der,
+            );
+        }
+        let (mut tb, mut gb) = (0.0, f64::INFINITY);
+        let mut dtb = 0.0;
+        for j in 0..self.mesh.ntst {
+            let h = self.mesh.h(j);
+            let vals = &self.values[j * m * n..((j + 1) * m + 1) * n];
+            for i in 0..per {
+                x.iter_mut().for_each(|v| *v = 0.0);
+                for (l, b) in basis[i * (m + 1)..(i + 1) * (m + 1)].iter().enumerate() {
+                    for (xk, v) in x.iter_mut().zip(&vals[l * n..(l + 1) * n]) {
+                        *xk += b * v;
+                    }
+                }
+                let v = g(&x);
+                if v < gb {
+                    gb = v;
+                    tb = self.mesh.t[j] + h * i as f64 / per as f64;
+                    dtb = h / per as f64;
+                }
+            }
+        }
+        let mut f = |t: f64| {
+            self.eval(t, &mut x);
+            g(&x)
+        };
+        let (mut a, mut b) = (tb - dtb, tb + dtb);
+        let r = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
+        let (mut fc, mut fd) = (f(c), f(d));
+        for _ in 0..80 {
+            if (b - a).abs() < 1e-10 {
+                break;
+            }
+            if fc < fd {
+                b = d;
+                d = c;
+                fd = fc;
+                c = b - r * (b - a);
+                fc = f(c);
+            } else {
+                a = c;
+                c = d;
+                fc = fd;
+                d = a + r * (b - a);
+                fd = f(d);
+            }
+        }
+        let (t, v) = if fc < fd { (c, fc) } else { (d, fd) };
+        if v < gb {
+            (v, t.rem_euclid(1.0))
+        } else {
+            (gb, tb)
+        }
+    }
+
+    /// The m-th derivative (constant on each interval) of the polynomial on interval j, with
+    /// respect to t ∈ [0, 1]: `m^m Δ^m x / h_j^m` (Δ the forward difference over the nodes).
+    fn mth_derivative(&self, j: usize, out: &mut [f64]) {
+        let m = self.mesh.ncol;
+        let n = self.dim;
+        out[..n].iter_mut().for_each(|o| *o = 0.0);
+        let mut binom = 1.0;
+        for l in 0..=m {
+            let sign = if (m - l) % 2 == 0 { 1.0 } else { -1.0 };
+            let x = self.point(j * m + l);
+            for i in 0..n {
+                out[i] += sign * binom * x[i];
+            }
+            binom = binom * (m - l) as f64 / (l + 1) as f64;
+        }
+        let f = (m as f64 / self.mesh.h(j)).powi(m as i32);
+        out[..n].iter_mut().for_each(|o| *o *= f);
+    }
+
+    /// The equidistribution density of Russell–Christiansen (1978) as used by AUTO: with `D_j`
+    /// the m-th derivative on interval j, `w_j = 2 (D_j − D_{j−1})/(h_{j−1} + h_j)` approximates
+    /// `x^{(m+1)}` at mesh point j (periodically), and `φ_j = (|w_j|^{1/(m+1)} +
+    /// |w_{j+1}|^{1/(m+1)})/2` on interval j. The local error of the collocation solution inside
+    /// interval j is proportional to `(h_j φ_j)^{m+1}` (the factor being the constant of the
+    /// collocation remainder, ≲ 1e-3 for m ≥ 3); at mesh points it is `O(h^{2m})`.
+    pub fn error_density(&self) -> Vec<f64> {
+        let (nt, m, n) = (self.mesh.ntst, self.mesh.ncol, self.dim);
+        let mut d = vec![0.0; nt * n];
+        for j in 0..nt {
+            self.mth_derivative(j, &mut d[j * n..(j + 1) * n]);
+        }
+        let w: Vec<f64> = (0..nt)
+            .map(|j| {
+                let jm = (j + nt - 1) % nt;
+                let hh = self.mesh.h(j) + self.mesh.h(jm);
+                let s: f64 = (0..n)
+                    .map(|i| (2.0 * (d[j * n + i] - d[jm * n + i]) / hh).powi(2))
+                    .sum();
+                s.sqrt().powf(1.0 / (m as f64 + 1.0))
+            })
+            .collect();
+        (0..nt).map(|j| 0.5 * (w[j] + w[(j + 1) % nt])).collect()
+    }
+
+    /// How far the mesh is from equidistribution: `max_j (h_j φ_j) / mean_j (h_j φ_j) − 1`.
+    pub fn equidistribution_defect(&self) -> f64 {
+        let e: Vec<f64> = self
+            .error_density()
+            .iter()
+            .enumerate()
+            .map(|(j, p)| self.mesh.h(j) * p)
+            .collect();
+        let mean = e.iter().sum::<f64>() / e.len() as f64;
+        if mean > 0.0 {
+            e.iter().fold(0.0_f64, |a, b| a.max(*b)) / mean - 1.0
+        } else {
+            0.0
+        }
+    }
+
+    /// The mesh error indicator `max_j (h_j φ_j)^{m+1}` (see [`PeriodicOrbit::error_density`]):
+    /// proportional to the largest local error between mesh points, with t ∈ [0, 1] (so it
+    /// scales with T^{m+1} in physical time).
+    pub fn mesh_error(&self) -> f64 {
+        let m = self.mesh.ncol as i32;
+        self.error_density()
+            .iter()
+            .enumerate()
+            .map(|(j, p)| (self.mesh.h(j) * p).powi(m + 1))
+            .fold(0.0, f64::max)
+    }
+
+    /// A new mesh of `ntst` intervals equidistributing `∫ φ dt` (AUTO's `ADAPT`): the boundaries
+    /// are placed where the cumulative integral of the piecewise-constant density reaches
+    /// `k/ntst` of its total. A floor of 1e-3 of the mean density keeps intervals bounded where
+    /// the orbit is (nearly) polynomial.
+    pub fn equidistributed_mesh(&self, ntst: usize) -> Result<Mesh, ContinuationError> {
+        let phi = self.error_density();
+        let nt = self.mesh.ntst;
+        let mean = phi
+            .iter()
+            .enumerate()
+            .map(|(j, p)| p * self.mesh.h(j))
+            .sum::<f64>();
+        if !mean.is_finite() {
+            return Err(ContinuationError::NonFinite {
+                quantity: "mesh density",
+                at: phi,
+            });
+        }
+        let floor = 1e-3 * mean.max(f64::MIN_POSITIVE);
+        let dens: Vec<f64> = phi.iter().map(|p| p + floor).collect();
+        let mut cum = vec![0.0; nt + 1];
+        for j in 0..nt {
+            cum[j + 1] = cum[j] + dens[j] * self.mesh.h(j);
+        }
+        let total = cum[nt];
+        let mut t = vec![0.0; ntst + 1];
+        let mut j = 0;
+        for (k, tk) in t.iter_mut().enumerate().take(ntst).skip(1) {
+            let target = total * k as f64 / ntst as f64;
+            while j + 1 < nt && cum[j + 1] < target {
+                j += 1;
+            }
+            *tk = self.mesh.t[j] + (target - cum[j]) / dens[j];
+        }
+        t[ntst] = 1.0;
+        Mesh::new(t, self.mesh.ncol)
+    }
+}

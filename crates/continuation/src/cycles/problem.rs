@@ -1,0 +1,598 @@
+//! Periodic orbits by orthogonal collocation: the boundary-value problem, its condensed Newton
+//! solve, Floquet multipliers and mesh equidistribution.
+//!
+//! # Discretisation (Ascher–Mattheij–Russell 1995, §5.6; Doedel, *AUTO-07p manual* and *Lecture
+//! notes on numerical analysis of nonlinear equations*, §4)
+//!
+//! A periodic orbit of `x' = f(x, α)` with period T is rescaled to `x' = T f(x, α)` on `[0, 1]`
+//! with `x(0) = x(1)`. The interval is divided by the mesh `0 = t₀ < … < t_N = 1` (N = NTST) and
+//! on each `[t_j, t_{j+1}]` (length `h_j`) x is a polynomial of degree m (m = NCOL), represented by
+//! its values `x_{j,l}` at the equidistant nodes `t_j + (l/m) h_j`, `l = 0..m`, with Lagrange
+//! basis `L_l`; `x_{j,m} = x_{j+1,0}`. The collocation equations at the m Gauss–Legendre points
+//! `z_{j,k} = t_j + ζ_k h_j` are
+//!
+//! ```text
+//! h_j⁻¹ Σ_l L_l'(ζ_k) x_{j,l} − T f(Σ_l L_l(ζ_k) x_{j,l}, α) = 0,    k = 1..m,
+//! x_{N,0} − x_{0,0} = 0                                              (periodicity),
+//! ∫₀¹ x(t) · x̂'(t) dt = 0                                           (integral phase condition),
+//! ```
+//!
+//! x̂ being a reference orbit (the previous point of the branch). The integral is evaluated by the
+//! m-point Gauss rule of each interval, which is exact for `x · x̂'` (degree 2m − 1). At the mesh
+//! points the error is `O(h^{2m})` (superconvergence, de Boor–Swartz 1973).
+//!
+//! # Unknowns and scaling
+//!
+//! `u = (c·x_{0,0}, …, c·x_{0,m−1}, c·x_{1,0}, …, c·x_{N,0}, T, α)` with `c = 1/sqrt(N m + 1)`,
+//! so that the Euclidean norm of the state part of a tangent approximates the L² norm
+//! `(∫|x|² dt)^{1/2}` used by AUTO's pseudo-arclength equation, and the period and the parameter
+//! keep unit weight.
+//!
+//! # Floquet multipliers
+//!
+//! For the homogeneous linearised collocation system the reduced relation reads
+//! `P δx_0 + Q δx_N = 0`, so the discrete monodromy matrix is `M = −Q⁻¹ P` (AUTO's
+//! `FLOWKM`, Fairgrieve–Jepson 1991 in its simplest form). Its eigenvalues are the Floquet
+//! multipliers; one of them is 1 (the trivial multiplier), and its computed distance from 1 is a
+//! diagnostic of the discretisation.
+
+use super::condensation::{reduce_chain, Block, ChainLayout, Condensed};
+use super::orbit::{Mesh, PeriodicOrbit};
+use super::tables::{gauss_legendre, lagrange};
+use super::test_functions::CycleCollocation;
+use crate::core::error::ContinuationError;
+use crate::core::linalg::{eigenvalues, Lu};
+use num_complex::Complex64;
+use prv_model::VectorField;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+/// Entries of the monodromy cache (a segment of steps plus location trials).
+const CACHE_SIZE: usize = 8;
+
+/// The periodic boundary-value problem of a [`VectorField`] in one free parameter, as a
+/// [`ContinuationProblem`] with a condensed bordered solve.
+///
+/// Test functions (Kuznetsov, *Elements*, §10.3.2; Doedel's AUTO notes):
+/// * `LPC`: the α-component of the unit tangent (a fold of cycles);
+/// * `PD`: `Re Π (μ_i + 1)` over the non-trivial multipliers (a multiplier through −1);
+/// * `NS`: `Re Π_{i<j} (μ_i μ_j − 1)` over the non-trivial multipliers (a complex pair through
+///   the unit circle; zeros that are real pairs `μ, 1/μ` — neutral saddle cycles — are rejected);
+/// * `GR` (if a function g is given): `min_t g(x(t))`, zero where the orbit grazes `g = 0`.
+pub struct CycleProblem<'a, M: ?Sized> {
+    model: &'a M,
+    params: Vec<f64>,
+    index: usize,
+    n: usize,
+    mesh: Mesh,
+    /// L_l(ζ_k) at `k·(m+1) + l`.
+    lag: Vec<f64>,
+    /// L_l'(ζ_k) at `k·(m+1) + l`.
+    dlag: Vec<f64>,
+    weights: Vec<f64>,
+    scale: f64,
+    /// x̂'(z_{j,k}) of the reference orbit at `(j·m + k)·n + i`.
+    phase_ref: Vec<f64>,
+    grazing: Option<GrazingFn<'a>>,
+    /// The last few monodromy factors `[P | Q]` (n × 2n) and multipliers, keyed by the point u:
+    /// the tangent solve at an accepted point, its test functions and its report share one
+    /// condensation.
+    cache: Mutex<Vec<MonodromyCache>>,
+    condensations: AtomicUsize,
+}
+
+#[derive(Debug, Clone)]
+struct MonodromyCache {
+    u: Vec<f64>,
+    pq: Vec<f64>,
+    multipliers: Option<(Vec<Complex64>, usize)>,
+}
+
+/// A grazing function `g(x)`: the orbit grazes where `min_t g(x(t)) = 0`.
+pub type GrazingFn<'a> = &'a (dyn Fn(&[f64]) -> f64 + Sync);
+
+impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
+    /// The problem on the mesh of `reference` (which also serves as the phase reference) with the
+    /// parameters `params` and free parameter `index`.
+    pub fn new(
+        model: &'a M,
+        params: &[f64],
+        index: usize,
+        reference: &PeriodicOrbit,
+        grazing: Option<GrazingFn<'a>>,
+    ) -> Result<Self, ContinuationError> {
+        model.check_parameters(params)?;
+        let n = model.dim();
+        if index >= params.len() || reference.dim != n {
+            return Err(ContinuationError::InvalidInput(format!(
+                "parameter index {index} of {} or orbit dimension {} ≠ {n}",
+                params.len(),
+                reference.dim
+            )));
+        }
+        let mesh = reference.mesh.clone();
+        let m = mesh.ncol;
+        let (nodes, weights) = gauss_legendre(m);
+        let mut lag = vec![0.0; m * (m + 1)];
+        let mut dlag = vec![0.0; m * (m + 1)];
+        for k in 0..m {
+            lagrange(
+                m,
+                nodes[k],
+                &mut lag[k * (m + 1)..(k + 1) * (m + 1)],
+                &mut dlag[k * (m + 1)..(k + 1) * (m + 1)],
+            );
+        }
+        let scale = 1.0 / ((mesh.points()) as f64).sqrt();
+        let mut pr = CycleProblem {
+            model,
+            params: params.to_vec(),
+            index,
+            n,
+            mesh,
+            lag,
+            dlag,
+            weights,
+            scale,
+            phase_ref: Vec::new(),
+            grazing,
+            cache: Mutex::new(Vec::new()),
+            condensations: AtomicUsize::new(0),
+        };
+        pr.phase_ref = pr.derivative_at_gauss(&reference.values);
+        Ok(pr)
+    }
+
+    /// The mesh.
+    pub fn mesh(&self) -> &Mesh {
+        &self.mesh
+    }
+
+    /// Number of condensations (Jacobian assemblies with block elimination) so far.
+    pub fn condensations(&self) -> usize {
+        self.condensations.load(Ordering::Relaxed)
+    }
+
+    /// The free parameter's index.
+    pub fn index(&self) -> usize {
+        self.index
+    }
+
+    /// Index of T in u.
+    pub fn period_component(&self) -> usize {
+        self.mesh.points() * self.n
+    }
+
+    /// Number of unknowns.
+    pub fn unknowns(&self) -> usize {
+        self.mesh.points() * self.n + 2
+    }
+
+    /// The unknown vector of an orbit (on this problem's mesh) at parameter α.
+    pub fn pack(&self, orbit: &PeriodicOrbit, alpha: f64) -> Result<Vec<f64>, ContinuationError> {
+        orbit.to_unknowns(&self.mesh, self.n, self.scale, alpha)
+    }
+
+    /// The orbit of the unknowns u.
+    pub fn unpack(&self, u: &[f64]) -> PeriodicOrbit {
+        PeriodicOrbit::from_unknowns(&self.mesh, self.n, self.scale, u)
+    }
+
+    /// The state scale c of the unknowns.
+    pub fn state_scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// The full parameter vector at u.
+    pub fn params_at(&self, u: &[f64]) -> Vec<f64> {
+        let mut p = self.params.clone();
+        p[self.index] = u[self.period_component() + 1];
+        p
+    }
+
+    /// x'(z_{j,k}) for unscaled values.
+    fn derivative_at_gauss(&self, values: &[f64]) -> Vec<f64> {
+        let (nt, m, n) = (self.mesh.ntst, self.mesh.ncol, self.n);
+        let mut out = vec![0.0; nt * m * n];
+        for j in 0..nt {
+            let h = self.mesh.h(j);
+            for k in 0..m {
+                for l in 0..=m {
+                    let d = self.dlag[k * (m + 1) + l] / h;
+                    for i in 0..n {
+                        out[(j * m + k) * n + i] += d * values[(j * m + l) * n + i];
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// x(z_{j,k}) (unscaled) from u.
+    fn state_at_gauss(&self, u: &[f64], j: usize, k: usize, out: &mut [f64]) {
+        let (m, n) = (self.mesh.ncol, self.n);
+        out[..n].iter_mut().for_each(|o| *o = 0.0);
+        for l in 0..=m {
+            let c = self.lag[k * (m + 1) + l] / self.scale;
+            for i in 0..n {
+                out[i] += c * u[(j * m + l) * n + i];
+            }
+        }
+    }
+
+    /// The derivative of the phase condition with respect to u (length m + 1... the unknowns).
+    fn phase_row(&self) -> Vec<f64> {
+        let (nt, m, n) = (self.mesh.ntst, self.mesh.ncol, self.n);
+        let mut row = vec![0.0; self.unknowns()];
+        for j in 0..nt {
+            let h = self.mesh.h(j);
+            for k in 0..m {
+                let wk = h * self.weights[k];
+                for l in 0..=m {
+                    let c = wk * self.lag[k * (m + 1) + l] / self.scale;
+                    for i in 0..n {
+                        row[(j * m + l) * n + i] += c * self.phase_ref[(j * m + k) * n + i];
+                    }
+                }
+            }
+        }
+        row
+    }
+
+    /// Builds the interval blocks of the Jacobian with right-hand side `rhs` (the collocation
+    /// rows of the bordered system) and condenses them and the chain, reducing `dense`.
+    fn condense(
+        &self,
+        u: &[f64],
+        rhs: &[f64],
+        dense: &mut [Vec<f64>],
+        drhs: &mut [f64],
+    ) -> Result<Condensed, ContinuationError> {
+        self.condensations.fetch_add(1, Ordering::Relaxed);
+        let (nt, m, n) = (self.mesh.ntst, self.mesh.ncol, self.n);
+        let nx = self.period_component();
+        let (it, ip) = (nx, nx + 1);
+        let np = self.params.len();
+        let p = self.params_at(u);
+        let period = u[it];
+        let ki = (m - 1) * n;
+        let ncols = (m + 1) * n + 2;
+        let w = ncols + 1;
+        let mut x = vec![0.0; n];
+        let mut f = vec![0.0; n];
+        let mut a = vec![0.0; n * n];
+        let mut fp = vec![0.0; n * np];
+        let mut intervals = Vec::with_capacity(nt);
+        let mut condensed: Vec<Vec<f64>> = Vec::with_capacity(nt);
+        for j in 0..nt {
+            let h = self.mesh.h(j);
+            // columns: interior points 1..m−1, then x_{j,0}, x_{j+1,0}, T, α
+            let mut glob = Vec::with_capacity(ncols);
+            for l in 1..m {
+                glob.extend((0..n).map(|i| (j * m + l) * n + i));
+            }
+            glob.extend((0..n).map(|i| j * m * n + i));
+            glob.extend((0..n).map(|i| (j + 1) * m * n + i));
+            glob.push(it);
+            glob.push(ip);
+            let col_of = |l: usize, i: usize| -> usize {
+                if l == 0 {
+                    ki + i
+                } else if l == m {
+                    ki + n + i
+                } else {
+                    (l - 1) * n + i
+                }
+            };
+            let mut blk = vec![0.0; m * n * w];
+            for k in 0..m {
+                self.state_at_gauss(u, j, k, &mut x);
+                self.model.rhs(&x, &p, &mut f);
+                self.model.jacobian(&x, &p, &mut a);
+                self.model.param_jacobian(&x, &p, &mut fp);
+                for i in 0..n {
+                    let r = k * n + i;
+                    let row = &mut blk[r * w..(r + 1) * w];
+                    for l in 0..=m {
+                        let dl = self.dlag[k * (m + 1) + l] / (h * self.scale);
+                        let ll = period * self.lag[k * (m + 1) + l] / self.scale;
+                        row[col_of(l, i)] += dl;
+                        for i2 in 0..n {
+                            row[col_of(l, i2)] -= ll * a[i * n + i2];
+                        }
+                    }
+                    row[ncols - 2] = -f[i];
+                    row[ncols - 1] = -period * fp[i * np + self.index];
+                    row[ncols] = rhs[(j * m + k) * n + i];
+                }
+            }
+            let mut b = Block {
+                rows: m * n,
+                k: ki,
+                glob,
+                a: blk,
+            };
+            b.eliminate(dense, drhs, "collocation block")?;
+            condensed.push(b.remaining(ki));
+            intervals.push(b);
+        }
+        let (chain, relation) = reduce_chain(
+            &condensed,
+            ChainLayout {
+                n,
+                ncol: m,
+                period: it,
+            },
+            dense,
+            drhs,
+        )?;
+        Ok(Condensed {
+            intervals,
+            chain,
+            relation,
+        })
+    }
+
+    /// Solves the bordered Newton system `[G_u(u); phase row; borderᵀ] x = rhs` by condensation.
+    fn condensed_solve(
+        &self,
+        u: &[f64],
+        border: &[f64],
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, ContinuationError> {
+        let n = self.n;
+        let nx = self.period_component();
+        let nu = nx + 2;
+        if border.len() != nu || rhs.len() != nu {
+            return Err(ContinuationError::InvalidInput(format!(
+                "bordered system of size {nu}: border {}, rhs {}",
+                border.len(),
+                rhs.len()
+            )));
+        }
+        let mut dense = vec![self.phase_row(), border.to_vec()];
+        let mut drhs = vec![rhs[nx], rhs[nx + 1]];
+        let c = self.condense(u, rhs, &mut dense, &mut drhs)?;
+        self.store(u, &c);
+        // final (2n + 2) system in [x_0, x_N, T, α]
+        let nf = 2 * n + 2;
+        let xn = nx - n;
+        let glob: Vec<usize> = (0..n).chain(xn..nx).chain([nx, nx + 1]).collect();
+        let mut a = vec![0.0; nf * nf];
+        let mut b = vec![0.0; nf];
+        let cw = 2 * n + 3;
+        for r in 0..n {
+            a[r * nf..(r + 1) * nf].copy_from_slice(&c.relation[r * cw..r * cw + nf]);
+            b[r] = c.relation[r * cw + nf];
+            let pr = n + r;
+            a[pr * nf + r] = -1.0 / self.scale;
+            a[pr * nf + n + r] = 1.0 / self.scale;
+            b[pr] = rhs[xn + r];
+        }
+        for (q, (d, dr)) in dense.iter().zip(&drhs).enumerate() {
+            let row = 2 * n + q;
+            for (cc, &g) in glob.iter().enumerate() {
+                a[row * nf + cc] = d[g];
+            }
+            b[row] = *dr;
+        }
+        let y = Lu::new(&a, nf, "reduced collocation system")?.solve(&b);
+        let mut sol = vec![0.0; nu];
+        for (cc, &g) in glob.iter().enumerate() {
+            sol[g] = y[cc];
+        }
+        for blk in c.chain.iter().rev() {
+            blk.back_substitute(&mut sol);
+        }
+        for blk in &c.intervals {
+            blk.back_substitute(&mut sol);
+        }
+        if sol.iter().any(|v| !v.is_finite()) {
+            return Err(ContinuationError::NonFinite {
+                quantity: "Newton step",
+                at: u.iter().take(8).copied().collect(),
+            });
+        }
+        Ok(sol)
+    }
+
+    fn store(&self, u: &[f64], c: &Condensed) {
+        let n = self.n;
+        let cw = 2 * n + 3;
+        let pq: Vec<f64> = (0..n)
+            .flat_map(|r| c.relation[r * cw..r * cw + 2 * n].iter().copied())
+            .collect();
+        if let Ok(mut g) = self.cache.lock() {
+            if g.len() >= CACHE_SIZE {
+                g.remove(0);
+            }
+            g.push(MonodromyCache {
+                u: u.to_vec(),
+                pq,
+                multipliers: None,
+            });
+        }
+    }
+
+    fn cached(&self, u: &[f64]) -> Option<MonodromyCache> {
+        let g = self.cache.lock().ok()?;
+        g.iter().rev().find(|c| c.u == u).cloned()
+    }
+
+    /// The discrete monodromy matrix `M = −Q⁻¹P` (n × n, row-major) at u.
+    pub fn monodromy(&self, u: &[f64]) -> Result<Vec<f64>, ContinuationError> {
+        let n = self.n;
+        let pq = match self.cached(u) {
+            Some(c) => c.pq,
+            None => {
+                let rhs = vec![0.0; self.unknowns()];
+                let c = self.condense(u, &rhs, &mut [], &mut [])?;
+                self.store(u, &c);
+                self.cached(u).map(|c| c.pq).unwrap_or_default()
+            }
+        };
+        if pq.len() != 2 * n * n {
+            return Err(ContinuationError::InvalidInput("monodromy cache".into()));
+        }
+        let q: Vec<f64> = (0..n)
+            .flat_map(|r| pq[r * 2 * n + n..(r + 1) * 2 * n].iter().copied())
+            .collect();
+        let lu = Lu::new(&q, n, "monodromy factor Q")?;
+        let mut m = vec![0.0; n * n];
+        for col in 0..n {
+            let pc: Vec<f64> = (0..n).map(|r| -pq[r * 2 * n + col]).collect();
+            let x = lu.solve(&pc);
+            for r in 0..n {
+                m[r * n + col] = x[r];
+            }
+        }
+        Ok(m)
+    }
+
+    /// The Floquet multipliers at u, sorted by decreasing modulus, with the index of the trivial
+    /// one (the closest to 1).
+    pub fn multipliers(&self, u: &[f64]) -> Result<(Vec<Complex64>, usize), ContinuationError> {
+        if let Some(mu) = self.cached(u).and_then(|c| c.multipliers) {
+            return Ok(mu);
+        }
+        let m = self.monodromy(u)?;
+        let mut ev = eigenvalues(&m, self.n)?;
+        ev.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+        let trivial = ev
+            .iter()
+            .enumerate()
+            .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
+            .map_or(0, |(i, _)| i);
+        if let Ok(mut g) = self.cache.lock() {
+            if let Some(c) = g.iter_mut().rev().find(|c| c.u == u) {
+                c.multipliers = Some((ev.clone(), trivial));
+            }
+        }
+        Ok((ev, trivial))
+    }
+}
+
+impl<M: VectorField + ?Sized> CycleCollocation for CycleProblem<'_, M> {
+    fn with_reference(&self, reference: &PeriodicOrbit) -> Result<Self, ContinuationError> {
+        CycleProblem::new(
+            self.model,
+            &self.params,
+            self.index,
+            reference,
+            self.grazing,
+        )
+    }
+
+    fn pack_orbit(&self, orbit: &PeriodicOrbit, alpha: f64) -> Result<Vec<f64>, ContinuationError> {
+        self.pack(orbit, alpha)
+    }
+
+    fn unpack_orbit(&self, u: &[f64]) -> PeriodicOrbit {
+        self.unpack(u)
+    }
+
+    fn orbit_mesh(&self) -> &Mesh {
+        self.mesh()
+    }
+
+    fn period_index(&self) -> usize {
+        self.period_component()
+    }
+
+    fn floquet(&self, u: &[f64]) -> Result<(Vec<Complex64>, usize), ContinuationError> {
+        self.multipliers(u)
+    }
+
+    fn grazing_fn(&self) -> Option<GrazingFn<'_>> {
+        self.grazing
+    }
+
+    fn work(&self) -> usize {
+        self.condensations()
+    }
+
+    fn collocation_residual(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+        let (nt, m, n) = (self.mesh.ntst, self.mesh.ncol, self.n);
+        let nx = self.period_component();
+        let p = self.params_at(u);
+        let period = u[nx];
+        let mut x = vec![0.0; n];
+        let mut f = vec![0.0; n];
+        let mut phase = 0.0;
+        for j in 0..nt {
+            let h = self.mesh.h(j);
+            for k in 0..m {
+                self.state_at_gauss(u, j, k, &mut x);
+                self.model.rhs(&x, &p, &mut f);
+                let r = (j * m + k) * n;
+                for i in 0..n {
+                    let mut d = 0.0;
+                    for l in 0..=m {
+                        d += self.dlag[k * (m + 1) + l] * u[(j * m + l) * n + i];
+                    }
+                    out[r + i] = d / (h * self.scale) - period * f[i];
+                    phase += h * self.weights[k] * x[i] * self.phase_ref[r + i];
+                }
+            }
+        }
+        let xn = nx - n;
+        for i in 0..n {
+            out[xn + i] = (u[xn + i] - u[i]) / self.scale;
+        }
+        out[nx] = phase;
+        Ok(())
+    }
+
+    fn collocation_jacobian(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+        // dense assembly (for small problems and tests; the driver uses `solve_bordered`)
+        let (nt, m, n) = (self.mesh.ntst, self.mesh.ncol, self.n);
+        let nx = self.period_component();
+        let nu = nx + 2;
+        let np = self.params.len();
+        let p = self.params_at(u);
+        let period = u[nx];
+        out.iter_mut().for_each(|o| *o = 0.0);
+        let mut x = vec![0.0; n];
+        let mut f = vec![0.0; n];
+        let mut a = vec![0.0; n * n];
+        let mut fp = vec![0.0; n * np];
+        for j in 0..nt {
+            let h = self.mesh.h(j);
+            for k in 0..m {
+                self.state_at_gauss(u, j, k, &mut x);
+                self.model.rhs(&x, &p, &mut f);
+                self.model.jacobian(&x, &p, &mut a);
+                self.model.param_jacobian(&x, &p, &mut fp);
+                for i in 0..n {
+                    let r = (j * m + k) * n + i;
+                    for l in 0..=m {
+                        let dl = self.dlag[k * (m + 1) + l] / (h * self.scale);
+                        let ll = period * self.lag[k * (m + 1) + l] / self.scale;
+                        out[r * nu + (j * m + l) * n + i] += dl;
+                        for i2 in 0..n {
+                            out[r * nu + (j * m + l) * n + i2] -= ll * a[i * n + i2];
+                        }
+                    }
+                    out[r * nu + nx] = -f[i];
+                    out[r * nu + nx + 1] = -period * fp[i * np + self.index];
+                }
+            }
+        }
+        let xn = nx - n;
+        for i in 0..n {
+            out[(xn + i) * nu + xn + i] = 1.0 / self.scale;
+            out[(xn + i) * nu + i] = -1.0 / self.scale;
+        }
+        out[nx * nu..(nx + 1) * nu].copy_from_slice(&self.phase_row());
+        Ok(())
+    }
+
+    fn structured_solve(
+        &self,
+        v: &[f64],
+        border: &[f64],
+        rhs: &[f64],
+    ) -> Result<Vec<f64>, ContinuationError> {
+        self.condensed_solve(v, border, rhs)
+    }
+}

@@ -1,0 +1,8 @@
+//! Constant-delay DDEs and DDAEs: characteristic [`roots`] of the linearisation, delayed Hopf
+//! points and their Lyapunov coefficients ([`hopf`]), periodic orbits by [`collocation`] with
+//! Floquet multipliers from the discretised monodromy operator, and their [`branch`]es.
+
+pub mod branch;
+pub mod collocation;
+pub mod hopf;
+pub mod roots;
