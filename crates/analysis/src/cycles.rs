@@ -5,11 +5,12 @@
 //! the valve; the impacting orbits are the hybrid-orbit computation's business.
 //!
 //! Composition only: equilibria and the Hopf normal form from `prv-continuation`'s engine I, the
-//! cycle branch from its collocation engine ([`prv_continuation::cycles_from_hopf`]).
+//! cycle branch from its collocation engine ([`prv_continuation::cycles_from_hopf_observed`]).
 
+use crate::progress::{NoProgress, Progress, StepWatch};
 use prv_continuation::{
-    continue_equilibria, cycles_from_hopf, ContinuationError, ContinuationSettings, CycleSettings,
-    CycleSpecialKind, Mesh,
+    continue_equilibria, cycles_from_hopf_observed, ContinuationError, ContinuationSettings,
+    CycleSettings, CycleSpecialKind, Mesh,
 };
 use prv_model::closed_form::vessel_valve::equilibrium;
 use prv_model::VesselValve;
@@ -38,6 +39,9 @@ pub struct CyclesOptions {
     pub max_steps: usize,
     /// Maximum pseudo-arclength step (in `(∫|Δx|²dt + ΔT² + Δq²)^{1/2}`). Default 0.2.
     pub ds_max: f64,
+    /// Time budget in seconds: the cycle branch stops at the first step after it and the branch
+    /// so far is reported (with `termination: "max_seconds"`). Default: none.
+    pub max_seconds: Option<f64>,
 }
 
 impl Default for CyclesOptions {
@@ -53,6 +57,7 @@ impl Default for CyclesOptions {
             ncol: 4,
             max_steps: 2000,
             ds_max: 0.2,
+            max_seconds: None,
         }
     }
 }
@@ -148,6 +153,10 @@ pub struct CyclesReport {
     pub grazing: Vec<GrazingRecord>,
     /// Discretisation and solver diagnostics.
     pub diagnostics: CyclesDiagnostics,
+    /// `"max_seconds"` when the time budget stopped the branch ([`CyclesOptions::max_seconds`]);
+    /// absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub termination: Option<&'static str>,
 }
 
 fn y1(x: &[f64]) -> f64 {
@@ -156,14 +165,34 @@ fn y1(x: &[f64]) -> f64 {
 
 /// The cycle branch of the valve from its Hopf point in q (see [`CyclesOptions`]).
 pub fn valve_cycles(o: &CyclesOptions) -> Result<CyclesReport, ContinuationError> {
-    let (br, hopf) = valve_cycle_branch(o)?;
-    Ok(report(&br, hopf, o))
+    valve_cycles_watched(o, &NoProgress)
+}
+
+/// [`valve_cycles`] reporting one unit of `progress` per accepted step of the cycle branch
+/// (announced: [`CyclesOptions::max_steps`]).
+pub fn valve_cycles_watched(
+    o: &CyclesOptions,
+    progress: &dyn Progress,
+) -> Result<CyclesReport, ContinuationError> {
+    let watch = StepWatch::new(progress, o.max_seconds)?;
+    let (br, hopf) = cycle_branch(o, &watch)?;
+    let mut r = report(&br, hopf, o);
+    r.termination = watch.termination();
+    Ok(r)
 }
 
 /// The collocation branch itself (its grazing point starts the one-impact family, see
 /// [`crate::impacting::one_impact_family_from_grazing`]) and its Hopf point of origin.
 pub fn valve_cycle_branch(
     o: &CyclesOptions,
+) -> Result<(prv_continuation::CycleBranch, HopfOrigin), ContinuationError> {
+    cycle_branch(o, &StepWatch::new(&NoProgress, o.max_seconds)?)
+}
+
+/// [`valve_cycle_branch`] watched by `watch`.
+fn cycle_branch(
+    o: &CyclesOptions,
+    watch: &StepWatch<'_>,
 ) -> Result<(prv_continuation::CycleBranch, HopfOrigin), ContinuationError> {
     if !(o.q_min > 0.0 && o.q_max > o.q_min) {
         return Err(ContinuationError::InvalidInput(format!(
@@ -218,13 +247,15 @@ pub fn valve_cycle_branch(
         },
         ..Default::default()
     };
-    let br = cycles_from_hopf(
+    watch.expect(o.max_steps);
+    let br = cycles_from_hopf_observed(
         &valve,
         &eq,
         hopf,
         Mesh::uniform(o.ntst, o.ncol)?,
         Some(&y1),
         &settings,
+        &mut watch.observer(),
     )?;
     let origin = HopfOrigin {
         q: hopf.point.parameter,
@@ -291,6 +322,7 @@ fn report(br: &prv_continuation::CycleBranch, hopf: HopfOrigin, o: &CyclesOption
         folds,
         grazing,
         diagnostics,
+        termination: None,
     }
 }
 

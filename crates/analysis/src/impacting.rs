@@ -30,9 +30,11 @@
 use crate::cycles::{valve_cycle_branch, CyclesOptions};
 use crate::error::AnalysisError;
 use crate::hopf_prediction::hopf_points_in_q;
+use crate::progress::{NoProgress, Progress, StepWatch};
 use prv_continuation::{
-    continue_from_period_doubling, continue_hybrid_orbits, ContinuationSettings, CycleSpecialKind,
-    HybridBranch, HybridOrbit, HybridOrbitOptions, HybridSpecialKind, SegmentSpec,
+    continue_from_period_doubling_observed, continue_hybrid_orbits_observed, ContinuationSettings,
+    CycleSpecialKind, HybridBranch, HybridOrbit, HybridOrbitOptions, HybridSpecialKind,
+    SegmentSpec,
 };
 use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
 use prv_model::closed_form::vessel_valve::linear_stability;
@@ -71,6 +73,10 @@ pub struct ImpactingOptions {
     /// The largest number of events (impacts and re-openings) per period accepted for the
     /// settled starting orbit (default 1: a period-1 one-impact orbit).
     pub max_events: usize,
+    /// Time budget in seconds: the running continuation stops at its first step after it, no
+    /// further one starts, and the families so far are reported (with
+    /// `termination: "max_seconds"`). Default: none.
+    pub max_seconds: Option<f64>,
 }
 
 impl Default for ImpactingOptions {
@@ -91,6 +97,7 @@ impl Default for ImpactingOptions {
             },
             seat: SeatContact::default(),
             max_events: 1,
+            max_seconds: None,
         }
     }
 }
@@ -175,6 +182,10 @@ pub struct ImpactingReport {
     pub bistable: Vec<BistableRange>,
     /// Period-doubling branch switches that failed (the simulation settled elsewhere).
     pub failures: Vec<String>,
+    /// `"max_seconds"` when the time budget stopped the computation
+    /// ([`ImpactingOptions::max_seconds`]); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub termination: Option<&'static str>,
 }
 
 fn kind_name(k: HybridSpecialKind) -> &'static str {
@@ -264,19 +275,30 @@ pub struct ImpactingFamily {
     pub bistable: Vec<BistableRange>,
 }
 
+/// What the families of one call share: the options, the closed-form Hopf points in the q range
+/// and the watch of the continuations.
+struct FamilyContext<'a> {
+    o: &'a ImpactingOptions,
+    hopf_q: &'a [f64],
+    watch: &'a StepWatch<'a>,
+}
+
 fn family(
     zeta: f64,
     beta: f64,
     delta: f64,
     p: &[f64; 4],
     orbit: &HybridOrbit,
-    hopf_q: &[f64],
-    o: &ImpactingOptions,
+    ctx: &FamilyContext<'_>,
 ) -> Result<(ImpactingFamily, Vec<HybridBranch>), AnalysisError> {
+    let (o, hopf_q) = (ctx.o, ctx.hopf_q);
     let model = VesselValve::new(o.seat)?;
     let (qlo, qhi) = o.q_range;
     let mut branches: Vec<HybridBranch> = Vec::new();
     for ds in [-0.02, 0.02] {
+        if !branches.is_empty() && ctx.watch.expired() {
+            break;
+        }
         let s = ContinuationSettings {
             ds,
             ds_max: o.ds_max,
@@ -285,7 +307,16 @@ fn family(
             bounds: vec![(qlo, qhi)],
             ..Default::default()
         };
-        branches.push(continue_hybrid_orbits(&model, p, orbit, "q", &s, &o.orbit)?);
+        ctx.watch.expect(o.max_steps);
+        branches.push(continue_hybrid_orbits_observed(
+            &model,
+            p,
+            orbit,
+            "q",
+            &s,
+            &o.orbit,
+            &mut ctx.watch.observer(),
+        )?);
     }
     let mut points = Vec::new();
     let mut special = Vec::new();
@@ -366,13 +397,27 @@ fn family(
 
 /// Continues the period-1 impacting orbit in q, then (up to `o.doublings` times) the families
 /// born at its period doublings (branch switching by
-/// [`prv_continuation::hybrid::orbit::continue_from_period_doubling`]), and assembles the bistable ranges (the union over the families).
+/// [`prv_continuation::continue_from_period_doubling`]), and assembles the bistable ranges (the union over the families).
 pub fn impacting_orbits(
     zeta: f64,
     beta: f64,
     delta: f64,
     o: &ImpactingOptions,
 ) -> Result<ImpactingReport, AnalysisError> {
+    impacting_orbits_watched(zeta, beta, delta, o, &NoProgress)
+}
+
+/// [`impacting_orbits`] reporting one unit of `progress` per accepted continuation step (each
+/// continuation announces [`ImpactingOptions::max_steps`]) and honouring
+/// [`ImpactingOptions::max_seconds`].
+pub fn impacting_orbits_watched(
+    zeta: f64,
+    beta: f64,
+    delta: f64,
+    o: &ImpactingOptions,
+    progress: &dyn Progress,
+) -> Result<ImpactingReport, AnalysisError> {
+    let watch = StepWatch::new(progress, o.max_seconds)?;
     let p = VesselValve::parameters(zeta, delta, beta, o.q_start)?;
     let (qlo, qhi) = o.q_range;
     if !(qlo > 0.0 && qhi > o.q_start && o.q_start > qlo) {
@@ -411,10 +456,34 @@ pub fn impacting_orbits(
                 detect: false,
                 ..Default::default()
             };
-            let br = continue_hybrid_orbits(&model, &p0, &start, "beta", &s, &o.orbit)?;
+            watch.expect(o.max_steps);
+            let br = continue_hybrid_orbits_observed(
+                &model,
+                &p0,
+                &start,
+                "beta",
+                &s,
+                &o.orbit,
+                &mut watch.observer(),
+            )?;
             match br.points.last() {
                 Some(pt) if (pt.parameter - beta).abs() <= 1e-9 * beta.abs().max(1.0) => {
                     pt.orbit.clone()
+                }
+                // stopped by the time budget on the way to the target β: no family yet
+                _ if watch.termination().is_some() => {
+                    return Ok(ImpactingReport {
+                        zeta,
+                        beta,
+                        delta,
+                        restitution: o.seat.restitution,
+                        stick_velocity: o.seat.stick_velocity,
+                        hopf_q: hopf_q_in(zeta, beta, delta, o)?,
+                        families: Vec::new(),
+                        bistable: Vec::new(),
+                        failures: Vec::new(),
+                        termination: watch.termination(),
+                    })
                 }
                 _ => {
                     return Err(AnalysisError::NoRoot {
@@ -425,13 +494,15 @@ pub fn impacting_orbits(
             }
         }
     };
-    let hopf_q: Vec<f64> = hopf_points_in_q(beta, zeta, delta, qlo, qhi)?
-        .iter()
-        .map(|h| h.q)
-        .collect();
+    let hopf_q = hopf_q_in(zeta, beta, delta, o)?;
     let mut families = Vec::new();
     let mut failures = Vec::new();
-    let (fam, branches) = family(zeta, beta, delta, &p, &orbit, &hopf_q, o)?;
+    let ctx = FamilyContext {
+        o,
+        hopf_q: &hopf_q,
+        watch: &watch,
+    };
+    let (fam, branches) = family(zeta, beta, delta, &p, &orbit, &ctx)?;
     families.push(fam);
     let mut parents = vec![branches];
     for _ in 0..o.doublings {
@@ -443,6 +514,9 @@ pub fn impacting_orbits(
                     .iter()
                     .filter(|s| s.kind == HybridSpecialKind::PeriodDoubling)
                 {
+                    if watch.expired() {
+                        break;
+                    }
                     let mut pq = p;
                     pq[3] = sp.point.parameter;
                     let k = 2 * sp.point.events_per_period;
@@ -454,8 +528,15 @@ pub fn impacting_orbits(
                         bounds: vec![(qlo, qhi)],
                         ..Default::default()
                     };
-                    match continue_from_period_doubling(
-                        &model, &pq, "q", &sp.point, &settings, &o.orbit,
+                    watch.expect(o.max_steps);
+                    match continue_from_period_doubling_observed(
+                        &model,
+                        &pq,
+                        "q",
+                        &sp.point,
+                        &settings,
+                        &o.orbit,
+                        &mut watch.observer(),
                     )
                     .map_err(AnalysisError::from)
                     .and_then(|db| {
@@ -468,7 +549,7 @@ pub fn impacting_orbits(
                         let mut pm = p;
                         pm[3] = pt.parameter;
                         if pt.orbit.segments.len() == k {
-                            family(zeta, beta, delta, &pm, &pt.orbit, &hopf_q, o)
+                            family(zeta, beta, delta, &pm, &pt.orbit, &ctx)
                         } else {
                             Err(AnalysisError::NoRoot {
                                 what: "period-doubled orbit".into(),
@@ -512,7 +593,22 @@ pub fn impacting_orbits(
         families,
         bistable: merged,
         failures,
+        termination: watch.termination(),
     })
+}
+
+/// The Hopf points of the equilibrium in the q range of `o` (closed form).
+fn hopf_q_in(
+    zeta: f64,
+    beta: f64,
+    delta: f64,
+    o: &ImpactingOptions,
+) -> Result<Vec<f64>, AnalysisError> {
+    let (qlo, qhi) = o.q_range;
+    Ok(hopf_points_in_q(beta, zeta, delta, qlo, qhi)?
+        .iter()
+        .map(|h| h.q)
+        .collect())
 }
 
 /// The ranges where `equilibrium_stable && physical && stable` holds along the points (in
@@ -605,6 +701,12 @@ pub fn one_impact_family_from_grazing(
         .iter()
         .map(|h| h.q)
         .collect();
-    let (fam, _) = family(zeta, beta, delta, &p, &orbit, &hopf_q, o)?;
+    let watch = StepWatch::new(&NoProgress, o.max_seconds)?;
+    let ctx = FamilyContext {
+        o,
+        hopf_q: &hopf_q,
+        watch: &watch,
+    };
+    let (fam, _) = family(zeta, beta, delta, &p, &orbit, &ctx)?;
     Ok((q_g, fam))
 }

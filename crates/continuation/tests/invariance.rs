@@ -152,27 +152,14 @@ impl VectorField for Curvilinear {
 }
 
 impl HigherDerivatives for Curvilinear {
-    fn fourth_derivative(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        z: &[f64],
-        out: &mut [f64],
-    ) {
+    fn fourth_derivative(&self, x: &[f64], p: &[f64], [u, v, w, z]: [&[f64]; 4], out: &mut [f64]) {
         derivative(x, p, &[u, v, w, z], out)
     }
     fn fifth_derivative(
         &self,
         x: &[f64],
         p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        y: &[f64],
-        z: &[f64],
+        [u, v, w, y, z]: [&[f64]; 5],
         out: &mut [f64],
     ) {
         derivative(x, p, &[u, v, w, y, z], out)
@@ -222,27 +209,14 @@ impl VectorField for Curvilinear3 {
 }
 
 impl HigherDerivatives for Curvilinear3 {
-    fn fourth_derivative(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        z: &[f64],
-        out: &mut [f64],
-    ) {
+    fn fourth_derivative(&self, x: &[f64], p: &[f64], [u, v, w, z]: [&[f64]; 4], out: &mut [f64]) {
         derivative(x, p, &[u, v, w, z], out)
     }
     fn fifth_derivative(
         &self,
         x: &[f64],
         p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        y: &[f64],
-        z: &[f64],
+        [u, v, w, y, z]: [&[f64]; 5],
         out: &mut [f64],
     ) {
         derivative(x, p, &[u, v, w, y, z], out)

@@ -397,27 +397,14 @@ fn jet_rhs(y: &[hyperdual::Hd], p: &[f64]) -> Vec<hyperdual::Hd> {
 }
 
 impl prv_continuation::HigherDerivatives for JetValve {
-    fn fourth_derivative(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        z: &[f64],
-        out: &mut [f64],
-    ) {
+    fn fourth_derivative(&self, x: &[f64], p: &[f64], [u, v, w, z]: [&[f64]; 4], out: &mut [f64]) {
         hyperdual::derivative_of(|y| jet_rhs(y, p), x, &[u, v, w, z], out)
     }
     fn fifth_derivative(
         &self,
         x: &[f64],
         p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        a: &[f64],
-        b: &[f64],
+        [u, v, w, a, b]: [&[f64]; 5],
         out: &mut [f64],
     ) {
         hyperdual::derivative_of(|y| jet_rhs(y, p), x, &[u, v, w, a, b], out)

@@ -109,16 +109,7 @@ impl VectorField for Bautin {
 }
 
 impl HigherDerivatives for Bautin {
-    fn fourth_derivative(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        z: &[f64],
-        out: &mut [f64],
-    ) {
+    fn fourth_derivative(&self, x: &[f64], p: &[f64], [u, v, w, z]: [&[f64]; 4], out: &mut [f64]) {
         let n = (p[4], p[5]);
         let (nx, nu, nv, nw, nz) = (
             rot(n.0, n.1, x),
@@ -139,11 +130,7 @@ impl HigherDerivatives for Bautin {
         &self,
         _x: &[f64],
         p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        y: &[f64],
-        z: &[f64],
+        [u, v, w, y, z]: [&[f64]; 5],
         out: &mut [f64],
     ) {
         let n = (p[4], p[5]);

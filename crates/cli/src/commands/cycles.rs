@@ -1,12 +1,12 @@
 //! `prv cycles --zeta Z --beta B`: the limit-cycle branch born at the Hopf point, by collocation
 //! (smooth cycles, impacts ignored), with Floquet multipliers, folds and grazing (Figs 5–6).
 
-use super::{ensure_dir, file, Context};
+use super::{deadline, ensure_dir, file, Context, StepProgress};
 use crate::error::CliError;
 use crate::output::render;
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style, BRANCH_COLOURS};
 use plotters::style::RGBColor;
-use prv_analysis::cycles::{valve_cycles, CyclesOptions, CyclesReport};
+use prv_analysis::cycles::{valve_cycles, valve_cycles_watched, CyclesOptions, CyclesReport};
 use prv_analysis::{CycleBranch, CyclePoint};
 use prv_model::closed_form::vessel_valve::{equilibrium_lift, linear_stability};
 use serde_json::json;
@@ -37,6 +37,10 @@ pub struct Args {
     /// Output folder for cycles_zeta_Z_beta_B.{json,png,svg}.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Stop the cycle branch at the first step after this many seconds and report the branch so
+    /// far (the JSON then has `"termination": "max_seconds"`).
+    #[arg(long)]
+    max_seconds: Option<f64>,
 }
 
 /// The smooth-cycle branch of a valve in the shape the bifurcation diagrams draw.
@@ -185,9 +189,13 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         q_max: a.q_max,
         ntst: a.ntst,
         ncol: a.ncol,
+        max_seconds: a.max_seconds,
         ..CyclesOptions::default()
     };
-    let r = valve_cycles(&o)?;
+    deadline(a.max_seconds)?;
+    let progress = StepProgress::start(&format!("cycles ζ = {}, β = {}", a.zeta, a.beta));
+    let r = valve_cycles_watched(&o, &progress)?;
+    progress.finish(r.termination.is_some());
     ensure_dir(&a.out)?;
     let name = format!("cycles_zeta_{}_beta_{}", a.zeta, a.beta);
     let json_path = file(&a.out, &name, "json");

@@ -2,10 +2,10 @@
 //! model by continuation of the hybrid BVP, with folds, period doublings, grazing and the
 //! bistable ranges where they coexist with the stable equilibrium.
 
-use super::Context;
+use super::{deadline, Context, StepProgress};
 use crate::error::CliError;
 use crate::output::render;
-use prv_analysis::impacting::{impacting_orbits, ImpactingOptions};
+use prv_analysis::impacting::{impacting_orbits_watched, ImpactingOptions};
 use prv_model::error::{require_non_negative, require_positive};
 use prv_model::SeatContact;
 use serde_json::json;
@@ -48,6 +48,11 @@ pub struct Args {
     /// orbit (an orbit with a seated phase has at least two).
     #[arg(long, default_value_t = 1)]
     max_events: usize,
+    /// Stop the continuations at the first step after this many seconds (no further branch
+    /// starts) and report the families so far (the JSON then has `"termination":
+    /// "max_seconds"`).
+    #[arg(long)]
+    max_seconds: Option<f64>,
 }
 
 /// Runs `prv impact-cycles`.
@@ -71,9 +76,13 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         q_range: (a.q_min, a.q_max),
         beta_start: a.beta_start,
         doublings: a.doublings,
+        max_seconds: a.max_seconds,
         ..Default::default()
     };
-    let r = impacting_orbits(a.zeta, a.beta, delta, &o)?;
+    deadline(a.max_seconds)?;
+    let progress = StepProgress::start(&format!("impact cycles ζ = {}, β = {}", a.zeta, a.beta));
+    let r = impacting_orbits_watched(a.zeta, a.beta, delta, &o, &progress)?;
+    progress.finish(r.termination.is_some());
     Ok(render(
         &json!(r),
         ctx.format,

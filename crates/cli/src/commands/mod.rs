@@ -101,6 +101,58 @@ impl Drop for Bar {
     }
 }
 
+/// Progress of a continuation command (`prv cycles`, `prv impact-cycles`) on standard error,
+/// driven by the continuation observer through [`prv_analysis::Progress`]: a [`Bar`] of accepted
+/// steps on a terminal; otherwise one line when the command starts and one when it ends.
+pub struct StepProgress {
+    bar: Bar,
+    label: String,
+    terminal: bool,
+    steps: std::sync::atomic::AtomicU64,
+}
+
+impl StepProgress {
+    /// Starts the progress of the computation called `label`.
+    pub fn start(label: &str) -> Self {
+        use std::io::IsTerminal;
+        let terminal = std::io::stderr().is_terminal();
+        if !terminal {
+            eprintln!("{label}: started");
+        }
+        StepProgress {
+            bar: Bar::new(label),
+            label: label.to_string(),
+            terminal,
+            steps: std::sync::atomic::AtomicU64::new(0),
+        }
+    }
+
+    /// Ends it: clears the bar, or prints the steps taken and whether `--max-seconds` stopped
+    /// the run.
+    pub fn finish(self, stopped: bool) {
+        if !self.terminal {
+            let steps = self.steps.load(std::sync::atomic::Ordering::Relaxed);
+            let end = if stopped {
+                "stopped by --max-seconds"
+            } else {
+                "done"
+            };
+            eprintln!("{}: {end} after {steps} continuation steps", self.label);
+        }
+    }
+}
+
+impl prv_analysis::Progress for StepProgress {
+    fn add_total(&self, n: u64) {
+        self.bar.add_total(n);
+    }
+    fn advance(&self, n: u64) {
+        self.steps
+            .fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+        self.bar.advance(n);
+    }
+}
+
 /// Writes `value` as pretty JSON to `path`.
 pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), CliError> {
     let text = serde_json::to_string_pretty(value).map_err(|e| CliError::io(path, e))?;

@@ -340,6 +340,58 @@ struct Entry {
     value: f64,
 }
 
+/// Where a group of collocation rows sits: interval j, collocation index k (the rows at the
+/// collocation point `z_{jk}` or at node k + 1), its length h, differential or algebraic rows,
+/// the own state interpolated (at the collocation point) or a node value, and the own basis
+/// values `L_l(ζ_k)`.
+struct RowSite<'a> {
+    j: usize,
+    k: usize,
+    h: f64,
+    differential: bool,
+    interpolated: bool,
+    own: &'a [f64],
+}
+
+/// The delays τ_q at u, their α-derivatives and the period T.
+struct Delays<'a> {
+    tau: &'a [f64],
+    dtau: &'a [f64],
+    period: f64,
+}
+
+/// The work arrays of the row visit: own state w, delayed states and their derivatives, the
+/// right-hand side and its Jacobians (state blocks and parameters), Lagrange values and
+/// derivatives, and per delay (shift, interval, basis values).
+struct VisitScratch {
+    w: Vec<f64>,
+    wd: Vec<f64>,
+    dwd: Vec<f64>,
+    f: Vec<f64>,
+    jac: Vec<f64>,
+    fp: Vec<f64>,
+    val: Vec<f64>,
+    der: Vec<f64>,
+    dl: Vec<(i64, usize, Vec<f64>)>,
+}
+
+impl VisitScratch {
+    /// Scratch for dimension d, nd delays, np parameters and degree m.
+    fn new(d: usize, nd: usize, np: usize, m: usize) -> Self {
+        VisitScratch {
+            w: vec![0.0; d],
+            wd: vec![0.0; d * nd],
+            dwd: vec![0.0; d * nd],
+            f: vec![0.0; d],
+            jac: vec![0.0; d * d * (1 + nd)],
+            fp: vec![0.0; d * np],
+            val: vec![0.0; m + 1],
+            der: vec![0.0; m + 1],
+            dl: vec![(0, 0, vec![0.0; m + 1]); nd],
+        }
+    }
+}
+
 /// The residual of one row and its derivatives in T and α.
 #[derive(Debug, Clone, Copy, Default)]
 struct RowValue {
@@ -570,7 +622,6 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
         mut entries: Option<&mut Vec<Entry>>,
     ) -> Result<(), ContinuationError> {
         let (nt, m, d, n) = (self.mesh.ntst, self.mesh.ncol, self.d, self.n);
-        let nd = self.sys.n_delays();
         let nx = self.period_component();
         let period = u[nx];
         if !(period.is_finite() && period > 0.0) {
@@ -580,39 +631,13 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             });
         }
         let p = self.params_at(u);
-        let np = p.len();
-        let c = 1.0 / self.scale;
-        let mut tau = vec![0.0; nd];
-        self.sys.delays(&p, &mut tau);
-        // dτ_k/dα by a central difference of the delays (exact for delays linear in α)
-        let mut dtau = vec![0.0; nd];
-        {
-            let h = 1e-6 * p[self.index].abs().max(1.0);
-            let (mut pp, mut pm) = (p.clone(), p.clone());
-            pp[self.index] += h;
-            pm[self.index] -= h;
-            let (mut tp, mut tm) = (vec![0.0; nd], vec![0.0; nd]);
-            self.sys.delays(&pp, &mut tp);
-            self.sys.delays(&pm, &mut tm);
-            for k in 0..nd {
-                dtau[k] = (tp[k] - tm[k]) / (2.0 * h);
-            }
-        }
-        if tau.iter().any(|t| !(t.is_finite() && *t > 0.0)) {
-            return Err(ContinuationError::InvalidInput(format!(
-                "delays must be positive: {tau:?}"
-            )));
-        }
-        let mut w = vec![0.0; d];
-        let mut wd = vec![0.0; d * nd];
-        let mut dwd = vec![0.0; d * nd];
-        let mut f = vec![0.0; d];
-        let mut jac = vec![0.0; d * d * (1 + nd)];
-        let mut fp = vec![0.0; d * np];
-        let mut val = vec![0.0; m + 1];
-        let mut der = vec![0.0; m + 1];
-        // per delay: (shift, interval, basis values)
-        let mut dl: Vec<(i64, usize, Vec<f64>)> = vec![(0, 0, vec![0.0; m + 1]); nd];
+        let (tau, dtau) = self.delays_with_derivative(&p)?;
+        let delays = Delays {
+            tau: &tau,
+            dtau: &dtau,
+            period,
+        };
+        let mut sc = VisitScratch::new(d, tau.len(), p.len(), m);
         for j in 0..nt {
             let h = self.mesh.h(j);
             for k in 0..m {
@@ -627,152 +652,250 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
                         continue;
                     }
                     let interpolated = pass == 0 || self.nodes == CollocationNodes::Radau;
+                    let site = RowSite {
+                        j,
+                        k,
+                        h,
+                        differential: pass == 0,
+                        interpolated,
+                        own,
+                    };
+                    self.own_state(u, &site, &mut sc.w);
                     let t0 = if interpolated { z } else { tn };
-                    // own state
-                    if interpolated {
-                        w.iter_mut().for_each(|x| *x = 0.0);
-                        for (l, b) in own.iter().enumerate() {
-                            for i in 0..d {
-                                w[i] += b * c * u[(j * m + l) * d + i];
-                            }
-                        }
-                    } else {
-                        let pt = j * m + k + 1;
-                        for i in 0..d {
-                            w[i] = c * u[pt * d + i];
-                        }
-                    }
-                    // delayed states
-                    for q in 0..nd {
-                        let s = t0 - tau[q] / period;
-                        let shift = s.floor() as i64;
-                        let sm = s - shift as f64;
-                        let (jj, sig) = self.locate(sm.clamp(0.0, 1.0));
-                        lagrange(m, sig, &mut val, &mut der);
-                        let hj = self.mesh.h(jj);
-                        for i in 0..d {
-                            let (mut a, mut b) = (0.0, 0.0);
-                            for l in 0..=m {
-                                let x = c * u[(jj * m + l) * d + i];
-                                a += val[l] * x;
-                                b += der[l] * x / hj;
-                            }
-                            wd[q * d + i] = a;
-                            dwd[q * d + i] = b;
-                        }
-                        dl[q] = (if periodic { 0 } else { shift }, jj, val.clone());
-                    }
-                    self.sys.eval(&w, &wd, &p, &mut f);
-                    let want = entries.is_some();
-                    self.sys.jacobians(&w, &wd, &p, &mut jac);
-                    self.sys.param_jacobian(&w, &wd, &p, &mut fp);
+                    self.delayed_states(u, t0, &delays, periodic, &mut sc);
+                    self.sys.eval(&sc.w, &sc.wd, &p, &mut sc.f);
+                    self.sys.jacobians(&sc.w, &sc.wd, &p, &mut sc.jac);
+                    self.sys.param_jacobian(&sc.w, &sc.wd, &p, &mut sc.fp);
                     let (ilo, ihi) = if pass == 0 { (0, n) } else { (n, d) };
                     for i in ilo..ihi {
                         let row = (j * m + k) * d + i;
-                        // delayed-time derivative terms: ∂w(s_q)/∂T = w'(s_q) τ_q/T²,
-                        // ∂w(s_q)/∂α = −w'(s_q) τ_q'/T
-                        let (mut dt, mut da) = (0.0, 0.0);
-                        for q in 0..nd {
-                            let blk = &jac[(1 + q) * d * d + i * d..(1 + q) * d * d + (i + 1) * d];
-                            let s: f64 = (0..d).map(|i2| blk[i2] * dwd[q * d + i2]).sum();
-                            dt += s * tau[q] / (period * period);
-                            da -= s * dtau[q] / period;
-                        }
-                        let fpi = fp[i * np + self.index];
-                        rows[row] = if pass == 0 {
-                            let mut dx = 0.0;
-                            for l in 0..=m {
-                                dx += self.cdlag[k * (m + 1) + l] * c * u[(j * m + l) * d + i];
-                            }
-                            RowValue {
-                                value: dx / h - period * f[i],
-                                d_period: -f[i] - period * dt,
-                                d_param: -period * (fpi + da),
-                            }
-                        } else {
-                            RowValue {
-                                value: f[i],
-                                d_period: dt,
-                                d_param: fpi + da,
-                            }
-                        };
-                        if !want {
-                            continue;
-                        }
-                        let ent = entries.as_deref_mut().expect("checked");
-                        let fac = if pass == 0 { -period } else { 1.0 };
-                        if pass == 0 {
-                            for (l, ow) in own.iter().enumerate() {
-                                ent.push(Entry {
-                                    row,
-                                    shift: 0,
-                                    point: j * m + l,
-                                    comp: i,
-                                    value: self.cdlag[k * (m + 1) + l] / h,
-                                });
-                                for i2 in 0..d {
-                                    let a = jac[i * d + i2];
-                                    if a != 0.0 {
-                                        ent.push(Entry {
-                                            row,
-                                            shift: 0,
-                                            point: j * m + l,
-                                            comp: i2,
-                                            value: fac * ow * a,
-                                        });
-                                    }
-                                }
-                            }
-                        } else if interpolated {
-                            for (l, b) in own.iter().enumerate() {
-                                for i2 in 0..d {
-                                    let a = jac[i * d + i2];
-                                    if a != 0.0 {
-                                        ent.push(Entry {
-                                            row,
-                                            shift: 0,
-                                            point: j * m + l,
-                                            comp: i2,
-                                            value: b * a,
-                                        });
-                                    }
-                                }
-                            }
-                        } else {
-                            for i2 in 0..d {
-                                let a = jac[i * d + i2];
-                                if a != 0.0 {
-                                    ent.push(Entry {
-                                        row,
-                                        shift: 0,
-                                        point: j * m + k + 1,
-                                        comp: i2,
-                                        value: a,
-                                    });
-                                }
-                            }
-                        }
-                        for (q, (shift, jj, bas)) in dl.iter().enumerate() {
-                            let blk = &jac[(1 + q) * d * d + i * d..(1 + q) * d * d + (i + 1) * d];
-                            for (i2, &a) in blk.iter().enumerate() {
-                                if a == 0.0 {
-                                    continue;
-                                }
-                                for (l, b) in bas.iter().enumerate() {
-                                    ent.push(Entry {
-                                        row,
-                                        shift: *shift,
-                                        point: jj * m + l,
-                                        comp: i2,
-                                        value: fac * b * a,
-                                    });
-                                }
-                            }
+                        rows[row] = self.row_value(u, &site, i, &delays, &sc);
+                        if let Some(ent) = entries.as_deref_mut() {
+                            self.row_entries(&site, (row, i), period, &sc, ent);
                         }
                     }
                 }
             }
         }
+        self.scale_rows(u, rows, entries)
+    }
+
+    /// The delays τ_k at p and dτ_k/dα by a central difference of the delays (exact for delays
+    /// linear in α); the delays must be positive.
+    fn delays_with_derivative(&self, p: &[f64]) -> Result<(Vec<f64>, Vec<f64>), ContinuationError> {
+        let nd = self.sys.n_delays();
+        let mut tau = vec![0.0; nd];
+        self.sys.delays(p, &mut tau);
+        let mut dtau = vec![0.0; nd];
+        let h = 1e-6 * p[self.index].abs().max(1.0);
+        let (mut pp, mut pm) = (p.to_vec(), p.to_vec());
+        pp[self.index] += h;
+        pm[self.index] -= h;
+        let (mut tp, mut tm) = (vec![0.0; nd], vec![0.0; nd]);
+        self.sys.delays(&pp, &mut tp);
+        self.sys.delays(&pm, &mut tm);
+        for k in 0..nd {
+            dtau[k] = (tp[k] - tm[k]) / (2.0 * h);
+        }
+        if tau.iter().any(|t| !(t.is_finite() && *t > 0.0)) {
+            return Err(ContinuationError::InvalidInput(format!(
+                "delays must be positive: {tau:?}"
+            )));
+        }
+        Ok((tau, dtau))
+    }
+
+    /// The own state w at the rows' site: interpolated at the collocation point, or the node
+    /// value `w_{j, k+1}`.
+    fn own_state(&self, u: &[f64], site: &RowSite<'_>, w: &mut [f64]) {
+        let (m, d) = (self.mesh.ncol, self.d);
+        let c = 1.0 / self.scale;
+        let (j, k) = (site.j, site.k);
+        if site.interpolated {
+            w.iter_mut().for_each(|x| *x = 0.0);
+            for (l, b) in site.own.iter().enumerate() {
+                for i in 0..d {
+                    w[i] += b * c * u[(j * m + l) * d + i];
+                }
+            }
+        } else {
+            let pt = j * m + k + 1;
+            for i in 0..d {
+                w[i] = c * u[pt * d + i];
+            }
+        }
+    }
+
+    /// The delayed states `w(s_q)` and their derivatives at `s_q = t0 − τ_q/T` (wrapped into
+    /// [0, 1) by the shift ⌊s_q⌋), with the interval and basis values of each (the shift kept
+    /// unless `periodic`), into `sc.wd`, `sc.dwd`, `sc.dl`.
+    fn delayed_states(
+        &self,
+        u: &[f64],
+        t0: f64,
+        delays: &Delays<'_>,
+        periodic: bool,
+        sc: &mut VisitScratch,
+    ) {
+        let (m, d) = (self.mesh.ncol, self.d);
+        let c = 1.0 / self.scale;
+        for q in 0..delays.tau.len() {
+            let s = t0 - delays.tau[q] / delays.period;
+            let shift = s.floor() as i64;
+            let sm = s - shift as f64;
+            let (jj, sig) = self.locate(sm.clamp(0.0, 1.0));
+            lagrange(m, sig, &mut sc.val, &mut sc.der);
+            let hj = self.mesh.h(jj);
+            for i in 0..d {
+                let (mut a, mut b) = (0.0, 0.0);
+                for l in 0..=m {
+                    let x = c * u[(jj * m + l) * d + i];
+                    a += sc.val[l] * x;
+                    b += sc.der[l] * x / hj;
+                }
+                sc.wd[q * d + i] = a;
+                sc.dwd[q * d + i] = b;
+            }
+            sc.dl[q] = (if periodic { 0 } else { shift }, jj, sc.val.clone());
+        }
+    }
+
+    /// The value of row component i at the site and its T- and α-derivatives, with the
+    /// delayed-time terms `∂w(s_q)/∂T = w'(s_q) τ_q/T²`, `∂w(s_q)/∂α = −w'(s_q) τ_q'/T`:
+    /// `h⁻¹ Σ L_l' c u_l − T f_i` for a differential row, `f_i` for an algebraic one.
+    fn row_value(
+        &self,
+        u: &[f64],
+        site: &RowSite<'_>,
+        i: usize,
+        delays: &Delays<'_>,
+        sc: &VisitScratch,
+    ) -> RowValue {
+        let (m, d) = (self.mesh.ncol, self.d);
+        let c = 1.0 / self.scale;
+        let (j, k, period) = (site.j, site.k, delays.period);
+        let np = sc.fp.len() / d;
+        let (mut dt, mut da) = (0.0, 0.0);
+        for q in 0..delays.tau.len() {
+            let blk = &sc.jac[(1 + q) * d * d + i * d..(1 + q) * d * d + (i + 1) * d];
+            let s: f64 = (0..d).map(|i2| blk[i2] * sc.dwd[q * d + i2]).sum();
+            dt += s * delays.tau[q] / (period * period);
+            da -= s * delays.dtau[q] / period;
+        }
+        let fpi = sc.fp[i * np + self.index];
+        if site.differential {
+            let mut dx = 0.0;
+            for l in 0..=m {
+                dx += self.cdlag[k * (m + 1) + l] * c * u[(j * m + l) * d + i];
+            }
+            RowValue {
+                value: dx / site.h - period * sc.f[i],
+                d_period: -sc.f[i] - period * dt,
+                d_param: -period * (fpi + da),
+            }
+        } else {
+            RowValue {
+                value: sc.f[i],
+                d_period: dt,
+                d_param: fpi + da,
+            }
+        }
+    }
+
+    /// The coefficients of the state unknowns in row `row` (component i at the site): the own
+    /// state (derivative and Jacobian terms of a differential row, the Jacobian of an algebraic
+    /// one) and the delayed states (`−T` times for a differential row).
+    fn row_entries(
+        &self,
+        site: &RowSite<'_>,
+        (row, i): (usize, usize),
+        period: f64,
+        sc: &VisitScratch,
+        ent: &mut Vec<Entry>,
+    ) {
+        let (m, d) = (self.mesh.ncol, self.d);
+        let (j, k, h) = (site.j, site.k, site.h);
+        let jac = &sc.jac;
+        let fac = if site.differential { -period } else { 1.0 };
+        if site.differential {
+            for (l, ow) in site.own.iter().enumerate() {
+                ent.push(Entry {
+                    row,
+                    shift: 0,
+                    point: j * m + l,
+                    comp: i,
+                    value: self.cdlag[k * (m + 1) + l] / h,
+                });
+                for i2 in 0..d {
+                    let a = jac[i * d + i2];
+                    if a != 0.0 {
+                        ent.push(Entry {
+                            row,
+                            shift: 0,
+                            point: j * m + l,
+                            comp: i2,
+                            value: fac * ow * a,
+                        });
+                    }
+                }
+            }
+        } else if site.interpolated {
+            for (l, b) in site.own.iter().enumerate() {
+                for i2 in 0..d {
+                    let a = jac[i * d + i2];
+                    if a != 0.0 {
+                        ent.push(Entry {
+                            row,
+                            shift: 0,
+                            point: j * m + l,
+                            comp: i2,
+                            value: b * a,
+                        });
+                    }
+                }
+            }
+        } else {
+            for i2 in 0..d {
+                let a = jac[i * d + i2];
+                if a != 0.0 {
+                    ent.push(Entry {
+                        row,
+                        shift: 0,
+                        point: j * m + k + 1,
+                        comp: i2,
+                        value: a,
+                    });
+                }
+            }
+        }
+        for (q, (shift, jj, bas)) in sc.dl.iter().enumerate() {
+            let blk = &jac[(1 + q) * d * d + i * d..(1 + q) * d * d + (i + 1) * d];
+            for (i2, &a) in blk.iter().enumerate() {
+                if a == 0.0 {
+                    continue;
+                }
+                for (l, b) in bas.iter().enumerate() {
+                    ent.push(Entry {
+                        row,
+                        shift: *shift,
+                        point: jj * m + l,
+                        comp: i2,
+                        value: fac * b * a,
+                    });
+                }
+            }
+        }
+    }
+
+    /// Scales the rows (values, derivatives and entries) by the row scale of their component and
+    /// checks the residual is finite.
+    fn scale_rows(
+        &self,
+        u: &[f64],
+        rows: &mut [RowValue],
+        entries: Option<&mut Vec<Entry>>,
+    ) -> Result<(), ContinuationError> {
+        let d = self.d;
         for (r, rv) in rows.iter_mut().enumerate() {
             let sc = self.row_scale[r % d];
             rv.value *= sc;

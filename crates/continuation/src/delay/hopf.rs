@@ -32,9 +32,9 @@
 //! the DDE `E_S w' = F(w_t)`, `E_S = diag(I, 1/S)` (the artificial-stiffness model), so the
 //! DDAE's l1 is the limit of the S-model's at rate O(1/S). `l1 < 0`: supercritical.
 
+use crate::core::linalg::SmallLu;
 use crate::delay::roots::{
-    characteristic_roots, refine_root, DelayError, LinearDelaySystem, RootOptions, SmallLu,
-    Spectrum,
+    characteristic_roots, refine_root, DelayError, LinearDelaySystem, RootOptions, Spectrum,
 };
 use faer::c64;
 use prv_model::{DelayAlgebraicSystem, DelayVectorField};

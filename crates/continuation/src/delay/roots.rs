@@ -35,6 +35,7 @@
 //!    `Σ_k ‖G_0^{−1}G_k‖ e^{−γτ_k} = 1` is reported instead (an upper bound of the chain
 //!    abscissae, Hale & Verduyn Lunel, *Introduction to Functional Differential Equations*, §9.3).
 
+use crate::core::linalg::SmallLu;
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 use prv_model::{DelayAlgebraicSystem, DelayVectorField};
@@ -802,132 +803,6 @@ pub fn characteristic_roots(
         failed_refinements: failed,
         failed_max_re,
     })
-}
-
-/// A small dense complex LU with partial pivoting, for `Δ(λ)` (dimension d of the system).
-#[derive(Debug, Clone)]
-pub(crate) struct SmallLu {
-    lu: Vec<c64>,
-    perm: Vec<usize>,
-    sign: f64,
-    n: usize,
-    /// Smallest pivot modulus.
-    pub(crate) min_pivot: f64,
-    /// Largest pivot modulus.
-    pub(crate) max_pivot: f64,
-}
-
-impl SmallLu {
-    pub(crate) fn factor(mut a: Vec<c64>, n: usize) -> Self {
-        let mut perm: Vec<usize> = (0..n).collect();
-        let mut sign = 1.0;
-        let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
-        for k in 0..n {
-            let (mut piv, mut best) = (k, a[k * n + k].norm());
-            for i in k + 1..n {
-                let v = a[i * n + k].norm();
-                if v > best {
-                    best = v;
-                    piv = i;
-                }
-            }
-            if piv != k {
-                for j in 0..n {
-                    a.swap(k * n + j, piv * n + j);
-                }
-                perm.swap(k, piv);
-                sign = -sign;
-            }
-            lo = lo.min(best);
-            hi = hi.max(best);
-            let p = a[k * n + k];
-            if best == 0.0 {
-                continue;
-            }
-            for i in k + 1..n {
-                let f = a[i * n + k] / p;
-                a[i * n + k] = f;
-                for j in k + 1..n {
-                    let t = a[k * n + j];
-                    a[i * n + j] -= f * t;
-                }
-            }
-        }
-        if n == 0 {
-            lo = 1.0;
-            hi = 1.0;
-        }
-        SmallLu {
-            lu: a,
-            perm,
-            sign,
-            n,
-            min_pivot: lo,
-            max_pivot: hi,
-        }
-    }
-
-    pub(crate) fn det(&self) -> c64 {
-        let mut d = c64::new(self.sign, 0.0);
-        for k in 0..self.n {
-            d *= self.lu[k * self.n + k];
-        }
-        d
-    }
-
-    /// Replaces exactly zero pivots by a tiny value so that inverse iteration can proceed.
-    pub(crate) fn regularise(&mut self) {
-        let tiny = (self.max_pivot * 1e-300).max(f64::MIN_POSITIVE) * 1e150;
-        for k in 0..self.n {
-            if self.lu[k * self.n + k].norm() == 0.0 {
-                self.lu[k * self.n + k] = c64::new(tiny, 0.0);
-            }
-        }
-        self.min_pivot = self.min_pivot.max(tiny);
-    }
-
-    /// Solves `A x = b` in place.
-    pub(crate) fn solve(&self, b: &mut [c64]) {
-        let n = self.n;
-        let mut y: Vec<c64> = self.perm.iter().map(|&p| b[p]).collect();
-        for i in 0..n {
-            for j in 0..i {
-                let t = self.lu[i * n + j] * y[j];
-                y[i] -= t;
-            }
-        }
-        for i in (0..n).rev() {
-            for j in i + 1..n {
-                let t = self.lu[i * n + j] * y[j];
-                y[i] -= t;
-            }
-            y[i] /= self.lu[i * n + i];
-        }
-        b.copy_from_slice(&y);
-    }
-
-    /// Solves `Aᵀ x = b` in place (plain transpose, no conjugation).
-    pub(crate) fn solve_transpose(&self, b: &mut [c64]) {
-        let n = self.n;
-        // A = Pᵀ L U → Aᵀ = Uᵀ Lᵀ P; solve Uᵀ y = b, Lᵀ z = y, x = Pᵀ z
-        let mut y = b.to_vec();
-        for i in 0..n {
-            for j in 0..i {
-                let t = self.lu[j * n + i] * y[j];
-                y[i] -= t;
-            }
-            y[i] /= self.lu[i * n + i];
-        }
-        for i in (0..n).rev() {
-            for j in i + 1..n {
-                let t = self.lu[j * n + i] * y[j];
-                y[i] -= t;
-            }
-        }
-        for (k, &p) in self.perm.iter().enumerate() {
-            b[p] = y[k];
-        }
-    }
 }
 
 #[cfg(test)]

@@ -188,31 +188,12 @@ pub fn complex_c<M: VectorField + ?Sized>(
 /// Models that know them implement this trait; [`FiniteDifferenceHigher`] provides them for any
 /// [`VectorField`] by differencing its third derivative.
 pub trait HigherDerivatives {
-    /// `D(u, v, w, z)_i = Σ ∂⁴f_i/∂x_j∂x_k∂x_l∂x_m u_j v_k w_l z_m`.
-    #[allow(clippy::too_many_arguments)]
-    fn fourth_derivative(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        z: &[f64],
-        out: &mut [f64],
-    );
-    /// `E(u, v, w, y, z)`, the fifth directional derivative.
-    #[allow(clippy::too_many_arguments)]
-    fn fifth_derivative(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        y: &[f64],
-        z: &[f64],
-        out: &mut [f64],
-    );
+    /// `D(u, v, w, z)_i = Σ ∂⁴f_i/∂x_j∂x_k∂x_l∂x_m u_j v_k w_l z_m` for the directions
+    /// `[u, v, w, z]`.
+    fn fourth_derivative(&self, x: &[f64], p: &[f64], directions: [&[f64]; 4], out: &mut [f64]);
+    /// `E(u, v, w, y, z)`, the fifth directional derivative, for the directions
+    /// `[u, v, w, y, z]`.
+    fn fifth_derivative(&self, x: &[f64], p: &[f64], directions: [&[f64]; 5], out: &mut [f64]);
 }
 
 /// D and E of a [`VectorField`] by central differences of its third derivative:
@@ -223,16 +204,7 @@ pub trait HigherDerivatives {
 pub struct FiniteDifferenceHigher<'a, M: ?Sized>(pub &'a M);
 
 impl<M: VectorField + ?Sized> HigherDerivatives for FiniteDifferenceHigher<'_, M> {
-    fn fourth_derivative(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        z: &[f64],
-        out: &mut [f64],
-    ) {
+    fn fourth_derivative(&self, x: &[f64], p: &[f64], [u, v, w, z]: [&[f64]; 4], out: &mut [f64]) {
         mixed_derivative(
             |y, o| self.0.third_derivative(y, p, u, v, w, o),
             x,
@@ -245,11 +217,7 @@ impl<M: VectorField + ?Sized> HigherDerivatives for FiniteDifferenceHigher<'_, M
         &self,
         x: &[f64],
         p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        a: &[f64],
-        b: &[f64],
+        [u, v, w, a, b]: [&[f64]; 5],
         out: &mut [f64],
     ) {
         mixed_derivative(
@@ -273,16 +241,7 @@ impl<M: VectorField + ?Sized> HigherDerivatives for FiniteDifferenceHigher<'_, M
 pub struct RhsFiniteDifferenceHigher<'a, M: ?Sized>(pub &'a M);
 
 impl<M: VectorField + ?Sized> HigherDerivatives for RhsFiniteDifferenceHigher<'_, M> {
-    fn fourth_derivative(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        z: &[f64],
-        out: &mut [f64],
-    ) {
+    fn fourth_derivative(&self, x: &[f64], p: &[f64], [u, v, w, z]: [&[f64]; 4], out: &mut [f64]) {
         mixed_derivative(|y, o| self.0.rhs(y, p, o), x, &[u, v, w, z], out)
     }
 
@@ -290,11 +249,7 @@ impl<M: VectorField + ?Sized> HigherDerivatives for RhsFiniteDifferenceHigher<'_
         &self,
         x: &[f64],
         p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        a: &[f64],
-        b: &[f64],
+        [u, v, w, a, b]: [&[f64]; 5],
         out: &mut [f64],
     ) {
         mixed_derivative(|y, o| self.0.rhs(y, p, o), x, &[u, v, w, a, b], out)
@@ -461,13 +416,13 @@ pub fn second_lyapunov<M: VectorField + ?Sized, H: HigherDerivatives + ?Sized>(
     let c = |u: &[Complex64], v: &[Complex64], z: &[Complex64]| complex_c(model, x, p, u, v, z);
     let d = |u: &[Complex64], v: &[Complex64], y: &[Complex64], z: &[Complex64]| {
         complex_form(n, &[u, v, y, z], |r, o| {
-            higher.fourth_derivative(x, p, r[0], r[1], r[2], r[3], o)
+            higher.fourth_derivative(x, p, [r[0], r[1], r[2], r[3]], o)
         })
     };
     let e =
         |u: &[Complex64], v: &[Complex64], y: &[Complex64], z: &[Complex64], s: &[Complex64]| {
             complex_form(n, &[u, v, y, z, s], |r, o| {
-                higher.fifth_derivative(x, p, r[0], r[1], r[2], r[3], r[4], o)
+                higher.fifth_derivative(x, p, [r[0], r[1], r[2], r[3], r[4]], o)
             })
         };
     let comb = |terms: &[(f64, Vec<Complex64>)]| -> Vec<Complex64> {
