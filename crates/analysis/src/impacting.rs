@@ -430,69 +430,20 @@ pub fn impacting_orbits_watched(
         });
     }
     let model = VesselValve::new(o.seat)?;
-    let orbit = match o.beta_start {
-        None => settle_periodic(
-            &p,
-            &VesselValve::emergency_opening(delta),
-            o.max_events,
-            o.settle_time,
-            o,
-        )?,
-        Some(b0) => {
-            let p0 = VesselValve::parameters(zeta, delta, b0, o.q_start)?;
-            let start = settle_periodic(
-                &p0,
-                &VesselValve::emergency_opening(delta),
-                o.max_events,
-                o.settle_time,
-                o,
-            )?;
-            let s = ContinuationSettings {
-                ds: 0.02 * (beta - b0).signum(),
-                ds_max: o.ds_max,
-                max_steps: o.max_steps,
-                newton_tol: 1e-11,
-                bounds: vec![(b0.min(beta), b0.max(beta))],
-                detect: false,
-                ..Default::default()
-            };
-            watch.expect(o.max_steps);
-            let br = continue_hybrid_orbits_observed(
-                &model,
-                &p0,
-                &start,
-                "beta",
-                &s,
-                &o.orbit,
-                &mut watch.observer(),
-            )?;
-            match br.points.last() {
-                Some(pt) if (pt.parameter - beta).abs() <= 1e-9 * beta.abs().max(1.0) => {
-                    pt.orbit.clone()
-                }
-                // stopped by the time budget on the way to the target β: no family yet
-                _ if watch.termination().is_some() => {
-                    return Ok(ImpactingReport {
-                        zeta,
-                        beta,
-                        delta,
-                        restitution: o.seat.restitution,
-                        stick_velocity: o.seat.stick_velocity,
-                        hopf_q: hopf_q_in(zeta, beta, delta, o)?,
-                        families: Vec::new(),
-                        bistable: Vec::new(),
-                        failures: Vec::new(),
-                        termination: watch.termination(),
-                    })
-                }
-                _ => {
-                    return Err(AnalysisError::NoRoot {
-                        what: "period-1 impacting orbit".into(),
-                        reason: format!("the continuation in beta from {b0} did not reach {beta}"),
-                    })
-                }
-            }
-        }
+    let Some(orbit) = start_orbit((zeta, beta, delta), &p, o, &watch)? else {
+        // stopped by the time budget on the way to the target β: no family yet
+        return Ok(ImpactingReport {
+            zeta,
+            beta,
+            delta,
+            restitution: o.seat.restitution,
+            stick_velocity: o.seat.stick_velocity,
+            hopf_q: hopf_q_in(zeta, beta, delta, o)?,
+            families: Vec::new(),
+            bistable: Vec::new(),
+            failures: Vec::new(),
+            termination: watch.termination(),
+        });
     };
     let hopf_q = hopf_q_in(zeta, beta, delta, o)?;
     let mut families = Vec::new();
@@ -595,6 +546,64 @@ pub fn impacting_orbits_watched(
         failures,
         termination: watch.termination(),
     })
+}
+
+/// The period-1 impacting orbit the families start from: settled from the emergency opening at
+/// `q_start` (parameters `p`), or, with [`ImpactingOptions::beta_start`], settled there and
+/// continued in β to the target β. `None` when the time budget stopped that continuation first.
+fn start_orbit(
+    (zeta, beta, delta): (f64, f64, f64),
+    p: &[f64; 4],
+    o: &ImpactingOptions,
+    watch: &StepWatch<'_>,
+) -> Result<Option<HybridOrbit>, AnalysisError> {
+    let Some(b0) = o.beta_start else {
+        return Ok(Some(settle_periodic(
+            p,
+            &VesselValve::emergency_opening(delta),
+            o.max_events,
+            o.settle_time,
+            o,
+        )?));
+    };
+    let model = VesselValve::new(o.seat)?;
+    let p0 = VesselValve::parameters(zeta, delta, b0, o.q_start)?;
+    let start = settle_periodic(
+        &p0,
+        &VesselValve::emergency_opening(delta),
+        o.max_events,
+        o.settle_time,
+        o,
+    )?;
+    let s = ContinuationSettings {
+        ds: 0.02 * (beta - b0).signum(),
+        ds_max: o.ds_max,
+        max_steps: o.max_steps,
+        newton_tol: 1e-11,
+        bounds: vec![(b0.min(beta), b0.max(beta))],
+        detect: false,
+        ..Default::default()
+    };
+    watch.expect(o.max_steps);
+    let br = continue_hybrid_orbits_observed(
+        &model,
+        &p0,
+        &start,
+        "beta",
+        &s,
+        &o.orbit,
+        &mut watch.observer(),
+    )?;
+    match br.points.last() {
+        Some(pt) if (pt.parameter - beta).abs() <= 1e-9 * beta.abs().max(1.0) => {
+            Ok(Some(pt.orbit.clone()))
+        }
+        _ if watch.termination().is_some() => Ok(None),
+        _ => Err(AnalysisError::NoRoot {
+            what: "period-1 impacting orbit".into(),
+            reason: format!("the continuation in beta from {b0} did not reach {beta}"),
+        }),
+    }
 }
 
 /// The Hopf points of the equilibrium in the q range of `o` (closed form).

@@ -1,5 +1,5 @@
 //! Periodic orbits of ODEs by orthogonal collocation and their branches: the Gauss/Lagrange
-//! [`tables`], the [`orbit`] on its mesh, block [`condensation`] of the Newton matrix, the
+//! [`tables`], the [`orbit`] on its mesh, block `condensation` of the Newton matrix, the
 //! [`problem`] with its Floquet multipliers, the shared cycle trait and [`test_functions`]
 //! (ODE and delay cycles), and the [`branch`] driver (mesh adaptation, LPC/PD/NS/grazing, the
 //! start at a Hopf point).

@@ -51,7 +51,7 @@ use std::sync::Mutex;
 const CACHE_SIZE: usize = 8;
 
 /// The periodic boundary-value problem of a [`VectorField`] in one free parameter, as a
-/// [`ContinuationProblem`] with a condensed bordered solve.
+/// [`crate::ContinuationProblem`] (through [`CycleCollocation`]) with a condensed bordered solve.
 ///
 /// Test functions (Kuznetsov, *Elements*, §10.3.2; Doedel's AUTO notes):
 /// * `LPC`: the α-component of the unit tangent (a fold of cycles);
