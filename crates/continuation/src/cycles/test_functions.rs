@@ -10,7 +10,7 @@ use crate::core::palc::ContinuationProblem;
 use num_complex::Complex64;
 
 /// The non-trivial multipliers.
-pub(crate) fn nontrivial(ev: &[Complex64], trivial: usize) -> Vec<Complex64> {
+pub fn nontrivial(ev: &[Complex64], trivial: usize) -> Vec<Complex64> {
     ev.iter()
         .enumerate()
         .filter(|(i, _)| *i != trivial)
@@ -20,7 +20,7 @@ pub(crate) fn nontrivial(ev: &[Complex64], trivial: usize) -> Vec<Complex64> {
 
 /// The period-doubling test function of the non-trivial multipliers, `Re ∏ (μᵢ + 1)` (zero
 /// where a multiplier passes through −1).
-pub(crate) fn period_doubling_test(nz: &[Complex64]) -> f64 {
+pub fn period_doubling_test(nz: &[Complex64]) -> f64 {
     nz.iter()
         .fold(Complex64::new(1.0, 0.0), |acc, z| acc * (z + 1.0))
         .re
@@ -29,7 +29,7 @@ pub(crate) fn period_doubling_test(nz: &[Complex64]) -> f64 {
 /// The Neimark–Sacker test function, `Re ∏_{i<j} (μᵢ μⱼ − 1)` (zero where a pair's product
 /// is 1, i.e. a complex pair on the unit circle — or a neutral saddle, see
 /// [`has_unit_circle_pair`]).
-pub(crate) fn neimark_sacker_test(nz: &[Complex64]) -> f64 {
+pub fn neimark_sacker_test(nz: &[Complex64]) -> f64 {
     let mut ns = Complex64::new(1.0, 0.0);
     for i in 0..nz.len() {
         for j in i + 1..nz.len() {
@@ -41,7 +41,7 @@ pub(crate) fn neimark_sacker_test(nz: &[Complex64]) -> f64 {
 
 /// Whether a zero of [`neimark_sacker_test`] is a Neimark–Sacker point: a complex pair of
 /// non-trivial multipliers on the unit circle (not a real neutral saddle μ₁μ₂ = 1).
-pub(crate) fn has_unit_circle_pair(nz: &[Complex64]) -> bool {
+pub fn has_unit_circle_pair(nz: &[Complex64]) -> bool {
     nz.iter()
         .any(|z| z.im.abs() > 1e-8 && (z.norm() - 1.0).abs() < 1e-4)
 }
