@@ -6,7 +6,9 @@
 //! The transformed field is evaluated with hyper-dual numbers (k infinitesimals ε_i with
 //! ε_i² = 0), so its directional derivatives of every order are exact to rounding.
 
-use prv_continuation::normal_form::{first_lyapunov, second_lyapunov, FiniteDifferenceHigher};
+use prv_continuation::equilibria::normal_form::{
+    first_lyapunov, second_lyapunov, FiniteDifferenceHigher,
+};
 use prv_continuation::HigherDerivatives;
 use prv_model::{Parameterised, VectorField};
 mod hyperdual;
@@ -150,27 +152,14 @@ impl VectorField for Curvilinear {
 }
 
 impl HigherDerivatives for Curvilinear {
-    fn fourth_derivative(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        z: &[f64],
-        out: &mut [f64],
-    ) {
+    fn fourth_derivative(&self, x: &[f64], p: &[f64], [u, v, w, z]: [&[f64]; 4], out: &mut [f64]) {
         derivative(x, p, &[u, v, w, z], out)
     }
     fn fifth_derivative(
         &self,
         x: &[f64],
         p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        y: &[f64],
-        z: &[f64],
+        [u, v, w, y, z]: [&[f64]; 5],
         out: &mut [f64],
     ) {
         derivative(x, p, &[u, v, w, y, z], out)
@@ -220,27 +209,14 @@ impl VectorField for Curvilinear3 {
 }
 
 impl HigherDerivatives for Curvilinear3 {
-    fn fourth_derivative(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        z: &[f64],
-        out: &mut [f64],
-    ) {
+    fn fourth_derivative(&self, x: &[f64], p: &[f64], [u, v, w, z]: [&[f64]; 4], out: &mut [f64]) {
         derivative(x, p, &[u, v, w, z], out)
     }
     fn fifth_derivative(
         &self,
         x: &[f64],
         p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        y: &[f64],
-        z: &[f64],
+        [u, v, w, y, z]: [&[f64]; 5],
         out: &mut [f64],
     ) {
         derivative(x, p, &[u, v, w, y, z], out)

@@ -397,27 +397,14 @@ fn jet_rhs(y: &[hyperdual::Hd], p: &[f64]) -> Vec<hyperdual::Hd> {
 }
 
 impl prv_continuation::HigherDerivatives for JetValve {
-    fn fourth_derivative(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        z: &[f64],
-        out: &mut [f64],
-    ) {
+    fn fourth_derivative(&self, x: &[f64], p: &[f64], [u, v, w, z]: [&[f64]; 4], out: &mut [f64]) {
         hyperdual::derivative_of(|y| jet_rhs(y, p), x, &[u, v, w, z], out)
     }
     fn fifth_derivative(
         &self,
         x: &[f64],
         p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
-        a: &[f64],
-        b: &[f64],
+        [u, v, w, a, b]: [&[f64]; 5],
         out: &mut [f64],
     ) {
         hyperdual::derivative_of(|y| jet_rhs(y, p), x, &[u, v, w, a, b], out)
@@ -426,7 +413,7 @@ impl prv_continuation::HigherDerivatives for JetValve {
 
 #[test]
 fn l2_at_the_bautin_point_against_exact_higher_derivatives() {
-    use prv_continuation::normal_form::{
+    use prv_continuation::equilibria::normal_form::{
         second_lyapunov, FiniteDifferenceHigher, RhsFiniteDifferenceHigher,
     };
     let b = &bautin_on_contour(ZETA)[0];
