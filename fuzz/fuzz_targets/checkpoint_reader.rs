@@ -5,7 +5,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use prv_analysis::checkpoint::{merge, parse, Loaded};
+use prv_analysis::runs::{merge, parse, Loaded};
 use prv_analysis::MapPoint;
 use std::path::PathBuf;
 

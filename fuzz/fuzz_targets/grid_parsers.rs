@@ -5,7 +5,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use prv_analysis::axis::{parse_list, parse_window};
-use prv_analysis::checkpoint::Shard;
+use prv_analysis::runs::Shard;
 use prv_analysis::Axis;
 
 fn check_axis(a: &Axis, text: &str) {

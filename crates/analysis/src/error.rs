@@ -46,7 +46,7 @@ pub enum AnalysisError {
     },
     /// A checkpoint file is unreadable, torn in the middle, or of another grid.
     #[error(transparent)]
-    Checkpoint(#[from] crate::checkpoint::CheckpointError),
+    Checkpoint(#[from] crate::runs::CheckpointError),
     /// A root of a closed form could not be bracketed or located.
     #[error("{what}: {reason}")]
     NoRoot {

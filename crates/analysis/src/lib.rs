@@ -18,7 +18,8 @@
 //!   lengths);
 //! * [`pipe_boundaries`] — the pipe DDAE's stability boundaries in (q, β) for several delays
 //!   (Fig 9), from the closed form and from the computed roots, with the unstable-root counts;
-//! * [`checkpoint`] — append-only checkpoints of grid runs: resume, shards, merge.
+//! * [`runs`] — checkpointed grid runs: the append-only checkpoint format, its reader and writer,
+//!   the schedulers (resume, shards, deadline) and the merge of shards.
 //!
 //! Long computations report to a [`Progress`]; nothing here prints.
 
@@ -28,7 +29,6 @@
 pub mod axis;
 pub mod bistability;
 pub mod charts;
-pub mod checkpoint;
 pub mod cycles;
 pub mod error;
 pub mod hopf;
@@ -38,6 +38,7 @@ pub mod pipe;
 pub mod pipe_boundaries;
 pub mod pipe_cycles;
 pub mod progress;
+pub mod runs;
 pub mod safety;
 pub mod steady;
 pub mod sweep;

@@ -8,9 +8,9 @@
 //! and composes the answers.
 
 use crate::axis::Axis;
-use crate::checkpoint::{run_grid, GridPoint, Header, Outcome, RunControl, Shard};
 use crate::error::AnalysisError;
 use crate::progress::Progress;
+use crate::runs::{run_grid, GridPoint, Header, Outcome, RunControl, Shard};
 use prv_continuation::delay_hopf::{
     first_lyapunov, hopf_points, DdaeDerivatives, DdeDerivatives, HopfOptions, HopfPoint,
     LyapunovCoefficient,
@@ -321,7 +321,7 @@ pub fn pipe_chart_header(grid: &PipeChartGrid, opts: &RootOptions, name: &str) -
 /// The Fig 8 chart as a checkpointed run: the unstable-root count of the DDAE at each grid
 /// point is appended to the checkpoint `ctl.path` as it is done (a failed point with its error
 /// kind and message), points already there are skipped when resuming, and the complete chart is
-/// a [`crate::checkpoint::Index`] of records of [`PipeChartPoint`] to read back in grid order. Bad input (the
+/// a [`crate::runs::Index`] of records of [`PipeChartPoint`] to read back in grid order. Bad input (the
 /// case, an axis corner outside the model's domain) is an error before any point.
 pub fn pipe_chart_checkpointed(
     grid: &PipeChartGrid,

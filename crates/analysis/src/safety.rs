@@ -6,9 +6,9 @@
 //! emergency opening reaches it. (Bistability needs the sweep too: see [`crate::verdict`].)
 
 use crate::axis::Axis;
-use crate::checkpoint::{run_grid, GridPoint, Header, Index, Outcome, RunControl, Shard};
 use crate::error::AnalysisError;
 use crate::progress::Progress;
+use crate::runs::{run_grid, GridPoint, Header, Index, Outcome, RunControl, Shard};
 use crate::steady::{
     pipe_emergency_history, steady_state, steady_state_pipe, SteadyClass, SteadyOptions,
     SteadyState,

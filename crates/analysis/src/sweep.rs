@@ -19,10 +19,10 @@
 //! transient still drifts after all extensions (see [`crate::steady`], rule 4) are reported but
 //! cannot establish a disagreement.
 
-use crate::checkpoint::{run_chains, GridPoint, Header, Outcome, RunControl, Shard};
 use crate::error::AnalysisError;
 use crate::hopf_prediction::{hopf_points_in_q, HopfPoint};
 use crate::progress::Progress;
+use crate::runs::{run_chains, Chains, GridPoint, Header, Outcome, RunControl, Shard};
 use crate::safety::steady_json;
 use crate::steady::{steady_state, SteadyClass, SteadyOptions, SteadyState, Trend};
 use prv_model::closed_form::vessel_valve::{equilibrium, linear_stability};
@@ -554,17 +554,15 @@ pub fn sweep_checkpointed(
         steady: None,
         error: Some(format!("non-finite result: {reason}")),
     };
-    let index = match run_chains(
-        &header,
-        ctl,
-        &chains,
+    let run = Chains {
+        chains: &chains,
         point,
         start,
         compute,
         carry,
         unrepresentable,
-        progress,
-    )? {
+    };
+    let index = match run_chains(&header, ctl, run, progress)? {
         Outcome::Stopped { done, owned } => return Ok(SweepRun::Stopped { done, owned }),
         Outcome::Complete(index) => index,
     };

@@ -3,7 +3,7 @@
 //! extreme and non-finite inputs — an error, or finite output.
 
 use proptest::prelude::*;
-use prv_analysis::checkpoint::{self, Shard};
+use prv_analysis::runs::{self, Shard};
 use prv_analysis::{
     hopf_points_in_q, stability_boundary, stability_map, zeta_min_map, Axis, MapPoint,
 };
@@ -83,7 +83,7 @@ proptest! {
         bytes in prop::collection::vec(any::<u8>(), 0..300),
         at in 0usize..400,
     ) {
-        let _ = checkpoint::parse::<MapPoint>("f", &bytes);
+        let _ = runs::parse::<MapPoint>("f", &bytes);
         let valid = concat!(
             r#"{"record":"header","format":"prv-checkpoint","version":1,"command":"safety-map","#,
             r#""name":"m","points":4,"grid":{},"options":{},"shard":{"k":1,"n":1}}"#, "\n",
@@ -92,7 +92,7 @@ proptest! {
         ).as_bytes().to_vec();
         let at = at.min(valid.len());
         let spliced: Vec<u8> = valid[..at].iter().chain(&bytes).chain(&valid[at..]).copied().collect();
-        if let Ok(l) = checkpoint::parse::<f64>("f", &spliced) {
+        if let Ok(l) = runs::parse::<f64>("f", &spliced) {
             prop_assert!(l.valid_len as usize <= spliced.len());
             prop_assert!(l.records.keys().all(|&i| i < 4));
         }

@@ -1,13 +1,14 @@
 //! `prv merge DIR… [--out DIR]`: combines the shard checkpoints of one grid (written by
 //! `prv safety-map --shard K/N`) into the files a single run writes.
 
+use super::run_args::checkpoints_of;
 use super::safety_map::write_map_indexed;
 use super::Context;
 use crate::error::CliError;
 use crate::output::render;
-use prv_analysis::checkpoint::{merge, read_header, CheckpointError};
+use prv_analysis::runs::{merge, CheckpointError};
 use prv_analysis::{AnalysisError, MapGrid, MapPoint};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Arguments of `prv merge`.
 #[derive(Debug, clap::Args)]
@@ -21,26 +22,6 @@ pub struct Args {
     out: PathBuf,
 }
 
-fn checkpoints(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
-    if dir.is_file() {
-        return Ok(vec![dir.to_path_buf()]);
-    }
-    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| CliError::io(dir, e))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n.ends_with(".checkpoint.jsonl"))
-        })
-        // other commands' checkpoints (a sweep's) may share the folder; an unreadable one is
-        // kept so that its error is reported
-        .filter(|p| !matches!(read_header(p), Ok(Some(h)) if h.command != "safety-map"))
-        .collect();
-    found.sort();
-    Ok(found)
-}
-
 fn bad(reason: String) -> CliError {
     AnalysisError::from(CheckpointError::Incomplete { reason }).into()
 }
@@ -49,7 +30,7 @@ fn bad(reason: String) -> CliError {
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let mut files = Vec::new();
     for d in &a.dirs {
-        files.extend(checkpoints(d)?);
+        files.extend(checkpoints_of("safety-map", d)?);
     }
     if files.is_empty() {
         return Err(bad(

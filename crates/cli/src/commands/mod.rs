@@ -13,6 +13,7 @@ pub mod pipe_chart;
 pub mod pipe_cycles;
 pub mod pipe_hopf;
 pub mod report;
+pub mod run_args;
 pub mod safety_map;
 pub mod simulate;
 pub mod stability;
@@ -105,20 +106,4 @@ impl Drop for Bar {
 pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), CliError> {
     let text = serde_json::to_string_pretty(value).map_err(|e| CliError::io(path, e))?;
     std::fs::write(path, text).map_err(|e| CliError::io(path, e))
-}
-
-/// The instant `--max-seconds` ends at (none without it); the value must be finite and ≥ 0.
-pub fn deadline(max_seconds: Option<f64>) -> Result<Option<std::time::Instant>, CliError> {
-    match max_seconds {
-        Some(s) if s.is_finite() && s >= 0.0 => Ok(Some(
-            std::time::Instant::now() + std::time::Duration::from_secs_f64(s.min(1e9)),
-        )),
-        Some(s) => Err(prv_analysis::AnalysisError::InvalidOption {
-            name: "--max-seconds".into(),
-            value: s,
-            requirement: "must be finite and >= 0".into(),
-        }
-        .into()),
-        None => Ok(None),
-    }
 }

@@ -6,17 +6,18 @@
 //! root computation with its error kind and message); `--resume` continues it, and the final
 //! files are written from the checkpoint in grid order.
 
-use super::safety_map::{checkpoint_path, FAILED_COLOUR, FAILED_LABEL};
-use super::{deadline, ensure_dir, file, Bar, Context};
+use super::run_args::{checkpoint_path, stopped_reply, RunArgs};
+use super::safety_map::{FAILED_COLOUR, FAILED_LABEL};
+use super::{ensure_dir, file, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
 use crate::plot::{CellColours, Curve, Heatmap};
 use plotters::style::RGBColor;
-use prv_analysis::checkpoint::{CheckpointError, Outcome, RunControl, Shard};
 use prv_analysis::pipe::{
     closed_form_boundaries, pipe_chart_checkpointed, PipeCase, PipeChartGrid, PipeChartPoint,
     RootCount,
 };
+use prv_analysis::runs::{CheckpointError, Outcome, Shard};
 use prv_analysis::{AnalysisError, Axis, Map2D};
 use prv_continuation::delay_roots::RootOptions;
 use serde_json::{json, Value};
@@ -52,13 +53,8 @@ pub struct Args {
     /// Output folder.
     #[arg(long, default_value = "out")]
     out: PathBuf,
-    /// Continue the checkpoint in the output folder (`NAME.checkpoint.jsonl`): points already
-    /// there are skipped; its grid and options must match. Without it a new checkpoint starts.
-    #[arg(long)]
-    resume: bool,
-    /// Start no new point after this many seconds; the checkpoint stays resumable.
-    #[arg(long)]
-    max_seconds: Option<f64>,
+    #[command(flatten)]
+    run: RunArgs,
 }
 
 const PURPLE: RGBColor = RGBColor(150, 40, 170);
@@ -239,15 +235,10 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         max_newton: a.max_newton,
         ..RootOptions::default()
     };
-    let deadline = deadline(a.max_seconds)?;
     let name = format!("pipe_chart_q_{}_zeta_{}_phi_{}", a.q, a.zeta, a.phi);
-    ensure_dir(&a.out)?;
     let ckpt = checkpoint_path(&a.out, &name, Shard::WHOLE);
-    let ctl = RunControl {
-        path: ckpt.clone(),
-        resume: a.resume,
-        deadline,
-    };
+    let ctl = a.run.control(ckpt.clone())?;
+    ensure_dir(&a.out)?;
     let run = {
         let bar = Bar::new("pipe stability chart");
         pipe_chart_checkpointed(&grid, &opts, &name, &ctl, &bar)?
@@ -255,17 +246,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let index = match run {
         Outcome::Complete(index) => index,
         Outcome::Stopped { done, owned } => {
-            let v = object([
-                ("complete", json!(false)),
-                ("done", json!(done)),
-                ("points", json!(owned)),
-                ("checkpoint", json!(ckpt.display().to_string())),
-            ]);
-            return Ok(render(
-                &v,
-                ctx.format,
-                "Stopped by --max-seconds; rerun with --resume to continue",
-            ));
+            return Ok(stopped_reply(ctx.format, done, owned, &ckpt))
         }
     };
     let points = index.records::<PipeChartPoint>().map(|r| {

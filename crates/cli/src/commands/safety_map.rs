@@ -2,12 +2,13 @@
 //! (q, β): CSV, PNG, SVG and a JSON summary.
 
 use super::chart::boundary_curves;
-use super::{deadline, ensure_dir, file, Bar, Context};
+use super::run_args::{checkpoint_path, shard_done_reply, stopped_reply, RunArgs, ShardArgs};
+use super::{ensure_dir, file, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
 use crate::plot::{CellColours, Cells, Heatmap};
 use plotters::style::RGBColor;
-use prv_analysis::checkpoint::{CheckpointError, Index, RunControl, Shard};
+use prv_analysis::runs::{CheckpointError, Index};
 use prv_analysis::safety::{MapSummary, PipeParameters};
 use prv_analysis::{
     emergency_map_checkpointed, AnalysisError, Axis, EmergencyMap, MapGrid, MapOptions, MapPoint,
@@ -46,29 +47,10 @@ pub struct Args {
     /// Output folder.
     #[arg(long, default_value = "out")]
     out: PathBuf,
-    /// Continue the checkpoint in the output folder (`NAME.checkpoint.jsonl`): points already
-    /// there are skipped; its grid and options must match. Without it a new checkpoint starts.
-    #[arg(long)]
-    resume: bool,
-    /// Compute only shard K of N (the points with index mod N = K−1) into
-    /// `NAME.shard-K-of-N.checkpoint.jsonl`; `prv merge` combines the shards.
-    #[arg(long, value_name = "K/N")]
-    shard: Option<String>,
-    /// Start no new point after this many seconds; the checkpoint stays resumable.
-    #[arg(long)]
-    max_seconds: Option<f64>,
-}
-
-/// The checkpoint file of a run (`NAME.checkpoint.jsonl`, or per shard).
-pub fn checkpoint_path(dir: &Path, name: &str, shard: Shard) -> PathBuf {
-    if shard.n == 1 {
-        dir.join(format!("{name}.checkpoint.jsonl"))
-    } else {
-        dir.join(format!(
-            "{name}.shard-{}-of-{}.checkpoint.jsonl",
-            shard.k, shard.n
-        ))
-    }
+    #[command(flatten)]
+    run: RunArgs,
+    #[command(flatten)]
+    shard: ShardArgs,
 }
 
 /// Class colours, indexed as [`class_index`].
@@ -358,28 +340,20 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             _ => None,
         },
     };
-    let shard = match &a.shard {
-        Some(s) => Shard::parse(s).map_err(prv_analysis::AnalysisError::from)?,
-        None => Shard::WHOLE,
-    };
-    let deadline = deadline(a.max_seconds)?;
+    let shard = a.shard.shard()?;
     let name = match opts.pipe {
         Some(pp) => format!("safety_map_zeta_{}_tau_{}_phi_{}", a.zeta, pp.tau, pp.phi),
         None => format!("safety_map_zeta_{}", a.zeta),
     };
-    ensure_dir(&a.out)?;
     let ckpt = checkpoint_path(&a.out, &name, shard);
+    let ctl = a.run.control(ckpt.clone())?;
+    ensure_dir(&a.out)?;
     let grid = MapGrid {
         zeta: a.zeta,
         delta,
         q,
         beta,
         pipe: opts.pipe,
-    };
-    let ctl = RunControl {
-        path: ckpt.clone(),
-        resume: a.resume,
-        deadline,
     };
     let run = {
         let bar = Bar::new("emergency-opening map");
@@ -388,30 +362,10 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let index = match run {
         MapRun::Complete(index) => index,
         MapRun::ShardDone { points } => {
-            let v = object([
-                ("complete", json!(true)),
-                ("shard", json!(format!("{}/{}", shard.k, shard.n))),
-                ("points", json!(points)),
-                ("checkpoint", json!(ckpt.display().to_string())),
-            ]);
-            return Ok(render(
-                &v,
-                ctx.format,
-                "Shard done; combine the shards with `prv merge`",
-            ));
+            return Ok(shard_done_reply(ctx.format, shard, points, &ckpt))
         }
         MapRun::Stopped { done, owned } => {
-            let v = object([
-                ("complete", json!(false)),
-                ("done", json!(done)),
-                ("points", json!(owned)),
-                ("checkpoint", json!(ckpt.display().to_string())),
-            ]);
-            return Ok(render(
-                &v,
-                ctx.format,
-                "Stopped by --max-seconds; rerun with --resume to continue",
-            ));
+            return Ok(stopped_reply(ctx.format, done, owned, &ckpt))
         }
     };
     let v = write_map_indexed(&a.out, &grid, &index)?;

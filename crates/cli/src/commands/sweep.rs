@@ -1,12 +1,13 @@
 //! `prv sweep --zeta Z --beta B [--q-min A --q-max B --dq D]`: the brute-force bifurcation
 //! diagram of Section 4.3 (Figs 5–6) as CSV, JSON, PNG and SVG.
 
-use super::{deadline, ensure_dir, file, write_json, Bar, Context};
+use super::run_args::{checkpoint_path, stopped_reply, RunArgs};
+use super::{ensure_dir, file, write_json, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style};
 use plotters::style::RGBColor;
-use prv_analysis::checkpoint::RunControl;
+use prv_analysis::runs::Shard;
 use prv_analysis::{
     sweep_checkpointed, CycleBranch, DownStart, SteadyOptions, Sweep, SweepOptions, SweepPoint,
     SweepRun,
@@ -45,14 +46,8 @@ pub struct Args {
     /// Output folder for the files.
     #[arg(long, default_value = "out")]
     out: PathBuf,
-    /// Continue the checkpoint in the output folder (`NAME.checkpoint.jsonl`): steps already
-    /// there are skipped and each branch continues from where it stopped; the grid and options
-    /// must match. Without it a new checkpoint starts.
-    #[arg(long)]
-    resume: bool,
-    /// Start no new step after this many seconds; the checkpoint stays resumable.
-    #[arg(long)]
-    max_seconds: Option<f64>,
+    #[command(flatten)]
+    run: RunArgs,
 }
 
 const UP: RGBColor = RGBColor(30, 80, 200);
@@ -358,13 +353,9 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ..SweepOptions::default()
     };
     let name = stem(a.zeta, a.beta);
+    let ckpt = checkpoint_path(&a.out, &name, Shard::WHOLE);
+    let ctl = a.run.control(ckpt.clone())?;
     ensure_dir(&a.out)?;
-    let ckpt = a.out.join(format!("{name}.checkpoint.jsonl"));
-    let ctl = RunControl {
-        path: ckpt.clone(),
-        resume: a.resume,
-        deadline: deadline(a.max_seconds)?,
-    };
     let run = {
         let bar = Bar::new("sweep up and down");
         sweep_checkpointed(a.zeta, a.beta, delta, &o, &name, &ctl, &bar)?
@@ -372,17 +363,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let s = match run {
         SweepRun::Complete(s) => *s,
         SweepRun::Stopped { done, owned } => {
-            let v = object([
-                ("complete", json!(false)),
-                ("done", json!(done)),
-                ("points", json!(owned)),
-                ("checkpoint", json!(ckpt.display().to_string())),
-            ]);
-            return Ok(render(
-                &v,
-                ctx.format,
-                "Stopped by --max-seconds; rerun with --resume to continue",
-            ));
+            return Ok(stopped_reply(ctx.format, done, owned, &ckpt))
         }
     };
     // The smooth-cycle branch from continuation, overlaid where it exists.
