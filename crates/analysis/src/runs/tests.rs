@@ -7,8 +7,6 @@ use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use serde_json::json;
-
 fn header(points: usize, shard: Shard) -> Header {
     Header::new(
         "test",
