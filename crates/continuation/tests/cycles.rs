@@ -8,64 +8,8 @@ use prv_continuation::{
     CycleSettings, CycleSpecialKind, Mesh, PeriodicOrbit,
 };
 use prv_model::{Parameterised, VectorField};
+use prv_zoo::{Bautin, HopfNormalForm, VanDerPol};
 use std::f64::consts::PI;
-
-/// Hopf normal form `ż = (α + iω) z + (σ + i b) z|z|²` in Euclidean coordinates,
-/// parameters `[alpha, omega, sigma, b]`. For σ = −1 the cycle is `|z|² = α`, period
-/// `2π/(ω + bα)`, non-trivial multiplier `exp(−2αT)`; for σ = +1, `|z|² = −α`, `exp(2|α|T)`.
-struct HopfNf;
-
-impl Parameterised for HopfNf {
-    fn parameter_names(&self) -> &[&'static str] {
-        &["alpha", "omega", "sigma", "b"]
-    }
-}
-
-impl VectorField for HopfNf {
-    fn dim(&self) -> usize {
-        2
-    }
-    fn rhs(&self, x: &[f64], p: &[f64], dx: &mut [f64]) {
-        let (a, w, s, b) = (p[0], p[1], p[2], p[3]);
-        let r2 = x[0] * x[0] + x[1] * x[1];
-        dx[0] = a * x[0] - w * x[1] + (s * x[0] - b * x[1]) * r2;
-        dx[1] = w * x[0] + a * x[1] + (b * x[0] + s * x[1]) * r2;
-    }
-    fn jacobian(&self, x: &[f64], p: &[f64], j: &mut [f64]) {
-        let (a, w, s, b) = (p[0], p[1], p[2], p[3]);
-        let r2 = x[0] * x[0] + x[1] * x[1];
-        let (u, v) = (s * x[0] - b * x[1], b * x[0] + s * x[1]);
-        j[0] = a + s * r2 + 2.0 * x[0] * u;
-        j[1] = -w - b * r2 + 2.0 * x[1] * u;
-        j[2] = w + b * r2 + 2.0 * x[0] * v;
-        j[3] = a + s * r2 + 2.0 * x[1] * v;
-    }
-}
-
-/// Van der Pol `x'' − μ(1 − x²)x' + x = 0`, parameter `[mu]`.
-struct VanDerPol;
-
-impl Parameterised for VanDerPol {
-    fn parameter_names(&self) -> &[&'static str] {
-        &["mu"]
-    }
-}
-
-impl VectorField for VanDerPol {
-    fn dim(&self) -> usize {
-        2
-    }
-    fn rhs(&self, x: &[f64], p: &[f64], dx: &mut [f64]) {
-        dx[0] = x[1];
-        dx[1] = p[0] * (1.0 - x[0] * x[0]) * x[1] - x[0];
-    }
-    fn jacobian(&self, x: &[f64], p: &[f64], j: &mut [f64]) {
-        j[0] = 0.0;
-        j[1] = 1.0;
-        j[2] = -2.0 * p[0] * x[0] * x[1] - 1.0;
-        j[3] = p[0] * (1.0 - x[0] * x[0]);
-    }
-}
 
 const OMEGA: f64 = 1.3;
 const B: f64 = 0.4;
@@ -106,7 +50,7 @@ fn hopf_normal_form_circles_radius_period_and_multiplier() {
         ..Default::default()
     };
     let guess = circle(mesh, 0.5f64.sqrt(), 2.0 * PI / OMEGA);
-    let br = continue_cycles(&HopfNf, &guess, &p, "alpha", None, &settings).unwrap();
+    let br = continue_cycles(&HopfNormalForm, &guess, &p, "alpha", None, &settings).unwrap();
     assert!(br.points.len() > 10);
     assert!((br.points.last().unwrap().parameter - 1.5).abs() < 1e-12);
     for pt in &br.points {
@@ -162,7 +106,7 @@ fn superconvergence_at_mesh_points() {
                 ..Default::default()
             };
             let br = continue_cycles(
-                &HopfNf,
+                &HopfNormalForm,
                 &circle(mesh, r, 2.0 * PI / OMEGA),
                 &p,
                 "alpha",
@@ -189,7 +133,7 @@ fn branch_switching_at_hopf_points_of_both_kinds() {
         // equilibria from α = −0.5 to 0.5 (x = 0), Hopf point at α = 0
         let p = [-0.5 * sigma, OMEGA, sigma, B];
         let eq = continue_equilibria(
-            &HopfNf,
+            &HopfNormalForm,
             &[0.0, 0.0],
             &p,
             "alpha",
@@ -215,8 +159,15 @@ fn branch_switching_at_hopf_points_of_both_kinds() {
             hopf_amplitude: Some(0.05),
             ..Default::default()
         };
-        let br =
-            cycles_from_hopf(&HopfNf, &eq, h, Mesh::uniform(20, 4).unwrap(), None, &s).unwrap();
+        let br = cycles_from_hopf(
+            &HopfNormalForm,
+            &eq,
+            h,
+            Mesh::uniform(20, 4).unwrap(),
+            None,
+            &s,
+        )
+        .unwrap();
         let last = br.points.last().unwrap();
         // the cycle exists on the side −σ (α > 0 supercritical, α < 0 subcritical)
         assert!(
@@ -558,43 +509,6 @@ fn mesh_adaptation_on_a_relaxation_oscillation() {
     assert!(hmax / hmin > 3.0, "mesh not graded: {hmin} … {hmax}");
 }
 
-/// The Bautin normal form `ż = (β₁ + iω) z + (β₂ + ib) z|z|² + (s + id) z|z|⁴` in Euclidean
-/// coordinates, parameters `[beta1, omega, beta2, b, s, d]`. With β₂ = 1, s = −1 its cycles are
-/// `β₁ + r² − r⁴ = 0`: a fold of cycles at β₁ = −1/4, r² = 1/2, the outer cycle stable (radial
-/// multiplier `exp(2r²(1 − 2r²)T)`), the inner one unstable; `T = 2π/(ω + b r² + d r⁴)`.
-struct BautinNf;
-
-impl Parameterised for BautinNf {
-    fn parameter_names(&self) -> &[&'static str] {
-        &["beta1", "omega", "beta2", "b", "s", "d"]
-    }
-}
-
-impl VectorField for BautinNf {
-    fn dim(&self) -> usize {
-        2
-    }
-    fn rhs(&self, x: &[f64], p: &[f64], dx: &mut [f64]) {
-        let r2 = x[0] * x[0] + x[1] * x[1];
-        let a = p[0] + p[2] * r2 + p[4] * r2 * r2;
-        let c = p[1] + p[3] * r2 + p[5] * r2 * r2;
-        dx[0] = a * x[0] - c * x[1];
-        dx[1] = c * x[0] + a * x[1];
-    }
-    fn jacobian(&self, x: &[f64], p: &[f64], j: &mut [f64]) {
-        let r2 = x[0] * x[0] + x[1] * x[1];
-        let a = p[0] + p[2] * r2 + p[4] * r2 * r2;
-        let c = p[1] + p[3] * r2 + p[5] * r2 * r2;
-        let (da, dc) = (p[2] + 2.0 * p[4] * r2, p[3] + 2.0 * p[5] * r2);
-        // J = A + 2 (A' x) xᵀ
-        let w = [da * x[0] - dc * x[1], dc * x[0] + da * x[1]];
-        j[0] = a + 2.0 * w[0] * x[0];
-        j[1] = -c + 2.0 * w[0] * x[1];
-        j[2] = c + 2.0 * w[1] * x[0];
-        j[3] = a + 2.0 * w[1] * x[1];
-    }
-}
-
 #[test]
 fn fold_of_cycles_of_the_bautin_normal_form() {
     let (omega, b, d): (f64, f64, f64) = (1.0, 0.3, -0.2);
@@ -614,7 +528,7 @@ fn fold_of_cycles_of_the_bautin_normal_form() {
     };
     let p = [beta1, omega, 1.0, b, -1.0, d];
     let br = continue_cycles(
-        &BautinNf,
+        &Bautin,
         &circle(mesh, r_out, 2.0 * PI / omega),
         &p,
         "beta1",

@@ -6,54 +6,8 @@ use num_complex::Complex64 as C;
 use prv_continuation::delay_hopf::{first_lyapunov, hopf_points, DdeDerivatives, HopfOptions};
 use prv_continuation::delay_roots::{DelayError, LinearDelaySystem};
 use prv_model::{DelayVectorField, Delays, Parameterised};
+use prv_zoo::{Wright, WrightDdae, WrightRelaxed};
 use std::f64::consts::PI;
-
-/// Wright's equation x' = −α x(t − 1)(1 + x(t)), parameter p = [α].
-struct Wright;
-impl Parameterised for Wright {
-    fn parameter_names(&self) -> &[&'static str] {
-        &["alpha"]
-    }
-}
-impl Delays for Wright {
-    fn n_delays(&self) -> usize {
-        1
-    }
-    fn delays(&self, _p: &[f64], out: &mut [f64]) {
-        out[0] = 1.0;
-    }
-}
-impl DelayVectorField for Wright {
-    fn dim(&self) -> usize {
-        1
-    }
-    fn rhs(&self, x: &[f64], xd: &[f64], p: &[f64], dx: &mut [f64]) {
-        dx[0] = -p[0] * xd[0] * (1.0 + x[0]);
-    }
-    fn second_derivative(
-        &self,
-        _x: &[f64],
-        _xd: &[f64],
-        p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        out: &mut [f64],
-    ) {
-        out[0] = -p[0] * (u[0] * v[1] + u[1] * v[0]);
-    }
-    fn third_derivative(
-        &self,
-        _x: &[f64],
-        _xd: &[f64],
-        _p: &[f64],
-        _u: &[f64],
-        _v: &[f64],
-        _w: &[f64],
-        out: &mut [f64],
-    ) {
-        out[0] = 0.0;
-    }
-}
 
 #[test]
 fn wright_equation_hopf_point_and_amplitude() {
@@ -151,63 +105,6 @@ fn lyapunov_rejects_a_non_root() {
     let r = first_lyapunov(&lin, -1.0, &nl);
     assert!(matches!(r, Err(DelayError::InvalidOption { .. })));
     let _ = C::new(0.0, 0.0);
-}
-
-/// Wright's equation as a DDAE with a delayed algebraic state: `x' = −α z(t − 1)(1 + x)`,
-/// `0 = z − x` (so z ≡ x), and its relaxation `z' = S (x − z)`. The DDAE must reproduce the
-/// Kakutani–Markus amplitude, and the relaxed DDE's l1 must converge to it at first order in 1/S.
-struct WrightDdae;
-impl Parameterised for WrightDdae {
-    fn parameter_names(&self) -> &[&'static str] {
-        &["alpha"]
-    }
-}
-impl Delays for WrightDdae {
-    fn n_delays(&self) -> usize {
-        1
-    }
-    fn delays(&self, _p: &[f64], out: &mut [f64]) {
-        out[0] = 1.0;
-    }
-}
-impl prv_model::DelayAlgebraicSystem for WrightDdae {
-    fn dim_differential(&self) -> usize {
-        1
-    }
-    fn dim_algebraic(&self) -> usize {
-        1
-    }
-    fn differential(&self, w: &[f64], wd: &[f64], p: &[f64], dx: &mut [f64]) {
-        dx[0] = -p[0] * wd[1] * (1.0 + w[0]);
-    }
-    fn algebraic(&self, w: &[f64], _wd: &[f64], _p: &[f64], res: &mut [f64]) {
-        res[0] = w[1] - w[0];
-    }
-}
-struct WrightRelaxed {
-    s: f64,
-}
-impl Parameterised for WrightRelaxed {
-    fn parameter_names(&self) -> &[&'static str] {
-        &["alpha"]
-    }
-}
-impl Delays for WrightRelaxed {
-    fn n_delays(&self) -> usize {
-        1
-    }
-    fn delays(&self, _p: &[f64], out: &mut [f64]) {
-        out[0] = 1.0;
-    }
-}
-impl DelayVectorField for WrightRelaxed {
-    fn dim(&self) -> usize {
-        2
-    }
-    fn rhs(&self, x: &[f64], xd: &[f64], p: &[f64], dx: &mut [f64]) {
-        dx[0] = -p[0] * xd[1] * (1.0 + x[0]);
-        dx[1] = self.s * (x[0] - x[1]);
-    }
 }
 
 #[test]

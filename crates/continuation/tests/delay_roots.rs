@@ -3,62 +3,9 @@
 
 use num_complex::Complex64 as C;
 use prv_continuation::delay_roots::{characteristic_roots, LinearDelaySystem, RootOptions};
-use prv_model::{DelayAlgebraicSystem, DelayVectorField, Delays, Parameterised};
+use prv_model::{DelayAlgebraicSystem, Delays, Parameterised};
+use prv_zoo::{lambert_w, LinearDelay};
 use std::f64::consts::PI;
-
-/// Complex Lambert W, branch k, by Halley's iteration from the asymptotic start
-/// `L1 − L2 + L2/L1` (`L1 = ln z + 2πik`, `L2 = ln L1`), or the branch-point series for k = 0
-/// near z = −1/e. Independent of the code under test.
-fn lambert_w(z: C, k: i64) -> C {
-    let e = std::f64::consts::E;
-    let mut w = if k == 0 && (z + 1.0 / e).norm() < 0.3 {
-        let p = (2.0 * (e * z + 1.0)).sqrt();
-        -1.0 + p - p * p / 3.0
-    } else if k == 0 && z.norm() < 1.0 {
-        z
-    } else {
-        let l1 = z.ln() + C::new(0.0, 2.0 * PI * k as f64);
-        let l2 = l1.ln();
-        l1 - l2 + l2 / l1
-    };
-    for _ in 0..100 {
-        let ew = w.exp();
-        let f = w * ew - z;
-        let wp1 = w + 1.0;
-        let step = f / (ew * wp1 - (w + 2.0) * f / (2.0 * wp1));
-        w -= step;
-        if step.norm() <= 1e-16 * w.norm().max(1.0) {
-            break;
-        }
-    }
-    w
-}
-
-struct Scalar {
-    a: f64,
-    tau: f64,
-}
-impl Parameterised for Scalar {
-    fn parameter_names(&self) -> &[&'static str] {
-        &[]
-    }
-}
-impl Delays for Scalar {
-    fn n_delays(&self) -> usize {
-        1
-    }
-    fn delays(&self, _p: &[f64], out: &mut [f64]) {
-        out[0] = self.tau;
-    }
-}
-impl DelayVectorField for Scalar {
-    fn dim(&self) -> usize {
-        1
-    }
-    fn rhs(&self, _x: &[f64], xd: &[f64], _p: &[f64], dx: &mut [f64]) {
-        dx[0] = -self.a * xd[0];
-    }
-}
 
 #[test]
 fn lambert_w_satisfies_its_equation() {
@@ -76,8 +23,7 @@ fn lambert_w_satisfies_its_equation() {
 fn roots_of_the_scalar_delay_equation_are_lambert_w_values() {
     // λ = −a e^{−λτ}  ⇔  λτ e^{λτ} = −aτ  ⇔  λ = W_k(−aτ)/τ
     for (a, tau) in [(1.0, 1.0), (2.0, 0.5), (0.2, 1.0), (3.0, 1.5)] {
-        let sys = Scalar { a, tau };
-        let lin = LinearDelaySystem::from_dde(&sys, &[0.0], &[]).unwrap();
+        let lin = LinearDelaySystem::from_dde(&LinearDelay, &[0.0], &[a, tau]).unwrap();
         let opts = RootOptions {
             nodes: 60,
             ..RootOptions::default()

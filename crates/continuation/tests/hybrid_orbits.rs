@@ -7,73 +7,8 @@ use prv_continuation::{
     HybridOrbitProblem, HybridSpecialKind, SegmentSpec,
 };
 use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
-use prv_model::{Crossing, EventSpec, Hybrid, HybridVectorField, Parameterised, VesselValve};
-
-// ---------------------------------------------------------------------------------------------
-// Bouncing ball on a table s(t) = A sin θ, θ' = ω; state (x, v, θ); impact when x − A sin θ
-// falls through 0; v⁺ = (1 + e) A ω cos θ − e v⁻, θ⁺ = θ − 2π (a period-1 orbit spans one
-// forcing period).
-
-struct Ball;
-const BALL_EVENTS: [EventSpec; 1] = [EventSpec {
-    name: "impact",
-    direction: Crossing::Falling,
-}];
-// p = [g, e, A, omega]
-impl Parameterised for Ball {
-    fn parameter_names(&self) -> &[&'static str] {
-        &["g", "e", "A", "omega"]
-    }
-}
-impl Hybrid for Ball {
-    fn modes(&self) -> &[&'static str] {
-        &["flight"]
-    }
-    fn initial_mode(&self, _: &[f64], _: &[f64], _: &[f64]) -> usize {
-        0
-    }
-    fn events(&self, _: usize) -> &[EventSpec] {
-        &BALL_EVENTS
-    }
-    fn event_value(&self, _: usize, _: usize, x: &[f64], _: &[f64], p: &[f64]) -> f64 {
-        x[0] - p[2] * x[2].sin()
-    }
-    fn reset(&self, _: usize, _: usize, x: &mut [f64], _: &[f64], p: &[f64]) -> usize {
-        x[1] = (1.0 + p[1]) * p[2] * p[3] * x[2].cos() - p[1] * x[1];
-        // the phase lives on a circle: one forcing period per impact is wrapped back
-        x[2] -= 2.0 * std::f64::consts::PI;
-        0
-    }
-}
-impl HybridVectorField for Ball {
-    fn dim(&self) -> usize {
-        3
-    }
-    fn mode_rhs(&self, _: usize, x: &[f64], p: &[f64], dx: &mut [f64]) {
-        dx[0] = x[1];
-        dx[1] = -p[0];
-        dx[2] = p[3];
-    }
-}
-
-/// The exact next-impact map of the ball in (θ, v⁺) from (θ, v⁺): the flight is a parabola and
-/// the impact time solves A sin θ + v τ − g τ²/2 = A sin(θ + ωτ) (Newton from `tau0`).
-fn ball_map(p: &[f64], th: f64, v: f64, tau0: f64) -> (f64, f64) {
-    let (g, e, a, w) = (p[0], p[1], p[2], p[3]);
-    let mut tau = tau0;
-    for _ in 0..60 {
-        let f = a * th.sin() + v * tau - 0.5 * g * tau * tau - a * (th + w * tau).sin();
-        let df = v - g * tau - a * w * (th + w * tau).cos();
-        let d = f / df;
-        tau -= d;
-        if d.abs() < 1e-15 {
-            break;
-        }
-    }
-    let th1 = th + w * tau;
-    let vm = v - g * tau;
-    (th1, (1.0 + e) * a * w * th1.cos() - e * vm)
-}
+use prv_model::VesselValve;
+use prv_zoo::{ImpactOscillator, VibratingTableBall};
 
 #[test]
 fn bouncing_ball_period_one_orbit_and_multipliers_match_the_closed_form() {
@@ -81,9 +16,7 @@ fn bouncing_ball_period_one_orbit_and_multipliers_match_the_closed_form() {
     let t = 2.0 * std::f64::consts::PI / p[3];
     // closed form: v⁺ = gT/2, cos θ0 = gT(1 − e) / (2(1 + e) A ω); the orbit with sin θ0 < 0
     // (the stable one for these values)
-    let c = p[0] * t * (1.0 - p[1]) / (2.0 * (1.0 + p[1]) * p[2] * p[3]);
-    let th0 = -c.acos();
-    let v0 = p[0] * t / 2.0;
+    let (th0, v0) = VibratingTableBall::period_one_orbit(&p);
     let guess = HybridOrbit {
         segments: vec![SegmentSpec { mode: 0, event: 0 }],
         starts: vec![p[2] * th0.sin() + 1e-3, v0 * 1.01, th0 + 0.01],
@@ -93,9 +26,14 @@ fn bouncing_ball_period_one_orbit_and_multipliers_match_the_closed_form() {
         steps: 200,
         ..Default::default()
     };
-    let problem =
-        HybridOrbitProblem::new(&Ball, &p, "A", &[SegmentSpec { mode: 0, event: 0 }], opts)
-            .unwrap();
+    let problem = HybridOrbitProblem::new(
+        &VibratingTableBall,
+        &p,
+        "A",
+        &[SegmentSpec { mode: 0, event: 0 }],
+        opts,
+    )
+    .unwrap();
     let settings = ContinuationSettings::default();
     let (_, pt) = problem.correct(&guess, p[2], &settings).unwrap();
     let x0 = &pt.orbit.starts;
@@ -116,7 +54,10 @@ fn bouncing_ball_period_one_orbit_and_multipliers_match_the_closed_form() {
         let (mut a, mut b) = ([th0, v0], [th0, v0]);
         a[k] += d;
         b[k] -= d;
-        let (pa, pb) = (ball_map(&p, a[0], a[1], t), ball_map(&p, b[0], b[1], t));
+        let (pa, pb) = (
+            VibratingTableBall::next_impact(&p, a[0], a[1], t),
+            VibratingTableBall::next_impact(&p, b[0], b[1], t),
+        );
         jfd[k] = (pa.0 - pb.0) / (2.0 * d);
         jfd[2 + k] = (pa.1 - pb.1) / (2.0 * d);
     }
@@ -498,151 +439,16 @@ fn valve_beta6_period_doubling_branch_switch_gives_period_two_orbits_confirmed_b
     assert!((imp[1].x_before[1] - last.event_rates[1]).abs() < 1e-6);
 }
 
-// ---------------------------------------------------------------------------------------------
-// Harmonically forced linear oscillator against a rigid stop (Shaw 1985, Peterka 1974):
-// x'' + 2ξx' + x = cos(ωt), x ≤ σ, impact when σ − x falls through 0, v⁺ = −e v⁻. Autonomous with
-// the forcing (c, s) = (cos ωt, sin ωt) generated by c' = −ωs + c(1 − c² − s²),
-// s' = ωc + s(1 − c² − s²): the unit circle is an attracting invariant circle (radial multiplier
-// e^{−2T} per period), on which the (x, v) flow is linear.
-
-struct StopOscillator;
-const STOP_EVENTS: [EventSpec; 1] = [EventSpec {
-    name: "impact",
-    direction: Crossing::Falling,
-}];
-// p = [xi, omega, sigma, e]
-impl Parameterised for StopOscillator {
-    fn parameter_names(&self) -> &[&'static str] {
-        &["xi", "omega", "sigma", "e"]
-    }
-}
-impl Hybrid for StopOscillator {
-    fn modes(&self) -> &[&'static str] {
-        &["flight"]
-    }
-    fn initial_mode(&self, _: &[f64], _: &[f64], _: &[f64]) -> usize {
-        0
-    }
-    fn events(&self, _: usize) -> &[EventSpec] {
-        &STOP_EVENTS
-    }
-    fn event_value(&self, _: usize, _: usize, x: &[f64], _: &[f64], p: &[f64]) -> f64 {
-        p[2] - x[0]
-    }
-    fn reset(&self, _: usize, _: usize, x: &mut [f64], _: &[f64], p: &[f64]) -> usize {
-        x[0] = p[2];
-        x[1] *= -p[3];
-        0
-    }
-    fn reset_jacobian(&self, _: usize, _: usize, _: &[f64], _: &[f64], p: &[f64], jac: &mut [f64]) {
-        jac[..16].iter_mut().for_each(|v| *v = 0.0);
-        jac[5] = -p[3];
-        jac[10] = 1.0;
-        jac[15] = 1.0;
-    }
-}
-impl HybridVectorField for StopOscillator {
-    fn dim(&self) -> usize {
-        4
-    }
-    fn mode_rhs(&self, _: usize, x: &[f64], p: &[f64], dx: &mut [f64]) {
-        let (xi, w) = (p[0], p[1]);
-        let g = 1.0 - x[2] * x[2] - x[3] * x[3];
-        dx[0] = x[1];
-        dx[1] = -2.0 * xi * x[1] - x[0] + x[2];
-        dx[2] = -w * x[3] + x[2] * g;
-        dx[3] = w * x[2] + x[3] * g;
-    }
-    fn mode_jacobian(&self, _: usize, x: &[f64], p: &[f64], jac: &mut [f64]) {
-        let (xi, w) = (p[0], p[1]);
-        let (c, s) = (x[2], x[3]);
-        let g = 1.0 - c * c - s * s;
-        jac[..16].copy_from_slice(&[
-            0.0,
-            1.0,
-            0.0,
-            0.0,
-            -1.0,
-            -2.0 * xi,
-            1.0,
-            0.0,
-            0.0,
-            0.0,
-            g - 2.0 * c * c,
-            -w - 2.0 * c * s,
-            0.0,
-            0.0,
-            w - 2.0 * c * s,
-            g - 2.0 * s * s,
-        ]);
-    }
-}
-
-/// The closed-form period-1 one-impact orbits of [`StopOscillator`]: `(φ, V)` with the impact at
-/// forcing phase φ, pre-impact velocity V > 0, period T = 2π/ω. With the forced response
-/// `x_p = A cos(ωt + φ) + B sin(ωt + φ)` (A = (1 − ω²)/D, B = 2ξω/D, D = (1 − ω²)² + (2ξω)²),
-/// `P = x_p(0)`, `Q = x_p'(0)`, and the free response's fundamental matrix `Φ_h(T)`, periodicity
-/// `Φ_h (σ − P, −eV − Q) = (σ − P, V − Q)` gives `eV + Q = k(σ − P)`, `k = (Φ11 − 1)/Φ12`, and
-/// `(σ − P) α = −(1 + 1/e) Q` with `α = Φ21 − k(Φ22 + 1/e)`: `a cos φ + b sin φ = ασ`,
-/// `a = αA − (1 + 1/e)ωB`, `b = αB + (1 + 1/e)ωA`, so `φ = atan2(b, a) ± acos(ασ/√(a² + b²))`.
-fn stop_orbits(p: &[f64]) -> Vec<(f64, f64)> {
-    let (xi, w, sigma, e) = (p[0], p[1], p[2], p[3]);
-    let t = 2.0 * std::f64::consts::PI / w;
-    let d = (1.0 - w * w).powi(2) + (2.0 * xi * w).powi(2);
-    let (a_, b_) = ((1.0 - w * w) / d, 2.0 * xi * w / d);
-    let ph = free_fundamental(xi, t);
-    let k = (ph[0] - 1.0) / ph[1];
-    let alpha = ph[2] - k * (ph[3] + 1.0 / e);
-    let be = 1.0 + 1.0 / e;
-    let (a, b) = (alpha * a_ - be * w * b_, alpha * b_ + be * w * a_);
-    let r = a.hypot(b);
-    let mut out = Vec::new();
-    for sign in [1.0, -1.0] {
-        let phi = b.atan2(a) + sign * (alpha * sigma / r).acos();
-        let pp = a_ * phi.cos() + b_ * phi.sin();
-        let qq = w * (b_ * phi.cos() - a_ * phi.sin());
-        let v = (k * (sigma - pp) - qq) / e;
-        out.push((phi, v));
-    }
-    out
-}
-
-/// `Φ_h(t)` of `x'' + 2ξx' + x = 0` (row-major), ξ < 1.
-fn free_fundamental(xi: f64, t: f64) -> [f64; 4] {
-    let wd = (1.0 - xi * xi).sqrt();
-    let (c, s, d) = ((wd * t).cos(), (wd * t).sin(), (-xi * t).exp());
-    [
-        d * (c + xi / wd * s),
-        d * s / wd,
-        -d * s / wd,
-        d * (c - xi / wd * s),
-    ]
-}
-
-/// The exact lift `x(t)` of the closed-form orbit (φ, V) at time t after the impact.
-fn stop_lift(p: &[f64], phi: f64, v: f64, t: f64) -> f64 {
-    let (xi, w, sigma, e) = (p[0], p[1], p[2], p[3]);
-    let d = (1.0 - w * w).powi(2) + (2.0 * xi * w).powi(2);
-    let (a_, b_) = ((1.0 - w * w) / d, 2.0 * xi * w / d);
-    let xp = |t: f64| a_ * (w * t + phi).cos() + b_ * (w * t + phi).sin();
-    let (u0, w0) = (
-        sigma - xp(0.0),
-        -e * v - w * (b_ * phi.cos() - a_ * phi.sin()),
-    );
-    let ph = free_fundamental(xi, t);
-    xp(t) + ph[0] * u0 + ph[1] * w0
-}
-
 #[test]
 fn impact_oscillator_one_impact_orbit_and_multipliers_match_the_closed_form_to_1e_8() {
     let p = [0.1, 0.8, 1.0, 0.8];
     let t = 2.0 * std::f64::consts::PI / p[1];
     let seg = [SegmentSpec { mode: 0, event: 0 }];
     let mut checked = 0;
-    for (phi, v) in stop_orbits(&p) {
+    for (phi, v) in ImpactOscillator::one_impact_orbits(&p) {
         // physical: approaching impact, free flight below the stop
-        let physical =
-            v > 0.0 && (1..1000).all(|k| stop_lift(&p, phi, v, t * k as f64 / 1000.0) < p[2]);
+        let physical = v > 0.0
+            && (1..1000).all(|k| ImpactOscillator::lift(&p, phi, v, t * k as f64 / 1000.0) < p[2]);
         if !physical {
             continue;
         }
@@ -653,7 +459,7 @@ fn impact_oscillator_one_impact_orbit_and_multipliers_match_the_closed_form_to_1
         let c = phi.cos();
         let (am, ap) = (-2.0 * p[0] * v - p[2] + c, 2.0 * p[0] * p[3] * v - p[2] + c);
         let s = [-p[3], 0.0, (ap + p[3] * am) / v, -p[3]];
-        let ph = free_fundamental(p[0], t);
+        let ph = ImpactOscillator::free_fundamental(p[0], t);
         let m = [
             s[0] * ph[0] + s[1] * ph[2],
             s[0] * ph[1] + s[1] * ph[3],
@@ -676,7 +482,7 @@ fn impact_oscillator_one_impact_orbit_and_multipliers_match_the_closed_form_to_1
                 ..Default::default()
             };
             let problem =
-                HybridOrbitProblem::new(&StopOscillator, &p, "sigma", &seg, opts).unwrap();
+                HybridOrbitProblem::new(&ImpactOscillator, &p, "sigma", &seg, opts).unwrap();
             let guess = HybridOrbit {
                 segments: seg.to_vec(),
                 starts: vec![

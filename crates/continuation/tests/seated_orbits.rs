@@ -10,9 +10,8 @@ use prv_continuation::{
 };
 use prv_integrate::{solve_hybrid, EventOptions, Method, NoObserver, SolverOptions, Trajectory};
 use prv_model::valve::{FREE, SEATED};
-use prv_model::{
-    Crossing, EventSpec, Hybrid, HybridVectorField, Parameterised, SeatContact, VesselValve,
-};
+use prv_model::{SeatContact, VesselValve};
+use prv_zoo::StickingStop;
 
 const DELTA: f64 = 3.0;
 
@@ -224,78 +223,6 @@ fn chatter_ending_on_the_seat_continued_in_q() {
     }
 }
 
-// ---------------------------------------------------------------------------------------------
-// A non-valve system with a sticking phase, state (x, v, z), p = [a, b, w]:
-//   free:  x' = v, v' = z − 1, z' = −a;  impact when x falls through 0: plastic, v⁺ = 0, stuck
-//   stuck: x' = v' = 0, z' = b;          release when z rises through 1: v⁺ = w (a kick)
-// From the release (0, w, 1): x(t) = w t − a t³/6, so the impact comes at t₁ = √(6w/a) with
-// v⁻ = −2w and z = 1 − a t₁; the stuck phase lasts a t₁ / b; the period is t₁ (1 + a/b). Both
-// resets forget a component (rank S = 1 at the sticking impact, 2 at the release): the
-// multipliers are 1, 0, 0.
-
-struct Stop;
-const STOP_FREE: [EventSpec; 1] = [EventSpec {
-    name: "impact",
-    direction: Crossing::Falling,
-}];
-const STOP_STUCK: [EventSpec; 1] = [EventSpec {
-    name: "release",
-    direction: Crossing::Rising,
-}];
-impl Parameterised for Stop {
-    fn parameter_names(&self) -> &[&'static str] {
-        &["a", "b", "w"]
-    }
-}
-impl Hybrid for Stop {
-    fn modes(&self) -> &[&'static str] {
-        &["free", "stuck"]
-    }
-    fn initial_mode(&self, x: &[f64], _: &[f64], _: &[f64]) -> usize {
-        usize::from(x[0] <= 0.0 && x[2] < 1.0)
-    }
-    fn events(&self, mode: usize) -> &[EventSpec] {
-        if mode == 0 {
-            &STOP_FREE
-        } else {
-            &STOP_STUCK
-        }
-    }
-    fn event_value(&self, mode: usize, _: usize, x: &[f64], _: &[f64], _: &[f64]) -> f64 {
-        if mode == 0 {
-            x[0]
-        } else {
-            x[2] - 1.0
-        }
-    }
-    fn reset(&self, mode: usize, _: usize, x: &mut [f64], _: &[f64], p: &[f64]) -> usize {
-        if mode == 0 {
-            x[0] = 0.0;
-            x[1] = 0.0;
-            1
-        } else {
-            x[1] = p[2];
-            0
-        }
-    }
-}
-impl HybridVectorField for Stop {
-    fn dim(&self) -> usize {
-        3
-    }
-    fn mode_rhs(&self, mode: usize, x: &[f64], p: &[f64], dx: &mut [f64]) {
-        if mode == 0 {
-            dx[0] = x[1];
-            dx[1] = x[2] - 1.0;
-            dx[2] = -p[0];
-        } else {
-            dx[0] = 0.0;
-            dx[1] = 0.0;
-            dx[2] = p[1];
-        }
-    }
-}
-
 #[test]
 fn sticking_stop_orbit_and_multipliers_match_the_closed_form() {
     let (a, b) = (0.8, 0.5);
@@ -326,7 +253,7 @@ fn sticking_stop_orbit_and_multipliers_match_the_closed_form() {
         steps: 50,
         ..Default::default()
     };
-    let br = continue_hybrid_orbits(&Stop, &[a, b, w0], &orbit, "w", &s, &opts).unwrap();
+    let br = continue_hybrid_orbits(&StickingStop, &[a, b, w0], &orbit, "w", &s, &opts).unwrap();
     assert!(br.points.len() > 10);
     for pt in &br.points {
         let w = pt.parameter;
@@ -344,7 +271,8 @@ fn sticking_stop_orbit_and_multipliers_match_the_closed_form() {
     }
     // neither a grazing nor a zero duration on this branch; the rising release is transversal
     assert!(br.special.is_empty(), "{:?}", br.special);
-    let problem = HybridOrbitProblem::new(&Stop, &[a, b, w0], "w", &orbit.segments, opts).unwrap();
+    let problem =
+        HybridOrbitProblem::new(&StickingStop, &[a, b, w0], "w", &orbit.segments, opts).unwrap();
     let u = problem.pack(&br.points[0].orbit, w0).unwrap();
     assert_eq!(problem.monodromy_with_deficiency(&u).unwrap().1, 2);
 }

@@ -1,14 +1,12 @@
 //! Continuation and normal forms on textbook systems with closed-form answers.
 
-mod zoo;
-
 use prv_continuation::normal_form::{
     first_lyapunov, second_lyapunov, FiniteDifferenceHigher, RhsFiniteDifferenceHigher,
 };
 use prv_continuation::{
     continue_equilibria, ContinuationSettings, HopfKind, SpecialPoint, Termination,
 };
-use zoo::{Bautin, FdOnly, FoldNormalForm, Quadratic, Transcritical};
+use prv_zoo::{Bautin, FdOnly, FoldNormalForm, Quadratic, Transcritical};
 
 #[test]
 fn fold_of_x_dot_p_minus_x_squared_is_located_to_1e_10() {
@@ -185,7 +183,7 @@ fn bogdanov_takens_point_ends_the_hopf_curve() {
     };
     // start at β₂ = −1 and move β₂ up: the first parameter is β₂ here
     let curve = continue_hopf_curve(
-        &zoo::BogdanovTakens,
+        &prv_zoo::BogdanovTakens,
         &[0.0, 0.0],
         &[0.0, -1.0],
         ["beta2", "beta1"],
@@ -234,7 +232,7 @@ fn zero_hopf_point_on_the_hopf_parabola() {
         ..Default::default()
     };
     let curve = continue_hopf_curve(
-        &zoo::ZeroHopf,
+        &prv_zoo::ZeroHopf,
         &[0.0, 0.0, -1.0],
         &[1.0, -1.0],
         ["beta1", "beta2"],
@@ -278,7 +276,7 @@ fn a_neutral_saddle_is_not_a_hopf_point() {
         ..Default::default()
     };
     let branch = continue_equilibria(
-        &zoo::NeutralSaddle,
+        &prv_zoo::NeutralSaddle,
         &[0.0, 0.0],
         &[-0.5],
         "alpha",

@@ -1,30 +1,7 @@
 //! DDE solver: y'(t) = −y(t − 1) with history 1 against the exact piecewise polynomial.
 
 use prv_integrate::*;
-use prv_model::{DelayVectorField, Delays, Parameterised};
-
-struct Retarded;
-impl Parameterised for Retarded {
-    fn parameter_names(&self) -> &[&'static str] {
-        &["tau"]
-    }
-}
-impl Delays for Retarded {
-    fn n_delays(&self) -> usize {
-        1
-    }
-    fn delays(&self, p: &[f64], out: &mut [f64]) {
-        out[0] = p[0];
-    }
-}
-impl DelayVectorField for Retarded {
-    fn dim(&self) -> usize {
-        1
-    }
-    fn rhs(&self, _x: &[f64], xd: &[f64], _p: &[f64], dx: &mut [f64]) {
-        dx[0] = -xd[0];
-    }
-}
+use prv_zoo::{Growth, LinearDelay};
 
 /// Exact solution of y' = −y(t − 1), y = 1 on [−1, 0]: on [k−1, k],
 /// y(t) = Σ_{j=0}^{k} (−1)^j (t − (j − 1))^j / j!.
@@ -63,7 +40,15 @@ fn method_of_steps_matches_the_piecewise_polynomial_to_1e_9() {
     let hist = |_t: f64, out: &mut [f64]| out[0] = 1.0;
     for method in [Method::Dopri5, Method::Dop853] {
         let opts = SolverOptions::with(method, 1e-10, 1e-12);
-        let tr = solve_dde(&Retarded, &[1.0], &hist, (0.0, 5.0), &opts, &mut NoObserver).unwrap();
+        let tr = solve_dde(
+            &LinearDelay,
+            &[1.0, 1.0],
+            &hist,
+            (0.0, 5.0),
+            &opts,
+            &mut NoObserver,
+        )
+        .unwrap();
         let mut worst: f64 = 0.0;
         for k in 0..=5000 {
             let t = k as f64 * 1e-3;
@@ -89,7 +74,15 @@ fn breaking_points_make_the_error_small_even_at_loose_tolerance() {
     let hist = |_t: f64, out: &mut [f64]| out[0] = 1.0;
     for tol in [1e-4, 1e-6, 1e-8] {
         let opts = SolverOptions::with(Method::Dopri5, tol, tol);
-        let tr = solve_dde(&Retarded, &[1.0], &hist, (0.0, 5.0), &opts, &mut NoObserver).unwrap();
+        let tr = solve_dde(
+            &LinearDelay,
+            &[1.0, 1.0],
+            &hist,
+            (0.0, 5.0),
+            &opts,
+            &mut NoObserver,
+        )
+        .unwrap();
         let e = (tr.x_final[0] - exact(5.0)).abs();
         assert!(e < 10.0 * tol, "tol {tol}: {e}");
     }
@@ -108,13 +101,21 @@ fn streaming_dde_keeps_only_the_delay_window() {
         steps += 1;
         Control::Continue
     };
-    let tr = solve_dde(&Retarded, &[1.0], &hist, (0.0, 30.0), &opts, &mut obs).unwrap();
+    let tr = solve_dde(
+        &LinearDelay,
+        &[1.0, 1.0],
+        &hist,
+        (0.0, 30.0),
+        &opts,
+        &mut obs,
+    )
+    .unwrap();
     assert!(tr.dense.is_none() && tr.times.is_empty());
     assert_eq!(steps, tr.stats.accepted);
     // same answer as the stored run
     let full = solve_dde(
-        &Retarded,
-        &[1.0],
+        &LinearDelay,
+        &[1.0, 1.0],
         &hist,
         (0.0, 30.0),
         &SolverOptions {
@@ -127,35 +128,9 @@ fn streaming_dde_keeps_only_the_delay_window() {
     assert_eq!(tr.x_final, full.x_final);
 }
 
-/// y'(t) = y(t − 1) with the consistent history e^{λt}, λ = W(1) (λ = e^{−λ}): the exact
-/// solution is e^{λt} for all t, smooth, with no breaking points.
-struct Growth;
-impl Parameterised for Growth {
-    fn parameter_names(&self) -> &[&'static str] {
-        &[]
-    }
-}
-impl Delays for Growth {
-    fn n_delays(&self) -> usize {
-        1
-    }
-    fn delays(&self, _p: &[f64], out: &mut [f64]) {
-        out[0] = 1.0;
-    }
-}
-impl DelayVectorField for Growth {
-    fn dim(&self) -> usize {
-        1
-    }
-    fn rhs(&self, _x: &[f64], xd: &[f64], _p: &[f64], dx: &mut [f64]) {
-        dx[0] = xd[0];
-    }
-}
-
-const OMEGA: f64 = 0.567_143_290_409_783_8; // Lambert W(1)
-
 #[test]
 fn continuous_runge_kutta_keeps_the_nominal_order_on_a_dde() {
+    const OMEGA: f64 = Growth::RATE; // Lambert W(1)
     assert!((OMEGA - (-OMEGA).exp()).abs() < 1e-15);
     let hist = |t: f64, out: &mut [f64]| out[0] = (OMEGA * t).exp();
     for (method, ns, nominal) in [

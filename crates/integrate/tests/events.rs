@@ -1,9 +1,8 @@
 //! Events: location accuracy, directions, actions, the dip test, the bouncing ball and Zeno.
 
-mod common;
-use common::*;
 use prv_integrate::*;
 use prv_model::{Crossing, EventSpec};
+use prv_zoo::{BouncingBall as Ball, HarmonicOscillator as Oscillator, Parabola};
 
 #[test]
 fn stop_event_is_located_to_1e_12() {

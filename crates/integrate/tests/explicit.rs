@@ -3,6 +3,7 @@
 mod common;
 use common::*;
 use prv_integrate::*;
+use prv_zoo::{HarmonicOscillator as Oscillator, TriangularLinear as Linear};
 
 fn fixed(method: Method, h: f64) -> SolverOptions {
     SolverOptions {
@@ -82,7 +83,7 @@ fn both_pairs_converge_with_nominal_order_on_a_linear_system() {
         for n in ns {
             let h = 4.0 / n as f64;
             let tr = solve_ode(&Linear, &[], &[1.0, 1.0], (0.0, 4.0), &fixed(method, h)).unwrap();
-            let ex = linear_exact(4.0, [1.0, 1.0]);
+            let ex = Linear::exact(4.0, [1.0, 1.0]);
             hs.push(h);
             errs.push(
                 (tr.x_final[0] - ex[0])

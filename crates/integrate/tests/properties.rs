@@ -1,10 +1,9 @@
 //! Invariants over wide parameter ranges (proptest).
 
-mod common;
-use common::*;
 use proptest::prelude::*;
 use prv_integrate::*;
 use prv_model::{Crossing, EventSpec};
+use prv_zoo::{BouncingBall as Ball, HarmonicOscillator as Oscillator};
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]

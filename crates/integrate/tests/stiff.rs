@@ -5,7 +5,8 @@ mod common;
 use common::*;
 use prv_integrate::*;
 use prv_model::closed_form::pipe::pipe_equilibrium;
-use prv_model::{Parameterised, VectorField, VesselValvePipe, VesselValvePipeStiff};
+use prv_model::{VesselValvePipe, VesselValvePipeStiff};
+use prv_zoo::{HarmonicOscillator as Oscillator, ProtheroRobinson};
 
 #[test]
 fn rosenbrock23_converges_with_order_2() {
@@ -29,28 +30,18 @@ fn rosenbrock23_converges_with_order_2() {
     assert!((p - 2.0).abs() <= 0.3, "{p} {errs:?}");
 }
 
-/// Prothero–Robinson: x = (s, y), s' = 1, y' = −λ (y − cos s) − sin s; exact y = cos t.
-struct Prothero;
-impl Parameterised for Prothero {
-    fn parameter_names(&self) -> &[&'static str] {
-        &["lambda"]
-    }
-}
-impl VectorField for Prothero {
-    fn dim(&self) -> usize {
-        2
-    }
-    fn rhs(&self, x: &[f64], p: &[f64], dx: &mut [f64]) {
-        dx[0] = 1.0;
-        dx[1] = -p[0] * (x[1] - x[0].cos()) - x[0].sin();
-    }
-}
-
 #[test]
 fn stiff_problem_takes_few_steps_and_is_accurate() {
     let lambda = 1e6;
     let opts = SolverOptions::with(Method::Rosenbrock23, 1e-6, 1e-8);
-    let tr = solve_ode(&Prothero, &[lambda], &[0.0, 1.0], (0.0, 10.0), &opts).unwrap();
+    let tr = solve_ode(
+        &ProtheroRobinson,
+        &[lambda],
+        &[0.0, 1.0],
+        (0.0, 10.0),
+        &opts,
+    )
+    .unwrap();
     assert!(
         (tr.x_final[1] - 10f64.cos()).abs() < 1e-5,
         "{}",
@@ -66,7 +57,7 @@ fn stiff_problem_takes_few_steps_and_is_accurate() {
         storage: Storage::None,
         ..SolverOptions::with(Method::Dopri5, 1e-6, 1e-8)
     };
-    let r = solve_ode(&Prothero, &[lambda], &[0.0, 1.0], (0.0, 10.0), &ex);
+    let r = solve_ode(&ProtheroRobinson, &[lambda], &[0.0, 1.0], (0.0, 10.0), &ex);
     assert!(
         matches!(r, Err(IntegrateError::MaxStepsReached { .. })),
         "explicit should be stability bound"
