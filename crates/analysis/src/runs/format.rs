@@ -154,10 +154,12 @@ pub struct PointRecord<T> {
     pub result: T,
 }
 
-/// The most points a checkpoint header may declare: the [`Index`] of a grid takes 8 bytes a
-/// point (512 MiB at this bound), so a larger (or garbled) count is refused before allocating.
+/// The most points a checkpoint header may declare: the [`Index`](super::Index) of a grid takes
+/// 8 bytes a point (512 MiB at this bound), so a larger (or garbled) count is refused before
+/// allocating.
 pub const MAX_POINTS: usize = 1 << 26;
 
+/// One line of a checkpoint.
 pub(super) enum Line<T> {
     /// The header line.
     Header(Header),

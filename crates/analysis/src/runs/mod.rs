@@ -35,8 +35,8 @@
 //!
 //! # Modules
 //!
-//! [`format`] (header, records, shards), [`reader`] (the validating pass and whole-file
-//! readers), [`index`] (record offsets and the in-order record reader), [`writer`],
+//! [`format`](mod@format) (header, records, shards), [`reader`] (the validating pass and
+//! whole-file readers), [`index`] (record offsets and the in-order record reader), [`writer`],
 //! [`schedule`] (the run schedulers: resume, shards, deadline) and [`merge`](mod@merge).
 
 pub mod error;

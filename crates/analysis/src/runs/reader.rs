@@ -1,5 +1,5 @@
-//! Reading checkpoints: one validating pass over the lines ([`scan`]), and the whole-file
-//! readers built on it ([`parse`], [`read`], [`read_header`]).
+//! Reading checkpoints: one validating pass over the lines, and the whole-file readers built on
+//! it ([`parse`], [`read`], [`read_header`]).
 
 use super::error::{io_err, CheckpointError};
 use super::format::{parse_line, Header, Line, PointRecord, MAX_POINTS};
@@ -174,7 +174,8 @@ pub(super) fn scan<T: DeserializeOwned, R: BufRead, V: Visitor<T>>(
     Ok(out)
 }
 
-/// A checkpoint as read into memory (small files, tests; the commands use an [`Index`]).
+/// A checkpoint as read into memory (small files, tests; the commands use an
+/// [`Index`](super::Index)).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loaded<T> {
     /// The header (absent in an empty file or one whose header was torn).
