@@ -4,7 +4,7 @@
 use prv_model::{DelayAlgebraicSystem, DelayVectorField, Delays, Parameterised};
 use std::f64::consts::PI;
 
-/// Wright's equation x' = −α x(t − 1)(1 + x(t)), parameter p = [α].
+/// Wright's equation x' = −α x(t − 1)(1 + x(t)), parameter `p = [α]`.
 #[derive(Debug, Clone, Copy)]
 pub struct Wright;
 impl Parameterised for Wright {
