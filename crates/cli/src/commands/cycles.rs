@@ -1,7 +1,8 @@
 //! `prv cycles --zeta Z --beta B`: the limit-cycle branch born at the Hopf point, by collocation
 //! (smooth cycles, impacts ignored), with Floquet multipliers, folds and grazing (Figs 5–6).
 
-use super::{deadline, ensure_dir, file, Context, StepProgress};
+use super::run_args::deadline;
+use super::{ensure_dir, file, Context, StepProgress};
 use crate::error::CliError;
 use crate::output::render;
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style, BRANCH_COLOURS};

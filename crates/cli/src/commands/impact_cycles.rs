@@ -2,7 +2,8 @@
 //! model by continuation of the hybrid BVP, with folds, period doublings, grazing and the
 //! bistable ranges where they coexist with the stable equilibrium.
 
-use super::{deadline, Context, StepProgress};
+use super::run_args::deadline;
+use super::{Context, StepProgress};
 use crate::error::CliError;
 use crate::output::render;
 use prv_analysis::impacting::{impacting_orbits_watched, ImpactingOptions};

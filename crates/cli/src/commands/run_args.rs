@@ -59,7 +59,7 @@ impl ShardArgs {
 }
 
 /// The instant `--max-seconds` ends at (none without it); the value must be finite and ≥ 0.
-fn deadline(max_seconds: Option<f64>) -> Result<Option<Instant>, CliError> {
+pub fn deadline(max_seconds: Option<f64>) -> Result<Option<Instant>, CliError> {
     match max_seconds {
         Some(s) if s.is_finite() && s >= 0.0 => {
             Ok(Some(Instant::now() + Duration::from_secs_f64(s.min(1e9))))
