@@ -7,17 +7,20 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use prv_continuation::{
     continue_hybrid_orbits, ContinuationSettings, HybridOrbit, HybridOrbitOptions,
 };
-use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
+use prv_integrate::{
+    solve_hybrid, EventKind, EventOptions, Ivp, Method, NoObserver, SolverOptions,
+};
 use prv_model::VesselValve;
 use std::hint::black_box;
 
 fn start(p: &[f64; 4]) -> HybridOrbit {
     let tr = solve_hybrid(
-        &VesselValve::default(),
-        p,
-        &VesselValve::emergency_opening(3.0),
-        None,
-        (0.0, 150.0),
+        &Ivp::new(
+            &VesselValve::default(),
+            p,
+            &VesselValve::emergency_opening(3.0),
+            (0.0, 150.0),
+        ),
         &SolverOptions::with(Method::Dop853, 1e-11, 1e-12),
         &EventOptions::default(),
         &mut NoObserver,

@@ -4,8 +4,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use prv::integrate::{
-    solve_hybrid, solve_hybrid_ddae, solve_hybrid_dde, solve_ode, EventOptions, Method, NoObserver,
-    SolverOptions, Storage,
+    solve_hybrid, solve_hybrid_ddae, solve_hybrid_dde, solve_ode, DdaeDims, DelayIvp, EventOptions,
+    Ivp, Method, NoObserver, SolverOptions, Storage,
 };
 use prv::model::closed_form::pipe::pipe_equilibrium;
 use prv::model::{VectorField, VesselValve, VesselValvePipe, VesselValvePipeStiff};
@@ -36,11 +36,7 @@ fn report() {
         let x0 = VesselValve::emergency_opening(3.0);
         for method in [Method::Dopri5, Method::Dop853] {
             let tr = solve_hybrid(
-                &m,
-                &P_VALVE,
-                &x0,
-                None,
-                (0.0, T_VALVE),
+                &Ivp::new(&m, &P_VALVE, &x0, (0.0, T_VALVE)),
                 &valve_opts(method, Storage::None),
                 &EventOptions::default(),
                 &mut NoObserver,
@@ -177,11 +173,7 @@ fn bench_valve(c: &mut Criterion) {
         g.bench_function(format!("prv_{method:?}_impacts"), |b| {
             b.iter(|| {
                 solve_hybrid(
-                    &m,
-                    black_box(&P_VALVE),
-                    &x0,
-                    None,
-                    (0.0, T_VALVE),
+                    &Ivp::new(&m, black_box(&P_VALVE), &x0, (0.0, T_VALVE)),
                     &opts,
                     &EventOptions::default(),
                     &mut NoObserver,
@@ -233,13 +225,11 @@ fn bench_pipe(c: &mut Criterion) {
     let p = VesselValvePipe::parameters(0.39, 3.0, 7.0, 3.0, 0.25, 48.2).unwrap();
     let opts = valve_opts(Method::Dopri5, Storage::None);
     let tr = solve_hybrid_ddae(
-        &VesselValvePipe::default(),
-        &p,
-        3,
-        1,
-        &pipe_history,
-        None,
-        (0.0, 500.0),
+        &DelayIvp::new(&VesselValvePipe::default(), &p, &pipe_history, (0.0, 500.0)),
+        DdaeDims {
+            differential: 3,
+            algebraic: 1,
+        },
         &opts,
         &EventOptions::default(),
         &mut NoObserver,
@@ -253,13 +243,16 @@ fn bench_pipe(c: &mut Criterion) {
     g.bench_function("ddae_dopri5", |b| {
         b.iter(|| {
             solve_hybrid_ddae(
-                &VesselValvePipe::default(),
-                black_box(&p),
-                3,
-                1,
-                &pipe_history,
-                None,
-                (0.0, 500.0),
+                &DelayIvp::new(
+                    &VesselValvePipe::default(),
+                    black_box(&p),
+                    &pipe_history,
+                    (0.0, 500.0),
+                ),
+                DdaeDims {
+                    differential: 3,
+                    algebraic: 1,
+                },
                 &opts,
                 &EventOptions::default(),
                 &mut NoObserver,
@@ -279,11 +272,12 @@ fn bench_pipe(c: &mut Criterion) {
             ..SolverOptions::with(method, rtol, rtol * 1e-2)
         };
         let tr = solve_hybrid_dde(
-            &VesselValvePipeStiff::default(),
-            &ps,
-            &pipe_history,
-            None,
-            (0.0, 5.0),
+            &DelayIvp::new(
+                &VesselValvePipeStiff::default(),
+                &ps,
+                &pipe_history,
+                (0.0, 5.0),
+            ),
             &o,
             &EventOptions::default(),
             &mut NoObserver,
@@ -296,11 +290,12 @@ fn bench_pipe(c: &mut Criterion) {
         g.bench_function(format!("{method:?}_rtol{rtol:e}"), |b| {
             b.iter(|| {
                 solve_hybrid_dde(
-                    &VesselValvePipeStiff::default(),
-                    black_box(&ps),
-                    &pipe_history,
-                    None,
-                    (0.0, 5.0),
+                    &DelayIvp::new(
+                        &VesselValvePipeStiff::default(),
+                        black_box(&ps),
+                        &pipe_history,
+                        (0.0, 5.0),
+                    ),
                     &o,
                     &EventOptions::default(),
                     &mut NoObserver,

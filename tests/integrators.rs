@@ -2,7 +2,7 @@
 //! impact law of Eqs 22–24 through the `prv` facade.
 
 use prv::integrate::{
-    solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions, Storage,
+    solve_hybrid, EventKind, EventOptions, Ivp, Method, NoObserver, SolverOptions, Storage,
 };
 use prv::model::VesselValve;
 
@@ -16,11 +16,7 @@ fn emergency_opening_obeys_the_impact_law_and_locks_onto_the_chatter_period() {
         ..SolverOptions::with(Method::Dop853, 1e-10, 1e-12)
     };
     let tr = solve_hybrid(
-        &m,
-        &p,
-        &VesselValve::emergency_opening(3.0),
-        None,
-        (0.0, 300.0),
+        &Ivp::new(&m, &p, &VesselValve::emergency_opening(3.0), (0.0, 300.0)),
         &opts,
         &EventOptions::default(),
         &mut NoObserver,

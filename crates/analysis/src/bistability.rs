@@ -72,8 +72,8 @@ use crate::hopf_prediction::hopf_points_in_q;
 use crate::impacting::{impacting_orbits, ImpactingFamily, ImpactingOptions, ImpactingPoint};
 use crate::steady::locate_y2;
 use prv_integrate::{
-    solve_hybrid, Control, EventKind, EventOptions, EventRecord, Method, Observer, SolverOptions,
-    StepView, Storage,
+    solve_hybrid, Control, EventKind, EventOptions, EventRecord, Ivp, Method, Observer,
+    SolverOptions, StepView, Storage,
 };
 use prv_model::closed_form::vessel_valve::linear_stability;
 use prv_model::valve::FREE;
@@ -217,11 +217,12 @@ impl ReturnMap {
             log_volume: 0.0,
         };
         solve_hybrid(
-            &VesselValve::default(),
-            &self.p,
-            x0,
-            None,
-            (0.0, self.max_return_time * k as f64),
+            &Ivp::new(
+                &VesselValve::default(),
+                &self.p,
+                x0,
+                (0.0, self.max_return_time * k as f64),
+            ),
             &self.solver,
             &self.events,
             &mut obs,

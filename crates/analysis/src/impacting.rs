@@ -34,7 +34,9 @@ use prv_continuation::{
     continue_from_period_doubling, continue_hybrid_orbits, ContinuationSettings, CycleSpecialKind,
     HybridBranch, HybridOrbit, HybridOrbitOptions, HybridSpecialKind, SegmentSpec,
 };
-use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
+use prv_integrate::{
+    solve_hybrid, EventKind, EventOptions, Ivp, Method, NoObserver, SolverOptions,
+};
 use prv_model::closed_form::vessel_valve::linear_stability;
 use prv_model::valve::{FREE, SEATED};
 use prv_model::{SeatContact, VesselValve};
@@ -201,11 +203,7 @@ pub fn settle_periodic(
 ) -> Result<HybridOrbit, AnalysisError> {
     let (q, beta) = (p[3], p[2]);
     let tr = solve_hybrid(
-        &VesselValve::new(o.seat)?,
-        p,
-        x0,
-        None,
-        (0.0, settle_time),
+        &Ivp::new(&VesselValve::new(o.seat)?, p, x0, (0.0, settle_time)),
         &SolverOptions::with(Method::Dop853, 1e-11, 1e-12),
         &EventOptions::default(),
         &mut NoObserver,

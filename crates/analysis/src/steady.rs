@@ -74,8 +74,8 @@
 
 use crate::error::AnalysisError;
 use prv_integrate::{
-    solve_hybrid, solve_hybrid_ddae, Control, EventKind, EventOptions, EventRecord, Method,
-    Observer, SolverOptions, StepView, Storage,
+    solve_hybrid, solve_hybrid_ddae, Control, DdaeDims, DelayIvp, EventKind, EventOptions,
+    EventRecord, Ivp, Method, Observer, SolverOptions, StepView, Storage,
 };
 use prv_model::closed_form::pipe::pipe_equilibrium;
 use prv_model::closed_form::vessel_valve::{equilibrium, linear_stability};
@@ -701,11 +701,7 @@ pub fn steady_state(
         let mut obs = WindowObserver::new(t_window, x_eq, stable, opts);
         let t_end = t_start + opts.t_run;
         let tr = solve_hybrid(
-            model,
-            p,
-            &x,
-            Some(mode),
-            (t_start, t_end),
+            &Ivp::new(model, p, &x, (t_start, t_end)).with_mode(Some(mode)),
             &so,
             &ev,
             &mut obs,
@@ -891,13 +887,11 @@ pub fn steady_state_pipe(
     // the pipe's closed-form stability is not used here: only chatter ends a run early
     let mut obs = WindowObserver::new(t_window, x_eq, None, opts);
     let tr = solve_hybrid_ddae(
-        model,
-        p,
-        3,
-        1,
-        history,
-        None,
-        (0.0, opts.t_run),
+        &DelayIvp::new(model, p, history, (0.0, opts.t_run)),
+        DdaeDims {
+            differential: 3,
+            algebraic: 1,
+        },
         &so,
         &EventOptions::default(),
         &mut obs,
@@ -938,11 +932,7 @@ pub fn time_series(
     VesselValve::parameters(zeta, delta, beta, q)?;
     check_series(t_end, n)?;
     let tr = solve_hybrid(
-        model,
-        p,
-        &x0,
-        None,
-        (0.0, t_end),
+        &Ivp::new(model, p, &x0, (0.0, t_end)),
         &dense_options(opts),
         &EventOptions::default(),
         &mut prv_integrate::NoObserver,
@@ -966,13 +956,11 @@ pub fn time_series_pipe(
     VesselValvePipe::parameters(zeta, delta, beta, q, tau, phi)?;
     check_series(t_end, n)?;
     let tr = solve_hybrid_ddae(
-        model,
-        p,
-        3,
-        1,
-        history,
-        None,
-        (0.0, t_end),
+        &DelayIvp::new(model, p, history, (0.0, t_end)),
+        DdaeDims {
+            differential: 3,
+            algebraic: 1,
+        },
         &dense_options(opts),
         &EventOptions::default(),
         &mut prv_integrate::NoObserver,

@@ -2,7 +2,9 @@
 //! β = 6, where the emergency opening settles on it) against direct simulation.
 
 use prv_analysis::impacting::{impacting_orbits, ImpactingOptions};
-use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
+use prv_integrate::{
+    solve_hybrid, EventKind, EventOptions, Ivp, Method, NoObserver, SolverOptions,
+};
 use prv_model::VesselValve;
 
 #[test]
@@ -46,11 +48,12 @@ fn beta12_period_one_family_stable_between_grazing_and_pd_matches_simulation() {
         .unwrap();
     let p = VesselValve::parameters(0.39, 3.0, 12.0, pt.q).unwrap();
     let tr = solve_hybrid(
-        &VesselValve::default(),
-        &p,
-        &VesselValve::emergency_opening(3.0),
-        None,
-        (0.0, 400.0),
+        &Ivp::new(
+            &VesselValve::default(),
+            &p,
+            &VesselValve::emergency_opening(3.0),
+            (0.0, 400.0),
+        ),
         &SolverOptions::with(Method::Dop853, 1e-12, 1e-13),
         &EventOptions::default(),
         &mut NoObserver,
@@ -220,11 +223,12 @@ fn one_impact_family_starts_at_the_smooth_branchs_grazing_point() {
 /// re-opening, the impact velocities before it and the time spent seated.
 fn lift_off_period(seat: prv_model::SeatContact, q: f64, t_end: f64) -> (f64, Vec<f64>, f64) {
     let tr = solve_hybrid(
-        &VesselValve::new(seat).unwrap(),
-        &[0.39, 3.0, 12.0, q],
-        &VesselValve::emergency_opening(3.0),
-        None,
-        (0.0, t_end),
+        &Ivp::new(
+            &VesselValve::new(seat).unwrap(),
+            &[0.39, 3.0, 12.0, q],
+            &VesselValve::emergency_opening(3.0),
+            (0.0, t_end),
+        ),
         &SolverOptions::with(Method::Dop853, 1e-12, 1e-13),
         &EventOptions::default(),
         &mut NoObserver,

@@ -256,7 +256,9 @@ fn chatter_period_from_poincare_returns_equals_the_impact_interval_of_a_tight_ru
     // β = 3, q = 5: the emergency opening settles on a period-1 chatter orbit (one impact per
     // period). The classifier's period (Poincaré returns at rtol 1e-9) is checked against the
     // interval between the last impacts of an independent solve at rtol 1e-11.
-    use prv_integrate::{solve_hybrid, EventOptions, Method, NoObserver, SolverOptions, Storage};
+    use prv_integrate::{
+        solve_hybrid, EventOptions, Ivp, Method, NoObserver, SolverOptions, Storage,
+    };
     let m = VesselValve::default();
     let p = [ZETA, DELTA, 3.0, 5.0];
     let x0 = VesselValve::emergency_opening(DELTA);
@@ -270,11 +272,7 @@ fn chatter_period_from_poincare_returns_equals_the_impact_interval_of_a_tight_ru
         ..SolverOptions::with(Method::Dop853, 1e-11, 1e-13)
     };
     let tr = solve_hybrid(
-        &m,
-        &p,
-        &x0,
-        None,
-        (0.0, 1000.0),
+        &Ivp::new(&m, &p, &x0, (0.0, 1000.0)),
         &opts,
         &EventOptions::default(),
         &mut NoObserver,

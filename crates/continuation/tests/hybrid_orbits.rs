@@ -6,7 +6,9 @@ use prv_continuation::{
     continue_hybrid_orbits, ContinuationSettings, HybridOrbit, HybridOrbitOptions,
     HybridOrbitProblem, HybridSpecialKind, SegmentSpec,
 };
-use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
+use prv_integrate::{
+    solve_hybrid, EventKind, EventOptions, Ivp, Method, NoObserver, SolverOptions,
+};
 use prv_model::{Crossing, EventSpec, Hybrid, HybridVectorField, Parameterised, VesselValve};
 
 // ---------------------------------------------------------------------------------------------
@@ -150,11 +152,7 @@ fn tight() -> SolverOptions {
 fn settled_orbit(p: &[f64; 4], t_end: f64) -> (HybridOrbit, prv_integrate::Trajectory) {
     let v = VesselValve::default();
     let tr = solve_hybrid(
-        &v,
-        p,
-        &VesselValve::emergency_opening(p[1]),
-        None,
-        (0.0, t_end),
+        &Ivp::new(&v, p, &VesselValve::emergency_opening(p[1]), (0.0, t_end)),
         &tight(),
         &EventOptions::default(),
         &mut NoObserver,
@@ -174,11 +172,7 @@ fn settled_orbit(p: &[f64; 4], t_end: f64) -> (HybridOrbit, prv_integrate::Traje
 /// The post-impact-to-post-impact map (y2⁺, y3) ↦ (y2⁺, y3) by `solve_hybrid`.
 fn poincare(p: &[f64; 4], y2: f64, y3: f64, t_max: f64) -> [f64; 2] {
     let tr = solve_hybrid(
-        &VesselValve::default(),
-        p,
-        &[0.0, y2, y3],
-        Some(0),
-        (0.0, t_max),
+        &Ivp::new(&VesselValve::default(), p, &[0.0, y2, y3], (0.0, t_max)).with_mode(Some(0)),
         &tight(),
         &EventOptions::default(),
         &mut NoObserver,
@@ -306,11 +300,7 @@ fn valve_chatter_branch_in_q_keeps_one_impact_and_small_residuals() {
     pq[3] = last.parameter;
     let x0 = &last.orbit.starts;
     let tr = solve_hybrid(
-        &VesselValve::default(),
-        &pq,
-        x0,
-        Some(0),
-        (0.0, 1.5 * last.period),
+        &Ivp::new(&VesselValve::default(), &pq, x0, (0.0, 1.5 * last.period)).with_mode(Some(0)),
         &tight(),
         &EventOptions::default(),
         &mut NoObserver,
@@ -329,11 +319,7 @@ fn valve_chatter_branch_in_q_keeps_one_impact_and_small_residuals() {
 /// Impacts (crossings) of a simulation from the start of a branch point, over `periods` periods.
 fn impacts_from(p: &[f64; 4], x0: &[f64], t_end: f64) -> Vec<prv_integrate::EventRecord> {
     solve_hybrid(
-        &VesselValve::default(),
-        p,
-        x0,
-        Some(0),
-        (0.0, t_end),
+        &Ivp::new(&VesselValve::default(), p, x0, (0.0, t_end)).with_mode(Some(0)),
         &tight(),
         &EventOptions::default(),
         &mut NoObserver,

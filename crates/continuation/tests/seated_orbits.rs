@@ -8,7 +8,9 @@ use prv_continuation::{
     continue_hybrid_orbits, ContinuationSettings, HybridBranch, HybridOrbit, HybridOrbitOptions,
     HybridOrbitPoint, HybridOrbitProblem, HybridSpecialKind,
 };
-use prv_integrate::{solve_hybrid, EventOptions, Method, NoObserver, SolverOptions, Trajectory};
+use prv_integrate::{
+    solve_hybrid, EventOptions, Ivp, Method, NoObserver, SolverOptions, Trajectory,
+};
 use prv_model::valve::{FREE, SEATED};
 use prv_model::{
     Crossing, EventSpec, Hybrid, HybridVectorField, Parameterised, SeatContact, VesselValve,
@@ -22,11 +24,7 @@ fn tight() -> SolverOptions {
 
 fn simulate(m: &VesselValve, p: &[f64], x0: &[f64], t_end: f64) -> Trajectory {
     solve_hybrid(
-        m,
-        p,
-        x0,
-        None,
-        (0.0, t_end),
+        &Ivp::new(m, p, x0, (0.0, t_end)),
         &tight(),
         &EventOptions::default(),
         &mut NoObserver,

@@ -14,10 +14,11 @@
 //! points up to the end time are hit exactly. A failed algebraic solve (residual above
 //! tolerance or non-finite) ends the solve with [`IntegrateError::AlgebraicSolve`], never a NaN.
 
-use crate::driver::{drive, Observer, Problem, RunSpec};
 use crate::error::IntegrateError;
 use crate::events::EventOptions;
+use crate::ivp::{DdaeDims, DelayIvp, History};
 use crate::options::SolverOptions;
+use crate::stepper::{Observer, Problem, StartSpec, Stepper};
 use crate::Trajectory;
 use prv_model::{DelayAlgebraicSystem, EventSpec, HybridDelayAlgebraic};
 use std::cell::RefCell;
@@ -25,7 +26,7 @@ use std::cell::RefCell;
 /// Relative residual accepted from the algebraic solve.
 const ALG_TOL: f64 = 1e-9;
 
-/// The algebraic part as the driver needs it: one mode-aware solve.
+/// The algebraic part as the stepper needs it: one mode-aware solve.
 trait Algebraic {
     fn n(&self) -> usize;
     fn m(&self) -> usize;
@@ -214,12 +215,12 @@ impl prv_model::Hybrid for NoHybrid {
 pub fn solve_ddae<F: DelayAlgebraicSystem + ?Sized, O: Observer>(
     f: &F,
     p: &[f64],
-    history: &dyn Fn(f64, &mut [f64]),
+    history: History<'_>,
     span: (f64, f64),
     opts: &SolverOptions,
     obs: &mut O,
 ) -> Result<Trajectory, IntegrateError> {
-    let tau = delays_of(f, p)?;
+    let delays = delays_of(f, p)?;
     let d = f.dim_differential() + f.dim_algebraic();
     let mut w0 = vec![0.0; d];
     history(span.0, &mut w0);
@@ -229,65 +230,53 @@ pub fn solve_ddae<F: DelayAlgebraicSystem + ?Sized, O: Observer>(
         hybrid: None,
         scratch: RefCell::new(w0.clone()),
     };
-    drive(
-        &prob,
-        RunSpec {
-            t0: span.0,
-            t1: span.1,
-            x0: &w0,
-            mode0: 0,
-            delays: &tau,
-            history: Some(history),
-            opts,
-            ev: &ev,
-        },
-        obs,
-    )
+    let start = StartSpec {
+        span,
+        x0: &w0,
+        mode0: 0,
+        delays,
+        history: Some(history),
+        opts,
+        ev: &ev,
+    };
+    Stepper::new(prob, start)?.run(obs)
 }
 
 /// Solves a hybrid DDAE ([`HybridDelayAlgebraic`], e.g. the pipe model with impacts and the
 /// seated phase): the mode's algebraic solve at every stage, events, resets and the
-/// accumulation rule as in [`crate::solve_hybrid`]. `n` is the number of differential states
-/// (the rest of the history's components are algebraic).
-#[allow(clippy::too_many_arguments)]
+/// accumulation rule as in [`crate::solve_hybrid`]. `dims` splits the history's components
+/// into differential and algebraic ones.
 pub fn solve_hybrid_ddae<F: HybridDelayAlgebraic + ?Sized, O: Observer>(
-    f: &F,
-    p: &[f64],
-    n: usize,
-    m: usize,
-    history: &dyn Fn(f64, &mut [f64]),
-    mode0: Option<usize>,
-    span: (f64, f64),
+    ivp: &DelayIvp<'_, F>,
+    dims: DdaeDims,
     opts: &SolverOptions,
     ev: &EventOptions,
     obs: &mut O,
 ) -> Result<Trajectory, IntegrateError> {
-    let tau = delays_of(f, p)?;
+    let (f, p, history, span) = (ivp.system, ivp.params, ivp.history, ivp.span);
+    let delays = delays_of(f, p)?;
+    let (n, m) = (dims.differential, dims.algebraic);
     let d = n + m;
     let mut w0 = vec![0.0; d];
     history(span.0, &mut w0);
-    let mut wd = vec![0.0; d * tau.len()];
-    for (j, t) in tau.iter().enumerate() {
+    let mut wd = vec![0.0; d * delays.len()];
+    for (j, t) in delays.iter().enumerate() {
         history(span.0 - t, &mut wd[j * d..(j + 1) * d]);
     }
-    let mode = mode0.unwrap_or_else(|| f.initial_mode(&w0, &wd, p));
+    let mode = ivp.mode0.unwrap_or_else(|| f.initial_mode(&w0, &wd, p));
     let prob = Ddae {
         alg: Moded { f, p, n, m },
         hybrid: Some((f, p)),
         scratch: RefCell::new(w0.clone()),
     };
-    drive(
-        &prob,
-        RunSpec {
-            t0: span.0,
-            t1: span.1,
-            x0: &w0,
-            mode0: mode,
-            delays: &tau,
-            history: Some(history),
-            opts,
-            ev,
-        },
-        obs,
-    )
+    let start = StartSpec {
+        span,
+        x0: &w0,
+        mode0: mode,
+        delays,
+        history: Some(history),
+        opts,
+        ev,
+    };
+    Stepper::new(prob, start)?.run(obs)
 }

@@ -12,10 +12,11 @@
 //! * Long runs ([`crate::Storage::Steps`] or [`crate::Storage::None`]) keep only the window of
 //!   history that the delays reach back to.
 
-use crate::driver::{drive, Observer, Problem, RunSpec};
 use crate::error::IntegrateError;
 use crate::events::EventOptions;
+use crate::ivp::{DelayIvp, History};
 use crate::options::SolverOptions;
+use crate::stepper::{Observer, Problem, StartSpec, Stepper};
 use crate::Trajectory;
 use prv_model::{DelayVectorField, EventSpec, HybridDelayVectorField};
 
@@ -60,29 +61,25 @@ fn delays_of<F: prv_model::Delays + ?Sized>(f: &F, p: &[f64]) -> Result<Vec<f64>
 pub fn solve_dde<F: DelayVectorField + ?Sized, O: Observer>(
     f: &F,
     p: &[f64],
-    history: &dyn Fn(f64, &mut [f64]),
+    history: History<'_>,
     span: (f64, f64),
     opts: &SolverOptions,
     obs: &mut O,
 ) -> Result<Trajectory, IntegrateError> {
-    let tau = delays_of(f, p)?;
+    let delays = delays_of(f, p)?;
     let mut x0 = vec![0.0; f.dim()];
     history(span.0, &mut x0);
     let ev = EventOptions::default();
-    drive(
-        &Dde { f, p },
-        RunSpec {
-            t0: span.0,
-            t1: span.1,
-            x0: &x0,
-            mode0: 0,
-            delays: &tau,
-            history: Some(history),
-            opts,
-            ev: &ev,
-        },
-        obs,
-    )
+    let start = StartSpec {
+        span,
+        x0: &x0,
+        mode0: 0,
+        delays,
+        history: Some(history),
+        opts,
+        ev: &ev,
+    };
+    Stepper::new(Dde { f, p }, start)?.run(obs)
 }
 
 struct HybridDde<'a, F: ?Sized> {
@@ -132,38 +129,30 @@ impl<F: HybridDelayVectorField + ?Sized> Problem for HybridDde<'_, F> {
 
 /// Solves a hybrid DDE ([`HybridDelayVectorField`], e.g. the artificial-stiffness pipe model
 /// with impacts) with events, resets and the accumulation rule as in [`crate::solve_hybrid`].
-#[allow(clippy::too_many_arguments)]
 pub fn solve_hybrid_dde<F: HybridDelayVectorField + ?Sized, O: Observer>(
-    f: &F,
-    p: &[f64],
-    history: &dyn Fn(f64, &mut [f64]),
-    mode0: Option<usize>,
-    span: (f64, f64),
+    ivp: &DelayIvp<'_, F>,
     opts: &SolverOptions,
     ev: &EventOptions,
     obs: &mut O,
 ) -> Result<Trajectory, IntegrateError> {
-    let tau = delays_of(f, p)?;
+    let (f, p, history, span) = (ivp.system, ivp.params, ivp.history, ivp.span);
+    let delays = delays_of(f, p)?;
     let n = HybridDelayVectorField::dim(f);
     let mut x0 = vec![0.0; n];
     history(span.0, &mut x0);
-    let mut xd = vec![0.0; n * tau.len()];
-    for (j, t) in tau.iter().enumerate() {
+    let mut xd = vec![0.0; n * delays.len()];
+    for (j, t) in delays.iter().enumerate() {
         history(span.0 - t, &mut xd[j * n..(j + 1) * n]);
     }
-    let mode = mode0.unwrap_or_else(|| f.initial_mode(&x0, &xd, p));
-    drive(
-        &HybridDde { f, p },
-        RunSpec {
-            t0: span.0,
-            t1: span.1,
-            x0: &x0,
-            mode0: mode,
-            delays: &tau,
-            history: Some(history),
-            opts,
-            ev,
-        },
-        obs,
-    )
+    let mode = ivp.mode0.unwrap_or_else(|| f.initial_mode(&x0, &xd, p));
+    let start = StartSpec {
+        span,
+        x0: &x0,
+        mode0: mode,
+        delays,
+        history: Some(history),
+        opts,
+        ev,
+    };
+    Stepper::new(HybridDde { f, p }, start)?.run(obs)
 }

@@ -12,9 +12,9 @@
 //! a DDAE) are stored as their values at five equally spaced points of the step and evaluated by
 //! Lagrange interpolation (4th order).
 
-use crate::erk::Method;
 use crate::error::IntegrateError;
 use crate::events::EventRecord;
+use crate::methods::Method;
 
 /// Evaluates `y_0 + θ(G_1 + (1−θ)(G_2 + …))` for one step's data `[y_0, G_1, …, G_m]`.
 #[inline(always)]
@@ -50,6 +50,37 @@ pub(crate) fn lagrange5(v: &[f64], stride: usize, i: usize, theta: f64) -> f64 {
         + l2 * v[2 * stride + i]
         + l3 * v[3 * stride + i]
         + l4 * v[4 * stride + i]
+}
+
+/// Evaluates one step's continuous extension `[y_0, G_1, …, G_m]` (n components) and the
+/// interpolant of its `aux_nodes` (`aux` components) at `θ`, into `out` (n + aux).
+#[inline]
+pub(crate) fn eval_step(
+    data: &[f64],
+    aux_nodes: &[f64],
+    n: usize,
+    m: usize,
+    aux: usize,
+    theta: f64,
+    out: &mut [f64],
+) {
+    eval_terms(data, n, m, theta, &mut out[..n]);
+    for i in 0..aux {
+        out[n + i] = lagrange5(aux_nodes, aux, i, theta);
+    }
+}
+
+/// One step as stored: start `t0`, size `h`, end `t_end` (before `t0 + h` when an event
+/// truncated it), mode, start state `y0` (n), correction vectors `terms` (m·n) and auxiliary
+/// node values `aux` (5·aux).
+pub(crate) struct StepData<'s> {
+    pub t0: f64,
+    pub h: f64,
+    pub t_end: f64,
+    pub mode: usize,
+    pub y0: &'s [f64],
+    pub terms: &'s [f64],
+    pub aux: &'s [f64],
 }
 
 /// The continuous extensions of a sequence of steps, kept in flat vectors.
@@ -108,25 +139,15 @@ impl DenseStore {
         self.t_end.last().copied().unwrap_or(f64::NAN)
     }
 
-    /// Appends a step: `y0` (n), `terms` (m·n) and auxiliary node values (5·aux).
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn push(
-        &mut self,
-        t0: f64,
-        h: f64,
-        t_end: f64,
-        mode: usize,
-        y0: &[f64],
-        terms: &[f64],
-        aux: &[f64],
-    ) {
-        self.t0.push(t0);
-        self.h.push(h);
-        self.t_end.push(t_end);
-        self.mode.push(mode);
-        self.data.extend_from_slice(y0);
-        self.data.extend_from_slice(terms);
-        self.data.extend_from_slice(aux);
+    /// Appends a step.
+    pub(crate) fn push(&mut self, step: StepData<'_>) {
+        self.t0.push(step.t0);
+        self.h.push(step.h);
+        self.t_end.push(step.t_end);
+        self.mode.push(step.mode);
+        self.data.extend_from_slice(step.y0);
+        self.data.extend_from_slice(step.terms);
+        self.data.extend_from_slice(step.aux);
     }
 
     /// Drops steps that end before `t` (keeping the step containing `t`), in amortised chunks.

@@ -1,18 +1,20 @@
 //! ODE and hybrid-ODE solvers: [`solve_ode`], [`solve_ode_with_events`], [`solve_hybrid`].
 
-use crate::driver::{drive, NoObserver, Observer, Problem, RunSpec};
 use crate::error::IntegrateError;
 use crate::events::{EventAction, EventOptions};
+use crate::ivp::Ivp;
 use crate::options::SolverOptions;
+use crate::stepper::{NoObserver, Observer, Problem, StartSpec, Stepper};
 use crate::Trajectory;
 use prv_model::{EventSpec, HybridVectorField, VectorField};
 
-struct Ode<'a, F: ?Sized> {
+/// A [`VectorField`] with its parameters as a stepper [`Problem`].
+pub struct OdeProblem<'a, F: ?Sized> {
     f: &'a F,
     p: &'a [f64],
 }
 
-impl<F: VectorField + ?Sized> Problem for Ode<'_, F> {
+impl<F: VectorField + ?Sized> Problem for OdeProblem<'_, F> {
     fn dim(&self) -> usize {
         self.f.dim()
     }
@@ -62,22 +64,36 @@ pub fn solve_ode_observed<F: VectorField + ?Sized, O: Observer>(
     opts: &SolverOptions,
     obs: &mut O,
 ) -> Result<Trajectory, IntegrateError> {
-    check_params(f.parameter_names().len(), p)?;
     let ev = EventOptions::default();
-    drive(
-        &Ode { f, p },
-        RunSpec {
-            t0: span.0,
-            t1: span.1,
-            x0,
-            mode0: 0,
-            delays: &[],
-            history: None,
-            opts,
-            ev: &ev,
-        },
-        obs,
-    )
+    Stepper::ode_with(&Ivp::new(f, p, x0, span), opts, &ev)?.run(obs)
+}
+
+impl<'a, F: VectorField + ?Sized> Stepper<'a, OdeProblem<'a, F>> {
+    /// A stepper for the ODE `ivp` (for manual stepping; [`solve_ode`] runs it to the end).
+    pub fn ode(ivp: &Ivp<'a, F>, opts: &SolverOptions) -> Result<Self, IntegrateError> {
+        Self::ode_with(ivp, opts, &EventOptions::default())
+    }
+
+    fn ode_with(
+        ivp: &Ivp<'a, F>,
+        opts: &SolverOptions,
+        ev: &EventOptions,
+    ) -> Result<Self, IntegrateError> {
+        let (f, p) = (ivp.system, ivp.params);
+        check_params(f.parameter_names().len(), p)?;
+        Stepper::new(
+            OdeProblem { f, p },
+            StartSpec {
+                span: ivp.span,
+                x0: ivp.x0,
+                mode0: 0,
+                delays: Vec::new(),
+                history: None,
+                opts,
+                ev,
+            },
+        )
+    }
 }
 
 /// A user event on a plain ODE: `g(t, x) = 0` crossed in `spec.direction`.
@@ -138,17 +154,14 @@ impl<F: VectorField + ?Sized> Problem for OdeEvents<'_, F> {
 
 /// [`solve_ode`] with user event functions located on the dense output (see
 /// [`crate::events`]) that stop the solve or are recorded.
-#[allow(clippy::too_many_arguments)]
 pub fn solve_ode_with_events<F: VectorField + ?Sized, O: Observer>(
-    f: &F,
-    p: &[f64],
-    x0: &[f64],
-    span: (f64, f64),
+    ivp: &Ivp<'_, F>,
     opts: &SolverOptions,
     events: &[UserEvent<'_>],
     ev: &EventOptions,
     obs: &mut O,
 ) -> Result<Trajectory, IntegrateError> {
+    let (f, p) = (ivp.system, ivp.params);
     check_params(f.parameter_names().len(), p)?;
     let prob = OdeEvents {
         f,
@@ -156,28 +169,25 @@ pub fn solve_ode_with_events<F: VectorField + ?Sized, O: Observer>(
         specs: events.iter().map(|e| e.spec).collect(),
         events,
     };
-    drive(
-        &prob,
-        RunSpec {
-            t0: span.0,
-            t1: span.1,
-            x0,
-            mode0: 0,
-            delays: &[],
-            history: None,
-            opts,
-            ev,
-        },
-        obs,
-    )
+    let start = StartSpec {
+        span: ivp.span,
+        x0: ivp.x0,
+        mode0: 0,
+        delays: Vec::new(),
+        history: None,
+        opts,
+        ev,
+    };
+    Stepper::new(prob, start)?.run(obs)
 }
 
-struct HybridOde<'a, F: ?Sized> {
+/// A [`HybridVectorField`] with its parameters as a stepper [`Problem`].
+pub struct HybridProblem<'a, F: ?Sized> {
     f: &'a F,
     p: &'a [f64],
 }
 
-impl<F: HybridVectorField + ?Sized> Problem for HybridOde<'_, F> {
+impl<F: HybridVectorField + ?Sized> Problem for HybridProblem<'_, F> {
     fn dim(&self) -> usize {
         HybridVectorField::dim(self.f)
     }
@@ -221,39 +231,45 @@ impl<F: HybridVectorField + ?Sized> Problem for HybridOde<'_, F> {
 /// Integrates a hybrid ODE ([`HybridVectorField`]): the mode's vector field between events,
 /// events located on the dense output (dip test included), the reset map at each firing, and
 /// the accumulation rule ([`crate::ZenoRule`]) for Zeno sequences. The initial mode is
-/// [`prv_model::Hybrid::initial_mode`] unless `mode0` is given.
-#[allow(clippy::too_many_arguments)]
+/// [`prv_model::Hybrid::initial_mode`] unless `ivp.mode0` is given.
 pub fn solve_hybrid<F: HybridVectorField + ?Sized, O: Observer>(
-    f: &F,
-    p: &[f64],
-    x0: &[f64],
-    mode0: Option<usize>,
-    span: (f64, f64),
+    ivp: &Ivp<'_, F>,
     opts: &SolverOptions,
     ev: &EventOptions,
     obs: &mut O,
 ) -> Result<Trajectory, IntegrateError> {
-    check_params(f.parameter_names().len(), p)?;
-    let mode = mode0.unwrap_or_else(|| f.initial_mode(x0, &[], p));
-    if mode >= f.modes().len() {
-        return Err(IntegrateError::InvalidInput {
-            name: "mode0",
-            value: mode as f64,
-            requirement: "must be a mode index of the system",
-        });
+    Stepper::hybrid(ivp, opts, ev)?.run(obs)
+}
+
+impl<'a, F: HybridVectorField + ?Sized> Stepper<'a, HybridProblem<'a, F>> {
+    /// A stepper for the hybrid ODE `ivp` (for manual stepping; [`solve_hybrid`] runs it to
+    /// the end).
+    pub fn hybrid(
+        ivp: &Ivp<'a, F>,
+        opts: &SolverOptions,
+        ev: &EventOptions,
+    ) -> Result<Self, IntegrateError> {
+        let (f, p, x0) = (ivp.system, ivp.params, ivp.x0);
+        check_params(f.parameter_names().len(), p)?;
+        let mode = ivp.mode0.unwrap_or_else(|| f.initial_mode(x0, &[], p));
+        if mode >= f.modes().len() {
+            return Err(IntegrateError::InvalidInput {
+                name: "mode0",
+                value: mode as f64,
+                requirement: "must be a mode index of the system",
+            });
+        }
+        Stepper::new(
+            HybridProblem { f, p },
+            StartSpec {
+                span: ivp.span,
+                x0,
+                mode0: mode,
+                delays: Vec::new(),
+                history: None,
+                opts,
+                ev,
+            },
+        )
     }
-    drive(
-        &HybridOde { f, p },
-        RunSpec {
-            t0: span.0,
-            t1: span.1,
-            x0,
-            mode0: mode,
-            delays: &[],
-            history: None,
-            opts,
-            ev,
-        },
-        obs,
-    )
 }

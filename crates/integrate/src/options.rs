@@ -1,7 +1,7 @@
 //! Solver options: plain structs with documented defaults.
 
-use crate::erk::Method;
 use crate::error::IntegrateError;
+use crate::methods::Method;
 
 /// What a solve keeps besides the final state, events and statistics.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -20,10 +20,7 @@ fn stop_event_is_located_to_1e_12() {
     for method in [Method::Dopri5, Method::Dop853] {
         let opts = SolverOptions::with(method, 1e-12, 1e-14);
         let tr = solve_ode_with_events(
-            &Oscillator,
-            &[1.0],
-            &[1.0, 0.0],
-            (0.0, 10.0),
+            &Ivp::new(&Oscillator, &[1.0], &[1.0, 0.0], (0.0, 10.0)),
             &opts,
             &evs,
             &EventOptions::default(),
@@ -60,10 +57,7 @@ fn directions_and_record_action() {
         (Crossing::Either, pi / 2.0, 6),
     ] {
         let tr = solve_ode_with_events(
-            &Oscillator,
-            &[1.0],
-            &[1.0, 0.0],
-            (0.0, 6.0 * pi),
+            &Ivp::new(&Oscillator, &[1.0], &[1.0, 0.0], (0.0, 6.0 * pi)),
             &opts,
             &[mk(dir)],
             &EventOptions::default(),
@@ -109,10 +103,7 @@ fn shallow_dip_inside_one_step_is_detected() {
         ..SolverOptions::with(Method::Dopri5, 1e-3, 1e-3)
     };
     let tr = solve_ode_with_events(
-        &Parabola,
-        &[],
-        &[0.0, 1.0 - eps],
-        (0.0, 3.0),
+        &Ivp::new(&Parabola, &[], &[0.0, 1.0 - eps], (0.0, 3.0)),
         &opts,
         &evs,
         &EventOptions::default(),
@@ -130,10 +121,7 @@ fn shallow_dip_inside_one_step_is_detected() {
     // a shallower dip (depth 1e-8) with a single sample interval per step: found by the
     // one-sided slope test at the step ends
     let tr2 = solve_ode_with_events(
-        &Parabola,
-        &[],
-        &[0.0, 1.0 - 1e-8],
-        (0.0, 3.0),
+        &Ivp::new(&Parabola, &[], &[0.0, 1.0 - 1e-8], (0.0, 3.0)),
         &opts,
         &evs,
         &EventOptions {
@@ -174,11 +162,7 @@ fn bouncing_ball_matches_the_closed_form_and_comes_to_rest() {
     for method in [Method::Dopri5, Method::Dop853] {
         let opts = SolverOptions::with(method, 1e-10, 1e-12);
         let tr = solve_hybrid(
-            &Ball,
-            &[g, e],
-            &[y0, 0.0],
-            None,
-            (0.0, 5.0),
+            &Ivp::new(&Ball, &[g, e], &[y0, 0.0], (0.0, 5.0)),
             &opts,
             &EventOptions::default(),
             &mut NoObserver,
@@ -263,11 +247,7 @@ fn zeno_without_an_accumulation_rule_is_a_typed_error() {
     }
     let opts = SolverOptions::with(Method::Dopri5, 1e-10, 1e-12);
     let err = solve_hybrid(
-        &NoRest,
-        &[9.81, 0.8],
-        &[1.0, 0.0],
-        None,
-        (0.0, 5.0),
+        &Ivp::new(&NoRest, &[9.81, 0.8], &[1.0, 0.0], (0.0, 5.0)),
         &opts,
         &EventOptions::default(),
         &mut NoObserver,

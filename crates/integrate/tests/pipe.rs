@@ -27,13 +27,11 @@ fn ddae(t_end: f64, rtol: f64) -> Trajectory {
     let p = VesselValvePipe::parameters(ZETA, DELTA, BETA, Q, TAU, PHI).unwrap();
     let opts = SolverOptions::with(Method::Dopri5, rtol, rtol * 1e-2);
     solve_hybrid_ddae(
-        &VesselValvePipe::default(),
-        &p,
-        3,
-        1,
-        &history,
-        None,
-        (0.0, t_end),
+        &DelayIvp::new(&VesselValvePipe::default(), &p, &history, (0.0, t_end)),
+        DdaeDims {
+            differential: 3,
+            algebraic: 1,
+        },
         &opts,
         &EventOptions::default(),
         &mut NoObserver,
@@ -45,11 +43,7 @@ fn stiff(s: f64, t_end: f64, rtol: f64) -> Trajectory {
     let p = VesselValvePipeStiff::parameters(ZETA, DELTA, BETA, Q, TAU, PHI, s).unwrap();
     let opts = SolverOptions::with(Method::Dopri5, rtol, rtol * 1e-2);
     solve_hybrid_dde(
-        &VesselValvePipeStiff::default(),
-        &p,
-        &history,
-        None,
-        (0.0, t_end),
+        &DelayIvp::new(&VesselValvePipeStiff::default(), &p, &history, (0.0, t_end)),
         &opts,
         &EventOptions::default(),
         &mut NoObserver,
@@ -139,13 +133,16 @@ fn pipe_models_with_impacts_agree_to_order_one_over_s() {
         ..SolverOptions::with(Method::Dopri5, 1e-9, 1e-11)
     };
     let exact = solve_hybrid_ddae(
-        &VesselValvePipe::default(),
-        &p,
-        3,
-        1,
-        &closed_history,
-        None,
-        (0.0, t_end),
+        &DelayIvp::new(
+            &VesselValvePipe::default(),
+            &p,
+            &closed_history,
+            (0.0, t_end),
+        ),
+        DdaeDims {
+            differential: 3,
+            algebraic: 1,
+        },
         &opts,
         &EventOptions::default(),
         &mut NoObserver,
@@ -163,11 +160,12 @@ fn pipe_models_with_impacts_agree_to_order_one_over_s() {
     for s in [1e2, 1e3] {
         let ps = VesselValvePipeStiff::parameters(ZETA, DELTA, BETA, q, TAU, PHI, s).unwrap();
         let tr = solve_hybrid_dde(
-            &VesselValvePipeStiff::default(),
-            &ps,
-            &closed_history,
-            None,
-            (0.0, t_end),
+            &DelayIvp::new(
+                &VesselValvePipeStiff::default(),
+                &ps,
+                &closed_history,
+                (0.0, t_end),
+            ),
             &opts,
             &EventOptions::default(),
             &mut NoObserver,

@@ -18,7 +18,7 @@ proptest! {
         let g = |_t: f64, x: &[f64]| x[0];
         let evs = [UserEvent { spec: EventSpec { name: "zero", direction: Crossing::Falling }, action: EventAction::Record, g: &g }];
         let opts = SolverOptions::with(method, tol, tol * 1e-2);
-        let tr = solve_ode_with_events(&Oscillator, &[omega], &[1.0, 0.0], (0.0, 3.0 / omega), &opts, &evs, &EventOptions::default(), &mut NoObserver).unwrap();
+        let tr = solve_ode_with_events(&Ivp::new(&Oscillator, &[omega], &[1.0, 0.0], (0.0, 3.0 / omega)), &opts, &evs, &EventOptions::default(), &mut NoObserver).unwrap();
         prop_assert_eq!(tr.events.len(), 1);
         let exact = std::f64::consts::FRAC_PI_2 / omega;
         // the location error is the integration error over the slope ω, plus 1e-12
@@ -41,7 +41,7 @@ proptest! {
         let t1 = (2.0 * y0 / g).sqrt();
         let t_inf = t1 + 2.0 * g * t1 * e / (g * (1.0 - e));
         let opts = SolverOptions::with(Method::Dopri5, 1e-10, 1e-12);
-        let tr = solve_hybrid(&Ball, &[g, e], &[y0, 0.0], None, (0.0, t_inf + 1.0), &opts, &EventOptions::default(), &mut NoObserver).unwrap();
+        let tr = solve_hybrid(&Ivp::new(&Ball, &[g, e], &[y0, 0.0], (0.0, t_inf + 1.0)), &opts, &EventOptions::default(), &mut NoObserver).unwrap();
         let acc = tr.events.iter().find(|r| r.kind == EventKind::Accumulation).unwrap();
         prop_assert!((acc.t - t_inf).abs() < 1e-9 * t_inf.max(1.0), "{} vs {}", acc.t, t_inf);
         prop_assert_eq!(tr.mode_final, 1);

@@ -88,13 +88,11 @@ fn stiff_dde_at_large_s_converges_to_the_ddae() {
     let t_end = 5.0;
     let p = VesselValvePipe::parameters(0.39, 3.0, 7.0, 3.0, 0.25, 48.2).unwrap();
     let exact = solve_hybrid_ddae(
-        &VesselValvePipe::default(),
-        &p,
-        3,
-        1,
-        &history,
-        None,
-        (0.0, t_end),
+        &DelayIvp::new(&VesselValvePipe::default(), &p, &history, (0.0, t_end)),
+        DdaeDims {
+            differential: 3,
+            algebraic: 1,
+        },
         &SolverOptions::with(Method::Dopri5, 1e-11, 1e-13),
         &EventOptions::default(),
         &mut NoObserver,
@@ -106,11 +104,12 @@ fn stiff_dde_at_large_s_converges_to_the_ddae() {
         let ps = VesselValvePipeStiff::parameters(0.39, 3.0, 7.0, 3.0, 0.25, 48.2, s).unwrap();
         let opts = SolverOptions::with(Method::Rosenbrock23, 1e-6, 1e-8);
         let tr = solve_hybrid_dde(
-            &VesselValvePipeStiff::default(),
-            &ps,
-            &history,
-            None,
-            (0.0, t_end),
+            &DelayIvp::new(
+                &VesselValvePipeStiff::default(),
+                &ps,
+                &history,
+                (0.0, t_end),
+            ),
             &opts,
             &EventOptions::default(),
             &mut NoObserver,

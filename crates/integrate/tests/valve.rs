@@ -20,11 +20,7 @@ fn run(
         ..SolverOptions::with(method, rtol, atol)
     };
     solve_hybrid(
-        &m,
-        &p,
-        &x0,
-        None,
-        (0.0, t_end),
+        &Ivp::new(&m, &p, &x0, (0.0, t_end)),
         &opts,
         &EventOptions::default(),
         &mut NoObserver,
@@ -181,11 +177,7 @@ fn chatter_accumulates_then_seated_then_reopens_on_time() {
     for method in [Method::Dopri5, Method::Dop853] {
         let opts = SolverOptions::with(method, 1e-10, 1e-12);
         let tr = solve_hybrid(
-            &m,
-            &p,
-            &x0,
-            None,
-            (0.0, 30.0),
+            &Ivp::new(&m, &p, &x0, (0.0, 30.0)),
             &opts,
             &EventOptions::default(),
             &mut NoObserver,

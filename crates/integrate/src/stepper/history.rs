@@ -1,0 +1,147 @@
+//! The history of a delayed problem: the initial function for `t ≤ t0`, the continuous
+//! extensions of the steps taken (pruned to the window the delays reach back to), and the
+//! breaking points where derivatives of the solution jump.
+//!
+//! Method of steps (Bellen & Zennaro, *Numerical Methods for Delay Differential Equations*,
+//! Ch. 4–5; Hairer–Nørsett–Wanner I, Sec. II.17): a mismatch between the initial function and
+//! the solution at `t0` (or a reset jump at `te`) propagates to `t0 + Σ k_j τ_j`; these points,
+//! up to order p + 1 of the method (to the end time for neutral/renewal equations), are hit
+//! exactly as step ends.
+
+use crate::dense::DenseStore;
+
+/// Initial history `history(t, out)` for `t ≤ t0` of a delayed problem.
+pub(crate) use crate::ivp::History as InitialHistory;
+
+/// The delays, the initial function and the stored steps from which delayed arguments are read.
+pub(crate) struct DelayHistory<'a> {
+    /// The constant delays τ_j.
+    pub delays: Vec<f64>,
+    /// Length of one delayed full state (differential plus auxiliary components).
+    pub d: usize,
+    /// Start time t0 of the solve.
+    pub t_start: f64,
+    /// The initial function, for delayed arguments before `t_start`.
+    pub initial: Option<InitialHistory<'a>>,
+    /// The continuous extensions of the steps taken.
+    pub store: DenseStore,
+}
+
+impl DelayHistory<'_> {
+    /// Whether the problem has delays.
+    #[inline(always)]
+    pub fn is_delayed(&self) -> bool {
+        !self.delays.is_empty()
+    }
+
+    /// Fills the delayed states `x(ts − τ_j)` at stage time `ts` of a step starting at `tn`
+    /// (the left limit at a step start, the right limit inside the step).
+    #[inline]
+    pub fn fill(&self, ts: f64, tn: f64, xd: &mut [f64]) {
+        for (j, tau) in self.delays.iter().enumerate() {
+            let td = ts - tau;
+            let out = &mut xd[j * self.d..(j + 1) * self.d];
+            let right = ts <= tn;
+            if td < self.t_start || (!right && td <= self.t_start) || self.store.is_empty() {
+                if let Some(hf) = self.initial {
+                    hf(td, out);
+                }
+            } else {
+                self.store.eval_side(td, right, out);
+            }
+        }
+    }
+
+    /// The smallest delay (∞ without delays).
+    pub fn tau_min(&self) -> f64 {
+        self.delays.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+
+    /// The largest delay (0 without delays).
+    pub fn tau_max(&self) -> f64 {
+        self.delays.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+/// The breaking points ahead of the solve, in increasing order, and the next one to hit.
+pub(crate) struct BreakingPoints {
+    points: Vec<f64>,
+    next: usize,
+    /// Propagation depth after a reset: order p + 1 of the method.
+    levels: usize,
+    t_end: f64,
+}
+
+impl BreakingPoints {
+    /// The breaking points from `t0` up to `t_end`: `levels` deep, or up to the end time when
+    /// jumps recur at every multiple of the delays (`neutral`). None without delays.
+    pub fn new(t0: f64, t_end: f64, delays: &[f64], levels: usize, neutral: bool) -> Self {
+        let mut points = Vec::new();
+        if !delays.is_empty() {
+            let tau_min = delays.iter().copied().fold(f64::INFINITY, f64::min);
+            let depth = if neutral {
+                ((t_end - t0) / tau_min).ceil() as usize + 1
+            } else {
+                levels
+            };
+            propagate(t0, delays, depth, t_end, &mut points);
+        }
+        BreakingPoints {
+            points,
+            next: 0,
+            levels,
+            t_end,
+        }
+    }
+
+    /// The end of the next step from `t` at the latest: the next breaking point after `t`, or
+    /// the end time.
+    pub fn target(&mut self, t: f64) -> f64 {
+        while self.next < self.points.len()
+            && self.points[self.next] <= t * (1.0 + 4.0 * f64::EPSILON) + 4.0 * f64::EPSILON
+        {
+            self.next += 1;
+        }
+        if self.next < self.points.len() {
+            self.points[self.next].min(self.t_end)
+        } else {
+            self.t_end
+        }
+    }
+
+    /// Adds the breaking points caused by a jump of the solution at `t` (a reset).
+    pub fn add_jump(&mut self, t: f64, delays: &[f64]) {
+        let mut more = Vec::new();
+        propagate(t, delays, self.levels, self.t_end, &mut more);
+        self.points.extend(more);
+        self.points.sort_by(|a, b| a.total_cmp(b));
+        self.points
+            .dedup_by(|a, b| (*a - *b).abs() <= 1e-13 * a.abs().max(1.0));
+        self.next = self.points.partition_point(|&b| b <= t);
+    }
+}
+
+/// Appends to `out` the points `t + Σ k_j τ_j` up to `t_end`, `levels` deep, sorted and
+/// without duplicates.
+fn propagate(t: f64, delays: &[f64], levels: usize, t_end: f64, out: &mut Vec<f64>) {
+    let mut frontier = vec![t];
+    for _ in 0..levels {
+        let mut next = Vec::new();
+        for s in &frontier {
+            for tau in delays {
+                let v = s + tau;
+                if v <= t_end
+                    && !next
+                        .iter()
+                        .any(|w: &f64| (w - v).abs() <= 1e-13 * v.abs().max(1.0))
+                {
+                    next.push(v);
+                }
+            }
+        }
+        out.extend_from_slice(&next);
+        frontier = next;
+    }
+    out.sort_by(|a, b| a.total_cmp(b));
+    out.dedup_by(|a, b| (*a - *b).abs() <= 1e-13 * a.abs().max(1.0));
+}

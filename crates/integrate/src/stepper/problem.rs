@@ -1,0 +1,77 @@
+//! The contract between a problem and the [`crate::stepper::Stepper`]: dimensions, the
+//! right-hand side with delayed arguments, the algebraic (auxiliary) components, and the
+//! hybrid structure (modes, events, reset maps, the accumulation rule).
+//!
+//! The solvers of this crate implement it for every system trait of `prv-model`
+//! ([`crate::ode::OdeProblem`], [`crate::ode::HybridProblem`], and private adapters for the
+//! delayed and delay-algebraic systems).
+
+use crate::error::IntegrateError;
+use crate::events::EventAction;
+use prv_model::EventSpec;
+
+/// What the stepper needs to know of a problem. Every method but [`Problem::dim`] and
+/// [`Problem::rhs`] has the default of a smooth system without delays.
+pub trait Problem {
+    /// Dimension n of the Runge–Kutta state.
+    fn dim(&self) -> usize;
+    /// Number of auxiliary (algebraic) components stored with the history.
+    fn aux_dim(&self) -> usize {
+        0
+    }
+    /// Right-hand side; `xd` holds the delayed full states (n + aux each).
+    fn rhs(
+        &self,
+        mode: usize,
+        t: f64,
+        x: &[f64],
+        xd: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), IntegrateError>;
+    /// Auxiliary components at `(t, x)`: writes `w[n..]`, with `w[..n] = x` on entry.
+    fn aux(&self, mode: usize, t: f64, w: &mut [f64], xd: &[f64]) -> Result<(), IntegrateError> {
+        let _ = (mode, t, w, xd);
+        Ok(())
+    }
+    /// Whether jumps of the history recur at every multiple of the delays (neutral/renewal
+    /// equations), so breaking points from `t0` are propagated to the end time.
+    fn neutral(&self) -> bool {
+        false
+    }
+    /// Number of modes (1 for a smooth system).
+    fn n_modes(&self) -> usize {
+        1
+    }
+    /// Events of `mode`.
+    fn events(&self, mode: usize) -> &[EventSpec] {
+        let _ = mode;
+        &[]
+    }
+    /// Value of event `k` of `mode` at the full state `w`.
+    fn event_value(&self, mode: usize, k: usize, t: f64, w: &[f64], xd: &[f64]) -> f64 {
+        let _ = (mode, k, t, w, xd);
+        1.0
+    }
+    /// Action when no override is given.
+    fn default_action(&self, mode: usize, k: usize) -> EventAction {
+        let _ = (mode, k);
+        EventAction::Reset
+    }
+    /// Reset map; returns the new mode.
+    fn reset(&self, mode: usize, k: usize, t: f64, w: &mut [f64], xd: &[f64]) -> usize {
+        let _ = (k, t, w, xd);
+        mode
+    }
+    /// Accumulation rule.
+    fn accumulation(
+        &self,
+        mode: usize,
+        k: usize,
+        t: f64,
+        w: &mut [f64],
+        xd: &[f64],
+    ) -> Option<usize> {
+        let _ = (mode, k, t, w, xd);
+        None
+    }
+}
