@@ -20,7 +20,8 @@
 //! `y1' = y2' = 0`, `y3' = βq`, ending when `y3 = δ`).
 //!
 //! **Discretisation**: each segment is integrated by the classical fourth-order Runge–Kutta
-//! method with a fixed number of steps ([`HybridOrbitOptions::steps`]) together with its
+//! method of prv-integrate ([`prv_integrate::FixedRk4`]) with a fixed number of steps
+//! ([`HybridOrbitOptions::steps`]) together with its
 //! variational equation `Φ' = f_x Φ` (multiple shooting; the flow is smooth in `x_i`, `T_i` and α,
 //! so Newton converges quadratically). The truncation error is `O((T_i/steps)^4)`; it is the
 //! same discrete flow in the residual, the Jacobian and the monodromy. A stiff segment gets
@@ -76,7 +77,7 @@ use crate::palc::{
     CurvePoint,
 };
 use num_complex::Complex64;
-use prv_integrate::EventRecord;
+use prv_integrate::{EventRecord, FixedRk4, Rk4Field};
 use prv_model::{Crossing, HybridVectorField};
 
 /// One segment of a signature: flow in `mode` until `event` of that mode fires.
@@ -229,6 +230,25 @@ struct SegmentEnd {
     phi: Vec<f64>,
 }
 
+/// The vector field of one mode as the fixed-step RK4 of prv-integrate sees it.
+struct ModeField<'m, M: ?Sized> {
+    model: &'m M,
+    mode: usize,
+    p: &'m [f64],
+}
+
+impl<M: HybridVectorField + ?Sized> Rk4Field for ModeField<'_, M> {
+    fn dim(&self) -> usize {
+        HybridVectorField::dim(self.model)
+    }
+    fn rhs(&self, x: &[f64], dx: &mut [f64]) {
+        self.model.mode_rhs(self.mode, x, self.p, dx);
+    }
+    fn jacobian(&self, x: &[f64], jac: &mut [f64]) {
+        self.model.mode_jacobian(self.mode, x, self.p, jac);
+    }
+}
+
 impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
     /// The problem for the signature of `orbit` with the parameter `name` free (the other
     /// parameters taken from `params`).
@@ -329,43 +349,29 @@ impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
     /// Powers of two keep the count constant over Newton iterations unless the bound is crossed.
     fn steps_for(&self, seg: SegmentSpec, x: &[f64], t: f64, p: &[f64]) -> usize {
         let n = self.n();
+        let field = ModeField {
+            model: self.model,
+            mode: seg.mode,
+            p,
+        };
         let mut steps = self.opts.steps;
-        let (mut z, mut k1, mut k2, mut k3, mut k4, mut tmp) = (
-            vec![0.0; n],
-            vec![0.0; n],
-            vec![0.0; n],
-            vec![0.0; n],
-            vec![0.0; n],
-            vec![0.0; n],
-        );
         let mut jac = vec![0.0; n * n];
         for _ in 0..6 {
             let h = t / steps as f64;
-            z.copy_from_slice(x);
             let mut stiff = 0.0f64;
-            for _ in 0..steps {
-                self.model.mode_jacobian(seg.mode, &z, p, &mut jac);
-                let norm = (0..n)
-                    .map(|r| jac[r * n..(r + 1) * n].iter().map(|v| v.abs()).sum::<f64>())
-                    .fold(0.0, f64::max);
-                stiff = stiff.max(h.abs() * norm);
-                self.model.mode_rhs(seg.mode, &z, p, &mut k1);
-                for j in 0..n {
-                    tmp[j] = z[j] + 0.5 * h * k1[j];
+            let rk4 = FixedRk4 {
+                steps,
+                variational: false,
+            };
+            rk4.flow(&field, x, t, |k, z| {
+                if k < steps {
+                    self.model.mode_jacobian(seg.mode, z, p, &mut jac);
+                    let norm = (0..n)
+                        .map(|r| jac[r * n..(r + 1) * n].iter().map(|v| v.abs()).sum::<f64>())
+                        .fold(0.0, f64::max);
+                    stiff = stiff.max(h.abs() * norm);
                 }
-                self.model.mode_rhs(seg.mode, &tmp, p, &mut k2);
-                for j in 0..n {
-                    tmp[j] = z[j] + 0.5 * h * k2[j];
-                }
-                self.model.mode_rhs(seg.mode, &tmp, p, &mut k3);
-                for j in 0..n {
-                    tmp[j] = z[j] + h * k3[j];
-                }
-                self.model.mode_rhs(seg.mode, &tmp, p, &mut k4);
-                for j in 0..n {
-                    z[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-                }
-            }
+            });
             if !(stiff > self.opts.stiffness_bound) {
                 break;
             }
@@ -385,72 +391,26 @@ impl<'a, M: HybridVectorField + ?Sized> HybridOrbitProblem<'a, M> {
         variational: bool,
         mut samples: Option<&mut Vec<f64>>,
     ) -> SegmentEnd {
-        let n = self.n();
-        let w = if variational { n + n * n } else { n };
-        let mut z = vec![0.0; w];
-        z[..n].copy_from_slice(x);
-        if variational {
-            for k in 0..n {
-                z[n + k * n + k] = 1.0;
-            }
-        }
-        let steps = self.steps_for(seg, x, t, p);
-        let h = t / steps as f64;
-        let mut jac = vec![0.0; n * n];
-        let rhs = |z: &[f64], dz: &mut [f64], jac: &mut [f64]| {
-            self.model.mode_rhs(seg.mode, &z[..n], p, &mut dz[..n]);
-            if variational {
-                self.model.mode_jacobian(seg.mode, &z[..n], p, jac);
-                for r in 0..n {
-                    for c in 0..n {
-                        let mut s = 0.0;
-                        for k in 0..n {
-                            s += jac[r * n + k] * z[n + k * n + c];
-                        }
-                        dz[n + r * n + c] = s;
-                    }
-                }
-            }
+        let field = ModeField {
+            model: self.model,
+            mode: seg.mode,
+            p,
         };
-        let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
-            vec![0.0; w],
-            vec![0.0; w],
-            vec![0.0; w],
-            vec![0.0; w],
-            vec![0.0; w],
-        );
+        let rk4 = FixedRk4 {
+            steps: self.steps_for(seg, x, t, p),
+            variational,
+        };
         if let Some(s) = samples.as_deref_mut() {
             s.clear();
-            s.push(self.model.event_value(seg.mode, seg.event, &z[..n], &[], p));
         }
-        for _ in 0..steps {
-            rhs(&z, &mut k1, &mut jac);
-            for j in 0..w {
-                tmp[j] = z[j] + 0.5 * h * k1[j];
-            }
-            rhs(&tmp, &mut k2, &mut jac);
-            for j in 0..w {
-                tmp[j] = z[j] + 0.5 * h * k2[j];
-            }
-            rhs(&tmp, &mut k3, &mut jac);
-            for j in 0..w {
-                tmp[j] = z[j] + h * k3[j];
-            }
-            rhs(&tmp, &mut k4, &mut jac);
-            for j in 0..w {
-                z[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-            }
+        let end = rk4.flow(&field, x, t, |_, z| {
             if let Some(s) = samples.as_deref_mut() {
-                s.push(self.model.event_value(seg.mode, seg.event, &z[..n], &[], p));
+                s.push(self.model.event_value(seg.mode, seg.event, z, &[], p));
             }
-        }
+        });
         SegmentEnd {
-            y: z[..n].to_vec(),
-            phi: if variational {
-                z[n..].to_vec()
-            } else {
-                Vec::new()
-            },
+            y: end.x,
+            phi: end.phi,
         }
     }
 
