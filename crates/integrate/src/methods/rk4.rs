@@ -42,13 +42,33 @@ pub struct Rk4End {
 impl FixedRk4 {
     /// Integrates `field` from `x0` over time `t` (negative `t` integrates backwards).
     /// `observe(k, x)` sees the state at every grid point `k = 0, …, steps` (before step k+1).
-    pub fn flow<F, O>(&self, field: &F, x0: &[f64], t: f64, mut observe: O) -> Rk4End
+    pub fn flow<F, O>(&self, field: &F, x0: &[f64], t: f64, observe: O) -> Rk4End
+    where
+        F: Rk4Field + ?Sized,
+        O: FnMut(usize, &[f64]),
+    {
+        // one copy of the loop per case, so the plain pass carries no variational branch
+        if self.variational {
+            Self::run::<true, F, O>(self.steps, field, x0, t, observe)
+        } else {
+            Self::run::<false, F, O>(self.steps, field, x0, t, observe)
+        }
+    }
+
+    #[inline(always)]
+    fn run<const VARIATIONAL: bool, F, O>(
+        steps: usize,
+        field: &F,
+        x0: &[f64],
+        t: f64,
+        mut observe: O,
+    ) -> Rk4End
     where
         F: Rk4Field + ?Sized,
         O: FnMut(usize, &[f64]),
     {
         let n = field.dim();
-        let variational = self.variational;
+        let variational = VARIATIONAL;
         let w = if variational { n + n * n } else { n };
         let mut z = vec![0.0; w];
         z[..n].copy_from_slice(&x0[..n]);
@@ -57,7 +77,7 @@ impl FixedRk4 {
                 z[n + k * n + k] = 1.0;
             }
         }
-        let h = t / self.steps as f64;
+        let h = t / steps as f64;
         let mut jac = vec![0.0; if variational { n * n } else { 0 }];
         let mut rhs = |z: &[f64], dz: &mut [f64]| {
             field.rhs(&z[..n], &mut dz[..n]);
@@ -81,7 +101,7 @@ impl FixedRk4 {
             vec![0.0; w],
             vec![0.0; w],
         );
-        for step in 0..self.steps {
+        for step in 0..steps {
             observe(step, &z[..n]);
             rhs(&z, &mut k1);
             for j in 0..w {
@@ -100,7 +120,7 @@ impl FixedRk4 {
                 z[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
             }
         }
-        observe(self.steps, &z[..n]);
+        observe(steps, &z[..n]);
         Rk4End {
             x: z[..n].to_vec(),
             phi: if variational {
