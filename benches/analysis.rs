@@ -2,6 +2,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use prv::analysis::{emergency_map, sweep, Axis, MapOptions, NoProgress, SweepOptions};
+use prv_model::ValvePoint;
 use std::hint::black_box;
 
 fn analysis(c: &mut Criterion) {
@@ -14,15 +15,21 @@ fn analysis(c: &mut Criterion) {
         ..SweepOptions::default()
     };
     g.bench_function("sweep_beta12_q4-6.4", |b| {
-        b.iter(|| sweep(0.39, black_box(12.0), 3.0, &o, &NoProgress).unwrap())
+        b.iter(|| {
+            sweep(
+                &ValvePoint::from_vector([0.39, 3.0, black_box(12.0), 1.0]).unwrap(),
+                &o,
+                &NoProgress,
+            )
+            .unwrap()
+        })
     });
     let q = Axis::new("q", 0.5, 12.0, 8, false).unwrap();
     let beta = Axis::new("beta", 0.1, 15.0, 8, false).unwrap();
     g.bench_function("emergency_map_8x8", |b| {
         b.iter(|| {
             emergency_map(
-                0.39,
-                3.0,
+                &ValvePoint::from_vector([0.39, 3.0, 1.0, 1.0]).unwrap(),
                 black_box(&q),
                 &beta,
                 &MapOptions::default(),
@@ -44,8 +51,7 @@ fn emergency_map_50x50(c: &mut Criterion) {
     g.bench_function("emergency_map_50x50", |b| {
         b.iter(|| {
             emergency_map(
-                0.39,
-                3.0,
+                &ValvePoint::from_vector([0.39, 3.0, 1.0, 1.0]).unwrap(),
                 black_box(&q),
                 &beta,
                 &MapOptions::default(),

@@ -3,6 +3,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use prv::analysis::{zeta_min_map, Axis};
 use prv::model::closed_form::vessel_valve::Linearisation;
+use prv_model::ValvePoint;
 use std::hint::black_box;
 
 fn zeta_min_grid(c: &mut Criterion) {
@@ -20,9 +21,11 @@ fn zeta_min_grid(c: &mut Criterion) {
             let mut acc = 0.0;
             for &bb in &bs {
                 for &qq in &qs {
-                    acc += Linearisation::new(black_box(qq), black_box(bb), 3.0)
-                        .unwrap()
-                        .zeta_min();
+                    acc += Linearisation::new(
+                        &ValvePoint::from_vector([0.0, 3.0, black_box(bb), black_box(qq)]).unwrap(),
+                    )
+                    .unwrap()
+                    .zeta_min();
                 }
             }
             acc

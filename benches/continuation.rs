@@ -5,6 +5,7 @@
 //! `cargo bench --bench continuation -- --warm-up-time 1 --measurement-time 3`
 
 use prv::analysis::hopf;
+use prv_model::ValvePoint;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use prv_continuation::{continue_equilibria, continue_hopf_curve, ContinuationSettings};
@@ -27,9 +28,11 @@ fn benches(c: &mut Criterion) {
         })
     });
     let valve = VesselValve::default();
-    let (lo, _) = beta_boundaries(5.0, 0.39, 3.0).unwrap().unwrap();
-    let e = equilibrium(5.0, 3.0).unwrap();
-    let p = VesselValve::parameters(0.39, 3.0, lo, 5.0).unwrap();
+    let (lo, _) = beta_boundaries(&ValvePoint::from_vector([0.39, 3.0, 1.0, 5.0]).unwrap())
+        .unwrap()
+        .unwrap();
+    let e = equilibrium(&ValvePoint::from_vector([0.0, 3.0, 1.0, 5.0]).unwrap()).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, lo, 5.0]).unwrap());
     let settings = ContinuationSettings {
         ds: 0.05,
         ds_max: 5.0,
@@ -46,8 +49,8 @@ fn benches(c: &mut Criterion) {
             black_box(curve)
         })
     });
-    let pe = VesselValve::parameters(0.39, 3.0, 12.0, 1.0).unwrap();
-    let e1 = equilibrium(1.0, 3.0).unwrap();
+    let pe = VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, 12.0, 1.0]).unwrap());
+    let e1 = equilibrium(&ValvePoint::from_vector([0.0, 3.0, 1.0, 1.0]).unwrap()).unwrap();
     let s1 = ContinuationSettings {
         ds: 0.05,
         ds_max: 0.5,

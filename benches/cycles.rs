@@ -7,6 +7,7 @@ use prv_continuation::{
     continue_equilibria, cycles_from_hopf, ContinuationSettings, CycleBranch, CycleSettings, Mesh,
 };
 use prv_model::closed_form::vessel_valve::equilibrium;
+use prv_model::ValvePoint;
 use prv_model::VesselValve;
 use std::hint::black_box;
 
@@ -16,8 +17,8 @@ fn y1(x: &[f64]) -> f64 {
 
 fn run(beta: f64, q_hopf: f64) -> CycleBranch {
     let v = VesselValve::default();
-    let e = equilibrium(1.0, 3.0).unwrap();
-    let p = VesselValve::parameters(0.39, 3.0, beta, 1.0).unwrap();
+    let e = equilibrium(&ValvePoint::from_vector([0.0, 3.0, beta, 1.0]).unwrap()).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, beta, 1.0]).unwrap());
     let eq = continue_equilibria(
         &v,
         &[e.y1, 0.0, e.y3],

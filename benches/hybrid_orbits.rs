@@ -8,6 +8,7 @@ use prv_continuation::{
     continue_hybrid_orbits, ContinuationSettings, HybridOrbit, HybridOrbitOptions,
 };
 use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
+use prv_model::ValvePoint;
 use prv_model::VesselValve;
 use std::hint::black_box;
 
@@ -32,7 +33,7 @@ fn start(p: &[f64; 4]) -> HybridOrbit {
 }
 
 fn bench(c: &mut Criterion) {
-    let p = VesselValve::parameters(0.39, 3.0, 6.0, 5.0).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, 6.0, 5.0]).unwrap());
     let orbit = start(&p);
     let s = ContinuationSettings {
         ds: 0.05,

@@ -9,6 +9,9 @@ use prv::integrate::{
 };
 use prv::model::closed_form::pipe::pipe_equilibrium;
 use prv::model::{VectorField, VesselValve, VesselValvePipe, VesselValvePipeStiff};
+use prv_model::valve::point::PipeValues;
+use prv_model::PipePoint;
+use prv_model::ValvePoint;
 use std::hint::black_box;
 use std::sync::Once;
 
@@ -218,7 +221,18 @@ fn bench_valve(c: &mut Criterion) {
 }
 
 fn pipe_history(t: f64, out: &mut [f64]) {
-    let e = pipe_equilibrium(3.0, 3.0, 48.2).unwrap();
+    let e = pipe_equilibrium(
+        &PipePoint::new(
+            ValvePoint::from_vector([0.0, 3.0, 1.0, 3.0]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: 48.2,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let y1 = if t < 0.0 {
         e.valve.y1
     } else {
@@ -230,7 +244,18 @@ fn pipe_history(t: f64, out: &mut [f64]) {
 fn bench_pipe(c: &mut Criterion) {
     let mut g = c.benchmark_group("pipe_T500");
     g.sample_size(10);
-    let p = VesselValvePipe::parameters(0.39, 3.0, 7.0, 3.0, 0.25, 48.2).unwrap();
+    let p = VesselValvePipe::parameters(
+        &PipePoint::new(
+            ValvePoint::from_vector([0.39, 3.0, 7.0, 3.0]).unwrap(),
+            PipeValues {
+                tau: 0.25,
+                phi: 48.2,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let opts = valve_opts(Method::Dopri5, Storage::None);
     let tr = solve_hybrid_ddae(
         &VesselValvePipe::default(),
@@ -272,7 +297,18 @@ fn bench_pipe(c: &mut Criterion) {
     // BENCHMARKS.md), far too long for criterion: the group below times T = 5.
     let mut g = c.benchmark_group("pipe_stiff_dde_S1e4_T5");
     g.sample_size(10);
-    let ps = VesselValvePipeStiff::parameters(0.39, 3.0, 7.0, 3.0, 0.25, 48.2, 1e4).unwrap();
+    let ps = VesselValvePipeStiff::parameters(
+        &PipePoint::new(
+            ValvePoint::from_vector([0.39, 3.0, 7.0, 3.0]).unwrap(),
+            PipeValues {
+                tau: 0.25,
+                phi: 48.2,
+                stiffness: Some(1e4),
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     for (method, rtol) in [(Method::Dopri5, RTOL), (Method::Rosenbrock23, 1e-6)] {
         let o = SolverOptions {
             storage: Storage::None,

@@ -10,6 +10,7 @@ use prv::continuation::{continue_equilibria, ContinuationSettings};
 use prv::integrate::{solve_ode, Method, SolverOptions};
 use prv::model::closed_form::vessel_valve::equilibrium;
 use prv::model::{Parameterised, VectorField, VesselValve};
+use prv_model::ValvePoint;
 
 /// The valve with its variational equation Φ' = J(x) Φ appended (3 + 9 states).
 struct Variational(VesselValve);
@@ -46,8 +47,8 @@ fn collocation_multipliers_match_the_integrated_monodromy() {
     let valve = VesselValve::default();
     let (zeta, delta, beta) = (0.39, 3.0, 6.0);
     let q0 = 7.0;
-    let e = equilibrium(q0, delta).unwrap();
-    let p = VesselValve::parameters(zeta, delta, beta, q0).unwrap();
+    let e = equilibrium(&ValvePoint::from_vector([zeta, delta, beta, q0]).unwrap()).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([zeta, delta, beta, q0]).unwrap());
     let eq = continue_equilibria(
         &valve,
         &[e.y1, 0.0, e.y3],

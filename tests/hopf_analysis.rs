@@ -1,16 +1,25 @@
 //! The valve Hopf answers of `prv_analysis::hopf`.
 
 use prv::analysis::hopf;
+use prv_model::ValvePoint;
 
 use prv_continuation::HopfKind;
 
 #[test]
 fn hopf_records_at_zeta_0_39() {
-    let sub = hopf::hopf_points(0.39, 3.0, 12.0, 1.0, 20.0).unwrap();
+    let sub = hopf::hopf_points(
+        &ValvePoint::from_vector([0.39, 3.0, 12.0, 1.0]).unwrap(),
+        (1.0, 20.0),
+    )
+    .unwrap();
     assert_eq!(sub.len(), 1);
     assert_eq!(sub[0].kind, "subcritical");
     assert!((sub[0].q - 4.5244466294).abs() < 1e-8);
-    let sup = hopf::hopf_points(0.39, 3.0, 6.0, 1.0, 20.0).unwrap();
+    let sup = hopf::hopf_points(
+        &ValvePoint::from_vector([0.39, 3.0, 6.0, 1.0]).unwrap(),
+        (1.0, 20.0),
+    )
+    .unwrap();
     assert_eq!(sup[0].kind, "supercritical");
     let json = serde_json::to_value(&sub).unwrap();
     for key in ["q", "omega", "l1", "kind", "amplitude_coefficient"] {
@@ -20,7 +29,12 @@ fn hopf_records_at_zeta_0_39() {
 
 #[test]
 fn bautin_point_of_the_zeta_0_39_contour() {
-    let gh = hopf::bautin_points(0.39, 3.0, 5.0, (0.5, 400.0), (0.05, 40.0)).unwrap();
+    let gh = hopf::bautin_points(
+        &ValvePoint::from_vector([0.39, 3.0, 1.0, 5.0]).unwrap(),
+        (0.5, 400.0),
+        (0.05, 40.0),
+    )
+    .unwrap();
     assert_eq!(gh.len(), 1, "{gh:?}");
     assert!(
         (gh[0].q - 5.3166942297).abs() < 1e-8 && (gh[0].beta - 9.8111705966).abs() < 1e-8,
@@ -38,7 +52,11 @@ fn hopf_type_map_agrees_with_equilibrium_continuation() {
         for (iq, &q) in map.q.iter().enumerate().step_by(2) {
             let k = ib * map.q.len() + iq;
             let z = map.zeta_min[k];
-            let recs = hopf::hopf_points(z, 3.0, beta, q * 0.7, q * 1.3).unwrap();
+            let recs = hopf::hopf_points(
+                &ValvePoint::from_vector([z, 3.0, beta, q * 0.7]).unwrap(),
+                (q * 0.7, q * 1.3),
+            )
+            .unwrap();
             let r = recs
                 .iter()
                 .min_by(|a, b| (a.q - q).abs().total_cmp(&(b.q - q).abs()))
@@ -55,7 +73,9 @@ fn hopf_type_map_agrees_with_equilibrium_continuation() {
     }
     // Fig 4: small β supercritical; at ζ = 0.39 the β = 12 point (q ≈ 4.52) subcritical
     assert_eq!(map.kind(0, 0), Some(HopfKind::Supercritical));
-    let (_, l1, _) = hopf::hopf_type_at(4.5244466294, 12.0, 3.0).unwrap();
+    let (_, l1, _) =
+        hopf::hopf_type_at(&ValvePoint::from_vector([0.0, 3.0, 12.0, 4.5244466294]).unwrap())
+            .unwrap();
     assert!(l1 > 0.0);
 }
 
@@ -67,7 +87,10 @@ fn bautin_line_records() {
         (line[0].zeta - 0.32).abs() < 1e-12 && (line.last().unwrap().zeta - 0.42).abs() < 1e-12
     );
     for r in &line {
-        let z = prv_model::closed_form::vessel_valve::zeta_min(r.q, r.beta, 3.0).unwrap();
+        let z = prv_model::closed_form::vessel_valve::zeta_min(
+            &ValvePoint::from_vector([0.0, 3.0, r.beta, r.q]).unwrap(),
+        )
+        .unwrap();
         assert!((z - r.zeta).abs() < 1e-10);
         assert!(r.l2 > 0.0);
     }
@@ -84,14 +107,24 @@ fn bautin_line_records() {
 #[test]
 fn bautin_points_of_an_open_contour_and_of_a_contour_away_from_the_start() {
     // ζ = 0.3: the contour does not close; its GH point (q ≈ 46.6, β ≈ 2.10) is on the upper side
-    let gh = hopf::bautin_points(0.3, 3.0, 5.0, (0.5, 600.0), (0.05, 60.0)).unwrap();
+    let gh = hopf::bautin_points(
+        &ValvePoint::from_vector([0.3, 3.0, 1.0, 5.0]).unwrap(),
+        (0.5, 600.0),
+        (0.05, 60.0),
+    )
+    .unwrap();
     assert_eq!(gh.len(), 1, "{gh:?}");
     assert!(
         (gh[0].q - 46.5776407839).abs() < 1e-6 && (gh[0].beta - 2.1013631268).abs() < 1e-8,
         "{gh:?}"
     );
     // the same contour seeded from q = 0.001, outside the q range: the seed is searched
-    let again = hopf::bautin_points(0.3, 3.0, 1e-3, (0.5, 600.0), (0.05, 60.0)).unwrap();
+    let again = hopf::bautin_points(
+        &ValvePoint::from_vector([0.3, 3.0, 1.0, 1e-3]).unwrap(),
+        (0.5, 600.0),
+        (0.05, 60.0),
+    )
+    .unwrap();
     assert_eq!(again.len(), 1, "{again:?}");
     assert!(
         (again[0].q - gh[0].q).abs() < 1e-8 * gh[0].q,

@@ -5,12 +5,13 @@ use prv::integrate::{
     solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions, Storage,
 };
 use prv::model::VesselValve;
+use prv_model::ValvePoint;
 
 #[test]
 fn emergency_opening_obeys_the_impact_law_and_locks_onto_the_chatter_period() {
     let m = VesselValve::default();
     let e = m.seat.restitution;
-    let p = VesselValve::parameters(0.39, 3.0, 3.0, 5.0).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, 3.0, 5.0]).unwrap());
     let opts = SolverOptions {
         storage: Storage::None,
         ..SolverOptions::with(Method::Dop853, 1e-10, 1e-12)

@@ -7,6 +7,9 @@ use num_complex::Complex64;
 use prv::model::closed_form::pipe::PipeLinearisation;
 use prv::model::closed_form::vessel_valve::beta_boundaries;
 use prv::model::{DelayAlgebraicSystem, DelayVectorField, VesselValvePipe, VesselValvePipeStiff};
+use prv_model::valve::point::PipeValues;
+use prv_model::PipePoint;
+use prv_model::ValvePoint;
 
 const ZETA: f64 = 0.39;
 const DELTA: f64 = 3.0;
@@ -31,10 +34,32 @@ fn char_det(blocks: &[f64; 32], lambda: Complex64, tau: f64, e4: f64) -> Complex
 }
 
 fn ddae_blocks(q: f64, beta: f64, tau: f64) -> [f64; 32] {
-    let lin = PipeLinearisation::new(q, ZETA, DELTA, PHI).unwrap();
+    let lin = PipeLinearisation::new(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, 1.0, q]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: PHI,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let e = lin.equilibrium;
     let w = [e.valve.y1, 0.0, e.valve.y3, e.f];
-    let p = VesselValvePipe::parameters(ZETA, DELTA, beta, q, tau, PHI).unwrap();
+    let p = VesselValvePipe::parameters(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap(),
+            PipeValues {
+                tau: tau,
+                phi: PHI,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let mut b = [0.0; 32];
     VesselValvePipe::default().delay_jacobians(&w, &w, &p, &mut b);
     b
@@ -44,7 +69,18 @@ fn ddae_blocks(q: f64, beta: f64, tau: f64) -> [f64; 32] {
 fn boundary_of_eq56_is_a_root_of_the_characteristic_function_on_a_tau_grid() {
     let mut checked = 0;
     for q in [3.0, 5.0, 10.0] {
-        let lin = PipeLinearisation::new(q, ZETA, DELTA, PHI).unwrap();
+        let lin = PipeLinearisation::new(
+            &PipePoint::new(
+                ValvePoint::from_vector([ZETA, DELTA, 1.0, q]).unwrap(),
+                PipeValues {
+                    tau: 0.0,
+                    phi: PHI,
+                    stiffness: None,
+                },
+            )
+            .unwrap(),
+        )
+        .unwrap();
         let omegas = lin.critical_frequencies().unwrap();
         for k in 0..=40 {
             let tau = 0.05 * k as f64;
@@ -85,7 +121,18 @@ fn boundary_of_eq56_is_a_root_of_the_characteristic_function_on_a_tau_grid() {
 fn derived_function_is_proportional_to_the_characteristic_determinant() {
     // Δ(λ) and det(λE − A0 − A1 e^{−λτ}) have the same zeros: their ratio is independent of λ.
     let (q, beta, tau) = (5.0, 7.0, 0.4);
-    let lin = PipeLinearisation::new(q, ZETA, DELTA, PHI).unwrap();
+    let lin = PipeLinearisation::new(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, 1.0, q]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: PHI,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let blocks = ddae_blocks(q, beta, tau);
     let lams = [
         Complex64::new(0.1, 0.7),
@@ -127,14 +174,38 @@ fn derived_function_is_proportional_to_the_characteristic_determinant() {
 #[test]
 fn without_delay_the_pipe_boundary_is_the_vessel_valve_contour() {
     for q in [3.0, 5.0, 10.0] {
-        let lin = PipeLinearisation::new(q, ZETA, DELTA, PHI).unwrap();
+        let lin = PipeLinearisation::new(
+            &PipePoint::new(
+                ValvePoint::from_vector([ZETA, DELTA, 1.0, q]).unwrap(),
+                PipeValues {
+                    tau: 0.0,
+                    phi: PHI,
+                    stiffness: None,
+                },
+            )
+            .unwrap(),
+        )
+        .unwrap();
         let [w1, w2] = lin.critical_frequencies().unwrap();
-        let (lo, hi) = beta_boundaries(q, ZETA, DELTA).unwrap().unwrap();
+        let (lo, hi) = beta_boundaries(&ValvePoint::from_vector([ZETA, DELTA, 1.0, q]).unwrap())
+            .unwrap()
+            .unwrap();
         assert!((lin.beta_critical(0.0, w1).unwrap() - lo).abs() < 1e-10 * lo);
         assert!((lin.beta_critical(0.0, w2).unwrap() - hi).abs() < 1e-10 * hi);
     }
     // q = 5: the paper's β ≈ 0.41 is 0.40785
-    let lin = PipeLinearisation::new(5.0, ZETA, DELTA, PHI).unwrap();
+    let lin = PipeLinearisation::new(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, 1.0, 5.0]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: PHI,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let b = lin
         .beta_critical(0.0, lin.critical_frequencies().unwrap()[0])
         .unwrap();
@@ -145,7 +216,18 @@ fn without_delay_the_pipe_boundary_is_the_vessel_valve_contour() {
 fn stiff_model_converges_to_the_ddae_at_first_order() {
     // The root of Δ_S near iω₁ moves towards that of Δ like 1/S (checked on |Δ_S(iω₁; β_cr)|).
     let (q, tau) = (3.0, 0.25);
-    let lin = PipeLinearisation::new(q, ZETA, DELTA, PHI).unwrap();
+    let lin = PipeLinearisation::new(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, 1.0, q]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: PHI,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let w = lin.critical_frequencies().unwrap()[0];
     let beta = lin.beta_critical(tau, w).unwrap();
     let lam = Complex64::new(0.0, w);

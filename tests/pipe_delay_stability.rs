@@ -10,6 +10,9 @@ use prv::analysis::pipe::{
 use prv::analysis::Axis;
 use prv::continuation::delay_hopf::HopfOptions;
 use prv::continuation::delay_roots::RootOptions;
+use prv_model::valve::point::PipeValues;
+use prv_model::PipePoint;
+use prv_model::ValvePoint;
 use rayon::prelude::*;
 
 const ZETA: f64 = 0.39;
@@ -198,7 +201,21 @@ fn fig9_boundaries_in_q_beta_shift_up_with_the_delay() {
     let grid = beta_grid();
     let mut previous: Option<Vec<f64>> = None;
     for tau in [0.1, 0.5, 1.0] {
-        let rows = pipe_q_boundaries(ZETA, PHI, DELTA, tau, &q, &grid, &opts()).unwrap();
+        let rows = pipe_q_boundaries(
+            &PipePoint::new(
+                ValvePoint::from_vector([ZETA, DELTA, 1.0, 1.0]).unwrap(),
+                PipeValues {
+                    tau: tau,
+                    phi: PHI,
+                    stiffness: None,
+                },
+            )
+            .unwrap(),
+            &q,
+            &grid,
+            &opts(),
+        )
+        .unwrap();
         let mut lower = Vec::new();
         for r in &rows {
             let b1 = r.closed_form[0].expect("an ω₁ boundary");

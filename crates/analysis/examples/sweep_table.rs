@@ -3,6 +3,7 @@
 //! `cargo run --release -p prv-analysis --example sweep_table -- BETA Q_MIN Q_MAX`.
 
 use prv_analysis::*;
+use prv_model::ValvePoint;
 use std::time::Instant;
 fn main() {
     let args: Vec<f64> = std::env::args()
@@ -16,7 +17,11 @@ fn main() {
         ..Default::default()
     };
     let t = Instant::now();
-    let s = match sweep(0.39, beta, 3.0, &o, &NoProgress) {
+    let s = match sweep(
+        &ValvePoint::from_vector([0.39, 3.0, beta, 1.0]).unwrap(),
+        &o,
+        &NoProgress,
+    ) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");

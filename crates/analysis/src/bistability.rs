@@ -76,8 +76,9 @@ use prv_integrate::{
     StepView, Storage,
 };
 use prv_model::closed_form::vessel_valve::linear_stability;
+use prv_model::valve::ValveParameter;
 use prv_model::valve::FREE;
-use prv_model::VesselValve;
+use prv_model::{ValvePoint, VesselValve};
 use serde::Serialize;
 
 /// One return to the section Σ (a local maximum of the lift in free flight).
@@ -172,6 +173,7 @@ impl Observer for ReturnObserver {
 /// The first-return map of the valve to Σ at one parameter point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReturnMap {
+    point: ValvePoint,
     p: [f64; 4],
     solver: SolverOptions,
     events: EventOptions,
@@ -180,9 +182,9 @@ pub struct ReturnMap {
 }
 
 impl ReturnMap {
-    /// The map at `(ζ, δ, β, q)` with DOP853 at rtol = `rtol`, atol = rtol / 10.
-    pub fn new(zeta: f64, delta: f64, beta: f64, q: f64, rtol: f64) -> Result<Self, AnalysisError> {
-        let p = VesselValve::parameters(zeta, delta, beta, q)?;
+    /// The map at the point (ζ, δ, β, q) with DOP853 at rtol = `rtol`, atol = rtol / 10.
+    pub fn new(point: &ValvePoint, rtol: f64) -> Result<Self, AnalysisError> {
+        let p = VesselValve::parameters(point);
         if !(rtol > 0.0 && rtol < 1e-3) {
             return Err(AnalysisError::InvalidOption {
                 name: "rtol".into(),
@@ -193,6 +195,7 @@ impl ReturnMap {
         let mut solver = SolverOptions::with(Method::Dop853, rtol, 0.1 * rtol);
         solver.storage = Storage::None;
         Ok(ReturnMap {
+            point: *point,
             p,
             solver,
             events: EventOptions::default(),
@@ -252,11 +255,7 @@ impl ReturnMap {
 
     /// The seed pressure: the equilibrium's y3* = y1* + δ (Eq 15).
     fn seed_pressure(&self) -> Result<f64, AnalysisError> {
-        Ok(prv_model::closed_form::vessel_valve::equilibrium(
-            self.p[VesselValve::Q],
-            self.p[VesselValve::DELTA],
-        )?
-        .y3)
+        Ok(prv_model::closed_form::vessel_valve::equilibrium(&self.point)?.y3)
     }
 
     /// The area contraction `|det DP|` of one return from the point `x` of Σ, by Liouville's
@@ -425,14 +424,12 @@ fn golden_max(map: &ReturnMap, mut a: f64, mut b: f64) -> Result<[f64; 4], Analy
 /// other fixed point in between): otherwise the shape of the module docs does not hold and the
 /// probe is an error.
 pub fn crisis_probe(
-    zeta: f64,
-    beta: f64,
-    delta: f64,
-    q: f64,
+    point: &ValvePoint,
     a_guess: f64,
     o: &BistabilityOptions,
 ) -> Result<CrisisProbe, AnalysisError> {
-    let map = ReturnMap::new(zeta, delta, beta, q, o.rtol)?;
+    let q = point.q();
+    let map = ReturnMap::new(point, o.rtol)?;
     if !(o.seed_step > 0.0 && o.seed_step < 0.5) {
         return Err(AnalysisError::InvalidOption {
             name: "seed_step".into(),
@@ -705,15 +702,19 @@ fn interpolate(t: &[(f64, f64)], q: f64) -> f64 {
 /// Bisection of the crisis function's sign change on `[lo, hi]` (`phi_lo` its value at `lo`) to
 /// `o.q_tol`; returns the probe at the final midpoint.
 fn bisect_crisis(
-    zeta: f64,
-    beta: f64,
-    delta: f64,
+    point: &ValvePoint,
     run: &Run,
     (mut lo, phi_lo): (f64, f64),
     mut hi: f64,
     o: &BistabilityOptions,
 ) -> Result<CrisisProbe, AnalysisError> {
-    let probe = |q: f64| crisis_probe(zeta, beta, delta, q, interpolate(&run.amplitude, q), o);
+    let probe = |q: f64| {
+        crisis_probe(
+            &point.with(ValveParameter::Q, q)?,
+            interpolate(&run.amplitude, q),
+            o,
+        )
+    };
     while hi - lo > o.q_tol {
         let c = 0.5 * (lo + hi);
         if (probe(c)?.margin > 0.0) == (phi_lo > 0.0) {
@@ -790,7 +791,8 @@ fn impacting_spans(f: &ImpactingFamily) -> Vec<AttractorSpan> {
     out
 }
 
-/// The bistable ranges at (ζ, β, δ) over `[o.q_min, o.q_max]`, assembled from: the closed-form
+/// The bistable ranges at the point's ζ, β, δ over `[o.q_min, o.q_max]` (the point's q is not
+/// used), assembled from: the closed-form
 /// stability of the equilibrium (Hopf points), the collocation branches of smooth cycles from
 /// each Hopf point ([`crate::cycles::valve_cycles`]), the impacting attractor outside each run of
 /// unstable physical smooth cycles (Φ scanned on `o.scan_points` interior points of the run,
@@ -801,12 +803,10 @@ fn impacting_spans(f: &ImpactingFamily) -> Vec<AttractorSpan> {
 /// than 1e-9 relative are one point); its ends carry the mechanism of the attractor interval
 /// ending or starting there.
 pub fn bistability(
-    zeta: f64,
-    beta: f64,
-    delta: f64,
+    point: &ValvePoint,
     o: &BistabilityOptions,
 ) -> Result<BistabilityReport, AnalysisError> {
-    VesselValve::parameters(zeta, delta, beta, o.q_min)?;
+    let (zeta, beta, delta) = (point.zeta(), point.beta(), point.delta());
     if !(o.q_min > 0.0 && o.q_max > o.q_min && o.q_max.is_finite()) {
         return Err(AnalysisError::InvalidRange {
             name: "q".into(),
@@ -820,7 +820,7 @@ pub fn bistability(
             requirement: "scan_points ≥ 1 and q_tol > 0".into(),
         });
     }
-    let hopf = hopf_points_in_q(beta, zeta, delta, o.q_min, o.q_max)?;
+    let hopf = hopf_points_in_q(point, (o.q_min, o.q_max))?;
     let mut attractors = Vec::new();
     let mut failures = Vec::new();
     // the equilibrium: stable between consecutive Hopf points where Eq 19 holds
@@ -828,7 +828,7 @@ pub fn bistability(
     cuts.extend(hopf.iter().map(|h| (h.q, Mechanism::Hopf)));
     cuts.push((o.q_max, Mechanism::RangeEnd));
     for w in cuts.windows(2) {
-        if linear_stability(0.5 * (w[0].0 + w[1].0), beta, zeta, delta)?.stable {
+        if linear_stability(&point.with(ValveParameter::Q, 0.5 * (w[0].0 + w[1].0))?)?.stable {
             attractors.push(AttractorSpan {
                 kind: AttractorKind::StableEquilibrium,
                 impacts: None,
@@ -873,7 +873,11 @@ pub fn bistability(
             let mut probes: Vec<CrisisProbe> = Vec::new();
             for k in 0..n {
                 let q = qa + (qb - qa) * (k as f64 + 0.5) / n as f64;
-                match crisis_probe(zeta, beta, delta, q, interpolate(&run.amplitude, q), o) {
+                match point
+                    .with(ValveParameter::Q, q)
+                    .map_err(AnalysisError::from)
+                    .and_then(|at_q| crisis_probe(&at_q, interpolate(&run.amplitude, q), o))
+                {
                     Ok(p) => probes.push(p),
                     Err(e) => failures.push(format!("crisis probe at q = {q}: {e}")),
                 }
@@ -885,12 +889,12 @@ pub fn bistability(
                 match (p.margin > 0.0, lower, prev) {
                     (true, None, None) => lower = Some(run.lo),
                     (true, None, Some(a)) => {
-                        let c = bisect_crisis(zeta, beta, delta, &run, (a.q, a.margin), p.q, o)?;
+                        let c = bisect_crisis(point, &run, (a.q, a.margin), p.q, o)?;
                         lower = Some((c.q, Mechanism::BoundaryCrisis));
                         crises.push(c);
                     }
                     (false, Some(l), Some(a)) => {
-                        let c = bisect_crisis(zeta, beta, delta, &run, (a.q, a.margin), p.q, o)?;
+                        let c = bisect_crisis(point, &run, (a.q, a.margin), p.q, o)?;
                         attractors.push(AttractorSpan {
                             kind: AttractorKind::ImpactingAttractor,
                             impacts: None,
@@ -925,7 +929,7 @@ pub fn bistability(
             doublings: 1,
             ..Default::default()
         };
-        match impacting_orbits(zeta, beta, delta, &io) {
+        match impacting_orbits(point, &io) {
             Ok(rep) => attractors.extend(rep.families.iter().flat_map(impacting_spans)),
             Err(e) => failures.push(format!("impacting families from q = {q_start}: {e}")),
         }

@@ -5,7 +5,9 @@ use crate::axis::Axis;
 use crate::error::AnalysisError;
 use prv_model::closed_form::pipe::PipeLinearisation;
 use prv_model::closed_form::vessel_valve::{beta_boundaries, zeta_min};
-use prv_model::error::{require_non_negative, require_positive};
+use prv_model::error::require_positive;
+use prv_model::valve::ValveParameter;
+use prv_model::{PipePoint, ValvePoint};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -48,16 +50,23 @@ impl Map2D {
 pub fn zeta_min_map(q: &Axis, beta: &Axis, delta: f64) -> Result<Map2D, AnalysisError> {
     require_positive("q (lower bound)", q.min)?;
     require_positive("beta (lower bound)", beta.min)?;
-    require_positive("delta", delta)?;
+    // ζ does not enter ζ_min; the corner point checks δ
+    let corner = ValvePoint::from_vector([0.0, delta, beta.min, q.min])?;
     // the model's `zeta_min` is an error where Eq 20 leaves the floating-point range
-    Map2D::compute(q, beta, |qq, b| Ok(zeta_min(qq, b, delta)?))
+    Map2D::compute(q, beta, |qq, b| {
+        let cell = corner
+            .with(ValveParameter::Q, qq)?
+            .with(ValveParameter::Beta, b)?;
+        Ok(zeta_min(&cell)?)
+    })
 }
 
-/// The stability margin `ζ − ζ_min(q, β)` over the grid: positive where the equilibrium is
-/// stable (H₂ > 0), negative where it is unstable (Fig 2b).
-pub fn stability_map(q: &Axis, beta: &Axis, zeta: f64, delta: f64) -> Result<Map2D, AnalysisError> {
-    require_non_negative("zeta", zeta)?;
-    let z = zeta_min_map(q, beta, delta)?;
+/// The stability margin `ζ − ζ_min(q, β)` over the (q, β) grid at the point's ζ and δ (its q and
+/// β are those of the grid): positive where the equilibrium is stable (H₂ > 0), negative where it
+/// is unstable (Fig 2b).
+pub fn stability_map(point: &ValvePoint, q: &Axis, beta: &Axis) -> Result<Map2D, AnalysisError> {
+    let zeta = point.zeta();
+    let z = zeta_min_map(q, beta, point.delta())?;
     let values: Vec<f64> = z.values.iter().map(|zm| zeta - zm).collect();
     if let Some(v) = values.iter().find(|v| !v.is_finite()) {
         return Err(AnalysisError::InvalidOption {
@@ -81,17 +90,17 @@ pub struct BoundaryPoint {
     pub beta_upper: Option<f64>,
 }
 
-/// The stability boundary ζ_min(q, β) = ζ sampled at the q values of `q`.
+/// The stability boundary ζ_min(q, β) = ζ at the point's ζ and δ, sampled at the q values of `q`
+/// (the point's q and β are not used).
 pub fn stability_boundary(
+    point: &ValvePoint,
     q: &Axis,
-    zeta: f64,
-    delta: f64,
 ) -> Result<Vec<BoundaryPoint>, AnalysisError> {
     require_positive("q (lower bound)", q.min)?;
     q.values()
         .into_iter()
         .map(|qq| {
-            let b = beta_boundaries(qq, zeta, delta)?;
+            let b = beta_boundaries(&point.with(ValveParameter::Q, qq)?)?;
             Ok(BoundaryPoint {
                 q: qq,
                 beta_lower: b.map(|x| x.0),
@@ -114,16 +123,13 @@ pub struct PipeBoundaryPoint {
     pub beta_omega2: Option<f64>,
 }
 
-/// The boundaries `β_cr(τ; ω₁,₂)` of Eq 56 over the τ values of `tau` at flow rate q, damping
-/// ζ, set pressure δ and pipe parameter φ.
+/// The boundaries `β_cr(τ; ω₁,₂)` of Eq 56 over the τ values of `tau` at the point's flow rate
+/// q, damping ζ, set pressure δ and pipe parameter φ (its β and τ are not used).
 pub fn pipe_boundaries(
-    q: f64,
-    zeta: f64,
-    delta: f64,
-    phi: f64,
+    point: &PipePoint,
     tau: &Axis,
 ) -> Result<Vec<PipeBoundaryPoint>, AnalysisError> {
-    let lin = PipeLinearisation::new(q, zeta, delta, phi)?;
+    let lin = PipeLinearisation::new(point)?;
     let [w1, w2] = lin.critical_frequencies()?;
     let pos = |b: Result<f64, prv_model::ModelError>| b.ok().filter(|v| v.is_finite() && *v > 0.0);
     Ok(tau
@@ -140,6 +146,10 @@ pub fn pipe_boundaries(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn at(zeta: f64, beta: f64, q: f64) -> ValvePoint {
+        ValvePoint::from_vector([zeta, 3.0, beta, q]).unwrap()
+    }
     use prv_model::closed_form::vessel_valve::zeta_min;
 
     #[test]
@@ -147,18 +157,18 @@ mod tests {
         let q = Axis::new("q", 0.5, 20.0, 7, false).unwrap();
         let b = Axis::new("beta", 0.01, 100.0, 5, true).unwrap();
         let m = zeta_min_map(&q, &b, 3.0).unwrap();
-        let s = stability_map(&q, &b, 0.39, 3.0).unwrap();
+        let s = stability_map(&at(0.39, 1.0, 1.0), &q, &b).unwrap();
         for j in 0..5 {
             for i in 0..7 {
-                let z = zeta_min(m.q[i], m.beta[j], 3.0).unwrap();
+                let z = zeta_min(&at(0.39, m.beta[j], m.q[i])).unwrap();
                 assert_eq!(m.at(i, j), z);
                 assert_eq!(s.at(i, j) > 0.0, z < 0.39);
             }
         }
-        let bd = stability_boundary(&q, 0.39, 3.0).unwrap();
+        let bd = stability_boundary(&at(0.39, 1.0, 1.0), &q).unwrap();
         for p in bd.iter() {
             if let Some(lo) = p.beta_lower {
-                assert!((zeta_min(p.q, lo, 3.0).unwrap() - 0.39).abs() < 1e-12);
+                assert!((zeta_min(&at(0.39, lo, p.q)).unwrap() - 0.39).abs() < 1e-12);
             }
         }
         assert!(zeta_min_map(&Axis::new("q", -1.0, 1.0, 3, false).unwrap(), &b, 3.0).is_err());
@@ -168,9 +178,15 @@ mod tests {
     fn pipe_boundaries_are_imaginary_axis_roots_and_start_at_the_ode_boundary() {
         use num_complex::Complex64;
         let tau = Axis::new("tau", 0.0, 1.0, 11, false).unwrap();
-        let lin = PipeLinearisation::new(5.0, 0.39, 3.0, 48.2).unwrap();
+        let pipe = prv_model::valve::point::PipeValues {
+            tau: 0.0,
+            phi: 48.2,
+            stiffness: None,
+        };
+        let point = PipePoint::new(at(0.39, 1.0, 5.0), pipe).unwrap();
+        let lin = PipeLinearisation::new(&point).unwrap();
         let w = lin.critical_frequencies().unwrap();
-        let pts = pipe_boundaries(5.0, 0.39, 3.0, 48.2, &tau).unwrap();
+        let pts = pipe_boundaries(&point, &tau).unwrap();
         for p in &pts {
             for (b, om) in [(p.beta_omega1, w[0]), (p.beta_omega2, w[1])] {
                 if let Some(b) = b {
@@ -182,7 +198,7 @@ mod tests {
             }
         }
         // τ → 0: the two boundaries are those of the vessel–valve system at ζ = 0.39 (Fig 4)
-        let (lo, hi) = beta_boundaries(5.0, 0.39, 3.0).unwrap().unwrap();
+        let (lo, hi) = beta_boundaries(&at(0.39, 1.0, 5.0)).unwrap().unwrap();
         let b0 = [pts[0].beta_omega1.unwrap(), pts[0].beta_omega2.unwrap()];
         let (mn, mx) = (b0[0].min(b0[1]), b0[0].max(b0[1]));
         assert!(

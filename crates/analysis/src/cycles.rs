@@ -12,7 +12,7 @@ use prv_continuation::{
     CycleSpecialKind, Mesh,
 };
 use prv_model::closed_form::vessel_valve::equilibrium;
-use prv_model::VesselValve;
+use prv_model::{ValvePoint, VesselValve};
 use serde::Serialize;
 
 /// What to compute. Every default is documented on its field.
@@ -172,8 +172,9 @@ pub fn valve_cycle_branch(
         )));
     }
     let valve = VesselValve::default();
-    let p = VesselValve::parameters(o.zeta, o.delta, o.beta, o.q_min)?;
-    let e = equilibrium(o.q_min, o.delta)?;
+    let start = ValvePoint::from_vector([o.zeta, o.delta, o.beta, o.q_min])?;
+    let p = VesselValve::parameters(&start);
+    let e = equilibrium(&start)?;
     let eq = continue_equilibria(
         &valve,
         &[e.y1, 0.0, e.y3],

@@ -10,7 +10,8 @@ use prv_continuation::{
     ContinuationSettings, HopfKind,
 };
 use prv_model::closed_form::vessel_valve::{beta_boundaries, equilibrium, zeta_min};
-use prv_model::VesselValve;
+use prv_model::valve::ValveParameter;
+use prv_model::{ValvePoint, VesselValve};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -42,18 +43,17 @@ pub struct BautinRecord {
     pub l2: f64,
 }
 
-/// The Hopf points of the valve at (ζ, δ, β) for q in [q_min, q_max], by continuation of the
-/// equilibria in q from q_min.
+/// The Hopf points of the valve at the point's ζ, δ, β for q in `q_range` = [q_min, q_max] (the
+/// point's q is not used), by continuation of the equilibria in q from q_min.
 pub fn hopf_points(
-    zeta: f64,
-    delta: f64,
-    beta: f64,
-    q_min: f64,
-    q_max: f64,
+    point: &ValvePoint,
+    q_range: (f64, f64),
 ) -> Result<Vec<HopfRecord>, ContinuationError> {
+    let (q_min, q_max) = q_range;
     let valve = VesselValve::default();
-    let p = VesselValve::parameters(zeta, delta, beta, q_min)?;
-    let e = equilibrium(q_min, delta)?;
+    let start = point.with(ValveParameter::Q, q_min)?;
+    let p = VesselValve::parameters(&start);
+    let e = equilibrium(&start)?;
     let settings = ContinuationSettings {
         ds: 0.05,
         ds_max: (q_max - q_min).abs().max(1e-3) / 50.0,
@@ -77,19 +77,19 @@ pub fn hopf_points(
         .collect()
 }
 
-/// The Bautin points on the contour ζ_min(q, β) = ζ, by continuing the Hopf curve in (q, β) in both
-/// directions from both of its boundaries (lower and upper β) at `q_start` — or, if they are not
+/// The Bautin points on the contour ζ_min(q, β) = ζ at the point's ζ and δ, by continuing the Hopf
+/// curve in (q, β) in both directions from both of its boundaries (lower and upper β) at the
+/// point's q (`q_start`; its β is not used) — or, if they are not
 /// both in `beta_range` there, at the first of 200 log-spaced q in `q_range` where they are —
 /// within
 /// q ∈ q_range, β ∈ beta_range. The contour need not be closed, hence the four runs; points found
 /// twice are merged.
 pub fn bautin_points(
-    zeta: f64,
-    delta: f64,
-    q_start: f64,
+    point: &ValvePoint,
     q_range: (f64, f64),
     beta_range: (f64, f64),
 ) -> Result<Vec<BautinRecord>, ContinuationError> {
+    let (zeta, q_start) = (point.zeta(), point.q());
     let valve = VesselValve::default();
     // seed: q_start if the contour has both boundaries inside beta_range there, else the first of
     // 200 log-spaced q in q_range where it does, else the first where it has one
@@ -103,7 +103,7 @@ pub fn bautin_points(
         .iter()
         .filter(|q| (q_range.0..=q_range.1).contains(*q))
     {
-        if let Some((lo, hi)) = beta_boundaries(q, zeta, delta)? {
+        if let Some((lo, hi)) = beta_boundaries(&point.with(ValveParameter::Q, q)?)? {
             if in_beta(lo) && in_beta(hi) {
                 both = Some((q, (lo, hi)));
                 break;
@@ -118,13 +118,14 @@ pub fn bautin_points(
             "the ζ = {zeta} contour has no Hopf point in {q_range:?} × {beta_range:?}"
         ))
     })?;
-    let e = equilibrium(q0, delta)?;
+    let seed = point.with(ValveParameter::Q, q0)?;
+    let e = equilibrium(&seed)?;
     let mut out: Vec<BautinRecord> = Vec::new();
     for beta in [lo, hi] {
         if !in_beta(beta) {
             continue;
         }
-        let p = VesselValve::parameters(zeta, delta, beta, q0)?;
+        let p = VesselValve::parameters(&seed.with(ValveParameter::Beta, beta)?);
         for ds in [0.05, -0.05] {
             let settings = ContinuationSettings {
                 ds,
@@ -179,11 +180,12 @@ impl HopfTypeMap {
     }
 }
 
-/// l1 at the Hopf point (q, β, ζ_min(q, β)) of the valve with set pressure δ.
-pub fn hopf_type_at(q: f64, beta: f64, delta: f64) -> Result<(f64, f64, f64), ContinuationError> {
-    let z = zeta_min(q, beta, delta)?;
-    let e = equilibrium(q, delta)?;
-    let p = VesselValve::parameters(z, delta, beta, q)?;
+/// `(ζ_min, l1, ω)` at the Hopf point (q, β, ζ_min(q, β)) of the valve at the point's q, β and
+/// set pressure δ (the point's ζ is replaced by ζ_min).
+pub fn hopf_type_at(point: &ValvePoint) -> Result<(f64, f64, f64), ContinuationError> {
+    let z = zeta_min(point)?;
+    let e = equilibrium(point)?;
+    let p = VesselValve::parameters(&point.with(ValveParameter::Zeta, z)?);
     let nf = first_lyapunov(&VesselValve::default(), &[e.y1, e.y2, e.y3], &p)?;
     Ok((z, nf.l1, nf.eig.omega))
 }
@@ -209,7 +211,12 @@ pub fn hopf_type_map(
         .par_iter()
         .map(|&b| {
             q.iter()
-                .map(|&qq| hopf_type_at(qq, b, delta).unwrap_or((f64::NAN, f64::NAN, f64::NAN)))
+                .map(|&qq| {
+                    ValvePoint::from_vector([0.0, delta, b, qq])
+                        .map_err(ContinuationError::from)
+                        .and_then(|point| hopf_type_at(&point))
+                        .unwrap_or((f64::NAN, f64::NAN, f64::NAN))
+                })
                 .collect()
         })
         .collect();
@@ -248,11 +255,16 @@ pub fn bautin_line(
     beta_range: (f64, f64),
 ) -> Result<Vec<BautinLineRecord>, ContinuationError> {
     let valve = VesselValve::default();
-    let seeds = bautin_points(zeta_seed, delta, 5.0, q_range, beta_range)?;
+    // the contour of ζ = zeta_seed from q = 5 (the seed's β is not used)
+    let seed_point = ValvePoint::from_vector([zeta_seed, delta, 1.0, 5.0])?;
+    let seeds = bautin_points(&seed_point, q_range, beta_range)?;
     let mut out: Vec<BautinLineRecord> = Vec::new();
     for s in seeds {
-        let e = equilibrium(s.q, delta)?;
-        let p = VesselValve::parameters(zeta_seed, delta, s.beta, s.q)?;
+        let at_seed = seed_point
+            .with(ValveParameter::Q, s.q)?
+            .with(ValveParameter::Beta, s.beta)?;
+        let e = equilibrium(&at_seed)?;
+        let p = VesselValve::parameters(&at_seed);
         for ds in [0.01, -0.01] {
             let settings = ContinuationSettings {
                 ds,

@@ -4,6 +4,8 @@
 
 use crate::error::AnalysisError;
 use prv_model::closed_form::vessel_valve::Linearisation;
+use prv_model::valve::ValveParameter;
+use prv_model::ValvePoint;
 use serde::Serialize;
 
 /// A Hopf point of the equilibrium on the q axis: `ζ_min(q_cr, β) = ζ` (Eqs 19–20).
@@ -20,12 +22,16 @@ pub struct HopfPoint {
     pub stable_below: bool,
 }
 
-fn margin(q: f64, beta: f64, zeta: f64, delta: f64) -> Result<f64, AnalysisError> {
-    Ok(zeta - Linearisation::new(q, beta, delta)?.zeta_min())
+/// `ζ − ζ_min(q, β)` at the point moved to `q`.
+fn margin(point: &ValvePoint, q: f64) -> Result<f64, AnalysisError> {
+    let at_q = point.with(ValveParameter::Q, q)?;
+    Ok(at_q.zeta() - Linearisation::new(&at_q)?.zeta_min())
 }
 
-fn critical_re(q: f64, beta: f64, zeta: f64, delta: f64) -> Result<f64, AnalysisError> {
-    let ev = Linearisation::new(q, beta, delta)?.eigenvalues(zeta);
+/// The real part of the critical pair at the point moved to `q`.
+fn critical_re(point: &ValvePoint, q: f64) -> Result<f64, AnalysisError> {
+    let at_q = point.with(ValveParameter::Q, q)?;
+    let ev = Linearisation::new(&at_q)?.eigenvalues(at_q.zeta());
     // the complex pair: the eigenvalues with the largest imaginary part
     let pair = ev
         .iter()
@@ -38,15 +44,15 @@ fn critical_re(q: f64, beta: f64, zeta: f64, delta: f64) -> Result<f64, Analysis
     Ok(pair.re)
 }
 
-/// The Hopf points in `[q_lo, q_hi]` at fixed β, ζ and δ: sign changes of `ζ − ζ_min(q, β)` on a
-/// logarithmic scan of 4000 points, each refined by bisection to 1e-14 relative.
+/// The Hopf points in `q_range` = `[q_lo, q_hi]` at the point's β, ζ and δ (its q is not used):
+/// sign changes of `ζ − ζ_min(q, β)` on a logarithmic scan of 4000 points, each refined by
+/// bisection to 1e-14 relative.
 pub fn hopf_points_in_q(
-    beta: f64,
-    zeta: f64,
-    delta: f64,
-    q_lo: f64,
-    q_hi: f64,
+    point: &ValvePoint,
+    q_range: (f64, f64),
 ) -> Result<Vec<HopfPoint>, AnalysisError> {
+    let (q_lo, q_hi) = q_range;
+    let (zeta, delta, beta) = (point.zeta(), point.delta(), point.beta());
     if !(q_lo > 0.0 && q_hi > q_lo && q_hi.is_finite()) {
         return Err(AnalysisError::InvalidRange {
             name: "q".into(),
@@ -58,9 +64,9 @@ pub fn hopf_points_in_q(
         .map(|i| (q_lo.ln() + (q_hi.ln() - q_lo.ln()) * i as f64 / n as f64).exp())
         .collect();
     let mut out = Vec::new();
-    let mut m_prev = margin(grid[0], beta, zeta, delta)?;
+    let mut m_prev = margin(point, grid[0])?;
     for w in grid.windows(2) {
-        let m = margin(w[1], beta, zeta, delta)?;
+        let m = margin(point, w[1])?;
         if (m_prev > 0.0) != (m > 0.0) {
             let (mut a, mut b) = (w[0], w[1]);
             let ma = m_prev;
@@ -69,7 +75,7 @@ pub fn hopf_points_in_q(
                 if (b - a) <= 1e-14 * c {
                     break;
                 }
-                let mc = margin(c, beta, zeta, delta)?;
+                let mc = margin(point, c)?;
                 if (mc > 0.0) == (ma > 0.0) {
                     a = c;
                 } else {
@@ -78,10 +84,9 @@ pub fn hopf_points_in_q(
             }
             let q = 0.5 * (a + b);
             let h = 1e-5 * q;
-            let dre = (critical_re(q + h, beta, zeta, delta)?
-                - critical_re(q - h, beta, zeta, delta)?)
-                / (2.0 * h);
-            let omega = Linearisation::new(q, beta, delta)?.critical_frequency();
+            let dre = (critical_re(point, q + h)? - critical_re(point, q - h)?) / (2.0 * h);
+            let omega =
+                Linearisation::new(&point.with(ValveParameter::Q, q)?)?.critical_frequency();
             if !(q.is_finite() && omega.is_finite() && dre.is_finite()) {
                 return Err(AnalysisError::NoRoot {
                     what: format!("the Hopf point near q = {q}"),
@@ -149,23 +154,27 @@ mod tests {
     use super::*;
     use prv_model::closed_form::vessel_valve::{beta_boundaries, zeta_min};
 
+    fn at(beta: f64, q: f64) -> ValvePoint {
+        ValvePoint::from_vector([0.39, 3.0, beta, q]).unwrap()
+    }
+
     #[test]
     fn hopf_points_lie_on_the_closed_form_boundary() {
         // β = 0.40785 is the lower boundary β₁(q = 5) at ζ = 0.39 (Fig 5): the Hopf point is q ≈ 5
-        let (b1, _) = beta_boundaries(5.0, 0.39, 3.0).unwrap().unwrap();
+        let (b1, _) = beta_boundaries(&at(1.0, 5.0)).unwrap().unwrap();
         assert!((b1 - 0.40785).abs() < 1e-4, "{b1}");
-        let h = hopf_points_in_q(b1, 0.39, 3.0, 0.05, 30.0).unwrap();
+        let h = hopf_points_in_q(&at(b1, 1.0), (0.05, 30.0)).unwrap();
         assert_eq!(h.len(), 1, "{h:?}");
         assert!((h[0].q - 5.0).abs() < 1e-10, "{h:?}");
         assert!(h[0].stable_below && h[0].re_lambda_prime > 0.0);
         for beta in [6.0, 12.0] {
-            let h = hopf_points_in_q(beta, 0.39, 3.0, 0.05, 30.0).unwrap();
+            let h = hopf_points_in_q(&at(beta, 1.0), (0.05, 30.0)).unwrap();
             assert!(!h.is_empty());
             for p in &h {
-                assert!((zeta_min(p.q, beta, 3.0).unwrap() - 0.39).abs() < 1e-12);
+                assert!((zeta_min(&at(beta, p.q)).unwrap() - 0.39).abs() < 1e-12);
                 // the critical pair crosses the imaginary axis there
-                let lo = critical_re(p.q * (1.0 - 1e-4), beta, 0.39, 3.0).unwrap();
-                let hi = critical_re(p.q * (1.0 + 1e-4), beta, 0.39, 3.0).unwrap();
+                let lo = critical_re(&at(beta, 1.0), p.q * (1.0 - 1e-4)).unwrap();
+                let hi = critical_re(&at(beta, 1.0), p.q * (1.0 + 1e-4)).unwrap();
                 assert!(lo * hi < 0.0 && (hi - lo) * p.re_lambda_prime > 0.0);
                 assert_eq!(p.stable_below, lo < 0.0);
             }

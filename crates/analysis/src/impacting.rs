@@ -36,8 +36,9 @@ use prv_continuation::{
 };
 use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
 use prv_model::closed_form::vessel_valve::linear_stability;
+use prv_model::valve::ValveParameter;
 use prv_model::valve::{FREE, SEATED};
-use prv_model::{SeatContact, VesselValve};
+use prv_model::{SeatContact, ValvePoint, VesselValve};
 use serde::Serialize;
 
 /// Options of [`impacting_orbits`]. Every default is on its field.
@@ -265,9 +266,7 @@ pub struct ImpactingFamily {
 }
 
 fn family(
-    zeta: f64,
-    beta: f64,
-    delta: f64,
+    point: &ValvePoint,
     p: &[f64; 4],
     orbit: &HybridOrbit,
     hopf_q: &[f64],
@@ -336,7 +335,10 @@ fn family(
                     && pt.signature_violation.is_none()
                     && pt.orbit.durations.iter().all(|t| *t > 0.0),
                 impact_velocities: velocities,
-                equilibrium_stable: linear_stability(pt.parameter, beta, zeta, delta)?.stable,
+                equilibrium_stable: linear_stability(
+                    &point.with(ValveParameter::Q, pt.parameter)?,
+                )?
+                .stable,
                 residual: pt.residual,
                 trivial_multiplier_error: pt.trivial_multiplier_error,
                 orbit: pt.orbit.clone(),
@@ -367,13 +369,12 @@ fn family(
 /// Continues the period-1 impacting orbit in q, then (up to `o.doublings` times) the families
 /// born at its period doublings (branch switching by
 /// [`prv_continuation::hybrid_orbit::continue_from_period_doubling`]), and assembles the bistable ranges (the union over the families).
+/// At the point's ζ, β, δ; q starts at `o.q_start` (the point's q is not used).
 pub fn impacting_orbits(
-    zeta: f64,
-    beta: f64,
-    delta: f64,
+    point: &ValvePoint,
     o: &ImpactingOptions,
 ) -> Result<ImpactingReport, AnalysisError> {
-    let p = VesselValve::parameters(zeta, delta, beta, o.q_start)?;
+    let (zeta, beta, delta) = (point.zeta(), point.beta(), point.delta());
     let (qlo, qhi) = o.q_range;
     if !(qlo > 0.0 && qhi > o.q_start && o.q_start > qlo) {
         return Err(AnalysisError::InvalidRange {
@@ -384,6 +385,8 @@ pub fn impacting_orbits(
             ),
         });
     }
+    let start_point = point.with(ValveParameter::Q, o.q_start)?;
+    let p = VesselValve::parameters(&start_point);
     let model = VesselValve::new(o.seat)?;
     let orbit = match o.beta_start {
         None => settle_periodic(
@@ -394,7 +397,7 @@ pub fn impacting_orbits(
             o,
         )?,
         Some(b0) => {
-            let p0 = VesselValve::parameters(zeta, delta, b0, o.q_start)?;
+            let p0 = VesselValve::parameters(&start_point.with(ValveParameter::Beta, b0)?);
             let start = settle_periodic(
                 &p0,
                 &VesselValve::emergency_opening(delta),
@@ -425,13 +428,13 @@ pub fn impacting_orbits(
             }
         }
     };
-    let hopf_q: Vec<f64> = hopf_points_in_q(beta, zeta, delta, qlo, qhi)?
+    let hopf_q: Vec<f64> = hopf_points_in_q(point, (qlo, qhi))?
         .iter()
         .map(|h| h.q)
         .collect();
     let mut families = Vec::new();
     let mut failures = Vec::new();
-    let (fam, branches) = family(zeta, beta, delta, &p, &orbit, &hopf_q, o)?;
+    let (fam, branches) = family(point, &p, &orbit, &hopf_q, o)?;
     families.push(fam);
     let mut parents = vec![branches];
     for _ in 0..o.doublings {
@@ -468,7 +471,7 @@ pub fn impacting_orbits(
                         let mut pm = p;
                         pm[3] = pt.parameter;
                         if pt.orbit.segments.len() == k {
-                            family(zeta, beta, delta, &pm, &pt.orbit, &hopf_q, o)
+                            family(point, &pm, &pt.orbit, &hopf_q, o)
                         } else {
                             Err(AnalysisError::NoRoot {
                                 what: "period-doubled orbit".into(),
@@ -568,12 +571,11 @@ fn bistable_ranges(
 /// both ways in q as in [`impacting_orbits`]. Returns the smooth branch's grazing q and the
 /// family (its zero-impact-velocity point is the grazing point again).
 pub fn one_impact_family_from_grazing(
-    zeta: f64,
-    beta: f64,
-    delta: f64,
+    point: &ValvePoint,
     hopf_near: Option<f64>,
     o: &ImpactingOptions,
 ) -> Result<(f64, ImpactingFamily), AnalysisError> {
+    let (zeta, beta, delta) = (point.zeta(), point.beta(), point.delta());
     let (qlo, qhi) = o.q_range;
     let (br, _) = valve_cycle_branch(&CyclesOptions {
         zeta,
@@ -600,11 +602,11 @@ pub fn one_impact_family_from_grazing(
         },
     );
     let q_g = g.point.parameter;
-    let p = VesselValve::parameters(zeta, delta, beta, q_g)?;
-    let hopf_q: Vec<f64> = hopf_points_in_q(beta, zeta, delta, qlo, qhi)?
+    let p = VesselValve::parameters(&point.with(ValveParameter::Q, q_g)?);
+    let hopf_q: Vec<f64> = hopf_points_in_q(point, (qlo, qhi))?
         .iter()
         .map(|h| h.q)
         .collect();
-    let (fam, _) = family(zeta, beta, delta, &p, &orbit, &hopf_q, o)?;
+    let (fam, _) = family(point, &p, &orbit, &hopf_q, o)?;
     Ok((q_g, fam))
 }

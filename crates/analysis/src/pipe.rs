@@ -19,7 +19,8 @@ use prv_continuation::delay_roots::{
     characteristic_roots, DelayError, LinearDelaySystem, RootOptions, Spectrum,
 };
 use prv_model::closed_form::pipe::PipeLinearisation;
-use prv_model::{VesselValvePipe, VesselValvePipeStiff};
+use prv_model::valve::point::PipeValues;
+use prv_model::{PipePoint, ValvePoint, VesselValvePipe, VesselValvePipeStiff};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -37,11 +38,38 @@ pub struct PipeCase {
 }
 
 impl PipeCase {
-    /// The closed-form linearisation (equilibrium, Eqs 39 and 56).
+    /// The case of a pipe point: its q, ζ, φ and δ (its β, τ and stiffness are the variables of
+    /// the case's methods).
+    pub fn of(point: &PipePoint) -> PipeCase {
+        let valve = point.valve();
+        PipeCase {
+            q: valve.q(),
+            zeta: valve.zeta(),
+            phi: point.phi(),
+            delta: valve.delta(),
+        }
+    }
+
+    /// The pipe point of the case at (β, τ) and the stiffness S (`None`: the DDAE), validated.
+    pub fn point(
+        &self,
+        beta: f64,
+        tau: f64,
+        stiffness: Option<f64>,
+    ) -> Result<PipePoint, AnalysisError> {
+        let valve = ValvePoint::from_vector([self.zeta, self.delta, beta, self.q])?;
+        let pipe = PipeValues {
+            tau,
+            phi: self.phi,
+            stiffness,
+        };
+        Ok(PipePoint::new(valve, pipe)?)
+    }
+
+    /// The closed-form linearisation (equilibrium, Eqs 39 and 56); β and τ do not enter it (they
+    /// are arguments of its methods), so the case's point is taken at β = 1, τ = 0.
     pub fn linearisation(&self) -> Result<PipeLinearisation, AnalysisError> {
-        Ok(PipeLinearisation::new(
-            self.q, self.zeta, self.delta, self.phi,
-        )?)
+        Ok(PipeLinearisation::new(&self.point(1.0, 0.0, None)?)?)
     }
 
     /// The equilibrium `w* = (y1*, 0, y3*, f*)` (independent of β and τ).
@@ -57,15 +85,10 @@ impl PipeCase {
         tau: f64,
         stiffness: Option<f64>,
     ) -> Result<Vec<f64>, AnalysisError> {
+        let point = self.point(beta, tau, stiffness)?;
         Ok(match stiffness {
-            None => {
-                VesselValvePipe::parameters(self.zeta, self.delta, beta, self.q, tau, self.phi)?
-                    .to_vec()
-            }
-            Some(s) => VesselValvePipeStiff::parameters(
-                self.zeta, self.delta, beta, self.q, tau, self.phi, s,
-            )?
-            .to_vec(),
+            None => VesselValvePipe::parameters(&point)?.to_vec(),
+            Some(_) => VesselValvePipeStiff::parameters(&point)?.to_vec(),
         })
     }
 
@@ -386,24 +409,21 @@ pub struct QBoundary {
     pub region_counts: Vec<(f64, Option<usize>)>,
 }
 
-/// The Fig 9 boundaries in (q, β) at delay τ, from the closed form and from the roots.
+/// The Fig 9 boundaries in (q, β) at the point's delay τ (and ζ, φ, δ), from the closed form and
+/// from the roots; q and β run over `q` and `beta_grid` (the point's q and β are not used).
 pub fn pipe_q_boundaries(
-    zeta: f64,
-    phi: f64,
-    delta: f64,
-    tau: f64,
+    point: &PipePoint,
     q: &Axis,
     beta_grid: &[f64],
     opts: &HopfOptions,
 ) -> Result<Vec<QBoundary>, AnalysisError> {
+    let tau = point.tau();
     q.values()
         .par_iter()
         .map(|&qq| {
             let case = PipeCase {
                 q: qq,
-                zeta,
-                phi,
-                delta,
+                ..PipeCase::of(point)
             };
             let family = |b: f64| {
                 case.linear_system(b, tau, None)

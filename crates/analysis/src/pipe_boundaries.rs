@@ -22,6 +22,7 @@ use crate::error::AnalysisError;
 use crate::pipe::{closed_form_boundaries, family_error, pipe_spectrum, PipeCase};
 use prv_continuation::delay_hopf::{hopf_points, HopfOptions};
 use prv_model::closed_form::vessel_valve::Linearisation;
+use prv_model::PipePoint;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -132,7 +133,7 @@ fn unstable_count(
     opts: &HopfOptions,
 ) -> Result<Option<usize>, AnalysisError> {
     if tau == 0.0 {
-        let lin = Linearisation::new(case.q, beta, case.delta)?;
+        let lin = Linearisation::new(case.point(beta, tau, None)?.valve())?;
         return Ok(Some(
             lin.eigenvalues(case.zeta)
                 .iter()
@@ -215,11 +216,10 @@ fn boundaries_at(
 /// The stability boundaries of the DDAE in (q, β) for each delay of `taus` (Fig 9): the
 /// closed-form points β_cr(τ; ω₁,₂) of Eq 56 at the frequencies of Eq 39 inside the β window,
 /// each with the Hopf point located from the computed roots on the `beta` grid and the
-/// unstable-root counts on either side (see the module docs).
+/// unstable-root counts on either side (see the module docs). At the point's ζ, φ and δ (its q,
+/// β and τ are not used: they run over `q`, `beta` and `taus`).
 pub fn pipe_boundaries_in_q(
-    zeta: f64,
-    phi: f64,
-    delta: f64,
+    point: &PipePoint,
     taus: &[f64],
     q: &Axis,
     beta: &Axis,
@@ -252,6 +252,7 @@ pub fn pipe_boundaries_in_q(
             requirement: "the lower bound must be > 0".into(),
         });
     }
+    let (zeta, phi, delta) = (point.valve().zeta(), point.phi(), point.valve().delta());
     let qs = q.values();
     let betas = beta.values();
     let jobs: Vec<(f64, f64)> = taus

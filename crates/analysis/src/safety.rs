@@ -14,7 +14,9 @@ use crate::steady::{
     SteadyState,
 };
 use prv_model::closed_form::vessel_valve::linear_stability;
-use prv_model::{VesselValve, VesselValvePipe};
+use prv_model::valve::point::PipeValues;
+use prv_model::valve::ValveParameter;
+use prv_model::{PipePoint, ValvePoint, VesselValve, VesselValvePipe};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -140,19 +142,14 @@ impl MapSummary {
     }
 }
 
-/// The steady state from the emergency opening at one point.
-pub fn emergency_point(
-    zeta: f64,
-    delta: f64,
-    q: f64,
-    beta: f64,
-    opts: &MapOptions,
-) -> Result<MapPoint, AnalysisError> {
-    let p = VesselValve::parameters(zeta, delta, beta, q)?;
+/// The steady state from the emergency opening at one point (with the pipe of `opts`, if any).
+pub fn emergency_point(point: &ValvePoint, opts: &MapOptions) -> Result<MapPoint, AnalysisError> {
+    let (delta, beta, q) = (point.delta(), point.beta(), point.q());
+    let p = VesselValve::parameters(point);
     let model = opts.steady.model()?;
     let (lin, run) = match opts.pipe {
         None => (
-            Some(linear_stability(q, beta, zeta, delta)?.stable),
+            Some(linear_stability(point)?.stable),
             steady_state(
                 &model,
                 &p,
@@ -162,7 +159,12 @@ pub fn emergency_point(
         ),
         Some(pp) => {
             let pm = VesselValvePipe { seat: model.seat };
-            let pv = VesselValvePipe::parameters(zeta, delta, beta, q, pp.tau, pp.phi)?;
+            let pipe = PipeValues {
+                tau: pp.tau,
+                phi: pp.phi,
+                stiffness: None,
+            };
+            let pv = VesselValvePipe::parameters(&PipePoint::new(*point, pipe)?)?;
             let h = pipe_emergency_history(delta);
             (None, steady_state_pipe(&pm, &pv, &h, &opts.steady))
         }
@@ -189,15 +191,27 @@ pub fn emergency_point(
     })
 }
 
-fn validate_grid(zeta: f64, delta: f64, q: &Axis, beta: &Axis) -> Result<(), AnalysisError> {
-    VesselValve::parameters(zeta, delta, beta.min, q.min)?;
+/// The point at the grid's first corner (q.min, β.min): checks ζ, δ and the grid's lower ends.
+fn validate_grid(
+    zeta: f64,
+    delta: f64,
+    q: &Axis,
+    beta: &Axis,
+) -> Result<ValvePoint, AnalysisError> {
     if !(q.min > 0.0) {
         return Err(AnalysisError::InvalidRange {
             name: "--q".into(),
             reason: format!("flow rates must be > 0, got {}", q.min),
         });
     }
-    Ok(())
+    Ok(ValvePoint::from_vector([zeta, delta, beta.min, q.min])?)
+}
+
+/// The point of the grid cell (q, β), from the point of the grid's corner.
+fn at_cell(corner: &ValvePoint, q: f64, beta: f64) -> Result<ValvePoint, AnalysisError> {
+    Ok(corner
+        .with(ValveParameter::Q, q)?
+        .with(ValveParameter::Beta, beta)?)
 }
 
 /// The grid of a map, as recorded in its checkpoint header.
@@ -283,7 +297,7 @@ pub fn emergency_map_checkpointed(
     ctl: &RunControl,
     progress: &dyn Progress,
 ) -> Result<MapRun, AnalysisError> {
-    validate_grid(grid.zeta, grid.delta, &grid.q, &grid.beta)?;
+    let corner = validate_grid(grid.zeta, grid.delta, &grid.q, &grid.beta)?;
     let header = map_header(grid, opts, name, shard);
     let (qs, bs) = (grid.q.values(), grid.beta.values());
     let point = |index: usize| {
@@ -305,7 +319,8 @@ pub fn emergency_map_checkpointed(
     };
     let compute = |p: &GridPoint| {
         let (q, beta) = (qs[p.indices[0]], bs[p.indices[1]]);
-        emergency_point(grid.zeta, grid.delta, q, beta, opts)
+        at_cell(&corner, q, beta)
+            .and_then(|cell| emergency_point(&cell, opts))
             .unwrap_or_else(|e| failed(p, e.to_string()))
     };
     let unrepresentable =
@@ -319,16 +334,17 @@ pub fn emergency_map_checkpointed(
     }
 }
 
-/// The emergency-opening map over the grid, in parallel (rayon), one progress unit per point.
+/// The emergency-opening map over the (q, β) grid at the point's ζ and δ (its q and β are those
+/// of the grid), in parallel (rayon), one progress unit per point.
 pub fn emergency_map(
-    zeta: f64,
-    delta: f64,
+    point: &ValvePoint,
     q: &Axis,
     beta: &Axis,
     opts: &MapOptions,
     progress: &dyn Progress,
 ) -> Result<EmergencyMap, AnalysisError> {
-    validate_grid(zeta, delta, q, beta)?;
+    let (zeta, delta) = (point.zeta(), point.delta());
+    let corner = validate_grid(zeta, delta, q, beta)?;
     let qs = q.values();
     let bs = beta.values();
     progress.add_total((qs.len() * bs.len()) as u64);
@@ -339,7 +355,7 @@ pub fn emergency_map(
     let points: Result<Vec<MapPoint>, AnalysisError> = cells
         .par_iter()
         .map(|&(qq, b)| {
-            let r = emergency_point(zeta, delta, qq, b, opts);
+            let r = at_cell(&corner, qq, b).and_then(|cell| emergency_point(&cell, opts));
             progress.advance(1);
             r
         })

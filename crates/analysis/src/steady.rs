@@ -79,7 +79,8 @@ use prv_integrate::{
 };
 use prv_model::closed_form::pipe::pipe_equilibrium;
 use prv_model::closed_form::vessel_valve::{equilibrium, linear_stability};
-use prv_model::{Hybrid, VesselValve, VesselValvePipe};
+use prv_model::valve::point::PipeValues;
+use prv_model::{Hybrid, PipePoint, ValvePoint, VesselValve, VesselValvePipe};
 use serde::{Deserialize, Serialize};
 
 /// The class of a steady state.
@@ -673,8 +674,8 @@ pub fn steady_state(
     opts: &SteadyOptions,
 ) -> Result<SteadyState, AnalysisError> {
     opts.validate()?;
-    let [zeta, delta, beta, q] = *p;
-    VesselValve::parameters(zeta, delta, beta, q)?;
+    let point = ValvePoint::from_vector(*p)?;
+    let (beta, q) = (point.beta(), point.q());
     if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
         return Err(AnalysisError::InvalidOption {
             name: format!("x0[{i}]"),
@@ -682,9 +683,9 @@ pub fn steady_state(
             requirement: "initial state must be finite".into(),
         });
     }
-    let eq = equilibrium(q, delta)?;
+    let eq = equilibrium(&point)?;
     let x_eq = [eq.y1, eq.y2, eq.y3];
-    let stable = Some(linear_stability(q, beta, zeta, delta)?.stable);
+    let stable = Some(linear_stability(&point)?.stable);
     let so = SolverOptions {
         storage: Storage::None,
         max_steps: opts.max_steps,
@@ -866,6 +867,20 @@ pub fn pipe_emergency_history(delta: f64) -> impl Fn(f64, &mut [f64]) + Sync {
     move |_t, out: &mut [f64]| out[..4].copy_from_slice(&[0.0, 0.0, delta, 0.0])
 }
 
+/// The pipe point of a parameter vector `[ζ, δ, β, q, τ, φ]` of [`VesselValvePipe`], validated
+/// (τ > 0 as the delayed model needs).
+fn pipe_point(p: &[f64; 6]) -> Result<PipePoint, AnalysisError> {
+    let [zeta, delta, beta, q, tau, phi] = *p;
+    let pipe = PipeValues {
+        tau,
+        phi,
+        stiffness: None,
+    };
+    let point = PipePoint::new(ValvePoint::from_vector([zeta, delta, beta, q])?, pipe)?;
+    VesselValvePipe::parameters(&point)?;
+    Ok(point)
+}
+
 /// [`steady_state`] for the vessel–valve–pipe DDAE (Eqs 34–37 with impacts) at
 /// `p = [ζ, δ, β, q, τ, φ]` from a history on T ≤ 0. The classification rule is the same, on
 /// the returns of `(y1, y2, y3)` about the pipe equilibrium (`y*` of Eq 15, `f* = φq/2`). A
@@ -878,9 +893,9 @@ pub fn steady_state_pipe(
     opts: &SteadyOptions,
 ) -> Result<SteadyState, AnalysisError> {
     opts.validate()?;
-    let [zeta, delta, beta, q, tau, phi] = *p;
-    VesselValvePipe::parameters(zeta, delta, beta, q, tau, phi)?;
-    let eq = pipe_equilibrium(q, delta, phi)?;
+    let point = pipe_point(p)?;
+    let (beta, q) = (point.valve().beta(), point.valve().q());
+    let eq = pipe_equilibrium(&point)?;
     let x_eq = [eq.valve.y1, eq.valve.y2, eq.valve.y3];
     let so = SolverOptions {
         storage: Storage::None,
@@ -934,8 +949,8 @@ pub fn time_series(
     opts: &SteadyOptions,
 ) -> Result<(Vec<[f64; 5]>, usize), AnalysisError> {
     opts.validate()?;
-    let [zeta, delta, beta, q] = *p;
-    VesselValve::parameters(zeta, delta, beta, q)?;
+    let point = ValvePoint::from_vector(*p)?;
+    let (beta, q) = (point.beta(), point.q());
     check_series(t_end, n)?;
     let tr = solve_hybrid(
         model,
@@ -962,8 +977,8 @@ pub fn time_series_pipe(
     opts: &SteadyOptions,
 ) -> Result<(Vec<[f64; 5]>, usize), AnalysisError> {
     opts.validate()?;
-    let [zeta, delta, beta, q, tau, phi] = *p;
-    VesselValvePipe::parameters(zeta, delta, beta, q, tau, phi)?;
+    let point = pipe_point(p)?;
+    let (beta, q) = (point.valve().beta(), point.valve().q());
     check_series(t_end, n)?;
     let tr = solve_hybrid_ddae(
         model,

@@ -26,7 +26,8 @@ use crate::progress::Progress;
 use crate::safety::steady_json;
 use crate::steady::{steady_state, SteadyClass, SteadyOptions, SteadyState, Trend};
 use prv_model::closed_form::vessel_valve::{equilibrium, linear_stability};
-use prv_model::VesselValve;
+use prv_model::valve::ValveParameter;
+use prv_model::{ValvePoint, VesselValve};
 use serde::{Deserialize, Serialize};
 
 /// Where the down sweep starts.
@@ -179,17 +180,10 @@ fn perturbed(x: [f64; 3], pert: f64) -> [f64; 3] {
     [x[0] * (1.0 + pert), x[1], x[2]]
 }
 
-/// One step of a branch at `q` from `x0`.
-fn step(
-    model: &VesselValve,
-    zeta: f64,
-    delta: f64,
-    beta: f64,
-    q: f64,
-    x0: [f64; 3],
-    o: &SweepOptions,
-) -> SweepPoint {
-    match steady_state(model, &[zeta, delta, beta, q], x0, &o.steady) {
+/// One step of a branch at `q` (and the plan's ζ, δ, β) from `x0`.
+fn step(plan: &Plan, q: f64, x0: [f64; 3], o: &SweepOptions) -> SweepPoint {
+    let [zeta, delta, beta, _] = plan.point.to_vector();
+    match steady_state(&plan.model, &[zeta, delta, beta, q], x0, &o.steady) {
         Ok(s) => SweepPoint {
             q,
             steady: Some(s),
@@ -209,12 +203,10 @@ fn carry(x: [f64; 3], p: &SweepPoint) -> [f64; 3] {
     p.steady.as_ref().map_or(x, |s| s.final_state)
 }
 
-#[allow(clippy::too_many_arguments)]
+/// One branch of the sweep: the steps at `qs` in order, each from the (perturbed) end of the
+/// one before.
 fn run_branch(
-    model: &VesselValve,
-    zeta: f64,
-    delta: f64,
-    beta: f64,
+    plan: &Plan,
     qs: &[f64],
     start: [f64; 3],
     o: &SweepOptions,
@@ -228,7 +220,7 @@ fn run_branch(
         } else {
             perturbed(x, o.perturbation)
         };
-        let p = step(model, zeta, delta, beta, q, x0, o);
+        let p = step(plan, q, x0, o);
         x = carry(x, &p);
         out.push(p);
         progress.advance(1);
@@ -290,8 +282,8 @@ fn grazing(pts: &[&SweepPoint]) -> Option<Grazing> {
     None
 }
 
-fn plan(zeta: f64, beta: f64, delta: f64, o: &SweepOptions) -> Result<Plan, AnalysisError> {
-    VesselValve::parameters(zeta, delta, beta, o.q_min)?;
+fn plan(point: &ValvePoint, o: &SweepOptions) -> Result<Plan, AnalysisError> {
+    let point = *point;
     if !(o.perturbation.is_finite() && o.perturbation > -1.0) {
         return Err(AnalysisError::InvalidOption {
             name: "perturbation".into(),
@@ -304,15 +296,14 @@ fn plan(zeta: f64, beta: f64, delta: f64, o: &SweepOptions) -> Result<Plan, Anal
     let mut equilibrium_lift = Vec::with_capacity(qs.len());
     let mut stable = Vec::with_capacity(qs.len());
     for &q in &qs {
-        equilibrium_lift.push(equilibrium(q, delta)?.y1);
-        stable.push(linear_stability(q, beta, zeta, delta)?.stable);
+        let at_q = point.with(ValveParameter::Q, q)?;
+        equilibrium_lift.push(equilibrium(&at_q)?.y1);
+        stable.push(linear_stability(&at_q)?.stable);
     }
-    let e0 = equilibrium(qs[0], delta)?;
+    let e0 = equilibrium(&point.with(ValveParameter::Q, qs[0])?)?;
     let up_start = perturbed([e0.y1, e0.y2, e0.y3], o.perturbation);
     Ok(Plan {
-        zeta,
-        beta,
-        delta,
+        point,
         qs,
         equilibrium_lift,
         stable,
@@ -324,9 +315,8 @@ fn plan(zeta: f64, beta: f64, delta: f64, o: &SweepOptions) -> Result<Plan, Anal
 /// What a sweep computes before its branches: the q grid, the equilibrium and its stability
 /// along it, the start of the up sweep and the model.
 struct Plan {
-    zeta: f64,
-    beta: f64,
-    delta: f64,
+    /// ζ, δ, β of the sweep (its q is not used: q runs over `qs`).
+    point: ValvePoint,
     qs: Vec<f64>,
     equilibrium_lift: Vec<f64>,
     stable: Vec<bool>,
@@ -343,14 +333,13 @@ fn assemble(
     mut down: Vec<SweepPoint>,
 ) -> Result<Sweep, AnalysisError> {
     let Plan {
-        zeta,
-        beta,
-        delta,
+        point,
         qs,
         equilibrium_lift,
         stable,
         ..
     } = p;
+    let (zeta, beta, delta) = (point.zeta(), point.beta(), point.delta());
     let q_last = *qs.last().unwrap_or(&o.q_max);
     let grazing_up = grazing(&up.iter().collect::<Vec<_>>());
     let grazing_down = grazing(&down.iter().collect::<Vec<_>>());
@@ -400,7 +389,7 @@ fn assemble(
     }
     bistable.extend(open);
     let failures = up.iter().chain(&down).filter(|p| p.error.is_some()).count();
-    let hopf = hopf_points_in_q(beta, zeta, delta, qs[0].min(q_last * 0.5), q_last)?
+    let hopf = hopf_points_in_q(&point, (qs[0].min(q_last * 0.5), q_last))?
         .into_iter()
         .filter(|h| h.q >= qs[0] && h.q <= q_last)
         .collect();
@@ -421,53 +410,32 @@ fn assemble(
         down_start: o.down_start,
     })
 }
-/// The bifurcation diagram at (ζ, β, δ): up and down sweeps, bistable ranges, Hopf points and
-/// grazing estimates. Each point reports its integrator work; a failed point is recorded with
-/// its error.
+/// The bifurcation diagram in q at the point's ζ, β, δ (q runs over the grid of `o`): up and
+/// down sweeps, bistable ranges, Hopf points and grazing estimates. Each point reports its
+/// integrator work; a failed point is recorded with its error.
 pub fn sweep(
-    zeta: f64,
-    beta: f64,
-    delta: f64,
+    point: &ValvePoint,
     o: &SweepOptions,
     progress: &dyn Progress,
 ) -> Result<Sweep, AnalysisError> {
-    let p = plan(zeta, beta, delta, o)?;
-    let (model, qs, up_start) = (&p.model, &p.qs, p.up_start);
+    let p = plan(point, o)?;
+    let (qs, up_start) = (&p.qs, p.up_start);
+    let delta = point.delta();
     let rev: Vec<f64> = qs.iter().rev().copied().collect();
     progress.add_total(2 * qs.len() as u64);
     let (up, down) = match o.down_start {
         DownStart::Emergency => rayon::join(
-            || run_branch(model, zeta, delta, beta, qs, up_start, o, progress),
-            || {
-                run_branch(
-                    model,
-                    zeta,
-                    delta,
-                    beta,
-                    &rev,
-                    VesselValve::emergency_opening(delta),
-                    o,
-                    progress,
-                )
-            },
+            || run_branch(&p, qs, up_start, o, progress),
+            || run_branch(&p, &rev, VesselValve::emergency_opening(delta), o, progress),
         ),
         DownStart::UpSweepEnd => {
-            let up = run_branch(model, zeta, delta, beta, qs, up_start, o, progress);
+            let up = run_branch(&p, qs, up_start, o, progress);
             let end = up
                 .iter()
                 .rev()
                 .find_map(|p| p.steady.as_ref().map(|s| s.final_state))
                 .unwrap_or(up_start);
-            let down = run_branch(
-                model,
-                zeta,
-                delta,
-                beta,
-                &rev,
-                perturbed(end, o.perturbation),
-                o,
-                progress,
-            );
+            let down = run_branch(&p, &rev, perturbed(end, o.perturbation), o, progress);
             (up, down)
         }
     };
@@ -488,8 +456,10 @@ pub enum SweepRun {
     },
 }
 
-/// The checkpoint header of a sweep: the q grid and every option that changes a point.
-pub fn sweep_header(zeta: f64, beta: f64, delta: f64, o: &SweepOptions, name: &str) -> Header {
+/// The checkpoint header of a sweep at the point's ζ, β, δ: the q grid and every option that
+/// changes a point.
+pub fn sweep_header(point: &ValvePoint, o: &SweepOptions, name: &str) -> Header {
+    let (zeta, beta, delta) = (point.zeta(), point.beta(), point.delta());
     let n = grid(o).map_or(0, |q| q.len());
     Header::new(
         "sweep",
@@ -512,16 +482,15 @@ pub fn sweep_header(zeta: f64, beta: f64, delta: f64, o: &SweepOptions, name: &s
 /// its recorded prefix ends in, so a killed-and-resumed sweep gives the same points as an
 /// uninterrupted one; the sweep is then assembled from the file.
 pub fn sweep_checkpointed(
-    zeta: f64,
-    beta: f64,
-    delta: f64,
+    point: &ValvePoint,
     o: &SweepOptions,
     name: &str,
     ctl: &RunControl,
     progress: &dyn Progress,
 ) -> Result<SweepRun, AnalysisError> {
-    let p = plan(zeta, beta, delta, o)?;
-    let header = sweep_header(zeta, beta, delta, o, name);
+    let p = plan(point, o)?;
+    let header = sweep_header(point, o, name);
+    let delta = point.delta();
     let n = p.qs.len();
     let (up, down): (Vec<usize>, Vec<usize>) = ((0..n).collect(), (n..2 * n).collect());
     let chains = match o.down_start {
@@ -547,7 +516,7 @@ pub fn sweep_checkpointed(
         } else {
             perturbed(*x, o.perturbation)
         };
-        step(&p.model, zeta, delta, beta, q_of(g.index), x0, o)
+        step(&p, q_of(g.index), x0, o)
     };
     let unrepresentable = |g: &GridPoint, reason: String| SweepPoint {
         q: q_of(g.index),

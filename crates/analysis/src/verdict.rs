@@ -12,7 +12,8 @@ use crate::safety::{emergency_point, MapOptions};
 use crate::steady::{SteadyClass, SteadyState};
 use crate::sweep::{sweep, Sweep, SweepOptions};
 use prv_model::closed_form::vessel_valve::{beta_boundaries, linear_stability};
-use prv_model::{Dimensionless, PhysicalValve};
+use prv_model::valve::ValveParameter;
+use prv_model::{Dimensionless, PhysicalValve, ValvePoint};
 use serde::Serialize;
 
 /// Why a point is unsafe.
@@ -82,16 +83,14 @@ pub struct Verdict {
     pub bistable_at_q: bool,
 }
 
-/// The verdict at (ζ, δ, β, q).
+/// The verdict at the point (ζ, δ, β, q).
 pub fn verdict(
-    zeta: f64,
-    delta: f64,
-    beta: f64,
-    q: f64,
+    point: &ValvePoint,
     opts: &VerdictOptions,
     progress: &dyn Progress,
 ) -> Result<Verdict, AnalysisError> {
-    let lin = linear_stability(q, beta, zeta, delta)?;
+    let (zeta, delta, beta, q) = (point.zeta(), point.delta(), point.beta(), point.q());
+    let lin = linear_stability(point)?;
     let dq = opts.sweep.dq;
     if !(dq > 0.0 && dq.is_finite()) {
         return Err(AnalysisError::InvalidOption {
@@ -112,9 +111,9 @@ pub fn verdict(
         ..opts.sweep.clone()
     };
     progress.add_total(1);
-    let emergency = emergency_point(zeta, delta, q, beta, &opts.map)?;
+    let emergency = emergency_point(point, &opts.map)?;
     progress.advance(1);
-    let sw = sweep(zeta, beta, delta, &so, progress)?;
+    let sw = sweep(point, &so, progress)?;
     let i =
         sw.q.iter()
             .enumerate()
@@ -151,7 +150,7 @@ pub fn verdict(
         reasons,
         linearly_stable: lin.stable,
         zeta_min: lin.zeta_min,
-        beta_boundaries: beta_boundaries(q, zeta, delta)?,
+        beta_boundaries: beta_boundaries(point)?,
         emergency: emergency.steady,
         sweep: sw,
         bistable_at_q,
@@ -186,14 +185,15 @@ pub struct SiMargins {
 /// The SI margins of a physical valve.
 pub fn si_margins(valve: &PhysicalValve) -> Result<SiMargins, AnalysisError> {
     let d = valve.dimensionless()?;
-    let lin = linear_stability(d.q, d.beta, d.zeta, d.delta)?;
+    let point = d.valve_point()?;
+    let lin = linear_stability(&point)?;
     let at = |dd: Dimensionless| valve.with_dimensionless(&dd);
     let damping_min = at(Dimensionless {
         zeta: lin.zeta_min,
         ..d
     })?
     .damping;
-    let b = beta_boundaries(d.q, d.zeta, d.delta)?;
+    let b = beta_boundaries(&point)?;
     let vol = |beta: f64| -> Result<f64, AnalysisError> {
         Ok(at(Dimensionless { beta, ..d })?.vessel_volume)
     };
@@ -240,11 +240,12 @@ pub fn large_vessel_check(
         });
     }
     let d = valve.dimensionless()?;
-    let Some((b1, _)) = beta_boundaries(d.q, d.zeta, d.delta)? else {
+    let point = d.valve_point()?;
+    let Some((b1, _)) = beta_boundaries(&point)? else {
         return Ok(None);
     };
     let beta = factor * b1;
-    let p = emergency_point(d.zeta, d.delta, d.q, beta, opts)?;
+    let p = emergency_point(&point.with(ValveParameter::Beta, beta)?, opts)?;
     Ok(Some(VolumeCheck {
         beta,
         vessel_volume: valve

@@ -7,6 +7,7 @@ use prv_analysis::checkpoint::{self, Shard};
 use prv_analysis::{
     hopf_points_in_q, stability_boundary, stability_map, zeta_min_map, Axis, MapPoint,
 };
+use prv_model::ValvePoint;
 
 fn any_number() -> impl Strategy<Value = f64> {
     prop_oneof![
@@ -105,10 +106,10 @@ proptest! {
         if let Ok(m) = zeta_min_map(&q, &b, delta) {
             prop_assert!(m.values.iter().all(|x| x.is_finite()), "{m:?}");
         }
-        if let Ok(m) = stability_map(&q, &b, zeta, delta) {
+        if let Ok(m) = stability_map(&ValvePoint::from_vector([zeta, delta, 1.0, 1.0]).unwrap(), &q, &b) {
             prop_assert!(m.values.iter().all(|x| x.is_finite()), "{m:?}");
         }
-        if let Ok(pts) = stability_boundary(&q, zeta, delta) {
+        if let Ok(pts) = stability_boundary(&ValvePoint::from_vector([zeta, delta, 1.0, 1.0]).unwrap(), &q) {
             for p in pts {
                 prop_assert!(p.beta_lower.is_none_or(f64::is_finite), "{p:?}");
                 prop_assert!(p.beta_upper.is_none_or(f64::is_finite), "{p:?}");
@@ -120,7 +121,7 @@ proptest! {
     #[test]
     fn hopf_points_are_finite_or_errors(beta in any_number(), zeta in any_number(),
                                         delta in any_number(), lo in any_number(), hi in any_number()) {
-        if let Ok(pts) = hopf_points_in_q(beta, zeta, delta, lo, hi) {
+        if let Ok(pts) = hopf_points_in_q(&ValvePoint::from_vector([zeta, delta, beta, 1.0]).unwrap(), (lo, hi)) {
             for p in pts {
                 prop_assert!(p.q.is_finite() && p.omega.is_finite() && p.re_lambda_prime.is_finite(), "{p:?}");
             }

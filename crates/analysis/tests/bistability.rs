@@ -7,6 +7,7 @@ use prv_analysis::bistability::*;
 use prv_analysis::cycles::{valve_cycles, CyclesOptions};
 use prv_analysis::{sweep, NoProgress, SteadyClass, SweepOptions};
 use prv_model::closed_form::vessel_valve::equilibrium;
+use prv_model::ValvePoint;
 
 const ZETA: f64 = 0.39;
 const DELTA: f64 = 3.0;
@@ -14,14 +15,16 @@ const STEP: f64 = 0.2;
 const EPS: f64 = 1e-9;
 
 fn report(beta: f64) -> BistabilityReport {
-    bistability(ZETA, beta, DELTA, &BistabilityOptions::default()).unwrap()
+    bistability(
+        &ValvePoint::from_vector([ZETA, DELTA, beta, 1.0]).unwrap(),
+        &BistabilityOptions::default(),
+    )
+    .unwrap()
 }
 
 fn sweep_range(beta: f64, lo: f64, hi: f64, perturbation: f64) -> (f64, f64) {
     let s = sweep(
-        ZETA,
-        beta,
-        DELTA,
+        &ValvePoint::from_vector([ZETA, DELTA, beta, 1.0]).unwrap(),
         &SweepOptions {
             q_min: lo,
             q_max: hi,
@@ -108,9 +111,7 @@ fn the_paper_sweeps_15_percent_kick_throws_the_beta_6_attractor_into_the_equilib
     // impacting attractor still exists (Φ > 0): its next lift maximum is inside the unstable
     // cycle (below a*), so the orbit decays to the equilibrium
     let s = sweep(
-        ZETA,
-        6.0,
-        DELTA,
+        &ValvePoint::from_vector([ZETA, DELTA, 6.0, 1.0]).unwrap(),
         &SweepOptions {
             q_min: 7.4,
             q_max: 8.6,
@@ -126,9 +127,18 @@ fn the_paper_sweeps_15_percent_kick_throws_the_beta_6_attractor_into_the_equilib
     let next = s.up[i + 1].steady.as_ref().unwrap();
     assert_eq!(next.class, SteadyClass::Equilibrium);
     let x = st.final_state;
-    let probe = crisis_probe(ZETA, 6.0, DELTA, 8.6, 11.13, &BistabilityOptions::default()).unwrap();
+    let probe = crisis_probe(
+        &ValvePoint::from_vector([ZETA, DELTA, 6.0, 8.6]).unwrap(),
+        11.13,
+        &BistabilityOptions::default(),
+    )
+    .unwrap();
     assert!(probe.margin > 0.2, "{probe:?}");
-    let map = ReturnMap::new(ZETA, DELTA, 6.0, 8.6, 1e-10).unwrap();
+    let map = ReturnMap::new(
+        &ValvePoint::from_vector([ZETA, DELTA, 6.0, 8.6]).unwrap(),
+        1e-10,
+    )
+    .unwrap();
     let kicked = map.returns(&[1.15 * x[0], x[1], x[2]], 2).unwrap();
     eprintln!(
         "kicked returns {:?}, a* {}",
@@ -148,10 +158,19 @@ fn confirm_crisis(beta: f64, q_crisis: f64, a_guess: f64) {
     let o = BistabilityOptions::default();
     for (dq, persists) in [(-0.02, true), (0.02, false)] {
         let q = q_crisis + dq;
-        let p = crisis_probe(ZETA, beta, DELTA, q, a_guess, &o).unwrap();
+        let p = crisis_probe(
+            &ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap(),
+            a_guess,
+            &o,
+        )
+        .unwrap();
         assert_eq!(p.margin > 0.0, persists, "{p:?}");
         // a tighter, independent integration than the probe's
-        let mut map = ReturnMap::new(ZETA, DELTA, beta, q, 1e-12).unwrap();
+        let mut map = ReturnMap::new(
+            &ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap(),
+            1e-12,
+        )
+        .unwrap();
         map.max_return_time = 10.0;
         let r = map.returns(&p.peak_state, 1000).unwrap();
         let below = r.iter().position(|x| x.x[0] < p.a_star);
@@ -168,7 +187,9 @@ fn confirm_crisis(beta: f64, q_crisis: f64, a_guess: f64) {
             assert!(r.last().unwrap().t > 3000.0);
         } else {
             assert!(below.is_some());
-            let eq = equilibrium(q, DELTA).unwrap().y1;
+            let eq = equilibrium(&ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap())
+                .unwrap()
+                .y1;
             assert!((last - eq).abs() < 1e-6, "{last} vs {eq}");
         }
     }
@@ -198,7 +219,12 @@ fn the_map_is_one_dimensional_and_its_fixed_point_is_the_collocation_cycle() {
             .iter()
             .min_by(|a, b| (a.q - target).abs().total_cmp(&(b.q - target).abs()))
             .unwrap();
-        let p = crisis_probe(ZETA, 12.0, DELTA, c.q, c.y1_max, &o).unwrap();
+        let p = crisis_probe(
+            &ValvePoint::from_vector([ZETA, DELTA, 12.0, c.q]).unwrap(),
+            c.y1_max,
+            &o,
+        )
+        .unwrap();
         let mu = c
             .multipliers
             .iter()
@@ -213,7 +239,11 @@ fn the_map_is_one_dimensional_and_its_fixed_point_is_the_collocation_cycle() {
         assert!(p.area_contraction < 1e-12);
     }
     // seed independence: seeds with two different pressures give the same F at the same lift
-    let map = ReturnMap::new(ZETA, DELTA, 12.0, 5.0, 1e-11).unwrap();
+    let map = ReturnMap::new(
+        &ValvePoint::from_vector([ZETA, DELTA, 12.0, 5.0]).unwrap(),
+        1e-11,
+    )
+    .unwrap();
     let a = map.returns(&[7.5, 0.0, 2.0], 2).unwrap();
     let (target, fa) = (a[0].x[0], a[1].x[0]);
     let r1 = |s: f64| map.returns(&[s, 0.0, 6.0], 2).unwrap();
@@ -246,9 +276,7 @@ fn the_sweeps_chatter_lies_in_the_maps_invariant_interval() {
     // β = 12 up sweep over the range: every lift maximum in its analysis window lies in the
     // return map's invariant interval [m, M]
     let s = sweep(
-        ZETA,
-        12.0,
-        DELTA,
+        &ValvePoint::from_vector([ZETA, DELTA, 12.0, 1.0]).unwrap(),
         &SweepOptions {
             q_min: 4.0,
             q_max: 5.8,
@@ -275,10 +303,7 @@ fn the_sweeps_chatter_lies_in_the_maps_invariant_interval() {
             .min_by(|a, b| (a.q - pt.q).abs().total_cmp(&(b.q - pt.q).abs()))
             .unwrap();
         let p = crisis_probe(
-            ZETA,
-            12.0,
-            DELTA,
-            pt.q,
+            &ValvePoint::from_vector([ZETA, DELTA, 12.0, pt.q]).unwrap(),
             c.y1_max,
             &BistabilityOptions::default(),
         )
@@ -305,9 +330,7 @@ fn beta_12_period_one_impacting_family_enters_as_an_attractor_without_a_new_rang
     // the stable physical period-1 family lies between its grazing (3.096) and its period
     // doubling (4.302), below the Hopf point: it coexists with no other attractor found here
     let r = bistability(
-        ZETA,
-        12.0,
-        DELTA,
+        &ValvePoint::from_vector([ZETA, DELTA, 12.0, 1.0]).unwrap(),
         &BistabilityOptions {
             impacting_q_start: Some(4.0),
             ..Default::default()

@@ -3,6 +3,7 @@
 
 use prv_analysis::impacting::{impacting_orbits, ImpactingOptions};
 use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
+use prv_model::ValvePoint;
 use prv_model::VesselValve;
 
 #[test]
@@ -14,7 +15,11 @@ fn beta12_period_one_family_stable_between_grazing_and_pd_matches_simulation() {
         doublings: 0,
         ..Default::default()
     };
-    let r = impacting_orbits(0.39, 12.0, 3.0, &o).unwrap();
+    let r = impacting_orbits(
+        &ValvePoint::from_vector([0.39, 3.0, 12.0, 1.0]).unwrap(),
+        &o,
+    )
+    .unwrap();
     assert!((r.hopf_q[0] - 4.5244).abs() < 1e-4, "{:?}", r.hopf_q);
     let f = &r.families[0];
     let graz = f.special.iter().find(|s| s.kind == "grazing").unwrap().q;
@@ -44,7 +49,7 @@ fn beta12_period_one_family_stable_between_grazing_and_pd_matches_simulation() {
         .iter()
         .min_by(|a, b| (a.q - 4.0).abs().total_cmp(&(b.q - 4.0).abs()))
         .unwrap();
-    let p = VesselValve::parameters(0.39, 3.0, 12.0, pt.q).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, 12.0, pt.q]).unwrap());
     let tr = solve_hybrid(
         &VesselValve::default(),
         &p,
@@ -79,9 +84,7 @@ fn beta12_period_one_family_stable_between_grazing_and_pd_matches_simulation() {
 fn beta6_period_one_stability_range_agrees_with_the_up_sweep_within_its_step() {
     use prv_analysis::{sweep, NoProgress, SteadyClass, SweepOptions};
     let r = impacting_orbits(
-        0.39,
-        6.0,
-        3.0,
+        &ValvePoint::from_vector([0.39, 3.0, 6.0, 1.0]).unwrap(),
         &ImpactingOptions {
             q_range: (3.5, 7.0),
             doublings: 0,
@@ -101,7 +104,12 @@ fn beta6_period_one_stability_range_agrees_with_the_up_sweep_within_its_step() {
         q_max: 6.6,
         ..Default::default()
     };
-    let sw = sweep(0.39, 6.0, 3.0, &o, &NoProgress).unwrap();
+    let sw = sweep(
+        &ValvePoint::from_vector([0.39, 3.0, 6.0, 1.0]).unwrap(),
+        &o,
+        &NoProgress,
+    )
+    .unwrap();
     for pt in &sw.up {
         let st = pt.steady.as_ref().unwrap();
         if pt.q < pd {
@@ -140,7 +148,11 @@ fn beta12_trivial_multiplier_is_one_to_1e_8_down_to_q_one_half() {
         doublings: 0,
         ..Default::default()
     };
-    let r = impacting_orbits(0.39, 12.0, 3.0, &o).unwrap();
+    let r = impacting_orbits(
+        &ValvePoint::from_vector([0.39, 3.0, 12.0, 1.0]).unwrap(),
+        &o,
+    )
+    .unwrap();
     let f = &r.families[0];
     assert!(f.points.first().unwrap().q < 0.5 + 1e-9);
     for pt in &f.points {
@@ -166,7 +178,12 @@ fn one_impact_family_starts_at_the_smooth_branchs_grazing_point() {
             max_steps: 40,
             ..Default::default()
         };
-        let (q_g, f) = one_impact_family_from_grazing(0.39, beta, 3.0, near, &o).unwrap();
+        let (q_g, f) = one_impact_family_from_grazing(
+            &ValvePoint::from_vector([0.39, 3.0, beta, 1.0]).unwrap(),
+            near,
+            &o,
+        )
+        .unwrap();
         let start = f
             .points
             .iter()
@@ -185,7 +202,8 @@ fn one_impact_family_starts_at_the_smooth_branchs_grazing_point() {
             })
             .unwrap();
         assert!(below.physical && below.impact_velocities[0] < -0.1);
-        let p = VesselValve::parameters(0.39, 3.0, beta, below.q).unwrap();
+        let p =
+            VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, beta, below.q]).unwrap());
         let (q_b, orbit) = (below.q, below.orbit.clone());
         let br = continue_hybrid_orbits(
             &VesselValve::default(),
@@ -268,7 +286,11 @@ fn seated_families_plastic_seat_and_chatter_ending_on_the_seat() {
             doublings: 0,
             ..Default::default()
         };
-        let r = impacting_orbits(0.39, 12.0, 3.0, &o).unwrap();
+        let r = impacting_orbits(
+            &ValvePoint::from_vector([0.39, 3.0, 12.0, 1.0]).unwrap(),
+            &o,
+        )
+        .unwrap();
         assert_eq!(r.restitution, seat.restitution);
         let f = &r.families[0];
         assert!(

@@ -5,13 +5,19 @@
 
 use prv_analysis::*;
 use prv_model::closed_form::vessel_valve::{beta_boundaries, equilibrium, linear_stability};
+use prv_model::valve::point::PipeValues;
+use prv_model::PipePoint;
+use prv_model::ValvePoint;
 use prv_model::VesselValve;
 
 const ZETA: f64 = 0.39;
 const DELTA: f64 = 3.0;
 
 fn fig5_beta() -> f64 {
-    beta_boundaries(5.0, ZETA, DELTA).unwrap().unwrap().0
+    beta_boundaries(&ValvePoint::from_vector([ZETA, DELTA, 1.0, 5.0]).unwrap())
+        .unwrap()
+        .unwrap()
+        .0
 }
 
 fn opts(q_min: f64, q_max: f64) -> SweepOptions {
@@ -29,13 +35,14 @@ fn stable_equilibrium_is_reached_and_the_decay_rate_is_the_closed_form_eigenvalu
     // a 1 % perturbation: the amplitude-dependent (cubic, Eq 21's Δ) part of the decay rate is
     // then ~1e-4 of the linear rate, so the fit must give Re λ of the linearisation
     for q in [1.0, 3.0, 4.8] {
-        let e = equilibrium(q, DELTA).unwrap();
+        let e = equilibrium(&ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap()).unwrap();
         let x0 = [1.01 * e.y1, 0.0, e.y3];
         let s = steady_state(&m, &[ZETA, DELTA, beta, q], x0, &SteadyOptions::default()).unwrap();
         assert_eq!(s.class, SteadyClass::Equilibrium, "q = {q}: {s:?}");
         assert_eq!(s.impacts_in_window, 0);
         // the slowest eigenvalue (closed form, Eq 18) sets the decay of the returns
-        let lin = linear_stability(q, beta, ZETA, DELTA).unwrap();
+        let lin =
+            linear_stability(&ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap()).unwrap();
         let slowest = lin
             .eigenvalues
             .iter()
@@ -59,7 +66,7 @@ fn stable_equilibrium_is_reached_and_the_decay_rate_is_the_closed_form_eigenvalu
         }
     }
     // fast decay far from the boundary: settled at rest on the closed-form equilibrium
-    let e = equilibrium(1.0, DELTA).unwrap();
+    let e = equilibrium(&ValvePoint::from_vector([ZETA, DELTA, beta, 1.0]).unwrap()).unwrap();
     let s = steady_state(
         &m,
         &[ZETA, DELTA, 0.05, 1.0],
@@ -75,7 +82,12 @@ fn stable_equilibrium_is_reached_and_the_decay_rate_is_the_closed_form_eigenvalu
 fn fig5_supercritical_no_hysteresis_and_square_root_growth() {
     let beta = fig5_beta();
     assert!((beta - 0.40785).abs() < 1e-4);
-    let s = sweep(ZETA, beta, DELTA, &opts(4.0, 7.0), &NoProgress).unwrap();
+    let s = sweep(
+        &ValvePoint::from_vector([ZETA, DELTA, beta, 1.0]).unwrap(),
+        &opts(4.0, 7.0),
+        &NoProgress,
+    )
+    .unwrap();
     assert_eq!(s.failures, 0);
     assert!(s.bistable.is_empty(), "{:?}", s.bistable);
     assert_eq!(s.hopf.len(), 1);
@@ -117,7 +129,7 @@ fn fig5_slow_decay_near_the_hopf_point_is_not_taken_for_an_attractor() {
     // to ~80 %, which a plain "last half of the run" rule would report as an oscillation.
     let beta = fig5_beta();
     let q = 4.9;
-    let e = equilibrium(q, DELTA).unwrap();
+    let e = equilibrium(&ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap()).unwrap();
     let s = steady_state(
         &VesselValve::default(),
         &[ZETA, DELTA, beta, q],
@@ -130,7 +142,7 @@ fn fig5_slow_decay_near_the_hopf_point_is_not_taken_for_an_attractor() {
         s.final_distance > 0.05 * e.y1,
         "the transient is still large"
     );
-    let lin = linear_stability(q, beta, ZETA, DELTA).unwrap();
+    let lin = linear_stability(&ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap()).unwrap();
     let slowest = lin
         .eigenvalues
         .iter()
@@ -152,7 +164,12 @@ fn fig5_slow_decay_near_the_hopf_point_is_not_taken_for_an_attractor() {
 
 #[test]
 fn fig6a_subcritical_beta_12_chatter_coexists_with_the_stable_equilibrium() {
-    let s = sweep(ZETA, 12.0, DELTA, &opts(4.0, 6.4), &NoProgress).unwrap();
+    let s = sweep(
+        &ValvePoint::from_vector([ZETA, DELTA, 12.0, 1.0]).unwrap(),
+        &opts(4.0, 6.4),
+        &NoProgress,
+    )
+    .unwrap();
     assert_eq!(s.failures, 0);
     assert_eq!(s.hopf.len(), 1);
     let h = s.hopf[0];
@@ -182,7 +199,12 @@ fn fig6a_subcritical_beta_12_chatter_coexists_with_the_stable_equilibrium() {
 
 #[test]
 fn fig6b_beta_6_hysteresis_around_the_hopf_point() {
-    let s = sweep(ZETA, 6.0, DELTA, &opts(7.4, 9.2), &NoProgress).unwrap();
+    let s = sweep(
+        &ValvePoint::from_vector([ZETA, DELTA, 6.0, 1.0]).unwrap(),
+        &opts(7.4, 9.2),
+        &NoProgress,
+    )
+    .unwrap();
     assert_eq!(s.failures, 0);
     let h = s.hopf[0];
     eprintln!("beta 6: Hopf {h:?}; bistable {:?}", s.bistable);
@@ -210,7 +232,14 @@ fn emergency_map_classes_agree_with_a_direct_simulation_at_rtol_1e_11() {
     // rule (Dopri5 at rtol 1e-11, whole window)
     let q = Axis::new("q", 2.0, 8.0, 5, false).unwrap();
     let b = Axis::new("beta", 0.4, 12.0, 5, true).unwrap();
-    let map = emergency_map(ZETA, DELTA, &q, &b, &MapOptions::default(), &NoProgress).unwrap();
+    let map = emergency_map(
+        &ValvePoint::from_vector([ZETA, DELTA, 1.0, 1.0]).unwrap(),
+        &q,
+        &b,
+        &MapOptions::default(),
+        &NoProgress,
+    )
+    .unwrap();
     assert_eq!(MapOptions::default().steady, SteadyOptions::emergency_map());
     let tight = MapOptions {
         steady: SteadyOptions {
@@ -224,7 +253,11 @@ fn emergency_map_classes_agree_with_a_direct_simulation_at_rtol_1e_11() {
     let mut classes = std::collections::HashSet::new();
     let mut early = 0;
     for p in &map.points {
-        let d = prv_analysis::safety::emergency_point(ZETA, DELTA, p.q, p.beta, &tight).unwrap();
+        let d = prv_analysis::safety::emergency_point(
+            &ValvePoint::from_vector([ZETA, DELTA, p.beta, p.q]).unwrap(),
+            &tight,
+        )
+        .unwrap();
         let s = p.steady.as_ref().unwrap();
         eprintln!(
             "q {} beta {}: {:?} (window {}) / {:?}",
@@ -323,7 +356,12 @@ fn failed_points_are_recorded_with_their_error_and_progress_is_complete() {
         ..SweepOptions::default()
     };
     let c = Count::default();
-    let s = sweep(ZETA, 12.0, DELTA, &o, &c).unwrap();
+    let s = sweep(
+        &ValvePoint::from_vector([ZETA, DELTA, 12.0, 1.0]).unwrap(),
+        &o,
+        &c,
+    )
+    .unwrap();
     assert_eq!(s.up.len(), 6);
     assert_eq!(s.failures, 12);
     for p in s.up.iter().chain(&s.down) {
@@ -346,10 +384,19 @@ fn failed_points_are_recorded_with_their_error_and_progress_is_complete() {
         ..SweepOptions::default()
     };
     assert!(matches!(
-        sweep(ZETA, 12.0, DELTA, &bad, &NoProgress),
+        sweep(
+            &ValvePoint::from_vector([ZETA, DELTA, 12.0, 1.0]).unwrap(),
+            &bad,
+            &NoProgress
+        ),
         Err(AnalysisError::InvalidOption { .. })
     ));
-    assert!(sweep(ZETA, -1.0, DELTA, &SweepOptions::default(), &NoProgress).is_err());
+    assert!(sweep(
+        &ValvePoint::from_vector([ZETA, DELTA, -1.0, 1.0]).unwrap(),
+        &SweepOptions::default(),
+        &NoProgress
+    )
+    .is_err());
 }
 
 #[test]
@@ -358,8 +405,18 @@ fn fig6a_in_the_papers_sequential_order_gives_the_same_bistable_range() {
         down_start: DownStart::UpSweepEnd,
         ..opts(4.0, 6.4)
     };
-    let s = sweep(ZETA, 12.0, DELTA, &o, &NoProgress).unwrap();
-    let p = sweep(ZETA, 12.0, DELTA, &opts(4.0, 6.4), &NoProgress).unwrap();
+    let s = sweep(
+        &ValvePoint::from_vector([ZETA, DELTA, 12.0, 1.0]).unwrap(),
+        &o,
+        &NoProgress,
+    )
+    .unwrap();
+    let p = sweep(
+        &ValvePoint::from_vector([ZETA, DELTA, 12.0, 1.0]).unwrap(),
+        &opts(4.0, 6.4),
+        &NoProgress,
+    )
+    .unwrap();
     eprintln!("sequential {:?}", s.bistable);
     assert_eq!(s.bistable.len(), 1);
     assert!((s.bistable[0].q_min - p.bistable[0].q_min).abs() < 1e-9);
@@ -375,7 +432,18 @@ fn pipe_ddae_decay_rate_is_a_root_of_the_closed_form_characteristic_function() {
     use prv_model::closed_form::pipe::{pipe_equilibrium, PipeLinearisation};
     use prv_model::VesselValvePipe;
     let (beta, q, tau, phi) = (7.0, 3.0, 0.25, 48.2);
-    let e = pipe_equilibrium(q, DELTA, phi).unwrap();
+    let e = pipe_equilibrium(
+        &PipePoint::new(
+            ValvePoint::from_vector([0.0, DELTA, 1.0, q]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: phi,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let hist = move |t: f64, out: &mut [f64]| {
         let y1 = if t < 0.0 {
             e.valve.y1
@@ -384,7 +452,18 @@ fn pipe_ddae_decay_rate_is_a_root_of_the_closed_form_characteristic_function() {
         };
         out[..4].copy_from_slice(&[y1, 0.0, e.valve.y3, e.f]);
     };
-    let p = VesselValvePipe::parameters(ZETA, DELTA, beta, q, tau, phi).unwrap();
+    let p = VesselValvePipe::parameters(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap(),
+            PipeValues {
+                tau: tau,
+                phi: phi,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let s = steady_state_pipe(
         &VesselValvePipe::default(),
         &p,
@@ -396,7 +475,18 @@ fn pipe_ddae_decay_rate_is_a_root_of_the_closed_form_characteristic_function() {
     let Trend::Decaying { rate } = s.trend else {
         panic!("{:?}", s.trend)
     };
-    let lin = PipeLinearisation::new(q, ZETA, DELTA, phi).unwrap();
+    let lin = PipeLinearisation::new(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, 1.0, q]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: phi,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let chi = |l: Complex64| lin.characteristic_function(l, beta, tau, None);
     let mut roots: Vec<Complex64> = Vec::new();
     for k in 0..24 {
@@ -437,19 +527,34 @@ fn verdicts_of_a_large_vessel_and_of_the_beta_12_bistable_zone() {
         ..VerdictOptions::default()
     };
     // a large vessel (β = 0.2, the S_V∞ domain) at q = 3: stable, reached, no second attractor
-    let v = verdict(ZETA, DELTA, 0.2, 3.0, &o, &NoProgress).unwrap();
+    let v = verdict(
+        &ValvePoint::from_vector([ZETA, DELTA, 0.2, 3.0]).unwrap(),
+        &o,
+        &NoProgress,
+    )
+    .unwrap();
     assert!(v.safe, "{:?}", v.reasons);
     assert!(v.linearly_stable && !v.bistable_at_q);
     // β = 12, q = 5: linearly stable (above the Hopf point 4.52) but the emergency opening ends
     // in chatter and chatter coexists with the equilibrium in the sweep (Section 4.3)
-    let v = verdict(ZETA, DELTA, 12.0, 5.0, &o, &NoProgress).unwrap();
+    let v = verdict(
+        &ValvePoint::from_vector([ZETA, DELTA, 12.0, 5.0]).unwrap(),
+        &o,
+        &NoProgress,
+    )
+    .unwrap();
     assert!(v.linearly_stable);
     assert!(!v.safe);
     assert!(v.reasons.contains(&Reason::Chatter), "{:?}", v.reasons);
     assert!(v.reasons.contains(&Reason::Bistable), "{:?}", v.reasons);
     assert!(!v.reasons.contains(&Reason::Unstable));
     // an unstable point is unsafe for that reason first
-    let v = verdict(ZETA, DELTA, 2.0, 5.0, &o, &NoProgress).unwrap();
+    let v = verdict(
+        &ValvePoint::from_vector([ZETA, DELTA, 2.0, 5.0]).unwrap(),
+        &o,
+        &NoProgress,
+    )
+    .unwrap();
     assert!(!v.linearly_stable && v.reasons[0] == Reason::Unstable);
 }
 
@@ -462,7 +567,9 @@ fn si_margins_follow_the_reference_scales() {
     let d = valve.dimensionless().unwrap();
     let sc = valve.scales().unwrap();
     let m = si_margins(&valve).unwrap();
-    let (b1, b2) = beta_boundaries(d.q, d.zeta, d.delta).unwrap().unwrap();
+    let (b1, b2) = beta_boundaries(&ValvePoint::from_vector([d.zeta, d.delta, 1.0, d.q]).unwrap())
+        .unwrap()
+        .unwrap();
     let vol = |beta: f64| valve.bulk_modulus * sc.q_ref / (beta * sc.omega_n * sc.p_ref);
     assert!((m.volume_stable_above.unwrap() - vol(b1)).abs() < 1e-12 * vol(b1));
     assert!((m.volume_stable_below.unwrap() - vol(b2)).abs() < 1e-12 * vol(b2));
@@ -481,7 +588,12 @@ fn bistability_is_found_when_both_sweeps_land_on_the_chatter() {
     // With q_max = 5 inside the chatter range, the down sweep starts on the chatter too; the
     // linearly stable equilibrium (closed form) is the second attractor, so [4.6, 5.0] is still
     // reported.
-    let s = sweep(ZETA, 12.0, DELTA, &opts(4.2, 5.0), &NoProgress).unwrap();
+    let s = sweep(
+        &ValvePoint::from_vector([ZETA, DELTA, 12.0, 1.0]).unwrap(),
+        &opts(4.2, 5.0),
+        &NoProgress,
+    )
+    .unwrap();
     assert!(s
         .down
         .iter()

@@ -6,6 +6,9 @@ use prv_analysis::pipe_boundaries::pipe_boundaries_in_q;
 use prv_analysis::{AnalysisError, Axis};
 use prv_continuation::delay_hopf::HopfOptions;
 use prv_continuation::delay_roots::RootOptions;
+use prv_model::valve::point::PipeValues;
+use prv_model::PipePoint;
+use prv_model::ValvePoint;
 
 const ZETA: f64 = 0.39;
 const PHI: f64 = 48.2;
@@ -27,7 +30,22 @@ fn closed_form_boundaries_agree_with_the_roots_and_the_counts_change_across_them
     let q = Axis::new("q", 3.0, 10.0, 8, false).unwrap();
     let beta = Axis::new("beta", 0.2, 293.0, 41, true).unwrap();
     let taus = [0.1, 0.25, 0.5];
-    let r = pipe_boundaries_in_q(ZETA, PHI, DELTA, &taus, &q, &beta, &opts()).unwrap();
+    let r = pipe_boundaries_in_q(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, 1.0, 1.0]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: PHI,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+        &taus,
+        &q,
+        &beta,
+        &opts(),
+    )
+    .unwrap();
     assert_eq!(r.delays.len(), 3);
     assert_eq!(r.unmatched, 0);
     let mut checked = 0;
@@ -77,11 +95,28 @@ fn closed_form_boundaries_agree_with_the_roots_and_the_counts_change_across_them
 fn the_zero_delay_gives_the_vessel_valve_boundaries_and_counts() {
     let q = Axis::new("q", 3.0, 10.0, 8, false).unwrap();
     let beta = Axis::new("beta", 0.2, 293.0, 41, true).unwrap();
-    let r = pipe_boundaries_in_q(ZETA, PHI, DELTA, &[0.0], &q, &beta, &opts()).unwrap();
+    let r = pipe_boundaries_in_q(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, 1.0, 1.0]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: PHI,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+        &[0.0],
+        &q,
+        &beta,
+        &opts(),
+    )
+    .unwrap();
     for p in &r.delays[0].points {
-        let (lo, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(p.q, ZETA, DELTA)
-            .unwrap()
-            .unwrap();
+        let (lo, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(
+            &ValvePoint::from_vector([ZETA, DELTA, 1.0, p.q]).unwrap(),
+        )
+        .unwrap()
+        .unwrap();
         assert!(
             (p.beta - lo).abs() < 1e-9 * lo || (p.beta - hi).abs() < 1e-9 * hi,
             "{p:?}"
@@ -95,14 +130,59 @@ fn the_zero_delay_gives_the_vessel_valve_boundaries_and_counts() {
 fn bad_input_names_the_field() {
     let q = Axis::new("q", 3.0, 10.0, 3, false).unwrap();
     let beta = Axis::new("beta", 0.2, 50.0, 5, false).unwrap();
-    let e = pipe_boundaries_in_q(ZETA, PHI, DELTA, &[-0.1], &q, &beta, &opts()).unwrap_err();
+    let e = pipe_boundaries_in_q(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, 1.0, 1.0]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: PHI,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+        &[-0.1],
+        &q,
+        &beta,
+        &opts(),
+    )
+    .unwrap_err();
     assert!(
         matches!(&e, AnalysisError::InvalidOption { name, .. } if name == "tau"),
         "{e}"
     );
-    let e = pipe_boundaries_in_q(ZETA, PHI, DELTA, &[], &q, &beta, &opts()).unwrap_err();
+    let e = pipe_boundaries_in_q(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, 1.0, 1.0]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: PHI,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+        &[],
+        &q,
+        &beta,
+        &opts(),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("tau"), "{e}");
     let q0 = Axis::new("q", 0.0, 10.0, 3, false).unwrap();
-    let e = pipe_boundaries_in_q(ZETA, PHI, DELTA, &[0.1], &q0, &beta, &opts()).unwrap_err();
+    let e = pipe_boundaries_in_q(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, 1.0, 1.0]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: PHI,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+        &[0.1],
+        &q0,
+        &beta,
+        &opts(),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("q"), "{e}");
 }

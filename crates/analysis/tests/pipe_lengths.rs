@@ -6,6 +6,9 @@ use prv_analysis::pipe::{critical_delays, pipe_spectrum, PipeCase};
 use prv_analysis::{pipe_length_margins, PipeLengths};
 use prv_continuation::delay_hopf::HopfOptions;
 use prv_model::closed_form::pipe::PipeLinearisation;
+use prv_model::valve::point::PipeValues;
+use prv_model::PipePoint;
+use prv_model::ValvePoint;
 use prv_model::{Dimensionless, PhysicalValve};
 
 const TAU_MAX: f64 = 4.0;
@@ -44,7 +47,18 @@ fn check_boundaries(valve: &PhysicalValve) -> PipeLengths {
     let (case, beta) = case_of(valve);
     assert!(!m.critical_lengths.is_empty(), "{m:?}");
     // every critical delay lies on Eq 56's boundary at the valve's β
-    let lin = PipeLinearisation::new(case.q, case.zeta, case.delta, case.phi).unwrap();
+    let lin = PipeLinearisation::new(
+        &PipePoint::new(
+            ValvePoint::from_vector([case.zeta, case.delta, 1.0, case.q]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: case.phi,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     for c in &m.delays.critical {
         let b = lin.beta_critical(c.tau, c.omega).unwrap();
         assert!(
@@ -147,9 +161,11 @@ fn a_valve_stable_at_short_pipes_loses_stability_at_a_critical_length() {
     // short pipes, and the first stable range starts at l = 0
     let valve = PhysicalValve::example();
     let d = valve.dimensionless().unwrap();
-    let lin = prv_model::closed_form::vessel_valve::beta_boundaries(d.q, d.zeta, d.delta)
-        .unwrap()
-        .unwrap();
+    let lin = prv_model::closed_form::vessel_valve::beta_boundaries(
+        &ValvePoint::from_vector([d.zeta, d.delta, 1.0, d.q]).unwrap(),
+    )
+    .unwrap()
+    .unwrap();
     let big = valve
         .with_dimensionless(&Dimensionless {
             beta: 0.5 * lin.0,

@@ -1,5 +1,6 @@
 //! The `prv` command as a user runs it: outputs, files and one-line errors with exit code 2.
 
+use prv_model::ValvePoint;
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -474,9 +475,11 @@ fn hopf_and_bautin_commands_agree_with_the_closed_forms() {
     let h = &v.as_array().unwrap()[0];
     // the Hopf point lies on the closed-form boundary β₂(q) = 6 of ζ = 0.39
     let q = h["q"].as_f64().unwrap();
-    let (_, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(q, 0.39, 3.0)
-        .unwrap()
-        .unwrap();
+    let (_, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(
+        &ValvePoint::from_vector([0.39, 3.0, 1.0, q]).unwrap(),
+    )
+    .unwrap()
+    .unwrap();
     assert!((hi - 6.0).abs() < 1e-8, "q = {q}, β₂ = {hi}");
     assert_eq!(h["kind"], "supercritical");
     let o = prv(&["bautin", "--zeta", "0.39", "--format", "json"]);
@@ -489,7 +492,10 @@ fn hopf_and_bautin_commands_agree_with_the_closed_forms() {
         (q - 5.4).abs() < 0.2 && (beta - 9.7).abs() < 0.2,
         "{q} {beta}"
     );
-    let z = prv_model::closed_form::vessel_valve::zeta_min(q, beta, 3.0).unwrap();
+    let z = prv_model::closed_form::vessel_valve::zeta_min(
+        &ValvePoint::from_vector([0.0, 3.0, beta, q]).unwrap(),
+    )
+    .unwrap();
     assert!((z - 0.39).abs() < 1e-8);
     assert_one_line_error(
         &prv(&["bautin", "--zeta", "0.39", "--q-window", "5:1"]),
@@ -699,9 +705,11 @@ fn cycles_command_reports_the_fold_of_fig_6b() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     // the branch starts at the closed-form Hopf point: β₂(q_cr) = 6 on the ζ = 0.39 contour
     let q_cr = v["hopf"]["q"].as_f64().unwrap();
-    let (_, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(q_cr, 0.39, 3.0)
-        .unwrap()
-        .unwrap();
+    let (_, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(
+        &ValvePoint::from_vector([0.39, 3.0, 1.0, q_cr]).unwrap(),
+    )
+    .unwrap()
+    .unwrap();
     assert!((hi - 6.0).abs() < 1e-8);
     // one fold of cycles below the Hopf point (the bistable range of Fig 6b), then grazing
     let folds = v["folds"].as_array().unwrap();

@@ -3,6 +3,7 @@
 
 use prv_continuation::{continue_equilibria, ContinuationSettings, HopfKind};
 use prv_model::closed_form::vessel_valve::equilibrium;
+use prv_model::ValvePoint;
 use prv_model::{VectorField, VesselValve};
 
 fn rk4(m: &VesselValve, x: &mut [f64; 3], p: &[f64], h: f64) {
@@ -22,8 +23,8 @@ fn rk4(m: &VesselValve, x: &mut [f64; 3], p: &[f64], h: f64) {
 fn predicted_amplitude_matches_simulation_near_the_hopf_point() {
     let valve = VesselValve::default();
     let (zeta, delta, beta) = (0.39, 3.0, 0.40785);
-    let e = equilibrium(4.0, delta).unwrap();
-    let p0 = VesselValve::parameters(zeta, delta, beta, 4.0).unwrap();
+    let e = equilibrium(&ValvePoint::from_vector([zeta, delta, beta, 4.0]).unwrap()).unwrap();
+    let p0 = VesselValve::parameters(&ValvePoint::from_vector([zeta, delta, beta, 4.0]).unwrap());
     let settings = ContinuationSettings {
         ds: 0.05,
         ds_max: 0.2,
@@ -43,8 +44,8 @@ fn predicted_amplitude_matches_simulation_near_the_hopf_point() {
         let q = q_cr + a.cycle_side * dq;
         let r = a.amplitude_coefficient * dq.sqrt();
         let predicted = 2.0 * r * q1; // amplitude of y1
-        let p = VesselValve::parameters(zeta, delta, beta, q).unwrap();
-        let eq = equilibrium(q, delta).unwrap();
+        let p = VesselValve::parameters(&ValvePoint::from_vector([zeta, delta, beta, q]).unwrap());
+        let eq = equilibrium(&ValvePoint::from_vector([zeta, delta, beta, q]).unwrap()).unwrap();
         // start off the cycle (1.5× the predicted amplitude, so that a partly relaxed run cannot
         // look like agreement) and relax for 12 time constants 1/(2μ) of the amplitude
         let mut x = [eq.y1 + 1.5 * predicted, 0.0, eq.y3];

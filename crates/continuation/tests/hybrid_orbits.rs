@@ -7,6 +7,7 @@ use prv_continuation::{
     HybridOrbitProblem, HybridSpecialKind, SegmentSpec,
 };
 use prv_integrate::{solve_hybrid, EventKind, EventOptions, Method, NoObserver, SolverOptions};
+use prv_model::ValvePoint;
 use prv_model::{Crossing, EventSpec, Hybrid, HybridVectorField, Parameterised, VesselValve};
 
 // ---------------------------------------------------------------------------------------------
@@ -190,7 +191,7 @@ fn poincare(p: &[f64; 4], y2: f64, y3: f64, t_max: f64) -> [f64; 2] {
 
 #[test]
 fn valve_period_one_chatter_matches_simulation_and_fd_poincare_multipliers() {
-    let p = VesselValve::parameters(0.39, 3.0, 3.0, 5.0).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, 3.0, 5.0]).unwrap());
     let (guess, tr) = settled_orbit(&p, 150.0);
     let v = VesselValve::default();
     let seg = guess.segments.clone();
@@ -274,7 +275,7 @@ fn valve_period_one_chatter_matches_simulation_and_fd_poincare_multipliers() {
 
 #[test]
 fn valve_chatter_branch_in_q_keeps_one_impact_and_small_residuals() {
-    let p = VesselValve::parameters(0.39, 3.0, 3.0, 5.0).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, 3.0, 5.0]).unwrap());
     let (guess, _) = settled_orbit(&p, 150.0);
     let settings = ContinuationSettings {
         ds: 0.05,
@@ -347,7 +348,7 @@ fn impacts_from(p: &[f64; 4], x0: &[f64], t_end: f64) -> Vec<prv_integrate::Even
 
 #[test]
 fn valve_beta6_branch_grazing_and_period_doubling_are_located_and_confirmed_by_simulation() {
-    let p = VesselValve::parameters(0.39, 3.0, 6.0, 5.0).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, 6.0, 5.0]).unwrap());
     let (guess, _) = settled_orbit(&p, 150.0);
     let opts = HybridOrbitOptions {
         steps: 1000,
@@ -437,7 +438,7 @@ fn valve_beta6_branch_grazing_and_period_doubling_are_located_and_confirmed_by_s
 
 #[test]
 fn valve_beta6_period_doubling_branch_switch_gives_period_two_orbits_confirmed_by_simulation() {
-    let p = VesselValve::parameters(0.39, 3.0, 6.0, 5.0).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, 6.0, 5.0]).unwrap());
     let (guess, _) = settled_orbit(&p, 150.0);
     let opts = HybridOrbitOptions {
         steps: 1000,

@@ -3,6 +3,7 @@
 
 use prv_continuation::{continue_equilibria, Branch, ContinuationSettings, HopfKind};
 use prv_model::closed_form::vessel_valve::{equilibrium, zeta_min, Linearisation};
+use prv_model::ValvePoint;
 use prv_model::{Parameterised, VectorField, VesselValve};
 
 const VALVE: VesselValve = VesselValve {
@@ -19,8 +20,8 @@ const DELTA: f64 = 3.0;
 
 /// The equilibria in q from q_lo to q_hi at fixed β.
 fn branch_in_q(beta: f64, q_lo: f64, q_hi: f64) -> Branch {
-    let e = equilibrium(q_lo, DELTA).unwrap();
-    let p = VesselValve::parameters(ZETA, DELTA, beta, q_lo).unwrap();
+    let e = equilibrium(&ValvePoint::from_vector([ZETA, DELTA, beta, q_lo]).unwrap()).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([ZETA, DELTA, beta, q_lo]).unwrap());
     let settings = ContinuationSettings {
         ds: 0.05,
         ds_max: 0.5,
@@ -42,7 +43,9 @@ fn branch_in_q(beta: f64, q_lo: f64, q_hi: f64) -> Branch {
 /// The closed-form Hopf points in q: roots of ζ_min(q, β) = ζ, bracketed on a fine grid and
 /// bisected to machine precision.
 fn closed_form_hopf_q(beta: f64, q_lo: f64, q_hi: f64) -> Vec<f64> {
-    let g = |q: f64| zeta_min(q, beta, DELTA).unwrap() - ZETA;
+    let g = |q: f64| {
+        zeta_min(&ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap()).unwrap() - ZETA
+    };
     let n = 20000;
     let mut roots = Vec::new();
     for k in 0..n {
@@ -88,7 +91,9 @@ fn every_hopf_point_in_q_agrees_with_the_closed_form() {
                 (qf - q).abs() < 1e-9 * q.max(1.0),
                 "β = {beta}: q = {qf} vs {q}"
             );
-            let lin = Linearisation::new(qf, beta, DELTA).unwrap();
+            let lin =
+                Linearisation::new(&ValvePoint::from_vector([ZETA, DELTA, beta, qf]).unwrap())
+                    .unwrap();
             assert!(
                 (lin.zeta_min() - ZETA).abs() < 1e-10,
                 "ζ_min = {}",
@@ -100,16 +105,19 @@ fn every_hopf_point_in_q_agrees_with_the_closed_form() {
                 h.omega,
                 lin.critical_frequency()
             );
-            let e = equilibrium(qf, DELTA).unwrap();
+            let e =
+                equilibrium(&ValvePoint::from_vector([ZETA, DELTA, beta, qf]).unwrap()).unwrap();
             assert!(
                 (h.point.state[0] - e.y1).abs() < 1e-10 && (h.point.state[2] - e.y3).abs() < 1e-10
             );
         }
         // stability along the branch agrees with the sign of the closed-form H2
         for p in branch.points.iter().filter(|p| p.parameter > 0.0) {
-            let h2 = Linearisation::new(p.parameter, beta, DELTA)
-                .unwrap()
-                .hurwitz_h2(ZETA);
+            let h2 = Linearisation::new(
+                &ValvePoint::from_vector([ZETA, DELTA, beta, p.parameter]).unwrap(),
+            )
+            .unwrap()
+            .hurwitz_h2(ZETA);
             if h2.abs() > 1e-6 {
                 assert_eq!(p.stable, h2 > 0.0, "β = {beta}, q = {}", p.parameter);
             }
@@ -144,7 +152,9 @@ fn the_papers_cases_at_zeta_0_39() {
         // O(1) terms here (cancellation), and the eight-point third difference of the square
         // root carries an O(h²) error, so the agreement is ~3e-5 relative (measured), not 1e-8
         let x = &h.point.state;
-        let p = VesselValve::parameters(ZETA, DELTA, beta, h.point.parameter).unwrap();
+        let p = VesselValve::parameters(
+            &ValvePoint::from_vector([ZETA, DELTA, beta, h.point.parameter]).unwrap(),
+        );
         let fd = prv_continuation::first_lyapunov(&FdValve, x, &p).unwrap();
         let l1 = h.l1().unwrap();
         assert!(
@@ -199,7 +209,9 @@ fn hopf_point_in_q(beta: f64, q_near: f64) -> (Vec<f64>, [f64; 4]) {
         .unwrap();
     (
         h.point.state.clone(),
-        VesselValve::parameters(ZETA, DELTA, beta, h.point.parameter).unwrap(),
+        VesselValve::parameters(
+            &ValvePoint::from_vector([ZETA, DELTA, beta, h.point.parameter]).unwrap(),
+        ),
     )
 }
 
@@ -220,11 +232,15 @@ fn hopf_curve_in_q_beta_follows_the_closed_form_through_its_fold_and_finds_the_b
     let mut upper = 0;
     for pt in &curve.points {
         let [q, beta] = pt.params;
-        let (lo, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(q, ZETA, DELTA)
-            .unwrap()
-            .unwrap();
+        let (lo, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(
+            &ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap(),
+        )
+        .unwrap()
+        .unwrap();
         let err = (beta - lo).abs().min((beta - hi).abs()) / beta;
-        let zerr = (zeta_min(q, beta, DELTA).unwrap() - ZETA).abs();
+        let zerr = (zeta_min(&ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap()).unwrap()
+            - ZETA)
+            .abs();
         // distance to the contour ζ_min(q, β) = ζ (Eq 20), well conditioned everywhere
         assert!(zerr < 1e-10, "q = {q}, β = {beta}: ζ_min − ζ = {zerr:e}");
         // β against the closed-form roots at this q: ill conditioned at the fold in q, where the
@@ -232,7 +248,8 @@ fn hopf_curve_in_q_beta_follows_the_closed_form_through_its_fold_and_finds_the_b
         if hi - lo > 0.1 * beta {
             assert!(err < 1e-9, "q = {q}, β = {beta}: closed form {lo}, {hi}");
         }
-        let lin = Linearisation::new(q, beta, DELTA).unwrap();
+        let lin =
+            Linearisation::new(&ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap()).unwrap();
         assert!((pt.omega - lin.critical_frequency()).abs() < 1e-9);
         q_max = q_max.max(q);
         if (beta - hi).abs() < (beta - lo).abs() && hi - lo > 1.0 {
@@ -297,14 +314,18 @@ fn hopf_curve_in_q_beta_follows_the_closed_form_through_its_fold_and_finds_the_b
 /// The Bautin points of the ζ contour by Hopf-curve continuation in (q, β), from both of its
 /// boundaries at q = 5 and in both directions (the contour need not be closed).
 fn bautin_on_contour(zeta: f64) -> Vec<prv_continuation::BautinPoint> {
-    let (lo, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(5.0, zeta, DELTA)
-        .unwrap()
-        .unwrap();
-    let e = equilibrium(5.0, DELTA).unwrap();
+    let (lo, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(
+        &ValvePoint::from_vector([zeta, DELTA, 1.0, 5.0]).unwrap(),
+    )
+    .unwrap()
+    .unwrap();
+    let e = equilibrium(&ValvePoint::from_vector([ZETA, DELTA, 1.0, 5.0]).unwrap()).unwrap();
     let mut out: Vec<prv_continuation::BautinPoint> = Vec::new();
     for beta in [lo, hi] {
         for ds in [0.05, -0.05] {
-            let p = VesselValve::parameters(zeta, DELTA, beta, 5.0).unwrap();
+            let p = VesselValve::parameters(
+                &ValvePoint::from_vector([zeta, DELTA, beta, 5.0]).unwrap(),
+            );
             let settings = ContinuationSettings {
                 ds,
                 ds_max: 5.0,
@@ -338,7 +359,7 @@ fn bautin_line_in_q_beta_zeta() {
     let gh = bautin_on_contour(ZETA);
     let b = &gh[0];
     let [q, beta] = b.point.params;
-    let p = VesselValve::parameters(ZETA, DELTA, beta, q).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap());
     for (dir, end) in [(-1.0, 0.3), (1.0, 0.45)] {
         let settings = ContinuationSettings {
             ds: 0.01 * dir,
@@ -357,8 +378,13 @@ fn bautin_line_in_q_beta_zeta() {
         .unwrap();
         for pt in &line.points {
             let [z, q, beta] = pt.params;
-            assert!((zeta_min(q, beta, DELTA).unwrap() - z).abs() < 1e-10);
-            let pp = VesselValve::parameters(z, DELTA, beta, q).unwrap();
+            assert!(
+                (zeta_min(&ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap()).unwrap() - z)
+                    .abs()
+                    < 1e-10
+            );
+            let pp =
+                VesselValve::parameters(&ValvePoint::from_vector([z, DELTA, beta, q]).unwrap());
             let l1 = prv_continuation::first_lyapunov(&VALVE, &pt.state, &pp)
                 .unwrap()
                 .l1;
@@ -431,7 +457,7 @@ fn l2_at_the_bautin_point_against_exact_higher_derivatives() {
     };
     let b = &bautin_on_contour(ZETA)[0];
     let [q, beta] = b.point.params;
-    let p = VesselValve::parameters(ZETA, DELTA, beta, q).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap());
     let x = &b.point.state;
     // the jets reproduce the analytic third derivative
     let (u, v, w) = ([0.3, -1.0, 0.8], [1.1, 0.2, -0.5], [-0.7, 0.4, 0.9]);
@@ -463,11 +489,13 @@ fn l2_at_the_bautin_point_against_exact_higher_derivatives() {
     // the Bautin point reported by the Hopf-curve continuation carries the same l2, and with
     // the exact D and E supplied, the exact one
     assert!((b.l2().unwrap() - via_c).abs() < 1e-12 * via_c.abs());
-    let (lo, _) = prv_model::closed_form::vessel_valve::beta_boundaries(5.0, ZETA, DELTA)
-        .unwrap()
-        .unwrap();
-    let e = equilibrium(5.0, DELTA).unwrap();
-    let p5 = VesselValve::parameters(ZETA, DELTA, lo, 5.0).unwrap();
+    let (lo, _) = prv_model::closed_form::vessel_valve::beta_boundaries(
+        &ValvePoint::from_vector([ZETA, DELTA, beta, 5.0]).unwrap(),
+    )
+    .unwrap()
+    .unwrap();
+    let e = equilibrium(&ValvePoint::from_vector([ZETA, DELTA, beta, 5.0]).unwrap()).unwrap();
+    let p5 = VesselValve::parameters(&ValvePoint::from_vector([ZETA, DELTA, lo, 5.0]).unwrap());
     let settings = ContinuationSettings {
         ds: 0.05,
         ds_max: 5.0,
@@ -508,12 +536,14 @@ fn hopf_curve_in_q_zeta_at_fixed_beta_is_the_zeta_min_graph() {
     for pt in &curve.points {
         let [q, zeta] = pt.params;
         assert!(
-            (zeta_min(q, 12.0, DELTA).unwrap() - zeta).abs() < 1e-10,
+            (zeta_min(&ValvePoint::from_vector([ZETA, DELTA, 12.0, q]).unwrap()).unwrap() - zeta)
+                .abs()
+                < 1e-10,
             "q = {q}"
         );
         assert!(
             (pt.omega
-                - Linearisation::new(q, 12.0, DELTA)
+                - Linearisation::new(&ValvePoint::from_vector([ZETA, DELTA, 12.0, q]).unwrap())
                     .unwrap()
                     .critical_frequency())
             .abs()

@@ -5,14 +5,15 @@ use prv_continuation::{
     CycleSettings, CycleSpecialKind, HopfPoint, Mesh,
 };
 use prv_model::closed_form::vessel_valve::equilibrium;
+use prv_model::ValvePoint;
 use prv_model::VesselValve;
 
 const ZETA: f64 = 0.39;
 const DELTA: f64 = 3.0;
 
 fn equilibria(beta: f64) -> Branch {
-    let e = equilibrium(1.0, DELTA).unwrap();
-    let p = VesselValve::parameters(ZETA, DELTA, beta, 1.0).unwrap();
+    let e = equilibrium(&ValvePoint::from_vector([ZETA, DELTA, beta, 1.0]).unwrap()).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([ZETA, DELTA, beta, 1.0]).unwrap());
     continue_equilibria(
         &VesselValve::default(),
         &[e.y1, 0.0, e.y3],
@@ -194,7 +195,7 @@ fn simulate_amplitude(x0: &[f64], beta: f64, q: f64) -> f64 {
 /// the smooth model (no impacts).
 fn simulate_range(x0: &[f64], beta: f64, q: f64) -> (f64, f64) {
     use prv_model::VectorField;
-    let p = VesselValve::parameters(ZETA, DELTA, beta, q).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap());
     let v = VesselValve::default();
     let mut x = [x0[0], x0[1], x0[2]];
     let h = 0.01;

@@ -5,12 +5,15 @@
 use proptest::prelude::*;
 use prv_continuation::{continue_equilibria, ContinuationSettings};
 use prv_model::closed_form::vessel_valve::{equilibrium, zeta_min};
+use prv_model::ValvePoint;
 use prv_model::VesselValve;
 
 const DELTA: f64 = 3.0;
 
 fn closed_form_roots(zeta: f64, beta: f64, q_lo: f64, q_hi: f64) -> Vec<f64> {
-    let g = |q: f64| zeta_min(q, beta, DELTA).unwrap() - zeta;
+    let g = |q: f64| {
+        zeta_min(&ValvePoint::from_vector([zeta, DELTA, beta, q]).unwrap()).unwrap() - zeta
+    };
     let n = 4000;
     let mut roots = Vec::new();
     for k in 0..n {
@@ -43,8 +46,8 @@ proptest! {
     fn hopf_points_in_q_match_eq_20(zeta in 0.05f64..0.42, log_beta in (0.1f64).ln()..(40.0f64).ln()) {
         let beta = log_beta.exp();
         let (q_lo, q_hi) = (0.5, 40.0);
-        let e = equilibrium(q_lo, DELTA).unwrap();
-        let p = VesselValve::parameters(zeta, DELTA, beta, q_lo).unwrap();
+        let e = equilibrium(&ValvePoint::from_vector([zeta, DELTA, beta, q_lo]).unwrap()).unwrap();
+        let p = VesselValve::parameters(&ValvePoint::from_vector([zeta, DELTA, beta, q_lo]).unwrap());
         let settings = ContinuationSettings { ds: 0.05, ds_max: 0.5, max_steps: 4000, bounds: vec![(q_lo, q_hi)], ..Default::default() };
         let branch = continue_equilibria(&VesselValve::default(), &[e.y1, e.y2, e.y3], &p, "q", &settings).unwrap();
         let found: Vec<f64> = branch.hopf_points().map(|h| h.point.parameter).collect();

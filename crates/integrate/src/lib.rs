@@ -18,11 +18,11 @@
 //!
 //! ```
 //! use prv_integrate::{solve_hybrid, EventOptions, Method, NoObserver, SolverOptions};
-//! use prv_model::VesselValve;
+//! use prv_model::{ValvePoint, VesselValve};
 //!
 //! // the paper's emergency opening (Section 4.1): chatter with impacts (Eqs 22–24)
 //! let valve = VesselValve::default();
-//! let p = VesselValve::parameters(0.39, 3.0, 3.0, 5.0).unwrap();
+//! let p = VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, 3.0, 5.0]).unwrap());
 //! let opts = SolverOptions::with(Method::Dopri5, 1e-8, 1e-10);
 //! let tr = solve_hybrid(&valve, &p, &VesselValve::emergency_opening(3.0), None, (0.0, 20.0),
 //!                       &opts, &EventOptions::default(), &mut NoObserver).unwrap();

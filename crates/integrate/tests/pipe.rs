@@ -3,6 +3,9 @@
 
 use prv_integrate::*;
 use prv_model::closed_form::pipe::pipe_equilibrium;
+use prv_model::valve::point::PipeValues;
+use prv_model::PipePoint;
+use prv_model::ValvePoint;
 use prv_model::{VesselValvePipe, VesselValvePipeStiff};
 
 const ZETA: f64 = 0.39;
@@ -14,7 +17,18 @@ const PHI: f64 = 48.2;
 
 /// Equilibrium history for t < 0, the valve lift perturbed by 10 % at t = 0.
 fn history(t: f64, out: &mut [f64]) {
-    let e = pipe_equilibrium(Q, DELTA, PHI).unwrap();
+    let e = pipe_equilibrium(
+        &PipePoint::new(
+            ValvePoint::from_vector([0.0, DELTA, 1.0, Q]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: PHI,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let y1 = if t < 0.0 {
         e.valve.y1
     } else {
@@ -24,7 +38,18 @@ fn history(t: f64, out: &mut [f64]) {
 }
 
 fn ddae(t_end: f64, rtol: f64) -> Trajectory {
-    let p = VesselValvePipe::parameters(ZETA, DELTA, BETA, Q, TAU, PHI).unwrap();
+    let p = VesselValvePipe::parameters(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, BETA, Q]).unwrap(),
+            PipeValues {
+                tau: TAU,
+                phi: PHI,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let opts = SolverOptions::with(Method::Dopri5, rtol, rtol * 1e-2);
     solve_hybrid_ddae(
         &VesselValvePipe::default(),
@@ -42,7 +67,18 @@ fn ddae(t_end: f64, rtol: f64) -> Trajectory {
 }
 
 fn stiff(s: f64, t_end: f64, rtol: f64) -> Trajectory {
-    let p = VesselValvePipeStiff::parameters(ZETA, DELTA, BETA, Q, TAU, PHI, s).unwrap();
+    let p = VesselValvePipeStiff::parameters(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, BETA, Q]).unwrap(),
+            PipeValues {
+                tau: TAU,
+                phi: PHI,
+                stiffness: Some(s),
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let opts = SolverOptions::with(Method::Dopri5, rtol, rtol * 1e-2);
     solve_hybrid_dde(
         &VesselValvePipeStiff::default(),
@@ -61,7 +97,18 @@ fn stiff(s: f64, t_end: f64, rtol: f64) -> Trajectory {
 fn ddae_is_consistent_and_converges_in_the_tolerance() {
     let a = ddae(5.0, 1e-7);
     let b = ddae(5.0, 1e-10);
-    let p = VesselValvePipe::parameters(ZETA, DELTA, BETA, Q, TAU, PHI).unwrap();
+    let p = VesselValvePipe::parameters(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, BETA, Q]).unwrap(),
+            PipeValues {
+                tau: TAU,
+                phi: PHI,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let mut worst: f64 = 0.0;
     // sample off the breaking points kτ, where z has (neutral) jumps
     for k in 0..500 {
@@ -133,7 +180,18 @@ fn closed_history(t: f64, out: &mut [f64]) {
 fn pipe_models_with_impacts_agree_to_order_one_over_s() {
     let q = 1.0;
     let t_end = 40.0;
-    let p = VesselValvePipe::parameters(ZETA, DELTA, BETA, q, TAU, PHI).unwrap();
+    let p = VesselValvePipe::parameters(
+        &PipePoint::new(
+            ValvePoint::from_vector([ZETA, DELTA, BETA, q]).unwrap(),
+            PipeValues {
+                tau: TAU,
+                phi: PHI,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let opts = SolverOptions {
         storage: Storage::Steps,
         ..SolverOptions::with(Method::Dopri5, 1e-9, 1e-11)
@@ -161,7 +219,18 @@ fn pipe_models_with_impacts_agree_to_order_one_over_s() {
     assert!(exact.states.iter().all(|v| v.is_finite()));
     let mut prev = f64::INFINITY;
     for s in [1e2, 1e3] {
-        let ps = VesselValvePipeStiff::parameters(ZETA, DELTA, BETA, q, TAU, PHI, s).unwrap();
+        let ps = VesselValvePipeStiff::parameters(
+            &PipePoint::new(
+                ValvePoint::from_vector([ZETA, DELTA, BETA, q]).unwrap(),
+                PipeValues {
+                    tau: TAU,
+                    phi: PHI,
+                    stiffness: Some(s),
+                },
+            )
+            .unwrap(),
+        )
+        .unwrap();
         let tr = solve_hybrid_dde(
             &VesselValvePipeStiff::default(),
             &ps,

@@ -5,6 +5,9 @@ mod common;
 use common::*;
 use prv_integrate::*;
 use prv_model::closed_form::pipe::pipe_equilibrium;
+use prv_model::valve::point::PipeValues;
+use prv_model::PipePoint;
+use prv_model::ValvePoint;
 use prv_model::{Parameterised, VectorField, VesselValvePipe, VesselValvePipeStiff};
 
 #[test]
@@ -74,7 +77,18 @@ fn stiff_problem_takes_few_steps_and_is_accurate() {
 }
 
 fn history(t: f64, out: &mut [f64]) {
-    let e = pipe_equilibrium(3.0, 3.0, 48.2).unwrap();
+    let e = pipe_equilibrium(
+        &PipePoint::new(
+            ValvePoint::from_vector([0.0, 3.0, 1.0, 3.0]).unwrap(),
+            PipeValues {
+                tau: 0.0,
+                phi: 48.2,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let y1 = if t < 0.0 {
         e.valve.y1
     } else {
@@ -86,7 +100,18 @@ fn history(t: f64, out: &mut [f64]) {
 #[test]
 fn stiff_dde_at_large_s_converges_to_the_ddae() {
     let t_end = 5.0;
-    let p = VesselValvePipe::parameters(0.39, 3.0, 7.0, 3.0, 0.25, 48.2).unwrap();
+    let p = VesselValvePipe::parameters(
+        &PipePoint::new(
+            ValvePoint::from_vector([0.39, 3.0, 7.0, 3.0]).unwrap(),
+            PipeValues {
+                tau: 0.25,
+                phi: 48.2,
+                stiffness: None,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let exact = solve_hybrid_ddae(
         &VesselValvePipe::default(),
         &p,
@@ -103,7 +128,18 @@ fn stiff_dde_at_large_s_converges_to_the_ddae() {
     let mut diffs = Vec::new();
     let mut steps = Vec::new();
     for s in [1e3, 1e4, 1e5, 1e6] {
-        let ps = VesselValvePipeStiff::parameters(0.39, 3.0, 7.0, 3.0, 0.25, 48.2, s).unwrap();
+        let ps = VesselValvePipeStiff::parameters(
+            &PipePoint::new(
+                ValvePoint::from_vector([0.39, 3.0, 7.0, 3.0]).unwrap(),
+                PipeValues {
+                    tau: 0.25,
+                    phi: 48.2,
+                    stiffness: Some(s),
+                },
+            )
+            .unwrap(),
+        )
+        .unwrap();
         let opts = SolverOptions::with(Method::Rosenbrock23, 1e-6, 1e-8);
         let tr = solve_hybrid_dde(
             &VesselValvePipeStiff::default(),

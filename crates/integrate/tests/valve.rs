@@ -2,6 +2,7 @@
 //! y = (0, 0, δ) into a chatter orbit.
 
 use prv_integrate::*;
+use prv_model::ValvePoint;
 use prv_model::VesselValve;
 
 fn run(
@@ -13,7 +14,7 @@ fn run(
     storage: Storage,
 ) -> Trajectory {
     let m = VesselValve::default();
-    let p = VesselValve::parameters(0.39, 3.0, beta, 5.0).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, beta, 5.0]).unwrap());
     let x0 = VesselValve::emergency_opening(3.0);
     let opts = SolverOptions {
         storage,
@@ -176,7 +177,7 @@ fn chatter_accumulates_then_seated_then_reopens_on_time() {
     let m = VesselValve::default();
     // slow pressure rise (βq = 0.1): the net force at the seat stays negative during the chatter
     let (beta, q, delta) = (1.0, 0.1, 3.0);
-    let p = VesselValve::parameters(0.39, delta, beta, q).unwrap();
+    let p = VesselValve::parameters(&ValvePoint::from_vector([0.39, delta, beta, q]).unwrap());
     let x0 = [0.5, 0.0, 2.0];
     for method in [Method::Dopri5, Method::Dop853] {
         let opts = SolverOptions::with(method, 1e-10, 1e-12);

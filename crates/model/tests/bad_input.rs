@@ -7,7 +7,8 @@ use prv_model::closed_form::pipe::pipe_equilibrium;
 use prv_model::closed_form::vessel_valve::{
     beta_boundaries, boundary_turning_point, equilibrium, linear_stability, zeta_min,
 };
-use prv_model::{ModelError, PhysicalValve};
+use prv_model::valve::point::PipeValues;
+use prv_model::{ModelError, PhysicalValve, PipePoint, ValvePoint};
 
 /// (TOML key, the example valve's value, the admissible set).
 const FIELDS: &[(&str, f64, Domain)] = &[
@@ -224,25 +225,30 @@ proptest! {
         q in any_number(), beta in any_number(), zeta in any_number(), delta in any_number(),
         phi in any_number(),
     ) {
-        if let Ok(e) = equilibrium(q, delta) {
+        // a point that is not admissible is an error of its own, naming the field
+        let Ok(point) = ValvePoint::from_vector([zeta, delta, beta, q]) else {
+            return Ok(());
+        };
+        let pipe = PipeValues { tau: 0.0, phi, stiffness: None };
+        if let Ok(e) = equilibrium(&point) {
             prop_assert!(e.y1.is_finite() && e.y3.is_finite() && e.y1 > 0.0, "{e:?}");
         }
-        if let Ok(s) = linear_stability(q, beta, zeta, delta) {
+        if let Ok(s) = linear_stability(&point) {
             prop_assert!(s.zeta_min.is_finite() && s.h2.is_finite() && s.omega.is_finite(), "{s:?}");
             for l in s.eigenvalues {
                 prop_assert!(l.re.is_finite() && l.im.is_finite(), "{s:?}");
             }
         }
-        if let Ok(z) = zeta_min(q, beta, delta) {
+        if let Ok(z) = zeta_min(&point) {
             prop_assert!(z.is_finite(), "{z}");
         }
-        if let Ok(Some((a, b))) = beta_boundaries(q, zeta, delta) {
+        if let Ok(Some((a, b))) = beta_boundaries(&point) {
             prop_assert!(a.is_finite() && b.is_finite(), "{a} {b}");
         }
-        if let Ok(Some(t)) = boundary_turning_point(zeta, delta) {
+        if let Ok(Some(t)) = boundary_turning_point(&point) {
             prop_assert!(t.is_finite(), "{t}");
         }
-        if let Ok(p) = pipe_equilibrium(q, delta, phi) {
+        if let Ok(p) = PipePoint::new(point, pipe).and_then(|pp| pipe_equilibrium(&pp)) {
             prop_assert!(p.f.is_finite() && p.valve.y1.is_finite() && p.valve.y3.is_finite(), "{p:?}");
         }
     }

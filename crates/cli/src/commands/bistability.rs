@@ -7,6 +7,8 @@ use crate::error::CliError;
 use crate::output::{render, Format};
 use prv_analysis::bistability::{bistability, BistabilityOptions};
 use prv_model::error::{require_non_negative, require_positive};
+use prv_model::valve::point::ValveValues;
+use prv_model::ValvePoint;
 use serde_json::{json, Value};
 
 /// Arguments of `prv bistability`.
@@ -42,7 +44,14 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         impacting_q_start: a.impact_q_start,
         ..Default::default()
     };
-    let r = bistability(a.zeta, a.beta, delta, &o)?;
+    // q runs over [q_min, q_max]: the point's q is not used
+    let point = ValvePoint::new(ValveValues {
+        zeta: a.zeta,
+        delta: delta,
+        beta: a.beta,
+        q: a.q_min,
+    })?;
+    let r = bistability(&point, &o)?;
     let value = if ctx.format == Format::Json {
         json!(r)
     } else {

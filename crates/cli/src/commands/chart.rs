@@ -8,6 +8,7 @@ use plotters::style::RGBColor;
 use prv_analysis::axis::parse_list;
 use prv_analysis::{stability_boundary, stability_map, zeta_min_map, Axis, Map2D};
 use prv_model::PhysicalValve;
+use prv_model::ValvePoint;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
@@ -129,7 +130,9 @@ pub(crate) fn boundary_curves(
     label: &str,
 ) -> Result<Vec<Curve>, CliError> {
     let fine = Axis::new("--q", q.min, q.max, (4 * q.n).max(400), false)?;
-    let pts = stability_boundary(&fine, zeta, delta)?;
+    // q runs over the axis and β is the boundary's unknown: the point's q and β are not used
+    let point = ValvePoint::from_vector([zeta, delta, 1.0, fine.min])?;
+    let pts = stability_boundary(&point, &fine)?;
     let lower: Vec<(f64, f64)> = pts
         .iter()
         .filter_map(|p| p.beta_lower.map(|b| (p.q, b)))
@@ -260,7 +263,9 @@ pub(crate) fn stability_chart(
     dir: &Path,
     valve: Option<&PhysicalValve>,
 ) -> Result<Value, CliError> {
-    let map = stability_map(q, beta, zeta, delta)?;
+    // q and β run over the grid: the point's are not used
+    let point = ValvePoint::from_vector([zeta, delta, beta.min, q.min])?;
+    let map = stability_map(&point, q, beta)?;
     let name = format!("stability_zeta_{zeta}");
     ensure_dir(dir)?;
     write_csv(
@@ -469,8 +474,9 @@ pub fn run(ctx: &Context, kind: Kind) -> Result<String, CliError> {
                 stability_chart(&q, &log_beta, 0.2, delta, &a.out, Some(&valve))?,
                 zeta_min_chart(&q, &lin_beta, delta, &[0.3, 0.39], &a.out, Some(&valve))?,
             ];
-            let s =
-                prv_model::closed_form::vessel_valve::linear_stability(d.q, d.beta, d.zeta, delta)?;
+            let s = prv_model::closed_form::vessel_valve::linear_stability(
+                &ValvePoint::from_vector([d.zeta, delta, d.beta, d.q])?,
+            )?;
             let v = object([
                 (
                     "valve",

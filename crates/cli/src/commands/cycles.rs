@@ -9,6 +9,7 @@ use plotters::style::RGBColor;
 use prv_analysis::cycles::{valve_cycles, CyclesOptions, CyclesReport};
 use prv_analysis::{CycleBranch, CyclePoint};
 use prv_model::closed_form::vessel_valve::{equilibrium_lift, linear_stability};
+use prv_model::ValvePoint;
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -83,8 +84,9 @@ fn diagram(r: &CyclesReport, o: &CyclesOptions) -> Diagram {
     let eq: Vec<(f64, f64, bool)> = (0..=n)
         .filter_map(|k| {
             let q = o.q_min + (o.q_max - o.q_min) * k as f64 / n as f64;
-            let y = equilibrium_lift(q, o.delta).ok()?;
-            let st = linear_stability(q, o.beta, o.zeta, o.delta).ok()?.stable;
+            let point = ValvePoint::from_vector([o.zeta, o.delta, o.beta, q]).ok()?;
+            let y = equilibrium_lift(&point);
+            let st = linear_stability(&point).ok()?.stable;
             Some((q, y, st))
         })
         .collect();
@@ -137,7 +139,8 @@ fn diagram(r: &CyclesReport, o: &CyclesOptions) -> Diagram {
         label: "Hopf point".into(),
         points: vec![(
             r.hopf.q,
-            equilibrium_lift(r.hopf.q, o.delta).unwrap_or(f64::NAN),
+            ValvePoint::from_vector([o.zeta, o.delta, o.beta, r.hopf.q])
+                .map_or(f64::NAN, |point| equilibrium_lift(&point)),
         )],
         color: RGBColor(0, 140, 0),
         style: Style::Crosses,

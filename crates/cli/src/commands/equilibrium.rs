@@ -3,6 +3,7 @@
 use super::Context;
 use crate::error::CliError;
 use crate::output::{object, render};
+use prv_model::ValvePoint;
 use serde_json::json;
 
 /// Arguments of `prv equilibrium`.
@@ -17,7 +18,9 @@ pub struct Args {
 /// Runs the command.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let delta = ctx.delta(None)?;
-    let e = prv_model::closed_form::vessel_valve::equilibrium(a.q, delta)?;
+    // the equilibrium (Eq 15) depends on q and δ only: ζ and β of the point are not used
+    let point = ValvePoint::from_vector([0.0, delta, 1.0, a.q])?;
+    let e = prv_model::closed_form::vessel_valve::equilibrium(&point)?;
     let v = object([
         ("y1", json!(e.y1)),
         ("y2", json!(e.y2)),

@@ -10,6 +10,8 @@ use prv_analysis::axis::parse_window;
 use prv_analysis::hopf::{bautin_line, bautin_points, hopf_points};
 use prv_model::closed_form::vessel_valve::beta_boundaries;
 use prv_model::error::{require_non_negative, require_positive};
+use prv_model::valve::point::ValveValues;
+use prv_model::ValvePoint;
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -73,7 +75,8 @@ fn contour_start(zeta: f64, delta: f64, q: (f64, f64)) -> Result<f64, CliError> 
     let n = 200;
     for k in 0..=n {
         let qq = q.0 * (q.1 / q.0).powf(k as f64 / n as f64);
-        if beta_boundaries(qq, zeta, delta)?.is_some() {
+        // β is the boundary's unknown: the point's β is not used
+        if beta_boundaries(&ValvePoint::from_vector([zeta, delta, 1.0, qq])?)?.is_some() {
             return Ok(qq);
         }
     }
@@ -99,7 +102,14 @@ pub fn run_hopf(ctx: &Context, a: HopfArgs) -> Result<String, CliError> {
         }
         .into());
     }
-    let points = hopf_points(a.zeta, delta, a.beta, a.q_min, a.q_max)?;
+    // q runs over [q_min, q_max]: the point's q is not used
+    let point = ValvePoint::new(ValveValues {
+        zeta: a.zeta,
+        delta: delta,
+        beta: a.beta,
+        q: a.q_min,
+    })?;
+    let points = hopf_points(&point, (a.q_min, a.q_max))?;
     Ok(render(
         &json!(points),
         ctx.format,
@@ -117,7 +127,9 @@ pub fn run_bautin(ctx: &Context, a: BautinArgs) -> Result<String, CliError> {
     let qw = parse_window("--q-window", &a.q_window)?;
     let bw = parse_window("--beta-window", &a.beta_window)?;
     let start = contour_start(a.zeta, delta, qw)?;
-    let points = bautin_points(a.zeta, delta, start, qw, bw)?;
+    // the contour starts at q = start; β is its unknown (the point's β is not used)
+    let point = ValvePoint::from_vector([a.zeta, delta, 1.0, start])?;
+    let points = bautin_points(&point, qw, bw)?;
     Ok(render(
         &json!(points),
         ctx.format,

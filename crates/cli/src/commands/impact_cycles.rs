@@ -7,7 +7,9 @@ use crate::error::CliError;
 use crate::output::render;
 use prv_analysis::impacting::{impacting_orbits, ImpactingOptions};
 use prv_model::error::{require_non_negative, require_positive};
+use prv_model::valve::point::ValveValues;
 use prv_model::SeatContact;
+use prv_model::ValvePoint;
 use serde_json::json;
 
 /// Arguments of `prv impact-cycles`.
@@ -73,7 +75,14 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         doublings: a.doublings,
         ..Default::default()
     };
-    let r = impacting_orbits(a.zeta, a.beta, delta, &o)?;
+    // q starts at q_start: the point's q is not used
+    let point = ValvePoint::new(ValveValues {
+        zeta: a.zeta,
+        delta: delta,
+        beta: a.beta,
+        q: a.q_start,
+    })?;
+    let r = impacting_orbits(&point, &o)?;
     Ok(render(
         &json!(r),
         ctx.format,

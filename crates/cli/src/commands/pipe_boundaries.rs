@@ -14,6 +14,9 @@ use prv_analysis::pipe_boundaries::pipe_boundaries_in_q;
 use prv_analysis::Axis;
 use prv_continuation::delay_hopf::HopfOptions;
 use prv_continuation::delay_roots::RootOptions;
+use prv_model::valve::point::PipeValues;
+use prv_model::PipePoint;
+use prv_model::ValvePoint;
 use serde_json::{json, Value};
 use std::path::Path;
 
@@ -70,7 +73,17 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         },
         ..HopfOptions::default()
     };
-    let r = pipe_boundaries_in_q(a.zeta, a.phi, delta, &taus, &q, &beta, &opts)?;
+    // q, β and τ run over the grid and the delays: the point's are not used
+    let pipe = PipeValues {
+        tau: taus.first().copied().unwrap_or(0.0),
+        phi: a.phi,
+        stiffness: None,
+    };
+    let point = PipePoint::new(
+        ValvePoint::from_vector([a.zeta, delta, beta.min, q.min])?,
+        pipe,
+    )?;
+    let r = pipe_boundaries_in_q(&point, &taus, &q, &beta, &opts)?;
     let name = format!("pipe_boundaries_zeta_{}_phi_{}", a.zeta, a.phi);
     ensure_dir(&a.out)?;
     let csv_path = file(&a.out, &name, "csv");

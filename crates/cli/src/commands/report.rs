@@ -19,6 +19,9 @@ use prv_analysis::{
     emergency_map, sweep, Axis, MapOptions, SteadyOptions, Sweep, SweepOptions, Trend,
 };
 use prv_model::closed_form::vessel_valve::beta_boundaries;
+use prv_model::valve::point::PipeValues;
+use prv_model::PipePoint;
+use prv_model::ValvePoint;
 use prv_model::{Dimensionless, PhysicalValve};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -296,7 +299,8 @@ fn verdict_section(r: &Sections, figures: &mut Vec<Figure>) -> Result<Computed, 
 fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, CliError> {
     let (dir, delta) = (r.dir, r.delta);
     let mut paper = Vec::new();
-    let fig5 = beta_boundaries(5.0, 0.39, delta)?
+    // the Fig 5 stiffness: the lower boundary at q = 5 (the point's β is the unknown)
+    let fig5 = beta_boundaries(&ValvePoint::from_vector([0.39, delta, 1.0, 5.0])?)?
         .map(|b| b.0)
         .unwrap_or(0.40785);
     for (label, beta, q_min, q_max) in [
@@ -315,9 +319,10 @@ fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, Cl
             steady: r.steady.clone(),
             ..SweepOptions::default()
         };
+        let point = ValvePoint::from_vector([0.39, delta, beta, q_min])?;
         let s = {
             let bar = Bar::new(&format!("sweep β = {:.3}", beta));
-            sweep(0.39, beta, delta, &o, &bar)?
+            sweep(&point, &o, &bar)?
         };
         let name = stem(0.39, beta);
         // the smooth-cycle branch by collocation, as the paper overlays it (Figs 5–6)
@@ -328,9 +333,7 @@ fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, Cl
                 .collect();
         write_sweep(dir, &name, &s, &branches)?;
         let ranges = bistability(
-            0.39,
-            beta,
-            delta,
+            &point,
             &BistabilityOptions {
                 q_min: q_min.max(0.5),
                 q_max,
@@ -452,8 +455,7 @@ fn emergency_map_section(
     let map = {
         let bar = Bar::new("emergency-opening map");
         emergency_map(
-            d.zeta,
-            delta,
+            &ValvePoint::from_vector([d.zeta, delta, mb.min, mq.min])?,
             &mq,
             &mb,
             &MapOptions {
@@ -509,7 +511,14 @@ fn pipe_sections(r: &Sections, n: usize, figures: &mut Vec<Figure>) -> Result<Va
         qs.push(d.q);
     }
     for (k, qq) in qs.into_iter().enumerate() {
-        let pts = prv_analysis::pipe_boundaries(qq, d.zeta, delta, phi_v, &taus)?;
+        // τ runs over the axis and β is the boundary's unknown: the point's τ and β are not used
+        let pipe = PipeValues {
+            tau: 0.0,
+            phi: phi_v,
+            stiffness: None,
+        };
+        let point = PipePoint::new(ValvePoint::from_vector([d.zeta, delta, 1.0, qq])?, pipe)?;
+        let pts = prv_analysis::pipe_boundaries(&point, &taus)?;
         for (which, style) in [(0, Style::Line), (1, Style::Dashed)] {
             let mut seg: Vec<(f64, f64)> = Vec::new();
             let mut first = true;
@@ -593,8 +602,7 @@ fn pipe_sections(r: &Sections, n: usize, figures: &mut Vec<Figure>) -> Result<Va
     let pmap = {
         let bar = Bar::new("pipe emergency map");
         emergency_map(
-            d.zeta,
-            delta,
+            &ValvePoint::from_vector([d.zeta, delta, pb.min, pq.min])?,
             &pq,
             &pb,
             &MapOptions {

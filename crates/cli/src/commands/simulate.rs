@@ -10,6 +10,8 @@ use plotters::style::RGBColor;
 use prv_analysis::{steady_state, steady_state_pipe, time_series, time_series_pipe, SteadyOptions};
 use prv_model::closed_form::pipe::pipe_equilibrium;
 use prv_model::closed_form::vessel_valve::equilibrium;
+use prv_model::valve::point::{PipeValues, ValveValues};
+use prv_model::{PipePoint, ValvePoint};
 use prv_model::{VesselValve, VesselValvePipe};
 use serde_json::json;
 use std::path::PathBuf;
@@ -60,11 +62,17 @@ pub struct Args {
 /// Runs the command.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let delta = ctx.delta(None)?;
-    let p = VesselValve::parameters(a.zeta, delta, a.beta, a.q)?;
+    let point = ValvePoint::new(ValveValues {
+        zeta: a.zeta,
+        delta,
+        beta: a.beta,
+        q: a.q,
+    })?;
+    let p = VesselValve::parameters(&point);
     let x0 = match a.from {
         From::Emergency => VesselValve::emergency_opening(delta),
         From::Equilibrium => {
-            let e = equilibrium(a.q, delta)?;
+            let e = equilibrium(&point)?;
             [1.15 * e.y1, 0.0, e.y3]
         }
     };
@@ -78,8 +86,14 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let (s, (rows, impacts)) = match (a.tau, a.phi) {
         (Some(tau), Some(phi)) => {
             let pm = VesselValvePipe { seat: model.seat };
-            let pp = VesselValvePipe::parameters(a.zeta, delta, a.beta, a.q, tau, phi)?;
-            let e = pipe_equilibrium(a.q, delta, phi)?;
+            let pipe = PipeValues {
+                tau,
+                phi,
+                stiffness: None,
+            };
+            let pipe_point = PipePoint::new(point, pipe)?;
+            let pp = VesselValvePipe::parameters(&pipe_point)?;
+            let e = pipe_equilibrium(&pipe_point)?;
             let from = a.from;
             let hist = move |t: f64, out: &mut [f64]| match from {
                 From::Emergency => out[..4].copy_from_slice(&[0.0, 0.0, delta, 0.0]),

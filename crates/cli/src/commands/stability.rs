@@ -3,6 +3,7 @@
 use super::Context;
 use crate::error::CliError;
 use crate::output::{object, render};
+use prv_model::ValvePoint;
 use serde_json::json;
 
 /// Arguments of `prv stability`.
@@ -23,7 +24,9 @@ pub struct Args {
 /// Runs the command.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let delta = ctx.delta(None)?;
-    let s = prv_model::closed_form::vessel_valve::linear_stability(a.q, a.beta, a.zeta, delta)?;
+    let s = prv_model::closed_form::vessel_valve::linear_stability(&ValvePoint::from_vector([
+        a.zeta, delta, a.beta, a.q,
+    ])?)?;
     let eig: Vec<_> = s
         .eigenvalues
         .iter()

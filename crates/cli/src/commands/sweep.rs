@@ -12,6 +12,8 @@ use prv_analysis::{
     SweepRun,
 };
 use prv_model::closed_form::vessel_valve::equilibrium_lift;
+use prv_model::valve::point::ValveValues;
+use prv_model::ValvePoint;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
@@ -245,7 +247,10 @@ pub fn diagram(s: &Sweep, branches: &[CycleBranch]) -> Diagram {
     let hopf: Vec<(f64, f64)> = s
         .hopf
         .iter()
-        .filter_map(|h| equilibrium_lift(h.q, s.delta).ok().map(|y| (h.q, y)))
+        .filter_map(|h| {
+            let point = ValvePoint::from_vector([s.zeta, s.delta, s.beta, h.q]).ok()?;
+            Some((h.q, equilibrium_lift(&point)))
+        })
         .collect();
     if !hopf.is_empty() {
         series.push(Series {
@@ -367,7 +372,14 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     };
     let run = {
         let bar = Bar::new("sweep up and down");
-        sweep_checkpointed(a.zeta, a.beta, delta, &o, &name, &ctl, &bar)?
+        // the sweep's point starts at q_min (q runs over the grid of `o`)
+        let point = ValvePoint::new(ValveValues {
+            zeta: a.zeta,
+            delta,
+            beta: a.beta,
+            q: a.q_min,
+        })?;
+        sweep_checkpointed(&point, &o, &name, &ctl, &bar)?
     };
     let s = match run {
         SweepRun::Complete(s) => *s,
@@ -484,7 +496,9 @@ mod tests {
             delta,
             equilibrium: q
                 .iter()
-                .map(|&x| equilibrium_lift(x, delta).unwrap())
+                .map(|&x| {
+                    equilibrium_lift(&ValvePoint::from_vector([zeta, delta, beta, x]).unwrap())
+                })
                 .collect(),
             stable: vec![false; 3],
             up: vec![ok(5.0), fail(5.2), ok(5.4)],

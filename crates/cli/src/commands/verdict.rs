@@ -10,6 +10,7 @@ use prv_analysis::verdict::{
 use prv_analysis::{verdict, MapOptions, SteadyOptions, SweepOptions, Verdict, VerdictOptions};
 use prv_continuation::delay_hopf::HopfOptions;
 use prv_model::PhysicalValve;
+use prv_model::ValvePoint;
 use serde_json::{json, Value};
 use std::path::PathBuf;
 
@@ -197,7 +198,8 @@ pub fn compute(
     let d = valve.dimensionless()?;
     let bar = Bar::new("verdict: sweep + opening");
     let o = options(valve, t_run, dq);
-    let v = verdict(d.zeta, delta, d.beta, d.q, &o, &bar)?;
+    let point = ValvePoint::from_vector([d.zeta, delta, d.beta, d.q])?;
+    let v = verdict(&point, &o, &bar)?;
     let check = large_vessel_check(valve, LARGE_VESSEL_FACTOR, &o.map)?;
     let tau_max = PIPE_TAU_MAX.max(2.0 * d.tau.unwrap_or(0.0));
     let pipe = pipe_length_margins(valve, tau_max, &HopfOptions::default())?;

@@ -1,4 +1,14 @@
-//! The valve models of the paper, each implementing the system traits.
+//! The pressure relief valves of the paper: their models (each implementing the system traits of
+//! [`crate::system`]), their typed parameter points, their closed forms and the conversion from
+//! physical units.
+//!
+//! * [`point`] — [`ValvePoint`] (ζ, δ, β, q) and [`PipePoint`] (a valve point with τ, φ and an
+//!   optional artificial stiffness), validated on construction, and the parameter names
+//!   [`ValveParameter`], [`PipeParameter`] that a scan of one parameter takes;
+//! * [`closed_form`] — Eqs 15–20, 39, 56 and the derived pipe characteristic function;
+//! * [`physical`] — [`PhysicalValve`] (Eqs 1, 2, 9, 10, 14, 38), loaded from TOML.
+//!
+//! The models:
 //!
 //! * [`VesselValve`] — the vessel–valve ODE (Eqs 11–13) with seat impacts (Eqs 22–24) and the
 //!   seated (closed-valve) mode.
@@ -10,13 +20,18 @@
 //! `reopen` (the net pressure force on the closed disc rising through the spring
 //! precompression). See [`SeatContact`] for the impact law and the sticking rule.
 
+pub mod closed_form;
 mod flow;
+pub mod physical;
 mod pipe;
+pub mod point;
 mod seat;
 mod vessel_valve;
 
 pub use flow::{pipe_valve_flow, signed_sqrt, signed_sqrt_d1, signed_sqrt_d2, signed_sqrt_d3};
+pub use physical::{Dimensionless, PhysicalValve, PipeGeometry, ReferenceScales, SetPoint};
 pub use pipe::{VesselValvePipe, VesselValvePipeStiff};
+pub use point::{PipeParameter, PipePoint, ValveParameter, ValvePoint};
 pub use seat::SeatContact;
 pub use vessel_valve::VesselValve;
 

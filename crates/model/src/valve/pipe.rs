@@ -2,11 +2,12 @@
 //! Eqs 40–43.
 
 use super::flow::{pipe_valve_flow, signed_sqrt, signed_sqrt_d1, signed_sqrt_d2, signed_sqrt_d3};
+use super::point::PipePoint;
 use super::seat::{SeatContact, FREE_EVENTS, SEATED_EVENTS};
 use super::{FREE, MODE_NAMES, SEATED};
-use crate::delay::{DelayAlgebraicSystem, DelayVectorField, Delays};
-use crate::error::{require_non_negative, require_positive, ModelError};
-use crate::hybrid::{EventSpec, Hybrid, HybridDelayAlgebraic, HybridDelayVectorField};
+use crate::error::{require_positive, ModelError};
+use crate::system::delay::{DelayAlgebraicSystem, DelayVectorField, Delays};
+use crate::system::hybrid::{EventSpec, Hybrid, HybridDelayAlgebraic, HybridDelayVectorField};
 use crate::system::Parameterised;
 
 const PIPE_NAMES: [&str; 6] = ["zeta", "delta", "beta", "q", "tau", "phi"];
@@ -23,22 +24,11 @@ mod idx {
     pub const STIFFNESS: usize = 6;
 }
 
-/// Validates `[ζ, δ, β, q, τ, φ]`.
-fn validate_pipe(
-    zeta: f64,
-    delta: f64,
-    beta: f64,
-    q: f64,
-    tau: f64,
-    phi: f64,
-) -> Result<(), ModelError> {
-    require_non_negative("zeta", zeta)?;
-    require_positive("delta", delta)?;
-    require_positive("beta", beta)?;
-    require_non_negative("q", q)?;
-    require_positive("tau", tau)?;
-    require_positive("phi", phi)?;
-    Ok(())
+/// The parameter vector `[ζ, δ, β, q, τ, φ]` of a pipe point, which the delayed models need with
+/// τ > 0 (the point itself admits τ = 0, where the closed forms reduce to the vessel–valve ones).
+fn pipe_vector(point: &PipePoint) -> Result<[f64; 6], ModelError> {
+    require_positive("tau", point.tau())?;
+    Ok(point.to_vector())
 }
 
 /// The ODE part shared by Eqs 34–36 and 40–42, with `fd = f(T − τ)`.
@@ -97,17 +87,10 @@ pub struct VesselValvePipe {
 }
 
 impl VesselValvePipe {
-    /// A validated parameter vector `[ζ, δ, β, q, τ, φ]`.
-    pub fn parameters(
-        zeta: f64,
-        delta: f64,
-        beta: f64,
-        q: f64,
-        tau: f64,
-        phi: f64,
-    ) -> Result<[f64; 6], ModelError> {
-        validate_pipe(zeta, delta, beta, q, tau, phi)?;
-        Ok([zeta, delta, beta, q, tau, phi])
+    /// The parameter vector `[ζ, δ, β, q, τ, φ]` of a pipe point with τ > 0 (its stiffness, if
+    /// any, is not used).
+    pub fn parameters(point: &PipePoint) -> Result<[f64; 6], ModelError> {
+        pipe_vector(point)
     }
 }
 
@@ -318,19 +301,16 @@ pub struct VesselValvePipeStiff {
 }
 
 impl VesselValvePipeStiff {
-    /// A validated parameter vector `[ζ, δ, β, q, τ, φ, S]`.
-    #[allow(clippy::too_many_arguments)]
-    pub fn parameters(
-        zeta: f64,
-        delta: f64,
-        beta: f64,
-        q: f64,
-        tau: f64,
-        phi: f64,
-        stiffness: f64,
-    ) -> Result<[f64; 7], ModelError> {
-        validate_pipe(zeta, delta, beta, q, tau, phi)?;
-        require_positive("stiffness", stiffness)?;
+    /// The parameter vector `[ζ, δ, β, q, τ, φ, S]` of a pipe point with τ > 0 and a stiffness S.
+    pub fn parameters(point: &PipePoint) -> Result<[f64; 7], ModelError> {
+        let [zeta, delta, beta, q, tau, phi] = pipe_vector(point)?;
+        let stiffness = point
+            .stiffness()
+            .ok_or_else(|| ModelError::InvalidParameter {
+                name: "stiffness".to_string(),
+                value: f64::NAN,
+                requirement: "the artificial-stiffness model needs a stiffness S > 0".to_string(),
+            })?;
         Ok([zeta, delta, beta, q, tau, phi, stiffness])
     }
 }
@@ -418,13 +398,20 @@ impl HybridDelayVectorField for VesselValvePipeStiff {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::closed_form::pipe::pipe_equilibrium;
+    use crate::valve::closed_form::pipe::pipe_equilibrium;
+    use crate::valve::point::{PipeValues, ValvePoint};
 
     const P: [f64; 6] = [0.39, 3.0, 7.0, 3.0, 0.25, 48.2];
 
     #[test]
     fn equilibrium_is_a_fixed_point_of_both_models() {
-        let e = pipe_equilibrium(P[3], P[1], P[5]).unwrap();
+        let valve = ValvePoint::from_vector([P[0], P[1], P[2], P[3]]).unwrap();
+        let pipe = PipeValues {
+            tau: P[4],
+            phi: P[5],
+            stiffness: None,
+        };
+        let e = pipe_equilibrium(&PipePoint::new(valve, pipe).unwrap()).unwrap();
         let w = [e.valve.y1, 0.0, e.valve.y3, e.f];
         let (mut dx, mut r) = ([0.0; 3], [0.0]);
         let m = VesselValvePipe::default();
@@ -448,24 +435,24 @@ mod tests {
         m.delay_jacobians(&w, &wd, &P, &mut a);
         let joint: Vec<f64> = w.iter().chain(&wd).copied().collect();
         let mut full = vec![0.0; 32];
-        crate::finite_difference::jacobian(
+        crate::system::finite_difference::jacobian(
             |y, o| m.joint_residual(&y[..4], &y[4..], &P, o),
             &joint,
             &mut full,
         );
-        crate::delay::split_blocks(&full, 4, 4, 2, &mut b);
+        crate::system::delay::split_blocks(&full, 4, 4, 2, &mut b);
         for (x, y) in a.iter().zip(b) {
             assert!((x - y).abs() < 1e-6 * x.abs().max(1.0), "{a:?}\n{b:?}");
         }
         let s = VesselValvePipeStiff::default();
         let ps = [P[0], P[1], P[2], P[3], P[4], P[5], 100.0];
         s.delay_jacobians(&w, &wd, &ps, &mut a);
-        crate::finite_difference::jacobian(
+        crate::system::finite_difference::jacobian(
             |y, o| s.rhs(&y[..4], &y[4..], &ps, o),
             &joint,
             &mut full,
         );
-        crate::delay::split_blocks(&full, 4, 4, 2, &mut b);
+        crate::system::delay::split_blocks(&full, 4, 4, 2, &mut b);
         for (x, y) in a.iter().zip(b) {
             assert!((x - y).abs() < 1e-6 * x.abs().max(1.0));
         }
@@ -518,7 +505,7 @@ mod tests {
             } else {
                 m.second_derivative(&w, &wd, &P, &u, &v, &mut a);
             }
-            crate::finite_difference::second_derivative(
+            crate::system::finite_difference::second_derivative(
                 |y, o| fd(y, o, stiff),
                 &joint,
                 &u,
@@ -533,7 +520,7 @@ mod tests {
             } else {
                 m.third_derivative(&w, &wd, &P, &u, &v, &z, &mut a);
             }
-            crate::finite_difference::third_derivative(
+            crate::system::finite_difference::third_derivative(
                 |y, o| fd(y, o, stiff),
                 &joint,
                 &u,

@@ -1,7 +1,7 @@
 //! The seat: the impact law of Eqs 22–24 and the rule for coming to rest on the seat.
 
 use crate::error::{require_non_negative, ModelError};
-use crate::hybrid::{Crossing, EventSpec};
+use crate::system::hybrid::{Crossing, EventSpec};
 
 /// Events of the free-flight mode: the impact with the seat.
 pub(crate) const FREE_EVENTS: [EventSpec; 1] = [EventSpec {

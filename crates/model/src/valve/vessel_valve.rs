@@ -1,10 +1,11 @@
 //! The vessel–valve model: Eqs 11–13, impacts by Eqs 22–24, the seated mode.
 
 use super::flow::{signed_sqrt, signed_sqrt_d1, signed_sqrt_d2, signed_sqrt_d3};
+use super::point::ValvePoint;
 use super::seat::{SeatContact, FREE_EVENTS, SEATED_EVENTS};
 use super::{FREE, MODE_NAMES, SEATED};
-use crate::error::{require_non_negative, require_positive, ModelError};
-use crate::hybrid::{EventSpec, Hybrid, HybridVectorField};
+use crate::error::ModelError;
+use crate::system::hybrid::{EventSpec, Hybrid, HybridVectorField};
 use crate::system::{Parameterised, VectorField};
 
 /// The vessel–valve system, state `(y1, y2, y3)` = (lift, velocity, vessel pressure):
@@ -45,13 +46,9 @@ impl VesselValve {
         Ok(VesselValve { seat })
     }
 
-    /// A validated parameter vector `[ζ, δ, β, q]`: ζ ≥ 0, δ > 0, β > 0, q ≥ 0.
-    pub fn parameters(zeta: f64, delta: f64, beta: f64, q: f64) -> Result<[f64; 4], ModelError> {
-        require_non_negative("zeta", zeta)?;
-        require_positive("delta", delta)?;
-        require_positive("beta", beta)?;
-        require_non_negative("q", q)?;
-        Ok([zeta, delta, beta, q])
+    /// The parameter vector `[ζ, δ, β, q]` of a (validated) valve point.
+    pub fn parameters(point: &ValvePoint) -> [f64; 4] {
+        point.to_vector()
     }
 
     /// The emergency-opening initial state `(0, 0, δ)`: closed valve, vessel at the set pressure.
@@ -226,7 +223,7 @@ impl HybridVectorField for VesselValve {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::finite_difference;
+    use crate::system::finite_difference;
 
     const P: [f64; 4] = [0.39, 3.0, 12.0, 5.0];
     const X: [f64; 3] = [1.7, -0.4, 4.2];

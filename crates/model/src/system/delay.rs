@@ -31,7 +31,7 @@ pub trait DelayVectorField: Delays {
         let joint: Vec<f64> = x.iter().chain(xd).copied().collect();
         let big = joint.len();
         let mut full = vec![0.0; n * big];
-        crate::finite_difference::jacobian(
+        crate::system::finite_difference::jacobian(
             |y, o| self.rhs(&y[..n], &y[n..], p, o),
             &joint,
             &mut full,
@@ -42,7 +42,7 @@ pub trait DelayVectorField: Delays {
     /// Parameter Jacobian `∂f/∂p` (n × n_p, row-major) at `(x, xd)`. Default: central
     /// differences.
     fn param_jacobian(&self, x: &[f64], xd: &[f64], p: &[f64], jac: &mut [f64]) {
-        crate::finite_difference::jacobian(|q, o| self.rhs(x, xd, q, o), p, jac);
+        crate::system::finite_difference::jacobian(|q, o| self.rhs(x, xd, q, o), p, jac);
     }
 
     /// Second directional derivative of `f` in the joint argument `X = (x, xd)`; `u` and `v` have
@@ -58,7 +58,7 @@ pub trait DelayVectorField: Delays {
     ) {
         let n = self.dim();
         let joint: Vec<f64> = x.iter().chain(xd).copied().collect();
-        crate::finite_difference::second_derivative(
+        crate::system::finite_difference::second_derivative(
             |y, o| self.rhs(&y[..n], &y[n..], p, o),
             &joint,
             u,
@@ -82,7 +82,7 @@ pub trait DelayVectorField: Delays {
     ) {
         let n = self.dim();
         let joint: Vec<f64> = x.iter().chain(xd).copied().collect();
-        crate::finite_difference::third_derivative(
+        crate::system::finite_difference::third_derivative(
             |y, o| self.rhs(&y[..n], &y[n..], p, o),
             &joint,
             u,
@@ -131,7 +131,7 @@ pub trait DelayAlgebraicSystem: Delays {
             }
             let x = w[..n].to_vec();
             let z = w[n..].to_vec();
-            crate::finite_difference::jacobian(
+            crate::system::finite_difference::jacobian(
                 |zz, o| {
                     let mut ww = x.clone();
                     ww.extend_from_slice(zz);
@@ -140,7 +140,7 @@ pub trait DelayAlgebraicSystem: Delays {
                 &z,
                 &mut jac,
             );
-            match crate::linear::solve_dense(&mut jac, &mut res, m) {
+            match crate::system::linear::solve_dense(&mut jac, &mut res, m) {
                 Some(()) => {
                     for k in 0..m {
                         w[n + k] -= res[k];
@@ -159,7 +159,7 @@ pub trait DelayAlgebraicSystem: Delays {
         let joint: Vec<f64> = w.iter().chain(wd).copied().collect();
         let big = joint.len();
         let mut full = vec![0.0; d * big];
-        crate::finite_difference::jacobian(
+        crate::system::finite_difference::jacobian(
             |y, o| self.joint_residual(&y[..d], &y[d..], p, o),
             &joint,
             &mut full,
@@ -169,7 +169,7 @@ pub trait DelayAlgebraicSystem: Delays {
 
     /// Parameter Jacobian of `F = (f, g)`: (n+m) × n_p, row-major. Default: central differences.
     fn param_jacobian(&self, w: &[f64], wd: &[f64], p: &[f64], jac: &mut [f64]) {
-        crate::finite_difference::jacobian(|q, o| self.joint_residual(w, wd, q, o), p, jac);
+        crate::system::finite_difference::jacobian(|q, o| self.joint_residual(w, wd, q, o), p, jac);
     }
 
     /// `F = (f, g)` stacked: the joint residual whose derivatives give the linearisation and the
@@ -194,7 +194,7 @@ pub trait DelayAlgebraicSystem: Delays {
     ) {
         let d = self.dim_differential() + self.dim_algebraic();
         let joint: Vec<f64> = w.iter().chain(wd).copied().collect();
-        crate::finite_difference::second_derivative(
+        crate::system::finite_difference::second_derivative(
             |y, o| self.joint_residual(&y[..d], &y[d..], p, o),
             &joint,
             u,
@@ -218,7 +218,7 @@ pub trait DelayAlgebraicSystem: Delays {
     ) {
         let d = self.dim_differential() + self.dim_algebraic();
         let joint: Vec<f64> = w.iter().chain(wd).copied().collect();
-        crate::finite_difference::third_derivative(
+        crate::system::finite_difference::third_derivative(
             |y, o| self.joint_residual(&y[..d], &y[d..], p, o),
             &joint,
             u,

@@ -8,6 +8,7 @@
 //! pipe length and pipe area that realise a dimensionless point, which is how design margins are
 //! reported in SI units.
 
+use super::point::{PipePoint, PipeValues, ValvePoint, ValveValues};
 use crate::error::{require_non_negative, require_positive, ModelError};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -120,6 +121,32 @@ pub struct Dimensionless {
     pub tau: Option<f64>,
     /// Pipe parameter φ = ρ a Q_ref / (A_p p0) (Eq 38), with a pipe.
     pub phi: Option<f64>,
+}
+
+impl Dimensionless {
+    /// The valve point (ζ, δ, β, q), validated.
+    pub fn valve_point(&self) -> Result<ValvePoint, ModelError> {
+        ValvePoint::new(ValveValues {
+            zeta: self.zeta,
+            delta: self.delta,
+            beta: self.beta,
+            q: self.q,
+        })
+    }
+
+    /// The pipe point (the valve point with τ and φ, no artificial stiffness), or `None` without
+    /// a pipe.
+    pub fn pipe_point(&self) -> Result<Option<PipePoint>, ModelError> {
+        let (Some(tau), Some(phi)) = (self.tau, self.phi) else {
+            return Ok(None);
+        };
+        let pipe = PipeValues {
+            tau,
+            phi,
+            stiffness: None,
+        };
+        PipePoint::new(self.valve_point()?, pipe).map(Some)
+    }
 }
 
 /// The reference scales of the nondimensionalisation (Eqs 1, 7–10).

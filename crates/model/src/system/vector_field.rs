@@ -1,7 +1,7 @@
 //! The contract the engines are generic over: an ODE vector field `x' = f(x, p)`.
 //!
 //! A model implements [`VectorField::rhs`]; every derivative has a finite-difference default
-//! (see [`crate::finite_difference`]) that a model overrides where it knows the analytic form.
+//! (see [`crate::system::finite_difference`]) that a model overrides where it knows the analytic form.
 //! Matrices are dense and row-major: `jac[i * n + j] = ∂f_i/∂x_j`.
 
 use crate::error::ModelError;
@@ -47,7 +47,7 @@ pub trait VectorField: Parameterised + Send + Sync {
 
     /// Jacobian `∂f/∂x` (n × n, row-major). Default: central differences.
     fn jacobian(&self, x: &[f64], p: &[f64], jac: &mut [f64]) {
-        crate::finite_difference::jacobian(|y, out| self.rhs(y, p, out), x, jac);
+        crate::system::finite_difference::jacobian(|y, out| self.rhs(y, p, out), x, jac);
     }
 
     /// Parameter Jacobian `∂f/∂p` (n × n_p, row-major). Default: central differences.
@@ -55,14 +55,14 @@ pub trait VectorField: Parameterised + Send + Sync {
         let n = self.dim();
         let np = p.len();
         let mut t = vec![0.0; n * np];
-        crate::finite_difference::jacobian(|q, out| self.rhs(x, q, out), p, &mut t);
+        crate::system::finite_difference::jacobian(|q, out| self.rhs(x, q, out), p, &mut t);
         jac[..n * np].copy_from_slice(&t);
     }
 
     /// Second directional derivative `B(u, v)_i = Σ_jk ∂²f_i/∂x_j∂x_k u_j v_k`.
     /// Default: finite differences.
     fn second_derivative(&self, x: &[f64], p: &[f64], u: &[f64], v: &[f64], out: &mut [f64]) {
-        crate::finite_difference::second_derivative(|y, o| self.rhs(y, p, o), x, u, v, out);
+        crate::system::finite_difference::second_derivative(|y, o| self.rhs(y, p, o), x, u, v, out);
     }
 
     /// Third directional derivative `C(u, v, w)_i = Σ_jkl ∂³f_i/∂x_j∂x_k∂x_l u_j v_k w_l`.
@@ -76,6 +76,13 @@ pub trait VectorField: Parameterised + Send + Sync {
         w: &[f64],
         out: &mut [f64],
     ) {
-        crate::finite_difference::third_derivative(|y, o| self.rhs(y, p, o), x, u, v, w, out);
+        crate::system::finite_difference::third_derivative(
+            |y, o| self.rhs(y, p, o),
+            x,
+            u,
+            v,
+            w,
+            out,
+        );
     }
 }

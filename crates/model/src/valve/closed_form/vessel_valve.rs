@@ -9,7 +9,8 @@
 //! All four were re-derived and agree with the paper's printed forms; the code evaluates them in
 //! forms free of cancellation.
 
-use crate::error::{require_non_negative, require_positive, ModelError};
+use crate::error::ModelError;
+use crate::valve::point::ValvePoint;
 use num_complex::Complex64;
 
 /// An equilibrium `(y1*, y2*, y3*)` of the vessel–valve system (Eq 15).
@@ -23,15 +24,15 @@ pub struct Equilibrium {
     pub y3: f64,
 }
 
-/// The unique positive root y1* of `y1³ + δ y1² − q² = 0` (Eq 15), for q > 0 and δ > 0.
+/// The unique positive root y1* of `y1³ + δ y1² − q² = 0` (Eq 15) at the point's q and δ (ζ and
+/// β do not enter).
 ///
 /// `g(y) = y²(y + δ) − q²` is increasing and convex on y > 0, so Newton's method started above the
 /// root converges monotonically. The start `min(q/√δ, q^{2/3})` is above the root (each term of
 /// `y²(y + δ)` alone reaches q² there) and within a factor of 1.4 of it, so a handful of steps
 /// reach machine precision for any q and δ; there is no subtraction of nearly equal terms.
-pub fn equilibrium_lift(q: f64, delta: f64) -> Result<f64, ModelError> {
-    require_positive("q", q)?;
-    require_positive("delta", delta)?;
+pub fn equilibrium_lift(point: &ValvePoint) -> f64 {
+    let (q, delta) = (point.q(), point.delta());
     let mut y = (q / delta.sqrt()).min(q.cbrt() * q.cbrt());
     for _ in 0..100 {
         // g(y)/g'(y) with g = y²(y + δ) − q², g' = y(3y + 2δ); written as a difference of
@@ -48,12 +49,13 @@ pub fn equilibrium_lift(q: f64, delta: f64) -> Result<f64, ModelError> {
             break;
         }
     }
-    Ok(y)
+    y
 }
 
-/// The equilibrium of Eq 15: `(y1*, 0, y1* + δ)`.
-pub fn equilibrium(q: f64, delta: f64) -> Result<Equilibrium, ModelError> {
-    let y1 = equilibrium_lift(q, delta)?;
+/// The equilibrium of Eq 15: `(y1*, 0, y1* + δ)` at the point's q and δ.
+pub fn equilibrium(point: &ValvePoint) -> Result<Equilibrium, ModelError> {
+    let (q, delta) = (point.q(), point.delta());
+    let y1 = equilibrium_lift(point);
     if !((y1 + delta).is_finite() && y1 > 0.0) {
         return Err(ModelError::NoSolution {
             quantity: "the equilibrium",
@@ -84,10 +86,11 @@ pub struct Linearisation {
 }
 
 impl Linearisation {
-    /// Linearises at the equilibrium for flow rate q, stiffness β and set pressure δ.
-    pub fn new(q: f64, beta: f64, delta: f64) -> Result<Self, ModelError> {
-        require_positive("beta", beta)?;
-        let equilibrium = equilibrium(q, delta)?;
+    /// Linearises at the equilibrium of the point's flow rate q, stiffness β and set pressure δ
+    /// (the damping ratio is an argument of the methods).
+    pub fn new(point: &ValvePoint) -> Result<Self, ModelError> {
+        let beta = point.beta();
+        let equilibrium = equilibrium(point)?;
         let s = equilibrium.y3.sqrt();
         Ok(Linearisation {
             equilibrium,
@@ -157,15 +160,10 @@ pub struct LinearStability {
     pub stable: bool,
 }
 
-/// Linear stability of the vessel–valve equilibrium at (q, β, ζ, δ): Eqs 15–20.
-pub fn linear_stability(
-    q: f64,
-    beta: f64,
-    zeta: f64,
-    delta: f64,
-) -> Result<LinearStability, ModelError> {
-    require_non_negative("zeta", zeta)?;
-    let lin = Linearisation::new(q, beta, delta)?;
+/// Linear stability of the vessel–valve equilibrium at the point (ζ, δ, β, q): Eqs 15–20.
+pub fn linear_stability(point: &ValvePoint) -> Result<LinearStability, ModelError> {
+    let zeta = point.zeta();
+    let lin = Linearisation::new(point)?;
     let h2 = lin.hurwitz_h2(zeta);
     let s = LinearStability {
         equilibrium: lin.equilibrium,
@@ -180,12 +178,13 @@ pub fn linear_stability(
         .chain(s.eigenvalues.iter().flat_map(|l| [l.re, l.im]))
         .all(f64::is_finite);
     if !finite {
-        return Err(out_of_range("the linear stability", q, beta, delta));
+        return Err(out_of_range("the linear stability", point));
     }
     Ok(s)
 }
 
-fn out_of_range(quantity: &'static str, q: f64, beta: f64, delta: f64) -> ModelError {
+fn out_of_range(quantity: &'static str, point: &ValvePoint) -> ModelError {
+    let (q, beta, delta) = (point.q(), point.beta(), point.delta());
     ModelError::NoSolution {
         quantity,
         reason: format!(
@@ -194,16 +193,18 @@ fn out_of_range(quantity: &'static str, q: f64, beta: f64, delta: f64) -> ModelE
     }
 }
 
-/// ζ_min(q, β) of Eq 20 at set pressure δ.
-pub fn zeta_min(q: f64, beta: f64, delta: f64) -> Result<f64, ModelError> {
-    let z = Linearisation::new(q, beta, delta)?.zeta_min();
+/// ζ_min(q, β) of Eq 20 at the point's q, β and set pressure δ (the point's ζ is not used: ζ_min
+/// is the damping ratio at which the point would be critical).
+pub fn zeta_min(point: &ValvePoint) -> Result<f64, ModelError> {
+    let z = Linearisation::new(point)?.zeta_min();
     if !z.is_finite() {
-        return Err(out_of_range("zeta_min", q, beta, delta));
+        return Err(out_of_range("zeta_min", point));
     }
     Ok(z)
 }
 
-/// The stability boundaries in β at fixed q and ζ: the roots of `H₂(β) = 0`.
+/// The stability boundaries in β at the point's q, ζ and δ: the roots of `H₂(β) = 0` (the point's
+/// β is not used: β is the unknown).
 ///
 /// With `c = y1*/(2√y3*)` and `s = √y3*`, b = βc and Eq 19 is the quadratic
 /// `2ζc² β² + (4ζ²c − s) β + 2ζ = 0`. When it has real positive roots `β₁ ≤ β₂`, the equilibrium
@@ -212,9 +213,9 @@ pub fn zeta_min(q: f64, beta: f64, delta: f64) -> Result<f64, ModelError> {
 /// result is `None` and the equilibrium is stable for all β when ζ > 0, unstable for all β when
 /// ζ = 0. The roots are computed without cancellation (`β₁β₂ = 1/c²`). These are the Hopf curves
 /// of the (q, β) plane, the contours ζ_min(q, β) = ζ of Fig 3.
-pub fn beta_boundaries(q: f64, zeta: f64, delta: f64) -> Result<Option<(f64, f64)>, ModelError> {
-    require_non_negative("zeta", zeta)?;
-    let e = equilibrium(q, delta)?;
+pub fn beta_boundaries(point: &ValvePoint) -> Result<Option<(f64, f64)>, ModelError> {
+    let (q, zeta, delta) = (point.q(), point.zeta(), point.delta());
+    let e = equilibrium(point)?;
     if zeta == 0.0 {
         return Ok(None);
     }
@@ -243,7 +244,8 @@ pub fn beta_boundaries(q: f64, zeta: f64, delta: f64) -> Result<Option<(f64, f64
 }
 
 /// The flow rate at which the stability boundary ζ_min(q, β) = ζ turns back in the (q, β) plane
-/// (the two roots of [`beta_boundaries`] merge), or `None` when it never turns.
+/// (the two roots of [`beta_boundaries`] merge), or `None` when it never turns; at the point's ζ
+/// and δ (its q and β are not used).
 ///
 /// The roots merge where `s − 4ζ²c = 4ζc`, i.e. `y3* = 2ζ(1 + ζ) y1*`, so at
 /// `y1* = δ / (2ζ(1 + ζ) − 1)` and `q = y1*√(y1* + δ)`. This exists only for
@@ -251,9 +253,8 @@ pub fn beta_boundaries(q: f64, zeta: f64, delta: f64) -> Result<Option<(f64, f64
 /// S_V0 are separated for every q (the paper places the turning point of the ζ = 0.2 boundary
 /// beyond q = 100; in fact there is none). Above it (q larger) the equilibrium is stable for
 /// every β.
-pub fn boundary_turning_point(zeta: f64, delta: f64) -> Result<Option<f64>, ModelError> {
-    require_non_negative("zeta", zeta)?;
-    require_positive("delta", delta)?;
+pub fn boundary_turning_point(point: &ValvePoint) -> Result<Option<f64>, ModelError> {
+    let (zeta, delta) = (point.zeta(), point.delta());
     let k = 2.0 * zeta * (1.0 + zeta) - 1.0;
     if k <= 0.0 {
         return Ok(None);
@@ -273,11 +274,15 @@ pub fn boundary_turning_point(zeta: f64, delta: f64) -> Result<Option<f64>, Mode
 mod tests {
     use super::*;
 
+    fn at(zeta: f64, delta: f64, beta: f64, q: f64) -> ValvePoint {
+        ValvePoint::from_vector([zeta, delta, beta, q]).unwrap()
+    }
+
     #[test]
     fn equilibrium_is_accurate_at_extreme_flow_rates() {
         for &q in &[1e-6, 1e-3, 1.0, 5.0, 1e3, 1e6] {
             for &d in &[0.1, 3.0, 100.0] {
-                let y = equilibrium_lift(q, d).unwrap();
+                let y = equilibrium_lift(&at(0.39, d, 1.0, q));
                 let r = (y * y * (y + d) - q * q) / (q * q);
                 assert!(r.abs() < 1e-14, "q={q} d={d} y={y} r={r}");
             }
@@ -287,7 +292,7 @@ mod tests {
     #[test]
     fn eq20_printed_form_agrees_with_rationalised_form() {
         for &(q, beta) in &[(5.0, 0.41), (1.0, 12.0), (20.0, 3.0)] {
-            let lin = Linearisation::new(q, beta, 3.0).unwrap();
+            let lin = Linearisation::new(&at(0.39, 3.0, beta, q)).unwrap();
             let (y1, y3) = (lin.equilibrium.y1, lin.equilibrium.y3);
             let t = 2.0 + beta * beta * y1 * y1 / (2.0 * y3);
             let printed =
@@ -300,25 +305,26 @@ mod tests {
     #[test]
     fn beta_boundaries_lie_on_the_zeta_contour() {
         for &(q, zeta) in &[(5.0, 0.39), (1.0, 0.2), (2.0, 0.6), (5.0, 0.05)] {
-            let (lo, hi) = beta_boundaries(q, zeta, 3.0).unwrap().unwrap();
+            let (lo, hi) = beta_boundaries(&at(zeta, 3.0, 1.0, q)).unwrap().unwrap();
             assert!(lo < hi);
             for beta in [lo, hi] {
-                let z = zeta_min(q, beta, 3.0).unwrap();
+                let z = zeta_min(&at(zeta, 3.0, beta, q)).unwrap();
                 assert!((z - zeta).abs() < 1e-12, "q={q} beta={beta} z={z}");
             }
         }
-        assert_eq!(beta_boundaries(5.0, 0.0, 3.0).unwrap(), None);
+        assert_eq!(beta_boundaries(&at(0.0, 3.0, 1.0, 5.0)).unwrap(), None);
         // past the turning point of the ζ = 0.6 boundary: stable for every β
-        assert_eq!(beta_boundaries(50.0, 0.6, 3.0).unwrap(), None);
+        assert_eq!(beta_boundaries(&at(0.6, 3.0, 1.0, 50.0)).unwrap(), None);
     }
 
     #[test]
     fn invalid_input_is_a_typed_error() {
+        let point = |v: [f64; 4]| ValvePoint::from_vector(v);
         assert!(
-            matches!(equilibrium(-1.0, 3.0), Err(ModelError::InvalidParameter { ref name, .. }) if name == "q")
+            matches!(point([0.39, 3.0, 1.0, -1.0]), Err(ModelError::InvalidParameter { ref name, .. }) if name == "q")
         );
-        assert!(equilibrium(f64::NAN, 3.0).is_err());
-        assert!(linear_stability(1.0, 1.0, -0.1, 3.0).is_err());
-        assert!(zeta_min(1.0, 0.0, 3.0).is_err());
+        assert!(point([0.39, 3.0, 1.0, f64::NAN]).is_err());
+        assert!(point([-0.1, 3.0, 1.0, 1.0]).is_err());
+        assert!(point([0.39, 3.0, 0.0, 1.0]).is_err());
     }
 }

@@ -68,7 +68,7 @@ pub trait Hybrid: Parameterised + Send + Sync {
         p: &[f64],
         jac: &mut [f64],
     ) {
-        crate::finite_difference::jacobian(
+        crate::system::finite_difference::jacobian(
             |y, o| {
                 o.copy_from_slice(y);
                 self.reset(mode, event, o, xd, p);
@@ -104,12 +104,12 @@ pub trait HybridVectorField: Hybrid {
     fn mode_rhs(&self, mode: usize, x: &[f64], p: &[f64], dx: &mut [f64]);
     /// The Jacobian of the vector field of `mode` (row-major). Default: central differences.
     fn mode_jacobian(&self, mode: usize, x: &[f64], p: &[f64], jac: &mut [f64]) {
-        crate::finite_difference::jacobian(|y, o| self.mode_rhs(mode, y, p, o), x, jac);
+        crate::system::finite_difference::jacobian(|y, o| self.mode_rhs(mode, y, p, o), x, jac);
     }
 }
 
 /// A hybrid DDE: in each mode a DDE `x' = f_mode(x, xd, p)` with the delays of [`crate::Delays`].
-pub trait HybridDelayVectorField: Hybrid + crate::delay::Delays {
+pub trait HybridDelayVectorField: Hybrid + crate::system::delay::Delays {
     /// State dimension.
     fn dim(&self) -> usize;
     /// The delayed vector field of `mode`.
@@ -117,7 +117,7 @@ pub trait HybridDelayVectorField: Hybrid + crate::delay::Delays {
 }
 
 /// A hybrid DDAE: in each mode a semi-explicit DDAE (see [`crate::DelayAlgebraicSystem`]).
-pub trait HybridDelayAlgebraic: Hybrid + crate::delay::Delays {
+pub trait HybridDelayAlgebraic: Hybrid + crate::system::delay::Delays {
     /// The differential part of `mode`.
     fn mode_differential(&self, mode: usize, w: &[f64], wd: &[f64], p: &[f64], dx: &mut [f64]);
     /// Solves the algebraic part of `mode` for z (in `w[n..]`), returning the residual norm.

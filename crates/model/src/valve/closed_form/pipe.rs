@@ -29,6 +29,7 @@
 
 use super::vessel_valve::{equilibrium, Equilibrium};
 use crate::error::{require_non_negative, require_positive, ModelError};
+use crate::valve::point::PipePoint;
 use num_complex::Complex64;
 
 /// The equilibrium of the pipe models: the vessel–valve equilibrium and `f* = φq/2`.
@@ -40,9 +41,9 @@ pub struct PipeEquilibrium {
     pub f: f64,
 }
 
-/// The equilibrium of Eqs 34–37 (and 40–43).
-pub fn pipe_equilibrium(q: f64, delta: f64, phi: f64) -> Result<PipeEquilibrium, ModelError> {
-    require_positive("phi", phi)?;
+/// The equilibrium of Eqs 34–37 (and 40–43) at the point's q, δ and φ.
+pub fn pipe_equilibrium(point: &PipePoint) -> Result<PipeEquilibrium, ModelError> {
+    let (q, phi) = (point.valve().q(), point.phi());
     let f = 0.5 * phi * q;
     if !f.is_finite() {
         return Err(ModelError::NoSolution {
@@ -51,7 +52,7 @@ pub fn pipe_equilibrium(q: f64, delta: f64, phi: f64) -> Result<PipeEquilibrium,
         });
     }
     Ok(PipeEquilibrium {
-        valve: equilibrium(q, delta)?,
+        valve: equilibrium(point.valve())?,
         f,
     })
 }
@@ -74,11 +75,11 @@ pub struct PipeLinearisation {
 }
 
 impl PipeLinearisation {
-    /// Linearises at the equilibrium for flow rate q, damping ζ, set pressure δ and pipe
-    /// parameter φ.
-    pub fn new(q: f64, zeta: f64, delta: f64, phi: f64) -> Result<Self, ModelError> {
-        require_non_negative("zeta", zeta)?;
-        let equilibrium = pipe_equilibrium(q, delta, phi)?;
+    /// Linearises at the equilibrium of the point's flow rate q, damping ζ, set pressure δ and
+    /// pipe parameter φ (β, τ and the stiffness are arguments of the methods).
+    pub fn new(point: &PipePoint) -> Result<Self, ModelError> {
+        let (zeta, delta, phi) = (point.valve().zeta(), point.valve().delta(), point.phi());
+        let equilibrium = pipe_equilibrium(point)?;
         let s = equilibrium.valve.y3.sqrt();
         Ok(PipeLinearisation {
             equilibrium,
@@ -170,11 +171,22 @@ impl PipeLinearisation {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::valve::point::{PipeValues, ValvePoint};
+
+    fn at(q: f64, beta: f64) -> PipePoint {
+        let valve = ValvePoint::from_vector([0.39, 3.0, beta, q]).unwrap();
+        let pipe = PipeValues {
+            tau: 0.0,
+            phi: 48.2,
+            stiffness: None,
+        };
+        PipePoint::new(valve, pipe).unwrap()
+    }
 
     #[test]
     fn reduces_to_the_vessel_valve_polynomial_without_pipe() {
-        let lin = PipeLinearisation::new(5.0, 0.39, 3.0, 48.2).unwrap();
-        let vv = super::super::vessel_valve::Linearisation::new(5.0, 2.0, 3.0).unwrap();
+        let lin = PipeLinearisation::new(&at(5.0, 2.0)).unwrap();
+        let vv = super::super::vessel_valve::Linearisation::new(at(5.0, 2.0).valve()).unwrap();
         let [a2, a1, a0] = vv.characteristic_polynomial(0.39);
         for lam in [Complex64::new(0.3, 1.1), Complex64::new(-2.0, 0.5)] {
             let p = ((lam + a2) * lam + a1) * lam + a0;
@@ -186,7 +198,7 @@ mod tests {
     #[test]
     fn eq39_frequencies_make_beta_real_and_eq56_matches() {
         for q in [3.0, 5.0, 10.0] {
-            let lin = PipeLinearisation::new(q, 0.39, 3.0, 48.2).unwrap();
+            let lin = PipeLinearisation::new(&at(q, 2.0)).unwrap();
             for w in lin.critical_frequencies().unwrap() {
                 for k in 0..=40 {
                     let tau = 0.05 * k as f64;
