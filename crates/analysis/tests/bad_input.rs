@@ -106,10 +106,12 @@ proptest! {
         if let Ok(m) = zeta_min_map(&q, &b, delta) {
             prop_assert!(m.values.iter().all(|x| x.is_finite()), "{m:?}");
         }
-        if let Ok(m) = stability_map(&ValvePoint::from_vector([zeta, delta, 1.0, 1.0]).unwrap(), &q, &b) {
+        // an inadmissible point is an error of its own (the model's test names the field)
+        let point = ValvePoint::from_vector([zeta, delta, 1.0, 1.0]).ok();
+        if let Some(m) = point.and_then(|p| stability_map(&p, &q, &b).ok()) {
             prop_assert!(m.values.iter().all(|x| x.is_finite()), "{m:?}");
         }
-        if let Ok(pts) = stability_boundary(&ValvePoint::from_vector([zeta, delta, 1.0, 1.0]).unwrap(), &q) {
+        if let Some(pts) = point.and_then(|p| stability_boundary(&p, &q).ok()) {
             for p in pts {
                 prop_assert!(p.beta_lower.is_none_or(f64::is_finite), "{p:?}");
                 prop_assert!(p.beta_upper.is_none_or(f64::is_finite), "{p:?}");
@@ -121,7 +123,8 @@ proptest! {
     #[test]
     fn hopf_points_are_finite_or_errors(beta in any_number(), zeta in any_number(),
                                         delta in any_number(), lo in any_number(), hi in any_number()) {
-        if let Ok(pts) = hopf_points_in_q(&ValvePoint::from_vector([zeta, delta, beta, 1.0]).unwrap(), (lo, hi)) {
+        let point = ValvePoint::from_vector([zeta, delta, beta, 1.0]).ok();
+        if let Some(pts) = point.and_then(|p| hopf_points_in_q(&p, (lo, hi)).ok()) {
             for p in pts {
                 prop_assert!(p.q.is_finite() && p.omega.is_finite() && p.re_lambda_prime.is_finite(), "{p:?}");
             }
