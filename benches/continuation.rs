@@ -4,7 +4,7 @@
 //!
 //! `cargo bench --bench continuation -- --warm-up-time 1 --measurement-time 3`
 
-use prv::analysis::hopf;
+use prv::analysis::hopf_continuation as hopf;
 use prv_model::ValvePoint;
 
 use criterion::{criterion_group, criterion_main, Criterion};

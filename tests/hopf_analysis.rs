@@ -1,6 +1,6 @@
 //! The valve Hopf answers of `prv_analysis::hopf`.
 
-use prv::analysis::hopf;
+use prv::analysis::hopf_continuation as hopf;
 use prv_model::ValvePoint;
 
 use prv_continuation::HopfKind;

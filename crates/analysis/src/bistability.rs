@@ -68,7 +68,7 @@
 
 use crate::cycles::{valve_cycles, CycleRecord, CyclesOptions, CyclesReport};
 use crate::error::AnalysisError;
-use crate::hopf_prediction::hopf_points_in_q;
+use crate::hopf_closed_form::hopf_points_in_q;
 use crate::impacting::{impacting_orbits, ImpactingFamily, ImpactingOptions, ImpactingPoint};
 use crate::steady::locate_y2;
 use prv_integrate::{

@@ -29,7 +29,7 @@
 
 use crate::cycles::{valve_cycle_branch, CyclesOptions};
 use crate::error::AnalysisError;
-use crate::hopf_prediction::hopf_points_in_q;
+use crate::hopf_closed_form::hopf_points_in_q;
 use prv_continuation::{
     continue_from_period_doubling, continue_hybrid_orbits, ContinuationSettings, CycleSpecialKind,
     HybridBranch, HybridOrbit, HybridOrbitOptions, HybridSpecialKind, SegmentSpec,

@@ -9,10 +9,10 @@
 //! * [`bistability`] — bistable ranges from continuation: Hopf points, folds of cycles and the
 //!   boundary crisis of the impacting attractor on the one-dimensional return map (`prv bistability`);
 //! * [`cycles`] — limit-cycle branches from the Hopf points by collocation (`prv cycles`);
-//! * [`hopf`] — Hopf points with their normal forms, Bautin points and line, and the Hopf-type
-//!   map of Fig 4, by continuation;
-//! * [`hopf_prediction`] — closed-form Hopf points in q, and the input shapes for continuation
-//!   results (cycle branches, the Eq 21 prediction);
+//! * [`hopf_continuation`] — Hopf points with their normal forms, Bautin points and line, and
+//!   the Hopf-type map of Fig 4, by continuation;
+//! * [`hopf_closed_form`] — closed-form Hopf points in q and the Eq 21 amplitude prediction;
+//! * [`cycle_series`] — a periodic-orbit branch as a diagram draws it;
 //! * [`safety`] — emergency-opening maps over (q, β) (Section 4.3, last paragraphs);
 //! * [`verdict`] — the safe / unsafe verdict with SI margins (damping, vessel volumes, pipe
 //!   lengths);
@@ -29,10 +29,11 @@ pub mod axis;
 pub mod bistability;
 pub mod charts;
 pub mod checkpoint;
+pub mod cycle_series;
 pub mod cycles;
 pub mod error;
-pub mod hopf;
-pub mod hopf_prediction;
+pub mod hopf_closed_form;
+pub mod hopf_continuation;
 pub mod impacting;
 pub mod pipe;
 pub mod pipe_boundaries;
@@ -48,8 +49,9 @@ pub use charts::{
     pipe_boundaries, stability_boundary, stability_map, zeta_min_map, BoundaryPoint, Map2D,
     PipeBoundaryPoint,
 };
+pub use cycle_series::{CycleSeries, CycleSeriesPoint};
 pub use error::AnalysisError;
-pub use hopf_prediction::{hopf_points_in_q, CycleBranch, CyclePoint, HopfPoint, HopfPrediction};
+pub use hopf_closed_form::{hopf_points_in_q, ClosedFormHopfPoint, HopfPrediction};
 pub use impacting::{
     impacting_orbits, BistableRange, ImpactingFamily, ImpactingOptions, ImpactingPoint,
     ImpactingReport, ImpactingSpecial,
@@ -67,6 +69,6 @@ pub use sweep::{
     SweepRun,
 };
 pub use verdict::{
-    large_vessel_check, pipe_length_margins, si_margins, verdict, PipeLengths, Reason, SiMargins,
-    Verdict, VerdictOptions, VolumeCheck,
+    large_vessel_check, pipe_length_margins, si_margins, valve_verdict, verdict, PipeLengths,
+    Reason, SiMargins, ValveVerdict, Verdict, VerdictOptions, VolumeCheck,
 };

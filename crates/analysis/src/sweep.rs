@@ -21,7 +21,7 @@
 
 use crate::checkpoint::{run_chains, GridPoint, Header, Outcome, RunControl, Shard};
 use crate::error::AnalysisError;
-use crate::hopf_prediction::{hopf_points_in_q, HopfPoint};
+use crate::hopf_closed_form::{hopf_points_in_q, ClosedFormHopfPoint};
 use crate::progress::Progress;
 use crate::safety::steady_json;
 use crate::steady::{steady_state, SteadyClass, SteadyOptions, SteadyState, Trend};
@@ -134,7 +134,7 @@ pub struct Sweep {
     /// The q ranges where the sweeps disagree.
     pub bistable: Vec<Bistable>,
     /// The Hopf points in the swept range (closed form).
-    pub hopf: Vec<HopfPoint>,
+    pub hopf: Vec<ClosedFormHopfPoint>,
     /// Grazing on the up sweep (onset of impacts after an impact-free oscillation).
     pub grazing_up: Option<Grazing>,
     /// Grazing on the down sweep (end of impacts towards lower q with an impact-free

@@ -32,14 +32,20 @@ pub enum Reason {
     SimulationFailed,
 }
 
-/// Options of the verdict.
+/// Options of the verdict: what `prv verdict` decides, with its defaults.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VerdictOptions {
     /// The sweep options; the grid is shifted so that it contains q exactly, and extends to at
-    /// least `max(q_max, 1.5 q)`.
+    /// least `max(q_max, 1.5 q)`. Default: [`SweepOptions::default`] with `q_max = 12`.
     pub sweep: SweepOptions,
-    /// The emergency-opening run.
+    /// The emergency-opening run. Default: [`MapOptions::default`].
     pub map: MapOptions,
+    /// Pipe lengths are searched for delays τ up to this, or up to twice the valve's own τ if
+    /// that is larger (default 4).
+    pub pipe_tau_max: f64,
+    /// The large-vessel check is made at `β = factor · β₁` (default 0.8: a vessel 25 % larger
+    /// than the boundary's).
+    pub large_vessel_factor: f64,
 }
 
 impl Default for VerdictOptions {
@@ -50,8 +56,67 @@ impl Default for VerdictOptions {
                 ..SweepOptions::default()
             },
             map: MapOptions::default(),
+            pipe_tau_max: 4.0,
+            large_vessel_factor: 0.8,
         }
     }
+}
+
+impl VerdictOptions {
+    /// The default options with the valve's coefficient of restitution in every run.
+    pub fn for_valve(valve: &PhysicalValve) -> Self {
+        let mut o = VerdictOptions::default();
+        o.sweep.steady.restitution = valve.restitution;
+        o.map.steady.restitution = valve.restitution;
+        o
+    }
+
+    /// The same options with the run length `t_run` of every simulation.
+    pub fn with_run_length(mut self, t_run: f64) -> Self {
+        self.sweep.steady.t_run = t_run;
+        self.map.steady.t_run = t_run;
+        self
+    }
+}
+
+/// Everything the verdict of a physical valve reports: the verdict at its point, its SI margins,
+/// the large-vessel check and, with a pipe, the stable pipe lengths.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ValveVerdict {
+    /// The verdict at the valve's point.
+    pub verdict: Verdict,
+    /// The linear-stability margins in SI units.
+    pub si: SiMargins,
+    /// The emergency opening with a larger vessel (`None` without a boundary β₁).
+    pub large_vessel: Option<VolumeCheck>,
+    /// The stable pipe lengths (`None` without a pipe).
+    pub pipe: Option<PipeLengths>,
+}
+
+/// The verdict of a physical valve at `point` (its dimensionless point, possibly with another
+/// set pressure δ), its SI margins, the large-vessel check at `opts.large_vessel_factor` and the
+/// pipe lengths searched up to `max(opts.pipe_tau_max, 2τ)`: what `prv verdict` prints.
+pub fn valve_verdict(
+    valve: &PhysicalValve,
+    point: &ValvePoint,
+    opts: &VerdictOptions,
+    progress: &dyn Progress,
+) -> Result<ValveVerdict, AnalysisError> {
+    let d = valve.dimensionless()?;
+    let verdict = verdict(point, opts, progress)?;
+    let large_vessel = large_vessel_check(valve, opts.large_vessel_factor, &opts.map)?;
+    let tau_max = opts.pipe_tau_max.max(2.0 * d.tau.unwrap_or(0.0));
+    let pipe = pipe_length_margins(
+        valve,
+        tau_max,
+        &prv_continuation::delay_hopf::HopfOptions::default(),
+    )?;
+    Ok(ValveVerdict {
+        verdict,
+        si: si_margins(valve)?,
+        large_vessel,
+        pipe,
+    })
 }
 
 /// The verdict of one parameter point.

@@ -391,12 +391,11 @@ fn failed_points_are_recorded_with_their_error_and_progress_is_complete() {
         ),
         Err(AnalysisError::InvalidOption { .. })
     ));
-    assert!(sweep(
-        &ValvePoint::from_vector([ZETA, DELTA, -1.0, 1.0]).unwrap(),
-        &SweepOptions::default(),
-        &NoProgress
-    )
-    .is_err());
+    // a negative stiffness is refused when the point is built, naming the field
+    assert!(matches!(
+        ValvePoint::from_vector([ZETA, DELTA, -1.0, 1.0]),
+        Err(prv_model::ModelError::InvalidParameter { ref name, .. }) if name == "beta"
+    ));
 }
 
 #[test]

@@ -977,3 +977,54 @@ fn pipe_boundaries_rejects_bad_input_in_one_line() {
     let o = prv(&["pipe-boundaries", "--zeta", "0.39", "--phi", "-1"]);
     assert_one_line_error(&o, "phi");
 }
+
+/// `prv verdict --format json` prints what the library gives with its default options
+/// (`prv_analysis::valve_verdict`, whose verdict is `prv_analysis::verdict` at the valve's point),
+/// for the built-in valve and for examples/valve.toml: the CLI only parses, calls and prints.
+#[test]
+fn verdict_json_is_the_library_verdict_with_default_options() {
+    use prv_analysis::{valve_verdict, NoProgress, VerdictOptions};
+    use prv_model::PhysicalValve;
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/valve.toml");
+    let cases = [
+        (None, PhysicalValve::example()),
+        (
+            Some(example),
+            PhysicalValve::from_file(std::path::Path::new(example)).unwrap(),
+        ),
+    ];
+    for (config, valve) in cases {
+        let mut args = vec!["verdict", "--format", "json"];
+        args.extend(config.map(|c| ["--config", c]).into_iter().flatten());
+        let cli = json_of(&prv(&args));
+        // the valves' restitution is the default one, so their options are the defaults
+        let opts = VerdictOptions::default();
+        assert_eq!(VerdictOptions::for_valve(&valve), opts);
+        let point = valve.dimensionless().unwrap().valve_point().unwrap();
+        let r = valve_verdict(&valve, &point, &opts, &NoProgress).unwrap();
+        let lib = serde_json::to_value(&r).unwrap();
+        let v = &lib["verdict"];
+        for key in ["safe", "reasons", "linearly_stable", "zeta_min"] {
+            assert_eq!(cli[key], v[key], "{key}");
+        }
+        for key in ["zeta", "delta", "beta", "q"] {
+            assert_eq!(cli["dimensionless"][key], v[key], "{key}");
+        }
+        for key in ["settled", "y1_min", "y1_max", "impacts", "period"] {
+            assert_eq!(cli["emergency_opening"][key], v["emergency"][key], "{key}");
+        }
+        assert_eq!(cli["si"]["minimal_damping_ratio"], lib["si"]["zeta_min"]);
+        assert_eq!(
+            cli["si"]["stable_vessel_volume_at_least_m3"],
+            lib["si"]["volume_stable_above"]
+        );
+        assert_eq!(
+            cli["large_vessel_check"]["beta"],
+            lib["large_vessel"]["beta"]
+        );
+        assert_eq!(
+            cli["pipe_lengths"]["searched_to_m"],
+            lib["pipe"]["searched_to"]
+        );
+    }
+}

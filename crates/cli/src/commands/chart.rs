@@ -333,8 +333,13 @@ fn hopf_type_chart(ctx: &Context, a: &HopfTypeArgs) -> Result<Value, CliError> {
     let levels = parse_list("--levels", &a.levels)?;
     prv_model::error::require_positive("q (lower bound)", q.min)?;
     prv_model::error::require_positive("beta (lower bound)", beta.min)?;
-    let m =
-        prv_analysis::hopf::hopf_type_map((q.min, q.max), (beta.min, beta.max), q.n, beta.n, delta);
+    let m = prv_analysis::hopf_continuation::hopf_type_map(
+        (q.min, q.max),
+        (beta.min, beta.max),
+        q.n,
+        beta.n,
+        delta,
+    );
     let failed = m.l1.iter().filter(|v| !v.is_finite()).count();
     let map = Map2D {
         q: m.q.clone(),
@@ -395,7 +400,7 @@ fn hopf_type_chart(ctx: &Context, a: &HopfTypeArgs) -> Result<Value, CliError> {
         .fold(f64::NEG_INFINITY, f64::max)
         .min(1.0);
     let line = if zmin < 0.39 && 0.39 < zmax {
-        prv_analysis::hopf::bautin_line(
+        prv_analysis::hopf_continuation::bautin_line(
             (zmin, zmax),
             0.39,
             delta,

@@ -7,7 +7,7 @@ use crate::output::render;
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style, BRANCH_COLOURS};
 use plotters::style::RGBColor;
 use prv_analysis::cycles::{valve_cycles, CyclesOptions, CyclesReport};
-use prv_analysis::{CycleBranch, CyclePoint};
+use prv_analysis::{CycleSeries, CycleSeriesPoint};
 use prv_model::closed_form::vessel_valve::{equilibrium_lift, linear_stability};
 use prv_model::ValvePoint;
 use serde_json::json;
@@ -41,13 +41,13 @@ pub struct Args {
 }
 
 /// The smooth-cycle branch of a valve in the shape the bifurcation diagrams draw.
-pub fn cycle_branch(r: &CyclesReport) -> CycleBranch {
-    CycleBranch {
+pub fn cycle_branch(r: &CyclesReport) -> CycleSeries {
+    CycleSeries {
         label: "cycles by collocation".into(),
         points: r
             .points
             .iter()
-            .map(|p| CyclePoint {
+            .map(|p| CycleSeriesPoint {
                 q: p.q,
                 y1_min: p.y1_min,
                 y1_max: p.y1_max,
@@ -65,7 +65,7 @@ pub fn default_branch(
     delta: f64,
     q_min: f64,
     q_max: f64,
-) -> Result<CycleBranch, CliError> {
+) -> Result<CycleSeries, CliError> {
     let o = CyclesOptions {
         zeta,
         beta,

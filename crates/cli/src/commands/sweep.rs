@@ -8,7 +8,7 @@ use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::checkpoint::RunControl;
 use prv_analysis::{
-    sweep_checkpointed, CycleBranch, DownStart, SteadyOptions, Sweep, SweepOptions, SweepPoint,
+    sweep_checkpointed, CycleSeries, DownStart, SteadyOptions, Sweep, SweepOptions, SweepPoint,
     SweepRun,
 };
 use prv_model::closed_form::vessel_valve::equilibrium_lift;
@@ -174,7 +174,7 @@ fn write_csv(path: &Path, s: &Sweep) -> Result<(), CliError> {
 /// The bifurcation diagram figure: the equilibrium (solid where stable, dashed where not), the
 /// minima (dots) and maxima (circles) of both sweeps, Hopf points, grazing, bistable bands and
 /// any continuation branches supplied.
-pub fn diagram(s: &Sweep, branches: &[CycleBranch]) -> Diagram {
+pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
     let mut series = Vec::new();
     // equilibrium by stability segments
     let mut k = 0;
@@ -327,7 +327,7 @@ pub fn write_sweep(
     dir: &Path,
     name: &str,
     s: &Sweep,
-    branches: &[CycleBranch],
+    branches: &[CycleSeries],
 ) -> Result<Vec<String>, CliError> {
     ensure_dir(dir)?;
     write_csv(&file(dir, name, "csv"), s)?;
@@ -399,7 +399,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     };
     // The smooth-cycle branch from continuation, overlaid where it exists.
     let branch = super::cycles::default_branch(a.zeta, a.beta, delta, a.q_min, a.q_max);
-    let branches: Vec<CycleBranch> = branch.as_ref().ok().cloned().into_iter().collect();
+    let branches: Vec<CycleSeries> = branch.as_ref().ok().cloned().into_iter().collect();
     let files = write_sweep(&a.out, &name, &s, &branches)?;
     let mut v = sweep_json(&s);
     if let Value::Object(m) = &mut v {

@@ -4,11 +4,8 @@
 use super::{load_valve, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
-use prv_analysis::verdict::{
-    large_vessel_check, pipe_length_margins, si_margins, PipeLengths, SiMargins, VolumeCheck,
-};
-use prv_analysis::{verdict, MapOptions, SteadyOptions, SweepOptions, Verdict, VerdictOptions};
-use prv_continuation::delay_hopf::HopfOptions;
+use prv_analysis::verdict::{valve_verdict, PipeLengths, SiMargins, VolumeCheck};
+use prv_analysis::{SteadyOptions, SweepOptions, Verdict, VerdictOptions};
 use prv_model::PhysicalValve;
 use prv_model::ValvePoint;
 use serde_json::{json, Value};
@@ -22,36 +19,18 @@ pub struct Args {
     #[arg(long)]
     config: Option<PathBuf>,
     /// Simulation time per step and for the emergency opening (dimensionless) [-].
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, default_value_t = SteadyOptions::default().t_run)]
     t_run: f64,
     /// Flow-rate step of the bistability sweep [-].
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = SweepOptions::default().dq)]
     dq: f64,
 }
 
-/// The verdict options with a run length and a sweep step, for the valve's restitution.
+/// The verdict options of the valve with a run length and a sweep step.
 pub fn options(valve: &PhysicalValve, t_run: f64, dq: f64) -> VerdictOptions {
-    let steady = SteadyOptions {
-        t_run,
-        restitution: valve.restitution,
-        ..SteadyOptions::default()
-    };
-    VerdictOptions {
-        sweep: SweepOptions {
-            dq,
-            q_max: 12.0,
-            steady: steady.clone(),
-            ..SweepOptions::default()
-        },
-        map: MapOptions {
-            steady: SteadyOptions {
-                t_run,
-                restitution: valve.restitution,
-                ..SteadyOptions::emergency_map()
-            },
-            pipe: None,
-        },
-    }
+    let mut o = VerdictOptions::for_valve(valve).with_run_length(t_run);
+    o.sweep.dq = dq;
+    o
 }
 
 /// The pipe-length margins as JSON (lengths in m, frequencies in Hz).
@@ -199,18 +178,9 @@ pub fn compute(
     let bar = Bar::new("verdict: sweep + opening");
     let o = options(valve, t_run, dq);
     let point = ValvePoint::from_vector([d.zeta, delta, d.beta, d.q])?;
-    let v = verdict(&point, &o, &bar)?;
-    let check = large_vessel_check(valve, LARGE_VESSEL_FACTOR, &o.map)?;
-    let tau_max = PIPE_TAU_MAX.max(2.0 * d.tau.unwrap_or(0.0));
-    let pipe = pipe_length_margins(valve, tau_max, &HopfOptions::default())?;
-    Ok((v, si_margins(valve)?, check, pipe))
+    let r = valve_verdict(valve, &point, &o, &bar)?;
+    Ok((r.verdict, r.si, r.large_vessel, r.pipe))
 }
-
-/// Pipe lengths are searched for delays τ up to this (or twice the valve's own τ if larger).
-pub const PIPE_TAU_MAX: f64 = 4.0;
-
-/// The large-vessel check is made at β = 0.8 β₁ (a vessel 25 % larger than the boundary's).
-pub const LARGE_VESSEL_FACTOR: f64 = 0.8;
 
 /// Runs the command.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {

@@ -1,6 +1,7 @@
-//! Hopf points of the vessel–valve equilibrium in the flow rate q at fixed ζ, β (closed form),
-//! and the shapes in which continuation results enter the analysis (cycle branches, the Eq 21
-//! prediction), so they can be overlaid once the continuation engines are merged.
+//! Hopf points of the vessel–valve equilibrium in the flow rate q at fixed ζ, β from the closed
+//! form (Eqs 19–20), and the local cycle amplitude they predict with a Lyapunov coefficient
+//! (Eq 21). The Hopf points with their normal forms by continuation are in
+//! [`crate::hopf_continuation`].
 
 use crate::error::AnalysisError;
 use prv_model::closed_form::vessel_valve::Linearisation;
@@ -10,7 +11,7 @@ use serde::Serialize;
 
 /// A Hopf point of the equilibrium on the q axis: `ζ_min(q_cr, β) = ζ` (Eqs 19–20).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct HopfPoint {
+pub struct ClosedFormHopfPoint {
     /// Critical flow rate q_cr.
     pub q: f64,
     /// Critical angular frequency ω (dimensionless).
@@ -50,7 +51,7 @@ fn critical_re(point: &ValvePoint, q: f64) -> Result<f64, AnalysisError> {
 pub fn hopf_points_in_q(
     point: &ValvePoint,
     q_range: (f64, f64),
-) -> Result<Vec<HopfPoint>, AnalysisError> {
+) -> Result<Vec<ClosedFormHopfPoint>, AnalysisError> {
     let (q_lo, q_hi) = q_range;
     let (zeta, delta, beta) = (point.zeta(), point.delta(), point.beta());
     if !(q_lo > 0.0 && q_hi > q_lo && q_hi.is_finite()) {
@@ -96,7 +97,7 @@ pub fn hopf_points_in_q(
                     ),
                 });
             }
-            out.push(HopfPoint {
+            out.push(ClosedFormHopfPoint {
                 q,
                 omega,
                 re_lambda_prime: dre,
@@ -108,35 +109,12 @@ pub fn hopf_points_in_q(
     Ok(out)
 }
 
-/// A point of a periodic-orbit branch from continuation, in the diagram's coordinates.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct CyclePoint {
-    /// Flow rate.
-    pub q: f64,
-    /// Smallest lift on the orbit.
-    pub y1_min: f64,
-    /// Largest lift on the orbit.
-    pub y1_max: f64,
-    /// Orbital stability (drawn solid when stable, dashed when not).
-    pub stable: bool,
-}
-
-/// A periodic-orbit branch (smooth cycles from collocation, or impacting orbits), supplied by a
-/// continuation engine; the analysis only draws it and never fabricates one.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct CycleBranch {
-    /// Legend label.
-    pub label: String,
-    /// The branch points in continuation order.
-    pub points: Vec<CyclePoint>,
-}
-
 /// The local prediction of Eq 21, `r(q) = √(−Re λ'(q_cr) (q − q_cr) / Δ)`, from a Hopf point and
 /// the Poincaré–Lyapunov coefficient Δ of the normal form (supplied by continuation engine I).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct HopfPrediction {
     /// The Hopf point.
-    pub hopf: HopfPoint,
+    pub hopf: ClosedFormHopfPoint,
     /// Δ (> 0 subcritical, < 0 supercritical).
     pub lyapunov: f64,
 }

@@ -1,4 +1,5 @@
-//! Hopf answers for the vessel–valve system (Section 4 of the paper): the Hopf points along q at
+//! Hopf answers for the vessel–valve system by continuation (Section 4 of the paper): the Hopf
+//! points along q at
 //! fixed (ζ, β) with their type and amplitude coefficient, the Bautin points on a ζ contour, and
 //! the Hopf-type map of Fig 4 (the sign of l1 over a (q, β) mesh at ζ = ζ_min(q, β)).
 //!
