@@ -699,6 +699,17 @@ fn interpolate(t: &[(f64, f64)], q: f64) -> f64 {
     }
 }
 
+/// The crisis probe at `q` of a run of unstable cycles, from the run's amplitude there.
+fn probe_run(
+    point: &ValvePoint,
+    run: &Run,
+    q: f64,
+    o: &BistabilityOptions,
+) -> Result<CrisisProbe, AnalysisError> {
+    let at_q = point.with(ValveParameter::Q, q)?;
+    crisis_probe(&at_q, interpolate(&run.amplitude, q), o)
+}
+
 /// Bisection of the crisis function's sign change on `[lo, hi]` (`phi_lo` its value at `lo`) to
 /// `o.q_tol`; returns the probe at the final midpoint.
 fn bisect_crisis(
@@ -708,13 +719,7 @@ fn bisect_crisis(
     mut hi: f64,
     o: &BistabilityOptions,
 ) -> Result<CrisisProbe, AnalysisError> {
-    let probe = |q: f64| {
-        crisis_probe(
-            &point.with(ValveParameter::Q, q)?,
-            interpolate(&run.amplitude, q),
-            o,
-        )
-    };
+    let probe = |q: f64| probe_run(point, run, q, o);
     while hi - lo > o.q_tol {
         let c = 0.5 * (lo + hi);
         if (probe(c)?.margin > 0.0) == (phi_lo > 0.0) {
@@ -873,11 +878,7 @@ pub fn bistability(
             let mut probes: Vec<CrisisProbe> = Vec::new();
             for k in 0..n {
                 let q = qa + (qb - qa) * (k as f64 + 0.5) / n as f64;
-                match point
-                    .with(ValveParameter::Q, q)
-                    .map_err(AnalysisError::from)
-                    .and_then(|at_q| crisis_probe(&at_q, interpolate(&run.amplitude, q), o))
-                {
+                match probe_run(point, &run, q, o) {
                     Ok(p) => probes.push(p),
                     Err(e) => failures.push(format!("crisis probe at q = {q}: {e}")),
                 }
