@@ -52,7 +52,7 @@ fn ddae_blocks(q: f64, beta: f64, tau: f64) -> [f64; 32] {
         &PipePoint::new(
             ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap(),
             PipeValues {
-                tau: tau,
+                tau,
                 phi: PHI,
                 stiffness: None,
             },

@@ -205,7 +205,7 @@ fn fig9_boundaries_in_q_beta_shift_up_with_the_delay() {
             &PipePoint::new(
                 ValvePoint::from_vector([ZETA, DELTA, 1.0, 1.0]).unwrap(),
                 PipeValues {
-                    tau: tau,
+                    tau,
                     phi: PHI,
                     stiffness: None,
                 },

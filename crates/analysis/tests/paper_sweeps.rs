@@ -436,7 +436,7 @@ fn pipe_ddae_decay_rate_is_a_root_of_the_closed_form_characteristic_function() {
             ValvePoint::from_vector([0.0, DELTA, 1.0, q]).unwrap(),
             PipeValues {
                 tau: 0.0,
-                phi: phi,
+                phi,
                 stiffness: None,
             },
         )
@@ -455,8 +455,8 @@ fn pipe_ddae_decay_rate_is_a_root_of_the_closed_form_characteristic_function() {
         &PipePoint::new(
             ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap(),
             PipeValues {
-                tau: tau,
-                phi: phi,
+                tau,
+                phi,
                 stiffness: None,
             },
         )
@@ -479,7 +479,7 @@ fn pipe_ddae_decay_rate_is_a_root_of_the_closed_form_characteristic_function() {
             ValvePoint::from_vector([ZETA, DELTA, 1.0, q]).unwrap(),
             PipeValues {
                 tau: 0.0,
-                phi: phi,
+                phi,
                 stiffness: None,
             },
         )

@@ -47,7 +47,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     // q runs over [q_min, q_max]: the point's q is not used
     let point = ValvePoint::new(ValveValues {
         zeta: a.zeta,
-        delta: delta,
+        delta,
         beta: a.beta,
         q: a.q_min,
     })?;

@@ -105,7 +105,7 @@ pub fn run_hopf(ctx: &Context, a: HopfArgs) -> Result<String, CliError> {
     // q runs over [q_min, q_max]: the point's q is not used
     let point = ValvePoint::new(ValveValues {
         zeta: a.zeta,
-        delta: delta,
+        delta,
         beta: a.beta,
         q: a.q_min,
     })?;

@@ -78,7 +78,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     // q starts at q_start: the point's q is not used
     let point = ValvePoint::new(ValveValues {
         zeta: a.zeta,
-        delta: delta,
+        delta,
         beta: a.beta,
         q: a.q_start,
     })?;
