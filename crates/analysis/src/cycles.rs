@@ -13,7 +13,7 @@ use prv_continuation::{
     CycleSettings, CycleSpecialKind, Mesh,
 };
 use prv_model::closed_form::vessel_valve::equilibrium;
-use prv_model::VesselValve;
+use prv_model::{ValvePoint, VesselValve};
 use serde::Serialize;
 
 /// What to compute. Every default is documented on its field.
@@ -201,8 +201,9 @@ fn cycle_branch(
         )));
     }
     let valve = VesselValve::default();
-    let p = VesselValve::parameters(o.zeta, o.delta, o.beta, o.q_min)?;
-    let e = equilibrium(o.q_min, o.delta)?;
+    let start = ValvePoint::from_vector([o.zeta, o.delta, o.beta, o.q_min])?;
+    let p = VesselValve::parameters(&start);
+    let e = equilibrium(&start)?;
     let eq = continue_equilibria(
         &valve,
         &[e.y1, 0.0, e.y3],

@@ -29,7 +29,7 @@
 
 use crate::cycles::{valve_cycle_branch, CyclesOptions};
 use crate::error::AnalysisError;
-use crate::hopf_prediction::hopf_points_in_q;
+use crate::hopf_closed_form::hopf_points_in_q;
 use crate::progress::{NoProgress, Progress, StepWatch};
 use prv_continuation::{
     continue_from_period_doubling_observed, continue_hybrid_orbits_observed, ContinuationSettings,
@@ -40,8 +40,9 @@ use prv_integrate::{
     solve_hybrid, EventKind, EventOptions, Ivp, Method, NoObserver, SolverOptions,
 };
 use prv_model::closed_form::vessel_valve::linear_stability;
+use prv_model::valve::ValveParameter;
 use prv_model::valve::{FREE, SEATED};
-use prv_model::{SeatContact, VesselValve};
+use prv_model::{SeatContact, ValvePoint, VesselValve};
 use serde::Serialize;
 
 /// Options of [`impacting_orbits`]. Every default is on its field.
@@ -282,9 +283,7 @@ struct FamilyContext<'a> {
 }
 
 fn family(
-    zeta: f64,
-    beta: f64,
-    delta: f64,
+    point: &ValvePoint,
     p: &[f64; 4],
     orbit: &HybridOrbit,
     ctx: &FamilyContext<'_>,
@@ -365,7 +364,10 @@ fn family(
                     && pt.signature_violation.is_none()
                     && pt.orbit.durations.iter().all(|t| *t > 0.0),
                 impact_velocities: velocities,
-                equilibrium_stable: linear_stability(pt.parameter, beta, zeta, delta)?.stable,
+                equilibrium_stable: linear_stability(
+                    &point.with(ValveParameter::Q, pt.parameter)?,
+                )?
+                .stable,
                 residual: pt.residual,
                 trivial_multiplier_error: pt.trivial_multiplier_error,
                 orbit: pt.orbit.clone(),
@@ -396,27 +398,24 @@ fn family(
 /// Continues the period-1 impacting orbit in q, then (up to `o.doublings` times) the families
 /// born at its period doublings (branch switching by
 /// [`prv_continuation::continue_from_period_doubling`]), and assembles the bistable ranges (the union over the families).
+/// At the point's ζ, β, δ; q starts at `o.q_start` (the point's q is not used).
 pub fn impacting_orbits(
-    zeta: f64,
-    beta: f64,
-    delta: f64,
+    point: &ValvePoint,
     o: &ImpactingOptions,
 ) -> Result<ImpactingReport, AnalysisError> {
-    impacting_orbits_watched(zeta, beta, delta, o, &NoProgress)
+    impacting_orbits_watched(point, o, &NoProgress)
 }
 
 /// [`impacting_orbits`] reporting one unit of `progress` per accepted continuation step (each
 /// continuation announces [`ImpactingOptions::max_steps`]) and honouring
 /// [`ImpactingOptions::max_seconds`].
 pub fn impacting_orbits_watched(
-    zeta: f64,
-    beta: f64,
-    delta: f64,
+    point: &ValvePoint,
     o: &ImpactingOptions,
     progress: &dyn Progress,
 ) -> Result<ImpactingReport, AnalysisError> {
     let watch = StepWatch::new(progress, o.max_seconds)?;
-    let p = VesselValve::parameters(zeta, delta, beta, o.q_start)?;
+    let (zeta, beta, delta) = (point.zeta(), point.beta(), point.delta());
     let (qlo, qhi) = o.q_range;
     if !(qlo > 0.0 && qhi > o.q_start && o.q_start > qlo) {
         return Err(AnalysisError::InvalidRange {
@@ -427,8 +426,10 @@ pub fn impacting_orbits_watched(
             ),
         });
     }
+    let start_point = point.with(ValveParameter::Q, o.q_start)?;
+    let p = VesselValve::parameters(&start_point);
     let model = VesselValve::new(o.seat)?;
-    let Some(orbit) = start_orbit((zeta, beta, delta), &p, o, &watch)? else {
+    let Some(orbit) = start_orbit(point, &p, o, &watch)? else {
         // stopped by the time budget on the way to the target β: no family yet
         return Ok(ImpactingReport {
             zeta,
@@ -436,14 +437,14 @@ pub fn impacting_orbits_watched(
             delta,
             restitution: o.seat.restitution,
             stick_velocity: o.seat.stick_velocity,
-            hopf_q: hopf_q_in(zeta, beta, delta, o)?,
+            hopf_q: hopf_q_in(point, o)?,
             families: Vec::new(),
             bistable: Vec::new(),
             failures: Vec::new(),
             termination: watch.termination(),
         });
     };
-    let hopf_q = hopf_q_in(zeta, beta, delta, o)?;
+    let hopf_q = hopf_q_in(point, o)?;
     let mut families = Vec::new();
     let mut failures = Vec::new();
     let ctx = FamilyContext {
@@ -451,7 +452,7 @@ pub fn impacting_orbits_watched(
         hopf_q: &hopf_q,
         watch: &watch,
     };
-    let (fam, branches) = family(zeta, beta, delta, &p, &orbit, &ctx)?;
+    let (fam, branches) = family(point, &p, &orbit, &ctx)?;
     families.push(fam);
     let mut parents = vec![branches];
     for _ in 0..o.doublings {
@@ -498,7 +499,7 @@ pub fn impacting_orbits_watched(
                         let mut pm = p;
                         pm[3] = pt.parameter;
                         if pt.orbit.segments.len() == k {
-                            family(zeta, beta, delta, &pm, &pt.orbit, &ctx)
+                            family(point, &pm, &pt.orbit, &ctx)
                         } else {
                             Err(AnalysisError::NoRoot {
                                 what: "period-doubled orbit".into(),
@@ -550,11 +551,12 @@ pub fn impacting_orbits_watched(
 /// `q_start` (parameters `p`), or, with [`ImpactingOptions::beta_start`], settled there and
 /// continued in β to the target β. `None` when the time budget stopped that continuation first.
 fn start_orbit(
-    (zeta, beta, delta): (f64, f64, f64),
+    point: &ValvePoint,
     p: &[f64; 4],
     o: &ImpactingOptions,
     watch: &StepWatch<'_>,
 ) -> Result<Option<HybridOrbit>, AnalysisError> {
+    let (beta, delta) = (point.beta(), point.delta());
     let Some(b0) = o.beta_start else {
         return Ok(Some(settle_periodic(
             p,
@@ -565,7 +567,11 @@ fn start_orbit(
         )?));
     };
     let model = VesselValve::new(o.seat)?;
-    let p0 = VesselValve::parameters(zeta, delta, b0, o.q_start)?;
+    let p0 = VesselValve::parameters(
+        &point
+            .with(ValveParameter::Q, o.q_start)?
+            .with(ValveParameter::Beta, b0)?,
+    );
     let start = settle_periodic(
         &p0,
         &VesselValve::emergency_opening(delta),
@@ -605,14 +611,9 @@ fn start_orbit(
 }
 
 /// The Hopf points of the equilibrium in the q range of `o` (closed form).
-fn hopf_q_in(
-    zeta: f64,
-    beta: f64,
-    delta: f64,
-    o: &ImpactingOptions,
-) -> Result<Vec<f64>, AnalysisError> {
+fn hopf_q_in(point: &ValvePoint, o: &ImpactingOptions) -> Result<Vec<f64>, AnalysisError> {
     let (qlo, qhi) = o.q_range;
-    Ok(hopf_points_in_q(beta, zeta, delta, qlo, qhi)?
+    Ok(hopf_points_in_q(point, (qlo, qhi))?
         .iter()
         .map(|h| h.q)
         .collect())
@@ -671,12 +672,11 @@ fn bistable_ranges(
 /// both ways in q as in [`impacting_orbits`]. Returns the smooth branch's grazing q and the
 /// family (its zero-impact-velocity point is the grazing point again).
 pub fn one_impact_family_from_grazing(
-    zeta: f64,
-    beta: f64,
-    delta: f64,
+    point: &ValvePoint,
     hopf_near: Option<f64>,
     o: &ImpactingOptions,
 ) -> Result<(f64, ImpactingFamily), AnalysisError> {
+    let (zeta, beta, delta) = (point.zeta(), point.beta(), point.delta());
     let (qlo, qhi) = o.q_range;
     let (br, _) = valve_cycle_branch(&CyclesOptions {
         zeta,
@@ -703,8 +703,8 @@ pub fn one_impact_family_from_grazing(
         },
     );
     let q_g = g.point.parameter;
-    let p = VesselValve::parameters(zeta, delta, beta, q_g)?;
-    let hopf_q: Vec<f64> = hopf_points_in_q(beta, zeta, delta, qlo, qhi)?
+    let p = VesselValve::parameters(&point.with(ValveParameter::Q, q_g)?);
+    let hopf_q: Vec<f64> = hopf_points_in_q(point, (qlo, qhi))?
         .iter()
         .map(|h| h.q)
         .collect();
@@ -714,6 +714,6 @@ pub fn one_impact_family_from_grazing(
         hopf_q: &hopf_q,
         watch: &watch,
     };
-    let (fam, _) = family(zeta, beta, delta, &p, &orbit, &ctx)?;
+    let (fam, _) = family(point, &p, &orbit, &ctx)?;
     Ok((q_g, fam))
 }

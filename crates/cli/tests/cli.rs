@@ -1,5 +1,6 @@
 //! The `prv` command as a user runs it: outputs, files and one-line errors with exit code 2.
 
+use prv_model::ValvePoint;
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -474,9 +475,11 @@ fn hopf_and_bautin_commands_agree_with_the_closed_forms() {
     let h = &v.as_array().unwrap()[0];
     // the Hopf point lies on the closed-form boundary β₂(q) = 6 of ζ = 0.39
     let q = h["q"].as_f64().unwrap();
-    let (_, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(q, 0.39, 3.0)
-        .unwrap()
-        .unwrap();
+    let (_, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(
+        &ValvePoint::from_vector([0.39, 3.0, 1.0, q]).unwrap(),
+    )
+    .unwrap()
+    .unwrap();
     assert!((hi - 6.0).abs() < 1e-8, "q = {q}, β₂ = {hi}");
     assert_eq!(h["kind"], "supercritical");
     let o = prv(&["bautin", "--zeta", "0.39", "--format", "json"]);
@@ -489,7 +492,10 @@ fn hopf_and_bautin_commands_agree_with_the_closed_forms() {
         (q - 5.4).abs() < 0.2 && (beta - 9.7).abs() < 0.2,
         "{q} {beta}"
     );
-    let z = prv_model::closed_form::vessel_valve::zeta_min(q, beta, 3.0).unwrap();
+    let z = prv_model::closed_form::vessel_valve::zeta_min(
+        &ValvePoint::from_vector([0.0, 3.0, beta, q]).unwrap(),
+    )
+    .unwrap();
     assert!((z - 0.39).abs() < 1e-8);
     assert_one_line_error(
         &prv(&["bautin", "--zeta", "0.39", "--q-window", "5:1"]),
@@ -699,9 +705,11 @@ fn cycles_command_reports_the_fold_of_fig_6b() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     // the branch starts at the closed-form Hopf point: β₂(q_cr) = 6 on the ζ = 0.39 contour
     let q_cr = v["hopf"]["q"].as_f64().unwrap();
-    let (_, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(q_cr, 0.39, 3.0)
-        .unwrap()
-        .unwrap();
+    let (_, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(
+        &ValvePoint::from_vector([0.39, 3.0, 1.0, q_cr]).unwrap(),
+    )
+    .unwrap()
+    .unwrap();
     assert!((hi - 6.0).abs() < 1e-8);
     // one fold of cycles below the Hopf point (the bistable range of Fig 6b), then grazing
     let folds = v["folds"].as_array().unwrap();
@@ -968,4 +976,55 @@ fn pipe_boundaries_rejects_bad_input_in_one_line() {
     }
     let o = prv(&["pipe-boundaries", "--zeta", "0.39", "--phi", "-1"]);
     assert_one_line_error(&o, "phi");
+}
+
+/// `prv verdict --format json` prints what the library gives with its default options
+/// (`prv_analysis::valve_verdict`, whose verdict is `prv_analysis::verdict` at the valve's point),
+/// for the built-in valve and for examples/valve.toml: the CLI only parses, calls and prints.
+#[test]
+fn verdict_json_is_the_library_verdict_with_default_options() {
+    use prv_analysis::{valve_verdict, NoProgress, VerdictOptions};
+    use prv_model::PhysicalValve;
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/valve.toml");
+    let cases = [
+        (None, PhysicalValve::example()),
+        (
+            Some(example),
+            PhysicalValve::from_file(std::path::Path::new(example)).unwrap(),
+        ),
+    ];
+    for (config, valve) in cases {
+        let mut args = vec!["verdict", "--format", "json"];
+        args.extend(config.map(|c| ["--config", c]).into_iter().flatten());
+        let cli = json_of(&prv(&args));
+        // the valves' restitution is the default one, so their options are the defaults
+        let opts = VerdictOptions::default();
+        assert_eq!(VerdictOptions::for_valve(&valve), opts);
+        let point = valve.dimensionless().unwrap().valve_point().unwrap();
+        let r = valve_verdict(&valve, &point, &opts, &NoProgress).unwrap();
+        let lib = serde_json::to_value(&r).unwrap();
+        let v = &lib["verdict"];
+        for key in ["safe", "reasons", "linearly_stable", "zeta_min"] {
+            assert_eq!(cli[key], v[key], "{key}");
+        }
+        for key in ["zeta", "delta", "beta", "q"] {
+            assert_eq!(cli["dimensionless"][key], v[key], "{key}");
+        }
+        for key in ["settled", "y1_min", "y1_max", "impacts", "period"] {
+            assert_eq!(cli["emergency_opening"][key], v["emergency"][key], "{key}");
+        }
+        assert_eq!(cli["si"]["minimal_damping_ratio"], lib["si"]["zeta_min"]);
+        assert_eq!(
+            cli["si"]["stable_vessel_volume_at_least_m3"],
+            lib["si"]["volume_stable_above"]
+        );
+        assert_eq!(
+            cli["large_vessel_check"]["beta"],
+            lib["large_vessel"]["beta"]
+        );
+        assert_eq!(
+            cli["pipe_lengths"]["searched_to_m"],
+            lib["pipe"]["searched_to"]
+        );
+    }
 }

@@ -8,8 +8,9 @@ use crate::output::render;
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style, BRANCH_COLOURS};
 use plotters::style::RGBColor;
 use prv_analysis::cycles::{valve_cycles, valve_cycles_watched, CyclesOptions, CyclesReport};
-use prv_analysis::{CycleBranch, CyclePoint};
+use prv_analysis::{CycleSeries, CycleSeriesPoint};
 use prv_model::closed_form::vessel_valve::{equilibrium_lift, linear_stability};
+use prv_model::ValvePoint;
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -45,13 +46,13 @@ pub struct Args {
 }
 
 /// The smooth-cycle branch of a valve in the shape the bifurcation diagrams draw.
-pub fn cycle_branch(r: &CyclesReport) -> CycleBranch {
-    CycleBranch {
+pub fn cycle_branch(r: &CyclesReport) -> CycleSeries {
+    CycleSeries {
         label: "cycles by collocation".into(),
         points: r
             .points
             .iter()
-            .map(|p| CyclePoint {
+            .map(|p| CycleSeriesPoint {
                 q: p.q,
                 y1_min: p.y1_min,
                 y1_max: p.y1_max,
@@ -69,7 +70,7 @@ pub fn default_branch(
     delta: f64,
     q_min: f64,
     q_max: f64,
-) -> Result<CycleBranch, CliError> {
+) -> Result<CycleSeries, CliError> {
     let o = CyclesOptions {
         zeta,
         beta,
@@ -88,8 +89,9 @@ fn diagram(r: &CyclesReport, o: &CyclesOptions) -> Diagram {
     let eq: Vec<(f64, f64, bool)> = (0..=n)
         .filter_map(|k| {
             let q = o.q_min + (o.q_max - o.q_min) * k as f64 / n as f64;
-            let y = equilibrium_lift(q, o.delta).ok()?;
-            let st = linear_stability(q, o.beta, o.zeta, o.delta).ok()?.stable;
+            let point = ValvePoint::from_vector([o.zeta, o.delta, o.beta, q]).ok()?;
+            let y = equilibrium_lift(&point);
+            let st = linear_stability(&point).ok()?.stable;
             Some((q, y, st))
         })
         .collect();
@@ -142,7 +144,8 @@ fn diagram(r: &CyclesReport, o: &CyclesOptions) -> Diagram {
         label: "Hopf point".into(),
         points: vec![(
             r.hopf.q,
-            equilibrium_lift(r.hopf.q, o.delta).unwrap_or(f64::NAN),
+            ValvePoint::from_vector([o.zeta, o.delta, o.beta, r.hopf.q])
+                .map_or(f64::NAN, |point| equilibrium_lift(&point)),
         )],
         color: RGBColor(0, 140, 0),
         style: Style::Crosses,

@@ -8,7 +8,9 @@ use crate::error::CliError;
 use crate::output::render;
 use prv_analysis::impacting::{impacting_orbits_watched, ImpactingOptions};
 use prv_model::error::{require_non_negative, require_positive};
+use prv_model::valve::point::ValveValues;
 use prv_model::SeatContact;
+use prv_model::ValvePoint;
 use serde_json::json;
 
 /// Arguments of `prv impact-cycles`.
@@ -81,8 +83,15 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ..Default::default()
     };
     deadline(a.max_seconds)?;
+    // q starts at q_start: the point's q is not used
+    let point = ValvePoint::new(ValveValues {
+        zeta: a.zeta,
+        delta,
+        beta: a.beta,
+        q: a.q_start,
+    })?;
     let progress = StepProgress::start(&format!("impact cycles ζ = {}, β = {}", a.zeta, a.beta));
-    let r = impacting_orbits_watched(a.zeta, a.beta, delta, &o, &progress)?;
+    let r = impacting_orbits_watched(&point, &o, &progress)?;
     progress.finish(r.termination.is_some());
     Ok(render(
         &json!(r),

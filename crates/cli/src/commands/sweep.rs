@@ -9,10 +9,12 @@ use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::runs::Shard;
 use prv_analysis::{
-    sweep_checkpointed, CycleBranch, DownStart, SteadyOptions, Sweep, SweepOptions, SweepPoint,
+    sweep_checkpointed, CycleSeries, DownStart, SteadyOptions, Sweep, SweepOptions, SweepPoint,
     SweepRun,
 };
 use prv_model::closed_form::vessel_valve::equilibrium_lift;
+use prv_model::valve::point::ValveValues;
+use prv_model::ValvePoint;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
@@ -167,7 +169,7 @@ fn write_csv(path: &Path, s: &Sweep) -> Result<(), CliError> {
 /// The bifurcation diagram figure: the equilibrium (solid where stable, dashed where not), the
 /// minima (dots) and maxima (circles) of both sweeps, Hopf points, grazing, bistable bands and
 /// any continuation branches supplied.
-pub fn diagram(s: &Sweep, branches: &[CycleBranch]) -> Diagram {
+pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
     let mut series = Vec::new();
     // equilibrium by stability segments
     let mut k = 0;
@@ -240,7 +242,10 @@ pub fn diagram(s: &Sweep, branches: &[CycleBranch]) -> Diagram {
     let hopf: Vec<(f64, f64)> = s
         .hopf
         .iter()
-        .filter_map(|h| equilibrium_lift(h.q, s.delta).ok().map(|y| (h.q, y)))
+        .filter_map(|h| {
+            let point = ValvePoint::from_vector([s.zeta, s.delta, s.beta, h.q]).ok()?;
+            Some((h.q, equilibrium_lift(&point)))
+        })
         .collect();
     if !hopf.is_empty() {
         series.push(Series {
@@ -317,7 +322,7 @@ pub fn write_sweep(
     dir: &Path,
     name: &str,
     s: &Sweep,
-    branches: &[CycleBranch],
+    branches: &[CycleSeries],
 ) -> Result<Vec<String>, CliError> {
     ensure_dir(dir)?;
     write_csv(&file(dir, name, "csv"), s)?;
@@ -358,7 +363,14 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     ensure_dir(&a.out)?;
     let run = {
         let bar = Bar::new("sweep up and down");
-        sweep_checkpointed(a.zeta, a.beta, delta, &o, &name, &ctl, &bar)?
+        // the sweep's point starts at q_min (q runs over the grid of `o`)
+        let point = ValvePoint::new(ValveValues {
+            zeta: a.zeta,
+            delta,
+            beta: a.beta,
+            q: a.q_min,
+        })?;
+        sweep_checkpointed(&point, &o, &name, &ctl, &bar)?
     };
     let s = match run {
         SweepRun::Complete(s) => *s,
@@ -368,7 +380,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     };
     // The smooth-cycle branch from continuation, overlaid where it exists.
     let branch = super::cycles::default_branch(a.zeta, a.beta, delta, a.q_min, a.q_max);
-    let branches: Vec<CycleBranch> = branch.as_ref().ok().cloned().into_iter().collect();
+    let branches: Vec<CycleSeries> = branch.as_ref().ok().cloned().into_iter().collect();
     let files = write_sweep(&a.out, &name, &s, &branches)?;
     let mut v = sweep_json(&s);
     if let Value::Object(m) = &mut v {
@@ -465,7 +477,9 @@ mod tests {
             delta,
             equilibrium: q
                 .iter()
-                .map(|&x| equilibrium_lift(x, delta).unwrap())
+                .map(|&x| {
+                    equilibrium_lift(&ValvePoint::from_vector([zeta, delta, beta, x]).unwrap())
+                })
                 .collect(),
             stable: vec![false; 3],
             up: vec![ok(5.0), fail(5.2), ok(5.4)],
