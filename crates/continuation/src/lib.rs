@@ -9,8 +9,8 @@
 //!   * [`core::palc`] — the pseudo-arclength driver for any curve `G(u) = 0`,
 //!     `G: R^{m+1} → R^m`: tangent predictor, Newton on the bordered system (faer LU with a pivot
 //!     check), adaptive steps with back-off, bounds (the last point lands on the bound), a step
-//!     budget, an [`Observer`] per accepted step that can stop the run
-//!     ([`Termination::Stopped`]), and one detection-and-location engine (Illinois on the
+//!     budget, a [`ContinuationObserver`] per accepted step that can stop the run
+//!     ([`ContinuationTermination::Stopped`]), and one detection-and-location engine (Illinois on the
 //!     arclength) for test functions;
 //!   * [`core::linalg`] — the crate's one dense LU (faer, with a singularity check, real and
 //!     complex), eigenvalues, complex solves;
@@ -51,7 +51,7 @@
 //!   period doubling, grazing and zero impact velocity ([`hybrid::orbit`]).
 //!
 //! The main types and entry points are re-exported at the crate root. Every `continue_*` entry
-//! point has an observed variant taking an [`Observer`] (progress, cancellation).
+//! point has an observed variant taking a [`ContinuationObserver`] (progress, cancellation).
 //!
 //! Verified (tests in `tests/`): the fold of `x' = α − x²` to 1e-10; l1 and l2 of the Hopf and
 //! Bautin normal forms to 1e-8 (analytic derivatives) and 1e-5 (finite differences), also after a
@@ -102,8 +102,8 @@ pub mod hybrid;
 
 pub use crate::core::error::ContinuationError;
 pub use crate::core::palc::{
-    ContinuationLog, ContinuationProblem, ContinuationSettings, Curve, CurvePoint, Observer,
-    StepRecord, Termination,
+    ContinuationLog, ContinuationObserver, ContinuationProblem, ContinuationSettings,
+    ContinuationTermination, Curve, CurvePoint, StepRecord,
 };
 pub use cycles::branch::{
     continue_cycles, continue_cycles_observed, cycles_from_hopf, cycles_from_hopf_observed,

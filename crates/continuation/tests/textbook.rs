@@ -4,7 +4,7 @@ use prv_continuation::equilibria::normal_form::{
     first_lyapunov, second_lyapunov, FiniteDifferenceHigher, RhsFiniteDifferenceHigher,
 };
 use prv_continuation::{
-    continue_equilibria, ContinuationSettings, HopfKind, SpecialPoint, Termination,
+    continue_equilibria, ContinuationSettings, ContinuationTermination, HopfKind, SpecialPoint,
 };
 use prv_zoo::{Bautin, FdOnly, FoldNormalForm, Quadratic, Transcritical};
 
@@ -26,7 +26,9 @@ fn fold_of_x_dot_p_minus_x_squared_is_located_to_1e_10() {
     assert!(f.state[0].abs() < 1e-5, "x = {:e}", f.state[0]);
     // the branch came back: the last point is on the lower branch x = −√α, at the bound α = 2
     let last = branch.points.last().unwrap();
-    assert!(matches!(branch.log.termination, Termination::Bound { value, .. } if value == 2.0));
+    assert!(
+        matches!(branch.log.termination, ContinuationTermination::Bound { value, .. } if value == 2.0)
+    );
     assert!((last.parameter - 2.0).abs() < 1e-12);
     assert!((last.state[0] + 2f64.sqrt()).abs() < 1e-10);
     // stability: upper branch stable (eigenvalue −2x), lower unstable
@@ -293,7 +295,10 @@ fn a_neutral_saddle_is_not_a_hopf_point() {
             .collect::<Vec<_>>()
     );
     assert!(branch.points.iter().all(|p| p.unstable == 1));
-    assert!(matches!(branch.log.termination, Termination::Bound { .. }));
+    assert!(matches!(
+        branch.log.termination,
+        ContinuationTermination::Bound { .. }
+    ));
 }
 
 #[test]

@@ -541,7 +541,7 @@ fn hopf_curve_in_q_zeta_at_fixed_beta_is_the_zeta_min_graph() {
     assert!(
         matches!(
             curve.log.termination,
-            prv_continuation::Termination::Bound { .. }
+            prv_continuation::ContinuationTermination::Bound { .. }
         ),
         "{:?}",
         curve.log.termination

@@ -18,7 +18,7 @@
 //! `ds_max`; a failed corrector (or a turn of the tangent with `t · t₀ < min_tangent_cos`) halves
 //! the step and retries, down to `ds_min`, below which [`ContinuationError::StepSizeTooSmall`]
 //! ends the run (the branch computed so far is kept in the error-free part of the result: see
-//! [`Termination`]).
+//! [`ContinuationTermination`]).
 //!
 //! Test functions ψ_k(u, t) are evaluated at every accepted point; when one changes sign over a
 //! step, its zero is located by the Illinois variant of regula falsi on the arclength
@@ -109,7 +109,7 @@ pub struct ContinuationSettings {
     pub location_tol: f64,
     /// End the run at the first located zero of a test function with one of these names
     /// ([`ContinuationProblem::test_names`]): the step across it is the last one, the zero is in
-    /// [`Curve::zeros`] and the run ends with [`Termination::SpecialPoint`]. Default: none.
+    /// [`Curve::zeros`] and the run ends with [`ContinuationTermination::SpecialPoint`]. Default: none.
     pub stop_at: Vec<&'static str>,
 }
 
@@ -166,7 +166,7 @@ pub struct LocatedZero {
 /// Why a run ended.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
-pub enum Termination {
+pub enum ContinuationTermination {
     /// `max_steps` accepted steps were taken.
     MaxSteps,
     /// A parameter bound was reached (parameter index, bound value).
@@ -208,7 +208,7 @@ pub struct ContinuationLog {
     /// Residual evaluations.
     pub residual_evaluations: usize,
     /// Why the run ended.
-    pub termination: Termination,
+    pub termination: ContinuationTermination,
     /// Zeros that changed sign but could not be located (the errors are kept here).
     pub location_failures: Vec<ContinuationError>,
 }
@@ -519,14 +519,14 @@ pub struct StepRecord<'a> {
 }
 
 /// Receives a [`StepRecord`] per accepted step (progress bars, CSV writers, user stop criteria);
-/// returning `ControlFlow::Break(())` ends the run with [`Termination::Stopped`]. Closures
+/// returning `ControlFlow::Break(())` ends the run with [`ContinuationTermination::Stopped`]. Closures
 /// `FnMut(&StepRecord) -> ControlFlow<()>` are observers.
-pub trait Observer {
+pub trait ContinuationObserver {
     /// Called after every accepted step.
     fn observe(&mut self, record: &StepRecord<'_>) -> ControlFlow<()>;
 }
 
-impl<F: FnMut(&StepRecord<'_>) -> ControlFlow<()>> Observer for F {
+impl<F: FnMut(&StepRecord<'_>) -> ControlFlow<()>> ContinuationObserver for F {
     fn observe(&mut self, record: &StepRecord<'_>) -> ControlFlow<()> {
         self(record)
     }
@@ -537,7 +537,7 @@ pub fn continue_curve_observed<P: ContinuationProblem + ?Sized>(
     problem: &P,
     start: CurvePoint,
     settings: &ContinuationSettings,
-    observer: &mut dyn Observer,
+    observer: &mut dyn ContinuationObserver,
 ) -> Result<Curve, ContinuationError> {
     check_steps(settings)?;
     let mut run = Run::new(problem, start, settings)?;
@@ -604,7 +604,7 @@ impl<'a, P: ContinuationProblem + ?Sized> Run<'a, P> {
             final_residual: start.residual,
             newton_iterations: 0,
             residual_evaluations: 0,
-            termination: Termination::MaxSteps,
+            termination: ContinuationTermination::MaxSteps,
             location_failures: Vec::new(),
         };
         Ok(Run {
@@ -621,7 +621,10 @@ impl<'a, P: ContinuationProblem + ?Sized> Run<'a, P> {
     /// One accepted step from the last point: predictor–corrector with back-off, the landing on a
     /// crossed bound, the location of the zeros of the test functions over the step, and the
     /// observer. `Break` ends the run (its termination is in the log).
-    fn step(&mut self, observer: &mut dyn Observer) -> Result<ControlFlow<()>, ContinuationError> {
+    fn step(
+        &mut self,
+        observer: &mut dyn ContinuationObserver,
+    ) -> Result<ControlFlow<()>, ContinuationError> {
         let settings = self.corrector.settings;
         let prev = self.points.last().expect("non-empty").clone();
         let Some((pt, used)) = self.predict_and_correct(&prev)? else {
@@ -633,7 +636,7 @@ impl<'a, P: ContinuationProblem + ?Sized> Run<'a, P> {
         let crossed = self.first_bound_crossed(&prev, &pt);
         if let Some((frac, j, bound)) = crossed {
             if frac == 0.0 {
-                self.log.termination = Termination::Bound {
+                self.log.termination = ContinuationTermination::Bound {
                     parameter: j,
                     value: bound,
                 };
@@ -656,7 +659,7 @@ impl<'a, P: ContinuationProblem + ?Sized> Run<'a, P> {
             return Ok(ControlFlow::Break(()));
         }
         if let Some(name) = stop {
-            self.log.termination = Termination::SpecialPoint {
+            self.log.termination = ContinuationTermination::SpecialPoint {
                 name,
                 steps: self.points.len() - 1,
             };
@@ -670,7 +673,7 @@ impl<'a, P: ContinuationProblem + ?Sized> Run<'a, P> {
             zeros: self.zeros.len(),
         };
         if observer.observe(&record).is_break() {
-            self.log.termination = Termination::Stopped {
+            self.log.termination = ContinuationTermination::Stopped {
                 steps: self.points.len() - 1,
             };
             return Ok(ControlFlow::Break(()));
@@ -684,7 +687,7 @@ impl<'a, P: ContinuationProblem + ?Sized> Run<'a, P> {
     /// The tangent predictor `v⁰ = u₀ + ds·t₀` and the Newton corrector, halving ds after a
     /// failed corrector or a tangent turn of more than `acos(min_tangent_cos)`. Returns the
     /// accepted point and the step length used, or `None` (termination
-    /// [`Termination::StepTooSmall`]) when ds falls below `ds_min`.
+    /// [`ContinuationTermination::StepTooSmall`]) when ds falls below `ds_min`.
     fn predict_and_correct(
         &mut self,
         prev: &CurvePoint,
@@ -715,12 +718,13 @@ impl<'a, P: ContinuationProblem + ?Sized> Run<'a, P> {
                     self.ds *= 0.5;
                     if self.ds < settings.ds_min {
                         let parameter = self.comps.first().map_or(f64::NAN, |&k| prev.u[k]);
-                        self.log.termination =
-                            Termination::StepTooSmall(ContinuationError::StepSizeTooSmall {
+                        self.log.termination = ContinuationTermination::StepTooSmall(
+                            ContinuationError::StepSizeTooSmall {
                                 ds: self.ds,
                                 ds_min: settings.ds_min,
                                 parameter,
-                            });
+                            },
+                        );
                         return Ok(None);
                     }
                 }
@@ -797,7 +801,7 @@ impl<'a, P: ContinuationProblem + ?Sized> Run<'a, P> {
                 }
             }
         }
-        self.log.termination = Termination::Bound {
+        self.log.termination = ContinuationTermination::Bound {
             parameter: j,
             value: bound,
         };
@@ -924,7 +928,7 @@ mod tests {
         };
         let c = run(&settings, f64::INFINITY);
         assert_eq!(c.points.len(), 61);
-        assert_eq!(c.log.termination, Termination::MaxSteps);
+        assert_eq!(c.log.termination, ContinuationTermination::MaxSteps);
         // the initial point was corrected at fixed y = 0.1
         assert!(
             (c.points[0].u[1] - 0.1).abs() < 1e-15
@@ -963,7 +967,7 @@ mod tests {
         assert_eq!(z.after, c.points.len() - 2);
         assert_eq!(
             c.log.termination,
-            Termination::SpecialPoint {
+            ContinuationTermination::SpecialPoint {
                 name: "x",
                 steps: c.points.len() - 1
             }
@@ -999,7 +1003,7 @@ mod tests {
         let c = continue_curve_observed(&pr, start, &settings, &mut obs).unwrap();
         assert_eq!(
             c.log.termination,
-            Termination::Stopped {
+            ContinuationTermination::Stopped {
                 steps: c.points.len() - 1
             }
         );
@@ -1025,7 +1029,7 @@ mod tests {
         assert_eq!(c.points.len(), 1);
         assert_eq!(
             c.log.termination,
-            Termination::Bound {
+            ContinuationTermination::Bound {
                 parameter: 0,
                 value: 0.1
             }
@@ -1043,7 +1047,7 @@ mod tests {
         let last = c.points.last().unwrap();
         assert_eq!(
             c.log.termination,
-            Termination::Bound {
+            ContinuationTermination::Bound {
                 parameter: 0,
                 value: 0.6
             }
@@ -1062,7 +1066,7 @@ mod tests {
         let c = run(&settings, 0.999);
         assert!(matches!(
             c.log.termination,
-            Termination::StepTooSmall(ContinuationError::StepSizeTooSmall { .. })
+            ContinuationTermination::StepTooSmall(ContinuationError::StepSizeTooSmall { .. })
         ));
         assert!(
             c.log.rejections > 5 && c.log.smallest_step < 2e-6,

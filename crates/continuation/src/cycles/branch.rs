@@ -21,7 +21,8 @@ use crate::core::error::ContinuationError;
 use crate::core::linalg::{dot, norm2, norm_inf, Lu};
 use crate::core::palc::{
     continue_curve_observed, initial_point, keep_going, tangent, ContinuationLog,
-    ContinuationProblem, ContinuationSettings, CurvePoint, Observer, StepRecord, Termination,
+    ContinuationObserver, ContinuationProblem, ContinuationSettings, ContinuationTermination,
+    CurvePoint, StepRecord,
 };
 use crate::cycles::test_functions::nontrivial;
 use crate::cycles::{CycleCollocation, CycleProblem, GrazingFn, Mesh, PeriodicOrbit};
@@ -164,7 +165,7 @@ pub struct CycleBranch {
     /// The logs of the segments.
     pub logs: Vec<ContinuationLog>,
     /// Why the run ended (termination of the last segment).
-    pub termination: Termination,
+    pub termination: ContinuationTermination,
     /// Times the mesh was re-equidistributed.
     pub mesh_adaptations: usize,
     /// Factorisations of the structured collocation Jacobian (the dominant cost) over all
@@ -326,7 +327,7 @@ pub fn continue_cycles<M: VectorField + ?Sized>(
 
 /// [`continue_cycles`] with an observer called after every accepted step of the branch (its
 /// [`StepRecord::index`] counts the points of the whole branch); `Break` ends the branch there
-/// with [`Termination::Stopped`].
+/// with [`ContinuationTermination::Stopped`].
 pub fn continue_cycles_observed<M: VectorField + ?Sized>(
     model: &M,
     guess: &PeriodicOrbit,
@@ -334,7 +335,7 @@ pub fn continue_cycles_observed<M: VectorField + ?Sized>(
     parameter: &str,
     grazing: Option<GrazingFn<'_>>,
     settings: &CycleSettings,
-    observer: &mut dyn Observer,
+    observer: &mut dyn ContinuationObserver,
 ) -> Result<CycleBranch, ContinuationError> {
     let index = model.parameter_index(parameter)?;
     model.check_parameters(params)?;
@@ -410,7 +411,7 @@ pub(crate) fn continue_segments<P: CycleCollocation>(
     mut pr: P,
     branch_start: BranchStart<'_>,
     settings: &CycleSettings,
-    observer: &mut dyn Observer,
+    observer: &mut dyn ContinuationObserver,
 ) -> Result<CycleBranch, ContinuationError> {
     let BranchStart {
         guess,
@@ -425,7 +426,7 @@ pub(crate) fn continue_segments<P: CycleCollocation>(
     let mut points = vec![cycle_point(&pr, &start, tol)?];
     let mut special = Vec::new();
     let mut logs = Vec::new();
-    let mut termination = Termination::MaxSteps;
+    let mut termination = ContinuationTermination::MaxSteps;
     let mut cur = start;
     let mut ds = cs.ds.abs();
     let mut adaptations = 0;
@@ -474,17 +475,19 @@ pub(crate) fn continue_segments<P: CycleCollocation>(
         for c in &curve.points[1..] {
             points.push(cycle_point(&pr, c, tol)?);
         }
-        let done = !matches!(curve.log.termination, Termination::MaxSteps)
+        let done = !matches!(curve.log.termination, ContinuationTermination::MaxSteps)
             || curve.points.len() < 2
             || points.len() > cs.max_steps;
         // a stop at a special point or by the observer counts the steps of the whole branch,
         // not of the segment
         termination = match curve.log.termination.clone() {
-            Termination::SpecialPoint { name, .. } => Termination::SpecialPoint {
-                name,
-                steps: points.len() - 1,
-            },
-            Termination::Stopped { .. } => Termination::Stopped {
+            ContinuationTermination::SpecialPoint { name, .. } => {
+                ContinuationTermination::SpecialPoint {
+                    name,
+                    steps: points.len() - 1,
+                }
+            }
+            ContinuationTermination::Stopped { .. } => ContinuationTermination::Stopped {
                 steps: points.len() - 1,
             },
             t => t,
@@ -627,7 +630,7 @@ pub fn cycles_from_hopf_observed<M: VectorField + ?Sized>(
     mesh: Mesh,
     grazing: Option<GrazingFn<'_>>,
     settings: &CycleSettings,
-    observer: &mut dyn Observer,
+    observer: &mut dyn ContinuationObserver,
 ) -> Result<CycleBranch, ContinuationError> {
     let index = model.parameter_index(&branch.parameter)?;
     let an = hopf.analysis.as_ref().map_err(|e| e.clone())?;

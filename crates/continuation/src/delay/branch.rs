@@ -17,7 +17,7 @@
 
 use crate::core::error::ContinuationError;
 use crate::core::linalg::{norm_inf, Lu};
-use crate::core::palc::{keep_going, Observer};
+use crate::core::palc::{keep_going, ContinuationObserver};
 use crate::cycles::branch::{continue_segments, BranchStart, CycleBranch, CycleSettings};
 use crate::cycles::{GrazingFn, Mesh, PeriodicOrbit};
 use crate::delay::collocation::{CollocationNodes, DelayCycleProblem, DelayedSystem};
@@ -70,7 +70,7 @@ pub fn continue_delay_cycles_observed<S: DelayedSystem + ?Sized>(
     parameter: &str,
     grazing: Option<GrazingFn<'_>>,
     dsettings: &DelayCycleSettings,
-    observer: &mut dyn Observer,
+    observer: &mut dyn ContinuationObserver,
 ) -> Result<DelayCycleBranch, ContinuationError> {
     let index = sys.parameter_index(parameter)?;
     let pr = DelayCycleProblem::new(sys, params, index, guess, grazing, dsettings.nodes)?;
@@ -185,7 +185,7 @@ pub fn delay_cycles_from_hopf_observed<S: DelayedSystem + ?Sized>(
     mesh: Mesh,
     grazing: Option<GrazingFn<'_>>,
     settings: &DelayCycleSettings,
-    observer: &mut dyn Observer,
+    observer: &mut dyn ContinuationObserver,
 ) -> Result<DelayCycleBranch, ContinuationError> {
     let index = sys.parameter_index(start.parameter)?;
     let amp = settings

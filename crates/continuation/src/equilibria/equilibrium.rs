@@ -20,8 +20,8 @@
 use crate::core::error::ContinuationError;
 use crate::core::linalg::eigenvalues;
 use crate::core::palc::{
-    continue_curve_observed, initial_point, keep_going, ContinuationLog, ContinuationProblem,
-    ContinuationSettings, CurvePoint, Observer,
+    continue_curve_observed, initial_point, keep_going, ContinuationLog, ContinuationObserver,
+    ContinuationProblem, ContinuationSettings, CurvePoint,
 };
 use crate::equilibria::normal_form::{hopf_analysis, HopfAnalysis, HopfKind};
 use num_complex::Complex64;
@@ -303,14 +303,14 @@ pub fn continue_equilibria<M: VectorField + ?Sized>(
 }
 
 /// [`continue_equilibria`] with an observer called after every accepted step; `Break` ends the
-/// branch there with [`Termination::Stopped`](crate::Termination::Stopped).
+/// branch there with [`ContinuationTermination::Stopped`](crate::ContinuationTermination::Stopped).
 pub fn continue_equilibria_observed<M: VectorField + ?Sized>(
     model: &M,
     x0: &[f64],
     params: &[f64],
     parameter: &str,
     settings: &ContinuationSettings,
-    observer: &mut dyn Observer,
+    observer: &mut dyn ContinuationObserver,
 ) -> Result<Branch, ContinuationError> {
     let pr = EquilibriumProblem::new(model, params, parameter)?;
     let n = model.dim();

@@ -26,8 +26,8 @@
 
 use crate::core::error::ContinuationError;
 use crate::core::palc::{
-    continue_curve_observed, keep_going, ContinuationLog, ContinuationProblem,
-    ContinuationSettings, CurvePoint, Observer,
+    continue_curve_observed, keep_going, ContinuationLog, ContinuationObserver,
+    ContinuationProblem, ContinuationSettings, CurvePoint,
 };
 use crate::equilibria::normal_form::{
     first_lyapunov, hopf_eigenvectors, second_lyapunov, FiniteDifferenceHigher, HigherDerivatives,
@@ -404,7 +404,7 @@ pub fn continue_hopf_curve_with<M: VectorField + ?Sized, H: HigherDerivatives + 
 }
 
 /// [`continue_hopf_curve_with`] with an observer called after every accepted step; `Break` ends
-/// the curve there with [`Termination::Stopped`](crate::Termination::Stopped).
+/// the curve there with [`ContinuationTermination::Stopped`](crate::ContinuationTermination::Stopped).
 pub fn continue_hopf_curve_observed<M: VectorField + ?Sized, H: HigherDerivatives + ?Sized>(
     model: &M,
     higher: &H,
@@ -412,7 +412,7 @@ pub fn continue_hopf_curve_observed<M: VectorField + ?Sized, H: HigherDerivative
     params: &[f64],
     names: [&str; 2],
     settings: &ContinuationSettings,
-    observer: &mut dyn Observer,
+    observer: &mut dyn ContinuationObserver,
 ) -> Result<HopfCurve, ContinuationError> {
     let (pr, u0) = HopfCurveProblem::new(model, x, params, names)?;
     let start = crate::core::palc::initial_point(&pr, &u0, settings)?;
@@ -491,7 +491,7 @@ pub fn continue_bautin_curve_observed<M: VectorField + ?Sized>(
     params: &[f64],
     names: [&str; 3],
     settings: &ContinuationSettings,
-    observer: &mut dyn Observer,
+    observer: &mut dyn ContinuationObserver,
 ) -> Result<BautinCurve, ContinuationError> {
     let (pr, u0) = HopfCurveProblem::with_parameters(model, x, params, &names, true)?;
     let start = crate::core::palc::initial_point(&pr, &u0, settings)?;

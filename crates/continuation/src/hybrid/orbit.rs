@@ -72,8 +72,8 @@
 use crate::core::error::ContinuationError;
 use crate::core::linalg::{eigenvalues, norm_inf};
 use crate::core::palc::{
-    continue_curve_observed, initial_point, keep_going, ContinuationLog, ContinuationProblem,
-    ContinuationSettings, CurvePoint, Observer,
+    continue_curve_observed, initial_point, keep_going, ContinuationLog, ContinuationObserver,
+    ContinuationProblem, ContinuationSettings, CurvePoint,
 };
 use crate::cycles::test_functions::period_doubling_test;
 use num_complex::Complex64;
@@ -1043,7 +1043,7 @@ pub fn continue_hybrid_orbits<M: HybridVectorField + ?Sized>(
 }
 
 /// [`continue_hybrid_orbits`] with an observer called after every accepted step; `Break` ends
-/// the branch there (its log's termination is [`Termination::Stopped`](crate::Termination)).
+/// the branch there (its log's termination is [`ContinuationTermination::Stopped`](crate::ContinuationTermination)).
 pub fn continue_hybrid_orbits_observed<M: HybridVectorField + ?Sized>(
     model: &M,
     params: &[f64],
@@ -1051,7 +1051,7 @@ pub fn continue_hybrid_orbits_observed<M: HybridVectorField + ?Sized>(
     name: &str,
     settings: &ContinuationSettings,
     opts: &HybridOrbitOptions,
-    observer: &mut dyn Observer,
+    observer: &mut dyn ContinuationObserver,
 ) -> Result<HybridBranch, ContinuationError> {
     let problem = HybridOrbitProblem::new(model, params, name, &orbit.segments, opts.clone())?;
     let alpha = params[problem.index];
@@ -1107,7 +1107,7 @@ pub fn continue_from_period_doubling_observed<M: HybridVectorField + ?Sized>(
     pd: &HybridOrbitPoint,
     settings: &ContinuationSettings,
     opts: &HybridOrbitOptions,
-    observer: &mut dyn Observer,
+    observer: &mut dyn ContinuationObserver,
 ) -> Result<HybridBranch, ContinuationError> {
     let single = HybridOrbitProblem::new(model, params, name, &pd.orbit.segments, opts.clone())?;
     let n = single.n();
