@@ -18,6 +18,7 @@
 //!   lengths);
 //! * [`pipe_boundaries`] — the pipe DDAE's stability boundaries in (q, β) for several delays
 //!   (Fig 9), from the closed form and from the computed roots, with the unstable-root counts;
+//! * [`report_plan`] — what `prv report` computes (cases, meshes, grids) as plain data;
 //! * [`runs`] — checkpointed grid runs: the append-only checkpoint format, its reader and writer,
 //!   the schedulers (resume, shards, deadline) and the merge of shards.
 //!
@@ -39,6 +40,7 @@ pub mod pipe;
 pub mod pipe_boundaries;
 pub mod pipe_cycles;
 pub mod progress;
+pub mod report_plan;
 pub mod runs;
 pub mod safety;
 pub mod steady;
@@ -58,6 +60,9 @@ pub use impacting::{
     ImpactingReport, ImpactingSpecial,
 };
 pub use progress::{NoProgress, Progress};
+pub use report_plan::{
+    Fig10Plan, GridSpan, PaperCase, PaperStiffness, PipeBoundaryPlan, ReportPlan, ValueRange,
+};
 pub use safety::{
     emergency_map, emergency_map_checkpointed, EmergencyMap, MapGrid, MapOptions, MapPoint, MapRun,
 };

@@ -16,7 +16,8 @@ use prv_analysis::bistability::{bistability, BistabilityOptions, BistabilityRepo
 use prv_analysis::pipe::PipeCase;
 use prv_analysis::pipe_cycles::{pipe_cycles, PipeCycleOptions};
 use prv_analysis::{
-    emergency_map, sweep, Axis, MapOptions, SteadyOptions, Sweep, SweepOptions, Trend,
+    emergency_map, sweep, Axis, GridSpan, MapOptions, PaperStiffness, ReportPlan, SteadyOptions,
+    Sweep, SweepOptions, Trend,
 };
 use prv_model::closed_form::vessel_valve::beta_boundaries;
 use prv_model::valve::point::PipeValues;
@@ -37,10 +38,10 @@ pub struct Args {
     #[arg(long, default_value = "report")]
     out: PathBuf,
     /// Simulation time per sweep step and map point (dimensionless; the paper's 1000).
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, default_value_t = ReportPlan::default().t_run)]
     t_run: f64,
     /// Points per axis of the emergency-opening map.
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, default_value_t = ReportPlan::default().map_points)]
     map_points: usize,
     /// Leave out the paper's three reference sweeps (Figs 5, 6a, 6b at ζ = 0.39).
     #[arg(long)]
@@ -145,15 +146,18 @@ struct Sections<'a> {
     valve: &'a PhysicalValve,
     d: Dimensionless,
     delta: f64,
-    t_run: f64,
+    /// What to compute: cases, meshes and grids.
+    plan: ReportPlan,
     /// Steady-state options of the sweeps (the defaults, at the valve's restitution).
     steady: SteadyOptions,
     /// Steady-state options of the emergency-opening maps ([`SteadyOptions::emergency_map`]).
     map_steady: SteadyOptions,
 }
 
-/// The flow-rate step of the valve's own sweep [-].
-const SWEEP_DQ: f64 = 0.2;
+/// A grid span as an axis of the parameter named `name` (used in errors).
+fn axis(name: &str, span: &GridSpan) -> Result<Axis, CliError> {
+    Ok(Axis::new(name, span.min, span.max, span.points, false)?)
+}
 
 /// Runs the command: one function per section of the page, in the page's order.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
@@ -166,12 +170,17 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         .map_or("the built-in default valve".to_string(), |p| {
             p.display().to_string()
         });
+    let plan = ReportPlan {
+        t_run: a.t_run,
+        map_points: a.map_points,
+        ..ReportPlan::default()
+    };
     let r = Sections {
         dir: &a.out,
         valve: &valve,
         d: valve.dimensionless()?,
         delta,
-        t_run: a.t_run,
+        plan,
         steady: SteadyOptions {
             t_run: a.t_run,
             restitution: valve.restitution,
@@ -188,7 +197,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let computed = verdict_section(&r, &mut figures)?;
     // the three long parts run side by side (the sweeps and maps are parallel inside; the Fig 10
     // continuation is serial); their figures keep the page's order
-    let n = a.map_points.max(2);
+    let n = r.plan.map_size();
     let (mut f_paper, mut f_fig10, mut f_maps) = (Vec::new(), Vec::new(), Vec::new());
     let (paper, fig10, maps) = std::thread::scope(|s| {
         let paper = s.spawn(|| {
@@ -209,7 +218,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             let p = if a.no_pipe {
                 Value::Null
             } else {
-                pipe_sections(&r, n, &mut f_maps)?
+                pipe_sections(&r, &mut f_maps)?
             };
             Ok((m, p))
         });
@@ -243,22 +252,22 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
 /// valve's ζ (Fig 2b).
 fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError> {
     let (dir, delta, d) = (r.dir, r.delta, r.d);
-    let q_axis = Axis::new("--q", 0.1, 20.0, 200, false)?;
-    let b_axis = Axis::new("--beta", 0.1, 15.0, 150, false)?;
-    zeta_min_chart(
-        &q_axis,
-        &b_axis,
-        delta,
-        &[0.3, 0.39, d.zeta],
-        dir,
-        Some(r.valve),
-    )?;
+    let q_axis = axis("--q", &r.plan.chart_q)?;
+    let b_axis = axis("--beta", &r.plan.chart_beta)?;
+    let mut contours = r.plan.zeta_contours.clone();
+    contours.push(d.zeta);
+    zeta_min_chart(&q_axis, &b_axis, delta, &contours, dir, Some(r.valve))?;
     figures.push(Figure {
         id: "zeta-min".into(),
         caption: format!(
             "Minimal damping ratio ζ_min(q, β) (Eq 20, Fig 3), δ = {delta}, with the contours \
-             ζ = 0.3, 0.39 (and the valve's ζ = {:.4} if distinct); the valve's point is \
-             circled.",
+             ζ = {} (and the valve's ζ = {:.4} if distinct); the valve's point is circled.",
+            r.plan
+                .zeta_contours
+                .iter()
+                .map(f64::to_string)
+                .collect::<Vec<_>>()
+                .join(", "),
             d.zeta
         ),
         stem: "zeta_min".into(),
@@ -281,7 +290,7 @@ fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError
 /// The verdict at the valve's parameters (with its sweep's bifurcation diagram).
 fn verdict_section(r: &Sections, figures: &mut Vec<Figure>) -> Result<Computed, CliError> {
     let (dir, delta) = (r.dir, r.delta);
-    let computed = compute(r.valve, delta, r.t_run, SWEEP_DQ)?;
+    let computed = compute(r.valve, delta, r.plan.t_run, r.plan.valve_sweep_dq)?;
     write_sweep(dir, "sweep_valve", &computed.0.sweep, &[])?;
     figures.push(Figure {
         id: "sweep-valve".into(),
@@ -295,39 +304,42 @@ fn verdict_section(r: &Sections, figures: &mut Vec<Figure>) -> Result<Computed, 
     Ok(computed)
 }
 
-/// The paper's reference sweeps at ζ = 0.39 (Figs 5, 6a, 6b) with the collocation branches.
+/// A paper case's system stiffness β at ζ and δ.
+fn paper_beta(stiffness: PaperStiffness, zeta: f64, delta: f64) -> Result<f64, CliError> {
+    Ok(match stiffness {
+        PaperStiffness::Fixed(beta) => beta,
+        // the lower boundary at q (the point's β is the unknown)
+        PaperStiffness::LowerBoundaryAt { q, fallback } => {
+            beta_boundaries(&ValvePoint::from_vector([zeta, delta, 1.0, q])?)?
+                .map(|b| b.0)
+                .unwrap_or(fallback)
+        }
+    })
+}
+
+/// The paper's reference sweeps (Figs 5, 6a, 6b) with the collocation branches.
 fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, CliError> {
-    let (dir, delta) = (r.dir, r.delta);
+    let (dir, delta, zeta) = (r.dir, r.delta, r.plan.paper_zeta);
+    let floor = r.plan.continuation_q_floor;
     let mut paper = Vec::new();
-    // the Fig 5 stiffness: the lower boundary at q = 5 (the point's β is the unknown)
-    let fig5 = beta_boundaries(&ValvePoint::from_vector([0.39, delta, 1.0, 5.0])?)?
-        .map(|b| b.0)
-        .unwrap_or(0.40785);
-    for (label, beta, q_min, q_max) in [
-        ("Fig 5 (supercritical)", fig5, 3.0, 8.0),
-        ("Fig 6a (subcritical)", 12.0, 0.2, 12.0),
-        (
-            "Fig 6b (fold near a supercritical Hopf point)",
-            6.0,
-            0.2,
-            12.0,
-        ),
-    ] {
+    for case in &r.plan.paper_cases {
+        let (label, q_min, q_max) = (&case.label, case.q_min, case.q_max);
+        let beta = paper_beta(case.stiffness, zeta, delta)?;
         let o = SweepOptions {
             q_min,
             q_max,
             steady: r.steady.clone(),
             ..SweepOptions::default()
         };
-        let point = ValvePoint::from_vector([0.39, delta, beta, q_min])?;
+        let point = ValvePoint::from_vector([zeta, delta, beta, q_min])?;
         let s = {
             let bar = Bar::new(&format!("sweep β = {:.3}", beta));
             sweep(&point, &o, &bar)?
         };
-        let name = stem(0.39, beta);
+        let name = stem(zeta, beta);
         // the smooth-cycle branch by collocation, as the paper overlays it (Figs 5–6)
         let branches: Vec<_> =
-            super::cycles::default_branch(0.39, beta, delta, q_min.max(0.5), q_max)
+            super::cycles::default_branch(zeta, beta, delta, q_min.max(floor), q_max)
                 .ok()
                 .into_iter()
                 .collect();
@@ -335,7 +347,7 @@ fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, Cl
         let ranges = bistability(
             &point,
             &BistabilityOptions {
-                q_min: q_min.max(0.5),
+                q_min: q_min.max(floor),
                 q_max,
                 ..BistabilityOptions::default()
             },
@@ -360,30 +372,24 @@ fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, Cl
     Ok(paper)
 }
 
-/// Collocation intervals of the Fig 10 branches: the trivial-multiplier check near the seat
-/// needs a finer mesh than the command's default (|μ₁ − 1| ≈ 1e-2 at NTST 50, 1e-5 at 100, 1e-6 at
-/// 200 on the q = 3 branch's last points).
-const FIG10_NTST: usize = 100;
-
-/// The trivial-multiplier error above which a point's stability is flagged as unverified.
-const FIG10_CHECK: f64 = 1e-6;
-
-/// The paper's Fig 10: limit-cycle branches in β of the pipe DDAE (Eqs 34–37) at τ = 0.25,
-/// ζ = 0.39, φ = 48.2, from the supercritical Hopf point at q = 3 and the subcritical one at
-/// q = 10 (with its fold close to the Hopf point), by collocation of the DDAE itself.
+/// The paper's Fig 10: limit-cycle branches in β of the pipe DDAE (Eqs 34–37) at the plan's
+/// τ, ζ, φ (0.25, 0.39, 48.2), from the supercritical Hopf point at q = 3 and the subcritical one
+/// at q = 10 (with its fold close to the Hopf point), by collocation of the DDAE itself.
 fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, CliError> {
-    let (dir, delta) = (r.dir, r.delta);
+    let (dir, delta, plan) = (r.dir, r.delta, &r.plan.fig10);
+    let (zeta, tau, phi, ntst) = (plan.zeta, plan.tau, plan.phi, plan.ntst);
+    let check = plan.trivial_multiplier_check;
     let mut cases = Vec::new();
-    for q in [3.0, 10.0] {
+    for &q in &plan.q_values {
         let case = PipeCase {
             q,
-            zeta: 0.39,
-            phi: 48.2,
+            zeta,
+            phi,
             delta,
         };
         let o = PipeCycleOptions {
-            tau: 0.25,
-            ntst: FIG10_NTST,
+            tau,
+            ntst,
             ..PipeCycleOptions::default()
         };
         let branch = {
@@ -397,9 +403,7 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
         let unverified = branch
             .points
             .iter()
-            .filter(|p| {
-                p.trivial_multiplier_error.is_nan() || p.trivial_multiplier_error > FIG10_CHECK
-            })
+            .filter(|p| p.trivial_multiplier_error.is_nan() || p.trivial_multiplier_error > check)
             .count();
         let folds: Vec<String> = branch
             .folds
@@ -414,19 +418,27 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
         figures.push(Figure {
             id: format!("fig10-q-{q}"),
             caption: format!(
-                "The paper's Fig 10 (q = {q}): limit cycles of the pipe DDAE in β at τ = 0.25, \
-                 ζ = 0.39, φ = 48.2 by collocation (NTST {FIG10_NTST}, degree {}), lift min/max \
+                "The paper's Fig 10 (q = {q}): limit cycles of the pipe DDAE in β at τ = {tau}, \
+                 ζ = {zeta}, φ = {phi} by collocation (NTST {ntst}, degree {}), lift min/max \
                  (solid stable, dashed unstable). {} Hopf point β = {:.8}, ω = {:.6}, l1 = {:.4e}; \
                  folds of cycles at β = {}; grazing at β = {}. {} of {} points have a \
-                 trivial-multiplier error above {FIG10_CHECK:e} (largest {:.1e}): their stability is \
+                 trivial-multiplier error above {check:e} (largest {:.1e}): their stability is \
                  not verified.",
                 o.ncol,
                 branch.hopf.kind,
                 branch.hopf.beta,
                 branch.hopf.omega,
                 branch.hopf.l1,
-                if folds.is_empty() { "none".into() } else { folds.join(", ") },
-                if grazing.is_empty() { "none".into() } else { grazing.join(", ") },
+                if folds.is_empty() {
+                    "none".into()
+                } else {
+                    folds.join(", ")
+                },
+                if grazing.is_empty() {
+                    "none".into()
+                } else {
+                    grazing.join(", ")
+                },
                 unverified,
                 branch.points.len(),
                 branch.diagnostics.max_trivial_multiplier_error,
@@ -434,7 +446,7 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
             stem: name,
             data: vec!["json".into()],
         });
-        cases.push(json!({"q": q, "tau": 0.25, "hopf_beta": branch.hopf.beta,
+        cases.push(json!({"q": q, "tau": tau, "hopf_beta": branch.hopf.beta,
             "kind": branch.hopf.kind, "l1": branch.hopf.l1,
             "folds": branch.folds.iter().map(|f| f.beta).collect::<Vec<_>>(),
             "grazing": branch.grazing.iter().map(|g| g.beta).collect::<Vec<_>>(),
@@ -450,8 +462,9 @@ fn emergency_map_section(
     figures: &mut Vec<Figure>,
 ) -> Result<Value, CliError> {
     let (dir, delta, d) = (r.dir, r.delta, r.d);
-    let mq = Axis::new("--q", 0.5, 12.0, n, false)?;
-    let mb = Axis::new("--beta", 0.1, 15.0, n, false)?;
+    let (q, beta) = (r.plan.map_q, r.plan.map_beta);
+    let mq = Axis::new("--q", q.min, q.max, n, false)?;
+    let mb = Axis::new("--beta", beta.min, beta.max, n, false)?;
     let map = {
         let bar = Bar::new("emergency-opening map");
         emergency_map(
@@ -493,12 +506,19 @@ fn emergency_map_section(
 
 /// The downstream pipe (Section 5): the boundaries of Eq 56 (Figs 8–9) and the pipe's
 /// emergency-opening map, when the valve has a pipe (its class counts; null without a pipe).
-fn pipe_sections(r: &Sections, n: usize, figures: &mut Vec<Figure>) -> Result<Value, CliError> {
+fn pipe_sections(r: &Sections, figures: &mut Vec<Figure>) -> Result<Value, CliError> {
     let (dir, delta, d) = (r.dir, r.delta, r.d);
     let (Some(tau_v), Some(phi_v)) = (d.tau, d.phi) else {
         return Ok(Value::Null);
     };
-    let taus = Axis::new("--tau", 0.0, (2.0 * tau_v).max(1.0), 400, false)?;
+    let bp = &r.plan.pipe_boundaries;
+    let taus = Axis::new(
+        "--tau",
+        0.0,
+        (2.0 * tau_v).max(bp.tau_max_floor),
+        bp.tau_points,
+        false,
+    )?;
     let colours = [
         plotters::style::RGBColor(30, 80, 200),
         plotters::style::RGBColor(210, 40, 40),
@@ -506,8 +526,8 @@ fn pipe_sections(r: &Sections, n: usize, figures: &mut Vec<Figure>) -> Result<Va
         plotters::style::RGBColor(120, 60, 160),
     ];
     let mut series = Vec::new();
-    let mut qs = vec![3.0, 5.0, 10.0];
-    if qs.iter().all(|x| (x - d.q).abs() > 0.05 * x) {
+    let mut qs = bp.q_values.clone();
+    if qs.iter().all(|x| (x - d.q).abs() > bp.distinct_rtol * x) {
         qs.push(d.q);
     }
     for (k, qq) in qs.into_iter().enumerate() {
@@ -548,11 +568,11 @@ fn pipe_sections(r: &Sections, n: usize, figures: &mut Vec<Figure>) -> Result<Va
                 } else {
                     p.beta_omega2
                 };
-                match b.filter(|b| *b <= 20.0) {
+                match b.filter(|b| *b <= bp.beta_max) {
                     Some(b) => {
                         if seg
                             .last()
-                            .is_some_and(|l: &(f64, f64)| (l.1 - b).abs() > 2.0)
+                            .is_some_and(|l: &(f64, f64)| (l.1 - b).abs() > bp.beta_jump)
                         {
                             flush(&mut seg, &mut series);
                         }
@@ -596,9 +616,10 @@ fn pipe_sections(r: &Sections, n: usize, figures: &mut Vec<Figure>) -> Result<Va
         stem: "pipe_boundaries".into(),
         data: Vec::new(),
     });
-    let np = (2 * n / 3).max(2);
-    let pq = Axis::new("--q", 0.5, 12.0, np, false)?;
-    let pb = Axis::new("--beta", 0.1, 15.0, np, false)?;
+    let np = r.plan.pipe_map_size();
+    let (q, beta) = (r.plan.map_q, r.plan.map_beta);
+    let pq = Axis::new("--q", q.min, q.max, np, false)?;
+    let pb = Axis::new("--beta", beta.min, beta.max, np, false)?;
     let pmap = {
         let bar = Bar::new("pipe emergency map");
         emergency_map(

@@ -1,0 +1,213 @@
+//! What `prv report` computes, as plain data: the paper's reference cases (Figs 5, 6a, 6b), the
+//! Fig 10 pipe-DDAE cases and their collocation mesh, the chart and map grids and the sweep
+//! settings. The report command builds [`ReportPlan::default`] (overriding the run time and the
+//! map size from its flags), then only calls the analyses and presents their results.
+
+use crate::steady::SteadyOptions;
+use crate::sweep::SweepOptions;
+
+/// A uniform grid `min..=max` with `points` values along one parameter axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridSpan {
+    /// The first grid value.
+    pub min: f64,
+    /// The last grid value.
+    pub max: f64,
+    /// How many values (ends included).
+    pub points: usize,
+}
+
+/// A closed interval `min..=max` of one parameter (its grid size is chosen elsewhere).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ValueRange {
+    /// The lower end.
+    pub min: f64,
+    /// The upper end.
+    pub max: f64,
+}
+
+/// How a paper case's system stiffness β is chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PaperStiffness {
+    /// A fixed β (Figs 6a, 6b).
+    Fixed(f64),
+    /// The lower linear stability boundary β_cr at the flow rate `q` (Eq 19 solved for β; Fig 5
+    /// puts its supercritical Hopf point there), or `fallback` if the boundary has no root.
+    LowerBoundaryAt {
+        /// The flow rate whose boundary stiffness is used [-].
+        q: f64,
+        /// The stiffness used if the boundary cannot be solved [-].
+        fallback: f64,
+    },
+}
+
+/// One of the paper's reference bifurcation diagrams in q at ζ = [`ReportPlan::paper_zeta`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaperCase {
+    /// The figure's name on the page and in the JSON (`"Fig 5 (supercritical)"`, …).
+    pub label: String,
+    /// The case's system stiffness β.
+    pub stiffness: PaperStiffness,
+    /// The sweep's first flow rate [-].
+    pub q_min: f64,
+    /// The sweep's last flow rate [-].
+    pub q_max: f64,
+}
+
+/// The paper's Fig 10: limit-cycle branches in β of the pipe DDAE (Eqs 34–37) by collocation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fig10Plan {
+    /// The flow rates of the branches: the supercritical Hopf point at q = 3 and the subcritical
+    /// one at q = 10 (with its fold of cycles close to the Hopf point).
+    pub q_values: Vec<f64>,
+    /// The damping ratio ζ of the cases.
+    pub zeta: f64,
+    /// The pipe's dimensionless delay τ = 2 l ω_n / a.
+    pub tau: f64,
+    /// The pipe's dimensionless parameter φ (Eq 37).
+    pub phi: f64,
+    /// Collocation intervals (NTST): the trivial-multiplier check near the seat needs a finer
+    /// mesh than `prv pipe-cycles`' default (|μ₁ − 1| ≈ 1e-2 at NTST 50, 1e-5 at 100, 1e-6 at
+    /// 200 on the q = 3 branch's last points).
+    pub ntst: usize,
+    /// The trivial-multiplier error |μ₁ − 1| above which a point's stability is flagged as not
+    /// verified.
+    pub trivial_multiplier_check: f64,
+}
+
+/// The downstream-pipe stability boundaries of Eq 56 (Figs 8–9) drawn over τ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PipeBoundaryPlan {
+    /// The flow rates whose boundaries are drawn; the valve's q is added when it is more than
+    /// [`PipeBoundaryPlan::distinct_rtol`] (relative) away from all of them.
+    pub q_values: Vec<f64>,
+    /// The relative distance from every listed q above which the valve's q is drawn too.
+    pub distinct_rtol: f64,
+    /// Grid points along τ from 0 to max(2 τ_valve, [`PipeBoundaryPlan::tau_max_floor`]).
+    pub tau_points: usize,
+    /// The least upper end of the τ axis.
+    pub tau_max_floor: f64,
+    /// Boundary values β above this are not drawn.
+    pub beta_max: f64,
+    /// A jump in β larger than this between neighbouring τ starts a new curve segment.
+    pub beta_jump: f64,
+}
+
+/// Everything `prv report` decides about what to compute, with the report's defaults.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportPlan {
+    /// Simulation time per sweep step and map point (dimensionless; the paper's 1000): the
+    /// sweeps of the verdict and of Figs 5–6 and the emergency-opening maps.
+    pub t_run: f64,
+    /// The flow-rate step Δq of the sweep at the valve's parameters (verdict section).
+    pub valve_sweep_dq: f64,
+    /// The q axis of the linear charts: ζ_min (Eq 20, Fig 3) and the stability map (Fig 2b).
+    pub chart_q: GridSpan,
+    /// The β axis of the linear charts (Figs 2b, 3).
+    pub chart_beta: GridSpan,
+    /// The ζ contours drawn on the ζ_min chart (Fig 3); the valve's ζ is added to them.
+    pub zeta_contours: Vec<f64>,
+    /// The damping ratio ζ of the paper's reference sweeps (Figs 5, 6a, 6b).
+    pub paper_zeta: f64,
+    /// The paper's reference sweeps: Fig 5 (supercritical), Fig 6a (subcritical), Fig 6b (fold
+    /// near a supercritical Hopf point).
+    pub paper_cases: Vec<PaperCase>,
+    /// The least first flow rate of the collocation branch and of the continuation bistability
+    /// search overlaid on Figs 5–6 (the cases' q_min is raised to it).
+    pub continuation_q_floor: f64,
+    /// The pipe-DDAE cycle branches of Fig 10.
+    pub fig10: Fig10Plan,
+    /// Points per axis of the emergency-opening map (at least 2 are used).
+    pub map_points: usize,
+    /// The flow-rate range of the emergency-opening maps (valve and pipe), gridded with
+    /// [`ReportPlan::map_size`] and [`ReportPlan::pipe_map_size`] points.
+    pub map_q: ValueRange,
+    /// The stiffness range of the emergency-opening maps (valve and pipe).
+    pub map_beta: ValueRange,
+    /// The downstream-pipe boundaries of Eq 56 (Figs 8–9).
+    pub pipe_boundaries: PipeBoundaryPlan,
+}
+
+impl ReportPlan {
+    /// Points per axis of the valve's emergency-opening map: [`ReportPlan::map_points`], at
+    /// least 2.
+    pub fn map_size(&self) -> usize {
+        self.map_points.max(2)
+    }
+
+    /// Points per axis of the pipe's emergency-opening map (the DDAE is slower): two thirds of
+    /// [`ReportPlan::map_size`], at least 2.
+    pub fn pipe_map_size(&self) -> usize {
+        (2 * self.map_size() / 3).max(2)
+    }
+}
+
+impl Default for ReportPlan {
+    fn default() -> Self {
+        ReportPlan {
+            t_run: SteadyOptions::default().t_run,
+            valve_sweep_dq: SweepOptions::default().dq,
+            chart_q: GridSpan {
+                min: 0.1,
+                max: 20.0,
+                points: 200,
+            },
+            chart_beta: GridSpan {
+                min: 0.1,
+                max: 15.0,
+                points: 150,
+            },
+            zeta_contours: vec![0.3, 0.39],
+            paper_zeta: 0.39,
+            paper_cases: vec![
+                PaperCase {
+                    label: "Fig 5 (supercritical)".into(),
+                    stiffness: PaperStiffness::LowerBoundaryAt {
+                        q: 5.0,
+                        fallback: 0.40785,
+                    },
+                    q_min: 3.0,
+                    q_max: 8.0,
+                },
+                PaperCase {
+                    label: "Fig 6a (subcritical)".into(),
+                    stiffness: PaperStiffness::Fixed(12.0),
+                    q_min: 0.2,
+                    q_max: 12.0,
+                },
+                PaperCase {
+                    label: "Fig 6b (fold near a supercritical Hopf point)".into(),
+                    stiffness: PaperStiffness::Fixed(6.0),
+                    q_min: 0.2,
+                    q_max: 12.0,
+                },
+            ],
+            continuation_q_floor: 0.5,
+            fig10: Fig10Plan {
+                q_values: vec![3.0, 10.0],
+                zeta: 0.39,
+                tau: 0.25,
+                phi: 48.2,
+                ntst: 100,
+                trivial_multiplier_check: 1e-6,
+            },
+            map_points: 16,
+            map_q: ValueRange {
+                min: 0.5,
+                max: 12.0,
+            },
+            map_beta: ValueRange {
+                min: 0.1,
+                max: 15.0,
+            },
+            pipe_boundaries: PipeBoundaryPlan {
+                q_values: vec![3.0, 5.0, 10.0],
+                distinct_rtol: 0.05,
+                tau_points: 400,
+                tau_max_floor: 1.0,
+                beta_max: 20.0,
+                beta_jump: 2.0,
+            },
+        }
+    }
+}
