@@ -296,11 +296,26 @@ impl Heatmap<'_> {
             .position(SeriesLabelPosition::UpperLeft)
             .draw()
             .map_err(err)?;
+        self.draw_colour_bar(&bar)?;
+        root.present().map_err(err)?;
+        Ok(())
+    }
+
+    /// The colour bar of a continuous map (viridis from `min` to `max`) in the area `bar`;
+    /// nothing for maps of signs or classes.
+    fn draw_colour_bar<DB: DrawingBackend>(
+        &self,
+        bar: &DrawingArea<DB, Shift>,
+    ) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         if let CellColours::Continuous {
             label, min, max, ..
         } = &self.colours
         {
-            let mut cb = ChartBuilder::on(&bar)
+            let mut cb = ChartBuilder::on(bar)
                 .margin_top(50)
                 .margin_bottom(60)
                 .margin_right(10)
@@ -327,7 +342,6 @@ impl Heatmap<'_> {
             }))
             .map_err(err)?;
         }
-        root.present().map_err(err)?;
         Ok(())
     }
 

@@ -19,6 +19,7 @@ use prv_analysis::{
     emergency_map, sweep, Axis, GridSpan, MapOptions, PaperStiffness, ReportPlan, SteadyOptions,
     Sweep, SweepOptions, Trend,
 };
+use prv_analysis::{PipeLengths, SiMargins, Verdict};
 use prv_model::closed_form::vessel_valve::beta_boundaries;
 use prv_model::valve::point::PipeValues;
 use prv_model::PipePoint;
@@ -507,10 +508,22 @@ fn emergency_map_section(
 /// The downstream pipe (Section 5): the boundaries of Eq 56 (Figs 8–9) and the pipe's
 /// emergency-opening map, when the valve has a pipe (its class counts; null without a pipe).
 fn pipe_sections(r: &Sections, figures: &mut Vec<Figure>) -> Result<Value, CliError> {
-    let (dir, delta, d) = (r.dir, r.delta, r.d);
-    let (Some(tau_v), Some(phi_v)) = (d.tau, d.phi) else {
+    let (Some(tau_v), Some(phi_v)) = (r.d.tau, r.d.phi) else {
         return Ok(Value::Null);
     };
+    pipe_boundaries_figure(r, tau_v, phi_v, figures)?;
+    pipe_map_figure(r, tau_v, phi_v, figures)
+}
+
+/// The stability boundaries of Eq 56 over τ (Figs 8–9) for the plan's flow rates and the
+/// valve's, with the valve's (τ, β) marked.
+fn pipe_boundaries_figure(
+    r: &Sections,
+    tau_v: f64,
+    phi_v: f64,
+    figures: &mut Vec<Figure>,
+) -> Result<(), CliError> {
+    let (dir, delta, d) = (r.dir, r.delta, r.d);
     let bp = &r.plan.pipe_boundaries;
     let taus = Axis::new(
         "--tau",
@@ -616,6 +629,18 @@ fn pipe_sections(r: &Sections, figures: &mut Vec<Figure>) -> Result<Value, CliEr
         stem: "pipe_boundaries".into(),
         data: Vec::new(),
     });
+    Ok(())
+}
+
+/// The emergency-opening map with the valve's downstream pipe (the DDAE of Eqs 34–37 with
+/// impacts); returns its class counts.
+fn pipe_map_figure(
+    r: &Sections,
+    tau_v: f64,
+    phi_v: f64,
+    figures: &mut Vec<Figure>,
+) -> Result<Value, CliError> {
+    let (dir, delta, d) = (r.dir, r.delta, r.d);
     let np = r.plan.pipe_map_size();
     let (q, beta) = (r.plan.map_q, r.plan.map_beta);
     let pq = Axis::new("--q", q.min, q.max, np, false)?;
@@ -675,8 +700,33 @@ fn write_page(
     let (v, margins, check, pipe_lengths) = computed;
     let vj = verdict_json(v, margins, check.as_ref(), pipe_lengths.as_ref());
     write_json(&file(dir, "verdict", "json"), &vj)?;
+    let mut h = page_head(source);
+    verdict_html(&mut h, v, margins, pipe_lengths.as_ref());
+    h.push_str(
+        "<p>Safe means: the equilibrium is stable, the emergency opening (valve closed, vessel at \
+         the set pressure) reaches it, and the up and down sweeps of the flow rate agree at the \
+         valve's q (no coexisting attractor). The bifurcation diagrams overlay the \
+         smooth-cycle branch from collocation (solid stable, dashed unstable).</p>\n",
+    );
+    let s = map_summary;
+    let _ = writeln!(
+        h,
+        "<p>Emergency-opening map: {} equilibrium, {} oscillation, {} chatter, {} irregular, \
+         {} failed, {} safe points.</p>",
+        s["equilibrium"], s["oscillation"], s["chatter"], s["irregular"], s["failed"], s["safe"]
+    );
+    h.push_str("<h2>Figures</h2>\n");
+    for f in figures {
+        figure_html(&mut h, dir, f)?;
+    }
+    h.push_str("<p>Data: <a href=\"verdict.json\">verdict.json</a>.</p></body></html>\n");
+    let page = file(dir, "report", "html");
+    std::fs::write(&page, h).map_err(|e| CliError::io(&page, e))?;
+    Ok((page, vj))
+}
 
-    // the page
+/// The page's head (title, style) and its heading with the valve's source.
+fn page_head(source: &str) -> String {
     let mut h = String::new();
     let _ = writeln!(
         h,
@@ -695,6 +745,17 @@ fn write_page(
          figure numbers are the paper's.</p>",
         esc(source)
     );
+    h
+}
+
+/// The verdict line and the verdict table (the valve's parameters, the emergency opening, the
+/// bistable ranges and the SI margins).
+fn verdict_html(
+    h: &mut String,
+    v: &Verdict,
+    margins: &SiMargins,
+    pipe_lengths: Option<&PipeLengths>,
+) {
     let verdict_word = if v.safe { "SAFE" } else { "UNSAFE" };
     let reasons = if v.reasons.is_empty() {
         "stable equilibrium, reached by the emergency opening, no coexisting attractor".into()
@@ -784,51 +845,36 @@ fn write_page(
             format!("{:.4e} m³/s", margins.inlet_flow),
         ),
     ];
-    if let Some(p) = &pipe_lengths {
+    if let Some(p) = pipe_lengths {
         rows.extend(pipe_rows(p));
     }
     for (k, val) in rows {
         let _ = writeln!(h, "<tr><th>{}</th><td>{}</td></tr>", esc(&k), esc(&val));
     }
     h.push_str("</table>\n");
-    h.push_str(
-        "<p>Safe means: the equilibrium is stable, the emergency opening (valve closed, vessel at \
-         the set pressure) reaches it, and the up and down sweeps of the flow rate agree at the \
-         valve's q (no coexisting attractor). The bifurcation diagrams overlay the \
-         smooth-cycle branch from collocation (solid stable, dashed unstable).</p>\n",
-    );
-    let s = map_summary;
+}
+
+/// One figure: its SVG inline, the caption and the links to the PNG, SVG and data files.
+fn figure_html(h: &mut String, dir: &Path, f: &Figure) -> Result<(), CliError> {
+    let svg = inline_svg(&file(dir, &f.stem, "svg"))?;
+    let mut links = vec![
+        format!("<a href=\"{0}.png\">PNG</a>", f.stem),
+        format!("<a href=\"{0}.svg\">SVG</a>", f.stem),
+    ];
+    for e in &f.data {
+        links.push(format!(
+            "<a href=\"{0}.{1}\">{2}</a>",
+            f.stem,
+            e,
+            e.to_uppercase()
+        ));
+    }
     let _ = writeln!(
         h,
-        "<p>Emergency-opening map: {} equilibrium, {} oscillation, {} chatter, {} irregular, \
-         {} failed, {} safe points.</p>",
-        s["equilibrium"], s["oscillation"], s["chatter"], s["irregular"], s["failed"], s["safe"]
+        "<figure id=\"{}\" class=\"figure\">{svg}<figcaption>{} ({})</figcaption></figure>",
+        f.id,
+        esc(&f.caption),
+        links.join(", ")
     );
-    h.push_str("<h2>Figures</h2>\n");
-    for f in figures {
-        let svg = inline_svg(&file(dir, &f.stem, "svg"))?;
-        let mut links = vec![
-            format!("<a href=\"{0}.png\">PNG</a>", f.stem),
-            format!("<a href=\"{0}.svg\">SVG</a>", f.stem),
-        ];
-        for e in &f.data {
-            links.push(format!(
-                "<a href=\"{0}.{1}\">{2}</a>",
-                f.stem,
-                e,
-                e.to_uppercase()
-            ));
-        }
-        let _ = writeln!(
-            h,
-            "<figure id=\"{}\" class=\"figure\">{svg}<figcaption>{} ({})</figcaption></figure>",
-            f.id,
-            esc(&f.caption),
-            links.join(", ")
-        );
-    }
-    h.push_str("<p>Data: <a href=\"verdict.json\">verdict.json</a>.</p></body></html>\n");
-    let page = file(dir, "report", "html");
-    std::fs::write(&page, h).map_err(|e| CliError::io(&page, e))?;
-    Ok((page, vj))
+    Ok(())
 }
