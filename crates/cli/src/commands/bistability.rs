@@ -22,10 +22,10 @@ pub struct Args {
     #[arg(long)]
     beta: f64,
     /// Lower end of the flow-rate range [-].
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = BistabilityOptions::default().q_min)]
     q_min: f64,
     /// Upper end of the flow-rate range [-].
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = BistabilityOptions::default().q_max)]
     q_max: f64,
     /// Also continue the impacting periodic families from an emergency-opening run at this q
     /// (as `prv impact-cycles --q-start`) and include their stable physical parts [-].

@@ -25,16 +25,16 @@ pub struct Args {
     #[arg(long)]
     beta: f64,
     /// Lower end of the flow-rate range (equilibria are continued from here) [-].
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = CyclesOptions::default().q_min)]
     q_min: f64,
     /// Upper end of the flow-rate range [-].
-    #[arg(long, default_value_t = 12.0)]
+    #[arg(long, default_value_t = CyclesOptions::default().q_max)]
     q_max: f64,
     /// Collocation intervals NTST.
-    #[arg(long, default_value_t = 50)]
+    #[arg(long, default_value_t = CyclesOptions::default().ntst)]
     ntst: usize,
     /// Collocation points per interval NCOL (2 to 7).
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = CyclesOptions::default().ncol)]
     ncol: usize,
     /// Output folder for cycles_zeta_Z_beta_B.{json,png,svg}.
     #[arg(long, default_value = "out")]

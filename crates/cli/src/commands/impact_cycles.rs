@@ -24,13 +24,13 @@ pub struct Args {
     #[arg(long)]
     beta: f64,
     /// Lower end of the flow-rate range [-].
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = ImpactingOptions::default().q_range.0)]
     q_min: f64,
     /// Upper end of the flow-rate range [-].
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = ImpactingOptions::default().q_range.1)]
     q_max: f64,
     /// Flow rate where the starting orbit is simulated from the emergency opening [-].
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = ImpactingOptions::default().q_start)]
     q_start: f64,
     /// Stiffness where the starting orbit is simulated, if the emergency opening at --beta does
     /// not settle on a period-1 orbit; the orbit is then continued in β to --beta [-].
@@ -41,15 +41,15 @@ pub struct Args {
     doublings: usize,
     /// Coefficient of restitution e of the seat, in [0, 1] (0: a plastic seat, every impact
     /// that the pressure pushes closed sticks).
-    #[arg(long, default_value_t = 0.9)]
+    #[arg(long, default_value_t = SeatContact::default().restitution)]
     restitution: f64,
     /// Rebound velocity e·|y2⁻| at or below which the disc sticks to the seat (a chatter then
     /// ends on the seat after finitely many impacts) [-].
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = SeatContact::default().stick_velocity)]
     stick_velocity: f64,
     /// Largest number of events (impacts and re-openings) per period of the settled starting
     /// orbit (an orbit with a seated phase has at least two).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = ImpactingOptions::default().max_events)]
     max_events: usize,
     /// Stop the continuations at the first step after this many seconds (no further branch
     /// starts) and report the families so far (the JSON then has `"termination":

@@ -33,19 +33,19 @@ pub struct Args {
     #[arg(long)]
     stiffness: Option<f64>,
     /// Lower end of the β range (Hopf search and branch bound) [-].
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().beta_min)]
     beta_min: f64,
     /// Upper end of the β range [-].
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().beta_max)]
     beta_max: f64,
     /// Collocation intervals NTST.
-    #[arg(long, default_value_t = 50)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().ntst)]
     ntst: usize,
     /// Collocation points per interval NCOL (2 to 7).
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().ncol)]
     ncol: usize,
     /// Maximum number of branch steps.
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().max_steps)]
     max_steps: usize,
     /// Output folder for pipe_cycles_q_Q_tau_T[_S_S].{json,png,svg}.
     #[arg(long, default_value = "out")]

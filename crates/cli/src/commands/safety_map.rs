@@ -35,7 +35,7 @@ pub struct Args {
     #[arg(long)]
     log_beta: bool,
     /// Simulation time per point (dimensionless; first half discarded) [-].
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, default_value_t = SteadyOptions::emergency_map().t_run)]
     t_run: f64,
     /// With a downstream pipe: the delay τ [-] (needs --phi); the DDAE of Eqs 34–37 from the
     /// valve closed at the set pressure with the pipe at rest.

@@ -29,17 +29,17 @@ pub struct Args {
     #[arg(long)]
     beta: f64,
     /// Lowest flow rate of the sweep [-].
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = SweepOptions::default().q_min)]
     q_min: f64,
     /// Highest flow rate of the sweep [-].
     #[arg(long, default_value_t = 12.0)]
     q_max: f64,
     /// Flow-rate step Δq [-] (the paper's 0.2).
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = SweepOptions::default().dq)]
     dq: f64,
     /// Simulation time per step ΔT (dimensionless; the paper's 1000). The first half is
     /// discarded as transient.
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, default_value_t = SteadyOptions::default().t_run)]
     t_run: f64,
     /// Start the down sweep from the end of the up sweep (the paper's order; sequential)
     /// instead of from the emergency opening at q-max (parallel).
