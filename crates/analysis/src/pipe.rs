@@ -24,6 +24,11 @@ use prv_model::{PipePoint, ValvePoint, VesselValvePipe, VesselValvePipeStiff};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+/// Chebyshev intervals of the pipe DDAE's spectral discretisation (Eqs 34–37) by default: the
+/// spectra of the pipe charts, boundaries and Hopf searches (`prv pipe-chart`, `prv
+/// pipe-boundaries`, `prv pipe-hopf`) and [`crate::pipe_cycles::PipeCycleOptions::nodes`].
+pub const PIPE_SPECTRUM_NODES: usize = 24;
+
 /// The fixed parameters of a pipe case: flow rate q, damping ζ, pipe parameter φ, set pressure δ.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PipeCase {

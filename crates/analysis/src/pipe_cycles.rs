@@ -64,7 +64,7 @@ impl Default for PipeCycleOptions {
             beta_min: 0.5,
             beta_max: 30.0,
             beta_points: 40,
-            nodes: 24,
+            nodes: crate::pipe::PIPE_SPECTRUM_NODES,
             ntst: 50,
             ncol: 4,
             max_steps: 200,

@@ -39,7 +39,7 @@ pub struct Args {
     #[arg(long, default_value = "0.2:100:60")]
     beta: String,
     /// Chebyshev intervals of the spectral discretisation.
-    #[arg(long, default_value_t = 24)]
+    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES)]
     nodes: usize,
     /// Output folder.
     #[arg(long, default_value = "out")]

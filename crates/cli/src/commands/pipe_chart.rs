@@ -44,7 +44,7 @@ pub struct Args {
     #[arg(long, default_value = "0.5:60:80")]
     beta: String,
     /// Chebyshev intervals of the spectral discretisation.
-    #[arg(long, default_value_t = 24)]
+    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES)]
     nodes: usize,
     /// Newton iterations allowed per characteristic root; a candidate root in the closed right
     /// half-plane that does not converge makes its grid point a failed one.

@@ -34,7 +34,7 @@ pub struct Args {
     #[arg(long, default_value = "0.2:300:60")]
     beta: String,
     /// Chebyshev intervals of the spectral discretisation.
-    #[arg(long, default_value_t = 24)]
+    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES)]
     nodes: usize,
     /// A full spectrum every N grid points, the tracked roots carried by Newton in between (the
     /// unstable-root count is checked at each spectrum and a mismatch redoes the stretch with a
