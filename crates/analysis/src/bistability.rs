@@ -50,7 +50,7 @@
 //! # Agreement with the sweeps (ζ = 0.39, δ = 3; `crates/analysis/tests/bistability.rs`)
 //!
 //! * β = 12: [4.5244 (subcritical Hopf), 5.9702 (boundary crisis)]; the up/down sweeps of
-//!   [`crate::sweep`] (Δq = 0.2, the paper's 15 % kicks) give [4.6, 5.8]: both ends within one
+//!   [`crate::sweep()`] (Δq = 0.2, the paper's 15 % kicks) give [4.6, 5.8]: both ends within one
 //!   step. The unstable smooth cycle grazes only at 6.2011: the crisis comes first.
 //! * β = 6: [7.9465 (fold of smooth cycles), 8.6899 (boundary crisis)], the partner attractor
 //!   being the small stable cycle up to the supercritical Hopf point 8.1140 and the equilibrium
@@ -301,7 +301,7 @@ pub struct CrisisProbe {
     pub peak_state: [f64; 3],
 }
 
-/// Options of [`crisis_probe`] and [`bistable_ranges`]. Every default is on its field.
+/// Options of [`crisis_probe`] and [`bistability()`]. Every default is on its field.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BistabilityOptions {
     /// Lower end of the q range (default 0.5).
@@ -417,7 +417,7 @@ fn golden_max(map: &ReturnMap, mut a: f64, mut b: f64) -> Result<[f64; 4], Analy
 /// The crisis function `Φ(q) = min_{[c, M]} F − a*` of the module docs at one q, with `a_guess`
 /// the unstable smooth cycle's largest lift (e.g. interpolated on the collocation branch).
 ///
-/// Steps: (1) the fixed point `a*` by [`fixed_point`]-secant on the seeds' returns; (2) seeds
+/// Steps: (1) the fixed point `a*` by `fixed_point`-secant on the seeds' returns; (2) seeds
 /// `s* (1 + j·seed_step)` until the first flight itself impacts (at `s_hi`), then 48 seeds evenly
 /// on `(s*, s_hi]`, each giving three graph points `(r1, r2, r3)`; (3) the critical point: golden-section maximisation of `r2(s)`
 /// around the largest sampled `r2` (`c = r1`, `M = r2`, `F(M) = r3` there); (4)

@@ -5,7 +5,7 @@
 //!
 //! * [`charts`] — the stability charts and minimal-damping maps of the paper's Figs 2–3;
 //! * [`steady`] — steady states by long simulation with impacts, and their classification;
-//! * [`sweep`] — brute-force bifurcation diagrams in q (Section 4.3, Figs 5–6);
+//! * [`mod@sweep`] — brute-force bifurcation diagrams in q (Section 4.3, Figs 5–6);
 //! * [`bistability`] — bistable ranges from continuation: Hopf points, folds of cycles and the
 //!   boundary crisis of the impacting attractor on the one-dimensional return map (`prv bistability`);
 //! * [`cycles`] — limit-cycle branches from the Hopf points by collocation (`prv cycles`);
@@ -14,9 +14,9 @@
 //! * [`hopf_closed_form`] — closed-form Hopf points in q and the Eq 21 amplitude prediction;
 //! * [`cycle_series`] — a periodic-orbit branch as a diagram draws it;
 //! * [`safety`] — emergency-opening maps over (q, β) (Section 4.3, last paragraphs);
-//! * [`verdict`] — the safe / unsafe verdict with SI margins (damping, vessel volumes, pipe
+//! * [`mod@verdict`] — the safe / unsafe verdict with SI margins (damping, vessel volumes, pipe
 //!   lengths);
-//! * [`pipe_boundaries`] — the pipe DDAE's stability boundaries in (q, β) for several delays
+//! * [`mod@pipe_boundaries`] — the pipe DDAE's stability boundaries in (q, β) for several delays
 //!   (Fig 9), from the closed form and from the computed roots, with the unstable-root counts;
 //! * [`runs`] — checkpointed grid runs: the append-only checkpoint format, its reader and writer,
 //!   the schedulers (resume, shards, deadline) and the merge of shards.

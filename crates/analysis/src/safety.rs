@@ -3,7 +3,7 @@
 //! classified by the rule of [`crate::steady`].
 //!
 //! A grid point is *safe on the map* when the equilibrium is linearly stable (Eq 19) and the
-//! emergency opening reaches it. (Bistability needs the sweep too: see [`crate::verdict`].)
+//! emergency opening reaches it. (Bistability needs the sweep too: see [`crate::verdict()`].)
 
 use crate::axis::Axis;
 use crate::error::AnalysisError;

@@ -234,14 +234,14 @@ pub struct SiMargins {
     pub damping: f64,
     /// The damping coefficient that ζ_min means, `c_min = 2 m ω_n ζ_min` [N·s/m].
     pub damping_min: f64,
-    /// The valve's vessel volume V [m³].
+    /// The valve's vessel volume V \[m³\].
     pub vessel_volume: f64,
     /// Vessels at least this large are linearly stable at the valve's flow and damping (β < β₁,
-    /// the domain S_V∞) [m³]; `None` when no boundary exists at this q (stable for all V when
+    /// the domain S_V∞) \[m³\]; `None` when no boundary exists at this q (stable for all V when
     /// ζ > 0 past the turning point).
     pub volume_stable_above: Option<f64>,
     /// Vessels at most this large are linearly stable too (β > β₂, the domain S_V0, usually
-    /// bistable: check with the verdict) [m³].
+    /// bistable: check with the verdict) \[m³\].
     pub volume_stable_below: Option<f64>,
     /// The inlet flow Q_in [m³/s].
     pub inlet_flow: f64,
@@ -280,7 +280,7 @@ pub fn si_margins(valve: &PhysicalValve) -> Result<SiMargins, AnalysisError> {
 pub struct VolumeCheck {
     /// The stiffness checked.
     pub beta: f64,
-    /// The vessel volume it means [m³].
+    /// The vessel volume it means \[m³\].
     pub vessel_volume: f64,
     /// Linear stability there.
     pub linearly_stable: bool,

@@ -47,7 +47,7 @@ pub struct Args {
     /// Maximum number of branch steps.
     #[arg(long, default_value_t = 200)]
     max_steps: usize,
-    /// Output folder for pipe_cycles_q_Q_tau_T[_S_S].{json,png,svg}.
+    /// Output folder for `pipe_cycles_q_Q_tau_T[_S_S].{json,png,svg}`.
     #[arg(long, default_value = "out")]
     out: PathBuf,
 }

@@ -5,13 +5,13 @@
 //! * [`rosenbrock`] — the linearly implicit (stiff) Rosenbrock 2(3) pair of Shampine & Reichelt.
 //! * [`rk4`] — the classical RK4 with a fixed step and the variational equation (the
 //!   segments of multiple shooting for hybrid periodic orbits).
-//! * [`Stages`] — the stage storage of one method with the calls the stepper makes: the FSAL
+//! * `Stages` — the stage storage of one method with the calls the stepper makes: the FSAL
 //!   start value, one attempted step with its error norm, the continuous extension of an
 //!   accepted step, and Hairer's starting step size.
 //!
 //! The step-size controller is the PI controller of Hairer–Nørsett–Wanner I, Sec. II.4 (and
 //! Hairer–Wanner II, Sec. IV.2), `h_new = h · fac · err^{-α} · err_old^{β}`; its constants per
-//! method are [`Method::controller`] and [`Method::alpha`].
+//! method are `Method::controller` and `Method::alpha`.
 
 mod dop853_coeffs;
 pub mod erk;

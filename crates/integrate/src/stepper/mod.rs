@@ -6,9 +6,9 @@
 //!   output, locates the first event in it and applies the event's action; the
 //!   [`Observer`] sees the step and the event.
 //! * [`Stepper::into_trajectory`] gives the [`Trajectory`] of the steps taken.
-//! * The parts: [`control`] (PI step-size control), [`history`] (delayed arguments and
-//!   breaking points), [`events`] (event location, resets, Zeno), [`observer`] (what a caller
-//!   sees), [`problem`] (what the stepper needs of a problem).
+//! * The parts: `control` (PI step-size control), `history` (delayed arguments and
+//!   breaking points), `events` (event location, resets, Zeno), `observer` (what a caller
+//!   sees), `problem` (what the stepper needs of a problem).
 //!
 //! A caller can step by hand, e.g. to stop on a condition of its own or to interleave solves:
 //!

@@ -18,9 +18,9 @@ use std::path::Path;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SetPoint {
-    /// Gauge set pressure p_set [Pa]; the precompression is `z0 = p_set A / k` (Eq 2).
+    /// Gauge set pressure p_set \[Pa\]; the precompression is `z0 = p_set A / k` (Eq 2).
     SetPressure(f64),
-    /// Spring precompression z0 [m].
+    /// Spring precompression z0 \[m\].
     Precompression(f64),
 }
 
@@ -28,22 +28,22 @@ pub enum SetPoint {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PipeGeometry {
-    /// Pipe length l [m].
+    /// Pipe length l \[m\].
     pub length: f64,
     /// Speed of sound in the pipe a [m/s].
     pub sound_speed: f64,
-    /// Pipe cross-section A_p [m²].
+    /// Pipe cross-section A_p \[m²\].
     pub area: f64,
 }
 
 /// The SI description of a valve, its vessel and (optionally) its downstream pipe.
 ///
 /// In a TOML file every field is a key of the same name (units in the field docs); the set
-/// point is given by exactly one of `set_pressure` [Pa, gauge] and `precompression` [m]; the pipe
+/// point is given by exactly one of `set_pressure` \[Pa, gauge\] and `precompression` \[m\]; the pipe
 /// is an optional `[pipe]` table. See `examples/valve.toml`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PhysicalValve {
-    /// Modal mass of the moving parts m [kg].
+    /// Modal mass of the moving parts m \[kg\].
     pub mass: f64,
     /// Spring stiffness k [N/m].
     pub stiffness: f64,
@@ -51,17 +51,17 @@ pub struct PhysicalValve {
     pub damping: f64,
     /// Spring preload: set pressure or precompression.
     pub set_point: SetPoint,
-    /// Disc area A on which the pressure acts [m²].
+    /// Disc area A on which the pressure acts \[m²\].
     pub disc_area: f64,
-    /// Orifice (seat) diameter D [m]; the flow area is `D π z`.
+    /// Orifice (seat) diameter D \[m\]; the flow area is `D π z`.
     pub seat_diameter: f64,
     /// Discharge coefficient C_d [-], in (0, 1].
     pub discharge_coefficient: f64,
     /// Fluid density ρ [kg/m³].
     pub density: f64,
-    /// Fluid bulk modulus K [Pa].
+    /// Fluid bulk modulus K \[Pa\].
     pub bulk_modulus: f64,
-    /// Vessel volume V [m³].
+    /// Vessel volume V \[m³\].
     pub vessel_volume: f64,
     /// Inlet volume flow rate Q_in [m³/s].
     pub inlet_flow: f64,
@@ -154,11 +154,11 @@ impl Dimensionless {
 pub struct ReferenceScales {
     /// Natural angular frequency ω_n = √(k/m) [rad/s] (Eq 1); dimensionless time T = ω_n t.
     pub omega_n: f64,
-    /// Lift scale z_ref = A p0 / k [m] (Eq 9).
+    /// Lift scale z_ref = A p0 / k \[m\] (Eq 9).
     pub z_ref: f64,
     /// Velocity scale v_ref = ω_n z_ref [m/s] (Eq 9).
     pub v_ref: f64,
-    /// Pressure scale p_ref = p0 [Pa] (Eq 9).
+    /// Pressure scale p_ref = p0 \[Pa\] (Eq 9).
     pub p_ref: f64,
     /// Flow scale Q_ref = C_d D π z_ref √(2 p0 / ρ) [m³/s] (Eq 10).
     pub q_ref: f64,
@@ -354,7 +354,7 @@ impl PhysicalValve {
         Ok(sc)
     }
 
-    /// The precompression z0 [m] (from the set pressure by Eq 2 if that is what was given).
+    /// The precompression z0 \[m\] (from the set pressure by Eq 2 if that is what was given).
     pub fn precompression(&self) -> f64 {
         match self.set_point {
             SetPoint::SetPressure(p) => p * self.disc_area / self.stiffness,
@@ -362,7 +362,7 @@ impl PhysicalValve {
         }
     }
 
-    /// The set pressure p_set = k z0 / A [Pa] (Eq 2).
+    /// The set pressure p_set = k z0 / A \[Pa\] (Eq 2).
     pub fn set_pressure(&self) -> f64 {
         match self.set_point {
             SetPoint::SetPressure(p) => p,
