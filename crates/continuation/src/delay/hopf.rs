@@ -82,7 +82,7 @@ impl<S: DelayVectorField + ?Sized> DelayDerivatives for DdeDerivatives<'_, S> {
     }
     fn third(&self, u: &[f64], v: &[f64], w: &[f64], out: &mut [f64]) {
         self.sys
-            .third_derivative(&self.x, &self.xd, &self.p, u, v, w, out)
+            .third_derivative(&self.x, &self.xd, &self.p, [u, v, w], out)
     }
 }
 
@@ -118,7 +118,7 @@ impl<S: DelayAlgebraicSystem + ?Sized> DelayDerivatives for DdaeDerivatives<'_, 
     }
     fn third(&self, u: &[f64], v: &[f64], s: &[f64], out: &mut [f64]) {
         self.sys
-            .third_derivative(&self.w, &self.wd, &self.p, u, v, s, out)
+            .third_derivative(&self.w, &self.wd, &self.p, [u, v, s], out)
     }
 }
 

@@ -67,17 +67,15 @@ pub trait DelayVectorField: Delays {
         );
     }
 
-    /// Third directional derivative of `f` in the joint argument `X = (x, xd)`.
+    /// Third directional derivative `D³f(X)[u, v, w]` of `f` in the joint argument
+    /// `X = (x, xd)`; the directions `[u, v, w]` have length n(1 + m) each.
     /// Default: finite differences.
-    #[allow(clippy::too_many_arguments)]
     fn third_derivative(
         &self,
         x: &[f64],
         xd: &[f64],
         p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
+        [u, v, w]: [&[f64]; 3],
         out: &mut [f64],
     ) {
         let n = self.dim();
@@ -203,17 +201,15 @@ pub trait DelayAlgebraicSystem: Delays {
         );
     }
 
-    /// Third directional derivative of `F = (f, g)` in the joint argument `(w, wd)`.
+    /// Third directional derivative `D³F(W)[u, v, s]` of `F = (f, g)` in the joint argument
+    /// `W = (w, wd)`; the directions `[u, v, s]` have length (n+m)(1 + m_delays) each.
     /// Default: finite differences.
-    #[allow(clippy::too_many_arguments)]
     fn third_derivative(
         &self,
         w: &[f64],
         wd: &[f64],
         p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        s: &[f64],
+        [u, v, s]: [&[f64]; 3],
         out: &mut [f64],
     ) {
         let d = self.dim_differential() + self.dim_algebraic();

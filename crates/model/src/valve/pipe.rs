@@ -177,9 +177,7 @@ impl DelayAlgebraicSystem for VesselValvePipe {
         w: &[f64],
         wd: &[f64],
         p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        s: &[f64],
+        [u, v, s]: [&[f64]; 3],
         out: &mut [f64],
     ) {
         out[..3].iter_mut().for_each(|o| *o = 0.0);
@@ -372,9 +370,7 @@ impl DelayVectorField for VesselValvePipeStiff {
         x: &[f64],
         xd: &[f64],
         p: &[f64],
-        u: &[f64],
-        v: &[f64],
-        w: &[f64],
+        [u, v, w]: [&[f64]; 3],
         out: &mut [f64],
     ) {
         out[..3].iter_mut().for_each(|o| *o = 0.0);
@@ -516,9 +512,9 @@ mod tests {
                 assert!((x - y).abs() < 1e-6 * x.abs().max(1.0), "{a:?} {b:?}");
             }
             if stiff {
-                s.third_derivative(&w, &wd, &ps, &u, &v, &z, &mut a);
+                s.third_derivative(&w, &wd, &ps, [&u, &v, &z], &mut a);
             } else {
-                m.third_derivative(&w, &wd, &P, &u, &v, &z, &mut a);
+                m.third_derivative(&w, &wd, &P, [&u, &v, &z], &mut a);
             }
             crate::system::finite_difference::third_derivative(
                 |y, o| fd(y, o, stiff),

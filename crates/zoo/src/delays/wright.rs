@@ -43,9 +43,7 @@ impl DelayVectorField for Wright {
         _x: &[f64],
         _xd: &[f64],
         _p: &[f64],
-        _u: &[f64],
-        _v: &[f64],
-        _w: &[f64],
+        _directions: [&[f64]; 3],
         out: &mut [f64],
     ) {
         out[0] = 0.0;
