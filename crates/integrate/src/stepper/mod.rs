@@ -15,11 +15,13 @@
 //! ```
 //! use prv_integrate::{solve_hybrid, Control, EventOptions, Ivp, Method, SolverOptions};
 //! use prv_integrate::{StepView, Stepper};
-//! use prv_model::VesselValve;
+//! use prv_model::valve::point::ValveValues;
+//! use prv_model::{ValvePoint, VesselValve};
 //!
 //! // the paper's emergency opening (Section 4.1), stepped by hand up to the first impact
 //! let valve = VesselValve::default();
-//! let p = VesselValve::parameters(0.39, 3.0, 3.0, 5.0).unwrap();
+//! let point = ValvePoint::new(ValveValues { zeta: 0.39, delta: 3.0, beta: 3.0, q: 5.0 }).unwrap();
+//! let p = VesselValve::parameters(&point);
 //! let x0 = VesselValve::emergency_opening(3.0);
 //! let opts = SolverOptions::with(Method::Dopri5, 1e-8, 1e-10);
 //! let ev = EventOptions::default();
