@@ -6,20 +6,22 @@
 //!   output, locates the first event in it and applies the event's action; the
 //!   [`Observer`] sees the step and the event.
 //! * [`Stepper::into_trajectory`] gives the [`Trajectory`] of the steps taken.
-//! * The parts: [`control`] (PI step-size control), [`history`] (delayed arguments and
-//!   breaking points), [`events`] (event location, resets, Zeno), [`observer`] (what a caller
-//!   sees), [`problem`] (what the stepper needs of a problem).
+//! * The parts: `control` (PI step-size control), `history` (delayed arguments and
+//!   breaking points), `events` (event location, resets, Zeno), `observer` (what a caller
+//!   sees), `problem` (what the stepper needs of a problem).
 //!
 //! A caller can step by hand, e.g. to stop on a condition of its own or to interleave solves:
 //!
 //! ```
 //! use prv_integrate::{solve_hybrid, Control, EventOptions, Ivp, Method, SolverOptions};
 //! use prv_integrate::{StepView, Stepper};
+//! use prv_model::valve::point::ValveValues;
 //! use prv_model::{ValvePoint, VesselValve};
 //!
 //! // the paper's emergency opening (Section 4.1), stepped by hand up to the first impact
 //! let valve = VesselValve::default();
-//! let p = VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, 3.0, 5.0]).unwrap());
+//! let point = ValvePoint::new(ValveValues { zeta: 0.39, delta: 3.0, beta: 3.0, q: 5.0 }).unwrap();
+//! let p = VesselValve::parameters(&point);
 //! let x0 = VesselValve::emergency_opening(3.0);
 //! let opts = SolverOptions::with(Method::Dopri5, 1e-8, 1e-10);
 //! let ev = EventOptions::default();
