@@ -8,7 +8,7 @@ use prv_continuation::{
     CycleSettings, CycleSpecialKind, Mesh, PeriodicOrbit,
 };
 use prv_model::{Parameterised, VectorField};
-use prv_zoo::{Bautin, HopfNormalForm, VanDerPol};
+use prv_zoo::{Bautin, HopfNormalFormField, VanDerPol};
 use std::f64::consts::PI;
 
 const OMEGA: f64 = 1.3;
@@ -50,7 +50,7 @@ fn hopf_normal_form_circles_radius_period_and_multiplier() {
         ..Default::default()
     };
     let guess = circle(mesh, 0.5f64.sqrt(), 2.0 * PI / OMEGA);
-    let br = continue_cycles(&HopfNormalForm, &guess, &p, "alpha", None, &settings).unwrap();
+    let br = continue_cycles(&HopfNormalFormField, &guess, &p, "alpha", None, &settings).unwrap();
     assert!(br.points.len() > 10);
     assert!((br.points.last().unwrap().parameter - 1.5).abs() < 1e-12);
     for pt in &br.points {
@@ -106,7 +106,7 @@ fn superconvergence_at_mesh_points() {
                 ..Default::default()
             };
             let br = continue_cycles(
-                &HopfNormalForm,
+                &HopfNormalFormField,
                 &circle(mesh, r, 2.0 * PI / OMEGA),
                 &p,
                 "alpha",
@@ -133,7 +133,7 @@ fn branch_switching_at_hopf_points_of_both_kinds() {
         // equilibria from α = −0.5 to 0.5 (x = 0), Hopf point at α = 0
         let p = [-0.5 * sigma, OMEGA, sigma, B];
         let eq = continue_equilibria(
-            &HopfNormalForm,
+            &HopfNormalFormField,
             &[0.0, 0.0],
             &p,
             "alpha",
@@ -160,7 +160,7 @@ fn branch_switching_at_hopf_points_of_both_kinds() {
             ..Default::default()
         };
         let br = cycles_from_hopf(
-            &HopfNormalForm,
+            &HopfNormalFormField,
             &eq,
             h,
             Mesh::uniform(20, 4).unwrap(),

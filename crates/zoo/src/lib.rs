@@ -25,7 +25,7 @@ mod wrappers;
 pub use delays::{lambert_w, Growth, LinearDelay, Wright, WrightDdae, WrightRelaxed};
 pub use impacts::{BouncingBall, ImpactOscillator, StickingStop, VibratingTableBall};
 pub use normal_forms::{
-    Bautin, BogdanovTakens, FoldNormalForm, HopfNormalForm, NeutralSaddle, Quadratic,
+    Bautin, BogdanovTakens, FoldNormalForm, HopfNormalFormField, NeutralSaddle, Quadratic,
     Transcritical, ZeroHopf,
 };
 pub use oscillators::{

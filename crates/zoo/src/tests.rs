@@ -26,13 +26,13 @@ fn closed_form_equilibria_are_equilibria() {
 #[test]
 fn hopf_and_bautin_cycles_turn_at_their_closed_form_speed() {
     let p = [0.3, 1.3, -1.0, 0.4];
-    let r = HopfNormalForm::cycle_radius_squared(&p).sqrt();
-    let dx = rhs(&HopfNormalForm, &[r, 0.0], &p);
+    let r = HopfNormalFormField::cycle_radius_squared(&p).sqrt();
+    let dx = rhs(&HopfNormalFormField, &[r, 0.0], &p);
     assert!(dx[0].abs() < 1e-15, "radial speed {}", dx[0]);
-    assert!((dx[1] / r - 2.0 * PI / HopfNormalForm::cycle_period(&p)).abs() < 1e-14);
+    assert!((dx[1] / r - 2.0 * PI / HopfNormalFormField::cycle_period(&p)).abs() < 1e-14);
     assert!(
-        (HopfNormalForm::cycle_multiplier(&p)
-            - (-2.0 * 0.3 * HopfNormalForm::cycle_period(&p)).exp())
+        (HopfNormalFormField::cycle_multiplier(&p)
+            - (-2.0 * 0.3 * HopfNormalFormField::cycle_period(&p)).exp())
         .abs()
             < 1e-15
     );

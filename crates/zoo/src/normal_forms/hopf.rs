@@ -7,15 +7,15 @@ use prv_model::{Parameterised, VectorField};
 /// parameters `[alpha, omega, sigma, b]`. For σ = −1 the cycle is `|z|² = α`, period
 /// `2π/(ω + bα)`, non-trivial multiplier `exp(−2αT)`; for σ = +1, `|z|² = −α`, `exp(2|α|T)`.
 #[derive(Debug, Clone, Copy)]
-pub struct HopfNormalForm;
+pub struct HopfNormalFormField;
 
-impl Parameterised for HopfNormalForm {
+impl Parameterised for HopfNormalFormField {
     fn parameter_names(&self) -> &[&'static str] {
         &["alpha", "omega", "sigma", "b"]
     }
 }
 
-impl VectorField for HopfNormalForm {
+impl VectorField for HopfNormalFormField {
     fn dim(&self) -> usize {
         2
     }
@@ -36,7 +36,7 @@ impl VectorField for HopfNormalForm {
     }
 }
 
-impl HopfNormalForm {
+impl HopfNormalFormField {
     /// `|z|²` of the cycle at `p`: `−α/σ` (σ = ±1; a cycle exists where it is positive).
     pub fn cycle_radius_squared(p: &[f64]) -> f64 {
         -p[0] / p[2]

@@ -10,4 +10,4 @@ mod hopf;
 pub use bautin::Bautin;
 pub use codim_one::{FoldNormalForm, NeutralSaddle, Transcritical};
 pub use codim_two::{BogdanovTakens, ZeroHopf};
-pub use hopf::{HopfNormalForm, Quadratic};
+pub use hopf::{HopfNormalFormField, Quadratic};
