@@ -33,33 +33,22 @@ fn char_det(blocks: &[f64; 32], lambda: Complex64, tau: f64, e4: f64) -> Complex
     m.determinant()
 }
 
+/// The pipe point at (β, q, τ) with this file's ζ, δ and φ (no artificial stiffness).
+fn pipe_point(beta: f64, q: f64, tau: f64) -> PipePoint {
+    let valve = ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap();
+    let pipe = PipeValues {
+        tau,
+        phi: PHI,
+        stiffness: None,
+    };
+    PipePoint::new(valve, pipe).unwrap()
+}
+
 fn ddae_blocks(q: f64, beta: f64, tau: f64) -> [f64; 32] {
-    let lin = PipeLinearisation::new(
-        &PipePoint::new(
-            ValvePoint::from_vector([ZETA, DELTA, 1.0, q]).unwrap(),
-            PipeValues {
-                tau: 0.0,
-                phi: PHI,
-                stiffness: None,
-            },
-        )
-        .unwrap(),
-    )
-    .unwrap();
+    let lin = PipeLinearisation::new(&pipe_point(1.0, q, 0.0)).unwrap();
     let e = lin.equilibrium;
     let w = [e.valve.y1, 0.0, e.valve.y3, e.f];
-    let p = VesselValvePipe::parameters(
-        &PipePoint::new(
-            ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap(),
-            PipeValues {
-                tau,
-                phi: PHI,
-                stiffness: None,
-            },
-        )
-        .unwrap(),
-    )
-    .unwrap();
+    let p = VesselValvePipe::parameters(&pipe_point(beta, q, tau)).unwrap();
     let mut b = [0.0; 32];
     VesselValvePipe::default().delay_jacobians(&w, &w, &p, &mut b);
     b
@@ -69,18 +58,7 @@ fn ddae_blocks(q: f64, beta: f64, tau: f64) -> [f64; 32] {
 fn boundary_of_eq56_is_a_root_of_the_characteristic_function_on_a_tau_grid() {
     let mut checked = 0;
     for q in [3.0, 5.0, 10.0] {
-        let lin = PipeLinearisation::new(
-            &PipePoint::new(
-                ValvePoint::from_vector([ZETA, DELTA, 1.0, q]).unwrap(),
-                PipeValues {
-                    tau: 0.0,
-                    phi: PHI,
-                    stiffness: None,
-                },
-            )
-            .unwrap(),
-        )
-        .unwrap();
+        let lin = PipeLinearisation::new(&pipe_point(1.0, q, 0.0)).unwrap();
         let omegas = lin.critical_frequencies().unwrap();
         for k in 0..=40 {
             let tau = 0.05 * k as f64;
@@ -121,18 +99,7 @@ fn boundary_of_eq56_is_a_root_of_the_characteristic_function_on_a_tau_grid() {
 fn derived_function_is_proportional_to_the_characteristic_determinant() {
     // Δ(λ) and det(λE − A0 − A1 e^{−λτ}) have the same zeros: their ratio is independent of λ.
     let (q, beta, tau) = (5.0, 7.0, 0.4);
-    let lin = PipeLinearisation::new(
-        &PipePoint::new(
-            ValvePoint::from_vector([ZETA, DELTA, 1.0, q]).unwrap(),
-            PipeValues {
-                tau: 0.0,
-                phi: PHI,
-                stiffness: None,
-            },
-        )
-        .unwrap(),
-    )
-    .unwrap();
+    let lin = PipeLinearisation::new(&pipe_point(1.0, q, 0.0)).unwrap();
     let blocks = ddae_blocks(q, beta, tau);
     let lams = [
         Complex64::new(0.1, 0.7),
@@ -174,18 +141,7 @@ fn derived_function_is_proportional_to_the_characteristic_determinant() {
 #[test]
 fn without_delay_the_pipe_boundary_is_the_vessel_valve_contour() {
     for q in [3.0, 5.0, 10.0] {
-        let lin = PipeLinearisation::new(
-            &PipePoint::new(
-                ValvePoint::from_vector([ZETA, DELTA, 1.0, q]).unwrap(),
-                PipeValues {
-                    tau: 0.0,
-                    phi: PHI,
-                    stiffness: None,
-                },
-            )
-            .unwrap(),
-        )
-        .unwrap();
+        let lin = PipeLinearisation::new(&pipe_point(1.0, q, 0.0)).unwrap();
         let [w1, w2] = lin.critical_frequencies().unwrap();
         let (lo, hi) = beta_boundaries(&ValvePoint::from_vector([ZETA, DELTA, 1.0, q]).unwrap())
             .unwrap()
@@ -194,18 +150,7 @@ fn without_delay_the_pipe_boundary_is_the_vessel_valve_contour() {
         assert!((lin.beta_critical(0.0, w2).unwrap() - hi).abs() < 1e-10 * hi);
     }
     // q = 5: the paper's β ≈ 0.41 is 0.40785
-    let lin = PipeLinearisation::new(
-        &PipePoint::new(
-            ValvePoint::from_vector([ZETA, DELTA, 1.0, 5.0]).unwrap(),
-            PipeValues {
-                tau: 0.0,
-                phi: PHI,
-                stiffness: None,
-            },
-        )
-        .unwrap(),
-    )
-    .unwrap();
+    let lin = PipeLinearisation::new(&pipe_point(1.0, 5.0, 0.0)).unwrap();
     let b = lin
         .beta_critical(0.0, lin.critical_frequencies().unwrap()[0])
         .unwrap();
@@ -216,18 +161,7 @@ fn without_delay_the_pipe_boundary_is_the_vessel_valve_contour() {
 fn stiff_model_converges_to_the_ddae_at_first_order() {
     // The root of Δ_S near iω₁ moves towards that of Δ like 1/S (checked on |Δ_S(iω₁; β_cr)|).
     let (q, tau) = (3.0, 0.25);
-    let lin = PipeLinearisation::new(
-        &PipePoint::new(
-            ValvePoint::from_vector([ZETA, DELTA, 1.0, q]).unwrap(),
-            PipeValues {
-                tau: 0.0,
-                phi: PHI,
-                stiffness: None,
-            },
-        )
-        .unwrap(),
-    )
-    .unwrap();
+    let lin = PipeLinearisation::new(&pipe_point(1.0, q, 0.0)).unwrap();
     let w = lin.critical_frequencies().unwrap()[0];
     let beta = lin.beta_critical(tau, w).unwrap();
     let lam = Complex64::new(0.0, w);
