@@ -23,28 +23,25 @@ fn opts() -> HopfOptions {
     }
 }
 
+/// The point the boundary scans start from: this file's ζ, δ and φ; β, q and τ are the scanned
+/// coordinates, so their values here are placeholders.
+fn scan_point() -> PipePoint {
+    let valve = ValvePoint::from_vector([ZETA, DELTA, 1.0, 1.0]).unwrap();
+    let pipe = PipeValues {
+        tau: 0.0,
+        phi: PHI,
+        stiffness: None,
+    };
+    PipePoint::new(valve, pipe).unwrap()
+}
+
 #[test]
 fn closed_form_boundaries_agree_with_the_roots_and_the_counts_change_across_them() {
     // q = 3, 4, …, 10 (contains 3, 5 and 10), β on a geometric grid 0.2 … 293
     let q = Axis::new("q", 3.0, 10.0, 8, false).unwrap();
     let beta = Axis::new("beta", 0.2, 293.0, 41, true).unwrap();
     let taus = [0.1, 0.25, 0.5];
-    let r = pipe_boundaries_in_q(
-        &PipePoint::new(
-            ValvePoint::from_vector([ZETA, DELTA, 1.0, 1.0]).unwrap(),
-            PipeValues {
-                tau: 0.0,
-                phi: PHI,
-                stiffness: None,
-            },
-        )
-        .unwrap(),
-        &taus,
-        &q,
-        &beta,
-        &opts(),
-    )
-    .unwrap();
+    let r = pipe_boundaries_in_q(&scan_point(), &taus, &q, &beta, &opts()).unwrap();
     assert_eq!(r.delays.len(), 3);
     assert_eq!(r.unmatched, 0);
     let mut checked = 0;
@@ -94,22 +91,7 @@ fn closed_form_boundaries_agree_with_the_roots_and_the_counts_change_across_them
 fn the_zero_delay_gives_the_vessel_valve_boundaries_and_counts() {
     let q = Axis::new("q", 3.0, 10.0, 8, false).unwrap();
     let beta = Axis::new("beta", 0.2, 293.0, 41, true).unwrap();
-    let r = pipe_boundaries_in_q(
-        &PipePoint::new(
-            ValvePoint::from_vector([ZETA, DELTA, 1.0, 1.0]).unwrap(),
-            PipeValues {
-                tau: 0.0,
-                phi: PHI,
-                stiffness: None,
-            },
-        )
-        .unwrap(),
-        &[0.0],
-        &q,
-        &beta,
-        &opts(),
-    )
-    .unwrap();
+    let r = pipe_boundaries_in_q(&scan_point(), &[0.0], &q, &beta, &opts()).unwrap();
     for p in &r.delays[0].points {
         let (lo, hi) = prv_model::closed_form::vessel_valve::beta_boundaries(
             &ValvePoint::from_vector([ZETA, DELTA, 1.0, p.q]).unwrap(),
@@ -129,59 +111,14 @@ fn the_zero_delay_gives_the_vessel_valve_boundaries_and_counts() {
 fn bad_input_names_the_field() {
     let q = Axis::new("q", 3.0, 10.0, 3, false).unwrap();
     let beta = Axis::new("beta", 0.2, 50.0, 5, false).unwrap();
-    let e = pipe_boundaries_in_q(
-        &PipePoint::new(
-            ValvePoint::from_vector([ZETA, DELTA, 1.0, 1.0]).unwrap(),
-            PipeValues {
-                tau: 0.0,
-                phi: PHI,
-                stiffness: None,
-            },
-        )
-        .unwrap(),
-        &[-0.1],
-        &q,
-        &beta,
-        &opts(),
-    )
-    .unwrap_err();
+    let e = pipe_boundaries_in_q(&scan_point(), &[-0.1], &q, &beta, &opts()).unwrap_err();
     assert!(
         matches!(&e, AnalysisError::InvalidOption { name, .. } if name == "tau"),
         "{e}"
     );
-    let e = pipe_boundaries_in_q(
-        &PipePoint::new(
-            ValvePoint::from_vector([ZETA, DELTA, 1.0, 1.0]).unwrap(),
-            PipeValues {
-                tau: 0.0,
-                phi: PHI,
-                stiffness: None,
-            },
-        )
-        .unwrap(),
-        &[],
-        &q,
-        &beta,
-        &opts(),
-    )
-    .unwrap_err();
+    let e = pipe_boundaries_in_q(&scan_point(), &[], &q, &beta, &opts()).unwrap_err();
     assert!(e.to_string().contains("tau"), "{e}");
     let q0 = Axis::new("q", 0.0, 10.0, 3, false).unwrap();
-    let e = pipe_boundaries_in_q(
-        &PipePoint::new(
-            ValvePoint::from_vector([ZETA, DELTA, 1.0, 1.0]).unwrap(),
-            PipeValues {
-                tau: 0.0,
-                phi: PHI,
-                stiffness: None,
-            },
-        )
-        .unwrap(),
-        &[0.1],
-        &q0,
-        &beta,
-        &opts(),
-    )
-    .unwrap_err();
+    let e = pipe_boundaries_in_q(&scan_point(), &[0.1], &q0, &beta, &opts()).unwrap_err();
     assert!(e.to_string().contains("q"), "{e}");
 }
