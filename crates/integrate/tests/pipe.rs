@@ -16,19 +16,19 @@ const TAU: f64 = 0.25;
 const PHI: f64 = 48.2;
 
 /// Equilibrium history for t < 0, the valve lift perturbed by 10 % at t = 0.
+/// The pipe point at (ζ, β, τ, S) with this file's δ, q and φ.
+fn pipe_point(zeta: f64, beta: f64, tau: f64, stiffness: Option<f64>) -> PipePoint {
+    let valve = ValvePoint::from_vector([zeta, DELTA, beta, Q]).unwrap();
+    let pipe = PipeValues {
+        tau,
+        phi: PHI,
+        stiffness,
+    };
+    PipePoint::new(valve, pipe).unwrap()
+}
+
 fn history(t: f64, out: &mut [f64]) {
-    let e = pipe_equilibrium(
-        &PipePoint::new(
-            ValvePoint::from_vector([0.0, DELTA, 1.0, Q]).unwrap(),
-            PipeValues {
-                tau: 0.0,
-                phi: PHI,
-                stiffness: None,
-            },
-        )
-        .unwrap(),
-    )
-    .unwrap();
+    let e = pipe_equilibrium(&pipe_point(0.0, 1.0, 0.0, None)).unwrap();
     let y1 = if t < 0.0 {
         e.valve.y1
     } else {
@@ -38,18 +38,7 @@ fn history(t: f64, out: &mut [f64]) {
 }
 
 fn ddae(t_end: f64, rtol: f64) -> Trajectory {
-    let p = VesselValvePipe::parameters(
-        &PipePoint::new(
-            ValvePoint::from_vector([ZETA, DELTA, BETA, Q]).unwrap(),
-            PipeValues {
-                tau: TAU,
-                phi: PHI,
-                stiffness: None,
-            },
-        )
-        .unwrap(),
-    )
-    .unwrap();
+    let p = VesselValvePipe::parameters(&pipe_point(ZETA, BETA, TAU, None)).unwrap();
     let opts = SolverOptions::with(Method::Dopri5, rtol, rtol * 1e-2);
     solve_hybrid_ddae(
         &DelayIvp::new(&VesselValvePipe::default(), &p, &history, (0.0, t_end)),
@@ -65,18 +54,7 @@ fn ddae(t_end: f64, rtol: f64) -> Trajectory {
 }
 
 fn stiff(s: f64, t_end: f64, rtol: f64) -> Trajectory {
-    let p = VesselValvePipeStiff::parameters(
-        &PipePoint::new(
-            ValvePoint::from_vector([ZETA, DELTA, BETA, Q]).unwrap(),
-            PipeValues {
-                tau: TAU,
-                phi: PHI,
-                stiffness: Some(s),
-            },
-        )
-        .unwrap(),
-    )
-    .unwrap();
+    let p = VesselValvePipeStiff::parameters(&pipe_point(ZETA, BETA, TAU, Some(s))).unwrap();
     let opts = SolverOptions::with(Method::Dopri5, rtol, rtol * 1e-2);
     solve_hybrid_dde(
         &DelayIvp::new(&VesselValvePipeStiff::default(), &p, &history, (0.0, t_end)),
@@ -91,18 +69,7 @@ fn stiff(s: f64, t_end: f64, rtol: f64) -> Trajectory {
 fn ddae_is_consistent_and_converges_in_the_tolerance() {
     let a = ddae(5.0, 1e-7);
     let b = ddae(5.0, 1e-10);
-    let p = VesselValvePipe::parameters(
-        &PipePoint::new(
-            ValvePoint::from_vector([ZETA, DELTA, BETA, Q]).unwrap(),
-            PipeValues {
-                tau: TAU,
-                phi: PHI,
-                stiffness: None,
-            },
-        )
-        .unwrap(),
-    )
-    .unwrap();
+    let p = VesselValvePipe::parameters(&pipe_point(ZETA, BETA, TAU, None)).unwrap();
     let mut worst: f64 = 0.0;
     // sample off the breaking points kτ, where z has (neutral) jumps
     for k in 0..500 {
