@@ -765,29 +765,33 @@ fn impact_cycles_json_reports_the_period_one_family_at_beta_12() {
     assert_one_line_error(&bad, "beta");
 }
 
+/// `prv impact-cycles` with a plastic seat at β = 12 for q in [0.3, 0.7]: a short run with a
+/// seated family (used by the seated-family and the `--max-seconds` tests).
+const PLASTIC_SEAT_IMPACT_CYCLES: [&str; 19] = [
+    "impact-cycles",
+    "--zeta",
+    "0.39",
+    "--beta",
+    "12",
+    "--restitution",
+    "0",
+    "--max-events",
+    "2",
+    "--q-start",
+    "0.5",
+    "--q-min",
+    "0.3",
+    "--q-max",
+    "0.7",
+    "--doublings",
+    "0",
+    "--format",
+    "json",
+];
+
 #[test]
 fn impact_cycles_plastic_seat_reports_a_seated_family() {
-    let o = prv(&[
-        "impact-cycles",
-        "--zeta",
-        "0.39",
-        "--beta",
-        "12",
-        "--restitution",
-        "0",
-        "--max-events",
-        "2",
-        "--q-start",
-        "0.5",
-        "--q-min",
-        "0.3",
-        "--q-max",
-        "0.7",
-        "--doublings",
-        "0",
-        "--format",
-        "json",
-    ]);
+    let o = prv(&PLASTIC_SEAT_IMPACT_CYCLES);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["restitution"].as_f64(), Some(0.0));
@@ -1027,4 +1031,61 @@ fn verdict_json_is_the_library_verdict_with_default_options() {
             lib["pipe"]["searched_to"]
         );
     }
+}
+
+// `--max-seconds` on the continuation commands: the continuation observer stops the branch, the
+// command still succeeds with valid JSON that says it was stopped, with fewer points than the
+// full run.
+
+#[test]
+fn cycles_max_seconds_returns_the_branch_so_far() {
+    let dir = scratch("budget-cycles");
+    let dir = dir.to_string_lossy();
+    let args = [
+        "cycles", "--zeta", "0.39", "--beta", "6", "--q-max", "12", "--out", &dir, "--format",
+        "json",
+    ];
+    let full = json_of(&prv(&args));
+    let stopped = json_of(&prv(&[&args[..], &["--max-seconds", "0"]].concat()));
+    let n_full = full["points"].as_array().unwrap().len();
+    let n_stopped = stopped["points"].as_array().unwrap().len();
+    assert!(
+        n_stopped >= 1 && n_stopped < n_full,
+        "{n_stopped} vs {n_full}"
+    );
+    assert_eq!(stopped["termination"], "max_seconds");
+    assert!(full.get("termination").is_none());
+    assert_eq!(stopped["hopf"], full["hopf"]);
+    // the one-line start and finish messages when standard error is not a terminal
+    let o = prv(&[&args[..], &["--max-seconds", "0"]].concat());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("started") && err.contains("stopped by --max-seconds"),
+        "{err}"
+    );
+    let bad = prv(&[&args[..], &["--max-seconds", "-1"]].concat());
+    assert_eq!(bad.status.code(), Some(2));
+}
+
+#[test]
+fn impact_cycles_max_seconds_returns_the_families_so_far() {
+    let args = PLASTIC_SEAT_IMPACT_CYCLES;
+    let full = json_of(&prv(&args));
+    let stopped = json_of(&prv(&[&args[..], &["--max-seconds", "0"]].concat()));
+    let points = |v: &serde_json::Value| -> usize {
+        v["families"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["points"].as_array().unwrap().len())
+            .sum()
+    };
+    assert!(
+        points(&stopped) < points(&full),
+        "{} vs {}",
+        points(&stopped),
+        points(&full)
+    );
+    assert_eq!(stopped["termination"], "max_seconds");
+    assert!(full.get("termination").is_none());
 }
