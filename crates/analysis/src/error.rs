@@ -58,6 +58,9 @@ pub enum AnalysisError {
     /// A continuation (e.g. of an impacting orbit) failed.
     #[error(transparent)]
     Continuation(#[from] ContinuationError),
+    /// The caller asked the analysis to stop ([`crate::Progress::stop_requested`]).
+    #[error("interrupted")]
+    Interrupted,
 }
 
 impl AnalysisError {
@@ -84,6 +87,7 @@ impl AnalysisError {
             AnalysisError::Checkpoint(_) => "checkpoint",
             AnalysisError::NoRoot { .. } => "no_root",
             AnalysisError::Continuation(_) => "continuation",
+            AnalysisError::Interrupted => "interrupted",
         }
     }
 }

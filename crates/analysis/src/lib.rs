@@ -64,7 +64,8 @@ pub use report_plan::{
     Fig10Plan, GridSpan, PaperCase, PaperStiffness, PipeBoundaryPlan, ReportPlan, ValueRange,
 };
 pub use safety::{
-    emergency_map, emergency_map_checkpointed, EmergencyMap, MapGrid, MapOptions, MapPoint, MapRun,
+    emergency_map, emergency_map_at, emergency_map_checkpointed, EmergencyMap, MapGrid, MapOptions,
+    MapPoint, MapRun,
 };
 pub use steady::{
     pipe_emergency_history, steady_state, steady_state_pipe, time_series, time_series_pipe,

@@ -11,6 +11,12 @@ pub trait Progress: Sync {
     fn advance(&self, n: u64) {
         let _ = n;
     }
+    /// Whether the caller asks the analysis to stop (e.g. Ctrl-C in a Python session): the
+    /// emergency-opening maps then end with [`crate::AnalysisError::Interrupted`] and watched
+    /// continuations stop at their next step. Default: never.
+    fn stop_requested(&self) -> bool {
+        false
+    }
 }
 
 /// Ignores progress.
@@ -71,10 +77,11 @@ impl<'a> StepWatch<'a> {
         self.expired.get()
     }
 
-    /// One accepted step: advance the progress, stop once the budget is spent.
+    /// One accepted step: advance the progress, stop once the budget is spent or the caller
+    /// asks to stop ([`Progress::stop_requested`]).
     pub(crate) fn step(&self) -> std::ops::ControlFlow<()> {
         self.progress.advance(1);
-        if self.expired() {
+        if self.expired() || self.interrupted() {
             std::ops::ControlFlow::Break(())
         } else {
             std::ops::ControlFlow::Continue(())
@@ -88,9 +95,18 @@ impl<'a> StepWatch<'a> {
         move |_| self.step()
     }
 
-    /// `Some("max_seconds")` if the budget stopped the analysis (the `termination` key of the
-    /// reports), else `None`.
+    /// Whether the caller asked to stop ([`Progress::stop_requested`]).
+    pub(crate) fn interrupted(&self) -> bool {
+        self.progress.stop_requested()
+    }
+
+    /// `Some("max_seconds")` if the budget stopped the analysis, `Some("interrupted")` if the
+    /// caller did (the `termination` key of the reports), else `None`.
     pub(crate) fn termination(&self) -> Option<&'static str> {
-        self.expired.get().then_some("max_seconds")
+        if self.expired.get() {
+            Some("max_seconds")
+        } else {
+            self.interrupted().then_some("interrupted")
+        }
     }
 }

@@ -343,18 +343,47 @@ pub fn emergency_map(
     opts: &MapOptions,
     progress: &dyn Progress,
 ) -> Result<EmergencyMap, AnalysisError> {
+    validate_grid(point.zeta(), point.delta(), q, beta)?;
+    emergency_map_at(point, &q.values(), &beta.values(), opts, progress)
+}
+
+/// [`emergency_map`] over the grid of the given flow rates and stiffnesses (any order and
+/// spacing; each > 0), `points[j * q.len() + i]` at `(q[i], beta[j])`. Ends with
+/// [`AnalysisError::Interrupted`] once `progress` asks to stop.
+pub fn emergency_map_at(
+    point: &ValvePoint,
+    q: &[f64],
+    beta: &[f64],
+    opts: &MapOptions,
+    progress: &dyn Progress,
+) -> Result<EmergencyMap, AnalysisError> {
     let (zeta, delta) = (point.zeta(), point.delta());
-    let corner = validate_grid(zeta, delta, q, beta)?;
-    let qs = q.values();
-    let bs = beta.values();
-    progress.add_total((qs.len() * bs.len()) as u64);
-    let cells: Vec<(f64, f64)> = bs
+    for (name, values) in [("q", q), ("beta", beta)] {
+        if values.is_empty() {
+            return Err(AnalysisError::InvalidRange {
+                name: name.into(),
+                reason: "needs at least one value".into(),
+            });
+        }
+        if let Some(v) = values.iter().find(|v| !(**v > 0.0) || !v.is_finite()) {
+            return Err(AnalysisError::InvalidRange {
+                name: name.into(),
+                reason: format!("values must be finite and > 0, got {v}"),
+            });
+        }
+    }
+    let corner = ValvePoint::from_vector([zeta, delta, beta[0], q[0]])?;
+    progress.add_total((q.len() * beta.len()) as u64);
+    let cells: Vec<(f64, f64)> = beta
         .iter()
-        .flat_map(|&b| qs.iter().map(move |&qq| (qq, b)))
+        .flat_map(|&b| q.iter().map(move |&qq| (qq, b)))
         .collect();
     let points: Result<Vec<MapPoint>, AnalysisError> = cells
         .par_iter()
         .map(|&(qq, b)| {
+            if progress.stop_requested() {
+                return Err(AnalysisError::Interrupted);
+            }
             let r = at_cell(&corner, qq, b).and_then(|cell| emergency_point(&cell, opts));
             progress.advance(1);
             r
@@ -363,8 +392,8 @@ pub fn emergency_map(
     Ok(EmergencyMap {
         zeta,
         delta,
-        q: qs,
-        beta: bs,
+        q: q.to_vec(),
+        beta: beta.to_vec(),
         points: points?,
         pipe: opts.pipe,
     })

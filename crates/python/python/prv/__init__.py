@@ -1,0 +1,40 @@
+"""prv for Python: nonlinear dynamics and safety of direct spring operated pressure relief valves
+(Kadar & Stepan), with the engine of the ``prv`` command and the same numbers.
+
+Every quantity is dimensionless as in the paper (Eqs 9–10) unless its name carries an SI unit;
+``PhysicalValve`` converts a valve in SI units. Each result's ``to_dict()`` is the JSON that the
+matching ``prv`` command prints with ``--format json``. Long computations (``cycles``,
+``safety_map``, ``simulate``) release the GIL and return to Python on Ctrl-C
+(``KeyboardInterrupt``); ``progress=True`` shows a tqdm bar when tqdm is installed. Bad input
+raises ``ValueError`` naming the argument.
+
+>>> import prv
+>>> round(prv.equilibrium(q=5.0).y1, 6) > 0
+True
+"""
+
+from __future__ import annotations
+
+from .branches import CycleBranch, HopfPoint, cycles, hopf_points
+from .closed_forms import Equilibrium, Stability, ValvePoint, equilibrium, stability
+from .maps import CLASS_NAMES, SafetyMap, safety_map
+from .simulation import Simulation, simulate
+from .valves import PhysicalValve
+
+__all__ = [
+    "CLASS_NAMES",
+    "CycleBranch",
+    "Equilibrium",
+    "HopfPoint",
+    "PhysicalValve",
+    "SafetyMap",
+    "Simulation",
+    "Stability",
+    "ValvePoint",
+    "cycles",
+    "equilibrium",
+    "hopf_points",
+    "safety_map",
+    "simulate",
+    "stability",
+]
