@@ -4,6 +4,7 @@
 //! the matching CLI command, which the Python part (`python/prv/`) turns into result objects
 //! with numpy arrays. Long computations release the GIL and stop on Ctrl-C ([`watch`]).
 
+mod bistability;
 mod branches;
 mod closed_forms;
 mod defaults;
@@ -23,6 +24,7 @@ fn _prv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(closed_forms::stability_json, m)?)?;
     m.add_function(wrap_pyfunction!(branches::hopf_points_json, m)?)?;
     m.add_function(wrap_pyfunction!(branches::cycles_json, m)?)?;
+    m.add_function(wrap_pyfunction!(bistability::bistability_json, m)?)?;
     m.add_function(wrap_pyfunction!(maps::safety_map_json, m)?)?;
     m.add_function(wrap_pyfunction!(maps::class_codes_json, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate_json, m)?)?;

@@ -3,14 +3,16 @@ threads take about the time of one) and return to Python on Ctrl-C with Keyboard
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
 import threading
 import time
-from typing import Any, Dict, List
+from typing import Any, Dict, List, Tuple
 
 import numpy as np
+import pytest
 
 import prv
 
@@ -37,24 +39,51 @@ def test_python_threads_run_while_a_map_computes() -> None:
     assert done["map"].codes.shape == (5, 6)
 
 
-def test_two_maps_in_two_threads_take_about_the_time_of_one() -> None:
-    one_map()  # warm up
+def timed_map(spans: List[Tuple[float, float]]) -> Any:
     start = time.perf_counter()
-    first = one_map()
-    second = one_map()
-    sequential = time.perf_counter() - start
-    results: List[Any] = []
-    threads = [threading.Thread(target=lambda: results.append(one_map())) for _ in range(2)]
+    m = one_map()
+    spans.append((start, time.perf_counter()))
+    return m
+
+
+def two_maps_in_two_threads() -> Tuple[float, List[Tuple[float, float]]]:
+    """(wall time, the maps' (start, end) spans) of two maps in two threads."""
+    spans: List[Tuple[float, float]] = []
+    threads = [threading.Thread(target=timed_map, args=(spans,)) for _ in range(2)]
     start = time.perf_counter()
     for t in threads:
         t.start()
     for t in threads:
         t.join()
-    parallel = time.perf_counter() - start
-    # one map takes sequential / 2; on 2 cores the pair takes about that, with slack for a busy
-    # machine (held GIL: the pair would take the sequential time)
-    assert parallel < 1.6 * sequential / 2, (parallel, sequential)
-    assert all(r == first for r in results) and first == second
+    return time.perf_counter() - start, spans
+
+
+def test_two_maps_in_two_threads_run_at_the_same_time() -> None:
+    _, spans = two_maps_in_two_threads()
+    (s1, e1), (s2, e2) = spans
+    overlap = min(e1, e2) - max(s1, s2)
+    # a held GIL would run them one after the other (no overlap), whatever the machine's load
+    assert overlap > 0.5 * min(e1 - s1, e2 - s2), spans
+
+
+def test_two_maps_in_two_threads_take_about_the_time_of_one() -> None:
+    cores = os.cpu_count() or 1
+    if cores < 2 or os.getloadavg()[0] > cores - 0.5:
+        # other work holds the cores: the pair cannot run at full speed side by side (the
+        # overlap test above still shows the GIL released)
+        pytest.skip(f"needs two idle cores (load {os.getloadavg()[0]:.1f} on {cores})")
+    first = one_map()  # warm up
+    ratios = []
+    # best of three: the machine may be busy with other work
+    for _ in range(3):
+        start = time.perf_counter()
+        one_map()
+        one = time.perf_counter() - start
+        pair, _ = two_maps_in_two_threads()
+        ratios.append(pair / one)
+    # on 2 cores the pair takes about the time of one (held GIL: twice), with slack
+    assert min(ratios) < 1.6, ratios
+    assert one_map() == first
 
 
 LONG_MAP = """

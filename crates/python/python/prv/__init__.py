@@ -15,6 +15,7 @@ True
 
 from __future__ import annotations
 
+from .bistable import Bistability, bistability
 from .branches import CycleBranch, HopfPoint, cycles, hopf_points
 from .closed_forms import Equilibrium, Stability, ValvePoint, equilibrium, stability
 from .maps import CLASS_NAMES, SafetyMap, safety_map
@@ -22,6 +23,7 @@ from .simulation import Simulation, simulate
 from .valves import PhysicalValve
 
 __all__ = [
+    "Bistability",
     "CLASS_NAMES",
     "CycleBranch",
     "Equilibrium",
@@ -31,6 +33,7 @@ __all__ = [
     "Simulation",
     "Stability",
     "ValvePoint",
+    "bistability",
     "cycles",
     "equilibrium",
     "hopf_points",

@@ -15,7 +15,7 @@ class Bar:
         self._bar: Any = None
         if show:
             try:
-                from tqdm.auto import tqdm
+                from tqdm.auto import tqdm  # type: ignore[import-untyped,unused-ignore]
             except ImportError:  # tqdm is optional: no bar without it
                 return
             self._bar = tqdm(total=0, desc=label)

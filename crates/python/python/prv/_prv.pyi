@@ -26,6 +26,14 @@ def safety_map_json(
     threads: Optional[int] = None,
     progress: _Progress = None,
 ) -> str: ...
+def bistability_json(
+    zeta: float,
+    beta: float,
+    delta: float,
+    q_min: float,
+    q_max: float,
+    impact_q_start: Optional[float] = None,
+) -> str: ...
 def class_codes_json() -> str: ...
 def simulate_json(
     q: float, beta: float, zeta: float, delta: float, t_end: float, start: str, samples: int
