@@ -10,6 +10,7 @@ mod closed_forms;
 mod defaults;
 mod errors;
 mod maps;
+mod pipe;
 mod simulate;
 mod valve;
 pub mod watch;
@@ -27,6 +28,8 @@ fn _prv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bistability::bistability_json, m)?)?;
     m.add_function(wrap_pyfunction!(maps::safety_map_json, m)?)?;
     m.add_function(wrap_pyfunction!(maps::class_codes_json, m)?)?;
+    m.add_function(wrap_pyfunction!(pipe::pipe_hopf_json, m)?)?;
+    m.add_function(wrap_pyfunction!(pipe::pipe_hopf_defaults_json, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate_json, m)?)?;
     m.add_function(wrap_pyfunction!(valve::example_valve_toml, m)?)?;
     m.add_function(wrap_pyfunction!(valve::convert_json, m)?)?;

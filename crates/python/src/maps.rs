@@ -66,17 +66,16 @@ fn on_threads<T: Send>(
     }
 }
 
-/// The emergency-opening map at (ζ, δ) over `q` × `beta` (run time `t_run` per point, first half
-/// discarded): one steady state per cell, in parallel. `threads` limits the worker threads
+/// The emergency-opening map at (ζ, δ) over the axes (q, β) (run time `t_run` per point, first
+/// half discarded): one steady state per cell, in parallel. `threads` limits the worker threads
 /// (default: every core, as the CLI). Ctrl-C stops it with `KeyboardInterrupt`.
 #[pyfunction]
-#[pyo3(signature = (zeta, delta, q, beta, t_run, threads=None, progress=None))]
+#[pyo3(signature = (zeta, delta, axes, t_run, threads=None, progress=None))]
 pub fn safety_map_json(
     py: Python<'_>,
     zeta: f64,
     delta: f64,
-    q: Vec<f64>,
-    beta: Vec<f64>,
+    axes: (Vec<f64>, Vec<f64>),
     t_run: f64,
     threads: Option<usize>,
     progress: Option<Py<PyAny>>,
@@ -84,6 +83,7 @@ pub fn safety_map_json(
     if threads == Some(0) {
         return Err(PyValueError::new_err("threads must be >= 1, got 0"));
     }
+    let (q, beta) = axes;
     prv_model::error::require_positive("t_run", t_run).map_err(Failure::from)?;
     let point = valve_point(zeta, delta, beta.first().copied().unwrap_or(1.0), 1.0)?;
     let opts = MapOptions {

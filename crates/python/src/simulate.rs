@@ -26,22 +26,17 @@ fn initial_state(start: &str, point: &prv_model::ValvePoint) -> PyResult<[f64; 3
     }
 }
 
-/// The run at (q, β, ζ, δ) from `start` to `t_end`, sampled at `samples` times: the JSON of
-/// `prv simulate` (without its file list) with the samples as `series` rows (t, y1, y2, y3,
-/// mode).
+/// The run at the point (ζ, δ, β, q) from `start` to `t_end`, sampled at `samples` times
+/// (`run` = (t_end, start, samples)): the JSON of `prv simulate` (without its file list) with
+/// the samples as `series` rows (t, y1, y2, y3, mode).
 #[pyfunction]
-#[pyo3(signature = (q, beta, zeta, delta, t_end, start, samples))]
 pub fn simulate_json(
     py: Python<'_>,
-    q: f64,
-    beta: f64,
-    zeta: f64,
-    delta: f64,
-    t_end: f64,
-    start: &str,
-    samples: usize,
+    point: (f64, f64, f64, f64),
+    run: (f64, String, usize),
 ) -> PyResult<String> {
-    let point = valve_point(zeta, delta, beta, q)?;
+    let (t_end, start, samples) = (run.0, run.1.as_str(), run.2);
+    let point = valve_point(point.0, point.1, point.2, point.3)?;
     let x0 = initial_state(start, &point)?;
     prv_model::error::require_positive("t_end", t_end).map_err(Failure::from)?;
     let o = SteadyOptions {

@@ -97,3 +97,12 @@ def test_progress_draws_a_tqdm_bar_to_the_end(capsys: Any) -> None:
     b = prv.cycles(zeta=0.39, beta=12.0, q_max=6.0, ntst=20, progress=True)
     assert "cycles" in capsys.readouterr().err
     assert b.termination is None
+
+
+def test_pipe_hopf_defaults_and_bad_grid() -> None:
+    lib = json.loads(_prv.pipe_hopf_defaults_json())
+    params = inspect.signature(prv.pipe_hopf).parameters
+    assert params["nodes"].default == lib["nodes"]
+    assert params["spectrum_every"].default == lib["spectrum_every"]
+    with pytest.raises(ValueError, match="beta"):
+        prv.pipe_hopf(q=3.0, tau=0.25, zeta=0.39, phi=48.2, beta=[[1.0, 2.0]])

@@ -85,3 +85,18 @@ def test_the_valve_conversion_is_the_cli_s(cli: Any) -> None:
     assert prv.PhysicalValve.example().to_dict() == cli("convert")
     path = pathlib.Path(__file__).resolve().parents[3] / "examples" / "valve.toml"
     assert prv.PhysicalValve.from_toml(path).to_dict() == cli("convert", "--config", str(path))
+
+
+def test_bistable_ranges_are_the_cli_s(cli: Any) -> None:
+    py = prv.bistability(zeta=0.39, beta=12.0)
+    ref = cli("bistability", "--zeta", "0.39", "--beta", "12.0")
+    assert py.to_dict() == ref
+    assert py.ranges == [(r["q_min"], r["q_max"]) for r in ref["ranges"]]
+    assert len(py.ranges) >= 1  # Fig 6a: the subcritical Hopf point's bistable range
+
+
+def test_pipe_hopf_points_are_the_cli_s(cli: Any) -> None:
+    py = prv.pipe_hopf(q=3.0, tau=0.25, zeta=0.39, phi=48.2)
+    ref = cli("pipe-hopf", "--q", "3.0", "--tau", "0.25", "--zeta", "0.39", "--phi", "48.2")
+    assert len(py) >= 1
+    assert [p.to_dict() for p in py] == ref

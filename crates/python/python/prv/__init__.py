@@ -18,6 +18,7 @@ from __future__ import annotations
 from .bistable import Bistability, bistability
 from .branches import CycleBranch, HopfPoint, cycles, hopf_points
 from .closed_forms import Equilibrium, Stability, ValvePoint, equilibrium, stability
+from .pipe import PipeHopfPoint, pipe_hopf
 from .maps import CLASS_NAMES, SafetyMap, safety_map
 from .simulation import Simulation, simulate
 from .valves import PhysicalValve
@@ -29,6 +30,7 @@ __all__ = [
     "Equilibrium",
     "HopfPoint",
     "PhysicalValve",
+    "PipeHopfPoint",
     "SafetyMap",
     "Simulation",
     "Stability",
@@ -37,6 +39,7 @@ __all__ = [
     "cycles",
     "equilibrium",
     "hopf_points",
+    "pipe_hopf",
     "safety_map",
     "simulate",
     "stability",

@@ -20,8 +20,7 @@ def cycles_json(
 def safety_map_json(
     zeta: float,
     delta: float,
-    q: List[float],
-    beta: List[float],
+    axes: Tuple[List[float], List[float]],
     t_run: float,
     threads: Optional[int] = None,
     progress: _Progress = None,
@@ -35,8 +34,16 @@ def bistability_json(
     impact_q_start: Optional[float] = None,
 ) -> str: ...
 def class_codes_json() -> str: ...
+def pipe_hopf_json(
+    case: Tuple[float, float, float, float],
+    tau: float,
+    beta: Optional[List[float]],
+    stiffness: Optional[float],
+    spectrum: Tuple[int, int],
+) -> str: ...
+def pipe_hopf_defaults_json() -> str: ...
 def simulate_json(
-    q: float, beta: float, zeta: float, delta: float, t_end: float, start: str, samples: int
+    point: Tuple[float, float, float, float], run: Tuple[float, str, int]
 ) -> str: ...
 def example_valve_toml() -> str: ...
 def convert_json(toml: str) -> str: ...

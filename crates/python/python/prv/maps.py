@@ -96,6 +96,6 @@ def safety_map(
             raise ValueError(f"{name} must be a 1-D array, got shape {values.shape}")
     with Bar(progress, "safety map") as bar:
         text = _prv.safety_map_json(
-            zeta, delta, qs.tolist(), bs.tolist(), t_run, threads, bar.callback()
+            zeta, delta, (qs.tolist(), bs.tolist()), t_run, threads, bar.callback()
         )
     return SafetyMap.on_axes(loads(text), qs.tolist(), bs.tolist())

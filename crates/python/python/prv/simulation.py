@@ -79,4 +79,5 @@ def simulate(
     pressure ``delta`` [-] from ``start`` (``"emergency"``: the emergency opening y = (0, 0, δ);
     ``"equilibrium"``: the equilibrium of Eq 15 with the lift raised by 15 %) to ``t_end`` [-]
     (dimensionless time), sampled at ``samples`` times: ``prv simulate``. Runs without the GIL."""
-    return Simulation.from_dict(loads(_prv.simulate_json(q, beta, zeta, delta, t_end, start, samples)))
+    text = _prv.simulate_json((zeta, delta, beta, q), (t_end, start, samples))
+    return Simulation.from_dict(loads(text))
