@@ -106,3 +106,12 @@ def test_pipe_hopf_defaults_and_bad_grid() -> None:
     assert params["spectrum_every"].default == lib["spectrum_every"]
     with pytest.raises(ValueError, match="beta"):
         prv.pipe_hopf(q=3.0, tau=0.25, zeta=0.39, phi=48.2, beta=[[1.0, 2.0]])
+
+
+def test_the_stubs_name_every_public_name_and_each_has_a_docstring_with_units() -> None:
+    stub = pathlib.Path(prv.__file__).with_name("__init__.pyi").read_text()
+    for name in prv.__all__:
+        assert f"import {name} as {name}" in stub, name
+        doc = getattr(prv, name).__doc__ if name != "CLASS_NAMES" else "[-]"
+        assert doc and "[-]" in doc, name
+    assert pathlib.Path(prv.__file__).with_name("py.typed").exists()

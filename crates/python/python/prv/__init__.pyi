@@ -1,0 +1,45 @@
+"""Type stubs of the package ``prv``: the public names, re-exported from the typed modules (their
+signatures and result classes are in branches.py, closed_forms.py, maps.py, pipe.py,
+simulation.py, bistable.py and valves.py; the native module's in _prv.pyi)."""
+
+from .bistable import Bistability as Bistability
+from .bistable import bistability as bistability
+from .branches import CycleBranch as CycleBranch
+from .branches import HopfPoint as HopfPoint
+from .branches import cycles as cycles
+from .branches import hopf_points as hopf_points
+from .closed_forms import Equilibrium as Equilibrium
+from .closed_forms import Stability as Stability
+from .closed_forms import ValvePoint as ValvePoint
+from .closed_forms import equilibrium as equilibrium
+from .closed_forms import stability as stability
+from .maps import CLASS_NAMES as CLASS_NAMES
+from .maps import SafetyMap as SafetyMap
+from .maps import safety_map as safety_map
+from .pipe import PipeHopfPoint as PipeHopfPoint
+from .pipe import pipe_hopf as pipe_hopf
+from .simulation import Simulation as Simulation
+from .simulation import simulate as simulate
+from .valves import PhysicalValve as PhysicalValve
+
+__all__ = [
+    "Bistability",
+    "CLASS_NAMES",
+    "CycleBranch",
+    "Equilibrium",
+    "HopfPoint",
+    "PhysicalValve",
+    "PipeHopfPoint",
+    "SafetyMap",
+    "Simulation",
+    "Stability",
+    "ValvePoint",
+    "bistability",
+    "cycles",
+    "equilibrium",
+    "hopf_points",
+    "pipe_hopf",
+    "safety_map",
+    "simulate",
+    "stability",
+]
