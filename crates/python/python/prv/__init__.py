@@ -4,8 +4,9 @@
 Every quantity is dimensionless as in the paper (Eqs 9–10) unless its name carries an SI unit;
 ``PhysicalValve`` converts a valve in SI units. Each result's ``to_dict()`` is the JSON that the
 matching ``prv`` command prints with ``--format json``. Long computations (``cycles``,
-``safety_map``, ``simulate``) release the GIL and return to Python on Ctrl-C
-(``KeyboardInterrupt``); ``progress=True`` shows a tqdm bar when tqdm is installed. Bad input
+``safety_map``, ``simulate``, ``bistability``, ``pipe_hopf``) release the GIL; Ctrl-C stops
+``cycles`` and ``safety_map`` at their next step or point (``KeyboardInterrupt``; the others
+raise it when their run ends); ``progress=True`` shows a tqdm bar when tqdm is installed. Bad input
 raises ``ValueError`` naming the argument.
 
 >>> import prv

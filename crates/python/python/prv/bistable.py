@@ -55,5 +55,5 @@ def bistability(
     """The bistable ranges at damping ratio ``zeta`` [-], stiffness ``beta`` [-] and set
     pressure ``delta`` [-] in q ∈ [q_min, q_max] [-]; with ``impact_q_start`` [-] the impacting
     periodic families continued from an emergency-opening run at that q are included:
-    ``prv bistability``. Runs without the GIL."""
+    ``prv bistability``. Runs without the GIL (Ctrl-C raises ``KeyboardInterrupt`` when the run ends)."""
     return Bistability.from_dict(loads(_prv.bistability_json(zeta, beta, delta, q_min, q_max, impact_q_start)))

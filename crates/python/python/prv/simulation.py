@@ -78,6 +78,6 @@ def simulate(
     """One run at flow rate ``q`` [-], stiffness ``beta`` [-], damping ratio ``zeta`` [-], set
     pressure ``delta`` [-] from ``start`` (``"emergency"``: the emergency opening y = (0, 0, δ);
     ``"equilibrium"``: the equilibrium of Eq 15 with the lift raised by 15 %) to ``t_end`` [-]
-    (dimensionless time), sampled at ``samples`` times: ``prv simulate``. Runs without the GIL."""
+    (dimensionless time), sampled at ``samples`` times: ``prv simulate``. Runs without the GIL (Ctrl-C raises ``KeyboardInterrupt`` when the run ends)."""
     text = _prv.simulate_json((zeta, delta, beta, q), (t_end, start, samples))
     return Simulation.from_dict(loads(text))
