@@ -5,6 +5,7 @@
 
 mod commands;
 mod error;
+mod options;
 mod output;
 mod plot;
 
@@ -20,7 +21,7 @@ struct Cli {
     #[arg(long, value_enum, default_value_t = Format::Table, global = true)]
     format: Format,
     /// Dimensionless set pressure δ = p_set / p0 [-] (default 3, or the valve file's value).
-    #[arg(long, global = true, allow_negative_numbers = true)]
+    #[arg(long, global = true, allow_negative_numbers = true, value_parser = options::POSITIVE)]
     delta: Option<f64>,
     #[command(subcommand)]
     command: Command,
@@ -132,7 +133,7 @@ fn main() -> ExitCode {
             let message = message.join(" ");
             eprintln!(
                 "error: {} (see `prv --help`)",
-                message.trim_start_matches("error: ")
+                error::one_line(message.trim_start_matches("error: "))
             );
             return ExitCode::from(2);
         }
@@ -149,7 +150,7 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("error: {}", e.to_string().replace('\n', " "));
+            eprintln!("error: {}", error::one_line(&e.to_string()));
             ExitCode::from(2)
         }
     }

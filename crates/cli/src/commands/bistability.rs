@@ -4,6 +4,7 @@
 
 use super::Context;
 use crate::error::CliError;
+use crate::options;
 use crate::output::{render, Format};
 use prv_analysis::bistability::{bistability, BistabilityOptions};
 use prv_model::error::{require_non_negative, require_positive};
@@ -16,25 +17,43 @@ use serde_json::{json, Value};
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta: f64,
     /// System stiffness β [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     beta: f64,
     /// Lower end of the flow-rate range [-].
-    #[arg(long, default_value_t = BistabilityOptions::default().q_min)]
+    #[arg(long, default_value_t = BistabilityOptions::default().q_min, value_parser = options::POSITIVE)]
     q_min: f64,
     /// Upper end of the flow-rate range [-].
-    #[arg(long, default_value_t = BistabilityOptions::default().q_max)]
+    #[arg(long, default_value_t = BistabilityOptions::default().q_max, value_parser = options::POSITIVE)]
     q_max: f64,
     /// Also continue the impacting periodic families from an emergency-opening run at this q
     /// (as `prv impact-cycles --q-start`) and include their stable physical parts [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     impact_q_start: Option<f64>,
+}
+
+impl Args {
+    /// Checks the options against each other (each option's own range is checked when it is parsed).
+    fn validate(&self) -> Result<(), CliError> {
+        options::order("--q-min", self.q_min, "--q-max", self.q_max)?;
+        match self.impact_q_start {
+            Some(q) => options::within(
+                "--impact-q-start",
+                q,
+                "[--q-min, --q-max]",
+                self.q_min,
+                self.q_max,
+            ),
+            None => Ok(()),
+        }
+    }
 }
 
 /// Runs `prv bistability`: JSON is the whole report; table and CSV list the ranges.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    a.validate()?;
     let delta = ctx.delta(None)?;
     require_non_negative("zeta", a.zeta)?;
     require_positive("beta", a.beta)?;

@@ -2,6 +2,7 @@
 
 use super::{ensure_dir, file, load_valve, Context};
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render};
 use crate::plot::{CellColours, Curve, Heatmap};
 use plotters::style::RGBColor;
@@ -31,13 +32,13 @@ pub enum Kind {
 #[command(allow_negative_numbers = true)]
 pub struct HopfTypeArgs {
     /// Flow-rate axis A:B:N [-].
-    #[arg(long = "q", default_value = "0.5:20:120")]
+    #[arg(long = "q", default_value = "0.5:20:120", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     q: String,
     /// Stiffness axis A:B:N [-] (linear).
-    #[arg(long = "beta", default_value = "0.1:15:100")]
+    #[arg(long = "beta", default_value = "0.1:15:100", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     beta: String,
     /// Damping levels whose contours ζ_min = ζ are drawn (comma separated).
-    #[arg(long, default_value = "0.39", allow_negative_numbers = true)]
+    #[arg(long, default_value = "0.39", value_parser = options::ListText(options::ZETA), allow_hyphen_values = true)]
     levels: String,
     /// Output folder for hopf_type.{csv,png,svg}.
     #[arg(long, default_value = "out")]
@@ -49,10 +50,10 @@ pub struct HopfTypeArgs {
 #[command(allow_negative_numbers = true)]
 pub struct Grid {
     /// Flow-rate axis A:B:N (q from A to B in N points) [-].
-    #[arg(long = "q", default_value = "0.1:20:200")]
+    #[arg(long = "q", default_value = "0.1:20:200", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     q: String,
     /// Stiffness axis A:B:N [-].
-    #[arg(long = "beta", default_value = "0.1:15:150")]
+    #[arg(long = "beta", default_value = "0.1:15:150", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     beta: String,
     /// Logarithmic β axis.
     #[arg(long)]
@@ -71,7 +72,7 @@ pub struct ZetaMinArgs {
     #[command(flatten)]
     grid: Grid,
     /// Damping levels whose contours ζ_min = ζ are drawn (comma separated).
-    #[arg(long, default_value = "0.3,0.39", allow_negative_numbers = true)]
+    #[arg(long, default_value = "0.3,0.39", value_parser = options::ListText(options::ZETA), allow_hyphen_values = true)]
     levels: String,
 }
 
@@ -82,7 +83,7 @@ pub struct StabilityArgs {
     #[command(flatten)]
     grid: Grid,
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta: f64,
 }
 

@@ -4,6 +4,7 @@
 use super::run_args::deadline;
 use super::{ensure_dir, file, Context, StepProgress};
 use crate::error::CliError;
+use crate::options;
 use crate::output::render;
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style, BRANCH_COLOURS};
 use plotters::style::RGBColor;
@@ -19,30 +20,37 @@ use std::path::PathBuf;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta: f64,
     /// System stiffness β [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     beta: f64,
     /// Lower end of the flow-rate range (equilibria are continued from here) [-].
-    #[arg(long, default_value_t = CyclesOptions::default().q_min)]
+    #[arg(long, default_value_t = CyclesOptions::default().q_min, value_parser = options::POSITIVE)]
     q_min: f64,
     /// Upper end of the flow-rate range [-].
-    #[arg(long, default_value_t = CyclesOptions::default().q_max)]
+    #[arg(long, default_value_t = CyclesOptions::default().q_max, value_parser = options::POSITIVE)]
     q_max: f64,
     /// Collocation intervals NTST.
-    #[arg(long, default_value_t = CyclesOptions::default().ntst)]
+    #[arg(long, default_value_t = CyclesOptions::default().ntst, value_parser = options::MESH_INTERVALS)]
     ntst: usize,
     /// Collocation points per interval NCOL (2 to 7).
-    #[arg(long, default_value_t = CyclesOptions::default().ncol)]
+    #[arg(long, default_value_t = CyclesOptions::default().ncol, value_parser = options::COLLOCATION_POINTS)]
     ncol: usize,
     /// Output folder for cycles_zeta_Z_beta_B.{json,png,svg}.
     #[arg(long, default_value = "out")]
     out: PathBuf,
     /// Stop the cycle branch at the first step after this many seconds and report the branch so
     /// far (the JSON then has `"termination": "max_seconds"`).
-    #[arg(long)]
+    #[arg(long, value_parser = options::SECONDS)]
     max_seconds: Option<f64>,
+}
+
+impl Args {
+    /// Checks the options against each other (each option's own range is checked when it is parsed).
+    fn validate(&self) -> Result<(), CliError> {
+        options::order("--q-min", self.q_min, "--q-max", self.q_max)
+    }
 }
 
 /// The smooth-cycle branch of a valve in the shape the bifurcation diagrams draw.
@@ -184,6 +192,7 @@ fn diagram(r: &CyclesReport, o: &CyclesOptions) -> Diagram {
 
 /// Runs the command.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    a.validate()?;
     let delta = ctx.delta(None)?;
     let o = CyclesOptions {
         zeta: a.zeta,

@@ -2,6 +2,7 @@
 
 use super::Context;
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render};
 use prv_model::ValvePoint;
 use serde_json::json;
@@ -11,7 +12,7 @@ use serde_json::json;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Dimensionless inlet flow rate q = Q_in / Q_ref [-] (> 0).
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     q: f64,
 }
 

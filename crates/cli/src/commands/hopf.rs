@@ -3,6 +3,7 @@
 
 use super::{ensure_dir, file, Context};
 use crate::error::CliError;
+use crate::options;
 use crate::output::render;
 use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
@@ -20,17 +21,24 @@ use std::path::PathBuf;
 #[command(allow_negative_numbers = true)]
 pub struct HopfArgs {
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta: f64,
     /// System stiffness β [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     beta: f64,
     /// Lower end of the flow-rate range searched [-].
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, value_parser = options::POSITIVE)]
     q_min: f64,
     /// Upper end of the flow-rate range searched [-].
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = 20.0, value_parser = options::POSITIVE)]
     q_max: f64,
+}
+
+impl HopfArgs {
+    /// Checks the options against each other (each option's own range is checked when it is parsed).
+    fn validate(&self) -> Result<(), CliError> {
+        options::order("--q-min", self.q_min, "--q-max", self.q_max)
+    }
 }
 
 /// Arguments of `prv bautin`.
@@ -38,13 +46,13 @@ pub struct HopfArgs {
 #[command(allow_negative_numbers = true)]
 pub struct BautinArgs {
     /// Damping ratio ζ of the contour ζ_min(q, β) = ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta: f64,
     /// Flow-rate window [-], A:B.
-    #[arg(long, default_value = "0.1:300")]
+    #[arg(long, default_value = "0.1:300", value_parser = options::WindowText(options::POSITIVE), allow_hyphen_values = true)]
     q_window: String,
     /// Stiffness window [-], A:B.
-    #[arg(long, default_value = "0.001:500")]
+    #[arg(long, default_value = "0.001:500", value_parser = options::WindowText(options::POSITIVE), allow_hyphen_values = true)]
     beta_window: String,
 }
 
@@ -53,20 +61,27 @@ pub struct BautinArgs {
 #[command(allow_negative_numbers = true)]
 pub struct BautinLineArgs {
     /// Lower end of the damping range [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta_min: f64,
     /// Upper end of the damping range [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta_max: f64,
     /// Flow-rate window [-], A:B.
-    #[arg(long, default_value = "0.1:300")]
+    #[arg(long, default_value = "0.1:300", value_parser = options::WindowText(options::POSITIVE), allow_hyphen_values = true)]
     q_window: String,
     /// Stiffness window [-], A:B.
-    #[arg(long, default_value = "0.001:500")]
+    #[arg(long, default_value = "0.001:500", value_parser = options::WindowText(options::POSITIVE), allow_hyphen_values = true)]
     beta_window: String,
     /// Output folder for bautin_line.{csv,png,svg}.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+}
+
+impl BautinLineArgs {
+    /// Checks the options against each other (each option's own range is checked when it is parsed).
+    fn validate(&self) -> Result<(), CliError> {
+        options::order("--zeta-min", self.zeta_min, "--zeta-max", self.zeta_max)
+    }
 }
 
 /// A flow rate of the window where the ζ contour has its lower boundary (a start for the Hopf
@@ -90,6 +105,7 @@ fn contour_start(zeta: f64, delta: f64, q: (f64, f64)) -> Result<f64, CliError> 
 
 /// Runs `prv hopf`.
 pub fn run_hopf(ctx: &Context, a: HopfArgs) -> Result<String, CliError> {
+    a.validate()?;
     let delta = ctx.delta(None)?;
     require_non_negative("zeta", a.zeta)?;
     require_positive("beta", a.beta)?;
@@ -142,6 +158,7 @@ pub fn run_bautin(ctx: &Context, a: BautinArgs) -> Result<String, CliError> {
 
 /// Runs `prv bautin-line`.
 pub fn run_bautin_line(ctx: &Context, a: BautinLineArgs) -> Result<String, CliError> {
+    a.validate()?;
     let delta = ctx.delta(None)?;
     require_positive("zeta-min", a.zeta_min)?;
     if a.zeta_max.is_nan() || a.zeta_max <= a.zeta_min {

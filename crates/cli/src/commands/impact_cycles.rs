@@ -5,6 +5,7 @@
 use super::run_args::deadline;
 use super::{Context, StepProgress};
 use crate::error::CliError;
+use crate::options;
 use crate::output::render;
 use prv_analysis::impacting::{impacting_orbits_watched, ImpactingOptions};
 use prv_model::error::{require_non_negative, require_positive};
@@ -18,48 +19,63 @@ use serde_json::json;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta: f64,
     /// System stiffness β [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     beta: f64,
     /// Lower end of the flow-rate range [-].
-    #[arg(long, default_value_t = ImpactingOptions::default().q_range.0)]
+    #[arg(long, default_value_t = ImpactingOptions::default().q_range.0, value_parser = options::POSITIVE)]
     q_min: f64,
     /// Upper end of the flow-rate range [-].
-    #[arg(long, default_value_t = ImpactingOptions::default().q_range.1)]
+    #[arg(long, default_value_t = ImpactingOptions::default().q_range.1, value_parser = options::POSITIVE)]
     q_max: f64,
     /// Flow rate where the starting orbit is simulated from the emergency opening [-].
-    #[arg(long, default_value_t = ImpactingOptions::default().q_start)]
+    #[arg(long, default_value_t = ImpactingOptions::default().q_start, value_parser = options::POSITIVE)]
     q_start: f64,
     /// Stiffness where the starting orbit is simulated, if the emergency opening at --beta does
     /// not settle on a period-1 orbit; the orbit is then continued in β to --beta [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     beta_start: Option<f64>,
     /// Rounds of period-doubling branch switching.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = options::DOUBLINGS)]
     doublings: usize,
     /// Coefficient of restitution e of the seat, in [0, 1] (0: a plastic seat, every impact
     /// that the pressure pushes closed sticks).
-    #[arg(long, default_value_t = SeatContact::default().restitution)]
+    #[arg(long, default_value_t = SeatContact::default().restitution, value_parser = options::FRACTION)]
     restitution: f64,
     /// Rebound velocity e·|y2⁻| at or below which the disc sticks to the seat (a chatter then
     /// ends on the seat after finitely many impacts) [-].
-    #[arg(long, default_value_t = SeatContact::default().stick_velocity)]
+    #[arg(long, default_value_t = SeatContact::default().stick_velocity, value_parser = options::NON_NEGATIVE)]
     stick_velocity: f64,
     /// Largest number of events (impacts and re-openings) per period of the settled starting
     /// orbit (an orbit with a seated phase has at least two).
-    #[arg(long, default_value_t = ImpactingOptions::default().max_events)]
+    #[arg(long, default_value_t = ImpactingOptions::default().max_events, value_parser = options::EVENTS)]
     max_events: usize,
     /// Stop the continuations at the first step after this many seconds (no further branch
     /// starts) and report the families so far (the JSON then has `"termination":
     /// "max_seconds"`).
-    #[arg(long)]
+    #[arg(long, value_parser = options::SECONDS)]
     max_seconds: Option<f64>,
+}
+
+impl Args {
+    /// Checks the options against each other (each option's own range is checked when it is parsed).
+    fn validate(&self) -> Result<(), CliError> {
+        options::order("--q-min", self.q_min, "--q-max", self.q_max)?;
+        options::within(
+            "--q-start",
+            self.q_start,
+            "[--q-min, --q-max]",
+            self.q_min,
+            self.q_max,
+        )
+    }
 }
 
 /// Runs `prv impact-cycles`.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    a.validate()?;
     let delta = ctx.delta(None)?;
     require_non_negative("zeta", a.zeta)?;
     require_positive("beta", a.beta)?;

@@ -44,12 +44,22 @@ impl Context {
     }
 }
 
-/// Loads `--config`, or the built-in default valve when absent.
+/// Loads `--config`, or the built-in default valve when absent, and checks it
+/// ([`crate::options::check_valve`]): an error names the file and the TOML field.
 pub fn load_valve(config: Option<&Path>) -> Result<PhysicalValve, CliError> {
-    match config {
-        Some(p) => Ok(PhysicalValve::from_file(p)?),
-        None => Ok(PhysicalValve::example()),
-    }
+    let valve = match config {
+        Some(p) => PhysicalValve::from_file(p).map_err(|e| match e {
+            // a parse error already names the file
+            prv_model::ModelError::Config(_) => CliError::Model(e),
+            other => CliError::Config {
+                file: p.display().to_string(),
+                message: other.to_string(),
+            },
+        })?,
+        None => PhysicalValve::example(),
+    };
+    crate::options::check_valve(&valve, config)?;
+    Ok(valve)
 }
 
 /// Creates the output folder.

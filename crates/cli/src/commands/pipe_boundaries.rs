@@ -6,6 +6,7 @@
 
 use super::{ensure_dir, file, Context};
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render, Format};
 use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
@@ -24,22 +25,22 @@ use std::path::Path;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta: f64,
     /// Pipe parameter φ (Eq 38) [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     phi: f64,
     /// Delays τ, comma-separated (τ = 0: the vessel–valve system) [-].
-    #[arg(long, default_value = "0,0.1,0.25,0.5")]
+    #[arg(long, default_value = "0,0.1,0.25,0.5", value_parser = options::ListText(options::DELAY), allow_hyphen_values = true)]
     tau: String,
     /// Flow-rate axis A:B:N [-].
-    #[arg(long, default_value = "1:10:19")]
+    #[arg(long, default_value = "1:10:19", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     q: String,
     /// Stiffness window and root-tracking grid A:B:N (logarithmic spacing) [-].
-    #[arg(long, default_value = "0.2:100:60")]
+    #[arg(long, default_value = "0.2:100:60", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     beta: String,
     /// Chebyshev intervals of the spectral discretisation.
-    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES)]
+    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES, value_parser = options::NODES)]
     nodes: usize,
     /// Output folder.
     #[arg(long, default_value = "out")]

@@ -10,6 +10,7 @@ use super::run_args::{checkpoint_path, stopped_reply, RunArgs};
 use super::safety_map::{FAILED_COLOUR, FAILED_LABEL};
 use super::{ensure_dir, file, Bar, Context};
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render};
 use crate::plot::{CellColours, Curve, Heatmap};
 use plotters::style::RGBColor;
@@ -17,7 +18,7 @@ use prv_analysis::pipe::{
     closed_form_boundaries, pipe_chart_checkpointed, PipeCase, PipeChartGrid, PipeChartPoint,
     RootCount,
 };
-use prv_analysis::runs::{CheckpointError, Outcome, Shard};
+use prv_analysis::runs::{CheckpointError, Index, Outcome, Shard};
 use prv_analysis::{AnalysisError, Axis, Map2D};
 use prv_continuation::delay::roots::RootOptions;
 use serde_json::{json, Value};
@@ -29,26 +30,26 @@ use std::path::{Path, PathBuf};
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Dimensionless inlet flow rate q [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     q: f64,
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta: f64,
     /// Pipe parameter φ (Eq 38) [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     phi: f64,
     /// Delay axis A:B:N [-].
-    #[arg(long, default_value = "0.02:2:80")]
+    #[arg(long, default_value = "0.02:2:80", value_parser = options::AxisText(options::DELAY), allow_hyphen_values = true)]
     tau: String,
     /// Stiffness axis A:B:N [-].
-    #[arg(long, default_value = "0.5:60:80")]
+    #[arg(long, default_value = "0.5:60:80", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     beta: String,
     /// Chebyshev intervals of the spectral discretisation.
-    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES)]
+    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES, value_parser = options::NODES)]
     nodes: usize,
     /// Newton iterations allowed per characteristic root; a candidate root in the closed right
     /// half-plane that does not converge makes its grid point a failed one.
-    #[arg(long, default_value_t = RootOptions::default().max_newton)]
+    #[arg(long, default_value_t = RootOptions::default().max_newton, value_parser = options::NEWTON_ITERATIONS)]
     max_newton: usize,
     /// Output folder.
     #[arg(long, default_value = "out")]
@@ -217,6 +218,26 @@ where
     ]))
 }
 
+/// An error when the roots of every point of the chart failed, with the first point's error;
+/// reads the checkpoint until the first computed point.
+fn require_a_computed_point(index: &Index) -> Result<(), CliError> {
+    let mut points = 0;
+    let mut first = None;
+    for record in index.records::<PipeChartPoint>() {
+        let point = record
+            .map_err(|e| CliError::Analysis(AnalysisError::from(e)))?
+            .result;
+        points += 1;
+        match point.roots {
+            RootCount::Failed(f) => {
+                first.get_or_insert(f.message);
+            }
+            _ => return Ok(()),
+        }
+    }
+    CliError::unless_some_succeeded("pipe stability chart", points, points, || first)
+}
+
 /// Runs the command.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let delta = ctx.delta(None)?;
@@ -249,6 +270,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             return Ok(stopped_reply(ctx.format, done, owned, &ckpt))
         }
     };
+    require_a_computed_point(&index)?;
     let points = index.records::<PipeChartPoint>().map(|r| {
         r.map(|r| r.result)
             .map_err(|e| CliError::Analysis(AnalysisError::from(e)))

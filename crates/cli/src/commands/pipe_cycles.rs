@@ -5,6 +5,7 @@
 
 use super::{ensure_dir, file, Context};
 use crate::error::CliError;
+use crate::options;
 use crate::output::render;
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style, BRANCH_COLOURS};
 use plotters::style::RGBColor;
@@ -18,38 +19,45 @@ use std::path::PathBuf;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Dimensionless flow rate q [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     q: f64,
     /// Dimensionless pipe delay τ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::DELAY)]
     tau: f64,
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta: f64,
     /// Pipe parameter φ (Eq 38) [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     phi: f64,
     /// Artificial stiffness S: continue the cycles of the DDE of Eqs 40–43 instead of the DDAE.
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     stiffness: Option<f64>,
     /// Lower end of the β range (Hopf search and branch bound) [-].
-    #[arg(long, default_value_t = PipeCycleOptions::default().beta_min)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().beta_min, value_parser = options::POSITIVE)]
     beta_min: f64,
     /// Upper end of the β range [-].
-    #[arg(long, default_value_t = PipeCycleOptions::default().beta_max)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().beta_max, value_parser = options::POSITIVE)]
     beta_max: f64,
     /// Collocation intervals NTST.
-    #[arg(long, default_value_t = PipeCycleOptions::default().ntst)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().ntst, value_parser = options::MESH_INTERVALS)]
     ntst: usize,
     /// Collocation points per interval NCOL (2 to 7).
-    #[arg(long, default_value_t = PipeCycleOptions::default().ncol)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().ncol, value_parser = options::COLLOCATION_POINTS)]
     ncol: usize,
     /// Maximum number of branch steps.
-    #[arg(long, default_value_t = PipeCycleOptions::default().max_steps)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().max_steps, value_parser = options::CONTINUATION_STEPS)]
     max_steps: usize,
     /// Output folder for `pipe_cycles_q_Q_tau_T[_S_S].{json,png,svg}`.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+}
+
+impl Args {
+    /// Checks the options against each other (each option's own range is checked when it is parsed).
+    fn validate(&self) -> Result<(), CliError> {
+        options::order("--beta-min", self.beta_min, "--beta-max", self.beta_max)
+    }
 }
 
 /// The branch diagram: lift min/max against β, stable solid, unstable dashed, with the Hopf point,
@@ -114,6 +122,7 @@ pub(super) fn diagram(r: &PipeCycleReport) -> Diagram {
 
 /// Runs the command.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    a.validate()?;
     let delta = ctx.delta(None)?;
     let case = PipeCase {
         q: a.q,

@@ -10,6 +10,7 @@ use super::sweep::{stem, write_sweep};
 use super::verdict::{compute, pipe_rows, verdict_json, Computed};
 use super::{ensure_dir, file, load_valve, write_json, Bar, Context};
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render};
 use crate::plot::{Diagram, Series, Style};
 use prv_analysis::bistability::{bistability, BistabilityOptions, BistabilityReport};
@@ -39,10 +40,10 @@ pub struct Args {
     #[arg(long, default_value = "report")]
     out: PathBuf,
     /// Simulation time per sweep step and map point (dimensionless; the paper's 1000).
-    #[arg(long, default_value_t = ReportPlan::default().t_run)]
+    #[arg(long, default_value_t = ReportPlan::default().t_run, value_parser = options::TIME)]
     t_run: f64,
     /// Points per axis of the emergency-opening map.
-    #[arg(long, default_value_t = ReportPlan::default().map_points)]
+    #[arg(long, default_value_t = ReportPlan::default().map_points, value_parser = options::MAP_POINTS)]
     map_points: usize,
     /// Leave out the paper's three reference sweeps (Figs 5, 6a, 6b at ζ = 0.39).
     #[arg(long)]

@@ -4,6 +4,7 @@
 //! files (stopped by the deadline, or one shard of several done).
 
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render, Format};
 use prv_analysis::runs::{read_header, RunControl, Shard};
 use prv_analysis::AnalysisError;
@@ -23,7 +24,7 @@ pub struct RunArgs {
     #[arg(long)]
     pub resume: bool,
     /// Start no new point after this many seconds; the checkpoint stays resumable.
-    #[arg(long)]
+    #[arg(long, value_parser = options::SECONDS)]
     pub max_seconds: Option<f64>,
 }
 
@@ -94,7 +95,7 @@ pub fn checkpoints_of(command: &str, dir: &Path) -> Result<Vec<PathBuf>, CliErro
         return Ok(vec![dir.to_path_buf()]);
     }
     let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| CliError::io(dir, e))?
+        .map_err(|e| CliError::read(dir, e))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             p.file_name()

@@ -5,6 +5,7 @@ use super::chart::boundary_curves;
 use super::run_args::{checkpoint_path, shard_done_reply, stopped_reply, RunArgs, ShardArgs};
 use super::{ensure_dir, file, Bar, Context};
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render};
 use crate::plot::{CellColours, Cells, Heatmap};
 use plotters::style::RGBColor;
@@ -23,26 +24,26 @@ use std::path::{Path, PathBuf};
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta: f64,
     /// Flow-rate axis A:B:N [-].
-    #[arg(long = "q", default_value = "0.5:12:24")]
+    #[arg(long = "q", default_value = "0.5:12:24", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     q: String,
     /// Stiffness axis A:B:N [-].
-    #[arg(long = "beta", default_value = "0.1:15:24")]
+    #[arg(long = "beta", default_value = "0.1:15:24", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     beta: String,
     /// Logarithmic β axis.
     #[arg(long)]
     log_beta: bool,
     /// Simulation time per point (dimensionless; first half discarded) [-].
-    #[arg(long, default_value_t = SteadyOptions::emergency_map().t_run)]
+    #[arg(long, default_value_t = SteadyOptions::emergency_map().t_run, value_parser = options::TIME)]
     t_run: f64,
     /// With a downstream pipe: the delay τ [-] (needs --phi); the DDAE of Eqs 34–37 from the
     /// valve closed at the set pressure with the pipe at rest.
-    #[arg(long, requires = "phi")]
+    #[arg(long, requires = "phi", value_parser = options::DELAY)]
     tau: Option<f64>,
     /// Pipe parameter φ [-] (Eq 38; needs --tau).
-    #[arg(long, requires = "tau")]
+    #[arg(long, requires = "tau", value_parser = options::POSITIVE)]
     phi: Option<f64>,
     /// Output folder.
     #[arg(long, default_value = "out")]
@@ -325,6 +326,26 @@ pub fn write_map_indexed(dir: &Path, grid: &MapGrid, index: &Index) -> Result<Va
     )
 }
 
+/// An error when every point of the map failed, with the first point's error; reads the
+/// checkpoint until the first computed point.
+fn require_a_computed_point(index: &Index) -> Result<(), CliError> {
+    let mut points = 0;
+    let mut first = None;
+    for record in index.records::<MapPoint>() {
+        let point = record
+            .map_err(|e| CliError::Analysis(AnalysisError::from(e)))?
+            .result;
+        points += 1;
+        match point.error {
+            None => return Ok(()),
+            Some(e) => {
+                first.get_or_insert(e);
+            }
+        }
+    }
+    CliError::unless_some_succeeded("emergency-opening map", points, points, || first)
+}
+
 /// Runs the command.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let delta = ctx.delta(None)?;
@@ -368,6 +389,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             return Ok(stopped_reply(ctx.format, done, owned, &ckpt))
         }
     };
+    require_a_computed_point(&index)?;
     let v = write_map_indexed(&a.out, &grid, &index)?;
     let title = format!("Emergency-opening map at ζ = {}, δ = {delta}", a.zeta);
     Ok(render(&v, ctx.format, &title))

@@ -4,6 +4,7 @@
 
 use super::{ensure_dir, file, Context};
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render};
 use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
@@ -30,29 +31,29 @@ pub enum From {
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Flow rate q [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     q: f64,
     /// Stiffness β [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     beta: f64,
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta: f64,
     /// Initial state.
     #[arg(long, value_enum, default_value_t = From::Emergency)]
     from: From,
     /// End time (dimensionless) [-].
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, default_value_t = 1000.0, value_parser = options::TIME)]
     t_end: f64,
     /// With a downstream pipe: the delay τ [-] (needs --phi): the DDAE of Eqs 34–37; the
     /// emergency opening then has the valve closed at the set pressure and the pipe at rest.
-    #[arg(long, requires = "phi")]
+    #[arg(long, requires = "phi", value_parser = options::DELAY)]
     tau: Option<f64>,
     /// Pipe parameter φ [-] (Eq 38; needs --tau).
-    #[arg(long, requires = "tau")]
+    #[arg(long, requires = "tau", value_parser = options::POSITIVE)]
     phi: Option<f64>,
     /// Samples in the CSV.
-    #[arg(long, default_value_t = 20000)]
+    #[arg(long, default_value_t = 20000, value_parser = options::SAMPLES)]
     samples: usize,
     /// Output folder.
     #[arg(long, default_value = "out")]

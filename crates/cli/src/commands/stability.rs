@@ -2,6 +2,7 @@
 
 use super::Context;
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render};
 use prv_model::ValvePoint;
 use serde_json::json;
@@ -11,13 +12,13 @@ use serde_json::json;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Dimensionless inlet flow rate q [-] (> 0).
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     q: f64,
     /// Dimensionless system stiffness β [-] (> 0).
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     beta: f64,
     /// Damping ratio ζ [-] (≥ 0).
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta: f64,
 }
 

@@ -4,6 +4,7 @@
 use super::run_args::{checkpoint_path, stopped_reply, RunArgs};
 use super::{ensure_dir, file, write_json, Bar, Context};
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render};
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style};
 use plotters::style::RGBColor;
@@ -23,23 +24,23 @@ use std::path::{Path, PathBuf};
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA)]
     zeta: f64,
     /// Dimensionless system stiffness β [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE)]
     beta: f64,
     /// Lowest flow rate of the sweep [-].
-    #[arg(long, default_value_t = SweepOptions::default().q_min)]
+    #[arg(long, default_value_t = SweepOptions::default().q_min, value_parser = options::POSITIVE)]
     q_min: f64,
     /// Highest flow rate of the sweep [-].
-    #[arg(long, default_value_t = 12.0)]
+    #[arg(long, default_value_t = 12.0, value_parser = options::POSITIVE)]
     q_max: f64,
     /// Flow-rate step Δq [-] (the paper's 0.2).
-    #[arg(long, default_value_t = SweepOptions::default().dq)]
+    #[arg(long, default_value_t = SweepOptions::default().dq, value_parser = options::DQ)]
     dq: f64,
     /// Simulation time per step ΔT (dimensionless; the paper's 1000). The first half is
     /// discarded as transient.
-    #[arg(long, default_value_t = SteadyOptions::default().t_run)]
+    #[arg(long, default_value_t = SteadyOptions::default().t_run, value_parser = options::TIME)]
     t_run: f64,
     /// Start the down sweep from the end of the up sweep (the paper's order; sequential)
     /// instead of from the emergency opening at q-max (parallel).
@@ -50,6 +51,22 @@ pub struct Args {
     out: PathBuf,
     #[command(flatten)]
     run: RunArgs,
+}
+
+impl Args {
+    /// Checks the options against each other (each option's own range is checked when it is parsed).
+    fn validate(&self) -> Result<(), CliError> {
+        options::order("--q-min", self.q_min, "--q-max", self.q_max)?;
+        let steps = (self.q_max - self.q_min) / self.dq;
+        if steps < 1.0 || steps > options::MAX_SWEEP_STEPS {
+            return Err(CliError::Option(format!(
+                "--dq must give 1 to {} steps from --q-min to --q-max, got {} steps",
+                options::MAX_SWEEP_STEPS,
+                options::shown(steps.floor())
+            )));
+        }
+        Ok(())
+    }
 }
 
 const UP: RGBColor = RGBColor(30, 80, 200);
@@ -341,6 +358,7 @@ pub fn stem(zeta: f64, beta: f64) -> String {
 
 /// Runs the command.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    a.validate()?;
     let delta = ctx.delta(None)?;
     let o = SweepOptions {
         q_min: a.q_min,
@@ -378,6 +396,9 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             return Ok(stopped_reply(ctx.format, done, owned, &ckpt))
         }
     };
+    CliError::unless_some_succeeded("sweep", s.up.len() + s.down.len(), s.failures, || {
+        s.up.iter().chain(&s.down).find_map(|p| p.error.clone())
+    })?;
     // The smooth-cycle branch from continuation, overlaid where it exists.
     let branch = super::cycles::default_branch(a.zeta, a.beta, delta, a.q_min, a.q_max);
     let branches: Vec<CycleSeries> = branch.as_ref().ok().cloned().into_iter().collect();

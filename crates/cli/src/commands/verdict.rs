@@ -3,6 +3,7 @@
 
 use super::{load_valve, Bar, Context};
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render};
 use prv_analysis::verdict::{valve_verdict, PipeLengths, SiMargins, VolumeCheck};
 use prv_analysis::{SteadyOptions, SweepOptions, Verdict, VerdictOptions};
@@ -19,10 +20,10 @@ pub struct Args {
     #[arg(long)]
     config: Option<PathBuf>,
     /// Simulation time per step and for the emergency opening (dimensionless) [-].
-    #[arg(long, default_value_t = SteadyOptions::default().t_run)]
+    #[arg(long, default_value_t = SteadyOptions::default().t_run, value_parser = options::TIME)]
     t_run: f64,
     /// Flow-rate step of the bistability sweep [-].
-    #[arg(long, default_value_t = SweepOptions::default().dq)]
+    #[arg(long, default_value_t = SweepOptions::default().dq, value_parser = options::DQ)]
     dq: f64,
 }
 
