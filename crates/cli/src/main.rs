@@ -21,7 +21,7 @@ struct Cli {
     #[arg(long, value_enum, default_value_t = Format::Table, global = true)]
     format: Format,
     /// Dimensionless set pressure δ = p_set / p0 [-] (default 3, or the valve file's value).
-    #[arg(long, global = true, allow_negative_numbers = true, value_parser = options::POSITIVE)]
+    #[arg(long, global = true, allow_negative_numbers = true, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     delta: Option<f64>,
     #[command(subcommand)]
     command: Command,

@@ -86,16 +86,16 @@ fn stability_json_has_the_documented_fields() {
 fn bad_input_is_one_line_and_exit_code_2() {
     assert_one_line_error(
         &prv(&["stability", "--q", "-1", "--beta", "1", "--zeta", "0.3"]),
-        "`q`",
+        "--q",
     );
     assert_one_line_error(
         &prv(&["stability", "--q", "1", "--beta", "nan", "--zeta", "0.3"]),
-        "`beta`",
+        "--beta",
     );
     assert_one_line_error(&prv(&["stability", "--q", "1", "--beta", "1"]), "--zeta");
     assert_one_line_error(
         &prv(&["equilibrium", "--q", "2", "--delta", "0"]),
-        "`delta`",
+        "--delta",
     );
     assert_one_line_error(
         &prv(&["chart", "stability", "--zeta", "0.3", "--q", "5:1:10"]),
@@ -501,7 +501,7 @@ fn hopf_and_bautin_commands_agree_with_the_closed_forms() {
         &prv(&["bautin", "--zeta", "0.39", "--q-window", "5:1"]),
         "--q-window",
     );
-    assert_one_line_error(&prv(&["hopf", "--zeta", "0.39", "--beta", "-2"]), "`beta`");
+    assert_one_line_error(&prv(&["hopf", "--zeta", "0.39", "--beta", "-2"]), "--beta");
 }
 
 #[test]
@@ -684,7 +684,7 @@ fn pipe_hopf_rejects_a_zero_delay_in_one_line() {
     ]);
     assert_one_line_error(&o, "tau");
     let o = prv(&[&["pipe-hopf"], FIG10_Q3, &["--spectrum-every", "0"]].concat());
-    assert_one_line_error(&o, "spectrum_every");
+    assert_one_line_error(&o, "--spectrum-every");
 }
 
 #[test]
@@ -825,7 +825,7 @@ fn impact_cycles_plastic_seat_reports_a_seated_family() {
         "--stick-velocity",
         "-1",
     ]);
-    assert_one_line_error(&bad, "stick_velocity");
+    assert_one_line_error(&bad, "--stick-velocity");
 }
 
 #[test]

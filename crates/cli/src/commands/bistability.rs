@@ -17,20 +17,20 @@ use serde_json::{json, Value};
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// System stiffness β [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta: f64,
     /// Lower end of the flow-rate range [-].
-    #[arg(long, default_value_t = BistabilityOptions::default().q_min, value_parser = options::POSITIVE)]
+    #[arg(long, default_value_t = BistabilityOptions::default().q_min, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_min: f64,
     /// Upper end of the flow-rate range [-].
-    #[arg(long, default_value_t = BistabilityOptions::default().q_max, value_parser = options::POSITIVE)]
+    #[arg(long, default_value_t = BistabilityOptions::default().q_max, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_max: f64,
     /// Also continue the impacting periodic families from an emergency-opening run at this q
     /// (as `prv impact-cycles --q-start`) and include their stable physical parts [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     impact_q_start: Option<f64>,
 }
 

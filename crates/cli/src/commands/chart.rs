@@ -83,7 +83,7 @@ pub struct StabilityArgs {
     #[command(flatten)]
     grid: Grid,
     /// Damping ratio ζ [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
 }
 

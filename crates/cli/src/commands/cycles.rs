@@ -20,29 +20,29 @@ use std::path::PathBuf;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// System stiffness β [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta: f64,
     /// Lower end of the flow-rate range (equilibria are continued from here) [-].
-    #[arg(long, default_value_t = CyclesOptions::default().q_min, value_parser = options::POSITIVE)]
+    #[arg(long, default_value_t = CyclesOptions::default().q_min, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_min: f64,
     /// Upper end of the flow-rate range [-].
-    #[arg(long, default_value_t = CyclesOptions::default().q_max, value_parser = options::POSITIVE)]
+    #[arg(long, default_value_t = CyclesOptions::default().q_max, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_max: f64,
     /// Collocation intervals NTST.
-    #[arg(long, default_value_t = CyclesOptions::default().ntst, value_parser = options::MESH_INTERVALS)]
+    #[arg(long, default_value_t = CyclesOptions::default().ntst, value_parser = options::MESH_INTERVALS, allow_hyphen_values = true)]
     ntst: usize,
     /// Collocation points per interval NCOL (2 to 7).
-    #[arg(long, default_value_t = CyclesOptions::default().ncol, value_parser = options::COLLOCATION_POINTS)]
+    #[arg(long, default_value_t = CyclesOptions::default().ncol, value_parser = options::COLLOCATION_POINTS, allow_hyphen_values = true)]
     ncol: usize,
     /// Output folder for cycles_zeta_Z_beta_B.{json,png,svg}.
     #[arg(long, default_value = "out")]
     out: PathBuf,
     /// Stop the cycle branch at the first step after this many seconds and report the branch so
     /// far (the JSON then has `"termination": "max_seconds"`).
-    #[arg(long, value_parser = options::SECONDS)]
+    #[arg(long, value_parser = options::SECONDS, allow_hyphen_values = true)]
     max_seconds: Option<f64>,
 }
 

@@ -12,7 +12,7 @@ use serde_json::json;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Dimensionless inlet flow rate q = Q_in / Q_ref [-] (> 0).
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q: f64,
 }
 

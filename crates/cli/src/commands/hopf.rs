@@ -21,16 +21,16 @@ use std::path::PathBuf;
 #[command(allow_negative_numbers = true)]
 pub struct HopfArgs {
     /// Damping ratio ζ [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// System stiffness β [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta: f64,
     /// Lower end of the flow-rate range searched [-].
-    #[arg(long, default_value_t = 0.1, value_parser = options::POSITIVE)]
+    #[arg(long, default_value_t = 0.1, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_min: f64,
     /// Upper end of the flow-rate range searched [-].
-    #[arg(long, default_value_t = 20.0, value_parser = options::POSITIVE)]
+    #[arg(long, default_value_t = 20.0, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_max: f64,
 }
 
@@ -46,7 +46,7 @@ impl HopfArgs {
 #[command(allow_negative_numbers = true)]
 pub struct BautinArgs {
     /// Damping ratio ζ of the contour ζ_min(q, β) = ζ [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// Flow-rate window [-], A:B.
     #[arg(long, default_value = "0.1:300", value_parser = options::WindowText(options::POSITIVE), allow_hyphen_values = true)]
@@ -61,10 +61,10 @@ pub struct BautinArgs {
 #[command(allow_negative_numbers = true)]
 pub struct BautinLineArgs {
     /// Lower end of the damping range [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta_min: f64,
     /// Upper end of the damping range [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta_max: f64,
     /// Flow-rate window [-], A:B.
     #[arg(long, default_value = "0.1:300", value_parser = options::WindowText(options::POSITIVE), allow_hyphen_values = true)]

@@ -19,43 +19,43 @@ use serde_json::json;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// System stiffness β [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta: f64,
     /// Lower end of the flow-rate range [-].
-    #[arg(long, default_value_t = ImpactingOptions::default().q_range.0, value_parser = options::POSITIVE)]
+    #[arg(long, default_value_t = ImpactingOptions::default().q_range.0, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_min: f64,
     /// Upper end of the flow-rate range [-].
-    #[arg(long, default_value_t = ImpactingOptions::default().q_range.1, value_parser = options::POSITIVE)]
+    #[arg(long, default_value_t = ImpactingOptions::default().q_range.1, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_max: f64,
     /// Flow rate where the starting orbit is simulated from the emergency opening [-].
-    #[arg(long, default_value_t = ImpactingOptions::default().q_start, value_parser = options::POSITIVE)]
+    #[arg(long, default_value_t = ImpactingOptions::default().q_start, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_start: f64,
     /// Stiffness where the starting orbit is simulated, if the emergency opening at --beta does
     /// not settle on a period-1 orbit; the orbit is then continued in β to --beta [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta_start: Option<f64>,
     /// Rounds of period-doubling branch switching.
-    #[arg(long, default_value_t = 1, value_parser = options::DOUBLINGS)]
+    #[arg(long, default_value_t = 1, value_parser = options::DOUBLINGS, allow_hyphen_values = true)]
     doublings: usize,
     /// Coefficient of restitution e of the seat, in [0, 1] (0: a plastic seat, every impact
     /// that the pressure pushes closed sticks).
-    #[arg(long, default_value_t = SeatContact::default().restitution, value_parser = options::FRACTION)]
+    #[arg(long, default_value_t = SeatContact::default().restitution, value_parser = options::FRACTION, allow_hyphen_values = true)]
     restitution: f64,
     /// Rebound velocity e·|y2⁻| at or below which the disc sticks to the seat (a chatter then
     /// ends on the seat after finitely many impacts) [-].
-    #[arg(long, default_value_t = SeatContact::default().stick_velocity, value_parser = options::NON_NEGATIVE)]
+    #[arg(long, default_value_t = SeatContact::default().stick_velocity, value_parser = options::NON_NEGATIVE, allow_hyphen_values = true)]
     stick_velocity: f64,
     /// Largest number of events (impacts and re-openings) per period of the settled starting
     /// orbit (an orbit with a seated phase has at least two).
-    #[arg(long, default_value_t = ImpactingOptions::default().max_events, value_parser = options::EVENTS)]
+    #[arg(long, default_value_t = ImpactingOptions::default().max_events, value_parser = options::EVENTS, allow_hyphen_values = true)]
     max_events: usize,
     /// Stop the continuations at the first step after this many seconds (no further branch
     /// starts) and report the families so far (the JSON then has `"termination":
     /// "max_seconds"`).
-    #[arg(long, value_parser = options::SECONDS)]
+    #[arg(long, value_parser = options::SECONDS, allow_hyphen_values = true)]
     max_seconds: Option<f64>,
 }
 

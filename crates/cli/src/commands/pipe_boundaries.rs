@@ -25,10 +25,10 @@ use std::path::Path;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// Pipe parameter φ (Eq 38) [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     phi: f64,
     /// Delays τ, comma-separated (τ = 0: the vessel–valve system) [-].
     #[arg(long, default_value = "0,0.1,0.25,0.5", value_parser = options::ListText(options::DELAY), allow_hyphen_values = true)]
@@ -40,7 +40,7 @@ pub struct Args {
     #[arg(long, default_value = "0.2:100:60", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     beta: String,
     /// Chebyshev intervals of the spectral discretisation.
-    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES, value_parser = options::NODES)]
+    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES, value_parser = options::NODES, allow_hyphen_values = true)]
     nodes: usize,
     /// Output folder.
     #[arg(long, default_value = "out")]

@@ -30,13 +30,13 @@ use std::path::{Path, PathBuf};
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Dimensionless inlet flow rate q [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q: f64,
     /// Damping ratio ζ [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// Pipe parameter φ (Eq 38) [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     phi: f64,
     /// Delay axis A:B:N [-].
     #[arg(long, default_value = "0.02:2:80", value_parser = options::AxisText(options::DELAY), allow_hyphen_values = true)]
@@ -45,11 +45,11 @@ pub struct Args {
     #[arg(long, default_value = "0.5:60:80", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     beta: String,
     /// Chebyshev intervals of the spectral discretisation.
-    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES, value_parser = options::NODES)]
+    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES, value_parser = options::NODES, allow_hyphen_values = true)]
     nodes: usize,
     /// Newton iterations allowed per characteristic root; a candidate root in the closed right
     /// half-plane that does not converge makes its grid point a failed one.
-    #[arg(long, default_value_t = RootOptions::default().max_newton, value_parser = options::NEWTON_ITERATIONS)]
+    #[arg(long, default_value_t = RootOptions::default().max_newton, value_parser = options::NEWTON_ITERATIONS, allow_hyphen_values = true)]
     max_newton: usize,
     /// Output folder.
     #[arg(long, default_value = "out")]

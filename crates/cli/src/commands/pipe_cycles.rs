@@ -19,34 +19,34 @@ use std::path::PathBuf;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Dimensionless flow rate q [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q: f64,
     /// Dimensionless pipe delay τ [-].
-    #[arg(long, value_parser = options::DELAY)]
+    #[arg(long, value_parser = options::DELAY, allow_hyphen_values = true)]
     tau: f64,
     /// Damping ratio ζ [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// Pipe parameter φ (Eq 38) [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     phi: f64,
     /// Artificial stiffness S: continue the cycles of the DDE of Eqs 40–43 instead of the DDAE.
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     stiffness: Option<f64>,
     /// Lower end of the β range (Hopf search and branch bound) [-].
-    #[arg(long, default_value_t = PipeCycleOptions::default().beta_min, value_parser = options::POSITIVE)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().beta_min, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta_min: f64,
     /// Upper end of the β range [-].
-    #[arg(long, default_value_t = PipeCycleOptions::default().beta_max, value_parser = options::POSITIVE)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().beta_max, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta_max: f64,
     /// Collocation intervals NTST.
-    #[arg(long, default_value_t = PipeCycleOptions::default().ntst, value_parser = options::MESH_INTERVALS)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().ntst, value_parser = options::MESH_INTERVALS, allow_hyphen_values = true)]
     ntst: usize,
     /// Collocation points per interval NCOL (2 to 7).
-    #[arg(long, default_value_t = PipeCycleOptions::default().ncol, value_parser = options::COLLOCATION_POINTS)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().ncol, value_parser = options::COLLOCATION_POINTS, allow_hyphen_values = true)]
     ncol: usize,
     /// Maximum number of branch steps.
-    #[arg(long, default_value_t = PipeCycleOptions::default().max_steps, value_parser = options::CONTINUATION_STEPS)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().max_steps, value_parser = options::CONTINUATION_STEPS, allow_hyphen_values = true)]
     max_steps: usize,
     /// Output folder for `pipe_cycles_q_Q_tau_T[_S_S].{json,png,svg}`.
     #[arg(long, default_value = "out")]

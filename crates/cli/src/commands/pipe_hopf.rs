@@ -17,30 +17,30 @@ use serde_json::{json, Value};
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Dimensionless inlet flow rate q [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q: f64,
     /// Dimensionless delay τ (to-and-fro travel time of the pipe) [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     tau: f64,
     /// Damping ratio ζ [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// Pipe parameter φ (Eq 38) [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     phi: f64,
     /// Artificial stiffness S: use the DDE of Eqs 40–43 instead of the DDAE.
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     stiffness: Option<f64>,
     /// Scanned β range A:B:N (logarithmic spacing) [-].
     #[arg(long, default_value = "0.2:300:60", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     beta: String,
     /// Chebyshev intervals of the spectral discretisation.
-    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES, value_parser = options::NODES)]
+    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES, value_parser = options::NODES, allow_hyphen_values = true)]
     nodes: usize,
     /// A full spectrum every N grid points, the tracked roots carried by Newton in between (the
     /// unstable-root count is checked at each spectrum and a mismatch redoes the stretch with a
     /// spectrum at every point); 1: a spectrum at every grid point.
-    #[arg(long, default_value_t = HopfOptions::default().spectrum_every, value_parser = options::SPECTRUM_EVERY)]
+    #[arg(long, default_value_t = HopfOptions::default().spectrum_every, value_parser = options::SPECTRUM_EVERY, allow_hyphen_values = true)]
     spectrum_every: usize,
 }
 

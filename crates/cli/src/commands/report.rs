@@ -40,10 +40,10 @@ pub struct Args {
     #[arg(long, default_value = "report")]
     out: PathBuf,
     /// Simulation time per sweep step and map point (dimensionless; the paper's 1000).
-    #[arg(long, default_value_t = ReportPlan::default().t_run, value_parser = options::TIME)]
+    #[arg(long, default_value_t = ReportPlan::default().t_run, value_parser = options::TIME, allow_hyphen_values = true)]
     t_run: f64,
     /// Points per axis of the emergency-opening map.
-    #[arg(long, default_value_t = ReportPlan::default().map_points, value_parser = options::MAP_POINTS)]
+    #[arg(long, default_value_t = ReportPlan::default().map_points, value_parser = options::MAP_POINTS, allow_hyphen_values = true)]
     map_points: usize,
     /// Leave out the paper's three reference sweeps (Figs 5, 6a, 6b at ζ = 0.39).
     #[arg(long)]

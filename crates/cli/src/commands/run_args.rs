@@ -24,7 +24,7 @@ pub struct RunArgs {
     #[arg(long)]
     pub resume: bool,
     /// Start no new point after this many seconds; the checkpoint stays resumable.
-    #[arg(long, value_parser = options::SECONDS)]
+    #[arg(long, value_parser = options::SECONDS, allow_hyphen_values = true)]
     pub max_seconds: Option<f64>,
 }
 

@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// Flow-rate axis A:B:N [-].
     #[arg(long = "q", default_value = "0.5:12:24", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
@@ -36,14 +36,14 @@ pub struct Args {
     #[arg(long)]
     log_beta: bool,
     /// Simulation time per point (dimensionless; first half discarded) [-].
-    #[arg(long, default_value_t = SteadyOptions::emergency_map().t_run, value_parser = options::TIME)]
+    #[arg(long, default_value_t = SteadyOptions::emergency_map().t_run, value_parser = options::TIME, allow_hyphen_values = true)]
     t_run: f64,
     /// With a downstream pipe: the delay τ [-] (needs --phi); the DDAE of Eqs 34–37 from the
     /// valve closed at the set pressure with the pipe at rest.
-    #[arg(long, requires = "phi", value_parser = options::DELAY)]
+    #[arg(long, requires = "phi", value_parser = options::DELAY, allow_hyphen_values = true)]
     tau: Option<f64>,
     /// Pipe parameter φ [-] (Eq 38; needs --tau).
-    #[arg(long, requires = "tau", value_parser = options::POSITIVE)]
+    #[arg(long, requires = "tau", value_parser = options::POSITIVE, allow_hyphen_values = true)]
     phi: Option<f64>,
     /// Output folder.
     #[arg(long, default_value = "out")]

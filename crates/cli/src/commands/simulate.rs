@@ -31,29 +31,29 @@ pub enum From {
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Flow rate q [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q: f64,
     /// Stiffness β [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta: f64,
     /// Damping ratio ζ [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// Initial state.
     #[arg(long, value_enum, default_value_t = From::Emergency)]
     from: From,
     /// End time (dimensionless) [-].
-    #[arg(long, default_value_t = 1000.0, value_parser = options::TIME)]
+    #[arg(long, default_value_t = 1000.0, value_parser = options::TIME, allow_hyphen_values = true)]
     t_end: f64,
     /// With a downstream pipe: the delay τ [-] (needs --phi): the DDAE of Eqs 34–37; the
     /// emergency opening then has the valve closed at the set pressure and the pipe at rest.
-    #[arg(long, requires = "phi", value_parser = options::DELAY)]
+    #[arg(long, requires = "phi", value_parser = options::DELAY, allow_hyphen_values = true)]
     tau: Option<f64>,
     /// Pipe parameter φ [-] (Eq 38; needs --tau).
-    #[arg(long, requires = "tau", value_parser = options::POSITIVE)]
+    #[arg(long, requires = "tau", value_parser = options::POSITIVE, allow_hyphen_values = true)]
     phi: Option<f64>,
     /// Samples in the CSV.
-    #[arg(long, default_value_t = 20000, value_parser = options::SAMPLES)]
+    #[arg(long, default_value_t = 20000, value_parser = options::SAMPLES, allow_hyphen_values = true)]
     samples: usize,
     /// Output folder.
     #[arg(long, default_value = "out")]

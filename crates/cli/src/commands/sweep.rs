@@ -24,23 +24,23 @@ use std::path::{Path, PathBuf};
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long, value_parser = options::ZETA)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// Dimensionless system stiffness β [-].
-    #[arg(long, value_parser = options::POSITIVE)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta: f64,
     /// Lowest flow rate of the sweep [-].
-    #[arg(long, default_value_t = SweepOptions::default().q_min, value_parser = options::POSITIVE)]
+    #[arg(long, default_value_t = SweepOptions::default().q_min, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_min: f64,
     /// Highest flow rate of the sweep [-].
-    #[arg(long, default_value_t = 12.0, value_parser = options::POSITIVE)]
+    #[arg(long, default_value_t = 12.0, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_max: f64,
     /// Flow-rate step Δq [-] (the paper's 0.2).
-    #[arg(long, default_value_t = SweepOptions::default().dq, value_parser = options::DQ)]
+    #[arg(long, default_value_t = SweepOptions::default().dq, value_parser = options::DQ, allow_hyphen_values = true)]
     dq: f64,
     /// Simulation time per step ΔT (dimensionless; the paper's 1000). The first half is
     /// discarded as transient.
-    #[arg(long, default_value_t = SteadyOptions::default().t_run, value_parser = options::TIME)]
+    #[arg(long, default_value_t = SteadyOptions::default().t_run, value_parser = options::TIME, allow_hyphen_values = true)]
     t_run: f64,
     /// Start the down sweep from the end of the up sweep (the paper's order; sequential)
     /// instead of from the emergency opening at q-max (parallel).

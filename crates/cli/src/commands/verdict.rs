@@ -20,10 +20,10 @@ pub struct Args {
     #[arg(long)]
     config: Option<PathBuf>,
     /// Simulation time per step and for the emergency opening (dimensionless) [-].
-    #[arg(long, default_value_t = SteadyOptions::default().t_run, value_parser = options::TIME)]
+    #[arg(long, default_value_t = SteadyOptions::default().t_run, value_parser = options::TIME, allow_hyphen_values = true)]
     t_run: f64,
     /// Flow-rate step of the bistability sweep [-].
-    #[arg(long, default_value_t = SweepOptions::default().dq, value_parser = options::DQ)]
+    #[arg(long, default_value_t = SweepOptions::default().dq, value_parser = options::DQ, allow_hyphen_values = true)]
     dq: f64,
 }
 

@@ -2,10 +2,16 @@
 //! ranges of the corresponding options, and a value out of range is reported with the file and
 //! the TOML fields it comes from.
 
-use super::{Real, DELAY, POSITIVE, ZETA};
+use super::{Real, MAX_PARAMETER};
 use crate::error::CliError;
 use prv_model::PhysicalValve;
 use std::path::Path;
+
+/// A valve's ζ and τ: 0 ≤ x ≤ [`MAX_PARAMETER`] (a valve file's values go into no file name, so
+/// no smallest size).
+const NON_NEGATIVE: Real = Real::at_least(0.0, MAX_PARAMETER);
+/// A valve's δ, β, q and φ: 0 < x ≤ [`MAX_PARAMETER`].
+const POSITIVE: Real = Real::above(0.0, MAX_PARAMETER);
 
 /// Checks the valve of the file `path` (the built-in valve when `None`): every dimensionless
 /// parameter in its option's range (ζ ≥ 0, δ, β, q, φ > 0, τ ≥ 0, each ≤
@@ -19,7 +25,7 @@ pub fn check_valve(valve: &PhysicalValve, path: Option<&Path>) -> Result<(), Cli
         message: e.to_string(),
     })?;
     let checks: [(&str, Option<f64>, Real, &str); 6] = [
-        ("ζ", Some(d.zeta), ZETA, "damping, mass, stiffness"),
+        ("ζ", Some(d.zeta), NON_NEGATIVE, "damping, mass, stiffness"),
         (
             "δ",
             Some(d.delta),
@@ -41,7 +47,7 @@ pub fn check_valve(valve: &PhysicalValve, path: Option<&Path>) -> Result<(), Cli
         (
             "τ",
             d.tau,
-            DELAY,
+            NON_NEGATIVE,
             "pipe.length, pipe.sound_speed, mass, stiffness",
         ),
         ("φ", d.phi, POSITIVE, "pipe.area, pipe.sound_speed, density"),

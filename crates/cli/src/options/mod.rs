@@ -4,9 +4,9 @@
 //!
 //! | quantity                                   | range                                 |
 //! |--------------------------------------------|---------------------------------------|
-//! | ζ (`--zeta`, `--zeta-min`, `--levels`, …)  | 0 ≤ ζ ≤ [`MAX_PARAMETER`]             |
-//! | δ, β, q, φ, S (`--delta`, `--beta`, …)     | 0 < x ≤ [`MAX_PARAMETER`]             |
-//! | τ (`--tau`)                                | 0 ≤ τ ≤ [`MAX_PARAMETER`]             |
+//! | ζ (`--zeta`, `--zeta-min`, `--levels`, …)  | 0 or [`MIN_PARAMETER`] ≤ ζ ≤ [`MAX_PARAMETER`] |
+//! | δ, β, q, φ, S (`--delta`, `--beta`, …)     | [`MIN_PARAMETER`] ≤ x ≤ [`MAX_PARAMETER`] |
+//! | τ (`--tau`)                                | 0 or [`MIN_PARAMETER`] ≤ τ ≤ [`MAX_PARAMETER`] |
 //! | times (`--t-run`, `--t-end`)               | 0 < T ≤ [`MAX_TIME`]                  |
 //! | `--dq`                                     | [`MIN_DQ`] ≤ Δq ≤ [`MAX_PARAMETER`]   |
 //! | `--restitution`                            | 0 ≤ e ≤ 1                             |
@@ -33,6 +33,9 @@ use crate::error::CliError;
 /// ranges (q ≤ 20, β ≤ 500, ζ ≤ 1) and far below where the closed forms lose their digits (the
 /// eigenvalues of Eq 18 spread over 30 orders of magnitude at q = 10⁵⁰).
 pub const MAX_PARAMETER: f64 = 1e6;
+/// The smallest size of a dimensionless parameter other than 0: the parameters go into file
+/// names (`sweep_zeta_0.39_beta_6.csv`), where `1e-300` would be 300 digits.
+pub const MIN_PARAMETER: f64 = 1e-6;
 /// The longest simulation time accepted (dimensionless; the paper's runs are 1000).
 pub const MAX_TIME: f64 = 1e6;
 /// The smallest flow-rate step of a sweep or a verdict (the paper's is 0.2).
@@ -42,12 +45,12 @@ pub const MAX_AXIS_POINTS: usize = 2000;
 /// The most steps of a sweep in one direction.
 pub const MAX_SWEEP_STEPS: f64 = 10_000.0;
 
-/// ζ: 0 ≤ ζ ≤ [`MAX_PARAMETER`].
-pub const ZETA: Real = Real::at_least(0.0, MAX_PARAMETER);
-/// δ, β, q, φ and the S-model's stiffness: 0 < x ≤ [`MAX_PARAMETER`].
-pub const POSITIVE: Real = Real::above(0.0, MAX_PARAMETER);
-/// The pipe delay τ: 0 ≤ τ ≤ [`MAX_PARAMETER`].
-pub const DELAY: Real = Real::at_least(0.0, MAX_PARAMETER);
+/// ζ: 0 or [`MIN_PARAMETER`] ≤ ζ ≤ [`MAX_PARAMETER`].
+pub const ZETA: Real = Real::at_least(0.0, MAX_PARAMETER).with_smallest(MIN_PARAMETER);
+/// δ, β, q, φ and the S-model's stiffness: [`MIN_PARAMETER`] ≤ x ≤ [`MAX_PARAMETER`].
+pub const POSITIVE: Real = Real::above(0.0, MAX_PARAMETER).with_smallest(MIN_PARAMETER);
+/// The pipe delay τ: 0 or [`MIN_PARAMETER`] ≤ τ ≤ [`MAX_PARAMETER`].
+pub const DELAY: Real = Real::at_least(0.0, MAX_PARAMETER).with_smallest(MIN_PARAMETER);
 /// A simulation time: 0 < T ≤ [`MAX_TIME`].
 pub const TIME: Real = Real::above(0.0, MAX_TIME);
 /// A flow-rate step: [`MIN_DQ`] ≤ Δq ≤ [`MAX_PARAMETER`].

@@ -6,12 +6,15 @@ use clap::builder::TypedValueParser;
 use clap::error::ErrorKind;
 use std::ffi::OsStr;
 
-/// A finite real number between a lower bound (strict or not) and an upper bound (inclusive).
+/// A finite real number between a lower bound (strict or not) and an upper bound (inclusive),
+/// optionally with a smallest size other than 0 (values that go into file names, where
+/// `1e-300` would be 300 digits).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Real {
     low: f64,
     low_strict: bool,
     high: f64,
+    smallest: f64,
 }
 
 impl Real {
@@ -21,6 +24,7 @@ impl Real {
             low,
             low_strict: true,
             high,
+            smallest: 0.0,
         }
     }
 
@@ -30,7 +34,13 @@ impl Real {
             low,
             low_strict: false,
             high,
+            smallest: 0.0,
         }
+    }
+
+    /// The same range without the values of size in (0, `smallest`).
+    pub const fn with_smallest(self, smallest: f64) -> Self {
+        Real { smallest, ..self }
     }
 
     /// The requirement `x` fails, in words (`must be > 0`), or `None` when it holds.
@@ -46,6 +56,13 @@ impl Real {
             Some(format!("must be {op} {low}"))
         } else if x > self.high {
             Some(format!("must be <= {high}"))
+        } else if x != 0.0 && x.abs() < self.smallest {
+            let smallest = shown(self.smallest);
+            Some(if self.low_strict {
+                format!("must be >= {smallest}")
+            } else {
+                format!("must be 0 or >= {smallest}")
+            })
         } else {
             None
         }
