@@ -1,7 +1,7 @@
 //! Random values for the options of cheap commands (negative, 0, nan, inf, huge, tiny, malformed
 //! and ordinary ones): `prv` never panics, a refusal is one line naming a flag and leaves no file,
 //! and an accepted run is consistent (its points did not all fail; a stability verdict agrees
-//! with the signs of its eigenvalues).
+//! with the signs of its eigenvalues, also over the whole accepted range of its parameters).
 
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
@@ -176,5 +176,34 @@ proptest! {
             check_accepted(c.command[0], &v)?;
         }
         let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+/// A value drawn log-uniformly from [1e-6, 1e6], the range of δ, β and q.
+fn in_range() -> impl Strategy<Value = f64> {
+    (-6.0..=6.0f64).prop_map(|e| 10f64.powf(e).clamp(1e-6, 1e6))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Over the whole accepted range of ζ, δ, β and q, `prv stability` calls the equilibrium
+    /// stable exactly when every eigenvalue of Eq 18 has a negative real part.
+    #[test]
+    fn stability_agrees_with_its_eigenvalues_over_the_accepted_range(
+        q in in_range(),
+        beta in in_range(),
+        delta in in_range(),
+        zeta in prop_oneof![Just(0.0), in_range()],
+    ) {
+        let args: Vec<String> = [
+            "--delta".to_string(), format!("{delta:e}"), "stability".into(),
+            "--q".into(), format!("{q:e}"), "--beta".into(), format!("{beta:e}"),
+            "--zeta".into(), format!("{zeta:e}"), "--format".into(), "json".into(),
+        ].to_vec();
+        let o = run(&std::env::temp_dir(), &args);
+        prop_assert_eq!(o.status.code(), Some(0), "{:?}: {}", args, String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        check_accepted("stability", &v)?;
     }
 }

@@ -45,7 +45,7 @@ impl RunArgs {
 pub struct ShardArgs {
     /// Compute only shard K of N (the points with index mod N = K−1) into
     /// `NAME.shard-K-of-N.checkpoint.jsonl`; `prv merge` combines the shards.
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
 }
 
