@@ -58,7 +58,7 @@ impl Args {
     fn validate(&self) -> Result<(), CliError> {
         options::order("--q-min", self.q_min, "--q-max", self.q_max)?;
         let steps = (self.q_max - self.q_min) / self.dq;
-        if steps < 1.0 || steps > options::MAX_SWEEP_STEPS {
+        if !(1.0..=options::MAX_SWEEP_STEPS).contains(&steps) {
             return Err(CliError::Option(format!(
                 "--dq must give 1 to {} steps from --q-min to --q-max, got {} steps",
                 options::MAX_SWEEP_STEPS,
