@@ -16,6 +16,7 @@ use prv_continuation::{
     CycleSettings, CycleSpecialKind, Ddae, Dde, DelayCycleSettings, DelayHopfStart, DelayedSystem,
     Mesh,
 };
+use prv_continuation::{refine_delay_cycle, relocate_delay_fold, MeshRefinement, RefinedCycle};
 use prv_model::{VesselValvePipe, VesselValvePipeStiff};
 use serde::Serialize;
 
@@ -54,6 +55,11 @@ pub struct PipeCycleOptions {
     /// Stop at the grazing point (`min y1 = 0`): beyond it the smooth orbit penetrates the seat.
     /// Default true.
     pub stop_at_grazing: bool,
+    /// Verify the branch: every cycle whose trivial-multiplier error exceeds the tolerance is
+    /// recomputed on a locally refined mesh, and every fold located again on the mesh that
+    /// verifies its cycle ([`prv_continuation::cycles::refine`]). Default None (the branch as
+    /// computed).
+    pub refinement: Option<MeshRefinement>,
 }
 
 impl Default for PipeCycleOptions {
@@ -73,6 +79,7 @@ impl Default for PipeCycleOptions {
             hopf_amplitude: 0.05,
             nodes_kind: CollocationNodes::Radau,
             stop_at_grazing: true,
+            refinement: None,
         }
     }
 }
@@ -141,6 +148,13 @@ pub struct PipeCycleDiagnostics {
     pub max_residual: f64,
     /// Largest |μ_trivial − 1| over the branch.
     pub max_trivial_multiplier_error: f64,
+    /// Cycles recomputed on a refined mesh ([`PipeCycleOptions::refinement`]; 0 without it).
+    pub refined_points: usize,
+    /// Cycles whose trivial-multiplier error still exceeds the refinement's tolerance (without
+    /// a refinement: above [`MeshRefinement::default`]'s tolerance).
+    pub unverified_points: usize,
+    /// The most intervals of a cycle's mesh on the branch (NTST without refinement).
+    pub max_ntst: usize,
     /// Why the branch ended.
     pub termination: String,
 }
@@ -243,27 +257,7 @@ pub fn pipe_cycle_branch_from(
     let (hp, ly) = (&start.hopf, &start.lyapunov);
     let w = case.equilibrium()?;
     let params = case.parameters(hp.parameter, o.tau, o.stiffness)?;
-    let settings = DelayCycleSettings {
-        cycles: CycleSettings {
-            continuation: ContinuationSettings {
-                ds: o.ds,
-                ds_max: o.ds_max,
-                max_steps: o.max_steps,
-                bounds: vec![(o.beta_min, o.beta_max)],
-                // beyond grazing the smooth orbit penetrates the seat: do not compute it
-                stop_at: if o.stop_at_grazing {
-                    vec!["GR"]
-                } else {
-                    Vec::new()
-                },
-                ..CycleSettings::default().continuation
-            },
-            hopf_amplitude: Some(o.hopf_amplitude),
-            ..Default::default()
-        },
-        // the S-model's pressure component is stiff (S h T ≫ 1): L-stable Radau collocation
-        nodes: o.nodes_kind,
-    };
+    let settings = delay_settings(o);
     let mesh = Mesh::uniform(o.ntst, o.ncol)?;
     let grazing: Option<prv_continuation::GrazingFn<'_>> = Some(&y1);
     let (ddae, dde) = (
@@ -285,7 +279,71 @@ pub fn pipe_cycle_branch_from(
     if o.stop_at_grazing {
         truncate_at_grazing(&mut branch);
     }
+    if let Some(r) = &o.refinement {
+        verify_branch(sys, &mut branch, grazing, &settings, r)?;
+    }
     Ok(branch)
+}
+
+/// The collocation settings of a branch (see [`PipeCycleOptions`]).
+fn delay_settings(o: &PipeCycleOptions) -> DelayCycleSettings {
+    DelayCycleSettings {
+        cycles: CycleSettings {
+            continuation: ContinuationSettings {
+                ds: o.ds,
+                ds_max: o.ds_max,
+                max_steps: o.max_steps,
+                bounds: vec![(o.beta_min, o.beta_max)],
+                // beyond grazing the smooth orbit penetrates the seat: do not compute it
+                stop_at: if o.stop_at_grazing {
+                    vec!["GR"]
+                } else {
+                    Vec::new()
+                },
+                ..CycleSettings::default().continuation
+            },
+            hopf_amplitude: Some(o.hopf_amplitude),
+            ..Default::default()
+        },
+        // the S-model's pressure component is stiff (S h T ≫ 1): L-stable Radau collocation
+        nodes: o.nodes_kind,
+    }
+}
+
+/// Verifies the branch in place: the cycles whose trivial-multiplier error exceeds
+/// `r.tolerance` are replaced by their refined versions, the folds by their relocation on the
+/// refined mesh ([`refine_delay_cycle`], [`relocate_delay_fold`]), in parallel (each cycle on
+/// its own; the result does not depend on the order).
+fn verify_branch(
+    sys: &dyn DelayedSystem,
+    branch: &mut DelayCycleBranch,
+    grazing: Option<prv_continuation::GrazingFn<'_>>,
+    settings: &DelayCycleSettings,
+    r: &MeshRefinement,
+) -> Result<(), AnalysisError> {
+    use rayon::prelude::*;
+    let b = &*branch;
+    let failing: Vec<usize> = (0..b.points.len())
+        .filter(|&k| !(b.points[k].trivial_multiplier_error <= r.tolerance))
+        .collect();
+    let refined: Vec<RefinedCycle> = failing
+        .par_iter()
+        .map(|&k| refine_delay_cycle(sys, b, k, grazing, settings, r))
+        .collect::<Result<_, _>>()?;
+    let folds: Vec<usize> = (0..b.special.len())
+        .filter(|&s| b.special[s].kind == CycleSpecialKind::Fold)
+        .collect();
+    let relocated: Vec<RefinedCycle> = folds
+        .par_iter()
+        .map(|&s| relocate_delay_fold(sys, b, s, grazing, settings, r))
+        .collect::<Result<_, _>>()?;
+    for (k, c) in failing.into_iter().zip(refined) {
+        branch.points[k] = c.point;
+    }
+    for (s, c) in folds.into_iter().zip(relocated) {
+        branch.special[s].point = c.point;
+    }
+    Ok(())
 }
 
 /// Drops the points after the first grazing point (the smooth orbit then crosses the seat) and
@@ -321,6 +379,10 @@ pub fn pipe_cycles(
     o: &PipeCycleOptions,
 ) -> Result<PipeCycleReport, AnalysisError> {
     let (hopf, br) = pipe_cycle_branch(case, o)?;
+    let tolerance = o
+        .refinement
+        .as_ref()
+        .map_or(MeshRefinement::default().tolerance, |r| r.tolerance);
     let points = br
         .points
         .iter()
@@ -360,6 +422,21 @@ pub fn pipe_cycles(
         mesh_adaptations: br.mesh_adaptations,
         max_residual: br.max_residual(),
         max_trivial_multiplier_error: br.max_trivial_multiplier_error(),
+        refined_points: br
+            .points
+            .iter()
+            .filter(|p| p.orbit.mesh.ntst > o.ntst)
+            .count(),
+        unverified_points: br
+            .points
+            .iter()
+            .filter(|p| !(p.trivial_multiplier_error <= tolerance))
+            .count(),
+        max_ntst: br
+            .points
+            .iter()
+            .map(|p| p.orbit.mesh.ntst)
+            .fold(o.ntst, usize::max),
         termination: format!("{:?}", br.termination),
     };
     Ok(PipeCycleReport {

@@ -296,3 +296,60 @@ fn s_model_converges_to_the_ddae_at_first_order_in_one_over_s() {
     assert!(lim.fold_trivial_multiplier_error.unwrap() < 1e-8);
     assert!(fold(lim) < lim.beta_cr && lim.beta_cr - fold(lim) < 1e-2);
 }
+
+/// Fig 10's branch at `q` (DDAE) on `ntst` intervals, verified by local mesh refinement if
+/// `refine`.
+fn fig10_branch(q: f64, ntst: usize, refine: bool) -> prv_analysis::pipe_cycles::PipeCycleReport {
+    let o = PipeCycleOptions {
+        ntst,
+        refinement: refine.then(prv_continuation::MeshRefinement::default),
+        ..PipeCycleOptions::default()
+    };
+    pipe_cycles(&case(q), &o).unwrap()
+}
+
+#[test]
+fn fig10_q3_refinement_reduces_the_multiplier_error_and_the_fold_is_mesh_independent() {
+    let plain = fig10_branch(3.0, 100, false);
+    let (a, b) = (fig10_branch(3.0, 100, true), fig10_branch(3.0, 140, true));
+    let tol = prv_continuation::MeshRefinement::default().tolerance;
+    // the same branch: the refined cycles replace the failing ones at their place
+    assert_eq!(plain.points.len(), a.points.len());
+    let failing = plain
+        .points
+        .iter()
+        .filter(|p| p.trivial_multiplier_error > tol)
+        .count();
+    assert!(failing > 0, "the q = 3 branch has cycles to refine");
+    // a cycle is replaced only if a refined mesh improves it
+    assert!(a.diagnostics.refined_points > 0 && a.diagnostics.refined_points <= failing);
+    assert!(a.diagnostics.max_ntst > 100);
+    let mut gains = Vec::new();
+    for (p, r) in plain.points.iter().zip(&a.points) {
+        assert!((p.beta - r.beta).abs() < 1e-3, "{} vs {}", p.beta, r.beta);
+        if p.trivial_multiplier_error > tol {
+            assert!(r.trivial_multiplier_error <= p.trivial_multiplier_error);
+            gains.push(p.trivial_multiplier_error / r.trivial_multiplier_error);
+        } else {
+            assert_eq!(p, r);
+        }
+    }
+    // near the fold and the grazing point (a second multiplier close to the trivial one) a
+    // finer mesh gains a factor of 1 to 6 only: the check is limited there by the conditioning
+    // of the multiplier, not by the mesh
+    eprintln!("error reduction factors of the refined cycles: {gains:?}");
+    assert!(gains.iter().any(|g| *g > 1.5), "{gains:?}");
+    assert!(a.diagnostics.unverified_points <= failing);
+    // the fold located again on the refined meshes of two base meshes agrees to 1e-6, while
+    // the unrefined location moves by more than that between the two base meshes
+    assert_eq!(plain.folds.len(), 1);
+    assert_eq!(a.folds.len(), 1);
+    assert_eq!(b.folds.len(), 1);
+    let (fa, fb) = (a.folds[0].beta, b.folds[0].beta);
+    eprintln!(
+        "fold: plain {} refined {fa} / {fb}; unverified {} of {failing}",
+        plain.folds[0].beta, a.diagnostics.unverified_points
+    );
+    assert!((fa - fb).abs() < 1e-6, "fold {fa} vs {fb}");
+    assert!((plain.folds[0].beta - fa).abs() > 1e-7);
+}

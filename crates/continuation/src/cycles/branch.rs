@@ -209,7 +209,7 @@ impl CycleBranch {
 
 /// The branch point of the curve point `c` of `pr`: its orbit, Floquet multipliers and
 /// stability (by `stab_tol`), residual, mesh error and grazing value.
-fn cycle_point<P: CycleCollocation>(
+pub(crate) fn cycle_point<P: CycleCollocation>(
     pr: &P,
     c: &CurvePoint,
     stab_tol: f64,
@@ -244,7 +244,7 @@ fn cycle_point<P: CycleCollocation>(
 }
 
 /// Newton on `G(v) = 0, t·(v − u₀) = 0` from `v = u₀` (re-correction after a change of mesh).
-fn correct_orthogonal<P: ContinuationProblem + ?Sized>(
+pub(crate) fn correct_orthogonal<P: ContinuationProblem + ?Sized>(
     pr: &P,
     u0: &[f64],
     t: &[f64],

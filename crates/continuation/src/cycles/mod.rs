@@ -1,13 +1,15 @@
 //! Periodic orbits of ODEs by orthogonal collocation and their branches: the Gauss/Lagrange
 //! [`tables`], the [`orbit`] on its mesh, block `condensation` of the Newton matrix, the
 //! [`problem`] with its Floquet multipliers, the shared cycle trait and [`test_functions`]
-//! (ODE and delay cycles), and the [`branch`] driver (mesh adaptation, LPC/PD/NS/grazing, the
-//! start at a Hopf point).
+//! (ODE and delay cycles), the [`branch`] driver (mesh adaptation, LPC/PD/NS/grazing, the
+//! start at a Hopf point) and the verification of computed cycles by local mesh refinement
+//! ([`refine`]).
 
 pub mod branch;
 pub(crate) mod condensation;
 pub mod orbit;
 pub mod problem;
+pub mod refine;
 pub mod tables;
 pub mod test_functions;
 

@@ -9,6 +9,10 @@
 //! [`CycleSettings::adapt_tolerance`] (the last point is then re-corrected on the new mesh; if
 //! that fails, the old mesh is kept).
 //!
+//! A computed cycle whose trivial multiplier check fails is verified on a locally refined mesh
+//! by [`refine_delay_cycle`], a fold of cycles located again there by [`relocate_delay_fold`]
+//! ([`crate::cycles::refine`]).
+//!
 //! Start at a Hopf point `λ = iω` of the linearisation at the equilibrium `w₀` (from
 //! [`crate::delay::hopf`]): with `Δ(iω) q = 0`, `p Δ'(iω) q = 1`, crossing speed `μ' = Re dλ/dα`
 //! and `l1 = Re c1/ω` for that q, the normal form `z' = (μ'(α − α₀) + iω) z + c1 z|z|²` gives
@@ -18,7 +22,10 @@
 use crate::core::error::ContinuationError;
 use crate::core::linalg::{norm_inf, Lu};
 use crate::core::palc::{keep_going, ContinuationObserver};
-use crate::cycles::branch::{continue_segments, BranchStart, CycleBranch, CycleSettings};
+use crate::cycles::branch::{
+    continue_segments, BranchStart, CycleBranch, CyclePoint, CycleSettings, CycleSpecialKind,
+};
+use crate::cycles::refine::{refine_cycle, relocate_fold, MeshRefinement, RefinedCycle};
 use crate::cycles::{GrazingFn, Mesh, PeriodicOrbit};
 use crate::delay::collocation::{CollocationNodes, DelayCycleProblem, DelayedSystem};
 use crate::delay::hopf::{DelayHopfPoint, LyapunovCoefficient};
@@ -199,4 +206,88 @@ pub fn delay_cycles_from_hopf_observed<S: DelayedSystem + ?Sized>(
     s.cycles.continuation.ds =
         settings.cycles.continuation.ds.abs() * (alpha - start.hopf.parameter).signum();
     continue_delay_cycles_observed(sys, &guess, &p, start.parameter, grazing, &s, observer)
+}
+
+/// The problem of `sys` on the mesh of `point`, a cycle of `branch` (its free parameter at the
+/// cycle's value).
+fn point_problem<'a, S: DelayedSystem + ?Sized>(
+    sys: &'a S,
+    branch: &DelayCycleBranch,
+    point: &CyclePoint,
+    grazing: Option<GrazingFn<'a>>,
+    dsettings: &DelayCycleSettings,
+) -> Result<DelayCycleProblem<'a, S>, ContinuationError> {
+    let index = sys.parameter_index(&branch.parameter)?;
+    let mut params = branch.params.clone();
+    params[index] = point.parameter;
+    DelayCycleProblem::new(sys, &params, index, &point.orbit, grazing, dsettings.nodes)
+}
+
+/// The secant `(ΔT, Δα)` of the branch at its point `k` (central where both neighbours exist).
+fn branch_secant(branch: &DelayCycleBranch, k: usize) -> (f64, f64) {
+    let p = &branch.points;
+    let (a, b) = (&p[k.saturating_sub(1)], &p[(k + 1).min(p.len() - 1)]);
+    (b.period - a.period, b.parameter - a.parameter)
+}
+
+/// Verifies the cycle `k` of `branch` (a branch of `sys` computed with `dsettings` and the
+/// grazing function `grazing`): refines its mesh where its error density is large until its
+/// trivial multiplier passes `refinement.tolerance` or a bound is reached
+/// ([`crate::cycles::refine`]); each refined cycle is corrected on the hyperplane orthogonal to
+/// the branch's secant at `k`, so it stays at the branch's place.
+pub fn refine_delay_cycle<S: DelayedSystem + ?Sized>(
+    sys: &S,
+    branch: &DelayCycleBranch,
+    k: usize,
+    grazing: Option<GrazingFn<'_>>,
+    dsettings: &DelayCycleSettings,
+    refinement: &MeshRefinement,
+) -> Result<RefinedCycle, ContinuationError> {
+    let point = branch.points.get(k).ok_or_else(|| {
+        ContinuationError::InvalidInput(format!(
+            "cycle {k} of a branch of {} points",
+            branch.points.len()
+        ))
+    })?;
+    let pr = point_problem(sys, branch, point, grazing, dsettings)?;
+    let cs = &dsettings.cycles;
+    let secant = branch_secant(branch, k);
+    refine_cycle(
+        &pr,
+        point,
+        secant,
+        refinement,
+        &cs.continuation,
+        cs.stability_tol,
+    )
+}
+
+/// Locates the fold of cycles `special[s]` of `branch` again on the mesh that verifies its
+/// cycle ([`crate::cycles::refine`]): the fold's cycle is refined, the branch's cycle before it is
+/// moved to that mesh, and the curve is continued from there through the fold.
+pub fn relocate_delay_fold<S: DelayedSystem + ?Sized>(
+    sys: &S,
+    branch: &DelayCycleBranch,
+    s: usize,
+    grazing: Option<GrazingFn<'_>>,
+    dsettings: &DelayCycleSettings,
+    refinement: &MeshRefinement,
+) -> Result<RefinedCycle, ContinuationError> {
+    let sp = branch
+        .special
+        .get(s)
+        .filter(|sp| sp.kind == CycleSpecialKind::Fold && sp.after < branch.points.len());
+    let sp = sp.ok_or_else(|| {
+        ContinuationError::InvalidInput(format!("special point {s} is not a fold of cycles"))
+    })?;
+    let pr = point_problem(sys, branch, &sp.point, grazing, dsettings)?;
+    let cs = &dsettings.cycles;
+    relocate_fold(
+        pr,
+        &branch.points[sp.after],
+        &sp.point,
+        refinement,
+        &cs.continuation,
+        cs.stability_tol,
+    )
 }

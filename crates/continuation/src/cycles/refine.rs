@@ -1,0 +1,225 @@
+//! Verification of computed cycles by local mesh refinement: a cycle whose trivial Floquet
+//! multiplier is off 1 by more than a tolerance is moved to a mesh with more intervals where the
+//! error density of its orbit is large, re-corrected there and its multipliers recomputed, until
+//! the check passes or a bound on the mesh is reached; a fold of cycles is located again on the
+//! refined mesh of its cycle.
+//!
+//! The trivial multiplier μ = 1 (the orbit's time derivative is a Floquet mode) is known exactly,
+//! so `|μ_trivial − 1|` measures the discretisation error of the monodromy operator. Where the
+//! vector field is only finitely smooth along the orbit (a kink of a square root at a flow
+//! reversal, say) the error of collocation is concentrated in the few intervals round the kink,
+//! and equidistribution of the smooth-solution monitor does not remove it. There the density
+//! φ_j of [`PeriodicOrbit::error_density`] (the (m+1)-th derivative estimate to the power
+//! 1/(m+1)) is largest: splitting the intervals with `φ_j ≥ split_fraction · max φ` halves the
+//! mesh where the error is made, and each round shrinks a local error `O(h^p)` by `2^p`.
+
+use crate::core::error::ContinuationError;
+use crate::core::linalg::norm2;
+use crate::core::palc::{
+    continue_curve_observed, keep_going, tangent, ContinuationSettings, CurvePoint,
+};
+use crate::cycles::branch::{correct_orthogonal, cycle_point, CyclePoint};
+use crate::cycles::{CycleCollocation, Mesh, PeriodicOrbit};
+
+/// How far a cycle is refined. Every default is documented on its field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshRefinement {
+    /// The cycle is verified when `|μ_trivial − 1|` is at most this. Default 1e-6.
+    pub tolerance: f64,
+    /// A round splits every interval whose error density is at least this fraction of the
+    /// largest. Default 0.5.
+    pub split_fraction: f64,
+    /// The largest number of intervals of a refined mesh. Default 400.
+    pub max_ntst: usize,
+    /// The largest number of refinement rounds. Default 8.
+    pub max_rounds: usize,
+}
+
+impl Default for MeshRefinement {
+    fn default() -> Self {
+        MeshRefinement {
+            tolerance: 1e-6,
+            split_fraction: 0.5,
+            max_ntst: 400,
+            max_rounds: 8,
+        }
+    }
+}
+
+/// A cycle after refinement.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RefinedCycle {
+    /// The cycle with the smallest trivial-multiplier error met, on its mesh (the input cycle if
+    /// it passed the check already or no refinement improved it).
+    pub point: CyclePoint,
+    /// `|μ_trivial − 1| ≤` [`MeshRefinement::tolerance`] on the final mesh.
+    pub verified: bool,
+    /// Refinement rounds taken.
+    pub rounds: usize,
+}
+
+impl Mesh {
+    /// The mesh with every interval j where `split[j]` cut into two halves.
+    pub fn split(&self, split: &[bool]) -> Result<Mesh, ContinuationError> {
+        let mut t = Vec::with_capacity(self.t.len() + split.len());
+        for j in 0..self.ntst {
+            t.push(self.t[j]);
+            if split.get(j).copied().unwrap_or(false) {
+                t.push(0.5 * (self.t[j] + self.t[j + 1]));
+            }
+        }
+        t.push(1.0);
+        Mesh::new(t, self.ncol)
+    }
+}
+
+/// The intervals to split in one round: those with `φ_j ≥ fraction · max φ`, the densest first,
+/// at most `room` of them.
+fn intervals_to_split(orbit: &PeriodicOrbit, fraction: f64, room: usize) -> Vec<bool> {
+    let phi = orbit.error_density();
+    let top = phi.iter().copied().fold(0.0_f64, f64::max);
+    let mut order: Vec<usize> = (0..phi.len())
+        .filter(|&j| phi[j] >= fraction * top)
+        .collect();
+    order.sort_by(|&a, &b| phi[b].total_cmp(&phi[a]).then(a.cmp(&b)));
+    let mut split = vec![false; phi.len()];
+    for &j in order.iter().take(room) {
+        split[j] = true;
+    }
+    split
+}
+
+/// The unit bordering row in the `(T, α)` components along `secant = (ΔT, Δα)` (the branch's
+/// direction at the cycle; `(0, 1)` fixes α).
+fn border<P: CycleCollocation>(pr: &P, secant: (f64, f64)) -> Vec<f64> {
+    let nx = pr.period_index();
+    let mut b = vec![0.0; nx + 2];
+    let norm = secant.0.hypot(secant.1);
+    if norm > 0.0 && norm.is_finite() {
+        (b[nx], b[nx + 1]) = (secant.0 / norm, secant.1 / norm);
+    } else {
+        b[nx + 1] = 1.0;
+    }
+    b
+}
+
+/// Refines `point` (a cycle of `pr`'s problem, on `pr`'s mesh) until its trivial multiplier
+/// passes [`MeshRefinement::tolerance`] or a bound is reached. Each round splits the intervals of
+/// largest error density, interpolates the orbit onto the new mesh and corrects it by Newton on
+/// the hyperplane through the cycle orthogonal to `secant = (ΔT, Δα)`. Returns the cycle with the
+/// smallest trivial-multiplier error met (the input one included); a failed correction ends the
+/// refinement.
+pub(crate) fn refine_cycle<P: CycleCollocation>(
+    pr: &P,
+    point: &CyclePoint,
+    secant: (f64, f64),
+    refinement: &MeshRefinement,
+    continuation: &ContinuationSettings,
+    stability_tol: f64,
+) -> Result<RefinedCycle, ContinuationError> {
+    let mut current = point.clone();
+    let mut best = point.clone();
+    let mut rounds = 0;
+    while !(best.trivial_multiplier_error <= refinement.tolerance) && rounds < refinement.max_rounds
+    {
+        let mesh = &current.orbit.mesh;
+        let room = refinement.max_ntst.saturating_sub(mesh.ntst);
+        let split = intervals_to_split(&current.orbit, refinement.split_fraction, room);
+        if !split.contains(&true) {
+            break;
+        }
+        let orbit = current.orbit.remesh(mesh.split(&split)?);
+        let npr = pr.with_reference(&orbit)?;
+        let u0 = npr.pack_orbit(&orbit, current.parameter)?;
+        let b = border(&npr, secant);
+        let Ok((u, its, residual)) = correct_orthogonal(&npr, &u0, &b, continuation) else {
+            break;
+        };
+        let c = CurvePoint {
+            u,
+            tangent: b,
+            residual,
+            newton_iterations: its,
+            tests: Vec::new(),
+        };
+        current = cycle_point(&npr, &c, stability_tol)?;
+        rounds += 1;
+        if current.trivial_multiplier_error < best.trivial_multiplier_error {
+            best = current.clone();
+        }
+    }
+    let verified = best.trivial_multiplier_error <= refinement.tolerance;
+    Ok(RefinedCycle {
+        point: best,
+        verified,
+        rounds,
+    })
+}
+
+/// Locates a fold of cycles again on a refined mesh: the fold's cycle `fold` is refined
+/// ([`refine_cycle`], along the secant from `before`, the branch's cycle before it; the mesh of
+/// its best cycle is used whether or not that passed the check), `before` is moved to that mesh and
+/// corrected there, and the curve is continued from it through the
+/// fold (steps of the distance between the two cycles, at most `2 · 4` of them); the first zero
+/// of the LPC test function is the fold on the refined mesh. `pr` is the problem on `fold`'s
+/// mesh.
+pub(crate) fn relocate_fold<P: CycleCollocation>(
+    pr: P,
+    before: &CyclePoint,
+    fold: &CyclePoint,
+    refinement: &MeshRefinement,
+    continuation: &ContinuationSettings,
+    stability_tol: f64,
+) -> Result<RefinedCycle, ContinuationError> {
+    let secant = (
+        fold.period - before.period,
+        fold.parameter - before.parameter,
+    );
+    let refined = refine_cycle(&pr, fold, secant, refinement, continuation, stability_tol)?;
+    let npr = pr.with_reference(&refined.point.orbit)?;
+    let mesh = refined.point.orbit.mesh.clone();
+    let ub = npr.pack_orbit(&before.orbit.remesh(mesh.clone()), before.parameter)?;
+    let uf = npr.pack_orbit(&refined.point.orbit, refined.point.parameter)?;
+    let mut dir: Vec<f64> = uf.iter().zip(&ub).map(|(a, b)| a - b).collect();
+    let dist = norm2(&dir);
+    dir.iter_mut().for_each(|x| *x /= dist);
+    let (ub, its, residual) = correct_orthogonal(&npr, &ub, &dir, continuation)?;
+    let t = tangent(&npr, &ub, &dir)?;
+    let mut tests = vec![0.0; npr.cycle_test_names().len()];
+    npr.cycle_test_functions(&ub, &t, &mut tests)?;
+    let start = CurvePoint {
+        u: ub,
+        tangent: t,
+        residual,
+        newton_iterations: its,
+        tests,
+    };
+    let settings = ContinuationSettings {
+        ds: dist,
+        ds_max: 2.0 * dist,
+        ds_min: 1e-6 * dist,
+        max_steps: 8,
+        bounds: Vec::new(),
+        stop_at: vec!["LPC"],
+        ..continuation.clone()
+    };
+    let curve = continue_curve_observed(&npr, start, &settings, &mut keep_going)?;
+    let Some(z) = curve.zeros.iter().find(|z| z.name == "LPC") else {
+        return Err(ContinuationError::NoSpecialPoint {
+            kind: "fold of cycles",
+            parameter: "the refined mesh".into(),
+            from: before.parameter,
+            to: curve
+                .points
+                .last()
+                .map_or(before.parameter, |p| p.u[npr.period_index() + 1]),
+        });
+    };
+    let point = cycle_point(&npr, &z.point, stability_tol)?;
+    let verified = point.trivial_multiplier_error <= refinement.tolerance;
+    Ok(RefinedCycle {
+        point,
+        verified,
+        rounds: refined.rounds,
+    })
+}
