@@ -4,7 +4,10 @@
 //! map size from its flags), then only calls the analyses and presents their results.
 
 use crate::steady::SteadyOptions;
-use crate::sweep::SweepOptions;
+
+/// The flow-rate step Δq of the report's sweeps: half of [`crate::sweep::SweepOptions::default`]'s 0.2 (at
+/// most 0.1 at every Hopf point and bistable range, as issue 16 asks of the paper's figures).
+pub const PAPER_RESOLUTION_DQ: f64 = 0.1;
 
 /// A uniform grid `min..=max` with `points` values along one parameter axis.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -101,6 +104,9 @@ pub struct ReportPlan {
     pub t_run: f64,
     /// The flow-rate step Δq of the sweep at the valve's parameters (verdict section).
     pub valve_sweep_dq: f64,
+    /// The flow-rate step Δq of the paper's reference sweeps (Figs 5, 6a, 6b), over their whole
+    /// range, so that every Hopf point and bistable range is resolved to it.
+    pub paper_sweep_dq: f64,
     /// The q axis of the linear charts: ζ_min (Eq 20, Fig 3) and the stability map (Fig 2b).
     pub chart_q: GridSpan,
     /// The β axis of the linear charts (Figs 2b, 3).
@@ -135,10 +141,10 @@ impl ReportPlan {
         self.map_points.max(2)
     }
 
-    /// Points per axis of the pipe's emergency-opening map (the DDAE is slower): two thirds of
-    /// [`ReportPlan::map_size`], at least 2.
+    /// Points per axis of the pipe's emergency-opening map (the DDAE is slower): half of
+    /// [`ReportPlan::map_size`], at least 2 (25 × 25 at the default 50 × 50).
     pub fn pipe_map_size(&self) -> usize {
-        (2 * self.map_size() / 3).max(2)
+        (self.map_size() / 2).max(2)
     }
 }
 
@@ -146,7 +152,8 @@ impl Default for ReportPlan {
     fn default() -> Self {
         ReportPlan {
             t_run: SteadyOptions::default().t_run,
-            valve_sweep_dq: SweepOptions::default().dq,
+            valve_sweep_dq: PAPER_RESOLUTION_DQ,
+            paper_sweep_dq: PAPER_RESOLUTION_DQ,
             chart_q: GridSpan {
                 min: 0.1,
                 max: 20.0,
@@ -191,7 +198,7 @@ impl Default for ReportPlan {
                 ntst: 100,
                 trivial_multiplier_check: 1e-6,
             },
-            map_points: 16,
+            map_points: 50,
             map_q: ValueRange {
                 min: 0.5,
                 max: 12.0,

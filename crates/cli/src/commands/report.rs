@@ -50,6 +50,9 @@ pub struct Args {
     /// Leave out the downstream-pipe figures even if the valve has a pipe.
     #[arg(long)]
     no_pipe: bool,
+    /// Print the wall time of every section to standard error when done.
+    #[arg(long)]
+    timings: bool,
 }
 
 fn esc(s: &str) -> String {
@@ -160,6 +163,18 @@ fn axis(name: &str, span: &GridSpan) -> Result<Axis, CliError> {
     Ok(Axis::new(name, span.min, span.max, span.points, false)?)
 }
 
+/// `f()` and the wall time it took, named `name` (the report's `--timings`).
+fn timed<T>(name: &'static str, f: impl FnOnce() -> T) -> (T, (&'static str, f64)) {
+    let start = std::time::Instant::now();
+    let out = f();
+    (out, (name, start.elapsed().as_secs_f64()))
+}
+
+/// The result of a section's thread (its panic goes on in the caller).
+fn join<T>(h: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
+}
+
 /// Runs the command: one function per section of the page, in the page's order.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let valve = load_valve(a.config.as_deref())?;
@@ -193,43 +208,57 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             ..SteadyOptions::emergency_map()
         },
     };
-    let mut figures = Vec::new();
-    linear_charts(&r, &mut figures)?;
-    let computed = verdict_section(&r, &mut figures)?;
-    // the three long parts run side by side (the sweeps and maps are parallel inside; the Fig 10
-    // continuation is serial); their figures keep the page's order
+    // the sections are independent: they run side by side (the sweeps and maps are parallel
+    // inside; the Fig 10 continuation is serial), each adding its figures to a list of its own,
+    // and the lists are joined in the page's order
     let n = r.plan.map_size();
+    let (mut f_charts, mut f_verdict) = (Vec::new(), Vec::new());
     let (mut f_paper, mut f_fig10, mut f_maps) = (Vec::new(), Vec::new(), Vec::new());
-    let (paper, fig10, maps) = std::thread::scope(|s| {
+    let (charts, computed, paper, fig10, maps) = std::thread::scope(|s| {
+        let charts = s.spawn(|| timed("charts", || linear_charts(&r, &mut f_charts)));
+        let verdict = s.spawn(|| timed("verdict", || verdict_section(&r, &mut f_verdict)));
         let paper = s.spawn(|| {
-            if a.no_paper_cases {
-                Ok(Vec::new())
-            } else {
-                paper_cases(&r, &mut f_paper)
-            }
+            timed("paper cases", || {
+                if a.no_paper_cases {
+                    Ok(Vec::new())
+                } else {
+                    paper_cases(&r, &mut f_paper)
+                }
+            })
         });
         let fig10 = s.spawn(|| {
-            if a.no_paper_cases {
-                Ok(Vec::new())
-            } else {
-                fig10_cycles(&r, &mut f_fig10)
-            }
+            timed("fig10", || {
+                if a.no_paper_cases {
+                    Ok(Vec::new())
+                } else {
+                    fig10_cycles(&r, &mut f_fig10)
+                }
+            })
         });
-        let maps = emergency_map_section(&r, n, &mut f_maps).and_then(|m| {
-            let p = if a.no_pipe {
-                Value::Null
-            } else {
-                pipe_sections(&r, &mut f_maps)?
-            };
-            Ok((m, p))
+        let maps = timed("maps", || {
+            emergency_map_section(&r, n, &mut f_maps).and_then(|m| {
+                let p = if a.no_pipe {
+                    Value::Null
+                } else {
+                    pipe_sections(&r, &mut f_maps)?
+                };
+                Ok((m, p))
+            })
         });
-        let join = |h: std::thread::ScopedJoinHandle<'_, _>| {
-            h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
-        };
-        (join(paper), join(fig10), maps)
+        (join(charts), join(verdict), join(paper), join(fig10), maps)
     });
-    let (paper, fig10, (map_summary, pipe_summary)) = (paper?, fig10?, maps?);
-    figures.extend(f_paper.into_iter().chain(f_fig10).chain(f_maps));
+    let times = [charts.1, computed.1, paper.1, fig10.1, maps.1];
+    charts.0?;
+    let (computed, paper, fig10) = (computed.0?, paper.0?, fig10.0?);
+    let (map_summary, pipe_summary) = maps.0?;
+    let mut figures = f_charts;
+    figures.extend(
+        f_verdict
+            .into_iter()
+            .chain(f_paper)
+            .chain(f_fig10)
+            .chain(f_maps),
+    );
     let (page, vj) = write_page(&r, &figures, &source, &computed, map_summary)?;
     let v = &computed.0;
     let out = object([
@@ -242,6 +271,11 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ("pipe_map_summary", pipe_summary),
         ("verdict", vj),
     ]);
+    if a.timings {
+        for (name, seconds) in times {
+            eprintln!("report section {name}: {seconds:.2} s wall");
+        }
+    }
     Ok(render(
         &out,
         ctx.format,
@@ -329,6 +363,7 @@ fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, Cl
         let o = SweepOptions {
             q_min,
             q_max,
+            dq: r.plan.paper_sweep_dq,
             steady: r.steady.clone(),
             ..SweepOptions::default()
         };
