@@ -334,27 +334,36 @@ fn root_options_json(o: &RootOptions) -> serde_json::Value {
     })
 }
 
-/// The checkpoint header of a (τ, β) chart (command `pipe-chart`): the grid and the root options.
-pub fn pipe_chart_header(grid: &PipeChartGrid, opts: &RootOptions, name: &str) -> Header {
+/// The checkpoint header of a (τ, β) chart (command `pipe-chart`): the grid, the root options
+/// and the share of the grid.
+pub fn pipe_chart_header(
+    grid: &PipeChartGrid,
+    opts: &RootOptions,
+    name: &str,
+    shard: Shard,
+) -> Header {
     Header::new(
         "pipe-chart",
         name,
         grid.tau.n * grid.beta.n,
         serde_json::to_value(grid).unwrap_or(serde_json::Value::Null),
         serde_json::json!({ "roots": root_options_json(opts) }),
-        Shard::WHOLE,
+        shard,
     )
 }
 
 /// The Fig 8 chart as a checkpointed run: the unstable-root count of the DDAE at each grid
 /// point is appended to the checkpoint `ctl.path` as it is done (a failed point with its error
 /// kind and message), points already there are skipped when resuming, and the complete chart is
-/// a [`crate::runs::Index`] of records of [`PipeChartPoint`] to read back in grid order. Bad input (the
-/// case, an axis corner outside the model's domain) is an error before any point.
+/// a [`crate::runs::Index`] of records of [`PipeChartPoint`] to read back in grid order. Only the
+/// points of `shard` are computed (the index of a complete shard `K/N`, N > 1, holds its points
+/// only; `runs::merge` of the N shard files gives the whole chart). Bad input (the case, an
+/// axis corner outside the model's domain) is an error before any point.
 pub fn pipe_chart_checkpointed(
     grid: &PipeChartGrid,
     opts: &RootOptions,
     name: &str,
+    shard: Shard,
     ctl: &RunControl,
     progress: &dyn Progress,
 ) -> Result<Outcome, AnalysisError> {
@@ -363,7 +372,7 @@ pub fn pipe_chart_checkpointed(
     for (b, t) in [(grid.beta.min, grid.tau.min), (grid.beta.max, grid.tau.max)] {
         case.parameters(b, t, None)?;
     }
-    let header = pipe_chart_header(grid, opts, name);
+    let header = pipe_chart_header(grid, opts, name, shard);
     let (taus, betas) = (grid.tau.values(), grid.beta.values());
     let hopf = HopfOptions {
         roots: opts.clone(),

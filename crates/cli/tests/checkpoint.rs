@@ -399,3 +399,96 @@ fn a_sigkilled_and_resumed_pipe_chart_gives_the_files_of_an_uninterrupted_run() 
     );
     assert!(!stopped.join(format!("{stem}.csv")).exists());
 }
+
+/// `prv pipe-chart` arguments over a 9 × 8 (τ, β) grid into `out`.
+fn small_chart_args(out: &Path) -> Vec<String> {
+    [
+        "pipe-chart",
+        "--q",
+        "3",
+        "--zeta",
+        "0.39",
+        "--phi",
+        "48.2",
+        "--tau",
+        "0.1:1:9",
+        "--beta",
+        "1:40:8",
+        "--nodes",
+        "12",
+        "--format",
+        "json",
+        "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([out.display().to_string()])
+    .collect()
+}
+
+/// Runs the N shards of `args` (each into its own folder) and merges them into a new folder:
+/// the folder and the merge's JSON.
+fn shards_then_merge(
+    args: &dyn Fn(&Path) -> Vec<String>,
+    n: usize,
+    tag: &str,
+) -> (PathBuf, serde_json::Value) {
+    let dirs: Vec<PathBuf> = (1..=n)
+        .map(|k| scratch(&format!("{tag}-{n}-{k}")))
+        .collect();
+    for (k, d) in dirs.iter().enumerate() {
+        let mut a = args(d);
+        a.extend(["--shard".into(), format!("{}/{n}", k + 1)]);
+        let v = ok(&prv(&a));
+        if n > 1 {
+            assert_eq!(v["shard"], format!("{}/{n}", k + 1));
+        }
+    }
+    let out = scratch(&format!("{tag}-merged-{n}"));
+    let mut m = vec!["merge".to_string(), "--format".into(), "json".into()];
+    m.extend(dirs.iter().map(|d| d.display().to_string()));
+    m.extend(["--out".into(), out.display().to_string()]);
+    let v = ok(&prv(&m));
+    (out, v)
+}
+
+#[test]
+fn sharded_pipe_charts_merge_to_the_files_of_the_single_run() {
+    let stem = "pipe_chart_q_3_zeta_0.39_phi_48.2";
+    let reference = scratch("chart-shard-ref");
+    let v = ok(&prv(&small_chart_args(&reference)));
+    for n in [1usize, 3, 7] {
+        let (out, merged) = shards_then_merge(&small_chart_args, n, "chart-shard");
+        assert_eq!(merged["unstable_root_counts"], v["unstable_root_counts"]);
+        for ext in ["csv", "png", "svg"] {
+            let fa = std::fs::read(reference.join(format!("{stem}.{ext}"))).unwrap();
+            let fb = std::fs::read(out.join(format!("{stem}.{ext}"))).unwrap();
+            assert!(!fa.is_empty());
+            assert!(fa == fb, "{n} shards: {ext} differs");
+        }
+    }
+    // shards of two commands are refused in one line naming both
+    let (chart, map) = (scratch("mixed-chart"), scratch("mixed-map"));
+    let mut a = small_chart_args(&chart);
+    a.extend(["--shard".into(), "1/2".into()]);
+    ok(&prv(&a));
+    let mut a = map_args(("1:8:5", "1:12:3", "200"), &map);
+    a.extend(["--shard".into(), "2/2".into()]);
+    ok(&prv(&a));
+    let o = prv(&[
+        "merge".into(),
+        chart.display().to_string(),
+        map.display().to_string(),
+        "--out".into(),
+        scratch("mixed-out").display().to_string(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("different commands")
+            && err.contains("`pipe-chart`")
+            && err.contains("`safety-map`"),
+        "{err}"
+    );
+}

@@ -81,6 +81,56 @@ pub enum CheckpointError {
         /// Which shard or points are missing or repeated.
         reason: String,
     },
+    /// Merging: every shard is there but some have points missing (a task stopped, killed or
+    /// cancelled before the end of its shard).
+    #[error(
+        "cannot merge: {missing} of {points} points are missing ({}); first missing points: {}; \
+         rerun those shards with --resume",
+        gaps(shards),
+        list(first)
+    )]
+    MissingPoints {
+        /// Points missing in all.
+        missing: usize,
+        /// Points of the grid.
+        points: usize,
+        /// The shards with missing points, in order.
+        shards: Vec<ShardGap>,
+        /// The first missing point indices (at most [`FIRST_MISSING`]), in index order.
+        first: Vec<usize>,
+    },
+}
+
+/// How many missing point indices a [`CheckpointError::MissingPoints`] names.
+pub const FIRST_MISSING: usize = 12;
+
+/// One shard's missing points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ShardGap {
+    /// The shard `k/n`.
+    pub k: usize,
+    /// Number of shards.
+    pub n: usize,
+    /// Its points missing from its checkpoint.
+    pub missing: usize,
+    /// Its points.
+    pub owned: usize,
+}
+
+fn gaps(shards: &[ShardGap]) -> String {
+    shards
+        .iter()
+        .map(|g| format!("shard {}/{}: {} of {}", g.k, g.n, g.missing, g.owned))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn list(first: &[usize]) -> String {
+    first
+        .iter()
+        .map(|i| i.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 pub(super) fn io_err(path: &Path, e: impl std::fmt::Display) -> CheckpointError {

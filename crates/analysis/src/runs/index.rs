@@ -160,7 +160,8 @@ pub(super) fn index_file<T: DeserializeOwned>(
 pub struct Records<'a, T> {
     index: &'a Index,
     next: usize,
-    readers: Vec<Option<std::io::BufReader<File>>>,
+    /// Per file: its reader and the byte position the reader is at.
+    readers: Vec<Option<(std::io::BufReader<File>, u64)>>,
     buf: Vec<u8>,
     _t: std::marker::PhantomData<T>,
 }
@@ -176,8 +177,10 @@ impl<T: DeserializeOwned> Records<'_, T> {
         }
     }
 
+    /// Reads the record of point `i` at `entry`. Consecutive records of one file are read
+    /// from its buffer: the reader moves by `seek_relative`, which keeps the buffer when the
+    /// target is inside it, so merging many shards reads each file once, in order.
     fn read_at(&mut self, i: usize, entry: u64) -> Result<PointRecord<T>, CheckpointError> {
-        use std::io::{Seek, SeekFrom};
         let file = (entry >> OFFSET_BITS) as usize;
         let offset = (entry & ((1 << OFFSET_BITS) - 1)) - 1;
         let path = &self.index.files[file];
@@ -186,16 +189,19 @@ impl<T: DeserializeOwned> Records<'_, T> {
         }
         if self.readers[file].is_none() {
             let f = File::open(path).map_err(|e| io_err(path, e))?;
-            self.readers[file] = Some(std::io::BufReader::new(f));
+            self.readers[file] = Some((std::io::BufReader::new(f), 0));
         }
-        let Some(r) = self.readers[file].as_mut() else {
+        let Some((r, pos)) = self.readers[file].as_mut() else {
             return Err(io_err(path, "reader not open"));
         };
-        r.seek(SeekFrom::Start(offset))
-            .map_err(|e| io_err(path, e))?;
+        let step = i64::try_from(offset).unwrap_or(i64::MAX) - i64::try_from(*pos).unwrap_or(0);
+        if step != 0 {
+            r.seek_relative(step).map_err(|e| io_err(path, e))?;
+        }
         self.buf.clear();
         r.read_until(b'\n', &mut self.buf)
             .map_err(|e| io_err(path, e))?;
+        *pos = offset + self.buf.len() as u64;
         let corrupt = |reason: String| CheckpointError::Corrupt {
             path: path.display().to_string(),
             line: 0,

@@ -1,6 +1,6 @@
 //! Merging the checkpoints of the shards of one grid into one index.
 
-use super::error::{io_err, CheckpointError};
+use super::error::{io_err, CheckpointError, ShardGap, FIRST_MISSING};
 use super::format::{Header, Shard, FORMAT, VERSION};
 use super::index::{Index, Indexer, OFFSET_BITS};
 use super::reader::scan;
@@ -64,13 +64,37 @@ pub fn merge<T: DeserializeOwned>(paths: &[PathBuf]) -> Result<Index, Checkpoint
         table,
         count,
     };
-    if let Some(i) = index.first_missing() {
-        return Err(incomplete(format!(
-            "{} of {} points are missing (first: point {i}); resume the shard {}/{n}",
-            index.header.points - count,
-            index.header.points,
-            i % n + 1
-        )));
+    if index.count < index.header.points {
+        return Err(missing_points(&index, n));
     }
     Ok(index)
+}
+
+/// The error naming the missing points of a merged index: per shard and the first indices
+/// (one pass over the table; memory: a counter per shard).
+fn missing_points(index: &Index, n: usize) -> CheckpointError {
+    let points = index.header.points;
+    let mut missing = vec![0usize; n];
+    let mut first = Vec::new();
+    for i in (0..points).filter(|&i| !index.contains(i)) {
+        missing[i % n] += 1;
+        if first.len() < FIRST_MISSING {
+            first.push(i);
+        }
+    }
+    let shards = (1..=n)
+        .filter(|&k| missing[k - 1] > 0)
+        .map(|k| ShardGap {
+            k,
+            n,
+            missing: missing[k - 1],
+            owned: (k - 1..points).step_by(n).count(),
+        })
+        .collect();
+    CheckpointError::MissingPoints {
+        missing: missing.iter().sum(),
+        points,
+        shards,
+        first,
+    }
 }

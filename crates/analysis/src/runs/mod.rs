@@ -47,7 +47,7 @@ pub mod reader;
 pub mod schedule;
 pub mod writer;
 
-pub use error::CheckpointError;
+pub use error::{CheckpointError, ShardGap, FIRST_MISSING};
 pub use format::{Header, PointRecord, Shard, FORMAT, MAX_POINTS, VERSION};
 pub use index::{Index, Records};
 pub use merge::merge;

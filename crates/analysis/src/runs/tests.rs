@@ -275,3 +275,73 @@ fn shard_parser() {
         assert!(Shard::parse(bad).is_err(), "{bad}");
     }
 }
+
+#[test]
+fn a_merge_with_points_missing_names_the_shards_and_the_points() {
+    // 3 shards of 20 points: shard 2 stopped after 2 of its 7 points, shard 3 lacks point 8
+    let n = 3;
+    let owned = |k: usize| (k - 1..20).step_by(n).collect::<Vec<_>>();
+    let mut paths = Vec::new();
+    for k in 1..=n {
+        let kept: Vec<(usize, f64)> = match k {
+            2 => owned(2)[..2].iter().map(|&i| (i, 1.0)).collect(),
+            3 => owned(3)
+                .into_iter()
+                .filter(|&i| i != 8)
+                .map(|i| (i, 1.0))
+                .collect(),
+            _ => owned(k).into_iter().map(|i| (i, 1.0)).collect(),
+        };
+        let p = tmp(&format!("gap-{k}"));
+        std::fs::write(&p, file_with(&header(20, Shard { k, n }), &kept)).unwrap();
+        paths.push(p);
+    }
+    let err = merge::<f64>(&paths).unwrap_err();
+    let CheckpointError::MissingPoints {
+        missing,
+        points,
+        shards,
+        first,
+    } = &err
+    else {
+        panic!("{err:?}")
+    };
+    assert_eq!((*missing, *points), (5 + 1, 20));
+    assert_eq!(
+        shards,
+        &vec![
+            ShardGap {
+                k: 2,
+                n: 3,
+                missing: 5,
+                owned: 7
+            },
+            ShardGap {
+                k: 3,
+                n: 3,
+                missing: 1,
+                owned: 6
+            },
+        ]
+    );
+    // shard 2 holds 1 and 4; it misses 7, 10, 13, 16, 19; shard 3 misses 8
+    assert_eq!(first, &vec![7, 8, 10, 13, 16, 19]);
+    let text = err.to_string();
+    assert!(text.contains("shard 2/3: 5 of 7") && text.contains("7, 8, 10, 13, 16, 19"));
+}
+
+#[test]
+fn records_read_back_in_index_order_whatever_the_order_in_the_files() {
+    // records written in reverse and shuffled order: the reader seeks back and forth
+    let h = header(9, Shard::WHOLE);
+    let order = [8, 3, 5, 0, 7, 1, 6, 2, 4];
+    let recs: Vec<(usize, f64)> = order.iter().map(|&i| (i, i as f64 * 0.5)).collect();
+    let p = tmp("shuffled");
+    std::fs::write(&p, file_with(&h, &recs)).unwrap();
+    let ix = merge::<f64>(std::slice::from_ref(&p)).unwrap();
+    let back = all::<f64>(&ix);
+    assert_eq!(
+        back.iter().map(|r| (r.index, r.result)).collect::<Vec<_>>(),
+        (0..9).map(|i| (i, i as f64 * 0.5)).collect::<Vec<_>>()
+    );
+}

@@ -4,9 +4,11 @@
 //!
 //! Each grid point goes to the checkpoint `OUT/NAME.checkpoint.jsonl` as it is done (a failed
 //! root computation with its error kind and message); `--resume` continues it, and the final
-//! files are written from the checkpoint in grid order.
+//! files are written from the checkpoint in grid order. With `--shard K/N` only the points of
+//! shard K are computed, into `NAME.shard-K-of-N.checkpoint.jsonl`; `prv merge` writes the chart
+//! from the N shards.
 
-use super::run_args::{checkpoint_path, stopped_reply, RunArgs};
+use super::run_args::{checkpoint_path, shard_done_reply, stopped_reply, RunArgs, ShardArgs};
 use super::safety_map::{FAILED_COLOUR, FAILED_LABEL};
 use super::{ensure_dir, file, Bar, Context};
 use crate::error::CliError;
@@ -17,7 +19,7 @@ use prv_analysis::pipe::{
     closed_form_boundaries, pipe_chart_checkpointed, PipeCase, PipeChartGrid, PipeChartPoint,
     RootCount,
 };
-use prv_analysis::runs::{CheckpointError, Outcome, Shard};
+use prv_analysis::runs::{CheckpointError, Index, Outcome};
 use prv_analysis::{AnalysisError, Axis, Map2D};
 use prv_continuation::delay::roots::RootOptions;
 use serde_json::{json, Value};
@@ -55,6 +57,8 @@ pub struct Args {
     out: PathBuf,
     #[command(flatten)]
     run: RunArgs,
+    #[command(flatten)]
+    shard: ShardArgs,
 }
 
 const PURPLE: RGBColor = RGBColor(150, 40, 170);
@@ -217,6 +221,20 @@ where
     ]))
 }
 
+/// Writes the files of a chart whose points are in checkpoints (a run or merged shards),
+/// reading the records one at a time in grid order ([`write_chart_points`]).
+pub fn write_chart_indexed(
+    dir: &Path,
+    grid: &PipeChartGrid,
+    index: &Index,
+) -> Result<Value, CliError> {
+    let points = index.records::<PipeChartPoint>().map(|r| {
+        r.map(|r| r.result)
+            .map_err(|e| CliError::Analysis(AnalysisError::from(e)))
+    });
+    write_chart_points(dir, &index.header.name, grid, points)
+}
+
 /// Runs the command.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let delta = ctx.delta(None)?;
@@ -236,24 +254,24 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ..RootOptions::default()
     };
     let name = format!("pipe_chart_q_{}_zeta_{}_phi_{}", a.q, a.zeta, a.phi);
-    let ckpt = checkpoint_path(&a.out, &name, Shard::WHOLE);
+    let shard = a.shard.shard()?;
+    let ckpt = checkpoint_path(&a.out, &name, shard);
     let ctl = a.run.control(ckpt.clone())?;
     ensure_dir(&a.out)?;
     let run = {
         let bar = Bar::new("pipe stability chart");
-        pipe_chart_checkpointed(&grid, &opts, &name, &ctl, &bar)?
+        pipe_chart_checkpointed(&grid, &opts, &name, shard, &ctl, &bar)?
     };
     let index = match run {
+        Outcome::Complete(index) if shard.n > 1 => {
+            return Ok(shard_done_reply(ctx.format, shard, index.len(), &ckpt))
+        }
         Outcome::Complete(index) => index,
         Outcome::Stopped { done, owned } => {
             return Ok(stopped_reply(ctx.format, done, owned, &ckpt))
         }
     };
-    let points = index.records::<PipeChartPoint>().map(|r| {
-        r.map(|r| r.result)
-            .map_err(|e| CliError::Analysis(AnalysisError::from(e)))
-    });
-    let files = write_chart_points(&a.out, &name, &grid, points)?;
+    let files = write_chart_indexed(&a.out, &grid, &index)?;
     let case = grid.case;
     let omegas = case.linearisation()?.critical_frequencies()?;
     let v = object([

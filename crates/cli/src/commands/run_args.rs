@@ -5,7 +5,7 @@
 
 use crate::error::CliError;
 use crate::output::{object, render, Format};
-use prv_analysis::runs::{read_header, RunControl, Shard};
+use prv_analysis::runs::{RunControl, Shard};
 use prv_analysis::AnalysisError;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -86,10 +86,8 @@ pub fn checkpoint_path(dir: &Path, name: &str, shard: Shard) -> PathBuf {
     }
 }
 
-/// The checkpoints of `command` in `dir` (or `dir` itself, if it is a file), sorted by name;
-/// other commands' checkpoints in the folder are skipped, and an unreadable one is kept so that
-/// its error is reported.
-pub fn checkpoints_of(command: &str, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
+/// The checkpoints in `dir` (or `dir` itself, if it is a file), sorted by name.
+pub fn checkpoint_files(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
     if dir.is_file() {
         return Ok(vec![dir.to_path_buf()]);
     }
@@ -101,7 +99,6 @@ pub fn checkpoints_of(command: &str, dir: &Path) -> Result<Vec<PathBuf>, CliErro
                 .and_then(|n| n.to_str())
                 .is_some_and(|n| n.ends_with(CHECKPOINT_SUFFIX))
         })
-        .filter(|p| !matches!(read_header(p), Ok(Some(h)) if h.command != command))
         .collect();
     found.sort();
     Ok(found)
