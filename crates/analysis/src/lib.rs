@@ -45,6 +45,7 @@ pub mod runs;
 pub mod safety;
 pub mod steady;
 pub mod sweep;
+pub mod sweep_family;
 pub mod verdict;
 
 pub use axis::Axis;
@@ -73,6 +74,9 @@ pub use steady::{
 pub use sweep::{
     sweep, sweep_checkpointed, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint,
     SweepRun,
+};
+pub use sweep_family::{
+    family_sweeps, sweep_family_checkpointed, sweep_family_header, FamilySweeps, SweepFamilyGrid,
 };
 pub use verdict::{
     large_vessel_check, pipe_length_margins, si_margins, valve_verdict, verdict, PipeLengths,

@@ -31,7 +31,7 @@ use prv_model::{ValvePoint, VesselValve};
 use serde::{Deserialize, Serialize};
 
 /// Where the down sweep starts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DownStart {
     /// From the emergency opening `(0, 0, δ)` at `q_max`; up and down run in parallel.
@@ -146,7 +146,7 @@ pub struct Sweep {
     pub down_start: DownStart,
 }
 
-fn grid(o: &SweepOptions) -> Result<Vec<f64>, AnalysisError> {
+pub(crate) fn grid(o: &SweepOptions) -> Result<Vec<f64>, AnalysisError> {
     if !(o.q_min > 0.0 && o.q_max > o.q_min && o.q_max.is_finite()) {
         return Err(AnalysisError::InvalidRange {
             name: "--q-min/--q-max".into(),
@@ -176,12 +176,12 @@ fn grid(o: &SweepOptions) -> Result<Vec<f64>, AnalysisError> {
     Ok((0..n).map(|i| o.q_min + i as f64 * o.dq).collect())
 }
 
-fn perturbed(x: [f64; 3], pert: f64) -> [f64; 3] {
+pub(crate) fn perturbed(x: [f64; 3], pert: f64) -> [f64; 3] {
     [x[0] * (1.0 + pert), x[1], x[2]]
 }
 
 /// One step of a branch at `q` (and the plan's ζ, δ, β) from `x0`.
-fn step(plan: &Plan, q: f64, x0: [f64; 3], o: &SweepOptions) -> SweepPoint {
+pub(crate) fn step(plan: &Plan, q: f64, x0: [f64; 3], o: &SweepOptions) -> SweepPoint {
     let [zeta, delta, beta, _] = plan.point.to_vector();
     match steady_state(&plan.model, &[zeta, delta, beta, q], x0, &o.steady) {
         Ok(s) => SweepPoint {
@@ -199,7 +199,7 @@ fn step(plan: &Plan, q: f64, x0: [f64; 3], o: &SweepOptions) -> SweepPoint {
 
 /// The state a branch carries past a point: its final state, or (after a failure) the state
 /// before it.
-fn carry(x: [f64; 3], p: &SweepPoint) -> [f64; 3] {
+pub(crate) fn carry(x: [f64; 3], p: &SweepPoint) -> [f64; 3] {
     p.steady.as_ref().map_or(x, |s| s.final_state)
 }
 
@@ -282,7 +282,7 @@ fn grazing(pts: &[&SweepPoint]) -> Option<Grazing> {
     None
 }
 
-fn plan(point: &ValvePoint, o: &SweepOptions) -> Result<Plan, AnalysisError> {
+pub(crate) fn plan(point: &ValvePoint, o: &SweepOptions) -> Result<Plan, AnalysisError> {
     let point = *point;
     if !(o.perturbation.is_finite() && o.perturbation > -1.0) {
         return Err(AnalysisError::InvalidOption {
@@ -314,19 +314,19 @@ fn plan(point: &ValvePoint, o: &SweepOptions) -> Result<Plan, AnalysisError> {
 
 /// What a sweep computes before its branches: the q grid, the equilibrium and its stability
 /// along it, the start of the up sweep and the model.
-struct Plan {
+pub(crate) struct Plan {
     /// ζ, δ, β of the sweep (its q is not used: q runs over `qs`).
     point: ValvePoint,
-    qs: Vec<f64>,
+    pub(crate) qs: Vec<f64>,
     equilibrium_lift: Vec<f64>,
     stable: Vec<bool>,
-    up_start: [f64; 3],
+    pub(crate) up_start: [f64; 3],
     model: VesselValve,
 }
 
 /// The sweep from its branches (`down` in run order, from q_max down): grazing, bistable
 /// ranges, Hopf points.
-fn assemble(
+pub(crate) fn assemble(
     p: Plan,
     o: &SweepOptions,
     up: Vec<SweepPoint>,

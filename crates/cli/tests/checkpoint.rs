@@ -492,3 +492,85 @@ fn sharded_pipe_charts_merge_to_the_files_of_the_single_run() {
         "{err}"
     );
 }
+
+/// `prv sweep` over 7 β values (3, 4.5, …, 12) of 3 flow rates each, into `out`.
+fn family_args(out: &Path) -> Vec<String> {
+    [
+        "sweep", "--zeta", "0.39", "--beta", "3:12:7", "--q-min", "6", "--q-max", "6.4", "--t-run",
+        "20", "--format", "json", "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([out.display().to_string()])
+    .collect()
+}
+
+#[test]
+fn sharded_multi_beta_sweeps_merge_to_the_files_of_the_single_run() {
+    let betas = ["3", "4.5", "6", "7.5", "9", "10.5", "12"];
+    let files = |dir: &Path| -> Vec<Vec<u8>> {
+        betas
+            .iter()
+            .flat_map(|b| {
+                ["csv", "json", "png", "svg"].map(|e| format!("sweep_zeta_0.39_beta_{b}.{e}"))
+            })
+            .map(|f| std::fs::read(dir.join(&f)).unwrap_or_else(|e| panic!("{f}: {e}")))
+            .collect()
+    };
+    let reference = scratch("family-ref");
+    let v = ok(&prv(&family_args(&reference)));
+    assert_eq!(v["sweeps"].as_array().unwrap().len(), 7);
+    let whole = files(&reference);
+    assert!(whole.iter().all(|f| !f.is_empty()));
+    // one β of the family is the sweep `--beta B` gives on its own
+    let single = scratch("family-single");
+    let mut a = family_args(&single);
+    a[4] = "6".into();
+    ok(&prv(&a));
+    for e in ["csv", "json", "png", "svg"] {
+        let f = format!("sweep_zeta_0.39_beta_6.{e}");
+        let (x, y) = (
+            std::fs::read(single.join(&f)),
+            std::fs::read(reference.join(&f)),
+        );
+        assert!(
+            x.unwrap() == y.unwrap(),
+            "{f}: the family's β = 6 differs from --beta 6"
+        );
+    }
+    for n in [1usize, 3, 7] {
+        let (out, merged) = shards_then_merge(&family_args, n, "family-shard");
+        assert_eq!(
+            merged["sweeps"],
+            v["sweeps"]
+                .clone()
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|s| {
+                    let mut s = s.clone();
+                    for f in s["files"].as_array_mut().unwrap() {
+                        *f = f
+                            .as_str()
+                            .unwrap()
+                            .replace(reference.to_str().unwrap(), out.to_str().unwrap())
+                            .into();
+                    }
+                    s
+                })
+                .collect::<serde_json::Value>(),
+            "{n} shards"
+        );
+        assert!(
+            files(&out) == whole,
+            "{n} shards: the files differ from the single run"
+        );
+    }
+    // a single sweep cannot be sharded
+    let mut a = family_args(&single);
+    a[4] = "6".into();
+    a.extend(["--shard".into(), "1/2".into()]);
+    let o = prv(&a);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--beta A:B:N"));
+}

@@ -76,6 +76,19 @@ pub struct Header {
     pub options: Value,
     /// The share of the grid in this file.
     pub shard: Shard,
+    /// Points are shared out in blocks of this many consecutive indices (block `b` is owned by
+    /// the shard with `b % n == k − 1`; a family of sweeps: one β's points). 1 (the default,
+    /// not written) shares out single points.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub block: usize,
+}
+
+fn one() -> usize {
+    1
+}
+
+fn is_one(b: &usize) -> bool {
+    *b == 1
 }
 
 impl Header {
@@ -97,7 +110,19 @@ impl Header {
             grid,
             options,
             shard,
+            block: 1,
         }
+    }
+
+    /// The same header with points shared out in blocks of `block` consecutive indices.
+    pub fn in_blocks(self, block: usize) -> Self {
+        Header { block, ..self }
+    }
+
+    /// Whether this file's shard owns the point `index` (never for an invalid shard or a zero
+    /// block).
+    pub fn owns(&self, index: usize) -> bool {
+        self.block > 0 && self.shard.owns(index / self.block)
     }
 
     /// The first field in which `self` (the file) differs from `other` (the request), with both

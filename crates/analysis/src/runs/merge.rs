@@ -73,27 +73,31 @@ pub fn merge<T: DeserializeOwned>(paths: &[PathBuf]) -> Result<Index, Checkpoint
 /// The error naming the missing points of a merged index: per shard and the first indices
 /// (one pass over the table; memory: a counter per shard).
 fn missing_points(index: &Index, n: usize) -> CheckpointError {
-    let points = index.header.points;
-    let mut missing = vec![0usize; n];
+    let h = &index.header;
+    let (mut missing, mut owned) = (vec![0usize; n + 1], vec![0usize; n + 1]);
     let mut first = Vec::new();
-    for i in (0..points).filter(|&i| !index.contains(i)) {
-        missing[i % n] += 1;
-        if first.len() < FIRST_MISSING {
-            first.push(i);
+    for i in 0..h.points {
+        let k = (i / h.block.max(1)) % n + 1;
+        owned[k] += 1;
+        if !index.contains(i) {
+            missing[k] += 1;
+            if first.len() < FIRST_MISSING {
+                first.push(i);
+            }
         }
     }
     let shards = (1..=n)
-        .filter(|&k| missing[k - 1] > 0)
+        .filter(|&k| missing[k] > 0)
         .map(|k| ShardGap {
             k,
             n,
-            missing: missing[k - 1],
-            owned: (k - 1..points).step_by(n).count(),
+            missing: missing[k],
+            owned: owned[k],
         })
         .collect();
     CheckpointError::MissingPoints {
         missing: missing.iter().sum(),
-        points,
+        points: h.points,
         shards,
         first,
     }

@@ -30,8 +30,10 @@
 //!
 //! # Sharding
 //!
-//! Shard `K/N` owns the points with `index % N == K − 1`; [`merge()`] indexes the `N` shard files
-//! of one grid as one whole grid, refusing mismatched headers, duplicates and holes.
+//! Shard `K/N` owns the points with `index % N == K − 1`, or, with a header's `block` of B
+//! points (a family of sweeps, one β a block), the points with `(index / B) % N == K − 1`;
+//! [`merge()`] indexes the `N` shard files of one grid as one whole grid, refusing mismatched
+//! headers, duplicates and holes, and naming the missing points.
 //!
 //! # Modules
 //!

@@ -44,6 +44,9 @@ fn check_header(path: &str, line: usize, h: &Header) -> Result<(), CheckpointErr
             h.shard.k, h.shard.n
         )));
     }
+    if h.block == 0 {
+        return Err(corrupt("a block of 0 points".into()));
+    }
     if h.points > MAX_POINTS {
         return Err(corrupt(format!(
             "a grid of {} points is more than the {MAX_POINTS} a checkpoint holds",
@@ -81,7 +84,7 @@ fn check_point<T>(
             h.points
         )));
     }
-    if !h.shard.owns(p.index) {
+    if !h.owns(p.index) {
         return Err(foreign(format!(
             "does not belong to shard {}/{}",
             h.shard.k, h.shard.n

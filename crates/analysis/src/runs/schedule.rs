@@ -3,7 +3,7 @@
 //! deadline.
 
 use super::error::CheckpointError;
-use super::format::{Header, PointRecord, Shard, VERSION};
+use super::format::{Header, PointRecord, VERSION};
 use super::index::{index_file, Index};
 use super::writer::Writer;
 use crate::progress::Progress;
@@ -114,14 +114,13 @@ where
     U: Fn(&GridPoint, String) -> T + Sync,
 {
     let (writer, done) = open::<T>(header, ctl)?;
-    let shard = header.shard;
-    let owned = (0..header.points).filter(|&i| shard.owns(i)).count();
+    let owned = (0..header.points).filter(|&i| header.owns(i)).count();
     progress.add_total((owned - done.len()) as u64);
     let failure: Mutex<Option<CheckpointError>> = Mutex::new(None);
     let failed = || failure.lock().map(|f| f.is_some()).unwrap_or(true);
     (0..header.points)
         .into_par_iter()
-        .filter(|&i| shard.owns(i) && !done.contains(i))
+        .filter(|&i| header.owns(i) && !done.contains(i))
         .for_each(|i| {
             if failed() || ctl.deadline.is_some_and(|d| Instant::now() >= d) {
                 return;
@@ -199,14 +198,37 @@ fn check_cover(chains: &[Vec<usize>], points: usize) -> Result<(), CheckpointErr
     Ok(())
 }
 
+/// The chains of the header's shard, with their numbers: a chain is owned by one shard as a
+/// whole (an error if its points are split between shards).
+fn chains_of_shard<'c>(
+    header: &Header,
+    chains: &'c [Vec<usize>],
+) -> Result<Vec<(usize, &'c Vec<usize>)>, CheckpointError> {
+    let mut owned = Vec::new();
+    for (c, chain) in chains.iter().enumerate() {
+        let mine = chain.iter().filter(|&&i| header.owns(i)).count();
+        if mine != 0 && mine != chain.len() {
+            return Err(CheckpointError::InvalidShard {
+                text: format!("{}/{}", header.shard.k, header.shard.n),
+                reason: format!("chain {c} is split between shards (a chain is sequential)"),
+            });
+        }
+        if mine != 0 {
+            owned.push((c, chain));
+        }
+    }
+    Ok(owned)
+}
+
 /// Runs sequential chains of grid points, each point started from a state carried along its
 /// chain (a sweep's branches: each step starts from the end of the previous one), appending
 /// each result to the checkpoint as it is done; the chains run in parallel (see [`Chains`]).
 ///
 /// Resuming reads each chain's prefix already in the checkpoint and folds `carry` over it, so
 /// the carried state is the one an uninterrupted run had (results round-trip through JSON
-/// exactly) and the resumed points are the same. The header's shard must be 1/1 (a chain is
-/// sequential).
+/// exactly) and the resumed points are the same. Only the chains of the header's shard run;
+/// each chain must lie in one shard's points (a sweep family shares out whole β values with
+/// [`Header::in_blocks`]).
 pub fn run_chains<T, S, P, I, F, C, U>(
     header: &Header,
     ctl: &RunControl,
@@ -222,22 +244,18 @@ where
     C: Fn(S, &T) -> S + Sync,
     U: Fn(&GridPoint, String) -> T + Sync,
 {
-    if header.shard != Shard::WHOLE {
-        return Err(CheckpointError::InvalidShard {
-            text: format!("{}/{}", header.shard.k, header.shard.n),
-            reason: "chains of points are sequential and not sharded".into(),
-        });
-    }
     check_cover(run.chains, header.points)?;
+    let owned_chains = chains_of_shard(header, run.chains)?;
+    let owned: usize = owned_chains.iter().map(|(_, c)| c.len()).sum();
     let (writer, done) = open::<T>(header, ctl)?;
-    progress.add_total((header.points - done.len()) as u64);
+    progress.add_total((owned - done.len()) as u64);
     let failure: Mutex<Option<CheckpointError>> = Mutex::new(None);
     let fail = |e: CheckpointError| {
         if let Ok(mut f) = failure.lock() {
             f.get_or_insert(e);
         }
     };
-    run.chains.par_iter().enumerate().for_each(|(c, chain)| {
+    owned_chains.par_iter().for_each(|&(c, chain)| {
         let mut state = (run.start)(c);
         let mut reader = done.records::<T>();
         for (pos, &i) in chain.iter().enumerate() {
@@ -267,5 +285,5 @@ where
     }
     drop(done);
     drop(writer);
-    finish::<T>(header, &ctl.path, header.points)
+    finish::<T>(header, &ctl.path, owned)
 }

@@ -345,3 +345,46 @@ fn records_read_back_in_index_order_whatever_the_order_in_the_files() {
         (0..9).map(|i| (i, i as f64 * 0.5)).collect::<Vec<_>>()
     );
 }
+
+#[test]
+fn chains_shard_in_blocks_and_a_split_chain_is_refused() {
+    // 2 blocks of 4 points, one chain a block: shard 2/2 runs the second chain only, each
+    // point the running sum of the indices of its chain so far
+    let run = |h: &Header, chains: &[Vec<usize>], path: &str| {
+        let ctl = RunControl {
+            path: tmp(path),
+            resume: false,
+            deadline: None,
+        };
+        let chains = Chains {
+            chains,
+            point: |i: usize| GridPoint {
+                index: i,
+                indices: vec![i],
+                params: json!({"x": i}),
+            },
+            start: |_: usize| 0.0,
+            compute: |p: &GridPoint, _: usize, s: &f64| s + p.index as f64,
+            carry: |_: f64, r: &f64| *r,
+            unrepresentable: |_: &GridPoint, _: String| -1.0,
+        };
+        run_chains(h, &ctl, chains, &crate::NoProgress)
+    };
+    let blocks = vec![(0..4).collect::<Vec<_>>(), (4..8).collect()];
+    let h = header(8, Shard { k: 2, n: 2 }).in_blocks(4);
+    let Ok(Outcome::Complete(ix)) = run(&h, &blocks, "blocks") else {
+        panic!("shard 2/2 of the blocks")
+    };
+    let got: Vec<(usize, f64)> = all::<f64>(&ix)
+        .iter()
+        .map(|r| (r.index, r.result))
+        .collect();
+    assert_eq!(got, vec![(4, 4.0), (5, 9.0), (6, 15.0), (7, 22.0)]);
+    assert!(!h.owns(3) && h.owns(4) && h.owns(7));
+    // a chain across the blocks of two shards cannot run in either
+    let split = vec![(0..6).collect::<Vec<_>>(), (6..8).collect()];
+    assert!(matches!(
+        run(&h, &split, "split"),
+        Err(CheckpointError::InvalidShard { .. })
+    ));
+}

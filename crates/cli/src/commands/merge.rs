@@ -6,12 +6,13 @@
 use super::pipe_chart::write_chart_indexed;
 use super::run_args::checkpoint_files;
 use super::safety_map::write_map_indexed;
+use super::sweep::write_family_indexed;
 use super::Context;
 use crate::error::CliError;
 use crate::output::{object, render};
 use prv_analysis::pipe::{PipeChartGrid, PipeChartPoint};
 use prv_analysis::runs::{merge, read_header, CheckpointError, Index};
-use prv_analysis::{AnalysisError, MapGrid, MapPoint};
+use prv_analysis::{AnalysisError, MapGrid, MapPoint, SweepPoint};
 use serde::de::DeserializeOwned;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -127,6 +128,16 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                 ("files", files_v["files"].clone()),
             ]);
             (v, "Pipe stability chart".to_string())
+        }
+        "sweep" => {
+            let index = merged::<SweepPoint>(&files)?;
+            if !index.header.grid["beta"].is_object() {
+                return Err(bad(
+                    "a single sweep (`--beta B`) is not sharded; its run writes its files".into(),
+                ));
+            }
+            let v = write_family_indexed(&a.out, &index)?;
+            (v, "Sweeps, one per β".to_string())
         }
         "safety-map" | "" => {
             let index = merged::<MapPoint>(&files)?;

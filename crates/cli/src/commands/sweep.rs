@@ -1,16 +1,18 @@
 //! `prv sweep --zeta Z --beta B [--q-min A --q-max B --dq D]`: the brute-force bifurcation
-//! diagram of Section 4.3 (Figs 5–6) as CSV, JSON, PNG and SVG.
+//! diagram of Section 4.3 (Figs 5–6) as CSV, JSON, PNG and SVG. With `--beta A:B:N`, one sweep
+//! per β in one checkpoint that shards by β (`--shard K/N`, then `prv merge`), and the files of
+//! each β as `--beta B` writes them.
 
-use super::run_args::{checkpoint_path, stopped_reply, RunArgs};
+use super::run_args::{checkpoint_path, shard_done_reply, stopped_reply, RunArgs, ShardArgs};
 use super::{ensure_dir, file, write_json, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style};
 use plotters::style::RGBColor;
-use prv_analysis::runs::Shard;
+use prv_analysis::runs::{Index, Outcome, Shard};
 use prv_analysis::{
-    sweep_checkpointed, CycleSeries, DownStart, SteadyOptions, Sweep, SweepOptions, SweepPoint,
-    SweepRun,
+    family_sweeps, sweep_checkpointed, sweep_family_checkpointed, AnalysisError, Axis, CycleSeries,
+    DownStart, SteadyOptions, Sweep, SweepOptions, SweepPoint, SweepRun,
 };
 use prv_model::closed_form::vessel_valve::equilibrium_lift;
 use prv_model::valve::point::ValveValues;
@@ -25,9 +27,10 @@ pub struct Args {
     /// Damping ratio ζ [-].
     #[arg(long)]
     zeta: f64,
-    /// Dimensionless system stiffness β [-].
+    /// Dimensionless system stiffness β [-], or an axis A:B:N of β values: one sweep per β
+    /// (shardable by β with `--shard K/N`).
     #[arg(long)]
-    beta: f64,
+    beta: String,
     /// Lowest flow rate of the sweep [-].
     #[arg(long, default_value_t = SweepOptions::default().q_min)]
     q_min: f64,
@@ -50,6 +53,8 @@ pub struct Args {
     out: PathBuf,
     #[command(flatten)]
     run: RunArgs,
+    #[command(flatten)]
+    shard: ShardArgs,
 }
 
 const UP: RGBColor = RGBColor(30, 80, 200);
@@ -339,10 +344,9 @@ pub fn stem(zeta: f64, beta: f64) -> String {
     format!("sweep_zeta_{zeta}_beta_{}", (beta * 1e5).round() / 1e5)
 }
 
-/// Runs the command.
-pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
-    let delta = ctx.delta(None)?;
-    let o = SweepOptions {
+/// The sweep options of the arguments.
+fn options(a: &Args) -> SweepOptions {
+    SweepOptions {
         q_min: a.q_min,
         q_max: a.q_max,
         dq: a.dq,
@@ -356,8 +360,37 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             ..SteadyOptions::default()
         },
         ..SweepOptions::default()
-    };
-    let name = stem(a.zeta, a.beta);
+    }
+}
+
+/// Runs the command: one sweep at `--beta B`, or a family over `--beta A:B:N`.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    if a.beta.contains(':') {
+        return run_family(ctx, &a);
+    }
+    let beta: f64 = a
+        .beta
+        .trim()
+        .parse()
+        .map_err(|_| AnalysisError::InvalidRange {
+            name: "--beta".into(),
+            reason: format!("expected a number B or an axis A:B:N, got `{}`", a.beta),
+        })?;
+    if a.shard.shard()?.n > 1 {
+        return Err(AnalysisError::InvalidRange {
+            name: "--shard".into(),
+            reason: "a single sweep is sequential; shard a family `--beta A:B:N`".into(),
+        }
+        .into());
+    }
+    run_one(ctx, &a, beta)
+}
+
+/// One sweep at β.
+fn run_one(ctx: &Context, a: &Args, beta: f64) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    let o = options(a);
+    let name = stem(a.zeta, beta);
     let ckpt = checkpoint_path(&a.out, &name, Shard::WHOLE);
     let ctl = a.run.control(ckpt.clone())?;
     ensure_dir(&a.out)?;
@@ -367,7 +400,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         let point = ValvePoint::new(ValveValues {
             zeta: a.zeta,
             delta,
-            beta: a.beta,
+            beta,
             q: a.q_min,
         })?;
         sweep_checkpointed(&point, &o, &name, &ctl, &bar)?
@@ -379,7 +412,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         }
     };
     // The smooth-cycle branch from continuation, overlaid where it exists.
-    let branch = super::cycles::default_branch(a.zeta, a.beta, delta, a.q_min, a.q_max);
+    let branch = super::cycles::default_branch(a.zeta, beta, delta, a.q_min, a.q_max);
     let branches: Vec<CycleSeries> = branch.as_ref().ok().cloned().into_iter().collect();
     let files = write_sweep(&a.out, &name, &s, &branches)?;
     let mut v = sweep_json(&s);
@@ -396,7 +429,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let title = format!(
         "Sweep at ζ = {}, β = {}, δ = {delta}: bistable {:?}, Hopf {:?}; files {}",
         a.zeta,
-        a.beta,
+        beta,
         s.bistable
             .iter()
             .map(|b| (b.q_min, b.q_max))
@@ -436,6 +469,80 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             })
             .collect();
     Ok(render(&json!(rows), ctx.format, &title))
+}
+
+/// Writes the files of every sweep of a complete family (a run's or merged shards'), each as
+/// `prv sweep --beta B` writes them (with its collocation branch overlaid where it exists), one
+/// sweep at a time; returns per β its bistable ranges, Hopf points and files.
+pub fn write_family_indexed(dir: &Path, index: &Index) -> Result<Value, CliError> {
+    let sweeps = family_sweeps(index)?;
+    let g = *sweeps.grid();
+    let mut out = Vec::new();
+    for s in sweeps {
+        let s = s?;
+        let branch = super::cycles::default_branch(g.zeta, s.beta, g.delta, g.q_min, g.q_max);
+        let branches: Vec<CycleSeries> = branch.ok().into_iter().collect();
+        let files = write_sweep(dir, &stem(g.zeta, s.beta), &s, &branches)?;
+        out.push(json!({
+            "beta": s.beta,
+            "bistable": s.bistable.iter().map(|b| json!({"q_min": b.q_min, "q_max": b.q_max}))
+                .collect::<Vec<_>>(),
+            "hopf": s.hopf.iter().map(|h| h.q).collect::<Vec<_>>(),
+            "failures": s.failures,
+            "files": files,
+        }));
+    }
+    Ok(object([
+        ("zeta", json!(g.zeta)),
+        ("delta", json!(g.delta)),
+        ("beta", json!(g.beta)),
+        ("sweeps", json!(out)),
+    ]))
+}
+
+/// The file stem of a family's checkpoint.
+fn family_stem(zeta: f64, beta: &Axis) -> String {
+    format!(
+        "sweeps_zeta_{zeta}_beta_{}_{}_{}",
+        beta.min, beta.max, beta.n
+    )
+}
+
+/// A family of sweeps over `--beta A:B:N` (or the shard of it).
+fn run_family(ctx: &Context, a: &Args) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    let beta = Axis::parse("--beta", &a.beta, false)?;
+    let o = options(a);
+    let shard = a.shard.shard()?;
+    let name = family_stem(a.zeta, &beta);
+    let ckpt = checkpoint_path(&a.out, &name, shard);
+    let ctl = a.run.control(ckpt.clone())?;
+    ensure_dir(&a.out)?;
+    let point = ValvePoint::new(ValveValues {
+        zeta: a.zeta,
+        delta,
+        beta: beta.min,
+        q: a.q_min,
+    })?;
+    let run = {
+        let bar = Bar::new("sweeps up and down, one per β");
+        sweep_family_checkpointed(&point, &beta, &o, &name, shard, &ctl, &bar)?
+    };
+    let index = match run {
+        Outcome::Complete(index) if shard.n > 1 => {
+            return Ok(shard_done_reply(ctx.format, shard, index.len(), &ckpt))
+        }
+        Outcome::Complete(index) => index,
+        Outcome::Stopped { done, owned } => {
+            return Ok(stopped_reply(ctx.format, done, owned, &ckpt))
+        }
+    };
+    let mut v = write_family_indexed(&a.out, &index)?;
+    if let Value::Object(m) = &mut v {
+        m.insert("checkpoint".into(), json!(ckpt.display().to_string()));
+    }
+    let title = format!("{} sweeps at ζ = {}, δ = {delta}", beta.n, a.zeta);
+    Ok(render(&v, ctx.format, &title))
 }
 
 #[cfg(test)]
