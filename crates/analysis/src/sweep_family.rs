@@ -1,7 +1,7 @@
 //! A family of bifurcation sweeps, one per β of an axis (`prv sweep --beta A:B:N`), as one
 //! checkpointed run that shards by β.
 //!
-//! Every β is the sweep of [`crate::sweep`] (same steps, same start states, same assembly), so
+//! Every β is the sweep of [`mod@crate::sweep`] (same steps, same start states, same assembly), so
 //! the sweep of one β of a family is the sweep `sweep_checkpointed` gives at that β. Its `2n`
 //! points (n flow rates, up and down) are the block `b` of the checkpoint: point `k` of the up
 //! branch of β index `b` is index `2 n b + k`, point `k` of its down branch (from q_max down)
