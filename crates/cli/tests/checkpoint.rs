@@ -399,3 +399,178 @@ fn a_sigkilled_and_resumed_pipe_chart_gives_the_files_of_an_uninterrupted_run() 
     );
     assert!(!stopped.join(format!("{stem}.csv")).exists());
 }
+
+/// `prv pipe-chart` arguments over a 9 × 8 (τ, β) grid into `out`.
+fn small_chart_args(out: &Path) -> Vec<String> {
+    [
+        "pipe-chart",
+        "--q",
+        "3",
+        "--zeta",
+        "0.39",
+        "--phi",
+        "48.2",
+        "--tau",
+        "0.1:1:9",
+        "--beta",
+        "1:40:8",
+        "--nodes",
+        "12",
+        "--format",
+        "json",
+        "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([out.display().to_string()])
+    .collect()
+}
+
+/// Runs the N shards of `args` (each into its own folder) and merges them into a new folder:
+/// the folder and the merge's JSON.
+fn shards_then_merge(
+    args: &dyn Fn(&Path) -> Vec<String>,
+    n: usize,
+    tag: &str,
+) -> (PathBuf, serde_json::Value) {
+    let dirs: Vec<PathBuf> = (1..=n)
+        .map(|k| scratch(&format!("{tag}-{n}-{k}")))
+        .collect();
+    for (k, d) in dirs.iter().enumerate() {
+        let mut a = args(d);
+        a.extend(["--shard".into(), format!("{}/{n}", k + 1)]);
+        let v = ok(&prv(&a));
+        if n > 1 {
+            assert_eq!(v["shard"], format!("{}/{n}", k + 1));
+        }
+    }
+    let out = scratch(&format!("{tag}-merged-{n}"));
+    let mut m = vec!["merge".to_string(), "--format".into(), "json".into()];
+    m.extend(dirs.iter().map(|d| d.display().to_string()));
+    m.extend(["--out".into(), out.display().to_string()]);
+    let v = ok(&prv(&m));
+    (out, v)
+}
+
+#[test]
+fn sharded_pipe_charts_merge_to_the_files_of_the_single_run() {
+    let stem = "pipe_chart_q_3_zeta_0.39_phi_48.2";
+    let reference = scratch("chart-shard-ref");
+    let v = ok(&prv(&small_chart_args(&reference)));
+    for n in [1usize, 3, 7] {
+        let (out, merged) = shards_then_merge(&small_chart_args, n, "chart-shard");
+        assert_eq!(merged["unstable_root_counts"], v["unstable_root_counts"]);
+        for ext in ["csv", "png", "svg"] {
+            let fa = std::fs::read(reference.join(format!("{stem}.{ext}"))).unwrap();
+            let fb = std::fs::read(out.join(format!("{stem}.{ext}"))).unwrap();
+            assert!(!fa.is_empty());
+            assert!(fa == fb, "{n} shards: {ext} differs");
+        }
+    }
+    // shards of two commands are refused in one line naming both
+    let (chart, map) = (scratch("mixed-chart"), scratch("mixed-map"));
+    let mut a = small_chart_args(&chart);
+    a.extend(["--shard".into(), "1/2".into()]);
+    ok(&prv(&a));
+    let mut a = map_args(("1:8:5", "1:12:3", "200"), &map);
+    a.extend(["--shard".into(), "2/2".into()]);
+    ok(&prv(&a));
+    let o = prv(&[
+        "merge".into(),
+        chart.display().to_string(),
+        map.display().to_string(),
+        "--out".into(),
+        scratch("mixed-out").display().to_string(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("different commands")
+            && err.contains("`pipe-chart`")
+            && err.contains("`safety-map`"),
+        "{err}"
+    );
+}
+
+/// `prv sweep` over 7 β values (3, 4.5, …, 12) of 3 flow rates each, into `out`.
+fn family_args(out: &Path) -> Vec<String> {
+    [
+        "sweep", "--zeta", "0.39", "--beta", "3:12:7", "--q-min", "6", "--q-max", "6.4", "--t-run",
+        "20", "--format", "json", "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([out.display().to_string()])
+    .collect()
+}
+
+#[test]
+fn sharded_multi_beta_sweeps_merge_to_the_files_of_the_single_run() {
+    let betas = ["3", "4.5", "6", "7.5", "9", "10.5", "12"];
+    let files = |dir: &Path| -> Vec<Vec<u8>> {
+        betas
+            .iter()
+            .flat_map(|b| {
+                ["csv", "json", "png", "svg"].map(|e| format!("sweep_zeta_0.39_beta_{b}.{e}"))
+            })
+            .map(|f| std::fs::read(dir.join(&f)).unwrap_or_else(|e| panic!("{f}: {e}")))
+            .collect()
+    };
+    let reference = scratch("family-ref");
+    let v = ok(&prv(&family_args(&reference)));
+    assert_eq!(v["sweeps"].as_array().unwrap().len(), 7);
+    let whole = files(&reference);
+    assert!(whole.iter().all(|f| !f.is_empty()));
+    // one β of the family is the sweep `--beta B` gives on its own
+    let single = scratch("family-single");
+    let mut a = family_args(&single);
+    a[4] = "6".into();
+    ok(&prv(&a));
+    for e in ["csv", "json", "png", "svg"] {
+        let f = format!("sweep_zeta_0.39_beta_6.{e}");
+        let (x, y) = (
+            std::fs::read(single.join(&f)),
+            std::fs::read(reference.join(&f)),
+        );
+        assert!(
+            x.unwrap() == y.unwrap(),
+            "{f}: the family's β = 6 differs from --beta 6"
+        );
+    }
+    for n in [1usize, 3, 7] {
+        let (out, merged) = shards_then_merge(&family_args, n, "family-shard");
+        assert_eq!(
+            merged["sweeps"],
+            v["sweeps"]
+                .clone()
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|s| {
+                    let mut s = s.clone();
+                    for f in s["files"].as_array_mut().unwrap() {
+                        *f = f
+                            .as_str()
+                            .unwrap()
+                            .replace(reference.to_str().unwrap(), out.to_str().unwrap())
+                            .into();
+                    }
+                    s
+                })
+                .collect::<serde_json::Value>(),
+            "{n} shards"
+        );
+        assert!(
+            files(&out) == whole,
+            "{n} shards: the files differ from the single run"
+        );
+    }
+    // a single sweep cannot be sharded
+    let mut a = family_args(&single);
+    a[4] = "6".into();
+    a.extend(["--shard".into(), "1/2".into()]);
+    let o = prv(&a);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--beta A:B:N"));
+}
