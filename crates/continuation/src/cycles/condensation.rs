@@ -29,75 +29,61 @@ pub(crate) struct Block {
     pub(crate) a: Vec<f64>,
 }
 
+/// The shape of a block elimination: rows, row width (columns plus the right-hand side) and the
+/// number of leading columns eliminated.
+#[derive(Debug, Clone, Copy)]
+struct Shape {
+    rows: usize,
+    width: usize,
+    k: usize,
+}
+
+/// The dense rows reduced along with every pivot: full-length rows indexed by unknown and their
+/// right-hand sides.
+struct DenseRows<'a> {
+    rows: &'a mut [Vec<f64>],
+    rhs: &'a mut [f64],
+}
+
 impl Block {
+    /// A zero block of `rows` rows over the unknowns `glob`, eliminating its first `k` columns.
+    pub(crate) fn zeros(rows: usize, k: usize, glob: Vec<usize>) -> Self {
+        let a = vec![0.0; rows * (glob.len() + 1)];
+        Block { rows, k, glob, a }
+    }
+
     fn width(&self) -> usize {
         self.glob.len() + 1
     }
 
     /// Gaussian elimination with partial pivoting of the first k columns; every pivot is also
     /// applied to the dense rows (full-length rows indexed by unknown) and their right-hand sides.
+    ///
+    /// The blocks of a 3-dimensional system at NCOL 4 (12 × 18 interval blocks, 6 × 12 chain
+    /// blocks) run through copies of the kernel with their sizes as constants (unrolled loops
+    /// with known trip counts); every other size through the general one. The arithmetic is the
+    /// same in every copy.
     pub(crate) fn eliminate(
         &mut self,
         dense: &mut [Vec<f64>],
         drhs: &mut [f64],
         what: &'static str,
     ) -> Result<(), ContinuationError> {
-        let w = self.width();
-        let nc = self.glob.len();
-        // largest pivot so far: a pivot below BLOCK_PIVOT_MIN times it is singular (the pivot
-        // ratio test of `linalg::Lu`)
-        let mut scale = 0.0_f64;
-        for c in 0..self.k {
-            let (mut piv, mut best) = (c, 0.0);
-            for r in c..self.rows {
-                let v = self.a[r * w + c].abs();
-                if v > best {
-                    best = v;
-                    piv = r;
-                }
-            }
-            if !best.is_finite() {
-                return Err(ContinuationError::NonFinite {
-                    quantity: "collocation Jacobian",
-                    at: Vec::new(),
-                });
-            }
-            scale = scale.max(best);
-            if best.partial_cmp(&(BLOCK_PIVOT_MIN * scale)) != Some(std::cmp::Ordering::Greater) {
-                return Err(ContinuationError::SingularMatrix {
-                    what,
-                    size: self.rows,
-                    pivot_ratio: if scale > 0.0 { best / scale } else { 0.0 },
-                });
-            }
-            if piv != c {
-                for cc in 0..w {
-                    self.a.swap(c * w + cc, piv * w + cc);
-                }
-            }
-            let (top, rest) = self.a.split_at_mut((c + 1) * w);
-            let prow = &top[c * w + c..(c + 1) * w];
-            let pc = prow[0];
-            for row in rest.chunks_exact_mut(w) {
-                let f = row[c] / pc;
-                if f != 0.0 {
-                    for (x, p) in row[c..].iter_mut().zip(prow) {
-                        *x -= f * p;
-                    }
-                }
-            }
-            let gl = &self.glob[c..];
-            for (d, dr) in dense.iter_mut().zip(drhs.iter_mut()) {
-                let f = d[gl[0]] / pc;
-                if f != 0.0 {
-                    for (&g, p) in gl.iter().zip(prow) {
-                        d[g] -= f * p;
-                    }
-                    *dr -= f * prow[nc - c];
-                }
-            }
+        let shape = Shape {
+            rows: self.rows,
+            width: self.width(),
+            k: self.k,
+        };
+        let d = DenseRows {
+            rows: dense,
+            rhs: drhs,
+        };
+        let (a, glob) = (&mut self.a[..], &self.glob[..]);
+        match (shape.rows, shape.width, shape.k) {
+            (12, 18, 9) => eliminate_columns(a, INTERVAL_N3_M4, glob, d, what),
+            (6, 12, 3) => eliminate_columns(a, CHAIN_N3, glob, d, what),
+            _ => eliminate_columns(a, shape, glob, d, what),
         }
-        Ok(())
     }
 
     /// Back-substitution for the eliminated unknowns, given the others in `sol`.
@@ -105,34 +91,109 @@ impl Block {
         let w = self.width();
         let nc = self.glob.len();
         for i in (0..self.k).rev() {
-            let mut s = self.a[i * w + nc];
-            for cc in i + 1..nc {
-                s -= self.a[i * w + cc] * sol[self.glob[cc]];
+            let row = &self.a[i * w..(i + 1) * w];
+            let mut s = row[nc];
+            for (a, &g) in row[i + 1..nc].iter().zip(&self.glob[i + 1..]) {
+                s -= a * sol[g];
             }
-            sol[self.glob[i]] = s / self.a[i * w + i];
+            sol[self.glob[i]] = s / row[i];
         }
     }
 
-    /// The remaining (non-pivot) rows from column `from` on, including the right-hand side.
-    pub(crate) fn remaining(&self, from: usize) -> Vec<f64> {
+    /// The remaining (non-pivot) rows from column `from` on, including the right-hand side,
+    /// written into `out` (cleared first).
+    pub(crate) fn remaining_into(&self, from: usize, out: &mut Vec<f64>) {
         let w = self.width();
-        let mut out = Vec::with_capacity((self.rows - self.k) * (w - from));
+        out.clear();
         for r in self.k..self.rows {
             out.extend_from_slice(&self.a[r * w + from..(r + 1) * w]);
         }
-        out
     }
 }
 
-/// The result of a condensation: the eliminated blocks and the final relation
-/// `P x_0 + Q x_N + R (T, α) = s` (n rows, columns `[P | Q | R | s]`).
-pub(crate) struct Condensed {
-    /// The interval blocks (interior unknowns eliminated).
-    pub(crate) intervals: Vec<Block>,
-    /// The chain blocks (mesh points x_1 … x_{N−1} eliminated).
-    pub(crate) chain: Vec<Block>,
-    /// `[P | Q | R | s]`, n rows of width 2n + 3.
-    pub(crate) relation: Vec<f64>,
+/// The interval blocks of a 3-dimensional system at NCOL 4: 12 rows, 17 columns and the
+/// right-hand side, 9 interior unknowns.
+const INTERVAL_N3_M4: Shape = Shape {
+    rows: 12,
+    width: 18,
+    k: 9,
+};
+
+/// The chain blocks of a 3-dimensional system: 6 rows, 11 columns and the right-hand side,
+/// 3 unknowns eliminated.
+const CHAIN_N3: Shape = Shape {
+    rows: 6,
+    width: 12,
+    k: 3,
+};
+
+/// The elimination of [`Block::eliminate`] on the row-major array `a` of `shape` whose columns
+/// are the unknowns `glob`.
+#[inline(always)]
+fn eliminate_columns(
+    a: &mut [f64],
+    shape: Shape,
+    glob: &[usize],
+    dense: DenseRows<'_>,
+    what: &'static str,
+) -> Result<(), ContinuationError> {
+    let Shape { rows, width: w, k } = shape;
+    let nc = w - 1;
+    let a = &mut a[..rows * w];
+    let glob = &glob[..nc];
+    // largest pivot so far: a pivot below BLOCK_PIVOT_MIN times it is singular (the pivot
+    // ratio test of `linalg::Lu`)
+    let mut scale = 0.0_f64;
+    for c in 0..k {
+        let (mut piv, mut best) = (c, 0.0);
+        for r in c..rows {
+            let v = a[r * w + c].abs();
+            if v > best {
+                best = v;
+                piv = r;
+            }
+        }
+        if !best.is_finite() {
+            return Err(ContinuationError::NonFinite {
+                quantity: "collocation Jacobian",
+                at: Vec::new(),
+            });
+        }
+        scale = scale.max(best);
+        if best.partial_cmp(&(BLOCK_PIVOT_MIN * scale)) != Some(std::cmp::Ordering::Greater) {
+            return Err(ContinuationError::SingularMatrix {
+                what,
+                size: rows,
+                pivot_ratio: if scale > 0.0 { best / scale } else { 0.0 },
+            });
+        }
+        if piv != c {
+            let (top, bottom) = a.split_at_mut(piv * w);
+            top[c * w..(c + 1) * w].swap_with_slice(&mut bottom[..w]);
+        }
+        let (top, rest) = a.split_at_mut((c + 1) * w);
+        let prow = &top[c * w + c..(c + 1) * w];
+        let pc = prow[0];
+        for row in rest.chunks_exact_mut(w) {
+            let f = row[c] / pc;
+            if f != 0.0 {
+                for (x, p) in row[c..].iter_mut().zip(prow) {
+                    *x -= f * p;
+                }
+            }
+        }
+        let gl = &glob[c..];
+        for (d, dr) in dense.rows.iter_mut().zip(dense.rhs.iter_mut()) {
+            let f = d[gl[0]] / pc;
+            if f != 0.0 {
+                for (&g, p) in gl.iter().zip(prow) {
+                    d[g] -= f * p;
+                }
+                *dr -= f * prow[nc - c];
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Where the chain's unknowns are: the state dimension n, the points per interval (NCOL), and
@@ -147,58 +208,109 @@ pub(crate) struct ChainLayout {
     pub(crate) period: usize,
 }
 
-/// Eliminates the mesh points one after another from the condensed interval rows
-/// `Â_j x_j + B̂_j x_{j+1} + Ĉ_j (T, α) = r̂_j` (n rows of width 2n + 3 each, `condensed[j]`):
-/// the relation `[x_0 | x_j | T α | rhs]` is stacked on the rows of interval j and `x_j` is
-/// eliminated with pivoting over the 2n rows (AUTO's `reduce`), reducing the dense rows along.
-/// Returns the chain blocks and the final relation `P x_0 + Q x_N + R (T, α) = s`.
-pub(crate) fn reduce_chain(
-    condensed: &[Vec<f64>],
+/// A condensation and its workspace, sized once per mesh and reused by every Newton step: the
+/// interval blocks (interior unknowns eliminated), their condensed rows, the chain blocks (mesh
+/// points x_1 … x_{N−1} eliminated) and the final relation `P x_0 + Q x_N + R (T, α) = s`
+/// (n rows, columns `[P | Q | R | s]`, width 2n + 3).
+#[derive(Debug, Clone)]
+pub(crate) struct Condensation {
     layout: ChainLayout,
-    dense: &mut [Vec<f64>],
-    drhs: &mut [f64],
-) -> Result<(Vec<Block>, Vec<f64>), ContinuationError> {
-    let ChainLayout {
-        n,
-        ncol: m,
-        period: it,
-    } = layout;
-    let ip = it + 1;
-    let nt = condensed.len();
-    // chain: relation [x_0 | x_j | T α | rhs], n rows of width 2n + 3
-    let cw = 2 * n + 3;
-    let mut relation = condensed[0].clone();
-    let mut chain = Vec::with_capacity(nt.saturating_sub(1));
-    for (j, cj) in condensed.iter().enumerate().skip(1) {
-        let mut glob = Vec::with_capacity(3 * n + 2);
-        glob.extend((0..n).map(|i| j * m * n + i));
-        glob.extend(0..n);
-        glob.extend((0..n).map(|i| (j + 1) * m * n + i));
-        glob.push(it);
-        glob.push(ip);
-        let bw = 3 * n + 3;
-        let mut blk = vec![0.0; 2 * n * bw];
-        for r in 0..n {
-            let rel = &relation[r * cw..(r + 1) * cw];
-            let row = &mut blk[r * bw..(r + 1) * bw];
-            row[..n].copy_from_slice(&rel[n..2 * n]);
-            row[n..2 * n].copy_from_slice(&rel[..n]);
-            row[3 * n..].copy_from_slice(&rel[2 * n..]);
-            let c = &cj[r * cw..(r + 1) * cw];
-            let row = &mut blk[(n + r) * bw..(n + r + 1) * bw];
-            row[..n].copy_from_slice(&c[..n]);
-            row[2 * n..3 * n].copy_from_slice(&c[n..2 * n]);
-            row[3 * n..].copy_from_slice(&c[2 * n..]);
+    /// The interval blocks: `mn` rows over (interior points 1..m−1, x_{j,0}, x_{j+1,0}, T, α).
+    pub(crate) intervals: Vec<Block>,
+    /// The condensed rows `[Â_j | B̂_j | Ĉ_j | r̂_j]` of each interval (n rows of width 2n + 3).
+    condensed: Vec<Vec<f64>>,
+    /// The chain blocks: 2n rows over (x_j, x_0, x_{j+1}, T, α).
+    pub(crate) chain: Vec<Block>,
+    /// `[P | Q | R | s]`.
+    pub(crate) relation: Vec<f64>,
+}
+
+impl Condensation {
+    /// The workspace of `ntst` intervals of the layout (blocks zero, unknown maps set).
+    pub(crate) fn new(layout: ChainLayout, ntst: usize) -> Self {
+        let ChainLayout {
+            n,
+            ncol: m,
+            period: it,
+        } = layout;
+        let ip = it + 1;
+        let intervals = (0..ntst)
+            .map(|j| {
+                let mut glob = Vec::with_capacity((m + 1) * n + 2);
+                glob.extend((j * m + 1) * n..(j + 1) * m * n);
+                glob.extend(j * m * n..j * m * n + n);
+                glob.extend((j + 1) * m * n..(j + 1) * m * n + n);
+                glob.extend([it, ip]);
+                Block::zeros(m * n, (m - 1) * n, glob)
+            })
+            .collect();
+        let chain = (1..ntst)
+            .map(|j| {
+                let mut glob = Vec::with_capacity(3 * n + 2);
+                glob.extend(j * m * n..j * m * n + n);
+                glob.extend(0..n);
+                glob.extend((j + 1) * m * n..(j + 1) * m * n + n);
+                glob.extend([it, ip]);
+                Block::zeros(2 * n, n, glob)
+            })
+            .collect();
+        Condensation {
+            layout,
+            intervals,
+            condensed: vec![Vec::with_capacity(n * (2 * n + 3)); ntst],
+            chain,
+            relation: Vec::with_capacity(n * (2 * n + 3)),
         }
-        let mut b = Block {
-            rows: 2 * n,
-            k: n,
-            glob,
-            a: blk,
-        };
-        b.eliminate(dense, drhs, "condensed collocation chain")?;
-        relation = b.remaining(n);
-        chain.push(b);
     }
-    Ok((chain, relation))
+
+    /// Eliminates the interior unknowns of interval block j (assembled in `intervals[j]`),
+    /// reducing `dense` along, and keeps its condensed rows.
+    pub(crate) fn eliminate_interval(
+        &mut self,
+        j: usize,
+        dense: &mut [Vec<f64>],
+        drhs: &mut [f64],
+    ) -> Result<(), ContinuationError> {
+        let b = &mut self.intervals[j];
+        b.eliminate(dense, drhs, "collocation block")?;
+        b.remaining_into(b.k, &mut self.condensed[j]);
+        Ok(())
+    }
+
+    /// Eliminates the mesh points one after another from the condensed interval rows
+    /// `Â_j x_j + B̂_j x_{j+1} + Ĉ_j (T, α) = r̂_j`: the relation `[x_0 | x_j | T α | rhs]` is
+    /// stacked on the rows of interval j and `x_j` is eliminated with pivoting over the 2n rows
+    /// (AUTO's `reduce`), reducing the dense rows along. Leaves the final relation
+    /// `P x_0 + Q x_N + R (T, α) = s` in [`Condensation::relation`].
+    pub(crate) fn reduce_chain(
+        &mut self,
+        dense: &mut [Vec<f64>],
+        drhs: &mut [f64],
+    ) -> Result<(), ContinuationError> {
+        let n = self.layout.n;
+        // chain: relation [x_0 | x_j | T α | rhs], n rows of width 2n + 3
+        let cw = 2 * n + 3;
+        let bw = 3 * n + 3;
+        self.relation.clear();
+        self.relation.extend_from_slice(&self.condensed[0]);
+        for (b, cj) in self.chain.iter_mut().zip(&self.condensed[1..]) {
+            for r in 0..n {
+                let rel = &self.relation[r * cw..(r + 1) * cw];
+                let row = &mut b.a[r * bw..(r + 1) * bw];
+                row[..n].copy_from_slice(&rel[n..2 * n]);
+                row[n..2 * n].copy_from_slice(&rel[..n]);
+                row[2 * n..3 * n].iter_mut().for_each(|x| *x = 0.0);
+                row[3 * n..].copy_from_slice(&rel[2 * n..]);
+                let c = &cj[r * cw..(r + 1) * cw];
+                let row = &mut b.a[(n + r) * bw..(n + r + 1) * bw];
+                row[..n].copy_from_slice(&c[..n]);
+                row[n..2 * n].iter_mut().for_each(|x| *x = 0.0);
+                row[2 * n..3 * n].copy_from_slice(&c[n..2 * n]);
+                row[3 * n..].copy_from_slice(&c[2 * n..]);
+            }
+            b.eliminate(dense, drhs, "condensed collocation chain")?;
+            b.remaining_into(n, &mut self.relation);
+        }
+        Ok(())
+    }
 }

@@ -36,7 +36,7 @@
 //! multipliers; one of them is 1 (the trivial multiplier), and its computed distance from 1 is a
 //! diagnostic of the discretisation.
 
-use super::condensation::{reduce_chain, Block, ChainLayout, Condensed};
+use super::condensation::{ChainLayout, Condensation};
 use super::orbit::{Mesh, PeriodicOrbit};
 use super::tables::{gauss_legendre, lagrange};
 use super::test_functions::CycleCollocation;
@@ -49,6 +49,7 @@ use std::sync::Mutex;
 
 /// Entries of the monodromy cache (a segment of steps plus location trials).
 const CACHE_SIZE: usize = 8;
+
 
 /// The periodic boundary-value problem of a [`VectorField`] in one free parameter, as a
 /// [`crate::ContinuationProblem`] (through [`CycleCollocation`]) with a condensed bordered solve.
@@ -73,6 +74,11 @@ pub struct CycleProblem<'a, M: ?Sized> {
     scale: f64,
     /// x̂'(z_{j,k}) of the reference orbit at `(j·m + k)·n + i`.
     phase_ref: Vec<f64>,
+    /// The derivative of the phase condition with respect to u (fixed by the mesh and the
+    /// reference).
+    phase_row: Vec<f64>,
+    /// The condensation workspace, sized once for the mesh and reused by every solve.
+    workspace: Mutex<Condensation>,
     grazing: Option<GrazingFn<'a>>,
     /// The last few monodromy factors `[P | Q]` (n × 2n) and multipliers, keyed by the point u:
     /// the tangent solve at an accepted point, its test functions and its report share one
@@ -124,6 +130,12 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             );
         }
         let scale = 1.0 / ((mesh.points()) as f64).sqrt();
+        let layout = ChainLayout {
+            n,
+            ncol: m,
+            period: mesh.points() * n,
+        };
+        let workspace = Mutex::new(Condensation::new(layout, mesh.ntst));
         let mut pr = CycleProblem {
             model,
             params: params.to_vec(),
@@ -135,11 +147,14 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             weights,
             scale,
             phase_ref: Vec::new(),
+            phase_row: Vec::new(),
+            workspace,
             grazing,
             cache: Mutex::new(Vec::new()),
             condensations: AtomicUsize::new(0),
         };
         pr.phase_ref = pr.derivative_at_gauss(&reference.values);
+        pr.phase_row = pr.phase_row();
         Ok(pr)
     }
 
@@ -240,51 +255,43 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
     }
 
     /// Builds the interval blocks of the Jacobian with right-hand side `rhs` (the collocation
-    /// rows of the bordered system) and condenses them and the chain, reducing `dense`.
+    /// rows of the bordered system) in the workspace `ws` and condenses them and the chain,
+    /// reducing `dense`.
     fn condense(
         &self,
         u: &[f64],
         rhs: &[f64],
+        ws: &mut Condensation,
         dense: &mut [Vec<f64>],
         drhs: &mut [f64],
-    ) -> Result<Condensed, ContinuationError> {
+    ) -> Result<(), ContinuationError> {
         self.condensations.fetch_add(1, Ordering::Relaxed);
         let (nt, m, n) = (self.mesh.ntst, self.mesh.ncol, self.n);
-        let nx = self.period_component();
-        let (it, ip) = (nx, nx + 1);
         let np = self.params.len();
         let p = self.params_at(u);
-        let period = u[it];
+        let period = u[self.period_component()];
         let ki = (m - 1) * n;
         let ncols = (m + 1) * n + 2;
         let w = ncols + 1;
+        // the block column of node l of an interval: interior points 1..m−1, then x_{j,0},
+        // x_{j+1,0}
+        let col_of = |l: usize| -> usize {
+            if l == 0 {
+                ki
+            } else if l == m {
+                ki + n
+            } else {
+                (l - 1) * n
+            }
+        };
         let mut x = vec![0.0; n];
         let mut f = vec![0.0; n];
         let mut a = vec![0.0; n * n];
         let mut fp = vec![0.0; n * np];
-        let mut intervals = Vec::with_capacity(nt);
-        let mut condensed: Vec<Vec<f64>> = Vec::with_capacity(nt);
         for j in 0..nt {
             let h = self.mesh.h(j);
-            // columns: interior points 1..m−1, then x_{j,0}, x_{j+1,0}, T, α
-            let mut glob = Vec::with_capacity(ncols);
-            for l in 1..m {
-                glob.extend((0..n).map(|i| (j * m + l) * n + i));
-            }
-            glob.extend((0..n).map(|i| j * m * n + i));
-            glob.extend((0..n).map(|i| (j + 1) * m * n + i));
-            glob.push(it);
-            glob.push(ip);
-            let col_of = |l: usize, i: usize| -> usize {
-                if l == 0 {
-                    ki + i
-                } else if l == m {
-                    ki + n + i
-                } else {
-                    (l - 1) * n + i
-                }
-            };
-            let mut blk = vec![0.0; m * n * w];
+            let blk = &mut ws.intervals[j].a;
+            blk.iter_mut().for_each(|v| *v = 0.0);
             for k in 0..m {
                 self.state_at_gauss(u, j, k, &mut x);
                 self.model.rhs(&x, &p, &mut f);
@@ -296,9 +303,10 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
                     for l in 0..=m {
                         let dl = self.dlag[k * (m + 1) + l] / (h * self.scale);
                         let ll = period * self.lag[k * (m + 1) + l] / self.scale;
-                        row[col_of(l, i)] += dl;
-                        for i2 in 0..n {
-                            row[col_of(l, i2)] -= ll * a[i * n + i2];
+                        let c0 = col_of(l);
+                        row[c0 + i] += dl;
+                        for (v, aij) in row[c0..c0 + n].iter_mut().zip(&a[i * n..(i + 1) * n]) {
+                            *v -= ll * aij;
                         }
                     }
                     row[ncols - 2] = -f[i];
@@ -306,31 +314,9 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
                     row[ncols] = rhs[(j * m + k) * n + i];
                 }
             }
-            let mut b = Block {
-                rows: m * n,
-                k: ki,
-                glob,
-                a: blk,
-            };
-            b.eliminate(dense, drhs, "collocation block")?;
-            condensed.push(b.remaining(ki));
-            intervals.push(b);
+            ws.eliminate_interval(j, dense, drhs)?;
         }
-        let (chain, relation) = reduce_chain(
-            &condensed,
-            ChainLayout {
-                n,
-                ncol: m,
-                period: it,
-            },
-            dense,
-            drhs,
-        )?;
-        Ok(Condensed {
-            intervals,
-            chain,
-            relation,
-        })
+        ws.reduce_chain(dense, drhs)
     }
 
     /// Solves the bordered Newton system `[G_u(u); phase row; borderᵀ] x = rhs` by condensation.
@@ -350,10 +336,15 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
                 rhs.len()
             )));
         }
-        let mut dense = vec![self.phase_row(), border.to_vec()];
+        let mut dense = vec![self.phase_row.clone(), border.to_vec()];
         let mut drhs = vec![rhs[nx], rhs[nx + 1]];
-        let c = self.condense(u, rhs, &mut dense, &mut drhs)?;
-        self.store(u, &c);
+        let mut guard = self
+            .workspace
+            .lock()
+            .map_err(|_| ContinuationError::InvalidInput("condensation workspace".into()))?;
+        let c = &mut *guard;
+        self.condense(u, rhs, c, &mut dense, &mut drhs)?;
+        self.store(u, &c.relation);
         // final (2n + 2) system in [x_0, x_N, T, α]
         let nf = 2 * n + 2;
         let xn = nx - n;
@@ -396,11 +387,12 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         Ok(sol)
     }
 
-    fn store(&self, u: &[f64], c: &Condensed) {
+    /// Keeps the monodromy factors `[P | Q]` of the final relation `[P | Q | R | s]` at u.
+    fn store(&self, u: &[f64], relation: &[f64]) {
         let n = self.n;
         let cw = 2 * n + 3;
         let pq: Vec<f64> = (0..n)
-            .flat_map(|r| c.relation[r * cw..r * cw + 2 * n].iter().copied())
+            .flat_map(|r| relation[r * cw..r * cw + 2 * n].iter().copied())
             .collect();
         if let Ok(mut g) = self.cache.lock() {
             if g.len() >= CACHE_SIZE {
@@ -426,8 +418,12 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             Some(c) => c.pq,
             None => {
                 let rhs = vec![0.0; self.unknowns()];
-                let c = self.condense(u, &rhs, &mut [], &mut [])?;
-                self.store(u, &c);
+                let mut guard = self.workspace.lock().map_err(|_| {
+                    ContinuationError::InvalidInput("condensation workspace".into())
+                })?;
+                let c = &mut *guard;
+                self.condense(u, &rhs, c, &mut [], &mut [])?;
+                self.store(u, &c.relation);
                 self.cached(u).map(|c| c.pq).unwrap_or_default()
             }
         };
@@ -583,7 +579,7 @@ impl<M: VectorField + ?Sized> CycleCollocation for CycleProblem<'_, M> {
             out[(xn + i) * nu + xn + i] = 1.0 / self.scale;
             out[(xn + i) * nu + i] = -1.0 / self.scale;
         }
-        out[nx * nu..(nx + 1) * nu].copy_from_slice(&self.phase_row());
+        out[nx * nu..(nx + 1) * nu].copy_from_slice(&self.phase_row);
         Ok(())
     }
 
