@@ -173,71 +173,37 @@ impl PeriodicOrbit {
         })
     }
 
-    /// The minimum over the orbit of `g(x(t))` and where it is attained: sampled at `4m + 1`
-    /// points per interval, then refined by golden-section search around the smallest sample.
+    /// The minimum over the orbit of `g(x(t))` and where it is attained: the smallest value at
+    /// the representation points `t_j + (l/m) h_j` brackets it within one node spacing on either
+    /// side, and Brent's minimisation (parabolic interpolation safeguarded by golden sections,
+    /// [`brent_minimum`]) locates it there to 1e-10 in t.
     pub fn minimum<G: Fn(&[f64]) -> f64 + ?Sized>(&self, g: &G) -> (f64, f64) {
         let n = self.dim;
         let m = self.mesh.ncol;
-        let mut x = vec![0.0; n];
-        let per = 4 * m;
-        // the basis at the sample points, shared by all intervals
-        let mut basis = vec![0.0; per * (m + 1)];
-        let mut der = [0.0; 8];
-        for i in 0..per {
-            lagrange(
-                m,
-                i as f64 / per as f64,
-                &mut basis[i * (m + 1)..(i + 1) * (m + 1)],
-                &mut der,
-            );
-        }
-        let (mut tb, mut gb) = (0.0, f64::INFINITY);
-        let mut dtb = 0.0;
-        for j in 0..self.mesh.ntst {
-            let h = self.mesh.h(j);
-            let vals = &self.values[j * m * n..((j + 1) * m + 1) * n];
-            for i in 0..per {
-                x.iter_mut().for_each(|v| *v = 0.0);
-                for (l, b) in basis[i * (m + 1)..(i + 1) * (m + 1)].iter().enumerate() {
-                    for (xk, v) in x.iter_mut().zip(&vals[l * n..(l + 1) * n]) {
-                        *xk += b * v;
-                    }
-                }
-                let v = g(&x);
-                if v < gb {
-                    gb = v;
-                    tb = self.mesh.t[j] + h * i as f64 / per as f64;
-                    dtb = h / per as f64;
-                }
+        let (mut kb, mut gb) = (0, f64::INFINITY);
+        for k in 0..self.mesh.ntst * m {
+            let v = g(self.point(k));
+            if v < gb {
+                gb = v;
+                kb = k;
             }
         }
+        let (j, l) = (kb / m, kb % m);
+        let tb = self.mesh.time(kb);
+        // the neighbouring nodes: one spacing of interval j after, of the interval before (for
+        // the first node of an interval) or of j before
+        let after = self.mesh.h(j) / m as f64;
+        let before = if l == 0 {
+            self.mesh.h((j + self.mesh.ntst - 1) % self.mesh.ntst) / m as f64
+        } else {
+            after
+        };
+        let mut x = vec![0.0; n];
         let mut f = |t: f64| {
             self.eval(t, &mut x);
             g(&x)
         };
-        let (mut a, mut b) = (tb - dtb, tb + dtb);
-        let r = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
-        let (mut fc, mut fd) = (f(c), f(d));
-        for _ in 0..80 {
-            if (b - a).abs() < 1e-10 {
-                break;
-            }
-            if fc < fd {
-                b = d;
-                d = c;
-                fd = fc;
-                c = b - r * (b - a);
-                fc = f(c);
-            } else {
-                a = c;
-                c = d;
-                fc = fd;
-                d = a + r * (b - a);
-                fd = f(d);
-            }
-        }
-        let (t, v) = if fc < fd { (c, fc) } else { (d, fd) };
+        let (t, v) = brent_minimum(&mut f, tb - before, tb + after, (tb, gb), 2.5e-11);
         if v < gb {
             (v, t.rem_euclid(1.0))
         } else {
@@ -353,5 +319,135 @@ impl PeriodicOrbit {
         }
         t[ntst] = 1.0;
         Mesh::new(t, self.mesh.ncol)
+    }
+}
+
+/// Brent's minimisation without derivatives (Brent, *Algorithms for Minimization without
+/// Derivatives*, 1973, ch. 5, `localmin`) of f on `[a, b]` from the interior point `start`
+/// (its value included): parabolic interpolation through the three best points, golden sections
+/// where a parabolic step is not acceptable; stops when the point is known within
+/// `2·tol + ε|x|` (the bracket is then at most `4 tol` wide). Returns the point and its value.
+fn brent_minimum<F: FnMut(f64) -> f64>(
+    f: &mut F,
+    a: f64,
+    b: f64,
+    start: (f64, f64),
+    tol: f64,
+) -> (f64, f64) {
+    // the golden-section ratio (3 − √5)/2
+    let cgold = 0.5 * (3.0 - 5f64.sqrt());
+    let (mut a, mut b) = (a, b);
+    let (mut x, mut fx) = start;
+    let (mut w, mut fw, mut v, mut fv) = (x, fx, x, fx);
+    let (mut d, mut e) = (0.0_f64, 0.0_f64);
+    for _ in 0..100 {
+        let xm = 0.5 * (a + b);
+        let tol1 = f64::EPSILON * x.abs() + tol;
+        let tol2 = 2.0 * tol1;
+        if (x - xm).abs() <= tol2 - 0.5 * (b - a) {
+            break;
+        }
+        let mut golden = true;
+        if e.abs() > tol1 {
+            // the parabola through (x, fx), (w, fw), (v, fv)
+            let r = (x - w) * (fx - fv);
+            let q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            let mut q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            }
+            q = q.abs();
+            let etemp = e;
+            if p.abs() < (0.5 * q * etemp).abs() && p > q * (a - x) && p < q * (b - x) {
+                e = d;
+                d = p / q;
+                let u = x + d;
+                if u - a < tol2 || b - u < tol2 {
+                    d = tol1.copysign(xm - x);
+                }
+                golden = false;
+            }
+        }
+        if golden {
+            e = if x >= xm { a - x } else { b - x };
+            d = cgold * e;
+        }
+        let u = if d.abs() >= tol1 {
+            x + d
+        } else {
+            x + tol1.copysign(d)
+        };
+        let fu = f(u);
+        if fu <= fx {
+            if u >= x {
+                a = x;
+            } else {
+                b = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
+        }
+    }
+    (x, fx)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn brent_finds_an_asymmetric_minimum_to_its_tolerance() {
+        // f(t) = e^t − 2t has its minimum at t = ln 2, f = 2 − 2 ln 2
+        let mut calls = 0;
+        let mut f = |t: f64| {
+            calls += 1;
+            t.exp() - 2.0 * t
+        };
+        let (t, v) = brent_minimum(&mut f, 0.0, 2.0, (1.5, 1.5f64.exp() - 3.0), 2.5e-11);
+        // values alone place a quadratic minimum only to √(ε f/f'') ≈ 1e-8 (f = 0.61, f'' = 2)
+        assert!((t - 2f64.ln()).abs() < 5e-8, "t = {t}");
+        assert!((v - (2.0 - 2.0 * 2f64.ln())).abs() < 1e-15);
+        assert!(calls < 40, "{calls} evaluations");
+    }
+
+    #[test]
+    fn orbit_minimum_agrees_with_dense_sampling() {
+        // a non-uniform mesh carrying x(t) = (cos 2πt + 0.3 sin 4πt, sin 2πt); the minimum of
+        // x₁ and of a nonlinear g against 10⁶ evaluations of the collocation polynomial
+        let t: Vec<f64> = (0..=20).map(|j| (j as f64 / 20.0).powf(1.3)).collect();
+        let mesh = Mesh::new(t, 4).unwrap();
+        let tau = std::f64::consts::TAU;
+        let orbit = PeriodicOrbit::from_fn(mesh, 2, 1.0, |t, x| {
+            x[0] = (tau * t).cos() + 0.3 * (2.0 * tau * t).sin();
+            x[1] = (tau * t).sin();
+        });
+        let g1 = |x: &[f64]| x[0];
+        let g2 = |x: &[f64]| (x[0] - 0.2).powi(2) + x[1];
+        for g in [&g1 as &dyn Fn(&[f64]) -> f64, &g2] {
+            let (v, tm) = orbit.minimum(g);
+            let mut x = [0.0; 2];
+            let (mut best, mut tbest) = (f64::INFINITY, 0.0);
+            for i in 0..1_000_000 {
+                let s = i as f64 / 1e6;
+                orbit.eval(s, &mut x);
+                if g(&x) < best {
+                    best = g(&x);
+                    tbest = s;
+                }
+            }
+            assert!(v <= best + 1e-13 && v > best - 1e-11, "{v} vs {best}");
+            assert!((tm - tbest).abs() < 2e-6, "{tm} vs {tbest}");
+        }
     }
 }
