@@ -6,6 +6,9 @@
 use super::tables::lagrange;
 use crate::core::error::ContinuationError;
 
+/// The largest NCOL a [`Mesh`] admits (its smallest is 2).
+pub const MAX_NCOL: usize = 7;
+
 /// A collocation mesh: NTST intervals on [0, 1], NCOL Gauss points per interval.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mesh {
@@ -27,7 +30,7 @@ impl Mesh {
     /// A mesh with the given boundaries (strictly increasing from 0 to 1).
     pub fn new(t: Vec<f64>, ncol: usize) -> Result<Self, ContinuationError> {
         let ntst = t.len().saturating_sub(1);
-        if ntst < 1 || !(2..=7).contains(&ncol) {
+        if ntst < 1 || !(2..=MAX_NCOL).contains(&ncol) {
             return Err(ContinuationError::InvalidInput(format!(
                 "collocation mesh needs NTST ≥ 1 and 2 ≤ NCOL ≤ 7 (got {ntst}, {ncol})"
             )));

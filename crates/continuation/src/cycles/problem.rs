@@ -37,7 +37,7 @@
 //! diagnostic of the discretisation.
 
 use super::condensation::{ChainLayout, Condensation};
-use super::orbit::{Mesh, PeriodicOrbit};
+use super::orbit::{Mesh, PeriodicOrbit, MAX_NCOL};
 use super::tables::{gauss_legendre, lagrange};
 use super::test_functions::CycleCollocation;
 use crate::core::error::ContinuationError;
@@ -49,7 +49,6 @@ use std::sync::Mutex;
 
 /// Entries of the monodromy cache (a segment of steps plus location trials).
 const CACHE_SIZE: usize = 8;
-
 
 /// The periodic boundary-value problem of a [`VectorField`] in one free parameter, as a
 /// [`crate::ContinuationProblem`] (through [`CycleCollocation`]) with a condensed bordered solve.
@@ -275,15 +274,18 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         let w = ncols + 1;
         // the block column of node l of an interval: interior points 1..m−1, then x_{j,0},
         // x_{j+1,0}
-        let col_of = |l: usize| -> usize {
-            if l == 0 {
+        let mut col_of = [0; MAX_NCOL + 1];
+        for (l, c) in col_of.iter_mut().enumerate().take(m + 1) {
+            *c = if l == 0 {
                 ki
             } else if l == m {
                 ki + n
             } else {
                 (l - 1) * n
-            }
-        };
+            };
+        }
+        // per Gauss point: L_l'(ζ_k)/(h_j c) and T L_l(ζ_k)/c
+        let (mut dls, mut lls) = ([0.0; MAX_NCOL + 1], [0.0; MAX_NCOL + 1]);
         let mut x = vec![0.0; n];
         let mut f = vec![0.0; n];
         let mut a = vec![0.0; n * n];
@@ -297,15 +299,17 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
                 self.model.rhs(&x, &p, &mut f);
                 self.model.jacobian(&x, &p, &mut a);
                 self.model.param_jacobian(&x, &p, &mut fp);
+                for l in 0..=m {
+                    dls[l] = self.dlag[k * (m + 1) + l] / (h * self.scale);
+                    lls[l] = period * self.lag[k * (m + 1) + l] / self.scale;
+                }
                 for i in 0..n {
                     let r = k * n + i;
                     let row = &mut blk[r * w..(r + 1) * w];
-                    for l in 0..=m {
-                        let dl = self.dlag[k * (m + 1) + l] / (h * self.scale);
-                        let ll = period * self.lag[k * (m + 1) + l] / self.scale;
-                        let c0 = col_of(l);
+                    let ai = &a[i * n..(i + 1) * n];
+                    for ((&c0, dl), ll) in col_of.iter().zip(&dls).zip(&lls).take(m + 1) {
                         row[c0 + i] += dl;
-                        for (v, aij) in row[c0..c0 + n].iter_mut().zip(&a[i * n..(i + 1) * n]) {
+                        for (v, aij) in row[c0..c0 + n].iter_mut().zip(ai) {
                             *v -= ll * aij;
                         }
                     }
@@ -514,6 +518,7 @@ impl<M: VectorField + ?Sized> CycleCollocation for CycleProblem<'_, M> {
         let period = u[nx];
         let mut x = vec![0.0; n];
         let mut f = vec![0.0; n];
+        let mut d = vec![0.0; n];
         let mut phase = 0.0;
         for j in 0..nt {
             let h = self.mesh.h(j);
@@ -521,13 +526,20 @@ impl<M: VectorField + ?Sized> CycleCollocation for CycleProblem<'_, M> {
                 self.state_at_gauss(u, j, k, &mut x);
                 self.model.rhs(&x, &p, &mut f);
                 let r = (j * m + k) * n;
-                for i in 0..n {
-                    let mut d = 0.0;
-                    for l in 0..=m {
-                        d += self.dlag[k * (m + 1) + l] * u[(j * m + l) * n + i];
+                // Σ_l L_l'(ζ_k) x_{j,l}, summed in the order of l
+                let nodes = &u[j * m * n..(j * m + m + 1) * n];
+                let dlag = &self.dlag[k * (m + 1)..(k + 1) * (m + 1)];
+                d.iter_mut().for_each(|v| *v = 0.0);
+                for (node, dl) in nodes.chunks_exact(n).zip(dlag) {
+                    for (di, v) in d.iter_mut().zip(node) {
+                        *di += dl * v;
                     }
-                    out[r + i] = d / (h * self.scale) - period * f[i];
-                    phase += h * self.weights[k] * x[i] * self.phase_ref[r + i];
+                }
+                let wk = h * self.weights[k];
+                let rows = out[r..r + n].iter_mut().zip(&self.phase_ref[r..r + n]);
+                for (i, (o, pr)) in rows.enumerate() {
+                    *o = d[i] / (h * self.scale) - period * f[i];
+                    phase += wk * x[i] * pr;
                 }
             }
         }
