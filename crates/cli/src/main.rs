@@ -7,6 +7,7 @@ mod commands;
 mod error;
 mod output;
 mod plot;
+mod table;
 
 use clap::{Parser, Subcommand};
 use output::Format;

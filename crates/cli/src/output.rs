@@ -118,6 +118,15 @@ pub fn render(value: &Value, format: Format, title: &str) -> String {
     }
 }
 
+/// CSV of an array of objects with the columns `header` (the keys of one element, in the order
+/// [`render`] writes them): the header line even when there are no rows.
+pub fn csv_rows(rows: &Value, header: &[&str]) -> String {
+    match rows.as_array() {
+        Some(items) if !items.is_empty() => render(rows, Format::Csv, ""),
+        _ => format!("{}\n", header.join(",")),
+    }
+}
+
 /// A JSON object from pairs.
 pub fn object<I: IntoIterator<Item = (&'static str, Value)>>(pairs: I) -> Value {
     Value::Object(

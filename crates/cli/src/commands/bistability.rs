@@ -4,7 +4,7 @@
 
 use super::Context;
 use crate::error::CliError;
-use crate::output::{render, Format};
+use crate::output::{csv_rows, render, Format};
 use prv_analysis::bistability::{bistability, BistabilityOptions};
 use prv_model::error::{require_non_negative, require_positive};
 use prv_model::valve::point::ValveValues;
@@ -52,6 +52,13 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         q: a.q_min,
     })?;
     let r = bistability(&point, &o)?;
+    let title = format!(
+        "Bistable ranges from continuation at ζ = {}, β = {}, δ = {delta}, q in [{}, {}]",
+        a.zeta, a.beta, a.q_min, a.q_max
+    );
+    if ctx.format == Format::Table {
+        return Ok(crate::table::commands::bistability::page(title, &json!(r)).render());
+    }
     let value = if ctx.format == Format::Json {
         json!(r)
     } else {
@@ -83,12 +90,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                 .collect(),
         )
     };
-    Ok(render(
-        &value,
-        ctx.format,
-        &format!(
-            "Bistable ranges at ζ = {}, β = {}, δ = {delta}, q ∈ [{}, {}] (from continuation: Hopf points, cycle folds, boundary crisis of the impacting attractor)",
-            a.zeta, a.beta, a.q_min, a.q_max
-        ),
-    ))
+    Ok(match ctx.format {
+        Format::Csv => csv_rows(&value, &["attractors", "lower", "q_max", "q_min", "upper"]),
+        _ => render(&value, ctx.format, &title),
+    })
 }

@@ -4,7 +4,7 @@
 use super::run_args::deadline;
 use super::{ensure_dir, file, Context, StepProgress};
 use crate::error::CliError;
-use crate::output::render;
+use crate::output::{render, Format};
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style, BRANCH_COLOURS};
 use plotters::style::RGBColor;
 use prv_analysis::cycles::{valve_cycles, valve_cycles_watched, CyclesOptions, CyclesReport};
@@ -209,25 +209,27 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         serde_json::to_string_pretty(&value).unwrap_or_default(),
     )
     .map_err(|e| CliError::io(&json_path, e))?;
-    diagram(&r, &o).save(&file(&a.out, &name, "png"), &file(&a.out, &name, "svg"))?;
-    let title = format!(
-        "Cycle branch from the Hopf point q = {:.10} at ζ = {}, β = {}, δ = {delta}: {} points, {} folds, {} grazing (written to {})",
-        r.hopf.q,
-        a.zeta,
-        a.beta,
-        r.points.len(),
-        r.folds.len(),
-        r.grazing.len(),
-        a.out.display()
-    );
-    if ctx.format == crate::output::Format::Json {
-        return Ok(render(&value, ctx.format, &title));
+    let (png, svg) = (file(&a.out, &name, "png"), file(&a.out, &name, "svg"));
+    diagram(&r, &o).save(&png, &svg)?;
+    match ctx.format {
+        Format::Json => Ok(render(&value, ctx.format, "")),
+        Format::Table => Ok(crate::table::commands::cycles::page(
+            format!(
+                "Limit cycles from the Hopf point by collocation (seat ignored), ζ = {}, β = {}, δ = {delta}, q in [{}, {}]",
+                a.zeta, a.beta, a.q_min, a.q_max
+            ),
+            &value,
+            &[json_path, png, svg],
+        )
+        .render()),
+        // CSV: the branch points without the multiplier lists
+        Format::Csv => {
+            let rows: Vec<_> = r
+                .points
+                .iter()
+                .map(|p| json!({"q": p.q, "period": p.period, "y1_min": p.y1_min, "y1_max": p.y1_max, "stable": p.stable}))
+                .collect();
+            Ok(render(&json!(rows), ctx.format, ""))
+        }
     }
-    // table / CSV: the branch points without the multiplier lists
-    let rows: Vec<_> = r
-        .points
-        .iter()
-        .map(|p| json!({"q": p.q, "period": p.period, "y1_min": p.y1_min, "y1_max": p.y1_max, "stable": p.stable}))
-        .collect();
-    Ok(render(&json!(rows), ctx.format, &title))
 }

@@ -3,8 +3,9 @@
 
 use super::{ensure_dir, file, Context};
 use crate::error::CliError;
-use crate::output::render;
+use crate::output::{csv_rows, render, Format};
 use crate::plot::{Diagram, Series, Style};
+use crate::table::commands::hopf::{bautin_line_page, bautin_page, hopf_page};
 use plotters::style::RGBColor;
 use prv_analysis::axis::parse_window;
 use prv_analysis::hopf_continuation::{bautin_line, bautin_points, hopf_points};
@@ -14,6 +15,13 @@ use prv_model::valve::point::ValveValues;
 use prv_model::ValvePoint;
 use serde_json::json;
 use std::path::PathBuf;
+
+/// The CSV columns of `prv hopf` (the keys of a Hopf point, in the JSON's order).
+const HOPF_COLUMNS: &[&str] = &["amplitude_coefficient", "kind", "l1", "omega", "q"];
+/// The CSV columns of `prv bautin`.
+const BAUTIN_COLUMNS: &[&str] = &["beta", "l2", "omega", "q"];
+/// The CSV columns of `prv bautin-line`.
+const BAUTIN_LINE_COLUMNS: &[&str] = &["beta", "l2", "omega", "q", "zeta"];
 
 /// Arguments of `prv hopf`.
 #[derive(Debug, clap::Args)]
@@ -110,14 +118,18 @@ pub fn run_hopf(ctx: &Context, a: HopfArgs) -> Result<String, CliError> {
         q: a.q_min,
     })?;
     let points = hopf_points(&point, (a.q_min, a.q_max))?;
-    Ok(render(
-        &json!(points),
-        ctx.format,
-        &format!(
-            "Hopf points in q ∈ [{}, {}] at ζ = {}, β = {}, δ = {delta} (l1 > 0 subcritical; amplitude r ≈ coefficient·√|q − q_cr|)",
-            a.q_min, a.q_max, a.zeta, a.beta
-        ),
-    ))
+    let value = json!(points);
+    let at = format!("ζ = {}, β = {}, δ = {delta}", a.zeta, a.beta);
+    Ok(match ctx.format {
+        Format::Table => hopf_page(
+            format!("Hopf points in q ∈ [{}, {}] at {at}", a.q_min, a.q_max),
+            format!("no Hopf point for q in [{}, {}] at {at}", a.q_min, a.q_max),
+            value.as_array().map_or(&[], Vec::as_slice),
+        )
+        .render(),
+        Format::Csv => csv_rows(&value, HOPF_COLUMNS),
+        Format::Json => render(&value, ctx.format, ""),
+    })
 }
 
 /// Runs `prv bautin`.
@@ -130,14 +142,21 @@ pub fn run_bautin(ctx: &Context, a: BautinArgs) -> Result<String, CliError> {
     // the contour starts at q = start; β is its unknown (the point's β is not used)
     let point = ValvePoint::from_vector([a.zeta, delta, 1.0, start])?;
     let points = bautin_points(&point, qw, bw)?;
-    Ok(render(
-        &json!(points),
-        ctx.format,
-        &format!(
-            "Bautin (GH) points on the contour ζ_min(q, β) = {}, δ = {delta}",
-            a.zeta
-        ),
-    ))
+    let value = json!(points);
+    let on = format!("on the contour ζ_min(q, β) = {}, δ = {delta}", a.zeta);
+    Ok(match ctx.format {
+        Format::Table => bautin_page(
+            format!("Bautin (generalised Hopf) points {on}"),
+            format!(
+                "no Bautin point {on} for q in [{}, {}], β in [{}, {}]",
+                qw.0, qw.1, bw.0, bw.1
+            ),
+            value.as_array().map_or(&[], Vec::as_slice),
+        )
+        .render(),
+        Format::Csv => csv_rows(&value, BAUTIN_COLUMNS),
+        Format::Json => render(&value, ctx.format, ""),
+    })
 }
 
 /// Runs `prv bautin-line`.
@@ -172,6 +191,10 @@ pub fn run_bautin_line(ctx: &Context, a: BautinLineArgs) -> Result<String, CliEr
     }
     w.flush().map_err(|e| CliError::io(&csv_path, e))?;
     let points: Vec<(f64, f64)> = line.iter().map(|r| (r.q, r.beta)).collect();
+    let (png, svg) = (
+        file(&a.out, "bautin_line", "png"),
+        file(&a.out, "bautin_line", "svg"),
+    );
     let colour = RGBColor(120, 0, 160);
     Diagram {
         title: format!(
@@ -196,18 +219,18 @@ pub fn run_bautin_line(ctx: &Context, a: BautinLineArgs) -> Result<String, CliEr
         ],
         bands: Vec::new(),
     }
-    .save(
-        &file(&a.out, "bautin_line", "png"),
-        &file(&a.out, "bautin_line", "svg"),
-    )?;
-    Ok(render(
-        &json!(line),
-        ctx.format,
-        &format!(
-            "Bautin line for ζ ∈ [{}, {}], δ = {delta} (written to {})",
-            a.zeta_min,
-            a.zeta_max,
-            a.out.display()
-        ),
-    ))
+    .save(&png, &svg)?;
+    let value = json!(line);
+    let range = format!("ζ ∈ [{}, {}], δ = {delta}", a.zeta_min, a.zeta_max);
+    Ok(match ctx.format {
+        Format::Table => bautin_line_page(
+            format!("Bautin line (l1 = 0) for {range}"),
+            format!("no Bautin line for {range}"),
+            value.as_array().map_or(&[], Vec::as_slice),
+            &[csv_path, png, svg],
+        )
+        .render(),
+        Format::Csv => csv_rows(&value, BAUTIN_LINE_COLUMNS),
+        Format::Json => render(&value, ctx.format, ""),
+    })
 }

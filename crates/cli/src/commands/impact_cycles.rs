@@ -93,6 +93,16 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let progress = StepProgress::start(&format!("impact cycles ζ = {}, β = {}", a.zeta, a.beta));
     let r = impacting_orbits_watched(&point, &o, &progress)?;
     progress.finish(r.termination.is_some());
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::impact_cycles::page(
+            format!(
+                "Impacting periodic orbits continued in q ∈ [{}, {}] at ζ = {}, β = {}, δ = {delta}, restitution {}, stick velocity {}",
+                a.q_min, a.q_max, a.zeta, a.beta, a.restitution, a.stick_velocity
+            ),
+            &json!(r),
+        )
+        .render());
+    }
     Ok(render(
         &json!(r),
         ctx.format,

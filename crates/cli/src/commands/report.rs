@@ -242,6 +242,9 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ("pipe_map_summary", pipe_summary),
         ("verdict", vj),
     ]);
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::report::page(&out).render());
+    }
     Ok(render(
         &out,
         ctx.format,

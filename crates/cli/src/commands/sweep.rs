@@ -435,6 +435,22 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                 })
             })
             .collect();
+    if ctx.format == crate::output::Format::Table {
+        let csv_file = files
+            .iter()
+            .find(|f| f.ends_with(".csv"))
+            .map(String::as_str);
+        return Ok(crate::table::commands::sweep::page(
+            format!(
+                "Sweep up and down in q ∈ [{}, {}] at ζ = {}, β = {}, δ = {delta} (long simulations, Section 4.3)",
+                a.q_min, a.q_max, a.zeta, a.beta
+            ),
+            &v,
+            &rows,
+            csv_file,
+        )
+        .render());
+    }
     Ok(render(&json!(rows), ctx.format, &title))
 }
 
