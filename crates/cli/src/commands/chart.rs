@@ -2,8 +2,9 @@
 
 use super::{ensure_dir, file, load_valve, Context};
 use crate::error::CliError;
-use crate::output::{object, render};
+use crate::output::{object, render, Format};
 use crate::plot::{CellColours, Curve, Heatmap};
+use crate::table::commands::linear::{chart_page, paper_charts_page};
 use plotters::style::RGBColor;
 use prv_analysis::axis::parse_list;
 use prv_analysis::{stability_boundary, stability_map, zeta_min_map, Axis, Map2D};
@@ -449,6 +450,14 @@ fn hopf_type_chart(ctx: &Context, a: &HopfTypeArgs) -> Result<Value, CliError> {
     ]))
 }
 
+/// A chart's output: its page (`--format table`) or the value as JSON or CSV.
+fn chart_output(ctx: &Context, v: &Value, title: &str) -> String {
+    match ctx.format {
+        Format::Table => chart_page(title.into(), v).render(),
+        _ => render(v, ctx.format, title),
+    }
+}
+
 /// Runs `prv chart …`.
 pub fn run(ctx: &Context, kind: Kind) -> Result<String, CliError> {
     match kind {
@@ -456,16 +465,16 @@ pub fn run(ctx: &Context, kind: Kind) -> Result<String, CliError> {
             let (valve, delta, q, beta) = grid_setup(ctx, &a.grid)?;
             let levels = parse_list("--levels", &a.levels)?;
             let v = zeta_min_chart(&q, &beta, delta, &levels, &a.grid.out, valve.as_ref())?;
-            Ok(render(&v, ctx.format, "Chart of ζ_min written"))
+            Ok(chart_output(ctx, &v, "Chart of ζ_min"))
         }
         Kind::Stability(a) => {
             let (valve, delta, q, beta) = grid_setup(ctx, &a.grid)?;
             let v = stability_chart(&q, &beta, a.zeta, delta, &a.grid.out, valve.as_ref())?;
-            Ok(render(&v, ctx.format, "Stability chart written"))
+            Ok(chart_output(ctx, &v, "Stability chart"))
         }
         Kind::HopfType(a) => {
             let v = hopf_type_chart(ctx, &a)?;
-            Ok(render(&v, ctx.format, "Hopf-type chart written"))
+            Ok(chart_output(ctx, &v, "Hopf-type chart"))
         }
         Kind::Paper(a) => {
             let valve = load_valve(a.config.as_deref())?;
@@ -490,11 +499,11 @@ pub fn run(ctx: &Context, kind: Kind) -> Result<String, CliError> {
                 ),
                 ("charts", json!(charts)),
             ]);
-            Ok(render(
-                &v,
-                ctx.format,
-                "The paper's stability charts (Figs 2b and 3) for the valve",
-            ))
+            let title = "The paper's stability charts (Figs 2b and 3) for the valve";
+            Ok(match ctx.format {
+                Format::Table => paper_charts_page(title.into(), &v).render(),
+                _ => render(&v, ctx.format, title),
+            })
         }
     }
 }

@@ -26,9 +26,9 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ("y2", json!(e.y2)),
         ("y3", json!(e.y3)),
     ]);
-    Ok(render(
-        &v,
-        ctx.format,
-        &format!("Equilibrium at q = {}, δ = {delta} (y1 lift, y2 velocity, y3 vessel pressure; dimensionless)", a.q),
-    ))
+    let title = format!("Equilibrium at q = {}, δ = {delta} (Eq 15)", a.q);
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::linear::equilibrium_page(title, &v).render());
+    }
+    Ok(render(&v, ctx.format, &title))
 }

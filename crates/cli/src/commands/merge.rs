@@ -54,5 +54,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         grid.delta,
         files.len()
     );
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::maps::safety_map_page(title, &v).render());
+    }
     Ok(render(&v, ctx.format, &title))
 }

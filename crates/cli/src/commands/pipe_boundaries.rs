@@ -166,7 +166,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         files.join(", ")
     );
     let v = match ctx.format {
-        Format::Json => object([
+        Format::Json | Format::Table => object([
             ("chart", json!(name)),
             (
                 "parameters",
@@ -186,8 +186,18 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             ("unmatched", json!(r.unmatched)),
             ("files", json!(files)),
         ]),
-        _ => json!(summary),
+        Format::Csv => json!(summary),
     };
+    if ctx.format == Format::Table {
+        return Ok(crate::table::commands::maps::pipe_boundaries_page(
+            format!(
+                "Pipe DDAE stability boundaries in (q, β) (Fig 9), ζ = {}, φ = {}, δ = {delta}",
+                a.zeta, a.phi
+            ),
+            &v,
+        )
+        .render());
+    }
     Ok(render(&v, ctx.format, &title))
 }
 

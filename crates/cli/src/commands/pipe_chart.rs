@@ -271,6 +271,13 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ("files", files["files"].clone()),
         ("checkpoint", json!(ckpt.display().to_string())),
     ]);
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::maps::pipe_chart_page(
+            "Pipe DDAE stability chart in (τ, β) (Fig 8): unstable-root counts".into(),
+            &v,
+        )
+        .render());
+    }
     Ok(render(
         &v,
         ctx.format,

@@ -144,7 +144,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         serde_json::to_string_pretty(&value).unwrap_or_default(),
     )
     .map_err(|e| CliError::io(&json_path, e))?;
-    diagram(&r).save(&file(&a.out, &name, "png"), &file(&a.out, &name, "svg"))?;
+    let (png, svg) = (file(&a.out, &name, "png"), file(&a.out, &name, "svg"));
+    diagram(&r).save(&png, &svg)?;
     let title = format!(
         "Cycle branch from the {} Hopf point β = {:.10} at q = {}, τ = {}: {} points, {} folds, {} grazing, max |μ_trivial − 1| = {:.1e} (written to {})",
         r.hopf.kind,
@@ -159,6 +160,17 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     );
     if ctx.format == crate::output::Format::Json {
         return Ok(render(&value, ctx.format, &title));
+    }
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::pipe::pipe_cycles_page(
+            format!(
+                "Limit cycles of the pipe DDAE from the Hopf point in β, q = {}, τ = {}, ζ = {}, φ = {}, δ = {}",
+                a.q, a.tau, a.zeta, a.phi, case.delta
+            ),
+            &value,
+            &[json_path, png, svg],
+        )
+        .render());
     }
     let rows: Vec<_> = r
         .points

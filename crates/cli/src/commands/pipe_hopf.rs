@@ -80,12 +80,21 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         Some(s) => format!("artificial-stiffness DDE (Eqs 40–43), S = {s}"),
         None => "DDAE (Eqs 34–37)".to_string(),
     };
+    let at = format!(
+        "the {model} at q = {}, τ = {}, ζ = {}, φ = {}, δ = {delta}",
+        a.q, a.tau, a.zeta, a.phi
+    );
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::pipe::pipe_hopf_page(
+            format!("Hopf points in β of {at}"),
+            format!("no Hopf point in β of {at}"),
+            &list,
+        )
+        .render());
+    }
     Ok(render(
         &json!(list),
         ctx.format,
-        &format!(
-            "Hopf points in β of the {model} at q = {}, τ = {}, ζ = {}, φ = {}, δ = {delta} (l1 for a unit lift component; < 0 supercritical)",
-            a.q, a.tau, a.zeta, a.phi
-        ),
+        &format!("Hopf points in β of {at} (l1 for a unit lift component; < 0 supercritical)"),
     ))
 }

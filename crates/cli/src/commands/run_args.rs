@@ -107,6 +107,14 @@ pub fn checkpoints_of(command: &str, dir: &Path) -> Result<Vec<PathBuf>, CliErro
     Ok(found)
 }
 
+/// A reply as its page (`--format table`) or as JSON or CSV.
+fn reply(v: &serde_json::Value, format: Format, title: &str) -> String {
+    match format {
+        Format::Table => crate::table::commands::maps::run_reply_page(title.into(), v).render(),
+        _ => render(v, format, title),
+    }
+}
+
 /// The reply of a run stopped by `--max-seconds`: `done` of `owned` points are in the
 /// checkpoint, and a rerun with `--resume` continues it.
 pub fn stopped_reply(format: Format, done: usize, owned: usize, checkpoint: &Path) -> String {
@@ -116,7 +124,7 @@ pub fn stopped_reply(format: Format, done: usize, owned: usize, checkpoint: &Pat
         ("points", json!(owned)),
         ("checkpoint", json!(checkpoint.display().to_string())),
     ]);
-    render(
+    reply(
         &v,
         format,
         "Stopped by --max-seconds; rerun with --resume to continue",
@@ -131,7 +139,7 @@ pub fn shard_done_reply(format: Format, shard: Shard, points: usize, checkpoint:
         ("points", json!(points)),
         ("checkpoint", json!(checkpoint.display().to_string())),
     ]);
-    render(
+    reply(
         &v,
         format,
         "Shard done; combine the shards with `prv merge`",

@@ -370,6 +370,9 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     };
     let v = write_map_indexed(&a.out, &grid, &index)?;
     let title = format!("Emergency-opening map at ζ = {}, δ = {delta}", a.zeta);
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::maps::safety_map_page(title, &v).render());
+    }
     Ok(render(&v, ctx.format, &title))
 }
 

@@ -178,9 +178,24 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                 .collect::<Vec<_>>()),
         ),
     ]);
-    Ok(render(
-        &v,
-        ctx.format,
-        "Simulation of the vessel–valve model with impacts (steady part: last half)",
-    ))
+    let title = "Simulation of the vessel–valve model with impacts (steady part: last half)";
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::simulate::page(
+            format!(
+                "Simulation with impacts at q = {}, β = {}, ζ = {}, δ = {}{}, T in [0, {}]",
+                a.q,
+                a.beta,
+                a.zeta,
+                delta,
+                match (a.tau, a.phi) {
+                    (Some(t), Some(f)) => format!(", pipe τ = {t}, φ = {f}"),
+                    _ => String::new(),
+                },
+                a.t_end
+            ),
+            &v,
+        )
+        .render());
+    }
+    Ok(render(&v, ctx.format, title))
 }

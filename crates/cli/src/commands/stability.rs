@@ -39,12 +39,12 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ("omega", json!(s.omega)),
         ("stable", json!(s.stable)),
     ]);
-    Ok(render(
-        &v,
-        ctx.format,
-        &format!(
-            "Linear stability at q = {}, β = {}, ζ = {}, δ = {delta} (eigenvalues and ω dimensionless: multiply by ω_n for rad/s)",
-            a.q, a.beta, a.zeta
-        ),
-    ))
+    let title = format!(
+        "Linear stability of the equilibrium at q = {}, β = {}, ζ = {}, δ = {delta} (Eqs 17–20)",
+        a.q, a.beta, a.zeta
+    );
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::linear::stability_page(title, &v).render());
+    }
+    Ok(render(&v, ctx.format, &title))
 }

@@ -82,11 +82,12 @@ pub fn branch_limited(
     for &i in &shown {
         let mut cells: Vec<String> = columns.iter().map(|c| cell(points[i].get(c.key))).collect();
         if !marks.is_empty() {
-            let names: Vec<&str> = marked
-                .iter()
-                .filter(|(j, _)| *j == i)
-                .map(|(_, l)| *l)
-                .collect();
+            let mut names: Vec<&str> = Vec::new();
+            for (_, label) in marked.iter().filter(|(j, _)| *j == i) {
+                if !names.contains(label) {
+                    names.push(label);
+                }
+            }
             cells.push(if names.is_empty() {
                 String::new()
             } else {

@@ -36,10 +36,15 @@ pub fn listed(list: &[String]) -> String {
 
 /// Intervals of q in words: `q in [1, 2], 4`, or `none`.
 pub fn in_q(intervals: &[String]) -> String {
+    in_range("q", intervals)
+}
+
+/// Intervals of the parameter `symbol` in words: `β in [1, 2], 4`, or `none`.
+pub fn in_range(symbol: &str, intervals: &[String]) -> String {
     if intervals.is_empty() {
         "none".into()
     } else {
-        format!("q in {}", intervals.join(", "))
+        format!("{symbol} in {}", intervals.join(", "))
     }
 }
 

@@ -113,7 +113,7 @@ pub fn page(title: String, value: &Value) -> Page {
                 "--format json",
                 rows_each,
             )
-            .heading(format!("Orbits with {impacts} impacts per period:")),
+            .heading(format!("Orbits with impacts per period = {impacts}:")),
         );
     }
     page
