@@ -66,10 +66,13 @@
 //! collocation cycle's largest lift and nontrivial multiplier to 1e-8 and 1e-9, and the sweep's
 //! chatter fills `[m, M]`.
 
-use crate::cycles::{valve_cycles, CycleRecord, CyclesOptions, CyclesReport};
+use crate::cycles::{valve_cycles_watched, CycleRecord, CyclesOptions, CyclesReport};
 use crate::error::AnalysisError;
 use crate::hopf_closed_form::hopf_points_in_q;
-use crate::impacting::{impacting_orbits, ImpactingFamily, ImpactingOptions, ImpactingPoint};
+use crate::impacting::{
+    impacting_orbits_watched, ImpactingFamily, ImpactingOptions, ImpactingPoint,
+};
+use crate::progress::{NoProgress, Progress};
 use crate::steady::locate_y2;
 use prv_integrate::{
     solve_hybrid, Control, EventKind, EventOptions, EventRecord, Ivp, Method, Observer,
@@ -812,6 +815,16 @@ pub fn bistability(
     point: &ValvePoint,
     o: &BistabilityOptions,
 ) -> Result<BistabilityReport, AnalysisError> {
+    bistability_watched(point, o, &NoProgress)
+}
+
+/// [`bistability`] reporting to `progress`: one unit per accepted step of each cycle and
+/// impacting continuation and one per crisis probe.
+pub fn bistability_watched(
+    point: &ValvePoint,
+    o: &BistabilityOptions,
+    progress: &dyn Progress,
+) -> Result<BistabilityReport, AnalysisError> {
     let (zeta, beta, delta) = (point.zeta(), point.beta(), point.delta());
     if !(o.q_min > 0.0 && o.q_max > o.q_min && o.q_max.is_finite()) {
         return Err(AnalysisError::InvalidRange {
@@ -827,40 +840,28 @@ pub fn bistability(
         });
     }
     let hopf = hopf_points_in_q(point, (o.q_min, o.q_max))?;
-    let mut attractors = Vec::new();
+    let hopf_q: Vec<f64> = hopf.iter().map(|h| h.q).collect();
+    let mut attractors = stable_equilibrium_spans(point, &hopf_q, o)?;
     let mut failures = Vec::new();
-    // the equilibrium: stable between consecutive Hopf points where Eq 19 holds
-    let mut cuts: Vec<(f64, Mechanism)> = vec![(o.q_min, Mechanism::RangeEnd)];
-    cuts.extend(hopf.iter().map(|h| (h.q, Mechanism::Hopf)));
-    cuts.push((o.q_max, Mechanism::RangeEnd));
-    for w in cuts.windows(2) {
-        if linear_stability(&point.with(ValveParameter::Q, 0.5 * (w[0].0 + w[1].0))?)?.stable {
-            attractors.push(AttractorSpan {
-                kind: AttractorKind::StableEquilibrium,
-                impacts: None,
-                q_min: w[0].0,
-                q_max: w[1].0,
-                lower: w[0].1,
-                upper: w[1].1,
-            });
-        }
-    }
     let mut folds = Vec::new();
     let mut grazing = Vec::new();
     let mut crises = Vec::new();
     let mut scan = Vec::new();
     for h in &hopf {
-        let r = valve_cycles(&CyclesOptions {
-            zeta,
-            delta,
-            beta,
-            q_min: o.q_min,
-            q_max: o.q_max,
-            hopf_near: Some(h.q),
-            ntst: o.ntst,
-            ncol: o.ncol,
-            ..Default::default()
-        })?;
+        let r = valve_cycles_watched(
+            &CyclesOptions {
+                zeta,
+                delta,
+                beta,
+                q_min: o.q_min,
+                q_max: o.q_max,
+                hopf_near: Some(h.q),
+                ntst: o.ntst,
+                ncol: o.ncol,
+                ..Default::default()
+            },
+            progress,
+        )?;
         folds.extend(r.folds.iter().map(|f| f.q));
         grazing.extend(r.grazing.iter().map(|g| g.q));
         for run in cycle_runs(&r, &|c| c.stable && c.y1_min >= 0.0) {
@@ -877,7 +878,9 @@ pub fn bistability(
             let (qa, qb) = (run.amplitude[0].0, run.amplitude[run.amplitude.len() - 1].0);
             let n = o.scan_points;
             let mut probes: Vec<CrisisProbe> = Vec::new();
+            progress.add_total(n as u64);
             for k in 0..n {
+                progress.advance(1);
                 let q = qa + (qb - qa) * (k as f64 + 0.5) / n as f64;
                 match probe_run(point, &run, q, o) {
                     Ok(p) => probes.push(p),
@@ -931,7 +934,7 @@ pub fn bistability(
             doublings: 1,
             ..Default::default()
         };
-        match impacting_orbits(point, &io) {
+        match impacting_orbits_watched(point, &io, progress) {
             Ok(rep) => attractors.extend(rep.families.iter().flat_map(impacting_spans)),
             Err(e) => failures.push(format!("impacting families from q = {q_start}: {e}")),
         }
@@ -947,7 +950,7 @@ pub fn bistability(
         beta,
         delta,
         q_range: (o.q_min, o.q_max),
-        hopf_q: hopf.iter().map(|h| h.q).collect(),
+        hopf_q,
         folds_of_cycles: folds,
         grazing_of_cycles: grazing,
         attractors,
@@ -957,6 +960,32 @@ pub fn bistability(
         max_area_contraction,
         failures,
     })
+}
+
+/// The equilibrium as an attractor: stable between consecutive Hopf points (at `hopf_q`, and
+/// the ends of `[o.q_min, o.q_max]`) where Eq 19 holds at the interval's middle.
+fn stable_equilibrium_spans(
+    point: &ValvePoint,
+    hopf_q: &[f64],
+    o: &BistabilityOptions,
+) -> Result<Vec<AttractorSpan>, AnalysisError> {
+    let mut cuts: Vec<(f64, Mechanism)> = vec![(o.q_min, Mechanism::RangeEnd)];
+    cuts.extend(hopf_q.iter().map(|&q| (q, Mechanism::Hopf)));
+    cuts.push((o.q_max, Mechanism::RangeEnd));
+    let mut spans = Vec::new();
+    for w in cuts.windows(2) {
+        if linear_stability(&point.with(ValveParameter::Q, 0.5 * (w[0].0 + w[1].0))?)?.stable {
+            spans.push(AttractorSpan {
+                kind: AttractorKind::StableEquilibrium,
+                impacts: None,
+                q_min: w[0].0,
+                q_max: w[1].0,
+                lower: w[0].1,
+                upper: w[1].1,
+            });
+        }
+    }
+    Ok(spans)
 }
 
 /// The maximal q intervals covered by at least two attractor intervals (see [`bistability`]).

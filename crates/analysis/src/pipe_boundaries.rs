@@ -20,6 +20,7 @@
 use crate::axis::Axis;
 use crate::error::AnalysisError;
 use crate::pipe::{closed_form_boundaries, family_error, pipe_spectrum, PipeCase};
+use crate::progress::{NoProgress, Progress};
 use prv_continuation::delay::hopf::{hopf_points, HopfOptions};
 use prv_model::closed_form::vessel_valve::Linearisation;
 use prv_model::PipePoint;
@@ -225,6 +226,18 @@ pub fn pipe_boundaries_in_q(
     beta: &Axis,
     opts: &HopfOptions,
 ) -> Result<QBetaBoundaries, AnalysisError> {
+    pipe_boundaries_in_q_watched(point, taus, q, beta, opts, &NoProgress)
+}
+
+/// [`pipe_boundaries_in_q`] reporting one unit of `progress` per (τ, q) pair done.
+pub fn pipe_boundaries_in_q_watched(
+    point: &PipePoint,
+    taus: &[f64],
+    q: &Axis,
+    beta: &Axis,
+    opts: &HopfOptions,
+    progress: &dyn Progress,
+) -> Result<QBetaBoundaries, AnalysisError> {
     if taus.is_empty() {
         return Err(AnalysisError::InvalidRange {
             name: "tau".into(),
@@ -259,6 +272,7 @@ pub fn pipe_boundaries_in_q(
         .iter()
         .flat_map(|&t| qs.iter().map(move |&qq| (t, qq)))
         .collect();
+    progress.add_total(jobs.len() as u64);
     let results = jobs
         .par_iter()
         .map(|&(t, qq)| {
@@ -268,7 +282,9 @@ pub fn pipe_boundaries_in_q(
                 phi,
                 delta,
             };
-            boundaries_at(&case, t, &betas, opts)
+            let done = boundaries_at(&case, t, &betas, opts);
+            progress.advance(1);
+            done
         })
         .collect::<Result<Vec<_>, AnalysisError>>()?;
     let mut delays: Vec<DelayBoundaries> = taus

@@ -5,7 +5,7 @@
 use super::Context;
 use crate::error::CliError;
 use crate::output::{csv_rows, render, Format};
-use prv_analysis::bistability::{bistability, BistabilityOptions};
+use prv_analysis::bistability::{bistability_watched, BistabilityOptions};
 use prv_model::error::{require_non_negative, require_positive};
 use prv_model::valve::point::ValveValues;
 use prv_model::ValvePoint;
@@ -51,7 +51,10 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         beta: a.beta,
         q: a.q_min,
     })?;
-    let r = bistability(&point, &o)?;
+    let progress =
+        super::StepProgress::start(&format!("bistability ζ = {}, β = {}", a.zeta, a.beta));
+    let r = bistability_watched(&point, &o, &progress)?;
+    progress.finish(false);
     let title = format!(
         "Bistable ranges from continuation at ζ = {}, β = {}, δ = {delta}, q in [{}, {}]",
         a.zeta, a.beta, a.q_min, a.q_max

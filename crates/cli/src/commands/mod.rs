@@ -68,13 +68,33 @@ static BARS: std::sync::LazyLock<indicatif::MultiProgress> = std::sync::LazyLock
     indicatif::MultiProgress::with_draw_target(indicatif::ProgressDrawTarget::stderr())
 });
 
-/// A terminal progress bar driven by the analysis through [`prv_analysis::Progress`]; hidden
-/// when standard error is not a terminal, cleared when dropped.
-pub struct Bar(indicatif::ProgressBar);
+/// Progress of a long computation on standard error, driven by the analysis through
+/// [`prv_analysis::Progress`]: on a terminal a bar with the ETA, cleared when dropped; otherwise
+/// one line when the work is first announced (`label: started, N steps`) and one when the bar is
+/// dropped with all announced work done (`label: done, N steps in T s`). Standard output stays
+/// clean.
+pub struct Bar {
+    bar: indicatif::ProgressBar,
+    label: String,
+    lines: bool,
+    started: std::sync::Once,
+    clock: std::time::Instant,
+}
 
 impl Bar {
     /// A bar with a message and no work announced yet.
     pub fn new(message: &str) -> Self {
+        use std::io::IsTerminal;
+        Bar::with_lines(message, !std::io::stderr().is_terminal())
+    }
+
+    /// A bar that never prints the start and finish lines (its owner prints its own).
+    fn terminal_only(message: &str) -> Self {
+        Bar::with_lines(message, false)
+    }
+
+    /// A bar; `lines`: print the start and finish lines (off a terminal).
+    fn with_lines(message: &str, lines: bool) -> Self {
         let pb = BARS.add(indicatif::ProgressBar::new(0));
         if let Ok(style) = indicatif::ProgressStyle::with_template(
             "{msg:<28} [{bar:40}] {pos}/{len} [{elapsed_precise}, eta {eta}]",
@@ -82,23 +102,41 @@ impl Bar {
             pb.set_style(style.progress_chars("=> "));
         }
         pb.set_message(message.to_string());
-        Bar(pb)
+        Bar {
+            bar: pb,
+            label: message.to_string(),
+            lines,
+            started: std::sync::Once::new(),
+            clock: std::time::Instant::now(),
+        }
     }
 }
 
 impl prv_analysis::Progress for Bar {
     fn add_total(&self, n: u64) {
-        self.0.inc_length(n);
+        self.bar.inc_length(n);
+        if self.lines {
+            self.started
+                .call_once(|| eprintln!("{}: started, {n} steps", self.label));
+        }
     }
     fn advance(&self, n: u64) {
-        self.0.inc(n);
+        self.bar.inc(n);
     }
 }
 
 impl Drop for Bar {
     fn drop(&mut self) {
-        self.0.finish_and_clear();
-        BARS.remove(&self.0);
+        let (done, total) = (self.bar.position(), self.bar.length().unwrap_or(0));
+        if self.lines && self.started.is_completed() && total > 0 && done >= total {
+            eprintln!(
+                "{}: done, {total} steps in {:.1} s",
+                self.label,
+                self.clock.elapsed().as_secs_f64()
+            );
+        }
+        self.bar.finish_and_clear();
+        BARS.remove(&self.bar);
     }
 }
 
@@ -121,7 +159,7 @@ impl StepProgress {
             eprintln!("{label}: started");
         }
         StepProgress {
-            bar: Bar::new(label),
+            bar: Bar::terminal_only(label),
             label: label.to_string(),
             terminal,
             steps: std::sync::atomic::AtomicU64::new(0),

@@ -10,7 +10,7 @@ use crate::output::{object, render, Format};
 use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::axis::parse_list;
-use prv_analysis::pipe_boundaries::pipe_boundaries_in_q;
+use prv_analysis::pipe_boundaries::pipe_boundaries_in_q_watched;
 use prv_analysis::Axis;
 use prv_continuation::delay::hopf::HopfOptions;
 use prv_continuation::delay::roots::RootOptions;
@@ -82,7 +82,10 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ValvePoint::from_vector([a.zeta, delta, beta.min, q.min])?,
         pipe,
     )?;
-    let r = pipe_boundaries_in_q(&point, &taus, &q, &beta, &opts)?;
+    let r = {
+        let bar = super::Bar::new("pipe stability boundaries");
+        pipe_boundaries_in_q_watched(&point, &taus, &q, &beta, &opts, &bar)?
+    };
     let name = format!("pipe_boundaries_zeta_{}_phi_{}", a.zeta, a.phi);
     ensure_dir(&a.out)?;
     let csv_path = file(&a.out, &name, "csv");
