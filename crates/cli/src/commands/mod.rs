@@ -70,7 +70,7 @@ static BARS: std::sync::LazyLock<indicatif::MultiProgress> = std::sync::LazyLock
 
 /// Progress of a long computation on standard error, driven by the analysis through
 /// [`prv_analysis::Progress`]: on a terminal a bar with the ETA, cleared when dropped; otherwise
-/// one line when the work is first announced (`label: started, N steps`) and one when the bar is
+/// one line when work is first announced (`label: started`) and one when the bar is
 /// dropped with all announced work done (`label: done, N steps in T s`). Standard output stays
 /// clean.
 pub struct Bar {
@@ -117,7 +117,7 @@ impl prv_analysis::Progress for Bar {
         self.bar.inc_length(n);
         if self.lines {
             self.started
-                .call_once(|| eprintln!("{}: started, {n} steps", self.label));
+                .call_once(|| eprintln!("{}: started", self.label));
         }
     }
     fn advance(&self, n: u64) {

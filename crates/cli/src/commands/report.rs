@@ -242,8 +242,12 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ("pipe_map_summary", pipe_summary),
         ("verdict", vj),
     ]);
+    // what `--format json` prints, also beside the page (the table run keeps it too)
+    let summary = file(&a.out, "summary", "json");
+    write_json(&summary, &out)?;
     if ctx.format == crate::output::Format::Table {
-        return Ok(crate::table::commands::report::page(&out).render());
+        let written = std::fs::read_dir(&a.out).map_or(0, |d| d.count());
+        return Ok(crate::table::commands::report::page(&out, &summary, written).render());
     }
     Ok(render(
         &out,

@@ -43,24 +43,30 @@ fn ranges(items: &[Value]) -> String {
     )
 }
 
-/// The table of the paper's reference cases (Figs 5, 6a, 6b).
+/// The table of the paper's reference cases (Figs 5, 6a, 6b): a case by its figure
+/// (`Fig 6a`), the heading names them in full.
 fn paper_cases(cases: &[Value]) -> Rows {
+    let names: Vec<&str> = cases.iter().filter_map(|c| text(c, "case")).collect();
     let mut rows = Rows::new(&[
         "case",
         "β [-]",
         "Hopf q [-]",
-        "bistable q, continuation [-]",
-        "bistable q, sweeps [-]",
+        "bistable q from continuation (ends)",
+        "bistable q from sweeps",
         "grazing q [-]",
     ])
-    .heading("The paper's cases at ζ = 0.39 (Figs 5, 6a, 6b):");
+    .heading(format!(
+        "The paper's cases at ζ = 0.39: {}",
+        names.join(", ")
+    ));
     for c in cases {
         let continuation = match text(c, "bistability_error") {
             Some(e) => format!("not computed ({e})"),
             None => ranges_with_mechanisms(list(c, "bistable_from_continuation")),
         };
+        let name = text(c, "case").unwrap_or("?");
         rows.push(vec![
-            text(c, "case").unwrap_or("?").to_string(),
+            name.split(" (").next().unwrap_or(name).to_string(),
             num_or_dash(number(c, "beta")),
             values(list(c, "hopf_q")),
             continuation,
@@ -112,8 +118,9 @@ pub fn class_counts(summary: &Value) -> String {
         .join(", ")
 }
 
-/// The page of `prv report` from its JSON summary.
-pub fn page(value: &Value) -> Page {
+/// The page of `prv report` from its JSON summary, written to `summary`; `written` files are in
+/// the report's folder (listed: the page and the summary; the rest counted).
+pub fn page(value: &Value, summary: &Path, written: usize) -> Page {
     let report = text(value, "report").unwrap_or("?");
     let verdict = value.get("verdict").unwrap_or(&Value::Null);
     let point = verdict.get("dimensionless").unwrap_or(&Value::Null);
@@ -151,7 +158,7 @@ pub fn page(value: &Value) -> Page {
     .fact(
         "figures",
         format!(
-            "{} (PNG, SVG, data as CSV and JSON beside the page)",
+            "{} in the page; {written} files in its folder (each figure as PNG and SVG, its data as CSV and JSON)",
             num_or_dash(number(value, "figures"))
         ),
     );
@@ -160,6 +167,7 @@ pub fn page(value: &Value) -> Page {
     }
     page.table(paper_cases(list(value, "paper_cases")))
         .table(fig10_cases(list(value, "fig10_cases")))
-        .file(Path::new(report));
+        .file(Path::new(report))
+        .file(summary);
     page
 }
