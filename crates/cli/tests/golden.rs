@@ -386,3 +386,25 @@ fn the_checks_themselves() {
         ["families[0].points", "y1.max"]
     );
 }
+
+#[test]
+fn empty_results_are_one_line_and_csv_keeps_its_header() {
+    let o = prv(&strings(&["hopf", "--zeta", "0.1", "--beta", "6"]));
+    assert_eq!(
+        stdout_of(&o),
+        "no Hopf point for q in [0.1, 20] at ζ = 0.1, β = 6, δ = 3\n"
+    );
+    let o = prv(&strings(&[
+        "--format", "csv", "hopf", "--zeta", "0.1", "--beta", "6",
+    ]));
+    assert_eq!(stdout_of(&o), "amplitude_coefficient,kind,l1,omega,q\n");
+    // the header is that of a non-empty result
+    let o = prv(&strings(&[
+        "--format", "csv", "hopf", "--zeta", "0.39", "--beta", "12",
+    ]));
+    let text = stdout_of(&o);
+    assert_eq!(
+        text.lines().next(),
+        Some("amplitude_coefficient,kind,l1,omega,q")
+    );
+}

@@ -123,7 +123,7 @@ mod tests {
         let mut page = super::super::Page::new("T");
         page.table(rows);
         let text = page.render();
-        assert!(text.contains("3    no      ≈ grazing"), "{text}");
+        assert!(text.contains("\n 3       no       ≈ grazing\n"), "{text}");
         assert!(text.contains("50 points → all.csv (20 shown)"), "{text}");
     }
 }

@@ -14,7 +14,8 @@ pub fn num(x: f64) -> String {
 }
 
 /// `x` with `digits` significant digits (1 ≤ digits ≤ 7): fixed notation for
-/// 10⁻³ ≤ |x| < 10⁶ (`4.5244`, `0.0012346`, `123460`), scientific otherwise (`3.2959e-4`);
+/// 10⁻³ ≤ |x| < 10⁶ (`4.5244`, `0.0012346`; the integer part whole, so at most 6 digits before
+/// the point: `123457`), scientific otherwise (`3.2959e-4`, `1.2346e6`);
 /// trailing zeros dropped (`6`, not `6.0000`); |x| < [`NOISE`] and −0.0 print as `0`;
 /// non-finite values as `nan`, `inf`, `-inf`.
 pub fn significant(x: f64, digits: usize) -> String {
@@ -65,7 +66,8 @@ mod tests {
         assert_eq!(num(0.0003295858888177545), "3.2959e-4");
         assert_eq!(num(12.0), "12");
         assert_eq!(num(0.39), "0.39");
-        assert_eq!(num(123456.7), "1.2346e5");
+        assert_eq!(num(123456.7), "123457");
+        assert_eq!(num(1234567.8), "1.2346e6");
         assert_eq!(num(99999.96), "100000");
         assert_eq!(num(-0.979217831870741), "-0.97922");
         assert_eq!(num(0.0012345678), "0.0012346");

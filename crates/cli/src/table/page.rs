@@ -207,7 +207,7 @@ mod tests {
             text.starts_with("T\n  Hopf     q = 4.5244\n  grazing  none\n"),
             "{text}"
         );
-        assert!(text.contains(" q [-]   stable\n"), "{text}");
+        assert!(text.contains("\n q [-]    stable\n"), "{text}");
         assert!(
             text.contains(" 358 points → /x/c.json (1 shown)\n"),
             "{text}"

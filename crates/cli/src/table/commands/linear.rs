@@ -175,3 +175,23 @@ pub fn paper_charts_page(title: String, value: &Value) -> Page {
     page.table(point);
     page
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn eigenvalues_real_part_first_and_conjugate_pairs_joined() {
+        let e = json!([
+            {"re": -0.979217831870741, "im": 0.0},
+            {"re": 9.3598e-4, "im": 1.0751},
+            {"re": 9.3598e-4, "im": -1.0751},
+            {"re": -2.0, "im": -0.5}
+        ]);
+        assert_eq!(
+            eigenvalues(e.as_array().unwrap()),
+            ["-0.97922", "9.3598e-4 ± 1.0751i", "-2 - 0.5i"]
+        );
+    }
+}

@@ -162,3 +162,20 @@ pub fn pipe_boundaries_page(title: String, value: &Value) -> Page {
     .files_of(value);
     page
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn map_classes_with_their_share_of_the_grid() {
+        let v = json!({"points": 36, "summary": {"equilibrium": 18, "oscillation": 0,
+            "chatter": 12, "irregular": 6, "failed": 0, "safe": 18, "unsettled": 6},
+            "files": ["/x/map.csv"]});
+        let text = safety_map_page("Map".into(), &v).render();
+        assert!(text.contains("  safe       18 (50%)"), "{text}");
+        assert!(text.contains(" chatter       12       33.333%"), "{text}");
+        assert!(text.ends_with("Files written:\n  /x/map.csv\n"), "{text}");
+    }
+}
