@@ -1,7 +1,9 @@
 //! Output formats: every command builds a JSON value and prints it as a table, JSON or CSV.
 //!
-//! A table or CSV is made by flattening the value: nested keys are joined with `.` and array
-//! elements are indexed (`eigenvalues[0].re`). An array of objects becomes one row per element.
+//! CSV is made by flattening the value: nested keys are joined with `.` and array elements are
+//! indexed (`eigenvalues[0].re`). An array of objects becomes one row per element. Most commands
+//! print their table as a designed page ([`crate::table`]); [`render`]'s flattened table remains
+//! for the commands without one (`convert`, `verdict`).
 
 use clap::ValueEnum;
 use serde_json::{Map, Value};
