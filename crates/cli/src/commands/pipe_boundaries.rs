@@ -83,7 +83,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         pipe,
     )?;
     let r = {
-        let bar = super::Bar::new("pipe stability boundaries");
+        // a bad point fails inside the run: no start line before its one-line error
+        let bar = super::Bar::terminal_only("pipe stability boundaries");
         pipe_boundaries_in_q_watched(&point, &taus, &q, &beta, &opts, &bar)?
     };
     let name = format!("pipe_boundaries_zeta_{}_phi_{}", a.zeta, a.phi);
