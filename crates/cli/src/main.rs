@@ -8,6 +8,7 @@ mod error;
 mod options;
 mod output;
 mod plot;
+mod table;
 
 use clap::{Parser, Subcommand};
 use output::Format;

@@ -1,7 +1,9 @@
 //! Output formats: every command builds a JSON value and prints it as a table, JSON or CSV.
 //!
-//! A table or CSV is made by flattening the value: nested keys are joined with `.` and array
-//! elements are indexed (`eigenvalues[0].re`). An array of objects becomes one row per element.
+//! CSV is made by flattening the value: nested keys are joined with `.` and array elements are
+//! indexed (`eigenvalues[0].re`). An array of objects becomes one row per element. Most commands
+//! print their table as a designed page ([`crate::table`]); [`render`]'s flattened table remains
+//! for the commands without one (`convert`, `verdict`).
 
 use clap::ValueEnum;
 use serde_json::{Map, Value};
@@ -115,6 +117,15 @@ pub fn render(value: &Value, format: Format, title: &str) -> String {
             }
             s
         }
+    }
+}
+
+/// CSV of an array of objects with the columns `header` (the keys of one element, in the order
+/// [`render`] writes them): the header line even when there are no rows.
+pub fn csv_rows(rows: &Value, header: &[&str]) -> String {
+    match rows.as_array() {
+        Some(items) if !items.is_empty() => render(rows, Format::Csv, ""),
+        _ => format!("{}\n", header.join(",")),
     }
 }
 

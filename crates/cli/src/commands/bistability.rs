@@ -5,8 +5,8 @@
 use super::Context;
 use crate::error::CliError;
 use crate::options;
-use crate::output::{render, Format};
-use prv_analysis::bistability::{bistability, BistabilityOptions};
+use crate::output::{csv_rows, render, Format};
+use prv_analysis::bistability::{bistability_watched, BistabilityOptions};
 use prv_model::error::{require_non_negative, require_positive};
 use prv_model::valve::point::ValveValues;
 use prv_model::ValvePoint;
@@ -70,7 +70,17 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         beta: a.beta,
         q: a.q_min,
     })?;
-    let r = bistability(&point, &o)?;
+    let progress =
+        super::StepProgress::start(&format!("bistability ζ = {}, β = {}", a.zeta, a.beta));
+    let r = bistability_watched(&point, &o, &progress)?;
+    progress.finish(false);
+    let title = format!(
+        "Bistable ranges from continuation at ζ = {}, β = {}, δ = {delta}, q in [{}, {}]",
+        a.zeta, a.beta, a.q_min, a.q_max
+    );
+    if ctx.format == Format::Table {
+        return Ok(crate::table::commands::bistability::page(title, &json!(r)).render());
+    }
     let value = if ctx.format == Format::Json {
         json!(r)
     } else {
@@ -102,12 +112,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                 .collect(),
         )
     };
-    Ok(render(
-        &value,
-        ctx.format,
-        &format!(
-            "Bistable ranges at ζ = {}, β = {}, δ = {delta}, q ∈ [{}, {}] (from continuation: Hopf points, cycle folds, boundary crisis of the impacting attractor)",
-            a.zeta, a.beta, a.q_min, a.q_max
-        ),
-    ))
+    Ok(match ctx.format {
+        Format::Csv => csv_rows(&value, &["attractors", "lower", "q_max", "q_min", "upper"]),
+        _ => render(&value, ctx.format, &title),
+    })
 }

@@ -152,5 +152,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         other => return Err(bad(format!("checkpoints of `{other}` cannot be merged"))),
     };
     let title = format!("{title} (merged from {} files)", files.len());
+    if ctx.format == crate::output::Format::Table && matches!(command.as_str(), "safety-map" | "") {
+        return Ok(crate::table::commands::maps::safety_map_page(title, &v).render());
+    }
     Ok(render(&v, ctx.format, &title))
 }

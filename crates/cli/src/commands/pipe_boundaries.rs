@@ -11,7 +11,7 @@ use crate::output::{object, render, Format};
 use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::axis::parse_list;
-use prv_analysis::pipe_boundaries::pipe_boundaries_in_q;
+use prv_analysis::pipe_boundaries::pipe_boundaries_in_q_watched;
 use prv_analysis::Axis;
 use prv_continuation::delay::hopf::HopfOptions;
 use prv_continuation::delay::roots::RootOptions;
@@ -83,7 +83,11 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ValvePoint::from_vector([a.zeta, delta, beta.min, q.min])?,
         pipe,
     )?;
-    let r = pipe_boundaries_in_q(&point, &taus, &q, &beta, &opts)?;
+    let r = {
+        // a bad point fails inside the run: no start line before its one-line error
+        let bar = super::Bar::terminal_only("pipe stability boundaries");
+        pipe_boundaries_in_q_watched(&point, &taus, &q, &beta, &opts, &bar)?
+    };
     let name = format!("pipe_boundaries_zeta_{}_phi_{}", a.zeta, a.phi);
     ensure_dir(&a.out)?;
     let csv_path = file(&a.out, &name, "csv");
@@ -167,7 +171,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         files.join(", ")
     );
     let v = match ctx.format {
-        Format::Json => object([
+        Format::Json | Format::Table => object([
             ("chart", json!(name)),
             (
                 "parameters",
@@ -187,8 +191,18 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             ("unmatched", json!(r.unmatched)),
             ("files", json!(files)),
         ]),
-        _ => json!(summary),
+        Format::Csv => json!(summary),
     };
+    if ctx.format == Format::Table {
+        return Ok(crate::table::commands::maps::pipe_boundaries_page(
+            format!(
+                "Pipe DDAE stability boundaries in (q, β) (Fig 9), ζ = {}, φ = {}, δ = {delta}",
+                a.zeta, a.phi
+            ),
+            &v,
+        )
+        .render());
+    }
     Ok(render(&v, ctx.format, &title))
 }
 
