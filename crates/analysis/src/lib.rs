@@ -15,7 +15,9 @@
 //! * [`cycle_series`] — a periodic-orbit branch as a diagram draws it;
 //! * [`safety`] — emergency-opening maps over (q, β) (Section 4.3, last paragraphs);
 //! * [`mod@verdict`] — the safe / unsafe verdict with SI margins (damping, vessel volumes, pipe
-//!   lengths);
+//!   lengths), the valve with its pipe, and the engineer's assessment: one sentence, reasons in
+//!   words, remedies checked by recomputation;
+//! * [`glossary`] — the dimensionless quantities in physical terms;
 //! * [`mod@pipe_boundaries`] — the pipe DDAE's stability boundaries in (q, β) for several delays
 //!   (Fig 9), from the closed form and from the computed roots, with the unstable-root counts;
 //! * [`report_plan`] — what `prv report` computes (cases, meshes, grids) as plain data;
@@ -33,6 +35,7 @@ pub mod charts;
 pub mod cycle_series;
 pub mod cycles;
 pub mod error;
+pub mod glossary;
 pub mod hopf_closed_form;
 pub mod hopf_continuation;
 pub mod impacting;
@@ -75,6 +78,7 @@ pub use sweep::{
     SweepRun,
 };
 pub use verdict::{
-    large_vessel_check, pipe_length_margins, si_margins, valve_verdict, verdict, PipeLengths,
-    Reason, SiMargins, ValveVerdict, Verdict, VerdictOptions, VolumeCheck,
+    large_vessel_check, pipe_check, pipe_length_margins, si_margins, valve_verdict, verdict,
+    Assessment, Change, PartStatus, PipeCheck, PipeLengths, Reason, Remedy, RemedyCheck, Scope,
+    SiMargins, ValveVerdict, Verdict, VerdictOptions, VolumeCheck,
 };

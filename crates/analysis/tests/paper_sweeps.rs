@@ -533,7 +533,8 @@ fn verdicts_of_a_large_vessel_and_of_the_beta_12_bistable_zone() {
     assert!(v.safe, "{:?}", v.reasons);
     assert!(v.linearly_stable && !v.bistable_at_q);
     // β = 12, q = 5: linearly stable (above the Hopf point 4.52) but the emergency opening ends
-    // in chatter and chatter coexists with the equilibrium in the sweep (Section 4.3)
+    // in chatter (irregular: no period found) and chatter coexists with the equilibrium in the
+    // sweep (Section 4.3)
     let v = verdict(
         &ValvePoint::from_vector([ZETA, DELTA, 12.0, 5.0]).unwrap(),
         &o,
@@ -542,7 +543,11 @@ fn verdicts_of_a_large_vessel_and_of_the_beta_12_bistable_zone() {
     .unwrap();
     assert!(v.linearly_stable);
     assert!(!v.safe);
-    assert!(v.reasons.contains(&Reason::Chatter), "{:?}", v.reasons);
+    assert_eq!(
+        v.emergency.as_ref().map(|s| s.class),
+        Some(SteadyClass::Irregular)
+    );
+    assert!(v.reasons.contains(&Reason::Irregular), "{:?}", v.reasons);
     assert!(v.reasons.contains(&Reason::Bistable), "{:?}", v.reasons);
     assert!(!v.reasons.contains(&Reason::Unstable));
     // an unstable point is unsafe for that reason first

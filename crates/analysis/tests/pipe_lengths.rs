@@ -59,7 +59,7 @@ fn check_boundaries(valve: &PhysicalValve) -> PipeLengths {
         .unwrap(),
     )
     .unwrap();
-    for c in &m.delays.critical {
+    for c in &m.delays.as_ref().unwrap().critical {
         let b = lin.beta_critical(c.tau, c.omega).unwrap();
         assert!(
             (b - beta).abs() < 1e-9 * beta,
@@ -94,7 +94,7 @@ fn check_boundaries(valve: &PhysicalValve) -> PipeLengths {
         }
     }
     assert!(removable > 0);
-    for iv in &m.delays.intervals {
+    for iv in &m.delays.as_ref().unwrap().intervals {
         for k in 1..=5 {
             let tau = iv.tau_min + (iv.tau_max - iv.tau_min) * k as f64 / 6.0;
             let l = tau * a / (2.0 * sc.omega_n);
@@ -136,7 +136,7 @@ fn check_boundaries(valve: &PhysicalValve) -> PipeLengths {
     let d = valve.dimensionless().unwrap();
     let back = valve
         .with_dimensionless(&Dimensionless {
-            tau: Some(m.delays.critical[0].tau),
+            tau: Some(m.delays.as_ref().unwrap().critical[0].tau),
             ..d
         })
         .unwrap();

@@ -1004,8 +1004,7 @@ fn verdict_json_is_the_library_verdict_with_default_options() {
         // the valves' restitution is the default one, so their options are the defaults
         let opts = VerdictOptions::default();
         assert_eq!(VerdictOptions::for_valve(&valve), opts);
-        let point = valve.dimensionless().unwrap().valve_point().unwrap();
-        let r = valve_verdict(&valve, &point, &opts, &NoProgress).unwrap();
+        let r = valve_verdict(&valve, &opts, &NoProgress).unwrap();
         let lib = serde_json::to_value(&r).unwrap();
         let v = &lib["verdict"];
         for key in ["safe", "reasons", "linearly_stable", "zeta_min"] {

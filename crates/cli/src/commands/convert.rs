@@ -1,9 +1,13 @@
-//! `prv convert --config valve.toml`: dimensionless parameters and reference scales.
+//! `prv convert --config valve.toml`: dimensionless parameters (each explained in one line) and
+//! reference scales.
 
-use super::{load_valve, Context};
+use super::Context;
 use crate::error::CliError;
-use crate::output::{object, render};
-use serde_json::json;
+use crate::output::{object, render, Format};
+use prv_analysis::glossary::definitions;
+use prv_analysis::verdict::statement::sig;
+use serde_json::{json, Map, Value};
+use std::fmt::Write;
 use std::path::PathBuf;
 
 /// Arguments of `prv convert`.
@@ -14,16 +18,27 @@ pub struct Args {
     config: Option<PathBuf>,
 }
 
-/// Runs the command.
+/// Runs the command: `--delta`, if given, is applied to the valve (its set pressure).
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
-    let valve = load_valve(a.config.as_deref())?;
+    let valve = ctx.valve(a.config.as_deref())?;
     let d = valve.dimensionless()?;
     let s = valve.scales()?;
+    let defs = definitions(&d);
+    let meaning: Map<String, Value> = defs
+        .iter()
+        .map(|x| {
+            (
+                x.key.to_string(),
+                json!(format!("{}: {}", x.name, x.meaning)),
+            )
+        })
+        .collect();
     let v = object([
         (
             "dimensionless",
             json!({"zeta": d.zeta, "delta": d.delta, "beta": d.beta, "q": d.q, "tau": d.tau, "phi": d.phi}),
         ),
+        ("meaning", Value::Object(meaning)),
         (
             "scales",
             json!({
@@ -50,9 +65,29 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         .map_or("the built-in valve".to_string(), |p| {
             p.display().to_string()
         });
-    Ok(render(
-        &v,
-        ctx.format,
-        &format!("Dimensionless parameters and reference scales of {source}"),
-    ))
+    let title = format!("Dimensionless parameters and reference scales of {source}");
+    if ctx.format != Format::Table {
+        return Ok(render(&v, ctx.format, &title));
+    }
+    let mut out = format!("{title}\n");
+    for x in &defs {
+        let _ = writeln!(
+            out,
+            "  {} = {:<8} {}: {}",
+            x.symbol,
+            sig(x.value),
+            x.name,
+            x.meaning
+        );
+    }
+    let rest = object([
+        ("scales", v["scales"].clone()),
+        ("valve", v["valve"].clone()),
+    ]);
+    out.push_str(&render(
+        &rest,
+        Format::Table,
+        "Reference scales and set point",
+    ));
+    Ok(out)
 }

@@ -42,6 +42,21 @@ impl Context {
             (None, None) => Ok(3.0),
         }
     }
+
+    /// The valve of `--config` (or the built-in one) with `--delta`, if given, applied to it:
+    /// its set pressure becomes δ p0 (or its precompression δ z_ref), so that every part of a
+    /// command that takes a valve uses one δ.
+    pub fn valve(&self, config: Option<&Path>) -> Result<PhysicalValve, CliError> {
+        let valve = load_valve(config)?;
+        match self.delta {
+            None => Ok(valve),
+            Some(delta) => {
+                let delta = prv_model::error::require_positive("delta", delta)?;
+                let d = valve.dimensionless()?;
+                Ok(valve.with_dimensionless(&prv_model::Dimensionless { delta, ..d })?)
+            }
+        }
+    }
 }
 
 /// Loads `--config`, or the built-in default valve when absent.

@@ -7,19 +7,19 @@
 use super::chart::{stability_chart, zeta_min_chart};
 use super::safety_map::write_map;
 use super::sweep::{stem, write_sweep};
-use super::verdict::{compute, pipe_rows, verdict_json, Computed};
-use super::{ensure_dir, file, load_valve, write_json, Bar, Context};
+use super::verdict::{compute, pipe_rows, remedy_line, verdict_json};
+use super::{ensure_dir, file, write_json, Bar, Context};
 use crate::error::CliError;
 use crate::output::{object, render};
 use crate::plot::{Diagram, Series, Style};
 use prv_analysis::bistability::{bistability, BistabilityOptions, BistabilityReport};
 use prv_analysis::pipe::PipeCase;
 use prv_analysis::pipe_cycles::{pipe_cycles, PipeCycleOptions};
+use prv_analysis::verdict::ValveVerdict;
 use prv_analysis::{
     emergency_map, sweep, Axis, GridSpan, MapOptions, PaperStiffness, ReportPlan, SteadyOptions,
     Sweep, SweepOptions, Trend,
 };
-use prv_analysis::{PipeLengths, SiMargins, Verdict};
 use prv_model::closed_form::vessel_valve::beta_boundaries;
 use prv_model::valve::point::PipeValues;
 use prv_model::PipePoint;
@@ -162,8 +162,9 @@ fn axis(name: &str, span: &GridSpan) -> Result<Axis, CliError> {
 
 /// Runs the command: one function per section of the page, in the page's order.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
-    let valve = load_valve(a.config.as_deref())?;
-    let delta = ctx.delta(Some(&valve))?;
+    // `--delta` is applied to the valve: one δ in every section
+    let valve = ctx.valve(a.config.as_deref())?;
+    let delta = valve.dimensionless()?.delta;
     ensure_dir(&a.out)?;
     let source = a
         .config
@@ -231,11 +232,13 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let (paper, fig10, (map_summary, pipe_summary)) = (paper?, fig10?, maps?);
     figures.extend(f_paper.into_iter().chain(f_fig10).chain(f_maps));
     let (page, vj) = write_page(&r, &figures, &source, &computed, map_summary)?;
-    let v = &computed.0;
+    let v = &computed.verdict;
     let out = object([
         ("report", json!(page.display().to_string())),
         ("safe", json!(v.safe)),
         ("reasons", json!(v.reasons)),
+        ("safe_as_specified", json!(computed.assessment.safe)),
+        ("sentence", json!(computed.assessment.sentence)),
         ("figures", json!(figures.len())),
         ("paper_cases", json!(paper)),
         ("fig10_cases", json!(fig10)),
@@ -289,14 +292,14 @@ fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError
 }
 
 /// The verdict at the valve's parameters (with its sweep's bifurcation diagram).
-fn verdict_section(r: &Sections, figures: &mut Vec<Figure>) -> Result<Computed, CliError> {
-    let (dir, delta) = (r.dir, r.delta);
-    let computed = compute(r.valve, delta, r.plan.t_run, r.plan.valve_sweep_dq)?;
-    write_sweep(dir, "sweep_valve", &computed.0.sweep, &[])?;
+fn verdict_section(r: &Sections, figures: &mut Vec<Figure>) -> Result<ValveVerdict, CliError> {
+    let dir = r.dir;
+    let computed = compute(r.valve, r.plan.t_run, r.plan.valve_sweep_dq)?;
+    write_sweep(dir, "sweep_valve", &computed.verdict.sweep, &[])?;
     figures.push(Figure {
         id: "sweep-valve".into(),
         caption: sweep_caption(
-            &computed.0.sweep,
+            &computed.verdict.sweep,
             "Bifurcation diagram at the valve's parameters",
         ),
         stem: "sweep_valve".into(),
@@ -693,15 +696,14 @@ fn write_page(
     r: &Sections,
     figures: &[Figure],
     source: &str,
-    computed: &Computed,
+    computed: &ValveVerdict,
     map_summary: Value,
 ) -> Result<(PathBuf, Value), CliError> {
     let dir = r.dir;
-    let (v, margins, check, pipe_lengths) = computed;
-    let vj = verdict_json(v, margins, check.as_ref(), pipe_lengths.as_ref());
+    let vj = verdict_json(computed);
     write_json(&file(dir, "verdict", "json"), &vj)?;
     let mut h = page_head(source);
-    verdict_html(&mut h, v, margins, pipe_lengths.as_ref());
+    verdict_html(&mut h, computed);
     h.push_str(
         "<p>Safe means: the equilibrium is stable, the emergency opening (valve closed, vessel at \
          the set pressure) reaches it, and the up and down sweeps of the flow rate agree at the \
@@ -748,30 +750,36 @@ fn page_head(source: &str) -> String {
     h
 }
 
-/// The verdict line and the verdict table (the valve's parameters, the emergency opening, the
-/// bistable ranges and the SI margins).
-fn verdict_html(
-    h: &mut String,
-    v: &Verdict,
-    margins: &SiMargins,
-    pipe_lengths: Option<&PipeLengths>,
-) {
-    let verdict_word = if v.safe { "SAFE" } else { "UNSAFE" };
-    let reasons = if v.reasons.is_empty() {
-        "stable equilibrium, reached by the emergency opening, no coexisting attractor".into()
-    } else {
-        v.reasons
-            .iter()
-            .map(|r| format!("{r:?}").to_lowercase())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
+/// The verdict's sentence, reasons and checked remedies, and the verdict table (the valve's
+/// parameters, the emergency opening, the bistable ranges and the SI margins).
+fn verdict_html(h: &mut String, r: &ValveVerdict) {
+    let (v, margins, pipe_lengths) = (&r.verdict, &r.si, r.pipe.as_ref());
+    let a = &r.assessment;
+    let verdict_word = if a.safe { "SAFE" } else { "UNSAFE" };
     let _ = writeln!(
         h,
-        "<h2>Verdict</h2><p id=\"verdict\" class=\"{}\">{verdict_word}: {}</p>\n<table id=\"verdict-table\">",
-        if v.safe { "safe" } else { "unsafe" },
-        esc(&reasons)
+        "<h2>Verdict</h2><p id=\"verdict\" class=\"{}\">{verdict_word}: {}</p>",
+        if a.safe { "safe" } else { "unsafe" },
+        esc(&a.sentence)
     );
+    let list = |h: &mut String, id: &str, items: &[String]| {
+        let _ = write!(h, "<ul id=\"{id}\">");
+        for i in items {
+            let _ = write!(h, "<li>{}</li>", esc(i));
+        }
+        h.push_str("</ul>\n");
+    };
+    list(h, "verdict-reasons", &a.reasons);
+    if !a.remedies.is_empty() {
+        h.push_str(
+            "<p>To make it safe (each checked by recomputing the verdict with it applied):</p>",
+        );
+        let lines: Vec<String> = a.remedies.iter().map(remedy_line).collect();
+        list(h, "verdict-remedies", &lines);
+    }
+    let notes: Vec<String> = a.not_applicable.iter().chain(&a.caveats).cloned().collect();
+    list(h, "verdict-notes", &notes);
+    h.push_str("<table id=\"verdict-table\">");
     let em = v.emergency.as_ref();
     let mut rows: Vec<(String, String)> = vec![
         ("damping ratio ζ".into(), format!("{:.4}", v.zeta)),

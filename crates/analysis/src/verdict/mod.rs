@@ -5,6 +5,19 @@
 //! opening `(0, 0, δ)` reaches it, and (3) no other attractor coexists with it in the sweep of
 //! Section 4.3 (the up and down sweeps agree at its q). Otherwise it is unsafe with every reason
 //! that applies.
+//!
+//! A physical valve with a downstream pipe is judged *as specified*, with its pipe
+//! ([`with_pipe`]: the DDAE's roots at its delay and its emergency opening); the verdict of the
+//! valve alone is kept beside it. The engineer's answer — one sentence, the reasons in words and
+//! the checked remedies — is [`statement`] and [`remedies`].
+
+pub mod remedies;
+pub mod statement;
+pub mod with_pipe;
+
+pub use remedies::{Change, Remedy, RemedyCheck, Scope};
+pub use statement::Assessment;
+pub use with_pipe::{pipe_check, PipeCheck};
 
 use crate::error::AnalysisError;
 use crate::progress::Progress;
@@ -22,8 +35,10 @@ use serde::Serialize;
 pub enum Reason {
     /// The equilibrium is linearly unstable (ζ < ζ_min).
     Unstable,
-    /// The emergency opening ends in chatter (periodic or irregular impacts).
+    /// The emergency opening ends in chatter (a periodic motion with seat impacts).
     Chatter,
+    /// The emergency opening ends in an irregular motion (no period found in the run).
+    Irregular,
     /// The emergency opening ends in an impact-free oscillation.
     Oscillation,
     /// A second attractor coexists with the equilibrium (the sweeps disagree at q).
@@ -46,6 +61,10 @@ pub struct VerdictOptions {
     /// The large-vessel check is made at `β = factor · β₁` (default 0.8: a vessel 25 % larger
     /// than the boundary's).
     pub large_vessel_factor: f64,
+    /// The margins tried by a remedy, in increasing order: a damping remedy tries
+    /// `c = f · max(c, c_min)`, a vessel remedy `V = f · V_min` for each factor `f` until the
+    /// recomputed verdict is safe (default 1.1, 1.25, 1.5, 2, 3).
+    pub remedy_factors: Vec<f64>,
 }
 
 impl Default for VerdictOptions {
@@ -58,6 +77,7 @@ impl Default for VerdictOptions {
             map: MapOptions::default(),
             pipe_tau_max: 4.0,
             large_vessel_factor: 0.8,
+            remedy_factors: vec![1.1, 1.25, 1.5, 2.0, 3.0],
         }
     }
 }
@@ -80,10 +100,11 @@ impl VerdictOptions {
 }
 
 /// Everything the verdict of a physical valve reports: the verdict at its point, its SI margins,
-/// the large-vessel check and, with a pipe, the stable pipe lengths.
+/// the large-vessel check, with a pipe the stable pipe lengths and the valve with its pipe, and
+/// the engineer's assessment.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ValveVerdict {
-    /// The verdict at the valve's point.
+    /// The verdict at the valve's point, of the valve alone (without its pipe).
     pub verdict: Verdict,
     /// The linear-stability margins in SI units.
     pub si: SiMargins,
@@ -91,19 +112,25 @@ pub struct ValveVerdict {
     pub large_vessel: Option<VolumeCheck>,
     /// The stable pipe lengths (`None` without a pipe).
     pub pipe: Option<PipeLengths>,
+    /// The valve with its pipe as specified (`None` without a pipe).
+    pub with_pipe: Option<PipeCheck>,
+    /// The engineer's answer: the sentence, the reasons in words, the checked remedies.
+    pub assessment: Assessment,
 }
 
-/// The verdict of a physical valve at `point` (its dimensionless point, possibly with another
-/// set pressure δ), its SI margins, the large-vessel check at `opts.large_vessel_factor` and the
-/// pipe lengths searched up to `max(opts.pipe_tau_max, 2τ)`: what `prv verdict` prints.
+/// The verdict of a physical valve at its own dimensionless point (one set pressure δ, the
+/// valve's, in every part: apply another δ to the valve first, with
+/// [`PhysicalValve::with_dimensionless`]), its SI margins, the large-vessel check at
+/// `opts.large_vessel_factor`, the pipe lengths searched up to `max(opts.pipe_tau_max, 2τ)`, the
+/// valve with its pipe, and the assessment with its remedies, each checked by recomputing the
+/// verdict with it applied: what `prv verdict` prints.
 pub fn valve_verdict(
     valve: &PhysicalValve,
-    point: &ValvePoint,
     opts: &VerdictOptions,
     progress: &dyn Progress,
 ) -> Result<ValveVerdict, AnalysisError> {
     let d = valve.dimensionless()?;
-    let verdict = verdict(point, opts, progress)?;
+    let verdict = verdict(&d.valve_point()?, opts, progress)?;
     let large_vessel = large_vessel_check(valve, opts.large_vessel_factor, &opts.map)?;
     let tau_max = opts.pipe_tau_max.max(2.0 * d.tau.unwrap_or(0.0));
     let pipe = pipe_length_margins(
@@ -111,11 +138,33 @@ pub fn valve_verdict(
         tau_max,
         &prv_continuation::delay::hopf::HopfOptions::default(),
     )?;
+    let with_pipe = match (d.tau, d.phi) {
+        (Some(tau), Some(phi)) => Some(pipe_check(
+            &d.valve_point()?,
+            crate::safety::PipeParameters { tau, phi },
+            opts,
+        )?),
+        _ => None,
+    };
+    let si = si_margins(valve)?;
+    let assessment = statement::assess(
+        valve,
+        &statement::Parts {
+            verdict: &verdict,
+            si: &si,
+            pipe: pipe.as_ref(),
+            with_pipe: with_pipe.as_ref(),
+        },
+        opts,
+        progress,
+    )?;
     Ok(ValveVerdict {
         verdict,
-        si: si_margins(valve)?,
+        si,
         large_vessel,
         pipe,
+        with_pipe,
+        assessment,
     })
 }
 
@@ -197,7 +246,8 @@ pub fn verdict(
     match emergency.class {
         Some(SteadyClass::Equilibrium) => {}
         Some(SteadyClass::Oscillation) => reasons.push(Reason::Oscillation),
-        Some(SteadyClass::Chatter) | Some(SteadyClass::Irregular) => reasons.push(Reason::Chatter),
+        Some(SteadyClass::Chatter) => reasons.push(Reason::Chatter),
+        Some(SteadyClass::Irregular) => reasons.push(Reason::Irregular),
         None => reasons.push(Reason::SimulationFailed),
     }
     if bistable_at_q {
@@ -343,8 +393,27 @@ pub struct PipeLengths {
     pub stable_ranges: Vec<(f64, f64)>,
     /// The end of the searched lengths (in m).
     pub searched_to: f64,
-    /// The dimensionless analysis (τ intervals and root counts).
-    pub delays: crate::pipe::DelayStability,
+    /// Whether the search over lengths applies: it does not when Eq 39 has no real crossing
+    /// frequency (then no root crosses the imaginary axis as l changes, the root count at the
+    /// valve's own length holds for every length, and `stable_ranges` is `(0, searched_to)` or
+    /// empty accordingly).
+    pub length_search: PartStatus,
+    /// The dimensionless analysis (τ intervals and root counts; `None` when the length search
+    /// does not apply).
+    pub delays: Option<crate::pipe::DelayStability>,
+}
+
+/// Whether a part of the verdict applies at the valve's parameters.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum PartStatus {
+    /// It applies and was computed.
+    Applicable,
+    /// It does not apply here, for this reason.
+    NotApplicable {
+        /// Why, in words.
+        reason: String,
+    },
 }
 
 /// The pipe lengths `l ∈ (0, l(τ_max)]` for which `valve` (with a `[pipe]`) is linearly stable at
@@ -368,24 +437,46 @@ pub fn pipe_length_margins(
         phi,
         delta: d.delta,
     };
-    let delays = crate::pipe::delay_stability(&case, d.beta, tau_max, opts)?;
     let own = crate::pipe::pipe_spectrum(&case, d.beta, tau, None, opts)?.unstable_count;
+    let stable_at_length = own == Some(0);
+    let (delays, length_search) = match case.linearisation()?.critical_frequencies() {
+        Ok(_) => (
+            Some(crate::pipe::delay_stability(&case, d.beta, tau_max, opts)?),
+            PartStatus::Applicable,
+        ),
+        Err(_) => (
+            None,
+            PartStatus::NotApplicable {
+                reason: "Eq 39 has no real crossing frequency at these parameters, so no root \
+                         crosses the imaginary axis as the pipe length changes: the linear \
+                         stability at the valve's own length holds for every length"
+                    .into(),
+            },
+        ),
+    };
+    let (critical_lengths, stable_ranges) = match &delays {
+        Some(s) => (
+            s.critical
+                .iter()
+                .map(|c| (length(c.tau), sc.frequency_hz(c.omega)))
+                .collect(),
+            s.stable_ranges()
+                .into_iter()
+                .map(|(a, b)| (length(a), length(b)))
+                .collect(),
+        ),
+        None if stable_at_length => (Vec::new(), vec![(0.0, length(tau_max))]),
+        None => (Vec::new(), Vec::new()),
+    };
     Ok(Some(PipeLengths {
         length: pipe.length,
         tau,
-        stable_at_length: own == Some(0),
+        stable_at_length,
         unstable_count_at_length: own,
-        critical_lengths: delays
-            .critical
-            .iter()
-            .map(|c| (length(c.tau), sc.frequency_hz(c.omega)))
-            .collect(),
-        stable_ranges: delays
-            .stable_ranges()
-            .into_iter()
-            .map(|(a, b)| (length(a), length(b)))
-            .collect(),
+        critical_lengths,
+        stable_ranges,
         searched_to: length(tau_max),
+        length_search,
         delays,
     }))
 }

@@ -1,15 +1,17 @@
-//! `prv verdict [--config valve.toml]`: safe or unsafe (with the reasons), and the margins in
-//! SI units.
+//! `prv verdict [--config valve.toml]`: the engineer's verdict (one sentence, the reasons in
+//! words, the checked remedies), and the margins in SI units.
 
-use super::{load_valve, Bar, Context};
+use super::{Bar, Context};
 use crate::error::CliError;
-use crate::output::{object, render};
-use prv_analysis::verdict::{valve_verdict, PipeLengths, SiMargins, VolumeCheck};
-use prv_analysis::{SteadyOptions, SweepOptions, Verdict, VerdictOptions};
+use crate::output::{object, render, Format};
+use prv_analysis::verdict::{valve_verdict, PipeCheck, PipeLengths, ValveVerdict};
+use prv_analysis::{PartStatus, SteadyOptions, SweepOptions, VerdictOptions};
 use prv_model::PhysicalValve;
-use prv_model::ValvePoint;
 use serde_json::{json, Value};
 use std::path::PathBuf;
+
+mod text;
+pub use text::{remedy_line, verdict_text};
 
 /// Arguments of `prv verdict`.
 #[derive(Debug, clap::Args)]
@@ -47,6 +49,27 @@ fn pipe_json(p: &PipeLengths) -> Value {
             .map(|(a, b)| json!({"from": a, "to": b}))
             .collect::<Vec<_>>(),
         "searched_to_m": p.searched_to,
+        "length_search": match &p.length_search {
+            PartStatus::Applicable => "applicable".to_string(),
+            PartStatus::NotApplicable { reason } => format!("not applicable: {reason}"),
+        },
+    })
+}
+
+/// The valve with its pipe as JSON.
+fn with_pipe_json(c: &PipeCheck) -> Value {
+    json!({
+        "tau": c.pipe.tau,
+        "phi": c.pipe.phi,
+        "unstable_roots": c.unstable_roots,
+        "linearly_stable": c.linearly_stable,
+        "roots_error": c.roots_error,
+        "emergency_opening": c.emergency.as_ref().map(|s| json!({
+            "class": s.class.name(), "settled": s.settled,
+            "y1_min": s.y1_min, "y1_max": s.y1_max, "impacts": s.impacts,
+            "period": s.period})),
+        "emergency_error": c.emergency_error,
+        "safe": c.safe,
     })
 }
 
@@ -96,22 +119,20 @@ pub fn pipe_rows(p: &PipeLengths) -> Vec<(String, String)> {
 }
 
 /// The verdict and margins as JSON.
-pub fn verdict_json(
-    v: &Verdict,
-    m: &SiMargins,
-    check: Option<&VolumeCheck>,
-    pipe: Option<&PipeLengths>,
-) -> Value {
+pub fn verdict_json(r: &ValveVerdict) -> Value {
+    let (v, m) = (&r.verdict, &r.si);
     object([
-        ("pipe_lengths", json!(pipe.map(pipe_json))),
+        ("pipe_lengths", json!(r.pipe.as_ref().map(pipe_json))),
         (
             "large_vessel_check",
-            json!(check.map(|c| json!({
+            json!(r.large_vessel.as_ref().map(|c| json!({
                 "beta": c.beta, "vessel_volume_m3": c.vessel_volume,
                 "linearly_stable": c.linearly_stable,
                 "emergency_class": c.emergency.map(|k| k.name()),
                 "opening_reaches_equilibrium": c.opening_reaches_equilibrium}))),
         ),
+        ("with_pipe", json!(r.with_pipe.as_ref().map(with_pipe_json))),
+        ("assessment", json!(r.assessment)),
         ("safe", json!(v.safe)),
         ("reasons", json!(v.reasons)),
         (
@@ -163,46 +184,19 @@ pub fn verdict_json(
     ])
 }
 
-/// The verdict of a valve (with a progress bar), its SI margins, the large-vessel check and, with
-/// a pipe, the stable pipe lengths.
-pub type Computed = (Verdict, SiMargins, Option<VolumeCheck>, Option<PipeLengths>);
-
-/// Computes the verdict of a valve with a progress bar.
-pub fn compute(
-    valve: &PhysicalValve,
-    delta: f64,
-    t_run: f64,
-    dq: f64,
-) -> Result<Computed, CliError> {
-    let d = valve.dimensionless()?;
+/// Computes the verdict of a valve (at its own δ) with a progress bar.
+pub fn compute(valve: &PhysicalValve, t_run: f64, dq: f64) -> Result<ValveVerdict, CliError> {
     let bar = Bar::new("verdict: sweep + opening");
-    let o = options(valve, t_run, dq);
-    let point = ValvePoint::from_vector([d.zeta, delta, d.beta, d.q])?;
-    let r = valve_verdict(valve, &point, &o, &bar)?;
-    Ok((r.verdict, r.si, r.large_vessel, r.pipe))
+    Ok(valve_verdict(valve, &options(valve, t_run, dq), &bar)?)
 }
 
-/// Runs the command.
+/// Runs the command: `--delta` is applied to the valve (its set pressure), so one δ is used
+/// throughout.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
-    let valve = load_valve(a.config.as_deref())?;
-    let delta = ctx.delta(Some(&valve))?;
-    let (v, m, check, pipe) = compute(&valve, delta, a.t_run, a.dq)?;
-    let title = format!(
-        "Verdict: {} ({}) at ζ = {:.4}, β = {:.4}, q = {:.4}, δ = {delta}",
-        if v.safe { "SAFE" } else { "UNSAFE" },
-        if v.reasons.is_empty() {
-            "stable equilibrium, reached by the emergency opening, no coexisting attractor"
-                .to_string()
-        } else {
-            format!("{:?}", v.reasons)
-        },
-        v.zeta,
-        v.beta,
-        v.q
-    );
-    Ok(render(
-        &verdict_json(&v, &m, check.as_ref(), pipe.as_ref()),
-        ctx.format,
-        &title,
-    ))
+    let valve = ctx.valve(a.config.as_deref())?;
+    let r = compute(&valve, a.t_run, a.dq)?;
+    Ok(match ctx.format {
+        Format::Table => verdict_text(&r, &valve),
+        f => render(&verdict_json(&r), f, "Verdict"),
+    })
 }
