@@ -333,3 +333,59 @@ fn seated_families_plastic_seat_and_chatter_ending_on_the_seat() {
         assert!(json["families"][0]["points"][0]["seated_duration"].is_number());
     }
 }
+
+/// With the default start (no `beta_start`, `q_start` = 5) the families start by themselves:
+/// at β = 12 the emergency opening at q = 5 ends in chaotic chatter, so the start is found by
+/// the scan of q; at β = 6 and 3 it settles at q = 5; at β = 0.41 it never impacts and the
+/// report says so. Each start is a stable physical point of its family whose period is the one
+/// the steady-state rule measures on a direct simulation of the emergency opening.
+#[test]
+fn the_default_start_is_found_by_a_scan_of_q_or_reported_missing() {
+    use prv_analysis::impacting::start::start_flow_rates;
+    use prv_analysis::{steady_state, SteadyClass, SteadyOptions};
+    let o = ImpactingOptions {
+        max_steps: 12,
+        doublings: 0,
+        ..Default::default()
+    };
+    let tried = start_flow_rates(&o);
+    assert_eq!(&tried[..3], &[5.0, 4.5, 5.5]);
+    for (beta, scanned) in [(12.0, true), (6.0, false), (3.0, false)] {
+        let point = ValvePoint::from_vector([0.39, 3.0, beta, 5.0]).unwrap();
+        let r = impacting_orbits(&point, &o).unwrap();
+        let q = r.start_q.unwrap();
+        assert!(r.no_orbit.is_none() && tried.contains(&q));
+        assert_eq!(q != o.q_start, scanned, "β = {beta}: start at q = {q}");
+        let f = &r.families[0];
+        let start = f.points.iter().find(|p| (p.q - q).abs() < 1e-12).unwrap();
+        assert!(
+            start.stable && start.physical && start.impacts == 1,
+            "{start:?}"
+        );
+        let steady_opts = SteadyOptions::default();
+        let s = steady_state(
+            &steady_opts.model().unwrap(),
+            &VesselValve::parameters(&point.with(prv_model::valve::ValveParameter::Q, q).unwrap()),
+            VesselValve::emergency_opening(3.0),
+            &steady_opts,
+        )
+        .unwrap();
+        assert_eq!(s.class, SteadyClass::Chatter, "β = {beta}");
+        let period = s.period.unwrap();
+        assert!(
+            (period - start.period).abs() < 1e-3 * period,
+            "β = {beta}: {period} vs {}",
+            start.period
+        );
+    }
+    let r = impacting_orbits(
+        &ValvePoint::from_vector([0.39, 3.0, 0.41, 5.0]).unwrap(),
+        &o,
+    )
+    .unwrap();
+    assert!(r.families.is_empty() && r.start_q.is_none());
+    assert!(r
+        .no_orbit
+        .unwrap()
+        .starts_with("no impacting orbit found for ζ = 0.39, β = 0.41"));
+}

@@ -765,6 +765,37 @@ fn impact_cycles_json_reports_the_period_one_family_at_beta_12() {
     assert_one_line_error(&bad, "beta");
 }
 
+/// `prv impact-cycles` with the default start: at β = 12 (the paper's case) it finds a periodic
+/// impacting start by a scan of q (the opening at q = 5 is chaotic) and lists stable physical
+/// orbits; at β = 0.41, where the valve never impacts, it says so in one line and exits 0.
+#[test]
+fn impact_cycles_defaults_find_a_start_or_say_there_is_none() {
+    let o = prv(&[
+        "impact-cycles",
+        "--zeta",
+        "0.39",
+        "--beta",
+        "12",
+        "--max-seconds",
+        "20",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let q0 = v["start_q"].as_f64().unwrap();
+    assert!(q0 != 5.0, "{q0}");
+    let pts = v["families"][0]["points"].as_array().unwrap();
+    assert!(pts
+        .iter()
+        .any(|p| p["stable"] == true && p["physical"] == true && p["impacts"] == 1));
+    let o = prv(&["impact-cycles", "--zeta", "0.39", "--beta", "0.41"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(text.lines().count(), 1, "{text}");
+    assert!(text.starts_with("no impacting orbit found for ζ = 0.39, β = 0.41"));
+}
+
 /// `prv impact-cycles` with a plastic seat at β = 12 for q in [0.3, 0.7]: a short run with a
 /// seated family (used by the seated-family and the `--max-seconds` tests).
 const PLASTIC_SEAT_IMPACT_CYCLES: [&str; 19] = [

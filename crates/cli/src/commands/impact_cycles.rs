@@ -5,7 +5,7 @@
 use super::run_args::deadline;
 use super::{Context, StepProgress};
 use crate::error::CliError;
-use crate::output::render;
+use crate::output::{render, Format};
 use prv_analysis::impacting::{impacting_orbits_watched, ImpactingOptions};
 use prv_model::error::{require_non_negative, require_positive};
 use prv_model::valve::point::ValveValues;
@@ -29,7 +29,8 @@ pub struct Args {
     /// Upper end of the flow-rate range [-].
     #[arg(long, default_value_t = ImpactingOptions::default().q_range.1)]
     q_max: f64,
-    /// Flow rate where the starting orbit is simulated from the emergency opening [-].
+    /// Flow rate where the starting orbit is simulated from the emergency opening; where it does
+    /// not settle on a periodic impacting orbit, q ∓ 0.5, q ∓ 1, … (inside the range) are tried [-].
     #[arg(long, default_value_t = ImpactingOptions::default().q_start)]
     q_start: f64,
     /// Stiffness where the starting orbit is simulated, if the emergency opening at --beta does
@@ -93,6 +94,9 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let progress = StepProgress::start(&format!("impact cycles ζ = {}, β = {}", a.zeta, a.beta));
     let r = impacting_orbits_watched(&point, &o, &progress)?;
     progress.finish(r.termination.is_some());
+    if let (Some(why), Format::Table) = (&r.no_orbit, ctx.format) {
+        return Ok(format!("{why}\n"));
+    }
     Ok(render(
         &json!(r),
         ctx.format,

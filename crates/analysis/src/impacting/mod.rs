@@ -45,6 +45,8 @@ use prv_model::valve::{FREE, SEATED};
 use prv_model::{SeatContact, ValvePoint, VesselValve};
 use serde::Serialize;
 
+pub mod start;
+
 /// Options of [`impacting_orbits`]. Every default is on its field.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ImpactingOptions {
@@ -61,6 +63,13 @@ pub struct ImpactingOptions {
     /// Relative agreement of the post-impact states one period apart required to accept a
     /// simulated start (default 1e-4; the start is then corrected by Newton on the BVP).
     pub period_rtol: f64,
+    /// Without `beta_start`: when the emergency opening at `q_start` does not settle on a
+    /// periodic orbit (e.g. chaotic chatter), the flow rates `q_start ∓ k · start_scan_step`
+    /// (below first, inside `q_range`) are tried in turn (default 0.5) …
+    pub start_scan_step: f64,
+    /// … up to this many on each side (default 12); where none settles, the report has no
+    /// family and says so in `no_orbit`.
+    pub start_scan_points: usize,
 
     /// Maximum PALC steps in each direction (default 200).
     pub max_steps: usize,
@@ -90,6 +99,8 @@ impl Default for ImpactingOptions {
             q_range: (0.5, 10.0),
             settle_time: 300.0,
             period_rtol: 1e-4,
+            start_scan_step: 0.5,
+            start_scan_points: 12,
 
             max_steps: 200,
             ds_max: 0.1,
@@ -185,6 +196,12 @@ pub struct ImpactingReport {
     pub bistable: Vec<BistableRange>,
     /// Period-doubling branch switches that failed (the simulation settled elsewhere).
     pub failures: Vec<String>,
+    /// The q where the starting orbit settled (`q_start` with `beta_start`; `None` when none
+    /// was found).
+    pub start_q: Option<f64>,
+    /// Why there is no family, in one line, when no periodic impacting orbit was found.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub no_orbit: Option<String>,
     /// `"max_seconds"` when the time budget stopped the computation
     /// ([`ImpactingOptions::max_seconds`]); absent otherwise.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -426,24 +443,32 @@ pub fn impacting_orbits_watched(
             ),
         });
     }
-    let start_point = point.with(ValveParameter::Q, o.q_start)?;
-    let p = VesselValve::parameters(&start_point);
     let model = VesselValve::new(o.seat)?;
-    let Some(orbit) = start_orbit(point, &p, o, &watch)? else {
-        // stopped by the time budget on the way to the target β: no family yet
-        return Ok(ImpactingReport {
-            zeta,
-            beta,
-            delta,
-            restitution: o.seat.restitution,
-            stick_velocity: o.seat.stick_velocity,
-            hopf_q: hopf_q_in(point, o)?,
-            families: Vec::new(),
-            bistable: Vec::new(),
-            failures: Vec::new(),
-            termination: watch.termination(),
-        });
+    let (q_found, orbit) = match start::start_orbit(point, o, &watch)? {
+        start::Start::Found { q, orbit } => (q, orbit),
+        other => {
+            // stopped by the time budget before a start, or no periodic impacting orbit
+            let no_orbit = match other {
+                start::Start::NotFound(why) => Some(why),
+                _ => None,
+            };
+            return Ok(ImpactingReport {
+                zeta,
+                beta,
+                delta,
+                restitution: o.seat.restitution,
+                stick_velocity: o.seat.stick_velocity,
+                hopf_q: hopf_q_in(point, o)?,
+                families: Vec::new(),
+                bistable: Vec::new(),
+                failures: Vec::new(),
+                start_q: None,
+                no_orbit,
+                termination: watch.termination(),
+            });
+        }
     };
+    let p = VesselValve::parameters(&point.with(ValveParameter::Q, q_found)?);
     let hopf_q = hopf_q_in(point, o)?;
     let mut families = Vec::new();
     let mut failures = Vec::new();
@@ -543,71 +568,10 @@ pub fn impacting_orbits_watched(
         families,
         bistable: merged,
         failures,
+        start_q: Some(q_found),
+        no_orbit: None,
         termination: watch.termination(),
     })
-}
-
-/// The period-1 impacting orbit the families start from: settled from the emergency opening at
-/// `q_start` (parameters `p`), or, with [`ImpactingOptions::beta_start`], settled there and
-/// continued in β to the target β. `None` when the time budget stopped that continuation first.
-fn start_orbit(
-    point: &ValvePoint,
-    p: &[f64; 4],
-    o: &ImpactingOptions,
-    watch: &StepWatch<'_>,
-) -> Result<Option<HybridOrbit>, AnalysisError> {
-    let (beta, delta) = (point.beta(), point.delta());
-    let Some(b0) = o.beta_start else {
-        return Ok(Some(settle_periodic(
-            p,
-            &VesselValve::emergency_opening(delta),
-            o.max_events,
-            o.settle_time,
-            o,
-        )?));
-    };
-    let model = VesselValve::new(o.seat)?;
-    let p0 = VesselValve::parameters(
-        &point
-            .with(ValveParameter::Q, o.q_start)?
-            .with(ValveParameter::Beta, b0)?,
-    );
-    let start = settle_periodic(
-        &p0,
-        &VesselValve::emergency_opening(delta),
-        o.max_events,
-        o.settle_time,
-        o,
-    )?;
-    let s = ContinuationSettings {
-        ds: 0.02 * (beta - b0).signum(),
-        ds_max: o.ds_max,
-        max_steps: o.max_steps,
-        newton_tol: 1e-11,
-        bounds: vec![(b0.min(beta), b0.max(beta))],
-        detect: false,
-        ..Default::default()
-    };
-    watch.expect(o.max_steps);
-    let br = continue_hybrid_orbits_observed(
-        &model,
-        &p0,
-        &start,
-        "beta",
-        &s,
-        &o.orbit,
-        &mut watch.observer(),
-    )?;
-    match br.points.last() {
-        Some(pt) if (pt.parameter - beta).abs() <= 1e-9 * beta.abs().max(1.0) => {
-            Ok(Some(pt.orbit.clone()))
-        }
-        _ if watch.termination().is_some() => Ok(None),
-        _ => Err(AnalysisError::NoRoot {
-            what: "period-1 impacting orbit".into(),
-            reason: format!("the continuation in beta from {b0} did not reach {beta}"),
-        }),
-    }
 }
 
 /// The Hopf points of the equilibrium in the q range of `o` (closed form).
