@@ -7,6 +7,7 @@
 //! Composition only: equilibria and the Hopf normal form from `prv-continuation`'s engine I, the
 //! cycle branch from its collocation engine ([`prv_continuation::cycles_from_hopf_observed`]).
 
+use crate::orbit_stability::{nontrivial_moduli, orbit_stability, Stability};
 use crate::progress::{NoProgress, Progress, StepWatch};
 use prv_continuation::{
     continue_equilibria, cycles_from_hopf_observed, ContinuationError, ContinuationSettings,
@@ -93,8 +94,13 @@ pub struct CycleRecord {
     pub y1_min: f64,
     /// max over the orbit of y1.
     pub y1_max: f64,
-    /// Orbitally stable (all non-trivial multipliers inside the unit circle).
+    /// Orbitally stable (all non-trivial multipliers inside the unit circle, beyond the trivial
+    /// multiplier's error): true only when `stability` is stable.
     pub stable: bool,
+    /// Stable, unstable or undetermined ([`crate::orbit_stability`]).
+    pub stability: crate::orbit_stability::Stability,
+    /// `|μ_trivial − 1|`: the accuracy check of the multipliers.
+    pub trivial_multiplier_error: f64,
     /// Floquet multipliers by decreasing modulus (the trivial one included).
     pub multipliers: Vec<Multiplier>,
 }
@@ -272,12 +278,16 @@ fn report(br: &prv_continuation::CycleBranch, hopf: HopfOrigin, o: &CyclesOption
         .iter()
         .map(|c| {
             let (y1_min, y1_max) = c.component_range(0);
+            let stability =
+                orbit_stability(c.stable, nontrivial_moduli(c), c.trivial_multiplier_error);
             CycleRecord {
                 q: c.parameter,
                 period: c.period,
                 y1_min,
                 y1_max,
-                stable: c.stable,
+                stable: stability == Stability::Stable,
+                stability,
+                trivial_multiplier_error: c.trivial_multiplier_error,
                 multipliers: c
                     .multipliers
                     .iter()

@@ -18,6 +18,7 @@
 //!   lengths), the valve with its pipe, and the engineer's assessment: one sentence, reasons in
 //!   words, remedies checked by recomputation;
 //! * [`glossary`] — the dimensionless quantities in physical terms;
+//! * [`orbit_stability`] — a periodic orbit's stability: stable, unstable or undetermined;
 //! * [`mod@pipe_boundaries`] — the pipe DDAE's stability boundaries in (q, β) for several delays
 //!   (Fig 9), from the closed form and from the computed roots, with the unstable-root counts;
 //! * [`report_plan`] — what `prv report` computes (cases, meshes, grids) as plain data;
@@ -39,6 +40,7 @@ pub mod glossary;
 pub mod hopf_closed_form;
 pub mod hopf_continuation;
 pub mod impacting;
+pub mod orbit_stability;
 pub mod pipe;
 pub mod pipe_boundaries;
 pub mod pipe_cycles;

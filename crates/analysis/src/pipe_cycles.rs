@@ -7,6 +7,7 @@
 //! [`prv_continuation::delay::branch`].
 
 use crate::error::AnalysisError;
+use crate::orbit_stability::{nontrivial_moduli, orbit_stability, Stability};
 use crate::pipe::{hopf_points_with_lyapunov, PipeCase, PipeHopf};
 use prv_continuation::delay::branch::DelayCycleBranch;
 use prv_continuation::delay::hopf::{DelayHopfPoint, HopfOptions, LyapunovCoefficient};
@@ -97,8 +98,11 @@ pub struct PipeCycleRecord {
     pub y1_min: f64,
     /// max over the orbit of y1.
     pub y1_max: f64,
-    /// Orbitally stable.
+    /// Orbitally stable: true only when `stability` is stable.
     pub stable: bool,
+    /// Stable, unstable or undetermined ([`crate::orbit_stability`]: undetermined when the
+    /// trivial multiplier's error does not separate the others from the unit circle).
+    pub stability: crate::orbit_stability::Stability,
     /// The largest multipliers by modulus (the trivial one included; at most 8).
     pub multipliers: Vec<PipeMultiplier>,
     /// `|μ_trivial − 1|`: the accuracy check of the multipliers.
@@ -326,12 +330,15 @@ pub fn pipe_cycles(
         .iter()
         .map(|c| {
             let (y1_min, y1_max) = c.component_range(0);
+            let stability =
+                orbit_stability(c.stable, nontrivial_moduli(c), c.trivial_multiplier_error);
             PipeCycleRecord {
                 beta: c.parameter,
                 period: c.period,
                 y1_min,
                 y1_max,
-                stable: c.stable,
+                stable: stability == Stability::Stable,
+                stability,
                 multipliers: c
                     .multipliers
                     .iter()

@@ -17,7 +17,11 @@
 //! bistable range too (the stable equilibrium is an attractor of its own), so a range is not
 //! missed when both sweeps land on the same oscillation. Points whose
 //! transient still drifts after all extensions (see [`crate::steady`], rule 4) are reported but
-//! cannot establish a disagreement.
+//! cannot establish a disagreement. A disagreement of two motions (neither the stable
+//! equilibrium) is **confirmed** by a longer run: both are continued from their final states for
+//! [`SweepOptions::confirm_factor`] × ΔT, and the point counts only if the two longer runs still
+//! differ (a slow transient near a period doubling, or two samples of one chaotic chatter, come
+//! out as one attractor and are listed in [`Sweep::unconfirmed`] instead).
 
 use crate::error::AnalysisError;
 use crate::hopf_closed_form::{hopf_points_in_q, ClosedFormHopfPoint};
@@ -61,6 +65,9 @@ pub struct SweepOptions {
     pub agree_rtol: f64,
     /// Absolute part of that threshold (default 1e-3).
     pub agree_atol: f64,
+    /// A disagreement of two motions is confirmed by runs this many times ΔT long from the two
+    /// final states (default 4; see the module documentation).
+    pub confirm_factor: f64,
 }
 
 impl Default for SweepOptions {
@@ -74,6 +81,7 @@ impl Default for SweepOptions {
             steady: SteadyOptions::default(),
             agree_rtol: 0.05,
             agree_atol: 1e-3,
+            confirm_factor: 4.0,
         }
     }
 }
@@ -131,8 +139,11 @@ pub struct Sweep {
     pub up: Vec<SweepPoint>,
     /// Down sweep, in increasing q (computed from `q_max` down).
     pub down: Vec<SweepPoint>,
-    /// The q ranges where the sweeps disagree.
+    /// The q ranges where the sweeps disagree (confirmed by longer runs where both are motions).
     pub bistable: Vec<Bistable>,
+    /// The q where the sweeps ended on different motions but the longer runs from both ended on
+    /// one attractor: not bistable.
+    pub unconfirmed: Vec<f64>,
     /// The Hopf points in the swept range (closed form).
     pub hopf: Vec<ClosedFormHopfPoint>,
     /// Grazing on the up sweep (onset of impacts after an impact-free oscillation).
@@ -291,6 +302,13 @@ fn plan(point: &ValvePoint, o: &SweepOptions) -> Result<Plan, AnalysisError> {
             requirement: "must be finite and > -1".into(),
         });
     }
+    if !(o.confirm_factor >= 1.0 && o.confirm_factor.is_finite()) {
+        return Err(AnalysisError::InvalidOption {
+            name: "confirm_factor".into(),
+            value: o.confirm_factor,
+            requirement: "must be finite and ≥ 1".into(),
+        });
+    }
     let qs = grid(o)?;
     let model = o.steady.model()?;
     let mut equilibrium_lift = Vec::with_capacity(qs.len());
@@ -324,6 +342,86 @@ struct Plan {
     model: VesselValve,
 }
 
+/// Whether up and down differ at each q (both in increasing q): beside the linearly stable
+/// equilibrium any other confirmed attractor differs from it; two disagreeing motions differ
+/// only if the longer runs from both still disagree ([`confirmed_disagreement`]). Also the q of
+/// the disagreements the longer runs did not confirm.
+fn differing_points(
+    p: &Plan,
+    o: &SweepOptions,
+    up: &[SweepPoint],
+    down: &[SweepPoint],
+) -> (Vec<bool>, Vec<f64>) {
+    use rayon::prelude::*;
+    let verdicts: Vec<(bool, bool)> = up
+        .par_iter()
+        .zip(down)
+        .enumerate()
+        .map(|(i, (u, d))| {
+            let pair = match (&u.steady, &d.steady) {
+                (Some(a), Some(b)) if confirmed(a) && confirmed(b) => Some((a, b)),
+                _ => None,
+            };
+            let disagree =
+                pair.is_some_and(|(a, b)| !same_attractor(a, b, o.agree_rtol, o.agree_atol));
+            // a linearly stable equilibrium is an attractor: any other attractor found there
+            // coexists with it, even if both sweeps found the same one
+            let beside_stable = p.stable[i]
+                && [u, d].iter().any(|p| {
+                    p.steady
+                        .as_ref()
+                        .is_some_and(|s| confirmed(s) && s.class != SteadyClass::Equilibrium)
+                });
+            let two_motions = pair.is_some_and(|(a, b)| {
+                a.class != SteadyClass::Equilibrium && b.class != SteadyClass::Equilibrium
+            });
+            match pair {
+                Some((a, b)) if disagree && two_motions && !beside_stable => {
+                    let real = confirmed_disagreement(p, u.q, a, b, o);
+                    (real, !real)
+                }
+                _ => (disagree || beside_stable, false),
+            }
+        })
+        .collect();
+    let unconfirmed = up
+        .iter()
+        .zip(&verdicts)
+        .filter(|(_, v)| v.1)
+        .map(|(u, _)| u.q)
+        .collect();
+    (verdicts.into_iter().map(|v| v.0).collect(), unconfirmed)
+}
+
+/// Whether two disagreeing motions at `q` are two attractors: continued from their final states
+/// for `o.confirm_factor` × ΔT, the two longer runs are still not [`same_attractor`] (a failed
+/// or drifting longer run confirms nothing).
+fn confirmed_disagreement(
+    p: &Plan,
+    q: f64,
+    a: &SteadyState,
+    b: &SteadyState,
+    o: &SweepOptions,
+) -> bool {
+    let long = SweepOptions {
+        steady: SteadyOptions {
+            t_run: o.steady.t_run * o.confirm_factor,
+            ..o.steady.clone()
+        },
+        ..o.clone()
+    };
+    let (la, lb) = rayon::join(
+        || step(p, q, a.final_state, &long),
+        || step(p, q, b.final_state, &long),
+    );
+    match (la.steady, lb.steady) {
+        (Some(x), Some(y)) if confirmed(&x) && confirmed(&y) => {
+            !same_attractor(&x, &y, o.agree_rtol, o.agree_atol)
+        }
+        _ => false,
+    }
+}
+
 /// The sweep from its branches (`down` in run order, from q_max down): grazing, bistable
 /// ranges, Hopf points.
 fn assemble(
@@ -332,36 +430,13 @@ fn assemble(
     up: Vec<SweepPoint>,
     mut down: Vec<SweepPoint>,
 ) -> Result<Sweep, AnalysisError> {
-    let Plan {
-        point,
-        qs,
-        equilibrium_lift,
-        stable,
-        ..
-    } = p;
-    let (zeta, beta, delta) = (point.zeta(), point.beta(), point.delta());
-    let q_last = *qs.last().unwrap_or(&o.q_max);
     let grazing_up = grazing(&up.iter().collect::<Vec<_>>());
     let grazing_down = grazing(&down.iter().collect::<Vec<_>>());
     down.reverse();
+    let (differ, unconfirmed) = differing_points(&p, o, &up, &down);
     let mut bistable: Vec<Bistable> = Vec::new();
     let mut open: Option<Bistable> = None;
-    for (i, (u, d)) in up.iter().zip(&down).enumerate() {
-        let disagree = match (&u.steady, &d.steady) {
-            (Some(a), Some(b)) if confirmed(a) && confirmed(b) => {
-                !same_attractor(a, b, o.agree_rtol, o.agree_atol)
-            }
-            _ => false,
-        };
-        // a linearly stable equilibrium is an attractor: any other attractor found there
-        // coexists with it, even if both sweeps found the same one
-        let beside_stable = stable[i]
-            && [u, d].iter().any(|p| {
-                p.steady
-                    .as_ref()
-                    .is_some_and(|s| confirmed(s) && s.class != SteadyClass::Equilibrium)
-            });
-        let differ = disagree || beside_stable;
+    for ((u, d), differ) in up.iter().zip(&down).zip(differ) {
         if differ {
             let (a, b) = (u.steady.as_ref(), d.steady.as_ref());
             let (ca, cb) = (
@@ -388,6 +463,15 @@ fn assemble(
         }
     }
     bistable.extend(open);
+    let Plan {
+        point,
+        qs,
+        equilibrium_lift,
+        stable,
+        ..
+    } = p;
+    let (zeta, beta, delta) = (point.zeta(), point.beta(), point.delta());
+    let q_last = *qs.last().unwrap_or(&o.q_max);
     let failures = up.iter().chain(&down).filter(|p| p.error.is_some()).count();
     let hopf = hopf_points_in_q(&point, (qs[0].min(q_last * 0.5), q_last))?
         .into_iter()
@@ -403,6 +487,7 @@ fn assemble(
         up,
         down,
         bistable,
+        unconfirmed,
         hopf,
         grazing_up,
         grazing_down,

@@ -30,6 +30,7 @@
 use crate::cycles::{valve_cycle_branch, CyclesOptions};
 use crate::error::AnalysisError;
 use crate::hopf_closed_form::hopf_points_in_q;
+use crate::orbit_stability::{orbit_stability, Stability};
 use crate::progress::{NoProgress, Progress, StepWatch};
 use prv_continuation::{
     continue_from_period_doubling_observed, continue_hybrid_orbits_observed, ContinuationSettings,
@@ -137,8 +138,12 @@ pub struct ImpactingPoint {
     pub y1_interior_min: f64,
     /// Moduli of the nontrivial multipliers, largest first.
     pub multiplier_moduli: Vec<f64>,
-    /// Stable (nontrivial multipliers inside the unit circle).
+    /// Stable (nontrivial multipliers inside the unit circle): false when `stability` is
+    /// undetermined.
     pub stable: bool,
+    /// Stable, unstable or undetermined ([`crate::orbit_stability`]: undetermined when the
+    /// trivial multiplier's error does not separate the others from the unit circle).
+    pub stability: crate::orbit_stability::Stability,
     /// Physical (no free segment below the seat, approaching impacts).
     pub physical: bool,
     /// Whether the equilibrium is linearly stable at this q (Eq 19).
@@ -363,6 +368,11 @@ fn family(
             {
                 mods.remove(k);
             }
+            let stability = orbit_stability(
+                pt.stable(),
+                mods.iter().copied(),
+                pt.trivial_multiplier_error,
+            );
             points.push(ImpactingPoint {
                 q: pt.parameter,
                 period: pt.period,
@@ -375,7 +385,8 @@ fn family(
                     .fold(f64::NEG_INFINITY, f64::max),
                 y1_interior_min: imin,
                 multiplier_moduli: mods,
-                stable: pt.stable(),
+                stable: pt.stable() && stability != Stability::Undetermined,
+                stability,
                 physical: imin >= 0.0
                     && velocities.iter().all(|r| *r < 0.0)
                     && pt.signature_violation.is_none()

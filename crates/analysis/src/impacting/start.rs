@@ -48,7 +48,7 @@ pub fn start_flow_rates(o: &ImpactingOptions) -> Vec<f64> {
 }
 
 /// The start of the families at the point's ζ, β, δ (its q is not used).
-pub fn start_orbit(
+pub(crate) fn start_orbit(
     point: &ValvePoint,
     o: &ImpactingOptions,
     watch: &StepWatch<'_>,

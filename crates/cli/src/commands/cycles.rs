@@ -227,7 +227,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let rows: Vec<_> = r
         .points
         .iter()
-        .map(|p| json!({"q": p.q, "period": p.period, "y1_min": p.y1_min, "y1_max": p.y1_max, "stable": p.stable}))
+        .map(|p| json!({"q": p.q, "period": p.period, "y1_min": p.y1_min, "y1_max": p.y1_max, "stable": p.stable, "stability": p.stability}))
         .collect();
     Ok(render(&json!(rows), ctx.format, &title))
 }

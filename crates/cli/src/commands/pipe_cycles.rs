@@ -165,7 +165,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         .iter()
         .map(|p| {
             json!({"beta": p.beta, "period": p.period, "y1_min": p.y1_min, "y1_max": p.y1_max,
-                   "stable": p.stable, "trivial_multiplier_error": p.trivial_multiplier_error})
+                   "stable": p.stable, "stability": p.stability,
+                   "trivial_multiplier_error": p.trivial_multiplier_error})
         })
         .collect();
     Ok(render(&json!(rows), ctx.format, &title))

@@ -105,6 +105,7 @@ pub fn sweep_json(s: &Sweep) -> Value {
                 )
                 .collect::<Vec<_>>()),
         ),
+        ("unconfirmed", json!(s.unconfirmed)),
         ("grazing_up", json!(s.grazing_up)),
         ("grazing_down", json!(s.grazing_down)),
         ("failures", json!(s.failures)),

@@ -158,6 +158,7 @@ pub fn verdict_json(r: &ValveVerdict) -> Value {
                 .map(|b| json!({"q_min": b.q_min, "q_max": b.q_max}))
                 .collect::<Vec<_>>()),
         ),
+        ("bistable_unconfirmed_q", json!(v.sweep.unconfirmed)),
         (
             "hopf_q",
             json!(v.sweep.hopf.iter().map(|h| h.q).collect::<Vec<_>>()),
