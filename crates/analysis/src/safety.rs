@@ -103,7 +103,9 @@ pub struct MapSummary {
     pub failed: usize,
     /// Safe points.
     pub safe: usize,
-    /// Points whose classification was reached by a trend (not settled).
+    /// Of the classified points, those whose class was decided by the trend of the returns (a
+    /// decay towards the equilibrium, or a transient still drifting at the end of the run)
+    /// rather than by a settled state: a count across the classes, not a class of its own.
     pub unsettled: usize,
 }
 

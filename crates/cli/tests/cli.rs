@@ -1013,6 +1013,33 @@ fn pipe_boundaries_rejects_bad_input_in_one_line() {
     assert_one_line_error(&o, "phi");
 }
 
+/// `--delta` with a valve is applied to the valve itself: `convert` shows the set pressure δ p0,
+/// and every part of `verdict` (the point, ζ_min, the SI margins) is at that δ.
+#[test]
+fn delta_with_a_valve_is_applied_to_everything() {
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/valve.toml");
+    let c = json_of(&prv(&[
+        "--delta", "5", "convert", "--config", example, "--format", "json",
+    ]));
+    assert_eq!(c["dimensionless"]["delta"].as_f64(), Some(5.0));
+    let p0 = 1.0e5; // the example's ambient pressure
+    assert!((c["valve"]["set_pressure_pa"].as_f64().unwrap() - 5.0 * p0).abs() < 1e-6);
+    assert!(c["meaning"]["zeta"]
+        .as_str()
+        .unwrap()
+        .contains("damping ratio"));
+    let v = json_of(&prv(&[
+        "--delta", "5", "verdict", "--config", example, "--t-run", "300", "--format", "json",
+    ]));
+    assert_eq!(v["dimensionless"]["delta"].as_f64(), Some(5.0));
+    assert_eq!(v["zeta_min"], v["si"]["minimal_damping_ratio"]);
+    let d = &v["assessment"]["definitions"][1];
+    assert_eq!(
+        (d["key"].as_str(), d["value"].as_f64()),
+        (Some("delta"), Some(5.0))
+    );
+}
+
 /// `prv verdict --format json` prints what the library gives with its default options
 /// (`prv_analysis::valve_verdict`, whose verdict is `prv_analysis::verdict` at the valve's point),
 /// for the built-in valve and for examples/valve.toml: the CLI only parses, calls and prints.

@@ -369,7 +369,11 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         }
     };
     let v = write_map_indexed(&a.out, &grid, &index)?;
-    let title = format!("Emergency-opening map at ζ = {}, δ = {delta}", a.zeta);
+    let title = format!(
+        "Emergency-opening map at ζ = {}, δ = {delta} (the classes sum to the grid; unsettled: \
+         points whose class was decided by the trend of the returns, not by a settled state)",
+        a.zeta
+    );
     Ok(render(&v, ctx.format, &title))
 }
 

@@ -487,6 +487,7 @@ mod tests {
             down: vec![ok(5.0), ok(5.2), fail(5.4)],
             q,
             bistable: Vec::new(),
+            unconfirmed: Vec::new(),
             hopf: Vec::new(),
             grazing_up: None,
             grazing_down: None,
