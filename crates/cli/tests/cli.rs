@@ -765,6 +765,37 @@ fn impact_cycles_json_reports_the_period_one_family_at_beta_12() {
     assert_one_line_error(&bad, "beta");
 }
 
+/// `prv impact-cycles` with the default start: at β = 12 (the paper's case) it finds a periodic
+/// impacting start by a scan of q (the opening at q = 5 is chaotic) and lists stable physical
+/// orbits; at β = 0.41, where the valve never impacts, it says so in one line and exits 0.
+#[test]
+fn impact_cycles_defaults_find_a_start_or_say_there_is_none() {
+    let o = prv(&[
+        "impact-cycles",
+        "--zeta",
+        "0.39",
+        "--beta",
+        "12",
+        "--max-seconds",
+        "20",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let q0 = v["start_q"].as_f64().unwrap();
+    assert!(q0 != 5.0, "{q0}");
+    let pts = v["families"][0]["points"].as_array().unwrap();
+    assert!(pts
+        .iter()
+        .any(|p| p["stable"] == true && p["physical"] == true && p["impacts"] == 1));
+    let o = prv(&["impact-cycles", "--zeta", "0.39", "--beta", "0.41"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(text.lines().count(), 1, "{text}");
+    assert!(text.starts_with("no impacting orbit found for ζ = 0.39, β = 0.41"));
+}
+
 /// `prv impact-cycles` with a plastic seat at β = 12 for q in [0.3, 0.7]: a short run with a
 /// seated family (used by the seated-family and the `--max-seconds` tests).
 const PLASTIC_SEAT_IMPACT_CYCLES: [&str; 19] = [
@@ -982,6 +1013,33 @@ fn pipe_boundaries_rejects_bad_input_in_one_line() {
     assert_one_line_error(&o, "phi");
 }
 
+/// `--delta` with a valve is applied to the valve itself: `convert` shows the set pressure δ p0,
+/// and every part of `verdict` (the point, ζ_min, the SI margins) is at that δ.
+#[test]
+fn delta_with_a_valve_is_applied_to_everything() {
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/valve.toml");
+    let c = json_of(&prv(&[
+        "--delta", "5", "convert", "--config", example, "--format", "json",
+    ]));
+    assert_eq!(c["dimensionless"]["delta"].as_f64(), Some(5.0));
+    let p0 = 1.0e5; // the example's ambient pressure
+    assert!((c["valve"]["set_pressure_pa"].as_f64().unwrap() - 5.0 * p0).abs() < 1e-6);
+    assert!(c["meaning"]["zeta"]
+        .as_str()
+        .unwrap()
+        .contains("damping ratio"));
+    let v = json_of(&prv(&[
+        "--delta", "5", "verdict", "--config", example, "--t-run", "300", "--format", "json",
+    ]));
+    assert_eq!(v["dimensionless"]["delta"].as_f64(), Some(5.0));
+    assert_eq!(v["zeta_min"], v["si"]["minimal_damping_ratio"]);
+    let d = &v["assessment"]["definitions"][1];
+    assert_eq!(
+        (d["key"].as_str(), d["value"].as_f64()),
+        (Some("delta"), Some(5.0))
+    );
+}
+
 /// `prv verdict --format json` prints what the library gives with its default options
 /// (`prv_analysis::valve_verdict`, whose verdict is `prv_analysis::verdict` at the valve's point),
 /// for the built-in valve and for examples/valve.toml: the CLI only parses, calls and prints.
@@ -1004,8 +1062,7 @@ fn verdict_json_is_the_library_verdict_with_default_options() {
         // the valves' restitution is the default one, so their options are the defaults
         let opts = VerdictOptions::default();
         assert_eq!(VerdictOptions::for_valve(&valve), opts);
-        let point = valve.dimensionless().unwrap().valve_point().unwrap();
-        let r = valve_verdict(&valve, &point, &opts, &NoProgress).unwrap();
+        let r = valve_verdict(&valve, &opts, &NoProgress).unwrap();
         let lib = serde_json::to_value(&r).unwrap();
         let v = &lib["verdict"];
         for key in ["safe", "reasons", "linearly_stable", "zeta_min"] {

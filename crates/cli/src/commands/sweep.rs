@@ -153,6 +153,7 @@ pub fn sweep_json(s: &Sweep) -> Value {
                 )
                 .collect::<Vec<_>>()),
         ),
+        ("unconfirmed", json!(s.unconfirmed)),
         ("grazing_up", json!(s.grazing_up)),
         ("grazing_down", json!(s.grazing_down)),
         ("failures", json!(s.failures)),
@@ -656,6 +657,7 @@ mod tests {
             down: vec![ok(5.0), ok(5.2), fail(5.4)],
             q,
             bistable: Vec::new(),
+            unconfirmed: Vec::new(),
             hopf: Vec::new(),
             grazing_up: None,
             grazing_down: None,
