@@ -11,6 +11,8 @@
 //! * [`cycles`] — limit-cycle branches from the Hopf points by collocation (`prv cycles`);
 //! * [`hopf_continuation`] — Hopf points with their normal forms, Bautin points and line, and
 //!   the Hopf-type map of Fig 4, by continuation;
+//! * [`frequencies`] — the critical frequencies ω₁, ω₂ of Eq 39 against q with those of the
+//!   ODE's Hopf points on the ζ contour (Fig 7, `prv frequencies`);
 //! * [`hopf_closed_form`] — closed-form Hopf points in q and the Eq 21 amplitude prediction;
 //! * [`cycle_series`] — a periodic-orbit branch as a diagram draws it;
 //! * [`safety`] — emergency-opening maps over (q, β) (Section 4.3, last paragraphs);
@@ -33,6 +35,7 @@ pub mod charts;
 pub mod cycle_series;
 pub mod cycles;
 pub mod error;
+pub mod frequencies;
 pub mod hopf_closed_form;
 pub mod hopf_continuation;
 pub mod impacting;
@@ -61,7 +64,8 @@ pub use impacting::{
 };
 pub use progress::{NoProgress, Progress};
 pub use report_plan::{
-    Fig10Plan, GridSpan, PaperCase, PaperStiffness, PipeBoundaryPlan, ReportPlan, ValueRange,
+    Fig10Plan, GridSpan, PaperCase, PaperFigurePlan, PaperStiffness, PipeBoundaryPlan, ReportPlan,
+    ValueRange,
 };
 pub use safety::{
     emergency_map, emergency_map_checkpointed, EmergencyMap, MapGrid, MapOptions, MapPoint, MapRun,

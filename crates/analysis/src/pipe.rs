@@ -398,6 +398,30 @@ pub fn pipe_chart_checkpointed(
     )?)
 }
 
+/// The Fig 8 chart without a checkpoint (the report's panels): the unstable-root count of the
+/// DDAE at every grid point, in grid order (point `j * tau.n + i` at `(tau[i], beta[j])`),
+/// computed in parallel; a failed root computation is a [`RootCount::Failed`] point. Bad input
+/// is an error before any point, as in [`pipe_chart_checkpointed`].
+pub fn pipe_chart(
+    grid: &PipeChartGrid,
+    opts: &RootOptions,
+) -> Result<Vec<PipeChartPoint>, AnalysisError> {
+    let case = &grid.case;
+    case.linearisation()?;
+    for (b, t) in [(grid.beta.min, grid.tau.min), (grid.beta.max, grid.tau.max)] {
+        case.parameters(b, t, None)?;
+    }
+    let (taus, betas) = (grid.tau.values(), grid.beta.values());
+    let hopf = HopfOptions {
+        roots: opts.clone(),
+        ..HopfOptions::default()
+    };
+    Ok((0..taus.len() * betas.len())
+        .into_par_iter()
+        .map(|k| PipeChartPoint::compute(case, taus[k % taus.len()], betas[k / taus.len()], &hopf))
+        .collect())
+}
+
 /// One boundary point in the (q, β) plane at fixed τ (Fig 9): the closed form and the Hopf points
 /// located from the roots.
 #[derive(Debug, Clone, PartialEq, Serialize)]

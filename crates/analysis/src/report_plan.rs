@@ -1,5 +1,5 @@
 //! What `prv report` computes, as plain data: the paper's reference cases (Figs 5, 6a, 6b), the
-//! Fig 10 pipe-DDAE cases and their collocation mesh, the chart and map grids and the sweep
+//! Fig 10 pipe-DDAE cases and their collocation mesh, the paper's Figs 2a, 4, 7, 8 and 9, the chart and map grids and the sweep
 //! settings. The report command builds [`ReportPlan::default`] (overriding the run time and the
 //! map size from its flags), then only calls the analyses and presents their results.
 
@@ -46,6 +46,8 @@ pub enum PaperStiffness {
 pub struct PaperCase {
     /// The figure's name on the page and in the JSON (`"Fig 5 (supercritical)"`, …).
     pub label: String,
+    /// The figure's id on the page (`"fig5"`, `"fig6a"`, `"fig6b"`).
+    pub id: String,
     /// The case's system stiffness β.
     pub stiffness: PaperStiffness,
     /// The sweep's first flow rate [-].
@@ -93,6 +95,99 @@ pub struct PipeBoundaryPlan {
     pub beta_jump: f64,
 }
 
+/// The paper's figures that do not depend on the valve: the Hopf boundary surface (Fig 2a), the
+/// Hopf-type map (Fig 4), the critical frequencies (Fig 7) and the pipe charts (Figs 8, 9), at
+/// the paper's ζ and φ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaperFigurePlan {
+    /// The damping ratio ζ of Figs 4 (its contour), 7, 8 and 9.
+    pub zeta: f64,
+    /// The pipe parameter φ of Figs 8 and 9 (Eq 38).
+    pub phi: f64,
+    /// The q mesh of the surface ζ_min(q, β) of Fig 2a.
+    pub surface_q: GridSpan,
+    /// The β mesh of the surface of Fig 2a.
+    pub surface_beta: GridSpan,
+    /// The damping planes cut through the surface in Fig 2a (their contours are Fig 2b's
+    /// boundaries).
+    pub zeta_planes: Vec<f64>,
+    /// The q mesh of the Hopf-type map (Fig 4).
+    pub hopf_type_q: GridSpan,
+    /// The β mesh of the Hopf-type map (Fig 4).
+    pub hopf_type_beta: GridSpan,
+    /// The q axis of the critical frequencies (Fig 7).
+    pub frequencies_q: GridSpan,
+    /// The flow rates of the (τ, β) panels of Fig 8.
+    pub fig8_q_values: Vec<f64>,
+    /// The τ axis of each Fig 8 panel.
+    pub fig8_tau: GridSpan,
+    /// The β axis of each Fig 8 panel.
+    pub fig8_beta: GridSpan,
+    /// The delays of the (q, β) panels of Fig 9.
+    pub fig9_taus: Vec<f64>,
+    /// The q axis of Fig 9.
+    pub fig9_q: GridSpan,
+    /// The β window and root-tracking grid of Fig 9 (logarithmic).
+    pub fig9_beta: GridSpan,
+}
+
+impl Default for PaperFigurePlan {
+    fn default() -> Self {
+        PaperFigurePlan {
+            zeta: 0.39,
+            phi: 48.2,
+            surface_q: GridSpan {
+                min: 0.1,
+                max: 20.0,
+                points: 40,
+            },
+            surface_beta: GridSpan {
+                min: 0.1,
+                max: 15.0,
+                points: 40,
+            },
+            zeta_planes: vec![0.2, 0.6],
+            hopf_type_q: GridSpan {
+                min: 0.5,
+                max: 20.0,
+                points: 200,
+            },
+            hopf_type_beta: GridSpan {
+                min: 0.1,
+                max: 15.0,
+                points: 200,
+            },
+            frequencies_q: GridSpan {
+                min: 0.25,
+                max: 20.0,
+                points: 80,
+            },
+            fig8_q_values: vec![3.0, 5.0, 10.0],
+            fig8_tau: GridSpan {
+                min: 0.02,
+                max: 2.0,
+                points: 24,
+            },
+            fig8_beta: GridSpan {
+                min: 0.5,
+                max: 60.0,
+                points: 24,
+            },
+            fig9_taus: vec![0.0, 0.1, 0.25, 0.5],
+            fig9_q: GridSpan {
+                min: 1.0,
+                max: 10.0,
+                points: 19,
+            },
+            fig9_beta: GridSpan {
+                min: 0.2,
+                max: 100.0,
+                points: 60,
+            },
+        }
+    }
+}
+
 /// Everything `prv report` decides about what to compute, with the report's defaults.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReportPlan {
@@ -126,6 +221,8 @@ pub struct ReportPlan {
     pub map_beta: ValueRange,
     /// The downstream-pipe boundaries of Eq 56 (Figs 8–9).
     pub pipe_boundaries: PipeBoundaryPlan,
+    /// The paper's Figs 2a, 4, 7, 8 and 9.
+    pub paper_figures: PaperFigurePlan,
 }
 
 impl ReportPlan {
@@ -162,6 +259,7 @@ impl Default for ReportPlan {
             paper_cases: vec![
                 PaperCase {
                     label: "Fig 5 (supercritical)".into(),
+                    id: "fig5".into(),
                     stiffness: PaperStiffness::LowerBoundaryAt {
                         q: 5.0,
                         fallback: 0.40785,
@@ -171,12 +269,14 @@ impl Default for ReportPlan {
                 },
                 PaperCase {
                     label: "Fig 6a (subcritical)".into(),
+                    id: "fig6a".into(),
                     stiffness: PaperStiffness::Fixed(12.0),
                     q_min: 0.2,
                     q_max: 12.0,
                 },
                 PaperCase {
                     label: "Fig 6b (fold near a supercritical Hopf point)".into(),
+                    id: "fig6b".into(),
                     stiffness: PaperStiffness::Fixed(6.0),
                     q_min: 0.2,
                     q_max: 12.0,
@@ -208,6 +308,7 @@ impl Default for ReportPlan {
                 beta_max: 20.0,
                 beta_jump: 2.0,
             },
+            paper_figures: PaperFigurePlan::default(),
         }
     }
 }

@@ -122,3 +122,58 @@ fn bad_input_names_the_field() {
     let e = pipe_boundaries_in_q(&scan_point(), &[0.1], &q0, &beta, &opts()).unwrap_err();
     assert!(e.to_string().contains("q"), "{e}");
 }
+
+/// Fig 8's panels (q = 3, 5, 10): along every τ column of the (τ, β) chart the unstable-root
+/// count is constant between the closed-form boundaries β_cr(τ; ω₁,₂) of Eq 56 and changes by
+/// exactly 2 across each of them.
+#[test]
+fn fig8_panel_counts_change_by_two_across_each_closed_form_boundary() {
+    use prv_analysis::pipe::{
+        closed_form_boundaries, pipe_chart, PipeCase, PipeChartGrid, RootCount,
+    };
+    let mut crossings = 0;
+    for q in [3.0, 5.0, 10.0] {
+        let grid = PipeChartGrid {
+            case: PipeCase {
+                q,
+                zeta: ZETA,
+                phi: PHI,
+                delta: DELTA,
+            },
+            tau: Axis::new("tau", 0.05, 1.55, 4, false).unwrap(),
+            beta: Axis::new("beta", 0.3, 80.0, 14, true).unwrap(),
+        };
+        let points = pipe_chart(&grid, &RootOptions::default()).unwrap();
+        let (taus, betas) = (grid.tau.values(), grid.beta.values());
+        for (i, &tau) in taus.iter().enumerate() {
+            let bounds: Vec<f64> = closed_form_boundaries(&grid.case, tau)
+                .unwrap()
+                .into_iter()
+                .flatten()
+                .collect();
+            let count = |j: usize| match &points[j * taus.len() + i].roots {
+                RootCount::Counted { unstable_roots } => *unstable_roots as i64,
+                other => panic!("q = {q}, τ = {tau}, β = {}: {other:?}", betas[j]),
+            };
+            for j in 0..betas.len() - 1 {
+                let between = bounds
+                    .iter()
+                    .filter(|b| betas[j] < **b && **b < betas[j + 1])
+                    .count();
+                let change = (count(j + 1) - count(j)).abs();
+                match between {
+                    0 => assert_eq!(change, 0, "q = {q}, τ = {tau}, β = {}", betas[j]),
+                    1 => {
+                        assert_eq!(change, 2, "q = {q}, τ = {tau}, β = {}", betas[j]);
+                        crossings += 1;
+                    }
+                    // both boundaries in one cell: the count changes by 0 or 4
+                    _ => assert!(change % 2 == 0, "q = {q}, τ = {tau}"),
+                }
+            }
+            // stable at the smallest stiffness (the large-vessel domain)
+            assert_eq!(count(0), 0, "q = {q}, τ = {tau}");
+        }
+    }
+    assert!(crossings >= 6, "{crossings} boundaries crossed");
+}

@@ -39,6 +39,9 @@ enum Command {
     Convert(commands::convert::Args),
     /// Hopf points along q with their type (first Lyapunov coefficient) and amplitude.
     Hopf(commands::hopf::HopfArgs),
+    /// The critical frequencies ω₁, ω₂ of Eq 39 against q, checked against the Hopf points on
+    /// the ζ contour (Fig 7).
+    Frequencies(commands::frequencies::Args),
     /// Bautin (generalised Hopf) points on a ζ contour.
     Bautin(commands::hopf::BautinArgs),
     /// The Bautin line in (q, β, ζ): CSV, JSON and a figure.
@@ -96,6 +99,7 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::Verdict(a) => commands::verdict::run(&ctx, a),
         Command::Report(a) => commands::report::run(&ctx, a),
         Command::PipeChart(a) => commands::pipe_chart::run(&ctx, a),
+        Command::Frequencies(a) => commands::frequencies::run(&ctx, a),
         Command::PipeBoundaries(a) => commands::pipe_boundaries::run(&ctx, a),
         Command::PipeHopf(a) => commands::pipe_hopf::run(&ctx, a),
         Command::Merge(a) => commands::merge::run(&ctx, a),

@@ -146,3 +146,41 @@ mod tests {
         assert_eq!(c, "x,y\n1,2\n3,4\n");
     }
 }
+
+/// `x` rounded to 4 significant digits, without trailing zeros (`0.3905`, `48.2`, `12`,
+/// `1.235e-5`): the numbers of figure titles, legends and file names.
+pub fn sig4(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return x.to_string();
+    }
+    let exponent = x.abs().log10().floor() as i32;
+    if !(-4..=5).contains(&exponent) {
+        return format!("{x:.3e}");
+    }
+    let decimals = (3 - exponent).max(0) as usize;
+    let text = format!("{x:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    }
+}
+
+#[cfg(test)]
+mod sig4_tests {
+    use super::sig4;
+
+    #[test]
+    fn four_significant_digits_without_trailing_zeros() {
+        assert_eq!(sig4(0.3905412910307948), "0.3905");
+        assert_eq!(sig4(48.2), "48.2");
+        assert_eq!(sig4(12.0), "12");
+        assert_eq!(sig4(0.40785), "0.4079");
+        assert_eq!(sig4(0.2), "0.2");
+        assert_eq!(sig4(123456.0), "123456");
+        assert_eq!(sig4(1234.56), "1235");
+        assert_eq!(sig4(-0.03905), "-0.03905");
+        assert_eq!(sig4(1.23456e-5), "1.235e-5");
+        assert_eq!(sig4(0.0), "0");
+    }
+}

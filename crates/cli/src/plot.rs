@@ -26,6 +26,7 @@ fn ensure_font() {
 }
 
 /// A curve drawn over the map.
+#[derive(Clone)]
 pub struct Curve {
     /// Legend label (empty: not in the legend).
     pub label: String,
@@ -36,9 +37,10 @@ pub struct Curve {
 }
 
 /// How map values become cell colours.
+#[derive(Clone)]
 pub enum CellColours {
-    /// A continuous colour scale from `min` to `max`; values at or above `max` are white
-    /// (saturated, as the paper's Fig 3), with a colour bar labelled `label`.
+    /// A continuous colour scale from `min` to `max`; values at or above `max` are drawn in the
+    /// scale's top colour (saturated, as the paper's Fig 3), with a colour bar labelled `label`.
     Continuous {
         /// Colour-bar label.
         label: String,
@@ -141,8 +143,10 @@ impl Heatmap<'_> {
             } => {
                 if let (true, Some((_, c))) = (v.is_nan(), missing) {
                     *c
-                } else if !v.is_finite() || v >= *max {
+                } else if v.is_nan() {
                     WHITE
+                } else if v >= *max {
+                    viridis(1.0)
                 } else {
                     viridis((v - min) / (max - min))
                 }
@@ -185,7 +189,9 @@ impl Heatmap<'_> {
         let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         root.fill(&WHITE).map_err(err)?;
         let (w, _) = root.dim_in_pixel();
-        let (main, bar) = root.split_horizontally(w.saturating_sub(120));
+        let (main, side) = root.split_horizontally(w.saturating_sub(LEGEND_WIDTH));
+        let entries = self.legend_entries();
+        let (legend_area, bar) = side.split_vertically(legend_height(entries.len()));
         let qs = self.map.q();
         let ys: Vec<f64> = self.map.beta().iter().map(|b| self.y(*b)).collect();
         let xe = Self::edges(qs);
@@ -246,23 +252,6 @@ impl Heatmap<'_> {
             }
             chart.draw_series(runs).map_err(err)?;
         }
-        let legend: Vec<(String, RGBColor)> = match &self.colours {
-            CellColours::Sign { positive, negative } => vec![positive.clone(), negative.clone()],
-            CellColours::Classes(list) => list.clone(),
-            CellColours::Continuous { missing, .. } => missing.iter().cloned().collect(),
-        };
-        {
-            for (label, colour) in &legend {
-                let c = *colour;
-                chart
-                    .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
-                    .map_err(err)?
-                    .label(label.as_str())
-                    .legend(move |(x, y)| {
-                        Rectangle::new([(x, y - 6), (x + 16, y + 6)], c.filled())
-                    });
-            }
-        }
         for curve in &self.curves {
             let c = curve.color;
             let pts: Vec<(f64, f64)> = curve
@@ -271,34 +260,43 @@ impl Heatmap<'_> {
                 .map(|&(q, b)| (q, self.y(b)))
                 .filter(|p| p.1 >= y0 && p.1 <= y1)
                 .collect();
-            let series = chart
+            chart
                 .draw_series(LineSeries::new(pts, c.stroke_width(3)))
                 .map_err(err)?;
-            if !curve.label.is_empty() {
-                series.label(curve.label.as_str()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(3))
-                });
-            }
         }
-        if let Some((q, b, label)) = &self.marker {
+        if let Some((q, b, _)) = &self.marker {
             let p = (*q, self.y(*b));
             chart
                 .draw_series(std::iter::once(Circle::new(p, 7, BLACK.stroke_width(3))))
-                .map_err(err)?
-                .label(label.as_str())
-                .legend(|(x, y)| Circle::new((x + 8, y), 5, BLACK.stroke_width(2)));
+                .map_err(err)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 15))
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(err)?;
+        draw_legend(&legend_area, &entries)?;
         self.draw_colour_bar(&bar)?;
-        root.present().map_err(err)?;
         Ok(())
+    }
+
+    /// The legend: the classes (or signs, or the missing-value colour), the labelled curves and
+    /// the marker, in that order.
+    fn legend_entries(&self) -> Vec<(String, Swatch)> {
+        let cells: Vec<(String, RGBColor)> = match &self.colours {
+            CellColours::Sign { positive, negative } => vec![positive.clone(), negative.clone()],
+            CellColours::Classes(list) => list.clone(),
+            CellColours::Continuous { missing, .. } => missing.iter().cloned().collect(),
+        };
+        let mut entries: Vec<(String, Swatch)> = cells
+            .into_iter()
+            .map(|(label, c)| (label, Swatch::Fill(c)))
+            .collect();
+        entries.extend(
+            self.curves
+                .iter()
+                .filter(|c| !c.label.is_empty())
+                .map(|c| (c.label.clone(), Swatch::Line(c.color))),
+        );
+        if let Some((_, _, label)) = &self.marker {
+            entries.push((label.clone(), Swatch::Circle(BLACK)));
+        }
+        entries
     }
 
     /// The colour bar of a continuous map (viridis from `min` to `max`) in the area `bar`;
@@ -316,9 +314,10 @@ impl Heatmap<'_> {
         } = &self.colours
         {
             let mut cb = ChartBuilder::on(bar)
-                .margin_top(50)
+                .margin_top(20)
                 .margin_bottom(60)
-                .margin_right(10)
+                .margin_left(60)
+                .margin_right(110)
                 .y_label_area_size(0)
                 .right_y_label_area_size(60)
                 .build_cartesian_2d(0.0..1.0, *min..*max)
@@ -347,7 +346,7 @@ impl Heatmap<'_> {
 
     /// Writes the figure as PNG and SVG.
     pub fn save(&self, png: &Path, svg: &Path) -> Result<(), CliError> {
-        save_png_svg(self, (1000, 720), png, svg)
+        save_png_svg(self, (1000 + LEGEND_WIDTH, 720), png, svg)
     }
 }
 
@@ -448,6 +447,8 @@ pub struct Diagram {
     pub series: Vec<Series>,
     /// Shaded x ranges `(x0, x1, colour, label)`.
     pub bands: Vec<(f64, f64, RGBColor, String)>,
+    /// The y range drawn (`None`: that of all series); parts of series outside it are clipped.
+    pub y_range: Option<(f64, f64)>,
 }
 
 impl Diagram {
@@ -468,6 +469,9 @@ impl Diagram {
         if yr.0.partial_cmp(&yr.1) != Some(std::cmp::Ordering::Less) {
             yr = (yr.0.min(0.0) - 1.0, yr.1.max(0.0) + 1.0);
         }
+        if let Some(r) = self.y_range.filter(|r| r.0 < r.1) {
+            yr = r;
+        }
         let pad = 0.04 * (yr.1 - yr.0);
         ((xr.0, xr.1), (yr.0 - pad, yr.1 + pad))
     }
@@ -479,7 +483,10 @@ impl Diagram {
         let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         root.fill(&WHITE).map_err(err)?;
         let ((x0, x1), (y0, y1)) = self.ranges();
-        let mut chart = ChartBuilder::on(root)
+        let entries = self.legend_entries();
+        let (w, _) = root.dim_in_pixel();
+        let (main, legend_area) = root.split_horizontally(w.saturating_sub(LEGEND_WIDTH));
+        let mut chart = ChartBuilder::on(&main)
             .caption(&self.title, ("sans-serif", 22))
             .margin(12)
             .x_label_area_size(48)
@@ -495,91 +502,326 @@ impl Diagram {
             .axis_desc_style(("sans-serif", 17))
             .draw()
             .map_err(err)?;
-        for (a, b, c, label) in &self.bands {
-            let c = *c;
-            let s = chart
+        for (a, b, c, _) in &self.bands {
+            chart
                 .draw_series(std::iter::once(Rectangle::new(
                     [(a.max(x0), y0), (b.min(x1), y1)],
                     c.mix(0.35).filled(),
                 )))
                 .map_err(err)?;
-            if !label.is_empty() {
-                s.label(label.as_str()).legend(move |(x, y)| {
-                    Rectangle::new([(x, y - 6), (x + 16, y + 6)], c.mix(0.35).filled())
-                });
-            }
         }
         for s in &self.series {
             let c = s.color;
-            let pts: Vec<(f64, f64)> = s
-                .points
-                .iter()
-                .copied()
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-                .collect();
-            let anno = match s.style {
+            let runs = in_range_runs(&s.points, (y0, y1));
+            let pts: Vec<(f64, f64)> = runs.iter().flatten().copied().collect();
+            match s.style {
                 Style::Line => chart
-                    .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-                    .map_err(err)?,
-                Style::Dashed => chart
-                    .draw_series(DashedLineSeries::new(pts, 8, 6, c.stroke_width(2)))
-                    .map_err(err)?,
+                    .draw_series(
+                        runs.into_iter()
+                            .map(|r| PathElement::new(r, c.stroke_width(2))),
+                    )
+                    .map(|_| ()),
+                Style::Dashed => runs.into_iter().try_for_each(|r| {
+                    chart
+                        .draw_series(DashedLineSeries::new(r, 8, 6, c.stroke_width(2)))
+                        .map(|_| ())
+                }),
                 Style::Dots => chart
                     .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, c.filled())))
-                    .map_err(err)?,
+                    .map(|_| ()),
                 Style::Circles => chart
                     .draw_series(
                         pts.into_iter()
                             .map(|p| Circle::new(p, 5, c.stroke_width(1))),
                     )
-                    .map_err(err)?,
+                    .map(|_| ()),
                 Style::Crosses => chart
                     .draw_series(pts.into_iter().map(|p| Cross::new(p, 8, c.stroke_width(3))))
-                    .map_err(err)?,
-            };
-            if !s.label.is_empty() {
-                let style = s.style;
-                let a = anno.label(s.label.as_str());
-                match style {
-                    Style::Line => {
-                        a.legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
-                        });
-                    }
-                    Style::Dashed => {
-                        a.legend(move |(x, y)| {
-                            EmptyElement::at((x, y))
-                                + PathElement::new(vec![(0, 0), (5, 0)], c.stroke_width(2))
-                                + PathElement::new(vec![(10, 0), (16, 0)], c.stroke_width(2))
-                        });
-                    }
-                    Style::Dots => {
-                        a.legend(move |(x, y)| Circle::new((x + 8, y), 3, c.filled()));
-                    }
-                    Style::Circles => {
-                        a.legend(move |(x, y)| Circle::new((x + 8, y), 5, c.stroke_width(1)));
-                    }
-                    Style::Crosses => {
-                        a.legend(move |(x, y)| Cross::new((x + 8, y), 6, c.stroke_width(3)));
-                    }
-                }
+                    .map(|_| ()),
             }
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 15))
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
             .map_err(err)?;
-        root.present().map_err(err)?;
+        }
+        draw_legend(&legend_area, &entries)?;
         Ok(())
+    }
+
+    /// The legend: the labelled bands, then the labelled series in order.
+    fn legend_entries(&self) -> Vec<(String, Swatch)> {
+        let bands = self
+            .bands
+            .iter()
+            .filter(|b| !b.3.is_empty())
+            .map(|b| (b.3.clone(), Swatch::Fill(pale(b.2, 0.35))));
+        let series = self
+            .series
+            .iter()
+            .filter(|s| !s.label.is_empty())
+            .map(|s| (s.label.clone(), Swatch::of(s.style, s.color)));
+        bands.chain(series).collect()
     }
 
     /// Writes the figure as PNG and SVG.
     pub fn save(&self, png: &Path, svg: &Path) -> Result<(), CliError> {
-        save_png_svg(self, (1000, 680), png, svg)
+        save_png_svg(self, (1000 + LEGEND_WIDTH, 680), png, svg)
+    }
+}
+
+/// The runs of consecutive finite points inside the y range (a line leaving the range is cut
+/// there instead of being joined across).
+fn in_range_runs(points: &[(f64, f64)], (y0, y1): (f64, f64)) -> Vec<Vec<(f64, f64)>> {
+    let mut runs = vec![Vec::new()];
+    for &p in points {
+        if p.0.is_finite() && p.1.is_finite() && p.1 >= y0 && p.1 <= y1 {
+            if let Some(r) = runs.last_mut() {
+                r.push(p);
+            }
+        } else if runs.last().is_some_and(|r| !r.is_empty()) {
+            runs.push(Vec::new());
+        }
+    }
+    runs.retain(|r| !r.is_empty());
+    runs
+}
+
+/// Width in pixels of the legend column right of the data.
+pub const LEGEND_WIDTH: u32 = 300;
+
+/// Height in pixels of a legend of `n` entries.
+fn legend_height(n: usize) -> u32 {
+    if n == 0 {
+        0
+    } else {
+        24 + 24 * n as u32
+    }
+}
+
+/// `c` mixed with white (`alpha` of `c`), as an opaque colour.
+fn pale(c: RGBColor, alpha: f64) -> RGBColor {
+    let m = |v: u8| (alpha * v as f64 + (1.0 - alpha) * 255.0).round() as u8;
+    RGBColor(m(c.0), m(c.1), m(c.2))
+}
+
+/// How a legend entry shows its series.
+#[derive(Debug, Clone, Copy)]
+pub enum Swatch {
+    /// A filled square (cells, bands).
+    Fill(RGBColor),
+    /// A solid line.
+    Line(RGBColor),
+    /// A dashed line.
+    Dashed(RGBColor),
+    /// A filled dot.
+    Dot(RGBColor),
+    /// A hollow circle.
+    Circle(RGBColor),
+    /// A cross.
+    Cross(RGBColor),
+}
+
+impl Swatch {
+    /// The swatch of a series drawn in `style`.
+    fn of(style: Style, c: RGBColor) -> Self {
+        match style {
+            Style::Line => Swatch::Line(c),
+            Style::Dashed => Swatch::Dashed(c),
+            Style::Dots => Swatch::Dot(c),
+            Style::Circles => Swatch::Circle(c),
+            Style::Crosses => Swatch::Cross(c),
+        }
+    }
+}
+
+/// Draws the legend entries top-down in `area` (outside the data); nothing when there are none.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(String, Swatch)],
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let font = ("sans-serif", 14).into_font();
+    for (k, (label, swatch)) in entries.iter().enumerate() {
+        let y = 30 + 24 * k as i32;
+        let (x0, x1) = (8, 30);
+        match *swatch {
+            Swatch::Fill(c) => area.draw(&Rectangle::new([(x0, y - 7), (x1, y + 7)], c.filled())),
+            Swatch::Line(c) => {
+                area.draw(&PathElement::new(vec![(x0, y), (x1, y)], c.stroke_width(3)))
+            }
+            Swatch::Dashed(c) => area
+                .draw(&PathElement::new(
+                    vec![(x0, y), (x0 + 8, y)],
+                    c.stroke_width(2),
+                ))
+                .and_then(|_| {
+                    area.draw(&PathElement::new(
+                        vec![(x0 + 14, y), (x1, y)],
+                        c.stroke_width(2),
+                    ))
+                }),
+            Swatch::Dot(c) => area.draw(&Circle::new((19, y), 3, c.filled())),
+            Swatch::Circle(c) => area.draw(&Circle::new((19, y), 5, c.stroke_width(2))),
+            Swatch::Cross(c) => area.draw(&Cross::new((19, y), 6, c.stroke_width(3))),
+        }
+        .map_err(err)?;
+        area.draw(&Text::new(label.clone(), (x1 + 8, y - 8), font.clone()))
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// Heat maps in a grid of [`PANEL_COLUMNS`] columns in one figure (the panels of Figs 8 and 9),
+/// each with its own legend.
+pub struct Panels<'a> {
+    /// The panels, left to right, then top to bottom.
+    pub panels: Vec<Heatmap<'a>>,
+}
+
+/// Columns of a [`Panels`] figure.
+pub const PANEL_COLUMNS: usize = 2;
+
+impl Panels<'_> {
+    fn grid(&self) -> (usize, usize) {
+        let n = self.panels.len().max(1);
+        (n.div_ceil(PANEL_COLUMNS), n.min(PANEL_COLUMNS))
+    }
+
+    /// Writes the figure as PNG and SVG (each panel 760 pixels wide plus its legend).
+    pub fn save(&self, png: &Path, svg: &Path) -> Result<(), CliError> {
+        let (rows, cols) = self.grid();
+        let size = (cols as u32 * (760 + LEGEND_WIDTH), rows as u32 * 600);
+        save_png_svg(self, size, png, svg)
+    }
+}
+
+impl Drawing for Panels<'_> {
+    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let areas = root.split_evenly(self.grid());
+        for (panel, area) in self.panels.iter().zip(&areas) {
+            panel.draw(area)?;
+        }
+        Ok(())
+    }
+}
+
+/// A surface z(x, y) over a grid in a 3-D chart with horizontal planes (Fig 2a: the Hopf
+/// boundary ζ_min(q, β) with the planes ζ = 0.2 and 0.6) and curves on the surface. The vertical
+/// axis is z; the surface is coloured by z (viridis from 0 to `z_max`, saturated above).
+pub struct Surface {
+    /// Caption.
+    pub title: String,
+    /// The surface's values: `map.q` along x, `map.beta` along y.
+    pub map: Map2D,
+    /// The top of the z axis (values above are drawn at it).
+    pub z_max: f64,
+    /// Horizontal planes z = level with their legend labels and colours.
+    pub planes: Vec<(f64, String, RGBColor)>,
+    /// Curves on the surface, as (x, y, z) points.
+    pub curves: Vec<(String, Vec<(f64, f64, f64)>, RGBColor)>,
+    /// Axis names: x, y, z (with units).
+    pub axes: [String; 3],
+}
+
+impl Surface {
+    /// Writes the figure as PNG and SVG.
+    pub fn save(&self, png: &Path, svg: &Path) -> Result<(), CliError> {
+        save_png_svg(self, (900 + LEGEND_WIDTH, 720), png, svg)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        root.fill(&WHITE).map_err(err)?;
+        let (w, _) = root.dim_in_pixel();
+        let (main, legend_area) = root.split_horizontally(w.saturating_sub(LEGEND_WIDTH));
+        let (xs, ys) = (&self.map.q, &self.map.beta);
+        let (x0, x1) = (xs[0], xs[xs.len() - 1]);
+        let (y0, y1) = (ys[0], ys[ys.len() - 1]);
+        let zmax = self.z_max;
+        let mut chart = ChartBuilder::on(&main)
+            .caption(&self.title, ("sans-serif", 20))
+            .margin(16)
+            .build_cartesian_3d(x0..x1, 0.0..zmax, y0..y1)
+            .map_err(err)?;
+        chart.with_projection(|mut p| {
+            p.yaw = 0.65;
+            p.pitch = 0.35;
+            p.scale = 0.85;
+            p.into_matrix()
+        });
+        let [ax, ay, az] = self.axes.clone();
+        chart
+            .configure_axes()
+            .label_style(("sans-serif", 13))
+            .x_formatter(&|v| format!("{}", (v * 10.0).round() / 10.0))
+            .z_formatter(&|v| format!("{}", (v * 10.0).round() / 10.0))
+            .draw()
+            .map_err(err)?;
+        let z = |i: usize, j: usize| self.map.at(i, j).min(zmax);
+        // back to front along y (the far side first), each cell a quadrilateral
+        let mut quads = Vec::new();
+        for j in (0..ys.len() - 1).rev() {
+            for i in 0..xs.len() - 1 {
+                let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+                let mean = corners.iter().map(|&(a, b)| z(a, b)).sum::<f64>() / 4.0;
+                if !mean.is_finite() {
+                    continue;
+                }
+                let pts: Vec<(f64, f64, f64)> = corners
+                    .iter()
+                    .map(|&(a, b)| (xs[a], z(a, b), ys[b]))
+                    .collect();
+                quads.push(Polygon::new(pts, viridis(mean / zmax).mix(0.9).filled()));
+            }
+        }
+        chart.draw_series(quads).map_err(err)?;
+        for (level, _, c) in &self.planes {
+            let plane = vec![
+                (x0, *level, y0),
+                (x1, *level, y0),
+                (x1, *level, y1),
+                (x0, *level, y1),
+            ];
+            chart
+                .draw_series(std::iter::once(Polygon::new(plane, c.mix(0.3).filled())))
+                .map_err(err)?;
+        }
+        for (_, pts, c) in &self.curves {
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(3)))
+                .map_err(err)?;
+        }
+        let mut entries: Vec<(String, Swatch)> = self
+            .planes
+            .iter()
+            .map(|(_, l, c)| (l.clone(), Swatch::Fill(pale(*c, 0.3))))
+            .chain(
+                self.curves
+                    .iter()
+                    .filter(|(l, _, _)| !l.is_empty())
+                    .map(|(l, _, c)| (l.clone(), Swatch::Line(*c))),
+            )
+            .collect();
+        entries.push((format!("x: {ax}"), Swatch::Fill(WHITE)));
+        entries.push((format!("up: {ay}"), Swatch::Fill(WHITE)));
+        entries.push((format!("depth: {az}"), Swatch::Fill(WHITE)));
+        draw_legend(&legend_area, &entries)
+    }
+}
+
+impl Drawing for Surface {
+    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        self.draw(root)
     }
 }
 
@@ -625,10 +867,12 @@ fn save_png_svg<F: Drawing>(
     {
         let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
         figure.render(&root).map_err(|r| plot_error(png, r))?;
+        root.present().map_err(|e| plot_error(png, e.to_string()))?;
     }
     write_png(png, size, &rgb).map_err(|r| plot_error(png, r))?;
     let root = SVGBackend::new(svg, size).into_drawing_area();
-    figure.render(&root).map_err(|r| plot_error(svg, r))
+    figure.render(&root).map_err(|r| plot_error(svg, r))?;
+    root.present().map_err(|e| plot_error(svg, e.to_string()))
 }
 
 /// Encodes an 8-bit RGB buffer of `size` pixels as a PNG file.

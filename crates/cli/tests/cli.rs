@@ -414,6 +414,43 @@ fn report_is_one_self_contained_page_with_every_figure() {
             non_empty(dir.join(format!("{stem}.{ext}")).to_str().unwrap());
         }
     }
+    // every figure has its id, and the paper's figures link their data
+    for id in [
+        "fig2a",
+        "fig2b",
+        "fig3",
+        "fig4",
+        "fig7",
+        "fig8",
+        "fig9",
+        "map-emergency",
+        "map-emergency-pipe",
+    ] {
+        assert!(
+            html.contains(&format!("<figure id=\"{id}\"")),
+            "no figure {id}"
+        );
+    }
+    for f in [
+        "fig2a_hopf_surface.csv",
+        "hopf_type.csv",
+        "fig7_frequencies.json",
+        "fig8_pipe_chart_q_3.csv",
+        "fig8_pipe_chart_q_10.csv",
+        "fig9_pipe_boundaries_regions.csv",
+    ] {
+        assert!(html.contains(&format!("href=\"{f}\"")), "no link to {f}");
+        non_empty(dir.join(f).to_str().unwrap());
+    }
+    // numbers in file names are rounded to 4 significant digits
+    assert!(dir.join("stability_zeta_0.3905.svg").exists());
+    // the report's Fig 7 agrees with Eq 39 at the Hopf points to 1e-9
+    let rows: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("fig7_frequencies.json")).unwrap())
+            .unwrap();
+    for r in rows.as_array().unwrap() {
+        assert!(r["max_difference"].as_f64().unwrap() < 1e-9, "{r}");
+    }
     // a config with a missing field names it
     let bad = dir.join("bad.toml");
     let text = std::fs::read_to_string(concat!(

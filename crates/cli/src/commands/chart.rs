@@ -2,7 +2,7 @@
 
 use super::{ensure_dir, file, load_valve, Context};
 use crate::error::CliError;
-use crate::output::{object, render};
+use crate::output::{object, render, sig4};
 use crate::plot::{CellColours, Curve, Heatmap};
 use plotters::style::RGBColor;
 use prv_analysis::axis::parse_list;
@@ -167,7 +167,7 @@ pub(crate) fn boundary_curves(
         .collect())
 }
 
-fn write_csv(
+pub(crate) fn write_csv(
     path: &Path,
     map: &Map2D,
     value_name: &str,
@@ -222,11 +222,14 @@ pub(crate) fn zeta_min_chart(
             z,
             delta,
             CURVE_COLOURS[k % 4],
-            &format!("ζ_min = {z}"),
+            &format!("ζ_min = {}", sig4(z)),
         )?);
     }
     Heatmap {
-        title: format!("Minimal damping ratio ζ_min(q, β), δ = {delta} (saturated at 1)"),
+        title: format!(
+            "Minimal damping ratio ζ_min(q, β), δ = {} (saturated at 1)",
+            sig4(delta)
+        ),
         map: &map,
         log_beta: beta.log,
         colours: CellColours::Continuous {
@@ -266,7 +269,7 @@ pub(crate) fn stability_chart(
     // q and β run over the grid: the point's are not used
     let point = ValvePoint::from_vector([zeta, delta, beta.min, q.min])?;
     let map = stability_map(&point, q, beta)?;
-    let name = format!("stability_zeta_{zeta}");
+    let name = format!("stability_zeta_{}", sig4(zeta));
     ensure_dir(dir)?;
     write_csv(
         &file(dir, &name, "csv"),
@@ -275,7 +278,11 @@ pub(crate) fn stability_chart(
         true,
     )?;
     Heatmap {
-        title: format!("Linear stability at ζ = {zeta}, δ = {delta}"),
+        title: format!(
+            "Linear stability at ζ = {}, δ = {}",
+            sig4(zeta),
+            sig4(delta)
+        ),
         map: &map,
         log_beta: beta.log,
         colours: CellColours::Sign {
@@ -287,7 +294,7 @@ pub(crate) fn stability_chart(
             zeta,
             delta,
             CURVE_COLOURS[0],
-            &format!("boundary ζ_min(q, β) = {zeta}"),
+            &format!("boundary ζ_min(q, β) = {}", sig4(zeta)),
         )?,
         marker: marker(valve)?,
         x_label: None,
@@ -331,6 +338,19 @@ fn hopf_type_chart(ctx: &Context, a: &HopfTypeArgs) -> Result<Value, CliError> {
     let q = Axis::parse("--q", &a.q, false)?;
     let beta = Axis::parse("--beta", &a.beta, false)?;
     let levels = parse_list("--levels", &a.levels)?;
+    hopf_type_figure(&q, &beta, &levels, delta, &a.out)
+}
+
+/// The Hopf-type map (Fig 4) on the grid with the contours ζ_min = ζ of `levels` and the Bautin
+/// line: `hopf_type.{csv,png,svg}` in `dir`; returns the summary.
+pub(crate) fn hopf_type_figure(
+    q: &Axis,
+    beta: &Axis,
+    levels: &[f64],
+    delta: f64,
+    dir: &Path,
+) -> Result<Value, CliError> {
+    let (q, beta) = (*q, *beta);
     prv_model::error::require_positive("q (lower bound)", q.min)?;
     prv_model::error::require_positive("beta (lower bound)", beta.min)?;
     let m = prv_analysis::hopf_continuation::hopf_type_map(
@@ -347,8 +367,8 @@ fn hopf_type_chart(ctx: &Context, a: &HopfTypeArgs) -> Result<Value, CliError> {
         values: m.l1.clone(),
     };
     let name = "hopf_type";
-    ensure_dir(&a.out)?;
-    let path = file(&a.out, name, "csv");
+    ensure_dir(dir)?;
+    let path = file(dir, name, "csv");
     let mut w = csv::Writer::from_path(&path).map_err(|e| CliError::io(&path, e))?;
     w.write_record(["q", "beta", "zeta_min", "omega", "l1", "kind"])
         .map_err(|e| CliError::io(&path, e))?;
@@ -382,7 +402,7 @@ fn hopf_type_chart(ctx: &Context, a: &HopfTypeArgs) -> Result<Value, CliError> {
             z,
             delta,
             CURVE_COLOURS[k % 4],
-            &format!("ζ_min = {z}"),
+            &format!("ζ_min = {}", sig4(z)),
         )?);
     }
     // The Bautin line across the damping levels of the window, where it can be continued.
@@ -415,11 +435,14 @@ fn hopf_type_chart(ctx: &Context, a: &HopfTypeArgs) -> Result<Value, CliError> {
         curves.push(Curve {
             label: "Bautin line (l1 = 0)".into(),
             points: l.iter().map(|r| (r.q, r.beta)).collect(),
-            color: RGBColor(255, 255, 255),
+            color: RGBColor(0, 110, 0),
         });
     }
     Heatmap {
-        title: format!("Type of the Hopf bifurcation at ζ = ζ_min(q, β), δ = {delta}"),
+        title: format!(
+            "Type of the Hopf bifurcation at ζ = ζ_min(q, β), δ = {}",
+            sig4(delta)
+        ),
         map: &map,
         log_beta: false,
         colours: CellColours::Sign {
@@ -430,7 +453,7 @@ fn hopf_type_chart(ctx: &Context, a: &HopfTypeArgs) -> Result<Value, CliError> {
         x_label: None,
         marker: None,
     }
-    .save(&file(&a.out, name, "png"), &file(&a.out, name, "svg"))?;
+    .save(&file(dir, name, "png"), &file(dir, name, "svg"))?;
     let sub = m.l1.iter().filter(|v| **v > 0.0).count();
     Ok(object([
         ("chart", json!(name)),
@@ -445,7 +468,7 @@ fn hopf_type_chart(ctx: &Context, a: &HopfTypeArgs) -> Result<Value, CliError> {
             "bautin_line_points",
             json!(line.as_ref().map_or(0, Vec::len)),
         ),
-        ("files", files_json(&a.out, name)),
+        ("files", files_json(dir, name)),
     ]))
 }
 

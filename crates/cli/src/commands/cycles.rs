@@ -179,6 +179,7 @@ fn diagram(r: &CyclesReport, o: &CyclesOptions) -> Diagram {
         y_desc: "valve lift y1 [-] (smooth cycles, seat ignored)".into(),
         series,
         bands: Vec::new(),
+        y_range: None,
     }
 }
 

@@ -195,6 +195,7 @@ pub fn run_bautin_line(ctx: &Context, a: BautinLineArgs) -> Result<String, CliEr
             },
         ],
         bands: Vec::new(),
+        y_range: None,
     }
     .save(
         &file(&a.out, "bautin_line", "png"),

@@ -127,6 +127,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         y_desc: "dimensionless stiffness β [-]".into(),
         series,
         bands: Vec::new(),
+        y_range: None,
     }
     .save(&file(&a.out, &name, "png"), &file(&a.out, &name, "svg"))?;
     let summary: Vec<Value> = r
@@ -196,7 +197,7 @@ fn count(c: Option<usize>) -> String {
     c.map_or("infinite".to_string(), |n| n.to_string())
 }
 
-fn write_points(
+pub(crate) fn write_points(
     path: &Path,
     r: &prv_analysis::pipe_boundaries::QBetaBoundaries,
 ) -> Result<(), CliError> {
@@ -233,7 +234,7 @@ fn write_points(
     w.flush().map_err(|e| CliError::io(path, e))
 }
 
-fn write_regions(
+pub(crate) fn write_regions(
     path: &Path,
     r: &prv_analysis::pipe_boundaries::QBetaBoundaries,
 ) -> Result<(), CliError> {

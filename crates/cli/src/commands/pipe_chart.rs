@@ -10,7 +10,7 @@ use super::run_args::{checkpoint_path, stopped_reply, RunArgs};
 use super::safety_map::{FAILED_COLOUR, FAILED_LABEL};
 use super::{ensure_dir, file, Bar, Context};
 use crate::error::CliError;
-use crate::output::{object, render};
+use crate::output::{object, render, sig4};
 use crate::plot::{CellColours, Curve, Heatmap};
 use plotters::style::RGBColor;
 use prv_analysis::pipe::{
@@ -69,14 +69,146 @@ fn count_label(r: &RootCount) -> String {
     }
 }
 
-/// Writes the chart's CSV, PNG and SVG from its points in grid order (point `j * tau.n + i` at
-/// `(tau[i], beta[j])`), one point at a time; returns the counts per label and the file list.
-pub fn write_chart_points<I>(
+/// The discrete key of unstable-root counts: one class per count that occurs (ascending), then
+/// the unstable neutral chain and the failed points if any; returns the classes and the class
+/// index of each value (`values`: counts, `∞` for a neutral chain, NaN for a failure).
+pub fn count_classes(values: &[f64]) -> (Vec<(String, RGBColor)>, Vec<f64>) {
+    let mut counts: Vec<usize> = values
+        .iter()
+        .filter(|v| v.is_finite())
+        .map(|v| *v as usize)
+        .collect();
+    counts.sort_unstable();
+    counts.dedup();
+    let mut classes: Vec<(String, RGBColor)> = counts
+        .iter()
+        .map(|&n| {
+            let label = match n {
+                0 => "0 unstable roots (stable)".to_string(),
+                1 => "1 unstable root".to_string(),
+                n => format!("{n} unstable roots"),
+            };
+            (label, count_colour(n))
+        })
+        .collect();
+    let chain = values.iter().any(|v| v.is_infinite());
+    let failed = values.iter().any(|v| v.is_nan());
+    let chain_index = classes.len();
+    if chain {
+        classes.push((
+            "unstable neutral chain (infinitely many)".into(),
+            RGBColor(40, 0, 60),
+        ));
+    }
+    let failed_index = classes.len();
+    if failed {
+        classes.push((FAILED_LABEL.to_string(), FAILED_COLOUR));
+    }
+    let index = values
+        .iter()
+        .map(|v| {
+            if v.is_nan() {
+                failed_index as f64
+            } else if v.is_infinite() {
+                chain_index as f64
+            } else {
+                counts.binary_search(&(*v as usize)).unwrap_or(0) as f64
+            }
+        })
+        .collect();
+    (classes, index)
+}
+
+/// The colour of `n` unstable roots: green when stable, then darker reds.
+fn count_colour(n: usize) -> RGBColor {
+    const REDS: [RGBColor; 5] = [
+        RGBColor(250, 190, 170),
+        RGBColor(240, 120, 100),
+        RGBColor(210, 50, 40),
+        RGBColor(150, 20, 20),
+        RGBColor(90, 0, 0),
+    ];
+    if n == 0 {
+        RGBColor(150, 210, 150)
+    } else {
+        REDS[((n - 1) / 2).min(REDS.len() - 1)]
+    }
+}
+
+/// A (τ, β) chart ready to draw: the cells (class indices of the discrete key), the closed-form
+/// boundaries and the title.
+pub struct ChartFigure {
+    /// The cells over (τ, β).
+    pub map: Map2D,
+    /// The discrete key.
+    pub colours: CellColours,
+    /// The boundaries β_cr(τ; ω₁,₂) of Eq 56.
+    pub curves: Vec<Curve>,
+    /// The title.
+    pub title: String,
+}
+
+impl ChartFigure {
+    /// The chart as a heat map.
+    pub fn heatmap(&self) -> Heatmap<'_> {
+        Heatmap {
+            title: self.title.clone(),
+            map: &self.map,
+            log_beta: false,
+            colours: self.colours.clone(),
+            curves: self.curves.clone(),
+            marker: None,
+            x_label: Some("dimensionless delay τ = 2 l ω_n / a [-]".into()),
+        }
+    }
+}
+
+/// The closed-form boundaries β_cr(τ; ω₁,₂) of Eq 56 inside the chart's window, on a fine τ
+/// grid, split where they leave the window or do not exist.
+fn boundary_curves(grid: &PipeChartGrid) -> Result<Vec<Curve>, CliError> {
+    let (case, tau, beta) = (&grid.case, &grid.tau, &grid.beta);
+    let fine = Axis::new("--tau", tau.min, tau.max, (8 * tau.n).max(400), false)?;
+    let mut curves = Vec::new();
+    for (k, (colour, label)) in [
+        (PURPLE, "β_cr(τ; ω₁), Eq 56"),
+        (YELLOW, "β_cr(τ; ω₂), Eq 56"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut pieces: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+        for t in fine.values() {
+            let b =
+                closed_form_boundaries(case, t)?[k].filter(|b| *b >= beta.min && *b <= beta.max);
+            match (b, pieces.last_mut()) {
+                (Some(b), Some(cur)) => cur.push((t, b)),
+                (None, Some(cur)) if !cur.is_empty() => pieces.push(Vec::new()),
+                _ => {}
+            }
+        }
+        pieces.retain(|p| !p.is_empty());
+        curves.extend(pieces.into_iter().enumerate().map(|(j, points)| Curve {
+            label: if j == 0 {
+                label.to_string()
+            } else {
+                String::new()
+            },
+            points,
+            color: colour,
+        }));
+    }
+    Ok(curves)
+}
+
+/// Writes the chart's CSV from its points in grid order (point `j * tau.n + i` at
+/// `(tau[i], beta[j])`), one point at a time; returns the figure to draw and the counts per
+/// label.
+pub fn write_chart_csv<I>(
     dir: &Path,
     name: &str,
     grid: &PipeChartGrid,
     points: I,
-) -> Result<Value, CliError>
+) -> Result<(ChartFigure, BTreeMap<String, usize>), CliError>
 where
     I: Iterator<Item = Result<PipeChartPoint, CliError>>,
 {
@@ -132,79 +264,41 @@ where
         )));
     }
     w.flush().map_err(|e| CliError::io(&csv_path, e))?;
-    let max_count = values
-        .iter()
-        .filter(|v| v.is_finite())
-        .fold(0.0_f64, |m, v| m.max(*v));
-    let failed = histogram.contains_key("failed");
-    let map = Map2D {
-        q: tau.values(),
-        beta: beta.values(),
-        values,
-    };
-    // closed-form boundaries on a fine τ grid, split where they leave the window or do not exist
-    let fine = Axis::new("--tau", tau.min, tau.max, (8 * tau.n).max(400), false)?;
-    let mut curves = Vec::new();
-    for (k, (colour, label)) in [
-        (PURPLE, "β_cr(τ; ω₁), Eq 56"),
-        (YELLOW, "β_cr(τ; ω₂), Eq 56"),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        let mut cur: Vec<(f64, f64)> = Vec::new();
-        let mut first = true;
-        for t in fine.values() {
-            let b =
-                closed_form_boundaries(case, t)?[k].filter(|b| *b >= beta.min && *b <= beta.max);
-            match b {
-                Some(b) => cur.push((t, b)),
-                None if !cur.is_empty() => {
-                    curves.push(Curve {
-                        label: if first {
-                            label.to_string()
-                        } else {
-                            String::new()
-                        },
-                        points: std::mem::take(&mut cur),
-                        color: colour,
-                    });
-                    first = false;
-                }
-                None => {}
-            }
-        }
-        if !cur.is_empty() {
-            curves.push(Curve {
-                label: if first {
-                    label.to_string()
-                } else {
-                    String::new()
-                },
-                points: cur,
-                color: colour,
-            });
-        }
-    }
-    Heatmap {
+    let (classes, index) = count_classes(&values);
+    let figure = ChartFigure {
+        map: Map2D {
+            q: tau.values(),
+            beta: beta.values(),
+            values: index,
+        },
+        colours: CellColours::Classes(classes),
+        curves: boundary_curves(grid)?,
         title: format!(
             "Unstable roots of the pipe DDAE, q = {}, ζ = {}, φ = {}, δ = {}",
-            case.q, case.zeta, case.phi, case.delta
+            sig4(case.q),
+            sig4(case.zeta),
+            sig4(case.phi),
+            sig4(case.delta)
         ),
-        map: &map,
-        log_beta: false,
-        colours: CellColours::Continuous {
-            label: "number of unstable roots".into(),
-            min: 0.0,
-            max: max_count + 1.0,
-            // failed points are drawn grey (the error is in the CSV); say so
-            missing: failed.then(|| (FAILED_LABEL.to_string(), FAILED_COLOUR)),
-        },
-        curves,
-        marker: None,
-        x_label: Some("dimensionless delay τ [-]".into()),
-    }
-    .save(&file(dir, name, "png"), &file(dir, name, "svg"))?;
+    };
+    Ok((figure, histogram))
+}
+
+/// Writes the chart's CSV, PNG and SVG from its points in grid order ([`write_chart_csv`]);
+/// returns the counts per label and the file list.
+pub fn write_chart_points<I>(
+    dir: &Path,
+    name: &str,
+    grid: &PipeChartGrid,
+    points: I,
+) -> Result<Value, CliError>
+where
+    I: Iterator<Item = Result<PipeChartPoint, CliError>>,
+{
+    let (figure, histogram) = write_chart_csv(dir, name, grid, points)?;
+    figure
+        .heatmap()
+        .save(&file(dir, name, "png"), &file(dir, name, "svg"))?;
     Ok(object([
         ("unstable_root_counts", json!(histogram)),
         (

@@ -109,6 +109,7 @@ pub(super) fn diagram(r: &PipeCycleReport) -> Diagram {
         y_desc: "valve lift y1 [-]".into(),
         series,
         bands: Vec::new(),
+        y_range: None,
     }
 }
 

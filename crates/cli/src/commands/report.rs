@@ -50,6 +50,9 @@ pub struct Args {
     /// Leave out the downstream-pipe figures even if the valve has a pipe.
     #[arg(long)]
     no_pipe: bool,
+    /// Leave out the paper's valve-independent figures (Figs 2a, 4, 7, 8, 9).
+    #[arg(long)]
+    no_paper_figures: bool,
 }
 
 fn esc(s: &str) -> String {
@@ -66,12 +69,41 @@ fn inline_svg(path: &Path) -> Result<String, CliError> {
     Ok(text[start..].to_string())
 }
 
-struct Figure {
-    id: String,
-    caption: String,
-    stem: String,
-    data: Vec<String>,
+/// One figure of the page: its id (the link target), caption, file stem (`stem.png`,
+/// `stem.svg`) and data files.
+pub struct Figure {
+    /// The element id (`fig2a`, …).
+    pub id: String,
+    /// The caption, in the paper's terms.
+    pub caption: String,
+    /// The stem of the figure's files.
+    pub stem: String,
+    /// Extensions of data files with the same stem (`csv`, `json`).
+    pub data: Vec<String>,
+    /// Further data files by name (e.g. one CSV per panel).
+    pub extra: Vec<String>,
 }
+
+/// The page's order of the figure ids (the paper's order, then the valve's own figures); ids
+/// not listed follow in the order they were made.
+const PAGE_ORDER: [&str; 16] = [
+    "fig2a",
+    "fig2b",
+    "fig3",
+    "fig4",
+    "sweep-valve",
+    "fig5",
+    "fig6a",
+    "fig6b",
+    "fig7",
+    "fig8",
+    "fig9",
+    "fig10-q3",
+    "fig10-q10",
+    "map-emergency",
+    "pipe-boundaries",
+    "map-emergency-pipe",
+];
 
 fn fmt_opt(v: Option<f64>, unit: &str) -> String {
     v.map_or("—".to_string(), |x| format!("{x:.4e} {unit}"))
@@ -200,7 +232,14 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     // continuation is serial); their figures keep the page's order
     let n = r.plan.map_size();
     let (mut f_paper, mut f_fig10, mut f_maps) = (Vec::new(), Vec::new(), Vec::new());
-    let (paper, fig10, maps) = std::thread::scope(|s| {
+    let (paper, fig10, maps, f_figures) = std::thread::scope(|s| {
+        let paper_figures = s.spawn(|| {
+            if a.no_paper_figures {
+                Ok(Vec::new())
+            } else {
+                paper_figures(&r)
+            }
+        });
         let paper = s.spawn(|| {
             if a.no_paper_cases {
                 Ok(Vec::new())
@@ -226,10 +265,26 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         let join = |h: std::thread::ScopedJoinHandle<'_, _>| {
             h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
         };
-        (join(paper), join(fig10), maps)
+        let paper_figures = paper_figures
+            .join()
+            .unwrap_or_else(|e| std::panic::resume_unwind(e));
+        (join(paper), join(fig10), maps, paper_figures)
     });
     let (paper, fig10, (map_summary, pipe_summary)) = (paper?, fig10?, maps?);
-    figures.extend(f_paper.into_iter().chain(f_fig10).chain(f_maps));
+    figures.extend(
+        f_paper
+            .into_iter()
+            .chain(f_fig10)
+            .chain(f_maps)
+            .chain(f_figures?),
+    );
+    let rank = |f: &Figure| {
+        PAGE_ORDER
+            .iter()
+            .position(|id| *id == f.id)
+            .unwrap_or(PAGE_ORDER.len())
+    };
+    figures.sort_by_key(rank);
     let (page, vj) = write_page(&r, &figures, &source, &computed, map_summary)?;
     let v = &computed.0;
     let out = object([
@@ -249,6 +304,20 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     ))
 }
 
+/// The paper's figures that do not depend on the valve (Figs 2a, 4, 7, 8, 9), one function each
+/// ([`super::report_paper`]).
+fn paper_figures(r: &Sections) -> Result<Vec<Figure>, CliError> {
+    let (plan, delta, dir) = (&r.plan.paper_figures, r.delta, r.dir);
+    let _bar = Bar::new("paper figures 2a, 4, 7, 8, 9");
+    Ok(vec![
+        super::report_paper::fig2a(plan, delta, dir)?,
+        super::report_paper::fig4(plan, delta, dir)?,
+        super::report_paper::fig7(plan, delta, dir)?,
+        super::report_paper::fig8(plan, delta, dir)?,
+        super::report_paper::fig9(plan, delta, dir)?,
+    ])
+}
+
 /// The linear stability charts (closed forms): ζ_min (Eq 20, Fig 3) and the stability map at the
 /// valve's ζ (Fig 2b).
 fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError> {
@@ -259,7 +328,7 @@ fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError
     contours.push(d.zeta);
     zeta_min_chart(&q_axis, &b_axis, delta, &contours, dir, Some(r.valve))?;
     figures.push(Figure {
-        id: "zeta-min".into(),
+        id: "fig3".into(),
         caption: format!(
             "Minimal damping ratio ζ_min(q, β) (Eq 20, Fig 3), δ = {delta}, with the contours \
              ζ = {} (and the valve's ζ = {:.4} if distinct); the valve's point is circled.",
@@ -273,10 +342,11 @@ fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError
         ),
         stem: "zeta_min".into(),
         data: vec!["csv".into()],
+        extra: Vec::new(),
     });
     let st = stability_chart(&q_axis, &b_axis, d.zeta, delta, dir, Some(r.valve))?;
     figures.push(Figure {
-        id: "stability".into(),
+        id: "fig2b".into(),
         caption: format!(
             "Linear stability at the valve's damping ζ = {:.4} (Fig 2b): green stable, red \
              unstable.",
@@ -284,6 +354,7 @@ fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError
         ),
         stem: st["chart"].as_str().unwrap_or("stability").to_string(),
         data: vec!["csv".into()],
+        extra: Vec::new(),
     });
     Ok(())
 }
@@ -301,6 +372,7 @@ fn verdict_section(r: &Sections, figures: &mut Vec<Figure>) -> Result<Computed, 
         ),
         stem: "sweep_valve".into(),
         data: vec!["csv".into(), "json".into()],
+        extra: Vec::new(),
     });
     Ok(computed)
 }
@@ -354,7 +426,7 @@ fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, Cl
             },
         );
         figures.push(Figure {
-            id: name.replace('.', "_"),
+            id: case.id.clone(),
             caption: format!(
                 "{} {}",
                 sweep_caption(&s, &format!("The paper's {label}")),
@@ -362,6 +434,7 @@ fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, Cl
             ),
             stem: name.clone(),
             data: vec!["csv".into(), "json".into()],
+            extra: Vec::new(),
         });
         paper.push(json!({"case": label, "beta": beta,
             "bistable": s.bistable.iter().map(|b| json!({"q_min": b.q_min, "q_max": b.q_max})).collect::<Vec<_>>(),
@@ -417,7 +490,7 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
             .map(|g| format!("{:.6}", g.beta))
             .collect();
         figures.push(Figure {
-            id: format!("fig10-q-{q}"),
+            id: format!("fig10-q{q}"),
             caption: format!(
                 "The paper's Fig 10 (q = {q}): limit cycles of the pipe DDAE in β at τ = {tau}, \
                  ζ = {zeta}, φ = {phi} by collocation (NTST {ntst}, degree {}), lift min/max \
@@ -446,6 +519,7 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
             ),
             stem: name,
             data: vec!["json".into()],
+            extra: Vec::new(),
         });
         cases.push(json!({"q": q, "tau": tau, "hopf_beta": branch.hopf.beta,
             "kind": branch.hopf.kind, "l1": branch.hopf.l1,
@@ -492,7 +566,7 @@ fn emergency_map_section(
         true,
     )?;
     figures.push(Figure {
-        id: "safety-map".into(),
+        id: "map-emergency".into(),
         caption: format!(
             "Steady state after the emergency opening y = (0, 0, δ) at ζ = {:.4} on a {n} × {n} \
              grid, with the linear stability boundary. Safe on the map: a stable equilibrium \
@@ -501,6 +575,7 @@ fn emergency_map_section(
         ),
         stem: "safety_map".into(),
         data: vec!["csv".into(), "json".into()],
+        extra: Vec::new(),
     });
     Ok(map_v["summary"].clone())
 }
@@ -612,6 +687,7 @@ fn pipe_boundaries_figure(
         y_desc: "dimensionless stiffness β [-]".into(),
         series,
         bands: Vec::new(),
+        y_range: None,
     }
     .save(
         &file(dir, "pipe_boundaries", "png"),
@@ -628,6 +704,7 @@ fn pipe_boundaries_figure(
         ),
         stem: "pipe_boundaries".into(),
         data: Vec::new(),
+        extra: Vec::new(),
     });
     Ok(())
 }
@@ -675,7 +752,7 @@ fn pipe_map_figure(
     )?;
     let summary = pv["summary"].clone();
     figures.push(Figure {
-        id: "safety-map-pipe".into(),
+        id: "map-emergency-pipe".into(),
         caption: format!(
             "Emergency opening with the valve's downstream pipe (τ = {tau_v:.3}, φ = \
              {phi_v:.1}; valve closed at the set pressure, pipe at rest), {np} × {np} grid, \
@@ -684,6 +761,7 @@ fn pipe_map_figure(
         ),
         stem: "safety_map_pipe".into(),
         data: vec!["csv".into(), "json".into()],
+        extra: Vec::new(),
     });
     Ok(summary)
 }
@@ -868,6 +946,9 @@ fn figure_html(h: &mut String, dir: &Path, f: &Figure) -> Result<(), CliError> {
             e,
             e.to_uppercase()
         ));
+    }
+    for name in &f.extra {
+        links.push(format!("<a href=\"{0}\">{0}</a>", esc(name)));
     }
     let _ = writeln!(
         h,

@@ -4,7 +4,7 @@
 
 use super::{ensure_dir, file, Context};
 use crate::error::CliError;
-use crate::output::{object, render};
+use crate::output::{object, render, sig4};
 use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::{steady_state, steady_state_pipe, time_series, time_series_pipe, SteadyOptions};
@@ -143,22 +143,28 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let stride = (rows.len() / 5000).max(1);
     Diagram {
         title: format!(
-            "Valve lift, q = {}, β = {}, ζ = {}, δ = {delta}: {} ({} impacts)",
-            a.q,
-            a.beta,
-            a.zeta,
+            "Valve lift, q = {}, β = {}, ζ = {}, δ = {}{}: {} ({} impacts)",
+            sig4(a.q),
+            sig4(a.beta),
+            sig4(a.zeta),
+            sig4(delta),
+            match (a.tau, a.phi) {
+                (Some(t), Some(f)) => format!(", τ = {}, φ = {}", sig4(t), sig4(f)),
+                _ => String::new(),
+            },
             s.class.name(),
             impacts
         ),
         x_desc: "dimensionless time T [-]".into(),
         y_desc: "valve lift y1 [-]".into(),
         series: vec![Series {
-            label: String::new(),
+            label: "valve lift y1(T)".into(),
             points: rows.iter().step_by(stride).map(|r| (r[0], r[1])).collect(),
             color: RGBColor(30, 80, 200),
             style: Style::Line,
         }],
         bands: Vec::new(),
+        y_range: None,
     }
     .save(&file(dir, &name, "png"), &file(dir, &name, "svg"))?;
     let v = object([

@@ -4,7 +4,7 @@
 use super::run_args::{checkpoint_path, stopped_reply, RunArgs};
 use super::{ensure_dir, file, write_json, Bar, Context};
 use crate::error::CliError;
-use crate::output::{object, render};
+use crate::output::{object, render, sig4};
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::runs::Shard;
@@ -166,6 +166,18 @@ fn write_csv(path: &Path, s: &Sweep) -> Result<(), CliError> {
     w.flush().map_err(|e| CliError::io(path, e))
 }
 
+/// The y range of the points of `series` (with 0, the seat), `None` if they have no finite point.
+fn data_range(series: &[Series]) -> Option<(f64, f64)> {
+    let ys = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .filter(|y| y.is_finite());
+    let (lo, hi) = ys.fold((0.0_f64, f64::NEG_INFINITY), |(a, b), y| {
+        (a.min(y), b.max(y))
+    });
+    (hi > lo).then_some((lo, hi))
+}
+
 /// The bifurcation diagram figure: the equilibrium (solid where stable, dashed where not), the
 /// minima (dots) and maxima (circles) of both sweeps, Hopf points, grazing, bistable bands and
 /// any continuation branches supplied.
@@ -223,6 +235,11 @@ pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
             style: Style::Circles,
         });
     }
+    // the sweep's own data set the y range: a collocation branch that ignores the seat (its lift
+    // goes far below zero and high above the impacting attractors) is clipped to it
+    let y_range = (!branches.is_empty())
+        .then(|| data_range(&series))
+        .flatten();
     for b in branches {
         let cyan = RGBColor(0, 170, 170);
         series.extend(branch_series(
@@ -305,14 +322,15 @@ pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
     Diagram {
         title: format!(
             "Bifurcation diagram, ζ = {}, β = {}, δ = {}",
-            (s.zeta * 1e4).round() / 1e4,
-            (s.beta * 1e5).round() / 1e5,
-            s.delta
+            sig4(s.zeta),
+            sig4(s.beta),
+            sig4(s.delta)
         ),
         x_desc: "dimensionless flow rate q [-]".into(),
         y_desc: "valve lift y1 [-]".into(),
         series,
         bands,
+        y_range,
     }
 }
 
@@ -336,7 +354,7 @@ pub fn write_sweep(
 
 /// The file stem of a sweep.
 pub fn stem(zeta: f64, beta: f64) -> String {
-    format!("sweep_zeta_{zeta}_beta_{}", (beta * 1e5).round() / 1e5)
+    format!("sweep_zeta_{}_beta_{}", sig4(zeta), sig4(beta))
 }
 
 /// Runs the command.

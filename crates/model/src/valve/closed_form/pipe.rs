@@ -29,7 +29,7 @@
 
 use super::vessel_valve::{equilibrium, Equilibrium};
 use crate::error::{require_non_negative, require_positive, ModelError};
-use crate::valve::point::PipePoint;
+use crate::valve::point::{PipePoint, ValvePoint};
 use num_complex::Complex64;
 
 /// The equilibrium of the pipe models: the vessel–valve equilibrium and `f* = φq/2`.
@@ -55,6 +55,32 @@ pub fn pipe_equilibrium(point: &PipePoint) -> Result<PipeEquilibrium, ModelError
         valve: equilibrium(point.valve())?,
         f,
     })
+}
+
+/// The critical frequencies ω₁ < ω₂ of Eq 39 at the point's ζ, δ and q (β, τ and φ do not
+/// enter): `ω²₁,₂ = a ∓ √(a² − (2δ/y1* + 3))` with `a = 2 − 2ζ² + δ/y1*`. They are the
+/// frequencies of the Hopf points of the vessel–valve ODE on the contour ζ_min(q, β) = ζ (Fig 7).
+pub fn critical_frequencies(point: &ValvePoint) -> Result<[f64; 2], ModelError> {
+    let e = equilibrium(point)?;
+    eq39_frequencies(point.zeta(), point.delta(), e.y1)
+}
+
+/// Eq 39 at damping ζ, set pressure δ and equilibrium lift y1*.
+fn eq39_frequencies(zeta: f64, delta: f64, y1: f64) -> Result<[f64; 2], ModelError> {
+    let r = delta / y1;
+    let a = 2.0 - 2.0 * zeta * zeta + r;
+    let disc = a * a - (2.0 * r + 3.0);
+    if disc < 0.0 || a < 0.0 {
+        return Err(ModelError::NoSolution {
+            quantity: "critical frequencies of Eq 39",
+            reason: format!("(2 − 2ζ² + δ/y1*)² − (2δ/y1* + 3) = {disc:.6e} < 0"),
+        });
+    }
+    let root = disc.sqrt();
+    // ω₁² ω₂² = 2δ/y1* + 3: the smaller from the product, without cancellation.
+    let w2sq = a + root;
+    let w1sq = (2.0 * r + 3.0) / w2sq;
+    Ok([w1sq.sqrt(), w2sq.sqrt()])
 }
 
 /// The parameters of the linearised pipe system at its equilibrium.
@@ -124,26 +150,10 @@ impl PipeLinearisation {
         (a + beta * b) / d
     }
 
-    /// The critical frequencies ω₁ < ω₂ of Eq 39 (delay independent).
+    /// The critical frequencies ω₁ < ω₂ of Eq 39 (delay independent): [`critical_frequencies`]
+    /// at this equilibrium.
     pub fn critical_frequencies(&self) -> Result<[f64; 2], ModelError> {
-        let r = self.equilibrium_ratio();
-        let a = 2.0 - 2.0 * self.zeta * self.zeta + r;
-        let disc = a * a - (2.0 * r + 3.0);
-        if disc < 0.0 || a < 0.0 {
-            return Err(ModelError::NoSolution {
-                quantity: "critical frequencies of Eq 39",
-                reason: format!("(2 − 2ζ² + δ/y1*)² − (2δ/y1* + 3) = {disc:.6e} < 0"),
-            });
-        }
-        let root = disc.sqrt();
-        // ω₁² ω₂² = 2δ/y1* + 3: the smaller from the product, without cancellation.
-        let w2sq = a + root;
-        let w1sq = (2.0 * r + 3.0) / w2sq;
-        Ok([w1sq.sqrt(), w2sq.sqrt()])
-    }
-
-    fn equilibrium_ratio(&self) -> f64 {
-        self.delta / self.equilibrium.valve.y1
+        eq39_frequencies(self.zeta, self.delta, self.equilibrium.valve.y1)
     }
 
     /// The stability boundary β_cr(τ; ω) of Eq 56 at frequency ω.
