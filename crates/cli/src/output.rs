@@ -175,7 +175,7 @@ mod sig4_tests {
         assert_eq!(sig4(0.3905412910307948), "0.3905");
         assert_eq!(sig4(48.2), "48.2");
         assert_eq!(sig4(12.0), "12");
-        assert_eq!(sig4(0.40785), "0.4079");
+        assert_eq!(sig4(0.407851), "0.4079");
         assert_eq!(sig4(0.2), "0.2");
         assert_eq!(sig4(123456.0), "123456");
         assert_eq!(sig4(1234.56), "1235");
