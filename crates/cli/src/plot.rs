@@ -208,7 +208,7 @@ impl Heatmap<'_> {
             .map_err(err)?;
         let fmt_y = move |y: &f64| {
             let v = if log { 10f64.powf(*y) } else { *y };
-            format!("{}", (v * 1e4).round() / 1e4)
+            crate::output::sig4(v)
         };
         chart
             .configure_mesh()
@@ -709,6 +709,16 @@ impl Drawing for Panels<'_> {
     }
 }
 
+/// A curve in a 3-D chart.
+pub struct Curve3D {
+    /// Legend label (empty: not in the legend).
+    pub label: String,
+    /// Points (x, z, y): the chart's vertical coordinate second.
+    pub points: Vec<(f64, f64, f64)>,
+    /// Line colour.
+    pub color: RGBColor,
+}
+
 /// A surface z(x, y) over a grid in a 3-D chart with horizontal planes (Fig 2a: the Hopf
 /// boundary ζ_min(q, β) with the planes ζ = 0.2 and 0.6) and curves on the surface. The vertical
 /// axis is z; the surface is coloured by z (viridis from 0 to `z_max`, saturated above).
@@ -721,8 +731,8 @@ pub struct Surface {
     pub z_max: f64,
     /// Horizontal planes z = level with their legend labels and colours.
     pub planes: Vec<(f64, String, RGBColor)>,
-    /// Curves on the surface, as (x, y, z) points.
-    pub curves: Vec<(String, Vec<(f64, f64, f64)>, RGBColor)>,
+    /// Curves on the surface.
+    pub curves: Vec<Curve3D>,
     /// Axis names: x, y, z (with units).
     pub axes: [String; 3],
 }
@@ -793,9 +803,12 @@ impl Surface {
                 .draw_series(std::iter::once(Polygon::new(plane, c.mix(0.3).filled())))
                 .map_err(err)?;
         }
-        for (_, pts, c) in &self.curves {
+        for c in &self.curves {
             chart
-                .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(3)))
+                .draw_series(LineSeries::new(
+                    c.points.iter().copied(),
+                    c.color.stroke_width(3),
+                ))
                 .map_err(err)?;
         }
         let mut entries: Vec<(String, Swatch)> = self
@@ -805,8 +818,8 @@ impl Surface {
             .chain(
                 self.curves
                     .iter()
-                    .filter(|(l, _, _)| !l.is_empty())
-                    .map(|(l, _, c)| (l.clone(), Swatch::Line(*c))),
+                    .filter(|c| !c.label.is_empty())
+                    .map(|c| (c.label.clone(), Swatch::Line(c.color))),
             )
             .collect();
         entries.push((format!("x: {ax}"), Swatch::Fill(WHITE)));

@@ -5,7 +5,7 @@
 
 use super::{ensure_dir, file, Context};
 use crate::error::CliError;
-use crate::output::render;
+use crate::output::{render, sig4};
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style, BRANCH_COLOURS};
 use plotters::style::RGBColor;
 use prv_analysis::pipe::PipeCase;
@@ -103,9 +103,12 @@ pub(super) fn diagram(r: &PipeCycleReport) -> Diagram {
     Diagram {
         title: format!(
             "Pipe limit cycles ({model}), q = {}, τ = {}, ζ = {}, φ = {}",
-            r.case.q, r.tau, r.case.zeta, r.case.phi
+            sig4(r.case.q),
+            sig4(r.tau),
+            sig4(r.case.zeta),
+            sig4(r.case.phi)
         ),
-        x_desc: "stiffness ratio β [-]".into(),
+        x_desc: "dimensionless stiffness β [-]".into(),
         y_desc: "valve lift y1 [-]".into(),
         series,
         bands: Vec::new(),

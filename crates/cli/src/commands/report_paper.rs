@@ -10,7 +10,7 @@ use super::report::Figure;
 use super::{file, write_json};
 use crate::error::CliError;
 use crate::output::sig4;
-use crate::plot::{CellColours, Curve, Diagram, Heatmap, Panels, Series, Style, Surface};
+use crate::plot::{CellColours, Curve, Curve3D, Diagram, Heatmap, Panels, Series, Style, Surface};
 use plotters::style::RGBColor;
 use prv_analysis::frequencies::FrequencyRow;
 use prv_analysis::pipe::{closed_form_boundaries, pipe_chart, PipeCase, PipeChartGrid};
@@ -57,10 +57,14 @@ pub fn fig2a(plan: &PaperFigurePlan, delta: f64, dir: &Path) -> Result<Figure, C
                 .filter(|p| p.1 >= beta.min && p.1 <= beta.max)
                 .map(|&(x, y)| (x, z, y))
                 .collect();
-            curves.push((label, pts, colour));
+            curves.push(Curve3D {
+                label,
+                points: pts,
+                color: colour,
+            });
         }
     }
-    curves.retain(|c| !c.0.is_empty() || !c.1.is_empty());
+    curves.retain(|c| !c.points.is_empty());
     Surface {
         title: format!("Hopf boundary ζ = ζ_min(q, β) (Eq 20), δ = {}", sig4(delta)),
         map,

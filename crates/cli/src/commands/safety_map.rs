@@ -5,7 +5,7 @@ use super::chart::boundary_curves;
 use super::run_args::{checkpoint_path, shard_done_reply, stopped_reply, RunArgs, ShardArgs};
 use super::{ensure_dir, file, Bar, Context};
 use crate::error::CliError;
-use crate::output::{object, render};
+use crate::output::{object, render, sig4};
 use crate::plot::{CellColours, Cells, Heatmap};
 use plotters::style::RGBColor;
 use prv_analysis::runs::{CheckpointError, Index};
@@ -236,19 +236,21 @@ where
             frame.zeta,
             frame.delta,
             RGBColor(0, 0, 0),
-            &format!("stability boundary ζ_min = {:.4}", frame.zeta),
+            &format!("stability boundary ζ_min = {}", sig4(frame.zeta)),
         )?;
     }
-    let zeta = (frame.zeta * 1e4).round() / 1e4;
+    let zeta = sig4(frame.zeta);
     Heatmap {
         title: match frame.pipe {
             None => format!(
                 "Emergency opening y = (0, 0, δ): steady state, ζ = {zeta}, δ = {}",
-                frame.delta
+                sig4(frame.delta)
             ),
             Some(pp) => format!(
                 "Emergency opening with pipe (τ = {}, φ = {}): ζ = {zeta}, δ = {}",
-                pp.tau, pp.phi, frame.delta
+                sig4(pp.tau),
+                sig4(pp.phi),
+                sig4(frame.delta)
             ),
         },
         map: &cells,

@@ -178,10 +178,8 @@ fn data_range(series: &[Series]) -> Option<(f64, f64)> {
     (hi > lo).then_some((lo, hi))
 }
 
-/// The bifurcation diagram figure: the equilibrium (solid where stable, dashed where not), the
-/// minima (dots) and maxima (circles) of both sweeps, Hopf points, grazing, bistable bands and
-/// any continuation branches supplied.
-pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
+/// The equilibrium (Eq 15) by stability segments: solid where stable, dashed where not.
+fn equilibrium_series(s: &Sweep) -> Vec<Series> {
     let mut series = Vec::new();
     // equilibrium by stability segments
     let mut k = 0;
@@ -213,6 +211,14 @@ pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
         });
         k = j + 1;
     }
+    series
+}
+
+/// The bifurcation diagram figure: the equilibrium (solid where stable, dashed where not), the
+/// minima (dots) and maxima (circles) of both sweeps, Hopf points, grazing, bistable bands and
+/// any continuation branches supplied.
+pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
+    let mut series = equilibrium_series(s);
     for (name, pts, c) in [("up", &s.up, UP), ("down", &s.down, DOWN)] {
         let mut mins = Vec::new();
         let mut maxs = Vec::new();
