@@ -635,8 +635,8 @@ fn pipe_boundaries_figure(
                     series.push(Series {
                         label: if first {
                             format!(
-                                "q = {:.3}, β_cr(τ; ω{})",
-                                qq,
+                                "q = {}, β_cr(τ; ω{})",
+                                crate::output::sig4(qq),
                                 if which == 0 { "₁" } else { "₂" }
                             )
                         } else {
