@@ -235,6 +235,7 @@ pub fn run_bautin_line(ctx: &Context, a: BautinLineArgs) -> Result<String, CliEr
             },
         ],
         bands: Vec::new(),
+        y_range: None,
     }
     .save(&png, &svg)?;
     let value = json!(line);

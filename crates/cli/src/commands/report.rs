@@ -54,6 +54,9 @@ pub struct Args {
     /// Print the wall time of every section to standard error when done.
     #[arg(long)]
     timings: bool,
+    /// Leave out the paper's valve-independent figures (Figs 2a, 4, 7, 8, 9).
+    #[arg(long)]
+    no_paper_figures: bool,
 }
 
 fn esc(s: &str) -> String {
@@ -70,12 +73,41 @@ fn inline_svg(path: &Path) -> Result<String, CliError> {
     Ok(text[start..].to_string())
 }
 
-struct Figure {
-    id: String,
-    caption: String,
-    stem: String,
-    data: Vec<String>,
+/// One figure of the page: its id (the link target), caption, file stem (`stem.png`,
+/// `stem.svg`) and data files.
+pub struct Figure {
+    /// The element id (`fig2a`, …).
+    pub id: String,
+    /// The caption, in the paper's terms.
+    pub caption: String,
+    /// The stem of the figure's files.
+    pub stem: String,
+    /// Extensions of data files with the same stem (`csv`, `json`).
+    pub data: Vec<String>,
+    /// Further data files by name (e.g. one CSV per panel).
+    pub extra: Vec<String>,
 }
+
+/// The page's order of the figure ids (the paper's order, then the valve's own figures); ids
+/// not listed follow in the order they were made.
+const PAGE_ORDER: [&str; 16] = [
+    "fig2a",
+    "fig2b",
+    "fig3",
+    "fig4",
+    "sweep-valve",
+    "fig5",
+    "fig6a",
+    "fig6b",
+    "fig7",
+    "fig8",
+    "fig9",
+    "fig10-q3",
+    "fig10-q10",
+    "map-emergency",
+    "pipe-boundaries",
+    "map-emergency-pipe",
+];
 
 fn fmt_opt(v: Option<f64>, unit: &str) -> String {
     v.map_or("—".to_string(), |x| format!("{x:.4e} {unit}"))
@@ -216,9 +248,18 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let n = r.plan.map_size();
     let (mut f_charts, mut f_verdict) = (Vec::new(), Vec::new());
     let (mut f_paper, mut f_fig10, mut f_maps) = (Vec::new(), Vec::new(), Vec::new());
-    let (charts, computed, paper, fig10, maps) = std::thread::scope(|s| {
+    let (charts, computed, paper, fig10, maps, f_figures) = std::thread::scope(|s| {
         let charts = s.spawn(|| timed("charts", || linear_charts(&r, &mut f_charts)));
         let verdict = s.spawn(|| timed("verdict", || verdict_section(&r, &mut f_verdict)));
+        let paper_figures = s.spawn(|| {
+            timed("paper figures", || {
+                if a.no_paper_figures {
+                    Ok(Vec::new())
+                } else {
+                    paper_figures(&r)
+                }
+            })
+        });
         let paper = s.spawn(|| {
             timed("paper cases", || {
                 if a.no_paper_cases {
@@ -247,9 +288,23 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                 Ok((m, p))
             })
         });
-        (join(charts), join(verdict), join(paper), join(fig10), maps)
+        (
+            join(charts),
+            join(verdict),
+            join(paper),
+            join(fig10),
+            maps,
+            join(paper_figures),
+        )
     });
-    let times = [charts.1, computed.1, paper.1, fig10.1, maps.1];
+    let times = [
+        charts.1,
+        computed.1,
+        paper.1,
+        fig10.1,
+        maps.1,
+        f_figures.1,
+    ];
     charts.0?;
     let (computed, paper, fig10) = (computed.0?, paper.0?, fig10.0?);
     let (map_summary, pipe_summary) = maps.0?;
@@ -259,8 +314,16 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             .into_iter()
             .chain(f_paper)
             .chain(f_fig10)
-            .chain(f_maps),
+            .chain(f_maps)
+            .chain(f_figures.0?),
     );
+    let rank = |f: &Figure| {
+        PAGE_ORDER
+            .iter()
+            .position(|id| *id == f.id)
+            .unwrap_or(PAGE_ORDER.len())
+    };
+    figures.sort_by_key(rank);
     let (page, vj) = write_page(&r, &figures, &source, &computed, map_summary)?;
     let v = &computed.verdict;
     let out = object([
@@ -294,6 +357,20 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     ))
 }
 
+/// The paper's figures that do not depend on the valve (Figs 2a, 4, 7, 8, 9), one function each
+/// ([`super::report_paper`]).
+fn paper_figures(r: &Sections) -> Result<Vec<Figure>, CliError> {
+    let (plan, delta, dir) = (&r.plan.paper_figures, r.delta, r.dir);
+    let _bar = Bar::new("paper figures 2a, 4, 7, 8, 9");
+    Ok(vec![
+        super::report_paper::fig2a(plan, delta, dir)?,
+        super::report_paper::fig4(plan, delta, dir)?,
+        super::report_paper::fig7(plan, delta, dir)?,
+        super::report_paper::fig8(plan, delta, dir)?,
+        super::report_paper::fig9(plan, delta, dir)?,
+    ])
+}
+
 /// The linear stability charts (closed forms): ζ_min (Eq 20, Fig 3) and the stability map at the
 /// valve's ζ (Fig 2b).
 fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError> {
@@ -304,7 +381,7 @@ fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError
     contours.push(d.zeta);
     zeta_min_chart(&q_axis, &b_axis, delta, &contours, dir, Some(r.valve))?;
     figures.push(Figure {
-        id: "zeta-min".into(),
+        id: "fig3".into(),
         caption: format!(
             "Minimal damping ratio ζ_min(q, β) (Eq 20, Fig 3), δ = {delta}, with the contours \
              ζ = {} (and the valve's ζ = {:.4} if distinct); the valve's point is circled.",
@@ -318,10 +395,11 @@ fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError
         ),
         stem: "zeta_min".into(),
         data: vec!["csv".into()],
+        extra: Vec::new(),
     });
     let st = stability_chart(&q_axis, &b_axis, d.zeta, delta, dir, Some(r.valve))?;
     figures.push(Figure {
-        id: "stability".into(),
+        id: "fig2b".into(),
         caption: format!(
             "Linear stability at the valve's damping ζ = {:.4} (Fig 2b): green stable, red \
              unstable.",
@@ -329,6 +407,7 @@ fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError
         ),
         stem: st["chart"].as_str().unwrap_or("stability").to_string(),
         data: vec!["csv".into()],
+        extra: Vec::new(),
     });
     Ok(())
 }
@@ -346,6 +425,7 @@ fn verdict_section(r: &Sections, figures: &mut Vec<Figure>) -> Result<ValveVerdi
         ),
         stem: "sweep_valve".into(),
         data: vec!["csv".into(), "json".into()],
+        extra: Vec::new(),
     });
     Ok(computed)
 }
@@ -400,7 +480,7 @@ fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, Cl
             },
         );
         figures.push(Figure {
-            id: name.replace('.', "_"),
+            id: case.id.clone(),
             caption: format!(
                 "{} {}",
                 sweep_caption(&s, &format!("The paper's {label}")),
@@ -408,6 +488,7 @@ fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, Cl
             ),
             stem: name.clone(),
             data: vec!["csv".into(), "json".into()],
+            extra: Vec::new(),
         });
         paper.push(json!({"case": label, "beta": beta,
             "bistable": s.bistable.iter().map(|b| json!({"q_min": b.q_min, "q_max": b.q_max})).collect::<Vec<_>>(),
@@ -463,7 +544,7 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
             .map(|g| format!("{:.6}", g.beta))
             .collect();
         figures.push(Figure {
-            id: format!("fig10-q-{q}"),
+            id: format!("fig10-q{q}"),
             caption: format!(
                 "The paper's Fig 10 (q = {q}): limit cycles of the pipe DDAE in β at τ = {tau}, \
                  ζ = {zeta}, φ = {phi} by collocation (NTST {ntst}, degree {}), lift min/max \
@@ -492,6 +573,7 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
             ),
             stem: name,
             data: vec!["json".into()],
+            extra: Vec::new(),
         });
         cases.push(json!({"q": q, "tau": tau, "hopf_beta": branch.hopf.beta,
             "kind": branch.hopf.kind, "l1": branch.hopf.l1,
@@ -538,7 +620,7 @@ fn emergency_map_section(
         true,
     )?;
     figures.push(Figure {
-        id: "safety-map".into(),
+        id: "map-emergency".into(),
         caption: format!(
             "Steady state after the emergency opening y = (0, 0, δ) at ζ = {:.4} on a {n} × {n} \
              grid, with the linear stability boundary. Safe on the map: a stable equilibrium \
@@ -547,6 +629,7 @@ fn emergency_map_section(
         ),
         stem: "safety_map".into(),
         data: vec!["csv".into(), "json".into()],
+        extra: Vec::new(),
     });
     Ok(map_v["summary"].clone())
 }
@@ -606,8 +689,8 @@ fn pipe_boundaries_figure(
                     series.push(Series {
                         label: if first {
                             format!(
-                                "q = {:.3}, β_cr(τ; ω{})",
-                                qq,
+                                "q = {}, β_cr(τ; ω{})",
+                                crate::output::sig4(qq),
                                 if which == 0 { "₁" } else { "₂" }
                             )
                         } else {
@@ -658,6 +741,7 @@ fn pipe_boundaries_figure(
         y_desc: "dimensionless stiffness β [-]".into(),
         series,
         bands: Vec::new(),
+        y_range: None,
     }
     .save(
         &file(dir, "pipe_boundaries", "png"),
@@ -674,6 +758,7 @@ fn pipe_boundaries_figure(
         ),
         stem: "pipe_boundaries".into(),
         data: Vec::new(),
+        extra: Vec::new(),
     });
     Ok(())
 }
@@ -721,7 +806,7 @@ fn pipe_map_figure(
     )?;
     let summary = pv["summary"].clone();
     figures.push(Figure {
-        id: "safety-map-pipe".into(),
+        id: "map-emergency-pipe".into(),
         caption: format!(
             "Emergency opening with the valve's downstream pipe (τ = {tau_v:.3}, φ = \
              {phi_v:.1}; valve closed at the set pressure, pipe at rest), {np} × {np} grid, \
@@ -730,6 +815,7 @@ fn pipe_map_figure(
         ),
         stem: "safety_map_pipe".into(),
         data: vec!["csv".into(), "json".into()],
+        extra: Vec::new(),
     });
     Ok(summary)
 }
@@ -919,6 +1005,9 @@ fn figure_html(h: &mut String, dir: &Path, f: &Figure) -> Result<(), CliError> {
             e,
             e.to_uppercase()
         ));
+    }
+    for name in &f.extra {
+        links.push(format!("<a href=\"{0}\">{0}</a>", esc(name)));
     }
     let _ = writeln!(
         h,

@@ -7,7 +7,7 @@ use super::run_args::{checkpoint_path, shard_done_reply, stopped_reply, RunArgs,
 use super::{ensure_dir, file, write_json, Bar, Context};
 use crate::error::CliError;
 use crate::options;
-use crate::output::{object, render};
+use crate::output::{object, render, sig4};
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::runs::{Index, Outcome, Shard};
@@ -215,10 +215,20 @@ fn write_csv(path: &Path, s: &Sweep) -> Result<(), CliError> {
     w.flush().map_err(|e| CliError::io(path, e))
 }
 
-/// The bifurcation diagram figure: the equilibrium (solid where stable, dashed where not), the
-/// minima (dots) and maxima (circles) of both sweeps, Hopf points, grazing, bistable bands and
-/// any continuation branches supplied.
-pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
+/// The y range of the points of `series` (with 0, the seat), `None` if they have no finite point.
+fn data_range(series: &[Series]) -> Option<(f64, f64)> {
+    let ys = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .filter(|y| y.is_finite());
+    let (lo, hi) = ys.fold((0.0_f64, f64::NEG_INFINITY), |(a, b), y| {
+        (a.min(y), b.max(y))
+    });
+    (hi > lo).then_some((lo, hi))
+}
+
+/// The equilibrium (Eq 15) by stability segments: solid where stable, dashed where not.
+fn equilibrium_series(s: &Sweep) -> Vec<Series> {
     let mut series = Vec::new();
     // equilibrium by stability segments
     let mut k = 0;
@@ -250,6 +260,14 @@ pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
         });
         k = j + 1;
     }
+    series
+}
+
+/// The bifurcation diagram figure: the equilibrium (solid where stable, dashed where not), the
+/// minima (dots) and maxima (circles) of both sweeps, Hopf points, grazing, bistable bands and
+/// any continuation branches supplied.
+pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
+    let mut series = equilibrium_series(s);
     for (name, pts, c) in [("up", &s.up, UP), ("down", &s.down, DOWN)] {
         let mut mins = Vec::new();
         let mut maxs = Vec::new();
@@ -272,6 +290,11 @@ pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
             style: Style::Circles,
         });
     }
+    // the sweep's own data set the y range: a collocation branch that ignores the seat (its lift
+    // goes far below zero and high above the impacting attractors) is clipped to it
+    let y_range = (!branches.is_empty())
+        .then(|| data_range(&series))
+        .flatten();
     for b in branches {
         let cyan = RGBColor(0, 170, 170);
         series.extend(branch_series(
@@ -354,14 +377,15 @@ pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
     Diagram {
         title: format!(
             "Bifurcation diagram, ζ = {}, β = {}, δ = {}",
-            (s.zeta * 1e4).round() / 1e4,
-            (s.beta * 1e5).round() / 1e5,
-            s.delta
+            sig4(s.zeta),
+            sig4(s.beta),
+            sig4(s.delta)
         ),
         x_desc: "dimensionless flow rate q [-]".into(),
         y_desc: "valve lift y1 [-]".into(),
         series,
         bands,
+        y_range,
     }
 }
 
@@ -385,7 +409,7 @@ pub fn write_sweep(
 
 /// The file stem of a sweep.
 pub fn stem(zeta: f64, beta: f64) -> String {
-    format!("sweep_zeta_{zeta}_beta_{}", (beta * 1e5).round() / 1e5)
+    format!("sweep_zeta_{}_beta_{}", sig4(zeta), sig4(beta))
 }
 
 /// The sweep options of the arguments.
