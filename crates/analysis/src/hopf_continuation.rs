@@ -6,6 +6,7 @@
 //! Composition only: the numerics are `prv-continuation`'s (equilibrium continuation, Kuznetsov's
 //! l1/l2, Hopf-curve continuation); the closed forms of `prv-model` give the starting points.
 
+use crate::AnalysisError;
 use prv_continuation::{
     continue_equilibria, continue_hopf_curve, first_lyapunov, ContinuationError,
     ContinuationSettings, HopfKind,
@@ -76,6 +77,25 @@ pub fn hopf_points(
             })
         })
         .collect()
+}
+
+/// A flow rate of the window `q_window` where the contour ζ_min(q, β) = ζ (Eq 20) has its lower
+/// boundary in β (a start for the Hopf curve of [`bautin_points`]): the first of 201 geometrically
+/// spaced q, q_k = q_a (q_b / q_a)^(k/200). `prv bautin` and the Python `prv.bautin_points` start
+/// there.
+pub fn contour_start(zeta: f64, delta: f64, q_window: (f64, f64)) -> Result<f64, AnalysisError> {
+    let n = 200;
+    for k in 0..=n {
+        let q = q_window.0 * (q_window.1 / q_window.0).powf(k as f64 / n as f64);
+        // β is the boundary's unknown: the point's β is not used
+        if beta_boundaries(&ValvePoint::from_vector([zeta, delta, 1.0, q])?)?.is_some() {
+            return Ok(q);
+        }
+    }
+    Err(AnalysisError::InvalidRange {
+        name: "--q-window".into(),
+        reason: format!("the contour ζ_min(q, β) = {zeta} does not cross it"),
+    })
 }
 
 /// The Bautin points on the contour ζ_min(q, β) = ζ at the point's ζ and δ, by continuing the Hopf

@@ -7,7 +7,7 @@ use crate::output::render;
 use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::axis::parse_window;
-use prv_analysis::hopf_continuation::{bautin_line, bautin_points, hopf_points};
+use prv_analysis::hopf_continuation::{bautin_line, bautin_points, contour_start, hopf_points};
 use prv_model::closed_form::vessel_valve::beta_boundaries;
 use prv_model::error::{require_non_negative, require_positive};
 use prv_model::valve::point::ValveValues;
@@ -67,25 +67,6 @@ pub struct BautinLineArgs {
     /// Output folder for bautin_line.{csv,png,svg}.
     #[arg(long, default_value = "out")]
     out: PathBuf,
-}
-
-/// A flow rate of the window where the ζ contour has its lower boundary (a start for the Hopf
-/// curve), scanning the window geometrically.
-fn contour_start(zeta: f64, delta: f64, q: (f64, f64)) -> Result<f64, CliError> {
-    let n = 200;
-    for k in 0..=n {
-        let qq = q.0 * (q.1 / q.0).powf(k as f64 / n as f64);
-        // β is the boundary's unknown: the point's β is not used
-        if beta_boundaries(&ValvePoint::from_vector([zeta, delta, 1.0, qq])?)?.is_some() {
-            return Ok(qq);
-        }
-    }
-    Err(CliError::Analysis(
-        prv_analysis::AnalysisError::InvalidRange {
-            name: "--q-window".into(),
-            reason: format!("the contour ζ_min(q, β) = {zeta} does not cross it"),
-        },
-    ))
 }
 
 /// Runs `prv hopf`.

@@ -4,8 +4,9 @@
 Every quantity is dimensionless as in the paper (Eqs 9–10) unless its name carries an SI unit;
 ``PhysicalValve`` converts a valve in SI units. Each result's ``to_dict()`` is the JSON that the
 matching ``prv`` command prints with ``--format json``. Long computations (``cycles``,
-``safety_map``, ``simulate``, ``bistability``, ``pipe_hopf``) release the GIL; Ctrl-C stops
-``cycles`` and ``safety_map`` at their next step or point (``KeyboardInterrupt``; the others
+``impact_cycles``, ``safety_map``, ``simulate``, ``bistability``, ``pipe_hopf``, ``pipe_cycles``,
+``bautin_points``) release the GIL; Ctrl-C stops ``cycles``, ``impact_cycles`` and
+``safety_map`` at their next step or point (``KeyboardInterrupt``; the others
 raise it when their run ends); ``progress=True`` shows a tqdm bar when tqdm is installed. Bad input
 raises ``ValueError`` naming the argument.
 
@@ -18,28 +19,36 @@ from __future__ import annotations
 
 from .bistable import Bistability, bistability
 from .branches import CycleBranch, HopfPoint, cycles, hopf_points
+from .families import BautinPoint, ImpactCycles, ImpactFamily, bautin_points, impact_cycles
 from .closed_forms import Equilibrium, Stability, ValvePoint, equilibrium, stability
-from .pipe import PipeHopfPoint, pipe_hopf
+from .pipe import PipeCycleBranch, PipeHopfPoint, pipe_cycles, pipe_hopf
 from .maps import CLASS_NAMES, SafetyMap, safety_map
 from .simulation import Simulation, simulate
 from .valves import PhysicalValve
 
 __all__ = [
+    "BautinPoint",
     "Bistability",
     "CLASS_NAMES",
     "CycleBranch",
     "Equilibrium",
     "HopfPoint",
+    "ImpactCycles",
+    "ImpactFamily",
     "PhysicalValve",
+    "PipeCycleBranch",
     "PipeHopfPoint",
     "SafetyMap",
     "Simulation",
     "Stability",
     "ValvePoint",
+    "bautin_points",
     "bistability",
     "cycles",
     "equilibrium",
     "hopf_points",
+    "impact_cycles",
+    "pipe_cycles",
     "pipe_hopf",
     "safety_map",
     "simulate",

@@ -1,6 +1,6 @@
 """Type stubs of the package ``prv``: the public names, re-exported from the typed modules (their
 signatures and result classes are in branches.py, closed_forms.py, maps.py, pipe.py,
-simulation.py, bistable.py and valves.py; the native module's in _prv.pyi)."""
+simulation.py, bistable.py, families.py and valves.py; the native module's in _prv.pyi)."""
 
 from .bistable import Bistability as Bistability
 from .bistable import bistability as bistability
@@ -13,31 +13,45 @@ from .closed_forms import Stability as Stability
 from .closed_forms import ValvePoint as ValvePoint
 from .closed_forms import equilibrium as equilibrium
 from .closed_forms import stability as stability
+from .families import BautinPoint as BautinPoint
+from .families import ImpactCycles as ImpactCycles
+from .families import ImpactFamily as ImpactFamily
+from .families import bautin_points as bautin_points
+from .families import impact_cycles as impact_cycles
 from .maps import CLASS_NAMES as CLASS_NAMES
 from .maps import SafetyMap as SafetyMap
 from .maps import safety_map as safety_map
 from .pipe import PipeHopfPoint as PipeHopfPoint
+from .pipe import PipeCycleBranch as PipeCycleBranch
+from .pipe import pipe_cycles as pipe_cycles
 from .pipe import pipe_hopf as pipe_hopf
 from .simulation import Simulation as Simulation
 from .simulation import simulate as simulate
 from .valves import PhysicalValve as PhysicalValve
 
 __all__ = [
+    "BautinPoint",
     "Bistability",
     "CLASS_NAMES",
     "CycleBranch",
     "Equilibrium",
     "HopfPoint",
+    "ImpactCycles",
+    "ImpactFamily",
     "PhysicalValve",
+    "PipeCycleBranch",
     "PipeHopfPoint",
     "SafetyMap",
     "Simulation",
     "Stability",
     "ValvePoint",
+    "bautin_points",
     "bistability",
     "cycles",
     "equilibrium",
     "hopf_points",
+    "impact_cycles",
+    "pipe_cycles",
     "pipe_hopf",
     "safety_map",
     "simulate",

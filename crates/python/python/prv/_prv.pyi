@@ -48,3 +48,21 @@ def simulate_json(
 def example_valve_toml() -> str: ...
 def convert_json(toml: str) -> str: ...
 def defaults_json() -> str: ...
+def bautin_points_json(
+    zeta: float, delta: float, windows: Tuple[Tuple[float, float], Tuple[float, float]]
+) -> str: ...
+def impact_cycles_json(
+    zeta: float,
+    beta: float,
+    delta: float,
+    start: Tuple[float, Optional[float], float, float],
+    search: Tuple[float, float, int, int],
+    max_seconds: Optional[float] = None,
+    progress: _Progress = None,
+) -> str: ...
+def pipe_cycles_json(
+    case: Tuple[float, float, float, float],
+    tau: float,
+    stiffness: Optional[float],
+    mesh: Tuple[float, float, int, int, int],
+) -> str: ...
