@@ -69,7 +69,7 @@ pub use safety::{
 };
 pub use steady::{
     pipe_emergency_history, steady_state, steady_state_pipe, time_series, time_series_pipe,
-    RunStats, SteadyClass, SteadyOptions, SteadyState, Trend,
+    RunStats, SeatImpact, SteadyClass, SteadyOptions, SteadyState, Trend,
 };
 pub use sweep::{
     sweep, sweep_checkpointed, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint,

@@ -932,8 +932,18 @@ pub fn steady_state_pipe(
     ))
 }
 
+/// One seat impact of a run (the crossing y1 = 0 of Eq 22 found by the event location): its
+/// time and the disc's velocity y2⁻ just before the reset (< 0: the disc moves onto the seat).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SeatImpact {
+    /// Time of the impact (dimensionless).
+    pub t: f64,
+    /// Impact velocity y2⁻ (dimensionless), before the restitution law y2⁺ = −e·y2⁻.
+    pub velocity: f64,
+}
+
 /// Samples a simulation of the vessel–valve model with impacts at `n` equally spaced times on
-/// `[0, t_end]`: rows `(t, y1, y2, y3, mode)` from the dense output, with the number of impacts.
+/// `[0, t_end]`: rows `(t, y1, y2, y3, mode)` from the dense output, with the seat impacts.
 pub fn time_series(
     model: &VesselValve,
     p: &[f64; 4],
@@ -941,7 +951,7 @@ pub fn time_series(
     t_end: f64,
     n: usize,
     opts: &SteadyOptions,
-) -> Result<(Vec<[f64; 5]>, usize), AnalysisError> {
+) -> Result<(Vec<[f64; 5]>, Vec<SeatImpact>), AnalysisError> {
     opts.validate()?;
     let point = ValvePoint::from_vector(*p)?;
     let (beta, q) = (point.beta(), point.q());
@@ -965,7 +975,7 @@ pub fn time_series_pipe(
     t_end: f64,
     n: usize,
     opts: &SteadyOptions,
-) -> Result<(Vec<[f64; 5]>, usize), AnalysisError> {
+) -> Result<(Vec<[f64; 5]>, Vec<SeatImpact>), AnalysisError> {
     opts.validate()?;
     let point = pipe_point(p)?;
     let (beta, q) = (point.valve().beta(), point.valve().q());
@@ -1009,7 +1019,7 @@ fn sample(
     n: usize,
     q: f64,
     beta: f64,
-) -> Result<(Vec<[f64; 5]>, usize), AnalysisError> {
+) -> Result<(Vec<[f64; 5]>, Vec<SeatImpact>), AnalysisError> {
     let dense = tr
         .dense
         .as_ref()
@@ -1031,7 +1041,11 @@ fn sample(
         .events
         .iter()
         .filter(|e| e.name == "impact" && e.kind == EventKind::Crossing)
-        .count();
+        .map(|e| SeatImpact {
+            t: e.t,
+            velocity: e.x_before[1],
+        })
+        .collect();
     Ok((rows, impacts))
 }
 

@@ -28,7 +28,8 @@ fn initial_state(start: &str, point: &prv_model::ValvePoint) -> PyResult<[f64; 3
 
 /// The run at the point (ζ, δ, β, q) from `start` to `t_end`, sampled at `samples` times
 /// (`run` = (t_end, start, samples)): the JSON of `prv simulate` (without its file list) with
-/// the samples as `series` rows (t, y1, y2, y3, mode).
+/// the samples as `series` rows (t, y1, y2, y3, mode) and the seat impacts as `impact_events`
+/// rows (t, y2⁻).
 #[pyfunction]
 pub fn simulate_json(
     py: Python<'_>,
@@ -62,8 +63,9 @@ pub fn simulate_json(
         "y1_max": s.y1_max,
         "impacts": s.impacts,
         "period": s.period,
-        "impacts_total": impacts,
+        "impacts_total": impacts.len(),
         "steps": s.stats.steps,
         "series": rows,
+        "impact_events": impacts.iter().map(|i| [i.t, i.velocity]).collect::<Vec<_>>(),
     }))
 }

@@ -148,7 +148,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             a.beta,
             a.zeta,
             s.class.name(),
-            impacts
+            impacts.len()
         ),
         x_desc: "dimensionless time T [-]".into(),
         y_desc: "valve lift y1 [-]".into(),
@@ -168,7 +168,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ("y1_max", json!(s.y1_max)),
         ("impacts", json!(s.impacts)),
         ("period", json!(s.period)),
-        ("impacts_total", json!(impacts)),
+        ("impacts_total", json!(impacts.len())),
         ("steps", json!(s.stats.steps)),
         (
             "files",

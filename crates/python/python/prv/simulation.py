@@ -25,6 +25,8 @@ class Simulation(Result):
     t: npt.NDArray[np.float64]
     y: npt.NDArray[np.float64]
     mode: npt.NDArray[np.int64]
+    impact_times: npt.NDArray[np.float64]
+    impact_velocities: npt.NDArray[np.float64]
     steady_class: str
     settled: bool
     y1_min: float
@@ -37,13 +39,17 @@ class Simulation(Result):
 
     @classmethod
     def from_dict(cls, data: Dict[str, Any]) -> "Simulation":
-        """The run from its ``to_dict()`` plus its ``series`` rows (t, y1, y2, y3, mode)."""
+        """The run from its ``to_dict()`` plus its ``series`` rows (t, y1, y2, y3, mode) and
+        ``impact_events`` rows (t, y2⁻)."""
         rows = np.array(data["series"], dtype=np.float64).reshape(-1, 5)
-        summary = {k: v for k, v in data.items() if k != "series"}
+        events = np.array(data.get("impact_events", []), dtype=np.float64).reshape(-1, 2)
+        summary = {k: v for k, v in data.items() if k not in ("series", "impact_events")}
         return cls(
             t=rows[:, 0].copy(),
             y=rows[:, 1:4].copy(),
             mode=rows[:, 4].astype(np.int64),
+            impact_times=events[:, 0].copy(),
+            impact_velocities=events[:, 1].copy(),
             steady_class=summary["class"],
             settled=summary["settled"],
             y1_min=summary["y1_min"],
@@ -57,7 +63,8 @@ class Simulation(Result):
 
     def __reduce__(self) -> Any:
         rows = np.column_stack([self.t, self.y, self.mode]).tolist()
-        return (type(self).from_dict, ({**self.to_dict(), "series": rows},))
+        events = np.column_stack([self.impact_times, self.impact_velocities]).tolist()
+        return (type(self).from_dict, ({**self.to_dict(), "series": rows, "impact_events": events},))
 
     def __repr__(self) -> str:
         return (
