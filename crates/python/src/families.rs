@@ -43,22 +43,21 @@ pub type ImpactStart = (f64, Option<f64>, f64, f64);
 /// The seat and the search: (restitution e, stick velocity, max events per period, doublings).
 pub type ImpactSearch = (f64, f64, usize, usize);
 
-/// The branches of impacting periodic orbits at (ζ, β, δ) by continuation in q of the hybrid
+/// The branches of impacting periodic orbits at `point` = (ζ, β, δ) by continuation in q of the hybrid
 /// BVP (Eqs 11–13 with the impact law of Eqs 22–24), with folds, period doublings, grazing and
 /// the bistable ranges: the JSON of `prv impact-cycles`. Ctrl-C stops the continuation at its
 /// next step (`KeyboardInterrupt`); `progress(done, total)` gets the steps.
 #[pyfunction]
-#[pyo3(signature = (zeta, beta, delta, start, search, max_seconds=None, progress=None))]
+#[pyo3(signature = (point, start, search, max_seconds=None, progress=None))]
 pub fn impact_cycles_json(
     py: Python<'_>,
-    zeta: f64,
-    beta: f64,
-    delta: f64,
+    point: (f64, f64, f64),
     start: ImpactStart,
     search: ImpactSearch,
     max_seconds: Option<f64>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<String> {
+    let (zeta, beta, delta) = point;
     require_non_negative("zeta", zeta).map_err(Failure::from)?;
     require_positive("beta", beta).map_err(Failure::from)?;
     if let Some(b) = start.1 {

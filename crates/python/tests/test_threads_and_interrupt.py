@@ -120,3 +120,36 @@ def test_ctrl_c_stops_a_long_map_promptly_with_keyboard_interrupt() -> None:
     # the interpreter is fine afterwards: the next call gives the equilibrium
     assert float(lines[1]) == prv.equilibrium(q=5.0).y1
     assert elapsed < 10.0, elapsed
+
+
+LONG_IMPACT_CYCLES = """
+import prv
+print("started", flush=True)
+try:
+    prv.impact_cycles(zeta=0.39, beta=12.0, beta_start=6.0, doublings=2)
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+    raise
+"""
+
+
+def test_ctrl_c_stops_impact_cycles_at_their_next_step() -> None:
+    # the branches take a minute and more; the continuation looks at the stop request each step
+    child = subprocess.Popen(
+        [sys.executable, "-c", LONG_IMPACT_CYCLES],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert child.stdout is not None
+    assert child.stdout.readline().strip() == "started"
+    time.sleep(2.0)
+    assert child.poll() is None, "the impacting branches are still being continued"
+    sent = time.perf_counter()
+    child.send_signal(signal.SIGINT)
+    out, err = child.communicate(timeout=120)
+    elapsed = time.perf_counter() - sent
+    assert child.returncode != 0
+    assert "KeyboardInterrupt" in err
+    assert out.split()[0] == "interrupted"
+    assert elapsed < 20.0, elapsed

@@ -8,7 +8,6 @@ use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::axis::parse_window;
 use prv_analysis::hopf_continuation::{bautin_line, bautin_points, contour_start, hopf_points};
-use prv_model::closed_form::vessel_valve::beta_boundaries;
 use prv_model::error::{require_non_negative, require_positive};
 use prv_model::valve::point::ValveValues;
 use prv_model::ValvePoint;

@@ -52,9 +52,7 @@ def bautin_points_json(
     zeta: float, delta: float, windows: Tuple[Tuple[float, float], Tuple[float, float]]
 ) -> str: ...
 def impact_cycles_json(
-    zeta: float,
-    beta: float,
-    delta: float,
+    point: Tuple[float, float, float],
     start: Tuple[float, Optional[float], float, float],
     search: Tuple[float, float, int, int],
     max_seconds: Optional[float] = None,

@@ -158,9 +158,7 @@ def impact_cycles(
         raise ValueError(f"max_events must be a positive integer, got {max_events!r}")
     with Bar(progress, "impact cycles") as bar:
         text = _prv.impact_cycles_json(
-            zeta,
-            beta,
-            delta,
+            (zeta, beta, delta),
             (q_start, beta_start, q_min, q_max),
             (restitution, stick_velocity, max_events, doublings),
             max_seconds,
