@@ -45,6 +45,7 @@ pub mod runs;
 pub mod safety;
 pub mod steady;
 pub mod sweep;
+mod sweep_record;
 pub mod verdict;
 
 pub use axis::Axis;
@@ -75,6 +76,7 @@ pub use sweep::{
     sweep, sweep_checkpointed, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint,
     SweepRun,
 };
+pub use sweep_record::sweep_json;
 pub use verdict::{
     large_vessel_check, pipe_length_margins, si_margins, valve_verdict, verdict, PipeLengths,
     Reason, SiMargins, ValveVerdict, Verdict, VerdictOptions, VolumeCheck,

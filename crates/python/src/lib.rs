@@ -14,6 +14,7 @@ mod maps;
 mod pipe;
 mod pipe_cycles;
 mod simulate;
+mod sweep;
 mod valve;
 pub mod watch;
 
@@ -36,6 +37,7 @@ fn _prv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pipe::pipe_hopf_json, m)?)?;
     m.add_function(wrap_pyfunction!(pipe::pipe_hopf_defaults_json, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_json_text, m)?)?;
     m.add_function(wrap_pyfunction!(valve::example_valve_toml, m)?)?;
     m.add_function(wrap_pyfunction!(valve::convert_json, m)?)?;
     m.add_function(wrap_pyfunction!(defaults::defaults_json, m)?)?;

@@ -4,13 +4,13 @@
 use super::run_args::{checkpoint_path, stopped_reply, RunArgs};
 use super::{ensure_dir, file, write_json, Bar, Context};
 use crate::error::CliError;
-use crate::output::{object, render};
+use crate::output::render;
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::runs::Shard;
 use prv_analysis::{
-    sweep_checkpointed, CycleSeries, DownStart, SteadyOptions, Sweep, SweepOptions, SweepPoint,
-    SweepRun,
+    sweep_checkpointed, sweep_json, CycleSeries, DownStart, SteadyOptions, Sweep, SweepOptions,
+    SweepPoint, SweepRun,
 };
 use prv_model::closed_form::vessel_valve::equilibrium_lift;
 use prv_model::valve::point::ValveValues;
@@ -58,58 +58,6 @@ const BAND: RGBColor = RGBColor(250, 210, 60);
 /// Legend entry of the steps whose simulation failed.
 const FAILED_LABEL: &str = "failed step (error in the CSV)";
 const FAILED_COLOUR: RGBColor = RGBColor(120, 120, 120);
-
-fn point_json(p: &SweepPoint) -> Value {
-    match &p.steady {
-        Some(s) => json!({
-            "q": p.q, "class": s.class.name(), "settled": s.settled,
-            "y1_min": s.y1_min, "y1_max": s.y1_max, "impacts": s.impacts,
-            "period": s.period, "steps": s.stats.steps, "rejected": s.stats.rejected,
-            "runs": s.stats.runs, "error": null,
-        }),
-        None => json!({
-            "q": p.q, "class": null, "settled": false, "y1_min": null, "y1_max": null,
-            "impacts": null, "period": null, "steps": null, "rejected": null, "runs": null,
-            "error": p.error,
-        }),
-    }
-}
-
-/// The sweep as the JSON of `prv sweep --format json`.
-pub fn sweep_json(s: &Sweep) -> Value {
-    object([
-        ("zeta", json!(s.zeta)),
-        ("beta", json!(s.beta)),
-        ("delta", json!(s.delta)),
-        ("up", json!(s.up.iter().map(point_json).collect::<Vec<_>>())),
-        (
-            "down",
-            json!(s.down.iter().map(point_json).collect::<Vec<_>>()),
-        ),
-        (
-            "bistable",
-            json!(s
-                .bistable
-                .iter()
-                .map(|b| json!({"q_min": b.q_min, "q_max": b.q_max}))
-                .collect::<Vec<_>>()),
-        ),
-        (
-            "hopf",
-            json!(s
-                .hopf
-                .iter()
-                .map(
-                    |h| json!({"q": h.q, "omega": h.omega, "stable_below": h.stable_below,
-                                 "re_lambda_prime": h.re_lambda_prime})
-                )
-                .collect::<Vec<_>>()),
-        ),
-        ("grazing_up", json!(s.grazing_up)),
-        ("grazing_down", json!(s.grazing_down)),
-        ("failures", json!(s.failures)),
-    ])
-}
 
 fn write_csv(path: &Path, s: &Sweep) -> Result<(), CliError> {
     let mut w = csv::Writer::from_path(path).map_err(|e| CliError::io(path, e))?;

@@ -24,6 +24,7 @@ from .closed_forms import Equilibrium, Stability, ValvePoint, equilibrium, stabi
 from .pipe import PipeCycleBranch, PipeHopfPoint, pipe_cycles, pipe_hopf
 from .maps import CLASS_NAMES, SafetyMap, safety_map
 from .simulation import Simulation, simulate
+from .sweep import Sweep, sweep
 from .valves import PhysicalValve
 
 __all__ = [
@@ -41,6 +42,7 @@ __all__ = [
     "SafetyMap",
     "Simulation",
     "Stability",
+    "Sweep",
     "ValvePoint",
     "bautin_points",
     "bistability",
@@ -53,4 +55,5 @@ __all__ = [
     "safety_map",
     "simulate",
     "stability",
+    "sweep",
 ]

@@ -1,6 +1,6 @@
 """Type stubs of the package ``prv``: the public names, re-exported from the typed modules (their
 signatures and result classes are in branches.py, closed_forms.py, maps.py, pipe.py,
-simulation.py, bistable.py, families.py and valves.py; the native module's in _prv.pyi)."""
+simulation.py, bistable.py, families.py, sweep.py and valves.py; the native module's in _prv.pyi)."""
 
 from .bistable import Bistability as Bistability
 from .bistable import bistability as bistability
@@ -27,6 +27,8 @@ from .pipe import pipe_cycles as pipe_cycles
 from .pipe import pipe_hopf as pipe_hopf
 from .simulation import Simulation as Simulation
 from .simulation import simulate as simulate
+from .sweep import Sweep as Sweep
+from .sweep import sweep as sweep
 from .valves import PhysicalValve as PhysicalValve
 
 __all__ = [
@@ -44,6 +46,7 @@ __all__ = [
     "SafetyMap",
     "Simulation",
     "Stability",
+    "Sweep",
     "ValvePoint",
     "bautin_points",
     "bistability",
@@ -56,4 +59,5 @@ __all__ = [
     "safety_map",
     "simulate",
     "stability",
+    "sweep",
 ]

@@ -64,3 +64,9 @@ def pipe_cycles_json(
     stiffness: Optional[float],
     mesh: Tuple[float, float, int, int, int],
 ) -> str: ...
+def sweep_json_text(
+    point: Tuple[float, float, float],
+    grid: Tuple[float, float, float, float],
+    down_from_up: bool,
+    progress: _Progress = None,
+) -> str: ...
