@@ -11,11 +11,16 @@
 //! * [`cycles`] — limit-cycle branches from the Hopf points by collocation (`prv cycles`);
 //! * [`hopf_continuation`] — Hopf points with their normal forms, Bautin points and line, and
 //!   the Hopf-type map of Fig 4, by continuation;
+//! * [`frequencies`] — the critical frequencies ω₁, ω₂ of Eq 39 against q with those of the
+//!   ODE's Hopf points on the ζ contour (Fig 7, `prv frequencies`);
 //! * [`hopf_closed_form`] — closed-form Hopf points in q and the Eq 21 amplitude prediction;
 //! * [`cycle_series`] — a periodic-orbit branch as a diagram draws it;
 //! * [`safety`] — emergency-opening maps over (q, β) (Section 4.3, last paragraphs);
 //! * [`mod@verdict`] — the safe / unsafe verdict with SI margins (damping, vessel volumes, pipe
-//!   lengths);
+//!   lengths), the valve with its pipe, and the engineer's assessment: one sentence, reasons in
+//!   words, remedies checked by recomputation;
+//! * [`glossary`] — the dimensionless quantities in physical terms;
+//! * [`orbit_stability`] — a periodic orbit's stability: stable, unstable or undetermined;
 //! * [`mod@pipe_boundaries`] — the pipe DDAE's stability boundaries in (q, β) for several delays
 //!   (Fig 9), from the closed form and from the computed roots, with the unstable-root counts;
 //! * [`report_plan`] — what `prv report` computes (cases, meshes, grids) as plain data;
@@ -33,9 +38,12 @@ pub mod charts;
 pub mod cycle_series;
 pub mod cycles;
 pub mod error;
+pub mod frequencies;
+pub mod glossary;
 pub mod hopf_closed_form;
 pub mod hopf_continuation;
 pub mod impacting;
+pub mod orbit_stability;
 pub mod pipe;
 pub mod pipe_boundaries;
 pub mod pipe_cycles;
@@ -45,6 +53,7 @@ pub mod runs;
 pub mod safety;
 pub mod steady;
 pub mod sweep;
+pub mod sweep_family;
 mod sweep_record;
 pub mod verdict;
 
@@ -62,7 +71,8 @@ pub use impacting::{
 };
 pub use progress::{NoProgress, Progress};
 pub use report_plan::{
-    Fig10Plan, GridSpan, PaperCase, PaperStiffness, PipeBoundaryPlan, ReportPlan, ValueRange,
+    Fig10Plan, GridSpan, PaperCase, PaperFigurePlan, PaperStiffness, PipeBoundaryPlan, ReportPlan,
+    ValueRange,
 };
 pub use safety::{
     emergency_map, emergency_map_at, emergency_map_checkpointed, EmergencyMap, MapGrid, MapOptions,
@@ -76,8 +86,12 @@ pub use sweep::{
     sweep, sweep_checkpointed, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint,
     SweepRun,
 };
+pub use sweep_family::{
+    family_sweeps, sweep_family_checkpointed, sweep_family_header, FamilySweeps, SweepFamilyGrid,
+};
 pub use sweep_record::sweep_json;
 pub use verdict::{
-    large_vessel_check, pipe_length_margins, si_margins, valve_verdict, verdict, PipeLengths,
-    Reason, SiMargins, ValveVerdict, Verdict, VerdictOptions, VolumeCheck,
+    large_vessel_check, pipe_check, pipe_length_margins, si_margins, valve_verdict, verdict,
+    Assessment, Change, PartStatus, PipeCheck, PipeLengths, Reason, Remedy, RemedyCheck, Scope,
+    SiMargins, ValveVerdict, Verdict, VerdictOptions, VolumeCheck,
 };

@@ -334,27 +334,36 @@ fn root_options_json(o: &RootOptions) -> serde_json::Value {
     })
 }
 
-/// The checkpoint header of a (τ, β) chart (command `pipe-chart`): the grid and the root options.
-pub fn pipe_chart_header(grid: &PipeChartGrid, opts: &RootOptions, name: &str) -> Header {
+/// The checkpoint header of a (τ, β) chart (command `pipe-chart`): the grid, the root options
+/// and the share of the grid.
+pub fn pipe_chart_header(
+    grid: &PipeChartGrid,
+    opts: &RootOptions,
+    name: &str,
+    shard: Shard,
+) -> Header {
     Header::new(
         "pipe-chart",
         name,
         grid.tau.n * grid.beta.n,
         serde_json::to_value(grid).unwrap_or(serde_json::Value::Null),
         serde_json::json!({ "roots": root_options_json(opts) }),
-        Shard::WHOLE,
+        shard,
     )
 }
 
 /// The Fig 8 chart as a checkpointed run: the unstable-root count of the DDAE at each grid
 /// point is appended to the checkpoint `ctl.path` as it is done (a failed point with its error
 /// kind and message), points already there are skipped when resuming, and the complete chart is
-/// a [`crate::runs::Index`] of records of [`PipeChartPoint`] to read back in grid order. Bad input (the
-/// case, an axis corner outside the model's domain) is an error before any point.
+/// a [`crate::runs::Index`] of records of [`PipeChartPoint`] to read back in grid order. Only the
+/// points of `shard` are computed (the index of a complete shard `K/N`, N > 1, holds its points
+/// only; `runs::merge` of the N shard files gives the whole chart). Bad input (the case, an
+/// axis corner outside the model's domain) is an error before any point.
 pub fn pipe_chart_checkpointed(
     grid: &PipeChartGrid,
     opts: &RootOptions,
     name: &str,
+    shard: Shard,
     ctl: &RunControl,
     progress: &dyn Progress,
 ) -> Result<Outcome, AnalysisError> {
@@ -363,7 +372,7 @@ pub fn pipe_chart_checkpointed(
     for (b, t) in [(grid.beta.min, grid.tau.min), (grid.beta.max, grid.tau.max)] {
         case.parameters(b, t, None)?;
     }
-    let header = pipe_chart_header(grid, opts, name);
+    let header = pipe_chart_header(grid, opts, name, shard);
     let (taus, betas) = (grid.tau.values(), grid.beta.values());
     let hopf = HopfOptions {
         roots: opts.clone(),
@@ -396,6 +405,30 @@ pub fn pipe_chart_checkpointed(
         unrepresentable,
         progress,
     )?)
+}
+
+/// The Fig 8 chart without a checkpoint (the report's panels): the unstable-root count of the
+/// DDAE at every grid point, in grid order (point `j * tau.n + i` at `(tau[i], beta[j])`),
+/// computed in parallel; a failed root computation is a [`RootCount::Failed`] point. Bad input
+/// is an error before any point, as in [`pipe_chart_checkpointed`].
+pub fn pipe_chart(
+    grid: &PipeChartGrid,
+    opts: &RootOptions,
+) -> Result<Vec<PipeChartPoint>, AnalysisError> {
+    let case = &grid.case;
+    case.linearisation()?;
+    for (b, t) in [(grid.beta.min, grid.tau.min), (grid.beta.max, grid.tau.max)] {
+        case.parameters(b, t, None)?;
+    }
+    let (taus, betas) = (grid.tau.values(), grid.beta.values());
+    let hopf = HopfOptions {
+        roots: opts.clone(),
+        ..HopfOptions::default()
+    };
+    Ok((0..taus.len() * betas.len())
+        .into_par_iter()
+        .map(|k| PipeChartPoint::compute(case, taus[k % taus.len()], betas[k / taus.len()], &hopf))
+        .collect())
 }
 
 /// One boundary point in the (q, β) plane at fixed τ (Fig 9): the closed form and the Hopf points

@@ -5,8 +5,10 @@
 
 mod commands;
 mod error;
+mod options;
 mod output;
 mod plot;
+mod table;
 
 use clap::{Parser, Subcommand};
 use output::Format;
@@ -20,7 +22,7 @@ struct Cli {
     #[arg(long, value_enum, default_value_t = Format::Table, global = true)]
     format: Format,
     /// Dimensionless set pressure δ = p_set / p0 [-] (default 3, or the valve file's value).
-    #[arg(long, global = true, allow_negative_numbers = true)]
+    #[arg(long, global = true, allow_negative_numbers = true, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     delta: Option<f64>,
     #[command(subcommand)]
     command: Command,
@@ -39,6 +41,9 @@ enum Command {
     Convert(commands::convert::Args),
     /// Hopf points along q with their type (first Lyapunov coefficient) and amplitude.
     Hopf(commands::hopf::HopfArgs),
+    /// The critical frequencies ω₁, ω₂ of Eq 39 against q, checked against the Hopf points on
+    /// the ζ contour (Fig 7).
+    Frequencies(commands::frequencies::Args),
     /// Bautin (generalised Hopf) points on a ζ contour.
     Bautin(commands::hopf::BautinArgs),
     /// The Bautin line in (q, β, ζ): CSV, JSON and a figure.
@@ -96,6 +101,7 @@ fn run(cli: Cli) -> Result<String, error::CliError> {
         Command::Verdict(a) => commands::verdict::run(&ctx, a),
         Command::Report(a) => commands::report::run(&ctx, a),
         Command::PipeChart(a) => commands::pipe_chart::run(&ctx, a),
+        Command::Frequencies(a) => commands::frequencies::run(&ctx, a),
         Command::PipeBoundaries(a) => commands::pipe_boundaries::run(&ctx, a),
         Command::PipeHopf(a) => commands::pipe_hopf::run(&ctx, a),
         Command::Merge(a) => commands::merge::run(&ctx, a),
@@ -132,7 +138,7 @@ fn main() -> ExitCode {
             let message = message.join(" ");
             eprintln!(
                 "error: {} (see `prv --help`)",
-                message.trim_start_matches("error: ")
+                error::one_line(message.trim_start_matches("error: "))
             );
             return ExitCode::from(2);
         }
@@ -149,7 +155,7 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("error: {}", e.to_string().replace('\n', " "));
+            eprintln!("error: {}", error::one_line(&e.to_string()));
             ExitCode::from(2)
         }
     }

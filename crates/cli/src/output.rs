@@ -1,7 +1,9 @@
 //! Output formats: every command builds a JSON value and prints it as a table, JSON or CSV.
 //!
-//! A table or CSV is made by flattening the value: nested keys are joined with `.` and array
-//! elements are indexed (`eigenvalues[0].re`). An array of objects becomes one row per element.
+//! CSV is made by flattening the value: nested keys are joined with `.` and array elements are
+//! indexed (`eigenvalues[0].re`). An array of objects becomes one row per element. Most commands
+//! print their table as a designed page ([`crate::table`]); [`render`]'s flattened table remains
+//! for the commands without one (`convert`, `verdict`).
 
 use clap::ValueEnum;
 use serde_json::{Map, Value};
@@ -118,6 +120,15 @@ pub fn render(value: &Value, format: Format, title: &str) -> String {
     }
 }
 
+/// CSV of an array of objects with the columns `header` (the keys of one element, in the order
+/// [`render`] writes them): the header line even when there are no rows.
+pub fn csv_rows(rows: &Value, header: &[&str]) -> String {
+    match rows.as_array() {
+        Some(items) if !items.is_empty() => render(rows, Format::Csv, ""),
+        _ => format!("{}\n", header.join(",")),
+    }
+}
+
 /// A JSON object from pairs.
 pub fn object<I: IntoIterator<Item = (&'static str, Value)>>(pairs: I) -> Value {
     Value::Object(
@@ -144,5 +155,43 @@ mod tests {
             "",
         );
         assert_eq!(c, "x,y\n1,2\n3,4\n");
+    }
+}
+
+/// `x` rounded to 4 significant digits, without trailing zeros (`0.3905`, `48.2`, `12`,
+/// `1.235e-5`): the numbers of figure titles, legends and file names.
+pub fn sig4(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return x.to_string();
+    }
+    let exponent = x.abs().log10().floor() as i32;
+    if !(-4..=5).contains(&exponent) {
+        return format!("{x:.3e}");
+    }
+    let decimals = (3 - exponent).max(0) as usize;
+    let text = format!("{x:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    }
+}
+
+#[cfg(test)]
+mod sig4_tests {
+    use super::sig4;
+
+    #[test]
+    fn four_significant_digits_without_trailing_zeros() {
+        assert_eq!(sig4(0.3905412910307948), "0.3905");
+        assert_eq!(sig4(48.2), "48.2");
+        assert_eq!(sig4(12.0), "12");
+        assert_eq!(sig4(0.407851), "0.4079");
+        assert_eq!(sig4(0.2), "0.2");
+        assert_eq!(sig4(123456.0), "123456");
+        assert_eq!(sig4(1234.56), "1235");
+        assert_eq!(sig4(-0.03905), "-0.03905");
+        assert_eq!(sig4(1.23456e-5), "1.235e-5");
+        assert_eq!(sig4(0.0), "0");
     }
 }

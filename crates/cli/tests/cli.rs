@@ -86,16 +86,16 @@ fn stability_json_has_the_documented_fields() {
 fn bad_input_is_one_line_and_exit_code_2() {
     assert_one_line_error(
         &prv(&["stability", "--q", "-1", "--beta", "1", "--zeta", "0.3"]),
-        "`q`",
+        "--q",
     );
     assert_one_line_error(
         &prv(&["stability", "--q", "1", "--beta", "nan", "--zeta", "0.3"]),
-        "`beta`",
+        "--beta",
     );
     assert_one_line_error(&prv(&["stability", "--q", "1", "--beta", "1"]), "--zeta");
     assert_one_line_error(
         &prv(&["equilibrium", "--q", "2", "--delta", "0"]),
-        "`delta`",
+        "--delta",
     );
     assert_one_line_error(
         &prv(&["chart", "stability", "--zeta", "0.3", "--q", "5:1:10"]),
@@ -414,6 +414,43 @@ fn report_is_one_self_contained_page_with_every_figure() {
             non_empty(dir.join(format!("{stem}.{ext}")).to_str().unwrap());
         }
     }
+    // every figure has its id, and the paper's figures link their data
+    for id in [
+        "fig2a",
+        "fig2b",
+        "fig3",
+        "fig4",
+        "fig7",
+        "fig8",
+        "fig9",
+        "map-emergency",
+        "map-emergency-pipe",
+    ] {
+        assert!(
+            html.contains(&format!("<figure id=\"{id}\"")),
+            "no figure {id}"
+        );
+    }
+    for f in [
+        "fig2a_hopf_surface.csv",
+        "hopf_type.csv",
+        "fig7_frequencies.json",
+        "fig8_pipe_chart_q_3.csv",
+        "fig8_pipe_chart_q_10.csv",
+        "fig9_pipe_boundaries_regions.csv",
+    ] {
+        assert!(html.contains(&format!("href=\"{f}\"")), "no link to {f}");
+        non_empty(dir.join(f).to_str().unwrap());
+    }
+    // numbers in file names are rounded to 4 significant digits
+    assert!(dir.join("stability_zeta_0.3905.svg").exists());
+    // the report's Fig 7 agrees with Eq 39 at the Hopf points to 1e-9
+    let rows: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("fig7_frequencies.json")).unwrap())
+            .unwrap();
+    for r in rows.as_array().unwrap() {
+        assert!(r["max_difference"].as_f64().unwrap() < 1e-9, "{r}");
+    }
     // a config with a missing field names it
     let bad = dir.join("bad.toml");
     let text = std::fs::read_to_string(concat!(
@@ -501,7 +538,7 @@ fn hopf_and_bautin_commands_agree_with_the_closed_forms() {
         &prv(&["bautin", "--zeta", "0.39", "--q-window", "5:1"]),
         "--q-window",
     );
-    assert_one_line_error(&prv(&["hopf", "--zeta", "0.39", "--beta", "-2"]), "`beta`");
+    assert_one_line_error(&prv(&["hopf", "--zeta", "0.39", "--beta", "-2"]), "--beta");
 }
 
 #[test]
@@ -684,7 +721,7 @@ fn pipe_hopf_rejects_a_zero_delay_in_one_line() {
     ]);
     assert_one_line_error(&o, "tau");
     let o = prv(&[&["pipe-hopf"], FIG10_Q3, &["--spectrum-every", "0"]].concat());
-    assert_one_line_error(&o, "spectrum_every");
+    assert_one_line_error(&o, "--spectrum-every");
 }
 
 #[test]
@@ -765,6 +802,37 @@ fn impact_cycles_json_reports_the_period_one_family_at_beta_12() {
     assert_one_line_error(&bad, "beta");
 }
 
+/// `prv impact-cycles` with the default start: at β = 12 (the paper's case) it finds a periodic
+/// impacting start by a scan of q (the opening at q = 5 is chaotic) and lists stable physical
+/// orbits; at β = 0.41, where the valve never impacts, it says so in one line and exits 0.
+#[test]
+fn impact_cycles_defaults_find_a_start_or_say_there_is_none() {
+    let o = prv(&[
+        "impact-cycles",
+        "--zeta",
+        "0.39",
+        "--beta",
+        "12",
+        "--max-seconds",
+        "20",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let q0 = v["start_q"].as_f64().unwrap();
+    assert!(q0 != 5.0, "{q0}");
+    let pts = v["families"][0]["points"].as_array().unwrap();
+    assert!(pts
+        .iter()
+        .any(|p| p["stable"] == true && p["physical"] == true && p["impacts"] == 1));
+    let o = prv(&["impact-cycles", "--zeta", "0.39", "--beta", "0.41"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(text.lines().count(), 1, "{text}");
+    assert!(text.starts_with("no impacting orbit found for ζ = 0.39, β = 0.41"));
+}
+
 /// `prv impact-cycles` with a plastic seat at β = 12 for q in [0.3, 0.7]: a short run with a
 /// seated family (used by the seated-family and the `--max-seconds` tests).
 const PLASTIC_SEAT_IMPACT_CYCLES: [&str; 19] = [
@@ -825,7 +893,7 @@ fn impact_cycles_plastic_seat_reports_a_seated_family() {
         "--stick-velocity",
         "-1",
     ]);
-    assert_one_line_error(&bad, "stick_velocity");
+    assert_one_line_error(&bad, "--stick-velocity");
 }
 
 #[test]
@@ -982,6 +1050,33 @@ fn pipe_boundaries_rejects_bad_input_in_one_line() {
     assert_one_line_error(&o, "phi");
 }
 
+/// `--delta` with a valve is applied to the valve itself: `convert` shows the set pressure δ p0,
+/// and every part of `verdict` (the point, ζ_min, the SI margins) is at that δ.
+#[test]
+fn delta_with_a_valve_is_applied_to_everything() {
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/valve.toml");
+    let c = json_of(&prv(&[
+        "--delta", "5", "convert", "--config", example, "--format", "json",
+    ]));
+    assert_eq!(c["dimensionless"]["delta"].as_f64(), Some(5.0));
+    let p0 = 1.0e5; // the example's ambient pressure
+    assert!((c["valve"]["set_pressure_pa"].as_f64().unwrap() - 5.0 * p0).abs() < 1e-6);
+    assert!(c["meaning"]["zeta"]
+        .as_str()
+        .unwrap()
+        .contains("damping ratio"));
+    let v = json_of(&prv(&[
+        "--delta", "5", "verdict", "--config", example, "--t-run", "300", "--format", "json",
+    ]));
+    assert_eq!(v["dimensionless"]["delta"].as_f64(), Some(5.0));
+    assert_eq!(v["zeta_min"], v["si"]["minimal_damping_ratio"]);
+    let d = &v["assessment"]["definitions"][1];
+    assert_eq!(
+        (d["key"].as_str(), d["value"].as_f64()),
+        (Some("delta"), Some(5.0))
+    );
+}
+
 /// `prv verdict --format json` prints what the library gives with its default options
 /// (`prv_analysis::valve_verdict`, whose verdict is `prv_analysis::verdict` at the valve's point),
 /// for the built-in valve and for examples/valve.toml: the CLI only parses, calls and prints.
@@ -1004,8 +1099,7 @@ fn verdict_json_is_the_library_verdict_with_default_options() {
         // the valves' restitution is the default one, so their options are the defaults
         let opts = VerdictOptions::default();
         assert_eq!(VerdictOptions::for_valve(&valve), opts);
-        let point = valve.dimensionless().unwrap().valve_point().unwrap();
-        let r = valve_verdict(&valve, &point, &opts, &NoProgress).unwrap();
+        let r = valve_verdict(&valve, &opts, &NoProgress).unwrap();
         let lib = serde_json::to_value(&r).unwrap();
         let v = &lib["verdict"];
         for key in ["safe", "reasons", "linearly_stable", "zeta_min"] {

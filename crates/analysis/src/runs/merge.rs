@@ -1,6 +1,6 @@
 //! Merging the checkpoints of the shards of one grid into one index.
 
-use super::error::{io_err, CheckpointError};
+use super::error::{io_err, CheckpointError, ShardGap, FIRST_MISSING};
 use super::format::{Header, Shard, FORMAT, VERSION};
 use super::index::{Index, Indexer, OFFSET_BITS};
 use super::reader::scan;
@@ -64,13 +64,41 @@ pub fn merge<T: DeserializeOwned>(paths: &[PathBuf]) -> Result<Index, Checkpoint
         table,
         count,
     };
-    if let Some(i) = index.first_missing() {
-        return Err(incomplete(format!(
-            "{} of {} points are missing (first: point {i}); resume the shard {}/{n}",
-            index.header.points - count,
-            index.header.points,
-            i % n + 1
-        )));
+    if index.count < index.header.points {
+        return Err(missing_points(&index, n));
     }
     Ok(index)
+}
+
+/// The error naming the missing points of a merged index: per shard and the first indices
+/// (one pass over the table; memory: a counter per shard).
+fn missing_points(index: &Index, n: usize) -> CheckpointError {
+    let h = &index.header;
+    let (mut missing, mut owned) = (vec![0usize; n + 1], vec![0usize; n + 1]);
+    let mut first = Vec::new();
+    for i in 0..h.points {
+        let k = (i / h.block.max(1)) % n + 1;
+        owned[k] += 1;
+        if !index.contains(i) {
+            missing[k] += 1;
+            if first.len() < FIRST_MISSING {
+                first.push(i);
+            }
+        }
+    }
+    let shards = (1..=n)
+        .filter(|&k| missing[k] > 0)
+        .map(|k| ShardGap {
+            k,
+            n,
+            missing: missing[k],
+            owned: owned[k],
+        })
+        .collect();
+    CheckpointError::MissingPoints {
+        missing: missing.iter().sum(),
+        points: h.points,
+        shards,
+        first,
+    }
 }

@@ -4,8 +4,9 @@
 
 use super::Context;
 use crate::error::CliError;
-use crate::output::{render, Format};
-use prv_analysis::bistability::{bistability, BistabilityOptions};
+use crate::options;
+use crate::output::{csv_rows, render, Format};
+use prv_analysis::bistability::{bistability_watched, BistabilityOptions};
 use prv_model::error::{require_non_negative, require_positive};
 use prv_model::valve::point::ValveValues;
 use prv_model::ValvePoint;
@@ -16,25 +17,43 @@ use serde_json::{json, Value};
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// System stiffness β [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta: f64,
     /// Lower end of the flow-rate range [-].
-    #[arg(long, default_value_t = BistabilityOptions::default().q_min)]
+    #[arg(long, default_value_t = BistabilityOptions::default().q_min, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_min: f64,
     /// Upper end of the flow-rate range [-].
-    #[arg(long, default_value_t = BistabilityOptions::default().q_max)]
+    #[arg(long, default_value_t = BistabilityOptions::default().q_max, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_max: f64,
     /// Also continue the impacting periodic families from an emergency-opening run at this q
     /// (as `prv impact-cycles --q-start`) and include their stable physical parts [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     impact_q_start: Option<f64>,
+}
+
+impl Args {
+    /// Checks the options against each other (each option's own range is checked when it is parsed).
+    fn validate(&self) -> Result<(), CliError> {
+        options::order("--q-min", self.q_min, "--q-max", self.q_max)?;
+        match self.impact_q_start {
+            Some(q) => options::within(
+                "--impact-q-start",
+                q,
+                "[--q-min, --q-max]",
+                self.q_min,
+                self.q_max,
+            ),
+            None => Ok(()),
+        }
+    }
 }
 
 /// Runs `prv bistability`: JSON is the whole report; table and CSV list the ranges.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    a.validate()?;
     let delta = ctx.delta(None)?;
     require_non_negative("zeta", a.zeta)?;
     require_positive("beta", a.beta)?;
@@ -51,7 +70,17 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         beta: a.beta,
         q: a.q_min,
     })?;
-    let r = bistability(&point, &o)?;
+    let progress =
+        super::StepProgress::start(&format!("bistability ζ = {}, β = {}", a.zeta, a.beta));
+    let r = bistability_watched(&point, &o, &progress)?;
+    progress.finish(false);
+    let title = format!(
+        "Bistable ranges from continuation at ζ = {}, β = {}, δ = {delta}, q in [{}, {}]",
+        a.zeta, a.beta, a.q_min, a.q_max
+    );
+    if ctx.format == Format::Table {
+        return Ok(crate::table::commands::bistability::page(title, &json!(r)).render());
+    }
     let value = if ctx.format == Format::Json {
         json!(r)
     } else {
@@ -83,12 +112,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                 .collect(),
         )
     };
-    Ok(render(
-        &value,
-        ctx.format,
-        &format!(
-            "Bistable ranges at ζ = {}, β = {}, δ = {delta}, q ∈ [{}, {}] (from continuation: Hopf points, cycle folds, boundary crisis of the impacting attractor)",
-            a.zeta, a.beta, a.q_min, a.q_max
-        ),
-    ))
+    Ok(match ctx.format {
+        Format::Csv => csv_rows(&value, &["attractors", "lower", "q_max", "q_min", "upper"]),
+        _ => render(&value, ctx.format, &title),
+    })
 }

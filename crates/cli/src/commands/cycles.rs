@@ -4,7 +4,8 @@
 use super::run_args::deadline;
 use super::{ensure_dir, file, Context, StepProgress};
 use crate::error::CliError;
-use crate::output::render;
+use crate::options;
+use crate::output::{render, Format};
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style, BRANCH_COLOURS};
 use plotters::style::RGBColor;
 use prv_analysis::cycles::{valve_cycles, valve_cycles_watched, CyclesOptions, CyclesReport};
@@ -19,30 +20,37 @@ use std::path::PathBuf;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// System stiffness β [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta: f64,
     /// Lower end of the flow-rate range (equilibria are continued from here) [-].
-    #[arg(long, default_value_t = CyclesOptions::default().q_min)]
+    #[arg(long, default_value_t = CyclesOptions::default().q_min, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_min: f64,
     /// Upper end of the flow-rate range [-].
-    #[arg(long, default_value_t = CyclesOptions::default().q_max)]
+    #[arg(long, default_value_t = CyclesOptions::default().q_max, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_max: f64,
     /// Collocation intervals NTST.
-    #[arg(long, default_value_t = CyclesOptions::default().ntst)]
+    #[arg(long, default_value_t = CyclesOptions::default().ntst, value_parser = options::MESH_INTERVALS, allow_hyphen_values = true)]
     ntst: usize,
     /// Collocation points per interval NCOL (2 to 7).
-    #[arg(long, default_value_t = CyclesOptions::default().ncol)]
+    #[arg(long, default_value_t = CyclesOptions::default().ncol, value_parser = options::COLLOCATION_POINTS, allow_hyphen_values = true)]
     ncol: usize,
     /// Output folder for cycles_zeta_Z_beta_B.{json,png,svg}.
     #[arg(long, default_value = "out")]
     out: PathBuf,
     /// Stop the cycle branch at the first step after this many seconds and report the branch so
     /// far (the JSON then has `"termination": "max_seconds"`).
-    #[arg(long)]
+    #[arg(long, value_parser = options::SECONDS, allow_hyphen_values = true)]
     max_seconds: Option<f64>,
+}
+
+impl Args {
+    /// Checks the options against each other (each option's own range is checked when it is parsed).
+    fn validate(&self) -> Result<(), CliError> {
+        options::order("--q-min", self.q_min, "--q-max", self.q_max)
+    }
 }
 
 /// The smooth-cycle branch of a valve in the shape the bifurcation diagrams draw.
@@ -179,11 +187,13 @@ fn diagram(r: &CyclesReport, o: &CyclesOptions) -> Diagram {
         y_desc: "valve lift y1 [-] (smooth cycles, seat ignored)".into(),
         series,
         bands: Vec::new(),
+        y_range: None,
     }
 }
 
 /// Runs the command.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    a.validate()?;
     let delta = ctx.delta(None)?;
     let o = CyclesOptions {
         zeta: a.zeta,
@@ -209,25 +219,27 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         serde_json::to_string_pretty(&value).unwrap_or_default(),
     )
     .map_err(|e| CliError::io(&json_path, e))?;
-    diagram(&r, &o).save(&file(&a.out, &name, "png"), &file(&a.out, &name, "svg"))?;
-    let title = format!(
-        "Cycle branch from the Hopf point q = {:.10} at ζ = {}, β = {}, δ = {delta}: {} points, {} folds, {} grazing (written to {})",
-        r.hopf.q,
-        a.zeta,
-        a.beta,
-        r.points.len(),
-        r.folds.len(),
-        r.grazing.len(),
-        a.out.display()
-    );
-    if ctx.format == crate::output::Format::Json {
-        return Ok(render(&value, ctx.format, &title));
+    let (png, svg) = (file(&a.out, &name, "png"), file(&a.out, &name, "svg"));
+    diagram(&r, &o).save(&png, &svg)?;
+    match ctx.format {
+        Format::Json => Ok(render(&value, ctx.format, "")),
+        Format::Table => Ok(crate::table::commands::cycles::page(
+            format!(
+                "Limit cycles from the Hopf point by collocation (seat ignored), ζ = {}, β = {}, δ = {delta}, q in [{}, {}]",
+                a.zeta, a.beta, a.q_min, a.q_max
+            ),
+            &value,
+            &[json_path, png, svg],
+        )
+        .render()),
+        // CSV: the branch points without the multiplier lists
+        Format::Csv => {
+            let rows: Vec<_> = r
+                .points
+                .iter()
+                .map(|p| json!({"q": p.q, "period": p.period, "y1_min": p.y1_min, "y1_max": p.y1_max, "stable": p.stable, "stability": p.stability}))
+                .collect();
+            Ok(render(&json!(rows), ctx.format, ""))
+        }
     }
-    // table / CSV: the branch points without the multiplier lists
-    let rows: Vec<_> = r
-        .points
-        .iter()
-        .map(|p| json!({"q": p.q, "period": p.period, "y1_min": p.y1_min, "y1_max": p.y1_max, "stable": p.stable}))
-        .collect();
-    Ok(render(&json!(rows), ctx.format, &title))
 }

@@ -2,6 +2,7 @@
 
 use super::Context;
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render};
 use prv_model::ValvePoint;
 use serde_json::json;
@@ -11,7 +12,7 @@ use serde_json::json;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Dimensionless inlet flow rate q = Q_in / Q_ref [-] (> 0).
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q: f64,
 }
 
@@ -26,9 +27,9 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ("y2", json!(e.y2)),
         ("y3", json!(e.y3)),
     ]);
-    Ok(render(
-        &v,
-        ctx.format,
-        &format!("Equilibrium at q = {}, δ = {delta} (y1 lift, y2 velocity, y3 vessel pressure; dimensionless)", a.q),
-    ))
+    let title = format!("Equilibrium at q = {}, δ = {delta} (Eq 15)", a.q);
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::linear::equilibrium_page(title, &v).render());
+    }
+    Ok(render(&v, ctx.format, &title))
 }

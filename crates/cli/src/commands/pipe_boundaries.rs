@@ -6,11 +6,12 @@
 
 use super::{ensure_dir, file, Context};
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render, Format};
 use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::axis::parse_list;
-use prv_analysis::pipe_boundaries::pipe_boundaries_in_q;
+use prv_analysis::pipe_boundaries::pipe_boundaries_in_q_watched;
 use prv_analysis::Axis;
 use prv_continuation::delay::hopf::HopfOptions;
 use prv_continuation::delay::roots::RootOptions;
@@ -24,22 +25,22 @@ use std::path::Path;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// Pipe parameter φ (Eq 38) [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     phi: f64,
     /// Delays τ, comma-separated (τ = 0: the vessel–valve system) [-].
-    #[arg(long, default_value = "0,0.1,0.25,0.5")]
+    #[arg(long, default_value = "0,0.1,0.25,0.5", value_parser = options::ListText(options::DELAY), allow_hyphen_values = true)]
     tau: String,
     /// Flow-rate axis A:B:N [-].
-    #[arg(long, default_value = "1:10:19")]
+    #[arg(long, default_value = "1:10:19", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     q: String,
     /// Stiffness window and root-tracking grid A:B:N (logarithmic spacing) [-].
-    #[arg(long, default_value = "0.2:100:60")]
+    #[arg(long, default_value = "0.2:100:60", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     beta: String,
     /// Chebyshev intervals of the spectral discretisation.
-    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES)]
+    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES, value_parser = options::NODES, allow_hyphen_values = true)]
     nodes: usize,
     /// Output folder.
     #[arg(long, default_value = "out")]
@@ -82,7 +83,11 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ValvePoint::from_vector([a.zeta, delta, beta.min, q.min])?,
         pipe,
     )?;
-    let r = pipe_boundaries_in_q(&point, &taus, &q, &beta, &opts)?;
+    let r = {
+        // a bad point fails inside the run: no start line before its one-line error
+        let bar = super::Bar::terminal_only("pipe stability boundaries");
+        pipe_boundaries_in_q_watched(&point, &taus, &q, &beta, &opts, &bar)?
+    };
     let name = format!("pipe_boundaries_zeta_{}_phi_{}", a.zeta, a.phi);
     ensure_dir(&a.out)?;
     let csv_path = file(&a.out, &name, "csv");
@@ -127,6 +132,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         y_desc: "dimensionless stiffness β [-]".into(),
         series,
         bands: Vec::new(),
+        y_range: None,
     }
     .save(&file(&a.out, &name, "png"), &file(&a.out, &name, "svg"))?;
     let summary: Vec<Value> = r
@@ -166,7 +172,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         files.join(", ")
     );
     let v = match ctx.format {
-        Format::Json => object([
+        Format::Json | Format::Table => object([
             ("chart", json!(name)),
             (
                 "parameters",
@@ -186,8 +192,18 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             ("unmatched", json!(r.unmatched)),
             ("files", json!(files)),
         ]),
-        _ => json!(summary),
+        Format::Csv => json!(summary),
     };
+    if ctx.format == Format::Table {
+        return Ok(crate::table::commands::maps::pipe_boundaries_page(
+            format!(
+                "Pipe DDAE stability boundaries in (q, β) (Fig 9), ζ = {}, φ = {}, δ = {delta}",
+                a.zeta, a.phi
+            ),
+            &v,
+        )
+        .render());
+    }
     Ok(render(&v, ctx.format, &title))
 }
 
@@ -196,7 +212,7 @@ fn count(c: Option<usize>) -> String {
     c.map_or("infinite".to_string(), |n| n.to_string())
 }
 
-fn write_points(
+pub(crate) fn write_points(
     path: &Path,
     r: &prv_analysis::pipe_boundaries::QBetaBoundaries,
 ) -> Result<(), CliError> {
@@ -233,7 +249,7 @@ fn write_points(
     w.flush().map_err(|e| CliError::io(path, e))
 }
 
-fn write_regions(
+pub(crate) fn write_regions(
     path: &Path,
     r: &prv_analysis::pipe_boundaries::QBetaBoundaries,
 ) -> Result<(), CliError> {

@@ -4,20 +4,23 @@
 //!
 //! Each grid point goes to the checkpoint `OUT/NAME.checkpoint.jsonl` as it is done (a failed
 //! root computation with its error kind and message); `--resume` continues it, and the final
-//! files are written from the checkpoint in grid order.
+//! files are written from the checkpoint in grid order. With `--shard K/N` only the points of
+//! shard K are computed, into `NAME.shard-K-of-N.checkpoint.jsonl`; `prv merge` writes the chart
+//! from the N shards.
 
-use super::run_args::{checkpoint_path, stopped_reply, RunArgs};
+use super::run_args::{checkpoint_path, shard_done_reply, stopped_reply, RunArgs, ShardArgs};
 use super::safety_map::{FAILED_COLOUR, FAILED_LABEL};
 use super::{ensure_dir, file, Bar, Context};
 use crate::error::CliError;
-use crate::output::{object, render};
+use crate::options;
+use crate::output::{object, render, sig4};
 use crate::plot::{CellColours, Curve, Heatmap};
 use plotters::style::RGBColor;
 use prv_analysis::pipe::{
     closed_form_boundaries, pipe_chart_checkpointed, PipeCase, PipeChartGrid, PipeChartPoint,
     RootCount,
 };
-use prv_analysis::runs::{CheckpointError, Outcome, Shard};
+use prv_analysis::runs::{CheckpointError, Index, Outcome};
 use prv_analysis::{AnalysisError, Axis, Map2D};
 use prv_continuation::delay::roots::RootOptions;
 use serde_json::{json, Value};
@@ -29,32 +32,34 @@ use std::path::{Path, PathBuf};
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Dimensionless inlet flow rate q [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q: f64,
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// Pipe parameter φ (Eq 38) [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     phi: f64,
     /// Delay axis A:B:N [-].
-    #[arg(long, default_value = "0.02:2:80")]
+    #[arg(long, default_value = "0.02:2:80", value_parser = options::AxisText(options::DELAY), allow_hyphen_values = true)]
     tau: String,
     /// Stiffness axis A:B:N [-].
-    #[arg(long, default_value = "0.5:60:80")]
+    #[arg(long, default_value = "0.5:60:80", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]
     beta: String,
     /// Chebyshev intervals of the spectral discretisation.
-    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES)]
+    #[arg(long, default_value_t = prv_analysis::pipe::PIPE_SPECTRUM_NODES, value_parser = options::NODES, allow_hyphen_values = true)]
     nodes: usize,
     /// Newton iterations allowed per characteristic root; a candidate root in the closed right
     /// half-plane that does not converge makes its grid point a failed one.
-    #[arg(long, default_value_t = RootOptions::default().max_newton)]
+    #[arg(long, default_value_t = RootOptions::default().max_newton, value_parser = options::NEWTON_ITERATIONS, allow_hyphen_values = true)]
     max_newton: usize,
     /// Output folder.
     #[arg(long, default_value = "out")]
     out: PathBuf,
     #[command(flatten)]
     run: RunArgs,
+    #[command(flatten)]
+    shard: ShardArgs,
 }
 
 const PURPLE: RGBColor = RGBColor(150, 40, 170);
@@ -69,14 +74,146 @@ fn count_label(r: &RootCount) -> String {
     }
 }
 
-/// Writes the chart's CSV, PNG and SVG from its points in grid order (point `j * tau.n + i` at
-/// `(tau[i], beta[j])`), one point at a time; returns the counts per label and the file list.
-pub fn write_chart_points<I>(
+/// The discrete key of unstable-root counts: one class per count that occurs (ascending), then
+/// the unstable neutral chain and the failed points if any; returns the classes and the class
+/// index of each value (`values`: counts, `∞` for a neutral chain, NaN for a failure).
+pub fn count_classes(values: &[f64]) -> (Vec<(String, RGBColor)>, Vec<f64>) {
+    let mut counts: Vec<usize> = values
+        .iter()
+        .filter(|v| v.is_finite())
+        .map(|v| *v as usize)
+        .collect();
+    counts.sort_unstable();
+    counts.dedup();
+    let mut classes: Vec<(String, RGBColor)> = counts
+        .iter()
+        .map(|&n| {
+            let label = match n {
+                0 => "0 unstable roots (stable)".to_string(),
+                1 => "1 unstable root".to_string(),
+                n => format!("{n} unstable roots"),
+            };
+            (label, count_colour(n))
+        })
+        .collect();
+    let chain = values.iter().any(|v| v.is_infinite());
+    let failed = values.iter().any(|v| v.is_nan());
+    let chain_index = classes.len();
+    if chain {
+        classes.push((
+            "unstable neutral chain (infinitely many)".into(),
+            RGBColor(40, 0, 60),
+        ));
+    }
+    let failed_index = classes.len();
+    if failed {
+        classes.push((FAILED_LABEL.to_string(), FAILED_COLOUR));
+    }
+    let index = values
+        .iter()
+        .map(|v| {
+            if v.is_nan() {
+                failed_index as f64
+            } else if v.is_infinite() {
+                chain_index as f64
+            } else {
+                counts.binary_search(&(*v as usize)).unwrap_or(0) as f64
+            }
+        })
+        .collect();
+    (classes, index)
+}
+
+/// The colour of `n` unstable roots: green when stable, then darker reds.
+fn count_colour(n: usize) -> RGBColor {
+    const REDS: [RGBColor; 5] = [
+        RGBColor(250, 190, 170),
+        RGBColor(240, 120, 100),
+        RGBColor(210, 50, 40),
+        RGBColor(150, 20, 20),
+        RGBColor(90, 0, 0),
+    ];
+    if n == 0 {
+        RGBColor(150, 210, 150)
+    } else {
+        REDS[((n - 1) / 2).min(REDS.len() - 1)]
+    }
+}
+
+/// A (τ, β) chart ready to draw: the cells (class indices of the discrete key), the closed-form
+/// boundaries and the title.
+pub struct ChartFigure {
+    /// The cells over (τ, β).
+    pub map: Map2D,
+    /// The discrete key.
+    pub colours: CellColours,
+    /// The boundaries β_cr(τ; ω₁,₂) of Eq 56.
+    pub curves: Vec<Curve>,
+    /// The title.
+    pub title: String,
+}
+
+impl ChartFigure {
+    /// The chart as a heat map.
+    pub fn heatmap(&self) -> Heatmap<'_> {
+        Heatmap {
+            title: self.title.clone(),
+            map: &self.map,
+            log_beta: false,
+            colours: self.colours.clone(),
+            curves: self.curves.clone(),
+            marker: None,
+            x_label: Some("dimensionless delay τ = 2 l ω_n / a [-]".into()),
+        }
+    }
+}
+
+/// The closed-form boundaries β_cr(τ; ω₁,₂) of Eq 56 inside the chart's window, on a fine τ
+/// grid, split where they leave the window or do not exist.
+fn boundary_curves(grid: &PipeChartGrid) -> Result<Vec<Curve>, CliError> {
+    let (case, tau, beta) = (&grid.case, &grid.tau, &grid.beta);
+    let fine = Axis::new("--tau", tau.min, tau.max, (8 * tau.n).max(400), false)?;
+    let mut curves = Vec::new();
+    for (k, (colour, label)) in [
+        (PURPLE, "β_cr(τ; ω₁), Eq 56"),
+        (YELLOW, "β_cr(τ; ω₂), Eq 56"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut pieces: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+        for t in fine.values() {
+            let b =
+                closed_form_boundaries(case, t)?[k].filter(|b| *b >= beta.min && *b <= beta.max);
+            match (b, pieces.last_mut()) {
+                (Some(b), Some(cur)) => cur.push((t, b)),
+                (None, Some(cur)) if !cur.is_empty() => pieces.push(Vec::new()),
+                _ => {}
+            }
+        }
+        pieces.retain(|p| !p.is_empty());
+        curves.extend(pieces.into_iter().enumerate().map(|(j, points)| Curve {
+            label: if j == 0 {
+                label.to_string()
+            } else {
+                String::new()
+            },
+            points,
+            color: colour,
+        }));
+    }
+    Ok(curves)
+}
+
+/// Writes the chart's CSV from its points in grid order (point `j * tau.n + i` at
+/// `(tau[i], beta[j])`), one point at a time; returns the figure to draw and the counts per
+/// label.
+pub fn write_chart_csv<I>(
     dir: &Path,
     name: &str,
     grid: &PipeChartGrid,
     points: I,
-) -> Result<Value, CliError>
+) -> Result<(ChartFigure, BTreeMap<String, usize>), CliError>
 where
     I: Iterator<Item = Result<PipeChartPoint, CliError>>,
 {
@@ -132,79 +269,41 @@ where
         )));
     }
     w.flush().map_err(|e| CliError::io(&csv_path, e))?;
-    let max_count = values
-        .iter()
-        .filter(|v| v.is_finite())
-        .fold(0.0_f64, |m, v| m.max(*v));
-    let failed = histogram.contains_key("failed");
-    let map = Map2D {
-        q: tau.values(),
-        beta: beta.values(),
-        values,
-    };
-    // closed-form boundaries on a fine τ grid, split where they leave the window or do not exist
-    let fine = Axis::new("--tau", tau.min, tau.max, (8 * tau.n).max(400), false)?;
-    let mut curves = Vec::new();
-    for (k, (colour, label)) in [
-        (PURPLE, "β_cr(τ; ω₁), Eq 56"),
-        (YELLOW, "β_cr(τ; ω₂), Eq 56"),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        let mut cur: Vec<(f64, f64)> = Vec::new();
-        let mut first = true;
-        for t in fine.values() {
-            let b =
-                closed_form_boundaries(case, t)?[k].filter(|b| *b >= beta.min && *b <= beta.max);
-            match b {
-                Some(b) => cur.push((t, b)),
-                None if !cur.is_empty() => {
-                    curves.push(Curve {
-                        label: if first {
-                            label.to_string()
-                        } else {
-                            String::new()
-                        },
-                        points: std::mem::take(&mut cur),
-                        color: colour,
-                    });
-                    first = false;
-                }
-                None => {}
-            }
-        }
-        if !cur.is_empty() {
-            curves.push(Curve {
-                label: if first {
-                    label.to_string()
-                } else {
-                    String::new()
-                },
-                points: cur,
-                color: colour,
-            });
-        }
-    }
-    Heatmap {
+    let (classes, index) = count_classes(&values);
+    let figure = ChartFigure {
+        map: Map2D {
+            q: tau.values(),
+            beta: beta.values(),
+            values: index,
+        },
+        colours: CellColours::Classes(classes),
+        curves: boundary_curves(grid)?,
         title: format!(
             "Unstable roots of the pipe DDAE, q = {}, ζ = {}, φ = {}, δ = {}",
-            case.q, case.zeta, case.phi, case.delta
+            sig4(case.q),
+            sig4(case.zeta),
+            sig4(case.phi),
+            sig4(case.delta)
         ),
-        map: &map,
-        log_beta: false,
-        colours: CellColours::Continuous {
-            label: "number of unstable roots".into(),
-            min: 0.0,
-            max: max_count + 1.0,
-            // failed points are drawn grey (the error is in the CSV); say so
-            missing: failed.then(|| (FAILED_LABEL.to_string(), FAILED_COLOUR)),
-        },
-        curves,
-        marker: None,
-        x_label: Some("dimensionless delay τ [-]".into()),
-    }
-    .save(&file(dir, name, "png"), &file(dir, name, "svg"))?;
+    };
+    Ok((figure, histogram))
+}
+
+/// Writes the chart's CSV, PNG and SVG from its points in grid order ([`write_chart_csv`]);
+/// returns the counts per label and the file list.
+pub fn write_chart_points<I>(
+    dir: &Path,
+    name: &str,
+    grid: &PipeChartGrid,
+    points: I,
+) -> Result<Value, CliError>
+where
+    I: Iterator<Item = Result<PipeChartPoint, CliError>>,
+{
+    let (figure, histogram) = write_chart_csv(dir, name, grid, points)?;
+    figure
+        .heatmap()
+        .save(&file(dir, name, "png"), &file(dir, name, "svg"))?;
     Ok(object([
         ("unstable_root_counts", json!(histogram)),
         (
@@ -215,6 +314,40 @@ where
                 .collect::<Vec<_>>()),
         ),
     ]))
+}
+
+/// An error when the roots of every point of the chart failed, with the first point's error;
+/// reads the checkpoint until the first computed point.
+fn require_a_computed_point(index: &Index) -> Result<(), CliError> {
+    let mut points = 0;
+    let mut first = None;
+    for record in index.records::<PipeChartPoint>() {
+        let point = record
+            .map_err(|e| CliError::Analysis(AnalysisError::from(e)))?
+            .result;
+        points += 1;
+        match point.roots {
+            RootCount::Failed(f) => {
+                first.get_or_insert(f.message);
+            }
+            _ => return Ok(()),
+        }
+    }
+    CliError::unless_some_succeeded("pipe stability chart", points, points, || first)
+}
+
+/// Writes the files of a chart whose points are in checkpoints (a run or merged shards),
+/// reading the records one at a time in grid order ([`write_chart_points`]).
+pub fn write_chart_indexed(
+    dir: &Path,
+    grid: &PipeChartGrid,
+    index: &Index,
+) -> Result<Value, CliError> {
+    let points = index.records::<PipeChartPoint>().map(|r| {
+        r.map(|r| r.result)
+            .map_err(|e| CliError::Analysis(AnalysisError::from(e)))
+    });
+    write_chart_points(dir, &index.header.name, grid, points)
 }
 
 /// Runs the command.
@@ -236,24 +369,25 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ..RootOptions::default()
     };
     let name = format!("pipe_chart_q_{}_zeta_{}_phi_{}", a.q, a.zeta, a.phi);
-    let ckpt = checkpoint_path(&a.out, &name, Shard::WHOLE);
+    let shard = a.shard.shard()?;
+    let ckpt = checkpoint_path(&a.out, &name, shard);
     let ctl = a.run.control(ckpt.clone())?;
     ensure_dir(&a.out)?;
     let run = {
         let bar = Bar::new("pipe stability chart");
-        pipe_chart_checkpointed(&grid, &opts, &name, &ctl, &bar)?
+        pipe_chart_checkpointed(&grid, &opts, &name, shard, &ctl, &bar)?
     };
     let index = match run {
+        Outcome::Complete(index) if shard.n > 1 => {
+            return Ok(shard_done_reply(ctx.format, shard, index.len(), &ckpt))
+        }
         Outcome::Complete(index) => index,
         Outcome::Stopped { done, owned } => {
             return Ok(stopped_reply(ctx.format, done, owned, &ckpt))
         }
     };
-    let points = index.records::<PipeChartPoint>().map(|r| {
-        r.map(|r| r.result)
-            .map_err(|e| CliError::Analysis(AnalysisError::from(e)))
-    });
-    let files = write_chart_points(&a.out, &name, &grid, points)?;
+    require_a_computed_point(&index)?;
+    let files = write_chart_indexed(&a.out, &grid, &index)?;
     let case = grid.case;
     let omegas = case.linearisation()?.critical_frequencies()?;
     let v = object([
@@ -271,6 +405,13 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ("files", files["files"].clone()),
         ("checkpoint", json!(ckpt.display().to_string())),
     ]);
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::maps::pipe_chart_page(
+            "Pipe DDAE stability chart in (τ, β) (Fig 8): unstable-root counts".into(),
+            &v,
+        )
+        .render());
+    }
     Ok(render(
         &v,
         ctx.format,

@@ -5,7 +5,8 @@
 
 use super::{ensure_dir, file, Context};
 use crate::error::CliError;
-use crate::output::render;
+use crate::options;
+use crate::output::{render, sig4};
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style, BRANCH_COLOURS};
 use plotters::style::RGBColor;
 use prv_analysis::pipe::PipeCase;
@@ -18,38 +19,45 @@ use std::path::PathBuf;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Dimensionless flow rate q [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q: f64,
     /// Dimensionless pipe delay τ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::DELAY, allow_hyphen_values = true)]
     tau: f64,
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// Pipe parameter φ (Eq 38) [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     phi: f64,
     /// Artificial stiffness S: continue the cycles of the DDE of Eqs 40–43 instead of the DDAE.
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     stiffness: Option<f64>,
     /// Lower end of the β range (Hopf search and branch bound) [-].
-    #[arg(long, default_value_t = PipeCycleOptions::default().beta_min)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().beta_min, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta_min: f64,
     /// Upper end of the β range [-].
-    #[arg(long, default_value_t = PipeCycleOptions::default().beta_max)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().beta_max, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta_max: f64,
     /// Collocation intervals NTST.
-    #[arg(long, default_value_t = PipeCycleOptions::default().ntst)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().ntst, value_parser = options::MESH_INTERVALS, allow_hyphen_values = true)]
     ntst: usize,
     /// Collocation points per interval NCOL (2 to 7).
-    #[arg(long, default_value_t = PipeCycleOptions::default().ncol)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().ncol, value_parser = options::COLLOCATION_POINTS, allow_hyphen_values = true)]
     ncol: usize,
     /// Maximum number of branch steps.
-    #[arg(long, default_value_t = PipeCycleOptions::default().max_steps)]
+    #[arg(long, default_value_t = PipeCycleOptions::default().max_steps, value_parser = options::CONTINUATION_STEPS, allow_hyphen_values = true)]
     max_steps: usize,
     /// Output folder for `pipe_cycles_q_Q_tau_T[_S_S].{json,png,svg}`.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+}
+
+impl Args {
+    /// Checks the options against each other (each option's own range is checked when it is parsed).
+    fn validate(&self) -> Result<(), CliError> {
+        options::order("--beta-min", self.beta_min, "--beta-max", self.beta_max)
+    }
 }
 
 /// The branch diagram: lift min/max against β, stable solid, unstable dashed, with the Hopf point,
@@ -103,17 +111,22 @@ pub(super) fn diagram(r: &PipeCycleReport) -> Diagram {
     Diagram {
         title: format!(
             "Pipe limit cycles ({model}), q = {}, τ = {}, ζ = {}, φ = {}",
-            r.case.q, r.tau, r.case.zeta, r.case.phi
+            sig4(r.case.q),
+            sig4(r.tau),
+            sig4(r.case.zeta),
+            sig4(r.case.phi)
         ),
-        x_desc: "stiffness ratio β [-]".into(),
+        x_desc: "dimensionless stiffness β [-]".into(),
         y_desc: "valve lift y1 [-]".into(),
         series,
         bands: Vec::new(),
+        y_range: None,
     }
 }
 
 /// Runs the command.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    a.validate()?;
     let delta = ctx.delta(None)?;
     let case = PipeCase {
         q: a.q,
@@ -144,7 +157,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         serde_json::to_string_pretty(&value).unwrap_or_default(),
     )
     .map_err(|e| CliError::io(&json_path, e))?;
-    diagram(&r).save(&file(&a.out, &name, "png"), &file(&a.out, &name, "svg"))?;
+    let (png, svg) = (file(&a.out, &name, "png"), file(&a.out, &name, "svg"));
+    diagram(&r).save(&png, &svg)?;
     let title = format!(
         "Cycle branch from the {} Hopf point β = {:.10} at q = {}, τ = {}: {} points, {} folds, {} grazing, max |μ_trivial − 1| = {:.1e} (written to {})",
         r.hopf.kind,
@@ -160,12 +174,24 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     if ctx.format == crate::output::Format::Json {
         return Ok(render(&value, ctx.format, &title));
     }
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::pipe::pipe_cycles_page(
+            format!(
+                "Limit cycles of the pipe DDAE from the Hopf point in β, q = {}, τ = {}, ζ = {}, φ = {}, δ = {}",
+                a.q, a.tau, a.zeta, a.phi, case.delta
+            ),
+            &value,
+            &[json_path, png, svg],
+        )
+        .render());
+    }
     let rows: Vec<_> = r
         .points
         .iter()
         .map(|p| {
             json!({"beta": p.beta, "period": p.period, "y1_min": p.y1_min, "y1_max": p.y1_max,
-                   "stable": p.stable, "trivial_multiplier_error": p.trivial_multiplier_error})
+                   "stable": p.stable, "stability": p.stability,
+                   "trivial_multiplier_error": p.trivial_multiplier_error})
         })
         .collect();
     Ok(render(&json!(rows), ctx.format, &title))

@@ -7,19 +7,20 @@
 use super::chart::{stability_chart, zeta_min_chart};
 use super::safety_map::write_map;
 use super::sweep::{stem, write_sweep};
-use super::verdict::{compute, pipe_rows, verdict_json, Computed};
-use super::{ensure_dir, file, load_valve, write_json, Bar, Context};
+use super::verdict::{compute, pipe_rows, remedy_line, verdict_json};
+use super::{ensure_dir, file, write_json, Bar, Context};
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render};
 use crate::plot::{Diagram, Series, Style};
 use prv_analysis::bistability::{bistability, BistabilityOptions, BistabilityReport};
 use prv_analysis::pipe::PipeCase;
 use prv_analysis::pipe_cycles::{pipe_cycles, PipeCycleOptions};
+use prv_analysis::verdict::ValveVerdict;
 use prv_analysis::{
     emergency_map, sweep, Axis, GridSpan, MapOptions, PaperStiffness, ReportPlan, SteadyOptions,
     Sweep, SweepOptions, Trend,
 };
-use prv_analysis::{PipeLengths, SiMargins, Verdict};
 use prv_model::closed_form::vessel_valve::beta_boundaries;
 use prv_model::valve::point::PipeValues;
 use prv_model::PipePoint;
@@ -39,10 +40,10 @@ pub struct Args {
     #[arg(long, default_value = "report")]
     out: PathBuf,
     /// Simulation time per sweep step and map point (dimensionless; the paper's 1000).
-    #[arg(long, default_value_t = ReportPlan::default().t_run)]
+    #[arg(long, default_value_t = ReportPlan::default().t_run, value_parser = options::TIME, allow_hyphen_values = true)]
     t_run: f64,
     /// Points per axis of the emergency-opening map.
-    #[arg(long, default_value_t = ReportPlan::default().map_points)]
+    #[arg(long, default_value_t = ReportPlan::default().map_points, value_parser = options::MAP_POINTS, allow_hyphen_values = true)]
     map_points: usize,
     /// Leave out the paper's three reference sweeps (Figs 5, 6a, 6b at ζ = 0.39).
     #[arg(long)]
@@ -50,6 +51,12 @@ pub struct Args {
     /// Leave out the downstream-pipe figures even if the valve has a pipe.
     #[arg(long)]
     no_pipe: bool,
+    /// Print the wall time of every section to standard error when done.
+    #[arg(long)]
+    timings: bool,
+    /// Leave out the paper's valve-independent figures (Figs 2a, 4, 7, 8, 9).
+    #[arg(long)]
+    no_paper_figures: bool,
 }
 
 fn esc(s: &str) -> String {
@@ -66,12 +73,41 @@ fn inline_svg(path: &Path) -> Result<String, CliError> {
     Ok(text[start..].to_string())
 }
 
-struct Figure {
-    id: String,
-    caption: String,
-    stem: String,
-    data: Vec<String>,
+/// One figure of the page: its id (the link target), caption, file stem (`stem.png`,
+/// `stem.svg`) and data files.
+pub struct Figure {
+    /// The element id (`fig2a`, …).
+    pub id: String,
+    /// The caption, in the paper's terms.
+    pub caption: String,
+    /// The stem of the figure's files.
+    pub stem: String,
+    /// Extensions of data files with the same stem (`csv`, `json`).
+    pub data: Vec<String>,
+    /// Further data files by name (e.g. one CSV per panel).
+    pub extra: Vec<String>,
 }
+
+/// The page's order of the figure ids (the paper's order, then the valve's own figures); ids
+/// not listed follow in the order they were made.
+const PAGE_ORDER: [&str; 16] = [
+    "fig2a",
+    "fig2b",
+    "fig3",
+    "fig4",
+    "sweep-valve",
+    "fig5",
+    "fig6a",
+    "fig6b",
+    "fig7",
+    "fig8",
+    "fig9",
+    "fig10-q3",
+    "fig10-q10",
+    "map-emergency",
+    "pipe-boundaries",
+    "map-emergency-pipe",
+];
 
 fn fmt_opt(v: Option<f64>, unit: &str) -> String {
     v.map_or("—".to_string(), |x| format!("{x:.4e} {unit}"))
@@ -160,10 +196,23 @@ fn axis(name: &str, span: &GridSpan) -> Result<Axis, CliError> {
     Ok(Axis::new(name, span.min, span.max, span.points, false)?)
 }
 
+/// `f()` and the wall time it took, named `name` (the report's `--timings`).
+fn timed<T>(name: &'static str, f: impl FnOnce() -> T) -> (T, (&'static str, f64)) {
+    let start = std::time::Instant::now();
+    let out = f();
+    (out, (name, start.elapsed().as_secs_f64()))
+}
+
+/// The result of a section's thread (its panic goes on in the caller).
+fn join<T>(h: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
+}
+
 /// Runs the command: one function per section of the page, in the page's order.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
-    let valve = load_valve(a.config.as_deref())?;
-    let delta = ctx.delta(Some(&valve))?;
+    // `--delta` is applied to the valve: one δ in every section
+    let valve = ctx.valve(a.config.as_deref())?;
+    let delta = valve.dimensionless()?.delta;
     ensure_dir(&a.out)?;
     let source = a
         .config
@@ -193,60 +242,126 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             ..SteadyOptions::emergency_map()
         },
     };
-    let mut figures = Vec::new();
-    linear_charts(&r, &mut figures)?;
-    let computed = verdict_section(&r, &mut figures)?;
-    // the three long parts run side by side (the sweeps and maps are parallel inside; the Fig 10
-    // continuation is serial); their figures keep the page's order
+    // the sections are independent: they run side by side (the sweeps and maps are parallel
+    // inside; the Fig 10 continuation is serial), each adding its figures to a list of its own,
+    // and the lists are joined in the page's order
     let n = r.plan.map_size();
+    let (mut f_charts, mut f_verdict) = (Vec::new(), Vec::new());
     let (mut f_paper, mut f_fig10, mut f_maps) = (Vec::new(), Vec::new(), Vec::new());
-    let (paper, fig10, maps) = std::thread::scope(|s| {
+    let (charts, computed, paper, fig10, maps, f_figures) = std::thread::scope(|s| {
+        let charts = s.spawn(|| timed("charts", || linear_charts(&r, &mut f_charts)));
+        let verdict = s.spawn(|| timed("verdict", || verdict_section(&r, &mut f_verdict)));
+        let paper_figures = s.spawn(|| {
+            timed("paper figures", || {
+                if a.no_paper_figures {
+                    Ok(Vec::new())
+                } else {
+                    paper_figures(&r)
+                }
+            })
+        });
         let paper = s.spawn(|| {
-            if a.no_paper_cases {
-                Ok(Vec::new())
-            } else {
-                paper_cases(&r, &mut f_paper)
-            }
+            timed("paper cases", || {
+                if a.no_paper_cases {
+                    Ok(Vec::new())
+                } else {
+                    paper_cases(&r, &mut f_paper)
+                }
+            })
         });
         let fig10 = s.spawn(|| {
-            if a.no_paper_cases {
-                Ok(Vec::new())
-            } else {
-                fig10_cycles(&r, &mut f_fig10)
-            }
+            timed("fig10", || {
+                if a.no_paper_cases {
+                    Ok(Vec::new())
+                } else {
+                    fig10_cycles(&r, &mut f_fig10)
+                }
+            })
         });
-        let maps = emergency_map_section(&r, n, &mut f_maps).and_then(|m| {
-            let p = if a.no_pipe {
-                Value::Null
-            } else {
-                pipe_sections(&r, &mut f_maps)?
-            };
-            Ok((m, p))
+        let maps = timed("maps", || {
+            emergency_map_section(&r, n, &mut f_maps).and_then(|m| {
+                let p = if a.no_pipe {
+                    Value::Null
+                } else {
+                    pipe_sections(&r, &mut f_maps)?
+                };
+                Ok((m, p))
+            })
         });
-        let join = |h: std::thread::ScopedJoinHandle<'_, _>| {
-            h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
-        };
-        (join(paper), join(fig10), maps)
+        (
+            join(charts),
+            join(verdict),
+            join(paper),
+            join(fig10),
+            maps,
+            join(paper_figures),
+        )
     });
-    let (paper, fig10, (map_summary, pipe_summary)) = (paper?, fig10?, maps?);
-    figures.extend(f_paper.into_iter().chain(f_fig10).chain(f_maps));
+    let times = [charts.1, computed.1, paper.1, fig10.1, maps.1, f_figures.1];
+    charts.0?;
+    let (computed, paper, fig10) = (computed.0?, paper.0?, fig10.0?);
+    let (map_summary, pipe_summary) = maps.0?;
+    let mut figures = f_charts;
+    figures.extend(
+        f_verdict
+            .into_iter()
+            .chain(f_paper)
+            .chain(f_fig10)
+            .chain(f_maps)
+            .chain(f_figures.0?),
+    );
+    let rank = |f: &Figure| {
+        PAGE_ORDER
+            .iter()
+            .position(|id| *id == f.id)
+            .unwrap_or(PAGE_ORDER.len())
+    };
+    figures.sort_by_key(rank);
     let (page, vj) = write_page(&r, &figures, &source, &computed, map_summary)?;
-    let v = &computed.0;
+    let v = &computed.verdict;
     let out = object([
         ("report", json!(page.display().to_string())),
         ("safe", json!(v.safe)),
         ("reasons", json!(v.reasons)),
+        ("safe_as_specified", json!(computed.assessment.safe)),
+        ("sentence", json!(computed.assessment.sentence)),
         ("figures", json!(figures.len())),
         ("paper_cases", json!(paper)),
         ("fig10_cases", json!(fig10)),
         ("pipe_map_summary", pipe_summary),
         ("verdict", vj),
     ]);
+    if a.timings {
+        for (name, seconds) in times {
+            eprintln!("report section {name}: {seconds:.2} s wall");
+        }
+    }
+    // what `--format json` prints, also beside the page (the table run keeps it too)
+    let summary = file(&a.out, "summary", "json");
+    write_json(&summary, &out)?;
+    if ctx.format == crate::output::Format::Table {
+        let written = std::fs::read_dir(&a.out).map_or(0, |d| d.count());
+        return Ok(crate::table::commands::report::page(&out, &summary, written).render());
+    }
     Ok(render(
         &out,
         ctx.format,
         &format!("Report written to {}", page.display()),
     ))
+}
+
+/// The paper's figures that do not depend on the valve (Figs 2a, 4, 7, 8, 9), one function each
+/// ([`super::report_paper`]).
+fn paper_figures(r: &Sections) -> Result<Vec<Figure>, CliError> {
+    let (plan, delta, dir) = (&r.plan.paper_figures, r.delta, r.dir);
+    let _bar = Bar::new("paper figures 2a, 4, 7, 8, 9");
+    Ok(vec![
+        super::report_paper::fig2a(plan, delta, dir)?,
+        super::report_paper::fig4(plan, delta, dir)?,
+        super::report_paper::fig7(plan, delta, dir)?,
+        super::report_paper::fig8(plan, delta, dir)?,
+        super::report_paper::fig9(plan, delta, dir)?,
+    ])
 }
 
 /// The linear stability charts (closed forms): ζ_min (Eq 20, Fig 3) and the stability map at the
@@ -259,7 +374,7 @@ fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError
     contours.push(d.zeta);
     zeta_min_chart(&q_axis, &b_axis, delta, &contours, dir, Some(r.valve))?;
     figures.push(Figure {
-        id: "zeta-min".into(),
+        id: "fig3".into(),
         caption: format!(
             "Minimal damping ratio ζ_min(q, β) (Eq 20, Fig 3), δ = {delta}, with the contours \
              ζ = {} (and the valve's ζ = {:.4} if distinct); the valve's point is circled.",
@@ -273,10 +388,11 @@ fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError
         ),
         stem: "zeta_min".into(),
         data: vec!["csv".into()],
+        extra: Vec::new(),
     });
     let st = stability_chart(&q_axis, &b_axis, d.zeta, delta, dir, Some(r.valve))?;
     figures.push(Figure {
-        id: "stability".into(),
+        id: "fig2b".into(),
         caption: format!(
             "Linear stability at the valve's damping ζ = {:.4} (Fig 2b): green stable, red \
              unstable.",
@@ -284,23 +400,25 @@ fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError
         ),
         stem: st["chart"].as_str().unwrap_or("stability").to_string(),
         data: vec!["csv".into()],
+        extra: Vec::new(),
     });
     Ok(())
 }
 
 /// The verdict at the valve's parameters (with its sweep's bifurcation diagram).
-fn verdict_section(r: &Sections, figures: &mut Vec<Figure>) -> Result<Computed, CliError> {
-    let (dir, delta) = (r.dir, r.delta);
-    let computed = compute(r.valve, delta, r.plan.t_run, r.plan.valve_sweep_dq)?;
-    write_sweep(dir, "sweep_valve", &computed.0.sweep, &[])?;
+fn verdict_section(r: &Sections, figures: &mut Vec<Figure>) -> Result<ValveVerdict, CliError> {
+    let dir = r.dir;
+    let computed = compute(r.valve, r.plan.t_run, r.plan.valve_sweep_dq)?;
+    write_sweep(dir, "sweep_valve", &computed.verdict.sweep, &[])?;
     figures.push(Figure {
         id: "sweep-valve".into(),
         caption: sweep_caption(
-            &computed.0.sweep,
+            &computed.verdict.sweep,
             "Bifurcation diagram at the valve's parameters",
         ),
         stem: "sweep_valve".into(),
         data: vec!["csv".into(), "json".into()],
+        extra: Vec::new(),
     });
     Ok(computed)
 }
@@ -329,6 +447,7 @@ fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, Cl
         let o = SweepOptions {
             q_min,
             q_max,
+            dq: r.plan.paper_sweep_dq,
             steady: r.steady.clone(),
             ..SweepOptions::default()
         };
@@ -354,7 +473,7 @@ fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, Cl
             },
         );
         figures.push(Figure {
-            id: name.replace('.', "_"),
+            id: case.id.clone(),
             caption: format!(
                 "{} {}",
                 sweep_caption(&s, &format!("The paper's {label}")),
@@ -362,6 +481,7 @@ fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, Cl
             ),
             stem: name.clone(),
             data: vec!["csv".into(), "json".into()],
+            extra: Vec::new(),
         });
         paper.push(json!({"case": label, "beta": beta,
             "bistable": s.bistable.iter().map(|b| json!({"q_min": b.q_min, "q_max": b.q_max})).collect::<Vec<_>>(),
@@ -417,7 +537,7 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
             .map(|g| format!("{:.6}", g.beta))
             .collect();
         figures.push(Figure {
-            id: format!("fig10-q-{q}"),
+            id: format!("fig10-q{q}"),
             caption: format!(
                 "The paper's Fig 10 (q = {q}): limit cycles of the pipe DDAE in β at τ = {tau}, \
                  ζ = {zeta}, φ = {phi} by collocation (NTST {ntst}, degree {}), lift min/max \
@@ -446,6 +566,7 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
             ),
             stem: name,
             data: vec!["json".into()],
+            extra: Vec::new(),
         });
         cases.push(json!({"q": q, "tau": tau, "hopf_beta": branch.hopf.beta,
             "kind": branch.hopf.kind, "l1": branch.hopf.l1,
@@ -492,7 +613,7 @@ fn emergency_map_section(
         true,
     )?;
     figures.push(Figure {
-        id: "safety-map".into(),
+        id: "map-emergency".into(),
         caption: format!(
             "Steady state after the emergency opening y = (0, 0, δ) at ζ = {:.4} on a {n} × {n} \
              grid, with the linear stability boundary. Safe on the map: a stable equilibrium \
@@ -501,6 +622,7 @@ fn emergency_map_section(
         ),
         stem: "safety_map".into(),
         data: vec!["csv".into(), "json".into()],
+        extra: Vec::new(),
     });
     Ok(map_v["summary"].clone())
 }
@@ -560,8 +682,8 @@ fn pipe_boundaries_figure(
                     series.push(Series {
                         label: if first {
                             format!(
-                                "q = {:.3}, β_cr(τ; ω{})",
-                                qq,
+                                "q = {}, β_cr(τ; ω{})",
+                                crate::output::sig4(qq),
                                 if which == 0 { "₁" } else { "₂" }
                             )
                         } else {
@@ -612,6 +734,7 @@ fn pipe_boundaries_figure(
         y_desc: "dimensionless stiffness β [-]".into(),
         series,
         bands: Vec::new(),
+        y_range: None,
     }
     .save(
         &file(dir, "pipe_boundaries", "png"),
@@ -628,6 +751,7 @@ fn pipe_boundaries_figure(
         ),
         stem: "pipe_boundaries".into(),
         data: Vec::new(),
+        extra: Vec::new(),
     });
     Ok(())
 }
@@ -675,7 +799,7 @@ fn pipe_map_figure(
     )?;
     let summary = pv["summary"].clone();
     figures.push(Figure {
-        id: "safety-map-pipe".into(),
+        id: "map-emergency-pipe".into(),
         caption: format!(
             "Emergency opening with the valve's downstream pipe (τ = {tau_v:.3}, φ = \
              {phi_v:.1}; valve closed at the set pressure, pipe at rest), {np} × {np} grid, \
@@ -684,6 +808,7 @@ fn pipe_map_figure(
         ),
         stem: "safety_map_pipe".into(),
         data: vec!["csv".into(), "json".into()],
+        extra: Vec::new(),
     });
     Ok(summary)
 }
@@ -693,15 +818,14 @@ fn write_page(
     r: &Sections,
     figures: &[Figure],
     source: &str,
-    computed: &Computed,
+    computed: &ValveVerdict,
     map_summary: Value,
 ) -> Result<(PathBuf, Value), CliError> {
     let dir = r.dir;
-    let (v, margins, check, pipe_lengths) = computed;
-    let vj = verdict_json(v, margins, check.as_ref(), pipe_lengths.as_ref());
+    let vj = verdict_json(computed);
     write_json(&file(dir, "verdict", "json"), &vj)?;
     let mut h = page_head(source);
-    verdict_html(&mut h, v, margins, pipe_lengths.as_ref());
+    verdict_html(&mut h, computed);
     h.push_str(
         "<p>Safe means: the equilibrium is stable, the emergency opening (valve closed, vessel at \
          the set pressure) reaches it, and the up and down sweeps of the flow rate agree at the \
@@ -748,30 +872,36 @@ fn page_head(source: &str) -> String {
     h
 }
 
-/// The verdict line and the verdict table (the valve's parameters, the emergency opening, the
-/// bistable ranges and the SI margins).
-fn verdict_html(
-    h: &mut String,
-    v: &Verdict,
-    margins: &SiMargins,
-    pipe_lengths: Option<&PipeLengths>,
-) {
-    let verdict_word = if v.safe { "SAFE" } else { "UNSAFE" };
-    let reasons = if v.reasons.is_empty() {
-        "stable equilibrium, reached by the emergency opening, no coexisting attractor".into()
-    } else {
-        v.reasons
-            .iter()
-            .map(|r| format!("{r:?}").to_lowercase())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
+/// The verdict's sentence, reasons and checked remedies, and the verdict table (the valve's
+/// parameters, the emergency opening, the bistable ranges and the SI margins).
+fn verdict_html(h: &mut String, r: &ValveVerdict) {
+    let (v, margins, pipe_lengths) = (&r.verdict, &r.si, r.pipe.as_ref());
+    let a = &r.assessment;
+    let verdict_word = if a.safe { "SAFE" } else { "UNSAFE" };
     let _ = writeln!(
         h,
-        "<h2>Verdict</h2><p id=\"verdict\" class=\"{}\">{verdict_word}: {}</p>\n<table id=\"verdict-table\">",
-        if v.safe { "safe" } else { "unsafe" },
-        esc(&reasons)
+        "<h2>Verdict</h2><p id=\"verdict\" class=\"{}\">{verdict_word}: {}</p>",
+        if a.safe { "safe" } else { "unsafe" },
+        esc(&a.sentence)
     );
+    let list = |h: &mut String, id: &str, items: &[String]| {
+        let _ = write!(h, "<ul id=\"{id}\">");
+        for i in items {
+            let _ = write!(h, "<li>{}</li>", esc(i));
+        }
+        h.push_str("</ul>\n");
+    };
+    list(h, "verdict-reasons", &a.reasons);
+    if !a.remedies.is_empty() {
+        h.push_str(
+            "<p>To make it safe (each checked by recomputing the verdict with it applied):</p>",
+        );
+        let lines: Vec<String> = a.remedies.iter().map(remedy_line).collect();
+        list(h, "verdict-remedies", &lines);
+    }
+    let notes: Vec<String> = a.not_applicable.iter().chain(&a.caveats).cloned().collect();
+    list(h, "verdict-notes", &notes);
+    h.push_str("<table id=\"verdict-table\">");
     let em = v.emergency.as_ref();
     let mut rows: Vec<(String, String)> = vec![
         ("damping ratio ζ".into(), format!("{:.4}", v.zeta)),
@@ -868,6 +998,9 @@ fn figure_html(h: &mut String, dir: &Path, f: &Figure) -> Result<(), CliError> {
             e,
             e.to_uppercase()
         ));
+    }
+    for name in &f.extra {
+        links.push(format!("<a href=\"{0}\">{0}</a>", esc(name)));
     }
     let _ = writeln!(
         h,

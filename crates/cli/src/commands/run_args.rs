@@ -4,8 +4,9 @@
 //! files (stopped by the deadline, or one shard of several done).
 
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render, Format};
-use prv_analysis::runs::{read_header, RunControl, Shard};
+use prv_analysis::runs::{RunControl, Shard};
 use prv_analysis::AnalysisError;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -23,7 +24,7 @@ pub struct RunArgs {
     #[arg(long)]
     pub resume: bool,
     /// Start no new point after this many seconds; the checkpoint stays resumable.
-    #[arg(long)]
+    #[arg(long, value_parser = options::SECONDS, allow_hyphen_values = true)]
     pub max_seconds: Option<f64>,
 }
 
@@ -44,7 +45,7 @@ impl RunArgs {
 pub struct ShardArgs {
     /// Compute only shard K of N (the points with index mod N = K−1) into
     /// `NAME.shard-K-of-N.checkpoint.jsonl`; `prv merge` combines the shards.
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
 }
 
@@ -86,25 +87,30 @@ pub fn checkpoint_path(dir: &Path, name: &str, shard: Shard) -> PathBuf {
     }
 }
 
-/// The checkpoints of `command` in `dir` (or `dir` itself, if it is a file), sorted by name;
-/// other commands' checkpoints in the folder are skipped, and an unreadable one is kept so that
-/// its error is reported.
-pub fn checkpoints_of(command: &str, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
+/// The checkpoints in `dir` (or `dir` itself, if it is a file), sorted by name.
+pub fn checkpoint_files(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
     if dir.is_file() {
         return Ok(vec![dir.to_path_buf()]);
     }
     let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| CliError::io(dir, e))?
+        .map_err(|e| CliError::read(dir, e))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             p.file_name()
                 .and_then(|n| n.to_str())
                 .is_some_and(|n| n.ends_with(CHECKPOINT_SUFFIX))
         })
-        .filter(|p| !matches!(read_header(p), Ok(Some(h)) if h.command != command))
         .collect();
     found.sort();
     Ok(found)
+}
+
+/// A reply as its page (`--format table`) or as JSON or CSV.
+fn reply(v: &serde_json::Value, format: Format, title: &str) -> String {
+    match format {
+        Format::Table => crate::table::commands::maps::run_reply_page(title.into(), v).render(),
+        _ => render(v, format, title),
+    }
 }
 
 /// The reply of a run stopped by `--max-seconds`: `done` of `owned` points are in the
@@ -116,7 +122,7 @@ pub fn stopped_reply(format: Format, done: usize, owned: usize, checkpoint: &Pat
         ("points", json!(owned)),
         ("checkpoint", json!(checkpoint.display().to_string())),
     ]);
-    render(
+    reply(
         &v,
         format,
         "Stopped by --max-seconds; rerun with --resume to continue",
@@ -131,7 +137,7 @@ pub fn shard_done_reply(format: Format, shard: Shard, points: usize, checkpoint:
         ("points", json!(points)),
         ("checkpoint", json!(checkpoint.display().to_string())),
     ]);
-    render(
+    reply(
         &v,
         format,
         "Shard done; combine the shards with `prv merge`",

@@ -4,7 +4,8 @@
 
 use super::{ensure_dir, file, Context};
 use crate::error::CliError;
-use crate::output::{object, render};
+use crate::options;
+use crate::output::{object, render, sig4};
 use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::{steady_state, steady_state_pipe, time_series, time_series_pipe, SteadyOptions};
@@ -30,29 +31,29 @@ pub enum From {
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Flow rate q [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q: f64,
     /// Stiffness β [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta: f64,
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
     /// Initial state.
     #[arg(long, value_enum, default_value_t = From::Emergency)]
     from: From,
     /// End time (dimensionless) [-].
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, default_value_t = 1000.0, value_parser = options::TIME, allow_hyphen_values = true)]
     t_end: f64,
     /// With a downstream pipe: the delay τ [-] (needs --phi): the DDAE of Eqs 34–37; the
     /// emergency opening then has the valve closed at the set pressure and the pipe at rest.
-    #[arg(long, requires = "phi")]
+    #[arg(long, requires = "phi", value_parser = options::DELAY, allow_hyphen_values = true)]
     tau: Option<f64>,
     /// Pipe parameter φ [-] (Eq 38; needs --tau).
-    #[arg(long, requires = "tau")]
+    #[arg(long, requires = "tau", value_parser = options::POSITIVE, allow_hyphen_values = true)]
     phi: Option<f64>,
     /// Samples in the CSV.
-    #[arg(long, default_value_t = 20000)]
+    #[arg(long, default_value_t = 20000, value_parser = options::SAMPLES, allow_hyphen_values = true)]
     samples: usize,
     /// Output folder.
     #[arg(long, default_value = "out")]
@@ -143,22 +144,28 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let stride = (rows.len() / 5000).max(1);
     Diagram {
         title: format!(
-            "Valve lift, q = {}, β = {}, ζ = {}, δ = {delta}: {} ({} impacts)",
-            a.q,
-            a.beta,
-            a.zeta,
+            "Valve lift, q = {}, β = {}, ζ = {}, δ = {}{}: {} ({} impacts)",
+            sig4(a.q),
+            sig4(a.beta),
+            sig4(a.zeta),
+            sig4(delta),
+            match (a.tau, a.phi) {
+                (Some(t), Some(f)) => format!(", τ = {}, φ = {}", sig4(t), sig4(f)),
+                _ => String::new(),
+            },
             s.class.name(),
             impacts.len()
         ),
         x_desc: "dimensionless time T [-]".into(),
         y_desc: "valve lift y1 [-]".into(),
         series: vec![Series {
-            label: String::new(),
+            label: "valve lift y1(T)".into(),
             points: rows.iter().step_by(stride).map(|r| (r[0], r[1])).collect(),
             color: RGBColor(30, 80, 200),
             style: Style::Line,
         }],
         bands: Vec::new(),
+        y_range: None,
     }
     .save(&file(dir, &name, "png"), &file(dir, &name, "svg"))?;
     let v = object([
@@ -178,9 +185,24 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                 .collect::<Vec<_>>()),
         ),
     ]);
-    Ok(render(
-        &v,
-        ctx.format,
-        "Simulation of the vessel–valve model with impacts (steady part: last half)",
-    ))
+    let title = "Simulation of the vessel–valve model with impacts (steady part: last half)";
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::simulate::page(
+            format!(
+                "Simulation with impacts at q = {}, β = {}, ζ = {}, δ = {}{}, T in [0, {}]",
+                a.q,
+                a.beta,
+                a.zeta,
+                delta,
+                match (a.tau, a.phi) {
+                    (Some(t), Some(f)) => format!(", pipe τ = {t}, φ = {f}"),
+                    _ => String::new(),
+                },
+                a.t_end
+            ),
+            &v,
+        )
+        .render());
+    }
+    Ok(render(&v, ctx.format, title))
 }

@@ -2,6 +2,7 @@
 
 use super::Context;
 use crate::error::CliError;
+use crate::options;
 use crate::output::{object, render};
 use prv_model::ValvePoint;
 use serde_json::json;
@@ -11,13 +12,13 @@ use serde_json::json;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Dimensionless inlet flow rate q [-] (> 0).
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q: f64,
     /// Dimensionless system stiffness β [-] (> 0).
-    #[arg(long)]
+    #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     beta: f64,
     /// Damping ratio ζ [-] (≥ 0).
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
 }
 
@@ -39,12 +40,12 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ("omega", json!(s.omega)),
         ("stable", json!(s.stable)),
     ]);
-    Ok(render(
-        &v,
-        ctx.format,
-        &format!(
-            "Linear stability at q = {}, β = {}, ζ = {}, δ = {delta} (eigenvalues and ω dimensionless: multiply by ω_n for rad/s)",
-            a.q, a.beta, a.zeta
-        ),
-    ))
+    let title = format!(
+        "Linear stability of the equilibrium at q = {}, β = {}, ζ = {}, δ = {delta} (Eqs 17–20)",
+        a.q, a.beta, a.zeta
+    );
+    if ctx.format == crate::output::Format::Table {
+        return Ok(crate::table::commands::linear::stability_page(title, &v).render());
+    }
+    Ok(render(&v, ctx.format, &title))
 }

@@ -1,16 +1,19 @@
 //! `prv sweep --zeta Z --beta B [--q-min A --q-max B --dq D]`: the brute-force bifurcation
-//! diagram of Section 4.3 (Figs 5–6) as CSV, JSON, PNG and SVG.
+//! diagram of Section 4.3 (Figs 5–6) as CSV, JSON, PNG and SVG. With `--beta A:B:N`, one sweep
+//! per β in one checkpoint that shards by β (`--shard K/N`, then `prv merge`), and the files of
+//! each β as `--beta B` writes them.
 
-use super::run_args::{checkpoint_path, stopped_reply, RunArgs};
+use super::run_args::{checkpoint_path, shard_done_reply, stopped_reply, RunArgs, ShardArgs};
 use super::{ensure_dir, file, write_json, Bar, Context};
 use crate::error::CliError;
-use crate::output::render;
+use crate::options;
+use crate::output::{object, render, sig4};
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style};
 use plotters::style::RGBColor;
-use prv_analysis::runs::Shard;
+use prv_analysis::runs::{Index, Outcome, Shard};
 use prv_analysis::{
-    sweep_checkpointed, sweep_json, CycleSeries, DownStart, SteadyOptions, Sweep, SweepOptions,
-    SweepPoint, SweepRun,
+    family_sweeps, sweep_checkpointed, sweep_family_checkpointed, sweep_json, AnalysisError, Axis,
+    CycleSeries, DownStart, SteadyOptions, Sweep, SweepOptions, SweepPoint, SweepRun,
 };
 use prv_model::closed_form::vessel_valve::equilibrium_lift;
 use prv_model::valve::point::ValveValues;
@@ -23,23 +26,24 @@ use std::path::{Path, PathBuf};
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Damping ratio ζ [-].
-    #[arg(long)]
+    #[arg(long, value_parser = options::ZETA, allow_hyphen_values = true)]
     zeta: f64,
-    /// Dimensionless system stiffness β [-].
-    #[arg(long)]
-    beta: f64,
+    /// Dimensionless system stiffness β [-], or an axis A:B:N of β values: one sweep per β
+    /// (shardable by β with `--shard K/N`).
+    #[arg(long, allow_hyphen_values = true)]
+    beta: String,
     /// Lowest flow rate of the sweep [-].
-    #[arg(long, default_value_t = SweepOptions::default().q_min)]
+    #[arg(long, default_value_t = SweepOptions::default().q_min, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_min: f64,
     /// Highest flow rate of the sweep [-].
-    #[arg(long, default_value_t = 12.0)]
+    #[arg(long, default_value_t = 12.0, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     q_max: f64,
     /// Flow-rate step Δq [-] (the paper's 0.2).
-    #[arg(long, default_value_t = SweepOptions::default().dq)]
+    #[arg(long, default_value_t = SweepOptions::default().dq, value_parser = options::DQ, allow_hyphen_values = true)]
     dq: f64,
     /// Simulation time per step ΔT (dimensionless; the paper's 1000). The first half is
     /// discarded as transient.
-    #[arg(long, default_value_t = SteadyOptions::default().t_run)]
+    #[arg(long, default_value_t = SteadyOptions::default().t_run, value_parser = options::TIME, allow_hyphen_values = true)]
     t_run: f64,
     /// Start the down sweep from the end of the up sweep (the paper's order; sequential)
     /// instead of from the emergency opening at q-max (parallel).
@@ -50,6 +54,50 @@ pub struct Args {
     out: PathBuf,
     #[command(flatten)]
     run: RunArgs,
+    #[command(flatten)]
+    shard: ShardArgs,
+}
+
+impl Args {
+    /// Checks the options against each other (each option's own range is checked when it is parsed).
+    fn validate(&self) -> Result<(), CliError> {
+        options::order("--q-min", self.q_min, "--q-max", self.q_max)?;
+        self.validate_beta()?;
+        let steps = (self.q_max - self.q_min) / self.dq;
+        if !(1.0..=options::MAX_SWEEP_STEPS).contains(&steps) {
+            return Err(CliError::Option(format!(
+                "--dq must give 1 to {} steps from --q-min to --q-max, got {} steps",
+                options::MAX_SWEEP_STEPS,
+                options::shown(steps.floor())
+            )));
+        }
+        Ok(())
+    }
+
+    /// `--beta`: a number or an axis `A:B:N`, every β in the range of [`options::POSITIVE`].
+    fn validate_beta(&self) -> Result<(), CliError> {
+        let values = if self.beta.contains(':') {
+            let axis = Axis::parse("--beta", &self.beta, false)?;
+            vec![axis.min, axis.max]
+        } else {
+            vec![self.beta.trim().parse::<f64>().map_err(|_| {
+                CliError::Option(format!(
+                    "--beta expects a number B or an axis A:B:N, got `{}`",
+                    self.beta
+                ))
+            })?]
+        };
+        match values
+            .iter()
+            .find_map(|&b| options::POSITIVE.violation(b).map(|r| (b, r)))
+        {
+            Some((b, requirement)) => Err(CliError::Option(format!(
+                "--beta {requirement}, got {}",
+                options::shown(b)
+            ))),
+            None => Ok(()),
+        }
+    }
 }
 
 const UP: RGBColor = RGBColor(30, 80, 200);
@@ -114,10 +162,20 @@ fn write_csv(path: &Path, s: &Sweep) -> Result<(), CliError> {
     w.flush().map_err(|e| CliError::io(path, e))
 }
 
-/// The bifurcation diagram figure: the equilibrium (solid where stable, dashed where not), the
-/// minima (dots) and maxima (circles) of both sweeps, Hopf points, grazing, bistable bands and
-/// any continuation branches supplied.
-pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
+/// The y range of the points of `series` (with 0, the seat), `None` if they have no finite point.
+fn data_range(series: &[Series]) -> Option<(f64, f64)> {
+    let ys = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .filter(|y| y.is_finite());
+    let (lo, hi) = ys.fold((0.0_f64, f64::NEG_INFINITY), |(a, b), y| {
+        (a.min(y), b.max(y))
+    });
+    (hi > lo).then_some((lo, hi))
+}
+
+/// The equilibrium (Eq 15) by stability segments: solid where stable, dashed where not.
+fn equilibrium_series(s: &Sweep) -> Vec<Series> {
     let mut series = Vec::new();
     // equilibrium by stability segments
     let mut k = 0;
@@ -149,6 +207,14 @@ pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
         });
         k = j + 1;
     }
+    series
+}
+
+/// The bifurcation diagram figure: the equilibrium (solid where stable, dashed where not), the
+/// minima (dots) and maxima (circles) of both sweeps, Hopf points, grazing, bistable bands and
+/// any continuation branches supplied.
+pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
+    let mut series = equilibrium_series(s);
     for (name, pts, c) in [("up", &s.up, UP), ("down", &s.down, DOWN)] {
         let mut mins = Vec::new();
         let mut maxs = Vec::new();
@@ -171,6 +237,11 @@ pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
             style: Style::Circles,
         });
     }
+    // the sweep's own data set the y range: a collocation branch that ignores the seat (its lift
+    // goes far below zero and high above the impacting attractors) is clipped to it
+    let y_range = (!branches.is_empty())
+        .then(|| data_range(&series))
+        .flatten();
     for b in branches {
         let cyan = RGBColor(0, 170, 170);
         series.extend(branch_series(
@@ -253,14 +324,15 @@ pub fn diagram(s: &Sweep, branches: &[CycleSeries]) -> Diagram {
     Diagram {
         title: format!(
             "Bifurcation diagram, ζ = {}, β = {}, δ = {}",
-            (s.zeta * 1e4).round() / 1e4,
-            (s.beta * 1e5).round() / 1e5,
-            s.delta
+            sig4(s.zeta),
+            sig4(s.beta),
+            sig4(s.delta)
         ),
         x_desc: "dimensionless flow rate q [-]".into(),
         y_desc: "valve lift y1 [-]".into(),
         series,
         bands,
+        y_range,
     }
 }
 
@@ -284,13 +356,12 @@ pub fn write_sweep(
 
 /// The file stem of a sweep.
 pub fn stem(zeta: f64, beta: f64) -> String {
-    format!("sweep_zeta_{zeta}_beta_{}", (beta * 1e5).round() / 1e5)
+    format!("sweep_zeta_{}_beta_{}", sig4(zeta), sig4(beta))
 }
 
-/// Runs the command.
-pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
-    let delta = ctx.delta(None)?;
-    let o = SweepOptions {
+/// The sweep options of the arguments.
+fn options(a: &Args) -> SweepOptions {
+    SweepOptions {
         q_min: a.q_min,
         q_max: a.q_max,
         dq: a.dq,
@@ -304,8 +375,38 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             ..SteadyOptions::default()
         },
         ..SweepOptions::default()
-    };
-    let name = stem(a.zeta, a.beta);
+    }
+}
+
+/// Runs the command: one sweep at `--beta B`, or a family over `--beta A:B:N`.
+pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
+    a.validate()?;
+    if a.beta.contains(':') {
+        return run_family(ctx, &a);
+    }
+    let beta: f64 = a
+        .beta
+        .trim()
+        .parse()
+        .map_err(|_| AnalysisError::InvalidRange {
+            name: "--beta".into(),
+            reason: format!("expected a number B or an axis A:B:N, got `{}`", a.beta),
+        })?;
+    if a.shard.shard()?.n > 1 {
+        return Err(AnalysisError::InvalidRange {
+            name: "--shard".into(),
+            reason: "a single sweep is sequential; shard a family `--beta A:B:N`".into(),
+        }
+        .into());
+    }
+    run_one(ctx, &a, beta)
+}
+
+/// One sweep at β.
+fn run_one(ctx: &Context, a: &Args, beta: f64) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    let o = options(a);
+    let name = stem(a.zeta, beta);
     let ckpt = checkpoint_path(&a.out, &name, Shard::WHOLE);
     let ctl = a.run.control(ckpt.clone())?;
     ensure_dir(&a.out)?;
@@ -315,7 +416,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         let point = ValvePoint::new(ValveValues {
             zeta: a.zeta,
             delta,
-            beta: a.beta,
+            beta,
             q: a.q_min,
         })?;
         sweep_checkpointed(&point, &o, &name, &ctl, &bar)?
@@ -326,8 +427,11 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             return Ok(stopped_reply(ctx.format, done, owned, &ckpt))
         }
     };
+    CliError::unless_some_succeeded("sweep", s.up.len() + s.down.len(), s.failures, || {
+        s.up.iter().chain(&s.down).find_map(|p| p.error.clone())
+    })?;
     // The smooth-cycle branch from continuation, overlaid where it exists.
-    let branch = super::cycles::default_branch(a.zeta, a.beta, delta, a.q_min, a.q_max);
+    let branch = super::cycles::default_branch(a.zeta, beta, delta, a.q_min, a.q_max);
     let branches: Vec<CycleSeries> = branch.as_ref().ok().cloned().into_iter().collect();
     let files = write_sweep(&a.out, &name, &s, &branches)?;
     let mut v = sweep_json(&s);
@@ -344,7 +448,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let title = format!(
         "Sweep at ζ = {}, β = {}, δ = {delta}: bistable {:?}, Hopf {:?}; files {}",
         a.zeta,
-        a.beta,
+        beta,
         s.bistable
             .iter()
             .map(|b| (b.q_min, b.q_max))
@@ -383,7 +487,97 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                 })
             })
             .collect();
+    if ctx.format == crate::output::Format::Table {
+        let csv_file = files
+            .iter()
+            .find(|f| f.ends_with(".csv"))
+            .map(String::as_str);
+        return Ok(crate::table::commands::sweep::page(
+            format!(
+                "Sweep up and down in q ∈ [{}, {}] at ζ = {}, β = {}, δ = {delta} (long simulations, Section 4.3)",
+                a.q_min, a.q_max, a.zeta, a.beta
+            ),
+            &v,
+            &rows,
+            csv_file,
+        )
+        .render());
+    }
     Ok(render(&json!(rows), ctx.format, &title))
+}
+
+/// Writes the files of every sweep of a complete family (a run's or merged shards'), each as
+/// `prv sweep --beta B` writes them (with its collocation branch overlaid where it exists), one
+/// sweep at a time; returns per β its bistable ranges, Hopf points and files.
+pub fn write_family_indexed(dir: &Path, index: &Index) -> Result<Value, CliError> {
+    let sweeps = family_sweeps(index)?;
+    let g = *sweeps.grid();
+    let mut out = Vec::new();
+    for s in sweeps {
+        let s = s?;
+        let branch = super::cycles::default_branch(g.zeta, s.beta, g.delta, g.q_min, g.q_max);
+        let branches: Vec<CycleSeries> = branch.ok().into_iter().collect();
+        let files = write_sweep(dir, &stem(g.zeta, s.beta), &s, &branches)?;
+        out.push(json!({
+            "beta": s.beta,
+            "bistable": s.bistable.iter().map(|b| json!({"q_min": b.q_min, "q_max": b.q_max}))
+                .collect::<Vec<_>>(),
+            "hopf": s.hopf.iter().map(|h| h.q).collect::<Vec<_>>(),
+            "failures": s.failures,
+            "files": files,
+        }));
+    }
+    Ok(object([
+        ("zeta", json!(g.zeta)),
+        ("delta", json!(g.delta)),
+        ("beta", json!(g.beta)),
+        ("sweeps", json!(out)),
+    ]))
+}
+
+/// The file stem of a family's checkpoint.
+fn family_stem(zeta: f64, beta: &Axis) -> String {
+    format!(
+        "sweeps_zeta_{zeta}_beta_{}_{}_{}",
+        beta.min, beta.max, beta.n
+    )
+}
+
+/// A family of sweeps over `--beta A:B:N` (or the shard of it).
+fn run_family(ctx: &Context, a: &Args) -> Result<String, CliError> {
+    let delta = ctx.delta(None)?;
+    let beta = Axis::parse("--beta", &a.beta, false)?;
+    let o = options(a);
+    let shard = a.shard.shard()?;
+    let name = family_stem(a.zeta, &beta);
+    let ckpt = checkpoint_path(&a.out, &name, shard);
+    let ctl = a.run.control(ckpt.clone())?;
+    ensure_dir(&a.out)?;
+    let point = ValvePoint::new(ValveValues {
+        zeta: a.zeta,
+        delta,
+        beta: beta.min,
+        q: a.q_min,
+    })?;
+    let run = {
+        let bar = Bar::new("sweeps up and down, one per β");
+        sweep_family_checkpointed(&point, &beta, &o, &name, shard, &ctl, &bar)?
+    };
+    let index = match run {
+        Outcome::Complete(index) if shard.n > 1 => {
+            return Ok(shard_done_reply(ctx.format, shard, index.len(), &ckpt))
+        }
+        Outcome::Complete(index) => index,
+        Outcome::Stopped { done, owned } => {
+            return Ok(stopped_reply(ctx.format, done, owned, &ckpt))
+        }
+    };
+    let mut v = write_family_indexed(&a.out, &index)?;
+    if let Value::Object(m) = &mut v {
+        m.insert("checkpoint".into(), json!(ckpt.display().to_string()));
+    }
+    let title = format!("{} sweeps at ζ = {}, δ = {delta}", beta.n, a.zeta);
+    Ok(render(&v, ctx.format, &title))
 }
 
 #[cfg(test)]
@@ -434,6 +628,7 @@ mod tests {
             down: vec![ok(5.0), ok(5.2), fail(5.4)],
             q,
             bistable: Vec::new(),
+            unconfirmed: Vec::new(),
             hopf: Vec::new(),
             grazing_up: None,
             grazing_down: None,
