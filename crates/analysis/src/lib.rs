@@ -54,6 +54,7 @@ pub mod safety;
 pub mod steady;
 pub mod sweep;
 pub mod sweep_family;
+mod sweep_record;
 pub mod verdict;
 
 pub use axis::Axis;
@@ -79,7 +80,7 @@ pub use safety::{
 };
 pub use steady::{
     pipe_emergency_history, steady_state, steady_state_pipe, time_series, time_series_pipe,
-    RunStats, SteadyClass, SteadyOptions, SteadyState, Trend,
+    RunStats, SeatImpact, SteadyClass, SteadyOptions, SteadyState, Trend,
 };
 pub use sweep::{
     sweep, sweep_checkpointed, Bistable, DownStart, Grazing, Sweep, SweepOptions, SweepPoint,
@@ -88,6 +89,7 @@ pub use sweep::{
 pub use sweep_family::{
     family_sweeps, sweep_family_checkpointed, sweep_family_header, FamilySweeps, SweepFamilyGrid,
 };
+pub use sweep_record::sweep_json;
 pub use verdict::{
     large_vessel_check, pipe_check, pipe_length_margins, si_margins, valve_verdict, verdict,
     Assessment, Change, PartStatus, PipeCheck, PipeLengths, Reason, Remedy, RemedyCheck, Scope,

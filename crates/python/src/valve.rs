@@ -2,6 +2,7 @@
 //! scales (Eqs 1, 2, 9, 10, 14, 38): the JSON of `prv convert`.
 
 use crate::errors::{json_text, Failure};
+use prv_analysis::glossary::definitions;
 use prv_model::PhysicalValve;
 use pyo3::prelude::*;
 use serde_json::json;
@@ -19,8 +20,19 @@ pub fn convert_json(toml: &str) -> PyResult<String> {
     let valve = PhysicalValve::from_toml_str(toml).map_err(Failure::from)?;
     let d = valve.dimensionless().map_err(Failure::from)?;
     let s = valve.scales().map_err(Failure::from)?;
+    // what each dimensionless number means, as `prv convert` prints it
+    let meaning: serde_json::Map<String, serde_json::Value> = definitions(&d)
+        .iter()
+        .map(|x| {
+            (
+                x.key.to_string(),
+                json!(format!("{}: {}", x.name, x.meaning)),
+            )
+        })
+        .collect();
     json_text(&json!({
         "dimensionless": {"zeta": d.zeta, "delta": d.delta, "beta": d.beta, "q": d.q, "tau": d.tau, "phi": d.phi},
+        "meaning": meaning,
         "scales": {
             "omega_n_rad_per_s": s.omega_n,
             "natural_frequency_hz": s.frequency_hz(1.0),

@@ -297,14 +297,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             join(paper_figures),
         )
     });
-    let times = [
-        charts.1,
-        computed.1,
-        paper.1,
-        fig10.1,
-        maps.1,
-        f_figures.1,
-    ];
+    let times = [charts.1, computed.1, paper.1, fig10.1, maps.1, f_figures.1];
     charts.0?;
     let (computed, paper, fig10) = (computed.0?, paper.0?, fig10.0?);
     let (map_summary, pipe_summary) = maps.0?;

@@ -120,8 +120,14 @@ pub(crate) fn refine_cycle<P: CycleCollocation>(
     let mut current = point.clone();
     let mut best = point.clone();
     let mut rounds = 0;
-    while !(best.trivial_multiplier_error <= refinement.tolerance) && rounds < refinement.max_rounds
-    {
+    // a NaN error is not within the tolerance: refine on
+    let within = |e: f64| {
+        matches!(
+            e.partial_cmp(&refinement.tolerance),
+            Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+        )
+    };
+    while !within(best.trivial_multiplier_error) && rounds < refinement.max_rounds {
         let mesh = &current.orbit.mesh;
         let room = refinement.max_ntst.saturating_sub(mesh.ntst);
         let split = intervals_to_split(&current.orbit, refinement.split_fraction, room);
