@@ -126,6 +126,12 @@ fn flattened_keys(text: &str) -> Vec<String> {
 /// `(kind, value)` named: some number in the text within 1e-4 relative of the value and the
 /// kind's word in the text.
 fn assert_designed(name: &str, text: &str, specials: &[(&str, f64)]) {
+    assert_designed_to(name, text, specials, 1e-4);
+}
+
+/// [`assert_designed`] with the special points' values found to `rel` relative (5e-4 for a page
+/// that prints 4 significant digits).
+fn assert_designed_to(name: &str, text: &str, specials: &[(&str, f64)], rel: f64) {
     let lines = text.lines().count();
     assert!(lines <= 60, "{name}: {lines} lines\n{text}");
     let flat = flattened_keys(text);
@@ -142,7 +148,7 @@ fn assert_designed(name: &str, text: &str, specials: &[(&str, f64)]) {
     for &(kind, x) in specials {
         let named = values
             .iter()
-            .any(|v| (v - x).abs() <= 1e-4 * x.abs().max(1e-12));
+            .any(|v| (v - x).abs() <= rel * x.abs().max(1e-12));
         assert!(named, "{name}: {kind} at {x} not in the table\n{text}");
         assert!(
             text.contains(kind),
@@ -327,6 +333,35 @@ fn impact_cycles_page() {
     }
     assert_designed("impact-cycles", &text, &specials);
     assert_golden("impact_cycles", &text, Path::new("<none>"));
+}
+
+#[test]
+fn verdict_page() {
+    let (text, v) = table_and_json(&["verdict", "--t-run", "300"]);
+    let si = &v["si"];
+    let mut specials = vec![
+        ("ζ_min", v["zeta_min"].as_f64().unwrap()),
+        ("damping", si["minimal_damping_n_s_per_m"].as_f64().unwrap()),
+        (
+            "vessel volume",
+            si["stable_vessel_volume_at_least_m3"].as_f64().unwrap(),
+        ),
+    ];
+    for r in v["pipe_lengths"]["stable_length_ranges_m"]
+        .as_array()
+        .unwrap()
+    {
+        specials.push(("pipe length", r["from"].as_f64().unwrap()));
+        specials.push(("pipe length", r["to"].as_f64().unwrap()));
+    }
+    for key in ["q_min", "q_max"] {
+        for q in at(&v["bistable_ranges"], key) {
+            specials.push(("attractor", q));
+        }
+    }
+    assert_designed_to("verdict", &text, &specials, 5e-4);
+    assert!(text.starts_with("Verdict: "), "{text}");
+    assert_golden("verdict", &text, Path::new("<none>"));
 }
 
 #[test]

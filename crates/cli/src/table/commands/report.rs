@@ -129,14 +129,16 @@ pub fn page(value: &Value, summary: &Path, written: usize) -> Page {
         .filter_map(|r| r.as_str().map(words))
         .collect();
     let mut page = Page::new(format!("Report written: {report}"));
-    page.fact(
-        "verdict",
-        match flag(value, "safe") {
-            Some(true) => "safe".to_string(),
-            Some(false) => format!("unsafe: {}", listed(&reasons)),
-            None => "—".to_string(),
-        },
-    )
+    // the verdict on the valve as specified (with its pipe when it has one), then the valve alone
+    page.fact("verdict", text(value, "sentence").unwrap_or("—"))
+        .fact(
+            "valve alone",
+            match flag(value, "safe") {
+                Some(true) => "safe".to_string(),
+                Some(false) => format!("unsafe: {}", listed(&reasons)),
+                None => "—".to_string(),
+            },
+        )
     .fact(
         "valve",
         format!(
