@@ -179,7 +179,7 @@ impl PeriodicOrbit {
     /// The minimum over the orbit of `g(x(t))` and where it is attained: the smallest value at
     /// the representation points `t_j + (l/m) h_j` brackets it within one node spacing on either
     /// side, and Brent's minimisation (parabolic interpolation safeguarded by golden sections,
-    /// [`brent_minimum`]) locates it there to 1e-10 in t.
+    /// `brent_minimum`) locates it there to 1e-10 in t.
     pub fn minimum<G: Fn(&[f64]) -> f64 + ?Sized>(&self, g: &G) -> (f64, f64) {
         let n = self.dim;
         let m = self.mesh.ncol;
