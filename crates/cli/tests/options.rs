@@ -281,3 +281,20 @@ fn the_messages_use_the_users_words() {
         &["cannot read /nonexistent"],
     );
 }
+
+#[test]
+fn a_sweep_beta_is_a_positive_number_or_a_bounded_axis() {
+    let sweep = ["sweep", "--zeta", "0.39"];
+    for (beta, needle) in [
+        ("-1", "> 0"),
+        ("0:6:3", "> 0"),
+        ("1:10:100000", "at most"),
+        ("six", "a number B or an axis"),
+    ] {
+        refused_args(
+            "sweep-beta",
+            with(&sweep, &["--beta", beta], &[]),
+            &["--beta", needle],
+        );
+    }
+}

@@ -30,7 +30,7 @@ pub struct Args {
     zeta: f64,
     /// Dimensionless system stiffness β [-], or an axis A:B:N of β values: one sweep per β
     /// (shardable by β with `--shard K/N`).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, value_parser = options::NumberOrAxisText(options::POSITIVE), allow_hyphen_values = true)]
     beta: String,
     /// Lowest flow rate of the sweep [-].
     #[arg(long, default_value_t = SweepOptions::default().q_min, value_parser = options::POSITIVE, allow_hyphen_values = true)]
@@ -62,7 +62,6 @@ impl Args {
     /// Checks the options against each other (each option's own range is checked when it is parsed).
     fn validate(&self) -> Result<(), CliError> {
         options::order("--q-min", self.q_min, "--q-max", self.q_max)?;
-        self.validate_beta()?;
         let steps = (self.q_max - self.q_min) / self.dq;
         if !(1.0..=options::MAX_SWEEP_STEPS).contains(&steps) {
             return Err(CliError::Option(format!(
@@ -72,31 +71,6 @@ impl Args {
             )));
         }
         Ok(())
-    }
-
-    /// `--beta`: a number or an axis `A:B:N`, every β in the range of [`options::POSITIVE`].
-    fn validate_beta(&self) -> Result<(), CliError> {
-        let values = if self.beta.contains(':') {
-            let axis = Axis::parse("--beta", &self.beta, false)?;
-            vec![axis.min, axis.max]
-        } else {
-            vec![self.beta.trim().parse::<f64>().map_err(|_| {
-                CliError::Option(format!(
-                    "--beta expects a number B or an axis A:B:N, got `{}`",
-                    self.beta
-                ))
-            })?]
-        };
-        match values
-            .iter()
-            .find_map(|&b| options::POSITIVE.violation(b).map(|r| (b, r)))
-        {
-            Some((b, requirement)) => Err(CliError::Option(format!(
-                "--beta {requirement}, got {}",
-                options::shown(b)
-            ))),
-            None => Ok(()),
-        }
     }
 }
 

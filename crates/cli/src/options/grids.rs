@@ -21,6 +21,11 @@ pub struct AxisText(pub Real);
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ListText(pub Real);
 
+/// A number B, or an axis `A:B:N` as [`AxisText`], of a quantity in the range given
+/// (`sweep --beta`: one sweep, or one per β).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NumberOrAxisText(pub Real);
+
 /// A window `A:B` with A < B, both in the range given.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WindowText(pub Real);
@@ -114,6 +119,28 @@ impl TypedValueParser for WindowText {
         parse_with(cmd, arg, value, |flag, text| {
             let (a, b) = parse_window(flag, text).map_err(|e| format!("{flag}: {}", reason(e)))?;
             check_values(flag, &self.0, &[a, b])
+        })
+    }
+}
+
+impl TypedValueParser for NumberOrAxisText {
+    type Value = String;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &OsStr,
+    ) -> Result<String, clap::Error> {
+        if value.to_string_lossy().contains(':') {
+            return AxisText(self.0).parse_ref(cmd, arg, value);
+        }
+        parse_with(cmd, arg, value, |flag, text| {
+            let x: f64 = text
+                .trim()
+                .parse()
+                .map_err(|_| format!("{flag} expects a number B or an axis A:B:N, got `{text}`"))?;
+            check_values(flag, &self.0, &[x])
         })
     }
 }

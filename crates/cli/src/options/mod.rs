@@ -24,7 +24,7 @@ mod grids;
 mod values;
 
 pub use config::check_valve;
-pub use grids::{AxisText, ListText, WindowText};
+pub use grids::{AxisText, ListText, NumberOrAxisText, WindowText};
 pub use values::{shown, Count, Real};
 
 use crate::error::CliError;
