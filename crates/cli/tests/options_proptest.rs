@@ -138,9 +138,73 @@ fn check_accepted(command: &str, v: &serde_json::Value) -> Result<(), TestCaseEr
     Ok(())
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+/// Runs `case` with `pick(i)` as the value of its flag `i` and checks the outcome: exit 0 or 2,
+/// a refusal in one line naming a flag of the case with no file left, an accepted run consistent.
+fn check_case(c: &Case, pick: impl Fn(usize) -> &'static str, k: u64) -> Result<(), TestCaseError> {
+    let mut args: Vec<String> = c.command.iter().map(|s| s.to_string()).collect();
+    for (i, (flag, _)) in c.flags.iter().enumerate() {
+        args.push(flag.to_string());
+        args.push(pick(i).to_string());
+    }
+    args.extend(["--format".into(), "json".into()]);
+    let dir = scratch(k);
+    let o = run(&dir, &args);
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    let code = o.status.code();
+    prop_assert!(
+        code == Some(0) || code == Some(2),
+        "{:?}: {:?} {}",
+        args,
+        code,
+        err
+    );
+    if code == Some(2) {
+        let lines: Vec<&str> = err.trim_end().lines().collect();
+        prop_assert_eq!(lines.len(), 1, "{:?}: {}", args, err);
+        prop_assert!(lines[0].starts_with("error: "), "{:?}: {}", args, err);
+        prop_assert!(
+            c.flags.iter().any(|(f, _)| err.contains(f)),
+            "{:?}: no flag named in {}",
+            args,
+            err
+        );
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().flatten().collect();
+        prop_assert!(left.is_empty(), "{:?}: files left {:?}", args, left);
+    } else {
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        check_accepted(c.command[0], &v)?;
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
+}
 
+/// Every hostile value of every flag, one flag at a time with the others ordinary.
+#[test]
+fn every_single_hostile_value_is_refused_in_one_line_or_run_consistently() {
+    let mut k = 0;
+    for c in CASES {
+        for (i, (_, values)) in c.flags.iter().enumerate() {
+            for &value in &values[1..] {
+                k += 1;
+                let pick = |j: usize| if j == i { value } else { c.flags[j].1[0] };
+                if let Err(e) = check_case(c, pick, k) {
+                    panic!("{e}");
+                }
+            }
+        }
+    }
+}
+
+proptest! {
+    // A fixed seed: the same 64 combinations in every run, so that a CI run is reproducible.
+    #![proptest_config(ProptestConfig {
+        cases: 64,
+        failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5052_5631),
+        ..ProptestConfig::default()
+    })]
+
+    /// Several hostile values at once.
     #[test]
     fn options_never_panic_and_refusals_are_one_line_without_files(
         case in 0..CASES.len(),
@@ -149,33 +213,11 @@ proptest! {
         k in any::<u64>(),
     ) {
         let c = &CASES[case];
-        let mut args: Vec<String> = c.command.iter().map(|s| s.to_string()).collect();
-        for (i, (flag, values)) in c.flags.iter().enumerate() {
-            let value = if hostile[i] { values[picks[i].index(values.len())] } else { values[0] };
-            args.push(flag.to_string());
-            args.push(value.to_string());
-        }
-        args.extend(["--format".into(), "json".into()]);
-        let dir = scratch(k);
-        let o = run(&dir, &args);
-        let err = String::from_utf8_lossy(&o.stderr).to_string();
-        let code = o.status.code();
-        prop_assert!(code == Some(0) || code == Some(2), "{:?}: {:?} {}", args, code, err);
-        if code == Some(2) {
-            let lines: Vec<&str> = err.trim_end().lines().collect();
-            prop_assert_eq!(lines.len(), 1, "{:?}: {}", args, err);
-            prop_assert!(lines[0].starts_with("error: "), "{:?}: {}", args, err);
-            prop_assert!(
-                c.flags.iter().any(|(f, _)| err.contains(f)),
-                "{:?}: no flag named in {}", args, err
-            );
-            let left: Vec<_> = std::fs::read_dir(&dir).unwrap().flatten().collect();
-            prop_assert!(left.is_empty(), "{:?}: files left {:?}", args, left);
-        } else {
-            let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-            check_accepted(c.command[0], &v)?;
-        }
-        let _ = std::fs::remove_dir_all(&dir);
+        let pick = |i: usize| {
+            let values = c.flags[i].1;
+            if hostile[i] { values[picks[i].index(values.len())] } else { values[0] }
+        };
+        check_case(c, pick, k)?;
     }
 }
 

@@ -31,7 +31,7 @@ pub struct Args {
     #[arg(long, value_parser = options::POSITIVE, allow_hyphen_values = true)]
     phi: f64,
     /// Delays τ, comma-separated (τ = 0: the vessel–valve system) [-].
-    #[arg(long, default_value = "0,0.1,0.25,0.5", value_parser = options::ListText(options::DELAY), allow_hyphen_values = true)]
+    #[arg(long, default_value = "0,0.1,0.25,0.5", value_parser = options::ListText(options::DELAY_OR_NONE), allow_hyphen_values = true)]
     tau: String,
     /// Flow-rate axis A:B:N [-].
     #[arg(long, default_value = "1:10:19", value_parser = options::AxisText(options::POSITIVE), allow_hyphen_values = true)]

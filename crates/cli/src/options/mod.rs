@@ -49,8 +49,12 @@ pub const MAX_SWEEP_STEPS: f64 = 10_000.0;
 pub const ZETA: Real = Real::at_least(0.0, MAX_PARAMETER).with_smallest(MIN_PARAMETER);
 /// δ, β, q, φ and the S-model's stiffness: [`MIN_PARAMETER`] ≤ x ≤ [`MAX_PARAMETER`].
 pub const POSITIVE: Real = Real::above(0.0, MAX_PARAMETER).with_smallest(MIN_PARAMETER);
-/// The pipe delay τ: 0 or [`MIN_PARAMETER`] ≤ τ ≤ [`MAX_PARAMETER`].
-pub const DELAY: Real = Real::at_least(0.0, MAX_PARAMETER).with_smallest(MIN_PARAMETER);
+/// The pipe delay τ of the pipe model (Eq 36, a delay must be > 0):
+/// [`MIN_PARAMETER`] ≤ τ ≤ [`MAX_PARAMETER`].
+pub const DELAY: Real = Real::above(0.0, MAX_PARAMETER).with_smallest(MIN_PARAMETER);
+/// A delay of a boundary list, where τ = 0 stands for the vessel–valve system without a pipe:
+/// 0 or [`MIN_PARAMETER`] ≤ τ ≤ [`MAX_PARAMETER`].
+pub const DELAY_OR_NONE: Real = Real::at_least(0.0, MAX_PARAMETER).with_smallest(MIN_PARAMETER);
 /// A simulation time: 0 < T ≤ [`MAX_TIME`].
 pub const TIME: Real = Real::above(0.0, MAX_TIME);
 /// A flow-rate step: [`MIN_DQ`] ≤ Δq ≤ [`MAX_PARAMETER`].
