@@ -6,6 +6,7 @@
 //! Composition only: the numerics are `prv-continuation`'s (equilibrium continuation, Kuznetsov's
 //! l1/l2, Hopf-curve continuation); the closed forms of `prv-model` give the starting points.
 
+use crate::progress::{NoProgress, Progress};
 use crate::AnalysisError;
 use prv_continuation::{
     continue_equilibria, continue_hopf_curve, first_lyapunov, ContinuationError,
@@ -219,6 +220,18 @@ pub fn hopf_type_map(
     nb: usize,
     delta: f64,
 ) -> HopfTypeMap {
+    hopf_type_map_watched(q_range, beta_range, (nq, nb), delta, &NoProgress)
+}
+
+/// [`hopf_type_map`] on `(nq, nβ)` points reporting one unit of `progress` per β row done
+/// (announced: nβ).
+pub fn hopf_type_map_watched(
+    q_range: (f64, f64),
+    beta_range: (f64, f64),
+    (nq, nb): (usize, usize),
+    delta: f64,
+    progress: &dyn Progress,
+) -> HopfTypeMap {
     let lin = |(a, b): (f64, f64), n: usize, i: usize| {
         if n <= 1 {
             a
@@ -228,17 +241,21 @@ pub fn hopf_type_map(
     };
     let q: Vec<f64> = (0..nq).map(|i| lin(q_range, nq, i)).collect();
     let beta: Vec<f64> = (0..nb).map(|i| lin(beta_range, nb, i)).collect();
+    progress.add_total(nb as u64);
     let rows: Vec<Vec<(f64, f64, f64)>> = beta
         .par_iter()
         .map(|&b| {
-            q.iter()
+            let row = q
+                .iter()
                 .map(|&qq| {
                     ValvePoint::from_vector([0.0, delta, b, qq])
                         .map_err(ContinuationError::from)
                         .and_then(|point| hopf_type_at(&point))
                         .unwrap_or((f64::NAN, f64::NAN, f64::NAN))
                 })
-                .collect()
+                .collect();
+            progress.advance(1);
+            row
         })
         .collect();
     let flat: Vec<(f64, f64, f64)> = rows.into_iter().flatten().collect();

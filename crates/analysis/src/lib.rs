@@ -43,6 +43,7 @@ pub mod glossary;
 pub mod hopf_closed_form;
 pub mod hopf_continuation;
 pub mod impacting;
+pub mod json;
 pub mod orbit_stability;
 pub mod pipe;
 pub mod pipe_boundaries;

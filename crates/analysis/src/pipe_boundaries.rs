@@ -16,6 +16,10 @@
 //! At τ = 0 the pipe disappears (`D = 2`, `χ = 2P` with P of Eq 18): the boundaries are those of
 //! the vessel–valve system, the counts are those of the roots of Eq 18, and there is no delayed
 //! spectrum to locate them from (`beta_from_roots` is absent).
+//!
+//! A (τ, q) pair that fails (no real frequency of Eq 39 at that q, a root computation that did
+//! not converge) does not stop the others: it is recorded with its error in
+//! [`QBetaBoundaries::failures`].
 
 use crate::axis::Axis;
 use crate::error::AnalysisError;
@@ -123,6 +127,20 @@ pub struct QBetaBoundaries {
     pub max_relative_difference: Option<f64>,
     /// Closed-form points without a located Hopf point (τ > 0 only).
     pub unmatched: usize,
+    /// The (τ, q) pairs whose boundaries could not be computed (e.g. no real frequency of
+    /// Eq 39 at that q), in grid order (τ, then q); the other pairs are in `delays`.
+    pub failures: Vec<BoundaryFailure>,
+}
+
+/// A (τ, q) pair of [`pipe_boundaries_in_q`] that failed, with its error.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BoundaryFailure {
+    /// Delay τ.
+    pub tau: f64,
+    /// Flow rate q.
+    pub q: f64,
+    /// The error, in words.
+    pub error: String,
 }
 
 /// Unstable-root count at (q, β, τ): the DDAE's computed spectrum for τ > 0, the roots of Eq 18
@@ -286,7 +304,7 @@ pub fn pipe_boundaries_in_q_watched(
             progress.advance(1);
             done
         })
-        .collect::<Result<Vec<_>, AnalysisError>>()?;
+        .collect::<Vec<_>>();
     let mut delays: Vec<DelayBoundaries> = taus
         .iter()
         .map(|&t| DelayBoundaries {
@@ -295,10 +313,20 @@ pub fn pipe_boundaries_in_q_watched(
             regions: Vec::new(),
         })
         .collect();
-    for (k, (points, regions)) in results.into_iter().enumerate() {
-        let d = &mut delays[k / qs.len()];
-        d.points.extend(points);
-        d.regions.extend(regions);
+    let mut failures = Vec::new();
+    for (k, result) in results.into_iter().enumerate() {
+        match result {
+            Ok((points, regions)) => {
+                let d = &mut delays[k / qs.len()];
+                d.points.extend(points);
+                d.regions.extend(regions);
+            }
+            Err(e) => failures.push(BoundaryFailure {
+                tau: jobs[k].0,
+                q: jobs[k].1,
+                error: e.to_string(),
+            }),
+        }
     }
     let all = || delays.iter().flat_map(|d| d.points.iter());
     let max_relative_difference = all()
@@ -316,5 +344,6 @@ pub fn pipe_boundaries_in_q_watched(
         delays,
         max_relative_difference,
         unmatched,
+        failures,
     })
 }

@@ -9,13 +9,14 @@
 use crate::error::AnalysisError;
 use crate::orbit_stability::{nontrivial_moduli, orbit_stability, Stability};
 use crate::pipe::{hopf_points_with_lyapunov, PipeCase, PipeHopf};
+use crate::progress::{NoProgress, Progress, StepWatch};
 use prv_continuation::delay::branch::DelayCycleBranch;
 use prv_continuation::delay::hopf::{DelayHopfPoint, HopfOptions, LyapunovCoefficient};
 use prv_continuation::delay::roots::RootOptions;
 use prv_continuation::{
-    delay_cycles_from_hopf, CollocationNodes, ContinuationError, ContinuationSettings,
-    CycleSettings, CycleSpecialKind, Ddae, Dde, DelayCycleSettings, DelayHopfStart, DelayedSystem,
-    Mesh,
+    delay_cycles_from_hopf_observed, CollocationNodes, ContinuationError, ContinuationObserver,
+    ContinuationSettings, CycleSettings, CycleSpecialKind, Ddae, Dde, DelayCycleSettings,
+    DelayHopfStart, DelayedSystem, Mesh,
 };
 use prv_continuation::{refine_delay_cycle, relocate_delay_fold, MeshRefinement, RefinedCycle};
 use prv_model::{VesselValvePipe, VesselValvePipeStiff};
@@ -258,6 +259,20 @@ pub fn pipe_cycle_branch_from(
     o: &PipeCycleOptions,
     start: &PipeHopfStart,
 ) -> Result<DelayCycleBranch, AnalysisError> {
+    branch_from_observed(case, o, start, &mut |_: &prv_continuation::StepRecord<
+        '_,
+    >| {
+        std::ops::ControlFlow::Continue(())
+    })
+}
+
+/// [`pipe_cycle_branch_from`] with `observer` called after every accepted continuation step.
+fn branch_from_observed(
+    case: &PipeCase,
+    o: &PipeCycleOptions,
+    start: &PipeHopfStart,
+    observer: &mut dyn ContinuationObserver,
+) -> Result<DelayCycleBranch, AnalysisError> {
     let (hp, ly) = (&start.hopf, &start.lyapunov);
     let w = case.equilibrium()?;
     let params = case.parameters(hp.parameter, o.tau, o.stiffness)?;
@@ -279,7 +294,8 @@ pub fn pipe_cycle_branch_from(
         hopf: hp,
         lyapunov: ly,
     };
-    let mut branch = delay_cycles_from_hopf(sys, &start, mesh, grazing, &settings)?;
+    let mut branch =
+        delay_cycles_from_hopf_observed(sys, &start, mesh, grazing, &settings, observer)?;
     if o.stop_at_grazing {
         truncate_at_grazing(&mut branch);
     }
@@ -382,7 +398,22 @@ pub fn pipe_cycles(
     case: &PipeCase,
     o: &PipeCycleOptions,
 ) -> Result<PipeCycleReport, AnalysisError> {
-    let (hopf, br) = pipe_cycle_branch(case, o)?;
+    pipe_cycles_watched(case, o, &NoProgress)
+}
+
+/// [`pipe_cycles`] reporting one unit of `progress` per accepted continuation step of the cycle
+/// branch (announced: [`PipeCycleOptions::max_steps`]); the branch ends early when
+/// [`Progress::stop_requested`].
+pub fn pipe_cycles_watched(
+    case: &PipeCase,
+    o: &PipeCycleOptions,
+    progress: &dyn Progress,
+) -> Result<PipeCycleReport, AnalysisError> {
+    let start = pipe_hopf_start(case, o)?;
+    let watch = StepWatch::new(progress, None)?;
+    watch.expect(o.max_steps);
+    let br = branch_from_observed(case, o, &start, &mut watch.observer())?;
+    let hopf = start.summary;
     let tolerance = o
         .refinement
         .as_ref()

@@ -11,10 +11,12 @@
 //! valve alone is kept beside it. The engineer's answer — one sentence, the reasons in words and
 //! the checked remedies — is [`statement`] and [`remedies`].
 
+pub mod json;
 pub mod remedies;
 pub mod statement;
 pub mod with_pipe;
 
+pub use json::verdict_json;
 pub use remedies::{Change, Remedy, RemedyCheck, Scope};
 pub use statement::Assessment;
 pub use with_pipe::{pipe_check, PipeCheck};

@@ -340,7 +340,8 @@ fn hopf_type_chart(ctx: &Context, a: &HopfTypeArgs) -> Result<Value, CliError> {
     let q = Axis::parse("--q", &a.q, false)?;
     let beta = Axis::parse("--beta", &a.beta, false)?;
     let levels = parse_list("--levels", &a.levels)?;
-    hopf_type_figure(&q, &beta, &levels, delta, &a.out)
+    let bar = super::Bar::new("Hopf-type map");
+    hopf_type_figure_watched(&q, &beta, &levels, (delta, &a.out), &bar)
 }
 
 /// The Hopf-type map (Fig 4) on the grid with the contours ζ_min = ζ of `levels` and the Bautin
@@ -352,15 +353,26 @@ pub(crate) fn hopf_type_figure(
     delta: f64,
     dir: &Path,
 ) -> Result<Value, CliError> {
+    hopf_type_figure_watched(q, beta, levels, (delta, dir), &prv_analysis::NoProgress)
+}
+
+/// [`hopf_type_figure`] at (δ, folder) reporting one unit of `progress` per β row of the map.
+fn hopf_type_figure_watched(
+    q: &Axis,
+    beta: &Axis,
+    levels: &[f64],
+    (delta, dir): (f64, &Path),
+    progress: &dyn prv_analysis::Progress,
+) -> Result<Value, CliError> {
     let (q, beta) = (*q, *beta);
     prv_model::error::require_positive("q (lower bound)", q.min)?;
     prv_model::error::require_positive("beta (lower bound)", beta.min)?;
-    let m = prv_analysis::hopf_continuation::hopf_type_map(
+    let m = prv_analysis::hopf_continuation::hopf_type_map_watched(
         (q.min, q.max),
         (beta.min, beta.max),
-        q.n,
-        beta.n,
+        (q.n, beta.n),
         delta,
+        progress,
     );
     let failed = m.l1.iter().filter(|v| !v.is_finite()).count();
     let map = Map2D {

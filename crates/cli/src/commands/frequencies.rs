@@ -7,9 +7,11 @@ use super::Context;
 use crate::error::CliError;
 use crate::output::render;
 use prv_analysis::frequencies::{critical_frequencies, FrequencyRow};
+use prv_analysis::json::frequencies_json;
+/// One row as JSON (the report's Fig 7 data uses it too).
+pub use prv_analysis::json::frequency_row_json as row_json;
 use prv_analysis::Axis;
 use prv_model::ValvePoint;
-use serde_json::{json, Value};
 
 /// Arguments of `prv frequencies`.
 #[derive(Debug, clap::Args)]
@@ -21,21 +23,6 @@ pub struct Args {
     /// Flow-rate axis A:B:N [-].
     #[arg(long, default_value = "0.25:20:80")]
     q: String,
-}
-
-/// One row as JSON: `q`, `omega_1`, `omega_2`, then the Hopf points on the contour.
-pub fn row_json(r: &FrequencyRow) -> Value {
-    let hopf = |h: Option<prv_analysis::frequencies::ContourHopfPoint>| {
-        h.map(|h| json!({"beta": h.beta, "q": h.q_hopf, "omega": h.omega, "difference": h.difference}))
-    };
-    json!({
-        "q": r.q,
-        "omega_1": r.omega_1,
-        "omega_2": r.omega_2,
-        "hopf_lower": hopf(r.hopf_lower),
-        "hopf_upper": hopf(r.hopf_upper),
-        "max_difference": r.max_difference(),
-    })
 }
 
 /// The rows at damping `zeta` and set pressure `delta` over the axis.
@@ -54,7 +41,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         .iter()
         .filter_map(FrequencyRow::max_difference)
         .reduce(f64::max);
-    let v = Value::Array(rows.iter().map(row_json).collect());
+    let v = frequencies_json(&rows);
     Ok(render(
         &v,
         ctx.format,

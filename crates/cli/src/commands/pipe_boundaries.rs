@@ -11,7 +11,7 @@ use crate::output::{object, render, Format};
 use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
 use prv_analysis::axis::parse_list;
-use prv_analysis::pipe_boundaries::pipe_boundaries_in_q_watched;
+use prv_analysis::pipe_boundaries::{pipe_boundaries_in_q_watched, QBetaBoundaries};
 use prv_analysis::Axis;
 use prv_continuation::delay::hopf::HopfOptions;
 use prv_continuation::delay::roots::RootOptions;
@@ -88,6 +88,16 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         let bar = super::Bar::terminal_only("pipe stability boundaries");
         pipe_boundaries_in_q_watched(&point, &taus, &q, &beta, &opts, &bar)?
     };
+    CliError::unless_some_succeeded(
+        "pipe stability boundaries",
+        taus.len() * q.n,
+        r.failures.len(),
+        || {
+            r.failures
+                .first()
+                .map(|f| format!("at τ = {}, q = {}: {}", f.tau, f.q, f.error))
+        },
+    )?;
     let name = format!("pipe_boundaries_zeta_{}_phi_{}", a.zeta, a.phi);
     ensure_dir(&a.out)?;
     let csv_path = file(&a.out, &name, "csv");
@@ -135,26 +145,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         y_range: None,
     }
     .save(&file(&a.out, &name, "png"), &file(&a.out, &name, "svg"))?;
-    let summary: Vec<Value> = r
-        .delays
-        .iter()
-        .map(|d| {
-            let max = d
-                .points
-                .iter()
-                .filter_map(|p| p.relative_difference)
-                .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
-            let count = |b: usize| d.points.iter().filter(|p| p.branch == b).count();
-            json!({
-                "tau": d.tau,
-                "points_omega1": count(1),
-                "points_omega2": count(2),
-                "located_from_roots": d.points.iter().filter(|p| p.beta_from_roots.is_some()).count(),
-                "max_relative_difference": max,
-                "max_unstable_roots": d.regions.iter().filter_map(|c| c.unstable_count).max(),
-            })
-        })
-        .collect();
+    let summary = delay_summary(&r);
     let files: Vec<String> = [
         csv_path.clone(),
         regions_path.clone(),
@@ -190,6 +181,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             ),
             ("max_relative_difference", json!(r.max_relative_difference)),
             ("unmatched", json!(r.unmatched)),
+            ("failures", json!(r.failures)),
             ("files", json!(files)),
         ]),
         Format::Csv => json!(summary),
@@ -207,15 +199,37 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     Ok(render(&v, ctx.format, &title))
 }
 
+/// Per delay: the boundary points on each branch, how many were located from the roots, the
+/// largest relative difference and the most unstable roots of a region.
+fn delay_summary(r: &QBetaBoundaries) -> Vec<Value> {
+    r
+        .delays
+        .iter()
+        .map(|d| {
+            let max = d
+                .points
+                .iter()
+                .filter_map(|p| p.relative_difference)
+                .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
+            let count = |b: usize| d.points.iter().filter(|p| p.branch == b).count();
+            json!({
+                "tau": d.tau,
+                "points_omega1": count(1),
+                "points_omega2": count(2),
+                "located_from_roots": d.points.iter().filter(|p| p.beta_from_roots.is_some()).count(),
+                "max_relative_difference": max,
+                "max_unstable_roots": d.regions.iter().filter_map(|c| c.unstable_count).max(),
+            })
+        })
+        .collect()
+}
+
 /// An unstable-root count; `None` is an unstable neutral chain.
 fn count(c: Option<usize>) -> String {
     c.map_or("infinite".to_string(), |n| n.to_string())
 }
 
-pub(crate) fn write_points(
-    path: &Path,
-    r: &prv_analysis::pipe_boundaries::QBetaBoundaries,
-) -> Result<(), CliError> {
+pub(crate) fn write_points(path: &Path, r: &QBetaBoundaries) -> Result<(), CliError> {
     let io = |e: csv::Error| CliError::io(path, e);
     let mut w = csv::Writer::from_path(path).map_err(io)?;
     w.write_record([
@@ -249,10 +263,7 @@ pub(crate) fn write_points(
     w.flush().map_err(|e| CliError::io(path, e))
 }
 
-pub(crate) fn write_regions(
-    path: &Path,
-    r: &prv_analysis::pipe_boundaries::QBetaBoundaries,
-) -> Result<(), CliError> {
+pub(crate) fn write_regions(path: &Path, r: &QBetaBoundaries) -> Result<(), CliError> {
     let io = |e: csv::Error| CliError::io(path, e);
     let mut w = csv::Writer::from_path(path).map_err(io)?;
     w.write_record([

@@ -3,14 +3,14 @@
 //! of the DDAE (Eqs 34–37) or of the S-model (Eqs 40–43), with Floquet multipliers and their
 //! accuracy check, folds and the grazing point.
 
-use super::{ensure_dir, file, Context};
+use super::{ensure_dir, file, Context, StepProgress};
 use crate::error::CliError;
 use crate::options;
 use crate::output::{render, sig4};
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style, BRANCH_COLOURS};
 use plotters::style::RGBColor;
 use prv_analysis::pipe::PipeCase;
-use prv_analysis::pipe_cycles::{pipe_cycles, PipeCycleOptions, PipeCycleReport};
+use prv_analysis::pipe_cycles::{pipe_cycles_watched, PipeCycleOptions, PipeCycleReport};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -144,7 +144,9 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         max_steps: a.max_steps,
         ..PipeCycleOptions::default()
     };
-    let r = pipe_cycles(&case, &o)?;
+    let progress = StepProgress::start(&format!("pipe cycles q = {}, τ = {}", a.q, a.tau));
+    let r = pipe_cycles_watched(&case, &o, &progress)?;
+    progress.finish(false);
     ensure_dir(&a.out)?;
     let name = match a.stiffness {
         None => format!("pipe_cycles_q_{}_tau_{}", a.q, a.tau),

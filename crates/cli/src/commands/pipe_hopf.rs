@@ -6,11 +6,11 @@ use super::Context;
 use crate::error::CliError;
 use crate::options;
 use crate::output::render;
+use prv_analysis::json::pipe_hopf_json;
 use prv_analysis::pipe::{pipe_hopf_points, PipeCase};
 use prv_analysis::Axis;
 use prv_continuation::delay::hopf::HopfOptions;
 use prv_continuation::delay::roots::RootOptions;
-use serde_json::{json, Value};
 
 /// Arguments of `prv pipe-hopf`.
 #[derive(Debug, clap::Args)]
@@ -63,20 +63,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ..HopfOptions::default()
     };
     let points = pipe_hopf_points(&case, a.tau, a.stiffness, &grid, &opts)?;
-    let list: Vec<Value> = points
-        .iter()
-        .map(|h| {
-            json!({
-                "beta": h.beta,
-                "omega": h.omega,
-                "l1": h.l1,
-                "kind": h.kind,
-                "crossing_speed": h.crossing_speed,
-                "l1_unit_norm": h.l1_unit_norm,
-                "residual_re": h.residual_re,
-            })
-        })
-        .collect();
+    let list = pipe_hopf_json(&points);
     let model = match a.stiffness {
         Some(s) => format!("artificial-stiffness DDE (Eqs 40–43), S = {s}"),
         None => "DDAE (Eqs 34–37)".to_string(),
@@ -89,12 +76,12 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         return Ok(crate::table::commands::pipe::pipe_hopf_page(
             format!("Hopf points in β of {at}"),
             format!("no Hopf point in β of {at}"),
-            &list,
+            list.as_array().map_or(&[], Vec::as_slice),
         )
         .render());
     }
     Ok(render(
-        &json!(list),
+        &list,
         ctx.format,
         &format!("Hopf points in β of {at} (l1 for a unit lift component; < 0 supercritical)"),
     ))

@@ -8,7 +8,9 @@ use crate::options;
 use crate::output::{object, render, sig4};
 use crate::plot::{Diagram, Series, Style};
 use plotters::style::RGBColor;
-use prv_analysis::{steady_state, steady_state_pipe, time_series, time_series_pipe, SteadyOptions};
+use prv_analysis::{
+    steady_state, steady_state_pipe, time_series, time_series_pipe, Progress, SteadyOptions,
+};
 use prv_model::closed_form::pipe::pipe_equilibrium;
 use prv_model::closed_form::vessel_valve::equilibrium;
 use prv_model::valve::point::{PipeValues, ValveValues};
@@ -60,6 +62,25 @@ pub struct Args {
     out: PathBuf,
 }
 
+/// Writes the time series (rows `t, y1, y2, y3, mode`) as CSV.
+fn write_series(path: &std::path::Path, rows: &[[f64; 5]]) -> Result<(), CliError> {
+    let io = |e: csv::Error| CliError::io(path, e);
+    let mut w = csv::Writer::from_path(path).map_err(io)?;
+    w.write_record(["t", "y1", "y2", "y3", "mode"])
+        .map_err(io)?;
+    for r in rows {
+        w.write_record([
+            format!("{:.9e}", r[0]),
+            format!("{:.12e}", r[1]),
+            format!("{:.12e}", r[2]),
+            format!("{:.12e}", r[3]),
+            format!("{}", r[4] as usize),
+        ])
+        .map_err(io)?;
+    }
+    w.flush().map_err(|e| CliError::io(path, e))
+}
+
 /// Runs the command.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let delta = ctx.delta(None)?;
@@ -84,6 +105,9 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     };
     let model = o.model()?;
     let n = a.samples.max(2);
+    // two runs: the classified steady state and the sampled time series
+    let bar = super::Bar::new("simulate");
+    bar.add_total(2);
     let (s, (rows, impacts)) = match (a.tau, a.phi) {
         (Some(tau), Some(phi)) => {
             let pm = VesselValvePipe { seat: model.seat };
@@ -107,16 +131,18 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                     out[..4].copy_from_slice(&[y1, 0.0, e.valve.y3, e.f]);
                 }
             };
-            (
-                steady_state_pipe(&pm, &pp, &hist, &o)?,
-                time_series_pipe(&pm, &pp, &hist, a.t_end, n, &o)?,
-            )
+            let s = steady_state_pipe(&pm, &pp, &hist, &o)?;
+            bar.advance(1);
+            (s, time_series_pipe(&pm, &pp, &hist, a.t_end, n, &o)?)
         }
-        _ => (
-            steady_state(&model, &p, x0, &o)?,
-            time_series(&model, &p, x0, a.t_end, n, &o)?,
-        ),
+        _ => {
+            let s = steady_state(&model, &p, x0, &o)?;
+            bar.advance(1);
+            (s, time_series(&model, &p, x0, a.t_end, n, &o)?)
+        }
     };
+    bar.advance(1);
+    drop(bar);
     let dir = &a.out;
     ensure_dir(dir)?;
     let name = match (a.tau, a.phi) {
@@ -126,21 +152,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ),
         _ => format!("simulate_q_{}_beta_{}_zeta_{}", a.q, a.beta, a.zeta),
     };
-    let csv_path = file(dir, &name, "csv");
-    let mut w = csv::Writer::from_path(&csv_path).map_err(|e| CliError::io(&csv_path, e))?;
-    w.write_record(["t", "y1", "y2", "y3", "mode"])
-        .map_err(|e| CliError::io(&csv_path, e))?;
-    for r in &rows {
-        w.write_record([
-            format!("{:.9e}", r[0]),
-            format!("{:.12e}", r[1]),
-            format!("{:.12e}", r[2]),
-            format!("{:.12e}", r[3]),
-            format!("{}", r[4] as usize),
-        ])
-        .map_err(|e| CliError::io(&csv_path, e))?;
-    }
-    w.flush().map_err(|e| CliError::io(&csv_path, e))?;
+    write_series(&file(dir, &name, "csv"), &rows)?;
     let stride = (rows.len() / 5000).max(1);
     Diagram {
         title: format!(

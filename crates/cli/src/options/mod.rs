@@ -78,6 +78,8 @@ pub const MESH_INTERVALS: Count = Count::new(4, 1000);
 pub const COLLOCATION_POINTS: Count = Count::new(2, 7);
 /// Continuation steps: 1 ≤ n ≤ 100 000.
 pub const CONTINUATION_STEPS: Count = Count::new(1, 100_000);
+/// Integrator steps of one simulation: 1 ≤ n ≤ 10⁹.
+pub const INTEGRATOR_STEPS: Count = Count::new(1, 1_000_000_000);
 /// Samples of a time series: 2 ≤ n ≤ 1 000 000.
 pub const SAMPLES: Count = Count::new(2, 1_000_000);
 /// Rounds of period-doubling branch switching: 0 ≤ n ≤ 6.

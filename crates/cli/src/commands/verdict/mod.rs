@@ -4,11 +4,11 @@
 use super::{Bar, Context};
 use crate::error::CliError;
 use crate::options;
-use crate::output::{object, render, Format};
-use prv_analysis::verdict::{valve_verdict, PipeCheck, PipeLengths, ValveVerdict};
-use prv_analysis::{PartStatus, SteadyOptions, SweepOptions, VerdictOptions};
+use crate::output::{render, Format};
+pub use prv_analysis::verdict::verdict_json;
+use prv_analysis::verdict::{valve_verdict, PipeLengths, ValveVerdict};
+use prv_analysis::{SteadyOptions, SweepOptions, VerdictOptions};
 use prv_model::PhysicalValve;
-use serde_json::{json, Value};
 use std::path::PathBuf;
 
 mod text;
@@ -27,6 +27,9 @@ pub struct Args {
     /// Flow-rate step of the bistability sweep [-].
     #[arg(long, default_value_t = SweepOptions::default().dq, value_parser = options::DQ, allow_hyphen_values = true)]
     dq: f64,
+    /// Integrator steps allowed per simulation; a simulation that needs more fails.
+    #[arg(long, default_value_t = SteadyOptions::default().max_steps, value_parser = options::INTEGRATOR_STEPS, allow_hyphen_values = true)]
+    max_steps: usize,
 }
 
 /// The verdict options of the valve with a run length and a sweep step.
@@ -34,44 +37,6 @@ pub fn options(valve: &PhysicalValve, t_run: f64, dq: f64) -> VerdictOptions {
     let mut o = VerdictOptions::for_valve(valve).with_run_length(t_run);
     o.sweep.dq = dq;
     o
-}
-
-/// The pipe-length margins as JSON (lengths in m, frequencies in Hz).
-fn pipe_json(p: &PipeLengths) -> Value {
-    json!({
-        "length_m": p.length,
-        "tau": p.tau,
-        "stable_at_length": p.stable_at_length,
-        "unstable_roots_at_length": p.unstable_count_at_length,
-        "critical_lengths": p.critical_lengths.iter()
-            .map(|(l, f)| json!({"length_m": l, "frequency_hz": f}))
-            .collect::<Vec<_>>(),
-        "stable_length_ranges_m": p.stable_ranges.iter()
-            .map(|(a, b)| json!({"from": a, "to": b}))
-            .collect::<Vec<_>>(),
-        "searched_to_m": p.searched_to,
-        "length_search": match &p.length_search {
-            PartStatus::Applicable => "applicable".to_string(),
-            PartStatus::NotApplicable { reason } => format!("not applicable: {reason}"),
-        },
-    })
-}
-
-/// The valve with its pipe as JSON.
-fn with_pipe_json(c: &PipeCheck) -> Value {
-    json!({
-        "tau": c.pipe.tau,
-        "phi": c.pipe.phi,
-        "unstable_roots": c.unstable_roots,
-        "linearly_stable": c.linearly_stable,
-        "roots_error": c.roots_error,
-        "emergency_opening": c.emergency.as_ref().map(|s| json!({
-            "class": s.class.name(), "settled": s.settled,
-            "y1_min": s.y1_min, "y1_max": s.y1_max, "impacts": s.impacts,
-            "period": s.period})),
-        "emergency_error": c.emergency_error,
-        "safe": c.safe,
-    })
 }
 
 /// The pipe-length margins as table rows (label, value) for the report's verdict table.
@@ -119,84 +84,45 @@ pub fn pipe_rows(p: &PipeLengths) -> Vec<(String, String)> {
     ]
 }
 
-/// The verdict and margins as JSON.
-pub fn verdict_json(r: &ValveVerdict) -> Value {
-    let (v, m) = (&r.verdict, &r.si);
-    object([
-        ("pipe_lengths", json!(r.pipe.as_ref().map(pipe_json))),
-        (
-            "large_vessel_check",
-            json!(r.large_vessel.as_ref().map(|c| json!({
-                "beta": c.beta, "vessel_volume_m3": c.vessel_volume,
-                "linearly_stable": c.linearly_stable,
-                "emergency_class": c.emergency.map(|k| k.name()),
-                "opening_reaches_equilibrium": c.opening_reaches_equilibrium}))),
-        ),
-        ("with_pipe", json!(r.with_pipe.as_ref().map(with_pipe_json))),
-        ("assessment", json!(r.assessment)),
-        ("safe", json!(v.safe)),
-        ("reasons", json!(v.reasons)),
-        (
-            "dimensionless",
-            json!({"zeta": v.zeta, "delta": v.delta, "beta": v.beta, "q": v.q}),
-        ),
-        ("linearly_stable", json!(v.linearly_stable)),
-        ("zeta_min", json!(v.zeta_min)),
-        (
-            "emergency_opening",
-            json!(v.emergency.as_ref().map(|s| json!({
-                "class": s.class.name(), "settled": s.settled,
-                "y1_min": s.y1_min, "y1_max": s.y1_max, "impacts": s.impacts,
-                "period": s.period}))),
-        ),
-        ("bistable_at_q", json!(v.bistable_at_q)),
-        (
-            "bistable_ranges",
-            json!(v
-                .sweep
-                .bistable
-                .iter()
-                .map(|b| json!({"q_min": b.q_min, "q_max": b.q_max}))
-                .collect::<Vec<_>>()),
-        ),
-        ("bistable_unconfirmed_q", json!(v.sweep.unconfirmed)),
-        (
-            "hopf_q",
-            json!(v.sweep.hopf.iter().map(|h| h.q).collect::<Vec<_>>()),
-        ),
-        (
-            "beta_boundaries",
-            json!(v
-                .beta_boundaries
-                .map(|(a, b)| json!({"lower": a, "upper": b}))),
-        ),
-        (
-            "si",
-            json!({
-                "damping_ratio": m.zeta,
-                "minimal_damping_ratio": m.zeta_min,
-                "damping_n_s_per_m": m.damping,
-                "minimal_damping_n_s_per_m": m.damping_min,
-                "vessel_volume_m3": m.vessel_volume,
-                "stable_vessel_volume_at_least_m3": m.volume_stable_above,
-                "stable_vessel_volume_at_most_m3": m.volume_stable_below,
-                "inlet_flow_m3_per_s": m.inlet_flow,
-            }),
-        ),
-    ])
-}
-
 /// Computes the verdict of a valve (at its own δ) with a progress bar.
 pub fn compute(valve: &PhysicalValve, t_run: f64, dq: f64) -> Result<ValveVerdict, CliError> {
+    compute_with(valve, &options(valve, t_run, dq))
+}
+
+/// [`compute`] with the verdict options `opts`.
+fn compute_with(valve: &PhysicalValve, opts: &VerdictOptions) -> Result<ValveVerdict, CliError> {
     let bar = Bar::new("verdict: sweep + opening");
-    Ok(valve_verdict(valve, &options(valve, t_run, dq), &bar)?)
+    Ok(valve_verdict(valve, opts, &bar)?)
+}
+
+/// An error when every simulation of the verdict at the valve's point failed (the emergency
+/// opening and every point of both sweeps), with the first sweep point's error.
+fn require_a_simulation(r: &ValveVerdict) -> Result<(), CliError> {
+    let sweep = &r.verdict.sweep;
+    let opening_failed = usize::from(r.verdict.emergency.is_none());
+    CliError::unless_some_succeeded(
+        "verdict's simulations (the emergency opening and the sweeps)",
+        1 + sweep.up.len() + sweep.down.len(),
+        opening_failed + sweep.failures,
+        || {
+            sweep
+                .up
+                .iter()
+                .chain(&sweep.down)
+                .find_map(|p| p.error.clone())
+        },
+    )
 }
 
 /// Runs the command: `--delta` is applied to the valve (its set pressure), so one δ is used
 /// throughout.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let valve = ctx.valve(a.config.as_deref())?;
-    let r = compute(&valve, a.t_run, a.dq)?;
+    let mut opts = options(&valve, a.t_run, a.dq);
+    opts.sweep.steady.max_steps = a.max_steps;
+    opts.map.steady.max_steps = a.max_steps;
+    let r = compute_with(&valve, &opts)?;
+    require_a_simulation(&r)?;
     Ok(match ctx.format {
         Format::Table => verdict_text(&r, &valve),
         f => render(&verdict_json(&r), f, "Verdict"),

@@ -158,8 +158,21 @@ pub fn pipe_boundaries_page(title: String, value: &Value) -> Page {
             col("max_relative_difference", "max rel. difference"),
             col("max_unstable_roots", "max unstable roots"),
         ],
-    ))
-    .files_of(value);
+    ));
+    let failures = list(value, "failures");
+    if let Some(first) = failures.first() {
+        page.fact(
+            "failed (τ, q) pairs",
+            format!(
+                "{} (listed in the JSON); the first at τ = {}, q = {}: {}",
+                failures.len(),
+                num_or_dash(number(first, "tau")),
+                num_or_dash(number(first, "q")),
+                text(first, "error").unwrap_or("")
+            ),
+        );
+    }
+    page.files_of(value);
     page
 }
 
