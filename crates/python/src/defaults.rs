@@ -5,7 +5,7 @@ use prv_analysis::bistability::BistabilityOptions;
 use prv_analysis::cycles::CyclesOptions;
 use prv_analysis::impacting::ImpactingOptions;
 use prv_analysis::pipe_cycles::PipeCycleOptions;
-use prv_analysis::SteadyOptions;
+use prv_analysis::{SteadyOptions, SweepOptions};
 use prv_model::SeatContact;
 use pyo3::prelude::*;
 use serde_json::json;
@@ -13,7 +13,9 @@ use serde_json::json;
 /// The defaults: `cycles` ([`CyclesOptions::default`]), `bistability`
 /// ([`BistabilityOptions::default`]), the map's run time ([`SteadyOptions::emergency_map`]),
 /// `impact_cycles` ([`ImpactingOptions::default`], [`SeatContact::default`]) and `pipe_cycles`
-/// ([`PipeCycleOptions::default`]), as JSON.
+/// ([`PipeCycleOptions::default`]) and `verdict` (the defaults of `prv verdict`: the run time
+/// and integrator budget of [`SteadyOptions::default`], the step of [`SweepOptions::default`]),
+/// as JSON.
 #[pyfunction]
 pub fn defaults_json() -> PyResult<String> {
     let c = CyclesOptions::default();
@@ -29,6 +31,8 @@ pub fn defaults_json() -> PyResult<String> {
         "impact_cycles": {"q_start": i.q_start, "q_min": i.q_range.0, "q_max": i.q_range.1,
             "max_events": i.max_events, "restitution": seat.restitution,
             "stick_velocity": seat.stick_velocity},
+        "verdict": {"t_run": SteadyOptions::default().t_run, "dq": SweepOptions::default().dq,
+            "max_steps": SteadyOptions::default().max_steps},
         "pipe_cycles": {"tau": p.tau, "beta_min": p.beta_min, "beta_max": p.beta_max,
             "ntst": p.ntst, "ncol": p.ncol, "max_steps": p.max_steps},
     }))

@@ -16,6 +16,7 @@ mod pipe_cycles;
 mod simulate;
 mod sweep;
 mod valve;
+mod verdict;
 pub mod watch;
 
 use pyo3::prelude::*;
@@ -41,5 +42,7 @@ fn _prv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(valve::example_valve_toml, m)?)?;
     m.add_function(wrap_pyfunction!(valve::convert_json, m)?)?;
     m.add_function(wrap_pyfunction!(defaults::defaults_json, m)?)?;
+    m.add_function(wrap_pyfunction!(verdict::verdict_json_text, m)?)?;
+    m.add_function(wrap_pyfunction!(verdict::frequencies_json_text, m)?)?;
     Ok(())
 }

@@ -60,19 +60,5 @@ pub fn pipe_hopf_json(
         pipe_hopf_points(&case, tau, stiffness, &beta, &opts)
     })?
     .map_err(Failure::from)?;
-    let list: Vec<_> = points
-        .iter()
-        .map(|h| {
-            json!({
-                "beta": h.beta,
-                "omega": h.omega,
-                "l1": h.l1,
-                "kind": h.kind,
-                "crossing_speed": h.crossing_speed,
-                "l1_unit_norm": h.l1_unit_norm,
-                "residual_re": h.residual_re,
-            })
-        })
-        .collect();
-    json_text(&list)
+    json_text(&prv_analysis::json::pipe_hopf_json(&points))
 }

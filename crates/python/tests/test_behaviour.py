@@ -45,6 +45,11 @@ EXAMPLE = pathlib.Path(__file__).resolve().parents[3] / "examples" / "valve.toml
         (lambda: prv.simulate(q=1.0, beta=1.0, zeta=0.1, t_end=-1.0), "t_end"),
         (lambda: prv.PhysicalValve(**{**FIELDS, "mass": -1.0}), "mass"),
         (lambda: prv.PhysicalValve(**{**FIELDS, "pipe": {"length": 0.5}}), "sound_speed"),
+        (lambda: prv.verdict(t_run=0.0), "t_run"),
+        (lambda: prv.verdict(dq=-0.2), "dq"),
+        (lambda: prv.verdict(max_steps=0), "max_steps"),
+        (lambda: prv.frequencies(zeta=-0.1), "zeta"),
+        (lambda: prv.frequencies(zeta=0.39, q_min=5.0, q_max=1.0), "q"),
     ],
 )
 def test_bad_input_is_a_value_error_naming_the_argument(call: Callable[[], Any], name: str) -> None:
@@ -63,6 +68,8 @@ def test_results_pickle_to_equal_results() -> None:
         prv.safety_map(zeta=0.39, q=[1.0, 4.0], beta=[2.0, 8.0, 9.0], t_run=100.0),
         prv.simulate(q=5.0, beta=10.0, zeta=0.1, t_end=50.0, samples=50),
         prv.PhysicalValve.example(),
+        prv.frequencies(zeta=0.39, points=5),
+        prv.verdict(t_run=100.0),
     ]
     for r in results:
         back = pickle.loads(pickle.dumps(r))
@@ -83,6 +90,9 @@ def test_the_signatures_carry_the_library_defaults() -> None:
         assert cycles[key].default == value, key
     assert inspect.signature(prv.safety_map).parameters["t_run"].default == lib["safety_map"]["t_run"]
     assert inspect.signature(prv.simulate).parameters["t_end"].default == lib["simulate"]["t_run"]
+    verdict = inspect.signature(prv.verdict).parameters
+    for key, value in lib["verdict"].items():
+        assert verdict[key].default == value, key
 
 
 def test_a_physical_valve_from_si_fields_is_the_valve_of_its_file() -> None:

@@ -100,3 +100,30 @@ def test_pipe_hopf_points_are_the_cli_s(cli: Any) -> None:
     ref = cli("pipe-hopf", "--q", "3.0", "--tau", "0.25", "--zeta", "0.39", "--phi", "48.2")
     assert len(py) >= 1
     assert [p.to_dict() for p in py] == ref
+
+
+def test_the_verdict_is_the_cli_s(cli: Any) -> None:
+    path = pathlib.Path(__file__).resolve().parents[3] / "examples" / "valve.toml"
+    # the defaults of prv verdict, and a shorter run
+    assert prv.verdict().to_dict() == cli("verdict")
+    py = prv.verdict(t_run=300.0)
+    assert py.to_dict() == cli("verdict", "--t-run", "300.0")
+    assert py.alone_reasons == cli("verdict", "--t-run", "300.0")["reasons"]
+    valve = prv.PhysicalValve.from_toml(path)
+    ref = cli("verdict", "--config", str(path), "--t-run", "300.0", "--dq", "0.25")
+    py = prv.verdict(valve, t_run=300.0, dq=0.25)
+    assert py.to_dict() == ref
+    assert py.sentence == ref["assessment"]["sentence"] and py.safe == ref["assessment"]["safe"]
+    assert py.zeta == valve.dimensionless()["zeta"]
+
+
+def test_the_frequencies_are_the_cli_s(cli: Any) -> None:
+    py = prv.frequencies(zeta=0.39)
+    ref = cli("frequencies", "--zeta", "0.39")
+    assert py.to_dict()["rows"] == ref
+    assert np.array_equal(py.q, [r["q"] for r in ref])
+    py = prv.frequencies(zeta=0.2, q_min=1.0, q_max=10.0, points=7, delta=5.5)
+    ref = cli("--delta", "5.5", "frequencies", "--zeta", "0.2", "--q", "1.0:10.0:7")
+    assert py.to_dict()["rows"] == ref
+    # the Hopf frequencies on the contour agree with Eq 39 (the check the command reports)
+    assert py.largest_difference() is not None and py.largest_difference() < 1e-9

@@ -5,7 +5,7 @@ Every quantity is dimensionless as in the paper (Eqs 9–10) unless its name car
 ``PhysicalValve`` converts a valve in SI units. Each result's ``to_dict()`` is the JSON that the
 matching ``prv`` command prints with ``--format json``. Long computations (``cycles``,
 ``impact_cycles``, ``safety_map``, ``simulate``, ``bistability``, ``pipe_hopf``, ``pipe_cycles``,
-``bautin_points``) release the GIL; Ctrl-C stops ``cycles``, ``impact_cycles`` and
+``bautin_points``, ``verdict``) release the GIL; Ctrl-C stops ``cycles``, ``impact_cycles`` and
 ``safety_map`` at their next step or point (``KeyboardInterrupt``; the others
 raise it when their run ends); ``progress=True`` shows a tqdm bar when tqdm is installed. Bad input
 raises ``ValueError`` naming the argument.
@@ -21,11 +21,13 @@ from .bistable import Bistability, bistability
 from .branches import CycleBranch, HopfPoint, cycles, hopf_points
 from .families import BautinPoint, ImpactCycles, ImpactFamily, bautin_points, impact_cycles
 from .closed_forms import Equilibrium, Stability, ValvePoint, equilibrium, stability
+from .frequencies import Frequencies, frequencies
 from .pipe import PipeCycleBranch, PipeHopfPoint, pipe_cycles, pipe_hopf
 from .maps import CLASS_NAMES, SafetyMap, safety_map
 from .simulation import Simulation, simulate
 from .sweep import Sweep, sweep
 from .valves import PhysicalValve
+from .verdict import Verdict, verdict
 
 __all__ = [
     "BautinPoint",
@@ -33,6 +35,7 @@ __all__ = [
     "CLASS_NAMES",
     "CycleBranch",
     "Equilibrium",
+    "Frequencies",
     "HopfPoint",
     "ImpactCycles",
     "ImpactFamily",
@@ -44,10 +47,12 @@ __all__ = [
     "Stability",
     "Sweep",
     "ValvePoint",
+    "Verdict",
     "bautin_points",
     "bistability",
     "cycles",
     "equilibrium",
+    "frequencies",
     "hopf_points",
     "impact_cycles",
     "pipe_cycles",
@@ -56,4 +61,5 @@ __all__ = [
     "simulate",
     "stability",
     "sweep",
+    "verdict",
 ]

@@ -1,6 +1,7 @@
 """Type stubs of the package ``prv``: the public names, re-exported from the typed modules (their
 signatures and result classes are in branches.py, closed_forms.py, maps.py, pipe.py,
-simulation.py, bistable.py, families.py, sweep.py and valves.py; the native module's in _prv.pyi)."""
+simulation.py, bistable.py, families.py, sweep.py, valves.py, verdict.py and frequencies.py;
+the native module's in _prv.pyi)."""
 
 from .bistable import Bistability as Bistability
 from .bistable import bistability as bistability
@@ -14,6 +15,8 @@ from .closed_forms import ValvePoint as ValvePoint
 from .closed_forms import equilibrium as equilibrium
 from .closed_forms import stability as stability
 from .families import BautinPoint as BautinPoint
+from .frequencies import Frequencies as Frequencies
+from .frequencies import frequencies as frequencies
 from .families import ImpactCycles as ImpactCycles
 from .families import ImpactFamily as ImpactFamily
 from .families import bautin_points as bautin_points
@@ -30,6 +33,8 @@ from .simulation import simulate as simulate
 from .sweep import Sweep as Sweep
 from .sweep import sweep as sweep
 from .valves import PhysicalValve as PhysicalValve
+from .verdict import Verdict as Verdict
+from .verdict import verdict as verdict
 
 __all__ = [
     "BautinPoint",
@@ -37,6 +42,7 @@ __all__ = [
     "CLASS_NAMES",
     "CycleBranch",
     "Equilibrium",
+    "Frequencies",
     "HopfPoint",
     "ImpactCycles",
     "ImpactFamily",
@@ -48,10 +54,12 @@ __all__ = [
     "Stability",
     "Sweep",
     "ValvePoint",
+    "Verdict",
     "bautin_points",
     "bistability",
     "cycles",
     "equilibrium",
+    "frequencies",
     "hopf_points",
     "impact_cycles",
     "pipe_cycles",
@@ -60,4 +68,5 @@ __all__ = [
     "simulate",
     "stability",
     "sweep",
+    "verdict",
 ]
