@@ -14,11 +14,40 @@
 
 use crate::error::IntegrateError;
 use crate::events::EventRecord;
-use crate::methods::Method;
+use crate::methods::{by_dim, Method};
 
-/// Evaluates `y_0 + θ(G_1 + (1−θ)(G_2 + …))` for one step's data `[y_0, G_1, …, G_m]`.
+/// Evaluates `y_0 + θ(G_1 + (1−θ)(G_2 + …))` for one step's data `[y_0, G_1, …, G_m]`; small
+/// dimensions with the interpolants of Dopri5 (m = 4) and DOP853 (m = 7) use unrolled
+/// fixed-size loops (the same arithmetic).
 #[inline(always)]
 pub(crate) fn eval_terms(data: &[f64], n: usize, m: usize, theta: f64, out: &mut [f64]) {
+    by_dim!(n, N => match m {
+            4 => eval_terms_fixed::<N, 4>(data, theta, out),
+            7 => eval_terms_fixed::<N, 7>(data, theta, out),
+            _ => eval_terms_general(data, n, m, theta, out),
+        },
+        _ => eval_terms_general(data, n, m, theta, out))
+}
+
+/// [`eval_terms`] for dimension `N` and `M` correction vectors.
+#[inline(always)]
+fn eval_terms_fixed<const N: usize, const M: usize>(data: &[f64], theta: f64, out: &mut [f64]) {
+    let data = &data[..(M + 1) * N];
+    let out = &mut out[..N];
+    let th1 = 1.0 - theta;
+    for i in 0..N {
+        let mut acc = data[M * N + i];
+        for j in (1..M).rev() {
+            // bracket starting with G_{j+1} carries θ when j+1 is odd, 1−θ when even
+            let fac = if (j + 1) % 2 == 1 { theta } else { th1 };
+            acc = data[j * N + i] + fac * acc;
+        }
+        out[i] = data[i] + theta * acc;
+    }
+}
+
+#[inline(always)]
+fn eval_terms_general(data: &[f64], n: usize, m: usize, theta: f64, out: &mut [f64]) {
     let th1 = 1.0 - theta;
     for i in 0..n {
         let mut acc = data[m * n + i];

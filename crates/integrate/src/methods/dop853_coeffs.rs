@@ -4,7 +4,7 @@
 
 pub(crate) const N_STAGES: usize = 12;
 pub(crate) const N_STAGES_EXTENDED: usize = 16;
-pub(crate) static A: [[f64; 16]; 16] = [
+pub(crate) const A: [[f64; 16]; 16] = [
     [
         0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
     ],
@@ -279,7 +279,7 @@ pub(crate) static A: [[f64; 16]; 16] = [
         0.0,
     ],
 ];
-pub(crate) static B: [f64; 12] = [
+pub(crate) const B: [f64; 12] = [
     0.054293734116568765,
     0.0,
     0.0,
@@ -293,7 +293,7 @@ pub(crate) static B: [f64; 12] = [
     0.20136540080403034,
     0.04471061572777259,
 ];
-pub(crate) static C: [f64; 16] = [
+pub(crate) const C: [f64; 16] = [
     0.0,
     0.05260015195876773,
     0.0789002279381516,
@@ -311,7 +311,7 @@ pub(crate) static C: [f64; 16] = [
     0.2,
     0.7777777777777778,
 ];
-pub(crate) static E3: [f64; 13] = [
+pub(crate) const E3: [f64; 13] = [
     -0.18980075407240762,
     0.0,
     0.0,
@@ -326,7 +326,7 @@ pub(crate) static E3: [f64; 13] = [
     0.02265179219836082,
     0.0,
 ];
-pub(crate) static E5: [f64; 13] = [
+pub(crate) const E5: [f64; 13] = [
     0.01312004499419488,
     0.0,
     0.0,
@@ -341,7 +341,7 @@ pub(crate) static E5: [f64; 13] = [
     -0.022355307863886294,
     0.0,
 ];
-pub(crate) static D: [[f64; 16]; 4] = [
+pub(crate) const D: [[f64; 16]; 4] = [
     [
         -8.428938276109013,
         0.0,

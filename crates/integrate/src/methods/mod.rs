@@ -13,6 +13,33 @@
 //! Hairer–Wanner II, Sec. IV.2), `h_new = h · fac · err^{-α} · err_old^{β}`; its constants per
 //! method are `Method::controller` and `Method::alpha`.
 
+/// Runs `$fixed` with the const `$N` equal to the dimension `$n` when a fixed-size kernel
+/// exists for it (1 to 4), `$general` otherwise.
+macro_rules! by_dim {
+    ($n:expr, $N:ident => $fixed:expr, _ => $general:expr) => {
+        match $n {
+            1 => {
+                const $N: usize = 1;
+                $fixed
+            }
+            2 => {
+                const $N: usize = 2;
+                $fixed
+            }
+            3 => {
+                const $N: usize = 3;
+                $fixed
+            }
+            4 => {
+                const $N: usize = 4;
+                $fixed
+            }
+            _ => $general,
+        }
+    };
+}
+pub(crate) use by_dim;
+
 mod dop853_coeffs;
 pub mod erk;
 pub mod rk4;
@@ -165,9 +192,16 @@ impl Stages {
     where
         F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>,
     {
+        let tol = (rtol, atol);
         let err = match self.method {
-            Method::Dopri5 => self.step_dp5(f, t, y, h, rtol, atol)?,
-            Method::Dop853 => self.step_dp8(f, t, y, h, rtol, atol)?,
+            Method::Dopri5 => {
+                by_dim!(self.n, N => self.step_dp5_fixed::<N, F, E>(f, t, y, h, tol)?,
+                _ => self.step_dp5(f, t, y, h, rtol, atol)?)
+            }
+            Method::Dop853 => {
+                by_dim!(self.n, N => self.step_dp8_fixed::<N, F, E>(f, t, y, h, tol)?,
+                _ => self.step_dp8(f, t, y, h, rtol, atol)?)
+            }
             Method::Rosenbrock23 => self.step_ros23(f, t, y, h, rtol, atol)?,
         };
         Ok(
@@ -204,9 +238,13 @@ impl Stages {
         F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>,
     {
         match self.method {
-            Method::Dopri5 => self.dense_dp5(y, h, out),
+            Method::Dopri5 => by_dim!(self.n, N => self.dense_dp5_fixed::<N>(y, h, out),
+                _ => self.dense_dp5(y, h, out)),
             Method::Rosenbrock23 => self.dense_ros23(h, out),
-            Method::Dop853 => self.dense_dp8(f, t, y, h, out)?,
+            Method::Dop853 => {
+                by_dim!(self.n, N => self.dense_dp8_fixed::<N, F, E>(f, t, y, h, out)?,
+                _ => self.dense_dp8(f, t, y, h, out)?)
+            }
         }
         Ok(())
     }

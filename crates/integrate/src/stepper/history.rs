@@ -35,9 +35,17 @@ impl DelayHistory<'_> {
     }
 
     /// Fills the delayed states `x(ts − τ_j)` at stage time `ts` of a step starting at `tn`
-    /// (the left limit at a step start, the right limit inside the step).
-    #[inline]
+    /// (the left limit at a step start, the right limit inside the step); nothing to do
+    /// without delays.
+    #[inline(always)]
     pub fn fill(&self, ts: f64, tn: f64, xd: &mut [f64]) {
+        if self.is_delayed() {
+            self.fill_delayed(ts, tn, xd);
+        }
+    }
+
+    #[inline]
+    fn fill_delayed(&self, ts: f64, tn: f64, xd: &mut [f64]) {
         for (j, tau) in self.delays.iter().enumerate() {
             let td = ts - tau;
             let out = &mut xd[j * self.d..(j + 1) * self.d];

@@ -6,6 +6,8 @@
 //!   and the 7th-order dense output using three extra stages (Hairer–Nørsett–Wanner I,
 //!   Sec. II.10; code `dop853.f`).
 
+mod fixed;
+
 use super::d8;
 use super::{scale, Stages};
 
@@ -48,76 +50,21 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
-#[inline(always)]
-fn combo_fixed<const N: usize>(yt: &mut [f64], y: &[f64], k: &[f64], h: f64, a: &[f64]) {
-    let mut acc = [0.0; N];
-    acc.copy_from_slice(&y[..N]);
-    for (j, aj) in a.iter().enumerate() {
-        if *aj != 0.0 {
-            let ha = h * aj;
-            let kj: &[f64] = &k[j * N..j * N + N];
-            for i in 0..N {
-                acc[i] += ha * kj[i];
-            }
-        }
-    }
-    yt[..N].copy_from_slice(&acc);
-}
-
-/// The DOP853 error sums `(Σ (err5_i/sk_i)², Σ (err3_i/sk_i)²)` for a fixed dimension.
-#[inline(always)]
-fn dp8_err_fixed<const N: usize>(
-    k: &[f64],
-    y: &[f64],
-    ynew: &[f64],
-    rtol: f64,
-    atol: f64,
-) -> (f64, f64) {
-    let mut e5 = [0.0; N];
-    let mut e3 = [0.0; N];
-    for j in 0..=d8::N_STAGES {
-        let (c5, c3) = (d8::E5[j], d8::E3[j]);
-        if c5 == 0.0 && c3 == 0.0 {
-            continue;
-        }
-        let kj: &[f64] = &k[j * N..j * N + N];
-        for i in 0..N {
-            e5[i] += c5 * kj[i];
-            e3[i] += c3 * kj[i];
-        }
-    }
-    let (mut s5, mut s3) = (0.0, 0.0);
-    for i in 0..N {
-        let sk = scale(atol, rtol, y[i], ynew[i]);
-        s5 += (e5[i] / sk) * (e5[i] / sk);
-        s3 += (e3[i] / sk) * (e3[i] / sk);
-    }
-    (s5, s3)
-}
-
 impl Stages {
-    /// `ytmp = y + h Σ_j a_j k_j`, skipping zero coefficients; small dimensions are dispatched
-    /// to fixed-size kernels (unrolled, no bounds checks in the inner loop).
+    /// `ytmp = y + h Σ_j a_j k_j`, skipping zero coefficients (any dimension; small ones have
+    /// the fixed-size kernels of `fixed`).
     #[inline(always)]
     fn combo(&mut self, y: &[f64], h: f64, a: &[f64]) {
         let n = self.n;
-        match n {
-            1 => combo_fixed::<1>(&mut self.ytmp, y, &self.k, h, a),
-            2 => combo_fixed::<2>(&mut self.ytmp, y, &self.k, h, a),
-            3 => combo_fixed::<3>(&mut self.ytmp, y, &self.k, h, a),
-            4 => combo_fixed::<4>(&mut self.ytmp, y, &self.k, h, a),
-            _ => {
-                let k = &self.k;
-                let yt = &mut self.ytmp[..n];
-                yt.copy_from_slice(&y[..n]);
-                for (j, aj) in a.iter().enumerate() {
-                    if *aj != 0.0 {
-                        let ha = h * aj;
-                        let kj = &k[j * n..(j + 1) * n];
-                        for (o, kv) in yt.iter_mut().zip(kj) {
-                            *o += ha * kv;
-                        }
-                    }
+        let k = &self.k;
+        let yt = &mut self.ytmp[..n];
+        yt.copy_from_slice(&y[..n]);
+        for (j, aj) in a.iter().enumerate() {
+            if *aj != 0.0 {
+                let ha = h * aj;
+                let kj = &k[j * n..(j + 1) * n];
+                for (o, kv) in yt.iter_mut().zip(kj) {
+                    *o += ha * kv;
                 }
             }
         }
@@ -186,26 +133,17 @@ impl Stages {
         self.eval_stage(f, t + h, d8::N_STAGES)?;
         let n = self.n;
         let k = &self.k;
-        let (e5s, e3s) = match n {
-            1 => dp8_err_fixed::<1>(k, y, &self.ynew, rtol, atol),
-            2 => dp8_err_fixed::<2>(k, y, &self.ynew, rtol, atol),
-            3 => dp8_err_fixed::<3>(k, y, &self.ynew, rtol, atol),
-            4 => dp8_err_fixed::<4>(k, y, &self.ynew, rtol, atol),
-            _ => {
-                let (mut e5s, mut e3s) = (0.0, 0.0);
-                for i in 0..n {
-                    let (mut e5, mut e3) = (0.0, 0.0);
-                    for j in 0..=d8::N_STAGES {
-                        e5 += d8::E5[j] * k[j * n + i];
-                        e3 += d8::E3[j] * k[j * n + i];
-                    }
-                    let sk = scale(atol, rtol, y[i], self.ynew[i]);
-                    e5s += (e5 / sk) * (e5 / sk);
-                    e3s += (e3 / sk) * (e3 / sk);
-                }
-                (e5s, e3s)
+        let (mut e5s, mut e3s) = (0.0, 0.0);
+        for i in 0..n {
+            let (mut e5, mut e3) = (0.0, 0.0);
+            for j in 0..=d8::N_STAGES {
+                e5 += d8::E5[j] * k[j * n + i];
+                e3 += d8::E3[j] * k[j * n + i];
             }
-        };
+            let sk = scale(atol, rtol, y[i], self.ynew[i]);
+            e5s += (e5 / sk) * (e5 / sk);
+            e3s += (e3 / sk) * (e3 / sk);
+        }
         if e5s == 0.0 && e3s == 0.0 {
             return Ok(0.0);
         }

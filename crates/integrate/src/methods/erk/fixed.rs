@@ -1,0 +1,326 @@
+//! Fixed-size kernels of the explicit pairs for small dimensions `N` (const generics): the
+//! state and the stage derivatives of one step live in stack arrays `[f64; N]`, so the stage
+//! sums, the error norm and the continuous extension are unrolled loops without bounds checks or
+//! length dispatch, and the right-hand side is called on arrays. The arithmetic is that of the
+//! general-dimension code of `erk` operation by operation (same order, no fused
+//! multiply-adds), so both give identical results; `Stages` picks a kernel once per step.
+
+use super::super::{d8, scale, Stages};
+use super::{
+    A21, A31, A32, A41, A42, A43, A51, A52, A53, A54, A61, A62, A63, A64, A65, A71, A73, A74, A75,
+    A76, C2, C3, C4, C5, D1, D3, D4, D5, D6, D7, E1, E3, E4, E5, E6, E7,
+};
+
+/// The first `N` values of `s` as an array.
+#[inline(always)]
+fn load<const N: usize>(s: &[f64]) -> [f64; N] {
+    let mut a = [0.0; N];
+    a.copy_from_slice(&s[..N]);
+    a
+}
+
+/// The stage argument `y + h Σ_j a_j k_j` (zero coefficients skipped, terms in stage order).
+#[inline(always)]
+fn combo<const N: usize>(y: &[f64; N], k: &[[f64; N]], h: f64, a: &[f64]) -> [f64; N] {
+    let mut acc = *y;
+    for (kj, aj) in k.iter().zip(a) {
+        if *aj != 0.0 {
+            let ha = h * aj;
+            for i in 0..N {
+                acc[i] += ha * kj[i];
+            }
+        }
+    }
+    acc
+}
+
+/// The stages `k[0..S]` of `Stages::k` as arrays (`S` ≤ the method's storage).
+#[inline(always)]
+fn load_stages<const N: usize, const S: usize>(flat: &[f64]) -> [[f64; N]; S] {
+    let mut k = [[0.0; N]; S];
+    for (s, ks) in k.iter_mut().enumerate() {
+        *ks = load(&flat[s * N..]);
+    }
+    k
+}
+
+/// Writes the stages `k[from..]` back into `Stages::k`.
+#[inline(always)]
+fn store_stages<const N: usize>(k: &[[f64; N]], from: usize, flat: &mut [f64]) {
+    for (s, ks) in k.iter().enumerate().skip(from) {
+        flat[s * N..(s + 1) * N].copy_from_slice(ks);
+    }
+}
+
+impl Stages {
+    /// One Dormand–Prince 5(4) step in dimension `N`; as `step_dp5`.
+    #[inline(always)]
+    pub(in crate::methods) fn step_dp5_fixed<const N: usize, F, E>(
+        &mut self,
+        f: &mut F,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        (rtol, atol): (f64, f64),
+    ) -> Result<f64, E>
+    where
+        F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>,
+    {
+        let y0: [f64; N] = load(y);
+        let mut k = [[0.0; N]; 7];
+        k[0] = load(&self.k);
+        // stages 2 to 7 (HNW I, Table II.5.2), unrolled so that the coefficients are constants
+        let yt = combo(&y0, &k[..1], h, &[A21]);
+        f(t + C2 * h, &yt, &mut k[1])?;
+        let yt = combo(&y0, &k[..2], h, &[A31, A32]);
+        f(t + C3 * h, &yt, &mut k[2])?;
+        let yt = combo(&y0, &k[..3], h, &[A41, A42, A43]);
+        f(t + C4 * h, &yt, &mut k[3])?;
+        let yt = combo(&y0, &k[..4], h, &[A51, A52, A53, A54]);
+        f(t + C5 * h, &yt, &mut k[4])?;
+        let yt = combo(&y0, &k[..5], h, &[A61, A62, A63, A64, A65]);
+        f(t + h, &yt, &mut k[5])?;
+        let ynew = combo(&y0, &k[..6], h, &[A71, 0.0, A73, A74, A75, A76]);
+        f(t + h, &ynew, &mut k[6])?;
+        self.evals += 6;
+        store_stages(&k, 1, &mut self.k);
+        self.ynew[..N].copy_from_slice(&ynew);
+        let mut sum = 0.0;
+        for i in 0..N {
+            let e = h
+                * (E1 * k[0][i]
+                    + E3 * k[2][i]
+                    + E4 * k[3][i]
+                    + E5 * k[4][i]
+                    + E6 * k[5][i]
+                    + E7 * k[6][i]);
+            let r = e / scale(atol, rtol, y0[i], ynew[i]);
+            sum += r * r;
+        }
+        Ok((sum / N as f64).sqrt())
+    }
+
+    /// One DOP853 step in dimension `N`; as `step_dp8`.
+    #[inline(always)]
+    pub(in crate::methods) fn step_dp8_fixed<const N: usize, F, E>(
+        &mut self,
+        f: &mut F,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        (rtol, atol): (f64, f64),
+    ) -> Result<f64, E>
+    where
+        F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>,
+    {
+        let y0: [f64; N] = load(y);
+        let mut k = [[0.0; N]; d8::N_STAGES + 1];
+        k[0] = load(&self.k);
+        // stages 2 to 12, unrolled so that the coefficients are constants
+        macro_rules! stage {
+            ($($s:literal)*) => {$(
+                let yt = combo(&y0, &k[..$s], h, &d8::A[$s][..$s]);
+                f(t + d8::C[$s] * h, &yt, &mut k[$s])?;
+            )*};
+        }
+        stage!(1 2 3 4 5 6 7 8 9 10 11);
+        let ynew = combo(&y0, &k[..d8::N_STAGES], h, &d8::B);
+        f(t + h, &ynew, &mut k[d8::N_STAGES])?;
+        self.evals += d8::N_STAGES as u64;
+        store_stages(&k, 1, &mut self.k);
+        self.ynew[..N].copy_from_slice(&ynew);
+        let mut e5 = [0.0; N];
+        let mut e3 = [0.0; N];
+        for (kj, (c5, c3)) in k.iter().zip(d8::E5.iter().zip(&d8::E3)) {
+            if *c5 == 0.0 && *c3 == 0.0 {
+                continue;
+            }
+            for i in 0..N {
+                e5[i] += c5 * kj[i];
+                e3[i] += c3 * kj[i];
+            }
+        }
+        let (mut e5s, mut e3s) = (0.0, 0.0);
+        for i in 0..N {
+            let sk = scale(atol, rtol, y0[i], ynew[i]);
+            e5s += (e5[i] / sk) * (e5[i] / sk);
+            e3s += (e3[i] / sk) * (e3[i] / sk);
+        }
+        if e5s == 0.0 && e3s == 0.0 {
+            return Ok(0.0);
+        }
+        let den = e5s + 0.01 * e3s;
+        Ok(h.abs() * e5s / (den * N as f64).sqrt())
+    }
+
+    /// The continuous extension of the last Dormand–Prince 5(4) step in dimension `N`; as
+    /// `dense_dp5`.
+    #[inline(always)]
+    pub(in crate::methods) fn dense_dp5_fixed<const N: usize>(
+        &self,
+        y: &[f64],
+        h: f64,
+        out: &mut [f64],
+    ) {
+        let y0: [f64; N] = load(y);
+        let ynew: [f64; N] = load(&self.ynew);
+        let k: [[f64; N]; 7] = load_stages(&self.k);
+        let mut g = [[0.0; N]; 4];
+        for i in 0..N {
+            let dy = ynew[i] - y0[i];
+            let bspl = h * k[0][i] - dy;
+            g[0][i] = dy;
+            g[1][i] = bspl;
+            g[2][i] = dy - h * k[6][i] - bspl;
+            g[3][i] = h
+                * (D1 * k[0][i]
+                    + D3 * k[2][i]
+                    + D4 * k[3][i]
+                    + D5 * k[4][i]
+                    + D6 * k[5][i]
+                    + D7 * k[6][i]);
+        }
+        store_stages(&g, 0, out);
+    }
+
+    /// The continuous extension of the last DOP853 step in dimension `N` with its three extra
+    /// stages; as `dense_dp8`.
+    #[inline(always)]
+    pub(in crate::methods) fn dense_dp8_fixed<const N: usize, F, E>(
+        &mut self,
+        f: &mut F,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        out: &mut [f64],
+    ) -> Result<(), E>
+    where
+        F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>,
+    {
+        let y0: [f64; N] = load(y);
+        let ynew: [f64; N] = load(&self.ynew);
+        let mut k: [[f64; N]; d8::N_STAGES_EXTENDED] = load_stages(&self.k);
+        // the extra stages 14 to 16, unrolled
+        macro_rules! stage {
+            ($($s:literal)*) => {$(
+                self.evals += 1;
+                let yt = combo(&y0, &k[..$s], h, &d8::A[$s][..$s]);
+                f(t + d8::C[$s] * h, &yt, &mut k[$s])?;
+            )*};
+        }
+        stage!(13 14 15);
+        store_stages(&k, d8::N_STAGES + 1, &mut self.k);
+        let fs = d8::N_STAGES;
+        let mut g = [[0.0; N]; 7];
+        for i in 0..N {
+            let dy = ynew[i] - y0[i];
+            g[0][i] = dy;
+            g[1][i] = h * k[0][i] - dy;
+            g[2][i] = 2.0 * dy - h * (k[fs][i] + k[0][i]);
+            for r in 0..4 {
+                let mut acc = 0.0;
+                for (kj, dj) in k.iter().zip(&d8::D[r]) {
+                    acc += dj * kj[i];
+                }
+                g[3 + r][i] = h * acc;
+            }
+        }
+        store_stages(&g, 0, out);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::super::Method;
+    use super::*;
+    use crate::dense::eval_terms;
+
+    /// A nonlinear, non-autonomous field in any dimension (each component couples to the next).
+    fn field(t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), ()> {
+        let n = y.len();
+        for i in 0..n {
+            dy[i] = (y[(i + 1) % n]).sin() - 0.3 * y[i] * y[i] + 0.1 * t * (i as f64 + 1.0);
+        }
+        Ok(())
+    }
+
+    fn start(method: Method, n: usize) -> (Stages, Vec<f64>) {
+        let y: Vec<f64> = (0..n).map(|i| 0.4 + 0.37 * i as f64).collect();
+        let mut s = Stages::new(method, n);
+        s.init(&mut |t, y: &[f64], dy: &mut [f64]| field(t, y, dy), 0.2, &y)
+            .unwrap();
+        (s, y)
+    }
+
+    /// The fixed-size kernel of dimension `N` and the general code give the same step, error,
+    /// stages and continuous extension, bit for bit.
+    fn same_as_general<const N: usize>(method: Method) {
+        let (t, h, tol) = (0.2, 0.37, (1e-6, 1e-9));
+        let (mut fixed, y) = start(method, N);
+        let mut general = fixed.clone();
+        let mut f = |t, y: &[f64], dy: &mut [f64]| field(t, y, dy);
+        let m = method.dense_terms();
+        let (mut out_f, mut out_g) = (vec![0.0; m * N], vec![0.0; m * N]);
+        let (ef, eg) = match method {
+            Method::Dopri5 => {
+                let ef = fixed
+                    .step_dp5_fixed::<N, _, _>(&mut f, t, &y, h, tol)
+                    .unwrap();
+                let eg = general.step_dp5(&mut f, t, &y, h, tol.0, tol.1).unwrap();
+                fixed.dense_dp5_fixed::<N>(&y, h, &mut out_f);
+                general.dense_dp5(&y, h, &mut out_g);
+                (ef, eg)
+            }
+            _ => {
+                let ef = fixed
+                    .step_dp8_fixed::<N, _, _>(&mut f, t, &y, h, tol)
+                    .unwrap();
+                let eg = general.step_dp8(&mut f, t, &y, h, tol.0, tol.1).unwrap();
+                fixed
+                    .dense_dp8_fixed::<N, _, _>(&mut f, t, &y, h, &mut out_f)
+                    .unwrap();
+                general.dense_dp8(&mut f, t, &y, h, &mut out_g).unwrap();
+                (ef, eg)
+            }
+        };
+        assert!(
+            ef > 0.0 && ef.to_bits() == eg.to_bits(),
+            "{method:?} N={N}: {ef} {eg}"
+        );
+        assert_eq!(fixed.ynew, general.ynew, "{method:?} N={N}");
+        assert_eq!(fixed.k, general.k, "{method:?} N={N}");
+        assert_eq!(fixed.evals, general.evals, "{method:?} N={N}");
+        assert_eq!(out_f, out_g, "{method:?} N={N}");
+        // the interpolant: fixed-size evaluation against the general loop (dimension N + 5
+        // has no fixed kernel) on the same data, and its end value is the step's end
+        let mut seg = y.clone();
+        seg.extend_from_slice(&out_f);
+        for theta in [0.0, 0.3, 0.71, 1.0] {
+            let mut v = vec![0.0; N];
+            eval_terms(&seg, N, m, theta, &mut v);
+            let mut wide = vec![0.0; (m + 1) * (N + 5)];
+            for j in 0..=m {
+                wide[j * (N + 5)..j * (N + 5) + N].copy_from_slice(&seg[j * N..(j + 1) * N]);
+            }
+            let mut w = vec![0.0; N + 5];
+            eval_terms(&wide, N + 5, m, theta, &mut w);
+            assert_eq!(v[..], w[..N], "{method:?} N={N} θ={theta}");
+        }
+        let mut end = vec![0.0; N];
+        eval_terms(&seg, N, m, 1.0, &mut end);
+        for (a, b) in end.iter().zip(&fixed.ynew) {
+            assert!((a - b).abs() <= 1e-15 * b.abs().max(1.0));
+        }
+    }
+
+    #[test]
+    fn fixed_size_kernels_agree_with_the_general_code_bit_for_bit() {
+        for method in [Method::Dopri5, Method::Dop853] {
+            same_as_general::<1>(method);
+            same_as_general::<2>(method);
+            same_as_general::<3>(method);
+            same_as_general::<4>(method);
+        }
+    }
+}
