@@ -203,6 +203,7 @@ fn golden<G: FnMut(f64) -> f64>(u: &mut G, mut a: f64, mut b: f64, s: f64) -> (f
 
 /// Finds the first bracket of a firing of the event with raw values `g(t)` on `[t0, t1]`.
 /// `g0 = g(t0)` and `g1 = g(t1)` are given; `m` is the number of sample intervals.
+#[inline]
 pub(crate) fn detect<G: FnMut(f64) -> f64>(
     g: &mut G,
     dir: Crossing,
