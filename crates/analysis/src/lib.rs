@@ -5,7 +5,8 @@
 //!
 //! * [`charts`] — the stability charts and minimal-damping maps of the paper's Figs 2–3;
 //! * [`steady`] — steady states by long simulation with impacts, and their classification;
-//! * [`mod@sweep`] — brute-force bifurcation diagrams in q (Section 4.3, Figs 5–6);
+//! * [`mod@sweep`] — brute-force bifurcation diagrams in q (Section 4.3, Figs 5–6), and
+//!   [`sweep_refined`] the same on a grid refined near the Hopf points and bistable ranges;
 //! * [`bistability`] — bistable ranges from continuation: Hopf points, folds of cycles and the
 //!   boundary crisis of the impacting attractor on the one-dimensional return map (`prv bistability`);
 //! * [`cycles`] — limit-cycle branches from the Hopf points by collocation (`prv cycles`);
@@ -54,6 +55,7 @@ pub mod safety;
 pub mod steady;
 pub mod sweep;
 pub mod sweep_family;
+pub mod sweep_refined;
 mod sweep_record;
 pub mod verdict;
 
@@ -90,6 +92,7 @@ pub use sweep_family::{
     family_sweeps, sweep_family_checkpointed, sweep_family_header, FamilySweeps, SweepFamilyGrid,
 };
 pub use sweep_record::sweep_json;
+pub use sweep_refined::{refined_sweep, Refinement};
 pub use verdict::{
     large_vessel_check, pipe_check, pipe_length_margins, si_margins, valve_verdict, verdict,
     Assessment, Change, PartStatus, PipeCheck, PipeLengths, Reason, Remedy, RemedyCheck, Scope,

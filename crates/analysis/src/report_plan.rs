@@ -4,10 +4,16 @@
 //! map size from its flags), then only calls the analyses and presents their results.
 
 use crate::steady::SteadyOptions;
+use crate::sweep_refined::Refinement;
 
-/// The flow-rate step Δq of the report's sweeps: half of [`crate::sweep::SweepOptions::default`]'s 0.2 (at
-/// most 0.1 at every Hopf point and bistable range, as issue 16 asks of the paper's figures).
+/// The flow-rate step Δq of the report's sweeps near every Hopf point and bistable range: half
+/// of [`crate::sweep::SweepOptions::default`]'s 0.2 (at most 0.1 there, as issue 16 asks of the
+/// paper's figures).
 pub const PAPER_RESOLUTION_DQ: f64 = 0.1;
+
+/// The coarse flow-rate step of the report's refined sweeps, away from the Hopf points and
+/// the changes of the diagram: the paper's Δq = 0.2.
+pub const PAPER_COARSE_DQ: f64 = 0.2;
 
 /// A uniform grid `min..=max` with `points` values along one parameter axis.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -132,6 +138,10 @@ pub struct PaperFigurePlan {
     pub fig9_q: GridSpan,
     /// The β window and root-tracking grid of Fig 9 (logarithmic).
     pub fig9_beta: GridSpan,
+    /// Chebyshev intervals of the pipe spectra of Figs 8 and 9 (default
+    /// [`crate::pipe::PIPE_SPECTRUM_NODES`], as `prv pipe-chart` and `prv pipe-boundaries`: the
+    /// root counts on the figures' grids are those of 40 intervals, at a quarter of the cost).
+    pub spectrum_nodes: usize,
 }
 
 impl Default for PaperFigurePlan {
@@ -187,6 +197,7 @@ impl Default for PaperFigurePlan {
                 max: 100.0,
                 points: 60,
             },
+            spectrum_nodes: crate::pipe::PIPE_SPECTRUM_NODES,
         }
     }
 }
@@ -197,11 +208,18 @@ pub struct ReportPlan {
     /// Simulation time per sweep step and map point (dimensionless; the paper's 1000): the
     /// sweeps of the verdict and of Figs 5–6 and the emergency-opening maps.
     pub t_run: f64,
-    /// The flow-rate step Δq of the sweep at the valve's parameters (verdict section).
+    /// The coarse flow-rate step Δq of the sweep at the valve's parameters (verdict section,
+    /// and the verdicts that check its remedies), refined by [`ReportPlan::sweep_refinement`]
+    /// (default [`PAPER_COARSE_DQ`]).
     pub valve_sweep_dq: f64,
-    /// The flow-rate step Δq of the paper's reference sweeps (Figs 5, 6a, 6b), over their whole
-    /// range, so that every Hopf point and bistable range is resolved to it.
+    /// The coarse flow-rate step Δq of the paper's reference sweeps (Figs 5, 6a, 6b), refined
+    /// by [`ReportPlan::sweep_refinement`] (default [`PAPER_COARSE_DQ`]).
     pub paper_sweep_dq: f64,
+    /// Where the sweeps (the valve's and the paper's) are refined to the fine step
+    /// ([`PAPER_RESOLUTION_DQ`]): around every Hopf point and wherever the coarse pass sees a
+    /// change (a disagreement of the sweeps, a jump of either branch), so that every Hopf point
+    /// and bistable range is resolved to the fine step ([`crate::sweep_refined`]).
+    pub sweep_refinement: Refinement,
     /// The q axis of the linear charts: ζ_min (Eq 20, Fig 3) and the stability map (Fig 2b).
     pub chart_q: GridSpan,
     /// The β axis of the linear charts (Figs 2b, 3).
@@ -249,8 +267,12 @@ impl Default for ReportPlan {
     fn default() -> Self {
         ReportPlan {
             t_run: SteadyOptions::default().t_run,
-            valve_sweep_dq: PAPER_RESOLUTION_DQ,
-            paper_sweep_dq: PAPER_RESOLUTION_DQ,
+            valve_sweep_dq: PAPER_COARSE_DQ,
+            paper_sweep_dq: PAPER_COARSE_DQ,
+            sweep_refinement: Refinement {
+                fine_dq: PAPER_RESOLUTION_DQ,
+                ..Refinement::default()
+            },
             chart_q: GridSpan {
                 min: 0.1,
                 max: 20.0,

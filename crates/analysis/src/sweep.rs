@@ -294,6 +294,16 @@ fn grazing(pts: &[&SweepPoint]) -> Option<Grazing> {
 }
 
 pub(crate) fn plan(point: &ValvePoint, o: &SweepOptions) -> Result<Plan, AnalysisError> {
+    plan_on(point, o, grid(o)?)
+}
+
+/// The plan of a sweep over the increasing flow rates `qs` (the uniform grid of `o`, or a
+/// refined one: [`crate::sweep_refined`]).
+pub(crate) fn plan_on(
+    point: &ValvePoint,
+    o: &SweepOptions,
+    qs: Vec<f64>,
+) -> Result<Plan, AnalysisError> {
     let point = *point;
     if !(o.perturbation.is_finite() && o.perturbation > -1.0) {
         return Err(AnalysisError::InvalidOption {
@@ -309,7 +319,6 @@ pub(crate) fn plan(point: &ValvePoint, o: &SweepOptions) -> Result<Plan, Analysi
             requirement: "must be finite and ≥ 1".into(),
         });
     }
-    let qs = grid(o)?;
     let model = o.steady.model()?;
     let mut equilibrium_lift = Vec::with_capacity(qs.len());
     let mut stable = Vec::with_capacity(qs.len());
@@ -334,10 +343,10 @@ pub(crate) fn plan(point: &ValvePoint, o: &SweepOptions) -> Result<Plan, Analysi
 /// along it, the start of the up sweep and the model.
 pub(crate) struct Plan {
     /// ζ, δ, β of the sweep (its q is not used: q runs over `qs`).
-    point: ValvePoint,
+    pub(crate) point: ValvePoint,
     pub(crate) qs: Vec<f64>,
     equilibrium_lift: Vec<f64>,
-    stable: Vec<bool>,
+    pub(crate) stable: Vec<bool>,
     pub(crate) up_start: [f64; 3],
     model: VesselValve,
 }
@@ -504,27 +513,37 @@ pub fn sweep(
     progress: &dyn Progress,
 ) -> Result<Sweep, AnalysisError> {
     let p = plan(point, o)?;
+    let (up, down) = branches(&p, o, progress);
+    assemble(p, o, up, down)
+}
+
+/// The up branch (in increasing q) and the down branch (in its run order, from q_max down) over
+/// the plan's grid, side by side or one after the other as `o.down_start` says.
+pub(crate) fn branches(
+    p: &Plan,
+    o: &SweepOptions,
+    progress: &dyn Progress,
+) -> (Vec<SweepPoint>, Vec<SweepPoint>) {
     let (qs, up_start) = (&p.qs, p.up_start);
-    let delta = point.delta();
+    let delta = p.point.delta();
     let rev: Vec<f64> = qs.iter().rev().copied().collect();
     progress.add_total(2 * qs.len() as u64);
-    let (up, down) = match o.down_start {
+    match o.down_start {
         DownStart::Emergency => rayon::join(
-            || run_branch(&p, qs, up_start, o, progress),
-            || run_branch(&p, &rev, VesselValve::emergency_opening(delta), o, progress),
+            || run_branch(p, qs, up_start, o, progress),
+            || run_branch(p, &rev, VesselValve::emergency_opening(delta), o, progress),
         ),
         DownStart::UpSweepEnd => {
-            let up = run_branch(&p, qs, up_start, o, progress);
+            let up = run_branch(p, qs, up_start, o, progress);
             let end = up
                 .iter()
                 .rev()
                 .find_map(|p| p.steady.as_ref().map(|s| s.final_state))
                 .unwrap_or(up_start);
-            let down = run_branch(&p, &rev, perturbed(end, o.perturbation), o, progress);
+            let down = run_branch(p, &rev, perturbed(end, o.perturbation), o, progress);
             (up, down)
         }
-    };
-    assemble(p, o, up, down)
+    }
 }
 
 /// The end of a checkpointed sweep.

@@ -24,6 +24,7 @@ use crate::progress::Progress;
 use crate::safety::{emergency_point, MapOptions};
 use crate::steady::{SteadyClass, SteadyState};
 use crate::sweep::{sweep, Sweep, SweepOptions};
+use crate::sweep_refined::{refined_sweep, Refinement};
 use prv_model::closed_form::vessel_valve::{beta_boundaries, linear_stability};
 use prv_model::valve::ValveParameter;
 use prv_model::{Dimensionless, PhysicalValve, ValvePoint};
@@ -53,6 +54,10 @@ pub struct VerdictOptions {
     /// The sweep options; the grid is shifted so that it contains q exactly, and extends to at
     /// least `max(q_max, 1.5 q)`. Default: [`SweepOptions::default`] with `q_max = 12`.
     pub sweep: SweepOptions,
+    /// The refinement of the sweep's grid near the Hopf points and the changes of the diagram
+    /// ([`crate::sweep_refined`]; `sweep.dq` is then the coarse step). Default `None`: the
+    /// uniform grid of `sweep.dq`.
+    pub refinement: Option<Refinement>,
     /// The emergency-opening run. Default: [`MapOptions::default`].
     pub map: MapOptions,
     /// Pipe lengths are searched for delays τ up to this, or up to twice the valve's own τ if
@@ -74,6 +79,7 @@ impl Default for VerdictOptions {
                 q_max: 12.0,
                 ..SweepOptions::default()
             },
+            refinement: None,
             map: MapOptions::default(),
             pipe_tau_max: 4.0,
             large_vessel_factor: 0.8,
@@ -227,7 +233,10 @@ pub fn verdict(
     progress.add_total(1);
     let emergency = emergency_point(point, &opts.map)?;
     progress.advance(1);
-    let sw = sweep(point, &so, progress)?;
+    let sw = match &opts.refinement {
+        Some(r) => refined_sweep(point, &so, r, progress)?,
+        None => sweep(point, &so, progress)?,
+    };
     let i =
         sw.q.iter()
             .enumerate()

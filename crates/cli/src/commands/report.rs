@@ -7,7 +7,7 @@
 use super::chart::{stability_chart, zeta_min_chart};
 use super::safety_map::write_map;
 use super::sweep::{stem, write_sweep};
-use super::verdict::{compute, pipe_rows, remedy_line, verdict_json};
+use super::verdict::{options as verdict_options, pipe_rows, remedy_line, verdict_json};
 use super::{ensure_dir, file, write_json, Bar, Context};
 use crate::error::CliError;
 use crate::options;
@@ -16,10 +16,10 @@ use crate::plot::{Diagram, Series, Style};
 use prv_analysis::bistability::{bistability, BistabilityOptions, BistabilityReport};
 use prv_analysis::pipe::PipeCase;
 use prv_analysis::pipe_cycles::{pipe_cycles, PipeCycleOptions};
-use prv_analysis::verdict::ValveVerdict;
+use prv_analysis::verdict::{valve_verdict, ValveVerdict};
 use prv_analysis::{
-    emergency_map, sweep, Axis, GridSpan, MapOptions, PaperStiffness, ReportPlan, SteadyOptions,
-    Sweep, SweepOptions, Trend,
+    emergency_map, refined_sweep, Axis, GridSpan, MapOptions, PaperCase, PaperStiffness,
+    ReportPlan, SteadyOptions, Sweep, SweepOptions, Trend,
 };
 use prv_model::closed_form::vessel_valve::beta_boundaries;
 use prv_model::valve::point::PipeValues;
@@ -54,6 +54,10 @@ pub struct Args {
     /// Print the wall time of every section to standard error when done.
     #[arg(long)]
     timings: bool,
+    /// Run the sections one after another instead of side by side; with `--timings` each
+    /// section's CPU time is printed too (what it costs alone, rayon's threads included).
+    #[arg(long)]
+    sequential: bool,
     /// Leave out the paper's valve-independent figures (Figs 2a, 4, 7, 8, 9).
     #[arg(long)]
     no_paper_figures: bool,
@@ -121,11 +125,12 @@ fn sweep_caption(s: &Sweep, what: &str) -> String {
         .collect();
     let hopf: Vec<String> = s.hopf.iter().map(|h| format!("{:.4}", h.q)).collect();
     format!(
-        "{what}: ζ = {}, β = {:.5}. Dots: minima, circles: maxima of the lift in the steady part \
-         (blue: sweep up, red: sweep down). Hopf points (closed form): {}. Bistable q ranges \
-         (sweeps disagree, ends ±Δq): {}. Grazing (up sweep): {}.",
+        "{what}: ζ = {}, β = {:.5}, {}. Dots: minima, circles: maxima of the lift in the steady \
+         part (blue: sweep up, red: sweep down). Hopf points (closed form): {}. Bistable q \
+         ranges (sweeps disagree, ends ± the local step): {}. Grazing (up sweep): {}.",
         s.zeta,
         s.beta,
+        grid_words(&s.q),
         if hopf.is_empty() {
             "none".into()
         } else {
@@ -139,6 +144,24 @@ fn sweep_caption(s: &Sweep, what: &str) -> String {
         s.grazing_up
             .map_or("none".to_string(), |g| format!("q ≈ {:.3}", g.q)),
     )
+}
+
+/// The sweep's q grid in words: its step, or its fine and coarse steps when it is refined.
+fn grid_words(q: &[f64]) -> String {
+    let steps: Vec<f64> = q.windows(2).map(|w| w[1] - w[0]).collect();
+    let fine = steps.iter().copied().fold(f64::INFINITY, f64::min);
+    let coarse = steps.iter().copied().fold(0.0, f64::max);
+    if coarse - fine < 1e-9 * coarse {
+        format!("Δq = {} ({} points)", crate::output::sig4(fine), q.len())
+    } else {
+        format!(
+            "Δq = {} around every Hopf point and wherever the coarse sweep changes (bistable \
+             ranges, jumps), {} elsewhere ({} points)",
+            crate::output::sig4(fine),
+            crate::output::sig4(coarse),
+            q.len()
+        )
+    }
 }
 
 /// The bistable ranges assembled from continuation, for a caption: each range with the mechanism
@@ -196,16 +219,54 @@ fn axis(name: &str, span: &GridSpan) -> Result<Axis, CliError> {
     Ok(Axis::new(name, span.min, span.max, span.points, false)?)
 }
 
-/// `f()` and the wall time it took, named `name` (the report's `--timings`).
-fn timed<T>(name: &'static str, f: impl FnOnce() -> T) -> (T, (&'static str, f64)) {
-    let start = std::time::Instant::now();
+/// A section's name, its wall time and the process's CPU time over it \[s\] (the section's own
+/// CPU time when the sections run one after another).
+type Timing = (&'static str, f64, Option<f64>);
+
+/// `f()` and the time it took, named `name` (the report's `--timings`).
+fn timed<T>(name: &'static str, f: impl FnOnce() -> T) -> (T, Timing) {
+    let (start, cpu) = (std::time::Instant::now(), process_cpu_seconds());
     let out = f();
-    (out, (name, start.elapsed().as_secs_f64()))
+    let used = process_cpu_seconds().zip(cpu).map(|(b, a)| b - a);
+    (out, (name, start.elapsed().as_secs_f64(), used))
 }
 
-/// The result of a section's thread (its panic goes on in the caller).
-fn join<T>(h: std::thread::ScopedJoinHandle<'_, T>) -> T {
-    h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
+/// The user + system CPU time of the whole process so far \[s\]: fields 14 and 15 of
+/// `/proc/self/stat` in clock ticks of 10 ms (Linux; `None` elsewhere).
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // the command name (field 2) is in parentheses and may contain spaces
+    let after = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = after.split_whitespace().collect();
+    let ticks = |k: usize| fields.get(k - 3)?.parse::<f64>().ok();
+    Some((ticks(14)? + ticks(15)?) / 100.0)
+}
+
+/// A section of the page: run at once (`--sequential`) or on a thread of its own.
+enum Task<'scope, T> {
+    Done(T),
+    Running(std::thread::ScopedJoinHandle<'scope, T>),
+}
+
+impl<'scope, T: Send + 'scope> Task<'scope, T> {
+    fn start<'env, F>(scope: &'scope std::thread::Scope<'scope, 'env>, sequential: bool, f: F) -> Self
+    where
+        F: FnOnce() -> T + Send + 'scope,
+    {
+        if sequential {
+            Task::Done(f())
+        } else {
+            Task::Running(scope.spawn(f))
+        }
+    }
+
+    /// The section's result (a panic in its thread goes on in the caller).
+    fn finish(self) -> T {
+        match self {
+            Task::Done(t) => t,
+            Task::Running(h) => h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
+        }
+    }
 }
 
 /// Runs the command: one function per section of the page, in the page's order.
@@ -248,19 +309,22 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let n = r.plan.map_size();
     let (mut f_charts, mut f_verdict) = (Vec::new(), Vec::new());
     let (mut f_paper, mut f_fig10, mut f_maps) = (Vec::new(), Vec::new(), Vec::new());
+    let seq = a.sequential;
     let (charts, computed, paper, fig10, maps, f_figures) = std::thread::scope(|s| {
-        let charts = s.spawn(|| timed("charts", || linear_charts(&r, &mut f_charts)));
-        let verdict = s.spawn(|| timed("verdict", || verdict_section(&r, &mut f_verdict)));
-        let paper_figures = s.spawn(|| {
-            timed("paper figures", || {
-                if a.no_paper_figures {
-                    Ok(Vec::new())
-                } else {
-                    paper_figures(&r)
-                }
+        // the longest sections first, so that the short ones fill the cores at the end
+        let maps = Task::start(s, seq, || {
+            timed("maps", || {
+                emergency_map_section(&r, n, &mut f_maps).and_then(|m| {
+                    let p = if a.no_pipe {
+                        Value::Null
+                    } else {
+                        pipe_sections(&r, &mut f_maps)?
+                    };
+                    Ok((m, p))
+                })
             })
         });
-        let paper = s.spawn(|| {
+        let paper = Task::start(s, seq, || {
             timed("paper cases", || {
                 if a.no_paper_cases {
                     Ok(Vec::new())
@@ -269,7 +333,19 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                 }
             })
         });
-        let fig10 = s.spawn(|| {
+        let paper_figures = Task::start(s, seq, || {
+            timed("paper figures", || {
+                if a.no_paper_figures {
+                    Ok(Vec::new())
+                } else {
+                    paper_figures(&r)
+                }
+            })
+        });
+        let verdict = Task::start(s, seq, || {
+            timed("verdict", || verdict_section(&r, &mut f_verdict))
+        });
+        let fig10 = Task::start(s, seq, || {
             timed("fig10", || {
                 if a.no_paper_cases {
                     Ok(Vec::new())
@@ -278,23 +354,14 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
                 }
             })
         });
-        let maps = timed("maps", || {
-            emergency_map_section(&r, n, &mut f_maps).and_then(|m| {
-                let p = if a.no_pipe {
-                    Value::Null
-                } else {
-                    pipe_sections(&r, &mut f_maps)?
-                };
-                Ok((m, p))
-            })
-        });
+        let charts = timed("charts", || linear_charts(&r, &mut f_charts));
         (
-            join(charts),
-            join(verdict),
-            join(paper),
-            join(fig10),
-            maps,
-            join(paper_figures),
+            charts,
+            verdict.finish(),
+            paper.finish(),
+            fig10.finish(),
+            maps.finish(),
+            paper_figures.finish(),
         )
     });
     let times = [charts.1, computed.1, paper.1, fig10.1, maps.1, f_figures.1];
@@ -332,8 +399,11 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ("verdict", vj),
     ]);
     if a.timings {
-        for (name, seconds) in times {
-            eprintln!("report section {name}: {seconds:.2} s wall");
+        for (name, wall, cpu) in times {
+            match cpu.filter(|_| seq) {
+                Some(cpu) => eprintln!("report section {name}: {wall:.2} s wall, {cpu:.2} s CPU"),
+                None => eprintln!("report section {name}: {wall:.2} s wall"),
+            }
         }
     }
     // what `--format json` prints, also beside the page (the table run keeps it too)
@@ -408,7 +478,12 @@ fn linear_charts(r: &Sections, figures: &mut Vec<Figure>) -> Result<(), CliError
 /// The verdict at the valve's parameters (with its sweep's bifurcation diagram).
 fn verdict_section(r: &Sections, figures: &mut Vec<Figure>) -> Result<ValveVerdict, CliError> {
     let dir = r.dir;
-    let computed = compute(r.valve, r.plan.t_run, r.plan.valve_sweep_dq)?;
+    let mut o = verdict_options(r.valve, r.plan.t_run, r.plan.valve_sweep_dq);
+    o.refinement = Some(r.plan.sweep_refinement.clone());
+    let computed = {
+        let bar = Bar::new("verdict: sweep + opening");
+        valve_verdict(r.valve, &o, &bar)?
+    };
     write_sweep(dir, "sweep_valve", &computed.verdict.sweep, &[])?;
     figures.push(Figure {
         id: "sweep-valve".into(),
@@ -436,61 +511,84 @@ fn paper_beta(stiffness: PaperStiffness, zeta: f64, delta: f64) -> Result<f64, C
     })
 }
 
-/// The paper's reference sweeps (Figs 5, 6a, 6b) with the collocation branches.
+/// The paper's reference sweeps (Figs 5, 6a, 6b) with the collocation branches, the cases side
+/// by side (each sweep's two branches are sequential chains of steps: three cases keep both
+/// cores busy).
 fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, CliError> {
-    let (dir, delta, zeta) = (r.dir, r.delta, r.plan.paper_zeta);
-    let floor = r.plan.continuation_q_floor;
+    let results: Vec<Result<(Figure, Value), CliError>> = std::thread::scope(|s| {
+        let running: Vec<_> = r
+            .plan
+            .paper_cases
+            .iter()
+            .map(|case| s.spawn(move || paper_case(r, case)))
+            .collect();
+        running
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
     let mut paper = Vec::new();
-    for case in &r.plan.paper_cases {
-        let (label, q_min, q_max) = (&case.label, case.q_min, case.q_max);
-        let beta = paper_beta(case.stiffness, zeta, delta)?;
-        let o = SweepOptions {
-            q_min,
-            q_max,
-            dq: r.plan.paper_sweep_dq,
-            steady: r.steady.clone(),
-            ..SweepOptions::default()
-        };
-        let point = ValvePoint::from_vector([zeta, delta, beta, q_min])?;
-        let s = {
-            let bar = Bar::new(&format!("sweep β = {:.3}", beta));
-            sweep(&point, &o, &bar)?
-        };
-        let name = stem(zeta, beta);
-        // the smooth-cycle branch by collocation, as the paper overlays it (Figs 5–6)
-        let branches: Vec<_> =
-            super::cycles::default_branch(zeta, beta, delta, q_min.max(floor), q_max)
-                .ok()
-                .into_iter()
-                .collect();
-        write_sweep(dir, &name, &s, &branches)?;
-        let ranges = bistability(
-            &point,
-            &BistabilityOptions {
-                q_min: q_min.max(floor),
-                q_max,
-                ..BistabilityOptions::default()
-            },
-        );
-        figures.push(Figure {
-            id: case.id.clone(),
-            caption: format!(
-                "{} {}",
-                sweep_caption(&s, &format!("The paper's {label}")),
-                continuation_ranges_caption(&ranges)
-            ),
-            stem: name.clone(),
-            data: vec!["csv".into(), "json".into()],
-            extra: Vec::new(),
-        });
-        paper.push(json!({"case": label, "beta": beta,
-            "bistable": s.bistable.iter().map(|b| json!({"q_min": b.q_min, "q_max": b.q_max})).collect::<Vec<_>>(),
-            "hopf_q": s.hopf.iter().map(|h| h.q).collect::<Vec<_>>(),
-            "grazing_up": s.grazing_up.map(|g| g.q),
-            "bistable_from_continuation": ranges.as_ref().ok().map(|b| json!(b.ranges)),
-            "bistability_error": ranges.as_ref().err().map(|e| e.to_string())}));
+    for result in results {
+        let (figure, summary) = result?;
+        figures.push(figure);
+        paper.push(summary);
     }
     Ok(paper)
+}
+
+/// One of the paper's reference sweeps on the refined q grid, with its collocation branch and
+/// the bistable ranges from continuation: its figure and its JSON summary.
+fn paper_case(r: &Sections, case: &PaperCase) -> Result<(Figure, Value), CliError> {
+    let (dir, delta, zeta) = (r.dir, r.delta, r.plan.paper_zeta);
+    let floor = r.plan.continuation_q_floor;
+    let (label, q_min, q_max) = (&case.label, case.q_min, case.q_max);
+    let beta = paper_beta(case.stiffness, zeta, delta)?;
+    let o = SweepOptions {
+        q_min,
+        q_max,
+        dq: r.plan.paper_sweep_dq,
+        steady: r.steady.clone(),
+        ..SweepOptions::default()
+    };
+    let point = ValvePoint::from_vector([zeta, delta, beta, q_min])?;
+    let s = {
+        let bar = Bar::new(&format!("sweep β = {:.3}", beta));
+        refined_sweep(&point, &o, &r.plan.sweep_refinement, &bar)?
+    };
+    let name = stem(zeta, beta);
+    // the smooth-cycle branch by collocation, as the paper overlays it (Figs 5–6)
+    let branches: Vec<_> =
+        super::cycles::default_branch(zeta, beta, delta, q_min.max(floor), q_max)
+            .ok()
+            .into_iter()
+            .collect();
+    write_sweep(dir, &name, &s, &branches)?;
+    let ranges = bistability(
+        &point,
+        &BistabilityOptions {
+            q_min: q_min.max(floor),
+            q_max,
+            ..BistabilityOptions::default()
+        },
+    );
+    let figure = Figure {
+        id: case.id.clone(),
+        caption: format!(
+            "{} {}",
+            sweep_caption(&s, &format!("The paper's {label}")),
+            continuation_ranges_caption(&ranges)
+        ),
+        stem: name,
+        data: vec!["csv".into(), "json".into()],
+        extra: Vec::new(),
+    };
+    let summary = json!({"case": label, "beta": beta,
+        "bistable": s.bistable.iter().map(|b| json!({"q_min": b.q_min, "q_max": b.q_max})).collect::<Vec<_>>(),
+        "hopf_q": s.hopf.iter().map(|h| h.q).collect::<Vec<_>>(),
+        "grazing_up": s.grazing_up.map(|g| g.q),
+        "bistable_from_continuation": ranges.as_ref().ok().map(|b| json!(b.ranges)),
+        "bistability_error": ranges.as_ref().err().map(|e| e.to_string())});
+    Ok((figure, summary))
 }
 
 /// The paper's Fig 10: limit-cycle branches in β of the pipe DDAE (Eqs 34–37) at the plan's

@@ -256,7 +256,11 @@ pub fn fig8(plan: &PaperFigurePlan, delta: f64, dir: &Path) -> Result<Figure, Cl
             tau,
             beta,
         };
-        let points = pipe_chart(&grid, &RootOptions::default())?;
+        let roots = RootOptions {
+            nodes: plan.spectrum_nodes,
+            ..RootOptions::default()
+        };
+        let points = pipe_chart(&grid, &roots)?;
         let name = format!("fig8_pipe_chart_q_{}", sig4(q));
         let (chart, histogram) = write_chart_csv(dir, &name, &grid, points.into_iter().map(Ok))?;
         counts.push(json!({"q": q, "unstable_root_counts": histogram}));
@@ -385,7 +389,14 @@ pub fn fig9(plan: &PaperFigurePlan, delta: f64, dir: &Path) -> Result<Figure, Cl
         ValvePoint::from_vector([plan.zeta, delta, beta.min, q.min])?,
         pipe,
     )?;
-    let r = pipe_boundaries_in_q(&point, &plan.fig9_taus, &q, &beta, &HopfOptions::default())?;
+    let opts = HopfOptions {
+        roots: RootOptions {
+            nodes: plan.spectrum_nodes,
+            ..RootOptions::default()
+        },
+        ..HopfOptions::default()
+    };
+    let r = pipe_boundaries_in_q(&point, &plan.fig9_taus, &q, &beta, &opts)?;
     let stem = "fig9_pipe_boundaries";
     super::pipe_boundaries::write_points(&file(dir, stem, "csv"), &r)?;
     let regions = format!("{stem}_regions");
