@@ -55,8 +55,8 @@ pub mod safety;
 pub mod steady;
 pub mod sweep;
 pub mod sweep_family;
-pub mod sweep_refined;
 mod sweep_record;
+pub mod sweep_refined;
 pub mod verdict;
 
 pub use axis::Axis;

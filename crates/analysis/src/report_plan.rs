@@ -12,7 +12,9 @@ use crate::sweep_refined::Refinement;
 pub const PAPER_RESOLUTION_DQ: f64 = 0.1;
 
 /// The coarse flow-rate step of the report's refined sweeps, away from the Hopf points and
-/// the changes of the diagram: the paper's Δq = 0.2.
+/// the changes of the diagram: the paper's Δq = 0.2 (the refined sweeps find the bistable ranges
+/// of the uniform Δq = 0.1 sweep on the paper's cases, `tests/refined_sweeps.rs`; a coarse 0.4
+/// misses the narrow range at the period doubling of Fig 6a's chatter).
 pub const PAPER_COARSE_DQ: f64 = 0.2;
 
 /// A uniform grid `min..=max` with `points` values along one parameter axis.

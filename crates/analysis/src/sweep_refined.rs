@@ -193,7 +193,9 @@ fn refine_branch(
         let p = match *node {
             Node::Coarse(i)
                 if !off_coarse
-                    || out.last().is_some_and(|l| points_continue(l, &coarse[i], r)) =>
+                    || out
+                        .last()
+                        .is_some_and(|l| points_continue(l, &coarse[i], r)) =>
             {
                 off_coarse = false;
                 coarse[i].clone()

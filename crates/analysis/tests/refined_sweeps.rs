@@ -1,5 +1,6 @@
-//! The refined sweep (coarse Δq = 0.2, the fine Δq = 0.1 near every Hopf point and wherever the
-//! diagram changes) against the uniform sweep at Δq = 0.1 on the report's three paper cases
+//! The refined sweep as the report runs it (`ReportPlan::paper_sweep_dq` coarse, the fine
+//! Δq = 0.1 near every Hopf point and wherever the diagram changes) against the uniform sweep at
+//! Δq = 0.1 on the report's three paper cases
 //! (Figs 5, 6a, 6b at ζ = 0.39, δ = 3, ΔT = 1000): the uniform sweep's bistable ranges found,
 //! every range and Hopf point resolved at the fine step with the same classes around the Hopf
 //! points, a range found only by the refined sweep confirmed by a direct longer simulation, and
@@ -13,14 +14,21 @@ use prv_model::ValvePoint;
 const ZETA: f64 = 0.39;
 const DELTA: f64 = 3.0;
 const FINE: f64 = 0.1;
-const COARSE: f64 = 0.2;
+
+/// The report's coarse step and refinement.
+fn report_grid() -> (f64, Refinement) {
+    let plan = ReportPlan::default();
+    assert!((plan.sweep_refinement.fine_dq - FINE).abs() < 1e-12);
+    (plan.paper_sweep_dq, plan.sweep_refinement)
+}
 
 fn point(beta: f64, q: f64) -> ValvePoint {
     ValvePoint::from_vector([ZETA, DELTA, beta, q]).unwrap()
 }
 
-/// The two sweeps of one case: uniform at Δq = 0.1 and refined from Δq = 0.2.
+/// The two sweeps of one case: uniform at Δq = 0.1 and refined as the report refines it.
 fn both(beta: f64, q_min: f64, q_max: f64) -> (Sweep, Sweep) {
+    let (coarse, refinement) = report_grid();
     let o = |dq| SweepOptions {
         q_min,
         q_max,
@@ -29,7 +37,7 @@ fn both(beta: f64, q_min: f64, q_max: f64) -> (Sweep, Sweep) {
     };
     let p = point(beta, q_min);
     let uniform = sweep(&p, &o(FINE), &NoProgress).unwrap();
-    let refined = refined_sweep(&p, &o(0.2), &Refinement::default(), &NoProgress).unwrap();
+    let refined = refined_sweep(&p, &o(coarse), &refinement, &NoProgress).unwrap();
     (uniform, refined)
 }
 
@@ -74,24 +82,31 @@ fn two_attractors_persist(s: &Sweep, q: f64, label: &str) {
 
 fn check_case(label: &str, beta: f64, q_min: f64, q_max: f64) {
     let (u, r) = both(beta, q_min, q_max);
-    // the refined grid: coarse points every 0.2, fine points on the uniform grid
+    let coarse = report_grid().0;
+    // the refined grid: coarse steps or fine ones, every point on the uniform grid
     for w in r.q.windows(2) {
         let h = w[1] - w[0];
-        assert!(h > FINE - 1e-9 && h < 0.2 + 1e-9, "{label}: step {h} at {}", w[0]);
+        assert!(
+            h > FINE - 1e-9 && h < coarse + 1e-9,
+            "{label}: step {h} at {}",
+            w[0]
+        );
     }
     for q in &r.q {
-        assert!(u.q.iter().any(|x| (x - q).abs() < 1e-9), "{label}: {q} off grid");
+        assert!(
+            u.q.iter().any(|x| (x - q).abs() < 1e-9),
+            "{label}: {q} off grid"
+        );
     }
-    // the bistable ranges: each of the uniform sweep's is found, its ends to within the coarse
-    // step (where a range ends at a period doubling of the chatter or at the crisis of the
+    // the bistable ranges: each of the uniform sweep's is found, its ends to within two fine
+    // steps (where a range ends at a period doubling of the chatter or at the crisis of the
     // irregular motion, which attractor a sweep lands on depends on the state it carries, so a
     // uniform fine sweep's ends move too)
-    let ranges = |s: &Sweep| -> Vec<(f64, f64)> {
-        s.bistable.iter().map(|b| (b.q_min, b.q_max)).collect()
-    };
+    let ranges =
+        |s: &Sweep| -> Vec<(f64, f64)> { s.bistable.iter().map(|b| (b.q_min, b.q_max)).collect() };
     let (ru, rr) = (ranges(&u), ranges(&r));
     let near = |a: &(f64, f64), b: &(f64, f64)| {
-        (a.0 - b.0).abs() < COARSE + 1e-9 && (a.1 - b.1).abs() < COARSE + 1e-9
+        (a.0 - b.0).abs() < 2.0 * FINE + 1e-9 && (a.1 - b.1).abs() < 2.0 * FINE + 1e-9
     };
     for a in &ru {
         assert!(
@@ -130,7 +145,12 @@ fn check_case(label: &str, beta: f64, q_min: f64, q_max: f64) {
     }
     // cheaper: fewer points and fewer integrator steps
     assert!(r.q.len() < u.q.len(), "{label}: {} points", r.q.len());
-    assert!(steps(&r) < steps(&u), "{label}: {} ≥ {}", steps(&r), steps(&u));
+    assert!(
+        steps(&r) < steps(&u),
+        "{label}: {} ≥ {}",
+        steps(&r),
+        steps(&u)
+    );
     eprintln!(
         "{label}: uniform {} points, {} steps; refined {} points, {} steps; ranges {rr:?}",
         u.q.len(),

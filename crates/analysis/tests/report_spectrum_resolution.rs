@@ -53,7 +53,10 @@ fn fig8_root_counts_at_the_plan_resolution_equal_the_finer_ones() {
             ));
         }
         // the chart has both stable and unstable points: the comparison is not vacuous
-        assert!(unstable > 0 && unstable < coarse.len(), "q = {q}: {unstable}");
+        assert!(
+            unstable > 0 && unstable < coarse.len(),
+            "q = {q}: {unstable}"
+        );
     }
 }
 

@@ -242,6 +242,17 @@ fn process_cpu_seconds() -> Option<f64> {
     Some((ticks(14)? + ticks(15)?) / 100.0)
 }
 
+/// `--timings`: every section's wall time to standard error, and its CPU time when the sections
+/// ran one after another (side by side the process's CPU time is shared by all of them).
+fn print_timings(times: &[Timing], sequential: bool) {
+    for (name, wall, cpu) in times {
+        match cpu.filter(|_| sequential) {
+            Some(cpu) => eprintln!("report section {name}: {wall:.2} s wall, {cpu:.2} s CPU"),
+            None => eprintln!("report section {name}: {wall:.2} s wall"),
+        }
+    }
+}
+
 /// A section of the page: run at once (`--sequential`) or on a thread of its own.
 enum Task<'scope, T> {
     Done(T),
@@ -249,7 +260,11 @@ enum Task<'scope, T> {
 }
 
 impl<'scope, T: Send + 'scope> Task<'scope, T> {
-    fn start<'env, F>(scope: &'scope std::thread::Scope<'scope, 'env>, sequential: bool, f: F) -> Self
+    fn start<'env, F>(
+        scope: &'scope std::thread::Scope<'scope, 'env>,
+        sequential: bool,
+        f: F,
+    ) -> Self
     where
         F: FnOnce() -> T + Send + 'scope,
     {
@@ -399,12 +414,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ("verdict", vj),
     ]);
     if a.timings {
-        for (name, wall, cpu) in times {
-            match cpu.filter(|_| seq) {
-                Some(cpu) => eprintln!("report section {name}: {wall:.2} s wall, {cpu:.2} s CPU"),
-                None => eprintln!("report section {name}: {wall:.2} s wall"),
-            }
-        }
+        print_timings(&times, seq);
     }
     // what `--format json` prints, also beside the page (the table run keeps it too)
     let summary = file(&a.out, "summary", "json");
