@@ -125,11 +125,11 @@ fn sweep_caption(s: &Sweep, what: &str) -> String {
         .collect();
     let hopf: Vec<String> = s.hopf.iter().map(|h| format!("{:.4}", h.q)).collect();
     format!(
-        "{what}: ζ = {}, β = {:.5}, {}. Dots: minima, circles: maxima of the lift in the steady \
+        "{what}: ζ = {}, β = {}, {}. Dots: minima, circles: maxima of the lift in the steady \
          part (blue: sweep up, red: sweep down). Hopf points (closed form): {}. Bistable q \
          ranges (sweeps disagree, ends ± the local step): {}. Grazing (up sweep): {}.",
-        s.zeta,
-        s.beta,
+        crate::output::sig4(s.zeta),
+        crate::output::sig4(s.beta),
         grid_words(&s.q),
         if hopf.is_empty() {
             "none".into()
