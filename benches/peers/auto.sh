@@ -4,9 +4,14 @@
 # q = 12, for beta = 12, 6 and 0.41, as one process each.
 #
 # Usage: benches/peers/auto.sh AUTO_EXE [ROUNDS] [--cachegrind]
-#   AUTO_EXE      an AUTO-07p executable for the equation file benches/peers/auto/vv.f90 (built
-#                 with AUTO's own tools from a checkout of the public auto-07p repository outside
-#                 this repository; none of AUTO's code or build steps are kept here)
+#        benches/peers/auto.sh --auto-src AUTO_SRC [--build-dir DIR] [ROUNDS] [--cachegrind]
+#   AUTO_EXE      an AUTO-07p executable for the equation file benches/peers/auto/vv.f90
+#   --auto-src    a checkout of the public auto-07p repository (e.g. commit 44cc1c4), outside this
+#                 repository and left untouched: it is copied once into the build folder, there
+#                 configured without plotting, OpenMP and MPI, compiled with AUTO's own makefiles,
+#                 and its objects linked with vv.f90 by gfortran into DIR/vv.exe
+#   --build-dir   the build folder (default ${TMPDIR:-/tmp}/prv-auto-07p); an executable there
+#                 newer than vv.f90 is reused
 #   ROUNDS        paired runs per case, alternated prv / AUTO (default 7)
 #   --cachegrind  also count the instructions of one run of each (valgrind --tool=cachegrind)
 #
@@ -14,17 +19,67 @@
 # medians, the range of the per-pair ratios and, with --cachegrind, both instruction counts and
 # their ratio. prv is target/release/prv (build it first: cargo build --release -p prv-cli).
 set -euo pipefail
-[ $# -ge 1 ] || { sed -n 2,14p "$0"; exit 2; }
-AUTO_EXE=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
+usage() { sed -n 2,23p "$0"; exit 2; }
+[ $# -ge 1 ] || usage
+HERE=$(cd "$(dirname "$0")" && pwd)
 ROUNDS=7
 CACHEGRIND=0
-for a in "${@:2}"; do
-  case $a in
+AUTO_EXE=
+AUTO_SRC=
+BUILD_DIR=${TMPDIR:-/tmp}/prv-auto-07p
+while [ $# -gt 0 ]; do
+  case $1 in
     --cachegrind) CACHEGRIND=1 ;;
-    *) ROUNDS=$a ;;
+    --auto-src) [ $# -ge 2 ] || usage; AUTO_SRC=$2; shift ;;
+    --build-dir) [ $# -ge 2 ] || usage; BUILD_DIR=$2; shift ;;
+    -h | --help) usage ;;
+    *)
+      if [ -z "$AUTO_EXE" ] && [ -z "$AUTO_SRC" ] && ! [[ $1 =~ ^[0-9]+$ ]]; then
+        AUTO_EXE=$1
+      else
+        ROUNDS=$1
+      fi
+      ;;
   esac
+  shift
 done
-HERE=$(cd "$(dirname "$0")" && pwd)
+
+# builds AUTO-07p from the source folder $1 in the build folder $2 (once) and prints the path
+# of the linked executable
+build_auto() {
+  local src build
+  src=$(cd "$1" && pwd)
+  mkdir -p "$2"
+  build=$(cd "$2" && pwd)
+  case $build/ in "$(cd "$HERE/../.." && pwd)"/*) echo "the build folder must be outside the repository" >&2; exit 1 ;; esac
+  if [ -x "$build/vv.exe" ] && [ "$build/vv.exe" -nt "$HERE/auto/vv.f90" ]; then
+    echo "$build/vv.exe"
+    return
+  fi
+  command -v gfortran >/dev/null || { echo "gfortran is needed to build AUTO-07p" >&2; exit 1; }
+  [ -x "$src/configure" ] && [ -d "$src/src" ] || { echo "$src is not an auto-07p checkout" >&2; exit 1; }
+  if ! ls "$build"/auto/lib/*.o >/dev/null 2>&1; then
+    echo "building AUTO-07p from $src in $build (logs there)" >&2
+    rm -rf "$build/auto"
+    mkdir -p "$build/auto"
+    (cd "$src" && tar --exclude=.git --exclude="*.o" --exclude="*.mod" --exclude="*.a" -cf - .) | (cd "$build/auto" && tar -xf -)
+    (cd "$build/auto" && ./configure --disable-plaut --disable-plaut04 --without-openmp \
+      --without-mpi >"$build/configure.log" 2>&1) ||
+      { echo "configure failed: $build/configure.log" >&2; exit 1; }
+    (cd "$build/auto/src" && make >"$build/make.log" 2>&1) ||
+      { echo "make failed: $build/make.log" >&2; exit 1; }
+  fi
+  (cd "$build" && cp "$HERE/auto/vv.f90" . && gfortran -O -c vv.f90 &&
+    gfortran -O vv.o -o vv.exe auto/lib/*.o) >"$build/link.log" 2>&1 ||
+    { echo "linking vv.exe failed: $build/link.log" >&2; exit 1; }
+  echo "$build/vv.exe"
+}
+
+if [ -n "$AUTO_SRC" ]; then
+  AUTO_EXE=$(build_auto "$AUTO_SRC" "$BUILD_DIR")
+fi
+[ -n "$AUTO_EXE" ] || usage
+AUTO_EXE=$(cd "$(dirname "$AUTO_EXE")" && pwd)/$(basename "$AUTO_EXE")
 ROOT=$(cd "$HERE/../.." && pwd)
 PRV=$ROOT/target/release/prv
 [ -x "$PRV" ] || { echo "no $PRV: cargo build --release -p prv-cli" >&2; exit 1; }
