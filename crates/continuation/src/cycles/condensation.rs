@@ -8,15 +8,22 @@
 //! one mesh point after another (pivoting over the stacked 2n rows, as AUTO's `reduce`), leaving
 //! `P x_0 + Q x_N + R (T, α) = s`, which with periodicity and the two dense rows (phase condition,
 //! arclength) is a `(2n + 2)`-square system solved by a checked faer LU. The dense rows are
-//! reduced along with every pivot. Cost and memory are linear in NTST.
+//! reduced along with every pivot: their entries in a block's columns are gathered below the
+//! block's rows, eliminated with them (never chosen as pivots) and scattered back, so that one
+//! contiguous loop updates all rows of a pivot. Cost and memory are linear in NTST.
 
 use crate::core::error::ContinuationError;
 
 /// Smallest admissible pivot (relative to the largest entry of its block) in the condensation.
 const BLOCK_PIVOT_MIN: f64 = 1e-14;
 
+/// Dense rows a block can carry below its own rows (the phase condition and the border).
+const MAX_DENSE_ROWS: usize = 2;
+
 /// One eliminated block of the condensation: a dense `rows × (cols + 1)` array (last column is the
 /// right-hand side) whose first `k` columns have been eliminated; `glob` maps columns to unknowns.
+/// Below the `rows` rows the array has room for [`MAX_DENSE_ROWS`] dense rows, gathered there
+/// during an elimination.
 #[derive(Debug, Clone)]
 pub(crate) struct Block {
     /// Number of rows.
@@ -25,7 +32,7 @@ pub(crate) struct Block {
     pub(crate) k: usize,
     /// The unknown of each column.
     pub(crate) glob: Vec<usize>,
-    /// The row-major entries, `rows × (glob.len() + 1)`.
+    /// The row-major entries, `(rows + MAX_DENSE_ROWS) × (glob.len() + 1)`.
     pub(crate) a: Vec<f64>,
 }
 
@@ -38,17 +45,10 @@ struct Shape {
     k: usize,
 }
 
-/// The dense rows reduced along with every pivot: full-length rows indexed by unknown and their
-/// right-hand sides.
-struct DenseRows<'a> {
-    rows: &'a mut [Vec<f64>],
-    rhs: &'a mut [f64],
-}
-
 impl Block {
     /// A zero block of `rows` rows over the unknowns `glob`, eliminating its first `k` columns.
     pub(crate) fn zeros(rows: usize, k: usize, glob: Vec<usize>) -> Self {
-        let a = vec![0.0; rows * (glob.len() + 1)];
+        let a = vec![0.0; (rows + MAX_DENSE_ROWS) * (glob.len() + 1)];
         Block { rows, k, glob, a }
     }
 
@@ -57,7 +57,10 @@ impl Block {
     }
 
     /// Gaussian elimination with partial pivoting of the first k columns; every pivot is also
-    /// applied to the dense rows (full-length rows indexed by unknown) and their right-hand sides.
+    /// applied to the dense rows (full-length rows indexed by unknown) and their right-hand sides:
+    /// their entries in the block's columns are gathered below the block's rows, updated with
+    /// them (the same operations in the same order as on the full-length rows) and the entries of
+    /// the columns left (k and on, and the right-hand side) scattered back.
     ///
     /// The blocks of a 3-dimensional system at NCOL 4 (12 × 18 interval blocks, 6 × 12 chain
     /// blocks) run through copies of the kernel with their sizes as constants (unrolled loops
@@ -74,16 +77,36 @@ impl Block {
             width: self.width(),
             k: self.k,
         };
-        let d = DenseRows {
-            rows: dense,
-            rhs: drhs,
-        };
+        let nd = dense.len();
+        if nd > MAX_DENSE_ROWS || drhs.len() != nd {
+            return Err(ContinuationError::InvalidInput(format!(
+                "{nd} dense rows with {} right-hand sides in a condensation (at most \
+                 {MAX_DENSE_ROWS})",
+                drhs.len()
+            )));
+        }
+        let (w, nc) = (shape.width, shape.width - 1);
+        let below = &mut self.a[shape.rows * w..(shape.rows + nd) * w];
+        for ((row, d), &r) in below.chunks_exact_mut(w).zip(dense.iter()).zip(drhs.iter()) {
+            for (x, &g) in row.iter_mut().zip(&self.glob) {
+                *x = d[g];
+            }
+            row[nc] = r;
+        }
         let (a, glob) = (&mut self.a[..], &self.glob[..]);
         match (shape.rows, shape.width, shape.k) {
-            (12, 18, 9) => eliminate_columns(a, INTERVAL_N3_M4, glob, d, what),
-            (6, 12, 3) => eliminate_columns(a, CHAIN_N3, glob, d, what),
-            _ => eliminate_columns(a, shape, glob, d, what),
+            (12, 18, 9) => eliminate_columns(a, INTERVAL_N3_M4, nd, what),
+            (6, 12, 3) => eliminate_columns(a, CHAIN_N3, nd, what),
+            _ => eliminate_columns(a, shape, nd, what),
+        }?;
+        let below = &self.a[shape.rows * w..(shape.rows + nd) * w];
+        for ((row, d), r) in below.chunks_exact(w).zip(dense.iter_mut()).zip(drhs.iter_mut()) {
+            for (&x, &g) in row[shape.k..nc].iter().zip(&glob[shape.k..]) {
+                d[g] = x;
+            }
+            *r = row[nc];
         }
+        Ok(())
     }
 
     /// Back-substitution for the eliminated unknowns, given the others in `sol`.
@@ -127,20 +150,17 @@ const CHAIN_N3: Shape = Shape {
     k: 3,
 };
 
-/// The elimination of [`Block::eliminate`] on the row-major array `a` of `shape` whose columns
-/// are the unknowns `glob`.
+/// The elimination of [`Block::eliminate`] on the row-major array `a` of `shape` with `nd`
+/// gathered dense rows below its rows (updated by every pivot, never pivots themselves).
 #[inline(always)]
 fn eliminate_columns(
     a: &mut [f64],
     shape: Shape,
-    glob: &[usize],
-    dense: DenseRows<'_>,
+    nd: usize,
     what: &'static str,
 ) -> Result<(), ContinuationError> {
     let Shape { rows, width: w, k } = shape;
-    let nc = w - 1;
-    let a = &mut a[..rows * w];
-    let glob = &glob[..nc];
+    let a = &mut a[..(rows + nd) * w];
     // largest pivot so far: a pivot below BLOCK_PIVOT_MIN times it is singular (the pivot
     // ratio test of `linalg::Lu`)
     let mut scale = 0.0_f64;
@@ -180,16 +200,6 @@ fn eliminate_columns(
                 for (x, p) in row[c..].iter_mut().zip(prow) {
                     *x -= f * p;
                 }
-            }
-        }
-        let gl = &glob[c..];
-        for (d, dr) in dense.rows.iter_mut().zip(dense.rhs.iter_mut()) {
-            let f = d[gl[0]] / pc;
-            if f != 0.0 {
-                for (&g, p) in gl.iter().zip(prow) {
-                    d[g] -= f * p;
-                }
-                *dr -= f * prow[nc - c];
             }
         }
     }

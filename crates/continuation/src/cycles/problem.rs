@@ -69,6 +69,8 @@ pub struct CycleProblem<'a, M: ?Sized> {
     lag: Vec<f64>,
     /// L_l'(ζ_k) at `k·(m+1) + l`.
     dlag: Vec<f64>,
+    /// L_l(ζ_k)/c at `k·(m+1) + l` (the weights of x(z_{j,k}) in the scaled unknowns).
+    lag_unscaled: Vec<f64>,
     weights: Vec<f64>,
     scale: f64,
     /// x̂'(z_{j,k}) of the reference orbit at `(j·m + k)·n + i`.
@@ -129,6 +131,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             );
         }
         let scale = 1.0 / ((mesh.points()) as f64).sqrt();
+        let lag_unscaled = lag.iter().map(|l| l / scale).collect();
         let layout = ChainLayout {
             n,
             ncol: m,
@@ -143,6 +146,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             mesh,
             lag,
             dlag,
+            lag_unscaled,
             weights,
             scale,
             phase_ref: Vec::new(),
@@ -226,10 +230,11 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
     fn state_at_gauss(&self, u: &[f64], j: usize, k: usize, out: &mut [f64]) {
         let (m, n) = (self.mesh.ncol, self.n);
         out[..n].iter_mut().for_each(|o| *o = 0.0);
-        for l in 0..=m {
-            let c = self.lag[k * (m + 1) + l] / self.scale;
-            for i in 0..n {
-                out[i] += c * u[(j * m + l) * n + i];
+        let weights = &self.lag_unscaled[k * (m + 1)..(k + 1) * (m + 1)];
+        let nodes = &u[j * m * n..(j * m + m + 1) * n];
+        for (&c, node) in weights.iter().zip(nodes.chunks_exact(n)) {
+            for (o, v) in out[..n].iter_mut().zip(node) {
+                *o += c * v;
             }
         }
     }
@@ -284,16 +289,23 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
                 (l - 1) * n
             };
         }
-        // per Gauss point: L_l'(ζ_k)/(h_j c) and T L_l(ζ_k)/c
-        let (mut dls, mut lls) = ([0.0; MAX_NCOL + 1], [0.0; MAX_NCOL + 1]);
+        // per Gauss point: L_l'(ζ_k)/(h_j c) and T L_l(ζ_k)/c (the latter the same in every
+        // interval)
+        let mut dls = [0.0; MAX_NCOL + 1];
+        let mut lls = [[0.0; MAX_NCOL + 1]; MAX_NCOL];
+        for (k, lk) in lls.iter_mut().enumerate().take(m) {
+            for (l, ll) in lk.iter_mut().enumerate().take(m + 1) {
+                *ll = period * self.lag[k * (m + 1) + l] / self.scale;
+            }
+        }
         let mut x = vec![0.0; n];
         let mut f = vec![0.0; n];
         let mut a = vec![0.0; n * n];
         let mut fp = vec![0.0; n * np];
         for j in 0..nt {
             let h = self.mesh.h(j);
-            let blk = &mut ws.intervals[j].a;
-            blk.iter_mut().for_each(|v| *v = 0.0);
+            // every entry of the collocation rows is written below: no clearing
+            let blk = &mut ws.intervals[j].a[..m * n * w];
             for k in 0..m {
                 self.state_at_gauss(u, j, k, &mut x);
                 self.model.rhs(&x, &p, &mut f);
@@ -301,16 +313,18 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
                 self.model.param_jacobian(&x, &p, &mut fp);
                 for l in 0..=m {
                     dls[l] = self.dlag[k * (m + 1) + l] / (h * self.scale);
-                    lls[l] = period * self.lag[k * (m + 1) + l] / self.scale;
                 }
                 for i in 0..n {
                     let r = k * n + i;
                     let row = &mut blk[r * w..(r + 1) * w];
                     let ai = &a[i * n..(i + 1) * n];
-                    for ((&c0, dl), ll) in col_of.iter().zip(&dls).zip(&lls).take(m + 1) {
-                        row[c0 + i] += dl;
-                        for (v, aij) in row[c0..c0 + n].iter_mut().zip(ai) {
-                            *v -= ll * aij;
+                    let nodes = col_of.iter().zip(&dls).zip(&lls[k]).take(m + 1);
+                    for ((&c0, &dl), &ll) in nodes {
+                        // δ_{ii'} L_l'/(h c) − (T L_l/c) A_{ii'}, as (0 + δ dl) − ll·a on a
+                        // cleared row
+                        for (i2, (v, &aij)) in row[c0..c0 + n].iter_mut().zip(ai).enumerate() {
+                            let diagonal = if i2 == i { 0.0 + dl } else { 0.0 };
+                            *v = diagonal - ll * aij;
                         }
                     }
                     row[ncols - 2] = -f[i];
