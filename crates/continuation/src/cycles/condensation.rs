@@ -64,8 +64,8 @@ impl Block {
     ///
     /// The blocks of a 3-dimensional system at NCOL 4 (12 × 18 interval blocks, 6 × 12 chain
     /// blocks) run through copies of the kernel with their sizes as constants (unrolled loops
-    /// with known trip counts); every other size through the general one. The arithmetic is the
-    /// same in every copy.
+    /// with known trip counts); every other size through the general one; each in AVX2 code
+    /// where the processor has it. The arithmetic is the same in every copy.
     pub(crate) fn eliminate(
         &mut self,
         dense: &mut [Vec<f64>],
@@ -94,11 +94,7 @@ impl Block {
             row[nc] = r;
         }
         let (a, glob) = (&mut self.a[..], &self.glob[..]);
-        match (shape.rows, shape.width, shape.k) {
-            (12, 18, 9) => eliminate_columns(a, INTERVAL_N3_M4, nd, what),
-            (6, 12, 3) => eliminate_columns(a, CHAIN_N3, nd, what),
-            _ => eliminate_columns(a, shape, nd, what),
-        }?;
+        eliminate_fastest(a, shape, nd, what)?;
         let below = &self.a[shape.rows * w..(shape.rows + nd) * w];
         for ((row, d), r) in below.chunks_exact(w).zip(dense.iter_mut()).zip(drhs.iter_mut()) {
             for (&x, &g) in row[shape.k..nc].iter().zip(&glob[shape.k..]) {
@@ -149,6 +145,56 @@ const CHAIN_N3: Shape = Shape {
     width: 12,
     k: 3,
 };
+
+/// [`eliminate_shape`] in the widest vector code the processor runs: compiled for AVX2 where
+/// the processor has it (4-wide instead of SSE2's 2-wide vectors). Both copies do the same
+/// operations on every entry (a multiplication, then a subtraction: AVX2 without FMA rounds as
+/// SSE2 does), so the result does not depend on the copy.
+fn eliminate_fastest(
+    a: &mut [f64],
+    shape: Shape,
+    nd: usize,
+    what: &'static str,
+) -> Result<(), ContinuationError> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor supports AVX2, checked just above.
+        return unsafe { eliminate_shape_avx2(a, shape, nd, what) };
+    }
+    eliminate_shape(a, shape, nd, what)
+}
+
+/// [`eliminate_shape`] compiled with AVX2 enabled (and not FMA).
+///
+/// # Safety
+/// The processor must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn eliminate_shape_avx2(
+    a: &mut [f64],
+    shape: Shape,
+    nd: usize,
+    what: &'static str,
+) -> Result<(), ContinuationError> {
+    eliminate_shape(a, shape, nd, what)
+}
+
+/// [`eliminate_columns`] through copies of the kernel with the sizes of a 3-dimensional system
+/// at NCOL 4 as constants (12 × 18 interval blocks, 6 × 12 chain blocks: unrolled loops with
+/// known trip counts), every other size through the general one.
+#[inline(always)]
+fn eliminate_shape(
+    a: &mut [f64],
+    shape: Shape,
+    nd: usize,
+    what: &'static str,
+) -> Result<(), ContinuationError> {
+    match (shape.rows, shape.width, shape.k) {
+        (12, 18, 9) => eliminate_columns(a, INTERVAL_N3_M4, nd, what),
+        (6, 12, 3) => eliminate_columns(a, CHAIN_N3, nd, what),
+        _ => eliminate_columns(a, shape, nd, what),
+    }
+}
 
 /// The elimination of [`Block::eliminate`] on the row-major array `a` of `shape` with `nd`
 /// gathered dense rows below its rows (updated by every pivot, never pivots themselves).
