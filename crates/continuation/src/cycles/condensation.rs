@@ -106,16 +106,29 @@ impl Block {
     }
 
     /// Back-substitution for the eliminated unknowns, given the others in `sol`.
+    /// The blocks of [`Block::eliminate`]'s kernels of constant sizes run through copies with
+    /// these sizes too.
     pub(crate) fn back_substitute(&self, sol: &mut [f64]) {
-        let w = self.width();
-        let nc = self.glob.len();
-        for i in (0..self.k).rev() {
-            let row = &self.a[i * w..(i + 1) * w];
+        match (self.rows, self.width(), self.k) {
+            (12, 18, 9) => self.back_substitute_shape(INTERVAL_N3_M4, sol),
+            (6, 12, 3) => self.back_substitute_shape(CHAIN_N3, sol),
+            (rows, width, k) => self.back_substitute_shape(Shape { rows, width, k }, sol),
+        }
+    }
+
+    /// [`Block::back_substitute`] for a block of `shape`.
+    #[inline(always)]
+    fn back_substitute_shape(&self, shape: Shape, sol: &mut [f64]) {
+        let Shape { width: w, k, .. } = shape;
+        let nc = w - 1;
+        let (a, glob) = (&self.a[..k * w], &self.glob[..nc]);
+        for i in (0..k).rev() {
+            let row = &a[i * w..(i + 1) * w];
             let mut s = row[nc];
-            for (a, &g) in row[i + 1..nc].iter().zip(&self.glob[i + 1..]) {
+            for (a, &g) in row[i + 1..nc].iter().zip(&glob[i + 1..]) {
                 s -= a * sol[g];
             }
-            sol[self.glob[i]] = s / row[i];
+            sol[glob[i]] = s / row[i];
         }
     }
 

@@ -95,6 +95,26 @@ struct MonodromyCache {
     multipliers: Option<(Vec<Complex64>, usize)>,
 }
 
+/// The state dimension n and the collocation points per interval m (NCOL) of a problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Dims {
+    n: usize,
+    m: usize,
+}
+
+/// The vessel–valve system (n = 3) at NCOL 4, whose assembly runs in a copy with these sizes
+/// as constants.
+const VALVE_NCOL4: Dims = Dims { n: 3, m: 4 };
+
+/// A bordered right-hand side to condense at the point u: the collocation rows' values `rhs`
+/// and the dense rows (full-length, indexed by unknown) with their right-hand sides `drhs`.
+struct BorderedSystem<'a> {
+    u: &'a [f64],
+    rhs: &'a [f64],
+    dense: &'a mut [Vec<f64>],
+    drhs: &'a mut [f64],
+}
+
 /// A grazing function `g(x)`: the orbit grazes where `min_t g(x(t)) = 0`.
 pub type GrazingFn<'a> = &'a (dyn Fn(&[f64]) -> f64 + Sync);
 
@@ -227,8 +247,9 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
     }
 
     /// x(z_{j,k}) (unscaled) from u.
-    fn state_at_gauss(&self, u: &[f64], j: usize, k: usize, out: &mut [f64]) {
-        let (m, n) = (self.mesh.ncol, self.n);
+    #[inline(always)]
+    fn state_at_gauss(&self, dims: Dims, u: &[f64], j: usize, k: usize, out: &mut [f64]) {
+        let Dims { n, m } = dims;
         out[..n].iter_mut().for_each(|o| *o = 0.0);
         let weights = &self.lag_unscaled[k * (m + 1)..(k + 1) * (m + 1)];
         let nodes = &u[j * m * n..(j * m + m + 1) * n];
@@ -270,7 +291,38 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         drhs: &mut [f64],
     ) -> Result<(), ContinuationError> {
         self.condensations.fetch_add(1, Ordering::Relaxed);
-        let (nt, m, n) = (self.mesh.ntst, self.mesh.ncol, self.n);
+        let system = BorderedSystem { u, rhs, dense, drhs };
+        match self.dims() {
+            VALVE_NCOL4 => self.condense_dims(VALVE_NCOL4, system, ws),
+            dims => self.condense_dims(dims, system, ws),
+        }
+    }
+
+    /// The state dimension and NCOL.
+    fn dims(&self) -> Dims {
+        Dims {
+            n: self.n,
+            m: self.mesh.ncol,
+        }
+    }
+
+    /// [`CycleProblem::condense`] for the dimensions `dims` (a constant in the copy for
+    /// [`VALVE_NCOL4`], whose loops over components and nodes then have known trip counts).
+    #[inline(always)]
+    fn condense_dims(
+        &self,
+        dims: Dims,
+        system: BorderedSystem<'_>,
+        ws: &mut Condensation,
+    ) -> Result<(), ContinuationError> {
+        let BorderedSystem {
+            u,
+            rhs,
+            dense,
+            drhs,
+        } = system;
+        let Dims { n, m } = dims;
+        let nt = self.mesh.ntst;
         let np = self.params.len();
         let p = self.params_at(u);
         let period = u[self.period_component()];
@@ -307,7 +359,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             // every entry of the collocation rows is written below: no clearing
             let blk = &mut ws.intervals[j].a[..m * n * w];
             for k in 0..m {
-                self.state_at_gauss(u, j, k, &mut x);
+                self.state_at_gauss(dims, u, j, k, &mut x);
                 self.model.rhs(&x, &p, &mut f);
                 self.model.jacobian(&x, &p, &mut a);
                 self.model.param_jacobian(&x, &p, &mut fp);
@@ -403,6 +455,48 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             });
         }
         Ok(sol)
+    }
+
+    /// `G(u)` for the dimensions `dims` (see [`CycleProblem::condense_dims`]).
+    #[inline(always)]
+    fn residual_dims(&self, dims: Dims, u: &[f64], out: &mut [f64]) {
+        let Dims { n, m } = dims;
+        let nt = self.mesh.ntst;
+        let nx = self.period_component();
+        let p = self.params_at(u);
+        let period = u[nx];
+        let mut x = vec![0.0; n];
+        let mut f = vec![0.0; n];
+        let mut d = vec![0.0; n];
+        let mut phase = 0.0;
+        for j in 0..nt {
+            let h = self.mesh.h(j);
+            for k in 0..m {
+                self.state_at_gauss(dims, u, j, k, &mut x);
+                self.model.rhs(&x, &p, &mut f);
+                let r = (j * m + k) * n;
+                // Σ_l L_l'(ζ_k) x_{j,l}, summed in the order of l
+                let nodes = &u[j * m * n..(j * m + m + 1) * n];
+                let dlag = &self.dlag[k * (m + 1)..(k + 1) * (m + 1)];
+                d.iter_mut().for_each(|v| *v = 0.0);
+                for (node, dl) in nodes.chunks_exact(n).zip(dlag) {
+                    for (di, v) in d.iter_mut().zip(node) {
+                        *di += dl * v;
+                    }
+                }
+                let wk = h * self.weights[k];
+                let rows = out[r..r + n].iter_mut().zip(&self.phase_ref[r..r + n]);
+                for (i, (o, pr)) in rows.enumerate() {
+                    *o = d[i] / (h * self.scale) - period * f[i];
+                    phase += wk * x[i] * pr;
+                }
+            }
+        }
+        let xn = nx - n;
+        for i in 0..n {
+            out[xn + i] = (u[xn + i] - u[i]) / self.scale;
+        }
+        out[nx] = phase;
     }
 
     /// Keeps the monodromy factors `[P | Q]` of the final relation `[P | Q | R | s]` at u.
@@ -526,44 +620,14 @@ impl<M: VectorField + ?Sized> CycleCollocation for CycleProblem<'_, M> {
     }
 
     fn collocation_residual(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
-        let (nt, m, n) = (self.mesh.ntst, self.mesh.ncol, self.n);
-        let nx = self.period_component();
-        let p = self.params_at(u);
-        let period = u[nx];
-        let mut x = vec![0.0; n];
-        let mut f = vec![0.0; n];
-        let mut d = vec![0.0; n];
-        let mut phase = 0.0;
-        for j in 0..nt {
-            let h = self.mesh.h(j);
-            for k in 0..m {
-                self.state_at_gauss(u, j, k, &mut x);
-                self.model.rhs(&x, &p, &mut f);
-                let r = (j * m + k) * n;
-                // Σ_l L_l'(ζ_k) x_{j,l}, summed in the order of l
-                let nodes = &u[j * m * n..(j * m + m + 1) * n];
-                let dlag = &self.dlag[k * (m + 1)..(k + 1) * (m + 1)];
-                d.iter_mut().for_each(|v| *v = 0.0);
-                for (node, dl) in nodes.chunks_exact(n).zip(dlag) {
-                    for (di, v) in d.iter_mut().zip(node) {
-                        *di += dl * v;
-                    }
-                }
-                let wk = h * self.weights[k];
-                let rows = out[r..r + n].iter_mut().zip(&self.phase_ref[r..r + n]);
-                for (i, (o, pr)) in rows.enumerate() {
-                    *o = d[i] / (h * self.scale) - period * f[i];
-                    phase += wk * x[i] * pr;
-                }
-            }
+        match self.dims() {
+            VALVE_NCOL4 => self.residual_dims(VALVE_NCOL4, u, out),
+            dims => self.residual_dims(dims, u, out),
         }
-        let xn = nx - n;
-        for i in 0..n {
-            out[xn + i] = (u[xn + i] - u[i]) / self.scale;
-        }
-        out[nx] = phase;
         Ok(())
     }
+
+
 
     fn collocation_jacobian(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
         // dense assembly (for small problems and tests; the driver uses `solve_bordered`)
@@ -581,7 +645,7 @@ impl<M: VectorField + ?Sized> CycleCollocation for CycleProblem<'_, M> {
         for j in 0..nt {
             let h = self.mesh.h(j);
             for k in 0..m {
-                self.state_at_gauss(u, j, k, &mut x);
+                self.state_at_gauss(self.dims(), u, j, k, &mut x);
                 self.model.rhs(&x, &p, &mut f);
                 self.model.jacobian(&x, &p, &mut a);
                 self.model.param_jacobian(&x, &p, &mut fp);
