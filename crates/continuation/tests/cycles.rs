@@ -7,7 +7,7 @@ use prv_continuation::{
     continue_cycles, continue_equilibria, cycles_from_hopf, ContinuationSettings, CycleProblem,
     CycleSettings, CycleSpecialKind, Mesh, PeriodicOrbit,
 };
-use prv_model::{Parameterised, VectorField};
+use prv_model::{Parameterised, ValvePoint, VectorField, VesselValve};
 use prv_zoo::{Bautin, HopfNormalFormField, VanDerPol};
 use std::f64::consts::PI;
 
@@ -272,6 +272,33 @@ fn condensed_solve_matches_dense_solve() {
     });
     let pr = CycleProblem::new(&VanDerPol, &[0.7], 0, &orbit, None).unwrap();
     let u = pr.pack(&orbit, 0.7).unwrap();
+    check_condensed_against_dense(&pr, &u);
+}
+
+/// The same for a 3-dimensional system at NCOL 4 (the vessel–valve system off its seat), whose
+/// assembly, residual and block eliminations run in the copies with constant sizes (12 × 18
+/// interval blocks, 6 × 12 chain blocks).
+#[test]
+fn condensed_solve_matches_dense_solve_in_three_dimensions_at_ncol_4() {
+    let valve = VesselValve::default();
+    let point = ValvePoint::from_vector([0.39, 3.0, 6.0, 8.0]).unwrap();
+    let params = VesselValve::parameters(&point);
+    let mesh = Mesh::uniform(5, 4).unwrap();
+    let orbit = PeriodicOrbit::from_fn(mesh, 3, 3.5, |t, x| {
+        x[0] = 2.0 + 0.6 * (2.0 * PI * t).cos() + 0.05 * (4.0 * PI * t).sin();
+        x[1] = 0.3 * (2.0 * PI * t).sin();
+        x[2] = 1.0 + 0.2 * (2.0 * PI * t + 0.4).cos();
+    });
+    let q = valve.parameter_index("q").unwrap();
+    let pr = CycleProblem::new(&valve, &params, q, &orbit, None).unwrap();
+    let u = pr.pack(&orbit, params[q]).unwrap();
+    check_condensed_against_dense(&pr, &u);
+}
+
+/// The dense Jacobian of `pr` at u against central differences of its residual, and the
+/// condensed bordered solve against a dense LU of the bordered Jacobian.
+fn check_condensed_against_dense<M: VectorField>(pr: &CycleProblem<'_, M>, u: &[f64]) {
+    let u = u.to_vec();
     let nu = u.len();
     let m = nu - 1;
     let mut jac = vec![0.0; m * nu];

@@ -96,7 +96,11 @@ impl Block {
         let (a, glob) = (&mut self.a[..], &self.glob[..]);
         eliminate_fastest(a, shape, nd, what)?;
         let below = &self.a[shape.rows * w..(shape.rows + nd) * w];
-        for ((row, d), r) in below.chunks_exact(w).zip(dense.iter_mut()).zip(drhs.iter_mut()) {
+        for ((row, d), r) in below
+            .chunks_exact(w)
+            .zip(dense.iter_mut())
+            .zip(drhs.iter_mut())
+        {
             for (&x, &g) in row[shape.k..nc].iter().zip(&glob[shape.k..]) {
                 d[g] = x;
             }
@@ -381,5 +385,108 @@ impl Condensation {
             b.remaining_into(n, &mut self.relation);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A block of `shape` with deterministic entries (a strong diagonal in the eliminated
+    /// columns, so that every pivot is admissible) and `nd` dense rows below it.
+    fn block(shape: Shape, nd: usize) -> Vec<f64> {
+        let w = shape.width;
+        (0..(shape.rows + nd) * w)
+            .map(|i| {
+                let (r, c) = (i / w, i % w);
+                let x = ((i * 7919 % 1009) as f64 / 1009.0 - 0.5) * (1.0 + (c as f64).sin());
+                if r == c && r < shape.k {
+                    x + 0.3
+                } else {
+                    x
+                }
+            })
+            .collect()
+    }
+
+    /// The kernel copies for constant sizes, the general one and the AVX2 copies give the same
+    /// bits (the same operations on every entry), with and without dense rows.
+    #[test]
+    fn every_copy_of_the_elimination_gives_the_same_bits() {
+        let odd = Shape {
+            rows: 8,
+            width: 15,
+            k: 5,
+        };
+        for shape in [INTERVAL_N3_M4, CHAIN_N3, odd] {
+            for nd in [0, MAX_DENSE_ROWS] {
+                let reference = {
+                    let mut a = block(shape, nd);
+                    eliminate_columns(&mut a, shape, nd, "test").unwrap();
+                    a
+                };
+                let mut fastest = block(shape, nd);
+                eliminate_fastest(&mut fastest, shape, nd, "test").unwrap();
+                let mut by_shape = block(shape, nd);
+                eliminate_shape(&mut by_shape, shape, nd, "test").unwrap();
+                for (copy, name) in [(&fastest, "fastest"), (&by_shape, "by shape")] {
+                    let same = copy
+                        .iter()
+                        .zip(&reference)
+                        .all(|(x, y)| x.to_bits() == y.to_bits());
+                    assert!(same, "{name} copy at {shape:?} with {nd} dense rows");
+                }
+                // the elimination did something: the pivot rows are upper triangular in value
+                let w = shape.width;
+                assert!(reference[w] != block(shape, nd)[w]);
+            }
+        }
+    }
+
+    /// A block with its dense rows eliminates to the same values as the full-length dense rows
+    /// updated pivot by pivot (the scattered form of the reduction).
+    #[test]
+    fn gathered_dense_rows_match_the_full_length_reduction() {
+        let shape = INTERVAL_N3_M4;
+        let (w, nc) = (shape.width, shape.width - 1);
+        let entries = block(shape, 0);
+        // the block's columns are the unknowns 10, 12, 14, … of full-length rows of 60
+        let glob: Vec<usize> = (0..nc).map(|c| 10 + 2 * c).collect();
+        let dense0: Vec<Vec<f64>> = (0..2)
+            .map(|q| {
+                (0..60)
+                    .map(|g| ((g * 31 + q * 17) % 23) as f64 / 23.0 - 0.4)
+                    .collect()
+            })
+            .collect();
+        let drhs0 = [0.25, -0.75];
+        let mut b = Block::zeros(shape.rows, shape.k, glob.clone());
+        b.a[..shape.rows * w].copy_from_slice(&entries);
+        let (mut dense, mut drhs) = (dense0.clone(), drhs0);
+        b.eliminate(&mut dense, &mut drhs, "test").unwrap();
+        // the scattered reduction of the full-length rows with the eliminated block's pivot rows
+        let (mut expected, mut erhs) = (dense0, drhs0);
+        let mut a = entries;
+        eliminate_columns(&mut a, shape, 0, "test").unwrap();
+        for (d, dr) in expected.iter_mut().zip(erhs.iter_mut()) {
+            // pivot row c of the eliminated block is the pivot row of step c
+            for c in 0..shape.k {
+                let prow = &a[c * w + c..(c + 1) * w];
+                let f = d[glob[c]] / prow[0];
+                for (&g, p) in glob[c..].iter().zip(prow) {
+                    d[g] -= f * p;
+                }
+                *dr -= f * prow[nc - c];
+            }
+        }
+        for (q, (d, e)) in dense.iter().zip(&expected).enumerate() {
+            for &g in &glob[shape.k..] {
+                assert_eq!(d[g].to_bits(), e[g].to_bits(), "dense row {q}, unknown {g}");
+            }
+            assert_eq!(drhs[q].to_bits(), erhs[q].to_bits());
+        }
+        // the unknowns outside the block are untouched
+        assert_eq!(dense[0][0], expected[0][0]);
+        assert!(dense[0][glob[nc - 1]] != 0.0);
     }
 }

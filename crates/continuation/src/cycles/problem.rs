@@ -291,7 +291,12 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         drhs: &mut [f64],
     ) -> Result<(), ContinuationError> {
         self.condensations.fetch_add(1, Ordering::Relaxed);
-        let system = BorderedSystem { u, rhs, dense, drhs };
+        let system = BorderedSystem {
+            u,
+            rhs,
+            dense,
+            drhs,
+        };
         match self.dims() {
             VALVE_NCOL4 => self.condense_dims(VALVE_NCOL4, system, ws),
             dims => self.condense_dims(dims, system, ws),
@@ -626,8 +631,6 @@ impl<M: VectorField + ?Sized> CycleCollocation for CycleProblem<'_, M> {
         }
         Ok(())
     }
-
-
 
     fn collocation_jacobian(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
         // dense assembly (for small problems and tests; the driver uses `solve_bordered`)
