@@ -368,8 +368,9 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
                 self.model.rhs(&x, &p, &mut f);
                 self.model.jacobian(&x, &p, &mut a);
                 self.model.param_jacobian(&x, &p, &mut fp);
-                for l in 0..=m {
-                    dls[l] = self.dlag[k * (m + 1) + l] / (h * self.scale);
+                let dlag = &self.dlag[k * (m + 1)..(k + 1) * (m + 1)];
+                for (dl, d) in dls.iter_mut().zip(dlag) {
+                    *dl = d / (h * self.scale);
                 }
                 for i in 0..n {
                     let r = k * n + i;
