@@ -3,28 +3,87 @@
 # NTST 50, NCOL 4, IAD 3): equilibria from q = 1, then the cycle branch from the Hopf point to
 # q = 12, for beta = 12, 6 and 0.41, as one process each.
 #
-# Usage: benches/peers/auto.sh AUTO_EXE [ROUNDS] [--cachegrind]
-#   AUTO_EXE      an AUTO-07p executable for the equation file benches/peers/auto/vv.f90 (built
-#                 with AUTO's own tools from a checkout of the public auto-07p repository outside
-#                 this repository; none of AUTO's code or build steps are kept here)
+# Usage: benches/peers/auto.sh AUTO_EXE [ROUNDS] [--cachegrind] [--ntst N]
+#        benches/peers/auto.sh --auto-src AUTO_SRC [--build-dir DIR] [ROUNDS] [--cachegrind]
+#                              [--ntst N]
+#   AUTO_EXE      an AUTO-07p executable for the equation file benches/peers/auto/vv.f90
+#   --auto-src    a checkout of the public auto-07p repository (e.g. commit 44cc1c4), outside this
+#                 repository and left untouched: it is copied once into the build folder, there
+#                 configured without plotting, OpenMP and MPI, compiled with AUTO's own makefiles,
+#                 and its objects linked with vv.f90 by gfortran into DIR/vv.exe
+#   --build-dir   the build folder (default ${TMPDIR:-/tmp}/prv-auto-07p); an executable there
+#                 newer than vv.f90 is reused
 #   ROUNDS        paired runs per case, alternated prv / AUTO (default 7)
 #   --cachegrind  also count the instructions of one run of each (valgrind --tool=cachegrind)
+#   --ntst N      mesh intervals of both (default 50; AUTO's constants files get NTST = N)
 #
 # Prints, per case, the median CPU (user + system) of each program, the prv/AUTO ratio of the
 # medians, the range of the per-pair ratios and, with --cachegrind, both instruction counts and
 # their ratio. prv is target/release/prv (build it first: cargo build --release -p prv-cli).
 set -euo pipefail
-[ $# -ge 1 ] || { sed -n 2,14p "$0"; exit 2; }
-AUTO_EXE=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
-ROUNDS=7
-CACHEGRIND=0
-for a in "${@:2}"; do
-  case $a in
-    --cachegrind) CACHEGRIND=1 ;;
-    *) ROUNDS=$a ;;
-  esac
-done
+usage() { sed -n 2,25p "$0"; exit 2; }
+[ $# -ge 1 ] || usage
 HERE=$(cd "$(dirname "$0")" && pwd)
+ROUNDS=7
+NTST=50
+CACHEGRIND=0
+AUTO_EXE=
+AUTO_SRC=
+BUILD_DIR=${TMPDIR:-/tmp}/prv-auto-07p
+while [ $# -gt 0 ]; do
+  case $1 in
+    --cachegrind) CACHEGRIND=1 ;;
+    --auto-src) [ $# -ge 2 ] || usage; AUTO_SRC=$2; shift ;;
+    --build-dir) [ $# -ge 2 ] || usage; BUILD_DIR=$2; shift ;;
+    --ntst) [[ ${2:-} =~ ^[1-9][0-9]*$ ]] || usage; NTST=$2; shift ;;
+    -h | --help) usage ;;
+    *)
+      if [ -z "$AUTO_EXE" ] && [ -z "$AUTO_SRC" ] && ! [[ $1 =~ ^[0-9]+$ ]]; then
+        AUTO_EXE=$1
+      else
+        ROUNDS=$1
+      fi
+      ;;
+  esac
+  shift
+done
+
+# builds AUTO-07p from the source folder $1 in the build folder $2 (once) and prints the path
+# of the linked executable
+build_auto() {
+  local src build
+  src=$(cd "$1" && pwd)
+  mkdir -p "$2"
+  build=$(cd "$2" && pwd)
+  case $build/ in "$(cd "$HERE/../.." && pwd)"/*) echo "the build folder must be outside the repository" >&2; exit 1 ;; esac
+  if [ -x "$build/vv.exe" ] && [ "$build/vv.exe" -nt "$HERE/auto/vv.f90" ]; then
+    echo "$build/vv.exe"
+    return
+  fi
+  command -v gfortran >/dev/null || { echo "gfortran is needed to build AUTO-07p" >&2; exit 1; }
+  [ -x "$src/configure" ] && [ -d "$src/src" ] || { echo "$src is not an auto-07p checkout" >&2; exit 1; }
+  if ! ls "$build"/auto/lib/*.o >/dev/null 2>&1; then
+    echo "building AUTO-07p from $src in $build (logs there)" >&2
+    rm -rf "$build/auto"
+    mkdir -p "$build/auto"
+    (cd "$src" && tar --exclude=.git --exclude="*.o" --exclude="*.mod" --exclude="*.a" -cf - .) | (cd "$build/auto" && tar -xf -)
+    (cd "$build/auto" && ./configure --disable-plaut --disable-plaut04 --without-openmp \
+      --without-mpi >"$build/configure.log" 2>&1) ||
+      { echo "configure failed: $build/configure.log" >&2; exit 1; }
+    (cd "$build/auto/src" && make >"$build/make.log" 2>&1) ||
+      { echo "make failed: $build/make.log" >&2; exit 1; }
+  fi
+  (cd "$build" && cp "$HERE/auto/vv.f90" . && gfortran -O -c vv.f90 &&
+    gfortran -O vv.o -o vv.exe auto/lib/*.o) >"$build/link.log" 2>&1 ||
+    { echo "linking vv.exe failed: $build/link.log" >&2; exit 1; }
+  echo "$build/vv.exe"
+}
+
+if [ -n "$AUTO_SRC" ]; then
+  AUTO_EXE=$(build_auto "$AUTO_SRC" "$BUILD_DIR")
+fi
+[ -n "$AUTO_EXE" ] || usage
+AUTO_EXE=$(cd "$(dirname "$AUTO_EXE")" && pwd)/$(basename "$AUTO_EXE")
 ROOT=$(cd "$HERE/../.." && pwd)
 PRV=$ROOT/target/release/prv
 [ -x "$PRV" ] || { echo "no $PRV: cargo build --release -p prv-cli" >&2; exit 1; }
@@ -40,7 +99,7 @@ instructions() {
     "${@:2}" >/dev/null 2>&1)
   awk '/^summary:/ {print $2}' "$WORK/cg.out"
 }
-PRV_ARGS=(cycles --zeta 0.39 --q-max 12 --ntst 50 --ncol 4 --format json --beta)
+PRV_ARGS=(cycles --zeta 0.39 --q-max 12 --ntst "$NTST" --ncol 4 --format json --beta)
 # AUTO's two runs of a case (equilibria, then the cycles from HB1), measured by $1 (cpu or
 # instructions) and summed
 auto_case() {
@@ -60,7 +119,8 @@ for case in "12 b12" "6 b6" "0.41 b041"; do
   beta=$1 tag=$2
   dir="$WORK/$tag"
   mkdir -p "$dir"
-  cp "$HERE/auto/c.eq_z039_$tag" "$HERE/auto/c.po_z039_$tag" "$dir"/
+  cp "$HERE/auto/c.eq_z039_$tag" "$dir"/
+  sed "s/NTST = 50,/NTST = $NTST,/" "$HERE/auto/c.po_z039_$tag" >"$dir/c.po_z039_$tag"
   : >"$WORK/pairs"
   for _ in $(seq "$ROUNDS"); do
     p=$(cpu "$dir" "$PRV" "${PRV_ARGS[@]}" "$beta")

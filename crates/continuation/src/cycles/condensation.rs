@@ -8,15 +8,22 @@
 //! one mesh point after another (pivoting over the stacked 2n rows, as AUTO's `reduce`), leaving
 //! `P x_0 + Q x_N + R (T, α) = s`, which with periodicity and the two dense rows (phase condition,
 //! arclength) is a `(2n + 2)`-square system solved by a checked faer LU. The dense rows are
-//! reduced along with every pivot. Cost and memory are linear in NTST.
+//! reduced along with every pivot: their entries in a block's columns are gathered below the
+//! block's rows, eliminated with them (never chosen as pivots) and scattered back, so that one
+//! contiguous loop updates all rows of a pivot. Cost and memory are linear in NTST.
 
 use crate::core::error::ContinuationError;
 
 /// Smallest admissible pivot (relative to the largest entry of its block) in the condensation.
 const BLOCK_PIVOT_MIN: f64 = 1e-14;
 
+/// Dense rows a block can carry below its own rows (the phase condition and the border).
+const MAX_DENSE_ROWS: usize = 2;
+
 /// One eliminated block of the condensation: a dense `rows × (cols + 1)` array (last column is the
 /// right-hand side) whose first `k` columns have been eliminated; `glob` maps columns to unknowns.
+/// Below the `rows` rows the array has room for [`MAX_DENSE_ROWS`] dense rows, gathered there
+/// during an elimination.
 #[derive(Debug, Clone)]
 pub(crate) struct Block {
     /// Number of rows.
@@ -25,7 +32,7 @@ pub(crate) struct Block {
     pub(crate) k: usize,
     /// The unknown of each column.
     pub(crate) glob: Vec<usize>,
-    /// The row-major entries, `rows × (glob.len() + 1)`.
+    /// The row-major entries, `(rows + MAX_DENSE_ROWS) × (glob.len() + 1)`.
     pub(crate) a: Vec<f64>,
 }
 
@@ -38,17 +45,10 @@ struct Shape {
     k: usize,
 }
 
-/// The dense rows reduced along with every pivot: full-length rows indexed by unknown and their
-/// right-hand sides.
-struct DenseRows<'a> {
-    rows: &'a mut [Vec<f64>],
-    rhs: &'a mut [f64],
-}
-
 impl Block {
     /// A zero block of `rows` rows over the unknowns `glob`, eliminating its first `k` columns.
     pub(crate) fn zeros(rows: usize, k: usize, glob: Vec<usize>) -> Self {
-        let a = vec![0.0; rows * (glob.len() + 1)];
+        let a = vec![0.0; (rows + MAX_DENSE_ROWS) * (glob.len() + 1)];
         Block { rows, k, glob, a }
     }
 
@@ -57,12 +57,15 @@ impl Block {
     }
 
     /// Gaussian elimination with partial pivoting of the first k columns; every pivot is also
-    /// applied to the dense rows (full-length rows indexed by unknown) and their right-hand sides.
+    /// applied to the dense rows (full-length rows indexed by unknown) and their right-hand sides:
+    /// their entries in the block's columns are gathered below the block's rows, updated with
+    /// them (the same operations in the same order as on the full-length rows) and the entries of
+    /// the columns left (k and on, and the right-hand side) scattered back.
     ///
     /// The blocks of a 3-dimensional system at NCOL 4 (12 × 18 interval blocks, 6 × 12 chain
     /// blocks) run through copies of the kernel with their sizes as constants (unrolled loops
-    /// with known trip counts); every other size through the general one. The arithmetic is the
-    /// same in every copy.
+    /// with known trip counts); every other size through the general one; each in AVX2 code
+    /// where the processor has it. The arithmetic is the same in every copy.
     pub(crate) fn eliminate(
         &mut self,
         dense: &mut [Vec<f64>],
@@ -74,29 +77,62 @@ impl Block {
             width: self.width(),
             k: self.k,
         };
-        let d = DenseRows {
-            rows: dense,
-            rhs: drhs,
-        };
-        let (a, glob) = (&mut self.a[..], &self.glob[..]);
-        match (shape.rows, shape.width, shape.k) {
-            (12, 18, 9) => eliminate_columns(a, INTERVAL_N3_M4, glob, d, what),
-            (6, 12, 3) => eliminate_columns(a, CHAIN_N3, glob, d, what),
-            _ => eliminate_columns(a, shape, glob, d, what),
+        let nd = dense.len();
+        if nd > MAX_DENSE_ROWS || drhs.len() != nd {
+            return Err(ContinuationError::InvalidInput(format!(
+                "{nd} dense rows with {} right-hand sides in a condensation (at most \
+                 {MAX_DENSE_ROWS})",
+                drhs.len()
+            )));
         }
+        let (w, nc) = (shape.width, shape.width - 1);
+        let below = &mut self.a[shape.rows * w..(shape.rows + nd) * w];
+        for ((row, d), &r) in below.chunks_exact_mut(w).zip(dense.iter()).zip(drhs.iter()) {
+            for (x, &g) in row.iter_mut().zip(&self.glob) {
+                *x = d[g];
+            }
+            row[nc] = r;
+        }
+        let (a, glob) = (&mut self.a[..], &self.glob[..]);
+        eliminate_fastest(a, shape, nd, what)?;
+        let below = &self.a[shape.rows * w..(shape.rows + nd) * w];
+        for ((row, d), r) in below
+            .chunks_exact(w)
+            .zip(dense.iter_mut())
+            .zip(drhs.iter_mut())
+        {
+            for (&x, &g) in row[shape.k..nc].iter().zip(&glob[shape.k..]) {
+                d[g] = x;
+            }
+            *r = row[nc];
+        }
+        Ok(())
     }
 
     /// Back-substitution for the eliminated unknowns, given the others in `sol`.
+    /// The blocks of [`Block::eliminate`]'s kernels of constant sizes run through copies with
+    /// these sizes too.
     pub(crate) fn back_substitute(&self, sol: &mut [f64]) {
-        let w = self.width();
-        let nc = self.glob.len();
-        for i in (0..self.k).rev() {
-            let row = &self.a[i * w..(i + 1) * w];
+        match (self.rows, self.width(), self.k) {
+            (12, 18, 9) => self.back_substitute_shape(INTERVAL_N3_M4, sol),
+            (6, 12, 3) => self.back_substitute_shape(CHAIN_N3, sol),
+            (rows, width, k) => self.back_substitute_shape(Shape { rows, width, k }, sol),
+        }
+    }
+
+    /// [`Block::back_substitute`] for a block of `shape`.
+    #[inline(always)]
+    fn back_substitute_shape(&self, shape: Shape, sol: &mut [f64]) {
+        let Shape { width: w, k, .. } = shape;
+        let nc = w - 1;
+        let (a, glob) = (&self.a[..k * w], &self.glob[..nc]);
+        for i in (0..k).rev() {
+            let row = &a[i * w..(i + 1) * w];
             let mut s = row[nc];
-            for (a, &g) in row[i + 1..nc].iter().zip(&self.glob[i + 1..]) {
+            for (a, &g) in row[i + 1..nc].iter().zip(&glob[i + 1..]) {
                 s -= a * sol[g];
             }
-            sol[self.glob[i]] = s / row[i];
+            sol[glob[i]] = s / row[i];
         }
     }
 
@@ -127,20 +163,67 @@ const CHAIN_N3: Shape = Shape {
     k: 3,
 };
 
-/// The elimination of [`Block::eliminate`] on the row-major array `a` of `shape` whose columns
-/// are the unknowns `glob`.
+/// [`eliminate_shape`] in the widest vector code the processor runs: compiled for AVX2 where
+/// the processor has it (4-wide instead of SSE2's 2-wide vectors). Both copies do the same
+/// operations on every entry (a multiplication, then a subtraction: AVX2 without FMA rounds as
+/// SSE2 does), so the result does not depend on the copy.
+fn eliminate_fastest(
+    a: &mut [f64],
+    shape: Shape,
+    nd: usize,
+    what: &'static str,
+) -> Result<(), ContinuationError> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor supports AVX2, checked just above.
+        return unsafe { eliminate_shape_avx2(a, shape, nd, what) };
+    }
+    eliminate_shape(a, shape, nd, what)
+}
+
+/// [`eliminate_shape`] compiled with AVX2 enabled (and not FMA).
+///
+/// # Safety
+/// The processor must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn eliminate_shape_avx2(
+    a: &mut [f64],
+    shape: Shape,
+    nd: usize,
+    what: &'static str,
+) -> Result<(), ContinuationError> {
+    eliminate_shape(a, shape, nd, what)
+}
+
+/// [`eliminate_columns`] through copies of the kernel with the sizes of a 3-dimensional system
+/// at NCOL 4 as constants (12 × 18 interval blocks, 6 × 12 chain blocks: unrolled loops with
+/// known trip counts), every other size through the general one.
+#[inline(always)]
+fn eliminate_shape(
+    a: &mut [f64],
+    shape: Shape,
+    nd: usize,
+    what: &'static str,
+) -> Result<(), ContinuationError> {
+    match (shape.rows, shape.width, shape.k) {
+        (12, 18, 9) => eliminate_columns(a, INTERVAL_N3_M4, nd, what),
+        (6, 12, 3) => eliminate_columns(a, CHAIN_N3, nd, what),
+        _ => eliminate_columns(a, shape, nd, what),
+    }
+}
+
+/// The elimination of [`Block::eliminate`] on the row-major array `a` of `shape` with `nd`
+/// gathered dense rows below its rows (updated by every pivot, never pivots themselves).
 #[inline(always)]
 fn eliminate_columns(
     a: &mut [f64],
     shape: Shape,
-    glob: &[usize],
-    dense: DenseRows<'_>,
+    nd: usize,
     what: &'static str,
 ) -> Result<(), ContinuationError> {
     let Shape { rows, width: w, k } = shape;
-    let nc = w - 1;
-    let a = &mut a[..rows * w];
-    let glob = &glob[..nc];
+    let a = &mut a[..(rows + nd) * w];
     // largest pivot so far: a pivot below BLOCK_PIVOT_MIN times it is singular (the pivot
     // ratio test of `linalg::Lu`)
     let mut scale = 0.0_f64;
@@ -180,16 +263,6 @@ fn eliminate_columns(
                 for (x, p) in row[c..].iter_mut().zip(prow) {
                     *x -= f * p;
                 }
-            }
-        }
-        let gl = &glob[c..];
-        for (d, dr) in dense.rows.iter_mut().zip(dense.rhs.iter_mut()) {
-            let f = d[gl[0]] / pc;
-            if f != 0.0 {
-                for (&g, p) in gl.iter().zip(prow) {
-                    d[g] -= f * p;
-                }
-                *dr -= f * prow[nc - c];
             }
         }
     }
@@ -312,5 +385,108 @@ impl Condensation {
             b.remaining_into(n, &mut self.relation);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A block of `shape` with deterministic entries (a strong diagonal in the eliminated
+    /// columns, so that every pivot is admissible) and `nd` dense rows below it.
+    fn block(shape: Shape, nd: usize) -> Vec<f64> {
+        let w = shape.width;
+        (0..(shape.rows + nd) * w)
+            .map(|i| {
+                let (r, c) = (i / w, i % w);
+                let x = ((i * 7919 % 1009) as f64 / 1009.0 - 0.5) * (1.0 + (c as f64).sin());
+                if r == c && r < shape.k {
+                    x + 0.3
+                } else {
+                    x
+                }
+            })
+            .collect()
+    }
+
+    /// The kernel copies for constant sizes, the general one and the AVX2 copies give the same
+    /// bits (the same operations on every entry), with and without dense rows.
+    #[test]
+    fn every_copy_of_the_elimination_gives_the_same_bits() {
+        let odd = Shape {
+            rows: 8,
+            width: 15,
+            k: 5,
+        };
+        for shape in [INTERVAL_N3_M4, CHAIN_N3, odd] {
+            for nd in [0, MAX_DENSE_ROWS] {
+                let reference = {
+                    let mut a = block(shape, nd);
+                    eliminate_columns(&mut a, shape, nd, "test").unwrap();
+                    a
+                };
+                let mut fastest = block(shape, nd);
+                eliminate_fastest(&mut fastest, shape, nd, "test").unwrap();
+                let mut by_shape = block(shape, nd);
+                eliminate_shape(&mut by_shape, shape, nd, "test").unwrap();
+                for (copy, name) in [(&fastest, "fastest"), (&by_shape, "by shape")] {
+                    let same = copy
+                        .iter()
+                        .zip(&reference)
+                        .all(|(x, y)| x.to_bits() == y.to_bits());
+                    assert!(same, "{name} copy at {shape:?} with {nd} dense rows");
+                }
+                // the elimination did something: the pivot rows are upper triangular in value
+                let w = shape.width;
+                assert!(reference[w] != block(shape, nd)[w]);
+            }
+        }
+    }
+
+    /// A block with its dense rows eliminates to the same values as the full-length dense rows
+    /// updated pivot by pivot (the scattered form of the reduction).
+    #[test]
+    fn gathered_dense_rows_match_the_full_length_reduction() {
+        let shape = INTERVAL_N3_M4;
+        let (w, nc) = (shape.width, shape.width - 1);
+        let entries = block(shape, 0);
+        // the block's columns are the unknowns 10, 12, 14, … of full-length rows of 60
+        let glob: Vec<usize> = (0..nc).map(|c| 10 + 2 * c).collect();
+        let dense0: Vec<Vec<f64>> = (0..2)
+            .map(|q| {
+                (0..60)
+                    .map(|g| ((g * 31 + q * 17) % 23) as f64 / 23.0 - 0.4)
+                    .collect()
+            })
+            .collect();
+        let drhs0 = [0.25, -0.75];
+        let mut b = Block::zeros(shape.rows, shape.k, glob.clone());
+        b.a[..shape.rows * w].copy_from_slice(&entries);
+        let (mut dense, mut drhs) = (dense0.clone(), drhs0);
+        b.eliminate(&mut dense, &mut drhs, "test").unwrap();
+        // the scattered reduction of the full-length rows with the eliminated block's pivot rows
+        let (mut expected, mut erhs) = (dense0, drhs0);
+        let mut a = entries;
+        eliminate_columns(&mut a, shape, 0, "test").unwrap();
+        for (d, dr) in expected.iter_mut().zip(erhs.iter_mut()) {
+            // pivot row c of the eliminated block is the pivot row of step c
+            for c in 0..shape.k {
+                let prow = &a[c * w + c..(c + 1) * w];
+                let f = d[glob[c]] / prow[0];
+                for (&g, p) in glob[c..].iter().zip(prow) {
+                    d[g] -= f * p;
+                }
+                *dr -= f * prow[nc - c];
+            }
+        }
+        for (q, (d, e)) in dense.iter().zip(&expected).enumerate() {
+            for &g in &glob[shape.k..] {
+                assert_eq!(d[g].to_bits(), e[g].to_bits(), "dense row {q}, unknown {g}");
+            }
+            assert_eq!(drhs[q].to_bits(), erhs[q].to_bits());
+        }
+        // the unknowns outside the block are untouched
+        assert_eq!(dense[0][0], expected[0][0]);
+        assert!(dense[0][glob[nc - 1]] != 0.0);
     }
 }

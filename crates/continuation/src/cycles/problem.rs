@@ -69,6 +69,8 @@ pub struct CycleProblem<'a, M: ?Sized> {
     lag: Vec<f64>,
     /// L_l'(ζ_k) at `k·(m+1) + l`.
     dlag: Vec<f64>,
+    /// L_l(ζ_k)/c at `k·(m+1) + l` (the weights of x(z_{j,k}) in the scaled unknowns).
+    lag_unscaled: Vec<f64>,
     weights: Vec<f64>,
     scale: f64,
     /// x̂'(z_{j,k}) of the reference orbit at `(j·m + k)·n + i`.
@@ -91,6 +93,26 @@ struct MonodromyCache {
     u: Vec<f64>,
     pq: Vec<f64>,
     multipliers: Option<(Vec<Complex64>, usize)>,
+}
+
+/// The state dimension n and the collocation points per interval m (NCOL) of a problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Dims {
+    n: usize,
+    m: usize,
+}
+
+/// The vessel–valve system (n = 3) at NCOL 4, whose assembly runs in a copy with these sizes
+/// as constants.
+const VALVE_NCOL4: Dims = Dims { n: 3, m: 4 };
+
+/// A bordered right-hand side to condense at the point u: the collocation rows' values `rhs`
+/// and the dense rows (full-length, indexed by unknown) with their right-hand sides `drhs`.
+struct BorderedSystem<'a> {
+    u: &'a [f64],
+    rhs: &'a [f64],
+    dense: &'a mut [Vec<f64>],
+    drhs: &'a mut [f64],
 }
 
 /// A grazing function `g(x)`: the orbit grazes where `min_t g(x(t)) = 0`.
@@ -129,6 +151,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             );
         }
         let scale = 1.0 / ((mesh.points()) as f64).sqrt();
+        let lag_unscaled = lag.iter().map(|l| l / scale).collect();
         let layout = ChainLayout {
             n,
             ncol: m,
@@ -143,6 +166,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             mesh,
             lag,
             dlag,
+            lag_unscaled,
             weights,
             scale,
             phase_ref: Vec::new(),
@@ -223,13 +247,15 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
     }
 
     /// x(z_{j,k}) (unscaled) from u.
-    fn state_at_gauss(&self, u: &[f64], j: usize, k: usize, out: &mut [f64]) {
-        let (m, n) = (self.mesh.ncol, self.n);
+    #[inline(always)]
+    fn state_at_gauss(&self, dims: Dims, u: &[f64], j: usize, k: usize, out: &mut [f64]) {
+        let Dims { n, m } = dims;
         out[..n].iter_mut().for_each(|o| *o = 0.0);
-        for l in 0..=m {
-            let c = self.lag[k * (m + 1) + l] / self.scale;
-            for i in 0..n {
-                out[i] += c * u[(j * m + l) * n + i];
+        let weights = &self.lag_unscaled[k * (m + 1)..(k + 1) * (m + 1)];
+        let nodes = &u[j * m * n..(j * m + m + 1) * n];
+        for (&c, node) in weights.iter().zip(nodes.chunks_exact(n)) {
+            for (o, v) in out[..n].iter_mut().zip(node) {
+                *o += c * v;
             }
         }
     }
@@ -265,7 +291,43 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         drhs: &mut [f64],
     ) -> Result<(), ContinuationError> {
         self.condensations.fetch_add(1, Ordering::Relaxed);
-        let (nt, m, n) = (self.mesh.ntst, self.mesh.ncol, self.n);
+        let system = BorderedSystem {
+            u,
+            rhs,
+            dense,
+            drhs,
+        };
+        match self.dims() {
+            VALVE_NCOL4 => self.condense_dims(VALVE_NCOL4, system, ws),
+            dims => self.condense_dims(dims, system, ws),
+        }
+    }
+
+    /// The state dimension and NCOL.
+    fn dims(&self) -> Dims {
+        Dims {
+            n: self.n,
+            m: self.mesh.ncol,
+        }
+    }
+
+    /// [`CycleProblem::condense`] for the dimensions `dims` (a constant in the copy for
+    /// [`VALVE_NCOL4`], whose loops over components and nodes then have known trip counts).
+    #[inline(always)]
+    fn condense_dims(
+        &self,
+        dims: Dims,
+        system: BorderedSystem<'_>,
+        ws: &mut Condensation,
+    ) -> Result<(), ContinuationError> {
+        let BorderedSystem {
+            u,
+            rhs,
+            dense,
+            drhs,
+        } = system;
+        let Dims { n, m } = dims;
+        let nt = self.mesh.ntst;
         let np = self.params.len();
         let p = self.params_at(u);
         let period = u[self.period_component()];
@@ -284,33 +346,43 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
                 (l - 1) * n
             };
         }
-        // per Gauss point: L_l'(ζ_k)/(h_j c) and T L_l(ζ_k)/c
-        let (mut dls, mut lls) = ([0.0; MAX_NCOL + 1], [0.0; MAX_NCOL + 1]);
+        // per Gauss point: L_l'(ζ_k)/(h_j c) and T L_l(ζ_k)/c (the latter the same in every
+        // interval)
+        let mut dls = [0.0; MAX_NCOL + 1];
+        let mut lls = [[0.0; MAX_NCOL + 1]; MAX_NCOL];
+        for (k, lk) in lls.iter_mut().enumerate().take(m) {
+            for (l, ll) in lk.iter_mut().enumerate().take(m + 1) {
+                *ll = period * self.lag[k * (m + 1) + l] / self.scale;
+            }
+        }
         let mut x = vec![0.0; n];
         let mut f = vec![0.0; n];
         let mut a = vec![0.0; n * n];
         let mut fp = vec![0.0; n * np];
         for j in 0..nt {
             let h = self.mesh.h(j);
-            let blk = &mut ws.intervals[j].a;
-            blk.iter_mut().for_each(|v| *v = 0.0);
+            // every entry of the collocation rows is written below: no clearing
+            let blk = &mut ws.intervals[j].a[..m * n * w];
             for k in 0..m {
-                self.state_at_gauss(u, j, k, &mut x);
+                self.state_at_gauss(dims, u, j, k, &mut x);
                 self.model.rhs(&x, &p, &mut f);
                 self.model.jacobian(&x, &p, &mut a);
                 self.model.param_jacobian(&x, &p, &mut fp);
-                for l in 0..=m {
-                    dls[l] = self.dlag[k * (m + 1) + l] / (h * self.scale);
-                    lls[l] = period * self.lag[k * (m + 1) + l] / self.scale;
+                let dlag = &self.dlag[k * (m + 1)..(k + 1) * (m + 1)];
+                for (dl, d) in dls.iter_mut().zip(dlag) {
+                    *dl = d / (h * self.scale);
                 }
                 for i in 0..n {
                     let r = k * n + i;
                     let row = &mut blk[r * w..(r + 1) * w];
                     let ai = &a[i * n..(i + 1) * n];
-                    for ((&c0, dl), ll) in col_of.iter().zip(&dls).zip(&lls).take(m + 1) {
-                        row[c0 + i] += dl;
-                        for (v, aij) in row[c0..c0 + n].iter_mut().zip(ai) {
-                            *v -= ll * aij;
+                    let nodes = col_of.iter().zip(&dls).zip(&lls[k]).take(m + 1);
+                    for ((&c0, &dl), &ll) in nodes {
+                        // δ_{ii'} L_l'/(h c) − (T L_l/c) A_{ii'}, as (0 + δ dl) − ll·a on a
+                        // cleared row
+                        for (i2, (v, &aij)) in row[c0..c0 + n].iter_mut().zip(ai).enumerate() {
+                            let diagonal = if i2 == i { 0.0 + dl } else { 0.0 };
+                            *v = diagonal - ll * aij;
                         }
                     }
                     row[ncols - 2] = -f[i];
@@ -389,6 +461,48 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             });
         }
         Ok(sol)
+    }
+
+    /// `G(u)` for the dimensions `dims` (see [`CycleProblem::condense_dims`]).
+    #[inline(always)]
+    fn residual_dims(&self, dims: Dims, u: &[f64], out: &mut [f64]) {
+        let Dims { n, m } = dims;
+        let nt = self.mesh.ntst;
+        let nx = self.period_component();
+        let p = self.params_at(u);
+        let period = u[nx];
+        let mut x = vec![0.0; n];
+        let mut f = vec![0.0; n];
+        let mut d = vec![0.0; n];
+        let mut phase = 0.0;
+        for j in 0..nt {
+            let h = self.mesh.h(j);
+            for k in 0..m {
+                self.state_at_gauss(dims, u, j, k, &mut x);
+                self.model.rhs(&x, &p, &mut f);
+                let r = (j * m + k) * n;
+                // Σ_l L_l'(ζ_k) x_{j,l}, summed in the order of l
+                let nodes = &u[j * m * n..(j * m + m + 1) * n];
+                let dlag = &self.dlag[k * (m + 1)..(k + 1) * (m + 1)];
+                d.iter_mut().for_each(|v| *v = 0.0);
+                for (node, dl) in nodes.chunks_exact(n).zip(dlag) {
+                    for (di, v) in d.iter_mut().zip(node) {
+                        *di += dl * v;
+                    }
+                }
+                let wk = h * self.weights[k];
+                let rows = out[r..r + n].iter_mut().zip(&self.phase_ref[r..r + n]);
+                for (i, (o, pr)) in rows.enumerate() {
+                    *o = d[i] / (h * self.scale) - period * f[i];
+                    phase += wk * x[i] * pr;
+                }
+            }
+        }
+        let xn = nx - n;
+        for i in 0..n {
+            out[xn + i] = (u[xn + i] - u[i]) / self.scale;
+        }
+        out[nx] = phase;
     }
 
     /// Keeps the monodromy factors `[P | Q]` of the final relation `[P | Q | R | s]` at u.
@@ -512,42 +626,10 @@ impl<M: VectorField + ?Sized> CycleCollocation for CycleProblem<'_, M> {
     }
 
     fn collocation_residual(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
-        let (nt, m, n) = (self.mesh.ntst, self.mesh.ncol, self.n);
-        let nx = self.period_component();
-        let p = self.params_at(u);
-        let period = u[nx];
-        let mut x = vec![0.0; n];
-        let mut f = vec![0.0; n];
-        let mut d = vec![0.0; n];
-        let mut phase = 0.0;
-        for j in 0..nt {
-            let h = self.mesh.h(j);
-            for k in 0..m {
-                self.state_at_gauss(u, j, k, &mut x);
-                self.model.rhs(&x, &p, &mut f);
-                let r = (j * m + k) * n;
-                // Σ_l L_l'(ζ_k) x_{j,l}, summed in the order of l
-                let nodes = &u[j * m * n..(j * m + m + 1) * n];
-                let dlag = &self.dlag[k * (m + 1)..(k + 1) * (m + 1)];
-                d.iter_mut().for_each(|v| *v = 0.0);
-                for (node, dl) in nodes.chunks_exact(n).zip(dlag) {
-                    for (di, v) in d.iter_mut().zip(node) {
-                        *di += dl * v;
-                    }
-                }
-                let wk = h * self.weights[k];
-                let rows = out[r..r + n].iter_mut().zip(&self.phase_ref[r..r + n]);
-                for (i, (o, pr)) in rows.enumerate() {
-                    *o = d[i] / (h * self.scale) - period * f[i];
-                    phase += wk * x[i] * pr;
-                }
-            }
+        match self.dims() {
+            VALVE_NCOL4 => self.residual_dims(VALVE_NCOL4, u, out),
+            dims => self.residual_dims(dims, u, out),
         }
-        let xn = nx - n;
-        for i in 0..n {
-            out[xn + i] = (u[xn + i] - u[i]) / self.scale;
-        }
-        out[nx] = phase;
         Ok(())
     }
 
@@ -567,7 +649,7 @@ impl<M: VectorField + ?Sized> CycleCollocation for CycleProblem<'_, M> {
         for j in 0..nt {
             let h = self.mesh.h(j);
             for k in 0..m {
-                self.state_at_gauss(u, j, k, &mut x);
+                self.state_at_gauss(self.dims(), u, j, k, &mut x);
                 self.model.rhs(&x, &p, &mut f);
                 self.model.jacobian(&x, &p, &mut a);
                 self.model.param_jacobian(&x, &p, &mut fp);
