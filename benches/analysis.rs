@@ -42,7 +42,8 @@ fn analysis(c: &mut Criterion) {
 }
 
 /// The 50 × 50 emergency-opening map of `prv safety-map --q 0.5:12:50 --beta 0.1:15:50` at
-/// ζ = 0.39 with the map's options (DOP853 at rtol 1e-8, early end once a period is confirmed).
+/// ζ = 0.39 with the map's options (DOP853 at rtol 3e-8, early ends once a period is confirmed
+/// or rest is certified).
 fn emergency_map_50x50(c: &mut Criterion) {
     let mut g = c.benchmark_group("analysis");
     g.sample_size(10);

@@ -269,6 +269,8 @@ pub(crate) fn steady_json(o: &SteadyOptions) -> serde_json::Value {
         "max_steps": o.max_steps,
         "restitution": o.restitution,
         "confirm_window": o.confirm_window,
+        "confirm_from": o.confirm_from,
+        "rest_certificate": o.rest_certificate,
     })
 }
 

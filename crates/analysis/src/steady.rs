@@ -54,11 +54,17 @@
 //! the whole window would call irregular or see settle elsewhere). The latter is the kind of
 //! point where the class also depends on the integration tolerance: on a 50 × 50 map the early
 //! end at rtol 1e-8 and full runs at rtol 1e-11 disagree on 2 of 2500 points, full runs at
-//! rtol 1e-9 and 1e-11 on 1 (all chatter ↔ irregular; BENCHMARKS.md). Hence:
+//! rtol 1e-9 and 1e-11 on 1 (all chatter ↔ irregular; BENCHMARKS.md; at the maps' rtol 3e-8
+//! on none). Hence:
 //!
-//! * a motion with impacts (chatter) ends the run as soon as its period is confirmed;
+//! * a motion with impacts (chatter) ends the run as soon as its period is confirmed, unless
+//!   for a divisor `d` of its `p` returns per period the returns still match at lag `d` to
+//!   within 100 times the tolerance (a slow convergence onto a period of `d` returns, with a
+//!   multiplier near −1, matches at lag `2d` long before it does at lag `d`: the run goes on,
+//!   and rule 2 on a later or the whole window gives the shorter period);
 //! * an impact-free oscillation ends it only when the equilibrium is linearly unstable (Eq 19:
-//!   the motion cannot be a slow decay onto it); at a stable equilibrium it runs to the end;
+//!   the motion cannot be a slow decay onto it), with the same divisor test; at a stable
+//!   equilibrium it runs to the end;
 //! * returns that repeat because the valve is at rest (rule 1 so far) end it only at a linearly
 //!   stable equilibrium with the state within `rest_tol / 100` of it, so that a transient growth
 //!   of the linear flow by up to 100 stays within `rest_tol` (rule 1 on the whole window).
@@ -68,9 +74,35 @@
 //! early. The agreement of the early
 //! classes with full runs at rtol 1e-11 is tested on a grid across all classes.
 //!
+//! Two more early ends (both on in [`SteadyOptions::emergency_map`]):
+//!
+//! * **Confirmed before the window** ([`SteadyOptions::confirm_from`] = `Some(t₀)`): from `t₀`
+//!   until the analysis window begins, a second, *sliding* window keeps the records of the last
+//!   `w` time units; a motion with impacts whose period rule 2 confirms on it (the same test on
+//!   `w` time units of returns, the same tolerance from the returns of the sliding window) ends
+//!   the run, and the class, period and extrema are those of the sliding window. A periodic
+//!   chatter that is an attractor repeats its returns from then on, so the analysis window
+//!   would confirm the same period; the caveat of the early end above (a long transient near
+//!   an unstable orbit) is the same. Impact-free motions and rest are never decided there.
+//! * **Certified rest** ([`SteadyOptions::rest_certificate`]): at a linearly stable equilibrium
+//!   the quadratic Lyapunov function of the linearisation with a bound on the remainder of
+//!   Eq 13 (`steady::rest_certificate`) proves, once the state is inside one of its level sets
+//!   in free flight, that the state stays within `rest_tol / 2` of `x*` for all later time, with
+//!   no impact. Rule 1 then holds on the whole window (on the part of the window already run it
+//!   is checked as before), so the run ends with the class rule 1 gives on the whole window: a
+//!   proof, not a heuristic. Such a run can end before the analysis window begins (its window
+//!   is then 0 long).
+//!
+//! [`SteadyState::ended`] tells which end a run took. The classes with these early ends agree
+//! point by point with full runs of the same integration (the tests `map_early_ends`; on the
+//! 50 × 50 map, BENCHMARKS.md).
+//!
 //! A slowly decaying transient (near a Hopf point the decay rate tends to zero) is therefore
 //! never mistaken for an attractor: its returns drift, and it is recognised by the geometric
 //! decay of rule 3 (tested against the closed-form eigenvalues).
+
+mod rest_certificate;
+mod run_observer;
 
 use crate::error::AnalysisError;
 use prv_integrate::{
@@ -81,6 +113,8 @@ use prv_model::closed_form::pipe::pipe_equilibrium;
 use prv_model::closed_form::vessel_valve::{equilibrium, linear_stability};
 use prv_model::valve::point::PipeValues;
 use prv_model::{Hybrid, PipePoint, ValvePoint, VesselValve, VesselValvePipe};
+use rest_certificate::RestCertificate;
+use run_observer::RunObserver;
 use serde::{Deserialize, Serialize};
 
 /// The class of a steady state.
@@ -146,6 +180,14 @@ pub struct SteadyOptions {
     /// Early end of a run: stop once rule 2 (periodic) holds on an analysis window at least this
     /// long (see the module documentation). Default `None`: every run covers its whole window.
     pub confirm_window: Option<f64>,
+    /// With `confirm_window`: a motion with impacts may also be confirmed before the analysis
+    /// window, on a sliding window of that length starting at this time or later (see the
+    /// module documentation). Default `None`: only in the analysis window.
+    pub confirm_from: Option<f64>,
+    /// End a run of the vessel–valve model as soon as the Lyapunov certificate of
+    /// `steady::rest_certificate` proves that rule 1 (at rest) holds on the whole window
+    /// (default `false`).
+    pub rest_certificate: bool,
 }
 
 impl Default for SteadyOptions {
@@ -166,24 +208,31 @@ impl Default for SteadyOptions {
             max_steps: 10_000_000,
             restitution: 0.9,
             confirm_window: None,
+            confirm_from: None,
+            rest_certificate: false,
         }
     }
 }
 
 impl SteadyOptions {
     /// The options of the emergency-opening maps: the classification rule of the defaults, with
-    /// DOP853 at rtol 1e-8, atol 1e-11 (the returns are matched to `period_rtol` = 1e-5, three
+    /// DOP853 at rtol 3e-8, atol 1e-11 (the returns are matched to `period_rtol` = 1e-5, 2.5
     /// orders above the local error; the atol keeps the integration noise of a valve at rest far
-    /// below `rest_tol`) and the early end of a run once a period is confirmed over 100 time units
-    /// of returns (a fifth of the window). The classes agree with full Dopri5 runs at rtol 1e-11
-    /// on a test grid across all classes; a map point costs about a quarter of the defaults' CPU
-    /// (BENCHMARKS.md).
+    /// below `rest_tol`; on the 50 × 50 map rtol 3e-8 gives the class of the rtol 1e-11 runs at
+    /// every point, rtol 1e-8 differs at 2 points), the early end of a run once a period is
+    /// confirmed over 100 time units of returns (a fifth of the window), on the analysis window
+    /// or, for a motion with impacts, on a sliding window from t = 100 on, and the certificate
+    /// of rest. The classes agree with
+    /// full Dopri5 runs at rtol 1e-11 on a test grid across all classes, and with full runs of
+    /// the same integration on the whole 50 × 50 map (BENCHMARKS.md).
     pub fn emergency_map() -> Self {
         SteadyOptions {
             method: Method::Dop853,
-            rtol: 1e-8,
+            rtol: 3e-8,
             atol: 1e-11,
             confirm_window: Some(100.0),
+            confirm_from: Some(100.0),
+            rest_certificate: true,
             ..SteadyOptions::default()
         }
     }
@@ -219,6 +268,11 @@ impl SteadyOptions {
         if let Some(w) = self.confirm_window {
             if !(w.is_finite() && w > 0.0) {
                 return bad("confirm_window", w, "must be finite and > 0");
+            }
+        }
+        if let Some(t) = self.confirm_from {
+            if !(t.is_finite() && t >= 0.0) {
+                return bad("confirm_from", t, "must be finite and >= 0");
             }
         }
         for (n, v) in [
@@ -270,6 +324,22 @@ pub enum Trend {
     None,
 }
 
+/// How the last run of a steady state ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunEnd {
+    /// At the end of the run: the whole window was simulated.
+    #[default]
+    Complete,
+    /// Rule 2 confirmed on the analysis window ([`SteadyOptions::confirm_window`]).
+    ConfirmedInWindow,
+    /// Rule 2 confirmed on the sliding window before the analysis window
+    /// ([`SteadyOptions::confirm_from`]).
+    ConfirmedBeforeWindow,
+    /// Rule 1 proven by the certificate of rest ([`SteadyOptions::rest_certificate`]).
+    RestCertified,
+}
+
 /// A steady state found by simulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SteadyState {
@@ -310,6 +380,9 @@ pub struct SteadyState {
     pub final_mode: usize,
     /// Integrator work.
     pub stats: RunStats,
+    /// How the last run ended (absent in records written before it existed: complete).
+    #[serde(default)]
+    pub ended: RunEnd,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -337,6 +410,11 @@ struct WindowObserver<'a> {
     y1_lo: f64,
     y1_hi: f64,
     seen: bool,
+    /// A confirmation window before the analysis window (`SteadyOptions::confirm_from`): it
+    /// slides, keeping the last `confirm_window` time units, and confirms impacting motions only.
+    sliding: bool,
+    /// Where the records began (the sliding window's earliest start).
+    start: f64,
 }
 
 impl<'a> WindowObserver<'a> {
@@ -362,7 +440,33 @@ impl<'a> WindowObserver<'a> {
             y1_lo: f64::INFINITY,
             y1_hi: f64::NEG_INFINITY,
             seen: false,
+            sliding: false,
+            start: t_window,
         }
+    }
+
+    /// Keeps the records from `t_from` on (the sliding window): returns, minima, impacts and
+    /// seatings, their largest return distance and lift range.
+    fn trim(&mut self, t_from: f64) {
+        if t_from <= self.t_window {
+            return;
+        }
+        self.t_window = t_from;
+        self.returns.retain(|r| r.t >= t_from);
+        self.minima.retain(|m| m.0 >= t_from);
+        self.impacts.retain(|t| *t >= t_from);
+        self.seatings.retain(|t| *t >= t_from);
+        self.return_size = self
+            .returns
+            .iter()
+            .map(|r| norm3(&r.x, &self.x_eq))
+            .fold(0.0, f64::max);
+        let lifts = self.returns.iter().map(|r| r.x[0]);
+        let lifts = lifts.chain(self.minima.iter().map(|m| m.1));
+        let (lo, hi) = lifts.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
+            (lo.min(y), hi.max(y))
+        });
+        (self.y1_lo, self.y1_hi) = (lo, hi);
     }
 
     fn dist(&self, x: &[f64]) -> f64 {
@@ -388,25 +492,52 @@ impl<'a> WindowObserver<'a> {
     }
 
     /// The early end of the module documentation: rule 2 holds on a window at least
-    /// `confirm_window` long, and the motion impacts; or it is impact-free and the equilibrium
-    /// linearly unstable; or it is at rest (rule 1 so far) at a linearly stable equilibrium with
-    /// the state within `rest_tol / 100` of it.
+    /// `confirm_window` long with a period that is not a multiple of a shorter one still being
+    /// approached ([`WindowObserver::distinct_period`]), and the motion impacts; or it is
+    /// impact-free and the equilibrium linearly unstable (not on a sliding window); or it is at
+    /// rest (rule 1 so far) at a linearly stable equilibrium with the state within
+    /// `rest_tol / 100` of it (not on a sliding window).
     fn confirmed(&self, t: f64) -> bool {
-        let long_enough = self
-            .opts
-            .confirm_window
-            .is_some_and(|w| t - self.t_window >= w);
-        if !(long_enough && matches!(period_test(self), PeriodTest::Periodic(_))) {
+        let long_enough = self.opts.confirm_window.is_some_and(|w| {
+            if self.sliding {
+                t - w >= self.start
+            } else {
+                t - self.t_window >= w
+            }
+        });
+        if !long_enough {
             return false;
         }
+        let PeriodTest::Periodic(p) = period_test(self) else {
+            return false;
+        };
         if !(self.impacts.is_empty() && self.seatings.is_empty()) {
-            return true;
+            return self.distinct_period(p);
+        }
+        if self.sliding {
+            return false;
         }
         if self.max_dist <= self.opts.rest_tol {
             self.stable_equilibrium == Some(true) && self.last_dist.1 <= 0.01 * self.opts.rest_tol
         } else {
-            self.stable_equilibrium == Some(false)
+            self.stable_equilibrium == Some(false) && self.distinct_period(p)
         }
+    }
+}
+
+impl WindowObserver<'_> {
+    /// Whether a period of `p` returns is clearly not a multiple of a shorter one still being
+    /// approached: for every proper divisor `d` of `p` the last `2p` returns differ at lag `d`
+    /// by more than 100 times the matching tolerance somewhere (an orbit converging slowly onto
+    /// a period `d`, with a multiplier near −1, matches at lag `2d` long before it does at lag
+    /// `d`; the sliding window then leaves the decision to the analysis window).
+    fn distinct_period(&self, p: usize) -> bool {
+        let o = self.opts;
+        let tol = o.period_atol + o.period_rtol * self.return_size;
+        let n = self.returns.len();
+        (1..p).filter(|d| p % d == 0).all(|d| {
+            (n - 2 * p..n).any(|k| norm3(&self.returns[k].x, &self.returns[k - d].x) > 100.0 * tol)
+        })
     }
 }
 
@@ -497,6 +628,9 @@ impl Observer for WindowObserver<'_> {
                 self.note(tr, &xr);
                 if prev_v > 0.0 {
                     self.push_return(Ret { t: tr, x: xr });
+                    if let (true, Some(w)) = (self.sliding, self.opts.confirm_window) {
+                        self.trim(tr - w);
+                    }
                     if self.confirmed(tr) {
                         return Control::Stop;
                     }
@@ -686,6 +820,10 @@ pub fn steady_state(
     let eq = equilibrium(&point)?;
     let x_eq = [eq.y1, eq.y2, eq.y3];
     let stable = Some(linear_stability(&point)?.stable);
+    let certificate = opts
+        .rest_certificate
+        .then(|| RestCertificate::new(&point, opts.rest_tol))
+        .flatten();
     let so = SolverOptions {
         storage: Storage::None,
         max_steps: opts.max_steps,
@@ -699,7 +837,8 @@ pub fn steady_state(
     let mut t_window = opts.discard_fraction * opts.t_run;
     let mut extensions = 0usize;
     loop {
-        let mut obs = WindowObserver::new(t_window, x_eq, stable, opts);
+        let window = WindowObserver::new(t_window, x_eq, stable, opts);
+        let mut obs = RunObserver::new(window, extensions == 0, certificate);
         let t_end = t_start + opts.t_run;
         let tr = solve_hybrid(
             &Ivp::new(model, p, &x, (t_start, t_end)).with_mode(Some(mode)),
@@ -715,9 +854,10 @@ pub fn steady_state(
         stats.runs += 1;
         x = [tr.x_final[0], tr.x_final[1], tr.x_final[2]];
         mode = tr.mode_final;
+        let (ended, obs) = obs.decided();
         let verdict = judge(&obs);
-        // an early end (rule 2 confirmed) shortens the window
-        let window = (tr.t_final - t_window).max(0.0);
+        // an early end (rule 2 confirmed, or rest certified) shortens the window
+        let window = (tr.t_final - obs.t_window).max(0.0);
         let drifting = matches!(verdict, Verdict::Drifting { .. });
         if drifting && extensions < opts.max_extensions {
             extensions += 1;
@@ -725,7 +865,8 @@ pub fn steady_state(
             t_window = t_end;
             continue;
         }
-        return Ok(summarise(obs, verdict, window, x, mode, stats, opts));
+        let s = summarise(obs, verdict, window, x, mode, stats, opts);
+        return Ok(SteadyState { ended, ..s });
     }
 }
 
@@ -778,6 +919,7 @@ fn summarise(
         final_distance: norm3(&x, &obs.x_eq),
         final_mode: mode,
         stats,
+        ended: RunEnd::Complete,
     };
     let impacting = impacts_in_window + seatings_in_window > 0;
     match verdict {
@@ -900,7 +1042,7 @@ pub fn steady_state_pipe(
     };
     let t_window = opts.discard_fraction * opts.t_run;
     // the pipe's closed-form stability is not used here: only chatter ends a run early
-    let mut obs = WindowObserver::new(t_window, x_eq, None, opts);
+    let mut obs = RunObserver::new(WindowObserver::new(t_window, x_eq, None, opts), true, None);
     let tr = solve_hybrid_ddae(
         &DelayIvp::new(model, p, history, (0.0, opts.t_run)),
         DdaeDims {
@@ -920,16 +1062,11 @@ pub fn steady_state_pipe(
         runs: 1,
     };
     let x = [tr.x_final[0], tr.x_final[1], tr.x_final[2]];
+    let (ended, obs) = obs.decided();
     let verdict = judge(&obs);
-    Ok(summarise(
-        obs,
-        verdict,
-        (tr.t_final - t_window).max(0.0),
-        x,
-        tr.mode_final,
-        stats,
-        opts,
-    ))
+    let window = (tr.t_final - obs.t_window).max(0.0);
+    let s = summarise(obs, verdict, window, x, tr.mode_final, stats, opts);
+    Ok(SteadyState { ended, ..s })
 }
 
 /// One seat impact of a run (the crossing y1 = 0 of Eq 22 found by the event location): its
