@@ -8,8 +8,10 @@
 //! `map` (the map's options), `full` (the same integration without any early end),
 //! `window` (the early end of the analysis window only), `tight` (the acceptance test's
 //! reference: Dopri5 at rtol 1e-11, atol 1e-13, whole window); optional third and fourth
-//! arguments override rtol and atol.
+//! arguments override rtol and atol (`-` keeps them), a fifth `pipe` maps the DDAE with the
+//! built-in valve's pipe (τ = 0.2635, φ = 48.43).
 
+use prv::analysis::safety::PipeParameters;
 use prv::analysis::steady::SteadyOptions;
 use prv::analysis::{emergency_map, Axis, MapOptions, NoProgress};
 use prv::model::ValvePoint;
@@ -53,7 +55,12 @@ fn main() {
     let q = Axis::new("q", 0.5, 12.0, n, false).expect("q axis");
     let beta = Axis::new("beta", 0.1, 15.0, n, false).expect("beta axis");
     let point = ValvePoint::from_vector([0.39, 3.0, 1.0, 1.0]).expect("point");
-    let opts = MapOptions { steady, pipe: None };
+    // an optional fifth argument `pipe`: the DDAE with the built-in valve's pipe
+    let pipe = (args.get(5).map(String::as_str) == Some("pipe")).then_some(PipeParameters {
+        tau: 0.26352313834736496,
+        phi: 48.43163589146981,
+    });
+    let opts = MapOptions { steady, pipe };
     let m = emergency_map(&point, &q, &beta, &opts, &NoProgress).expect("map");
     println!("q,beta,class,settled,steps,rhs_evals,window,runs,ended,returns_per_period");
     for p in &m.points {

@@ -33,8 +33,8 @@ pub struct PipeParameters {
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapOptions {
     /// Run and classification options (ΔT = 1000, half discarded; by default
-    /// [`SteadyOptions::emergency_map`]: DOP853 at rtol 1e-8 with the early end of a run once a
-    /// period is confirmed).
+    /// [`SteadyOptions::emergency_map`]: DOP853 at rtol 3e-8 with the early ends of a run once a
+    /// period is confirmed or rest is certified; the pipe DDAE's runs cover their windows).
     pub steady: SteadyOptions,
     /// With a pipe: the DDAE (Eqs 34–37) from the valve closed at the set pressure with the pipe
     /// at rest ([`crate::steady::pipe_emergency_history`]); without: the vessel–valve ODE.

@@ -69,9 +69,10 @@
 //!   stable equilibrium with the state within `rest_tol / 100` of it, so that a transient growth
 //!   of the linear flow by up to 100 stays within `rest_tol` (rule 1 on the whole window).
 //!
-//! Rules 3–5 are unchanged (a run that never confirms a period runs to its end). Where the
-//! equilibrium's stability is not known in closed form (the pipe DDAE) only chatter ends a run
-//! early. The agreement of the early
+//! Rules 3–5 are unchanged (a run that never confirms a period runs to its end). The pipe
+//! DDAE's runs never end early: on its map a period confirmed over `w` was chatter at points
+//! the whole window calls irregular (long transients near unstable orbits). The agreement of
+//! the early
 //! classes with full runs at rtol 1e-11 is tested on a grid across all classes.
 //!
 //! Two more early ends (both on in [`SteadyOptions::emergency_map`]):
@@ -84,6 +85,7 @@
 //!   chatter that is an attractor repeats its returns from then on, so the analysis window
 //!   would confirm the same period; the caveat of the early end above (a long transient near
 //!   an unstable orbit) is the same. Impact-free motions and rest are never decided there.
+//!   Only the vessel–valve ODE has it (the pipe DDAE has no early end, see above).
 //! * **Certified rest** ([`SteadyOptions::rest_certificate`]): at a linearly stable equilibrium
 //!   the quadratic Lyapunov function of the linearisation with a bound on the remainder of
 //!   Eq 13 (`steady::rest_certificate`) proves, once the state is inside one of its level sets
@@ -1041,8 +1043,18 @@ pub fn steady_state_pipe(
         ..SolverOptions::with(opts.method, opts.rtol, opts.atol)
     };
     let t_window = opts.discard_fraction * opts.t_run;
-    // the pipe's closed-form stability is not used here: only chatter ends a run early
-    let mut obs = RunObserver::new(WindowObserver::new(t_window, x_eq, None, opts), true, None);
+    // no early end: on a 10 × 10 pipe map a period confirmed over 100 time units (in the
+    // window or before it) was chatter at 12 points the whole window calls irregular (long
+    // transients near unstable orbits; BENCHMARKS.md), so every delayed run covers its window
+    let whole = SteadyOptions {
+        confirm_window: None,
+        ..opts.clone()
+    };
+    let mut obs = RunObserver::new(
+        WindowObserver::new(t_window, x_eq, None, &whole),
+        false,
+        None,
+    );
     let tr = solve_hybrid_ddae(
         &DelayIvp::new(model, p, history, (0.0, opts.t_run)),
         DdaeDims {
