@@ -108,10 +108,11 @@ fn lyapunov(a: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
             return None;
         }
         m.swap(col, piv);
-        for r in col + 1..6 {
-            let f = m[r][col] / m[col][col];
-            for c in col..7 {
-                m[r][c] -= f * m[col][c];
+        let pivot_row = m[col];
+        for row in m.iter_mut().skip(col + 1) {
+            let f = row[col] / pivot_row[col];
+            for (x, p) in row[col..].iter_mut().zip(&pivot_row[col..]) {
+                *x -= f * p;
             }
         }
     }
