@@ -7,7 +7,7 @@
 //! [`prv_continuation::delay::branch`].
 
 use crate::error::AnalysisError;
-use crate::orbit_stability::{nontrivial_moduli, orbit_stability, Stability};
+use crate::orbit_stability::{orbit_stability, Stability};
 use crate::pipe::{hopf_points_with_lyapunov, PipeCase, PipeHopf};
 use prv_continuation::delay::branch::DelayCycleBranch;
 use prv_continuation::delay::hopf::{DelayHopfPoint, HopfOptions, LyapunovCoefficient};
@@ -17,7 +17,10 @@ use prv_continuation::{
     CycleSettings, CycleSpecialKind, Ddae, Dde, DelayCycleSettings, DelayHopfStart, DelayedSystem,
     Mesh,
 };
-use prv_continuation::{refine_delay_cycle, relocate_delay_fold, MeshRefinement, RefinedCycle};
+use prv_continuation::{
+    delay_cycle_floquet, refine_delay_cycle, relocate_delay_fold, DeflatedFloquet, MeshRefinement,
+    RefinedCycle, VerificationCheck,
+};
 use prv_model::{VesselValvePipe, VesselValvePipeStiff};
 use serde::Serialize;
 
@@ -56,10 +59,11 @@ pub struct PipeCycleOptions {
     /// Stop at the grazing point (`min y1 = 0`): beyond it the smooth orbit penetrates the seat.
     /// Default true.
     pub stop_at_grazing: bool,
-    /// Verify the branch: every cycle whose trivial-multiplier error exceeds the tolerance is
-    /// recomputed on a locally refined mesh, and every fold located again on the mesh that
-    /// verifies its cycle ([`prv_continuation::cycles::refine`]). Default None (the branch as
-    /// computed).
+    /// Verify the branch: every cycle whose check ([`MeshRefinement::check`], by default the
+    /// eigen-residual of the trivial mode) exceeds the tolerance is recomputed on a locally
+    /// refined mesh, and every fold located again on the mesh that verifies its cycle and on
+    /// further refined meshes until it stays put to [`MeshRefinement::fold_tolerance`]
+    /// ([`prv_continuation::cycles::refine`]). Default None (the branch as computed).
     pub refinement: Option<MeshRefinement>,
 }
 
@@ -107,13 +111,23 @@ pub struct PipeCycleRecord {
     pub y1_max: f64,
     /// Orbitally stable: true only when `stability` is stable.
     pub stable: bool,
-    /// Stable, unstable or undetermined ([`crate::orbit_stability`]: undetermined when the
-    /// trivial multiplier's error does not separate the others from the unit circle).
+    /// Stable, unstable or undetermined ([`crate::orbit_stability`] of the deflated
+    /// multipliers `nontrivial_multipliers` with the error `eigen_residual`: undetermined when
+    /// it does not separate them from the unit circle).
     pub stability: crate::orbit_stability::Stability,
     /// The largest multipliers by modulus (the trivial one included; at most 8).
     pub multipliers: Vec<PipeMultiplier>,
-    /// `|μ_trivial − 1|`: the accuracy check of the multipliers.
+    /// `|μ_trivial − 1|` of the computed eigenvalue nearest 1 (ill-conditioned near a fold of
+    /// cycles: a diagnostic).
     pub trivial_multiplier_error: f64,
+    /// `‖M v − v‖₂/‖v‖₂` of the trivial mode v = ẇ: the accuracy check of the multipliers
+    /// ([`DeflatedFloquet`]).
+    pub eigen_residual: f64,
+    /// The non-trivial multipliers from the monodromy operator deflated by v, by decreasing
+    /// modulus (at most 8).
+    pub nontrivial_multipliers: Vec<PipeMultiplier>,
+    /// `eigen_residual` at most the check's tolerance ([`PipeCycleDiagnostics::unverified_points`]).
+    pub verified: bool,
 }
 
 /// A special point of the branch (fold or grazing).
@@ -129,6 +143,10 @@ pub struct PipeSpecialRecord {
     pub y1_max: f64,
     /// `|μ_trivial − 1|` there.
     pub trivial_multiplier_error: f64,
+    /// The eigen-residual of the trivial mode there ([`PipeCycleRecord::eigen_residual`]).
+    pub eigen_residual: f64,
+    /// Collocation intervals of its mesh (more than NTST where it was located on a refined mesh).
+    pub ntst: usize,
 }
 
 /// Diagnostics of the computation.
@@ -152,11 +170,15 @@ pub struct PipeCycleDiagnostics {
     pub max_residual: f64,
     /// Largest |μ_trivial − 1| over the branch.
     pub max_trivial_multiplier_error: f64,
+    /// Largest eigen-residual of the trivial mode over the branch.
+    pub max_eigen_residual: f64,
     /// Cycles recomputed on a refined mesh ([`PipeCycleOptions::refinement`]; 0 without it).
     pub refined_points: usize,
-    /// Cycles whose trivial-multiplier error still exceeds the refinement's tolerance (without
-    /// a refinement: above [`MeshRefinement::default`]'s tolerance).
+    /// Cycles whose check ([`MeshRefinement::check`] of the refinement, without one
+    /// [`MeshRefinement::default`]'s: the eigen-residual) still exceeds the tolerance.
     pub unverified_points: usize,
+    /// Cycles whose |μ_trivial − 1| exceeds the tolerance (the old, ill-conditioned check).
+    pub trivial_multiplier_over_tolerance: usize,
     /// The most intervals of a cycle's mesh on the branch (NTST without refinement).
     pub max_ntst: usize,
     /// Why the branch ended.
@@ -258,6 +280,22 @@ pub fn pipe_cycle_branch_from(
     o: &PipeCycleOptions,
     start: &PipeHopfStart,
 ) -> Result<DelayCycleBranch, AnalysisError> {
+    Ok(checked_branch(case, o, start)?.branch)
+}
+
+/// A branch with the Floquet check of each of its cycles and special points.
+struct CheckedBranch {
+    branch: DelayCycleBranch,
+    points: Vec<DeflatedFloquet>,
+    special: Vec<DeflatedFloquet>,
+}
+
+/// The branch from a located Hopf point, verified if `o.refinement`, with its Floquet checks.
+fn checked_branch(
+    case: &PipeCase,
+    o: &PipeCycleOptions,
+    start: &PipeHopfStart,
+) -> Result<CheckedBranch, AnalysisError> {
     let (hp, ly) = (&start.hopf, &start.lyapunov);
     let w = case.equilibrium()?;
     let params = case.parameters(hp.parameter, o.tau, o.stiffness)?;
@@ -283,10 +321,39 @@ pub fn pipe_cycle_branch_from(
     if o.stop_at_grazing {
         truncate_at_grazing(&mut branch);
     }
+    let mut points = floquet_checks(sys, &branch, &branch.points, &settings)?;
     if let Some(r) = &o.refinement {
-        verify_branch(sys, &mut branch, grazing, &settings, r)?;
+        verify_branch(sys, &mut branch, &mut points, grazing, &settings, r)?;
     }
-    Ok(branch)
+    let special: Vec<_> = branch.special.iter().map(|s| s.point.clone()).collect();
+    let special = floquet_checks(sys, &branch, &special, &settings)?;
+    Ok(CheckedBranch {
+        branch,
+        points,
+        special,
+    })
+}
+
+/// The Floquet checks of `cycles` of `branch` ([`delay_cycle_floquet`]), in parallel.
+fn floquet_checks(
+    sys: &dyn DelayedSystem,
+    branch: &DelayCycleBranch,
+    cycles: &[prv_continuation::CyclePoint],
+    settings: &DelayCycleSettings,
+) -> Result<Vec<DeflatedFloquet>, AnalysisError> {
+    use rayon::prelude::*;
+    Ok(cycles
+        .par_iter()
+        .map(|c| delay_cycle_floquet(sys, branch, c, settings))
+        .collect::<Result<_, _>>()?)
+}
+
+/// The check of `r` of a cycle with Floquet check `f`.
+fn check_value(r: &MeshRefinement, c: &prv_continuation::CyclePoint, f: &DeflatedFloquet) -> f64 {
+    match r.check {
+        VerificationCheck::TrivialMultiplier => c.trivial_multiplier_error,
+        VerificationCheck::EigenResidual => f.eigen_residual,
+    }
 }
 
 /// The collocation settings of a branch (see [`PipeCycleOptions`]).
@@ -314,13 +381,15 @@ fn delay_settings(o: &PipeCycleOptions) -> DelayCycleSettings {
     }
 }
 
-/// Verifies the branch in place: the cycles whose trivial-multiplier error exceeds
-/// `r.tolerance` are replaced by their refined versions, the folds by their relocation on the
-/// refined mesh ([`refine_delay_cycle`], [`relocate_delay_fold`]), in parallel (each cycle on
-/// its own; the result does not depend on the order).
+/// Verifies the branch in place: the cycles whose check (`r.check`, from their Floquet checks
+/// `checks`) exceeds `r.tolerance` are replaced by their refined versions (and their checks
+/// recomputed), the folds by their relocation on refined meshes ([`refine_delay_cycle`],
+/// [`relocate_delay_fold`]), in parallel (each cycle on its own; the result does not depend on
+/// the order).
 fn verify_branch(
     sys: &dyn DelayedSystem,
     branch: &mut DelayCycleBranch,
+    checks: &mut [DeflatedFloquet],
     grazing: Option<prv_continuation::GrazingFn<'_>>,
     settings: &DelayCycleSettings,
     r: &MeshRefinement,
@@ -328,7 +397,7 @@ fn verify_branch(
     use rayon::prelude::*;
     let b = &*branch;
     let failing: Vec<usize> = (0..b.points.len())
-        .filter(|&k| !(b.points[k].trivial_multiplier_error <= r.tolerance))
+        .filter(|&k| !(check_value(r, &b.points[k], &checks[k]) <= r.tolerance))
         .collect();
     let refined: Vec<RefinedCycle> = failing
         .par_iter()
@@ -341,8 +410,12 @@ fn verify_branch(
         .par_iter()
         .map(|&s| relocate_delay_fold(sys, b, s, grazing, settings, r))
         .collect::<Result<_, _>>()?;
-    for (k, c) in failing.into_iter().zip(refined) {
-        branch.points[k] = c.point;
+    let replaced: Vec<prv_continuation::CyclePoint> =
+        refined.into_iter().map(|c| c.point).collect();
+    let rechecked = floquet_checks(sys, b, &replaced, settings)?;
+    for ((k, c), f) in failing.into_iter().zip(replaced).zip(rechecked) {
+        branch.points[k] = c;
+        checks[k] = f;
     }
     for (s, c) in folds.into_iter().zip(relocated) {
         branch.special[s].point = c.point;
@@ -366,7 +439,7 @@ fn truncate_at_grazing(b: &mut DelayCycleBranch) {
     b.points.push(gr.point);
 }
 
-fn special(p: &prv_continuation::CyclePoint) -> PipeSpecialRecord {
+fn special(p: &prv_continuation::CyclePoint, f: &DeflatedFloquet) -> PipeSpecialRecord {
     let (y1_min, y1_max) = p.component_range(0);
     PipeSpecialRecord {
         beta: p.parameter,
@@ -374,6 +447,42 @@ fn special(p: &prv_continuation::CyclePoint) -> PipeSpecialRecord {
         y1_min,
         y1_max,
         trivial_multiplier_error: p.trivial_multiplier_error,
+        eigen_residual: f.eigen_residual,
+        ntst: p.orbit.mesh.ntst,
+    }
+}
+
+/// The first 8 of the multipliers `(re, im)`.
+fn multiplier_records(z: impl IntoIterator<Item = (f64, f64)>) -> Vec<PipeMultiplier> {
+    z.into_iter()
+        .take(8)
+        .map(|(re, im)| PipeMultiplier { re, im })
+        .collect()
+}
+
+/// The record of cycle `c` with its Floquet check `f`, verified when its eigen-residual is at
+/// most `tolerance`.
+fn cycle_record(
+    c: &prv_continuation::CyclePoint,
+    f: &DeflatedFloquet,
+    tolerance: f64,
+) -> PipeCycleRecord {
+    let (y1_min, y1_max) = c.component_range(0);
+    let moduli: Vec<f64> = f.multipliers.iter().map(|z| z.norm()).collect();
+    let largest = moduli.iter().copied().fold(0.0, f64::max);
+    let stability = orbit_stability(largest < 1.0, moduli, f.eigen_residual);
+    PipeCycleRecord {
+        beta: c.parameter,
+        period: c.period,
+        y1_min,
+        y1_max,
+        stable: stability == Stability::Stable,
+        stability,
+        multipliers: multiplier_records(c.multipliers.iter().map(|z| (z.re, z.im))),
+        trivial_multiplier_error: c.trivial_multiplier_error,
+        eigen_residual: f.eigen_residual,
+        nontrivial_multipliers: multiplier_records(f.multipliers.iter().map(|z| (z.re, z.im))),
+        verified: f.eigen_residual <= tolerance,
     }
 }
 
@@ -382,43 +491,29 @@ pub fn pipe_cycles(
     case: &PipeCase,
     o: &PipeCycleOptions,
 ) -> Result<PipeCycleReport, AnalysisError> {
-    let (hopf, br) = pipe_cycle_branch(case, o)?;
-    let tolerance = o
-        .refinement
-        .as_ref()
-        .map_or(MeshRefinement::default().tolerance, |r| r.tolerance);
-    let points = br
+    let start = pipe_hopf_start(case, o)?;
+    let checked = checked_branch(case, o, &start)?;
+    let (hopf, br) = (start.summary, &checked.branch);
+    let refinement = o.refinement.clone().unwrap_or_default();
+    let tolerance = refinement.tolerance;
+    let points: Vec<PipeCycleRecord> = br
         .points
         .iter()
-        .map(|c| {
-            let (y1_min, y1_max) = c.component_range(0);
-            let stability =
-                orbit_stability(c.stable, nontrivial_moduli(c), c.trivial_multiplier_error);
-            PipeCycleRecord {
-                beta: c.parameter,
-                period: c.period,
-                y1_min,
-                y1_max,
-                stable: stability == Stability::Stable,
-                stability,
-                multipliers: c
-                    .multipliers
-                    .iter()
-                    .take(8)
-                    .map(|z| PipeMultiplier { re: z.re, im: z.im })
-                    .collect(),
-                trivial_multiplier_error: c.trivial_multiplier_error,
-            }
-        })
+        .zip(&checked.points)
+        .map(|(c, f)| cycle_record(c, f, tolerance))
         .collect();
-    let folds = br
-        .of_kind(CycleSpecialKind::Fold)
-        .map(|s| special(&s.point))
-        .collect();
-    let grazing = br
-        .of_kind(CycleSpecialKind::Grazing)
-        .map(|s| special(&s.point))
-        .collect();
+    let specials = |kind: CycleSpecialKind| -> Vec<PipeSpecialRecord> {
+        br.special
+            .iter()
+            .zip(&checked.special)
+            .filter(|(s, _)| s.kind == kind)
+            .map(|(s, f)| special(&s.point, f))
+            .collect()
+    };
+    let (folds, grazing) = (
+        specials(CycleSpecialKind::Fold),
+        specials(CycleSpecialKind::Grazing),
+    );
     let diagnostics = PipeCycleDiagnostics {
         ntst: o.ntst,
         ncol: o.ncol,
@@ -429,12 +524,19 @@ pub fn pipe_cycles(
         mesh_adaptations: br.mesh_adaptations,
         max_residual: br.max_residual(),
         max_trivial_multiplier_error: br.max_trivial_multiplier_error(),
+        max_eigen_residual: points.iter().fold(0.0, |a, p| a.max(p.eigen_residual)),
         refined_points: br
             .points
             .iter()
             .filter(|p| p.orbit.mesh.ntst > o.ntst)
             .count(),
         unverified_points: br
+            .points
+            .iter()
+            .zip(&checked.points)
+            .filter(|(c, f)| !(check_value(&refinement, c, f) <= tolerance))
+            .count(),
+        trivial_multiplier_over_tolerance: br
             .points
             .iter()
             .filter(|p| !(p.trivial_multiplier_error <= tolerance))

@@ -297,12 +297,15 @@ fn s_model_converges_to_the_ddae_at_first_order_in_one_over_s() {
     assert!(fold(lim) < lim.beta_cr && lim.beta_cr - fold(lim) < 1e-2);
 }
 
-/// Fig 10's branch at `q` (DDAE) on `ntst` intervals, verified by local mesh refinement if
-/// `refine`.
+/// Fig 10's branch at `q` (DDAE) on `ntst` intervals, verified by local mesh refinement of the
+/// trivial-multiplier check if `refine`.
 fn fig10_branch(q: f64, ntst: usize, refine: bool) -> prv_analysis::pipe_cycles::PipeCycleReport {
     let o = PipeCycleOptions {
         ntst,
-        refinement: refine.then(prv_continuation::MeshRefinement::default),
+        refinement: refine.then(|| prv_continuation::MeshRefinement {
+            check: prv_continuation::VerificationCheck::TrivialMultiplier,
+            ..Default::default()
+        }),
         ..PipeCycleOptions::default()
     };
     pipe_cycles(&case(q), &o).unwrap()
@@ -352,4 +355,34 @@ fn fig10_q3_refinement_reduces_the_multiplier_error_and_the_fold_is_mesh_indepen
     );
     assert!((fa - fb).abs() < 1e-6, "fold {fa} vs {fb}");
     assert!((plain.folds[0].beta - fa).abs() > 1e-7);
+}
+
+/// The folds of Fig 10's branch at `q` on `ntst` intervals, each located again on refined meshes
+/// until a round moves it by at most the default fold tolerance (the cycles themselves are not
+/// refined: a check tolerance of 1).
+fn relocated_folds(q: f64, ntst: usize) -> Vec<(f64, usize)> {
+    let o = PipeCycleOptions {
+        ntst,
+        refinement: Some(prv_continuation::MeshRefinement {
+            tolerance: 1.0,
+            ..Default::default()
+        }),
+        ..PipeCycleOptions::default()
+    };
+    let r = pipe_cycles(&case(q), &o).unwrap();
+    r.folds.iter().map(|f| (f.beta, f.ntst)).collect()
+}
+
+#[test]
+fn fig10_folds_agree_to_1e_6_between_two_mesh_sizes() {
+    for (q, count) in [(3.0, 1), (10.0, 3)] {
+        let (a, b) = (relocated_folds(q, 100), relocated_folds(q, 140));
+        eprintln!("q = {q}: folds from NTST 100 {a:?}, from NTST 140 {b:?}");
+        assert_eq!(a.len(), count, "q = {q}: {a:?}");
+        assert_eq!(b.len(), count, "q = {q}: {b:?}");
+        for ((fa, na), (fb, nb)) in a.iter().zip(&b) {
+            assert!((fa - fb).abs() < 1e-6, "q = {q}: fold {fa} vs {fb}");
+            assert!(*na > 100 && *nb > 140, "located on refined meshes: {na}, {nb}");
+        }
+    }
 }

@@ -12,7 +12,7 @@ use num_complex::Complex64 as C;
 use prv_continuation::delay::roots::{characteristic_roots, LinearDelaySystem, RootOptions};
 use prv_continuation::{
     continue_delay_cycles, core::palc::initial_point, CollocationNodes, CycleSettings, Dde,
-    DelayCycleProblem, DelayCycleSettings,
+    DeflatedFloquet, DelayCycleProblem, DelayCycleSettings,
 };
 use prv_continuation::{Mesh, PeriodicOrbit};
 use prv_model::{DelayVectorField, Delays, Parameterised};
@@ -93,6 +93,17 @@ fn guess(mesh: Mesh, rho: f64) -> PeriodicOrbit {
         o[0] = 1.05 * rho * a.cos();
         o[1] = 0.97 * rho * a.sin() + 0.02;
     })
+}
+
+/// Corrects the guess at fixed parameters; returns the deflated Floquet check of the cycle.
+fn solve_deflated(rho: f64, tau: f64, ntst: usize, ncol: usize) -> DeflatedFloquet {
+    let p = [rho, tau];
+    let g = guess(Mesh::uniform(ntst, ncol).unwrap(), rho);
+    let sys = Dde(&Rotating);
+    let pr = DelayCycleProblem::new(&sys, &p, 0, &g, None, CollocationNodes::Gauss).unwrap();
+    let u0 = pr.pack(&g, rho).unwrap();
+    let pt = initial_point(&pr, &u0, &CycleSettings::default().continuation).unwrap();
+    pr.deflated_floquet(&pt.u).unwrap()
 }
 
 /// Corrects the guess at fixed parameters; returns the problem's orbit and multipliers.
@@ -231,4 +242,60 @@ fn branch_in_rho_stays_on_the_exact_family() {
     }
     check_multipliers(&last.multipliers, last.trivial, (1.2, 1.0, 5.0), 1e-8, 1e-3);
     assert!(b.special.is_empty(), "{:?}", b.special.len());
+}
+
+#[test]
+fn trivial_mode_residual_converges_at_the_collocation_order() {
+    // ρ = ‖M v − v‖/‖v‖ of v = ẇ from the collocation polynomials: O(h^m) (the derivative of a
+    // degree-m interpolant), for τ shorter and longer than the period
+    for (tau, ncol) in [(1.0, 3), (1.0, 4), (8.0, 4)] {
+        let res: Vec<f64> = [8, 16, 32]
+            .iter()
+            .map(|&nt| solve_deflated(1.0, tau, nt, ncol).eigen_residual)
+            .collect();
+        eprintln!("τ = {tau}, m = {ncol}: residuals {res:?}");
+        for w in res.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            assert!(
+                order > ncol as f64 - 0.3,
+                "τ = {tau}, m = {ncol}: residuals {res:?}, observed order {order}"
+            );
+        }
+    }
+}
+
+#[test]
+fn deflated_multipliers_are_the_full_set_without_the_trivial_one() {
+    // away from a fold the full eigenvalue set is well-conditioned: the deflated set is the full
+    // set less its trivial multiplier, and it matches the exact multipliers
+    for (tau, ntst, ncol, lam_max, spurious) in [(1.0, 40, 5, 5.0, 1e-3), (8.0, 60, 6, 12.0, 0.16)] {
+        let f = solve_deflated(1.0, tau, ntst, ncol);
+        assert_eq!(f.multipliers.len() + 1, f.full_multipliers.len());
+        assert!(f.trivial_multiplier_error() < 1e-8);
+        assert!(f.eigen_residual < 1e-6, "residual {}", f.eigen_residual);
+        let mut compared = 0;
+        for (k, z) in f.full_multipliers.iter().enumerate() {
+            if k == f.trivial || z.norm() < 1e-3 {
+                continue;
+            }
+            let near = f
+                .multipliers
+                .iter()
+                .map(|m| (m - z).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(near < 1e-9, "full multiplier {z}: nearest deflated at {near:e}");
+            compared += 1;
+        }
+        assert!(compared >= 3, "only {compared} multipliers compared");
+        // the deflated set has no multiplier at 1 (the exact ones have only the trivial one)
+        let at_one = f.multipliers.iter().filter(|m| (*m - 1.0).norm() < 1e-3).count();
+        assert_eq!(at_one, 0, "{:?}", &f.multipliers[..4]);
+        check_multipliers(
+            &[vec![C::new(1.0, 0.0)], f.multipliers.clone()].concat(),
+            0,
+            (1.0, tau, lam_max),
+            1e-8,
+            spurious,
+        );
+    }
 }

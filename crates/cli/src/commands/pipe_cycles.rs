@@ -1,7 +1,8 @@
 //! `prv pipe-cycles --q Q --tau T --zeta Z --phi P [--stiffness S]`: the limit-cycle branch in β
 //! of the vessel–valve–pipe system born at its first delayed Hopf point (Fig 10), by collocation
 //! of the DDAE (Eqs 34–37) or of the S-model (Eqs 40–43), with Floquet multipliers and their
-//! accuracy check, folds and the grazing point.
+//! accuracy check (the residual of the trivial mode; `--refine` recomputes the cycles that fail
+//! it on refined meshes), folds and the grazing point.
 
 use super::{ensure_dir, file, Context};
 use crate::error::CliError;
@@ -48,6 +49,11 @@ pub struct Args {
     /// Maximum number of branch steps.
     #[arg(long, default_value_t = PipeCycleOptions::default().max_steps, value_parser = options::CONTINUATION_STEPS, allow_hyphen_values = true)]
     max_steps: usize,
+    /// Verify the branch: recompute every cycle whose trivial-mode residual exceeds 1e-6 on a
+    /// locally refined mesh (up to 400 intervals) and locate each fold again on refined meshes
+    /// until it moves by at most 1e-7.
+    #[arg(long)]
+    refine: bool,
     /// Output folder for `pipe_cycles_q_Q_tau_T[_S_S].{json,png,svg}`.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -142,6 +148,9 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ntst: a.ntst,
         ncol: a.ncol,
         max_steps: a.max_steps,
+        refinement: a
+            .refine
+            .then(prv_continuation::MeshRefinement::default),
         ..PipeCycleOptions::default()
     };
     let r = pipe_cycles(&case, &o)?;
@@ -160,7 +169,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let (png, svg) = (file(&a.out, &name, "png"), file(&a.out, &name, "svg"));
     diagram(&r).save(&png, &svg)?;
     let title = format!(
-        "Cycle branch from the {} Hopf point β = {:.10} at q = {}, τ = {}: {} points, {} folds, {} grazing, max |μ_trivial − 1| = {:.1e} (written to {})",
+        "Cycle branch from the {} Hopf point β = {:.10} at q = {}, τ = {}: {} points, {} folds, {} grazing, max |μ_trivial − 1| = {:.1e}, max trivial-mode residual = {:.1e} ({} points above 1e-6) (written to {})",
         r.hopf.kind,
         r.hopf.beta,
         a.q,
@@ -169,6 +178,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         r.folds.len(),
         r.grazing.len(),
         r.diagnostics.max_trivial_multiplier_error,
+        r.diagnostics.max_eigen_residual,
+        r.diagnostics.unverified_points,
         a.out.display()
     );
     if ctx.format == crate::output::Format::Json {
@@ -191,7 +202,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         .map(|p| {
             json!({"beta": p.beta, "period": p.period, "y1_min": p.y1_min, "y1_max": p.y1_max,
                    "stable": p.stable, "stability": p.stability,
-                   "trivial_multiplier_error": p.trivial_multiplier_error})
+                   "trivial_multiplier_error": p.trivial_multiplier_error,
+                   "eigen_residual": p.eigen_residual, "verified": p.verified})
         })
         .collect();
     Ok(render(&json!(rows), ctx.format, &title))

@@ -495,7 +495,9 @@ fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, Cl
 
 /// The paper's Fig 10: limit-cycle branches in β of the pipe DDAE (Eqs 34–37) at the plan's
 /// τ, ζ, φ (0.25, 0.39, 48.2), from the supercritical Hopf point at q = 3 and the subcritical one
-/// at q = 10 (with its fold close to the Hopf point), by collocation of the DDAE itself.
+/// at q = 10 (with its fold close to the Hopf point), by collocation of the DDAE itself, verified:
+/// a cycle whose eigen-residual of the trivial mode exceeds the plan's check is recomputed on a
+/// locally refined mesh, and each fold located again on refined meshes until it stays put.
 fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, CliError> {
     let (dir, delta, plan) = (r.dir, r.delta, &r.plan.fig10);
     let (zeta, tau, phi, ntst) = (plan.zeta, plan.tau, plan.phi, plan.ntst);
@@ -511,6 +513,10 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
         let o = PipeCycleOptions {
             tau,
             ntst,
+            refinement: Some(prv_continuation::MeshRefinement {
+                tolerance: check,
+                ..Default::default()
+            }),
             ..PipeCycleOptions::default()
         };
         let branch = {
@@ -521,48 +527,43 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
         write_json(&file(dir, &name, "json"), &json!(branch))?;
         super::pipe_cycles::diagram(&branch)
             .save(&file(dir, &name, "png"), &file(dir, &name, "svg"))?;
-        let unverified = branch
-            .points
-            .iter()
-            .filter(|p| p.trivial_multiplier_error.is_nan() || p.trivial_multiplier_error > check)
-            .count();
-        let folds: Vec<String> = branch
-            .folds
-            .iter()
-            .map(|f| format!("{:.6}", f.beta))
-            .collect();
-        let grazing: Vec<String> = branch
-            .grazing
-            .iter()
-            .map(|g| format!("{:.6}", g.beta))
-            .collect();
+        let d = &branch.diagnostics;
+        let listed = |v: &[prv_analysis::pipe_cycles::PipeSpecialRecord]| {
+            let s: Vec<String> = v.iter().map(|f| format!("{:.7}", f.beta)).collect();
+            if s.is_empty() {
+                "none".to_string()
+            } else {
+                s.join(", ")
+            }
+        };
         figures.push(Figure {
             id: format!("fig10-q{q}"),
             caption: format!(
                 "The paper's Fig 10 (q = {q}): limit cycles of the pipe DDAE in β at τ = {tau}, \
                  ζ = {zeta}, φ = {phi} by collocation (NTST {ntst}, degree {}), lift min/max \
                  (solid stable, dashed unstable). {} Hopf point β = {:.8}, ω = {:.6}, l1 = {:.4e}; \
-                 folds of cycles at β = {}; grazing at β = {}. {} of {} points have a \
-                 trivial-multiplier error above {check:e} (largest {:.1e}): their stability is \
-                 not verified.",
+                 folds of cycles at β = {} (each located again on refined meshes until it moves \
+                 by at most {:.0e}); grazing at β = {}. Checked at every point: the residual \
+                 ‖Mv − v‖/‖v‖ of the monodromy operator M on the orbit's derivative v (the \
+                 trivial Floquet mode), at most {check:e} (largest {:.1e}; {} of {} points \
+                 recomputed on a refined mesh, up to NTST {}); the stability from the multipliers \
+                 of M deflated by v. {} of {} points are not verified. (The eigenvalue nearest 1, \
+                 ill-conditioned near a fold, is off 1 by up to {:.1e}.)",
                 o.ncol,
                 branch.hopf.kind,
                 branch.hopf.beta,
                 branch.hopf.omega,
                 branch.hopf.l1,
-                if folds.is_empty() {
-                    "none".into()
-                } else {
-                    folds.join(", ")
-                },
-                if grazing.is_empty() {
-                    "none".into()
-                } else {
-                    grazing.join(", ")
-                },
-                unverified,
+                listed(&branch.folds),
+                prv_continuation::MeshRefinement::default().fold_tolerance,
+                listed(&branch.grazing),
+                d.max_eigen_residual,
+                d.refined_points,
                 branch.points.len(),
-                branch.diagnostics.max_trivial_multiplier_error,
+                d.max_ntst,
+                d.unverified_points,
+                branch.points.len(),
+                d.max_trivial_multiplier_error,
             ),
             stem: name,
             data: vec!["json".into()],
@@ -572,7 +573,11 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
             "kind": branch.hopf.kind, "l1": branch.hopf.l1,
             "folds": branch.folds.iter().map(|f| f.beta).collect::<Vec<_>>(),
             "grazing": branch.grazing.iter().map(|g| g.beta).collect::<Vec<_>>(),
-            "unverified_points": unverified}));
+            "unverified_points": d.unverified_points,
+            "trivial_multiplier_over_check": d.trivial_multiplier_over_tolerance,
+            "max_eigen_residual": d.max_eigen_residual,
+            "max_trivial_multiplier_error": d.max_trivial_multiplier_error,
+            "refined_points": d.refined_points, "max_ntst": d.max_ntst}));
     }
     Ok(cases)
 }

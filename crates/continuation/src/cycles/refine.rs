@@ -1,11 +1,15 @@
-//! Verification of computed cycles by local mesh refinement: a cycle whose trivial Floquet
-//! multiplier is off 1 by more than a tolerance is moved to a mesh with more intervals where the
+//! Verification of computed cycles by local mesh refinement: a cycle whose Floquet check
+//! ([`VerificationCheck`]) exceeds a tolerance is moved to a mesh with more intervals where the
 //! error density of its orbit is large, re-corrected there and its multipliers recomputed, until
 //! the check passes or a bound on the mesh is reached; a fold of cycles is located again on the
-//! refined mesh of its cycle.
+//! refined mesh of its cycle, and on further refined meshes until its parameter changes by at
+//! most [`MeshRefinement::fold_tolerance`].
 //!
 //! The trivial multiplier μ = 1 (the orbit's time derivative is a Floquet mode) is known exactly,
-//! so `|μ_trivial − 1|` measures the discretisation error of the monodromy operator. Where the
+//! so `|μ_trivial − 1|` measures the discretisation error of the monodromy operator away from a
+//! fold of cycles; near one (a second multiplier close to 1, a near Jordan block) it is
+//! ill-conditioned, and the eigen-residual of the known mode
+//! ([`crate::delay::collocation::DeflatedFloquet`]) is the well-conditioned check. Where the
 //! vector field is only finitely smooth along the orbit (a kink of a square root at a flow
 //! reversal, say) the error of collocation is concentrated in the few intervals round the kink,
 //! and equidistribution of the smooth-solution monitor does not remove it. There the density
@@ -21,11 +25,27 @@ use crate::core::palc::{
 use crate::cycles::branch::{correct_orthogonal, cycle_point, CyclePoint};
 use crate::cycles::{CycleCollocation, Mesh, PeriodicOrbit};
 
+/// The accuracy check of a cycle's multipliers that the refinement drives below its tolerance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum VerificationCheck {
+    /// `|μ_trivial − 1|` of the computed eigenvalue nearest 1 (ill-conditioned near a fold).
+    TrivialMultiplier,
+    /// The relative eigen-residual `‖M v − v‖ / ‖v‖` of the known trivial mode v = ẇ (delayed
+    /// systems; [`crate::delay::collocation::DeflatedFloquet`]).
+    #[default]
+    EigenResidual,
+}
+
 /// How far a cycle is refined. Every default is documented on its field.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeshRefinement {
-    /// The cycle is verified when `|μ_trivial − 1|` is at most this. Default 1e-6.
+    /// The cycle is verified when its check is at most this. Default 1e-6.
     pub tolerance: f64,
+    /// The check. Default [`VerificationCheck::EigenResidual`].
+    pub check: VerificationCheck,
+    /// A relocated fold is accepted when one more refinement round moves its parameter by at
+    /// most this. Default 1e-7.
+    pub fold_tolerance: f64,
     /// A round splits every interval whose error density is at least this fraction of the
     /// largest. Default 0.5.
     pub split_fraction: f64,
@@ -39,6 +59,8 @@ impl Default for MeshRefinement {
     fn default() -> Self {
         MeshRefinement {
             tolerance: 1e-6,
+            check: VerificationCheck::default(),
+            fold_tolerance: 1e-7,
             split_fraction: 0.5,
             max_ntst: 400,
             max_rounds: 8,
@@ -49,14 +71,23 @@ impl Default for MeshRefinement {
 /// A cycle after refinement.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RefinedCycle {
-    /// The cycle with the smallest trivial-multiplier error met, on its mesh (the input cycle if
-    /// it passed the check already or no refinement improved it).
+    /// The cycle with the smallest check met, on its mesh (the input cycle if it passed the
+    /// check already or no refinement improved it).
     pub point: CyclePoint,
-    /// `|μ_trivial − 1| ≤` [`MeshRefinement::tolerance`] on the final mesh.
+    /// The check ([`MeshRefinement::check`]) of `point`.
+    pub error: f64,
+    /// `error ≤` [`MeshRefinement::tolerance`] on the final mesh (for a fold also: its last
+    /// refinement round moved it by at most [`MeshRefinement::fold_tolerance`]).
     pub verified: bool,
     /// Refinement rounds taken.
     pub rounds: usize,
+    /// A relocated fold: the change of its parameter in its last refinement round (None for a
+    /// cycle, or a fold located on one mesh only).
+    pub fold_change: Option<f64>,
 }
+
+/// The check of a cycle of the problem `P` ([`MeshRefinement::check`]).
+pub(crate) type CheckFn<'c, P> = &'c dyn Fn(&P, &CyclePoint) -> Result<f64, ContinuationError>;
 
 impl Mesh {
     /// The mesh with every interval j where `split[j]` cut into two halves.
@@ -103,12 +134,11 @@ fn border<P: CycleCollocation>(pr: &P, secant: (f64, f64)) -> Vec<f64> {
     b
 }
 
-/// Refines `point` (a cycle of `pr`'s problem, on `pr`'s mesh) until its trivial multiplier
-/// passes [`MeshRefinement::tolerance`] or a bound is reached. Each round splits the intervals of
+/// Refines `point` (a cycle of `pr`'s problem, on `pr`'s mesh) until its `check` passes
+/// [`MeshRefinement::tolerance`] or a bound is reached. Each round splits the intervals of
 /// largest error density, interpolates the orbit onto the new mesh and corrects it by Newton on
 /// the hyperplane through the cycle orthogonal to `secant = (ΔT, Δα)`. Returns the cycle with the
-/// smallest trivial-multiplier error met (the input one included); a failed correction ends the
-/// refinement.
+/// smallest check met (the input one included); a failed correction ends the refinement.
 pub(crate) fn refine_cycle<P: CycleCollocation>(
     pr: &P,
     point: &CyclePoint,
@@ -116,9 +146,11 @@ pub(crate) fn refine_cycle<P: CycleCollocation>(
     refinement: &MeshRefinement,
     continuation: &ContinuationSettings,
     stability_tol: f64,
+    check: CheckFn<'_, P>,
 ) -> Result<RefinedCycle, ContinuationError> {
     let mut current = point.clone();
     let mut best = point.clone();
+    let mut best_error = check(pr, point)?;
     let mut rounds = 0;
     // a NaN error is not within the tolerance: refine on
     let within = |e: f64| {
@@ -127,7 +159,7 @@ pub(crate) fn refine_cycle<P: CycleCollocation>(
             Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
         )
     };
-    while !within(best.trivial_multiplier_error) && rounds < refinement.max_rounds {
+    while !within(best_error) && rounds < refinement.max_rounds {
         let mesh = &current.orbit.mesh;
         let room = refinement.max_ntst.saturating_sub(mesh.ntst);
         let split = intervals_to_split(&current.orbit, refinement.split_fraction, room);
@@ -150,25 +182,28 @@ pub(crate) fn refine_cycle<P: CycleCollocation>(
         };
         current = cycle_point(&npr, &c, stability_tol)?;
         rounds += 1;
-        if current.trivial_multiplier_error < best.trivial_multiplier_error {
+        let error = check(&npr, &current)?;
+        if error < best_error {
             best = current.clone();
+            best_error = error;
         }
     }
-    let verified = best.trivial_multiplier_error <= refinement.tolerance;
     Ok(RefinedCycle {
         point: best,
-        verified,
+        error: best_error,
+        verified: within(best_error),
         rounds,
+        fold_change: None,
     })
 }
 
-/// Locates a fold of cycles again on a refined mesh: the fold's cycle `fold` is refined
+/// Locates a fold of cycles again on refined meshes: the fold's cycle `fold` is refined
 /// ([`refine_cycle`], along the secant from `before`, the branch's cycle before it; the mesh of
-/// its best cycle is used whether or not that passed the check), `before` is moved to that mesh and
-/// corrected there, and the curve is continued from it through the
-/// fold (steps of the distance between the two cycles, at most `2 · 4` of them); the first zero
-/// of the LPC test function is the fold on the refined mesh. `pr` is the problem on `fold`'s
-/// mesh.
+/// its best cycle is used whether or not that passed the check) and the fold located on that
+/// mesh ([`fold_on_mesh`]); then the located fold's mesh is refined once more where its error
+/// density is large and the fold located again, until a round moves it by at most
+/// [`MeshRefinement::fold_tolerance`] or a bound on the mesh is reached. `pr` is the problem on
+/// `fold`'s mesh.
 pub(crate) fn relocate_fold<P: CycleCollocation>(
     pr: P,
     before: &CyclePoint,
@@ -176,16 +211,66 @@ pub(crate) fn relocate_fold<P: CycleCollocation>(
     refinement: &MeshRefinement,
     continuation: &ContinuationSettings,
     stability_tol: f64,
+    check: CheckFn<'_, P>,
 ) -> Result<RefinedCycle, ContinuationError> {
     let secant = (
         fold.period - before.period,
         fold.parameter - before.parameter,
     );
-    let refined = refine_cycle(&pr, fold, secant, refinement, continuation, stability_tol)?;
-    let npr = pr.with_reference(&refined.point.orbit)?;
-    let mesh = refined.point.orbit.mesh.clone();
-    let ub = npr.pack_orbit(&before.orbit.remesh(mesh.clone()), before.parameter)?;
-    let uf = npr.pack_orbit(&refined.point.orbit, refined.point.parameter)?;
+    let refined = refine_cycle(&pr, fold, secant, refinement, continuation, stability_tol, check)?;
+    let mut rounds = refined.rounds;
+    let (mut located, mut npr) =
+        fold_on_mesh(&pr, before, &refined.point, continuation, stability_tol)?;
+    let mut fold_change = None;
+    while rounds < 2 * refinement.max_rounds {
+        let mesh = &located.orbit.mesh;
+        let room = refinement.max_ntst.saturating_sub(mesh.ntst);
+        let split = intervals_to_split(&located.orbit, refinement.split_fraction, room);
+        if !split.contains(&true) {
+            break;
+        }
+        let mut finer = located.clone();
+        finer.orbit = located.orbit.remesh(mesh.split(&split)?);
+        let Ok((next, next_pr)) = fold_on_mesh(&pr, before, &finer, continuation, stability_tol)
+        else {
+            break;
+        };
+        rounds += 1;
+        let change = (next.parameter - located.parameter).abs();
+        fold_change = Some(change);
+        (located, npr) = (next, next_pr);
+        if change <= refinement.fold_tolerance {
+            break;
+        }
+    }
+    let error = check(&npr, &located)?;
+    let verified = error <= refinement.tolerance
+        && fold_change.is_none_or(|c| c <= refinement.fold_tolerance);
+    Ok(RefinedCycle {
+        point: located,
+        error,
+        verified,
+        rounds,
+        fold_change,
+    })
+}
+
+/// The fold of cycles on the mesh of `target` (a cycle near the fold, its orbit on that mesh,
+/// not necessarily corrected there): `before` is moved to that mesh and corrected there, and the
+/// curve is continued from it through the fold (steps of the distance between the two cycles, at
+/// most `2 · 4` of them); the first zero of the LPC test function is the fold. Returns it and the
+/// problem on its mesh.
+fn fold_on_mesh<P: CycleCollocation>(
+    pr: &P,
+    before: &CyclePoint,
+    target: &CyclePoint,
+    continuation: &ContinuationSettings,
+    stability_tol: f64,
+) -> Result<(CyclePoint, P), ContinuationError> {
+    let npr = pr.with_reference(&target.orbit)?;
+    let mesh = target.orbit.mesh.clone();
+    let ub = npr.pack_orbit(&before.orbit.remesh(mesh), before.parameter)?;
+    let uf = npr.pack_orbit(&target.orbit, target.parameter)?;
     let mut dir: Vec<f64> = uf.iter().zip(&ub).map(|(a, b)| a - b).collect();
     let dist = norm2(&dir);
     dir.iter_mut().for_each(|x| *x /= dist);
@@ -222,10 +307,5 @@ pub(crate) fn relocate_fold<P: CycleCollocation>(
         });
     };
     let point = cycle_point(&npr, &z.point, stability_tol)?;
-    let verified = point.trivial_multiplier_error <= refinement.tolerance;
-    Ok(RefinedCycle {
-        point,
-        verified,
-        rounds: refined.rounds,
-    })
+    Ok((point, npr))
 }

@@ -9,9 +9,10 @@
 //! [`CycleSettings::adapt_tolerance`] (the last point is then re-corrected on the new mesh; if
 //! that fails, the old mesh is kept).
 //!
-//! A computed cycle whose trivial multiplier check fails is verified on a locally refined mesh
-//! by [`refine_delay_cycle`], a fold of cycles located again there by [`relocate_delay_fold`]
-//! ([`crate::cycles::refine`]).
+//! A computed cycle whose Floquet check fails (by default the eigen-residual of its trivial mode,
+//! [`delay_cycle_floquet`]) is verified on a locally refined mesh by [`refine_delay_cycle`], a
+//! fold of cycles located again there and on further refined meshes until it stays put by
+//! [`relocate_delay_fold`] ([`crate::cycles::refine`]).
 //!
 //! Start at a Hopf point `λ = iω` of the linearisation at the equilibrium `w₀` (from
 //! [`crate::delay::hopf`]): with `Δ(iω) q = 0`, `p Δ'(iω) q = 1`, crossing speed `μ' = Re dλ/dα`
@@ -25,9 +26,13 @@ use crate::core::palc::{keep_going, ContinuationObserver};
 use crate::cycles::branch::{
     continue_segments, BranchStart, CycleBranch, CyclePoint, CycleSettings, CycleSpecialKind,
 };
-use crate::cycles::refine::{refine_cycle, relocate_fold, MeshRefinement, RefinedCycle};
+use crate::cycles::refine::{
+    refine_cycle, relocate_fold, MeshRefinement, RefinedCycle, VerificationCheck,
+};
 use crate::cycles::{GrazingFn, Mesh, PeriodicOrbit};
-use crate::delay::collocation::{CollocationNodes, DelayCycleProblem, DelayedSystem};
+use crate::delay::collocation::{
+    CollocationNodes, DeflatedFloquet, DelayCycleProblem, DelayedSystem,
+};
 use crate::delay::hopf::{DelayHopfPoint, LyapunovCoefficient};
 use num_complex::Complex64;
 
@@ -223,6 +228,33 @@ fn point_problem<'a, S: DelayedSystem + ?Sized>(
     DelayCycleProblem::new(sys, &params, index, &point.orbit, grazing, dsettings.nodes)
 }
 
+/// The well-conditioned Floquet check of `point`, a cycle of `branch` (a branch of `sys`
+/// computed with `dsettings`): the eigen-residual of its trivial mode and its deflated
+/// multipliers on its own mesh ([`DeflatedFloquet`]).
+pub fn delay_cycle_floquet<S: DelayedSystem + ?Sized>(
+    sys: &S,
+    branch: &DelayCycleBranch,
+    point: &CyclePoint,
+    dsettings: &DelayCycleSettings,
+) -> Result<DeflatedFloquet, ContinuationError> {
+    let pr = point_problem(sys, branch, point, None, dsettings)?;
+    pr.deflated_floquet(&pr.pack(&point.orbit, point.parameter)?)
+}
+
+/// The check of `refinement` of a cycle of `pr` (on `pr`'s mesh).
+fn refinement_check<S: DelayedSystem + ?Sized>(
+    refinement: &MeshRefinement,
+    pr: &DelayCycleProblem<'_, S>,
+    point: &CyclePoint,
+) -> Result<f64, ContinuationError> {
+    match refinement.check {
+        VerificationCheck::TrivialMultiplier => Ok(point.trivial_multiplier_error),
+        VerificationCheck::EigenResidual => {
+            pr.trivial_mode_residual(&pr.pack(&point.orbit, point.parameter)?)
+        }
+    }
+}
+
 /// The secant `(ΔT, Δα)` of the branch at its point `k` (central where both neighbours exist).
 fn branch_secant(branch: &DelayCycleBranch, k: usize) -> (f64, f64) {
     let p = &branch.points;
@@ -232,7 +264,7 @@ fn branch_secant(branch: &DelayCycleBranch, k: usize) -> (f64, f64) {
 
 /// Verifies the cycle `k` of `branch` (a branch of `sys` computed with `dsettings` and the
 /// grazing function `grazing`): refines its mesh where its error density is large until its
-/// trivial multiplier passes `refinement.tolerance` or a bound is reached
+/// check ([`MeshRefinement::check`]) passes `refinement.tolerance` or a bound is reached
 /// ([`crate::cycles::refine`]); each refined cycle is corrected on the hyperplane orthogonal to
 /// the branch's secant at `k`, so it stays at the branch's place.
 pub fn refine_delay_cycle<S: DelayedSystem + ?Sized>(
@@ -259,12 +291,14 @@ pub fn refine_delay_cycle<S: DelayedSystem + ?Sized>(
         refinement,
         &cs.continuation,
         cs.stability_tol,
+        &|p, c| refinement_check(refinement, p, c),
     )
 }
 
 /// Locates the fold of cycles `special[s]` of `branch` again on the mesh that verifies its
 /// cycle ([`crate::cycles::refine`]): the fold's cycle is refined, the branch's cycle before it is
-/// moved to that mesh, and the curve is continued from there through the fold.
+/// moved to that mesh, and the curve is continued from there through the fold; the fold's mesh is
+/// then refined further until the fold moves by at most [`MeshRefinement::fold_tolerance`].
 pub fn relocate_delay_fold<S: DelayedSystem + ?Sized>(
     sys: &S,
     branch: &DelayCycleBranch,
@@ -289,5 +323,6 @@ pub fn relocate_delay_fold<S: DelayedSystem + ?Sized>(
         refinement,
         &cs.continuation,
         cs.stability_tol,
+        &|p, c| refinement_check(refinement, p, c),
     )
 }

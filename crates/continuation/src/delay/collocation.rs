@@ -30,20 +30,13 @@
 //! continuation are solved by faer's sparse LU, with the relative residual of the solution
 //! checked.
 //!
-//! # Floquet multipliers (DDE-BIFTOOL's `mult_app`)
+//! # Floquet multipliers
 //!
-//! With `θ = max_k τ_k/T`, the history segment `[−θ, 0]` is covered by the H intervals of the
-//! periodically extended mesh that intersect it (H > N when τ > T). The linearised collocation
-//! equations on `[0, 1]` map the values of a history on these intervals to the solution on
-//! `[0, 1]` (solved interval by interval: each delayed time lies before its collocation point,
-//! so the system is block lower triangular), and the values on the H intervals before `t = 1`
-//! form the new history (for τ > T partly a shift of the old one). This linear map is the
-//! discretised monodromy operator; its eigenvalues approximate the Floquet multipliers. One of
-//! them is 1 (the trivial multiplier); its computed distance from 1 is reported as the accuracy
-//! check.
+//! See [`floquet`]: the discretised monodromy operator, its trivial mode and the deflated
+//! multipliers.
 
 use crate::core::error::ContinuationError;
-use crate::core::linalg::{eigenvalues, Lu};
+use crate::core::linalg::Lu;
 use crate::cycles::tables::{gauss_legendre, lagrange};
 use crate::cycles::{CycleCollocation, GrazingFn, Mesh, PeriodicOrbit};
 use faer::linalg::solvers::Solve;
@@ -53,6 +46,9 @@ use num_complex::Complex64;
 use prv_model::{DelayAlgebraicSystem, DelayVectorField, ModelError, Parameterised};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
+
+mod floquet;
+pub use floquet::DeflatedFloquet;
 
 /// Largest accepted relative residual `‖Ax − b‖∞ / (‖A‖∞ ‖x‖∞ + ‖b‖∞)` of a sparse solve.
 const SOLVE_RESIDUAL_MAX: f64 = 1e-9;
@@ -1139,119 +1135,6 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             sol[d + r] = yr[0] - yr[1..].iter().zip(&xb).map(|(a, b)| a * b).sum::<f64>();
         }
         Ok(sol.iter().all(|v| v.is_finite()).then_some(sol))
-    }
-
-    /// The discretised monodromy operator at u (see the module docs): a square row-major matrix
-    /// acting on the history values, and its dimension.
-    pub fn monodromy(&self, u: &[f64]) -> Result<(Vec<f64>, usize), ContinuationError> {
-        let (nt, m, d) = (self.mesh.ntst, self.mesh.ncol, self.d);
-        let nx = self.period_component();
-        let period = u[nx];
-        let p = self.params_at(u);
-        let nd = self.sys.n_delays();
-        let mut tau = vec![0.0; nd];
-        self.sys.delays(&p, &mut tau);
-        let theta = tau.iter().fold(0.0_f64, |a, b| a.max(*b)) / period;
-        // history intervals: the extended intervals E − H, …, −1 covering [−θ, 0]
-        let mut hcount = 0usize;
-        loop {
-            let q = -(hcount as i64) - 1;
-            let j = q.rem_euclid(nt as i64) as usize;
-            let left = self.mesh.t[j] + q.div_euclid(nt as i64) as f64;
-            hcount += 1;
-            if left <= -theta + 1e-14 {
-                break;
-            }
-        }
-        let hp = hcount * m + 1; // history points
-        let cols = hp * d;
-        let total = (hcount + nt) * m + 1; // extended points
-        let ext = |shift: i64, point: usize| -> Option<usize> {
-            let e = (hcount * m) as i64 + shift * (nt * m) as i64 + point as i64;
-            usize::try_from(e).ok().filter(|&e| e < total)
-        };
-        let nc = self.collocation_rows();
-        let mut rows = vec![RowValue::default(); nc];
-        let mut ent = Vec::with_capacity(nc * 12 * (m + 1));
-        self.visit(u, false, &mut rows, Some(&mut ent))?;
-        // X: extended point values as combinations of the history values
-        let mut x = vec![0.0; total * d * cols];
-        for r in 0..cols {
-            x[r * cols + r] = 1.0;
-        }
-        let bs = m * d;
-        let mut ent_by_interval: Vec<Vec<Entry>> = vec![Vec::new(); nt];
-        for e in ent {
-            ent_by_interval[e.row / bs].push(e);
-        }
-        for (j, list) in ent_by_interval.iter().enumerate() {
-            let first = ext(0, j * m + 1).expect("own interval is in range");
-            let mut a = vec![0.0; bs * bs];
-            let mut rhs = vec![0.0; bs * cols];
-            for e in list {
-                let r = e.row - j * bs;
-                let pe = ext(e.shift, e.point).ok_or_else(|| {
-                    ContinuationError::InvalidInput("delayed time outside the history".into())
-                })?;
-                if pe >= first && pe < first + m {
-                    a[r * bs + (pe - first) * d + e.comp] += e.value;
-                } else if pe < first {
-                    let src = &x[(pe * d + e.comp) * cols..(pe * d + e.comp + 1) * cols];
-                    for (o, s) in rhs[r * cols..(r + 1) * cols].iter_mut().zip(src) {
-                        *o -= e.value * s;
-                    }
-                } else {
-                    return Err(ContinuationError::InvalidInput(
-                        "a delayed time lies after its collocation point".into(),
-                    ));
-                }
-            }
-            let lu = BlockLu::new(a, bs).ok_or(ContinuationError::SingularMatrix {
-                what: "monodromy collocation block",
-                size: bs,
-                pivot_ratio: 0.0,
-            })?;
-            lu.solve_many(&mut rhs, cols);
-            x[first * d * cols..(first * d + bs) * cols].copy_from_slice(&rhs);
-        }
-        // M: the values on the last H intervals (points Nm … (N+H)m of the extended mesh)
-        let mut mono = vec![0.0; cols * cols];
-        for r in 0..cols {
-            let src = nt * m * d + r;
-            mono[r * cols..(r + 1) * cols].copy_from_slice(&x[src * cols..(src + 1) * cols]);
-        }
-        if mono.iter().any(|v| !v.is_finite()) {
-            return Err(ContinuationError::NonFinite {
-                quantity: "monodromy operator",
-                at: u.iter().take(8).copied().collect(),
-            });
-        }
-        Ok((mono, cols))
-    }
-
-    /// The Floquet multipliers at u by decreasing modulus, with the index of the trivial one
-    /// (the closest to 1).
-    pub fn multipliers(&self, u: &[f64]) -> Result<(Vec<Complex64>, usize), ContinuationError> {
-        if let Ok(g) = self.cache.lock() {
-            if let Some((_, ev, tr)) = g.iter().rev().find(|c| c.0 == u) {
-                return Ok((ev.clone(), *tr));
-            }
-        }
-        let (mono, size) = self.monodromy(u)?;
-        let mut ev = eigenvalues(&mono, size)?;
-        ev.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
-        let trivial = ev
-            .iter()
-            .enumerate()
-            .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
-            .map_or(0, |(i, _)| i);
-        if let Ok(mut g) = self.cache.lock() {
-            if g.len() >= CACHE_SIZE {
-                g.remove(0);
-            }
-            g.push((u.to_vec(), ev.clone(), trivial));
-        }
-        Ok((ev, trivial))
     }
 }
 

@@ -74,10 +74,14 @@ pub fn pipe_cycles_page(title: String, value: &Value, files: &[PathBuf]) -> Page
     .fact(
         "branch",
         format!(
-            "{} points; NTST {}, NCOL {}, trivial-multiplier error ≤ {}",
+            "{} points; NTST {} (refined up to {}), NCOL {}, trivial-mode residual ≤ {} \
+             ({} points above the check), trivial-multiplier error ≤ {}",
             points.len(),
             num_or_dash(number(diagnostics, "ntst")),
+            num_or_dash(number(diagnostics, "max_ntst")),
             num_or_dash(number(diagnostics, "ncol")),
+            num_or_dash(number(diagnostics, "max_eigen_residual")),
+            num_or_dash(number(diagnostics, "unverified_points")),
             num_or_dash(number(diagnostics, "max_trivial_multiplier_error"))
         ),
     );
@@ -105,6 +109,7 @@ pub fn pipe_cycles_page(title: String, value: &Value, files: &[PathBuf]) -> Page
             col("y1_max", "y1 max [-]"),
             col("stable", "stable"),
             col("trivial_multiplier_error", "trivial-μ error [-]"),
+            col("eigen_residual", "trivial-mode residual [-]"),
         ],
         &marks,
         &changes(&stable),
