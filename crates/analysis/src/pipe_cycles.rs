@@ -61,9 +61,9 @@ pub struct PipeCycleOptions {
     pub stop_at_grazing: bool,
     /// Verify the branch: every cycle whose check ([`MeshRefinement::check`], by default the
     /// eigen-residual of the trivial mode) exceeds the tolerance is recomputed on a locally
-    /// refined mesh, and every fold located again on the mesh that verifies its cycle and on
-    /// further refined meshes until it stays put to [`MeshRefinement::fold_tolerance`]
-    /// ([`prv_continuation::cycles::refine`]). Default None (the branch as computed).
+    /// refined mesh, and every fold located again on doubled meshes until it stays put to
+    /// [`MeshRefinement::fold_tolerance`] ([`prv_continuation::cycles::refine`]). Default None
+    /// (the branch as computed).
     pub refinement: Option<MeshRefinement>,
 }
 
@@ -383,7 +383,7 @@ fn delay_settings(o: &PipeCycleOptions) -> DelayCycleSettings {
 
 /// Verifies the branch in place: the cycles whose check (`r.check`, from their Floquet checks
 /// `checks`) exceeds `r.tolerance` are replaced by their refined versions (and their checks
-/// recomputed), the folds by their relocation on refined meshes ([`refine_delay_cycle`],
+/// recomputed), the folds by their relocation on doubled meshes ([`refine_delay_cycle`],
 /// [`relocate_delay_fold`]), in parallel (each cycle on its own; the result does not depend on
 /// the order).
 fn verify_branch(

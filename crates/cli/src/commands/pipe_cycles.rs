@@ -50,8 +50,8 @@ pub struct Args {
     #[arg(long, default_value_t = PipeCycleOptions::default().max_steps, value_parser = options::CONTINUATION_STEPS, allow_hyphen_values = true)]
     max_steps: usize,
     /// Verify the branch: recompute every cycle whose trivial-mode residual exceeds 1e-6 on a
-    /// locally refined mesh (up to 400 intervals) and locate each fold again on refined meshes
-    /// until it moves by at most 1e-7.
+    /// locally refined mesh (up to 400 intervals) and locate each fold again on meshes of 2, 4, …
+    /// times NTST intervals (up to 800) until it moves by at most 1e-7.
     #[arg(long)]
     refine: bool,
     /// Output folder for `pipe_cycles_q_Q_tau_T[_S_S].{json,png,svg}`.

@@ -1,9 +1,10 @@
 //! Verification of computed cycles by local mesh refinement: a cycle whose Floquet check
 //! ([`VerificationCheck`]) exceeds a tolerance is moved to a mesh with more intervals where the
 //! error density of its orbit is large, re-corrected there and its multipliers recomputed, until
-//! the check passes or a bound on the mesh is reached; a fold of cycles is located again on the
-//! refined mesh of its cycle, and on further refined meshes until its parameter changes by at
-//! most [`MeshRefinement::fold_tolerance`].
+//! the check passes or a bound on the mesh is reached; a fold of cycles is located again on
+//! meshes of twice, four times, … as many intervals until its parameter changes by at most
+//! [`MeshRefinement::fold_tolerance`] (its location is a global property of the orbit, whose
+//! error the adapted mesh spreads evenly).
 //!
 //! The trivial multiplier μ = 1 (the orbit's time derivative is a Floquet mode) is known exactly,
 //! so `|μ_trivial − 1|` measures the discretisation error of the monodromy operator away from a
@@ -43,9 +44,11 @@ pub struct MeshRefinement {
     pub tolerance: f64,
     /// The check. Default [`VerificationCheck::EigenResidual`].
     pub check: VerificationCheck,
-    /// A relocated fold is accepted when one more refinement round moves its parameter by at
+    /// A relocated fold is accepted when one more doubling of its mesh moves its parameter by at
     /// most this. Default 1e-7.
     pub fold_tolerance: f64,
+    /// The largest number of intervals of a relocated fold's mesh. Default 800.
+    pub fold_max_ntst: usize,
     /// A round splits every interval whose error density is at least this fraction of the
     /// largest. Default 0.5.
     pub split_fraction: f64,
@@ -61,6 +64,7 @@ impl Default for MeshRefinement {
             tolerance: 1e-6,
             check: VerificationCheck::default(),
             fold_tolerance: 1e-7,
+            fold_max_ntst: 800,
             split_fraction: 0.5,
             max_ntst: 400,
             max_rounds: 8,
@@ -197,13 +201,13 @@ pub(crate) fn refine_cycle<P: CycleCollocation>(
     })
 }
 
-/// Locates a fold of cycles again on refined meshes: the fold's cycle `fold` is refined
-/// ([`refine_cycle`], along the secant from `before`, the branch's cycle before it; the mesh of
-/// its best cycle is used whether or not that passed the check) and the fold located on that
-/// mesh ([`fold_on_mesh`]); then the located fold's mesh is refined once more where its error
-/// density is large and the fold located again, until a round moves it by at most
-/// [`MeshRefinement::fold_tolerance`] or a bound on the mesh is reached. `pr` is the problem on
-/// `fold`'s mesh.
+/// Locates a fold of cycles again on refined meshes: with `fold`'s mesh (the problem `pr`'s)
+/// cut into halves, quarters, …, the fold is located on each mesh in turn ([`fold_on_mesh`], from
+/// `before`, the branch's cycle before it) until a doubling moves it by at most
+/// [`MeshRefinement::fold_tolerance`] or the next mesh would exceed
+/// [`MeshRefinement::fold_max_ntst`] intervals. The last fold located is returned with its
+/// `check`; it is verified when the check passes and the last doubling moved it by at most the
+/// fold tolerance.
 pub(crate) fn relocate_fold<P: CycleCollocation>(
     pr: P,
     before: &CyclePoint,
@@ -213,24 +217,12 @@ pub(crate) fn relocate_fold<P: CycleCollocation>(
     stability_tol: f64,
     check: CheckFn<'_, P>,
 ) -> Result<RefinedCycle, ContinuationError> {
-    let secant = (
-        fold.period - before.period,
-        fold.parameter - before.parameter,
-    );
-    let refined = refine_cycle(&pr, fold, secant, refinement, continuation, stability_tol, check)?;
-    let mut rounds = refined.rounds;
-    let (mut located, mut npr) =
-        fold_on_mesh(&pr, before, &refined.point, continuation, stability_tol)?;
-    let mut fold_change = None;
-    while rounds < 2 * refinement.max_rounds {
+    let (mut located, mut npr) = (fold.clone(), None);
+    let (mut rounds, mut fold_change) = (0, None);
+    while 2 * located.orbit.mesh.ntst <= refinement.fold_max_ntst {
         let mesh = &located.orbit.mesh;
-        let room = refinement.max_ntst.saturating_sub(mesh.ntst);
-        let split = intervals_to_split(&located.orbit, refinement.split_fraction, room);
-        if !split.contains(&true) {
-            break;
-        }
         let mut finer = located.clone();
-        finer.orbit = located.orbit.remesh(mesh.split(&split)?);
+        finer.orbit = located.orbit.remesh(mesh.split(&vec![true; mesh.ntst])?);
         let Ok((next, next_pr)) = fold_on_mesh(&pr, before, &finer, continuation, stability_tol)
         else {
             break;
@@ -238,14 +230,17 @@ pub(crate) fn relocate_fold<P: CycleCollocation>(
         rounds += 1;
         let change = (next.parameter - located.parameter).abs();
         fold_change = Some(change);
-        (located, npr) = (next, next_pr);
+        (located, npr) = (next, Some(next_pr));
         if change <= refinement.fold_tolerance {
             break;
         }
     }
-    let error = check(&npr, &located)?;
+    let error = match &npr {
+        Some(p) => check(p, &located)?,
+        None => check(&pr, &located)?,
+    };
     let verified = error <= refinement.tolerance
-        && fold_change.is_none_or(|c| c <= refinement.fold_tolerance);
+        && fold_change.is_some_and(|c| c <= refinement.fold_tolerance);
     Ok(RefinedCycle {
         point: located,
         error,

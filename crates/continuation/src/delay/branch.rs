@@ -11,8 +11,8 @@
 //!
 //! A computed cycle whose Floquet check fails (by default the eigen-residual of its trivial mode,
 //! [`delay_cycle_floquet`]) is verified on a locally refined mesh by [`refine_delay_cycle`], a
-//! fold of cycles located again there and on further refined meshes until it stays put by
-//! [`relocate_delay_fold`] ([`crate::cycles::refine`]).
+//! fold of cycles located again on doubled meshes until it stays put by [`relocate_delay_fold`]
+//! ([`crate::cycles::refine`]).
 //!
 //! Start at a Hopf point `λ = iω` of the linearisation at the equilibrium `w₀` (from
 //! [`crate::delay::hopf`]): with `Δ(iω) q = 0`, `p Δ'(iω) q = 1`, crossing speed `μ' = Re dλ/dα`
@@ -295,10 +295,10 @@ pub fn refine_delay_cycle<S: DelayedSystem + ?Sized>(
     )
 }
 
-/// Locates the fold of cycles `special[s]` of `branch` again on the mesh that verifies its
-/// cycle ([`crate::cycles::refine`]): the fold's cycle is refined, the branch's cycle before it is
-/// moved to that mesh, and the curve is continued from there through the fold; the fold's mesh is
-/// then refined further until the fold moves by at most [`MeshRefinement::fold_tolerance`].
+/// Locates the fold of cycles `special[s]` of `branch` again on refined meshes
+/// ([`crate::cycles::refine`]): on the fold's mesh cut into halves, quarters, …, the branch's
+/// cycle before the fold is moved to the mesh and the curve continued from there through the
+/// fold, until a doubling moves the fold by at most [`MeshRefinement::fold_tolerance`].
 pub fn relocate_delay_fold<S: DelayedSystem + ?Sized>(
     sys: &S,
     branch: &DelayCycleBranch,
