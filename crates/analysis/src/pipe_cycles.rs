@@ -13,13 +13,13 @@ use prv_continuation::delay::branch::DelayCycleBranch;
 use prv_continuation::delay::hopf::{DelayHopfPoint, HopfOptions, LyapunovCoefficient};
 use prv_continuation::delay::roots::RootOptions;
 use prv_continuation::{
+    delay_cycle_floquet, refine_delay_cycle, relocate_delay_fold, DeflatedFloquet, MeshRefinement,
+    RefinedCycle, VerificationCheck,
+};
+use prv_continuation::{
     delay_cycles_from_hopf, CollocationNodes, ContinuationError, ContinuationSettings,
     CycleSettings, CycleSpecialKind, Ddae, Dde, DelayCycleSettings, DelayHopfStart, DelayedSystem,
     Mesh,
-};
-use prv_continuation::{
-    delay_cycle_floquet, refine_delay_cycle, relocate_delay_fold, DeflatedFloquet, MeshRefinement,
-    RefinedCycle, VerificationCheck,
 };
 use prv_model::{VesselValvePipe, VesselValvePipeStiff};
 use serde::Serialize;

@@ -75,9 +75,19 @@ pub struct Fig10Plan {
     /// mesh than `prv pipe-cycles`' default (|μ₁ − 1| ≈ 1e-2 at NTST 50, 1e-5 at 100, 1e-6 at
     /// 200 on the q = 3 branch's last points).
     pub ntst: usize,
-    /// The trivial-multiplier error |μ₁ − 1| above which a point's stability is flagged as not
-    /// verified.
+    /// The tolerance of a point's Floquet check, the eigen-residual ‖Mv − v‖/‖v‖ of its trivial
+    /// mode ([`prv_continuation::DeflatedFloquet`]; the |μ₁ − 1| of the eigenvalue nearest 1 is
+    /// reported beside it), above which its stability is flagged as not verified.
     pub trivial_multiplier_check: f64,
+    /// Local refinement rounds of a cycle that fails the check (0: none; the folds are located
+    /// again on doubled meshes in any case). Each round costs a monodromy operator on the finer
+    /// mesh; near the grazing point (the signed root's kink) 8 rounds up to 400 intervals do not
+    /// bring the check below 1e-6, so the report does not pay for them.
+    pub refinement_rounds: usize,
+    /// The most intervals of a relocated fold's mesh ([`prv_continuation::MeshRefinement`]'s
+    /// `fold_max_ntst`): NTST 100 doubled twice; the q = 10 folds then move by at most 6e-7 in
+    /// the last doubling and agree with the 800-interval ones to 3e-8.
+    pub fold_max_ntst: usize,
 }
 
 /// The downstream-pipe stability boundaries of Eq 56 (Figs 8–9) drawn over τ.
@@ -297,6 +307,8 @@ impl Default for ReportPlan {
                 phi: 48.2,
                 ntst: 100,
                 trivial_multiplier_check: 1e-6,
+                refinement_rounds: 0,
+                fold_max_ntst: 400,
             },
             map_points: 50,
             map_q: ValueRange {

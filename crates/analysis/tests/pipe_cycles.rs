@@ -382,7 +382,10 @@ fn fig10_folds_agree_to_1e_6_between_two_mesh_sizes() {
         assert_eq!(b.len(), count, "q = {q}: {b:?}");
         for ((fa, na), (fb, nb)) in a.iter().zip(&b) {
             assert!((fa - fb).abs() < 1e-6, "q = {q}: fold {fa} vs {fb}");
-            assert!(*na > 100 && *nb > 140, "located on refined meshes: {na}, {nb}");
+            assert!(
+                *na > 100 && *nb > 140,
+                "located on refined meshes: {na}, {nb}"
+            );
         }
     }
 }

@@ -112,12 +112,12 @@ pub use cycles::branch::{
 pub use cycles::refine::{MeshRefinement, RefinedCycle, VerificationCheck};
 pub use cycles::{CycleCollocation, CycleProblem, GrazingFn, Mesh, PeriodicOrbit};
 pub use delay::branch::{
-    continue_delay_cycles, continue_delay_cycles_observed, delay_cycles_from_hopf,
-    delay_cycle_floquet, delay_cycles_from_hopf_observed, refine_delay_cycle, relocate_delay_fold,
-    DelayCycleBranch, DelayCycleSettings, DelayHopfStart,
+    continue_delay_cycles, continue_delay_cycles_observed, delay_cycle_floquet,
+    delay_cycles_from_hopf, delay_cycles_from_hopf_observed, refine_delay_cycle,
+    relocate_delay_fold, DelayCycleBranch, DelayCycleSettings, DelayHopfStart,
 };
 pub use delay::collocation::{
-    CollocationNodes, Ddae, DeflatedFloquet, Dde, DelayCycleProblem, DelayedSystem,
+    CollocationNodes, Ddae, Dde, DeflatedFloquet, DelayCycleProblem, DelayedSystem,
 };
 pub use delay::roots::{
     characteristic_roots, DelayError, LinearDelaySystem, NeutralChain, Root, RootOptions, Spectrum,

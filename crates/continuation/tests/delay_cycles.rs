@@ -268,7 +268,8 @@ fn trivial_mode_residual_converges_at_the_collocation_order() {
 fn deflated_multipliers_are_the_full_set_without_the_trivial_one() {
     // away from a fold the full eigenvalue set is well-conditioned: the deflated set is the full
     // set less its trivial multiplier, and it matches the exact multipliers
-    for (tau, ntst, ncol, lam_max, spurious) in [(1.0, 40, 5, 5.0, 1e-3), (8.0, 60, 6, 12.0, 0.16)] {
+    for (tau, ntst, ncol, lam_max, spurious) in [(1.0, 40, 5, 5.0, 1e-3), (8.0, 60, 6, 12.0, 0.16)]
+    {
         let f = solve_deflated(1.0, tau, ntst, ncol);
         assert_eq!(f.multipliers.len() + 1, f.full_multipliers.len());
         assert!(f.trivial_multiplier_error() < 1e-8);
@@ -283,12 +284,19 @@ fn deflated_multipliers_are_the_full_set_without_the_trivial_one() {
                 .iter()
                 .map(|m| (m - z).norm())
                 .fold(f64::INFINITY, f64::min);
-            assert!(near < 1e-9, "full multiplier {z}: nearest deflated at {near:e}");
+            assert!(
+                near < 1e-9,
+                "full multiplier {z}: nearest deflated at {near:e}"
+            );
             compared += 1;
         }
         assert!(compared >= 3, "only {compared} multipliers compared");
         // the deflated set has no multiplier at 1 (the exact ones have only the trivial one)
-        let at_one = f.multipliers.iter().filter(|m| (*m - 1.0).norm() < 1e-3).count();
+        let at_one = f
+            .multipliers
+            .iter()
+            .filter(|m| (*m - 1.0).norm() < 1e-3)
+            .count();
         assert_eq!(at_one, 0, "{:?}", &f.multipliers[..4]);
         check_multipliers(
             &[vec![C::new(1.0, 0.0)], f.multipliers.clone()].concat(),

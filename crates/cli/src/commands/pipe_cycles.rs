@@ -148,9 +148,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ntst: a.ntst,
         ncol: a.ncol,
         max_steps: a.max_steps,
-        refinement: a
-            .refine
-            .then(prv_continuation::MeshRefinement::default),
+        refinement: a.refine.then(prv_continuation::MeshRefinement::default),
         ..PipeCycleOptions::default()
     };
     let r = pipe_cycles(&case, &o)?;

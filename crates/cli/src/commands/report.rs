@@ -497,7 +497,8 @@ fn paper_cases(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, Cl
 /// τ, ζ, φ (0.25, 0.39, 48.2), from the supercritical Hopf point at q = 3 and the subcritical one
 /// at q = 10 (with its fold close to the Hopf point), by collocation of the DDAE itself, verified:
 /// a cycle whose eigen-residual of the trivial mode exceeds the plan's check is recomputed on a
-/// locally refined mesh, and each fold located again on refined meshes until it stays put.
+/// locally refined mesh (at most the plan's `refinement_rounds`), and each fold located again
+/// on doubled meshes until it stays put.
 fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, CliError> {
     let (dir, delta, plan) = (r.dir, r.delta, &r.plan.fig10);
     let (zeta, tau, phi, ntst) = (plan.zeta, plan.tau, plan.phi, plan.ntst);
@@ -515,6 +516,8 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
             ntst,
             refinement: Some(prv_continuation::MeshRefinement {
                 tolerance: check,
+                max_rounds: plan.refinement_rounds,
+                fold_max_ntst: plan.fold_max_ntst,
                 ..Default::default()
             }),
             ..PipeCycleOptions::default()
@@ -542,11 +545,13 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
                 "The paper's Fig 10 (q = {q}): limit cycles of the pipe DDAE in β at τ = {tau}, \
                  ζ = {zeta}, φ = {phi} by collocation (NTST {ntst}, degree {}), lift min/max \
                  (solid stable, dashed unstable). {} Hopf point β = {:.8}, ω = {:.6}, l1 = {:.4e}; \
-                 folds of cycles at β = {} (each located again on refined meshes until it moves \
-                 by at most {:.0e}); grazing at β = {}. Checked at every point: the residual \
+                 folds of cycles at β = {} (each located again on meshes of 2, 4, … times NTST \
+                 intervals, up to {}, until it moves by at most {:.0e}); grazing at β = {}. Checked at every point: the residual \
                  ‖Mv − v‖/‖v‖ of the monodromy operator M on the orbit's derivative v (the \
                  trivial Floquet mode), at most {check:e} (largest {:.1e}; {} of {} points \
-                 recomputed on a refined mesh, up to NTST {}); the stability from the multipliers \
+                 recomputed on a refined mesh, up to NTST {}; it converges slowly near the \
+                 grazing point, where the valve flow's signed root has a kink); the stability \
+                 from the multipliers \
                  of M deflated by v. {} of {} points are not verified. (The eigenvalue nearest 1, \
                  ill-conditioned near a fold, is off 1 by up to {:.1e}.)",
                 o.ncol,
@@ -555,6 +560,7 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
                 branch.hopf.omega,
                 branch.hopf.l1,
                 listed(&branch.folds),
+                plan.fold_max_ntst,
                 prv_continuation::MeshRefinement::default().fold_tolerance,
                 listed(&branch.grazing),
                 d.max_eigen_residual,

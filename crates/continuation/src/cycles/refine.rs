@@ -54,7 +54,8 @@ pub struct MeshRefinement {
     pub split_fraction: f64,
     /// The largest number of intervals of a refined mesh. Default 400.
     pub max_ntst: usize,
-    /// The largest number of refinement rounds. Default 8.
+    /// The largest number of refinement rounds of a cycle (0: cycles are checked, not refined;
+    /// folds are still relocated). Default 8.
     pub max_rounds: usize,
 }
 

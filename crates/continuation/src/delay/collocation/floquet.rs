@@ -76,7 +76,11 @@ fn sorted_multipliers(a: &[f64], n: usize) -> Result<(Vec<Complex64>, usize), Co
 fn eigen_residual(mono: &[f64], n: usize, v: &[f64]) -> f64 {
     let r2: f64 = (0..n)
         .map(|i| {
-            let mv: f64 = mono[i * n..(i + 1) * n].iter().zip(v).map(|(a, b)| a * b).sum();
+            let mv: f64 = mono[i * n..(i + 1) * n]
+                .iter()
+                .zip(v)
+                .map(|(a, b)| a * b)
+                .sum();
             (mv - v[i]).powi(2)
         })
         .sum();
@@ -93,7 +97,13 @@ pub(crate) fn deflate(mono: &[f64], n: usize, v: &[f64]) -> Vec<f64> {
     let beta = 2.0 / w.iter().map(|x| x * x).sum::<f64>();
     // C = M H = M − β (M w) wᵀ
     let mw: Vec<f64> = (0..n)
-        .map(|i| mono[i * n..(i + 1) * n].iter().zip(&w).map(|(a, b)| a * b).sum())
+        .map(|i| {
+            mono[i * n..(i + 1) * n]
+                .iter()
+                .zip(&w)
+                .map(|(a, b)| a * b)
+                .sum()
+        })
         .collect();
     let mut c = mono.to_vec();
     for i in 0..n {
@@ -247,7 +257,12 @@ impl<S: DelayedSystem + ?Sized> DelayCycleProblem<'_, S> {
         let mut der = vec![0.0; (m + 1) * (m + 1)];
         let mut val = vec![0.0; m + 1];
         for l in 0..=m {
-            lagrange(m, l as f64 / m as f64, &mut val, &mut der[l * (m + 1)..(l + 1) * (m + 1)]);
+            lagrange(
+                m,
+                l as f64 / m as f64,
+                &mut val,
+                &mut der[l * (m + 1)..(l + 1) * (m + 1)],
+            );
         }
         let derivative = |j: usize, l: usize, out: &mut [f64]| {
             let h = self.mesh.h(j);
@@ -321,18 +336,26 @@ mod tests {
         let mut m = [0.0; 9];
         for i in 0..3 {
             for j in 0..3 {
-                m[i * 3 + j] = (0..3).map(|k| s[i * 3 + k] * dg[k] * s_inv[k * 3 + j]).sum();
+                m[i * 3 + j] = (0..3)
+                    .map(|k| s[i * 3 + k] * dg[k] * s_inv[k * 3 + j])
+                    .sum();
             }
         }
         let v = [2.0, 0.0, 0.0];
         assert!(eigen_residual(&m, 3, &v) < 1e-15);
         let mut ev = eigenvalues(&deflate(&m, 3, &v), 2).unwrap();
         ev.sort_by(|a, b| b.re.total_cmp(&a.re));
-        assert!((ev[0] - 0.5).norm() < 1e-14 && (ev[1] + 0.25).norm() < 1e-14, "{ev:?}");
+        assert!(
+            (ev[0] - 0.5).norm() < 1e-14 && (ev[1] + 0.25).norm() < 1e-14,
+            "{ev:?}"
+        );
         // a Jordan block at 1 ⊕ 0.3: the deflated block keeps the double 1 once, simple
         let j = [1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.3];
         let mut ev = eigenvalues(&deflate(&j, 3, &[1.0, 0.0, 0.0]), 2).unwrap();
         ev.sort_by(|a, b| b.re.total_cmp(&a.re));
-        assert!((ev[0] - 1.0).norm() < 1e-14 && (ev[1] - 0.3).norm() < 1e-14, "{ev:?}");
+        assert!(
+            (ev[0] - 1.0).norm() < 1e-14 && (ev[1] - 0.3).norm() < 1e-14,
+            "{ev:?}"
+        );
     }
 }
