@@ -32,8 +32,8 @@
 //!
 //! # Floquet multipliers
 //!
-//! See [`floquet`]: the discretised monodromy operator, its trivial mode and the deflated
-//! multipliers.
+//! See the `floquet` submodule: the discretised monodromy operator, its trivial mode and the
+//! deflated multipliers.
 
 use crate::core::error::ContinuationError;
 use crate::core::linalg::Lu;
