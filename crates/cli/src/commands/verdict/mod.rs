@@ -84,12 +84,8 @@ pub fn pipe_rows(p: &PipeLengths) -> Vec<(String, String)> {
     ]
 }
 
-/// Computes the verdict of a valve (at its own δ) with a progress bar.
-pub fn compute(valve: &PhysicalValve, t_run: f64, dq: f64) -> Result<ValveVerdict, CliError> {
-    compute_with(valve, &options(valve, t_run, dq))
-}
-
-/// [`compute`] with the verdict options `opts`.
+/// Computes the verdict of a valve (at its own δ) with the verdict options `opts` and a progress
+/// bar.
 fn compute_with(valve: &PhysicalValve, opts: &VerdictOptions) -> Result<ValveVerdict, CliError> {
     let bar = Bar::new("verdict: sweep + opening");
     Ok(valve_verdict(valve, opts, &bar)?)
