@@ -462,12 +462,20 @@ fn the_readme_job_array_with_a_requeued_task_merges_to_the_unsharded_files() {
     let task2 = format!("{array}_2");
     c.slurm("scontrol", &["requeue", &task2]).unwrap();
     c.wait_for("the requeued task to wait", || c.state(&task2) == "PENDING");
+    // slurmd revokes the credential of the killed instance with a time stamp of whole seconds
+    // and kills a new instance whose credential is not newer ("Job credential revoked"): the
+    // release waits until a second has passed on the clock (Slurm's own requeue waits longer)
+    let requeued = std::time::SystemTime::now();
+    c.wait_for("a second after the requeue", || {
+        requeued.elapsed().is_ok_and(|e| e > Duration::from_millis(2100))
+    });
     c.slurm(
         "scontrol",
         &["update", &format!("JobId={task2}"), "StartTime=now"],
     )
     .unwrap();
     c.wait_for("the merge job", || {
+        assert_ne!(c.state(&task2), "FAILED", "the requeued task failed\n{}", c.logs());
         c.state(&merge_job) == "COMPLETED" || c.finished(&merge_job)
     });
     assert_eq!(c.state(&merge_job), "COMPLETED", "{}", c.logs());
