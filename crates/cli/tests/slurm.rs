@@ -467,7 +467,9 @@ fn the_readme_job_array_with_a_requeued_task_merges_to_the_unsharded_files() {
     // release waits until a second has passed on the clock (Slurm's own requeue waits longer)
     let requeued = std::time::SystemTime::now();
     c.wait_for("a second after the requeue", || {
-        requeued.elapsed().is_ok_and(|e| e > Duration::from_millis(2100))
+        requeued
+            .elapsed()
+            .is_ok_and(|e| e > Duration::from_millis(2100))
     });
     c.slurm(
         "scontrol",
@@ -475,7 +477,12 @@ fn the_readme_job_array_with_a_requeued_task_merges_to_the_unsharded_files() {
     )
     .unwrap();
     c.wait_for("the merge job", || {
-        assert_ne!(c.state(&task2), "FAILED", "the requeued task failed\n{}", c.logs());
+        assert_ne!(
+            c.state(&task2),
+            "FAILED",
+            "the requeued task failed\n{}",
+            c.logs()
+        );
         c.state(&merge_job) == "COMPLETED" || c.finished(&merge_job)
     });
     assert_eq!(c.state(&merge_job), "COMPLETED", "{}", c.logs());

@@ -204,6 +204,23 @@ pub fn eigenvalues(a: &[f64], n: usize) -> Result<Vec<Complex64>, ContinuationEr
     Ok(ev)
 }
 
+/// The Floquet multipliers of the row-major n × n monodromy matrix `a`: its eigenvalues by
+/// decreasing modulus, with the index of the one closest to 1 (the trivial multiplier of an
+/// autonomous system).
+pub fn floquet_multipliers(
+    a: &[f64],
+    n: usize,
+) -> Result<(Vec<Complex64>, usize), ContinuationError> {
+    let mut ev = eigenvalues(a, n)?;
+    ev.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+    let trivial = ev
+        .iter()
+        .enumerate()
+        .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
+        .map_or(0, |(i, _)| i);
+    Ok((ev, trivial))
+}
+
 /// Eigenvalues and right eigenvectors (columns, unit 2-norm) of a real n × n row-major matrix.
 pub fn eigen(
     a: &[f64],

@@ -41,7 +41,7 @@ use super::orbit::{Mesh, PeriodicOrbit, MAX_NCOL};
 use super::tables::{gauss_legendre, lagrange};
 use super::test_functions::CycleCollocation;
 use crate::core::error::ContinuationError;
-use crate::core::linalg::{eigenvalues, Lu};
+use crate::core::linalg::{floquet_multipliers, Lu};
 use num_complex::Complex64;
 use prv_model::VectorField;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -570,13 +570,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             return Ok(mu);
         }
         let m = self.monodromy(u)?;
-        let mut ev = eigenvalues(&m, self.n)?;
-        ev.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
-        let trivial = ev
-            .iter()
-            .enumerate()
-            .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
-            .map_or(0, |(i, _)| i);
+        let (ev, trivial) = floquet_multipliers(&m, self.n)?;
         if let Ok(mut g) = self.cache.lock() {
             if let Some(c) = g.iter_mut().rev().find(|c| c.u == u) {
                 c.multipliers = Some((ev.clone(), trivial));

@@ -34,7 +34,7 @@
 use super::{
     BlockLu, ContinuationError, DelayCycleProblem, DelayedSystem, Entry, RowValue, CACHE_SIZE,
 };
-use crate::core::linalg::eigenvalues;
+use crate::core::linalg::{eigenvalues, floquet_multipliers};
 use crate::cycles::tables::lagrange;
 use num_complex::Complex64;
 
@@ -58,18 +58,6 @@ impl DeflatedFloquet {
             .get(self.trivial)
             .map_or(f64::NAN, |z| (z - 1.0).norm())
     }
-}
-
-/// The eigenvalues of `a` by decreasing modulus and the index of the one closest to 1.
-fn sorted_multipliers(a: &[f64], n: usize) -> Result<(Vec<Complex64>, usize), ContinuationError> {
-    let mut ev = eigenvalues(a, n)?;
-    ev.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
-    let trivial = ev
-        .iter()
-        .enumerate()
-        .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
-        .map_or(0, |(i, _)| i);
-    Ok((ev, trivial))
 }
 
 /// `‖M v − v‖₂ / ‖v‖₂` for the row-major n × n matrix M.
@@ -236,7 +224,7 @@ impl<S: DelayedSystem + ?Sized> DelayCycleProblem<'_, S> {
             }
         }
         let (mono, size) = self.monodromy(u)?;
-        let (ev, trivial) = sorted_multipliers(&mono, size)?;
+        let (ev, trivial) = floquet_multipliers(&mono, size)?;
         if let Ok(mut g) = self.cache.lock() {
             if g.len() >= CACHE_SIZE {
                 g.remove(0);
@@ -310,7 +298,7 @@ impl<S: DelayedSystem + ?Sized> DelayCycleProblem<'_, S> {
                 "the orbit is constant: no trivial Floquet mode".into(),
             ));
         }
-        let (full_multipliers, trivial) = sorted_multipliers(&mono, n)?;
+        let (full_multipliers, trivial) = floquet_multipliers(&mono, n)?;
         let mut multipliers = eigenvalues(&deflate(&mono, n, &v), n - 1)?;
         multipliers.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
         Ok(DeflatedFloquet {
