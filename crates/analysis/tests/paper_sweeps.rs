@@ -227,9 +227,10 @@ fn fig6b_beta_6_hysteresis_around_the_hopf_point() {
 fn emergency_map_classes_agree_with_a_direct_simulation_at_rtol_1e_11() {
     // a 5 × 5 grid across the behaviours at ζ = 0.39 (β = 0.4: equilibrium below q = 5,
     // oscillation above; β = 12: chatter below the Hopf point, equilibrium above 6; period-2
-    // chatter and irregular motion in between). The map runs with its own options (DOP853 at
-    // rtol 1e-8, early end once a period is confirmed); the direct simulation with the full
-    // rule (Dopri5 at rtol 1e-11, whole window)
+    // chatter and irregular motion in between). The map runs with its own options
+    // (`SteadyOptions::emergency_map`: DOP853 at rtol 3e-8, early ends once a period is confirmed
+    // or rest is certified); the direct simulation with the full rule (Dopri5 at rtol 1e-11,
+    // whole window)
     let q = Axis::new("q", 2.0, 8.0, 5, false).unwrap();
     let b = Axis::new("beta", 0.4, 12.0, 5, true).unwrap();
     let map = emergency_map(
