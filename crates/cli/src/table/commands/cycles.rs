@@ -26,12 +26,13 @@ pub fn hopf_text(hopf: &Value) -> String {
     )
 }
 
-/// The `q` values of a list of special points, or `none`.
-pub fn at_q(items: &[Value]) -> String {
+/// The values of the parameter `key` (printed as `symbol`) of a list of special points:
+/// `q = 7.9465, …` or `none`.
+pub fn at_parameter(items: &[Value], key: &str, symbol: &str) -> String {
     listed(
         &items
             .iter()
-            .map(|x| format!("q = {}", num_or_dash(number(x, "q"))))
+            .map(|x| format!("{symbol} = {}", num_or_dash(number(x, key))))
             .collect::<Vec<_>>(),
     )
 }
@@ -53,8 +54,8 @@ pub fn page(title: String, value: &Value, files: &[PathBuf]) -> Page {
         "Hopf point",
         hopf_text(value.get("hopf").unwrap_or(&Value::Null)),
     )
-    .fact("folds of cycles", at_q(folds))
-    .fact("grazing (y1 min = 0)", at_q(grazing))
+    .fact("folds of cycles", at_parameter(folds, "q", "q"))
+    .fact("grazing (y1 min = 0)", at_parameter(grazing, "q", "q"))
     .fact("stable cycles", in_q(&intervals(&q, &stable)))
     .fact(
         "branch",

@@ -2,10 +2,11 @@
 //! the cycle branch born there.
 
 use crate::table::branch::{branch, col, Mark};
+use crate::table::commands::cycles::at_parameter;
 use crate::table::commands::hopf::all_rows;
 use crate::table::json::{column, list, number, text, words};
 use crate::table::page::absolute;
-use crate::table::ranges::{changes, in_range, intervals, listed};
+use crate::table::ranges::{changes, in_range, intervals};
 use crate::table::{num_or_dash, Page};
 use serde_json::Value;
 use std::path::PathBuf;
@@ -36,16 +37,6 @@ pub fn pipe_hopf_page(title: String, empty: String, points: &[Value]) -> Page {
     page
 }
 
-/// β values of a list of special points: `β = 7.2562, …` or `none`.
-fn at_beta(items: &[Value]) -> String {
-    listed(
-        &items
-            .iter()
-            .map(|x| format!("β = {}", num_or_dash(number(x, "beta"))))
-            .collect::<Vec<_>>(),
-    )
-}
-
 /// The page of `prv pipe-cycles` from its JSON report; `files[0]` holds every point.
 pub fn pipe_cycles_page(title: String, value: &Value, files: &[PathBuf]) -> Page {
     let points = list(value, "points");
@@ -68,8 +59,8 @@ pub fn pipe_cycles_page(title: String, value: &Value, files: &[PathBuf]) -> Page
             text(hopf, "kind").map(words).unwrap_or_default()
         ),
     )
-    .fact("folds of cycles", at_beta(folds))
-    .fact("grazing (y1 min = 0)", at_beta(grazing))
+    .fact("folds of cycles", at_parameter(folds, "beta", "β"))
+    .fact("grazing (y1 min = 0)", at_parameter(grazing, "beta", "β"))
     .fact("stable cycles", in_range("β", &intervals(&beta, &stable)))
     .fact(
         "branch",
