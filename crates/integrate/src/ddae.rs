@@ -91,12 +91,15 @@ fn checked_solve<A: Algebraic>(
 ) -> Result<(), IntegrateError> {
     let n = alg.n();
     let r = alg.solve(mode, w, wd);
-    let scale = 1.0
-        + w[n..]
-            .iter()
-            .chain(wd.iter())
-            .fold(0.0_f64, |a, v| a.max(v.abs()));
-    if !(r <= ALG_TOL * scale) || w.iter().any(|v| !v.is_finite()) {
+    // the scale is at least 1: a residual within ALG_TOL passes without it
+    let within = r <= ALG_TOL
+        || r <= ALG_TOL
+            * (1.0
+                + w[n..]
+                    .iter()
+                    .chain(wd.iter())
+                    .fold(0.0_f64, |a, v| a.max(v.abs())));
+    if !within || w.iter().any(|v| !v.is_finite()) {
         return Err(IntegrateError::AlgebraicSolve {
             t,
             residual: if r.is_finite() { r } else { f64::INFINITY },

@@ -15,6 +15,7 @@
 use crate::error::IntegrateError;
 use crate::events::EventRecord;
 use crate::methods::{by_dim, Method};
+use std::cell::Cell;
 
 /// Evaluates `y_0 + θ(G_1 + (1−θ)(G_2 + …))` for one step's data `[y_0, G_1, …, G_m]`; small
 /// dimensions with the interpolants of Dopri5 (m = 4) and DOP853 (m = 7) use unrolled
@@ -65,20 +66,53 @@ fn eval_terms_general(data: &[f64], n: usize, m: usize, theta: f64, out: &mut [f
 /// Number of auxiliary interpolation nodes per step.
 pub(crate) const AUX_NODES: usize = 5;
 
+/// The Lagrange basis on the nodes 0, 1/4, 1/2, 3/4, 1 at `θ`: `l_j(θ) = Π_{k≠j} (s − k)/(j − k)`
+/// with `s = 4θ`.
+#[inline(always)]
+fn lagrange5_weights(theta: f64) -> [f64; AUX_NODES] {
+    let s = 4.0 * theta;
+    [
+        (s - 1.0) * (s - 2.0) * (s - 3.0) * (s - 4.0) / 24.0,
+        s * (s - 2.0) * (s - 3.0) * (s - 4.0) / -6.0,
+        s * (s - 1.0) * (s - 3.0) * (s - 4.0) / 4.0,
+        s * (s - 1.0) * (s - 2.0) * (s - 4.0) / -6.0,
+        s * (s - 1.0) * (s - 2.0) * (s - 3.0) / 24.0,
+    ]
+}
+
+/// `Σ_j l_j v_j` for component `i` of node values stored with `stride` (the 4th-order
+/// interpolant of the auxiliary components), from the weights of [`lagrange5_weights`].
+#[inline(always)]
+fn lagrange5_sum(l: &[f64; AUX_NODES], v: &[f64], stride: usize, i: usize) -> f64 {
+    l[0] * v[i]
+        + l[1] * v[stride + i]
+        + l[2] * v[2 * stride + i]
+        + l[3] * v[3 * stride + i]
+        + l[4] * v[4 * stride + i]
+}
+
 #[inline(always)]
 pub(crate) fn lagrange5(v: &[f64], stride: usize, i: usize, theta: f64) -> f64 {
-    // nodes 0, 1/4, 1/2, 3/4, 1
-    let s = 4.0 * theta;
-    let l0 = (s - 1.0) * (s - 2.0) * (s - 3.0) * (s - 4.0) / 24.0;
-    let l1 = s * (s - 2.0) * (s - 3.0) * (s - 4.0) / -6.0;
-    let l2 = s * (s - 1.0) * (s - 3.0) * (s - 4.0) / 4.0;
-    let l3 = s * (s - 1.0) * (s - 2.0) * (s - 4.0) / -6.0;
-    let l4 = s * (s - 1.0) * (s - 2.0) * (s - 3.0) / 24.0;
-    l0 * v[i]
-        + l1 * v[stride + i]
-        + l2 * v[2 * stride + i]
-        + l3 * v[3 * stride + i]
-        + l4 * v[4 * stride + i]
+    lagrange5_sum(&lagrange5_weights(theta), v, stride, i)
+}
+
+/// One step's continuous extension `[y_0, G_1, …, G_M, aux nodes]` at `θ` for dimension `N`,
+/// `M` correction vectors and `A` auxiliary components: the arithmetic of [`eval_terms`] and
+/// [`lagrange5`] with the sizes known, the Lagrange weights computed once.
+#[inline(always)]
+fn eval_point_fixed<const N: usize, const M: usize, const A: usize>(
+    d: &[f64],
+    theta: f64,
+    out: &mut [f64],
+) {
+    eval_terms_fixed::<N, M>(d, theta, out);
+    if A > 0 {
+        let v = &d[(M + 1) * N..(M + 1) * N + AUX_NODES * A];
+        let l = lagrange5_weights(theta);
+        for i in 0..A {
+            out[N + i] = lagrange5_sum(&l, v, A, i);
+        }
+    }
 }
 
 /// Evaluates one step's continuous extension `[y_0, G_1, …, G_m]` (n components) and the
@@ -212,11 +246,47 @@ impl DenseStore {
         self.eval_in(k, t, out);
     }
 
+    /// [`DenseStore::eval_side`] with the index of a nearby earlier lookup as a guess (updated):
+    /// two comparisons when `t` lies in the guessed step or the next, a binary search otherwise;
+    /// the same step, so the same value, as [`DenseStore::eval_side`].
+    #[inline]
+    pub(crate) fn eval_side_near(&self, t: f64, right: bool, guess: &Cell<usize>, out: &mut [f64]) {
+        let k = self.index_near(t, right, guess.get());
+        guess.set(k);
+        self.eval_in(k, t, out);
+    }
+
+    /// [`DenseStore::index`] tried first at `guess` and `guess + 1`: step k is the one when it
+    /// starts before `t` and the next does not.
+    #[inline(always)]
+    fn index_near(&self, t: f64, right: bool, guess: usize) -> usize {
+        let before = |s: f64| if right { s <= t } else { s < t };
+        let len = self.t0.len();
+        for k in [guess, guess + 1] {
+            if k < len && before(self.t0[k]) && (k + 1 == len || !before(self.t0[k + 1])) {
+                return k;
+            }
+        }
+        self.index(t, right)
+    }
+
     #[inline]
     fn eval_in(&self, k: usize, t: f64, out: &mut [f64]) {
         let w = self.width();
         let d = &self.data[k * w..(k + 1) * w];
         let theta = (t - self.t0[k]) / self.h[k];
+        by_dim!(self.n, N => match (self.m, self.aux) {
+                (4, 0) => eval_point_fixed::<N, 4, 0>(d, theta, out),
+                (4, 1) => eval_point_fixed::<N, 4, 1>(d, theta, out),
+                (7, 0) => eval_point_fixed::<N, 7, 0>(d, theta, out),
+                (7, 1) => eval_point_fixed::<N, 7, 1>(d, theta, out),
+                _ => self.eval_general(d, theta, out),
+            },
+            _ => self.eval_general(d, theta, out))
+    }
+
+    /// The step data `d` at `θ` for any sizes.
+    fn eval_general(&self, d: &[f64], theta: f64, out: &mut [f64]) {
         let base = (self.m + 1) * self.n;
         eval_terms(d, self.n, self.m, theta, &mut out[..self.n]);
         for i in 0..self.aux {

@@ -9,6 +9,7 @@
 //! exactly as step ends.
 
 use crate::dense::DenseStore;
+use std::cell::Cell;
 
 /// Initial history `history(t, out)` for `t ≤ t0` of a delayed problem.
 pub(crate) use crate::ivp::History as InitialHistory;
@@ -25,6 +26,9 @@ pub(crate) struct DelayHistory<'a> {
     pub initial: Option<InitialHistory<'a>>,
     /// The continuous extensions of the steps taken.
     pub store: DenseStore,
+    /// Per delay, the stored step of the last lookup: the next delayed argument is almost
+    /// always in the same step or the next one.
+    pub guesses: Vec<Cell<usize>>,
 }
 
 impl DelayHistory<'_> {
@@ -46,16 +50,20 @@ impl DelayHistory<'_> {
 
     #[inline]
     fn fill_delayed(&self, ts: f64, tn: f64, xd: &mut [f64]) {
-        for (j, tau) in self.delays.iter().enumerate() {
+        let right = ts <= tn;
+        for ((tau, guess), out) in self
+            .delays
+            .iter()
+            .zip(&self.guesses)
+            .zip(xd.chunks_exact_mut(self.d))
+        {
             let td = ts - tau;
-            let out = &mut xd[j * self.d..(j + 1) * self.d];
-            let right = ts <= tn;
             if td < self.t_start || (!right && td <= self.t_start) || self.store.is_empty() {
                 if let Some(hf) = self.initial {
                     hf(td, out);
                 }
             } else {
-                self.store.eval_side(td, right, out);
+                self.store.eval_side_near(td, right, guess, out);
             }
         }
     }

@@ -222,6 +222,7 @@ impl<'a, P: Problem> Stepper<'a, P> {
         let m = method.dense_terms();
         let n_delays = spec.delays.len();
         let history = DelayHistory {
+            guesses: vec![std::cell::Cell::new(0); n_delays],
             delays: spec.delays,
             d,
             t_start: t0,

@@ -48,6 +48,7 @@ pub fn signed_sqrt_d3(u: f64) -> f64 {
 /// is continuous through `a = 0` (where `G = 0`), written without cancellation. For `a ≥ 0`
 /// (the valve open or on its seat) the solution is unique, because `G − a·s(w − G)` is strictly
 /// increasing in G. So Eq 37 always has a real solution: `f(T) = G − f(T − τ)`.
+#[inline]
 pub fn pipe_valve_flow(a: f64, w: f64) -> f64 {
     if w >= 0.0 {
         let root = (a * a + 4.0 * w).sqrt();

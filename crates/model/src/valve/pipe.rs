@@ -108,10 +108,12 @@ impl DelayAlgebraicSystem for VesselValvePipe {
         1
     }
 
+    #[inline]
     fn differential(&self, w: &[f64], wd: &[f64], p: &[f64], dx: &mut [f64]) {
         valve_part(w, w[3], wd[3], p, dx);
     }
 
+    #[inline]
     fn algebraic(&self, w: &[f64], wd: &[f64], p: &[f64], res: &mut [f64]) {
         let (f, fd) = (w[3], wd[3]);
         res[0] = f + fd - p[idx::PHI] * w[0] * signed_sqrt(w[2] - f + fd);
@@ -121,6 +123,7 @@ impl DelayAlgebraicSystem for VesselValvePipe {
     /// `|∂g/∂f| = 1 + φ y1 s'(u)`: the size of the Newton correction, i.e. the error in f. The raw
     /// residual would carry the rounding of `φ y1 s(u)` amplified by the infinite slope of the
     /// root near `u = 0` and could flag an exact solution as failed.
+    #[inline]
     fn solve_algebraic(&self, w: &mut [f64], wd: &[f64], p: &[f64]) -> f64 {
         let fd = wd[3];
         let a = p[idx::PHI] * w[0];
@@ -217,6 +220,7 @@ macro_rules! impl_pipe_hybrid {
                     &FREE_EVENTS
                 }
             }
+            #[inline]
             fn event_value(
                 &self,
                 mode: usize,
@@ -267,6 +271,7 @@ impl_pipe_hybrid!(VesselValvePipe);
 impl_pipe_hybrid!(VesselValvePipeStiff);
 
 impl HybridDelayAlgebraic for VesselValvePipe {
+    #[inline]
     fn mode_differential(&self, mode: usize, w: &[f64], wd: &[f64], p: &[f64], dx: &mut [f64]) {
         self.differential(w, wd, p, dx);
         if mode == SEATED {
@@ -274,6 +279,7 @@ impl HybridDelayAlgebraic for VesselValvePipe {
             dx[1] = 0.0;
         }
     }
+    #[inline]
     fn mode_solve_algebraic(&self, mode: usize, w: &mut [f64], wd: &[f64], p: &[f64]) -> f64 {
         if mode == SEATED {
             w[3] = -wd[3];
