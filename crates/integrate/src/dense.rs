@@ -285,7 +285,9 @@ impl DenseStore {
             _ => self.eval_general(d, theta, out))
     }
 
-    /// The step data `d` at `θ` for any sizes.
+    /// The step data `d` at `θ` for any sizes (kept out of line: the fixed sizes are the
+    /// common case, and its index arithmetic would otherwise be set up at every lookup).
+    #[inline(never)]
     fn eval_general(&self, d: &[f64], theta: f64, out: &mut [f64]) {
         let base = (self.m + 1) * self.n;
         eval_terms(d, self.n, self.m, theta, &mut out[..self.n]);

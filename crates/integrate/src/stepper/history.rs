@@ -51,20 +51,31 @@ impl DelayHistory<'_> {
     #[inline]
     fn fill_delayed(&self, ts: f64, tn: f64, xd: &mut [f64]) {
         let right = ts <= tn;
-        for ((tau, guess), out) in self
-            .delays
-            .iter()
-            .zip(&self.guesses)
-            .zip(xd.chunks_exact_mut(self.d))
-        {
-            let td = ts - tau;
-            if td < self.t_start || (!right && td <= self.t_start) || self.store.is_empty() {
-                if let Some(hf) = self.initial {
-                    hf(td, out);
-                }
-            } else {
-                self.store.eval_side_near(td, right, guess, out);
+        if let ([tau], [guess]) = (&self.delays[..], &self.guesses[..]) {
+            // one delay (the common case) without the loop
+            self.fill_one(ts - tau, right, guess, &mut xd[..self.d]);
+        } else {
+            for ((tau, guess), out) in self
+                .delays
+                .iter()
+                .zip(&self.guesses)
+                .zip(xd.chunks_exact_mut(self.d))
+            {
+                self.fill_one(ts - tau, right, guess, out);
             }
+        }
+    }
+
+    /// The delayed state at `td` into `out`: the initial function before the start (at the
+    /// start, its value for a left limit), the stored steps after it.
+    #[inline(always)]
+    fn fill_one(&self, td: f64, right: bool, guess: &Cell<usize>, out: &mut [f64]) {
+        if td < self.t_start || (!right && td <= self.t_start) || self.store.is_empty() {
+            if let Some(hf) = self.initial {
+                hf(td, out);
+            }
+        } else {
+            self.store.eval_side_near(td, right, guess, out);
         }
     }
 
