@@ -412,3 +412,89 @@ impl Trajectory {
         &self.states[i * d..(i + 1) * d]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A store of `steps` steps of varying sizes with data that are not round numbers.
+    fn store(method: Method, n: usize, aux: usize, steps: usize) -> DenseStore {
+        let mut s = DenseStore::new(method, n, aux);
+        let m = method.dense_terms();
+        let mut t = 0.0;
+        for k in 0..steps {
+            let h = 0.1 + 0.05 * ((k * 7 % 5) as f64);
+            let val = |i: usize| ((k * 31 + i * 17) as f64 * 0.37).sin();
+            let y0: Vec<f64> = (0..n).map(val).collect();
+            let terms: Vec<f64> = (0..m * n).map(|i| val(i + 100)).collect();
+            let nodes: Vec<f64> = (0..AUX_NODES * aux).map(|i| val(i + 200)).collect();
+            s.push(StepData {
+                t0: t,
+                h,
+                t_end: t + h,
+                mode: 0,
+                y0: &y0,
+                terms: &terms,
+                aux: &nodes,
+            });
+            t += h;
+        }
+        s
+    }
+
+    const SIZES: [(Method, usize, usize); 7] = [
+        (Method::Dop853, 3, 1),
+        (Method::Dopri5, 3, 1),
+        (Method::Dop853, 4, 0),
+        (Method::Dopri5, 2, 0),
+        (Method::Dopri5, 1, 1),
+        (Method::Rosenbrock23, 3, 1),
+        (Method::Dop853, 6, 2),
+    ];
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    #[test]
+    fn lookups_from_a_guess_find_the_step_of_the_binary_search() {
+        for (method, n, aux) in SIZES {
+            let s = store(method, n, aux, 40);
+            let (a, b) = (s.t_first(), s.t_last());
+            let mut times: Vec<f64> = (0..=400)
+                .map(|i| a - 0.05 + (b - a + 0.1) * i as f64 / 400.0)
+                .collect();
+            times.extend(s.steps().map(|(t0, _, _)| t0));
+            let (mut want, mut got) = (vec![0.0; s.dim()], vec![0.0; s.dim()]);
+            for t in times {
+                for right in [true, false] {
+                    s.eval_side(t, right, &mut want);
+                    for g in [0, 1, 3, 17, 38, 39, 40, 1000] {
+                        let guess = Cell::new(g);
+                        s.eval_side_near(t, right, &guess, &mut got);
+                        assert_eq!(guess.get(), s.index(t, right), "t = {t}, guess {g}");
+                        assert_eq!(bits(&got), bits(&want), "t = {t}, guess {g}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn fixed_size_kernels_round_as_the_general_evaluation() {
+        for (method, n, aux) in SIZES {
+            let s = store(method, n, aux, 12);
+            let w = s.width();
+            let (mut fixed, mut general) = (vec![0.0; s.dim()], vec![0.0; s.dim()]);
+            for k in 0..s.len() {
+                for i in 0..=20 {
+                    let t = s.t0[k] + s.h[k] * (i as f64 / 20.0 - 0.1);
+                    s.eval_in(k, t, &mut fixed);
+                    let theta = (t - s.t0[k]) / s.h[k];
+                    s.eval_general(&s.data[k * w..(k + 1) * w], theta, &mut general);
+                    assert_eq!(bits(&fixed), bits(&general), "{method:?} n = {n}, t = {t}");
+                }
+            }
+        }
+    }
+}
