@@ -83,7 +83,7 @@ pub(crate) fn lagrange5(v: &[f64], stride: usize, i: usize, theta: f64) -> f64 {
 
 /// Evaluates one step's continuous extension `[y_0, G_1, …, G_m]` (n components) and the
 /// interpolant of its `aux_nodes` (`aux` components) at `θ`, into `out` (n + aux).
-#[inline]
+#[inline(always)]
 pub(crate) fn eval_step(
     data: &[f64],
     aux_nodes: &[f64],

@@ -201,6 +201,9 @@ fn golden<G: FnMut(f64) -> f64>(u: &mut G, mut a: f64, mut b: f64, s: f64) -> (f
     }
 }
 
+/// Sample intervals up to which [`detect`] works in small buffers (the default is 4).
+const FEW_SAMPLES: usize = 8;
+
 /// Finds the first bracket of a firing of the event with raw values `g(t)` on `[t0, t1]`.
 /// `g0 = g(t0)` and `g1 = g(t1)` are given; `m` is the number of sample intervals.
 #[inline]
@@ -213,11 +216,28 @@ pub(crate) fn detect<G: FnMut(f64) -> f64>(
     g1: f64,
     m: usize,
 ) -> Option<Bracket> {
-    // fixed-size buffers: no allocation per step
     let m = m.clamp(1, MAX_SAMPLES);
+    if m <= FEW_SAMPLES {
+        detect_in::<G, { FEW_SAMPLES + 2 }, { 2 * FEW_SAMPLES + 3 }>(g, dir, (t0, t1), (g0, g1), m)
+    } else {
+        detect_in::<G, { MAX_SAMPLES + 2 }, { 2 * MAX_SAMPLES + 3 }>(g, dir, (t0, t1), (g0, g1), m)
+    }
+}
+
+/// [`detect`] with buffers for up to `L − 2 ≥ m` sample intervals (`P = 2L − 1` points with
+/// the extrema): fixed-size, so no allocation per step, and small for the usual `m` (zeroing
+/// buffers for [`MAX_SAMPLES`] on every step cost about as much as the samples).
+#[inline(always)]
+fn detect_in<G: FnMut(f64) -> f64, const L: usize, const P: usize>(
+    g: &mut G,
+    dir: Crossing,
+    (t0, t1): (f64, f64),
+    (g0, g1): (f64, f64),
+    m: usize,
+) -> Option<Bracket> {
     let h = t1 - t0;
-    let mut ts = [0.0; MAX_SAMPLES + 1];
-    let mut us = [0.0; MAX_SAMPLES + 1];
+    let mut ts = [0.0; L];
+    let mut us = [0.0; L];
     ts[0] = t0;
     us[0] = g0;
     for j in 1..m {
@@ -240,7 +260,7 @@ pub(crate) fn detect<G: FnMut(f64) -> f64>(
         *v *= sign;
     }
     let mut u = |t: f64| sign * g(t);
-    let mut extra = [(0.0, 0.0); MAX_SAMPLES + 2];
+    let mut extra = [(0.0, 0.0); L];
     let mut ne = 0usize;
     let eps_t = h * 1e-7;
     // interior sampled extrema
@@ -292,7 +312,7 @@ pub(crate) fn detect<G: FnMut(f64) -> f64>(
         }
         return None;
     }
-    let mut pts = [(0.0, 0.0, false); 2 * MAX_SAMPLES + 3];
+    let mut pts = [(0.0, 0.0, false); P];
     for j in 0..=m {
         pts[j] = (ts[j], us[j], false);
     }

@@ -166,6 +166,9 @@ fn stage_rhs<'s, P: Problem>(
     mode: usize,
     tn: f64,
 ) -> impl FnMut(f64, &[f64], &mut [f64]) -> Result<(), IntegrateError> + 's {
+    // inlined into the stage kernels: the call and the bounds checks of a small system's
+    // right-hand side otherwise cost as much as the right-hand side itself
+    #[inline(always)]
     move |ts, y, dy| {
         if history.is_delayed() {
             history.fill(ts, tn, xd);

@@ -208,7 +208,8 @@ impl HybridVectorField for VesselValve {
         3
     }
 
-    #[inline]
+    // inlined into the integrator's stage kernels, where the slice lengths are known
+    #[inline(always)]
     fn mode_rhs(&self, mode: usize, x: &[f64], p: &[f64], dx: &mut [f64]) {
         if mode == SEATED {
             dx[0] = 0.0;

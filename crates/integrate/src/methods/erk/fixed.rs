@@ -131,15 +131,19 @@ impl Stages {
         self.ynew[..N].copy_from_slice(&ynew);
         let mut e5 = [0.0; N];
         let mut e3 = [0.0; N];
-        for (kj, (c5, c3)) in k.iter().zip(d8::E5.iter().zip(&d8::E3)) {
-            if *c5 == 0.0 && *c3 == 0.0 {
-                continue;
-            }
-            for i in 0..N {
-                e5[i] += c5 * kj[i];
-                e3[i] += c3 * kj[i];
-            }
+        // unrolled over the stages, so that the stages without a weight are skipped at
+        // compile time
+        macro_rules! error_terms {
+            ($($j:literal)*) => {$(
+                if d8::E5[$j] != 0.0 || d8::E3[$j] != 0.0 {
+                    for i in 0..N {
+                        e5[i] += d8::E5[$j] * k[$j][i];
+                        e3[i] += d8::E3[$j] * k[$j][i];
+                    }
+                }
+            )*};
         }
+        error_terms!(0 1 2 3 4 5 6 7 8 9 10 11 12);
         let (mut e5s, mut e3s) = (0.0, 0.0);
         for i in 0..N {
             let sk = scale(atol, rtol, y0[i], ynew[i]);
@@ -217,17 +221,35 @@ impl Stages {
             g[0][i] = dy;
             g[1][i] = h * k[0][i] - dy;
             g[2][i] = 2.0 * dy - h * (k[fs][i] + k[0][i]);
-            for r in 0..4 {
-                let mut acc = 0.0;
-                for (kj, dj) in k.iter().zip(&d8::D[r]) {
-                    acc += dj * kj[i];
-                }
-                g[3 + r][i] = h * acc;
-            }
+            g[3][i] = h * dense_row::<N, 0>(&k, i);
+            g[4][i] = h * dense_row::<N, 1>(&k, i);
+            g[5][i] = h * dense_row::<N, 2>(&k, i);
+            g[6][i] = h * dense_row::<N, 3>(&k, i);
         }
         store_stages(&g, 0, out);
         Ok(())
     }
+}
+
+/// `Σ_j d_{Rj} k_j[i]` of the DOP853 continuous extension (`dop853.f` CONTD8), unrolled so
+/// that the stages with `d_{Rj} = 0` are skipped at compile time; in stage order, so the sum
+/// is that of the general code (the skipped terms are exact zeros, which leave a sum
+/// unchanged).
+#[inline(always)]
+fn dense_row<const N: usize, const R: usize>(
+    k: &[[f64; N]; d8::N_STAGES_EXTENDED],
+    i: usize,
+) -> f64 {
+    let mut acc = 0.0;
+    macro_rules! terms {
+        ($($j:literal)*) => {$(
+            if d8::D[R][$j] != 0.0 {
+                acc += d8::D[R][$j] * k[$j][i];
+            }
+        )*};
+    }
+    terms!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15);
+    acc
 }
 
 #[cfg(test)]
