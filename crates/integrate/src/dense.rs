@@ -268,6 +268,10 @@ pub struct Stats {
     pub algebraic_solves: u64,
     /// Jacobian evaluations, each followed by one LU factorisation (stiff method only).
     pub jacobians: u64,
+    /// Event tests left out on accepted steps because the event is a level crossing
+    /// ([`prv_model::Hybrid::event_component`]) whose component provably keeps its side of
+    /// the level on the whole step.
+    pub event_tests_skipped: u64,
 }
 
 /// Why an integration ended.

@@ -201,6 +201,27 @@ fn golden<G: FnMut(f64) -> f64>(u: &mut G, mut a: f64, mut b: f64, s: f64) -> (f
     }
 }
 
+/// Whether component `i` of a step's continuous extension `data = [y_0, G_1, …, G_m]` (n
+/// components each, the nested form of `crate::dense`), whose end value is `y_end`, stays
+/// strictly on one side of the level `c` for all θ ∈ [0, 1].
+///
+/// The extension is `y(θ) = y_0 + θ(G_1 + (1−θ)(G_2 + θ(G_3 + (1−θ)(…))))`, so
+/// `y(θ) = y_0 + θ G_1 + θ(1−θ) R(θ)` with `|R(θ)| ≤ S = Σ_{j≥2} |G_j|` (every factor θ,
+/// 1−θ lies in [0, 1]) and `θ(1−θ) ≤ 1/4`: `y(θ)` lies within `S/4` of the chord between
+/// `y_0` and `y_0 + G_1`. The test asks that the chord's ends and `y_end` (the step's end,
+/// equal to `y_0 + G_1` up to rounding) lie more than `S/4` from `c`, with a margin of
+/// `1e-12 (|y_0| + |G_1| + S + |c|)` for the rounding of the evaluation (relative
+/// `(2m + 4) ε ≈ 4e-15`) and of θ near the step's ends. Then every evaluation of the event
+/// function `y_i − c` on the step has the sign of its ends, and [`detect`] finds no bracket
+/// in any direction.
+pub(crate) fn keeps_sign(data: &[f64], n: usize, m: usize, i: usize, y_end: f64, c: f64) -> bool {
+    let (y0, g1) = (data[i], data[n + i]);
+    let s: f64 = (2..=m).map(|j| data[j * n + i].abs()).sum();
+    let margin = 0.25 * s + 1e-12 * (y0.abs() + g1.abs() + s + c.abs());
+    let ends = [y0 - c, y0 + g1 - c, y_end - c];
+    ends.iter().all(|u| *u > margin) || ends.iter().all(|u| *u < -margin)
+}
+
 /// Sample intervals up to which [`detect`] works in small buffers (the default is 4).
 const FEW_SAMPLES: usize = 8;
 
@@ -398,4 +419,80 @@ pub(crate) fn locate<G: FnMut(f64) -> f64>(
         t_left: a,
         t_right: b,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::keeps_sign;
+    use crate::dense::eval_terms;
+
+    /// A deterministic sequence in [−1, 1) (linear congruential).
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((*state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+
+    /// Whenever the bound says the level is not reached, the continuous extension evaluated
+    /// on a fine grid of θ (and at the ends) keeps the sign of its ends; the bound is not
+    /// vacuous (it holds on a good share of the cases, including ones with curvature) and it
+    /// fails where the extension crosses the level.
+    #[test]
+    fn keeps_sign_holds_on_the_whole_continuous_extension() {
+        let (n, i) = (3, 1);
+        let mut state = 7u64;
+        let (mut certified, mut crossing) = (0, 0);
+        for m in [4usize, 7] {
+            for case in 0..4000 {
+                // level, start, chord and higher terms on scales that put some cases near
+                // the level and some far from it
+                let c = 0.5 * lcg(&mut state);
+                let mut data = vec![0.0; (m + 1) * n];
+                for v in data.iter_mut() {
+                    *v = lcg(&mut state);
+                }
+                let scale = [1.0, 0.1, 0.01, 1e-4][case % 4];
+                for j in 2..=m {
+                    data[j * n + i] *= scale;
+                }
+                let mut end = vec![0.0; n];
+                eval_terms(&data, n, m, 1.0, &mut end);
+                let says = keeps_sign(&data, n, m, i, end[i], c);
+                let mut out = vec![0.0; n];
+                let mut signs = [false, false];
+                for k in 0..=2000 {
+                    eval_terms(&data, n, m, k as f64 / 2000.0, &mut out);
+                    signs[usize::from(out[i] - c > 0.0)] = true;
+                }
+                if says {
+                    certified += 1;
+                    assert!(
+                        !(signs[0] && signs[1]),
+                        "m = {m}, case {case}: {data:?}, c = {c}"
+                    );
+                }
+                if signs[0] && signs[1] {
+                    crossing += 1;
+                    assert!(!says);
+                }
+            }
+        }
+        assert!(certified > 2000 && crossing > 500, "{certified} {crossing}");
+    }
+
+    /// The bound is attained: `1 − 4θ(1 − θ)` has its minimum 0 at θ = 1/2 exactly `S/4`
+    /// below its chord, so a level just under the minimum is certified and the levels at and
+    /// just above it are not.
+    #[test]
+    fn keeps_sign_is_tight_where_the_curvature_bound_is_attained() {
+        // y(θ) = 1 + θ(0 + (1 − θ)(−4)) = 1 − 4θ(1 − θ)
+        let n = 1;
+        let touching = [1.0, 0.0, -4.0, 0.0, 0.0];
+        assert!(!keeps_sign(&touching, n, 4, 0, 1.0, 0.0));
+        assert!(!keeps_sign(&touching, n, 4, 0, 1.0, 1e-9));
+        assert!(keeps_sign(&touching, n, 4, 0, 1.0, -1e-9));
+        // below the level everywhere
+        assert!(keeps_sign(&[-1.0, 0.5, 0.3, 0.0, 0.0], n, 4, 0, -0.5, 0.0));
+    }
 }

@@ -213,6 +213,10 @@ impl<F: HybridVectorField + ?Sized> Problem for HybridProblem<'_, F> {
     fn event_value(&self, mode: usize, k: usize, _t: f64, w: &[f64], xd: &[f64]) -> f64 {
         self.f.event_value(mode, k, w, xd, self.p)
     }
+    #[inline]
+    fn event_component(&self, mode: usize, k: usize) -> Option<(usize, f64)> {
+        self.f.event_component(mode, k, self.p)
+    }
     fn reset(&self, mode: usize, k: usize, _t: f64, w: &mut [f64], xd: &[f64]) -> usize {
         self.f.reset(mode, k, w, xd, self.p)
     }

@@ -214,3 +214,92 @@ fn chatter_accumulates_then_seated_then_reopens_on_time() {
         assert!(tr.x_final[0] > 0.0, "{:?}", tr.x_final);
     }
 }
+
+/// The event test left out on the steps where the lift provably stays above the seat
+/// (`Hybrid::event_component`) changes nothing: the same steps, impacts, accumulations and
+/// final state, bit for bit, as the solve that tests every step.
+mod skipped_event_tests {
+    use prv_integrate::*;
+    use prv_model::{EventSpec, Hybrid, HybridVectorField, Parameterised, ValvePoint, VesselValve};
+
+    /// The valve with its event functions as opaque ones (no `event_component`).
+    struct Opaque(VesselValve);
+
+    impl Parameterised for Opaque {
+        fn parameter_names(&self) -> &[&'static str] {
+            self.0.parameter_names()
+        }
+    }
+
+    impl Hybrid for Opaque {
+        fn modes(&self) -> &[&'static str] {
+            self.0.modes()
+        }
+        fn initial_mode(&self, x: &[f64], xd: &[f64], p: &[f64]) -> usize {
+            self.0.initial_mode(x, xd, p)
+        }
+        fn events(&self, mode: usize) -> &[EventSpec] {
+            self.0.events(mode)
+        }
+        fn event_value(&self, mode: usize, e: usize, x: &[f64], xd: &[f64], p: &[f64]) -> f64 {
+            self.0.event_value(mode, e, x, xd, p)
+        }
+        fn reset(&self, mode: usize, e: usize, x: &mut [f64], xd: &[f64], p: &[f64]) -> usize {
+            self.0.reset(mode, e, x, xd, p)
+        }
+        fn accumulation(
+            &self,
+            mode: usize,
+            e: usize,
+            x: &mut [f64],
+            xd: &[f64],
+            p: &[f64],
+        ) -> Option<usize> {
+            self.0.accumulation(mode, e, x, xd, p)
+        }
+    }
+
+    impl HybridVectorField for Opaque {
+        fn dim(&self) -> usize {
+            HybridVectorField::dim(&self.0)
+        }
+        fn mode_rhs(&self, mode: usize, x: &[f64], p: &[f64], dx: &mut [f64]) {
+            self.0.mode_rhs(mode, x, p, dx)
+        }
+    }
+
+    fn solve<F: HybridVectorField>(f: &F, beta: f64, method: Method) -> Trajectory {
+        let p = VesselValve::parameters(&ValvePoint::from_vector([0.39, 3.0, beta, 5.0]).unwrap());
+        let x0 = VesselValve::emergency_opening(3.0);
+        let opts = SolverOptions {
+            storage: Storage::Steps,
+            ..SolverOptions::with(method, 3e-8, 1e-11)
+        };
+        let ivp = Ivp::new(f, &p, &x0, (0.0, 300.0));
+        solve_hybrid(&ivp, &opts, &EventOptions::default(), &mut NoObserver).unwrap()
+    }
+
+    #[test]
+    fn leaving_out_the_event_test_where_the_lift_keeps_its_side_changes_nothing() {
+        // β = 3: chatter with accumulations (seatings) and re-openings; β = 12: impacts only
+        for (beta, method) in [(3.0, Method::Dop853), (12.0, Method::Dopri5)] {
+            let level = solve(&VesselValve::default(), beta, method);
+            let opaque = solve(&Opaque(VesselValve::default()), beta, method);
+            assert_eq!(opaque.stats.event_tests_skipped, 0);
+            let s = level.stats;
+            assert!(
+                s.event_tests_skipped > s.accepted / 2 && s.events > 20,
+                "β = {beta}: {s:?}"
+            );
+            assert_eq!(level.times, opaque.times, "β = {beta}");
+            assert_eq!(level.states, opaque.states, "β = {beta}");
+            assert_eq!(level.events, opaque.events, "β = {beta}");
+            assert_eq!(level.x_final, opaque.x_final, "β = {beta}");
+            let same = Stats {
+                event_tests_skipped: 0,
+                ..s
+            };
+            assert_eq!(same, opaque.stats, "β = {beta}");
+        }
+    }
+}

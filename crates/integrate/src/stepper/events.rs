@@ -9,7 +9,9 @@
 use super::{stage_rhs, Observer, Problem, Stepper};
 use crate::dense::{eval_step, StepData, Termination};
 use crate::error::IntegrateError;
-use crate::events::{detect, locate, EventAction, EventKind, EventOptions, EventRecord};
+use crate::events::{
+    detect, keeps_sign, locate, EventAction, EventKind, EventOptions, EventRecord,
+};
 
 /// The first event located in a step.
 #[derive(Debug, Clone, Copy)]
@@ -110,7 +112,16 @@ impl<P: Problem> Stepper<'_, P> {
         } = &mut self.scratch;
         let mut best: Option<Crossing> = None;
         for (k, sp) in specs.iter().enumerate() {
-            let g0 = if self.zeno.just_fired == Some(k) {
+            // a level crossing whose component provably stays on one side of the level on
+            // the whole step cannot fire: the test below would return no bracket
+            let fired_at_start = self.zeno.just_fired == Some(k);
+            if let (false, Some((i, c))) = (fired_at_start, problem.event_component(mode, k)) {
+                if keeps_sign(seg, n, m, i, w_new[i], c) {
+                    self.stats.event_tests_skipped += 1;
+                    continue;
+                }
+            }
+            let g0 = if fired_at_start {
                 0.0
             } else {
                 history.fill(t, t, xd_e);

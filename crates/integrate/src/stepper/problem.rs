@@ -52,6 +52,13 @@ pub trait Problem {
         let _ = (mode, k, t, w, xd);
         1.0
     }
+    /// `Some((i, c))` when event `k` of `mode` is `x_i − c` ([`prv_model::Hybrid::event_component`]):
+    /// the stepper then skips the event test on a step whose continuous extension keeps
+    /// `x_i − c` away from zero (`crate::events::keeps_sign`). Default `None`.
+    fn event_component(&self, mode: usize, k: usize) -> Option<(usize, f64)> {
+        let _ = (mode, k);
+        None
+    }
     /// Action when no override is given.
     fn default_action(&self, mode: usize, k: usize) -> EventAction {
         let _ = (mode, k);

@@ -54,6 +54,15 @@ pub trait Hybrid: Parameterised + Send + Sync {
     /// Value of the event function `event` of `mode`.
     fn event_value(&self, mode: usize, event: usize, x: &[f64], xd: &[f64], p: &[f64]) -> f64;
 
+    /// `Some((i, c))` when the event function `event` of `mode` is `x_i − c` (a state
+    /// component crossing a level), so that an integrator can bound it on a step from the
+    /// step's continuous extension alone and skip the event test where it keeps its sign.
+    /// Default `None` (any other event function).
+    fn event_component(&self, mode: usize, event: usize, p: &[f64]) -> Option<(usize, f64)> {
+        let _ = (mode, event, p);
+        None
+    }
+
     /// Applies the reset map of `event` (fired in `mode`) to `x` in place and returns the new mode.
     fn reset(&self, mode: usize, event: usize, x: &mut [f64], xd: &[f64], p: &[f64]) -> usize;
 

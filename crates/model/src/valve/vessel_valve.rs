@@ -163,6 +163,11 @@ impl Hybrid for VesselValve {
         }
     }
 
+    /// The impact is `y1 − 0`, the re-opening `y3 − δ` (as [`Hybrid::event_value`]).
+    fn event_component(&self, mode: usize, _event: usize, p: &[f64]) -> Option<(usize, f64)> {
+        Some(if mode == SEATED { (2, p[1]) } else { (0, 0.0) })
+    }
+
     fn reset(&self, mode: usize, _event: usize, x: &mut [f64], _xd: &[f64], p: &[f64]) -> usize {
         if mode == SEATED {
             FREE
