@@ -117,7 +117,7 @@ fn eval_point_fixed<const N: usize, const M: usize, const A: usize>(
 
 /// Evaluates one step's continuous extension `[y_0, G_1, …, G_m]` (n components) and the
 /// interpolant of its `aux_nodes` (`aux` components) at `θ`, into `out` (n + aux).
-#[inline]
+#[inline(always)]
 pub(crate) fn eval_step(
     data: &[f64],
     aux_nodes: &[f64],
@@ -340,6 +340,10 @@ pub struct Stats {
     pub algebraic_solves: u64,
     /// Jacobian evaluations, each followed by one LU factorisation (stiff method only).
     pub jacobians: u64,
+    /// Event tests left out on accepted steps because the event is a level crossing
+    /// ([`prv_model::Hybrid::event_component`]) whose component provably keeps its side of
+    /// the level on the whole step.
+    pub event_tests_skipped: u64,
 }
 
 /// Why an integration ended.

@@ -163,6 +163,11 @@ impl Hybrid for VesselValve {
         }
     }
 
+    /// The impact is `y1 − 0`, the re-opening `y3 − δ` (as [`Hybrid::event_value`]).
+    fn event_component(&self, mode: usize, _event: usize, p: &[f64]) -> Option<(usize, f64)> {
+        Some(if mode == SEATED { (2, p[1]) } else { (0, 0.0) })
+    }
+
     fn reset(&self, mode: usize, _event: usize, x: &mut [f64], _xd: &[f64], p: &[f64]) -> usize {
         if mode == SEATED {
             FREE
@@ -208,7 +213,8 @@ impl HybridVectorField for VesselValve {
         3
     }
 
-    #[inline]
+    // inlined into the integrator's stage kernels, where the slice lengths are known
+    #[inline(always)]
     fn mode_rhs(&self, mode: usize, x: &[f64], p: &[f64], dx: &mut [f64]) {
         if mode == SEATED {
             dx[0] = 0.0;
