@@ -70,6 +70,19 @@ pub trait ContinuationProblem: Sync {
         None
     }
 
+    /// A chord step: the bordered system of [`ContinuationProblem::solve_bordered`] at `v` with
+    /// `border` solved for another right-hand side with the factorisation kept by the last
+    /// structured solve, if that was at `(v, border)`. `None` (the default, and whenever no such
+    /// factorisation is kept) makes the corrector factor again at its current iterate.
+    fn solve_bordered_again(
+        &self,
+        _v: &[f64],
+        _border: &[f64],
+        _rhs: &[f64],
+    ) -> Option<Result<Vec<f64>, ContinuationError>> {
+        None
+    }
+
     /// Whether a located zero of test function `k` at `u` is a genuine special point (e.g. a Hopf
     /// test function also vanishes at neutral saddles, which this rejects). Default: yes.
     fn accept_zero(&self, _k: usize, _u: &[f64], _t: &[f64]) -> bool {
@@ -103,6 +116,12 @@ pub struct ContinuationSettings {
     pub fast_iterations: usize,
     /// Reject a step whose tangent turns by more than `acos(min_tangent_cos)`. Default 0.9.
     pub min_tangent_cos: f64,
+    /// Chord steps in the corrector: after a factorisation of the bordered Jacobian, later
+    /// iterations reuse it ([`ContinuationProblem::solve_bordered_again`]) as long as every
+    /// Newton step is at most this fraction of the one before (`‖Δu_k‖∞ ≤ c ‖Δu_{k−1}‖∞`);
+    /// otherwise the Jacobian is factored again at the current iterate. The convergence test is
+    /// the same as Newton's. 0 is Newton's method throughout. Default 0.
+    pub chord_contraction: f64,
     /// Locate zeros of the test functions. Default true.
     pub detect: bool,
     /// Location tolerance on the arclength of the step. Default 1e-13.
@@ -126,6 +145,7 @@ impl Default for ContinuationSettings {
             grow: 1.5,
             fast_iterations: 3,
             min_tangent_cos: 0.9,
+            chord_contraction: 0.0,
             detect: true,
             location_tol: 1e-13,
             stop_at: Vec::new(),
@@ -277,6 +297,9 @@ impl<'a, P: ContinuationProblem + ?Sized> Corrector<'a, P> {
         let mut a = Vec::new();
         let mut rhs = vec![0.0; n];
         let mut last_step = f64::INFINITY;
+        // the iterate of the factorisation a chord step may reuse, and the step before the last
+        let mut factored: Option<Vec<f64>> = None;
+        let mut step_before = f64::INFINITY;
         for it in 1..=settings.max_newton {
             problem.residual(v, &mut g)?;
             self.counters.residuals += 1;
@@ -301,7 +324,18 @@ impl<'a, P: ContinuationProblem + ?Sized> Corrector<'a, P> {
             {
                 return Ok((it - 1, norm_inf(&g)));
             }
-            let du = match problem.solve_bordered(v, t0, &rhs) {
+            let chord = match &factored {
+                Some(w) if last_step <= settings.chord_contraction * step_before => {
+                    problem.solve_bordered_again(w, t0, &rhs)
+                }
+                _ => None,
+            };
+            let du = match chord.or_else(|| {
+                if settings.chord_contraction > 0.0 {
+                    factored = Some(v.to_vec());
+                }
+                problem.solve_bordered(v, t0, &rhs)
+            }) {
                 Some(du) => du?,
                 None => {
                     jac.resize(m * n, 0.0);
@@ -316,6 +350,7 @@ impl<'a, P: ContinuationProblem + ?Sized> Corrector<'a, P> {
                 *x += d;
             }
             self.counters.newton += 1;
+            step_before = last_step;
             last_step = norm_inf(&du);
             let scale = 1.0 + norm_inf(v);
             if last_step <= settings.newton_tol * scale {

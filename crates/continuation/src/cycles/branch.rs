@@ -35,7 +35,8 @@ use prv_model::VectorField;
 pub struct CycleSettings {
     /// The PALC settings (step lengths are in the scaled norm
     /// `(∫|Δx|² dt + ΔT² + Δα²)^{1/2}`). `bounds` applies to the free parameter.
-    /// Default: ds = 0.01, ds_max = 0.2, max_steps = 500, Newton tolerance 1e-10.
+    /// Default: ds = 0.01, ds_max = 0.2, max_steps = 500, Newton tolerance 1e-10, chord steps
+    /// while the Newton steps contract by 0.1 or better.
     pub continuation: ContinuationSettings,
     /// Steps between re-anchoring the phase condition and re-equidistributing the mesh (AUTO's
     /// IAD). Default 3.
@@ -64,6 +65,7 @@ impl Default for CycleSettings {
                 ds_min: 1e-8,
                 max_steps: 500,
                 newton_tol: 1e-10,
+                chord_contraction: 0.1,
                 ..Default::default()
             },
             adapt_every: 3,

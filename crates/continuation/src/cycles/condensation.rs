@@ -23,7 +23,9 @@ const MAX_DENSE_ROWS: usize = 2;
 /// One eliminated block of the condensation: a dense `rows × (cols + 1)` array (last column is the
 /// right-hand side) whose first `k` columns have been eliminated; `glob` maps columns to unknowns.
 /// Below the `rows` rows the array has room for [`MAX_DENSE_ROWS`] dense rows, gathered there
-/// during an elimination.
+/// during an elimination. After the elimination the array holds the factors `P A = L U` in
+/// LAPACK's layout: the multipliers of pivot c in column c below the pivot row (rows swapped
+/// whole, multipliers included), so that [`Block::forward`] can reduce a new right-hand side.
 #[derive(Debug, Clone)]
 pub(crate) struct Block {
     /// Number of rows.
@@ -34,6 +36,8 @@ pub(crate) struct Block {
     pub(crate) glob: Vec<usize>,
     /// The row-major entries, `(rows + MAX_DENSE_ROWS) × (glob.len() + 1)`.
     pub(crate) a: Vec<f64>,
+    /// The row swapped with row c at pivot c (`k` entries).
+    piv: Vec<usize>,
 }
 
 /// The shape of a block elimination: rows, row width (columns plus the right-hand side) and the
@@ -49,7 +53,13 @@ impl Block {
     /// A zero block of `rows` rows over the unknowns `glob`, eliminating its first `k` columns.
     pub(crate) fn zeros(rows: usize, k: usize, glob: Vec<usize>) -> Self {
         let a = vec![0.0; (rows + MAX_DENSE_ROWS) * (glob.len() + 1)];
-        Block { rows, k, glob, a }
+        Block {
+            rows,
+            k,
+            glob,
+            a,
+            piv: vec![0; k],
+        }
     }
 
     fn width(&self) -> usize {
@@ -94,7 +104,7 @@ impl Block {
             row[nc] = r;
         }
         let (a, glob) = (&mut self.a[..], &self.glob[..]);
-        eliminate_fastest(a, shape, nd, what)?;
+        eliminate_fastest(a, &mut self.piv, shape, nd, what)?;
         let below = &self.a[shape.rows * w..(shape.rows + nd) * w];
         for ((row, d), r) in below
             .chunks_exact(w)
@@ -136,6 +146,44 @@ impl Block {
         }
     }
 
+    /// Reduces a new right-hand side with the factors of the last [`Block::eliminate`] (a chord
+    /// step: the same matrix, another right-hand side): `rhs` holds the values of the block's
+    /// rows in their order before pivoting and `drhs` those of the `drhs.len()` dense rows
+    /// eliminated with the block. The row swaps `P`, then forward substitution with the unit
+    /// lower factor `L`, in the order of the elimination: the block's right-hand-side column
+    /// and `drhs` become bit for bit what [`Block::eliminate`] gives with this right-hand side.
+    pub(crate) fn forward(&mut self, rhs: &[f64], drhs: &mut [f64]) {
+        let (w, rows, k, nd) = (self.width(), self.rows, self.k, drhs.len());
+        let nc = w - 1;
+        let a = &mut self.a[..(rows + nd) * w];
+        for (r, &v) in rhs.iter().chain(drhs.iter()).enumerate() {
+            a[r * w + nc] = v;
+        }
+        for (c, &p) in self.piv.iter().enumerate() {
+            if p != c {
+                a.swap(c * w + nc, p * w + nc);
+            }
+        }
+        for r in 1..rows + nd {
+            let mut s = a[r * w + nc];
+            for c in 0..r.min(k) {
+                s -= a[r * w + c] * a[c * w + nc];
+            }
+            a[r * w + nc] = s;
+        }
+        for (q, d) in drhs.iter_mut().enumerate() {
+            *d = a[(rows + q) * w + nc];
+        }
+    }
+
+    /// The right-hand sides of the remaining (non-pivot) rows, written into `out` (cleared
+    /// first).
+    pub(crate) fn remaining_rhs_into(&self, out: &mut Vec<f64>) {
+        let w = self.width();
+        out.clear();
+        out.extend((self.k..self.rows).map(|r| self.a[r * w + w - 1]));
+    }
+
     /// The remaining (non-pivot) rows from column `from` on, including the right-hand side,
     /// written into `out` (cleared first).
     pub(crate) fn remaining_into(&self, from: usize, out: &mut Vec<f64>) {
@@ -169,6 +217,7 @@ const CHAIN_N3: Shape = Shape {
 /// SSE2 does), so the result does not depend on the copy.
 fn eliminate_fastest(
     a: &mut [f64],
+    piv: &mut [usize],
     shape: Shape,
     nd: usize,
     what: &'static str,
@@ -176,9 +225,9 @@ fn eliminate_fastest(
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor supports AVX2, checked just above.
-        return unsafe { eliminate_shape_avx2(a, shape, nd, what) };
+        return unsafe { eliminate_shape_avx2(a, piv, shape, nd, what) };
     }
-    eliminate_shape(a, shape, nd, what)
+    eliminate_shape(a, piv, shape, nd, what)
 }
 
 /// [`eliminate_shape`] compiled with AVX2 enabled (and not FMA).
@@ -189,11 +238,12 @@ fn eliminate_fastest(
 #[target_feature(enable = "avx2")]
 unsafe fn eliminate_shape_avx2(
     a: &mut [f64],
+    piv: &mut [usize],
     shape: Shape,
     nd: usize,
     what: &'static str,
 ) -> Result<(), ContinuationError> {
-    eliminate_shape(a, shape, nd, what)
+    eliminate_shape(a, piv, shape, nd, what)
 }
 
 /// [`eliminate_columns`] through copies of the kernel with the sizes of a 3-dimensional system
@@ -202,22 +252,26 @@ unsafe fn eliminate_shape_avx2(
 #[inline(always)]
 fn eliminate_shape(
     a: &mut [f64],
+    piv: &mut [usize],
     shape: Shape,
     nd: usize,
     what: &'static str,
 ) -> Result<(), ContinuationError> {
     match (shape.rows, shape.width, shape.k) {
-        (12, 18, 9) => eliminate_columns(a, INTERVAL_N3_M4, nd, what),
-        (6, 12, 3) => eliminate_columns(a, CHAIN_N3, nd, what),
-        _ => eliminate_columns(a, shape, nd, what),
+        (12, 18, 9) => eliminate_columns(a, piv, INTERVAL_N3_M4, nd, what),
+        (6, 12, 3) => eliminate_columns(a, piv, CHAIN_N3, nd, what),
+        _ => eliminate_columns(a, piv, shape, nd, what),
     }
 }
 
 /// The elimination of [`Block::eliminate`] on the row-major array `a` of `shape` with `nd`
-/// gathered dense rows below its rows (updated by every pivot, never pivots themselves).
+/// gathered dense rows below its rows (updated by every pivot, never pivots themselves). The
+/// multiplier of every row below pivot c is kept in its column c, the row swapped in at pivot c
+/// in `piv[c]`.
 #[inline(always)]
 fn eliminate_columns(
     a: &mut [f64],
+    piv: &mut [usize],
     shape: Shape,
     nd: usize,
     what: &'static str,
@@ -228,12 +282,12 @@ fn eliminate_columns(
     // ratio test of `linalg::Lu`)
     let mut scale = 0.0_f64;
     for c in 0..k {
-        let (mut piv, mut best) = (c, 0.0);
+        let (mut pivot, mut best) = (c, 0.0);
         for r in c..rows {
             let v = a[r * w + c].abs();
             if v > best {
                 best = v;
-                piv = r;
+                pivot = r;
             }
         }
         if !best.is_finite() {
@@ -250,17 +304,19 @@ fn eliminate_columns(
                 pivot_ratio: if scale > 0.0 { best / scale } else { 0.0 },
             });
         }
-        if piv != c {
-            let (top, bottom) = a.split_at_mut(piv * w);
+        piv[c] = pivot;
+        if pivot != c {
+            let (top, bottom) = a.split_at_mut(pivot * w);
             top[c * w..(c + 1) * w].swap_with_slice(&mut bottom[..w]);
         }
         let (top, rest) = a.split_at_mut((c + 1) * w);
-        let prow = &top[c * w + c..(c + 1) * w];
-        let pc = prow[0];
+        let prow = &top[c * w + c + 1..(c + 1) * w];
+        let pc = top[c * w + c];
         for row in rest.chunks_exact_mut(w) {
             let f = row[c] / pc;
+            row[c] = f;
             if f != 0.0 {
-                for (x, p) in row[c..].iter_mut().zip(prow) {
+                for (x, p) in row[c + 1..].iter_mut().zip(prow) {
                     *x -= f * p;
                 }
             }
@@ -296,6 +352,20 @@ pub(crate) struct Condensation {
     pub(crate) chain: Vec<Block>,
     /// `[P | Q | R | s]`.
     pub(crate) relation: Vec<f64>,
+    /// Where the factors now in the blocks were computed, if they are complete.
+    pub(crate) factors: Option<FactorsAt>,
+}
+
+/// The system whose factors a [`Condensation`] holds: the point u, the border row and the final
+/// `(2n + 2)`-square matrix (row-major) of the bordered Newton system at u.
+#[derive(Debug, Clone)]
+pub(crate) struct FactorsAt {
+    /// The point of the Jacobian.
+    pub(crate) u: Vec<f64>,
+    /// The border row.
+    pub(crate) border: Vec<f64>,
+    /// The final system in `[x_0, x_N, T, α]`.
+    pub(crate) last: Vec<f64>,
 }
 
 impl Condensation {
@@ -333,7 +403,31 @@ impl Condensation {
             condensed: vec![Vec::with_capacity(n * (2 * n + 3)); ntst],
             chain,
             relation: Vec::with_capacity(n * (2 * n + 3)),
+            factors: None,
         }
+    }
+
+    /// Reduces the new right-hand side `rhs` of the collocation rows (and `drhs` of the dense
+    /// rows) with the factors of the last condensation, intervals then chain in the order of
+    /// the elimination ([`Block::forward`]); returns the right-hand side `s` of the final
+    /// relation `P x_0 + Q x_N + R (T, α) = s`. The blocks' right-hand-side columns are then
+    /// those of a condensation with `rhs`, ready for the back-substitution.
+    pub(crate) fn forward(&mut self, rhs: &[f64], drhs: &mut [f64]) -> Vec<f64> {
+        let n = self.layout.n;
+        let rows = self.layout.ncol * n;
+        for (b, r) in self.intervals.iter_mut().zip(rhs.chunks_exact(rows)) {
+            b.forward(r, drhs);
+        }
+        let mut relation = Vec::with_capacity(2 * n);
+        let mut condensed = Vec::with_capacity(n);
+        self.intervals[0].remaining_rhs_into(&mut relation);
+        for (b, iv) in self.chain.iter_mut().zip(&self.intervals[1..]) {
+            iv.remaining_rhs_into(&mut condensed);
+            relation.extend_from_slice(&condensed);
+            b.forward(&relation, drhs);
+            b.remaining_rhs_into(&mut relation);
+        }
+        relation
     }
 
     /// Eliminates the interior unknowns of interval block j (assembled in `intervals[j]`),
@@ -422,13 +516,13 @@ mod tests {
             for nd in [0, MAX_DENSE_ROWS] {
                 let reference = {
                     let mut a = block(shape, nd);
-                    eliminate_columns(&mut a, shape, nd, "test").unwrap();
+                    eliminate_columns(&mut a, &mut vec![0; shape.k], shape, nd, "test").unwrap();
                     a
                 };
                 let mut fastest = block(shape, nd);
-                eliminate_fastest(&mut fastest, shape, nd, "test").unwrap();
+                eliminate_fastest(&mut fastest, &mut vec![0; shape.k], shape, nd, "test").unwrap();
                 let mut by_shape = block(shape, nd);
-                eliminate_shape(&mut by_shape, shape, nd, "test").unwrap();
+                eliminate_shape(&mut by_shape, &mut vec![0; shape.k], shape, nd, "test").unwrap();
                 for (copy, name) in [(&fastest, "fastest"), (&by_shape, "by shape")] {
                     let same = copy
                         .iter()
@@ -467,7 +561,7 @@ mod tests {
         // the scattered reduction of the full-length rows with the eliminated block's pivot rows
         let (mut expected, mut erhs) = (dense0, drhs0);
         let mut a = entries;
-        eliminate_columns(&mut a, shape, 0, "test").unwrap();
+        eliminate_columns(&mut a, &mut vec![0; shape.k], shape, 0, "test").unwrap();
         for (d, dr) in expected.iter_mut().zip(erhs.iter_mut()) {
             // pivot row c of the eliminated block is the pivot row of step c
             for c in 0..shape.k {
@@ -488,5 +582,60 @@ mod tests {
         // the unknowns outside the block are untouched
         assert_eq!(dense[0][0], expected[0][0]);
         assert!(dense[0][glob[nc - 1]] != 0.0);
+    }
+
+    /// A chord step's reduction of a new right-hand side with the kept factors gives bit for bit
+    /// the right-hand-side column (and the dense rows' right-hand sides) of a full elimination
+    /// with that right-hand side, for blocks whose pivots swap rows.
+    #[test]
+    fn forward_reduction_matches_the_elimination_bit_for_bit() {
+        let odd = Shape {
+            rows: 8,
+            width: 15,
+            k: 5,
+        };
+        for shape in [INTERVAL_N3_M4, CHAIN_N3, odd] {
+            let (w, nc) = (shape.width, shape.width - 1);
+            let glob: Vec<usize> = (0..nc).collect();
+            // a weak diagonal: the pivots swap rows
+            let entries: Vec<f64> = block(shape, 0)
+                .iter()
+                .enumerate()
+                .map(|(i, x)| if i / w == i % w { 0.01 * x } else { *x })
+                .collect();
+            let dense0: Vec<Vec<f64>> = (0..2)
+                .map(|q| (0..nc).map(|g| ((g * 13 + q * 5) % 11) as f64 / 11.0 - 0.3).collect())
+                .collect();
+            let rhs1: Vec<f64> = (0..shape.rows).map(|r| (r as f64 * 0.37).cos()).collect();
+            let rhs2: Vec<f64> = (0..shape.rows).map(|r| (r as f64 * 1.3).sin() - 0.2).collect();
+            let (d1, d2) = ([0.5, -0.25], [-1.5, 0.75]);
+            let eliminated = |rhs: &[f64], dr: [f64; 2]| {
+                let mut b = Block::zeros(shape.rows, shape.k, glob.clone());
+                b.a[..shape.rows * w].copy_from_slice(&entries);
+                for (r, v) in rhs.iter().enumerate() {
+                    b.a[r * w + nc] = *v;
+                }
+                let (mut dense, mut drhs) = (dense0.clone(), dr);
+                b.eliminate(&mut dense, &mut drhs, "test").unwrap();
+                (b, drhs)
+            };
+            let (mut chord, _) = eliminated(&rhs1, d1);
+            assert!(chord.piv.iter().enumerate().any(|(c, &p)| p != c));
+            let (full, full_drhs) = eliminated(&rhs2, d2);
+            let mut drhs = d2;
+            chord.forward(&rhs2, &mut drhs);
+            for r in 0..shape.rows {
+                let (x, y) = (chord.a[r * w + nc], full.a[r * w + nc]);
+                assert_eq!(x.to_bits(), y.to_bits(), "{shape:?}: row {r}");
+            }
+            for (x, y) in drhs.iter().zip(&full_drhs) {
+                assert_eq!(x.to_bits(), y.to_bits(), "{shape:?}: dense rows");
+            }
+            let mut sol = vec![0.25; nc];
+            let mut sol_full = vec![0.25; nc];
+            chord.back_substitute(&mut sol);
+            full.back_substitute(&mut sol_full);
+            assert_eq!(sol[..shape.k], sol_full[..shape.k]);
+        }
     }
 }

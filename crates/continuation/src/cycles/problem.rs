@@ -36,7 +36,7 @@
 //! multipliers; one of them is 1 (the trivial multiplier), and its computed distance from 1 is a
 //! diagnostic of the discretisation.
 
-use super::condensation::{ChainLayout, Condensation};
+use super::condensation::{ChainLayout, Condensation, FactorsAt};
 use super::orbit::{Mesh, PeriodicOrbit, MAX_NCOL};
 use super::tables::{gauss_legendre, lagrange};
 use super::test_functions::CycleCollocation;
@@ -291,6 +291,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         drhs: &mut [f64],
     ) -> Result<(), ContinuationError> {
         self.condensations.fetch_add(1, Ordering::Relaxed);
+        ws.factors = None;
         let system = BorderedSystem {
             u,
             rhs,
@@ -395,7 +396,8 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         ws.reduce_chain(dense, drhs)
     }
 
-    /// Solves the bordered Newton system `[G_u(u); phase row; borderᵀ] x = rhs` by condensation.
+    /// Solves the bordered Newton system `[G_u(u); phase row; borderᵀ] x = rhs` by condensation,
+    /// keeping the factors for [`CycleProblem::chord_solve`].
     fn condensed_solve(
         &self,
         u: &[f64],
@@ -404,14 +406,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
     ) -> Result<Vec<f64>, ContinuationError> {
         let n = self.n;
         let nx = self.period_component();
-        let nu = nx + 2;
-        if border.len() != nu || rhs.len() != nu {
-            return Err(ContinuationError::InvalidInput(format!(
-                "bordered system of size {nu}: border {}, rhs {}",
-                border.len(),
-                rhs.len()
-            )));
-        }
+        self.check_bordered(border, rhs)?;
         let mut dense = vec![self.phase_row.clone(), border.to_vec()];
         let mut drhs = vec![rhs[nx], rhs[nx + 1]];
         let mut guard = self
@@ -423,29 +418,100 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         self.store(u, &c.relation);
         // final (2n + 2) system in [x_0, x_N, T, α]
         let nf = 2 * n + 2;
-        let xn = nx - n;
-        let glob: Vec<usize> = (0..n).chain(xn..nx).chain([nx, nx + 1]).collect();
+        let glob = self.final_unknowns();
         let mut a = vec![0.0; nf * nf];
-        let mut b = vec![0.0; nf];
         let cw = 2 * n + 3;
+        let s: Vec<f64> = (0..n).map(|r| c.relation[r * cw + nf]).collect();
         for r in 0..n {
             a[r * nf..(r + 1) * nf].copy_from_slice(&c.relation[r * cw..r * cw + nf]);
-            b[r] = c.relation[r * cw + nf];
             let pr = n + r;
             a[pr * nf + r] = -1.0 / self.scale;
             a[pr * nf + n + r] = 1.0 / self.scale;
-            b[pr] = rhs[xn + r];
         }
-        for (q, (d, dr)) in dense.iter().zip(&drhs).enumerate() {
+        for (q, d) in dense.iter().enumerate() {
             let row = 2 * n + q;
             for (cc, &g) in glob.iter().enumerate() {
                 a[row * nf + cc] = d[g];
             }
-            b[row] = *dr;
         }
-        let y = Lu::new(&a, nf, "reduced collocation system")?.solve(&b);
-        let mut sol = vec![0.0; nu];
-        for (cc, &g) in glob.iter().enumerate() {
+        let sol = self.final_solve(c, &a, &s, rhs, &drhs, u)?;
+        c.factors = Some(FactorsAt {
+            u: u.to_vec(),
+            border: border.to_vec(),
+            last: a,
+        });
+        Ok(sol)
+    }
+
+    /// A chord step: the bordered system at `v` with border `border` solved for a new
+    /// right-hand side `rhs` with the factors kept by the last [`CycleProblem::condensed_solve`]
+    /// (no assembly, no elimination: [`Condensation::forward`] and the back-substitution).
+    /// `None` if the factors kept are not those of `(v, border)`. The solution is bit for bit
+    /// that of a condensation at `(v, border)` with this right-hand side.
+    fn chord_solve(
+        &self,
+        v: &[f64],
+        border: &[f64],
+        rhs: &[f64],
+    ) -> Option<Result<Vec<f64>, ContinuationError>> {
+        let nx = self.period_component();
+        if let Err(e) = self.check_bordered(border, rhs) {
+            return Some(Err(e));
+        }
+        let mut guard = self.workspace.lock().ok()?;
+        let c = &mut *guard;
+        let last = match &c.factors {
+            Some(f) if f.u == v && f.border == border => f.last.clone(),
+            _ => return None,
+        };
+        let mut drhs = [rhs[nx], rhs[nx + 1]];
+        let s = c.forward(&rhs[..nx - self.n], &mut drhs);
+        Some(self.final_solve(c, &last, &s, rhs, &drhs, v))
+    }
+
+    /// The lengths of a bordered system of this problem.
+    fn check_bordered(&self, border: &[f64], rhs: &[f64]) -> Result<(), ContinuationError> {
+        let nu = self.period_component() + 2;
+        if border.len() != nu || rhs.len() != nu {
+            return Err(ContinuationError::InvalidInput(format!(
+                "bordered system of size {nu}: border {}, rhs {}",
+                border.len(),
+                rhs.len()
+            )));
+        }
+        Ok(())
+    }
+
+    /// The unknowns `[x_0, x_N, T, α]` of the final system.
+    fn final_unknowns(&self) -> Vec<usize> {
+        let (n, nx) = (self.n, self.period_component());
+        (0..n).chain(nx - n..nx).chain([nx, nx + 1]).collect()
+    }
+
+    /// Solves the final system `a y = b` (b: the relation's right-hand side `s`, the
+    /// periodicity rows of `rhs`, the reduced dense rows `drhs`) and back-substitutes through
+    /// the chain and the intervals of the condensation `c`.
+    fn final_solve(
+        &self,
+        c: &Condensation,
+        a: &[f64],
+        s: &[f64],
+        rhs: &[f64],
+        drhs: &[f64],
+        u: &[f64],
+    ) -> Result<Vec<f64>, ContinuationError> {
+        let n = self.n;
+        let nx = self.period_component();
+        let nf = 2 * n + 2;
+        let b: Vec<f64> = s
+            .iter()
+            .chain(&rhs[nx - n..nx])
+            .chain(drhs)
+            .copied()
+            .collect();
+        let y = Lu::new(a, nf, "reduced collocation system")?.solve(&b);
+        let mut sol = vec![0.0; nx + 2];
+        for (cc, &g) in self.final_unknowns().iter().enumerate() {
             sol[g] = y[cc];
         }
         for blk in c.chain.iter().rev() {
@@ -678,5 +744,14 @@ impl<M: VectorField + ?Sized> CycleCollocation for CycleProblem<'_, M> {
         rhs: &[f64],
     ) -> Result<Vec<f64>, ContinuationError> {
         self.condensed_solve(v, border, rhs)
+    }
+
+    fn structured_resolve(
+        &self,
+        v: &[f64],
+        border: &[f64],
+        rhs: &[f64],
+    ) -> Option<Result<Vec<f64>, ContinuationError>> {
+        self.chord_solve(v, border, rhs)
     }
 }

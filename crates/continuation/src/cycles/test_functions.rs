@@ -103,6 +103,18 @@ pub trait CycleCollocation: Sync + Sized {
         rhs: &[f64],
     ) -> Result<Vec<f64>, ContinuationError>;
 
+    /// A chord step: `[G_u(v); borderᵀ] x = rhs` solved with the factors kept by the last
+    /// [`CycleCollocation::structured_solve`], if that was at `(v, border)`. `None` (the
+    /// default: no factors kept) makes the corrector factor again.
+    fn structured_resolve(
+        &self,
+        _v: &[f64],
+        _border: &[f64],
+        _rhs: &[f64],
+    ) -> Option<Result<Vec<f64>, ContinuationError>> {
+        None
+    }
+
     /// Number of equations: the states, the phase condition (`period_index() + 1`).
     fn cycle_equations(&self) -> usize {
         self.period_index() + 1
@@ -202,6 +214,15 @@ impl<P: CycleCollocation> ContinuationProblem for P {
         rhs: &[f64],
     ) -> Option<Result<Vec<f64>, ContinuationError>> {
         Some(self.structured_solve(v, border, rhs))
+    }
+
+    fn solve_bordered_again(
+        &self,
+        v: &[f64],
+        border: &[f64],
+        rhs: &[f64],
+    ) -> Option<Result<Vec<f64>, ContinuationError>> {
+        self.structured_resolve(v, border, rhs)
     }
 
     fn accept_zero(&self, k: usize, u: &[f64], _t: &[f64]) -> bool {
