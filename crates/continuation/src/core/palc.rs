@@ -319,10 +319,11 @@ impl<'a, P: ContinuationProblem + ?Sized> Corrector<'a, P> {
                 .sum();
             rhs[m] = s - arc;
             // already on the curve (e.g. an exact predictor at a singular point): done
-            if norm_inf(&g) <= settings.newton_tol * (1.0 + norm_inf(v))
+            let gn = norm_inf(&g);
+            if gn <= settings.newton_tol * (1.0 + norm_inf(v))
                 && rhs[m].abs() <= settings.newton_tol * (1.0 + s.abs())
             {
-                return Ok((it - 1, norm_inf(&g)));
+                return Ok((it - 1, gn));
             }
             let chord = match &factored {
                 Some(w) if last_step <= settings.chord_contraction * step_before => {
@@ -357,7 +358,7 @@ impl<'a, P: ContinuationProblem + ?Sized> Corrector<'a, P> {
                 problem.residual(v, &mut g)?;
                 self.counters.residuals += 1;
                 let r = norm_inf(&g);
-                if r <= settings.newton_tol * 10.0 * (1.0 + norm_inf(v)) {
+                if r <= settings.newton_tol * 10.0 * scale {
                     return Ok((it, r));
                 }
             }

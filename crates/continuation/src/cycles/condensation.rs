@@ -20,6 +20,10 @@ const BLOCK_PIVOT_MIN: f64 = 1e-14;
 /// Dense rows a block can carry below its own rows (the phase condition and the border).
 const MAX_DENSE_ROWS: usize = 2;
 
+/// Rows (dense rows included) up to which [`Block::forward`] gathers the right-hand side on the
+/// stack.
+const FORWARD_STACK: usize = 16;
+
 /// One eliminated block of the condensation: a dense `rows × (cols + 1)` array (last column is the
 /// right-hand side) whose first `k` columns have been eliminated; `glob` maps columns to unknowns.
 /// Below the `rows` rows the array has room for [`MAX_DENSE_ROWS`] dense rows, gathered there
@@ -153,26 +157,49 @@ impl Block {
     /// lower factor `L`, in the order of the elimination: the block's right-hand-side column
     /// and `drhs` become bit for bit what [`Block::eliminate`] gives with this right-hand side.
     pub(crate) fn forward(&mut self, rhs: &[f64], drhs: &mut [f64]) {
-        let (w, rows, k, nd) = (self.width(), self.rows, self.k, drhs.len());
+        let total = self.rows + drhs.len();
+        let mut small = [0.0; FORWARD_STACK];
+        let mut large = Vec::new();
+        let col = if total <= FORWARD_STACK {
+            &mut small[..total]
+        } else {
+            large.resize(total, 0.0);
+            &mut large[..]
+        };
+        match (self.rows, self.width(), self.k) {
+            (12, 18, 9) => self.forward_shape(INTERVAL_N3_M4, rhs, drhs, col),
+            (6, 12, 3) => self.forward_shape(CHAIN_N3, rhs, drhs, col),
+            (rows, width, k) => self.forward_shape(Shape { rows, width, k }, rhs, drhs, col),
+        }
+    }
+
+    /// [`Block::forward`] for a block of `shape`, with the right-hand-side column gathered in
+    /// `col` (one entry per row, dense rows included).
+    #[inline(always)]
+    fn forward_shape(&mut self, shape: Shape, rhs: &[f64], drhs: &mut [f64], col: &mut [f64]) {
+        let Shape { rows, width: w, k } = shape;
         let nc = w - 1;
-        let a = &mut self.a[..(rows + nd) * w];
-        for (r, &v) in rhs.iter().chain(drhs.iter()).enumerate() {
-            a[r * w + nc] = v;
+        for (x, &v) in col.iter_mut().zip(rhs.iter().chain(drhs.iter())) {
+            *x = v;
         }
-        for (c, &p) in self.piv.iter().enumerate() {
-            if p != c {
-                a.swap(c * w + nc, p * w + nc);
+        for (c, &p) in self.piv[..k].iter().enumerate() {
+            col.swap(c, p);
+        }
+        // row r less its multipliers times the (final) right-hand sides of the pivot rows above
+        for r in 1..col.len() {
+            let factors = &self.a[r * w..r * w + r.min(k)];
+            let mut s = col[r];
+            for (l, y) in factors.iter().zip(&col[..r]) {
+                s -= l * y;
             }
+            col[r] = s;
         }
-        for r in 1..rows + nd {
-            let mut s = a[r * w + nc];
-            for c in 0..r.min(k) {
-                s -= a[r * w + c] * a[c * w + nc];
-            }
-            a[r * w + nc] = s;
+        let a = &mut self.a[..col.len() * w];
+        for (row, &x) in a.chunks_exact_mut(w).zip(col.iter()) {
+            row[nc] = x;
         }
-        for (q, d) in drhs.iter_mut().enumerate() {
-            *d = a[(rows + q) * w + nc];
+        for (d, &x) in drhs.iter_mut().zip(&col[rows..]) {
+            *d = x;
         }
     }
 
