@@ -631,10 +631,16 @@ mod tests {
                 .map(|(i, x)| if i / w == i % w { 0.01 * x } else { *x })
                 .collect();
             let dense0: Vec<Vec<f64>> = (0..2)
-                .map(|q| (0..nc).map(|g| ((g * 13 + q * 5) % 11) as f64 / 11.0 - 0.3).collect())
+                .map(|q| {
+                    (0..nc)
+                        .map(|g| ((g * 13 + q * 5) % 11) as f64 / 11.0 - 0.3)
+                        .collect()
+                })
                 .collect();
             let rhs1: Vec<f64> = (0..shape.rows).map(|r| (r as f64 * 0.37).cos()).collect();
-            let rhs2: Vec<f64> = (0..shape.rows).map(|r| (r as f64 * 1.3).sin() - 0.2).collect();
+            let rhs2: Vec<f64> = (0..shape.rows)
+                .map(|r| (r as f64 * 1.3).sin() - 0.2)
+                .collect();
             let (d1, d2) = ([0.5, -0.25], [-1.5, 0.75]);
             let eliminated = |rhs: &[f64], dr: [f64; 2]| {
                 let mut b = Block::zeros(shape.rows, shape.k, glob.clone());
