@@ -25,6 +25,12 @@ use prv_continuation::{
 use prv_model::{VesselValvePipe, VesselValvePipeStiff};
 use serde::Serialize;
 
+/// The degree a failing cycle's polynomials are raised to by `prv pipe-cycles --refine` and the
+/// report ([`MeshRefinement::raise_degree`]): the largest the collocation supports. On the
+/// q = 10 branch of Fig 10 at NTST 100 it brings the trivial-mode residual of the cycles near
+/// the seat from 1e-2 to 4e-5 on the same intervals (degree 4: 3e-4 on 200 intervals).
+pub const REFINED_DEGREE: usize = 7;
+
 /// What to compute. Every default is documented on its field.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PipeCycleOptions {
@@ -62,9 +68,12 @@ pub struct PipeCycleOptions {
     pub stop_at_grazing: bool,
     /// Verify the branch: every cycle whose check ([`MeshRefinement::check`], by default the
     /// eigen-residual of the trivial mode) exceeds the tolerance is recomputed on a locally
-    /// refined mesh, and every fold located again on doubled meshes until it stays put to
-    /// [`MeshRefinement::fold_tolerance`] ([`prv_continuation::cycles::refine`]). Default None
-    /// (the branch as computed).
+    /// refined mesh (of a raised degree with [`MeshRefinement::raise_degree`]), and every fold
+    /// located again on doubled meshes until it stays put to
+    /// [`MeshRefinement::fold_tolerance`] ([`prv_continuation::cycles::refine`]). A cycle on
+    /// which the valve flow reverses ([`PipeCycleRecord::flow_reversal`]) is not refined: the
+    /// signed root is not differentiable where the flow changes sign, and there the check does
+    /// not fall under refinement. Default None (the branch as computed).
     pub refinement: Option<MeshRefinement>,
 }
 
@@ -129,6 +138,16 @@ pub struct PipeCycleRecord {
     pub nontrivial_multipliers: Vec<PipeMultiplier>,
     /// `eigen_residual` at most the check's tolerance ([`PipeCycleDiagnostics::unverified_points`]).
     pub verified: bool,
+    /// The valve flow `φ y1 s(u)` of Eq 37 changes sign on the orbit: the pressure drop
+    /// `u = y3 − f(T) + f(T − τ)` across the valve, the signed root's argument, takes both signs
+    /// (sampled at 16 points per mesh interval). The vector field is not differentiable where u
+    /// vanishes, and the trivial-mode residual of such a cycle does not converge under mesh or
+    /// degree refinement.
+    pub flow_reversal: bool,
+    /// Collocation intervals of the cycle's mesh (NTST, more if refined).
+    pub ntst: usize,
+    /// Collocation points per interval of the cycle's mesh (NCOL, more if its degree was raised).
+    pub ncol: usize,
 }
 
 /// A special point of the branch (fold or grazing).
@@ -173,13 +192,22 @@ pub struct PipeCycleDiagnostics {
     pub max_trivial_multiplier_error: f64,
     /// Largest eigen-residual of the trivial mode over the branch.
     pub max_eigen_residual: f64,
-    /// Cycles recomputed on a refined mesh ([`PipeCycleOptions::refinement`]; 0 without it).
+    /// Cycles recomputed on a refined mesh or at a raised degree
+    /// ([`PipeCycleOptions::refinement`]; 0 without it).
     pub refined_points: usize,
     /// Cycles whose check ([`MeshRefinement::check`] of the refinement, without one
     /// [`MeshRefinement::default`]'s: the eigen-residual) still exceeds the tolerance.
     pub unverified_points: usize,
     /// Cycles whose |μ_trivial − 1| exceeds the tolerance (the old, ill-conditioned check).
     pub trivial_multiplier_over_tolerance: usize,
+    /// Cycles on which the valve flow reverses ([`PipeCycleRecord::flow_reversal`]; not
+    /// refined).
+    pub flow_reversal_points: usize,
+    /// Unverified cycles without flow reversal (those the refinement could not verify).
+    pub unverified_smooth_points: usize,
+    /// The most collocation points per interval of a cycle on the branch (NCOL without a raised
+    /// degree).
+    pub max_ncol: usize,
     /// The most intervals of a cycle's mesh on the branch (NTST without refinement).
     pub max_ntst: usize,
     /// Why the branch ended.
@@ -209,6 +237,32 @@ pub struct PipeCycleReport {
 
 fn y1(w: &[f64]) -> f64 {
     w[0]
+}
+
+/// Samples per mesh interval of the flow-reversal test.
+const FLOW_SAMPLES: usize = 16;
+
+/// Whether the valve flow reverses on the orbit of `c` with delay `tau`: the pressure drop
+/// `u(t) = y3(t) − f(t) + f(t − τ/T)` (the argument of the signed root in Eq 37; w = (y1, y2,
+/// y3, f) for the DDAE and the S-model alike) takes both signs at [`FLOW_SAMPLES`] points per
+/// mesh interval.
+pub fn flow_reverses(c: &prv_continuation::CyclePoint, tau: f64) -> bool {
+    let orbit = &c.orbit;
+    let theta = tau / orbit.period;
+    let (mut w, mut wd) = (vec![0.0; orbit.dim], vec![0.0; orbit.dim]);
+    let (mut positive, mut negative) = (false, false);
+    for j in 0..orbit.mesh.ntst {
+        let (t0, h) = (orbit.mesh.t[j], orbit.mesh.h(j));
+        for i in 0..FLOW_SAMPLES {
+            let t = t0 + h * i as f64 / FLOW_SAMPLES as f64;
+            orbit.eval(t, &mut w);
+            orbit.eval(t - theta, &mut wd);
+            let u = w[2] - w[3] + wd[3];
+            positive |= u > 0.0;
+            negative |= u < 0.0;
+        }
+    }
+    positive && negative
 }
 
 /// The Hopf point a branch starts from: the located point, its Lyapunov coefficient (unit-norm
@@ -328,7 +382,12 @@ fn checked_branch(
     }
     let mut points = floquet_checks(sys, &branch, &branch.points, &settings)?;
     if let Some(r) = &o.refinement {
-        verify_branch(sys, &mut branch, &mut points, grazing, &settings, r)?;
+        let smooth: Vec<bool> = branch
+            .points
+            .iter()
+            .map(|c| !flow_reverses(c, o.tau))
+            .collect();
+        verify_branch(sys, &mut branch, &mut points, &smooth, &settings, r)?;
     }
     let special: Vec<_> = branch.special.iter().map(|s| s.point.clone()).collect();
     let special = floquet_checks(sys, &branch, &special, &settings)?;
@@ -387,22 +446,23 @@ fn delay_settings(o: &PipeCycleOptions) -> DelayCycleSettings {
 }
 
 /// Verifies the branch in place: the cycles whose check (`r.check`, from their Floquet checks
-/// `checks`) exceeds `r.tolerance` are replaced by their refined versions (and their checks
-/// recomputed), the folds by their relocation on doubled meshes ([`refine_delay_cycle`],
+/// `checks`) exceeds `r.tolerance` and whose orbit is `smooth` (no flow reversal) are replaced
+/// by their refined versions (and their checks recomputed), the folds by their relocation on doubled meshes ([`refine_delay_cycle`],
 /// [`relocate_delay_fold`]), in parallel (each cycle on its own; the result does not depend on
 /// the order).
 fn verify_branch(
     sys: &dyn DelayedSystem,
     branch: &mut DelayCycleBranch,
     checks: &mut [DeflatedFloquet],
-    grazing: Option<prv_continuation::GrazingFn<'_>>,
+    smooth: &[bool],
     settings: &DelayCycleSettings,
     r: &MeshRefinement,
 ) -> Result<(), AnalysisError> {
     use rayon::prelude::*;
+    let grazing: Option<prv_continuation::GrazingFn<'_>> = Some(&y1);
     let b = &*branch;
     let failing: Vec<usize> = (0..b.points.len())
-        .filter(|&k| !(check_value(r, &b.points[k], &checks[k]) <= r.tolerance))
+        .filter(|&k| smooth[k] && !(check_value(r, &b.points[k], &checks[k]) <= r.tolerance))
         .collect();
     let refined: Vec<RefinedCycle> = failing
         .par_iter()
@@ -471,6 +531,7 @@ fn cycle_record(
     c: &prv_continuation::CyclePoint,
     f: &DeflatedFloquet,
     tolerance: f64,
+    tau: f64,
 ) -> PipeCycleRecord {
     let (y1_min, y1_max) = c.component_range(0);
     let moduli: Vec<f64> = f.multipliers.iter().map(|z| z.norm()).collect();
@@ -488,6 +549,9 @@ fn cycle_record(
         eigen_residual: f.eigen_residual,
         nontrivial_multipliers: multiplier_records(f.multipliers.iter().map(|z| (z.re, z.im))),
         verified: f.eigen_residual <= tolerance,
+        flow_reversal: flow_reverses(c, tau),
+        ntst: c.orbit.mesh.ntst,
+        ncol: c.orbit.mesh.ncol,
     }
 }
 
@@ -518,7 +582,7 @@ pub fn pipe_cycles_watched(
         .points
         .iter()
         .zip(&checked.points)
-        .map(|(c, f)| cycle_record(c, f, tolerance))
+        .map(|(c, f)| cycle_record(c, f, tolerance, o.tau))
         .collect();
     let specials = |kind: CycleSpecialKind| -> Vec<PipeSpecialRecord> {
         br.special
@@ -546,7 +610,7 @@ pub fn pipe_cycles_watched(
         refined_points: br
             .points
             .iter()
-            .filter(|p| p.orbit.mesh.ntst > o.ntst)
+            .filter(|p| p.orbit.mesh.ntst > o.ntst || p.orbit.mesh.ncol > o.ncol)
             .count(),
         unverified_points: br
             .points
@@ -559,6 +623,21 @@ pub fn pipe_cycles_watched(
             .iter()
             .filter(|p| !(p.trivial_multiplier_error <= tolerance))
             .count(),
+        flow_reversal_points: points.iter().filter(|p| p.flow_reversal).count(),
+        unverified_smooth_points: br
+            .points
+            .iter()
+            .zip(&checked.points)
+            .zip(&points)
+            .filter(|((c, f), p)| {
+                !p.flow_reversal && !(check_value(&refinement, c, f) <= tolerance)
+            })
+            .count(),
+        max_ncol: br
+            .points
+            .iter()
+            .map(|p| p.orbit.mesh.ncol)
+            .fold(o.ncol, usize::max),
         max_ntst: br
             .points
             .iter()

@@ -87,10 +87,12 @@ pub struct Fig10Plan {
     /// mode ([`prv_continuation::DeflatedFloquet`]; the |μ₁ − 1| of the eigenvalue nearest 1 is
     /// reported beside it), above which its stability is flagged as not verified.
     pub trivial_multiplier_check: f64,
-    /// Local refinement rounds of a cycle that fails the check (0: none; the folds are located
-    /// again on doubled meshes in any case). Each round costs a monodromy operator on the finer
-    /// mesh; near the grazing point (the signed root's kink) 8 rounds up to 400 intervals do not
-    /// bring the check below 1e-6, so the report does not pay for them.
+    /// Refinement rounds of a cycle that fails the check (0: none; the folds are located again
+    /// on doubled meshes in any case): the first raises the degree to
+    /// [`crate::pipe_cycles::REFINED_DEGREE`] on the same intervals, the others split the
+    /// intervals of largest error density. Cycles on which the valve flow reverses are not
+    /// refined (the check does not converge there). 4 rounds verify every other cycle of the
+    /// q = 3 and q = 10 branches.
     pub refinement_rounds: usize,
     /// The most intervals of a relocated fold's mesh ([`prv_continuation::MeshRefinement`]'s
     /// `fold_max_ntst`): NTST 100 doubled twice; the q = 10 folds then move by at most 6e-7 in
@@ -331,7 +333,7 @@ impl Default for ReportPlan {
                 phi: 48.2,
                 ntst: 100,
                 trivial_multiplier_check: 1e-6,
-                refinement_rounds: 0,
+                refinement_rounds: 4,
                 fold_max_ntst: 400,
             },
             map_points: 50,

@@ -11,7 +11,9 @@ use crate::output::{render, sig4};
 use crate::plot::{branch_series, BranchPoint, Diagram, Series, Style, BRANCH_COLOURS};
 use plotters::style::RGBColor;
 use prv_analysis::pipe::PipeCase;
-use prv_analysis::pipe_cycles::{pipe_cycles_watched, PipeCycleOptions, PipeCycleReport};
+use prv_analysis::pipe_cycles::{
+    pipe_cycles_watched, PipeCycleOptions, PipeCycleReport, REFINED_DEGREE,
+};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -49,9 +51,10 @@ pub struct Args {
     /// Maximum number of branch steps.
     #[arg(long, default_value_t = PipeCycleOptions::default().max_steps, value_parser = options::CONTINUATION_STEPS, allow_hyphen_values = true)]
     max_steps: usize,
-    /// Verify the branch: recompute every cycle whose trivial-mode residual exceeds 1e-6 on a
-    /// locally refined mesh (up to 400 intervals) and locate each fold again on meshes of 2, 4, …
-    /// times NTST intervals (up to 800) until it moves by at most 1e-7.
+    /// Verify the branch: recompute every cycle whose trivial-mode residual exceeds 1e-6 (and on
+    /// which the valve flow does not reverse) at degree 7, then on locally refined meshes (up to
+    /// 400 intervals), and locate each fold again on meshes of 2, 4, … times NTST intervals (up
+    /// to 800) until it moves by at most 1e-7.
     #[arg(long)]
     refine: bool,
     /// Output folder for `pipe_cycles_q_Q_tau_T[_S_S].{json,png,svg}`.
@@ -148,7 +151,10 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ntst: a.ntst,
         ncol: a.ncol,
         max_steps: a.max_steps,
-        refinement: a.refine.then(prv_continuation::MeshRefinement::default),
+        refinement: a.refine.then(|| prv_continuation::MeshRefinement {
+            raise_degree: Some(REFINED_DEGREE),
+            ..Default::default()
+        }),
         ..PipeCycleOptions::default()
     };
     let progress = StepProgress::start(&format!("pipe cycles q = {}, τ = {}", a.q, a.tau));

@@ -15,7 +15,7 @@ use crate::output::{object, render};
 use crate::plot::{Diagram, Series, Style};
 use prv_analysis::bistability::{bistability, BistabilityOptions, BistabilityReport};
 use prv_analysis::pipe::PipeCase;
-use prv_analysis::pipe_cycles::{pipe_cycles, PipeCycleOptions};
+use prv_analysis::pipe_cycles::{pipe_cycles, PipeCycleOptions, REFINED_DEGREE};
 use prv_analysis::verdict::{valve_verdict, ValveVerdict};
 use prv_analysis::{
     emergency_map, refined_sweep, Axis, GridSpan, MapOptions, PaperCase, PaperStiffness,
@@ -604,8 +604,9 @@ fn paper_case(r: &Sections, case: &PaperCase) -> Result<(Figure, Value), CliErro
 /// The paper's Fig 10: limit-cycle branches in β of the pipe DDAE (Eqs 34–37) at the plan's
 /// τ, ζ, φ (0.25, 0.39, 48.2), from the supercritical Hopf point at q = 3 and the subcritical one
 /// at q = 10 (with its fold close to the Hopf point), by collocation of the DDAE itself, verified:
-/// a cycle whose eigen-residual of the trivial mode exceeds the plan's check is recomputed on a
-/// locally refined mesh (at most the plan's `refinement_rounds`), and each fold located again
+/// a cycle whose eigen-residual of the trivial mode exceeds the plan's check is recomputed at
+/// degree [`REFINED_DEGREE`] and then on locally refined meshes (at most the plan's
+/// `refinement_rounds`) unless the valve flow reverses on its orbit, and each fold located again
 /// on doubled meshes until it stays put.
 fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, CliError> {
     let (dir, delta, plan) = (r.dir, r.delta, &r.plan.fig10);
@@ -626,6 +627,7 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
                 tolerance: check,
                 max_rounds: plan.refinement_rounds,
                 fold_max_ntst: plan.fold_max_ntst,
+                raise_degree: Some(REFINED_DEGREE),
                 ..Default::default()
             }),
             ..PipeCycleOptions::default()
@@ -654,14 +656,19 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
                  ζ = {zeta}, φ = {phi} by collocation (NTST {ntst}, degree {}), lift min/max \
                  (solid stable, dashed unstable). {} Hopf point β = {:.8}, ω = {:.6}, l1 = {:.4e}; \
                  folds of cycles at β = {} (each located again on meshes of 2, 4, … times NTST \
-                 intervals, up to {}, until it moves by at most {:.0e}); grazing at β = {}. Checked at every point: the residual \
-                 ‖Mv − v‖/‖v‖ of the monodromy operator M on the orbit's derivative v (the \
-                 trivial Floquet mode), at most {check:e} (largest {:.1e}; {} of {} points \
-                 recomputed on a refined mesh, up to NTST {}; it converges slowly near the \
-                 grazing point, where the valve flow's signed root has a kink); the stability \
-                 from the multipliers \
-                 of M deflated by v. {} of {} points are not verified. (The eigenvalue nearest 1, \
-                 ill-conditioned near a fold, is off 1 by up to {:.1e}.)",
+                 intervals, up to {}, until it moves by at most {:.0e}); grazing at β = {}. \
+                 Checked at every point: the residual ‖Mv − v‖/‖v‖ of the monodromy operator M \
+                 on the orbit's derivative v (the trivial Floquet mode), at most {check:e} \
+                 (largest {:.1e}); the stability from the multipliers of M deflated by v. A point \
+                 above the check is recomputed at degree {REFINED_DEGREE} on the same intervals, \
+                 then on locally refined meshes (at most {} rounds, up to NTST {}): {} of {} \
+                 points were recomputed. {} of {} points are not verified: {} of them on orbits where the \
+                 valve flow reverses (the pressure drop across the valve, the signed root's \
+                 argument, changes sign), where the vector field is not differentiable and the \
+                 residual does not fall under refinement (about 3e-4 from NTST 200 at degree 4 \
+                 to NTST 300 at degree 7), so they are not refined; {} other points are not \
+                 verified. (The eigenvalue nearest 1, ill-conditioned near a fold, is off 1 by \
+                 up to {:.1e}.)",
                 o.ncol,
                 branch.hopf.kind,
                 branch.hopf.beta,
@@ -672,11 +679,14 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
                 prv_continuation::MeshRefinement::default().fold_tolerance,
                 listed(&branch.grazing),
                 d.max_eigen_residual,
+                plan.refinement_rounds,
+                d.max_ntst,
                 d.refined_points,
                 branch.points.len(),
-                d.max_ntst,
                 d.unverified_points,
                 branch.points.len(),
+                d.unverified_points - d.unverified_smooth_points,
+                d.unverified_smooth_points,
                 d.max_trivial_multiplier_error,
             ),
             stem: name,
@@ -691,7 +701,9 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
             "trivial_multiplier_over_check": d.trivial_multiplier_over_tolerance,
             "max_eigen_residual": d.max_eigen_residual,
             "max_trivial_multiplier_error": d.max_trivial_multiplier_error,
-            "refined_points": d.refined_points, "max_ntst": d.max_ntst}));
+            "refined_points": d.refined_points, "max_ntst": d.max_ntst,
+            "max_ncol": d.max_ncol, "flow_reversal_points": d.flow_reversal_points,
+            "unverified_smooth_points": d.unverified_smooth_points}));
     }
     Ok(cases)
 }

@@ -17,11 +17,15 @@
 //! φ_j of [`PeriodicOrbit::error_density`] (the (m+1)-th derivative estimate to the power
 //! 1/(m+1)) is largest: splitting the intervals with `φ_j ≥ split_fraction · max φ` halves the
 //! mesh where the error is made, and each round shrinks a local error `O(h^p)` by `2^p`.
+//! Where the orbit is smooth but sharp (a valve closing nearly to its seat), raising the degree
+//! m of the collocation polynomials first ([`MeshRefinement::raise_degree`]) pays more than any
+//! splitting: the error falls like `h^m` with the larger m on the same intervals.
 
 use crate::core::error::ContinuationError;
 use crate::core::linalg::norm2;
 use crate::core::palc::{
-    continue_curve_observed, keep_going, tangent, ContinuationSettings, CurvePoint,
+    continue_curve_observed, keep_going, tangent, ContinuationProblem, ContinuationSettings,
+    CurvePoint,
 };
 use crate::cycles::branch::{correct_orthogonal, cycle_point, CyclePoint};
 use crate::cycles::{CycleCollocation, Mesh, PeriodicOrbit};
@@ -57,6 +61,10 @@ pub struct MeshRefinement {
     /// The largest number of refinement rounds of a cycle (0: cycles are checked, not refined;
     /// folds are still relocated). Default 8.
     pub max_rounds: usize,
+    /// The degree (collocation points per interval, at most 7) the first round of a failing
+    /// cycle raises its polynomials to on the same intervals; later rounds split intervals at
+    /// that degree. None: every round splits, at the branch's degree. Default None.
+    pub raise_degree: Option<usize>,
 }
 
 impl Default for MeshRefinement {
@@ -69,6 +77,7 @@ impl Default for MeshRefinement {
             split_fraction: 0.5,
             max_ntst: 400,
             max_rounds: 8,
+            raise_degree: None,
         }
     }
 }
@@ -91,8 +100,8 @@ pub struct RefinedCycle {
     pub fold_change: Option<f64>,
 }
 
-/// The check of a cycle of the problem `P` ([`MeshRefinement::check`]).
-pub(crate) type CheckFn<'c, P> = &'c dyn Fn(&P, &CyclePoint) -> Result<f64, ContinuationError>;
+/// The check ([`MeshRefinement::check`]) of a cycle of the problem `P` at its unknowns u.
+pub(crate) type CheckFn<'c, P> = &'c dyn Fn(&P, &[f64]) -> Result<f64, ContinuationError>;
 
 impl Mesh {
     /// The mesh with every interval j where `split[j]` cut into two halves.
@@ -140,10 +149,12 @@ fn border<P: CycleCollocation>(pr: &P, secant: (f64, f64)) -> Vec<f64> {
 }
 
 /// Refines `point` (a cycle of `pr`'s problem, on `pr`'s mesh) until its `check` passes
-/// [`MeshRefinement::tolerance`] or a bound is reached. Each round splits the intervals of
-/// largest error density, interpolates the orbit onto the new mesh and corrects it by Newton on
+/// [`MeshRefinement::tolerance`] or a bound is reached. Each round raises the degree (the first,
+/// with [`MeshRefinement::raise_degree`]) or splits the intervals of largest error density,
+/// interpolates the orbit onto the new mesh and corrects it by Newton on
 /// the hyperplane through the cycle orthogonal to `secant = (ΔT, Δα)`. Returns the cycle with the
-/// smallest check met (the input one included); a failed correction ends the refinement.
+/// smallest check met (the input one included); a failed correction ends the refinement. The
+/// multipliers are computed for the returned cycle only (the check needs none).
 pub(crate) fn refine_cycle<P: CycleCollocation>(
     pr: &P,
     point: &CyclePoint,
@@ -153,9 +164,9 @@ pub(crate) fn refine_cycle<P: CycleCollocation>(
     stability_tol: f64,
     check: CheckFn<'_, P>,
 ) -> Result<RefinedCycle, ContinuationError> {
-    let mut current = point.clone();
-    let mut best = point.clone();
-    let mut best_error = check(pr, point)?;
+    let (mut current, mut alpha) = (point.orbit.clone(), point.parameter);
+    let mut best: Option<(P, CurvePoint)> = None;
+    let mut best_error = check(pr, &pr.pack_orbit(&point.orbit, point.parameter)?)?;
     let mut rounds = 0;
     // a NaN error is not within the tolerance: refine on
     let within = |e: f64| {
@@ -165,15 +176,21 @@ pub(crate) fn refine_cycle<P: CycleCollocation>(
         )
     };
     while !within(best_error) && rounds < refinement.max_rounds {
-        let mesh = &current.orbit.mesh;
-        let room = refinement.max_ntst.saturating_sub(mesh.ntst);
-        let split = intervals_to_split(&current.orbit, refinement.split_fraction, room);
-        if !split.contains(&true) {
-            break;
-        }
-        let orbit = current.orbit.remesh(mesh.split(&split)?);
+        let mesh = &current.mesh;
+        let finer = match refinement.raise_degree {
+            Some(m) if m > mesh.ncol => Mesh::new(mesh.t.clone(), m)?,
+            _ => {
+                let room = refinement.max_ntst.saturating_sub(mesh.ntst);
+                let split = intervals_to_split(&current, refinement.split_fraction, room);
+                if !split.contains(&true) {
+                    break;
+                }
+                mesh.split(&split)?
+            }
+        };
+        let orbit = current.remesh(finer);
         let npr = pr.with_reference(&orbit)?;
-        let u0 = npr.pack_orbit(&orbit, current.parameter)?;
+        let u0 = npr.pack_orbit(&orbit, alpha)?;
         let b = border(&npr, secant);
         let Ok((u, its, residual)) = correct_orthogonal(&npr, &u0, &b, continuation) else {
             break;
@@ -185,16 +202,20 @@ pub(crate) fn refine_cycle<P: CycleCollocation>(
             newton_iterations: its,
             tests: Vec::new(),
         };
-        current = cycle_point(&npr, &c, stability_tol)?;
+        (current, alpha) = (npr.unpack_orbit(&c.u), c.u[npr.period_index() + 1]);
         rounds += 1;
-        let error = check(&npr, &current)?;
+        let error = check(&npr, &c.u)?;
         if error < best_error {
-            best = current.clone();
+            best = Some((npr, c));
             best_error = error;
         }
     }
+    let point = match best {
+        Some((npr, c)) => cycle_point(&npr, &c, stability_tol)?,
+        None => point.clone(),
+    };
     Ok(RefinedCycle {
-        point: best,
+        point,
         error: best_error,
         verified: within(best_error),
         rounds,
@@ -237,8 +258,8 @@ pub(crate) fn relocate_fold<P: CycleCollocation>(
         }
     }
     let error = match &npr {
-        Some(p) => check(p, &located)?,
-        None => check(&pr, &located)?,
+        Some(p) => check(p, &p.pack_orbit(&located.orbit, located.parameter)?)?,
+        None => check(&pr, &pr.pack_orbit(&located.orbit, located.parameter)?)?,
     };
     let verified = error <= refinement.tolerance
         && fold_change.is_some_and(|c| c <= refinement.fold_tolerance);
@@ -249,6 +270,54 @@ pub(crate) fn relocate_fold<P: CycleCollocation>(
         rounds,
         fold_change,
     })
+}
+
+/// The cycle problem `P` with its fold test function alone, `LPC`: the α-component of the unit
+/// tangent ([`CycleCollocation::cycle_test_functions`]' first). Locating a fold needs no
+/// Floquet multipliers, which the other test functions (PD, NS) cost at every step; the curve,
+/// its steps and the located fold are those of `P` (the driver's steps do not depend on the
+/// test functions, only the zeros it locates).
+struct FoldTest<'p, P>(&'p P);
+
+impl<P: CycleCollocation> ContinuationProblem for FoldTest<'_, P> {
+    fn equations(&self) -> usize {
+        self.0.equations()
+    }
+
+    fn residual(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+        self.0.residual(u, out)
+    }
+
+    fn jacobian(&self, u: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
+        self.0.jacobian(u, out)
+    }
+
+    fn parameter_components(&self) -> Vec<usize> {
+        self.0.parameter_components()
+    }
+
+    fn test_names(&self) -> Vec<&'static str> {
+        vec!["LPC"]
+    }
+
+    fn test_functions(
+        &self,
+        _u: &[f64],
+        t: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ContinuationError> {
+        out[0] = t[self.0.period_index() + 1];
+        Ok(())
+    }
+
+    fn solve_bordered(
+        &self,
+        v: &[f64],
+        border: &[f64],
+        rhs: &[f64],
+    ) -> Option<Result<Vec<f64>, ContinuationError>> {
+        self.0.solve_bordered(v, border, rhs)
+    }
 }
 
 /// The fold of cycles on the mesh of `target` (a cycle near the fold, its orbit on that mesh,
@@ -272,8 +341,9 @@ fn fold_on_mesh<P: CycleCollocation>(
     dir.iter_mut().for_each(|x| *x /= dist);
     let (ub, its, residual) = correct_orthogonal(&npr, &ub, &dir, continuation)?;
     let t = tangent(&npr, &ub, &dir)?;
-    let mut tests = vec![0.0; npr.cycle_test_names().len()];
-    npr.cycle_test_functions(&ub, &t, &mut tests)?;
+    let fold_test = FoldTest(&npr);
+    let mut tests = vec![0.0];
+    fold_test.test_functions(&ub, &t, &mut tests)?;
     let start = CurvePoint {
         u: ub,
         tangent: t,
@@ -290,7 +360,7 @@ fn fold_on_mesh<P: CycleCollocation>(
         stop_at: vec!["LPC"],
         ..continuation.clone()
     };
-    let curve = continue_curve_observed(&npr, start, &settings, &mut keep_going)?;
+    let curve = continue_curve_observed(&fold_test, start, &settings, &mut keep_going)?;
     let Some(z) = curve.zeros.iter().find(|z| z.name == "LPC") else {
         return Err(ContinuationError::NoSpecialPoint {
             kind: "fold of cycles",

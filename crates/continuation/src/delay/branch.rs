@@ -241,17 +241,18 @@ pub fn delay_cycle_floquet<S: DelayedSystem + ?Sized>(
     pr.deflated_floquet(&pr.pack(&point.orbit, point.parameter)?)
 }
 
-/// The check of `refinement` of a cycle of `pr` (on `pr`'s mesh).
+/// The check of `refinement` of a cycle of `pr` at its unknowns u (on `pr`'s mesh).
 fn refinement_check<S: DelayedSystem + ?Sized>(
     refinement: &MeshRefinement,
     pr: &DelayCycleProblem<'_, S>,
-    point: &CyclePoint,
+    u: &[f64],
 ) -> Result<f64, ContinuationError> {
     match refinement.check {
-        VerificationCheck::TrivialMultiplier => Ok(point.trivial_multiplier_error),
-        VerificationCheck::EigenResidual => {
-            pr.trivial_mode_residual(&pr.pack(&point.orbit, point.parameter)?)
+        VerificationCheck::TrivialMultiplier => {
+            let (multipliers, trivial) = pr.multipliers(u)?;
+            Ok((multipliers[trivial] - 1.0).norm())
         }
+        VerificationCheck::EigenResidual => pr.trivial_mode_residual(u),
     }
 }
 

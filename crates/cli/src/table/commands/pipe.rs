@@ -65,14 +65,17 @@ pub fn pipe_cycles_page(title: String, value: &Value, files: &[PathBuf]) -> Page
     .fact(
         "branch",
         format!(
-            "{} points; NTST {} (refined up to {}), NCOL {}, trivial-mode residual ≤ {} \
-             ({} points above the check), trivial-multiplier error ≤ {}",
+            "{} points; NTST {} (refined up to {}), NCOL {} (raised up to {}), trivial-mode \
+             residual ≤ {} ({} points above the check, {} of all points with flow reversal), \
+             trivial-multiplier error ≤ {}",
             points.len(),
             num_or_dash(number(diagnostics, "ntst")),
             num_or_dash(number(diagnostics, "max_ntst")),
             num_or_dash(number(diagnostics, "ncol")),
+            num_or_dash(number(diagnostics, "max_ncol")),
             num_or_dash(number(diagnostics, "max_eigen_residual")),
             num_or_dash(number(diagnostics, "unverified_points")),
+            num_or_dash(number(diagnostics, "flow_reversal_points")),
             num_or_dash(number(diagnostics, "max_trivial_multiplier_error"))
         ),
     );
