@@ -1,0 +1,202 @@
+//! Verification of Fig 10's cycles (τ = 0.25, ζ = 0.39, φ = 48.2, δ = 3) as the report does it:
+//! a cycle whose trivial-mode residual exceeds 1e-6 is recomputed at degree 7 and then on
+//! refined meshes, unless the valve flow reverses on its orbit. Checked against independent
+//! facts: the valve flow `f(T) + f(T − τ)` of Eq 37 read off the orbits for the flow-reversal
+//! flags, and the convergence of the residual at the collocation order on uniform meshes.
+
+use prv_analysis::pipe::PipeCase;
+use prv_analysis::pipe_cycles::{
+    pipe_cycle_branch, pipe_cycles, PipeCycleOptions, PipeCycleReport, REFINED_DEGREE,
+};
+use prv_continuation::{
+    refine_delay_cycle, CollocationNodes, ContinuationProblem, CyclePoint, Ddae, DelayCycleProblem,
+    DelayCycleSettings, DelayedSystem, Mesh, MeshRefinement,
+};
+use prv_model::VesselValvePipe;
+
+const TAU: f64 = 0.25;
+
+fn case(q: f64) -> PipeCase {
+    PipeCase {
+        q,
+        zeta: 0.39,
+        phi: 48.2,
+        delta: 3.0,
+    }
+}
+
+/// The report's options of Fig 10 (NTST 100, 4 refinement rounds from degree 7), without the
+/// relocation of the folds (tested elsewhere).
+fn options(refine: bool) -> PipeCycleOptions {
+    PipeCycleOptions {
+        tau: TAU,
+        ntst: 100,
+        refinement: refine.then(|| MeshRefinement {
+            max_rounds: 4,
+            raise_degree: Some(REFINED_DEGREE),
+            fold_max_ntst: 100,
+            ..Default::default()
+        }),
+        ..PipeCycleOptions::default()
+    }
+}
+
+/// Whether the pressure drop across the valve `u = y3 − f(t) + f(t − τ/T)` (the signed root's
+/// argument in Eq 37) takes both signs on the orbit, sampled at 64 points per interval.
+fn pressure_drop_changes_sign(c: &CyclePoint) -> bool {
+    let orbit = &c.orbit;
+    let (mut w, mut wd) = ([0.0; 4], [0.0; 4]);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for j in 0..orbit.mesh.ntst {
+        for i in 0..64 {
+            let t = orbit.mesh.t[j] + orbit.mesh.h(j) * i as f64 / 64.0;
+            orbit.eval(t, &mut w);
+            orbit.eval(t - TAU / orbit.period, &mut wd);
+            let u = w[2] - w[3] + wd[3];
+            (lo, hi) = (lo.min(u), hi.max(u));
+        }
+    }
+    lo < 0.0 && hi > 0.0
+}
+
+fn report(q: f64) -> PipeCycleReport {
+    pipe_cycles(&case(q), &options(true)).unwrap()
+}
+
+#[test]
+fn fig10_every_cycle_without_flow_reversal_is_verified_and_the_flags_match_the_valve_flow() {
+    for (q, reversing) in [(3.0, false), (10.0, true)] {
+        let r = report(q);
+        let (_, raw) = pipe_cycle_branch(&case(q), &options(false)).unwrap();
+        let d = &r.diagnostics;
+        eprintln!(
+            "q = {q}: {} points, {} refined, {} unverified, {} with flow reversal, NTST ≤ {}",
+            r.points.len(),
+            d.refined_points,
+            d.unverified_points,
+            d.flow_reversal_points,
+            d.max_ntst
+        );
+        assert_eq!(raw.points.len(), r.points.len());
+        assert!(
+            d.refined_points > 0 && d.max_ncol == REFINED_DEGREE,
+            "{d:?}"
+        );
+        // every cycle is verified except those on which the flow reverses
+        assert_eq!(d.unverified_smooth_points, 0, "{d:?}");
+        for p in &r.points {
+            assert_eq!(p.verified, p.eigen_residual <= 1e-6);
+            assert!(p.verified || p.flow_reversal, "β = {}: {p:?}", p.beta);
+        }
+        assert_eq!(d.flow_reversal_points > 0, reversing, "{d:?}");
+        // the flags agree with the sign of the pressure drop on a finer sampling of the computed
+        // orbits (the flagged cycles are not refined: their orbits are the branch's)
+        for (p, c) in r.points.iter().zip(&raw.points) {
+            if p.flow_reversal || p.ncol == 4 {
+                assert_eq!(
+                    p.flow_reversal,
+                    pressure_drop_changes_sign(c),
+                    "β = {}",
+                    p.beta
+                );
+            }
+        }
+    }
+}
+
+/// Newton at fixed β for the orbit of `c` interpolated onto `mesh`; the trivial-mode residual
+/// of the corrected cycle.
+fn residual_on(c: &CyclePoint, params: &[f64], mesh: Mesh) -> f64 {
+    let sys = Ddae(&VesselValvePipe::default());
+    let index = sys.parameter_index("beta").unwrap();
+    let orbit = c.orbit.remesh(mesh);
+    let pr =
+        DelayCycleProblem::new(&sys, params, index, &orbit, None, CollocationNodes::Radau).unwrap();
+    let mut u = pr.pack(&orbit, c.parameter).unwrap();
+    let m = pr.equations();
+    let mut border = vec![0.0; m + 1];
+    border[pr.period_component() + 1] = 1.0;
+    let mut g = vec![0.0; m];
+    for _ in 0..20 {
+        pr.residual(&u, &mut g).unwrap();
+        let mut rhs: Vec<f64> = g.iter().map(|x| -x).collect();
+        rhs.push(0.0);
+        let du = pr.solve_bordered(&u, &border, &rhs).unwrap().unwrap();
+        u.iter_mut().zip(&du).for_each(|(x, d)| *x += d);
+        if du.iter().fold(0.0_f64, |a, x| a.max(x.abs())) < 1e-12 {
+            break;
+        }
+    }
+    pr.residual(&u, &mut g).unwrap();
+    assert!(g.iter().all(|x| x.abs() < 1e-9), "Newton converged");
+    pr.trivial_mode_residual(&u).unwrap()
+}
+
+#[test]
+fn fig10_q10_residual_of_a_refined_cycle_falls_at_the_collocation_order() {
+    // the refined cycle that needed the most intervals: nearest the flow reversal
+    let r = report(10.0);
+    let (k, _) = r
+        .points
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| !p.flow_reversal)
+        .max_by_key(|(_, p)| p.ntst)
+        .unwrap();
+    assert!(r.points[k].ntst > 100 && r.points[k].verified);
+    let (_, raw) = pipe_cycle_branch(&case(10.0), &options(false)).unwrap();
+    let c = &raw.points[k];
+    let mut params = raw.params.clone();
+    params[2] = c.parameter;
+    let sizes = [100, 150, 200];
+    let res: Vec<f64> = sizes
+        .iter()
+        .map(|&n| residual_on(c, &params, Mesh::uniform(n, REFINED_DEGREE).unwrap()))
+        .collect();
+    let degree4 = residual_on(c, &params, Mesh::uniform(100, 4).unwrap());
+    eprintln!(
+        "β = {}: degree 4 {degree4:.2e}, degree 7 on {sizes:?}: {res:?}",
+        c.parameter
+    );
+    // the residual of the derivative falls like h^m (m = 7) once the valve's near-closure is
+    // resolved: at least h^(m − 1) from 100 to 200 intervals, and at every refinement
+    let order = (res[0] / res[2]).ln() / 2f64.ln();
+    assert!(
+        order > 6.0,
+        "order {order} from 100 to 200 intervals: {res:?}"
+    );
+    assert!(res.windows(2).all(|p| p[1] < 0.5 * p[0]), "{res:?}");
+    assert!(degree4 > 100.0 * res[0]);
+    assert!(res[2] <= 1e-6);
+}
+
+#[test]
+fn fig10_q10_refinement_does_not_verify_a_cycle_with_flow_reversal() {
+    // why such cycles are not refined: the signed root is not differentiable where the pressure
+    // drop vanishes, and refinement does not bring the residual down
+    let r = report(10.0);
+    let k = r.points.iter().position(|p| p.flow_reversal).unwrap();
+    let k = k + (r.points.len() - k) / 4;
+    assert!(r.points[k].flow_reversal && !r.points[k].verified);
+    let (_, raw) = pipe_cycle_branch(&case(10.0), &options(false)).unwrap();
+    // the report's refinement (degree 7, then up to 3 rounds of splitting) does not verify it:
+    // either a correction on the finer mesh fails (Newton at the signed root's infinite slope)
+    // or the residual stays above the check
+    let sys = Ddae(&VesselValvePipe::default());
+    let settings = DelayCycleSettings {
+        nodes: CollocationNodes::Radau,
+        ..Default::default()
+    };
+    let refinement = options(true).refinement.unwrap();
+    let c = refine_delay_cycle(&sys, &raw, k, None, &settings, &refinement).unwrap();
+    eprintln!(
+        "β = {}: residual {:.2e} → {:.2e} after {} rounds (NTST {}, degree {})",
+        r.points[k].beta,
+        r.points[k].eigen_residual,
+        c.error,
+        c.rounds,
+        c.point.orbit.mesh.ntst,
+        c.point.orbit.mesh.ncol
+    );
+    assert!(!c.verified && c.error > 1e-5, "{}", c.error);
+}
