@@ -119,8 +119,7 @@ fn residual_on(c: &CyclePoint, params: &[f64], mesh: Mesh) -> f64 {
     let mut g = vec![0.0; m];
     for _ in 0..20 {
         pr.residual(&u, &mut g).unwrap();
-        let mut rhs: Vec<f64> = g.iter().map(|x| -x).collect();
-        rhs.push(0.0);
+        let rhs: Vec<f64> = g.iter().map(|x| -x).chain([0.0]).collect();
         let du = pr.solve_bordered(&u, &border, &rhs).unwrap().unwrap();
         u.iter_mut().zip(&du).for_each(|(x, d)| *x += d);
         if du.iter().fold(0.0_f64, |a, x| a.max(x.abs())) < 1e-12 {
