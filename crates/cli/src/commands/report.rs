@@ -664,9 +664,9 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
                  then on locally refined meshes (at most {} rounds, up to NTST {}): {} of {} \
                  points were recomputed. {} of {} points are not verified: {} of them on orbits where the \
                  valve flow reverses (the pressure drop across the valve, the signed root's \
-                 argument, changes sign), where the vector field is not differentiable and the \
-                 residual does not fall under refinement (about 3e-4 from NTST 200 at degree 4 \
-                 to NTST 300 at degree 7), so they are not refined; {} other points are not \
+                 argument, changes sign), where the vector field is not differentiable and \
+                 refinement does not verify them (the correction on the finer mesh fails or the \
+                 residual stays above 1e-4), so they are not refined; {} other points are not \
                  verified. (The eigenvalue nearest 1, ill-conditioned near a fold, is off 1 by \
                  up to {:.1e}.)",
                 o.ncol,
