@@ -261,6 +261,51 @@ fn van_der_pol_period_and_multiplier() {
     assert!(last.stable && last.trivial_multiplier_error < 1e-8);
 }
 
+/// A chord solve with the factors of the last condensed solve gives bit for bit the condensed
+/// solve at the same point and border for another right-hand side (the general kernels and the
+/// copies with constant sizes), and declines at another point or border.
+#[test]
+fn chord_solve_reuses_the_last_condensation_bit_for_bit() {
+    let vdp_orbit = PeriodicOrbit::from_fn(Mesh::uniform(4, 3).unwrap(), 2, 6.0, |t, x| {
+        x[0] = 2.0 * (2.0 * PI * t).cos() + 0.1 * (4.0 * PI * t).sin();
+        x[1] = -1.8 * (2.0 * PI * t).sin();
+    });
+    let vdp = CycleProblem::new(&VanDerPol, &[0.7], 0, &vdp_orbit, None).unwrap();
+    check_chord_solve(&vdp, &vdp.pack(&vdp_orbit, 0.7).unwrap());
+    let valve = VesselValve::default();
+    let point = ValvePoint::from_vector([0.39, 3.0, 6.0, 8.0]).unwrap();
+    let params = VesselValve::parameters(&point);
+    let orbit = PeriodicOrbit::from_fn(Mesh::uniform(5, 4).unwrap(), 3, 3.5, |t, x| {
+        x[0] = 2.0 + 0.6 * (2.0 * PI * t).cos();
+        x[1] = 0.3 * (2.0 * PI * t).sin();
+        x[2] = 1.0 + 0.2 * (2.0 * PI * t + 0.4).cos();
+    });
+    let q = valve.parameter_index("q").unwrap();
+    let pr = CycleProblem::new(&valve, &params, q, &orbit, None).unwrap();
+    check_chord_solve(&pr, &pr.pack(&orbit, params[q]).unwrap());
+}
+
+/// [`chord_solve_reuses_the_last_condensation_bit_for_bit`] for the problem `pr` at u.
+fn check_chord_solve<M: VectorField>(pr: &CycleProblem<'_, M>, u: &[f64]) {
+    let nu = u.len();
+    let border: Vec<f64> = (0..nu).map(|i| 0.1 + (i as f64 * 0.37).sin()).collect();
+    let rhs1: Vec<f64> = (0..nu).map(|i| (i as f64 * 1.3).cos()).collect();
+    let rhs2: Vec<f64> = (0..nu).map(|i| (i as f64 * 0.7).sin() - 0.1).collect();
+    let first = pr.solve_bordered(u, &border, &rhs1).unwrap().unwrap();
+    let chord = pr.solve_bordered_again(u, &border, &rhs2).unwrap().unwrap();
+    let full = pr.solve_bordered(u, &border, &rhs2).unwrap().unwrap();
+    assert!(first.iter().zip(&full).any(|(a, b)| a != b));
+    for (c, f) in chord.iter().zip(&full) {
+        assert_eq!(c.to_bits(), f.to_bits(), "{c} vs {f}");
+    }
+    let mut v = u.to_vec();
+    v[0] += 1e-9;
+    assert!(pr.solve_bordered_again(&v, &border, &rhs2).is_none());
+    let mut other = border.clone();
+    other[1] += 1e-9;
+    assert!(pr.solve_bordered_again(u, &other, &rhs2).is_none());
+}
+
 /// The condensed bordered solve agrees with a dense LU of the assembled Jacobian, and the
 /// assembled Jacobian agrees with central differences of the residual.
 #[test]
