@@ -244,7 +244,7 @@ const FLOW_SAMPLES: usize = 16;
 
 /// Whether the valve flow reverses on the orbit of `c` with delay `tau`: the pressure drop
 /// `u(t) = y3(t) − f(t) + f(t − τ/T)` (the argument of the signed root in Eq 37; w = (y1, y2,
-/// y3, f) for the DDAE and the S-model alike) takes both signs at [`FLOW_SAMPLES`] points per
+/// y3, f) for the DDAE and the S-model alike) takes both signs at 16 points per
 /// mesh interval.
 pub fn flow_reverses(c: &prv_continuation::CyclePoint, tau: f64) -> bool {
     let orbit = &c.orbit;
