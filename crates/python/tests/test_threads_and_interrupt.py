@@ -16,7 +16,7 @@ import pytest
 
 import prv
 
-# a map of ~1 s on one thread of an idle machine
+# a map of ~50 ms on one thread of an idle machine
 Q = np.linspace(0.5, 12.0, 6)
 BETA = np.linspace(0.5, 15.0, 5)
 
@@ -25,9 +25,17 @@ def one_map() -> Any:
     return prv.safety_map(zeta=0.39, q=Q, beta=BETA, t_run=600.0, threads=1)
 
 
+def one_long_map() -> Any:
+    """A 20 × 20 map of ~1 s on one thread of an idle machine: long against the 1 ms ticks of
+    the test below, whatever the machine's speed (the short map's 50 ms gave ~46 ticks)."""
+    q = np.linspace(0.5, 12.0, 20)
+    beta = np.linspace(0.5, 15.0, 20)
+    return prv.safety_map(zeta=0.39, q=q, beta=beta, t_run=1000.0, threads=1)
+
+
 def test_python_threads_run_while_a_map_computes() -> None:
     done: Dict[str, Any] = {}
-    worker = threading.Thread(target=lambda: done.setdefault("map", one_map()))
+    worker = threading.Thread(target=lambda: done.setdefault("map", one_long_map()))
     ticks = 0
     worker.start()
     while worker.is_alive():
@@ -36,7 +44,7 @@ def test_python_threads_run_while_a_map_computes() -> None:
     worker.join()
     # holding the GIL for the whole map would leave the loop a handful of ticks at most
     assert ticks > 50, ticks
-    assert done["map"].codes.shape == (5, 6)
+    assert done["map"].codes.shape == (20, 20)
 
 
 def timed_map(spans: List[Tuple[float, float]]) -> Any:
