@@ -387,7 +387,12 @@ fn checked_branch(
             .iter()
             .map(|c| !flow_reverses(c, o.tau))
             .collect();
-        verify_branch(sys, &mut branch, &mut points, &smooth, &settings, r)?;
+        let refine = BranchRefinement {
+            smooth: &smooth,
+            grazing,
+            refinement: r,
+        };
+        verify_branch(sys, &mut branch, &mut points, &settings, &refine)?;
     }
     let special: Vec<_> = branch.special.iter().map(|s| s.point.clone()).collect();
     let special = floquet_checks(sys, &branch, &special, &settings)?;
@@ -445,6 +450,15 @@ fn delay_settings(o: &PipeCycleOptions) -> DelayCycleSettings {
     }
 }
 
+/// What [`verify_branch`] refines with: the cycles it may refine (`smooth`: no flow reversal),
+/// the branch's grazing function and the refinement's options.
+#[derive(Clone, Copy)]
+struct BranchRefinement<'a> {
+    smooth: &'a [bool],
+    grazing: Option<prv_continuation::GrazingFn<'a>>,
+    refinement: &'a MeshRefinement,
+}
+
 /// Verifies the branch in place: the cycles whose check (`r.check`, from their Floquet checks
 /// `checks`) exceeds `r.tolerance` and whose orbit is `smooth` (no flow reversal) are replaced
 /// by their refined versions (and their checks recomputed), the folds by their relocation on doubled meshes ([`refine_delay_cycle`],
@@ -454,12 +468,15 @@ fn verify_branch(
     sys: &dyn DelayedSystem,
     branch: &mut DelayCycleBranch,
     checks: &mut [DeflatedFloquet],
-    smooth: &[bool],
     settings: &DelayCycleSettings,
-    r: &MeshRefinement,
+    refine: &BranchRefinement<'_>,
 ) -> Result<(), AnalysisError> {
     use rayon::prelude::*;
-    let grazing: Option<prv_continuation::GrazingFn<'_>> = Some(&y1);
+    let BranchRefinement {
+        smooth,
+        grazing,
+        refinement: r,
+    } = *refine;
     let b = &*branch;
     let failing: Vec<usize> = (0..b.points.len())
         .filter(|&k| smooth[k] && !(check_value(r, &b.points[k], &checks[k]) <= r.tolerance))

@@ -55,6 +55,17 @@ impl VesselValve {
     pub fn emergency_opening(delta: f64) -> [f64; 3] {
         [0.0, 0.0, delta]
     }
+
+    /// The event of `mode` as a level crossing `(i, c)` of `x_i − c`: free flight ends at the
+    /// impact `y1 = 0`, the seated phase at the re-opening `y3 = δ` (Eqs 22–24).
+    #[inline(always)]
+    fn level_crossing(mode: usize, p: &[f64]) -> (usize, f64) {
+        if mode == SEATED {
+            (2, p[Self::DELTA])
+        } else {
+            (0, 0.0)
+        }
+    }
 }
 
 impl Parameterised for VesselValve {
@@ -155,17 +166,15 @@ impl Hybrid for VesselValve {
         }
     }
 
+    /// `x_i − c` of the mode's level crossing: one definition for the value and the
+    /// component, so the integrator's bound on the component is a bound on this value.
     fn event_value(&self, mode: usize, _event: usize, x: &[f64], _xd: &[f64], p: &[f64]) -> f64 {
-        if mode == SEATED {
-            x[2] - p[1]
-        } else {
-            x[0]
-        }
+        let (i, c) = Self::level_crossing(mode, p);
+        x[i] - c
     }
 
-    /// The impact is `y1 − 0`, the re-opening `y3 − δ` (as [`Hybrid::event_value`]).
     fn event_component(&self, mode: usize, _event: usize, p: &[f64]) -> Option<(usize, f64)> {
-        Some(if mode == SEATED { (2, p[1]) } else { (0, 0.0) })
+        Some(Self::level_crossing(mode, p))
     }
 
     fn reset(&self, mode: usize, _event: usize, x: &mut [f64], _xd: &[f64], p: &[f64]) -> usize {
