@@ -1,0 +1,60 @@
+//! The class of one point of the pipe emergency-opening map at a chosen tolerance and method:
+//! the map's run (`steady_state_pipe` with `SteadyOptions::emergency_map()`, the report's
+//! pipe τ = 0.26352313834736496, φ = 48.43163589146981) with its rtol and method replaced, for
+//! checking the map's classes against tighter runs (BENCHMARKS.md, "The pipe map's classes
+//! against tighter runs"):
+//!
+//! ```sh
+//! cargo build --release --example pipe_point_class
+//! target/release/examples/pipe_point_class 2.4166666666666665 8.791666666666666 3e-10 dop853
+//! ```
+//!
+//! Arguments: q, β, rtol (default 3e-8, the map's), method `dop853` (default) or `dopri5`.
+//! Prints q, β, rtol, the method, the class, the accepted and rejected steps.
+
+use prv::analysis::steady::{pipe_emergency_history, steady_state_pipe, SteadyOptions};
+use prv::integrate::Method;
+use prv::model::VesselValvePipe;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let num = |i: usize, default: f64| {
+        args.get(i)
+            .map(|s| s.parse().expect("numbers: q beta [rtol]"))
+            .unwrap_or(default)
+    };
+    let (q, beta, rtol) = (
+        num(0, 5.291666666666667),
+        num(1, 8.791666666666666),
+        num(2, 3e-8),
+    );
+    let method = match args.get(3).map(String::as_str) {
+        Some("dopri5") => Method::Dopri5,
+        None | Some("dop853") => Method::Dop853,
+        Some(other) => panic!("method {other}: dop853 or dopri5"),
+    };
+    let opts = SteadyOptions {
+        rtol,
+        method,
+        ..SteadyOptions::emergency_map()
+    };
+    let p = [
+        0.3905412910307948,
+        3.0,
+        beta,
+        q,
+        0.26352313834736496,
+        48.43163589146981,
+    ];
+    let s = steady_state_pipe(
+        &VesselValvePipe::default(),
+        &p,
+        &pipe_emergency_history(3.0),
+        &opts,
+    )
+    .expect("the run");
+    println!(
+        "{q} {beta} {rtol:e} {method:?} {:?} {} {}",
+        s.class, s.stats.steps, s.stats.rejected
+    );
+}
