@@ -49,6 +49,7 @@ pub mod orbit_stability;
 pub mod pipe;
 pub mod pipe_boundaries;
 pub mod pipe_cycles;
+pub mod pipe_flow_reversal;
 pub mod progress;
 pub mod report_plan;
 pub mod runs;

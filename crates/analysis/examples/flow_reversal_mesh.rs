@@ -1,0 +1,77 @@
+//! The Fig 10 cycles on which the valve flow reverses (q = 10, τ = 0.25, ζ = 0.39, φ = 48.2,
+//! δ = 3), cycle K of the report's branch (NTST 100): corrected at fixed β with Eq 37 in solved
+//! form on uniform meshes and on break-aligned ones
+//! ([`prv_analysis::pipe_flow_reversal::refine_flow_reversal_cycle`]), with the period, the
+//! largest f and the trivial-mode eigen-residual of each:
+//!
+//! ```text
+//! RAYON_NUM_THREADS=1 target/release/examples/flow_reversal_mesh K [K …]
+//! ```
+
+use prv_analysis::pipe::PipeCase;
+use prv_analysis::pipe_cycles::{pipe_cycle_branch, PipeCycleOptions};
+use prv_analysis::pipe_flow_reversal::{refine_flow_reversal_cycle, FlowReversalRefinement};
+use prv_continuation::PeriodicOrbit;
+
+/// max over 20 000 phases of component i.
+fn largest(o: &PeriodicOrbit, i: usize) -> f64 {
+    let mut w = [0.0; 4];
+    (0..20_000)
+        .map(|k| {
+            o.eval(k as f64 / 20_000.0, &mut w);
+            w[i]
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let case = PipeCase {
+        q: 10.0,
+        zeta: 0.39,
+        phi: 48.2,
+        delta: 3.0,
+    };
+    let o = PipeCycleOptions {
+        tau: 0.25,
+        ntst: 100,
+        ..Default::default()
+    };
+    let (_, raw) = pipe_cycle_branch(&case, &o)?;
+    for k in std::env::args().skip(1) {
+        let c = &raw.points[k.parse::<usize>()?];
+        let mut params = raw.params.clone();
+        params[2] = c.parameter;
+        println!("cycle {k}: β = {}", c.parameter);
+        // (base NTST, NCOL, copy periods, grading; grading 0: the uniform mesh)
+        for (n, m, copies, grading) in [
+            (200, 4, 0.0, 0),
+            (200, 7, 0.0, 0),
+            (400, 7, 0.0, 0),
+            (200, 7, 1.0, 3),
+            (100, 7, 3.0, 3),
+            (200, 7, 3.0, 3),
+        ] {
+            let r = FlowReversalRefinement {
+                base_ntst: n,
+                ncol: m,
+                copy_periods: copies,
+                grading,
+                rounds: if grading == 0 { 1 } else { 3 },
+                ..Default::default()
+            };
+            match refine_flow_reversal_cycle(c, &params, &r) {
+                Ok(f) => println!(
+                    "  base {n} m {m} copies {copies} grading {grading}: NTST {}, T {:.12}, \
+                     max f {:.10}, residual {:.2e}, zeros {:?}",
+                    f.orbit.mesh.ntst,
+                    f.orbit.period,
+                    largest(&f.orbit, 3),
+                    f.eigen_residual,
+                    f.zeros
+                ),
+                Err(e) => println!("  base {n} m {m} copies {copies}: {e}"),
+            }
+        }
+    }
+    Ok(())
+}

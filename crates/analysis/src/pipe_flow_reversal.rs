@@ -1,0 +1,277 @@
+//! Verification of the Fig 10 cycles on which the valve flow reverses (issue 16 item 3).
+//!
+//! Where the pressure drop `u = y3 − f(T) + f(T − τ)` of Eq 37 changes sign, the implicit form
+//! `0 = f + f_τ − φ y1 s(u)` has an infinite slope `∂/∂f = 1 + φ y1 / (2√|u|)`, and Newton's
+//! method on the collocation equations stalls there (residual 1e0 after 30 iterations on
+//! uniform meshes of 100 and 400 intervals). Solved for the valve flow, Eq 37 reads
+//! `0 = f + f_τ − G(φ y1, y3 + 2 f_τ)` ([`pipe_valve_flow`]) with bounded derivatives
+//! (`r = √|u|`):
+//!
+//! ```text
+//! ∂G/∂c = a / (2r + a),   ∂G/∂a = 2u / (2r + a),   a = φ y1,  c = y3 + 2 f_τ
+//! ```
+//!
+//! — the implicit row divided by `1 + a s'(u)`, so at a solution the discretised monodromy
+//! operator is the same. The solution is only piecewise smooth: `G = c − sign(c) c²/a² + …`
+//! jumps in its second derivative at `u = 0`, and the renewal equation `f(T) = G − f(T − τ)`
+//! copies the jump to `t0 + kτ` for every k. Collocation polynomials across such a jump
+//! converge at low order whatever their degree; on a mesh with a boundary at every zero of u and
+//! at its delay copies, graded geometrically towards each of them, they converge again
+//! ([`refine_flow_reversal_cycle`]).
+
+use crate::error::AnalysisError;
+use prv_continuation::{
+    CollocationNodes, ContinuationError, ContinuationProblem, CyclePoint, Ddae, DelayCycleProblem,
+    DelayedSystem, Mesh, PeriodicOrbit,
+};
+use prv_model::valve::pipe_valve_flow;
+use prv_model::{Parameterised, VesselValvePipe};
+
+/// Index of φ in the pipe parameter vector `[ζ, δ, β, q, τ, φ]`.
+const PHI: usize = 5;
+
+/// The pipe DDAE (Eqs 34–37) with Eq 37 in its solved form (see the module documentation).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SolvedFlowPipe(pub VesselValvePipe);
+
+/// `(G, ∂G/∂c, ∂G/∂a)` of the valve flow at `(w, w_τ)`.
+fn valve_flow(w: &[f64], wd: &[f64], p: &[f64]) -> (f64, f64, f64) {
+    let a = p[PHI] * w[0];
+    let c = w[2] + 2.0 * wd[3];
+    let g = pipe_valve_flow(a, c);
+    let u = c - g;
+    let den = 2.0 * u.abs().sqrt() + a;
+    if den > 0.0 {
+        (g, a / den, 2.0 * u / den)
+    } else {
+        (g, 1.0, 0.0)
+    }
+}
+
+impl DelayedSystem for SolvedFlowPipe {
+    fn dim(&self) -> usize {
+        4
+    }
+    fn differential_dim(&self) -> usize {
+        3
+    }
+    fn n_delays(&self) -> usize {
+        Ddae(&self.0).n_delays()
+    }
+    fn delays(&self, p: &[f64], out: &mut [f64]) {
+        Ddae(&self.0).delays(p, out)
+    }
+    fn parameter_names(&self) -> &[&'static str] {
+        Parameterised::parameter_names(&self.0)
+    }
+    fn eval(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]) {
+        Ddae(&self.0).eval(w, wd, p, out);
+        out[3] = w[3] + wd[3] - valve_flow(w, wd, p).0;
+    }
+    fn jacobians(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]) {
+        Ddae(&self.0).jacobians(w, wd, p, out);
+        let (_, gc, ga) = valve_flow(w, wd, p);
+        out[12..16].copy_from_slice(&[-p[PHI] * ga, 0.0, -gc, 1.0]);
+        out[28..32].copy_from_slice(&[0.0, 0.0, 0.0, 1.0 - 2.0 * gc]);
+    }
+    fn param_jacobian(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]) {
+        Ddae(&self.0).param_jacobian(w, wd, p, out);
+        let np = p.len();
+        let (_, _, ga) = valve_flow(w, wd, p);
+        out[3 * np..4 * np].iter_mut().for_each(|x| *x = 0.0);
+        out[3 * np + PHI] = -w[0] * ga;
+    }
+}
+
+/// How a flow-reversal cycle is recomputed. Every default is documented on its field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlowReversalRefinement {
+    /// Intervals of the uniform base mesh. Default 200.
+    pub base_ntst: usize,
+    /// Collocation points per interval. Default 7 (the largest supported).
+    pub ncol: usize,
+    /// The delay copies `t0 + kτ` of each zero of u are added for `kτ ≤` this many periods.
+    /// Default 3.
+    pub copy_periods: f64,
+    /// A boundary is added at every break and at `± h/2^i`, i = 1 … grading, around it (h the
+    /// base interval; 0: none, the uniform mesh). Default 3.
+    pub grading: usize,
+    /// Rounds of (locate the zeros, build the mesh, correct the cycle). Default 3.
+    pub rounds: usize,
+    /// Samples per mesh interval of the zero search. Default 16.
+    pub samples: usize,
+}
+
+impl Default for FlowReversalRefinement {
+    fn default() -> Self {
+        FlowReversalRefinement {
+            base_ntst: 200,
+            ncol: 7,
+            copy_periods: 3.0,
+            grading: 3,
+            rounds: 3,
+            samples: 16,
+        }
+    }
+}
+
+/// A flow-reversal cycle recomputed on its break-aligned mesh.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlowReversalCycle {
+    /// The corrected orbit (β fixed at the input cycle's).
+    pub orbit: PeriodicOrbit,
+    /// The eigen-residual `‖Mv − v‖/‖v‖` of its trivial mode on its mesh.
+    pub eigen_residual: f64,
+    /// The zeros of the pressure drop on the orbit (phases in [0, 1)).
+    pub zeros: Vec<f64>,
+}
+
+/// The pressure drop `u(t) = y3(t) − f(t) + f(t − τ/T)` on `orbit`.
+fn pressure_drop(orbit: &PeriodicOrbit, tau: f64, t: f64) -> f64 {
+    let (mut w, mut wd) = ([0.0; 4], [0.0; 4]);
+    orbit.eval(t, &mut w);
+    orbit.eval(t - tau / orbit.period, &mut wd);
+    w[2] - w[3] + wd[3]
+}
+
+/// The zeros of the pressure drop on `orbit`: its sign changes at `samples` points per mesh
+/// interval, each located by bisection to rounding.
+pub fn pressure_drop_zeros(orbit: &PeriodicOrbit, tau: f64, samples: usize) -> Vec<f64> {
+    let u = |t: f64| pressure_drop(orbit, tau, t);
+    let mesh = &orbit.mesh;
+    let grid: Vec<f64> = (0..mesh.ntst)
+        .flat_map(|j| (0..samples).map(move |i| mesh.t[j] + mesh.h(j) * i as f64 / samples as f64))
+        .chain([1.0])
+        .collect();
+    let mut zeros = Vec::new();
+    for pair in grid.windows(2) {
+        let (mut a, mut b) = (pair[0], pair[1]);
+        let ua = u(a);
+        if ua * u(b) >= 0.0 {
+            continue;
+        }
+        while b - a > 4.0 * f64::EPSILON {
+            let m = 0.5 * (a + b);
+            if u(m) * ua > 0.0 {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        zeros.push(0.5 * (a + b));
+    }
+    zeros
+}
+
+/// The uniform mesh of `o.base_ntst` intervals with a boundary at every break (mod 1) and at
+/// `± h/2^i` around it (i = 1 … `o.grading`; none for grading 0); uniform boundaries closer than the finest grading
+/// step to an added one are dropped.
+pub fn break_mesh(breaks: &[f64], o: &FlowReversalRefinement) -> Result<Mesh, ContinuationError> {
+    let h = 1.0 / o.base_ntst as f64;
+    let finest = 0.5 * h * 0.5_f64.powi(o.grading as i32);
+    let mut added: Vec<f64> = breaks
+        .iter()
+        .flat_map(|&b| {
+            (1..=o.grading).flat_map(move |i| {
+                let d = 0.5 * h * 0.5_f64.powi(i as i32);
+                [b - d, b, b + d]
+            })
+        })
+        .map(|t| t.rem_euclid(1.0))
+        .collect();
+    added.sort_by(f64::total_cmp);
+    let far = |t: f64| added.iter().all(|&a| (t - a).abs() >= 0.5 * finest);
+    let mut t: Vec<f64> = (1..o.base_ntst)
+        .map(|j| j as f64 * h)
+        .filter(|&t| far(t))
+        .chain(
+            added
+                .iter()
+                .copied()
+                .filter(|&t| t > finest && t < 1.0 - finest),
+        )
+        .chain([0.0, 1.0])
+        .collect();
+    t.sort_by(f64::total_cmp);
+    // breaks closer than a quarter of the finest step (a zero and a copy) share one boundary
+    t.dedup_by(|later, earlier| *later - *earlier < 0.25 * finest);
+    Mesh::new(t, o.ncol)
+}
+
+/// The breaks of `orbit`: the zeros of the pressure drop and their delay copies
+/// `t0 + kτ/T` for `kτ ≤ o.copy_periods · T`.
+fn breaks_of(zeros: &[f64], period: f64, tau: f64, o: &FlowReversalRefinement) -> Vec<f64> {
+    let theta = tau / period;
+    let copies = (o.copy_periods / theta).floor() as usize;
+    zeros
+        .iter()
+        .flat_map(|&t0| (0..=copies).map(move |k| t0 + k as f64 * theta))
+        .collect()
+}
+
+/// Newton's method at fixed β (the last unknown) for the cycle `orbit` of `pr`; returns the
+/// unknowns.
+fn correct_at_fixed_beta(
+    pr: &DelayCycleProblem<'_, SolvedFlowPipe>,
+    orbit: &PeriodicOrbit,
+    beta: f64,
+) -> Result<Vec<f64>, ContinuationError> {
+    let mut u = pr.pack(orbit, beta)?;
+    let m = pr.equations();
+    let mut border = vec![0.0; m + 1];
+    border[pr.period_component() + 1] = 1.0;
+    let mut g = vec![0.0; m];
+    let (mut step, iterations) = (f64::INFINITY, 30);
+    for _ in 0..iterations {
+        pr.residual(&u, &mut g)?;
+        let rhs: Vec<f64> = g.iter().map(|x| -x).chain([0.0]).collect();
+        let du = match pr.solve_bordered(&u, &border, &rhs) {
+            Some(r) => r?,
+            None => return Err(ContinuationError::InvalidInput("no bordered solve".into())),
+        };
+        u.iter_mut().zip(&du).for_each(|(x, d)| *x += d);
+        step = du.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+        if step < 1e-11 * (1.0 + u.iter().fold(0.0_f64, |a, x| a.max(x.abs()))) {
+            return Ok(u);
+        }
+    }
+    pr.residual(&u, &mut g)?;
+    Err(ContinuationError::NewtonFailed {
+        iterations,
+        residual: g.iter().fold(0.0_f64, |a, x| a.max(x.abs())),
+        step,
+    })
+}
+
+/// Recomputes the flow-reversal cycle `c` (a cycle of the pipe DDAE at parameters `params`,
+/// β = `c.parameter`) on break-aligned meshes: each round locates the zeros of the pressure drop
+/// on the current orbit, builds [`break_mesh`] from them and their delay copies, interpolates
+/// the orbit onto it and corrects it by Newton at fixed β with Eq 37 in solved form
+/// ([`SolvedFlowPipe`]). Returns the last cycle with its eigen-residual.
+pub fn refine_flow_reversal_cycle(
+    c: &CyclePoint,
+    params: &[f64],
+    o: &FlowReversalRefinement,
+) -> Result<FlowReversalCycle, AnalysisError> {
+    let sys = SolvedFlowPipe::default();
+    let index = sys.parameter_index("beta")?;
+    let tau = params[4];
+    let mut orbit = c.orbit.remesh(Mesh::uniform(o.base_ntst, o.ncol)?);
+    let mut zeros = pressure_drop_zeros(&orbit, tau, o.samples);
+    let mut eigen_residual = f64::INFINITY;
+    for _ in 0..o.rounds.max(1) {
+        let mesh = break_mesh(&breaks_of(&zeros, orbit.period, tau, o), o)?;
+        let start = orbit.remesh(mesh);
+        let pr =
+            DelayCycleProblem::new(&sys, params, index, &start, None, CollocationNodes::Radau)?;
+        let u = correct_at_fixed_beta(&pr, &start, c.parameter)?;
+        eigen_residual = pr.trivial_mode_residual(&u)?;
+        orbit = pr.unpack(&u);
+        zeros = pressure_drop_zeros(&orbit, tau, o.samples);
+    }
+    Ok(FlowReversalCycle {
+        orbit,
+        eigen_residual,
+        zeros,
+    })
+}
