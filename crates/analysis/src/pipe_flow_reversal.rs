@@ -243,6 +243,19 @@ fn correct_at_fixed_beta(
     })
 }
 
+/// The trivial-mode eigen-residual `‖Mv − v‖/‖v‖` of `orbit` as it is (not corrected), on its
+/// own mesh, at parameters `params` with β = `beta` ([`DelayCycleProblem::trivial_mode_residual`]).
+pub fn orbit_eigen_residual(
+    orbit: &PeriodicOrbit,
+    beta: f64,
+    params: &[f64],
+) -> Result<f64, AnalysisError> {
+    let sys = SolvedFlowPipe::default();
+    let index = sys.parameter_index("beta")?;
+    let pr = DelayCycleProblem::new(&sys, params, index, orbit, None, CollocationNodes::Radau)?;
+    Ok(pr.trivial_mode_residual(&pr.pack(orbit, beta)?)?)
+}
+
 /// Recomputes the flow-reversal cycle `c` (a cycle of the pipe DDAE at parameters `params`,
 /// β = `c.parameter`) on break-aligned meshes: each round locates the zeros of the pressure drop
 /// on the current orbit, builds [`break_mesh`] from them and their delay copies, interpolates
@@ -274,4 +287,135 @@ pub fn refine_flow_reversal_cycle(
         eigen_residual,
         zeros,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const P: [f64; 6] = [0.39, 3.0, 8.15, 10.0, 0.25, 48.2];
+
+    /// States with the pressure drop u of both signs, small and large.
+    fn states() -> Vec<([f64; 4], [f64; 4])> {
+        let mut out = Vec::new();
+        for (y1, y3, fd) in [
+            (0.3, 5.0, 1.0),
+            (0.05, -0.2, 0.09),
+            (0.2, 0.01, -0.004),
+            (1.0, -3.0, 0.5),
+        ] {
+            let wd = [0.1, 0.0, 0.0, fd];
+            let mut w = [y1, 0.2, y3, 0.0];
+            w[3] = pipe_valve_flow(P[PHI] * y1, y3 + 2.0 * fd) - fd;
+            out.push((w, wd));
+        }
+        out
+    }
+
+    #[test]
+    fn the_solved_row_vanishes_where_eq_37_holds_and_its_jacobians_are_its_derivatives() {
+        let sys = SolvedFlowPipe::default();
+        let (mut f, mut jac) = ([0.0; 4], [0.0; 32]);
+        for (w, wd) in states() {
+            sys.eval(&w, &wd, &P, &mut f);
+            let mut implicit = [0.0; 4];
+            Ddae(&sys.0).eval(&w, &wd, &P, &mut implicit);
+            assert!(
+                f[3].abs() < 1e-12 && implicit[3].abs() < 1e-9,
+                "{f:?} {implicit:?}"
+            );
+            assert_eq!(f[..3], implicit[..3]);
+            sys.jacobians(&w, &wd, &P, &mut jac);
+            for (block, base) in [(0, w), (1, wd)] {
+                for col in 0..4 {
+                    let h = 1e-7 * (1.0 + base[col].abs());
+                    let (mut plus, mut minus) = ([0.0; 4], [0.0; 4]);
+                    let (mut wp, mut wm) = ((w, wd), (w, wd));
+                    if block == 0 {
+                        (wp.0[col], wm.0[col]) = (w[col] + h, w[col] - h);
+                    } else {
+                        (wp.1[col], wm.1[col]) = (wd[col] + h, wd[col] - h);
+                    }
+                    sys.eval(&wp.0, &wp.1, &P, &mut plus);
+                    sys.eval(&wm.0, &wm.1, &P, &mut minus);
+                    let fd = (plus[3] - minus[3]) / (2.0 * h);
+                    let exact = jac[16 * block + 12 + col];
+                    assert!(
+                        (fd - exact).abs() < 1e-5 * (1.0 + exact.abs()),
+                        "{w:?} {wd:?} block {block} col {col}: {fd} vs {exact}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_solved_row_is_the_implicit_row_divided_by_its_slope_in_f() {
+        let sys = SolvedFlowPipe::default();
+        let (mut solved, mut implicit) = ([0.0; 32], [0.0; 32]);
+        for (w, wd) in states() {
+            sys.jacobians(&w, &wd, &P, &mut solved);
+            Ddae(&sys.0).jacobians(&w, &wd, &P, &mut implicit);
+            let slope = implicit[15];
+            for i in [12, 13, 14, 15, 28, 29, 30, 31] {
+                let scaled = implicit[i] / slope;
+                assert!(
+                    (solved[i] - scaled).abs() < 1e-9 * (1.0 + scaled.abs()),
+                    "{i}: {} vs {scaled}",
+                    solved[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_break_mesh_has_a_boundary_at_every_break_and_its_grading() {
+        let o = FlowReversalRefinement {
+            base_ntst: 10,
+            ncol: 4,
+            grading: 2,
+            ..Default::default()
+        };
+        let mesh = break_mesh(&[0.337, 1.52], &o).unwrap();
+        for b in [
+            0.337,
+            0.337 - 0.025,
+            0.337 + 0.0125,
+            0.52,
+            0.52 + 0.025,
+            0.52 - 0.0125,
+        ] {
+            assert!(
+                mesh.t.iter().any(|&t| (t - b).abs() < 1e-15),
+                "{b}: {:?}",
+                mesh.t
+            );
+        }
+        // the uniform boundary 0.5 is within half the finest step of 0.495 and dropped
+        assert!(!mesh.t.iter().any(|&t| (t - 0.5).abs() < 1e-15));
+        assert!(
+            mesh.t
+                .windows(2)
+                .all(|p| p[1] - p[0] >= 0.5 * 0.0125 - 1e-15),
+            "{:?}",
+            mesh.t
+        );
+    }
+
+    #[test]
+    fn the_zeros_of_the_pressure_drop_are_located_to_rounding() {
+        // an orbit with u(t) = y3 − f + f(t − θ) = sin 2πt − 0.3 (f ≡ 0): zeros at asin(0.3)/2π
+        // and 1/2 − asin(0.3)/2π
+        let mesh = Mesh::uniform(40, 7).unwrap();
+        let orbit = PeriodicOrbit::from_fn(mesh, 4, 2.0, |t, w| {
+            w.copy_from_slice(&[0.1, 0.0, (2.0 * std::f64::consts::PI * t).sin() - 0.3, 0.0]);
+        });
+        let z = pressure_drop_zeros(&orbit, 0.25, 16);
+        let t0 = 0.3_f64.asin() / (2.0 * std::f64::consts::PI);
+        assert_eq!(z.len(), 2, "{z:?}");
+        assert!(
+            (z[0] - t0).abs() < 1e-9 && (z[1] - (0.5 - t0)).abs() < 1e-9,
+            "{z:?}"
+        );
+    }
 }

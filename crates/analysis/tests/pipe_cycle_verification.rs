@@ -6,11 +6,15 @@
 
 use prv_analysis::pipe::PipeCase;
 use prv_analysis::pipe_cycles::{
-    pipe_cycle_branch, pipe_cycles, PipeCycleOptions, PipeCycleReport, REFINED_DEGREE,
+    flow_reverses, pipe_cycle_branch, pipe_cycles, PipeCycleOptions, PipeCycleReport,
+    REFINED_DEGREE,
+};
+use prv_analysis::pipe_flow_reversal::{
+    orbit_eigen_residual, refine_flow_reversal_cycle, FlowReversalRefinement,
 };
 use prv_continuation::{
-    refine_delay_cycle, CollocationNodes, ContinuationProblem, CyclePoint, Ddae, DelayCycleProblem,
-    DelayCycleSettings, DelayedSystem, Mesh, MeshRefinement,
+    delay_cycle_floquet, refine_delay_cycle, CollocationNodes, ContinuationProblem, CyclePoint,
+    Ddae, DelayCycleProblem, DelayCycleSettings, DelayedSystem, Mesh, MeshRefinement,
 };
 use prv_model::VesselValvePipe;
 
@@ -198,4 +202,80 @@ fn fig10_q10_refinement_does_not_verify_a_cycle_with_flow_reversal() {
         c.point.orbit.mesh.ncol
     );
     assert!(!c.verified && c.error > 1e-5, "{}", c.error);
+}
+
+#[test]
+fn fig10_q10_flow_reversal_cycle_is_verified_on_a_mesh_aligned_to_the_pressure_drop_zeros() {
+    let (_, raw) = pipe_cycle_branch(&case(10.0), &options(false)).unwrap();
+    let first = raw
+        .points
+        .iter()
+        .position(|c| flow_reverses(c, TAU))
+        .unwrap();
+    // the cycle of the test above (β = 8.15699): the degree-7 correction failed there
+    let k = first + (raw.points.len() - first) / 4;
+    let c = &raw.points[k];
+    let mut params = raw.params.clone();
+    params[2] = c.parameter;
+    // the solved form of Eq 37 gives today's check on the branch's own orbits (the implicit rows
+    // divided by their slope in f), on a smooth cycle and on this one
+    let settings = DelayCycleSettings {
+        nodes: CollocationNodes::Radau,
+        ..Default::default()
+    };
+    let sys = Ddae(&VesselValvePipe::default());
+    for j in [first / 2, k] {
+        let p = &raw.points[j];
+        let mut pj = raw.params.clone();
+        pj[2] = p.parameter;
+        let today = delay_cycle_floquet(&sys, &raw, p, &settings)
+            .unwrap()
+            .eigen_residual;
+        let solved = orbit_eigen_residual(&p.orbit, p.parameter, &pj).unwrap();
+        assert!(
+            (today - solved).abs() <= 1e-6 * today,
+            "cycle {j}: {today:e} vs {solved:e}"
+        );
+    }
+    let aligned =
+        refine_flow_reversal_cycle(c, &params, &FlowReversalRefinement::default()).unwrap();
+    let uniform = FlowReversalRefinement {
+        base_ntst: 400,
+        grading: 0,
+        rounds: 1,
+        ..Default::default()
+    };
+    let uniform = refine_flow_reversal_cycle(c, &params, &uniform).unwrap();
+    eprintln!(
+        "β = {}: aligned NTST {} residual {:.2e} T {:.12}, uniform NTST 400 residual {:.2e} \
+         T {:.12}, zeros {:?}",
+        c.parameter,
+        aligned.orbit.mesh.ntst,
+        aligned.eigen_residual,
+        aligned.orbit.period,
+        uniform.eigen_residual,
+        uniform.orbit.period,
+        aligned.zeros
+    );
+    // the flow reverses twice a period, and the cycle passes the check on the aligned mesh
+    assert_eq!(aligned.zeros.len(), 2);
+    assert!(aligned.eigen_residual <= 1e-6, "{}", aligned.eigen_residual);
+    // on the uniform mesh of degree 7 it does not, although the period agrees (second method)
+    assert!(uniform.eigen_residual > 1e-5, "{}", uniform.eigen_residual);
+    let dt = (aligned.orbit.period - uniform.orbit.period).abs();
+    assert!(dt < 1e-9 * aligned.orbit.period, "{dt:e}");
+    // a wrong cycle fails the check: f perturbed by 1e-4 of its amplitude
+    let mut wrong = aligned.orbit.clone();
+    let fmax = wrong
+        .values
+        .chunks(4)
+        .map(|w| w[3].abs())
+        .fold(0.0, f64::max);
+    for (p, w) in wrong.values.chunks_mut(4).enumerate() {
+        let t = wrong.mesh.time(p);
+        w[3] += 1e-4 * fmax * (2.0 * std::f64::consts::PI * t).sin();
+    }
+    let rho = orbit_eigen_residual(&wrong, c.parameter, &params).unwrap();
+    eprintln!("perturbed: {rho:.2e}");
+    assert!(rho > 1e-5, "{rho}");
 }
