@@ -7,9 +7,12 @@
 //! ```text
 //! RAYON_NUM_THREADS=1 target/release/examples/flow_reversal_mesh K [K …]
 //! ```
+//!
+//! With the single argument `all`: every flow-reversal cycle of the branch with the default
+//! [`FlowReversalRefinement`] (its residual, intervals and CPU-independent size), in parallel.
 
 use prv_analysis::pipe::PipeCase;
-use prv_analysis::pipe_cycles::{pipe_cycle_branch, PipeCycleOptions};
+use prv_analysis::pipe_cycles::{flow_reverses, pipe_cycle_branch, PipeCycleOptions};
 use prv_analysis::pipe_flow_reversal::{refine_flow_reversal_cycle, FlowReversalRefinement};
 use prv_continuation::PeriodicOrbit;
 
@@ -37,7 +40,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..Default::default()
     };
     let (_, raw) = pipe_cycle_branch(&case, &o)?;
-    for k in std::env::args().skip(1) {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args == ["all"] {
+        return every_flow_reversal_cycle(&raw);
+    }
+    for k in args {
         let c = &raw.points[k.parse::<usize>()?];
         let mut params = raw.params.clone();
         params[2] = c.parameter;
@@ -73,5 +80,37 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     }
+    Ok(())
+}
+
+/// The default refinement of every flow-reversal cycle of `raw`: one line each, then the count
+/// verified to 1e-6.
+fn every_flow_reversal_cycle(
+    raw: &prv_continuation::delay::branch::DelayCycleBranch,
+) -> Result<(), Box<dyn std::error::Error>> {
+    use rayon::prelude::*;
+    let ks: Vec<usize> = (0..raw.points.len())
+        .filter(|&k| flow_reverses(&raw.points[k], 0.25))
+        .collect();
+    let rows: Vec<(usize, f64, String)> = ks
+        .par_iter()
+        .map(|&k| {
+            let c = &raw.points[k];
+            let mut params = raw.params.clone();
+            params[2] = c.parameter;
+            match refine_flow_reversal_cycle(c, &params, &FlowReversalRefinement::default()) {
+                Ok(f) => (k, f.eigen_residual, format!("NTST {}", f.orbit.mesh.ntst)),
+                Err(e) => (k, f64::INFINITY, e.to_string()),
+            }
+        })
+        .collect();
+    for (k, rho, what) in &rows {
+        println!(
+            "cycle {k} β = {}: residual {rho:.2e}, {what}",
+            raw.points[*k].parameter
+        );
+    }
+    let verified = rows.iter().filter(|r| r.1 <= 1e-6).count();
+    println!("{verified} of {} flow-reversal cycles verified", rows.len());
     Ok(())
 }
