@@ -595,21 +595,51 @@ pub(crate) fn locate_y2(
 
 const SAMPLES: usize = 4;
 
-impl Observer for WindowObserver<'_> {
-    fn on_step(&mut self, step: &StepView<'_>) -> Control {
-        if step.t1 < self.t_window {
-            return Control::Continue;
+impl WindowObserver<'_> {
+    /// Whether the samples of a free-flight step provably leave the records as noting its end
+    /// alone does: on the step's enclosure ([`StepView::enclosure`], which holds for every
+    /// evaluated sample) `y2` keeps a strict sign (so no sample pair brackets a return or a
+    /// minimum), the lift stays within the range `[y1_lo, y1_hi]` seen so far and the distance
+    /// from the equilibrium within `max_dist` (the rounded distance is monotone in each
+    /// `|x_i − x*_i|`, so the enclosure's farthest corner bounds every sample's). The first
+    /// step of the records is always sampled (it sets `first_dist`); the last note of the step
+    /// is at its end in both cases, so `last_dist` is the same.
+    fn samples_change_nothing(&self, step: &StepView<'_>) -> bool {
+        if !self.seen {
+            return false;
         }
-        if step.mode == prv_model::valve::SEATED {
-            self.note(step.t1, step.x1);
-            return Control::Continue;
+        let (v_lo, v_hi) = step.enclosure(1);
+        if !(v_lo > 0.0 || v_hi < 0.0) {
+            return false;
         }
+        let (y_lo, y_hi) = step.enclosure(0);
+        if !(y_lo >= self.y1_lo && y_hi <= self.y1_hi) {
+            return false;
+        }
+        let mut corner = [0.0; 3];
+        for (i, c) in corner.iter_mut().enumerate() {
+            let (lo, hi) = if i == 0 {
+                (y_lo, y_hi)
+            } else if i == 1 {
+                (v_lo, v_hi)
+            } else {
+                step.enclosure(2)
+            };
+            let x = self.x_eq[i];
+            *c = if (lo - x).abs() >= (hi - x).abs() {
+                lo
+            } else {
+                hi
+            };
+        }
+        self.dist(&corner) <= self.max_dist
+    }
+
+    /// Samples a free-flight step on `[t0, t1]` at `SAMPLES` equal intervals: every sample is
+    /// noted, and a sign change of `y2` between two samples is located on the continuous
+    /// extension as a return (`y2` falling; the early end is tested there) or a minimum.
+    fn sample(&mut self, step: &StepView<'_>, t0: f64, t1: f64) -> Control {
         let mut buf = [0.0; 3];
-        let (t0, t1) = (step.t0.max(self.t_window), step.t1);
-        if !(t1 > t0) {
-            self.note(step.t1, step.x1);
-            return Control::Continue;
-        }
         step.eval(t0, &mut buf);
         let mut prev_t = t0;
         let mut prev_v = buf[1];
@@ -644,6 +674,38 @@ impl Observer for WindowObserver<'_> {
             prev_v = v;
         }
         Control::Continue
+    }
+}
+
+impl WindowObserver<'_> {
+    /// The records of a step: a seated step or one that ends at the window's start is noted
+    /// at its end, a free-flight one sampled ([`WindowObserver::sample`]), or with
+    /// `may_skip` noted at its end alone where that provably records the same
+    /// ([`WindowObserver::samples_change_nothing`]).
+    fn record_step(&mut self, step: &StepView<'_>, may_skip: bool) -> Control {
+        if step.t1 < self.t_window {
+            return Control::Continue;
+        }
+        if step.mode == prv_model::valve::SEATED {
+            self.note(step.t1, step.x1);
+            return Control::Continue;
+        }
+        let (t0, t1) = (step.t0.max(self.t_window), step.t1);
+        if !(t1 > t0) {
+            self.note(step.t1, step.x1);
+            return Control::Continue;
+        }
+        if may_skip && self.samples_change_nothing(step) {
+            self.note(t1, &step.x1[..3]);
+            return Control::Continue;
+        }
+        self.sample(step, t0, t1)
+    }
+}
+
+impl Observer for WindowObserver<'_> {
+    fn on_step(&mut self, step: &StepView<'_>) -> Control {
+        self.record_step(step, true)
     }
 
     fn on_event(&mut self, e: &EventRecord) -> Control {
@@ -1201,6 +1263,104 @@ fn sample(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The records of two window observers, compared bit for bit.
+    fn records(o: &WindowObserver) -> String {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let returns: Vec<_> = o.returns.iter().map(|r| (r.t, r.x)).collect();
+        format!(
+            "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
+            returns,
+            o.minima,
+            bits(&o.impacts),
+            bits(&o.seatings),
+            bits(&[o.max_dist, o.return_size, o.y1_lo, o.y1_hi, o.t_window]),
+            o.first_dist.map(|(t, d)| (t.to_bits(), d.to_bits())),
+            (o.last_dist.0.to_bits(), o.last_dist.1.to_bits()),
+            o.seen,
+            o.returns.len(),
+        )
+    }
+
+    /// One window observer that may skip the samples and one that samples every step, fed
+    /// the same steps and events in order.
+    struct BothWays<'a> {
+        skip: WindowObserver<'a>,
+        full: WindowObserver<'a>,
+        steps: usize,
+        skipped: usize,
+    }
+
+    impl Observer for BothWays<'_> {
+        fn on_step(&mut self, s: &StepView<'_>) -> Control {
+            if s.t1 > self.full.t_window && s.mode != prv_model::valve::SEATED {
+                self.steps += 1;
+                self.skipped += usize::from(self.skip.samples_change_nothing(s));
+            }
+            let a = self.skip.record_step(s, true);
+            assert_eq!(a, self.full.record_step(s, false), "at t = {}", s.t1);
+            Control::Continue
+        }
+
+        fn on_event(&mut self, e: &EventRecord) -> Control {
+            self.skip.on_event(e);
+            self.full.on_event(e)
+        }
+    }
+
+    /// Noting a step's end alone where the enclosure proves the samples change nothing
+    /// (`samples_change_nothing`) leaves every record of the window as sampling every step
+    /// does: returns, minima, impacts, the distance and lift ranges, bit for bit, on the
+    /// analysis window and on a sliding one, for chatter with impacts and seatings, irregular
+    /// chatter and an impact-free oscillation, with DOP853 and Dopri5; and most steps skip.
+    #[test]
+    fn skipping_the_samples_where_they_change_nothing_keeps_every_record() {
+        let model = VesselValve::default();
+        let cases = [
+            (3.0, 5.0),
+            (6.0, 5.5),
+            (6.0, 6.5),
+            (12.0, 4.0),
+            (0.4078, 5.0),
+        ];
+        for (beta, q) in cases {
+            for method in [Method::Dop853, Method::Dopri5] {
+                let opts = SteadyOptions {
+                    confirm_window: Some(100.0),
+                    method,
+                    ..SteadyOptions::default()
+                };
+                let point = ValvePoint::from_vector([0.39, 3.0, beta, q]).unwrap();
+                let eq = equilibrium(&point).unwrap();
+                let x_eq = [eq.y1, eq.y2, eq.y3];
+                let p = VesselValve::parameters(&point);
+                let x0 = VesselValve::emergency_opening(3.0);
+                for sliding in [false, true] {
+                    let mut both = BothWays {
+                        skip: WindowObserver::new(100.0, x_eq, Some(false), &opts),
+                        full: WindowObserver::new(100.0, x_eq, Some(false), &opts),
+                        steps: 0,
+                        skipped: 0,
+                    };
+                    both.skip.sliding = sliding;
+                    both.full.sliding = sliding;
+                    let so = SolverOptions::with(method, opts.rtol, opts.atol);
+                    let ivp = Ivp::new(&model, &p, &x0, (0.0, 400.0));
+                    solve_hybrid(&ivp, &so, &EventOptions::default(), &mut both).unwrap();
+                    let BothWays {
+                        skip,
+                        full,
+                        steps,
+                        skipped,
+                    } = both;
+                    let case = format!("β = {beta}, q = {q}, {method:?}, sliding {sliding}");
+                    assert_eq!(records(&skip), records(&full), "{case}");
+                    assert!(full.returns.len() > 10, "{case}");
+                    assert!(2 * skipped > steps, "{case}: {skipped} of {steps}");
+                }
+            }
+        }
+    }
 
     /// A window observer filled with constructed returns `(t_k, P_k)` and impacts.
     fn constructed<'a>(
