@@ -136,3 +136,95 @@ impl<F: FnMut(&StepView<'_>) -> Control> Observer for F {
         self(step)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::StepView;
+
+    /// A deterministic sequence in [−1, 1) (linear congruential).
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((*state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+
+    /// Every evaluation of the continuous extension on a 1 001-point grid of the step lies in
+    /// the enclosure, for Dopri5's and DOP853's interpolants with higher terms on several
+    /// scales; without higher terms the enclosure is the chord's range up to the rounding
+    /// margin, and a quadratic bulge `θ(1−θ)` reaches the quarter of `S` the bound allows.
+    #[test]
+    fn the_enclosure_holds_on_the_whole_step_and_is_tight_for_a_chord() {
+        let (n, t0, h) = (3, 2.5, 0.125);
+        let mut state = 11u64;
+        for m in [4usize, 7] {
+            for case in 0..2000 {
+                let mut data = vec![0.0; (m + 1) * n];
+                for v in data.iter_mut() {
+                    *v = lcg(&mut state);
+                }
+                let scale = [1.0, 0.1, 1e-3, 0.0][case % 4];
+                for v in data[2 * n..].iter_mut() {
+                    *v *= scale;
+                }
+                let x0 = data[..n].to_vec();
+                let mut x1 = vec![0.0; n];
+                let view = |x1: &[f64]| -> (Vec<(f64, f64)>, Vec<[f64; 3]>) {
+                    let s = StepView {
+                        t0,
+                        t1: t0 + h,
+                        mode: 0,
+                        x0: &x0,
+                        x1,
+                        n,
+                        m,
+                        h,
+                        data: &data,
+                    };
+                    let grid = (0..=1000)
+                        .map(|k| {
+                            let mut out = [0.0; 3];
+                            s.eval(t0 + h * k as f64 / 1000.0, &mut out);
+                            out
+                        })
+                        .collect();
+                    ((0..n).map(|i| s.enclosure(i)).collect(), grid)
+                };
+                let (_, grid) = view(&x1);
+                x1.copy_from_slice(&grid[1000]);
+                let (boxes, grid) = view(&x1);
+                for (i, (lo, hi)) in boxes.iter().enumerate() {
+                    assert!(
+                        grid.iter().all(|x| *lo <= x[i] && x[i] <= *hi),
+                        "m {m}, case {case}"
+                    );
+                    if scale == 0.0 {
+                        let (a, b) = (x0[i], x0[i] + data[n + i]);
+                        let slack = 1e-11 * (a.abs() + b.abs());
+                        assert!((lo - a.min(b)).abs() <= slack && (hi - a.max(b)).abs() <= slack);
+                    }
+                }
+            }
+        }
+        // y(θ) = θ(1−θ) G_2 with G_2 = 1 (Dopri5's form, G_1 = G_3 = G_4 = 0): the peak 1/4
+        let mut data = vec![0.0; 5];
+        data[2] = 1.0;
+        let s = StepView {
+            t0: 0.0,
+            t1: 1.0,
+            mode: 0,
+            x0: &[0.0],
+            x1: &[0.0],
+            n: 1,
+            m: 4,
+            h: 1.0,
+            data: &data,
+        };
+        let mut mid = [0.0];
+        s.eval(0.5, &mut mid);
+        let (lo, hi) = s.enclosure(0);
+        assert_eq!(mid[0], 0.25);
+        // the bound is symmetric about the chord: [−1/4, 1/4] up to the rounding margin
+        assert!((lo + 0.25).abs() < 1e-11 && hi >= 0.25 && hi < 0.25 + 1e-11);
+    }
+}
