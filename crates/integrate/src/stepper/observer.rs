@@ -225,6 +225,6 @@ mod tests {
         let (lo, hi) = s.enclosure(0);
         assert_eq!(mid[0], 0.25);
         // the bound is symmetric about the chord: [−1/4, 1/4] up to the rounding margin
-        assert!((lo + 0.25).abs() < 1e-11 && hi >= 0.25 && hi < 0.25 + 1e-11);
+        assert!((lo + 0.25).abs() < 1e-11 && (0.25..0.25 + 1e-11).contains(&hi));
     }
 }
