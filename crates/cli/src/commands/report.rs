@@ -935,7 +935,11 @@ fn pipe_map_figure(
             "Emergency opening with the valve's downstream pipe (τ = {tau_v:.3}, φ = \
              {phi_v:.1}; valve closed at the set pressure, pipe at rest), {np} × {np} grid, \
              DDAE of Eqs 34–37 with impacts. Failed points (grey) are simulations the DDAE \
-             solver could not complete; they are listed in the CSV with their error."
+             solver could not complete; they are listed in the CSV with their error. The \
+             classes are not converged in the tolerance (rtol 3e-8): for the built-in valve, \
+             runs at rtol 3e-11 class about half of the points drawn as irregular as chatter \
+             (BENCHMARKS.md, "the map's classes against tighter runs"), so read irregular here as \
+             chatter or irregular."
         ),
         stem: "safety_map_pipe".into(),
         data: vec!["csv".into(), "json".into()],
