@@ -938,7 +938,7 @@ fn pipe_map_figure(
              solver could not complete; they are listed in the CSV with their error. The \
              classes are not converged in the tolerance (rtol 3e-8): for the built-in valve, \
              runs at rtol 3e-11 class about half of the points drawn as irregular as chatter \
-             (BENCHMARKS.md, "the map's classes against tighter runs"), so read irregular here as \
+             (BENCHMARKS.md, “the map's classes against tighter runs”), so read irregular here as \
              chatter or irregular."
         ),
         stem: "safety_map_pipe".into(),
