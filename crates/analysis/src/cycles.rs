@@ -43,6 +43,13 @@ pub struct CyclesOptions {
     /// Time budget in seconds: the cycle branch stops at the first step after it and the branch
     /// so far is reported (with `termination: "max_seconds"`). Default: none.
     pub max_seconds: Option<f64>,
+    /// Measure the arclength in AUTO's norm, the quadrature of `∫|Δx|² dt` over the
+    /// representation points, instead of the mean over them
+    /// ([`prv_continuation::CycleSettings::integral_arclength`]). Default false.
+    pub integral_arclength: bool,
+    /// Locate the grazing point again on the mesh equidistributed for its own orbit
+    /// ([`prv_continuation::CycleSettings::relocate_grazing`]). Default false.
+    pub relocate_grazing: bool,
 }
 
 impl Default for CyclesOptions {
@@ -59,6 +66,8 @@ impl Default for CyclesOptions {
             max_steps: 2000,
             ds_max: 0.2,
             max_seconds: None,
+            integral_arclength: false,
+            relocate_grazing: false,
         }
     }
 }
@@ -252,6 +261,8 @@ fn cycle_branch(
             bounds: vec![(o.q_min, o.q_max)],
             ..CycleSettings::default().continuation
         },
+        integral_arclength: o.integral_arclength,
+        relocate_grazing: o.relocate_grazing,
         ..Default::default()
     };
     watch.expect(o.max_steps);

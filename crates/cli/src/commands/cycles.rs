@@ -44,6 +44,13 @@ pub struct Args {
     /// far (the JSON then has `"termination": "max_seconds"`).
     #[arg(long, value_parser = options::SECONDS, allow_hyphen_values = true)]
     max_seconds: Option<f64>,
+    /// Measure the pseudo-arclength in AUTO's norm, the quadrature of ∫|Δx|² dt over the
+    /// representation points, instead of the mean of |Δx|² over them.
+    #[arg(long)]
+    integral_arclength: bool,
+    /// Locate the grazing point again on the mesh equidistributed for its own orbit.
+    #[arg(long)]
+    relocate_grazing: bool,
 }
 
 impl Args {
@@ -204,6 +211,8 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         ntst: a.ntst,
         ncol: a.ncol,
         max_seconds: a.max_seconds,
+        integral_arclength: a.integral_arclength,
+        relocate_grazing: a.relocate_grazing,
         ..CyclesOptions::default()
     };
     deadline(a.max_seconds)?;

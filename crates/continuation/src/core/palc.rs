@@ -8,11 +8,14 @@
 //! * corrector: Newton on the bordered system
 //!   ```text
 //!   G(v) = 0,
-//!   t₀ · (v − u₀) − ds = 0,
+//!   ⟨t₀, v − u₀⟩ − ds = 0,
 //!   ```
-//!   whose Jacobian `[G_u(v); t₀ᵀ]` is nonsingular at regular points *and at folds*;
-//! * the new tangent solves `[G_u(v); t₀ᵀ] t = (0, …, 0, 1)ᵀ`, normalised to ‖t‖₂ = 1 (its
-//!   orientation is thereby kept: t · t₀ > 0).
+//!   whose Jacobian `[G_u(v); (W t₀)ᵀ]` is nonsingular at regular points *and at folds*;
+//! * the new tangent solves `[G_u(v); (W t₀)ᵀ] t = (0, …, 0, 1)ᵀ`, normalised to ‖t‖ = 1 (its
+//!   orientation is thereby kept: ⟨t, t₀⟩ > 0).
+//!
+//! `⟨a, b⟩ = Σ wᵢ aᵢ bᵢ` is the Euclidean product unless the problem weighs its unknowns
+//! ([`ContinuationProblem::arclength_weights`], [`crate::core::arclength`]); `W = diag(w)`.
 //!
 //! Step control: after `≤ fast_iterations` Newton iterations the step grows by `grow`, up to
 //! `ds_max`; a failed corrector (or a turn of the tangent with `t · t₀ < min_tangent_cos`) halves
@@ -25,8 +28,9 @@
 //! `s ∈ (0, ds)` of that step, each trial point being corrected on the curve. The same engine
 //! lands the last point exactly on a parameter bound.
 
+use crate::core::arclength::{arclength_dot, arclength_norm, arclength_row};
 use crate::core::error::ContinuationError;
-use crate::core::linalg::{dot, norm2, norm_inf, Lu};
+use crate::core::linalg::{dot, norm_inf, Lu};
 use std::ops::ControlFlow;
 
 /// A curve `G(u) = 0` with `G: R^{m+1} → R^m` and its test functions.
@@ -87,6 +91,14 @@ pub trait ContinuationProblem: Sync {
     /// test function also vanishes at neutral saddles, which this rejects). Default: yes.
     fn accept_zero(&self, _k: usize, _u: &[f64], _t: &[f64]) -> bool {
         true
+    }
+
+    /// The weights `wᵢ > 0` (one per unknown) of the inner product `⟨a, b⟩ = Σ wᵢ aᵢ bᵢ` in
+    /// which the arclength is measured: the pseudo-arclength equation `⟨t₀, v − u₀⟩ = ds`, the
+    /// tangent's unit length and the tangent-turn test ([`crate::core::arclength`]). `None` (the
+    /// default) is the Euclidean product.
+    fn arclength_weights(&self) -> Option<&[f64]> {
+        None
     }
 }
 
@@ -297,6 +309,8 @@ impl<'a, P: ContinuationProblem + ?Sized> Corrector<'a, P> {
         let mut a = Vec::new();
         let mut rhs = vec![0.0; n];
         let mut last_step = f64::INFINITY;
+        // the row of the pseudo-arclength equation ⟨t₀, v − u₀⟩ = s
+        let border = arclength_row(problem, t0);
         // the iterate of the factorisation a chord step may reuse, and the step before the last
         let mut factored: Option<Vec<f64>> = None;
         let mut step_before = f64::INFINITY;
@@ -312,7 +326,7 @@ impl<'a, P: ContinuationProblem + ?Sized> Corrector<'a, P> {
             for i in 0..m {
                 rhs[i] = -g[i];
             }
-            let arc: f64 = t0
+            let arc: f64 = border
                 .iter()
                 .zip(v.iter().zip(u0))
                 .map(|(t, (x, y))| t * (x - y))
@@ -327,7 +341,7 @@ impl<'a, P: ContinuationProblem + ?Sized> Corrector<'a, P> {
             }
             let chord = match &factored {
                 Some(w) if last_step <= settings.chord_contraction * step_before => {
-                    problem.solve_bordered_again(w, t0, &rhs)
+                    problem.solve_bordered_again(w, &border, &rhs)
                 }
                 _ => None,
             };
@@ -335,7 +349,7 @@ impl<'a, P: ContinuationProblem + ?Sized> Corrector<'a, P> {
                 if settings.chord_contraction > 0.0 {
                     factored = Some(v.to_vec());
                 }
-                problem.solve_bordered(v, t0, &rhs)
+                problem.solve_bordered(v, &border, &rhs)
             }) {
                 Some(du) => du?,
                 None => {
@@ -343,7 +357,7 @@ impl<'a, P: ContinuationProblem + ?Sized> Corrector<'a, P> {
                     a.resize(n * n, 0.0);
                     problem.jacobian(v, &mut jac)?;
                     a[..m * n].copy_from_slice(&jac);
-                    a[m * n..].copy_from_slice(t0);
+                    a[m * n..].copy_from_slice(&border);
                     Lu::new(&a, n, "bordered Jacobian")?.solve(&rhs)
                 }
             };
@@ -449,7 +463,8 @@ impl<'a, P: ContinuationProblem + ?Sized> Corrector<'a, P> {
     }
 }
 
-/// The unit tangent at `u` oriented along `t_ref`: solves `[G_u; t_refᵀ] t = e_{m+1}`.
+/// The unit tangent at `u` oriented along `t_ref`: solves `[G_u; (W t_ref)ᵀ] t = e_{m+1}` and
+/// normalises `t` in the arclength inner product ([`ContinuationProblem::arclength_weights`]).
 pub fn tangent<P: ContinuationProblem + ?Sized>(
     problem: &P,
     u: &[f64],
@@ -459,18 +474,19 @@ pub fn tangent<P: ContinuationProblem + ?Sized>(
     let n = m + 1;
     let mut e = vec![0.0; n];
     e[m] = 1.0;
-    let mut t = match problem.solve_bordered(u, t_ref, &e) {
+    let border = arclength_row(problem, t_ref);
+    let mut t = match problem.solve_bordered(u, &border, &e) {
         Some(t) => t?,
         None => {
             let mut a = vec![0.0; n * n];
             problem.jacobian(u, &mut a[..m * n])?;
-            a[m * n..].copy_from_slice(t_ref);
+            a[m * n..].copy_from_slice(&border);
             Lu::new(&a, n, "tangent system")?.solve(&e)
         }
     };
-    let nt = norm2(&t);
+    let nt = arclength_norm(problem, &t);
     t.iter_mut().for_each(|x| *x /= nt);
-    if dot(&t, t_ref) < 0.0 {
+    if dot(&t, &border) < 0.0 {
         t.iter_mut().for_each(|x| *x = -*x);
     }
     Ok(t)
@@ -743,7 +759,9 @@ impl<'a, P: ContinuationProblem + ?Sized> Run<'a, P> {
                 .correct(&prev.u, &prev.tangent, ds, &mut v)
                 .and_then(|(its, r)| Ok((its, r, tangent(problem, &v, &prev.tangent)?)));
             match attempt {
-                Ok((its, r, t)) if dot(&t, &prev.tangent) >= settings.min_tangent_cos => {
+                Ok((its, r, t))
+                    if arclength_dot(problem, &t, &prev.tangent) >= settings.min_tangent_cos =>
+                {
                     return Ok(Some((make_point(problem, v, t, r, its)?, ds)));
                 }
                 Ok(_)
@@ -855,7 +873,8 @@ impl<'a, P: ContinuationProblem + ?Sized> Run<'a, P> {
             if f0 == 0.0 || f0.signum() == f1.signum() || !f0.is_finite() || !f1.is_finite() {
                 continue;
             }
-            let s1 = dot(
+            let s1 = arclength_dot(
+                problem,
                 &prev.tangent,
                 &end_point
                     .u
@@ -881,8 +900,8 @@ impl<'a, P: ContinuationProblem + ?Sized> Run<'a, P> {
             }
         }
         found.sort_by(|a, b| {
-            let sa = dot(&prev.tangent, &a.point.u);
-            let sb = dot(&prev.tangent, &b.point.u);
+            let sa = arclength_dot(problem, &prev.tangent, &a.point.u);
+            let sb = arclength_dot(problem, &prev.tangent, &b.point.u);
             sa.total_cmp(&sb)
         });
         let stop = found

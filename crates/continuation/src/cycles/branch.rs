@@ -17,13 +17,15 @@
 //! ([`crate::equilibria::normal_form`]). The guess at amplitude r on the side where `r² > 0` is corrected by
 //! Newton's method at fixed α and continued away from the Hopf point.
 
+use crate::core::arclength::{arclength_dot, arclength_norm, arclength_row};
 use crate::core::error::ContinuationError;
-use crate::core::linalg::{dot, norm2, norm_inf, Lu};
+use crate::core::linalg::{norm_inf, Lu};
 use crate::core::palc::{
     continue_curve_observed, initial_point, keep_going, tangent, ContinuationLog,
     ContinuationObserver, ContinuationProblem, ContinuationSettings, ContinuationTermination,
     CurvePoint, StepRecord,
 };
+use crate::cycles::relocate::relocate_grazing;
 use crate::cycles::test_functions::nontrivial;
 use crate::cycles::{CycleCollocation, CycleProblem, GrazingFn, Mesh, PeriodicOrbit};
 use crate::equilibria::equilibrium::{Branch, HopfPoint};
@@ -33,8 +35,8 @@ use prv_model::VectorField;
 /// Settings of a cycle continuation. Every default is documented on its field.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CycleSettings {
-    /// The PALC settings (step lengths are in the scaled norm
-    /// `(∫|Δx|² dt + ΔT² + Δα²)^{1/2}`). `bounds` applies to the free parameter.
+    /// The PALC settings (step lengths are in the norm `(∫|Δx|² dt + ΔT² + Δα²)^{1/2}`, the
+    /// integral by the quadrature of the representation points as AUTO's). `bounds` applies to the free parameter.
     /// Default: ds = 0.01, ds_max = 0.2, max_steps = 500, Newton tolerance 1e-10, chord steps
     /// while the Newton steps contract by 0.1 or better.
     pub continuation: ContinuationSettings,
@@ -54,6 +56,16 @@ pub struct CycleSettings {
     pub hopf_amplitude: Option<f64>,
     /// A multiplier counts as unstable if `|μ| > 1 + stability_tol`. Default 1e-6.
     pub stability_tol: f64,
+    /// Measure the arclength of ODE cycles in AUTO's norm, the quadrature
+    /// `(∫|Δx|² dt + ΔT² + Δα²)^{1/2}` over the representation points, instead of the Euclidean
+    /// norm of the scaled unknowns (the mean of `|Δx|²` over the points;
+    /// [`CycleProblem::with_integral_arclength`]). Fewer steps at the same `ds_max` on adapted
+    /// meshes; a different step history. Default false.
+    pub integral_arclength: bool,
+    /// Locate each grazing point again on the mesh equidistributed for its own orbit
+    /// (`cycles::relocate`), so that its value does not depend on the mesh the branch carried
+    /// there. Default false.
+    pub relocate_grazing: bool,
 }
 
 impl Default for CycleSettings {
@@ -74,6 +86,8 @@ impl Default for CycleSettings {
             period_max: f64::INFINITY,
             hopf_amplitude: None,
             stability_tol: 1e-6,
+            integral_arclength: false,
+            relocate_grazing: false,
         }
     }
 }
@@ -245,7 +259,8 @@ pub(crate) fn cycle_point<P: CycleCollocation>(
     })
 }
 
-/// Newton on `G(v) = 0, t·(v − u₀) = 0` from `v = u₀` (re-correction after a change of mesh).
+/// Newton on `G(v) = 0, ⟨t, v − u₀⟩ = 0` from `v = u₀` (re-correction after a change of mesh;
+/// `⟨·,·⟩` the problem's arclength inner product).
 pub(crate) fn correct_orthogonal<P: ContinuationProblem + ?Sized>(
     pr: &P,
     u0: &[f64],
@@ -258,6 +273,7 @@ pub(crate) fn correct_orthogonal<P: ContinuationProblem + ?Sized>(
     let mut rhs = vec![0.0; m + 1];
     let mut step = f64::INFINITY;
     let mut r = f64::INFINITY;
+    let border = arclength_row(pr, t);
     for it in 0..=settings.max_newton {
         pr.residual(&v, &mut g)?;
         r = norm_inf(&g);
@@ -280,13 +296,13 @@ pub(crate) fn correct_orthogonal<P: ContinuationProblem + ?Sized>(
         for i in 0..m {
             rhs[i] = -g[i];
         }
-        let arc: f64 = t
+        let arc: f64 = border
             .iter()
             .zip(v.iter().zip(u0))
             .map(|(a, (x, y))| a * (x - y))
             .sum();
         rhs[m] = -arc;
-        let du = match pr.solve_bordered(&v, t, &rhs) {
+        let du = match pr.solve_bordered(&v, &border, &rhs) {
             Some(d) => d?,
             None => {
                 return Err(ContinuationError::InvalidInput(
@@ -341,7 +357,8 @@ pub fn continue_cycles_observed<M: VectorField + ?Sized>(
 ) -> Result<CycleBranch, ContinuationError> {
     let index = model.parameter_index(parameter)?;
     model.check_parameters(params)?;
-    let pr = CycleProblem::new(model, params, index, guess, grazing)?;
+    let pr = CycleProblem::new(model, params, index, guess, grazing)?
+        .with_integral_arclength(settings.integral_arclength);
     let start = BranchStart {
         guess,
         parameter,
@@ -369,7 +386,7 @@ pub(crate) struct BranchStart<'a> {
 /// orbit of `last` on the new mesh) and `torb` (the state part of its tangent there, with the
 /// T- and α-components of `last.tangent`), re-corrected by Newton on the hyperplane orthogonal
 /// to the tangent, with its new tangent and test functions.
-fn recorrect<P: CycleCollocation>(
+pub(crate) fn recorrect<P: CycleCollocation>(
     npr: &P,
     orbit: &PeriodicOrbit,
     torb: &PeriodicOrbit,
@@ -380,7 +397,7 @@ fn recorrect<P: CycleCollocation>(
     let u = npr.pack_orbit(orbit, last.u[nx + 1])?;
     let mut t = npr.pack_orbit(torb, last.tangent[nx + 1])?;
     t[nx] = last.tangent[nx];
-    let nt = norm2(&t);
+    let nt = arclength_norm(npr, &t);
     t.iter_mut().for_each(|x| *x /= nt);
     let (u, its, r) = correct_orthogonal(npr, &u, &t, cs)?;
     let t = tangent(npr, &u, &t)?;
@@ -468,10 +485,22 @@ pub(crate) fn continue_segments<P: CycleCollocation>(
                 2 => CycleSpecialKind::NeimarkSacker,
                 _ => CycleSpecialKind::Grazing,
             };
+            let point = match kind {
+                CycleSpecialKind::Grazing if settings.relocate_grazing => {
+                    match relocate_grazing(&pr, &z.point, cs) {
+                        Ok((npr, p, spent)) => {
+                            work += spent + npr.work();
+                            cycle_point(&npr, &p, tol)?
+                        }
+                        Err(_) => cycle_point(&pr, &z.point, tol)?,
+                    }
+                }
+                _ => cycle_point(&pr, &z.point, tol)?,
+            };
             special.push(CycleSpecialPoint {
                 kind,
                 after: base + z.after,
-                point: cycle_point(&pr, &z.point, tol)?,
+                point,
             });
         }
         for c in &curve.points[1..] {
@@ -501,7 +530,7 @@ pub(crate) fn continue_segments<P: CycleCollocation>(
         let k = curve.points.len();
         let (prev, last) = (&curve.points[k - 2], &curve.points[k - 1]);
         let diff: Vec<f64> = last.u.iter().zip(&prev.u).map(|(a, b)| a - b).collect();
-        let step = dot(&prev.tangent, &diff).abs();
+        let step = arclength_dot(&pr, &prev.tangent, &diff).abs();
         ds = if last.newton_iterations <= cs.fast_iterations {
             step * cs.grow
         } else {

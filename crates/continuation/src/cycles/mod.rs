@@ -10,6 +10,7 @@ pub(crate) mod condensation;
 pub mod orbit;
 pub mod problem;
 pub mod refine;
+pub(crate) mod relocate;
 pub mod tables;
 pub mod test_functions;
 

@@ -3,7 +3,7 @@
 //! [`crate::cycles::tables::lagrange`]), evaluation, minimum of a function along the orbit, and
 //! the equidistribution of the error density (de Boor's mesh selection, as AUTO's `ADAPT`).
 
-use super::tables::lagrange;
+use super::tables::{lagrange, newton_cotes};
 use crate::core::error::ContinuationError;
 
 /// The largest NCOL a [`Mesh`] admits (its smallest is 2).
@@ -55,6 +55,24 @@ impl Mesh {
     /// Number of representation points `ntst·ncol + 1`.
     pub fn points(&self) -> usize {
         self.ntst * self.ncol + 1
+    }
+
+    /// The quadrature weights ω_p of the representation points, `∫₀¹ f(t) dt ≈ Σ_p ω_p f(t_p)`:
+    /// on each interval the closed Newton–Cotes rule of its m + 1 nodes times `h_j`
+    /// ([`crate::cycles::tables::newton_cotes`]), a mesh point shared by two intervals taking
+    /// both parts (AUTO-07p's `RINTG` / `RNRMSQ`). Exact for piecewise polynomials of degree m
+    /// (m + 1 for even m).
+    pub fn quadrature_weights(&self) -> Vec<f64> {
+        let m = self.ncol;
+        let nc = newton_cotes(m);
+        let mut w = vec![0.0; self.points()];
+        for j in 0..self.ntst {
+            let h = self.h(j);
+            for (l, c) in nc.iter().enumerate() {
+                w[j * m + l] += h * c;
+            }
+        }
+        w
     }
 
     /// The time of representation point `j·ncol + l`.
@@ -408,6 +426,21 @@ fn brent_minimum<F: FnMut(f64) -> f64>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quadrature_weights_integrate_piecewise_polynomials_on_a_graded_mesh() {
+        let mesh = Mesh::new(vec![0.0, 0.1, 0.15, 0.5, 0.9, 1.0], 4).unwrap();
+        let w = mesh.quadrature_weights();
+        // t⁵ is a polynomial of degree m + 1 = 5 on every interval: Boole's rule is exact
+        let q: f64 = w
+            .iter()
+            .enumerate()
+            .map(|(p, w)| w * mesh.time(p).powi(5))
+            .sum();
+        assert!((q - 1.0 / 6.0).abs() < 1e-15, "∫t⁵ = {q}");
+        // a mesh point shared by two intervals carries both parts: 7/90 (h_0 + h_1) at t = 0.1
+        assert!((w[4] - 7.0 / 90.0 * (0.1 + 0.05)).abs() < 1e-17);
+    }
 
     #[test]
     fn brent_finds_an_asymmetric_minimum_to_its_tolerance() {

@@ -24,9 +24,15 @@
 //! # Unknowns and scaling
 //!
 //! `u = (c·x_{0,0}, …, c·x_{0,m−1}, c·x_{1,0}, …, c·x_{N,0}, T, α)` with `c = 1/sqrt(N m + 1)`,
-//! so that the Euclidean norm of the state part of a tangent approximates the L² norm
-//! `(∫|x|² dt)^{1/2}` used by AUTO's pseudo-arclength equation, and the period and the parameter
-//! keep unit weight.
+//! so that the Euclidean norm of the state part of a tangent is the mean of `|x|²` over the
+//! representation points, an approximation of the L² norm `(∫|x|² dt)^{1/2}` of AUTO's
+//! pseudo-arclength equation, and the period and the parameter keep unit weight (the default).
+//! [`CycleProblem::with_integral_arclength`] measures the arclength in AUTO's norm itself: the
+//! inner product whose state part is the quadrature of `∫₀¹ Δx · ẋ₀ dt` over the representation
+//! points (Newton–Cotes weights times `h_j`, as AUTO's `RINTG`/`RNRMSQ`),
+//! `ds² = ∫|Δx|² dt + ΔT² + Δα²` ([`crate::ContinuationProblem::arclength_weights`]); on an
+//! adapted mesh the nodes clustered where the orbit turns fast then carry their share of the
+//! interval, not one node's each.
 //!
 //! # Floquet multipliers
 //!
@@ -78,6 +84,11 @@ pub struct CycleProblem<'a, M: ?Sized> {
     /// The derivative of the phase condition with respect to u (fixed by the mesh and the
     /// reference).
     phase_row: Vec<f64>,
+    /// The weights of the arclength inner product, one per unknown: `ω_p / c²` for the n
+    /// components of representation point p ([`Mesh::quadrature_weights`]), 1 for T and α.
+    arclength_weights: Vec<f64>,
+    /// Measure the arclength with `arclength_weights` (else: the Euclidean norm of u).
+    integral_arclength: bool,
     /// The condensation workspace, sized once for the mesh and reused by every solve.
     workspace: Mutex<Condensation>,
     grazing: Option<GrazingFn<'a>>,
@@ -113,6 +124,20 @@ struct BorderedSystem<'a> {
     rhs: &'a [f64],
     dense: &'a mut [Vec<f64>],
     drhs: &'a mut [f64],
+}
+
+/// The weights of the arclength inner product of the unknowns `u = (c·x, T, α)` on `mesh`:
+/// `ω_p / c²` for each of the n components of representation point p, so that the state part
+/// of `⟨a, a⟩` is the quadrature `Σ_p ω_p |x_p|² ≈ ∫₀¹ |x(t)|² dt` ([`Mesh::quadrature_weights`],
+/// AUTO-07p's `RNRMSQ` with `THU = 1`), and 1 for T and α.
+fn arclength_weights(mesh: &Mesh, n: usize, c: f64) -> Vec<f64> {
+    let mut w: Vec<f64> = mesh
+        .quadrature_weights()
+        .iter()
+        .flat_map(|&omega| std::iter::repeat_n(omega / (c * c), n))
+        .collect();
+    w.extend([1.0, 1.0]);
+    w
 }
 
 /// A grazing function `g(x)`: the orbit grazes where `min_t g(x(t)) = 0`.
@@ -152,6 +177,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         }
         let scale = 1.0 / ((mesh.points()) as f64).sqrt();
         let lag_unscaled = lag.iter().map(|l| l / scale).collect();
+        let arclength = arclength_weights(&mesh, n, scale);
         let layout = ChainLayout {
             n,
             ncol: m,
@@ -171,6 +197,8 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             scale,
             phase_ref: Vec::new(),
             phase_row: Vec::new(),
+            arclength_weights: arclength,
+            integral_arclength: false,
             workspace,
             grazing,
             cache: Mutex::new(Vec::new()),
@@ -179,6 +207,14 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         pr.phase_ref = pr.derivative_at_gauss(&reference.values);
         pr.phase_row = pr.phase_row();
         Ok(pr)
+    }
+
+    /// The same problem measuring the arclength as the quadrature `∫₀¹|Δx|² dt + ΔT² + Δα²`
+    /// (`on`, AUTO's norm) or as the Euclidean norm of the unknowns, whose state part is the
+    /// mean of `|Δx|²` over the representation points (`!on`, the default).
+    pub fn with_integral_arclength(mut self, on: bool) -> Self {
+        self.integral_arclength = on;
+        self
     }
 
     /// The mesh.
@@ -648,13 +684,14 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
 
 impl<M: VectorField + ?Sized> CycleCollocation for CycleProblem<'_, M> {
     fn with_reference(&self, reference: &PeriodicOrbit) -> Result<Self, ContinuationError> {
-        CycleProblem::new(
+        Ok(CycleProblem::new(
             self.model,
             &self.params,
             self.index,
             reference,
             self.grazing,
-        )
+        )?
+        .with_integral_arclength(self.integral_arclength))
     }
 
     fn pack_orbit(&self, orbit: &PeriodicOrbit, alpha: f64) -> Result<Vec<f64>, ContinuationError> {
@@ -679,6 +716,11 @@ impl<M: VectorField + ?Sized> CycleCollocation for CycleProblem<'_, M> {
 
     fn grazing_fn(&self) -> Option<GrazingFn<'_>> {
         self.grazing
+    }
+
+    fn cycle_arclength_weights(&self) -> Option<&[f64]> {
+        self.integral_arclength
+            .then_some(&self.arclength_weights[..])
     }
 
     fn work(&self) -> usize {

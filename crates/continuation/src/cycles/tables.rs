@@ -1,5 +1,6 @@
 //! The tables of the collocation schemes (ODE and delay cycles): Gauss–Legendre nodes and weights
-//! on [0, 1] and the Lagrange basis on m + 1 equidistant nodes with its derivative.
+//! on [0, 1], the Lagrange basis on m + 1 equidistant nodes with its derivative, and the closed
+//! Newton–Cotes weights of those nodes.
 
 /// Gauss–Legendre nodes and weights on [0, 1] (weights summing to 1).
 ///
@@ -57,6 +58,20 @@ pub fn lagrange(m: usize, s: f64, val: &mut [f64], der: &mut [f64]) {
     }
 }
 
+/// The weights on [0, 1] of the closed Newton–Cotes rule on the m + 1 equidistant nodes `l/m`
+/// (the integrals of the Lagrange basis, `∫₀¹ L_l(s) ds`, by the m-point Gauss rule, exact for
+/// their degree m; AUTO-07p's `WINT`). m = 4 is Boole's rule `(7, 32, 12, 32, 7)/90`.
+pub fn newton_cotes(m: usize) -> Vec<f64> {
+    let (nodes, gauss) = gauss_legendre(m);
+    let mut w = vec![0.0; m + 1];
+    let (mut val, mut der) = (vec![0.0; m + 1], vec![0.0; m + 1]);
+    for (&z, &g) in nodes.iter().zip(&gauss) {
+        lagrange(m, z, &mut val, &mut der);
+        w.iter_mut().zip(&val).for_each(|(w, l)| *w += g * l);
+    }
+    w
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -101,5 +116,25 @@ mod tests {
         let p = |s: f64| s.powi(5) - 2.0 * s * s;
         let dp: f64 = (0..=m).map(|l| d[l] * p(l as f64 / m as f64)).sum();
         assert!((dp - (5.0 * s.powi(4) - 4.0 * s)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn newton_cotes_is_booles_rule_at_m_4_and_integrates_degree_m() {
+        let boole = [7.0, 32.0, 12.0, 32.0, 7.0].map(|w| w / 90.0);
+        for (w, b) in newton_cotes(4).iter().zip(&boole) {
+            assert!((w - b).abs() < 1e-15, "{w} vs {b}");
+        }
+        for m in 2..=7 {
+            let w = newton_cotes(m);
+            for d in 0..=m {
+                let q: f64 = (0..=m)
+                    .map(|l| w[l] * (l as f64 / m as f64).powi(d as i32))
+                    .sum();
+                assert!(
+                    (q - 1.0 / (d as f64 + 1.0)).abs() < 1e-14,
+                    "m = {m}, d = {d}"
+                );
+            }
+        }
     }
 }

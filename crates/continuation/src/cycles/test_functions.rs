@@ -115,6 +115,13 @@ pub trait CycleCollocation: Sync + Sized {
         None
     }
 
+    /// The weights of the arclength inner product
+    /// ([`ContinuationProblem::arclength_weights`]); `None` (the default) is the Euclidean
+    /// product of the unknowns.
+    fn cycle_arclength_weights(&self) -> Option<&[f64]> {
+        None
+    }
+
     /// Number of equations: the states, the phase condition (`period_index() + 1`).
     fn cycle_equations(&self) -> usize {
         self.period_index() + 1
@@ -227,5 +234,9 @@ impl<P: CycleCollocation> ContinuationProblem for P {
 
     fn accept_zero(&self, k: usize, u: &[f64], _t: &[f64]) -> bool {
         self.cycle_accept_zero(k, u)
+    }
+
+    fn arclength_weights(&self) -> Option<&[f64]> {
+        self.cycle_arclength_weights()
     }
 }
