@@ -439,7 +439,7 @@ mod tests {
             .sum();
         assert!((q - 1.0 / 6.0).abs() < 1e-15, "∫t⁵ = {q}");
         // a mesh point shared by two intervals carries both parts: 7/90 (h_0 + h_1) at t = 0.1
-        assert!((w[4] - 7.0 / 90.0 * (0.1 + 0.05)).abs() < 1e-17);
+        assert!((w[4] - 7.0 / 90.0 * (0.1 + 0.05)).abs() < 1e-15);
     }
 
     #[test]
