@@ -3,9 +3,9 @@
 # NTST 50, NCOL 4, IAD 3): equilibria from q = 1, then the cycle branch from the Hopf point to
 # q = 12, for beta = 12, 6 and 0.41, as one process each.
 #
-# Usage: benches/peers/auto.sh AUTO_EXE [ROUNDS] [--cachegrind] [--ntst N]
+# Usage: benches/peers/auto.sh AUTO_EXE [ROUNDS] [--cachegrind] [--ntst N] [--prv-option OPT]...
 #        benches/peers/auto.sh --auto-src AUTO_SRC [--build-dir DIR] [ROUNDS] [--cachegrind]
-#                              [--ntst N]
+#                              [--ntst N] [--prv-option OPT]...
 #   AUTO_EXE      an AUTO-07p executable for the equation file benches/peers/auto/vv.f90
 #   --auto-src    a checkout of the public auto-07p repository (e.g. commit 44cc1c4), outside this
 #                 repository and left untouched: it is copied once into the build folder, there
@@ -16,12 +16,13 @@
 #   ROUNDS        paired runs per case, alternated prv / AUTO (default 7)
 #   --cachegrind  also count the instructions of one run of each (valgrind --tool=cachegrind)
 #   --ntst N      mesh intervals of both (default 50; AUTO's constants files get NTST = N)
+#   --prv-option  an option added to prv's command line (e.g. --integral-arclength), repeatable
 #
 # Prints, per case, the median CPU (user + system) of each program, the prv/AUTO ratio of the
 # medians, the range of the per-pair ratios and, with --cachegrind, both instruction counts and
 # their ratio. prv is target/release/prv (build it first: cargo build --release -p prv-cli).
 set -euo pipefail
-usage() { sed -n 2,25p "$0"; exit 2; }
+usage() { sed -n 2,26p "$0"; exit 2; }
 [ $# -ge 1 ] || usage
 HERE=$(cd "$(dirname "$0")" && pwd)
 ROUNDS=7
@@ -30,12 +31,14 @@ CACHEGRIND=0
 AUTO_EXE=
 AUTO_SRC=
 BUILD_DIR=${TMPDIR:-/tmp}/prv-auto-07p
+PRV_OPTIONS=()
 while [ $# -gt 0 ]; do
   case $1 in
     --cachegrind) CACHEGRIND=1 ;;
     --auto-src) [ $# -ge 2 ] || usage; AUTO_SRC=$2; shift ;;
     --build-dir) [ $# -ge 2 ] || usage; BUILD_DIR=$2; shift ;;
     --ntst) [[ ${2:-} =~ ^[1-9][0-9]*$ ]] || usage; NTST=$2; shift ;;
+    --prv-option) [ $# -ge 2 ] || usage; PRV_OPTIONS+=("$2"); shift ;;
     -h | --help) usage ;;
     *)
       if [ -z "$AUTO_EXE" ] && [ -z "$AUTO_SRC" ] && ! [[ $1 =~ ^[0-9]+$ ]]; then
@@ -99,7 +102,7 @@ instructions() {
     "${@:2}" >/dev/null 2>&1)
   awk '/^summary:/ {print $2}' "$WORK/cg.out"
 }
-PRV_ARGS=(cycles --zeta 0.39 --q-max 12 --ntst "$NTST" --ncol 4 --format json --beta)
+PRV_ARGS=(cycles --zeta 0.39 --q-max 12 --ntst "$NTST" --ncol 4 --format json "${PRV_OPTIONS[@]}" --beta)
 # AUTO's two runs of a case (equilibria, then the cycles from HB1), measured by $1 (cpu or
 # instructions) and summed
 auto_case() {

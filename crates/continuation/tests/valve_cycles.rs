@@ -299,3 +299,44 @@ fn reruns_are_identical_and_types_are_send_sync() {
     let (_, b) = cycles(0.40785, 5.0, 20, 7.0);
     assert_eq!(a, b);
 }
+
+/// A grazing point relocated on its own equidistributed mesh grazes there: min y1 = 0 on its
+/// orbit (to the secant's tolerance), its mesh is that of its own orbit (equidistributed to
+/// within the re-meshing's tolerance), and its trivial multiplier is as accurate as the
+/// branch's.
+#[test]
+fn a_relocated_grazing_point_grazes_on_its_own_mesh() {
+    let eq = equilibria(12.0);
+    let h = hopf_near(&eq, 0.0);
+    let s = CycleSettings {
+        continuation: ContinuationSettings {
+            ds: 0.01,
+            ds_max: 0.2,
+            max_steps: 600,
+            bounds: vec![(0.1, 7.0)],
+            ..CycleSettings::default().continuation
+        },
+        relocate_grazing: true,
+        ..Default::default()
+    };
+    let mesh = Mesh::uniform(50, 4).unwrap();
+    let br = cycles_from_hopf(&VesselValve::default(), &eq, &h, mesh, Some(&y1), &s).unwrap();
+    let g: Vec<_> = br.of_kind(CycleSpecialKind::Grazing).collect();
+    assert_eq!(g.len(), 1);
+    let p = &g[0].point;
+    let min = p.orbit.minimum(&y1).0;
+    assert!(min.abs() < 1e-12, "min y1 = {min:e} at q = {}", p.parameter);
+    assert_eq!(p.grazing_value.map(|v| v.abs() < 1e-12), Some(true));
+    let defect = p.orbit.equidistribution_defect();
+    assert!(defect < 0.05, "defect {defect}");
+    assert!(
+        p.trivial_multiplier_error < 1e-8,
+        "{}",
+        p.trivial_multiplier_error
+    );
+    assert!(
+        (p.parameter - 6.2010896).abs() < 1e-6,
+        "q = {}",
+        p.parameter
+    );
+}
