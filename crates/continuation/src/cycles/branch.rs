@@ -23,7 +23,7 @@ use crate::core::linalg::{norm_inf, Lu};
 use crate::core::palc::{
     continue_curve_observed, initial_point, keep_going, tangent, ContinuationLog,
     ContinuationObserver, ContinuationProblem, ContinuationSettings, ContinuationTermination,
-    CurvePoint, StepRecord,
+    CurvePoint, LocatedZero, StepRecord,
 };
 use crate::cycles::relocate::relocate_grazing;
 use crate::cycles::test_functions::nontrivial;
@@ -412,6 +412,41 @@ pub(crate) fn recorrect<P: CycleCollocation>(
     })
 }
 
+/// The special point of a located zero `z` of a segment of problem `pr` whose first point is
+/// point `base` of the branch (0 LPC, 1 PD, 2 NS, 3 GR; a grazing point relocated on its own
+/// mesh with [`CycleSettings::relocate_grazing`], kept where it was located if that fails), and
+/// the condensations spent by the relocation's problems.
+fn special_point<P: CycleCollocation>(
+    pr: &P,
+    z: &LocatedZero,
+    base: usize,
+    settings: &CycleSettings,
+) -> Result<(CycleSpecialPoint, usize), ContinuationError> {
+    let tol = settings.stability_tol;
+    let kind = match z.test {
+        0 => CycleSpecialKind::Fold,
+        1 => CycleSpecialKind::PeriodDoubling,
+        2 => CycleSpecialKind::NeimarkSacker,
+        _ => CycleSpecialKind::Grazing,
+    };
+    let relocated = match kind {
+        CycleSpecialKind::Grazing if settings.relocate_grazing => {
+            relocate_grazing(pr, &z.point, &settings.continuation).ok()
+        }
+        _ => None,
+    };
+    let (point, spent) = match relocated {
+        Some((npr, p, spent)) => (cycle_point(&npr, &p, tol)?, spent + npr.work()),
+        None => (cycle_point(pr, &z.point, tol)?, 0),
+    };
+    let sp = CycleSpecialPoint {
+        kind,
+        after: base + z.after,
+        point,
+    };
+    Ok((sp, spent))
+}
+
 /// The segmented branch driver of ODE and delayed cycles (see the module docs).
 ///
 /// Corrects `guess` at parameter `alpha` on the curve of `pr` and continues it by PALC in
@@ -479,29 +514,9 @@ pub(crate) fn continue_segments<P: CycleCollocation>(
         };
         let curve = continue_curve_observed(&pr, cur.clone(), &seg, &mut on_branch)?;
         for z in &curve.zeros {
-            let kind = match z.test {
-                0 => CycleSpecialKind::Fold,
-                1 => CycleSpecialKind::PeriodDoubling,
-                2 => CycleSpecialKind::NeimarkSacker,
-                _ => CycleSpecialKind::Grazing,
-            };
-            let point = match kind {
-                CycleSpecialKind::Grazing if settings.relocate_grazing => {
-                    match relocate_grazing(&pr, &z.point, cs) {
-                        Ok((npr, p, spent)) => {
-                            work += spent + npr.work();
-                            cycle_point(&npr, &p, tol)?
-                        }
-                        Err(_) => cycle_point(&pr, &z.point, tol)?,
-                    }
-                }
-                _ => cycle_point(&pr, &z.point, tol)?,
-            };
-            special.push(CycleSpecialPoint {
-                kind,
-                after: base + z.after,
-                point,
-            });
+            let (sp, spent) = special_point(&pr, z, base, settings)?;
+            special.push(sp);
+            work += spent;
         }
         for c in &curve.points[1..] {
             points.push(cycle_point(&pr, c, tol)?);
