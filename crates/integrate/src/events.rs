@@ -425,14 +425,7 @@ pub(crate) fn locate<G: FnMut(f64) -> f64>(
 mod tests {
     use super::keeps_sign;
     use crate::dense::eval_terms;
-
-    /// A deterministic sequence in [−1, 1) (linear congruential).
-    fn lcg(state: &mut u64) -> f64 {
-        *state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        ((*state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
+    use crate::test_support::lcg;
 
     /// Whenever the bound says the level is not reached, the continuous extension evaluated
     /// on a fine grid of θ (and at the ends) keeps the sign of its ends; the bound is not

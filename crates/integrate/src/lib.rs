@@ -53,6 +53,8 @@ pub mod methods;
 pub mod ode;
 pub mod options;
 pub mod stepper;
+#[cfg(test)]
+mod test_support;
 
 pub use ddae::{solve_ddae, solve_hybrid_ddae};
 pub use dde::{solve_dde, solve_hybrid_dde};

@@ -140,14 +140,7 @@ impl<F: FnMut(&StepView<'_>) -> Control> Observer for F {
 #[cfg(test)]
 mod tests {
     use super::StepView;
-
-    /// A deterministic sequence in [−1, 1) (linear congruential).
-    fn lcg(state: &mut u64) -> f64 {
-        *state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        ((*state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
+    use crate::test_support::lcg;
 
     /// Every evaluation of the continuous extension on a 1 001-point grid of the step lies in
     /// the enclosure, for Dopri5's and DOP853's interpolants with higher terms on several
