@@ -616,22 +616,15 @@ impl WindowObserver<'_> {
         if !(y_lo >= self.y1_lo && y_hi <= self.y1_hi) {
             return false;
         }
-        let mut corner = [0.0; 3];
-        for (i, c) in corner.iter_mut().enumerate() {
-            let (lo, hi) = if i == 0 {
-                (y_lo, y_hi)
-            } else if i == 1 {
-                (v_lo, v_hi)
-            } else {
-                step.enclosure(2)
-            };
-            let x = self.x_eq[i];
-            *c = if (lo - x).abs() >= (hi - x).abs() {
+        let boxes = [(y_lo, y_hi), (v_lo, v_hi), step.enclosure(2)];
+        let corner: [f64; 3] = std::array::from_fn(|i| {
+            let ((lo, hi), x) = (boxes[i], self.x_eq[i]);
+            if (lo - x).abs() >= (hi - x).abs() {
                 lo
             } else {
                 hi
-            };
-        }
+            }
+        });
         self.dist(&corner) <= self.max_dist
     }
 
@@ -675,9 +668,7 @@ impl WindowObserver<'_> {
         }
         Control::Continue
     }
-}
 
-impl WindowObserver<'_> {
     /// The records of a step: a seated step or one that ends at the window's start is noted
     /// at its end, a free-flight one sampled ([`WindowObserver::sample`]), or with
     /// `may_skip` noted at its end alone where that provably records the same

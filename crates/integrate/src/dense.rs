@@ -30,6 +30,42 @@ pub(crate) fn eval_terms(data: &[f64], n: usize, m: usize, theta: f64, out: &mut
         _ => eval_terms_general(data, n, m, theta, out))
 }
 
+/// An enclosure `[lo, hi]` of component `i` of a step's continuous extension `data = [y_0,
+/// G_1, …, G_m]` (n components each) for all θ ∈ [0, 1], and of its end value `y_end`.
+///
+/// The extension `y(θ) = y_0 + θ(G_1 + (1−θ)(G_2 + θ(G_3 + …)))` is
+/// `y_0 + θ G_1 + θ(1−θ) R(θ)` with `|R(θ)| ≤ S = Σ_{j≥2} |G_j|` (every factor θ, 1−θ lies
+/// in [0, 1]) and `θ(1−θ) ≤ 1/4`, so it lies within `S/4` of the chord between `y_0` and
+/// `y_0 + G_1`; `y_end` (equal to `y_0 + G_1` up to rounding) is included. The enclosure is
+/// widened by `1e-12 (|y_0| + |G_1| + S)`, far above the rounding of the evaluation (relative
+/// `(2m + 4) ε ≈ 4e-15`) and of θ near the step's ends, so it also holds for the evaluated
+/// values ([`eval_terms`]). Costs `m` additions, against `2m` multiply-adds for one evaluation.
+#[inline]
+pub(crate) fn enclosure(data: &[f64], n: usize, m: usize, i: usize, y_end: f64) -> (f64, f64) {
+    let (y0, g1) = (data[i], data[n + i]);
+    let s = match m {
+        4 => higher_terms::<4>(data, n, i),
+        7 => higher_terms::<7>(data, n, i),
+        m => (2..=m).map(|j| data[j * n + i].abs()).sum(),
+    };
+    let reach = 0.25 * s + 1e-12 * (y0.abs() + g1.abs() + s);
+    let lo = y0.min(y0 + g1).min(y_end) - reach;
+    let hi = y0.max(y0 + g1).max(y_end) + reach;
+    (lo, hi)
+}
+
+/// `Σ_{j=2}^{M} |G_j|` of component `i` of a step's data `[y_0, G_1, …, G_M]` (n components
+/// each), unrolled for the interpolants of Dopri5 (M = 4) and DOP853 (M = 7).
+#[inline(always)]
+fn higher_terms<const M: usize>(data: &[f64], n: usize, i: usize) -> f64 {
+    let column = &data[i..=M * n + i];
+    let mut s = 0.0;
+    for j in 2..=M {
+        s += column[j * n].abs();
+    }
+    s
+}
+
 /// [`eval_terms`] for dimension `N` and `M` correction vectors.
 #[inline(always)]
 fn eval_terms_fixed<const N: usize, const M: usize>(data: &[f64], theta: f64, out: &mut [f64]) {

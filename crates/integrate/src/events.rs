@@ -18,6 +18,7 @@
 //!    [`EventOptions::time_tol`]; the event time is the secant root of the final bracket. The
 //!    event that fired counts as zero at the start of the next step, so it cannot fire twice.
 
+use crate::dense::enclosure;
 use crate::error::IntegrateError;
 use prv_model::Crossing;
 
@@ -203,23 +204,15 @@ fn golden<G: FnMut(f64) -> f64>(u: &mut G, mut a: f64, mut b: f64, s: f64) -> (f
 
 /// Whether component `i` of a step's continuous extension `data = [y_0, G_1, …, G_m]` (n
 /// components each, the nested form of `crate::dense`), whose end value is `y_end`, stays
-/// strictly on one side of the level `c` for all θ ∈ [0, 1].
-///
-/// The extension is `y(θ) = y_0 + θ(G_1 + (1−θ)(G_2 + θ(G_3 + (1−θ)(…))))`, so
-/// `y(θ) = y_0 + θ G_1 + θ(1−θ) R(θ)` with `|R(θ)| ≤ S = Σ_{j≥2} |G_j|` (every factor θ,
-/// 1−θ lies in [0, 1]) and `θ(1−θ) ≤ 1/4`: `y(θ)` lies within `S/4` of the chord between
-/// `y_0` and `y_0 + G_1`. The test asks that the chord's ends and `y_end` (the step's end,
-/// equal to `y_0 + G_1` up to rounding) lie more than `S/4` from `c`, with a margin of
-/// `1e-12 (|y_0| + |G_1| + S + |c|)` for the rounding of the evaluation (relative
-/// `(2m + 4) ε ≈ 4e-15`) and of θ near the step's ends. Then every evaluation of the event
-/// function `y_i − c` on the step has the sign of its ends, and [`detect`] finds no bracket
-/// in any direction.
+/// strictly on one side of the level `c` for all θ ∈ [0, 1]: its enclosure
+/// (`crate::dense::enclosure`, the chord within a quarter of the higher terms) lies on one
+/// side of `c` with a margin of `1e-12 |c|` for the rounding of the event function `y_i − c`.
+/// Then every evaluation of the event function on the step has the sign of its ends, and
+/// [`detect`] finds no bracket in any direction.
 pub(crate) fn keeps_sign(data: &[f64], n: usize, m: usize, i: usize, y_end: f64, c: f64) -> bool {
-    let (y0, g1) = (data[i], data[n + i]);
-    let s: f64 = (2..=m).map(|j| data[j * n + i].abs()).sum();
-    let margin = 0.25 * s + 1e-12 * (y0.abs() + g1.abs() + s + c.abs());
-    let ends = [y0 - c, y0 + g1 - c, y_end - c];
-    ends.iter().all(|u| *u > margin) || ends.iter().all(|u| *u < -margin)
+    let (lo, hi) = enclosure(data, n, m, i, y_end);
+    let margin = 1e-12 * c.abs();
+    lo - c > margin || hi - c < -margin
 }
 
 /// Sample intervals up to which [`detect`] works in small buffers (the default is 4).

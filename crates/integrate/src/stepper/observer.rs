@@ -1,7 +1,7 @@
 //! What a caller sees of a running solve: every accepted step ([`StepView`], with its
 //! continuous extension) and every event, and whether to go on ([`Control`]).
 
-use crate::dense::eval_terms;
+use crate::dense::{enclosure, eval_terms};
 use crate::events::EventRecord;
 
 /// Whether the caller wants the solve to go on.
@@ -52,34 +52,18 @@ impl StepView<'_> {
     }
 
     /// An enclosure `[lo, hi]` of component `i` of what [`StepView::eval`] returns anywhere on
-    /// the step (`t ∈ [t0, t1]`), and of the end state `x1[i]`.
-    ///
-    /// The extension `y(θ) = y_0 + θ(G_1 + (1−θ)(G_2 + θ(G_3 + …)))` is
-    /// `y_0 + θ G_1 + θ(1−θ) R(θ)` with `|R(θ)| ≤ S = Σ_{j≥2} |G_j|` for θ ∈ [0, 1]
-    /// (every factor θ, 1−θ lies in [0, 1]) and `θ(1−θ) ≤ 1/4`, so it lies within `S/4` of
-    /// the chord between `y_0` and `y_0 + G_1` (the bound of the event test's skip). The
-    /// enclosure widens that by `1e-12 (|y_0| + |G_1| + S)`, far above the rounding of the
-    /// evaluation (relative `(2m + 4) ε ≈ 4e-15`) and of θ at the step's ends, so it also
-    /// holds for the evaluated values. Without a continuous extension (the linear fallback)
-    /// `S = 0`. Costs `m` additions, against `2m` multiply-adds a component for one
-    /// evaluation.
+    /// the step (`t ∈ [t0, t1]`), and of the end state `x1[i]`: the chord's range widened by a
+    /// quarter of the higher terms and a rounding margin (`crate::dense::enclosure`, the bound
+    /// the event test's skip uses); without a continuous extension (the linear fallback) the
+    /// chord's range with that margin.
     #[inline]
     pub fn enclosure(&self, i: usize) -> (f64, f64) {
-        let (y0, g1, s) = if self.data.is_empty() {
-            (self.x0[i], self.x1[i] - self.x0[i], 0.0)
+        if self.data.is_empty() {
+            let chord = [self.x0[i], self.x1[i] - self.x0[i]];
+            enclosure(&chord, 1, 1, 0, self.x1[i])
         } else {
-            let s = match self.m {
-                4 => higher_terms::<4>(self.data, self.n, i),
-                7 => higher_terms::<7>(self.data, self.n, i),
-                m => (2..=m).map(|j| self.data[j * self.n + i].abs()).sum(),
-            };
-            (self.data[i], self.data[self.n + i], s)
-        };
-        let reach = 0.25 * s + 1e-12 * (y0.abs() + g1.abs() + s);
-        let y_end = self.x1[i];
-        let lo = y0.min(y0 + g1).min(y_end) - reach;
-        let hi = y0.max(y0 + g1).max(y_end) + reach;
-        (lo, hi)
+            enclosure(self.data, self.n, self.m, i, self.x1[i])
+        }
     }
 
     /// Whether [`StepView::eval`] uses the continuous extension (always, unless the observer
@@ -87,18 +71,6 @@ impl StepView<'_> {
     pub fn has_dense(&self) -> bool {
         !self.data.is_empty()
     }
-}
-
-/// `Σ_{j=2}^{M} |G_j|` of component `i` of a step's data `[y_0, G_1, …, G_M]` (n components
-/// each), unrolled for the interpolants of Dopri5 (M = 4) and DOP853 (M = 7).
-#[inline(always)]
-fn higher_terms<const M: usize>(data: &[f64], n: usize, i: usize) -> f64 {
-    let column = &data[i..=M * n + i];
-    let mut s = 0.0;
-    for j in 2..=M {
-        s += column[j * n].abs();
-    }
-    s
 }
 
 /// Receives every accepted step and every event of a solve, so long runs can be processed
