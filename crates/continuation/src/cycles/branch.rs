@@ -36,7 +36,9 @@ use prv_model::VectorField;
 #[derive(Debug, Clone, PartialEq)]
 pub struct CycleSettings {
     /// The PALC settings (step lengths are in the norm `(∫|Δx|² dt + ΔT² + Δα²)^{1/2}`, the
-    /// integral by the quadrature of the representation points as AUTO's). `bounds` applies to the free parameter.
+    /// integral by default as the mean of `|Δx|²` over the representation points, with
+    /// `integral_arclength` by their quadrature as AUTO's). `bounds` applies to the free
+    /// parameter.
     /// Default: ds = 0.01, ds_max = 0.2, max_steps = 500, Newton tolerance 1e-10, chord steps
     /// while the Newton steps contract by 0.1 or better.
     pub continuation: ContinuationSettings,
