@@ -26,7 +26,7 @@ pub mod valve;
 pub use error::ModelError;
 pub use system::{delay, finite_difference, hybrid, linear};
 pub use system::{
-    Crossing, DelayAlgebraicSystem, DelayVectorField, Delays, EventSpec, Hybrid,
+    AlgebraicSlopeInput, Crossing, DelayAlgebraicSystem, DelayVectorField, Delays, EventSpec, Hybrid,
     HybridDelayAlgebraic, HybridDelayVectorField, HybridVectorField, Parameterised, VectorField,
 };
 pub use valve::{closed_form, physical};

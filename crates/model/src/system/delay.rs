@@ -150,6 +150,32 @@ pub trait DelayAlgebraicSystem: Delays {
         norm
     }
 
+    /// The time derivative `dz = z'` of the algebraic states along a solution, by the implicit
+    /// function theorem applied to `0 = g(x, z, w(t−τ))`:
+    /// `g_z z' = −(g_x x' + Σ_k g_{w_k} w'(t−τ_k))`, given the full state `w` (z solved), the
+    /// delayed states `wd`, `dx = x'` (the differential part at `w`) and `wd_slope`, the time
+    /// derivatives of the delayed states. Default: the central difference of
+    /// [`DelayAlgebraicSystem::solve_algebraic`] along the direction `(x', w'(t−τ))`
+    /// ([`algebraic_slope_by_differences`]).
+    fn algebraic_slope(
+        &self,
+        w: &[f64],
+        wd: &[f64],
+        slopes: AlgebraicSlopeInput<'_>,
+        p: &[f64],
+        dz: &mut [f64],
+    ) {
+        algebraic_slope_by_differences(
+            |ww, wwd| {
+                self.solve_algebraic(ww, wwd, p);
+            },
+            self.dim_differential(),
+            (w, wd),
+            slopes,
+            dz,
+        );
+    }
+
     /// Stacked Jacobians of `F = (f, g)` in `[w(t), w(t−τ_1), …]`: (1 + m_delays) row-major
     /// (n+m) × (n+m) blocks. Default: central differences.
     fn delay_jacobians(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]) {
@@ -222,6 +248,56 @@ pub trait DelayAlgebraicSystem: Delays {
             s,
             out,
         );
+    }
+}
+
+/// The time derivatives an algebraic slope is computed from (see
+/// [`DelayAlgebraicSystem::algebraic_slope`]): `dx = x'` and `wd_slope = w'(t − τ_k)` back to
+/// back.
+#[derive(Debug, Clone, Copy)]
+pub struct AlgebraicSlopeInput<'a> {
+    /// The derivative of the differential states (length n).
+    pub dx: &'a [f64],
+    /// The derivatives of the delayed full states (length (n + m)·m_delays).
+    pub wd_slope: &'a [f64],
+}
+
+/// `z'` by the central difference `(z(s + ε) − z(s − ε)) / 2ε` of the algebraic solution
+/// `z(s)` of `solve(w(s), wd(s))` along `x(s) = x + s x'`, `wd(s) = wd + s w'(t−τ)`, with
+/// `ε = 1e-5 (1 + ‖(w, wd)‖∞) / ‖(x', w'(t−τ))‖∞` (error O(ε²)); `z' = 0` when the direction
+/// is zero. `solve` writes the solved z into `w[n..]`, starting from the z given there.
+pub fn algebraic_slope_by_differences<S: FnMut(&mut [f64], &[f64])>(
+    mut solve: S,
+    n: usize,
+    (w, wd): (&[f64], &[f64]),
+    slopes: AlgebraicSlopeInput<'_>,
+    dz: &mut [f64],
+) {
+    let size = |v: &[f64]| v.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+    let reach = size(slopes.dx).max(size(slopes.wd_slope));
+    if !(reach > 0.0) {
+        dz.iter_mut().for_each(|v| *v = 0.0);
+        return;
+    }
+    let eps = 1e-5 * (1.0 + size(w).max(size(wd))) / reach;
+    let shifted = |sign: f64| {
+        let mut ww = w.to_vec();
+        for (v, d) in ww[..n].iter_mut().zip(slopes.dx) {
+            *v += sign * eps * d;
+        }
+        let wwd: Vec<f64> = wd
+            .iter()
+            .zip(slopes.wd_slope)
+            .map(|(v, d)| v + sign * eps * d)
+            .collect();
+        (ww, wwd)
+    };
+    let (mut wp, wdp) = shifted(1.0);
+    solve(&mut wp, &wdp);
+    let (mut wm, wdm) = shifted(-1.0);
+    solve(&mut wm, &wdm);
+    for (k, out) in dz.iter_mut().enumerate() {
+        *out = (wp[n + k] - wm[n + k]) / (2.0 * eps);
     }
 }
 

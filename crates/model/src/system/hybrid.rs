@@ -131,4 +131,26 @@ pub trait HybridDelayAlgebraic: Hybrid + crate::system::delay::Delays {
     fn mode_differential(&self, mode: usize, w: &[f64], wd: &[f64], p: &[f64], dx: &mut [f64]);
     /// Solves the algebraic part of `mode` for z (in `w[n..]`), returning the residual norm.
     fn mode_solve_algebraic(&self, mode: usize, w: &mut [f64], wd: &[f64], p: &[f64]) -> f64;
+    /// The time derivative of z in `mode` (see
+    /// [`crate::DelayAlgebraicSystem::algebraic_slope`]); `n` is the number of differential
+    /// states. Default: the central difference of [`HybridDelayAlgebraic::mode_solve_algebraic`]
+    /// ([`crate::system::delay::algebraic_slope_by_differences`]).
+    fn mode_algebraic_slope(
+        &self,
+        mode: usize,
+        (n, w, wd): (usize, &[f64], &[f64]),
+        slopes: crate::system::delay::AlgebraicSlopeInput<'_>,
+        p: &[f64],
+        dz: &mut [f64],
+    ) {
+        crate::system::delay::algebraic_slope_by_differences(
+            |ww, wwd| {
+                self.mode_solve_algebraic(mode, ww, wwd, p);
+            },
+            n,
+            (w, wd),
+            slopes,
+            dz,
+        );
+    }
 }

@@ -16,7 +16,7 @@ pub mod hybrid;
 pub mod linear;
 pub mod vector_field;
 
-pub use delay::{DelayAlgebraicSystem, DelayVectorField, Delays};
+pub use delay::{AlgebraicSlopeInput, DelayAlgebraicSystem, DelayVectorField, Delays};
 pub use hybrid::{
     Crossing, EventSpec, Hybrid, HybridDelayAlgebraic, HybridDelayVectorField, HybridVectorField,
 };

@@ -6,7 +6,7 @@ use super::point::PipePoint;
 use super::seat::{SeatContact, FREE_EVENTS, SEATED_EVENTS};
 use super::{FREE, MODE_NAMES, SEATED};
 use crate::error::{require_positive, ModelError};
-use crate::system::delay::{DelayAlgebraicSystem, DelayVectorField, Delays};
+use crate::system::delay::{AlgebraicSlopeInput, DelayAlgebraicSystem, DelayVectorField, Delays};
 use crate::system::hybrid::{EventSpec, Hybrid, HybridDelayAlgebraic, HybridDelayVectorField};
 use crate::system::Parameterised;
 
@@ -64,6 +64,31 @@ fn flow_third(w: &[f64], wd: &[f64], phi: f64, a: &[f64], b: &[f64], c: &[f64]) 
     let (da, db, dc) = (a[2] - a[3] + a[7], b[2] - b[3] + b[7], c[2] - c[3] + c[7]);
     phi * (signed_sqrt_d2(u) * (a[0] * db * dc + b[0] * da * dc + c[0] * da * db)
         + w[0] * signed_sqrt_d3(u) * da * db * dc)
+}
+
+/// `f'(T)` along a solution of Eq 37 in the free mode, by the implicit function theorem: with
+/// `u = y3 − f + f(T − τ)` and `k = φ y1 s'(u)`, differentiating
+/// `0 = f + f(T − τ) − φ y1 s(u)` gives
+///
+/// ```text
+/// f' (1 + k) = φ s(u) y1' + k y3' − (1 − k) f'(T − τ),
+/// ```
+///
+/// and at `u = 0` (`s'` infinite, y1 ≠ 0) its limit `f' = y3' + f'(T − τ)` (u stays at 0).
+/// `k = 0` when `y1 = 0` (no valve flow).
+#[inline]
+fn flow_slope(w: &[f64], fd: f64, phi: f64, dx: &[f64], fd_slope: f64) -> f64 {
+    let u = w[2] - w[3] + fd;
+    let k = if w[0] == 0.0 {
+        0.0
+    } else {
+        phi * w[0] * signed_sqrt_d1(u)
+    };
+    if k.is_finite() {
+        (phi * signed_sqrt(u) * dx[0] + k * dx[2] - (1.0 - k) * fd_slope) / (1.0 + k)
+    } else {
+        dx[2] + fd_slope
+    }
 }
 
 /// The vessel–valve–pipe DDAE, Eqs 34–37, with differential states `(y1, y2, y3)`, the
@@ -137,6 +162,19 @@ impl DelayAlgebraicSystem for VesselValvePipe {
         } else {
             0.0
         }
+    }
+
+    /// Analytic ([`flow_slope`]).
+    #[inline]
+    fn algebraic_slope(
+        &self,
+        w: &[f64],
+        wd: &[f64],
+        slopes: AlgebraicSlopeInput<'_>,
+        p: &[f64],
+        dz: &mut [f64],
+    ) {
+        dz[0] = flow_slope(w, wd[3], p[idx::PHI], slopes.dx, slopes.wd_slope[3]);
     }
 
     fn delay_jacobians(&self, w: &[f64], wd: &[f64], p: &[f64], out: &mut [f64]) {
@@ -287,6 +325,22 @@ impl HybridDelayAlgebraic for VesselValvePipe {
         } else {
             self.solve_algebraic(w, wd, p)
         }
+    }
+    /// Analytic: seated, `f = −f(T − τ)` so `f' = −f'(T − τ)`; free, [`flow_slope`].
+    #[inline]
+    fn mode_algebraic_slope(
+        &self,
+        mode: usize,
+        (_n, w, wd): (usize, &[f64], &[f64]),
+        slopes: AlgebraicSlopeInput<'_>,
+        p: &[f64],
+        dz: &mut [f64],
+    ) {
+        dz[0] = if mode == SEATED {
+            -slopes.wd_slope[3]
+        } else {
+            flow_slope(w, wd[3], p[idx::PHI], slopes.dx, slopes.wd_slope[3])
+        };
     }
 }
 
@@ -554,5 +608,69 @@ mod tests {
         let mut w = [0.0, 0.0, 2.0, 5.0];
         m.mode_solve_algebraic(SEATED, &mut w, &[0.0, 0.0, 0.0, 7.0], &P);
         assert_eq!(w[3], -7.0);
+    }
+
+    #[test]
+    fn analytic_flow_slope_matches_the_difference_of_the_solved_flow() {
+        let m = VesselValvePipe::default();
+        let fd_slope = |mode: usize,
+                        w: &[f64],
+                        wd: &[f64],
+                        slopes: AlgebraicSlopeInput<'_>,
+                        dz: &mut [f64]| {
+            crate::system::delay::algebraic_slope_by_differences(
+                |ww, wwd| {
+                    m.mode_solve_algebraic(mode, ww, wwd, &P);
+                },
+                3,
+                (w, wd),
+                slopes,
+                dz,
+            )
+        };
+        // free flow in both directions (u > 0 and u < 0), and the seated mode
+        for (mode, y1, y3, fd) in [
+            (FREE, 0.7, 4.0, 1.5),
+            (FREE, 2.0, 1.0, -3.0),
+            (FREE, 0.3, -2.0, 0.5),
+            (SEATED, 0.0, 2.0, 4.0),
+        ] {
+            let mut w = [y1, -0.4, y3, 0.0];
+            let wd = [0.2, 0.1, 3.5, fd];
+            m.mode_solve_algebraic(mode, &mut w, &wd, &P);
+            let mut dx = [0.0; 3];
+            m.mode_differential(mode, &w, &wd, &P, &mut dx);
+            let wd_slope = [0.3, -0.2, 1.1, -2.5];
+            let slopes = AlgebraicSlopeInput {
+                dx: &dx,
+                wd_slope: &wd_slope,
+            };
+            let (mut a, mut b) = ([0.0], [0.0]);
+            m.mode_algebraic_slope(mode, (3, &w, &wd), slopes, &P, &mut a);
+            fd_slope(mode, &w, &wd, slopes, &mut b);
+            assert!(
+                (a[0] - b[0]).abs() <= 1e-7 * (1.0 + a[0].abs()),
+                "mode {mode}: analytic {} difference {}",
+                a[0],
+                b[0]
+            );
+            if mode == FREE {
+                let mut c = [0.0];
+                m.algebraic_slope(&w, &wd, slopes, &P, &mut c);
+                assert_eq!(c, a);
+            }
+        }
+        // at u = 0 the root's slope is infinite and f' is the limit y3' + f'(T − τ)
+        let w = [0.5, 0.0, 1.0, 1.0];
+        let wd = [0.0, 0.0, 0.0, 0.0];
+        let dx = [0.1, 0.0, 0.7];
+        let wd_slope = [0.0, 0.0, 0.0, 0.4];
+        let mut a = [0.0];
+        let slopes = AlgebraicSlopeInput {
+            dx: &dx,
+            wd_slope: &wd_slope,
+        };
+        m.algebraic_slope(&w, &wd, slopes, &P, &mut a);
+        assert!((a[0] - 1.1).abs() < 1e-15, "{}", a[0]);
     }
 }
