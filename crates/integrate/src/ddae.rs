@@ -20,7 +20,7 @@ use crate::ivp::{DdaeDims, DelayIvp, History};
 use crate::options::SolverOptions;
 use crate::stepper::{Observer, Problem, StartSpec, Stepper};
 use crate::Trajectory;
-use prv_model::{DelayAlgebraicSystem, EventSpec, HybridDelayAlgebraic};
+use prv_model::{AlgebraicSlopeInput, DelayAlgebraicSystem, EventSpec, HybridDelayAlgebraic};
 use std::cell::RefCell;
 
 /// Relative residual accepted from the algebraic solve.
@@ -32,6 +32,14 @@ trait Algebraic {
     fn m(&self) -> usize;
     fn solve(&self, mode: usize, w: &mut [f64], wd: &[f64]) -> f64;
     fn differential(&self, mode: usize, w: &[f64], wd: &[f64], dx: &mut [f64]);
+    fn slope(
+        &self,
+        mode: usize,
+        w: &[f64],
+        wd: &[f64],
+        slopes: AlgebraicSlopeInput<'_>,
+        dz: &mut [f64],
+    );
 }
 
 struct Plain<'a, F: ?Sized> {
@@ -51,6 +59,16 @@ impl<F: DelayAlgebraicSystem + ?Sized> Algebraic for Plain<'_, F> {
     }
     fn differential(&self, _mode: usize, w: &[f64], wd: &[f64], dx: &mut [f64]) {
         self.f.differential(w, wd, self.p, dx)
+    }
+    fn slope(
+        &self,
+        _mode: usize,
+        w: &[f64],
+        wd: &[f64],
+        slopes: AlgebraicSlopeInput<'_>,
+        dz: &mut [f64],
+    ) {
+        self.f.algebraic_slope(w, wd, slopes, self.p, dz)
     }
 }
 
@@ -74,12 +92,25 @@ impl<F: HybridDelayAlgebraic + ?Sized> Algebraic for Moded<'_, F> {
     fn differential(&self, mode: usize, w: &[f64], wd: &[f64], dx: &mut [f64]) {
         self.f.mode_differential(mode, w, wd, self.p, dx)
     }
+    fn slope(
+        &self,
+        mode: usize,
+        w: &[f64],
+        wd: &[f64],
+        slopes: AlgebraicSlopeInput<'_>,
+        dz: &mut [f64],
+    ) {
+        self.f
+            .mode_algebraic_slope(mode, (self.n, w, wd), slopes, self.p, dz)
+    }
 }
 
 struct Ddae<'a, A, H: ?Sized> {
     alg: A,
     hybrid: Option<(&'a H, &'a [f64])>,
     scratch: RefCell<Vec<f64>>,
+    /// The differential right-hand side at a step end, for the algebraic slope.
+    slope_scratch: RefCell<Vec<f64>>,
 }
 
 fn checked_solve<A: Algebraic>(
@@ -135,6 +166,31 @@ impl<A: Algebraic, H: prv_model::Hybrid + ?Sized> Problem for Ddae<'_, A, H> {
         checked_solve(&self.alg, mode, t, w, xd)?;
         let n = self.alg.n();
         self.scratch.borrow_mut()[n..].copy_from_slice(&w[n..]);
+        Ok(())
+    }
+    fn aux_slope(
+        &self,
+        mode: usize,
+        t: f64,
+        w: &[f64],
+        xd: &[f64],
+        xd_slope: &[f64],
+        dz: &mut [f64],
+    ) -> Result<(), IntegrateError> {
+        let mut dx = self.slope_scratch.borrow_mut();
+        self.alg.differential(mode, w, xd, &mut dx);
+        let slopes = AlgebraicSlopeInput {
+            dx: &dx,
+            wd_slope: xd_slope,
+        };
+        self.alg.slope(mode, w, xd, slopes, dz);
+        if let Some(i) = dz.iter().position(|v| !v.is_finite()) {
+            return Err(IntegrateError::NonFinite {
+                t,
+                h: 0.0,
+                component: self.alg.n() + i,
+            });
+        }
         Ok(())
     }
     fn neutral(&self) -> bool {
@@ -232,6 +288,7 @@ pub fn solve_ddae<F: DelayAlgebraicSystem + ?Sized, O: Observer>(
         alg: Plain { f, p },
         hybrid: None,
         scratch: RefCell::new(w0.clone()),
+        slope_scratch: RefCell::new(vec![0.0; f.dim_differential()]),
     };
     let start = StartSpec {
         span,
@@ -271,6 +328,7 @@ pub fn solve_hybrid_ddae<F: HybridDelayAlgebraic + ?Sized, O: Observer>(
         alg: Moded { f, p, n, m },
         hybrid: Some((f, p)),
         scratch: RefCell::new(w0.clone()),
+        slope_scratch: RefCell::new(vec![0.0; n]),
     };
     let start = StartSpec {
         span,

@@ -9,9 +9,11 @@
 //!
 //! (m = 4 for Dopri5, a 4th-order interpolant; m = 7 for DOP853, 7th order). A stored step may
 //! end before `t_0 + h` when an event truncated it. Auxiliary components (the algebraic states of
-//! a DDAE) are stored as their values at five equally spaced points of the step and evaluated by
-//! Lagrange interpolation (4th order).
+//! a DDAE) are stored as their values at five equally spaced points of the step and their end
+//! slopes, evaluated by a degree-6 Hermite–Birkhoff interpolant (module `aux_interpolant`)
+//! (C¹ across step ends).
 
+use crate::aux_interpolant::{slope_weights, weighted_sum, weights, AUX_VALUES};
 use crate::error::IntegrateError;
 use crate::events::EventRecord;
 use crate::methods::{by_dim, Method};
@@ -99,42 +101,29 @@ fn eval_terms_general(data: &[f64], n: usize, m: usize, theta: f64, out: &mut [f
     }
 }
 
-/// Number of auxiliary interpolation nodes per step.
-pub(crate) const AUX_NODES: usize = 5;
-
-/// The Lagrange basis on the nodes 0, 1/4, 1/2, 3/4, 1 at `θ`: `l_j(θ) = Π_{k≠j} (s − k)/(j − k)`
-/// with `s = 4θ`.
-#[inline(always)]
-fn lagrange5_weights(theta: f64) -> [f64; AUX_NODES] {
-    let s = 4.0 * theta;
-    [
-        (s - 1.0) * (s - 2.0) * (s - 3.0) * (s - 4.0) / 24.0,
-        s * (s - 2.0) * (s - 3.0) * (s - 4.0) / -6.0,
-        s * (s - 1.0) * (s - 3.0) * (s - 4.0) / 4.0,
-        s * (s - 1.0) * (s - 2.0) * (s - 4.0) / -6.0,
-        s * (s - 1.0) * (s - 2.0) * (s - 3.0) / 24.0,
-    ]
+/// `d/dθ` of [`eval_terms`]: the nested form differentiated term by term (each bracket's
+/// factor θ or 1 − θ has the derivative +1 or −1).
+fn eval_terms_slope(data: &[f64], n: usize, m: usize, theta: f64, out: &mut [f64]) {
+    let th1 = 1.0 - theta;
+    for i in 0..n {
+        let mut acc = data[m * n + i];
+        let mut slope = 0.0;
+        for j in (1..m).rev() {
+            let (fac, dfac) = if (j + 1) % 2 == 1 {
+                (theta, 1.0)
+            } else {
+                (th1, -1.0)
+            };
+            slope = dfac * acc + fac * slope;
+            acc = data[j * n + i] + fac * acc;
+        }
+        out[i] = acc + theta * slope;
+    }
 }
 
-/// `Σ_j l_j v_j` for component `i` of node values stored with `stride` (the 4th-order
-/// interpolant of the auxiliary components), from the weights of [`lagrange5_weights`].
-#[inline(always)]
-fn lagrange5_sum(l: &[f64; AUX_NODES], v: &[f64], stride: usize, i: usize) -> f64 {
-    l[0] * v[i]
-        + l[1] * v[stride + i]
-        + l[2] * v[2 * stride + i]
-        + l[3] * v[3 * stride + i]
-        + l[4] * v[4 * stride + i]
-}
-
-#[inline(always)]
-pub(crate) fn lagrange5(v: &[f64], stride: usize, i: usize, theta: f64) -> f64 {
-    lagrange5_sum(&lagrange5_weights(theta), v, stride, i)
-}
-
-/// One step's continuous extension `[y_0, G_1, …, G_M, aux nodes]` at `θ` for dimension `N`,
+/// One step's continuous extension `[y_0, G_1, …, G_M, aux values]` at `θ` for dimension `N`,
 /// `M` correction vectors and `A` auxiliary components: the arithmetic of [`eval_terms`] and
-/// [`lagrange5`] with the sizes known, the Lagrange weights computed once.
+/// of the auxiliary interpolant with the sizes known.
 #[inline(always)]
 fn eval_point_fixed<const N: usize, const M: usize, const A: usize>(
     d: &[f64],
@@ -143,20 +132,20 @@ fn eval_point_fixed<const N: usize, const M: usize, const A: usize>(
 ) {
     eval_terms_fixed::<N, M>(d, theta, out);
     if A > 0 {
-        let v = &d[(M + 1) * N..(M + 1) * N + AUX_NODES * A];
-        let l = lagrange5_weights(theta);
+        let v = &d[(M + 1) * N..(M + 1) * N + AUX_VALUES * A];
+        let l = weights(theta);
         for i in 0..A {
-            out[N + i] = lagrange5_sum(&l, v, A, i);
+            out[N + i] = weighted_sum(&l, v, A, i);
         }
     }
 }
 
 /// Evaluates one step's continuous extension `[y_0, G_1, …, G_m]` (n components) and the
-/// interpolant of its `aux_nodes` (`aux` components) at `θ`, into `out` (n + aux).
+/// interpolant of its `aux_values` (`aux` components) at `θ`, into `out` (n + aux).
 #[inline(always)]
 pub(crate) fn eval_step(
     data: &[f64],
-    aux_nodes: &[f64],
+    aux_values: &[f64],
     n: usize,
     m: usize,
     aux: usize,
@@ -164,14 +153,15 @@ pub(crate) fn eval_step(
     out: &mut [f64],
 ) {
     eval_terms(data, n, m, theta, &mut out[..n]);
+    let l = weights(theta);
     for i in 0..aux {
-        out[n + i] = lagrange5(aux_nodes, aux, i, theta);
+        out[n + i] = weighted_sum(&l, aux_values, aux, i);
     }
 }
 
 /// One step as stored: start `t0`, size `h`, end `t_end` (before `t0 + h` when an event
-/// truncated it), mode, start state `y0` (n), correction vectors `terms` (m·n) and auxiliary
-/// node values `aux` (5·aux).
+/// truncated it), mode, start state `y0` (n), correction vectors `terms` (m·n) and the auxiliary
+/// interpolant's values `aux` (7·aux, module `aux_interpolant`).
 pub(crate) struct StepData<'s> {
     pub t0: f64,
     pub h: f64,
@@ -210,7 +200,7 @@ impl DenseStore {
     }
 
     fn width(&self) -> usize {
-        (self.m + 1) * self.n + AUX_NODES * self.aux
+        (self.m + 1) * self.n + AUX_VALUES * self.aux
     }
 
     /// Number of stored steps.
@@ -327,9 +317,34 @@ impl DenseStore {
     fn eval_general(&self, d: &[f64], theta: f64, out: &mut [f64]) {
         let base = (self.m + 1) * self.n;
         eval_terms(d, self.n, self.m, theta, &mut out[..self.n]);
+        let l = weights(theta);
         for i in 0..self.aux {
-            out[self.n + i] = lagrange5(&d[base..], self.aux, i, theta);
+            out[self.n + i] = weighted_sum(&l, &d[base..], self.aux, i);
         }
+    }
+
+    /// The time derivative of the stored solution at `t` into `out` (length
+    /// [`DenseStore::dim`]), in the step [`DenseStore::eval_side_near`] would use: the
+    /// derivative of the step's continuous extension and of the auxiliary interpolant.
+    pub(crate) fn slope_side_near(
+        &self,
+        t: f64,
+        right: bool,
+        guess: &Cell<usize>,
+        out: &mut [f64],
+    ) {
+        let k = self.index_near(t, right, guess.get());
+        guess.set(k);
+        let (n, w, h) = (self.n, self.width(), self.h[k]);
+        let d = &self.data[k * w..(k + 1) * w];
+        let theta = (t - self.t0[k]) / h;
+        eval_terms_slope(d, n, self.m, theta, &mut out[..n]);
+        let l = slope_weights(theta);
+        let base = (self.m + 1) * n;
+        for i in 0..self.aux {
+            out[n + i] = weighted_sum(&l, &d[base..], self.aux, i);
+        }
+        out.iter_mut().take(n + self.aux).for_each(|v| *v /= h);
     }
 
     /// Mode of the step used at `t` (right limit).
@@ -467,7 +482,7 @@ mod tests {
             let val = |i: usize| ((k * 31 + i * 17) as f64 * 0.37).sin();
             let y0: Vec<f64> = (0..n).map(val).collect();
             let terms: Vec<f64> = (0..m * n).map(|i| val(i + 100)).collect();
-            let nodes: Vec<f64> = (0..AUX_NODES * aux).map(|i| val(i + 200)).collect();
+            let nodes: Vec<f64> = (0..AUX_VALUES * aux).map(|i| val(i + 200)).collect();
             s.push(StepData {
                 t0: t,
                 h,
@@ -533,6 +548,33 @@ mod tests {
                     let theta = (t - s.t0[k]) / s.h[k];
                     s.eval_general(&s.data[k * w..(k + 1) * w], theta, &mut general);
                     assert_eq!(bits(&fixed), bits(&general), "{method:?} n = {n}, t = {t}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn slopes_are_the_derivatives_of_the_stored_steps() {
+        for (method, n, aux) in SIZES {
+            let s = store(method, n, aux, 12);
+            let guess = Cell::new(0);
+            let (mut slope, mut a, mut b) =
+                (vec![0.0; s.dim()], vec![0.0; s.dim()], vec![0.0; s.dim()]);
+            for k in 0..s.len() {
+                for i in 1..10 {
+                    let (t, e) = (s.t0[k] + s.h[k] * i as f64 / 10.0, 1e-6 * s.h[k]);
+                    s.slope_side_near(t, true, &guess, &mut slope);
+                    s.eval_side(t + e, true, &mut a);
+                    s.eval_side(t - e, true, &mut b);
+                    for c in 0..s.dim() {
+                        let diff = (a[c] - b[c]) / (2.0 * e);
+                        let tol = 1e-6 * (1.0 + diff.abs());
+                        assert!(
+                            (slope[c] - diff).abs() < tol,
+                            "{method:?} {c}: {} {diff}",
+                            slope[c]
+                        );
+                    }
                 }
             }
         }

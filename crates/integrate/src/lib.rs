@@ -43,6 +43,7 @@
 // Numerical kernels index several arrays with one loop variable.
 #![allow(clippy::needless_range_loop)]
 
+mod aux_interpolant;
 pub mod ddae;
 pub mod dde;
 pub mod dense;

@@ -26,8 +26,9 @@ pub mod valve;
 pub use error::ModelError;
 pub use system::{delay, finite_difference, hybrid, linear};
 pub use system::{
-    AlgebraicSlopeInput, Crossing, DelayAlgebraicSystem, DelayVectorField, Delays, EventSpec, Hybrid,
-    HybridDelayAlgebraic, HybridDelayVectorField, HybridVectorField, Parameterised, VectorField,
+    AlgebraicSlopeInput, Crossing, DelayAlgebraicSystem, DelayVectorField, Delays, EventSpec,
+    Hybrid, HybridDelayAlgebraic, HybridDelayVectorField, HybridVectorField, Parameterised,
+    VectorField,
 };
 pub use valve::{closed_form, physical};
 pub use valve::{

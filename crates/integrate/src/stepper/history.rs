@@ -79,6 +79,38 @@ impl DelayHistory<'_> {
         }
     }
 
+    /// Fills the time derivatives of the delayed states, `x'(ts − τ_j)`, with the sides of
+    /// [`DelayHistory::fill`]: the derivative of the stored steps' continuous extensions, and
+    /// before the start a difference quotient of the initial function
+    /// ([`initial_slope`]). The delayed time is moved by `4ε max(1, |ts|)` towards the side
+    /// asked for, so that a breaking point `t_b + τ` whose `(t_b + τ) − τ` rounds an ulp past
+    /// the stored step end `t_b` still reads the slope of the side wanted (the slope jumps
+    /// there; a value lookup is continuous in z's value almost everywhere and is not moved).
+    pub fn fill_slope(&self, ts: f64, tn: f64, out: &mut [f64]) {
+        let right = ts <= tn;
+        let nudge = 4.0 * f64::EPSILON * ts.abs().max(1.0);
+        for ((tau, guess), o) in self
+            .delays
+            .iter()
+            .zip(&self.guesses)
+            .zip(out.chunks_exact_mut(self.d))
+        {
+            let td = if right {
+                ts - tau + nudge
+            } else {
+                ts - tau - nudge
+            };
+            if td < self.t_start || (!right && td <= self.t_start) || self.store.is_empty() {
+                match self.initial {
+                    Some(hf) => initial_slope(hf, td, self.t_start, o),
+                    None => o.iter_mut().for_each(|v| *v = 0.0),
+                }
+            } else {
+                self.store.slope_side_near(td, right, guess, o);
+            }
+        }
+    }
+
     /// The smallest delay (∞ without delays).
     pub fn tau_min(&self) -> f64 {
         self.delays.iter().copied().fold(f64::INFINITY, f64::min)
@@ -87,6 +119,32 @@ impl DelayHistory<'_> {
     /// The largest delay (0 without delays).
     pub fn tau_max(&self) -> f64 {
         self.delays.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+/// The derivative of the initial function at `td ≤ t_start` by a second-order difference
+/// quotient with `δ = 1e-5 (1 + |td|)` that never reads past `t_start` (where the solution may
+/// jump away from the initial function): central, `(h(td + δ) − h(td − δ))/2δ`, or backward,
+/// `(3h(td) − 4h(td − δ) + h(td − 2δ))/2δ`, within δ of the start. Error O(δ²). Allocates:
+/// only the steps of the first delay interval read it.
+fn initial_slope(hf: InitialHistory<'_>, td: f64, t_start: f64, out: &mut [f64]) {
+    let delta = 1e-5 * (1.0 + td.abs());
+    let d = out.len();
+    let at = |t: f64| {
+        let mut v = vec![0.0; d];
+        hf(t, &mut v);
+        v
+    };
+    if td + delta <= t_start {
+        let (a, b) = (at(td + delta), at(td - delta));
+        for i in 0..d {
+            out[i] = (a[i] - b[i]) / (2.0 * delta);
+        }
+    } else {
+        let (a, b, c) = (at(td), at(td - delta), at(td - 2.0 * delta));
+        for i in 0..d {
+            out[i] = (3.0 * a[i] - 4.0 * b[i] + c[i]) / (2.0 * delta);
+        }
     }
 }
 

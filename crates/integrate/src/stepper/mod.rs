@@ -46,6 +46,7 @@
 //! assert_eq!(stepper.into_trajectory().x_final, solved.x_final);
 //! ```
 
+mod algebraic;
 mod control;
 mod events;
 mod history;
@@ -57,9 +58,8 @@ pub use problem::Problem;
 
 pub(crate) use history::InitialHistory;
 
-use crate::dense::{
-    eval_step, eval_terms, DenseStore, Stats, StepData, Termination, Trajectory, AUX_NODES,
-};
+use crate::aux_interpolant::AUX_VALUES;
+use crate::dense::{eval_step, DenseStore, Stats, StepData, Termination, Trajectory};
 use crate::error::IntegrateError;
 use crate::events::{EventOptions, EventRecord};
 use crate::methods::Stages;
@@ -92,8 +92,15 @@ struct Scratch {
     terms: Vec<f64>,
     /// The step's data `[y_0, G_1, …, G_m]`.
     seg: Vec<f64>,
-    /// Auxiliary components at the interpolation nodes of the step.
+    /// The auxiliary interpolant of the step: the components at its nodes, then the end-slope
+    /// coefficients.
     aux_nodes: Vec<f64>,
+    /// Time derivatives of the delayed states (the auxiliary end slopes).
+    xd_slope: Vec<f64>,
+    /// Time derivative of the auxiliary components at the step start.
+    z_slope_start: Vec<f64>,
+    /// Time derivative of the auxiliary components at the step end.
+    z_slope_end: Vec<f64>,
     /// Delayed states for stage evaluations.
     xd: Vec<f64>,
     /// Delayed states for event functions.
@@ -148,6 +155,9 @@ pub struct Stepper<'a, P> {
     h: f64,
     attempts: usize,
     fresh_needed: bool,
+    /// Whether `scratch.z_slope_start` holds the previous step's end slope (no breaking point
+    /// or event in between).
+    slope_carried: bool,
     scratch: Scratch,
     stats: Stats,
     events: Vec<EventRecord>,
@@ -263,10 +273,14 @@ impl<'a, P: Problem> Stepper<'a, P> {
             h: 0.0,
             attempts: 0,
             fresh_needed: false,
+            slope_carried: false,
             scratch: Scratch {
                 terms: vec![0.0; m * n],
                 seg: vec![0.0; (m + 1) * n],
-                aux_nodes: vec![0.0; AUX_NODES * na],
+                aux_nodes: vec![0.0; AUX_VALUES * na],
+                xd_slope: vec![0.0; d * n_delays],
+                z_slope_start: vec![0.0; na],
+                z_slope_end: vec![0.0; na],
                 xd: vec![0.0; d * n_delays],
                 xd_e: vec![0.0; d * n_delays],
                 w_new: vec![0.0; d],
@@ -426,9 +440,9 @@ impl<'a, P: Problem> Stepper<'a, P> {
     }
 
     /// The accepted step's continuous extension (when needed), its full end state and the
-    /// auxiliary components at its interpolation nodes (re-solved from the dense state).
+    /// auxiliary interpolant (module `algebraic`).
     fn extend_step(&mut self, a: &Accepted, need_dense: bool) -> Result<(), IntegrateError> {
-        let (n, na, m, t, hh) = (self.n, self.na, self.m, self.t, a.h);
+        let (n, t, hh) = (self.n, self.t, a.h);
         let s = &mut self.scratch;
         if need_dense {
             let mut f = stage_rhs(&self.problem, &self.history, &mut s.xd, self.mode, t);
@@ -437,18 +451,8 @@ impl<'a, P: Problem> Stepper<'a, P> {
             s.seg[n..].copy_from_slice(&s.terms);
         }
         s.w_new[..n].copy_from_slice(&self.stages.ynew);
-        if na > 0 {
-            s.aux_nodes[..na].copy_from_slice(&self.w[n..]);
-            for j in 1..AUX_NODES {
-                let tj = t + hh * (j as f64) / ((AUX_NODES - 1) as f64);
-                eval_terms(&s.seg, n, m, (tj - t) / hh, &mut s.wj[..n]);
-                s.wj[n..].copy_from_slice(&self.w[n..]);
-                self.history.fill(tj, t, &mut s.xd);
-                self.problem.aux(self.mode, tj, &mut s.wj, &s.xd)?;
-                self.stats.algebraic_solves += 1;
-                s.aux_nodes[j * na..(j + 1) * na].copy_from_slice(&s.wj[n..]);
-            }
-            s.w_new[n..].copy_from_slice(&s.aux_nodes[(AUX_NODES - 1) * na..]);
+        if self.na > 0 {
+            self.extend_aux(a)?;
         }
         Ok(())
     }
@@ -525,6 +529,7 @@ impl<'a, P: Problem> Stepper<'a, P> {
             }
         } else {
             self.stages.accept_fsal();
+            self.carry_aux_slope();
         }
         Ok(())
     }

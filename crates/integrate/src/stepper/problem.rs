@@ -33,6 +33,24 @@ pub trait Problem {
         let _ = (mode, t, w, xd);
         Ok(())
     }
+    /// The time derivative `dz` of the auxiliary components at the full state `w` (z solved),
+    /// given the delayed states `xd` and their time derivatives `xd_slope`; it makes the stored
+    /// auxiliary interpolant C¹ (a degree-6 Hermite–Birkhoff interpolant through the re-solved
+    /// nodes and both end slopes). Default: zero (no auxiliary
+    /// components).
+    fn aux_slope(
+        &self,
+        mode: usize,
+        t: f64,
+        w: &[f64],
+        xd: &[f64],
+        xd_slope: &[f64],
+        dz: &mut [f64],
+    ) -> Result<(), IntegrateError> {
+        let _ = (mode, t, w, xd, xd_slope);
+        dz.iter_mut().for_each(|v| *v = 0.0);
+        Ok(())
+    }
     /// Whether jumps of the history recur at every multiple of the delays (neutral/renewal
     /// equations), so breaking points from `t0` are propagated to the end time.
     fn neutral(&self) -> bool {
