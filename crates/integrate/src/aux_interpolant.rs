@@ -54,25 +54,31 @@ pub(crate) fn weights(theta: f64) -> [f64; AUX_VALUES] {
 }
 
 /// `(Π (s − k), d/ds Π (s − k))` over the nodes `k = 0 … 4` other than `skip` (forward-mode
-/// product rule).
-fn node_product(s: f64, skip: Option<usize>) -> (f64, f64) {
-    (0..AUX_NODES)
-        .filter(|&k| Some(k) != skip)
-        .fold((1.0, 0.0), |(p, dp), k| {
+/// product rule; `skip` ≥ 5 skips none).
+#[inline(always)]
+fn node_product(s: f64, skip: usize) -> (f64, f64) {
+    let (mut p, mut dp) = (1.0, 0.0);
+    for k in 0..AUX_NODES {
+        if k != skip {
             let f = s - k as f64;
-            (p * f, dp * f + p)
-        })
+            dp = dp * f + p;
+            p *= f;
+        }
+    }
+    (p, dp)
 }
+
+/// `Π_{k≠j} (j − k)`, the denominators of the Lagrange basis on the nodes 0 … 4.
+const NODE_DENOMINATORS: [f64; AUX_NODES] = [24.0, -6.0, 4.0, -6.0, 24.0];
 
 /// The derivatives `d/dθ` of the weights of [`weights`] (for the slope of the stored history).
 pub(crate) fn slope_weights(theta: f64) -> [f64; AUX_VALUES] {
     let s = 4.0 * theta;
     let mut out = [0.0; AUX_VALUES];
     for (j, o) in out.iter_mut().take(AUX_NODES).enumerate() {
-        let denominator = node_product(j as f64, Some(j)).0;
-        *o = 4.0 * node_product(s, Some(j)).1 / denominator;
+        *o = 4.0 * node_product(s, j).1 / NODE_DENOMINATORS[j];
     }
-    let (product, product_slope) = node_product(s, None);
+    let (product, product_slope) = node_product(s, AUX_NODES);
     let (omega, omega_slope) = (product / 1024.0, 4.0 * product_slope / 1024.0);
     out[AUX_NODES] = omega_slope * (1.0 - theta) - omega;
     out[AUX_NODES + 1] = omega_slope * theta + omega;

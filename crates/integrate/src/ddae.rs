@@ -54,9 +54,11 @@ impl<F: DelayAlgebraicSystem + ?Sized> Algebraic for Plain<'_, F> {
     fn m(&self) -> usize {
         self.f.dim_algebraic()
     }
+    #[inline(always)]
     fn solve(&self, _mode: usize, w: &mut [f64], wd: &[f64]) -> f64 {
         self.f.solve_algebraic(w, wd, self.p)
     }
+    #[inline(always)]
     fn differential(&self, _mode: usize, w: &[f64], wd: &[f64], dx: &mut [f64]) {
         self.f.differential(w, wd, self.p, dx)
     }
@@ -86,9 +88,11 @@ impl<F: HybridDelayAlgebraic + ?Sized> Algebraic for Moded<'_, F> {
     fn m(&self) -> usize {
         self.m
     }
+    #[inline(always)]
     fn solve(&self, mode: usize, w: &mut [f64], wd: &[f64]) -> f64 {
         self.f.mode_solve_algebraic(mode, w, wd, self.p)
     }
+    #[inline(always)]
     fn differential(&self, mode: usize, w: &[f64], wd: &[f64], dx: &mut [f64]) {
         self.f.mode_differential(mode, w, wd, self.p, dx)
     }

@@ -275,7 +275,8 @@ pub fn algebraic_slope_by_differences<S: FnMut(&mut [f64], &[f64])>(
 ) {
     let size = |v: &[f64]| v.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
     let reach = size(slopes.dx).max(size(slopes.wd_slope));
-    if !(reach > 0.0) {
+    // a zero (or non-finite) direction: nothing moves
+    if reach.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         dz.iter_mut().for_each(|v| *v = 0.0);
         return;
     }
