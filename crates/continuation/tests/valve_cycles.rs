@@ -302,8 +302,8 @@ fn reruns_are_identical_and_types_are_send_sync() {
 
 /// A grazing point relocated on its own equidistributed mesh grazes there: min y1 = 0 on its
 /// orbit (to the secant's tolerance), its mesh is that of its own orbit (equidistributed to
-/// within the re-meshing's tolerance), and its trivial multiplier is as accurate as the
-/// branch's.
+/// within the re-meshing's tolerance), the minimum is at the mesh point t = 0, and its trivial
+/// multiplier is as accurate as the branch's.
 #[test]
 fn a_relocated_grazing_point_grazes_on_its_own_mesh() {
     let eq = equilibria(12.0);
@@ -329,6 +329,10 @@ fn a_relocated_grazing_point_grazes_on_its_own_mesh() {
     assert_eq!(p.grazing_value.map(|v| v.abs() < 1e-12), Some(true));
     let defect = p.orbit.equidistribution_defect();
     assert!(defect < 0.05, "defect {defect}");
+    // the orbit starts at its minimum: the graze is the mesh point t = 0 (≡ 1)
+    let t_min = p.orbit.minimum(&y1).1;
+    let from_start = t_min.min(1.0 - t_min);
+    assert!(from_start < 1e-6, "minimum at t = {t_min}");
     assert!(
         p.trivial_multiplier_error < 1e-8,
         "{}",

@@ -186,10 +186,16 @@ impl PeriodicOrbit {
 
     /// The same orbit represented on another mesh (by evaluating the polynomials).
     pub fn remesh(&self, mesh: Mesh) -> PeriodicOrbit {
+        self.remesh_shifted(mesh, 0.0)
+    }
+
+    /// The orbit started `shift` later in its period, `x'(t) = x(t + shift)` (t modulo 1),
+    /// represented on `mesh` (by evaluating the polynomials).
+    pub fn remesh_shifted(&self, mesh: Mesh, shift: f64) -> PeriodicOrbit {
         let n = self.dim;
         let mut buf = vec![0.0; n];
         PeriodicOrbit::from_fn(mesh, n, self.period, |t, out| {
-            self.eval(t, &mut buf);
+            self.eval(t + shift, &mut buf);
             out.copy_from_slice(&buf);
         })
     }

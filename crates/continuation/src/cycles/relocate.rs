@@ -8,8 +8,12 @@
 //! and the multipliers — the fold, PD and NS tests — are superconvergent (`O(h^{2m})`, de Boor–
 //! Swartz 1973) and move by ≈ 1e-13 between meshes.
 //!
-//! The relocation: the orbit and tangent of the located point are moved to the mesh
-//! equidistributed for that orbit ([`crate::PeriodicOrbit::equidistributed_mesh`]), re-corrected
+//! The relocation: the orbit and tangent of the located point are started at the orbit's
+//! minimum of the test (a time shift, [`crate::PeriodicOrbit::remesh_shifted`]), so that the
+//! minimum falls on the mesh point t = 0, where the collocation solution is superconvergent
+//! (`O(h^{2m})`, and so is the minimum's value: near it `x'` is `O(h^m)` and moves the minimum by
+//! `O(h^{2m})`); they are moved to the mesh equidistributed for that orbit
+//! ([`crate::PeriodicOrbit::equidistributed_mesh`]), re-corrected
 //! there on the hyperplane orthogonal to the tangent, and the zero of the test is found by the
 //! secant method in the arclength s along that tangent, each trial point corrected on the curve
 //! (`⟨t, v − u_c − s t⟩ = 0`). This is repeated [`RELOCATION_PASSES`] times from the relocated
@@ -34,6 +38,9 @@ pub(crate) fn relocate_grazing<P: CycleCollocation>(
     z: &CurvePoint,
     cs: &ContinuationSettings,
 ) -> Result<(P, CurvePoint, usize), ContinuationError> {
+    let g = pr
+        .grazing_fn()
+        .ok_or_else(|| ContinuationError::InvalidInput("no grazing function".into()))?;
     let mut work = 0;
     let mut cur: Option<(P, CurvePoint)> = None;
     for _ in 0..RELOCATION_PASSES {
@@ -44,8 +51,14 @@ pub(crate) fn relocate_grazing<P: CycleCollocation>(
         let orbit = from.unpack_orbit(&point.u);
         let mut torb = from.unpack_orbit(&point.tangent);
         torb.period = 0.0;
-        let mesh = orbit.equidistributed_mesh(from.orbit_mesh().ntst)?;
-        let (o, to) = (orbit.remesh(mesh.clone()), torb.remesh(mesh));
+        // the orbit started at its minimum, so that the minimum is a mesh point (t = 0)
+        let t_min = orbit.minimum(g).1;
+        let started = orbit.remesh_shifted(orbit.mesh.clone(), t_min);
+        let mesh = started.equidistributed_mesh(from.orbit_mesh().ntst)?;
+        let (o, to) = (
+            orbit.remesh_shifted(mesh.clone(), t_min),
+            torb.remesh_shifted(mesh, t_min),
+        );
         let npr = from.with_reference(&o)?;
         let start = recorrect(&npr, &o, &to, point, cs)?;
         let found = secant_zero(&npr, &start, cs)?;
