@@ -858,6 +858,11 @@ pub fn bistability_watched(
                 hopf_near: Some(h.q),
                 ntst: o.ntst,
                 ncol: o.ncol,
+                // the crisis scan samples q between the branch's points; on the points of the
+                // integral norm's step history one sample (β = 6, q = 8.4169) has r2's maximum at
+                // the last impact-free seed and the probe fails, so the scan keeps the points of
+                // the mean norm (the grazing point is relocated all the same)
+                integral_arclength: false,
                 ..Default::default()
             },
             progress,

@@ -45,10 +45,14 @@ pub struct CyclesOptions {
     pub max_seconds: Option<f64>,
     /// Measure the arclength in AUTO's norm, the quadrature of `∫|Δx|² dt` over the
     /// representation points, instead of the mean over them
-    /// ([`prv_continuation::CycleSettings::integral_arclength`]). Default false.
+    /// ([`prv_continuation::CycleSettings::integral_arclength`]): AUTO-07p's step count on the
+    /// valve's adapted meshes. Default true (false: the mean, the norm before the sixth session).
     pub integral_arclength: bool,
-    /// Locate the grazing point again on the mesh equidistributed for its own orbit
-    /// ([`prv_continuation::CycleSettings::relocate_grazing`]). Default false.
+    /// Locate the grazing point again on the mesh equidistributed for its own orbit, the orbit
+    /// started at its minimum so that the minimum is a mesh point
+    /// ([`prv_continuation::CycleSettings::relocate_grazing`]): the grazing q independent of the
+    /// step history and superconvergent (within 1e-10 of the NTST 400 value at NTST 50, against
+    /// ≈ 4e-8 where it was located). Default true.
     pub relocate_grazing: bool,
 }
 
@@ -66,8 +70,8 @@ impl Default for CyclesOptions {
             max_steps: 2000,
             ds_max: 0.2,
             max_seconds: None,
-            integral_arclength: false,
-            relocate_grazing: false,
+            integral_arclength: true,
+            relocate_grazing: true,
         }
     }
 }

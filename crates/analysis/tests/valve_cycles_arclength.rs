@@ -55,12 +55,13 @@ fn a_relocated_grazing_point_does_not_depend_on_the_step_history() {
             r.grazing[0].q
         };
         // the two step histories leave different meshes at the grazing point (6.6e-9 apart at
-        // β = 6, 2.1e-8 at β = 12); on the grazing orbit's own mesh they agree to 1.7e-9
+        // β = 6, 2.1e-8 at β = 12); on the grazing orbit's own mesh, started at its minimum,
+        // they agree to 1.6e-12 (1.7e-9 when the minimum was not a mesh point)
         let before = (q(&plain[0]) - q(&plain[1])).abs();
         let after = (q(&moved[0]) - q(&moved[1])).abs();
         assert!(before > 5e-9, "β = {beta}: histories {before:e} apart");
         assert!(
-            after < 2.5e-9 && after < 0.3 * before,
+            after < 1e-10 && after < 0.3 * before,
             "β = {beta}: {after:e} (before {before:e})"
         );
     }

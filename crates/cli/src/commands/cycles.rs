@@ -45,11 +45,13 @@ pub struct Args {
     #[arg(long, value_parser = options::SECONDS, allow_hyphen_values = true)]
     max_seconds: Option<f64>,
     /// Measure the pseudo-arclength in AUTO's norm, the quadrature of ∫|Δx|² dt over the
-    /// representation points, instead of the mean of |Δx|² over them.
-    #[arg(long)]
+    /// representation points (default); `--integral-arclength=false`: the mean of |Δx|² over
+    /// them.
+    #[arg(long, default_value_t = CyclesOptions::default().integral_arclength, num_args = 0..=1, require_equals = true, default_missing_value = "true", action = clap::ArgAction::Set)]
     integral_arclength: bool,
-    /// Locate the grazing point again on the mesh equidistributed for its own orbit.
-    #[arg(long)]
+    /// Locate the grazing point again on the mesh equidistributed for its own orbit, started at
+    /// its minimum (default); `--relocate-grazing=false`: where the branch crossed it.
+    #[arg(long, default_value_t = CyclesOptions::default().relocate_grazing, num_args = 0..=1, require_equals = true, default_missing_value = "true", action = clap::ArgAction::Set)]
     relocate_grazing: bool,
 }
 
