@@ -18,11 +18,13 @@
 #   --ntst N      mesh intervals of both (default 50; AUTO's constants files get NTST = N)
 #   --prv-option  an option added to prv's command line (e.g. --integral-arclength), repeatable
 #
-# Prints, per case, the median CPU (user + system) of each program, the prv/AUTO ratio of the
-# medians, the range of the per-pair ratios and, with --cachegrind, both instruction counts and
-# their ratio. prv is target/release/prv (build it first: cargo build --release -p prv-cli).
+# Prints, per case, the median CPU (user + system; perf's task-clock to 0.01 ms where perf
+# stat runs, else time's 10 ms) of each program, the prv/AUTO ratio of the medians, the range of
+# the per-pair ratios and, with --cachegrind, both instruction counts and their ratio. prv is
+# the distributed binary target/dist/prv (build it first: cargo build --profile dist -p prv-cli),
+# or the one the environment variable PRV names.
 set -euo pipefail
-usage() { sed -n 2,26p "$0"; exit 2; }
+usage() { sed -n 2,25p "$0"; exit 2; }
 [ $# -ge 1 ] || usage
 HERE=$(cd "$(dirname "$0")" && pwd)
 ROUNDS=7
@@ -88,14 +90,22 @@ fi
 [ -n "$AUTO_EXE" ] || usage
 AUTO_EXE=$(cd "$(dirname "$AUTO_EXE")" && pwd)/$(basename "$AUTO_EXE")
 ROOT=$(cd "$HERE/../.." && pwd)
-PRV=$ROOT/target/release/prv
-[ -x "$PRV" ] || { echo "no $PRV: cargo build --release -p prv-cli" >&2; exit 1; }
+PRV=${PRV:-$ROOT/target/dist/prv}
+[ -x "$PRV" ] || { echo "no $PRV: cargo build --profile dist -p prv-cli" >&2; exit 1; }
 [ -x "$AUTO_EXE" ] || { echo "no AUTO executable at $AUTO_EXE" >&2; exit 1; }
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 
-# CPU seconds (user + system) of a command run in folder $1, its output discarded
-cpu() { (cd "$1" && /usr/bin/time -f "%U %S" -o "$WORK/t" "${@:2}" >/dev/null 2>&1); awk '{print $1 + $2}' "$WORK/t"; }
+# CPU seconds (user + system) of a command run in folder $1, its output discarded: perf's
+# task-clock (milliseconds in CSV) where perf stat can count it, else time's user + system
+if perf stat -x, -e task-clock -o /dev/null true >/dev/null 2>&1; then
+  cpu() {
+    (cd "$1" && perf stat -x, -e task-clock -o "$WORK/t" "${@:2}" >/dev/null 2>&1)
+    awk -F, '/task-clock/ {print $1 / 1000}' "$WORK/t"
+  }
+else
+  cpu() { (cd "$1" && /usr/bin/time -f "%U %S" -o "$WORK/t" "${@:2}" >/dev/null 2>&1); awk '{print $1 + $2}' "$WORK/t"; }
+fi
 # instructions (cachegrind Ir) of a command run in folder $1
 instructions() {
   (cd "$1" && valgrind --tool=cachegrind --cache-sim=no --cachegrind-out-file="$WORK/cg.out" \
@@ -136,7 +146,7 @@ pairs = [tuple(map(float, l.split())) for l in open(sys.argv[1]) if l.strip()]
 p = statistics.median(x for x, _ in pairs)
 a = statistics.median(y for _, y in pairs)
 r = sorted(x / y for x, y in pairs if y > 0)
-print(f"{sys.argv[2]:<6} {p:10.3f} {a:10.3f} {p / a:8.3f} {r[0]:7.2f}-{r[-1]:<7.2f}")
+print(f"{sys.argv[2]:<6} {p:10.4f} {a:10.4f} {p / a:8.3f} {r[0]:7.2f}-{r[-1]:<7.2f}")
 EOF
   if [ $CACHEGRIND = 1 ]; then
     pi=$(instructions "$dir" "$PRV" "${PRV_ARGS[@]}" "$beta")

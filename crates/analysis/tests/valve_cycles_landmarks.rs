@@ -14,7 +14,7 @@
 //! The branch as it was computed before the sixth session (the mean of |Δx|² as the arclength,
 //! the grazing point where the branch crossed it) keeps the values recorded from `419168f` to
 //! 1e-8; those read the collocation polynomial between mesh points on a mesh of the step history,
-//! and are 4.0e-8 (β = 12), 3.5e-8 (β = 6) and 9.5e-10 (β = 0.41) from the converged values.
+//! and are 4.0e-8 (β = 12), 3.5e-8 (β = 6) and 9.3e-10 (β = 0.41) from the converged values.
 
 use prv_analysis::cycles::{valve_cycles, CyclesOptions, CyclesReport};
 
