@@ -119,6 +119,9 @@ pub use delay::branch::{
 pub use delay::collocation::{
     CollocationNodes, Ddae, Dde, DeflatedFloquet, DelayCycleProblem, DelayedSystem,
 };
+pub use delay::linearised::{
+    integrated_trivial_mode_residual, IntegratedCheck, IntegratedCheckOptions, LinearisedAlongOrbit,
+};
 pub use delay::roots::{
     characteristic_roots, DelayError, LinearDelaySystem, NeutralChain, Root, RootOptions, Spectrum,
 };

@@ -307,3 +307,75 @@ fn deflated_multipliers_are_the_full_set_without_the_trivial_one() {
         );
     }
 }
+
+#[test]
+fn the_trivial_mode_residual_without_the_operator_is_the_one_with_it() {
+    // M v by one forward substitution (trivial_mode_residual) and by the formed operator
+    // (deflated_floquet): the same number up to rounding
+    for (tau, ntst, ncol) in [(1.0, 12, 3), (8.0, 16, 4)] {
+        let p = [1.0, tau];
+        let g = guess(Mesh::uniform(ntst, ncol).unwrap(), 1.0);
+        let sys = Dde(&Rotating);
+        let pr = DelayCycleProblem::new(&sys, &p, 0, &g, None, CollocationNodes::Gauss).unwrap();
+        let u0 = pr.pack(&g, 1.0).unwrap();
+        let pt = initial_point(&pr, &u0, &CycleSettings::default().continuation).unwrap();
+        let formed = pr.deflated_floquet(&pt.u).unwrap().eigen_residual;
+        let applied = pr.trivial_mode_residual(&pt.u).unwrap();
+        assert!(
+            (formed - applied).abs() <= 1e-9 * formed,
+            "τ = {tau}: {formed:e} vs {applied:e}"
+        );
+    }
+}
+
+/// The exact orbit `z = ρ e^{it}` (period 2π) sampled on a uniform mesh.
+fn exact_orbit(rho: f64, ntst: usize, ncol: usize, radius: f64) -> PeriodicOrbit {
+    PeriodicOrbit::from_fn(Mesh::uniform(ntst, ncol).unwrap(), 2, 2.0 * PI, |t, w| {
+        let (s, c) = (2.0 * PI * t).sin_cos();
+        w.copy_from_slice(&[radius * rho * c, radius * rho * s]);
+    })
+}
+
+#[test]
+fn the_integrated_trivial_mode_check_converges_and_fails_on_a_wrong_orbit() {
+    use prv_continuation::{integrated_trivial_mode_residual, IntegratedCheckOptions};
+    let sys = Dde(&Rotating);
+    let (rho, tau) = (1.0, 1.0);
+    let check = |orbit: &PeriodicOrbit, rtol: f64| {
+        let o = IntegratedCheckOptions {
+            rtol,
+            ..Default::default()
+        };
+        integrated_trivial_mode_residual(&sys, orbit, &[rho, tau], &o)
+            .unwrap()
+            .eigen_residual
+    };
+    // the exact orbit interpolated at degree 4: v = ẇ of the interpolant is off by O(h⁴), and the
+    // check falls at that order under mesh refinement (the integration converged)
+    let res: Vec<f64> = [8, 16, 32]
+        .iter()
+        .map(|&n| check(&exact_orbit(rho, n, 4, 1.0), 1e-11))
+        .collect();
+    eprintln!("integrated check on 8, 16, 32 intervals: {res:?}");
+    for w in res.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(order > 3.5, "{res:?}: order {order}");
+    }
+    // the integration tolerance converges the check: tightening it changes the value by a small
+    // fraction once the mesh error dominates
+    let fine = exact_orbit(rho, 16, 4, 1.0);
+    let (a, b) = (check(&fine, 1e-9), check(&fine, 1e-12));
+    assert!((a - b).abs() < 0.05 * b, "rtol 1e-9: {a:e}, 1e-12: {b:e}");
+    // the two methods agree on the same orbit (the collocation check of the corrected orbit)
+    let (orbit, _, _) = solve(rho, tau, 16, 4);
+    let integrated = check(&orbit, 1e-11);
+    let collocation = solve_deflated(rho, tau, 16, 4).eigen_residual;
+    eprintln!("collocated orbit: integrated {integrated:e}, collocation {collocation:e}");
+    assert!(
+        integrated < 10.0 * collocation && collocation < 10.0 * integrated,
+        "{integrated:e} vs {collocation:e}"
+    );
+    // a circle of the wrong radius is no orbit: its derivative is not a Floquet mode
+    let wrong = check(&exact_orbit(rho, 32, 4, 1.001), 1e-11);
+    assert!(wrong > 1e-4 && wrong > 100.0 * res[2], "{wrong:e}");
+}

@@ -91,4 +91,7 @@ pub enum ContinuationError {
     /// An error of the model layer (unknown parameter name, wrong parameter length).
     #[error(transparent)]
     Model(#[from] prv_model::ModelError),
+    /// A time integration failed (the integrated Floquet check of a delayed cycle).
+    #[error(transparent)]
+    Integrate(#[from] prv_integrate::IntegrateError),
 }

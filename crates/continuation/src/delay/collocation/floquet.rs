@@ -146,11 +146,42 @@ impl<S: DelayedSystem + ?Sized> DelayCycleProblem<'_, S> {
     /// The discretised monodromy operator at u (see the module docs): a square row-major matrix
     /// acting on the history values, and its dimension.
     pub fn monodromy(&self, u: &[f64]) -> Result<(Vec<f64>, usize), ContinuationError> {
+        let cols = self.history_size(u);
+        let mut identity = vec![0.0; cols * cols];
+        for r in 0..cols {
+            identity[r * cols + r] = 1.0;
+        }
+        Ok((self.propagate_histories(u, identity, cols)?, cols))
+    }
+
+    /// The number of history values (points × d) the monodromy operator at u acts on.
+    fn history_size(&self, u: &[f64]) -> usize {
+        let hcount = self.history_intervals(self.history_length(u));
+        (hcount * self.mesh.ncol + 1) * self.d
+    }
+
+    /// `M V` for the `k` histories in the columns of the row-major `(history values) × k` matrix
+    /// `histories` ([`DelayCycleProblem::monodromy`] is `M I`): the linearised collocation
+    /// equations solved interval by interval (block forward substitution) from the history
+    /// values, and the values on the last H intervals of `[0, 1]`. One history (k = 1) costs
+    /// one small solve per interval instead of the whole operator.
+    pub fn propagate_histories(
+        &self,
+        u: &[f64],
+        histories: Vec<f64>,
+        k: usize,
+    ) -> Result<Vec<f64>, ContinuationError> {
         let (nt, m, d) = (self.mesh.ntst, self.mesh.ncol, self.d);
         // history intervals: the extended intervals E − H, …, −1 covering [−θ, 0]
         let hcount = self.history_intervals(self.history_length(u));
         let hp = hcount * m + 1; // history points
-        let cols = hp * d;
+        if histories.len() != hp * d * k {
+            return Err(ContinuationError::InvalidInput(format!(
+                "{} history values for {k} histories of {} values",
+                histories.len(),
+                hp * d
+            )));
+        }
         let total = (hcount + nt) * m + 1; // extended points
         let ext = |shift: i64, point: usize| -> Option<usize> {
             let e = (hcount * m) as i64 + shift * (nt * m) as i64 + point as i64;
@@ -161,10 +192,8 @@ impl<S: DelayedSystem + ?Sized> DelayCycleProblem<'_, S> {
         let mut ent = Vec::with_capacity(nc * 12 * (m + 1));
         self.visit(u, false, &mut rows, Some(&mut ent))?;
         // X: extended point values as combinations of the history values
-        let mut x = vec![0.0; total * d * cols];
-        for r in 0..cols {
-            x[r * cols + r] = 1.0;
-        }
+        let mut x = histories;
+        x.resize(total * d * k, 0.0);
         let bs = m * d;
         let mut ent_by_interval: Vec<Vec<Entry>> = vec![Vec::new(); nt];
         for e in ent {
@@ -173,7 +202,7 @@ impl<S: DelayedSystem + ?Sized> DelayCycleProblem<'_, S> {
         for (j, list) in ent_by_interval.iter().enumerate() {
             let first = ext(0, j * m + 1).expect("own interval is in range");
             let mut a = vec![0.0; bs * bs];
-            let mut rhs = vec![0.0; bs * cols];
+            let mut rhs = vec![0.0; bs * k];
             for e in list {
                 let r = e.row - j * bs;
                 let pe = ext(e.shift, e.point).ok_or_else(|| {
@@ -182,8 +211,8 @@ impl<S: DelayedSystem + ?Sized> DelayCycleProblem<'_, S> {
                 if pe >= first && pe < first + m {
                     a[r * bs + (pe - first) * d + e.comp] += e.value;
                 } else if pe < first {
-                    let src = &x[(pe * d + e.comp) * cols..(pe * d + e.comp + 1) * cols];
-                    for (o, s) in rhs[r * cols..(r + 1) * cols].iter_mut().zip(src) {
+                    let src = &x[(pe * d + e.comp) * k..(pe * d + e.comp + 1) * k];
+                    for (o, s) in rhs[r * k..(r + 1) * k].iter_mut().zip(src) {
                         *o -= e.value * s;
                     }
                 } else {
@@ -197,22 +226,18 @@ impl<S: DelayedSystem + ?Sized> DelayCycleProblem<'_, S> {
                 size: bs,
                 pivot_ratio: 0.0,
             })?;
-            lu.solve_many(&mut rhs, cols);
-            x[first * d * cols..(first * d + bs) * cols].copy_from_slice(&rhs);
+            lu.solve_many(&mut rhs, k);
+            x[first * d * k..(first * d + bs) * k].copy_from_slice(&rhs);
         }
-        // M: the values on the last H intervals (points Nm … (N+H)m of the extended mesh)
-        let mut mono = vec![0.0; cols * cols];
-        for r in 0..cols {
-            let src = nt * m * d + r;
-            mono[r * cols..(r + 1) * cols].copy_from_slice(&x[src * cols..(src + 1) * cols]);
-        }
-        if mono.iter().any(|v| !v.is_finite()) {
+        // M V: the values on the last H intervals (points Nm … (N+H)m of the extended mesh)
+        let out = x[nt * m * d * k..(nt * m * d + hp * d) * k].to_vec();
+        if out.iter().any(|v| !v.is_finite()) {
             return Err(ContinuationError::NonFinite {
                 quantity: "monodromy operator",
                 at: u.iter().take(8).copied().collect(),
             });
         }
-        Ok((mono, cols))
+        Ok(out)
     }
 
     /// The Floquet multipliers at u by decreasing modulus, with the index of the trivial one
@@ -281,11 +306,14 @@ impl<S: DelayedSystem + ?Sized> DelayCycleProblem<'_, S> {
         v
     }
 
-    /// The eigen-residual `‖M v − v‖₂ / ‖v‖₂` of the trivial mode at u alone (no eigenvalues).
+    /// The eigen-residual `‖M v − v‖₂ / ‖v‖₂` of the trivial mode at u alone (no eigenvalues;
+    /// M v by [`DelayCycleProblem::propagate_histories`], without forming M).
     pub fn trivial_mode_residual(&self, u: &[f64]) -> Result<f64, ContinuationError> {
-        let (mono, n) = self.monodromy(u)?;
         let v = self.trivial_mode(u);
-        Ok(eigen_residual(&mono, n, &v))
+        let mv = self.propagate_histories(u, v.clone(), 1)?;
+        let r2: f64 = mv.iter().zip(&v).map(|(a, b)| (a - b).powi(2)).sum();
+        let v2: f64 = v.iter().map(|x| x * x).sum();
+        Ok((r2 / v2).sqrt())
     }
 
     /// The well-conditioned Floquet check at u (see the module docs): the eigen-residual of the
