@@ -9,7 +9,8 @@
 //! ```
 //!
 //! With the single argument `all`: every flow-reversal cycle of the branch with the default
-//! [`FlowReversalRefinement`] (its residual, intervals and CPU-independent size), in parallel.
+//! [`FlowReversalRefinement`] (its residual, intervals and CPU-independent size), in parallel;
+//! `all-2`: the same with the correction on the uniform base mesh first and two aligned rounds.
 
 use prv_analysis::pipe::PipeCase;
 use prv_analysis::pipe_cycles::{flow_reverses, pipe_cycle_branch, PipeCycleOptions};
@@ -42,38 +43,58 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (_, raw) = pipe_cycle_branch(&case, &o)?;
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args == ["all"] {
-        return every_flow_reversal_cycle(&raw);
+        return every_flow_reversal_cycle(&raw, &FlowReversalRefinement::default());
+    }
+    if args == ["all-2"] {
+        // the correction on the uniform base mesh first, then two aligned rounds
+        let r = FlowReversalRefinement {
+            uniform_start: true,
+            rounds: 2,
+            ..Default::default()
+        };
+        return every_flow_reversal_cycle(&raw, &r);
     }
     for k in args {
         let c = &raw.points[k.parse::<usize>()?];
         let mut params = raw.params.clone();
         params[2] = c.parameter;
         println!("cycle {k}: β = {}", c.parameter);
-        // (base NTST, NCOL, copy periods, grading; grading 0: the uniform mesh)
-        for (n, m, copies, grading) in [
-            (200, 4, 0.0, 0),
-            (200, 7, 0.0, 0),
-            (400, 7, 0.0, 0),
-            (200, 7, 1.0, 3),
-            (100, 7, 3.0, 3),
-            (200, 7, 3.0, 3),
+        // (base NTST, NCOL, copy periods, grading, rounds, copy decay, uniform start; grading 0:
+        // the uniform mesh)
+        for (n, m, copies, grading, rounds, decay, uniform) in [
+            (200, 4, 0.0, 0, 1, 0.0, false),
+            (200, 7, 0.0, 0, 1, 0.0, false),
+            (400, 7, 0.0, 0, 1, 0.0, false),
+            (200, 7, 1.0, 3, 3, 0.0, false),
+            (100, 7, 3.0, 3, 3, 0.0, false),
+            (200, 7, 3.0, 3, 3, 0.0, false),
+            (200, 7, 3.0, 3, 1, 0.0, true),
+            (200, 7, 3.0, 3, 2, 0.0, true),
+            (200, 7, 3.0, 3, 1, 1e-2, true),
+            (200, 7, 3.0, 3, 1, 1e-1, true),
+            (100, 7, 3.0, 3, 1, 1e-2, true),
         ] {
             let r = FlowReversalRefinement {
                 base_ntst: n,
                 ncol: m,
                 copy_periods: copies,
                 grading,
-                rounds: if grading == 0 { 1 } else { 3 },
+                rounds,
+                copy_decay: decay,
+                uniform_start: uniform,
                 ..Default::default()
             };
+            let start = std::time::Instant::now();
             match refine_flow_reversal_cycle(c, &params, &r) {
                 Ok(f) => println!(
-                    "  base {n} m {m} copies {copies} grading {grading}: NTST {}, T {:.12}, \
-                     max f {:.10}, residual {:.2e}, zeros {:?}",
+                    "  base {n} m {m} copies {copies} grading {grading} rounds {rounds} decay \
+                     {decay} uniform start {uniform}: NTST {}, T {:.12}, max f {:.10}, residual \
+                     {:.2e}, {:.2} s, zeros {:?}",
                     f.orbit.mesh.ntst,
                     f.orbit.period,
                     largest(&f.orbit, 3),
                     f.eigen_residual,
+                    start.elapsed().as_secs_f64(),
                     f.zeros
                 ),
                 Err(e) => println!("  base {n} m {m} copies {copies}: {e}"),
@@ -83,10 +104,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// The default refinement of every flow-reversal cycle of `raw`: one line each, then the count
+/// The refinement `refinement` of every flow-reversal cycle of `raw`: one line each, then the count
 /// verified to 1e-6.
 fn every_flow_reversal_cycle(
     raw: &prv_continuation::delay::branch::DelayCycleBranch,
+    refinement: &FlowReversalRefinement,
 ) -> Result<(), Box<dyn std::error::Error>> {
     use rayon::prelude::*;
     let ks: Vec<usize> = (0..raw.points.len())
@@ -98,7 +120,7 @@ fn every_flow_reversal_cycle(
             let c = &raw.points[k];
             let mut params = raw.params.clone();
             params[2] = c.parameter;
-            match refine_flow_reversal_cycle(c, &params, &FlowReversalRefinement::default()) {
+            match refine_flow_reversal_cycle(c, &params, refinement) {
                 Ok(f) => (k, f.eigen_residual, format!("NTST {}", f.orbit.mesh.ntst)),
                 Err(e) => (k, f64::INFINITY, e.to_string()),
             }

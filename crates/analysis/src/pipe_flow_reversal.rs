@@ -100,6 +100,14 @@ pub struct FlowReversalRefinement {
     pub rounds: usize,
     /// Samples per mesh interval of the zero search. Default 16.
     pub samples: usize,
+    /// The copies of a zero stop once the product of the moduli of the reflection factors
+    /// `2∂G/∂c − 1` at the copies so far (the factor by which the renewal equation carries the
+    /// jump on, [`reflection_factor`]) falls below this (0: all copies up to `copy_periods`).
+    /// Default 0.
+    pub copy_decay: f64,
+    /// Correct the cycle on the uniform base mesh before the first zero search (the zeros are
+    /// then those of a cycle of degree `ncol`, not of the input cycle). Default false.
+    pub uniform_start: bool,
 }
 
 impl Default for FlowReversalRefinement {
@@ -111,6 +119,8 @@ impl Default for FlowReversalRefinement {
             grading: 3,
             rounds: 3,
             samples: 16,
+            copy_decay: 0.0,
+            uniform_start: false,
         }
     }
 }
@@ -198,15 +208,41 @@ pub fn break_mesh(breaks: &[f64], o: &FlowReversalRefinement) -> Result<Mesh, Co
     Mesh::new(t, o.ncol)
 }
 
+/// The reflection factor `∂f/∂f_τ = 2∂G/∂c − 1` of the renewal equation at phase t of `orbit`
+/// (parameters `params`, τ = `params[4]`): the solved row `f = G(φ y1, y3 + 2 f_τ) − f_τ`
+/// carries a perturbation (or a jump) of `f(t − τ)` to `f(t)` multiplied by it.
+pub fn reflection_factor(orbit: &PeriodicOrbit, params: &[f64], t: f64) -> f64 {
+    let (mut w, mut wd) = ([0.0; 4], [0.0; 4]);
+    orbit.eval(t, &mut w);
+    orbit.eval(t - params[4] / orbit.period, &mut wd);
+    2.0 * valve_flow(&w, &wd, params).1 - 1.0
+}
+
 /// The breaks of `orbit`: the zeros of the pressure drop and their delay copies
-/// `t0 + kτ/T` for `kτ ≤ o.copy_periods · T`.
-fn breaks_of(zeros: &[f64], period: f64, tau: f64, o: &FlowReversalRefinement) -> Vec<f64> {
-    let theta = tau / period;
+/// `t0 + kτ/T` for `kτ ≤ o.copy_periods · T`, while the product of the reflection factors at the
+/// copies stays at least `o.copy_decay`.
+fn breaks_of(
+    zeros: &[f64],
+    orbit: &PeriodicOrbit,
+    params: &[f64],
+    o: &FlowReversalRefinement,
+) -> Vec<f64> {
+    let theta = params[4] / orbit.period;
     let copies = (o.copy_periods / theta).floor() as usize;
-    zeros
-        .iter()
-        .flat_map(|&t0| (0..=copies).map(move |k| t0 + k as f64 * theta))
-        .collect()
+    let mut breaks = Vec::new();
+    for &t0 in zeros {
+        breaks.push(t0);
+        let mut carried = 1.0;
+        for k in 1..=copies {
+            let t = t0 + k as f64 * theta;
+            carried *= reflection_factor(orbit, params, t).abs();
+            if carried < o.copy_decay {
+                break;
+            }
+            breaks.push(t);
+        }
+    }
+    breaks
 }
 
 /// Newton's method at fixed β (the last unknown) for the cycle `orbit` of `pr`; returns the
@@ -270,15 +306,23 @@ pub fn refine_flow_reversal_cycle(
     let index = sys.parameter_index("beta")?;
     let tau = params[4];
     let mut orbit = c.orbit.remesh(Mesh::uniform(o.base_ntst, o.ncol)?);
+    if o.uniform_start {
+        let pr =
+            DelayCycleProblem::new(&sys, params, index, &orbit, None, CollocationNodes::Radau)?;
+        orbit = pr.unpack(&correct_at_fixed_beta(&pr, &orbit, c.parameter)?);
+    }
     let mut zeros = pressure_drop_zeros(&orbit, tau, o.samples);
     let mut eigen_residual = f64::INFINITY;
-    for _ in 0..o.rounds.max(1) {
-        let mesh = break_mesh(&breaks_of(&zeros, orbit.period, tau, o), o)?;
+    let rounds = o.rounds.max(1);
+    for round in 0..rounds {
+        let mesh = break_mesh(&breaks_of(&zeros, &orbit, params, o), o)?;
         let start = orbit.remesh(mesh);
         let pr =
             DelayCycleProblem::new(&sys, params, index, &start, None, CollocationNodes::Radau)?;
         let u = correct_at_fixed_beta(&pr, &start, c.parameter)?;
-        eigen_residual = pr.trivial_mode_residual(&u)?;
+        if round + 1 == rounds {
+            eigen_residual = pr.trivial_mode_residual(&u)?;
+        }
         orbit = pr.unpack(&u);
         zeros = pressure_drop_zeros(&orbit, tau, o.samples);
     }
@@ -365,6 +409,22 @@ mod tests {
                     solved[i]
                 );
             }
+        }
+    }
+
+    #[test]
+    fn the_reflection_factor_is_the_derivative_of_the_solved_flow_in_the_delayed_flow() {
+        // f = G(φ y1, y3 + 2 f_τ) − f_τ differentiated in f_τ by central differences, on
+        // constant orbits with u of both signs
+        for (y1, y3, fd) in [(0.3, 5.0, 1.0), (0.05, -0.2, 0.09), (0.2, 0.01, -0.004)] {
+            let orbit = PeriodicOrbit::from_fn(Mesh::uniform(4, 4).unwrap(), 4, 5.0, |_, w| {
+                w.copy_from_slice(&[y1, 0.0, y3, fd]);
+            });
+            let flow = |x: f64| pipe_valve_flow(P[PHI] * y1, y3 + 2.0 * x) - x;
+            let h = 1e-7;
+            let fd_slope = (flow(fd + h) - flow(fd - h)) / (2.0 * h);
+            let r = reflection_factor(&orbit, &P, 0.3);
+            assert!((r - fd_slope).abs() < 1e-6, "{r} vs {fd_slope}");
         }
     }
 

@@ -10,11 +10,12 @@ use prv_analysis::pipe_cycles::{
     REFINED_DEGREE,
 };
 use prv_analysis::pipe_flow_reversal::{
-    orbit_eigen_residual, refine_flow_reversal_cycle, FlowReversalRefinement,
+    orbit_eigen_residual, refine_flow_reversal_cycle, FlowReversalRefinement, SolvedFlowPipe,
 };
 use prv_continuation::{
-    delay_cycle_floquet, refine_delay_cycle, CollocationNodes, ContinuationProblem, CyclePoint,
-    Ddae, DelayCycleProblem, DelayCycleSettings, DelayedSystem, Mesh, MeshRefinement,
+    delay_cycle_floquet, integrated_trivial_mode_residual, refine_delay_cycle, CollocationNodes,
+    ContinuationProblem, CyclePoint, Ddae, DelayCycleProblem, DelayCycleSettings, DelayedSystem,
+    IntegratedCheckOptions, Mesh, MeshRefinement,
 };
 use prv_model::VesselValvePipe;
 
@@ -278,4 +279,95 @@ fn fig10_q10_flow_reversal_cycle_is_verified_on_a_mesh_aligned_to_the_pressure_d
     let rho = orbit_eigen_residual(&wrong, c.parameter, &params).unwrap();
     eprintln!("perturbed: {rho:.2e}");
     assert!(rho > 1e-5, "{rho}");
+}
+
+#[test]
+fn fig10_q10_integrated_check_agrees_with_the_collocation_check_and_does_not_verify_a_flow_reversal_cycle(
+) {
+    // the trivial mode checked a second way: M v by integrating the DDAE linearised along the
+    // orbit (prv-integrate's adaptive DDAE stepper) instead of the collocation's discretised M
+    let (_, raw) = pipe_cycle_branch(&case(10.0), &options(false)).unwrap();
+    let sys = SolvedFlowPipe::default();
+    let o = IntegratedCheckOptions::default();
+    let params_at = |beta: f64| {
+        let mut p = raw.params.clone();
+        p[2] = beta;
+        p
+    };
+    let (mut compared, mut resolved) = (0, 0);
+    for c in raw.points.iter().step_by(3) {
+        let p = params_at(c.parameter);
+        let collocation = orbit_eigen_residual(&c.orbit, c.parameter, &p).unwrap();
+        let integrated = integrated_trivial_mode_residual(&sys, &c.orbit, &p, &o)
+            .unwrap()
+            .eigen_residual;
+        if collocation > 1e-5 {
+            // where the orbit's own error dominates, both methods measure it
+            let ratio = integrated / collocation;
+            assert!(
+                (0.5..2.0).contains(&ratio),
+                "β = {}: {integrated:e} vs {collocation:e}",
+                c.parameter
+            );
+            compared += 1;
+        } else if collocation <= 1e-7 {
+            // and a resolved cycle passes both (the integration error is below the check)
+            assert!(integrated <= 1e-6, "β = {}: {integrated:e}", c.parameter);
+            resolved += 1;
+        }
+    }
+    eprintln!("{compared} cycles compared above 1e-5, {resolved} resolved");
+    assert!(compared >= 10 && resolved >= 10, "{compared}, {resolved}");
+    // the flow-reversal cycle of the tests above on a uniform mesh of degree 7: the integrated
+    // check fails it too, so the collocation check failed on the orbit's derivative (the jump of
+    // f'' between mesh points), not on the discretisation of M
+    let first = raw
+        .points
+        .iter()
+        .position(|c| flow_reverses(c, TAU))
+        .unwrap();
+    let c = &raw.points[first + (raw.points.len() - first) / 4];
+    let p = params_at(c.parameter);
+    let uniform = FlowReversalRefinement {
+        base_ntst: 400,
+        grading: 0,
+        rounds: 1,
+        ..Default::default()
+    };
+    let f = refine_flow_reversal_cycle(c, &p, &uniform).unwrap();
+    let integrated = integrated_trivial_mode_residual(&sys, &f.orbit, &p, &o)
+        .unwrap()
+        .eigen_residual;
+    eprintln!(
+        "β = {}: uniform NTST 400 degree 7: collocation {:.2e}, integrated {integrated:.2e}",
+        c.parameter, f.eigen_residual
+    );
+    assert!(
+        integrated > 5e-6 && f.eigen_residual > 5e-6,
+        "{integrated:e}"
+    );
+    // a wrong cycle fails the integrated check: f of a resolved cycle perturbed by 1e-4 of its
+    // amplitude
+    let good = &raw.points[first / 2];
+    let mut wrong = good.orbit.clone();
+    let fmax = wrong
+        .values
+        .chunks(4)
+        .map(|w| w[3].abs())
+        .fold(0.0, f64::max);
+    for (k, w) in wrong.values.chunks_mut(4).enumerate() {
+        let t = wrong.mesh.time(k);
+        w[3] += 1e-4 * fmax * (2.0 * std::f64::consts::PI * t).sin();
+    }
+    let p = params_at(good.parameter);
+    let (before, after) = (
+        integrated_trivial_mode_residual(&sys, &good.orbit, &p, &o)
+            .unwrap()
+            .eigen_residual,
+        integrated_trivial_mode_residual(&sys, &wrong, &p, &o)
+            .unwrap()
+            .eigen_residual,
+    );
+    eprintln!("resolved cycle {before:.2e}, perturbed {after:.2e}");
+    assert!(before <= 1e-6 && after > 1e-5, "{before:e} → {after:e}");
 }
