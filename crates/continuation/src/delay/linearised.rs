@@ -230,7 +230,8 @@ pub struct IntegratedCheck {
 /// `ρ = ‖M v − v‖₂/‖v‖₂` of the trivial mode `v = ẇ` of `orbit` (a periodic orbit of `sys` at
 /// `params`), with M v by integration of the linearised system over one period from the
 /// history v (see the module docs): `v` and `M v` compared at `o.samples` equidistant times of
-/// the last τ_max of the period (all d components).
+/// the last τ_max of the period (all d components). Needs `0 < τ_max ≤ T` (for longer delays the
+/// last τ_max of the period would reach back into the history itself).
 pub fn integrated_trivial_mode_residual<S: DelayedSystem + ?Sized>(
     sys: &S,
     orbit: &PeriodicOrbit,
