@@ -463,11 +463,16 @@ impl Diagram {
                 }
             }
         }
+        // one value, or none (an empty diagram: the window around 0, never an infinite one,
+        // on which plotters' key points never end)
+        let single = |r: (f64, f64)| if r.0.is_finite() { r.0 } else { 0.0 };
         if xr.0.partial_cmp(&xr.1) != Some(std::cmp::Ordering::Less) {
-            xr = (xr.0.min(0.0), xr.0.max(0.0) + 1.0);
+            let x = single(xr);
+            xr = (x.min(0.0), x.max(0.0) + 1.0);
         }
         if yr.0.partial_cmp(&yr.1) != Some(std::cmp::Ordering::Less) {
-            yr = (yr.0.min(0.0) - 1.0, yr.1.max(0.0) + 1.0);
+            let y = single(yr);
+            yr = (y.min(0.0) - 1.0, y.max(0.0) + 1.0);
         }
         if let Some(r) = self.y_range.filter(|r| r.0 < r.1) {
             yr = r;
@@ -932,5 +937,36 @@ mod tests {
         assert_eq!(labels, ["c (stable)", "", "c (unstable)", "", "", ""]);
         assert_eq!(s[2].style, Style::Dashed);
         assert_eq!(s[4].style, Style::Line);
+    }
+
+    #[test]
+    fn an_empty_or_one_point_diagram_has_a_finite_window_and_is_drawn() {
+        let diagram = |points: Vec<(f64, f64)>| Diagram {
+            title: "t".into(),
+            x_desc: "x".into(),
+            y_desc: "y".into(),
+            series: vec![Series {
+                label: "s".into(),
+                points,
+                color: BRANCH_COLOURS.0,
+                style: Style::Dots,
+            }],
+            bands: Vec::new(),
+            y_range: None,
+        };
+        // no point at all (e.g. `pipe-boundaries` with no boundary in its β window): the x
+        // window was [0, ∞), on which plotters' key points never ended
+        let ((x0, x1), (y0, y1)) = diagram(Vec::new()).ranges();
+        assert!(x0.is_finite() && x1.is_finite() && x0 < x1, "{x0} {x1}");
+        assert!(y0.is_finite() && y1.is_finite() && y0 < y1, "{y0} {y1}");
+        let ((x0, x1), (y0, y1)) = diagram(vec![(3.0, 7.0)]).ranges();
+        assert!(x0 <= 3.0 && 3.0 < x1 && y0 < 7.0 && 7.0 < y1);
+        let dir = std::env::temp_dir().join(format!("prv-plot-empty-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        diagram(Vec::new())
+            .save(&dir.join("e.png"), &dir.join("e.svg"))
+            .unwrap();
+        assert!(dir.join("e.svg").exists());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -643,6 +643,101 @@ fn pipe_chart_writes_its_files_and_counts() {
 }
 
 #[test]
+fn pipe_chart_without_real_crossing_frequencies_still_counts_the_roots() {
+    // ζ = 1.2, δ = 9, q = 8: (2 − 2ζ² + δ/y1*)² < 2δ/y1* + 3, so Eq 39 has no real frequency
+    // and no boundary of Eq 56 exists; the chart still counts the roots (no unstable root at
+    // the four points, also by the argument principle of benches/peers/audit) and writes its
+    // files, with `omegas` null (it used to end with exit code 2 after writing the CSV)
+    let dir = scratch("pipe-chart-no-eq39");
+    let o = prv(&[
+        "--delta",
+        "9",
+        "pipe-chart",
+        "--q",
+        "8",
+        "--zeta",
+        "1.2",
+        "--phi",
+        "60",
+        "--tau",
+        "0.2:0.9:2",
+        "--beta",
+        "0.5:15:2",
+        "--format",
+        "json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["omegas"].is_null(), "{}", v["omegas"]);
+    assert_eq!(v["unstable_root_counts"], serde_json::json!({"0": 4}));
+    let files = v["files"].as_array().unwrap();
+    assert_eq!(files.len(), 3);
+    for f in files {
+        assert!(std::path::Path::new(f.as_str().unwrap()).exists(), "{f}");
+    }
+    let table = prv(&[
+        "--delta",
+        "9",
+        "pipe-chart",
+        "--q",
+        "8",
+        "--zeta",
+        "1.2",
+        "--phi",
+        "60",
+        "--tau",
+        "0.2:0.9:2",
+        "--beta",
+        "0.5:15:2",
+        "--resume",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        table.status.success(),
+        "{}",
+        String::from_utf8_lossy(&table.stderr)
+    );
+    assert!(String::from_utf8_lossy(&table.stdout).contains("Eq 39 has no real frequency"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn pipe_boundaries_with_no_boundary_in_the_beta_window_end_and_write_their_files() {
+    // at τ = 0.25, q = 3 and 3.5 the boundaries of Eq 56 lie near β = 7 and 60: none in
+    // [0.2, 5], so the figure has no point (it used to hang in the axis ticks of an infinite
+    // window); the one region is stable, as benches/peers/audit's argument principle finds
+    let dir = scratch("pipe-boundaries-empty");
+    let o = prv(&[
+        "pipe-boundaries",
+        "--zeta",
+        "0.39",
+        "--phi",
+        "48.2",
+        "--tau",
+        "0.25",
+        "--q",
+        "3:3.5:2",
+        "--beta",
+        "0.2:5:8",
+        "--format",
+        "json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["points"].as_array().map(Vec::len), Some(0));
+    assert_eq!(v["delays"][0]["max_unstable_roots"], 0);
+    for f in v["files"].as_array().unwrap() {
+        assert!(std::path::Path::new(f.as_str().unwrap()).exists(), "{f}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn pipe_chart_records_failed_points_and_draws_them_grey() {
     // one Newton step per root: the roots of the unstable cells (and of some stable ones) do not
     // converge, so those cells fail; a stable cell whose candidates all lie in the open left

@@ -168,10 +168,24 @@ impl ChartFigure {
     }
 }
 
+/// The crossing frequencies ω₁ < ω₂ of Eq 39 at the chart's case, or `None` where Eq 39 has no
+/// real frequency (then Eq 56 gives no boundary: the chart has its counts and no curves).
+fn crossing_frequencies(case: &PipeCase) -> Result<Option<[f64; 2]>, CliError> {
+    match case.linearisation()?.critical_frequencies() {
+        Ok(w) => Ok(Some(w)),
+        Err(prv_model::ModelError::NoSolution { .. }) => Ok(None),
+        Err(e) => Err(e.into()),
+    }
+}
+
 /// The closed-form boundaries β_cr(τ; ω₁,₂) of Eq 56 inside the chart's window, on a fine τ
-/// grid, split where they leave the window or do not exist.
+/// grid, split where they leave the window or do not exist (none where Eq 39 has no real
+/// frequency).
 fn boundary_curves(grid: &PipeChartGrid) -> Result<Vec<Curve>, CliError> {
     let (case, tau, beta) = (&grid.case, &grid.tau, &grid.beta);
+    if crossing_frequencies(case)?.is_none() {
+        return Ok(Vec::new());
+    }
     let fine = Axis::new("--tau", tau.min, tau.max, (8 * tau.n).max(400), false)?;
     let mut curves = Vec::new();
     for (k, (colour, label)) in [
@@ -389,7 +403,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     require_a_computed_point(&index)?;
     let files = write_chart_indexed(&a.out, &grid, &index)?;
     let case = grid.case;
-    let omegas = case.linearisation()?.critical_frequencies()?;
+    let omegas = crossing_frequencies(&case)?;
     let v = object([
         ("chart", json!(name)),
         ("case", json!(case)),

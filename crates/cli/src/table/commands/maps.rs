@@ -118,7 +118,14 @@ pub fn pipe_chart_page(title: String, value: &Value) -> Page {
             num_or_dash(number(grid, "nodes"))
         ),
     )
-    .fact("crossing frequencies (Eq 39) [-]", omegas.join(", "));
+    .fact(
+        "crossing frequencies (Eq 39) [-]",
+        if omegas.is_empty() {
+            "none (Eq 39 has no real frequency: no boundary of Eq 56)".to_string()
+        } else {
+            omegas.join(", ")
+        },
+    );
     let mut counts = Rows::new(&["unstable roots", "cells"]);
     if let Some(map) = value.get("unstable_root_counts").and_then(Value::as_object) {
         for (roots, cells) in map {
