@@ -47,11 +47,12 @@ HERE = pathlib.Path(__file__).resolve().parent
 WORK = pathlib.Path(tempfile.mkdtemp(prefix="prv-audit-"))
 
 
-def prv(*args: Any, delta: Optional[float] = None) -> Any:
-    """``prv --format json [--delta D] ARGS`` parsed."""
+def prv(*args: Any, delta: Optional[float] = None, timeout: float = 300.0) -> Any:
+    """``prv --format json [--delta D] ARGS`` parsed (CalledProcessError on a failure,
+    TimeoutExpired after ``timeout`` seconds)."""
     head = [str(PRV), "--format", "json"] + (["--delta", repr(float(delta))] if delta is not None else [])
     words = [a if isinstance(a, str) else repr(float(a)) for a in args]
-    done = subprocess.run(head + words, capture_output=True, text=True, check=True)
+    done = subprocess.run(head + words, capture_output=True, text=True, check=True, timeout=timeout)
     return json.loads(done.stdout)
 
 
@@ -290,13 +291,20 @@ def audit_pipe_boundaries(rng: np.random.Generator, n: int) -> None:
     roots_row = row("2", "pipe boundary β from prv's roots vs det M(iω) = 0", 1e-8)
     imag_row = row("2", "  Im of that β (real at the frequencies of Eq 39)", 1e-12, relative=False, scaled=True)
     side_row = row("2", "root counts below/above a boundary (±2 % in β)", 0.0)
+    run_row = row("2", "pipe-boundaries runs (answer within 60 s)", 0.0)
     cases = [pipe_case(rng) for _ in range(n)]
     for i, c in enumerate(cases):
         tau = float(rng.uniform(0.01, 1.0))
         qs = sorted(log_uniform(rng, 0.2, 12.0) for _ in range(2))
-        res = prv("pipe-boundaries", "--zeta", c["zeta"], "--phi", c["phi"], "--tau", tau,
-                  "--q", f"{qs[0]!r}:{qs[1]!r}:2", "--beta", "0.1:20:60", "--out", str(WORK / f"pb{i}"),
-                  delta=c["delta"])
+        args = ["pipe-boundaries", "--zeta", c["zeta"], "--phi", c["phi"], "--tau", tau,
+                "--q", f"{qs[0]!r}:{qs[1]!r}:2", "--beta", "0.1:20:60", "--out", str(WORK / f"pb{i}")]
+        try:
+            res = prv(*args, delta=c["delta"], timeout=60.0)
+            run_row.agree(True, "")
+        except subprocess.TimeoutExpired:
+            words = " ".join(a if isinstance(a, str) else repr(a) for a in args[:-2])
+            run_row.agree(False, f"--delta {c['delta']!r} {words}", "no answer within 60 s")
+            continue
         for p in res["points"]:
             where = f"ζ={c['zeta']:.6g} φ={c['phi']:.6g} δ={c['delta']:.6g} τ={tau:.6g} q={p['q']:.6g} branch {p['branch']}"
             freqs = ind.eq39_frequencies(p["q"], c["zeta"], c["delta"])
@@ -328,7 +336,7 @@ def smooth_rhs(zeta: float, beta: float, q: float, delta: float):
 def settled_cycle(zeta: float, beta: float, q: float, delta: float, y0: Sequence[float]) -> Tuple[float, float, float]:
     """(period, y1_min, y1_max) of the attractor reached from y0 without the seat: DOP853 at
     rtol 1e-12, in chunks of 400 time units until the last return's maximum and period move by
-    less than 1e-10 from the previous chunk's; period from the upward crossings of y2 = 0
+    less than 1e-9 from the previous chunk's (at most 40 chunks); period from the upward crossings of y2 = 0
     (minima of y1) located by solve_ivp's events, extrema from the events y2 = 0."""
     rhs = smooth_rhs(zeta, beta, q, delta)
 
@@ -344,7 +352,7 @@ def settled_cycle(zeta: float, beta: float, q: float, delta: float, y0: Sequence
         period = ty[rising[-1]] - ty[rising[-2]]
         current = (period, yy[rising[-1]][0], yy[falling[-1]][0])
         y = sol.y[:, -1]
-        if previous is not None and all(abs(a - b) < 1e-10 for a, b in zip(current, previous)):
+        if previous is not None and all(abs(a - b) < 1e-9 for a, b in zip(current, previous)):
             return current
         previous = current
     raise RuntimeError(f"no settled cycle at ζ={zeta} β={beta} q={q} δ={delta}")
@@ -363,12 +371,16 @@ def audit_cycles(rng: np.random.Generator, n: int) -> None:
     for i, (zeta, beta, delta, q_cr) in enumerate(cases):
         res = prv("cycles", "--zeta", zeta, "--beta", beta, "--q-min", min(0.5, 0.5 * q_cr),
                   "--q-max", min(12.0, 1.5 * q_cr), "--out", str(WORK / f"cyc{i}"), delta=delta)
+        # stable, clear of the seat, and with an amplitude of at least 5 % of the lift (the
+        # branch runs up or down in q from the Hopf point)
         good = [p for p in res["points"] if p["stability"] == "stable" and p["y1_min"] > 0.05 * p["y1_max"]
-                and p["q"] > res["hopf"]["q"] + 0.02 * q_cr]
+                and p["y1_max"] - p["y1_min"] > 0.05 * p["y1_max"]]
         for p in (good[len(good) // 3], good[(2 * len(good)) // 3]) if len(good) >= 3 else good:
             where = f"ζ={zeta:.6g} β={beta:.6g} δ={delta:.6g} q={p['q']:.9g}"
+            # started at prv's maximum lift over the equilibrium pressure (not on prv's orbit: the
+            # run must converge to the attractor, checked chunk by chunk)
             y1 = ind.equilibrium_lift(p["q"], delta)
-            period, lo, hi = settled_cycle(zeta, beta, p["q"], delta, [1.02 * y1, 0.0, y1 + delta])
+            period, lo, hi = settled_cycle(zeta, beta, p["q"], delta, [p["y1_max"], 0.0, y1 + delta])
             period_row.add(period, p["period"], where)
             max_row.add(hi, p["y1_max"], where)
             min_row.add(lo, p["y1_min"], where)
@@ -466,17 +478,17 @@ def audit_impacts(rng: np.random.Generator, n: int) -> None:
 
 def own_class(zeta: float, beta: float, q: float, delta: float) -> str:
     """My reading of the steady-state rule (docs/commands.md, Steady states) on a run of 1000 from
-    the opening: the second half's lift maxima (y2 = 0 falling); impacts in it and maxima
-    repeating with a period of at most 32 returns: chatter (not repeating: irregular); no impacts
-    and the maxima approaching the equilibrium: equilibrium; else oscillation."""
+    the opening, with the impacts as the Poincaré section of a motion that impacts: impacts in
+    the second half and the intervals between them repeating (to 1e-6) with a period of at most
+    32 impacts: chatter (not repeating: irregular); no impacts and the lift within 1e-3 of the
+    equilibrium over the last 100: equilibrium; else oscillation."""
     impacts, t, y = impact_simulation(zeta, beta, q, delta, 1000.0, rtol=1e-10)
     late = t >= 500.0
-    y1s, y2s = y[0, late], y[1, late]
-    peaks = y1s[1:-1][(y2s[:-2] > 0.0) & (y2s[1:-1] <= 0.0)]
+    y1s = y[0, late]
     if any(ti >= 500.0 for ti in impacts):
-        tail = peaks[-40:]
+        gaps = np.diff([ti for ti in impacts if ti >= 500.0])[-80:]
         for period in range(1, 33):
-            if len(tail) > period + 8 and np.max(np.abs(tail[period:] - tail[:-period])) < 1e-4:
+            if len(gaps) > period + 8 and np.max(np.abs(gaps[period:] - gaps[:-period])) < 1e-6:
                 return "chatter"
         return "irregular"
     y1_eq = ind.equilibrium_lift(q, delta)
@@ -619,7 +631,10 @@ def main() -> int:
             audit_convert_and_verdict()
             continue
         for k, (fun, n) in enumerate(zip(spec[::2], spec[1::2])):
-            fun(np.random.default_rng([args.seed, int(section), k]), n)
+            try:
+                fun(np.random.default_rng([args.seed, int(section), k]), n)
+            except Exception as err:  # a crash of one check is a failed row, the others still run
+                row(section, f"{fun.__name__} completed", 0.0).agree(False, "", repr(err))
     ok = print_table()
     if args.json:
         args.json.write_text(json.dumps([r.__dict__ | {"passed": r.passed} for r in TABLE], indent=1))

@@ -208,12 +208,17 @@ def contour_betas(q: float, zeta: float, delta: float) -> List[float]:
     c1 = h1 - c0 - c2
     roots = np.roots([c2, c1, c0])
     betas = sorted(float(r.real) for r in roots if abs(r.imag) < 1e-12 * abs(r) and r.real > 0.0)
-    # polish each on H2 itself by bisection in a 1e-6 bracket
+    # polish each on H2 itself by secant steps
     polished = []
     for b in betas:
-        lo, hi = b * (1 - 1e-6), b * (1 + 1e-6)
-        f = lambda x: hurwitz_h2(q, x, zeta, delta)  # noqa: E731
-        polished.append(bisect(f, lo, hi) if (f(lo) < 0) != (f(hi) < 0) else b)
+        x0, x1 = b, b * (1.0 + 1e-7)
+        f0, f1 = hurwitz_h2(q, x0, zeta, delta), hurwitz_h2(q, x1, zeta, delta)
+        for _ in range(4):
+            if f1 == f0:
+                break
+            x0, x1, f0 = x1, x1 - f1 * (x1 - x0) / (f1 - f0), f1
+            f1 = hurwitz_h2(q, x1, zeta, delta)
+        polished.append(x1)
     return polished
 
 

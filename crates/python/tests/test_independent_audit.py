@@ -80,7 +80,7 @@ def test_hopf_points_and_first_lyapunov_coefficient(cli: Any, zeta: float, beta:
 
 
 def test_bautin_point_of_the_paper_s_contour(cli: Any) -> None:
-    mine = ind.bautin_points(0.39, 3.0, 0.1, 300.0)
+    mine = ind.bautin_points(0.39, 3.0, 0.1, 300.0, n=150)
     theirs = cli("bautin", "--zeta", "0.39")
     assert len(mine) == len(theirs) == 1
     (q, beta, omega), t = mine[0], theirs[0]
