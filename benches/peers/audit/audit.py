@@ -358,6 +358,12 @@ def settled_cycle(zeta: float, beta: float, q: float, delta: float, y0: Sequence
     raise RuntimeError(f"no settled cycle at ζ={zeta} β={beta} q={q} δ={delta}")
 
 
+def nontrivial_modulus(point: Dict[str, Any]) -> float:
+    """The largest modulus of a cycle's multipliers other than the one nearest 1."""
+    mu = sorted((complex(m["re"], m["im"]) for m in point["multipliers"]), key=lambda m: abs(m - 1.0))
+    return max(abs(m) for m in mu[1:])
+
+
 def audit_cycles(rng: np.random.Generator, n: int) -> None:
     period_row = row("3", "stable smooth cycle period (prv cycles vs solve_ivp)", 1e-6)
     max_row = row("3", "stable smooth cycle y1_max", 1e-6)
@@ -371,10 +377,10 @@ def audit_cycles(rng: np.random.Generator, n: int) -> None:
     for i, (zeta, beta, delta, q_cr) in enumerate(cases):
         res = prv("cycles", "--zeta", zeta, "--beta", beta, "--q-min", min(0.5, 0.5 * q_cr),
                   "--q-max", min(12.0, 1.5 * q_cr), "--out", str(WORK / f"cyc{i}"), delta=delta)
-        # stable, clear of the seat, and with an amplitude of at least 5 % of the lift (the
-        # branch runs up or down in q from the Hopf point)
+        # stable, clear of the seat, and attracting fast enough for a long run to settle to 1e-9
+        # (the largest nontrivial multiplier below 0.8); the branch runs up or down in q
         good = [p for p in res["points"] if p["stability"] == "stable" and p["y1_min"] > 0.05 * p["y1_max"]
-                and p["y1_max"] - p["y1_min"] > 0.05 * p["y1_max"]]
+                and nontrivial_modulus(p) < 0.8]
         for p in (good[len(good) // 3], good[(2 * len(good)) // 3]) if len(good) >= 3 else good:
             where = f"ζ={zeta:.6g} β={beta:.6g} δ={delta:.6g} q={p['q']:.9g}"
             # started at prv's maximum lift over the equilibrium pressure (not on prv's orbit: the
@@ -500,6 +506,7 @@ def own_class(zeta: float, beta: float, q: float, delta: float) -> str:
 def audit_safety_map(rng: np.random.Generator, n: int) -> None:
     class_row = row("4", "safety-map class (own reading of the rule)", 0.0)
     stable_row = row("4", "safety-map linearly_stable (H2 > 0)", 0.0)
+    seen: Dict[str, int] = {}
     for i in range(n):
         zeta = float(rng.uniform(0.1, 1.0))
         qs = sorted(log_uniform(rng, 0.5, 12.0) for _ in range(2))
@@ -511,9 +518,11 @@ def audit_safety_map(rng: np.random.Generator, n: int) -> None:
         for g in grid:
             where = f"ζ={zeta:.6g} q={g['q']:.6g} β={g['beta']:.6g}"
             mine = own_class(zeta, g["beta"], g["q"], 3.0)
+            seen[str(g["class"])] = seen.get(str(g["class"]), 0) + 1
             class_row.agree(mine == g["class"], where, f"mine {mine}, prv {g['class']}")
             stable = ind.hurwitz_h2(g["q"], g["beta"], zeta, 3.0) > 0.0
             stable_row.agree(stable == g["linearly_stable"], where, f"mine {stable}, prv {g['linearly_stable']}")
+    class_row.quantity += " (" + ", ".join(f"{k} {v}" for k, v in sorted(seen.items())) + ")"
 
 
 # --------------------------------------------------------------------------------------------
@@ -618,8 +627,8 @@ def main() -> int:
     args = parser.parse_args()
     steps = {
         "1": (audit_closed_forms, 60, audit_hopf, 20, audit_bautin, 10),
-        "2": (audit_frequencies, 8, audit_pipe_chart, 10, audit_pipe_boundaries, 5),
-        "3": (audit_cycles, 4),
+        "2": (audit_frequencies, 8, audit_pipe_chart, 10, audit_pipe_boundaries, 10),
+        "3": (audit_cycles, 8),
         "4": (audit_impacts, 6, audit_safety_map, 3),
         "5": (audit_convert_and_verdict,),
     }
