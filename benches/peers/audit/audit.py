@@ -9,7 +9,7 @@ ranges (zeta 0.05-1.5, delta 1-10, beta 0.1-20, q 0.2-12, tau 0.01-1, phi 5-100,
 log-uniform), plus fixed edge points (next to the Hopf boundary, small beta, large q, delta at
 its ends).
 
-Run (about 2-4 min of one core; needs numpy and scipy, e.g. in a venv outside the repository):
+Run (about 3 min of CPU; needs numpy and scipy, e.g. in a venv outside the repository):
 
     cargo build --release -p prv-cli
     python3 -m venv /tmp/audit-venv && /tmp/audit-venv/bin/pip install numpy scipy

@@ -330,6 +330,8 @@ def pipe_critical_beta(q: float, omega: float, zeta: float, delta: float, tau: f
     lam = np.array([1j * omega])
     d0 = np.linalg.det(pipe_matrix(lam, q, 0.0, zeta, delta, tau, phi))[0]
     d1 = np.linalg.det(pipe_matrix(lam, q, 1.0, zeta, delta, tau, phi))[0]
+    if d1 == d0:  # beta does not enter det M here: no finite crossing
+        return complex(math.inf, 0.0)
     return complex(-d0 / (d1 - d0))
 
 
