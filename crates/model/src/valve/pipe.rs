@@ -164,7 +164,7 @@ impl DelayAlgebraicSystem for VesselValvePipe {
         }
     }
 
-    /// Analytic ([`flow_slope`]).
+    /// Analytic (the private `flow_slope`: Eq 37 differentiated in t).
     #[inline]
     fn algebraic_slope(
         &self,
@@ -326,7 +326,7 @@ impl HybridDelayAlgebraic for VesselValvePipe {
             self.solve_algebraic(w, wd, p)
         }
     }
-    /// Analytic: seated, `f = −f(T − τ)` so `f' = −f'(T − τ)`; free, [`flow_slope`].
+    /// Analytic: seated, `f = −f(T − τ)` so `f' = −f'(T − τ)`; free, the private `flow_slope`.
     #[inline]
     fn mode_algebraic_slope(
         &self,
