@@ -649,25 +649,28 @@ fn pipe_chart_without_real_crossing_frequencies_still_counts_the_roots() {
     // the four points, also by the argument principle of benches/peers/audit) and writes its
     // files, with `omegas` null (it used to end with exit code 2 after writing the CSV)
     let dir = scratch("pipe-chart-no-eq39");
-    let o = prv(&[
-        "--delta",
-        "9",
-        "pipe-chart",
-        "--q",
-        "8",
-        "--zeta",
-        "1.2",
-        "--phi",
-        "60",
-        "--tau",
-        "0.2:0.9:2",
-        "--beta",
-        "0.5:15:2",
-        "--format",
-        "json",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let chart = |extra: &[&str]| {
+        let mut args = vec![
+            "--delta",
+            "9",
+            "pipe-chart",
+            "--q",
+            "8",
+            "--zeta",
+            "1.2",
+            "--phi",
+            "60",
+            "--tau",
+            "0.2:0.9:2",
+            "--beta",
+            "0.5:15:2",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        prv(&args)
+    };
+    let o = chart(&["--format", "json"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v["omegas"].is_null(), "{}", v["omegas"]);
@@ -677,24 +680,7 @@ fn pipe_chart_without_real_crossing_frequencies_still_counts_the_roots() {
     for f in files {
         assert!(std::path::Path::new(f.as_str().unwrap()).exists(), "{f}");
     }
-    let table = prv(&[
-        "--delta",
-        "9",
-        "pipe-chart",
-        "--q",
-        "8",
-        "--zeta",
-        "1.2",
-        "--phi",
-        "60",
-        "--tau",
-        "0.2:0.9:2",
-        "--beta",
-        "0.5:15:2",
-        "--resume",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let table = chart(&["--resume"]);
     assert!(
         table.status.success(),
         "{}",
