@@ -167,19 +167,37 @@ impl PeriodicOrbit {
 
     /// Evaluates the collocation polynomial at `t` (taken modulo 1).
     pub fn eval(&self, t: f64, out: &mut [f64]) {
+        self.combine(t, false, out);
+    }
+
+    /// The derivative `dx/dt` of the collocation polynomial in the phase t ∈ [0, 1] (taken
+    /// modulo 1; the right-hand derivative at a mesh point); divide by the period for the
+    /// derivative in real time.
+    pub fn derivative(&self, t: f64, out: &mut [f64]) {
+        self.combine(t, true, out);
+    }
+
+    /// The Lagrange combination of the interval's representation points at `t` (modulo 1): the
+    /// value, or with `derivative` the derivative in t.
+    fn combine(&self, t: f64, derivative: bool, out: &mut [f64]) {
         let t = t.rem_euclid(1.0);
         let m = self.mesh.ncol;
         let j = self.interval_of(t);
-        let s = (t - self.mesh.t[j]) / self.mesh.h(j);
+        let h = self.mesh.h(j);
         let mut val = [0.0; 8];
         let mut der = [0.0; 8];
-        lagrange(m, s, &mut val, &mut der);
+        lagrange(m, (t - self.mesh.t[j]) / h, &mut val, &mut der);
+        let (weights, scale) = if derivative {
+            (&der, 1.0 / h)
+        } else {
+            (&val, 1.0)
+        };
         let n = self.dim;
         out[..n].iter_mut().for_each(|o| *o = 0.0);
-        for (l, v) in val.iter().enumerate().take(m + 1) {
+        for (l, v) in weights.iter().enumerate().take(m + 1) {
             let x = self.point(j * m + l);
             for i in 0..n {
-                out[i] += v * x[i];
+                out[i] += v * scale * x[i];
             }
         }
     }

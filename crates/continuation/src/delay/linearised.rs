@@ -26,7 +26,6 @@
 
 use super::collocation::DelayedSystem;
 use crate::core::error::ContinuationError;
-use crate::cycles::tables::lagrange;
 use crate::cycles::PeriodicOrbit;
 use prv_integrate::{solve_ddae, Method, NoObserver, SolverOptions, Storage};
 use prv_model::{DelayAlgebraicSystem, Delays, Parameterised};
@@ -197,27 +196,6 @@ impl Default for IntegratedCheckOptions {
     }
 }
 
-/// The orbit's derivative in real time `ẇ(t) = T⁻¹ dw/dφ` at phase `t` (modulo 1), from its
-/// collocation polynomials (the right-hand derivative at a mesh point).
-pub fn orbit_derivative(orbit: &PeriodicOrbit, t: f64, out: &mut [f64]) {
-    let t = t.rem_euclid(1.0);
-    let (mesh, m, n) = (&orbit.mesh, orbit.mesh.ncol, orbit.dim);
-    let j = match mesh.t.binary_search_by(|v| v.total_cmp(&t)) {
-        Ok(j) => j.min(mesh.ntst - 1),
-        Err(j) => j.saturating_sub(1).min(mesh.ntst - 1),
-    };
-    let h = mesh.h(j);
-    let (mut val, mut der) = ([0.0; 8], [0.0; 8]);
-    lagrange(m, (t - mesh.t[j]) / h, &mut val, &mut der);
-    out[..n].iter_mut().for_each(|o| *o = 0.0);
-    for (l, c) in der.iter().enumerate().take(m + 1) {
-        let x = orbit.point(j * m + l);
-        for (o, xi) in out.iter_mut().zip(x) {
-            *o += c * xi / (h * orbit.period);
-        }
-    }
-}
-
 /// The check of [`integrated_trivial_mode_residual`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct IntegratedCheck {
@@ -250,7 +228,9 @@ pub fn integrated_trivial_mode_residual<S: DelayedSystem + ?Sized>(
     }
     let trivial = |t: f64, out: &mut [f64]| {
         let mut v = vec![0.0; d];
-        orbit_derivative(orbit, t / period, &mut v);
+        // the trivial mode v = ẇ in real time
+        orbit.derivative(t / period, &mut v);
+        v.iter_mut().for_each(|x| *x /= period);
         out[..n].copy_from_slice(&v[..n]);
         out[n] = t;
         out[n + 1..].copy_from_slice(&v[n..]);

@@ -70,13 +70,20 @@ impl DelayHistory<'_> {
     /// start, its value for a left limit), the stored steps after it.
     #[inline(always)]
     fn fill_one(&self, td: f64, right: bool, guess: &Cell<usize>, out: &mut [f64]) {
-        if td < self.t_start || (!right && td <= self.t_start) || self.store.is_empty() {
+        if self.reads_initial(td, right) {
             if let Some(hf) = self.initial {
                 hf(td, out);
             }
         } else {
             self.store.eval_side_near(td, right, guess, out);
         }
+    }
+
+    /// Whether the delayed time `td` (a right limit when `right`) reads the initial function:
+    /// before the start, at the start for a left limit, or before any step is stored.
+    #[inline(always)]
+    fn reads_initial(&self, td: f64, right: bool) -> bool {
+        td < self.t_start || (!right && td <= self.t_start) || self.store.is_empty()
     }
 
     /// Fills the time derivatives of the delayed states, `x'(ts − τ_j)`, with the sides of
@@ -100,7 +107,7 @@ impl DelayHistory<'_> {
             } else {
                 ts - tau - nudge
             };
-            if td < self.t_start || (!right && td <= self.t_start) || self.store.is_empty() {
+            if self.reads_initial(td, right) {
                 match self.initial {
                     Some(hf) => initial_slope(hf, td, self.t_start, o),
                     None => o.iter_mut().for_each(|v| *v = 0.0),

@@ -326,7 +326,8 @@ impl HybridDelayAlgebraic for VesselValvePipe {
             self.solve_algebraic(w, wd, p)
         }
     }
-    /// Analytic: seated, `f = −f(T − τ)` so `f' = −f'(T − τ)`; free, the private `flow_slope`.
+    /// Analytic: seated, `f = −f(T − τ)` so `f' = −f'(T − τ)`; free, the plain system's
+    /// [`DelayAlgebraicSystem::algebraic_slope`].
     #[inline]
     fn mode_algebraic_slope(
         &self,
@@ -336,11 +337,11 @@ impl HybridDelayAlgebraic for VesselValvePipe {
         p: &[f64],
         dz: &mut [f64],
     ) {
-        dz[0] = if mode == SEATED {
-            -slopes.wd_slope[3]
+        if mode == SEATED {
+            dz[0] = -slopes.wd_slope[3];
         } else {
-            flow_slope(w, wd[3], p[idx::PHI], slopes.dx, slopes.wd_slope[3])
-        };
+            self.algebraic_slope(w, wd, slopes, p, dz);
+        }
     }
 }
 
@@ -654,11 +655,6 @@ mod tests {
                 a[0],
                 b[0]
             );
-            if mode == FREE {
-                let mut c = [0.0];
-                m.algebraic_slope(&w, &wd, slopes, &P, &mut c);
-                assert_eq!(c, a);
-            }
         }
         // at u = 0 the root's slope is infinite and f' is the limit y3' + f'(T − τ)
         let w = [0.5, 0.0, 1.0, 1.0];
