@@ -33,10 +33,18 @@ fn main() {
         None | Some("dop853") => Method::Dop853,
         Some(other) => panic!("method {other}: dop853 or dopri5"),
     };
+    let window = |i: usize, default: Option<f64>| match args.get(i).map(String::as_str) {
+        None => default,
+        Some("none") => None,
+        Some(s) => Some(s.parse().expect("a time or `none`")),
+    };
+    let map = SteadyOptions::emergency_map();
     let opts = SteadyOptions {
         rtol,
         method,
-        ..SteadyOptions::emergency_map()
+        confirm_window: window(4, map.confirm_window),
+        confirm_from: window(5, map.confirm_from),
+        ..map
     };
     let p = [
         0.3905412910307948,
@@ -54,7 +62,7 @@ fn main() {
     )
     .expect("the run");
     println!(
-        "{q} {beta} {rtol:e} {method:?} {:?} {} {}",
-        s.class, s.stats.steps, s.stats.rejected
+        "{q} {beta} {rtol:e} {method:?} {:?} {} {} {:?} {}",
+        s.class, s.stats.steps, s.stats.rejected, s.ended, s.returns_per_period.unwrap_or(0)
     );
 }

@@ -69,11 +69,20 @@
 //!   stable equilibrium with the state within `rest_tol / 100` of it, so that a transient growth
 //!   of the linear flow by up to 100 stays within `rest_tol` (rule 1 on the whole window).
 //!
-//! Rules 3–5 are unchanged (a run that never confirms a period runs to its end). The pipe
-//! DDAE's runs never end early: on its map a period confirmed over `w` was chatter at points
-//! the whole window calls irregular (long transients near unstable orbits). The agreement of
-//! the early
-//! classes with full runs at rtol 1e-11 is tested on a grid across all classes.
+//! Rules 3–5 are unchanged (a run that never confirms a period runs to its end). The agreement
+//! of the early classes with full runs at rtol 1e-11 is tested on a grid across all classes.
+//!
+//! The pipe DDAE ([`steady_state_pipe`]) has the early ends of motions with impacts only (in
+//! the window and, with `confirm_from`, before it); without the pipe's linear stability in the
+//! run, rest and impact-free oscillations run to the end of the window. On its map the
+//! classes are not those of the converged integration at the map's tolerance: full windows at
+//! rtol 3e-8 give the class of full windows at rtol 3e-11 at 187 of the 315 points of the
+//! report's pipe map that are not at rest, most others being chatter there that the looser
+//! integration does not repeat to `period_rtol` over the whole window. A period confirmed over
+//! `w` = 100 is the converged class at many of them: the early ends give it at 253 points at
+//! rtol 3e-8 and at 278 at rtol 1e-8 ([`SteadyOptions::pipe_emergency_map`]), and call chatter
+//! 2 points the rtol 3e-11 window calls irregular (an rtol 3e-10 window calls one of them
+//! chatter; BENCHMARKS.md).
 //!
 //! Two more early ends (both on in [`SteadyOptions::emergency_map`]):
 //!
@@ -85,7 +94,7 @@
 //!   chatter that is an attractor repeats its returns from then on, so the analysis window
 //!   would confirm the same period; the caveat of the early end above (a long transient near
 //!   an unstable orbit) is the same. Impact-free motions and rest are never decided there.
-//!   Only the vessel–valve ODE has it (the pipe DDAE has no early end, see above).
+//!   The pipe DDAE has it too (see above).
 //! * **Certified rest** ([`SteadyOptions::rest_certificate`]): at a linearly stable equilibrium
 //!   the quadratic Lyapunov function of the linearisation with a bound on the remainder of
 //!   Eq 13 (`steady::rest_certificate`) proves, once the state is inside one of its level sets
@@ -236,6 +245,21 @@ impl SteadyOptions {
             confirm_from: Some(100.0),
             rest_certificate: true,
             ..SteadyOptions::default()
+        }
+    }
+
+    /// The options of the pipe emergency-opening map (the DDAE of Eqs 34–37 with impacts):
+    /// [`SteadyOptions::emergency_map`] at rtol 1e-8. Of its early ends only the confirmed
+    /// motions with impacts apply to the pipe (rest and impact-free oscillations run to the end
+    /// of the window; the certificate of rest is the vessel–valve model's). Measured against
+    /// full-window runs at rtol 3e-11 at the 315 points of the report's 25 × 25 pipe map that
+    /// are not at rest: these options give the reference class at 278 (full windows at rtol
+    /// 3e-8: 187; the early ends at rtol 3e-8: 253) in 0.85× the steps of the full windows at
+    /// rtol 3e-8 (BENCHMARKS.md, "The pipe map's early ends").
+    pub fn pipe_emergency_map() -> Self {
+        SteadyOptions {
+            rtol: 1e-8,
+            ..SteadyOptions::emergency_map()
         }
     }
 
@@ -1096,18 +1120,9 @@ pub fn steady_state_pipe(
         ..SolverOptions::with(opts.method, opts.rtol, opts.atol)
     };
     let t_window = opts.discard_fraction * opts.t_run;
-    // no early end: on a 10 × 10 pipe map a period confirmed over 100 time units (in the
-    // window or before it) was chatter at 12 points the whole window calls irregular (long
-    // transients near unstable orbits; BENCHMARKS.md), so every delayed run covers its window
-    let whole = SteadyOptions {
-        confirm_window: None,
-        ..opts.clone()
-    };
-    let mut obs = RunObserver::new(
-        WindowObserver::new(t_window, x_eq, None, &whole),
-        false,
-        None,
-    );
+    // the early ends of the options for motions with impacts only: without the pipe's
+    // stability here, rest and impact-free oscillations run to the end of the window
+    let mut obs = RunObserver::new(WindowObserver::new(t_window, x_eq, None, opts), true, None);
     let tr = solve_hybrid_ddae(
         &DelayIvp::new(model, p, history, (0.0, opts.t_run)),
         DdaeDims {

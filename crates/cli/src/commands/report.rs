@@ -212,6 +212,9 @@ struct Sections<'a> {
     steady: SteadyOptions,
     /// Steady-state options of the emergency-opening maps ([`SteadyOptions::emergency_map`]).
     map_steady: SteadyOptions,
+    /// Steady-state options of the pipe emergency-opening map
+    /// ([`SteadyOptions::pipe_emergency_map`]).
+    pipe_map_steady: SteadyOptions,
 }
 
 /// A grid span as an axis of the parameter named `name` (used in errors).
@@ -316,6 +319,11 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
             t_run: a.t_run,
             restitution: valve.restitution,
             ..SteadyOptions::emergency_map()
+        },
+        pipe_map_steady: SteadyOptions {
+            t_run: a.t_run,
+            restitution: valve.restitution,
+            ..SteadyOptions::pipe_emergency_map()
         },
     };
     // the sections are independent: they run side by side (the sweeps and maps are parallel
@@ -907,7 +915,7 @@ fn pipe_map_figure(
             &pq,
             &pb,
             &MapOptions {
-                steady: r.map_steady.clone(),
+                steady: r.pipe_map_steady.clone(),
                 pipe: Some(prv_analysis::safety::PipeParameters {
                     tau: tau_v,
                     phi: phi_v,

@@ -353,15 +353,20 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let delta = ctx.delta(None)?;
     let q = Axis::parse("--q", &a.q, false)?;
     let beta = Axis::parse("--beta", &a.beta, a.log_beta)?;
+    let pipe = match (a.tau, a.phi) {
+        (Some(tau), Some(phi)) => Some(PipeParameters { tau, phi }),
+        _ => None,
+    };
+    let map_steady = match pipe {
+        Some(_) => SteadyOptions::pipe_emergency_map(),
+        None => SteadyOptions::emergency_map(),
+    };
     let opts = MapOptions {
         steady: SteadyOptions {
             t_run: a.t_run,
-            ..SteadyOptions::emergency_map()
+            ..map_steady
         },
-        pipe: match (a.tau, a.phi) {
-            (Some(tau), Some(phi)) => Some(PipeParameters { tau, phi }),
-            _ => None,
-        },
+        pipe,
     };
     let shard = a.shard.shard()?;
     let name = match opts.pipe {
