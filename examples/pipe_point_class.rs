@@ -1,16 +1,18 @@
-//! The class of one point of the pipe emergency-opening map at a chosen tolerance and method:
-//! the map's run (`steady_state_pipe` with `SteadyOptions::emergency_map()`, the report's
-//! pipe τ = 0.26352313834736496, φ = 48.43163589146981) with its rtol and method replaced, for
-//! checking the map's classes against tighter runs (BENCHMARKS.md, "The pipe map's classes
-//! against tighter runs"):
+//! The class of one point of the pipe emergency-opening map at a chosen tolerance, method and
+//! early end: the map's run (`steady_state_pipe` with `SteadyOptions::pipe_emergency_map()`,
+//! the report's pipe τ = 0.26352313834736496, φ = 48.43163589146981) with its rtol, method,
+//! confirmation window and its start replaced, for checking the map's classes against full
+//! windows at tighter tolerances (BENCHMARKS.md, "The pipe map's early ends"):
 //!
 //! ```sh
 //! cargo build --release --example pipe_point_class
-//! target/release/examples/pipe_point_class 2.4166666666666665 8.791666666666666 3e-10 dop853
+//! target/release/examples/pipe_point_class 2.4166666666666665 8.791666666666666 3e-11 dop853 none none
 //! ```
 //!
-//! Arguments: q, β, rtol (default 3e-8, the map's), method `dop853` (default) or `dopri5`.
-//! Prints q, β, rtol, the method, the class, the accepted and rejected steps.
+//! Arguments: q, β, rtol (default 1e-8, the map's), method `dop853` (default) or `dopri5`,
+//! the confirmation window `w` and the start of the sliding window (defaults 100 and 100, the
+//! map's; `none`: no early end, no sliding window). Prints q, β, rtol, the method, the class,
+//! the accepted and rejected steps, how the run ended and the returns per period (0: none).
 
 use prv::analysis::steady::{pipe_emergency_history, steady_state_pipe, SteadyOptions};
 use prv::integrate::Method;
@@ -26,7 +28,7 @@ fn main() {
     let (q, beta, rtol) = (
         num(0, 5.291666666666667),
         num(1, 8.791666666666666),
-        num(2, 3e-8),
+        num(2, 1e-8),
     );
     let method = match args.get(3).map(String::as_str) {
         Some("dopri5") => Method::Dopri5,
@@ -38,7 +40,7 @@ fn main() {
         Some("none") => None,
         Some(s) => Some(s.parse().expect("a time or `none`")),
     };
-    let map = SteadyOptions::emergency_map();
+    let map = SteadyOptions::pipe_emergency_map();
     let opts = SteadyOptions {
         rtol,
         method,
@@ -63,6 +65,10 @@ fn main() {
     .expect("the run");
     println!(
         "{q} {beta} {rtol:e} {method:?} {:?} {} {} {:?} {}",
-        s.class, s.stats.steps, s.stats.rejected, s.ended, s.returns_per_period.unwrap_or(0)
+        s.class,
+        s.stats.steps,
+        s.stats.rejected,
+        s.ended,
+        s.returns_per_period.unwrap_or(0)
     );
 }

@@ -43,34 +43,44 @@ fn the_pipe_maps_early_ends_give_the_class_of_full_windows_at_rtol_3e_11() {
         confirm_from: None,
         ..map.clone()
     };
-    let early = |e: RunEnd| e != RunEnd::Complete;
-    let complete = |e: RunEnd| e == RunEnd::Complete;
-    type EndTest = fn(RunEnd) -> bool;
-    let cases: [(f64, f64, SteadyClass, EndTest, &str); 7] = [
-        (0.9791666666666667, 7.55, SteadyClass::Chatter, early, "early"),
-        (0.9791666666666667, 8.170833333333334, SteadyClass::Chatter, early, "early"),
-        (0.5, 14.379166666666666, SteadyClass::Chatter, early, "early"),
-        (1.4583333333333335, 7.55, SteadyClass::Irregular, complete, "complete"),
-        (2.8958333333333335, 0.7208333333333333, SteadyClass::Oscillation, complete, "complete"),
-        (3.375, 0.7208333333333333, SteadyClass::Equilibrium, complete, "complete"),
-        (0.5, 0.1, SteadyClass::Equilibrium, complete, "complete"),
+    // (q, β, the class of the rtol 3e-11 window, whether the map's run ends early)
+    let cases = [
+        (0.9791666666666667, 7.55, SteadyClass::Chatter, true),
+        (
+            0.9791666666666667,
+            8.170833333333334,
+            SteadyClass::Chatter,
+            true,
+        ),
+        (0.5, 14.379166666666666, SteadyClass::Chatter, true),
+        (1.4583333333333335, 7.55, SteadyClass::Irregular, false),
+        (
+            2.8958333333333335,
+            0.7208333333333333,
+            SteadyClass::Oscillation,
+            false,
+        ),
+        (3.375, 0.7208333333333333, SteadyClass::Equilibrium, false),
+        (0.5, 0.1, SteadyClass::Equilibrium, false),
     ];
-    for (q, beta, class, end_ok, end_name) in cases {
+    for (q, beta, class, ends_early) in cases {
         let tight = run(q, beta, &full_tight);
-        assert_eq!(tight.class, class, "q = {q}, β = {beta}: the rtol 3e-11 window");
+        let at = format!("q = {q}, β = {beta}");
+        assert_eq!(tight.class, class, "{at}: the rtol 3e-11 window");
         let s = run(q, beta, &map);
-        assert_eq!(s.class, tight.class, "q = {q}, β = {beta}: the map's rule");
-        assert!(
-            end_ok(s.ended),
-            "q = {q}, β = {beta}: the run ended {:?}, expected {end_name}",
+        assert_eq!(s.class, tight.class, "{at}: the map's rule");
+        assert_eq!(
+            s.ended != RunEnd::Complete,
+            ends_early,
+            "{at}: {:?}",
             s.ended
         );
         if class == SteadyClass::Chatter {
             assert_eq!(
                 s.returns_per_period, tight.returns_per_period,
-                "q = {q}, β = {beta}: the period's returns"
+                "{at}: the period's returns"
             );
-            assert!(s.window < tight.window, "q = {q}, β = {beta}: {}", s.window);
+            assert!(s.window < tight.window, "{at}: {}", s.window);
         }
     }
 }
