@@ -1102,7 +1102,9 @@ fn pipe_point(p: &[f64; 6]) -> Result<PipePoint, AnalysisError> {
 /// `p = [ζ, δ, β, q, τ, φ]` from a history on T ≤ 0. The classification rule is the same, on
 /// the returns of `(y1, y2, y3)` about the pipe equilibrium (`y*` of Eq 15, `f* = φq/2`). A
 /// delayed run is not extended (its continuation would need the stored history): a transient
-/// still drifting at `t_run` is reported as not settled.
+/// still drifting at `t_run` is reported as not settled. Of the early ends only those of
+/// motions with impacts apply (module documentation, "Early end of a run";
+/// [`SteadyOptions::pipe_emergency_map`]).
 pub fn steady_state_pipe(
     model: &VesselValvePipe,
     p: &[f64; 6],
