@@ -15,7 +15,7 @@ use crate::output::{object, render};
 use crate::plot::{Diagram, Series, Style};
 use prv_analysis::bistability::{bistability, BistabilityOptions, BistabilityReport};
 use prv_analysis::pipe::PipeCase;
-use prv_analysis::pipe_cycles::{pipe_cycles, PipeCycleOptions, REFINED_DEGREE};
+use prv_analysis::pipe_cycles::{pipe_cycles, PipeCycleOptions, PipeCycleReport, REFINED_DEGREE};
 use prv_analysis::verdict::{valve_verdict, ValveVerdict};
 use prv_analysis::{
     emergency_map, refined_sweep, Axis, GridSpan, MapOptions, PaperCase, PaperStiffness,
@@ -326,7 +326,17 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     let (mut f_paper, mut f_fig10, mut f_maps) = (Vec::new(), Vec::new(), Vec::new());
     let seq = a.sequential;
     let (charts, computed, paper, fig10, maps, f_figures) = std::thread::scope(|s| {
-        // the longest sections first, so that the short ones fill the cores at the end
+        // the longest serial chain first (Fig 10's branches, each on a thread pool of its own),
+        // then the longest sections, so that the short ones fill the cores at the end
+        let fig10 = Task::start(s, seq, || {
+            timed("fig10", || {
+                if a.no_paper_cases {
+                    Ok(Vec::new())
+                } else {
+                    fig10_cycles(&r, seq, &mut f_fig10)
+                }
+            })
+        });
         let maps = Task::start(s, seq, || {
             timed("maps", || {
                 emergency_map_section(&r, n, &mut f_maps).and_then(|m| {
@@ -359,15 +369,6 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         });
         let verdict = Task::start(s, seq, || {
             timed("verdict", || verdict_section(&r, &mut f_verdict))
-        });
-        let fig10 = Task::start(s, seq, || {
-            timed("fig10", || {
-                if a.no_paper_cases {
-                    Ok(Vec::new())
-                } else {
-                    fig10_cycles(&r, &mut f_fig10)
-                }
-            })
         });
         let charts = timed("charts", || linear_charts(&r, &mut f_charts));
         (
@@ -601,6 +602,52 @@ fn paper_case(r: &Sections, case: &PaperCase) -> Result<(Figure, Value), CliErro
     Ok((figure, summary))
 }
 
+/// The Fig 10 branches at the plan's flow rates, in their order: one after the other on
+/// rayon's global pool (`sequential`), or side by side, each on a one-thread pool of its own
+/// (the report's longest serial chains: on the global pool their parallel Floquet checks would
+/// queue behind the maps' points, so that Fig 10 finished last and set the report's wall time;
+/// the results do not depend on the pool).
+fn fig10_branches(
+    r: &Sections,
+    o: &PipeCycleOptions,
+    sequential: bool,
+) -> Vec<Result<PipeCycleReport, CliError>> {
+    let plan = &r.plan.fig10;
+    let branch = |q: f64| {
+        let case = PipeCase {
+            q,
+            zeta: plan.zeta,
+            phi: plan.phi,
+            delta: r.delta,
+        };
+        let _bar = Bar::new(&format!("Fig 10 cycles q = {q}"));
+        pipe_cycles(&case, o).map_err(CliError::from)
+    };
+    if sequential {
+        return plan.q_values.iter().map(|&q| branch(q)).collect();
+    }
+    std::thread::scope(|s| {
+        let running: Vec<_> = plan
+            .q_values
+            .iter()
+            .map(|&q| s.spawn(move || on_own_thread_pool(|| branch(q))))
+            .collect();
+        running
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    })
+}
+
+/// `f()` on a rayon pool of one thread of its own (on the global pool if that pool cannot be
+/// built): its parallel parts then never wait for other sections' jobs in the global pool.
+fn on_own_thread_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+        Ok(pool) => pool.install(f),
+        Err(_) => f(),
+    }
+}
+
 /// The paper's Fig 10: limit-cycle branches in β of the pipe DDAE (Eqs 34–37) at the plan's
 /// τ, ζ, φ (0.25, 0.39, 48.2), from the supercritical Hopf point at q = 3 and the subcritical one
 /// at q = 10 (with its fold close to the Hopf point), by collocation of the DDAE itself, verified:
@@ -608,34 +655,29 @@ fn paper_case(r: &Sections, case: &PaperCase) -> Result<(Figure, Value), CliErro
 /// degree [`REFINED_DEGREE`] and then on locally refined meshes (at most the plan's
 /// `refinement_rounds`) unless the valve flow reverses on its orbit, and each fold located again
 /// on doubled meshes until it stays put.
-fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, CliError> {
-    let (dir, delta, plan) = (r.dir, r.delta, &r.plan.fig10);
+fn fig10_cycles(
+    r: &Sections,
+    sequential: bool,
+    figures: &mut Vec<Figure>,
+) -> Result<Vec<Value>, CliError> {
+    let (dir, plan) = (r.dir, &r.plan.fig10);
     let (zeta, tau, phi, ntst) = (plan.zeta, plan.tau, plan.phi, plan.ntst);
     let check = plan.trivial_multiplier_check;
+    let o = PipeCycleOptions {
+        tau,
+        ntst,
+        refinement: Some(prv_continuation::MeshRefinement {
+            tolerance: check,
+            max_rounds: plan.refinement_rounds,
+            fold_max_ntst: plan.fold_max_ntst,
+            raise_degree: Some(REFINED_DEGREE),
+            ..Default::default()
+        }),
+        ..PipeCycleOptions::default()
+    };
     let mut cases = Vec::new();
-    for &q in &plan.q_values {
-        let case = PipeCase {
-            q,
-            zeta,
-            phi,
-            delta,
-        };
-        let o = PipeCycleOptions {
-            tau,
-            ntst,
-            refinement: Some(prv_continuation::MeshRefinement {
-                tolerance: check,
-                max_rounds: plan.refinement_rounds,
-                fold_max_ntst: plan.fold_max_ntst,
-                raise_degree: Some(REFINED_DEGREE),
-                ..Default::default()
-            }),
-            ..PipeCycleOptions::default()
-        };
-        let branch = {
-            let _bar = Bar::new(&format!("Fig 10 cycles q = {q}"));
-            pipe_cycles(&case, &o)?
-        };
+    for (&q, branch) in plan.q_values.iter().zip(fig10_branches(r, &o, sequential)) {
+        let branch = branch?;
         let name = format!("fig10_pipe_cycles_q_{q}");
         write_json(&file(dir, &name, "json"), &json!(branch))?;
         super::pipe_cycles::diagram(&branch)
