@@ -377,6 +377,62 @@ fn report_of_the_example_config_is_in_si_units_and_a_missing_pipe_field_is_named
     assert_one_line_error(&o, "sound_speed");
 }
 
+/// Every data file of a report folder (CSV and JSON), by name, with the folder's path taken out
+/// of its text (the JSON records where its files are).
+fn report_data(dir: &std::path::Path) -> Vec<(String, String)> {
+    let prefix = dir.display().to_string();
+    let mut files: Vec<(String, String)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "csv" || x == "json"))
+        .map(|p| {
+            let text = std::fs::read_to_string(&p)
+                .unwrap()
+                .replace(&prefix, "<OUT>");
+            (p.file_name().unwrap().to_string_lossy().into_owned(), text)
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn report_sections_side_by_side_give_the_files_of_the_sequential_run() {
+    // side by side, Fig 10's branches run on thread pools of their own and the other sections
+    // share rayon's global pool; one after another everything runs on the global pool
+    let run = |name: &str, extra: &[&str]| {
+        let dir = scratch(name);
+        let mut args = vec![
+            "report",
+            "--out",
+            dir.to_str().unwrap(),
+            "--t-run",
+            "100",
+            "--map-points",
+            "3",
+            "--no-paper-figures",
+            "--format",
+            "json",
+        ];
+        args.extend_from_slice(extra);
+        let o = prv(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (dir, String::from_utf8(o.stdout).unwrap())
+    };
+    let (side, side_out) = run("report-side-by-side", &[]);
+    let (seq, seq_out) = run("report-sequential", &["--sequential"]);
+    let (a, b) = (report_data(&side), report_data(&seq));
+    assert!(a.iter().any(|(n, _)| n.starts_with("fig10_pipe_cycles_q_")));
+    assert_eq!(a.len(), b.len());
+    for ((na, ta), (nb, tb)) in a.iter().zip(&b) {
+        assert_eq!(na, nb);
+        assert!(ta == tb, "{na} differs between the two runs");
+    }
+    let unprefixed =
+        |out: &str, dir: &std::path::Path| out.replace(&dir.display().to_string(), "<OUT>");
+    assert_eq!(unprefixed(&side_out, &side), unprefixed(&seq_out, &seq));
+}
+
 #[test]
 fn report_is_one_self_contained_page_with_every_figure() {
     let dir = scratch("report");
