@@ -10,7 +10,10 @@
 //!
 //! With the single argument `all`: every flow-reversal cycle of the branch with the default
 //! [`FlowReversalRefinement`] (its residual, intervals and CPU-independent size), in parallel;
-//! `all-2`: the same with the correction on the uniform base mesh first and two aligned rounds.
+//! `all-2`: the same with the correction on the uniform base mesh first and two aligned rounds;
+//! `moving-all`: the uniform start and one correction with the zeros as unknowns
+//! ([`FlowReversalRefinement::zeros_as_unknowns`]). With `moving K [K …]`: cycle K with the zeros
+//! as unknowns on several meshes.
 
 use prv_analysis::pipe::PipeCase;
 use prv_analysis::pipe_cycles::{flow_reverses, pipe_cycle_branch, PipeCycleOptions};
@@ -44,6 +47,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args == ["all"] {
         return every_flow_reversal_cycle(&raw, &FlowReversalRefinement::default());
+    }
+    if args == ["moving-all"] {
+        return every_flow_reversal_cycle(&raw, &moving(200, 7, 3.0, 0.0));
+    }
+    if args.first().map(String::as_str) == Some("moving") {
+        return moving_meshes(&raw, &args[1..]);
     }
     if args == ["all-2"] {
         // the correction on the uniform base mesh first, then two aligned rounds
@@ -98,6 +107,57 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     f.zeros
                 ),
                 Err(e) => println!("  base {n} m {m} copies {copies}: {e}"),
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The uniform start and one correction with the zeros as unknowns: base mesh `n`, degree `m`,
+/// copies for `copies` periods while the reflection product stays at least `decay`.
+fn moving(n: usize, m: usize, copies: f64, decay: f64) -> FlowReversalRefinement {
+    FlowReversalRefinement {
+        base_ntst: n,
+        ncol: m,
+        copy_periods: copies,
+        copy_decay: decay,
+        uniform_start: true,
+        zeros_as_unknowns: true,
+        ..Default::default()
+    }
+}
+
+/// The cycles `ks` of `raw` with the zeros as unknowns on several meshes: intervals, ρ, CPU.
+fn moving_meshes(
+    raw: &prv_continuation::delay::branch::DelayCycleBranch,
+    ks: &[String],
+) -> Result<(), Box<dyn std::error::Error>> {
+    for k in ks {
+        let c = &raw.points[k.parse::<usize>()?];
+        let mut params = raw.params.clone();
+        params[2] = c.parameter;
+        println!("cycle {k}: β = {}", c.parameter);
+        for (n, m, copies, decay) in [
+            (200, 7, 3.0, 0.0),
+            (100, 7, 3.0, 0.0),
+            (200, 7, 3.0, 1e-2),
+            (100, 7, 3.0, 1e-2),
+            (200, 5, 3.0, 0.0),
+            (400, 4, 3.0, 0.0),
+        ] {
+            let start = std::time::Instant::now();
+            match refine_flow_reversal_cycle(c, &params, &moving(n, m, copies, decay)) {
+                Ok(f) => println!(
+                    "  base {n} m {m} copies {copies} decay {decay}: NTST {}, T {:.12}, max f \
+                     {:.10}, residual {:.2e}, {:.2} s, zeros {:?}",
+                    f.orbit.mesh.ntst,
+                    f.orbit.period,
+                    largest(&f.orbit, 3),
+                    f.eigen_residual,
+                    start.elapsed().as_secs_f64(),
+                    f.zeros
+                ),
+                Err(e) => println!("  base {n} m {m} copies {copies} decay {decay}: {e}"),
             }
         }
     }

@@ -21,8 +21,9 @@
 
 use crate::error::AnalysisError;
 use prv_continuation::{
-    CollocationNodes, ContinuationError, ContinuationProblem, CyclePoint, Ddae, DelayCycleProblem,
-    DelayedSystem, Mesh, PeriodicOrbit,
+    correct_with_moving_breaks, BreakNewtonOptions, CollocationNodes, ContinuationError,
+    ContinuationProblem, CyclePoint, Ddae, DelayCycleProblem, DelayedSystem, Mesh, MovingBreaks,
+    PeriodicOrbit,
 };
 use prv_model::valve::pipe_valve_flow;
 use prv_model::{Parameterised, VesselValvePipe};
@@ -108,6 +109,11 @@ pub struct FlowReversalRefinement {
     /// Correct the cycle on the uniform base mesh before the first zero search (the zeros are
     /// then those of a cycle of degree `ncol`, not of the input cycle). Default false.
     pub uniform_start: bool,
+    /// After the first zero search, correct the cycle once with the zeros of the pressure drop
+    /// as unknowns and the mesh following them and their copies
+    /// ([`prv_continuation::correct_with_moving_breaks`], [`BreakMeshLayout`]) instead of
+    /// `rounds` rounds on fixed meshes: every break is then a mesh point. Default false.
+    pub zeros_as_unknowns: bool,
 }
 
 impl Default for FlowReversalRefinement {
@@ -121,6 +127,7 @@ impl Default for FlowReversalRefinement {
             samples: 16,
             copy_decay: 0.0,
             uniform_start: false,
+            zeros_as_unknowns: false,
         }
     }
 }
@@ -142,6 +149,19 @@ fn pressure_drop(orbit: &PeriodicOrbit, tau: f64, t: f64) -> f64 {
     orbit.eval(t, &mut w);
     orbit.eval(t - tau / orbit.period, &mut wd);
     w[2] - w[3] + wd[3]
+}
+
+/// The argument `c(t) = y3(t) + 2 f(t − τ/T)` of the solved valve flow on `orbit`: on a solution
+/// of Eq 37 the pressure drop is `u = c − G(a, c) = sign(c) c²/a² + O(c³)`, so u and c vanish
+/// together, but c has simple zeros where u has zeros of slope 0 (the condition followed by
+/// [`FlowReversalRefinement::zeros_as_unknowns`]; Newton's method on `u(t_b) = 0` would converge
+/// only linearly, halving its step).
+fn valve_flow_argument(orbit: &PeriodicOrbit, tau: f64, t: f64) -> f64 {
+    let mut wd = [0.0; 4];
+    orbit.eval(t - tau / orbit.period, &mut wd);
+    let mut w = [0.0; 4];
+    orbit.eval(t, &mut w);
+    w[2] + 2.0 * wd[3]
 }
 
 /// The zeros of the pressure drop on `orbit`: its sign changes at `samples` points per mesh
@@ -173,39 +193,87 @@ pub fn pressure_drop_zeros(orbit: &PeriodicOrbit, tau: f64, samples: usize) -> V
     zeros
 }
 
-/// The uniform mesh of `o.base_ntst` intervals with a boundary at every break (mod 1) and at
-/// `± h/2^i` around it (i = 1 … `o.grading`; none for grading 0); uniform boundaries closer than the finest grading
-/// step to an added one are dropped.
-pub fn break_mesh(breaks: &[f64], o: &FlowReversalRefinement) -> Result<Mesh, ContinuationError> {
-    let h = 1.0 / o.base_ntst as f64;
-    let finest = 0.5 * h * 0.5_f64.powi(o.grading as i32);
-    let mut added: Vec<f64> = breaks
-        .iter()
-        .flat_map(|&b| {
-            (1..=o.grading).flat_map(move |i| {
-                let d = 0.5 * h * 0.5_f64.powi(i as i32);
-                [b - d, b, b + d]
+/// A boundary of a break-aligned mesh: a fixed phase, or break `index` shifted by `offset`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Boundary {
+    Fixed(f64),
+    Follows { index: usize, offset: f64 },
+}
+
+/// The boundaries of [`break_mesh`] chosen for one list of breaks and kept while the breaks
+/// move (the mesh of [`FlowReversalRefinement::zeros_as_unknowns`]: the same number of
+/// intervals whatever the breaks, the added boundaries following them).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BreakMeshLayout {
+    boundaries: Vec<Boundary>,
+    ncol: usize,
+}
+
+impl BreakMeshLayout {
+    /// The layout of [`break_mesh`] at the breaks `breaks`.
+    pub fn new(breaks: &[f64], o: &FlowReversalRefinement) -> Self {
+        let h = 1.0 / o.base_ntst as f64;
+        let finest = 0.5 * h * 0.5_f64.powi(o.grading as i32);
+        let mut added: Vec<(f64, Boundary)> = breaks
+            .iter()
+            .enumerate()
+            .flat_map(|(index, &b)| {
+                (1..=o.grading).flat_map(move |i| {
+                    let d = 0.5 * h * 0.5_f64.powi(i as i32);
+                    [-d, 0.0, d].map(|offset| {
+                        (
+                            (b + offset).rem_euclid(1.0),
+                            Boundary::Follows { index, offset },
+                        )
+                    })
+                })
             })
-        })
-        .map(|t| t.rem_euclid(1.0))
-        .collect();
-    added.sort_by(f64::total_cmp);
-    let far = |t: f64| added.iter().all(|&a| (t - a).abs() >= 0.5 * finest);
-    let mut t: Vec<f64> = (1..o.base_ntst)
-        .map(|j| j as f64 * h)
-        .filter(|&t| far(t))
-        .chain(
-            added
-                .iter()
-                .copied()
-                .filter(|&t| t > finest && t < 1.0 - finest),
-        )
-        .chain([0.0, 1.0])
-        .collect();
-    t.sort_by(f64::total_cmp);
-    // breaks closer than a quarter of the finest step (a zero and a copy) share one boundary
-    t.dedup_by(|later, earlier| *later - *earlier < 0.25 * finest);
-    Mesh::new(t, o.ncol)
+            .collect();
+        added.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let far = |t: f64| added.iter().all(|&(a, _)| (t - a).abs() >= 0.5 * finest);
+        let mut t: Vec<(f64, Boundary)> = (1..o.base_ntst)
+            .map(|j| j as f64 * h)
+            .filter(|&t| far(t))
+            .map(|t| (t, Boundary::Fixed(t)))
+            .chain(
+                added
+                    .iter()
+                    .copied()
+                    .filter(|&(t, _)| t > finest && t < 1.0 - finest),
+            )
+            .chain([0.0, 1.0].map(|t| (t, Boundary::Fixed(t))))
+            .collect();
+        t.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // breaks closer than a quarter of the finest step (a zero and a copy) share one boundary
+        t.dedup_by(|later, earlier| later.0 - earlier.0 < 0.25 * finest);
+        BreakMeshLayout {
+            boundaries: t.into_iter().map(|(_, b)| b).collect(),
+            ncol: o.ncol,
+        }
+    }
+
+    /// The mesh with the following boundaries at the (moved) breaks `breaks`, in the order of
+    /// the list the layout was made from.
+    pub fn mesh(&self, breaks: &[f64]) -> Result<Mesh, ContinuationError> {
+        let mut t: Vec<f64> = self
+            .boundaries
+            .iter()
+            .map(|b| match *b {
+                Boundary::Fixed(t) => t,
+                Boundary::Follows { index, offset } => (breaks[index] + offset).rem_euclid(1.0),
+            })
+            .collect();
+        t.sort_by(f64::total_cmp);
+        Mesh::new(t, self.ncol)
+    }
+}
+
+/// The uniform mesh of `o.base_ntst` intervals with a boundary at every break (mod 1) and at
+/// `± h/2^i` around it (i = 1 … `o.grading`; none for grading 0); uniform boundaries closer than
+/// the finest grading step to an added one are dropped, and added ones closer than a quarter of
+/// it merged ([`BreakMeshLayout`]).
+pub fn break_mesh(breaks: &[f64], o: &FlowReversalRefinement) -> Result<Mesh, ContinuationError> {
+    BreakMeshLayout::new(breaks, o).mesh(breaks)
 }
 
 /// The reflection factor `∂f/∂f_τ = 2∂G/∂c − 1` of the renewal equation at phase t of `orbit`
@@ -218,31 +286,39 @@ pub fn reflection_factor(orbit: &PeriodicOrbit, params: &[f64], t: f64) -> f64 {
     2.0 * valve_flow(&w, &wd, params).1 - 1.0
 }
 
-/// The breaks of `orbit`: the zeros of the pressure drop and their delay copies
-/// `t0 + kτ/T` for `kτ ≤ o.copy_periods · T`, while the product of the reflection factors at the
-/// copies stays at least `o.copy_decay`.
-fn breaks_of(
+/// The breaks of `orbit` as pairs (zero i, copy k): every zero of the pressure drop (k = 0)
+/// and its delay copies `t_i + kτ/T` for `kτ ≤ o.copy_periods · T`, while the product of the
+/// reflection factors at the copies stays at least `o.copy_decay`.
+fn break_copies(
     zeros: &[f64],
     orbit: &PeriodicOrbit,
     params: &[f64],
     o: &FlowReversalRefinement,
-) -> Vec<f64> {
+) -> Vec<(usize, usize)> {
     let theta = params[4] / orbit.period;
     let copies = (o.copy_periods / theta).floor() as usize;
     let mut breaks = Vec::new();
-    for &t0 in zeros {
-        breaks.push(t0);
+    for (i, &t0) in zeros.iter().enumerate() {
+        breaks.push((i, 0));
         let mut carried = 1.0;
         for k in 1..=copies {
-            let t = t0 + k as f64 * theta;
-            carried *= reflection_factor(orbit, params, t).abs();
+            carried *= reflection_factor(orbit, params, t0 + k as f64 * theta).abs();
             if carried < o.copy_decay {
                 break;
             }
-            breaks.push(t);
+            breaks.push((i, k));
         }
     }
     breaks
+}
+
+/// The phases `z_i + kτ/T` of the breaks `copies` ([`break_copies`]) for the zeros z, with
+/// `theta = τ/T`.
+fn break_phases(copies: &[(usize, usize)], z: &[f64], theta: f64) -> Vec<f64> {
+    copies
+        .iter()
+        .map(|&(i, k)| z[i] + k as f64 * theta)
+        .collect()
 }
 
 /// Newton's method at fixed β (the last unknown) for the cycle `orbit` of `pr`; returns the
@@ -312,10 +388,15 @@ pub fn refine_flow_reversal_cycle(
         orbit = pr.unpack(&correct_at_fixed_beta(&pr, &orbit, c.parameter)?);
     }
     let mut zeros = pressure_drop_zeros(&orbit, tau, o.samples);
+    if o.zeros_as_unknowns {
+        return aligned_by_moving_zeros(&sys, index, &orbit, zeros, c.parameter, params, o);
+    }
     let mut eigen_residual = f64::INFINITY;
     let rounds = o.rounds.max(1);
     for round in 0..rounds {
-        let mesh = break_mesh(&breaks_of(&zeros, &orbit, params, o), o)?;
+        let copies = break_copies(&zeros, &orbit, params, o);
+        let theta = tau / orbit.period;
+        let mesh = break_mesh(&break_phases(&copies, &zeros, theta), o)?;
         let start = orbit.remesh(mesh);
         let pr =
             DelayCycleProblem::new(&sys, params, index, &start, None, CollocationNodes::Radau)?;
@@ -330,6 +411,45 @@ pub fn refine_flow_reversal_cycle(
         orbit,
         eigen_residual,
         zeros,
+    })
+}
+
+/// One correction of `start` with its pressure-drop zeros (initially `zeros`) as unknowns and
+/// the mesh of [`BreakMeshLayout`] following them and their delay copies (the copies chosen
+/// once on `start`, [`break_copies`]).
+fn aligned_by_moving_zeros(
+    sys: &SolvedFlowPipe,
+    index: usize,
+    start: &PeriodicOrbit,
+    zeros: Vec<f64>,
+    beta: f64,
+    params: &[f64],
+    o: &FlowReversalRefinement,
+) -> Result<FlowReversalCycle, AnalysisError> {
+    let tau = params[4];
+    let mut at_beta = params.to_vec();
+    at_beta[index] = beta;
+    let copies = break_copies(&zeros, start, &at_beta, o);
+    let layout = BreakMeshLayout::new(&break_phases(&copies, &zeros, tau / start.period), o);
+    let condition = |orbit: &PeriodicOrbit, t: f64| valve_flow_argument(orbit, tau, t);
+    let mesh = |z: &[f64], period: f64| layout.mesh(&break_phases(&copies, z, tau / period));
+    let breaks = MovingBreaks {
+        zeros,
+        condition: &condition,
+        mesh: &mesh,
+    };
+    let aligned = correct_with_moving_breaks(
+        sys,
+        &at_beta,
+        index,
+        start,
+        &breaks,
+        &BreakNewtonOptions::default(),
+    )?;
+    Ok(FlowReversalCycle {
+        eigen_residual: orbit_eigen_residual(&aligned.orbit, beta, params)?,
+        orbit: aligned.orbit,
+        zeros: aligned.zeros.iter().map(|z| z.rem_euclid(1.0)).collect(),
     })
 }
 

@@ -116,6 +116,9 @@ pub use delay::branch::{
     delay_cycles_from_hopf, delay_cycles_from_hopf_observed, refine_delay_cycle,
     relocate_delay_fold, DelayCycleBranch, DelayCycleSettings, DelayHopfStart,
 };
+pub use delay::collocation::moving_breaks::{
+    correct_with_moving_breaks, AlignedOrbit, BreakNewtonOptions, MovingBreaks,
+};
 pub use delay::collocation::{
     CollocationNodes, Ddae, Dde, DeflatedFloquet, DelayCycleProblem, DelayedSystem,
 };

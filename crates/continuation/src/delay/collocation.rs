@@ -48,6 +48,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 mod floquet;
+pub mod moving_breaks;
 pub use floquet::DeflatedFloquet;
 
 /// Largest accepted relative residual `‖Ax − b‖∞ / (‖A‖∞ ‖x‖∞ + ‖b‖∞)` of a sparse solve.
@@ -980,12 +981,23 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
         border: &[f64],
         rhs: &[f64],
     ) -> Result<Vec<f64>, ContinuationError> {
+        Ok(self.sparse_solve_many(u, border, &[rhs])?.remove(0))
+    }
+
+    /// Solves `[G_u(u); borderᵀ] x_i = rhs_i` for every right-hand side with one factorisation
+    /// (the forward sweep carries the extra columns at little cost), checking each residual.
+    pub(crate) fn sparse_solve_many(
+        &self,
+        u: &[f64],
+        border: &[f64],
+        rhs: &[&[f64]],
+    ) -> Result<Vec<Vec<f64>>, ContinuationError> {
         let nu = self.unknowns();
-        if border.len() != nu || rhs.len() != nu {
+        if border.len() != nu || rhs.iter().any(|r| r.len() != nu) {
             return Err(ContinuationError::InvalidInput(format!(
-                "bordered system of size {nu}: border {}, rhs {}",
+                "bordered system of size {nu}: border {}, rhs {:?}",
                 border.len(),
-                rhs.len()
+                rhs.iter().map(|r| r.len()).collect::<Vec<_>>()
             )));
         }
         let trip = self.triplets(u, &[border])?;
@@ -996,9 +1008,14 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             });
         }
         self.factorisations.fetch_add(1, Ordering::Relaxed);
-        if let Some(sol) = self.sweep_solve(u, &trip, rhs)? {
-            if relative_residual(&trip, &sol, rhs) <= SOLVE_RESIDUAL_MAX {
-                return Ok(sol);
+        let accurate = |sols: &[Vec<f64>]| {
+            sols.iter()
+                .zip(rhs)
+                .all(|(x, b)| relative_residual(&trip, x, b) <= SOLVE_RESIDUAL_MAX)
+        };
+        if let Some(sols) = self.sweep_solve(u, &trip, rhs)? {
+            if accurate(&sols) {
+                return Ok(sols);
             }
         }
         let a = SparseColMat::<usize, f64>::try_new_from_triplets(nu, nu, &trip)
@@ -1009,14 +1026,18 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             pivot_ratio: r,
         };
         let lu = a.sp_lu().map_err(|_| singular(0.0))?;
-        let b = Mat::from_fn(nu, 1, |i, _| rhs[i]);
+        let b = Mat::from_fn(nu, rhs.len(), |i, c| rhs[c][i]);
         let x = lu.solve(&b);
-        let sol: Vec<f64> = (0..nu).map(|i| x[(i, 0)]).collect();
-        let rel = relative_residual(&trip, &sol, rhs);
-        if !rel.is_finite() || rel > SOLVE_RESIDUAL_MAX {
-            return Err(singular(rel));
+        let sols: Vec<Vec<f64>> = (0..rhs.len())
+            .map(|c| (0..nu).map(|i| x[(i, c)]).collect())
+            .collect();
+        for (x, b) in sols.iter().zip(rhs) {
+            let rel = relative_residual(&trip, x, b);
+            if !rel.is_finite() || rel > SOLVE_RESIDUAL_MAX {
+                return Err(singular(rel));
+            }
         }
-        Ok(sol)
+        Ok(sols)
     }
 
     /// The bordered system by a forward sweep (block elimination): with `θ = max τ/T < 1`, the
@@ -1030,8 +1051,8 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
         &self,
         u: &[f64],
         trip: &[Triplet<usize, usize, f64>],
-        rhs: &[f64],
-    ) -> Result<Option<Vec<f64>>, ContinuationError> {
+        rhs: &[&[f64]],
+    ) -> Result<Option<Vec<Vec<f64>>>, ContinuationError> {
         let (m, d) = (self.mesh.ncol, self.d);
         let nx = self.period_component();
         let nu = nx + 2;
@@ -1063,10 +1084,14 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             }
         };
         let bs = m * d;
-        let w = nb + 1;
+        // columns of Y: the right-hand sides, then the border columns
+        let nr = rhs.len();
+        let w = nb + nr;
         let mut y = vec![0.0; nk * w];
         for r in 0..nk {
-            y[r * w] = rhs[r];
+            for (c, b) in rhs.iter().enumerate() {
+                y[r * w + c] = b[r];
+            }
         }
         let mut by_block: Vec<Vec<(usize, usize, f64)>> = vec![Vec::new(); nk.div_ceil(bs)];
         let mut lower: Vec<(usize, usize, f64)> = Vec::new();
@@ -1083,7 +1108,7 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             let mut a = vec![0.0; size * size];
             for &(r, col, v) in list {
                 match bpos(col) {
-                    Some(bp) => y[r * w + 1 + bp] += v,
+                    Some(bp) => y[r * w + nr + bp] += v,
                     None => {
                         let kc = col - d;
                         if kc >= lo {
@@ -1106,16 +1131,18 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
                 None => return Ok(None),
             }
         }
-        // Schur complement S = D − C Y_B, s = r_b − C Y_r
+        // Schur complement S = D − C Y_B, s_c = r_b,c − C Y_r,c
         let mut sm = vec![0.0; nb * nb];
-        let mut sv: Vec<f64> = rhs[nk..].to_vec();
+        let mut sv: Vec<Vec<f64>> = rhs.iter().map(|b| b[nk..].to_vec()).collect();
         for &(r, col, v) in &lower {
             match bpos(col) {
                 Some(bp) => sm[r * nb + bp] += v,
                 None => {
                     let kc = col - d;
-                    sv[r] -= v * y[kc * w];
-                    let yr = &y[kc * w + 1..(kc + 1) * w];
+                    for (c, s) in sv.iter_mut().enumerate() {
+                        s[r] -= v * y[kc * w + c];
+                    }
+                    let yr = &y[kc * w + nr..(kc + 1) * w];
                     for (o, x) in sm[r * nb..(r + 1) * nb].iter_mut().zip(yr) {
                         *o -= v * x;
                     }
@@ -1126,15 +1153,22 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
             Ok(lu) => lu,
             Err(_) => return Ok(None),
         };
-        let xb = lu.solve(&sv);
-        let mut sol = vec![0.0; nu];
-        sol[..d].copy_from_slice(&xb[..d]);
-        sol[pb * d..].copy_from_slice(&xb[d..]);
-        for r in 0..nk {
-            let yr = &y[r * w..(r + 1) * w];
-            sol[d + r] = yr[0] - yr[1..].iter().zip(&xb).map(|(a, b)| a * b).sum::<f64>();
+        let mut sols = Vec::with_capacity(nr);
+        for (c, s) in sv.iter().enumerate() {
+            let xb = lu.solve(s);
+            let mut sol = vec![0.0; nu];
+            sol[..d].copy_from_slice(&xb[..d]);
+            sol[pb * d..].copy_from_slice(&xb[d..]);
+            for r in 0..nk {
+                let yr = &y[r * w..(r + 1) * w];
+                sol[d + r] = yr[c] - yr[nr..].iter().zip(&xb).map(|(a, b)| a * b).sum::<f64>();
+            }
+            sols.push(sol);
         }
-        Ok(sol.iter().all(|v| v.is_finite()).then_some(sol))
+        Ok(sols
+            .iter()
+            .all(|sol| sol.iter().all(|v| v.is_finite()))
+            .then_some(sols))
     }
 }
 
