@@ -10,7 +10,8 @@ use prv_analysis::pipe_cycles::{
     REFINED_DEGREE,
 };
 use prv_analysis::pipe_flow_reversal::{
-    orbit_eigen_residual, refine_flow_reversal_cycle, FlowReversalRefinement, SolvedFlowPipe,
+    orbit_eigen_residual, pressure_drop_zeros, refine_flow_reversal_cycle, FlowReversalRefinement,
+    SolvedFlowPipe,
 };
 use prv_continuation::{
     delay_cycle_floquet, integrated_trivial_mode_residual, refine_delay_cycle, CollocationNodes,
@@ -370,4 +371,69 @@ fn fig10_q10_integrated_check_agrees_with_the_collocation_check_and_does_not_ver
     );
     eprintln!("resolved cycle {before:.2e}, perturbed {after:.2e}");
     assert!(before <= 1e-6 && after > 1e-5, "{before:e} → {after:e}");
+}
+
+#[test]
+fn fig10_q10_flow_reversal_cycle_near_grazing_is_verified_with_the_zeros_as_unknowns() {
+    // cycle 110 of the branch (β = 8.16647, near grazing): on meshes aligned to the zeros of
+    // the previous correction it ended at 4.9e-6 (three rounds, ≈ 1 000 intervals); with the
+    // zeros as unknowns every break is a mesh point after one correction
+    let (_, raw) = pipe_cycle_branch(&case(10.0), &options(false)).unwrap();
+    let c = &raw.points[110];
+    assert!(flow_reverses(c, TAU));
+    let mut params = raw.params.clone();
+    params[2] = c.parameter;
+    let moving = FlowReversalRefinement {
+        uniform_start: true,
+        zeros_as_unknowns: true,
+        ..Default::default()
+    };
+    let aligned = refine_flow_reversal_cycle(c, &params, &moving).unwrap();
+    eprintln!(
+        "β = {}: NTST {}, residual {:.2e}, T {:.12}, zeros {:?}",
+        c.parameter,
+        aligned.orbit.mesh.ntst,
+        aligned.eigen_residual,
+        aligned.orbit.period,
+        aligned.zeros
+    );
+    assert!(aligned.eigen_residual <= 1e-6, "{}", aligned.eigen_residual);
+    // the zeros followed are those of the pressure drop (found again by bisection on the
+    // result; u ≈ c|c|/a² vanishes quadratically, so its sign change is located only to
+    // ≈ √ε of the phase), and each is a mesh boundary
+    let bisected = pressure_drop_zeros(&aligned.orbit, TAU, 16);
+    assert_eq!(bisected.len(), 2, "{bisected:?}");
+    for (z, b) in aligned.zeros.iter().zip(&bisected) {
+        assert!((z - b).abs() < 1e-7, "{z} vs {b}");
+        assert!(
+            aligned.orbit.mesh.t.iter().any(|&t| (t - z).abs() < 1e-14),
+            "zero {z} not a mesh point"
+        );
+    }
+    // the period agrees with the uniform degree-7 correction of 400 intervals (a second mesh,
+    // the breaks off it: its check fails)
+    let uniform = FlowReversalRefinement {
+        base_ntst: 400,
+        grading: 0,
+        rounds: 1,
+        ..Default::default()
+    };
+    let uniform = refine_flow_reversal_cycle(c, &params, &uniform).unwrap();
+    assert!(uniform.eigen_residual > 1e-5, "{}", uniform.eigen_residual);
+    let dt = (aligned.orbit.period - uniform.orbit.period).abs();
+    assert!(dt < 1e-8 * aligned.orbit.period, "{dt:e}");
+    // a wrong cycle fails the check: f perturbed by 1e-5 of its amplitude
+    let mut wrong = aligned.orbit.clone();
+    let fmax = wrong
+        .values
+        .chunks(4)
+        .map(|w| w[3].abs())
+        .fold(0.0, f64::max);
+    for (p, w) in wrong.values.chunks_mut(4).enumerate() {
+        let t = wrong.mesh.time(p);
+        w[3] += 1e-5 * fmax * (2.0 * std::f64::consts::PI * t).sin();
+    }
+    let rho = orbit_eigen_residual(&wrong, c.parameter, &params).unwrap();
+    eprintln!("perturbed: {rho:.2e}");
+    assert!(rho > 1e-5, "{rho}");
 }
