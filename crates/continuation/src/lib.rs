@@ -117,7 +117,7 @@ pub use delay::branch::{
     relocate_delay_fold, DelayCycleBranch, DelayCycleSettings, DelayHopfStart,
 };
 pub use delay::collocation::moving_breaks::{
-    correct_with_moving_breaks, AlignedOrbit, BreakNewtonOptions, MovingBreaks,
+    correct_with_moving_breaks, AlignedOrbit, BreakMeshFn, BreakNewtonOptions, MovingBreaks,
 };
 pub use delay::collocation::{
     CollocationNodes, Ddae, Dde, DeflatedFloquet, DelayCycleProblem, DelayedSystem,

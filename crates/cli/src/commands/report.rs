@@ -664,10 +664,12 @@ fn fig10_cycles(r: &Sections, figures: &mut Vec<Figure>) -> Result<Vec<Value>, C
                  then on locally refined meshes (at most {} rounds, up to NTST {}): {} of {} \
                  points were recomputed. {} of {} points are not verified: {} of them on orbits where the \
                  valve flow reverses (the pressure drop across the valve, the signed root's \
-                 argument, changes sign), where the vector field is not differentiable and \
-                 refinement does not verify them (the correction on the finer mesh fails or the \
-                 residual stays above 1e-4), so they are not refined; {} other points are not \
-                 verified. (The eigenvalue nearest 1, ill-conditioned near a fold, is off 1 by \
+                 argument, changes sign), where the solved valve flow has a jump of its second \
+                 derivative at each zero of the pressure drop and the renewal equation copies it \
+                 every τ; such a cycle passes the check only on a mesh with these breaks as mesh \
+                 points (the zeros as unknowns of the collocation, ≈ 1 000 intervals of degree 7 \
+                 per cycle), which the report does not compute, so they are not refined; {} \
+                 other points are not verified. (The eigenvalue nearest 1, ill-conditioned near a fold, is off 1 by \
                  up to {:.1e}.)",
                 o.ncol,
                 branch.hopf.kind,

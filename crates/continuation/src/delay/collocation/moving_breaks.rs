@@ -33,6 +33,9 @@ use crate::core::linalg::Lu;
 use crate::cycles::{Mesh, PeriodicOrbit};
 use crate::CollocationNodes;
 
+/// The mesh of the zeros z and the period T ([`MovingBreaks::mesh`]).
+pub type BreakMeshFn<'f> = &'f dyn Fn(&[f64], f64) -> Result<Mesh, ContinuationError>;
+
 /// The zeros followed by the mesh: their initial phases, the scalar function whose zeros they
 /// are, and the mesh they define.
 pub struct MovingBreaks<'f> {
@@ -43,7 +46,7 @@ pub struct MovingBreaks<'f> {
     pub condition: &'f dyn Fn(&PeriodicOrbit, f64) -> f64,
     /// The mesh for the zeros `z` and the period T; its number of intervals and degree must not
     /// depend on them.
-    pub mesh: &'f dyn Fn(&[f64], f64) -> Result<Mesh, ContinuationError>,
+    pub mesh: BreakMeshFn<'f>,
 }
 
 /// Options of [`correct_with_moving_breaks`]. Every default is documented on its field.
