@@ -588,7 +588,7 @@ pub(crate) fn continue_segments<P: CycleCollocation>(
                 // Gauss rule); its tangent and test values are kept (the multipliers do not
                 // depend on the phase reference, and the tangent is only a predictor direction
                 // and a transversal hyperplane for the next step)
-                pr = pr.with_reference(&orbit)?;
+                pr = pr.into_reference(&orbit)?;
                 cur = last.clone();
             }
         }

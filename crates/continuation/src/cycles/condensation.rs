@@ -128,9 +128,35 @@ impl Block {
     /// these sizes too.
     pub(crate) fn back_substitute(&self, sol: &mut [f64]) {
         match (self.rows, self.width(), self.k) {
-            (12, 18, 9) => self.back_substitute_shape(INTERVAL_N3_M4, sol),
-            (6, 12, 3) => self.back_substitute_shape(CHAIN_N3, sol),
+            (12, 18, 9) => self.back_substitute_gathered::<18>(INTERVAL_N3_M4, sol),
+            (6, 12, 3) => self.back_substitute_gathered::<12>(CHAIN_N3, sol),
             (rows, width, k) => self.back_substitute_shape(Shape { rows, width, k }, sol),
+        }
+    }
+
+    /// [`Block::back_substitute`] for a block of `shape` (at most `W` entries a row) on its
+    /// unknowns gathered into an array on the stack: the known ones read from `sol` once, the
+    /// eliminated ones written there once, so that the substitution itself reads two contiguous
+    /// rows. The same operations in the same order as [`Block::back_substitute_shape`].
+    #[inline(always)]
+    fn back_substitute_gathered<const W: usize>(&self, shape: Shape, sol: &mut [f64]) {
+        let Shape { width: w, k, .. } = shape;
+        let nc = w - 1;
+        let mut y = [0.0; W];
+        for (x, &g) in y[k..nc].iter_mut().zip(&self.glob[k..nc]) {
+            *x = sol[g];
+        }
+        let a = &self.a[..k * w];
+        for i in (0..k).rev() {
+            let row = &a[i * w..(i + 1) * w];
+            let mut s = row[nc];
+            for (a, y) in row[i + 1..nc].iter().zip(&y[i + 1..nc]) {
+                s -= a * y;
+            }
+            y[i] = s / row[i];
+        }
+        for (&x, &g) in y[..k].iter().zip(&self.glob[..k]) {
+            sol[g] = x;
         }
     }
 
@@ -354,7 +380,7 @@ fn eliminate_columns(
 
 /// Where the chain's unknowns are: the state dimension n, the points per interval (NCOL), and
 /// the index of T in u (α follows it).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct ChainLayout {
     /// State dimension n.
     pub(crate) n: usize,
@@ -366,8 +392,9 @@ pub(crate) struct ChainLayout {
 
 /// A condensation and its workspace, sized once per mesh and reused by every Newton step: the
 /// interval blocks (interior unknowns eliminated), their condensed rows, the chain blocks (mesh
-/// points x_1 … x_{N−1} eliminated) and the final relation `P x_0 + Q x_N + R (T, α) = s`
-/// (n rows, columns `[P | Q | R | s]`, width 2n + 3).
+/// points x_1 … x_{N−1} eliminated), the final relation `P x_0 + Q x_N + R (T, α) = s`
+/// (n rows, columns `[P | Q | R | s]`, width 2n + 3), the dense rows reduced along and the
+/// buffers of a chord step's reduction: no solve allocates in them.
 #[derive(Debug, Clone)]
 pub(crate) struct Condensation {
     layout: ChainLayout,
@@ -379,20 +406,37 @@ pub(crate) struct Condensation {
     pub(crate) chain: Vec<Block>,
     /// `[P | Q | R | s]`.
     pub(crate) relation: Vec<f64>,
-    /// Where the factors now in the blocks were computed, if they are complete.
-    pub(crate) factors: Option<FactorsAt>,
+    /// The dense rows (phase condition, border; full-length, indexed by unknown) of the system
+    /// being condensed, reduced along.
+    pub(crate) dense: Vec<Vec<f64>>,
+    /// A chord step's reduced right-hand sides: the chain's relation (the final relation's `s`
+    /// when [`Condensation::forward`] returns) and one interval's condensed rows.
+    pub(crate) chain_rhs: Vec<f64>,
+    condensed_rhs: Vec<f64>,
+    /// Where the factors now in the blocks were computed (if `factors.complete`).
+    pub(crate) factors: FactorsAt,
 }
 
 /// The system whose factors a [`Condensation`] holds: the point u, the border row and the final
-/// `(2n + 2)`-square matrix (row-major) of the bordered Newton system at u.
-#[derive(Debug, Clone)]
+/// `(2n + 2)`-square matrix (row-major) of the bordered Newton system at u; `complete` once the
+/// factors of that system are all in the blocks (buffers kept between solves).
+#[derive(Debug, Clone, Default)]
 pub(crate) struct FactorsAt {
+    /// The factors in the blocks are those of `(u, border)`.
+    pub(crate) complete: bool,
     /// The point of the Jacobian.
     pub(crate) u: Vec<f64>,
     /// The border row.
     pub(crate) border: Vec<f64>,
     /// The final system in `[x_0, x_N, T, α]`.
     pub(crate) last: Vec<f64>,
+}
+
+impl FactorsAt {
+    /// Whether the factors kept are complete and those of the system at `(u, border)`.
+    pub(crate) fn are_at(&self, u: &[f64], border: &[f64]) -> bool {
+        self.complete && self.u == u && self.border == border
+    }
 }
 
 impl Condensation {
@@ -424,37 +468,53 @@ impl Condensation {
                 Block::zeros(2 * n, n, glob)
             })
             .collect();
+        let unknowns = it + 2;
         Condensation {
             layout,
             intervals,
-            condensed: vec![Vec::with_capacity(n * (2 * n + 3)); ntst],
+            condensed: (0..ntst)
+                .map(|_| Vec::with_capacity(n * (2 * n + 3)))
+                .collect(),
             chain,
             relation: Vec::with_capacity(n * (2 * n + 3)),
-            factors: None,
+            dense: vec![vec![0.0; unknowns]; MAX_DENSE_ROWS],
+            chain_rhs: Vec::with_capacity(2 * n),
+            condensed_rhs: Vec::with_capacity(n),
+            factors: FactorsAt {
+                complete: false,
+                u: Vec::with_capacity(unknowns),
+                border: Vec::with_capacity(unknowns),
+                last: Vec::with_capacity((2 * n + 2) * (2 * n + 2)),
+            },
         }
+    }
+
+    /// Whether this workspace is the one [`Condensation::new`] makes for `layout` and `ntst`
+    /// intervals (the blocks' unknown maps depend on nothing else), so that a problem on
+    /// another mesh of the same sizes can reuse it.
+    pub(crate) fn fits(&self, layout: ChainLayout, ntst: usize) -> bool {
+        self.layout == layout && self.intervals.len() == ntst
     }
 
     /// Reduces the new right-hand side `rhs` of the collocation rows (and `drhs` of the dense
     /// rows) with the factors of the last condensation, intervals then chain in the order of
     /// the elimination ([`Block::forward`]); returns the right-hand side `s` of the final
-    /// relation `P x_0 + Q x_N + R (T, α) = s`. The blocks' right-hand-side columns are then
-    /// those of a condensation with `rhs`, ready for the back-substitution.
-    pub(crate) fn forward(&mut self, rhs: &[f64], drhs: &mut [f64]) -> Vec<f64> {
-        let n = self.layout.n;
-        let rows = self.layout.ncol * n;
+    /// relation `P x_0 + Q x_N + R (T, α) = s`, left in [`Condensation::chain_rhs`]. The
+    /// blocks' right-hand-side columns are then those of a condensation with `rhs`, ready for
+    /// the back-substitution.
+    pub(crate) fn forward(&mut self, rhs: &[f64], drhs: &mut [f64]) {
+        let rows = self.layout.ncol * self.layout.n;
         for (b, r) in self.intervals.iter_mut().zip(rhs.chunks_exact(rows)) {
             b.forward(r, drhs);
         }
-        let mut relation = Vec::with_capacity(2 * n);
-        let mut condensed = Vec::with_capacity(n);
-        self.intervals[0].remaining_rhs_into(&mut relation);
+        let (relation, condensed) = (&mut self.chain_rhs, &mut self.condensed_rhs);
+        self.intervals[0].remaining_rhs_into(relation);
         for (b, iv) in self.chain.iter_mut().zip(&self.intervals[1..]) {
-            iv.remaining_rhs_into(&mut condensed);
-            relation.extend_from_slice(&condensed);
-            b.forward(&relation, drhs);
-            b.remaining_rhs_into(&mut relation);
+            iv.remaining_rhs_into(condensed);
+            relation.extend_from_slice(condensed);
+            b.forward(relation, drhs);
+            b.remaining_rhs_into(relation);
         }
-        relation
     }
 
     /// Eliminates the interior unknowns of interval block j (assembled in `intervals[j]`),

@@ -42,7 +42,7 @@
 //! multipliers; one of them is 1 (the trivial multiplier), and its computed distance from 1 is a
 //! diagnostic of the discretisation.
 
-use super::condensation::{ChainLayout, Condensation, FactorsAt};
+use super::condensation::{ChainLayout, Condensation};
 use super::orbit::{Mesh, PeriodicOrbit, MAX_NCOL};
 use super::tables::{gauss_legendre, lagrange};
 use super::test_functions::CycleCollocation;
@@ -153,6 +153,19 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         reference: &PeriodicOrbit,
         grazing: Option<GrazingFn<'a>>,
     ) -> Result<Self, ContinuationError> {
+        Self::with_workspace(model, params, index, reference, grazing, None)
+    }
+
+    /// [`CycleProblem::new`] reusing the condensation workspace `spare` (of a problem about to be
+    /// dropped) if it has this mesh's sizes; its factors are marked incomplete.
+    fn with_workspace(
+        model: &'a M,
+        params: &[f64],
+        index: usize,
+        reference: &PeriodicOrbit,
+        grazing: Option<GrazingFn<'a>>,
+        spare: Option<Condensation>,
+    ) -> Result<Self, ContinuationError> {
         model.check_parameters(params)?;
         let n = model.dim();
         if index >= params.len() || reference.dim != n {
@@ -183,7 +196,14 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             ncol: m,
             period: mesh.points() * n,
         };
-        let workspace = Mutex::new(Condensation::new(layout, mesh.ntst));
+        let workspace = match spare {
+            Some(mut ws) if ws.fits(layout, mesh.ntst) => {
+                ws.factors.complete = false;
+                ws
+            }
+            _ => Condensation::new(layout, mesh.ntst),
+        };
+        let workspace = Mutex::new(workspace);
         let mut pr = CycleProblem {
             model,
             params: params.to_vec(),
@@ -327,7 +347,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         drhs: &mut [f64],
     ) -> Result<(), ContinuationError> {
         self.condensations.fetch_add(1, Ordering::Relaxed);
-        ws.factors = None;
+        ws.factors.complete = false;
         let system = BorderedSystem {
             u,
             rhs,
@@ -443,39 +463,47 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         let n = self.n;
         let nx = self.period_component();
         self.check_bordered(border, rhs)?;
-        let mut dense = vec![self.phase_row.clone(), border.to_vec()];
-        let mut drhs = vec![rhs[nx], rhs[nx + 1]];
         let mut guard = self
             .workspace
             .lock()
             .map_err(|_| ContinuationError::InvalidInput("condensation workspace".into()))?;
         let c = &mut *guard;
-        self.condense(u, rhs, c, &mut dense, &mut drhs)?;
+        let mut dense = std::mem::take(&mut c.dense);
+        dense[0].copy_from_slice(&self.phase_row);
+        dense[1].copy_from_slice(border);
+        let mut drhs = [rhs[nx], rhs[nx + 1]];
+        let condensed = self.condense(u, rhs, c, &mut dense, &mut drhs);
+        c.dense = dense;
+        condensed?;
         self.store(u, &c.relation);
         // final (2n + 2) system in [x_0, x_N, T, α]
         let nf = 2 * n + 2;
-        let glob = self.final_unknowns();
-        let mut a = vec![0.0; nf * nf];
         let cw = 2 * n + 3;
-        let s: Vec<f64> = (0..n).map(|r| c.relation[r * cw + nf]).collect();
+        c.chain_rhs.clear();
+        c.chain_rhs
+            .extend((0..n).map(|r| c.relation[r * cw + nf]));
+        let a = &mut c.factors.last;
+        a.clear();
+        a.resize(nf * nf, 0.0);
         for r in 0..n {
             a[r * nf..(r + 1) * nf].copy_from_slice(&c.relation[r * cw..r * cw + nf]);
             let pr = n + r;
             a[pr * nf + r] = -1.0 / self.scale;
             a[pr * nf + n + r] = 1.0 / self.scale;
         }
-        for (q, d) in dense.iter().enumerate() {
+        for (q, d) in c.dense.iter().enumerate() {
             let row = 2 * n + q;
-            for (cc, &g) in glob.iter().enumerate() {
+            for (cc, g) in self.final_unknowns().enumerate() {
                 a[row * nf + cc] = d[g];
             }
         }
-        let sol = self.final_solve(c, &a, &s, rhs, &drhs, u)?;
-        c.factors = Some(FactorsAt {
-            u: u.to_vec(),
-            border: border.to_vec(),
-            last: a,
-        });
+        let sol = self.final_solve(c, &c.factors.last, &c.chain_rhs, rhs, &drhs, u)?;
+        let f = &mut c.factors;
+        f.u.clear();
+        f.u.extend_from_slice(u);
+        f.border.clear();
+        f.border.extend_from_slice(border);
+        f.complete = true;
         Ok(sol)
     }
 
@@ -496,13 +524,12 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         }
         let mut guard = self.workspace.lock().ok()?;
         let c = &mut *guard;
-        let last = match &c.factors {
-            Some(f) if f.u == v && f.border == border => f.last.clone(),
-            _ => return None,
-        };
+        if !c.factors.are_at(v, border) {
+            return None;
+        }
         let mut drhs = [rhs[nx], rhs[nx + 1]];
-        let s = c.forward(&rhs[..nx - self.n], &mut drhs);
-        Some(self.final_solve(c, &last, &s, rhs, &drhs, v))
+        c.forward(&rhs[..nx - self.n], &mut drhs);
+        Some(self.final_solve(c, &c.factors.last, &c.chain_rhs, rhs, &drhs, v))
     }
 
     /// The lengths of a bordered system of this problem.
@@ -519,9 +546,9 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
     }
 
     /// The unknowns `[x_0, x_N, T, α]` of the final system.
-    fn final_unknowns(&self) -> Vec<usize> {
+    fn final_unknowns(&self) -> impl Iterator<Item = usize> {
         let (n, nx) = (self.n, self.period_component());
-        (0..n).chain(nx - n..nx).chain([nx, nx + 1]).collect()
+        (0..n).chain(nx - n..nx).chain([nx, nx + 1])
     }
 
     /// Solves the final system `a y = b` (b: the relation's right-hand side `s`, the
@@ -547,8 +574,8 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             .collect();
         let y = Lu::new(a, nf, "reduced collocation system")?.solve(&b);
         let mut sol = vec![0.0; nx + 2];
-        for (cc, &g) in self.final_unknowns().iter().enumerate() {
-            sol[g] = y[cc];
+        for (g, &y) in self.final_unknowns().zip(&y) {
+            sol[g] = y;
         }
         for blk in c.chain.iter().rev() {
             blk.back_substitute(&mut sol);
@@ -611,31 +638,39 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
     fn store(&self, u: &[f64], relation: &[f64]) {
         let n = self.n;
         let cw = 2 * n + 3;
-        let pq: Vec<f64> = (0..n)
-            .flat_map(|r| relation[r * cw..r * cw + 2 * n].iter().copied())
-            .collect();
         if let Ok(mut g) = self.cache.lock() {
-            if g.len() >= CACHE_SIZE {
-                g.remove(0);
+            // the oldest entry's buffers are reused for the new one
+            let mut entry = if g.len() >= CACHE_SIZE {
+                g.remove(0)
+            } else {
+                MonodromyCache {
+                    u: Vec::with_capacity(u.len()),
+                    pq: Vec::with_capacity(2 * n * n),
+                    multipliers: None,
+                }
+            };
+            entry.u.clear();
+            entry.u.extend_from_slice(u);
+            entry.pq.clear();
+            for r in 0..n {
+                entry.pq.extend_from_slice(&relation[r * cw..r * cw + 2 * n]);
             }
-            g.push(MonodromyCache {
-                u: u.to_vec(),
-                pq,
-                multipliers: None,
-            });
+            entry.multipliers = None;
+            g.push(entry);
         }
     }
 
-    fn cached(&self, u: &[f64]) -> Option<MonodromyCache> {
+    /// `read` of the newest cache entry at u, if any.
+    fn cached<T>(&self, u: &[f64], read: impl FnOnce(&MonodromyCache) -> T) -> Option<T> {
         let g = self.cache.lock().ok()?;
-        g.iter().rev().find(|c| c.u == u).cloned()
+        g.iter().rev().find(|c| c.u == u).map(read)
     }
 
     /// The discrete monodromy matrix `M = −Q⁻¹P` (n × n, row-major) at u.
     pub fn monodromy(&self, u: &[f64]) -> Result<Vec<f64>, ContinuationError> {
         let n = self.n;
-        let pq = match self.cached(u) {
-            Some(c) => c.pq,
+        let pq = match self.cached(u, |c| c.pq.clone()) {
+            Some(pq) => pq,
             None => {
                 let rhs = vec![0.0; self.unknowns()];
                 let mut guard = self.workspace.lock().map_err(|_| {
@@ -644,7 +679,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
                 let c = &mut *guard;
                 self.condense(u, &rhs, c, &mut [], &mut [])?;
                 self.store(u, &c.relation);
-                self.cached(u).map(|c| c.pq).unwrap_or_default()
+                self.cached(u, |c| c.pq.clone()).unwrap_or_default()
             }
         };
         if pq.len() != 2 * n * n {
@@ -668,7 +703,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
     /// The Floquet multipliers at u, sorted by decreasing modulus, with the index of the trivial
     /// one (the closest to 1).
     pub fn multipliers(&self, u: &[f64]) -> Result<(Vec<Complex64>, usize), ContinuationError> {
-        if let Some(mu) = self.cached(u).and_then(|c| c.multipliers) {
+        if let Some(mu) = self.cached(u, |c| c.multipliers.clone()).flatten() {
             return Ok(mu);
         }
         let m = self.monodromy(u)?;
@@ -692,6 +727,16 @@ impl<M: VectorField + ?Sized> CycleCollocation for CycleProblem<'_, M> {
             self.grazing,
         )?
         .with_integral_arclength(self.integral_arclength))
+    }
+
+    fn into_reference(self, reference: &PeriodicOrbit) -> Result<Self, ContinuationError> {
+        let integral_arclength = self.integral_arclength;
+        let (model, index, grazing) = (self.model, self.index, self.grazing);
+        let spare = self.workspace.into_inner().ok();
+        Ok(
+            CycleProblem::with_workspace(model, &self.params, index, reference, grazing, spare)?
+                .with_integral_arclength(integral_arclength),
+        )
     }
 
     fn pack_orbit(&self, orbit: &PeriodicOrbit, alpha: f64) -> Result<Vec<f64>, ContinuationError> {

@@ -66,6 +66,12 @@ pub trait CycleCollocation: Sync + Sized {
     /// of `reference`, which becomes the phase reference.
     fn with_reference(&self, reference: &PeriodicOrbit) -> Result<Self, ContinuationError>;
 
+    /// [`CycleCollocation::with_reference`] for a problem no longer needed, which may hand its
+    /// workspaces on (the default builds new ones).
+    fn into_reference(self, reference: &PeriodicOrbit) -> Result<Self, ContinuationError> {
+        self.with_reference(reference)
+    }
+
     /// The unknowns of an orbit on this problem's mesh at parameter α.
     fn pack_orbit(&self, orbit: &PeriodicOrbit, alpha: f64) -> Result<Vec<f64>, ContinuationError>;
 
