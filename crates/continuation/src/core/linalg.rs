@@ -13,6 +13,7 @@ use num_complex::Complex64;
 pub const PIVOT_RATIO_MIN: f64 = 1e-14;
 
 /// A checked partial-pivoting LU factorisation of a real or complex square matrix.
+#[derive(Debug, Clone)]
 pub struct Lu<T: faer::traits::ComplexField> {
     lu: faer::linalg::solvers::PartialPivLu<T>,
     n: usize,

@@ -13,6 +13,7 @@
 //! contiguous loop updates all rows of a pivot. Cost and memory are linear in NTST.
 
 use crate::core::error::ContinuationError;
+use crate::core::linalg::Lu;
 
 /// Smallest admissible pivot (relative to the largest entry of its block) in the condensation.
 const BLOCK_PIVOT_MIN: f64 = 1e-14;
@@ -418,8 +419,9 @@ pub(crate) struct Condensation {
 }
 
 /// The system whose factors a [`Condensation`] holds: the point u, the border row and the final
-/// `(2n + 2)`-square matrix (row-major) of the bordered Newton system at u; `complete` once the
-/// factors of that system are all in the blocks (buffers kept between solves).
+/// `(2n + 2)`-square matrix (row-major) of the bordered Newton system at u with its LU
+/// factorisation; `complete` once the factors of that system are all in the blocks (buffers
+/// kept between solves).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct FactorsAt {
     /// The factors in the blocks are those of `(u, border)`.
@@ -430,12 +432,14 @@ pub(crate) struct FactorsAt {
     pub(crate) border: Vec<f64>,
     /// The final system in `[x_0, x_N, T, α]`.
     pub(crate) last: Vec<f64>,
+    /// The LU factorisation of `last`.
+    pub(crate) last_lu: Option<Lu<f64>>,
 }
 
 impl FactorsAt {
     /// Whether the factors kept are complete and those of the system at `(u, border)`.
     pub(crate) fn are_at(&self, u: &[f64], border: &[f64]) -> bool {
-        self.complete && self.u == u && self.border == border
+        self.complete && self.last_lu.is_some() && self.u == u && self.border == border
     }
 }
 
@@ -485,6 +489,7 @@ impl Condensation {
                 u: Vec::with_capacity(unknowns),
                 border: Vec::with_capacity(unknowns),
                 last: Vec::with_capacity((2 * n + 2) * (2 * n + 2)),
+                last_lu: None,
             },
         }
     }

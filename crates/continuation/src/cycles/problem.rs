@@ -497,8 +497,10 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
                 a[row * nf + cc] = d[g];
             }
         }
-        let sol = self.final_solve(c, &c.factors.last, &c.chain_rhs, rhs, &drhs, u)?;
+        let lu = Lu::new(&c.factors.last, nf, "reduced collocation system")?;
+        let sol = self.final_solve(c, &lu, &c.chain_rhs, rhs, &drhs, u)?;
         let f = &mut c.factors;
+        f.last_lu = Some(lu);
         f.u.clear();
         f.u.extend_from_slice(u);
         f.border.clear();
@@ -529,7 +531,8 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         }
         let mut drhs = [rhs[nx], rhs[nx + 1]];
         c.forward(&rhs[..nx - self.n], &mut drhs);
-        Some(self.final_solve(c, &c.factors.last, &c.chain_rhs, rhs, &drhs, v))
+        let lu = c.factors.last_lu.as_ref()?;
+        Some(self.final_solve(c, lu, &c.chain_rhs, rhs, &drhs, v))
     }
 
     /// The lengths of a bordered system of this problem.
@@ -551,13 +554,14 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         (0..n).chain(nx - n..nx).chain([nx, nx + 1])
     }
 
-    /// Solves the final system `a y = b` (b: the relation's right-hand side `s`, the
-    /// periodicity rows of `rhs`, the reduced dense rows `drhs`) and back-substitutes through
+    /// Solves the final system `a y = b` with the LU factorisation `lu` of a (b: the relation's
+    /// right-hand side `s`, the periodicity rows of `rhs`, the reduced dense rows `drhs`; a
+    /// chord step reuses the factorisation of its condensation) and back-substitutes through
     /// the chain and the intervals of the condensation `c`.
     fn final_solve(
         &self,
         c: &Condensation,
-        a: &[f64],
+        lu: &Lu<f64>,
         s: &[f64],
         rhs: &[f64],
         drhs: &[f64],
@@ -565,14 +569,13 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
     ) -> Result<Vec<f64>, ContinuationError> {
         let n = self.n;
         let nx = self.period_component();
-        let nf = 2 * n + 2;
         let b: Vec<f64> = s
             .iter()
             .chain(&rhs[nx - n..nx])
             .chain(drhs)
             .copied()
             .collect();
-        let y = Lu::new(a, nf, "reduced collocation system")?.solve(&b);
+        let y = lu.solve(&b);
         let mut sol = vec![0.0; nx + 2];
         for (g, &y) in self.final_unknowns().zip(&y) {
             sol[g] = y;
