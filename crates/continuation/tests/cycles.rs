@@ -4,8 +4,8 @@
 use num_complex::Complex64;
 use prv_continuation::core::palc::ContinuationProblem;
 use prv_continuation::{
-    continue_cycles, continue_equilibria, cycles_from_hopf, ContinuationSettings, CycleProblem,
-    CycleSettings, CycleSpecialKind, Mesh, PeriodicOrbit,
+    continue_cycles, continue_equilibria, cycles_from_hopf, ContinuationSettings, CycleCollocation,
+    CycleProblem, CycleSettings, CycleSpecialKind, Mesh, PeriodicOrbit,
 };
 use prv_model::{Parameterised, ValvePoint, VectorField, VesselValve};
 use prv_zoo::{Bautin, HopfNormalFormField, VanDerPol};
@@ -283,6 +283,61 @@ fn chord_solve_reuses_the_last_condensation_bit_for_bit() {
     let q = valve.parameter_index("q").unwrap();
     let pr = CycleProblem::new(&valve, &params, q, &orbit, None).unwrap();
     check_chord_solve(&pr, &pr.pack(&orbit, params[q]).unwrap());
+}
+
+/// A problem re-anchored with `into_reference` (which hands its condensation workspace on when
+/// the mesh has the same sizes) solves bit for bit as one built afresh with `with_reference`,
+/// and its inherited factors are not taken for its own (no chord step before a condensation);
+/// on a mesh of other sizes it builds its own workspace.
+#[test]
+fn a_re_anchored_problem_solves_as_a_new_one_bit_for_bit() {
+    let valve = VesselValve::default();
+    let point = ValvePoint::from_vector([0.39, 3.0, 6.0, 8.0]).unwrap();
+    let params = VesselValve::parameters(&point);
+    let q = valve.parameter_index("q").unwrap();
+    let orbit_on = |mesh: Mesh, shift: f64| {
+        PeriodicOrbit::from_fn(mesh, 3, 3.5, move |t, x| {
+            x[0] = 2.0 + 0.6 * (2.0 * PI * t + shift).cos();
+            x[1] = 0.3 * (2.0 * PI * t + shift).sin();
+            x[2] = 1.0 + 0.2 * (2.0 * PI * t + 0.4).cos();
+        })
+    };
+    let first = orbit_on(Mesh::uniform(5, 4).unwrap(), 0.0);
+    let pr = CycleProblem::new(&valve, &params, q, &first, None).unwrap();
+    let u = pr.pack(&first, params[q]).unwrap();
+    let nu = u.len();
+    let border: Vec<f64> = (0..nu).map(|i| 0.1 + (i as f64 * 0.37).sin()).collect();
+    let rhs: Vec<f64> = (0..nu).map(|i| (i as f64 * 1.3).cos()).collect();
+    pr.solve_bordered(&u, &border, &rhs).unwrap().unwrap();
+    assert!(pr.solve_bordered_again(&u, &border, &rhs).is_some());
+    for (reference, same_sizes) in [
+        (orbit_on(Mesh::uniform(5, 4).unwrap(), 0.3), true),
+        (orbit_on(Mesh::uniform(7, 4).unwrap(), 0.3), false),
+    ] {
+        let pr = CycleProblem::new(&valve, &params, q, &first, None).unwrap();
+        pr.solve_bordered(&u, &border, &rhs).unwrap().unwrap();
+        let fresh = pr.with_reference(&reference).unwrap();
+        let moved = pr.into_reference(&reference).unwrap();
+        if same_sizes {
+            // the factors handed on are those of (u, border) for the old phase condition
+            assert!(moved.solve_bordered_again(&u, &border, &rhs).is_none());
+        }
+        let v = moved.pack(&reference, params[q]).unwrap();
+        let nv = v.len();
+        assert_eq!(nv == nu, same_sizes);
+        let border: Vec<f64> = (0..nv).map(|i| 0.1 + (i as f64 * 0.37).sin()).collect();
+        let rhs: Vec<f64> = (0..nv).map(|i| (i as f64 * 1.3).cos()).collect();
+        let a = fresh.solve_bordered(&v, &border, &rhs).unwrap().unwrap();
+        let b = moved.solve_bordered(&v, &border, &rhs).unwrap().unwrap();
+        assert!(a.iter().all(|x| x.is_finite()));
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!(x.to_bits(), y.to_bits(), "{x} vs {y}");
+        }
+        // the multipliers from the moved workspace's condensation are the fresh ones too
+        let (ma, _) = fresh.multipliers(&v).unwrap();
+        let (mb, _) = moved.multipliers(&v).unwrap();
+        assert_eq!(ma, mb);
+    }
 }
 
 /// [`chord_solve_reuses_the_last_condensation_bit_for_bit`] for the problem `pr` at u.

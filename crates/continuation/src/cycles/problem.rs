@@ -480,8 +480,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         let nf = 2 * n + 2;
         let cw = 2 * n + 3;
         c.chain_rhs.clear();
-        c.chain_rhs
-            .extend((0..n).map(|r| c.relation[r * cw + nf]));
+        c.chain_rhs.extend((0..n).map(|r| c.relation[r * cw + nf]));
         let a = &mut c.factors.last;
         a.clear();
         a.resize(nf * nf, 0.0);
@@ -656,7 +655,9 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
             entry.u.extend_from_slice(u);
             entry.pq.clear();
             for r in 0..n {
-                entry.pq.extend_from_slice(&relation[r * cw..r * cw + 2 * n]);
+                entry
+                    .pq
+                    .extend_from_slice(&relation[r * cw..r * cw + 2 * n]);
             }
             entry.multipliers = None;
             g.push(entry);
