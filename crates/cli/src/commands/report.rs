@@ -287,6 +287,34 @@ impl<'scope, T: Send + 'scope> Task<'scope, T> {
     }
 }
 
+/// The report's sections: the plan at the command's `--t-run` and `--map-points`, and the
+/// steady-state options of the sweeps and maps at the valve's restitution.
+fn sections<'a>(
+    a: &'a Args,
+    valve: &'a PhysicalValve,
+    delta: f64,
+) -> Result<Sections<'a>, CliError> {
+    let with_valve = |o: SteadyOptions| SteadyOptions {
+        t_run: a.t_run,
+        restitution: valve.restitution,
+        ..o
+    };
+    Ok(Sections {
+        dir: &a.out,
+        valve,
+        d: valve.dimensionless()?,
+        delta,
+        plan: ReportPlan {
+            t_run: a.t_run,
+            map_points: a.map_points,
+            ..ReportPlan::default()
+        },
+        steady: with_valve(SteadyOptions::default()),
+        map_steady: with_valve(SteadyOptions::emergency_map()),
+        pipe_map_steady: with_valve(SteadyOptions::pipe_emergency_map()),
+    })
+}
+
 /// Runs the command: one function per section of the page, in the page's order.
 pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
     // `--delta` is applied to the valve: one δ in every section
@@ -299,33 +327,7 @@ pub fn run(ctx: &Context, a: Args) -> Result<String, CliError> {
         .map_or("the built-in default valve".to_string(), |p| {
             p.display().to_string()
         });
-    let plan = ReportPlan {
-        t_run: a.t_run,
-        map_points: a.map_points,
-        ..ReportPlan::default()
-    };
-    let r = Sections {
-        dir: &a.out,
-        valve: &valve,
-        d: valve.dimensionless()?,
-        delta,
-        plan,
-        steady: SteadyOptions {
-            t_run: a.t_run,
-            restitution: valve.restitution,
-            ..SteadyOptions::default()
-        },
-        map_steady: SteadyOptions {
-            t_run: a.t_run,
-            restitution: valve.restitution,
-            ..SteadyOptions::emergency_map()
-        },
-        pipe_map_steady: SteadyOptions {
-            t_run: a.t_run,
-            restitution: valve.restitution,
-            ..SteadyOptions::pipe_emergency_map()
-        },
-    };
+    let r = sections(&a, &valve, delta)?;
     // the sections are independent: they run side by side (the sweeps and maps are parallel
     // inside; the Fig 10 continuation is serial), each adding its figures to a list of its own,
     // and the lists are joined in the page's order
