@@ -267,16 +267,7 @@ fn fig10_q10_flow_reversal_cycle_is_verified_on_a_mesh_aligned_to_the_pressure_d
     let dt = (aligned.orbit.period - uniform.orbit.period).abs();
     assert!(dt < 1e-9 * aligned.orbit.period, "{dt:e}");
     // a wrong cycle fails the check: f perturbed by 1e-4 of its amplitude
-    let mut wrong = aligned.orbit.clone();
-    let fmax = wrong
-        .values
-        .chunks(4)
-        .map(|w| w[3].abs())
-        .fold(0.0, f64::max);
-    for (p, w) in wrong.values.chunks_mut(4).enumerate() {
-        let t = wrong.mesh.time(p);
-        w[3] += 1e-4 * fmax * (2.0 * std::f64::consts::PI * t).sin();
-    }
+    let wrong = with_flow_perturbed(&aligned.orbit, 1e-4);
     let rho = orbit_eigen_residual(&wrong, c.parameter, &params).unwrap();
     eprintln!("perturbed: {rho:.2e}");
     assert!(rho > 1e-5, "{rho}");
@@ -423,7 +414,19 @@ fn fig10_q10_flow_reversal_cycle_near_grazing_is_verified_with_the_zeros_as_unkn
     let dt = (aligned.orbit.period - uniform.orbit.period).abs();
     assert!(dt < 1e-8 * aligned.orbit.period, "{dt:e}");
     // a wrong cycle fails the check: f perturbed by 1e-5 of its amplitude
-    let mut wrong = aligned.orbit.clone();
+    let wrong = with_flow_perturbed(&aligned.orbit, 1e-5);
+    let rho = orbit_eigen_residual(&wrong, c.parameter, &params).unwrap();
+    eprintln!("perturbed: {rho:.2e}");
+    assert!(rho > 1e-5, "{rho}");
+}
+
+/// The orbit with its pipe flow f perturbed by `relative` of its amplitude times
+/// sin(2π t/T): a wrong cycle that the trivial-mode check must fail.
+fn with_flow_perturbed(
+    orbit: &prv_continuation::PeriodicOrbit,
+    relative: f64,
+) -> prv_continuation::PeriodicOrbit {
+    let mut wrong = orbit.clone();
     let fmax = wrong
         .values
         .chunks(4)
@@ -431,9 +434,7 @@ fn fig10_q10_flow_reversal_cycle_near_grazing_is_verified_with_the_zeros_as_unkn
         .fold(0.0, f64::max);
     for (p, w) in wrong.values.chunks_mut(4).enumerate() {
         let t = wrong.mesh.time(p);
-        w[3] += 1e-5 * fmax * (2.0 * std::f64::consts::PI * t).sin();
+        w[3] += relative * fmax * (2.0 * std::f64::consts::PI * t).sin();
     }
-    let rho = orbit_eigen_residual(&wrong, c.parameter, &params).unwrap();
-    eprintln!("perturbed: {rho:.2e}");
-    assert!(rho > 1e-5, "{rho}");
+    wrong
 }
