@@ -29,7 +29,7 @@
 
 use super::{DelayCycleProblem, DelayedSystem};
 use crate::core::error::ContinuationError;
-use crate::core::linalg::Lu;
+use crate::core::linalg::{norm_inf, Lu};
 use crate::cycles::{Mesh, PeriodicOrbit};
 use crate::CollocationNodes;
 
@@ -85,7 +85,8 @@ pub struct AlignedOrbit {
     pub iterations: usize,
 }
 
-/// The problem, its residual and the condition at the zeros for one (z, T) and one x.
+/// The problem's residual and the condition at the zeros for one (z, T) and one x, or their
+/// derivatives in one mesh unknown ([`Corrector::mesh_columns`]).
 struct Evaluation {
     residual: Vec<f64>,
     conditions: Vec<f64>,
@@ -146,6 +147,42 @@ impl<'a, S: DelayedSystem + ?Sized> Corrector<'a, '_, S> {
         })
     }
 
+    /// The mesh columns ∂(G, c)/∂z_i (i = 1 … k) and ∂(G, c)/∂s by central differences in the
+    /// mesh positions (step `h`, phase units) and the mesh's period (step `h·s`, relative), at
+    /// the values x (period component `tc`).
+    fn mesh_columns(
+        &self,
+        x: &[f64],
+        z: &[f64],
+        tc: usize,
+        h: f64,
+    ) -> Result<Vec<Evaluation>, ContinuationError> {
+        let k = z.len();
+        (0..=k)
+            .map(|j| {
+                let h = if j < k { h } else { h * x[tc] };
+                let shifted = |sign: f64| {
+                    let mut zs = z.to_vec();
+                    let mut s = x[tc];
+                    if j < k {
+                        zs[j] += sign * h;
+                    } else {
+                        s += sign * h;
+                    }
+                    self.evaluate(x, &zs, s)
+                };
+                let (plus, minus) = (shifted(1.0)?, shifted(-1.0)?);
+                let diff = |a: &[f64], b: &[f64]| -> Vec<f64> {
+                    a.iter().zip(b).map(|(p, m)| (p - m) / (2.0 * h)).collect()
+                };
+                Ok(Evaluation {
+                    residual: diff(&plus.residual, &minus.residual),
+                    conditions: diff(&plus.conditions, &minus.conditions),
+                })
+            })
+            .collect()
+    }
+
     fn conditions(&self, pr: &DelayCycleProblem<'_, S>, x: &[f64], z: &[f64]) -> Vec<f64> {
         let orbit = pr.unpack(x);
         z.iter()
@@ -185,43 +222,17 @@ pub fn correct_with_moving_breaks<S: DelayedSystem + ?Sized>(
     for iteration in 1..=o.max_iterations {
         let pr = corrector.problem(&z, x[tc])?;
         let here = corrector.evaluate_on(&pr, &x, &z)?;
-        // mesh columns: ∂(G, c)/∂z_i and ∂(G, c)/∂s by central differences
-        let mut mesh_columns = Vec::with_capacity(k + 1);
-        for j in 0..=k {
-            let h = if j < k {
-                o.mesh_step
-            } else {
-                o.mesh_step * x[tc]
-            };
-            let shifted = |sign: f64| {
-                let mut zs = z.clone();
-                let mut s = x[tc];
-                if j < k {
-                    zs[j] += sign * h;
-                } else {
-                    s += sign * h;
-                }
-                corrector.evaluate(&x, &zs, s)
-            };
-            let (plus, minus) = (shifted(1.0)?, shifted(-1.0)?);
-            let diff = |a: &[f64], b: &[f64]| -> Vec<f64> {
-                a.iter().zip(b).map(|(p, m)| (p - m) / (2.0 * h)).collect()
-            };
-            mesh_columns.push((
-                diff(&plus.residual, &minus.residual),
-                diff(&plus.conditions, &minus.conditions),
-            ));
-        }
+        let mesh_columns = corrector.mesh_columns(&x, &z, tc, o.mesh_step)?;
         let with_border = |v: &[f64]| -> Vec<f64> { v.iter().copied().chain([0.0]).collect() };
         let mut rhs = vec![with_border(
             &here.residual.iter().map(|g| -g).collect::<Vec<_>>(),
         )];
-        rhs.extend(mesh_columns.iter().map(|(g, _)| with_border(g)));
+        rhs.extend(mesh_columns.iter().map(|g| with_border(&g.residual)));
         let refs: Vec<&[f64]> = rhs.iter().map(|r| r.as_slice()).collect();
         let sols = pr.sparse_solve_many(&x, &border, &refs)?;
         // ∂c/∂x along each solution by directional central differences
         let along = |v: &[f64]| -> Vec<f64> {
-            let size = v.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+            let size = norm_inf(v);
             if size == 0.0 {
                 return vec![0.0; k];
             }
@@ -242,7 +253,7 @@ pub fn correct_with_moving_breaks<S: DelayedSystem + ?Sized>(
         let mut b = vec![0.0; n];
         for i in 0..k {
             for j in 0..n {
-                a[i * n + j] = mesh_columns[j].1[i] - cx[j][i];
+                a[i * n + j] = mesh_columns[j].conditions[i] - cx[j][i];
             }
             b[i] = -here.conditions[i] - c0[i];
         }
@@ -257,18 +268,15 @@ pub fn correct_with_moving_breaks<S: DelayedSystem + ?Sized>(
             .collect();
         x.iter_mut().zip(&dx).for_each(|(a, d)| *a += d);
         z.iter_mut().zip(&y[..k]).for_each(|(a, d)| *a += d);
-        step = dx
-            .iter()
-            .chain(&y[..k])
-            .fold(0.0_f64, |a, v| a.max(v.abs()));
-        let size = x.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        step = norm_inf(&dx).max(norm_inf(&y[..k]));
+        let size = norm_inf(&x);
         if step <= o.step_tolerance * (1.0 + size) {
             let pr = corrector.problem(&z, x[tc])?;
             let conditions = corrector.conditions(&pr, &x, &z);
             return Ok(AlignedOrbit {
                 orbit: pr.unpack(&x),
                 zeros: z,
-                condition_residual: conditions.iter().fold(0.0_f64, |a, c| a.max(c.abs())),
+                condition_residual: norm_inf(&conditions),
                 iterations: iteration,
             });
         }
@@ -276,11 +284,7 @@ pub fn correct_with_moving_breaks<S: DelayedSystem + ?Sized>(
     let last = corrector.evaluate(&x, &z, x[tc])?;
     Err(ContinuationError::NewtonFailed {
         iterations: o.max_iterations,
-        residual: last
-            .residual
-            .iter()
-            .chain(&last.conditions)
-            .fold(0.0_f64, |a, v| a.max(v.abs())),
+        residual: norm_inf(&last.residual).max(norm_inf(&last.conditions)),
         step,
     })
 }
