@@ -24,6 +24,8 @@
 //! * [`orbit_stability`] — a periodic orbit's stability: stable, unstable or undetermined;
 //! * [`mod@pipe_boundaries`] — the pipe DDAE's stability boundaries in (q, β) for several delays
 //!   (Fig 9), from the closed form and from the computed roots, with the unstable-root counts;
+//! * [`pipe_chart_regions`] — the pipe DDAE's (τ, β) chart (Fig 8) with one spectrum per end of
+//!   each stretch between the closed-form boundaries, the stretch filled when the ends agree;
 //! * [`report_plan`] — what `prv report` computes (cases, meshes, grids) as plain data;
 //! * [`runs`] — checkpointed grid runs: the append-only checkpoint format, its reader and writer,
 //!   the schedulers (resume, shards, deadline) and the merge of shards.
@@ -48,6 +50,7 @@ pub mod json;
 pub mod orbit_stability;
 pub mod pipe;
 pub mod pipe_boundaries;
+pub mod pipe_chart_regions;
 pub mod pipe_cycles;
 pub mod pipe_flow_reversal;
 pub mod progress;

@@ -367,11 +367,8 @@ pub fn pipe_chart_checkpointed(
     ctl: &RunControl,
     progress: &dyn Progress,
 ) -> Result<Outcome, AnalysisError> {
+    validate_chart_grid(grid)?;
     let case = &grid.case;
-    case.linearisation()?;
-    for (b, t) in [(grid.beta.min, grid.tau.min), (grid.beta.max, grid.tau.max)] {
-        case.parameters(b, t, None)?;
-    }
     let header = pipe_chart_header(grid, opts, name, shard);
     let (taus, betas) = (grid.tau.values(), grid.beta.values());
     let hopf = HopfOptions {
@@ -407,6 +404,16 @@ pub fn pipe_chart_checkpointed(
     )?)
 }
 
+/// The errors of a chart's input before any point: the case (its linearisation) and the axis
+/// corners (outside the model's domain).
+pub(crate) fn validate_chart_grid(grid: &PipeChartGrid) -> Result<(), AnalysisError> {
+    grid.case.linearisation()?;
+    for (b, t) in [(grid.beta.min, grid.tau.min), (grid.beta.max, grid.tau.max)] {
+        grid.case.parameters(b, t, None)?;
+    }
+    Ok(())
+}
+
 /// The Fig 8 chart without a checkpoint (the report's panels): the unstable-root count of the
 /// DDAE at every grid point, in grid order (point `j * tau.n + i` at `(tau[i], beta[j])`),
 /// computed in parallel; a failed root computation is a [`RootCount::Failed`] point. Bad input
@@ -415,11 +422,8 @@ pub fn pipe_chart(
     grid: &PipeChartGrid,
     opts: &RootOptions,
 ) -> Result<Vec<PipeChartPoint>, AnalysisError> {
+    validate_chart_grid(grid)?;
     let case = &grid.case;
-    case.linearisation()?;
-    for (b, t) in [(grid.beta.min, grid.tau.min), (grid.beta.max, grid.tau.max)] {
-        case.parameters(b, t, None)?;
-    }
     let (taus, betas) = (grid.tau.values(), grid.beta.values());
     let hopf = HopfOptions {
         roots: opts.clone(),
