@@ -13,7 +13,8 @@ use crate::output::sig4;
 use crate::plot::{CellColours, Curve, Curve3D, Diagram, Heatmap, Panels, Series, Style, Surface};
 use plotters::style::RGBColor;
 use prv_analysis::frequencies::FrequencyRow;
-use prv_analysis::pipe::{closed_form_boundaries, pipe_chart, PipeCase, PipeChartGrid};
+use prv_analysis::pipe::{closed_form_boundaries, PipeCase, PipeChartGrid};
+use prv_analysis::pipe_chart_regions::pipe_chart_by_regions;
 use prv_analysis::pipe_boundaries::{pipe_boundaries_in_q, DelayBoundaries};
 use prv_analysis::{zeta_min_map, Axis, GridSpan, Map2D, PaperFigurePlan};
 use prv_continuation::delay::hopf::HopfOptions;
@@ -245,6 +246,7 @@ pub fn fig8(plan: &PaperFigurePlan, delta: f64, dir: &Path) -> Result<Figure, Cl
     let mut charts: Vec<ChartFigure> = Vec::new();
     let mut extra = Vec::new();
     let mut counts = Vec::new();
+    let mut spectra = 0;
     for &q in &plan.fig8_q_values {
         let grid = PipeChartGrid {
             case: PipeCase {
@@ -260,10 +262,16 @@ pub fn fig8(plan: &PaperFigurePlan, delta: f64, dir: &Path) -> Result<Figure, Cl
             nodes: plan.spectrum_nodes,
             ..RootOptions::default()
         };
-        let points = pipe_chart(&grid, &roots)?;
+        let filled = pipe_chart_by_regions(&grid, &roots)?;
+        spectra += filled.spectra;
         let name = format!("fig8_pipe_chart_q_{}", sig4(q));
-        let (chart, histogram) = write_chart_csv(dir, &name, &grid, points.into_iter().map(Ok))?;
-        counts.push(json!({"q": q, "unstable_root_counts": histogram}));
+        let (chart, histogram) =
+            write_chart_csv(dir, &name, &grid, filled.points.into_iter().map(Ok))?;
+        counts.push(json!({
+            "q": q,
+            "unstable_root_counts": histogram,
+            "spectra_computed": filled.spectra,
+        }));
         extra.push(format!("{name}.csv"));
         charts.push(ChartFigure {
             title: format!(
@@ -287,9 +295,11 @@ pub fn fig8(plan: &PaperFigurePlan, delta: f64, dir: &Path) -> Result<Figure, Cl
             "The paper's Fig 8: stability charts of the vessel–valve–pipe DDAE (Eqs 34–37) in \
              the plane of the pipe delay τ = 2 l ω_n / a and the system stiffness β for q = {}, \
              ζ = {}, φ = {}, δ = {}: the number of unstable characteristic roots on a {} × {} \
-             grid (computed spectrum, discrete key) with the closed-form boundaries \
-             β_cr(τ; ω₁) (purple) and β_cr(τ; ω₂) (yellow) of Eq 56. The count changes by 2 \
-             across each boundary.",
+             grid (discrete key) with the closed-form boundaries β_cr(τ; ω₁) (purple) and \
+             β_cr(τ; ω₂) (yellow) of Eq 56. The count changes by 2 across each boundary. The \
+             counts are computed spectra at the cells next to each boundary in every τ column, \
+             and between two such cells that agree the count they share (a root crosses the \
+             imaginary axis only on a boundary): {} spectra for the {} cells.",
             plan.fig8_q_values
                 .iter()
                 .map(|q| sig4(*q))
@@ -299,7 +309,9 @@ pub fn fig8(plan: &PaperFigurePlan, delta: f64, dir: &Path) -> Result<Figure, Cl
             sig4(plan.phi),
             sig4(delta),
             tau.n,
-            beta.n
+            beta.n,
+            spectra,
+            plan.fig8_q_values.len() * tau.n * beta.n
         ),
         stem: stem.into(),
         data: vec!["json".into()],
