@@ -30,7 +30,9 @@ fn histogram(points: &[PipeChartPoint]) -> BTreeMap<String, usize> {
 }
 
 fn main() {
-    let what = std::env::args().nth(1).unwrap_or_else(|| "fig8-filled".into());
+    let what = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "fig8-filled".into());
     let plan = PaperFigurePlan::default();
     let roots = RootOptions {
         nodes: plan.spectrum_nodes,

@@ -66,30 +66,30 @@ fn column(
     betas: &[f64],
     opts: &HopfOptions,
 ) -> (Vec<PipeChartPoint>, usize) {
-    let at = |j: usize| PipeChartPoint::compute(case, tau, betas[j], opts);
+    let at = |beta: f64| PipeChartPoint::compute(case, tau, beta, opts);
     let mut points = Vec::with_capacity(betas.len());
     let mut spectra = 0;
     for (first, last) in stretches(betas, &closed_form_boundaries(case, tau)) {
-        let start = at(first);
+        let start = at(betas[first]);
         spectra += 1;
         if last == first {
             points.push(start);
             continue;
         }
-        let end = at(last);
+        let end = at(betas[last]);
         spectra += 1;
         let fill = last > first + 1 && start.roots == end.roots && counted(&start);
         points.push(start);
-        for j in first + 1..last {
+        for &beta in &betas[first + 1..last] {
             points.push(if fill {
                 PipeChartPoint {
                     tau,
-                    beta: betas[j],
+                    beta,
                     roots: end.roots.clone(),
                 }
             } else {
                 spectra += 1;
-                at(j)
+                at(beta)
             });
         }
         points.push(end);
@@ -150,6 +150,9 @@ mod tests {
             name: "x".into(),
             reason: "y".into(),
         });
-        assert_eq!(stretches(&betas[..3], &failed), vec![(0, 0), (1, 1), (2, 2)]);
+        assert_eq!(
+            stretches(&betas[..3], &failed),
+            vec![(0, 0), (1, 1), (2, 2)]
+        );
     }
 }

@@ -14,8 +14,8 @@ use crate::plot::{CellColours, Curve, Curve3D, Diagram, Heatmap, Panels, Series,
 use plotters::style::RGBColor;
 use prv_analysis::frequencies::FrequencyRow;
 use prv_analysis::pipe::{closed_form_boundaries, PipeCase, PipeChartGrid};
-use prv_analysis::pipe_chart_regions::pipe_chart_by_regions;
 use prv_analysis::pipe_boundaries::{pipe_boundaries_in_q, DelayBoundaries};
+use prv_analysis::pipe_chart_regions::pipe_chart_by_regions;
 use prv_analysis::{zeta_min_map, Axis, GridSpan, Map2D, PaperFigurePlan};
 use prv_continuation::delay::hopf::HopfOptions;
 use prv_continuation::delay::roots::RootOptions;
