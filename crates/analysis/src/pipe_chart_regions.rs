@@ -18,7 +18,7 @@
 
 use crate::error::AnalysisError;
 use crate::pipe::{
-    closed_form_boundaries, validate_chart_grid, PipeCase, PipeChartGrid, PipeChartPoint,
+    closed_form_boundaries, validate_chart_grid, PipeCase, PipeChartGrid, PipeChartPoint, RootCount,
 };
 use prv_continuation::delay::hopf::HopfOptions;
 use prv_continuation::delay::roots::RootOptions;
@@ -99,7 +99,7 @@ fn column(
 
 /// Whether a point holds a count (finite or an unstable neutral chain), not a failure.
 fn counted(p: &PipeChartPoint) -> bool {
-    !matches!(p.roots, crate::pipe::RootCount::Failed(_))
+    !matches!(p.roots, RootCount::Failed(_))
 }
 
 /// The stretches `(first, last)` of grid indices of `betas` (increasing) between consecutive
