@@ -6,8 +6,10 @@
 //! the certificate of rest), `dopri-window` (also the early end in the analysis window),
 //! `map-dopri` (the default integration with all of the map's early ends), `dop853` (the map's
 //! DOP853 at rtol 3e-8 over the whole window), `dop853-1e-9` (DOP853 at the default rtol),
-//! `dop853-rest`, `dop853-window` (the map's integration with some of its early ends) or `map`
-//! (`SteadyOptions::emergency_map()`). Prints per case one JSON line with the CPU time, the
+//! `dop853-rest`, `dop853-window` (the map's integration with some of its early ends), `map`
+//! (`SteadyOptions::emergency_map()`) or `map-1e-9` (the same at rtol 1e-9); any RULE with the suffix `+hand-on` (e.g.
+//! `map-dopri+hand-on`) also hands on the whole run's end state after an early end
+//! (`SteadyOptions::hand_on_end_state`). Prints per case one JSON line with the CPU time, the
 //! integrator steps and the bistable ranges, then one line per point (class, lift extrema,
 //! period, steps, how the run ended) for a comparison (BENCHMARKS.md, "The report's sweeps
 //! under the map's rule").
@@ -27,7 +29,11 @@ fn cpu_seconds() -> f64 {
 
 fn main() {
     let rule = std::env::args().nth(1).unwrap_or_else(|| "default".into());
-    let steady = match rule.as_str() {
+    let (base, hand_on) = match rule.strip_suffix("+hand-on") {
+        Some(base) => (base, true),
+        None => (rule.as_str(), false),
+    };
+    let steady = match base {
         "default" => SteadyOptions::default(),
         "map" => SteadyOptions::emergency_map(),
         "map-dopri" => SteadyOptions {
@@ -60,6 +66,10 @@ fn main() {
             rtol: 1e-10,
             ..SteadyOptions::default()
         },
+        "map-1e-9" => SteadyOptions {
+            rtol: 1e-9,
+            ..SteadyOptions::emergency_map()
+        },
         "dop853-rest" => SteadyOptions {
             confirm_window: None,
             confirm_from: None,
@@ -75,6 +85,10 @@ fn main() {
             ..SteadyOptions::default()
         },
         other => panic!("unknown rule {other}"),
+    };
+    let steady = SteadyOptions {
+        hand_on_end_state: hand_on,
+        ..steady
     };
     let plan = ReportPlan::default();
     for case in &plan.paper_cases {

@@ -112,6 +112,7 @@
 //! never mistaken for an attractor: its returns drift, and it is recognised by the geometric
 //! decay of rule 3 (tested against the closed-form eigenvalues).
 
+mod hand_on;
 mod rest_certificate;
 mod run_observer;
 
@@ -199,6 +200,13 @@ pub struct SteadyOptions {
     /// `steady::rest_certificate` proves that rule 1 (at rest) holds on the whole window
     /// (default `false`).
     pub rest_certificate: bool,
+    /// After an early end, hand on (as [`SteadyState::final_state`]) the state the whole run
+    /// would have ended in: a periodic motion integrated over the remaining phase
+    /// `(t_end − t_c) mod P` only, a run at rest carried to `t_end` by the linear flow of
+    /// Eq 17 (`steady::hand_on`). The class and extrema are unchanged; a sweep, which starts
+    /// each point from the end state of the one before, then starts it from (nearly) where
+    /// the whole runs would. Default `false`: the state at the early end (as the maps use).
+    pub hand_on_end_state: bool,
 }
 
 impl Default for SteadyOptions {
@@ -221,6 +229,7 @@ impl Default for SteadyOptions {
             confirm_window: None,
             confirm_from: None,
             rest_certificate: false,
+            hand_on_end_state: false,
         }
     }
 }
@@ -944,8 +953,58 @@ pub fn steady_state(
             t_window = t_end;
             continue;
         }
+        if opts.hand_on_end_state && ended != RunEnd::Complete {
+            let run = FinishedRun {
+                model,
+                p,
+                point: &point,
+                so: &so,
+            };
+            (x, mode) = run.whole_run_end(&obs, &verdict, (x, mode, tr.t_final), t_end, &mut stats)?;
+        }
         let s = summarise(obs, verdict, window, x, mode, stats, opts);
         return Ok(SteadyState { ended, ..s });
+    }
+}
+
+/// A run that ended early, with what carrying it on to its end needs.
+struct FinishedRun<'a> {
+    model: &'a VesselValve,
+    p: &'a [f64; 4],
+    point: &'a ValvePoint,
+    so: &'a SolverOptions,
+}
+
+impl FinishedRun<'_> {
+    /// The state and mode the whole run would have ended in at `t_end`, from the early end's
+    /// `(x, mode, t_c)` (`steady::hand_on`): the remaining phase of a periodic verdict, the
+    /// linear flow at rest; the extra integrator work is added to `stats`.
+    fn whole_run_end(
+        &self,
+        obs: &WindowObserver,
+        verdict: &Verdict,
+        (x, mode, t_c): ([f64; 3], usize, f64),
+        t_end: f64,
+        stats: &mut RunStats,
+    ) -> Result<([f64; 3], usize), AnalysisError> {
+        let (beta, q) = (self.point.beta(), self.point.q());
+        match verdict {
+            Verdict::Periodic { p } => {
+                let n = obs.returns.len();
+                let period = obs.returns[n - 1].t - obs.returns[n - 1 - p].t;
+                let dt = hand_on::remaining_phase(t_c, t_end, period);
+                let (x1, mode1, st) =
+                    hand_on::periodic_end_state(self.model, self.p, (x, mode, t_c), dt, self.so)
+                        .map_err(|e| AnalysisError::Integrate { q, beta, source: e })?;
+                stats.steps += st.accepted;
+                stats.rejected += st.rejected;
+                stats.rhs_evals += st.rhs_evals;
+                stats.events += st.events;
+                Ok((x1, mode1))
+            }
+            Verdict::Rest => Ok((hand_on::rest_end_state(self.point, x, t_end - t_c)?, mode)),
+            _ => Ok((x, mode)),
+        }
     }
 }
 
