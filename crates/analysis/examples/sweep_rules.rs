@@ -7,7 +7,8 @@
 //! `map-dopri` (the default integration with all of the map's early ends), `dop853` (the map's
 //! DOP853 at rtol 3e-8 over the whole window), `dop853-1e-9` (DOP853 at the default rtol),
 //! `dop853-rest`, `dop853-window` (the map's integration with some of its early ends), `map`
-//! (`SteadyOptions::emergency_map()`) or `map-1e-9` (the same at rtol 1e-9); any RULE with the suffix `+hand-on` (e.g.
+//! (`SteadyOptions::emergency_map()`) `map-1e-9` (the same at rtol 1e-9) or
+//! `paper-sweeps` (`SteadyOptions::paper_sweeps()`, the report's since the eighth session); any RULE with the suffix `+hand-on` (e.g.
 //! `map-dopri+hand-on`) also hands on the whole run's end state after an early end
 //! (`SteadyOptions::hand_on_end_state`). Prints per case one JSON line with the CPU time, the
 //! integrator steps and the bistable ranges, then one line per point (class, lift extrema,
@@ -36,6 +37,7 @@ fn main() {
     let steady = match base {
         "default" => SteadyOptions::default(),
         "map" => SteadyOptions::emergency_map(),
+        "paper-sweeps" => SteadyOptions::paper_sweeps(),
         "map-dopri" => SteadyOptions {
             confirm_window: Some(100.0),
             confirm_from: Some(100.0),
