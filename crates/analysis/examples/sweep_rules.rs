@@ -7,13 +7,14 @@
 //! `map-dopri` (the default integration with all of the map's early ends), `dop853` (the map's
 //! DOP853 at rtol 3e-8 over the whole window), `dop853-1e-9` (DOP853 at the default rtol),
 //! `dop853-rest`, `dop853-window` (the map's integration with some of its early ends), `map`
-//! (`SteadyOptions::emergency_map()`) `map-1e-9` (the same at rtol 1e-9) or
-//! `paper-sweeps` (`SteadyOptions::paper_sweeps()`, the report's since the eighth session); any RULE with the suffix `+hand-on` (e.g.
+//! (`SteadyOptions::emergency_map()`) or `map-1e-9` (the same at rtol 1e-9); any RULE with the suffix `+hand-on` (e.g.
 //! `map-dopri+hand-on`) also hands on the whole run's end state after an early end
-//! (`SteadyOptions::hand_on_end_state`). Prints per case one JSON line with the CPU time, the
+//! (`SteadyOptions::hand_on_end_state`), and `RULE@T` runs it at ΔT = T (e.g. `tight@300`, the
+//! golden report test's run length). Prints per case one JSON line with the CPU time, the
 //! integrator steps and the bistable ranges, then one line per point (class, lift extrema,
 //! period, steps, how the run ended) for a comparison (BENCHMARKS.md, "The report's sweeps
-//! under the map's rule").
+//! under the map's rule"). With a second argument `verdict` it runs the verdict's sweep of the
+//! example valve instead (its β and q, the report's step and refinement), the case `verdict`.
 
 use prv_analysis::*;
 use prv_integrate::Method;
@@ -30,14 +31,17 @@ fn cpu_seconds() -> f64 {
 
 fn main() {
     let rule = std::env::args().nth(1).unwrap_or_else(|| "default".into());
-    let (base, hand_on) = match rule.strip_suffix("+hand-on") {
+    let (name, t_run) = match rule.split_once('@') {
+        Some((name, t)) => (name, t.parse::<f64>().expect("RULE@T_RUN")),
+        None => (rule.as_str(), SteadyOptions::default().t_run),
+    };
+    let (base, hand_on) = match name.strip_suffix("+hand-on") {
         Some(base) => (base, true),
-        None => (rule.as_str(), false),
+        None => (name, false),
     };
     let steady = match base {
         "default" => SteadyOptions::default(),
         "map" => SteadyOptions::emergency_map(),
-        "paper-sweeps" => SteadyOptions::paper_sweeps(),
         "map-dopri" => SteadyOptions {
             confirm_window: Some(100.0),
             confirm_from: Some(100.0),
@@ -89,10 +93,14 @@ fn main() {
         other => panic!("unknown rule {other}"),
     };
     let steady = SteadyOptions {
-        hand_on_end_state: hand_on,
+        hand_on_end_state: hand_on || steady.hand_on_end_state,
+        t_run,
         ..steady
     };
     let plan = ReportPlan::default();
+    if std::env::args().nth(2).as_deref() == Some("verdict") {
+        return verdict_sweep(&rule, steady, &plan);
+    }
     for case in &plan.paper_cases {
         let beta = match case.stiffness {
             PaperStiffness::Fixed(b) => b,
@@ -127,20 +135,57 @@ fn main() {
                 "points": s.q.len(), "bistable": bi, "unconfirmed": s.unconfirmed,
                 "grazing_up": s.grazing_up.map(|g| g.q)})
         );
-        for (branch, pts) in [("up", &s.up), ("down", &s.down)] {
-            for pt in pts.iter() {
-                let Some(x) = pt.steady.as_ref() else {
-                    continue;
-                };
-                println!(
-                    "{}",
-                    serde_json::json!({"case": case.id, "branch": branch, "q": pt.q,
-                        "class": x.class.name(), "settled": x.settled, "y1_min": x.y1_min,
-                        "y1_max": x.y1_max, "period": x.period, "impacts": x.impacts,
-                        "steps": x.stats.steps, "runs": x.stats.runs,
-                        "ended": format!("{:?}", x.ended), "trend": format!("{:?}", x.trend)})
-                );
-            }
+        print_points(case.id.as_str(), &s);
+    }
+}
+
+/// The verdict's sweep of the example valve as the report runs it (its β and q, the report's
+/// coarse step and refinement) under the rule: the same lines, with the case `verdict`.
+fn verdict_sweep(rule: &str, steady: SteadyOptions, plan: &ReportPlan) {
+    let valve = prv_model::PhysicalValve::example();
+    let mut o = VerdictOptions::for_valve(&valve);
+    o.sweep.dq = plan.valve_sweep_dq;
+    o.sweep.steady = SteadyOptions {
+        restitution: valve.restitution,
+        ..steady
+    };
+    o.refinement = Some(plan.sweep_refinement.clone());
+    let point = valve.dimensionless().unwrap().valve_point().unwrap();
+    let c0 = cpu_seconds();
+    let v = verdict::verdict(&point, &o, &NoProgress).unwrap();
+    let cpu = cpu_seconds() - c0;
+    let s = &v.sweep;
+    let steps: u64 =
+        s.up.iter()
+            .chain(&s.down)
+            .filter_map(|p| p.steady.as_ref())
+            .map(|s| s.stats.steps)
+            .sum();
+    let bi: Vec<(f64, f64)> = s.bistable.iter().map(|b| (b.q_min, b.q_max)).collect();
+    println!(
+        "{}",
+        serde_json::json!({"case": "verdict", "rule": rule, "cpu": cpu, "steps": steps,
+            "points": s.q.len(), "bistable": bi, "safe": v.safe,
+            "reasons": format!("{:?}", v.reasons)})
+    );
+    print_points("verdict", s);
+}
+
+/// One JSON line per point of both branches.
+fn print_points(case: &str, s: &Sweep) {
+    for (branch, pts) in [("up", &s.up), ("down", &s.down)] {
+        for pt in pts.iter() {
+            let Some(x) = pt.steady.as_ref() else {
+                continue;
+            };
+            println!(
+                "{}",
+                serde_json::json!({"case": case, "branch": branch, "q": pt.q,
+                    "class": x.class.name(), "settled": x.settled, "y1_min": x.y1_min,
+                    "y1_max": x.y1_max, "period": x.period, "impacts": x.impacts,
+                    "steps": x.stats.steps, "runs": x.stats.runs,
+                    "ended": format!("{:?}", x.ended), "trend": format!("{:?}", x.trend)})
+            );
         }
     }
 }

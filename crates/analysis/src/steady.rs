@@ -257,25 +257,6 @@ impl SteadyOptions {
         }
     }
 
-    /// The options of the report's paper sweeps (Figs 5, 6a, 6b): the default integration
-    /// (Dopri5 rtol 1e-9) with the map's early ends (a period confirmed over 100 time units of
-    /// returns, in the analysis window or for a motion with impacts from t = 100 on; the
-    /// certificate of rest) and [`SteadyOptions::hand_on_end_state`], so that each sweep
-    /// point starts from (nearly) the state the whole run before it would have ended in. On
-    /// the three paper sweeps it gives the bistable ranges of full runs at rtol 1e-11 and
-    /// differs from them in fewer classes and amplitudes than full runs at the default
-    /// options, in 0.6× their steps (BENCHMARKS.md, "The paper sweeps with early ends that
-    /// hand on the whole run's end state").
-    pub fn paper_sweeps() -> Self {
-        SteadyOptions {
-            confirm_window: Some(100.0),
-            confirm_from: Some(100.0),
-            rest_certificate: true,
-            hand_on_end_state: true,
-            ..SteadyOptions::default()
-        }
-    }
-
     /// The options of the pipe emergency-opening map (the DDAE of Eqs 34–37 with impacts):
     /// [`SteadyOptions::emergency_map`] at rtol 1e-8. Of its early ends only the confirmed
     /// motions with impacts apply to the pipe (rest and impact-free oscillations run to the end

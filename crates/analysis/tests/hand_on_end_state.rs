@@ -1,5 +1,5 @@
-//! The end state an early end hands on (`SteadyOptions::hand_on_end_state`, as the report's
-//! paper sweeps run: `SteadyOptions::paper_sweeps`) against the end state of the whole run at
+//! The end state an early end hands on (`SteadyOptions::hand_on_end_state`, with the map's
+//! early ends at the default integration) against the end state of the whole run at
 //! the same integration (`SteadyOptions::default`, every run to its end), at chatter,
 //! oscillation and rest points; without the hand-on the early end's state is far from it.
 
@@ -19,10 +19,15 @@ fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
 /// is the final one: the state handed on).
 fn runs(beta: f64, q: f64, x0: [f64; 3], ended: RunEnd) -> [SteadyState; 3] {
     let whole = SteadyOptions::default();
-    let hand_on = SteadyOptions::paper_sweeps();
     let raw = SteadyOptions {
-        hand_on_end_state: false,
-        ..SteadyOptions::paper_sweeps()
+        confirm_window: Some(100.0),
+        confirm_from: Some(100.0),
+        rest_certificate: true,
+        ..SteadyOptions::default()
+    };
+    let hand_on = SteadyOptions {
+        hand_on_end_state: true,
+        ..raw.clone()
     };
     let model = whole.model().unwrap();
     let p = [ZETA, DELTA, beta, q];
@@ -72,6 +77,7 @@ fn a_periodic_motion_hands_on_the_whole_runs_end_state_to_the_matching_tolerance
             dist(&h.final_state, &w.final_state),
             dist(&r.final_state, &w.final_state),
         );
+        eprintln!("β = {beta}, q = {q}: handed on {handed:e}, own {raw:e}, tol {tol:e}");
         assert!(
             handed <= tol,
             "β = {beta}, q = {q}: handed on {handed:e} off the whole run (tol {tol:e})"
