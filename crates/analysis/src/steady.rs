@@ -104,6 +104,14 @@
 //!   proof, not a heuristic. Such a run can end before the analysis window begins (its window
 //!   is then 0 long).
 //!
+//! With [`SteadyOptions::hand_on_end_state`] an early end hands on, as
+//! [`SteadyState::final_state`], the state the whole run would have ended in (a periodic
+//! motion integrated over the remaining phase `(t_end − t_c) mod P` only, rest carried by the
+//! linear flow of Eq 17; `steady::hand_on`), for sweeps that start each point from the end of
+//! the one before. It is off by default and in every preset: on the report's paper sweeps it
+//! keeps the full runs' ranges at ΔT = 1000 but not at ΔT = 300 (BENCHMARKS.md, "The paper
+//! sweeps with early ends that hand on the whole run's end state").
+//!
 //! [`SteadyState::ended`] tells which end a run took. The classes with these early ends agree
 //! point by point with full runs of the same integration (the tests `map_early_ends`; on the
 //! 50 × 50 map, BENCHMARKS.md).
@@ -960,7 +968,8 @@ pub fn steady_state(
                 point: &point,
                 so: &so,
             };
-            (x, mode) = run.whole_run_end(&obs, &verdict, (x, mode, tr.t_final), t_end, &mut stats)?;
+            (x, mode) =
+                run.whole_run_end(&obs, &verdict, (x, mode, tr.t_final), t_end, &mut stats)?;
         }
         let s = summarise(obs, verdict, window, x, mode, stats, opts);
         return Ok(SteadyState { ended, ..s });

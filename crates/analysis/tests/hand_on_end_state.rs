@@ -113,8 +113,14 @@ fn a_certified_rest_hands_on_the_whole_runs_end_state_to_the_integration_noise()
         let t = steady_state(&model, &[ZETA, DELTA, beta, q], x0, &tight).unwrap();
         let bound = 100.0 * o.atol;
         let at = format!("β = {beta}, q = {q}");
-        assert!(dist(&h.final_state, &w.final_state) <= bound, "{at}: {h:?} {w:?}");
-        assert!(dist(&h.final_state, &t.final_state) <= bound, "{at}: {h:?} {t:?}");
+        assert!(
+            dist(&h.final_state, &w.final_state) <= bound,
+            "{at}: {h:?} {w:?}"
+        );
+        assert!(
+            dist(&h.final_state, &t.final_state) <= bound,
+            "{at}: {h:?} {t:?}"
+        );
         assert!(dist(&r.final_state, &w.final_state) > bound, "{at}: {r:?}");
     }
 }
