@@ -17,8 +17,25 @@
 
 use prv_analysis::pipe::PipeCase;
 use prv_analysis::pipe_cycles::{flow_reverses, pipe_cycle_branch, PipeCycleOptions};
-use prv_analysis::pipe_flow_reversal::{refine_flow_reversal_cycle, FlowReversalRefinement};
+use prv_analysis::pipe_flow_reversal::{
+    refine_flow_reversal_cycle, FlowReversalRefinement, FlowReversalSequence,
+};
 use prv_continuation::PeriodicOrbit;
+
+/// User + system CPU seconds of this process so far (`/proc/self/stat`, 100 ticks a second;
+/// 0 where it cannot be read).
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // the fields after the command name in parentheses: utime and stime are the 12th and 13th
+    let after = stat.rsplit(')').next().unwrap_or("");
+    let fields: Vec<f64> = after
+        .split_whitespace()
+        .skip(11)
+        .take(2)
+        .filter_map(|f| f.parse().ok())
+        .collect();
+    fields.iter().sum::<f64>() / 100.0
+}
 
 /// max over 20 000 phases of component i.
 fn largest(o: &PeriodicOrbit, i: usize) -> f64 {
@@ -50,6 +67,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if args == ["moving-all"] {
         return every_flow_reversal_cycle(&raw, &moving(200, 7, 3.0, 0.0));
+    }
+    if args.first().map(String::as_str) == Some("moving-branch") {
+        let bound = |i: usize, default: usize| args.get(i).map_or(Ok(default), |a| a.parse());
+        return moving_branch(&raw, bound(1, 0)?..bound(2, raw.points.len())?);
+    }
+    if args.first().map(String::as_str) == Some("moving-one") {
+        return moving_default(&raw, &args[1..]);
     }
     if args.first().map(String::as_str) == Some("moving") {
         return moving_meshes(&raw, &args[1..]);
@@ -125,6 +149,80 @@ fn moving(n: usize, m: usize, copies: f64, decay: f64) -> FlowReversalRefinement
         zeros_as_unknowns: true,
         ..Default::default()
     }
+}
+
+/// Every flow-reversal cycle of `raw` in turn with the zeros as unknowns
+/// ([`FlowReversalSequence`]: each from its neighbour's aligned cycle, the Jacobian kept):
+/// intervals, ρ, CPU, Jacobians and steps of each as it ends, then the count verified to 1e-6
+/// (`moving-branch [FROM [TO]]`: the cycles FROM ≤ k < TO).
+fn moving_branch(
+    raw: &prv_continuation::delay::branch::DelayCycleBranch,
+    ks: std::ops::Range<usize>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let mut sequence = FlowReversalSequence::new(&raw.params, &moving(200, 7, 3.0, 0.0));
+    let (mut verified, mut count) = (0, 0);
+    let all = cpu_seconds();
+    for (k, c) in raw.points.iter().enumerate() {
+        if !ks.contains(&k) || !flow_reverses(c, 0.25) {
+            continue;
+        }
+        count += 1;
+        let start = cpu_seconds();
+        match sequence.refine(c) {
+            Ok(f) => {
+                verified += usize::from(f.eigen_residual <= 1e-6);
+                let (jacobians, steps) = f.correction.as_ref().map_or((0, vec![]), |a| {
+                    (
+                        a.jacobians,
+                        a.steps.iter().map(|s| format!("{s:.1e}")).collect(),
+                    )
+                });
+                println!(
+                    "cycle {k} β = {}: NTST {}, T {:.12}, residual {:.2e}, {:.2} s CPU, {} \
+                     Jacobians, steps [{}]",
+                    c.parameter,
+                    f.orbit.mesh.ntst,
+                    f.orbit.period,
+                    f.eigen_residual,
+                    cpu_seconds() - start,
+                    jacobians,
+                    steps.join(" ")
+                );
+            }
+            Err(e) => println!("cycle {k}: {e}"),
+        }
+    }
+    println!(
+        "{verified} of {count} flow-reversal cycles verified, {:.2} s CPU",
+        cpu_seconds() - all
+    );
+    Ok(())
+}
+
+/// The cycles `ks` of `raw` with the zeros as unknowns on the default mesh (base 200, degree 7,
+/// copies for 3 periods): intervals, ρ, CPU, one line per cycle as it ends.
+fn moving_default(
+    raw: &prv_continuation::delay::branch::DelayCycleBranch,
+    ks: &[String],
+) -> Result<(), Box<dyn std::error::Error>> {
+    for k in ks {
+        let c = &raw.points[k.parse::<usize>()?];
+        let mut params = raw.params.clone();
+        params[2] = c.parameter;
+        let start = std::time::Instant::now();
+        match refine_flow_reversal_cycle(c, &params, &moving(200, 7, 3.0, 0.0)) {
+            Ok(f) => println!(
+                "cycle {k} β = {}: NTST {}, T {:.12}, residual {:.2e}, {:.2} s",
+                c.parameter,
+                f.orbit.mesh.ntst,
+                f.orbit.period,
+                f.eigen_residual,
+                start.elapsed().as_secs_f64()
+            ),
+            Err(e) => println!("cycle {k}: {e}"),
+        }
+    }
+    Ok(())
 }
 
 /// The cycles `ks` of `raw` with the zeros as unknowns on several meshes: intervals, ρ, CPU.

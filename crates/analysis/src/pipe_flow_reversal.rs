@@ -21,9 +21,9 @@
 
 use crate::error::AnalysisError;
 use prv_continuation::{
-    correct_with_moving_breaks, BreakNewtonOptions, CollocationNodes, ContinuationError,
-    ContinuationProblem, CyclePoint, Ddae, DelayCycleProblem, DelayedSystem, Mesh, MovingBreaks,
-    PeriodicOrbit,
+    correct_with_moving_breaks_reusing, BreakJacobian, BreakNewtonOptions, CollocationNodes,
+    ContinuationError, ContinuationProblem, CyclePoint, Ddae, DelayCycleProblem, DelayedSystem,
+    Mesh, MovingBreaks, PeriodicOrbit,
 };
 use prv_model::valve::pipe_valve_flow;
 use prv_model::{Parameterised, VesselValvePipe};
@@ -141,6 +141,9 @@ pub struct FlowReversalCycle {
     pub eigen_residual: f64,
     /// The zeros of the pressure drop on the orbit (phases in [0, 1)).
     pub zeros: Vec<f64>,
+    /// The correction with the zeros as unknowns (its steps and Jacobians;
+    /// [`FlowReversalRefinement::zeros_as_unknowns`]), `None` for the rounds on fixed meshes.
+    pub correction: Option<prv_continuation::AlignedOrbit>,
 }
 
 /// The pressure drop `u(t) = y3(t) − f(t) + f(t − τ/T)` on `orbit`.
@@ -378,6 +381,122 @@ pub fn refine_flow_reversal_cycle(
     params: &[f64],
     o: &FlowReversalRefinement,
 ) -> Result<FlowReversalCycle, AnalysisError> {
+    refine_keeping_jacobian(c, params, o, &mut None)
+}
+
+/// The flow-reversal cycles of one branch recomputed in turn with the zeros as unknowns
+/// ([`FlowReversalRefinement::zeros_as_unknowns`]), each started from its neighbours on the
+/// branch: the secant through the last two aligned cycles and their zeros at the new β (the
+/// last one alone after a restart), so the mesh built from the predicted zeros is nearly
+/// aligned already, and the previous Jacobian kept while the chord steps contract
+/// ([`prv_continuation::correct_with_moving_breaks_reusing`]). A cycle whose correction from its
+/// neighbours fails or ends with another number of zeros of the pressure drop than it followed,
+/// the first, and one after a cycle without zeros, are recomputed as by
+/// [`refine_flow_reversal_cycle`], and if that fails on fixed meshes (its `rounds`).
+pub struct FlowReversalSequence {
+    params: Vec<f64>,
+    refinement: FlowReversalRefinement,
+    /// The last two aligned cycles with their β, the latest last.
+    neighbours: Vec<(f64, FlowReversalCycle)>,
+    jacobian: Option<BreakJacobian>,
+}
+
+impl FlowReversalSequence {
+    /// A sequence of cycles of the pipe DDAE at parameters `params` (β taken from each cycle).
+    pub fn new(params: &[f64], refinement: &FlowReversalRefinement) -> Self {
+        FlowReversalSequence {
+            params: params.to_vec(),
+            refinement: refinement.clone(),
+            neighbours: Vec::new(),
+            jacobian: None,
+        }
+    }
+
+    /// Recomputes the cycle `c`, the next of the sequence (nearest the previous one on the
+    /// branch).
+    pub fn refine(&mut self, c: &CyclePoint) -> Result<FlowReversalCycle, AnalysisError> {
+        let o = self.refinement.clone();
+        let mut params = self.params.clone();
+        params[2] = c.parameter;
+        let from_neighbours = match self.predicted(c.parameter) {
+            Some((start, zeros)) if o.zeros_as_unknowns => {
+                let sys = SolvedFlowPipe::default();
+                let index = sys.parameter_index("beta")?;
+                let at = (c.parameter, params.as_slice());
+                aligned_by_moving_zeros(&sys, index, &start, zeros, at, &o, &mut self.jacobian)
+                    .ok()
+                    // the followed zeros must still be all the zeros of the pressure drop
+                    .filter(|f| {
+                        pressure_drop_zeros(&f.orbit, params[4], o.samples).len() == f.zeros.len()
+                    })
+            }
+            _ => None,
+        };
+        let cycle = match from_neighbours {
+            Some(cycle) => cycle,
+            None => {
+                self.neighbours.clear();
+                refine_keeping_jacobian(c, &params, &o, &mut self.jacobian).or_else(|_| {
+                    let fixed = FlowReversalRefinement {
+                        zeros_as_unknowns: false,
+                        ..o.clone()
+                    };
+                    refine_flow_reversal_cycle(c, &params, &fixed)
+                })?
+            }
+        };
+        if cycle.correction.is_some() && !cycle.zeros.is_empty() {
+            self.neighbours.push((c.parameter, cycle.clone()));
+            if self.neighbours.len() > 2 {
+                self.neighbours.remove(0);
+            }
+        } else {
+            self.neighbours.clear();
+        }
+        Ok(cycle)
+    }
+
+    /// The start orbit and zeros at β = `beta` from the last aligned cycles: the secant
+    /// `w₁ + s (w₁ − w₀)`, `s = (β − β₁)/(β₁ − β₀)`, in the values (on the last cycle's mesh),
+    /// the period and the zeros when the last two have the same number of zeros, the last
+    /// cycle itself otherwise; `None` without an aligned cycle with zeros.
+    fn predicted(&self, beta: f64) -> Option<(PeriodicOrbit, Vec<f64>)> {
+        match self.neighbours.as_slice() {
+            [(b0, c0), (b1, c1)] if c0.zeros.len() == c1.zeros.len() && b1 != b0 => {
+                let s = (beta - b1) / (b1 - b0);
+                let (o0, o1) = (&c0.orbit, &c1.orbit);
+                let mut w0 = vec![0.0; o0.dim];
+                let mut start = o1.clone();
+                start.period = o1.period + s * (o1.period - o0.period);
+                let n = o1.dim;
+                for k in 0..o1.mesh.points() {
+                    o0.eval(o1.mesh.time(k), &mut w0);
+                    for (v, w) in start.values[k * n..(k + 1) * n].iter_mut().zip(&w0) {
+                        *v += s * (*v - w);
+                    }
+                }
+                let zeros = c1
+                    .zeros
+                    .iter()
+                    .zip(&c0.zeros)
+                    .map(|(z1, z0)| z1 + s * (z1 - z0))
+                    .collect();
+                Some((start, zeros))
+            }
+            [.., (_, last)] => Some((last.orbit.clone(), last.zeros.clone())),
+            [] => None,
+        }
+    }
+}
+
+/// [`refine_flow_reversal_cycle`] with the Jacobian `jacobian` of the moving-zeros correction
+/// kept from an earlier cycle and left for a later one.
+fn refine_keeping_jacobian(
+    c: &CyclePoint,
+    params: &[f64],
+    o: &FlowReversalRefinement,
+    jacobian: &mut Option<BreakJacobian>,
+) -> Result<FlowReversalCycle, AnalysisError> {
     let sys = SolvedFlowPipe::default();
     let index = sys.parameter_index("beta")?;
     let tau = params[4];
@@ -389,7 +508,8 @@ pub fn refine_flow_reversal_cycle(
     }
     let mut zeros = pressure_drop_zeros(&orbit, tau, o.samples);
     if o.zeros_as_unknowns {
-        return aligned_by_moving_zeros(&sys, index, &orbit, zeros, c.parameter, params, o);
+        let at = (c.parameter, params);
+        return aligned_by_moving_zeros(&sys, index, &orbit, zeros, at, o, jacobian);
     }
     let mut eigen_residual = f64::INFINITY;
     let rounds = o.rounds.max(1);
@@ -411,20 +531,22 @@ pub fn refine_flow_reversal_cycle(
         orbit,
         eigen_residual,
         zeros,
+        correction: None,
     })
 }
 
 /// One correction of `start` with its pressure-drop zeros (initially `zeros`) as unknowns and
 /// the mesh of [`BreakMeshLayout`] following them and their delay copies (the copies chosen
-/// once on `start`, [`break_copies`]).
+/// once on `start`, [`break_copies`]), at `(β, params)`, the chord iterations started from
+/// `jacobian` when it fits and the last Jacobian left there.
 fn aligned_by_moving_zeros(
     sys: &SolvedFlowPipe,
     index: usize,
     start: &PeriodicOrbit,
     zeros: Vec<f64>,
-    beta: f64,
-    params: &[f64],
+    (beta, params): (f64, &[f64]),
     o: &FlowReversalRefinement,
+    jacobian: &mut Option<BreakJacobian>,
 ) -> Result<FlowReversalCycle, AnalysisError> {
     let tau = params[4];
     let mut at_beta = params.to_vec();
@@ -438,18 +560,15 @@ fn aligned_by_moving_zeros(
         condition: &condition,
         mesh: &mesh,
     };
-    let aligned = correct_with_moving_breaks(
-        sys,
-        &at_beta,
-        index,
-        start,
-        &breaks,
-        &BreakNewtonOptions::default(),
+    let newton = BreakNewtonOptions::default();
+    let aligned = correct_with_moving_breaks_reusing(
+        sys, &at_beta, index, start, &breaks, &newton, jacobian,
     )?;
     Ok(FlowReversalCycle {
         eigen_residual: orbit_eigen_residual(&aligned.orbit, beta, params)?,
-        orbit: aligned.orbit,
+        orbit: aligned.orbit.clone(),
         zeros: aligned.zeros.iter().map(|z| z.rem_euclid(1.0)).collect(),
+        correction: Some(aligned),
     })
 }
 

@@ -11,7 +11,7 @@ use prv_analysis::pipe_cycles::{
 };
 use prv_analysis::pipe_flow_reversal::{
     orbit_eigen_residual, pressure_drop_zeros, refine_flow_reversal_cycle, FlowReversalRefinement,
-    SolvedFlowPipe,
+    FlowReversalSequence, SolvedFlowPipe,
 };
 use prv_continuation::{
     delay_cycle_floquet, integrated_trivial_mode_residual, refine_delay_cycle, CollocationNodes,
@@ -399,6 +399,32 @@ fn fig10_q10_flow_reversal_cycle_near_grazing_is_verified_with_the_zeros_as_unkn
         assert!(
             aligned.orbit.mesh.t.iter().any(|&t| (t - z).abs() < 1e-14),
             "zero {z} not a mesh point"
+        );
+    }
+    // the same cycle as the third of a sequence (cycles 108, 109, 110: each started from the
+    // secant through its aligned neighbours, the Jacobian kept while the chord steps contract):
+    // every one verified, and cycle 110 the standalone one (the period to 1e-9, the zeros to
+    // 1e-7: the meshes differ, the layout chosen at other start zeros)
+    let mut sequence = FlowReversalSequence::new(&raw.params, &moving);
+    let mut last = None;
+    for k in [108, 109, 110] {
+        let f = sequence.refine(&raw.points[k]).unwrap();
+        let a = f.correction.as_ref().unwrap();
+        eprintln!(
+            "sequence, cycle {k}: NTST {}, residual {:.2e}, {} Jacobians, steps {:?}",
+            f.orbit.mesh.ntst, f.eigen_residual, a.jacobians, a.steps
+        );
+        assert!(f.eigen_residual <= 1e-6, "cycle {k}: {}", f.eigen_residual);
+        last = Some(f);
+    }
+    let last = last.unwrap();
+    assert!((last.orbit.period - aligned.orbit.period).abs() < 1e-9);
+    for (a, b) in last.zeros.iter().zip(&aligned.zeros) {
+        assert!(
+            (a - b).abs() < 1e-7,
+            "{:?} vs {:?}",
+            last.zeros,
+            aligned.zeros
         );
     }
     // the period agrees with the uniform degree-7 correction of 400 intervals (a second mesh,

@@ -117,7 +117,8 @@ pub use delay::branch::{
     relocate_delay_fold, DelayCycleBranch, DelayCycleSettings, DelayHopfStart,
 };
 pub use delay::collocation::moving_breaks::{
-    correct_with_moving_breaks, AlignedOrbit, BreakMeshFn, BreakNewtonOptions, MovingBreaks,
+    correct_with_moving_breaks, correct_with_moving_breaks_reusing, AlignedOrbit, BreakJacobian,
+    BreakMeshFn, BreakNewtonOptions, MovingBreaks,
 };
 pub use delay::collocation::{
     CollocationNodes, Ddae, Dde, DeflatedFloquet, DelayCycleProblem, DelayedSystem,

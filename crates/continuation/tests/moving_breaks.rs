@@ -11,8 +11,9 @@
 //! each zero and at each copy.
 
 use prv_continuation::{
-    correct_with_moving_breaks, BreakNewtonOptions, CollocationNodes, ContinuationError, Dde,
-    DelayCycleProblem, Mesh, MovingBreaks, PeriodicOrbit,
+    correct_with_moving_breaks, correct_with_moving_breaks_reusing, AlignedOrbit, BreakJacobian,
+    BreakNewtonOptions, CollocationNodes, ContinuationError, Dde, DelayCycleProblem, Mesh,
+    MovingBreaks, PeriodicOrbit,
 };
 use prv_model::{DelayVectorField, Delays, Parameterised};
 use std::f64::consts::PI;
@@ -119,7 +120,20 @@ fn following_mesh(n: usize, m: usize, z: &[f64], period: f64) -> Result<Mesh, Co
 }
 
 /// The orbit corrected with the zeros of x as unknowns on `following_mesh(n, m)`.
-fn aligned(n: usize, m: usize) -> prv_continuation::AlignedOrbit {
+fn aligned(n: usize, m: usize) -> AlignedOrbit {
+    aligned_at(n, m, &P, &BreakNewtonOptions::default(), &mut None)
+}
+
+/// The orbit corrected with the zeros of x as unknowns on `following_mesh(n, m)` at the
+/// parameters `p` (the period 2π/ω), with the Newton options `o`, the chord iterations started
+/// from `jacobian` ([`correct_with_moving_breaks_reusing`]).
+fn aligned_at(
+    n: usize,
+    m: usize,
+    p: &[f64],
+    o: &BreakNewtonOptions,
+    jacobian: &mut Option<BreakJacobian>,
+) -> AlignedOrbit {
     let condition = |o: &PeriodicOrbit, t: f64| {
         let mut w = [0.0; 3];
         o.eval(t, &mut w);
@@ -131,16 +145,8 @@ fn aligned(n: usize, m: usize) -> prv_continuation::AlignedOrbit {
         condition: &condition,
         mesh: &mesh,
     };
-    let o = start(Mesh::uniform(n, m).unwrap());
-    correct_with_moving_breaks(
-        &Dde(&Kinked),
-        &P,
-        0,
-        &o,
-        &breaks,
-        &BreakNewtonOptions::default(),
-    )
-    .unwrap()
+    let o0 = start(Mesh::uniform(n, m).unwrap());
+    correct_with_moving_breaks_reusing(&Dde(&Kinked), p, 0, &o0, &breaks, o, jacobian).unwrap()
 }
 
 /// The orbit corrected on the uniform mesh (the breaks off the mesh), by the same Newton
@@ -255,4 +261,62 @@ fn the_zeros_become_mesh_points_and_the_orbit_converges_at_the_collocation_order
     assert!(order(c.3, f.3) < 2.5, "uniform ρ order {}", order(c.3, f.3));
     assert!(f.0 < 1e-2 * f.1, "aligned {} vs uniform {}", f.0, f.1);
     assert!(f.2 < 1e-2 * f.3, "aligned {} vs uniform {}", f.2, f.3);
+}
+
+/// The largest difference of the values of two orbits on the same mesh.
+fn value_difference(a: &PeriodicOrbit, b: &PeriodicOrbit) -> f64 {
+    assert_eq!(a.values.len(), b.values.len());
+    a.values
+        .iter()
+        .zip(&b.values)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_chord_iterations_and_a_kept_jacobian_reach_the_orbit_of_newtons_method() {
+    let (n, m) = (24, 4);
+    let newton = BreakNewtonOptions {
+        chord_contraction: 0.0,
+        ..Default::default()
+    };
+    let exact = aligned_at(n, m, &P, &newton, &mut None);
+    // Newton's method: a Jacobian every iteration
+    assert_eq!(exact.jacobians, exact.iterations, "{:?}", exact.steps);
+    let mut kept = None;
+    let chord = aligned_at(n, m, &P, &BreakNewtonOptions::default(), &mut kept);
+    println!(
+        "Newton: {} Jacobians, steps {:?}; chord: {} Jacobians, steps {:?}",
+        exact.jacobians, exact.steps, chord.jacobians, chord.steps
+    );
+    assert!(chord.jacobians < exact.jacobians, "{:?}", chord.steps);
+    assert!(kept.is_some(), "the last Jacobian is kept");
+    // the same solution of the same equations, to the step tolerance
+    assert!((chord.orbit.period - exact.orbit.period).abs() < 1e-10);
+    for (a, b) in chord.zeros.iter().zip(&exact.zeros) {
+        assert!(
+            (a - b).abs() < 1e-10,
+            "{:?} vs {:?}",
+            chord.zeros,
+            exact.zeros
+        );
+    }
+    assert!(value_difference(&chord.orbit, &exact.orbit) < 1e-9);
+    // a nearby orbit (ω 0.1 % larger, the period 2π/ω) from the kept Jacobian: the orbit of a
+    // fresh Newton correction there, with fewer Jacobians
+    let near = [P[0] * 1.001, P[1]];
+    let fresh = aligned_at(n, m, &near, &newton, &mut None);
+    let reused = aligned_at(n, m, &near, &BreakNewtonOptions::default(), &mut kept);
+    println!(
+        "near: fresh {} Jacobians, kept {} Jacobians, steps {:?}",
+        fresh.jacobians, reused.jacobians, reused.steps
+    );
+    assert!(reused.jacobians < fresh.jacobians, "{:?}", reused.steps);
+    assert!(
+        (reused.orbit.period - 1.0 / 1.001).abs() < 1e-9,
+        "{}",
+        reused.orbit.period
+    );
+    assert!((reused.orbit.period - fresh.orbit.period).abs() < 1e-10);
+    assert!(value_difference(&reused.orbit, &fresh.orbit) < 1e-9);
 }

@@ -36,7 +36,6 @@
 //! deflated multipliers.
 
 use crate::core::error::ContinuationError;
-use crate::core::linalg::Lu;
 use crate::cycles::tables::{gauss_legendre, lagrange};
 use crate::cycles::{CycleCollocation, GrazingFn, Mesh, PeriodicOrbit};
 use faer::linalg::solvers::Solve;
@@ -49,7 +48,9 @@ use std::sync::Mutex;
 
 mod floquet;
 pub mod moving_breaks;
+mod sweep;
 pub use floquet::DeflatedFloquet;
+pub(crate) use sweep::SweepFactors;
 
 /// Largest accepted relative residual `‖Ax − b‖∞ / (‖A‖∞ ‖x‖∞ + ‖b‖∞)` of a sparse solve.
 const SOLVE_RESIDUAL_MAX: f64 = 1e-9;
@@ -992,6 +993,17 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
         border: &[f64],
         rhs: &[&[f64]],
     ) -> Result<Vec<Vec<f64>>, ContinuationError> {
+        Ok(self.factor_and_solve_many(u, border, rhs)?.0)
+    }
+
+    /// [`Self::sparse_solve_many`], with the forward sweep's factorisation when the sweep
+    /// solved the system (for later solves with the same matrix, [`SweepFactors::solve`]).
+    pub(crate) fn factor_and_solve_many(
+        &self,
+        u: &[f64],
+        border: &[f64],
+        rhs: &[&[f64]],
+    ) -> Result<(Vec<Vec<f64>>, Option<SweepFactors>), ContinuationError> {
         let nu = self.unknowns();
         if border.len() != nu || rhs.iter().any(|r| r.len() != nu) {
             return Err(ContinuationError::InvalidInput(format!(
@@ -1013,9 +1025,11 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
                 .zip(rhs)
                 .all(|(x, b)| relative_residual(&trip, x, b) <= SOLVE_RESIDUAL_MAX)
         };
-        if let Some(sols) = self.sweep_solve(u, &trip, rhs)? {
-            if accurate(&sols) {
-                return Ok(sols);
+        if let Some(factors) = self.sweep_factor(u, &trip) {
+            if let Some(sols) = factors.solve(rhs) {
+                if accurate(&sols) {
+                    return Ok((sols, Some(factors)));
+                }
             }
         }
         let a = SparseColMat::<usize, f64>::try_new_from_triplets(nu, nu, &trip)
@@ -1037,138 +1051,7 @@ impl<'a, S: DelayedSystem + ?Sized> DelayCycleProblem<'a, S> {
                 return Err(singular(rel));
             }
         }
-        Ok(sols)
-    }
-
-    /// The bordered system by a forward sweep (block elimination): with `θ = max τ/T < 1`, the
-    /// unknowns at the points 1 … p_b − 1 before the first interval read by a wrapped delayed time
-    /// (`p_b = m j_b`, `t_{j_b} ≤ 1 + z_first − θ`) and their collocation rows form a block lower
-    /// triangular matrix K (each delayed time lies before its collocation point), solved interval
-    /// by interval as an initial-value problem; the remaining unknowns (point 0, the points from
-    /// p_b on, T, α) and rows (the late collocation rows, periodicity, phase, border) form a dense
-    /// Schur complement `D − C K⁻¹ B`. `None` when there is no such split (τ ≥ T/2).
-    fn sweep_solve(
-        &self,
-        u: &[f64],
-        trip: &[Triplet<usize, usize, f64>],
-        rhs: &[&[f64]],
-    ) -> Result<Option<Vec<Vec<f64>>>, ContinuationError> {
-        let (m, d) = (self.mesh.ncol, self.d);
-        let nx = self.period_component();
-        let nu = nx + 2;
-        let p = self.params_at(u);
-        let nd = self.sys.n_delays();
-        let mut tau = vec![0.0; nd];
-        self.sys.delays(&p, &mut tau);
-        let theta = tau.iter().fold(0.0_f64, |a, b| a.max(*b)) / u[nx];
-        let first = self.mesh.h(0) * self.cnodes[0].min(1.0 / m as f64);
-        let s = 1.0 + first - theta;
-        if s.is_nan() || s <= 0.5 {
-            return Ok(None);
-        }
-        let jb = self.locate(s.min(1.0)).0;
-        if jb < 2 {
-            return Ok(None);
-        }
-        let pb = jb * m;
-        let nk = (pb - 1) * d;
-        let nb = nu - nk;
-        // border column position of an unknown index (point 0, then points ≥ p_b, T, α)
-        let bpos = |col: usize| -> Option<usize> {
-            if col < d {
-                Some(col)
-            } else if col >= pb * d {
-                Some(d + col - pb * d)
-            } else {
-                None
-            }
-        };
-        let bs = m * d;
-        // columns of Y: the right-hand sides, then the border columns
-        let nr = rhs.len();
-        let w = nb + nr;
-        let mut y = vec![0.0; nk * w];
-        for r in 0..nk {
-            for (c, b) in rhs.iter().enumerate() {
-                y[r * w + c] = b[r];
-            }
-        }
-        let mut by_block: Vec<Vec<(usize, usize, f64)>> = vec![Vec::new(); nk.div_ceil(bs)];
-        let mut lower: Vec<(usize, usize, f64)> = Vec::new();
-        for t in trip {
-            if t.row < nk {
-                by_block[t.row / bs].push((t.row, t.col, t.val));
-            } else {
-                lower.push((t.row - nk, t.col, t.val));
-            }
-        }
-        for (b, list) in by_block.iter().enumerate() {
-            let lo = b * bs;
-            let size = bs.min(nk - lo);
-            let mut a = vec![0.0; size * size];
-            for &(r, col, v) in list {
-                match bpos(col) {
-                    Some(bp) => y[r * w + nr + bp] += v,
-                    None => {
-                        let kc = col - d;
-                        if kc >= lo {
-                            if kc >= lo + size {
-                                return Ok(None);
-                            }
-                            a[(r - lo) * size + kc - lo] += v;
-                        } else {
-                            let (head, tail) = y.split_at_mut(r * w);
-                            let src = &head[kc * w..(kc + 1) * w];
-                            for (o, x) in tail[..w].iter_mut().zip(src) {
-                                *o -= v * x;
-                            }
-                        }
-                    }
-                }
-            }
-            match BlockLu::new(a, size) {
-                Some(lu) => lu.solve_many(&mut y[lo * w..(lo + size) * w], w),
-                None => return Ok(None),
-            }
-        }
-        // Schur complement S = D − C Y_B, s_c = r_b,c − C Y_r,c
-        let mut sm = vec![0.0; nb * nb];
-        let mut sv: Vec<Vec<f64>> = rhs.iter().map(|b| b[nk..].to_vec()).collect();
-        for &(r, col, v) in &lower {
-            match bpos(col) {
-                Some(bp) => sm[r * nb + bp] += v,
-                None => {
-                    let kc = col - d;
-                    for (c, s) in sv.iter_mut().enumerate() {
-                        s[r] -= v * y[kc * w + c];
-                    }
-                    let yr = &y[kc * w + nr..(kc + 1) * w];
-                    for (o, x) in sm[r * nb..(r + 1) * nb].iter_mut().zip(yr) {
-                        *o -= v * x;
-                    }
-                }
-            }
-        }
-        let lu = match Lu::new(&sm, nb, "collocation sweep Schur complement") {
-            Ok(lu) => lu,
-            Err(_) => return Ok(None),
-        };
-        let mut sols = Vec::with_capacity(nr);
-        for (c, s) in sv.iter().enumerate() {
-            let xb = lu.solve(s);
-            let mut sol = vec![0.0; nu];
-            sol[..d].copy_from_slice(&xb[..d]);
-            sol[pb * d..].copy_from_slice(&xb[d..]);
-            for r in 0..nk {
-                let yr = &y[r * w..(r + 1) * w];
-                sol[d + r] = yr[c] - yr[nr..].iter().zip(&xb).map(|(a, b)| a * b).sum::<f64>();
-            }
-            sols.push(sol);
-        }
-        Ok(sols
-            .iter()
-            .all(|sol| sol.iter().all(|v| v.is_finite()))
-            .then_some(sols))
+        Ok((sols, None))
     }
 }
 
