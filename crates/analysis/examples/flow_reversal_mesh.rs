@@ -13,7 +13,9 @@
 //! `all-2`: the same with the correction on the uniform base mesh first and two aligned rounds;
 //! `moving-all`: the uniform start and one correction with the zeros as unknowns
 //! ([`FlowReversalRefinement::zeros_as_unknowns`]). With `moving K [K …]`: cycle K with the zeros
-//! as unknowns on several meshes.
+//! as unknowns on several meshes; `moving-one K [K …]`: on the default mesh only, with its CPU;
+//! `moving-branch [FROM [TO]]`: every flow-reversal cycle in turn, each from its neighbours
+//! ([`FlowReversalSequence`]), printed as it ends.
 
 use prv_analysis::pipe::PipeCase;
 use prv_analysis::pipe_cycles::{flow_reverses, pipe_cycle_branch, PipeCycleOptions};
@@ -200,7 +202,8 @@ fn moving_branch(
 }
 
 /// The cycles `ks` of `raw` with the zeros as unknowns on the default mesh (base 200, degree 7,
-/// copies for 3 periods): intervals, ρ, CPU, one line per cycle as it ends.
+/// copies for 3 periods), each by itself from the uniform start: intervals, ρ, CPU, one line
+/// per cycle as it ends (`moving-one K [K …]`).
 fn moving_default(
     raw: &prv_continuation::delay::branch::DelayCycleBranch,
     ks: &[String],
@@ -209,15 +212,15 @@ fn moving_default(
         let c = &raw.points[k.parse::<usize>()?];
         let mut params = raw.params.clone();
         params[2] = c.parameter;
-        let start = std::time::Instant::now();
+        let start = cpu_seconds();
         match refine_flow_reversal_cycle(c, &params, &moving(200, 7, 3.0, 0.0)) {
             Ok(f) => println!(
-                "cycle {k} β = {}: NTST {}, T {:.12}, residual {:.2e}, {:.2} s",
+                "cycle {k} β = {}: NTST {}, T {:.12}, residual {:.2e}, {:.2} s CPU",
                 c.parameter,
                 f.orbit.mesh.ntst,
                 f.orbit.period,
                 f.eigen_residual,
-                start.elapsed().as_secs_f64()
+                cpu_seconds() - start
             ),
             Err(e) => println!("cycle {k}: {e}"),
         }
