@@ -30,6 +30,7 @@ const ALG_TOL: f64 = 1e-9;
 trait Algebraic {
     fn n(&self) -> usize;
     fn m(&self) -> usize;
+    fn reads_delayed_differential(&self) -> bool;
     fn solve(&self, mode: usize, w: &mut [f64], wd: &[f64]) -> f64;
     fn differential(&self, mode: usize, w: &[f64], wd: &[f64], dx: &mut [f64]);
     fn slope(
@@ -53,6 +54,9 @@ impl<F: DelayAlgebraicSystem + ?Sized> Algebraic for Plain<'_, F> {
     }
     fn m(&self) -> usize {
         self.f.dim_algebraic()
+    }
+    fn reads_delayed_differential(&self) -> bool {
+        self.f.reads_delayed_differential()
     }
     #[inline(always)]
     fn solve(&self, _mode: usize, w: &mut [f64], wd: &[f64]) -> f64 {
@@ -87,6 +91,9 @@ impl<F: HybridDelayAlgebraic + ?Sized> Algebraic for Moded<'_, F> {
     }
     fn m(&self) -> usize {
         self.m
+    }
+    fn reads_delayed_differential(&self) -> bool {
+        self.f.reads_delayed_differential()
     }
     #[inline(always)]
     fn solve(&self, mode: usize, w: &mut [f64], wd: &[f64]) -> f64 {
@@ -126,7 +133,8 @@ fn checked_solve<A: Algebraic>(
 ) -> Result<(), IntegrateError> {
     let n = alg.n();
     let r = alg.solve(mode, w, wd);
-    // the scale is at least 1: a residual within ALG_TOL passes without it
+    // the scale is at least 1: a residual within ALG_TOL passes without it; the NaN of
+    // delayed slots a system does not read are skipped by `max`
     let within = r <= ALG_TOL
         || r <= ALG_TOL
             * (1.0
@@ -197,6 +205,9 @@ impl<A: Algebraic, H: prv_model::Hybrid + ?Sized> Problem for Ddae<'_, A, H> {
         }
         Ok(())
     }
+    fn reads_delayed_differential(&self) -> bool {
+        self.alg.reads_delayed_differential()
+    }
     fn neutral(&self) -> bool {
         true
     }
@@ -214,6 +225,9 @@ impl<A: Algebraic, H: prv_model::Hybrid + ?Sized> Problem for Ddae<'_, A, H> {
             Some((h, p)) => h.event_value(mode, k, w, xd, p),
             None => 1.0,
         }
+    }
+    fn event_component(&self, mode: usize, k: usize) -> Option<(usize, f64)> {
+        self.hybrid.and_then(|(h, p)| h.event_component(mode, k, p))
     }
     fn reset(&self, mode: usize, k: usize, _t: f64, w: &mut [f64], xd: &[f64]) -> usize {
         match self.hybrid {

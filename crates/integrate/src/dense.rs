@@ -19,6 +19,9 @@ use crate::events::EventRecord;
 use crate::methods::{by_dim, Method};
 use std::cell::Cell;
 
+/// Steps walked from a guessed step before a lookup falls back to the binary search.
+const NEAR_STEPS: usize = 8;
+
 /// Evaluates `y_0 + θ(G_1 + (1−θ)(G_2 + …))` for one step's data `[y_0, G_1, …, G_m]`; small
 /// dimensions with the interpolants of Dopri5 (m = 4) and DOP853 (m = 7) use unrolled
 /// fixed-size loops (the same arithmetic).
@@ -282,15 +285,60 @@ impl DenseStore {
         self.eval_in(k, t, out);
     }
 
-    /// [`DenseStore::index`] tried first at `guess` and `guess + 1`: step k is the one when it
-    /// starts before `t` and the next does not.
+    /// [`DenseStore::eval_side_near`] for the auxiliary components only: `out[n..]` gets the
+    /// same values, the differential slots `out[..n]` NaN (a caller that reads none of them).
+    #[inline]
+    pub(crate) fn eval_aux_side_near(
+        &self,
+        t: f64,
+        right: bool,
+        guess: &Cell<usize>,
+        out: &mut [f64],
+    ) {
+        let k = self.index_near(t, right, guess.get());
+        guess.set(k);
+        let (n, w, aux) = (self.n, self.width(), self.aux);
+        let base = k * w + (self.m + 1) * n;
+        let values = &self.data[base..base + AUX_VALUES * aux];
+        let l = weights((t - self.t0[k]) / self.h[k]);
+        out[..n].iter_mut().for_each(|v| *v = f64::NAN);
+        if aux == 1 {
+            // one algebraic component (the pipe's flow): the sizes known, no bounds checks
+            out[n] = weighted_sum(&l, &values[..AUX_VALUES], 1, 0);
+        } else {
+            for i in 0..aux {
+                out[n + i] = weighted_sum(&l, values, aux, i);
+            }
+        }
+    }
+
+    /// [`DenseStore::index`] found from `guess` by a short walk (the last step starting before
+    /// `t`: forward while the next step starts before `t`, backward while this one does not),
+    /// by the binary search when `t` is more than [`NEAR_STEPS`] steps away; the same step.
     #[inline(always)]
     fn index_near(&self, t: f64, right: bool, guess: usize) -> usize {
         let before = |s: f64| if right { s <= t } else { s < t };
         let len = self.t0.len();
-        for k in [guess, guess + 1] {
-            if k < len && before(self.t0[k]) && (k + 1 == len || !before(self.t0[k + 1])) {
-                return k;
+        if guess >= len {
+            return self.index(t, right);
+        }
+        let mut k = guess;
+        if before(self.t0[k]) {
+            for _ in 0..NEAR_STEPS {
+                if k + 1 == len || !before(self.t0[k + 1]) {
+                    return k;
+                }
+                k += 1;
+            }
+        } else {
+            for _ in 0..NEAR_STEPS {
+                if k == 0 {
+                    return 0;
+                }
+                k -= 1;
+                if before(self.t0[k]) {
+                    return k;
+                }
             }
         }
         self.index(t, right)
@@ -326,11 +374,13 @@ impl DenseStore {
     /// The time derivative of the stored solution at `t` into `out` (length
     /// [`DenseStore::dim`]), in the step [`DenseStore::eval_side_near`] would use: the
     /// derivative of the step's continuous extension and of the auxiliary interpolant.
+    /// With `aux_only` the differential slots get NaN, as in [`DenseStore::eval_aux_side_near`].
     pub(crate) fn slope_side_near(
         &self,
         t: f64,
         right: bool,
         guess: &Cell<usize>,
+        aux_only: bool,
         out: &mut [f64],
     ) {
         let k = self.index_near(t, right, guess.get());
@@ -338,7 +388,11 @@ impl DenseStore {
         let (n, w, h) = (self.n, self.width(), self.h[k]);
         let d = &self.data[k * w..(k + 1) * w];
         let theta = (t - self.t0[k]) / h;
-        eval_terms_slope(d, n, self.m, theta, &mut out[..n]);
+        if aux_only {
+            out[..n].iter_mut().for_each(|v| *v = f64::NAN);
+        } else {
+            eval_terms_slope(d, n, self.m, theta, &mut out[..n]);
+        }
         let l = slope_weights(theta);
         let base = (self.m + 1) * n;
         for i in 0..self.aux {
@@ -536,6 +590,30 @@ mod tests {
     }
 
     #[test]
+    fn auxiliary_lookups_give_the_auxiliary_values_of_the_full_lookup() {
+        for (method, n, aux) in SIZES.into_iter().filter(|s| s.2 > 0) {
+            let s = store(method, n, aux, 40);
+            let (a, b) = (s.t_first(), s.t_last());
+            let (mut full, mut part) = (vec![0.0; s.dim()], vec![0.0; s.dim()]);
+            let (mut full_slope, mut part_slope) = (vec![0.0; s.dim()], vec![0.0; s.dim()]);
+            for i in 0..=300 {
+                let t = a + (b - a) * i as f64 / 300.0;
+                for right in [true, false] {
+                    let guess = Cell::new(i % 37);
+                    s.eval_side_near(t, right, &guess, &mut full);
+                    s.slope_side_near(t, right, &guess, false, &mut full_slope);
+                    let guess = Cell::new(0);
+                    s.eval_aux_side_near(t, right, &guess, &mut part);
+                    s.slope_side_near(t, right, &guess, true, &mut part_slope);
+                    assert_eq!(bits(&part[n..]), bits(&full[n..]), "{method:?} t = {t}");
+                    assert_eq!(bits(&part_slope[n..]), bits(&full_slope[n..]));
+                    assert!(part[..n].iter().chain(&part_slope[..n]).all(|v| v.is_nan()));
+                }
+            }
+        }
+    }
+
+    #[test]
     fn fixed_size_kernels_round_as_the_general_evaluation() {
         for (method, n, aux) in SIZES {
             let s = store(method, n, aux, 12);
@@ -563,7 +641,7 @@ mod tests {
             for k in 0..s.len() {
                 for i in 1..10 {
                     let (t, e) = (s.t0[k] + s.h[k] * i as f64 / 10.0, 1e-6 * s.h[k]);
-                    s.slope_side_near(t, true, &guess, &mut slope);
+                    s.slope_side_near(t, true, &guess, false, &mut slope);
                     s.eval_side(t + e, true, &mut a);
                     s.eval_side(t - e, true, &mut b);
                     for c in 0..s.dim() {

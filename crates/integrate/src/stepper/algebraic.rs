@@ -118,8 +118,8 @@ mod tests {
         ends[..ends.len() - 1]
             .iter()
             .map(|&b| {
-                store.slope_side_near(b, false, &guess, &mut left);
-                store.slope_side_near(b, true, &guess, &mut right);
+                store.slope_side_near(b, false, &guess, false, &mut left);
+                store.slope_side_near(b, true, &guess, false, &mut right);
                 ((left[3] - right[3]).abs(), left[3].abs(), kink(b))
             })
             .collect()

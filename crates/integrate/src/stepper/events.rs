@@ -7,7 +7,7 @@
 //! map there.
 
 use super::{stage_rhs, Observer, Problem, Stepper};
-use crate::dense::{eval_step, StepData, Termination};
+use crate::dense::{eval_step, eval_terms, StepData, Termination};
 use crate::error::IntegrateError;
 use crate::events::{
     detect, keeps_sign, locate, EventAction, EventKind, EventOptions, EventRecord,
@@ -115,26 +115,36 @@ impl<P: Problem> Stepper<'_, P> {
             // a level crossing whose component provably stays on one side of the level on
             // the whole step cannot fire: the test below would return no bracket
             let fired_at_start = self.zeno.just_fired == Some(k);
-            if let (false, Some((i, c))) = (fired_at_start, problem.event_component(mode, k)) {
+            let level = problem.event_component(mode, k);
+            if let (false, Some((i, c))) = (fired_at_start, level) {
                 if keeps_sign(seg, n, m, i, w_new[i], c) {
                     self.stats.event_tests_skipped += 1;
                     continue;
                 }
             }
+            // the event function: `x_i − c` of a level crossing from the differential
+            // components alone (no delayed lookup, no auxiliary interpolant), else the
+            // problem's on the full state
+            let value = |tt: f64, state: &[f64], xd_e: &mut [f64]| match level {
+                Some((i, c)) => state[i] - c,
+                None => {
+                    history.fill(tt, tt, xd_e);
+                    problem.event_value(mode, k, tt, state, xd_e)
+                }
+            };
             let g0 = if fired_at_start {
                 0.0
             } else {
-                history.fill(t, t, xd_e);
-                problem.event_value(mode, k, t, w, xd_e)
+                value(t, w, xd_e)
             };
-            let g1 = {
-                history.fill(t_next, t_next, xd_e);
-                problem.event_value(mode, k, t_next, w_new, xd_e)
-            };
+            let g1 = value(t_next, w_new, xd_e);
             let mut g = |tt: f64| {
-                eval_step(seg, aux_nodes, n, m, na, (tt - t) / hh, wv);
-                history.fill(tt, tt, xd_e);
-                problem.event_value(mode, k, tt, wv, xd_e)
+                let theta = (tt - t) / hh;
+                match level {
+                    Some(_) => eval_terms(seg, n, m, theta, &mut wv[..n]),
+                    None => eval_step(seg, aux_nodes, n, m, na, theta, wv),
+                }
+                value(tt, wv, xd_e)
             };
             let t_lim = best.map(|b| b.t).unwrap_or(t_next);
             if let Some(br) = detect(&mut g, sp.direction, t, t_next, g0, g1, self.ev.samples) {

@@ -29,6 +29,10 @@ pub(crate) struct DelayHistory<'a> {
     /// Per delay, the stored step of the last lookup: the next delayed argument is almost
     /// always in the same step or the next one.
     pub guesses: Vec<Cell<usize>>,
+    /// Whether only the auxiliary components of the stored steps are read (the problem reads
+    /// no delayed differential component, [`crate::stepper::Problem::reads_delayed_differential`]):
+    /// the differential slots are then filled with NaN, the 7-term extension of x skipped.
+    pub aux_only: bool,
 }
 
 impl DelayHistory<'_> {
@@ -74,6 +78,8 @@ impl DelayHistory<'_> {
             if let Some(hf) = self.initial {
                 hf(td, out);
             }
+        } else if self.aux_only {
+            self.store.eval_aux_side_near(td, right, guess, out);
         } else {
             self.store.eval_side_near(td, right, guess, out);
         }
@@ -113,7 +119,8 @@ impl DelayHistory<'_> {
                     None => o.iter_mut().for_each(|v| *v = 0.0),
                 }
             } else {
-                self.store.slope_side_near(td, right, guess, o);
+                self.store
+                    .slope_side_near(td, right, guess, self.aux_only, o);
             }
         }
     }

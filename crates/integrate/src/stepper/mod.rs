@@ -236,6 +236,7 @@ impl<'a, P: Problem> Stepper<'a, P> {
         let n_delays = spec.delays.len();
         let history = DelayHistory {
             guesses: vec![std::cell::Cell::new(0); n_delays],
+            aux_only: na > 0 && !problem.reads_delayed_differential(),
             delays: spec.delays,
             d,
             t_start: t0,

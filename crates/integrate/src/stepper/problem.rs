@@ -51,6 +51,13 @@ pub trait Problem {
         dz.iter_mut().for_each(|v| *v = 0.0);
         Ok(())
     }
+    /// Whether `rhs`, `aux`, `aux_slope`, the events and the resets read the differential
+    /// components of the delayed states (default `true`); when not, with auxiliary
+    /// components, the history fills only the auxiliary ones
+    /// ([`prv_model::Delays::reads_delayed_differential`]).
+    fn reads_delayed_differential(&self) -> bool {
+        true
+    }
     /// Whether jumps of the history recur at every multiple of the delays (neutral/renewal
     /// equations), so breaking points from `t0` are propagated to the end time.
     fn neutral(&self) -> bool {

@@ -14,6 +14,15 @@ pub trait Delays: Parameterised + Send + Sync {
     fn n_delays(&self) -> usize;
     /// Writes the delays `τ_1 … τ_m` for parameters `p` into `out`.
     fn delays(&self, p: &[f64], out: &mut [f64]);
+    /// Whether the equations, events and resets of a delay-algebraic system read the
+    /// differential components `x(t − τ_k)` of its delayed arguments `w(t − τ_k) = (x, z)`
+    /// (default `true`). A system that reads only the delayed algebraic state `z(t − τ_k)`
+    /// returns `false`: its integrator then evaluates only z from the stored history, and the
+    /// differential slots of the delayed arguments hold NaN after the first delay interval (so
+    /// that a read of them shows). Only the DDAE solvers use it; a DDE reads its whole state.
+    fn reads_delayed_differential(&self) -> bool {
+        true
+    }
 }
 
 /// A DDE with constant delays: `x'(t) = f(x(t), x(t − τ_1), …, x(t − τ_m), p)`.

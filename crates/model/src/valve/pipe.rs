@@ -230,13 +230,16 @@ impl DelayAlgebraicSystem for VesselValvePipe {
 /// `f(T − τ)` in slot 3): impacts and the seated mode with the pipe-inlet pressure in the
 /// opening force.
 macro_rules! impl_pipe_hybrid {
-    ($model:ty) => {
+    ($model:ty, $reads_delayed_differential:expr) => {
         impl Delays for $model {
             fn n_delays(&self) -> usize {
                 1
             }
             fn delays(&self, p: &[f64], out: &mut [f64]) {
                 out[0] = p[idx::TAU];
+            }
+            fn reads_delayed_differential(&self) -> bool {
+                $reads_delayed_differential
             }
         }
 
@@ -273,6 +276,16 @@ macro_rules! impl_pipe_hybrid {
                     x[0]
                 }
             }
+            /// In free flight the impact event is the lift `y1` crossing 0; the re-opening
+            /// (the opening force, with the delayed flow) is no level crossing.
+            fn event_component(
+                &self,
+                mode: usize,
+                _event: usize,
+                _p: &[f64],
+            ) -> Option<(usize, f64)> {
+                (mode != SEATED).then_some((0, 0.0))
+            }
             fn reset(
                 &self,
                 mode: usize,
@@ -305,8 +318,9 @@ macro_rules! impl_pipe_hybrid {
     };
 }
 
-impl_pipe_hybrid!(VesselValvePipe);
-impl_pipe_hybrid!(VesselValvePipeStiff);
+// the DDAE reads only f(T − τ) (slot 3, its algebraic state); the DDE's f is differential
+impl_pipe_hybrid!(VesselValvePipe, false);
+impl_pipe_hybrid!(VesselValvePipeStiff, true);
 
 impl HybridDelayAlgebraic for VesselValvePipe {
     #[inline]
