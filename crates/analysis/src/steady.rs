@@ -128,6 +128,11 @@ use rest_certificate::RestCertificate;
 use run_observer::RunObserver;
 use serde::{Deserialize, Serialize};
 
+/// The depth of an impact's breaking points on the pipe map
+/// ([`SteadyOptions::pipe_emergency_map`]): the echoes `t_e + kτ` of an impact's kink in the
+/// pipe flow for k ≤ 100 (26 time units at the report's τ) are step ends.
+pub const PIPE_MAP_RESET_BREAK_LEVELS: usize = 100;
+
 /// The class of a steady state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Hash)]
 #[serde(rename_all = "snake_case")]
@@ -199,6 +204,11 @@ pub struct SteadyOptions {
     /// `steady::rest_certificate` proves that rule 1 (at rest) holds on the whole window
     /// (default `false`).
     pub rest_certificate: bool,
+    /// Depth of the breaking points an impact causes in a delayed run (the pipe DDAE,
+    /// [`SolverOptions::reset_break_levels`]): the echoes `t_e + kτ`, `k ≤` this, of the kink
+    /// an impact puts into the pipe flow are hit as step ends. Default `None`: the
+    /// integrator's (order + 1 of the method). Not used by the vessel–valve model.
+    pub reset_break_levels: Option<usize>,
 }
 
 impl Default for SteadyOptions {
@@ -221,6 +231,7 @@ impl Default for SteadyOptions {
             confirm_window: None,
             confirm_from: None,
             rest_certificate: false,
+            reset_break_levels: None,
         }
     }
 }
@@ -259,6 +270,7 @@ impl SteadyOptions {
     pub fn pipe_emergency_map() -> Self {
         SteadyOptions {
             rtol: 1e-8,
+            reset_break_levels: Some(PIPE_MAP_RESET_BREAK_LEVELS),
             ..SteadyOptions::emergency_map()
         }
     }
@@ -1119,6 +1131,7 @@ pub fn steady_state_pipe(
     let so = SolverOptions {
         storage: Storage::None,
         max_steps: opts.max_steps,
+        reset_break_levels: opts.reset_break_levels,
         ..SolverOptions::with(opts.method, opts.rtol, opts.atol)
     };
     let t_window = opts.discard_fraction * opts.t_run;

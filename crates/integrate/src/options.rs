@@ -43,6 +43,14 @@ pub struct SolverOptions {
     /// Take every step with size `h0` and no error control (for convergence-order studies;
     /// default `false`).
     pub fixed_step: bool,
+    /// Depth of the breaking points of a reset in a delayed problem: a jump of the solution
+    /// at an event `t_e` is hit as a step end at `t_e + Σ k_j τ_j` for up to this many delays
+    /// (`Σ k_j ≤ levels`). `None` (default): order p + 1 of the method, after which the
+    /// jump of a retarded DDE is smoothed below the method's order (Bellen & Zennaro,
+    /// Sec. 4.1). A neutral or renewal part (the pipe DDAE's flow, Eq 37) does not smooth it:
+    /// the kink recurs at every multiple of τ, and a step across an echo not hit is rejected
+    /// or loses order there.
+    pub reset_break_levels: Option<usize>,
 }
 
 impl Default for SolverOptions {
@@ -59,6 +67,7 @@ impl Default for SolverOptions {
             pi_beta: None,
             storage: Storage::Dense,
             fixed_step: false,
+            reset_break_levels: None,
         }
     }
 }

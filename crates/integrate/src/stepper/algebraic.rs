@@ -150,4 +150,74 @@ mod tests {
             }
         }
     }
+
+    /// With [`SolverOptions::reset_break_levels`] = 40 every echo `t_e + kτ`, k ≤ 40, of an
+    /// impact of the pipe DDAE (q = 1, β = 7, τ = 0.25) is a step end, and for 10 ≤ k ≤ 20
+    /// the stored f′ still jumps there by more than 1e-6 (1 + |f′|), a thousand times the
+    /// C¹ rounding of ordinary step ends (the renewal equation, Eq 37, does not smooth the
+    /// kink; it decays slowly, to ≈ 1e-8 by k ≈ 40 here); with the default depth (order
+    /// + 1 = 9 levels) the echoes beyond 9 levels are no step ends.
+    #[test]
+    fn deeper_breaking_points_of_resets_hit_the_echoes_of_the_impacts() {
+        let p = [0.39, 3.0, 7.0, 1.0, TAU, 48.2];
+        let dims = DdaeDims {
+            differential: 3,
+            algebraic: 1,
+        };
+        let valve = VesselValvePipe::default();
+        let span = (0.0, 40.0);
+        let ivp = DelayIvp::new(&valve, &p, &closed, span);
+        let solve = |levels: Option<usize>| {
+            let opts = SolverOptions {
+                storage: Storage::Dense,
+                reset_break_levels: levels,
+                ..SolverOptions::with(Method::Dop853, 1e-9, 1e-11)
+            };
+            solve_hybrid_ddae(&ivp, dims, &opts, &EventOptions::default(), &mut NoObserver).unwrap()
+        };
+        let near = |b: f64, s: f64| (b - s).abs() <= 1e-9 * b.max(1.0);
+        let echoes = |impacts: &[f64], ks: std::ops::RangeInclusive<usize>| -> Vec<f64> {
+            impacts
+                .iter()
+                .flat_map(|&te| ks.clone().map(move |k| te + k as f64 * TAU))
+                .filter(|&b| b < span.1 - 1e-6)
+                .collect()
+        };
+        let deep = solve(Some(40));
+        let impacts: Vec<f64> = deep.events.iter().map(|e| e.t).collect();
+        assert!(impacts.len() >= 3, "{:?}", deep.events);
+        let store = deep.dense.as_ref().unwrap();
+        let ends: Vec<f64> = store.steps().map(|(_, t_end, _)| t_end).collect();
+        let is_end = |ends: &[f64], b: f64| ends.iter().any(|&e| near(e, b));
+        let far = echoes(&impacts, 10..=40);
+        assert!(far.len() > 30, "{}", far.len());
+        let guess = Cell::new(0);
+        let (mut left, mut right) = ([0.0; 4], [0.0; 4]);
+        for &b in &far {
+            assert!(is_end(&ends, b), "echo {b} is no step end");
+        }
+        for b in echoes(&impacts, 10..=20) {
+            let e = *ends.iter().find(|&&e| near(e, b)).unwrap();
+            store.slope_side_near(e, false, &guess, false, &mut left);
+            store.slope_side_near(e, true, &guess, false, &mut right);
+            let (jump, slope) = ((left[3] - right[3]).abs(), left[3].abs());
+            assert!(
+                jump > 1e-6 * (1.0 + slope),
+                "echo {b}: {jump} at |f′| = {slope}"
+            );
+        }
+        let shallow = solve(None);
+        let impacts: Vec<f64> = shallow.events.iter().map(|e| e.t).collect();
+        let ends: Vec<f64> = shallow
+            .dense
+            .as_ref()
+            .unwrap()
+            .steps()
+            .map(|(_, t_end, _)| t_end)
+            .collect();
+        let far = echoes(&impacts, 10..=40);
+        let hit = far.iter().filter(|&&b| is_end(&ends, b)).count();
+        assert!(hit * 10 < far.len(), "{hit} of {}", far.len());
+        assert!(echoes(&impacts, 0..=9).iter().all(|&b| is_end(&ends, b)));
+    }
 }

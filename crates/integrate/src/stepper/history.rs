@@ -166,15 +166,23 @@ fn initial_slope(hf: InitialHistory<'_>, td: f64, t_start: f64, out: &mut [f64])
 pub(crate) struct BreakingPoints {
     points: Vec<f64>,
     next: usize,
-    /// Propagation depth after a reset: order p + 1 of the method.
+    /// Propagation depth after a reset ([`crate::SolverOptions::reset_break_levels`]; by
+    /// default order p + 1 of the method).
     levels: usize,
     t_end: f64,
 }
 
 impl BreakingPoints {
     /// The breaking points from `t0` up to `t_end`: `levels` deep, or up to the end time when
-    /// jumps recur at every multiple of the delays (`neutral`). None without delays.
-    pub fn new(t0: f64, t_end: f64, delays: &[f64], levels: usize, neutral: bool) -> Self {
+    /// jumps recur at every multiple of the delays (`neutral`); those of a later reset
+    /// ([`BreakingPoints::add_jump`]) `reset_levels` deep. None without delays.
+    pub fn new(
+        t0: f64,
+        t_end: f64,
+        delays: &[f64],
+        (levels, reset_levels): (usize, usize),
+        neutral: bool,
+    ) -> Self {
         let mut points = Vec::new();
         if !delays.is_empty() {
             let tau_min = delays.iter().copied().fold(f64::INFINITY, f64::min);
@@ -188,7 +196,7 @@ impl BreakingPoints {
         BreakingPoints {
             points,
             next: 0,
-            levels,
+            levels: reset_levels,
             t_end,
         }
     }
@@ -211,6 +219,8 @@ impl BreakingPoints {
     /// Adds the breaking points caused by a jump of the solution at `t` (a reset).
     pub fn add_jump(&mut self, t: f64, delays: &[f64]) {
         let mut more = Vec::new();
+        // the points already passed are never looked at again
+        self.points.drain(..self.next);
         propagate(t, delays, self.levels, self.t_end, &mut more);
         self.points.extend(more);
         self.points.sort_by(|a, b| a.total_cmp(b));

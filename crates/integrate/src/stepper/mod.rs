@@ -248,7 +248,10 @@ impl<'a, P: Problem> Stepper<'a, P> {
             t0,
             t_end,
             &history.delays,
-            method.order() + 1,
+            (
+                method.order() + 1,
+                opts.reset_break_levels.unwrap_or(method.order() + 1),
+            ),
             problem.neutral(),
         );
         let mut stepper = Stepper {
