@@ -80,9 +80,16 @@
 //! report's pipe map that are not at rest, most others being chatter there that the looser
 //! integration does not repeat to `period_rtol` over the whole window. A period confirmed over
 //! `w` = 100 is the converged class at many of them: the early ends give it at 253 points at
-//! rtol 3e-8 and at 278 at rtol 1e-8 ([`SteadyOptions::pipe_emergency_map`]), and call chatter
-//! 2 points the rtol 3e-11 window calls irregular (an rtol 3e-10 window calls one of them
-//! chatter; BENCHMARKS.md).
+//! rtol 3e-8 and at 278 at rtol 1e-8. An impact puts a kink into the pipe flow that the
+//! renewal equation (Eq 37) repeats at `t_e + kτ` for every k, decaying slowly; the
+//! integrator hits only k ≤ 9 as step ends by default, and a step across a later echo is
+//! rejected or loses accuracy there. With the echoes hit for k ≤ 100
+//! ([`SteadyOptions::reset_break_levels`], [`PIPE_MAP_RESET_BREAK_LEVELS`]) the map's runs
+//! ([`SteadyOptions::pipe_emergency_map`]) give the class of the rtol 3e-11 windows at 307 of
+//! the 315 points, in 0.81× the accepted steps and 0.41× the rejected attempts of the 9
+//! levels there, and
+//! call chatter 2 points the rtol 3e-11 window calls irregular (BENCHMARKS.md, "The pipe
+//! map's breaking points of impacts").
 //!
 //! Two more early ends (both on in [`SteadyOptions::emergency_map`]):
 //!
@@ -262,11 +269,13 @@ impl SteadyOptions {
     /// The options of the pipe emergency-opening map (the DDAE of Eqs 34–37 with impacts):
     /// [`SteadyOptions::emergency_map`] at rtol 1e-8. Of its early ends only the confirmed
     /// motions with impacts apply to the pipe (rest and impact-free oscillations run to the end
-    /// of the window; the certificate of rest is the vessel–valve model's). Measured against
+    /// of the window; the certificate of rest is the vessel–valve model's), and an impact's
+    /// breaking points [`PIPE_MAP_RESET_BREAK_LEVELS`] = 100 delays deep. Measured against
     /// full-window runs at rtol 3e-11 at the 315 points of the report's 25 × 25 pipe map that
-    /// are not at rest: these options give the reference class at 278 (full windows at rtol
-    /// 3e-8: 187; the early ends at rtol 3e-8: 253) in 0.85× the steps of the full windows at
-    /// rtol 3e-8 (BENCHMARKS.md, "The pipe map's early ends").
+    /// are not at rest: these options give the reference class at 307 (with the integrator's
+    /// 9 levels 278; full windows at rtol 3e-8: 187) in 0.69× the steps of the full windows
+    /// at rtol 3e-8 (BENCHMARKS.md, "The pipe map's early ends" and "The pipe map's breaking
+    /// points of impacts").
     pub fn pipe_emergency_map() -> Self {
         SteadyOptions {
             rtol: 1e-8,

@@ -990,13 +990,14 @@ fn pipe_map_figure(
              {phi_v:.1}; valve closed at the set pressure, pipe at rest), {np} × {np} grid, \
              DDAE of Eqs 34–37 with impacts. Failed points (grey) are simulations the DDAE \
              solver could not complete; they are listed in the CSV with their error. The \
-             runs are at rtol 1e-8 and a chatter whose period is confirmed over 100 time \
-             units ends its run. The classes are not fully converged in the tolerance: for \
-             the built-in valve, full runs at rtol 3e-11 confirm the class at 278 of the 315 \
-             points checked (those not at rest; full runs at rtol 3e-8, the previous map, \
-             187); 35 points drawn irregular are chatter there and 2 drawn chatter are \
-             irregular there (BENCHMARKS.md, “the pipe map's early ends”), so read irregular \
-             here as chatter or irregular."
+             runs are at rtol 1e-8 with the echoes of every impact's kink in the pipe flow \
+             (up to 100 delays later) hit as step ends, and a chatter whose period is \
+             confirmed over 100 time units ends its run. The classes are not fully converged \
+             in the tolerance: for the built-in valve, full runs at rtol 3e-11 confirm the \
+             class at 307 of the 315 points checked (those not at rest; before the deeper \
+             echoes 278, full runs at rtol 3e-8 187); 6 points drawn irregular are chatter \
+             there and 2 drawn chatter are irregular there (BENCHMARKS.md, “the pipe map's \
+             breaking points of impacts”), so read irregular here as chatter or irregular."
         ),
         stem: "safety_map_pipe".into(),
         data: vec!["csv".into(), "json".into()],
