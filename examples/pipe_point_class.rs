@@ -11,8 +11,10 @@
 //!
 //! Arguments: q, β, rtol (default 1e-8, the map's), method `dop853` (default) or `dopri5`,
 //! the confirmation window `w` and the start of the sliding window (defaults 100 and 100, the
-//! map's; `none`: no early end, no sliding window). Prints q, β, rtol, the method, the class,
-//! the accepted and rejected steps, how the run ended and the returns per period (0: none).
+//! map's; `none`: no early end, no sliding window), the depth of an impact's breaking points
+//! (default 100, the map's; `none`: the integrator's, order + 1 of the method). Prints q, β,
+//! rtol, the method, the class, the accepted and rejected steps, how the run ended and the
+//! returns per period (0: none).
 
 use prv::analysis::steady::{pipe_emergency_history, steady_state_pipe, SteadyOptions};
 use prv::integrate::Method;
@@ -46,6 +48,11 @@ fn main() {
         method,
         confirm_window: window(4, map.confirm_window),
         confirm_from: window(5, map.confirm_from),
+        reset_break_levels: match args.get(6).map(String::as_str) {
+            None => map.reset_break_levels,
+            Some("none") => None,
+            Some(s) => Some(s.parse().expect("a depth or `none`")),
+        },
         ..map
     };
     let p = [
