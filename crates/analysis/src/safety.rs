@@ -251,8 +251,17 @@ pub enum MapRun {
     },
 }
 
-/// Every steady-state option, as recorded in checkpoint headers.
+/// Every steady-state option, as recorded in checkpoint headers (`reset_break_levels` only
+/// when set: the headers of runs without it keep their keys).
 pub(crate) fn steady_json(o: &SteadyOptions) -> serde_json::Value {
+    let mut v = steady_json_common(o);
+    if let (Some(levels), Some(map)) = (o.reset_break_levels, v.as_object_mut()) {
+        map.insert("reset_break_levels".into(), levels.into());
+    }
+    v
+}
+
+fn steady_json_common(o: &SteadyOptions) -> serde_json::Value {
     serde_json::json!({
         "t_run": o.t_run,
         "discard_fraction": o.discard_fraction,
