@@ -29,6 +29,10 @@ pub(crate) struct DelayHistory<'a> {
     /// Per delay, the stored step of the last lookup: the next delayed argument is almost
     /// always in the same step or the next one.
     pub guesses: Vec<Cell<usize>>,
+    /// Whether only the auxiliary components of the stored steps are read (the problem reads
+    /// no delayed differential component, [`crate::stepper::Problem::reads_delayed_differential`]):
+    /// the differential slots are then filled with NaN, the 7-term extension of x skipped.
+    pub aux_only: bool,
 }
 
 impl DelayHistory<'_> {
@@ -74,6 +78,8 @@ impl DelayHistory<'_> {
             if let Some(hf) = self.initial {
                 hf(td, out);
             }
+        } else if self.aux_only {
+            self.store.eval_aux_side_near(td, right, guess, out);
         } else {
             self.store.eval_side_near(td, right, guess, out);
         }
@@ -113,7 +119,8 @@ impl DelayHistory<'_> {
                     None => o.iter_mut().for_each(|v| *v = 0.0),
                 }
             } else {
-                self.store.slope_side_near(td, right, guess, o);
+                self.store
+                    .slope_side_near(td, right, guess, self.aux_only, o);
             }
         }
     }
@@ -159,15 +166,23 @@ fn initial_slope(hf: InitialHistory<'_>, td: f64, t_start: f64, out: &mut [f64])
 pub(crate) struct BreakingPoints {
     points: Vec<f64>,
     next: usize,
-    /// Propagation depth after a reset: order p + 1 of the method.
+    /// Propagation depth after a reset ([`crate::SolverOptions::reset_break_levels`]; by
+    /// default order p + 1 of the method).
     levels: usize,
     t_end: f64,
 }
 
 impl BreakingPoints {
     /// The breaking points from `t0` up to `t_end`: `levels` deep, or up to the end time when
-    /// jumps recur at every multiple of the delays (`neutral`). None without delays.
-    pub fn new(t0: f64, t_end: f64, delays: &[f64], levels: usize, neutral: bool) -> Self {
+    /// jumps recur at every multiple of the delays (`neutral`); those of a later reset
+    /// ([`BreakingPoints::add_jump`]) `reset_levels` deep. None without delays.
+    pub fn new(
+        t0: f64,
+        t_end: f64,
+        delays: &[f64],
+        (levels, reset_levels): (usize, usize),
+        neutral: bool,
+    ) -> Self {
         let mut points = Vec::new();
         if !delays.is_empty() {
             let tau_min = delays.iter().copied().fold(f64::INFINITY, f64::min);
@@ -181,7 +196,7 @@ impl BreakingPoints {
         BreakingPoints {
             points,
             next: 0,
-            levels,
+            levels: reset_levels,
             t_end,
         }
     }
@@ -204,6 +219,8 @@ impl BreakingPoints {
     /// Adds the breaking points caused by a jump of the solution at `t` (a reset).
     pub fn add_jump(&mut self, t: f64, delays: &[f64]) {
         let mut more = Vec::new();
+        // the points already passed are never looked at again
+        self.points.drain(..self.next);
         propagate(t, delays, self.levels, self.t_end, &mut more);
         self.points.extend(more);
         self.points.sort_by(|a, b| a.total_cmp(b));
