@@ -122,13 +122,7 @@ fn main() {
         let c0 = cpu_seconds();
         let s = refined_sweep(&p, &o, &plan.sweep_refinement, &NoProgress).unwrap();
         let cpu = cpu_seconds() - c0;
-        let steps: u64 =
-            s.up.iter()
-                .chain(&s.down)
-                .filter_map(|p| p.steady.as_ref())
-                .map(|s| s.stats.steps)
-                .sum();
-        let bi: Vec<(f64, f64)> = s.bistable.iter().map(|b| (b.q_min, b.q_max)).collect();
+        let (steps, bi) = steps_and_ranges(&s);
         println!(
             "{}",
             serde_json::json!({"case": case.id, "rule": rule, "cpu": cpu, "steps": steps,
@@ -155,13 +149,7 @@ fn verdict_sweep(rule: &str, steady: SteadyOptions, plan: &ReportPlan) {
     let v = verdict::verdict(&point, &o, &NoProgress).unwrap();
     let cpu = cpu_seconds() - c0;
     let s = &v.sweep;
-    let steps: u64 =
-        s.up.iter()
-            .chain(&s.down)
-            .filter_map(|p| p.steady.as_ref())
-            .map(|s| s.stats.steps)
-            .sum();
-    let bi: Vec<(f64, f64)> = s.bistable.iter().map(|b| (b.q_min, b.q_max)).collect();
+    let (steps, bi) = steps_and_ranges(s);
     println!(
         "{}",
         serde_json::json!({"case": "verdict", "rule": rule, "cpu": cpu, "steps": steps,
@@ -172,6 +160,18 @@ fn verdict_sweep(rule: &str, steady: SteadyOptions, plan: &ReportPlan) {
 }
 
 /// One JSON line per point of both branches.
+/// The integrator steps of both branches of a sweep and its bistable ranges `(q_min, q_max)`.
+fn steps_and_ranges(s: &Sweep) -> (u64, Vec<(f64, f64)>) {
+    let steps =
+        s.up.iter()
+            .chain(&s.down)
+            .filter_map(|p| p.steady.as_ref())
+            .map(|s| s.stats.steps)
+            .sum();
+    let ranges = s.bistable.iter().map(|b| (b.q_min, b.q_max)).collect();
+    (steps, ranges)
+}
+
 fn print_points(case: &str, s: &Sweep) {
     for (branch, pts) in [("up", &s.up), ("down", &s.down)] {
         for pt in pts.iter() {

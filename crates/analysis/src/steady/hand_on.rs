@@ -95,10 +95,12 @@ fn expm(a: &M3, t: f64) -> M3 {
     let mut sum = identity;
     let mut term = identity;
     for k in 1..=18 {
+        // term = B^k / k!
         term = mul(&term, &b);
-        for (row, trow) in sum.iter_mut().zip(&term) {
-            for (v, tv) in row.iter_mut().zip(trow) {
-                *v += tv / factorial(k);
+        for (row, srow) in term.iter_mut().zip(sum.iter_mut()) {
+            for (tv, v) in row.iter_mut().zip(srow.iter_mut()) {
+                *tv /= f64::from(k);
+                *v += *tv;
             }
         }
     }
@@ -106,10 +108,6 @@ fn expm(a: &M3, t: f64) -> M3 {
         sum = mul(&sum, &sum);
     }
     sum
-}
-
-fn factorial(k: i32) -> f64 {
-    (1..=k).map(f64::from).product()
 }
 
 #[cfg(test)]
