@@ -961,12 +961,11 @@ mod tests {
         assert!(y0.is_finite() && y1.is_finite() && y0 < y1, "{y0} {y1}");
         let ((x0, x1), (y0, y1)) = diagram(vec![(3.0, 7.0)]).ranges();
         assert!(x0 <= 3.0 && 3.0 < x1 && y0 < 7.0 && 7.0 < y1);
-        let dir = std::env::temp_dir().join(format!("prv-plot-empty-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let root = tempfile::tempdir().unwrap();
+        let dir = root.path();
         diagram(Vec::new())
             .save(&dir.join("e.png"), &dir.join("e.svg"))
             .unwrap();
         assert!(dir.join("e.svg").exists());
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

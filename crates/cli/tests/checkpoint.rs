@@ -1,19 +1,19 @@
 //! Checkpointed `prv safety-map`, `prv sweep` and `prv pipe-chart` runs: killed with SIGKILL and
 //! resumed, sharded and merged, stopped by `--max-seconds` — the final files are byte for byte
 //! those of one uninterrupted run.
+mod common;
+use common::Scratch;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 const PRV: &str = env!("CARGO_BIN_EXE_prv");
 const STEM: &str = "safety_map_zeta_0.3";
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("prv-ckpt-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A scratch folder of its own for one test, removed when the test ends.
+fn scratch(name: &str) -> Scratch {
+    Scratch::new("ckpt-test", name, true)
 }
 
 fn map_args(grid: (&str, &str, &str), out: &Path) -> Vec<String> {
@@ -213,7 +213,7 @@ fn shards_merged_and_max_seconds_resumed_equal_the_single_run() {
     let reference = scratch("shard-ref");
     ok(&prv(&map_args(grid, &reference)));
     for n in [1usize, 3, 7] {
-        let dirs: Vec<PathBuf> = (1..=n)
+        let dirs: Vec<Scratch> = (1..=n)
             .map(|k| scratch(&format!("shard-{n}-{k}")))
             .collect();
         for (k, d) in dirs.iter().enumerate() {
@@ -432,8 +432,8 @@ fn shards_then_merge(
     args: &dyn Fn(&Path) -> Vec<String>,
     n: usize,
     tag: &str,
-) -> (PathBuf, serde_json::Value) {
-    let dirs: Vec<PathBuf> = (1..=n)
+) -> (Scratch, serde_json::Value) {
+    let dirs: Vec<Scratch> = (1..=n)
         .map(|k| scratch(&format!("{tag}-{n}-{k}")))
         .collect();
     for (k, d) in dirs.iter().enumerate() {
@@ -475,12 +475,13 @@ fn sharded_pipe_charts_merge_to_the_files_of_the_single_run() {
     let mut a = map_args(("1:8:5", "1:12:3", "200"), &map);
     a.extend(["--shard".into(), "2/2".into()]);
     ok(&prv(&a));
+    let out = scratch("mixed-out");
     let o = prv(&[
         "merge".into(),
         chart.display().to_string(),
         map.display().to_string(),
         "--out".into(),
-        scratch("mixed-out").display().to_string(),
+        out.display().to_string(),
     ]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);

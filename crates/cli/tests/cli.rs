@@ -1,7 +1,8 @@
 //! The `prv` command as a user runs it: outputs, files and one-line errors with exit code 2.
 
+mod common;
+use common::Scratch;
 use prv_model::ValvePoint;
-use std::path::PathBuf;
 use std::process::{Command, Output};
 
 fn prv(args: &[&str]) -> Output {
@@ -11,10 +12,9 @@ fn prv(args: &[&str]) -> Output {
         .expect("the prv binary runs")
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("prv-cli-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// A scratch folder of its own for one test, removed when the test ends.
+fn scratch(name: &str) -> Scratch {
+    Scratch::new("cli-test", name, false)
 }
 
 fn assert_one_line_error(o: &Output, needle: &str) {

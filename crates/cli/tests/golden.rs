@@ -6,9 +6,11 @@
 //!
 //! Regenerate the golden files after an intended change of the output with
 //! `PRV_BLESS=1 cargo test --release -p prv-cli --test golden` and review the diff.
+mod common;
+use common::Scratch;
 
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 fn prv(args: &[String]) -> Output {
@@ -18,10 +20,9 @@ fn prv(args: &[String]) -> Output {
         .expect("the prv binary runs")
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("prv-golden-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// A scratch folder of its own for one test, removed when the test ends.
+fn scratch(name: &str) -> Scratch {
+    Scratch::new("golden", name, false)
 }
 
 fn strings(args: &[&str]) -> Vec<String> {

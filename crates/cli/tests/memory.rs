@@ -38,9 +38,8 @@ fn peak_kib_of(args: &[String]) -> i64 {
 
 /// Peak resident set of one `prv safety-map` run over an n × n grid, in KiB.
 fn peak_kib(n: usize) -> i64 {
-    let out: PathBuf =
-        std::env::temp_dir().join(format!("prv-memory-test-{}-{n}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
+    let root = tempfile::tempdir().unwrap();
+    let out: PathBuf = root.path().join(format!("map-{n}"));
     let args: Vec<String> = [
         "safety-map",
         "--zeta",
@@ -154,11 +153,11 @@ fn merge_peak(root: &Path, header: &str, n: usize) -> (i64, f64, PathBuf) {
 
 #[test]
 fn a_merge_of_64_shards_of_a_400_by_400_map_peaks_within_ten_percent_of_4_shards() {
-    let root = std::env::temp_dir().join(format!("prv-merge-memory-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&root);
+    let scratch = tempfile::tempdir().unwrap();
+    let root = scratch.path();
     let header = atlas_header(&root.join("header"));
-    let (four, t4, out4) = merge_peak(&root, &header, 4);
-    let (many, t64, out64) = merge_peak(&root, &header, 64);
+    let (four, t4, out4) = merge_peak(root, &header, 4);
+    let (many, t64, out64) = merge_peak(root, &header, 64);
     let ratio = many as f64 / four as f64;
     eprintln!(
         "prv merge of a 400 x 400 map: 4 shards {four} KiB in {t4:.2} s, \
@@ -172,7 +171,6 @@ fn a_merge_of_64_shards_of_a_400_by_400_map_peaks_within_ten_percent_of_4_shards
     }
     let csv = std::fs::read_to_string(out4.join("safety_map_zeta_0.3.csv")).unwrap();
     assert_eq!(csv.lines().count(), 400 * 400 + 1);
-    let _ = std::fs::remove_dir_all(&root);
     assert!(
         ratio <= 1.10,
         "peak RSS {many} KiB (64 shards) vs {four} KiB (4 shards): ratio {ratio:.3}"

@@ -1,16 +1,15 @@
 //! Every bad input of issue 15's "What was seen" list: exit code 2, one line on standard error
 //! naming the flag (or the TOML field and the file), and no file written. Each command runs in a
 //! scratch folder of its own with the default `--out`, so that any file it writes is found.
+mod common;
+use common::Scratch;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
-/// A fresh, empty scratch folder.
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("prv-options-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A scratch folder of its own for one test, removed when the test ends.
+fn scratch(name: &str) -> Scratch {
+    Scratch::new("options-test", name, true)
 }
 
 /// Runs `prv` in `dir`.

@@ -3,8 +3,10 @@
 //! and an accepted run is consistent (its points did not all fail; a stability verdict agrees
 //! with the signs of its eigenvalues, also over the whole accepted range of its parameters).
 
+mod common;
+use common::Scratch;
 use proptest::prelude::*;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 /// A cheap command: its fixed arguments and its flags with the values to draw from (the first
@@ -99,11 +101,9 @@ const CASES: &[Case] = &[
     },
 ];
 
-fn scratch(k: u64) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("prv-options-proptest-{}-{k}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A scratch folder of its own for one case, removed when the case ends.
+fn scratch(k: u64) -> Scratch {
+    Scratch::new("options-proptest", &k.to_string(), true)
 }
 
 fn run(dir: &Path, args: &[String]) -> Output {

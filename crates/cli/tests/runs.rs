@@ -2,8 +2,10 @@
 //! error in one line and writes no file, a run with some failed points keeps the others, and
 //! the long commands print one start and one finish line on standard error when it is not a
 //! terminal (here: a pipe).
+mod common;
+use common::Scratch;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 fn prv_in(dir: &Path, args: &[&str]) -> Output {
@@ -14,12 +16,9 @@ fn prv_in(dir: &Path, args: &[&str]) -> Output {
         .expect("the prv binary runs")
 }
 
-/// An empty folder of its own for one test.
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("prv-runs-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A scratch folder of its own for one test, removed when the test ends.
+fn scratch(name: &str) -> Scratch {
+    Scratch::new("runs-test", name, true)
 }
 
 fn stderr(o: &Output) -> String {

@@ -421,8 +421,11 @@ fn the_readme_job_array_with_a_requeued_task_merges_to_the_unsharded_files() {
     if let Err(why) = ensure_slurm() {
         return skip(&why);
     }
-    let root = std::env::temp_dir().join(format!("prv-slurm-test-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&root);
+    let scratch = tempfile::Builder::new()
+        .prefix("prv-slurm-test-")
+        .tempdir()
+        .unwrap();
+    let root = scratch.path().to_path_buf();
     let (reference, work, cancelled) = (root.join("ref"), root.join("work"), root.join("cancel"));
     for d in [&reference, &work, &cancelled] {
         std::fs::create_dir_all(d).unwrap();
@@ -548,5 +551,4 @@ fn the_readme_job_array_with_a_requeued_task_merges_to_the_unsharded_files() {
         .join(format!("{STEM}.csv"))
         .exists());
     drop(c);
-    let _ = std::fs::remove_dir_all(&root);
 }

@@ -94,11 +94,32 @@ fn rejects_duplicates_corruption_and_foreign_points() {
     ));
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("prv-ckpt-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d.join("c.jsonl")
+/// A checkpoint file `c.jsonl` in a folder of its own, removed when the value is dropped.
+struct TmpFile {
+    _dir: tempfile::TempDir,
+    path: PathBuf,
+}
+
+impl std::ops::Deref for TmpFile {
+    type Target = PathBuf;
+    fn deref(&self) -> &PathBuf {
+        &self.path
+    }
+}
+
+impl AsRef<std::path::Path> for TmpFile {
+    fn as_ref(&self) -> &std::path::Path {
+        &self.path
+    }
+}
+
+fn tmp(name: &str) -> TmpFile {
+    let dir = tempfile::Builder::new()
+        .prefix(&format!("prv-ckpt-{name}-"))
+        .tempdir()
+        .unwrap();
+    let path = dir.path().join("c.jsonl");
+    TmpFile { _dir: dir, path }
 }
 
 #[test]
@@ -162,12 +183,12 @@ fn run_grid_is_resumable_and_merges_shards() {
         }
     };
     let un = |_: &GridPoint, _: String| -1.0;
+    let files: Vec<TmpFile> = (1..=3).map(|k| tmp(&format!("shard{k}"))).collect();
     let mut paths = Vec::new();
-    for k in 1..=3 {
-        let p = tmp(&format!("shard{k}"));
+    for (p, k) in files.iter().zip(1..=3) {
         let h = header(10, Shard { k, n: 3 });
         let ctl = RunControl {
-            path: p.clone(),
+            path: p.to_path_buf(),
             resume: false,
             deadline: None,
         };
@@ -180,7 +201,7 @@ fn run_grid_is_resumable_and_merges_shards() {
             recs.windows(2).all(|w| w[0].index < w[1].index),
             "index order"
         );
-        paths.push(p);
+        paths.push(p.to_path_buf());
     }
     let ix = merge::<f64>(&paths).unwrap();
     assert_eq!(ix.header.shard, Shard::WHOLE);
@@ -205,7 +226,7 @@ fn run_grid_is_resumable_and_merges_shards() {
     let mut h2 = header(10, Shard { k: 3, n: 3 });
     h2.options = json!({"t_run": 11.0});
     std::fs::write(&odd, file_with(&h2, &[])).unwrap();
-    match merge::<f64>(&[paths[0].clone(), paths[1].clone(), odd]) {
+    match merge::<f64>(&[paths[0].clone(), paths[1].clone(), odd.to_path_buf()]) {
         Err(CheckpointError::Mismatch { field, .. }) => assert_eq!(field, "options.t_run"),
         e => panic!("{e:?}"),
     }
@@ -221,7 +242,7 @@ fn run_grid_is_resumable_and_merges_shards() {
     let p = tmp("deadline");
     let h = header(10, Shard::WHOLE);
     let mut ctl = RunControl {
-        path: p,
+        path: p.to_path_buf(),
         resume: true,
         deadline: Some(Instant::now()),
     };
@@ -296,6 +317,7 @@ fn a_merge_with_points_missing_names_the_shards_and_the_points() {
         std::fs::write(&p, file_with(&header(20, Shard { k, n }), &kept)).unwrap();
         paths.push(p);
     }
+    let paths: Vec<PathBuf> = paths.iter().map(|p| p.to_path_buf()).collect();
     let err = merge::<f64>(&paths).unwrap_err();
     let CheckpointError::MissingPoints {
         missing,
@@ -350,9 +372,10 @@ fn records_read_back_in_index_order_whatever_the_order_in_the_files() {
 fn chains_shard_in_blocks_and_a_split_chain_is_refused() {
     // 2 blocks of 4 points, one chain a block: shard 2/2 runs the second chain only, each
     // point the running sum of the indices of its chain so far
-    let run = |h: &Header, chains: &[Vec<usize>], path: &str| {
+    let blocks_file = tmp("blocks");
+    let run = |h: &Header, chains: &[Vec<usize>], file: &TmpFile| {
         let ctl = RunControl {
-            path: tmp(path),
+            path: file.to_path_buf(),
             resume: false,
             deadline: None,
         };
@@ -372,7 +395,7 @@ fn chains_shard_in_blocks_and_a_split_chain_is_refused() {
     };
     let blocks = vec![(0..4).collect::<Vec<_>>(), (4..8).collect()];
     let h = header(8, Shard { k: 2, n: 2 }).in_blocks(4);
-    let Ok(Outcome::Complete(ix)) = run(&h, &blocks, "blocks") else {
+    let Ok(Outcome::Complete(ix)) = run(&h, &blocks, &blocks_file) else {
         panic!("shard 2/2 of the blocks")
     };
     let got: Vec<(usize, f64)> = all::<f64>(&ix)
@@ -384,7 +407,7 @@ fn chains_shard_in_blocks_and_a_split_chain_is_refused() {
     // a chain across the blocks of two shards cannot run in either
     let split = vec![(0..6).collect::<Vec<_>>(), (6..8).collect()];
     assert!(matches!(
-        run(&h, &split, "split"),
+        run(&h, &split, &tmp("split")),
         Err(CheckpointError::InvalidShard { .. })
     ));
 }

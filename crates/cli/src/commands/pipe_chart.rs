@@ -461,8 +461,8 @@ mod tests {
             cell(0.1, 40.0, RootCount::Counted { unstable_roots: 2 }),
             cell(1.0, 40.0, RootCount::NeutralChain),
         ];
-        let dir =
-            std::env::temp_dir().join(format!("prv-pipe-chart-failed-{}", std::process::id()));
+        let root = tempfile::tempdir().unwrap();
+        let dir = root.path();
         let grey = "#A0A0A0";
         let write = |p: &[PipeChartPoint]| {
             write_chart_points(&dir, "c", &grid, p.iter().cloned().map(Ok)).unwrap()
@@ -483,6 +483,5 @@ mod tests {
         // a chart missing points is an error, not a figure with holes
         let short = write_chart_points(&dir, "c", &grid, points[..3].iter().cloned().map(Ok));
         assert!(short.is_err());
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

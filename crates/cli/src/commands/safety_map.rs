@@ -438,7 +438,8 @@ mod tests {
             ],
             pipe: None,
         };
-        let dir = std::env::temp_dir().join(format!("prv-map-failed-{}", std::process::id()));
+        let root = tempfile::tempdir().unwrap();
+        let dir = root.path();
         let grey = "#A0A0A0";
         let v = write_map(&dir, "m", &m, false, None, false).unwrap();
         assert_eq!(v["summary"]["failed"], 1);

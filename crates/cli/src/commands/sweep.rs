@@ -620,8 +620,8 @@ mod tests {
             marked[0].points,
             vec![(5.2, s.equilibrium[1]), (5.4, s.equilibrium[2])]
         );
-        let dir = std::env::temp_dir().join(format!("prv-sweep-failed-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let root = tempfile::tempdir().unwrap();
+        let dir = root.path();
         let (png, svg) = (dir.join("s.png"), dir.join("s.svg"));
         d.save(&png, &svg).unwrap();
         let text = std::fs::read_to_string(&svg).unwrap();
