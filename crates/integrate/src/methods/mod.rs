@@ -195,11 +195,11 @@ impl Stages {
         let tol = (rtol, atol);
         let err = match self.method {
             Method::Dopri5 => {
-                by_dim!(self.n, N => self.step_dp5_fixed::<N, F, E>(f, t, y, h, tol)?,
+                by_dim!(self.n, N => self.step_dp5_n::<N, F, E>(f, t, y, h, tol)?,
                 _ => self.step_dp5(f, t, y, h, rtol, atol)?)
             }
             Method::Dop853 => {
-                by_dim!(self.n, N => self.step_dp8_fixed::<N, F, E>(f, t, y, h, tol)?,
+                by_dim!(self.n, N => self.step_dp8_n::<N, F, E>(f, t, y, h, tol)?,
                 _ => self.step_dp8(f, t, y, h, rtol, atol)?)
             }
             Method::Rosenbrock23 => self.step_ros23(f, t, y, h, rtol, atol)?,
@@ -238,11 +238,11 @@ impl Stages {
         F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>,
     {
         match self.method {
-            Method::Dopri5 => by_dim!(self.n, N => self.dense_dp5_fixed::<N>(y, h, out),
+            Method::Dopri5 => by_dim!(self.n, N => self.dense_dp5_n::<N>(y, h, out),
                 _ => self.dense_dp5(y, h, out)),
             Method::Rosenbrock23 => self.dense_ros23(h, out),
             Method::Dop853 => {
-                by_dim!(self.n, N => self.dense_dp8_fixed::<N, F, E>(f, t, y, h, out)?,
+                by_dim!(self.n, N => self.dense_dp8_n::<N, F, E>(f, t, y, h, out)?,
                 _ => self.dense_dp8(f, t, y, h, out)?)
             }
         }

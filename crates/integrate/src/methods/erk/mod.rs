@@ -7,6 +7,7 @@
 //!   Sec. II.10; code `dop853.f`).
 
 mod fixed;
+mod wide;
 
 use super::d8;
 use super::{scale, Stages};
