@@ -1,5 +1,5 @@
 //! The work of an emergency-opening map point by point: class, settled, integrator steps,
-//! right-hand-side evaluations, the analysis window, how the run ended and the returns per period, as CSV on standard
+//! right-hand-side evaluations, the analysis window, how the run ended, the returns per period, rejected attempts and events, as CSV on standard
 //! output, for the
 //! map's options with the early ends switched on and off (BENCHMARKS.md, "emergency map").
 //!
@@ -57,6 +57,14 @@ fn main() {
         Some(atol) => SteadyOptions { atol, ..steady },
         None => steady,
     };
+    // an optional sixth argument: the controller's PI exponent β
+    let steady = match args.get(6).and_then(|s| s.parse::<f64>().ok()) {
+        Some(beta) => SteadyOptions {
+            pi_beta: Some(beta),
+            ..steady
+        },
+        None => steady,
+    };
     let q = Axis::new("q", 0.5, 12.0, n, false).expect("q axis");
     let beta = Axis::new("beta", 0.1, 15.0, n, false).expect("beta axis");
     let point = ValvePoint::from_vector([0.39, 3.0, 1.0, 1.0]).expect("point");
@@ -67,11 +75,11 @@ fn main() {
     });
     let opts = MapOptions { steady, pipe };
     let m = emergency_map(&point, &q, &beta, &opts, &NoProgress).expect("map");
-    println!("q,beta,class,settled,steps,rhs_evals,window,runs,ended,returns_per_period");
+    println!("q,beta,class,settled,steps,rhs_evals,window,runs,ended,returns_per_period,rejected,events");
     for p in &m.points {
         let s = p.steady.as_ref().expect("steady state");
         println!(
-            "{},{},{},{},{},{},{},{},{:?},{}",
+            "{},{},{},{},{},{},{},{},{:?},{},{},{}",
             p.q,
             p.beta,
             s.class.name(),
@@ -81,7 +89,9 @@ fn main() {
             s.window,
             s.stats.runs,
             s.ended,
-            s.returns_per_period.unwrap_or(0)
+            s.returns_per_period.unwrap_or(0),
+            s.stats.rejected,
+            s.stats.events
         );
     }
 }

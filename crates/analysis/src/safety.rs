@@ -251,12 +251,17 @@ pub enum MapRun {
     },
 }
 
-/// Every steady-state option, as recorded in checkpoint headers (`reset_break_levels` only
-/// when set: the headers of runs without it keep their keys).
+/// Every steady-state option, as recorded in checkpoint headers (`reset_break_levels` and
+/// `pi_beta` only when set: the headers of runs without them keep their keys).
 pub(crate) fn steady_json(o: &SteadyOptions) -> serde_json::Value {
     let mut v = steady_json_common(o);
-    if let (Some(levels), Some(map)) = (o.reset_break_levels, v.as_object_mut()) {
-        map.insert("reset_break_levels".into(), levels.into());
+    if let Some(map) = v.as_object_mut() {
+        if let Some(levels) = o.reset_break_levels {
+            map.insert("reset_break_levels".into(), levels.into());
+        }
+        if let Some(beta) = o.pi_beta {
+            map.insert("pi_beta".into(), beta.into());
+        }
     }
     v
 }

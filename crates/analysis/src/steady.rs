@@ -232,6 +232,10 @@ pub struct SteadyOptions {
     /// an impact puts into the pipe flow are hit as step ends. Default `None`: the
     /// integrator's (order + 1 of the method). Not used by the vessel–valve model.
     pub reset_break_levels: Option<usize>,
+    /// The PI exponent β of the step-size controller of the vessel–valve runs
+    /// ([`SolverOptions::pi_beta`]). Default `None`: the method's (0.04 for Dopri5, 0 for
+    /// DOP853, as in Hairer's codes). Not used by the pipe DDAE.
+    pub pi_beta: Option<f64>,
 }
 
 impl Default for SteadyOptions {
@@ -256,6 +260,7 @@ impl Default for SteadyOptions {
             rest_certificate: false,
             hand_on_end_state: false,
             reset_break_levels: None,
+            pi_beta: None,
         }
     }
 }
@@ -944,6 +949,7 @@ pub fn steady_state(
     let so = SolverOptions {
         storage: Storage::None,
         max_steps: opts.max_steps,
+        pi_beta: opts.pi_beta,
         ..SolverOptions::with(opts.method, opts.rtol, opts.atol)
     };
     let ev = EventOptions::default();
