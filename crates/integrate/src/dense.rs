@@ -48,10 +48,12 @@ pub(crate) fn eval_terms(data: &[f64], n: usize, m: usize, theta: f64, out: &mut
 #[inline]
 pub(crate) fn enclosure(data: &[f64], n: usize, m: usize, i: usize, y_end: f64) -> (f64, f64) {
     let (y0, g1) = (data[i], data[n + i]);
-    let s = match m {
-        4 => higher_terms::<4>(data, n, i),
-        7 => higher_terms::<7>(data, n, i),
-        m => (2..=m).map(|j| data[j * n + i].abs()).sum(),
+    let s = match (n, m) {
+        (3, 7) => higher_terms_fixed::<3, 7>(data, i),
+        (3, 4) => higher_terms_fixed::<3, 4>(data, i),
+        (_, 4) => higher_terms::<4>(data, n, i),
+        (_, 7) => higher_terms::<7>(data, n, i),
+        (n, m) => (2..=m).map(|j| data[j * n + i].abs()).sum(),
     };
     let reach = 0.25 * s + 1e-12 * (y0.abs() + g1.abs() + s);
     let lo = y0.min(y0 + g1).min(y_end) - reach;
@@ -67,6 +69,19 @@ fn higher_terms<const M: usize>(data: &[f64], n: usize, i: usize) -> f64 {
     let mut s = 0.0;
     for j in 2..=M {
         s += column[j * n].abs();
+    }
+    s
+}
+
+/// [`higher_terms`] for dimension `N` (the valve's 3): the same sum in the same order, with
+/// the data's length and the component's range known, so without bounds checks.
+#[inline(always)]
+fn higher_terms_fixed<const N: usize, const M: usize>(data: &[f64], i: usize) -> f64 {
+    let data = &data[..(M + 1) * N];
+    assert!(i < N, "component {i} of {N}");
+    let mut s = 0.0;
+    for j in 2..=M {
+        s += data[j * N + i].abs();
     }
     s
 }

@@ -262,7 +262,7 @@ impl<P: Problem> Stepper<'_, P> {
                 let (rtol, atol) = (self.opts.rtol, self.opts.atol);
                 self.stages.init(&mut f, t, &self.x)?;
                 self.stages.step(&mut f, t, &self.x, dt, rtol, atol)?;
-                self.stages.dense(&mut f, t, &self.x, dt, &mut s.terms)?;
+                self.stages.dense(&mut f, t, &self.x, dt, &mut s.seg[n..])?;
             }
             if self.keep_store {
                 self.history.store.push(StepData {
@@ -271,7 +271,7 @@ impl<P: Problem> Stepper<'_, P> {
                     t_end: t_inf,
                     mode: self.mode,
                     y0: &self.x,
-                    terms: &s.terms,
+                    terms: &s.seg[n..],
                     aux: &s.aux_nodes,
                 });
             }

@@ -88,9 +88,8 @@ pub(crate) struct StartSpec<'s, 'a> {
 
 /// Work vectors of one step, allocated once.
 struct Scratch {
-    /// Correction vectors `G_1 … G_m` of the step's continuous extension.
-    terms: Vec<f64>,
-    /// The step's data `[y_0, G_1, …, G_m]`.
+    /// The step's data `[y_0, G_1, …, G_m]`: its start and the correction vectors of its
+    /// continuous extension.
     seg: Vec<f64>,
     /// The auxiliary interpolant of the step: the components at its nodes, then the end-slope
     /// coefficients.
@@ -279,7 +278,6 @@ impl<'a, P: Problem> Stepper<'a, P> {
             fresh_needed: false,
             slope_carried: false,
             scratch: Scratch {
-                terms: vec![0.0; m * n],
                 seg: vec![0.0; (m + 1) * n],
                 aux_nodes: vec![0.0; AUX_VALUES * na],
                 xd_slope: vec![0.0; d * n_delays],
@@ -450,9 +448,8 @@ impl<'a, P: Problem> Stepper<'a, P> {
         let s = &mut self.scratch;
         if need_dense {
             let mut f = stage_rhs(&self.problem, &self.history, &mut s.xd, self.mode, t);
-            self.stages.dense(&mut f, t, &self.x, hh, &mut s.terms)?;
+            self.stages.dense(&mut f, t, &self.x, hh, &mut s.seg[n..])?;
             s.seg[..n].copy_from_slice(&self.x);
-            s.seg[n..].copy_from_slice(&s.terms);
         }
         s.w_new[..n].copy_from_slice(&self.stages.ynew);
         if self.na > 0 {
@@ -484,7 +481,7 @@ impl<'a, P: Problem> Stepper<'a, P> {
                 t_end: t_end_seg,
                 mode: self.mode,
                 y0: &self.x,
-                terms: &s.terms,
+                terms: &s.seg[n..],
                 aux: &s.aux_nodes,
             });
             if self.opts.storage != Storage::Dense {
