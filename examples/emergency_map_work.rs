@@ -6,7 +6,8 @@
 //! `cargo run --release --example emergency_map_work -- N VARIANT` with N points per axis on
 //! q ∈ [0.5, 12] × β ∈ [0.1, 15] at ζ = 0.39, and VARIANT one of
 //! `map` (the map's options), `full` (the same integration without any early end),
-//! `map@T` (the map's options with the sliding confirmation from t = T),
+//! `map@T` (the map's options with the sliding confirmation from t = T), `map~W` (with
+//! confirmation windows W long),
 //! `window` (the early end of the analysis window only), `tight` (the acceptance test's
 //! reference: Dopri5 at rtol 1e-11, atol 1e-13, whole window); optional third and fourth
 //! arguments override rtol and atol (`-` keeps them), a fifth `pipe` maps the DDAE with the
@@ -26,6 +27,10 @@ fn main() {
         "map" => map,
         v if v.starts_with("map@") => SteadyOptions {
             confirm_from: v[4..].parse().ok(),
+            ..map
+        },
+        v if v.starts_with("map~") => SteadyOptions {
+            confirm_window: v[4..].parse().ok(),
             ..map
         },
         "full" => SteadyOptions {
