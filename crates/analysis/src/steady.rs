@@ -344,6 +344,11 @@ impl SteadyOptions {
                 return bad("confirm_from", t, "must be finite and >= 0");
             }
         }
+        if let Some(b) = self.pi_beta {
+            if !(0.0..=0.2).contains(&b) {
+                return bad("pi_beta", b, "must lie in [0, 0.2]");
+            }
+        }
         for (n, v) in [
             ("rest_tol", self.rest_tol),
             ("period_rtol", self.period_rtol),
@@ -1367,6 +1372,37 @@ fn sample(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The controller's PI exponent reaches the vessel–valve runs: on the emergency opening at
+    /// q = 8, β = 5.3 (irregular chatter) DOP853's default β = 0 rejects more than a fifth of
+    /// its attempts, β = 0.08 under a tenth, with more accepted steps (BENCHMARKS.md, "The
+    /// ODE emergency map on wide kernels"); a β outside [0, 0.2] is refused.
+    #[test]
+    fn the_pi_exponent_reaches_the_controller() {
+        let m = VesselValve::default();
+        let p = [0.39, 3.0, 5.3, 8.0];
+        let x0 = VesselValve::emergency_opening(3.0);
+        let run = |pi_beta| {
+            let o = SteadyOptions {
+                t_run: 100.0,
+                pi_beta,
+                ..SteadyOptions::emergency_map()
+            };
+            steady_state(&m, &p, x0, &o).unwrap().stats
+        };
+        let (plain, smooth) = (run(None), run(Some(0.08)));
+        eprintln!("beta 0: {plain:?}; beta 0.08: {smooth:?}");
+        assert!(5 * plain.rejected > plain.steps, "{plain:?}");
+        assert!(10 * smooth.rejected < smooth.steps, "{smooth:?}");
+        assert!(smooth.steps > plain.steps);
+        for bad in [-0.01, 0.3, f64::NAN] {
+            let o = SteadyOptions {
+                pi_beta: Some(bad),
+                ..SteadyOptions::emergency_map()
+            };
+            assert!(steady_state(&m, &p, x0, &o).is_err(), "{bad}");
+        }
+    }
 
     /// The records of two window observers, compared bit for bit.
     fn records(o: &WindowObserver) -> String {
