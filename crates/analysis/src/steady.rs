@@ -680,15 +680,16 @@ impl WindowObserver<'_> {
         if !self.seen {
             return false;
         }
-        let (v_lo, v_hi) = step.enclosure(1);
+        // the three enclosures in one pass (`StepView::enclosures`, the same bounds)
+        let mut boxes = [(0.0, 0.0); 3];
+        step.enclosures(&mut boxes);
+        let [(y_lo, y_hi), (v_lo, v_hi), _] = boxes;
         if !(v_lo > 0.0 || v_hi < 0.0) {
             return false;
         }
-        let (y_lo, y_hi) = step.enclosure(0);
         if !(y_lo >= self.y1_lo && y_hi <= self.y1_hi) {
             return false;
         }
-        let boxes = [(y_lo, y_hi), (v_lo, v_hi), step.enclosure(2)];
         let corner: [f64; 3] = std::array::from_fn(|i| {
             let ((lo, hi), x) = (boxes[i], self.x_eq[i]);
             if (lo - x).abs() >= (hi - x).abs() {

@@ -47,7 +47,6 @@ pub(crate) fn eval_terms(data: &[f64], n: usize, m: usize, theta: f64, out: &mut
 /// values ([`eval_terms`]). Costs `m` additions, against `2m` multiply-adds for one evaluation.
 #[inline]
 pub(crate) fn enclosure(data: &[f64], n: usize, m: usize, i: usize, y_end: f64) -> (f64, f64) {
-    let (y0, g1) = (data[i], data[n + i]);
     let s = match (n, m) {
         (3, 7) => higher_terms_fixed::<3, 7>(data, i),
         (3, 4) => higher_terms_fixed::<3, 4>(data, i),
@@ -55,6 +54,49 @@ pub(crate) fn enclosure(data: &[f64], n: usize, m: usize, i: usize, y_end: f64) 
         (_, 7) => higher_terms::<7>(data, n, i),
         (n, m) => (2..=m).map(|j| data[j * n + i].abs()).sum(),
     };
+    chord_within(data[i], data[n + i], s, y_end)
+}
+
+/// [`enclosure`] of every component `i < out.len()` (with end values `y_end[i]`), in one pass
+/// over the data for a 3-dimensional step: the same sums in the same order, so the same
+/// bounds bit for bit.
+#[inline]
+pub(crate) fn enclosures(data: &[f64], n: usize, m: usize, y_end: &[f64], out: &mut [(f64, f64)]) {
+    match (n, m, out.len()) {
+        (3, 7, 3) => enclosures_fixed::<3, 7>(data, y_end, out),
+        (3, 4, 3) => enclosures_fixed::<3, 4>(data, y_end, out),
+        _ => {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = enclosure(data, n, m, i, y_end[i]);
+            }
+        }
+    }
+}
+
+/// [`enclosures`] of all `N` components of a step with `M` correction vectors.
+#[inline(always)]
+fn enclosures_fixed<const N: usize, const M: usize>(
+    data: &[f64],
+    y_end: &[f64],
+    out: &mut [(f64, f64)],
+) {
+    let data = &data[..(M + 1) * N];
+    let (y_end, out) = (&y_end[..N], &mut out[..N]);
+    let mut s = [0.0; N];
+    for j in 2..=M {
+        for i in 0..N {
+            s[i] += data[j * N + i].abs();
+        }
+    }
+    for i in 0..N {
+        out[i] = chord_within(data[i], data[N + i], s[i], y_end[i]);
+    }
+}
+
+/// The chord from `y0` to `y0 + g1` (and `y_end`) widened by `S/4` and the rounding margin
+/// of [`enclosure`], for higher terms summing to `s = S`.
+#[inline(always)]
+fn chord_within(y0: f64, g1: f64, s: f64, y_end: f64) -> (f64, f64) {
     let reach = 0.25 * s + 1e-12 * (y0.abs() + g1.abs() + s);
     let lo = y0.min(y0 + g1).min(y_end) - reach;
     let hi = y0.max(y0 + g1).max(y_end) + reach;
@@ -101,6 +143,19 @@ fn eval_terms_fixed<const N: usize, const M: usize>(data: &[f64], theta: f64, ou
         }
         out[i] = data[i] + theta * acc;
     }
+}
+
+/// Component `i` of [`eval_terms`] alone: the same operations as that component's (each
+/// component of the nested form is evaluated on its own), so the same value bit for bit.
+#[inline(always)]
+pub(crate) fn eval_component(data: &[f64], n: usize, m: usize, theta: f64, i: usize) -> f64 {
+    let th1 = 1.0 - theta;
+    let mut acc = data[m * n + i];
+    for j in (1..m).rev() {
+        let fac = if (j + 1) % 2 == 1 { theta } else { th1 };
+        acc = data[j * n + i] + fac * acc;
+    }
+    data[i] + theta * acc
 }
 
 #[inline(always)]
@@ -623,6 +678,30 @@ mod tests {
                     assert_eq!(bits(&part[n..]), bits(&full[n..]), "{method:?} t = {t}");
                     assert_eq!(bits(&part_slope[n..]), bits(&full_slope[n..]));
                     assert!(part[..n].iter().chain(&part_slope[..n]).all(|v| v.is_nan()));
+                }
+            }
+        }
+    }
+
+    /// A component evaluated alone (`eval_component`, what the event test of a level crossing
+    /// evaluates) is the one `eval_terms` gives, bit for bit, for the fixed and the general
+    /// sizes.
+    #[test]
+    fn one_component_evaluates_as_in_the_whole_state() {
+        let mut state = 5u64;
+        for n in 1..=5 {
+            for m in [2usize, 4, 7] {
+                let data: Vec<f64> = (0..(m + 1) * n)
+                    .map(|_| crate::test_support::lcg(&mut state))
+                    .collect();
+                let mut out = vec![0.0; n];
+                for k in 0..=40 {
+                    let theta = k as f64 / 36.0 - 0.05;
+                    eval_terms(&data, n, m, theta, &mut out);
+                    for (i, v) in out.iter().enumerate() {
+                        let one = eval_component(&data, n, m, theta, i);
+                        assert_eq!(one.to_bits(), v.to_bits(), "n {n}, m {m}, θ {theta}");
+                    }
                 }
             }
         }

@@ -7,7 +7,7 @@
 //! map there.
 
 use super::{stage_rhs, Observer, Problem, Stepper};
-use crate::dense::{eval_step, eval_terms, StepData, Termination};
+use crate::dense::{eval_component, eval_step, StepData, Termination};
 use crate::error::IntegrateError;
 use crate::events::{
     detect, keeps_sign, locate, EventAction, EventKind, EventOptions, EventRecord,
@@ -138,10 +138,12 @@ impl<P: Problem> Stepper<'_, P> {
                 value(t, w, xd_e)
             };
             let g1 = value(t_next, w_new, xd_e);
+            // a level crossing reads its component alone (`eval_component`, the value
+            // `eval_terms` gives it)
             let mut g = |tt: f64| {
                 let theta = (tt - t) / hh;
                 match level {
-                    Some(_) => eval_terms(seg, n, m, theta, &mut wv[..n]),
+                    Some((i, _)) => wv[i] = eval_component(seg, n, m, theta, i),
                     None => eval_step(seg, aux_nodes, n, m, na, theta, wv),
                 }
                 value(tt, wv, xd_e)

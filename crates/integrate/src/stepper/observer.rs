@@ -1,7 +1,7 @@
 //! What a caller sees of a running solve: every accepted step ([`StepView`], with its
 //! continuous extension) and every event, and whether to go on ([`Control`]).
 
-use crate::dense::{enclosure, eval_terms};
+use crate::dense::{enclosure, enclosures, eval_terms};
 use crate::events::EventRecord;
 
 /// Whether the caller wants the solve to go on.
@@ -66,6 +66,19 @@ impl StepView<'_> {
         }
     }
 
+    /// [`StepView::enclosure`] of the components `0..out.len()` (at most the dimension), in
+    /// one pass for a 3-dimensional step (the same bounds bit for bit).
+    #[inline]
+    pub fn enclosures(&self, out: &mut [(f64, f64)]) {
+        if self.data.is_empty() {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = self.enclosure(i);
+            }
+        } else {
+            enclosures(self.data, self.n, self.m, &self.x1[..out.len()], out);
+        }
+    }
+
     /// Whether [`StepView::eval`] uses the continuous extension (always, unless the observer
     /// declined it with [`Observer::wants_dense`] on a solve that needs none).
     pub fn has_dense(&self) -> bool {
@@ -117,7 +130,8 @@ mod tests {
     /// Every evaluation of the continuous extension on a 1 001-point grid of the step lies in
     /// the enclosure, for Dopri5's and DOP853's interpolants with higher terms on several
     /// scales; without higher terms the enclosure is the chord's range up to the rounding
-    /// margin, and a quadratic bulge `θ(1−θ)` reaches the quarter of `S` the bound allows.
+    /// margin, and a quadratic bulge `θ(1−θ)` reaches the quarter of `S` the bound allows;
+    /// [`StepView::enclosures`] gives every component's bounds bit for bit.
     #[test]
     fn the_enclosure_holds_on_the_whole_step_and_is_tight_for_a_chord() {
         let (n, t0, h) = (3, 2.5, 0.125);
@@ -153,7 +167,15 @@ mod tests {
                             out
                         })
                         .collect();
-                    ((0..n).map(|i| s.enclosure(i)).collect(), grid)
+                    let each: Vec<(f64, f64)> = (0..n).map(|i| s.enclosure(i)).collect();
+                    // all at once: the same bounds bit for bit
+                    let mut all = vec![(0.0, 0.0); n];
+                    s.enclosures(&mut all);
+                    let bits = |b: &[(f64, f64)]| -> Vec<(u64, u64)> {
+                        b.iter().map(|(l, h)| (l.to_bits(), h.to_bits())).collect()
+                    };
+                    assert_eq!(bits(&each), bits(&all));
+                    (each, grid)
                 };
                 let (_, grid) = view(&x1);
                 x1.copy_from_slice(&grid[1000]);
