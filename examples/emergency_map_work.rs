@@ -80,7 +80,9 @@ fn main() {
     });
     let opts = MapOptions { steady, pipe };
     let m = emergency_map(&point, &q, &beta, &opts, &NoProgress).expect("map");
-    println!("q,beta,class,settled,steps,rhs_evals,window,runs,ended,returns_per_period,rejected,events");
+    println!(
+        "q,beta,class,settled,steps,rhs_evals,window,runs,ended,returns_per_period,rejected,events"
+    );
     for p in &m.points {
         let s = p.steady.as_ref().expect("steady state");
         println!(

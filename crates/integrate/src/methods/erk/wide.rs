@@ -69,7 +69,12 @@ impl Stages {
     /// The continuous extension of the last Dormand–Prince 5(4) step in dimension `N`
     /// (`dense_dp5_fixed`), in AVX2 for `N = 3` where the processor has it.
     #[inline(always)]
-    pub(in crate::methods) fn dense_dp5_n<const N: usize>(&self, y: &[f64], h: f64, out: &mut [f64]) {
+    pub(in crate::methods) fn dense_dp5_n<const N: usize>(
+        &self,
+        y: &[f64],
+        h: f64,
+        out: &mut [f64],
+    ) {
         #[cfg(target_arch = "x86_64")]
         if N == 3 && avx2() {
             // SAFETY: the processor supports AVX2, checked just above.
