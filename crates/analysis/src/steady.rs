@@ -232,6 +232,10 @@ pub struct SteadyOptions {
     /// an impact puts into the pipe flow are hit as step ends. Default `None`: the
     /// integrator's (order + 1 of the method). Not used by the vessel–valve model.
     pub reset_break_levels: Option<usize>,
+    /// The PI exponent β of the step-size controller of the vessel–valve runs
+    /// ([`SolverOptions::pi_beta`]). Default `None`: the method's (0.04 for Dopri5, 0 for
+    /// DOP853, as in Hairer's codes). Not used by the pipe DDAE.
+    pub pi_beta: Option<f64>,
 }
 
 impl Default for SteadyOptions {
@@ -256,6 +260,7 @@ impl Default for SteadyOptions {
             rest_certificate: false,
             hand_on_end_state: false,
             reset_break_levels: None,
+            pi_beta: None,
         }
     }
 }
@@ -337,6 +342,11 @@ impl SteadyOptions {
         if let Some(t) = self.confirm_from {
             if !(t.is_finite() && t >= 0.0) {
                 return bad("confirm_from", t, "must be finite and >= 0");
+            }
+        }
+        if let Some(b) = self.pi_beta {
+            if !(0.0..=0.2).contains(&b) {
+                return bad("pi_beta", b, "must lie in [0, 0.2]");
             }
         }
         for (n, v) in [
@@ -670,15 +680,16 @@ impl WindowObserver<'_> {
         if !self.seen {
             return false;
         }
-        let (v_lo, v_hi) = step.enclosure(1);
+        // the three enclosures in one pass (`StepView::enclosures`, the same bounds)
+        let mut boxes = [(0.0, 0.0); 3];
+        step.enclosures(&mut boxes);
+        let [(y_lo, y_hi), (v_lo, v_hi), _] = boxes;
         if !(v_lo > 0.0 || v_hi < 0.0) {
             return false;
         }
-        let (y_lo, y_hi) = step.enclosure(0);
         if !(y_lo >= self.y1_lo && y_hi <= self.y1_hi) {
             return false;
         }
-        let boxes = [(y_lo, y_hi), (v_lo, v_hi), step.enclosure(2)];
         let corner: [f64; 3] = std::array::from_fn(|i| {
             let ((lo, hi), x) = (boxes[i], self.x_eq[i]);
             if (lo - x).abs() >= (hi - x).abs() {
@@ -944,6 +955,7 @@ pub fn steady_state(
     let so = SolverOptions {
         storage: Storage::None,
         max_steps: opts.max_steps,
+        pi_beta: opts.pi_beta,
         ..SolverOptions::with(opts.method, opts.rtol, opts.atol)
     };
     let ev = EventOptions::default();
@@ -1361,6 +1373,37 @@ fn sample(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The controller's PI exponent reaches the vessel–valve runs: on the emergency opening at
+    /// q = 8, β = 5.3 (irregular chatter) DOP853's default β = 0 rejects more than a fifth of
+    /// its attempts, β = 0.08 under a tenth, with more accepted steps (BENCHMARKS.md, "The
+    /// ODE emergency map on wide kernels"); a β outside [0, 0.2] is refused.
+    #[test]
+    fn the_pi_exponent_reaches_the_controller() {
+        let m = VesselValve::default();
+        let p = [0.39, 3.0, 5.3, 8.0];
+        let x0 = VesselValve::emergency_opening(3.0);
+        let run = |pi_beta| {
+            let o = SteadyOptions {
+                t_run: 100.0,
+                pi_beta,
+                ..SteadyOptions::emergency_map()
+            };
+            steady_state(&m, &p, x0, &o).unwrap().stats
+        };
+        let (plain, smooth) = (run(None), run(Some(0.08)));
+        eprintln!("beta 0: {plain:?}; beta 0.08: {smooth:?}");
+        assert!(5 * plain.rejected > plain.steps, "{plain:?}");
+        assert!(10 * smooth.rejected < smooth.steps, "{smooth:?}");
+        assert!(smooth.steps > plain.steps);
+        for bad in [-0.01, 0.3, f64::NAN] {
+            let o = SteadyOptions {
+                pi_beta: Some(bad),
+                ..SteadyOptions::emergency_map()
+            };
+            assert!(steady_state(&m, &p, x0, &o).is_err(), "{bad}");
+        }
+    }
 
     /// The records of two window observers, compared bit for bit.
     fn records(o: &WindowObserver) -> String {

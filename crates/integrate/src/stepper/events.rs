@@ -7,7 +7,7 @@
 //! map there.
 
 use super::{stage_rhs, Observer, Problem, Stepper};
-use crate::dense::{eval_step, eval_terms, StepData, Termination};
+use crate::dense::{eval_component, eval_step, StepData, Termination};
 use crate::error::IntegrateError;
 use crate::events::{
     detect, keeps_sign, locate, EventAction, EventKind, EventOptions, EventRecord,
@@ -138,10 +138,12 @@ impl<P: Problem> Stepper<'_, P> {
                 value(t, w, xd_e)
             };
             let g1 = value(t_next, w_new, xd_e);
+            // a level crossing reads its component alone (`eval_component`, the value
+            // `eval_terms` gives it)
             let mut g = |tt: f64| {
                 let theta = (tt - t) / hh;
                 match level {
-                    Some(_) => eval_terms(seg, n, m, theta, &mut wv[..n]),
+                    Some((i, _)) => wv[i] = eval_component(seg, n, m, theta, i),
                     None => eval_step(seg, aux_nodes, n, m, na, theta, wv),
                 }
                 value(tt, wv, xd_e)
@@ -262,7 +264,7 @@ impl<P: Problem> Stepper<'_, P> {
                 let (rtol, atol) = (self.opts.rtol, self.opts.atol);
                 self.stages.init(&mut f, t, &self.x)?;
                 self.stages.step(&mut f, t, &self.x, dt, rtol, atol)?;
-                self.stages.dense(&mut f, t, &self.x, dt, &mut s.terms)?;
+                self.stages.dense(&mut f, t, &self.x, dt, &mut s.seg[n..])?;
             }
             if self.keep_store {
                 self.history.store.push(StepData {
@@ -271,7 +273,7 @@ impl<P: Problem> Stepper<'_, P> {
                     t_end: t_inf,
                     mode: self.mode,
                     y0: &self.x,
-                    terms: &s.terms,
+                    terms: &s.seg[n..],
                     aux: &s.aux_nodes,
                 });
             }
