@@ -124,6 +124,8 @@ struct Ddae<'a, A, H: ?Sized> {
     slope_scratch: RefCell<Vec<f64>>,
 }
 
+/// The algebraic solve with its residual test; inlined into the stages' right-hand side.
+#[inline(always)]
 fn checked_solve<A: Algebraic>(
     alg: &A,
     mode: usize,
@@ -169,7 +171,12 @@ impl<A: Algebraic, H: prv_model::Hybrid + ?Sized> Problem for Ddae<'_, A, H> {
     ) -> Result<(), IntegrateError> {
         let n = self.alg.n();
         let mut w = self.scratch.borrow_mut();
-        w[..n].copy_from_slice(x);
+        if let ([w0, w1, w2], [x0, x1, x2]) = (&mut w[..n], x) {
+            // three differential components (the pipe's valve): no call of `memcpy`
+            (*w0, *w1, *w2) = (*x0, *x1, *x2);
+        } else {
+            w[..n].copy_from_slice(x);
+        }
         checked_solve(&self.alg, mode, t, &mut w, xd)?;
         self.alg.differential(mode, &w, xd, dx);
         Ok(())

@@ -287,7 +287,8 @@ impl DenseStore {
 
     /// [`DenseStore::eval_side_near`] for the auxiliary components only: `out[n..]` gets the
     /// same values, the differential slots `out[..n]` NaN (a caller that reads none of them).
-    #[inline]
+    /// Inlined into the delayed lookup of the stages (one call fewer per lookup).
+    #[inline(always)]
     pub(crate) fn eval_aux_side_near(
         &self,
         t: f64,

@@ -154,11 +154,15 @@ impl DelayAlgebraicSystem for VesselValvePipe {
         let a = p[idx::PHI] * w[0];
         let g = pipe_valve_flow(a, w[2] + 2.0 * fd);
         w[3] = g - fd;
-        let mut r = [0.0];
-        self.algebraic(w, wd, p, &mut r);
-        let slope = 1.0 + (a * signed_sqrt_d1(w[2] - w[3] + fd)).abs();
+        // the residual of `algebraic` and the slope `1 + |a s'(u)|` from one root of |u|: the
+        // values of `signed_sqrt(u)` and `signed_sqrt_d1(u)` bit for bit
+        let u = w[2] - w[3] + fd;
+        let root = u.abs().sqrt();
+        let s = if u >= 0.0 { root } else { -root };
+        let r = w[3] + fd - p[idx::PHI] * w[0] * s;
+        let slope = 1.0 + (a * (0.5 / root)).abs();
         if slope.is_finite() {
-            r[0].abs() / slope
+            r.abs() / slope
         } else {
             0.0
         }
@@ -548,6 +552,38 @@ mod tests {
         let mut dx = [0.0; 4];
         s.rhs(&w, &wd, &ps, &mut dx);
         assert!((k[3 * 7 + 6] - dx[3] / 100.0).abs() < 1e-6 * dx[3].abs().max(1.0));
+    }
+
+    /// The solve's residual (one root of |u| for the residual and its slope) is, bit for bit,
+    /// the residual of `algebraic` divided by `1 + |φ y1 s'(u)|`, on both sides of `u = 0`,
+    /// at `u = 0` (infinite slope: 0) and with the valve closed (`y1 = 0`).
+    #[test]
+    fn the_solves_residual_is_the_residual_of_eq_37_over_its_slope_bit_for_bit() {
+        let m = VesselValvePipe::default();
+        let states = [
+            ([1.3, 0.2, 4.1, 0.0], [1.0, -0.1, 4.0, 58.0]),
+            ([0.7, -0.4, 2.9, 0.0], [0.6, 0.3, 3.1, -40.0]),
+            ([0.0, -0.2, 3.0, 0.0], [0.1, 0.0, 3.0, 5.0]),
+            ([0.2, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]),
+            ([2.1, 0.5, 0.3, 0.0], [2.0, 0.4, 0.2, 90.0]),
+        ];
+        let mut signs = (false, false);
+        for (w0, wd) in states {
+            let mut w = w0;
+            let returned = m.solve_algebraic(&mut w, &wd, &P);
+            let mut r = [0.0];
+            m.algebraic(&w, &wd, &P, &mut r);
+            let u = w[2] - w[3] + wd[3];
+            let slope = 1.0 + (P[5] * w[0] * signed_sqrt_d1(u)).abs();
+            let expected = if slope.is_finite() {
+                r[0].abs() / slope
+            } else {
+                0.0
+            };
+            assert_eq!(returned.to_bits(), expected.to_bits(), "{w:?}");
+            signs = (signs.0 || u > 0.0, signs.1 || u < 0.0);
+        }
+        assert_eq!(signs, (true, true), "flows in both directions");
     }
 
     #[test]
