@@ -219,15 +219,33 @@ impl BreakingPoints {
     /// Adds the breaking points caused by a jump of the solution at `t` (a reset).
     pub fn add_jump(&mut self, t: f64, delays: &[f64]) {
         let mut more = Vec::new();
-        // the points already passed are never looked at again
-        self.points.drain(..self.next);
         propagate(t, delays, self.levels, self.t_end, &mut more);
-        self.points.extend(more);
-        self.points.sort_by(|a, b| a.total_cmp(b));
-        self.points
-            .dedup_by(|a, b| (*a - *b).abs() <= 1e-13 * a.abs().max(1.0));
+        // the points already passed are never looked at again; the rest and the new ones are
+        // both sorted, so merging them is the stable sort of the two lists one after the other
+        let mut points = merge_sorted(&self.points[self.next..], &more);
+        points.dedup_by(|a, b| (*a - *b).abs() <= 1e-13 * a.abs().max(1.0));
+        self.points = points;
         self.next = self.points.partition_point(|&b| b <= t);
     }
+}
+
+/// The merge of two lists sorted by `total_cmp`, taking `a`'s point first at a tie: what a
+/// stable sort of `a` followed by `b` gives.
+fn merge_sorted(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        if b[j].total_cmp(&a[i]).is_lt() {
+            out.push(b[j]);
+            j += 1;
+        } else {
+            out.push(a[i]);
+            i += 1;
+        }
+    }
+    out.extend_from_slice(&a[i..]);
+    out.extend_from_slice(&b[j..]);
+    out
 }
 
 /// Appends to `out` the points `t + Σ k_j τ_j` up to `t_end`, `levels` deep, sorted and
@@ -253,4 +271,24 @@ fn propagate(t: f64, delays: &[f64], levels: usize, t_end: f64, out: &mut Vec<f6
     }
     out.sort_by(|a, b| a.total_cmp(b));
     out.dedup_by(|a, b| (*a - *b).abs() <= 1e-13 * a.abs().max(1.0));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::merge_sorted;
+
+    /// The merge is the stable sort of the two sorted lists one after the other, bit for bit
+    /// (ties, a signed zero, points within the dedup distance, one list running out first).
+    #[test]
+    fn merging_two_sorted_lists_is_their_stable_sort() {
+        let a = [-0.0, 0.25, 0.5, 0.5, 1.0 + 1e-15, 2.0, 7.5];
+        let b = [0.0, 0.5, 1.0, 1.75, 2.0];
+        for (x, y) in [(&a[..], &b[..]), (&b[..], &a[..]), (&a[..], &[][..])] {
+            let mut sorted: Vec<f64> = x.iter().chain(y).copied().collect();
+            sorted.sort_by(|p, q| p.total_cmp(q));
+            let merged = merge_sorted(x, y);
+            let bits = |v: &[f64]| v.iter().map(|p| p.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&merged), bits(&sorted));
+        }
+    }
 }

@@ -327,7 +327,8 @@ impl_pipe_hybrid!(VesselValvePipe, false);
 impl_pipe_hybrid!(VesselValvePipeStiff, true);
 
 impl HybridDelayAlgebraic for VesselValvePipe {
-    #[inline]
+    // the two calls of every stage: inlined into the integrator's right-hand side
+    #[inline(always)]
     fn mode_differential(&self, mode: usize, w: &[f64], wd: &[f64], p: &[f64], dx: &mut [f64]) {
         self.differential(w, wd, p, dx);
         if mode == SEATED {
@@ -335,7 +336,7 @@ impl HybridDelayAlgebraic for VesselValvePipe {
             dx[1] = 0.0;
         }
     }
-    #[inline]
+    #[inline(always)]
     fn mode_solve_algebraic(&self, mode: usize, w: &mut [f64], wd: &[f64], p: &[f64]) -> f64 {
         if mode == SEATED {
             w[3] = -wd[3];
