@@ -302,7 +302,12 @@ impl DenseStore {
         let base = k * w + (self.m + 1) * n;
         let values = &self.data[base..base + AUX_VALUES * aux];
         let l = weights((t - self.t0[k]) / self.h[k]);
-        out[..n].iter_mut().for_each(|v| *v = f64::NAN);
+        if let [y1, y2, y3] = &mut out[..n] {
+            // three differential slots (the pipe's valve): no loop
+            (*y1, *y2, *y3) = (f64::NAN, f64::NAN, f64::NAN);
+        } else {
+            out[..n].iter_mut().for_each(|v| *v = f64::NAN);
+        }
         if aux == 1 {
             // one algebraic component (the pipe's flow): the sizes known, no bounds checks
             out[n] = weighted_sum(&l, &values[..AUX_VALUES], 1, 0);

@@ -133,7 +133,8 @@ impl DelayAlgebraicSystem for VesselValvePipe {
         1
     }
 
-    #[inline]
+    // inlined into the integrator's stages (with the solve below)
+    #[inline(always)]
     fn differential(&self, w: &[f64], wd: &[f64], p: &[f64], dx: &mut [f64]) {
         valve_part(w, w[3], wd[3], p, dx);
     }
@@ -148,7 +149,7 @@ impl DelayAlgebraicSystem for VesselValvePipe {
     /// `|∂g/∂f| = 1 + φ y1 s'(u)`: the size of the Newton correction, i.e. the error in f. The raw
     /// residual would carry the rounding of `φ y1 s(u)` amplified by the infinite slope of the
     /// root near `u = 0` and could flag an exact solution as failed.
-    #[inline]
+    #[inline(always)]
     fn solve_algebraic(&self, w: &mut [f64], wd: &[f64], p: &[f64]) -> f64 {
         let fd = wd[3];
         let a = p[idx::PHI] * w[0];
