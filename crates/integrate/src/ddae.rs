@@ -144,7 +144,12 @@ fn checked_solve<A: Algebraic>(
                     .iter()
                     .chain(wd.iter())
                     .fold(0.0_f64, |a, v| a.max(v.abs())));
-    if !within || w.iter().any(|v| !v.is_finite()) {
+    let finite = match w {
+        // the pipe's four components (its valve and flow): no loop
+        [y1, y2, y3, f] => y1.is_finite() & y2.is_finite() & y3.is_finite() & f.is_finite(),
+        _ => w.iter().all(|v| v.is_finite()),
+    };
+    if !within || !finite {
         return Err(IntegrateError::AlgebraicSolve {
             t,
             residual: if r.is_finite() { r } else { f64::INFINITY },
