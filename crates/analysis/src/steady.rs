@@ -74,7 +74,12 @@
 //!
 //! The pipe DDAE ([`steady_state_pipe`]) has the early ends of motions with impacts only (in
 //! the window and, with `confirm_from`, before it); without the pipe's linear stability in the
-//! run, rest and impact-free oscillations run to the end of the window. On its map the
+//! run, rest and impact-free oscillations run to the end of the window. (An early end of rest
+//! would pay little on the report's pipe map: its stable equilibria attract slowly, the
+//! rightmost characteristic root at Re λ ≥ −0.04, so most runs come within `rest_tol / 100`
+//! late or never, and a run takes at least one step per delay; ending at the first state
+//! within `rest_tol / 100` would save about 1 % of the map's steps. BENCHMARKS.md, "The pipe
+//! map's steps cheaper, bit for bit".) On its map the
 //! classes are not those of the converged integration at the map's tolerance: full windows at
 //! rtol 3e-8 give the class of full windows at rtol 3e-11 at 187 of the 315 points of the
 //! report's pipe map that are not at rest, most others being chatter there that the looser
