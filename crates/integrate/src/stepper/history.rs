@@ -59,14 +59,21 @@ impl DelayHistory<'_> {
             // one delay (the common case) without the loop
             self.fill_one(ts - tau, right, guess, &mut xd[..self.d]);
         } else {
-            for ((tau, guess), out) in self
-                .delays
-                .iter()
-                .zip(&self.guesses)
-                .zip(xd.chunks_exact_mut(self.d))
-            {
-                self.fill_one(ts - tau, right, guess, out);
-            }
+            self.fill_each(ts, right, xd);
+        }
+    }
+
+    /// [`DelayHistory::fill_delayed`] with several delays, out of line (the one-delay path
+    /// keeps a small stack frame).
+    #[inline(never)]
+    fn fill_each(&self, ts: f64, right: bool, xd: &mut [f64]) {
+        for ((tau, guess), out) in self
+            .delays
+            .iter()
+            .zip(&self.guesses)
+            .zip(xd.chunks_exact_mut(self.d))
+        {
+            self.fill_one(ts - tau, right, guess, out);
         }
     }
 
@@ -75,13 +82,19 @@ impl DelayHistory<'_> {
     #[inline(always)]
     fn fill_one(&self, td: f64, right: bool, guess: &Cell<usize>, out: &mut [f64]) {
         if self.reads_initial(td, right) {
-            if let Some(hf) = self.initial {
-                hf(td, out);
-            }
+            self.fill_initial(td, out);
         } else if self.aux_only {
             self.store.eval_aux_side_near(td, right, guess, out);
         } else {
             self.store.eval_side_near(td, right, guess, out);
+        }
+    }
+
+    /// The initial function at `td` into `out`, out of line (read in the first delay only).
+    #[inline(never)]
+    fn fill_initial(&self, td: f64, out: &mut [f64]) {
+        if let Some(hf) = self.initial {
+            hf(td, out);
         }
     }
 
