@@ -124,6 +124,8 @@ struct Ddae<'a, A, H: ?Sized> {
     slope_scratch: RefCell<Vec<f64>>,
 }
 
+/// The algebraic solve with its residual test; inlined into the stages' right-hand side.
+#[inline(always)]
 fn checked_solve<A: Algebraic>(
     alg: &A,
     mode: usize,
@@ -142,7 +144,12 @@ fn checked_solve<A: Algebraic>(
                     .iter()
                     .chain(wd.iter())
                     .fold(0.0_f64, |a, v| a.max(v.abs())));
-    if !within || w.iter().any(|v| !v.is_finite()) {
+    let finite = match w {
+        // the pipe's four components (its valve and flow): no loop
+        [y1, y2, y3, f] => y1.is_finite() & y2.is_finite() & y3.is_finite() & f.is_finite(),
+        _ => w.iter().all(|v| v.is_finite()),
+    };
+    if !within || !finite {
         return Err(IntegrateError::AlgebraicSolve {
             t,
             residual: if r.is_finite() { r } else { f64::INFINITY },
@@ -169,7 +176,12 @@ impl<A: Algebraic, H: prv_model::Hybrid + ?Sized> Problem for Ddae<'_, A, H> {
     ) -> Result<(), IntegrateError> {
         let n = self.alg.n();
         let mut w = self.scratch.borrow_mut();
-        w[..n].copy_from_slice(x);
+        if let ([w0, w1, w2], [x0, x1, x2]) = (&mut w[..n], x) {
+            // three differential components (the pipe's valve): no call of `memcpy`
+            (*w0, *w1, *w2) = (*x0, *x1, *x2);
+        } else {
+            w[..n].copy_from_slice(x);
+        }
         checked_solve(&self.alg, mode, t, &mut w, xd)?;
         self.alg.differential(mode, &w, xd, dx);
         Ok(())

@@ -133,7 +133,8 @@ impl DelayAlgebraicSystem for VesselValvePipe {
         1
     }
 
-    #[inline]
+    // inlined into the integrator's stages (with the solve below)
+    #[inline(always)]
     fn differential(&self, w: &[f64], wd: &[f64], p: &[f64], dx: &mut [f64]) {
         valve_part(w, w[3], wd[3], p, dx);
     }
@@ -148,17 +149,21 @@ impl DelayAlgebraicSystem for VesselValvePipe {
     /// `|∂g/∂f| = 1 + φ y1 s'(u)`: the size of the Newton correction, i.e. the error in f. The raw
     /// residual would carry the rounding of `φ y1 s(u)` amplified by the infinite slope of the
     /// root near `u = 0` and could flag an exact solution as failed.
-    #[inline]
+    #[inline(always)]
     fn solve_algebraic(&self, w: &mut [f64], wd: &[f64], p: &[f64]) -> f64 {
         let fd = wd[3];
         let a = p[idx::PHI] * w[0];
         let g = pipe_valve_flow(a, w[2] + 2.0 * fd);
         w[3] = g - fd;
-        let mut r = [0.0];
-        self.algebraic(w, wd, p, &mut r);
-        let slope = 1.0 + (a * signed_sqrt_d1(w[2] - w[3] + fd)).abs();
+        // the residual of `algebraic` and the slope `1 + |a s'(u)|` from one root of |u|: the
+        // values of `signed_sqrt(u)` and `signed_sqrt_d1(u)` bit for bit
+        let u = w[2] - w[3] + fd;
+        let root = u.abs().sqrt();
+        let s = if u >= 0.0 { root } else { -root };
+        let r = w[3] + fd - p[idx::PHI] * w[0] * s;
+        let slope = 1.0 + (a * (0.5 / root)).abs();
         if slope.is_finite() {
-            r[0].abs() / slope
+            r.abs() / slope
         } else {
             0.0
         }
@@ -323,7 +328,8 @@ impl_pipe_hybrid!(VesselValvePipe, false);
 impl_pipe_hybrid!(VesselValvePipeStiff, true);
 
 impl HybridDelayAlgebraic for VesselValvePipe {
-    #[inline]
+    // the two calls of every stage: inlined into the integrator's right-hand side
+    #[inline(always)]
     fn mode_differential(&self, mode: usize, w: &[f64], wd: &[f64], p: &[f64], dx: &mut [f64]) {
         self.differential(w, wd, p, dx);
         if mode == SEATED {
@@ -331,7 +337,7 @@ impl HybridDelayAlgebraic for VesselValvePipe {
             dx[1] = 0.0;
         }
     }
-    #[inline]
+    #[inline(always)]
     fn mode_solve_algebraic(&self, mode: usize, w: &mut [f64], wd: &[f64], p: &[f64]) -> f64 {
         if mode == SEATED {
             w[3] = -wd[3];
@@ -548,6 +554,38 @@ mod tests {
         let mut dx = [0.0; 4];
         s.rhs(&w, &wd, &ps, &mut dx);
         assert!((k[3 * 7 + 6] - dx[3] / 100.0).abs() < 1e-6 * dx[3].abs().max(1.0));
+    }
+
+    /// The solve's residual (one root of |u| for the residual and its slope) is, bit for bit,
+    /// the residual of `algebraic` divided by `1 + |φ y1 s'(u)|`, on both sides of `u = 0`,
+    /// at `u = 0` (infinite slope: 0) and with the valve closed (`y1 = 0`).
+    #[test]
+    fn the_solves_residual_is_the_residual_of_eq_37_over_its_slope_bit_for_bit() {
+        let m = VesselValvePipe::default();
+        let states = [
+            ([1.3, 0.2, 4.1, 0.0], [1.0, -0.1, 4.0, 58.0]),
+            ([0.7, -0.4, 2.9, 0.0], [0.6, 0.3, 3.1, -40.0]),
+            ([0.0, -0.2, 3.0, 0.0], [0.1, 0.0, 3.0, 5.0]),
+            ([0.2, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]),
+            ([2.1, 0.5, 0.3, 0.0], [2.0, 0.4, 0.2, 90.0]),
+        ];
+        let mut signs = (false, false);
+        for (w0, wd) in states {
+            let mut w = w0;
+            let returned = m.solve_algebraic(&mut w, &wd, &P);
+            let mut r = [0.0];
+            m.algebraic(&w, &wd, &P, &mut r);
+            let u = w[2] - w[3] + wd[3];
+            let slope = 1.0 + (P[5] * w[0] * signed_sqrt_d1(u)).abs();
+            let expected = if slope.is_finite() {
+                r[0].abs() / slope
+            } else {
+                0.0
+            };
+            assert_eq!(returned.to_bits(), expected.to_bits(), "{w:?}");
+            signs = (signs.0 || u > 0.0, signs.1 || u < 0.0);
+        }
+        assert_eq!(signs, (true, true), "flows in both directions");
     }
 
     #[test]
