@@ -238,6 +238,14 @@ impl Block {
         out.extend((self.k..self.rows).map(|r| self.a[r * w + w - 1]));
     }
 
+    /// Remaining (non-pivot) row `r` (0 the first after the pivot rows) from column `k` on,
+    /// including the right-hand side: for an interval block its condensed row
+    /// `[Â_j | B̂_j | Ĉ_j | r̂_j]`.
+    pub(crate) fn remaining_row(&self, r: usize) -> &[f64] {
+        let (w, row) = (self.width(), self.k + r);
+        &self.a[row * w + self.k..(row + 1) * w]
+    }
+
     /// The remaining (non-pivot) rows from column `from` on, including the right-hand side,
     /// written into `out` (cleared first).
     pub(crate) fn remaining_into(&self, from: usize, out: &mut Vec<f64>) {
@@ -392,7 +400,7 @@ pub(crate) struct ChainLayout {
 }
 
 /// A condensation and its workspace, sized once per mesh and reused by every Newton step: the
-/// interval blocks (interior unknowns eliminated), their condensed rows, the chain blocks (mesh
+/// interval blocks (interior unknowns eliminated, their condensed rows left in them), the chain blocks (mesh
 /// points x_1 … x_{N−1} eliminated), the final relation `P x_0 + Q x_N + R (T, α) = s`
 /// (n rows, columns `[P | Q | R | s]`, width 2n + 3), the dense rows reduced along and the
 /// buffers of a chord step's reduction: no solve allocates in them.
@@ -401,8 +409,6 @@ pub(crate) struct Condensation {
     layout: ChainLayout,
     /// The interval blocks: `mn` rows over (interior points 1..m−1, x_{j,0}, x_{j+1,0}, T, α).
     pub(crate) intervals: Vec<Block>,
-    /// The condensed rows `[Â_j | B̂_j | Ĉ_j | r̂_j]` of each interval (n rows of width 2n + 3).
-    condensed: Vec<Vec<f64>>,
     /// The chain blocks: 2n rows over (x_j, x_0, x_{j+1}, T, α).
     pub(crate) chain: Vec<Block>,
     /// `[P | Q | R | s]`.
@@ -476,9 +482,6 @@ impl Condensation {
         Condensation {
             layout,
             intervals,
-            condensed: (0..ntst)
-                .map(|_| Vec::with_capacity(n * (2 * n + 3)))
-                .collect(),
             chain,
             relation: Vec::with_capacity(n * (2 * n + 3)),
             dense: vec![vec![0.0; unknowns]; MAX_DENSE_ROWS],
@@ -522,37 +525,70 @@ impl Condensation {
         }
     }
 
+    /// Back-substitution through the chain and the intervals, given the final system's unknowns
+    /// `[x_0, x_N, T, α]` in `sol`: one pass down the mesh, chain block j − 1 giving `x_j` and
+    /// interval block j then its interior unknowns (its known ones, `x_j`, `x_{j+1}`, T and α,
+    /// are all in `sol` by then), so that both read `x_j` while it is fresh. Each block's
+    /// substitution is [`Block::back_substitute`]; an interval block writes only its own
+    /// interior unknowns, which no other block reads, so the result does not depend on the order
+    /// of the interval blocks.
+    pub(crate) fn back_substitute(&self, sol: &mut [f64]) {
+        for (iv, ch) in self.intervals[1..].iter().zip(&self.chain).rev() {
+            ch.back_substitute(sol);
+            iv.back_substitute(sol);
+        }
+        if let Some(first) = self.intervals.first() {
+            first.back_substitute(sol);
+        }
+    }
+
     /// Eliminates the interior unknowns of interval block j (assembled in `intervals[j]`),
-    /// reducing `dense` along, and keeps its condensed rows.
+    /// reducing `dense` along; its condensed rows stay in the block
+    /// ([`Block::remaining_row`]).
     pub(crate) fn eliminate_interval(
         &mut self,
         j: usize,
         dense: &mut [Vec<f64>],
         drhs: &mut [f64],
     ) -> Result<(), ContinuationError> {
-        let b = &mut self.intervals[j];
-        b.eliminate(dense, drhs, "collocation block")?;
-        b.remaining_into(b.k, &mut self.condensed[j]);
-        Ok(())
+        self.intervals[j].eliminate(dense, drhs, "collocation block")
     }
 
     /// Eliminates the mesh points one after another from the condensed interval rows
-    /// `Â_j x_j + B̂_j x_{j+1} + Ĉ_j (T, α) = r̂_j`: the relation `[x_0 | x_j | T α | rhs]` is
-    /// stacked on the rows of interval j and `x_j` is eliminated with pivoting over the 2n rows
-    /// (AUTO's `reduce`), reducing the dense rows along. Leaves the final relation
-    /// `P x_0 + Q x_N + R (T, α) = s` in [`Condensation::relation`].
+    /// `Â_j x_j + B̂_j x_{j+1} + Ĉ_j (T, α) = r̂_j` (read from the interval blocks): the relation
+    /// `[x_0 | x_j | T α | rhs]` is stacked on the rows of interval j and `x_j` is eliminated
+    /// with pivoting over the 2n rows (AUTO's `reduce`), reducing the dense rows along. Leaves
+    /// the final relation `P x_0 + Q x_N + R (T, α) = s` in [`Condensation::relation`]. A
+    /// 3-dimensional system runs through a copy with n = 3 as a constant (its row copies
+    /// inlined).
     pub(crate) fn reduce_chain(
         &mut self,
         dense: &mut [Vec<f64>],
         drhs: &mut [f64],
     ) -> Result<(), ContinuationError> {
-        let n = self.layout.n;
+        match self.layout.n {
+            3 => self.reduce_chain_n(3, dense, drhs),
+            n => self.reduce_chain_n(n, dense, drhs),
+        }
+    }
+
+    /// [`Condensation::reduce_chain`] for the state dimension `n`.
+    #[inline(always)]
+    fn reduce_chain_n(
+        &mut self,
+        n: usize,
+        dense: &mut [Vec<f64>],
+        drhs: &mut [f64],
+    ) -> Result<(), ContinuationError> {
         // chain: relation [x_0 | x_j | T α | rhs], n rows of width 2n + 3
         let cw = 2 * n + 3;
         let bw = 3 * n + 3;
         self.relation.clear();
-        self.relation.extend_from_slice(&self.condensed[0]);
-        for (b, cj) in self.chain.iter_mut().zip(&self.condensed[1..]) {
+        for r in 0..n {
+            self.relation
+                .extend_from_slice(self.intervals[0].remaining_row(r));
+        }
+        for (b, iv) in self.chain.iter_mut().zip(&self.intervals[1..]) {
             for r in 0..n {
                 let rel = &self.relation[r * cw..(r + 1) * cw];
                 let row = &mut b.a[r * bw..(r + 1) * bw];
@@ -560,7 +596,7 @@ impl Condensation {
                 row[n..2 * n].copy_from_slice(&rel[..n]);
                 row[2 * n..3 * n].iter_mut().for_each(|x| *x = 0.0);
                 row[3 * n..].copy_from_slice(&rel[2 * n..]);
-                let c = &cj[r * cw..(r + 1) * cw];
+                let c = iv.remaining_row(r);
                 let row = &mut b.a[(n + r) * bw..(n + r + 1) * bw];
                 row[..n].copy_from_slice(&c[..n]);
                 row[n..2 * n].iter_mut().for_each(|x| *x = 0.0);

@@ -579,12 +579,7 @@ impl<'a, M: VectorField + ?Sized> CycleProblem<'a, M> {
         for (g, &y) in self.final_unknowns().zip(&y) {
             sol[g] = y;
         }
-        for blk in c.chain.iter().rev() {
-            blk.back_substitute(&mut sol);
-        }
-        for blk in &c.intervals {
-            blk.back_substitute(&mut sol);
-        }
+        c.back_substitute(&mut sol);
         if sol.iter().any(|v| !v.is_finite()) {
             return Err(ContinuationError::NonFinite {
                 quantity: "Newton step",
