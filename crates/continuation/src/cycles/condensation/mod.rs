@@ -15,6 +15,8 @@
 use crate::core::error::ContinuationError;
 use crate::core::linalg::Lu;
 
+mod back_substitution;
+
 /// Smallest admissible pivot (relative to the largest entry of its block) in the condensation.
 const BLOCK_PIVOT_MIN: f64 = 1e-14;
 
@@ -522,23 +524,6 @@ impl Condensation {
             relation.extend_from_slice(condensed);
             b.forward(relation, drhs);
             b.remaining_rhs_into(relation);
-        }
-    }
-
-    /// Back-substitution through the chain and the intervals, given the final system's unknowns
-    /// `[x_0, x_N, T, α]` in `sol`: one pass down the mesh, chain block j − 1 giving `x_j` and
-    /// interval block j then its interior unknowns (its known ones, `x_j`, `x_{j+1}`, T and α,
-    /// are all in `sol` by then), so that both read `x_j` while it is fresh. Each block's
-    /// substitution is [`Block::back_substitute`]; an interval block writes only its own
-    /// interior unknowns, which no other block reads, so the result does not depend on the order
-    /// of the interval blocks.
-    pub(crate) fn back_substitute(&self, sol: &mut [f64]) {
-        for (iv, ch) in self.intervals[1..].iter().zip(&self.chain).rev() {
-            ch.back_substitute(sol);
-            iv.back_substitute(sol);
-        }
-        if let Some(first) = self.intervals.first() {
-            first.back_substitute(sol);
         }
     }
 
