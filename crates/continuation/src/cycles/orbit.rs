@@ -3,7 +3,7 @@
 //! [`crate::cycles::tables::lagrange`]), evaluation, minimum of a function along the orbit, and
 //! the equidistribution of the error density (de Boor's mesh selection, as AUTO's `ADAPT`).
 
-use super::tables::{lagrange, newton_cotes};
+use super::tables::{lagrange, lagrange_values, newton_cotes};
 use crate::core::error::ContinuationError;
 
 /// The largest NCOL a [`Mesh`] admits (its smallest is 2).
@@ -184,12 +184,14 @@ impl PeriodicOrbit {
         let m = self.mesh.ncol;
         let j = self.interval_of(t);
         let h = self.mesh.h(j);
+        let s = (t - self.mesh.t[j]) / h;
         let mut val = [0.0; 8];
         let mut der = [0.0; 8];
-        lagrange(m, (t - self.mesh.t[j]) / h, &mut val, &mut der);
         let (weights, scale) = if derivative {
+            lagrange(m, s, &mut val, &mut der);
             (&der, 1.0 / h)
         } else {
+            lagrange_values(m, s, &mut val);
             (&val, 1.0)
         };
         let n = self.dim;

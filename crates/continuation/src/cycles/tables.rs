@@ -58,6 +58,19 @@ pub fn lagrange(m: usize, s: f64, val: &mut [f64], der: &mut [f64]) {
     }
 }
 
+/// The values of [`lagrange`] alone (the same operations on them, so the same bits): the
+/// orbit's evaluation between nodes, a third of the divisions.
+pub fn lagrange_values(m: usize, s: f64, val: &mut [f64]) {
+    let tau = |l: usize| l as f64 / m as f64;
+    for (l, out) in val.iter_mut().enumerate().take(m + 1) {
+        let mut v = 1.0;
+        for i in (0..=m).filter(|&i| i != l) {
+            v *= (s - tau(i)) / (tau(l) - tau(i));
+        }
+        *out = v;
+    }
+}
+
 /// The weights on [0, 1] of the closed Newton–Cotes rule on the m + 1 equidistant nodes `l/m`
 /// (the integrals of the Lagrange basis, `∫₀¹ L_l(s) ds`, by the m-point Gauss rule, exact for
 /// their degree m; AUTO-07p's `WINT`). m = 4 is Boole's rule `(7, 32, 12, 32, 7)/90`.
@@ -75,6 +88,29 @@ pub fn newton_cotes(m: usize) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The values alone are [`lagrange`]'s to the bit, and the basis interpolates: `L_l(τ_i)
+    /// = δ_li`, `Σ_l L_l(s) = 1`.
+    #[test]
+    fn lagrange_values_are_the_values_of_lagrange() {
+        for m in 1..=7 {
+            let (mut val, mut der, mut alone) = ([0.0; 8], [0.0; 8], [0.0; 8]);
+            for s in [-0.1, 0.0, 0.137, 0.5, 0.81, 1.0] {
+                lagrange(m, s, &mut val, &mut der);
+                lagrange_values(m, s, &mut alone);
+                for l in 0..=m {
+                    assert_eq!(val[l].to_bits(), alone[l].to_bits(), "m = {m}, s = {s}");
+                }
+                assert!((alone[..=m].iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            }
+            for i in 0..=m {
+                lagrange_values(m, i as f64 / m as f64, &mut alone);
+                for l in 0..=m {
+                    assert_eq!(alone[l], if l == i { 1.0 } else { 0.0 });
+                }
+            }
+        }
+    }
 
     #[test]
     fn gauss_legendre_integrates_degree_2m_minus_1() {
