@@ -2,6 +2,8 @@
 //! on [0, 1], the Lagrange basis on m + 1 equidistant nodes with its derivative, and the closed
 //! Newton–Cotes weights of those nodes.
 
+use super::orbit::MAX_NCOL;
+
 /// Gauss–Legendre nodes and weights on [0, 1] (weights summing to 1).
 ///
 /// Nodes by Newton's method on the Legendre polynomial `P_m` from Tricomi's initial guesses
@@ -58,14 +60,20 @@ pub fn lagrange(m: usize, s: f64, val: &mut [f64], der: &mut [f64]) {
     }
 }
 
-/// The values of [`lagrange`] alone (the same operations on them, so the same bits): the
-/// orbit's evaluation between nodes, a third of the divisions.
+/// The values of [`lagrange`] alone (the same operations on them, so the same bits; the nodes
+/// computed once): the orbit's evaluation between nodes, without the derivatives' work.
 pub fn lagrange_values(m: usize, s: f64, val: &mut [f64]) {
-    let tau = |l: usize| l as f64 / m as f64;
+    let mut tau = [0.0; MAX_NCOL + 1];
+    for (l, t) in tau.iter_mut().enumerate().take(m + 1) {
+        *t = l as f64 / m as f64;
+    }
+    let tau = &tau[..=m];
     for (l, out) in val.iter_mut().enumerate().take(m + 1) {
         let mut v = 1.0;
-        for i in (0..=m).filter(|&i| i != l) {
-            v *= (s - tau(i)) / (tau(l) - tau(i));
+        for (i, &ti) in tau.iter().enumerate() {
+            if i != l {
+                v *= (s - ti) / (tau[l] - ti);
+            }
         }
         *out = v;
     }
