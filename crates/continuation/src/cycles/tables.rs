@@ -106,15 +106,15 @@ mod tests {
             for s in [-0.1, 0.0, 0.137, 0.5, 0.81, 1.0] {
                 lagrange(m, s, &mut val, &mut der);
                 lagrange_values(m, s, &mut alone);
-                for l in 0..=m {
-                    assert_eq!(val[l].to_bits(), alone[l].to_bits(), "m = {m}, s = {s}");
+                for (v, a) in val.iter().zip(&alone).take(m + 1) {
+                    assert_eq!(v.to_bits(), a.to_bits(), "m = {m}, s = {s}");
                 }
                 assert!((alone[..=m].iter().sum::<f64>() - 1.0).abs() < 1e-12);
             }
             for i in 0..=m {
                 lagrange_values(m, i as f64 / m as f64, &mut alone);
-                for l in 0..=m {
-                    assert_eq!(alone[l], if l == i { 1.0 } else { 0.0 });
+                for (l, &a) in alone.iter().enumerate().take(m + 1) {
+                    assert_eq!(a, if l == i { 1.0 } else { 0.0 });
                 }
             }
         }
