@@ -15,7 +15,9 @@
 //! ([`FlowReversalRefinement::zeros_as_unknowns`]). With `moving K [K …]`: cycle K with the zeros
 //! as unknowns on several meshes; `moving-one K [K …]`: on the default mesh only, with its CPU;
 //! `moving-branch [FROM [TO]]`: every flow-reversal cycle in turn, each from its neighbours
-//! ([`FlowReversalSequence`]), printed as it ends.
+//! ([`FlowReversalSequence`]), printed as it ends; `stability-branch [FROM [TO]]`: the same with
+//! the dominant multipliers of each ([`FlowReversalRefinement::stability`]); with the
+//! environment variable `REVERSED` set, from the last cycle (grazing) back.
 
 use prv_analysis::pipe::PipeCase;
 use prv_analysis::pipe_cycles::{flow_reverses, pipe_cycle_branch, PipeCycleOptions};
@@ -70,9 +72,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if args == ["moving-all"] {
         return every_flow_reversal_cycle(&raw, &moving(200, 7, 3.0, 0.0));
     }
-    if args.first().map(String::as_str) == Some("moving-branch") {
+    if let Some(mode @ ("moving-branch" | "stability-branch")) = args.first().map(String::as_str) {
         let bound = |i: usize, default: usize| args.get(i).map_or(Ok(default), |a| a.parse());
-        return moving_branch(&raw, bound(1, 0)?..bound(2, raw.points.len())?);
+        let mut refinement = moving(200, 7, 3.0, 0.0);
+        if mode == "stability-branch" {
+            refinement.stability = Some(prv_continuation::SubspaceIteration::default());
+        }
+        let reversed = std::env::var_os("REVERSED").is_some();
+        let ks = bound(1, 0)?..bound(2, raw.points.len())?;
+        return moving_branch(&raw, &refinement, ks, reversed);
     }
     if args.first().map(String::as_str) == Some("moving-one") {
         return moving_default(&raw, &args[1..]);
@@ -159,12 +167,20 @@ fn moving(n: usize, m: usize, copies: f64, decay: f64) -> FlowReversalRefinement
 /// (`moving-branch [FROM [TO]]`: the cycles FROM ≤ k < TO).
 fn moving_branch(
     raw: &prv_continuation::delay::branch::DelayCycleBranch,
+    refinement: &FlowReversalRefinement,
     ks: std::ops::Range<usize>,
+    reversed: bool,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let mut sequence = FlowReversalSequence::new(&raw.params, &moving(200, 7, 3.0, 0.0));
+    let mut sequence = FlowReversalSequence::new(&raw.params, refinement);
+    let mut jacobians_all = 0;
     let (mut verified, mut count) = (0, 0);
     let all = cpu_seconds();
-    for (k, c) in raw.points.iter().enumerate() {
+    let mut order: Vec<(usize, &prv_continuation::CyclePoint)> =
+        raw.points.iter().enumerate().collect();
+    if reversed {
+        order.reverse();
+    }
+    for (k, c) in order {
         if !ks.contains(&k) || !flow_reverses(c, 0.25) {
             continue;
         }
@@ -179,9 +195,22 @@ fn moving_branch(
                         a.steps.iter().map(|s| format!("{s:.1e}")).collect(),
                     )
                 });
+                jacobians_all += jacobians;
+                let dominant = f.multipliers.as_ref().map_or(String::new(), |m| {
+                    format!(
+                        ", dominant multipliers {:?} (residuals {:?}, {} iterations)",
+                        m.multipliers.iter().take(3).collect::<Vec<_>>(),
+                        m.residuals
+                            .iter()
+                            .take(3)
+                            .map(|r| format!("{r:.1e}"))
+                            .collect::<Vec<_>>(),
+                        m.iterations
+                    )
+                });
                 println!(
                     "cycle {k} β = {}: NTST {}, T {:.12}, residual {:.2e}, {:.2} s CPU, {} \
-                     Jacobians, steps [{}]",
+                     Jacobians, steps [{}]{dominant}",
                     c.parameter,
                     f.orbit.mesh.ntst,
                     f.orbit.period,
@@ -195,7 +224,8 @@ fn moving_branch(
         }
     }
     println!(
-        "{verified} of {count} flow-reversal cycles verified, {:.2} s CPU",
+        "{verified} of {count} flow-reversal cycles verified, {:.2} s CPU, {jacobians_all} \
+         Jacobians",
         cpu_seconds() - all
     );
     Ok(())

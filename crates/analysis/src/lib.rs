@@ -53,6 +53,7 @@ pub mod pipe_boundaries;
 pub mod pipe_chart_regions;
 pub mod pipe_cycles;
 pub mod pipe_flow_reversal;
+pub mod pipe_flow_reversal_branch;
 pub mod progress;
 pub mod report_plan;
 pub mod runs;

@@ -75,6 +75,14 @@ pub struct PipeCycleOptions {
     /// signed root is not differentiable where the flow changes sign, and there the check does
     /// not fall under refinement. Default None (the branch as computed).
     pub refinement: Option<MeshRefinement>,
+    /// Verify the cycles on which the valve flow reverses (DDAE only; ignored for the S-model):
+    /// each is recomputed in turn along the branch with the zeros of the pressure drop as
+    /// unknowns on a mesh aligned to them and their delay copies, and its record, check and
+    /// stability taken from that discretisation
+    /// ([`crate::pipe_flow_reversal_branch::verify_flow_reversal_cycles`]; its `stability`
+    /// must be set, [`crate::pipe_flow_reversal_branch::branch_flow_reversal_refinement`]).
+    /// Default None (they are checked on the branch's mesh and stay unverified).
+    pub flow_reversal: Option<crate::pipe_flow_reversal::FlowReversalRefinement>,
 }
 
 impl Default for PipeCycleOptions {
@@ -95,6 +103,7 @@ impl Default for PipeCycleOptions {
             nodes_kind: CollocationNodes::Radau,
             stop_at_grazing: true,
             refinement: None,
+            flow_reversal: None,
         }
     }
 }
@@ -205,6 +214,9 @@ pub struct PipeCycleDiagnostics {
     pub flow_reversal_points: usize,
     /// Unverified cycles without flow reversal (those the refinement could not verify).
     pub unverified_smooth_points: usize,
+    /// Cycles with flow reversal recomputed on meshes aligned to the zeros of the pressure drop
+    /// ([`PipeCycleOptions::flow_reversal`]; 0 without it).
+    pub flow_reversal_recomputed: usize,
     /// The most collocation points per interval of a cycle on the branch (NCOL without a raised
     /// degree).
     pub max_ncol: usize,
@@ -343,6 +355,11 @@ pub fn pipe_cycle_branch_from(
 struct CheckedBranch {
     branch: DelayCycleBranch,
     points: Vec<DeflatedFloquet>,
+    /// The error of each point's non-trivial multipliers (its eigen-residual, with the Ritz
+    /// residuals for a recomputed flow-reversal cycle).
+    multiplier_errors: Vec<f64>,
+    /// Flow-reversal cycles recomputed ([`PipeCycleOptions::flow_reversal`]).
+    recomputed: usize,
     special: Vec<DeflatedFloquet>,
 }
 
@@ -394,11 +411,25 @@ fn checked_branch(
         };
         verify_branch(sys, &mut branch, &mut points, &settings, &refine)?;
     }
+    let mut multiplier_errors: Vec<f64> = points.iter().map(|f| f.eigen_residual).collect();
+    let mut recomputed = 0;
+    if let (Some(r), None) = (&o.flow_reversal, o.stiffness) {
+        let verified =
+            crate::pipe_flow_reversal_branch::verify_flow_reversal_cycles(&branch, o.tau, r);
+        recomputed = verified.len();
+        for v in verified {
+            branch.points[v.index] = v.point;
+            points[v.index] = v.floquet;
+            multiplier_errors[v.index] = v.multiplier_error;
+        }
+    }
     let special: Vec<_> = branch.special.iter().map(|s| s.point.clone()).collect();
     let special = floquet_checks(sys, &branch, &special, &settings)?;
     Ok(CheckedBranch {
         branch,
         points,
+        multiplier_errors,
+        recomputed,
         special,
     })
 }
@@ -542,18 +573,18 @@ fn multiplier_records(z: impl IntoIterator<Item = (f64, f64)>) -> Vec<PipeMultip
         .collect()
 }
 
-/// The record of cycle `c` with its Floquet check `f`, verified when its eigen-residual is at
-/// most `tolerance`.
+/// The record of cycle `c` with its Floquet check `f` and the error `multiplier_error` of its
+/// non-trivial multipliers, verified when its eigen-residual is at most `tolerance`.
 fn cycle_record(
     c: &prv_continuation::CyclePoint,
-    f: &DeflatedFloquet,
+    (f, multiplier_error): (&DeflatedFloquet, f64),
     tolerance: f64,
     tau: f64,
 ) -> PipeCycleRecord {
     let (y1_min, y1_max) = c.component_range(0);
     let moduli: Vec<f64> = f.multipliers.iter().map(|z| z.norm()).collect();
     let largest = moduli.iter().copied().fold(0.0, f64::max);
-    let stability = orbit_stability(largest < 1.0, moduli, f.eigen_residual);
+    let stability = orbit_stability(largest < 1.0, moduli, multiplier_error);
     PipeCycleRecord {
         beta: c.parameter,
         period: c.period,
@@ -598,8 +629,8 @@ pub fn pipe_cycles_watched(
     let points: Vec<PipeCycleRecord> = br
         .points
         .iter()
-        .zip(&checked.points)
-        .map(|(c, f)| cycle_record(c, f, tolerance, o.tau))
+        .zip(checked.points.iter().zip(&checked.multiplier_errors))
+        .map(|(c, (f, &e))| cycle_record(c, (f, e), tolerance, o.tau))
         .collect();
     let specials = |kind: CycleSpecialKind| -> Vec<PipeSpecialRecord> {
         br.special
@@ -650,6 +681,7 @@ pub fn pipe_cycles_watched(
                 !p.flow_reversal && !(check_value(&refinement, c, f) <= tolerance)
             })
             .count(),
+        flow_reversal_recomputed: checked.recomputed,
         max_ncol: br
             .points
             .iter()

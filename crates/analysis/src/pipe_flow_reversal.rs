@@ -23,7 +23,7 @@ use crate::error::AnalysisError;
 use prv_continuation::{
     correct_with_moving_breaks_reusing, BreakJacobian, BreakNewtonOptions, CollocationNodes,
     ContinuationError, ContinuationProblem, CyclePoint, Ddae, DelayCycleProblem, DelayedSystem,
-    Mesh, MovingBreaks, PeriodicOrbit,
+    DominantMultipliers, Mesh, MovingBreaks, PeriodicOrbit, SubspaceIteration,
 };
 use prv_model::valve::pipe_valve_flow;
 use prv_model::{Parameterised, VesselValvePipe};
@@ -114,6 +114,15 @@ pub struct FlowReversalRefinement {
     /// ([`prv_continuation::correct_with_moving_breaks`], [`BreakMeshLayout`]) instead of
     /// `rounds` rounds on fixed meshes: every break is then a mesh point. Default false.
     pub zeros_as_unknowns: bool,
+    /// The stability of each corrected cycle from its verified discretisation: the dominant
+    /// non-trivial multipliers by subspace iteration on its monodromy operator
+    /// ([`prv_continuation::DelayCycleProblem::dominant_multipliers`]; None: the eigen-residual
+    /// alone). Default None.
+    pub stability: Option<SubspaceIteration>,
+    /// The check of a cycle corrected on a mesh layout kept from its neighbour
+    /// ([`FlowReversalSequence`]): above this eigen-residual it is corrected again on a layout
+    /// of its own. Default 1e-6 (the report's check).
+    pub kept_layout_check: f64,
 }
 
 impl Default for FlowReversalRefinement {
@@ -128,6 +137,8 @@ impl Default for FlowReversalRefinement {
             copy_decay: 0.0,
             uniform_start: false,
             zeros_as_unknowns: false,
+            stability: None,
+            kept_layout_check: 1e-6,
         }
     }
 }
@@ -144,6 +155,11 @@ pub struct FlowReversalCycle {
     /// The correction with the zeros as unknowns (its steps and Jacobians;
     /// [`FlowReversalRefinement::zeros_as_unknowns`]), `None` for the rounds on fixed meshes.
     pub correction: Option<prv_continuation::AlignedOrbit>,
+    /// The dominant non-trivial multipliers of its discretisation
+    /// ([`FlowReversalRefinement::stability`]; None without it).
+    pub multipliers: Option<DominantMultipliers>,
+    /// `‖G‖∞` of its collocation system (computed with the multipliers; None without them).
+    pub collocation_residual: Option<f64>,
 }
 
 /// The pressure drop `u(t) = y3(t) − f(t) + f(t − τ/T)` on `orbit`.
@@ -196,11 +212,22 @@ pub fn pressure_drop_zeros(orbit: &PeriodicOrbit, tau: f64, samples: usize) -> V
     zeros
 }
 
-/// A boundary of a break-aligned mesh: a fixed phase, or break `index` shifted by `offset`.
+/// A boundary of a break-aligned mesh: a fixed phase, break `index` shifted by `offset`, or the
+/// point at `fraction` of the way between two boundaries of the other kinds (`left`, `right`:
+/// their places in the layout), so that it moves with them and the intervals between
+/// consecutive breaks keep their number.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Boundary {
     Fixed(f64),
-    Follows { index: usize, offset: f64 },
+    Follows {
+        index: usize,
+        offset: f64,
+    },
+    Between {
+        left: usize,
+        right: usize,
+        fraction: f64,
+    },
 }
 
 /// The boundaries of [`break_mesh`] chosen for one list of breaks and kept while the breaks
@@ -210,6 +237,8 @@ enum Boundary {
 pub struct BreakMeshLayout {
     boundaries: Vec<Boundary>,
     ncol: usize,
+    /// The finest grading step `h/2^(grading+1)`.
+    finest: f64,
 }
 
 impl BreakMeshLayout {
@@ -250,25 +279,76 @@ impl BreakMeshLayout {
         // breaks closer than a quarter of the finest step (a zero and a copy) share one boundary
         t.dedup_by(|later, earlier| later.0 - earlier.0 < 0.25 * finest);
         BreakMeshLayout {
-            boundaries: t.into_iter().map(|(_, b)| b).collect(),
+            boundaries: between_anchors(&t),
             ncol: o.ncol,
+            finest,
         }
+    }
+
+    /// The boundaries' phases in the order of the layout (unsorted) at the breaks `breaks`.
+    fn phases(&self, breaks: &[f64]) -> Vec<f64> {
+        let anchor = |b: &Boundary| match *b {
+            Boundary::Fixed(t) => t,
+            Boundary::Follows { index, offset } => (breaks[index] + offset).rem_euclid(1.0),
+            Boundary::Between { .. } => f64::NAN,
+        };
+        let mut t: Vec<f64> = self.boundaries.iter().map(anchor).collect();
+        for (i, b) in self.boundaries.iter().enumerate() {
+            if let Boundary::Between {
+                left,
+                right,
+                fraction,
+            } = *b
+            {
+                t[i] = t[left] + fraction * (t[right] - t[left]);
+            }
+        }
+        t
+    }
+
+    /// The mesh at the breaks `breaks` if none of its intervals is shorter than a fifth of the
+    /// finest grading step (a layout kept from other breaks, [`FlowReversalSequence`]: a
+    /// following boundary that came close to a fixed one, or crossed phase 0, needs a new
+    /// layout).
+    pub fn fitting_mesh(&self, breaks: &[f64]) -> Option<Mesh> {
+        let t = self.phases(breaks);
+        t.windows(2)
+            .all(|p| p[1] - p[0] >= 0.2 * self.finest)
+            .then(|| Mesh::new(t, self.ncol).ok())
+            .flatten()
     }
 
     /// The mesh with the following boundaries at the (moved) breaks `breaks`, in the order of
     /// the list the layout was made from.
     pub fn mesh(&self, breaks: &[f64]) -> Result<Mesh, ContinuationError> {
-        let mut t: Vec<f64> = self
-            .boundaries
-            .iter()
-            .map(|b| match *b {
-                Boundary::Fixed(t) => t,
-                Boundary::Follows { index, offset } => (breaks[index] + offset).rem_euclid(1.0),
-            })
-            .collect();
+        let mut t = self.phases(breaks);
         t.sort_by(f64::total_cmp);
         Mesh::new(t, self.ncol)
     }
+}
+
+/// The boundaries of the sorted list `t`, each fixed one inside (not 0 or 1) made a
+/// [`Boundary::Between`] of the nearest boundaries on either side that follow a break or are
+/// the ends.
+fn between_anchors(t: &[(f64, Boundary)]) -> Vec<Boundary> {
+    let last = t.len() - 1;
+    let is_anchor = |i: usize| i == 0 || i == last || matches!(t[i].1, Boundary::Follows { .. });
+    let anchors: Vec<usize> = (0..t.len()).filter(|&i| is_anchor(i)).collect();
+    let mut next = 0;
+    (0..t.len())
+        .map(|i| {
+            if is_anchor(i) {
+                next += 1;
+                return t[i].1;
+            }
+            let (left, right) = (anchors[next - 1], anchors[next]);
+            Boundary::Between {
+                left,
+                right,
+                fraction: (t[i].0 - t[left].0) / (t[right].0 - t[left].0),
+            }
+        })
+        .collect()
 }
 
 /// The uniform mesh of `o.base_ntst` intervals with a boundary at every break (mod 1) and at
@@ -381,7 +461,7 @@ pub fn refine_flow_reversal_cycle(
     params: &[f64],
     o: &FlowReversalRefinement,
 ) -> Result<FlowReversalCycle, AnalysisError> {
-    refine_keeping_jacobian(c, params, o, &mut None)
+    refine_keeping_jacobian(c, params, o, &mut KeptCorrection::default())
 }
 
 /// The flow-reversal cycles of one branch recomputed in turn with the zeros as unknowns
@@ -398,7 +478,24 @@ pub struct FlowReversalSequence {
     refinement: FlowReversalRefinement,
     /// The last two aligned cycles with their β, the latest last.
     neighbours: Vec<(f64, FlowReversalCycle)>,
+    kept: KeptCorrection,
+}
+
+/// The breaks followed by a moving-zeros correction (pairs (zero, copy), [`break_copies`]) and
+/// the mesh layout made for them, kept from cycle to cycle by [`FlowReversalSequence`] so that
+/// the mesh keeps its intervals between consecutive breaks and the kept Jacobian fits.
+#[derive(Debug, Clone)]
+struct KeptLayout {
+    zeros: usize,
+    copies: Vec<(usize, usize)>,
+    layout: BreakMeshLayout,
+}
+
+/// What a moving-zeros correction keeps for the next one: its last Jacobian and its layout.
+#[derive(Default)]
+struct KeptCorrection {
     jacobian: Option<BreakJacobian>,
+    layout: Option<KeptLayout>,
 }
 
 impl FlowReversalSequence {
@@ -408,7 +505,7 @@ impl FlowReversalSequence {
             params: params.to_vec(),
             refinement: refinement.clone(),
             neighbours: Vec::new(),
-            jacobian: None,
+            kept: KeptCorrection::default(),
         }
     }
 
@@ -423,7 +520,7 @@ impl FlowReversalSequence {
                 let sys = SolvedFlowPipe::default();
                 let index = sys.parameter_index("beta")?;
                 let at = (c.parameter, params.as_slice());
-                aligned_by_moving_zeros(&sys, index, &start, zeros, at, &o, &mut self.jacobian)
+                aligned_by_moving_zeros(&sys, index, &start, zeros, at, &o, &mut self.kept)
                     .ok()
                     // the followed zeros must still be all the zeros of the pressure drop
                     .filter(|f| {
@@ -436,7 +533,8 @@ impl FlowReversalSequence {
             Some(cycle) => cycle,
             None => {
                 self.neighbours.clear();
-                refine_keeping_jacobian(c, &params, &o, &mut self.jacobian).or_else(|_| {
+                self.kept.layout = None;
+                refine_keeping_jacobian(c, &params, &o, &mut self.kept).or_else(|_| {
                     let fixed = FlowReversalRefinement {
                         zeros_as_unknowns: false,
                         ..o.clone()
@@ -452,6 +550,7 @@ impl FlowReversalSequence {
             }
         } else {
             self.neighbours.clear();
+            self.kept.layout = None;
         }
         Ok(cycle)
     }
@@ -489,13 +588,13 @@ impl FlowReversalSequence {
     }
 }
 
-/// [`refine_flow_reversal_cycle`] with the Jacobian `jacobian` of the moving-zeros correction
-/// kept from an earlier cycle and left for a later one.
+/// [`refine_flow_reversal_cycle`] with the Jacobian and layout `kept` of the moving-zeros
+/// correction kept from an earlier cycle and left for a later one.
 fn refine_keeping_jacobian(
     c: &CyclePoint,
     params: &[f64],
     o: &FlowReversalRefinement,
-    jacobian: &mut Option<BreakJacobian>,
+    kept: &mut KeptCorrection,
 ) -> Result<FlowReversalCycle, AnalysisError> {
     let sys = SolvedFlowPipe::default();
     let index = sys.parameter_index("beta")?;
@@ -509,7 +608,7 @@ fn refine_keeping_jacobian(
     let mut zeros = pressure_drop_zeros(&orbit, tau, o.samples);
     if o.zeros_as_unknowns {
         let at = (c.parameter, params);
-        return aligned_by_moving_zeros(&sys, index, &orbit, zeros, at, o, jacobian);
+        return aligned_by_moving_zeros(&sys, index, &orbit, zeros, at, o, kept);
     }
     let mut eigen_residual = f64::INFINITY;
     let rounds = o.rounds.max(1);
@@ -532,13 +631,18 @@ fn refine_keeping_jacobian(
         eigen_residual,
         zeros,
         correction: None,
+        multipliers: None,
+        collocation_residual: None,
     })
 }
 
 /// One correction of `start` with its pressure-drop zeros (initially `zeros`) as unknowns and
-/// the mesh of [`BreakMeshLayout`] following them and their delay copies (the copies chosen
-/// once on `start`, [`break_copies`]), at `(β, params)`, the chord iterations started from
-/// `jacobian` when it fits and the last Jacobian left there.
+/// the mesh of [`BreakMeshLayout`] following them and their delay copies, at `(β, params)`: on
+/// the layout kept in `kept` when it has as many zeros and its mesh fits them, else on one made
+/// for them (the copies chosen on `start`, [`break_copies`]); a cycle on a kept layout whose
+/// eigen-residual exceeds [`FlowReversalRefinement::kept_layout_check`] is corrected again on
+/// its own. The chord iterations start from the kept Jacobian when it fits; the last Jacobian
+/// and the layout are left in `kept`.
 fn aligned_by_moving_zeros(
     sys: &SolvedFlowPipe,
     index: usize,
@@ -546,29 +650,103 @@ fn aligned_by_moving_zeros(
     zeros: Vec<f64>,
     (beta, params): (f64, &[f64]),
     o: &FlowReversalRefinement,
-    jacobian: &mut Option<BreakJacobian>,
+    kept: &mut KeptCorrection,
 ) -> Result<FlowReversalCycle, AnalysisError> {
     let tau = params[4];
     let mut at_beta = params.to_vec();
     at_beta[index] = beta;
-    let copies = break_copies(&zeros, start, &at_beta, o);
-    let layout = BreakMeshLayout::new(&break_phases(&copies, &zeros, tau / start.period), o);
+    let theta = tau / start.period;
+    let reusable = kept.layout.take().filter(|l| {
+        l.zeros == zeros.len()
+            && l.layout
+                .fitting_mesh(&break_phases(&l.copies, &zeros, theta))
+                .is_some()
+    });
+    let fresh = || {
+        let copies = break_copies(&zeros, start, &at_beta, o);
+        let layout = BreakMeshLayout::new(&break_phases(&copies, &zeros, theta), o);
+        KeptLayout {
+            zeros: zeros.len(),
+            copies,
+            layout,
+        }
+    };
+    let reused = reusable.is_some();
+    let layout = reusable.unwrap_or_else(fresh);
+    let cycle = correct_on_layout(sys, start, &zeros, (beta, &at_beta), o, &layout, kept);
+    match cycle {
+        Ok(c) if !reused || c.eigen_residual <= o.kept_layout_check => {
+            kept.layout = Some(layout);
+            Ok(c)
+        }
+        _ if reused => {
+            let layout = fresh();
+            let cycle = correct_on_layout(sys, start, &zeros, (beta, &at_beta), o, &layout, kept);
+            kept.layout = Some(layout);
+            cycle
+        }
+        failed => failed,
+    }
+}
+
+/// The moving-zeros correction of `start` (zeros `zeros`) on the layout `layout` at `(β,
+/// params)` (β in `params`), with its check and, if asked, its multipliers
+/// ([`FlowReversalRefinement::stability`]); the Jacobian kept in `kept`.
+fn correct_on_layout(
+    sys: &SolvedFlowPipe,
+    start: &PeriodicOrbit,
+    zeros: &[f64],
+    (beta, params): (f64, &[f64]),
+    o: &FlowReversalRefinement,
+    layout: &KeptLayout,
+    kept: &mut KeptCorrection,
+) -> Result<FlowReversalCycle, AnalysisError> {
+    let tau = params[4];
+    let index = sys.parameter_index("beta")?;
     let condition = |orbit: &PeriodicOrbit, t: f64| valve_flow_argument(orbit, tau, t);
-    let mesh = |z: &[f64], period: f64| layout.mesh(&break_phases(&copies, z, tau / period));
+    let copies = &layout.copies;
+    let mesh = |z: &[f64], period: f64| layout.layout.mesh(&break_phases(copies, z, tau / period));
     let breaks = MovingBreaks {
-        zeros,
+        zeros: zeros.to_vec(),
         condition: &condition,
         mesh: &mesh,
     };
     let newton = BreakNewtonOptions::default();
     let aligned = correct_with_moving_breaks_reusing(
-        sys, &at_beta, index, start, &breaks, &newton, jacobian,
+        sys,
+        params,
+        index,
+        start,
+        &breaks,
+        &newton,
+        &mut kept.jacobian,
     )?;
+    let (eigen_residual, multipliers) = match &o.stability {
+        Some(iteration) => {
+            let pr = DelayCycleProblem::new(
+                sys,
+                params,
+                index,
+                &aligned.orbit,
+                None,
+                CollocationNodes::Radau,
+            )?;
+            let u = pr.pack(&aligned.orbit, beta)?;
+            let m = pr.dominant_multipliers(&u, iteration)?;
+            let mut g = vec![0.0; pr.equations()];
+            pr.residual(&u, &mut g)?;
+            let residual = g.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+            (m.eigen_residual, Some((m, residual)))
+        }
+        None => (orbit_eigen_residual(&aligned.orbit, beta, params)?, None),
+    };
     Ok(FlowReversalCycle {
-        eigen_residual: orbit_eigen_residual(&aligned.orbit, beta, params)?,
+        eigen_residual,
         orbit: aligned.orbit.clone(),
         zeros: aligned.zeros.iter().map(|z| z.rem_euclid(1.0)).collect(),
         correction: Some(aligned),
+        collocation_residual: multipliers.as_ref().map(|m| m.1),
+        multipliers: multipliers.map(|m| m.0),
     })
 }
 

@@ -98,6 +98,12 @@ pub struct Fig10Plan {
     /// `fold_max_ntst`): NTST 100 doubled twice; the q = 10 folds then move by at most 6e-7 in
     /// the last doubling and agree with the 800-interval ones to 3e-8.
     pub fold_max_ntst: usize,
+    /// Verify the cycles on which the valve flow reverses (the last 48 of the q = 10 branch):
+    /// recomputed in turn with the zeros of the pressure drop as unknowns on meshes aligned to
+    /// them ([`crate::pipe_cycles::PipeCycleOptions::flow_reversal`]), their stability from
+    /// the dominant multipliers of that discretisation. Default false: it costs ≈ 40 s of CPU
+    /// on one thread, more than the report's budget (`prv report --verify-flow-reversal`).
+    pub verify_flow_reversal: bool,
 }
 
 /// The downstream-pipe stability boundaries of Eq 56 (Figs 8–9) drawn over τ.
@@ -335,6 +341,7 @@ impl Default for ReportPlan {
                 trivial_multiplier_check: 1e-6,
                 refinement_rounds: 4,
                 fold_max_ntst: 400,
+                verify_flow_reversal: false,
             },
             map_points: 50,
             map_q: ValueRange {

@@ -122,6 +122,7 @@ pub use delay::collocation::moving_breaks::{
 };
 pub use delay::collocation::{
     CollocationNodes, Ddae, Dde, DeflatedFloquet, DelayCycleProblem, DelayedSystem,
+    DominantMultipliers, MonodromyFactors, SubspaceIteration,
 };
 pub use delay::linearised::{
     integrated_trivial_mode_residual, IntegratedCheck, IntegratedCheckOptions, LinearisedAlongOrbit,

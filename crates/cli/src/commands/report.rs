@@ -61,6 +61,11 @@ pub struct Args {
     /// Leave out the paper's valve-independent figures (Figs 2a, 4, 7, 8, 9).
     #[arg(long)]
     no_paper_figures: bool,
+    /// Verify Fig 10's cycles on which the valve flow reverses (q = 10: 48 cycles) on meshes
+    /// aligned to the zeros of the pressure drop, with their stability from that
+    /// discretisation (≈ 40 s of CPU more).
+    #[arg(long)]
+    verify_flow_reversal: bool,
 }
 
 fn esc(s: &str) -> String {
@@ -307,6 +312,10 @@ fn sections<'a>(
         plan: ReportPlan {
             t_run: a.t_run,
             map_points: a.map_points,
+            fig10: prv_analysis::report_plan::Fig10Plan {
+                verify_flow_reversal: a.verify_flow_reversal,
+                ..ReportPlan::default().fig10
+            },
             ..ReportPlan::default()
         },
         steady: with_valve(SteadyOptions::default()),
@@ -683,6 +692,9 @@ fn fig10_cycles(
             raise_degree: Some(REFINED_DEGREE),
             ..Default::default()
         }),
+        flow_reversal: plan
+            .verify_flow_reversal
+            .then(prv_analysis::pipe_flow_reversal_branch::branch_flow_reversal_refinement),
         ..PipeCycleOptions::default()
     };
     let mut cases = Vec::new();
@@ -714,15 +726,9 @@ fn fig10_cycles(
                  (largest {:.1e}); the stability from the multipliers of M deflated by v. A point \
                  above the check is recomputed at degree {REFINED_DEGREE} on the same intervals, \
                  then on locally refined meshes (at most {} rounds, up to NTST {}): {} of {} \
-                 points were recomputed. {} of {} points are not verified: {} of them on orbits where the \
-                 valve flow reverses (the pressure drop across the valve, the signed root's \
-                 argument, changes sign), where the solved valve flow has a jump of its second \
-                 derivative at each zero of the pressure drop and the renewal equation copies it \
-                 every τ; such a cycle passes the check only on a mesh with these breaks as mesh \
-                 points (the zeros as unknowns of the collocation, ≈ 1 000 intervals of degree 7 \
-                 per cycle), which the report does not compute, so they are not refined; {} \
-                 other points are not verified. (The eigenvalue nearest 1, ill-conditioned near a fold, is off 1 by \
-                 up to {:.1e}.)",
+                 points were recomputed. {} {} of {} points are not verified: {} of them with \
+                 flow reversal, {} other. (The eigenvalue nearest 1, ill-conditioned near a fold, \
+                 is off 1 by up to {:.1e}.)",
                 o.ncol,
                 branch.hopf.kind,
                 branch.hopf.beta,
@@ -737,6 +743,7 @@ fn fig10_cycles(
                 d.max_ntst,
                 d.refined_points,
                 branch.points.len(),
+                flow_reversal_sentence(d),
                 d.unverified_points,
                 branch.points.len(),
                 d.unverified_points - d.unverified_smooth_points,
@@ -757,9 +764,35 @@ fn fig10_cycles(
             "max_trivial_multiplier_error": d.max_trivial_multiplier_error,
             "refined_points": d.refined_points, "max_ntst": d.max_ntst,
             "max_ncol": d.max_ncol, "flow_reversal_points": d.flow_reversal_points,
+            "flow_reversal_recomputed": d.flow_reversal_recomputed,
             "unverified_smooth_points": d.unverified_smooth_points}));
     }
     Ok(cases)
+}
+
+/// What Fig 10's caption says of the cycles on which the valve flow reverses: how many there
+/// are and whether they were recomputed on meshes aligned to the zeros of the pressure drop
+/// ([`PipeCycleOptions::flow_reversal`]).
+fn flow_reversal_sentence(d: &prv_analysis::pipe_cycles::PipeCycleDiagnostics) -> String {
+    let why = "the pressure drop across the valve, the signed root's argument, changes sign, and \
+               the solved valve flow has a jump of its second derivative at each zero of the \
+               pressure drop that the renewal equation copies every τ";
+    match (d.flow_reversal_points, d.flow_reversal_recomputed) {
+        (0, _) => "The valve flow does not reverse on any point.".to_string(),
+        (n, 0) => format!(
+            "On {n} points the valve flow reverses ({why}); such a cycle passes the check only on \
+             a mesh with these breaks as mesh points (the zeros as unknowns of the collocation, \
+             ≈ 1 000 intervals of degree 7 per cycle, `prv report --verify-flow-reversal`), \
+             which this report did not compute, so they are not refined."
+        ),
+        (n, r) => format!(
+            "On {n} points the valve flow reverses ({why}); {r} of them were recomputed in \
+             turn with the zeros of the pressure drop as unknowns of the collocation, on meshes \
+             of degree 7 with a boundary at every zero and at its delay copies, and drawn with \
+             their check and their stability from that discretisation (the dominant \
+             multipliers of its monodromy operator by subspace iteration)."
+        ),
+    }
 }
 
 /// The emergency-opening map at the valve's ζ on an `n × n` grid; returns its class counts.

@@ -47,9 +47,11 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 mod floquet;
+mod monodromy;
 pub mod moving_breaks;
 mod sweep;
 pub use floquet::DeflatedFloquet;
+pub use monodromy::{DominantMultipliers, MonodromyFactors, SubspaceIteration};
 pub(crate) use sweep::SweepFactors;
 
 /// Largest accepted relative residual `‖Ax − b‖∞ / (‖A‖∞ ‖x‖∞ + ‖b‖∞)` of a sparse solve.

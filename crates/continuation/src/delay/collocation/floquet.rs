@@ -31,9 +31,7 @@
 //!   §7.4.1 / Saad, *Numerical Methods for Large Eigenvalue Problems*, §4.2). Near a fold the
 //!   fold's own multiplier is a simple eigenvalue of A and is computed to `O(ρ)`.
 
-use super::{
-    BlockLu, ContinuationError, DelayCycleProblem, DelayedSystem, Entry, RowValue, CACHE_SIZE,
-};
+use super::{ContinuationError, DelayCycleProblem, DelayedSystem, CACHE_SIZE};
 use crate::core::linalg::{eigenvalues, floquet_multipliers};
 use crate::cycles::tables::lagrange;
 use num_complex::Complex64;
@@ -121,7 +119,7 @@ pub(crate) fn deflate(mono: &[f64], n: usize, v: &[f64]) -> Vec<f64> {
 impl<S: DelayedSystem + ?Sized> DelayCycleProblem<'_, S> {
     /// The number H of intervals of the periodically extended mesh covering the history
     /// `[−θ, 0]`, `θ = max_k τ_k / T`.
-    fn history_intervals(&self, theta: f64) -> usize {
+    pub(super) fn history_intervals(&self, theta: f64) -> usize {
         let nt = self.mesh.ntst;
         let mut hcount = 0usize;
         loop {
@@ -136,7 +134,7 @@ impl<S: DelayedSystem + ?Sized> DelayCycleProblem<'_, S> {
     }
 
     /// `θ = max_k τ_k / T` at u.
-    fn history_length(&self, u: &[f64]) -> f64 {
+    pub(super) fn history_length(&self, u: &[f64]) -> f64 {
         let p = self.params_at(u);
         let mut tau = vec![0.0; self.sys.n_delays()];
         self.sys.delays(&p, &mut tau);
@@ -171,73 +169,7 @@ impl<S: DelayedSystem + ?Sized> DelayCycleProblem<'_, S> {
         histories: Vec<f64>,
         k: usize,
     ) -> Result<Vec<f64>, ContinuationError> {
-        let (nt, m, d) = (self.mesh.ntst, self.mesh.ncol, self.d);
-        // history intervals: the extended intervals E − H, …, −1 covering [−θ, 0]
-        let hcount = self.history_intervals(self.history_length(u));
-        let hp = hcount * m + 1; // history points
-        if histories.len() != hp * d * k {
-            return Err(ContinuationError::InvalidInput(format!(
-                "{} history values for {k} histories of {} values",
-                histories.len(),
-                hp * d
-            )));
-        }
-        let total = (hcount + nt) * m + 1; // extended points
-        let ext = |shift: i64, point: usize| -> Option<usize> {
-            let e = (hcount * m) as i64 + shift * (nt * m) as i64 + point as i64;
-            usize::try_from(e).ok().filter(|&e| e < total)
-        };
-        let nc = self.collocation_rows();
-        let mut rows = vec![RowValue::default(); nc];
-        let mut ent = Vec::with_capacity(nc * 12 * (m + 1));
-        self.visit(u, false, &mut rows, Some(&mut ent))?;
-        // X: extended point values as combinations of the history values
-        let mut x = histories;
-        x.resize(total * d * k, 0.0);
-        let bs = m * d;
-        let mut ent_by_interval: Vec<Vec<Entry>> = vec![Vec::new(); nt];
-        for e in ent {
-            ent_by_interval[e.row / bs].push(e);
-        }
-        for (j, list) in ent_by_interval.iter().enumerate() {
-            let first = ext(0, j * m + 1).expect("own interval is in range");
-            let mut a = vec![0.0; bs * bs];
-            let mut rhs = vec![0.0; bs * k];
-            for e in list {
-                let r = e.row - j * bs;
-                let pe = ext(e.shift, e.point).ok_or_else(|| {
-                    ContinuationError::InvalidInput("delayed time outside the history".into())
-                })?;
-                if pe >= first && pe < first + m {
-                    a[r * bs + (pe - first) * d + e.comp] += e.value;
-                } else if pe < first {
-                    let src = &x[(pe * d + e.comp) * k..(pe * d + e.comp + 1) * k];
-                    for (o, s) in rhs[r * k..(r + 1) * k].iter_mut().zip(src) {
-                        *o -= e.value * s;
-                    }
-                } else {
-                    return Err(ContinuationError::InvalidInput(
-                        "a delayed time lies after its collocation point".into(),
-                    ));
-                }
-            }
-            let lu = BlockLu::new(a, bs).ok_or(ContinuationError::SingularMatrix {
-                what: "monodromy collocation block",
-                size: bs,
-                pivot_ratio: 0.0,
-            })?;
-            lu.solve_many(&mut rhs, k);
-            x[first * d * k..(first * d + bs) * k].copy_from_slice(&rhs);
-        }
-        // M V: the values on the last H intervals (points Nm … (N+H)m of the extended mesh)
-        let out = x[nt * m * d * k..(nt * m * d + hp * d) * k].to_vec();
-        if out.iter().any(|v| !v.is_finite()) {
-            return Err(ContinuationError::NonFinite {
-                quantity: "monodromy operator",
-                at: u.iter().take(8).copied().collect(),
-            });
-        }
-        Ok(out)
+        self.monodromy_factors(u)?.apply(&histories, k)
     }
 
     /// The Floquet multipliers at u by decreasing modulus, with the index of the trivial one

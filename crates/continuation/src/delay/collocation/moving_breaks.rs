@@ -70,6 +70,11 @@ pub struct BreakNewtonOptions {
     /// Default 0.5 (a Jacobian costs about as much as eight chord iterations on the Fig 10
     /// meshes).
     pub chord_contraction: f64,
+    /// Newton's method is taken to diverge, and the correction fails, when a step exceeds this
+    /// times `1 + ‖x‖∞` (0: never). Default 0.05 (the corrections of the Fig 10 cycles that
+    /// converge take steps of at most 1e-3 of it; one that diverges grows without bound, and its
+    /// forward sweeps lose their accuracy).
+    pub divergence: f64,
 }
 
 impl Default for BreakNewtonOptions {
@@ -79,6 +84,7 @@ impl Default for BreakNewtonOptions {
             step_tolerance: 1e-11,
             mesh_step: 1e-7,
             chord_contraction: 0.5,
+            divergence: 0.05,
         }
     }
 }
@@ -122,12 +128,10 @@ impl BreakJacobian {
             && self.mesh_solutions.iter().all(|s| s.len() == unknowns)
     }
 
-    /// `A⁻¹ rhs` by the kept factorisation (`None` without one or if not finite).
+    /// `A⁻¹ rhs` by the kept factorisation, two forward sweeps (`None` without one or if not
+    /// finite).
     fn solve(&self, rhs: &[f64]) -> Option<Vec<f64>> {
-        self.factors
-            .as_ref()?
-            .solve(&[rhs])
-            .map(|mut s| s.remove(0))
+        self.factors.as_ref()?.solve_by_sweeps(rhs)
     }
 }
 
@@ -394,6 +398,9 @@ pub fn correct_with_moving_breaks_reusing<S: DelayedSystem + ?Sized>(
             continue;
         }
         steps.push(step);
+        if o.divergence > 0.0 && step > o.divergence * (1.0 + norm_inf(&x)) {
+            break;
+        }
         let contracted = !chord || step <= o.chord_contraction * previous;
         if o.chord_contraction > 0.0 && contracted && jac.factors.is_some() {
             kept = Some(jac);

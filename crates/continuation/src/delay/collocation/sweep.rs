@@ -148,6 +148,56 @@ impl SweepFactors {
     }
 }
 
+impl SweepFactors {
+    /// The forward sweep `K⁻¹ (b_K − B x_b)` for one right-hand side `b_k` (the `nk` rows of K),
+    /// with the border unknowns `x_b` (none: zero), interval block by interval block.
+    fn sweep(&self, b_k: &[f64], border: Option<&[f64]>) -> Vec<f64> {
+        let (d, bs) = (self.d, self.bs);
+        let mut y = b_k.to_vec();
+        for (b, list) in self.by_block.iter().enumerate() {
+            let lo = b * bs;
+            for &(r, col, v) in list {
+                match (self.bpos(col), border) {
+                    (Some(bp), Some(xb)) => y[r] -= v * xb[bp],
+                    (Some(_), None) => {}
+                    (None, _) => {
+                        let kc = col - d;
+                        if kc < lo {
+                            y[r] -= v * y[kc];
+                        }
+                    }
+                }
+            }
+            let size = self.blocks[b].n;
+            self.blocks[b].solve_many(&mut y[lo..lo + size], 1);
+        }
+        y
+    }
+
+    /// Solves the bordered system for one right-hand side by two forward sweeps instead of the
+    /// kept `K⁻¹ B` (the chord iterations of a kept factorisation: `nk · |read|` products fewer a
+    /// solve, two sweeps of the blocks' couplings more): `y = K⁻¹ b_K`, the Schur complement's
+    /// `S x_b = b_b − C y`, then `x_K = K⁻¹ (b_K − B x_b)`. The same solution as
+    /// [`SweepFactors::solve`] up to rounding; `None` if it is not finite.
+    pub(crate) fn solve_by_sweeps(&self, rhs: &[f64]) -> Option<Vec<f64>> {
+        let (d, nk) = (self.d, self.nk);
+        let y = self.sweep(&rhs[..nk], None);
+        let mut sv = rhs[nk..].to_vec();
+        for &(r, col, v) in &self.lower {
+            if self.bpos(col).is_none() {
+                sv[r] -= v * y[col - d];
+            }
+        }
+        let xb = self.schur.solve(&sv);
+        let xk = self.sweep(&rhs[..nk], Some(&xb));
+        let mut sol = vec![0.0; self.nu];
+        sol[..d].copy_from_slice(&xb[..d]);
+        sol[self.pb * d..].copy_from_slice(&xb[d..]);
+        sol[d..d + nk].copy_from_slice(&xk);
+        sol.iter().all(|v| v.is_finite()).then_some(sol)
+    }
+}
+
 /// The border position of unknown `col` (point 0, then the points from `pb` on, T, α; `None`
 /// for an unknown of K).
 fn border_position(col: usize, d: usize, pb: usize) -> Option<usize> {
