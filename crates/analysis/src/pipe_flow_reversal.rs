@@ -279,9 +279,26 @@ impl BreakMeshLayout {
         // breaks closer than a quarter of the finest step (a zero and a copy) share one boundary
         t.dedup_by(|later, earlier| later.0 - earlier.0 < 0.25 * finest);
         BreakMeshLayout {
-            boundaries: between_anchors(&t),
+            boundaries: t.into_iter().map(|(_, b)| b).collect(),
             ncol: o.ncol,
             finest,
+        }
+    }
+
+    /// The layout with each fixed boundary inside (not 0 or 1) made to move with the breaks
+    /// next to it: a [`Boundary::Between`] of the nearest boundaries on either side that follow
+    /// a break or are the ends, at its place at the breaks `breaks` (the layout kept from cycle
+    /// to cycle by [`FlowReversalSequence`]: the intervals between consecutive breaks keep their
+    /// number however the breaks move).
+    fn anchored(&self, breaks: &[f64]) -> Self {
+        let t: Vec<(f64, Boundary)> = self
+            .phases(breaks)
+            .into_iter()
+            .zip(self.boundaries.iter().copied())
+            .collect();
+        BreakMeshLayout {
+            boundaries: between_anchors(&t),
+            ..self.clone()
         }
     }
 
@@ -402,6 +419,23 @@ fn break_phases(copies: &[(usize, usize)], z: &[f64], theta: f64) -> Vec<f64> {
         .iter()
         .map(|&(i, k)| z[i] + k as f64 * theta)
         .collect()
+}
+
+/// The eigen-residual of the cycle u of `pr` and, with [`FlowReversalRefinement::stability`],
+/// its dominant multipliers (the same eigen-residual to the last bit) and `‖G‖∞`.
+fn checked_cycle(
+    pr: &DelayCycleProblem<'_, SolvedFlowPipe>,
+    u: &[f64],
+    o: &FlowReversalRefinement,
+) -> Result<(f64, Option<(DominantMultipliers, f64)>), ContinuationError> {
+    let Some(iteration) = &o.stability else {
+        return Ok((pr.trivial_mode_residual(u)?, None));
+    };
+    let m = pr.dominant_multipliers(u, iteration)?;
+    let mut g = vec![0.0; pr.equations()];
+    pr.residual(u, &mut g)?;
+    let residual = g.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+    Ok((m.eigen_residual, Some((m, residual))))
 }
 
 /// Newton's method at fixed β (the last unknown) for the cycle `orbit` of `pr`; returns the
@@ -610,7 +644,7 @@ fn refine_keeping_jacobian(
         let at = (c.parameter, params);
         return aligned_by_moving_zeros(&sys, index, &orbit, zeros, at, o, kept);
     }
-    let mut eigen_residual = f64::INFINITY;
+    let (mut eigen_residual, mut checked) = (f64::INFINITY, None);
     let rounds = o.rounds.max(1);
     for round in 0..rounds {
         let copies = break_copies(&zeros, &orbit, params, o);
@@ -621,7 +655,7 @@ fn refine_keeping_jacobian(
             DelayCycleProblem::new(&sys, params, index, &start, None, CollocationNodes::Radau)?;
         let u = correct_at_fixed_beta(&pr, &start, c.parameter)?;
         if round + 1 == rounds {
-            eigen_residual = pr.trivial_mode_residual(&u)?;
+            (eigen_residual, checked) = checked_cycle(&pr, &u, o)?;
         }
         orbit = pr.unpack(&u);
         zeros = pressure_drop_zeros(&orbit, tau, o.samples);
@@ -631,8 +665,8 @@ fn refine_keeping_jacobian(
         eigen_residual,
         zeros,
         correction: None,
-        multipliers: None,
-        collocation_residual: None,
+        collocation_residual: checked.as_ref().map(|m| m.1),
+        multipliers: checked.map(|m| m.0),
     })
 }
 
@@ -674,19 +708,23 @@ fn aligned_by_moving_zeros(
     let reused = reusable.is_some();
     let layout = reusable.unwrap_or_else(fresh);
     let cycle = correct_on_layout(sys, start, &zeros, (beta, &at_beta), o, &layout, kept);
-    match cycle {
-        Ok(c) if !reused || c.eigen_residual <= o.kept_layout_check => {
-            kept.layout = Some(layout);
-            Ok(c)
-        }
+    let cycle = match cycle {
+        Ok(c) if !reused || c.eigen_residual <= o.kept_layout_check => Ok((c, layout)),
         _ if reused => {
             let layout = fresh();
-            let cycle = correct_on_layout(sys, start, &zeros, (beta, &at_beta), o, &layout, kept);
-            kept.layout = Some(layout);
-            cycle
+            correct_on_layout(sys, start, &zeros, (beta, &at_beta), o, &layout, kept)
+                .map(|c| (c, layout))
         }
-        failed => failed,
-    }
+        failed => failed.map(|c| (c, layout)),
+    };
+    let (cycle, layout) = cycle?;
+    let z = cycle.correction.as_ref().map_or(&cycle.zeros, |a| &a.zeros);
+    let breaks = break_phases(&layout.copies, z, tau / cycle.orbit.period);
+    kept.layout = Some(KeptLayout {
+        layout: layout.layout.anchored(&breaks),
+        ..layout
+    });
+    Ok(cycle)
 }
 
 /// The moving-zeros correction of `start` (zeros `zeros`) on the layout `layout` at `(β,
@@ -721,25 +759,15 @@ fn correct_on_layout(
         &newton,
         &mut kept.jacobian,
     )?;
-    let (eigen_residual, multipliers) = match &o.stability {
-        Some(iteration) => {
-            let pr = DelayCycleProblem::new(
-                sys,
-                params,
-                index,
-                &aligned.orbit,
-                None,
-                CollocationNodes::Radau,
-            )?;
-            let u = pr.pack(&aligned.orbit, beta)?;
-            let m = pr.dominant_multipliers(&u, iteration)?;
-            let mut g = vec![0.0; pr.equations()];
-            pr.residual(&u, &mut g)?;
-            let residual = g.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
-            (m.eigen_residual, Some((m, residual)))
-        }
-        None => (orbit_eigen_residual(&aligned.orbit, beta, params)?, None),
-    };
+    let pr = DelayCycleProblem::new(
+        sys,
+        params,
+        index,
+        &aligned.orbit,
+        None,
+        CollocationNodes::Radau,
+    )?;
+    let (eigen_residual, multipliers) = checked_cycle(&pr, &pr.pack(&aligned.orbit, beta)?, o)?;
     Ok(FlowReversalCycle {
         eigen_residual,
         orbit: aligned.orbit.clone(),

@@ -13,10 +13,13 @@ use prv_analysis::pipe_flow_reversal::{
     orbit_eigen_residual, pressure_drop_zeros, refine_flow_reversal_cycle, FlowReversalRefinement,
     FlowReversalSequence, SolvedFlowPipe,
 };
+use prv_analysis::pipe_flow_reversal_branch::{
+    branch_flow_reversal_refinement, verify_flow_reversal_cycles,
+};
 use prv_continuation::{
     delay_cycle_floquet, integrated_trivial_mode_residual, refine_delay_cycle, CollocationNodes,
     ContinuationProblem, CyclePoint, Ddae, DelayCycleProblem, DelayCycleSettings, DelayedSystem,
-    IntegratedCheckOptions, Mesh, MeshRefinement,
+    IntegratedCheckOptions, Mesh, MeshRefinement, SubspaceIteration,
 };
 use prv_model::VesselValvePipe;
 
@@ -463,4 +466,122 @@ fn with_flow_perturbed(
         w[3] += relative * fmax * (2.0 * std::f64::consts::PI * t).sin();
     }
     wrong
+}
+
+#[test]
+fn fig10_q10_dominant_multipliers_by_subspace_iteration_are_the_dense_monodromys() {
+    // cycle 110 (flow reversal, near grazing) corrected on 200 uniform intervals of degree 7:
+    // its monodromy operator has 284 rows, so that its dense eigenvalues (the independent
+    // method) are cheap; the subspace iteration applies the same operator factored once
+    let (_, raw) = pipe_cycle_branch(&case(10.0), &options(false)).unwrap();
+    let c = &raw.points[110];
+    let mut params = raw.params.clone();
+    params[2] = c.parameter;
+    let uniform = FlowReversalRefinement {
+        grading: 0,
+        rounds: 1,
+        ..Default::default()
+    };
+    let f = refine_flow_reversal_cycle(c, &params, &uniform).unwrap();
+    let sys = SolvedFlowPipe::default();
+    let index = sys.parameter_index("beta").unwrap();
+    let pr = DelayCycleProblem::new(
+        &sys,
+        &params,
+        index,
+        &f.orbit,
+        None,
+        CollocationNodes::Radau,
+    )
+    .unwrap();
+    let u = pr.pack(&f.orbit, c.parameter).unwrap();
+    let dense = pr.deflated_floquet(&u).unwrap();
+    let iterated = pr
+        .dominant_multipliers(&u, &SubspaceIteration::default())
+        .unwrap();
+    eprintln!(
+        "dense {:?}\niterated {:?} residuals {:?} in {} iterations",
+        &dense.multipliers[..4],
+        iterated.multipliers,
+        iterated.residuals,
+        iterated.iterations
+    );
+    assert!(iterated.converged);
+    // the check is the one without forming M, to the last bit, and the dense one to rounding
+    assert_eq!(
+        iterated.eigen_residual.to_bits(),
+        pr.trivial_mode_residual(&u).unwrap().to_bits()
+    );
+    assert!((iterated.eigen_residual - dense.eigen_residual).abs() < 1e-9 * dense.eigen_residual);
+    assert!((iterated.trivial - 1.0).abs() <= iterated.eigen_residual);
+    // the dominant non-trivial multiplier (real, ≈ 0.98: the cycle is stable) is the dense
+    // deflated one; every other Ritz value is within ten times its residual of a dense
+    // eigenvalue (those beyond the dominant one need not have converged)
+    let dominant = iterated.multipliers[0];
+    assert!(
+        dominant.im == 0.0 && dominant.re > 0.95 && dominant.re < 1.0,
+        "{dominant}"
+    );
+    assert!(
+        (dominant - dense.multipliers[0]).norm() < 1e-9,
+        "{dominant}"
+    );
+    for (z, r) in iterated.multipliers.iter().zip(&iterated.residuals) {
+        let nearest = dense
+            .multipliers
+            .iter()
+            .map(|d| (d - z).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest <= 10.0 * r.max(1e-10),
+            "{z}: {nearest:e}, residual {r:e}"
+        );
+    }
+}
+
+#[test]
+fn fig10_q10_flow_reversal_cycles_of_a_branch_are_verified_with_their_stability() {
+    // cycles 78–85 of the branch as a branch of their own, recomputed in turn as the report's
+    // option does (the mesh layout and the Jacobian kept from cycle to cycle)
+    let (_, raw) = pipe_cycle_branch(&case(10.0), &options(false)).unwrap();
+    let settings = DelayCycleSettings {
+        nodes: CollocationNodes::Radau,
+        ..Default::default()
+    };
+    let sys = Ddae(&VesselValvePipe::default());
+    let checks: Vec<_> = (78..86)
+        .map(|k| delay_cycle_floquet(&sys, &raw, &raw.points[k], &settings).unwrap())
+        .collect();
+    let mut part = raw.clone();
+    part.points = raw.points[78..86].to_vec();
+    let refinement = branch_flow_reversal_refinement();
+    let verified = verify_flow_reversal_cycles(&part, TAU, &refinement);
+    assert_eq!(verified.len(), 8);
+    let mut ntst = Vec::new();
+    for (v, coarse) in verified.iter().zip(&checks) {
+        let (p, f) = (&v.point, &v.floquet);
+        eprintln!(
+            "β = {}: NTST {}, ρ {:.2e}, dominant {} (branch, NTST 100 degree 4: {}, ρ {:.1e}), \
+             error {:.1e}",
+            p.parameter,
+            p.orbit.mesh.ntst,
+            f.eigen_residual,
+            f.multipliers[0],
+            coarse.multipliers[0],
+            coarse.eigen_residual,
+            v.multiplier_error
+        );
+        assert!(p.orbit.mesh.ntst > 900 && p.orbit.mesh.ncol == 7);
+        assert!(f.eigen_residual <= 1e-6, "{}", f.eigen_residual);
+        // the stability the branch knows (stable, the dominant multiplier ≈ 0.98 on its coarse
+        // mesh, within its own check), now decided within the verified discretisation's error
+        assert!(p.stable && coarse.multipliers[0].norm() < 1.0);
+        assert!(f.multipliers[0].norm() < 1.0 - v.multiplier_error);
+        assert!((f.multipliers[0] - coarse.multipliers[0]).norm() < 10.0 * coarse.eigen_residual);
+        assert!(p.trivial_multiplier_error <= f.eigen_residual);
+        ntst.push(p.orbit.mesh.ntst);
+    }
+    // the layout is kept: most cycles on a mesh of the same size as their neighbour's
+    let same = ntst.windows(2).filter(|w| w[0] == w[1]).count();
+    assert!(same >= 5, "{ntst:?}");
 }

@@ -167,8 +167,9 @@ impl<S: DelayedSystem + ?Sized> DelayCycleProblem<'_, S> {
 pub struct SubspaceIteration {
     /// Vectors p of the iterated basis (besides the trivial mode). Default 4.
     pub vectors: usize,
-    /// The Ritz pairs of largest modulus that must converge (a complex pair counts twice).
-    /// Default 2.
+    /// The Ritz pairs of largest modulus that must converge (a complex pair counts twice; the
+    /// conjugate of a converged one converges with it). Default 1 (the multiplier that decides
+    /// stability).
     pub required: usize,
     /// A Ritz pair (θ, Q s), ‖s‖ = 1, is converged when `‖P M Q s − θ Q s‖₂` is at most this.
     /// Default 1e-10.
@@ -181,7 +182,7 @@ impl Default for SubspaceIteration {
     fn default() -> Self {
         SubspaceIteration {
             vectors: 4,
-            required: 2,
+            required: 1,
             tolerance: 1e-10,
             max_iterations: 60,
         }
