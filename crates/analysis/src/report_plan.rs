@@ -101,7 +101,7 @@ pub struct Fig10Plan {
     /// Verify the cycles on which the valve flow reverses (the last 48 of the q = 10 branch):
     /// recomputed in turn with the zeros of the pressure drop as unknowns on meshes aligned to
     /// them ([`crate::pipe_cycles::PipeCycleOptions::flow_reversal`]), their stability from
-    /// the dominant multipliers of that discretisation. Default false: it costs ≈ 40 s of CPU
+    /// the dominant multipliers of that discretisation. Default false: it costs ≈ 60 s of CPU
     /// on one thread, more than the report's budget (`prv report --verify-flow-reversal`).
     pub verify_flow_reversal: bool,
 }

@@ -63,7 +63,7 @@ pub struct Args {
     no_paper_figures: bool,
     /// Verify Fig 10's cycles on which the valve flow reverses (q = 10: 48 cycles) on meshes
     /// aligned to the zeros of the pressure drop, with their stability from that
-    /// discretisation (≈ 40 s of CPU more).
+    /// discretisation (≈ 60 s of CPU more on one thread).
     #[arg(long)]
     verify_flow_reversal: bool,
 }

@@ -22,6 +22,15 @@ use super::{BlockLu, ContinuationError, DelayCycleProblem, DelayedSystem, Entry,
 use crate::core::linalg::eigen;
 use num_complex::Complex64;
 
+/// One interval of the factored monodromy operator: its first extended point, its couplings to
+/// earlier points `(row in the block, extended value index, coefficient)` in the order of the
+/// collocation entries, and the LU factors of its block.
+struct FactoredInterval {
+    first: usize,
+    couplings: Vec<(usize, usize, f64)>,
+    lu: BlockLu,
+}
+
 /// The monodromy operator of one orbit, factored (see the module documentation).
 pub struct MonodromyFactors {
     d: usize,
@@ -31,10 +40,8 @@ pub struct MonodromyFactors {
     total: usize,
     /// The first point value of the period's last H intervals (the image history).
     out_start: usize,
-    /// Per interval: its first extended point, its couplings to earlier points `(row in the
-    /// block, extended value index, coefficient)` in the order of the collocation entries, and
-    /// the LU factors of its block.
-    intervals: Vec<(usize, Vec<(usize, usize, f64)>, BlockLu)>,
+    /// The intervals of the period in order.
+    intervals: Vec<FactoredInterval>,
 }
 
 impl MonodromyFactors {
@@ -55,7 +62,12 @@ impl MonodromyFactors {
         let d = self.d;
         let mut x = histories.to_vec();
         x.resize(self.total * d * k, 0.0);
-        for (first, couplings, lu) in &self.intervals {
+        for FactoredInterval {
+            first,
+            couplings,
+            lu,
+        } in &self.intervals
+        {
             let bs = lu.n;
             let mut rhs = vec![0.0; bs * k];
             for &(r, pv, value) in couplings {
@@ -124,7 +136,11 @@ impl<S: DelayedSystem + ?Sized> DelayCycleProblem<'_, S> {
                 size: bs,
                 pivot_ratio: 0.0,
             })?;
-            intervals.push((first, couplings, lu));
+            intervals.push(FactoredInterval {
+                first,
+                couplings,
+                lu,
+            });
         }
         Ok(MonodromyFactors {
             d,
