@@ -73,7 +73,8 @@ pub struct PipeCycleOptions {
     /// [`MeshRefinement::fold_tolerance`] ([`prv_continuation::cycles::refine`]). A cycle on
     /// which the valve flow reverses ([`PipeCycleRecord::flow_reversal`]) is not refined: the
     /// signed root is not differentiable where the flow changes sign, and there the check does
-    /// not fall under refinement. Default None (the branch as computed).
+    /// not fall under refinement (it does on meshes aligned to the zeros of the pressure drop:
+    /// [`PipeCycleOptions::flow_reversal`]). Default None (the branch as computed).
     pub refinement: Option<MeshRefinement>,
     /// Verify the cycles on which the valve flow reverses (DDAE only; ignored for the S-model):
     /// each is recomputed in turn along the branch with the zeros of the pressure drop as
@@ -151,7 +152,8 @@ pub struct PipeCycleRecord {
     /// `u = y3 − f(T) + f(T − τ)` across the valve, the signed root's argument, takes both signs
     /// (sampled at 16 points per mesh interval). The vector field is not differentiable where u
     /// vanishes, and the trivial-mode residual of such a cycle does not converge under mesh or
-    /// degree refinement.
+    /// degree refinement, only on meshes with a boundary at every zero of u and at its delay
+    /// copies ([`PipeCycleOptions::flow_reversal`]).
     pub flow_reversal: bool,
     /// Collocation intervals of the cycle's mesh (NTST, more if refined).
     pub ntst: usize,
