@@ -216,8 +216,10 @@ pub struct PipeCycleDiagnostics {
     pub flow_reversal_points: usize,
     /// Unverified cycles without flow reversal (those the refinement could not verify).
     pub unverified_smooth_points: usize,
-    /// Cycles with flow reversal recomputed on meshes aligned to the zeros of the pressure drop
-    /// ([`PipeCycleOptions::flow_reversal`]; 0 without it).
+    /// Cycles with flow reversal on the branch's mesh recomputed on meshes aligned to the zeros
+    /// of the pressure drop ([`PipeCycleOptions::flow_reversal`]; 0 without it). The records'
+    /// `flow_reversal` is that of the recomputed orbit (on Fig 10's q = 10 branch 47 of the 48:
+    /// the first has no zero of the pressure drop once recomputed).
     pub flow_reversal_recomputed: usize,
     /// The most collocation points per interval of a cycle on the branch (NCOL without a raised
     /// degree).

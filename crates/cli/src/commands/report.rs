@@ -786,11 +786,12 @@ fn flow_reversal_sentence(d: &prv_analysis::pipe_cycles::PipeCycleDiagnostics) -
              which this report did not compute, so they are not refined."
         ),
         (n, r) => format!(
-            "On {n} points the valve flow reverses ({why}); {r} of them were recomputed in \
-             turn with the zeros of the pressure drop as unknowns of the collocation, on meshes \
-             of degree 7 with a boundary at every zero and at its delay copies, and drawn with \
-             their check and their stability from that discretisation (the dominant \
-             multipliers of its monodromy operator by subspace iteration)."
+            "{r} points on whose branch orbit the valve flow reverses ({why}) were recomputed \
+             in turn with the zeros of the pressure drop as unknowns of the collocation, on \
+             meshes of degree 7 with a boundary at every zero and at its delay copies, and drawn \
+             with their check and their stability from that discretisation (the dominant \
+             multipliers of its monodromy operator by subspace iteration); on {n} of the \
+             recomputed orbits the pressure drop still changes sign."
         ),
     }
 }
