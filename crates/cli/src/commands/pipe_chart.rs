@@ -465,7 +465,7 @@ mod tests {
         let dir = root.path();
         let grey = "#A0A0A0";
         let write = |p: &[PipeChartPoint]| {
-            write_chart_points(&dir, "c", &grid, p.iter().cloned().map(Ok)).unwrap()
+            write_chart_points(dir, "c", &grid, p.iter().cloned().map(Ok)).unwrap()
         };
         let v = write(&points);
         assert_eq!(v["unstable_root_counts"]["failed"], 1);
@@ -481,7 +481,7 @@ mod tests {
         let svg = std::fs::read_to_string(dir.join("c.svg")).unwrap();
         assert!(!svg.contains(FAILED_LABEL) && !svg.contains(grey));
         // a chart missing points is an error, not a figure with holes
-        let short = write_chart_points(&dir, "c", &grid, points[..3].iter().cloned().map(Ok));
+        let short = write_chart_points(dir, "c", &grid, points[..3].iter().cloned().map(Ok));
         assert!(short.is_err());
     }
 }

@@ -441,7 +441,7 @@ mod tests {
         let root = tempfile::tempdir().unwrap();
         let dir = root.path();
         let grey = "#A0A0A0";
-        let v = write_map(&dir, "m", &m, false, None, false).unwrap();
+        let v = write_map(dir, "m", &m, false, None, false).unwrap();
         assert_eq!(v["summary"]["failed"], 1);
         let svg = std::fs::read_to_string(dir.join("m.svg")).unwrap();
         assert!(svg.contains(FAILED_LABEL), "legend entry");
@@ -450,7 +450,7 @@ mod tests {
         assert!(csv.contains("failed") && csv.contains("simulation failed"));
         // without failed points: neither
         m.points[1] = point(2.0, 1.0, eq);
-        write_map(&dir, "m", &m, false, None, false).unwrap();
+        write_map(dir, "m", &m, false, None, false).unwrap();
         let svg = std::fs::read_to_string(dir.join("m.svg")).unwrap();
         assert!(!svg.contains(FAILED_LABEL) && !svg.contains(grey));
     }
