@@ -149,31 +149,25 @@ fn eval_terms_fixed<const N: usize, const M: usize>(data: &[f64], theta: f64, ou
 /// component of the nested form is evaluated on its own), so the same value bit for bit.
 #[inline(always)]
 pub(crate) fn eval_component(data: &[f64], n: usize, m: usize, theta: f64, i: usize) -> f64 {
+    // the valve's sizes as constants: the inlined loop unrolled, without bounds checks
     match (n, m) {
-        (3, 7) => eval_component_fixed::<3, 7>(data, theta, i),
-        (3, 4) => eval_component_fixed::<3, 4>(data, theta, i),
-        _ => {
-            let th1 = 1.0 - theta;
-            let mut acc = data[m * n + i];
-            for j in (1..m).rev() {
-                let fac = if (j + 1) % 2 == 1 { theta } else { th1 };
-                acc = data[j * n + i] + fac * acc;
-            }
-            data[i] + theta * acc
-        }
+        (3, 7) => nested_component(data, 3, 7, theta, i),
+        (3, 4) => nested_component(data, 3, 4, theta, i),
+        _ => nested_component(data, n, m, theta, i),
     }
 }
 
-/// [`eval_component`] for dimension `N` and `M` correction vectors (no bounds checks).
+/// Component `i` of the nested form of [`eval_terms`] on the data of `n` components and `m`
+/// correction vectors.
 #[inline(always)]
-fn eval_component_fixed<const N: usize, const M: usize>(data: &[f64], theta: f64, i: usize) -> f64 {
-    let data = &data[..(M + 1) * N];
-    assert!(i < N, "component {i} of {N}");
+fn nested_component(data: &[f64], n: usize, m: usize, theta: f64, i: usize) -> f64 {
+    let data = &data[..(m + 1) * n];
+    assert!(i < n, "component {i} of {n}");
     let th1 = 1.0 - theta;
-    let mut acc = data[M * N + i];
-    for j in (1..M).rev() {
+    let mut acc = data[m * n + i];
+    for j in (1..m).rev() {
         let fac = if (j + 1) % 2 == 1 { theta } else { th1 };
-        acc = data[j * N + i] + fac * acc;
+        acc = data[j * n + i] + fac * acc;
     }
     data[i] + theta * acc
 }
